@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+# C and CXX both: PCL's CMake config probes the C compiler.
+project(TalkingHeadStudio VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(THEAD_BUILD_TESTS "Build the unit and integration tests" ON)
+option(THEAD_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(THEAD_BUILD_GUI "Build the Qt widgets and apps" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(THEAD_RESOURCE_DIR ${CMAKE_SOURCE_DIR}/resources)
+set(THEAD_SHARED_DATA_DIR ${CMAKE_SOURCE_DIR}/../shared/data)
+
+include(cmake/TheadTargets.cmake)
+
+# Libraries used by the core (no Qt anywhere in this list).
+find_package(Threads REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+
+add_subdirectory(core)
+add_subdirectory(mesh)
+if(THEAD_BUILD_GUI)
+  add_subdirectory(widgets)
+endif()
+add_subdirectory(apps)
+
+if(THEAD_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(THEAD_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+# The layering is enforced here, not by convention: fails the configure step when a core or
+# mesh library reaches Qt, or when mesh's OpenMesh/PCL dependencies leak into its interface.
+thead_check_layers()

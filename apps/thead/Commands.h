@@ -1,0 +1,18 @@
+#pragma once
+// Each command of `thead` registers itself on the CLI11 app; when chosen, it sets `run` to the
+// work to do after parsing. Commands throw thead::core::Error for bad input; main() catches.
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace thead::app {
+
+using CommandRun = std::function<int()>;
+
+void addConvertCommand(CLI::App& app, CommandRun& run);
+void addCoverageCommand(CLI::App& app, CommandRun& run);
+void addPhoneticsCommands(CLI::App& app, CommandRun& run);
+void addDemoCommand(CLI::App& app, CommandRun& run);
+
+}  // namespace thead::app

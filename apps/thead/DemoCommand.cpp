@@ -1,0 +1,97 @@
+// thead demo: the main job on the built-in default data. Until synthesis exists it exercises
+// what is built: label files in every format, the lexicon and visemes, and corpus coverage.
+#include <cstdio>
+#include <filesystem>
+
+#include "Commands.h"
+#include "ConsoleProgress.h"
+#include "thead/base/Error.h"
+#include "thead/base/Text.h"
+#include "thead/corpus/Coverage.h"
+#include "thead/labels/LabelFormat.h"
+#include "thead/phonetics/Lexicon.h"
+#include "thead/phonetics/VisemeHierarchy.h"
+
+namespace thead::core {
+extern const std::string_view kSampleFig215;       // resources/samples/fig2-15.phn
+extern const std::string_view kDemoSentences;      // resources/corpus/demo-sentences.txt
+}  // namespace thead::core
+
+namespace thead::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+int runDemo(const fs::path& outDir, const std::string& wordList) {
+  fs::create_directories(outDir);
+  std::printf("Talking-Head Studio demo, writing to %s\n\n", outDir.string().c_str());
+
+  // 1. The thesis phoneme file of Fig. 2.15 in every label format.
+  fs::path phn = outDir / "fig2-15.phn";
+  core::writeTextFile(phn, core::kSampleFig215);
+  core::LabelTimeline tl = core::readLabels(phn);
+  std::printf("1. %s: %.2f s,", phn.filename().c_str(), tl.extent.duration().count());
+  for (const auto& t : tl.tiers) std::printf(" %s (%zu)", t.name.c_str(), t.size());
+  std::printf("\n");
+  struct Out { const char* name; core::LabelFormat format; core::TextEncoding enc; };
+  const Out outs[] = {{"fig2-15.TextGrid", core::LabelFormat::TextGridLong, core::TextEncoding::Utf8},
+                      {"fig2-15-short.TextGrid", core::LabelFormat::TextGridShort, core::TextEncoding::Utf8},
+                      {"fig2-15-utf16.TextGrid", core::LabelFormat::TextGridLong, core::TextEncoding::Utf16BE},
+                      {"fig2-15-phones.txt", core::LabelFormat::Audacity, core::TextEncoding::Utf8},
+                      {"fig2-15.align", core::LabelFormat::GridAlign, core::TextEncoding::Utf8},
+                      {"fig2-15.wrd", core::LabelFormat::TimitWrd, core::TextEncoding::Utf8}};
+  for (const auto& o : outs) {
+    core::LabelWriteOptions wo;
+    wo.format = o.format;
+    wo.encoding = o.enc;
+    core::writeLabels(tl, outDir / o.name, wo);
+    core::LabelTimeline back = core::readLabels(outDir / o.name);
+    std::printf("   -> %-24s %-15s read back: %zu tier(s)\n", o.name, std::string(core::formatName(o.format)).c_str(),
+                back.tiers.size());
+  }
+
+  // 2. Text to phonemes and visemes.
+  core::Lexicon lex = core::Lexicon::loadCmudict(core::Lexicon::defaultCmudictPath());
+  const auto& visemes = core::VisemeHierarchy::builtin();
+  const char* sentence = "The boy enjoyed a good job at the Zürich zoo.";
+  core::Transcription t = core::transcribe(lex, sentence);
+  std::printf("\n2. \"%s\" (lexicon: %zu words)\n", sentence, lex.wordCount());
+  for (size_t i = 0; i < t.words.size(); ++i) {
+    std::string ph, vi;
+    for (auto p : t.pronunciations[i]) {
+      ph += (ph.empty() ? "" : " ") + std::string(core::phonemeName(p));
+      vi += (vi.empty() ? "" : " ") + std::string(visemes.className(2, p));
+    }
+    std::printf("   %-8s %-18s %s\n", t.words[i].c_str(), ph.empty() ? "(not in lexicon)" : ph.c_str(), vi.c_str());
+  }
+
+  // 3. Corpus coverage: built-in sentences and the system word list.
+  fs::path sentences = outDir / "demo-sentences.txt";
+  core::writeTextFile(sentences, core::kDemoSentences);
+  std::vector<core::CorpusSpec> corpora{{"demo-sentences", core::CorpusKind::Sentences, sentences}};
+  if (fs::exists(wordList)) corpora.push_back({fs::path(wordList).filename().string(), core::CorpusKind::WordList, wordList});
+  else std::printf("\n(word list %s not found; install wamerican for the word-list corpus)\n", wordList.c_str());
+  core::CoverageReport report;
+  {
+    ConsoleProgress progress;
+    report = core::computeCoverage(corpora, lex, visemes, {}, progress);
+  }
+  std::printf("\n3. Tri-viseme coverage (Fig. 2.9)\n%s", report.table().c_str());
+  fs::path png = outDir / "coverage.png";
+  core::writeCoveragePlot(report, 2, png);
+  std::printf("   plot of Fig. 2.10 (level 2): %s\n\nDemo finished.\n", png.string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+void addDemoCommand(CLI::App& app, CommandRun& run) {
+  auto out = std::make_shared<std::string>("thead-demo");
+  auto words = std::make_shared<std::string>("/usr/share/dict/american-english");
+  CLI::App* d = app.add_subcommand("demo", "Run the main job on the built-in default data");
+  d->add_option("-o,--output", *out, "folder for the files it writes (default: thead-demo)");
+  d->add_option("--words", *words, "word list for the coverage step (default: wamerican's)");
+  d->callback([out, words, &run] { run = [out, words] { return runDemo(*out, *words); }; });
+}
+
+}  // namespace thead::app

@@ -1,0 +1,32 @@
+// thead: the command-line tool of Talking-Head Studio.
+// Errors from any command are caught here, once, and printed as one line saying what to fix.
+
+#include <cstdio>
+#include <exception>
+
+#include "Commands.h"
+#include "thead/base/Error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Talking-Head Studio command-line tool (sample-based talking-head synthesis)", "thead"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("thead ") + THEAD_VERSION);
+  thead::app::CommandRun run;
+  thead::app::addConvertCommand(app, run);
+  thead::app::addCoverageCommand(app, run);
+  thead::app::addPhoneticsCommands(app, run);
+  thead::app::addDemoCommand(app, run);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    return run ? run() : 0;
+  } catch (const thead::core::Error& e) {
+    std::fprintf(stderr, "thead: error: %s\n", e.what());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "thead: internal error: %s\n", e.what());
+  }
+  return 1;
+}

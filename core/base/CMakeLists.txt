@@ -1,0 +1,3 @@
+thead_core_library(base
+  SOURCES src/Error.cpp src/Text.cpp src/Progress.cpp
+  PUBLIC_DEPS Threads::Threads)

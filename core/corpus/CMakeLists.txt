@@ -1,0 +1,3 @@
+thead_core_library(corpus
+  SOURCES src/Coverage.cpp src/CoveragePlot.cpp
+  PUBLIC_DEPS thead::base thead::phonetics thead::plot)

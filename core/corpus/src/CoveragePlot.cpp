@@ -1,0 +1,34 @@
+#include <algorithm>
+
+#include "thead/base/Error.h"
+#include "thead/corpus/Coverage.h"
+#include "thead/plot/Chart.h"
+
+namespace thead::core {
+
+void writeCoveragePlot(const CoverageReport& report, size_t k, const std::filesystem::path& png) {
+  THEAD_ASSERT(k < report.levels.size(), "level index out of range");
+  ChartOptions o;
+  o.title = "Corpus size versus tri-viseme coverage (level " + std::to_string(report.levels[k]) + ", " +
+            std::to_string(report.classCounts[k]) + " visemes)";
+  o.xLabel = "corpus size: tri-visemes in the corpus (log scale)";
+  o.yLabel = "coverage relative to the largest corpus";
+  o.logX = true;
+  o.yMin = 0.0;
+  o.yMax = 1.05;
+  std::vector<ChartSeries> series;
+  for (size_t c = 0; c < report.corpora.size(); ++c) {
+    const auto& cc = report.corpora[c];
+    if (!cc.error.empty() || cc.triVisemeTokens.empty() || cc.triVisemeTokens[k] == 0) continue;
+    ChartSeries s;
+    s.x = {static_cast<double>(cc.triVisemeTokens[k])};
+    s.y = {report.relativeToLargest(c, k)};
+    s.pointLabels = {cc.corpus.name};
+    s.color = paletteColor(c);
+    s.lines = false;
+    series.push_back(std::move(s));
+  }
+  writePng(png, renderChart(o, series));
+}
+
+}  // namespace thead::core

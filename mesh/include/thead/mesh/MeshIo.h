@@ -1,0 +1,22 @@
+#pragma once
+// Reading and writing meshes in the formats that 3D tools open: OBJ, PLY, OFF, STL (by
+// extension), and point clouds as PLY or PCD.
+
+#include <filesystem>
+
+#include "thead/mesh/TriangleMesh.h"
+
+namespace thead::mesh {
+
+/// Reads a mesh; polygons are split into triangles. Throws core::IoError when the file can't
+/// be read, core::DataError when it holds no valid mesh.
+TriangleMesh readMesh(const std::filesystem::path& path);
+/// Writes a mesh (format by extension; texture coordinates kept where the format has them).
+void writeMesh(const TriangleMesh& mesh, const std::filesystem::path& path);
+
+/// Reads a point cloud from .ply or .pcd. Throws core::IoError / core::DataError.
+PointCloud readPointCloud(const std::filesystem::path& path);
+/// Writes a point cloud as binary .ply or .pcd (by extension).
+void writePointCloud(const PointCloud& cloud, const std::filesystem::path& path);
+
+}  // namespace thead::mesh

@@ -1,0 +1,7 @@
+# widgets/: Qt widgets shared by the apps. The only layer besides apps/ that links Qt Widgets.
+find_package(Qt6 REQUIRED COMPONENTS Core Gui Widgets)
+set(CMAKE_AUTOMOC ON)
+
+thead_gui_library(widgets
+  SOURCES src/TimelineView.cpp include/thead/widgets/TimelineView.h
+  PUBLIC_DEPS thead::labels Qt6::Widgets)
