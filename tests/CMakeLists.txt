@@ -1,1 +1,43 @@
+# Tests, one executable per module. Tests that read ../shared/data skip with a message when
+# it is absent. Widget tests run with QT_QPA_PLATFORM=offscreen (no GL needed yet).
+set(THEAD_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
+add_library(thead_testsupport STATIC support/TestSupport.cpp)
+target_include_directories(thead_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(thead_testsupport PUBLIC thead::base GTest::gtest)
+target_compile_definitions(thead_testsupport PUBLIC
+  THEAD_SHARED_DATA_DIR="${THEAD_SHARED_DATA_DIR}"
+  THEAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  THEAD_BINARY_DIR="${CMAKE_BINARY_DIR}")
+
+function(thead_test name)
+  cmake_parse_arguments(ARG "OWN_MAIN" "" "SOURCES;LIBS;ENV" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE thead_testsupport ${ARG_LIBS} GTest::gmock)
+  if(NOT ARG_OWN_MAIN)
+    target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${ARG_ENV}")
+endfunction()
+
+thead_test(base_tests SOURCES base/TextTest.cpp base/ErrorTest.cpp LIBS thead::base)
+thead_test(labels_tests
+  SOURCES labels/TextGridTest.cpp labels/ThesisFileTest.cpp labels/LineFormatsTest.cpp
+          labels/RealDataTest.cpp labels/PraatTest.cpp
+  LIBS thead::labels)
+thead_test(phonetics_tests
+  SOURCES phonetics/PhonemeTest.cpp phonetics/PhoneSetTest.cpp phonetics/VisemeTest.cpp
+          phonetics/LexiconTest.cpp phonetics/SyllabifierTest.cpp
+  LIBS thead::phonetics)
+thead_test(corpus_tests SOURCES corpus/CoverageTest.cpp plot/ChartTest.cpp
+  LIBS thead::corpus thead::plot opencv_imgcodecs)
+thead_test(mesh_tests SOURCES mesh/MeshIoTest.cpp LIBS thead::mesh)
+thead_test(cli_tests SOURCES cli/CliTest.cpp LIBS thead::labels)
+add_dependencies(cli_tests thead)
+target_compile_definitions(cli_tests PRIVATE THEAD_CLI="$<TARGET_FILE:thead>")
+
+if(THEAD_BUILD_GUI)
+  find_package(Qt6 REQUIRED COMPONENTS Test)
+  thead_test(widgets_tests OWN_MAIN SOURCES widgets/main.cpp widgets/TimelineViewTest.cpp LIBS thead::widgets Qt6::Test
+             ENV "QT_QPA_PLATFORM=offscreen")
+endif()

@@ -19,7 +19,7 @@ TriangleMesh readMesh(const std::filesystem::path& path) {
   om.request_vertex_texcoords2D();
   OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexTexCoord;
   if (!OpenMesh::IO::read_mesh(om, path.string(), opt))
-    throw DataError("cannot read a mesh from this file (OBJ, PLY, OFF or STL expected)", ErrorContext::inFile(path));
+    throw DataError("cannot read a mesh from this file (OBJ, PLY or OFF expected)", ErrorContext::inFile(path));
   TriangleMesh m;
   m.vertices.reserve(om.n_vertices());
   for (auto v : om.vertices()) {

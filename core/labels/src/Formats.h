@@ -20,8 +20,10 @@ LabelTimeline parseAudacity(std::string_view utf8, const std::filesystem::path& 
 std::string formatAudacity(const Tier& tier);
 
 /// "start end label" files with integer times in units of unitsPerSecond (GRID, TIMIT).
+/// With splitOverlaps, a label that starts before the previous one ends (TIMIT words that share
+/// a phone) moves the boundary between them to the middle of the overlap; otherwise that is an error.
 LabelTimeline parseUnitFile(std::string_view utf8, const std::filesystem::path& path, double unitsPerSecond,
-                            const std::string& tierName);
+                            const std::string& tierName, bool splitOverlaps = false);
 /// With a non-empty gapLabel, gaps (and the stretches before/after the tier within extent)
 /// are written as intervals with that label, as GRID files do with "sil".
 std::string formatUnitFile(const Tier& tier, double unitsPerSecond, const TimeRange& extent,

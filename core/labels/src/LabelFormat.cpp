@@ -78,7 +78,11 @@ std::optional<LabelFormat> detectFormat(const std::filesystem::path& path, std::
   std::string_view head = trim(utf8.substr(0, 4096));
   if (head.starts_with("File type") && head.find("ooTextFile") != std::string_view::npos)
     return detail::looksLikeShortTextGrid(utf8) ? LabelFormat::TextGridShort : LabelFormat::TextGridLong;
-  // First non-empty line decides between the line formats.
+  // GRID and TIMIT word files are known by their extension.
+  std::string ext = extensionOf(path);
+  if (ext == ".align") return LabelFormat::GridAlign;
+  if (ext == ".wrd") return LabelFormat::TimitWrd;
+  // Otherwise the first non-empty line decides between the line formats.
   std::string_view first;
   for (auto l : splitLines(utf8))
     if (!trim(l).empty()) { first = trim(l); break; }
@@ -88,11 +92,7 @@ std::optional<LabelFormat> detectFormat(const std::filesystem::path& path, std::
     return LabelFormat::Thesis;
   auto f = splitWhitespace(first);
   if (f.size() >= 3 && parseInt(f[0]) && parseInt(f[1])) {
-    std::string ext = extensionOf(path);
-    if (ext == ".align") return LabelFormat::GridAlign;
-    if (ext == ".wrd") return LabelFormat::TimitWrd;
-    if (ext == ".phn") return LabelFormat::TimitPhn;
-    // Integers in other files: GRID if the units look like 1/25000 s of a short clip, else TIMIT.
+    // Whole numbers in a .phn or another file: TIMIT sample numbers.
     return LabelFormat::TimitPhn;
   }
   if (f.size() >= 2 && parseDouble(f[0]) && parseDouble(f[1])) return LabelFormat::Audacity;
@@ -149,7 +149,8 @@ LabelTimeline parseLabels(std::string_view utf8, const std::filesystem::path& pa
       break;
     case LabelFormat::TimitWrd:
       tl = detail::parseUnitFile(utf8, path, options.timitSampleRate,
-                                 options.tierName.empty() ? std::string(tier_names::kWords) : options.tierName);
+                                 options.tierName.empty() ? std::string(tier_names::kWords) : options.tierName,
+                                 /*splitOverlaps=*/true);
       break;
   }
   if (auto p = tl.problem()) throw DataError(*p, ErrorContext::inFile(path));

@@ -8,7 +8,7 @@
 namespace thead::core::detail {
 
 LabelTimeline parseUnitFile(std::string_view utf8, const std::filesystem::path& path, double unitsPerSecond,
-                            const std::string& tierName) {
+                            const std::string& tierName, bool splitOverlaps) {
   Tier tier = Tier::intervalTier(tierName);
   int lineNo = 0;
   int64_t lastEnd = 0;
@@ -25,11 +25,18 @@ LabelTimeline parseUnitFile(std::string_view utf8, const std::filesystem::path& 
     if (!b || !e) fail("start and end must be whole numbers (units of 1/" + formatShortest(unitsPerSecond) + " s)");
     if (*b < 0) fail("start is negative");
     if (*e < *b) fail("label ends before it starts");
-    if (*b < lastEnd) fail("label overlaps the one before it");
+    Seconds begin = fromUnits(*b, unitsPerSecond);
+    if (*b < lastEnd) {
+      auto& prev = tier.intervals.back().range;
+      if (!splitOverlaps || *e <= lastEnd || prev.begin >= begin) fail("label overlaps the one before it");
+      Seconds mid = (begin + prev.end) / 2.0;
+      prev.end = mid;
+      begin = mid;
+    }
     lastEnd = *e;
     std::string text(f[2]);
     for (size_t k = 3; k < f.size(); ++k) text += " " + std::string(f[k]);
-    tier.intervals.push_back({{fromUnits(*b, unitsPerSecond), fromUnits(*e, unitsPerSecond)}, std::move(text)});
+    tier.intervals.push_back({{begin, fromUnits(*e, unitsPerSecond)}, std::move(text)});
   }
   if (tier.intervals.empty()) throw DataError("label file has no labels", ErrorContext::inFile(path));
   LabelTimeline tl;

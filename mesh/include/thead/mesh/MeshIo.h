@@ -1,5 +1,5 @@
 #pragma once
-// Reading and writing meshes in the formats that 3D tools open: OBJ, PLY, OFF, STL (by
+// Reading and writing meshes in the formats that 3D tools open: OBJ, PLY, OFF (by
 // extension), and point clouds as PLY or PCD.
 
 #include <filesystem>

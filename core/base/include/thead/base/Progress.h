@@ -25,9 +25,11 @@ class NullProgress final : public ProgressSink {
   void report(double, std::string_view) override {}
 };
 
-/// A sink that can be cancelled from another thread (e.g. a Cancel button).
+/// A sink that can be cancelled from another thread (e.g. a Cancel button). Ignores reports;
+/// derive and override report() to show them.
 class CancellableProgress : public ProgressSink {
  public:
+  void report(double, std::string_view) override {}
   void cancel() { cancelled_.store(true); }
   bool cancelRequested() const override { return cancelled_.load(); }
 

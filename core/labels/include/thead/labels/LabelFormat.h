@@ -8,7 +8,9 @@
 //   audacity        Audacity label track (start<TAB>end<TAB>label, seconds)
 //   align           GRID corpus word alignment (start end word, units of 1/25000 s)
 //   timit-phn       TIMIT phone file (start end label, sample units, 16 kHz by default)
-//   timit-wrd       TIMIT word file (same layout, words)
+//   timit-wrd       TIMIT word file (same layout, words). TIMIT words that share a phone
+//                   overlap; reading moves their boundary to the middle of the overlap, since
+//                   our tiers do not overlap.
 
 #include <filesystem>
 #include <optional>

@@ -1,0 +1,126 @@
+// The thead command line as a user meets it: help for every command, exit status, one-line
+// errors that name the file, and conversions of real files that Praat then reads.
+#include <gtest/gtest.h>
+
+#include "TestSupport.h"
+#include "thead/base/Text.h"
+#include "thead/labels/LabelFormat.h"
+
+using thead::test::runCommand;
+using thead::test::TempDir;
+
+namespace {
+std::string cli(const std::string& args) { return std::string("'") + THEAD_CLI + "' " + args; }
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+size_t lineCount(const std::string& s) { return std::count(s.begin(), s.end(), '\n'); }
+}  // namespace
+
+TEST(Cli, EveryCommandHasHelp) {
+  for (const char* cmd : {"convert", "coverage", "phonemes", "visemes", "transcribe", "demo"}) {
+    auto r = runCommand(cli(std::string(cmd) + " --help"));
+    EXPECT_EQ(r.status, 0) << cmd;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
+  }
+  EXPECT_NE(runCommand(cli("")).status, 0);
+  EXPECT_NE(runCommand(cli("nosuchcommand")).status, 0);
+}
+
+TEST(Cli, ConvertThesisToTextGridAndBack) {
+  TempDir dir;
+  auto src = thead::test::sourceDir() / "resources/samples/fig2-15.phn";
+  auto r = runCommand(cli("convert " + q(src) + " " + q(dir / "a.TextGrid")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = runCommand(cli("convert " + q(dir / "a.TextGrid") + " " + q(dir / "b.phn")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::string original = thead::core::readTextFile(src).utf8;
+  std::string back = thead::core::readTextFile(dir / "b.phn").utf8;
+  // Same lines but the separator's name (the output's stem).
+  EXPECT_EQ(back.substr(back.find('\n')), original.substr(original.find('\n')));
+}
+
+TEST(Cli, MalformedInputGivesOneLineNamingFileAndLine) {
+  TempDir dir;
+  thead::test::writeBytes(dir / "bad.phn", "1.0 : SIL : sil : <SIL>\n0.5 : d : :\n");
+  auto r = runCommand(cli("convert " + q(dir / "bad.phn") + " " + q(dir / "out.TextGrid")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(lineCount(r.output), 1u) << r.output;
+  EXPECT_NE(r.output.find("bad.phn:2:"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.TextGrid"));
+
+  r = runCommand(cli("convert " + q(dir / "missing.phn") + " " + q(dir / "o.TextGrid")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("missing.phn"), std::string::npos);
+  r = runCommand(cli("convert " + q(thead::test::sourceDir() / "resources/samples/fig2-15.phn") + " " +
+                       q(dir / "o.xyz")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("--to"), std::string::npos) << r.output;
+  r = runCommand(cli("convert a b --to nosuchformat"));
+  EXPECT_EQ(r.status, 1);
+}
+
+TEST(Cli, TimitPhonesAndWordsToOneTextGridThatPraatReads) {
+  THEAD_REQUIRE_SHARED_DATA(dir0, "timit-sample/dr1-fvmh0");
+  TempDir dir;
+  auto r = runCommand(cli("convert " + q(dir0 / "sa2.phn") + " --from timit-phn --with " + q(dir0 / "sa2.wrd") +
+                            " --phones timit " + q(dir / "sa2.TextGrid")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto tl = thead::core::readLabels(dir / "sa2.TextGrid");
+  ASSERT_NE(tl.phones(), nullptr);
+  ASSERT_NE(tl.words(), nullptr);
+  EXPECT_EQ(tl.words()->intervals.front().text, "don't");
+  for (const auto& iv : tl.phones()->intervals) EXPECT_NE(iv.text.find("cl"), 0u) << "closure left: " << iv.text;
+  if (runCommand("command -v praat").status != 0) GTEST_SKIP() << "praat not installed";
+  auto p = runCommand("praat --run " + q(thead::test::sourceDir() / "tests/data/print-textgrid.praat") + " " +
+                      q(dir / "sa2.TextGrid"));
+  ASSERT_EQ(p.status, 0) << p.output;
+  EXPECT_NE(p.output.find("tier words interval"), std::string::npos) << p.output;
+  // And to the thesis format, with syllables made from phones and words.
+  r = runCommand(cli("convert " + q(dir / "sa2.TextGrid") + " " + q(dir / "sa2.phn")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto th = thead::core::readLabels(dir / "sa2.phn");
+  ASSERT_NE(th.syllables(), nullptr);
+  EXPECT_GE(th.syllables()->intervals.size(), th.words()->intervals.size());
+}
+
+TEST(Cli, CoverageTableAndPlot) {
+  TempDir dir;
+  thead::core::writeTextFile(dir / "s.txt", "The quick brown fox jumps over the lazy dog.\n");
+  auto r = runCommand(cli("coverage --sentences fox=" + q(dir / "s.txt") + " --plot " + q(dir / "c.png")));
+  if (!std::filesystem::exists("/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict"))
+    GTEST_SKIP() << "CMUdict not installed";
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("fox"), std::string::npos);
+  EXPECT_NE(r.output.find("L4 (n=7)"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir / "c.png"));
+  r = runCommand(cli("coverage --words " + q(dir / "none.txt")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("none.txt"), std::string::npos);
+  r = runCommand(cli("coverage"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("--words"), std::string::npos);
+  r = runCommand(cli("coverage --level 9 --words " + q(dir / "s.txt")));
+  EXPECT_EQ(r.status, 1);
+}
+
+TEST(Cli, TranscribeReportsUnknownWords) {
+  if (!std::filesystem::exists("/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict"))
+    GTEST_SKIP() << "CMUdict not installed";
+  auto r = runCommand(cli("transcribe 'the boy in Z\xC3\xBCrich' --visemes 4 --strict"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("boy\tb ao y\tP O I"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("not in the lexicon: Z\xC3\xBCrich"), std::string::npos) << r.output;
+}
+
+TEST(Cli, PhonemesAndVisemesListings) {
+  auto r = runCommand(cli("phonemes"));
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.output.find("36 phonemes"), std::string::npos);
+  r = runCommand(cli("visemes --level 4"));
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.output.find("level 4: 7 visemes"), std::string::npos);
+  TempDir dir;
+  thead::test::writeBytes(dir / "v.txt", "level 0 3\nA = p\n");
+  r = runCommand(cli("visemes --file " + q(dir / "v.txt")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("v.txt:1"), std::string::npos) << r.output;
+}

@@ -1,0 +1,46 @@
+#include <gtest/gtest.h>
+
+#include "TestSupport.h"
+#include "thead/base/Error.h"
+#include "thead/plot/Chart.h"
+
+using namespace thead::core;
+
+TEST(Chart, PointsLandWhereTheAxesSay) {
+  ChartOptions o;
+  o.width = 400;
+  o.height = 300;
+  o.xMin = 0;
+  o.xMax = 10;
+  o.yMin = 0;
+  o.yMax = 1;
+  ChartSeries s;
+  s.x = {0, 10};
+  s.y = {0, 1};
+  s.lines = false;
+  s.color = {255, 0, 0};
+  cv::Mat img = renderChart(o, {s});
+  // Plot area: left 80, right 30, top 25, bottom 65 -> (80, 235) is (0, 0) and (370, 25) is (10, 1).
+  auto red = [&](int x, int y) {
+    auto p = img.at<cv::Vec3b>(y, x);
+    return p[2] == 255 && p[1] == 0 && p[0] == 0;
+  };
+  EXPECT_TRUE(red(80, 235));
+  EXPECT_TRUE(red(370, 25));
+  EXPECT_FALSE(red(200, 130));
+}
+
+TEST(Chart, LogAxisAndBadOptions) {
+  ChartOptions o;
+  o.logX = true;
+  ChartSeries s;
+  s.x = {10, 1000, 100000};
+  s.y = {0.1, 0.5, 1.0};
+  cv::Mat img = renderChart(o, {s});
+  EXPECT_EQ(img.cols, 900);
+  ChartOptions bad;
+  bad.width = 10;
+  EXPECT_FALSE(bad.isValid());
+  thead::test::TempDir dir;
+  EXPECT_THROW(writePng(dir / "no/such/dir/x.png", img), IoError);
+}
