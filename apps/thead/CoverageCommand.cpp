@@ -13,7 +13,7 @@ namespace {
 struct CoverageArgs {
   std::vector<int> levels;
   std::vector<std::string> words, sentences;
-  std::string plot, lexicon, visemes;
+  std::string plot, plotLevels, lexicon, visemes;
   int plotLevel = 2;
   bool firstPronunciation = false;
 };
@@ -68,6 +68,10 @@ int runCoverage(const CoverageArgs& a) {
     core::writeCoveragePlot(report, k, a.plot);
     std::printf("plot (level %d) written to %s\n", a.plotLevel, a.plot.c_str());
   }
+  if (!a.plotLevels.empty()) {
+    core::writeCoverageByLevelPlot(report, a.plotLevels);
+    std::printf("coverage by level written to %s\n", a.plotLevels.c_str());
+  }
   using ms = std::chrono::duration<double, std::milli>;
   std::printf("time: lexicon %.0f ms, corpora %.0f ms\n", ms(t1 - t0).count(), ms(t2 - t1).count());
   if (failed) std::fprintf(stderr, "thead: %d corpus file(s) could not be read (see the table)\n", failed);
@@ -83,6 +87,7 @@ void addCoverageCommand(CLI::App& app, CommandRun& run) {
   c->add_option("--words", args->words, "word list, one word a line; NAME=FILE names it in the table");
   c->add_option("--sentences", args->sentences, "sentence file, one sentence a line; NAME=FILE names it");
   c->add_option("--plot", args->plot, "write the plot of Fig. 2.10 to this PNG");
+  c->add_option("--plot-levels", args->plotLevels, "write the graph of Fig. 2.9 (coverage against viseme count) to this PNG");
   c->add_option("--plot-level", args->plotLevel, "viseme level of the plot (default 2, the 18 visemes of Fig. 2.10)");
   c->add_option("--lexicon", args->lexicon, "CMUdict file (default: pocketsphinx-en-us's cmudict-en-us.dict)");
   c->add_option("--visemes", args->visemes, "viseme tables in the visemes.txt format (default: built in)");

@@ -79,7 +79,10 @@ int runDemo(const fs::path& outDir, const std::string& wordList) {
   std::printf("\n3. Tri-viseme coverage (Fig. 2.9)\n%s", report.table().c_str());
   fs::path png = outDir / "coverage.png";
   core::writeCoveragePlot(report, 2, png);
-  std::printf("   plot of Fig. 2.10 (level 2): %s\n\nDemo finished.\n", png.string().c_str());
+  fs::path levels = outDir / "coverage-by-level.png";
+  core::writeCoverageByLevelPlot(report, levels);
+  std::printf("   plot of Fig. 2.10 (level 2): %s\n   graph of Fig. 2.9: %s\n\nDemo finished.\n", png.string().c_str(),
+              levels.string().c_str());
   return 0;
 }
 

@@ -110,4 +110,8 @@ TEST(Coverage, PlotIsAPngWithOneMarkerPerCorpus) {
       }
     EXPECT_GT(hits, 40) << "marker of corpus " << c;
   }
+  writeCoverageByLevelPlot(r, dir / "levels.png");
+  cv::Mat levels = cv::imread((dir / "levels.png").string());
+  ASSERT_FALSE(levels.empty());
+  EXPECT_EQ(levels.cols, 900);
 }

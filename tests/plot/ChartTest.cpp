@@ -20,13 +20,13 @@ TEST(Chart, PointsLandWhereTheAxesSay) {
   s.lines = false;
   s.color = {255, 0, 0};
   cv::Mat img = renderChart(o, {s});
-  // Plot area: left 80, right 30, top 25, bottom 65 -> (80, 235) is (0, 0) and (370, 25) is (10, 1).
+  // Plot area: left 90, right 45, top 25, bottom 65 -> (90, 235) is (0, 0) and (355, 25) is (10, 1).
   auto red = [&](int x, int y) {
     auto p = img.at<cv::Vec3b>(y, x);
     return p[2] == 255 && p[1] == 0 && p[0] == 0;
   };
-  EXPECT_TRUE(red(80, 235));
-  EXPECT_TRUE(red(370, 25));
+  EXPECT_TRUE(red(90, 235));
+  EXPECT_TRUE(red(355, 25));
   EXPECT_FALSE(red(200, 130));
 }
 

@@ -31,4 +31,30 @@ void writeCoveragePlot(const CoverageReport& report, size_t k, const std::filesy
   writePng(png, renderChart(o, series));
 }
 
+void writeCoverageByLevelPlot(const CoverageReport& report, const std::filesystem::path& png) {
+  ChartOptions o;
+  o.title = "Tri-viseme coverage by viseme grouping";
+  o.xLabel = "number of visemes (viseme level)";
+  o.yLabel = "fraction of all possible tri-visemes (n^3)";
+  o.yMin = 0.0;
+  o.yMax = 1.0;
+  std::vector<ChartSeries> series;
+  for (size_t c = 0; c < report.corpora.size(); ++c) {
+    const auto& cc = report.corpora[c];
+    if (!cc.error.empty() || cc.distinct.empty()) continue;
+    ChartSeries s;
+    s.name = cc.corpus.name;
+    s.color = paletteColor(c);
+    std::vector<size_t> order(report.levels.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return report.classCounts[a] < report.classCounts[b]; });
+    for (size_t k : order) {
+      s.x.push_back(report.classCounts[k]);
+      s.y.push_back(report.fractionOfPossible(c, k));
+    }
+    series.push_back(std::move(s));
+  }
+  writePng(png, renderChart(o, series));
+}
+
 }  // namespace thead::core

@@ -16,7 +16,7 @@ cv::Scalar bgr(Rgb c) { return cv::Scalar(c.b, c.g, c.r); }
 
 std::string tickText(double v) {
   char buf[32];
-  if (std::abs(v) >= 1e5 || (std::abs(v) < 1e-3 && v != 0)) std::snprintf(buf, sizeof buf, "%.0e", v);
+  if (std::abs(v) >= 1e7 || (std::abs(v) < 1e-3 && v != 0)) std::snprintf(buf, sizeof buf, "%.0e", v);
   else if (std::abs(v - std::round(v)) < 1e-9) std::snprintf(buf, sizeof buf, "%.0f", v);
   else std::snprintf(buf, sizeof buf, "%.2g", v);
   return buf;
@@ -30,11 +30,14 @@ double niceStep(double range, int targetTicks) {
   return nice * mag;
 }
 
+enum class Align { Left, Center, Right };
+
 void text(cv::Mat& img, const std::string& s, cv::Point at, double scale, cv::Scalar color, int thickness = 1,
-          bool centered = false) {
+          Align align = Align::Left) {
   int base = 0;
   cv::Size size = cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &base);
-  if (centered) at.x -= size.width / 2;
+  if (align == Align::Center) at.x -= size.width / 2;
+  if (align == Align::Right) at.x -= size.width;
   cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, color, thickness, cv::LINE_AA);
 }
 
@@ -63,7 +66,7 @@ cv::Mat renderChart(const ChartOptions& o, const std::vector<ChartSeries>& serie
   std::string why;
   THEAD_ASSERT(o.isValid(&why), why.c_str());
   cv::Mat img(o.height, o.width, CV_8UC3, cv::Scalar(255, 255, 255));
-  const int left = 80, right = 30, top = o.title.empty() ? 25 : 50, bottom = 65;
+  const int left = 90, right = 45, top = o.title.empty() ? 25 : 50, bottom = 65;
   cv::Rect area(left, top, o.width - left - right, o.height - top - bottom);
 
   auto tx = [&](double x) { return o.logX ? std::log10(x) : x; };
@@ -99,7 +102,7 @@ cv::Mat renderChart(const ChartOptions& o, const std::vector<ChartSeries>& serie
     int y = py(v);
     cv::line(img, {area.x, y}, {area.x + area.width, y}, grid, 1);
     cv::line(img, {area.x - 5, y}, {area.x, y}, axis, 1);
-    text(img, tickText(std::abs(v) < ys * 1e-6 ? 0.0 : v), {area.x - 60, y + 5}, 0.45, axis);
+    text(img, tickText(std::abs(v) < ys * 1e-6 ? 0.0 : v), {area.x - 8, y + 5}, 0.45, axis, 1, Align::Right);
   }
   // x ticks
   if (o.logX) {
@@ -107,7 +110,7 @@ cv::Mat renderChart(const ChartOptions& o, const std::vector<ChartSeries>& serie
       int x = area.x + static_cast<int>(std::lround((d - x0) / (x1 - x0) * area.width));
       cv::line(img, {x, area.y}, {x, area.y + area.height}, grid, 1);
       cv::line(img, {x, area.y + area.height}, {x, area.y + area.height + 5}, axis, 1);
-      text(img, tickText(std::pow(10.0, d)), {x, area.y + area.height + 22}, 0.45, axis, 1, true);
+      text(img, tickText(std::pow(10.0, d)), {x, area.y + area.height + 22}, 0.45, axis, 1, Align::Center);
     }
   } else {
     double xs = niceStep(x1 - x0, 10);
@@ -115,15 +118,15 @@ cv::Mat renderChart(const ChartOptions& o, const std::vector<ChartSeries>& serie
       int x = area.x + static_cast<int>(std::lround((v - x0) / (x1 - x0) * area.width));
       cv::line(img, {x, area.y}, {x, area.y + area.height}, grid, 1);
       cv::line(img, {x, area.y + area.height}, {x, area.y + area.height + 5}, axis, 1);
-      text(img, tickText(v), {x, area.y + area.height + 22}, 0.45, axis, 1, true);
+      text(img, tickText(v), {x, area.y + area.height + 22}, 0.45, axis, 1, Align::Center);
     }
   }
   cv::rectangle(img, area, axis, 1);
-  if (!o.title.empty()) text(img, o.title, {o.width / 2, 32}, 0.65, axis, 1, true);
-  if (!o.xLabel.empty()) text(img, o.xLabel, {area.x + area.width / 2, o.height - 15}, 0.55, axis, 1, true);
+  if (!o.title.empty()) text(img, o.title, {o.width / 2, 32}, 0.65, axis, 1, Align::Center);
+  if (!o.xLabel.empty()) text(img, o.xLabel, {area.x + area.width / 2, o.height - 15}, 0.55, axis, 1, Align::Center);
   if (!o.yLabel.empty()) {
     cv::Mat label(30, area.height, CV_8UC3, cv::Scalar(255, 255, 255));
-    text(label, o.yLabel, {area.height / 2, 21}, 0.55, axis, 1, true);
+    text(label, o.yLabel, {area.height / 2, 21}, 0.55, axis, 1, Align::Center);
     cv::Mat rotated;
     cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
     rotated.copyTo(img(cv::Rect(5, area.y, 30, area.height)));

@@ -74,4 +74,8 @@ CoverageReport computeCoverage(const std::vector<CorpusSpec>& corpora, const Lex
 /// y = coverage relative to the largest corpus; and writes it as PNG. Throws IoError.
 void writeCoveragePlot(const CoverageReport& report, size_t levelIndex, const std::filesystem::path& png);
 
+/// Draws the graph of Fig. 2.9: coverage (fraction of n^3) against the number of visemes n,
+/// one line per corpus, over the measured levels; writes it as PNG. Throws IoError.
+void writeCoverageByLevelPlot(const CoverageReport& report, const std::filesystem::path& png);
+
 }  // namespace thead::core

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Configures and builds the project into build/ (or $THEAD_BUILD_DIR) with Ninja and ccache.
+# Assumes the packages of scripts/install-deps.sh are installed.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+build="${THEAD_BUILD_DIR:-$root/build}"
+jobs="${THEAD_JOBS:-$(nproc)}"
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE="${THEAD_BUILD_TYPE:-RelWithDebInfo}" "$@"
+cmake --build "$build" -j "$jobs"
