@@ -31,6 +31,9 @@ thead_test(phonetics_tests
   LIBS thead::phonetics)
 thead_test(corpus_tests SOURCES corpus/CoverageTest.cpp plot/ChartTest.cpp
   LIBS thead::corpus thead::plot opencv_imgcodecs)
+thead_test(media_tests
+  SOURCES media/MediaTestFiles.cpp media/VideoReaderTest.cpp media/AudioTest.cpp media/VideoWriterTest.cpp
+  LIBS thead::media opencv_imgproc)
 thead_test(mesh_tests SOURCES mesh/MeshIoTest.cpp LIBS thead::mesh)
 thead_test(cli_tests SOURCES cli/CliTest.cpp LIBS thead::labels)
 add_dependencies(cli_tests thead)

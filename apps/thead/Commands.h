@@ -14,5 +14,6 @@ void addConvertCommand(CLI::App& app, CommandRun& run);
 void addCoverageCommand(CLI::App& app, CommandRun& run);
 void addPhoneticsCommands(CLI::App& app, CommandRun& run);
 void addDemoCommand(CLI::App& app, CommandRun& run);
+void addMediaCommands(CLI::App& app, CommandRun& run);
 
 }  // namespace thead::app

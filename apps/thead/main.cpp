@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   thead::app::addConvertCommand(app, run);
   thead::app::addCoverageCommand(app, run);
   thead::app::addPhoneticsCommands(app, run);
+  thead::app::addMediaCommands(app, run);
   thead::app::addDemoCommand(app, run);
   try {
     app.parse(argc, argv);
