@@ -15,5 +15,6 @@ void addCoverageCommand(CLI::App& app, CommandRun& run);
 void addPhoneticsCommands(CLI::App& app, CommandRun& run);
 void addDemoCommand(CLI::App& app, CommandRun& run);
 void addMediaCommands(CLI::App& app, CommandRun& run);
+void addSessionCommands(CLI::App& app, CommandRun& run);
 
 }  // namespace thead::app

@@ -5,6 +5,9 @@
 #include "TestSupport.h"
 #include "thead/base/Text.h"
 #include "thead/labels/LabelFormat.h"
+#include "thead/media/VideoReader.h"
+
+#include <opencv2/imgcodecs.hpp>
 
 using thead::test::runCommand;
 using thead::test::TempDir;
@@ -16,7 +19,8 @@ size_t lineCount(const std::string& s) { return std::count(s.begin(), s.end(), '
 }  // namespace
 
 TEST(Cli, EveryCommandHasHelp) {
-  for (const char* cmd : {"convert", "coverage", "phonemes", "visemes", "transcribe", "demo"}) {
+  for (const char* cmd : {"convert", "coverage", "phonemes", "visemes", "transcribe", "demo", "probe", "frame",
+                          "session import", "session status"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -123,4 +127,50 @@ TEST(Cli, PhonemesAndVisemesListings) {
   r = runCommand(cli("visemes --file " + q(dir / "v.txt")));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("v.txt:1"), std::string::npos) << r.output;
+}
+
+TEST(Cli, ProbeAndFrameOfARealClip) {
+  THEAD_REQUIRE_SHARED_DATA(clip, "grid/s1/bbaf2n.mpg");
+  TempDir dir;
+  std::string idx = " --index-dir " + q(dir / "idx");
+  auto r = runCommand(cli("probe " + q(clip) + idx));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("mpeg1video 360x288, 25 fps (25.000), 75 frames, 3.000 s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("audio:     mp2, 44100 Hz, 2 channel(s)"), std::string::npos) << r.output;
+  r = runCommand(cli("frame " + q(clip) + " 40 -o " + q(dir / "f40.png") + idx));
+  ASSERT_EQ(r.status, 0) << r.output;
+  cv::Mat png = cv::imread((dir / "f40.png").string());
+  thead::core::VideoReaderOptions o;
+  o.indexDir = dir / "idx";
+  EXPECT_EQ(cv::norm(png, thead::core::VideoReader::open(clip, o)->frame(40), cv::NORM_INF), 0.0);
+  r = runCommand(cli("frame " + q(clip) + " 100 -o " + q(dir / "x.png") + idx));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(lineCount(r.output), 1u) << r.output;
+  EXPECT_NE(r.output.find("frame 100 is out of range: the video has 75 frames"), std::string::npos) << r.output;
+  r = runCommand(cli("probe " + q(dir / "none.mpg")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("none.mpg: file not found"), std::string::npos) << r.output;
+}
+
+TEST(Cli, GridImportSurvivesAKillAndResumes) {
+  THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1");
+  TempDir dir;
+  auto session = dir / "s1";
+  // Start an import, kill it hard after a moment, then run it again.
+  auto r = runCommand("(" + cli("session import " + q(grid) + " -o " + q(session) + " --layout grid --jobs 1 --copy") +
+                      " >/dev/null 2>&1 & pid=$!; sleep 1.5; kill -9 $pid; wait $pid) ; true");
+  auto status = runCommand(cli("session status " + q(session)));
+  ASSERT_EQ(status.status, 0) << status.output;  // the manifest survived the kill
+  r = runCommand(cli("session import " + q(grid) + " -o " + q(session) + " --layout grid --copy"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  int done = -1, skipped = -1;
+  ASSERT_EQ(std::sscanf(r.output.c_str(), "import: %d done, %d skipped", &done, &skipped), 2) << r.output;
+  EXPECT_GT(skipped, 0) << "the killed run kept nothing";
+  EXPECT_EQ(done + skipped, 400);
+  status = runCommand(cli("session status " + q(session)));
+  EXPECT_NE(status.output.find("400 sentence(s), 29998 frames"), std::string::npos) << status.output;
+  EXPECT_NE(status.output.find("import       400 done     0 failed     0 pending"), std::string::npos) << status.output;
+  r = runCommand(cli("session status " + q(dir / "nosession")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("not a session folder"), std::string::npos);
 }
