@@ -134,6 +134,22 @@ TEST(VideoReader, RealGridClipsAreFrameExact) {
   EXPECT_EQ(checked, 16);
 }
 
+TEST(VideoReader, OtherGridSpeakersAreFrameExact) {
+  THEAD_REQUIRE_SHARED_DATA(dir, "grid/other-speakers");
+  TempDir idx;
+  int checked = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".mpg") continue;
+    auto seq = VideoReader::open(e.path(), {idx.path()});
+    EXPECT_GT(seq->frameCount(), 50) << e.path();
+    auto reference = sequentialFrames(*seq);
+    auto rnd = VideoReader::open(e.path(), {idx.path()});
+    expectRandomAccessMatches(*rnd, reference, 11);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4);
+}
+
 TEST(VideoReader, TruncatedClipReadsWhatIsThereAndSaysWhereItEnds) {
   THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1/bbaf2n.mpg");
   TempDir dir;
