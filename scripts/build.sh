@@ -5,5 +5,7 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${THEAD_BUILD_DIR:-$root/build}"
 jobs="${THEAD_JOBS:-$(nproc)}"
+# CI builds a fresh clone in a new folder each time: let ccache hit across folders.
+export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE="${THEAD_BUILD_TYPE:-RelWithDebInfo}" "$@"
 cmake --build "$build" -j "$jobs"

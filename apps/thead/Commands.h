@@ -16,5 +16,6 @@ void addPhoneticsCommands(CLI::App& app, CommandRun& run);
 void addDemoCommand(CLI::App& app, CommandRun& run);
 void addMediaCommands(CLI::App& app, CommandRun& run);
 void addSessionCommands(CLI::App& app, CommandRun& run);
+void addSpeechCommands(CLI::App& app, CommandRun& run);
 
 }  // namespace thead::app

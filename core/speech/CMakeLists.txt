@@ -1,0 +1,16 @@
+# core/speech: text-to-speech through Flite's C API (phone timings, syllables, stress, ToBI
+# events), and the text markup of pauses and expressions. Flite ships no pkg-config or CMake
+# file: link its libraries by name.
+find_path(FLITE_INCLUDE_DIR flite/flite.h REQUIRED)
+find_library(FLITE_LIB flite REQUIRED)
+set(flite_libs)
+foreach(lib flite_cmu_us_kal16 flite_cmu_us_slt flite_cmu_us_rms flite_cmu_us_awb flite_usenglish flite_cmulex)
+  find_library(${lib}_path ${lib} REQUIRED)
+  list(APPEND flite_libs ${${lib}_path})
+endforeach()
+
+thead_core_library(speech
+  SOURCES src/Markup.cpp src/Tts.cpp
+  PUBLIC_DEPS thead::base thead::labels thead::phonetics thead::media
+  PRIVATE_DEPS ${flite_libs} ${FLITE_LIB} m)
+target_include_directories(thead_speech SYSTEM PRIVATE ${FLITE_INCLUDE_DIR})
