@@ -5,3 +5,6 @@ target_link_libraries(thead_bench PRIVATE thead::labels thead::phonetics thead::
 add_executable(media_bench MediaBench.cpp)
 target_link_libraries(media_bench PRIVATE thead::media benchmark::benchmark)
 target_compile_definitions(media_bench PRIVATE THEAD_SHARED_DATA_DIR="${THEAD_SHARED_DATA_DIR}")
+
+add_executable(speech_bench SpeechBench.cpp)
+target_link_libraries(speech_bench PRIVATE thead::speech benchmark::benchmark)

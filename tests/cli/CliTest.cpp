@@ -20,7 +20,7 @@ size_t lineCount(const std::string& s) { return std::count(s.begin(), s.end(), '
 
 TEST(Cli, EveryCommandHasHelp) {
   for (const char* cmd : {"convert", "coverage", "phonemes", "visemes", "transcribe", "demo", "probe", "frame",
-                          "session import", "session status"}) {
+                          "session import", "session status", "tts"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -173,4 +173,45 @@ TEST(Cli, GridImportSurvivesAKillAndResumes) {
   r = runCommand(cli("session status " + q(dir / "nosession")));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("not a session folder"), std::string::npos);
+}
+
+TEST(Cli, TtsWritesAudioPhonemesAndTextGridThatAgree) {
+  TempDir dir;
+  auto r = runCommand(cli("tts 'The Duke did a good job, \\!si=250 I think.' -o " + q(dir / "a.wav") + " --phonemes " +
+                          q(dir / "a.phn") + " --textgrid " + q(dir / "a.TextGrid") + " --voice slt"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto phn = thead::core::readLabels(dir / "a.phn");
+  auto tg = thead::core::readLabels(dir / "a.TextGrid");
+  ASSERT_NE(tg.findTier("tones"), nullptr);
+  ASSERT_NE(tg.findTier("events"), nullptr);
+  EXPECT_EQ(tg.findTier("events")->points.at(0).text, "\\!si=250");
+  // The thesis file keeps 6 decimals; the WAV has whole samples.
+  EXPECT_NEAR(phn.extent.end.count(), tg.extent.end.count(), 1e-6);
+  if (runCommand("command -v ffprobe").status == 0) {
+    auto d = runCommand("ffprobe -v error -show_entries format=duration -of csv=p=0 " + q(dir / "a.wav"));
+    EXPECT_NEAR(std::stod(d.output), tg.extent.end.count(), 1.0 / 16000 + 1e-6);
+  }
+  if (runCommand("command -v praat").status == 0) {
+    auto p = runCommand("praat --run " + q(thead::test::sourceDir() / "tests/data/print-textgrid.praat") + " " +
+                        q(dir / "a.TextGrid"));
+    EXPECT_EQ(p.status, 0) << p.output;
+    EXPECT_NE(p.output.find("tier tones point"), std::string::npos) << p.output;
+  }
+}
+
+TEST(Cli, TtsFailuresLeaveNoFiles) {
+  TempDir dir;
+  auto r = runCommand(cli("tts 'Hello \\!si=abc there' -o " + q(dir / "b.wav") + " --phonemes " + q(dir / "b.phn")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(lineCount(r.output), 1u) << r.output;
+  EXPECT_NE(r.output.find("malformed marker \"\\!si=abc\""), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "b.wav"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "b.phn"));
+  r = runCommand(cli("tts hello --voice robot -o " + q(dir / "c.wav")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("kal16, slt, rms, awb"), std::string::npos);
+  r = runCommand(cli("tts '...' -o " + q(dir / "d.wav")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("nothing to say"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir / "d.wav"));
 }

@@ -59,15 +59,16 @@ struct Seg {
   Seconds begin, end;
 };
 
-/// Shifts every item at or after t by d.
-void shiftFrom(LabelTimeline& tl, Seconds t, Seconds d) {
+/// Shifts every item at or after t (give or take eps: Flite's times are floats) by d.
+void shiftFrom(LabelTimeline& tl, Seconds t, Seconds d, Seconds eps) {
   for (auto& tier : tl.tiers) {
     for (auto& iv : tier.intervals) {
-      if (iv.range.begin >= t) iv.range.begin += d;
-      if (iv.range.end > t || (iv.range.end >= t && iv.range.begin >= t)) iv.range.end += d;
+      bool beginAfter = iv.range.begin >= t - eps;
+      if (beginAfter) iv.range.begin += d;
+      if (beginAfter || iv.range.end > t + eps) iv.range.end += d;
     }
     for (auto& p : tier.points)
-      if (p.time >= t) p.time += d;
+      if (p.time >= t - eps) p.time += d;
   }
   tl.extent.end += d;
 }
@@ -169,15 +170,24 @@ TtsResult synthesize(std::string_view text, const TtsOptions& options) {
     }
     std::sort(tones.points.begin(), tones.points.end(),
               [](const LabelPoint& a, const LabelPoint& b) { return a.time < b.time; });
-    // Phrase breaks.
+    // Phrase breaks: Flite names phrases B (minor) and BB (major); the utterance's last phrase
+    // always ends an intonational phrase (ToBI break 4). When Flite predicts no boundary tone
+    // there, we add the usual one: H-H% after a question mark, L-L% otherwise.
     for (const cst_item* ph = relation_head(utt_relation(utt.get(), "Phrase")); ph; ph = item_next(ph)) {
+      bool last = item_next(ph) == nullptr;
       const cst_item* lastWord = item_last_daughter(ph);
       if (!lastWord) continue;
       const cst_item* w = item_as(lastWord, "SylStructure");
       const cst_item* syl = w ? item_last_daughter(w) : nullptr;
       const cst_item* seg = syl ? item_last_daughter(syl) : nullptr;
       if (!seg) continue;
-      breaks.points.push_back({segTimes(seg).end, feat(ph, "name") == "BB" ? "4" : "3"});
+      Seconds end = segTimes(seg).end;
+      breaks.points.push_back({end, (last || feat(ph, "name") == "BB") ? "4" : "3"});
+      if (last && feat(syl, "endtone").empty()) {
+        const cst_item* tok = relation_tail(utt_relation(utt.get(), "Token"));
+        std::string punc = tok ? feat(tok, "punc") : std::string();
+        tones.points.push_back({end, punc.find('?') != std::string::npos ? "H-H%" : "L-L%"});
+      }
     }
     // Token starts, for placing markers.
     for (const cst_item* t = relation_head(utt_relation(utt.get(), "Token")); t; t = item_next(t)) {
@@ -223,15 +233,15 @@ TtsResult synthesize(std::string_view text, const TtsOptions& options) {
     int64_t n = std::llround(pause->duration.count() * audio.sampleRate);
     audio.samples.insert(audio.samples.begin() + at, static_cast<size_t>(n), 0.0f);
     Seconds d(static_cast<double>(n) / audio.sampleRate);
-    t = Seconds(static_cast<double>(at) / audio.sampleRate);
-    shiftFrom(tl, t, d);
+    const Seconds eps(0.5 / audio.sampleRate);
+    shiftFrom(tl, t, d, eps);
     for (size_t j = i + 1; j < timed.size(); ++j) timed[j].time += d;
     // The inserted time is silence in the phone tier.
     Tier& phones = tl.tiers[0];
     auto it = std::find_if(phones.intervals.begin(), phones.intervals.end(),
-                           [&](const LabelInterval& iv) { return iv.range.begin >= t; });
+                           [&](const LabelInterval& iv) { return iv.range.begin >= t - eps; });
     bool merged = false;
-    if (it != phones.intervals.begin() && std::prev(it)->text == "sil" && std::prev(it)->range.end >= t - Seconds(1e-9)) {
+    if (it != phones.intervals.begin() && std::prev(it)->text == "sil" && std::prev(it)->range.end >= t - eps) {
       std::prev(it)->range.end = std::max(std::prev(it)->range.end, t + d);  // a pause already there grows
       merged = true;
       if (it != phones.intervals.end() && it->text == "sil") {  // and meets the one after it
@@ -240,7 +250,7 @@ TtsResult synthesize(std::string_view text, const TtsOptions& options) {
       }
     }
     if (!merged) {
-      if (it != phones.intervals.begin() && std::prev(it)->range.end > t) std::prev(it)->range.end = t;
+      if (it != phones.intervals.begin() && std::prev(it)->range.end > t + eps) std::prev(it)->range.end = t;
       if (it != phones.intervals.end() && it->text == "sil") it->range.begin = t;
       else phones.intervals.insert(it, {{t, t + d}, "sil"});
     }

@@ -1,0 +1,26 @@
+// TTS speed per voice, as a fraction of real time (goal: <= 0.05 on one core).
+#include <benchmark/benchmark.h>
+
+#include "thead/speech/Tts.h"
+
+using namespace thead::core;
+
+static void BM_Tts(benchmark::State& state) {
+  TtsOptions o;
+  o.voice = static_cast<TtsVoice>(state.range(0));
+  const char* text =
+      "The automated newscaster periodically checks the Internet for news updates. After downloading headlines "
+      "and summaries, it builds a web site with a talking head that reads them aloud.";
+  double audio = 0, cpu = 0;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    TtsResult r = synthesize(text, o);
+    cpu += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    audio += r.audio.duration().count();
+  }
+  state.counters["real_time_factor"] = cpu / audio;
+  state.SetLabel(std::string(ttsVoiceName(o.voice)));
+}
+BENCHMARK(BM_Tts)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
