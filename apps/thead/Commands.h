@@ -17,5 +17,6 @@ void addDemoCommand(CLI::App& app, CommandRun& run);
 void addMediaCommands(CLI::App& app, CommandRun& run);
 void addSessionCommands(CLI::App& app, CommandRun& run);
 void addSpeechCommands(CLI::App& app, CommandRun& run);
+void addAlignCommands(CLI::App& app, CommandRun& run);
 
 }  // namespace thead::app

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   thead::app::addMediaCommands(app, run);
   thead::app::addSessionCommands(app, run);
   thead::app::addSpeechCommands(app, run);
+  thead::app::addAlignCommands(app, run);
   thead::app::addDemoCommand(app, run);
   try {
     app.parse(argc, argv);

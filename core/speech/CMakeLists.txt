@@ -9,8 +9,18 @@ foreach(lib flite_cmu_us_kal16 flite_cmu_us_slt flite_cmu_us_rms flite_cmu_us_aw
   list(APPEND flite_libs ${${lib}_path})
 endforeach()
 
+find_package(PkgConfig REQUIRED)
+# Debian's pocketsphinx.pc names include folders that do not exist: keep those that do.
+pkg_check_modules(POCKETSPHINX REQUIRED pocketsphinx)
+set(pocketsphinx_includes)
+foreach(dir ${POCKETSPHINX_INCLUDE_DIRS})
+  if(EXISTS ${dir})
+    list(APPEND pocketsphinx_includes ${dir})
+  endif()
+endforeach()
+
 thead_core_library(speech
-  SOURCES src/Markup.cpp src/Tts.cpp
-  PUBLIC_DEPS thead::base thead::labels thead::phonetics thead::media
-  PRIVATE_DEPS ${flite_libs} ${FLITE_LIB} m)
-target_include_directories(thead_speech SYSTEM PRIVATE ${FLITE_INCLUDE_DIR})
+  SOURCES src/Markup.cpp src/Tts.cpp src/Aligner.cpp src/AlignmentEvaluation.cpp src/BoundaryRefiner.cpp
+  PUBLIC_DEPS thead::base thead::labels thead::phonetics thead::media opencv_core
+  PRIVATE_DEPS ${POCKETSPHINX_LIBRARIES} ${flite_libs} ${FLITE_LIB} m)
+target_include_directories(thead_speech SYSTEM PRIVATE ${FLITE_INCLUDE_DIR} ${pocketsphinx_includes})

@@ -1,6 +1,7 @@
 #include "thead/phonetics/PhoneSet.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 
 #include "thead/base/Text.h"
@@ -123,7 +124,17 @@ PhoneSet guessPhoneSet(const Tier& phones) {
   return PhoneSet::Thesis;
 }
 
-ThesisPhoneTier toThesisPhones(const Tier& phones, PhoneSet from) {
+namespace {
+/// The DARPAbet name of the diphthong two units stand for.
+std::string diphthongName(const std::array<Phoneme, 2>& u) {
+  for (const char* d : {"aw", "ay", "ey", "oy", "el", "en", "em", "er"})
+    if (auto s = splitDiphthong(d); s && (*s)[0] == u[0] && (*s)[1] == u[1]) return d;
+  if (u[0] == Phoneme::Ax && u[1] == Phoneme::Ng) return "en";  // TIMIT eng
+  return std::string(phonemeName(u[0])) + std::string(phonemeName(u[1]));
+}
+}  // namespace
+
+ThesisPhoneTier toThesisPhones(const Tier& phones, PhoneSet from, bool splitDiphthongs) {
   ThesisPhoneTier out{Tier::intervalTier(phones.name), {}};
   auto& dst = out.tier.intervals;
   auto push = [&](TimeRange r, std::string text) {
@@ -155,7 +166,9 @@ ThesisPhoneTier toThesisPhones(const Tier& phones, PhoneSet from) {
       push(src[i].range, std::string(phonemeName(m.units[0])));
       continue;
     }
-    if (m.units.size() == 2) {
+    if (m.units.size() == 2 && !splitDiphthongs) {
+      push(src[i].range, diphthongName({m.units[0], m.units[1]}));
+    } else if (m.units.size() == 2) {
       Seconds mid = src[i].range.center();
       push({src[i].range.begin, mid}, std::string(phonemeName(m.units[0])));
       push({mid, src[i].range.end}, std::string(phonemeName(m.units[1])));

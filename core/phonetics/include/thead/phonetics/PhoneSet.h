@@ -43,7 +43,9 @@ struct ThesisPhoneTier {
 
 /// Converts a phone tier to the thesis alphabet: diphthongs split at their midpoint, TIMIT
 /// closures joined to their release (a closure without a release becomes the stop), runs of
-/// silence merged into one interval.
-ThesisPhoneTier toThesisPhones(const Tier& phones, PhoneSet from);
+/// silence merged into one interval. With splitDiphthongs false, a diphthong stays one interval
+/// labelled with its DARPAbet name (aw ay ey oy er el en em), for comparing label files whose
+/// diphthong midpoints mean nothing.
+ThesisPhoneTier toThesisPhones(const Tier& phones, PhoneSet from, bool splitDiphthongs = true);
 
 }  // namespace thead::core

@@ -1,0 +1,146 @@
+// thead align AUDIO TRANSCRIPT -o OUT.phn [--textgrid OUT.TextGrid]
+// thead align-eval REF HYP   (files, or folders paired by file name)
+#include <chrono>
+#include <cstdio>
+
+#include "Commands.h"
+#include "thead/base/Error.h"
+#include "thead/base/Text.h"
+#include "thead/labels/LabelFormat.h"
+#include "thead/speech/Aligner.h"
+#include "thead/speech/AlignmentEvaluation.h"
+
+namespace thead::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct AlignArgs {
+  std::string audio, transcript, out, textgrid;
+  bool noRefineSilence = false, refineSpectral = false;
+};
+
+/// A transcript argument: a file's text if it names a file, else the text itself.
+std::string transcriptText(const std::string& arg) {
+  if (fs::is_regular_file(arg)) {
+    std::string t = core::readTextFile(arg).utf8;
+    // TIMIT .txt files start with "start end": drop leading numbers.
+    auto f = core::splitWhitespace(t);
+    if (f.size() > 2 && core::parseInt(f[0]) && core::parseInt(f[1])) t = t.substr(t.find(f[2]));
+    return t;
+  }
+  return arg;
+}
+
+int runAlign(const AlignArgs& a) {
+  core::AudioBuffer audio = core::decodeAudio(a.audio);
+  std::string text = transcriptText(a.transcript);
+  auto t0 = std::chrono::steady_clock::now();
+  core::AlignOptions ao;
+  ao.refineSilence = !a.noRefineSilence;
+  ao.refineSpectral = a.refineSpectral;
+  core::Aligner aligner(ao);
+  auto t1 = std::chrono::steady_clock::now();
+  core::AlignResult r = aligner.align(audio, text);
+  auto t2 = std::chrono::steady_clock::now();
+  core::LabelWriteOptions w;
+  core::writeLabels(r.timeline, a.out, w);
+  if (!a.textgrid.empty()) {
+    core::LabelWriteOptions tg;
+    tg.format = core::LabelFormat::TextGridLong;
+    core::writeLabels(r.timeline, a.textgrid, tg);
+  }
+  double secs = std::chrono::duration<double>(t2 - t1).count();
+  std::printf("%s: %zu phones, %zu words aligned in %.3f s (%.3f x real time; model loaded in %.2f s)\n",
+              a.out.c_str(), r.timeline.phones()->intervals.size(), r.timeline.words()->intervals.size(), secs,
+              secs / audio.duration().count(), std::chrono::duration<double>(t1 - t0).count());
+  if (!r.lettersToSound.empty()) {
+    std::string list;
+    for (const auto& wd : r.lettersToSound) list += " " + wd;
+    std::printf("pronounced by letter-to-sound:%s\n", list.c_str());
+  }
+  return 0;
+}
+
+core::PhoneSet phoneSetArg(const std::string& s, const core::Tier& tier) {
+  if (s.empty() || s == "auto") return core::guessPhoneSet(tier);
+  auto p = core::phoneSetFromName(s);
+  if (!p) throw core::DataError("unknown phone set \"" + s + "\" (thesis, cmu, flite, timit, auto)");
+  return *p;
+}
+
+const core::Tier& phonesOf(const core::LabelTimeline& tl, const fs::path& path) {
+  const core::Tier* t = tl.phones();
+  if (!t) throw core::DataError("no phone tier", core::ErrorContext::inFile(path));
+  return *t;
+}
+
+int runEval(const std::string& ref, const std::string& hyp, const std::string& refSet, const std::string& hypSet,
+            bool perFile) {
+  std::vector<std::pair<fs::path, fs::path>> pairs;
+  if (fs::is_directory(ref)) {
+    if (!fs::is_directory(hyp)) throw core::DataError("REF is a folder: HYP must be a folder too");
+    for (const auto& e : fs::recursive_directory_iterator(ref)) {
+      if (!e.is_regular_file() || (e.path().extension() != ".phn" && e.path().extension() != ".TextGrid")) continue;
+      fs::path rel = fs::relative(e.path(), ref);
+      for (const char* ext : {".phn", ".TextGrid"}) {
+        fs::path h = fs::path(hyp) / rel;
+        h.replace_extension(ext);
+        if (fs::exists(h)) {
+          pairs.push_back({e.path(), h});
+          break;
+        }
+      }
+    }
+    if (pairs.empty()) throw core::DataError("no label files in REF have a counterpart in HYP");
+  } else {
+    pairs.push_back({ref, hyp});
+  }
+  core::AlignmentEvaluation total;
+  for (const auto& [r, h] : pairs) {
+    core::LabelReadOptions ro;
+    if (r.extension() == ".phn" && core::detectFormat(r, core::readTextFile(r).utf8) == core::LabelFormat::TimitPhn)
+      ro.format = core::LabelFormat::TimitPhn;
+    core::LabelTimeline rt = core::readLabels(r, ro);
+    core::LabelTimeline ht = core::readLabels(h);
+    const core::Tier& rp = phonesOf(rt, r);
+    const core::Tier& hp = phonesOf(ht, h);
+    core::AlignmentEvaluation ev = core::evaluateAlignment(rp, phoneSetArg(refSet, rp), hp, phoneSetArg(hypSet, hp));
+    if (perFile && pairs.size() > 1)
+      std::printf("%s: %.1f%% within 20 ms (%zu boundaries)\n", r.string().c_str(), 100 * ev.all.within(0.020),
+                  ev.all.count());
+    total.add(ev);
+  }
+  if (pairs.size() > 1) std::printf("%zu file pairs\n", pairs.size());
+  std::printf("%s", total.report().c_str());
+  return 0;
+}
+
+}  // namespace
+
+void addAlignCommands(CLI::App& app, CommandRun& run) {
+  auto a = std::make_shared<AlignArgs>();
+  CLI::App* al = app.add_subcommand("align", "Align audio with its transcript: phone, word and syllable times");
+  al->add_option("AUDIO", a->audio, "any audio or video file FFmpeg decodes")->required();
+  al->add_option("TRANSCRIPT", a->transcript, "the words said: a text file, or the text itself")->required();
+  al->add_option("-o,--output", a->out, "label file to write (.phn = thesis phoneme file, .TextGrid, ...)")->required();
+  al->add_option("--textgrid", a->textgrid, "also write a Praat TextGrid");
+  al->add_flag("--no-refine-silence", a->noRefineSilence, "keep the decoder's speech/silence boundaries");
+  al->add_flag("--refine-spectral", a->refineSpectral, "move other boundaries to the nearest strong spectral change");
+  al->callback([a, &run] { run = [a] { return runAlign(*a); }; });
+
+  struct EvalArgs {
+    std::string ref, hyp, refSet, hypSet;
+    bool perFile = false;
+  };
+  auto e = std::make_shared<EvalArgs>();
+  CLI::App* ev = app.add_subcommand("align-eval", "Score an alignment against a reference: boundaries within 10/20/25 ms, closures");
+  ev->add_option("REF", e->ref, "reference labels (TIMIT .phn, TextGrid, thesis .phn), or a folder of them")->required();
+  ev->add_option("HYP", e->hyp, "aligned labels, or a folder with files of the same names")->required();
+  ev->add_option("--ref-phones", e->refSet, "phone set of REF: timit, cmu, flite, thesis, auto (default)");
+  ev->add_option("--hyp-phones", e->hypSet, "phone set of HYP (default auto)");
+  ev->add_flag("--per-file", e->perFile, "also print each file's score");
+  ev->callback([e, &run] { run = [e] { return runEval(e->ref, e->hyp, e->refSet, e->hypSet, e->perFile); }; });
+}
+
+}  // namespace thead::app

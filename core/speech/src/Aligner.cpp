@@ -1,0 +1,258 @@
+#include "thead/speech/Aligner.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "thead/base/Error.h"
+#include "thead/base/Text.h"
+#include "thead/phonetics/Lexicon.h"
+#include "thead/phonetics/PhoneSet.h"
+#include "thead/phonetics/Syllabifier.h"
+#include "BoundaryRefiner.h"
+
+extern "C" {
+#include <pocketsphinx.h>
+#include <flite/flite.h>
+cst_lexicon* cmu_lex_init(void);
+}
+
+namespace thead::core {
+namespace {
+
+constexpr double kFrame = 0.01;  // PocketSphinx frames: 10 ms
+
+using CmuPron = std::vector<std::string>;  // CMU phones, upper case, no stress
+
+/// CMUdict with its own phone names (the decoder's units).
+const std::map<std::string, std::vector<CmuPron>>& rawCmudict(const std::filesystem::path& path) {
+  static std::mutex m;
+  static std::map<std::filesystem::path, std::map<std::string, std::vector<CmuPron>>> cache;
+  std::lock_guard<std::mutex> lock(m);
+  auto it = cache.find(path);
+  if (it != cache.end()) return it->second;
+  auto& dict = cache[path];
+  const std::string text = readTextFile(path).utf8;  // alive while the lines refer to it
+  for (std::string_view line : splitLines(text)) {
+    auto f = splitWhitespace(line);
+    if (f.size() < 2) continue;
+    std::string_view word = f[0];
+    if (auto p = word.find('('); p != std::string_view::npos && p > 0) word = word.substr(0, p);
+    CmuPron pron;
+    for (size_t k = 1; k < f.size() && f[k][0] != '#'; ++k) {
+      std::string ph(f[k]);
+      while (!ph.empty() && std::isdigit(static_cast<unsigned char>(ph.back()))) ph.pop_back();
+      pron.push_back(ph);
+    }
+    dict[toLowerAscii(word)].push_back(std::move(pron));
+  }
+  return dict;
+}
+
+/// Flite's letter-to-sound (cmulex), in CMU phones.
+CmuPron lettersToSound(const std::string& word) {
+  static std::mutex m;
+  std::lock_guard<std::mutex> lock(m);
+  static cst_lexicon* lex = nullptr;
+  if (!lex) {
+    flite_init();
+    lex = cmu_lex_init();
+  }
+  CmuPron pron;
+  cst_val* phones = lex_lookup(lex, word.c_str(), nullptr, nullptr);
+  for (const cst_val* v = phones; v; v = val_cdr(v)) {
+    std::string ph = val_string(val_car(v));
+    while (!ph.empty() && std::isdigit(static_cast<unsigned char>(ph.back()))) ph.pop_back();
+    for (char& c : ph) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    if (ph == "AX") ph = "AH";
+    if (ph == "PAU" || ph.empty()) continue;
+    pron.push_back(ph);
+  }
+  delete_val(phones);
+  return pron;
+}
+
+std::string lowerWord(std::string w) {
+  w = normalizeWord(w);
+  // CMUdict spells possessives and contractions with the apostrophe; strip other punctuation.
+  return w;
+}
+
+}  // namespace
+
+bool AlignOptions::isValid(std::string* why) const {
+  if (maxPronunciations < 1) {
+    if (why) *why = "maxPronunciations must be at least 1";
+    return false;
+  }
+  return true;
+}
+
+struct Aligner::Impl {
+  AlignOptions options;
+  cmd_ln_t* config = nullptr;
+  ps_decoder_t* ps = nullptr;
+  std::set<std::string> added;  // phone-words already in the decoder's dictionary
+
+  ~Impl() {
+    if (ps) ps_free(ps);
+    if (config) cmd_ln_free_r(config);
+  }
+
+  /// The token for phone `ph` of word number `w`: unique, so the result tells which is which.
+  std::string token(size_t w, const std::string& ph) {
+    std::string t = "w" + std::to_string(w) + "_" + toLowerAscii(ph);
+    if (added.insert(t).second) ps_add_word(ps, t.c_str(), ph.c_str(), FALSE);
+    return t;
+  }
+};
+
+Aligner::Aligner(const AlignOptions& options) : impl_(std::make_unique<Impl>()) {
+  std::string why;
+  if (!options.isValid(&why)) throw DataError(why);
+  if (!std::filesystem::exists(options.acousticModel / "mdef"))
+    throw IoError("PocketSphinx acoustic model not found (install pocketsphinx-en-us)",
+                  ErrorContext::inFile(options.acousticModel));
+  if (!std::filesystem::exists(options.dictionary))
+    throw IoError("pronunciation dictionary not found", ErrorContext::inFile(options.dictionary));
+  impl_->options = options;
+  char beam[32], wbeam[32];
+  std::snprintf(beam, sizeof beam, "%g", options.beam);
+  std::snprintf(wbeam, sizeof wbeam, "%g", options.wordBeam);
+  impl_->config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", options.acousticModel.c_str(), "-dict",
+                              options.dictionary.c_str(), "-logfn", "/dev/null", "-beam", beam, "-pbeam", beam,
+                              "-wbeam", wbeam, "-fsgusefiller", "no", "-bestpath", "no", "-remove_noise", "no",
+                              "-remove_silence", "no", nullptr);
+  if (!impl_->config) throw DataError("PocketSphinx rejected its configuration");
+  impl_->ps = ps_init(impl_->config);
+  if (!impl_->ps) throw DataError("PocketSphinx could not load its model", ErrorContext::inFile(options.acousticModel));
+  ps_add_word(impl_->ps, "sp", "SIL", FALSE);
+}
+
+Aligner::~Aligner() = default;
+
+AlignResult Aligner::align(const AudioBuffer& input, std::string_view transcript) {
+  Impl& m = *impl_;
+  AlignResult result;
+  AudioBuffer audio = resample(input, 16000, 1);
+  if (audio.frameCount() == 0) throw DataError("the audio is empty");
+  double peak = 0;
+  for (float s : audio.samples) peak = std::max(peak, std::abs(static_cast<double>(s)));
+  if (peak < 1e-4) throw DataError("the audio is silent");
+
+  // Words and their pronunciations.
+  std::vector<std::string> words = tokenizeWords(transcript);
+  if (words.empty()) throw DataError("the transcript has no words");
+  const auto& dict = rawCmudict(m.options.dictionary);
+  std::vector<std::vector<CmuPron>> prons;
+  size_t minPhones = 0;
+  for (const auto& w : words) {
+    std::string key = lowerWord(w);
+    std::vector<CmuPron> ps;
+    if (auto it = dict.find(key); it != dict.end()) ps = it->second;
+    if (ps.empty()) {
+      CmuPron lts = lettersToSound(key);
+      if (lts.empty()) throw DataError("cannot pronounce the word \"" + w + "\"");
+      ps.push_back(lts);
+      result.lettersToSound.push_back(w);
+    }
+    if (static_cast<int>(ps.size()) > m.options.maxPronunciations) ps.resize(m.options.maxPronunciations);
+    size_t shortest = ps.front().size();
+    for (const auto& p : ps) shortest = std::min(shortest, p.size());
+    minPhones += shortest;
+    prons.push_back(std::move(ps));
+  }
+  double needed = minPhones * std::max(m.options.minPhoneSeconds, 3 * kFrame);  // 3 HMM states a phone
+  if (audio.duration().count() < needed)
+    throw DataError("the audio (" + formatSeconds(audio.duration().count()) + " s) is too short for the transcript (" +
+                    std::to_string(minPhones) + " phones need at least " + formatSeconds(needed) + " s)");
+
+  // The grammar: [sp] word1 [sp] word2 ... [sp], each word an alternation of its pronunciations.
+  std::string sil = m.options.optionalSilence ? " [ sp ]" : "";
+  std::string body = "[ sp ]";
+  for (size_t i = 0; i < prons.size(); ++i) {
+    body += " (";
+    for (size_t k = 0; k < prons[i].size(); ++k) {
+      body += k ? " | (" : " (";
+      for (const auto& ph : prons[i][k]) body += " " + m.token(i, ph);
+      body += " )";
+    }
+    body += " )";
+    body += i + 1 < prons.size() ? sil : std::string(" [ sp ]");
+  }
+  ps_add_word(m.ps, "sp", "SIL", TRUE);  // refresh the search with the words added
+  std::string jsgf = "#JSGF V1.0;\ngrammar align;\npublic <s> = " + body + " ;\n";
+  if (ps_set_jsgf_string(m.ps, "align", jsgf.c_str()) < 0 || ps_set_search(m.ps, "align") < 0)
+    throw DataError("PocketSphinx rejected the alignment grammar");
+
+  std::vector<int16_t> pcm(audio.samples.size());
+  for (size_t i = 0; i < pcm.size(); ++i)
+    pcm[i] = static_cast<int16_t>(std::clamp(std::lround(audio.samples[i] * 32767.0f), -32768L, 32767L));
+  ps_start_utt(m.ps);
+  ps_process_raw(m.ps, pcm.data(), pcm.size(), FALSE, TRUE);
+  ps_end_utt(m.ps);
+
+  // Read the path back: phone tokens "w{i}_{ph}" and "sp", in order, each with its word.
+  Tier phones = Tier::intervalTier(std::string(tier_names::kPhones));
+  std::vector<long> owner;  // word index of each phone, -1 for silence
+  const double shift = m.options.boundaryShiftSeconds;
+  for (ps_seg_t* seg = ps_seg_iter(m.ps); seg; seg = ps_seg_next(seg)) {
+    std::string w = ps_seg_word(seg);
+    int sf = 0, ef = 0;
+    ps_seg_frames(seg, &sf, &ef);
+    TimeRange r{Seconds(sf == 0 ? 0.0 : sf * kFrame + shift), Seconds((ef + 1) * kFrame + shift)};
+    if (!phones.intervals.empty()) r.begin = phones.intervals.back().range.end;  // contiguous
+    if (r.duration().count() <= 0) continue;
+    size_t us = w.find('_');
+    if (w[0] == 'w' && us != std::string::npos) {
+      phones.intervals.push_back({r, w.substr(us + 1)});
+      owner.push_back(std::stol(w.substr(1, us - 1)));
+    } else {
+      phones.intervals.push_back({r, "sil"});
+      owner.push_back(-1);
+    }
+  }
+  if (std::none_of(owner.begin(), owner.end(), [](long o) { return o >= 0; }))
+    throw DataError("no alignment found (does the transcript match the audio?)");
+  // The end of the audio is silence where the path stops short of it.
+  Seconds end = audio.duration();
+  if (phones.intervals.back().range.end < end) {
+    if (phones.intervals.back().text == "sil") {
+      phones.intervals.back().range.end = end;
+    } else {
+      phones.intervals.push_back({{phones.intervals.back().range.end, end}, "sil"});
+      owner.push_back(-1);
+    }
+  }
+  phones.intervals.back().range.end = end;
+  // Refine on the signal, then words from their phones.
+  detail::RefineOptions ro;
+  ro.silence = m.options.refineSilence;
+  ro.spectral = m.options.refineSpectral;
+  if (ro.silence || ro.spectral) detail::refineBoundaries(phones, audio, ro);
+  Tier wordTier = Tier::intervalTier(std::string(tier_names::kWords));
+  for (size_t i = 0; i < phones.intervals.size();) {
+    long wi = owner[i];
+    if (wi < 0) {
+      ++i;
+      continue;
+    }
+    TimeRange r = phones.intervals[i].range;
+    while (i < phones.intervals.size() && owner[i] == wi) r.end = phones.intervals[i++].range.end;
+    if (static_cast<size_t>(wi) < words.size()) wordTier.intervals.push_back({r, words[wi]});
+  }
+  if (wordTier.intervals.size() != words.size())
+    throw DataError("the alignment lost words (found " + std::to_string(wordTier.intervals.size()) + " of " +
+                    std::to_string(words.size()) + ")");
+  ThesisPhoneTier mapped = toThesisPhones(phones, PhoneSet::Cmu);
+  result.timeline.extent = {Seconds(0.0), end};
+  Tier syl = syllabifyTier(mapped.tier, wordTier, PhoneSet::Thesis);
+  result.timeline.tiers = {mapped.tier, syl, wordTier};
+  if (auto p = result.timeline.problem()) throw DataError("internal: inconsistent alignment: " + *p);
+  return result;
+}
+
+}  // namespace thead::core
