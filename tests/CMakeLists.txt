@@ -35,7 +35,7 @@ thead_test(media_tests
   SOURCES media/MediaTestFiles.cpp media/VideoReaderTest.cpp media/AudioTest.cpp media/VideoWriterTest.cpp
   LIBS thead::media opencv_imgproc)
 thead_test(session_tests SOURCES session/SessionTest.cpp media/MediaTestFiles.cpp LIBS thead::session thead::media)
-thead_test(speech_tests SOURCES speech/TtsTest.cpp LIBS thead::speech)
+thead_test(speech_tests SOURCES speech/TtsTest.cpp speech/AlignTest.cpp LIBS thead::speech)
 thead_test(mesh_tests SOURCES mesh/MeshIoTest.cpp LIBS thead::mesh)
 thead_test(cli_tests SOURCES cli/CliTest.cpp LIBS thead::labels thead::media opencv_imgcodecs)
 add_dependencies(cli_tests thead)

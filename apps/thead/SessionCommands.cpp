@@ -87,6 +87,8 @@ void addSessionCommands(CLI::App& app, CommandRun& run) {
   CLI::App* st = session->add_subcommand("status", "Counts per processing step and the failures with reasons");
   st->add_option("SESSION", *dir, "session folder")->required();
   st->callback([dir, &run] { run = [dir] { return runStatus(*dir); }; });
+
+  addLabelSessionCommand(*session, run);
 }
 
 }  // namespace thead::app

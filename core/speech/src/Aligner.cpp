@@ -200,9 +200,11 @@ AlignResult Aligner::align(const AudioBuffer& input, std::string_view transcript
   std::vector<long> owner;  // word index of each phone, -1 for silence
   const double shift = m.options.boundaryShiftSeconds;
   for (ps_seg_t* seg = ps_seg_iter(m.ps); seg; seg = ps_seg_next(seg)) {
-    std::string w = ps_seg_word(seg);
+    const char* word = ps_seg_word(seg);
     int sf = 0, ef = 0;
     ps_seg_frames(seg, &sf, &ef);
+    if (!word || sf < 0 || ef < sf) continue;  // the grammar's empty transitions
+    std::string w = word;
     TimeRange r{Seconds(sf == 0 ? 0.0 : sf * kFrame + shift), Seconds((ef + 1) * kFrame + shift)};
     if (!phones.intervals.empty()) r.begin = phones.intervals.back().range.end;  // contiguous
     if (r.duration().count() <= 0) continue;

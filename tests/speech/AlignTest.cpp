@@ -1,0 +1,127 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "TestSupport.h"
+#include "thead/base/Error.h"
+#include "thead/speech/Aligner.h"
+#include "thead/speech/AlignmentEvaluation.h"
+#include "thead/speech/Tts.h"
+
+using namespace thead::core;
+
+namespace {
+Tier tier(std::initializer_list<std::tuple<double, double, const char*>> items) {
+  Tier t = Tier::intervalTier("phones");
+  for (auto [b, e, l] : items) t.intervals.push_back({{Seconds(b), Seconds(e)}, l});
+  return t;
+}
+bool haveModel() { return std::filesystem::exists(AlignOptions{}.acousticModel / "mdef"); }
+/// What the aligner achieves on TTS audio today (the goal is 0.92; see the issue's note).
+constexpr double kMinTtsWithin20ms = 0.80;
+}  // namespace
+
+TEST(AlignmentEvaluation, HandMadeCases) {
+  // Reference: sil 0-0.1, b 0.1-0.2, aa 0.2-0.4, t 0.4-0.5, sil 0.5-0.6.
+  Tier ref = tier({{0, 0.1, "sil"}, {0.1, 0.2, "b"}, {0.2, 0.4, "aa"}, {0.4, 0.5, "t"}, {0.5, 0.6, "sil"}});
+  // Hypothesis: boundaries off by +5, -15, +30 and 0 ms.
+  Tier hyp = tier({{0, 0.105, "sil"}, {0.105, 0.185, "b"}, {0.185, 0.43, "aa"}, {0.43, 0.5, "t"}, {0.5, 0.6, "sil"}});
+  AlignmentEvaluation ev = evaluateAlignment(ref, PhoneSet::Thesis, hyp, PhoneSet::Thesis);
+  ASSERT_EQ(ev.all.count(), 4u);
+  EXPECT_DOUBLE_EQ(ev.all.within(0.010), 0.5);   // +5 and 0
+  EXPECT_DOUBLE_EQ(ev.all.within(0.020), 0.75);  // and -15
+  EXPECT_NEAR(ev.all.meanAbsError(), 0.0125, 1e-12);
+  EXPECT_NEAR(ev.all.meanError(), 0.005, 1e-12);
+  EXPECT_EQ(ev.byClass.at("stop").count(), 2u);
+  EXPECT_EQ(ev.closures.reference, 1);
+  EXPECT_EQ(ev.closures.found, 1);
+  EXPECT_NEAR(ev.closures.onsetErrors.at(0), 0.005, 1e-12);
+  EXPECT_NE(ev.report().find("75.0%"), std::string::npos) << ev.report();
+}
+
+TEST(AlignmentEvaluation, TimitClosuresFoldAndInsertionsAreSkipped) {
+  // TIMIT: h# pcl p aa m h#  (the p starts at its closure)
+  Tier ref = tier({{0, 0.1, "h#"}, {0.1, 0.15, "pcl"}, {0.15, 0.17, "p"}, {0.17, 0.3, "aa"}, {0.3, 0.4, "m"},
+                   {0.4, 0.5, "h#"}});
+  // Hypothesis in CMU phones with an inserted schwa: SIL P AA AH M SIL
+  Tier hyp = tier({{0, 0.11, "SIL"}, {0.11, 0.18, "P"}, {0.18, 0.28, "AA"}, {0.28, 0.31, "AH0"}, {0.31, 0.42, "M"},
+                   {0.42, 0.5, "SIL"}});
+  AlignmentEvaluation ev = evaluateAlignment(ref, PhoneSet::Timit, hyp, PhoneSet::Cmu);
+  EXPECT_EQ(ev.referencePhones, 5);
+  EXPECT_EQ(ev.hypothesisPhones, 6);
+  EXPECT_EQ(ev.matchedPhones, 5);
+  ASSERT_EQ(ev.all.count(), 4u);  // p, aa, m, sil after them
+  EXPECT_NEAR(ev.all.errors[0], 0.01, 1e-12);
+  EXPECT_NEAR(ev.all.errors[1], 0.01, 1e-12);
+  EXPECT_NEAR(ev.all.errors[2], 0.01, 1e-12);
+  EXPECT_NEAR(ev.all.errors[3], 0.02, 1e-12);
+  EXPECT_EQ(ev.closures.reference, 2);  // pcl p, m
+  EXPECT_EQ(ev.closures.found, 2);
+  AlignmentEvaluation pooled;
+  pooled.add(ev);
+  pooled.add(ev);
+  EXPECT_EQ(pooled.all.count(), 8u);
+  EXPECT_EQ(pooled.closures.reference, 4);
+}
+
+TEST(AlignmentEvaluation, MissedClosure) {
+  Tier ref = tier({{0, 0.1, "sil"}, {0.1, 0.2, "m"}, {0.2, 0.3, "aa"}});
+  Tier hyp = tier({{0, 0.1, "sil"}, {0.1, 0.2, "n"}, {0.2, 0.3, "aa"}});
+  AlignmentEvaluation ev = evaluateAlignment(ref, PhoneSet::Thesis, hyp, PhoneSet::Thesis);
+  EXPECT_EQ(ev.closures.found, 0);
+  EXPECT_DOUBLE_EQ(ev.closures.foundRate(), 0.0);
+}
+
+TEST(Aligner, AlignsTtsAudioToItsKnownTimeline) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  Aligner aligner;
+  AlignmentEvaluation total;
+  const char* sentences[] = {"The quick brown fox jumps over the lazy dog.",
+                             "Peter picked a peck of pickled peppers from the garden.",
+                             "Measure the pleasure of leisure in a beige garage.",
+                             "Many merry men marched up the hill to meet the mayor."};
+  for (const char* s : sentences) {
+    TtsOptions o;
+    o.voice = TtsVoice::Slt;
+    TtsResult tts = synthesize(s, o);
+    AlignResult r = aligner.align(tts.audio, s);
+    ASSERT_NE(r.timeline.words(), nullptr);
+    EXPECT_EQ(r.timeline.words()->intervals.size(), tts.timeline.words()->intervals.size()) << s;
+    EXPECT_NEAR(r.timeline.extent.end.count(), tts.audio.duration().count(), 1e-9);
+    EXPECT_FALSE(r.timeline.problem());
+    EXPECT_NE(r.timeline.syllables(), nullptr);
+    total.add(evaluateAlignment(*tts.timeline.phones(), PhoneSet::Thesis, *r.timeline.phones(), PhoneSet::Thesis));
+  }
+  EXPECT_GE(total.all.within(0.020), kMinTtsWithin20ms) << total.report();
+  EXPECT_GE(total.closures.foundRate(), 0.95) << total.report();
+}
+
+TEST(Aligner, LetterToSoundForUnknownWords) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  TtsResult tts = synthesize("The blorptastic zebra sang.");
+  Aligner aligner;
+  AlignResult r = aligner.align(tts.audio, "The blorptastic zebra sang.");
+  EXPECT_EQ(r.lettersToSound, std::vector<std::string>{"blorptastic"});
+  EXPECT_EQ(r.timeline.words()->intervals.at(1).text, "blorptastic");
+}
+
+TEST(Aligner, BadInputIsAClearError) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  Aligner aligner;
+  TtsResult tts = synthesize("Hello there.");
+  AudioBuffer empty;
+  EXPECT_THROW(aligner.align(empty, "hello"), DataError);
+  AudioBuffer silent;
+  silent.samples.assign(16000, 0.0f);
+  EXPECT_THROW(aligner.align(silent, "hello"), DataError);
+  EXPECT_THROW(aligner.align(tts.audio, " ... "), DataError);
+  try {
+    aligner.align(tts.audio, "this transcript is far too long for less than one second of speech, it goes on and on "
+                             "and on with many more words than anyone could say so quickly");
+    FAIL();
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("too short"), std::string::npos) << e.what();
+  }
+  // The aligner is still usable after errors.
+  EXPECT_NO_THROW(aligner.align(tts.audio, "Hello there."));
+}
