@@ -1,6 +1,8 @@
 // TTS speed per voice, as a fraction of real time (goal: <= 0.05 on one core).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+
 #include "thead/speech/Tts.h"
 
 using namespace thead::core;
@@ -22,5 +24,27 @@ static void BM_Tts(benchmark::State& state) {
   state.SetLabel(std::string(ttsVoiceName(o.voice)));
 }
 BENCHMARK(BM_Tts)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+
+
+// Alignment speed with a loaded aligner (the model is loaded once per job), as a fraction of
+// real time on one core (goal: <= 0.05).
+#include "thead/speech/Aligner.h"
+
+static void BM_Align(benchmark::State& state) {
+  const char* text = "Peter picked a peck of pickled peppers from the garden, and the quick brown fox jumped over it.";
+  TtsOptions o;
+  o.voice = TtsVoice::Slt;
+  TtsResult tts = synthesize(text, o);
+  Aligner aligner;
+  double cpu = 0, audio = 0;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(aligner.align(tts.audio, text));
+    cpu += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    audio += tts.audio.duration().count();
+  }
+  state.counters["real_time_factor"] = cpu / audio;
+}
+BENCHMARK(BM_Align)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

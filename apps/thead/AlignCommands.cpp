@@ -22,7 +22,8 @@ struct AlignArgs {
 
 /// A transcript argument: a file's text if it names a file, else the text itself.
 std::string transcriptText(const std::string& arg) {
-  if (fs::is_regular_file(arg)) {
+  std::error_code ec;  // a long text is no file name: no error either
+  if (arg.size() < 4096 && fs::is_regular_file(arg, ec)) {
     std::string t = core::readTextFile(arg).utf8;
     // TIMIT .txt files start with "start end": drop leading numbers.
     auto f = core::splitWhitespace(t);

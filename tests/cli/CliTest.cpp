@@ -20,7 +20,7 @@ size_t lineCount(const std::string& s) { return std::count(s.begin(), s.end(), '
 
 TEST(Cli, EveryCommandHasHelp) {
   for (const char* cmd : {"convert", "coverage", "phonemes", "visemes", "transcribe", "demo", "probe", "frame",
-                          "session import", "session status", "tts"}) {
+                          "session import", "session status", "session label", "tts", "align", "align-eval"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -214,4 +214,39 @@ TEST(Cli, TtsFailuresLeaveNoFiles) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("nothing to say"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir / "d.wav"));
+}
+
+TEST(Cli, AlignAndEvaluate) {
+  if (!std::filesystem::exists("/usr/share/pocketsphinx/model/en-us/en-us/mdef"))
+    GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  TempDir dir;
+  const std::string text = "Five wise men wove thick woollen vests for the winter.";
+  auto r = runCommand(cli("tts '" + text + "' --voice awb -o " + q(dir / "a.wav") + " --textgrid " + q(dir / "ref.TextGrid")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  thead::core::writeTextFile(dir / "a.txt", text + "\n");
+  r = runCommand(cli("align " + q(dir / "a.wav") + " " + q(dir / "a.txt") + " -o " + q(dir / "a.phn") + " --textgrid " +
+                     q(dir / "a.TextGrid")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto phn = thead::core::readLabels(dir / "a.phn");
+  ASSERT_NE(phn.words(), nullptr);
+  EXPECT_EQ(phn.words()->intervals.size(), 10u);
+  r = runCommand(cli("align-eval " + q(dir / "ref.TextGrid") + " " + q(dir / "a.TextGrid")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("<=20ms"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bilabial closures"), std::string::npos) << r.output;
+  // Failures: no words, silent audio, audio far too short; no output file left behind.
+  r = runCommand(cli("align " + q(dir / "a.wav") + " ' ... ' -o " + q(dir / "x.phn")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("no words"), std::string::npos) << r.output;
+  r = runCommand("ffmpeg -v error -y -f lavfi -t 0.3 -i anullsrc=r=16000:cl=mono " + q(dir / "silent.wav"));
+  if (r.status == 0) {
+    r = runCommand(cli("align " + q(dir / "silent.wav") + " 'hello' -o " + q(dir / "y.phn")));
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.output.find("silent"), std::string::npos) << r.output;
+  }
+  r = runCommand(cli("align " + q(dir / "a.wav") + " '" + text + " " + text + " " + text + " " + text + " " + text +
+                     "' -o " + q(dir / "z.phn")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("too short"), std::string::npos) << r.output;
+  for (const char* f : {"x.phn", "y.phn", "z.phn"}) EXPECT_FALSE(std::filesystem::exists(dir / f)) << f;
 }

@@ -4,6 +4,7 @@
 
 #include "TestSupport.h"
 #include "thead/base/Error.h"
+#include "thead/base/Text.h"
 #include "thead/speech/Aligner.h"
 #include "thead/speech/AlignmentEvaluation.h"
 #include "thead/speech/Tts.h"
@@ -124,4 +125,39 @@ TEST(Aligner, BadInputIsAClearError) {
   }
   // The aligner is still usable after errors.
   EXPECT_NO_THROW(aligner.align(tts.audio, "Hello there."));
+}
+
+#include "thead/labels/LabelFormat.h"
+#include "thead/media/Audio.h"
+
+namespace {
+/// What the aligner achieves on the 28 hand-labelled TIMIT sentences today (67.9%); the goal
+/// is 0.88 (see the note). Closures: 98% found, 64% of onsets within 20 ms.
+constexpr double kMinTimitWithin20ms = 0.65;
+constexpr double kMinClosuresFound = 0.95;
+constexpr double kMinClosureOnsetsWithin20ms = 0.60;
+}  // namespace
+
+TEST(Aligner, HandLabelledTimitSample) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  THEAD_REQUIRE_SHARED_DATA(dir, "timit-sample");
+  Aligner aligner;
+  AlignmentEvaluation total;
+  int files = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    if (e.path().extension() != ".wav") continue;
+    auto base = e.path();
+    base.replace_extension();
+    std::string txt = readTextFile(base.string() + ".txt").utf8;
+    auto f = splitWhitespace(txt);
+    std::string transcript = txt.substr(txt.find(f.at(2)));  // "start end sentence"
+    AlignResult r = aligner.align(decodeAudio(e.path()), transcript);
+    LabelTimeline ref = readLabels(base.string() + ".phn", {LabelFormat::TimitPhn});
+    total.add(evaluateAlignment(*ref.phones(), PhoneSet::Timit, *r.timeline.phones(), PhoneSet::Thesis));
+    ++files;
+  }
+  EXPECT_EQ(files, 28);
+  EXPECT_GE(total.all.within(0.020), kMinTimitWithin20ms) << total.report();
+  EXPECT_GE(total.closures.foundRate(), kMinClosuresFound) << total.report();
+  EXPECT_GE(total.closures.onsetWithin(0.020), kMinClosureOnsetsWithin20ms) << total.report();
 }
