@@ -18,6 +18,7 @@ namespace fs = std::filesystem;
 struct AlignArgs {
   std::string audio, transcript, out, textgrid;
   bool noRefineSilence = false, refineSpectral = false;
+  int frameRate = 200;
 };
 
 /// A transcript argument: a file's text if it names a file, else the text itself.
@@ -40,6 +41,7 @@ int runAlign(const AlignArgs& a) {
   core::AlignOptions ao;
   ao.refineSilence = !a.noRefineSilence;
   ao.refineSpectral = a.refineSpectral;
+  ao.framesPerSecond = a.frameRate;
   core::Aligner aligner(ao);
   auto t1 = std::chrono::steady_clock::now();
   core::AlignResult r = aligner.align(audio, text);
@@ -127,6 +129,8 @@ void addAlignCommands(CLI::App& app, CommandRun& run) {
   al->add_option("-o,--output", a->out, "label file to write (.phn = thesis phoneme file, .TextGrid, ...)")->required();
   al->add_option("--textgrid", a->textgrid, "also write a Praat TextGrid");
   al->add_flag("--no-refine-silence", a->noRefineSilence, "keep the decoder's speech/silence boundaries");
+  al->add_option("--frame-rate", a->frameRate, "decoder frames per second: 200 (default) or 100")
+      ->check(CLI::IsMember({100, 200}));
   al->add_flag("--refine-spectral", a->refineSpectral, "move other boundaries to the nearest strong spectral change");
   al->callback([a, &run] { run = [a] { return runAlign(*a); }; });
 

@@ -131,9 +131,9 @@ TEST(Aligner, BadInputIsAClearError) {
 #include "thead/media/Audio.h"
 
 namespace {
-/// What the aligner achieves on the 28 hand-labelled TIMIT sentences today (67.9%); the goal
-/// is 0.88 (see the note). Closures: 98% found, 64% of onsets within 20 ms.
-constexpr double kMinTimitWithin20ms = 0.65;
+/// What the aligner achieves on the 28 hand-labelled TIMIT sentences today (71.7%); the goal
+/// is 0.88 (see the note). Closures: 100% found, 78% of onsets within 20 ms.
+constexpr double kMinTimitWithin20ms = 0.70;
 constexpr double kMinClosuresFound = 0.95;
 constexpr double kMinClosureOnsetsWithin20ms = 0.60;
 }  // namespace

@@ -23,7 +23,6 @@ cst_lexicon* cmu_lex_init(void);
 namespace thead::core {
 namespace {
 
-constexpr double kFrame = 0.01;  // PocketSphinx frames: 10 ms
 
 using CmuPron = std::vector<std::string>;  // CMU phones, upper case, no stress
 
@@ -84,6 +83,10 @@ std::string lowerWord(std::string w) {
 }  // namespace
 
 bool AlignOptions::isValid(std::string* why) const {
+  if (framesPerSecond != 100 && framesPerSecond != 200) {
+    if (why) *why = "framesPerSecond must be 100 or 200";
+    return false;
+  }
   if (maxPronunciations < 1) {
     if (why) *why = "maxPronunciations must be at least 1";
     return false;
@@ -119,13 +122,14 @@ Aligner::Aligner(const AlignOptions& options) : impl_(std::make_unique<Impl>()) 
   if (!std::filesystem::exists(options.dictionary))
     throw IoError("pronunciation dictionary not found", ErrorContext::inFile(options.dictionary));
   impl_->options = options;
-  char beam[32], wbeam[32];
+  char beam[32], wbeam[32], frate[16];
+  std::snprintf(frate, sizeof frate, "%d", options.framesPerSecond);
   std::snprintf(beam, sizeof beam, "%g", options.beam);
   std::snprintf(wbeam, sizeof wbeam, "%g", options.wordBeam);
   impl_->config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", options.acousticModel.c_str(), "-dict",
                               options.dictionary.c_str(), "-logfn", "/dev/null", "-beam", beam, "-pbeam", beam,
                               "-wbeam", wbeam, "-fsgusefiller", "no", "-bestpath", "no", "-remove_noise", "no",
-                              "-remove_silence", "no", nullptr);
+                              "-remove_silence", "no", "-frate", frate, nullptr);
   if (!impl_->config) throw DataError("PocketSphinx rejected its configuration");
   impl_->ps = ps_init(impl_->config);
   if (!impl_->ps) throw DataError("PocketSphinx could not load its model", ErrorContext::inFile(options.acousticModel));
@@ -165,6 +169,7 @@ AlignResult Aligner::align(const AudioBuffer& input, std::string_view transcript
     minPhones += shortest;
     prons.push_back(std::move(ps));
   }
+  const double kFrame = m.options.frameSeconds();
   double needed = minPhones * std::max(m.options.minPhoneSeconds, 3 * kFrame);  // 3 HMM states a phone
   if (audio.duration().count() < needed)
     throw DataError("the audio (" + formatSeconds(audio.duration().count()) + " s) is too short for the transcript (" +
@@ -198,7 +203,7 @@ AlignResult Aligner::align(const AudioBuffer& input, std::string_view transcript
   // Read the path back: phone tokens "w{i}_{ph}" and "sp", in order, each with its word.
   Tier phones = Tier::intervalTier(std::string(tier_names::kPhones));
   std::vector<long> owner;  // word index of each phone, -1 for silence
-  const double shift = m.options.boundaryShiftSeconds;
+  const double shift = m.options.shiftSeconds();
   for (ps_seg_t* seg = ps_seg_iter(m.ps); seg; seg = ps_seg_next(seg)) {
     const char* word = ps_seg_word(seg);
     int sf = 0, ef = 0;

@@ -26,10 +26,14 @@ struct AlignOptions {
   int maxPronunciations = 4;    ///< variants tried per word
   /// The shortest audio a phone may take (seconds): audio shorter than phones x this is refused.
   double minPhoneSeconds = 0.01;
+  /// Decoder frames per second: 100 (the model's own rate) or 200. At 200 a phone may be as
+  /// short as 15 ms (3 states); on the TIMIT sample that puts 72% of boundaries within 20 ms
+  /// instead of 68%, on TTS audio 82-88% instead of 85-90% (see the note).
+  int framesPerSecond = 200;
   /// Added to every boundary the decoder reports. A frame's analysis window (25.6 ms) starts
   /// at its nominal time, so its centre is 12.8 ms later; a boundary between two frames lies
-  /// about 8 ms after the second frame's start. Calibrated on TTS audio (see the note).
-  double boundaryShiftSeconds = 0.008;
+  /// half a frame before that centre. Negative: derive it so from framesPerSecond.
+  double boundaryShiftSeconds = -1;
   bool refineSilence = true;    ///< move speech/silence boundaries to the energy edge
   /// Move other boundaries to the strongest spectral change nearby. Off by default: on TIMIT it
   /// gains 2 points within 20 ms, on TTS audio it loses 4 (see the note).
@@ -38,6 +42,8 @@ struct AlignOptions {
   double wordBeam = 1e-40;
 
   bool isValid(std::string* why = nullptr) const;
+  double frameSeconds() const { return 1.0 / framesPerSecond; }
+  double shiftSeconds() const { return boundaryShiftSeconds >= 0 ? boundaryShiftSeconds : 0.0128 - frameSeconds() / 2; }
 };
 
 struct AlignResult {
