@@ -1,5 +1,6 @@
 // thead demo: the main job on the built-in default data. Until synthesis exists it exercises
 // what is built: label files in every format, the lexicon and visemes, and corpus coverage.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -11,6 +12,13 @@
 #include "thead/labels/LabelFormat.h"
 #include "thead/phonetics/Lexicon.h"
 #include "thead/phonetics/VisemeHierarchy.h"
+#include "thead/media/VideoWriter.h"
+#include "thead/plot/Chart.h"
+#include "thead/speech/Aligner.h"
+#include "thead/speech/AlignmentEvaluation.h"
+#include "thead/speech/Tts.h"
+
+#include <opencv2/imgproc.hpp>
 
 namespace thead::core {
 extern const std::string_view kSampleFig215;       // resources/samples/fig2-15.phn
@@ -81,8 +89,56 @@ int runDemo(const fs::path& outDir, const std::string& wordList) {
   core::writeCoveragePlot(report, 2, png);
   fs::path levels = outDir / "coverage-by-level.png";
   core::writeCoverageByLevelPlot(report, levels);
-  std::printf("   plot of Fig. 2.10 (level 2): %s\n   graph of Fig. 2.9: %s\n\nDemo finished.\n", png.string().c_str(),
+  std::printf("   plot of Fig. 2.10 (level 2): %s\n   graph of Fig. 2.9: %s\n", png.string().c_str(),
               levels.string().c_str());
+
+  // 4. Speech: synthesize a sentence, align the audio back to its text, score the alignment.
+  const char* said = "Peter picked a peck of pickled peppers. \\!si=300 Expr(mouth, smile_1, 1300, 60) Bye!";
+  core::TtsOptions to;
+  to.voice = core::TtsVoice::Slt;
+  core::TtsResult tts = core::synthesize(said, to);
+  core::writeWav(outDir / "speech.wav", tts.audio);
+  core::LabelWriteOptions tg;
+  tg.format = core::LabelFormat::TextGridLong;
+  core::writeLabels(tts.timeline, outDir / "speech.TextGrid", tg);
+  std::printf("\n4. TTS (slt): %.2f s, %zu phones, %zu prosodic events -> speech.wav, speech.TextGrid\n",
+              tts.audio.duration().count(), tts.timeline.phones()->intervals.size(),
+              tts.timeline.findTier("tones")->points.size());
+  std::string plain = core::parseMarkup(said).text;
+  if (std::filesystem::exists(core::AlignOptions{}.acousticModel / "mdef")) {
+    core::Aligner aligner;
+    core::AlignResult aligned = aligner.align(tts.audio, plain);
+    core::writeLabels(aligned.timeline, outDir / "speech-aligned.TextGrid", tg);
+    core::AlignmentEvaluation ev = core::evaluateAlignment(*tts.timeline.phones(), core::PhoneSet::Thesis,
+                                                           *aligned.timeline.phones(), core::PhoneSet::Thesis);
+    std::printf("   aligned back: %.1f%% of %zu boundaries within 20 ms, %d/%d bilabial closures found\n",
+                100 * ev.all.within(0.020), ev.all.count(), ev.closures.found, ev.closures.reference);
+  }
+
+  // 5. A viseme preview video: each frame shows the viseme (level 4) and phone being said.
+  core::VideoWriterOptions vo;
+  vo.rate = core::FrameRate{{25, 1}};
+  vo.preset = "veryfast";
+  const int w = 320, h = 240;
+  core::VideoWriter video(outDir / "visemes.mp4", w, h, vo, &tts.audio);
+  const core::Tier& phones = *tts.timeline.phones();
+  int64_t frames = static_cast<int64_t>(std::ceil(tts.audio.duration().count() * 25));
+  for (int64_t f = 0; f < frames; ++f) {
+    core::Seconds t = vo.rate.timeOf(f) + core::Seconds(0.02);
+    const core::LabelInterval* ph = phones.intervalAt(t);
+    std::string label = ph ? ph->text : "sil";
+    auto p = core::phonemeFromName(label).value_or(core::Phoneme::Sil);
+    int cls = visemes.classOf(4, p);
+    core::Rgb c = cls < 0 ? core::Rgb{40, 40, 40} : core::paletteColor(static_cast<size_t>(cls));
+    cv::Mat img(h, w, CV_8UC3, cv::Scalar(c.b, c.g, c.r));
+    std::string vis(visemes.className(4, p));
+    cv::putText(img, vis, {20, 120}, cv::FONT_HERSHEY_SIMPLEX, 2.5, cv::Scalar(255, 255, 255), 4, cv::LINE_AA);
+    cv::putText(img, label, {20, 200}, cv::FONT_HERSHEY_SIMPLEX, 1.2, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+    video.write(img);
+  }
+  video.finish();
+  std::printf("5. viseme preview: visemes.mp4 (%lld frames at 25 fps, H.264 + AAC)\n\nDemo finished.\n",
+              static_cast<long long>(frames));
   return 0;
 }
 

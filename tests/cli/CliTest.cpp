@@ -250,3 +250,18 @@ TEST(Cli, AlignAndEvaluate) {
   EXPECT_NE(r.output.find("too short"), std::string::npos) << r.output;
   for (const char* f : {"x.phn", "y.phn", "z.phn"}) EXPECT_FALSE(std::filesystem::exists(dir / f)) << f;
 }
+
+TEST(Cli, DemoRunsTheMainJob) {
+  TempDir dir;
+  auto r = runCommand(cli("demo -o " + q(dir / "demo")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"fig2-15.TextGrid", "coverage.png", "coverage-by-level.png", "speech.wav", "speech.TextGrid",
+                        "visemes.mp4"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "demo" / f)) << f;
+  EXPECT_NE(r.output.find("Demo finished."), std::string::npos);
+  thead::core::VideoReaderOptions o;
+  o.indexDir = dir / "idx";
+  auto v = thead::core::VideoReader::open(dir / "demo/visemes.mp4", o);
+  EXPECT_TRUE(v->info().hasAudio);
+  EXPECT_GT(v->frameCount(), 50);
+}
