@@ -98,7 +98,7 @@ void refineBoundaries(Tier& phones, const AudioBuffer& audio, const RefineOption
   Features f = analyze(audio);
   if (f.energyDb.size() < 10) return;
   const double floor = percentile(f.energyDb, 0.05), speech = percentile(f.energyDb, 0.90);
-  const double threshold = floor + 0.3 * (speech - floor);
+  const double threshold = floor + 0.45 * (speech - floor);  // tuned on TTS audio (known truth)
   auto loud = [&](size_t i) { return f.energyDb[i] > threshold; };
   const size_t hold = static_cast<size_t>(0.015 / kStep);  // the new state must last 15 ms
 
