@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <mutex>
 #include <thread>
 
 #include "../media/MediaTestFiles.h"
@@ -146,8 +147,10 @@ TEST(BatchRunner, ResumesAfterAStopWithoutRedoingFinishedWork) {
   }
   Session s = Session::open(dir / "s");
   std::vector<std::string> redone;
+  std::mutex redoneMutex;  // the work runs on several threads
   NullProgress np;
   BatchReport r = runBatch(s, "analyze", [&](Sentence& st) {
+    std::lock_guard<std::mutex> lock(redoneMutex);
     redone.push_back(st.id);
     return StepOutcome::success();
   }, {}, np);

@@ -24,8 +24,9 @@ struct AlignOptions {
   std::filesystem::path dictionary = "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict";
   bool optionalSilence = true;  ///< a pause may fall between any two words
   int maxPronunciations = 4;    ///< variants tried per word
-  /// The shortest audio a phone may take (seconds): audio shorter than phones x this is refused.
-  double minPhoneSeconds = 0.01;
+  /// The shortest average phone (seconds; fast speech runs at ~15 phones a second): audio
+  /// shorter than phones x this is refused as too short for the transcript.
+  double minPhoneSeconds = 0.03;
   /// Decoder frames per second: 100 (the model's own rate) or 200. At 200 a phone may be as
   /// short as 15 ms (3 states); on the TIMIT sample that puts 72% of boundaries within 20 ms
   /// instead of 68%, on TTS audio 82-88% instead of 85-90% (see the note).
