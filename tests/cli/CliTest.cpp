@@ -157,8 +157,11 @@ TEST(Cli, GridImportSurvivesAKillAndResumes) {
   TempDir dir;
   auto session = dir / "s1";
   // Start an import, kill it hard after a moment, then run it again.
+  // Kill it once a few sentences are done (at most 20 s of waiting, however loaded the machine).
+  auto manifest = q(session / "session.json");
   auto r = runCommand("(" + cli("session import " + q(grid) + " -o " + q(session) + " --layout grid --jobs 1 --copy") +
-                      " >/dev/null 2>&1 & pid=$!; sleep 1.5; kill -9 $pid; wait $pid) ; true");
+                      " >/dev/null 2>&1 & pid=$!; for i in $(seq 200); do n=$(grep -c '\"done\"' " + manifest +
+                      " 2>/dev/null); [ \"${n:-0}\" -ge 5 ] && break; sleep 0.1; done; kill -9 $pid; wait $pid) ; true");
   auto status = runCommand(cli("session status " + q(session)));
   ASSERT_EQ(status.status, 0) << status.output;  // the manifest survived the kill
   r = runCommand(cli("session import " + q(grid) + " -o " + q(session) + " --layout grid --copy"));
@@ -166,6 +169,7 @@ TEST(Cli, GridImportSurvivesAKillAndResumes) {
   int done = -1, skipped = -1;
   ASSERT_EQ(std::sscanf(r.output.c_str(), "import: %d done, %d skipped", &done, &skipped), 2) << r.output;
   EXPECT_GT(skipped, 0) << "the killed run kept nothing";
+  EXPECT_GT(done, 0) << "the first run was not interrupted";
   EXPECT_EQ(done + skipped, 400);
   status = runCommand(cli("session status " + q(session)));
   EXPECT_NE(status.output.find("400 sentence(s), 29998 frames"), std::string::npos) << status.output;
