@@ -1,6 +1,6 @@
 # Benchmarks (Google Benchmark). Run: build/bin/thead_bench [--benchmark_filter=...]
 add_executable(thead_bench LabelsBench.cpp CoverageBench.cpp)
-target_link_libraries(thead_bench PRIVATE thead::labels thead::phonetics thead::corpus benchmark::benchmark_main)
+target_link_libraries(thead_bench PRIVATE thead::labels thead::phonetics thead::corpus thead::speech benchmark::benchmark_main)
 
 add_executable(media_bench MediaBench.cpp)
 target_link_libraries(media_bench PRIVATE thead::media benchmark::benchmark)

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "thead/corpus/Coverage.h"
+#include "thead/speech/LetterToSound.h"
 
 using namespace thead::core;
 
@@ -23,18 +24,21 @@ static void BM_LoadCmudict(benchmark::State& state) {
 }
 BENCHMARK(BM_LoadCmudict)->Unit(benchmark::kMillisecond);
 
-static void BM_CoverageWordList(benchmark::State& state, const char* path) {
+static void BM_CoverageWordList(benchmark::State& state, const char* path, bool lts) {
   if (!std::filesystem::exists(path) || !std::filesystem::exists(Lexicon::defaultCmudictPath()))
     return state.SkipWithError("word list or CMUdict not installed");
   NullProgress np;
   uint64_t words = 0;
   for (auto _ : state) {
-    CoverageReport r = computeCoverage({{"w", CorpusKind::WordList, path}}, lexicon(), VisemeHierarchy::builtin(), {}, np);
+    CoverageOptions o;
+    if (lts) o.fallback = [](const std::string& w) { return lettersToSound(w); };
+    CoverageReport r = computeCoverage({{"w", CorpusKind::WordList, path}}, lexicon(), VisemeHierarchy::builtin(), o, np);
     words = r.corpora[0].wordTokens;
     benchmark::DoNotOptimize(r);
   }
   state.counters["words"] = static_cast<double>(words);
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(words));
 }
-BENCHMARK_CAPTURE(BM_CoverageWordList, wamerican, kSmall)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_CoverageWordList, wamerican_huge, kHuge)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CoverageWordList, wamerican, kSmall, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CoverageWordList, wamerican_huge, kHuge, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CoverageWordList, wamerican_huge_with_lts, kHuge, true)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -6,6 +6,7 @@
 #include "ConsoleProgress.h"
 #include "thead/base/Error.h"
 #include "thead/corpus/Coverage.h"
+#include "thead/speech/LetterToSound.h"
 
 namespace thead::app {
 namespace {
@@ -16,6 +17,7 @@ struct CoverageArgs {
   std::string plot, plotLevels, lexicon, visemes;
   int plotLevel = 2;
   bool firstPronunciation = false;
+  bool noLetterToSound = false;
 };
 
 int runCoverage(const CoverageArgs& a) {
@@ -31,6 +33,7 @@ int runCoverage(const CoverageArgs& a) {
   core::CoverageOptions opt;
   opt.levels = a.levels;
   opt.allPronunciations = !a.firstPronunciation;
+  if (!a.noLetterToSound) opt.fallback = [](const std::string& w) { return core::lettersToSound(w); };
   if (!a.plot.empty() && !opt.levels.empty() &&
       std::find(opt.levels.begin(), opt.levels.end(), a.plotLevel) == opt.levels.end())
     opt.levels.push_back(a.plotLevel);
@@ -57,7 +60,7 @@ int runCoverage(const CoverageArgs& a) {
       continue;
     }
     if (c.unknownTokens > 0) {
-      std::printf("%s: %llu word(s) not in the lexicon, skipped, e.g.:", c.corpus.name.c_str(),
+      std::printf("%s: %llu word(s) could not be pronounced, skipped, e.g.:", c.corpus.name.c_str(),
                   static_cast<unsigned long long>(c.unknownTokens));
       for (const auto& w : c.unknownSample) std::printf(" %s", w.c_str());
       std::printf("\n");
@@ -91,6 +94,8 @@ void addCoverageCommand(CLI::App& app, CommandRun& run) {
   c->add_option("--plot-level", args->plotLevel, "viseme level of the plot (default 2, the 18 visemes of Fig. 2.10)");
   c->add_option("--lexicon", args->lexicon, "CMUdict file (default: pocketsphinx-en-us's cmudict-en-us.dict)");
   c->add_option("--visemes", args->visemes, "viseme tables in the visemes.txt format (default: built in)");
+  c->add_flag("--no-letter-to-sound", args->noLetterToSound,
+              "skip words CMUdict lacks instead of pronouncing them by Flite's letter-to-sound rules");
   c->add_flag("--first-pronunciation", args->firstPronunciation, "word lists: count only each word's first pronunciation");
   c->callback([args, &run] { run = [args] { return runCoverage(*args); }; });
 }

@@ -16,6 +16,7 @@
 #include "thead/plot/Chart.h"
 #include "thead/speech/Aligner.h"
 #include "thead/speech/AlignmentEvaluation.h"
+#include "thead/speech/LetterToSound.h"
 #include "thead/speech/Tts.h"
 
 #include <opencv2/imgproc.hpp>
@@ -82,7 +83,9 @@ int runDemo(const fs::path& outDir, const std::string& wordList) {
   core::CoverageReport report;
   {
     ConsoleProgress progress;
-    report = core::computeCoverage(corpora, lex, visemes, {}, progress);
+    core::CoverageOptions co;
+    co.fallback = [](const std::string& w) { return core::lettersToSound(w); };
+    report = core::computeCoverage(corpora, lex, visemes, co, progress);
   }
   std::printf("\n3. Tri-viseme coverage (Fig. 2.9)\n%s", report.table().c_str());
   fs::path png = outDir / "coverage.png";

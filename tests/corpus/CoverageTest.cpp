@@ -115,3 +115,19 @@ TEST(Coverage, PlotIsAPngWithOneMarkerPerCorpus) {
   ASSERT_FALSE(levels.empty());
   EXPECT_EQ(levels.cols, 900);
 }
+
+TEST(Coverage, AFallbackPronouncesWordsTheLexiconLacks) {
+  TempDir dir;
+  writeTextFile(dir / "words.txt", "map\nzzz\nqqq\n");
+  CoverageOptions o;
+  o.levels = {0};
+  o.fallback = [](const std::string& w) {
+    return w == "zzz" ? Pronunciation{Phoneme::Z, Phoneme::Iy, Phoneme::Z} : Pronunciation{};
+  };
+  NullProgress np;
+  CoverageReport r = computeCoverage({{"W", CorpusKind::WordList, dir / "words.txt"}}, tinyLexicon(),
+                                     VisemeHierarchy::builtin(), o, np);
+  EXPECT_EQ(r.corpora[0].fallbackTokens, 1u);
+  EXPECT_EQ(r.corpora[0].unknownTokens, 1u);
+  EXPECT_EQ(r.corpora[0].distinct[0], 2u);
+}

@@ -101,7 +101,8 @@ std::string CoverageReport::table() const {
   char buf[256];
   size_t nameWidth = 6;
   for (const auto& c : corpora) nameWidth = std::max(nameWidth, c.corpus.name.size());
-  std::snprintf(buf, sizeof buf, "%-*s %9s %9s %8s", static_cast<int>(nameWidth), "corpus", "lines", "words", "unknown");
+  std::snprintf(buf, sizeof buf, "%-*s %9s %9s %8s %8s", static_cast<int>(nameWidth), "corpus", "lines", "words",
+                "by-rule", "unknown");
   o += buf;
   for (size_t k = 0; k < levels.size(); ++k) {
     std::snprintf(buf, sizeof buf, "  L%d (n=%d)", levels[k], classCounts[k]);
@@ -116,8 +117,9 @@ std::string CoverageReport::table() const {
       o += "error: " + cc.error + "\n";
       continue;
     }
-    std::snprintf(buf, sizeof buf, "%9llu %9llu %8llu", static_cast<unsigned long long>(cc.lines),
-                  static_cast<unsigned long long>(cc.wordTokens), static_cast<unsigned long long>(cc.unknownTokens));
+    std::snprintf(buf, sizeof buf, "%9llu %9llu %8llu %8llu", static_cast<unsigned long long>(cc.lines),
+                  static_cast<unsigned long long>(cc.wordTokens), static_cast<unsigned long long>(cc.fallbackTokens),
+                  static_cast<unsigned long long>(cc.unknownTokens));
     o += buf;
     for (size_t k = 0; k < levels.size(); ++k) {
       std::snprintf(buf, sizeof buf, "  %7.2f%% ", 100.0 * fractionOfPossible(c, k));
@@ -190,7 +192,13 @@ CoverageReport computeCoverage(const std::vector<CorpusSpec>& corpora, const Lex
           if (!prons) {
             Transcription t = transcribe(lexicon, w);  // possessives, hyphenated words
             if (!t.unknownWords.empty() || t.pronunciations.empty()) {
-              noteUnknown(w);
+              Pronunciation p = options.fallback ? options.fallback(w) : Pronunciation{};
+              if (p.empty()) {
+                noteUnknown(w);
+                continue;
+              }
+              ++cc.fallbackTokens;
+              counter.addRun(speechOnly(p));
               continue;
             }
             counter.addRun(speechOnly(t.pronunciations.front()));
@@ -206,6 +214,10 @@ CoverageReport computeCoverage(const std::vector<CorpusSpec>& corpora, const Lex
         std::vector<Phoneme> run;
         for (size_t i = 0; i < t.words.size(); ++i) {
           ++cc.wordTokens;
+          if (t.pronunciations[i].empty() && options.fallback) {
+            t.pronunciations[i] = options.fallback(t.words[i]);
+            if (!t.pronunciations[i].empty()) ++cc.fallbackTokens;
+          }
           if (t.pronunciations[i].empty()) {
             noteUnknown(t.words[i]);
             counter.addRun(run);

@@ -12,12 +12,11 @@
 #include "thead/phonetics/Lexicon.h"
 #include "thead/phonetics/PhoneSet.h"
 #include "thead/phonetics/Syllabifier.h"
+#include "thead/speech/LetterToSound.h"
 #include "BoundaryRefiner.h"
 
 extern "C" {
 #include <pocketsphinx.h>
-#include <flite/flite.h>
-cst_lexicon* cmu_lex_init(void);
 }
 
 namespace thead::core {
@@ -49,29 +48,6 @@ const std::map<std::string, std::vector<CmuPron>>& rawCmudict(const std::filesys
     dict[toLowerAscii(word)].push_back(std::move(pron));
   }
   return dict;
-}
-
-/// Flite's letter-to-sound (cmulex), in CMU phones.
-CmuPron lettersToSound(const std::string& word) {
-  static std::mutex m;
-  std::lock_guard<std::mutex> lock(m);
-  static cst_lexicon* lex = nullptr;
-  if (!lex) {
-    flite_init();
-    lex = cmu_lex_init();
-  }
-  CmuPron pron;
-  cst_val* phones = lex_lookup(lex, word.c_str(), nullptr, nullptr);
-  for (const cst_val* v = phones; v; v = val_cdr(v)) {
-    std::string ph = val_string(val_car(v));
-    while (!ph.empty() && std::isdigit(static_cast<unsigned char>(ph.back()))) ph.pop_back();
-    for (char& c : ph) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    if (ph == "AX") ph = "AH";
-    if (ph == "PAU" || ph.empty()) continue;
-    pron.push_back(ph);
-  }
-  delete_val(phones);
-  return pron;
 }
 
 std::string lowerWord(std::string w) {
@@ -158,7 +134,7 @@ AlignResult Aligner::align(const AudioBuffer& input, std::string_view transcript
     std::vector<CmuPron> ps;
     if (auto it = dict.find(key); it != dict.end()) ps = it->second;
     if (ps.empty()) {
-      CmuPron lts = lettersToSound(key);
+      CmuPron lts = lettersToSoundCmu(key);
       if (lts.empty()) throw DataError("cannot pronounce the word \"" + w + "\"");
       ps.push_back(lts);
       result.lettersToSound.push_back(w);

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,9 @@ struct CoverageOptions {
   std::vector<int> levels;          ///< levels to measure; empty = every level of the hierarchy
   bool allPronunciations = true;    ///< word lists: count every pronunciation, not just the first
   size_t unknownSampleSize = 10;    ///< unknown words kept per corpus, for the report
+  /// Pronounces words the lexicon doesn't have (e.g. letter-to-sound rules); returns an empty
+  /// pronunciation when it can't. Called from one thread. Unset: such words are skipped.
+  std::function<Pronunciation(const std::string& word)> fallback;
 
   bool isValid(const VisemeHierarchy& visemes, std::string* why = nullptr) const;
 };
@@ -44,7 +48,8 @@ struct CorpusCoverage {
   std::string error;                       ///< non-empty if the corpus could not be read (others go on)
   uint64_t lines = 0;                      ///< words (word list) or sentences read
   uint64_t wordTokens = 0;
-  uint64_t unknownTokens = 0;              ///< word tokens the lexicon doesn't have (skipped)
+  uint64_t unknownTokens = 0;              ///< word tokens neither the lexicon nor the fallback pronounce (skipped)
+  uint64_t fallbackTokens = 0;             ///< word tokens pronounced by the fallback
   std::vector<std::string> unknownSample;  ///< a few of them
   std::vector<uint64_t> triVisemeTokens;   ///< per measured level: tri-visemes with repeats (corpus size)
   std::vector<uint64_t> distinct;          ///< per measured level: distinct tri-visemes
