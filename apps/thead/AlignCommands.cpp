@@ -19,6 +19,7 @@ struct AlignArgs {
   std::string audio, transcript, out, textgrid;
   bool noRefineSilence = false, refineSpectral = false;
   int frameRate = 200;
+  std::vector<std::string> classShifts;
 };
 
 /// A transcript argument: a file's text if it names a file, else the text itself.
@@ -42,6 +43,12 @@ int runAlign(const AlignArgs& a) {
   ao.refineSilence = !a.noRefineSilence;
   ao.refineSpectral = a.refineSpectral;
   ao.framesPerSecond = a.frameRate;
+  for (const auto& cs : a.classShifts) {
+    auto eq = cs.find('=');
+    auto ms = eq == std::string::npos ? std::nullopt : core::parseDouble(cs.substr(eq + 1));
+    if (!ms) throw core::DataError("--class-shift wants CLASS=MILLISECONDS, got \"" + cs + "\"");
+    ao.classShifts[cs.substr(0, eq)] = *ms / 1000.0;
+  }
   core::Aligner aligner(ao);
   auto t1 = std::chrono::steady_clock::now();
   core::AlignResult r = aligner.align(audio, text);
@@ -131,6 +138,9 @@ void addAlignCommands(CLI::App& app, CommandRun& run) {
   al->add_flag("--no-refine-silence", a->noRefineSilence, "keep the decoder's speech/silence boundaries");
   al->add_option("--frame-rate", a->frameRate, "decoder frames per second: 200 (default) or 100")
       ->check(CLI::IsMember({100, 200}));
+  al->add_option("--class-shift", a->classShifts, "CLASS=MS: shift boundaries before phones of a class (repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);  // one value a use: repeat the option
   al->add_flag("--refine-spectral", a->refineSpectral, "move other boundaries to the nearest strong spectral change");
   al->callback([a, &run] { run = [a] { return runAlign(*a); }; });
 

@@ -269,3 +269,18 @@ TEST(Cli, DemoRunsTheMainJob) {
   EXPECT_TRUE(v->info().hasAudio);
   EXPECT_GT(v->frameCount(), 50);
 }
+
+TEST(Cli, RepeatableOptionsTakeOneValueEach) {
+  TempDir dir;
+  auto src = q(thead::test::sourceDir() / "resources/samples/fig2-15.phn");
+  // The output file after --with stays the positional OUT.
+  auto r = runCommand(cli("convert " + src + " --with " + src + " " + q(dir / "two.TextGrid")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto tl = thead::core::readLabels(dir / "two.TextGrid");
+  EXPECT_EQ(tl.tiers.size(), 6u);
+  EXPECT_NE(tl.findTier("phones-2"), nullptr);
+  r = runCommand(cli("visemes --level 3 --level 4"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("level 3: 10 visemes"), std::string::npos);
+  EXPECT_NE(r.output.find("level 4: 7 visemes"), std::string::npos);
+}

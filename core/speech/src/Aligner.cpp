@@ -12,6 +12,7 @@
 #include "thead/phonetics/Lexicon.h"
 #include "thead/phonetics/PhoneSet.h"
 #include "thead/phonetics/Syllabifier.h"
+#include "thead/speech/AlignmentEvaluation.h"
 #include "thead/speech/LetterToSound.h"
 #include "BoundaryRefiner.h"
 
@@ -216,6 +217,23 @@ AlignResult Aligner::align(const AudioBuffer& input, std::string_view transcript
   ro.silence = m.options.refineSilence;
   ro.spectral = m.options.refineSpectral;
   if (ro.silence || ro.spectral) detail::refineBoundaries(phones, audio, ro);
+  if (!m.options.classShifts.empty()) {
+    auto& iv = phones.intervals;
+    for (size_t k = 1; k < iv.size(); ++k) {
+      PhoneMapping pm = mapPhone(PhoneSet::Cmu, iv[k].text);
+      std::string cls = pm.known() ? phoneClass(iv[k].text == "sil" ? "sil" : std::string(phonemeName(pm.units.front())))
+                                   : std::string("vowel");
+      if (pm.known() && pm.units.size() == 2) cls = "vowel";  // diphthongs
+      auto it = m.options.classShifts.find(cls);
+      if (it == m.options.classShifts.end()) continue;
+      Seconds t = iv[k].range.begin + Seconds(it->second);
+      const Seconds minPhone(0.01);
+      t = std::clamp(t, iv[k - 1].range.begin + minPhone, iv[k].range.end - minPhone);
+      if (iv[k - 1].range.begin + minPhone >= iv[k].range.end - minPhone) continue;
+      iv[k - 1].range.end = t;
+      iv[k].range.begin = t;
+    }
+  }
   Tier wordTier = Tier::intervalTier(std::string(tier_names::kWords));
   for (size_t i = 0; i < phones.intervals.size();) {
     long wi = owner[i];

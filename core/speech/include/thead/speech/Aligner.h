@@ -9,6 +9,7 @@
 // through the audio at 10 ms frames.
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -39,6 +40,10 @@ struct AlignOptions {
   /// Move other boundaries to the strongest spectral change nearby. Off by default: on TIMIT it
   /// gains 2 points within 20 ms, on TTS audio it loses 4 (see the note).
   bool refineSpectral = false;
+  /// Shift (seconds) added to each boundary by the class of the phone after it ("vowel",
+  /// "liquid-glide", "nasal", "stop", "fricative", "affricate", "silence"): a boundary
+  /// correction for the decoder's systematic early or late placement. Empty: none.
+  std::map<std::string, double> classShifts;
   double beam = 1e-60;          ///< PocketSphinx beams: wider is slower and safer
   double wordBeam = 1e-40;
 
