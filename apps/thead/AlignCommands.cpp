@@ -140,6 +140,7 @@ void addAlignCommands(CLI::App& app, CommandRun& run) {
       ->check(CLI::IsMember({100, 200}));
   al->add_option("--class-shift", a->classShifts, "CLASS=MS: shift boundaries before phones of a class (repeatable)")
       ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);  // one value a use: repeat the option
   al->add_flag("--refine-spectral", a->refineSpectral, "move other boundaries to the nearest strong spectral change");
   al->callback([a, &run] { run = [a] { return runAlign(*a); }; });

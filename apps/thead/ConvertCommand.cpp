@@ -107,6 +107,7 @@ void addConvertCommand(CLI::App& app, CommandRun& run) {
   c->add_option("--encoding", args->encoding, "TextGrid encoding: utf8 (default), utf8-bom, utf16, utf16le");
   c->add_option("--with", args->with, "add the tiers of another label file (e.g. a TIMIT .wrd beside its .phn)")
       ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);  // one value a use: repeat the option
   c->add_option("--phones", args->phones,
                 "map the phone tier to the thesis alphabet from: thesis, cmu, flite, timit, auto");

@@ -88,12 +88,15 @@ void addCoverageCommand(CLI::App& app, CommandRun& run) {
   CLI::App* c = app.add_subcommand("coverage", "Tri-viseme coverage of word lists and sentence files (Fig. 2.9, 2.10)");
   c->add_option("--level", args->levels, "viseme level(s) to measure, 0-4 (default: all)")
       ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);  // one value a use: repeat the option
   c->add_option("--words", args->words, "word list, one word a line; NAME=FILE names it in the table")
       ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);  // one value a use: repeat the option
   c->add_option("--sentences", args->sentences, "sentence file, one sentence a line; NAME=FILE names it")
       ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);  // one value a use: repeat the option
   c->add_option("--plot", args->plot, "write the plot of Fig. 2.10 to this PNG");
   c->add_option("--plot-levels", args->plotLevels, "write the graph of Fig. 2.9 (coverage against viseme count) to this PNG");

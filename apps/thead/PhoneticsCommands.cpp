@@ -94,6 +94,7 @@ void addPhoneticsCommands(CLI::App& app, CommandRun& run) {
   CLI::App* v = app.add_subcommand("visemes", "Show the hierarchical viseme clustering (Fig. 2.8)");
   v->add_option("--level", *levels, "level(s) to show, 0-4 (default: all)")
       ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);  // one value a use: repeat the option
   v->add_option("--file", *file, "check and show tables from this file instead of the built-in ones");
   v->callback([levels, file, &run] { run = [levels, file] { return runVisemes(*levels, *file); }; });

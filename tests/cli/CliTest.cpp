@@ -279,6 +279,9 @@ TEST(Cli, RepeatableOptionsTakeOneValueEach) {
   auto tl = thead::core::readLabels(dir / "two.TextGrid");
   EXPECT_EQ(tl.tiers.size(), 6u);
   EXPECT_NE(tl.findTier("phones-2"), nullptr);
+  r = runCommand(cli("convert --with " + src + " " + src + " " + q(dir / "first.TextGrid")));  // before them too
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "first.TextGrid"));
   r = runCommand(cli("visemes --level 3 --level 4"));
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("level 3: 10 visemes"), std::string::npos);
