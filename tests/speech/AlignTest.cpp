@@ -131,9 +131,9 @@ TEST(Aligner, BadInputIsAClearError) {
 #include "thead/media/Audio.h"
 
 namespace {
-/// What the aligner achieves on the 28 hand-labelled TIMIT sentences today (71.7%); the goal
-/// is 0.88 (see the note). Closures: 100% found, 78% of onsets within 20 ms.
-constexpr double kMinTimitWithin20ms = 0.70;
+/// What the aligner achieves on the 28 hand-labelled TIMIT sentences today (75.3%); the goal
+/// is 0.88 (see the note). Closures: 100% found, 85% of onsets within 20 ms.
+constexpr double kMinTimitWithin20ms = 0.73;
 constexpr double kMinClosuresFound = 0.95;
 constexpr double kMinClosureOnsetsWithin20ms = 0.60;
 }  // namespace

@@ -42,8 +42,11 @@ struct AlignOptions {
   bool refineSpectral = false;
   /// Shift (seconds) added to each boundary by the class of the phone after it ("vowel",
   /// "liquid-glide", "nasal", "stop", "fricative", "affricate", "silence"): a boundary
-  /// correction for the decoder's systematic early or late placement. Empty: none.
-  std::map<std::string, double> classShifts;
+  /// correction for the decoder's systematic early or late placement. The default moves the
+  /// onsets of l, r, w, y 18 ms later: the decoder puts them early in real speech by 17-21 ms
+  /// (each half of the TIMIT sample's speakers; learned on one half it gains 2.3 points within
+  /// 20 ms on the other). On TTS audio it is neutral to slightly worse (see the note).
+  std::map<std::string, double> classShifts{{"liquid-glide", 0.018}};
   double beam = 1e-60;          ///< PocketSphinx beams: wider is slower and safer
   double wordBeam = 1e-40;
 
