@@ -36,6 +36,7 @@ static void BM_Align(benchmark::State& state) {
   o.voice = TtsVoice::Slt;
   TtsResult tts = synthesize(text, o);
   Aligner aligner;
+  aligner.align(tts.audio, text);  // the first call adds the phone words to the decoder's dictionary
   double cpu = 0, audio = 0;
   for (auto _ : state) {
     auto t0 = std::chrono::steady_clock::now();
@@ -45,6 +46,6 @@ static void BM_Align(benchmark::State& state) {
   }
   state.counters["real_time_factor"] = cpu / audio;
 }
-BENCHMARK(BM_Align)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Align)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 BENCHMARK_MAIN();
