@@ -47,31 +47,40 @@ std::filesystem::path Lexicon::defaultCmudictPath() {
   return "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict";
 }
 
-Lexicon Lexicon::parseCmudict(std::string_view text, const std::filesystem::path& source) {
-  Lexicon lex;
-  lex.entries_.reserve(140000);
+void forEachCmudictEntry(std::string_view text, const std::filesystem::path& source,
+                         const std::function<void(std::string_view, const std::vector<std::string_view>&, int)>& f) {
   int lineNo = 0;
   for (std::string_view raw : splitLines(text)) {
     ++lineNo;
     std::string_view line = raw;
-    if (auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
     if (line.starts_with(";;;")) continue;  // comments of the original CMUdict
-    auto f = splitWhitespace(line);
-    if (f.empty()) continue;
-    if (f.size() < 2) throw DataError("lexicon: word \"" + std::string(f[0]) + "\" has no phones", ErrorContext::atLine(source, lineNo));
-    std::string_view word = f[0];
+    if (auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
+    auto fields = splitWhitespace(line);
+    if (fields.empty()) continue;
+    if (fields.size() < 2)
+      throw DataError("lexicon: word \"" + std::string(fields[0]) + "\" has no phones", ErrorContext::atLine(source, lineNo));
+    std::string_view word = fields[0];
     if (auto paren = word.find('('); paren != std::string_view::npos && paren > 0 && word.back() == ')')
       word = word.substr(0, paren);
+    std::vector<std::string_view> phones(fields.begin() + 1, fields.end());
+    f(word, phones, lineNo);
+  }
+}
+
+Lexicon Lexicon::parseCmudict(std::string_view text, const std::filesystem::path& source) {
+  Lexicon lex;
+  lex.entries_.reserve(140000);
+  forEachCmudictEntry(text, source, [&](std::string_view word, const std::vector<std::string_view>& phones, int line) {
     Pronunciation pron;
-    for (size_t k = 1; k < f.size(); ++k) {
-      PhoneMapping m = mapPhone(PhoneSet::Cmu, f[k]);
+    for (std::string_view ph : phones) {
+      PhoneMapping m = mapPhone(PhoneSet::Cmu, ph);
       if (!m.known())
-        throw DataError("lexicon: unknown phone \"" + std::string(f[k]) + "\" for word \"" + std::string(word) + "\"",
-                        ErrorContext::atLine(source, lineNo));
+        throw DataError("lexicon: unknown phone \"" + std::string(ph) + "\" for word \"" + std::string(word) + "\"",
+                        ErrorContext::atLine(source, line));
       pron.insert(pron.end(), m.units.begin(), m.units.end());
     }
     lex.add(word, std::move(pron));
-  }
+  });
   return lex;
 }
 

@@ -34,28 +34,19 @@ const std::map<std::string, std::vector<CmuPron>>& rawCmudict(const std::filesys
   auto it = cache.find(path);
   if (it != cache.end()) return it->second;
   auto& dict = cache[path];
-  const std::string text = readTextFile(path).utf8;  // alive while the lines refer to it
-  for (std::string_view line : splitLines(text)) {
-    auto f = splitWhitespace(line);
-    if (f.size() < 2) continue;
-    std::string_view word = f[0];
-    if (auto p = word.find('('); p != std::string_view::npos && p > 0) word = word.substr(0, p);
+  const std::string text = readTextFile(path).utf8;
+  forEachCmudictEntry(text, path, [&](std::string_view word, const std::vector<std::string_view>& phones, int) {
     CmuPron pron;
-    for (size_t k = 1; k < f.size() && f[k][0] != '#'; ++k) {
-      std::string ph(f[k]);
+    for (std::string_view p : phones) {
+      std::string ph(p);
       while (!ph.empty() && std::isdigit(static_cast<unsigned char>(ph.back()))) ph.pop_back();
       pron.push_back(ph);
     }
-    dict[toLowerAscii(word)].push_back(std::move(pron));
-  }
+    dict[normalizeWord(word)].push_back(std::move(pron));
+  });
   return dict;
 }
 
-std::string lowerWord(std::string w) {
-  w = normalizeWord(w);
-  // CMUdict spells possessives and contractions with the apostrophe; strip other punctuation.
-  return w;
-}
 
 }  // namespace
 
@@ -131,7 +122,7 @@ AlignResult Aligner::align(const AudioBuffer& input, std::string_view transcript
   std::vector<std::vector<CmuPron>> prons;
   size_t minPhones = 0;
   for (const auto& w : words) {
-    std::string key = lowerWord(w);
+    std::string key = normalizeWord(w);
     std::vector<CmuPron> ps;
     if (auto it = dict.find(key); it != dict.end()) ps = it->second;
     if (ps.empty()) {

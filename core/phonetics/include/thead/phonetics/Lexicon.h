@@ -4,6 +4,7 @@
 // doesn't know reported. (Letter-to-sound for unknown words comes with the TTS front end.)
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -15,6 +16,13 @@ namespace thead::core {
 
 /// One way to say a word: phonemes of the thesis alphabet (diphthongs already split).
 using Pronunciation = std::vector<Phoneme>;
+
+/// Calls f(word, phones, line) for each entry of CMUdict text: comments ("#", ";;;") skipped,
+/// alternates "word(2)" given as "word", phones as written (upper case, stress digits kept).
+/// Throws DataError naming source and line for an entry without phones.
+void forEachCmudictEntry(std::string_view text, const std::filesystem::path& source,
+                         const std::function<void(std::string_view word, const std::vector<std::string_view>& phones,
+                                                  int line)>& f);
 
 class Lexicon {
  public:
