@@ -51,7 +51,7 @@ int runLabel(const LabelArgs& a) {
       core::LabelTimeline ref = core::readLabels(root / given);
       std::vector<core::LabelInterval> refWords;
       for (const auto& iv : ref.words()->intervals)
-        if (iv.text != "sil" && iv.text != "sp") refWords.push_back(iv);
+        if (!core::isSilenceLabel(iv.text)) refWords.push_back(iv);
       const auto& hyp = r.timeline.words()->intervals;
       if (refWords.size() == hyp.size()) {
         std::lock_guard<std::mutex> lock(statsMutex);

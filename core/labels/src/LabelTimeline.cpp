@@ -7,6 +7,11 @@
 
 namespace thead::core {
 
+bool isSilenceLabel(std::string_view label) {
+  std::string l = toLowerAscii(trim(label));
+  return l == "sil" || l == "pau" || l == "h#" || l == "sp" || l == "<sil>" || l.empty();
+}
+
 std::optional<TimeRange> Tier::span() const {
   if (kind == TierKind::Interval) {
     if (intervals.empty()) return std::nullopt;

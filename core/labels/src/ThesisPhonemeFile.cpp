@@ -20,11 +20,6 @@
 namespace thead::core::detail {
 namespace {
 
-bool isSilenceLabel(std::string_view s) {
-  std::string l = toLowerAscii(s);
-  return l == "sil" || l == "pau" || l == "h#" || l == "sp" || l == "<sil>" || l.empty();
-}
-
 std::string fmtTime(Seconds t) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6f", t.count());

@@ -38,11 +38,8 @@ void bring(const fs::path& from, const fs::path& to, bool link) {
 std::string wordsOf(const LabelTimeline& tl) {
   std::string out;
   if (const Tier* w = tl.words())
-    for (const auto& iv : w->intervals) {
-      std::string l = toLowerAscii(iv.text);
-      if (l == "sil" || l == "sp" || l == "<sil>") continue;
-      out += (out.empty() ? "" : " ") + iv.text;
-    }
+    for (const auto& iv : w->intervals)
+      if (!isSilenceLabel(iv.text)) out += (out.empty() ? "" : " ") + iv.text;
   return out;
 }
 

@@ -21,6 +21,10 @@ inline constexpr std::string_view kWords = "words";
 
 enum class TierKind { Interval, Point };
 
+/// True for the labels corpora and tools use for silence or pauses: sil, SIL, pau, h#, sp,
+/// <sil>, and the empty label (ASCII case-insensitive).
+bool isSilenceLabel(std::string_view label);
+
 /// A labelled stretch of time [range.begin, range.end).
 struct LabelInterval {
   TimeRange range;
