@@ -28,7 +28,7 @@ packages=(
   # storage, command line, JSON
   libsqlite3-dev sqlite3 libcli11-dev nlohmann-json3-dev
   # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth praat
+  libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth praat chromium
   # word lists for corpus coverage (about 100K and 350K words)
   wamerican wamerican-huge
 )
