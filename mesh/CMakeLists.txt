@@ -6,8 +6,9 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 find_package(glm REQUIRED)
 
 thead_mesh_library(mesh
-  SOURCES src/MeshIo.cpp src/PointCloudIo.cpp src/TriangleMesh.cpp
-  PUBLIC_DEPS thead::base glm::glm
-  PRIVATE_DEPS OpenMeshCore ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
+  SOURCES src/MeshIo.cpp src/PointCloudIo.cpp src/TriangleMesh.cpp src/HeadModelIo.cpp
+  PUBLIC_DEPS thead::base thead::model glm::glm
+  PRIVATE_DEPS OpenMeshCore nlohmann_json::nlohmann_json ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
 target_include_directories(thead_mesh SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(thead_mesh PRIVATE ${PCL_DEFINITIONS} _USE_MATH_DEFINES)
+target_compile_definitions(thead_mesh PRIVATE THEAD_RESOURCE_DIR="${THEAD_RESOURCE_DIR}")

@@ -18,6 +18,8 @@ void addMediaCommands(CLI::App& app, CommandRun& run);
 void addSessionCommands(CLI::App& app, CommandRun& run);
 void addSpeechCommands(CLI::App& app, CommandRun& run);
 void addAlignCommands(CLI::App& app, CommandRun& run);
+/// "model" (generate, check) and "talent" (record, sheet).
+void addTalentCommands(CLI::App& app, CommandRun& run);
 /// Adds "label" under the session command.
 void addLabelSessionCommand(CLI::App& session, CommandRun& run);
 

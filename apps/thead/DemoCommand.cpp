@@ -18,12 +18,12 @@
 #include "thead/speech/AlignmentEvaluation.h"
 #include "thead/speech/LetterToSound.h"
 #include "thead/speech/Tts.h"
+#include "thead/talent/RecordTalent.h"
 
 #include <opencv2/imgproc.hpp>
 
 namespace thead::core {
 extern const std::string_view kSampleFig215;       // resources/samples/fig2-15.phn
-extern const std::string_view kDemoSentences;      // resources/corpus/demo-sentences.txt
 }  // namespace thead::core
 
 namespace thead::app {

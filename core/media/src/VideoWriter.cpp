@@ -102,6 +102,7 @@ VideoWriter::VideoWriter(const std::filesystem::path& path, int width, int heigh
   m.tmp = path;
   m.tmp += ".part";
   AVFormatContext* raw = nullptr;
+  av_log_set_level(AV_LOG_FATAL);  // libx264 and the AAC encoder chatter on stderr otherwise
   m.check(avformat_alloc_output_context2(&raw, nullptr, "mp4", m.tmp.c_str()), "cannot create an MP4 muxer");
   m.fmt.reset(raw);
 
