@@ -8,3 +8,6 @@ target_compile_definitions(media_bench PRIVATE THEAD_SHARED_DATA_DIR="${THEAD_SH
 
 add_executable(speech_bench SpeechBench.cpp)
 target_link_libraries(speech_bench PRIVATE thead::speech benchmark::benchmark)
+
+add_executable(talent_bench TalentBench.cpp)
+target_link_libraries(talent_bench PRIVATE thead::talent thead::model benchmark::benchmark)

@@ -2,7 +2,9 @@
 // Each command of `thead` registers itself on the CLI11 app; when chosen, it sets `run` to the
 // work to do after parsing. Commands throw thead::core::Error for bad input; main() catches.
 
+#include <filesystem>
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -20,6 +22,9 @@ void addSpeechCommands(CLI::App& app, CommandRun& run);
 void addAlignCommands(CLI::App& app, CommandRun& run);
 /// "model" (generate, check) and "talent" (record, sheet).
 void addTalentCommands(CLI::App& app, CommandRun& run);
+/// Draws a contact sheet of a virtual-talent sentence with its true landmarks (thead talent sheet).
+int writeTalentSheet(const std::filesystem::path& session, const std::string& sentence, const std::filesystem::path& out,
+                     int count, int columns);
 /// Adds "label" under the session command.
 void addLabelSessionCommand(CLI::App& session, CommandRun& run);
 

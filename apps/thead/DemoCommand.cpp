@@ -19,6 +19,7 @@
 #include "thead/speech/LetterToSound.h"
 #include "thead/speech/Tts.h"
 #include "thead/talent/RecordTalent.h"
+#include "thead/mesh/HeadModelIo.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -140,9 +141,22 @@ int runDemo(const fs::path& outDir, const std::string& wordList) {
     video.write(img);
   }
   video.finish();
-  std::printf("5. viseme preview: visemes.mp4 (%lld frames at 25 fps, H.264 + AAC)\n\nDemo finished.\n",
-              static_cast<long long>(frames));
-  return 0;
+  std::printf("5. viseme preview: visemes.mp4 (%lld frames at 25 fps, H.264 + AAC)\n", static_cast<long long>(frames));
+
+  // 6. The virtual talent: a recording session with its ground truth, from the generic head
+  // model shipped in resources/.
+  core::HeadModel model = mesh::readHeadModel(mesh::genericHeadModelDir());
+  core::TalentRecordOptions ro;
+  core::TalentRecordReport rr;
+  {
+    ConsoleProgress progress;
+    rr = core::recordTalentSession(outDir / "talent", core::talentSentences(4, ro.seed), model, ro, progress);
+  }
+  std::printf("\n6. virtual talent: %s\n   %lld frames 640x480 (%s) -> talent/ (video/, audio/, truth/*.csv, session.json)\n   ",
+              rr.batch.summary().c_str(), static_cast<long long>(rr.frames), rr.renderer.c_str());
+  writeTalentSheet(outDir / "talent", "t001", outDir / "talent-sheet.png", 12, 4);
+  std::printf("\nDemo finished.\n");
+  return rr.batch.failed > 0 ? 1 : 0;
 }
 
 }  // namespace

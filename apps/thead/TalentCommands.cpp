@@ -94,7 +94,10 @@ struct SheetArgs {
   int count = 12, columns = 4;
 };
 
-int runSheet(const SheetArgs& a) {
+}  // namespace
+
+int writeTalentSheet(const fs::path& session, const std::string& sentence, const fs::path& out, int frames, int columns) {
+  SheetArgs a{session.string(), out.string(), sentence, frames, columns};
   core::Session s = core::Session::open(a.session);
   if (s.sentences().empty()) throw core::DataError("the session has no sentences", core::ErrorContext::inFile(s.manifestPath()));
   const core::Sentence* sen = a.sentence.empty() ? &s.sentences().front() : s.find(a.sentence);
@@ -135,6 +138,8 @@ int runSheet(const SheetArgs& a) {
   return 0;
 }
 
+namespace {
+int runSheet(const SheetArgs& a) { return writeTalentSheet(a.session, a.sentence, a.out, a.count, a.columns); }
 }  // namespace
 
 void addTalentCommands(CLI::App& app, CommandRun& run) {

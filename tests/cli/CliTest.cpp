@@ -20,7 +20,8 @@ size_t lineCount(const std::string& s) { return std::count(s.begin(), s.end(), '
 
 TEST(Cli, EveryCommandHasHelp) {
   for (const char* cmd : {"convert", "coverage", "phonemes", "visemes", "transcribe", "demo", "probe", "frame",
-                          "session import", "session status", "session label", "tts", "align", "align-eval"}) {
+                          "session import", "session status", "session label", "tts", "align", "align-eval", "model generate",
+                          "model check", "talent record", "talent sheet"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -260,7 +261,8 @@ TEST(Cli, DemoRunsTheMainJob) {
   auto r = runCommand(cli("demo -o " + q(dir / "demo")));
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* f : {"fig2-15.TextGrid", "coverage.png", "coverage-by-level.png", "speech.wav", "speech.TextGrid",
-                        "visemes.mp4"})
+                        "visemes.mp4", "talent/session.json", "talent/truth/t001.csv", "talent/video/t004.mp4",
+                        "talent-sheet.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / "demo" / f)) << f;
   EXPECT_NE(r.output.find("Demo finished."), std::string::npos);
   thead::core::VideoReaderOptions o;
@@ -286,4 +288,39 @@ TEST(Cli, RepeatableOptionsTakeOneValueEach) {
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("level 3: 10 visemes"), std::string::npos);
   EXPECT_NE(r.output.find("level 4: 7 visemes"), std::string::npos);
+}
+
+TEST(Cli, ModelCheckDescribesTheShippedModel) {
+  auto r = runCommand(cli("model check"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("valid"), std::string::npos);
+  EXPECT_NE(r.output.find("mouth"), std::string::npos);
+  TempDir dir;
+  ASSERT_EQ(runCommand(cli("model generate -o " + q(dir / "m"))).status, 0);
+  auto j = runCommand(cli("model check --json " + q(dir / "m")));
+  EXPECT_EQ(j.status, 0);
+  EXPECT_NE(j.output.find("\"thead-head-model\""), std::string::npos);
+  auto bad = runCommand(cli("model check " + q(dir.path())));
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("model.json"), std::string::npos) << bad.output;
+}
+
+TEST(Cli, TalentRecordAndSheet) {
+  TempDir dir;
+  thead::test::writeBytes(dir / "s.txt", "Bin blue at f two now.\n# a comment\nA map.\n");
+  auto r = runCommand(cli("talent record -o " + q(dir / "t") + " --text-file " + q(dir / "s.txt") + " --size 320x240 --fps 25 --seed 3"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("record: 2 done"), std::string::npos) << r.output;
+  auto s = runCommand(cli("talent sheet " + q(dir / "t") + " -o " + q(dir / "sheet.png") + " --frames 6 --sentence t002"));
+  ASSERT_EQ(s.status, 0) << s.output;
+  cv::Mat sheet = cv::imread((dir / "sheet.png").string());
+  EXPECT_EQ(sheet.cols, 4 * 160);
+  EXPECT_EQ(sheet.rows, 2 * 120);
+  auto bad = runCommand(cli("talent record -o " + q(dir / "u") + " --size 320by240"));
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("WIDTHxHEIGHT"), std::string::npos) << bad.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "u"));
+  auto none = runCommand(cli("talent sheet " + q(dir / "t") + " -o " + q(dir / "x.png") + " --sentence nope"));
+  EXPECT_NE(none.status, 0);
+  EXPECT_NE(none.output.find("nope"), std::string::npos);
 }

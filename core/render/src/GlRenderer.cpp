@@ -10,6 +10,8 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#include <map>
+
 #include <glm/gtc/type_ptr.hpp>
 
 #include "RendererBackends.h"
@@ -63,6 +65,7 @@ class GlRenderer final : public Renderer {
       glDeleteFramebuffers(1, &fbo_);
       glDeleteRenderbuffers(2, rb_);
       glDeleteTextures(1, &tex_);
+      for (auto& [key, name] : cached_) glDeleteTextures(1, &name);
       glDeleteBuffers(4, vbo_);
       glDeleteVertexArrays(1, &vao_);
       glDeleteProgram(program_);
@@ -129,12 +132,26 @@ class GlRenderer final : public Renderer {
     const cv::Mat& t = *call.texture;
     const int ch = t.channels();
     glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D, tex_);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    cv::Mat cont = t.isContinuous() ? t : t.clone();
-    // BGR data stored as RGB: the channels come back in the same order on read-back.
-    glTexImage2D(GL_TEXTURE_2D, 0, ch == 4 ? GL_RGBA8 : GL_RGB8, t.cols, t.rows, 0, ch == 4 ? GL_RGBA : GL_RGB, GL_UNSIGNED_BYTE,
-                 cont.data);
+    GLuint name = tex_;
+    bool uploadTexture = true;
+    if (call.textureKey) {
+      auto it = cached_.find(call.textureKey);
+      if (it != cached_.end()) {
+        name = it->second;
+        uploadTexture = false;
+      } else {
+        glGenTextures(1, &name);
+        cached_[call.textureKey] = name;
+      }
+    }
+    glBindTexture(GL_TEXTURE_2D, name);
+    if (uploadTexture) {
+      glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+      cv::Mat cont = t.isContinuous() ? t : t.clone();
+      // BGR data stored as RGB: the channels come back in the same order on read-back.
+      glTexImage2D(GL_TEXTURE_2D, 0, ch == 4 ? GL_RGBA8 : GL_RGB8, t.cols, t.rows, 0, ch == 4 ? GL_RGBA : GL_RGB, GL_UNSIGNED_BYTE,
+                   cont.data);
+    }
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -204,6 +221,7 @@ class GlRenderer final : public Renderer {
   EGLDisplay dpy_;
   EGLContext ctx_;
   std::string description_;
+  std::map<uint64_t, GLuint> cached_;  // textures kept by key
   GLuint program_ = 0, fbo_ = 0, rb_[2] = {0, 0}, tex_ = 0, vbo_[4] = {0, 0, 0, 0}, vao_ = 0;
 };
 

@@ -233,6 +233,9 @@ cv::Mat VirtualTalent::render(Renderer& renderer, const FaceState& state, uint64
   call.modelToCamera = m;
   call.mesh = &baseMesh_;
   call.texture = &textures_.at(parts::kBase);
+  // The talent's textures never change: keys let a renderer keep them (one key per texture).
+  auto key = [&](const cv::Mat& t) { return reinterpret_cast<uint64_t>(t.data); };
+  call.textureKey = key(*call.texture);
   renderer.draw(call);
   for (const char* name : {parts::kTeeth, parts::kGlobeLeft, parts::kGlobeRight, parts::kEyeLeft, parts::kEyeRight, parts::kMouth}) {
     const HeadPart* part = nullptr;
@@ -243,6 +246,7 @@ cv::Mat VirtualTalent::render(Renderer& renderer, const FaceState& state, uint64
     DrawCall c = call;
     c.mesh = &mesh;
     c.texture = &textures_.at(name);
+    c.textureKey = key(*c.texture);
     if (std::string(name) == parts::kTeeth) c.cullBackFaces = false;
     renderer.draw(c);
   }

@@ -8,6 +8,7 @@
 // Conventions: pixel centres at integer coordinates (OpenCV), camera frame of Pose.h, texture
 // coordinate v pointing up (v = 0 is the bottom row of the texture image).
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -39,6 +40,9 @@ struct RenderMesh {
 struct DrawCall {
   const RenderMesh* mesh = nullptr;
   const cv::Mat* texture = nullptr;  ///< 8-bit BGR or BGRA (alpha used when blend is set)
+  /// Nonzero: a texture that does not change between draws under this key, so a back end may
+  /// keep it (OpenGL uploads it once). 0: uploaded at every draw (a changing sample).
+  uint64_t textureKey = 0;
   glm::dmat4 modelToCamera{1.0};     ///< e.g. Pose::headToCamera()
   bool depthTest = true;
   bool depthWrite = true;
