@@ -15,6 +15,8 @@ packages=(
   build-essential cmake ninja-build pkg-config ccache git
   # Qt 6: widgets, OpenGL widgets, multimedia, charts
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev qt6-multimedia-dev qt6-charts-dev libgl-dev
+  # offscreen OpenGL without a window or GPU: EGL with Mesa (llvmpipe)
+  libegl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri
   # vision and images
   libopencv-dev libopencv-contrib-dev opencv-data
   libopenimageio-dev openimageio-tools
