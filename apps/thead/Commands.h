@@ -20,6 +20,7 @@ void addMediaCommands(CLI::App& app, CommandRun& run);
 void addSessionCommands(CLI::App& app, CommandRun& run);
 void addSpeechCommands(CLI::App& app, CommandRun& run);
 void addAlignCommands(CLI::App& app, CommandRun& run);
+void addAnalysisCommands(CLI::App& app, CommandRun& run);
 /// "model" (generate, check) and "talent" (record, sheet).
 void addTalentCommands(CLI::App& app, CommandRun& run);
 /// Draws a contact sheet of a virtual-talent sentence with its true landmarks (thead talent sheet).

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   thead::app::addSpeechCommands(app, run);
   thead::app::addAlignCommands(app, run);
   thead::app::addTalentCommands(app, run);
+  thead::app::addAnalysisCommands(app, run);
   thead::app::addDemoCommand(app, run);
   try {
     app.parse(argc, argv);
