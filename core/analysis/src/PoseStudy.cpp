@@ -164,8 +164,8 @@ void writePoseStudyPlot(const PoseStudy& study, const std::string& path) {
     s.name = names[i] + " (mean)";
     s.color = paletteColor(i);
     for (const auto& r : study.rows)
-      if (r.method == names[i]) s.x.push_back(r.perturbationPx), s.y.push_back(r.meanAngleDeg);
-    series.push_back(s);
+      if (r.method == names[i] && r.solved > 0) s.x.push_back(r.perturbationPx), s.y.push_back(r.meanAngleDeg);
+    if (!s.x.empty()) series.push_back(s);  // a method that solved nothing is left out
   }
   ChartOptions co;
   co.title = "Pose error against feature-point error (Fig. 2.24)";
