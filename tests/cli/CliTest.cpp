@@ -21,7 +21,7 @@ size_t lineCount(const std::string& s) { return std::count(s.begin(), s.end(), '
 TEST(Cli, EveryCommandHasHelp) {
   for (const char* cmd : {"convert", "coverage", "phonemes", "visemes", "transcribe", "demo", "probe", "frame",
                           "session import", "session status", "session label", "tts", "align", "align-eval", "model generate",
-                          "model check", "talent record", "talent sheet"}) {
+                          "model check", "talent record", "talent sheet", "pose-study", "analyze", "analyze-train"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -320,6 +320,15 @@ TEST(Cli, TalentRecordAndSheet) {
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.output.find("WIDTHxHEIGHT"), std::string::npos) << bad.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "u"));
+  // Analysis of the recording, trained from its truth.
+  auto noTraining = runCommand(cli("analyze " + q(dir / "t")));
+  EXPECT_NE(noTraining.status, 0);
+  EXPECT_NE(noTraining.output.find("analyze-train"), std::string::npos) << noTraining.output;
+  ASSERT_EQ(runCommand(cli("analyze-train " + q(dir / "t"))).status, 0);
+  auto an = runCommand(cli("analyze " + q(dir / "t")));
+  ASSERT_EQ(an.status, 0) << an.output;
+  EXPECT_NE(an.output.find("analyze: 2 done"), std::string::npos) << an.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "t/analysis/t001.csv"));
   auto none = runCommand(cli("talent sheet " + q(dir / "t") + " -o " + q(dir / "x.png") + " --sentence nope"));
   EXPECT_NE(none.status, 0);
   EXPECT_NE(none.output.find("nope"), std::string::npos);

@@ -120,9 +120,10 @@ HeadModel buildGenericHead(const GenericHeadShape& shape) {
   // Mouth: inner lip contour (the opening, closed when neutral), middle of the lips, outer lip
   // contour (vermilion border), cheeks, and the outer boundary from under the nose to the chin.
   const double w = shape.mouthHalfWidth;
+  // The lip contours meet at the mouth corners.
   std::vector<glm::dvec3> mouthRings{{w, 0, 0},
-                                     {w + 1, shape.upperLipThickness / 2, shape.lowerLipThickness / 2},
-                                     {w + 2, shape.upperLipThickness, shape.lowerLipThickness},
+                                     {w, shape.upperLipThickness / 2, shape.lowerLipThickness / 2},
+                                     {w, shape.upperLipThickness, shape.lowerLipThickness},
                                      {w + 13, 16, 22},
                                      {w + 25, 24, 42}};
   m.parts.push_back(ringPart(parts::kMouth, parts::kBase, "mouth: lips, cheeks and chin (Fig. 2.3)", shape.mouthCentre,

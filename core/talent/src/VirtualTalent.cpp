@@ -121,7 +121,7 @@ VirtualTalent::VirtualTalent(HeadModel model, GenericHeadShape shape, TalentAppe
     textures_[parts::kMouth] = paint(256, w + 25, 24, 42, [&](double x, double y) {
       double y0 = y + 0.0;
       cv::Vec3f col = skinAt(x, y + shape_.mouthCentre.y);
-      double d = ringDistance(x, y0, w + 2, shape_.upperLipThickness, shape_.lowerLipThickness);
+      double d = ringDistance(x, y0, w, shape_.upperLipThickness, shape_.lowerLipThickness);
       double depth = std::clamp(-d / 4, 0.0, 1.0);  // darker towards the inner contour
       cv::Vec3f lip = lips * static_cast<float>(1.04 - 0.12 * depth);
       col = mix(lip, col, step(d, 0.7));
@@ -134,7 +134,8 @@ VirtualTalent::VirtualTalent(HeadModel model, GenericHeadShape shape, TalentAppe
     const double ew = shape_.eyeHalfWidth;
     textures_[side > 0 ? parts::kEyeLeft : parts::kEyeRight] = paint(256, ew + 13, 28, 15, [&, side](double x, double y) {
       cv::Vec3f col = skinAt(x + side * shape_.eyeSeparation / 2, y);
-      double lash = ringDistance(x, y, ew + 1.5, shape_.upperLidOpen + 1.5, shape_.lowerLid + 1.5);
+      // The lash line runs along both lids and ends at the eye corners.
+      double lash = ringDistance(x, y, ew + 0.2, shape_.upperLidOpen + 1.5, shape_.lowerLid + 1.0);
       double lid = ringDistance(x, y, ew + 5, 12, 9);
       col = mix(col * 0.9f, col, step(lid, 3));
       col = mix(cv::Vec3f(36, 32, 42), col, step(lash + (y > 0 ? 0.0 : 0.6), 0.8));
@@ -185,9 +186,10 @@ PosedFace VirtualTalent::pose(const FaceState& st) const {
     if (p.name == parts::kMouth && p.grid) {
       const int n = p.grid->segments;
       const double hw = m.widthMm / 2, tu = shape_.upperLipThickness, tl = shape_.lowerLipThickness;
+      // The lip contours meet at the mouth corners (the commissures), as real lips do.
       const glm::dvec3 rings[5] = {{hw, m.upperLipMm, m.lowerLipMm},
-                                   {hw + 1, m.upperLipMm + tu / 2, m.lowerLipMm + tl / 2},
-                                   {hw + 2, m.upperLipMm + tu, m.lowerLipMm + tl},
+                                   {hw, m.upperLipMm + tu / 2, m.lowerLipMm + tl / 2},
+                                   {hw, m.upperLipMm + tu, m.lowerLipMm + tl},
                                    {38 + 0.5 * (hw - shape_.mouthHalfWidth), 16 + 0.4 * m.upperLipMm, 22 + 0.4 * m.lowerLipMm + 0.5 * m.jawMm},
                                    {shape_.mouthHalfWidth + 25, 24, 42 + 0.25 * m.jawMm}};
       const double protrude[5] = {1, 1, 0.9, 0.35, 0};

@@ -1,0 +1,93 @@
+#pragma once
+// Locating the face and measuring its features in a frame (thesis §2.6.2), first version:
+// colour segmentation in HSL (Eq. 2-4) with boxes learnt from the technician's colour samples,
+// connected components filtered by the person's head model (sizes and relative positions of
+// the features learnt from marked frames, scored as in Eq. 2-5), then in tight windows the outer
+// and inner lip contours, the eye openings and the nostrils; feature points at the contours'
+// extremes, and the pose by POSIT from the eye corners and nostrils.
+//
+// Not yet here (see the issue): the shape/texture filter with the run-count threshold (Eq. 2-3),
+// motion, face cascades, correlation kernels with conjugate-gradient sub-pixel search, temporal
+// filtering, re-training the colours during a sentence.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <opencv2/core.hpp>
+
+#include "thead/analysis/FaceTrack.h"
+#include "thead/geometry/Camera.h"
+
+namespace thead::core {
+
+/// A colour in the HSL space of thesis Eq. 2-4: hue in degrees [0, 360), saturation and
+/// luminance in [0, 1].
+struct Hsl {
+  double h = 0, s = 0, l = 0;
+};
+Hsl toHsl(const cv::Vec3b& bgr);
+
+/// An HSL box; the hue range may wrap around 360 (hueLo > hueHi).
+struct HslBox {
+  double hueLo = 0, hueHi = 360, satLo = 0, satHi = 1, lumLo = 0, lumHi = 1;
+  bool contains(const Hsl& c) const;
+};
+
+/// The boxes of one colour class (skin, lips, hair), learnt from samples: the central 92% of
+/// the samples' hue (around their circular mean) widened by 6 degrees, and the central 96% of
+/// their saturation and luminance widened by `margin`.
+struct ColourClass {
+  std::string name;
+  std::vector<HslBox> boxes;
+  bool contains(const cv::Vec3b& bgr) const;
+  static ColourClass learn(const std::string& name, const std::vector<cv::Vec3b>& samples, double margin = 0.04);
+  /// 255 where a pixel of the image (8-bit BGR) is of this class, 0 elsewhere.
+  cv::Mat mask(const cv::Mat& bgr) const;
+};
+
+/// The technician's training file (JSON, thead-analysis-training v1): colour samples per class
+/// and frames with marked feature points.
+struct AnalysisTraining {
+  struct MarkedFrame {
+    std::string sentence;
+    int64_t frame = 0;
+    std::vector<std::pair<std::string, glm::dvec2>> points;  ///< landmark name, pixels
+  };
+  std::vector<cv::Vec3b> skin, lips, hair;
+  std::vector<MarkedFrame> frames;
+
+  void write(const std::filesystem::path& path) const;
+  /// Throws IoError, or DataError naming the file for a malformed or other-version file.
+  static AnalysisTraining read(const std::filesystem::path& path);
+};
+
+/// What analysis knows of the person: colours and the head model of the features.
+struct FaceModel {
+  ColourClass skin, lips, hair;
+  /// Feature points relative to the midpoint of the inner eye corners, in units of the inner
+  /// eye-corner distance (mean over the marked frames).
+  std::vector<std::pair<std::string, glm::dvec2>> layout;
+  double innerEyeDistancePx = 0;  ///< mean over the marked frames
+  /// 3D points of the pose features (head frame, mm), in the order of poseFeatures().
+  std::vector<glm::dvec3> posePoints;
+
+  static FaceModel train(const AnalysisTraining& training, const std::vector<glm::dvec3>& posePoints);
+  glm::dvec2 expected(const std::string& name, glm::dvec2 eyeMid, double eyeDistance) const;
+};
+
+/// The six pose features, in order: four eye corners (left outer, left inner, right inner, right
+/// outer) and two nostrils (left, right).
+const std::vector<std::string>& poseFeatures();
+
+/// The feature points the analysis reports (FaceFrame::points order).
+const std::vector<std::string>& analysisPointNames();
+
+/// Analyses one frame (8-bit BGR). previous (may be null) is the last frame's result, used to
+/// place the search windows. The frame's found flag is false with confidence 0 when the face or
+/// a pose feature is lost.
+FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera, const FaceFrame* previous);
+
+}  // namespace thead::core

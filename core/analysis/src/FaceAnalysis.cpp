@@ -1,0 +1,393 @@
+#include "thead/analysis/FaceAnalysis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "thead/analysis/Posit.h"
+#include "thead/base/Error.h"
+#include "thead/base/Text.h"
+
+namespace thead::core {
+namespace {
+
+/// A connected region of a binary image.
+struct Blob {
+  cv::Rect box;
+  int area = 0;
+  glm::dvec2 centroid{0.0};
+  int label = 0;
+};
+
+std::vector<Blob> blobs(const cv::Mat& mask, cv::Mat& labels, int minArea) {
+  cv::Mat stats, cents;
+  int n = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
+  std::vector<Blob> out;
+  for (int i = 1; i < n; ++i) {
+    Blob b;
+    b.box = {stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP), stats.at<int>(i, cv::CC_STAT_WIDTH),
+             stats.at<int>(i, cv::CC_STAT_HEIGHT)};
+    b.area = stats.at<int>(i, cv::CC_STAT_AREA);
+    b.centroid = {cents.at<double>(i, 0), cents.at<double>(i, 1)};
+    b.label = i;
+    if (b.area >= minArea) out.push_back(b);
+  }
+  return out;
+}
+
+/// The leftmost and rightmost points of a blob: the extreme columns, at the mean row of the
+/// blob's pixels in them.
+std::pair<glm::dvec2, glm::dvec2> extremes(const cv::Mat& labels, const Blob& b) {
+  auto column = [&](int x) {
+    double sum = 0;
+    int n = 0;
+    for (int y = b.box.y; y < b.box.y + b.box.height; ++y)
+      if (labels.at<int>(y, x) == b.label) sum += y, ++n;
+    return n ? sum / n : b.centroid.y;
+  };
+  int x0 = b.box.x, x1 = b.box.x + b.box.width - 1;
+  // Half a pixel beyond the last covered pixel centre: the contour passes between pixels.
+  return {{x0 - 0.5, column(x0)}, {x1 + 0.5, column(x1)}};
+}
+
+double circularMean(const std::vector<double>& deg) {
+  double sx = 0, sy = 0;
+  for (double d : deg) sx += std::cos(d * 3.14159265358979323846 / 180), sy += std::sin(d * 3.14159265358979323846 / 180);
+  double m = std::atan2(sy, sx) * 180 / 3.14159265358979323846;
+  return m < 0 ? m + 360 : m;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+}  // namespace
+
+Hsl toHsl(const cv::Vec3b& bgr) {
+  const double b = bgr[0] / 255.0, g = bgr[1] / 255.0, r = bgr[2] / 255.0;
+  const double mx = std::max({r, g, b}), mn = std::min({r, g, b});
+  Hsl c;
+  c.l = (mx + mn) / 2;
+  if (mx - mn < 1e-12) return c;  // grey: hue undefined (0), saturation 0
+  c.s = (mx - mn) / (mx + mn > 1 ? 2 - mx - mn : mx + mn);
+  const double d = mx - mn;
+  double h;
+  if (mx == r) h = 60 * std::fmod((g - b) / d, 6.0);
+  else if (mx == g) h = 60 * ((b - r) / d + 2);
+  else h = 60 * ((r - g) / d + 4);
+  c.h = h < 0 ? h + 360 : h;
+  return c;
+}
+
+bool HslBox::contains(const Hsl& c) const {
+  bool hue = hueLo <= hueHi ? (c.h >= hueLo && c.h <= hueHi) : (c.h >= hueLo || c.h <= hueHi);
+  return hue && c.s >= satLo && c.s <= satHi && c.l >= lumLo && c.l <= lumHi;
+}
+
+bool ColourClass::contains(const cv::Vec3b& bgr) const {
+  Hsl c = toHsl(bgr);
+  return std::any_of(boxes.begin(), boxes.end(), [&](const HslBox& b) { return b.contains(c); });
+}
+
+ColourClass ColourClass::learn(const std::string& name, const std::vector<cv::Vec3b>& samples, double margin) {
+  if (samples.size() < 5) throw DataError("too few colour samples for \"" + name + "\" (" + std::to_string(samples.size()) + "; 5 or more)");
+  std::vector<double> h, s, l;
+  for (const auto& p : samples) {
+    Hsl c = toHsl(p);
+    h.push_back(c.h), s.push_back(c.s), l.push_back(c.l);
+  }
+  double mean = circularMean(h);
+  std::vector<double> dh;  // hue around its mean, in (-180, 180]
+  for (double v : h) {
+    double d = std::fmod(v - mean + 540.0, 360.0) - 180.0;
+    dh.push_back(d);
+  }
+  HslBox b;
+  // Hue gets a fixed margin of 6 degrees: skin and lips differ by little more than 20.
+  double lo = quantile(dh, 0.04) - 6, hi = quantile(dh, 0.96) + 6;
+  b.hueLo = std::fmod(mean + lo + 720, 360.0);
+  b.hueHi = std::fmod(mean + hi + 720, 360.0);
+  if (hi - lo >= 360) b.hueLo = 0, b.hueHi = 360;
+  b.satLo = std::max(0.0, quantile(s, 0.02) - margin);
+  b.satHi = std::min(1.0, quantile(s, 0.98) + margin);
+  b.lumLo = std::max(0.0, quantile(l, 0.02) - margin);
+  b.lumHi = std::min(1.0, quantile(l, 0.98) + margin);
+  return {name, {b}};
+}
+
+cv::Mat ColourClass::mask(const cv::Mat& bgr) const {
+  THEAD_ASSERT(bgr.type() == CV_8UC3, "colour masks are of 8-bit BGR images");
+  cv::Mat m(bgr.size(), CV_8U);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(y);
+    uchar* out = m.ptr<uchar>(y);
+    for (int x = 0; x < bgr.cols; ++x) out[x] = contains(row[x]) ? 255 : 0;
+  }
+  return m;
+}
+
+void AnalysisTraining::write(const std::filesystem::path& path) const {
+  nlohmann::ordered_json j;
+  j["format"] = "thead-analysis-training";
+  j["version"] = 1;
+  auto colours = [](const std::vector<cv::Vec3b>& v) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& c : v) a.push_back({c[0], c[1], c[2]});
+    return a;
+  };
+  j["colours_bgr"] = {{"skin", colours(skin)}, {"lips", colours(lips)}, {"hair", colours(hair)}};
+  nlohmann::ordered_json fs = nlohmann::ordered_json::array();
+  for (const auto& f : frames) {
+    nlohmann::ordered_json o;
+    o["sentence"] = f.sentence;
+    o["frame"] = f.frame;
+    nlohmann::ordered_json pts;
+    for (const auto& [n, p] : f.points) pts[n] = {std::round(p.x * 1000) / 1000, std::round(p.y * 1000) / 1000};
+    o["points"] = pts;
+    fs.push_back(o);
+  }
+  j["frames"] = fs;
+  writeTextFile(path, j.dump(1) + "\n");
+}
+
+AnalysisTraining AnalysisTraining::read(const std::filesystem::path& path) {
+  AnalysisTraining t;
+  try {
+    auto j = nlohmann::json::parse(readTextFile(path).utf8);
+    if (j.value("format", "") != "thead-analysis-training") throw DataError("not an analysis training file", ErrorContext::inFile(path));
+    if (j.at("version").get<int>() != 1)
+      throw DataError("training file of version " + std::to_string(j.at("version").get<int>()) + "; this program reads version 1",
+                      ErrorContext::inFile(path));
+    auto colours = [&](const char* name, std::vector<cv::Vec3b>& out) {
+      for (const auto& c : j.at("colours_bgr").at(name))
+        out.emplace_back(static_cast<uchar>(c.at(0).get<int>()), static_cast<uchar>(c.at(1).get<int>()), static_cast<uchar>(c.at(2).get<int>()));
+    };
+    colours("skin", t.skin);
+    colours("lips", t.lips);
+    colours("hair", t.hair);
+    for (const auto& o : j.at("frames")) {
+      MarkedFrame f;
+      f.sentence = o.value("sentence", "");
+      f.frame = o.value("frame", 0);
+      for (const auto& [n, p] : o.at("points").items()) f.points.push_back({n, {p.at(0).get<double>(), p.at(1).get<double>()}});
+      t.frames.push_back(std::move(f));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError(std::string("malformed training file: ") + e.what(), ErrorContext::inFile(path));
+  }
+  return t;
+}
+
+const std::vector<std::string>& poseFeatures() {
+  static const std::vector<std::string> f{"eye-left-outer", "eye-left-inner", "eye-right-inner", "eye-right-outer", "nostril-left",
+                                          "nostril-right"};
+  return f;
+}
+
+const std::vector<std::string>& analysisPointNames() {
+  static const std::vector<std::string> n{"eye-left-outer",  "eye-left-inner",  "eye-right-inner", "eye-right-outer",
+                                          "nostril-left",    "nostril-right",   "mouth-left",      "mouth-right",
+                                          "upper-lip",       "lower-lip",       "upper-lip-outer", "lower-lip-outer",
+                                          "brow-left-inner", "brow-left-outer", "brow-right-inner", "brow-right-outer"};
+  return n;
+}
+
+FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dvec3>& posePoints) {
+  if (posePoints.size() != 6) throw DataError("the face model needs the 3D positions of the six pose features");
+  FaceModel m;
+  m.skin = ColourClass::learn("skin", t.skin);
+  m.lips = ColourClass::learn("lips", t.lips);
+  m.hair = t.hair.size() >= 5 ? ColourClass::learn("hair", t.hair) : ColourClass{"hair", {}};
+  m.posePoints = posePoints;
+  std::map<std::string, std::pair<glm::dvec2, int>> acc;
+  double dsum = 0;
+  int used = 0;
+  for (const auto& f : t.frames) {
+    std::map<std::string, glm::dvec2> p(f.points.begin(), f.points.end());
+    if (!p.count("eye-left-inner") || !p.count("eye-right-inner")) continue;
+    glm::dvec2 mid = 0.5 * (p["eye-left-inner"] + p["eye-right-inner"]);
+    double d = glm::length(p["eye-left-inner"] - p["eye-right-inner"]);
+    if (d < 2) continue;
+    dsum += d, ++used;
+    for (const auto& [n, q] : p) {
+      auto& a = acc[n];
+      a.first += (q - mid) / d;
+      ++a.second;
+    }
+  }
+  if (!used) throw DataError("the training file marks no frame with both inner eye corners");
+  m.innerEyeDistancePx = dsum / used;
+  for (const auto& [n, a] : acc) m.layout.push_back({n, a.first / static_cast<double>(a.second)});
+  return m;
+}
+
+glm::dvec2 FaceModel::expected(const std::string& name, glm::dvec2 mid, double d) const {
+  for (const auto& [n, p] : layout)
+    if (n == name) return mid + d * p;
+  return mid;
+}
+
+FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera, const FaceFrame* previous) {
+  THEAD_ASSERT(bgr.type() == CV_8UC3, "frames are 8-bit BGR");
+  FaceFrame out;
+  const auto& names = analysisPointNames();
+  out.points.assign(names.size(), glm::dvec2(std::nan(""), std::nan("")));
+  auto set = [&](const std::string& n, glm::dvec2 p) {
+    out.points[std::find(names.begin(), names.end(), n) - names.begin()] = p;
+  };
+  // 1. The face: the largest region of skin or lip colour.
+  cv::Mat skin = model.skin.mask(bgr), lip = model.lips.mask(bgr);
+  cv::Mat face = skin | lip;
+  cv::morphologyEx(face, face, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
+  cv::Mat labels;
+  auto faces = blobs(face, labels, 200);
+  if (faces.empty()) return out;
+  const Blob faceBlob = *std::max_element(faces.begin(), faces.end(), [](const Blob& a, const Blob& b) { return a.area < b.area; });
+  // 2. Holes of the face region: eyes, brows, nostrils, the mouth opening.
+  cv::Mat inFace = (labels == faceBlob.label);
+  cv::Mat holes;
+  cv::bitwise_not(inFace, holes);
+  cv::Mat holeLabels;
+  cv::Mat roi = holes(faceBlob.box).clone();
+  auto hs = blobs(roi, holeLabels, 3);
+  std::vector<Blob> inner;
+  for (auto b : hs) {
+    if (b.box.x == 0 || b.box.y == 0 || b.box.x + b.box.width >= faceBlob.box.width || b.box.y + b.box.height >= faceBlob.box.height) continue;
+    b.box.x += faceBlob.box.x, b.box.y += faceBlob.box.y;
+    b.centroid += glm::dvec2(faceBlob.box.x, faceBlob.box.y);
+    inner.push_back(b);
+  }
+  cv::Mat holeFull = cv::Mat::zeros(bgr.size(), CV_32S);
+  holeLabels.copyTo(holeFull(faceBlob.box));
+  // 3. The eyes: the pair of holes that best fits the head model (Eq. 2-5), with the eye's
+  // bright sclera.
+  double expectD = previous && previous->found ? glm::length(previous->points[1] - previous->points[2]) : model.innerEyeDistancePx;
+  cv::Mat grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  double skinLum = cv::mean(grey, skin)[0];
+  double bestScore = -1e9;
+  const Blob *eyeL = nullptr, *eyeR = nullptr;
+  for (const auto& a : inner)
+    for (const auto& b : inner) {
+      if (&a == &b || a.centroid.x >= b.centroid.x) continue;
+      // a is the viewer's left: the talent's right eye.
+      double dx = b.centroid.x - a.centroid.x, dy = std::abs(b.centroid.y - a.centroid.y);
+      if (dy > 0.3 * dx) continue;
+      double span = glm::length(b.centroid - a.centroid);
+      // Eye centres are about 2.2 inner-corner distances apart... use the model's layout.
+      glm::dvec2 lc = 0.5 * (model.expected("eye-left-outer", {0, 0}, 1) + model.expected("eye-left-inner", {0, 0}, 1));
+      glm::dvec2 rc = 0.5 * (model.expected("eye-right-outer", {0, 0}, 1) + model.expected("eye-right-inner", {0, 0}, 1));
+      double modelSpan = glm::length(lc - rc) * expectD;
+      if (modelSpan <= 0) continue;
+      double score = 1 - std::abs(span - modelSpan) / modelSpan;
+      score += 1 - std::abs(a.area - b.area) / static_cast<double>(std::max(a.area, b.area));
+      double maxA = 0, maxB = 0;
+      cv::minMaxLoc(grey(a.box), nullptr, &maxA);
+      cv::minMaxLoc(grey(b.box), nullptr, &maxB);
+      if (maxA > skinLum && maxB > skinLum) score += 1;  // sclera
+      if (score > bestScore) bestScore = score, eyeL = &b, eyeR = &a;
+    }
+  if (!eyeL || bestScore < 1.5) return out;
+  // holeFull holds the holes' labels at their places in the frame.
+  auto ext = [&](const Blob& b) { return extremes(holeFull, b); };
+  auto [rl, rr] = ext(*eyeR);  // viewer's left eye = the talent's right: outer corner at the left
+  auto [ll, lr] = ext(*eyeL);
+  set("eye-right-outer", rl);
+  set("eye-right-inner", rr);
+  set("eye-left-inner", ll);
+  set("eye-left-outer", lr);
+  const glm::dvec2 mid = 0.5 * (rr + ll);
+  const double d = glm::length(ll - rr);
+  // 4. Nostrils: the holes nearest their places in the head model.
+  for (const char* n : {"nostril-left", "nostril-right"}) {
+    glm::dvec2 e = model.expected(n, mid, d);
+    const Blob* best = nullptr;
+    for (const auto& b : inner)
+      if (&b != eyeL && &b != eyeR && glm::length(b.centroid - e) < 0.35 * d && (!best || glm::length(b.centroid - e) < glm::length(best->centroid - e)))
+        best = &b;
+    if (best) set(n, best->centroid);
+  }
+  // 5. Brows: holes above the eyes.
+  for (int side : {1, -1}) {
+    const char* inName = side > 0 ? "brow-left-inner" : "brow-right-inner";
+    const char* outName = side > 0 ? "brow-left-outer" : "brow-right-outer";
+    glm::dvec2 e = 0.5 * (model.expected(inName, mid, d) + model.expected(outName, mid, d));
+    const Blob* best = nullptr;
+    for (const auto& b : inner)
+      if (&b != eyeL && &b != eyeR && glm::length(b.centroid - e) < 0.4 * d && (!best || b.area > best->area)) best = &b;
+    if (!best) continue;
+    auto [l, r] = ext(*best);
+    // The left brow (the viewer's right) starts at its inner end; the right one at its outer.
+    set(side > 0 ? inName : outName, l);
+    set(side > 0 ? outName : inName, r);
+  }
+  // 6. The mouth: the lip region nearest its place; corners at its ends; the inner contour
+  // from the non-lip run across the middle.
+  {
+    glm::dvec2 e = 0.5 * (model.expected("mouth-left", mid, d) + model.expected("mouth-right", mid, d));
+    cv::Mat lipLabels;
+    auto ls = blobs(lip, lipLabels, 10);
+    const Blob* best = nullptr;
+    for (const auto& b : ls)
+      if (glm::length(b.centroid - e) < 0.8 * d && (!best || b.area > best->area)) best = &b;
+    if (best) {
+      // Lips may part into an upper and a lower region: take every lip region near the best.
+      cv::Mat mouth = cv::Mat::zeros(lip.size(), CV_8U);
+      cv::Rect box = best->box;
+      for (const auto& b : ls)
+        if (glm::length(b.centroid - best->centroid) < 0.5 * d) mouth.setTo(255, lipLabels == b.label), box |= b.box;
+      Blob all{box, 0, best->centroid, 255};
+      cv::Mat ml;
+      mouth.convertTo(ml, CV_32S);
+      auto [l, r] = extremes(ml, all);
+      set("mouth-right", l);  // viewer's left = the talent's right
+      set("mouth-left", r);
+      out.mouthWidthPx = glm::length(r - l);
+      int cx = static_cast<int>(std::lround(0.5 * (l.x + r.x)));
+      int top = -1, bottom = -1, gapTop = -1, gapBottom = -1;
+      for (int y = box.y; y < box.y + box.height; ++y)
+        if (mouth.at<uchar>(y, cx)) {
+          if (top < 0) top = y;
+          bottom = y;
+        }
+      if (top >= 0) {
+        for (int y = top; y <= bottom; ++y)
+          if (!mouth.at<uchar>(y, cx)) {
+            if (gapTop < 0) gapTop = y;
+            gapBottom = y;
+          }
+        set("upper-lip-outer", {static_cast<double>(cx), top - 0.5});
+        set("lower-lip-outer", {static_cast<double>(cx), bottom + 0.5});
+        double lipLine = gapTop < 0 ? 0.5 * (top + bottom) : gapTop - 0.5;
+        double lipLine2 = gapTop < 0 ? lipLine : gapBottom + 0.5;
+        set("upper-lip", {static_cast<double>(cx), lipLine});
+        set("lower-lip", {static_cast<double>(cx), lipLine2});
+        out.mouthHeightPx = lipLine2 - lipLine;
+      }
+    }
+  }
+  // 7. Pose from the eye corners and nostrils.
+  std::vector<glm::dvec2> img;
+  for (const auto& n : poseFeatures()) {
+    glm::dvec2 p = out.points[std::find(names.begin(), names.end(), n) - names.begin()];
+    if (std::isnan(p.x)) return out;  // a pose feature is lost
+    img.push_back(p);
+  }
+  PoseEstimate pe = estimatePosePosit(model.posePoints, img, camera);
+  out.pose = pe.pose;
+  out.found = true;
+  out.confidence = std::clamp(1.0 - pe.rmsErrorPx / 3.0, 0.0, 1.0);
+  const double mmPerPx = pe.pose.translationMm.z / camera.fx;
+  out.mouthWidthMm = out.mouthWidthPx * mmPerPx;
+  out.mouthHeightMm = out.mouthHeightPx * mmPerPx;
+  return out;
+}
+
+}  // namespace thead::core

@@ -1,0 +1,90 @@
+// Image analysis measured on the virtual talent, whose truth is known: the face found in every
+// frame, feature points, mouth width and height, and pose against the truth.
+#include <cmath>
+#include <cstdio>
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include "TestSupport.h"
+#include "thead/analysis/FaceAnalysis.h"
+#include "thead/media/VideoReader.h"
+#include "thead/model/GenericHead.h"
+#include "thead/session/Session.h"
+#include "thead/talent/RecordTalent.h"
+#include "thead/talent/TalentTraining.h"
+
+namespace thead::core {
+namespace {
+
+// Tolerances of this first version (colour segmentation, no sub-pixel refinement or temporal
+// filtering yet), a little above what it measures (128/130 found, 3.6 px, 1.6 and 1.3 px,
+// 2.0 degrees, 10 mm). The goals (0.5 px, 1 px, 0.5 degrees, 2 mm) are not met yet.
+constexpr double kFoundShare = 0.98;
+constexpr double kPointRmsPx = 4.5;     // eye corners and nostrils
+constexpr double kMouthPx = 2.5;        // width and height, mean absolute error
+constexpr double kPoseDeg = 3.0;        // mean of the largest angle error
+constexpr double kDepthMm = 20.0;       // mean |tz| error
+
+TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
+  test::TempDir dir;
+  TalentRecordOptions o;
+  o.seed = 9;
+  NullProgress np;
+  HeadModel head = buildGenericHead();
+  auto rec = recordTalentSession(dir / "s", {"Bin blue at f two now.", "Peter picked a peck of pickled peppers."}, head, o, np);
+  ASSERT_EQ(rec.batch.done, 2);
+  Session s = Session::open(dir / "s");
+  AnalysisTraining training = trainingFromTruth(s, 4);
+  training.write(dir / "training.json");
+  AnalysisTraining back = AnalysisTraining::read(dir / "training.json");
+  ASSERT_EQ(back.frames.size(), 4u);
+  std::vector<glm::dvec3> pose;
+  for (const auto& n : poseFeatures()) pose.push_back(head.landmarkPosition(n));
+  FaceModel model = FaceModel::train(back, pose);
+  const CameraIntrinsics cam = CameraIntrinsics::talentDefault(o.width, o.height);
+
+  int frames = 0, found = 0;
+  double pointSq = 0, mouthW = 0, mouthH = 0, angle = 0, depth = 0;
+  int points = 0;
+  std::vector<glm::dvec2> bias(6, glm::dvec2(0.0));
+  for (const auto& sen : s.sentences()) {
+    FaceTrack truth = readFaceTrackCsv(s.root() / "truth" / (sen.id + ".csv"));
+    auto reader = VideoReader::open(s.resolve(sen.video));
+    FaceFrame prev;
+    for (const auto& t : truth.frames) {
+      cv::Mat img = reader->frame(t.frame);
+      FaceFrame f = analyzeFrame(img, model, cam, prev.found ? &prev : nullptr);
+      ++frames;
+      if (!f.found) continue;
+      ++found;
+      prev = f;
+      for (size_t i = 0; i < 6; ++i) {
+        glm::dvec2 want = t.points[static_cast<size_t>(truth.pointIndex(poseFeatures()[i]))];
+        pointSq += glm::dot(f.points[i] - want, f.points[i] - want);
+        bias[i] += f.points[i] - want;
+        ++points;
+      }
+      mouthW += std::abs(f.mouthWidthPx - t.mouthWidthPx);
+      mouthH += std::abs(f.mouthHeightPx - t.mouthHeightPx);
+      glm::dvec3 da = glm::abs(f.pose.rotationDeg - t.pose.rotationDeg);
+      angle += std::max({da.x, da.y, da.z});
+      depth += std::abs(f.pose.translationMm.z - t.pose.translationMm.z);
+    }
+  }
+  ASSERT_GT(found, 0);
+  for (size_t i = 0; i < 6; ++i)
+    std::printf("  %-16s bias %+.2f %+.2f px\n", poseFeatures()[i].c_str(), bias[i].x / found, bias[i].y / found);
+  const double rms = std::sqrt(pointSq / points);
+  std::printf("found %d of %d frames; pose points RMS %.2f px; mouth width %.2f px, height %.2f px (mean abs); pose %.2f deg, depth %.1f mm\n",
+              found, frames, rms, mouthW / found, mouthH / found, angle / found, depth / found);
+  EXPECT_GE(found, kFoundShare * frames);
+  EXPECT_LT(rms, kPointRmsPx);
+  EXPECT_LT(mouthW / found, kMouthPx);
+  EXPECT_LT(mouthH / found, kMouthPx);
+  EXPECT_LT(angle / found, kPoseDeg);
+  EXPECT_LT(depth / found, kDepthMm);
+}
+
+}  // namespace
+}  // namespace thead::core
