@@ -88,3 +88,29 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
 
 }  // namespace
 }  // namespace thead::core
+
+namespace thead::core {
+namespace {
+
+TEST(ColourClass, MaskAgreesWithThePixelTest) {
+  std::vector<cv::Vec3b> samples;
+  for (int i = 0; i < 50; ++i) samples.emplace_back(static_cast<uchar>(90 + i % 7), static_cast<uchar>(85 + i % 5), static_cast<uchar>(170 + i % 9));
+  ColourClass lips = ColourClass::learn("lips", samples);
+  cv::Mat img(64, 64, CV_8UC3);
+  cv::randu(img, cv::Scalar(0, 0, 0), cv::Scalar(256, 256, 256));
+  img(cv::Rect(0, 0, 16, 16)).setTo(cv::Scalar(92, 86, 172));
+  cv::Mat m = lips.mask(img);
+  int disagree = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) disagree += (m.at<uchar>(y, x) != 0) != lips.contains(img.at<cv::Vec3b>(y, x));
+  EXPECT_LE(disagree, 2) << "float rounding at box edges only";
+  EXPECT_EQ(cv::countNonZero(m(cv::Rect(0, 0, 16, 16))), 256);
+  // Hue of pure colours (Eq. 2-4).
+  EXPECT_NEAR(toHsl({0, 0, 255}).h, 0, 1e-9);
+  EXPECT_NEAR(toHsl({0, 255, 0}).h, 120, 1e-9);
+  EXPECT_NEAR(toHsl({255, 0, 0}).h, 240, 1e-9);
+  EXPECT_NEAR(toHsl({128, 128, 128}).s, 0, 1e-9);
+}
+
+}  // namespace
+}  // namespace thead::core

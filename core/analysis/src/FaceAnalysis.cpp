@@ -119,16 +119,26 @@ ColourClass ColourClass::learn(const std::string& name, const std::vector<cv::Ve
   b.satHi = std::min(1.0, quantile(s, 0.98) + margin);
   b.lumLo = std::max(0.0, quantile(l, 0.02) - margin);
   b.lumHi = std::min(1.0, quantile(l, 0.98) + margin);
-  return {name, {b}};
+  ColourClass out;
+  out.name = name;
+  out.boxes = {b};
+  return out;
 }
 
 cv::Mat ColourClass::mask(const cv::Mat& bgr) const {
   THEAD_ASSERT(bgr.type() == CV_8UC3, "colour masks are of 8-bit BGR images");
+  std::call_once(*once_, [this] {
+    auto t = std::make_shared<std::vector<uint8_t>>(size_t{1} << 24);
+    for (uint32_t c = 0; c < (1u << 24); ++c)
+      (*t)[c] = contains(cv::Vec3b(static_cast<uchar>(c & 255), static_cast<uchar>((c >> 8) & 255), static_cast<uchar>(c >> 16))) ? 255 : 0;
+    table_ = t;
+  });
+  const uint8_t* lut = table_->data();
   cv::Mat m(bgr.size(), CV_8U);
   for (int y = 0; y < bgr.rows; ++y) {
-    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(y);
+    const uchar* row = bgr.ptr<uchar>(y);
     uchar* out = m.ptr<uchar>(y);
-    for (int x = 0; x < bgr.cols; ++x) out[x] = contains(row[x]) ? 255 : 0;
+    for (int x = 0; x < bgr.cols; ++x, row += 3) out[x] = lut[row[0] | (row[1] << 8) | (row[2] << 16)];
   }
   return m;
 }
@@ -204,7 +214,11 @@ FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dve
   FaceModel m;
   m.skin = ColourClass::learn("skin", t.skin);
   m.lips = ColourClass::learn("lips", t.lips);
-  m.hair = t.hair.size() >= 5 ? ColourClass::learn("hair", t.hair) : ColourClass{"hair", {}};
+  m.hair = t.hair.size() >= 5 ? ColourClass::learn("hair", t.hair) : [] {
+    ColourClass none;
+    none.name = "hair";
+    return none;
+  }();
   m.posePoints = posePoints;
   std::map<std::string, std::pair<glm::dvec2, int>> acc;
   double dsum = 0;
@@ -256,7 +270,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   cv::bitwise_not(inFace, holes);
   cv::Mat holeLabels;
   cv::Mat roi = holes(faceBlob.box).clone();
-  auto hs = blobs(roi, holeLabels, 3);
+  auto hs = blobs(roi, holeLabels, 4);
   std::vector<Blob> inner;
   for (auto b : hs) {
     if (b.box.x == 0 || b.box.y == 0 || b.box.x + b.box.width >= faceBlob.box.width || b.box.y + b.box.height >= faceBlob.box.height) continue;
@@ -274,6 +288,12 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   double skinLum = cv::mean(grey, skin)[0];
   double bestScore = -1e9;
   const Blob *eyeL = nullptr, *eyeR = nullptr;
+  std::map<const Blob*, double> brightest;  // each hole's brightest pixel, computed once
+  for (const auto& h : inner) {
+    double mx = 0;
+    cv::minMaxLoc(grey(h.box), nullptr, &mx);
+    brightest[&h] = mx;
+  }
   for (const auto& a : inner)
     for (const auto& b : inner) {
       if (&a == &b || a.centroid.x >= b.centroid.x) continue;
@@ -288,10 +308,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
       if (modelSpan <= 0) continue;
       double score = 1 - std::abs(span - modelSpan) / modelSpan;
       score += 1 - std::abs(a.area - b.area) / static_cast<double>(std::max(a.area, b.area));
-      double maxA = 0, maxB = 0;
-      cv::minMaxLoc(grey(a.box), nullptr, &maxA);
-      cv::minMaxLoc(grey(b.box), nullptr, &maxB);
-      if (maxA > skinLum && maxB > skinLum) score += 1;  // sclera
+      if (brightest[&a] > skinLum && brightest[&b] > skinLum) score += 1;  // sclera
       if (score > bestScore) bestScore = score, eyeL = &b, eyeR = &a;
     }
   if (!eyeL || bestScore < 1.5) return out;

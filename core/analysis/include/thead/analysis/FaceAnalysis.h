@@ -10,7 +10,10 @@
 // motion, face cascades, correlation kernels with conjugate-gradient sub-pixel search, temporal
 // filtering, re-training the colours during a sentence.
 
+#include <cstdint>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -44,8 +47,13 @@ struct ColourClass {
   std::vector<HslBox> boxes;
   bool contains(const cv::Vec3b& bgr) const;
   static ColourClass learn(const std::string& name, const std::vector<cv::Vec3b>& samples, double margin = 0.04);
-  /// 255 where a pixel of the image (8-bit BGR) is of this class, 0 elsewhere.
+  /// 255 where a pixel of the image (8-bit BGR) is of this class, 0 elsewhere. Uses a table
+  /// of all 2^24 colours, made on first use (16 MB, about a quarter of a second).
   cv::Mat mask(const cv::Mat& bgr) const;
+
+ private:
+  mutable std::shared_ptr<const std::vector<uint8_t>> table_;
+  mutable std::shared_ptr<std::once_flag> once_ = std::make_shared<std::once_flag>();
 };
 
 /// The technician's training file (JSON, thead-analysis-training v1): colour samples per class
