@@ -105,6 +105,12 @@ TEST(ColourClass, MaskAgreesWithThePixelTest) {
     for (int x = 0; x < 64; ++x) disagree += (m.at<uchar>(y, x) != 0) != lips.contains(img.at<cv::Vec3b>(y, x));
   EXPECT_LE(disagree, 2) << "float rounding at box edges only";
   EXPECT_EQ(cv::countNonZero(m(cv::Rect(0, 0, 16, 16))), 256);
+  // A copy shares the table: the same mask, whichever made it first.
+  ColourClass copy = lips;
+  EXPECT_EQ(cv::norm(copy.mask(img), m, cv::NORM_INF), 0);
+  ColourClass fresh = ColourClass::learn("lips", samples);
+  ColourClass other = fresh;
+  EXPECT_EQ(cv::norm(other.mask(img), fresh.mask(img), cv::NORM_INF), 0);
   // Hue of pure colours (Eq. 2-4).
   EXPECT_NEAR(toHsl({0, 0, 255}).h, 0, 1e-9);
   EXPECT_NEAR(toHsl({0, 255, 0}).h, 120, 1e-9);

@@ -127,13 +127,12 @@ ColourClass ColourClass::learn(const std::string& name, const std::vector<cv::Ve
 
 cv::Mat ColourClass::mask(const cv::Mat& bgr) const {
   THEAD_ASSERT(bgr.type() == CV_8UC3, "colour masks are of 8-bit BGR images");
-  std::call_once(*once_, [this] {
-    auto t = std::make_shared<std::vector<uint8_t>>(size_t{1} << 24);
+  std::call_once(table_->once, [this] {
+    table_->lut.resize(size_t{1} << 24);
     for (uint32_t c = 0; c < (1u << 24); ++c)
-      (*t)[c] = contains(cv::Vec3b(static_cast<uchar>(c & 255), static_cast<uchar>((c >> 8) & 255), static_cast<uchar>(c >> 16))) ? 255 : 0;
-    table_ = t;
+      table_->lut[c] = contains(cv::Vec3b(static_cast<uchar>(c & 255), static_cast<uchar>((c >> 8) & 255), static_cast<uchar>(c >> 16))) ? 255 : 0;
   });
-  const uint8_t* lut = table_->data();
+  const uint8_t* lut = table_->lut.data();
   cv::Mat m(bgr.size(), CV_8U);
   for (int y = 0; y < bgr.rows; ++y) {
     const uchar* row = bgr.ptr<uchar>(y);

@@ -48,12 +48,16 @@ struct ColourClass {
   bool contains(const cv::Vec3b& bgr) const;
   static ColourClass learn(const std::string& name, const std::vector<cv::Vec3b>& samples, double margin = 0.04);
   /// 255 where a pixel of the image (8-bit BGR) is of this class, 0 elsewhere. Uses a table
-  /// of all 2^24 colours, made on first use (16 MB, about a quarter of a second).
+  /// of all 2^24 colours, made on first use (16 MB, about a quarter of a second) and shared by
+  /// copies: set the boxes before the first mask.
   cv::Mat mask(const cv::Mat& bgr) const;
 
  private:
-  mutable std::shared_ptr<const std::vector<uint8_t>> table_;
-  mutable std::shared_ptr<std::once_flag> once_ = std::make_shared<std::once_flag>();
+  struct Table {
+    std::once_flag once;
+    std::vector<uint8_t> lut;
+  };
+  std::shared_ptr<Table> table_ = std::make_shared<Table>();
 };
 
 /// The technician's training file (JSON, thead-analysis-training v1): colour samples per class
