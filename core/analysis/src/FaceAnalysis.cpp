@@ -126,6 +126,12 @@ ColourClass ColourClass::learn(const std::string& name, const std::vector<cv::Ve
 }
 
 cv::Mat ColourClass::mask(const cv::Mat& bgr) const {
+  cv::Mat m;
+  mask(bgr, m);
+  return m;
+}
+
+void ColourClass::mask(const cv::Mat& bgr, cv::Mat& m) const {
   THEAD_ASSERT(bgr.type() == CV_8UC3, "colour masks are of 8-bit BGR images");
   std::call_once(table_->once, [this] {
     table_->lut.resize(size_t{1} << 24);
@@ -133,13 +139,12 @@ cv::Mat ColourClass::mask(const cv::Mat& bgr) const {
       table_->lut[c] = contains(cv::Vec3b(static_cast<uchar>(c & 255), static_cast<uchar>((c >> 8) & 255), static_cast<uchar>(c >> 16))) ? 255 : 0;
   });
   const uint8_t* lut = table_->lut.data();
-  cv::Mat m(bgr.size(), CV_8U);
+  m.create(bgr.size(), CV_8U);
   for (int y = 0; y < bgr.rows; ++y) {
     const uchar* row = bgr.ptr<uchar>(y);
     uchar* out = m.ptr<uchar>(y);
     for (int x = 0; x < bgr.cols; ++x, row += 3) out[x] = lut[row[0] | (row[1] << 8) | (row[2] << 16)];
   }
-  return m;
 }
 
 void AnalysisTraining::write(const std::filesystem::path& path) const {
@@ -255,21 +260,30 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   auto set = [&](const std::string& n, glm::dvec2 p) {
     out.points[std::find(names.begin(), names.end(), n) - names.begin()] = p;
   };
+  // Buffers kept between frames (per thread): fresh full-frame images each frame cost more in
+  // page faults than the analysis itself.
+  struct Workspace {
+    cv::Mat skin, lip, face, labels, inFace, holes, roi, holeLabels, holeFull, grey, lipLabels, mouth, ml, tmp;
+  };
+  thread_local Workspace ws;
   // 1. The face: the largest region of skin or lip colour.
-  cv::Mat skin = model.skin.mask(bgr), lip = model.lips.mask(bgr);
-  cv::Mat face = skin | lip;
+  model.skin.mask(bgr, ws.skin);
+  model.lips.mask(bgr, ws.lip);
+  cv::Mat& skin = ws.skin;
+  cv::Mat& lip = ws.lip;
+  cv::bitwise_or(skin, lip, ws.face);
+  cv::Mat& face = ws.face;
   cv::morphologyEx(face, face, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
-  cv::Mat labels;
+  cv::Mat& labels = ws.labels;
   auto faces = blobs(face, labels, 200);
   if (faces.empty()) return out;
   const Blob faceBlob = *std::max_element(faces.begin(), faces.end(), [](const Blob& a, const Blob& b) { return a.area < b.area; });
   // 2. Holes of the face region: eyes, brows, nostrils, the mouth opening.
-  cv::Mat inFace = (labels == faceBlob.label);
-  cv::Mat holes;
-  cv::bitwise_not(inFace, holes);
-  cv::Mat holeLabels;
-  cv::Mat roi = holes(faceBlob.box).clone();
-  auto hs = blobs(roi, holeLabels, 4);
+  cv::compare(labels, faceBlob.label, ws.inFace, cv::CMP_EQ);
+  cv::bitwise_not(ws.inFace, ws.holes);
+  cv::Mat& holeLabels = ws.holeLabels;
+  ws.holes(faceBlob.box).copyTo(ws.roi);
+  auto hs = blobs(ws.roi, holeLabels, 4);
   std::vector<Blob> inner;
   for (auto b : hs) {
     if (b.box.x == 0 || b.box.y == 0 || b.box.x + b.box.width >= faceBlob.box.width || b.box.y + b.box.height >= faceBlob.box.height) continue;
@@ -277,13 +291,15 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
     b.centroid += glm::dvec2(faceBlob.box.x, faceBlob.box.y);
     inner.push_back(b);
   }
-  cv::Mat holeFull = cv::Mat::zeros(bgr.size(), CV_32S);
+  ws.holeFull.create(bgr.size(), CV_32S);
+  ws.holeFull.setTo(0);
+  cv::Mat& holeFull = ws.holeFull;
   holeLabels.copyTo(holeFull(faceBlob.box));
   // 3. The eyes: the pair of holes that best fits the head model (Eq. 2-5), with the eye's
   // bright sclera.
   double expectD = previous && previous->found ? glm::length(previous->points[1] - previous->points[2]) : model.innerEyeDistancePx;
-  cv::Mat grey;
-  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(bgr, ws.grey, cv::COLOR_BGR2GRAY);
+  cv::Mat& grey = ws.grey;
   double skinLum = cv::mean(grey, skin)[0];
   double bestScore = -1e9;
   const Blob *eyeL = nullptr, *eyeR = nullptr;
@@ -348,20 +364,26 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   // from the non-lip run across the middle.
   {
     glm::dvec2 e = 0.5 * (model.expected("mouth-left", mid, d) + model.expected("mouth-right", mid, d));
-    cv::Mat lipLabels;
+    cv::Mat& lipLabels = ws.lipLabels;
     auto ls = blobs(lip, lipLabels, 10);
     const Blob* best = nullptr;
     for (const auto& b : ls)
       if (glm::length(b.centroid - e) < 0.8 * d && (!best || b.area > best->area)) best = &b;
     if (best) {
       // Lips may part into an upper and a lower region: take every lip region near the best.
-      cv::Mat mouth = cv::Mat::zeros(lip.size(), CV_8U);
+      ws.mouth.create(lip.size(), CV_8U);
+      ws.mouth.setTo(0);
+      cv::Mat& mouth = ws.mouth;
       cv::Rect box = best->box;
       for (const auto& b : ls)
-        if (glm::length(b.centroid - best->centroid) < 0.5 * d) mouth.setTo(255, lipLabels == b.label), box |= b.box;
+        if (glm::length(b.centroid - best->centroid) < 0.5 * d) {
+          cv::compare(lipLabels, b.label, ws.tmp, cv::CMP_EQ);
+          mouth.setTo(255, ws.tmp);
+          box |= b.box;
+        }
       Blob all{box, 0, best->centroid, 255};
-      cv::Mat ml;
-      mouth.convertTo(ml, CV_32S);
+      mouth.convertTo(ws.ml, CV_32S);
+      cv::Mat& ml = ws.ml;
       auto [l, r] = extremes(ml, all);
       set("mouth-right", l);  // viewer's left = the talent's right
       set("mouth-left", r);

@@ -51,6 +51,8 @@ struct ColourClass {
   /// of all 2^24 colours, made on first use (16 MB, about a quarter of a second) and shared by
   /// copies: set the boxes before the first mask.
   cv::Mat mask(const cv::Mat& bgr) const;
+  /// The same into `out`, reusing its memory.
+  void mask(const cv::Mat& bgr, cv::Mat& out) const;
 
  private:
   struct Table {
