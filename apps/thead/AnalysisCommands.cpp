@@ -66,7 +66,9 @@ int runAnalyze(const AnalyzeArgs& a) {
   core::HeadModel m = mesh::readHeadModel(mesh::genericHeadModelDir());
   std::vector<glm::dvec3> pose;
   for (const auto& n : core::poseFeatures()) pose.push_back(m.landmarkPosition(n));
-  core::FaceModel model = core::FaceModel::train(core::AnalysisTraining::read(training), pose);
+  core::AnalysisTraining tr = core::AnalysisTraining::read(training);
+  tr.sampleRegions(session);
+  core::FaceModel model = core::FaceModel::train(tr, pose);
   core::CameraIntrinsics cam;
   if (!session.calibration().empty() && std::filesystem::exists(session.resolve(session.calibration()))) {
     cam = core::readCalibration(session.resolve(session.calibration()));

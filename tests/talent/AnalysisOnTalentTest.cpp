@@ -17,14 +17,15 @@
 namespace thead::core {
 namespace {
 
-// Tolerances of this first version (colour segmentation, no sub-pixel refinement or temporal
-// filtering yet), a little above what it measures (128/130 found, 3.6 px, 1.6 and 1.3 px,
-// 2.0 degrees, 10 mm). The goals (0.5 px, 1 px, 0.5 degrees, 2 mm) are not met yet.
-constexpr double kFoundShare = 0.98;
-constexpr double kPointRmsPx = 4.5;     // eye corners and nostrils
-constexpr double kMouthPx = 2.5;        // width and height, mean absolute error
-constexpr double kPoseDeg = 3.0;        // mean of the largest angle error
-constexpr double kDepthMm = 20.0;       // mean |tz| error
+// Tolerances of this version (colour segmentation, correlation kernels from the marked frames,
+// tracking; no temporal filtering yet), a little above what it measures (130/130 found,
+// 1.9 px RMS, mouth 1.6 and 1.3 px, 1.4 degrees, 3.2 mm). The goals (0.5 px after
+// filtering, 1 px mouth, 0.5 degrees, 2 mm) are not all met yet.
+constexpr double kFoundShare = 0.99;
+constexpr double kPointRmsPx = 2.5;     // eye corners and nostrils
+constexpr double kMouthPx = 2.0;        // width and height, mean absolute error
+constexpr double kPoseDeg = 2.0;        // mean of the largest angle error
+constexpr double kDepthMm = 5.0;        // mean |tz| error
 
 TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   test::TempDir dir;
@@ -39,6 +40,7 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   training.write(dir / "training.json");
   AnalysisTraining back = AnalysisTraining::read(dir / "training.json");
   ASSERT_EQ(back.frames.size(), 4u);
+  back.sampleRegions(s);  // loads the marked frames for the correlation kernels
   std::vector<glm::dvec3> pose;
   for (const auto& n : poseFeatures()) pose.push_back(head.landmarkPosition(n));
   FaceModel model = FaceModel::train(back, pose);

@@ -12,6 +12,8 @@
 #include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
+#include "thead/media/VideoReader.h"
+#include "thead/session/Session.h"
 
 namespace thead::core {
 namespace {
@@ -157,6 +159,10 @@ void AnalysisTraining::write(const std::filesystem::path& path) const {
     return a;
   };
   j["colours_bgr"] = {{"skin", colours(skin)}, {"lips", colours(lips)}, {"hair", colours(hair)}};
+  nlohmann::ordered_json rs = nlohmann::ordered_json::array();
+  for (const auto& r : regions)
+    rs.push_back({{"class", r.colourClass}, {"sentence", r.sentence}, {"frame", r.frame}, {"rect", {r.rect.x, r.rect.y, r.rect.width, r.rect.height}}});
+  j["colour_regions"] = rs;
   nlohmann::ordered_json fs = nlohmann::ordered_json::array();
   for (const auto& f : frames) {
     nlohmann::ordered_json o;
@@ -183,9 +189,23 @@ AnalysisTraining AnalysisTraining::read(const std::filesystem::path& path) {
       for (const auto& c : j.at("colours_bgr").at(name))
         out.emplace_back(static_cast<uchar>(c.at(0).get<int>()), static_cast<uchar>(c.at(1).get<int>()), static_cast<uchar>(c.at(2).get<int>()));
     };
-    colours("skin", t.skin);
-    colours("lips", t.lips);
-    colours("hair", t.hair);
+    if (j.contains("colours_bgr")) {
+      colours("skin", t.skin);
+      colours("lips", t.lips);
+      colours("hair", t.hair);
+    }
+    if (j.contains("colour_regions"))
+      for (const auto& o : j.at("colour_regions")) {
+        ColourRegion r;
+        r.colourClass = o.at("class").get<std::string>();
+        if (r.colourClass != "skin" && r.colourClass != "lips" && r.colourClass != "hair")
+          throw DataError("colour region of unknown class \"" + r.colourClass + "\" (skin, lips or hair)", ErrorContext::inFile(path));
+        r.sentence = o.at("sentence").get<std::string>();
+        r.frame = o.at("frame").get<int64_t>();
+        auto a = o.at("rect");
+        r.rect = {a.at(0).get<int>(), a.at(1).get<int>(), a.at(2).get<int>(), a.at(3).get<int>()};
+        t.regions.push_back(r);
+      }
     for (const auto& o : j.at("frames")) {
       MarkedFrame f;
       f.sentence = o.value("sentence", "");
@@ -197,6 +217,25 @@ AnalysisTraining AnalysisTraining::read(const std::filesystem::path& path) {
     throw DataError(std::string("malformed training file: ") + e.what(), ErrorContext::inFile(path));
   }
   return t;
+}
+
+void AnalysisTraining::sampleRegions(const Session& session) {
+  for (const auto& r : regions) {
+    const Sentence* s = session.find(r.sentence);
+    if (!s) throw DataError("the training file samples colours in sentence \"" + r.sentence + "\", which the session lacks");
+    auto reader = VideoReader::open(session.resolve(s->video));
+    cv::Mat img = reader->frame(r.frame);
+    cv::Rect in = r.rect & cv::Rect(0, 0, img.cols, img.rows);
+    if (in.area() == 0) throw DataError("colour region outside the frame of " + r.sentence);
+    auto& out = r.colourClass == "skin" ? skin : r.colourClass == "lips" ? lips : hair;
+    for (int y = in.y; y < in.y + in.height; ++y)
+      for (int x = in.x; x < in.x + in.width; ++x) out.push_back(img.at<cv::Vec3b>(y, x));
+  }
+  for (auto& f : frames) {
+    const Sentence* s = session.find(f.sentence);
+    if (!s) throw DataError("the training file marks a frame of sentence \"" + f.sentence + "\", which the session lacks");
+    f.image = VideoReader::open(session.resolve(s->video))->frame(f.frame).clone();
+  }
 }
 
 const std::vector<std::string>& poseFeatures() {
@@ -243,6 +282,20 @@ FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dve
   if (!used) throw DataError("the training file marks no frame with both inner eye corners");
   m.innerEyeDistancePx = dsum / used;
   for (const auto& [n, a] : acc) m.layout.push_back({n, a.first / static_cast<double>(a.second)});
+  // Kernels: a square of half the inner eye-corner distance around each marked point.
+  for (const auto& f : t.frames) {
+    if (f.image.empty()) continue;
+    cv::Mat grey, fl;
+    cv::cvtColor(f.image, grey, cv::COLOR_BGR2GRAY);
+    grey.convertTo(fl, CV_32F);
+    const int half = std::max(4, static_cast<int>(std::lround(0.25 * m.innerEyeDistancePx)));
+    for (const auto& [n, p] : f.points) {
+      int x0 = static_cast<int>(std::lround(p.x)) - half, y0 = static_cast<int>(std::lround(p.y)) - half;
+      cv::Rect r(x0, y0, 2 * half + 1, 2 * half + 1);
+      if ((r & cv::Rect(0, 0, fl.cols, fl.rows)) != r) continue;
+      m.kernels.push_back({n, fl(r).clone(), p - glm::dvec2(x0, y0)});
+    }
+  }
   return m;
 }
 
@@ -326,17 +379,40 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
       if (brightest[&a] > skinLum && brightest[&b] > skinLum) score += 1;  // sclera
       if (score > bestScore) bestScore = score, eyeL = &b, eyeR = &a;
     }
-  if (!eyeL || bestScore < 1.5) return out;
   // holeFull holds the holes' labels at their places in the frame.
   auto ext = [&](const Blob& b) { return extremes(holeFull, b); };
-  auto [rl, rr] = ext(*eyeR);  // viewer's left eye = the talent's right: outer corner at the left
-  auto [ll, lr] = ext(*eyeL);
-  set("eye-right-outer", rl);
-  set("eye-right-inner", rr);
-  set("eye-left-inner", ll);
-  set("eye-left-outer", lr);
-  const glm::dvec2 mid = 0.5 * (rr + ll);
-  const double d = glm::length(ll - rr);
+  const bool eyesFound = eyeL && bestScore >= 1.5;
+  const bool tracking = previous && previous->found && previous->points.size() == names.size();
+  if (!eyesFound && !tracking) return out;
+  glm::dvec2 mid;
+  double d;
+  if (eyesFound) {
+    auto [rl, rr] = ext(*eyeR);  // viewer's left eye = the talent's right: outer corner at the left
+    auto [ll, lr] = ext(*eyeL);
+    set("eye-right-outer", rl);
+    set("eye-right-inner", rr);
+    set("eye-left-inner", ll);
+    set("eye-left-outer", lr);
+    mid = 0.5 * (rr + ll);
+    d = glm::length(ll - rr);
+  } else {
+    // Lost in the colour analysis: start from the last frame's points.
+    for (size_t i = 0; i < 4; ++i) out.points[i] = previous->points[i];
+    mid = 0.5 * (previous->points[1] + previous->points[2]);
+    d = glm::length(previous->points[1] - previous->points[2]);
+  }
+  if (eyesFound && tracking) {
+    // The colour analysis may take brows or shadows for eyes: trust the tracked eyes when the
+    // two disagree by more than a fifth of the eye distance.
+    glm::dvec2 pm = 0.5 * (previous->points[1] + previous->points[2]);
+    double pd = glm::length(previous->points[1] - previous->points[2]);
+    if (glm::length(mid - pm) > 0.2 * pd || std::abs(d - pd) > 0.2 * pd) {
+      for (size_t i = 0; i < 4; ++i) out.points[i] = previous->points[i];
+      mid = pm;
+      d = pd;
+    }
+  }
+  if (!(d > 2)) return out;
   // 4. Nostrils: the holes nearest their places in the head model.
   for (const char* n : {"nostril-left", "nostril-right"}) {
     glm::dvec2 e = model.expected(n, mid, d);
@@ -411,7 +487,67 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
       }
     }
   }
-  // 7. Pose from the eye corners and nostrils.
+  // 7. Correlation refinement (§2.6.2, high-accuracy feature points): each eye corner, nostril
+  // and brow end with kernels is searched around its coarse position (the colour analysis, or
+  // the last frame, or the layout) by normalized cross-correlation of luminance -- mean-removed
+  // and normalized, so robust to lighting as the thesis's high-pass filter is -- with the peak
+  // refined to sub-pixel by a parabola in x and in y.
+  if (!model.kernels.empty()) {
+    cv::Mat fl;
+    grey.convertTo(fl, CV_32F);
+    double worst = 1;
+    for (size_t i = 0; i < names.size(); ++i) {
+      const std::string& n = names[i];
+      if (n.rfind("mouth", 0) == 0 || n.find("lip") != std::string::npos) continue;  // the mouth changes shape: colour only
+      // Start points: the colour analysis (or the layout) and, when tracking, the last frame's
+      // point; the better match wins, so tracking neither drifts nor loses a feature the colour
+      // analysis misses.
+      std::vector<glm::dvec2> starts;
+      glm::dvec2 c = out.points[i];
+      if (std::isnan(c.x)) c = model.expected(n, mid, d);
+      starts.push_back(c);
+      if (tracking && !std::isnan(previous->points[i].x) && glm::length(previous->points[i] - c) > 1.0) starts.push_back(previous->points[i]);
+      const int radius = std::max(3, static_cast<int>(std::lround(0.15 * d)));
+      double bestNcc = -2;
+      glm::dvec2 bestPos = c;
+      for (const glm::dvec2& start : starts)
+      for (const auto& k : model.kernels) {
+        if (k.point != n) continue;
+        c = start;
+        cv::Point tl(static_cast<int>(std::lround(c.x - k.offset.x)) - radius, static_cast<int>(std::lround(c.y - k.offset.y)) - radius);
+        cv::Rect area(tl.x, tl.y, k.patch.cols + 2 * radius, k.patch.rows + 2 * radius);
+        if ((area & cv::Rect(0, 0, fl.cols, fl.rows)) != area) continue;
+        cv::Mat res;
+        cv::matchTemplate(fl(area), k.patch, res, cv::TM_CCOEFF_NORMED);
+        double mx;
+        cv::Point at;
+        cv::minMaxLoc(res, nullptr, &mx, nullptr, &at);
+        if (mx <= bestNcc) continue;
+        bestNcc = mx;
+        auto parabola = [](double a, double b, double c2) {
+          double den = a - 2 * b + c2;
+          return std::abs(den) < 1e-12 ? 0.0 : std::clamp(0.5 * (a - c2) / den, -0.5, 0.5);
+        };
+        double sx = 0, sy = 0;
+        if (at.x > 0 && at.x + 1 < res.cols) sx = parabola(res.at<float>(at.y, at.x - 1), mx, res.at<float>(at.y, at.x + 1));
+        if (at.y > 0 && at.y + 1 < res.rows) sy = parabola(res.at<float>(at.y - 1, at.x), mx, res.at<float>(at.y + 1, at.x));
+        bestPos = glm::dvec2(area.x + at.x + sx, area.y + at.y + sy) + k.offset;
+      }
+      if (bestNcc > -2) {
+        if (bestNcc < 0.25) {
+          // Nothing like the feature here (a blink hides the eye corners): hold the last frame's
+          // point when tracking, at a low confidence; otherwise the point is lost.
+          out.points[i] = tracking ? previous->points[i] : glm::dvec2(std::nan(""), std::nan(""));
+          worst = std::min(worst, 0.25);
+        } else {
+          out.points[i] = bestPos;
+          if (std::find(poseFeatures().begin(), poseFeatures().end(), n) != poseFeatures().end()) worst = std::min(worst, bestNcc);
+        }
+      }
+    }
+    out.confidence = worst;
+  }
+  // 8. Pose from the eye corners and nostrils.
   std::vector<glm::dvec2> img;
   for (const auto& n : poseFeatures()) {
     glm::dvec2 p = out.points[std::find(names.begin(), names.end(), n) - names.begin()];
@@ -421,7 +557,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   PoseEstimate pe = estimatePosePosit(model.posePoints, img, camera);
   out.pose = pe.pose;
   out.found = true;
-  out.confidence = std::clamp(1.0 - pe.rmsErrorPx / 3.0, 0.0, 1.0);
+  out.confidence = std::min(model.kernels.empty() ? 1.0 : out.confidence, std::clamp(1.0 - pe.rmsErrorPx / 3.0, 0.0, 1.0));
   const double mmPerPx = pe.pose.translationMm.z / camera.fx;
   out.mouthWidthMm = out.mouthWidthPx * mmPerPx;
   out.mouthHeightMm = out.mouthHeightPx * mmPerPx;

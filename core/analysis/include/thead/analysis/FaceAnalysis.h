@@ -23,6 +23,7 @@
 
 #include "thead/analysis/FaceTrack.h"
 #include "thead/geometry/Camera.h"
+#include "thead/session/Session.h"
 
 namespace thead::core {
 
@@ -69,9 +70,23 @@ struct AnalysisTraining {
     std::string sentence;
     int64_t frame = 0;
     std::vector<std::pair<std::string, glm::dvec2>> points;  ///< landmark name, pixels
+    cv::Mat image;  ///< the frame (8-bit BGR), loaded by sampleRegions(); not in the file
+  };
+  /// A rectangle of one colour class in a frame of a sentence, to sample.
+  struct ColourRegion {
+    std::string colourClass;  ///< "skin", "lips" or "hair"
+    std::string sentence;
+    int64_t frame = 0;
+    cv::Rect rect;            ///< pixels
   };
   std::vector<cv::Vec3b> skin, lips, hair;
+  std::vector<ColourRegion> regions;  ///< sampled into skin/lips/hair by sampleRegions()
   std::vector<MarkedFrame> frames;
+
+  /// Adds the pixels of every region to its class and loads the marked frames' images (for the
+  /// feature kernels), reading the session's videos. Throws DataError naming a sentence that is
+  /// not in the session.
+  void sampleRegions(const Session& session);
 
   void write(const std::filesystem::path& path) const;
   /// Throws IoError, or DataError naming the file for a malformed or other-version file.
@@ -87,6 +102,14 @@ struct FaceModel {
   double innerEyeDistancePx = 0;  ///< mean over the marked frames
   /// 3D points of the pose features (head frame, mm), in the order of poseFeatures().
   std::vector<glm::dvec3> posePoints;
+  /// Correlation kernels (§2.6.2, "high accuracy feature points"): luminance patches around each
+  /// marked point of the marked frames, by point name; empty when the frames had no images.
+  struct Kernel {
+    std::string point;
+    cv::Mat patch;       ///< 32-bit float luminance
+    glm::dvec2 offset;   ///< the point's position in the patch (pixels)
+  };
+  std::vector<Kernel> kernels;
 
   static FaceModel train(const AnalysisTraining& training, const std::vector<glm::dvec3>& posePoints);
   glm::dvec2 expected(const std::string& name, glm::dvec2 eyeMid, double eyeDistance) const;
