@@ -122,3 +122,42 @@ TEST(ColourClass, MaskAgreesWithThePixelTest) {
 
 }  // namespace
 }  // namespace thead::core
+
+#include "thead/analysis/SessionAnalysis.h"
+#include "thead/session/Import.h"
+
+namespace thead::core {
+namespace {
+
+// GRID s1 (real video), trained on one hand-marked frame (resources/talents/grid-s1-training.json).
+constexpr double kGridFoundShare = 0.75;  // measured 80% on these 13, 82% over all 400; the goal is 99%
+
+TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
+  THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1");
+  test::TempDir dir;
+  ImportOptions io;
+  io.layout = ImportLayout::Grid;
+  // Every 33rd sentence: 13 spread over the speaker's 400.
+  io.batch.only = {"bbaf2n", "bgbn8n", "brwa3s", "lbakzn", "lgbs8p", "lrwf3a", "pbai7a",
+                   "pgbr2p", "priv4n", "pwwy4p", "sgbc7s", "sria9a", "swwj1a"};
+  NullProgress np;
+  importRecordings(grid, dir / "g", io, np);
+  Session s = Session::open(dir / "g");
+  AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
+  tr.sampleRegions(s);
+  HeadModel head = buildGenericHead();
+  std::vector<glm::dvec3> pose;
+  for (const auto& n : poseFeatures()) pose.push_back(head.landmarkPosition(n));
+  FaceModel model = FaceModel::train(tr, pose);
+  ASSERT_FALSE(model.kernels.empty());
+  BatchOptions bo;
+  bo.only = io.batch.only;
+  SessionAnalysisReport r = analyzeSession(s, model, CameraIntrinsics::talentDefault(360, 288), bo, np);
+  ASSERT_GT(r.frames, 0);
+  std::printf("GRID s1, %d sentences: face found in %lld of %lld frames (%.1f%%)\n", r.batch.done, static_cast<long long>(r.found),
+              static_cast<long long>(r.frames), 100.0 * r.found / r.frames);
+  EXPECT_GE(static_cast<double>(r.found) / r.frames, kGridFoundShare);
+}
+
+}  // namespace
+}  // namespace thead::core

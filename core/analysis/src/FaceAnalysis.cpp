@@ -381,12 +381,44 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
     }
   // holeFull holds the holes' labels at their places in the frame.
   auto ext = [&](const Blob& b) { return extremes(holeFull, b); };
-  const bool eyesFound = eyeL && bestScore >= 1.5;
+  bool eyesFound = eyeL && bestScore >= 1.5;
   const bool tracking = previous && previous->found && previous->points.size() == names.size();
-  if (!eyesFound && !tracking) return out;
   glm::dvec2 mid;
   double d;
-  if (eyesFound) {
+  if (!eyesFound && !tracking && !model.kernels.empty()) {
+    // No eye pair in the colour analysis and nothing to track: search the inner eye-corner
+    // kernels over the upper part of the face.
+    cv::Mat fl;
+    grey.convertTo(fl, CV_32F);
+    cv::Rect upper(faceBlob.box.x, faceBlob.box.y, faceBlob.box.width, faceBlob.box.height * 3 / 5);
+    glm::dvec2 found2[2];
+    double ncc[2] = {-2, -2};
+    const char* inner2[2] = {"eye-left-inner", "eye-right-inner"};
+    for (int e = 0; e < 2; ++e)
+      for (const auto& k : model.kernels) {
+        if (k.point != inner2[e] || upper.width <= k.patch.cols || upper.height <= k.patch.rows) continue;
+        cv::Mat res;
+        cv::matchTemplate(fl(upper), k.patch, res, cv::TM_CCOEFF_NORMED);
+        double mx;
+        cv::Point at;
+        cv::minMaxLoc(res, nullptr, &mx, nullptr, &at);
+        if (mx > ncc[e]) ncc[e] = mx, found2[e] = glm::dvec2(upper.x + at.x, upper.y + at.y) + k.offset;
+      }
+    double dist = glm::length(found2[0] - found2[1]);
+    if (ncc[0] > 0.5 && ncc[1] > 0.5 && std::abs(dist - model.innerEyeDistancePx) < 0.3 * model.innerEyeDistancePx) {
+      mid = 0.5 * (found2[0] + found2[1]);
+      d = dist;
+      for (const char* n : {"eye-left-outer", "eye-right-outer"}) set(n, model.expected(n, mid, d));
+      set("eye-left-inner", found2[0]);
+      set("eye-right-inner", found2[1]);
+      eyesFound = true;
+      eyeL = eyeR = nullptr;
+    }
+    if (!eyesFound) return out;
+  } else if (!eyesFound && !tracking) {
+    return out;
+  }
+  if (eyesFound && eyeL) {
     auto [rl, rr] = ext(*eyeR);  // viewer's left eye = the talent's right: outer corner at the left
     auto [ll, lr] = ext(*eyeL);
     set("eye-right-outer", rl);
@@ -395,7 +427,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
     set("eye-left-outer", lr);
     mid = 0.5 * (rr + ll);
     d = glm::length(ll - rr);
-  } else {
+  } else if (!eyesFound) {
     // Lost in the colour analysis: start from the last frame's points.
     for (size_t i = 0; i < 4; ++i) out.points[i] = previous->points[i];
     mid = 0.5 * (previous->points[1] + previous->points[2]);
