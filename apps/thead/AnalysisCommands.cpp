@@ -3,7 +3,11 @@
 #include <cstdio>
 
 #include "Commands.h"
+#include <cmath>
 #include <mutex>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "ConsoleProgress.h"
 #include "thead/analysis/PoseStudy.h"
@@ -51,13 +55,49 @@ int runStudy(const StudyArgs& a) {
 }
 
 struct AnalyzeArgs {
-  std::string session, training;
+  std::string session, training, overlay, out;
   int jobs = 0;
   bool redo = false;
 };
 
+/// Draws a sentence's analysis (analysis/ID.csv) over its frames: DIR/ID_NNNNN.png.
+int runOverlay(const core::Session& session, const std::string& id, const std::string& outDir) {
+  const core::Sentence* s = session.find(id);
+  if (!s) throw core::DataError("the session has no sentence \"" + id + "\"");
+  auto csv = session.root() / "analysis" / (id + ".csv");
+  if (!std::filesystem::exists(csv)) throw core::IoError("not analysed yet (run thead analyze first)", core::ErrorContext::inFile(csv));
+  core::FaceTrack track = core::readFaceTrackCsv(csv);
+  auto reader = core::VideoReader::open(session.resolve(s->video));
+  std::filesystem::create_directories(outDir);
+  int written = 0;
+  for (const auto& f : track.frames) {
+    if (f.frame >= reader->frameCount()) break;
+    cv::Mat img = reader->frame(f.frame).clone();
+    for (size_t i = 0; i < f.points.size(); ++i) {
+      if (std::isnan(f.points[i].x)) continue;
+      cv::Point p(static_cast<int>(std::lround(f.points[i].x)), static_cast<int>(std::lround(f.points[i].y)));
+      cv::drawMarker(img, p, f.found ? cv::Scalar(0, 255, 255) : cv::Scalar(0, 0, 255), cv::MARKER_CROSS, 5, 1);
+    }
+    char label[160];
+    std::snprintf(label, sizeof label, "#%lld %s rx %.1f ry %.1f rz %.1f  w %.1f h %.1f px", static_cast<long long>(f.frame),
+                  f.found ? "found" : "LOST", f.pose.rotationDeg.x, f.pose.rotationDeg.y, f.pose.rotationDeg.z, f.mouthWidthPx,
+                  f.mouthHeightPx);
+    cv::putText(img, label, {4, img.rows - 6}, cv::FONT_HERSHEY_PLAIN, 0.8, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    char name[64];
+    std::snprintf(name, sizeof name, "%s_%05lld.png", id.c_str(), static_cast<long long>(f.frame));
+    cv::imwrite((std::filesystem::path(outDir) / name).string(), img);
+    ++written;
+  }
+  std::printf("%s: %d frames of %s with the analysis drawn over them\n", outDir.c_str(), written, id.c_str());
+  return 0;
+}
+
 int runAnalyze(const AnalyzeArgs& a) {
   core::Session session = core::Session::open(a.session);
+  if (!a.overlay.empty()) {
+    if (a.out.empty()) throw core::DataError("--overlay needs -o DIR");
+    return runOverlay(session, a.overlay, a.out);
+  }
   std::filesystem::path training = a.training.empty() ? session.root() / "analysis-training.json" : std::filesystem::path(a.training);
   if (!std::filesystem::exists(training))
     throw core::IoError("no training file: mark a few frames and colour samples (or, for a virtual-talent session, run "
@@ -117,6 +157,8 @@ void addAnalysisCommands(CLI::App& app, CommandRun& run) {
   an->add_option("--training", aa->training, "training file (default: SESSION/analysis-training.json)");
   an->add_option("--jobs", aa->jobs, "parallel sentences (default: one per core)")->check(CLI::Range(0, 256));
   an->add_flag("--redo", aa->redo, "analyse sentences done before again");
+  an->add_option("--overlay", aa->overlay, "draw a sentence's analysis over its frames instead (needs -o DIR)");
+  an->add_option("-o,--output", aa->out, "folder for the --overlay pictures");
   an->callback([aa, &run] { run = [aa] { return runAnalyze(*aa); }; });
   auto ta = std::make_shared<std::tuple<std::string, std::string, int>>("", "", 4);
   CLI::App* tr = app.add_subcommand("analyze-train", "Write an analysis training file from a virtual-talent session's ground truth");

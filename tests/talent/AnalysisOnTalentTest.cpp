@@ -18,14 +18,15 @@ namespace thead::core {
 namespace {
 
 // Tolerances of this version (colour segmentation, correlation kernels from the marked frames,
-// tracking; no temporal filtering yet), a little above what it measures (130/130 found,
-// 1.9 px RMS, mouth 1.6 and 1.3 px, 1.4 degrees, 3.2 mm). The goals (0.5 px after
-// filtering, 1 px mouth, 0.5 degrees, 2 mm) are not all met yet.
-constexpr double kFoundShare = 0.99;
-constexpr double kPointRmsPx = 2.5;     // eye corners and nostrils
+// tracking, plausibility gates; no temporal filtering yet), a little above what it measures
+// (128/130 found: the gates reject two blink frames; 1.1 px RMS, mouth 1.6 and 1.3 px,
+// 1.2 degrees, 2.1 mm). The goals (0.5 px after filtering, 1 px mouth, 0.5 degrees,
+// 2 mm) are not all met yet.
+constexpr double kFoundShare = 0.98;
+constexpr double kPointRmsPx = 1.5;     // eye corners and nostrils
 constexpr double kMouthPx = 2.0;        // width and height, mean absolute error
-constexpr double kPoseDeg = 2.0;        // mean of the largest angle error
-constexpr double kDepthMm = 5.0;        // mean |tz| error
+constexpr double kPoseDeg = 1.6;        // mean of the largest angle error
+constexpr double kDepthMm = 3.0;        // mean |tz| error
 
 TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   test::TempDir dir;
@@ -130,7 +131,7 @@ namespace thead::core {
 namespace {
 
 // GRID s1 (real video), trained on one hand-marked frame (resources/talents/grid-s1-training.json).
-constexpr double kGridFoundShare = 0.75;  // measured 80% on these 13, 82% over all 400; the goal is 99%
+constexpr double kGridFoundShare = 0.75;  // measured 82% on these 13, 84.5% over all 400; the goal is 99%
 
 TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1");

@@ -246,10 +246,13 @@ TEST(FaceTrack, CsvRoundTripsAndBadFilesNameTheLine) {
   f.mouthHeightPx = 7.125;
   f.phoneme = "aa";
   f.points = {{1, 2}, {3.5, 4.25}};
-  t.frames = {f};
+  FaceFrame lost = f;
+  lost.points[0] = {std::nan(""), std::nan("")};
+  t.frames = {f, lost};
   writeFaceTrackCsv(t, dir / "x.csv");
   FaceTrack back = readFaceTrackCsv(dir / "x.csv");
-  ASSERT_EQ(back.frames.size(), 1u);
+  ASSERT_EQ(back.frames.size(), 2u);
+  EXPECT_TRUE(std::isnan(back.frames[1].points[0].x)) << "a lost point reads back as not measured";
   EXPECT_EQ(back.pointNames, t.pointNames);
   EXPECT_EQ(back.frames[0].phoneme, "aa");
   EXPECT_DOUBLE_EQ(back.frames[0].points[1].y, 4.25);
@@ -260,7 +263,7 @@ TEST(FaceTrack, CsvRoundTripsAndBadFilesNameTheLine) {
     readFaceTrackCsv(dir / "bad.csv");
     FAIL();
   } catch (const DataError& e) {
-    EXPECT_NE(std::string(e.what()).find(":3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(":4"), std::string::npos) << e.what();
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <map>
 #include <numeric>
 
@@ -282,6 +283,40 @@ FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dve
   if (!used) throw DataError("the training file marks no frame with both inner eye corners");
   m.innerEyeDistancePx = dsum / used;
   for (const auto& [n, a] : acc) m.layout.push_back({n, a.first / static_cast<double>(a.second)});
+  // The person's head model: when the given 3D pose points (the generic model) do not fit the
+  // marked frames (POSIT reprojection over 1 px), their x and y are taken from the marked
+  // frames instead -- assumed frontal, scaled to the generic outer eye span, depth kept.
+  {
+    const auto& pf = poseFeatures();
+    double worst = 0;
+    std::vector<std::vector<glm::dvec2>> marked;
+    for (const auto& f : t.frames) {
+      std::map<std::string, glm::dvec2> p(f.points.begin(), f.points.end());
+      std::vector<glm::dvec2> img;
+      for (const auto& n : pf)
+        if (p.count(n)) img.push_back(p[n]);
+      if (img.size() != pf.size()) continue;
+      marked.push_back(img);
+      worst = std::max(worst, estimatePosePosit(m.posePoints, img, CameraIntrinsics::withFieldOfView(640, 480, 26)).rmsErrorPx);
+    }
+    if (!marked.empty() && worst > 1.0) {
+      const double modelSpan = std::abs(m.posePoints[0].x - m.posePoints[3].x);
+      glm::dvec3 centre(0.0);
+      for (const auto& q : m.posePoints) centre += q / 6.0;
+      std::vector<glm::dvec2> avg(pf.size(), glm::dvec2(0.0));
+      for (const auto& img : marked) {
+        glm::dvec2 c(0.0);
+        for (const auto& q : img) c += q / 6.0;
+        double k = modelSpan / glm::length(img[0] - img[3]);
+        for (size_t i = 0; i < pf.size(); ++i) avg[i] += glm::dvec2(img[i].x - c.x, -(img[i].y - c.y)) * k / static_cast<double>(marked.size());
+      }
+      for (size_t i = 0; i < pf.size(); ++i) {
+        m.posePoints[i].x = centre.x + avg[i].x;
+        m.posePoints[i].y = centre.y + avg[i].y;
+      }
+      m.personalized = true;
+    }
+  }
   // Kernels: a square of half the inner eye-corner distance around each marked point.
   for (const auto& f : t.frames) {
     if (f.image.empty()) continue;
@@ -329,7 +364,9 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   cv::morphologyEx(face, face, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
   cv::Mat& labels = ws.labels;
   auto faces = blobs(face, labels, 200);
+  out.flags = face_flags::kNoFace;
   if (faces.empty()) return out;
+  out.flags = 0;
   const Blob faceBlob = *std::max_element(faces.begin(), faces.end(), [](const Blob& a, const Blob& b) { return a.area < b.area; });
   // 2. Holes of the face region: eyes, brows, nostrils, the mouth opening.
   cv::compare(labels, faceBlob.label, ws.inFace, cv::CMP_EQ);
@@ -385,9 +422,12 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   const bool tracking = previous && previous->found && previous->points.size() == names.size();
   glm::dvec2 mid;
   double d;
-  if (!eyesFound && !tracking && !model.kernels.empty()) {
-    // No eye pair in the colour analysis and nothing to track: search the inner eye-corner
-    // kernels over the upper part of the face.
+  if (!tracking && !model.kernels.empty()) {
+    // Nothing to track: search the inner eye-corner kernels over the upper part of the face
+    // (more reliable than the colour analysis's eye pair, which may take the brows at low
+    // resolution); the colour pair stays when the kernels find nothing.
+    const bool colourPair = eyesFound;
+    eyesFound = false;
     cv::Mat fl;
     grey.convertTo(fl, CV_32F);
     cv::Rect upper(faceBlob.box.x, faceBlob.box.y, faceBlob.box.width, faceBlob.box.height * 3 / 5);
@@ -414,8 +454,13 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
       eyesFound = true;
       eyeL = eyeR = nullptr;
     }
-    if (!eyesFound) return out;
+    if (!eyesFound && colourPair) eyesFound = true;
+    if (!eyesFound) {
+      out.flags |= face_flags::kFeatureLost;
+      return out;
+    }
   } else if (!eyesFound && !tracking) {
+    out.flags |= face_flags::kFeatureLost;
     return out;
   }
   if (eyesFound && eyeL) {
@@ -477,6 +522,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
     const Blob* best = nullptr;
     for (const auto& b : ls)
       if (glm::length(b.centroid - e) < 0.8 * d && (!best || b.area > best->area)) best = &b;
+    if (!best) out.flags |= face_flags::kMouthLost;
     if (best) {
       // Lips may part into an upper and a lower region: take every lip region near the best.
       ws.mouth.create(lip.size(), CV_8U);
@@ -539,7 +585,8 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
       if (std::isnan(c.x)) c = model.expected(n, mid, d);
       starts.push_back(c);
       if (tracking && !std::isnan(previous->points[i].x) && glm::length(previous->points[i] - c) > 1.0) starts.push_back(previous->points[i]);
-      const int radius = std::max(3, static_cast<int>(std::lround(0.15 * d)));
+      // Between frames a feature moves little; without a last frame the colour result may be off more.
+      const int radius = std::max(3, static_cast<int>(std::lround((tracking ? 0.15 : 0.35) * d)));
       double bestNcc = -2;
       glm::dvec2 bestPos = c;
       for (const glm::dvec2& start : starts)
@@ -571,6 +618,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
           // point when tracking, at a low confidence; otherwise the point is lost.
           out.points[i] = tracking ? previous->points[i] : glm::dvec2(std::nan(""), std::nan(""));
           worst = std::min(worst, 0.25);
+          if (tracking) out.flags |= face_flags::kHeld;
         } else {
           out.points[i] = bestPos;
           if (std::find(poseFeatures().begin(), poseFeatures().end(), n) != poseFeatures().end()) worst = std::min(worst, bestNcc);
@@ -583,11 +631,47 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   std::vector<glm::dvec2> img;
   for (const auto& n : poseFeatures()) {
     glm::dvec2 p = out.points[std::find(names.begin(), names.end(), n) - names.begin()];
-    if (std::isnan(p.x)) return out;  // a pose feature is lost
+    if (std::isnan(p.x)) {
+      out.flags |= face_flags::kFeatureLost;
+      return out;
+    }
     img.push_back(p);
+  }
+  // Plausibility: the six points must look like this person's face -- a similarity transform
+  // of the trained layout fits them within a fifth of the eye distance -- and like a head --
+  // POSIT reprojects them within a tenth of it and the angles stay within 30 degrees. Otherwise
+  // the frame is not found (the points stay in the CSV for inspection).
+  {
+    std::vector<std::complex<double>> z, w;
+    for (size_t i = 0; i < img.size(); ++i) {
+      glm::dvec2 l = model.expected(poseFeatures()[i], {0, 0}, 1);
+      z.emplace_back(img[i].x, img[i].y);
+      w.emplace_back(l.x, l.y);
+    }
+    std::complex<double> zc(0), wc(0);
+    for (size_t i = 0; i < z.size(); ++i) zc += z[i] / 6.0, wc += w[i] / 6.0;
+    std::complex<double> num(0);
+    double den = 0;
+    for (size_t i = 0; i < z.size(); ++i) num += std::conj(w[i] - wc) * (z[i] - zc), den += std::norm(w[i] - wc);
+    std::complex<double> a = den > 0 ? num / den : std::complex<double>(0);
+    double worstFit = 0;
+    for (size_t i = 0; i < z.size(); ++i) worstFit = std::max(worstFit, std::abs(a * (w[i] - wc) + zc - z[i]));
+    if (!(std::abs(a) > 2) || worstFit > 0.2 * std::abs(a)) {  // |a| is the eye distance
+      out.flags |= face_flags::kNotThisFace;
+      return out;
+    }
+    out.confidence = std::min(out.confidence, 1.0 - worstFit / (0.2 * std::abs(a)) * 0.5);
   }
   PoseEstimate pe = estimatePosePosit(model.posePoints, img, camera);
   out.pose = pe.pose;
+  {
+    double span = glm::length(img[1] - img[2]);
+    glm::dvec3 r = glm::abs(pe.pose.rotationDeg);
+    if (pe.rmsErrorPx > 0.1 * span || std::max({r.x, r.y, r.z}) > 30) {
+      out.flags |= face_flags::kPoseImplausible;
+      return out;
+    }
+  }
   out.found = true;
   out.confidence = std::min(model.kernels.empty() ? 1.0 : out.confidence, std::clamp(1.0 - pe.rmsErrorPx / 3.0, 0.0, 1.0));
   const double mmPerPx = pe.pose.translationMm.z / camera.fx;

@@ -1,5 +1,6 @@
 #include "thead/analysis/FaceTrack.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "thead/base/Error.h"
@@ -7,7 +8,7 @@
 
 namespace thead::core {
 namespace {
-const char* kFixed[] = {"frame",          "time_s",          "found",          "confidence",     "rx_deg",        "ry_deg",
+const char* kFixed[] = {"frame",          "time_s",          "found",          "confidence",     "flags",          "rx_deg",        "ry_deg",
                         "rz_deg",         "tx_mm",           "ty_mm",          "tz_mm",          "mouth_width_px", "mouth_height_px",
                         "mouth_width_mm", "mouth_height_mm", "upper_lip_mm",   "lower_lip_mm",   "eye_height_mm", "phoneme"};
 constexpr size_t kFixedCount = sizeof kFixed / sizeof kFixed[0];
@@ -32,7 +33,8 @@ void writeFaceTrackCsv(const FaceTrack& track, const std::filesystem::path& path
   out += "\n";
   for (const auto& f : track.frames) {
     THEAD_ASSERT(f.points.size() == track.pointNames.size(), "a face frame needs one point per name");
-    out += std::to_string(f.frame) + "," + num(f.time, 4) + "," + (f.found ? "1" : "0") + "," + num(f.confidence, 3);
+    out += std::to_string(f.frame) + "," + num(f.time, 4) + "," + (f.found ? "1" : "0") + "," + num(f.confidence, 3) + "," +
+           std::to_string(f.flags);
     for (double v : {f.pose.rotationDeg.x, f.pose.rotationDeg.y, f.pose.rotationDeg.z}) out += "," + num(v, 4);
     for (double v : {f.pose.translationMm.x, f.pose.translationMm.y, f.pose.translationMm.z}) out += "," + num(v, 3);
     for (double v : {f.mouthWidthPx, f.mouthHeightPx}) out += "," + num(v, 3);
@@ -69,8 +71,9 @@ FaceTrack readFaceTrackCsv(const std::filesystem::path& path) {
       throw DataError("expected " + std::to_string(header.size()) + " columns, found " + std::to_string(c.size()),
                       ErrorContext::atLine(path, static_cast<int>(l + 1)));
     auto d = [&](size_t i) {
+      if (c[i] == "nan" || c[i] == "-nan" || c[i].empty()) return std::nan("");  // not measured
       auto v = parseDouble(c[i]);
-      if (!v) throw DataError("column " + std::string(kFixed[std::min(i, kFixedCount - 1)]) + ": not a number", ErrorContext::atLine(path, static_cast<int>(l + 1)));
+      if (!v) throw DataError("column " + std::string(header[i]) + ": not a number", ErrorContext::atLine(path, static_cast<int>(l + 1)));
       return *v;
     };
     FaceFrame f;
@@ -78,11 +81,12 @@ FaceTrack readFaceTrackCsv(const std::filesystem::path& path) {
     f.time = d(1);
     f.found = d(2) != 0;
     f.confidence = d(3);
-    f.pose.rotationDeg = {d(4), d(5), d(6)};
-    f.pose.translationMm = {d(7), d(8), d(9)};
-    f.mouthWidthPx = d(10), f.mouthHeightPx = d(11);
-    f.mouthWidthMm = d(12), f.mouthHeightMm = d(13), f.upperLipMm = d(14), f.lowerLipMm = d(15), f.eyeHeightMm = d(16);
-    f.phoneme = std::string(c[17]);
+    f.flags = static_cast<uint32_t>(d(4));
+    f.pose.rotationDeg = {d(5), d(6), d(7)};
+    f.pose.translationMm = {d(8), d(9), d(10)};
+    f.mouthWidthPx = d(11), f.mouthHeightPx = d(12);
+    f.mouthWidthMm = d(13), f.mouthHeightMm = d(14), f.upperLipMm = d(15), f.lowerLipMm = d(16), f.eyeHeightMm = d(17);
+    f.phoneme = std::string(c[18]);
     for (size_t i = kFixedCount; i + 1 < c.size(); i += 2) f.points.push_back({d(i), d(i + 1)});
     t.frames.push_back(std::move(f));
   }

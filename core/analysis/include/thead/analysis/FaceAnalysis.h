@@ -102,6 +102,8 @@ struct FaceModel {
   double innerEyeDistancePx = 0;  ///< mean over the marked frames
   /// 3D points of the pose features (head frame, mm), in the order of poseFeatures().
   std::vector<glm::dvec3> posePoints;
+  /// True when posePoints were fitted to the marked frames (the given ones did not fit them).
+  bool personalized = false;
   /// Correlation kernels (§2.6.2, "high accuracy feature points"): luminance patches around each
   /// marked point of the marked frames, by point name; empty when the frames had no images.
   struct Kernel {

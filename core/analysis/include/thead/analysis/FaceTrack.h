@@ -3,12 +3,14 @@
 // image positions of named feature points, in the manner of OpenFace's CSV. The analysis
 // writes it for every sentence; the virtual talent writes the same columns as ground truth.
 //
-// CSV columns, in order: frame, time_s, found, confidence, rx_deg, ry_deg, rz_deg, tx_mm, ty_mm,
+// CSV columns, in order: frame, time_s, found, confidence, flags (FaceFlags), rx_deg, ry_deg, rz_deg, tx_mm, ty_mm,
 // tz_mm (Pose.h), mouth_width_px, mouth_height_px (inner lip gap at the midline),
 // mouth_width_mm, mouth_height_mm, upper_lip_mm, lower_lip_mm (inner lip midpoints above and
 // below the mouth centre in the head frame, normalized coordinates), eye_height_mm (lid gap,
-// mean of both eyes), phoneme, then NAME_x, NAME_y (pixels) for every feature point.
+// mean of both eyes), phoneme, then NAME_x, NAME_y (pixels) for every feature point; "nan" for a
+// value not measured (a feature lost).
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -19,11 +21,22 @@
 
 namespace thead::core {
 
+/// Why a frame is not (fully) found: bits of FaceFrame::flags.
+namespace face_flags {
+inline constexpr uint32_t kNoFace = 1;           ///< no face region
+inline constexpr uint32_t kFeatureLost = 2;      ///< a pose feature (eye corner, nostril) not found
+inline constexpr uint32_t kNotThisFace = 4;      ///< the points do not fit the person's layout
+inline constexpr uint32_t kPoseImplausible = 8;  ///< reprojection too large or head turned past 30 degrees
+inline constexpr uint32_t kHeld = 16;            ///< a feature held from the last frame (a blink)
+inline constexpr uint32_t kMouthLost = 32;       ///< no lip region
+}  // namespace face_flags
+
 struct FaceFrame {
   int64_t frame = 0;
   double time = 0;               ///< seconds from the first frame
   bool found = false;
   double confidence = 0;         ///< 0..1
+  uint32_t flags = 0;            ///< face_flags bits
   Pose pose;
   double mouthWidthPx = 0, mouthHeightPx = 0;
   double mouthWidthMm = 0, mouthHeightMm = 0;
