@@ -47,6 +47,8 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   FaceModel model = FaceModel::train(back, pose);
   const CameraIntrinsics cam = CameraIntrinsics::talentDefault(o.width, o.height);
 
+  for (bool filtered : {false, true}) {
+  SCOPED_TRACE(filtered ? "with temporal filtering" : "frame by frame");
   int frames = 0, found = 0;
   double pointSq = 0, mouthW = 0, mouthH = 0, angle = 0, depth = 0;
   int points = 0;
@@ -55,13 +57,21 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
     FaceTrack truth = readFaceTrackCsv(s.root() / "truth" / (sen.id + ".csv"));
     auto reader = VideoReader::open(s.resolve(sen.video));
     FaceFrame prev;
+    FaceTrack track;
+    track.pointNames = analysisPointNames();
     for (const auto& t : truth.frames) {
       cv::Mat img = reader->frame(t.frame);
       FaceFrame f = analyzeFrame(img, model, cam, prev.found ? &prev : nullptr);
+      if (f.found) prev = f;
+      track.frames.push_back(f);
+    }
+    if (filtered) filterTrack(track, model, cam);
+    for (size_t k = 0; k < truth.frames.size(); ++k) {
+      const FaceFrame& t = truth.frames[k];
+      const FaceFrame& f = track.frames[k];
       ++frames;
       if (!f.found) continue;
       ++found;
-      prev = f;
       for (size_t i = 0; i < 6; ++i) {
         glm::dvec2 want = t.points[static_cast<size_t>(truth.pointIndex(poseFeatures()[i]))];
         pointSq += glm::dot(f.points[i] - want, f.points[i] - want);
@@ -79,14 +89,15 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   for (size_t i = 0; i < 6; ++i)
     std::printf("  %-16s bias %+.2f %+.2f px\n", poseFeatures()[i].c_str(), bias[i].x / found, bias[i].y / found);
   const double rms = std::sqrt(pointSq / points);
-  std::printf("found %d of %d frames; pose points RMS %.2f px; mouth width %.2f px, height %.2f px (mean abs); pose %.2f deg, depth %.1f mm\n",
-              found, frames, rms, mouthW / found, mouthH / found, angle / found, depth / found);
+  std::printf("%s: found %d of %d frames; pose points RMS %.2f px; mouth width %.2f px, height %.2f px (mean abs); pose %.2f deg, depth %.1f mm\n",
+              filtered ? "filtered" : "per frame", found, frames, rms, mouthW / found, mouthH / found, angle / found, depth / found);
   EXPECT_GE(found, kFoundShare * frames);
   EXPECT_LT(rms, kPointRmsPx);
   EXPECT_LT(mouthW / found, kMouthPx);
   EXPECT_LT(mouthH / found, kMouthPx);
   EXPECT_LT(angle / found, kPoseDeg);
   EXPECT_LT(depth / found, kDepthMm);
+  }
 }
 
 }  // namespace

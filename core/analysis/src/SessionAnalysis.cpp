@@ -30,6 +30,7 @@ SessionAnalysisReport analyzeSession(Session& session, const FaceModel& model, c
       if (f.found) prev = f, ++ok;
       track.frames.push_back(std::move(f));
     }
+    filterTrack(track, model, camera);
     writeFaceTrackCsv(track, root / "analysis" / (s.id + ".csv"));
     frames += static_cast<int64_t>(track.frames.size());
     found += ok;

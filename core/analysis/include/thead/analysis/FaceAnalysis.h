@@ -124,6 +124,12 @@ const std::vector<std::string>& poseFeatures();
 /// The feature points the analysis reports (FaceFrame::points order).
 const std::vector<std::string>& analysisPointNames();
 
+/// Temporal filtering of a sentence's track (§2.6.2: "filtering over time reduces the error"):
+/// each feature point is smoothed over runs of found frames by a centred binomial filter of
+/// 2 * halfWidth + 1 taps (shorter at the ends of a run), and the pose is estimated again from
+/// the smoothed points. Frames that are not found are left as they are.
+void filterTrack(FaceTrack& track, const FaceModel& model, const CameraIntrinsics& camera, int halfWidth = 2);
+
 /// Analyses one frame (8-bit BGR). previous (may be null) is the last frame's result, used to
 /// place the search windows. The frame's found flag is false with confidence 0 when the face or
 /// a pose feature is lost.
