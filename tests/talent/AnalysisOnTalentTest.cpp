@@ -19,8 +19,8 @@ namespace {
 
 // Tolerances of this version (colour segmentation, correlation kernels from the marked frames,
 // tracking, plausibility gates; no temporal filtering yet), a little above what it measures
-// (128/130 found: the gates reject two blink frames; 1.1 px RMS, mouth 1.6 and 1.3 px,
-// 1.2 degrees, 2.1 mm). The goals (0.5 px after filtering, 1 px mouth, 0.5 degrees,
+// (129/130 found: the gates reject a blink frame; 1.1-1.2 px RMS, mouth 1.6 and 1.3 px,
+// 1.2 degrees, 2.1-2.5 mm). The goals (0.5 px after filtering, 1 px mouth, 0.5 degrees,
 // 2 mm) are not all met yet.
 constexpr double kFoundShare = 0.98;
 constexpr double kPointRmsPx = 1.5;     // eye corners and nostrils
@@ -142,7 +142,7 @@ namespace thead::core {
 namespace {
 
 // GRID s1 (real video), trained on one hand-marked frame (resources/talents/grid-s1-training.json).
-constexpr double kGridFoundShare = 0.75;  // measured 82% on these 13, 84.5% over all 400; the goal is 99%
+constexpr double kGridFoundShare = 0.88;  // measured 92.7% on these 13, 94.5% over all 400; the goal is 99%
 
 TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1");

@@ -685,7 +685,8 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   }
   // Plausibility: the six points must look like this person's face -- a similarity transform
   // of the trained layout fits them within a fifth of the eye distance -- and like a head --
-  // POSIT reprojects them within a tenth of it and the angles stay within 30 degrees. Otherwise
+  // POSIT reprojects them within a fifth of it (the 3D points are the generic model's or fitted
+  // to a frontal frame: their error counts too) and no angle passes 30 degrees. Otherwise
   // the frame is not found (the points stay in the CSV for inspection).
   {
     std::vector<std::complex<double>> z, w;
@@ -713,7 +714,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   {
     double span = glm::length(img[1] - img[2]);
     glm::dvec3 r = glm::abs(pe.pose.rotationDeg);
-    if (pe.rmsErrorPx > 0.1 * span || std::max({r.x, r.y, r.z}) > 30) {
+    if (pe.rmsErrorPx > 0.2 * span || std::max({r.x, r.y, r.z}) > 30) {
       out.flags |= face_flags::kPoseImplausible;
       return out;
     }
