@@ -622,7 +622,9 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
     double worst = 1;
     for (size_t i = 0; i < names.size(); ++i) {
       const std::string& n = names[i];
-      if (n.rfind("mouth", 0) == 0 || n.find("lip") != std::string::npos) continue;  // the mouth changes shape: colour only
+      if (n.find("lip") != std::string::npos) continue;  // the lip midpoints: colour only
+      const bool corner = n.rfind("mouth", 0) == 0;       // mouth corners: kernels only where they match well
+      if (corner && std::isnan(out.points[i].x)) continue;
       // Start points: the colour analysis (or the layout) and, when tracking, the last frame's
       // point; the better match wins, so tracking neither drifts nor loses a feature the colour
       // analysis misses.
@@ -658,6 +660,10 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
         if (at.y > 0 && at.y + 1 < res.rows) sy = parabola(res.at<float>(at.y - 1, at.x), mx, res.at<float>(at.y + 1, at.x));
         bestPos = glm::dvec2(area.x + at.x + sx, area.y + at.y + sy) + k.offset;
       }
+      if (corner) {
+        if (bestNcc > 0.8) out.points[i] = bestPos;
+        continue;
+      }
       if (bestNcc > -2) {
         if (bestNcc < 0.25) {
           // Nothing like the feature here (a blink hides the eye corners): hold the last frame's
@@ -672,6 +678,11 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
       }
     }
     out.confidence = worst;
+  }
+  {
+    glm::dvec2 l = out.points[std::find(names.begin(), names.end(), "mouth-right") - names.begin()];
+    glm::dvec2 r = out.points[std::find(names.begin(), names.end(), "mouth-left") - names.begin()];
+    if (!std::isnan(l.x) && !std::isnan(r.x)) out.mouthWidthPx = glm::length(r - l);
   }
   // 8. Pose from the eye corners and nostrils.
   std::vector<glm::dvec2> img;
