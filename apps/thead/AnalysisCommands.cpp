@@ -30,10 +30,7 @@ struct StudyArgs {
 
 int runStudy(const StudyArgs& a) {
   core::HeadModel m = mesh::readHeadModel(mesh::genericHeadModelDir());
-  std::vector<glm::dvec3> pts;
-  for (const char* n : {core::landmarks::kEyeLeftOuter, core::landmarks::kEyeLeftInner, core::landmarks::kEyeRightInner,
-                        core::landmarks::kEyeRightOuter, core::landmarks::kNostrilLeft, core::landmarks::kNostrilRight})
-    pts.push_back(m.landmarkPosition(n));
+  const std::vector<glm::dvec3> pts = m.landmarkPositions(core::poseFeatures());
   core::PoseStudyOptions o;
   o.perturbationsPx = a.perturbations;
   o.samples = a.samples;
@@ -104,8 +101,7 @@ int runAnalyze(const AnalyzeArgs& a) {
                         "thead analyze-train SESSION --from-truth)",
                         core::ErrorContext::inFile(training));
   core::HeadModel m = mesh::readHeadModel(mesh::genericHeadModelDir());
-  std::vector<glm::dvec3> pose;
-  for (const auto& n : core::poseFeatures()) pose.push_back(m.landmarkPosition(n));
+  const std::vector<glm::dvec3> pose = m.landmarkPositions(core::poseFeatures());
   core::AnalysisTraining tr = core::AnalysisTraining::read(training);
   tr.sampleRegions(session);
   core::FaceModel model = core::FaceModel::train(tr, pose);
@@ -121,14 +117,10 @@ int runAnalyze(const AnalyzeArgs& a) {
   core::BatchOptions bo;
   bo.jobs = a.jobs;
   bo.redoDone = a.redo;
-  std::mutex printing;
   core::SessionAnalysisReport r;
   {
     ConsoleProgress progress;
-    r = core::analyzeSession(session, model, cam, bo, progress, [&](const core::BatchFailure& f) {
-      std::lock_guard<std::mutex> lock(printing);
-      std::fprintf(stderr, "\r\033[Kfailed: %s: %s\n", f.id.c_str(), f.message.c_str());
-    });
+    r = core::analyzeSession(session, model, cam, bo, progress, printBatchFailure);
   }
   std::printf("%s\n", r.batch.summary().c_str());
   if (r.frames)

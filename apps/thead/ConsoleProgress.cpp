@@ -4,8 +4,15 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <mutex>
 
 namespace thead::app {
+
+void printBatchFailure(const core::BatchFailure& f) {
+  static std::mutex m;
+  std::lock_guard<std::mutex> lock(m);
+  std::fprintf(stderr, "\r\033[Kfailed: %s: %s\n", f.id.c_str(), f.message.c_str());
+}
 
 ConsoleProgress::ConsoleProgress() : enabled_(isatty(STDERR_FILENO) != 0) {}
 

@@ -6,8 +6,13 @@
 #include <string>
 
 #include "thead/base/Progress.h"
+#include "thead/session/BatchRunner.h"
 
 namespace thead::app {
+
+/// Reports a batch failure as one line on stderr (clearing the progress line), serialized
+/// across the batch's threads: the onFailure of runBatch and the facades built on it.
+void printBatchFailure(const core::BatchFailure& failure);
 
 class ConsoleProgress final : public core::ProgressSink {
  public:

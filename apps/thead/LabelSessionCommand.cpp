@@ -67,14 +67,10 @@ int runLabel(const LabelArgs& a) {
   core::BatchOptions bo;
   bo.jobs = a.jobs;
   bo.redoDone = a.redo;
-  std::mutex printing;
   core::BatchReport report;
   {
     ConsoleProgress progress;
-    report = core::runBatch(session, "label", work, bo, progress, [&](const core::BatchFailure& f) {
-      std::lock_guard<std::mutex> lock(printing);
-      std::fprintf(stderr, "\r\033[Kfailed: %s: %s\n", f.id.c_str(), f.message.c_str());
-    });
+    report = core::runBatch(session, "label", work, bo, progress, printBatchFailure);
   }
   std::printf("%s\n", report.summary().c_str());
   if (!wordErrors.empty()) {

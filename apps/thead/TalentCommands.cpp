@@ -70,15 +70,11 @@ int runRecord(const RecordArgs& a) {
     sentences = core::talentSentences(a.sentences, a.seed);
   }
   core::HeadModel model = mesh::readHeadModel(mesh::genericHeadModelDir());
-  std::mutex printing;
   core::TalentRecordReport r;
   auto t0 = std::chrono::steady_clock::now();
   {
     ConsoleProgress progress;
-    r = core::recordTalentSession(a.out, sentences, model, o, progress, [&](const core::BatchFailure& f) {
-      std::lock_guard<std::mutex> lock(printing);
-      std::fprintf(stderr, "\r\033[Kfailed: %s: %s\n", f.id.c_str(), f.message.c_str());
-    });
+    r = core::recordTalentSession(a.out, sentences, model, o, progress, printBatchFailure);
   }
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s\n", r.batch.summary().c_str());

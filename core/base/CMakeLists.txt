@@ -1,3 +1,3 @@
 thead_core_library(base
-  SOURCES src/Error.cpp src/Text.cpp src/Progress.cpp
+  SOURCES src/Error.cpp src/Text.cpp src/Progress.cpp src/Random.cpp
   PUBLIC_DEPS Threads::Threads)

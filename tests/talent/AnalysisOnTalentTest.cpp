@@ -42,8 +42,7 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   AnalysisTraining back = AnalysisTraining::read(dir / "training.json");
   ASSERT_EQ(back.frames.size(), 4u);
   back.sampleRegions(s);  // loads the marked frames for the correlation kernels
-  std::vector<glm::dvec3> pose;
-  for (const auto& n : poseFeatures()) pose.push_back(head.landmarkPosition(n));
+  const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
   FaceModel model = FaceModel::train(back, pose);
   const CameraIntrinsics cam = CameraIntrinsics::talentDefault(o.width, o.height);
 
@@ -158,8 +157,7 @@ TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
   tr.sampleRegions(s);
   HeadModel head = buildGenericHead();
-  std::vector<glm::dvec3> pose;
-  for (const auto& n : poseFeatures()) pose.push_back(head.landmarkPosition(n));
+  const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
   FaceModel model = FaceModel::train(tr, pose);
   ASSERT_FALSE(model.kernels.empty());
   BatchOptions bo;
@@ -195,8 +193,7 @@ TEST(AnalysisOnGrid, FindsTheFaceOfEachOtherSpeakerTrainedOnOneFrame) {
     AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / ("resources/talents/grid-" + std::string(id) + "-training.json"));
     tr.sampleRegions(s);
     HeadModel head = buildGenericHead();
-    std::vector<glm::dvec3> pose;
-    for (const auto& n : poseFeatures()) pose.push_back(head.landmarkPosition(n));
+    const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
     FaceModel model = FaceModel::train(tr, pose);
     SessionAnalysisReport r = analyzeSession(s, model, CameraIntrinsics::talentDefault(360, 288), BatchOptions{}, np);
     ASSERT_GT(r.frames, 0);

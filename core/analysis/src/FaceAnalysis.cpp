@@ -397,7 +397,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   // Buffers kept between frames (per thread): fresh full-frame images each frame cost more in
   // page faults than the analysis itself.
   struct Workspace {
-    cv::Mat skin, lip, face, labels, inFace, holes, roi, holeLabels, holeFull, grey, lipLabels, mouth, ml, tmp;
+    cv::Mat skin, lip, face, labels, inFace, holes, roi, holeLabels, holeFull, grey, fl, lipLabels, mouth, ml, tmp;
   };
   thread_local Workspace ws;
   // 1. The face: the largest region of skin or lip colour.
@@ -436,6 +436,8 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   double expectD = previous && previous->found ? glm::length(previous->points[1] - previous->points[2]) : model.innerEyeDistancePx;
   cv::cvtColor(bgr, ws.grey, cv::COLOR_BGR2GRAY);
   cv::Mat& grey = ws.grey;
+  if (!model.kernels.empty()) grey.convertTo(ws.fl, CV_32F);  // the kernels' luminance, once a frame
+  const cv::Mat& fl = ws.fl;
   double skinLum = cv::mean(grey, skin)[0];
   double bestScore = -1e9;
   const Blob *eyeL = nullptr, *eyeR = nullptr;
@@ -474,8 +476,6 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
     // resolution); the colour pair stays when the kernels find nothing.
     const bool colourPair = eyesFound;
     eyesFound = false;
-    cv::Mat fl;
-    grey.convertTo(fl, CV_32F);
     cv::Rect upper(faceBlob.box.x, faceBlob.box.y, faceBlob.box.width, faceBlob.box.height * 3 / 5);
     glm::dvec2 found2[2];
     double ncc[2] = {-2, -2};
@@ -617,8 +617,6 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   // and normalized, so robust to lighting as the thesis's high-pass filter is -- with the peak
   // refined to sub-pixel by a parabola in x and in y.
   if (!model.kernels.empty()) {
-    cv::Mat fl;
-    grey.convertTo(fl, CV_32F);
     double worst = 1;
     for (size_t i = 0; i < names.size(); ++i) {
       const std::string& n = names[i];

@@ -11,21 +11,11 @@
 
 #include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"
+#include "thead/base/Random.h"
 #include "thead/plot/Chart.h"
 
 namespace thead::core {
 namespace {
-
-/// splitmix64: portable random numbers.
-struct Rng {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-};
 
 double angleError(const Pose& a, const Pose& b) {
   glm::dvec3 d = glm::abs(a.rotationDeg - b.rotationDeg);
@@ -39,11 +29,7 @@ Pose fromOpenCv(const cv::Mat& rvec, const cv::Mat& tvec) {
   glm::dmat3 rc;
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k) rc[k][i] = r.at<double>(i, k);
-  const glm::dmat3 flip(1, 0, 0, 0, -1, 0, 0, 0, -1);
-  Pose p;
-  p.rotationDeg = degreesFromRotation(flip * rc);
-  p.translationMm = {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)};
-  return p;
+  return Pose::fromCameraRotation(rc, {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)});
 }
 
 }  // namespace
@@ -94,7 +80,7 @@ PoseStudy runPoseStudy(const std::vector<glm::dvec3>& points, const PoseStudyOpt
   for (double pert : o.perturbationsPx) {
     for (const auto& [name, flag] : methods) {
       if (flag >= 0 && !o.withOpenCv) continue;
-      Rng rng{o.seed * 1315423911ull + static_cast<uint64_t>(pert * 1000)};
+      SplitMix64 rng(o.seed * 1315423911ull + static_cast<uint64_t>(pert * 1000));
       PoseStudyRow row;
       row.method = name;
       row.perturbationPx = pert;
@@ -123,7 +109,7 @@ PoseStudy runPoseStudy(const std::vector<glm::dvec3>& points, const PoseStudyOpt
             ok = false;  // IPPE refuses points off a plane
           }
           if (!ok) continue;
-          est = fromOpenCv(rvec, tvec);  // Xc = Rcv X + t, so R = F Rcv
+          est = fromOpenCv(rvec, tvec);
         }
         secs += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         double a = angleError(est, truth), d = std::abs(est.translationMm.z - truth.translationMm.z);

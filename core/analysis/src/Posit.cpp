@@ -16,8 +16,6 @@ using Eigen::MatrixXd;
 using Eigen::Vector3d;
 using Eigen::VectorXd;
 
-const glm::dmat3 kFlip(1, 0, 0, 0, -1, 0, 0, 0, -1);
-
 struct Candidate {
   Matrix3d rot;    // rows i, j, k: camera-from-object rotation
   Vector3d t0;     // camera position of M0 (units of the model, mm)
@@ -28,11 +26,8 @@ Pose toPose(const Candidate& c, const Vector3d& m0) {
   glm::dmat3 rc;
   for (int r = 0; r < 3; ++r)
     for (int k = 0; k < 3; ++k) rc[k][r] = c.rot(r, k);  // glm is column-major
-  Pose p;
-  p.rotationDeg = degreesFromRotation(kFlip * rc);
   Vector3d t = c.t0 - c.rot * m0;
-  p.translationMm = {t.x(), t.y(), t.z()};
-  return p;
+  return Pose::fromCameraRotation(rc, {t.x(), t.y(), t.z()});
 }
 
 /// Reprojection error (normalized image units, summed squares) of a candidate.

@@ -38,6 +38,13 @@ glm::dmat4 Pose::headToCamera() const {
 
 glm::dvec3 Pose::toCamera(const glm::dvec3& head) const { return kFlip * (rotation() * head) + translationMm; }
 
+Pose Pose::fromCameraRotation(const glm::dmat3& rc, const glm::dvec3& t) {
+  Pose p;
+  p.rotationDeg = degreesFromRotation(kFlip * rc);
+  p.translationMm = t;
+  return p;
+}
+
 Pose Pose::articulated(const glm::dvec3& rotationDeg, const glm::dvec3& pivotHead, const glm::dvec3& shiftHead,
                        const glm::dvec3& restMm) {
   // X' = R (X - p) + p + s in head axes, then F and the rest position: t = F (p - R p + s) + rest.

@@ -74,6 +74,13 @@ glm::dvec3 HeadModel::landmarkPosition(const std::string& n) const {
   return l->position;
 }
 
+std::vector<glm::dvec3> HeadModel::landmarkPositions(const std::vector<std::string>& names) const {
+  std::vector<glm::dvec3> out;
+  out.reserve(names.size());
+  for (const auto& n : names) out.push_back(landmarkPosition(n));
+  return out;
+}
+
 std::optional<std::string> HeadModel::problem(double maxNonPlanar) const {
   std::set<std::string> names;
   for (const auto& p : parts) {

@@ -176,7 +176,6 @@ TalentRecordReport recordTalentSession(const std::filesystem::path& dir, const s
     vo.preset = "veryfast";
     const std::filesystem::path video = root / s.video;
     VideoWriter writer(video, o.width, o.height, vo, &tts.audio);
-    auto t1 = clock::now();
     int64_t rns = 0;
     for (size_t k = 0; k < states.size(); ++k) {
       auto r0 = clock::now();
@@ -203,7 +202,6 @@ TalentRecordReport recordTalentSession(const std::filesystem::path& dir, const s
     frames += n;
     renderNs += rns;
     otherNs += std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now() - t0).count() - rns;
-    (void)t1;
     return StepOutcome::success(std::to_string(n) + " frames");
   };
   BatchOptions bo;

@@ -275,11 +275,10 @@ FaceFrame VirtualTalent::truth(const FaceState& state) const {
   out.found = true;
   out.confidence = 1;
   out.pose = f.pose;
-  auto position = [&](const Landmark& l) {
+  auto position = [&](const Landmark& l) {  // following its vertex in the deformed part, if any
     if (l.vertex >= 0)
       for (const auto& p : f.parts)
         if (p.name == l.part) return p.vertices[l.vertex];
-    if (l.part == parts::kGlobeLeft || l.part == parts::kGlobeRight) return l.position;
     return l.position;
   };
   std::map<std::string, glm::dvec3> head;

@@ -33,6 +33,9 @@ struct Pose {
   /// axes, seen from a camera where the unrotated head origin sits at restMm (camera frame):
   /// the articulation of thesis Fig. 3.19 (rotation at the base of the skull, translation at
   /// the shoulders).
+  /// The pose of a camera-frame rotation (Xc = Rc X + t, as PnP solvers return it): R = F Rc.
+  static Pose fromCameraRotation(const glm::dmat3& cameraRotation, const glm::dvec3& translationMm);
+
   static Pose articulated(const glm::dvec3& rotationDeg, const glm::dvec3& pivotHead, const glm::dvec3& shiftHead,
                           const glm::dvec3& restMm);
 };

@@ -100,6 +100,8 @@ struct HeadModel {
   const Landmark* landmark(const std::string& name) const;
   /// A landmark's position (following its vertex, if any). Throws DataError if it is unknown.
   glm::dvec3 landmarkPosition(const std::string& name) const;
+  /// The positions of several landmarks, in order (e.g. the pose features of the analysis).
+  std::vector<glm::dvec3> landmarkPositions(const std::vector<std::string>& names) const;
 
   /// The first problem found: parts missing or with broken indices, a parent unknown, a landmark
   /// missing or pointing past its part, quads of a facial part (mouth, eyes: the parts whose

@@ -8,23 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "thead/base/Random.h"
 #include "thead/base/Time.h"
 #include "thead/talent/FaceState.h"
 
 namespace thead::core {
-
-/// A small, portable random generator (splitmix64): the same numbers on every platform.
-class SplitMix64 {
- public:
-  explicit SplitMix64(uint64_t seed) : state_(seed) {}
-  uint64_t next();
-  double uniform();                      ///< [0, 1)
-  double uniform(double lo, double hi);  ///< [lo, hi)
-  double normal();                       ///< standard normal (Box-Muller)
-
- private:
-  uint64_t state_;
-};
 
 struct MotionOptions {
   double maxAngleDeg = 10;                   ///< no angle beyond this
