@@ -11,3 +11,6 @@ target_link_libraries(speech_bench PRIVATE thead::speech benchmark::benchmark)
 
 add_executable(talent_bench TalentBench.cpp)
 target_link_libraries(talent_bench PRIVATE thead::talent thead::model benchmark::benchmark)
+
+add_executable(database_bench DatabaseBench.cpp)
+target_link_libraries(database_bench PRIVATE thead::database thead::samples thead::talent thead::model benchmark::benchmark)

@@ -105,15 +105,7 @@ int runAnalyze(const AnalyzeArgs& a) {
   core::AnalysisTraining tr = core::AnalysisTraining::read(training);
   tr.sampleRegions(session);
   core::FaceModel model = core::FaceModel::train(tr, pose);
-  core::CameraIntrinsics cam;
-  if (!session.calibration().empty() && std::filesystem::exists(session.resolve(session.calibration()))) {
-    cam = core::readCalibration(session.resolve(session.calibration()));
-  } else {
-    if (session.sentences().empty()) throw core::DataError("the session has no sentences");
-    auto r = core::VideoReader::open(session.resolve(session.sentences().front().video));
-    cam = core::CameraIntrinsics::talentDefault(r->info().width, r->info().height);
-    std::printf("no camera calibration: assuming a 26-degree field of view\n");
-  }
+  core::CameraIntrinsics cam = sessionCamera(session);
   core::BatchOptions bo;
   bo.jobs = a.jobs;
   bo.redoDone = a.redo;
@@ -141,6 +133,15 @@ int runTrain(const std::string& sessionDir, const std::string& out, int frames) 
 }
 
 }  // namespace
+
+core::CameraIntrinsics sessionCamera(core::Session& session) {
+  if (!session.calibration().empty() && std::filesystem::exists(session.resolve(session.calibration())))
+    return core::readCalibration(session.resolve(session.calibration()));
+  if (session.sentences().empty()) throw core::DataError("the session has no sentences");
+  auto r = core::VideoReader::open(session.resolve(session.sentences().front().video));
+  std::printf("no camera calibration: assuming a 26-degree field of view\n");
+  return core::CameraIntrinsics::talentDefault(r->info().width, r->info().height);
+}
 
 void addAnalysisCommands(CLI::App& app, CommandRun& run) {
   auto aa = std::make_shared<AnalyzeArgs>();

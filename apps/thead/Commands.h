@@ -8,6 +8,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "thead/geometry/Camera.h"
+#include "thead/session/Session.h"
+
 namespace thead::app {
 
 using CommandRun = std::function<int()>;
@@ -26,6 +29,10 @@ void addTalentCommands(CLI::App& app, CommandRun& run);
 /// Draws a contact sheet of a virtual-talent sentence with its true landmarks (thead talent sheet).
 int writeTalentSheet(const std::filesystem::path& session, const std::string& sentence, const std::filesystem::path& out,
                      int count, int columns);
+/// build-db and db (stats, features, discard, restore, move-boundary, history, undo, redo, sample).
+void addDatabaseCommands(CLI::App& app, CommandRun& run);
+/// The session's camera: its calibration, or a 26-degree field of view (said on stdout).
+core::CameraIntrinsics sessionCamera(core::Session& session);
 /// Adds "label" under the session command.
 void addLabelSessionCommand(CLI::App& session, CommandRun& run);
 

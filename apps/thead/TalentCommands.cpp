@@ -15,6 +15,7 @@
 #include "thead/media/VideoReader.h"
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/model/GenericHead.h"
+#include "thead/model/MaskContours.h"
 #include "thead/session/Session.h"
 #include "thead/talent/RecordTalent.h"
 
@@ -26,7 +27,8 @@ namespace fs = std::filesystem;
 int runGenerate(const std::string& out) {
   core::HeadModel m = core::buildGenericHead();
   mesh::writeHeadModel(m, out);
-  std::printf("%s: generic head model, %zu parts, %zu landmarks\n", out.c_str(), m.parts.size(), m.landmarks.size());
+  core::writeMaskContours(core::defaultMaskContours(m), fs::path(out) / core::MaskContours::kFileName);
+  std::printf("%s: generic head model, %zu parts, %zu landmarks, mask contours\n", out.c_str(), m.parts.size(), m.landmarks.size());
   return 0;
 }
 

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   thead::app::addAlignCommands(app, run);
   thead::app::addTalentCommands(app, run);
   thead::app::addAnalysisCommands(app, run);
+  thead::app::addDatabaseCommands(app, run);
   thead::app::addDemoCommand(app, run);
   try {
     app.parse(argc, argv);

@@ -196,6 +196,9 @@ TalentRecordReport recordTalentSession(const std::filesystem::path& dir, const s
     LabelWriteOptions lw;
     lw.format = LabelFormat::Thesis;
     writeLabels(tts.timeline, root / "truth" / (s.id + ".phn"), lw);
+    // The talent spoke to the TTS timing, so those labels are exact; `thead session label`
+    // replaces them with the aligner's when that is what is to be tested.
+    s.labels = std::filesystem::path("truth") / (s.id + ".phn");
     s.frames = n;
     s.frameRate = std::to_string(o.fps);
     s.duration = static_cast<double>(n) / o.fps;

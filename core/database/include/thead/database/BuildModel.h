@@ -1,0 +1,60 @@
+#pragma once
+// `thead build-db`: from an analysed, labelled session to a model folder (ModelDatabase.h).
+// Every sentence with an analysis (analysis/ID.csv) and phoneme labels is read frame by frame;
+// each found frame's mouth and eye parts are normalized (PartNormalizer.h), the base face cropped
+// for the 2.5D renderer, all compressed (SampleCodec.h) and their features computed; then PCA,
+// the feature weights, the viseme distance matrix and the lookup table are computed and the
+// catalog written. Sentences are extracted by parallel jobs into MODEL/.build/ (one file each,
+// written atomically), so an interrupted build resumes where it stopped; a sentence that fails
+// is reported and left out.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "thead/base/Progress.h"
+#include "thead/geometry/Camera.h"
+#include "thead/media/SampleCodec.h"
+#include "thead/model/HeadModel.h"
+#include "thead/model/MaskContours.h"
+#include "thead/session/BatchRunner.h"
+#include "thead/session/Session.h"
+
+namespace thead::core {
+
+struct BuildModelOptions {
+  int jobs = 0;                      ///< parallel extraction jobs; 0 = one per core
+  bool redo = false;                 ///< extract again sentences extracted by an earlier run
+  SampleCodecOptions codec;          ///< compression of the normalized samples
+  SampleCodecOptions baseCodec{28, "medium", 15, false};  ///< compression of the base-face crops
+  bool baseFace = true;              ///< store base-face crops (for the 2.5D renderer)
+  double resolutionScale = 1.0;      ///< times the resolution that keeps the parts' pixel count
+  double keepVariance = 0.95;        ///< PCA: share of the variance the components keep
+  int maxComponents = 30;            ///< PCA: at most this many components
+  int pcaGridWidth = 30;             ///< PCA: sub-sampled width (height follows the part's aspect)
+  int visemeLevel = 3;               ///< level of the viseme hierarchy for the lookup table (0..4)
+  bool placeMouth = true;            ///< shift the mouth part to the talent's mouth (median of the analysis)
+  std::vector<std::string> only;     ///< only these sentences (empty: all)
+
+  bool isValid(std::string* why = nullptr) const;
+};
+
+struct BuildModelReport {
+  int sentences = 0, built = 0, resumed = 0, failed = 0;
+  std::vector<BatchFailure> failures;
+  int64_t frames = 0, samples = 0;
+  double seconds = 0;
+  bool cancelled = false;
+  std::string summary() const;
+};
+
+/// Builds the model folder outDir from a session. camera: the session's intrinsics; head: the
+/// head model the analysis used (its parts are normalized); contours: the parts' mask contours.
+/// Throws DataError if no sentence could be used, IoError if outDir can't be written.
+BuildModelReport buildModel(const Session& session, const CameraIntrinsics& camera, const HeadModel& head,
+                            const MaskContours& contours, const std::filesystem::path& outDir,
+                            const BuildModelOptions& options, ProgressSink& progress,
+                            const std::function<void(const BatchFailure&)>& onFailure = {});
+
+}  // namespace thead::core

@@ -1,0 +1,151 @@
+#pragma once
+// A talent model folder (thesis §2.6.4-2.6.5, §3.3.4-3.3.6, §3.5.2): the sample database that
+// synthesis draws from, and the scrubbing a technician does on it (§4.1.1).
+//
+//   MODEL/model.json        self-describing manifest (format thead-model, version, parts, counts)
+//   MODEL/catalog.sqlite    sentences, frames (pose, features, labels, discards), samples (archive
+//                           index, PCA features, PSNR), phoneme labels, PCA bases, feature
+//                           weights, the viseme distance matrix, the viseme lookup table, and the
+//                           history of edits with undo/redo
+//   MODEL/parts/P.samples   the compressed samples of part P, one file the player memory-maps
+//   MODEL/masks/P.png       alpha mask of P (Eq. 2-2) and masks.json, its contours
+//   MODEL/eigen-P.png       the first eigen-images of P (Fig. 2.28)
+//
+// Every edit is one SQLite transaction (WAL, full sync) that also writes its history entry and
+// recomputes what depends on it, so a crash at any point leaves the last committed edit.
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "thead/base/Time.h"
+#include "thead/database/VisualStats.h"
+#include "thead/geometry/Pose.h"
+#include "thead/media/SampleCodec.h"
+#include "thead/phonetics/Phoneme.h"
+#include "thead/samples/PartNormalizer.h"
+
+namespace thead::core {
+
+/// An inclusive range of frame numbers of one sentence.
+struct FrameRange {
+  int64_t first = 0, last = 0;
+  bool contains(int64_t f) const { return f >= first && f <= last; }
+  /// Parses "A-B" or "A". Throws DataError.
+  static FrameRange parse(const std::string& text);
+};
+
+/// One part's samples in the model.
+struct ModelPart {
+  std::string name;
+  bool normalized = true;  ///< false for the base face (recorded crops for the 2.5D renderer)
+  PartView view;           ///< for normalized parts; width/height also for the base crops
+  int64_t samples = 0;
+  int64_t archiveBytes = 0;
+  int pcaComponents = 0;
+  double pcaVariance = 0;  ///< share of the variance the components keep
+  double meanPsnr = 0, minPsnr = 0;
+  bool chroma444 = false;
+};
+
+/// One frame of the model: where it came from and what synthesis knows of it.
+struct ModelFrame {
+  int64_t id = 0;
+  std::string sentence;
+  int64_t frame = 0;
+  double time = 0;  ///< seconds
+  Pose pose;
+  double mouthWidthMm = 0, upperLipMm = 0, lowerLipMm = 0, eyeHeightMm = 0;
+  Phoneme phoneme = Phoneme::Sil;
+  Phoneme previous = Phoneme::Sil, next = Phoneme::Sil;  ///< neighbouring segments
+  double segmentPosition = 0;  ///< 0 at the segment's start, 1 at its end
+  bool atCentre = false;       ///< the frame nearest its segment's centre
+  bool discarded = false;
+  std::string reason;
+};
+
+struct HistoryEntry {
+  int64_t id = 0;
+  std::string time;  ///< UTC ISO 8601
+  std::string operation;
+  std::string description;
+  bool undone = false;
+};
+
+struct ModelStatistics {
+  int sentences = 0;
+  int64_t frames = 0, discarded = 0;
+  std::vector<ModelPart> parts;
+  int64_t totalBytes = 0;  ///< archives + catalog
+  int visemeLevel = 0;
+  std::map<std::string, int64_t> lookupSizes;  ///< candidates per viseme class
+  std::string text() const;
+};
+
+/// What an edit did.
+struct EditResult {
+  int64_t historyId = 0;
+  int64_t framesChanged = 0;
+  std::string description;
+};
+
+class ModelDatabase {
+ public:
+  static constexpr int kVersion = 1;
+  static constexpr const char* kManifestName = "model.json";
+  static constexpr const char* kCatalogName = "catalog.sqlite";
+
+  /// Opens a model folder. Throws IoError if it is missing, DataError naming the file if it is
+  /// not a model or of another version ("model of version 2; this program reads version 1").
+  static ModelDatabase open(const std::filesystem::path& dir);
+  ModelDatabase(ModelDatabase&&) noexcept;
+  ~ModelDatabase();
+
+  const std::filesystem::path& dir() const;
+  ModelStatistics statistics() const;
+  const std::vector<ModelPart>& parts() const;
+  const ModelPart& part(const std::string& name) const;
+
+  /// Frames in sentence order (optionally one sentence's).
+  std::vector<ModelFrame> frames(const std::string& sentence = {}) const;
+  /// The visual features of every kept frame with its labels (for the statistics).
+  LabelledFeatures labelledFeatures(const std::string& part = "mouth") const;
+  std::vector<FeatureDiscrimination> featureWeights() const;
+  VisemeDistanceMatrix visemeDistanceMatrix() const;
+  /// The frame ids of the kept frames of a viseme class at the model's lookup level.
+  std::vector<int64_t> candidates(Phoneme viseme) const;
+  /// Phoneme segments of a sentence (as labelled, after any boundary moves).
+  std::vector<std::pair<std::string, TimeRange>> segments(const std::string& sentence) const;
+
+  /// A part's sample of a frame, decoded (8-bit BGR); nullopt if the frame has none. Decoding
+  /// starts at the key sample before it (reused when the last call left off just before).
+  std::optional<cv::Mat> sample(const std::string& part, int64_t frameId) const;
+  /// The uncompressed sample's PSNR against the stored one (dB), measured at build time.
+  double samplePsnr(const std::string& part, int64_t frameId) const;
+
+  // Scrubbing: each a transaction with a history entry; derived data recomputed.
+  EditResult discard(const std::string& sentence, FrameRange frames, const std::string& reason);
+  EditResult restore(const std::string& sentence, FrameRange frames);
+  /// Moves the boundary between phoneme segments index and index + 1 of a sentence (closure
+  /// correction) to a new time, which must stay inside the two segments.
+  EditResult moveBoundary(const std::string& sentence, int index, Seconds time);
+  /// Undoes the last edit not undone; nullopt when there is none.
+  std::optional<EditResult> undo();
+  /// Redoes the last undone edit (if no edit came after it).
+  std::optional<EditResult> redo();
+  std::vector<HistoryEntry> history() const;
+
+ private:
+  struct Impl;
+  explicit ModelDatabase(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+  friend class ModelWriter;
+};
+
+}  // namespace thead::core

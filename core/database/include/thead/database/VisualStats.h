@@ -1,0 +1,68 @@
+#pragma once
+// What unit selection needs, computed from the recorded data (thesis §3.3.4-3.3.6): how well each
+// visual feature tells phonemes apart (the overlap of phoneme classes along it, Fig. 3.5, giving
+// its weight), and the viseme distance matrix (median weighted feature vector per phoneme at
+// segment centres, Euclidean distances), so that both adapt to the talent.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "thead/phonetics/Phoneme.h"
+
+namespace thead::core {
+
+/// Visual feature vectors of frames with their phoneme labels.
+struct LabelledFeatures {
+  std::vector<std::string> names;        ///< one per feature column
+  std::vector<std::vector<float>> rows;  ///< one per frame, names.size() long
+  std::vector<Phoneme> phonemes;         ///< one per frame
+  std::vector<char> atCentre;            ///< 1 for the frame nearest its phoneme segment's centre
+};
+
+/// One feature's power to tell phonemes apart.
+struct FeatureDiscrimination {
+  std::string name;
+  double overlap = 0;  ///< mean histogram overlap (0..1) over pairs of phoneme classes
+  double weight = 0;   ///< proportional to 1 / overlap; the weights average 1
+  double mean = 0, stddev = 1;  ///< over all frames, to standardize the feature
+};
+
+/// Histograms of one feature per phoneme class (Fig. 3.5): each class's histogram sums to 1.
+struct PhonemeHistogram {
+  std::string feature;
+  double lo = 0, hi = 1;  ///< range of the bins (1st to 99th percentile)
+  int bins = 0;
+  std::vector<Phoneme> classes;
+  std::vector<std::vector<double>> counts;  ///< per class, normalized
+  std::vector<int> sizes;                   ///< frames per class
+  /// The overlap sum_b min(h_a(b), h_c(b)) of two classes (indices into classes).
+  double overlap(size_t a, size_t c) const;
+  /// A text table: one line per class with its histogram drawn in characters.
+  std::string text(int width = 48) const;
+};
+
+/// Histograms of feature f over the phoneme classes with at least minClassSize frames.
+PhonemeHistogram phonemeHistogram(const LabelledFeatures& data, size_t feature, int bins = 24, int minClassSize = 5);
+
+/// The discrimination of every feature (classes of at least minClassSize frames; silence
+/// included as a class).
+std::vector<FeatureDiscrimination> featureDiscrimination(const LabelledFeatures& data, int bins = 24, int minClassSize = 5);
+
+/// The talent's viseme distance matrix M of Eq. 3-2: for every phoneme (silence included) with
+/// frames at segment centres, the median of their standardized, weighted feature vectors;
+/// M(a, b) the Euclidean distance of the medians, divided by the largest, so 0..1. A phoneme
+/// never seen takes the distances of the seen phoneme of its viseme class closest in the given
+/// hierarchy level (or 1 where there is none).
+struct VisemeDistanceMatrix {
+  std::array<std::array<float, kPhonemeCount>, kPhonemeCount> d{};
+  std::array<int, kPhonemeCount> samples{};  ///< centre frames each median came from (0: borrowed)
+  float operator()(Phoneme a, Phoneme b) const { return d[index(a)][index(b)]; }
+};
+VisemeDistanceMatrix visemeDistances(const LabelledFeatures& data, const std::vector<FeatureDiscrimination>& weights,
+                                     int fallbackLevel = 2);
+
+/// A feature vector standardized and weighted as for the distances: w_i (x_i - mean_i) / sd_i.
+std::vector<float> weightedFeatures(const std::vector<float>& row, const std::vector<FeatureDiscrimination>& weights);
+
+}  // namespace thead::core

@@ -1,0 +1,70 @@
+#pragma once
+// Internal: the catalog schema, frame labelling from phoneme segments, and the recomputation of
+// what depends on labels and discards -- shared by the builder and the scrubbing edits.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "Sqlite.h"
+#include "thead/base/Time.h"
+#include "thead/database/VisualStats.h"
+#include "thead/phonetics/Phoneme.h"
+
+namespace thead::core::catalog {
+
+inline constexpr const char* kSchema = R"SQL(
+CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE sentences(id TEXT PRIMARY KEY, ord INTEGER NOT NULL, transcript TEXT, frames INTEGER, fps REAL, used INTEGER);
+CREATE TABLE segments(sentence TEXT NOT NULL REFERENCES sentences(id), idx INTEGER NOT NULL, phoneme TEXT NOT NULL,
+                      begin_s REAL NOT NULL, end_s REAL NOT NULL, PRIMARY KEY(sentence, idx));
+CREATE TABLE frames(id INTEGER PRIMARY KEY, sentence TEXT NOT NULL REFERENCES sentences(id), frame INTEGER NOT NULL,
+                    time_s REAL, rx REAL, ry REAL, rz REAL, tx REAL, ty REAL, tz REAL, mouth_width_mm REAL,
+                    upper_lip_mm REAL, lower_lip_mm REAL, eye_height_mm REAL, confidence REAL,
+                    phoneme TEXT, prev_phoneme TEXT, next_phoneme TEXT, segment_pos REAL, at_centre INTEGER,
+                    discarded INTEGER NOT NULL DEFAULT 0, reason TEXT NOT NULL DEFAULT '');
+CREATE INDEX frames_by_sentence ON frames(sentence, frame);
+CREATE TABLE parts(name TEXT PRIMARY KEY, normalized INTEGER, width INTEGER, height INTEGER, px_per_mm REAL,
+                   origin_x REAL, origin_y REAL, offset_x REAL, offset_y REAL, chroma444 INTEGER, archive TEXT,
+                   samples INTEGER, bytes INTEGER, pca_components INTEGER, pca_variance REAL, mean_psnr REAL,
+                   min_psnr REAL);
+CREATE TABLE samples(part TEXT NOT NULL, frame_id INTEGER NOT NULL REFERENCES frames(id),
+                     ordinal INTEGER NOT NULL, key_ordinal INTEGER NOT NULL, offset INTEGER NOT NULL,
+                     size INTEGER NOT NULL, psnr REAL, crop_x INTEGER, crop_y INTEGER, pca BLOB,
+                     PRIMARY KEY(part, frame_id));
+CREATE TABLE pca(part TEXT PRIMARY KEY, grid_w INTEGER, grid_h INTEGER, mean BLOB, components BLOB,
+                 eigenvalues BLOB, total_variance REAL);
+CREATE TABLE feature_weights(idx INTEGER PRIMARY KEY, name TEXT, overlap REAL, weight REAL, mean REAL, stddev REAL);
+CREATE TABLE viseme_distance(a TEXT, b TEXT, distance REAL, PRIMARY KEY(a, b));
+CREATE TABLE viseme_lookup(viseme TEXT NOT NULL, frame_id INTEGER NOT NULL REFERENCES frames(id), PRIMARY KEY(viseme, frame_id));
+CREATE TABLE history(id INTEGER PRIMARY KEY, time TEXT NOT NULL, operation TEXT NOT NULL, description TEXT,
+                     params TEXT NOT NULL, undo TEXT NOT NULL, undone INTEGER NOT NULL DEFAULT 0);
+)SQL";
+
+struct Segment {
+  Phoneme phoneme = Phoneme::Sil;
+  TimeRange range;
+};
+
+struct FrameLabel {
+  Phoneme phoneme = Phoneme::Sil, previous = Phoneme::Sil, next = Phoneme::Sil;
+  double position = 0;
+  bool atCentre = false;
+};
+
+/// Labels frames at the given times (seconds) from a sentence's segments (sorted, may have gaps:
+/// silence). The frame nearest a segment's centre, inside it, is marked atCentre.
+std::vector<FrameLabel> labelFrames(const std::vector<Segment>& segments, const std::vector<double>& times);
+
+/// Writes the frames' labels of one sentence from its segments table.
+void relabelSentence(sql::Database& db, const std::string& sentence);
+
+/// The visual features (mouth width, upper and lower lip, the part's PCA coefficients) of every
+/// kept frame with its labels.
+LabelledFeatures loadFeatures(sql::Database& db, const std::string& part);
+
+/// Recomputes feature weights, the viseme distance matrix and the lookup table from the kept
+/// frames (the level is read from meta "viseme_level").
+void recomputeDerived(sql::Database& db);
+
+}  // namespace thead::core::catalog

@@ -1,0 +1,490 @@
+#include "thead/database/ModelDatabase.h"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <unordered_map>
+
+#include <nlohmann/json.hpp>
+
+#include "Catalog.h"
+#include "Sqlite.h"
+#include "thead/base/Error.h"
+#include "thead/base/Text.h"
+#include "thead/phonetics/VisemeHierarchy.h"
+#include "thead/session/Session.h"
+
+namespace thead::core {
+
+namespace fs = std::filesystem;
+
+FrameRange FrameRange::parse(const std::string& text) {
+  FrameRange r;
+  try {
+    size_t dash = text.find('-');
+    size_t used = 0;
+    r.first = std::stoll(text.substr(0, dash), &used);
+    r.last = dash == std::string::npos ? r.first : std::stoll(text.substr(dash + 1));
+  } catch (const std::exception&) {
+    throw DataError("a frame range is \"A-B\" or \"A\" (frame numbers), not \"" + text + "\"");
+  }
+  if (r.first < 0 || r.last < r.first) throw DataError("the frame range \"" + text + "\" is empty or negative");
+  return r;
+}
+
+namespace {
+
+/// A memory-mapped sample archive.
+struct MappedFile {
+  const uint8_t* data = nullptr;
+  size_t size = 0;
+  MappedFile() = default;
+  explicit MappedFile(const fs::path& path) {
+    int fd = ::open(path.c_str(), O_RDONLY);
+    if (fd < 0) throw IoError("cannot open the sample archive", ErrorContext::inFile(path));
+    struct stat st {};
+    ::fstat(fd, &st);
+    size = static_cast<size_t>(st.st_size);
+    if (size) {
+      void* p = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
+      if (p == MAP_FAILED) {
+        ::close(fd);
+        throw IoError("cannot map the sample archive", ErrorContext::inFile(path));
+      }
+      data = static_cast<const uint8_t*>(p);
+    }
+    ::close(fd);
+  }
+  ~MappedFile() {
+    if (data) ::munmap(const_cast<uint8_t*>(data), size);
+  }
+  MappedFile(const MappedFile&) = delete;
+};
+
+struct PartIndex {
+  struct Entry {
+    int64_t offset, size, key;
+  };
+  std::vector<Entry> entries;                     // by ordinal
+  std::unordered_map<int64_t, int64_t> ordinal;   // frame id -> ordinal
+  std::unordered_map<int64_t, float> psnr;        // frame id -> dB
+  std::unique_ptr<MappedFile> archive;
+  std::unique_ptr<SampleDecoder> decoder;
+  int64_t last = -2;
+};
+
+std::string describeRange(const std::string& s, FrameRange r) {
+  return s + " frames " + std::to_string(r.first) + (r.last != r.first ? "-" + std::to_string(r.last) : "");
+}
+
+}  // namespace
+
+struct ModelDatabase::Impl {
+  fs::path dir;
+  sql::Database db;
+  std::vector<ModelPart> parts;
+  mutable std::map<std::string, PartIndex> index;
+  Impl(fs::path d, sql::Database&& database) : dir(std::move(d)), db(std::move(database)) {}
+
+  void loadParts() {
+    parts.clear();
+    auto q = db.prepare("SELECT name, normalized, width, height, px_per_mm, origin_x, origin_y, offset_x, offset_y, chroma444, "
+                        "samples, bytes, pca_components, pca_variance, mean_psnr, min_psnr FROM parts ORDER BY rowid");
+    while (q.step()) {
+      ModelPart p;
+      p.name = q.text(0);
+      p.normalized = q.integer(1) != 0;
+      p.view.part = p.name;
+      p.view.width = static_cast<int>(q.integer(2));
+      p.view.height = static_cast<int>(q.integer(3));
+      p.view.pxPerMm = q.real(4);
+      p.view.originMm = {q.real(5), q.real(6)};
+      p.view.offsetMm = {q.real(7), q.real(8)};
+      p.chroma444 = q.integer(9) != 0;
+      p.samples = q.integer(10);
+      p.archiveBytes = q.integer(11);
+      p.pcaComponents = static_cast<int>(q.integer(12));
+      p.pcaVariance = q.real(13);
+      p.meanPsnr = q.real(14);
+      p.minPsnr = q.real(15);
+      parts.push_back(p);
+    }
+  }
+
+  PartIndex& partIndex(const std::string& name) const {
+    auto it = index.find(name);
+    if (it != index.end()) return it->second;
+    const ModelPart* mp = nullptr;
+    for (const auto& p : parts)
+      if (p.name == name) mp = &p;
+    if (!mp) throw DataError("the model has no part \"" + name + "\"");
+    PartIndex& pi = index[name];
+    auto q = const_cast<sql::Database&>(db).prepare("SELECT frame_id, ordinal, key_ordinal, offset, size, psnr FROM samples WHERE part = ? ORDER BY ordinal");
+    q.bind(1, name);
+    while (q.step()) {
+      int64_t ord = q.integer(1);
+      if (ord != static_cast<int64_t>(pi.entries.size())) throw DataError("the sample index of \"" + name + "\" has a gap", ErrorContext::inFile(db.path()));
+      pi.entries.push_back({q.integer(3), q.integer(4), q.integer(2)});
+      pi.ordinal[q.integer(0)] = ord;
+      pi.psnr[q.integer(0)] = static_cast<float>(q.real(5));
+    }
+    pi.archive = std::make_unique<MappedFile>(dir / "parts" / (name + ".samples"));
+    for (const auto& e : pi.entries)
+      if (e.offset < 0 || static_cast<size_t>(e.offset + e.size) > pi.archive->size)
+        throw DataError("the sample archive of \"" + name + "\" is shorter than its index (truncated copy?)",
+                        ErrorContext::inFile(dir / "parts" / (name + ".samples")));
+    pi.decoder = std::make_unique<SampleDecoder>(mp->view.width, mp->view.height, mp->chroma444);
+    return pi;
+  }
+
+  int64_t addHistory(const std::string& op, const std::string& description, const nlohmann::json& params, const nlohmann::json& undo) {
+    db.exec("UPDATE history SET undone = 2 WHERE undone = 1");  // a new edit drops the redo stack
+    auto q = db.prepare("INSERT INTO history(time, operation, description, params, undo) VALUES (?, ?, ?, ?, ?)");
+    q.bind(1, utcNow()).bind(2, op).bind(3, description).bind(4, params.dump()).bind(5, undo.dump()).run();
+    return db.lastInsertId();
+  }
+
+  /// Sets the discard state of a sentence's frames in a range; returns the previous states.
+  nlohmann::json setDiscarded(const std::string& sentence, FrameRange r, bool discarded, const std::string& reason, int64_t* changed) {
+    nlohmann::json before = nlohmann::json::array();
+    auto q = db.prepare("SELECT id, discarded, reason FROM frames WHERE sentence = ? AND frame BETWEEN ? AND ?");
+    q.bind(1, sentence).bind(2, r.first).bind(3, r.last);
+    while (q.step()) before.push_back({q.integer(0), q.integer(1), q.text(2)});
+    auto u = db.prepare("UPDATE frames SET discarded = ?, reason = ? WHERE sentence = ? AND frame BETWEEN ? AND ?");
+    u.bind(1, discarded ? 1 : 0).bind(2, discarded ? reason : std::string()).bind(3, sentence).bind(4, r.first).bind(5, r.last).run();
+    *changed = static_cast<int64_t>(before.size());
+    return before;
+  }
+
+  void restoreStates(const nlohmann::json& states) {
+    auto u = db.prepare("UPDATE frames SET discarded = ?, reason = ? WHERE id = ?");
+    for (const auto& s : states) u.bind(1, s.at(1).get<int64_t>()).bind(2, s.at(2).get<std::string>()).bind(3, s.at(0).get<int64_t>()).run();
+  }
+
+  void checkSentence(const std::string& sentence) {
+    auto q = db.prepare("SELECT 1 FROM sentences WHERE id = ?");
+    q.bind(1, sentence);
+    if (!q.step()) throw DataError("the model has no sentence \"" + sentence + "\"");
+  }
+
+  /// Moves a boundary; returns the old time. Throws DataError for an index or time out of range.
+  double setBoundary(const std::string& sentence, int index, double time) {
+    auto q = db.prepare("SELECT idx, begin_s, end_s FROM segments WHERE sentence = ? AND idx IN (?, ?) ORDER BY idx");
+    q.bind(1, sentence).bind(2, index).bind(3, index + 1);
+    std::vector<std::array<double, 2>> seg;
+    while (q.step()) seg.push_back({q.real(1), q.real(2)});
+    if (seg.size() != 2)
+      throw DataError("sentence \"" + sentence + "\" has no boundary " + std::to_string(index) + " (between segments " +
+                      std::to_string(index) + " and " + std::to_string(index + 1) + ")");
+    if (seg[0][1] != seg[1][0]) throw DataError("segments " + std::to_string(index) + " and " + std::to_string(index + 1) + " of \"" + sentence + "\" do not touch");
+    const double minDur = 0.005;
+    if (!(time > seg[0][0] + minDur && time < seg[1][1] - minDur))
+      throw DataError("the new boundary time must lie inside the two segments (" + std::to_string(seg[0][0]) + " to " +
+                      std::to_string(seg[1][1]) + " s)");
+    auto u1 = db.prepare("UPDATE segments SET end_s = ? WHERE sentence = ? AND idx = ?");
+    u1.bind(1, time).bind(2, sentence).bind(3, index).run();
+    auto u2 = db.prepare("UPDATE segments SET begin_s = ? WHERE sentence = ? AND idx = ?");
+    u2.bind(1, time).bind(2, sentence).bind(3, index + 1).run();
+    catalog::relabelSentence(db, sentence);
+    return seg[0][1];
+  }
+
+  /// Applies an operation's parameters (forward).
+  EditResult apply(const std::string& op, const nlohmann::json& p, nlohmann::json* undo) {
+    EditResult r;
+    const std::string s = p.at("sentence");
+    if (op == "discard" || op == "restore") {
+      FrameRange fr{p.at("first").get<int64_t>(), p.at("last").get<int64_t>()};
+      *undo = setDiscarded(s, fr, op == "discard", p.value("reason", ""), &r.framesChanged);
+      r.description = op == "discard" ? "discard " + describeRange(s, fr) + ": " + p.value("reason", "") : "restore " + describeRange(s, fr);
+    } else if (op == "move-boundary") {
+      double old = setBoundary(s, p.at("index").get<int>(), p.at("time").get<double>());
+      *undo = {{"time", old}};
+      char b[160];
+      std::snprintf(b, sizeof b, "move boundary %d of %s from %.3f to %.3f s", p.at("index").get<int>(), s.c_str(), old,
+                    p.at("time").get<double>());
+      r.description = b;
+      r.framesChanged = 1;
+    } else {
+      throw DataError("unknown edit \"" + op + "\" in the history");
+    }
+    return r;
+  }
+
+  EditResult edit(const std::string& op, const nlohmann::json& params) {
+    sql::Transaction t(db);
+    checkSentence(params.at("sentence"));
+    nlohmann::json undo;
+    EditResult r = apply(op, params, &undo);
+    catalog::recomputeDerived(db);
+    r.historyId = addHistory(op, r.description, params, undo);
+    t.commit();
+    return r;
+  }
+};
+
+ModelDatabase::ModelDatabase(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ModelDatabase::ModelDatabase(ModelDatabase&&) noexcept = default;
+ModelDatabase::~ModelDatabase() = default;
+
+ModelDatabase ModelDatabase::open(const fs::path& dir) {
+  const fs::path manifest = dir / kManifestName;
+  if (!fs::exists(manifest)) throw IoError("not a model folder (no " + std::string(kManifestName) + "; build one with thead build-db)", ErrorContext::inFile(manifest));
+  try {
+    auto j = nlohmann::json::parse(readTextFile(manifest).utf8);
+    if (j.value("format", "") != "thead-model") throw DataError("not a talent model manifest", ErrorContext::inFile(manifest));
+    int v = j.value("version", 0);
+    if (v != kVersion)
+      throw DataError("model of version " + std::to_string(v) + "; this program reads version " + std::to_string(kVersion) +
+                          (v > kVersion ? " (use a newer thead)" : " (rebuild it with thead build-db)"),
+                      ErrorContext::inFile(manifest));
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError(std::string("malformed model manifest: ") + e.what(), ErrorContext::inFile(manifest));
+  }
+  const fs::path cat = dir / kCatalogName;
+  if (!fs::exists(cat)) throw IoError("the model has no catalog", ErrorContext::inFile(cat));
+  auto impl = std::make_unique<Impl>(dir, sql::Database(cat, false));
+  {
+    auto q = impl->db.prepare("SELECT value FROM meta WHERE key = 'version'");
+    if (!q.step() || q.text(0) != std::to_string(kVersion))
+      throw DataError("the catalog is of another version than its manifest", ErrorContext::inFile(cat));
+  }
+  impl->loadParts();
+  return ModelDatabase(std::move(impl));
+}
+
+const fs::path& ModelDatabase::dir() const { return impl_->dir; }
+const std::vector<ModelPart>& ModelDatabase::parts() const { return impl_->parts; }
+const ModelPart& ModelDatabase::part(const std::string& name) const {
+  for (const auto& p : impl_->parts)
+    if (p.name == name) return p;
+  throw DataError("the model has no part \"" + name + "\"");
+}
+
+std::vector<ModelFrame> ModelDatabase::frames(const std::string& sentence) const {
+  std::vector<ModelFrame> out;
+  std::string sqlText =
+      "SELECT f.id, f.sentence, f.frame, f.time_s, f.rx, f.ry, f.rz, f.tx, f.ty, f.tz, f.mouth_width_mm, f.upper_lip_mm, "
+      "f.lower_lip_mm, f.eye_height_mm, f.phoneme, f.prev_phoneme, f.next_phoneme, f.segment_pos, f.at_centre, f.discarded, "
+      "f.reason FROM frames f JOIN sentences s ON s.id = f.sentence";
+  sqlText += sentence.empty() ? " ORDER BY s.ord, f.frame" : " WHERE f.sentence = ? ORDER BY f.frame";
+  auto q = impl_->db.prepare(sqlText);
+  if (!sentence.empty()) q.bind(1, sentence);
+  auto ph = [](const std::string& n) { return phonemeFromName(n).value_or(Phoneme::Sil); };
+  while (q.step()) {
+    ModelFrame f;
+    f.id = q.integer(0);
+    f.sentence = q.text(1);
+    f.frame = q.integer(2);
+    f.time = q.real(3);
+    f.pose.rotationDeg = {q.real(4), q.real(5), q.real(6)};
+    f.pose.translationMm = {q.real(7), q.real(8), q.real(9)};
+    f.mouthWidthMm = q.real(10), f.upperLipMm = q.real(11), f.lowerLipMm = q.real(12), f.eyeHeightMm = q.real(13);
+    f.phoneme = ph(q.text(14)), f.previous = ph(q.text(15)), f.next = ph(q.text(16));
+    f.segmentPosition = q.real(17);
+    f.atCentre = q.integer(18) != 0;
+    f.discarded = q.integer(19) != 0;
+    f.reason = q.text(20);
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+LabelledFeatures ModelDatabase::labelledFeatures(const std::string& part) const { return catalog::loadFeatures(impl_->db, part); }
+
+std::vector<FeatureDiscrimination> ModelDatabase::featureWeights() const {
+  std::vector<FeatureDiscrimination> out;
+  auto q = impl_->db.prepare("SELECT name, overlap, weight, mean, stddev FROM feature_weights ORDER BY idx");
+  while (q.step()) out.push_back({q.text(0), q.real(1), q.real(2), q.real(3), q.real(4)});
+  return out;
+}
+
+VisemeDistanceMatrix ModelDatabase::visemeDistanceMatrix() const {
+  VisemeDistanceMatrix m;
+  for (auto& r : m.d) r.fill(1.f);
+  auto q = impl_->db.prepare("SELECT a, b, distance FROM viseme_distance");
+  while (q.step()) {
+    auto a = phonemeFromName(q.text(0)), b = phonemeFromName(q.text(1));
+    if (a && b) m.d[index(*a)][index(*b)] = static_cast<float>(q.real(2));
+  }
+  auto c = impl_->db.prepare("SELECT phoneme, COUNT(*) FROM frames WHERE at_centre = 1 AND discarded = 0 GROUP BY phoneme");
+  while (c.step())
+    if (auto p = phonemeFromName(c.text(0))) m.samples[index(*p)] = static_cast<int>(c.integer(1));
+  return m;
+}
+
+std::vector<int64_t> ModelDatabase::candidates(Phoneme viseme) const {
+  int level = 3;
+  {
+    auto q = impl_->db.prepare("SELECT value FROM meta WHERE key = 'viseme_level'");
+    if (q.step()) level = std::stoi(q.text(0));
+  }
+  std::vector<int64_t> out;
+  auto q = impl_->db.prepare("SELECT frame_id FROM viseme_lookup WHERE viseme = ? ORDER BY frame_id");
+  q.bind(1, VisemeHierarchy::builtin().className(level, viseme));
+  while (q.step()) out.push_back(q.integer(0));
+  return out;
+}
+
+std::vector<std::pair<std::string, TimeRange>> ModelDatabase::segments(const std::string& sentence) const {
+  std::vector<std::pair<std::string, TimeRange>> out;
+  auto q = impl_->db.prepare("SELECT phoneme, begin_s, end_s FROM segments WHERE sentence = ? ORDER BY idx");
+  q.bind(1, sentence);
+  while (q.step()) out.push_back({q.text(0), TimeRange{Seconds(q.real(1)), Seconds(q.real(2))}});
+  return out;
+}
+
+std::optional<cv::Mat> ModelDatabase::sample(const std::string& part, int64_t frameId) const {
+  PartIndex& pi = impl_->partIndex(part);
+  auto it = pi.ordinal.find(frameId);
+  if (it == pi.ordinal.end()) return std::nullopt;
+  const int64_t ord = it->second;
+  const auto& e = pi.entries[ord];
+  auto span = [&](int64_t o) {
+    const auto& x = pi.entries[o];
+    return std::span<const uint8_t>(pi.archive->data + x.offset, static_cast<size_t>(x.size));
+  };
+  cv::Mat img;
+  if (pi.last >= 0 && pi.last == ord - 1 && pi.entries[pi.last].key == e.key) {
+    img = pi.decoder->decodeNext(span(ord));
+  } else {
+    std::vector<std::span<const uint8_t>> run;
+    for (int64_t o = e.key; o <= ord; ++o) run.push_back(span(o));
+    img = pi.decoder->decodeRun(run);
+  }
+  pi.last = ord;
+  return img;
+}
+
+double ModelDatabase::samplePsnr(const std::string& part, int64_t frameId) const {
+  PartIndex& pi = impl_->partIndex(part);
+  auto it = pi.psnr.find(frameId);
+  return it == pi.psnr.end() ? 0 : it->second;
+}
+
+EditResult ModelDatabase::discard(const std::string& sentence, FrameRange frames, const std::string& reason) {
+  if (reason.empty()) throw DataError("say why the frames are discarded (a reason: laugh, head turned, ...)");
+  return impl_->edit("discard", {{"sentence", sentence}, {"first", frames.first}, {"last", frames.last}, {"reason", reason}});
+}
+
+EditResult ModelDatabase::restore(const std::string& sentence, FrameRange frames) {
+  return impl_->edit("restore", {{"sentence", sentence}, {"first", frames.first}, {"last", frames.last}});
+}
+
+EditResult ModelDatabase::moveBoundary(const std::string& sentence, int index, Seconds time) {
+  return impl_->edit("move-boundary", {{"sentence", sentence}, {"index", index}, {"time", time.count()}});
+}
+
+std::optional<EditResult> ModelDatabase::undo() {
+  Impl& m = *impl_;
+  sql::Transaction t(m.db);
+  auto q = m.db.prepare("SELECT id, operation, description, params, undo FROM history WHERE undone = 0 ORDER BY id DESC LIMIT 1");
+  if (!q.step()) return std::nullopt;
+  EditResult r;
+  r.historyId = q.integer(0);
+  const std::string op = q.text(1);
+  r.description = "undo: " + q.text(2);
+  auto params = nlohmann::json::parse(q.text(3));
+  auto undo = nlohmann::json::parse(q.text(4));
+  if (op == "discard" || op == "restore") {
+    m.restoreStates(undo);
+    r.framesChanged = static_cast<int64_t>(undo.size());
+  } else if (op == "move-boundary") {
+    m.setBoundary(params.at("sentence"), params.at("index").get<int>(), undo.at("time").get<double>());
+    r.framesChanged = 1;
+  }
+  catalog::recomputeDerived(m.db);
+  auto u = m.db.prepare("UPDATE history SET undone = 1 WHERE id = ?");
+  u.bind(1, r.historyId).run();
+  t.commit();
+  return r;
+}
+
+std::optional<EditResult> ModelDatabase::redo() {
+  Impl& m = *impl_;
+  sql::Transaction t(m.db);
+  auto q = m.db.prepare("SELECT id, operation, params FROM history WHERE undone = 1 ORDER BY id ASC LIMIT 1");
+  if (!q.step()) return std::nullopt;
+  const int64_t id = q.integer(0);
+  const std::string op = q.text(1);
+  auto params = nlohmann::json::parse(q.text(2));
+  nlohmann::json undo;
+  EditResult r = m.apply(op, params, &undo);
+  r.historyId = id;
+  r.description = "redo: " + r.description;
+  catalog::recomputeDerived(m.db);
+  auto u = m.db.prepare("UPDATE history SET undone = 0, undo = ? WHERE id = ?");
+  u.bind(1, undo.dump()).bind(2, id).run();
+  t.commit();
+  return r;
+}
+
+std::vector<HistoryEntry> ModelDatabase::history() const {
+  std::vector<HistoryEntry> out;
+  auto q = impl_->db.prepare("SELECT id, time, operation, description, undone FROM history ORDER BY id");
+  while (q.step()) out.push_back({q.integer(0), q.text(1), q.text(2), q.text(3), q.integer(4) != 0});
+  return out;
+}
+
+ModelStatistics ModelDatabase::statistics() const {
+  ModelStatistics s;
+  auto& db = impl_->db;
+  {
+    auto q = db.prepare("SELECT COUNT(*) FROM sentences WHERE used > 0");
+    q.step();
+    s.sentences = static_cast<int>(q.integer(0));
+  }
+  {
+    auto q = db.prepare("SELECT COUNT(*), COALESCE(SUM(discarded), 0) FROM frames");
+    q.step();
+    s.frames = q.integer(0);
+    s.discarded = q.integer(1);
+  }
+  {
+    auto q = db.prepare("SELECT value FROM meta WHERE key = 'viseme_level'");
+    if (q.step()) s.visemeLevel = std::stoi(q.text(0));
+  }
+  {
+    auto q = db.prepare("SELECT viseme, COUNT(*) FROM viseme_lookup GROUP BY viseme ORDER BY viseme");
+    while (q.step()) s.lookupSizes[q.text(0)] = q.integer(1);
+  }
+  s.parts = impl_->parts;
+  std::error_code ec;
+  for (const auto& p : s.parts) s.totalBytes += p.archiveBytes;
+  s.totalBytes += static_cast<int64_t>(fs::file_size(impl_->dir / kCatalogName, ec));
+  return s;
+}
+
+std::string ModelStatistics::text() const {
+  std::string out;
+  char b[320];
+  std::snprintf(b, sizeof b, "%d sentences, %lld frames (%lld discarded), %.1f MB in all\n", sentences,
+                static_cast<long long>(frames), static_cast<long long>(discarded), totalBytes / 1e6);
+  out += b;
+  for (const auto& p : parts) {
+    const double px = static_cast<double>(p.view.width) * p.view.height;
+    std::snprintf(b, sizeof b,
+                  "  %-12s %s %dx%d%s, %lld samples, %.0f bytes each (%.3f bits/pixel), PSNR mean %.1f dB (min %.1f)",
+                  p.name.c_str(), p.normalized ? "normalized" : "recorded  ", p.view.width, p.view.height,
+                  p.normalized ? (" at " + std::to_string(p.view.pxPerMm).substr(0, 4) + " px/mm").c_str() : "",
+                  static_cast<long long>(p.samples), p.samples ? static_cast<double>(p.archiveBytes) / p.samples : 0.0,
+                  p.samples ? 8.0 * p.archiveBytes / p.samples / px : 0.0, p.meanPsnr, p.minPsnr);
+    out += b;
+    if (p.pcaComponents) {
+      std::snprintf(b, sizeof b, ", %d PCA components keep %.1f%% of the variance", p.pcaComponents, 100 * p.pcaVariance);
+      out += b;
+    }
+    out += "\n";
+  }
+  std::snprintf(b, sizeof b, "  viseme lookup (level %d):", visemeLevel);
+  out += b;
+  for (const auto& [v, n] : lookupSizes) out += " " + v + " " + std::to_string(n);
+  out += "\n";
+  return out;
+}
+
+}  // namespace thead::core
