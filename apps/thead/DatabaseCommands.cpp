@@ -123,6 +123,60 @@ int runSample(const std::string& model, const std::string& part, const std::stri
   throw core::DataError("the model has no frame " + std::to_string(frame) + " of sentence \"" + sentence + "\"");
 }
 
+/// Frames of a sentence in columns: the recorded head (base-face crop) above, the normalized
+/// mouth below, with frame number, head turn and phoneme -- the head moves, the mouth stays put.
+int runSheet(const std::string& model, const std::string& sentence, int count, const std::string& out) {
+  core::ModelDatabase db = core::ModelDatabase::open(model);
+  auto frames = db.frames(sentence);
+  if (frames.empty()) throw core::DataError("the model has no frames of sentence \"" + sentence + "\"");
+  const bool hasBase = std::any_of(db.parts().begin(), db.parts().end(), [](const core::ModelPart& p) { return p.name == "base"; });
+  const int colW = 160;
+  const core::ModelPart& mouth = db.part("mouth");
+  const int mouthH = colW * mouth.view.height / mouth.view.width;
+  int baseH = 0;
+  if (hasBase) baseH = colW * db.part("base").view.height / db.part("base").view.width;
+  const int labelH = 16;
+  count = std::min<int>(count, static_cast<int>(frames.size()));
+  cv::Mat sheet(baseH + mouthH + labelH, count * colW, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (int c = 0; c < count; ++c) {
+    const core::ModelFrame& f = frames[static_cast<size_t>(c) * (frames.size() - 1) / std::max(1, count - 1)];
+    cv::Mat tile;
+    if (hasBase) {
+      cv::resize(*db.sample("base", f.id), tile, cv::Size(colW, baseH), 0, 0, cv::INTER_AREA);
+      tile.copyTo(sheet(cv::Rect(c * colW, 0, colW, baseH)));
+    }
+    cv::resize(*db.sample("mouth", f.id), tile, cv::Size(colW, mouthH), 0, 0, cv::INTER_LINEAR);
+    tile.copyTo(sheet(cv::Rect(c * colW, baseH, colW, mouthH)));
+    char label[96];
+    std::snprintf(label, sizeof label, "#%lld ry %+.1f %s", static_cast<long long>(f.frame), f.pose.rotationDeg.y,
+                  std::string(core::phonemeName(f.phoneme)).c_str());
+    cv::putText(sheet, label, {c * colW + 3, baseH + mouthH + 12}, cv::FONT_HERSHEY_PLAIN, 0.9, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  if (!cv::imwrite(out, sheet)) throw core::IoError("cannot write the picture", core::ErrorContext::inFile(out));
+  std::printf("%s: %d frames of %s, recorded head above, normalized mouth below\n", out.c_str(), count, sentence.c_str());
+  return 0;
+}
+
+/// The viseme distance matrix for the phonemes seen at segment centres.
+int runVisemes(const std::string& model) {
+  core::ModelDatabase db = core::ModelDatabase::open(model);
+  core::VisemeDistanceMatrix m = db.visemeDistanceMatrix();
+  std::vector<core::Phoneme> seen;
+  for (int p = 0; p < core::kPhonemeCount; ++p)
+    if (m.samples[p] > 0) seen.push_back(static_cast<core::Phoneme>(p));
+  std::printf("viseme distances (0..1) of the %zu phonemes seen at segment centres (count in brackets):\n     ", seen.size());
+  for (auto b : seen) std::printf("%4s", std::string(core::phonemeName(b)).c_str());
+  std::printf("\n");
+  for (auto a : seen) {
+    std::printf("%-4s", std::string(core::phonemeName(a)).c_str());
+    std::printf(" ");
+    for (auto b : seen) std::printf("%4.0f", 100 * m(a, b));
+    std::printf("  (%d)\n", m.samples[core::index(a)]);
+  }
+  std::printf("(in hundredths)\n");
+  return 0;
+}
+
 }  // namespace
 
 void addDatabaseCommands(CLI::App& app, CommandRun& run) {
@@ -132,15 +186,23 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   bd->add_option("-o,--output", b->out, "model folder to write")->required();
   bd->add_option("--jobs", b->options.jobs, "parallel sentences (default: one per core)")->check(CLI::Range(0, 256));
   bd->add_flag("--redo", b->options.redo, "extract again sentences an interrupted build had done");
-  bd->add_option("--crf", b->options.codec.crf, "x264 quality of the samples (default 21; lower = better, larger)")->check(CLI::Range(0, 51));
-  bd->add_option("--key-interval", b->options.codec.keyInterval, "a key sample at least every N (default 15)")->check(CLI::Range(1, 1000));
-  bd->add_option("--preset", b->options.codec.preset, "x264 preset (default medium)");
-  bd->add_flag("--chroma444", b->options.codec.chroma444, "keep full colour resolution (4:4:4)");
+  bd->add_option("--crf", b->options.codec.crf, "codec quality of the mouth samples (default 27; lower = better, larger)")->check(CLI::Range(0, 51));
+  bd->add_option("--key-interval", b->options.codec.keyInterval, "a key sample at least every N (default 0: from the sample size, 15 to 30)")->check(CLI::Range(0, 1000));
+  bd->add_option("--eye-crf", b->options.eyeCodec.crf, "codec quality of the eye samples (default 22)")->check(CLI::Range(0, 51));
+  bd->add_option("--preset", b->options.codec.preset, "x264/x265 preset (default medium)");
+  auto codecName = std::make_shared<std::string>("hevc");
+  bd->add_option("--codec", *codecName, "sample codec: hevc (default) or h264")->check(CLI::IsMember({"hevc", "h264"}));
+  bd->add_flag("!--chroma420", b->options.codec.chroma444, "halve the colour resolution (4:2:0; default 4:4:4)");
   bd->add_option("--viseme-level", b->options.visemeLevel, "viseme level of the lookup table (0..4, default 3)")->check(CLI::Range(0, 4));
   bd->add_option("--head-model", b->headModel, "head model folder (default: the generic model)");
   bd->add_flag("!--no-base-face", b->options.baseFace, "do not store base-face crops");
   bd->add_option("--sentence", b->options.only, "only this sentence (repeatable)");
-  bd->callback([b, &run] { run = [b] { return runBuild(*b); }; });
+  bd->callback([b, codecName, &run] {
+    b->options.codec.kind = b->options.eyeCodec.kind = core::parseSampleCodec(*codecName);
+    b->options.eyeCodec.keyInterval = b->options.codec.keyInterval;
+    b->options.eyeCodec.chroma444 = b->options.codec.chroma444;
+    run = [b] { return runBuild(*b); };
+  });
 
   CLI::App* db = app.add_subcommand("db", "Inspect and scrub a talent model");
   db->require_subcommand(1);
@@ -223,6 +285,16 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
       return printEdit(*r);
     };
   });
+  auto sh = std::make_shared<std::tuple<std::string, std::string, int, std::string>>("", "", 8, "");
+  auto se = db->add_subcommand("sheet", "Frames of a sentence: the recorded head above, the normalized mouth below (PNG)");
+  se->add_option("MODEL", std::get<0>(*sh), "model folder")->required();
+  se->add_option("--sentence", std::get<1>(*sh), "sentence id")->required();
+  se->add_option("--frames", std::get<2>(*sh), "columns (default 8)")->check(CLI::Range(1, 64));
+  se->add_option("-o,--output", std::get<3>(*sh), "picture file (PNG)")->required();
+  se->callback([sh, &run] { run = [sh] { return runSheet(std::get<0>(*sh), std::get<1>(*sh), std::get<2>(*sh), std::get<3>(*sh)); }; });
+  auto vi = db->add_subcommand("visemes", "The talent's viseme distance matrix (Eq. 3-2)");
+  vi->add_option("MODEL", *model, "model folder")->required();
+  vi->callback([model, &run] { run = [model] { return runVisemes(*model); }; });
   auto sa = std::make_shared<std::tuple<std::string, std::string, std::string, int64_t, std::string>>("", "mouth", "", 0, "");
   auto sm = db->add_subcommand("sample", "Write one stored sample as a picture");
   sm->add_option("MODEL", std::get<0>(*sa), "model folder")->required();

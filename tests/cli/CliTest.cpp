@@ -21,7 +21,9 @@ size_t lineCount(const std::string& s) { return std::count(s.begin(), s.end(), '
 TEST(Cli, EveryCommandHasHelp) {
   for (const char* cmd : {"convert", "coverage", "phonemes", "visemes", "transcribe", "demo", "probe", "frame",
                           "session import", "session status", "session label", "tts", "align", "align-eval", "model generate",
-                          "model check", "talent record", "talent sheet", "pose-study", "analyze", "analyze-train"}) {
+                          "model check", "talent record", "talent sheet", "pose-study", "analyze", "analyze-train", "build-db",
+                          "db stats", "db features", "db discard", "db restore", "db move-boundary", "db history", "db undo",
+                          "db redo", "db sample", "db sheet", "db visemes"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -332,4 +334,59 @@ TEST(Cli, TalentRecordAndSheet) {
   auto none = runCommand(cli("talent sheet " + q(dir / "t") + " -o " + q(dir / "x.png") + " --sentence nope"));
   EXPECT_NE(none.status, 0);
   EXPECT_NE(none.output.find("nope"), std::string::npos);
+
+  // The model from the analysis, and scrubbing it.
+  const std::string m = q(dir / "m");
+  auto b = runCommand(cli("build-db " + q(dir / "t") + " -o " + m));
+  ASSERT_EQ(b.status, 0) << b.output;
+  EXPECT_NE(b.output.find("2 of 2 sentences"), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find("mouth"), std::string::npos) << b.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "m/head/model.json"));
+  auto st = runCommand(cli("db stats " + m));
+  ASSERT_EQ(st.status, 0) << st.output;
+  EXPECT_NE(st.output.find("bits/pixel"), std::string::npos) << st.output;
+  EXPECT_NE(st.output.find("feature weights"), std::string::npos) << st.output;
+  auto fe = runCommand(cli("db features " + m + " mouth_width_mm --plot " + q(dir / "f.png")));
+  ASSERT_EQ(fe.status, 0) << fe.output;
+  EXPECT_NE(fe.output.find("sil"), std::string::npos) << fe.output;
+  EXPECT_FALSE(cv::imread((dir / "f.png").string()).empty());
+  auto badFeature = runCommand(cli("db features " + m + " lip_colour"));
+  EXPECT_NE(badFeature.status, 0);
+  EXPECT_NE(badFeature.output.find("pca_1"), std::string::npos) << badFeature.output;
+  auto discarded = [&] {
+    std::string out = runCommand(cli("db stats " + m)).output;
+    size_t at = out.find(" discarded)");
+    size_t open = out.rfind('(', at);
+    return at == std::string::npos ? -1 : std::stoi(out.substr(open + 1, at - open - 1));
+  };
+  const int before = discarded();  // pose outliers found by build-db
+  ASSERT_GE(before, 0);
+  auto di = runCommand(cli("db discard " + m + " --sentence t001 --frames 3-7 --reason laugh"));
+  ASSERT_EQ(di.status, 0) << di.output;
+  EXPECT_NE(di.output.find("5 frames"), std::string::npos) << di.output;
+  auto hi = runCommand(cli("db history " + m));
+  EXPECT_NE(hi.output.find("discard t001 frames 3-7: laugh"), std::string::npos) << hi.output;
+  EXPECT_GT(discarded(), before);
+  EXPECT_LE(discarded(), before + 5);
+  auto un = runCommand(cli("db undo " + m));
+  ASSERT_EQ(un.status, 0) << un.output;
+  EXPECT_EQ(discarded(), before);
+  EXPECT_NE(runCommand(cli("db history " + m)).output.find("[undone]"), std::string::npos);
+  auto badRange = runCommand(cli("db discard " + m + " --sentence t001 --frames 7-3 --reason x"));
+  EXPECT_NE(badRange.status, 0);
+  EXPECT_NE(badRange.output.find("7-3"), std::string::npos) << badRange.output;
+  auto badMove = runCommand(cli("db move-boundary " + m + " --sentence t001 --index 1 --time 99"));
+  EXPECT_NE(badMove.status, 0);
+  EXPECT_NE(badMove.output.find("inside the two segments"), std::string::npos) << badMove.output;
+  auto sh = runCommand(cli("db sheet " + m + " --sentence t002 --frames 4 -o " + q(dir / "sheet-db.png")));
+  ASSERT_EQ(sh.status, 0) << sh.output;
+  cv::Mat sheetDb = cv::imread((dir / "sheet-db.png").string());
+  EXPECT_EQ(sheetDb.cols, 4 * 160);
+  auto sa = runCommand(cli("db sample " + m + " --sentence t001 --frame 10 -o " + q(dir / "mouth.png")));
+  ASSERT_EQ(sa.status, 0) << sa.output;
+  EXPECT_FALSE(cv::imread((dir / "mouth.png").string()).empty());
+  EXPECT_EQ(runCommand(cli("db visemes " + m)).status, 0);
+  auto notModel = runCommand(cli("db stats " + q(dir / "t")));
+  EXPECT_NE(notModel.status, 0);
+  EXPECT_NE(notModel.output.find("build-db"), std::string::npos) << notModel.output;
 }

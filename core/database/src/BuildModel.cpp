@@ -38,8 +38,10 @@ bool BuildModelOptions::isValid(std::string* why) const {
   std::string w;
   if (!codec.isValid(&w)) return bad("codec: " + w);
   if (!baseCodec.isValid(&w)) return bad("base-face codec: " + w);
+  if (!eyeCodec.isValid(&w)) return bad("eye codec: " + w);
   if (jobs < 0) return bad("jobs must be 0 (one per core) or more");
   if (!(resolutionScale > 0.1 && resolutionScale <= 4)) return bad("the resolution scale must be between 0.1 and 4");
+  if (poseOutlierDeg < 0) return bad("the pose-outlier threshold must be 0 (off) or positive");
   if (!(keepVariance > 0 && keepVariance <= 1)) return bad("the PCA variance to keep must be in (0, 1]");
   if (maxComponents < 1) return bad("keep at least one PCA component");
   if (pcaGridWidth < 4 || pcaGridWidth > 128) return bad("the PCA grid width must be between 4 and 128");
@@ -49,9 +51,9 @@ bool BuildModelOptions::isValid(std::string* why) const {
 
 std::string BuildModelReport::summary() const {
   char b[256];
-  std::snprintf(b, sizeof b, "build-db: %d of %d sentences (%d extracted, %d resumed, %d failed), %lld frames, %lld samples in %.1f s%s",
-                built + resumed, sentences, built, resumed, failed, static_cast<long long>(frames), static_cast<long long>(samples),
-                seconds, cancelled ? " (cancelled)" : "");
+  std::snprintf(b, sizeof b, "build-db: %d of %d sentences (%d extracted, %d resumed, %d failed), %lld frames (%lld pose outliers discarded), %lld samples in %.1f s%s",
+                built + resumed, sentences, built, resumed, failed, static_cast<long long>(frames), static_cast<long long>(poseOutliers),
+                static_cast<long long>(samples), seconds, cancelled ? " (cancelled)" : "");
   return b;
 }
 
@@ -224,6 +226,25 @@ std::optional<glm::dvec2> backProject(const Pose& pose, const CameraIntrinsics& 
   return glm::dvec2(x.x, x.y);
 }
 
+/// For each frame, whether its head angles jump more than limitDeg from the median of its
+/// neighbours (five on each side).
+std::vector<char> poseOutliers(const std::vector<ExtractedFrame>& frames, double limitDeg) {
+  std::vector<char> out(frames.size(), 0);
+  if (limitDeg <= 0) return out;
+  const int n = static_cast<int>(frames.size());
+  for (int i = 0; i < n; ++i) {
+    for (int a = 0; a < 3 && !out[i]; ++a) {
+      std::vector<double> v;
+      for (int k = std::max(0, i - 5); k <= std::min(n - 1, i + 5); ++k)
+        if (k != i) v.push_back(frames[k].pose[a]);
+      if (v.size() < 4) continue;
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      if (std::abs(frames[i].pose[a] - v[v.size() / 2]) > limitDeg) out[i] = 1;
+    }
+  }
+  return out;
+}
+
 struct PartPlan {
   std::string name;
   bool normalized = true;
@@ -328,7 +349,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
     }
     p.gridW = std::min(options.pcaGridWidth, v.width);
     p.gridH = std::max(4, static_cast<int>(std::lround(p.gridW * static_cast<double>(v.height) / v.width)));
-    p.codec = options.codec;
+    p.codec = name == std::string(parts::kMouth) ? options.codec : options.eyeCodec;
     plans.push_back(std::move(p));
   }
   // The base-face crop: the projected base part's extent at the median pose, kept fixed.
@@ -381,7 +402,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
     for (const auto& p : plans) {
       int w = p.normalized ? p.normalizer->view().width : p.width, h = p.normalized ? p.normalizer->view().height : p.height;
       enc.push_back(std::make_unique<SampleEncoder>(w, h, p.codec));
-      dec.push_back(std::make_unique<SampleDecoder>(w, h, p.codec.chroma444));
+      dec.push_back(std::make_unique<SampleDecoder>(w, h, p.codec.kind));
     }
     const HeadPart* base = head.part(parts::kBase);
     glm::dvec3 baseCentre(0.0);
@@ -501,7 +522,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
   auto insSegment = db.prepare("INSERT INTO segments(sentence, idx, phoneme, begin_s, end_s) VALUES (?, ?, ?, ?, ?)");
   auto insFrame = db.prepare(
       "INSERT INTO frames(sentence, frame, time_s, rx, ry, rz, tx, ty, tz, mouth_width_mm, upper_lip_mm, lower_lip_mm, eye_height_mm, "
-      "confidence) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "confidence, discarded, reason) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   auto insSample = db.prepare(
       "INSERT INTO samples(part, frame_id, ordinal, key_ordinal, offset, size, psnr, crop_x, crop_y, pca) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   std::vector<std::ofstream> archives(plans.size());
@@ -528,6 +549,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
     for (size_t i = 0; i < e.segments.size(); ++i)
       insSegment.bind(1, id).bind(2, static_cast<int64_t>(i)).bind(3, phonemeName(e.segments[i].phoneme))
           .bind(4, e.segments[i].range.begin.count()).bind(5, e.segments[i].range.end.count()).run();
+    const std::vector<char> outliers = poseOutliers(e.frames, options.poseOutlierDeg);
     for (size_t i = 0; i < e.frames.size(); ++i) {
       const ExtractedFrame& f = e.frames[i];
       insFrame.bind(1, id).bind(2, f.frame).bind(3, f.time);
@@ -537,7 +559,9 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
         else insFrame.bindNull(col);
       };
       val(10, f.widthMm), val(11, f.upperMm), val(12, f.lowerMm), val(13, f.eyeMm);
-      insFrame.bind(14, f.confidence).run();
+      insFrame.bind(14, f.confidence).bind(15, outliers[i] ? 1 : 0);
+      insFrame.bind(16, outliers[i] ? "pose outlier (found by build-db)" : "").run();
+      report.poseOutliers += outliers[i];
       const int64_t frameId = db.lastInsertId();
       for (size_t k = 0; k < plans.size(); ++k) {
         const ExtractedSample& s = e.parts[k][i];
@@ -563,7 +587,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
   }
   auto insPart = db.prepare(
       "INSERT INTO parts(name, normalized, width, height, px_per_mm, origin_x, origin_y, offset_x, offset_y, chroma444, archive, samples, "
-      "bytes, pca_components, pca_variance, mean_psnr, min_psnr) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "bytes, pca_components, pca_variance, mean_psnr, min_psnr, codec) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   auto insPca = db.prepare("INSERT INTO pca(part, grid_w, grid_h, mean, components, eigenvalues, total_variance) VALUES (?, ?, ?, ?, ?, ?, ?)");
   nlohmann::ordered_json partsJson = nlohmann::ordered_json::array();
   for (size_t k = 0; k < plans.size(); ++k) {
@@ -575,7 +599,8 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
     insPart.bind(1, p.name).bind(2, p.normalized ? 1 : 0).bind(3, v.width).bind(4, v.height).bind(5, v.pxPerMm);
     insPart.bind(6, v.originMm.x).bind(7, v.originMm.y).bind(8, v.offsetMm.x).bind(9, v.offsetMm.y).bind(10, p.codec.chroma444 ? 1 : 0);
     insPart.bind(11, "parts/" + p.name + ".samples").bind(12, ordinals[k]).bind(13, bytes).bind(14, bases[k].size());
-    insPart.bind(15, bases[k].explained(bases[k].size())).bind(16, ordinals[k] ? psnrSum[k] / ordinals[k] : 0.0).bind(17, psnrMin[k]).run();
+    insPart.bind(15, bases[k].explained(bases[k].size())).bind(16, ordinals[k] ? psnrSum[k] / ordinals[k] : 0.0).bind(17, psnrMin[k]);
+    insPart.bind(18, sampleCodecName(p.codec.kind)).run();
     if (bases[k].size()) {
       std::vector<float> comps;
       for (const auto& c : bases[k].components) comps.insert(comps.end(), c.begin(), c.end());
@@ -589,7 +614,9 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
     report.samples += ordinals[k];
     partsJson.push_back({{"name", p.name}, {"kind", p.normalized ? "normalized" : "recorded base face"}, {"width", v.width},
                          {"height", v.height}, {"px_per_mm", v.pxPerMm}, {"samples", ordinals[k]}, {"bytes", bytes},
-                         {"archive", "parts/" + p.name + ".samples"}, {"pca_components", bases[k].size()}});
+                         {"archive", "parts/" + p.name + ".samples"}, {"codec", sampleCodecName(p.codec.kind)},
+                         {"crf", p.codec.crf}, {"key_interval", p.codec.keyIntervalFor(v.width, v.height)}, {"chroma", p.codec.chroma444 ? "4:4:4" : "4:2:0"},
+                         {"pca_components", bases[k].size()}});
   }
   progress.report(0.95, "feature weights and viseme distances");
   catalog::recomputeDerived(db);
@@ -603,8 +630,6 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
   manifest["sentences"] = static_cast<int>(all.size());
   manifest["frames"] = report.frames;
   manifest["catalog"] = ModelDatabase::kCatalogName;
-  manifest["codec"] = {{"name", "h264 (libx264)"}, {"crf", options.codec.crf}, {"key_interval", options.codec.keyInterval},
-                       {"chroma", options.codec.chroma444 ? "4:4:4" : "4:2:0"}};
   manifest["viseme_level"] = options.visemeLevel;
   manifest["parts"] = partsJson;
   writeTextFile(outDir / ModelDatabase::kManifestName, manifest.dump(2) + "\n");

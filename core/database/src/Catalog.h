@@ -25,7 +25,7 @@ CREATE TABLE frames(id INTEGER PRIMARY KEY, sentence TEXT NOT NULL REFERENCES se
                     discarded INTEGER NOT NULL DEFAULT 0, reason TEXT NOT NULL DEFAULT '');
 CREATE INDEX frames_by_sentence ON frames(sentence, frame);
 CREATE TABLE parts(name TEXT PRIMARY KEY, normalized INTEGER, width INTEGER, height INTEGER, px_per_mm REAL,
-                   origin_x REAL, origin_y REAL, offset_x REAL, offset_y REAL, chroma444 INTEGER, archive TEXT,
+                   origin_x REAL, origin_y REAL, offset_x REAL, offset_y REAL, codec TEXT, chroma444 INTEGER, archive TEXT,
                    samples INTEGER, bytes INTEGER, pca_components INTEGER, pca_variance REAL, mean_psnr REAL,
                    min_psnr REAL);
 CREATE TABLE samples(part TEXT NOT NULL, frame_id INTEGER NOT NULL REFERENCES frames(id),

@@ -93,7 +93,7 @@ struct ModelDatabase::Impl {
   void loadParts() {
     parts.clear();
     auto q = db.prepare("SELECT name, normalized, width, height, px_per_mm, origin_x, origin_y, offset_x, offset_y, chroma444, "
-                        "samples, bytes, pca_components, pca_variance, mean_psnr, min_psnr FROM parts ORDER BY rowid");
+                        "samples, bytes, pca_components, pca_variance, mean_psnr, min_psnr, codec FROM parts ORDER BY rowid");
     while (q.step()) {
       ModelPart p;
       p.name = q.text(0);
@@ -111,6 +111,7 @@ struct ModelDatabase::Impl {
       p.pcaVariance = q.real(13);
       p.meanPsnr = q.real(14);
       p.minPsnr = q.real(15);
+      p.codec = parseSampleCodec(q.text(16));
       parts.push_back(p);
     }
   }
@@ -137,7 +138,7 @@ struct ModelDatabase::Impl {
       if (e.offset < 0 || static_cast<size_t>(e.offset + e.size) > pi.archive->size)
         throw DataError("the sample archive of \"" + name + "\" is shorter than its index (truncated copy?)",
                         ErrorContext::inFile(dir / "parts" / (name + ".samples")));
-    pi.decoder = std::make_unique<SampleDecoder>(mp->view.width, mp->view.height, mp->chroma444);
+    pi.decoder = std::make_unique<SampleDecoder>(mp->view.width, mp->view.height, mp->codec);
     return pi;
   }
 
@@ -468,10 +469,10 @@ std::string ModelStatistics::text() const {
   for (const auto& p : parts) {
     const double px = static_cast<double>(p.view.width) * p.view.height;
     std::snprintf(b, sizeof b,
-                  "  %-12s %s %dx%d%s, %lld samples, %.0f bytes each (%.3f bits/pixel), PSNR mean %.1f dB (min %.1f)",
+                  "  %-12s %s %dx%d%s, %s %s, %lld samples, %.0f bytes each (%.3f bits/pixel), PSNR mean %.1f dB (min %.1f)",
                   p.name.c_str(), p.normalized ? "normalized" : "recorded  ", p.view.width, p.view.height,
                   p.normalized ? (" at " + std::to_string(p.view.pxPerMm).substr(0, 4) + " px/mm").c_str() : "",
-                  static_cast<long long>(p.samples), p.samples ? static_cast<double>(p.archiveBytes) / p.samples : 0.0,
+                  std::string(sampleCodecName(p.codec)).c_str(), p.chroma444 ? "4:4:4" : "4:2:0", static_cast<long long>(p.samples), p.samples ? static_cast<double>(p.archiveBytes) / p.samples : 0.0,
                   p.samples ? 8.0 * p.archiveBytes / p.samples / px : 0.0, p.meanPsnr, p.minPsnr);
     out += b;
     if (p.pcaComponents) {

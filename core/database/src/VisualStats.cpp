@@ -157,6 +157,7 @@ VisemeDistanceMatrix visemeDistances(const LabelledFeatures& data, const std::ve
     }
   for (auto& row : m.d)
     for (float& d : row) d = d < 0 ? 1.f : (largest > 0 ? d / largest : 0.f);
+  for (int a = 0; a < kPhonemeCount; ++a) m.d[a][a] = 0.f;
   return m;
 }
 

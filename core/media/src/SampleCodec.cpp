@@ -1,5 +1,6 @@
 #include "thead/media/SampleCodec.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -14,17 +15,32 @@ extern "C" {
 
 namespace thead::core {
 
+std::string_view sampleCodecName(SampleCodecKind k) { return k == SampleCodecKind::H264 ? "h264" : "hevc"; }
+
+SampleCodecKind parseSampleCodec(std::string_view name) {
+  if (name == "h264") return SampleCodecKind::H264;
+  if (name == "hevc" || name == "h265") return SampleCodecKind::Hevc;
+  throw DataError("unknown sample codec \"" + std::string(name) + "\" (h264 or hevc)");
+}
+
 bool SampleCodecOptions::isValid(std::string* why) const {
   auto bad = [&](const std::string& m) {
     if (why) *why = m;
     return false;
   };
   if (crf < 0 || crf > 51) return bad("crf must be between 0 and 51");
-  if (keyInterval < 1) return bad("the key interval must be at least 1");
+  if (keyInterval < 0) return bad("the key interval must be 0 (automatic) or more");
   static const char* presets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow", "slower", "veryslow"};
   for (const char* p : presets)
     if (preset == p) return true;
-  return bad("unknown x264 preset \"" + preset + "\"");
+  return bad("unknown x264/x265 preset \"" + preset + "\"");
+}
+
+int SampleCodecOptions::keyIntervalFor(int width, int height) const {
+  if (keyInterval > 0) return keyInterval;
+  // Measured: about 5 ns a pixel for an inter sample, three times that for a key (HEVC, 4:4:4).
+  const double pixels = std::max(1.0, static_cast<double>(width) * height);
+  return std::clamp(static_cast<int>(300000.0 / pixels), 4, 30);
 }
 
 namespace {
@@ -95,8 +111,9 @@ SampleEncoder::SampleEncoder(int width, int height, const SampleCodecOptions& o)
   if (width < 2 || height < 2 || width % 2 || height % 2)
     throw DataError("samples must have an even width and height, not " + std::to_string(width) + "x" + std::to_string(height));
   av_log_set_level(AV_LOG_FATAL);
-  const AVCodec* c = avcodec_find_encoder_by_name("libx264");
-  if (!c) throw DataError("no libx264 encoder in this FFmpeg build (install libavcodec with x264)");
+  const bool hevc = o.kind == SampleCodecKind::Hevc;
+  const AVCodec* c = avcodec_find_encoder_by_name(hevc ? "libx265" : "libx264");
+  if (!c) throw DataError(std::string("no ") + (hevc ? "libx265" : "libx264") + " encoder in this FFmpeg build");
   Impl& m = *impl_;
   m.w = width, m.h = height, m.full = o.chroma444;
   m.ctx.reset(avcodec_alloc_context3(c));
@@ -105,16 +122,25 @@ SampleEncoder::SampleEncoder(int width, int height, const SampleCodecOptions& o)
   m.ctx->pix_fmt = o.chroma444 ? AV_PIX_FMT_YUV444P : AV_PIX_FMT_YUV420P;
   m.ctx->color_range = o.chroma444 ? AVCOL_RANGE_JPEG : AVCOL_RANGE_MPEG;
   m.ctx->time_base = AVRational{1, 30};
-  m.ctx->gop_size = o.keyInterval;
+  const int keyInterval = o.keyIntervalFor(width, height);
+  m.ctx->gop_size = keyInterval;
   m.ctx->max_b_frames = 0;
   m.ctx->thread_count = 1;
   av_opt_set(m.ctx->priv_data, "preset", o.preset.c_str(), 0);
-  // No delay (one packet per sample), and rate-distortion tuned for fidelity (PSNR) rather than
-  // for psycho-visual sharpness: samples are compared and blended, not watched one by one.
-  av_opt_set(m.ctx->priv_data, "tune", "psnr,zerolatency", 0);
   av_opt_set(m.ctx->priv_data, "crf", std::to_string(o.crf).c_str(), 0);
   av_opt_set(m.ctx->priv_data, "forced-idr", "1", 0);
-  av_opt_set(m.ctx->priv_data, "x264-params", "scenecut=0:repeat-headers=1", 0);
+  // No delay (one packet per sample), and rate-distortion tuned for fidelity (PSNR) rather than
+  // for psycho-visual sharpness: samples are compared and blended, not watched one by one.
+  if (hevc) {
+    av_opt_set(m.ctx->priv_data, "tune", "psnr", 0);
+    const std::string params = "keyint=" + std::to_string(keyInterval) +
+                               ":min-keyint=1:scenecut=0:bframes=0:rc-lookahead=0:frame-threads=1:pools=none:repeat-headers=1:info=0:hash=0"
+                               ":log-level=none";
+    av_opt_set(m.ctx->priv_data, "x265-params", params.c_str(), 0);
+  } else {
+    av_opt_set(m.ctx->priv_data, "tune", "psnr,zerolatency", 0);
+    av_opt_set(m.ctx->priv_data, "x264-params", "scenecut=0:repeat-headers=1", 0);
+  }
   if (int e = avcodec_open2(m.ctx.get(), c, nullptr); e < 0) throw DataError("cannot open the sample encoder: " + ff::errorText(e));
   m.frame.reset(av_frame_alloc());
   m.frame->format = m.ctx->pix_fmt;
@@ -150,7 +176,6 @@ struct SampleDecoder::Impl {
   std::unique_ptr<AVPacket, ff::PacketFree> pkt;
   std::vector<uint8_t> buf;
   int w = 0, h = 0;
-  bool full = false;
 
   cv::Mat feed(std::span<const uint8_t> data, bool wantPicture) {
     buf.resize(data.size() + AV_INPUT_BUFFER_PADDING_SIZE);
@@ -164,19 +189,24 @@ struct SampleDecoder::Impl {
     cv::Mat out;
     if (wantPicture) {
       if (frame->width != w || frame->height != h) throw DataError("a sample of an unexpected size in the stream");
-      out = fromPlanes(frame.get(), w, h, full);
+      // The stream says how its colour is stored (4:4:4 full range or 4:2:0 video range).
+      // (The H.264 decoder reports full-range streams in the old "J" formats.)
+      const int f = frame->format;
+      const bool is444 = f == AV_PIX_FMT_YUV444P || f == AV_PIX_FMT_YUVJ444P;
+      if (!is444 && f != AV_PIX_FMT_YUV420P && f != AV_PIX_FMT_YUVJ420P) throw DataError("a sample stream of an unexpected pixel format");
+      out = fromPlanes(frame.get(), w, h, is444);
     }
     av_frame_unref(frame.get());
     return out;
   }
 };
 
-SampleDecoder::SampleDecoder(int width, int height, bool chroma444) : impl_(std::make_unique<Impl>()) {
+SampleDecoder::SampleDecoder(int width, int height, SampleCodecKind kind) : impl_(std::make_unique<Impl>()) {
   av_log_set_level(AV_LOG_FATAL);
-  const AVCodec* c = avcodec_find_decoder(AV_CODEC_ID_H264);
-  if (!c) throw DataError("no H.264 decoder in this FFmpeg build");
+  const AVCodec* c = avcodec_find_decoder(kind == SampleCodecKind::Hevc ? AV_CODEC_ID_HEVC : AV_CODEC_ID_H264);
+  if (!c) throw DataError("no decoder for the sample codec in this FFmpeg build");
   Impl& m = *impl_;
-  m.w = width, m.h = height, m.full = chroma444;
+  m.w = width, m.h = height;
   m.ctx.reset(avcodec_alloc_context3(c));
   m.ctx->thread_count = 1;
   m.ctx->flags |= AV_CODEC_FLAG_LOW_DELAY;

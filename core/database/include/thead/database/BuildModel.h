@@ -26,8 +26,10 @@ namespace thead::core {
 struct BuildModelOptions {
   int jobs = 0;                      ///< parallel extraction jobs; 0 = one per core
   bool redo = false;                 ///< extract again sentences extracted by an earlier run
-  SampleCodecOptions codec;          ///< compression of the normalized samples
-  SampleCodecOptions baseCodec{28, "medium", 15, false};  ///< compression of the base-face crops
+  SampleCodecOptions codec;          ///< compression of the mouth samples
+  /// Compression of the eye samples: finer detail (iris, lashes) in few pixels, so a lower crf.
+  SampleCodecOptions eyeCodec{SampleCodecKind::Hevc, 22, "medium", 0, true};
+  SampleCodecOptions baseCodec{SampleCodecKind::Hevc, 28, "medium", 15, false};  ///< compression of the base-face crops
   bool baseFace = true;              ///< store base-face crops (for the 2.5D renderer)
   double resolutionScale = 1.0;      ///< times the resolution that keeps the parts' pixel count
   double keepVariance = 0.95;        ///< PCA: share of the variance the components keep
@@ -35,6 +37,10 @@ struct BuildModelOptions {
   int pcaGridWidth = 30;             ///< PCA: sub-sampled width (height follows the part's aspect)
   int visemeLevel = 3;               ///< level of the viseme hierarchy for the lookup table (0..4)
   bool placeMouth = true;            ///< shift the mouth part to the talent's mouth (median of the analysis)
+  /// Frames whose head angles jump more than this (degrees) from the median of their ten
+  /// neighbours are discarded as pose outliers (a bad pose gives a distorted sample); the
+  /// technician can restore them. 0: keep all.
+  double poseOutlierDeg = 8.0;
   std::vector<std::string> only;     ///< only these sentences (empty: all)
 
   bool isValid(std::string* why = nullptr) const;
@@ -44,6 +50,7 @@ struct BuildModelReport {
   int sentences = 0, built = 0, resumed = 0, failed = 0;
   std::vector<BatchFailure> failures;
   int64_t frames = 0, samples = 0;
+  int64_t poseOutliers = 0;  ///< frames discarded as pose outliers
   double seconds = 0;
   bool cancelled = false;
   std::string summary() const;

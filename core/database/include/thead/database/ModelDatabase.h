@@ -52,6 +52,7 @@ struct ModelPart {
   double pcaVariance = 0;  ///< share of the variance the components keep
   double meanPsnr = 0, minPsnr = 0;
   bool chroma444 = false;
+  SampleCodecKind codec = SampleCodecKind::Hevc;
 };
 
 /// One frame of the model: where it came from and what synthesis knows of it.

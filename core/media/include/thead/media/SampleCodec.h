@@ -1,28 +1,42 @@
 #pragma once
 // Compression of a facial part's normalized samples (thesis §2.6.4, §3.5.2): consecutive samples
-// of a sentence are one H.264 stream (libx264 through the FFmpeg libraries) with a key sample at
+// of a sentence are one H.264 or H.265 stream (libx264 / libx265 through the FFmpeg libraries)
+// with a key sample at
 // every sentence start and at least every keyInterval samples, no B-samples and no encoder delay,
 // so that one packet comes out per sample and any sample decodes from the key before it. The
-// thesis stored MPEG-2 at about 0.75 bits per pixel; inter-coded H.264 of pose-normalized samples
-// needs about a third of that for the same quality.
+// thesis stored MPEG-2 at about 0.75 bits per pixel; inter-coded H.265 of pose-normalized samples
+// needs a third of that or less for the same quality.
 
 #include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 namespace thead::core {
 
+enum class SampleCodecKind { H264, Hevc };
+
+/// "h264" / "hevc"; parse throws DataError for other names.
+std::string_view sampleCodecName(SampleCodecKind k);
+SampleCodecKind parseSampleCodec(std::string_view name);
+
 struct SampleCodecOptions {
-  int crf = 21;                  ///< x264 constant rate factor (0..51; lower = better, larger)
-  std::string preset = "medium"; ///< x264 speed preset
-  int keyInterval = 15;          ///< a key sample at least every this many samples (random access cost)
-  bool chroma444 = false;        ///< full-resolution colour (4:4:4) instead of 4:2:0
+  SampleCodecKind kind = SampleCodecKind::Hevc;  ///< H.265 compresses these samples best
+  int crf = 27;                  ///< constant rate factor (0..51; lower = better, larger)
+  std::string preset = "medium"; ///< x264 / x265 speed preset
+  /// A key sample at least every this many samples; 0 = from the sample size, so that decoding
+  /// the longest run from a key stays near 1.5 ms on a 2 GHz core (30 for a 74x50 GRID mouth,
+  /// 15 for a 170x112 talent mouth): keyIntervalFor().
+  int keyInterval = 0;
+  bool chroma444 = true;         ///< full-resolution colour (4:4:4): 4:2:0 alone costs 41-45 dB on GRID mouths
 
   bool isValid(std::string* why = nullptr) const;
+  /// The key interval used for samples of width x height.
+  int keyIntervalFor(int width, int height) const;
 };
 
 struct EncodedSample {
@@ -49,7 +63,9 @@ class SampleEncoder {
 
 class SampleDecoder {
  public:
-  SampleDecoder(int width, int height, bool chroma444);
+  /// A decoder of samples of width x height in a stream of the given kind (the chroma layout,
+  /// 4:4:4 or 4:2:0, is read from the stream).
+  explicit SampleDecoder(int width, int height, SampleCodecKind kind = SampleCodecKind::Hevc);
   ~SampleDecoder();
   SampleDecoder(const SampleDecoder&) = delete;
   SampleDecoder& operator=(const SampleDecoder&) = delete;

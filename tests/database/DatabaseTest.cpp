@@ -1,0 +1,548 @@
+// The talent model: normalized samples, masks, PCA, the compressed archive, the statistics for
+// unit selection, and scrubbing with undo/redo and crash safety. The data: a virtual-talent
+// session (exact truth), its ground truth standing in for the analysis.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numeric>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "TestSupport.h"
+#include "thead/analysis/FaceTrack.h"
+#include "thead/base/Error.h"
+#include "thead/database/BuildModel.h"
+#include "thead/database/ModelDatabase.h"
+#include "thead/media/SampleCodec.h"
+#include "thead/media/VideoReader.h"
+#include "thead/model/GenericHead.h"
+#include "thead/phonetics/VisemeHierarchy.h"
+#include "thead/samples/AlphaMask.h"
+#include "thead/samples/Pca.h"
+#include "thead/talent/RecordTalent.h"
+
+using namespace thead;
+using namespace thead::core;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Goals of the issue (on the virtual talent's mouth samples) and tolerances.
+constexpr double kMaxBitsPerPixel = 0.25;
+constexpr double kMinMeanPsnrDb = 38.0;
+constexpr double kMinPcaVariance = 0.95;
+constexpr double kMouthStaysPutPx = 0.6;    // std of the lip centre across frames, normalized view
+constexpr double kMouthMovesPx = 5.0;       // ... which in the frames themselves moves at least this
+constexpr double kWidthAgreesPx = 2.5;      // lip extent in the normalized view against the truth
+
+const std::vector<std::string> kSentences{"Peter picked a peck of pickled peppers.", "Bob bought a big blue map.",
+                                          "Father saw a large car at the farm."};
+
+class ModelTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::TempDir();
+    head_ = new HeadModel(buildGenericHead());
+    TalentRecordOptions o;
+    o.seed = 4;
+    NullProgress np;
+    auto rec = recordTalentSession(session(), kSentences, *head_, o, np);
+    ASSERT_EQ(rec.batch.done, 3);
+    fs::create_directories(session() / "analysis");
+    for (const auto& e : fs::directory_iterator(session() / "truth"))
+      if (e.path().extension() == ".csv") fs::copy_file(e.path(), session() / "analysis" / e.path().filename());
+    Session s = Session::open(session());
+    report_ = new BuildModelReport(buildModel(s, readCalibration(session() / "calibration.json"), *head_, defaultMaskContours(*head_),
+                                              model(), BuildModelOptions{}, np));
+  }
+  static void TearDownTestSuite() {
+    delete report_;
+    delete head_;
+    delete dir_;
+  }
+  static fs::path session() { return dir_->path() / "s"; }
+  static fs::path model() { return dir_->path() / "m"; }
+  /// A private copy of the model for tests that edit it.
+  static fs::path copyModel(const std::string& name) {
+    fs::path c = dir_->path() / name;
+    fs::remove_all(c);
+    fs::copy(model(), c, fs::copy_options::recursive);
+    return c;
+  }
+  static test::TempDir* dir_;
+  static HeadModel* head_;
+  static BuildModelReport* report_;
+};
+test::TempDir* ModelTest::dir_ = nullptr;
+HeadModel* ModelTest::head_ = nullptr;
+BuildModelReport* ModelTest::report_ = nullptr;
+
+/// Lip pixels of a talent picture: the painted lips are much redder than the skin, in light and
+/// in shade (a chromatic test: red over green relative to red).
+cv::Mat lipMask(const cv::Mat& bgr) {
+  cv::Mat m(bgr.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x) {
+      cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      if (p[2] > 60 && p[2] - p[1] > 0.38 * p[2]) m.at<uint8_t>(y, x) = 255;
+    }
+  return m;
+}
+
+double stddev(const std::vector<double>& v) {
+  double m = std::accumulate(v.begin(), v.end(), 0.0) / v.size(), s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / v.size());
+}
+
+}  // namespace
+
+TEST_F(ModelTest, BuildsEverySentenceAndFrame) {
+  EXPECT_EQ(report_->failed, 0) << report_->summary();
+  ModelDatabase db = ModelDatabase::open(model());
+  ModelStatistics st = db.statistics();
+  EXPECT_EQ(st.sentences, 3);
+  int64_t frames = 0;
+  const Session ses = Session::open(session());
+  for (const auto& s : ses.sentences()) frames += s.frames;
+  EXPECT_EQ(st.frames, frames);
+  ASSERT_EQ(st.parts.size(), 4u);  // mouth, two eyes, base face
+  for (const auto& p : st.parts) EXPECT_EQ(p.samples, frames) << p.name;
+  EXPECT_TRUE(fs::exists(model() / "masks/mouth.png"));
+  EXPECT_FALSE(fs::exists(model() / ".build")) << "the extraction files go once the model is written";
+}
+
+TEST_F(ModelTest, NormalizedMouthStaysPutWhileTheHeadMoves) {
+  ModelDatabase db = ModelDatabase::open(model());
+  const ModelPart& mouth = db.part("mouth");
+  const HeadModel& h = *head_;
+  std::vector<double> normX, normY, frameX, widthErr;
+  const Session ses = Session::open(session());
+  for (const auto& s : ses.sentences()) {
+    FaceTrack truth = readFaceTrackCsv(session() / "truth" / (s.id + ".csv"));
+    const int il = truth.pointIndex("mouth-left"), ir = truth.pointIndex("mouth-right");
+    size_t k = 0;
+    for (const auto& f : db.frames(s.id)) {
+      if (k++ % 3) continue;
+      cv::Mat img = *db.sample("mouth", f.id);
+      cv::Mat lips = lipMask(img);
+      cv::Moments m = cv::moments(lips, true);
+      ASSERT_GT(m.m00, 100) << "lips in the normalized mouth of " << s.id << " frame " << f.frame;
+      normX.push_back(m.m10 / m.m00);
+      normY.push_back(m.m01 / m.m00);
+      const FaceFrame& t = truth.frames[f.frame];
+      frameX.push_back(0.5 * (t.points[il].x + t.points[ir].x));
+      // The lips' extent along x, against the true mouth width at the view's resolution.
+      cv::Rect box = cv::boundingRect(lips);
+      widthErr.push_back(box.width - t.mouthWidthMm * mouth.view.pxPerMm);
+    }
+  }
+  ASSERT_GT(normX.size(), 50u);
+  EXPECT_LT(stddev(normX), kMouthStaysPutPx) << "the mouth moves sideways in the normalized view";
+  EXPECT_GT(stddev(frameX), kMouthMovesPx) << "the head should move in the recording for this test to mean something";
+  double meanErr = std::accumulate(widthErr.begin(), widthErr.end(), 0.0) / widthErr.size();
+  EXPECT_LT(std::abs(meanErr), kWidthAgreesPx) << "the normalized view has the wrong scale";
+  // The lip centre sits where the model's mouth is (the view's geometry is right).
+  const glm::dvec3 ml = h.landmarkPosition("mouth-left"), mr = h.landmarkPosition("mouth-right");
+  glm::dvec2 c = mouth.view.toPixel(glm::dvec2(0.5 * (ml.x + mr.x), 0.5 * (ml.y + mr.y)));
+  double mx = std::accumulate(normX.begin(), normX.end(), 0.0) / normX.size();
+  EXPECT_NEAR(mx, c.x, 1.5);
+}
+
+TEST_F(ModelTest, CompressionMeetsTheGoalOnTheMouth) {
+  ModelDatabase db = ModelDatabase::open(model());
+  const ModelPart& p = db.part("mouth");
+  const double bpp = 8.0 * p.archiveBytes / p.samples / (p.view.width * p.view.height);
+  EXPECT_LE(bpp, kMaxBitsPerPixel);
+  EXPECT_GE(p.meanPsnr, kMinMeanPsnrDb);
+  // What the archive gives back is what was measured at build time: decode a few samples and
+  // compare with the frames normalized again here.
+  Session s = Session::open(session());
+  const Sentence& sen = s.sentences().front();
+  auto reader = VideoReader::open(s.resolve(sen.video));
+  PartNormalizer n(*head_, "mouth", p.view.pxPerMm, p.view.offsetMm);
+  CameraIntrinsics cam = readCalibration(session() / "calibration.json");
+  auto frames = db.frames(sen.id);
+  for (size_t i : {size_t{0}, size_t{7}, frames.size() / 2, frames.size() - 1}) {
+    cv::Mat original = n.normalize(reader->frame(frames[i].frame), frames[i].pose, cam);
+    cv::Mat stored = *db.sample("mouth", frames[i].id);
+    EXPECT_NEAR(psnr(original, stored), db.samplePsnr("mouth", frames[i].id), 0.3) << "frame " << i;
+  }
+}
+
+TEST_F(ModelTest, PcaKeepsTheVarianceAndDrawsEigenMouths) {
+  ModelDatabase db = ModelDatabase::open(model());
+  const ModelPart& p = db.part("mouth");
+  EXPECT_GE(p.pcaVariance, kMinPcaVariance);
+  EXPECT_GE(p.pcaComponents, 3);
+  EXPECT_LE(p.pcaComponents, 30);
+  cv::Mat sheet = cv::imread((model() / "eigen-mouth.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(sheet.empty());
+  EXPECT_GT(sheet.cols, sheet.rows * 5);
+  LabelledFeatures f = db.labelledFeatures();
+  ASSERT_EQ(f.names.size(), 3u + p.pcaComponents);
+  // The first component varies most.
+  double v1 = 0, vLast = 0;
+  for (const auto& r : f.rows) v1 += r[3] * r[3], vLast += r.back() * r.back();
+  EXPECT_GT(v1, vLast);
+}
+
+TEST_F(ModelTest, VisemeDistancesAdaptToTheTalent) {
+  ModelDatabase db = ModelDatabase::open(model());
+  VisemeDistanceMatrix m = db.visemeDistanceMatrix();
+  for (int a = 0; a < kPhonemeCount; ++a) {
+    EXPECT_FLOAT_EQ(m.d[a][a], 0.f);
+    for (int b = 0; b < kPhonemeCount; ++b) {
+      EXPECT_FLOAT_EQ(m.d[a][b], m.d[b][a]);
+      EXPECT_GE(m.d[a][b], 0.f);
+      EXPECT_LE(m.d[a][b], 1.f);
+    }
+  }
+  // Bilabials close the lips: they look alike, and unlike an open vowel.
+  ASSERT_GT(m.samples[index(Phoneme::P)], 0);
+  ASSERT_GT(m.samples[index(Phoneme::B)], 0);
+  ASSERT_GT(m.samples[index(Phoneme::Aa)], 0);
+  EXPECT_LT(m(Phoneme::P, Phoneme::B), m(Phoneme::P, Phoneme::Aa));
+  EXPECT_LT(m(Phoneme::P, Phoneme::B), 0.5 * m(Phoneme::B, Phoneme::Aa));
+}
+
+TEST_F(ModelTest, FeatureWeightsFollowDiscrimination) {
+  ModelDatabase db = ModelDatabase::open(model());
+  auto w = db.featureWeights();
+  ASSERT_GE(w.size(), 4u);
+  double sum = 0;
+  for (const auto& f : w) {
+    EXPECT_GT(f.weight, 0) << f.name;
+    EXPECT_GT(f.overlap, 0) << f.name;
+    EXPECT_LE(f.overlap, 1) << f.name;
+    sum += f.weight;
+  }
+  EXPECT_NEAR(sum / w.size(), 1.0, 1e-6);
+  // The lower weight goes with the larger overlap.
+  for (size_t i = 1; i < w.size(); ++i)
+    if (w[i].overlap > w[0].overlap) EXPECT_LT(w[i].weight, w[0].weight);
+  LabelledFeatures f = db.labelledFeatures();
+  PhonemeHistogram h = phonemeHistogram(f, 0);
+  ASSERT_FALSE(h.classes.empty());
+  for (const auto& c : h.counts) EXPECT_NEAR(std::accumulate(c.begin(), c.end(), 0.0), 1.0, 1e-9);
+  EXPECT_NE(h.text().find("sil"), std::string::npos);
+}
+
+TEST_F(ModelTest, LookupTableHoldsTheFramesOfEachViseme) {
+  ModelDatabase db = ModelDatabase::open(model());
+  const int level = db.statistics().visemeLevel;
+  const VisemeHierarchy& vh = VisemeHierarchy::builtin();
+  auto cands = db.candidates(Phoneme::M);
+  ASSERT_FALSE(cands.empty());
+  std::set<int64_t> ids(cands.begin(), cands.end());
+  int64_t expected = 0;
+  for (const auto& f : db.frames()) {
+    bool same = vh.classOf(level, f.phoneme) == vh.classOf(level, Phoneme::M);
+    expected += same;
+    EXPECT_EQ(ids.count(f.id) == 1, same) << f.sentence << " frame " << f.frame << " " << phonemeName(f.phoneme);
+  }
+  EXPECT_EQ(static_cast<int64_t>(cands.size()), expected);
+}
+
+TEST_F(ModelTest, DiscardUndoRedoAndHistory) {
+  ModelDatabase db = ModelDatabase::open(copyModel("edit"));
+  const std::string s = db.frames().front().sentence;
+  const size_t before = db.candidates(Phoneme::Sil).size();
+  EditResult r = db.discard(s, FrameRange{0, 9}, "laugh");
+  EXPECT_EQ(r.framesChanged, 10);
+  auto frames = db.frames(s);
+  for (const auto& f : frames) EXPECT_EQ(f.discarded, f.frame <= 9) << f.frame;
+  EXPECT_EQ(frames[3].reason, "laugh");
+  EXPECT_LT(db.candidates(Phoneme::Sil).size(), before) << "discarded frames leave the lookup table";
+  EXPECT_EQ(db.statistics().discarded, 10);
+  db.restore(s, FrameRange{5, 9});
+  EXPECT_EQ(db.statistics().discarded, 5);
+  ASSERT_TRUE(db.undo());  // the restore
+  EXPECT_EQ(db.statistics().discarded, 10);
+  ASSERT_TRUE(db.undo());  // the discard
+  EXPECT_EQ(db.statistics().discarded, 0);
+  EXPECT_EQ(db.candidates(Phoneme::Sil).size(), before);
+  EXPECT_FALSE(db.undo());
+  ASSERT_TRUE(db.redo());
+  EXPECT_EQ(db.statistics().discarded, 10);
+  auto h = db.history();
+  ASSERT_EQ(h.size(), 2u);
+  EXPECT_EQ(h[0].operation, "discard");
+  EXPECT_FALSE(h[0].undone);
+  EXPECT_TRUE(h[1].undone);
+  // A new edit drops what could be redone.
+  db.discard(s, FrameRange{20, 20}, "blink");
+  EXPECT_FALSE(db.redo());
+  // All of it survives reopening.
+  ModelDatabase again = ModelDatabase::open(db.dir());
+  EXPECT_EQ(again.statistics().discarded, 11);
+  EXPECT_EQ(again.history().size(), 3u);
+}
+
+TEST_F(ModelTest, MovingABoundaryRelabelsTheFrames) {
+  ModelDatabase db = ModelDatabase::open(copyModel("move"));
+  const std::string s = db.frames().front().sentence;
+  auto segs = db.segments(s);
+  // The first segment after silence: move its start 60 ms earlier.
+  size_t i = 0;
+  while (i + 1 < segs.size() && segs[i].first == "sil") ++i;
+  ASSERT_GT(i, 0u);
+  const double old = segs[i].second.begin.count();
+  const double moved = old - 0.06;
+  auto labelAt = [&](ModelDatabase& d, double t) {
+    for (const auto& f : d.frames(s))
+      if (f.time >= t) return std::string(phonemeName(f.phoneme));
+    return std::string();
+  };
+  EXPECT_EQ(labelAt(db, moved + 0.001), "sil");
+  db.moveBoundary(s, static_cast<int>(i - 1), Seconds(moved));
+  EXPECT_EQ(labelAt(db, moved + 0.001), segs[i].first);
+  EXPECT_NEAR(db.segments(s)[i].second.begin.count(), moved, 1e-9);
+  EXPECT_NEAR(db.segments(s)[i - 1].second.end.count(), moved, 1e-9);
+  db.undo();
+  EXPECT_NEAR(db.segments(s)[i].second.begin.count(), old, 1e-9);
+  EXPECT_EQ(labelAt(db, moved + 0.001), "sil");
+  // Out of range: a clear error, nothing changed.
+  EXPECT_THROW(db.moveBoundary(s, static_cast<int>(i - 1), Seconds(segs[i].second.end.count() + 1)), DataError);
+  EXPECT_THROW(db.moveBoundary(s, 9999, Seconds(1)), DataError);
+  EXPECT_THROW(db.discard("no-such-sentence", FrameRange{0, 1}, "x"), DataError);
+  EXPECT_THROW(db.discard(s, FrameRange{0, 1}, ""), DataError);
+  EXPECT_THROW(FrameRange::parse("9-3"), DataError);
+  EXPECT_THROW(FrameRange::parse("abc"), DataError);
+  EXPECT_EQ(db.history().size(), 1u);
+  EXPECT_NEAR(db.segments(s)[i].second.begin.count(), old, 1e-9);
+}
+
+TEST_F(ModelTest, AKilledBatchOfEditsLosesNothingCommitted) {
+  const fs::path dir = copyModel("crash");
+  const std::string s = ModelDatabase::open(dir).frames().front().sentence;
+  int pipeFd[2];
+  ASSERT_EQ(pipe(pipeFd), 0);
+  pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    close(pipeFd[0]);
+    ModelDatabase db = ModelDatabase::open(dir);
+    for (int i = 0; i < 100000; ++i) {
+      db.discard(s, FrameRange{i % 50, i % 50}, "edit " + std::to_string(i));
+      char line[32];
+      int n = std::snprintf(line, sizeof line, "%d\n", i);
+      if (write(pipeFd[1], line, n) != n) _exit(2);
+    }
+    _exit(0);
+  }
+  close(pipeFd[1]);
+  // Let it commit a few edits, then kill it in the middle of whatever it is doing.
+  std::string got;
+  char buf[256];
+  int committed = -1;
+  while (committed < 12) {
+    ssize_t n = read(pipeFd[0], buf, sizeof buf);
+    ASSERT_GT(n, 0) << "the editing child died";
+    got.append(buf, n);
+    size_t end = got.rfind('\n');
+    if (end == std::string::npos) continue;
+    size_t start = got.rfind('\n', end - 1);
+    committed = std::stoi(got.substr(start == std::string::npos ? 0 : start + 1, end));
+  }
+  usleep(3000);
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  close(pipeFd[0]);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  ModelDatabase db = ModelDatabase::open(dir);
+  auto h = db.history();
+  ASSERT_GE(static_cast<int>(h.size()), committed + 1) << "an edit reported committed is gone";
+  for (int i = 0; i <= committed; ++i) EXPECT_EQ(h[i].description, "discard " + s + " frames " + std::to_string(i % 50) + ": edit " + std::to_string(i));
+  // Consistent: every discarded frame has its reason, the lookup table matches the discards.
+  int64_t discarded = 0;
+  for (const auto& f : db.frames()) {
+    discarded += f.discarded;
+    EXPECT_EQ(f.discarded, !f.reason.empty());
+  }
+  EXPECT_EQ(discarded, std::min<int64_t>(50, static_cast<int64_t>(h.size())));
+  int64_t inLookup = 0;
+  for (const auto& [v, n] : db.statistics().lookupSizes) inLookup += n;
+  EXPECT_EQ(inLookup, db.statistics().frames - discarded);
+}
+
+TEST_F(ModelTest, OpeningAModelOfAnotherVersionSaysSo) {
+  const fs::path dir = copyModel("v2");
+  auto j = nlohmann::json::parse(test::readBytes(dir / "model.json"));
+  j["version"] = 2;
+  test::writeBytes(dir / "model.json", j.dump());
+  try {
+    ModelDatabase::open(dir);
+    FAIL() << "opened a model of version 2";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("version 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("model.json"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ModelDatabase::open(dir_->path() / "nothing-here"), IoError);
+}
+
+TEST_F(ModelTest, ATruncatedArchiveIsAClearError) {
+  const fs::path dir = copyModel("trunc");
+  fs::resize_file(dir / "parts/mouth.samples", 1000);
+  ModelDatabase db = ModelDatabase::open(dir);
+  try {
+    db.sample("mouth", db.frames().back().id);
+    FAIL() << "read past the end of a truncated archive";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("mouth.samples"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(ModelTest, ResumesAnInterruptedBuildAndReportsBadSentences) {
+  test::TempDir d;
+  fs::copy(session(), d / "s", fs::copy_options::recursive);
+  Session s = Session::open(d / "s");
+  // One sentence without its analysis: reported, the others built.
+  const std::string missing = s.sentences()[1].id;
+  fs::remove(d / "s/analysis" / (missing + ".csv"));
+  BuildModelOptions o;
+  o.only = {s.sentences()[0].id, missing};
+  NullProgress np;
+  std::vector<std::string> failed;
+  BuildModelReport r = buildModel(s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m", o, np,
+                                  [&](const BatchFailure& f) { failed.push_back(f.id); });
+  EXPECT_EQ(r.built, 1);
+  EXPECT_EQ(r.failed, 1);
+  ASSERT_EQ(failed.size(), 1u);
+  EXPECT_EQ(failed[0], missing);
+  EXPECT_NE(r.failures[0].message.find("not analysed"), std::string::npos) << r.failures[0].message;
+  // A build that was stopped after extracting: its extraction files are reused.
+  fs::create_directories(d / "m2/.build");
+  {
+    BuildModelOptions one;
+    one.only = {s.sentences()[0].id};
+    buildModel(s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m3", one, np);
+  }
+  CancellableProgress cancel;
+  cancel.cancel();
+  BuildModelReport c = buildModel(s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m2", o, cancel);
+  EXPECT_TRUE(c.cancelled);
+  EXPECT_FALSE(fs::exists(d / "m2/model.json"));
+  // No usable sentence at all: an error that says what to do.
+  fs::remove_all(d / "s/analysis");
+  try {
+    buildModel(s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m4", BuildModelOptions{}, np);
+    FAIL();
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("thead analyze"), std::string::npos) << e.what();
+  }
+}
+
+TEST(AlphaMask, FollowsEquation2_2) {
+  PartContours c;
+  c.inner = {{-10, -10}, {10, -10}, {10, 10}, {-10, 10}};
+  c.outer = {{-20, -20}, {20, -20}, {20, 20}, {-20, 20}};
+  PartView v;
+  v.width = v.height = 50;
+  v.pxPerMm = 1;
+  v.originMm = {-25, 25};
+  cv::Mat a = alphaMask(c, v);
+  auto at = [&](double x, double y) {
+    glm::dvec2 p = v.toPixel({x, y});
+    return a.at<float>(static_cast<int>(p.y), static_cast<int>(p.x));
+  };
+  EXPECT_FLOAT_EQ(at(0, 0), 1.f);
+  EXPECT_FLOAT_EQ(at(9, 0), 1.f);
+  EXPECT_FLOAT_EQ(at(22, 0), 0.f);
+  EXPECT_NEAR(at(15, 0), 0.5, 0.06);   // halfway between the contours
+  EXPECT_NEAR(at(12.5, 0), 0.75, 0.06);
+  EXPECT_GT(at(11, 0), at(13, 0));
+  EXPECT_GT(at(13, 0), at(18, 0));
+  MaskContours m;
+  m.parts["p"] = c;
+  EXPECT_FALSE(m.problem());
+  std::swap(m.parts["p"].inner, m.parts["p"].outer);
+  EXPECT_TRUE(m.problem());
+}
+
+TEST(MaskContours, DefaultsRoundTripAndBadFilesAreErrors) {
+  HeadModel h = buildGenericHead();
+  MaskContours m = defaultMaskContours(h);
+  EXPECT_FALSE(m.problem()) << *m.problem();
+  EXPECT_TRUE(m.find("mouth") && m.find("eye-left") && m.find("eye-right"));
+  test::TempDir d;
+  writeMaskContours(m, d / "masks.json");
+  MaskContours back = readMaskContours(d / "masks.json");
+  ASSERT_EQ(back.parts.size(), m.parts.size());
+  EXPECT_NEAR(back.find("mouth")->outer[3].x, m.find("mouth")->outer[3].x, 1e-3);
+  // The shipped generic model's contours are these.
+  MaskContours shipped = readMaskContours(test::sourceDir() / "resources/model/generic/masks.json");
+  ASSERT_EQ(shipped.parts.size(), m.parts.size()) << "regenerate with: thead model generate -o resources/model/generic";
+  for (const auto& [name, c] : m.parts)
+    for (size_t i = 0; i < c.inner.size(); ++i) EXPECT_NEAR(shipped.find(name)->inner[i].y, c.inner[i].y, 1e-3) << name;
+  test::writeBytes(d / "bad.json", "{\"format\": \"thead-mask-contours\", \"version\": 9, \"parts\": {}}");
+  EXPECT_THROW(readMaskContours(d / "bad.json"), DataError);
+  test::writeBytes(d / "bad2.json", "{ nope");
+  EXPECT_THROW(readMaskContours(d / "bad2.json"), DataError);
+}
+
+TEST(SampleCodec, RandomAccessGivesTheSamePictureAsPlayback) {
+  for (SampleCodecKind kind : {SampleCodecKind::Hevc, SampleCodecKind::H264})
+    for (bool full : {true, false}) {
+      SCOPED_TRACE(std::string(sampleCodecName(kind)) + (full ? " 4:4:4" : " 4:2:0"));
+      SampleCodecOptions o;
+      o.kind = kind;
+      o.chroma444 = full;
+      o.keyInterval = 5;
+      SampleEncoder enc(64, 48, o);
+      SampleDecoder seq(64, 48, kind), rnd(64, 48, kind);
+      std::vector<std::vector<uint8_t>> packets;
+      std::vector<cv::Mat> played, originals;
+      for (int i = 0; i < 17; ++i) {
+        cv::Mat img(48, 64, CV_8UC3);
+        for (int y = 0; y < 48; ++y)
+          for (int x = 0; x < 64; ++x) img.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uint8_t>(2 * x + i), static_cast<uint8_t>(3 * y), 128);
+        cv::circle(img, {10 + 2 * i, 24}, 6, cv::Scalar(20, 40, 220), -1, cv::LINE_AA);
+        EncodedSample e = enc.encode(img, i == 0);
+        EXPECT_EQ(e.key, i % 5 == 0) << i;
+        packets.push_back(e.bytes);
+        played.push_back(seq.decodeNext(e.bytes));
+        originals.push_back(img);
+      }
+      for (int i : {0, 3, 5, 9, 16}) {
+        std::vector<std::span<const uint8_t>> run;
+        for (int k = i / 5 * 5; k <= i; ++k) run.emplace_back(packets[k]);
+        cv::Mat r = rnd.decodeRun(run);
+        EXPECT_EQ(cv::norm(r, played[i], cv::NORM_INF), 0) << i;
+        EXPECT_GT(psnr(originals[i], r), 30) << i;
+      }
+      EXPECT_THROW(SampleEncoder(63, 48, o), DataError);
+      std::vector<uint8_t> junk(40, 7);
+      std::vector<std::span<const uint8_t>> bad{junk};
+      EXPECT_THROW(rnd.decodeRun(bad), DataError);
+    }
+  SampleCodecOptions o;
+  EXPECT_EQ(o.keyIntervalFor(74, 50), 30);
+  EXPECT_EQ(o.keyIntervalFor(170, 112), 15);
+  o.crf = 60;
+  EXPECT_FALSE(o.isValid());
+  EXPECT_THROW(parseSampleCodec("mpeg2"), DataError);
+}
+
+TEST(Pca, FindsTheDirectionsOfVariance) {
+  // Points on a line in 4 dimensions plus small noise: one component keeps nearly all.
+  std::vector<std::vector<float>> data;
+  for (int i = 0; i < 200; ++i) {
+    float t = static_cast<float>(i - 100);
+    data.push_back({t, 2 * t + 0.01f * (i % 3), -t, 0.5f * t});
+  }
+  PcaBasis b = PcaBasis::fit(data, 2, 2, 0.99);
+  ASSERT_EQ(b.size(), 1);
+  EXPECT_GT(b.explained(1), 0.999);
+  std::vector<float> c = b.project(data[150]);
+  EXPECT_NEAR(std::abs(c[0]), 50.5 * std::sqrt(1 + 4 + 1 + 0.25), 0.05);  // t - mean(t) = 50.5
+  EXPECT_THROW(PcaBasis::fit({{1, 2, 3, 4}}, 2, 2), DataError);
+}
