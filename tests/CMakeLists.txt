@@ -41,8 +41,9 @@ thead_test(mesh_tests SOURCES mesh/MeshIoTest.cpp model/HeadModelTest.cpp LIBS t
 thead_test(analysis_tests SOURCES analysis/PositTest.cpp LIBS thead::analysis thead::model)
 thead_test(render_tests SOURCES render/RendererTest.cpp LIBS thead::render)
 thead_test(talent_tests SOURCES talent/TalentTest.cpp talent/AnalysisOnTalentTest.cpp LIBS thead::talent thead::media thead::speech thead::labels opencv_imgproc)
-thead_test(database_tests SOURCES database/DatabaseTest.cpp
-  LIBS thead::database thead::samples thead::talent thead::model thead::media thead::analysis thead::phonetics nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
+thead_test(database_tests SOURCES database/DatabaseTest.cpp database/GridModelTest.cpp
+  LIBS thead::database thead::samples thead::talent thead::model thead::media thead::analysis thead::phonetics thead::speech
+       thead::labels thead::session nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
 thead_test(cli_tests SOURCES cli/CliTest.cpp LIBS thead::labels thead::media opencv_imgcodecs)
 add_dependencies(cli_tests thead)
 target_compile_definitions(cli_tests PRIVATE THEAD_CLI="$<TARGET_FILE:thead>")

@@ -189,7 +189,7 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   bd->add_option("--crf", b->options.codec.crf, "codec quality of the mouth samples (default 27; lower = better, larger)")->check(CLI::Range(0, 51));
   bd->add_option("--key-interval", b->options.codec.keyInterval, "a key sample at least every N (default 0: from the sample size, 15 to 30)")->check(CLI::Range(0, 1000));
   bd->add_option("--eye-crf", b->options.eyeCodec.crf, "codec quality of the eye samples (default 22)")->check(CLI::Range(0, 51));
-  bd->add_option("--preset", b->options.codec.preset, "x264/x265 preset (default medium)");
+  bd->add_option("--preset", b->options.codec.preset, "x264/x265 preset of the mouth samples (default slow)");
   auto codecName = std::make_shared<std::string>("hevc");
   bd->add_option("--codec", *codecName, "sample codec: hevc (default) or h264")->check(CLI::IsMember({"hevc", "h264"}));
   bd->add_flag("!--chroma420", b->options.codec.chroma444, "halve the colour resolution (4:2:0; default 4:4:4)");

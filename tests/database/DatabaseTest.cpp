@@ -41,6 +41,7 @@ constexpr double kMinPcaVariance = 0.95;
 constexpr double kMouthStaysPutPx = 0.6;    // std of the lip centre across frames, normalized view
 constexpr double kMouthMovesPx = 5.0;       // ... which in the frames themselves moves at least this
 constexpr double kWidthAgreesPx = 2.5;      // lip extent in the normalized view against the truth
+constexpr double kFeatureMm = 0.5;          // geometric features from exact points against the truth
 
 const std::vector<std::string> kSentences{"Peter picked a peck of pickled peppers.", "Bob bought a big blue map.",
                                           "Father saw a large car at the farm."};
@@ -138,6 +139,9 @@ TEST_F(ModelTest, NormalizedMouthStaysPutWhileTheHeadMoves) {
       normX.push_back(m.m10 / m.m00);
       normY.push_back(m.m01 / m.m00);
       const FaceFrame& t = truth.frames[f.frame];
+      // The geometric features re-projected into the frontal frame match the truth.
+      EXPECT_NEAR(f.mouthWidthMm, t.mouthWidthMm, kFeatureMm) << s.id << " frame " << f.frame;
+      EXPECT_NEAR(f.openingMm, t.mouthHeightMm, kFeatureMm) << s.id << " frame " << f.frame;
       frameX.push_back(0.5 * (t.points[il].x + t.points[ir].x));
       // The lips' extent along x, against the true mouth width at the view's resolution.
       cv::Rect box = cv::boundingRect(lips);
@@ -187,10 +191,10 @@ TEST_F(ModelTest, PcaKeepsTheVarianceAndDrawsEigenMouths) {
   ASSERT_FALSE(sheet.empty());
   EXPECT_GT(sheet.cols, sheet.rows * 5);
   LabelledFeatures f = db.labelledFeatures();
-  ASSERT_EQ(f.names.size(), 3u + p.pcaComponents);
+  ASSERT_EQ(f.names.size(), 4u + p.pcaComponents);
   // The first component varies most.
   double v1 = 0, vLast = 0;
-  for (const auto& r : f.rows) v1 += r[3] * r[3], vLast += r.back() * r.back();
+  for (const auto& r : f.rows) v1 += r[4] * r[4], vLast += r.back() * r.back();
   EXPECT_GT(v1, vLast);
 }
 

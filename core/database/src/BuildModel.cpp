@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -60,7 +61,7 @@ std::string BuildModelReport::summary() const {
 namespace {
 
 // ---- the per-sentence extraction file (MODEL/.build/ID.bin) ----
-constexpr uint32_t kBuildMagic = 0x54484231;  // "THB1"
+constexpr uint32_t kBuildMagic = 0x54484232;  // "THB2"
 
 struct ExtractedSample {
   bool key = false;
@@ -74,7 +75,7 @@ struct ExtractedFrame {
   int64_t frame = 0;
   double time = 0, confidence = 0;
   double pose[6] = {0, 0, 0, 0, 0, 0};
-  double widthMm = 0, upperMm = 0, lowerMm = 0, eyeMm = 0;
+  double widthMm = 0, upperMm = 0, lowerMm = 0, openingMm = 0, eyeMm = 0;
 };
 
 struct Extracted {
@@ -243,6 +244,26 @@ std::vector<char> poseOutliers(const std::vector<ExtractedFrame>& frames, double
     }
   }
   return out;
+}
+
+/// The geometric mouth features in the normalized (frontal) frame, §2.6.5: the analysis's
+/// points back-projected with the frame's pose onto the depth the model gives each of them --
+/// width between the corners, the y of the outer upper and lower lip midpoints, and the opening
+/// between the inner ones (head-frame mm). NaN where a point was not found.
+void mouthFeatures(const FaceTrack& track, const FaceFrame& f, const HeadModel& head, const CameraIntrinsics& camera,
+                   ExtractedFrame& out) {
+  auto at = [&](const char* name) -> std::optional<glm::dvec2> {
+    int i = track.pointIndex(name);
+    if (i < 0 || i >= static_cast<int>(f.points.size()) || std::isnan(f.points[i].x)) return std::nullopt;
+    return backProject(f.pose, camera, f.points[i], head.landmarkPosition(name).z);
+  };
+  auto l = at(landmarks::kMouthLeft), r = at(landmarks::kMouthRight);
+  auto uo = at(landmarks::kUpperLipOuter), lo = at(landmarks::kLowerLipOuter);
+  auto ui = at(landmarks::kUpperLip), li = at(landmarks::kLowerLip);
+  out.widthMm = l && r ? glm::length(*l - *r) : NAN;
+  out.upperMm = uo ? uo->y : NAN;
+  out.lowerMm = lo ? lo->y : NAN;
+  out.openingMm = ui && li ? std::max(0.0, ui->y - li->y) : NAN;
 }
 
 struct PartPlan {
@@ -420,7 +441,8 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
       ef.frame = f.frame, ef.time = f.time, ef.confidence = f.confidence;
       ef.pose[0] = f.pose.rotationDeg.x, ef.pose[1] = f.pose.rotationDeg.y, ef.pose[2] = f.pose.rotationDeg.z;
       ef.pose[3] = f.pose.translationMm.x, ef.pose[4] = f.pose.translationMm.y, ef.pose[5] = f.pose.translationMm.z;
-      ef.widthMm = f.mouthWidthMm, ef.upperMm = f.upperLipMm, ef.lowerMm = f.lowerLipMm, ef.eyeMm = f.eyeHeightMm;
+      mouthFeatures(it.track, f, head, camera, ef);
+      ef.eyeMm = f.eyeHeightMm > 0 ? f.eyeHeightMm : NAN;
       e.frames.push_back(ef);
       const bool key = count == 0;  // a key sample starts every sentence; the encoder adds one every keyInterval
       for (size_t k = 0; k < plans.size(); ++k) {
@@ -522,7 +544,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
   auto insSegment = db.prepare("INSERT INTO segments(sentence, idx, phoneme, begin_s, end_s) VALUES (?, ?, ?, ?, ?)");
   auto insFrame = db.prepare(
       "INSERT INTO frames(sentence, frame, time_s, rx, ry, rz, tx, ty, tz, mouth_width_mm, upper_lip_mm, lower_lip_mm, eye_height_mm, "
-      "confidence, discarded, reason) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "confidence, discarded, reason, opening_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   auto insSample = db.prepare(
       "INSERT INTO samples(part, frame_id, ordinal, key_ordinal, offset, size, psnr, crop_x, crop_y, pca) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   std::vector<std::ofstream> archives(plans.size());
@@ -558,7 +580,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
         if (std::isfinite(v)) insFrame.bind(col, v);
         else insFrame.bindNull(col);
       };
-      val(10, f.widthMm), val(11, f.upperMm), val(12, f.lowerMm), val(13, f.eyeMm);
+      val(10, f.widthMm), val(11, f.upperMm), val(12, f.lowerMm), val(13, f.eyeMm), val(17, f.openingMm);
       insFrame.bind(14, f.confidence).bind(15, outliers[i] ? 1 : 0);
       insFrame.bind(16, outliers[i] ? "pose outlier (found by build-db)" : "").run();
       report.poseOutliers += outliers[i];

@@ -71,25 +71,25 @@ void relabelSentence(sql::Database& db, const std::string& sentence) {
 
 LabelledFeatures loadFeatures(sql::Database& db, const std::string& part) {
   LabelledFeatures f;
-  f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm"};
+  f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm"};
   auto q = db.prepare(
-      "SELECT f.mouth_width_mm, f.upper_lip_mm, f.lower_lip_mm, f.phoneme, f.at_centre, s.pca FROM frames f "
+      "SELECT f.mouth_width_mm, f.upper_lip_mm, f.lower_lip_mm, f.opening_mm, f.phoneme, f.at_centre, s.pca FROM frames f "
       "JOIN samples s ON s.frame_id = f.id AND s.part = ? WHERE f.discarded = 0 ORDER BY f.id");
   q.bind(1, part);
   size_t k = 0;
   while (q.step()) {
-    std::vector<float> pca = q.floats(5);
+    std::vector<float> pca = q.floats(6);
     if (f.rows.empty()) {
       k = pca.size();
       for (size_t i = 0; i < k; ++i) f.names.push_back("pca_" + std::to_string(i + 1));
     }
-    std::vector<float> row{static_cast<float>(q.isNull(0) ? NAN : q.real(0)), static_cast<float>(q.isNull(1) ? NAN : q.real(1)),
-                           static_cast<float>(q.isNull(2) ? NAN : q.real(2))};
+    std::vector<float> row;
+    for (int c = 0; c < 4; ++c) row.push_back(static_cast<float>(q.isNull(c) ? NAN : q.real(c)));
     pca.resize(k, 0.f);
     row.insert(row.end(), pca.begin(), pca.end());
     f.rows.push_back(std::move(row));
-    f.phonemes.push_back(phonemeFromName(q.text(3)).value_or(Phoneme::Sil));
-    f.atCentre.push_back(q.integer(4) ? 1 : 0);
+    f.phonemes.push_back(phonemeFromName(q.text(4)).value_or(Phoneme::Sil));
+    f.atCentre.push_back(q.integer(5) ? 1 : 0);
   }
   return f;
 }

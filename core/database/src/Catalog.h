@@ -20,7 +20,7 @@ CREATE TABLE segments(sentence TEXT NOT NULL REFERENCES sentences(id), idx INTEG
                       begin_s REAL NOT NULL, end_s REAL NOT NULL, PRIMARY KEY(sentence, idx));
 CREATE TABLE frames(id INTEGER PRIMARY KEY, sentence TEXT NOT NULL REFERENCES sentences(id), frame INTEGER NOT NULL,
                     time_s REAL, rx REAL, ry REAL, rz REAL, tx REAL, ty REAL, tz REAL, mouth_width_mm REAL,
-                    upper_lip_mm REAL, lower_lip_mm REAL, eye_height_mm REAL, confidence REAL,
+                    upper_lip_mm REAL, lower_lip_mm REAL, opening_mm REAL, eye_height_mm REAL, confidence REAL,
                     phoneme TEXT, prev_phoneme TEXT, next_phoneme TEXT, segment_pos REAL, at_centre INTEGER,
                     discarded INTEGER NOT NULL DEFAULT 0, reason TEXT NOT NULL DEFAULT '');
 CREATE INDEX frames_by_sentence ON frames(sentence, frame);
@@ -59,7 +59,7 @@ std::vector<FrameLabel> labelFrames(const std::vector<Segment>& segments, const 
 /// Writes the frames' labels of one sentence from its segments table.
 void relabelSentence(sql::Database& db, const std::string& sentence);
 
-/// The visual features (mouth width, upper and lower lip, the part's PCA coefficients) of every
+/// The visual features (mouth width, upper and lower lip, opening, the part's PCA coefficients) of every
 /// kept frame with its labels.
 LabelledFeatures loadFeatures(sql::Database& db, const std::string& part);
 

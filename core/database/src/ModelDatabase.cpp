@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <unordered_map>
 
@@ -271,7 +272,7 @@ std::vector<ModelFrame> ModelDatabase::frames(const std::string& sentence) const
   std::string sqlText =
       "SELECT f.id, f.sentence, f.frame, f.time_s, f.rx, f.ry, f.rz, f.tx, f.ty, f.tz, f.mouth_width_mm, f.upper_lip_mm, "
       "f.lower_lip_mm, f.eye_height_mm, f.phoneme, f.prev_phoneme, f.next_phoneme, f.segment_pos, f.at_centre, f.discarded, "
-      "f.reason FROM frames f JOIN sentences s ON s.id = f.sentence";
+      "f.reason, f.opening_mm FROM frames f JOIN sentences s ON s.id = f.sentence";
   sqlText += sentence.empty() ? " ORDER BY s.ord, f.frame" : " WHERE f.sentence = ? ORDER BY f.frame";
   auto q = impl_->db.prepare(sqlText);
   if (!sentence.empty()) q.bind(1, sentence);
@@ -284,12 +285,14 @@ std::vector<ModelFrame> ModelDatabase::frames(const std::string& sentence) const
     f.time = q.real(3);
     f.pose.rotationDeg = {q.real(4), q.real(5), q.real(6)};
     f.pose.translationMm = {q.real(7), q.real(8), q.real(9)};
-    f.mouthWidthMm = q.real(10), f.upperLipMm = q.real(11), f.lowerLipMm = q.real(12), f.eyeHeightMm = q.real(13);
+    auto num = [&](int c) { return q.isNull(c) ? NAN : q.real(c); };
+    f.mouthWidthMm = num(10), f.upperLipMm = num(11), f.lowerLipMm = num(12), f.eyeHeightMm = num(13);
     f.phoneme = ph(q.text(14)), f.previous = ph(q.text(15)), f.next = ph(q.text(16));
     f.segmentPosition = q.real(17);
     f.atCentre = q.integer(18) != 0;
     f.discarded = q.integer(19) != 0;
     f.reason = q.text(20);
+    f.openingMm = q.isNull(21) ? NAN : q.real(21);
     out.push_back(std::move(f));
   }
   return out;

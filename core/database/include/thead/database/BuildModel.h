@@ -26,7 +26,8 @@ namespace thead::core {
 struct BuildModelOptions {
   int jobs = 0;                      ///< parallel extraction jobs; 0 = one per core
   bool redo = false;                 ///< extract again sentences extracted by an earlier run
-  SampleCodecOptions codec;          ///< compression of the mouth samples
+  /// Compression of the mouth samples (x265's slow preset: 0.3 dB more at the same size).
+  SampleCodecOptions codec{SampleCodecKind::Hevc, 27, "slow", 0, true};
   /// Compression of the eye samples: finer detail (iris, lashes) in few pixels, so a lower crf.
   SampleCodecOptions eyeCodec{SampleCodecKind::Hevc, 22, "medium", 0, true};
   SampleCodecOptions baseCodec{SampleCodecKind::Hevc, 28, "medium", 15, false};  ///< compression of the base-face crops

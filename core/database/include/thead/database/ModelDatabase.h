@@ -62,7 +62,10 @@ struct ModelFrame {
   int64_t frame = 0;
   double time = 0;  ///< seconds
   Pose pose;
-  double mouthWidthMm = 0, upperLipMm = 0, lowerLipMm = 0, eyeHeightMm = 0;
+  /// Geometric features in the normalized frame (§2.6.5), head-frame mm; NaN if not measured:
+  /// the corner distance, the y of the outer upper and lower lip midpoints, the inner opening,
+  /// the lid gap.
+  double mouthWidthMm = 0, upperLipMm = 0, lowerLipMm = 0, openingMm = 0, eyeHeightMm = 0;
   Phoneme phoneme = Phoneme::Sil;
   Phoneme previous = Phoneme::Sil, next = Phoneme::Sil;  ///< neighbouring segments
   double segmentPosition = 0;  ///< 0 at the segment's start, 1 at its end
