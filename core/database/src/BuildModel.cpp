@@ -632,7 +632,18 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
       insPca.bind(7, bases[k].totalVariance).run();
       cv::imwrite((outDir / ("eigen-" + p.name + ".png")).string(), eigenImageSheet(bases[k], 12, std::max(2, 120 / p.gridW)));
     }
-    if (p.normalized) cv::imwrite((outDir / "masks" / (p.name + ".png")).string(), alphaMask8(p.alpha));
+    if (p.normalized) {
+      cv::imwrite((outDir / "masks" / (p.name + ".png")).string(), alphaMask8(p.alpha));
+      if (const PartContours* pc = contours.find(p.name)) {
+        auto poly = [](const std::vector<glm::dvec2>& v) {
+          nlohmann::json a = nlohmann::json::array();
+          for (const auto& q : v) a.push_back({q.x, q.y});
+          return a.dump();
+        };
+        auto im = db.prepare("INSERT INTO masks(part, inner_contour, outer_contour, png) VALUES (?, ?, ?, ?)");
+        im.bind(1, p.name).bind(2, poly(pc->inner)).bind(3, poly(pc->outer)).bind(4, "masks/" + p.name + ".png").run();
+      }
+    }
     report.samples += ordinals[k];
     partsJson.push_back({{"name", p.name}, {"kind", p.normalized ? "normalized" : "recorded base face"}, {"width", v.width},
                          {"height", v.height}, {"px_per_mm", v.pxPerMm}, {"samples", ordinals[k]}, {"bytes", bytes},

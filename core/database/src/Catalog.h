@@ -32,6 +32,7 @@ CREATE TABLE samples(part TEXT NOT NULL, frame_id INTEGER NOT NULL REFERENCES fr
                      ordinal INTEGER NOT NULL, key_ordinal INTEGER NOT NULL, offset INTEGER NOT NULL,
                      size INTEGER NOT NULL, psnr REAL, crop_x INTEGER, crop_y INTEGER, pca BLOB,
                      PRIMARY KEY(part, frame_id));
+CREATE TABLE masks(part TEXT PRIMARY KEY, inner_contour TEXT NOT NULL, outer_contour TEXT NOT NULL, png TEXT NOT NULL);
 CREATE TABLE pca(part TEXT PRIMARY KEY, grid_w INTEGER, grid_h INTEGER, mean BLOB, components BLOB,
                  eigenvalues BLOB, total_variance REAL);
 CREATE TABLE feature_weights(idx INTEGER PRIMARY KEY, name TEXT, overlap REAL, weight REAL, mean REAL, stddev REAL);
