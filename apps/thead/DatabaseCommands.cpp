@@ -199,7 +199,7 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   bd->add_option("--sentence", b->options.only, "only this sentence (repeatable)");
   bd->callback([b, codecName, &run] {
     b->options.codec.kind = b->options.eyeCodec.kind = core::parseSampleCodec(*codecName);
-    b->options.eyeCodec.keyInterval = b->options.codec.keyInterval;
+    if (b->options.codec.keyInterval > 0) b->options.eyeCodec.keyInterval = b->options.codec.keyInterval;
     b->options.eyeCodec.chroma444 = b->options.codec.chroma444;
     run = [b] { return runBuild(*b); };
   });

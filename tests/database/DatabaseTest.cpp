@@ -149,6 +149,8 @@ TEST_F(ModelTest, NormalizedMouthStaysPutWhileTheHeadMoves) {
     }
   }
   ASSERT_GT(normX.size(), 50u);
+  std::printf("lip centre across %zu frames: %.2f px (std) in the normalized view, %.2f px in the video\n", normX.size(),
+              stddev(normX), stddev(frameX));
   EXPECT_LT(stddev(normX), kMouthStaysPutPx) << "the mouth moves sideways in the normalized view";
   EXPECT_GT(stddev(frameX), kMouthMovesPx) << "the head should move in the recording for this test to mean something";
   double meanErr = std::accumulate(widthErr.begin(), widthErr.end(), 0.0) / widthErr.size();

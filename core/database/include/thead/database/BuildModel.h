@@ -28,8 +28,9 @@ struct BuildModelOptions {
   bool redo = false;                 ///< extract again sentences extracted by an earlier run
   /// Compression of the mouth samples (x265's slow preset: 0.3 dB more at the same size).
   SampleCodecOptions codec{SampleCodecKind::Hevc, 27, "slow", 0, true};
-  /// Compression of the eye samples: finer detail (iris, lashes) in few pixels, so a lower crf.
-  SampleCodecOptions eyeCodec{SampleCodecKind::Hevc, 22, "medium", 0, true};
+  /// Compression of the eye samples: finer detail (iris, lashes) in few pixels, so a lower crf,
+  /// and a key every 20 (their denser streams decode slower).
+  SampleCodecOptions eyeCodec{SampleCodecKind::Hevc, 22, "medium", 20, true};
   SampleCodecOptions baseCodec{SampleCodecKind::Hevc, 28, "medium", 15, false};  ///< compression of the base-face crops
   bool baseFace = true;              ///< store base-face crops (for the 2.5D renderer)
   double resolutionScale = 1.0;      ///< times the resolution that keeps the parts' pixel count
