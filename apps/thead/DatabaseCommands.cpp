@@ -259,32 +259,19 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   auto hi = db->add_subcommand("history", "The edits, oldest first");
   hi->add_option("MODEL", *model, "model folder")->required();
   hi->callback([model, &run] { run = [model] { return runHistory(*model); }; });
-  auto un = db->add_subcommand("undo", "Undo the last edit");
-  un->add_option("MODEL", *model, "model folder")->required();
-  un->callback([model, &run] {
-    run = [model] {
-      core::ModelDatabase m = core::ModelDatabase::open(*model);
-      auto r = m.undo();
-      if (!r) {
-        std::printf("nothing to undo\n");
+  for (bool isUndo : {true, false}) {
+    auto c = db->add_subcommand(isUndo ? "undo" : "redo", isUndo ? "Undo the last edit" : "Redo the last undone edit");
+    c->add_option("MODEL", *model, "model folder")->required();
+    c->callback([model, isUndo, &run] {
+      run = [model, isUndo] {
+        core::ModelDatabase m = core::ModelDatabase::open(*model);
+        auto r = isUndo ? m.undo() : m.redo();
+        if (r) return printEdit(*r);
+        std::printf("nothing to %s\n", isUndo ? "undo" : "redo");
         return 0;
-      }
-      return printEdit(*r);
-    };
-  });
-  auto rd = db->add_subcommand("redo", "Redo the last undone edit");
-  rd->add_option("MODEL", *model, "model folder")->required();
-  rd->callback([model, &run] {
-    run = [model] {
-      core::ModelDatabase m = core::ModelDatabase::open(*model);
-      auto r = m.redo();
-      if (!r) {
-        std::printf("nothing to redo\n");
-        return 0;
-      }
-      return printEdit(*r);
-    };
-  });
+      };
+    });
+  }
   auto sh = std::make_shared<std::tuple<std::string, std::string, int, std::string>>("", "", 8, "");
   auto se = db->add_subcommand("sheet", "Frames of a sentence: the recorded head above, the normalized mouth below (PNG)");
   se->add_option("MODEL", std::get<0>(*sh), "model folder")->required();

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "GridSession.h"
 #include "TestSupport.h"
 #include "thead/analysis/SessionAnalysis.h"
 #include <opencv2/imgproc.hpp>
@@ -32,16 +33,12 @@ constexpr double kGridMinPsnrDb = 38.0;
 TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1");
   test::TempDir dir;
-  ImportOptions io;
-  io.layout = ImportLayout::Grid;
-  io.batch.only = {"bbaf2n", "bgbn8n", "brwa3s", "lbakzn", "lgbs8p", "lrwf3a", "pbai7a",
-                   "pgbr2p", "priv4n", "pwwy4p", "sgbc7s", "sria9a", "swwj1a"};
+  Session s = test::importGridSpread(grid, dir / "g");
+  const std::vector<std::string>& only = test::gridS1Spread();
   NullProgress np;
-  importRecordings(grid, dir / "g", io, np);
-  Session s = Session::open(dir / "g");
   Aligner aligner;
   for (const auto& sen : std::vector<Sentence>(s.sentences())) {
-    if (std::find(io.batch.only.begin(), io.batch.only.end(), sen.id) == io.batch.only.end()) continue;
+    if (std::find(only.begin(), only.end(), sen.id) == only.end()) continue;
     AlignResult r = aligner.align(decodeAudio(s.resolve(sen.audio.empty() ? sen.video : sen.audio)), sen.transcript);
     LabelWriteOptions w;
     w.format = LabelFormat::Thesis;
@@ -55,11 +52,11 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   FaceModel fm = FaceModel::train(tr, head.landmarkPositions(poseFeatures()));
   const CameraIntrinsics cam = CameraIntrinsics::talentDefault(360, 288);
   BatchOptions bo;
-  bo.only = io.batch.only;
+  bo.only = only;
   analyzeSession(s, fm, cam, bo, np);
 
   BuildModelOptions o;
-  o.only = io.batch.only;
+  o.only = only;
   BuildModelReport r = buildModel(s, cam, head, defaultMaskContours(head), dir / "m", o, np);
   EXPECT_EQ(r.failed, 0) << r.summary();
   ModelDatabase db = ModelDatabase::open(dir / "m");

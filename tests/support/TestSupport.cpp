@@ -61,4 +61,10 @@ CommandResult runCommand(const std::string& command) {
   return r;
 }
 
+const std::vector<std::string>& gridS1Spread() {
+  static const std::vector<std::string> ids{"bbaf2n", "bgbn8n", "brwa3s", "lbakzn", "lgbs8p", "lrwf3a", "pbai7a",
+                                            "pgbr2p", "priv4n", "pwwy4p", "sgbc7s", "sria9a", "swwj1a"};
+  return ids;
+}
+
 }  // namespace thead::test

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -26,6 +27,9 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+/// Thirteen GRID s1 sentences spread over the speaker's 400 (every 33rd), for tests on real video.
+const std::vector<std::string>& gridS1Spread();
 
 /// Writes bytes to a file (for building malformed inputs).
 void writeBytes(const std::filesystem::path& path, const std::string& bytes);

@@ -6,6 +6,7 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include "GridSession.h"
 #include "TestSupport.h"
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/media/VideoReader.h"
@@ -146,14 +147,8 @@ constexpr double kGridFoundShare = 0.88;  // measured 92.7% on these 13, 94.5% o
 TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1");
   test::TempDir dir;
-  ImportOptions io;
-  io.layout = ImportLayout::Grid;
-  // Every 33rd sentence: 13 spread over the speaker's 400.
-  io.batch.only = {"bbaf2n", "bgbn8n", "brwa3s", "lbakzn", "lgbs8p", "lrwf3a", "pbai7a",
-                   "pgbr2p", "priv4n", "pwwy4p", "sgbc7s", "sria9a", "swwj1a"};
+  Session s = test::importGridSpread(grid, dir / "g");  // every 33rd sentence of the 400
   NullProgress np;
-  importRecordings(grid, dir / "g", io, np);
-  Session s = Session::open(dir / "g");
   AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
   tr.sampleRegions(s);
   HeadModel head = buildGenericHead();
@@ -161,7 +156,7 @@ TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   FaceModel model = FaceModel::train(tr, pose);
   ASSERT_FALSE(model.kernels.empty());
   BatchOptions bo;
-  bo.only = io.batch.only;
+  bo.only = test::gridS1Spread();
   SessionAnalysisReport r = analyzeSession(s, model, CameraIntrinsics::talentDefault(360, 288), bo, np);
   ASSERT_GT(r.frames, 0);
   std::printf("GRID s1, %d sentences: face found in %lld of %lld frames (%.1f%%)\n", r.batch.done, static_cast<long long>(r.found),
