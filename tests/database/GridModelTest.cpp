@@ -28,6 +28,7 @@ namespace {
 // sentences vary; over all 400, see the README).
 constexpr double kGridMaxBitsPerPixel = 0.28;
 constexpr double kGridMinPsnrDb = 38.0;
+constexpr double kOpeningRatio = 0.7;  // measured 0.9 mm at m/b/p against 1.6 mm at aa/ae
 }  // namespace
 
 TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
@@ -84,7 +85,7 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
     const double median = sorted.at<uint8_t>(0, sorted.cols / 2);
     return static_cast<double>(cv::countNonZero(g < 0.55 * median)) / g.total();
   };
-  double closed = 0, open = 0;
+  double closed = 0, open = 0, closedGap = 0, openGap = 0;
   int nc = 0, no = 0;
   for (const auto& f : db.frames()) {
     if (!f.atCentre || f.discarded) continue;
@@ -93,11 +94,15 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
     if (!bilabial && !wide) continue;
     const double d = darkShare(*db.sample("mouth", f.id));
     (bilabial ? closed : open) += d;
+    (bilabial ? closedGap : openGap) += std::isfinite(f.openingMm) ? f.openingMm : 0;
     ++(bilabial ? nc : no);
   }
   ASSERT_GT(nc, 5);
   ASSERT_GT(no, 5);
   std::printf("dark share of the lip box at segment centres: bilabials %.3f (%d), aa/ae %.3f (%d)\n", closed / nc, nc, open / no, no);
   EXPECT_LT(closed / nc * 2, open / no);
+  // ... and the analysis measures it: the inner lip opening in the frontal frame.
+  std::printf("inner lip opening at segment centres: bilabials %.1f mm, aa/ae %.1f mm\n", closedGap / nc, openGap / no);
+  EXPECT_LT(closedGap / nc, kOpeningRatio * openGap / no);
   EXPECT_FALSE(db.candidates(Phoneme::P).empty());
 }

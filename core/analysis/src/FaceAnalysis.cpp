@@ -589,22 +589,50 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
       set("mouth-left", r);
       out.mouthWidthPx = glm::length(r - l);
       int cx = static_cast<int>(std::lround(0.5 * (l.x + r.x)));
-      int top = -1, bottom = -1, gapTop = -1, gapBottom = -1;
+      int top = -1, bottom = -1;
       for (int y = box.y; y < box.y + box.height; ++y)
         if (mouth.at<uchar>(y, cx)) {
           if (top < 0) top = y;
           bottom = y;
         }
       if (top >= 0) {
-        for (int y = top; y <= bottom; ++y)
-          if (!mouth.at<uchar>(y, cx)) {
-            if (gapTop < 0) gapTop = y;
-            gapBottom = y;
-          }
         set("upper-lip-outer", {static_cast<double>(cx), top - 0.5});
         set("lower-lip-outer", {static_cast<double>(cx), bottom + 0.5});
-        double lipLine = gapTop < 0 ? 0.5 * (top + bottom) : gapTop - 0.5;
-        double lipLine2 = gapTop < 0 ? lipLine : gapBottom + 0.5;
+        // The inner contour from the luminance down the midline (three columns), not from the
+        // lip colour, which breaks up at highlights: the opening is the run around the darkest
+        // row between the outer lips of pixels darker than the lips (the cavity, the closed
+        // lips' line) or bright and grey (teeth). A closed mouth leaves its one-row line.
+        std::vector<double> lum, sat;
+        double lipLum = 0;
+        int lipCount = 0;
+        for (int y = top; y <= bottom; ++y) {
+          double L = 0, S = 0;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int x = std::clamp(cx + dx, 0, bgr.cols - 1);
+            const cv::Vec3b& p = bgr.at<cv::Vec3b>(y, x);
+            const double mx = std::max({p[0], p[1], p[2]}), mn = std::min({p[0], p[1], p[2]});
+            L += (mx + mn) / 2 / 3;
+            S += (mx > 0 ? (mx - mn) / mx : 0) / 3;
+            if (mouth.at<uchar>(y, x)) lipLum += (mx + mn) / 2, ++lipCount;
+          }
+          lum.push_back(L);
+          sat.push_back(S);
+        }
+        lipLum = lipCount ? lipLum / lipCount : 128;
+        const int n = static_cast<int>(lum.size());
+        const int from = n / 5, to = std::max(from, n - 1 - n / 5);
+        int y0 = from;
+        for (int k = from; k <= to; ++k)
+          if (lum[k] < lum[y0]) y0 = k;
+        auto opening = [&](int k) { return lum[k] < 0.8 * lipLum || (lum[k] > 1.25 * lipLum && sat[k] < 0.25); };
+        int a = y0, b = y0;
+        if (opening(y0)) {
+          while (a - 1 > 0 && opening(a - 1)) --a;
+          while (b + 1 < n - 1 && opening(b + 1)) ++b;
+        }
+        // Rows a..b are the opening; a closed mouth's line is one row, an opening of h rows
+        // measures h - 1 between the lips' inner edges at the row centres.
+        const double lipLine = top + a, lipLine2 = top + b;
         set("upper-lip", {static_cast<double>(cx), lipLine});
         set("lower-lip", {static_cast<double>(cx), lipLine2});
         out.mouthHeightPx = lipLine2 - lipLine;
