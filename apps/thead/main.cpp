@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   thead::app::addTalentCommands(app, run);
   thead::app::addAnalysisCommands(app, run);
   thead::app::addDatabaseCommands(app, run);
+  thead::app::addSelectCommand(app, run);
   thead::app::addDemoCommand(app, run);
   try {
     app.parse(argc, argv);

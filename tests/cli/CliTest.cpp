@@ -23,7 +23,7 @@ TEST(Cli, EveryCommandHasHelp) {
                           "session import", "session status", "session label", "tts", "align", "align-eval", "model generate",
                           "model check", "talent record", "talent sheet", "pose-study", "analyze", "analyze-train", "build-db",
                           "db stats", "db features", "db discard", "db restore", "db move-boundary", "db history", "db undo",
-                          "db redo", "db sample", "db sheet", "db visemes"}) {
+                          "db redo", "db sample", "db sheet", "db visemes", "select"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -386,6 +386,17 @@ TEST(Cli, TalentRecordAndSheet) {
   ASSERT_EQ(sa.status, 0) << sa.output;
   EXPECT_FALSE(cv::imread((dir / "mouth.png").string()).empty());
   EXPECT_EQ(runCommand(cli("db visemes " + m)).status, 0);
+  // Unit selection over the model, from a sentence's labels.
+  auto se = runCommand(cli("select --model " + m + " --phonemes " + q(dir / "t/truth/t001.phn") + " --fps 25 --dump " +
+                           q(dir / "path.tsv") + " -o " + q(dir / "script.json")));
+  ASSERT_EQ(se.status, 0) << se.output;
+  EXPECT_NE(se.output.find("segments"), std::string::npos) << se.output;
+  const std::string tsv = thead::test::readBytes(dir / "path.tsv");
+  EXPECT_EQ(tsv.rfind("frame\ttarget\tchosen\taccumulated", 0), 0u) << tsv.substr(0, 80);
+  EXPECT_NE(thead::test::readBytes(dir / "script.json").find("thead-animation-script"), std::string::npos);
+  auto noTarget = runCommand(cli("select --model " + m));
+  EXPECT_NE(noTarget.status, 0);
+  EXPECT_NE(noTarget.output.find("--phonemes"), std::string::npos) << noTarget.output;
   auto notModel = runCommand(cli("db stats " + q(dir / "t")));
   EXPECT_NE(notModel.status, 0);
   EXPECT_NE(notModel.output.find("build-db"), std::string::npos) << notModel.output;

@@ -73,7 +73,7 @@ LabelledFeatures loadFeatures(sql::Database& db, const std::string& part) {
   LabelledFeatures f;
   f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm"};
   auto q = db.prepare(
-      "SELECT f.mouth_width_mm, f.upper_lip_mm, f.lower_lip_mm, f.opening_mm, f.phoneme, f.at_centre, s.pca FROM frames f "
+      "SELECT f.mouth_width_mm, f.upper_lip_mm, f.lower_lip_mm, f.opening_mm, f.phoneme, f.at_centre, s.pca, f.id FROM frames f "
       "JOIN samples s ON s.frame_id = f.id AND s.part = ? WHERE f.discarded = 0 ORDER BY f.id");
   q.bind(1, part);
   size_t k = 0;
@@ -90,6 +90,7 @@ LabelledFeatures loadFeatures(sql::Database& db, const std::string& part) {
     f.rows.push_back(std::move(row));
     f.phonemes.push_back(phonemeFromName(q.text(4)).value_or(Phoneme::Sil));
     f.atCentre.push_back(q.integer(5) ? 1 : 0);
+    f.frameIds.push_back(q.integer(7));
   }
   return f;
 }

@@ -5,6 +5,7 @@
 // segment centres, Euclidean distances), so that both adapt to the talent.
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@ struct LabelledFeatures {
   std::vector<std::vector<float>> rows;  ///< one per frame, names.size() long
   std::vector<Phoneme> phonemes;         ///< one per frame
   std::vector<char> atCentre;            ///< 1 for the frame nearest its phoneme segment's centre
+  std::vector<int64_t> frameIds;         ///< the model's frame id of each row (when read from a model)
 };
 
 /// One feature's power to tell phonemes apart.

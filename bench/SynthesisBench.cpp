@@ -1,0 +1,75 @@
+// Unit selection speed (thesis §3.5.2; goal: a 4-second sentence planned in <= 4 ms over 80K
+// samples): a synthetic database of N samples (75-frame sequences of phoneme segments 2-8 frames
+// long, 30 features, a random viseme distance matrix) and a 120-frame target (4 s at 30 fps);
+// BM_UnitSelection/N for database sizes, BM_UnitSelectionBeam/W for beam widths at 80K.
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <random>
+
+#include "thead/synthesis/UnitSelection.h"
+
+using namespace thead::core;
+
+namespace {
+
+std::vector<Phoneme> randomPhonemes(std::mt19937& rng, int frames) {
+  std::uniform_int_distribution<int> ph(0, kPhonemeCount - 1), len(2, 8);
+  std::vector<Phoneme> out;
+  while (static_cast<int>(out.size()) < frames) {
+    Phoneme p = static_cast<Phoneme>(ph(rng));
+    for (int k = len(rng); k > 0 && static_cast<int>(out.size()) < frames; --k) out.push_back(p);
+  }
+  return out;
+}
+
+const SelectionDatabase& database(int n) {
+  static std::map<int, SelectionDatabase> cache;
+  auto it = cache.find(n);
+  if (it != cache.end()) return it->second;
+  std::mt19937 rng(7);
+  SelectionDatabase db;
+  db.featureCount = 30;
+  std::normal_distribution<float> g(0, 1);
+  for (int s = 0; static_cast<int>(db.size()) < n; ++s) {
+    auto ph = randomPhonemes(rng, 75);
+    for (int f = 0; f < 75 && static_cast<int>(db.size()) < n; ++f) {
+      db.frameId.push_back(static_cast<int64_t>(db.size()));
+      db.sequence.push_back(s);
+      db.frame.push_back(f);
+      db.phoneme.push_back(static_cast<uint8_t>(index(ph[f])));
+      for (int k = 0; k < 30; ++k) db.features.push_back(g(rng));
+    }
+  }
+  std::uniform_real_distribution<float> u(0.1f, 1.f);
+  for (int a = 0; a < kPhonemeCount; ++a)
+    for (int b = 0; b <= a; ++b) db.distances.d[a][b] = db.distances.d[b][a] = a == b ? 0.f : u(rng);
+  db.buildLookup(3);
+  return cache.emplace(n, std::move(db)).first->second;
+}
+
+}  // namespace
+
+static void BM_UnitSelection(benchmark::State& state) {
+  const SelectionDatabase& db = database(static_cast<int>(state.range(0)));
+  std::mt19937 rng(11);
+  const std::vector<Phoneme> target = randomPhonemes(rng, 120);
+  SelectionOptions o;
+  int64_t nodes = 0;
+  for (auto _ : state) nodes = selectUnits(db, target, o).graphNodes;
+  state.counters["graph_nodes"] = static_cast<double>(nodes);
+}
+BENCHMARK(BM_UnitSelection)->Arg(10000)->Arg(20000)->Arg(40000)->Arg(80000)->Unit(benchmark::kMillisecond);
+
+static void BM_UnitSelectionBeam(benchmark::State& state) {
+  const SelectionDatabase& db = database(80000);
+  std::mt19937 rng(11);
+  const std::vector<Phoneme> target = randomPhonemes(rng, 120);
+  SelectionOptions o;
+  o.maxLen = static_cast<int>(state.range(0));
+  o.minLen = std::min(o.minLen, o.maxLen);
+  for (auto _ : state) benchmark::DoNotOptimize(selectUnits(db, target, o).totalCost);
+}
+BENCHMARK(BM_UnitSelectionBeam)->Arg(20)->Arg(65)->Arg(150)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();

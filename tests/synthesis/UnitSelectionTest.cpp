@@ -1,0 +1,152 @@
+// Unit selection (thesis §3.3): on small databases whose best path is known by hand, the pieces
+// of the cost (Eq. 3-1..3-7), and on a virtual-talent model.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "TestSupport.h"
+#include "thead/base/Error.h"
+#include "thead/database/BuildModel.h"
+#include "thead/database/ModelDatabase.h"
+#include "thead/labels/LabelFormat.h"
+#include "thead/model/GenericHead.h"
+#include "thead/synthesis/UnitSelection.h"
+#include "thead/talent/RecordTalent.h"
+
+using namespace thead;
+using namespace thead::core;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// A database of sequences given as phoneme lists; each entry's one feature is its phoneme's
+/// "openness" so that the visual distance follows the phonemes.
+SelectionDatabase makeDb(const std::vector<std::vector<Phoneme>>& seqs) {
+  SelectionDatabase db;
+  db.featureCount = 1;
+  int64_t id = 0;
+  for (size_t s = 0; s < seqs.size(); ++s)
+    for (size_t f = 0; f < seqs[s].size(); ++f) {
+      db.frameId.push_back(id++);
+      db.sequence.push_back(static_cast<int32_t>(s));
+      db.frame.push_back(static_cast<int32_t>(f));
+      db.phoneme.push_back(static_cast<uint8_t>(index(seqs[s][f])));
+      db.features.push_back(isVowel(seqs[s][f]) ? 1.f : 0.f);
+    }
+  for (int a = 0; a < kPhonemeCount; ++a)
+    for (int b = 0; b < kPhonemeCount; ++b) db.distances.d[a][b] = a == b ? 0.f : 1.f;
+  db.buildLookup(0);
+  return db;
+}
+
+const Phoneme S = Phoneme::Sil, M = Phoneme::M, AA = Phoneme::Aa, P = Phoneme::P, IY = Phoneme::Iy;
+
+}  // namespace
+
+TEST(UnitSelection, TakesTheWholeRecordingThatMatchesTheTarget) {
+  SelectionDatabase db = makeDb({{S, S, P, IY, IY, P, S, S}, {S, S, M, AA, AA, M, S, S}});
+  SelectionOptions o;
+  SelectionResult r = selectUnits(db, {S, S, M, AA, AA, M, S, S}, o);
+  ASSERT_EQ(r.path.size(), 8u);
+  for (size_t t = 0; t < 8; ++t) {
+    EXPECT_EQ(r.path[t].sequence, 1) << t;
+    EXPECT_EQ(r.path[t].frame, static_cast<int>(t)) << t;
+    EXPECT_FLOAT_EQ(r.path[t].targetCost, 0.f) << t;
+  }
+  EXPECT_EQ(r.segments(), 1);
+  EXPECT_DOUBLE_EQ(r.averageSegmentLength(), 8.0);
+  // The other sentence for the other target.
+  SelectionResult r2 = selectUnits(db, {S, S, P, IY, IY, P, S, S}, o);
+  for (const auto& f : r2.path) EXPECT_EQ(f.sequence, 0);
+}
+
+TEST(UnitSelection, JoinsTwoRecordingsWhereTheTargetNeedsBoth) {
+  // Target "m aa" then "p iy": the first half from sequence 1, the second from sequence 0, one
+  // junction.
+  SelectionDatabase db = makeDb({{S, P, IY, IY, S}, {S, M, AA, AA, S}});
+  SelectionOptions o;
+  o.nl = o.nr = 1;
+  SelectionResult r = selectUnits(db, {S, M, AA, AA, P, IY, IY, S}, o);
+  EXPECT_EQ(r.path[1].sequence, 1);
+  EXPECT_EQ(r.path[2].sequence, 1);
+  EXPECT_EQ(r.path[5].sequence, 0);
+  EXPECT_EQ(r.path[6].sequence, 0);
+  for (size_t t = 0; t < r.path.size(); ++t) EXPECT_EQ(static_cast<int>(r.path[t].target), static_cast<int>(std::vector<Phoneme>{S, M, AA, AA, P, IY, IY, S}[t]));
+  EXPECT_LE(r.segments(), 3);
+}
+
+TEST(UnitSelection, CostsFollowTheThesis) {
+  SelectionOptions o;
+  EXPECT_EQ(o.skipCost(1, true), 0);
+  EXPECT_GT(o.skipCost(0, true), 0);                        // a repeated frame: w1
+  EXPECT_DOUBLE_EQ(o.skipCost(0, true), o.skipBase);
+  EXPECT_LT(o.skipCost(0, true), o.skipCost(2, true));      // w1 < w2
+  EXPECT_LT(o.skipCost(2, true), o.skipCost(4, true));
+  EXPECT_DOUBLE_EQ(o.skipCost(5, true), o.skipCost(50, true));   // w_p from p on
+  EXPECT_DOUBLE_EQ(o.skipCost(1, false), o.skipCost(50, true));  // another sequence: w_p
+  EXPECT_NEAR(o.skipCost(3, true) / o.skipCost(2, true), o.skipGrowth, 1e-12);  // exponential
+  // Target cost (Eq. 3-2): a candidate whose context differs only at one side costs the
+  // weight share of the differing frames.
+  SelectionDatabase db = makeDb({{S, S, S, M, AA}, {S, S, S, M, IY}});
+  o.nl = 0, o.nr = 1, o.alpha = 0;
+  SelectionResult r = selectUnits(db, {M, AA}, o);
+  // Frame 0 targets m with "aa" next: sequence 0 costs 0, sequence 1 costs half (one of two
+  // equally weighted frames differs).
+  EXPECT_EQ(r.path[0].sequence, 0);
+  EXPECT_FLOAT_EQ(r.path[0].targetCost, 0.f);
+}
+
+TEST(UnitSelection, TheBeamFollowsEquation3_3) {
+  // Forty identical recordings of one phoneme: every candidate costs 0, so the beam is minlen.
+  std::vector<std::vector<Phoneme>> seqs(40, std::vector<Phoneme>{S, AA, S});
+  SelectionDatabase db = makeDb(seqs);
+  SelectionOptions o;
+  o.minLen = 5;
+  o.maxLen = 30;
+  SelectionResult r = selectUnits(db, {S, AA, S}, o);
+  EXPECT_EQ(r.graphNodes, 3 * 5);
+  // A target nobody said well (every candidate costs more than maxcost): maxlen.
+  for (int a = 0; a < kPhonemeCount; ++a)
+    for (int b = 0; b < kPhonemeCount; ++b) db.distances.d[a][b] = a == b ? 0.5f : 1.f;
+  SelectionResult r2 = selectUnits(db, {S, AA, S}, o);
+  EXPECT_EQ(r2.graphNodes, 3 * 30);
+}
+
+TEST(UnitSelection, BadInputIsAClearError) {
+  SelectionDatabase db = makeDb({{S, AA, S}});
+  SelectionOptions o;
+  o.minLen = 10, o.maxLen = 5;
+  EXPECT_THROW(selectUnits(db, {S}, o), DataError);
+  EXPECT_THROW(selectUnits(SelectionDatabase{}, {S}, SelectionOptions{}), DataError);
+  EXPECT_TRUE(selectUnits(db, {}, SelectionOptions{}).path.empty());
+  LabelTimeline noPhones;
+  EXPECT_THROW(targetPhonemes(noPhones, 30), DataError);
+}
+
+TEST(UnitSelection, OnTheVirtualTalentASentenceComesBackFromItsOwnRecording) {
+  test::TempDir dir;
+  HeadModel head = buildGenericHead();
+  TalentRecordOptions ro;
+  ro.seed = 6;
+  NullProgress np;
+  const std::vector<std::string> sentences{"Peter picked a peck of pickled peppers.", "Bob bought a big blue map.",
+                                           "Father saw a large car at the farm."};
+  ASSERT_EQ(recordTalentSession(dir / "s", sentences, head, ro, np).batch.done, 3);
+  fs::create_directories(dir / "s/analysis");
+  for (const auto& e : fs::directory_iterator(dir / "s/truth"))
+    if (e.path().extension() == ".csv") fs::copy_file(e.path(), dir / "s/analysis" / e.path().filename());
+  Session s = Session::open(dir / "s");
+  buildModel(s, readCalibration(dir / "s/calibration.json"), head, defaultMaskContours(head), dir / "m", BuildModelOptions{}, np);
+  ModelDatabase model = ModelDatabase::open(dir / "m");
+  SelectionDatabase db = SelectionDatabase::fromModel(model);
+  ASSERT_GT(db.size(), 100u);
+  // The second sentence from its own labels: its own frames are a perfect match.
+  std::vector<Phoneme> target = targetPhonemes(readLabels(dir / "s/truth/t002.phn"), 30);
+  SelectionResult r = selectUnits(db, target, SelectionOptions{});
+  ASSERT_EQ(r.path.size(), target.size());
+  int own = 0;
+  for (const auto& f : r.path) own += f.sequence == 1;
+  EXPECT_GT(own, static_cast<int>(0.8 * r.path.size())) << "frames from the sentence itself";
+  EXPECT_LT(r.averageTargetCost(), 0.05);
+  EXPECT_GE(r.averageSegmentLength(), 8.0);
+}
