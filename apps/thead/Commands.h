@@ -31,8 +31,9 @@ int writeTalentSheet(const std::filesystem::path& session, const std::string& se
                      int count, int columns);
 /// build-db and db (stats, features, discard, restore, move-boundary, history, undo, redo, sample).
 void addDatabaseCommands(CLI::App& app, CommandRun& run);
-/// select: unit selection over a model.
+/// select: unit selection over a model; evaluate: its leave-one-out evaluation.
 void addSelectCommand(CLI::App& app, CommandRun& run);
+void addEvaluateCommand(CLI::App& app, CommandRun& run);
 /// The session's camera: its calibration, or a 26-degree field of view (said on stdout).
 core::CameraIntrinsics sessionCamera(core::Session& session);
 /// Adds "label" under the session command.

@@ -23,7 +23,7 @@ TEST(Cli, EveryCommandHasHelp) {
                           "session import", "session status", "session label", "tts", "align", "align-eval", "model generate",
                           "model check", "talent record", "talent sheet", "pose-study", "analyze", "analyze-train", "build-db",
                           "db stats", "db features", "db discard", "db restore", "db move-boundary", "db history", "db undo",
-                          "db redo", "db sample", "db sheet", "db visemes", "select"}) {
+                          "db redo", "db sample", "db sheet", "db visemes", "select", "evaluate"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -394,6 +394,10 @@ TEST(Cli, TalentRecordAndSheet) {
   const std::string tsv = thead::test::readBytes(dir / "path.tsv");
   EXPECT_EQ(tsv.rfind("frame\ttarget\tchosen\taccumulated", 0), 0u) << tsv.substr(0, 80);
   EXPECT_NE(thead::test::readBytes(dir / "script.json").find("thead-animation-script"), std::string::npos);
+  auto ev = runCommand(cli("evaluate --model " + m + " --leave-one-out --plots " + q(dir / "loo")));
+  ASSERT_EQ(ev.status, 0) << ev.output;
+  EXPECT_NE(ev.output.find("mean over 2 sentences"), std::string::npos) << ev.output;
+  EXPECT_FALSE(cv::imread((dir / "loo/t001.png").string()).empty());
   auto noTarget = runCommand(cli("select --model " + m));
   EXPECT_NE(noTarget.status, 0);
   EXPECT_NE(noTarget.output.find("--phonemes"), std::string::npos) << noTarget.output;

@@ -2,6 +2,7 @@
 // of the cost (Eq. 3-1..3-7), and on a virtual-talent model.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 
 #include "TestSupport.h"
@@ -10,6 +11,7 @@
 #include "thead/database/ModelDatabase.h"
 #include "thead/labels/LabelFormat.h"
 #include "thead/model/GenericHead.h"
+#include "thead/synthesis/Evaluation.h"
 #include "thead/synthesis/UnitSelection.h"
 #include "thead/talent/RecordTalent.h"
 
@@ -32,12 +34,17 @@ SelectionDatabase makeDb(const std::vector<std::vector<Phoneme>>& seqs) {
       db.frame.push_back(static_cast<int32_t>(f));
       db.phoneme.push_back(static_cast<uint8_t>(index(seqs[s][f])));
       db.features.push_back(isVowel(seqs[s][f]) ? 1.f : 0.f);
+      db.opening.push_back(isVowel(seqs[s][f]) ? 6.f : (seqs[s][f] == Phoneme::Sil ? 1.5f : 0.f));
     }
+  for (size_t s = 0; s < seqs.size(); ++s) db.sequenceNames.push_back("s" + std::to_string(s));
   for (int a = 0; a < kPhonemeCount; ++a)
     for (int b = 0; b < kPhonemeCount; ++b) db.distances.d[a][b] = a == b ? 0.f : 1.f;
   db.buildLookup(0);
   return db;
 }
+
+// A floor, not the goal (0.9 with a full database): three sentences leave little to choose from.
+constexpr double kLooFloor = 0.4;  // measured 0.53
 
 const Phoneme S = Phoneme::Sil, M = Phoneme::M, AA = Phoneme::Aa, P = Phoneme::P, IY = Phoneme::Iy;
 
@@ -149,4 +156,27 @@ TEST(UnitSelection, OnTheVirtualTalentASentenceComesBackFromItsOwnRecording) {
   EXPECT_GT(own, static_cast<int>(0.8 * r.path.size())) << "frames from the sentence itself";
   EXPECT_LT(r.averageTargetCost(), 0.05);
   EXPECT_GE(r.averageSegmentLength(), 8.0);
+  // Left out, it is rebuilt from the two others: the mouth still follows the speech.
+  LeaveOneOutResult loo = leaveOneOut(db, "t002", SelectionOptions{});
+  std::printf("virtual talent, 3 sentences, t002 left out: correlation %.3f, RMS %.2f mm, closures %d of %d, segment %.1f\n",
+              loo.correlation, loo.rmsMm, loo.closuresHit, loo.closures, loo.averageSegmentLength);
+  EXPECT_GT(loo.correlation, kLooFloor);
+  EXPECT_GT(loo.closures, 3);
+}
+
+TEST(LeaveOneOut, ComparesTheChosenMouthWithTheRecordedOne) {
+  // Two recordings of the same words: each, left out, is rebuilt from the other.
+  SelectionDatabase db = makeDb({{S, S, M, AA, AA, M, AA, S, S}, {S, S, M, AA, AA, M, AA, S, S}, {S, P, IY, IY, P, S}});
+  LeaveOneOutResult r = leaveOneOut(db, "s0", SelectionOptions{});
+  ASSERT_EQ(r.target.size(), 9u);
+  EXPECT_NEAR(r.correlation, 1.0, 1e-9);
+  EXPECT_NEAR(r.rmsMm, 0.0, 1e-9);
+  EXPECT_EQ(r.closures, 2);
+  EXPECT_EQ(r.closuresHit, 2);
+  EXPECT_DOUBLE_EQ(r.averageSegmentLength, 9.0);
+  // Without a second recording of "m aa", the closures come from "p iy" (closed too) but the
+  // vowels are wrong.
+  LeaveOneOutResult alone = leaveOneOut(db.without(1), "s0", SelectionOptions{});
+  EXPECT_EQ(alone.closuresHit, 2);
+  EXPECT_THROW(leaveOneOut(db, "nope", SelectionOptions{}), DataError);
 }

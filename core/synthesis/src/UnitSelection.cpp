@@ -28,10 +28,13 @@ SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) {
   LabelledFeatures lf = model.labelledFeatures();
   std::vector<FeatureDiscrimination> w = model.featureWeights();
   std::map<int64_t, std::pair<int32_t, int32_t>> where;  // frame id -> (sequence, frame)
+  std::map<int64_t, float> openingOf;
   std::map<std::string, int32_t> sequences;
   for (const auto& f : model.frames()) {
-    auto it = sequences.emplace(f.sentence, static_cast<int32_t>(sequences.size())).first;
+    auto [it, added] = sequences.emplace(f.sentence, static_cast<int32_t>(sequences.size()));
+    if (added) db.sequenceNames.push_back(f.sentence);
     where[f.id] = {it->second, static_cast<int32_t>(f.frame)};
+    openingOf[f.id] = static_cast<float>(f.openingMm);
   }
   db.featureCount = static_cast<int>(w.size());
   for (size_t i = 0; i < lf.rows.size(); ++i) {
@@ -40,12 +43,38 @@ SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) {
     db.sequence.push_back(seq);
     db.frame.push_back(fr);
     db.phoneme.push_back(static_cast<uint8_t>(index(lf.phonemes[i])));
+    db.opening.push_back(openingOf.at(lf.frameIds[i]));
     std::vector<float> v = weightedFeatures(lf.rows[i], w);
     db.features.insert(db.features.end(), v.begin(), v.end());
   }
   db.distances = model.visemeDistanceMatrix();
   db.buildLookup(model.statistics().visemeLevel);
   return db;
+}
+
+SelectionDatabase SelectionDatabase::without(int32_t seq) const {
+  SelectionDatabase out;
+  out.featureCount = featureCount;
+  out.distances = distances;
+  out.sequenceNames = sequenceNames;
+  for (size_t e = 0; e < size(); ++e) {
+    if (sequence[e] == seq) continue;
+    out.frameId.push_back(frameId[e]);
+    out.sequence.push_back(sequence[e]);
+    out.frame.push_back(frame[e]);
+    out.phoneme.push_back(phoneme[e]);
+    if (!opening.empty()) out.opening.push_back(opening[e]);
+    out.features.insert(out.features.end(), features.begin() + static_cast<std::ptrdiff_t>(e * featureCount),
+                        features.begin() + static_cast<std::ptrdiff_t>((e + 1) * featureCount));
+  }
+  out.buildLookup(visemeLevel);
+  return out;
+}
+
+int32_t SelectionDatabase::sequenceOf(const std::string& sentence) const {
+  for (size_t i = 0; i < sequenceNames.size(); ++i)
+    if (sequenceNames[i] == sentence) return static_cast<int32_t>(i);
+  return -1;
 }
 
 bool SelectionOptions::isValid(std::string* why) const {

@@ -26,6 +26,8 @@ struct SelectionDatabase {
   std::vector<int32_t> sequence;  ///< recorded sequence (sentence) number
   std::vector<int32_t> frame;     ///< frame number in its sequence
   std::vector<uint8_t> phoneme;   ///< Phoneme index
+  std::vector<float> opening;     ///< inner lip opening, mm (NaN if not measured): for evaluation
+  std::vector<std::string> sequenceNames;  ///< sentence id of each sequence number
   int featureCount = 0;
   std::vector<float> features;    ///< featureCount per entry: standardized, weighted visual features
   VisemeDistanceMatrix distances; ///< M of Eq. 3-2
@@ -39,6 +41,10 @@ struct SelectionDatabase {
   void buildLookup(int level);
   /// The kept frames of a model (mouth features and weights, its matrix and lookup level).
   static SelectionDatabase fromModel(const ModelDatabase& model);
+  /// The same database without one sequence (for leave-one-out), lookup rebuilt.
+  SelectionDatabase without(int32_t sequence) const;
+  /// The sequence number of a sentence id, or -1.
+  int32_t sequenceOf(const std::string& sentence) const;
 };
 
 enum class VisualDistance { Euclidean, Block };  ///< Eq. 3-4, Eq. 3-5
