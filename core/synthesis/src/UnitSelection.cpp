@@ -21,6 +21,18 @@ void SelectionDatabase::buildLookup(int level) {
     for (size_t e = 0; e < phoneme.size(); ++e)
       if (vh.classOf(visemeLevel, static_cast<Phoneme>(phoneme[e])) == cls) candidatesByPhoneme[p].push_back(static_cast<int32_t>(e));
   }
+  buildContexts(10, 10);
+}
+
+void SelectionDatabase::buildContexts(int nl, int nr) {
+  const int m = static_cast<int>(size()), span = nl + nr + 1;
+  std::vector<int32_t> first(m), last(m);
+  for (int e = 0; e < m; ++e) first[e] = (e > 0 && sequence[e - 1] == sequence[e]) ? first[e - 1] : e;
+  for (int e = m - 1; e >= 0; --e) last[e] = (e + 1 < m && sequence[e + 1] == sequence[e]) ? last[e + 1] : e;
+  contexts.resize(static_cast<size_t>(m) * span);
+  for (int e = 0; e < m; ++e)
+    for (int i = 0; i < span; ++i) contexts[static_cast<size_t>(e) * span + i] = phoneme[std::clamp(e + i - nl, first[e], last[e])];
+  contextNl = nl, contextNr = nr;
 }
 
 SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) {
@@ -146,15 +158,18 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
   double wsum = 0;
   for (int i = -o.nl; i <= o.nr; ++i) wsum += (w[i + o.nl] = static_cast<float>(std::exp(-o.alpha * std::abs(i))));
   for (float& x : w) x = static_cast<float>(x / wsum);
-  // Each entry's context phonemes U(u-nl..u+nr), clamped at its sequence's ends, laid out once
-  // so that the target cost's inner loop is a plain gather.
+  // Each entry's context phonemes, laid out once (in the database for the default extents).
   const int m = static_cast<int>(db.size());
-  std::vector<int32_t> seqFirst(m), seqLast(m);
-  for (int e = 0; e < m; ++e) seqFirst[e] = (e > 0 && db.sequence[e - 1] == db.sequence[e]) ? seqFirst[e - 1] : e;
-  for (int e = m - 1; e >= 0; --e) seqLast[e] = (e + 1 < m && db.sequence[e + 1] == db.sequence[e]) ? seqLast[e + 1] : e;
-  std::vector<uint8_t> context(static_cast<size_t>(m) * span);
-  for (int e = 0; e < m; ++e)
-    for (int i = 0; i < span; ++i) context[static_cast<size_t>(e) * span + i] = db.phoneme[std::clamp(e + i - o.nl, seqFirst[e], seqLast[e])];
+  SelectionDatabase local;
+  const std::vector<uint8_t>* ctx = &db.contexts;
+  if (db.contextNl != o.nl || db.contextNr != o.nr || db.contexts.size() != static_cast<size_t>(m) * span) {
+    local.sequence = db.sequence;
+    local.phoneme = db.phoneme;
+    local.frameId = db.frameId;
+    local.buildContexts(o.nl, o.nr);
+    ctx = &local.contexts;
+  }
+  const std::vector<uint8_t>& context = *ctx;
 
   struct Node {
     int32_t entry;
@@ -206,19 +221,12 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
     result.graphNodes += len;
   }
 
-  // Viterbi (Eq. 3-7): acc(t, j) = WTC TC(j) + min_i [acc(t-1, i) + WCC CC(j, i)].
+  // Viterbi (Eq. 3-7): acc(t, j) = WTC TC(j) + min_i [acc(t-1, i) + WCC CC(j, i)]. The states'
+  // feature vectors are gathered into padded rows so the distance loops vectorize; the buffers
+  // are reused from state to state.
   const int k = db.featureCount;
-  auto visual = [&](int32_t a, int32_t b) {
-    const float* x = db.features.data() + static_cast<size_t>(a) * k;
-    const float* y = db.features.data() + static_cast<size_t>(b) * k;
-    float s = 0;
-    if (o.distance == VisualDistance::Euclidean) {
-      for (int i = 0; i < k; ++i) s += (x[i] - y[i]) * (x[i] - y[i]);
-      return k ? std::sqrt(s / k) : 0.f;
-    }
-    for (int i = 0; i < k; ++i) s += std::abs(x[i] - y[i]);
-    return k ? s / k : 0.f;
-  };
+  const int kp = (k + 7) / 8 * 8;
+  const float norm = k ? 1.f / static_cast<float>(k) : 0.f;
   std::vector<float> skipTable(o.skipFrames + 1);
   for (int d = 0; d <= o.skipFrames; ++d) skipTable[d] = static_cast<float>(o.skipCost(d, d < o.skipFrames));
   std::vector<std::vector<double>> acc(n);
@@ -228,13 +236,36 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
   back[0].assign(states[0].size(), -1);
   ccOf[0].assign(states[0].size(), 0.f);
   for (size_t j = 0; j < states[0].size(); ++j) acc[0][j] = o.targetWeight * states[0][j].tc;
+  std::vector<float> prevF, curF, dist;
+  auto gather = [&](const std::vector<Node>& nodes, std::vector<float>& out) {
+    out.assign(nodes.size() * kp, 0.f);
+    for (size_t i = 0; i < nodes.size(); ++i)
+      std::copy_n(db.features.data() + static_cast<size_t>(nodes[i].entry) * k, k, out.data() + i * kp);
+  };
+  gather(states[0], curF);
   for (int t = 1; t < n; ++t) {
     const auto& cur = states[t];
     const auto& prev = states[t - 1];
+    prevF.swap(curF);
+    gather(cur, curF);
     acc[t].resize(cur.size());
     back[t].resize(cur.size());
     ccOf[t].resize(cur.size());
+    dist.resize(prev.size());
     for (size_t j = 0; j < cur.size(); ++j) {
+      const float* x = curF.data() + j * kp;
+      // Visual distances from this candidate to every one of the previous state (Eq. 3-4/3-5).
+      for (size_t i = 0; i < prev.size(); ++i) {
+        const float* y = prevF.data() + i * kp;
+        float sum = 0;
+        if (o.distance == VisualDistance::Euclidean)
+          for (int c = 0; c < kp; ++c) sum += (x[c] - y[c]) * (x[c] - y[c]);
+        else
+          for (int c = 0; c < kp; ++c) sum += std::abs(x[c] - y[c]);
+        dist[i] = sum * norm;
+      }
+      if (o.distance == VisualDistance::Euclidean)
+        for (size_t i = 0; i < prev.size(); ++i) dist[i] = std::sqrt(dist[i]);
       double best = std::numeric_limits<double>::infinity();
       int32_t arg = 0;
       float bestCc = 0;
@@ -244,12 +275,8 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
         const bool same = db.sequence[u] == db.sequence[v];
         // A recorded successor joins for free: the frames were recorded one after the other, so
         // they are smooth whatever the features say (the reason of the skip cost, §3.3.3).
-        const bool successor = same && db.frame[u] == db.frame[v] + 1;
-        float cc = 0.f;
-        if (!successor) {
-          const int d = std::abs(db.frame[u] - db.frame[v]);
-          cc = visual(u, v) + (same && d < o.skipFrames ? skipTable[d] : skipTable[o.skipFrames]);
-        }
+        const int d = std::abs(db.frame[u] - db.frame[v]);
+        const float cc = same && db.frame[u] == db.frame[v] + 1 ? 0.f : dist[i] + (same && d < o.skipFrames ? skipTable[d] : skipTable[o.skipFrames]);
         const double c = acc[t - 1][i] + o.concatWeight * cc;
         if (c < best) best = c, arg = static_cast<int32_t>(i), bestCc = cc;
       }

@@ -36,9 +36,15 @@ struct SelectionDatabase {
   std::vector<std::vector<int32_t>> candidatesByPhoneme;
   int visemeLevel = 3;
 
+  /// Each entry's context phonemes U(u - nl .. u + nr), clamped at its sequence's ends, for
+  /// the target cost (built by buildLookup for the default 10 + 10).
+  std::vector<uint8_t> contexts;
+  int contextNl = -1, contextNr = -1;
+
   size_t size() const { return frameId.size(); }
-  /// Fills candidatesByPhoneme from phoneme at the given viseme level.
+  /// Fills candidatesByPhoneme from phoneme at the given viseme level, and the contexts.
   void buildLookup(int level);
+  void buildContexts(int nl, int nr);
   /// The kept frames of a model (mouth features and weights, its matrix and lookup level).
   static SelectionDatabase fromModel(const ModelDatabase& model);
   /// The same database without one sequence (for leave-one-out), lookup rebuilt.
