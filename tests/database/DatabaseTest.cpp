@@ -42,6 +42,8 @@ constexpr double kMouthStaysPutPx = 0.6;    // std of the lip centre across fram
 constexpr double kMouthMovesPx = 5.0;       // ... which in the frames themselves moves at least this
 constexpr double kWidthAgreesPx = 2.5;      // lip extent in the normalized view against the truth
 constexpr double kFeatureMm = 0.5;          // geometric features from exact points against the truth
+constexpr double kEyeCorrelation = 0.85;    // eye opening in the samples against the true lid gap (measured 0.91)
+constexpr double kClosedEyeMm = 2.0;        // a closed eye measures under this
 
 const std::vector<std::string> kSentences{"Peter picked a peck of pickled peppers.", "Bob bought a big blue map.",
                                           "Father saw a large car at the farm."};
@@ -160,6 +162,32 @@ TEST_F(ModelTest, NormalizedMouthStaysPutWhileTheHeadMoves) {
   glm::dvec2 c = mouth.view.toPixel(glm::dvec2(0.5 * (ml.x + mr.x), 0.5 * (ml.y + mr.y)));
   double mx = std::accumulate(normX.begin(), normX.end(), 0.0) / normX.size();
   EXPECT_NEAR(mx, c.x, 1.5);
+}
+
+TEST_F(ModelTest, EyeOpeningFollowsTheLids) {
+  // Measured in the normalized eye samples; the truth is the lid gap of the virtual talent.
+  ModelDatabase db = ModelDatabase::open(model());
+  const Session ses = Session::open(session());
+  std::vector<double> x, y;
+  int blinks = 0, blinksSeen = 0;
+  for (const auto& s : ses.sentences()) {
+    FaceTrack truth = readFaceTrackCsv(session() / "truth" / (s.id + ".csv"));
+    for (const auto& f : db.frames(s.id)) {
+      const double t = truth.frames[f.frame].eyeHeightMm;
+      ASSERT_TRUE(std::isfinite(f.eyeHeightMm)) << s.id << " frame " << f.frame;
+      x.push_back(t), y.push_back(f.eyeHeightMm);
+      if (t < 0.5) ++blinks, blinksSeen += f.eyeHeightMm < kClosedEyeMm;
+    }
+  }
+  double mx = std::accumulate(x.begin(), x.end(), 0.0) / x.size(), my = std::accumulate(y.begin(), y.end(), 0.0) / y.size();
+  double sxy = 0, sxx = 0, syy = 0;
+  for (size_t i = 0; i < x.size(); ++i) sxy += (x[i] - mx) * (y[i] - my), sxx += (x[i] - mx) * (x[i] - mx), syy += (y[i] - my) * (y[i] - my);
+  const double r = sxy / std::sqrt(sxx * syy);
+  std::printf("eye opening against the true lid gap: correlation %.3f, mean %.1f mm against %.1f mm; %d of %d closed frames seen closed\n", r,
+              my, mx, blinksSeen, blinks);
+  ASSERT_GT(blinks, 0) << "the recording should have a blink";
+  EXPECT_GT(r, kEyeCorrelation);
+  EXPECT_EQ(blinksSeen, blinks);
 }
 
 TEST_F(ModelTest, CompressionMeetsTheGoalOnTheMouth) {

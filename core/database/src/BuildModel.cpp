@@ -266,6 +266,45 @@ void mouthFeatures(const FaceTrack& track, const FaceFrame& f, const HeadModel& 
   out.openingMm = ui && li ? std::max(0.0, ui->y - li->y) : NAN;
 }
 
+/// The lid opening (mm) in a normalized eye sample: down the column through the globe centre,
+/// the run of pixels around the centre that are far in colour from the lids' skin (sclera, iris,
+/// pupil, lashes), the skin taken from bands 7-9 mm above and below the centre. 0 for a closed
+/// eye.
+double eyeOpeningMm(const cv::Mat& sample, const PartView& view, glm::dvec2 centreMm) {
+  const glm::dvec2 c = view.toPixel(centreMm + view.offsetMm);
+  const int cx = static_cast<int>(c.x), cy = static_cast<int>(c.y);
+  const int band0 = static_cast<int>(std::lround(7 * view.pxPerMm)), band1 = static_cast<int>(std::lround(9 * view.pxPerMm));
+  if (cx < 1 || cx + 1 >= sample.cols || cy - band1 < 0 || cy + band1 >= sample.rows) return NAN;
+  std::vector<cv::Vec3f> rows(sample.rows);
+  for (int y = 0; y < sample.rows; ++y) {
+    cv::Vec3f v(0, 0, 0);
+    for (int dx = -1; dx <= 1; ++dx) {
+      const cv::Vec3b& p = sample.at<cv::Vec3b>(y, cx + dx);
+      v += cv::Vec3f(p[0], p[1], p[2]) / 3.f;
+    }
+    rows[y] = v;
+  }
+  std::vector<float> ch[3];
+  for (int y = cy - band1; y <= cy + band1; ++y)
+    if (std::abs(y - cy) >= band0)
+      for (int k = 0; k < 3; ++k) ch[k].push_back(rows[y][k]);
+  cv::Vec3f skin;
+  for (int k = 0; k < 3; ++k) {
+    std::nth_element(ch[k].begin(), ch[k].begin() + ch[k].size() / 2, ch[k].end());
+    skin[k] = ch[k][ch[k].size() / 2];
+  }
+  auto eye = [&](int y) { return cv::norm(rows[y] - skin) > 40.0; };
+  int y0 = -1;
+  for (int d = 0; d <= 2 && y0 < 0; ++d)
+    for (int y : {cy - d, cy + d})
+      if (y0 < 0 && eye(y)) y0 = y;
+  if (y0 < 0) return 0;
+  int a = y0, b = y0;
+  while (a - 1 > cy - band0 && eye(a - 1)) --a;
+  while (b + 1 < cy + band0 && eye(b + 1)) ++b;
+  return (b - a + 1) / view.pxPerMm;
+}
+
 struct PartPlan {
   std::string name;
   bool normalized = true;
@@ -442,7 +481,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
       ef.pose[0] = f.pose.rotationDeg.x, ef.pose[1] = f.pose.rotationDeg.y, ef.pose[2] = f.pose.rotationDeg.z;
       ef.pose[3] = f.pose.translationMm.x, ef.pose[4] = f.pose.translationMm.y, ef.pose[5] = f.pose.translationMm.z;
       mouthFeatures(it.track, f, head, camera, ef);
-      ef.eyeMm = f.eyeHeightMm > 0 ? f.eyeHeightMm : NAN;
+      ef.eyeMm = NAN;  // measured in the normalized eye samples below
       e.frames.push_back(ef);
       const bool key = count == 0;  // a key sample starts every sentence; the encoder adds one every keyInterval
       for (size_t k = 0; k < plans.size(); ++k) {
@@ -452,6 +491,12 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
         if (p.normalized) {
           sample = p.normalizer->normalize(img, f.pose, camera);
           s.pcaInput = pcaInput(sample, p.alpha, p.gridW, p.gridH);
+          if (p.name != std::string(parts::kMouth)) {
+            const char* globe = p.name == std::string(parts::kEyeLeft) ? landmarks::kEyeLeftCentre : landmarks::kEyeRightCentre;
+            const glm::dvec3 g = head.landmarkPosition(globe);
+            const double open = eyeOpeningMm(sample, p.normalizer->view(), glm::dvec2(g.x, g.y));
+            if (std::isfinite(open)) e.frames.back().eyeMm = std::isfinite(e.frames.back().eyeMm) ? 0.5 * (e.frames.back().eyeMm + open) : open;
+          }
         } else {
           glm::dvec2 c = camera.project(f.pose.toCamera(baseCentre));
           s.cropX = std::clamp(static_cast<int>(std::lround(c.x - p.width / 2.0)), 0, img.cols - p.width);
