@@ -99,6 +99,12 @@ cv::Mat lipMask(const cv::Mat& bgr) {
   return m;
 }
 
+/// A sentence's frame rate as the catalog has it (read with the sqlite3 tool's library).
+double readSentenceRate(const fs::path& model, const std::string& id) {
+  auto r = test::runCommand("sqlite3 '" + (model / "catalog.sqlite").string() + "' \"SELECT fps FROM sentences WHERE id = '" + id + "'\"");
+  return r.status == 0 ? std::atof(r.output.c_str()) : -1;
+}
+
 double stddev(const std::vector<double>& v) {
   double m = std::accumulate(v.begin(), v.end(), 0.0) / v.size(), s = 0;
   for (double x : v) s += (x - m) * (x - m);
@@ -120,6 +126,7 @@ TEST_F(ModelTest, BuildsEverySentenceAndFrame) {
   for (const auto& p : st.parts) EXPECT_EQ(p.samples, frames) << p.name;
   EXPECT_TRUE(fs::exists(model() / "masks/mouth.png"));
   EXPECT_FALSE(fs::exists(model() / ".build")) << "the extraction files go once the model is written";
+  EXPECT_EQ(readSentenceRate(model(), ses.sentences().front().id), 30.0);
 }
 
 TEST_F(ModelTest, NormalizedMouthStaysPutWhileTheHeadMoves) {

@@ -305,6 +305,18 @@ double eyeOpeningMm(const cv::Mat& sample, const PartView& view, glm::dvec2 cent
   return (b - a + 1) / view.pxPerMm;
 }
 
+/// A session's frame rate text ("25", "30000/1001") in frames per second; 0 if unknown.
+double frameRateOf(const std::string& text) {
+  try {
+    const size_t slash = text.find('/');
+    const double num = std::stod(text.substr(0, slash));
+    const double den = slash == std::string::npos ? 1.0 : std::stod(text.substr(slash + 1));
+    return den > 0 ? num / den : 0.0;
+  } catch (const std::exception&) {
+    return 0.0;
+  }
+}
+
 struct PartPlan {
   std::string name;
   bool normalized = true;
@@ -609,7 +621,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
   for (const auto& s : session.sentences()) {
     auto found = std::find_if(all.begin(), all.end(), [&](const auto& a) { return a.first->sentence == &s; });
     insSentence.bind(1, s.id).bind(2, order++).bind(3, s.transcript).bind(4, s.frames);
-    insSentence.bind(5, 0.0).bind(6, found == all.end() ? 0 : static_cast<int64_t>(found->second.frames.size())).run();
+    insSentence.bind(5, frameRateOf(s.frameRate)).bind(6, found == all.end() ? 0 : static_cast<int64_t>(found->second.frames.size())).run();
   }
   for (auto& [it, e] : all) {
     const std::string& id = it->sentence->id;
