@@ -12,6 +12,7 @@
 #include "thead/database/ModelDatabase.h"
 #include "thead/labels/LabelFormat.h"
 #include "thead/speech/Tts.h"
+#include "thead/synthesis/AnimationScript.h"
 #include "thead/synthesis/UnitSelection.h"
 
 namespace thead::app {
@@ -78,10 +79,18 @@ int runSelect(const SelectArgs& a) {
     j["model"] = a.model;
     j["fps"] = a.options.fps;
     nlohmann::ordered_json frames = nlohmann::ordered_json::array();
+    const std::vector<core::ScriptFrame> script = core::makeAnimationScript(db, r, core::TransitionOptions{});
     for (size_t t = 0; t < r.path.size(); ++t) {
       const auto& f = r.path[t];
-      frames.push_back({{"frame", t}, {"target", name(f.target)}, {"sentence", sentenceOf[f.sequence]}, {"sample_frame", f.frame},
-                        {"frame_id", db.frameId[f.entry]}});
+      nlohmann::ordered_json row{{"frame", t}, {"target", name(f.target)}, {"sentence", sentenceOf[f.sequence]}, {"sample_frame", f.frame},
+                                 {"frame_id", db.frameId[f.entry]}};
+      if (script[t].blend >= 0) {
+        row["blend_sentence"] = sentenceOf[db.sequence[script[t].blend]];
+        row["blend_sample_frame"] = db.frame[script[t].blend];
+        row["blend_frame_id"] = db.frameId[script[t].blend];
+        row["blend"] = script[t].factor;
+      }
+      frames.push_back(row);
     }
     j["frames"] = frames;
     core::writeTextFile(a.out, j.dump(1) + "\n");

@@ -11,6 +11,7 @@
 #include "thead/database/ModelDatabase.h"
 #include "thead/labels/LabelFormat.h"
 #include "thead/model/GenericHead.h"
+#include "thead/synthesis/AnimationScript.h"
 #include "thead/synthesis/Evaluation.h"
 #include "thead/synthesis/UnitSelection.h"
 #include "thead/talent/RecordTalent.h"
@@ -179,4 +180,45 @@ TEST(LeaveOneOut, ComparesTheChosenMouthWithTheRecordedOne) {
   LeaveOneOutResult alone = leaveOneOut(db.without(1), "s0", SelectionOptions{});
   EXPECT_EQ(alone.closuresHit, 2);
   EXPECT_THROW(leaveOneOut(db, "nope", SelectionOptions{}), DataError);
+}
+
+TEST(AnimationScript, BlendsAcrossEachJunctionWithTheRecordedContinuations) {
+  // Two long recordings; the selection jumps from the first to the second at frame 6.
+  SelectionDatabase db = makeDb({std::vector<Phoneme>(12, AA), std::vector<Phoneme>(12, M)});
+  SelectionResult sel;
+  for (int t = 0; t < 12; ++t) {
+    SelectedFrame f;
+    f.sequence = t < 6 ? 0 : 1;
+    f.frame = t;                        // frame t of its recording
+    f.entry = f.sequence * 12 + t;
+    sel.path.push_back(f);
+  }
+  TransitionOptions o;
+  o.minLen = 4, o.maxLen = 4;
+  std::vector<ScriptFrame> s = makeAnimationScript(db, sel, o);
+  ASSERT_EQ(s.size(), 12u);
+  for (int t : {0, 1, 2, 3, 8, 9, 10, 11}) EXPECT_EQ(s[t].blend, -1) << t;
+  // Frames 4, 5: the first recording, blending in the second's frames 4, 5 (before its start).
+  EXPECT_EQ(s[4].main, 4);
+  EXPECT_EQ(s[4].blend, 12 + 4);
+  EXPECT_EQ(s[5].blend, 12 + 5);
+  // Frames 6, 7: the second recording, the first played on (its frames 6, 7).
+  EXPECT_EQ(s[6].main, 12 + 6);
+  EXPECT_EQ(s[6].blend, 6);
+  EXPECT_EQ(s[7].blend, 7);
+  // The weight of the second recording rises steadily through the window: 1/8, 3/8, 5/8, 7/8.
+  const float w4 = s[4].factor, w5 = s[5].factor, w6 = 1 - s[6].factor, w7 = 1 - s[7].factor;
+  EXPECT_FLOAT_EQ(w4, 0.125f);
+  EXPECT_FLOAT_EQ(w5, 0.375f);
+  EXPECT_FLOAT_EQ(w6, 0.625f);
+  EXPECT_FLOAT_EQ(w7, 0.875f);
+  // Longer for a larger visual distance, bounded by maxlen; none inside a segment.
+  o.minLen = 0, o.maxLen = 8, o.framesPerDistance = 0;
+  for (const auto& f : makeAnimationScript(db, sel, o)) EXPECT_EQ(f.blend, -1);
+  o.framesPerDistance = 100;
+  int blended = 0;
+  for (const auto& f : makeAnimationScript(db, sel, o)) blended += f.blend >= 0;
+  EXPECT_EQ(blended, 6);  // 8 asked, but never past the middle of the 6-frame segments
+  o.maxLen = -1;
+  EXPECT_THROW(makeAnimationScript(db, sel, o), DataError);
 }
