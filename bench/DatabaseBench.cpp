@@ -16,6 +16,7 @@
 #include "thead/model/GenericHead.h"
 #include "thead/samples/PartNormalizer.h"
 #include "thead/talent/RecordTalent.h"
+#include "thead/talent/TalentTraining.h"
 
 using namespace thead::core;
 namespace fs = std::filesystem;
@@ -32,10 +33,8 @@ fs::path benchModel() {
     TalentRecordOptions o;
     NullProgress np;
     recordTalentSession(root / "session", talentSentences(6, 3), head, o, np);
-    fs::create_directories(root / "session/analysis");
-    for (const auto& e : fs::directory_iterator(root / "session/truth"))
-      if (e.path().extension() == ".csv") fs::copy_file(e.path(), root / "session/analysis" / e.path().filename(), fs::copy_options::overwrite_existing);
     Session s = Session::open(root / "session");
+    truthAsAnalysis(s);
     buildModel(s, readCalibration(root / "session/calibration.json"), head, defaultMaskContours(head), model, BuildModelOptions{}, np);
     return model;
   }();

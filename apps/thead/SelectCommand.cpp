@@ -44,15 +44,8 @@ int runSelect(const SelectArgs& a) {
   auto t0 = std::chrono::steady_clock::now();
   core::SelectionResult r = core::selectUnits(db, target, a.options);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  std::vector<std::string> sentenceOf;
+  const std::vector<std::string>& sentenceOf = db.sequenceNames;
   {
-    std::map<int32_t, std::string> seq;
-    std::vector<core::ModelFrame> frames = model.frames();
-    std::map<int64_t, const core::ModelFrame*> byId;
-    for (const auto& f : frames) byId[f.id] = &f;
-    for (size_t e = 0; e < db.size(); ++e) seq[db.sequence[e]] = byId.at(db.frameId[e])->sentence;
-    sentenceOf.resize(seq.size());
-    for (const auto& [k, v] : seq) sentenceOf[k] = v;
     if (!a.dump.empty()) {
       std::vector<core::Phoneme> dbPhonemes(db.phoneme.size());
       for (size_t e = 0; e < db.size(); ++e) dbPhonemes[e] = static_cast<core::Phoneme>(db.phoneme[e]);

@@ -27,6 +27,7 @@
 #include "thead/samples/AlphaMask.h"
 #include "thead/samples/Pca.h"
 #include "thead/talent/RecordTalent.h"
+#include "thead/talent/TalentTraining.h"
 
 using namespace thead;
 using namespace thead::core;
@@ -58,10 +59,8 @@ class ModelTest : public ::testing::Test {
     NullProgress np;
     auto rec = recordTalentSession(session(), kSentences, *head_, o, np);
     ASSERT_EQ(rec.batch.done, 3);
-    fs::create_directories(session() / "analysis");
-    for (const auto& e : fs::directory_iterator(session() / "truth"))
-      if (e.path().extension() == ".csv") fs::copy_file(e.path(), session() / "analysis" / e.path().filename());
     Session s = Session::open(session());
+    truthAsAnalysis(s);
     report_ = new BuildModelReport(buildModel(s, readCalibration(session() / "calibration.json"), *head_, defaultMaskContours(*head_),
                                               model(), BuildModelOptions{}, np));
   }
@@ -472,6 +471,9 @@ TEST_F(ModelTest, ResumesAnInterruptedBuildAndReportsBadSentences) {
   BuildModelReport c = buildModel(s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m2", o, cancel);
   EXPECT_TRUE(c.cancelled);
   EXPECT_FALSE(fs::exists(d / "m2/model.json"));
+  // A session without ground truth cannot stand in for an analysis.
+  Session empty = Session::create(d / "empty", "no truth");
+  EXPECT_THROW(truthAsAnalysis(empty), DataError);
   // No usable sentence at all: an error that says what to do.
   fs::remove_all(d / "s/analysis");
   try {

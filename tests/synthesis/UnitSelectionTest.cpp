@@ -15,6 +15,7 @@
 #include "thead/synthesis/Evaluation.h"
 #include "thead/synthesis/UnitSelection.h"
 #include "thead/talent/RecordTalent.h"
+#include "thead/talent/TalentTraining.h"
 
 using namespace thead;
 using namespace thead::core;
@@ -140,10 +141,8 @@ TEST(UnitSelection, OnTheVirtualTalentASentenceComesBackFromItsOwnRecording) {
   const std::vector<std::string> sentences{"Peter picked a peck of pickled peppers.", "Bob bought a big blue map.",
                                            "Father saw a large car at the farm."};
   ASSERT_EQ(recordTalentSession(dir / "s", sentences, head, ro, np).batch.done, 3);
-  fs::create_directories(dir / "s/analysis");
-  for (const auto& e : fs::directory_iterator(dir / "s/truth"))
-    if (e.path().extension() == ".csv") fs::copy_file(e.path(), dir / "s/analysis" / e.path().filename());
   Session s = Session::open(dir / "s");
+  truthAsAnalysis(s);
   buildModel(s, readCalibration(dir / "s/calibration.json"), head, defaultMaskContours(head), dir / "m", BuildModelOptions{}, np);
   ModelDatabase model = ModelDatabase::open(dir / "m");
   SelectionDatabase db = SelectionDatabase::fromModel(model);

@@ -325,6 +325,7 @@ struct PartPlan {
   int gridW = 0, gridH = 0;
   int width = 0, height = 0;  // base crops
   SampleCodecOptions codec;
+  std::optional<glm::dvec2> globeCentre;  // eye parts: where the lid opening is measured (head-frame x, y)
 };
 
 }  // namespace
@@ -422,6 +423,10 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
     p.gridW = std::min(options.pcaGridWidth, v.width);
     p.gridH = std::max(4, static_cast<int>(std::lround(p.gridW * static_cast<double>(v.height) / v.width)));
     p.codec = name == std::string(parts::kMouth) ? options.codec : options.eyeCodec;
+    if (name != std::string(parts::kMouth)) {
+      const glm::dvec3 g = head.landmarkPosition(name == std::string(parts::kEyeLeft) ? landmarks::kEyeLeftCentre : landmarks::kEyeRightCentre);
+      p.globeCentre = glm::dvec2(g.x, g.y);
+    }
     plans.push_back(std::move(p));
   }
   // The base-face crop: the projected base part's extent at the median pose, kept fixed.
@@ -454,6 +459,8 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
     if (b.width >= 16 && b.height >= 16) plans.push_back(std::move(b));
   }
 
+  const glm::dvec3 baseCentre = options.baseFace ? partCentre(parts::kBase) : glm::dvec3(0.0);
+
   // 3. Extraction by parallel jobs, each sentence into MODEL/.build/ID.bin (resumable).
   const fs::path work = outDir / ".build";
   fs::create_directories(work);
@@ -476,13 +483,6 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
       enc.push_back(std::make_unique<SampleEncoder>(w, h, p.codec));
       dec.push_back(std::make_unique<SampleDecoder>(w, h, p.codec.kind));
     }
-    const HeadPart* base = head.part(parts::kBase);
-    glm::dvec3 baseCentre(0.0);
-    if (base) {
-      glm::dvec3 lo(1e9), hi(-1e9);
-      for (const auto& v : base->vertices) lo = glm::min(lo, v), hi = glm::max(hi, v);
-      baseCentre = 0.5 * (lo + hi);
-    }
     int count = 0;
     for (const auto& f : it.track.frames) {
       if (!f.found || f.frame < 0 || f.frame >= reader->frameCount()) continue;
@@ -503,10 +503,8 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
         if (p.normalized) {
           sample = p.normalizer->normalize(img, f.pose, camera);
           s.pcaInput = pcaInput(sample, p.alpha, p.gridW, p.gridH);
-          if (p.name != std::string(parts::kMouth)) {
-            const char* globe = p.name == std::string(parts::kEyeLeft) ? landmarks::kEyeLeftCentre : landmarks::kEyeRightCentre;
-            const glm::dvec3 g = head.landmarkPosition(globe);
-            const double open = eyeOpeningMm(sample, p.normalizer->view(), glm::dvec2(g.x, g.y));
+          if (p.globeCentre) {
+            const double open = eyeOpeningMm(sample, p.normalizer->view(), *p.globeCentre);
             if (std::isfinite(open)) e.frames.back().eyeMm = std::isfinite(e.frames.back().eyeMm) ? 0.5 * (e.frames.back().eyeMm + open) : open;
           }
         } else {

@@ -95,12 +95,13 @@ LabelledFeatures loadFeatures(sql::Database& db, const std::string& part) {
   return f;
 }
 
+int visemeLevel(sql::Database& db) {
+  auto q = db.prepare("SELECT value FROM meta WHERE key = 'viseme_level'");
+  return q.step() ? std::stoi(q.text(0)) : 3;
+}
+
 void recomputeDerived(sql::Database& db) {
-  int level = 3;
-  {
-    auto q = db.prepare("SELECT value FROM meta WHERE key = 'viseme_level'");
-    if (q.step()) level = std::stoi(q.text(0));
-  }
+  int level = visemeLevel(db);
   LabelledFeatures data = loadFeatures(db, "mouth");
   db.exec("DELETE FROM feature_weights; DELETE FROM viseme_distance; DELETE FROM viseme_lookup;");
   if (!data.rows.empty()) {

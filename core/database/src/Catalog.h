@@ -64,6 +64,9 @@ void relabelSentence(sql::Database& db, const std::string& sentence);
 /// kept frame with its labels.
 LabelledFeatures loadFeatures(sql::Database& db, const std::string& part);
 
+/// The viseme level of the lookup table (meta "viseme_level"; 3 if unset).
+int visemeLevel(sql::Database& db);
+
 /// Recomputes feature weights, the viseme distance matrix and the lookup table from the kept
 /// frames (the level is read from meta "viseme_level").
 void recomputeDerived(sql::Database& db);

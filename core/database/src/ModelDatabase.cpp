@@ -26,9 +26,8 @@ namespace fs = std::filesystem;
 FrameRange FrameRange::parse(const std::string& text) {
   FrameRange r;
   try {
-    size_t dash = text.find('-');
-    size_t used = 0;
-    r.first = std::stoll(text.substr(0, dash), &used);
+    const size_t dash = text.find('-');
+    r.first = std::stoll(text.substr(0, dash));
     r.last = dash == std::string::npos ? r.first : std::stoll(text.substr(dash + 1));
   } catch (const std::exception&) {
     throw DataError("a frame range is \"A-B\" or \"A\" (frame numbers), not \"" + text + "\"");
@@ -322,11 +321,7 @@ VisemeDistanceMatrix ModelDatabase::visemeDistanceMatrix() const {
 }
 
 std::vector<int64_t> ModelDatabase::candidates(Phoneme viseme) const {
-  int level = 3;
-  {
-    auto q = impl_->db.prepare("SELECT value FROM meta WHERE key = 'viseme_level'");
-    if (q.step()) level = std::stoi(q.text(0));
-  }
+  const int level = catalog::visemeLevel(impl_->db);
   std::vector<int64_t> out;
   auto q = impl_->db.prepare("SELECT frame_id FROM viseme_lookup WHERE viseme = ? ORDER BY frame_id");
   q.bind(1, VisemeHierarchy::builtin().className(level, viseme));
@@ -448,10 +443,7 @@ ModelStatistics ModelDatabase::statistics() const {
     s.frames = q.integer(0);
     s.discarded = q.integer(1);
   }
-  {
-    auto q = db.prepare("SELECT value FROM meta WHERE key = 'viseme_level'");
-    if (q.step()) s.visemeLevel = std::stoi(q.text(0));
-  }
+  s.visemeLevel = catalog::visemeLevel(db);
   {
     auto q = db.prepare("SELECT viseme, COUNT(*) FROM viseme_lookup GROUP BY viseme ORDER BY viseme");
     while (q.step()) s.lookupSizes[q.text(0)] = q.integer(1);

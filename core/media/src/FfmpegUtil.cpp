@@ -44,4 +44,11 @@ CodecPtr openDecoder(const AVStream* stream, const std::filesystem::path& path, 
   return ctx;
 }
 
+bool isEncoderPreset(const std::string& preset) {
+  static const char* presets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow", "slower", "veryslow"};
+  for (const char* p : presets)
+    if (preset == p) return true;
+  return false;
+}
+
 }  // namespace thead::core::ff

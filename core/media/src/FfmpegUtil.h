@@ -17,6 +17,9 @@ namespace thead::core::ff {
 
 std::string errorText(int code);
 
+/// True for a speed preset of libx264 and libx265 (ultrafast ... veryslow).
+bool isEncoderPreset(const std::string& preset);
+
 struct FormatCloser {
   void operator()(AVFormatContext* c) const { avformat_close_input(&c); }
 };

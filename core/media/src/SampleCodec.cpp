@@ -30,9 +30,7 @@ bool SampleCodecOptions::isValid(std::string* why) const {
   };
   if (crf < 0 || crf > 51) return bad("crf must be between 0 and 51");
   if (keyInterval < 0) return bad("the key interval must be 0 (automatic) or more");
-  static const char* presets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow", "slower", "veryslow"};
-  for (const char* p : presets)
-    if (preset == p) return true;
+  if (ff::isEncoderPreset(preset)) return true;
   return bad("unknown x264/x265 preset \"" + preset + "\"");
 }
 

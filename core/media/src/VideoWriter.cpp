@@ -24,10 +24,7 @@ bool VideoWriterOptions::isValid(std::string* why) const {
   if (crf < 0 || crf > 51) return bad("crf must be between 0 and 51");
   if (audioBitrate < 8000) return bad("audioBitrate must be at least 8000 bits per second");
   if (keyFrameSeconds < 1) return bad("keyFrameSeconds must be at least 1");
-  static const char* presets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow",
-                                  "slower", "veryslow"};
-  for (const char* p : presets)
-    if (preset == p) return true;
+  if (ff::isEncoderPreset(preset)) return true;
   return bad("unknown x264 preset \"" + preset + "\"");
 }
 

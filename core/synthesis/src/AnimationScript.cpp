@@ -28,16 +28,10 @@ std::vector<ScriptFrame> makeAnimationScript(const SelectionDatabase& db, const 
   for (int t = 1; t < n; ++t)
     if (sel.path[t].sequence != sel.path[t - 1].sequence || sel.path[t].frame != sel.path[t - 1].frame + 1) starts.push_back(t);
   starts.push_back(n);
-  const int k = db.featureCount;
   for (size_t s = 1; s + 1 < starts.size(); ++s) {
     const int t = starts[s];  // first frame of the new segment
     const int32_t a = sel.path[t - 1].entry, b = sel.path[t].entry;
-    double d = 0;
-    for (int i = 0; i < k; ++i) {
-      const double x = db.features[static_cast<size_t>(a) * k + i] - db.features[static_cast<size_t>(b) * k + i];
-      d += x * x;
-    }
-    d = k ? std::sqrt(d / k) : 0;
+    const double d = db.visualDistance(a, b);
     int len = std::clamp(static_cast<int>(std::lround(o.framesPerDistance * d)), o.minLen, o.maxLen);
     // Never past the middle of either neighbouring segment.
     const int before = t - starts[s - 1], after = starts[s + 1] - t;

@@ -26,11 +26,7 @@ LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& se
   for (size_t t = 0; t < s.path.size(); ++t) {
     r.synthesized.push_back(rest.opening.empty() ? NAN : rest.opening[s.path[t].entry]);
     if (t > 0 && (s.path[t].sequence != s.path[t - 1].sequence || s.path[t].frame != s.path[t - 1].frame + 1)) {
-      const float* a = rest.features.data() + static_cast<size_t>(s.path[t].entry) * rest.featureCount;
-      const float* b = rest.features.data() + static_cast<size_t>(s.path[t - 1].entry) * rest.featureCount;
-      double d = 0;
-      for (int i = 0; i < rest.featureCount; ++i) d += (a[i] - b[i]) * (a[i] - b[i]);
-      r.averageJunctionDistance += rest.featureCount ? std::sqrt(d / rest.featureCount) : 0;
+      r.averageJunctionDistance += rest.visualDistance(s.path[t].entry, s.path[t - 1].entry);
       ++junctions;
     }
   }

@@ -21,18 +21,27 @@ void SelectionDatabase::buildLookup(int level) {
     for (size_t e = 0; e < phoneme.size(); ++e)
       if (vh.classOf(visemeLevel, static_cast<Phoneme>(phoneme[e])) == cls) candidatesByPhoneme[p].push_back(static_cast<int32_t>(e));
   }
-  buildContexts(10, 10);
+  contexts = contextsFor(10, 10);
+  contextNl = contextNr = 10;
 }
 
-void SelectionDatabase::buildContexts(int nl, int nr) {
+std::vector<uint8_t> SelectionDatabase::contextsFor(int nl, int nr) const {
   const int m = static_cast<int>(size()), span = nl + nr + 1;
   std::vector<int32_t> first(m), last(m);
   for (int e = 0; e < m; ++e) first[e] = (e > 0 && sequence[e - 1] == sequence[e]) ? first[e - 1] : e;
   for (int e = m - 1; e >= 0; --e) last[e] = (e + 1 < m && sequence[e + 1] == sequence[e]) ? last[e + 1] : e;
-  contexts.resize(static_cast<size_t>(m) * span);
+  std::vector<uint8_t> out(static_cast<size_t>(m) * span);
   for (int e = 0; e < m; ++e)
-    for (int i = 0; i < span; ++i) contexts[static_cast<size_t>(e) * span + i] = phoneme[std::clamp(e + i - nl, first[e], last[e])];
-  contextNl = nl, contextNr = nr;
+    for (int i = 0; i < span; ++i) out[static_cast<size_t>(e) * span + i] = phoneme[std::clamp(e + i - nl, first[e], last[e])];
+  return out;
+}
+
+float SelectionDatabase::visualDistance(int32_t a, int32_t b) const {
+  const float* x = features.data() + static_cast<size_t>(a) * featureCount;
+  const float* y = features.data() + static_cast<size_t>(b) * featureCount;
+  float s = 0;
+  for (int i = 0; i < featureCount; ++i) s += (x[i] - y[i]) * (x[i] - y[i]);
+  return featureCount ? std::sqrt(s / featureCount) : 0.f;
 }
 
 SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) {
@@ -160,16 +169,9 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
   for (float& x : w) x = static_cast<float>(x / wsum);
   // Each entry's context phonemes, laid out once (in the database for the default extents).
   const int m = static_cast<int>(db.size());
-  SelectionDatabase local;
-  const std::vector<uint8_t>* ctx = &db.contexts;
-  if (db.contextNl != o.nl || db.contextNr != o.nr || db.contexts.size() != static_cast<size_t>(m) * span) {
-    local.sequence = db.sequence;
-    local.phoneme = db.phoneme;
-    local.frameId = db.frameId;
-    local.buildContexts(o.nl, o.nr);
-    ctx = &local.contexts;
-  }
-  const std::vector<uint8_t>& context = *ctx;
+  std::vector<uint8_t> own;
+  if (db.contextNl != o.nl || db.contextNr != o.nr || db.contexts.size() != static_cast<size_t>(m) * span) own = db.contextsFor(o.nl, o.nr);
+  const std::vector<uint8_t>& context = own.empty() ? db.contexts : own;
 
   struct Node {
     int32_t entry;

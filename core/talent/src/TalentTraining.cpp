@@ -59,4 +59,20 @@ AnalysisTraining trainingFromTruth(const Session& session, int frames) {
   return t;
 }
 
+int truthAsAnalysis(const Session& session) {
+  namespace fs = std::filesystem;
+  fs::create_directories(session.root() / "analysis");
+  int copied = 0;
+  for (const auto& sen : session.sentences()) {
+    const fs::path truth = session.root() / "truth" / (sen.id + ".csv");
+    if (!fs::exists(truth)) continue;
+    std::error_code ec;
+    fs::copy_file(truth, session.root() / "analysis" / (sen.id + ".csv"), fs::copy_options::overwrite_existing, ec);
+    if (ec) throw IoError("cannot copy the ground truth: " + ec.message(), ErrorContext::inFile(truth));
+    ++copied;
+  }
+  if (!copied) throw DataError("the session has no ground truth (truth/ID.csv): not a virtual-talent session", ErrorContext::inFile(session.root()));
+  return copied;
+}
+
 }  // namespace thead::core

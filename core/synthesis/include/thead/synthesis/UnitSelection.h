@@ -44,7 +44,10 @@ struct SelectionDatabase {
   size_t size() const { return frameId.size(); }
   /// Fills candidatesByPhoneme from phoneme at the given viseme level, and the contexts.
   void buildLookup(int level);
-  void buildContexts(int nl, int nr);
+  /// The context phonemes for extents nl, nr (contexts holds those of contextNl, contextNr).
+  std::vector<uint8_t> contextsFor(int nl, int nr) const;
+  /// The visual distance of Eq. 3-4 between two entries' feature vectors.
+  float visualDistance(int32_t a, int32_t b) const;
   /// The kept frames of a model (mouth features and weights, its matrix and lookup level).
   static SelectionDatabase fromModel(const ModelDatabase& model);
   /// The same database without one sequence (for leave-one-out), lookup rebuilt.

@@ -12,4 +12,9 @@ namespace thead::core {
 /// DataError when the session has no truth (not a virtual-talent session).
 AnalysisTraining trainingFromTruth(const Session& session, int frames = 4);
 
+/// Puts a talent session's ground truth (truth/ID.csv) where the analysis writes its result
+/// (analysis/ID.csv), replacing it: a perfect analysis, to test what comes after it. Returns
+/// the sentences copied; throws DataError when the session has no truth, IoError on failure.
+int truthAsAnalysis(const Session& session);
+
 }  // namespace thead::core
