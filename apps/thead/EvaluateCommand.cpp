@@ -1,10 +1,15 @@
-// thead evaluate --model M --leave-one-out [--sentence ID]... [--count N] [--plots DIR]: the
-// objective evaluation of unit selection (thesis §3.3.10, Fig. 3.15).
+// thead evaluate --model M (--leave-one-out | --sweep PARAM=A:B:STEP) [--sentence ID]... [--count N]
+// [--plots DIR] [--dump DIR]: the objective evaluation of unit selection (thesis §3.3.10,
+// Fig. 3.10-3.15).
 #include <cmath>
 #include <cstdio>
 
+#include <opencv2/core.hpp>
+
 #include "Commands.h"
+#include "ConsoleProgress.h"
 #include "thead/base/Error.h"
+#include "thead/base/Text.h"
 #include "thead/database/ModelDatabase.h"
 #include "thead/plot/Chart.h"
 #include "thead/synthesis/Evaluation.h"
@@ -13,71 +18,180 @@ namespace thead::app {
 namespace {
 
 struct EvaluateArgs {
-  std::string model, plots;
+  std::string model, plots, dumps, sweep;
   std::vector<std::string> sentences;
   int count = 0;
   bool leaveOneOut = false;
   core::SelectionOptions options;
 };
 
-int runEvaluate(const EvaluateArgs& a) {
-  if (!a.leaveOneOut) throw core::DataError("say what to evaluate: --leave-one-out");
-  core::ModelDatabase model = core::ModelDatabase::open(a.model);
-  core::SelectionDatabase db = core::SelectionDatabase::fromModel(model);
-  std::vector<std::string> ids = a.sentences;
-  if (ids.empty()) {
-    const size_t n = db.sequenceNames.size();
-    const size_t want = a.count > 0 ? std::min<size_t>(a.count, n) : n;
-    for (size_t i = 0; i < want; ++i) ids.push_back(db.sequenceNames[i * n / want]);
+/// The sentences to evaluate: those named, or `count` spread over the model (all if 0).
+std::vector<std::string> chooseSentences(const core::SelectionDatabase& db, const EvaluateArgs& a, int byDefault) {
+  if (!a.sentences.empty()) return a.sentences;
+  const size_t n = db.sequenceNames.size();
+  const int count = a.count > 0 ? a.count : byDefault;
+  const size_t want = count > 0 ? std::min<size_t>(count, n) : n;
+  std::vector<std::string> ids;
+  for (size_t i = 0; i < want; ++i) ids.push_back(db.sequenceNames[i * n / want]);
+  return ids;
+}
+
+void plotLeaveOneOut(const core::LeaveOneOutResult& r, const std::filesystem::path& file) {
+  core::ChartOptions o;
+  o.title = r.sentence + ": inner lip opening, recorded and synthesized (leave-one-out)";
+  o.xLabel = "frame";
+  o.yLabel = "opening (mm)";
+  core::ChartSeries rec, syn;
+  rec.name = "recorded";
+  syn.name = "synthesized";
+  syn.color = core::paletteColor(1);
+  rec.markers = syn.markers = false;
+  for (size_t t = 0; t < r.target.size(); ++t) {
+    rec.x.push_back(static_cast<double>(t)), rec.y.push_back(std::isfinite(r.recorded[t]) ? r.recorded[t] : 0);
+    syn.x.push_back(static_cast<double>(t)), syn.y.push_back(std::isfinite(r.synthesized[t]) ? r.synthesized[t] : 0);
+    syn.pointLabels.push_back(t == 0 || r.target[t] != r.target[t - 1] ? std::string(core::phonemeName(r.target[t])) : "");
   }
+  core::writePng(file, core::renderChart(o, {rec, syn}));
+}
+
+std::string summaryLine(const core::EvaluationSummary& s) {
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "mean over %d sentences: correlation %.3f, RMS %.2f mm, closures hit %d of %d (%.1f%%; where the recording closes "
+                "%d of %d, %.1f%%), segment %.1f frames, target cost %.3f, junction distance %.2f, %.0f graph nodes a frame",
+                s.sentences, s.correlation, s.rmsMm, s.closuresHit, s.closures, 100 * s.closureHitRate(), s.recordedClosuresHit,
+                s.recordedClosures, 100 * s.recordedClosureHitRate(), s.segmentLength, s.targetCost, s.junctionDistance,
+                s.graphNodesPerFrame);
+  return b;
+}
+
+int runLeaveOneOut(const EvaluateArgs& a, const core::SelectionDatabase& db) {
+  const std::vector<std::string> ids = chooseSentences(db, a, 0);
   if (!a.plots.empty()) std::filesystem::create_directories(a.plots);
-  double corr = 0, rms = 0, seg = 0, tc = 0, junction = 0;
-  int closures = 0, hits = 0, n = 0;
+  if (!a.dumps.empty()) std::filesystem::create_directories(a.dumps);
+  std::vector<core::LeaveOneOutResult> all;
   std::printf("%-10s %6s %7s %7s %9s %8s %9s\n", "sentence", "frames", "corr", "rms_mm", "closures", "seg_len", "target_c");
   for (const auto& id : ids) {
-    core::LeaveOneOutResult r = core::leaveOneOut(db, id, a.options);
+    core::LeaveOneOutResult r = core::leaveOneOut(db, id, a.options, !a.dumps.empty());
     std::printf("%-10s %6zu %7.3f %7.2f %5d/%-3d %8.1f %9.3f\n", id.c_str(), r.target.size(), r.correlation, r.rmsMm, r.closuresHit,
                 r.closures, r.averageSegmentLength, r.averageTargetCost);
-    corr += r.correlation, rms += r.rmsMm, seg += r.averageSegmentLength, tc += r.averageTargetCost, junction += r.averageJunctionDistance;
-    closures += r.closures, hits += r.closuresHit, ++n;
-    if (!a.plots.empty()) {
-      core::ChartOptions o;
-      o.title = id + ": inner lip opening, recorded and synthesized (leave-one-out)";
-      o.xLabel = "frame";
-      o.yLabel = "opening (mm)";
-      core::ChartSeries rec, syn;
-      rec.name = "recorded";
-      syn.name = "synthesized";
-      syn.color = core::paletteColor(1);
-      rec.markers = syn.markers = false;
-      for (size_t t = 0; t < r.target.size(); ++t) {
-        rec.x.push_back(static_cast<double>(t)), rec.y.push_back(std::isfinite(r.recorded[t]) ? r.recorded[t] : 0);
-        syn.x.push_back(static_cast<double>(t)), syn.y.push_back(std::isfinite(r.synthesized[t]) ? r.synthesized[t] : 0);
-        if (t == 0 || r.target[t] != r.target[t - 1]) syn.pointLabels.push_back(std::string(core::phonemeName(r.target[t])));
-        else syn.pointLabels.push_back("");
-      }
-      core::writePng(std::filesystem::path(a.plots) / (id + ".png"), core::renderChart(o, {rec, syn}));
+    if (!r.missedClosures.empty()) {
+      std::printf("           closures missed at frame");
+      for (int f : r.missedClosures) std::printf(" %d", f);
+      std::printf("\n");
     }
+    if (!a.dumps.empty()) core::writeTextFile(std::filesystem::path(a.dumps) / (id + ".tsv"), r.pathTsv);
+    if (!a.plots.empty()) plotLeaveOneOut(r, std::filesystem::path(a.plots) / (id + ".png"));
+    r.pathTsv.clear();
+    all.push_back(std::move(r));
   }
-  if (n)
-    std::printf("mean over %d sentences: correlation %.3f, RMS %.2f mm, closures hit %d of %d (%.1f%%), segment %.1f frames, "
-                "target cost %.3f, junction distance %.2f\n",
-                n, corr / n, rms / n, hits, closures, closures ? 100.0 * hits / closures : 100.0, seg / n, tc / n, junction / n);
+  if (!all.empty()) std::printf("%s\n", summaryLine(core::summarize(all)).c_str());
   return 0;
+}
+
+/// "PARAM=A:B:STEP" -> parameter and values A, A + STEP, ... <= B.
+std::pair<core::SweepParameter, std::vector<double>> parseSweep(const std::string& text) {
+  const size_t eq = text.find('=');
+  if (eq == std::string::npos) throw core::DataError("--sweep takes PARAM=A:B:STEP, e.g. skip=0.01:0.2:0.01 (got \"" + text + "\")");
+  const core::SweepParameter p = core::sweepParameterFromName(text.substr(0, eq));
+  double lo = 0, hi = 0, step = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str() + eq + 1, "%lf:%lf:%lf%c", &lo, &hi, &step, &tail) != 3 || !(step > 0) || !(hi >= lo))
+    throw core::DataError("--sweep " + text + ": the range is A:B:STEP with A <= B and STEP > 0");
+  std::vector<double> values;
+  for (int i = 0; lo + i * step <= hi + step * 1e-6; ++i) values.push_back(lo + i * step);
+  if (values.size() > 200) throw core::DataError("--sweep " + text + ": more than 200 values; take a larger step");
+  return {p, values};
+}
+
+/// The thesis's figures: the evaluators against the parameter, one panel each.
+void plotSweep(core::SweepParameter p, const std::vector<core::SweepPoint>& points, const std::filesystem::path& file) {
+  struct Panel {
+    const char* title;
+    double (*value)(const core::EvaluationSummary&);
+  };
+  const Panel panels[] = {
+      {"average segment length (frames)", [](const core::EvaluationSummary& s) { return s.segmentLength; }},
+      {"average visual distance at junctions", [](const core::EvaluationSummary& s) { return s.junctionDistance; }},
+      {"average target cost", [](const core::EvaluationSummary& s) { return s.targetCost; }},
+      {"graph size (nodes per frame)", [](const core::EvaluationSummary& s) { return s.graphNodesPerFrame; }},
+      {"mouth-height correlation (leave-one-out)", [](const core::EvaluationSummary& s) { return s.correlation; }},
+      {"closure hit rate", [](const core::EvaluationSummary& s) { return s.closureHitRate(); }},
+  };
+  std::vector<cv::Mat> rows;
+  for (size_t i = 0; i < std::size(panels); i += 2) {
+    cv::Mat pair[2];
+    for (size_t k = 0; k < 2; ++k) {
+      core::ChartOptions o;
+      o.width = 600, o.height = 380;
+      o.title = panels[i + k].title;
+      o.xLabel = std::string(core::sweepParameterName(p));
+      core::ChartSeries s;
+      s.color = core::paletteColor(i + k);
+      for (const auto& pt : points) s.x.push_back(pt.value), s.y.push_back(panels[i + k].value(pt.summary));
+      pair[k] = core::renderChart(o, {s});
+    }
+    cv::Mat row;
+    cv::hconcat(pair[0], pair[1], row);
+    rows.push_back(row);
+  }
+  cv::Mat all;
+  cv::vconcat(rows, all);
+  core::writePng(file, all);
+}
+
+int runSweep(const EvaluateArgs& a, const core::SelectionDatabase& db) {
+  auto [parameter, values] = parseSweep(a.sweep);
+  const std::vector<std::string> ids = chooseSentences(db, a, 20);  // the thesis used 20 sentences
+  const std::string name(core::sweepParameterName(parameter));
+  std::printf("sweep of %s over %zu values, leave-one-out of %zu sentences each\n", name.c_str(), values.size(), ids.size());
+  ConsoleProgress progress;
+  const std::vector<core::SweepPoint> points = core::sweep(db, ids, parameter, values, a.options, progress);
+  std::string tsv = name + "\tsentences\tcorrelation\trms_mm\tclosure_hit_rate\trecorded_closure_hit_rate\tsegment_length\t"
+                           "junction_distance\ttarget_cost\tgraph_nodes_per_frame\n";
+  for (const auto& pt : points) {
+    const auto& s = pt.summary;
+    char line[400];
+    std::snprintf(line, sizeof line, "%g\t%d\t%.4f\t%.3f\t%.4f\t%.4f\t%.3f\t%.4f\t%.4f\t%.1f\n", pt.value, s.sentences, s.correlation,
+                  s.rmsMm, s.closureHitRate(), s.recordedClosureHitRate(), s.segmentLength, s.junctionDistance, s.targetCost,
+                  s.graphNodesPerFrame);
+    tsv += line;
+  }
+  std::printf("%s", tsv.c_str());
+  if (!a.plots.empty()) {
+    std::filesystem::create_directories(a.plots);
+    const std::filesystem::path base = std::filesystem::path(a.plots) / ("sweep-" + name);
+    core::writeTextFile(base.string() + ".tsv", tsv);
+    plotSweep(parameter, points, base.string() + ".png");
+    std::printf("table: %s.tsv\nplots: %s.png\n", base.string().c_str(), base.string().c_str());
+  }
+  return 0;
+}
+
+int runEvaluate(const EvaluateArgs& a) {
+  if (a.leaveOneOut == !a.sweep.empty()) throw core::DataError("say what to evaluate: --leave-one-out, or --sweep PARAM=A:B:STEP");
+  std::string why;
+  if (!a.options.isValid(&why)) throw core::DataError("evaluate: " + why);
+  core::ModelDatabase model = core::ModelDatabase::open(a.model);
+  const core::SelectionDatabase db = core::SelectionDatabase::fromModel(model);
+  return a.leaveOneOut ? runLeaveOneOut(a, db) : runSweep(a, db);
 }
 
 }  // namespace
 
 void addEvaluateCommand(CLI::App& app, CommandRun& run) {
   auto a = std::make_shared<EvaluateArgs>();
-  CLI::App* e = app.add_subcommand("evaluate", "Objective evaluation of unit selection (leave-one-out, §3.3.10)");
+  CLI::App* e = app.add_subcommand("evaluate", "Objective evaluation of unit selection (leave-one-out and parameter sweeps, §3.3.10)");
   e->add_option("--model", a->model, "talent model folder")->required();
   e->add_flag("--leave-one-out", a->leaveOneOut, "synthesize each sentence from its labels with the rest of the database");
+  e->add_option("--sweep", a->sweep,
+                "PARAM=A:B:STEP: leave-one-out at each value of skip, visual, concat, target, alpha, context, mincost, maxcost, "
+                "minlen, maxlen, dbsize, closure or closed");
   e->add_option("--sentence", a->sentences, "only this sentence (repeatable)");
-  e->add_option("--count", a->count, "this many sentences spread over the model (default: all)")->check(CLI::Range(1, 100000));
-  e->add_option("--plots", a->plots, "write each sentence's recorded and synthesized opening as PNG here");
-  e->add_option("--skip-weight", a->options.skipBase, "w1 of the skip cost (Eq. 3-6, default 0.05)");
-  e->add_option("--concat-weight", a->options.concatWeight, "WCC (Eq. 3-7, default 1)");
+  e->add_option("--count", a->count, "this many sentences spread over the model (default: all; 20 for a sweep)")->check(CLI::Range(1, 100000));
+  e->add_option("--plots", a->plots, "write the mouth-height plots (or the sweep's table and plots) as PNG here");
+  e->add_option("--dump", a->dumps, "write each sentence's best path (Fig. 3.7) as TSV here");
+  addSelectionOptions(e, a->options);
   e->callback([a, &run] { run = [a] { return runEvaluate(*a); }; });
 }
 

@@ -1,7 +1,7 @@
 # core/synthesis: from a target phoneme timeline to the choice of samples (thesis §3.3): unit
 # selection by a Viterbi search over the talent model.
 thead_core_library(synthesis
-  SOURCES src/UnitSelection.cpp src/Evaluation.cpp src/AnimationScript.cpp
+  SOURCES src/UnitSelection.cpp src/Evaluation.cpp src/AnimationScript.cpp src/PathTable.cpp
   PUBLIC_DEPS thead::base thead::phonetics thead::labels thead::database)
 # The search's two hot loops (target cost gather, visual distances) vectorize only when the
 # compiler may reorder float sums.

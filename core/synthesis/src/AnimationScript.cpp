@@ -14,15 +14,47 @@ bool TransitionOptions::isValid(std::string* why) const {
   };
   if (minLen < 0 || maxLen < minLen) return bad("transitions need 0 <= minlen <= maxlen");
   if (!(framesPerDistance >= 0)) return bad("the blend length per distance must not be negative");
+  if (!(outputFps >= 0 && outputFps <= 240)) return bad("the output frame rate must be in (0, 240] (0: the recorded rate)");
   return true;
 }
+
+namespace {
+
+/// The script at the output rate: each output frame's time falls between two selection frames;
+/// it takes the nearer one's script frame where a junction blend is under way, and otherwise
+/// blends the two chosen samples by its position between them.
+std::vector<ScriptFrame> resample(const SelectionDatabase& db, const SelectionResult& sel, const std::vector<ScriptFrame>& script,
+                                  double outputFps) {
+  const int n = static_cast<int>(script.size());
+  if (n == 0 || outputFps <= 0 || !(db.fps > 0) || std::abs(outputFps - db.fps) < 1e-6) return script;
+  const int m = std::max(1, static_cast<int>(std::lround(n * outputFps / db.fps)));
+  std::vector<ScriptFrame> out(m);
+  for (int tau = 0; tau < m; ++tau) {
+    const double x = tau * db.fps / outputFps;
+    const int k = std::min(n - 1, static_cast<int>(std::floor(x + 1e-9)));
+    const double frac = x - k;
+    if (frac < 1e-6 || k + 1 >= n || script[k].blend >= 0 || script[k + 1].blend >= 0) {
+      out[tau] = script[std::min(n - 1, static_cast<int>(std::lround(x)))];
+      continue;
+    }
+    const bool later = frac > 0.5;  // the main track is the nearer sample
+    ScriptFrame& f = out[tau];
+    f.step = later ? k + 1 : k;
+    f.main = sel.path[f.step].entry;
+    const int32_t other = sel.path[later ? k : k + 1].entry;
+    if (other != f.main) f.blend = other, f.factor = static_cast<float>(later ? 1 - frac : frac);
+  }
+  return out;
+}
+
+}  // namespace
 
 std::vector<ScriptFrame> makeAnimationScript(const SelectionDatabase& db, const SelectionResult& sel, const TransitionOptions& o) {
   std::string why;
   if (!o.isValid(&why)) throw DataError("animation script: " + why);
   const int n = static_cast<int>(sel.path.size());
   std::vector<ScriptFrame> script(n);
-  for (int t = 0; t < n; ++t) script[t].main = sel.path[t].entry;
+  for (int t = 0; t < n; ++t) script[t].main = sel.path[t].entry, script[t].step = t;
   // Segment starts.
   std::vector<int> starts{0};
   for (int t = 1; t < n; ++t)
@@ -52,7 +84,7 @@ std::vector<ScriptFrame> makeAnimationScript(const SelectionDatabase& db, const 
       }
     }
   }
-  return script;
+  return resample(db, sel, script, o.outputFps);
 }
 
 }  // namespace thead::core

@@ -4,24 +4,35 @@
 #include <cmath>
 
 #include "thead/base/Error.h"
+#include "thead/synthesis/PathTable.h"
 
 namespace thead::core {
+namespace {
 
-LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& sentence, const SelectionOptions& o, double closedMm) {
-  const int32_t seq = db.sequenceOf(sentence);
-  if (seq < 0) throw DataError("the model has no sentence \"" + sentence + "\" to leave out");
+bool bilabial(Phoneme p) { return p == Phoneme::M || p == Phoneme::B || p == Phoneme::P; }
+
+/// Whether any finite value of v within [a, b] is at most limit.
+bool closedWithin(const std::vector<double>& v, int a, int b, double limit) {
+  for (int k = std::max(0, a); k <= std::min(static_cast<int>(v.size()) - 1, b); ++k)
+    if (std::isfinite(v[k]) && v[k] <= limit) return true;
+  return false;
+}
+
+/// Leave-one-out of one sequence of db against the database `rest` (db without it, or smaller).
+LeaveOneOutResult evaluate(const SelectionDatabase& db, int32_t seq, const SelectionDatabase& rest, const SelectionOptions& o,
+                           bool withPath) {
   LeaveOneOutResult r;
-  r.sentence = sentence;
+  r.sentence = db.sequenceNames[seq];
   for (size_t e = 0; e < db.size(); ++e)
     if (db.sequence[e] == seq) {
       r.target.push_back(static_cast<Phoneme>(db.phoneme[e]));
       r.recorded.push_back(db.opening.empty() ? NAN : db.opening[e]);
     }
-  SelectionDatabase rest = db.without(seq);
   SelectionResult s = selectUnits(rest, r.target, o);
   r.graphNodes = s.graphNodes;
   r.averageSegmentLength = s.averageSegmentLength();
   r.averageTargetCost = s.averageTargetCost();
+  if (withPath) r.pathTsv = bestPathTsv(rest, s);
   int junctions = 0;
   for (size_t t = 0; t < s.path.size(); ++t) {
     r.synthesized.push_back(rest.opening.empty() ? NAN : rest.opening[s.path[t].entry]);
@@ -44,8 +55,7 @@ LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& se
     r.correlation = vx > 0 && vy > 0 ? (sxy - sx * sy / n) / std::sqrt(vx * vy) : 0;
     r.rmsMm = std::sqrt(se / n);
   }
-  // Closures: every m, b, p segment of the target needs a closed chosen sample within +-1 frame.
-  auto bilabial = [](Phoneme p) { return p == Phoneme::M || p == Phoneme::B || p == Phoneme::P; };
+  // Closures: every m, b, p run of the target needs a closed chosen sample within +-1 frame.
   const int frames = static_cast<int>(r.target.size());
   for (int t = 0; t < frames;) {
     if (!bilabial(r.target[t])) {
@@ -54,14 +64,123 @@ LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& se
     }
     int end = t;
     while (end + 1 < frames && bilabial(r.target[end + 1])) ++end;
+    const bool hit = closedWithin(r.synthesized, t - 1, end + 1, o.closedMm);
     ++r.closures;
-    bool hit = false;
-    for (int k = std::max(0, t - 1); k <= std::min(frames - 1, end + 1); ++k)
-      if (std::isfinite(r.synthesized[k]) && r.synthesized[k] <= closedMm) hit = true;
     r.closuresHit += hit;
+    if (!hit) r.missedClosures.push_back(t);
+    if (closedWithin(r.recorded, t - 1, end + 1, o.closedMm)) {
+      ++r.recordedClosures;
+      r.recordedClosuresHit += hit;
+    }
     t = end + 1;
   }
   return r;
+}
+
+int32_t sequenceOrThrow(const SelectionDatabase& db, const std::string& sentence) {
+  const int32_t seq = db.sequenceOf(sentence);
+  if (seq < 0) throw DataError("the model has no sentence \"" + sentence + "\" to leave out");
+  return seq;
+}
+
+}  // namespace
+
+LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& sentence, const SelectionOptions& o, bool withPath) {
+  const int32_t seq = sequenceOrThrow(db, sentence);
+  return evaluate(db, seq, db.without(seq), o, withPath);
+}
+
+EvaluationSummary summarize(const std::vector<LeaveOneOutResult>& results) {
+  EvaluationSummary s;
+  int64_t frames = 0, nodes = 0;
+  for (const auto& r : results) {
+    ++s.sentences;
+    s.correlation += r.correlation, s.rmsMm += r.rmsMm, s.segmentLength += r.averageSegmentLength;
+    s.targetCost += r.averageTargetCost, s.junctionDistance += r.averageJunctionDistance;
+    s.closures += r.closures, s.closuresHit += r.closuresHit;
+    s.recordedClosures += r.recordedClosures, s.recordedClosuresHit += r.recordedClosuresHit;
+    frames += static_cast<int64_t>(r.target.size()), nodes += r.graphNodes;
+  }
+  if (s.sentences) {
+    const double n = s.sentences;
+    s.correlation /= n, s.rmsMm /= n, s.segmentLength /= n, s.targetCost /= n, s.junctionDistance /= n;
+  }
+  s.graphNodesPerFrame = frames ? static_cast<double>(nodes) / frames : 0;
+  return s;
+}
+
+namespace {
+struct ParameterName {
+  SweepParameter p;
+  std::string_view name;
+};
+constexpr ParameterName kParameters[] = {
+    {SweepParameter::Skip, "skip"},         {SweepParameter::Visual, "visual"},     {SweepParameter::Concat, "concat"},
+    {SweepParameter::Target, "target"},     {SweepParameter::Alpha, "alpha"},       {SweepParameter::Context, "context"},
+    {SweepParameter::MinCost, "mincost"},   {SweepParameter::MaxCost, "maxcost"},   {SweepParameter::MinLen, "minlen"},
+    {SweepParameter::MaxLen, "maxlen"},     {SweepParameter::DatabaseSize, "dbsize"}, {SweepParameter::ClosurePenalty, "closure"},
+    {SweepParameter::ClosedMm, "closed"}};
+}  // namespace
+
+SweepParameter sweepParameterFromName(std::string_view name) {
+  for (const auto& p : kParameters)
+    if (p.name == name) return p.p;
+  std::string all;
+  for (const auto& p : kParameters) all += (all.empty() ? "" : ", ") + std::string(p.name);
+  throw DataError("no sweep parameter \"" + std::string(name) + "\"; the parameters are " + all);
+}
+
+std::string_view sweepParameterName(SweepParameter p) {
+  for (const auto& x : kParameters)
+    if (x.p == p) return x.name;
+  return "?";
+}
+
+SelectionOptions withParameter(SelectionOptions o, SweepParameter p, double v) {
+  switch (p) {
+    case SweepParameter::Skip: o.skipBase = v; break;
+    case SweepParameter::Visual: o.visualWeight = v; break;
+    case SweepParameter::Concat: o.concatWeight = v; break;
+    case SweepParameter::Target: o.targetWeight = v; break;
+    case SweepParameter::Alpha: o.alpha = v; break;
+    case SweepParameter::Context: o.nl = o.nr = static_cast<int>(std::lround(v)); break;
+    case SweepParameter::MinCost: o.minCost = v; break;
+    case SweepParameter::MaxCost: o.maxCost = v; break;
+    case SweepParameter::MinLen: o.minLen = static_cast<int>(std::lround(v)); break;
+    case SweepParameter::MaxLen: o.maxLen = static_cast<int>(std::lround(v)); break;
+    case SweepParameter::ClosurePenalty: o.closurePenalty = v; break;
+    case SweepParameter::ClosedMm: o.closedMm = v; break;
+    case SweepParameter::DatabaseSize: break;
+  }
+  return o;
+}
+
+std::vector<SweepPoint> sweep(const SelectionDatabase& db, const std::vector<std::string>& sentences, SweepParameter parameter,
+                              const std::vector<double>& values, const SelectionOptions& options, ProgressSink& progress) {
+  std::vector<int32_t> seqs;
+  for (const auto& s : sentences) seqs.push_back(sequenceOrThrow(db, s));
+  std::vector<SweepPoint> out;
+  std::vector<SelectionDatabase> rests;
+  for (size_t vi = 0; vi < values.size(); ++vi) {
+    if (progress.cancelRequested()) break;
+    const double v = values[vi];
+    const SelectionOptions o = withParameter(options, parameter, v);
+    std::string why;
+    if (!o.isValid(&why)) throw DataError("sweep of " + std::string(sweepParameterName(parameter)) + " at " + std::to_string(v) + ": " + why);
+    if (parameter == SweepParameter::DatabaseSize && !(v >= 1)) throw DataError("sweep of dbsize: at least one sentence");
+    std::vector<LeaveOneOutResult> results;
+    for (size_t k = 0; k < seqs.size(); ++k) {
+      if (parameter == SweepParameter::DatabaseSize) {
+        results.push_back(evaluate(db, seqs[k], db.firstSequences(static_cast<int>(std::lround(v)), seqs[k]), o, false));
+        continue;
+      }
+      if (rests.size() <= k) rests.push_back(db.without(seqs[k]));  // the same at every value
+      results.push_back(evaluate(db, seqs[k], rests[k], o, false));
+    }
+    out.push_back({v, summarize(results)});
+    progress.report(static_cast<double>(vi + 1) / values.size(), std::string(sweepParameterName(parameter)) + " = " + std::to_string(v));
+  }
+  return out;
 }
 
 }  // namespace thead::core

@@ -1,6 +1,7 @@
 #include "thead/synthesis/UnitSelection.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -10,30 +11,200 @@
 #include "thead/database/ModelDatabase.h"
 #include "thead/phonetics/VisemeHierarchy.h"
 
-namespace thead::core {
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
-void SelectionDatabase::buildLookup(int level) {
-  const VisemeHierarchy& vh = VisemeHierarchy::builtin();
-  visemeLevel = std::clamp(level, 0, vh.levelCount() - 1);
-  candidatesByPhoneme.assign(kPhonemeCount, {});
-  for (int p = 0; p < kPhonemeCount; ++p) {
-    const int cls = vh.classOf(visemeLevel, static_cast<Phoneme>(p));
-    for (size_t e = 0; e < phoneme.size(); ++e)
-      if (vh.classOf(visemeLevel, static_cast<Phoneme>(phoneme[e])) == cls) candidatesByPhoneme[p].push_back(static_cast<int32_t>(e));
+// The two hot loops are compiled for AVX-512 and AVX2 besides the baseline, the best one chosen
+// at run time (GCC function multiversioning); the code is plain loops the compiler vectorizes.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define THEAD_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define THEAD_SIMD_CLONES
+#endif
+
+namespace thead::core {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr int kRow = 64;  // padded row of the weighted distance table (kPhonemeCount <= 64)
+static_assert(kPhonemeCount <= kRow);
+
+/// Target costs of Eq. 3-2 with the weights folded into the rows: out[k] = sum_i rows[i][ctx[i][k]],
+/// summed in position order (every path below gives the same floats). Blocks of candidates stay
+/// in the first-level cache while the positions are summed.
+constexpr size_t kBlock = 512;
+
+void targetCostsPlain(const uint8_t* __restrict ctx, size_t count, int span, const float* __restrict rows, float* __restrict out) {
+  for (size_t b = 0; b < count; b += kBlock) {
+    const size_t e = std::min(count, b + kBlock);
+    for (size_t k = b; k < e; ++k) out[k] = 0.f;
+    for (int i = 0; i < span; ++i) {
+      const uint8_t* __restrict c = ctx + static_cast<size_t>(i) * count;
+      const float* __restrict row = rows + static_cast<size_t>(i) * kRow;
+      for (size_t k = b; k < e; ++k) out[k] += row[c[k]];
+    }
   }
-  contexts = contextsFor(10, 10);
-  contextNl = contextNr = 10;
 }
 
-std::vector<uint8_t> SelectionDatabase::contextsFor(int nl, int nr) const {
-  const int m = static_cast<int>(size()), span = nl + nr + 1;
+#if defined(__GNUC__) && defined(__x86_64__)
+#define THEAD_HAVE_X86_KERNELS 1
+// GCC 12 warns of uninitialized values inside its own AVX-512 intrinsics at -O3 (a false positive).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+/// AVX-512: sixteen table lookups in two permutes (a 48-entry table in three registers).
+__attribute__((target("avx512f"))) void targetCostsAvx512(const uint8_t* __restrict ctx, size_t count, int span,
+                                                         const float* __restrict rows, float* __restrict out) {
+  static_assert(kPhonemeCount <= 48, "the AVX-512 lookup holds 48 phonemes");
+  const __m512i bit5 = _mm512_set1_epi32(32);
+  size_t b = 0;
+  for (; b + 64 <= count; b += 64) {
+    __m512 acc[4] = {_mm512_setzero_ps(), _mm512_setzero_ps(), _mm512_setzero_ps(), _mm512_setzero_ps()};
+    for (int i = 0; i < span; ++i) {
+      const float* row = rows + static_cast<size_t>(i) * kRow;
+      const __m512 t0 = _mm512_loadu_ps(row), t1 = _mm512_loadu_ps(row + 16), t2 = _mm512_loadu_ps(row + 32);
+      const uint8_t* c = ctx + static_cast<size_t>(i) * count + b;
+      for (int q = 0; q < 4; ++q) {
+        const __m512i idx = _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(c + 16 * q)));
+        const __m512 lo = _mm512_permutex2var_ps(t0, idx, t1);
+        const __m512 hi = _mm512_permutexvar_ps(idx, t2);
+        acc[q] = _mm512_add_ps(acc[q], _mm512_mask_blend_ps(_mm512_test_epi32_mask(idx, bit5), lo, hi));
+      }
+    }
+    for (int q = 0; q < 4; ++q) _mm512_storeu_ps(out + b + 16 * q, acc[q]);
+  }
+  // The last few: the plain loop over the tail.
+  for (size_t k = b; k < count; ++k) out[k] = 0.f;
+  for (int i = 0; i < span; ++i) {
+    const uint8_t* c = ctx + static_cast<size_t>(i) * count;
+    const float* row = rows + static_cast<size_t>(i) * kRow;
+    for (size_t k = b; k < count; ++k) out[k] += row[c[k]];
+  }
+}
+
+#pragma GCC diagnostic pop
+#endif
+
+using TargetCostKernel = void (*)(const uint8_t*, size_t, int, const float*, float*);
+
+/// The fastest kernel this processor runs (THEAD_SIMD=plain asks for the plain one). An AVX2
+/// gather version was slower than the plain loop on this machine's AMD EPYC and is not kept.
+TargetCostKernel targetCostKernel() {
+  static const TargetCostKernel kernel = [] {
+    const char* want = std::getenv("THEAD_SIMD");
+    const std::string w = want ? want : "";
+#ifdef THEAD_HAVE_X86_KERNELS
+    __builtin_cpu_init();
+    if ((w.empty() || w == "avx512") && __builtin_cpu_supports("avx512f")) return &targetCostsAvx512;
+#endif
+    return &targetCostsPlain;
+  }();
+  return kernel;
+}
+
+}  // namespace
+
+const char* unitSelectionKernel() {
+  const TargetCostKernel k = targetCostKernel();
+#ifdef THEAD_HAVE_X86_KERNELS
+  if (k == &targetCostsAvx512) return "avx512";
+#endif
+  (void)k;
+  return "plain";
+}
+
+namespace {
+
+/// The concatenation cost of Eq. 3-4/3-5 to another sequence from x to `count` feature vectors
+/// stored feature-major (cols[c * stride + i]), over k features: wv * f + jump.
+THEAD_SIMD_CLONES
+void joinCosts(const float* __restrict x, const float* __restrict cols, size_t count, size_t stride, int k, bool block, float norm,
+               float wv, float jump, float* __restrict out) {
+  for (size_t i = 0; i < count; ++i) out[i] = 0.f;
+  if (block) {
+    for (int c = 0; c < k; ++c) {
+      const float xc = x[c];
+      const float* __restrict y = cols + static_cast<size_t>(c) * stride;
+      for (size_t i = 0; i < count; ++i) out[i] += std::fabs(xc - y[i]);
+    }
+    for (size_t i = 0; i < count; ++i) out[i] = wv * (out[i] * norm) + jump;
+  } else {
+    for (int c = 0; c < k; ++c) {
+      const float xc = x[c];
+      const float* __restrict y = cols + static_cast<size_t>(c) * stride;
+      for (size_t i = 0; i < count; ++i) {
+        const float d = xc - y[i];
+        out[i] += d * d;
+      }
+    }
+    for (size_t i = 0; i < count; ++i) out[i] = wv * std::sqrt(out[i] * norm) + jump;
+  }
+}
+
+/// The first i minimizing acc[i] + w * cc[i] (count if none is finite); its value in best.
+THEAD_SIMD_CLONES
+size_t argminPlus(const float* __restrict acc, const float* __restrict cc, float w, size_t count, float* __restrict scratch, float& best) {
+  float m = kInf;
+  for (size_t i = 0; i < count; ++i) {
+    scratch[i] = acc[i] + w * cc[i];
+    m = std::min(m, scratch[i]);
+  }
+  best = m;
+  if (!(m < kInf)) return count;
+  size_t i = 0;
+  while (scratch[i] != m) ++i;
+  return i;
+}
+
+/// The lists of the lookup table for a viseme level and context extents.
+std::vector<SelectionDatabase::CandidateList> makeLists(const SelectionDatabase& db, int level, int nl, int nr,
+                                                        std::array<int16_t, kPhonemeCount>& listOf) {
+  const VisemeHierarchy& vh = VisemeHierarchy::builtin();
+  const int m = static_cast<int>(db.size()), span = nl + nr + 1;
+  std::map<int, int> listOfClass;
+  std::vector<SelectionDatabase::CandidateList> lists;
+  std::vector<int> classOf(kPhonemeCount);
+  for (int p = 0; p < kPhonemeCount; ++p) classOf[p] = vh.classOf(level, static_cast<Phoneme>(p));
+  std::vector<int> present(kPhonemeCount, 0);
+  for (uint8_t p : db.phoneme) present[p] = 1;
+  std::map<int, bool> classPresent;
+  for (int p = 0; p < kPhonemeCount; ++p) classPresent[classOf[p]] = classPresent[classOf[p]] || present[p];
+  for (int p = 0; p < kPhonemeCount; ++p) {
+    if (!classPresent[classOf[p]]) continue;
+    auto [it, added] = listOfClass.emplace(classOf[p], static_cast<int>(lists.size()));
+    if (added) lists.emplace_back();
+    listOf[p] = static_cast<int16_t>(it->second);
+  }
+  // Nothing of a class in the database: every entry is a candidate.
+  const int everyone = static_cast<int>(lists.size());
+  lists.emplace_back();
+  for (int p = 0; p < kPhonemeCount; ++p)
+    if (!classPresent[classOf[p]]) listOf[p] = static_cast<int16_t>(everyone);
+  for (int e = 0; e < m; ++e) {
+    lists[listOf[db.phoneme[e]]].entries.push_back(e);
+    lists[everyone].entries.push_back(e);
+  }
   std::vector<int32_t> first(m), last(m);
-  for (int e = 0; e < m; ++e) first[e] = (e > 0 && sequence[e - 1] == sequence[e]) ? first[e - 1] : e;
-  for (int e = m - 1; e >= 0; --e) last[e] = (e + 1 < m && sequence[e + 1] == sequence[e]) ? last[e + 1] : e;
-  std::vector<uint8_t> out(static_cast<size_t>(m) * span);
-  for (int e = 0; e < m; ++e)
-    for (int i = 0; i < span; ++i) out[static_cast<size_t>(e) * span + i] = phoneme[std::clamp(e + i - nl, first[e], last[e])];
-  return out;
+  for (int e = 0; e < m; ++e) first[e] = (e > 0 && db.sequence[e - 1] == db.sequence[e]) ? first[e - 1] : e;
+  for (int e = m - 1; e >= 0; --e) last[e] = (e + 1 < m && db.sequence[e + 1] == db.sequence[e]) ? last[e + 1] : e;
+  for (auto& l : lists) {
+    const size_t c = l.entries.size();
+    l.contexts.resize(c * span);
+    for (int i = 0; i < span; ++i)
+      for (size_t k = 0; k < c; ++k) {
+        const int e = l.entries[k];
+        l.contexts[i * c + k] = db.phoneme[std::clamp(e + i - nl, first[e], last[e])];
+      }
+  }
+  return lists;
+}
+
+}  // namespace
+
+void SelectionDatabase::buildLookup(int level, int nl, int nr) {
+  visemeLevel = std::clamp(level, 0, VisemeHierarchy::builtin().levelCount() - 1);
+  contextNl = nl, contextNr = nr;
+  lists = makeLists(*this, visemeLevel, nl, nr, listOf);
 }
 
 float SelectionDatabase::visualDistance(int32_t a, int32_t b) const {
@@ -51,11 +222,32 @@ SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) {
   std::map<int64_t, std::pair<int32_t, int32_t>> where;  // frame id -> (sequence, frame)
   std::map<int64_t, float> openingOf;
   std::map<std::string, int32_t> sequences;
-  for (const auto& f : model.frames()) {
+  // Each sentence's frame rate from its frames' times (first and last frame).
+  std::map<std::string, std::pair<const ModelFrame*, const ModelFrame*>> span;
+  const std::vector<ModelFrame> frames = model.frames();
+  for (const auto& f : frames) {
     auto [it, added] = sequences.emplace(f.sentence, static_cast<int32_t>(sequences.size()));
     if (added) db.sequenceNames.push_back(f.sentence);
     where[f.id] = {it->second, static_cast<int32_t>(f.frame)};
     openingOf[f.id] = static_cast<float>(f.openingMm);
+    auto& [lo, hi] = span.try_emplace(f.sentence, &f, &f).first->second;
+    if (f.frame < lo->frame) lo = &f;
+    if (f.frame > hi->frame) hi = &f;
+  }
+  std::vector<std::pair<double, std::string>> rates;
+  for (const auto& [id, fl] : span)
+    if (fl.second->time > fl.first->time + 1e-6)
+      rates.emplace_back((fl.second->frame - fl.first->frame) / (fl.second->time - fl.first->time), id);
+  if (!rates.empty()) {
+    auto [lo, hi] = std::minmax_element(rates.begin(), rates.end());
+    if (hi->first > lo->first * 1.01)
+      throw DataError(model.dir().string() + ": sentences recorded at different frame rates (" + lo->second + " at " +
+                      std::to_string(lo->first) + " fps, " + hi->second + " at " + std::to_string(hi->first) +
+                      " fps); unit selection needs one rate: build the model from one session");
+    std::vector<double> r;
+    for (const auto& x : rates) r.push_back(x.first);
+    std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+    db.fps = std::round(r[r.size() / 2] * 1000) / 1000;  // 25, 29.97, 30 ...
   }
   db.featureCount = static_cast<int>(w.size());
   for (size_t i = 0; i < lf.rows.size(); ++i) {
@@ -73,23 +265,47 @@ SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) {
   return db;
 }
 
-SelectionDatabase SelectionDatabase::without(int32_t seq) const {
+namespace {
+
+/// A copy of db's per-database fields with only the sequences `keep` says yes to.
+template <typename Keep>
+SelectionDatabase filtered(const SelectionDatabase& db, Keep keep) {
   SelectionDatabase out;
-  out.featureCount = featureCount;
-  out.distances = distances;
-  out.sequenceNames = sequenceNames;
-  for (size_t e = 0; e < size(); ++e) {
-    if (sequence[e] == seq) continue;
-    out.frameId.push_back(frameId[e]);
-    out.sequence.push_back(sequence[e]);
-    out.frame.push_back(frame[e]);
-    out.phoneme.push_back(phoneme[e]);
-    if (!opening.empty()) out.opening.push_back(opening[e]);
-    out.features.insert(out.features.end(), features.begin() + static_cast<std::ptrdiff_t>(e * featureCount),
-                        features.begin() + static_cast<std::ptrdiff_t>((e + 1) * featureCount));
+  out.featureCount = db.featureCount;
+  out.distances = db.distances;
+  out.sequenceNames = db.sequenceNames;
+  out.fps = db.fps;
+  const size_t k = static_cast<size_t>(db.featureCount);
+  for (size_t e = 0; e < db.size(); ++e) {
+    if (!keep(db.sequence[e])) continue;
+    out.frameId.push_back(db.frameId[e]);
+    out.sequence.push_back(db.sequence[e]);
+    out.frame.push_back(db.frame[e]);
+    out.phoneme.push_back(db.phoneme[e]);
+    if (!db.opening.empty()) out.opening.push_back(db.opening[e]);
+    out.features.insert(out.features.end(), db.features.begin() + static_cast<std::ptrdiff_t>(e * k),
+                        db.features.begin() + static_cast<std::ptrdiff_t>((e + 1) * k));
   }
-  out.buildLookup(visemeLevel);
+  out.buildLookup(db.visemeLevel, db.contextNl, db.contextNr);
   return out;
+}
+
+}  // namespace
+
+SelectionDatabase SelectionDatabase::without(int32_t seq) const {
+  return filtered(*this, [seq](int32_t s) { return s != seq; });
+}
+
+SelectionDatabase SelectionDatabase::firstSequences(int count, int32_t except) const {
+  // Sequence numbers in order of first appearance; keep the first `count` that are not `except`.
+  std::vector<char> kept(sequenceNames.size() + 1, 0);
+  int n = 0;
+  for (size_t e = 0; e < size() && n < count; ++e) {
+    const int32_t s = sequence[e];
+    if (s == except || kept[s]) continue;
+    kept[s] = 1, ++n;
+  }
+  return filtered(*this, [&](int32_t s) { return kept[s] != 0; });
 }
 
 int32_t SelectionDatabase::sequenceOf(const std::string& sentence) const {
@@ -103,14 +319,15 @@ bool SelectionOptions::isValid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (!(fps > 0 && fps <= 240)) return bad("the frame rate must be in (0, 240]");
   if (nl < 0 || nr < 0 || nl > 100 || nr > 100) return bad("the context extents nl, nr must be 0..100 frames");
   if (!(alpha >= 0)) return bad("alpha must not be negative");
   if (minLen < 1 || maxLen < minLen) return bad("the beam needs 1 <= minlen <= maxlen");
   if (!(minCost >= 0 && maxCost > minCost)) return bad("the beam needs 0 <= mincost < maxcost");
   if (skipFrames < 1) return bad("the skip cost needs p >= 1");
   if (!(skipBase > 0 && skipGrowth > 1)) return bad("the skip costs must start positive and grow (base > 0, growth > 1)");
-  if (!(targetWeight >= 0 && concatWeight >= 0)) return bad("the cost weights must not be negative");
+  if (!(targetWeight >= 0 && concatWeight >= 0 && visualWeight >= 0)) return bad("the cost weights must not be negative");
+  if (!(closurePenalty >= 0) || !(closedMm >= 0) || closedCandidates < 0)
+    return bad("the closure constraint needs a penalty, a closed opening (mm) and a candidate count that are not negative");
   return true;
 }
 
@@ -141,6 +358,7 @@ double SelectionResult::averageTargetCost() const {
 std::vector<Phoneme> targetPhonemes(const LabelTimeline& timeline, double fps) {
   const Tier* phones = timeline.phones();
   if (!phones) throw DataError("the target has no phoneme tier");
+  if (!(fps > 0)) throw DataError("the target frame rate must be positive");
   const double end = timeline.extent.end.count();
   const int n = std::max(1, static_cast<int>(std::ceil(end * fps)));
   std::vector<Phoneme> out(n, Phoneme::Sil);
@@ -154,11 +372,106 @@ std::vector<Phoneme> targetPhonemes(const LabelTimeline& timeline, double fps) {
   return out;
 }
 
+namespace {
+
+bool bilabial(Phoneme p) { return p == Phoneme::M || p == Phoneme::B || p == Phoneme::P; }
+
+/// Positions k with v[k] <= threshold, written to out (room for count); returns how many.
+size_t atMostPlain(const float* __restrict v, size_t count, float threshold, uint32_t* __restrict out) {
+  size_t n = 0;
+  for (size_t k = 0; k < count; ++k) {
+    out[n] = static_cast<uint32_t>(k);
+    n += v[k] <= threshold;
+  }
+  return n;
+}
+
+#ifdef THEAD_HAVE_X86_KERNELS
+__attribute__((target("avx512f"))) size_t atMostAvx512(const float* __restrict v, size_t count, float threshold, uint32_t* __restrict out) {
+  const __m512 t = _mm512_set1_ps(threshold);
+  const __m512i step = _mm512_set1_epi32(16);
+  __m512i idx = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  size_t n = 0, k = 0;
+  for (; k + 16 <= count; k += 16, idx = _mm512_add_epi32(idx, step)) {
+    const __mmask16 m = _mm512_cmp_ps_mask(_mm512_loadu_ps(v + k), t, _CMP_LE_OQ);
+    _mm512_mask_compressstoreu_epi32(out + n, m, idx);
+    n += static_cast<size_t>(__builtin_popcount(m));
+  }
+  return n + atMostPlain(v + k, count - k, threshold, out + n);
+}
+#endif
+
+/// The beam of Eq. 3-3 (Fig. 3.4) over a candidate list's costs: the best (cost, entry) pairs,
+/// the longest list whose worst cost allows its length. Only the costs under a threshold drawn
+/// from a sample of them are sorted (exact: the threshold is dropped when too few pass).
+struct Beam {
+  struct Node {
+    int32_t entry;
+    float tc;
+  };
+  std::vector<Node> pool;
+  std::vector<float> sample;
+  std::vector<uint32_t> passing;
+
+  void choose(const std::vector<int32_t>& entries, const float* tc, const SelectionOptions& o, std::vector<Node>& out) {
+    const size_t count = entries.size();
+    const size_t keep = std::min<size_t>(count, static_cast<size_t>(o.maxLen));
+    float threshold = kInf;
+    if (count > 4 * keep + 256) {
+      const size_t stride = count / 256;
+      sample.clear();
+      for (size_t k = 0; k < count; k += stride) sample.push_back(tc[k]);
+      // Three times the share of the sample that the beam needs, and a few more.
+      const size_t q = std::min(sample.size() - 1, (3 * keep * sample.size()) / count + 4);
+      std::nth_element(sample.begin(), sample.begin() + static_cast<std::ptrdiff_t>(q), sample.end());
+      threshold = sample[q];
+    }
+    passing.resize(count);
+    size_t n = 0;
+    for (;;) {
+#ifdef THEAD_HAVE_X86_KERNELS
+      static const bool avx512 = (__builtin_cpu_init(), __builtin_cpu_supports("avx512f"));
+      n = avx512 ? atMostAvx512(tc, count, threshold, passing.data()) : atMostPlain(tc, count, threshold, passing.data());
+#else
+      n = atMostPlain(tc, count, threshold, passing.data());
+#endif
+      if (n >= keep || threshold == kInf) break;
+      threshold = kInf;
+    }
+    pool.resize(n);
+    for (size_t i = 0; i < n; ++i) pool[i] = {entries[passing[i]], tc[passing[i]]};
+    auto better = [](const Node& a, const Node& b) { return a.tc < b.tc || (a.tc == b.tc && a.entry < b.entry); };
+    if (keep < n) std::nth_element(pool.begin(), pool.begin() + static_cast<std::ptrdiff_t>(keep), pool.end(), better);
+    std::sort(pool.begin(), pool.begin() + static_cast<std::ptrdiff_t>(keep), better);
+    auto allowed = [&](double worst) {
+      if (worst <= o.minCost) return static_cast<double>(o.minLen);
+      if (worst <= o.maxCost) return (o.maxLen - o.minLen) * (worst - o.minCost) / (o.maxCost - o.minCost) + o.minLen;
+      return static_cast<double>(o.maxLen);
+    };
+    int len = static_cast<int>(keep);
+    while (len > std::min<int>(o.minLen, static_cast<int>(keep)) && len > allowed(pool[len - 1].tc)) --len;
+    out.insert(out.end(), pool.begin(), pool.begin() + len);
+  }
+};
+
+/// Buffers of the search, kept from call to call on each thread so that a search allocates
+/// nothing once it has run on a sentence as long.
+struct Workspace {
+  Beam beam;
+  std::vector<Beam::Node> nodes, closed;  // the graph's candidates, state after state
+  std::vector<size_t> offset;
+  std::vector<float> rows, tc, accS, accP, ccS, ccP, cols, dist, cost, raw;
+  std::vector<int32_t> backS, backP, prevSeq, prevFrame;
+  std::vector<int> window;
+};
+
+}  // namespace
+
 SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phoneme>& target, const SelectionOptions& o) {
   std::string why;
   if (!o.isValid(&why)) throw DataError("unit selection: " + why);
   if (db.size() == 0) throw DataError("unit selection: the database has no samples");
-  if (db.candidatesByPhoneme.size() != static_cast<size_t>(kPhonemeCount)) throw DataError("unit selection: the lookup table is missing");
+  if (db.lists.empty()) throw DataError("unit selection: the lookup table is missing (buildLookup)");
   SelectionResult result;
   const int n = static_cast<int>(target.size());
   if (n == 0) return result;
@@ -167,140 +480,214 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
   double wsum = 0;
   for (int i = -o.nl; i <= o.nr; ++i) wsum += (w[i + o.nl] = static_cast<float>(std::exp(-o.alpha * std::abs(i))));
   for (float& x : w) x = static_cast<float>(x / wsum);
-  // Each entry's context phonemes, laid out once (in the database for the default extents).
-  const int m = static_cast<int>(db.size());
-  std::vector<uint8_t> own;
-  if (db.contextNl != o.nl || db.contextNr != o.nr || db.contexts.size() != static_cast<size_t>(m) * span) own = db.contextsFor(o.nl, o.nr);
-  const std::vector<uint8_t>& context = own.empty() ? db.contexts : own;
+  // The lists laid out for these extents (the database's own for the default ones).
+  std::array<int16_t, kPhonemeCount> ownListOf{};
+  std::vector<SelectionDatabase::CandidateList> ownLists;
+  if (db.contextNl != o.nl || db.contextNr != o.nr) ownLists = makeLists(db, db.visemeLevel, o.nl, o.nr, ownListOf);
+  const auto& lists = ownLists.empty() ? db.lists : ownLists;
+  const auto& listOf = ownLists.empty() ? db.listOf : ownListOf;
 
-  struct Node {
-    int32_t entry;
-    float tc;
-  };
-  std::vector<std::vector<Node>> states(n);
-  std::vector<const float*> rows(span);
-  std::vector<float> wrows(static_cast<size_t>(span) * kPhonemeCount);
-  std::vector<Node> all;
-  for (int t = 0; t < n; ++t) {
-    // The rows of M for the target's context (Eq. 3-2): TC = sum_i w_i M(T(t+i), U(u+i)).
-    for (int i = 0; i < span; ++i) {
-      const int tt = std::clamp(t + i - o.nl, 0, n - 1);
-      const Phoneme p = (t + i - o.nl < 0 || t + i - o.nl >= n) ? Phoneme::Sil : target[tt];
-      rows[i] = db.distances.d[index(p)].data();
+  // Closure windows: each run of m, b, p with one frame either side (overlapping ones merged).
+  const bool closures = o.closurePenalty > 0 &&
+                        std::any_of(db.opening.begin(), db.opening.end(), [](float x) { return std::isfinite(x); });
+  thread_local Workspace ws;
+  std::vector<int>& window = ws.window;
+  window.assign(n, -1);
+  if (closures) {
+    int id = -1, lastEnd = -10;
+    for (int t = 0; t < n;) {
+      if (!bilabial(target[t])) {
+        ++t;
+        continue;
+      }
+      int e = t;
+      while (e + 1 < n && bilabial(target[e + 1])) ++e;
+      const int a = std::max(0, t - 1), b = std::min(n - 1, e + 1);
+      if (a > lastEnd) ++id;
+      for (int k = a; k <= b; ++k) window[k] = id;
+      lastEnd = b;
+      t = e + 1;
     }
-    const auto& cands = db.candidatesByPhoneme[index(target[t])];
-    const std::vector<int32_t>* list = &cands;
-    std::vector<int32_t> everyone;
-    if (cands.empty()) {  // nothing of this viseme in the database: everything is a candidate
-      everyone.resize(m);
-      std::iota(everyone.begin(), everyone.end(), 0);
-      list = &everyone;
-    }
-    all.clear();
-    all.reserve(list->size());
-    // The weights folded into the rows: TC = sum_i wrow_i[U(u+i)].
-    for (int i = 0; i < span; ++i)
-      for (int p = 0; p < kPhonemeCount; ++p) wrows[static_cast<size_t>(i) * kPhonemeCount + p] = w[i] * rows[i][p];
-    for (int32_t u : *list) {
-      const uint8_t* c = context.data() + static_cast<size_t>(u) * span;
-      float tc = 0;
-      for (int i = 0; i < span; ++i) tc += wrows[static_cast<size_t>(i) * kPhonemeCount + c[i]];
-      all.push_back({u, tc});
-    }
-    // The beam of Eq. 3-3 (Fig. 3.4): the longest list whose worst cost allows its length; only
-    // the best maxlen need sorting.
-    auto better = [](const Node& a, const Node& b) { return a.tc < b.tc || (a.tc == b.tc && a.entry < b.entry); };
-    const size_t keep = std::min<size_t>(all.size(), static_cast<size_t>(o.maxLen));
-    std::partial_sort(all.begin(), all.begin() + keep, all.end(), better);
-    auto allowed = [&](double worst) {
-      if (worst <= o.minCost) return static_cast<double>(o.minLen);
-      if (worst <= o.maxCost) return (o.maxLen - o.minLen) * (worst - o.minCost) / (o.maxCost - o.minCost) + o.minLen;
-      return static_cast<double>(o.maxLen);
-    };
-    int len = std::min<int>(static_cast<int>(all.size()), o.maxLen);
-    while (len > std::min<int>(o.minLen, static_cast<int>(all.size())) && len > allowed(all[len - 1].tc)) --len;
-    states[t].assign(all.begin(), all.begin() + len);
-    result.graphNodes += len;
+    result.closureWindows = id + 1;
   }
+  auto isClosed = [&](int32_t e) { return closures && db.opening[e] <= o.closedMm; };
 
-  // Viterbi (Eq. 3-7): acc(t, j) = WTC TC(j) + min_i [acc(t-1, i) + WCC CC(j, i)]. The states'
-  // feature vectors are gathered into padded rows so the distance loops vectorize; the buffers
-  // are reused from state to state.
+  // The graph: per frame the beam of candidates with their target costs (Eq. 3-2, 3-3).
+  using Node = Beam::Node;
+  std::vector<Node>& nodes = ws.nodes;
+  std::vector<size_t>& offset = ws.offset;
+  nodes.clear();
+  offset.assign(n + 1, 0);
+  std::vector<float>& rows = ws.rows;
+  rows.assign(static_cast<size_t>(span) * kRow, 0.f);
+  std::vector<float>& tc = ws.tc;
+  std::vector<std::vector<int>> closedOfList(closures ? lists.size() : 0);
+  std::vector<char> closedListed(lists.size(), 0);
+  const TargetCostKernel targetCost = targetCostKernel();
+  for (int t = 0; t < n; ++t) {
+    // The rows of M for the target's context, weighted: TC = sum_i rows_i[U(u+i)].
+    for (int i = 0; i < span; ++i) {
+      const int tt = t + i - o.nl;
+      const Phoneme p = (tt < 0 || tt >= n) ? Phoneme::Sil : target[tt];
+      const auto& d = db.distances.d[index(p)];
+      for (int q = 0; q < kPhonemeCount; ++q) rows[static_cast<size_t>(i) * kRow + q] = w[i] * d[q];
+    }
+    const int li = listOf[index(target[t])];
+    const auto& list = lists[li];
+    tc.resize(list.entries.size());
+    targetCost(list.contexts.data(), list.entries.size(), span, rows.data(), tc.data());
+    ws.beam.choose(list.entries, tc.data(), o, nodes);
+    // At an m, b, p the best closed samples join the beam.
+    if (closures && bilabial(target[t]) && o.closedCandidates > 0) {
+      if (!closedListed[li]) {
+        for (size_t k = 0; k < list.entries.size(); ++k)
+          if (isClosed(list.entries[k])) closedOfList[li].push_back(static_cast<int>(k));
+        closedListed[li] = 1;
+      }
+      std::vector<Node>& closed = ws.closed;
+      closed.clear();
+      for (int k : closedOfList[li]) closed.push_back({list.entries[k], tc[k]});
+      const size_t c = std::min<size_t>(closed.size(), static_cast<size_t>(o.closedCandidates));
+      std::partial_sort(closed.begin(), closed.begin() + static_cast<std::ptrdiff_t>(c), closed.end(),
+                        [](const Node& a, const Node& b) { return a.tc < b.tc || (a.tc == b.tc && a.entry < b.entry); });
+      for (size_t k = 0; k < c; ++k)
+        if (std::none_of(nodes.begin() + static_cast<std::ptrdiff_t>(offset[t]), nodes.end(), [&](const Node& x) { return x.entry == closed[k].entry; }))
+          nodes.push_back(closed[k]);
+    }
+    offset[t + 1] = nodes.size();
+  }
+  result.graphNodes = static_cast<int64_t>(nodes.size());
+  auto state = [&](int t) { return nodes.data() + offset[t]; };
+  auto stateSize = [&](int t) { return offset[t + 1] - offset[t]; };
+
+  // Viterbi (Eq. 3-7): acc(t, j) = WTC TC(j) + min_i [acc(t-1, i) + WCC CC(j, i)], in two layers
+  // inside closure windows: "closed seen" (S) and "still open" (P); a window left open costs the
+  // penalty. Back pointers keep (previous node << 1 | its layer).
   const int k = db.featureCount;
-  const int kp = (k + 7) / 8 * 8;
   const float norm = k ? 1.f / static_cast<float>(k) : 0.f;
   std::vector<float> skipTable(o.skipFrames + 1);
   for (int d = 0; d <= o.skipFrames; ++d) skipTable[d] = static_cast<float>(o.skipCost(d, d < o.skipFrames));
-  std::vector<std::vector<double>> acc(n);
-  std::vector<std::vector<int32_t>> back(n);
-  std::vector<std::vector<float>> ccOf(n);
-  acc[0].resize(states[0].size());
-  back[0].assign(states[0].size(), -1);
-  ccOf[0].assign(states[0].size(), 0.f);
-  for (size_t j = 0; j < states[0].size(); ++j) acc[0][j] = o.targetWeight * states[0][j].tc;
-  std::vector<float> prevF, curF, dist;
-  auto gather = [&](const std::vector<Node>& nodes, std::vector<float>& out) {
-    out.assign(nodes.size() * kp, 0.f);
-    for (size_t i = 0; i < nodes.size(); ++i)
-      std::copy_n(db.features.data() + static_cast<size_t>(nodes[i].entry) * k, k, out.data() + i * kp);
-  };
-  gather(states[0], curF);
+  const size_t total = nodes.size();
+  std::vector<float>&accS = ws.accS, &accP = ws.accP, &ccS = ws.ccS, &ccP = ws.ccP;
+  std::vector<int32_t>&backS = ws.backS, &backP = ws.backP;
+  accS.assign(total, kInf), accP.assign(total, kInf), ccS.assign(total, 0.f), ccP.assign(total, 0.f);
+  backS.assign(total, -1), backP.assign(total, -1);
+  const float penalty = static_cast<float>(o.closurePenalty);
+  for (size_t j = 0; j < stateSize(0); ++j) {
+    const float c = static_cast<float>(o.targetWeight) * state(0)[j].tc;
+    if (window[0] >= 0 && !isClosed(state(0)[j].entry)) accP[j] = c;
+    else accS[j] = c;
+  }
+  std::vector<float>&cols = ws.cols, &dist = ws.dist, &cost = ws.cost, &raw = ws.raw;
+  std::vector<int32_t>&prevSeq = ws.prevSeq, &prevFrame = ws.prevFrame;
+  const float wcc = static_cast<float>(o.concatWeight), wv = static_cast<float>(o.visualWeight), wtc = static_cast<float>(o.targetWeight);
   for (int t = 1; t < n; ++t) {
-    const auto& cur = states[t];
-    const auto& prev = states[t - 1];
-    prevF.swap(curF);
-    gather(cur, curF);
-    acc[t].resize(cur.size());
-    back[t].resize(cur.size());
-    ccOf[t].resize(cur.size());
-    dist.resize(prev.size());
-    for (size_t j = 0; j < cur.size(); ++j) {
-      const float* x = curF.data() + j * kp;
-      // Visual distances from this candidate to every one of the previous state (Eq. 3-4/3-5).
-      for (size_t i = 0; i < prev.size(); ++i) {
-        const float* y = prevF.data() + i * kp;
-        float sum = 0;
-        if (o.distance == VisualDistance::Euclidean)
-          for (int c = 0; c < kp; ++c) sum += (x[c] - y[c]) * (x[c] - y[c]);
-        else
-          for (int c = 0; c < kp; ++c) sum += std::abs(x[c] - y[c]);
-        dist[i] = sum * norm;
-      }
-      if (o.distance == VisualDistance::Euclidean)
-        for (size_t i = 0; i < prev.size(); ++i) dist[i] = std::sqrt(dist[i]);
-      double best = std::numeric_limits<double>::infinity();
-      int32_t arg = 0;
-      float bestCc = 0;
+    const Node* cur = state(t);
+    const Node* prev = state(t - 1);
+    const size_t nc = stateSize(t), np = stateSize(t - 1), stride = (np + 15) / 16 * 16;
+    // The previous state's features, feature-major, and where its samples were recorded.
+    cols.assign(static_cast<size_t>(k) * stride, 0.f);
+    prevSeq.resize(np), prevFrame.resize(np);
+    for (size_t i = 0; i < np; ++i) {
+      const float* f = db.features.data() + static_cast<size_t>(prev[i].entry) * k;
+      for (int c = 0; c < k; ++c) cols[static_cast<size_t>(c) * stride + i] = f[c];
+      prevSeq[i] = db.sequence[prev[i].entry], prevFrame[i] = db.frame[prev[i].entry];
+    }
+    dist.resize(np), cost.resize(np), raw.resize(np);
+    const size_t p0 = offset[t - 1], c0 = offset[t];
+    const bool prevPending = std::any_of(accP.begin() + static_cast<std::ptrdiff_t>(p0), accP.begin() + static_cast<std::ptrdiff_t>(offset[t]),
+                                         [](float x) { return x < kInf; });
+    const bool enter = window[t] >= 0 && window[t] != window[t - 1];
+    const bool leave = window[t - 1] >= 0 && window[t] != window[t - 1];
+    for (size_t j = 0; j < nc; ++j) {
       const int32_t u = cur[j].entry;
-      for (size_t i = 0; i < prev.size(); ++i) {
-        const int32_t v = prev[i].entry;
-        const bool same = db.sequence[u] == db.sequence[v];
+      // Visual distances from this candidate to every one of the previous state (Eq. 3-4/3-5),
+      // as costs to another sequence; then the few of the same sequence get their skip cost.
+      joinCosts(db.features.data() + static_cast<size_t>(u) * k, cols.data(), np, stride, k, o.distance == VisualDistance::Block, norm, wv,
+                skipTable[o.skipFrames], raw.data());
+      const int32_t su = db.sequence[u], fu = db.frame[u];
+      for (size_t i = 0; i < np; ++i) {
+        if (prevSeq[i] != su) continue;
+        const int d = std::abs(fu - prevFrame[i]);
         // A recorded successor joins for free: the frames were recorded one after the other, so
         // they are smooth whatever the features say (the reason of the skip cost, §3.3.3).
-        const int d = std::abs(db.frame[u] - db.frame[v]);
-        const float cc = same && db.frame[u] == db.frame[v] + 1 ? 0.f : dist[i] + (same && d < o.skipFrames ? skipTable[d] : skipTable[o.skipFrames]);
-        const double c = acc[t - 1][i] + o.concatWeight * cc;
-        if (c < best) best = c, arg = static_cast<int32_t>(i), bestCc = cc;
+        if (fu == prevFrame[i] + 1) raw[i] = 0.f;
+        else if (d < o.skipFrames) raw[i] += skipTable[d] - skipTable[o.skipFrames];
       }
-      acc[t][j] = best + o.targetWeight * cur[j].tc;
-      back[t][j] = arg;
-      ccOf[t][j] = bestCc;
+      // Best predecessor in each layer.
+      float bestS = kInf, bestP = kInf;
+      int32_t argS = -1, argP = -1;
+      float ccBestS = 0, ccBestP = 0;
+      if (const size_t i = argminPlus(accS.data() + p0, raw.data(), wcc, np, cost.data(), bestS); i < np)
+        argS = static_cast<int32_t>(i << 1), ccBestS = raw[i];
+      if (prevPending)
+        if (const size_t i = argminPlus(accP.data() + p0, raw.data(), wcc, np, cost.data(), bestP); i < np)
+          argP = static_cast<int32_t>(i << 1 | 1), ccBestP = raw[i];
+      const float own = wtc * cur[j].tc;
+      const bool closedHere = isClosed(u);
+      float s = kInf, pnd = kInf;
+      int32_t bs = -1, bp = -1;
+      float cs = 0, cp = 0;
+      auto takeS = [&](float c, int32_t arg, float cc) {
+        if (arg >= 0 && c < s) s = c, bs = arg, cs = cc;
+      };
+      auto takeP = [&](float c, int32_t arg, float cc) {
+        if (arg >= 0 && c < pnd) pnd = c, bp = arg, cp = cc;
+      };
+      if (window[t] < 0 || enter) {
+        // A fresh start: whatever came before is settled (an open window pays on leaving).
+        const float fromP = leave ? bestP + penalty : kInf;
+        const bool pWins = fromP < bestS;
+        const float base = pWins ? fromP : bestS;
+        const int32_t arg = pWins ? argP : argS;
+        const float cc = pWins ? ccBestP : ccBestS;
+        if (window[t] >= 0 && !closedHere) takeP(base, arg, cc);
+        else takeS(base, arg, cc);
+      } else {
+        takeS(bestS, argS, ccBestS);
+        if (closedHere) takeS(bestP, argP, ccBestP);
+        else takeP(bestP, argP, ccBestP);
+      }
+      accS[c0 + j] = s < kInf ? s + own : kInf;
+      accP[c0 + j] = pnd < kInf ? pnd + own : kInf;
+      backS[c0 + j] = bs, backP[c0 + j] = bp;
+      ccS[c0 + j] = cs, ccP[c0 + j] = cp;
     }
   }
-  // Backtrack.
+  // The best end (an open last window pays), then backtrack.
+  const size_t e0 = offset[n - 1];
+  float best = kInf;
+  int32_t arg = 0;
+  for (size_t j = 0; j < stateSize(n - 1); ++j) {
+    if (accS[e0 + j] < best) best = accS[e0 + j], arg = static_cast<int32_t>(j << 1);
+    if (accP[e0 + j] + penalty < best) best = accP[e0 + j] + penalty, arg = static_cast<int32_t>(j << 1 | 1);
+  }
+  result.totalCost = best;
   result.path.resize(n);
-  int32_t j = static_cast<int32_t>(std::min_element(acc[n - 1].begin(), acc[n - 1].end()) - acc[n - 1].begin());
-  result.totalCost = acc[n - 1][j];
   for (int t = n - 1; t >= 0; --t) {
+    const size_t j = static_cast<size_t>(arg >> 1);
+    const bool pending = arg & 1;
     SelectedFrame& f = result.path[t];
-    f.entry = states[t][j].entry;
+    f.entry = state(t)[j].entry;
     f.sequence = db.sequence[f.entry];
     f.frame = db.frame[f.entry];
     f.target = target[t];
-    f.targetCost = states[t][j].tc;
-    f.concatCost = ccOf[t][j];
-    f.accumulated = acc[t][j];
-    j = back[t][j];
+    f.targetCost = state(t)[j].tc;
+    f.concatCost = pending ? ccP[offset[t] + j] : ccS[offset[t] + j];
+    f.accumulated = pending ? accP[offset[t] + j] : accS[offset[t] + j];
+    arg = pending ? backP[offset[t] + j] : backS[offset[t] + j];
+  }
+  // Which windows the path passed open.
+  for (int t = 0; t < n;) {
+    if (window[t] < 0) {
+      ++t;
+      continue;
+    }
+    int e = t;
+    bool hit = false;
+    for (; e < n && window[e] == window[t]; ++e) hit = hit || isClosed(result.path[e].entry);
+    if (!hit) result.missedClosures.push_back(t);
+    t = e;
   }
   return result;
 }

@@ -1,11 +1,14 @@
 #pragma once
-// Objective evaluation of unit selection (thesis §3.3.10, Fig. 3.15): leave-one-out -- a sentence
+// Objective evaluation of unit selection (thesis §3.3.10): leave-one-out (Fig. 3.15) -- a sentence
 // taken out of the database is synthesized from its own labels with the rest, and the chosen
-// samples' inner lip opening is compared with the recorded one.
+// samples' inner lip opening is compared with the recorded one -- and parameter sweeps
+// (Fig. 3.10-3.14): the evaluators over a range of one parameter.
 
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "thead/base/Progress.h"
 #include "thead/synthesis/UnitSelection.h"
 
 namespace thead::core {
@@ -17,16 +20,54 @@ struct LeaveOneOutResult {
   std::vector<double> synthesized;   ///< of the chosen samples
   double correlation = 0;            ///< Pearson, over frames where both are measured
   double rmsMm = 0;
-  int closures = 0;                  ///< m, b, p segments of the target
-  int closuresHit = 0;               ///< ... where a chosen sample within +-1 frame is closed
+  /// m, b, p runs of the target, and those where a chosen sample within +-1 frame is closed
+  /// (opening <= options.closedMm).
+  int closures = 0, closuresHit = 0;
+  /// The same over the runs where the recording itself shows a closed mouth within +-1 frame
+  /// (the others are labelling or measuring errors the synthesis cannot be judged by).
+  int recordedClosures = 0, recordedClosuresHit = 0;
+  std::vector<int> missedClosures;   ///< first target frame of each closure not hit
   double averageSegmentLength = 0, averageTargetCost = 0;
   double averageJunctionDistance = 0;  ///< visual distance where segments meet
   int64_t graphNodes = 0;
+  std::string pathTsv;               ///< the best path (bestPathTsv), when asked for
 };
 
-/// Leave-one-out of one sentence of db (its sequence removed from the search). A frame is
-/// closed when its opening is at most closedMm. Throws DataError for an unknown sentence.
+/// Leave-one-out of one sentence of db (its sequence removed from the search); withPath fills
+/// pathTsv. Throws DataError for an unknown sentence.
 LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& sentence, const SelectionOptions& options,
-                              double closedMm = 1.0);
+                              bool withPath = false);
+
+/// Means over several leave-one-out results (closures summed).
+struct EvaluationSummary {
+  int sentences = 0;
+  double correlation = 0, rmsMm = 0, segmentLength = 0, targetCost = 0, junctionDistance = 0;
+  double graphNodesPerFrame = 0;
+  int closures = 0, closuresHit = 0, recordedClosures = 0, recordedClosuresHit = 0;
+  double closureHitRate() const { return closures ? static_cast<double>(closuresHit) / closures : 1.0; }
+  double recordedClosureHitRate() const { return recordedClosures ? static_cast<double>(recordedClosuresHit) / recordedClosures : 1.0; }
+};
+EvaluationSummary summarize(const std::vector<LeaveOneOutResult>& results);
+
+/// What a sweep varies (Fig. 3.10: skip weight w1; 3.11: visual weight; 3.12: database size in
+/// sentences; 3.13: mincost; 3.14: maxlen; and the other knobs of the search).
+enum class SweepParameter { Skip, Visual, Concat, Target, Alpha, Context, MinCost, MaxCost, MinLen, MaxLen, DatabaseSize, ClosurePenalty, ClosedMm };
+/// Parses "skip", "visual", "concat", "target", "alpha", "context" (nl = nr), "mincost",
+/// "maxcost", "minlen", "maxlen", "dbsize", "closure", "closed"; throws DataError naming them.
+SweepParameter sweepParameterFromName(std::string_view name);
+std::string_view sweepParameterName(SweepParameter p);
+/// options with the parameter set to value (DatabaseSize is applied to the database, not here).
+SelectionOptions withParameter(SelectionOptions options, SweepParameter p, double value);
+
+struct SweepPoint {
+  double value = 0;
+  EvaluationSummary summary;
+};
+
+/// Leave-one-out of `sentences` at every value (for DatabaseSize: the left-out sentence's search
+/// uses the first `value` other sentences). Reports progress per point; stops early (returning
+/// the points done) when cancelled. Throws DataError for an invalid value or sentence.
+std::vector<SweepPoint> sweep(const SelectionDatabase& db, const std::vector<std::string>& sentences, SweepParameter parameter,
+                              const std::vector<double>& values, const SelectionOptions& options, ProgressSink& progress);
 
 }  // namespace thead::core

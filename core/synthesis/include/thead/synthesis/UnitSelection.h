@@ -7,6 +7,7 @@
 // visual distance), since consecutively recorded frames are smooth whatever the features say;
 // with the visual distance on it, repeating a frame (w1 only) was cheaper than playing on.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -26,32 +27,41 @@ struct SelectionDatabase {
   std::vector<int32_t> sequence;  ///< recorded sequence (sentence) number
   std::vector<int32_t> frame;     ///< frame number in its sequence
   std::vector<uint8_t> phoneme;   ///< Phoneme index
-  std::vector<float> opening;     ///< inner lip opening, mm (NaN if not measured): for evaluation
+  /// Inner lip opening, mm (NaN if not measured): which samples show a closed mouth (the
+  /// closure constraint) and the evaluation.
+  std::vector<float> opening;
   std::vector<std::string> sequenceNames;  ///< sentence id of each sequence number
+  double fps = 30;                ///< the recording's frame rate: the search runs at it
   int featureCount = 0;
   std::vector<float> features;    ///< featureCount per entry: standardized, weighted visual features
   VisemeDistanceMatrix distances; ///< M of Eq. 3-2
-  /// Candidate lists by the target phoneme's viseme class: entries whose phoneme is of that
-  /// class (the lookup table of §3.3.5), indexed by Phoneme.
-  std::vector<std::vector<int32_t>> candidatesByPhoneme;
-  int visemeLevel = 3;
 
-  /// Each entry's context phonemes U(u - nl .. u + nr), clamped at its sequence's ends, for
-  /// the target cost (built by buildLookup for the default 10 + 10).
-  std::vector<uint8_t> contexts;
-  int contextNl = -1, contextNr = -1;
+  /// The lookup table of §3.3.5: per viseme class the entries whose phoneme is of that class,
+  /// with their context phonemes U(u - nl .. u + nr) (clamped at their sequence's ends) laid
+  /// out position by position, so that the target cost runs over contiguous bytes.
+  struct CandidateList {
+    std::vector<int32_t> entries;
+    std::vector<uint8_t> contexts;  ///< (nl + nr + 1) rows of entries.size()
+  };
+  std::vector<CandidateList> lists;
+  std::array<int16_t, kPhonemeCount> listOf{};  ///< each phoneme's list; every entry where its class has none
+  int visemeLevel = 3;
+  int contextNl = 10, contextNr = 10;  ///< the extents the lists' contexts are laid out for
 
   size_t size() const { return frameId.size(); }
-  /// Fills candidatesByPhoneme from phoneme at the given viseme level, and the contexts.
-  void buildLookup(int level);
-  /// The context phonemes for extents nl, nr (contexts holds those of contextNl, contextNr).
-  std::vector<uint8_t> contextsFor(int nl, int nr) const;
+  /// Builds the lists at the given viseme level for context extents nl, nr.
+  void buildLookup(int level, int nl = 10, int nr = 10);
+  /// The candidates of a target phoneme (entries of its viseme class).
+  const std::vector<int32_t>& candidates(Phoneme p) const { return lists[listOf[index(p)]].entries; }
   /// The visual distance of Eq. 3-4 between two entries' feature vectors.
   float visualDistance(int32_t a, int32_t b) const;
-  /// The kept frames of a model (mouth features and weights, its matrix and lookup level).
+  /// The kept frames of a model (mouth features and weights, its matrix and lookup level, the
+  /// frame rate of its sentences). Throws DataError if its sentences have different rates.
   static SelectionDatabase fromModel(const ModelDatabase& model);
   /// The same database without one sequence (for leave-one-out), lookup rebuilt.
   SelectionDatabase without(int32_t sequence) const;
+  /// The same database with only the first `count` sequences other than `except`.
+  SelectionDatabase firstSequences(int count, int32_t except = -1) const;
   /// The sequence number of a sentence id, or -1.
   int32_t sequenceOf(const std::string& sentence) const;
 };
@@ -59,7 +69,6 @@ struct SelectionDatabase {
 enum class VisualDistance { Euclidean, Block };  ///< Eq. 3-4, Eq. 3-5
 
 struct SelectionOptions {
-  double fps = 30;            ///< output frame rate
   int nl = 10, nr = 10;       ///< coarticulation context, frames (Eq. 3-1)
   double alpha = 0.3;         ///< decay of the context weights (Eq. 3-1)
   int minLen = 5;             ///< beam (Eq. 3-3, Fig. 3.13-3.14): at least this many candidates
@@ -67,40 +76,58 @@ struct SelectionOptions {
   double minCost = 0.006;     ///< ... minLen while the worst kept costs no more than this
   double maxCost = 0.2;       ///< ... maxLen from this cost on
   VisualDistance distance = VisualDistance::Euclidean;
+  double visualWeight = 1.0;  ///< weight of the visual distance f in CC (Fig. 3.11)
   int skipFrames = 5;         ///< p of Eq. 3-6
-  double skipBase = 0.05;     ///< w_1 of Eq. 3-6; w_i = skipBase * skipGrowth^(i-1), w_p for jumps
+  double skipBase = 0.05;     ///< w_1 of Eq. 3-6 (the skip weight of Fig. 3.10); w_i = skipBase * skipGrowth^(i-1), w_p for jumps
   double skipGrowth = 3.0;
   double targetWeight = 1.0;  ///< WTC of Eq. 3-7
   double concatWeight = 1.0;  ///< WCC of Eq. 3-7
+  /// Closure constraint (beyond the thesis, which leaves missed closures to the technician):
+  /// within each m, b, p of the target (one frame either side included) the path must pass a
+  /// sample whose opening is at most closedMm, or pay closurePenalty; the best
+  /// closedCandidates closed samples join the beam at those frames. 0 turns it off.
+  double closurePenalty = 5.0;
+  double closedMm = 1.0;
+  int closedCandidates = 5;
 
   bool isValid(std::string* why = nullptr) const;
   /// The skip cost g of Eq. 3-6 for a frame distance within one sequence (or another sequence).
   double skipCost(int frameDistance, bool sameSequence) const;
 };
 
-/// One output frame of the chosen path.
+/// One frame of the chosen path (at the database's frame rate).
 struct SelectedFrame {
   int32_t entry = -1;        ///< index into the SelectionDatabase
   int32_t sequence = -1, frame = -1;  ///< where the sample was recorded
   Phoneme target = Phoneme::Sil;
-  double targetCost = 0, concatCost = 0, accumulated = 0;
+  double targetCost = 0;   ///< TC of Eq. 3-2
+  double concatCost = 0;   ///< CC = visual weight x f + g from the previous frame (0 at the first)
+  double accumulated = 0;  ///< the path's cost up to here (Eq. 3-7)
 };
 
 struct SelectionResult {
-  std::vector<SelectedFrame> path;  ///< one per output frame
+  std::vector<SelectedFrame> path;  ///< one per target frame
   int64_t graphNodes = 0;           ///< candidates kept over all states
   double totalCost = 0;
+  int closureWindows = 0;           ///< m, b, p runs of the target the constraint watched
+  std::vector<int> missedClosures;  ///< first frame of each window the path passes open
   /// Segments of consecutively recorded samples (same sequence, next frame).
   int segments() const;
   double averageSegmentLength() const;
   double averageTargetCost() const;
 };
 
-/// The target phoneme of every output frame at options.fps over the timeline's phones (frames at
-/// t / fps; gaps and times past the end are silence). Throws DataError without a phone tier.
+/// The target phoneme of every frame at fps over the timeline's phones (frames at t / fps; gaps
+/// and times past the end are silence). Throws DataError without a phone tier.
 std::vector<Phoneme> targetPhonemes(const LabelTimeline& timeline, double fps);
 
-/// The search. Throws DataError for invalid options or an empty database.
+/// The search over a target given per frame at db.fps (the recorded rate, so that "the next
+/// recorded frame" keeps its meaning; the animation script resamples to the output rate).
+/// Throws DataError for invalid options or an empty database.
+/// The target-cost kernel in use: "avx512" or "plain" (the environment variable THEAD_SIMD=plain
+/// asks for the plain one, e.g. to compare).
+const char* unitSelectionKernel();
+
 SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phoneme>& target, const SelectionOptions& options);
 
 }  // namespace thead::core
