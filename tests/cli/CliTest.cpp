@@ -2,6 +2,8 @@
 // errors that name the file, and conversions of real files that Praat then reads.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "TestSupport.h"
 #include "thead/base/Text.h"
 #include "thead/labels/LabelFormat.h"
@@ -387,7 +389,7 @@ TEST(Cli, TalentRecordAndSheet) {
   EXPECT_FALSE(cv::imread((dir / "mouth.png").string()).empty());
   EXPECT_EQ(runCommand(cli("db visemes " + m)).status, 0);
   // Unit selection over the model, from a sentence's labels.
-  auto se = runCommand(cli("select --model " + m + " --phonemes " + q(dir / "t/truth/t001.phn") + " --fps 25 --dump " +
+  auto se = runCommand(cli("select --model " + m + " --phonemes " + q(dir / "t/truth/t001.phn") + " --fps 30 --dump " +
                            q(dir / "path.tsv") + " -o " + q(dir / "script.json")));
   ASSERT_EQ(se.status, 0) << se.output;
   EXPECT_NE(se.output.find("segments"), std::string::npos) << se.output;
@@ -398,6 +400,26 @@ TEST(Cli, TalentRecordAndSheet) {
   ASSERT_EQ(ev.status, 0) << ev.output;
   EXPECT_NE(ev.output.find("mean over 2 sentences"), std::string::npos) << ev.output;
   EXPECT_FALSE(cv::imread((dir / "loo/t001.png").string()).empty());
+  // Searched at the recording's 25 fps, the script at 30 fps: six output frames for five.
+  const std::string script = thead::test::readBytes(dir / "script.json");
+  EXPECT_NE(script.find("\"fps\": 30.0,\n \"recorded_fps\": 25.0"), std::string::npos) << script.substr(0, 200);
+  const auto outFrames = std::count(script.begin(), script.end(), '{') - 1;
+  const auto searched = std::count(tsv.begin(), tsv.end(), '\n') - 1;
+  EXPECT_NEAR(static_cast<double>(outFrames), searched * 30.0 / 25.0, 1.0);
+  auto sw = runCommand(cli("evaluate --model " + m + " --sweep maxlen=5:25:10 --plots " + q(dir / "sweep")));
+  ASSERT_EQ(sw.status, 0) << sw.output;
+  const std::string table = thead::test::readBytes(dir / "sweep/sweep-maxlen.tsv");
+  EXPECT_EQ(table.rfind("maxlen\tsentences\tcorrelation", 0), 0u) << table;
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 4) << "a header and three values";
+  cv::Mat sweepPlot = cv::imread((dir / "sweep/sweep-maxlen.png").string());
+  EXPECT_EQ(sweepPlot.cols, 1200);
+  EXPECT_EQ(sweepPlot.rows, 3 * 380);
+  auto badSweep = runCommand(cli("evaluate --model " + m + " --sweep speed=1:2:1"));
+  EXPECT_NE(badSweep.status, 0);
+  EXPECT_NE(badSweep.output.find("skip, visual"), std::string::npos) << badSweep.output;
+  auto badRangeSweep = runCommand(cli("evaluate --model " + m + " --sweep skip=0.2:0.1:0.01"));
+  EXPECT_NE(badRangeSweep.status, 0);
+  EXPECT_NE(badRangeSweep.output.find("A:B:STEP"), std::string::npos) << badRangeSweep.output;
   auto noTarget = runCommand(cli("select --model " + m));
   EXPECT_NE(noTarget.status, 0);
   EXPECT_NE(noTarget.output.find("--phonemes"), std::string::npos) << noTarget.output;

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cmath>
 #include <filesystem>
+#include <random>
 
 #include "TestSupport.h"
 #include "thead/base/Error.h"
@@ -147,6 +149,7 @@ TEST(UnitSelection, OnTheVirtualTalentASentenceComesBackFromItsOwnRecording) {
   ModelDatabase model = ModelDatabase::open(dir / "m");
   SelectionDatabase db = SelectionDatabase::fromModel(model);
   ASSERT_GT(db.size(), 100u);
+  EXPECT_DOUBLE_EQ(db.fps, 30.0);  // the talent's rate, from the frames' times
   // The second sentence from its own labels: its own frames are a perfect match.
   std::vector<Phoneme> target = targetPhonemes(readLabels(dir / "s/truth/t002.phn"), 30);
   SelectionResult r = selectUnits(db, target, SelectionOptions{});
@@ -162,6 +165,7 @@ TEST(UnitSelection, OnTheVirtualTalentASentenceComesBackFromItsOwnRecording) {
               loo.correlation, loo.rmsMm, loo.closuresHit, loo.closures, loo.averageSegmentLength);
   EXPECT_GT(loo.correlation, kLooFloor);
   EXPECT_GT(loo.closures, 3);
+  EXPECT_EQ(loo.closuresHit, loo.closures) << "the closure constraint finds a closed m, b or p for each";
 }
 
 TEST(LeaveOneOut, ComparesTheChosenMouthWithTheRecordedOne) {
@@ -179,6 +183,139 @@ TEST(LeaveOneOut, ComparesTheChosenMouthWithTheRecordedOne) {
   LeaveOneOutResult alone = leaveOneOut(db.without(1), "s0", SelectionOptions{});
   EXPECT_EQ(alone.closuresHit, 2);
   EXPECT_THROW(leaveOneOut(db, "nope", SelectionOptions{}), DataError);
+}
+
+TEST(UnitSelection, TheClosureConstraintPassesAClosedSample) {
+  // The best match for "m aa" by context was recorded with the lips apart (a mislabelled or
+  // badly measured closure); another recording closes. Without the constraint the search takes
+  // the open one, with it the closed one.
+  SelectionDatabase db = makeDb({{S, S, M, AA, AA, S, S}, {S, IY, M, AA, AA, S, S}});
+  db.opening[2] = 3.0f;  // sequence 0's m: open
+  const std::vector<Phoneme> target{S, S, M, AA, AA, S, S};
+  SelectionOptions off;
+  off.closurePenalty = 0;
+  SelectionResult r0 = selectUnits(db, target, off);
+  EXPECT_EQ(r0.path[2].sequence, 0);
+  EXPECT_EQ(r0.closureWindows, 0);
+  SelectionOptions on;
+  SelectionResult r1 = selectUnits(db, target, on);
+  EXPECT_EQ(r1.closureWindows, 1);
+  EXPECT_TRUE(r1.missedClosures.empty());
+  bool closed = false;
+  for (int t = 1; t <= 3; ++t) closed = closed || db.opening[r1.path[t].entry] <= on.closedMm;
+  EXPECT_TRUE(closed) << "a closed sample within the m and one frame either side";
+  EXPECT_GT(r1.totalCost, r0.totalCost);  // it costs something: the other context
+  // Nothing closed anywhere: the search says which closure it could not make.
+  db.opening[2 + 7] = 3.0f;
+  SelectionResult r2 = selectUnits(db, target, on);
+  ASSERT_EQ(r2.missedClosures.size(), 1u);
+  EXPECT_EQ(r2.missedClosures[0], 1);
+}
+
+TEST(UnitSelection, TargetCostsAreThoseOfEquation3_2) {
+  // A random database, checked against a direct evaluation of Eq. 3-2 for every chosen sample
+  // (whichever vector kernel this processor runs).
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> ph(0, kPhonemeCount - 1), len(1, 6);
+  std::vector<std::vector<Phoneme>> seqs(40);
+  for (auto& q : seqs)
+    while (q.size() < 50)
+      for (int k = len(rng), p = ph(rng); k > 0; --k) q.push_back(static_cast<Phoneme>(p));
+  SelectionDatabase db = makeDb(seqs);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  for (int a = 0; a < kPhonemeCount; ++a)
+    for (int b = 0; b < kPhonemeCount; ++b) db.distances.d[a][b] = a == b ? 0.f : u(rng);
+  db.buildLookup(3);
+  std::vector<Phoneme> target;
+  while (target.size() < 90)
+    for (int k = len(rng), p = ph(rng); k > 0; --k) target.push_back(static_cast<Phoneme>(p));
+  SelectionOptions o;
+  SelectionResult r = selectUnits(db, target, o);
+  std::printf("target-cost kernel: %s\n", unitSelectionKernel());
+  const int n = static_cast<int>(target.size());
+  for (int t = 0; t < n; ++t) {
+    const int32_t e = r.path[t].entry;
+    double sum = 0, wsum = 0;
+    for (int i = -o.nl; i <= o.nr; ++i) {
+      const double w = std::exp(-o.alpha * std::abs(i));
+      const Phoneme tp = (t + i < 0 || t + i >= n) ? S : target[t + i];
+      int32_t ue = e + i;  // the candidate's context, clamped to its sequence
+      while (ue < 0 || db.sequence[ue] != db.sequence[e]) ue += ue < e ? 1 : -1;
+      while (ue >= static_cast<int32_t>(db.size()) || db.sequence[ue] != db.sequence[e]) ue += ue < e ? 1 : -1;
+      sum += w * db.distances.d[index(tp)][db.phoneme[ue]];
+      wsum += w;
+    }
+    EXPECT_NEAR(r.path[t].targetCost, sum / wsum, 1e-5) << t;
+  }
+  // The accumulated cost is the sum of Eq. 3-7 along the path.
+  double acc = 0;
+  for (const auto& f : r.path) acc += o.targetWeight * f.targetCost + o.concatWeight * f.concatCost;
+  EXPECT_NEAR(r.totalCost, acc, 1e-3 * acc);
+}
+
+TEST(UnitSelection, SmallerDatabasesAndOtherContextsStillWork) {
+  SelectionDatabase db = makeDb({{S, M, AA, S}, {S, P, IY, S}, {S, M, IY, S}});
+  SelectionDatabase two = db.firstSequences(2, 0);  // sequences 1 and 2
+  EXPECT_EQ(two.size(), 8u);
+  EXPECT_EQ(two.sequence.front(), 1);
+  SelectionOptions o;
+  o.nl = o.nr = 3;  // lists laid out anew for these extents
+  SelectionResult r = selectUnits(two, {S, M, IY, S}, o);
+  for (const auto& f : r.path) EXPECT_EQ(f.sequence, 2);
+}
+
+TEST(AnimationScript, ResamplesTheRecordedRateToTheOutputRate) {
+  // One 25-fps recording played whole; at 30 fps the script keeps the duration (30 frames for
+  // 25) and blends neighbouring samples by time.
+  SelectionDatabase db = makeDb({std::vector<Phoneme>(25, AA)});
+  db.fps = 25;
+  SelectionResult sel;
+  for (int t = 0; t < 25; ++t) {
+    SelectedFrame f;
+    f.entry = t, f.sequence = 0, f.frame = t;
+    sel.path.push_back(f);
+  }
+  TransitionOptions o;
+  o.outputFps = 30;
+  std::vector<ScriptFrame> s = makeAnimationScript(db, sel, o);
+  ASSERT_EQ(s.size(), 30u);
+  EXPECT_EQ(s[0].main, 0);
+  EXPECT_EQ(s[0].blend, -1);
+  // Output frame 1 is at 1/30 s = recorded frame 0.833: mostly frame 1, a sixth of frame 0.
+  EXPECT_EQ(s[1].main, 1);
+  EXPECT_EQ(s[1].blend, 0);
+  EXPECT_NEAR(s[1].factor, 1.0 / 6, 1e-5);
+  EXPECT_EQ(s[6].main, 5);  // 6/30 s = frame 5 exactly
+  EXPECT_EQ(s[6].blend, -1);
+  for (size_t t = 1; t < s.size(); ++t) EXPECT_GE(s[t].step, s[t - 1].step);
+  o.outputFps = 25;
+  EXPECT_EQ(makeAnimationScript(db, sel, o).size(), 25u);
+}
+
+TEST(Sweep, TheEvaluatorsFollowTheParameter) {
+  SelectionDatabase db = makeDb({{S, S, M, AA, AA, M, AA, S, S}, {S, S, M, AA, IY, M, AA, S, S}, {S, P, IY, IY, P, S},
+                                 {S, S, M, AA, AA, P, IY, S}});
+  NullProgress np;
+  std::vector<SweepPoint> pts = sweep(db, {"s0", "s1"}, SweepParameter::Skip, {0.001, 0.05, 2.0}, SelectionOptions{}, np);
+  ASSERT_EQ(pts.size(), 3u);
+  EXPECT_EQ(pts[0].summary.sentences, 2);
+  EXPECT_DOUBLE_EQ(pts[1].value, 0.05);
+  // A wider beam: a larger graph (Fig. 3.14).
+  std::vector<SweepPoint> beams = sweep(db, {"s0", "s1"}, SweepParameter::MaxLen, {5, 10, 40}, SelectionOptions{}, np);
+  ASSERT_EQ(beams.size(), 3u);
+  EXPECT_LE(beams[0].summary.graphNodesPerFrame, beams[1].summary.graphNodesPerFrame);
+  EXPECT_LE(beams[1].summary.graphNodesPerFrame, beams[2].summary.graphNodesPerFrame);
+  std::vector<SweepPoint> sizes = sweep(db, {"s0"}, SweepParameter::DatabaseSize, {1, 3}, SelectionOptions{}, np);
+  ASSERT_EQ(sizes.size(), 2u);
+  EXPECT_LE(sizes[1].summary.targetCost, sizes[0].summary.targetCost);  // more to choose from (Fig. 3.12)
+  EXPECT_EQ(sweepParameterFromName("maxlen"), SweepParameter::MaxLen);
+  EXPECT_THROW(sweepParameterFromName("speed"), DataError);
+  EXPECT_THROW(sweep(db, {"s0"}, SweepParameter::MinLen, {0}, SelectionOptions{}, np), DataError);
+  EXPECT_THROW(sweep(db, {"nope"}, SweepParameter::Skip, {0.1}, SelectionOptions{}, np), DataError);
+  // Cancelled: stops between points.
+  CancellableProgress cancel;
+  cancel.cancel();
+  EXPECT_TRUE(sweep(db, {"s0"}, SweepParameter::Skip, {0.1, 0.2}, SelectionOptions{}, cancel).empty());
 }
 
 TEST(AnimationScript, BlendsAcrossEachJunctionWithTheRecordedContinuations) {
