@@ -18,6 +18,7 @@
 #include "thead/model/GenericHead.h"
 #include "thead/session/Import.h"
 #include "thead/speech/Aligner.h"
+#include "thead/synthesis/Evaluation.h"
 
 using namespace thead;
 using namespace thead::core;
@@ -29,6 +30,9 @@ namespace {
 constexpr double kGridMaxBitsPerPixel = 0.28;
 constexpr double kGridMinPsnrDb = 38.0;
 constexpr double kOpeningRatio = 0.7;  // measured 0.9 mm at m/b/p against 1.6 mm at aa/ae
+// Unit selection with 12 sentences to choose from (goals, with the whole model: 98%, 0.85).
+constexpr double kGridClosureHitRate = 0.95;
+constexpr double kGridLooCorrelationFloor = 0.3;
 }  // namespace
 
 TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
@@ -105,4 +109,15 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   std::printf("inner lip opening at segment centres: bilabials %.1f mm, aa/ae %.1f mm\n", closedGap / nc, openGap / no);
   EXPECT_LT(closedGap / nc, kOpeningRatio * openGap / no);
   EXPECT_FALSE(db.candidates(Phoneme::P).empty());
+
+  // Unit selection on real data: each sentence left out and made from the 12 others (Fig. 3.15).
+  const SelectionDatabase sel = SelectionDatabase::fromModel(db);
+  EXPECT_DOUBLE_EQ(sel.fps, 25.0);  // GRID's rate, from the frames' times
+  std::vector<LeaveOneOutResult> loo;
+  for (const auto& id : only) loo.push_back(leaveOneOut(sel, id, SelectionOptions{}));
+  const EvaluationSummary sum = summarize(loo);
+  std::printf("leave-one-out over the 13: correlation %.3f, closures %d of %d, segment %.1f frames\n", sum.correlation, sum.closuresHit,
+              sum.closures, sum.segmentLength);
+  EXPECT_GE(sum.closureHitRate(), kGridClosureHitRate);
+  EXPECT_GT(sum.correlation, kGridLooCorrelationFloor);
 }
