@@ -386,6 +386,97 @@ void filterTrack(FaceTrack& track, const FaceModel& model, const CameraIntrinsic
   }
 }
 
+/// The lips and the opening between them down the mouth's midline (three columns around cx):
+/// rows of lip colour (the lip mask, or the lips' hue), and between an upper and a lower lip the
+/// opening -- rows darker than the lips (the cavity, or a closed mouth's line) or of the teeth's
+/// paler, yellower hue. The scan spans the lip mask's extent and the corner axis +- 0.4 of the
+/// mouth width, since the mask can miss a thin upper lip in shadow when the mouth opens. Sets
+/// the outer and inner lip midpoints and the opening (0 for a closed mouth's one-row line).
+template <typename Set>
+void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& box, int cx, double axis, double width, Set&& set,
+                    double& heightPx) {
+  int y0 = box.y, y1 = box.y + box.height - 1;
+  y0 = std::clamp(std::min(y0, static_cast<int>(std::floor(axis - 0.4 * width))), 0, bgr.rows - 1);
+  y1 = std::clamp(std::max(y1, static_cast<int>(std::ceil(axis + 0.4 * width))), 0, bgr.rows - 1);
+  const int n = y1 - y0 + 1;
+  if (n < 3) return;
+  std::vector<double> lum(n), sat(n), gr(n);
+  std::vector<char> inMask(n);
+  double lipLum = 0, lipGr = 0;
+  int lipCount = 0;
+  for (int k = 0; k < n; ++k) {
+    const int y = y0 + k;
+    double L = 0, S = 0, G = 0;
+    int m = 0;
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int x = std::clamp(cx + dx, 0, bgr.cols - 1);
+      const cv::Vec3b& p = bgr.at<cv::Vec3b>(y, x);
+      const double mx = std::max({p[0], p[1], p[2]}), mn = std::min({p[0], p[1], p[2]});
+      L += (mx + mn) / 2 / 3;
+      S += (mx > 0 ? (mx - mn) / mx : 0) / 3;
+      G += (p[2] > 0 ? static_cast<double>(p[1]) / p[2] : 1.0) / 3;
+      if (mouth.at<uchar>(y, x)) {
+        ++m;
+        lipLum += (mx + mn) / 2, lipGr += p[2] > 0 ? static_cast<double>(p[1]) / p[2] : 1.0, ++lipCount;
+      }
+    }
+    lum[k] = L, sat[k] = S, gr[k] = G, inMask[k] = m >= 2;
+  }
+  if (!lipCount) return;
+  lipLum /= lipCount, lipGr /= lipCount;
+  auto lipRow = [&](int k) { return inMask[k] || (std::abs(gr[k] - lipGr) < 0.06 && sat[k] > 0.35 && lum[k] >= 0.8 * lipLum); };
+  auto dark = [&](int k) { return lum[k] < 0.8 * lipLum; };
+  auto teeth = [&](int k) { return !lipRow(k) && ((lum[k] > 1.25 * lipLum && sat[k] < 0.25) || (gr[k] >= lipGr + 0.2 && lum[k] >= 0.6 * lipLum)); };
+  auto opening = [&](int k) { return dark(k) || teeth(k); };
+  auto lipWithin = [&](int from, int step) {
+    for (int k = from, i = 0; i < 3 && k >= 0 && k < n; k += step, ++i)
+      if (lipRow(k)) return k;
+    return -1;
+  };
+  // Runs of opening rows with a lip above and below; the one nearest the corner axis.
+  int bestA = -1, bestB = -1;
+  double bestD = 1e9;
+  for (int k = 0; k < n;) {
+    if (!opening(k)) {
+      ++k;
+      continue;
+    }
+    int e = k;
+    while (e + 1 < n && opening(e + 1)) ++e;
+    if (lipWithin(k - 1, -1) >= 0 && lipWithin(e + 1, 1) >= 0) {
+      const double d = std::abs(y0 + 0.5 * (k + e) - axis);
+      if (d < bestD && d < 0.3 * width) bestD = d, bestA = k, bestB = e;
+    }
+    k = e + 1;
+  }
+  if (bestA < 0) {
+    // No opening between lips: a closed mouth, its line the darkest row near the axis.
+    const int c = std::clamp(static_cast<int>(std::lround(axis)) - y0, 0, n - 1), reach = std::max(1, static_cast<int>(0.15 * width));
+    bestA = c;
+    for (int k = std::max(0, c - reach); k <= std::min(n - 1, c + reach); ++k)
+      if (lum[k] < lum[bestA]) bestA = k;
+    bestB = bestA;
+  }
+  // The outer edges: the lip rows reaching up and down from the opening (one-row gaps allowed);
+  // where no lip row borders it, the lip mask's extent.
+  auto reach = [&](int from, int step, int fallback) {
+    int k = lipWithin(from, step);
+    if (k < 0) return fallback;
+    while (k + step >= 0 && k + step < n && (lipRow(k + step) || (k + 2 * step >= 0 && k + 2 * step < n && lipRow(k + 2 * step))))
+      k += lipRow(k + step) ? step : 2 * step;
+    return k;
+  };
+  const int top = reach(bestA - 1, -1, std::clamp(box.y - y0, 0, n - 1));
+  const int bottom = reach(bestB + 1, 1, std::clamp(box.y + box.height - 1 - y0, 0, n - 1));
+  set("upper-lip-outer", {static_cast<double>(cx), y0 + top - 0.5});
+  set("lower-lip-outer", {static_cast<double>(cx), y0 + bottom + 0.5});
+  // Rows a..b are the opening; a closed mouth's line is one row, an opening of h rows measures
+  // h - 1 between the lips' inner edges at the row centres.
+  set("upper-lip", {static_cast<double>(cx), static_cast<double>(y0 + bestA)});
+  set("lower-lip", {static_cast<double>(cx), static_cast<double>(y0 + bestB)});
+  heightPx = bestB - bestA;
+}
+
 FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera, const FaceFrame* previous) {
   THEAD_ASSERT(bgr.type() == CV_8UC3, "frames are 8-bit BGR");
   FaceFrame out;
@@ -589,54 +680,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
       set("mouth-left", r);
       out.mouthWidthPx = glm::length(r - l);
       int cx = static_cast<int>(std::lround(0.5 * (l.x + r.x)));
-      int top = -1, bottom = -1;
-      for (int y = box.y; y < box.y + box.height; ++y)
-        if (mouth.at<uchar>(y, cx)) {
-          if (top < 0) top = y;
-          bottom = y;
-        }
-      if (top >= 0) {
-        set("upper-lip-outer", {static_cast<double>(cx), top - 0.5});
-        set("lower-lip-outer", {static_cast<double>(cx), bottom + 0.5});
-        // The inner contour from the luminance down the midline (three columns), not from the
-        // lip colour, which breaks up at highlights: the opening is the run around the darkest
-        // row between the outer lips of pixels darker than the lips (the cavity, the closed
-        // lips' line) or bright and grey (teeth). A closed mouth leaves its one-row line.
-        std::vector<double> lum, sat;
-        double lipLum = 0;
-        int lipCount = 0;
-        for (int y = top; y <= bottom; ++y) {
-          double L = 0, S = 0;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int x = std::clamp(cx + dx, 0, bgr.cols - 1);
-            const cv::Vec3b& p = bgr.at<cv::Vec3b>(y, x);
-            const double mx = std::max({p[0], p[1], p[2]}), mn = std::min({p[0], p[1], p[2]});
-            L += (mx + mn) / 2 / 3;
-            S += (mx > 0 ? (mx - mn) / mx : 0) / 3;
-            if (mouth.at<uchar>(y, x)) lipLum += (mx + mn) / 2, ++lipCount;
-          }
-          lum.push_back(L);
-          sat.push_back(S);
-        }
-        lipLum = lipCount ? lipLum / lipCount : 128;
-        const int n = static_cast<int>(lum.size());
-        const int from = n / 5, to = std::max(from, n - 1 - n / 5);
-        int y0 = from;
-        for (int k = from; k <= to; ++k)
-          if (lum[k] < lum[y0]) y0 = k;
-        auto opening = [&](int k) { return lum[k] < 0.8 * lipLum || (lum[k] > 1.25 * lipLum && sat[k] < 0.25); };
-        int a = y0, b = y0;
-        if (opening(y0)) {
-          while (a - 1 > 0 && opening(a - 1)) --a;
-          while (b + 1 < n - 1 && opening(b + 1)) ++b;
-        }
-        // Rows a..b are the opening; a closed mouth's line is one row, an opening of h rows
-        // measures h - 1 between the lips' inner edges at the row centres.
-        const double lipLine = top + a, lipLine2 = top + b;
-        set("upper-lip", {static_cast<double>(cx), lipLine});
-        set("lower-lip", {static_cast<double>(cx), lipLine2});
-        out.mouthHeightPx = lipLine2 - lipLine;
-      }
+      measureMidline(bgr, mouth, box, cx, 0.5 * (l.y + r.y), out.mouthWidthPx, set, out.mouthHeightPx);
     }
   }
   // 7. Correlation refinement (§2.6.2, high-accuracy feature points): each eye corner, nostril
