@@ -1,7 +1,8 @@
 // Unit selection speed (thesis §3.5.2; goal: a 4-second sentence planned in <= 4 ms over 80K
 // samples): a synthetic database of N samples (75-frame sequences of phoneme segments 2-8 frames
 // long, 30 features, a random viseme distance matrix) and a 120-frame target (4 s at 30 fps);
-// BM_UnitSelection/N for database sizes, BM_UnitSelectionBeam/W for beam widths at 80K.
+// BM_UnitSelection/N for database sizes, BM_UnitSelectionBeam/W for beam widths at 80K, with the
+// default options (context 13 + 13 frames, beam 5..65). THEAD_SIMD=plain runs the plain loops.
 #include <benchmark/benchmark.h>
 
 #include <map>
@@ -58,6 +59,7 @@ static void BM_UnitSelection(benchmark::State& state) {
   int64_t nodes = 0;
   for (auto _ : state) nodes = selectUnits(db, target, o).graphNodes;
   state.counters["graph_nodes"] = static_cast<double>(nodes);
+  state.SetLabel(unitSelectionKernel());
 }
 BENCHMARK(BM_UnitSelection)->Arg(10000)->Arg(20000)->Arg(40000)->Arg(80000)->Unit(benchmark::kMillisecond);
 

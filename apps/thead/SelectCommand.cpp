@@ -77,17 +77,17 @@ int runSelect(const SelectArgs& a) {
 
 void addSelectionOptions(CLI::App* c, core::SelectionOptions& o) {
   c->add_option("--skip-weight", o.skipBase, "w1 of the skip cost (Eq. 3-6, Fig. 3.10; default 0.05)");
-  c->add_option("--visual-weight", o.visualWeight, "weight of the visual distance in the concatenation cost (Fig. 3.11; default 1)");
+  c->add_option("--visual-weight", o.visualWeight, "weight of the visual distance in the concatenation cost (Fig. 3.11; default 0.25)");
   c->add_option("--concat-weight", o.concatWeight, "WCC (Eq. 3-7, default 1)");
   c->add_option("--target-weight", o.targetWeight, "WTC (Eq. 3-7, default 1)");
   c->add_option("--alpha", o.alpha, "decay of the context weights (Eq. 3-1, default 0.3)");
-  c->add_option_function<int>("--context", [&o](int v) { o.nl = o.nr = v; }, "context extent nl = nr, frames (Eq. 3-1, default 10)");
+  c->add_option_function<int>("--context", [&o](int v) { o.nl = o.nr = v; }, "context extent nl = nr, frames (Eq. 3-1, default 13)");
   c->add_option("--minlen", o.minLen, "beam: fewest candidates per frame (Eq. 3-3, default 5)");
   c->add_option("--maxlen", o.maxLen, "beam: most candidates per frame (Eq. 3-3, default 65)");
   c->add_option("--mincost", o.minCost, "beam: mincost (Eq. 3-3, default 0.006)");
   c->add_option("--maxcost", o.maxCost, "beam: maxcost (Eq. 3-3, default 0.2)");
   c->add_flag_function("--block-distance", [&o](int64_t) { o.distance = core::VisualDistance::Block; }, "block distance (Eq. 3-5) instead of Euclidean");
-  c->add_option("--closure-penalty", o.closurePenalty, "cost of an m, b, p passed with open lips (default 5; 0: no constraint)");
+  c->add_option("--closure-penalty", o.closurePenalty, "cost of an m, b, p passed with open lips (default 100; 0: no constraint)");
   c->add_option("--closed-mm", o.closedMm, "an opening at most this is closed lips, mm (default 1)");
 }
 

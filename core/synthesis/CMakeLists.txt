@@ -5,4 +5,4 @@ thead_core_library(synthesis
   PUBLIC_DEPS thead::base thead::phonetics thead::labels thead::database)
 # The search's two hot loops (target cost gather, visual distances) vectorize only when the
 # compiler may reorder float sums.
-set_source_files_properties(src/UnitSelection.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fassociative-math;-fno-signed-zeros;-fno-trapping-math")
+set_source_files_properties(src/UnitSelection.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-signed-zeros;-fno-trapping-math")

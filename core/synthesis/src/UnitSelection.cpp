@@ -82,6 +82,54 @@ __attribute__((target("avx512f"))) void targetCostsAvx512(const uint8_t* __restr
   }
 }
 
+/// AVX-512 BW: the target costs in 16-bit fixed point, thirty-two lookups in one permute (a
+/// 64-entry table of words in two registers). Each of the span terms is rounded, so a sum is
+/// within span / 2 units of the exact cost times the scale.
+__attribute__((target("avx512f,avx512bw"))) void quantizedCostsAvx512(const uint8_t* __restrict ctx, size_t count, int span,
+                                                                    const uint16_t* __restrict qrows, uint16_t* __restrict out) {
+  size_t b = 0;
+  for (; b + 128 <= count; b += 128) {
+    __m512i acc[4] = {_mm512_setzero_si512(), _mm512_setzero_si512(), _mm512_setzero_si512(), _mm512_setzero_si512()};
+    for (int i = 0; i < span; ++i) {
+      const uint16_t* row = qrows + static_cast<size_t>(i) * kRow;
+      const __m512i lo = _mm512_loadu_si512(row), hi = _mm512_loadu_si512(row + 32);
+      const uint8_t* c = ctx + static_cast<size_t>(i) * count + b;
+      for (int q = 0; q < 4; ++q) {
+        const __m512i idx = _mm512_cvtepu8_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(c + 32 * q)));
+        acc[q] = _mm512_add_epi16(acc[q], _mm512_permutex2var_epi16(lo, idx, hi));
+      }
+    }
+    for (int q = 0; q < 4; ++q) _mm512_storeu_si512(out + b + 32 * q, acc[q]);
+  }
+  for (size_t k = b; k < count; ++k) {
+    unsigned sum = 0;
+    for (int i = 0; i < span; ++i) sum += qrows[static_cast<size_t>(i) * kRow + ctx[static_cast<size_t>(i) * count + k]];
+    out[k] = static_cast<uint16_t>(sum);
+  }
+}
+
+/// Positions k with v[k] <= threshold, written to out; returns how many.
+__attribute__((target("avx512f,avx512bw"))) size_t atMostU16Avx512(const uint16_t* __restrict v, size_t count, uint16_t threshold,
+                                                                 uint32_t* __restrict out) {
+  const __m512i t = _mm512_set1_epi16(static_cast<short>(threshold));
+  size_t n = 0, k = 0;
+  for (; k + 32 <= count; k += 32)
+    for (__mmask32 m = _mm512_cmple_epu16_mask(_mm512_loadu_si512(v + k), t); m; m &= m - 1)
+      out[n++] = static_cast<uint32_t>(k + static_cast<size_t>(__builtin_ctz(m)));
+  for (; k < count; ++k)
+    if (v[k] <= threshold) out[n++] = static_cast<uint32_t>(k);
+  return n;
+}
+
+bool haveAvx512Bw() {
+  static const bool yes = [] {
+    const char* want = std::getenv("THEAD_SIMD");
+    if (want && std::string(want) != "avx512") return false;
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
+  }();
+  return yes;
+}
 #pragma GCC diagnostic pop
 #endif
 
@@ -107,7 +155,7 @@ TargetCostKernel targetCostKernel() {
 const char* unitSelectionKernel() {
   const TargetCostKernel k = targetCostKernel();
 #ifdef THEAD_HAVE_X86_KERNELS
-  if (k == &targetCostsAvx512) return "avx512";
+  if (k == &targetCostsAvx512) return haveAvx512Bw() ? "avx512bw (16-bit screen, exact re-rank)" : "avx512";
 #endif
   (void)k;
   return "plain";
@@ -116,28 +164,30 @@ const char* unitSelectionKernel() {
 namespace {
 
 /// The concatenation cost of Eq. 3-4/3-5 to another sequence from x to `count` feature vectors
-/// stored feature-major (cols[c * stride + i]), over k features: wv * f + jump.
+/// stored feature-major (cols[c * stride + i]), over k features: wv * f + jump. The Euclidean
+/// distance as |x|^2 + |y|^2 - 2 x.y (one multiply-add a feature; yy holds the |y|^2).
 THEAD_SIMD_CLONES
-void joinCosts(const float* __restrict x, const float* __restrict cols, size_t count, size_t stride, int k, bool block, float norm,
-               float wv, float jump, float* __restrict out) {
-  for (size_t i = 0; i < count; ++i) out[i] = 0.f;
-  if (block) {
-    for (int c = 0; c < k; ++c) {
-      const float xc = x[c];
-      const float* __restrict y = cols + static_cast<size_t>(c) * stride;
-      for (size_t i = 0; i < count; ++i) out[i] += std::fabs(xc - y[i]);
-    }
-    for (size_t i = 0; i < count; ++i) out[i] = wv * (out[i] * norm) + jump;
-  } else {
-    for (int c = 0; c < k; ++c) {
-      const float xc = x[c];
-      const float* __restrict y = cols + static_cast<size_t>(c) * stride;
-      for (size_t i = 0; i < count; ++i) {
-        const float d = xc - y[i];
-        out[i] += d * d;
+void joinCosts(const float* __restrict x, const float* __restrict cols, const float* __restrict yy, size_t count, size_t stride, int k,
+               bool block, float norm, float wv, float jump, float* __restrict out) {
+  // count is a multiple of 16: sixteen sums stay in registers over all features.
+  float xx = 0.f;
+  for (int c = 0; c < k; ++c) xx += x[c] * x[c];
+  for (size_t i0 = 0; i0 < count; i0 += 16) {
+    float acc[16] = {};
+    if (block) {
+      for (int c = 0; c < k; ++c) {
+        const float* __restrict y = cols + static_cast<size_t>(c) * stride + i0;
+        for (int i = 0; i < 16; ++i) acc[i] += std::fabs(x[c] - y[i]);
       }
+      for (int i = 0; i < 16; ++i) out[i0 + i] = wv * (acc[i] * norm) + jump;
+    } else {
+      for (int c = 0; c < k; ++c) {
+        const float* __restrict y = cols + static_cast<size_t>(c) * stride + i0;
+        const float xc = -2.f * x[c];
+        for (int i = 0; i < 16; ++i) acc[i] += xc * y[i];
+      }
+      for (int i = 0; i < 16; ++i) out[i0 + i] = wv * std::sqrt(std::max(0.f, (acc[i] + xx + yy[i0 + i]) * norm)) + jump;
     }
-    for (size_t i = 0; i < count; ++i) out[i] = wv * std::sqrt(out[i] * norm) + jump;
   }
 }
 
@@ -158,7 +208,7 @@ size_t argminPlus(const float* __restrict acc, const float* __restrict cc, float
 
 /// The lists of the lookup table for a viseme level and context extents.
 std::vector<SelectionDatabase::CandidateList> makeLists(const SelectionDatabase& db, int level, int nl, int nr,
-                                                        std::array<int16_t, kPhonemeCount>& listOf) {
+                                                        std::array<int16_t, kPhonemeCount>& listOf, std::vector<uint8_t>& byEntry) {
   const VisemeHierarchy& vh = VisemeHierarchy::builtin();
   const int m = static_cast<int>(db.size()), span = nl + nr + 1;
   std::map<int, int> listOfClass;
@@ -187,6 +237,9 @@ std::vector<SelectionDatabase::CandidateList> makeLists(const SelectionDatabase&
   std::vector<int32_t> first(m), last(m);
   for (int e = 0; e < m; ++e) first[e] = (e > 0 && db.sequence[e - 1] == db.sequence[e]) ? first[e - 1] : e;
   for (int e = m - 1; e >= 0; --e) last[e] = (e + 1 < m && db.sequence[e + 1] == db.sequence[e]) ? last[e + 1] : e;
+  byEntry.resize(static_cast<size_t>(m) * span);
+  for (int e = 0; e < m; ++e)
+    for (int i = 0; i < span; ++i) byEntry[static_cast<size_t>(e) * span + i] = db.phoneme[std::clamp(e + i - nl, first[e], last[e])];
   for (auto& l : lists) {
     const size_t c = l.entries.size();
     l.contexts.resize(c * span);
@@ -204,7 +257,7 @@ std::vector<SelectionDatabase::CandidateList> makeLists(const SelectionDatabase&
 void SelectionDatabase::buildLookup(int level, int nl, int nr) {
   visemeLevel = std::clamp(level, 0, VisemeHierarchy::builtin().levelCount() - 1);
   contextNl = nl, contextNr = nr;
-  lists = makeLists(*this, visemeLevel, nl, nr, listOf);
+  lists = makeLists(*this, visemeLevel, nl, nr, listOf, contexts);
 }
 
 float SelectionDatabase::visualDistance(int32_t a, int32_t b) const {
@@ -397,7 +450,9 @@ __attribute__((target("avx512f"))) size_t atMostAvx512(const float* __restrict v
     _mm512_mask_compressstoreu_epi32(out + n, m, idx);
     n += static_cast<size_t>(__builtin_popcount(m));
   }
-  return n + atMostPlain(v + k, count - k, threshold, out + n);
+  for (; k < count; ++k)
+    if (v[k] <= threshold) out[n++] = static_cast<uint32_t>(k);
+  return n;
 }
 #endif
 
@@ -413,8 +468,7 @@ struct Beam {
   std::vector<float> sample;
   std::vector<uint32_t> passing;
 
-  void choose(const std::vector<int32_t>& entries, const float* tc, const SelectionOptions& o, std::vector<Node>& out) {
-    const size_t count = entries.size();
+  void choose(const int32_t* entries, const float* tc, size_t count, const SelectionOptions& o, std::vector<Node>& out) {
     const size_t keep = std::min<size_t>(count, static_cast<size_t>(o.maxLen));
     float threshold = kInf;
     if (count > 4 * keep + 256) {
@@ -460,9 +514,12 @@ struct Workspace {
   Beam beam;
   std::vector<Beam::Node> nodes, closed;  // the graph's candidates, state after state
   std::vector<size_t> offset;
-  std::vector<float> rows, tc, accS, accP, ccS, ccP, cols, dist, cost, raw;
-  std::vector<int32_t> backS, backP, prevSeq, prevFrame;
+  std::vector<float> rows, tc, accS, accP, ccS, ccP, cols, dist, cost, raw, yy;
+  std::vector<int32_t> backS, backP, prevSeq, prevFrame, screenEntries;
   std::vector<int> window;
+  std::vector<uint16_t> qrows, q, sampleQ;
+  std::vector<uint32_t> passing;
+  std::vector<float> screenTc, kth;
 };
 
 }  // namespace
@@ -483,8 +540,10 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
   // The lists laid out for these extents (the database's own for the default ones).
   std::array<int16_t, kPhonemeCount> ownListOf{};
   std::vector<SelectionDatabase::CandidateList> ownLists;
-  if (db.contextNl != o.nl || db.contextNr != o.nr) ownLists = makeLists(db, db.visemeLevel, o.nl, o.nr, ownListOf);
+  std::vector<uint8_t> ownContexts;
+  if (db.contextNl != o.nl || db.contextNr != o.nr) ownLists = makeLists(db, db.visemeLevel, o.nl, o.nr, ownListOf, ownContexts);
   const auto& lists = ownLists.empty() ? db.lists : ownLists;
+  const std::vector<uint8_t>& contextOf = ownLists.empty() ? db.contexts : ownContexts;
   const auto& listOf = ownLists.empty() ? db.listOf : ownListOf;
 
   // Closure windows: each run of m, b, p with one frame either side (overlapping ones merged).
@@ -534,9 +593,67 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
     }
     const int li = listOf[index(target[t])];
     const auto& list = lists[li];
-    tc.resize(list.entries.size());
-    targetCost(list.contexts.data(), list.entries.size(), span, rows.data(), tc.data());
-    ws.beam.choose(list.entries, tc.data(), o, nodes);
+    const size_t count = list.entries.size();
+    const size_t keep = std::min<size_t>(count, static_cast<size_t>(o.maxLen));
+    auto exactTc = [&](size_t k) {  // Eq. 3-2 for one candidate, summed as the kernels do
+      const uint8_t* c = contextOf.data() + static_cast<size_t>(list.entries[k]) * span;
+      float sum = 0.f;
+      for (int i = 0; i < span; ++i) sum += rows[static_cast<size_t>(i) * kRow + c[i]];
+      return sum;
+    };
+#ifdef THEAD_HAVE_X86_KERNELS
+    if (haveAvx512Bw() && count > 4 * keep + 256) {
+      // A screen in 16-bit fixed point, then the exact costs of those that can be among the best
+      // `keep`: every candidate left out is provably worse than the keep-th kept one.
+      float sumMax = 0.f;
+      for (int i = 0; i < span; ++i) sumMax += *std::max_element(rows.begin() + i * kRow, rows.begin() + i * kRow + kPhonemeCount);
+      const float scale = sumMax > 0 ? 65000.f / sumMax : 1.f;
+      ws.qrows.assign(static_cast<size_t>(span) * kRow, 0);
+      for (int i = 0; i < span; ++i)
+        for (int q = 0; q < kPhonemeCount; ++q)
+          ws.qrows[static_cast<size_t>(i) * kRow + q] = static_cast<uint16_t>(std::lrint(rows[static_cast<size_t>(i) * kRow + q] * scale));
+      ws.q.resize(count);
+      quantizedCostsAvx512(list.contexts.data(), count, span, ws.qrows.data(), ws.q.data());
+      const float slack = (0.5f * static_cast<float>(span) + 1.f) / scale;  // rounding, and float error
+      ws.sampleQ.clear();
+      for (size_t k = 0; k < count; k += count / 256) ws.sampleQ.push_back(ws.q[k]);
+      const size_t at = std::min(ws.sampleQ.size() - 1, (2 * keep * ws.sampleQ.size()) / count + 4);
+      std::nth_element(ws.sampleQ.begin(), ws.sampleQ.begin() + static_cast<std::ptrdiff_t>(at), ws.sampleQ.end());
+      unsigned threshold = ws.sampleQ[at];
+      ws.passing.resize(count);
+      for (;;) {
+        const size_t n = atMostU16Avx512(ws.q.data(), count, static_cast<uint16_t>(threshold), ws.passing.data());
+        if (n < keep && threshold < 65535) {
+          threshold = 65535;
+          continue;
+        }
+        ws.screenEntries.resize(n), ws.screenTc.resize(n);
+        for (size_t i = 0; i < n; ++i) ws.screenEntries[i] = list.entries[ws.passing[i]];
+        // Exact costs, eight candidates at a time (independent sums; each in position order).
+        size_t i = 0;
+        for (; i + 8 <= n; i += 8) {
+          const uint8_t* c[8];
+          float acc[8] = {};
+          for (int j = 0; j < 8; ++j) c[j] = contextOf.data() + static_cast<size_t>(ws.screenEntries[i + j]) * span;
+          for (int pos = 0; pos < span; ++pos)
+            for (int j = 0; j < 8; ++j) acc[j] += rows[static_cast<size_t>(pos) * kRow + c[j][pos]];
+          std::copy_n(acc, 8, ws.screenTc.data() + i);
+        }
+        for (; i < n; ++i) ws.screenTc[i] = exactTc(ws.passing[i]);
+        ws.kth.assign(ws.screenTc.begin(), ws.screenTc.end());
+        std::nth_element(ws.kth.begin(), ws.kth.begin() + static_cast<std::ptrdiff_t>(keep - 1), ws.kth.end());
+        const float kth = ws.kth[keep - 1];
+        if (threshold >= 65535 || kth < (static_cast<float>(threshold) + 1.f) / scale - slack) break;
+        threshold = static_cast<unsigned>(std::min(65535.f, std::ceil((kth + slack) * scale)));
+      }
+      ws.beam.choose(ws.screenEntries.data(), ws.screenTc.data(), ws.screenEntries.size(), o, nodes);
+    } else
+#endif
+    {
+      tc.resize(count);
+      targetCost(list.contexts.data(), count, span, rows.data(), tc.data());
+      ws.beam.choose(list.entries.data(), tc.data(), count, o, nodes);
+    }
     // At an m, b, p the best closed samples join the beam.
     if (closures && bilabial(target[t]) && o.closedCandidates > 0) {
       if (!closedListed[li]) {
@@ -546,7 +663,7 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
       }
       std::vector<Node>& closed = ws.closed;
       closed.clear();
-      for (int k : closedOfList[li]) closed.push_back({list.entries[k], tc[k]});
+      for (int k : closedOfList[li]) closed.push_back({list.entries[k], exactTc(static_cast<size_t>(k))});
       const size_t c = std::min<size_t>(closed.size(), static_cast<size_t>(o.closedCandidates));
       std::partial_sort(closed.begin(), closed.begin() + static_cast<std::ptrdiff_t>(c), closed.end(),
                         [](const Node& a, const Node& b) { return a.tc < b.tc || (a.tc == b.tc && a.entry < b.entry); });
@@ -578,7 +695,7 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
     if (window[0] >= 0 && !isClosed(state(0)[j].entry)) accP[j] = c;
     else accS[j] = c;
   }
-  std::vector<float>&cols = ws.cols, &dist = ws.dist, &cost = ws.cost, &raw = ws.raw;
+  std::vector<float>&cols = ws.cols, &dist = ws.dist, &cost = ws.cost, &raw = ws.raw, &yy = ws.yy;
   std::vector<int32_t>&prevSeq = ws.prevSeq, &prevFrame = ws.prevFrame;
   const float wcc = static_cast<float>(o.concatWeight), wv = static_cast<float>(o.visualWeight), wtc = static_cast<float>(o.targetWeight);
   for (int t = 1; t < n; ++t) {
@@ -593,7 +710,10 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
       for (int c = 0; c < k; ++c) cols[static_cast<size_t>(c) * stride + i] = f[c];
       prevSeq[i] = db.sequence[prev[i].entry], prevFrame[i] = db.frame[prev[i].entry];
     }
-    dist.resize(np), cost.resize(np), raw.resize(np);
+    yy.assign(stride, 0.f);
+    for (int c = 0; c < k; ++c)
+      for (size_t i = 0; i < np; ++i) yy[i] += cols[static_cast<size_t>(c) * stride + i] * cols[static_cast<size_t>(c) * stride + i];
+    dist.resize(stride), cost.resize(stride), raw.resize(stride);
     const size_t p0 = offset[t - 1], c0 = offset[t];
     const bool prevPending = std::any_of(accP.begin() + static_cast<std::ptrdiff_t>(p0), accP.begin() + static_cast<std::ptrdiff_t>(offset[t]),
                                          [](float x) { return x < kInf; });
@@ -603,8 +723,8 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
       const int32_t u = cur[j].entry;
       // Visual distances from this candidate to every one of the previous state (Eq. 3-4/3-5),
       // as costs to another sequence; then the few of the same sequence get their skip cost.
-      joinCosts(db.features.data() + static_cast<size_t>(u) * k, cols.data(), np, stride, k, o.distance == VisualDistance::Block, norm, wv,
-                skipTable[o.skipFrames], raw.data());
+      joinCosts(db.features.data() + static_cast<size_t>(u) * k, cols.data(), yy.data(), stride, stride, k, o.distance == VisualDistance::Block,
+                norm, wv, skipTable[o.skipFrames], raw.data());  // over the padded width: no remainder loop
       const int32_t su = db.sequence[u], fu = db.frame[u];
       for (size_t i = 0; i < np; ++i) {
         if (prevSeq[i] != su) continue;

@@ -44,13 +44,14 @@ struct SelectionDatabase {
     std::vector<uint8_t> contexts;  ///< (nl + nr + 1) rows of entries.size()
   };
   std::vector<CandidateList> lists;
+  std::vector<uint8_t> contexts;  ///< the same contexts entry by entry (nl + nr + 1 each), for single look-ups
   std::array<int16_t, kPhonemeCount> listOf{};  ///< each phoneme's list; every entry where its class has none
   int visemeLevel = 3;
-  int contextNl = 10, contextNr = 10;  ///< the extents the lists' contexts are laid out for
+  int contextNl = 13, contextNr = 13;  ///< the extents the lists' contexts are laid out for
 
   size_t size() const { return frameId.size(); }
   /// Builds the lists at the given viseme level for context extents nl, nr.
-  void buildLookup(int level, int nl = 10, int nr = 10);
+  void buildLookup(int level, int nl = 13, int nr = 13);
   /// The candidates of a target phoneme (entries of its viseme class).
   const std::vector<int32_t>& candidates(Phoneme p) const { return lists[listOf[index(p)]].entries; }
   /// The visual distance of Eq. 3-4 between two entries' feature vectors.
@@ -69,14 +70,16 @@ struct SelectionDatabase {
 enum class VisualDistance { Euclidean, Block };  ///< Eq. 3-4, Eq. 3-5
 
 struct SelectionOptions {
-  int nl = 10, nr = 10;       ///< coarticulation context, frames (Eq. 3-1)
+  /// Coarticulation context, frames at the recorded rate (Eq. 3-1). The thesis used 10; the
+  /// sweeps (README) found 13 better on the virtual talent and on GRID alike.
+  int nl = 13, nr = 13;
   double alpha = 0.3;         ///< decay of the context weights (Eq. 3-1)
   int minLen = 5;             ///< beam (Eq. 3-3, Fig. 3.13-3.14): at least this many candidates
   int maxLen = 65;            ///< ... at most this many
   double minCost = 0.006;     ///< ... minLen while the worst kept costs no more than this
   double maxCost = 0.2;       ///< ... maxLen from this cost on
   VisualDistance distance = VisualDistance::Euclidean;
-  double visualWeight = 1.0;  ///< weight of the visual distance f in CC (Fig. 3.11)
+  double visualWeight = 0.25; ///< weight of the visual distance f in CC (Fig. 3.11: the thesis's optimum, ours too)
   int skipFrames = 5;         ///< p of Eq. 3-6
   double skipBase = 0.05;     ///< w_1 of Eq. 3-6 (the skip weight of Fig. 3.10); w_i = skipBase * skipGrowth^(i-1), w_p for jumps
   double skipGrowth = 3.0;
@@ -85,8 +88,9 @@ struct SelectionOptions {
   /// Closure constraint (beyond the thesis, which leaves missed closures to the technician):
   /// within each m, b, p of the target (one frame either side included) the path must pass a
   /// sample whose opening is at most closedMm, or pay closurePenalty; the best
-  /// closedCandidates closed samples join the beam at those frames. 0 turns it off.
-  double closurePenalty = 5.0;
+  /// closedCandidates closed samples join the beam at those frames. The default penalty is
+  /// far above any other cost (a closure is made wherever the database has one); 0 turns it off.
+  double closurePenalty = 100.0;
   double closedMm = 1.0;
   int closedCandidates = 5;
 
