@@ -48,7 +48,10 @@ SelectionDatabase makeDb(const std::vector<std::vector<Phoneme>>& seqs) {
 }
 
 // A floor, not the goal (0.9 with a full database): three sentences leave little to choose from.
-constexpr double kLooFloor = 0.4;  // measured 0.53
+constexpr double kLooFloor = 0.4;  // measured 0.52
+// The goals with a 100-sentence talent (measured 0.91 and 7.8 frames as the CLI's 100-sentence model).
+constexpr double kTalentLooCorrelation = 0.9;
+constexpr double kTalentSegmentFrames = 4.0;
 
 const Phoneme S = Phoneme::Sil, M = Phoneme::M, AA = Phoneme::Aa, P = Phoneme::P, IY = Phoneme::Iy;
 
@@ -217,7 +220,7 @@ TEST(UnitSelection, TargetCostsAreThoseOfEquation3_2) {
   // (whichever vector kernel this processor runs).
   std::mt19937 rng(5);
   std::uniform_int_distribution<int> ph(0, kPhonemeCount - 1), len(1, 6);
-  std::vector<std::vector<Phoneme>> seqs(40);
+  std::vector<std::vector<Phoneme>> seqs(400);  // lists long enough for the 16-bit screen
   for (auto& q : seqs)
     while (q.size() < 50)
       for (int k = len(rng), p = ph(rng); k > 0; --k) q.push_back(static_cast<Phoneme>(p));
@@ -246,6 +249,17 @@ TEST(UnitSelection, TargetCostsAreThoseOfEquation3_2) {
       wsum += w;
     }
     EXPECT_NEAR(r.path[t].targetCost, sum / wsum, 1e-5) << t;
+  }
+  // The same again, and the same after a search of another target (buffers are reused).
+  SelectionResult again = selectUnits(db, target, o);
+  std::vector<Phoneme> other(target.rbegin(), target.rend());
+  selectUnits(db, other, o);
+  SelectionResult third = selectUnits(db, target, o);
+  EXPECT_EQ(again.graphNodes, r.graphNodes);
+  EXPECT_EQ(third.graphNodes, r.graphNodes);
+  for (int t = 0; t < n; ++t) {
+    EXPECT_EQ(again.path[t].entry, r.path[t].entry) << t;
+    EXPECT_EQ(third.path[t].entry, r.path[t].entry) << t;
   }
   // The accumulated cost is the sum of Eq. 3-7 along the path.
   double acc = 0;
@@ -357,4 +371,33 @@ TEST(AnimationScript, BlendsAcrossEachJunctionWithTheRecordedContinuations) {
   EXPECT_EQ(blended, 6);  // 8 asked, but never past the middle of the 6-frame segments
   o.maxLen = -1;
   EXPECT_THROW(makeAnimationScript(db, sel, o), DataError);
+}
+
+// The goals of §3.3.10 on the virtual talent: a 100-sentence session (the built-in sentences,
+// then GRID-grammar ones; 320x240 to keep the test near a minute and a half), its truth as the
+// analysis, the model built; every sentence left out and made from the 99 others.
+TEST(UnitSelectionOnTalent, LeaveOneOutFollowsTheRecordedMouthAndMakesEveryClosure) {
+  test::TempDir dir;
+  HeadModel head = buildGenericHead();
+  TalentRecordOptions ro;
+  ro.seed = 3;
+  ro.width = 320, ro.height = 240;
+  NullProgress np;
+  ASSERT_EQ(recordTalentSession(dir / "s", talentSentences(100, 3), head, ro, np).batch.done, 100);
+  Session s = Session::open(dir / "s");
+  truthAsAnalysis(s);
+  BuildModelReport built =
+      buildModel(s, readCalibration(dir / "s/calibration.json"), head, defaultMaskContours(head), dir / "m", BuildModelOptions{}, np);
+  ASSERT_EQ(built.failed, 0) << built.summary();
+  const SelectionDatabase db = SelectionDatabase::fromModel(ModelDatabase::open(dir / "m"));
+  std::vector<LeaveOneOutResult> all;
+  for (const auto& id : db.sequenceNames) all.push_back(leaveOneOut(db, id, SelectionOptions{}));
+  const EvaluationSummary sum = summarize(all);
+  std::printf("virtual talent, 100 sentences, each left out: correlation %.3f, RMS %.2f mm, closures %d of %d, segment %.1f frames, "
+              "target cost %.3f\n",
+              sum.correlation, sum.rmsMm, sum.closuresHit, sum.closures, sum.segmentLength, sum.targetCost);
+  EXPECT_GE(sum.correlation, kTalentLooCorrelation);
+  EXPECT_EQ(sum.closuresHit, sum.closures);
+  EXPECT_GT(sum.closures, 100);
+  EXPECT_GE(sum.segmentLength, kTalentSegmentFrames);
 }
