@@ -29,10 +29,11 @@ namespace {
 // sentences vary; over all 400, see the README).
 constexpr double kGridMaxBitsPerPixel = 0.28;
 constexpr double kGridMinPsnrDb = 38.0;
-constexpr double kOpeningRatio = 0.7;  // measured 0.9 mm at m/b/p against 1.6 mm at aa/ae
-// Unit selection with 12 sentences to choose from (goals, with the whole model: 98%, 0.85).
+constexpr double kOpeningRatio = 0.7;  // measured 2.4 mm at m/b/p (labels late at onsets) against 5.3 mm at aa/ae
+// Unit selection with 12 sentences to choose from (goals, with the whole model: 98%, 0.85;
+// measured here 15 of 15 and 0.66).
 constexpr double kGridClosureHitRate = 0.95;
-constexpr double kGridLooCorrelationFloor = 0.3;
+constexpr double kGridLooCorrelationFloor = 0.5;
 }  // namespace
 
 TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {

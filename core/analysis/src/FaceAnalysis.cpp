@@ -425,9 +425,20 @@ void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& bo
   if (!lipCount) return;
   lipLum /= lipCount, lipGr /= lipCount;
   auto lipRow = [&](int k) { return inMask[k] || (std::abs(gr[k] - lipGr) < 0.06 && sat[k] > 0.35 && lum[k] >= 0.8 * lipLum); };
-  auto dark = [&](int k) { return lum[k] < 0.8 * lipLum; };
-  auto teeth = [&](int k) { return !lipRow(k) && ((lum[k] > 1.25 * lipLum && sat[k] < 0.25) || (gr[k] >= lipGr + 0.2 && lum[k] >= 0.6 * lipLum)); };
-  auto opening = [&](int k) { return dark(k) || teeth(k); };
+  // How open a row looks, 0..1, 0.5 at the classification's edge: darker than the lips (0.5 at
+  // 0.8 of their luminance, 1 from 0.6), or teeth (bright and grey, or 0.2 paler in green/red
+  // than the lips).
+  std::vector<double> open(n);
+  for (int k = 0; k < n; ++k) {
+    const double dark = std::clamp(0.5 + (0.8 * lipLum - lum[k]) / (0.4 * lipLum), 0.0, 1.0);
+    double teeth = 0;
+    if (!lipRow(k)) {
+      if (lum[k] > 1.25 * lipLum && sat[k] < 0.25) teeth = 1;
+      else if (lum[k] >= 0.6 * lipLum) teeth = std::clamp(0.5 + (gr[k] - lipGr - 0.2) / 0.2, 0.0, 1.0);
+    }
+    open[k] = std::max(dark, teeth);
+  }
+  auto opening = [&](int k) { return open[k] >= 0.5; };
   auto lipWithin = [&](int from, int step) {
     for (int k = from, i = 0; i < 3 && k >= 0 && k < n; k += step, ++i)
       if (lipRow(k)) return k;
@@ -470,11 +481,20 @@ void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& bo
   const int bottom = reach(bestB + 1, 1, std::clamp(box.y + box.height - 1 - y0, 0, n - 1));
   set("upper-lip-outer", {static_cast<double>(cx), y0 + top - 0.5});
   set("lower-lip-outer", {static_cast<double>(cx), y0 + bottom + 0.5});
-  // Rows a..b are the opening; a closed mouth's line is one row, an opening of h rows measures
-  // h - 1 between the lips' inner edges at the row centres.
-  set("upper-lip", {static_cast<double>(cx), static_cast<double>(y0 + bestA)});
-  set("lower-lip", {static_cast<double>(cx), static_cast<double>(y0 + bestB)});
-  heightPx = bestB - bestA;
+  // The inner edges where the openness crosses 0.5 between the run's end rows and their
+  // neighbours (sub-pixel); a closed mouth's line is about a row wide, so the opening is the
+  // width less one row (an opening of h sharp rows measures h - 1, as between row centres).
+  auto edge = [&](int in, int out) {
+    if (out < 0 || out >= n || !(open[in] > open[out])) return 0.5;
+    return std::clamp((open[in] - 0.5) / (open[in] - open[out]), 0.0, 1.0);
+  };
+  const double upper = y0 + bestA - edge(bestA, bestA - 1), lower = y0 + bestB + edge(bestB, bestB + 1);
+  const double span = lower - upper;
+  const double mid = 0.5 * (upper + lower);
+  const double h = std::max(0.0, span - 1);
+  set("upper-lip", {static_cast<double>(cx), mid - h / 2});
+  set("lower-lip", {static_cast<double>(cx), mid + h / 2});
+  heightPx = h;
 }
 
 FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera, const FaceFrame* previous) {

@@ -14,10 +14,12 @@ namespace {
 
 cv::Scalar bgr(Rgb c) { return cv::Scalar(c.b, c.g, c.r); }
 
-std::string tickText(double v) {
+/// A tick's text with as many decimals as the tick step needs (0.67, 0.68, not 0.7, 0.7).
+std::string tickText(double v, double step = 0) {
   char buf[32];
   if (std::abs(v) >= 1e7 || (std::abs(v) < 1e-3 && v != 0)) std::snprintf(buf, sizeof buf, "%.0e", v);
   else if (std::abs(v - std::round(v)) < 1e-9) std::snprintf(buf, sizeof buf, "%.0f", v);
+  else if (step > 0) std::snprintf(buf, sizeof buf, "%.*f", std::clamp(static_cast<int>(-std::floor(std::log10(step) + 1e-9)), 0, 6), v);
   else std::snprintf(buf, sizeof buf, "%.2g", v);
   return buf;
 }
@@ -102,7 +104,7 @@ cv::Mat renderChart(const ChartOptions& o, const std::vector<ChartSeries>& serie
     int y = py(v);
     cv::line(img, {area.x, y}, {area.x + area.width, y}, grid, 1);
     cv::line(img, {area.x - 5, y}, {area.x, y}, axis, 1);
-    text(img, tickText(std::abs(v) < ys * 1e-6 ? 0.0 : v), {area.x - 8, y + 5}, 0.45, axis, 1, Align::Right);
+    text(img, tickText(std::abs(v) < ys * 1e-6 ? 0.0 : v, ys), {area.x - 8, y + 5}, 0.45, axis, 1, Align::Right);
   }
   // x ticks
   if (o.logX) {
@@ -118,7 +120,7 @@ cv::Mat renderChart(const ChartOptions& o, const std::vector<ChartSeries>& serie
       int x = area.x + static_cast<int>(std::lround((v - x0) / (x1 - x0) * area.width));
       cv::line(img, {x, area.y}, {x, area.y + area.height}, grid, 1);
       cv::line(img, {x, area.y + area.height}, {x, area.y + area.height + 5}, axis, 1);
-      text(img, tickText(v), {x, area.y + area.height + 22}, 0.45, axis, 1, Align::Center);
+      text(img, tickText(v, xs), {x, area.y + area.height + 22}, 0.45, axis, 1, Align::Center);
     }
   }
   cv::rectangle(img, area, axis, 1);

@@ -514,7 +514,7 @@ struct Workspace {
   Beam beam;
   std::vector<Beam::Node> nodes, closed;  // the graph's candidates, state after state
   std::vector<size_t> offset;
-  std::vector<float> rows, tc, accS, accP, ccS, ccP, cols, dist, cost, raw, yy;
+  std::vector<float> rows, tc, accS, accP, ccS, ccP, cols, cost, raw, yy;
   std::vector<int32_t> backS, backP, prevSeq, prevFrame, screenEntries;
   std::vector<int> window;
   std::vector<uint16_t> qrows, q, sampleQ;
@@ -695,7 +695,7 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
     if (window[0] >= 0 && !isClosed(state(0)[j].entry)) accP[j] = c;
     else accS[j] = c;
   }
-  std::vector<float>&cols = ws.cols, &dist = ws.dist, &cost = ws.cost, &raw = ws.raw, &yy = ws.yy;
+  std::vector<float>&cols = ws.cols, &cost = ws.cost, &raw = ws.raw, &yy = ws.yy;
   std::vector<int32_t>&prevSeq = ws.prevSeq, &prevFrame = ws.prevFrame;
   const float wcc = static_cast<float>(o.concatWeight), wv = static_cast<float>(o.visualWeight), wtc = static_cast<float>(o.targetWeight);
   for (int t = 1; t < n; ++t) {
@@ -713,7 +713,7 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
     yy.assign(stride, 0.f);
     for (int c = 0; c < k; ++c)
       for (size_t i = 0; i < np; ++i) yy[i] += cols[static_cast<size_t>(c) * stride + i] * cols[static_cast<size_t>(c) * stride + i];
-    dist.resize(stride), cost.resize(stride), raw.resize(stride);
+    cost.resize(stride), raw.resize(stride);
     const size_t p0 = offset[t - 1], c0 = offset[t];
     const bool prevPending = std::any_of(accP.begin() + static_cast<std::ptrdiff_t>(p0), accP.begin() + static_cast<std::ptrdiff_t>(offset[t]),
                                          [](float x) { return x < kInf; });
