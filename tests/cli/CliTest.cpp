@@ -18,6 +18,12 @@ namespace {
 std::string cli(const std::string& args) { return std::string("'") + THEAD_CLI + "' " + args; }
 std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 size_t lineCount(const std::string& s) { return std::count(s.begin(), s.end(), '\n'); }
+/// A command that must fail (non-zero status) saying `what`.
+void expectFailure(const std::string& args, const std::string& what) {
+  auto r = runCommand(cli(args));
+  EXPECT_NE(r.status, 0) << args;
+  EXPECT_NE(r.output.find(what), std::string::npos) << args << ": " << r.output;
+}
 }  // namespace
 
 TEST(Cli, EveryCommandHasHelp) {
@@ -320,14 +326,10 @@ TEST(Cli, TalentRecordAndSheet) {
   cv::Mat sheet = cv::imread((dir / "sheet.png").string());
   EXPECT_EQ(sheet.cols, 4 * 160);
   EXPECT_EQ(sheet.rows, 2 * 120);
-  auto bad = runCommand(cli("talent record -o " + q(dir / "u") + " --size 320by240"));
-  EXPECT_NE(bad.status, 0);
-  EXPECT_NE(bad.output.find("WIDTHxHEIGHT"), std::string::npos) << bad.output;
+  expectFailure("talent record -o " + q(dir / "u") + " --size 320by240", "WIDTHxHEIGHT");
   EXPECT_FALSE(std::filesystem::exists(dir / "u"));
   // Analysis of the recording, trained from its truth.
-  auto noTraining = runCommand(cli("analyze " + q(dir / "t")));
-  EXPECT_NE(noTraining.status, 0);
-  EXPECT_NE(noTraining.output.find("analyze-train"), std::string::npos) << noTraining.output;
+  expectFailure("analyze " + q(dir / "t"), "analyze-train");
   ASSERT_EQ(runCommand(cli("analyze-train " + q(dir / "t"))).status, 0);
   auto an = runCommand(cli("analyze " + q(dir / "t")));
   ASSERT_EQ(an.status, 0) << an.output;
@@ -352,9 +354,7 @@ TEST(Cli, TalentRecordAndSheet) {
   ASSERT_EQ(fe.status, 0) << fe.output;
   EXPECT_NE(fe.output.find("sil"), std::string::npos) << fe.output;
   EXPECT_FALSE(cv::imread((dir / "f.png").string()).empty());
-  auto badFeature = runCommand(cli("db features " + m + " lip_colour"));
-  EXPECT_NE(badFeature.status, 0);
-  EXPECT_NE(badFeature.output.find("pca_1"), std::string::npos) << badFeature.output;
+  expectFailure("db features " + m + " lip_colour", "pca_1");
   auto discarded = [&] {
     std::string out = runCommand(cli("db stats " + m)).output;
     size_t at = out.find(" discarded)");
@@ -374,12 +374,8 @@ TEST(Cli, TalentRecordAndSheet) {
   ASSERT_EQ(un.status, 0) << un.output;
   EXPECT_EQ(discarded(), before);
   EXPECT_NE(runCommand(cli("db history " + m)).output.find("[undone]"), std::string::npos);
-  auto badRange = runCommand(cli("db discard " + m + " --sentence t001 --frames 7-3 --reason x"));
-  EXPECT_NE(badRange.status, 0);
-  EXPECT_NE(badRange.output.find("7-3"), std::string::npos) << badRange.output;
-  auto badMove = runCommand(cli("db move-boundary " + m + " --sentence t001 --index 1 --time 99"));
-  EXPECT_NE(badMove.status, 0);
-  EXPECT_NE(badMove.output.find("inside the two segments"), std::string::npos) << badMove.output;
+  expectFailure("db discard " + m + " --sentence t001 --frames 7-3 --reason x", "7-3");
+  expectFailure("db move-boundary " + m + " --sentence t001 --index 1 --time 99", "inside the two segments");
   auto sh = runCommand(cli("db sheet " + m + " --sentence t002 --frames 4 -o " + q(dir / "sheet-db.png")));
   ASSERT_EQ(sh.status, 0) << sh.output;
   cv::Mat sheetDb = cv::imread((dir / "sheet-db.png").string());
@@ -414,16 +410,8 @@ TEST(Cli, TalentRecordAndSheet) {
   cv::Mat sweepPlot = cv::imread((dir / "sweep/sweep-maxlen.png").string());
   EXPECT_EQ(sweepPlot.cols, 1200);
   EXPECT_EQ(sweepPlot.rows, 3 * 380);
-  auto badSweep = runCommand(cli("evaluate --model " + m + " --sweep speed=1:2:1"));
-  EXPECT_NE(badSweep.status, 0);
-  EXPECT_NE(badSweep.output.find("skip, visual"), std::string::npos) << badSweep.output;
-  auto badRangeSweep = runCommand(cli("evaluate --model " + m + " --sweep skip=0.2:0.1:0.01"));
-  EXPECT_NE(badRangeSweep.status, 0);
-  EXPECT_NE(badRangeSweep.output.find("A:B:STEP"), std::string::npos) << badRangeSweep.output;
-  auto noTarget = runCommand(cli("select --model " + m));
-  EXPECT_NE(noTarget.status, 0);
-  EXPECT_NE(noTarget.output.find("--phonemes"), std::string::npos) << noTarget.output;
-  auto notModel = runCommand(cli("db stats " + q(dir / "t")));
-  EXPECT_NE(notModel.status, 0);
-  EXPECT_NE(notModel.output.find("build-db"), std::string::npos) << notModel.output;
+  expectFailure("evaluate --model " + m + " --sweep speed=1:2:1", "skip, visual");
+  expectFailure("evaluate --model " + m + " --sweep skip=0.2:0.1:0.01", "A:B:STEP");
+  expectFailure("select --model " + m, "--phonemes");
+  expectFailure("db stats " + q(dir / "t"), "build-db");
 }

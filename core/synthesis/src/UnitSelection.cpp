@@ -522,6 +522,69 @@ struct Workspace {
   std::vector<float> screenTc, kth;
 };
 
+/// Eq. 3-2 for one candidate from its context (entry-major), summed in position order as the
+/// kernels do.
+float exactCost(const uint8_t* context, int span, const float* rows) {
+  float sum = 0.f;
+  for (int i = 0; i < span; ++i) sum += rows[static_cast<size_t>(i) * kRow + context[i]];
+  return sum;
+}
+
+#ifdef THEAD_HAVE_X86_KERNELS
+/// The beam of one frame through a screen in 16-bit fixed point: the exact costs of only those
+/// candidates that can be among the best `keep` -- every candidate left out is provably worse
+/// than the keep-th kept one, so the beam is the one of the exact costs. Appends to nodes.
+void screenedBeam(const SelectionDatabase::CandidateList& list, const std::vector<uint8_t>& contextOf, int span,
+                  const std::vector<float>& rows, const SelectionOptions& o, Workspace& ws, std::vector<Beam::Node>& nodes) {
+  const size_t count = list.entries.size();
+  const size_t keep = std::min<size_t>(count, static_cast<size_t>(o.maxLen));
+  float sumMax = 0.f;
+  for (int i = 0; i < span; ++i) sumMax += *std::max_element(rows.begin() + i * kRow, rows.begin() + i * kRow + kPhonemeCount);
+  const float scale = sumMax > 0 ? 65000.f / sumMax : 1.f;
+  ws.qrows.assign(static_cast<size_t>(span) * kRow, 0);
+  for (int i = 0; i < span; ++i)
+    for (int q = 0; q < kPhonemeCount; ++q)
+      ws.qrows[static_cast<size_t>(i) * kRow + q] = static_cast<uint16_t>(std::lrint(rows[static_cast<size_t>(i) * kRow + q] * scale));
+  ws.q.resize(count);
+  quantizedCostsAvx512(list.contexts.data(), count, span, ws.qrows.data(), ws.q.data());
+  const float slack = (0.5f * static_cast<float>(span) + 1.f) / scale;  // rounding, and float error
+  // A first threshold from a sample: twice the share the beam needs, and a few more.
+  ws.sampleQ.clear();
+  for (size_t k = 0; k < count; k += count / 256) ws.sampleQ.push_back(ws.q[k]);
+  const size_t at = std::min(ws.sampleQ.size() - 1, (2 * keep * ws.sampleQ.size()) / count + 4);
+  std::nth_element(ws.sampleQ.begin(), ws.sampleQ.begin() + static_cast<std::ptrdiff_t>(at), ws.sampleQ.end());
+  unsigned threshold = ws.sampleQ[at];
+  ws.passing.resize(count);
+  for (;;) {
+    const size_t n = atMostU16Avx512(ws.q.data(), count, static_cast<uint16_t>(threshold), ws.passing.data());
+    if (n < keep && threshold < 65535) {
+      threshold = 65535;
+      continue;
+    }
+    ws.screenEntries.resize(n), ws.screenTc.resize(n);
+    for (size_t i = 0; i < n; ++i) ws.screenEntries[i] = list.entries[ws.passing[i]];
+    // Exact costs, eight candidates at a time (independent sums, each in position order).
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      const uint8_t* c[8];
+      float acc[8] = {};
+      for (int j = 0; j < 8; ++j) c[j] = contextOf.data() + static_cast<size_t>(ws.screenEntries[i + j]) * span;
+      for (int pos = 0; pos < span; ++pos)
+        for (int j = 0; j < 8; ++j) acc[j] += rows[static_cast<size_t>(pos) * kRow + c[j][pos]];
+      std::copy_n(acc, 8, ws.screenTc.data() + i);
+    }
+    for (; i < n; ++i) ws.screenTc[i] = exactCost(contextOf.data() + static_cast<size_t>(ws.screenEntries[i]) * span, span, rows.data());
+    ws.kth.assign(ws.screenTc.begin(), ws.screenTc.end());
+    std::nth_element(ws.kth.begin(), ws.kth.begin() + static_cast<std::ptrdiff_t>(keep - 1), ws.kth.end());
+    const float kth = ws.kth[keep - 1];
+    // Those left out cost at least (threshold + 1) / scale - slack: more than the kept kth?
+    if (threshold >= 65535 || kth < (static_cast<float>(threshold) + 1.f) / scale - slack) break;
+    threshold = static_cast<unsigned>(std::min(65535.f, std::ceil((kth + slack) * scale)));
+  }
+  ws.beam.choose(ws.screenEntries.data(), ws.screenTc.data(), ws.screenEntries.size(), o, nodes);
+}
+#endif
+
 }  // namespace
 
 SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phoneme>& target, const SelectionOptions& o) {
@@ -595,58 +658,10 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
     const auto& list = lists[li];
     const size_t count = list.entries.size();
     const size_t keep = std::min<size_t>(count, static_cast<size_t>(o.maxLen));
-    auto exactTc = [&](size_t k) {  // Eq. 3-2 for one candidate, summed as the kernels do
-      const uint8_t* c = contextOf.data() + static_cast<size_t>(list.entries[k]) * span;
-      float sum = 0.f;
-      for (int i = 0; i < span; ++i) sum += rows[static_cast<size_t>(i) * kRow + c[i]];
-      return sum;
-    };
+    auto exactTc = [&](size_t k) { return exactCost(contextOf.data() + static_cast<size_t>(list.entries[k]) * span, span, rows.data()); };
 #ifdef THEAD_HAVE_X86_KERNELS
     if (haveAvx512Bw() && count > 4 * keep + 256) {
-      // A screen in 16-bit fixed point, then the exact costs of those that can be among the best
-      // `keep`: every candidate left out is provably worse than the keep-th kept one.
-      float sumMax = 0.f;
-      for (int i = 0; i < span; ++i) sumMax += *std::max_element(rows.begin() + i * kRow, rows.begin() + i * kRow + kPhonemeCount);
-      const float scale = sumMax > 0 ? 65000.f / sumMax : 1.f;
-      ws.qrows.assign(static_cast<size_t>(span) * kRow, 0);
-      for (int i = 0; i < span; ++i)
-        for (int q = 0; q < kPhonemeCount; ++q)
-          ws.qrows[static_cast<size_t>(i) * kRow + q] = static_cast<uint16_t>(std::lrint(rows[static_cast<size_t>(i) * kRow + q] * scale));
-      ws.q.resize(count);
-      quantizedCostsAvx512(list.contexts.data(), count, span, ws.qrows.data(), ws.q.data());
-      const float slack = (0.5f * static_cast<float>(span) + 1.f) / scale;  // rounding, and float error
-      ws.sampleQ.clear();
-      for (size_t k = 0; k < count; k += count / 256) ws.sampleQ.push_back(ws.q[k]);
-      const size_t at = std::min(ws.sampleQ.size() - 1, (2 * keep * ws.sampleQ.size()) / count + 4);
-      std::nth_element(ws.sampleQ.begin(), ws.sampleQ.begin() + static_cast<std::ptrdiff_t>(at), ws.sampleQ.end());
-      unsigned threshold = ws.sampleQ[at];
-      ws.passing.resize(count);
-      for (;;) {
-        const size_t n = atMostU16Avx512(ws.q.data(), count, static_cast<uint16_t>(threshold), ws.passing.data());
-        if (n < keep && threshold < 65535) {
-          threshold = 65535;
-          continue;
-        }
-        ws.screenEntries.resize(n), ws.screenTc.resize(n);
-        for (size_t i = 0; i < n; ++i) ws.screenEntries[i] = list.entries[ws.passing[i]];
-        // Exact costs, eight candidates at a time (independent sums; each in position order).
-        size_t i = 0;
-        for (; i + 8 <= n; i += 8) {
-          const uint8_t* c[8];
-          float acc[8] = {};
-          for (int j = 0; j < 8; ++j) c[j] = contextOf.data() + static_cast<size_t>(ws.screenEntries[i + j]) * span;
-          for (int pos = 0; pos < span; ++pos)
-            for (int j = 0; j < 8; ++j) acc[j] += rows[static_cast<size_t>(pos) * kRow + c[j][pos]];
-          std::copy_n(acc, 8, ws.screenTc.data() + i);
-        }
-        for (; i < n; ++i) ws.screenTc[i] = exactTc(ws.passing[i]);
-        ws.kth.assign(ws.screenTc.begin(), ws.screenTc.end());
-        std::nth_element(ws.kth.begin(), ws.kth.begin() + static_cast<std::ptrdiff_t>(keep - 1), ws.kth.end());
-        const float kth = ws.kth[keep - 1];
-        if (threshold >= 65535 || kth < (static_cast<float>(threshold) + 1.f) / scale - slack) break;
-        threshold = static_cast<unsigned>(std::min(65535.f, std::ceil((kth + slack) * scale)));
-      }
-      ws.beam.choose(ws.screenEntries.data(), ws.screenTc.data(), ws.screenEntries.size(), o, nodes);
+      screenedBeam(list, contextOf, span, rows, o, ws, nodes);
     } else
 #endif
     {
