@@ -16,4 +16,4 @@ add_executable(database_bench DatabaseBench.cpp)
 target_link_libraries(database_bench PRIVATE thead::database thead::samples thead::talent thead::model benchmark::benchmark)
 
 add_executable(synthesis_bench SynthesisBench.cpp)
-target_link_libraries(synthesis_bench PRIVATE thead::synthesis benchmark::benchmark)
+target_link_libraries(synthesis_bench PRIVATE thead::synthesis thead::database benchmark::benchmark)

@@ -5,9 +5,11 @@
 // default options (context 13 + 13 frames, beam 5..65). THEAD_SIMD=plain runs the plain loops.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <map>
 #include <random>
 
+#include "thead/database/ModelDatabase.h"
 #include "thead/synthesis/UnitSelection.h"
 
 using namespace thead::core;
@@ -73,5 +75,48 @@ static void BM_UnitSelectionBeam(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(selectUnits(db, target, o).totalCost);
 }
 BENCHMARK(BM_UnitSelectionBeam)->Arg(20)->Arg(65)->Arg(150)->Unit(benchmark::kMillisecond);
+
+// A real model (THEAD_BENCH_MODEL, e.g. the GRID s1 model: its viseme matrix, features and
+// phonetic contexts) grown to N samples by repeating its sentences; the target is a 4-s stretch
+// of its own sentences' phonemes. Skipped without the variable.
+static void BM_UnitSelectionModel(benchmark::State& state) {
+  const char* dir = std::getenv("THEAD_BENCH_MODEL");
+  if (!dir) {
+    state.SkipWithError("set THEAD_BENCH_MODEL to a model folder (thead build-db)");
+    return;
+  }
+  static std::map<int, SelectionDatabase> cache;
+  const int n = static_cast<int>(state.range(0));
+  if (!cache.count(n)) {
+    const SelectionDatabase one = SelectionDatabase::fromModel(ModelDatabase::open(dir));
+    SelectionDatabase db = one;
+    db.lists.clear();
+    const int seqs = static_cast<int>(one.sequenceNames.size());
+    for (int copy = 1; static_cast<int>(db.size()) < n; ++copy)
+      for (size_t e = 0; e < one.size() && static_cast<int>(db.size()) < n; ++e) {
+        db.frameId.push_back(one.frameId[e]);
+        db.sequence.push_back(one.sequence[e] + copy * seqs);
+        db.frame.push_back(one.frame[e]);
+        db.phoneme.push_back(one.phoneme[e]);
+        db.opening.push_back(one.opening[e]);
+        db.features.insert(db.features.end(), one.features.begin() + static_cast<std::ptrdiff_t>(e * one.featureCount),
+                           one.features.begin() + static_cast<std::ptrdiff_t>((e + 1) * one.featureCount));
+      }
+    db.sequenceNames.resize(static_cast<size_t>(db.sequence.back() + 1), "copy");
+    db.buildLookup(one.visemeLevel);
+    cache.emplace(n, std::move(db));
+  }
+  const SelectionDatabase& db = cache.at(n);
+  std::vector<Phoneme> target;
+  for (size_t e = 0; e < db.size() && target.size() < static_cast<size_t>(4 * db.fps); ++e)
+    target.push_back(static_cast<Phoneme>(db.phoneme[e]));
+  SelectionOptions o;
+  int64_t nodes = 0;
+  for (auto _ : state) nodes = selectUnits(db, target, o).graphNodes;
+  state.counters["graph_nodes"] = static_cast<double>(nodes);
+  state.counters["frames"] = static_cast<double>(target.size());
+  state.SetLabel(unitSelectionKernel());
+}
+BENCHMARK(BM_UnitSelectionModel)->Arg(28000)->Arg(80000)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

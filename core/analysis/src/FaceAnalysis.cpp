@@ -580,7 +580,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   bool eyesFound = eyeL && bestScore >= 1.5;
   const bool tracking = previous && previous->found && previous->points.size() == names.size();
   glm::dvec2 mid;
-  double d;
+  double d = 0;
   if (!tracking && !model.kernels.empty()) {
     // Nothing to track: search the inner eye-corner kernels over the upper part of the face
     // (more reliable than the colour analysis's eye pair, which may take the brows at low

@@ -25,7 +25,7 @@ namespace {
 const char* kStep = "record";
 
 std::string sentenceId(size_t i) {
-  char b[16];
+  char b[32];
   std::snprintf(b, sizeof b, "t%03zu", i + 1);
   return b;
 }
