@@ -47,9 +47,11 @@ SelectionDatabase makeDb(const std::vector<std::vector<Phoneme>>& seqs) {
   return db;
 }
 
-// A floor, not the goal (0.9 with a full database): three sentences leave little to choose from.
-constexpr double kLooFloor = 0.4;  // measured 0.52
-// The goals with a 100-sentence talent (measured 0.91 and 7.8 frames as the CLI's 100-sentence model).
+// A floor, not the goal (asserted on 100 sentences below): with two sentences to choose from,
+// one sentence's correlation swings (measured 0.30; 0.52 with the thesis's dearer skips, which
+// over the 100 sentences do worse: 0.911 against 0.929).
+constexpr double kLooFloor = 0.2;
+// The goals with a 100-sentence talent (measured 0.929 and 8.6 frames).
 constexpr double kTalentLooCorrelation = 0.9;
 constexpr double kTalentSegmentFrames = 4.0;
 

@@ -81,7 +81,10 @@ struct SelectionOptions {
   VisualDistance distance = VisualDistance::Euclidean;
   double visualWeight = 0.25; ///< weight of the visual distance f in CC (Fig. 3.11: the thesis's optimum, ours too)
   int skipFrames = 5;         ///< p of Eq. 3-6
-  double skipBase = 0.05;     ///< w_1 of Eq. 3-6 (the skip weight of Fig. 3.10); w_i = skipBase * skipGrowth^(i-1), w_p for jumps
+  /// w_1 of Eq. 3-6 (the skip weight of Fig. 3.10); w_i = skipBase * skipGrowth^(i-1), w_p for
+  /// jumps. 0.01 from the sweeps: against 0.05, correlation 0.911 -> 0.929 on the talent, 0.687 ->
+  /// 0.691 on GRID, segments as long, junctions smoother.
+  double skipBase = 0.01;
   double skipGrowth = 3.0;
   double targetWeight = 1.0;  ///< WTC of Eq. 3-7
   double concatWeight = 1.0;  ///< WCC of Eq. 3-7
