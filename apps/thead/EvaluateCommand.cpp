@@ -36,6 +36,14 @@ std::vector<std::string> chooseSentences(const core::SelectionDatabase& db, cons
   return ids;
 }
 
+/// A value with `digits` decimals, "n/a" where undefined (a sentence whose mouth was not measured).
+std::string number(double v, int digits) {
+  if (!std::isfinite(v)) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
 void plotLeaveOneOut(const core::LeaveOneOutResult& r, const std::filesystem::path& file) {
   core::ChartOptions o;
   o.title = r.sentence + ": inner lip opening, recorded and synthesized (leave-one-out)";
@@ -57,9 +65,10 @@ void plotLeaveOneOut(const core::LeaveOneOutResult& r, const std::filesystem::pa
 std::string summaryLine(const core::EvaluationSummary& s) {
   char b[512];
   std::snprintf(b, sizeof b,
-                "mean over %d sentences: correlation %.3f, RMS %.2f mm, closures hit %d of %d (%.1f%%; where the recording closes "
-                "%d of %d, %.1f%%), segment %.1f frames, target cost %.3f, junction distance %.2f, %.0f graph nodes a frame",
-                s.sentences, s.correlation, s.rmsMm, s.closuresHit, s.closures, 100 * s.closureHitRate(), s.recordedClosuresHit,
+                "mean over %d sentences: correlation %.3f (%d with the mouth measured), RMS %.2f mm, closures hit %d of %d (%.1f%%; "
+                "where the recording closes %d of %d, %.1f%%), segment %.1f frames, target cost %.3f, junction distance %.2f, %.0f graph "
+                "nodes a frame",
+                s.sentences, s.correlation, s.correlated, s.rmsMm, s.closuresHit, s.closures, 100 * s.closureHitRate(), s.recordedClosuresHit,
                 s.recordedClosures, 100 * s.recordedClosureHitRate(), s.segmentLength, s.targetCost, s.junctionDistance,
                 s.graphNodesPerFrame);
   return b;
@@ -73,7 +82,8 @@ int runLeaveOneOut(const EvaluateArgs& a, const core::SelectionDatabase& db) {
   std::printf("%-10s %6s %7s %7s %9s %8s %9s\n", "sentence", "frames", "corr", "rms_mm", "closures", "seg_len", "target_c");
   for (const auto& id : ids) {
     core::LeaveOneOutResult r = core::leaveOneOut(db, id, a.options, !a.dumps.empty());
-    std::printf("%-10s %6zu %7.3f %7.2f %5d/%-3d %8.1f %9.3f\n", id.c_str(), r.target.size(), r.correlation, r.rmsMm, r.closuresHit,
+    std::printf("%-10s %6zu %7s %7s %5d/%-3d %8.1f %9.3f\n", id.c_str(), r.target.size(), number(r.correlation, 3).c_str(),
+                number(r.rmsMm, 2).c_str(), r.closuresHit,
                 r.closures, r.averageSegmentLength, r.averageTargetCost);
     if (!r.missedClosures.empty()) {
       std::printf("           closures missed at frame");

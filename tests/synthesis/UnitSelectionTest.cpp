@@ -188,6 +188,17 @@ TEST(LeaveOneOut, ComparesTheChosenMouthWithTheRecordedOne) {
   LeaveOneOutResult alone = leaveOneOut(db.without(1), "s0", SelectionOptions{});
   EXPECT_EQ(alone.closuresHit, 2);
   EXPECT_THROW(leaveOneOut(db, "nope", SelectionOptions{}), DataError);
+  // A sentence whose mouth the analysis lost has no correlation, and the mean leaves it out.
+  SelectionDatabase lost = db;
+  for (size_t e = 0; e < lost.size(); ++e)
+    if (lost.sequence[e] == 1) lost.opening[e] = NAN;
+  LeaveOneOutResult none = leaveOneOut(lost, "s1", SelectionOptions{});
+  EXPECT_TRUE(std::isnan(none.correlation));
+  EXPECT_TRUE(std::isnan(none.rmsMm));
+  const EvaluationSummary sum = summarize({r, none});
+  EXPECT_EQ(sum.sentences, 2);
+  EXPECT_EQ(sum.correlated, 1);
+  EXPECT_NEAR(sum.correlation, 1.0, 1e-9);
 }
 
 TEST(UnitSelection, TheClosureConstraintPassesAClosedSample) {

@@ -50,10 +50,13 @@ LeaveOneOutResult evaluate(const SelectionDatabase& db, int32_t seq, const Selec
     if (!std::isfinite(x) || !std::isfinite(y)) continue;
     sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y, se += (x - y) * (x - y), ++n;
   }
+  // Undefined (NaN) without two measured frames or without variance: a sentence whose mouth the
+  // analysis lost says nothing of the synthesis.
+  r.correlation = r.rmsMm = NAN;
+  if (n > 0) r.rmsMm = std::sqrt(se / n);
   if (n > 1) {
     const double vx = sxx - sx * sx / n, vy = syy - sy * sy / n;
-    r.correlation = vx > 0 && vy > 0 ? (sxy - sx * sy / n) / std::sqrt(vx * vy) : 0;
-    r.rmsMm = std::sqrt(se / n);
+    if (vx > 1e-12 && vy > 1e-12) r.correlation = (sxy - sx * sy / n) / std::sqrt(vx * vy);
   }
   // Closures: every m, b, p run of the target needs a closed chosen sample within +-1 frame.
   const int frames = static_cast<int>(r.target.size());
@@ -93,9 +96,12 @@ LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& se
 EvaluationSummary summarize(const std::vector<LeaveOneOutResult>& results) {
   EvaluationSummary s;
   int64_t frames = 0, nodes = 0;
+  int rmsCount = 0;
   for (const auto& r : results) {
     ++s.sentences;
-    s.correlation += r.correlation, s.rmsMm += r.rmsMm, s.segmentLength += r.averageSegmentLength;
+    if (std::isfinite(r.correlation)) s.correlation += r.correlation, ++s.correlated;
+    if (std::isfinite(r.rmsMm)) s.rmsMm += r.rmsMm, ++rmsCount;
+    s.segmentLength += r.averageSegmentLength;
     s.targetCost += r.averageTargetCost, s.junctionDistance += r.averageJunctionDistance;
     s.closures += r.closures, s.closuresHit += r.closuresHit;
     s.recordedClosures += r.recordedClosures, s.recordedClosuresHit += r.recordedClosuresHit;
@@ -103,7 +109,9 @@ EvaluationSummary summarize(const std::vector<LeaveOneOutResult>& results) {
   }
   if (s.sentences) {
     const double n = s.sentences;
-    s.correlation /= n, s.rmsMm /= n, s.segmentLength /= n, s.targetCost /= n, s.junctionDistance /= n;
+    s.correlation = s.correlated ? s.correlation / s.correlated : NAN;
+    s.rmsMm = rmsCount ? s.rmsMm / rmsCount : NAN;
+    s.segmentLength /= n, s.targetCost /= n, s.junctionDistance /= n;
   }
   s.graphNodesPerFrame = frames ? static_cast<double>(nodes) / frames : 0;
   return s;

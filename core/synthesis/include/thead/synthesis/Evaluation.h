@@ -18,8 +18,8 @@ struct LeaveOneOutResult {
   std::vector<Phoneme> target;       ///< per frame (the sentence's kept frames)
   std::vector<double> recorded;      ///< inner lip opening, mm, per frame
   std::vector<double> synthesized;   ///< of the chosen samples
-  double correlation = 0;            ///< Pearson, over frames where both are measured
-  double rmsMm = 0;
+  double correlation = 0;            ///< Pearson, over frames where both are measured (NaN if undefined)
+  double rmsMm = 0;                  ///< NaN if no frame is measured
   /// m, b, p runs of the target, and those where a chosen sample within +-1 frame is closed
   /// (opening <= options.closedMm).
   int closures = 0, closuresHit = 0;
@@ -38,9 +38,11 @@ struct LeaveOneOutResult {
 LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& sentence, const SelectionOptions& options,
                               bool withPath = false);
 
-/// Means over several leave-one-out results (closures summed).
+/// Means over several leave-one-out results (closures summed; correlation and RMS over the
+/// sentences where they are defined).
 struct EvaluationSummary {
   int sentences = 0;
+  int correlated = 0;  ///< sentences with a defined correlation (the recording's mouth measured)
   double correlation = 0, rmsMm = 0, segmentLength = 0, targetCost = 0, junctionDistance = 0;
   double graphNodesPerFrame = 0;
   int closures = 0, closuresHit = 0, recordedClosures = 0, recordedClosuresHit = 0;
