@@ -121,6 +121,11 @@ TEST(UnitSelection, TheBeamFollowsEquation3_3) {
   o.maxLen = 30;
   SelectionResult r = selectUnits(db, {S, AA, S}, o);
   EXPECT_EQ(r.graphNodes, 3 * 5);
+  // Their equal contexts form one group, its cost computed once; ties go to the first recorded.
+  const auto& aa = db.lists[db.listOf[index(AA)]];
+  EXPECT_EQ(aa.entries.size(), 40u);
+  EXPECT_EQ(aa.groups(), 1u);
+  EXPECT_EQ(r.path[1].sequence, 0);
   // A target nobody said well (every candidate costs more than maxcost): maxlen.
   for (int a = 0; a < kPhonemeCount; ++a)
     for (int b = 0; b < kPhonemeCount; ++b) db.distances.d[a][b] = a == b ? 0.5f : 1.f;

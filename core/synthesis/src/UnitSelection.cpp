@@ -6,6 +6,8 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <string_view>
+#include <unordered_map>
 
 #include "thead/base/Error.h"
 #include "thead/database/ModelDatabase.h"
@@ -241,13 +243,26 @@ std::vector<SelectionDatabase::CandidateList> makeLists(const SelectionDatabase&
   for (int e = 0; e < m; ++e)
     for (int i = 0; i < span; ++i) byEntry[static_cast<size_t>(e) * span + i] = db.phoneme[std::clamp(e + i - nl, first[e], last[e])];
   for (auto& l : lists) {
-    const size_t c = l.entries.size();
-    l.contexts.resize(c * span);
+    // Groups of equal context, in order of first appearance.
+    std::unordered_map<std::string_view, uint32_t> groupOf;
+    std::vector<uint32_t> group(l.entries.size());
+    std::vector<int32_t> firstOf;
+    for (size_t k = 0; k < l.entries.size(); ++k) {
+      const std::string_view key(reinterpret_cast<const char*>(byEntry.data()) + static_cast<size_t>(l.entries[k]) * span, span);
+      auto [it, added] = groupOf.emplace(key, static_cast<uint32_t>(firstOf.size()));
+      if (added) firstOf.push_back(l.entries[k]);
+      group[k] = it->second;
+    }
+    const size_t g = firstOf.size();
+    l.groupStart.assign(g + 1, 0);
+    for (uint32_t x : group) ++l.groupStart[x + 1];
+    for (size_t i = 0; i < g; ++i) l.groupStart[i + 1] += l.groupStart[i];
+    l.groupEntries.resize(l.entries.size());
+    std::vector<uint32_t> fill(l.groupStart.begin(), l.groupStart.end() - 1);
+    for (size_t k = 0; k < l.entries.size(); ++k) l.groupEntries[fill[group[k]]++] = l.entries[k];
+    l.contexts.resize(g * span);
     for (int i = 0; i < span; ++i)
-      for (size_t k = 0; k < c; ++k) {
-        const int e = l.entries[k];
-        l.contexts[i * c + k] = db.phoneme[std::clamp(e + i - nl, first[e], last[e])];
-      }
+      for (size_t x = 0; x < g; ++x) l.contexts[i * g + x] = byEntry[static_cast<size_t>(firstOf[x]) * span + i];
   }
   return lists;
 }
@@ -519,7 +534,7 @@ struct Workspace {
   std::vector<int> window;
   std::vector<uint16_t> qrows, q, sampleQ;
   std::vector<uint32_t> passing;
-  std::vector<float> screenTc, kth;
+  std::vector<float> screenTc, kth, groupTc;
 };
 
 /// Eq. 3-2 for one candidate from its context (entry-major), summed in position order as the
@@ -530,14 +545,26 @@ float exactCost(const uint8_t* context, int span, const float* rows) {
   return sum;
 }
 
+/// The entries of the groups `which` (all when null) with their group's cost: at most `keep`
+/// of each group, its lowest entries -- the beam never needs more of one cost.
+void expandGroups(const SelectionDatabase::CandidateList& list, const uint32_t* which, size_t count, const float* groupCost, size_t keep,
+                  std::vector<int32_t>& entries, std::vector<float>& costs) {
+  entries.clear(), costs.clear();
+  for (size_t i = 0; i < count; ++i) {
+    const uint32_t g = which ? which[i] : static_cast<uint32_t>(i);
+    const uint32_t from = list.groupStart[g], to = std::min<uint32_t>(list.groupStart[g + 1], from + static_cast<uint32_t>(keep));
+    for (uint32_t k = from; k < to; ++k) entries.push_back(list.groupEntries[k]), costs.push_back(groupCost[i]);
+  }
+}
+
 #ifdef THEAD_HAVE_X86_KERNELS
 /// The beam of one frame through a screen in 16-bit fixed point: the exact costs of only those
-/// candidates that can be among the best `keep` -- every candidate left out is provably worse
-/// than the keep-th kept one, so the beam is the one of the exact costs. Appends to nodes.
+/// groups that can hold one of the best `keep` -- every group left out is provably worse than
+/// the keep-th kept entry, so the beam is the one of the exact costs. Appends to nodes.
 void screenedBeam(const SelectionDatabase::CandidateList& list, const std::vector<uint8_t>& contextOf, int span,
                   const std::vector<float>& rows, const SelectionOptions& o, Workspace& ws, std::vector<Beam::Node>& nodes) {
-  const size_t count = list.entries.size();
-  const size_t keep = std::min<size_t>(count, static_cast<size_t>(o.maxLen));
+  const size_t groups = list.groups();
+  const size_t keep = std::min<size_t>(list.entries.size(), static_cast<size_t>(o.maxLen));
   float sumMax = 0.f;
   for (int i = 0; i < span; ++i) sumMax += *std::max_element(rows.begin() + i * kRow, rows.begin() + i * kRow + kPhonemeCount);
   const float scale = sumMax > 0 ? 65000.f / sumMax : 1.f;
@@ -545,39 +572,40 @@ void screenedBeam(const SelectionDatabase::CandidateList& list, const std::vecto
   for (int i = 0; i < span; ++i)
     for (int q = 0; q < kPhonemeCount; ++q)
       ws.qrows[static_cast<size_t>(i) * kRow + q] = static_cast<uint16_t>(std::lrint(rows[static_cast<size_t>(i) * kRow + q] * scale));
-  ws.q.resize(count);
-  quantizedCostsAvx512(list.contexts.data(), count, span, ws.qrows.data(), ws.q.data());
+  ws.q.resize(groups);
+  quantizedCostsAvx512(list.contexts.data(), groups, span, ws.qrows.data(), ws.q.data());
   const float slack = (0.5f * static_cast<float>(span) + 1.f) / scale;  // rounding, and float error
   // A first threshold from a sample: twice the share the beam needs, and a few more.
   ws.sampleQ.clear();
-  for (size_t k = 0; k < count; k += count / 256) ws.sampleQ.push_back(ws.q[k]);
-  const size_t at = std::min(ws.sampleQ.size() - 1, (2 * keep * ws.sampleQ.size()) / count + 4);
+  for (size_t k = 0; k < groups; k += groups / 256) ws.sampleQ.push_back(ws.q[k]);
+  const size_t at = std::min(ws.sampleQ.size() - 1, (2 * keep * ws.sampleQ.size()) / groups + 4);
   std::nth_element(ws.sampleQ.begin(), ws.sampleQ.begin() + static_cast<std::ptrdiff_t>(at), ws.sampleQ.end());
   unsigned threshold = ws.sampleQ[at];
-  ws.passing.resize(count);
+  ws.passing.resize(groups);
   for (;;) {
-    const size_t n = atMostU16Avx512(ws.q.data(), count, static_cast<uint16_t>(threshold), ws.passing.data());
-    if (n < keep && threshold < 65535) {
-      threshold = 65535;
-      continue;
-    }
-    ws.screenEntries.resize(n), ws.screenTc.resize(n);
-    for (size_t i = 0; i < n; ++i) ws.screenEntries[i] = list.entries[ws.passing[i]];
-    // Exact costs, eight candidates at a time (independent sums, each in position order).
+    const size_t n = atMostU16Avx512(ws.q.data(), groups, static_cast<uint16_t>(threshold), ws.passing.data());
+    // Exact costs of the passing groups, eight at a time (independent sums, each in position order).
+    ws.groupTc.resize(n);
     size_t i = 0;
     for (; i + 8 <= n; i += 8) {
       const uint8_t* c[8];
       float acc[8] = {};
-      for (int j = 0; j < 8; ++j) c[j] = contextOf.data() + static_cast<size_t>(ws.screenEntries[i + j]) * span;
+      for (int j = 0; j < 8; ++j) c[j] = contextOf.data() + static_cast<size_t>(list.groupEntries[list.groupStart[ws.passing[i + j]]]) * span;
       for (int pos = 0; pos < span; ++pos)
         for (int j = 0; j < 8; ++j) acc[j] += rows[static_cast<size_t>(pos) * kRow + c[j][pos]];
-      std::copy_n(acc, 8, ws.screenTc.data() + i);
+      std::copy_n(acc, 8, ws.groupTc.data() + i);
     }
-    for (; i < n; ++i) ws.screenTc[i] = exactCost(contextOf.data() + static_cast<size_t>(ws.screenEntries[i]) * span, span, rows.data());
+    for (; i < n; ++i)
+      ws.groupTc[i] = exactCost(contextOf.data() + static_cast<size_t>(list.groupEntries[list.groupStart[ws.passing[i]]]) * span, span, rows.data());
+    expandGroups(list, ws.passing.data(), n, ws.groupTc.data(), keep, ws.screenEntries, ws.screenTc);
+    if (ws.screenEntries.size() < keep && threshold < 65535) {
+      threshold = 65535;
+      continue;
+    }
     ws.kth.assign(ws.screenTc.begin(), ws.screenTc.end());
     std::nth_element(ws.kth.begin(), ws.kth.begin() + static_cast<std::ptrdiff_t>(keep - 1), ws.kth.end());
     const float kth = ws.kth[keep - 1];
-    // Those left out cost at least (threshold + 1) / scale - slack: more than the kept kth?
+    // Groups left out cost at least (threshold + 1) / scale - slack: more than the kept kth?
     if (threshold >= 65535 || kth < (static_cast<float>(threshold) + 1.f) / scale - slack) break;
     threshold = static_cast<unsigned>(std::min(65535.f, std::ceil((kth + slack) * scale)));
   }
@@ -660,14 +688,15 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
     const size_t keep = std::min<size_t>(count, static_cast<size_t>(o.maxLen));
     auto exactTc = [&](size_t k) { return exactCost(contextOf.data() + static_cast<size_t>(list.entries[k]) * span, span, rows.data()); };
 #ifdef THEAD_HAVE_X86_KERNELS
-    if (haveAvx512Bw() && count > 4 * keep + 256) {
+    if (haveAvx512Bw() && list.groups() > 4 * keep + 256) {
       screenedBeam(list, contextOf, span, rows, o, ws, nodes);
     } else
 #endif
     {
-      tc.resize(count);
-      targetCost(list.contexts.data(), count, span, rows.data(), tc.data());
-      ws.beam.choose(list.entries.data(), tc.data(), count, o, nodes);
+      tc.resize(list.groups());
+      targetCost(list.contexts.data(), list.groups(), span, rows.data(), tc.data());
+      expandGroups(list, nullptr, list.groups(), tc.data(), keep, ws.screenEntries, ws.screenTc);
+      ws.beam.choose(ws.screenEntries.data(), ws.screenTc.data(), ws.screenEntries.size(), o, nodes);
     }
     // At an m, b, p the best closed samples join the beam.
     if (closures && bilabial(target[t]) && o.closedCandidates > 0) {

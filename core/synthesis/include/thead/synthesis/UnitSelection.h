@@ -39,9 +39,13 @@ struct SelectionDatabase {
   /// The lookup table of §3.3.5: per viseme class the entries whose phoneme is of that class,
   /// with their context phonemes U(u - nl .. u + nr) (clamped at their sequence's ends) laid
   /// out position by position, so that the target cost runs over contiguous bytes.
+  /// Entries of equal context (long silences, mostly) form one group: its cost is computed once.
   struct CandidateList {
-    std::vector<int32_t> entries;
-    std::vector<uint8_t> contexts;  ///< (nl + nr + 1) rows of entries.size()
+    std::vector<int32_t> entries;      ///< every entry of the class, ascending
+    std::vector<uint8_t> contexts;     ///< (nl + nr + 1) rows of groups() bytes: each group's context
+    std::vector<uint32_t> groupStart;  ///< groups() + 1 offsets into groupEntries
+    std::vector<int32_t> groupEntries; ///< each group's entries, ascending within a group
+    size_t groups() const { return groupStart.empty() ? 0 : groupStart.size() - 1; }
   };
   std::vector<CandidateList> lists;
   std::vector<uint8_t> contexts;  ///< the same contexts entry by entry (nl + nr + 1 each), for single look-ups
