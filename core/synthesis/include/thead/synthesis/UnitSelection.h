@@ -3,9 +3,11 @@
 // that keeps the lips in sync (target cost, Eq. 3-1, 3-2, over the phonetic context with the
 // talent's viseme distance matrix) and the animation smooth (concatenation cost, Eq. 3-4..3-6),
 // by a Viterbi search over a graph pruned to the beam of Eq. 3-3, weighted as in Eq. 3-7.
-// One departure: the arc from a sample to its recorded successor costs nothing (g = 0 and no
-// visual distance), since consecutively recorded frames are smooth whatever the features say;
-// with the visual distance on it, repeating a frame (w1 only) was cheaper than playing on.
+// Departures, each measured (README): the arc from a sample to its recorded successor costs
+// nothing (g = 0 and no visual distance), since consecutively recorded frames are smooth
+// whatever the features say; a closure constraint (SelectionOptions::closurePenalty) makes the
+// lips close within every m, b, p where the database has a closed sample; the search runs at
+// the recording's frame rate (the animation script resamples to the output rate).
 
 #include <array>
 #include <cstdint>
@@ -74,8 +76,8 @@ struct SelectionDatabase {
 enum class VisualDistance { Euclidean, Block };  ///< Eq. 3-4, Eq. 3-5
 
 struct SelectionOptions {
-  /// Coarticulation context, frames at the recorded rate (Eq. 3-1). The thesis used 10; the
-  /// sweeps (README) found 13 better on the virtual talent and on GRID alike.
+  /// Coarticulation context, frames at the recorded rate (Eq. 3-1). The thesis used 10; with 13
+  /// the segments are longer at the same correlation on the talent and on GRID (README).
   int nl = 13, nr = 13;
   double alpha = 0.3;         ///< decay of the context weights (Eq. 3-1)
   int minLen = 5;             ///< beam (Eq. 3-3, Fig. 3.13-3.14): at least this many candidates
