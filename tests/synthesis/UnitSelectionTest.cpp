@@ -279,6 +279,13 @@ TEST(UnitSelection, TargetCostsAreThoseOfEquation3_2) {
     EXPECT_EQ(again.path[t].entry, r.path[t].entry) << t;
     EXPECT_EQ(third.path[t].entry, r.path[t].entry) << t;
   }
+  // The plain loops choose the same beams and the same path.
+  useSimdKernels(false);
+  SelectionResult plain = selectUnits(db, target, o);
+  useSimdKernels(true);
+  EXPECT_EQ(plain.graphNodes, r.graphNodes);
+  EXPECT_NEAR(plain.totalCost, r.totalCost, 1e-4 * r.totalCost);
+  for (int t = 0; t < n; ++t) EXPECT_EQ(plain.path[t].entry, r.path[t].entry) << t;
   // The accumulated cost is the sum of Eq. 3-7 along the path.
   double acc = 0;
   for (const auto& f : r.path) acc += o.targetWeight * f.targetCost + o.concatWeight * f.concatCost;

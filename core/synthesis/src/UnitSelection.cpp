@@ -1,6 +1,7 @@
 #include "thead/synthesis/UnitSelection.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <cmath>
 #include <limits>
@@ -123,45 +124,56 @@ __attribute__((target("avx512f,avx512bw"))) size_t atMostU16Avx512(const uint16_
   return n;
 }
 
-bool haveAvx512Bw() {
-  static const bool yes = [] {
-    const char* want = std::getenv("THEAD_SIMD");
-    if (want && std::string(want) != "avx512") return false;
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
-  }();
-  return yes;
-}
 #pragma GCC diagnostic pop
 #endif
 
 using TargetCostKernel = void (*)(const uint8_t*, size_t, int, const float*, float*);
 
-/// The fastest kernel this processor runs (THEAD_SIMD=plain asks for the plain one). An AVX2
-/// gather version was slower than the plain loop on this machine's AMD EPYC and is not kept.
-TargetCostKernel targetCostKernel() {
-  static const TargetCostKernel kernel = [] {
-    const char* want = std::getenv("THEAD_SIMD");
-    const std::string w = want ? want : "";
+enum class Simd { Plain, Avx512, Avx512Bw };
+
+/// What this processor runs (THEAD_SIMD=plain or avx512 asks for less). An AVX2 gather version
+/// was slower than the plain loops on this machine's AMD EPYC and is not kept.
+Simd detectedSimd() {
+  static const Simd level = [] {
+    const char* env = std::getenv("THEAD_SIMD");
+    const std::string want = env ? env : "";
 #ifdef THEAD_HAVE_X86_KERNELS
     __builtin_cpu_init();
-    if ((w.empty() || w == "avx512") && __builtin_cpu_supports("avx512f")) return &targetCostsAvx512;
+    if (want == "plain" || !__builtin_cpu_supports("avx512f")) return Simd::Plain;
+    if (want == "avx512" || !__builtin_cpu_supports("avx512bw")) return Simd::Avx512;
+    return Simd::Avx512Bw;
+#else
+    (void)want;
+    return Simd::Plain;
 #endif
-    return &targetCostsPlain;
   }();
-  return kernel;
+  return level;
+}
+
+std::atomic<bool> plainOnly{false};  // useSimdKernels(false)
+
+Simd simd() { return plainOnly.load(std::memory_order_relaxed) ? Simd::Plain : detectedSimd(); }
+bool haveAvx512Bw() { return simd() == Simd::Avx512Bw; }
+
+TargetCostKernel targetCostKernel() {
+#ifdef THEAD_HAVE_X86_KERNELS
+  if (simd() != Simd::Plain) return &targetCostsAvx512;
+#endif
+  return &targetCostsPlain;
 }
 
 }  // namespace
 
 const char* unitSelectionKernel() {
-  const TargetCostKernel k = targetCostKernel();
-#ifdef THEAD_HAVE_X86_KERNELS
-  if (k == &targetCostsAvx512) return haveAvx512Bw() ? "avx512bw (16-bit screen, exact re-rank)" : "avx512";
-#endif
-  (void)k;
+  switch (simd()) {
+    case Simd::Avx512Bw: return "avx512bw (16-bit screen, exact re-rank)";
+    case Simd::Avx512: return "avx512";
+    case Simd::Plain: break;
+  }
   return "plain";
 }
+
+void useSimdKernels(bool yes) { plainOnly.store(!yes, std::memory_order_relaxed); }
 
 namespace {
 
@@ -499,8 +511,7 @@ struct Beam {
     size_t n = 0;
     for (;;) {
 #ifdef THEAD_HAVE_X86_KERNELS
-      static const bool avx512 = (__builtin_cpu_init(), __builtin_cpu_supports("avx512f"));
-      n = avx512 ? atMostAvx512(tc, count, threshold, passing.data()) : atMostPlain(tc, count, threshold, passing.data());
+      n = simd() != Simd::Plain ? atMostAvx512(tc, count, threshold, passing.data()) : atMostPlain(tc, count, threshold, passing.data());
 #else
       n = atMostPlain(tc, count, threshold, passing.data());
 #endif

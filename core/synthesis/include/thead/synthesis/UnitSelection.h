@@ -137,9 +137,12 @@ std::vector<Phoneme> targetPhonemes(const LabelTimeline& timeline, double fps);
 /// The search over a target given per frame at db.fps (the recorded rate, so that "the next
 /// recorded frame" keeps its meaning; the animation script resamples to the output rate).
 /// Throws DataError for invalid options or an empty database.
-/// The target-cost kernel in use: "avx512" or "plain" (the environment variable THEAD_SIMD=plain
-/// asks for the plain one, e.g. to compare).
+/// The kernels in use: "avx512bw (...)", "avx512" or "plain" (the environment variable
+/// THEAD_SIMD=plain or avx512 asks for less, e.g. to compare).
 const char* unitSelectionKernel();
+/// Whether to use the vector kernels at all (default yes); no: the plain loops, which choose the
+/// same paths (for tests and comparisons).
+void useSimdKernels(bool yes);
 
 SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phoneme>& target, const SelectionOptions& options);
 
