@@ -94,7 +94,7 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   int nc = 0, no = 0;
   for (const auto& f : db.frames()) {
     if (!f.atCentre || f.discarded) continue;
-    const bool bilabial = f.phoneme == Phoneme::M || f.phoneme == Phoneme::B || f.phoneme == Phoneme::P;
+    const bool bilabial = isBilabial(f.phoneme);
     const bool wide = f.phoneme == Phoneme::Aa || f.phoneme == Phoneme::Ae;
     if (!bilabial && !wide) continue;
     const double d = darkShare(*db.sample("mouth", f.id));

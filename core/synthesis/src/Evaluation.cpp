@@ -9,8 +9,6 @@
 namespace thead::core {
 namespace {
 
-bool bilabial(Phoneme p) { return p == Phoneme::M || p == Phoneme::B || p == Phoneme::P; }
-
 /// Whether any finite value of v within [a, b] is at most limit.
 bool closedWithin(const std::vector<double>& v, int a, int b, double limit) {
   for (int k = std::max(0, a); k <= std::min(static_cast<int>(v.size()) - 1, b); ++k)
@@ -61,12 +59,12 @@ LeaveOneOutResult evaluate(const SelectionDatabase& db, int32_t seq, const Selec
   // Closures: every m, b, p run of the target needs a closed chosen sample within +-1 frame.
   const int frames = static_cast<int>(r.target.size());
   for (int t = 0; t < frames;) {
-    if (!bilabial(r.target[t])) {
+    if (!isBilabial(r.target[t])) {
       ++t;
       continue;
     }
     int end = t;
-    while (end + 1 < frames && bilabial(r.target[end + 1])) ++end;
+    while (end + 1 < frames && isBilabial(r.target[end + 1])) ++end;
     const bool hit = closedWithin(r.synthesized, t - 1, end + 1, o.closedMm);
     ++r.closures;
     r.closuresHit += hit;

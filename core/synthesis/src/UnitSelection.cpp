@@ -454,8 +454,6 @@ std::vector<Phoneme> targetPhonemes(const LabelTimeline& timeline, double fps) {
 
 namespace {
 
-bool bilabial(Phoneme p) { return p == Phoneme::M || p == Phoneme::B || p == Phoneme::P; }
-
 /// Positions k with v[k] <= threshold, written to out (room for count); returns how many.
 size_t atMostPlain(const float* __restrict v, size_t count, float threshold, uint32_t* __restrict out) {
   size_t n = 0;
@@ -657,12 +655,12 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
   if (closures) {
     int id = -1, lastEnd = -10;
     for (int t = 0; t < n;) {
-      if (!bilabial(target[t])) {
+      if (!isBilabial(target[t])) {
         ++t;
         continue;
       }
       int e = t;
-      while (e + 1 < n && bilabial(target[e + 1])) ++e;
+      while (e + 1 < n && isBilabial(target[e + 1])) ++e;
       const int a = std::max(0, t - 1), b = std::min(n - 1, e + 1);
       if (a > lastEnd) ++id;
       for (int k = a; k <= b; ++k) window[k] = id;
@@ -710,7 +708,7 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
       ws.beam.choose(ws.screenEntries.data(), ws.screenTc.data(), ws.screenEntries.size(), o, nodes);
     }
     // At an m, b, p the best closed samples join the beam.
-    if (closures && bilabial(target[t]) && o.closedCandidates > 0) {
+    if (closures && isBilabial(target[t]) && o.closedCandidates > 0) {
       if (!closedListed[li]) {
         for (size_t k = 0; k < list.entries.size(); ++k)
           if (isClosed(list.entries[k])) closedOfList[li].push_back(static_cast<int>(k));
