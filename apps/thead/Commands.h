@@ -35,6 +35,8 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run);
 /// select: unit selection over a model; evaluate: its leave-one-out evaluation.
 void addSelectCommand(CLI::App& app, CommandRun& run);
 void addEvaluateCommand(CLI::App& app, CommandRun& run);
+/// synth: a video of the talent speaking a text or a recording.
+void addSynthCommand(CLI::App& app, CommandRun& run);
 /// The unit-selection options (--skip-weight, --maxlen, ...) on a command.
 void addSelectionOptions(CLI::App* command, core::SelectionOptions& options);
 /// The session's camera: its calibration, or a 26-degree field of view (said on stdout).

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   thead::app::addDatabaseCommands(app, run);
   thead::app::addSelectCommand(app, run);
   thead::app::addEvaluateCommand(app, run);
+  thead::app::addSynthCommand(app, run);
   thead::app::addDemoCommand(app, run);
   try {
     app.parse(argc, argv);

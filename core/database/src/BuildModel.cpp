@@ -457,6 +457,28 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
     b.height = std::min(imageH / 2 * 2, 2 * static_cast<int>(std::ceil(hMax * 1.1 / 2)));
     b.codec = options.baseCodec;
     if (b.width >= 16 && b.height >= 16) plans.push_back(std::move(b));
+    // The backdrop around the crops: the per-pixel median of the first frames of up to nine
+    // sentences spread over the session (camera noise and small moves averaged out).
+    std::vector<cv::Mat> firsts;
+    const size_t stride = std::max<size_t>(1, items.size() / 9);
+    for (size_t i = 0; i < items.size() && firsts.size() < 9; i += stride) {
+      auto r = VideoReader::open(session.resolve(items[i].sentence->video));
+      if (r->frameCount() < 1 || r->info().width != imageW || r->info().height != imageH) continue;
+      cv::Mat f = r->frame(0);
+      if (f.channels() == 1) cv::cvtColor(f, f, cv::COLOR_GRAY2BGR);
+      firsts.push_back(f);
+    }
+    fs::create_directories(outDir);
+    cv::Mat backdrop(imageH, imageW, CV_8UC3);
+    std::vector<uint8_t> v(firsts.size());
+    for (int y = 0; y < imageH; ++y)
+      for (int x = 0; x < imageW * 3; ++x) {
+        for (size_t k = 0; k < firsts.size(); ++k) v[k] = firsts[k].ptr<uint8_t>(y)[x];
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        backdrop.ptr<uint8_t>(y)[x] = v[v.size() / 2];
+      }
+    if (!firsts.empty() && !cv::imwrite((outDir / "backdrop.png").string(), backdrop))
+      throw IoError("can't write the backdrop", ErrorContext::inFile(outDir / "backdrop.png"));
   }
 
   const glm::dvec3 baseCentre = options.baseFace ? partCentre(parts::kBase) : glm::dvec3(0.0);
@@ -594,7 +616,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
   meta.bind(1, "viseme_level").bind(2, std::to_string(options.visemeLevel)).run();
   meta.bind(1, "session").bind(2, fs::absolute(session.root()).string()).run();
   meta.bind(1, "created").bind(2, utcNow()).run();
-  meta.bind(1, "camera").bind(2, nlohmann::json{{"fx", camera.fx}, {"fy", camera.fy}, {"cx", camera.cx}, {"cy", camera.cy}}.dump()).run();
+  meta.bind(1, "camera").bind(2, nlohmann::json{{"fx", camera.fx}, {"fy", camera.fy}, {"cx", camera.cx}, {"cy", camera.cy}, {"width", camera.width}, {"height", camera.height}}.dump()).run();
   auto insSentence = db.prepare("INSERT INTO sentences(id, ord, transcript, frames, fps, used) VALUES (?, ?, ?, ?, ?, ?)");
   auto insSegment = db.prepare("INSERT INTO segments(sentence, idx, phoneme, begin_s, end_s) VALUES (?, ?, ?, ?, ?)");
   auto insFrame = db.prepare(

@@ -72,6 +72,7 @@ struct PartIndex {
   std::vector<Entry> entries;                     // by ordinal
   std::unordered_map<int64_t, int64_t> ordinal;   // frame id -> ordinal
   std::unordered_map<int64_t, float> psnr;        // frame id -> dB
+  std::unordered_map<int64_t, cv::Point> origin;  // frame id -> crop origin (base-face crops)
   std::unique_ptr<MappedFile> archive;
   std::unique_ptr<SampleDecoder> decoder;
   int64_t last = -2;
@@ -124,7 +125,7 @@ struct ModelDatabase::Impl {
       if (p.name == name) mp = &p;
     if (!mp) throw DataError("the model has no part \"" + name + "\"");
     PartIndex& pi = index[name];
-    auto q = const_cast<sql::Database&>(db).prepare("SELECT frame_id, ordinal, key_ordinal, offset, size, psnr FROM samples WHERE part = ? ORDER BY ordinal");
+    auto q = const_cast<sql::Database&>(db).prepare("SELECT frame_id, ordinal, key_ordinal, offset, size, psnr, crop_x, crop_y FROM samples WHERE part = ? ORDER BY ordinal");
     q.bind(1, name);
     while (q.step()) {
       int64_t ord = q.integer(1);
@@ -132,6 +133,7 @@ struct ModelDatabase::Impl {
       pi.entries.push_back({q.integer(3), q.integer(4), q.integer(2)});
       pi.ordinal[q.integer(0)] = ord;
       pi.psnr[q.integer(0)] = static_cast<float>(q.real(5));
+      if (!mp->normalized) pi.origin[q.integer(0)] = cv::Point(static_cast<int>(q.integer(6)), static_cast<int>(q.integer(7)));
     }
     pi.archive = std::make_unique<MappedFile>(dir / "parts" / (name + ".samples"));
     for (const auto& e : pi.entries)
@@ -357,6 +359,26 @@ std::optional<cv::Mat> ModelDatabase::sample(const std::string& part, int64_t fr
   }
   pi.last = ord;
   return img;
+}
+
+std::optional<cv::Point> ModelDatabase::sampleOrigin(const std::string& part, int64_t frameId) const {
+  PartIndex& pi = impl_->partIndex(part);
+  auto it = pi.origin.find(frameId);
+  if (it == pi.origin.end()) return std::nullopt;
+  return it->second;
+}
+
+CameraIntrinsics ModelDatabase::camera() const {
+  auto q = impl_->db.prepare("SELECT value FROM meta WHERE key = 'camera'");
+  if (!q.step()) throw DataError("the model names no camera (built by an older version: build it again)", ErrorContext::inFile(impl_->db.path()));
+  nlohmann::json j = nlohmann::json::parse(q.text(0), nullptr, false);
+  if (j.is_discarded() || !j.contains("fx")) throw DataError("the model's camera is not readable", ErrorContext::inFile(impl_->db.path()));
+  CameraIntrinsics c;
+  c.fx = j.at("fx").get<double>(), c.fy = j.at("fy").get<double>(), c.cx = j.at("cx").get<double>(), c.cy = j.at("cy").get<double>();
+  // Models built before the size was stored: the principal point at the image centre.
+  c.width = j.contains("width") ? j.at("width").get<int>() : static_cast<int>(std::lround(2 * c.cx + 1));
+  c.height = j.contains("height") ? j.at("height").get<int>() : static_cast<int>(std::lround(2 * c.cy + 1));
+  return c;
 }
 
 double ModelDatabase::samplePsnr(const std::string& part, int64_t frameId) const {

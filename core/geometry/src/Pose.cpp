@@ -55,4 +55,12 @@ Pose Pose::articulated(const glm::dvec3& rotationDeg, const glm::dvec3& pivotHea
   return pose;
 }
 
+Pose articulate(const Pose& rest, const HeadMotion& motion, const glm::dvec3& pivotHead) {
+  const glm::dmat3 r0 = rest.rotation(), rm = rotationFromDegrees(motion.rotationDeg);
+  Pose pose;
+  pose.rotationDeg = degreesFromRotation(r0 * rm);
+  pose.translationMm = kFlip * (r0 * (pivotHead - rm * pivotHead + motion.shiftMm)) + rest.translationMm;
+  return pose;
+}
+
 }  // namespace thead::core

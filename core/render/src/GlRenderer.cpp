@@ -122,6 +122,7 @@ class GlRenderer final : public Renderer {
     glViewport(0, 0, camera_.width, camera_.height);
     glClearColor(static_cast<float>(bg[0] / 255), static_cast<float>(bg[1] / 255), static_cast<float>(bg[2] / 255), 1.0f);
     glClearDepth(1.0);
+    glDepthMask(GL_TRUE);  // glClear honours the depth write mask a draw without depth writes left off
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   }
 

@@ -10,6 +10,8 @@
 //   MODEL/parts/P.samples   the compressed samples of part P, one file the player memory-maps
 //   MODEL/masks/P.png       alpha mask of P (Eq. 2-2) and masks.json, its contours
 //   MODEL/eigen-P.png       the first eigen-images of P (Fig. 2.28)
+//   MODEL/backdrop.png      a whole recorded frame (median of a few), the 2.5D renderer's
+//                           backdrop around the base-face crops
 //
 // Every edit is one SQLite transaction (WAL, full sync) that also writes its history entry and
 // recomputes what depends on it, so a crash at any point leaves the last committed edit.
@@ -26,6 +28,7 @@
 
 #include "thead/base/Time.h"
 #include "thead/database/VisualStats.h"
+#include "thead/geometry/Camera.h"
 #include "thead/geometry/Pose.h"
 #include "thead/media/SampleCodec.h"
 #include "thead/phonetics/Phoneme.h"
@@ -130,6 +133,12 @@ class ModelDatabase {
   /// A part's sample of a frame, decoded (8-bit BGR); nullopt if the frame has none. Decoding
   /// starts at the key sample before it (reused when the last call left off just before).
   std::optional<cv::Mat> sample(const std::string& part, int64_t frameId) const;
+  /// Where a recorded (not normalized) part's crop lies in its frame: the top-left pixel;
+  /// nullopt for normalized parts or a frame without the sample.
+  std::optional<cv::Point> sampleOrigin(const std::string& part, int64_t frameId) const;
+  /// The camera the model's session was recorded (and analysed) with. Throws DataError when the
+  /// catalog has none.
+  CameraIntrinsics camera() const;
   /// The uncompressed sample's PSNR against the stored one (dB), measured at build time.
   double samplePsnr(const std::string& part, int64_t frameId) const;
 

@@ -40,6 +40,17 @@ struct Pose {
                           const glm::dvec3& restMm);
 };
 
+/// Head articulation of thesis Fig. 3.19: rotation at the base of the skull, the head-neck
+/// shifted over the shoulders -- a motion relative to a rest pose.
+struct HeadMotion {
+  glm::dvec3 rotationDeg{0.0};  ///< rx (nod), ry (turn), rz (tilt), Pose.h
+  glm::dvec3 shiftMm{0.0};      ///< head frame
+};
+
+/// A rest pose moved by a head motion: X' = R0 (Rm (X - p) + p + s) seen through the rest pose
+/// (rotation R0, translation t0), p the pivot (the base of the skull) in head coordinates.
+Pose articulate(const Pose& rest, const HeadMotion& motion, const glm::dvec3& pivotHead);
+
 /// Rotation matrix of angles in degrees, R = Rz * Ry * Rx.
 glm::dmat3 rotationFromDegrees(const glm::dvec3& deg);
 /// The angles (degrees) of a rotation R = Rz * Ry * Rx; |ry| < 90 degrees assumed.

@@ -4,6 +4,8 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include "thead/geometry/Pose.h"  // HeadMotion
+
 namespace thead::core {
 
 /// Mouth articulation in the head frame (mm). Lip heights are the inner lip contour's
@@ -16,13 +18,6 @@ struct MouthShape {
   double protrusionMm = 0;   ///< lips forward (rounding)
   double jawMm = 0;          ///< chin drop
   double gapMm() const { return upperLipMm + lowerLipMm; }
-};
-
-/// Head articulation of thesis Fig. 3.19: rotation at the base of the skull, the head-neck
-/// shifted over the shoulders.
-struct HeadMotion {
-  glm::dvec3 rotationDeg{0.0};  ///< rx (nod), ry (turn), rz (tilt), Pose.h
-  glm::dvec3 shiftMm{0.0};      ///< head frame
 };
 
 struct FaceState {

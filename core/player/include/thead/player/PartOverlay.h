@@ -1,0 +1,60 @@
+#pragma once
+// Drawing a normalized facial-part sample back onto a face (thesis §2.3.3, Eq. 2-1): the inverse
+// of PartNormalizer::normalize. The part's view is a grid of pixel centres, each a point of the
+// part's 3D surface (head frame, mm); under a pose those points project into the frame, and
+// every frame pixel inside the projected grid reads the sample where it came from (bilinear)
+// and blends it through the part's alpha mask: D' = a S + (1 - a) D.
+
+#include <opencv2/core.hpp>
+
+#include "thead/geometry/Camera.h"
+#include "thead/geometry/Pose.h"
+#include "thead/render/Renderer.h"
+#include "thead/samples/PartNormalizer.h"
+
+namespace thead::core {
+
+class PartOverlay {
+ public:
+  /// normalizer: the part's view as the model built it; alpha: the part's mask (8-bit, view
+  /// size, 255 opaque). step: grid spacing in sample pixels (cells are drawn as two flat
+  /// triangles; 2 keeps the mapping within a hundredth of a pixel of exact at these sizes).
+  /// Throws DataError if the mask's size is not the view's.
+  PartOverlay(const PartNormalizer& normalizer, cv::Mat alpha, int step = 2);
+
+  const PartView& view() const { return view_; }
+  const cv::Mat& alpha() const { return alpha_; }
+
+  /// Blends sample (8-bit BGR, view size) into frame (8-bit BGR) under the pose. matchColour:
+  /// first scale each channel of the sample so that its mean over the mask's soft border
+  /// (alpha 0.1..0.9) equals the frame's there (gain 0.6..1.6): samples recorded under other
+  /// light then join the face without an edge. Beyond the thesis, which relies on even studio
+  /// light.
+  void draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, const CameraIntrinsics& camera, bool matchColour = true) const;
+
+  /// The grid as a mesh for the project's renderer (texture = the sample with the mask as its
+  /// alpha, see withAlpha), in head coordinates.
+  const RenderMesh& mesh() const { return mesh_; }
+  /// The sample as BGRA with the mask as alpha, for mesh().
+  cv::Mat withAlpha(const cv::Mat& sample) const;
+  /// The sample with each channel scaled so that its mean over the mask's soft border equals
+  /// that of reference (the face under the part, normalized into the view).
+  cv::Mat matchColour(const cv::Mat& sample, const cv::Mat& reference) const;
+  const PartNormalizer& normalizer() const { return normalizer_; }
+
+ private:
+  PartNormalizer normalizer_;
+  PartView view_;
+  cv::Mat alpha_;
+  int cols_ = 0, rows_ = 0;              // grid size
+  std::vector<glm::dvec3> points_;       // grid points, head frame
+  std::vector<glm::vec2> uv_;            // their sample pixel coordinates (pixel centres at integers)
+  RenderMesh mesh_;
+};
+
+/// Pastes a crop (8-bit BGR) into frame at origin, its border feathered over `feather` pixels
+/// (alpha rising linearly from the crop's edge), so a recorded head crop joins the backdrop
+/// without a hard edge.
+void pasteFeathered(cv::Mat& frame, const cv::Mat& crop, cv::Point origin, int feather);
+
+}  // namespace thead::core

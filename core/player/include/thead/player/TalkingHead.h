@@ -1,0 +1,108 @@
+#pragma once
+// The talking head as the player sees it (thesis §2.3, §3.4.4, §3.5.2, §4.1.2): a model folder
+// opened once -- sample archives memory-mapped, the unit-selection tables built, the parts'
+// overlays, masks, backdrop and base-face texture ready -- and the two renderers that turn a
+// frame of the animation (which mouth and eye samples, which base frame or head motion) into
+// a picture:
+//
+//   3D    the head model (its base part textured with a recorded frontal frame) under the
+//         frame's articulated pose (Fig. 3.19), the mouth and eye samples texture-mapped on
+//         their parts and alpha-blended through the masks (Eq. 2-1); offscreen OpenGL where a
+//         context can be had, the CPU rasterizer otherwise; a plain backdrop.
+//   2.5D  recorded base-face frames (the model's crops pasted on its backdrop), the mouth and
+//         eyes overlaid at each base frame's recorded pose (§3.4.4): the head moves as it
+//         was recorded.
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "thead/database/ModelDatabase.h"
+#include "thead/geometry/Camera.h"
+#include "thead/geometry/Pose.h"
+#include "thead/model/HeadModel.h"
+#include "thead/player/PartOverlay.h"
+#include "thead/render/Renderer.h"
+#include "thead/synthesis/UnitSelection.h"
+
+namespace thead::core {
+
+enum class HeadRendererKind { ThreeD, TwoAndHalfD };
+std::string_view headRendererName(HeadRendererKind kind);  ///< "3d", "2.5d"
+std::optional<HeadRendererKind> headRendererFromName(std::string_view name);
+
+/// What one output frame shows: model frame ids of the samples, and the head.
+struct PlayerFrame {
+  int64_t mouth = -1;       ///< mouth sample (model frame id)
+  int64_t mouthBlend = -1;  ///< sample blended in at a junction, or -1
+  float blend = 0;          ///< its weight (0..1)
+  int64_t eyes = -1;        ///< eye samples of both eyes (model frame id), -1: the base frame's own (2.5D) / none
+  int64_t base = -1;        ///< 2.5D: the recorded base frame (model frame id)
+  HeadMotion head;          ///< 3D: motion from the rest pose
+};
+
+class TalkingHead {
+ public:
+  /// Opens a model folder; head: the head model it was built with (MODEL/head, read by the
+  /// caller through the mesh layer). Throws IoError / DataError naming what is missing.
+  static TalkingHead open(const std::filesystem::path& modelDir, HeadModel head);
+  TalkingHead(TalkingHead&&) noexcept;
+  ~TalkingHead();
+
+  const ModelDatabase& database() const;
+  const SelectionDatabase& selection() const;
+  const HeadModel& head() const;
+  const CameraIntrinsics& camera() const;
+  /// Kept frames in sentence order, and one by id.
+  const std::vector<ModelFrame>& frames() const;
+  const ModelFrame& frame(int64_t id) const;
+  /// The overlay of a normalized part, nullptr if the model has no such part.
+  const PartOverlay* overlay(const std::string& part) const;
+  bool hasBaseFace() const;
+  /// The talent's rest pose: the median recorded angles and position.
+  const Pose& restPose() const;
+  /// The whole-frame backdrop (the model's backdrop.png, or the crops' border colour).
+  const cv::Mat& backdrop() const;
+  /// The frame whose base crop textures the 3D head: near the rest pose, lids open, lips closed.
+  int64_t textureFrame() const;
+
+ private:
+  struct Impl;
+  explicit TalkingHead(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+class HeadRenderer {
+ public:
+  virtual ~HeadRenderer() = default;
+  virtual HeadRendererKind kind() const = 0;
+  virtual std::string description() const = 0;
+  /// The picture of a frame: 8-bit BGR of the model camera's size. Samples are decoded from
+  /// the model (frames that follow each other in a recording decode fastest).
+  virtual cv::Mat render(const PlayerFrame& frame) = 0;
+  /// The pose the parts were drawn at in the last render.
+  const Pose& lastPose() const { return lastPose_; }
+
+ protected:
+  Pose lastPose_;
+};
+
+/// Makes a renderer over an open talking head (which must outlive it). backend: for the 3D
+/// renderer (Auto: OpenGL if a context can be had). Throws DataError when the 2.5D renderer is
+/// asked of a model without base-face crops.
+std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRendererKind kind, RendererKind backend = RendererKind::Auto);
+
+/// Recorded base frames covering n output frames at fps (§3.4.4, §4.1.2): the longest-running
+/// stretch of one recorded sentence that covers them, chosen at random (seed) among those that
+/// do; when none is long enough, stretches joined where the head poses are closest. Returns a
+/// model frame id per output frame.
+std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps, uint64_t seed);
+
+}  // namespace thead::core

@@ -1,0 +1,193 @@
+#include "thead/player/PartOverlay.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "thead/base/Error.h"
+
+namespace thead::core {
+
+PartOverlay::PartOverlay(const PartNormalizer& n, cv::Mat alpha, int step) : normalizer_(n), view_(n.view()) {
+  THEAD_ASSERT(step >= 1, "the grid step is at least one pixel");
+  if (alpha.empty()) alpha = cv::Mat(view_.height, view_.width, CV_8U, cv::Scalar(255));
+  if (alpha.channels() != 1) cv::cvtColor(alpha, alpha, cv::COLOR_BGR2GRAY);
+  if (alpha.depth() != CV_8U) alpha.convertTo(alpha, CV_8U, alpha.depth() == CV_32F ? 255.0 : 1.0);
+  if (alpha.cols != view_.width || alpha.rows != view_.height)
+    throw DataError("the alpha mask of \"" + view_.part + "\" is " + std::to_string(alpha.cols) + "x" + std::to_string(alpha.rows) +
+                    ", its samples " + std::to_string(view_.width) + "x" + std::to_string(view_.height));
+  alpha_ = alpha;
+  // Grid columns at 0, step, ..., and the last pixel centre.
+  std::vector<int> us, vs;
+  for (int u = 0; u < view_.width - 1; u += step) us.push_back(u);
+  us.push_back(view_.width - 1);
+  for (int v = 0; v < view_.height - 1; v += step) vs.push_back(v);
+  vs.push_back(view_.height - 1);
+  cols_ = static_cast<int>(us.size()), rows_ = static_cast<int>(vs.size());
+  for (int v : vs)
+    for (int u : us) {
+      points_.push_back(n.surfacePoint(u, v));
+      uv_.emplace_back(static_cast<float>(u), static_cast<float>(v));
+    }
+  mesh_.positions.reserve(points_.size());
+  for (size_t i = 0; i < points_.size(); ++i) {
+    mesh_.positions.emplace_back(points_[i]);
+    // Texture coordinates of the renderer: u to the right, v up, texel centres at (i + 0.5) / n.
+    mesh_.texcoords.emplace_back((uv_[i].x + 0.5f) / view_.width, 1.0f - (uv_[i].y + 0.5f) / view_.height);
+  }
+  for (int r = 0; r + 1 < rows_; ++r)
+    for (int c = 0; c + 1 < cols_; ++c) {
+      const unsigned a = r * cols_ + c, b = a + 1, d = a + cols_, e = d + 1;
+      // Counter-clockwise seen from the front (head z towards the viewer, y up, rows going down).
+      mesh_.triangles.push_back({a, d, b});
+      mesh_.triangles.push_back({b, d, e});
+    }
+}
+
+cv::Mat PartOverlay::withAlpha(const cv::Mat& sample) const {
+  THEAD_ASSERT(sample.type() == CV_8UC3 && sample.cols == view_.width && sample.rows == view_.height, "a BGR sample of the view's size");
+  cv::Mat out;
+  const cv::Mat ch[] = {sample, alpha_};
+  cv::Mat planes[4];
+  cv::split(sample, planes);
+  planes[3] = alpha_;
+  cv::merge(planes, 4, out);
+  (void)ch;
+  return out;
+}
+
+cv::Mat PartOverlay::matchColour(const cv::Mat& sample, const cv::Mat& reference) const {
+  THEAD_ASSERT(sample.type() == CV_8UC3 && reference.type() == CV_8UC3 && sample.size() == reference.size(), "BGR images of the view's size");
+  double ss[3] = {0, 0, 0}, sr[3] = {0, 0, 0};
+  int64_t n = 0;
+  for (int y = 0; y < sample.rows; ++y) {
+    const uint8_t* a = alpha_.ptr<uint8_t>(y);
+    const auto* s = sample.ptr<cv::Vec3b>(y);
+    const auto* r = reference.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < sample.cols; ++x) {
+      if (a[x] < 25 || a[x] > 230) continue;
+      for (int k = 0; k < 3; ++k) ss[k] += s[x][k], sr[k] += r[x][k];
+      ++n;
+    }
+  }
+  if (n < 20) return sample;
+  cv::Mat out;
+  cv::Scalar gain;
+  for (int k = 0; k < 3; ++k) gain[k] = ss[k] > 0 ? std::clamp(sr[k] / ss[k], 0.6, 1.6) : 1.0;
+  cv::multiply(sample, gain, out);
+  return out;
+}
+
+void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, const CameraIntrinsics& camera, bool matchColour) const {
+  THEAD_ASSERT(frame.type() == CV_8UC3, "frames are 8-bit BGR");
+  THEAD_ASSERT(sample.type() == CV_8UC3 && sample.cols == view_.width && sample.rows == view_.height, "a BGR sample of the view's size");
+  const glm::dmat4 m = pose.headToCamera();
+  std::vector<glm::vec2> q(points_.size());
+  std::vector<char> ok(points_.size());
+  float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
+  for (size_t i = 0; i < points_.size(); ++i) {
+    const glm::dvec4 c = m * glm::dvec4(points_[i], 1.0);
+    ok[i] = c.z > 1.0;
+    if (!ok[i]) continue;
+    const glm::dvec2 p = camera.project(glm::dvec3(c));
+    q[i] = glm::vec2(p);
+    x0 = std::min(x0, q[i].x), y0 = std::min(y0, q[i].y), x1 = std::max(x1, q[i].x), y1 = std::max(y1, q[i].y);
+  }
+  const int bx0 = std::max(0, static_cast<int>(std::ceil(x0))), by0 = std::max(0, static_cast<int>(std::ceil(y0)));
+  const int bx1 = std::min(frame.cols - 1, static_cast<int>(std::floor(x1))), by1 = std::min(frame.rows - 1, static_cast<int>(std::floor(y1)));
+  if (bx0 > bx1 || by0 > by1) return;
+  const int bw = bx1 - bx0 + 1, bh = by1 - by0 + 1;
+  // Where each covered frame pixel reads the sample (-1: not covered). A pixel on an edge shared
+  // by two triangles is written twice with the same value, so nothing is blended twice.
+  cv::Mat map(bh, bw, CV_32FC2, cv::Scalar(-1, -1));
+  auto tri = [&](size_t ia, size_t ib, size_t ic) {
+    if (!ok[ia] || !ok[ib] || !ok[ic]) return;
+    const glm::vec2 a = q[ia], b = q[ib], c = q[ic];
+    const float area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+    if (std::abs(area) < 1e-9f) return;
+    const int tx0 = std::max(bx0, static_cast<int>(std::ceil(std::min({a.x, b.x, c.x}) - 1e-3f)));
+    const int tx1 = std::min(bx1, static_cast<int>(std::floor(std::max({a.x, b.x, c.x}) + 1e-3f)));
+    const int ty0 = std::max(by0, static_cast<int>(std::ceil(std::min({a.y, b.y, c.y}) - 1e-3f)));
+    const int ty1 = std::min(by1, static_cast<int>(std::floor(std::max({a.y, b.y, c.y}) + 1e-3f)));
+    const float inv = 1.0f / area;
+    const float eps = -1e-4f;
+    for (int y = ty0; y <= ty1; ++y) {
+      auto* row = map.ptr<cv::Vec2f>(y - by0);
+      for (int x = tx0; x <= tx1; ++x) {
+        const float px = static_cast<float>(x), py = static_cast<float>(y);
+        const float l1 = ((c.x - b.x) * (py - b.y) - (px - b.x) * (c.y - b.y)) * inv;
+        const float l2 = ((a.x - c.x) * (py - c.y) - (px - c.x) * (a.y - c.y)) * inv;
+        const float l3 = 1 - l1 - l2;
+        if (l1 < eps || l2 < eps || l3 < eps) continue;
+        const glm::vec2 s = l1 * uv_[ia] + l2 * uv_[ib] + l3 * uv_[ic];
+        row[x - bx0] = cv::Vec2f(s.x, s.y);
+      }
+    }
+  };
+  for (int r = 0; r + 1 < rows_; ++r)
+    for (int c = 0; c + 1 < cols_; ++c) {
+      const size_t a = static_cast<size_t>(r) * cols_ + c, b = a + 1, d = a + cols_, e = d + 1;
+      tri(a, d, b);
+      tri(b, d, e);
+    }
+  cv::Mat src, alpha;
+  cv::remap(sample, src, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::remap(alpha_, alpha, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+  // Colour match: over the mask's soft border, where sample and face are both seen, the mean
+  // of each channel of the sample is brought to the face's (a gain per channel), so a sample
+  // recorded under other light joins the face without a visible edge.
+  float gain[3] = {1, 1, 1};
+  if (matchColour) {
+    double ss[3] = {0, 0, 0}, sd[3] = {0, 0, 0};
+    int64_t n = 0;
+    for (int y = 0; y < bh; ++y) {
+      const auto* mr = map.ptr<cv::Vec2f>(y);
+      const auto* sr = src.ptr<cv::Vec3b>(y);
+      const uint8_t* ar = alpha.ptr<uint8_t>(y);
+      const auto* dr = frame.ptr<cv::Vec3b>(y + by0) + bx0;
+      for (int x = 0; x < bw; ++x) {
+        if (mr[x][0] < 0 || ar[x] < 25 || ar[x] > 230) continue;
+        for (int k = 0; k < 3; ++k) ss[k] += sr[x][k], sd[k] += dr[x][k];
+        ++n;
+      }
+    }
+    if (n >= 20)
+      for (int k = 0; k < 3; ++k) gain[k] = ss[k] > 0 ? std::clamp(static_cast<float>(sd[k] / ss[k]), 0.6f, 1.6f) : 1.0f;
+  }
+  for (int y = 0; y < bh; ++y) {
+    const auto* mr = map.ptr<cv::Vec2f>(y);
+    const auto* sr = src.ptr<cv::Vec3b>(y);
+    const uint8_t* ar = alpha.ptr<uint8_t>(y);
+    auto* dr = frame.ptr<cv::Vec3b>(y + by0) + bx0;
+    for (int x = 0; x < bw; ++x) {
+      if (mr[x][0] < 0 || ar[x] == 0) continue;
+      const float a = ar[x] / 255.0f;
+      for (int k = 0; k < 3; ++k)
+        dr[x][k] = static_cast<uint8_t>(std::clamp(a * std::min(255.0f, sr[x][k] * gain[k]) + (1 - a) * dr[x][k] + 0.5f, 0.0f, 255.0f));
+    }
+  }
+}
+
+void pasteFeathered(cv::Mat& frame, const cv::Mat& crop, cv::Point origin, int feather) {
+  THEAD_ASSERT(frame.type() == CV_8UC3 && crop.type() == CV_8UC3, "8-bit BGR images");
+  const cv::Rect r = cv::Rect(origin, crop.size()) & cv::Rect(0, 0, frame.cols, frame.rows);
+  for (int y = r.y; y < r.y + r.height; ++y) {
+    const int cy = y - origin.y;
+    const int dy = std::min(cy, crop.rows - 1 - cy);
+    const auto* sr = crop.ptr<cv::Vec3b>(cy);
+    auto* dr = frame.ptr<cv::Vec3b>(y);
+    for (int x = r.x; x < r.x + r.width; ++x) {
+      const int cx = x - origin.x;
+      const int d = std::min({dy, cx, crop.cols - 1 - cx});
+      if (feather <= 0 || d >= feather) {
+        dr[x] = sr[cx];
+        continue;
+      }
+      const int a = 255 * (d + 1) / (feather + 1);
+      for (int k = 0; k < 3; ++k) dr[x][k] = static_cast<uint8_t>((sr[cx][k] * a + dr[x][k] * (255 - a) + 127) / 255);
+    }
+  }
+}
+
+}  // namespace thead::core

@@ -1,0 +1,251 @@
+#include "thead/player/Synthesize.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "thead/base/Error.h"
+#include "thead/phonetics/Phoneme.h"
+#include "thead/speech/Aligner.h"
+
+namespace thead::core {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+}  // namespace
+
+SpeechInput SpeechInput::fromText(std::string text) {
+  SpeechInput s;
+  s.text = std::move(text);
+  return s;
+}
+
+SpeechInput SpeechInput::fromRecording(fs::path audio, std::string transcript) {
+  SpeechInput s;
+  s.audio = std::move(audio);
+  s.transcript = std::move(transcript);
+  return s;
+}
+
+bool SpeechInput::isValid(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (text.empty() == audio.empty()) return fail("give a text to say, or a recording (one of the two)");
+  if (!audio.empty() && transcript.empty() && !labels) return fail("a recording needs its transcript or its phoneme labels");
+  return true;
+}
+
+bool SynthesisOptions::isValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(fps >= 10 && fps <= 120)) return fail("the output frame rate must be within 10..120 fps");
+  std::string w;
+  if (!selection.isValid(&w)) return fail("selection: " + w);
+  if (!transitions.isValid(&w)) return fail("transitions: " + w);
+  if (!prosody.isValid(&w)) return fail("head motion: " + w);
+  if (!blinks.isValid(&w)) return fail(w);
+  if (!tts.isValid(&w)) return fail("tts: " + w);
+  if (!video.isValid(&w)) return fail("video: " + w);
+  return true;
+}
+
+std::vector<Seconds> transferAccents(const LabelTimeline& tts, const LabelTimeline& rec) {
+  std::vector<Seconds> out;
+  const Tier *wa = tts.words(), *wb = rec.words();
+  if (!wa || !wb) return out;
+  auto speech = [](const Tier& t) {
+    std::vector<const LabelInterval*> v;
+    for (const auto& i : t.intervals)
+      if (!isSilenceLabel(i.text)) v.push_back(&i);
+    return v;
+  };
+  const auto a = speech(*wa), b = speech(*wb);
+  if (a.size() != b.size() || a.empty()) return out;
+  for (Seconds t : pitchAccents(tts)) {
+    for (size_t k = 0; k < a.size(); ++k) {
+      const TimeRange& r = a[k]->range;
+      if (t < r.begin || t >= r.end) continue;
+      const double x = (t - r.begin).count() / std::max(1e-6, r.duration().count());
+      out.push_back(b[k]->range.begin + Seconds(x * b[k]->range.duration().count()));
+      break;
+    }
+  }
+  return out;
+}
+
+AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, const SynthesisOptions& o) {
+  std::string why;
+  if (!in.isValid(&why)) throw DataError(why);
+  if (!o.isValid(&why)) throw DataError(why);
+  AnimationPlan plan;
+  plan.fps = o.fps;
+  auto t0 = Clock::now();
+  // 1. Speech and its timeline.
+  if (!in.text.empty()) {
+    TtsResult r = synthesize(in.text, o.tts);
+    plan.audio = std::move(r.audio);
+    plan.timeline = std::move(r.timeline);
+    plan.accents = pitchAccents(plan.timeline);
+  } else {
+    if (!fs::exists(in.audio)) throw IoError("no such audio file", ErrorContext::inFile(in.audio));
+    plan.audio = decodeAudio(in.audio);
+    if (in.labels) {
+      plan.timeline = *in.labels;
+    } else {
+      Aligner aligner;
+      plan.timeline = aligner.align(plan.audio, in.transcript).timeline;
+    }
+    // Accents predicted from the words (the TTS's prosody model), placed on the recording.
+    const std::string words = !in.transcript.empty() ? in.transcript : std::string();
+    if (!words.empty()) plan.accents = transferAccents(synthesize(words, o.tts).timeline, plan.timeline);
+  }
+  if (!plan.timeline.phones()) throw DataError("the speech has no phone tier to synthesize the mouth from");
+  plan.jawOpenings = jawOpenings(plan.timeline);
+  plan.speechSeconds = since(t0);
+
+  // 2. Unit selection at the recorded rate, the script at the output rate.
+  auto t1 = Clock::now();
+  const SelectionDatabase* db = &head.selection();
+  SelectionDatabase reduced;
+  if (!o.excludeSentence.empty()) {
+    const int32_t seq = db->sequenceOf(o.excludeSentence);
+    if (seq < 0) throw DataError("the model has no sentence \"" + o.excludeSentence + "\" to leave out");
+    reduced = db->without(seq);
+    db = &reduced;
+  }
+  const std::vector<Phoneme> target = targetPhonemes(plan.timeline, db->fps);
+  plan.selection = selectUnits(*db, target, o.selection);
+  TransitionOptions tr = o.transitions;
+  tr.outputFps = o.fps;
+  plan.script = makeAnimationScript(*db, plan.selection, tr);
+  plan.selectionSeconds = since(t1);
+
+  // 3. Frames of the output: as long as the sound.
+  auto t2 = Clock::now();
+  const int n = std::max(1, static_cast<int>(std::lround(plan.audio.duration().count() * o.fps)));
+  if (plan.script.empty()) throw DataError("the selection produced no frames");
+  plan.frames.resize(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const ScriptFrame& s = plan.script[std::min<size_t>(static_cast<size_t>(i), plan.script.size() - 1)];
+    PlayerFrame& f = plan.frames[i];
+    f.mouth = db->frameId[s.main];
+    if (s.blend >= 0 && s.factor > 0) f.mouthBlend = db->frameId[s.blend], f.blend = s.factor;
+  }
+  // Head motion (the 3D renderer's; the 2.5D one plays recorded motion).
+  MotionLibrary lib;
+  const fs::path modelLib = head.database().dir() / "motions.json";
+  if (!o.motionLibrary.empty()) lib = MotionLibrary::read(o.motionLibrary), plan.motionLibrary = o.motionLibrary.string();
+  else if (fs::exists(modelLib)) lib = MotionLibrary::read(modelLib), plan.motionLibrary = modelLib.string();
+  else lib = MotionLibrary::builtIn(), plan.motionLibrary = "built-in";
+  plan.motion = planHeadMotion(n, o.fps, plan.accents, plan.jawOpenings, lib, o.seed, o.prosody);
+  for (int i = 0; i < n; ++i) plan.frames[i].head = plan.motion.frames[i];
+  // Blinks over the model's eye samples.
+  if (head.overlay(parts::kEyeLeft) || head.overlay(parts::kEyeRight)) {
+    plan.blinks = blinkSequence(n, o.fps, o.seed, o.blinks);
+    EyeSamples eyes(head.frames());
+    const std::vector<int64_t> ids = eyes.choose(plan.blinks, o.fps, o.seed);
+    for (int i = 0; i < n; ++i) plan.frames[i].eyes = ids[i];
+  }
+  if (o.renderer == HeadRendererKind::TwoAndHalfD) {
+    if (!head.hasBaseFace()) throw DataError("the model has no base-face crops for the 2.5D renderer: use --renderer 3d");
+    const std::vector<int64_t> base = chooseBaseFrames(head, n, o.fps, o.seed);
+    for (int i = 0; i < n; ++i) plan.frames[i].base = base[i];
+  }
+  // Closures of the target, in output frames.
+  if (const Tier* ph = plan.timeline.phones())
+    for (const auto& iv : ph->intervals) {
+      auto p = phonemeFromName(iv.text);
+      if (!p || !isBilabial(*p)) continue;
+      const int a = static_cast<int>(std::ceil(iv.range.begin.count() * o.fps - 1e-9)), b = static_cast<int>(std::ceil(iv.range.end.count() * o.fps - 1e-9)) - 1;
+      if (b >= a && a < n) plan.closures.push_back({a, std::min(b, n - 1)});
+    }
+  plan.planSeconds = since(t2);
+  return plan;
+}
+
+std::string SynthesisReport::summary() const {
+  char buf[800];
+  std::snprintf(buf, sizeof buf,
+                "%lld frames at %.0f fps (%.2f s of speech), %s\n"
+                "unit selection: %d segments (%.1f frames on average), closures %d of %d kept closed, %d pitch accents\n"
+                "time: speech %.3f s, selection %.3f s, planning %.3f s, rendering %.3f s (%.0f frames/s), encoding %.3f s; "
+                "first frame after %.3f s; total %.2f s",
+                static_cast<long long>(frames), fps, duration.count(), renderer.c_str(), segments, meanSegmentFrames,
+                closureWindows - missedClosures, closureWindows, accents, speechSeconds, selectionSeconds, planSeconds, renderSeconds,
+                renderSeconds > 0 ? frames / renderSeconds : 0.0, encodeSeconds, firstFrameSeconds, totalSeconds);
+  return buf;
+}
+
+SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& input, const SynthesisOptions& options, const fs::path& out,
+                                ProgressSink& progress) {
+  const auto start = Clock::now();
+  SynthesisReport rep;
+  progress.report(0.0, "planning");
+  AnimationPlan plan = planAnimation(head, input, options);
+  std::unique_ptr<HeadRenderer> renderer = makeHeadRenderer(head, options.renderer, options.backend);
+  rep.renderer = renderer->description();
+  rep.fps = options.fps;
+  rep.duration = plan.audio.duration();
+  rep.speechSeconds = plan.speechSeconds, rep.selectionSeconds = plan.selectionSeconds, rep.planSeconds = plan.planSeconds;
+  rep.segments = plan.selection.segments();
+  rep.meanSegmentFrames = plan.selection.averageSegmentLength();
+  rep.closureWindows = plan.selection.closureWindows;
+  rep.missedClosures = static_cast<int>(plan.selection.missedClosures.size());
+  rep.accents = static_cast<int>(plan.accents.size());
+  rep.motionEvents = plan.motion.events;
+
+  const bool mp4 = out.extension() == ".mp4";
+  const CameraIntrinsics& cam = head.camera();
+  std::unique_ptr<VideoWriter> video;
+  std::unique_ptr<PngSequenceWriter> png;
+  VideoWriterOptions vo = options.video;
+  const bool integral = std::abs(options.fps - std::round(options.fps)) < 1e-9;
+  vo.rate = integral ? FrameRate{Rational{static_cast<int64_t>(std::lround(options.fps)), 1}}
+                     : FrameRate{Rational{static_cast<int64_t>(std::lround(options.fps * 1000)), 1000}};
+  if (mp4) {
+    if (out.has_parent_path()) fs::create_directories(out.parent_path());
+    // H.264 4:2:0 needs even sizes: an odd camera size loses its last row or column.
+    video = std::make_unique<VideoWriter>(out, cam.width / 2 * 2, cam.height / 2 * 2, vo, &plan.audio);
+  } else {
+    fs::create_directories(out);
+    png = std::make_unique<PngSequenceWriter>(out);
+    writeWav(out / "speech.wav", plan.audio);
+  }
+  double render = 0, encode = 0;
+  for (size_t i = 0; i < plan.frames.size(); ++i) {
+    if (progress.cancelRequested()) {
+      rep.cancelled = true;
+      break;
+    }
+    auto t = Clock::now();
+    cv::Mat img = renderer->render(plan.frames[i]);
+    render += since(t);
+    if (i == 0) rep.firstFrameSeconds = since(start);
+    t = Clock::now();
+    if (video) video->write(img(cv::Rect(0, 0, cam.width / 2 * 2, cam.height / 2 * 2)));
+    else png->write(img);
+    encode += since(t);
+    ++rep.frames;
+    if (i % 10 == 0) progress.report(static_cast<double>(i + 1) / plan.frames.size(), "rendering");
+  }
+  if (!rep.cancelled) {
+    auto t = Clock::now();
+    if (video) video->finish();
+    encode += since(t);
+    progress.report(1.0, "done");
+  }
+  rep.renderSeconds = render, rep.encodeSeconds = encode;
+  rep.totalSeconds = since(start);
+  return rep;
+}
+
+}  // namespace thead::core

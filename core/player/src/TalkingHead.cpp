@@ -1,0 +1,340 @@
+#include "thead/player/TalkingHead.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <unordered_map>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "thead/base/Error.h"
+#include "thead/base/Random.h"
+
+namespace thead::core {
+
+namespace fs = std::filesystem;
+
+std::string_view headRendererName(HeadRendererKind k) { return k == HeadRendererKind::ThreeD ? "3d" : "2.5d"; }
+std::optional<HeadRendererKind> headRendererFromName(std::string_view n) {
+  if (n == "3d" || n == "3D") return HeadRendererKind::ThreeD;
+  if (n == "2.5d" || n == "2.5D" || n == "25d") return HeadRendererKind::TwoAndHalfD;
+  return std::nullopt;
+}
+
+struct TalkingHead::Impl {
+  ModelDatabase db;
+  SelectionDatabase selection;
+  HeadModel head;
+  CameraIntrinsics camera;
+  std::vector<ModelFrame> frames;
+  std::unordered_map<int64_t, size_t> byId;
+  std::map<std::string, std::unique_ptr<PartOverlay>> overlays;
+  bool baseFace = false;
+  Pose rest;
+  cv::Mat backdrop;
+  int64_t textureFrame = -1;
+  Impl(ModelDatabase&& d) : db(std::move(d)) {}
+};
+
+TalkingHead::TalkingHead(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+TalkingHead::TalkingHead(TalkingHead&&) noexcept = default;
+TalkingHead::~TalkingHead() = default;
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+TalkingHead TalkingHead::open(const fs::path& dir, HeadModel head) {
+  auto impl = std::make_unique<Impl>(ModelDatabase::open(dir));
+  Impl& m = *impl;
+  m.head = std::move(head);
+  m.camera = m.db.camera();
+  m.selection = SelectionDatabase::fromModel(m.db);
+  for (const auto& f : m.db.frames())
+    if (!f.discarded) m.byId[f.id] = m.frames.size(), m.frames.push_back(f);
+  if (m.frames.empty()) throw DataError("the model has no kept frames", ErrorContext::inFile(dir));
+  for (const auto& p : m.db.parts()) {
+    if (!p.normalized) {
+      m.baseFace = true;
+      continue;
+    }
+    PartNormalizer n(m.head, p.name, p.view.pxPerMm, p.view.offsetMm);
+    if (n.view().width != p.view.width || n.view().height != p.view.height)
+      throw DataError("the head model does not give the model's " + p.name + " view (" + std::to_string(n.view().width) + "x" +
+                          std::to_string(n.view().height) + " against " + std::to_string(p.view.width) + "x" + std::to_string(p.view.height) +
+                          "): open it with the head model it was built with (MODEL/head)",
+                      ErrorContext::inFile(dir));
+    const fs::path maskFile = dir / "masks" / (p.name + ".png");
+    cv::Mat alpha = cv::imread(maskFile.string(), cv::IMREAD_GRAYSCALE);
+    if (alpha.empty()) throw IoError("can't read the alpha mask", ErrorContext::inFile(maskFile));
+    m.overlays[p.name] = std::make_unique<PartOverlay>(n, alpha);
+  }
+  if (!m.overlays.count(parts::kMouth)) throw DataError("the model has no mouth samples", ErrorContext::inFile(dir));
+  // Rest pose: the median of each angle and coordinate.
+  std::vector<double> c[6];
+  for (const auto& f : m.frames) {
+    for (int k = 0; k < 3; ++k) c[k].push_back(f.pose.rotationDeg[k]), c[3 + k].push_back(f.pose.translationMm[k]);
+  }
+  for (int k = 0; k < 3; ++k) m.rest.rotationDeg[k] = median(c[k]), m.rest.translationMm[k] = median(c[3 + k]);
+  // Backdrop.
+  m.backdrop = cv::imread((dir / "backdrop.png").string(), cv::IMREAD_COLOR);
+  if (!m.backdrop.empty() && (m.backdrop.cols != m.camera.width || m.backdrop.rows != m.camera.height)) m.backdrop.release();
+  if (m.backdrop.empty()) {
+    cv::Scalar colour(128, 128, 128);
+    if (m.baseFace) {
+      // An older model without a backdrop: the median colour of a crop's border.
+      if (auto crop = m.db.sample(parts::kBase, m.frames.front().id)) {
+        std::vector<double> ch[3];
+        for (int x = 0; x < crop->cols; ++x)
+          for (int k = 0; k < 3; ++k) ch[k].push_back(crop->at<cv::Vec3b>(0, x)[k]);
+        colour = cv::Scalar(median(ch[0]), median(ch[1]), median(ch[2]));
+      }
+    }
+    m.backdrop = cv::Mat(m.camera.height, m.camera.width, CV_8UC3, colour);
+  }
+  // The 3D texture frame: near the rest pose, lids open, lips closed.
+  std::vector<double> eyes;
+  for (const auto& f : m.frames)
+    if (std::isfinite(f.eyeHeightMm)) eyes.push_back(f.eyeHeightMm);
+  const double eyeOpen = median(eyes);
+  double best = 1e300;
+  for (const auto& f : m.frames) {
+    const double angle = glm::length(f.pose.rotationDeg - m.rest.rotationDeg);
+    const double lips = std::isfinite(f.openingMm) ? std::abs(f.openingMm) : 10;
+    const double lids = std::isfinite(f.eyeHeightMm) ? std::max(0.0, eyeOpen - f.eyeHeightMm) : 5;
+    const double score = angle + lips + 2 * lids;
+    if (score < best) best = score, m.textureFrame = f.id;
+  }
+  return TalkingHead(std::move(impl));
+}
+
+const ModelDatabase& TalkingHead::database() const { return impl_->db; }
+const SelectionDatabase& TalkingHead::selection() const { return impl_->selection; }
+const HeadModel& TalkingHead::head() const { return impl_->head; }
+const CameraIntrinsics& TalkingHead::camera() const { return impl_->camera; }
+const std::vector<ModelFrame>& TalkingHead::frames() const { return impl_->frames; }
+const ModelFrame& TalkingHead::frame(int64_t id) const {
+  auto it = impl_->byId.find(id);
+  THEAD_ASSERT(it != impl_->byId.end(), "a kept frame of the model");
+  return impl_->frames[it->second];
+}
+const PartOverlay* TalkingHead::overlay(const std::string& part) const {
+  auto it = impl_->overlays.find(part);
+  return it == impl_->overlays.end() ? nullptr : it->second.get();
+}
+bool TalkingHead::hasBaseFace() const { return impl_->baseFace; }
+const Pose& TalkingHead::restPose() const { return impl_->rest; }
+const cv::Mat& TalkingHead::backdrop() const { return impl_->backdrop; }
+int64_t TalkingHead::textureFrame() const { return impl_->textureFrame; }
+
+namespace {
+
+// Decoded samples of the last few frames per part: a junction blends two streams, and the
+// archive decodes fastest in recording order.
+class SampleCache {
+ public:
+  explicit SampleCache(const ModelDatabase& db) : db_(db) {}
+  const cv::Mat& get(const std::string& part, int64_t id) {
+    auto& list = cache_[part];
+    for (const auto& [k, img] : list)
+      if (k == id) return img;
+    std::optional<cv::Mat> s = db_.sample(part, id);
+    if (!s) throw DataError("the model has no " + part + " sample of frame " + std::to_string(id));
+    list.emplace_front(id, std::move(*s));
+    if (list.size() > 6) list.pop_back();
+    return list.front().second;
+  }
+
+ private:
+  const ModelDatabase& db_;
+  std::map<std::string, std::deque<std::pair<int64_t, cv::Mat>>> cache_;
+};
+
+cv::Mat mouthSample(SampleCache& cache, const PlayerFrame& f) {
+  const cv::Mat& a = cache.get(parts::kMouth, f.mouth);
+  if (f.mouthBlend < 0 || f.blend <= 0) return a;
+  cv::Mat out;
+  cv::addWeighted(a, 1.0 - f.blend, cache.get(parts::kMouth, f.mouthBlend), f.blend, 0.0, out);
+  return out;
+}
+
+}  // namespace
+
+class HeadRenderer25d final : public HeadRenderer {
+ public:
+  explicit HeadRenderer25d(const TalkingHead& h) : h_(h), cache_(h.database()) {
+    if (!h.hasBaseFace()) throw DataError("the 2.5D renderer needs base-face crops: build the model without --no-base-face, or use --renderer 3d");
+  }
+  HeadRendererKind kind() const override { return HeadRendererKind::TwoAndHalfD; }
+  std::string description() const override { return "2.5d: recorded base frames, parts overlaid at their poses"; }
+  cv::Mat render(const PlayerFrame& f) override {
+    THEAD_ASSERT(f.base >= 0 && f.mouth >= 0, "a 2.5D frame names its base frame and mouth sample");
+    cv::Mat img = h_.backdrop().clone();
+    const cv::Mat& crop = cache_.get(parts::kBase, f.base);
+    auto origin = h_.database().sampleOrigin(parts::kBase, f.base);
+    if (!origin) throw DataError("no base-face crop for frame " + std::to_string(f.base));
+    pasteFeathered(img, crop, *origin, std::max(3, crop.cols / 16));
+    const Pose& pose = h_.frame(f.base).pose;
+    lastPose_ = pose;
+    h_.overlay(parts::kMouth)->draw(img, mouthSample(cache_, f), pose, h_.camera());
+    if (f.eyes >= 0)
+      for (const char* part : {parts::kEyeLeft, parts::kEyeRight})
+        if (const PartOverlay* o = h_.overlay(part)) o->draw(img, cache_.get(part, f.eyes), pose, h_.camera());
+    return img;
+  }
+
+ private:
+  const TalkingHead& h_;
+  SampleCache cache_;
+};
+
+class HeadRenderer3d final : public HeadRenderer {
+ public:
+  HeadRenderer3d(const TalkingHead& h, RendererKind backend) : h_(h), cache_(h.database()) {
+    renderer_ = makeRenderer(backend, h.camera());
+    const HeadPart* base = h.head().part(parts::kBase);
+    if (!base) throw DataError("the head model has no base part");
+    baseMesh_ = RenderMesh::fromPart(*base);
+    pivot_ = h.head().landmarkPosition(landmarks::kSkullBase);
+    // Background: the backdrop's median border colour.
+    const cv::Mat& b = h.backdrop();
+    std::vector<double> ch[3];
+    for (int x = 0; x < b.cols; x += 2)
+      for (int y : {0, b.rows - 1})
+        for (int k = 0; k < 3; ++k) ch[k].push_back(b.at<cv::Vec3b>(y, x)[k]);
+    for (int k = 0; k < 3; ++k) {
+      std::nth_element(ch[k].begin(), ch[k].begin() + ch[k].size() / 2, ch[k].end());
+      background_[k] = ch[k][ch[k].size() / 2];
+    }
+    // Base texture: the texture frame's crop (or its whole frame region of the backdrop when
+    // the model has no crops), each vertex projected with that frame's pose.
+    const ModelFrame& tf = h.frame(h.textureFrame());
+    cv::Point origin(0, 0);
+    if (h.hasBaseFace()) {
+      baseTexture_ = cache_.get(parts::kBase, tf.id).clone();
+      origin = *h.database().sampleOrigin(parts::kBase, tf.id);
+    } else {
+      baseTexture_ = h.backdrop().clone();
+    }
+    // The face under each part in the texture frame, normalized into the part's view: the
+    // samples' colours are matched to it.
+    {
+      cv::Mat whole = h.backdrop().clone();
+      if (h.hasBaseFace()) pasteFeathered(whole, baseTexture_, origin, 0);
+      for (const char* name : {parts::kMouth, parts::kEyeLeft, parts::kEyeRight})
+        if (const PartOverlay* o = h.overlay(name)) reference_[name] = o->normalizer().normalize(whole, tf.pose, h.camera());
+    }
+    for (size_t i = 0; i < baseMesh_.positions.size(); ++i) {
+      const glm::dvec2 q = h.camera().project(tf.pose.toCamera(glm::dvec3(baseMesh_.positions[i])));
+      baseMesh_.texcoords[i] = glm::vec2(static_cast<float>((q.x - origin.x + 0.5) / baseTexture_.cols),
+                                         static_cast<float>(1.0 - (q.y - origin.y + 0.5) / baseTexture_.rows));
+    }
+  }
+  HeadRendererKind kind() const override { return HeadRendererKind::ThreeD; }
+  std::string description() const override { return "3d: head model, " + renderer_->description(); }
+  cv::Mat render(const PlayerFrame& f) override {
+    THEAD_ASSERT(f.mouth >= 0, "a frame names its mouth sample");
+    const Pose pose = articulate(h_.restPose(), f.head, pivot_);
+    lastPose_ = pose;
+    renderer_->begin(background_);
+    DrawCall call;
+    call.modelToCamera = pose.headToCamera();
+    call.mesh = &baseMesh_;
+    call.texture = &baseTexture_;
+    call.textureKey = 1;
+    call.ambient = 1, call.diffuse = 0;  // the recorded texture carries its own light
+    renderer_->draw(call);
+    auto part = [&](const char* name, const cv::Mat& sample) {
+      const PartOverlay* o = h_.overlay(name);
+      if (!o) return;
+      cv::Mat tex = o->withAlpha(o->matchColour(sample, reference_.at(name)));
+      DrawCall c = call;
+      c.mesh = &o->mesh();
+      c.texture = &tex;
+      c.textureKey = 0;
+      c.blend = true;
+      c.depthTest = false, c.depthWrite = false, c.cullBackFaces = false;
+      renderer_->draw(c);
+    };
+    part(parts::kMouth, mouthSample(cache_, f));
+    if (f.eyes >= 0)
+      for (const char* name : {parts::kEyeLeft, parts::kEyeRight})
+        if (h_.overlay(name)) part(name, cache_.get(name, f.eyes));
+    return renderer_->finish();
+  }
+
+ private:
+  const TalkingHead& h_;
+  SampleCache cache_;
+  std::unique_ptr<Renderer> renderer_;
+  RenderMesh baseMesh_;
+  cv::Mat baseTexture_;
+  glm::dvec3 pivot_{0.0};
+  cv::Scalar background_{128, 128, 128};
+  std::map<std::string, cv::Mat> reference_;
+};
+
+std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRendererKind kind, RendererKind backend) {
+  if (kind == HeadRendererKind::TwoAndHalfD) return std::make_unique<HeadRenderer25d>(head);
+  return std::make_unique<HeadRenderer3d>(head, backend);
+}
+
+std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps, uint64_t seed) {
+  THEAD_ASSERT(n >= 0 && fps > 0, "a frame count and a positive rate");
+  // Stretches of consecutive kept frames of one sentence.
+  struct Stretch {
+    std::vector<const ModelFrame*> frames;
+    double seconds() const { return frames.back()->time - frames.front()->time; }
+  };
+  std::vector<Stretch> stretches;
+  for (const auto& f : head.frames()) {
+    if (stretches.empty() || stretches.back().frames.back()->sentence != f.sentence || f.frame != stretches.back().frames.back()->frame + 1)
+      stretches.emplace_back();
+    stretches.back().frames.push_back(&f);
+  }
+  SplitMix64 rng(seed ^ 0xBA5Eull);
+  const double need = n / fps;
+  std::vector<int64_t> out;
+  out.reserve(static_cast<size_t>(n));
+  std::vector<const Stretch*> longEnough;
+  for (const auto& s : stretches)
+    if (s.seconds() >= need) longEnough.push_back(&s);
+  const Stretch* cur = nullptr;
+  if (!longEnough.empty()) {
+    cur = longEnough[static_cast<size_t>(rng.uniform() * longEnough.size()) % longEnough.size()];
+  } else {
+    cur = &*std::max_element(stretches.begin(), stretches.end(), [](const Stretch& a, const Stretch& b) { return a.seconds() < b.seconds(); });
+  }
+  double start = 0;  // output time at which cur's first frame plays
+  size_t k = 0;
+  for (int i = 0; i < n; ++i) {
+    const double t = i / fps;
+    const double local = cur->frames.front()->time + (t - start);
+    while (k + 1 < cur->frames.size() && cur->frames[k + 1]->time <= local + 1e-9) ++k;
+    if (local > cur->frames.back()->time + 0.5 / fps) {
+      // Join the stretch whose first pose is nearest the current one.
+      const Pose& p = cur->frames.back()->pose;
+      const Stretch* next = nullptr;
+      double best = 1e300;
+      for (const auto& s : stretches) {
+        if (&s == cur || s.frames.size() < 10) continue;
+        const double d = glm::length(s.frames.front()->pose.rotationDeg - p.rotationDeg) +
+                         0.2 * glm::length(s.frames.front()->pose.translationMm - p.translationMm);
+        if (d < best) best = d, next = &s;
+      }
+      if (next) cur = next, start = t, k = 0;
+      else start = t, k = 0;  // only one stretch: play it again
+    }
+    out.push_back(cur->frames[k]->id);
+  }
+  return out;
+}
+
+}  // namespace thead::core
