@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "thead/geometry/Camera.h"
+#include "thead/player/TalkingHead.h"
 #include "thead/session/Session.h"
 #include "thead/synthesis/UnitSelection.h"
 
@@ -35,6 +36,8 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run);
 /// select: unit selection over a model; evaluate: its leave-one-out evaluation.
 void addSelectCommand(CLI::App& app, CommandRun& run);
 void addEvaluateCommand(CLI::App& app, CommandRun& run);
+/// Opens a model folder for synthesis with the head model stored in it (MODEL/head).
+core::TalkingHead openTalkingHead(const std::filesystem::path& model);
 /// synth: a video of the talent speaking a text or a recording.
 void addSynthCommand(CLI::App& app, CommandRun& run);
 /// The unit-selection options (--skip-weight, --maxlen, ...) on a command.

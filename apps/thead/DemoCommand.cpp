@@ -1,5 +1,8 @@
-// thead demo: the main job on the built-in default data. Until synthesis exists it exercises
-// what is built: label files in every format, the lexicon and visemes, and corpus coverage.
+// thead demo: the main job on the built-in default data: label files in every format, the lexicon
+// and visemes, corpus coverage, TTS and alignment, and a talking head made from scratch -- the
+// virtual talent records a session, which is labelled, analysed, built into a model, and made to
+// say a sentence it never recorded.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +23,13 @@
 #include "thead/speech/Tts.h"
 #include "thead/talent/RecordTalent.h"
 #include "thead/mesh/HeadModelIo.h"
+#include "thead/analysis/FaceAnalysis.h"
+#include "thead/analysis/SessionAnalysis.h"
+#include "thead/database/BuildModel.h"
+#include "thead/player/Synthesize.h"
+#include "thead/session/Session.h"
+#include "thead/speech/LabelSession.h"
+#include "thead/talent/TalentTraining.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -32,7 +42,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int runDemo(const fs::path& outDir, const std::string& wordList) {
+int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount) {
   fs::create_directories(outDir);
   std::printf("Talking-Head Studio demo, writing to %s\n\n", outDir.string().c_str());
 
@@ -143,20 +153,75 @@ int runDemo(const fs::path& outDir, const std::string& wordList) {
   video.finish();
   std::printf("5. viseme preview: visemes.mp4 (%lld frames at 25 fps, H.264 + AAC)\n", static_cast<long long>(frames));
 
-  // 6. The virtual talent: a recording session with its ground truth, from the generic head
-  // model shipped in resources/.
-  core::HeadModel model = mesh::readHeadModel(mesh::genericHeadModelDir());
+  // 6-10. A talking head from nothing: the virtual talent records a session, which is labelled,
+  // analysed and built into a model, which then says a sentence it never recorded.
+  core::HeadModel head = mesh::readHeadModel(mesh::genericHeadModelDir());
+  const fs::path sessionDir = outDir / "talent", modelDir = outDir / "talent-model";
   core::TalentRecordOptions ro;
+  ro.width = 640, ro.height = 480;
   core::TalentRecordReport rr;
+  auto clock = [] { return std::chrono::steady_clock::now(); };
+  auto secs = [](std::chrono::steady_clock::time_point from) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count(); };
+  auto t0 = clock();
   {
     ConsoleProgress progress;
-    rr = core::recordTalentSession(outDir / "talent", core::talentSentences(4, ro.seed), model, ro, progress);
+    rr = core::recordTalentSession(sessionDir, core::talentSentences(talentCount, ro.seed), head, ro, progress, printBatchFailure);
   }
-  std::printf("\n6. virtual talent: %s\n   %lld frames 640x480 (%s) -> talent/ (video/, audio/, truth/*.csv, session.json)\n   ",
-              rr.batch.summary().c_str(), static_cast<long long>(rr.frames), rr.renderer.c_str());
-  writeTalentSheet(outDir / "talent", "t001", outDir / "talent-sheet.png", 12, 4);
+  std::printf("\n6. virtual talent: %s\n   %lld frames 640x480 at 30 fps (%s) -> talent/ (video/, audio/, truth/, session.json), %.0f s\n",
+              rr.batch.summary().c_str(), static_cast<long long>(rr.frames), rr.renderer.c_str(), secs(t0));
+  writeTalentSheet(sessionDir, "t001", outDir / "talent-sheet.png", 12, 4);
+
+  core::Session session = core::Session::open(sessionDir);
+  t0 = clock();
+  core::LabelSessionReport lr;
+  {
+    ConsoleProgress progress;
+    lr = core::labelSession(session, core::LabelSessionOptions{}, progress, printBatchFailure);
+  }
+  std::printf("7. labelled by the aligner: %s, %.0f s\n", lr.batch.summary().c_str(), secs(t0));
+
+  t0 = clock();
+  const fs::path trainingFile = sessionDir / "analysis-training.json";
+  if (!fs::exists(trainingFile)) core::trainingFromTruth(session, 4).write(trainingFile);
+  core::AnalysisTraining training = core::AnalysisTraining::read(trainingFile);
+  training.sampleRegions(session);
+  const core::FaceModel faceModel = core::FaceModel::train(training, head.landmarkPositions(core::poseFeatures()));
+  const core::CameraIntrinsics camera = core::readCalibration(session.resolve(session.calibration()));
+  core::SessionAnalysisReport ar;
+  {
+    ConsoleProgress progress;
+    ar = core::analyzeSession(session, faceModel, camera, core::BatchOptions{}, progress, printBatchFailure);
+  }
+  std::printf("8. analysed (face, features, pose in every frame): %s, %.0f s\n", ar.batch.summary().c_str(), secs(t0));
+
+  t0 = clock();
+  core::BuildModelReport br;
+  {
+    ConsoleProgress progress;
+    br = core::buildModel(session, camera, head, core::defaultMaskContours(head), modelDir, core::BuildModelOptions{}, progress,
+                          printBatchFailure);
+  }
+  mesh::writeHeadModel(head, modelDir / "head");
+  std::printf("9. model built: %s -> talent-model/, %.0f s\n", br.summary().c_str(), secs(t0));
+
+  // 10. A sentence the talent never recorded, through TTS, both renderers.
+  const std::string line = "Hello! I am a talking head, made from recordings of a virtual talent in a few minutes.";
+  core::TalkingHead th = openTalkingHead(modelDir);
+  int failed = rr.batch.failed > 0;
+  for (auto kind : {core::HeadRendererKind::TwoAndHalfD, core::HeadRendererKind::ThreeD}) {
+    core::SynthesisOptions so;
+    so.renderer = kind;
+    const fs::path video = outDir / (kind == core::HeadRendererKind::ThreeD ? "talking-head-3d.mp4" : "talking-head.mp4");
+    core::SynthesisReport sr;
+    {
+      ConsoleProgress progress;
+      sr = core::synthesizeVideo(th, core::SpeechInput::fromText(line), so, video, progress);
+    }
+    std::printf("10. \"%s\" -> %s\n   %s\n", line.c_str(), video.filename().c_str(), sr.summary().c_str());
+    failed |= sr.missedClosures > 0;
+  }
   std::printf("\nDemo finished.\n");
-  return rr.batch.failed > 0 ? 1 : 0;
+  return failed ? 1 : 0;
 }
 
 }  // namespace
@@ -167,7 +232,9 @@ void addDemoCommand(CLI::App& app, CommandRun& run) {
   CLI::App* d = app.add_subcommand("demo", "Run the main job on the built-in default data");
   d->add_option("-o,--output", *out, "folder for the files it writes (default: thead-demo)");
   d->add_option("--words", *words, "word list for the coverage step (default: wamerican's)");
-  d->callback([out, words, &run] { run = [out, words] { return runDemo(*out, *words); }; });
+  auto sentences = std::make_shared<int>(40);
+  d->add_option("--sentences", *sentences, "sentences the virtual talent records for its model (default 40)")->check(CLI::Range(4, 2000));
+  d->callback([out, words, sentences, &run] { run = [out, words, sentences] { return runDemo(*out, *words, *sentences); }; });
 }
 
 }  // namespace thead::app

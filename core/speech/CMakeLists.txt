@@ -20,7 +20,7 @@ foreach(dir ${POCKETSPHINX_INCLUDE_DIRS})
 endforeach()
 
 thead_core_library(speech
-  SOURCES src/Markup.cpp src/Tts.cpp src/Aligner.cpp src/AlignmentEvaluation.cpp src/BoundaryRefiner.cpp src/LetterToSound.cpp
-  PUBLIC_DEPS thead::base thead::labels thead::phonetics thead::media opencv_core
+  SOURCES src/Markup.cpp src/Tts.cpp src/Aligner.cpp src/AlignmentEvaluation.cpp src/BoundaryRefiner.cpp src/LetterToSound.cpp src/LabelSession.cpp
+  PUBLIC_DEPS thead::base thead::labels thead::phonetics thead::media thead::session opencv_core
   PRIVATE_DEPS ${POCKETSPHINX_LIBRARIES} ${flite_libs} ${FLITE_LIB} m)
 target_include_directories(thead_speech SYSTEM PRIVATE ${FLITE_INCLUDE_DIR} ${pocketsphinx_includes})

@@ -1,0 +1,70 @@
+#include "thead/speech/LabelSession.h"
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+
+#include "thead/base/Error.h"
+#include "thead/labels/LabelFormat.h"
+#include "thead/media/Audio.h"
+
+namespace thead::core {
+
+namespace fs = std::filesystem;
+
+bool LabelSessionOptions::isValid(std::string* why) const {
+  if (jobs < 0 || jobs > 256) {
+    if (why) *why = "jobs must be within 0..256";
+    return false;
+  }
+  return align.isValid(why);
+}
+
+LabelSessionReport labelSession(Session& session, const LabelSessionOptions& o, ProgressSink& progress,
+                                const std::function<void(const BatchFailure&)>& onFailure) {
+  std::string why;
+  if (!o.isValid(&why)) throw DataError("label: " + why);
+  const fs::path root = session.root();
+  LabelSessionReport rep;
+  std::mutex statsMutex;
+  SentenceWork work = [&](Sentence& s) -> StepOutcome {
+    thread_local std::unique_ptr<Aligner> aligner;
+    if (!aligner) aligner = std::make_unique<Aligner>(o.align);
+    const AudioBuffer audio = decodeAudio(root / (s.audio.empty() ? s.video : s.audio));
+    const AlignResult r = aligner->align(audio, s.transcript);
+    const fs::path phn = fs::path("labels") / (s.id + ".phn"), tg = fs::path("labels") / (s.id + ".TextGrid");
+    fs::create_directories(root / "labels");
+    LabelWriteOptions w;
+    w.format = LabelFormat::Thesis;
+    writeLabels(r.timeline, root / phn, w);
+    w.format = LabelFormat::TextGridLong;
+    writeLabels(r.timeline, root / tg, w);
+    fs::path given = s.labels;
+    if (given.empty() || given.extension() != ".align") given = fs::path("labels") / (s.id + ".align");
+    if (fs::exists(root / given)) {
+      const LabelTimeline ref = readLabels(root / given);
+      std::vector<LabelInterval> refWords;
+      if (ref.words())
+        for (const auto& iv : ref.words()->intervals)
+          if (!isSilenceLabel(iv.text)) refWords.push_back(iv);
+      const auto& hyp = r.timeline.words()->intervals;
+      if (refWords.size() == hyp.size()) {
+        std::lock_guard<std::mutex> lock(statsMutex);
+        for (size_t i = 0; i < hyp.size(); ++i) {
+          rep.wordBoundaryErrors.push_back(std::abs((hyp[i].range.begin - refWords[i].range.begin).count()));
+          rep.wordBoundaryErrors.push_back(std::abs((hyp[i].range.end - refWords[i].range.end).count()));
+        }
+      }
+    }
+    s.labels = phn;
+    return StepOutcome::success(std::to_string(r.timeline.phones()->intervals.size()) + " phones");
+  };
+  BatchOptions bo;
+  bo.jobs = o.jobs;
+  bo.redoDone = o.redo;
+  rep.batch = runBatch(session, "label", work, bo, progress, onFailure);
+  return rep;
+}
+
+}  // namespace thead::core
