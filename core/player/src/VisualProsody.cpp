@@ -50,11 +50,11 @@ std::optional<ProsodicMotion> prosodicMotionFromName(std::string_view n) {
 
 MotionLibrary MotionLibrary::builtIn() {
   MotionLibrary lib;
-  // Simple nods: chin down (rx < 0) and back, the lowest point just after the accent.
-  for (auto [deg, s] : {std::pair{-2.5, 0.5}, std::pair{-3.5, 0.65}})
+  // Simple nods: chin down (rx > 0, Pose.h) and back, the lowest point just after the accent.
+  for (auto [deg, s] : {std::pair{2.5, 0.5}, std::pair{3.5, 0.65}})
     lib.motions.push_back(shaped(ProsodicMotion::Nod, s, 0.35, [deg = deg](double x) { return glm::dvec3(deg * bump(x), 0, 0); }));
   // Nods with an overshoot: down, then up past the frontal pose by about 40%, then back.
-  for (auto [deg, s] : {std::pair{-3.0, 0.8}, std::pair{-2.2, 0.7}})
+  for (auto [deg, s] : {std::pair{3.0, 0.8}, std::pair{2.2, 0.7}})
     lib.motions.push_back(shaped(ProsodicMotion::NodOvershoot, s, 0.25, [deg = deg](double x) {
       return glm::dvec3(x < 0.5 ? deg * bump(2 * x) : -0.4 * deg * bump(2 * x - 1), 0, 0);
     }));
@@ -62,7 +62,7 @@ MotionLibrary MotionLibrary::builtIn() {
   for (double side : {1.0, -1.0})
     lib.motions.push_back(shaped(ProsodicMotion::Sideways, 0.7, 0.2, [side](double x) {
       const double y = x < 0.2 ? std::sin(0.5 * kPi * x / 0.2) : 0.5 + 0.5 * std::cos(kPi * (x - 0.2) / 0.8);
-      return glm::dvec3(-0.5, 3.0 * side, 1.2 * side) * y;
+      return glm::dvec3(0.5, 3.0 * side, 1.2 * side) * y;
     }));
   return lib;
 }
@@ -244,7 +244,7 @@ HeadMotionPlan planHeadMotion(int frames, double fps, const std::vector<Seconds>
     MotionSegment nod;
     nod.fps = fps;
     const int n = std::max(3, static_cast<int>(std::lround(o.reactiveNodSeconds * fps)));
-    for (int i = 0; i < n; ++i) nod.rotationDeg.emplace_back(-o.reactiveNodDeg * bump(static_cast<double>(i) / (n - 1)), 0, 0);
+    for (int i = 0; i < n; ++i) nod.rotationDeg.emplace_back(o.reactiveNodDeg * bump(static_cast<double>(i) / (n - 1)), 0, 0);
     for (Seconds t : jaw) {
       superimpose(nod, t.count(), 1.0);
       plan.events.push_back({t, "reactive nod", "jaw opening after a closure"});

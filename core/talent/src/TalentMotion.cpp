@@ -32,7 +32,7 @@ std::vector<FaceState> generateMotion(const std::vector<Seconds>& times, const s
     double amp = c < 3 ? o.swayDeg[c] : o.swayMm[c - 3];
     for (int k = 0; k < 3; ++k) sines[c].push_back({amp * rng.uniform(0.3, 0.7), rng.uniform(0.08, 0.7), rng.uniform(0, 2 * kPi)});
   }
-  // Nods at accents: a raised cosine on rx, chin down then back, sometimes with an overshoot.
+  // Nods at accents: a raised cosine on rx (negative: the chin rises, Pose.h), sometimes with an overshoot.
   struct Nod {
     double start, amp, overshoot;
   };

@@ -8,7 +8,7 @@
 // axes.
 //
 // A pose maps a head point X to the camera frame as  Xc = F * R * X + t  with
-// R = Rz(rz) * Ry(ry) * Rx(rx) (rx: nod, positive chin up; ry: turn, positive towards the
+// R = Rz(rz) * Ry(ry) * Rx(rx) (rx: nod, positive the head bows forward, chin down; ry: turn, positive towards the
 // talent's left; rz: tilt), angles in degrees, t in millimetres (the camera-frame position of the
 // head frame's origin). This is the pose matrix of thesis Eq. 2-13 with the axes spelled out.
 
@@ -43,7 +43,7 @@ struct Pose {
 /// Head articulation of thesis Fig. 3.19: rotation at the base of the skull, the head-neck
 /// shifted over the shoulders -- a motion relative to a rest pose.
 struct HeadMotion {
-  glm::dvec3 rotationDeg{0.0};  ///< rx (nod), ry (turn), rz (tilt), Pose.h
+  glm::dvec3 rotationDeg{0.0};  ///< rx (nod, positive chin down), ry (turn), rz (tilt)
   glm::dvec3 shiftMm{0.0};      ///< head frame
 };
 

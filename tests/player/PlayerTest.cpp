@@ -1,0 +1,379 @@
+// The player (thesis §2.3.3, §3.4, §3.5.2): parts drawn back onto a face, the renderers, head
+// motion, blinks, and whole syntheses checked on the video a player would show: its duration
+// (ffprobe), its closures (measured by the image analysis on the output), its seams.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "TestSupport.h"
+#include "thead/analysis/FaceAnalysis.h"
+#include "thead/base/Error.h"
+#include "thead/base/Text.h"
+#include "thead/database/BuildModel.h"
+#include "thead/labels/LabelFormat.h"
+#include "thead/media/VideoReader.h"
+#include "thead/model/GenericHead.h"
+#include "thead/model/MaskContours.h"
+#include "thead/player/Synthesize.h"
+#include "thead/talent/RecordTalent.h"
+#include "thead/talent/TalentTraining.h"
+
+using namespace thead;
+using namespace thead::core;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Tolerances.
+constexpr double kOverlayGreyLevels = 2.5;   // mean |difference| of a sample drawn back where it was cut
+constexpr double kReconstructionPsnr = 30;   // a model frame re-rendered from its own samples, dB
+constexpr double kSeamExcess = 1.5;          // mean gradient across the mask border, output over the base frame's
+constexpr double kProbability = 0.04;        // drawn motion frequencies against the thesis's
+constexpr double kClosedFraction = 0.3;      // a closure's smallest lip gap, as a share of the sentence's median open gap
+
+/// A 640x480 virtual-talent model of 12 sentences with the truth as analysis, built once.
+struct Fixture {
+  test::TempDir dir;
+  HeadModel head = buildGenericHead();
+  fs::path session, model;
+  std::unique_ptr<TalkingHead> th;
+  Fixture() {
+    session = dir / "s", model = dir / "m";
+    TalentRecordOptions ro;
+    ro.seed = 11;
+    NullProgress np;
+    auto rec = recordTalentSession(session, talentSentences(12, 11), head, ro, np);
+    if (rec.batch.done != 12) throw DataError("recording failed");
+    Session s = Session::open(session);
+    truthAsAnalysis(s);
+    buildModel(s, readCalibration(session / "calibration.json"), head, defaultMaskContours(head), model, BuildModelOptions{}, np);
+    th = std::make_unique<TalkingHead>(TalkingHead::open(model, head));
+  }
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+double meanAbsDiff(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
+  cv::Mat d;
+  cv::absdiff(a, b, d);
+  cv::Scalar m = cv::mean(d, mask);
+  return (m[0] + m[1] + m[2]) / 3;
+}
+
+double psnrIn(const cv::Mat& a, const cv::Mat& b, const cv::Rect& r) {
+  cv::Mat d;
+  cv::absdiff(a(r), b(r), d);
+  d.convertTo(d, CV_32F);
+  d = d.mul(d);
+  cv::Scalar s = cv::mean(d);
+  const double mse = (s[0] + s[1] + s[2]) / 3;
+  return 10 * std::log10(255.0 * 255.0 / std::max(1e-6, mse));
+}
+
+/// Mean gradient magnitude (grey, Sobel) over the pixels where the mouth mask is soft.
+double borderGradient(const cv::Mat& img, const cv::Mat& band) {
+  cv::Mat g, gx, gy, mag;
+  cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
+  cv::Sobel(g, gx, CV_32F, 1, 0);
+  cv::Sobel(g, gy, CV_32F, 0, 1);
+  cv::magnitude(gx, gy, mag);
+  return cv::mean(mag, band)[0];
+}
+
+/// The frame pixels that the mouth mask covers softly (0.1 < alpha < 0.9) under a pose.
+cv::Mat softBand(const TalkingHead& th, const Pose& pose) {
+  const PartOverlay& o = *th.overlay(parts::kMouth);
+  cv::Mat white(o.view().height, o.view().width, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(th.camera().height, th.camera().width, CV_8UC3, cv::Scalar(0, 0, 0));
+  o.draw(img, white, pose, th.camera(), false);
+  cv::Mat g;
+  cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
+  return (g > 25) & (g < 230);
+}
+
+}  // namespace
+
+TEST(PartOverlay, DrawsASampleBackWhereItWasCut) {
+  Fixture& f = fixture();
+  const TalkingHead& th = *f.th;
+  const ModelFrame& mf = th.frames()[40];
+  auto reader = VideoReader::open(f.session / "video" / (mf.sentence + ".mp4"));
+  const cv::Mat frame = reader->frame(mf.frame);
+  const PartOverlay& o = *th.overlay(parts::kMouth);
+  const cv::Mat sample = o.normalizer().normalize(frame, mf.pose, th.camera());
+  // Drawn onto grey with the mask, the opaque inside must be the frame again.
+  cv::Mat grey(frame.size(), CV_8UC3, cv::Scalar(128, 128, 128));
+  o.draw(grey, sample, mf.pose, th.camera(), false);
+  cv::Mat full(o.view().height, o.view().width, CV_8UC3, cv::Scalar(255, 255, 255)), probe(frame.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+  o.draw(probe, full, mf.pose, th.camera(), false);
+  cv::Mat inside;
+  cv::cvtColor(probe, inside, cv::COLOR_BGR2GRAY);
+  cv::erode(inside >= 254, inside, cv::Mat(), {-1, -1}, 2);
+  ASSERT_GT(cv::countNonZero(inside), 2000);
+  EXPECT_LT(meanAbsDiff(grey, frame, inside), kOverlayGreyLevels);
+  // The BGRA texture carries the mask.
+  cv::Mat bgra = o.withAlpha(sample);
+  EXPECT_EQ(bgra.channels(), 4);
+}
+
+TEST(HeadRenderer, AModelFrameRenderedFromItsOwnSamplesIsTheRecordedFrame) {
+  Fixture& f = fixture();
+  const TalkingHead& th = *f.th;
+  auto r25 = makeHeadRenderer(th, HeadRendererKind::TwoAndHalfD);
+  const ModelFrame& mf = th.frames()[60];
+  PlayerFrame p;
+  p.mouth = p.eyes = p.base = mf.id;
+  const cv::Mat out = r25->render(p);
+  auto reader = VideoReader::open(f.session / "video" / (mf.sentence + ".mp4"));
+  const cv::Mat frame = reader->frame(mf.frame);
+  ASSERT_EQ(out.size(), frame.size());
+  const glm::dvec2 nose = th.camera().project(mf.pose.toCamera(th.head().landmarkPosition(landmarks::kNostrilLeft)));
+  const cv::Rect face(static_cast<int>(nose.x) - 100, static_cast<int>(nose.y) - 120, 200, 240);
+  const double psnr = psnrIn(out, frame, face & cv::Rect(0, 0, frame.cols, frame.rows));
+  std::printf("2.5D: a model frame from its own samples: %.1f dB against the recording over the face\n", psnr);
+  EXPECT_GT(psnr, kReconstructionPsnr);
+  // The 3D renderer at the rest pose puts the face where the recording has it, within a few pixels.
+  auto r3 = makeHeadRenderer(th, HeadRendererKind::ThreeD, RendererKind::Cpu);
+  PlayerFrame q;
+  q.mouth = q.eyes = th.textureFrame();
+  const cv::Mat out3 = r3->render(q);
+  const glm::dvec2 n3 = th.camera().project(r3->lastPose().toCamera(th.head().landmarkPosition(landmarks::kNostrilLeft)));
+  const glm::dvec2 nr = th.camera().project(th.restPose().toCamera(th.head().landmarkPosition(landmarks::kNostrilLeft)));
+  EXPECT_LT(glm::length(n3 - nr), 0.5);
+  // A nod moves the face: the chin goes down.
+  q.head.rotationDeg = {6, 0, 0};
+  r3->render(q);
+  const glm::dvec2 chinNod = th.camera().project(r3->lastPose().toCamera(th.head().landmarkPosition(landmarks::kLowerLipOuter)));
+  const glm::dvec2 chinRest = th.camera().project(th.restPose().toCamera(th.head().landmarkPosition(landmarks::kLowerLipOuter)));
+  EXPECT_GT(chinNod.y - chinRest.y, 2.0) << "pixels down";
+  cv::imwrite((f.dir / "rest-3d.png").string(), out3);
+}
+
+TEST(HeadRenderer, TheMaskBlendsWithoutASeam) {
+  Fixture& f = fixture();
+  const TalkingHead& th = *f.th;
+  auto r = makeHeadRenderer(th, HeadRendererKind::TwoAndHalfD);
+  const auto& frames = th.frames();
+  // A base frame with a mouth from another sentence.
+  const ModelFrame& base = frames[30];
+  const ModelFrame* other = nullptr;
+  for (const auto& mf : frames)
+    if (mf.sentence != base.sentence && std::isfinite(mf.openingMm) && mf.openingMm > 3) other = &mf;
+  ASSERT_TRUE(other);
+  PlayerFrame p;
+  p.base = base.id, p.mouth = other->id;
+  const cv::Mat out = r->render(p);
+  PlayerFrame own;
+  own.base = own.mouth = base.id;
+  const cv::Mat ref = r->render(own);
+  const cv::Mat band = softBand(th, base.pose);
+  ASSERT_GT(cv::countNonZero(band), 200);
+  const double g = borderGradient(out, band), g0 = borderGradient(ref, band);
+  std::printf("gradient across the mouth mask's soft border: %.1f (the base frame's own mouth: %.1f)\n", g, g0);
+  EXPECT_LT(g, kSeamExcess * g0 + 2);
+  // A sample recorded under other light (red +30%): matched, still no seam; unmatched, the
+  // measure sees it.
+  const PartOverlay& o = *th.overlay(parts::kMouth);
+  cv::Mat sample = th.database().sample(parts::kMouth, other->id).value();
+  cv::Mat tinted;
+  cv::multiply(sample, cv::Scalar(1.0, 1.0, 1.3), tinted);
+  cv::Mat withBase = ref.clone(), matched = ref.clone();
+  o.draw(withBase, tinted, base.pose, th.camera(), false);
+  o.draw(matched, tinted, base.pose, th.camera(), true);
+  auto redStep = [&](const cv::Mat& img) {
+    cv::Mat ch[3];
+    cv::split(img, ch);
+    cv::Mat gx, gy, mag;
+    cv::Sobel(ch[2], gx, CV_32F, 1, 0);
+    cv::Sobel(ch[2], gy, CV_32F, 0, 1);
+    cv::magnitude(gx, gy, mag);
+    return cv::mean(mag, band)[0];
+  };
+  std::printf("red gradient across the border, tinted sample: %.1f unmatched, %.1f matched, %.1f own\n", redStep(withBase), redStep(matched),
+              redStep(ref));
+  EXPECT_LT(redStep(matched), redStep(withBase));
+  EXPECT_LT(redStep(matched), kSeamExcess * redStep(ref) + 2);
+}
+
+TEST(Synthesis, TheVideoLastsAsLongAsTheSoundAndClosesAtEveryBilabial) {
+  Fixture& f = fixture();
+  const TalkingHead& th = *f.th;
+  SynthesisOptions o;
+  const std::string text = "Bob made a map of my old farm, by the pond.";
+  NullProgress np;
+  const fs::path mp4 = f.dir / "bob.mp4";
+  SynthesisReport rep = synthesizeVideo(th, SpeechInput::fromText(text), o, mp4, np);
+  std::printf("%s\n", rep.summary().c_str());
+  ASSERT_TRUE(fs::exists(mp4));
+  if (test::runCommand("command -v ffprobe").status != 0) GTEST_SKIP() << "no ffprobe";
+  auto probe = [&](const std::string& stream) {
+    return std::stod(test::runCommand("ffprobe -v error -select_streams " + stream + " -show_entries stream=duration -of csv=p=0 '" + mp4.string() + "'").output);
+  };
+  const double video = probe("v:0"), audio = probe("a:0");
+  EXPECT_NEAR(video, rep.duration.count(), 1.0 / 30 + 1e-3);
+  EXPECT_NEAR(audio, rep.duration.count(), 1.0 / 30 + 1e-3);
+  const std::string frames = test::runCommand("ffprobe -v error -select_streams v:0 -count_frames -show_entries stream=nb_read_frames -of csv=p=0 '" + mp4.string() + "'").output;
+  EXPECT_EQ(std::stoll(frames), rep.frames);
+  EXPECT_EQ(rep.missedClosures, 0);
+
+  // The closures seen in the output: the analysis measures the lip gap of every rendered frame.
+  Session s = Session::open(f.session);
+  AnalysisTraining tr = trainingFromTruth(s, 4);
+  tr.sampleRegions(s);
+  const FaceModel model = FaceModel::train(tr, f.head.landmarkPositions(poseFeatures()));
+  const AnimationPlan plan = planAnimation(th, SpeechInput::fromText(text), o);
+  auto reader = VideoReader::open(mp4);
+  std::vector<double> gap;
+  FaceFrame prev;
+  for (int64_t i = 0; i < reader->frameCount(); ++i) {
+    FaceFrame ff = analyzeFrame(reader->frame(i), model, th.camera(), prev.found ? &prev : nullptr);
+    if (ff.found) prev = ff;
+    gap.push_back(ff.found ? ff.mouthHeightPx : NAN);
+  }
+  std::vector<double> open;
+  for (double g : gap)
+    if (std::isfinite(g) && g > 2) open.push_back(g);
+  ASSERT_GT(open.size(), 10u) << "the analysis finds the face in the output";
+  std::nth_element(open.begin(), open.begin() + open.size() / 2, open.end());
+  const double median = open[open.size() / 2];
+  ASSERT_GE(plan.closures.size(), 5u);
+  int closed = 0;
+  for (auto [a, b] : plan.closures) {
+    double least = 1e9;
+    for (int k = std::max(0, a - 1); k <= std::min<int>(static_cast<int>(gap.size()) - 1, b + 1); ++k)
+      if (std::isfinite(gap[k])) least = std::min(least, gap[k]);
+    std::printf("closure frames %d-%d: smallest lip gap %.1f px (median open %.1f)\n", a, b, least, median);
+    closed += least <= kClosedFraction * median;
+  }
+  EXPECT_EQ(closed, static_cast<int>(plan.closures.size()));
+}
+
+TEST(Synthesis, PngFramesWithTheSoundAndBadInputSaysWhatToFix) {
+  Fixture& f = fixture();
+  const TalkingHead& th = *f.th;
+  SynthesisOptions o;
+  o.renderer = HeadRendererKind::ThreeD;
+  o.backend = RendererKind::Cpu;
+  NullProgress np;
+  const fs::path dir = f.dir / "png";
+  SynthesisReport rep = synthesizeVideo(th, SpeechInput::fromText("Hello there."), o, dir, np);
+  EXPECT_TRUE(fs::exists(dir / "speech.wav"));
+  EXPECT_TRUE(fs::exists(dir / "frame00000.png"));
+  EXPECT_EQ(static_cast<int64_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator())), rep.frames + 1);
+  // Bad input: clear errors, nothing written.
+  EXPECT_THROW(planAnimation(th, SpeechInput{}, o), DataError);
+  EXPECT_THROW(planAnimation(th, SpeechInput::fromRecording(f.dir / "none.wav", "hello"), o), IoError);
+  SynthesisOptions bad = o;
+  bad.fps = 0;
+  EXPECT_THROW(planAnimation(th, SpeechInput::fromText("hi"), bad), DataError);
+  bad = o;
+  bad.excludeSentence = "nope";
+  EXPECT_THROW(planAnimation(th, SpeechInput::fromText("hi"), bad), DataError);
+  writeTextFile(f.dir / "bad-motions.json", "{\"format\": \"thead-motion-library\", \"version\": 1, \"motions\": [{\"kind\": \"wobble\"}]}");
+  bad = o;
+  bad.motionLibrary = f.dir / "bad-motions.json";
+  try {
+    planAnimation(th, SpeechInput::fromText("hi"), bad);
+    ADD_FAILURE() << "a bad motion library is an error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad-motions.json"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(f.dir / "never.mp4"));
+  EXPECT_THROW(synthesizeVideo(th, SpeechInput{}, o, f.dir / "never.mp4", np), DataError);
+  EXPECT_FALSE(fs::exists(f.dir / "never.mp4"));
+}
+
+TEST(VisualProsody, AccentsDrawTheThesisMotionsWithItsProbabilities) {
+  std::vector<Seconds> accents;
+  for (int i = 0; i < 2000; ++i) accents.push_back(Seconds(1.0 + 1.5 * i));
+  const MotionLibrary lib = MotionLibrary::builtIn();
+  HeadMotionPlan p = planHeadMotion(static_cast<int>(30 * 3002), 30, accents, {}, lib, 5);
+  std::map<std::string, int> n;
+  for (const auto& e : p.events) ++n[e.what];
+  EXPECT_NEAR(n["nod"] / 2000.0, 0.42, kProbability);
+  EXPECT_NEAR(n["nod+overshoot"] / 2000.0, 0.18, kProbability);
+  EXPECT_NEAR(n["sideways"] / 2000.0, 0.2, kProbability);
+  EXPECT_NEAR(n["none"] / 2000.0, 0.2, kProbability);
+  for (const auto& f : p.frames)
+    for (int k = 0; k < 3; ++k) ASSERT_LE(std::abs(f.rotationDeg[k]), 10.0);
+  // Every library motion enters and leaves at the frontal pose and is of the kind it says.
+  for (const auto& m : lib.motions) {
+    EXPECT_EQ(m.rotationDeg.front(), glm::dvec3(0.0));
+    EXPECT_EQ(m.rotationDeg.back(), glm::dvec3(0.0));
+    EXPECT_EQ(classifyMotion(m.rotationDeg), m.kind) << prosodicMotionName(m.kind);
+  }
+  // Reactive nods after closures, and the same seed gives the same motion.
+  HeadMotionPlan a = planHeadMotion(90, 30, {Seconds(1.0)}, {Seconds(2.0)}, lib, 9), b = planHeadMotion(90, 30, {Seconds(1.0)}, {Seconds(2.0)}, lib, 9);
+  EXPECT_EQ(a.frames.size(), 90u);
+  for (size_t i = 0; i < a.frames.size(); ++i) EXPECT_EQ(a.frames[i].rotationDeg, b.frames[i].rotationDeg);
+  EXPECT_EQ(a.events.back().what, "reactive nod");
+  // The library survives its file.
+  test::TempDir dir;
+  lib.write(dir / "m.json");
+  MotionLibrary back = MotionLibrary::read(dir / "m.json");
+  ASSERT_EQ(back.motions.size(), lib.motions.size());
+  EXPECT_EQ(back.motions[2].kind, lib.motions[2].kind);
+}
+
+TEST(VisualProsody, ARecordedMotionIsNormalizedToTheFrontalPose) {
+  // A recorded nod around frame 30 at 30 fps, on a head that never quite comes back to zero.
+  std::vector<glm::dvec3> rec;
+  for (int i = 0; i < 60; ++i) {
+    const double x = (i - 20) / 20.0;
+    const double nod = x > 0 && x < 1 ? -3.0 * std::sin(3.14159265 * x) : 0.0;
+    rec.emplace_back(0.4 + nod, 0.2, 0.0);
+  }
+  auto m = normalizeMotion(rec, 30, 30, 20);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->kind, ProsodicMotion::Nod);
+  EXPECT_EQ(m->rotationDeg.front(), glm::dvec3(0.0));
+  EXPECT_EQ(m->rotationDeg.back(), glm::dvec3(0.0));
+  EXPECT_NEAR(m->rotationDeg[m->accentFrame].x, rec[30].x, 1e-9) << "the accent frame is the recorded one";
+  // Flat: no motion to learn.
+  EXPECT_FALSE(normalizeMotion(std::vector<glm::dvec3>(60, glm::dvec3(0.1, 0, 0)), 30, 30, 20));
+}
+
+TEST(Blinks, TheStateMachineBlinksAsOftenAsAskedThroughTheRecordedEyes) {
+  const double fps = 30;
+  std::vector<EyeFrame> seq = blinkSequence(static_cast<int>(600 * fps), fps, 3);
+  int blinks = 0;
+  for (size_t i = 1; i < seq.size(); ++i) {
+    if (seq[i].state == EyeState::Closing && seq[i - 1].state != EyeState::Closing) ++blinks;
+    // Phases follow the machine of Fig. 3.20.
+    if (seq[i].state != seq[i - 1].state) {
+      const auto a = seq[i - 1].state, b = seq[i].state;
+      const bool ok = (a == EyeState::Open && b == EyeState::Closing) || (a == EyeState::Closing && b == EyeState::Closed) ||
+                      (a == EyeState::Closed && b == EyeState::Opening) || (a == EyeState::Opening && (b == EyeState::Open || b == EyeState::Closing));
+      ASSERT_TRUE(ok) << i;
+    }
+  }
+  const double interval = 600.0 / blinks;
+  std::printf("blinks: %d in 600 s, one every %.2f s\n", blinks, interval);
+  EXPECT_NEAR(interval, BlinkOptions{}.meanIntervalSeconds, 0.6);
+  // Through the model's eye samples: closed states get the smallest lid gaps.
+  Fixture& f = fixture();
+  EyeSamples eyes(f.th->frames());
+  EXPECT_GT(eyes.openRuns(), 3u);
+  EXPECT_GT(eyes.blinks(), 0u) << "the talent blinked while recording";
+  std::vector<EyeFrame> some(seq.begin(), seq.begin() + 30 * 20);
+  const std::vector<int64_t> ids = eyes.choose(some, fps, 3);
+  double openSum = 0, closedSum = 0;
+  int openN = 0, closedN = 0;
+  for (size_t i = 0; i < some.size(); ++i) {
+    const double h = f.th->frame(ids[i]).eyeHeightMm;
+    if (some[i].state == EyeState::Open) openSum += h, ++openN;
+    if (some[i].state == EyeState::Closed) closedSum += h, ++closedN;
+  }
+  ASSERT_GT(closedN, 0);
+  EXPECT_LT(closedSum / closedN, eyes.closedMm() + 0.3 * (eyes.openMm() - eyes.closedMm()));
+  EXPECT_GT(openSum / openN, eyes.closedMm() + 0.7 * (eyes.openMm() - eyes.closedMm()));
+}
