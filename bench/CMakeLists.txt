@@ -17,3 +17,6 @@ target_link_libraries(database_bench PRIVATE thead::database thead::samples thea
 
 add_executable(synthesis_bench SynthesisBench.cpp)
 target_link_libraries(synthesis_bench PRIVATE thead::synthesis thead::database benchmark::benchmark)
+
+add_executable(player_bench PlayerBench.cpp)
+target_link_libraries(player_bench PRIVATE thead::player thead::talent thead::database thead::model thead::mesh benchmark::benchmark)
