@@ -268,11 +268,13 @@ TEST(Cli, AlignAndEvaluate) {
 
 TEST(Cli, DemoRunsTheMainJob) {
   TempDir dir;
-  auto r = runCommand(cli("demo -o " + q(dir / "demo")));
+  // The whole main job, on a smaller session than its default of 40 sentences.
+  auto r = runCommand(cli("demo --sentences 12 -o " + q(dir / "demo")));
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* f : {"fig2-15.TextGrid", "coverage.png", "coverage-by-level.png", "speech.wav", "speech.TextGrid",
                         "visemes.mp4", "talent/session.json", "talent/truth/t001.csv", "talent/video/t004.mp4",
-                        "talent-sheet.png"})
+                        "talent-sheet.png", "talent/labels/t012.phn", "talent/analysis/t012.csv", "talent-model/model.json",
+                        "talent-model/backdrop.png", "talking-head.mp4", "talking-head-3d.mp4"})
     EXPECT_TRUE(std::filesystem::exists(dir / "demo" / f)) << f;
   EXPECT_NE(r.output.find("Demo finished."), std::string::npos);
   thead::core::VideoReaderOptions o;
@@ -280,6 +282,13 @@ TEST(Cli, DemoRunsTheMainJob) {
   auto v = thead::core::VideoReader::open(dir / "demo/visemes.mp4", o);
   EXPECT_TRUE(v->info().hasAudio);
   EXPECT_GT(v->frameCount(), 50);
+  // The talking head: as many frames as its sound lasts at 30 fps, with the sound.
+  for (const char* name : {"demo/talking-head.mp4", "demo/talking-head-3d.mp4"}) {
+    auto th = thead::core::VideoReader::open(dir / name, o);
+    EXPECT_TRUE(th->info().hasAudio) << name;
+    EXPECT_EQ(th->info().width, 640);
+    EXPECT_GT(th->frameCount(), 100) << name;
+  }
 }
 
 TEST(Cli, RepeatableOptionsTakeOneValueEach) {

@@ -3,6 +3,10 @@
 // (ffprobe), its closures (measured by the image analysis on the output), its seams.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -37,22 +41,36 @@ constexpr double kSeamExcess = 1.5;          // mean gradient across the mask bo
 constexpr double kProbability = 0.04;        // drawn motion frequencies against the thesis's
 constexpr double kClosedFraction = 0.3;      // a closure's smallest lip gap, as a share of the sentence's median open gap
 
-/// A 640x480 virtual-talent model of 12 sentences with the truth as analysis, built once.
+/// A 640x480 virtual-talent model of 12 sentences with the truth as analysis. CTest runs each
+/// test in its own process: the first one builds it under the build folder (atomically, under
+/// a lock), the others open it.
 struct Fixture {
-  test::TempDir dir;
+  test::TempDir dir;  // what the tests write
   HeadModel head = buildGenericHead();
   fs::path session, model;
   std::unique_ptr<TalkingHead> th;
   Fixture() {
-    session = dir / "s", model = dir / "m";
-    TalentRecordOptions ro;
-    ro.seed = 11;
-    NullProgress np;
-    auto rec = recordTalentSession(session, talentSentences(12, 11), head, ro, np);
-    if (rec.batch.done != 12) throw DataError("recording failed");
-    Session s = Session::open(session);
-    truthAsAnalysis(s);
-    buildModel(s, readCalibration(session / "calibration.json"), head, defaultMaskContours(head), model, BuildModelOptions{}, np);
+    const fs::path cache = fs::path(THEAD_BINARY_DIR) / "test-cache" / "player-talent-v1";
+    session = cache / "s", model = cache / "m";
+    fs::create_directories(cache.parent_path());
+    const int lock = ::open((cache.string() + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
+    if (lock >= 0) ::flock(lock, LOCK_EX);
+    if (!fs::exists(cache / "done")) {
+      const fs::path work = cache.string() + ".partial";
+      fs::remove_all(work);
+      TalentRecordOptions ro;
+      ro.seed = 11;
+      NullProgress np;
+      auto rec = recordTalentSession(work / "s", talentSentences(12, 11), head, ro, np);
+      if (rec.batch.done != 12) throw DataError("recording failed");
+      Session s = Session::open(work / "s");
+      truthAsAnalysis(s);
+      buildModel(s, readCalibration(work / "s" / "calibration.json"), head, defaultMaskContours(head), work / "m", BuildModelOptions{}, np);
+      writeTextFile(work / "done", "ok\n");
+      fs::remove_all(cache);
+      fs::rename(work, cache);
+    }
+    if (lock >= 0) ::flock(lock, LOCK_UN), ::close(lock);
     th = std::make_unique<TalkingHead>(TalkingHead::open(model, head));
   }
 };
