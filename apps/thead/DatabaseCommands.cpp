@@ -14,6 +14,7 @@
 #include "thead/database/ModelDatabase.h"
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/model/MaskContours.h"
+#include "thead/player/MotionExtraction.h"
 #include "thead/plot/Chart.h"
 
 namespace thead::app {
@@ -158,6 +159,21 @@ int runSheet(const std::string& model, const std::string& sentence, int count, c
 }
 
 /// The viseme distance matrix for the phonemes seen at segment centres.
+int runMotions(const std::string& model, std::string out) {
+  core::ModelDatabase db = core::ModelDatabase::open(model);
+  core::MotionExtractionReport rep;
+  core::MotionLibrary lib;
+  {
+    ConsoleProgress progress;
+    lib = core::extractMotionLibrary(db, core::MotionExtractionOptions{}, progress, &rep);
+  }
+  if (out.empty()) out = (fs::path(model) / "motions.json").string();
+  if (lib.motions.empty()) throw core::DataError("no head motion around any accent: the recordings' heads hardly move (synthesis keeps the built-in library)");
+  lib.write(out);
+  std::printf("%s\n%zu motions -> %s\n", rep.summary().c_str(), lib.motions.size(), out.c_str());
+  return 0;
+}
+
 int runVisemes(const std::string& model) {
   core::ModelDatabase db = core::ModelDatabase::open(model);
   core::VisemeDistanceMatrix m = db.visemeDistanceMatrix();
@@ -282,6 +298,11 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   auto vi = db->add_subcommand("visemes", "The talent's viseme distance matrix (Eq. 3-2)");
   vi->add_option("MODEL", *model, "model folder")->required();
   vi->callback([model, &run] { run = [model] { return runVisemes(*model); }; });
+  auto mo = std::make_shared<std::pair<std::string, std::string>>();
+  auto mc = db->add_subcommand("motions", "The talent's head motions around pitch accents (§3.4.2-3.4.3): MODEL/motions.json, which thead synth then uses");
+  mc->add_option("MODEL", mo->first, "model folder")->required();
+  mc->add_option("-o,--output", mo->second, "library file (default MODEL/motions.json)");
+  mc->callback([mo, &run] { run = [mo] { return runMotions(mo->first, mo->second); }; });
   auto sa = std::make_shared<std::tuple<std::string, std::string, std::string, int64_t, std::string>>("", "mouth", "", 0, "");
   auto sm = db->add_subcommand("sample", "Write one stored sample as a picture");
   sm->add_option("MODEL", std::get<0>(*sa), "model folder")->required();

@@ -24,6 +24,7 @@
 #include "thead/media/VideoReader.h"
 #include "thead/model/GenericHead.h"
 #include "thead/model/MaskContours.h"
+#include "thead/player/MotionExtraction.h"
 #include "thead/player/Synthesize.h"
 #include "thead/talent/RecordTalent.h"
 #include "thead/talent/TalentTraining.h"
@@ -394,4 +395,30 @@ TEST(Blinks, TheStateMachineBlinksAsOftenAsAskedThroughTheRecordedEyes) {
   ASSERT_GT(closedN, 0);
   EXPECT_LT(closedSum / closedN, eyes.closedMm() + 0.3 * (eyes.openMm() - eyes.closedMm()));
   EXPECT_GT(openSum / openN, eyes.closedMm() + 0.7 * (eyes.openMm() - eyes.closedMm()));
+}
+
+TEST(VisualProsody, TheTalentsOwnNodsAreFoundAtItsAccents) {
+  // The virtual talent nods at each pitch accent the TTS predicted for it; extracted from its
+  // recorded poses, the library holds nods, larger at accents than at random times.
+  Fixture& f = fixture();
+  NullProgress np;
+  MotionExtractionReport rep;
+  MotionLibrary lib = extractMotionLibrary(f.th->database(), MotionExtractionOptions{}, np, &rep);
+  std::printf("%s\n", rep.summary().c_str());
+  ASSERT_GT(rep.placed, 10);
+  EXPECT_GE(rep.placed, rep.accents * 9 / 10) << "the TTS's accents land on the recording's phones";
+  const int nods = rep.kinds["nod"] + rep.kinds["nod+overshoot"];
+  EXPECT_GT(nods, rep.placed / 2);
+  EXPECT_GT(rep.accentPeakDeg, rep.controlPeakDeg);
+  for (const auto& m : lib.motions) {
+    EXPECT_EQ(m.rotationDeg.front(), glm::dvec3(0.0));
+    EXPECT_EQ(m.rotationDeg.back(), glm::dvec3(0.0));
+    EXPECT_NE(m.source.find('@'), std::string::npos);
+  }
+  // synth takes the model's library when it has one.
+  lib.write(f.dir / "motions.json");
+  SynthesisOptions o;
+  o.motionLibrary = f.dir / "motions.json";
+  const AnimationPlan plan = planAnimation(*f.th, SpeechInput::fromText("Show me the big red boat."), o);
+  EXPECT_EQ(plan.motionLibrary, (f.dir / "motions.json").string());
 }

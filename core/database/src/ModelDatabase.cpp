@@ -361,6 +361,13 @@ std::optional<cv::Mat> ModelDatabase::sample(const std::string& part, int64_t fr
   return img;
 }
 
+std::vector<ModelSentence> ModelDatabase::sentences() const {
+  std::vector<ModelSentence> out;
+  auto q = impl_->db.prepare("SELECT id, transcript, frames, fps FROM sentences ORDER BY ord");
+  while (q.step()) out.push_back({q.text(0), q.text(1), q.integer(2), q.real(3)});
+  return out;
+}
+
 std::optional<cv::Point> ModelDatabase::sampleOrigin(const std::string& part, int64_t frameId) const {
   PartIndex& pi = impl_->partIndex(part);
   auto it = pi.origin.find(frameId);

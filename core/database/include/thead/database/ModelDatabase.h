@@ -77,6 +77,14 @@ struct ModelFrame {
   std::string reason;
 };
 
+/// One recorded sentence of the model.
+struct ModelSentence {
+  std::string id;
+  std::string transcript;
+  int64_t frames = 0;
+  double fps = 0;
+};
+
 struct HistoryEntry {
   int64_t id = 0;
   std::string time;  ///< UTC ISO 8601
@@ -119,6 +127,8 @@ class ModelDatabase {
   const std::vector<ModelPart>& parts() const;
   const ModelPart& part(const std::string& name) const;
 
+  /// The sentences in recording order.
+  std::vector<ModelSentence> sentences() const;
   /// Frames in sentence order (optionally one sentence's).
   std::vector<ModelFrame> frames(const std::string& sentence = {}) const;
   /// The visual features of every kept frame with its labels (for the statistics).
