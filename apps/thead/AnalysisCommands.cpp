@@ -52,7 +52,7 @@ int runStudy(const StudyArgs& a) {
 }
 
 struct AnalyzeArgs {
-  std::string session, training, overlay, out;
+  std::string session, training, overlay, out, video;
   int jobs = 0;
   bool redo = false;
 };
@@ -106,6 +106,18 @@ int runAnalyze(const AnalyzeArgs& a) {
   tr.sampleRegions(session);
   core::FaceModel model = core::FaceModel::train(tr, pose);
   core::CameraIntrinsics cam = sessionCamera(session);
+  if (!a.video.empty()) {
+    // One video (a synthesis, say) with this session's training and camera.
+    if (a.out.empty()) throw core::DataError("--video needs -o OUT.csv");
+    double seconds = 0;
+    core::FaceTrack track = core::analyzeVideo(a.video, model, cam, &seconds);
+    core::writeFaceTrackCsv(track, a.out);
+    int64_t found = 0;
+    for (const auto& f : track.frames) found += f.found;
+    std::printf("%s: %lld frames, face found in %lld, %.2f ms a frame -> %s\n", a.video.c_str(), static_cast<long long>(track.frames.size()),
+                static_cast<long long>(found), track.frames.empty() ? 0.0 : 1000 * seconds / track.frames.size(), a.out.c_str());
+    return 0;
+  }
   core::BatchOptions bo;
   bo.jobs = a.jobs;
   bo.redoDone = a.redo;
@@ -151,7 +163,8 @@ void addAnalysisCommands(CLI::App& app, CommandRun& run) {
   an->add_option("--jobs", aa->jobs, "parallel sentences (default: one per core)")->check(CLI::Range(0, 256));
   an->add_flag("--redo", aa->redo, "analyse sentences done before again");
   an->add_option("--overlay", aa->overlay, "draw a sentence's analysis over its frames instead (needs -o DIR)");
-  an->add_option("-o,--output", aa->out, "folder for the --overlay pictures");
+  an->add_option("--video", aa->video, "analyse this one video (a synthesis, say) with the session's training and camera instead (needs -o OUT.csv)");
+  an->add_option("-o,--output", aa->out, "folder for the --overlay pictures, or the CSV of --video");
   an->callback([aa, &run] { run = [aa] { return runAnalyze(*aa); }; });
   auto ta = std::make_shared<std::tuple<std::string, std::string, int>>("", "", 4);
   CLI::App* tr = app.add_subcommand("analyze-train", "Write an analysis training file from a virtual-talent session's ground truth");
