@@ -422,3 +422,68 @@ TEST(VisualProsody, TheTalentsOwnNodsAreFoundAtItsAccents) {
   const AnimationPlan plan = planAnimation(*f.th, SpeechInput::fromText("Show me the big red boat."), o);
   EXPECT_EQ(plan.motionLibrary, (f.dir / "motions.json").string());
 }
+
+TEST(HeadRenderer, TheGlobesFollowTheGazeAndTheLidsCoverThemInABlink) {
+  Fixture& f = fixture();
+  const TalkingHead& th = *f.th;
+  auto r = makeHeadRenderer(th, HeadRendererKind::ThreeD, RendererKind::Cpu);
+  // The eye region around the left globe, at the rest pose.
+  const glm::dvec2 g = th.camera().project(th.restPose().toCamera(th.head().landmarkPosition(landmarks::kEyeLeftCentre)));
+  const cv::Rect eye(static_cast<int>(g.x) - 25, static_cast<int>(g.y) - 15, 50, 30);
+  // The horizontal shift (px) that best maps the eye band of `a` onto that of `b`.
+  auto shiftOf = [&](const cv::Mat& a, const cv::Mat& b) {
+    cv::Mat ga, gb;
+    cv::cvtColor(a(eye), ga, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(b(eye), gb, cv::COLOR_BGR2GRAY);
+    int best = 0;
+    double bestSad = 1e300;
+    for (int sft = -8; sft <= 8; ++sft) {
+      double sad = 0;
+      for (int y = eye.height / 2 - 4; y <= eye.height / 2 + 4; ++y)
+        for (int x = 10; x < eye.width - 10; ++x) sad += std::abs(ga.at<uint8_t>(y, x) - gb.at<uint8_t>(y, x + sft));
+      if (sad < bestSad) bestSad = sad, best = sft;
+    }
+    return best;
+  };
+  PlayerFrame p;
+  p.mouth = th.textureFrame();
+  // Open eyes: the most open recorded frame; closed: the least.
+  int64_t open = -1, closed = -1;
+  for (const auto& mf : th.frames()) {
+    if (!std::isfinite(mf.eyeHeightMm)) continue;
+    if (open < 0 || mf.eyeHeightMm > th.frame(open).eyeHeightMm) open = mf.id;
+    if (closed < 0 || mf.eyeHeightMm < th.frame(closed).eyeHeightMm) closed = mf.id;
+  }
+  p.eyes = open;
+  const cv::Mat ahead = r->render(p);
+  p.gazeDeg = {15, 0};
+  const cv::Mat left = r->render(p);  // towards the talent's left: the viewer's right
+  p.gazeDeg = {-15, 0};
+  const cv::Mat right = r->render(p);
+  const int sl = shiftOf(ahead, left), sr = shiftOf(ahead, right);
+  std::printf("eye band shifted %d px turned 15 degrees to the talent's left, %d px to the right\n", sl, sr);
+  EXPECT_GE(sl, 2) << "the viewer's right";
+  EXPECT_LE(sr, -2);
+  // Lids closed: the globes are hidden, the gaze changes nothing there.
+  p.eyes = closed;
+  p.gazeDeg = {0, 0};
+  const cv::Mat shut0 = r->render(p);
+  p.gazeDeg = {15, 0};
+  const cv::Mat shut1 = r->render(p);
+  cv::Mat all(eye.size(), CV_8U, cv::Scalar(255));
+  EXPECT_LT(meanAbsDiff(shut0(eye), shut1(eye), all), 0.25 * meanAbsDiff(ahead(eye), left(eye), all));
+  cv::imwrite((f.dir / "gaze.png").string(), left);
+  if (const char* d = std::getenv("THEAD_TEST_PICTURES")) {
+    cv::Mat row;
+    cv::hconcat(std::vector<cv::Mat>{ahead(eye), left(eye), right(eye), shut0(eye), shut1(eye)}, row);
+    cv::resize(row, row, {}, 4, 4, cv::INTER_NEAREST);
+    cv::imwrite((fs::path(d) / "gaze.png").string(), row);
+  }
+  // The gaze model: mostly on the interlocutor, sometimes on the desk, moving in saccades.
+  const std::vector<glm::dvec2> gz = gazeSequence(30 * 120, 30, 4);
+  int desk = 0;
+  for (const auto& v : gz) desk += glm::length(v - GazeOptions{}.deskDeg) < 4;
+  std::printf("gaze on the desk point %.0f%% of the time\n", 100.0 * desk / gz.size());
+  EXPECT_GT(desk, 0);
+  EXPECT_LT(desk, static_cast<int>(gz.size() / 3));
+}

@@ -60,6 +60,53 @@ std::vector<EyeFrame> blinkSequence(int frames, double fps, uint64_t seed, const
   return out;
 }
 
+bool GazeOptions::isValid(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(awayProbability >= 0 && awayProbability <= 1)) return fail("gaze: away probability in [0, 1]");
+  if (!(fixationMinSeconds > 0 && fixationMaxSeconds >= fixationMinSeconds && deskMaxSeconds > 0)) return fail("gaze: fixation times");
+  if (!(microSaccadeDeg >= 0 && microSaccadeSeconds > 0 && saccadeSeconds > 0)) return fail("gaze: saccade parameters");
+  if (!(std::abs(deskDeg.x) <= 40 && std::abs(deskDeg.y) <= 40)) return fail("gaze: the desk point within 40 degrees");
+  return true;
+}
+
+std::vector<glm::dvec2> gazeSequence(int frames, double fps, uint64_t seed, const GazeOptions& o) {
+  std::string why;
+  if (!o.isValid(&why)) throw DataError(why);
+  if (!(fps > 0)) throw DataError("gaze: a positive frame rate");
+  SplitMix64 rng(seed ^ 0x6A2Eull);
+  std::vector<glm::dvec2> out(static_cast<size_t>(std::max(0, frames)));
+  const double end = frames / fps;
+  // Targets: fixations, each with its small saccades; the eyes move to each in saccadeSeconds.
+  struct Target {
+    double t;
+    glm::dvec2 at;
+  };
+  std::vector<Target> targets;
+  bool away = false;
+  for (double t = 0; t < end + 1;) {
+    away = !away && rng.uniform() < o.awayProbability;
+    const glm::dvec2 point = away ? o.deskDeg : glm::dvec2(0.0);
+    const double len = away ? rng.uniform(0.3, o.deskMaxSeconds) : rng.uniform(o.fixationMinSeconds, o.fixationMaxSeconds);
+    for (double u = t; u < t + len;) {
+      targets.push_back({u, point + glm::dvec2(rng.normal(), rng.normal()) * (o.microSaccadeDeg / 2)});
+      u += std::max(0.08, -std::log(std::max(1e-9, rng.uniform())) * o.microSaccadeSeconds);
+    }
+    t += len;
+  }
+  size_t k = 0;
+  glm::dvec2 from(0.0);
+  for (int i = 0; i < frames; ++i) {
+    const double t = i / fps;
+    while (k + 1 < targets.size() && targets[k + 1].t <= t) from = targets[k].at, ++k;
+    const double x = std::clamp((t - targets[k].t) / o.saccadeSeconds, 0.0, 1.0);
+    out[i] = k == 0 ? targets[0].at : from + (targets[k].at - from) * x;
+  }
+  return out;
+}
+
 EyeSamples::EyeSamples(const std::vector<ModelFrame>& frames) {
   std::vector<double> h;
   for (const auto& f : frames)

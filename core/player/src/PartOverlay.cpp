@@ -132,7 +132,7 @@ void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, 
       tri(b, d, e);
     }
   cv::Mat src, alpha;
-  cv::remap(sample, src, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::remap(sample, src, map, cv::noArray(), cv::INTER_CUBIC, cv::BORDER_REPLICATE);
   cv::remap(alpha_, alpha, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
   // Colour match: over the mask's soft border, where sample and face are both seen, the mean
   // of each channel of the sample is brought to the face's (a gain per channel), so a sample

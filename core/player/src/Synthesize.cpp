@@ -53,6 +53,7 @@ bool SynthesisOptions::isValid(std::string* why) const {
   if (!transitions.isValid(&w)) return fail("transitions: " + w);
   if (!prosody.isValid(&w)) return fail("head motion: " + w);
   if (!blinks.isValid(&w)) return fail(w);
+  if (!gaze.isValid(&w)) return fail(w);
   if (!tts.isValid(&w)) return fail("tts: " + w);
   if (!video.isValid(&w)) return fail("video: " + w);
   return true;
@@ -155,6 +156,8 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
     const std::vector<int64_t> ids = eyes.choose(plan.blinks, o.fps, o.seed);
     for (int i = 0; i < n; ++i) plan.frames[i].eyes = ids[i];
   }
+  plan.gaze = gazeSequence(n, o.fps, o.seed, o.gaze);
+  for (int i = 0; i < n; ++i) plan.frames[i].gazeDeg = plan.gaze[i];
   if (o.renderer == HeadRendererKind::TwoAndHalfD) {
     if (!head.hasBaseFace()) throw DataError("the model has no base-face crops for the 2.5D renderer: use --renderer 3d");
     const std::vector<int64_t> base = chooseBaseFrames(head, n, o.fps, o.seed);

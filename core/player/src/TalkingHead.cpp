@@ -231,10 +231,40 @@ class HeadRenderer3d final : public HeadRenderer {
       for (const char* name : {parts::kMouth, parts::kEyeLeft, parts::kEyeRight})
         if (const PartOverlay* o = h.overlay(name)) reference_[name] = o->normalizer().normalize(whole, tf.pose, h.camera());
     }
-    for (size_t i = 0; i < baseMesh_.positions.size(); ++i) {
-      const glm::dvec2 q = h.camera().project(tf.pose.toCamera(glm::dvec3(baseMesh_.positions[i])));
-      baseMesh_.texcoords[i] = glm::vec2(static_cast<float>((q.x - origin.x + 0.5) / baseTexture_.cols),
-                                         static_cast<float>(1.0 - (q.y - origin.y + 0.5) / baseTexture_.rows));
+    auto project = [&](RenderMesh& mesh) {
+      for (size_t i = 0; i < mesh.positions.size(); ++i) {
+        const glm::dvec2 q = h.camera().project(tf.pose.toCamera(glm::dvec3(mesh.positions[i])));
+        mesh.texcoords[i] = glm::vec2(static_cast<float>((q.x - origin.x + 0.5) / baseTexture_.cols),
+                                      static_cast<float>(1.0 - (q.y - origin.y + 0.5) / baseTexture_.rows));
+      }
+    };
+    project(baseMesh_);
+    // Eye globes, textured from the same frame (its lids open), turned about their centres.
+    const std::pair<const char*, const char*> globes[2] = {{parts::kGlobeLeft, landmarks::kEyeLeftCentre},
+                                                           {parts::kGlobeRight, landmarks::kEyeRightCentre}};
+    for (const auto& [part, centre] : globes) {
+      const HeadPart* g = h.head().part(part);
+      if (!g || !h.head().landmark(centre)) continue;
+      Globe gl;
+      gl.mesh = RenderMesh::fromPart(*g);
+      project(gl.mesh);
+      gl.centre = h.head().landmarkPosition(centre);
+      globes_.push_back(std::move(gl));
+    }
+    // The lid openings of the eye parts: uncovered pixels enclosed by the part's polygons.
+    for (const char* name : {parts::kEyeLeft, parts::kEyeRight}) {
+      const PartOverlay* o = h.overlay(name);
+      if (!o) continue;
+      cv::Mat outside = o->normalizer().coverage().clone();  // 255 on the part
+      cv::Mat filled = outside.clone();
+      cv::Mat ff = cv::Mat::zeros(filled.rows + 2, filled.cols + 2, CV_8U);
+      for (int x = 0; x < filled.cols; ++x)
+        for (int y : {0, filled.rows - 1})
+          if (!filled.at<uint8_t>(y, x)) cv::floodFill(filled, ff, cv::Point(x, y), 128);
+      for (int y = 0; y < filled.rows; ++y)
+        for (int x : {0, filled.cols - 1})
+          if (!filled.at<uint8_t>(y, x)) cv::floodFill(filled, ff, cv::Point(x, y), 128);
+      opening_[name] = filled == 0;  // neither on the part nor reachable from the border
     }
   }
   HeadRendererKind kind() const override { return HeadRendererKind::ThreeD; }
@@ -263,10 +293,40 @@ class HeadRenderer3d final : public HeadRenderer {
       c.depthTest = false, c.depthWrite = false, c.cullBackFaces = false;
       renderer_->draw(c);
     };
+    // The globes under the lids, turned towards the gaze point.
+    if (f.eyes >= 0)
+      for (const Globe& g : globes_) {
+        DrawCall c = call;
+        c.mesh = &g.mesh;
+        const glm::dmat3 r = rotationFromDegrees({-f.gazeDeg.y, f.gazeDeg.x, 0});
+        glm::dmat4 turn(1.0);
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) turn[a][b] = r[a][b];
+        turn[3] = glm::dvec4(g.centre - r * g.centre, 1.0);
+        c.modelToCamera = call.modelToCamera * turn;
+        // Behind the base face's sockets: the depth test keeps them inside the openings.
+        c.depthTest = true, c.depthWrite = false, c.cullBackFaces = true;
+        renderer_->draw(c);
+      }
     part(parts::kMouth, mouthSample(cache_, f));
     if (f.eyes >= 0)
       for (const char* name : {parts::kEyeLeft, parts::kEyeRight})
-        if (h_.overlay(name)) part(name, cache_.get(name, f.eyes));
+        if (const PartOverlay* o = h_.overlay(name)) {
+          const cv::Mat& sample = cache_.get(name, f.eyes);
+          cv::Mat tex = o->withAlpha(o->matchColour(sample, reference_.at(name)));
+          if (!globes_.empty()) {
+            const glm::dvec3 gc = h_.head().landmarkPosition(std::string(name) == parts::kEyeLeft ? landmarks::kEyeLeftCentre : landmarks::kEyeRightCentre);
+            const glm::dvec2 px = o->view().toPixel(glm::dvec2(gc.x, gc.y));
+            cutOpening(tex, opening_.at(name), o->normalizer().coverage(), cv::Point(static_cast<int>(px.x), static_cast<int>(px.y)));
+          }
+          DrawCall c = call;
+          c.mesh = &o->mesh();
+          c.texture = &tex;
+          c.textureKey = 0;
+          c.blend = true;
+          c.depthTest = false, c.depthWrite = false, c.cullBackFaces = false;
+          renderer_->draw(c);
+        }
     return renderer_->finish();
   }
 
@@ -279,6 +339,48 @@ class HeadRenderer3d final : public HeadRenderer {
   glm::dvec3 pivot_{0.0};
   cv::Scalar background_{128, 128, 128};
   std::map<std::string, cv::Mat> reference_;
+  struct Globe {
+    RenderMesh mesh;
+    glm::dvec3 centre{0.0};
+  };
+  std::vector<Globe> globes_;
+  std::map<std::string, cv::Mat> opening_;
+
+  // Over the lid opening, between the lids, the sample becomes transparent so that the turned
+  // globe shows there. The lids are found down the globe centre's column: the run of pixels
+  // unlike the lids' skin (the median colour of the part's opaque pixels) around the centre;
+  // a closed eye has none and stays opaque.
+  static void cutOpening(cv::Mat& bgra, const cv::Mat& opening, const cv::Mat& coverage, cv::Point centre) {
+    std::vector<int> ch[3];
+    for (int y = 0; y < bgra.rows; ++y)
+      for (int x = 0; x < bgra.cols; ++x)
+        if (coverage.at<uint8_t>(y, x) && bgra.at<cv::Vec4b>(y, x)[3] == 255)
+          for (int k = 0; k < 3; ++k) ch[k].push_back(bgra.at<cv::Vec4b>(y, x)[k]);
+    if (ch[0].empty() || centre.x < 0 || centre.y < 0 || centre.x >= bgra.cols || centre.y >= bgra.rows) return;
+    int skin[3];
+    for (int k = 0; k < 3; ++k) {
+      std::nth_element(ch[k].begin(), ch[k].begin() + ch[k].size() / 2, ch[k].end());
+      skin[k] = ch[k][ch[k].size() / 2];
+    }
+    auto unlikeSkin = [&](int x, int y) {
+      const cv::Vec4b& p = bgra.at<cv::Vec4b>(y, x);
+      return std::abs(p[0] - skin[0]) + std::abs(p[1] - skin[1]) + std::abs(p[2] - skin[2]) > 60;
+    };
+    // The run around the centre row (allowing the pupil's dark and the sclera's light alike).
+    int top = -1, bottom = -1;
+    for (int d = 0; d <= 2 && top < 0; ++d)
+      for (int y : {centre.y - d, centre.y + d})
+        if (y >= 0 && y < bgra.rows && opening.at<uint8_t>(y, centre.x) && unlikeSkin(centre.x, y)) {
+          top = bottom = y;
+          break;
+        }
+    if (top < 0) return;  // lids closed over the centre
+    while (top > 0 && opening.at<uint8_t>(top - 1, centre.x) && unlikeSkin(centre.x, top - 1)) --top;
+    while (bottom + 1 < bgra.rows && opening.at<uint8_t>(bottom + 1, centre.x) && unlikeSkin(centre.x, bottom + 1)) ++bottom;
+    for (int y = top; y <= bottom; ++y)
+      for (int x = 0; x < bgra.cols; ++x)
+        if (opening.at<uint8_t>(y, x) && unlikeSkin(x, y)) bgra.at<cv::Vec4b>(y, x)[3] = 0;
+  }
 };
 
 std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRendererKind kind, RendererKind backend) {

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec2.hpp>
+
 #include "thead/database/ModelDatabase.h"
 
 namespace thead::core {
@@ -30,6 +32,23 @@ struct EyeFrame {
 
 /// The state machine run over frames at fps (same seed, same blinks).
 std::vector<EyeFrame> blinkSequence(int frames, double fps, uint64_t seed, const BlinkOptions& options = {});
+
+/// Gaze (thesis §3.4.5, Fig. 3.21): an imaginary gaze point that rests on the interlocutor (the
+/// camera) or, now and then, on a desk point, jumping between them in short saccades, with
+/// small random saccades around the point it rests on.
+struct GazeOptions {
+  double awayProbability = 0.25;          ///< a fixation on the desk rather than the interlocutor
+  glm::dvec2 deskDeg{8, -14};             ///< the desk point (yaw + towards the talent's left, pitch + up)
+  double fixationMinSeconds = 0.6, fixationMaxSeconds = 2.5;
+  double deskMaxSeconds = 1.0;            ///< looks at the desk are short
+  double microSaccadeDeg = 1.2;           ///< spread of the small saccades around the point
+  double microSaccadeSeconds = 0.35;      ///< mean time between them
+  double saccadeSeconds = 0.04;           ///< a saccade's duration
+  bool isValid(std::string* why = nullptr) const;
+};
+
+/// The eye-globe turn (yaw, pitch in degrees) at each frame (same seed, same gaze).
+std::vector<glm::dvec2> gazeSequence(int frames, double fps, uint64_t seed, const GazeOptions& options = {});
 
 /// The model's eye samples by lid opening.
 class EyeSamples {

@@ -44,6 +44,7 @@ struct SynthesisOptions {
   TransitionOptions transitions;               ///< blends at junctions (its outputFps is set from fps)
   VisualProsodyOptions prosody;                ///< head motion (3D renderer)
   BlinkOptions blinks;
+  GazeOptions gaze;                            ///< eye globes (3D renderer)
   /// Head motion library: empty = MODEL/motions.json when the model has one, else the built-in.
   std::filesystem::path motionLibrary;
   /// Leave this recorded sentence out of the search (to compare a synthesis with its recording).
@@ -63,6 +64,7 @@ struct AnimationPlan {
   std::vector<ScriptFrame> script;        ///< at fps
   HeadMotionPlan motion;
   std::vector<EyeFrame> blinks;
+  std::vector<glm::dvec2> gaze;           ///< eye-globe turn per frame (degrees)
   std::vector<PlayerFrame> frames;        ///< at fps: what each output frame shows
   std::string motionLibrary;              ///< which library the head motion came from
   double speechSeconds = 0, selectionSeconds = 0, planSeconds = 0;  ///< where the time went

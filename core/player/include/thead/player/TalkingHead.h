@@ -6,9 +6,12 @@
 // a picture:
 //
 //   3D    the head model (its base part textured with a recorded frontal frame) under the
-//         frame's articulated pose (Fig. 3.19), the mouth and eye samples texture-mapped on
-//         their parts and alpha-blended through the masks (Eq. 2-1); offscreen OpenGL where a
-//         context can be had, the CPU rasterizer otherwise; a plain backdrop.
+//         frame's articulated pose (Fig. 3.19), the eye globes (textured from the same frame)
+//         turned towards the gaze point, the mouth and eye samples texture-mapped on their
+//         parts and alpha-blended through the masks (Eq. 2-1) -- the eye samples transparent
+//         over their lid opening where they show no lid, so the globes show through and a
+//         blink's lids cover them; offscreen OpenGL where a context can be had, the CPU
+//         rasterizer otherwise; a plain backdrop.
 //   2.5D  recorded base-face frames (the model's crops pasted on its backdrop), the mouth and
 //         eyes overlaid at each base frame's recorded pose (§3.4.4): the head moves as it
 //         was recorded.
@@ -22,6 +25,7 @@
 #include <string_view>
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <opencv2/core.hpp>
 
 #include "thead/database/ModelDatabase.h"
@@ -46,6 +50,7 @@ struct PlayerFrame {
   int64_t eyes = -1;        ///< eye samples of both eyes (model frame id), -1: the base frame's own (2.5D) / none
   int64_t base = -1;        ///< 2.5D: the recorded base frame (model frame id)
   HeadMotion head;          ///< 3D: motion from the rest pose
+  glm::dvec2 gazeDeg{0.0};  ///< 3D: eye-globe turn (yaw, pitch), Fig. 3.21
 };
 
 class TalkingHead {
