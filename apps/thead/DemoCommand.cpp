@@ -165,7 +165,9 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
   auto t0 = clock();
   {
     ConsoleProgress progress;
-    rr = core::recordTalentSession(sessionDir, core::talentSentences(talentCount, ro.seed), head, ro, progress, printBatchFailure);
+    std::vector<std::string> lines = core::talentSentences(talentCount, ro.seed);
+    lines.push_back("Expr(mouth, smile_1, 1500, 100)");  // an expression, recorded as such (§3.4.6)
+    rr = core::recordTalentSession(sessionDir, lines, head, ro, progress, printBatchFailure);
   }
   std::printf("\n6. virtual talent: %s\n   %lld frames 640x480 at 30 fps (%s) -> talent/ (video/, audio/, truth/, session.json), %.0f s\n",
               rr.batch.summary().c_str(), static_cast<long long>(rr.frames), rr.renderer.c_str(), secs(t0));
@@ -205,7 +207,7 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
   std::printf("9. model built: %s -> talent-model/, %.0f s\n", br.summary().c_str(), secs(t0));
 
   // 10. A sentence the talent never recorded, through TTS, both renderers.
-  const std::string line = "Hello! I am a talking head, made from recordings of a virtual talent in a few minutes.";
+  const std::string line = "Hello! I am a talking head. Expr(mouth, smile_1, 1200, 80) I was made from recordings of a virtual talent in a few minutes.";
   core::TalkingHead th = openTalkingHead(modelDir);
   int failed = rr.batch.failed > 0;
   for (auto kind : {core::HeadRendererKind::TwoAndHalfD, core::HeadRendererKind::ThreeD}) {

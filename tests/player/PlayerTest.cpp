@@ -42,7 +42,7 @@ constexpr double kSeamExcess = 1.5;          // mean gradient across the mask bo
 constexpr double kProbability = 0.04;        // drawn motion frequencies against the thesis's
 constexpr double kClosedFraction = 0.3;      // a closure's smallest lip gap, as a share of the sentence's median open gap
 
-/// A 640x480 virtual-talent model of 12 sentences with the truth as analysis. CTest runs each
+/// A 640x480 virtual-talent model of 12 sentences and a smile with the truth as analysis. CTest runs each
 /// test in its own process: the first one builds it under the build folder (atomically, under
 /// a lock), the others open it.
 struct Fixture {
@@ -51,7 +51,7 @@ struct Fixture {
   fs::path session, model;
   std::unique_ptr<TalkingHead> th;
   Fixture() {
-    const fs::path cache = fs::path(THEAD_BINARY_DIR) / "test-cache" / "player-talent-v1";
+    const fs::path cache = fs::path(THEAD_BINARY_DIR) / "test-cache" / "player-talent-v2";
     session = cache / "s", model = cache / "m";
     fs::create_directories(cache.parent_path());
     const int lock = ::open((cache.string() + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
@@ -62,8 +62,10 @@ struct Fixture {
       TalentRecordOptions ro;
       ro.seed = 11;
       NullProgress np;
-      auto rec = recordTalentSession(work / "s", talentSentences(12, 11), head, ro, np);
-      if (rec.batch.done != 12) throw DataError("recording failed");
+      std::vector<std::string> sentences = talentSentences(12, 11);
+      sentences.push_back("Expr(mouth, smile_1, 1500, 100)");  // an expression, recorded as such (§3.4.6)
+      auto rec = recordTalentSession(work / "s", sentences, head, ro, np);
+      if (rec.batch.done != 13) throw DataError("recording failed");
       Session s = Session::open(work / "s");
       truthAsAnalysis(s);
       buildModel(s, readCalibration(work / "s" / "calibration.json"), head, defaultMaskContours(head), work / "m", BuildModelOptions{}, np);
@@ -486,4 +488,41 @@ TEST(HeadRenderer, TheGlobesFollowTheGazeAndTheLidsCoverThemInABlink) {
   std::printf("gaze on the desk point %.0f%% of the time\n", 100.0 * desk / gz.size());
   EXPECT_GT(desk, 0);
   EXPECT_LT(desk, static_cast<int>(gz.size() / 3));
+}
+
+TEST(Synthesis, AnExpressionMarkerPlaysTheRecordedSmileInASilence) {
+  Fixture& f = fixture();
+  const TalkingHead& th = *f.th;
+  ASSERT_EQ(th.expressions().size(), 1u) << "the smile sentence became an expression segment";
+  EXPECT_EQ(th.expressions()[0].segment.name, "smile_1");
+  for (const auto& mf : th.frames()) ASSERT_NE(mf.sentence, th.expressions()[0].segment.sentence) << "kept out of the speech frames";
+  SynthesisOptions o;
+  const AnimationPlan plain = planAnimation(th, SpeechInput::fromText("Hello there. Goodbye now."), o);
+  const AnimationPlan smile = planAnimation(th, SpeechInput::fromText("Hello there. Expr(mouth, smile_1, 1200, 100) Goodbye now."), o);
+  const AnimationPlan half = planAnimation(th, SpeechInput::fromText("Hello there. Expr(mouth, smile_1, 1200, 50) Goodbye now."), o);
+  EXPECT_NEAR(smile.audio.duration().count() - plain.audio.duration().count(), 1.2, 1e-3) << "a silence of its length";
+  ASSERT_EQ(smile.expressionWindows.size(), 1u);
+  auto [a, b] = smile.expressionWindows[0];
+  EXPECT_NEAR(b - a + 1, 36, 1);
+  // Neutral at its ends, widest in its middle; half the intensity, about half the widening.
+  auto width = [&](const AnimationPlan& p, int i) { return th.frame(p.frames[i].mouth).mouthWidthMm; };
+  const double neutral = width(smile, a), apex = width(smile, (a + b) / 2), apexHalf = width(half, (a + b) / 2);
+  std::printf("smile: mouth width %.1f mm at its start, %.1f at its hold (%.1f at 50%%)\n", neutral, apex, apexHalf);
+  EXPECT_GT(apex - neutral, 6.0);
+  EXPECT_NEAR(apexHalf - neutral, 0.5 * (apex - neutral), 0.3 * (apex - neutral));
+  // The sound is silent over the expression, and the phones say so.
+  const LabelInterval* sil = smile.timeline.phones()->intervalAt(Seconds((a + b) / 2.0 / 30));
+  ASSERT_NE(sil, nullptr);
+  EXPECT_EQ(sil->text, "sil");
+  // Rendered: the video holds the smile.
+  NullProgress np;
+  SynthesisReport rep = synthesizeVideo(th, SpeechInput::fromText("Hello there. Expr(mouth, smile_1, 1200, 100) Goodbye now."), o, f.dir / "smile.mp4", np);
+  EXPECT_EQ(rep.frames, static_cast<int64_t>(smile.frames.size()));
+  // An expression the model lacks: a clear error naming what it has.
+  try {
+    planAnimation(th, SpeechInput::fromText("Hi. Expr(mouth, frown_2, 800, 50) Bye."), o);
+    ADD_FAILURE() << "an unknown expression is an error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("smile_1"), std::string::npos) << e.what();
+  }
 }

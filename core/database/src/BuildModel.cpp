@@ -22,6 +22,7 @@
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
 #include "thead/database/ModelDatabase.h"
+#include "thead/speech/Markup.h"
 #include "thead/labels/LabelFormat.h"
 #include "thead/media/VideoReader.h"
 #include "thead/samples/AlphaMask.h"
@@ -55,7 +56,9 @@ std::string BuildModelReport::summary() const {
   std::snprintf(b, sizeof b, "build-db: %d of %d sentences (%d extracted, %d resumed, %d failed), %lld frames (%lld pose outliers discarded), %lld samples in %.1f s%s",
                 built + resumed, sentences, built, resumed, failed, static_cast<long long>(frames), static_cast<long long>(poseOutliers),
                 static_cast<long long>(samples), seconds, cancelled ? " (cancelled)" : "");
-  return b;
+  std::string out = b;
+  if (expressions) out += "; " + std::to_string(expressions) + " expression segment" + (expressions > 1 ? "s" : "");
+  return out;
 }
 
 namespace {
@@ -618,6 +621,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
   meta.bind(1, "created").bind(2, utcNow()).run();
   meta.bind(1, "camera").bind(2, nlohmann::json{{"fx", camera.fx}, {"fy", camera.fy}, {"cx", camera.cx}, {"cy", camera.cy}, {"width", camera.width}, {"height", camera.height}}.dump()).run();
   auto insSentence = db.prepare("INSERT INTO sentences(id, ord, transcript, frames, fps, used) VALUES (?, ?, ?, ?, ?, ?)");
+  auto insExpression = db.prepare("INSERT OR REPLACE INTO expressions(part, name, sentence, duration_s) VALUES (?, ?, ?, ?)");
   auto insSegment = db.prepare("INSERT INTO segments(sentence, idx, phoneme, begin_s, end_s) VALUES (?, ?, ?, ?, ?)");
   auto insFrame = db.prepare(
       "INSERT INTO frames(sentence, frame, time_s, rx, ry, rz, tx, ty, tz, mouth_width_mm, upper_lip_mm, lower_lip_mm, eye_height_mm, "
@@ -649,6 +653,14 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
       insSegment.bind(1, id).bind(2, static_cast<int64_t>(i)).bind(3, phonemeName(e.segments[i].phoneme))
           .bind(4, e.segments[i].range.begin.count()).bind(5, e.segments[i].range.end.count()).run();
     const std::vector<char> outliers = poseOutliers(e.frames, options.poseOutlierDeg);
+    // A sentence recorded as an expression (§3.4.6): an expression segment, its frames kept out
+    // of the speech tables (discarded with the reason), played by the player at Expr markers.
+    const std::optional<ExpressionMarker> expression = expressionSentence(it->sentence->transcript);
+    if (expression) {
+      insExpression.bind(1, expression->part).bind(2, expression->name).bind(3, id).bind(4, expression->duration.count()).run();
+      ++report.expressions;
+    }
+    const std::string expressionReason = expression ? "expression " + expression->name + " (" + expression->part + ")" : "";
     for (size_t i = 0; i < e.frames.size(); ++i) {
       const ExtractedFrame& f = e.frames[i];
       insFrame.bind(1, id).bind(2, f.frame).bind(3, f.time);
@@ -658,8 +670,8 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
         else insFrame.bindNull(col);
       };
       val(10, f.widthMm), val(11, f.upperMm), val(12, f.lowerMm), val(13, f.eyeMm), val(17, f.openingMm);
-      insFrame.bind(14, f.confidence).bind(15, outliers[i] ? 1 : 0);
-      insFrame.bind(16, outliers[i] ? "pose outlier (found by build-db)" : "").run();
+      insFrame.bind(14, f.confidence).bind(15, outliers[i] || expression ? 1 : 0);
+      insFrame.bind(16, expression ? expressionReason : outliers[i] ? "pose outlier (found by build-db)" : "").run();
       report.poseOutliers += outliers[i];
       const int64_t frameId = db.lastInsertId();
       for (size_t k = 0; k < plans.size(); ++k) {

@@ -35,6 +35,8 @@ CREATE TABLE samples(part TEXT NOT NULL, frame_id INTEGER NOT NULL REFERENCES fr
 CREATE TABLE masks(part TEXT PRIMARY KEY, inner_contour TEXT NOT NULL, outer_contour TEXT NOT NULL, png TEXT NOT NULL);
 CREATE TABLE pca(part TEXT PRIMARY KEY, grid_w INTEGER, grid_h INTEGER, mean BLOB, components BLOB,
                  eigenvalues BLOB, total_variance REAL);
+CREATE TABLE expressions(part TEXT NOT NULL, name TEXT NOT NULL, sentence TEXT NOT NULL REFERENCES sentences(id),
+                         duration_s REAL, PRIMARY KEY(part, name, sentence));
 CREATE TABLE feature_weights(idx INTEGER PRIMARY KEY, name TEXT, overlap REAL, weight REAL, mean REAL, stddev REAL);
 CREATE TABLE viseme_distance(a TEXT, b TEXT, distance REAL, PRIMARY KEY(a, b));
 CREATE TABLE viseme_lookup(viseme TEXT NOT NULL, frame_id INTEGER NOT NULL REFERENCES frames(id), PRIMARY KEY(viseme, frame_id));

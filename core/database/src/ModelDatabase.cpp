@@ -361,6 +361,15 @@ std::optional<cv::Mat> ModelDatabase::sample(const std::string& part, int64_t fr
   return img;
 }
 
+std::vector<ExpressionSegment> ModelDatabase::expressions() const {
+  std::vector<ExpressionSegment> out;
+  auto t = impl_->db.prepare("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name = 'expressions'");
+  if (!t.step() || t.integer(0) == 0) return out;
+  auto q = impl_->db.prepare("SELECT part, name, sentence, duration_s FROM expressions ORDER BY part, name, sentence");
+  while (q.step()) out.push_back({q.text(0), q.text(1), q.text(2), q.real(3)});
+  return out;
+}
+
 std::vector<ModelSentence> ModelDatabase::sentences() const {
   std::vector<ModelSentence> out;
   auto q = impl_->db.prepare("SELECT id, transcript, frames, fps FROM sentences ORDER BY ord");

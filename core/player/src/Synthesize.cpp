@@ -1,5 +1,6 @@
 #include "thead/player/Synthesize.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -7,6 +8,7 @@
 #include "thead/base/Error.h"
 #include "thead/phonetics/Phoneme.h"
 #include "thead/speech/Aligner.h"
+#include "thead/speech/Markup.h"
 
 namespace thead::core {
 
@@ -17,7 +19,91 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// Inserts d of silence at t into the sound and the timeline: items after t move by d, an item
+// across t grows by d (a speech phone across t is split around the silence), and the phones
+// tier has "sil" over [t, t + d].
+void insertSilence(AudioBuffer& audio, LabelTimeline& tl, Seconds t, Seconds d) {
+  const int64_t at = std::clamp<int64_t>(std::llround(t.count() * audio.sampleRate), 0, audio.frameCount());
+  const int64_t n = std::llround(d.count() * audio.sampleRate);
+  audio.samples.insert(audio.samples.begin() + at * audio.channels, static_cast<size_t>(n * audio.channels), 0.0f);
+  const Seconds eps(1e-6);
+  const Tier* phonesTier = tl.phones();
+  for (auto& tier : tl.tiers) {
+    const bool phones = &tier == phonesTier;
+    std::vector<LabelInterval> out;
+    for (auto iv : tier.intervals) {
+      if (iv.range.begin >= t - eps) {
+        iv.range.begin += d, iv.range.end += d;
+        out.push_back(iv);
+      } else if (iv.range.end > t + eps) {
+        if (phones && !isSilenceLabel(iv.text)) {
+          out.push_back({{iv.range.begin, t}, iv.text});
+          out.push_back({{t + d, iv.range.end + d}, iv.text});
+        } else {
+          iv.range.end += d;
+          out.push_back(iv);
+        }
+      } else {
+        out.push_back(iv);
+      }
+    }
+    if (phones) {
+      // Silence over the inserted time, merged with silences it touches.
+      std::vector<LabelInterval> merged;
+      bool covered = false;
+      for (const auto& iv : out) covered |= iv.range.begin <= t + eps && iv.range.end >= t + d - eps && isSilenceLabel(iv.text);
+      if (!covered) out.push_back({{t, t + d}, "sil"});
+      std::sort(out.begin(), out.end(), [](const LabelInterval& a, const LabelInterval& b) { return a.range.begin < b.range.begin; });
+      for (const auto& iv : out) {
+        if (!merged.empty() && isSilenceLabel(merged.back().text) && isSilenceLabel(iv.text) && iv.range.begin <= merged.back().range.end + eps)
+          merged.back().range.end = std::max(merged.back().range.end, iv.range.end);
+        else
+          merged.push_back(iv);
+      }
+      out = std::move(merged);
+    }
+    tier.intervals = std::move(out);
+    for (auto& p : tier.points)
+      if (p.time >= t - eps) p.time += d;
+  }
+  tl.extent.end += d;
+}
+
+// The frames of an expression segment for a window of n output frames (§3.4.6): ramped up from
+// the neutral start to the frame where the feature has gone intensity% of the way to its
+// apex, held there, and ramped down the same way; the ramps take at most a third each.
+std::vector<int64_t> expressionFrames(const TalkingHead::Expression& x, int n, double fps, int intensityPercent) {
+  const auto& f = x.frames;
+  auto feature = [&](const ModelFrame& m) {
+    const double v = x.segment.part == "mouth" ? m.mouthWidthMm : m.eyeHeightMm;
+    return std::isfinite(v) ? v : 0.0;
+  };
+  size_t apex = 0;
+  double peak = 0;
+  for (size_t k = 0; k < f.size(); ++k) {
+    const double dev = std::abs(feature(f[k]) - feature(f[0]));
+    if (dev > peak) peak = dev, apex = k;
+  }
+  if (peak <= 0) apex = f.size() / 2;
+  size_t up = apex;
+  for (size_t k = 0; k <= apex; ++k)
+    if (std::abs(feature(f[k]) - feature(f[0])) >= intensityPercent / 100.0 * peak) {
+      up = k;
+      break;
+    }
+  // The recorded ramp's length in output frames, at most a third of the window.
+  const int ramp = std::max(1, std::min(n / 3, static_cast<int>(std::lround((f[up].time - f[0].time) * fps)) + 1));
+  std::vector<int64_t> out(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const int k = std::min(i, n - 1 - i);  // distance from the nearer end
+    const double x01 = k >= ramp ? 1.0 : static_cast<double>(k) / ramp;
+    out[i] = f[static_cast<size_t>(std::lround(x01 * up))].id;
+  }
+  return out;
+}
+
 }  // namespace
+
 
 SpeechInput SpeechInput::fromText(std::string text) {
   SpeechInput s;
@@ -91,10 +177,29 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
   plan.fps = o.fps;
   auto t0 = Clock::now();
   // 1. Speech and its timeline.
+  std::vector<std::pair<Seconds, ExpressionMarker>> expressions;
   if (!in.text.empty()) {
     TtsResult r = synthesize(in.text, o.tts);
     plan.audio = std::move(r.audio);
     plan.timeline = std::move(r.timeline);
+    // Expressions (§3.4.6): a mouth expression goes into a silence of its length inserted at
+    // its marker (latest first, so the earlier times stay); eye and brow expressions play over
+    // whatever is said.
+    for (const auto& m : r.markers)
+      if (auto* e = std::get_if<ExpressionMarker>(&m.marker.what)) {
+        if (!head.expression(e->part, e->name)) {
+          std::string known;
+          for (const auto& x : head.expressions()) known += (known.empty() ? "" : ", ") + x.segment.part + "/" + x.segment.name;
+          throw DataError("the model has no " + e->part + " expression \"" + e->name + "\" (" + (known.empty() ? "it has none: record one" : "it has " + known) +
+                          ")");
+        }
+        expressions.push_back({m.time, *e});
+      }
+    for (size_t i = expressions.size(); i-- > 0;)
+      if (expressions[i].second.part == "mouth") {
+        insertSilence(plan.audio, plan.timeline, expressions[i].first, expressions[i].second.duration);
+        for (size_t j = i + 1; j < expressions.size(); ++j) expressions[j].first += expressions[i].second.duration;
+      }
     plan.accents = pitchAccents(plan.timeline);
   } else {
     if (!fs::exists(in.audio)) throw IoError("no such audio file", ErrorContext::inFile(in.audio));
@@ -162,6 +267,18 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
     if (!head.hasBaseFace()) throw DataError("the model has no base-face crops for the 2.5D renderer: use --renderer 3d");
     const std::vector<int64_t> base = chooseBaseFrames(head, n, o.fps, o.seed);
     for (int i = 0; i < n; ++i) plan.frames[i].base = base[i];
+  }
+  // Expressions over their windows.
+  for (const auto& [t, e] : expressions) {
+    const int a = static_cast<int>(std::lround(t.count() * o.fps)), len = static_cast<int>(std::lround(e.duration.count() * o.fps));
+    if (len < 3 || a >= n) continue;
+    const std::vector<int64_t> ids = expressionFrames(*head.expression(e.part, e.name), len, o.fps, e.intensityPercent);
+    for (int i = 0; i < len && a + i < n; ++i) {
+      PlayerFrame& f = plan.frames[a + i];
+      if (e.part == "mouth") f.mouth = ids[i], f.mouthBlend = -1, f.blend = 0;
+      else f.eyes = ids[i];
+    }
+    plan.expressionWindows.push_back({a, std::min(n - 1, a + len - 1)});
   }
   // Closures of the target, in output frames.
   if (const Tier* ph = plan.timeline.phones())

@@ -28,7 +28,8 @@ struct TalkingHead::Impl {
   HeadModel head;
   CameraIntrinsics camera;
   std::vector<ModelFrame> frames;
-  std::unordered_map<int64_t, size_t> byId;
+  std::unordered_map<int64_t, const ModelFrame*> byId;
+  std::vector<TalkingHead::Expression> expressions;
   std::map<std::string, std::unique_ptr<PartOverlay>> overlays;
   bool baseFace = false;
   Pose rest;
@@ -57,9 +58,20 @@ TalkingHead TalkingHead::open(const fs::path& dir, HeadModel head) {
   m.head = std::move(head);
   m.camera = m.db.camera();
   m.selection = SelectionDatabase::fromModel(m.db);
-  for (const auto& f : m.db.frames())
-    if (!f.discarded) m.byId[f.id] = m.frames.size(), m.frames.push_back(f);
+  const std::vector<ModelFrame> all = m.db.frames();
+  for (const auto& f : all)
+    if (!f.discarded) m.frames.push_back(f);
   if (m.frames.empty()) throw DataError("the model has no kept frames", ErrorContext::inFile(dir));
+  for (const auto& e : m.db.expressions()) {
+    TalkingHead::Expression x;
+    x.segment = e;
+    for (const auto& f : all)
+      if (f.sentence == e.sentence) x.frames.push_back(f);
+    if (x.frames.size() >= 3) m.expressions.push_back(std::move(x));
+  }
+  for (const auto& f : m.frames) m.byId[f.id] = &f;
+  for (const auto& x : m.expressions)
+    for (const auto& f : x.frames) m.byId.emplace(f.id, &f);
   for (const auto& p : m.db.parts()) {
     if (!p.normalized) {
       m.baseFace = true;
@@ -122,8 +134,14 @@ const CameraIntrinsics& TalkingHead::camera() const { return impl_->camera; }
 const std::vector<ModelFrame>& TalkingHead::frames() const { return impl_->frames; }
 const ModelFrame& TalkingHead::frame(int64_t id) const {
   auto it = impl_->byId.find(id);
-  THEAD_ASSERT(it != impl_->byId.end(), "a kept frame of the model");
-  return impl_->frames[it->second];
+  THEAD_ASSERT(it != impl_->byId.end(), "a kept or expression frame of the model");
+  return *it->second;
+}
+const std::vector<TalkingHead::Expression>& TalkingHead::expressions() const { return impl_->expressions; }
+const TalkingHead::Expression* TalkingHead::expression(const std::string& part, const std::string& name) const {
+  for (const auto& x : impl_->expressions)
+    if (x.segment.part == part && x.segment.name == name) return &x;
+  return nullptr;
 }
 const PartOverlay* TalkingHead::overlay(const std::string& part) const {
   auto it = impl_->overlays.find(part);

@@ -6,7 +6,9 @@
 #include <mutex>
 
 #include "thead/base/Error.h"
+#include "thead/base/Text.h"
 #include "thead/labels/LabelFormat.h"
+#include "thead/speech/Markup.h"
 #include "thead/media/Audio.h"
 
 namespace thead::core {
@@ -32,7 +34,19 @@ LabelSessionReport labelSession(Session& session, const LabelSessionOptions& o, 
     thread_local std::unique_ptr<Aligner> aligner;
     if (!aligner) aligner = std::make_unique<Aligner>(o.align);
     const AudioBuffer audio = decodeAudio(root / (s.audio.empty() ? s.video : s.audio));
-    const AlignResult r = aligner->align(audio, s.transcript);
+    AlignResult r;
+    if (expressionSentence(s.transcript)) {
+      // A sentence recorded as an expression (§3.4.6) has no words: silence throughout, the
+      // expression named in the events tier; build-db keeps it as an expression segment.
+      r.timeline.extent = {Seconds(0.0), audio.duration()};
+      Tier phones = Tier::intervalTier(std::string(tier_names::kPhones));
+      phones.intervals.push_back({r.timeline.extent, "sil"});
+      Tier events = Tier::pointTier("events");
+      events.points.push_back({Seconds(0.0), std::string(trim(s.transcript))});
+      r.timeline.tiers = {phones, Tier::intervalTier(std::string(tier_names::kWords)), events};
+    } else {
+      r = aligner->align(audio, s.transcript);
+    }
     const fs::path phn = fs::path("labels") / (s.id + ".phn"), tg = fs::path("labels") / (s.id + ".TextGrid");
     fs::create_directories(root / "labels");
     LabelWriteOptions w;
@@ -48,7 +62,8 @@ LabelSessionReport labelSession(Session& session, const LabelSessionOptions& o, 
       if (ref.words())
         for (const auto& iv : ref.words()->intervals)
           if (!isSilenceLabel(iv.text)) refWords.push_back(iv);
-      const auto& hyp = r.timeline.words()->intervals;
+      static const std::vector<LabelInterval> none;
+      const auto& hyp = r.timeline.words() ? r.timeline.words()->intervals : none;
       if (refWords.size() == hyp.size()) {
         std::lock_guard<std::mutex> lock(statsMutex);
         for (size_t i = 0; i < hyp.size(); ++i) {

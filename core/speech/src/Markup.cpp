@@ -78,4 +78,14 @@ MarkedText parseMarkup(std::string_view text) {
   return out;
 }
 
+std::optional<ExpressionMarker> expressionSentence(std::string_view transcript) {
+  try {
+    MarkedText m = parseMarkup(transcript);
+    if (m.markers.size() != 1 || m.text.find_first_not_of(" \t\r\n.,;:!?") != std::string::npos) return std::nullopt;
+    if (auto* e = std::get_if<ExpressionMarker>(&m.markers[0].what)) return *e;
+  } catch (const DataError&) {
+  }
+  return std::nullopt;
+}
+
 }  // namespace thead::core

@@ -14,6 +14,7 @@
 #include "thead/media/VideoWriter.h"
 #include "thead/model/GenericHead.h"
 #include "thead/session/Session.h"
+#include "thead/speech/Markup.h"
 #include "thead/speech/Tts.h"
 #include "thead/talent/Coarticulation.h"
 #include "thead/talent/TalentMotion.h"
@@ -147,7 +148,15 @@ TalentRecordReport recordTalentSession(const std::filesystem::path& dir, const s
     using clock = std::chrono::steady_clock;
     auto t0 = clock::now();
     size_t index = static_cast<size_t>(std::stoul(s.id.substr(1))) - 1;
-    TtsResult tts = synthesize(s.transcript);
+    // A sentence recorded as an expression (§3.4.6): neutral, the expression ramped up, held
+    // and ramped down, neutral again, in silence.
+    const std::optional<ExpressionMarker> expression = expressionSentence(s.transcript);
+    TtsResult tts = expression ? synthesize("\\!si=" + std::to_string(static_cast<int>(std::lround(expression->duration.count() * 1000)) + 600))
+                               : synthesize(s.transcript);
+    std::vector<std::pair<TimeRange, ExpressionMarker>> expressions;
+    if (expression) expressions.push_back({TimeRange{Seconds(0.3), Seconds(0.3) + expression->duration}, *expression});
+    for (const auto& tm : tts.markers)
+      if (auto* e = std::get_if<ExpressionMarker>(&tm.marker.what)) expressions.push_back({TimeRange{tm.time, tm.time + e->duration}, *e});
     const double duration = tts.audio.duration().count();
     const int64_t n = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(duration * o.fps - 1e-9)));
     std::vector<Seconds> times;
@@ -162,6 +171,17 @@ TalentRecordReport recordTalentSession(const std::filesystem::path& dir, const s
     std::vector<MouthShape> mouth = coart.trajectory(*phones, times);
     std::vector<FaceState> states = generateMotion(times, accents, seed);
     for (size_t k = 0; k < states.size(); ++k) states[k].mouth = mouth[k];
+    // The talent's mouth expressions: smiles (smile_*), ramped over a third of their time.
+    for (const auto& [range, e] : expressions) {
+      if (e.part != "mouth" || e.name.rfind("smile", 0) != 0) continue;
+      const double len = range.duration().count(), ramp = len / 3;
+      for (size_t k = 0; k < states.size(); ++k) {
+        const double t = times[k].count() - range.begin.count();
+        if (t < 0 || t > len) continue;
+        const double x = std::min({1.0, t / ramp, (len - t) / ramp});
+        states[k].mouth.smile = e.intensityPercent / 100.0 * (0.5 - 0.5 * std::cos(3.14159265358979 * x));
+      }
+    }
 
     FaceTrack track;
     track.pointNames = talent.pointNames();

@@ -185,7 +185,8 @@ PosedFace VirtualTalent::pose(const FaceState& st) const {
   for (auto& p : out.parts) {
     if (p.name == parts::kMouth && p.grid) {
       const int n = p.grid->segments;
-      const double hw = m.widthMm / 2, tu = shape_.upperLipThickness, tl = shape_.lowerLipThickness;
+      const double smile = std::clamp(m.smile, 0.0, 1.0);
+      const double hw = m.widthMm / 2 + 6 * smile, tu = shape_.upperLipThickness, tl = shape_.lowerLipThickness;
       // The lip contours meet at the mouth corners (the commissures), as real lips do.
       const glm::dvec3 rings[5] = {{hw, m.upperLipMm, m.lowerLipMm},
                                    {hw, m.upperLipMm + tu / 2, m.lowerLipMm + tl / 2},
@@ -196,6 +197,10 @@ PosedFace VirtualTalent::pose(const FaceState& st) const {
       for (int r = 0; r < std::min(5, p.grid->rings); ++r)
         for (int s = 0; s < n; ++s) {
           glm::dvec2 q = mc + ringPoint(rings[r].x, rings[r].y, rings[r].z, s, n);
+          // A smile lifts the corners: up by 4 mm at the commissures, less towards the midline.
+          const double lift[5] = {1, 1, 0.9, 0.5, 0};
+          const double u = (q.x - mc.x) / std::max(1.0, hw);
+          q.y += smile * 4.0 * lift[r] * std::min(1.0, u * u);
           p.vertices[p.grid->vertex(r, s)] = {q.x, q.y, shape_.mouthZ(q.x, q.y, r) + protrude[r] * m.protrusionMm};
         }
     } else if ((p.name == parts::kEyeLeft || p.name == parts::kEyeRight) && p.grid) {

@@ -53,6 +53,7 @@ struct BuildModelReport {
   std::vector<BatchFailure> failures;
   int64_t frames = 0, samples = 0;
   int64_t poseOutliers = 0;  ///< frames discarded as pose outliers
+  int expressions = 0;       ///< sentences recorded as expressions (kept as expression segments)
   double seconds = 0;
   bool cancelled = false;
   std::string summary() const;

@@ -85,6 +85,15 @@ struct ModelSentence {
   double fps = 0;
 };
 
+/// A sentence recorded as an expression (§3.4.6): the talent starting neutral, the expression,
+/// back to neutral. Its frames are kept out of the speech tables (discarded, with the reason).
+struct ExpressionSegment {
+  std::string part;      ///< "mouth", "eyes", "eyebrows", ...
+  std::string name;      ///< "smile_1"
+  std::string sentence;
+  double durationSeconds = 0;  ///< as marked in its transcript
+};
+
 struct HistoryEntry {
   int64_t id = 0;
   std::string time;  ///< UTC ISO 8601
@@ -127,6 +136,8 @@ class ModelDatabase {
   const std::vector<ModelPart>& parts() const;
   const ModelPart& part(const std::string& name) const;
 
+  /// The expression segments (none in models built before they were kept).
+  std::vector<ExpressionSegment> expressions() const;
   /// The sentences in recording order.
   std::vector<ModelSentence> sentences() const;
   /// Frames in sentence order (optionally one sentence's).

@@ -70,6 +70,8 @@ struct AnimationPlan {
   double speechSeconds = 0, selectionSeconds = 0, planSeconds = 0;  ///< where the time went
   /// Frames of the output whose target phoneme is m, b or p (per closure: its frame range).
   std::vector<std::pair<int, int>> closures;
+  /// Output frames of each expression played (first, last).
+  std::vector<std::pair<int, int>> expressionWindows;
 };
 
 /// Speech, selection, script, motion and the per-frame plan. Throws DataError for invalid

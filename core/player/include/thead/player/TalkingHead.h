@@ -65,9 +65,17 @@ class TalkingHead {
   const SelectionDatabase& selection() const;
   const HeadModel& head() const;
   const CameraIntrinsics& camera() const;
-  /// Kept frames in sentence order, and one by id.
+  /// Kept frames in sentence order, and one by id (kept or of an expression segment).
   const std::vector<ModelFrame>& frames() const;
   const ModelFrame& frame(int64_t id) const;
+  /// The recorded expression segments (§3.4.6) with their frames in order.
+  struct Expression {
+    ExpressionSegment segment;
+    std::vector<ModelFrame> frames;
+  };
+  const std::vector<Expression>& expressions() const;
+  /// The segment of a part's expression, nullptr if the model has none of that name.
+  const Expression* expression(const std::string& part, const std::string& name) const;
   /// The overlay of a normalized part, nullptr if the model has no such part.
   const PartOverlay* overlay(const std::string& part) const;
   bool hasBaseFace() const;

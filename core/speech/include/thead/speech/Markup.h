@@ -8,6 +8,7 @@
 // The markup is taken out of the text; each marker remembers how many whitespace-separated
 // tokens of plain text come before it, so later stages can put it at the right time.
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -42,5 +43,10 @@ struct MarkedText {
 /// Splits text into plain text and markers. Throws DataError quoting a malformed marker
 /// (unknown form, wrong number of fields, bad numbers, out-of-range values).
 MarkedText parseMarkup(std::string_view text);
+
+/// The expression of a sentence recorded as an expression (§3.4.6): a transcript that is one
+/// Expr(...) marker and no words, e.g. "Expr(mouth, smile_1, 1500, 100)". nullopt for speech
+/// (or a transcript that is not valid markup).
+std::optional<ExpressionMarker> expressionSentence(std::string_view transcript);
 
 }  // namespace thead::core

@@ -17,6 +17,7 @@ struct MouthShape {
   double lowerLipMm = 0;     ///< inner lower lip below the centre line
   double protrusionMm = 0;   ///< lips forward (rounding)
   double jawMm = 0;          ///< chin drop
+  double smile = 0;          ///< 0 neutral .. 1 a full smile: corners out and up (an expression, §3.4.6)
   double gapMm() const { return upperLipMm + lowerLipMm; }
 };
 
