@@ -299,10 +299,17 @@ class HeadRenderer3d final : public HeadRenderer {
     call.textureKey = 1;
     call.ambient = 1, call.diffuse = 0;  // the recorded texture carries its own light
     renderer_->draw(call);
-    auto part = [&](const char* name, const cv::Mat& sample) {
+    // A part's sample through its mask, colour-matched to the base texture; the eyes cut open
+    // between their lids when there are globes to show.
+    auto part = [&](const char* name, const cv::Mat& sample, bool eye) {
       const PartOverlay* o = h_.overlay(name);
       if (!o) return;
       cv::Mat tex = o->withAlpha(o->matchColour(sample, reference_.at(name)));
+      if (eye && !globes_.empty()) {
+        const glm::dvec3 gc = h_.head().landmarkPosition(std::string(name) == parts::kEyeLeft ? landmarks::kEyeLeftCentre : landmarks::kEyeRightCentre);
+        const glm::dvec2 px = o->view().toPixel(glm::dvec2(gc.x, gc.y));
+        cutOpening(tex, opening_.at(name), o->normalizer().coverage(), cv::Point(static_cast<int>(px.x), static_cast<int>(px.y)));
+      }
       DrawCall c = call;
       c.mesh = &o->mesh();
       c.texture = &tex;
@@ -326,25 +333,10 @@ class HeadRenderer3d final : public HeadRenderer {
         c.depthTest = true, c.depthWrite = false, c.cullBackFaces = true;
         renderer_->draw(c);
       }
-    part(parts::kMouth, mouthSample(cache_, f));
+    part(parts::kMouth, mouthSample(cache_, f), false);
     if (f.eyes >= 0)
       for (const char* name : {parts::kEyeLeft, parts::kEyeRight})
-        if (const PartOverlay* o = h_.overlay(name)) {
-          const cv::Mat& sample = cache_.get(name, f.eyes);
-          cv::Mat tex = o->withAlpha(o->matchColour(sample, reference_.at(name)));
-          if (!globes_.empty()) {
-            const glm::dvec3 gc = h_.head().landmarkPosition(std::string(name) == parts::kEyeLeft ? landmarks::kEyeLeftCentre : landmarks::kEyeRightCentre);
-            const glm::dvec2 px = o->view().toPixel(glm::dvec2(gc.x, gc.y));
-            cutOpening(tex, opening_.at(name), o->normalizer().coverage(), cv::Point(static_cast<int>(px.x), static_cast<int>(px.y)));
-          }
-          DrawCall c = call;
-          c.mesh = &o->mesh();
-          c.texture = &tex;
-          c.textureKey = 0;
-          c.blend = true;
-          c.depthTest = false, c.depthWrite = false, c.cullBackFaces = false;
-          renderer_->draw(c);
-        }
+        if (h_.overlay(name)) part(name, cache_.get(name, f.eyes), true);
     return renderer_->finish();
   }
 
