@@ -38,6 +38,8 @@ void addSelectCommand(CLI::App& app, CommandRun& run);
 void addEvaluateCommand(CLI::App& app, CommandRun& run);
 /// Opens a model folder for synthesis with the head model stored in it (MODEL/head).
 core::TalkingHead openTalkingHead(const std::filesystem::path& model);
+/// closures: the closure check and its corrections.
+void addClosuresCommand(CLI::App& app, CommandRun& run);
 /// synth: a video of the talent speaking a text or a recording.
 void addSynthCommand(CLI::App& app, CommandRun& run);
 /// The unit-selection options (--skip-weight, --maxlen, ...) on a command.

@@ -31,7 +31,7 @@ TEST(Cli, EveryCommandHasHelp) {
                           "session import", "session status", "session label", "tts", "align", "align-eval", "model generate",
                           "model check", "talent record", "talent sheet", "pose-study", "analyze", "analyze-train", "build-db",
                           "db stats", "db features", "db discard", "db restore", "db move-boundary", "db history", "db undo",
-                          "db redo", "db sample", "db sheet", "db visemes", "select", "evaluate"}) {
+                          "db redo", "db sample", "db sheet", "db visemes", "db motions", "select", "evaluate", "synth", "closures"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -423,4 +423,19 @@ TEST(Cli, TalentRecordAndSheet) {
   expectFailure("evaluate --model " + m + " --sweep skip=0.2:0.1:0.01", "A:B:STEP");
   expectFailure("select --model " + m, "--phonemes");
   expectFailure("db stats " + q(dir / "t"), "build-db");
+  // The talent speaks a new sentence; its closures are checked; its head motions extracted.
+  auto sy = runCommand(cli("synth --model " + m + " \"Bob made a map.\" -o " + q(dir / "bob.mp4") + " --script " + q(dir / "bob.json")));
+  ASSERT_EQ(sy.status, 0) << sy.output;
+  EXPECT_NE(sy.output.find("first frame after"), std::string::npos) << sy.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "bob.mp4"));
+  EXPECT_NE(thead::test::readBytes(dir / "bob.json").find("\"mouth\""), std::string::npos);
+  auto cl = runCommand(cli("closures " + m + " --suggest"));
+  ASSERT_EQ(cl.status, 0) << cl.output;
+  EXPECT_NE(cl.output.find("closures (m, b, p)"), std::string::npos) << cl.output;
+  auto mo = runCommand(cli("db motions " + m + " -o " + q(dir / "motions.json")));
+  EXPECT_EQ(mo.status, 0) << mo.output;
+  EXPECT_NE(mo.output.find("pitch accents predicted"), std::string::npos) << mo.output;
+  expectFailure("synth --model " + m + " -o " + q(dir / "none.mp4"), "say what to synthesize");
+  expectFailure("synth --model " + m + " Hi -o " + q(dir / "none.mp4") + " --renderer 4d", "--renderer");
+  EXPECT_FALSE(std::filesystem::exists(dir / "none.mp4"));
 }

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "thead/database/BuildModel.h"
+#include "thead/database/ClosureReview.h"
 #include "thead/database/ModelDatabase.h"
 #include "thead/labels/LabelFormat.h"
 #include "thead/media/Audio.h"
@@ -121,4 +122,33 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
               sum.closures, sum.segmentLength);
   EXPECT_GE(sum.closureHitRate(), kGridClosureHitRate);
   EXPECT_GT(sum.correlation, kGridLooCorrelationFloor);
+
+  // The closure check (§4.2): the aligner's m, b, p against the recorded lips. Suggestions move
+  // them onto the closed frames; applied, more closures are closed within their labels, and
+  // undo takes the whole batch back.
+  auto closedCount = [&] {
+    int n = 0;
+    for (const auto& c : reviewClosures(db)) n += c.confidence >= 1;
+    return n;
+  };
+  const std::vector<ClosureReview> review = reviewClosures(db);
+  int measured = 0, suggested = 0;
+  std::vector<BoundaryMove> moves;
+  for (const auto& c : review) {
+    measured += c.measured();
+    if (c.hasSuggestion() && c.suggestedConfidence >= 0.9) {
+      ++suggested;
+      auto m = correctionMoves(db, c);
+      moves.insert(moves.end(), m.begin(), m.end());
+    }
+  }
+  const int closedBefore = closedCount();
+  std::printf("closures: %zu, %d measured, %d closed within their labels, %d suggestions reaching 0.9\n", review.size(), measured, closedBefore, suggested);
+  ASSERT_GT(suggested, 0) << "the aligner places some bilabials off the closed lips";
+  db.moveBoundaries(moves, "closure corrections");
+  const int closedAfter = closedCount();
+  std::printf("after the corrections: %d closed within their labels\n", closedAfter);
+  EXPECT_GE(closedAfter, closedBefore + suggested * 9 / 10);
+  db.undo();
+  EXPECT_EQ(closedCount(), closedBefore);
 }

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -20,6 +21,7 @@
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
 #include "thead/database/BuildModel.h"
+#include "thead/database/ClosureReview.h"
 #include "thead/labels/LabelFormat.h"
 #include "thead/media/VideoReader.h"
 #include "thead/model/GenericHead.h"
@@ -525,4 +527,37 @@ TEST(Synthesis, AnExpressionMarkerPlaysTheRecordedSmileInASilence) {
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("smile_1"), std::string::npos) << e.what();
   }
+}
+
+TEST(ClosureReview, TheTalentsExactLabelsAreClosedAndABatchOfMovesUndoesAsOne) {
+  // On the virtual talent the labels are exact: its closures are closed within their labels
+  // and none needs a correction (GRID's, labelled by the aligner, do: GridModelTest).
+  Fixture& f = fixture();
+  const fs::path copy = f.dir / "model-copy";
+  fs::copy(f.model, copy, fs::copy_options::recursive);
+  ModelDatabase db = ModelDatabase::open(copy);
+  std::vector<ClosureReview> before = reviewClosures(db);
+  int closed = 0, measured = 0, suggested = 0;
+  for (const auto& r : before) measured += r.measured(), closed += r.confidence >= 1, suggested += r.hasSuggestion();
+  std::printf("talent: %d of %d measured closures closed within their labels, %d suggestions\n", closed, measured, suggested);
+  ASSERT_GT(measured, 20);
+  EXPECT_EQ(closed, measured);
+  EXPECT_EQ(suggested, 0);
+  // A batch of moves is one transaction with one history entry, undone as one.
+  const ClosureReview& r = before.front();
+  ASSERT_GT(r.index, 0);
+  const Seconds d(0.01);
+  db.moveBoundaries({{r.sentence, r.index - 1, r.labelled.begin - d}, {r.sentence, r.index, r.labelled.end - d}}, "two moves");
+  EXPECT_NEAR(db.segments(r.sentence)[r.index].second.begin.count(), (r.labelled.begin - d).count(), 1e-9);
+  EXPECT_NEAR(db.segments(r.sentence)[r.index].second.end.count(), (r.labelled.end - d).count(), 1e-9);
+  EXPECT_EQ(db.history().back().description, "two moves");
+  db.undo();
+  EXPECT_NEAR(db.segments(r.sentence)[r.index].second.begin.count(), r.labelled.begin.count(), 1e-9);
+  EXPECT_NEAR(db.segments(r.sentence)[r.index].second.end.count(), r.labelled.end.count(), 1e-9);
+  db.redo();
+  EXPECT_NEAR(db.segments(r.sentence)[r.index].second.end.count(), (r.labelled.end - d).count(), 1e-9);
+  // A batch with a move out of range changes nothing.
+  const double end = db.segments(r.sentence)[r.index].second.end.count();
+  EXPECT_THROW(db.moveBoundaries({{r.sentence, r.index, Seconds(end + 0.001)}, {r.sentence, r.index, Seconds(999)}}, "bad"), DataError);
+  EXPECT_NEAR(db.segments(r.sentence)[r.index].second.end.count(), end, 1e-9);
 }

@@ -199,6 +199,18 @@ struct ModelDatabase::Impl {
   /// Applies an operation's parameters (forward).
   EditResult apply(const std::string& op, const nlohmann::json& p, nlohmann::json* undo) {
     EditResult r;
+    if (op == "move-boundaries") {
+      *undo = nlohmann::json::array();
+      for (const auto& m : p.at("moves")) {
+        const std::string sen = m.at("sentence");
+        checkSentence(sen);
+        const double old = setBoundary(sen, m.at("index").get<int>(), m.at("time").get<double>());
+        undo->push_back({{"sentence", sen}, {"index", m.at("index")}, {"time", old}});
+      }
+      r.framesChanged = static_cast<int64_t>(undo->size());
+      r.description = p.value("description", "move " + std::to_string(undo->size()) + " boundaries");
+      return r;
+    }
     const std::string s = p.at("sentence");
     if (op == "discard" || op == "restore") {
       FrameRange fr{p.at("first").get<int64_t>(), p.at("last").get<int64_t>()};
@@ -416,6 +428,21 @@ EditResult ModelDatabase::moveBoundary(const std::string& sentence, int index, S
   return impl_->edit("move-boundary", {{"sentence", sentence}, {"index", index}, {"time", time.count()}});
 }
 
+EditResult ModelDatabase::moveBoundaries(const std::vector<BoundaryMove>& moves, const std::string& description) {
+  if (moves.empty()) throw DataError("no boundaries to move");
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& m : moves) list.push_back({{"sentence", m.sentence}, {"index", m.index}, {"time", m.time.count()}});
+  Impl& m = *impl_;
+  sql::Transaction t(m.db);
+  const nlohmann::json params{{"moves", list}, {"description", description}};
+  nlohmann::json undo;
+  EditResult r = m.apply("move-boundaries", params, &undo);
+  catalog::recomputeDerived(m.db);
+  r.historyId = m.addHistory("move-boundaries", r.description, params, undo);
+  t.commit();
+  return r;
+}
+
 std::optional<EditResult> ModelDatabase::undo() {
   Impl& m = *impl_;
   sql::Transaction t(m.db);
@@ -433,6 +460,9 @@ std::optional<EditResult> ModelDatabase::undo() {
   } else if (op == "move-boundary") {
     m.setBoundary(params.at("sentence"), params.at("index").get<int>(), undo.at("time").get<double>());
     r.framesChanged = 1;
+  } else if (op == "move-boundaries") {
+    for (auto it = undo.rbegin(); it != undo.rend(); ++it) m.setBoundary(it->at("sentence"), it->at("index").get<int>(), it->at("time").get<double>());
+    r.framesChanged = static_cast<int64_t>(undo.size());
   }
   catalog::recomputeDerived(m.db);
   auto u = m.db.prepare("UPDATE history SET undone = 1 WHERE id = ?");

@@ -112,6 +112,13 @@ struct ModelStatistics {
   std::string text() const;
 };
 
+/// One boundary to move: between segments index and index + 1 of a sentence, to a time.
+struct BoundaryMove {
+  std::string sentence;
+  int index = 0;
+  Seconds time{0.0};
+};
+
 /// What an edit did.
 struct EditResult {
   int64_t historyId = 0;
@@ -169,6 +176,9 @@ class ModelDatabase {
   /// Moves the boundary between phoneme segments index and index + 1 of a sentence (closure
   /// correction) to a new time, which must stay inside the two segments.
   EditResult moveBoundary(const std::string& sentence, int index, Seconds time);
+  /// Moves many boundaries in one transaction with one history entry (undone as one): a batch
+  /// of closure corrections. Throws DataError (nothing changed) if any move is out of range.
+  EditResult moveBoundaries(const std::vector<BoundaryMove>& moves, const std::string& description);
   /// Undoes the last edit not undone; nullopt when there is none.
   std::optional<EditResult> undo();
   /// Redoes the last undone edit (if no edit came after it).

@@ -1,0 +1,49 @@
+#pragma once
+// The closure check of thesis §4.1.1-4.2: every bilabial closure (m, b, p) of a model's labels
+// against the visual channel -- does the recorded lip opening close within the labelled
+// segment? -- worst first, with the correction the thesis planned to automate: the segment
+// moved onto the frames where the lips are closed. `thead closures` and the closure corrector
+// app show these; applying corrections goes through ModelDatabase::moveBoundaries (one
+// transaction with its history entry, undoable).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "thead/base/Time.h"
+#include "thead/database/ModelDatabase.h"
+#include "thead/phonetics/Phoneme.h"
+
+namespace thead::core {
+
+struct ClosureReviewOptions {
+  double closedMm = 1.0;        ///< an inner-lip opening at most this is closed lips (the selection's closedMm)
+  double openMm = 4.0;          ///< confidence falls to 0 at this opening
+  double searchSeconds = 0.15;  ///< a suggestion may move a closure's boundaries this far
+  bool isValid(std::string* why = nullptr) const;
+};
+
+struct ClosureReview {
+  std::string sentence;
+  int index = 0;                 ///< the segment's index in its sentence
+  Phoneme phoneme = Phoneme::M;
+  TimeRange labelled;
+  double minOpeningMm = 0;       ///< smallest measured opening of the frames within the segment (NaN: none measured)
+  double confidence = 0;         ///< that the lips are closed within it: 1 at <= closedMm, 0 at >= openMm; NaN: no frame measured
+  bool measured() const { return confidence == confidence; }
+  std::optional<TimeRange> suggested;  ///< the segment moved onto the closed frames nearby
+  double suggestedConfidence = 0;
+  /// A suggestion that makes the closure more certain.
+  bool hasSuggestion() const { return measured() && suggested && suggestedConfidence > confidence; }
+};
+
+/// Every m, b, p segment of the model's kept sentences, the least confident first (those
+/// whose frames the analysis did not measure last, with a NaN confidence). Throws
+/// DataError for invalid options.
+std::vector<ClosureReview> reviewClosures(const ModelDatabase& model, const ClosureReviewOptions& options = {});
+
+/// The boundary moves that apply a review's suggestion (in an order that keeps every move
+/// inside its two segments); empty without a suggestion.
+std::vector<BoundaryMove> correctionMoves(const ModelDatabase& model, const ClosureReview& review);
+
+}  // namespace thead::core
