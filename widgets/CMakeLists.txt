@@ -3,5 +3,5 @@ find_package(Qt6 REQUIRED COMPONENTS Core Gui Widgets)
 set(CMAKE_AUTOMOC ON)
 
 thead_gui_library(widgets
-  SOURCES src/TimelineView.cpp include/thead/widgets/TimelineView.h src/CurvePlotView.cpp include/thead/widgets/CurvePlotView.h
+  SOURCES src/TimelineView.cpp include/thead/widgets/TimelineView.h src/CurvePlotView.cpp include/thead/widgets/CurvePlotView.h src/FrameView.cpp include/thead/widgets/FrameView.h
   PUBLIC_DEPS thead::labels Qt6::Widgets)
