@@ -88,14 +88,17 @@ int runSynth(SynthArgs& a) {
   const double openSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("model %s: %zu frames, %dx%d, opened in %.2f s\n", a.model.c_str(), head.frames().size(), head.camera().width,
               head.camera().height, openSeconds);
+  core::AnimationPlan plan;
+  core::SynthesisReport r;
+  {
+    ConsoleProgress progress;
+    r = core::synthesizeVideo(head, in, a.options, a.out, progress, &plan);
+  }
+  std::printf("%s\n", r.summary().c_str());
   if (!a.script.empty()) {
-    core::AnimationPlan plan = core::planAnimation(head, in, a.options);
-    writeScript(plan, head, a.script);
+    writeScript(plan, head, a.script);  // the plan the video was rendered from
     std::printf("animation script: %s\n", a.script.c_str());
   }
-  ConsoleProgress progress;
-  core::SynthesisReport r = core::synthesizeVideo(head, in, a.options, a.out, progress);
-  std::printf("%s\n", r.summary().c_str());
   int nods = 0;
   for (const auto& e : r.motionEvents)
     if (e.what != "none") ++nods;

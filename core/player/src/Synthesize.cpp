@@ -257,8 +257,7 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
   // Blinks over the model's eye samples.
   if (head.overlay(parts::kEyeLeft) || head.overlay(parts::kEyeRight)) {
     plan.blinks = blinkSequence(n, o.fps, o.seed, o.blinks);
-    EyeSamples eyes(head.frames());
-    const std::vector<int64_t> ids = eyes.choose(plan.blinks, o.fps, o.seed);
+    const std::vector<int64_t> ids = head.eyeSamples().choose(plan.blinks, o.fps, o.seed);
     for (int i = 0; i < n; ++i) plan.frames[i].eyes = ids[i];
   }
   plan.gaze = gazeSequence(n, o.fps, o.seed, o.gaze);
@@ -306,7 +305,7 @@ std::string SynthesisReport::summary() const {
 }
 
 SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& input, const SynthesisOptions& options, const fs::path& out,
-                                ProgressSink& progress) {
+                                ProgressSink& progress, AnimationPlan* planOut) {
   const auto start = Clock::now();
   SynthesisReport rep;
   progress.report(0.0, "planning");
@@ -363,6 +362,7 @@ SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& inpu
     encode += since(t);
     progress.report(1.0, "done");
   }
+  if (planOut) *planOut = std::move(plan);
   rep.renderSeconds = render, rep.encodeSeconds = encode;
   rep.totalSeconds = since(start);
   return rep;

@@ -35,6 +35,8 @@ struct TalkingHead::Impl {
   Pose rest;
   cv::Mat backdrop;
   int64_t textureFrame = -1;
+  std::unique_ptr<EyeSamples> eyes;
+  std::string eyesProblem;
   Impl(ModelDatabase&& d) : db(std::move(d)) {}
 };
 
@@ -89,6 +91,13 @@ TalkingHead TalkingHead::open(const fs::path& dir, HeadModel head) {
     m.overlays[p.name] = std::make_unique<PartOverlay>(n, alpha);
   }
   if (!m.overlays.count(parts::kMouth)) throw DataError("the model has no mouth samples", ErrorContext::inFile(dir));
+  if (m.overlays.count(parts::kEyeLeft) || m.overlays.count(parts::kEyeRight)) {
+    try {
+      m.eyes = std::make_unique<EyeSamples>(m.frames);
+    } catch (const DataError& e) {
+      m.eyesProblem = e.what();
+    }
+  }
   // Rest pose: the median of each angle and coordinate.
   std::vector<double> c[6];
   for (const auto& f : m.frames) {
@@ -151,6 +160,10 @@ bool TalkingHead::hasBaseFace() const { return impl_->baseFace; }
 const Pose& TalkingHead::restPose() const { return impl_->rest; }
 const cv::Mat& TalkingHead::backdrop() const { return impl_->backdrop; }
 int64_t TalkingHead::textureFrame() const { return impl_->textureFrame; }
+const EyeSamples& TalkingHead::eyeSamples() const {
+  if (!impl_->eyes) throw DataError(impl_->eyesProblem.empty() ? "the model has no eye samples" : impl_->eyesProblem);
+  return *impl_->eyes;
+}
 
 namespace {
 

@@ -96,9 +96,9 @@ struct SynthesisReport {
 
 /// Synthesizes and writes the video: out ending in .mp4 = H.264 + AAC; otherwise a folder of
 /// PNG frames (frame00000.png ...) with the sound beside them (speech.wav). Throws DataError /
-/// IoError; cancelling leaves no partial MP4.
+/// IoError; cancelling leaves no partial MP4. planOut, if given, receives the plan rendered.
 SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& input, const SynthesisOptions& options,
-                                const std::filesystem::path& out, ProgressSink& progress);
+                                const std::filesystem::path& out, ProgressSink& progress, AnimationPlan* planOut = nullptr);
 
 /// Pitch accents of a TTS timeline carried over to an aligned recording of the same words:
 /// each accent keeps its word and its place in the word. Empty when the words differ.

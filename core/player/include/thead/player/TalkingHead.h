@@ -32,6 +32,7 @@
 #include "thead/geometry/Camera.h"
 #include "thead/geometry/Pose.h"
 #include "thead/model/HeadModel.h"
+#include "thead/player/EyeMotion.h"
 #include "thead/player/PartOverlay.h"
 #include "thead/render/Renderer.h"
 #include "thead/synthesis/UnitSelection.h"
@@ -83,6 +84,9 @@ class TalkingHead {
   const Pose& restPose() const;
   /// The whole-frame backdrop (the model's backdrop.png, or the crops' border colour).
   const cv::Mat& backdrop() const;
+  /// The model's eye samples by lid opening, sorted once at open. Throws the DataError that
+  /// made them unusable (too few measured lid gaps).
+  const EyeSamples& eyeSamples() const;
   /// The frame whose base crop textures the 3D head: near the rest pose, lids open, lips closed.
   int64_t textureFrame() const;
 
