@@ -23,7 +23,7 @@ endfunction()
 thead_test(base_tests SOURCES base/TextTest.cpp base/ErrorTest.cpp LIBS thead::base)
 thead_test(labels_tests
   SOURCES labels/TextGridTest.cpp labels/ThesisFileTest.cpp labels/LineFormatsTest.cpp
-          labels/RealDataTest.cpp labels/PraatTest.cpp
+          labels/RealDataTest.cpp labels/PraatTest.cpp labels/LabelEditTest.cpp
   LIBS thead::labels)
 thead_test(phonetics_tests
   SOURCES phonetics/PhonemeTest.cpp phonetics/PhoneSetTest.cpp phonetics/VisemeTest.cpp

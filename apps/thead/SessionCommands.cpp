@@ -1,10 +1,12 @@
 // thead session import SRC -o SESSION [--layout grid|plain] | thead session status SESSION
 #include <cstdio>
+#include <algorithm>
 #include <map>
 #include <mutex>
 
 #include "Commands.h"
 #include "ConsoleProgress.h"
+#include "thead/analysis/PlosiveCheck.h"
 #include "thead/base/Error.h"
 #include "thead/session/Import.h"
 
@@ -66,6 +68,50 @@ int runStatus(const std::string& dir) {
   return 0;
 }
 
+struct PlosiveArgs {
+  std::string session, set;
+  std::vector<std::string> only;
+};
+
+int runPlosives(const PlosiveArgs& a) {
+  if (!a.set.empty() && a.set != "sentence" && a.set != "session")
+    throw core::DataError("--set takes \"sentence\" or \"session\", not \"" + a.set + "\"");
+  core::Session s = core::Session::open(a.session);
+  std::vector<double> all;
+  size_t plosives = 0;
+  std::printf("%-12s %8s %8s %12s\n", "sentence", "plosives", "measured", "offset_ms");
+  int failed = 0;
+  for (const auto& st : s.sentences()) {
+    if (!a.only.empty() && std::find(a.only.begin(), a.only.end(), st.id) == a.only.end()) continue;
+    try {
+      const core::PlosiveCheck c = core::checkSentencePlosives(s, st);
+      plosives += c.plosives.size();
+      for (const auto& p : c.plosives)
+        if (auto o = p.offset()) all.push_back(o->count());
+      if (c.medianOffset) std::printf("%-12s %8zu %8d %12.1f\n", st.id.c_str(), c.plosives.size(), c.measured, 1000 * c.medianOffset->count());
+      else std::printf("%-12s %8zu %8d %12s\n", st.id.c_str(), c.plosives.size(), c.measured, "-");
+      if (a.set == "sentence" && c.medianOffset) s.find(st.id)->avOffset = c.medianOffset;
+    } catch (const core::Error& e) {
+      std::fprintf(stderr, "%s: %s\n", st.id.c_str(), e.what());
+      ++failed;
+    }
+  }
+  if (all.empty()) {
+    std::printf("no plosive measured\n");
+    return failed ? 1 : 0;
+  }
+  std::sort(all.begin(), all.end());
+  auto q = [&](double f) { return all[std::min(all.size() - 1, static_cast<size_t>(f * all.size()))]; };
+  std::printf("all: %zu of %zu plosives measured; offset (video late, ms) median %.1f, quartiles %.1f .. %.1f\n", all.size(), plosives,
+              1000 * q(0.5), 1000 * q(0.25), 1000 * q(0.75));
+  if (a.set == "session") s.setAvOffset(core::Seconds(q(0.5)));
+  if (!a.set.empty()) {
+    s.save();
+    std::printf("set the %s offset%s in %s\n", a.set.c_str(), a.set == "session" ? "" : "s", s.manifestPath().c_str());
+  }
+  return failed ? 1 : 0;
+}
+
 }  // namespace
 
 void addSessionCommands(CLI::App& app, CommandRun& run) {
@@ -87,6 +133,13 @@ void addSessionCommands(CLI::App& app, CommandRun& run) {
   CLI::App* st = session->add_subcommand("status", "Counts per processing step and the failures with reasons");
   st->add_option("SESSION", *dir, "session folder")->required();
   st->callback([dir, &run] { run = [dir] { return runStatus(*dir); }; });
+
+  auto pa = std::make_shared<PlosiveArgs>();
+  CLI::App* pl = session->add_subcommand("plosives", "Audio/video offset from the plosives b, p: lips parting against the burst (thesis 2.5)");
+  pl->add_option("SESSION", pa->session, "session folder (labelled and analysed)")->required();
+  pl->add_option("--only", pa->only, "sentence ids (default: all)");
+  pl->add_option("--set", pa->set, "save the measured offset: sentence (each its own median) or session (the median of all)");
+  pl->callback([pa, &run] { run = [pa] { return runPlosives(*pa); }; });
 
   addLabelSessionCommand(*session, run);
 }

@@ -38,6 +38,25 @@ TEST(Session, CreateSaveOpenRoundTrip) {
   EXPECT_THROW(Session::create(dir / "s", "again"), DataError);
 }
 
+TEST(Session, AudioVideoOffsetsAreSavedPerSentenceAndForTheSession) {
+  TempDir dir;
+  Session s = Session::create(dir / "s", "talent");
+  for (const char* id : {"a", "b"}) {
+    Sentence x;
+    x.id = id;
+    s.add(x);
+  }
+  EXPECT_EQ(s.avOffsetOf(*s.find("a")).count(), 0.0);
+  s.setAvOffset(Seconds(0.02));
+  s.find("b")->avOffset = Seconds(-0.04);
+  s.save();
+  Session t = Session::open(dir / "s");
+  EXPECT_DOUBLE_EQ(t.avOffset().count(), 0.02);
+  EXPECT_DOUBLE_EQ(t.avOffsetOf(*t.find("a")).count(), 0.02);
+  EXPECT_DOUBLE_EQ(t.avOffsetOf(*t.find("b")).count(), -0.04);
+  EXPECT_FALSE(t.find("a")->avOffset.has_value());
+}
+
 TEST(Session, PathsCannotLeaveTheSession) {
   EXPECT_TRUE(Session::isInside("video/a.mpg"));
   EXPECT_TRUE(Session::isInside("video/../audio/a.wav"));

@@ -1,5 +1,6 @@
 // Image analysis measured on the virtual talent, whose truth is known: the face found in every
 // frame, feature points, mouth width and height, and pose against the truth.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -9,6 +10,10 @@
 #include "GridSession.h"
 #include "TestSupport.h"
 #include "thead/analysis/FaceAnalysis.h"
+#include "thead/analysis/PlosiveCheck.h"
+#include "thead/base/Error.h"
+#include "thead/labels/LabelFormat.h"
+#include "thead/media/Audio.h"
 #include "thead/media/VideoReader.h"
 #include "thead/model/GenericHead.h"
 #include "thead/session/Session.h"
@@ -105,6 +110,67 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
 
 namespace thead::core {
 namespace {
+
+// The A/V check of §2.5 on the talent, whose video and audio are in step: its lips part at the
+// end of the labelled b or p (it follows the labels), the TTS's burst comes before that
+// (voiceless p: the aspiration is in the segment). Delay the audio and its labels and the check
+// reads the delay.
+constexpr double kLipsAtLabelS = 0.020;     // median |lips parting - labelled end|
+constexpr double kBurstInSegmentS = 0.080;  // the burst within the segment's last 80 ms (or just after)
+constexpr double kDelayReadS = 0.010;       // the delay read back
+constexpr double kPlosivesMeasured = 0.8;   // share of b, p measured
+
+TEST(PlosiveCheck, FindsTheTalentInStepAndReadsADelay) {
+  test::TempDir dir;
+  TalentRecordOptions o;
+  o.width = 320, o.height = 240, o.seed = 4;
+  NullProgress np;
+  HeadModel head = buildGenericHead();
+  auto rec = recordTalentSession(dir / "s", {"Peter picked a peck of pickled peppers.", "Bob bought a big blue bag."}, head, o, np);
+  ASSERT_EQ(rec.batch.done, 2);
+  Session s = Session::open(dir / "s");
+  ASSERT_EQ(truthAsAnalysis(s), 2);
+  size_t plosives = 0;
+  int measured = 0;
+  for (const auto& sen : s.sentences()) {
+    const PlosiveCheck c = checkSentencePlosives(s, sen);
+    plosives += c.plosives.size();
+    measured += c.measured;
+    ASSERT_TRUE(c.medianOffset.has_value()) << sen.id;
+    std::printf("%s: %zu plosives, %d measured, median offset %.1f ms\n", sen.id.c_str(), c.plosives.size(), c.measured,
+                1000 * c.medianOffset->count());
+    std::vector<double> lipsFromLabel;
+    for (const auto& p : c.plosives) {
+      if (!p.offset()) continue;
+      lipsFromLabel.push_back(std::abs((*p.lipsPart - p.labelled.end).count()));
+      EXPECT_GT(p.burst->count(), p.labelled.end.count() - kBurstInSegmentS) << sen.id << " plosive " << p.index;
+      EXPECT_LT(p.burst->count(), p.labelled.end.count() + 0.02) << sen.id << " plosive " << p.index;
+    }
+    ASSERT_FALSE(lipsFromLabel.empty());
+    std::nth_element(lipsFromLabel.begin(), lipsFromLabel.begin() + lipsFromLabel.size() / 2, lipsFromLabel.end());
+    EXPECT_LE(lipsFromLabel[lipsFromLabel.size() / 2], kLipsAtLabelS) << sen.id;
+
+    AudioBuffer audio = decodeAudio(s.resolve(sen.audio.empty() ? sen.video : sen.audio));
+    LabelTimeline labels = readLabels(s.resolve(sen.labels));
+    const double delay = 0.1;
+    audio.samples.insert(audio.samples.begin(), static_cast<size_t>(delay * audio.sampleRate) * audio.channels, 0.0f);
+    for (auto& t : labels.tiers)
+      for (auto& iv : t.intervals) iv.range = {iv.range.begin + Seconds(delay), iv.range.end + Seconds(delay)};
+    labels.extent.end += Seconds(delay);
+    const PlosiveCheck late = checkPlosives(audio, labels, readFaceTrackCsv(s.root() / "analysis" / (sen.id + ".csv")));
+    ASSERT_TRUE(late.medianOffset.has_value());
+    EXPECT_NEAR(late.medianOffset->count(), c.medianOffset->count() - delay, kDelayReadS);
+  }
+  EXPECT_GE(measured, kPlosivesMeasured * plosives);
+  // Without analysis the sentence says what to do first.
+  std::filesystem::remove(s.root() / "analysis" / (s.sentences()[0].id + ".csv"));
+  try {
+    checkSentencePlosives(s, s.sentences()[0]);
+    ADD_FAILURE() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("thead analyze"), std::string::npos) << e.what();
+  }
+}
 
 TEST(ColourClass, MaskAgreesWithThePixelTest) {
   std::vector<cv::Vec3b> samples;

@@ -192,7 +192,8 @@ Extracted loadExtracted(const fs::path& path) {
   return e;
 }
 
-std::vector<catalog::Segment> readSegments(const fs::path& path) {
+/// The phone segments of a label file in video time: moved by the sentence's A/V offset.
+std::vector<catalog::Segment> readSegments(const fs::path& path, Seconds avOffset) {
   LabelTimeline tl = readLabels(path);
   const Tier* phones = tl.phones();
   if (!phones || phones->intervals.empty())
@@ -214,6 +215,8 @@ std::vector<catalog::Segment> readSegments(const fs::path& path) {
       throw DataError("\"" + iv.text + "\" is not a phoneme of the thesis alphabet", ErrorContext::inFile(path));
     }
   }
+  if (avOffset.count() != 0)
+    for (auto& seg : out) seg.range = {seg.range.begin + avOffset, seg.range.end + avOffset};
   return out;
 }
 
@@ -363,7 +366,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
       fs::path csv = session.root() / "analysis" / (s.id + ".csv");
       if (!fs::exists(csv)) throw IoError("not analysed (run thead analyze first)", ErrorContext::inFile(csv));
       if (s.labels.empty()) throw DataError("no labels (run thead session label first)");
-      Item it{&s, readFaceTrackCsv(csv), readSegments(session.resolve(s.labels))};
+      Item it{&s, readFaceTrackCsv(csv), readSegments(session.resolve(s.labels), session.avOffsetOf(s))};
       items.push_back(std::move(it));
     } catch (const Error& e) {
       fail(s.id, e.what());

@@ -106,6 +106,7 @@ Session Session::open(const std::filesystem::path& dir) {
     s.created_ = j.value("created", "");
     s.calibration_ = j.value("calibration", "");
     if (!isInside(s.calibration_)) fail("calibration path leaves the session");
+    s.avOffset_ = Seconds(j.value("av_offset_s", 0.0));
     for (const auto& js : j.value("sentences", json::array())) {
       Sentence st;
       st.id = js.at("id").get<std::string>();
@@ -117,6 +118,7 @@ Session Session::open(const std::filesystem::path& dir) {
       st.frames = js.value("frames", int64_t{0});
       st.frameRate = js.value("frameRate", "");
       st.duration = js.value("duration", 0.0);
+      if (js.contains("av_offset_s")) st.avOffset = Seconds(js.at("av_offset_s").get<double>());
       const json steps = js.value("steps", json::object());  // kept alive: items() refers to it
       for (const auto& [step, state] : steps.items()) {
         StepState ss;
@@ -177,6 +179,7 @@ void Session::save() const {
   j["name"] = name_;
   j["created"] = created_;
   j["calibration"] = calibration_.generic_string();
+  if (avOffset_.count() != 0) j["av_offset_s"] = avOffset_.count();
   json list = json::array();
   for (const auto& s : sentences_) {
     json js;
@@ -189,6 +192,7 @@ void Session::save() const {
     js["frames"] = s.frames;
     js["frameRate"] = s.frameRate;
     js["duration"] = s.duration;
+    if (s.avOffset) js["av_offset_s"] = s.avOffset->count();
     json steps = json::object();
     for (const auto& [name, st] : s.steps)
       steps[name] = {{"status", std::string(stepStatusName(st.status))}, {"message", st.message}, {"time", st.time}};

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "thead/base/Time.h"
+
 namespace thead::core {
 
 enum class StepStatus { Pending, Done, Failed };
@@ -36,6 +38,10 @@ struct Sentence {
   std::string frameRate;                 ///< "25" or "30000/1001"
   double duration = 0;                   ///< seconds
   std::map<std::string, StepState> steps;  ///< by step name ("import", "label", "analyze", ...)
+  /// How late the video is against the audio (thesis §2.5: the first frame of parting lips
+  /// against the burst of b/p), set in the examiner; nullopt: the session's. A label at audio
+  /// time t shows in the video at t + offset.
+  std::optional<Seconds> avOffset;
 
   const StepState* step(const std::string& name) const;
 };
@@ -58,6 +64,11 @@ class Session {
   std::filesystem::path manifestPath() const { return root_ / kManifestName; }
   const std::string& name() const { return name_; }
   std::filesystem::path& calibration() { return calibration_; }
+  /// The A/V offset of sentences without their own (see Sentence::avOffset); 0 by default.
+  Seconds avOffset() const { return avOffset_; }
+  void setAvOffset(Seconds offset) { avOffset_ = offset; }
+  /// A sentence's offset: its own, else the session's.
+  Seconds avOffsetOf(const Sentence& sentence) const { return sentence.avOffset.value_or(avOffset_); }
 
   const std::vector<Sentence>& sentences() const { return sentences_; }
   const Sentence* find(const std::string& id) const;
@@ -83,6 +94,7 @@ class Session {
   std::string name_;
   std::string created_;
   std::filesystem::path calibration_;
+  Seconds avOffset_{0.0};
   std::vector<Sentence> sentences_;
 };
 
