@@ -54,6 +54,6 @@ target_compile_definitions(cli_tests PRIVATE THEAD_CLI="$<TARGET_FILE:thead>")
 
 if(THEAD_BUILD_GUI)
   find_package(Qt6 REQUIRED COMPONENTS Test)
-  thead_test(widgets_tests OWN_MAIN SOURCES widgets/main.cpp widgets/TimelineViewTest.cpp widgets/CurvePlotViewTest.cpp widgets/FrameViewTest.cpp LIBS thead::widgets Qt6::Test
+  thead_test(widgets_tests OWN_MAIN SOURCES widgets/main.cpp widgets/TimelineViewTest.cpp widgets/CurvePlotViewTest.cpp widgets/FrameViewTest.cpp widgets/EditingWidgetsTest.cpp LIBS thead::widgets Qt6::Test
              ENV "QT_QPA_PLATFORM=offscreen")
 endif()

@@ -42,6 +42,16 @@ void CurvePlotView::setCursor(core::Seconds t) {
   update();
 }
 
+void CurvePlotView::setHighlights(std::vector<std::pair<core::TimeRange, QColor>> highlights) {
+  highlights_ = std::move(highlights);
+  update();
+}
+
+void CurvePlotView::setReferenceLine(double value) {
+  reference_ = value;
+  update();
+}
+
 void CurvePlotView::fitRange() {
   if (fixedRange_) return;
   double lo = 1e300, hi = -1e300;
@@ -66,6 +76,14 @@ void CurvePlotView::paintEvent(QPaintEvent*) {
   QPainter p(this);
   p.setRenderHint(QPainter::Antialiasing);
   p.fillRect(rect(), palette().base());
+  for (const auto& [range, colour] : highlights_) {
+    const double x0 = xOf(range.begin.count()), x1 = xOf(range.end.count());
+    p.fillRect(QRectF(x0, kLabelBand, x1 - x0, height() - kLabelBand), colour);
+  }
+  if (std::isfinite(reference_)) {
+    p.setPen(QPen(QColor(120, 120, 120), 1, Qt::DotLine));
+    p.drawLine(QPointF(kMargin, yOf(reference_)), QPointF(width() - kMargin, yOf(reference_)));
+  }
   // Phone boundaries and labels behind the curves.
   p.setPen(QPen(QColor(190, 190, 190), 1, Qt::DashLine));
   for (const auto& iv : phones_.intervals) {

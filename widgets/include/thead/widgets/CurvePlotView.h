@@ -7,6 +7,8 @@
 #include <QColor>
 #include <QString>
 #include <QWidget>
+#include <limits>
+#include <utility>
 #include <vector>
 
 #include "thead/labels/LabelTimeline.h"
@@ -35,6 +37,10 @@ class CurvePlotView : public QWidget {
   void setValueRange(double lo, double hi);
   void setCursor(core::Seconds t);
   core::Seconds cursor() const { return cursor_; }
+  /// Stretches shaded behind the curves (e.g. a suggested correction), with a colour.
+  void setHighlights(std::vector<std::pair<core::TimeRange, QColor>> highlights);
+  /// A horizontal reference line at a value (e.g. the closed-lips threshold); NaN: none.
+  void setReferenceLine(double value);
 
   /// Pixel position of a time and of a value in the plot area.
   double xOf(double seconds) const;
@@ -58,6 +64,8 @@ class CurvePlotView : public QWidget {
   double lo_ = 0, hi_ = 1;
   bool fixedRange_ = false;
   core::Seconds cursor_{0.0};
+  std::vector<std::pair<core::TimeRange, QColor>> highlights_;
+  double reference_ = std::numeric_limits<double>::quiet_NaN();
   void fitRange();
 };
 

@@ -1,0 +1,28 @@
+#pragma once
+// Long core work behind a progress dialog with Cancel: runWithProgress() runs a workflow on a
+// worker thread, giving it a core::ProgressSink whose reports move the dialog's bar and whose
+// cancelRequested() turns true when the user presses Cancel. The GUI stays live meanwhile; an
+// exception thrown by the work is rethrown in the caller's thread.
+
+#include <QString>
+#include <functional>
+
+#include "thead/base/Progress.h"
+
+class QWidget;
+class QProgressDialog;
+
+namespace thead::widgets {
+
+struct ProgressOutcome {
+  bool cancelled = false;  ///< the user pressed Cancel (the work saw it and returned)
+  int reports = 0;         ///< progress reports received
+};
+
+/// Runs work(sink) on a worker thread behind a modal progress dialog titled `title` and
+/// returns when it has finished. If `dialogOut` is given, it points at the dialog while it is
+/// shown (tests press Cancel through it).
+ProgressOutcome runWithProgress(QWidget* parent, const QString& title, const std::function<void(core::ProgressSink&)>& work,
+                                QProgressDialog** dialogOut = nullptr);
+
+}  // namespace thead::widgets
