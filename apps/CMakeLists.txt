@@ -1,1 +1,5 @@
 add_subdirectory(thead)
+if(THEAD_BUILD_GUI)
+  add_subdirectory(examiner)
+  add_subdirectory(closures)
+endif()

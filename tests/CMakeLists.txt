@@ -57,3 +57,16 @@ if(THEAD_BUILD_GUI)
   thead_test(widgets_tests OWN_MAIN SOURCES widgets/main.cpp widgets/TimelineViewTest.cpp widgets/CurvePlotViewTest.cpp widgets/FrameViewTest.cpp widgets/EditingWidgetsTest.cpp LIBS thead::widgets Qt6::Test
              ENV "QT_QPA_PLATFORM=offscreen")
 endif()
+
+# The apps, driven through QtTest under the virtual X server (CTest names examiner_*, closures_*).
+if(THEAD_BUILD_GUI)
+  set(CMAKE_AUTOMOC ON)
+  set(THEAD_APP_FIXTURE_LIBS thead::talent thead::session thead::speech thead::analysis thead::database thead::model thead::labels)
+  add_executable(examiner_tests apps/ExaminerTest.cpp)
+  target_include_directories(examiner_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
+  target_link_libraries(examiner_tests PRIVATE thead_testsupport thead_examiner_window ${THEAD_APP_FIXTURE_LIBS} Qt6::Test)
+  foreach(which talent grid)
+    add_test(NAME examiner_${which} COMMAND examiner_tests ${which})
+    set_tests_properties(examiner_${which} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP   :" TIMEOUT 900)
+  endforeach()
+endif()

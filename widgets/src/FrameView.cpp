@@ -37,11 +37,13 @@ void FrameView::fit() {
   zoom_ = std::min(static_cast<double>(width()) / image_.width(), static_cast<double>(height()) / image_.height());
   offset_ = QPointF((width() - zoom_ * image_.width()) / 2, (height() - zoom_ * image_.height()) / 2);
   fitted_ = true;
+  autoFit_ = true;
   update();
 }
 
 void FrameView::setZoom(double zoom, QPointF about) {
   zoom = std::clamp(zoom, 0.05, 64.0);
+  autoFit_ = false;
   const QPointF img = widgetToImage(about);
   zoom_ = zoom;
   // Keep the image point under `about` where it was.
@@ -94,6 +96,7 @@ void FrameView::mouseMoveEvent(QMouseEvent* e) {
   const QPointF d = e->position() - dragFrom_;
   if (std::abs(d.x()) + std::abs(d.y()) > 2) moved_ = true;
   if (moved_) {
+    autoFit_ = false;
     offset_ += d;
     dragFrom_ = e->position();
     update();
@@ -106,7 +109,8 @@ void FrameView::mouseReleaseEvent(QMouseEvent* e) {
 }
 
 void FrameView::resizeEvent(QResizeEvent*) {
-  if (!image_.isNull() && !fitted_) fit();
+  // Until the user zooms or pans, the image stays fitted to the widget.
+  if (!image_.isNull() && (!fitted_ || autoFit_)) fit();
 }
 
 }  // namespace thead::widgets

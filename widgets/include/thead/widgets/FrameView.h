@@ -38,7 +38,8 @@ class FrameView : public QWidget {
   /// Zoom (widget pixels per image pixel) about a widget position.
   void setZoom(double zoom, QPointF about);
   double zoom() const { return zoom_; }
-  /// Fits the whole image into the widget.
+  /// Fits the whole image into the widget (and keeps it fitted as the widget resizes, until
+  /// the user zooms or pans).
   void fit();
 
   QPointF imageToWidget(QPointF image) const;
@@ -66,6 +67,7 @@ class FrameView : public QWidget {
   QPointF offset_{0, 0};  // widget position of the image's top-left corner (pixel 0's outer edge)
   QPointF dragFrom_;
   bool dragging_ = false, moved_ = false, fitted_ = false;
+  bool autoFit_ = true;  // fitted, and refitted on resize, until the user zooms or pans
 };
 
 }  // namespace thead::widgets

@@ -20,7 +20,7 @@ namespace thead::core {
 struct PlosiveCheckOptions {
   Seconds burstSearch{0.06};     ///< the burst is looked for this far either side of the labelled end of b/p
   double minBurstDb = 9;         ///< a burst raises the high-band energy by at least this within 5 ms
-  Seconds lipSearch{0.25};       ///< the parting lips are looked for this far either side of the burst
+  Seconds lipSearch{0.12};       ///< the parting lips are looked for this far either side of the burst
   double partingMm = 1.0;        ///< lips part when the inner opening rises this far above its closed minimum
   double closedMm = 2.5;         ///< ... which must be at most this (else the lips never closed)
   bool isValid(std::string* why = nullptr) const;

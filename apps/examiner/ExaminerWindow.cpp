@@ -1,0 +1,836 @@
+#include "ExaminerWindow.h"
+
+#include <QAction>
+#include <QAudioFormat>
+#include <QAudioSink>
+#include <QBuffer>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QListWidget>
+#include <QMediaDevices>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QStatusBar>
+#include <QTableWidget>
+#include <QToolBar>
+#include <QVBoxLayout>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "thead/base/Error.h"
+#include "thead/labels/LabelEdit.h"
+#include "thead/labels/LabelFormat.h"
+#include "thead/widgets/CurvePlotView.h"
+#include "thead/widgets/FrameView.h"
+#include "thead/widgets/ProgressDialog.h"
+#include "thead/widgets/TimeCursor.h"
+#include "thead/widgets/TimelineView.h"
+#include "thead/widgets/WaveformView.h"
+
+namespace thead::apps {
+
+namespace fs = std::filesystem;
+using core::Seconds;
+using core::TimeRange;
+
+namespace {
+
+/// An undoable edit as two closures.
+class FnCommand : public QUndoCommand {
+ public:
+  FnCommand(const QString& text, std::function<void()> redo, std::function<void()> undo)
+      : QUndoCommand(text), redo_(std::move(redo)), undo_(std::move(undo)) {}
+  void redo() override { redo_(); }
+  void undo() override { undo_(); }
+
+ private:
+  std::function<void()> redo_, undo_;
+};
+
+QImage toQImage(const cv::Mat& bgr) {
+  if (bgr.empty()) return {};
+  QImage img(bgr.data, bgr.cols, bgr.rows, static_cast<int>(bgr.step), QImage::Format_BGR888);
+  return img.copy();
+}
+
+QString ms(Seconds s) { return QString::number(1000 * s.count(), 'f', 1); }
+
+const char* clickName(TrainingClick c) {
+  switch (c) {
+    case TrainingClick::SetPoint: return "set the selected point";
+    case TrainingClick::SampleSkin: return "sample skin";
+    case TrainingClick::SampleLips: return "sample lips";
+    case TrainingClick::SampleHair: return "sample hair";
+    default: return "move the cursor only";
+  }
+}
+
+}  // namespace
+
+template <class F>
+bool ExaminerWindow::guard(F&& f) {
+  try {
+    f();
+    return true;
+  } catch (const std::exception& e) {
+    message(QString::fromUtf8(e.what()), true);
+    return false;
+  }
+}
+
+ExaminerWindow::ExaminerWindow(QWidget* parent) : QMainWindow(parent) {
+  setWindowTitle("thead examiner");
+  buildUi();
+  buildActions();
+  resize(1280, 900);
+}
+
+ExaminerWindow::~ExaminerWindow() {
+  if (sink_) sink_->stop();
+}
+
+void ExaminerWindow::buildUi() {
+  cursor_ = new widgets::TimeCursor(this);
+  auto* centre = new QWidget(this);
+  auto* v = new QVBoxLayout(centre);
+  frameView_ = new widgets::FrameView(centre);
+  frameView_->setShowNames(false);
+  wave_ = new widgets::WaveformView(centre);
+  timeline_ = new widgets::TimelineView(centre);
+  timeline_->setEditable(true);
+  curves_ = new widgets::CurvePlotView(centre);
+  curves_->setMinimumHeight(150);
+  position_ = new QLabel(centre);
+  position_->setObjectName("position");
+  v->addWidget(frameView_, 5);
+  v->addWidget(position_);
+  v->addWidget(wave_, 2);
+  v->addWidget(timeline_);
+  v->addWidget(curves_, 2);
+  setCentralWidget(centre);
+  cursor_->bind(wave_);
+  cursor_->bind(timeline_);
+  cursor_->bind(curves_);
+  connect(cursor_, &widgets::TimeCursor::moved, this, [this](double) { showFrame(); });
+  // The waveform's context sets the range of the timeline and the curves.
+  connect(wave_, &widgets::WaveformView::visibleRangeChanged, this, [this](double a, double b) {
+    timeline_->setVisibleRange({Seconds(a), Seconds(b)});
+    curves_->setVisibleRange({Seconds(a), Seconds(b)});
+  });
+  connect(wave_, &widgets::WaveformView::selectionChanged, this, [this](double a, double b) { play({Seconds(a), Seconds(b)}); });
+  connect(timeline_, &widgets::TimelineView::boundaryDragged, this, [this](const QString& tier, double from, double to) {
+    moveBoundary(tier.toStdString(), Seconds(from), Seconds(to));
+  });
+  connect(timeline_, &widgets::TimelineView::labelEdited, this, [this](const QString& tier, int index, const QString& text) {
+    relabel(tier.toStdString(), index, text.toStdString());
+  });
+  connect(frameView_, &widgets::FrameView::imageClicked, this, [this](QPointF p) { trainingClickAt(p); });
+
+  // Sentences.
+  auto* sentences = new QDockWidget("Sentences", this);
+  sentences->setObjectName("sentencesDock");
+  sentenceList_ = new QListWidget(sentences);
+  sentences->setWidget(sentenceList_);
+  addDockWidget(Qt::LeftDockWidgetArea, sentences);
+  connect(sentenceList_, &QListWidget::currentRowChanged, this, [this](int row) {
+    if (row >= 0 && row != current_) selectSentence(row);
+  });
+
+  // Plosives and the A/V offset.
+  auto* pd = new QDockWidget("A/V offset (plosives)", this);
+  pd->setObjectName("plosivesDock");
+  auto* pw = new QWidget(pd);
+  auto* pv = new QVBoxLayout(pw);
+  plosiveTable_ = new QTableWidget(0, 6, pw);
+  plosiveTable_->setHorizontalHeaderLabels({"phone", "labelled end (s)", "burst (s)", "lips part (s)", "offset (ms)", "residual (ms)"});
+  plosiveTable_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+  plosiveTable_->setSelectionBehavior(QAbstractItemView::SelectRows);
+  plosiveTable_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  connect(plosiveTable_, &QTableWidget::cellClicked, this, [this](int row, int) {
+    if (row < 0 || row >= static_cast<int>(plosives_.plosives.size())) return;
+    const auto& p = plosives_.plosives[row];
+    setTime(p.burst ? *p.burst : p.labelled.end);
+  });
+  plosiveSummary_ = new QLabel(pw);
+  plosiveSummary_->setObjectName("plosiveSummary");
+  plosiveSummary_->setWordWrap(true);
+  offsetMs_ = new QDoubleSpinBox(pw);
+  offsetMs_->setRange(-1000, 1000);
+  offsetMs_->setDecimals(1);
+  offsetMs_->setSuffix(" ms");
+  auto* setOwn = new QPushButton("Set for this sentence", pw);
+  auto* useMedian = new QPushButton("Use its median", pw);
+  auto* clearOwn = new QPushButton("Use the session's", pw);
+  auto* fromAll = new QPushButton("Session offset from all sentences...", pw);
+  connect(setOwn, &QPushButton::clicked, this, [this] { setSentenceOffset(Seconds(offsetMs_->value() / 1000)); });
+  connect(useMedian, &QPushButton::clicked, this, [this] {
+    if (plosives_.medianOffset) setSentenceOffset(plosives_.medianOffset);
+    else message("no plosive measured in this sentence", true);
+  });
+  connect(clearOwn, &QPushButton::clicked, this, [this] { setSentenceOffset(std::nullopt); });
+  connect(fromAll, &QPushButton::clicked, this, [this] { setSessionOffsetFromAll(); });
+  auto* row1 = new QHBoxLayout;
+  row1->addWidget(new QLabel("offset (video late):", pw));
+  row1->addWidget(offsetMs_);
+  row1->addWidget(setOwn);
+  auto* row2 = new QHBoxLayout;
+  row2->addWidget(useMedian);
+  row2->addWidget(clearOwn);
+  row2->addWidget(fromAll);
+  pv->addWidget(plosiveTable_);
+  pv->addWidget(plosiveSummary_);
+  pv->addLayout(row1);
+  pv->addLayout(row2);
+  pd->setWidget(pw);
+  addDockWidget(Qt::RightDockWidgetArea, pd);
+
+  // Training file.
+  auto* td = new QDockWidget("Analysis training", this);
+  td->setObjectName("trainingDock");
+  auto* tw = new QWidget(td);
+  auto* tv = new QVBoxLayout(tw);
+  trainingInfo_ = new QLabel(tw);
+  trainingInfo_->setWordWrap(true);
+  trainingPoints_ = new QListWidget(tw);
+  clickCombo_ = new QComboBox(tw);
+  for (auto c : {TrainingClick::None, TrainingClick::SetPoint, TrainingClick::SampleSkin, TrainingClick::SampleLips, TrainingClick::SampleHair})
+    clickCombo_->addItem(QString("Click on the frame: ") + clickName(c), static_cast<int>(c));
+  auto* mark = new QPushButton("Mark this frame", tw);
+  connect(mark, &QPushButton::clicked, this, [this] { markFrame(); });
+  connect(clickCombo_, &QComboBox::currentIndexChanged, this,
+          [this](int i) { clickMode_ = static_cast<TrainingClick>(clickCombo_->itemData(i).toInt()); });
+  connect(trainingPoints_, &QListWidget::currentTextChanged, this, [this](const QString& t) {
+    trainingPoint_ = t.section(' ', 0, 0).toStdString();
+  });
+  tv->addWidget(trainingInfo_);
+  tv->addWidget(mark);
+  tv->addWidget(clickCombo_);
+  tv->addWidget(trainingPoints_);
+  td->setWidget(tw);
+  addDockWidget(Qt::RightDockWidgetArea, td);
+  statusBar();
+}
+
+void ExaminerWindow::buildActions() {
+  QMenu* file = menuBar()->addMenu("&File");
+  file->addAction("&Open session...", QKeySequence::Open, this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, "Open a session folder");
+    if (!dir.isEmpty()) guard([&] { openSession(dir.toStdString()); });
+  });
+  file->addAction("Open &files (video, audio, labels)...", this, [this] {
+    const QString v = QFileDialog::getOpenFileName(this, "Video");
+    if (v.isEmpty()) return;
+    const QString a = QFileDialog::getOpenFileName(this, "Audio (cancel: the video's sound)");
+    const QString l = QFileDialog::getOpenFileName(this, "Labels (.phn, .TextGrid, ...)");
+    if (!l.isEmpty()) guard([&] { openFiles(v.toStdString(), a.toStdString(), l.toStdString()); });
+  });
+  file->addAction("&Save", QKeySequence::Save, this, [this] { save(); });
+  file->addAction("&Export TextGrid...", QKeySequence(Qt::CTRL | Qt::Key_E), this, [this] {
+    if (current_ < 0) return;
+    const QString p = QFileDialog::getSaveFileName(this, "Export TextGrid", QString::fromStdString(item().id + ".TextGrid"),
+                                                   "Praat TextGrid (*.TextGrid)");
+    if (!p.isEmpty()) guard([&] { exportTextGrid(p.toStdString()); });
+  });
+  file->addSeparator();
+  file->addAction("&Quit", QKeySequence::Quit, this, &QWidget::close);
+
+  QMenu* edit = menuBar()->addMenu("&Edit");
+  QAction* u = undo_.createUndoAction(this, "&Undo");
+  u->setShortcut(QKeySequence::Undo);
+  QAction* r = undo_.createRedoAction(this, "&Redo");
+  r->setShortcut(QKeySequence::Redo);
+  edit->addAction(u);
+  edit->addAction(r);
+  connect(&undo_, &QUndoStack::cleanChanged, this, [this](bool) { setWindowModified(modified()); });
+
+  QMenu* go = menuBar()->addMenu("&Go");
+  auto add = [&](const QString& name, QKeySequence key, auto fn) {
+    QAction* a = go->addAction(name, key, this, fn);
+    a->setShortcutContext(Qt::WindowShortcut);
+  };
+  add("Next frame", QKeySequence(Qt::Key_Right), [this] { stepFrame(1); });
+  add("Previous frame", QKeySequence(Qt::Key_Left), [this] { stepFrame(-1); });
+  add("Next phoneme", QKeySequence(Qt::CTRL | Qt::Key_Right), [this] { stepPhone(1); });
+  add("Previous phoneme", QKeySequence(Qt::CTRL | Qt::Key_Left), [this] { stepPhone(-1); });
+  add("Next word", QKeySequence(Qt::ALT | Qt::Key_Right), [this] { stepWord(1); });
+  add("Previous word", QKeySequence(Qt::ALT | Qt::Key_Left), [this] { stepWord(-1); });
+  add("Next sentence", QKeySequence(Qt::Key_PageDown), [this] { selectSentence(current_ + 1); });
+  add("Previous sentence", QKeySequence(Qt::Key_PageUp), [this] { selectSentence(current_ - 1); });
+  add("Wider audio context", QKeySequence(Qt::Key_Minus), [this] { wave_->setContext(wave_->context() * 1.25); });
+  add("Narrower audio context", QKeySequence(Qt::Key_Plus), [this] { wave_->setContext(wave_->context() / 1.25); });
+  QAction* names = go->addAction("Show point names", QKeySequence(Qt::Key_N));
+  names->setCheckable(true);
+  connect(names, &QAction::toggled, this, [this](bool on) { frameView_->setShowNames(on); });
+  add("Play around the cursor", QKeySequence(Qt::Key_Space), [this] {
+    if (wave_->selection()) play(*wave_->selection());
+    else play(wave_->visibleRange());
+  });
+  add("Play the word", QKeySequence(Qt::SHIFT | Qt::Key_Space), [this] {
+    if (const core::Tier* w = labels().words())
+      if (const auto* iv = w->intervalAt(time())) play(iv->range);
+  });
+}
+
+void ExaminerWindow::message(const QString& text, bool error) {
+  lastMessage_ = text;
+  statusBar()->showMessage(text, error ? 0 : 8000);
+  if (error && isVisible() && !qEnvironmentVariableIsSet("THEAD_NO_DIALOGS")) {
+    auto* box = new QMessageBox(QMessageBox::Warning, "thead examiner", text, QMessageBox::Ok, this);
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    box->setModal(false);
+    box->show();
+  }
+}
+
+void ExaminerWindow::openSession(const fs::path& dir) {
+  core::Session s = core::Session::open(dir);
+  if (s.sentences().empty()) throw core::DataError("the session has no sentences (import recordings first: thead session import)");
+  std::vector<ExaminerItem> items;
+  for (const auto& st : s.sentences()) {
+    ExaminerItem it;
+    it.id = st.id;
+    it.video = s.resolve(st.video);
+    it.audio = st.audio.empty() ? fs::path() : s.resolve(st.audio);
+    it.labels = st.labels.empty() ? fs::path() : s.resolve(st.labels);
+    it.analysis = s.root() / "analysis" / (st.id + ".csv");
+    it.transcript = st.transcript;
+    items.push_back(std::move(it));
+  }
+  session_ = std::move(s);
+  items_ = std::move(items);
+  edited_.clear();
+  undo_.clear();
+  trainingPath_ = session_->root() / "analysis-training.json";
+  training_ = fs::exists(trainingPath_) ? core::AnalysisTraining::read(trainingPath_) : core::AnalysisTraining{};
+  trainingModified_ = false;
+  sentenceList_->clear();
+  for (const auto& it : items_) sentenceList_->addItem(QString::fromStdString(it.id));
+  setWindowTitle(QString("thead examiner - %1 [*]").arg(QString::fromStdString(session_->name())));
+  current_ = -1;
+  selectSentence(0);
+}
+
+void ExaminerWindow::openFiles(const fs::path& video, const fs::path& audio, const fs::path& labels) {
+  ExaminerItem it;
+  it.id = video.stem().string();
+  it.video = fs::absolute(video);
+  it.audio = audio.empty() ? fs::path() : fs::absolute(audio);
+  it.labels = fs::absolute(labels);
+  it.analysis = fs::path(it.video).replace_extension(".csv");
+  session_.reset();
+  items_ = {it};
+  edited_.clear();
+  undo_.clear();
+  trainingPath_.clear();
+  training_ = {};
+  sentenceList_->clear();
+  sentenceList_->addItem(QString::fromStdString(it.id));
+  setWindowTitle(QString("thead examiner - %1 [*]").arg(QString::fromStdString(it.id)));
+  current_ = -1;
+  selectSentence(0);
+}
+
+bool ExaminerWindow::selectSentence(int index) {
+  if (index < 0 || index >= sentenceCount()) return false;
+  const int before = current_;
+  current_ = index;
+  if (!guard([&] { loadSentence(); })) {
+    current_ = before;
+    if (before >= 0) guard([&] { loadSentence(); });
+    return false;
+  }
+  QSignalBlocker block(sentenceList_);
+  sentenceList_->setCurrentRow(index);
+  return true;
+}
+
+void ExaminerWindow::loadSentence() {
+  const ExaminerItem& it = item();
+  video_ = core::VideoReader::open(it.video);
+  audio_ = core::decodeAudio(it.audio.empty() ? it.video : it.audio);
+  if (!edited_.count(it.id)) {
+    if (it.labels.empty()) throw core::DataError("sentence \"" + it.id + "\" has no labels (label the session first: thead session label SESSION)");
+    edited_[it.id] = Edited{core::readLabels(it.labels), false};
+  }
+  track_.reset();
+  if (fs::exists(it.analysis)) track_ = core::readFaceTrackCsv(it.analysis);
+  wave_->setAudio(audio_.samples, audio_.sampleRate);
+  refreshCurves();
+  timeline_->setTimeline(labels());
+  timeline_->setSnap(Seconds(0.0));
+  curves_->setPhones(labels().phones() ? *labels().phones() : core::Tier::intervalTier("phones"));
+  refreshPlosives();
+  refreshTraining();
+  frame_ = -1;
+  const Seconds t = cursor_->time();
+  cursor_->setTime(Seconds(0.0));
+  if (t == Seconds(0.0)) showFrame();
+  wave_->setContext(wave_->context());  // the other views follow the waveform's window
+}
+
+const core::LabelTimeline& ExaminerWindow::labels() const {
+  static const core::LabelTimeline none;
+  if (current_ < 0) return none;
+  auto it = edited_.find(item().id);
+  return it == edited_.end() ? none : it->second.labels;
+}
+
+int64_t ExaminerWindow::frameCount() const { return video_ ? video_->frameCount() : 0; }
+double ExaminerWindow::fps() const { return video_ ? video_->info().rate.perSecond() : 25.0; }
+core::Seconds ExaminerWindow::time() const { return cursor_->time(); }
+
+core::Seconds ExaminerWindow::offset() const {
+  if (!session_ || current_ < 0) return Seconds(0.0);
+  const core::Sentence* s = session_->find(item().id);
+  return s ? session_->avOffsetOf(*s) : Seconds(0.0);
+}
+
+void ExaminerWindow::setTime(Seconds t) {
+  cursor_->setTime(t);
+  wave_->setContext(wave_->context());
+}
+
+void ExaminerWindow::showFrame() {
+  if (!video_) return;
+  const Seconds t = cursor_->time();
+  const int64_t n = std::clamp<int64_t>(static_cast<int64_t>(std::floor((t + offset()).count() * fps() + 1e-9)), 0,
+                                        std::max<int64_t>(0, frameCount() - 1));
+  if (n != frame_) {
+    frame_ = n;
+    frameView_->setImage(toQImage(video_->frame(n)));
+  }
+  // Overlays: the analysis' points of this frame, the training's marks and colour samples.
+  std::vector<widgets::OverlayPoint> points;
+  std::vector<widgets::OverlayContour> contours;
+  if (track_) {
+    for (const auto& f : track_->frames)
+      if (f.frame == n && f.found)
+        for (size_t i = 0; i < f.points.size() && i < track_->pointNames.size(); ++i)
+          points.push_back({QString::fromStdString(track_->pointNames[i]), QPointF(f.points[i].x, f.points[i].y)});
+  }
+  if (const auto* m = markedHere())
+    for (const auto& [name, at] : m->points) {
+      const double r = 2.5;
+      contours.push_back({{QPointF(at.x - r, at.y - r), QPointF(at.x + r, at.y - r), QPointF(at.x + r, at.y + r), QPointF(at.x - r, at.y + r)},
+                          true,
+                          name == trainingPoint_ ? QColor(255, 0, 255) : QColor(0, 230, 255)});
+    }
+  for (const auto& reg : training_.regions) {
+    if (current_ < 0 || reg.sentence != item().id || reg.frame != n) continue;
+    const cv::Rect& r = reg.rect;
+    const QColor c = reg.colourClass == "skin" ? QColor(255, 160, 90) : reg.colourClass == "lips" ? QColor(230, 30, 60) : QColor(90, 60, 30);
+    contours.push_back({{QPointF(r.x - 0.5, r.y - 0.5), QPointF(r.x + r.width - 0.5, r.y - 0.5),
+                         QPointF(r.x + r.width - 0.5, r.y + r.height - 0.5), QPointF(r.x - 0.5, r.y + r.height - 0.5)},
+                        true,
+                        c});
+  }
+  frameView_->setPoints(std::move(points));
+  frameView_->setContours(std::move(contours));
+  // Where we are, in words.
+  QString where = QString("%1  frame %2/%3  t = %4 s").arg(QString::fromStdString(item().id)).arg(n).arg(frameCount()).arg(t.count(), 0, 'f', 3);
+  if (const core::Tier* p = labels().phones())
+    if (const auto* iv = p->intervalAt(t)) where += QString("  phone \"%1\"").arg(QString::fromStdString(iv->text));
+  if (const core::Tier* w = labels().words())
+    if (const auto* iv = w->intervalAt(t)) where += QString("  word \"%1\"").arg(QString::fromStdString(iv->text));
+  where += QString("  offset %1 ms").arg(ms(offset()));
+  position_->setText(where);
+}
+
+void ExaminerWindow::stepFrame(int delta) {
+  if (!video_) return;
+  const int64_t n = std::clamp<int64_t>(frame_ + delta, 0, std::max<int64_t>(0, frameCount() - 1));
+  // The audio time whose frame is n: its start, a hair inside.
+  setTime(Seconds((static_cast<double>(n) + 1e-6) / fps()) - offset());
+}
+
+namespace {
+/// The start of the interval after (delta > 0) or before the one at t.
+std::optional<Seconds> stepInterval(const core::Tier* tier, Seconds t, int delta) {
+  if (!tier || tier->intervals.empty()) return std::nullopt;
+  const auto& iv = tier->intervals;
+  if (delta > 0) {
+    for (const auto& x : iv)
+      if (x.range.begin > t + core::kBoundaryTolerance) return x.range.begin;
+  } else {
+    for (auto it = iv.rbegin(); it != iv.rend(); ++it)
+      if (it->range.begin < t - Seconds(1e-3)) {
+        // From inside an interval, the previous one's start (not this one's).
+        if (it->range.contains(t) && it + 1 != iv.rend()) return (it + 1)->range.begin;
+        return it->range.begin;
+      }
+  }
+  return std::nullopt;
+}
+}  // namespace
+
+void ExaminerWindow::stepPhone(int delta) {
+  if (auto t = stepInterval(labels().phones(), time(), delta)) setTime(*t);
+}
+
+void ExaminerWindow::stepWord(int delta) {
+  if (auto t = stepInterval(labels().words(), time(), delta)) setTime(*t);
+}
+
+void ExaminerWindow::setLabels(const std::string& id, const core::LabelTimeline& tl, bool modified) {
+  edited_[id] = Edited{tl, modified};
+  if (current_ >= 0 && item().id == id) {
+    timeline_->updateTimeline(tl);
+    curves_->setPhones(tl.phones() ? *tl.phones() : core::Tier::intervalTier("phones"));
+    refreshPlosives();
+    showFrame();
+  }
+  setWindowModified(this->modified());
+}
+
+bool ExaminerWindow::moveBoundary(const std::string& tier, Seconds from, Seconds to) {
+  if (current_ < 0) return false;
+  const std::string id = item().id;
+  core::LabelTimeline after = labels();
+  if (auto why = core::moveBoundary(after, tier, from, to)) {
+    message(QString::fromStdString("Boundary not moved: " + *why), false);
+    return false;
+  }
+  const core::LabelTimeline before = labels();
+  const bool wasModified = edited_[id].modified;
+  undo_.push(new FnCommand(QString("move a %1 boundary %2 ms").arg(QString::fromStdString(tier)).arg(ms(to - from)),
+                           [this, id, after] {
+                             if (item().id != id) selectSentence(static_cast<int>(std::find_if(items_.begin(), items_.end(), [&](auto& i) { return i.id == id; }) - items_.begin()));
+                             setLabels(id, after, true);
+                           },
+                           [this, id, before, wasModified] {
+                             if (item().id != id) selectSentence(static_cast<int>(std::find_if(items_.begin(), items_.end(), [&](auto& i) { return i.id == id; }) - items_.begin()));
+                             setLabels(id, before, wasModified);
+                           }));
+  message(QString("moved the %1 boundary at %2 s to %3 s").arg(QString::fromStdString(tier)).arg(from.count(), 0, 'f', 3).arg(to.count(), 0, 'f', 3));
+  return true;
+}
+
+bool ExaminerWindow::relabel(const std::string& tier, int index, const std::string& text) {
+  if (current_ < 0) return false;
+  const std::string id = item().id;
+  core::LabelTimeline after = labels();
+  if (auto why = core::relabel(after, tier, static_cast<size_t>(std::max(0, index)), text)) {
+    message(QString::fromStdString("Label not changed: " + *why), false);
+    return false;
+  }
+  const core::LabelTimeline before = labels();
+  const bool wasModified = edited_[id].modified;
+  auto find = [this](const std::string& i) {
+    return static_cast<int>(std::find_if(items_.begin(), items_.end(), [&](auto& x) { return x.id == i; }) - items_.begin());
+  };
+  undo_.push(new FnCommand(QString("relabel as \"%1\"").arg(QString::fromStdString(text)),
+                           [this, id, after, find] {
+                             if (item().id != id) selectSentence(find(id));
+                             setLabels(id, after, true);
+                           },
+                           [this, id, before, wasModified, find] {
+                             if (item().id != id) selectSentence(find(id));
+                             setLabels(id, before, wasModified);
+                           }));
+  return true;
+}
+
+bool ExaminerWindow::modified() const {
+  if (trainingModified_) return true;
+  for (const auto& [id, e] : edited_)
+    if (e.modified) return true;
+  return false;
+}
+
+bool ExaminerWindow::save() {
+  return guard([&] {
+    int n = 0;
+    for (auto& [id, e] : edited_) {
+      if (!e.modified) continue;
+      const auto it = std::find_if(items_.begin(), items_.end(), [&](const ExaminerItem& x) { return x.id == id; });
+      core::LabelWriteOptions w;
+      w.sentenceName = id;
+      if (!core::formatForExtension(it->labels)) w.format = core::detectFormat(it->labels, core::readTextFile(it->labels).utf8);
+      core::writeLabels(e.labels, it->labels, w);
+      const fs::path tg = fs::path(it->labels).replace_extension(".TextGrid");
+      if (tg != it->labels && fs::exists(tg)) {
+        core::LabelWriteOptions g;
+        g.format = core::LabelFormat::TextGridLong;
+        core::writeLabels(e.labels, tg, g);
+      }
+      e.modified = false;
+      ++n;
+    }
+    if (trainingModified_ && !trainingPath_.empty()) {
+      training_.write(trainingPath_);
+      trainingModified_ = false;
+    }
+    undo_.setClean();
+    setWindowModified(false);
+    message(QString("saved the labels of %1 sentence(s)").arg(n));
+  });
+}
+
+void ExaminerWindow::exportTextGrid(const fs::path& path) const {
+  core::LabelWriteOptions g;
+  g.format = core::LabelFormat::TextGridLong;
+  core::writeLabels(labels(), path, g);
+}
+
+void ExaminerWindow::refreshCurves() {
+  // The analysis' mouth height and width (mm) on the audio clock: frame times less the offset.
+  widgets::Curve h{"mouth height (mm)", QColor(200, 40, 40), {}, {}}, w{"mouth width (mm)", QColor(40, 90, 200), {}, {}};
+  if (track_)
+    for (const auto& f : track_->frames) {
+      const double t = f.time - offset().count();
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      h.times.push_back(t), w.times.push_back(t);
+      h.values.push_back(f.found ? f.mouthHeightMm : nan);
+      w.values.push_back(f.found ? f.mouthWidthMm : nan);
+    }
+  const core::TimeRange keep = curves_->visibleRange();
+  curves_->setCurves({h, w});
+  curves_->setVisibleRange(keep);
+}
+
+void ExaminerWindow::refreshPlosives() {
+  plosives_ = {};
+  if (track_) plosives_ = core::checkPlosives(audio_, labels(), *track_);
+  plosiveTable_->setRowCount(static_cast<int>(plosives_.plosives.size()));
+  const Seconds off = offset();
+  for (int r = 0; r < static_cast<int>(plosives_.plosives.size()); ++r) {
+    const auto& p = plosives_.plosives[r];
+    auto cell = [&](int c, const QString& s) { plosiveTable_->setItem(r, c, new QTableWidgetItem(s)); };
+    cell(0, QString::fromStdString(p.phone));
+    cell(1, QString::number(p.labelled.end.count(), 'f', 3));
+    cell(2, p.burst ? QString::number(p.burst->count(), 'f', 3) : "-");
+    cell(3, p.lipsPart ? QString::number(p.lipsPart->count(), 'f', 3) : "-");
+    cell(4, p.offset() ? ms(*p.offset()) : QString::fromStdString(p.problem));
+    cell(5, p.offset() ? ms(*p.offset() - off) : "");
+  }
+  QString s;
+  if (!track_) s = "No analysis of this sentence: run thead analyze SESSION to measure the lips.";
+  else if (plosives_.medianOffset)
+    s = QString("%1 of %2 plosives measured; median offset %3 ms (video late when positive).")
+            .arg(plosives_.measured).arg(plosives_.plosives.size()).arg(ms(*plosives_.medianOffset));
+  else s = QString("%1 plosives, none measured.").arg(plosives_.plosives.size());
+  if (session_ && current_ >= 0) {
+    const core::Sentence* st = session_->find(item().id);
+    s += QString(" In use: %1 ms (%2).").arg(ms(off)).arg(st && st->avOffset ? "this sentence's own" : "the session's");
+  } else {
+    s += " (Files opened alone: an offset cannot be saved.)";
+  }
+  plosiveSummary_->setText(s);
+  QSignalBlocker b(offsetMs_);
+  offsetMs_->setValue(1000 * off.count());
+}
+
+void ExaminerWindow::setSentenceOffset(std::optional<Seconds> off) {
+  if (!session_ || current_ < 0) {
+    message("open a session to save an offset", true);
+    return;
+  }
+  guard([&] {
+    session_->find(item().id)->avOffset = off;
+    session_->save();
+    frame_ = -1;
+    refreshCurves();
+    refreshPlosives();
+    showFrame();
+    message(off ? QString("offset of %1 set to %2 ms (saved in the session)").arg(QString::fromStdString(item().id)).arg(ms(*off))
+                : QString("%1 uses the session's offset").arg(QString::fromStdString(item().id)));
+  });
+}
+
+std::optional<Seconds> ExaminerWindow::setSessionOffsetFromAll() {
+  if (!session_) {
+    message("open a session to save an offset", true);
+    return std::nullopt;
+  }
+  std::vector<double> all;
+  bool ok = guard([&] {
+    const core::Session& s = *session_;
+    widgets::runWithProgress(this, "Measuring the plosives of every sentence", [&](core::ProgressSink& p) {
+      const auto& list = s.sentences();
+      for (size_t i = 0; i < list.size() && !p.cancelRequested(); ++i) {
+        p.report(static_cast<double>(i) / list.size(), list[i].id);
+        try {
+          for (const auto& x : core::checkSentencePlosives(s, list[i]).plosives)
+            if (auto o = x.offset()) all.push_back(o->count());
+        } catch (const core::Error&) {
+          // Sentences without labels or analysis do not count.
+        }
+      }
+    });
+  });
+  if (!ok || all.empty()) {
+    if (ok) message("no plosive measured in the session", true);
+    return std::nullopt;
+  }
+  std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+  const Seconds median(all[all.size() / 2]);
+  guard([&] {
+    session_->setAvOffset(median);
+    session_->save();
+  });
+  frame_ = -1;
+  refreshCurves();
+  refreshPlosives();
+  showFrame();
+  message(QString("session offset set to %1 ms, the median of %2 plosives (saved)").arg(ms(median)).arg(all.size()));
+  return median;
+}
+
+void ExaminerWindow::play(TimeRange range) {
+  range.begin = std::max(range.begin, Seconds(0.0));
+  range.end = std::min(range.end, audio_.duration());
+  if (!(range.end > range.begin)) return;
+  lastPlayed_ = range;
+  const QAudioDevice dev = QMediaDevices::defaultAudioOutput();
+  if (dev.isNull()) {
+    message(QString("no audio output device (would play %1-%2 s)").arg(range.begin.count(), 0, 'f', 3).arg(range.end.count(), 0, 'f', 3));
+    return;
+  }
+  QAudioFormat fmt;
+  fmt.setSampleRate(audio_.sampleRate);
+  fmt.setChannelCount(1);
+  fmt.setSampleFormat(QAudioFormat::Int16);
+  if (sink_) sink_->stop(), sink_->deleteLater();
+  sink_ = new QAudioSink(dev, fmt, this);
+  QByteArray bytes;
+  const int64_t a = audio_.sampleAt(range.begin), b = std::min(audio_.frameCount(), audio_.sampleAt(range.end));
+  bytes.resize(static_cast<qsizetype>((b - a) * 2));
+  auto* out = reinterpret_cast<int16_t*>(bytes.data());
+  for (int64_t i = a; i < b; ++i)
+    out[i - a] = static_cast<int16_t>(std::clamp(audio_.samples[static_cast<size_t>(i * audio_.channels)], -1.0f, 1.0f) * 32767);
+  delete pcm_;
+  pcm_ = new QBuffer(this);
+  pcm_->setData(bytes);
+  pcm_->open(QIODevice::ReadOnly);
+  sink_->start(pcm_);
+  wave_->setSelection(range);
+}
+
+// --- training ---------------------------------------------------------------------------------
+
+const core::AnalysisTraining::MarkedFrame* ExaminerWindow::markedHere() const {
+  if (current_ < 0) return nullptr;
+  for (const auto& m : training_.frames)
+    if (m.sentence == item().id && m.frame == frame_) return &m;
+  return nullptr;
+}
+
+void ExaminerWindow::setTraining(const core::AnalysisTraining& tr, bool modified) {
+  training_ = tr;
+  trainingModified_ = modified;
+  refreshTraining();
+  showFrame();
+  setWindowModified(this->modified());
+}
+
+void ExaminerWindow::refreshTraining() {
+  if (trainingPath_.empty()) {
+    trainingInfo_->setText("No session: the training file is a session's.");
+    trainingPoints_->clear();
+    return;
+  }
+  int skin = 0, lips = 0, hair = 0;
+  for (const auto& r : training_.regions) (r.colourClass == "skin" ? skin : r.colourClass == "lips" ? lips : hair)++;
+  trainingInfo_->setText(QString("%1: %2 marked frame(s); colour samples: %3 skin, %4 lips, %5 hair")
+                             .arg(QString::fromStdString(trainingPath_.filename().string()))
+                             .arg(training_.frames.size()).arg(skin).arg(lips).arg(hair));
+  const QString keep = QString::fromStdString(trainingPoint_);
+  trainingPoints_->clear();
+  if (const auto* m = markedHere())
+    for (const auto& [name, at] : m->points)
+      trainingPoints_->addItem(QString("%1 (%2, %3)").arg(QString::fromStdString(name)).arg(at.x, 0, 'f', 1).arg(at.y, 0, 'f', 1));
+  for (int i = 0; i < trainingPoints_->count(); ++i)
+    if (trainingPoints_->item(i)->text().section(' ', 0, 0) == keep) trainingPoints_->setCurrentRow(i);
+}
+
+void ExaminerWindow::markFrame() {
+  if (trainingPath_.empty() || current_ < 0) {
+    message("open a session to edit its training file", true);
+    return;
+  }
+  if (markedHere()) return;
+  core::AnalysisTraining::MarkedFrame m;
+  m.sentence = item().id;
+  m.frame = frame_;
+  if (track_)
+    for (const auto& f : track_->frames)
+      if (f.frame == frame_ && f.found)
+        for (size_t i = 0; i < f.points.size() && i < track_->pointNames.size(); ++i) m.points.emplace_back(track_->pointNames[i], f.points[i]);
+  if (m.points.empty() && !training_.frames.empty()) m.points = training_.frames.front().points;
+  if (m.points.empty()) {
+    message("nothing to start the marks from: analyse the sentence or mark a frame in the training file", true);
+    return;
+  }
+  core::AnalysisTraining after = training_;
+  after.frames.push_back(m);
+  const core::AnalysisTraining before = training_;
+  const bool was = trainingModified_;
+  undo_.push(new FnCommand("mark a frame", [this, after] { setTraining(after, true); }, [this, before, was] { setTraining(before, was); }));
+}
+
+void ExaminerWindow::setTrainingClick(TrainingClick mode) {
+  clickMode_ = mode;
+  QSignalBlocker b(clickCombo_);
+  clickCombo_->setCurrentIndex(clickCombo_->findData(static_cast<int>(mode)));
+}
+
+void ExaminerWindow::selectTrainingPoint(const std::string& name) {
+  trainingPoint_ = name;
+  refreshTraining();
+  showFrame();
+}
+
+void ExaminerWindow::trainingClickAt(QPointF image) {
+  if (clickMode_ == TrainingClick::None || trainingPath_.empty() || current_ < 0) return;
+  core::AnalysisTraining after = training_;
+  QString what;
+  if (clickMode_ == TrainingClick::SetPoint) {
+    core::AnalysisTraining::MarkedFrame* m = nullptr;
+    for (auto& f : after.frames)
+      if (f.sentence == item().id && f.frame == frame_) m = &f;
+    if (!m) {
+      message("this frame is not marked: press \"Mark this frame\" first", true);
+      return;
+    }
+    auto it = std::find_if(m->points.begin(), m->points.end(), [&](const auto& p) { return p.first == trainingPoint_; });
+    if (it == m->points.end()) {
+      message("select the point to set in the list first", true);
+      return;
+    }
+    it->second = glm::dvec2(image.x(), image.y());
+    what = QString("set %1").arg(QString::fromStdString(trainingPoint_));
+  } else {
+    core::AnalysisTraining::ColourRegion r;
+    r.colourClass = clickMode_ == TrainingClick::SampleSkin ? "skin" : clickMode_ == TrainingClick::SampleLips ? "lips" : "hair";
+    r.sentence = item().id;
+    r.frame = frame_;
+    const int half = 3;
+    r.rect = cv::Rect(static_cast<int>(std::lround(image.x())) - half, static_cast<int>(std::lround(image.y())) - half, 2 * half, 2 * half);
+    after.regions.push_back(r);
+    what = QString("sample %1").arg(QString::fromStdString(r.colourClass));
+  }
+  const core::AnalysisTraining before = training_;
+  const bool was = trainingModified_;
+  undo_.push(new FnCommand(what, [this, after] { setTraining(after, true); }, [this, before, was] { setTraining(before, was); }));
+}
+
+void ExaminerWindow::closeEvent(QCloseEvent* event) {
+  if (!modified() || qEnvironmentVariableIsSet("THEAD_NO_DIALOGS")) {
+    event->accept();
+    return;
+  }
+  const auto answer = QMessageBox::question(this, "thead examiner", "Save the edited labels and training before closing?",
+                                            QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel);
+  if (answer == QMessageBox::Cancel || (answer == QMessageBox::Save && !save())) event->ignore();
+  else event->accept();
+}
+
+}  // namespace thead::apps

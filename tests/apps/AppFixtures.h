@@ -1,0 +1,101 @@
+#pragma once
+// What the app tests open: a virtual-talent session (labels = truth, analysis = truth, training
+// from the truth) with its model, and the thirteen GRID s1 sentences of gridS1Spread()
+// imported, labelled by the aligner, analysed with the hand-marked training file and built into
+// a model. Each is built once under the build folder (atomically, under a lock: CTest runs the
+// tests in parallel processes); a test works on a copy.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "GridSession.h"
+#include "TestSupport.h"
+#include "thead/analysis/FaceAnalysis.h"
+#include "thead/analysis/SessionAnalysis.h"
+#include "thead/base/Error.h"
+#include "thead/base/Text.h"
+#include "thead/database/BuildModel.h"
+#include "thead/model/GenericHead.h"
+#include "thead/speech/LabelSession.h"
+#include "thead/talent/RecordTalent.h"
+#include "thead/talent/TalentTraining.h"
+
+namespace thead::test {
+
+/// Builds `name` under build/test-cache once: make(work) fills a fresh folder, which is then
+/// renamed into place. Returns the cached folder.
+inline std::filesystem::path cachedFixture(const std::string& name, const std::function<void(const std::filesystem::path&)>& make) {
+  namespace fs = std::filesystem;
+  const fs::path cache = fs::path(THEAD_BINARY_DIR) / "test-cache" / name;
+  fs::create_directories(cache.parent_path());
+  const int lock = ::open((cache.string() + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
+  if (lock >= 0) ::flock(lock, LOCK_EX);
+  if (!fs::exists(cache / "done")) {
+    const fs::path work = cache.string() + ".partial";
+    fs::remove_all(work);
+    fs::create_directories(work);
+    make(work);
+    core::writeTextFile(work / "done", "ok\n");
+    fs::remove_all(cache);
+    fs::rename(work, cache);
+  }
+  if (lock >= 0) ::flock(lock, LOCK_UN), ::close(lock);
+  return cache;
+}
+
+/// s/: three talent sentences at 320x240 with b, p and m; m/: their model.
+inline std::filesystem::path talentAppFixture() {
+  return cachedFixture("apps-talent-v1", [](const std::filesystem::path& work) {
+    core::TalentRecordOptions ro;
+    ro.width = 320, ro.height = 240, ro.seed = 5;
+    core::NullProgress np;
+    const core::HeadModel head = core::buildGenericHead();
+    auto rec = core::recordTalentSession(work / "s",
+                                         {"Bob bought a big blue bag.", "Peter picked a peck of pickled peppers.", "My mum made more jam."},
+                                         head, ro, np);
+    if (rec.batch.done != 3) throw core::DataError("recording the talent failed");
+    core::Session s = core::Session::open(work / "s");
+    core::truthAsAnalysis(s);
+    core::trainingFromTruth(s, 2).write(work / "s" / "analysis-training.json");
+    core::buildModel(s, core::readCalibration(work / "s" / "calibration.json"), head, core::defaultMaskContours(head), work / "m",
+                     core::BuildModelOptions{}, np);
+  });
+}
+
+/// s/: the thirteen GRID s1 sentences, labelled and analysed; m/: their model. Empty when
+/// ../shared/data/grid/s1 is absent.
+inline std::filesystem::path gridAppFixture() {
+  const std::filesystem::path grid = sharedDataPath("grid/s1");
+  if (grid.empty()) return {};
+  return cachedFixture("apps-grid-v1", [&](const std::filesystem::path& work) {
+    core::Session s = importGridSpread(grid, work / "s");
+    core::NullProgress np;
+    core::labelSession(s, core::LabelSessionOptions{}, np);
+    core::AnalysisTraining tr = core::AnalysisTraining::read(sourceDir() / "resources/talents/grid-s1-training.json");
+    tr.write(work / "s" / "analysis-training.json");
+    tr.sampleRegions(s);
+    const core::HeadModel head = core::buildGenericHead();
+    const core::FaceModel fm = core::FaceModel::train(tr, head.landmarkPositions(core::poseFeatures()));
+    const core::CameraIntrinsics cam = core::CameraIntrinsics::talentDefault(360, 288);
+    core::analyzeSession(s, fm, cam, core::BatchOptions{}, np);
+    core::buildModel(s, cam, head, core::defaultMaskContours(head), work / "m", core::BuildModelOptions{}, np);
+  });
+}
+
+/// A copy of a fixture's folder to edit.
+inline void copyFolder(const std::filesystem::path& from, const std::filesystem::path& to) {
+  std::filesystem::copy(from, to, std::filesystem::copy_options::recursive);
+}
+
+/// Where tests leave screenshots for people to look at: build/screenshots.
+inline std::filesystem::path screenshotDir() {
+  const std::filesystem::path d = std::filesystem::path(THEAD_BINARY_DIR) / "screenshots";
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+}  // namespace thead::test
