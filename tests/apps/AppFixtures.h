@@ -1,8 +1,7 @@
 #pragma once
 // What the app tests open: a virtual-talent session (labels = truth, analysis = truth, training
-// from the truth) with its model, and the thirteen GRID s1 sentences of gridS1Spread()
-// imported, labelled by the aligner, analysed with the hand-marked training file and built into
-// a model. Each is built once under the build folder (atomically, under a lock: CTest runs the
+// from the truth) with its model, and the GRID s1 session imported, labelled by the aligner,
+// analysed with the hand-marked training file and built into a model. Each is built once under the build folder (atomically, under a lock: CTest runs the
 // tests in parallel processes); a test works on a copy.
 #include <fcntl.h>
 #include <sys/file.h>
@@ -66,14 +65,15 @@ inline std::filesystem::path talentAppFixture() {
   });
 }
 
-/// s/: the thirteen GRID s1 sentences, labelled and analysed; m/: their model. Empty when
-/// ../shared/data/grid/s1 is absent.
+/// s/: the whole GRID s1 session (400 sentences), labelled and analysed; m/: its model. Empty
+/// when ../shared/data/grid/s1 is absent. (About 3.5 minutes on 2 cores, once.)
 inline std::filesystem::path gridAppFixture() {
   const std::filesystem::path grid = sharedDataPath("grid/s1");
   if (grid.empty()) return {};
   return cachedFixture("apps-grid-v1", [&](const std::filesystem::path& work) {
-    core::Session s = importGridSpread(grid, work / "s");
     core::NullProgress np;
+    core::importRecordings(grid, work / "s", core::ImportOptions{core::ImportLayout::Grid}, np);
+    core::Session s = core::Session::open(work / "s");
     core::labelSession(s, core::LabelSessionOptions{}, np);
     core::AnalysisTraining tr = core::AnalysisTraining::read(sourceDir() / "resources/talents/grid-s1-training.json");
     tr.write(work / "s" / "analysis-training.json");

@@ -157,6 +157,8 @@ class ExaminerTest : public QObject {
       QVERIFY(QTest::qWaitForWindowActive(&w));
       id = w.item().id;
       labelsFile = w.item().labels;
+      w.stepPhone(1);  // past the leading silence
+      w.stepPhone(1);
       widgets::TimelineView* tv = w.timelineView();
       auto b = movableBoundary(w.labels(), tv->visibleRange());
       QVERIFY(b.has_value());

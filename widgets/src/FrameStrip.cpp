@@ -36,7 +36,15 @@ QRect FrameStrip::frameRect(int i) const {
   return {kGap + i * (w + kGap), kGap, w, std::max(4, h)};
 }
 
-QSize FrameStrip::sizeHint() const { return {800, 110}; }
+int FrameStrip::heightForWidth(int w) const {
+  const int n = std::max<int>(1, static_cast<int>(frames_.size()));
+  const int cell = std::max(8, (w - kGap) / n - kGap);
+  double aspect = 0.75;
+  if (!frames_.empty() && !frames_[0].image.isNull()) aspect = static_cast<double>(frames_[0].image.height()) / std::max(1, frames_[0].image.width());
+  return static_cast<int>(cell * aspect) + kCaption + 3 * kGap;
+}
+
+QSize FrameStrip::sizeHint() const { return {800, heightForWidth(800)}; }
 
 void FrameStrip::paintEvent(QPaintEvent*) {
   QPainter p(this);

@@ -32,7 +32,7 @@ std::vector<ClosureReview> reviewClosures(const ModelDatabase& model, const Clos
   if (!o.isValid(&why)) throw DataError(why);
   std::vector<ClosureReview> out;
   std::map<std::string, std::vector<ModelFrame>> bySentence;
-  for (auto& f : model.frames())
+  for (auto& f : model.frames(o.sentence))
     if (!f.discarded) bySentence[f.sentence].push_back(f);
   for (const auto& [sentence, frames] : bySentence) {
     const auto segs = model.segments(sentence);

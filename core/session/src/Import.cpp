@@ -77,6 +77,11 @@ ImportReport importRecordings(const fs::path& source, const fs::path& sessionDir
     Candidate c;
     c.id = v.stem().string();
     c.video = v;
+    if (!options.batch.only.empty() &&
+        std::find(options.batch.only.begin(), options.batch.only.end(), c.id) == options.batch.only.end()) {
+      --report.found;  // not asked for
+      continue;
+    }
     if (!ids.insert(c.id).second) {
       problem(c.id, v.filename().string() + ": another video has the same name; left out");
       continue;

@@ -26,6 +26,9 @@ class FrameStrip : public QWidget {
   /// The widget rectangle of frame i (all frames share one height; width by aspect ratio).
   QRect frameRect(int index) const;
   QSize sizeHint() const override;
+  /// As tall as the frames need at this width (their aspect ratio kept).
+  bool hasHeightForWidth() const override { return true; }
+  int heightForWidth(int width) const override;
 
   static constexpr int kCaption = 16;
   static constexpr int kGap = 4;

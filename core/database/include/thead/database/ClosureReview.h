@@ -20,6 +20,7 @@ struct ClosureReviewOptions {
   double closedMm = 1.0;        ///< an inner-lip opening at most this is closed lips (the selection's closedMm)
   double openMm = 4.0;          ///< confidence falls to 0 at this opening
   double searchSeconds = 0.15;  ///< a suggestion may move a closure's boundaries this far
+  std::string sentence;         ///< only this sentence; empty: all
   bool isValid(std::string* why = nullptr) const;
 };
 

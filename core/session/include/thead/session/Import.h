@@ -22,7 +22,7 @@ enum class ImportLayout { Plain, Grid };
 struct ImportOptions {
   ImportLayout layout = ImportLayout::Plain;
   std::string sessionName;  ///< empty: the session folder's name
-  BatchOptions batch;       ///< parallel jobs for copying and indexing
+  BatchOptions batch;       ///< parallel jobs for copying and indexing; `only`: import just these ids
   bool link = true;         ///< hard-link instead of copying where possible
 
   bool isValid(std::string* why = nullptr) const;

@@ -1,0 +1,217 @@
+// The closure corrector driven as a technician would: on the virtual talent's model with one
+// closure put off the closed lips on purpose (always), and on the GRID s1 model (when
+// ../shared/data is there). Run as `closures_tests talent` or `closures_tests grid`;
+// screenshots go to build/screenshots.
+#include <QApplication>
+#include <QTest>
+#include <cmath>
+#include <cstdio>
+
+#include "AppFixtures.h"
+#include "ClosureWindow.h"
+#include "thead/labels/LabelEdit.h"
+#include "thead/widgets/FrameStrip.h"
+#include "thead/widgets/TimelineView.h"
+
+using namespace thead;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPastS = 0.02;  // how far before its old start the talent's closure is pulled into the vowel before it
+
+class ClosuresTest : public QObject {
+  Q_OBJECT
+ public:
+  explicit ClosuresTest(std::string which) : which_(std::move(which)) {}
+
+ private:
+  std::string which_;
+  test::TempDir dir_;
+  fs::path model_;
+  std::optional<apps::ClosureKey> spoiled_;
+
+  void shoot(QWidget& w, const std::string& name) {
+    const fs::path p = test::screenshotDir() / name;
+    QVERIFY(w.grab().toImage().save(QString::fromStdString(p.string())));
+    std::printf("screenshot: %s\n", p.c_str());
+  }
+
+  int rowOf(const apps::ClosureWindow& w, const apps::ClosureKey& k) {
+    for (int i = 0; i < static_cast<int>(w.shown().size()); ++i)
+      if (w.shown()[i].sentence == k.sentence && w.shown()[i].index == k.index) return i;
+    return -1;
+  }
+
+ private slots:
+  void initTestCase() {
+    qputenv("THEAD_NO_DIALOGS", "1");
+    const fs::path fixture = which_ == "grid" ? test::gridAppFixture() : test::talentAppFixture();
+    if (fixture.empty()) QSKIP("real data ../shared/data/grid/s1 is absent");
+    model_ = dir_ / "m";
+    test::copyFolder(fixture / "m", model_);
+    if (which_ != "talent") return;
+    // Put one m off the closed lips: moved earlier into the vowel before it, kPastS before its old start.
+    core::ModelDatabase db = core::ModelDatabase::open(model_);
+    for (const auto& s : db.sentences()) {
+      const auto segs = db.segments(s.id);
+      for (size_t i = 1; i + 1 < segs.size() && !spoiled_; ++i) {
+        const core::Seconds shift = segs[i].second.duration() + core::Seconds(kPastS);
+        const auto prev = core::phonemeFromName(segs[i - 1].first);
+        if (segs[i].first != "m" || !prev || !core::isVowel(*prev) || segs[i - 1].second.duration() < shift + core::Seconds(0.01)) continue;
+        db.moveBoundaries({{s.id, static_cast<int>(i - 1), segs[i].second.begin - shift},
+                           {s.id, static_cast<int>(i), segs[i].second.end - shift}},
+                          "test: a closure put off the lips");
+        spoiled_ = apps::ClosureKey{s.id, static_cast<int>(i)};
+      }
+    }
+    QVERIFY2(spoiled_.has_value(), "the talent says an m after a long vowel");
+  }
+
+  void listsWorstFirstAndAcceptsASuggestionWithUndo() {
+    apps::ClosureWindow w;
+    w.openModel(model_);
+    w.show();
+    w.activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(&w));
+    QVERIFY(!w.closures().empty());
+    // Worst first.
+    for (size_t i = 1; i < w.closures().size(); ++i)
+      if (w.closures()[i].measured()) QVERIFY(w.closures()[i - 1].confidence <= w.closures()[i].confidence);
+    int suggested = 0, measured = 0;
+    for (const auto& c : w.closures()) suggested += c.hasSuggestion(), measured += c.measured();
+    std::printf("%s: %zu closures, %d measured, %d to check, %d with a suggestion\n", which_.c_str(), w.closures().size(), measured, w.left(),
+                suggested);
+    QVERIFY(w.left() > 0);
+    // The first closure with a suggestion (on the talent: the one put off the lips).
+    int row = -1;
+    for (int i = 0; i < static_cast<int>(w.shown().size()) && row < 0; ++i)
+      if (w.shown()[i].hasSuggestion()) row = i;
+    QVERIFY(row >= 0);
+    if (spoiled_) QCOMPARE(w.shown()[row].sentence, spoiled_->sentence);
+    QVERIFY(w.select(row));
+    const core::ClosureReview before = *w.selected();
+    QVERIFY(!w.strip()->frames().empty());
+    int marked = 0;
+    for (const auto& f : w.strip()->frames()) {
+      marked += f.marked;
+      QVERIFY(!f.image.isNull());
+    }
+    QVERIFY(marked > 0 || before.labelled.duration().count() < 0.04);
+    shoot(w, "closures-" + which_ + ".png");
+    const int left = w.left();
+    QTest::keyClick(&w, Qt::Key_A);  // accept
+    const apps::ClosureKey key{before.sentence, before.index};
+    auto now = [&]() -> core::ClosureReview {
+      for (const auto& c : w.closures())
+        if (c.sentence == key.sentence && c.index == key.index) return c;
+      return {};
+    };
+    QVERIFY(now().confidence > before.confidence);
+    QCOMPARE(now().confidence, before.suggestedConfidence);
+    QVERIFY(w.left() <= left);
+    QVERIFY(!w.database().history().empty());
+    // Undo (Ctrl+Z) puts it back; redo again.
+    QTest::keyClick(&w, Qt::Key_Z, Qt::ControlModifier);
+    QCOMPARE(now().confidence, before.confidence);
+    QCOMPARE(now().labelled, before.labelled);
+    QTest::keyClick(&w, Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
+    QCOMPARE(now().confidence, before.suggestedConfidence);
+  }
+
+  void dragsABoundaryFiltersRejectsAndBatchAccepts() {
+    apps::ClosureWindow w;
+    w.openModel(model_);
+    w.show();
+    w.activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(&w));
+    // Filter by phoneme: only that phoneme shows.
+    w.setFilter("m", "", false);
+    for (const auto& c : w.shown()) QCOMPARE(std::string(core::phonemeName(c.phoneme)), std::string("m"));
+    w.setFilter("", "", false);
+    QVERIFY(w.select(0));
+    const core::ClosureReview r = *w.selected();
+    // Drag the closure's end boundary 10 ms later with the mouse.
+    widgets::TimelineView* tv = w.timelineView();
+    const double pxPerS = tv->width() / tv->visibleRange().duration().count();
+    const int x0 = static_cast<int>(std::lround(tv->xOf(r.labelled.end)));
+    const int x1 = x0 + static_cast<int>(std::lround(0.010 * pxPerS));
+    const size_t history = w.database().history().size();
+    QTest::mousePress(tv, Qt::LeftButton, {}, QPoint(x0, 10));
+    QTest::mouseMove(tv, QPoint(x1, 10));
+    QTest::mouseRelease(tv, Qt::LeftButton, {}, QPoint(x1, 10));
+    QCOMPARE(w.database().history().size(), history + 1);
+    const auto segs = w.database().segments(r.sentence);
+    QVERIFY(std::abs((segs[r.index].second.end - r.labelled.end).count() - 0.010) < 2.0 / pxPerS);
+    QVERIFY(w.undo());
+    QCOMPARE(w.database().segments(r.sentence)[r.index].second.end.count(), r.labelled.end.count());
+    // Reject: the closure is no longer left to check, and stays rejected after reopening.
+    const int left = w.left();
+    if (r.measured() && r.confidence < 1) {
+      QTest::keyClick(&w, Qt::Key_R);
+      QCOMPARE(w.left(), left - 1);
+      apps::ClosureWindow again;
+      again.openModel(model_);
+      QVERIFY(again.rejected({r.sentence, r.index}));
+      QTest::keyClick(&w, Qt::Key_R);  // and back
+      QCOMPARE(w.left(), left);
+    }
+    // Batch accept: one history entry for all.
+    int eligible = 0;
+    for (const auto& c : w.closures()) eligible += c.hasSuggestion() && c.confidence < 0.9 && c.suggestedConfidence >= 0.9;
+    const size_t h2 = w.database().history().size();
+    const int moved = w.acceptAllAbove(0.9);
+    QCOMPARE(moved, eligible);
+    std::printf("%s: %d suggestions reach 0.9, accepted as one edit; %d closures left to check\n", which_.c_str(), moved, w.left());
+    if (moved > 0) QCOMPARE(w.database().history().size(), h2 + 1);
+  }
+
+  void findsTheChangesAfterReopening() {
+    // What the previous tests left: their accepted corrections are in the model on disk.
+    std::vector<core::ClosureReview> was;
+    {
+      core::ModelDatabase db = core::ModelDatabase::open(model_);
+      QVERIFY(!db.history().empty());
+      was = core::reviewClosures(db);
+    }
+    apps::ClosureWindow w;
+    w.openModel(model_);
+    QCOMPARE(w.closures().size(), was.size());
+    for (size_t i = 0; i < was.size(); ++i) QCOMPARE(w.closures()[i].labelled, was[i].labelled);
+    if (spoiled_) {
+      // The spoiled closure is closed again.
+      for (const auto& c : w.closures())
+        if (c.sentence == spoiled_->sentence && c.index == spoiled_->index) QCOMPARE(c.confidence, 1.0);
+    }
+  }
+
+  void badInputIsAClearError() {
+    apps::ClosureWindow w;
+    try {
+      w.openModel(dir_ / "no-such-model");
+      QFAIL("no error");
+    } catch (const core::Error& e) {
+      std::printf("no model: %s\n", e.what());
+    }
+    test::writeBytes(model_ / "closure-review.json", "{not json");
+    try {
+      w.openModel(model_);
+      QFAIL("no error");
+    } catch (const core::DataError& e) {
+      QVERIFY(std::string(e.what()).find("closure-review.json") != std::string::npos);
+    }
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  QApplication app(argc, argv);
+  const std::string which = argc > 1 ? argv[1] : "talent";
+  ClosuresTest t(which);
+  std::vector<char*> args = {argv[0]};
+  for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+  return QTest::qExec(&t, static_cast<int>(args.size()), args.data());
+}
+
+#include "ClosuresTest.moc"
