@@ -28,7 +28,7 @@
 #include "thead/widgets/ProgressDialog.h"
 #include "thead/widgets/TimelineView.h"
 
-namespace thead::apps {
+namespace thead::app {
 
 namespace fs = std::filesystem;
 using core::Seconds;
@@ -435,4 +435,4 @@ bool ClosureWindow::redo() {
   return true;
 }
 
-}  // namespace thead::apps
+}  // namespace thead::app

@@ -30,7 +30,7 @@ class FrameStrip;
 class TimelineView;
 }  // namespace thead::widgets
 
-namespace thead::apps {
+namespace thead::app {
 
 /// A closure's place in the model: sentence and segment index.
 struct ClosureKey {
@@ -112,4 +112,4 @@ class ClosureWindow : public QMainWindow {
   widgets::TimelineView* timeline_ = nullptr;
 };
 
-}  // namespace thead::apps
+}  // namespace thead::app

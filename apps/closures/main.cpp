@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   cli.addHelpOption();
   cli.addPositionalArgument("MODEL", "model folder (thead db build)");
   cli.process(app);
-  thead::apps::ClosureWindow w;
+  thead::app::ClosureWindow w;
   try {
     if (!cli.positionalArguments().isEmpty()) w.openModel(cli.positionalArguments().first().toStdString());
   } catch (const std::exception& e) {

@@ -35,7 +35,7 @@
 #include "thead/widgets/TimelineView.h"
 #include "thead/widgets/WaveformView.h"
 
-namespace thead::apps {
+namespace thead::app {
 
 namespace fs = std::filesystem;
 using core::Seconds;
@@ -833,4 +833,4 @@ void ExaminerWindow::closeEvent(QCloseEvent* event) {
   else event->accept();
 }
 
-}  // namespace thead::apps
+}  // namespace thead::app

@@ -41,7 +41,7 @@ class TimelineView;
 class WaveformView;
 }  // namespace thead::widgets
 
-namespace thead::apps {
+namespace thead::app {
 
 /// One recording the examiner shows: from a session, or three files opened alone.
 struct ExaminerItem {
@@ -181,4 +181,4 @@ class ExaminerWindow : public QMainWindow {
   QLabel* position_ = nullptr;
 };
 
-}  // namespace thead::apps
+}  // namespace thead::app

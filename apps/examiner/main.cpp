@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   QCommandLineOption labels("labels", "its labels (.phn, .TextGrid, ...)", "FILE");
   cli.addOptions({sentence, video, audio, labels});
   cli.process(app);
-  thead::apps::ExaminerWindow w;
+  thead::app::ExaminerWindow w;
   try {
     if (cli.isSet(video)) {
       if (!cli.isSet(labels)) throw std::runtime_error("--video needs --labels");

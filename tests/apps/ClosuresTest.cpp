@@ -29,7 +29,7 @@ class ClosuresTest : public QObject {
   std::string which_;
   test::TempDir dir_;
   fs::path model_;
-  std::optional<apps::ClosureKey> spoiled_;
+  std::optional<app::ClosureKey> spoiled_;
 
   void shoot(QWidget& w, const std::string& name) {
     const fs::path p = test::screenshotDir() / name;
@@ -37,7 +37,7 @@ class ClosuresTest : public QObject {
     std::printf("screenshot: %s\n", p.c_str());
   }
 
-  int rowOf(const apps::ClosureWindow& w, const apps::ClosureKey& k) {
+  int rowOf(const app::ClosureWindow& w, const app::ClosureKey& k) {
     for (int i = 0; i < static_cast<int>(w.shown().size()); ++i)
       if (w.shown()[i].sentence == k.sentence && w.shown()[i].index == k.index) return i;
     return -1;
@@ -62,14 +62,14 @@ class ClosuresTest : public QObject {
         db.moveBoundaries({{s.id, static_cast<int>(i - 1), segs[i].second.begin - shift},
                            {s.id, static_cast<int>(i), segs[i].second.end - shift}},
                           "test: a closure put off the lips");
-        spoiled_ = apps::ClosureKey{s.id, static_cast<int>(i)};
+        spoiled_ = app::ClosureKey{s.id, static_cast<int>(i)};
       }
     }
     QVERIFY2(spoiled_.has_value(), "the talent says an m after a long vowel");
   }
 
   void listsWorstFirstAndAcceptsASuggestionWithUndo() {
-    apps::ClosureWindow w;
+    app::ClosureWindow w;
     w.openModel(model_);
     w.show();
     w.activateWindow();
@@ -101,7 +101,7 @@ class ClosuresTest : public QObject {
     shoot(w, "closures-" + which_ + ".png");
     const int left = w.left();
     QTest::keyClick(&w, Qt::Key_A);  // accept
-    const apps::ClosureKey key{before.sentence, before.index};
+    const app::ClosureKey key{before.sentence, before.index};
     auto now = [&]() -> core::ClosureReview {
       for (const auto& c : w.closures())
         if (c.sentence == key.sentence && c.index == key.index) return c;
@@ -120,7 +120,7 @@ class ClosuresTest : public QObject {
   }
 
   void dragsABoundaryFiltersRejectsAndBatchAccepts() {
-    apps::ClosureWindow w;
+    app::ClosureWindow w;
     w.openModel(model_);
     w.show();
     w.activateWindow();
@@ -128,6 +128,14 @@ class ClosuresTest : public QObject {
     // Filter by phoneme: only that phoneme shows.
     w.setFilter("m", "", false);
     for (const auto& c : w.shown()) QCOMPARE(std::string(core::phonemeName(c.phoneme)), std::string("m"));
+    // ... by sentence: only those whose id holds the text.
+    const std::string some = w.closures().front().sentence;
+    w.setFilter("", some, false);
+    QVERIFY(!w.shown().empty());
+    for (const auto& c : w.shown()) QVERIFY(c.sentence.find(some) != std::string::npos);
+    // ... and closed ones hidden.
+    w.setFilter("", "", true);
+    for (const auto& c : w.shown()) QVERIFY(!(c.measured() && c.confidence >= 1));
     w.setFilter("", "", false);
     QVERIFY(w.select(0));
     const core::ClosureReview r = *w.selected();
@@ -150,7 +158,7 @@ class ClosuresTest : public QObject {
     if (r.measured() && r.confidence < 1) {
       QTest::keyClick(&w, Qt::Key_R);
       QCOMPARE(w.left(), left - 1);
-      apps::ClosureWindow again;
+      app::ClosureWindow again;
       again.openModel(model_);
       QVERIFY(again.rejected({r.sentence, r.index}));
       QTest::keyClick(&w, Qt::Key_R);  // and back
@@ -174,7 +182,7 @@ class ClosuresTest : public QObject {
       QVERIFY(!db.history().empty());
       was = core::reviewClosures(db);
     }
-    apps::ClosureWindow w;
+    app::ClosureWindow w;
     w.openModel(model_);
     QCOMPARE(w.closures().size(), was.size());
     for (size_t i = 0; i < was.size(); ++i) QCOMPARE(w.closures()[i].labelled, was[i].labelled);
@@ -186,7 +194,7 @@ class ClosuresTest : public QObject {
   }
 
   void badInputIsAClearError() {
-    apps::ClosureWindow w;
+    app::ClosureWindow w;
     try {
       w.openModel(dir_ / "no-such-model");
       QFAIL("no error");

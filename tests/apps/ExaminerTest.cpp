@@ -64,7 +64,7 @@ class ExaminerTest : public QObject {
   }
 
   void navigatesByFramePhonemeWordAndSentence() {
-    apps::ExaminerWindow w;
+    app::ExaminerWindow w;
     w.openSession(session_);
     w.show();
     w.activateWindow();
@@ -120,7 +120,7 @@ class ExaminerTest : public QObject {
   }
 
   void measuresThePlosivesAndSavesTheOffset() {
-    apps::ExaminerWindow w;
+    app::ExaminerWindow w;
     w.openSession(session_);
     // The first sentence with a measured plosive.
     int found = -1;
@@ -150,7 +150,7 @@ class ExaminerTest : public QObject {
     std::string id;
     core::Seconds from{0.0}, to{0.0};
     {
-      apps::ExaminerWindow w;
+      app::ExaminerWindow w;
       w.openSession(session_);
       w.show();
       w.activateWindow();
@@ -211,7 +211,7 @@ class ExaminerTest : public QObject {
       QCOMPARE(exported.phones()->intervals.size(), w.labels().phones()->intervals.size());
     }
     // Reopened: the moved boundary is in the session's label file.
-    apps::ExaminerWindow again;
+    app::ExaminerWindow again;
     again.openSession(session_);
     QCOMPARE(again.item().id, id);
     bool saved = false;
@@ -223,7 +223,7 @@ class ExaminerTest : public QObject {
   }
 
   void editsTheTrainingFile() {
-    apps::ExaminerWindow w;
+    app::ExaminerWindow w;
     w.openSession(session_);
     w.show();
     w.activateWindow();
@@ -236,7 +236,7 @@ class ExaminerTest : public QObject {
     QVERIFY(!m.points.empty());
     const std::string name = m.points.front().first;
     // Set the point by a click on the frame.
-    w.setTrainingClick(apps::TrainingClick::SetPoint);
+    w.setTrainingClick(app::TrainingClick::SetPoint);
     w.selectTrainingPoint(name);
     widgets::FrameView* fv = w.frameView();
     const QPointF target(m.points.front().second.x + 3, m.points.front().second.y - 2);
@@ -247,7 +247,7 @@ class ExaminerTest : public QObject {
     QVERIFY2(std::abs(got.x - target.x()) <= kPointTolerancePx && std::abs(got.y - target.y()) <= kPointTolerancePx,
              "the point is where the click was");
     // A lips sample by a click; undo takes it back, redo again.
-    w.setTrainingClick(apps::TrainingClick::SampleLips);
+    w.setTrainingClick(app::TrainingClick::SampleLips);
     QTest::mouseClick(fv, Qt::LeftButton, {}, fv->imageToWidget(target).toPoint());
     QCOMPARE(w.training().regions.size(), regions + 1);
     QCOMPARE(w.training().regions.back().colourClass, std::string("lips"));
@@ -260,8 +260,24 @@ class ExaminerTest : public QObject {
     QCOMPARE(back.regions.size(), regions + 1);
   }
 
+  void opensOneRecordingAlone() {
+    const core::Session s = core::Session::open(session_);
+    const core::Sentence& st = s.sentences()[0];
+    app::ExaminerWindow w;
+    w.openFiles(s.resolve(st.video), st.audio.empty() ? fs::path() : s.resolve(st.audio), s.resolve(st.labels));
+    QCOMPARE(w.sentenceCount(), 1);
+    QVERIFY(!w.frameView()->image().isNull());
+    QVERIFY(w.labels().phones() != nullptr);
+    w.stepPhone(1);
+    QVERIFY(w.time().count() > 0);
+    // No session: an offset cannot be saved, and says so.
+    w.setSentenceOffset(core::Seconds(0.01));
+    QVERIFY(w.lastMessage().contains("session"));
+    QCOMPARE(w.offset().count(), 0.0);
+  }
+
   void badInputIsAClearErrorAndNothingIsLost() {
-    apps::ExaminerWindow w;
+    app::ExaminerWindow w;
     try {
       w.openSession(dir_ / "no-such-session");
       QFAIL("no error");

@@ -28,7 +28,7 @@ void expectFailure(const std::string& args, const std::string& what) {
 
 TEST(Cli, EveryCommandHasHelp) {
   for (const char* cmd : {"convert", "coverage", "phonemes", "visemes", "transcribe", "demo", "probe", "frame",
-                          "session import", "session status", "session label", "tts", "align", "align-eval", "model generate",
+                          "session import", "session status", "session label", "session plosives", "tts", "align", "align-eval", "model generate",
                           "model check", "talent record", "talent sheet", "pose-study", "analyze", "analyze-train", "build-db",
                           "db stats", "db features", "db discard", "db restore", "db move-boundary", "db history", "db undo",
                           "db redo", "db sample", "db sheet", "db visemes", "db motions", "select", "evaluate", "synth", "closures"}) {
@@ -344,6 +344,11 @@ TEST(Cli, TalentRecordAndSheet) {
   ASSERT_EQ(an.status, 0) << an.output;
   EXPECT_NE(an.output.find("analyze: 2 done"), std::string::npos) << an.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "t/analysis/t001.csv"));
+  // The A/V offset from the plosives ("Bin blue" has two b), reported, then saved for the session.
+  auto pl = runCommand(cli("session plosives " + q(dir / "t")));
+  ASSERT_EQ(pl.status, 0) << pl.output;
+  EXPECT_NE(pl.output.find("plosives measured; offset"), std::string::npos) << pl.output;
+  expectFailure("session plosives " + q(dir / "t") + " --set everything", "sentence");
   auto none = runCommand(cli("talent sheet " + q(dir / "t") + " -o " + q(dir / "x.png") + " --sentence nope"));
   EXPECT_NE(none.status, 0);
   EXPECT_NE(none.output.find("nope"), std::string::npos);
