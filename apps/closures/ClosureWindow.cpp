@@ -18,6 +18,7 @@
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
@@ -92,14 +93,17 @@ void ClosureWindow::buildUi() {
   filters->addWidget(hideClosedBox_);
   auto apply = [this] {
     const QString p = phonemeBox_->currentText();
-    setFilter(p == "all" ? "" : p.toStdString(), sentenceBox_->text().trimmed().toStdString(), hideClosedBox_->isChecked());
+    setFilter(p == "all" ? "" : p.toStdString(), sentenceBox_->text().trimmed().toStdString(),
+              hideClosedBox_->isChecked());
   };
   connect(phonemeBox_, &QComboBox::currentIndexChanged, this, apply);
   connect(sentenceBox_, &QLineEdit::textChanged, this, apply);
   connect(hideClosedBox_, &QCheckBox::toggled, this, apply);
   table_ = new QTableWidget(0, 8, left);
-  table_->setHorizontalHeaderLabels({"sentence", "phone", "labelled (s)", "min gap (mm)", "confidence", "suggested (s)", "then", "status"});
-  table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Interactive);  // sized once per fill: per-cell sizing is quadratic
+  table_->setHorizontalHeaderLabels(
+      {"sentence", "phone", "labelled (s)", "min gap (mm)", "confidence", "suggested (s)", "then", "status"});
+  table_->horizontalHeader()->setSectionResizeMode(
+      QHeaderView::Interactive);  // sized once per fill: per-cell sizing is quadratic
   table_->setSelectionBehavior(QAbstractItemView::SelectRows);
   table_->setSelectionMode(QAbstractItemView::SingleSelection);
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
@@ -183,9 +187,11 @@ void ClosureWindow::openModel(const fs::path& dir) {
   if (fs::exists(rj)) {
     try {
       const auto j = nlohmann::json::parse(core::readTextFile(rj).utf8);
-      for (const auto& x : j.at("rejected")) rejected_.insert({x.at("sentence").get<std::string>(), x.at("index").get<int>()});
+      for (const auto& x : j.at("rejected"))
+        rejected_.insert({x.at("sentence").get<std::string>(), x.at("index").get<int>()});
     } catch (const nlohmann::json::exception& e) {
-      throw core::DataError(std::string("unreadable closure review (delete it to start afresh): ") + e.what(), core::ErrorContext::inFile(rj));
+      throw core::DataError(std::string("unreadable closure review (delete it to start afresh): ") + e.what(),
+                            core::ErrorContext::inFile(rj));
     }
   }
   setWindowTitle(QString("thead closure corrector - %1").arg(QString::fromStdString(dir.filename().string())));
@@ -240,11 +246,15 @@ void ClosureWindow::refreshTable() {
     cell(4, r.measured() ? QString::number(r.confidence, 'f', 2) : "not measured");
     cell(5, r.hasSuggestion() ? range(*r.suggested) : "");
     cell(6, r.hasSuggestion() ? QString::number(r.suggestedConfidence, 'f', 2) : "");
-    const QString status = rejected(keyOf(r)) ? "rejected" : !r.measured() ? "?" : r.confidence >= 1 ? "closed" : "to check";
+    const QString status = rejected(keyOf(r))  ? "rejected"
+                           : !r.measured()     ? "?"
+                           : r.confidence >= 1 ? "closed"
+                                               : "to check";
     cell(7, status);
     if (r.measured() && r.confidence < 1 && !rejected(keyOf(r)))
       for (int c = 0; c < 8; ++c)  // the less confident, the warmer
-        table_->item(i, c)->setBackground(QColor(255, 245 - static_cast<int>(45 * (1 - r.confidence)), 225 - static_cast<int>(40 * (1 - r.confidence))));
+        table_->item(i, c)->setBackground(QColor(255, 245 - static_cast<int>(45 * (1 - r.confidence)),
+                                                 225 - static_cast<int>(40 * (1 - r.confidence))));
     if (current_ && keyOf(r) == *current_) currentRow = i;
   }
   if (table_->columnWidth(0) <= table_->horizontalHeader()->defaultSectionSize()) table_->resizeColumnsToContents();
@@ -253,7 +263,10 @@ void ClosureWindow::refreshTable() {
   int measured = 0;
   for (const auto& r : all_) measured += r.measured();
   counter_->setText(QString("%1 closures left to check, of %2 (%3 measured, %4 rejected)")
-                        .arg(left()).arg(all_.size()).arg(measured).arg(rejected_.size()));
+                        .arg(left())
+                        .arg(all_.size())
+                        .arg(measured)
+                        .arg(rejected_.size()));
   showSelected();
 }
 
@@ -301,7 +314,9 @@ void ClosureWindow::showSelected() {
     if (f.time < window_.begin.count() || f.time > window_.end.count()) continue;
     widgets::StripFrame s;
     if (auto m = db_->sample("mouth", f.id)) s.image = toQImage(*m);
-    s.caption = QString("%1 %2").arg(f.time, 0, 'f', 2).arg(std::isfinite(f.openingMm) ? QString::number(f.openingMm, 'f', 1) : "-");
+    s.caption = QString("%1 %2")
+                    .arg(f.time, 0, 'f', 2)
+                    .arg(std::isfinite(f.openingMm) ? QString::number(f.openingMm, 'f', 1) : "-");
     s.marked = r->labelled.contains(Seconds(f.time));
     strip.push_back(std::move(s));
   }
@@ -309,7 +324,8 @@ void ClosureWindow::showSelected() {
   curve_->setCurves({opening});
   double top = options_.openMm + 1;
   for (size_t i = 0; i < opening.times.size(); ++i)
-    if (opening.times[i] >= window_.begin.count() && opening.times[i] <= window_.end.count() && std::isfinite(opening.values[i]))
+    if (opening.times[i] >= window_.begin.count() && opening.times[i] <= window_.end.count() &&
+        std::isfinite(opening.values[i]))
       top = std::max(top, opening.values[i] + 0.5);
   curve_->setValueRange(-0.5, top);
   curve_->setReferenceLine(options_.closedMm);
@@ -327,13 +343,16 @@ void ClosureWindow::showSelected() {
   timeline_->setVisibleRange(window_);
   timeline_->setSnap(Seconds(0.001));
   QString d = QString("%1, segment %2: %3 labelled %4 s; smallest gap %5 mm, confidence %6.")
-                  .arg(QString::fromStdString(r->sentence)).arg(r->index)
-                  .arg(QString::fromStdString(std::string(core::phonemeName(r->phoneme)))).arg(range(r->labelled))
+                  .arg(QString::fromStdString(r->sentence))
+                  .arg(r->index)
+                  .arg(QString::fromStdString(std::string(core::phonemeName(r->phoneme))))
+                  .arg(range(r->labelled))
                   .arg(r->measured() ? QString::number(r->minOpeningMm, 'f', 2) : "-")
                   .arg(r->measured() ? QString::number(r->confidence, 'f', 2) : "not measured");
   if (r->hasSuggestion())
     d += QString(" Suggested: %1 s (confidence %2) -- the frames where the lips are closed (green).")
-             .arg(range(*r->suggested)).arg(r->suggestedConfidence, 0, 'f', 2);
+             .arg(range(*r->suggested))
+             .arg(r->suggestedConfidence, 0, 'f', 2);
   if (rejected(*current_)) d += " Rejected: left as labelled.";
   detail_->setText(d);
 }
@@ -347,7 +366,8 @@ bool ClosureWindow::acceptSuggestion() {
   return guard([&] {
     const auto moves = core::correctionMoves(*db_, *r);
     if (moves.empty()) throw core::DataError("the suggestion cannot be applied");
-    const std::string d = r->sentence + ": " + std::string(core::phonemeName(r->phoneme)) + " moved onto the closed frames";
+    const std::string d =
+        r->sentence + ": " + std::string(core::phonemeName(r->phoneme)) + " moved onto the closed frames";
     const core::EditResult e = db_->moveBoundaries(moves, d);
     review(r->sentence);
     message(QString::fromStdString(d) + QString(" (%1 frames relabelled; Ctrl+Z undoes)").arg(e.framesChanged));
@@ -376,7 +396,8 @@ int ClosureWindow::acceptAllAbove(double confidence) {
   guard([&] {
     std::vector<core::BoundaryMove> moves;
     for (const auto& r : all_) {
-      if (rejected(keyOf(r)) || !r.hasSuggestion() || r.confidence >= confidence || r.suggestedConfidence < confidence) continue;
+      if (rejected(keyOf(r)) || !r.hasSuggestion() || r.confidence >= confidence || r.suggestedConfidence < confidence)
+        continue;
       const auto m = core::correctionMoves(*db_, r);
       if (m.empty()) continue;
       moves.insert(moves.end(), m.begin(), m.end());
@@ -386,8 +407,9 @@ int ClosureWindow::acceptAllAbove(double confidence) {
       message(QString("no suggestion reaches confidence %1").arg(confidence, 0, 'f', 2));
       return;
     }
-    const std::string d = "closure corrections: " + std::to_string(n) + " closures moved onto closed lips (confidence >= " +
-                          QString::number(confidence, 'f', 2).toStdString() + ")";
+    const std::string d =
+        "closure corrections: " + std::to_string(n) +
+        " closures moved onto closed lips (confidence >= " + QString::number(confidence, 'f', 2).toStdString() + ")";
     db_->moveBoundaries(moves, d);
     review();
     message(QString::fromStdString(d) + " -- one edit, Ctrl+Z undoes it");

@@ -65,11 +65,16 @@ QString ms(Seconds s) { return QString::number(1000 * s.count(), 'f', 1); }
 
 const char* clickName(TrainingClick c) {
   switch (c) {
-    case TrainingClick::SetPoint: return "set the selected point";
-    case TrainingClick::SampleSkin: return "sample skin";
-    case TrainingClick::SampleLips: return "sample lips";
-    case TrainingClick::SampleHair: return "sample hair";
-    default: return "move the cursor only";
+    case TrainingClick::SetPoint:
+      return "set the selected point";
+    case TrainingClick::SampleSkin:
+      return "sample skin";
+    case TrainingClick::SampleLips:
+      return "sample lips";
+    case TrainingClick::SampleHair:
+      return "sample hair";
+    default:
+      return "move the cursor only";
   }
 }
 
@@ -125,13 +130,17 @@ void ExaminerWindow::buildUi() {
     timeline_->setVisibleRange({Seconds(a), Seconds(b)});
     curves_->setVisibleRange({Seconds(a), Seconds(b)});
   });
-  connect(wave_, &widgets::WaveformView::selectionChanged, this, [this](double a, double b) { play({Seconds(a), Seconds(b)}); });
-  connect(timeline_, &widgets::TimelineView::boundaryDragged, this, [this](const QString& tier, double from, double to) {
-    moveBoundary(tier.toStdString(), Seconds(from), Seconds(to));
+  connect(wave_, &widgets::WaveformView::selectionChanged, this, [this](double a, double b) {
+    play({Seconds(a), Seconds(b)});
   });
-  connect(timeline_, &widgets::TimelineView::labelEdited, this, [this](const QString& tier, int index, const QString& text) {
-    relabel(tier.toStdString(), index, text.toStdString());
-  });
+  connect(timeline_, &widgets::TimelineView::boundaryDragged, this,
+          [this](const QString& tier, double from, double to) {
+            moveBoundary(tier.toStdString(), Seconds(from), Seconds(to));
+          });
+  connect(timeline_, &widgets::TimelineView::labelEdited, this,
+          [this](const QString& tier, int index, const QString& text) {
+            relabel(tier.toStdString(), index, text.toStdString());
+          });
   connect(frameView_, &widgets::FrameView::imageClicked, this, [this](QPointF p) { trainingClickAt(p); });
 
   // Sentences.
@@ -150,7 +159,8 @@ void ExaminerWindow::buildUi() {
   auto* pw = new QWidget(pd);
   auto* pv = new QVBoxLayout(pw);
   plosiveTable_ = new QTableWidget(0, 6, pw);
-  plosiveTable_->setHorizontalHeaderLabels({"phone", "labelled end (s)", "burst (s)", "lips part (s)", "offset (ms)", "residual (ms)"});
+  plosiveTable_->setHorizontalHeaderLabels(
+      {"phone", "labelled end (s)", "burst (s)", "lips part (s)", "offset (ms)", "residual (ms)"});
   plosiveTable_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
   plosiveTable_->setSelectionBehavior(QAbstractItemView::SelectRows);
   plosiveTable_->setEditTriggers(QAbstractItemView::NoEditTriggers);
@@ -172,8 +182,10 @@ void ExaminerWindow::buildUi() {
   auto* fromAll = new QPushButton("Session offset from all sentences...", pw);
   connect(setOwn, &QPushButton::clicked, this, [this] { setSentenceOffset(Seconds(offsetMs_->value() / 1000)); });
   connect(useMedian, &QPushButton::clicked, this, [this] {
-    if (plosives_.medianOffset) setSentenceOffset(plosives_.medianOffset);
-    else message("no plosive measured in this sentence", true);
+    if (plosives_.medianOffset)
+      setSentenceOffset(plosives_.medianOffset);
+    else
+      message("no plosive measured in this sentence", true);
   });
   connect(clearOwn, &QPushButton::clicked, this, [this] { setSentenceOffset(std::nullopt); });
   connect(fromAll, &QPushButton::clicked, this, [this] { setSessionOffsetFromAll(); });
@@ -201,15 +213,15 @@ void ExaminerWindow::buildUi() {
   trainingInfo_->setWordWrap(true);
   trainingPoints_ = new QListWidget(tw);
   clickCombo_ = new QComboBox(tw);
-  for (auto c : {TrainingClick::None, TrainingClick::SetPoint, TrainingClick::SampleSkin, TrainingClick::SampleLips, TrainingClick::SampleHair})
+  for (auto c : {TrainingClick::None, TrainingClick::SetPoint, TrainingClick::SampleSkin, TrainingClick::SampleLips,
+                 TrainingClick::SampleHair})
     clickCombo_->addItem(QString("Click on the frame: ") + clickName(c), static_cast<int>(c));
   auto* mark = new QPushButton("Mark this frame", tw);
   connect(mark, &QPushButton::clicked, this, [this] { markFrame(); });
   connect(clickCombo_, &QComboBox::currentIndexChanged, this,
           [this](int i) { clickMode_ = static_cast<TrainingClick>(clickCombo_->itemData(i).toInt()); });
-  connect(trainingPoints_, &QListWidget::currentTextChanged, this, [this](const QString& t) {
-    trainingPoint_ = t.section(' ', 0, 0).toStdString();
-  });
+  connect(trainingPoints_, &QListWidget::currentTextChanged, this,
+          [this](const QString& t) { trainingPoint_ = t.section(' ', 0, 0).toStdString(); });
   tv->addWidget(trainingInfo_);
   tv->addWidget(mark);
   tv->addWidget(clickCombo_);
@@ -235,8 +247,8 @@ void ExaminerWindow::buildActions() {
   file->addAction("&Save", QKeySequence::Save, this, [this] { save(); });
   file->addAction("&Export TextGrid...", QKeySequence(Qt::CTRL | Qt::Key_E), this, [this] {
     if (current_ < 0) return;
-    const QString p = QFileDialog::getSaveFileName(this, "Export TextGrid", QString::fromStdString(item().id + ".TextGrid"),
-                                                   "Praat TextGrid (*.TextGrid)");
+    const QString p = QFileDialog::getSaveFileName(
+        this, "Export TextGrid", QString::fromStdString(item().id + ".TextGrid"), "Praat TextGrid (*.TextGrid)");
     if (!p.isEmpty()) guard([&] { exportTextGrid(p.toStdString()); });
   });
   file->addSeparator();
@@ -270,8 +282,10 @@ void ExaminerWindow::buildActions() {
   names->setCheckable(true);
   connect(names, &QAction::toggled, this, [this](bool on) { frameView_->setShowNames(on); });
   add("Play around the cursor", QKeySequence(Qt::Key_Space), [this] {
-    if (wave_->selection()) play(*wave_->selection());
-    else play(wave_->visibleRange());
+    if (wave_->selection())
+      play(*wave_->selection());
+    else
+      play(wave_->visibleRange());
   });
   add("Play the word", QKeySequence(Qt::SHIFT | Qt::Key_Space), [this] {
     if (const core::Tier* w = labels().words())
@@ -292,7 +306,8 @@ void ExaminerWindow::message(const QString& text, bool error) {
 
 void ExaminerWindow::openSession(const fs::path& dir) {
   core::Session s = core::Session::open(dir);
-  if (s.sentences().empty()) throw core::DataError("the session has no sentences (import recordings first: thead session import)");
+  if (s.sentences().empty())
+    throw core::DataError("the session has no sentences (import recordings first: thead session import)");
   std::vector<ExaminerItem> items;
   for (const auto& st : s.sentences()) {
     ExaminerItem it;
@@ -357,7 +372,9 @@ void ExaminerWindow::loadSentence() {
   video_ = core::VideoReader::open(it.video);
   audio_ = core::decodeAudio(it.audio.empty() ? it.video : it.audio);
   if (!edited_.count(it.id)) {
-    if (it.labels.empty()) throw core::DataError("sentence \"" + it.id + "\" has no labels (label the session first: thead session label SESSION)");
+    if (it.labels.empty())
+      throw core::DataError("sentence \"" + it.id +
+                            "\" has no labels (label the session first: thead session label SESSION)");
     edited_[it.id] = Edited{core::readLabels(it.labels), false};
   }
   track_.reset();
@@ -419,14 +436,17 @@ void ExaminerWindow::showFrame() {
   if (const auto* m = markedHere())
     for (const auto& [name, at] : m->points) {
       const double r = 2.5;
-      contours.push_back({{QPointF(at.x - r, at.y - r), QPointF(at.x + r, at.y - r), QPointF(at.x + r, at.y + r), QPointF(at.x - r, at.y + r)},
+      contours.push_back({{QPointF(at.x - r, at.y - r), QPointF(at.x + r, at.y - r), QPointF(at.x + r, at.y + r),
+                           QPointF(at.x - r, at.y + r)},
                           true,
                           name == trainingPoint_ ? QColor(255, 0, 255) : QColor(0, 230, 255)});
     }
   for (const auto& reg : training_.regions) {
     if (current_ < 0 || reg.sentence != item().id || reg.frame != n) continue;
     const cv::Rect& r = reg.rect;
-    const QColor c = reg.colourClass == "skin" ? QColor(255, 160, 90) : reg.colourClass == "lips" ? QColor(230, 30, 60) : QColor(90, 60, 30);
+    const QColor c = reg.colourClass == "skin"   ? QColor(255, 160, 90)
+                     : reg.colourClass == "lips" ? QColor(230, 30, 60)
+                                                 : QColor(90, 60, 30);
     contours.push_back({{QPointF(r.x - 0.5, r.y - 0.5), QPointF(r.x + r.width - 0.5, r.y - 0.5),
                          QPointF(r.x + r.width - 0.5, r.y + r.height - 0.5), QPointF(r.x - 0.5, r.y + r.height - 0.5)},
                         true,
@@ -435,7 +455,11 @@ void ExaminerWindow::showFrame() {
   frameView_->setPoints(std::move(points));
   frameView_->setContours(std::move(contours));
   // Where we are, in words.
-  QString where = QString("%1  frame %2/%3  t = %4 s").arg(QString::fromStdString(item().id)).arg(n).arg(frameCount()).arg(t.count(), 0, 'f', 3);
+  QString where = QString("%1  frame %2/%3  t = %4 s")
+                      .arg(QString::fromStdString(item().id))
+                      .arg(n)
+                      .arg(frameCount())
+                      .arg(t.count(), 0, 'f', 3);
   if (const core::Tier* p = labels().phones())
     if (const auto* iv = p->intervalAt(t)) where += QString("  phone \"%1\"").arg(QString::fromStdString(iv->text));
   if (const core::Tier* w = labels().words())
@@ -500,16 +524,24 @@ bool ExaminerWindow::moveBoundary(const std::string& tier, Seconds from, Seconds
   }
   const core::LabelTimeline before = labels();
   const bool wasModified = edited_[id].modified;
-  undo_.push(new FnCommand(QString("move a %1 boundary %2 ms").arg(QString::fromStdString(tier)).arg(ms(to - from)),
-                           [this, id, after] {
-                             if (item().id != id) selectSentence(static_cast<int>(std::find_if(items_.begin(), items_.end(), [&](auto& i) { return i.id == id; }) - items_.begin()));
-                             setLabels(id, after, true);
-                           },
-                           [this, id, before, wasModified] {
-                             if (item().id != id) selectSentence(static_cast<int>(std::find_if(items_.begin(), items_.end(), [&](auto& i) { return i.id == id; }) - items_.begin()));
-                             setLabels(id, before, wasModified);
-                           }));
-  message(QString("moved the %1 boundary at %2 s to %3 s").arg(QString::fromStdString(tier)).arg(from.count(), 0, 'f', 3).arg(to.count(), 0, 'f', 3));
+  undo_.push(new FnCommand(
+      QString("move a %1 boundary %2 ms").arg(QString::fromStdString(tier)).arg(ms(to - from)),
+      [this, id, after] {
+        if (item().id != id)
+          selectSentence(static_cast<int>(
+              std::find_if(items_.begin(), items_.end(), [&](auto& i) { return i.id == id; }) - items_.begin()));
+        setLabels(id, after, true);
+      },
+      [this, id, before, wasModified] {
+        if (item().id != id)
+          selectSentence(static_cast<int>(
+              std::find_if(items_.begin(), items_.end(), [&](auto& i) { return i.id == id; }) - items_.begin()));
+        setLabels(id, before, wasModified);
+      }));
+  message(QString("moved the %1 boundary at %2 s to %3 s")
+              .arg(QString::fromStdString(tier))
+              .arg(from.count(), 0, 'f', 3)
+              .arg(to.count(), 0, 'f', 3));
   return true;
 }
 
@@ -524,17 +556,19 @@ bool ExaminerWindow::relabel(const std::string& tier, int index, const std::stri
   const core::LabelTimeline before = labels();
   const bool wasModified = edited_[id].modified;
   auto find = [this](const std::string& i) {
-    return static_cast<int>(std::find_if(items_.begin(), items_.end(), [&](auto& x) { return x.id == i; }) - items_.begin());
+    return static_cast<int>(std::find_if(items_.begin(), items_.end(), [&](auto& x) { return x.id == i; }) -
+                            items_.begin());
   };
-  undo_.push(new FnCommand(QString("relabel as \"%1\"").arg(QString::fromStdString(text)),
-                           [this, id, after, find] {
-                             if (item().id != id) selectSentence(find(id));
-                             setLabels(id, after, true);
-                           },
-                           [this, id, before, wasModified, find] {
-                             if (item().id != id) selectSentence(find(id));
-                             setLabels(id, before, wasModified);
-                           }));
+  undo_.push(new FnCommand(
+      QString("relabel as \"%1\"").arg(QString::fromStdString(text)),
+      [this, id, after, find] {
+        if (item().id != id) selectSentence(find(id));
+        setLabels(id, after, true);
+      },
+      [this, id, before, wasModified, find] {
+        if (item().id != id) selectSentence(find(id));
+        setLabels(id, before, wasModified);
+      }));
   return true;
 }
 
@@ -553,7 +587,8 @@ bool ExaminerWindow::save() {
       const auto it = std::find_if(items_.begin(), items_.end(), [&](const ExaminerItem& x) { return x.id == id; });
       core::LabelWriteOptions w;
       w.sentenceName = id;
-      if (!core::formatForExtension(it->labels)) w.format = core::detectFormat(it->labels, core::readTextFile(it->labels).utf8);
+      if (!core::formatForExtension(it->labels))
+        w.format = core::detectFormat(it->labels, core::readTextFile(it->labels).utf8);
       core::writeLabels(e.labels, it->labels, w);
       const fs::path tg = fs::path(it->labels).replace_extension(".TextGrid");
       if (tg != it->labels && fs::exists(tg)) {
@@ -582,7 +617,8 @@ void ExaminerWindow::exportTextGrid(const fs::path& path) const {
 
 void ExaminerWindow::refreshCurves() {
   // The analysis' mouth height and width (mm) on the audio clock: frame times less the offset.
-  widgets::Curve h{"mouth height (mm)", QColor(200, 40, 40), {}, {}}, w{"mouth width (mm)", QColor(40, 90, 200), {}, {}};
+  widgets::Curve h{"mouth height (mm)", QColor(200, 40, 40), {}, {}},
+      w{"mouth width (mm)", QColor(40, 90, 200), {}, {}};
   if (track_)
     for (const auto& f : track_->frames) {
       const double t = f.time - offset().count();
@@ -612,11 +648,15 @@ void ExaminerWindow::refreshPlosives() {
     cell(5, p.offset() ? ms(*p.offset() - off) : "");
   }
   QString s;
-  if (!track_) s = "No analysis of this sentence: run thead analyze SESSION to measure the lips.";
+  if (!track_)
+    s = "No analysis of this sentence: run thead analyze SESSION to measure the lips.";
   else if (plosives_.medianOffset)
     s = QString("%1 of %2 plosives measured; median offset %3 ms (video late when positive).")
-            .arg(plosives_.measured).arg(plosives_.plosives.size()).arg(ms(*plosives_.medianOffset));
-  else s = QString("%1 plosives, none measured.").arg(plosives_.plosives.size());
+            .arg(plosives_.measured)
+            .arg(plosives_.plosives.size())
+            .arg(ms(*plosives_.medianOffset));
+  else
+    s = QString("%1 plosives, none measured.").arg(plosives_.plosives.size());
   if (session_ && current_ >= 0) {
     const core::Sentence* st = session_->find(item().id);
     s += QString(" In use: %1 ms (%2).").arg(ms(off)).arg(st && st->avOffset ? "this sentence's own" : "the session's");
@@ -640,7 +680,9 @@ void ExaminerWindow::setSentenceOffset(std::optional<Seconds> off) {
     refreshCurves();
     refreshPlosives();
     showFrame();
-    message(off ? QString("offset of %1 set to %2 ms (saved in the session)").arg(QString::fromStdString(item().id)).arg(ms(*off))
+    message(off ? QString("offset of %1 set to %2 ms (saved in the session)")
+                      .arg(QString::fromStdString(item().id))
+                      .arg(ms(*off))
                 : QString("%1 uses the session's offset").arg(QString::fromStdString(item().id)));
   });
 }
@@ -691,7 +733,9 @@ void ExaminerWindow::play(TimeRange range) {
   lastPlayed_ = range;
   const QAudioDevice dev = QMediaDevices::defaultAudioOutput();
   if (dev.isNull()) {
-    message(QString("no audio output device (would play %1-%2 s)").arg(range.begin.count(), 0, 'f', 3).arg(range.end.count(), 0, 'f', 3));
+    message(QString("no audio output device (would play %1-%2 s)")
+                .arg(range.begin.count(), 0, 'f', 3)
+                .arg(range.end.count(), 0, 'f', 3));
     return;
   }
   QAudioFormat fmt;
@@ -705,7 +749,8 @@ void ExaminerWindow::play(TimeRange range) {
   bytes.resize(static_cast<qsizetype>((b - a) * 2));
   auto* out = reinterpret_cast<int16_t*>(bytes.data());
   for (int64_t i = a; i < b; ++i)
-    out[i - a] = static_cast<int16_t>(std::clamp(audio_.samples[static_cast<size_t>(i * audio_.channels)], -1.0f, 1.0f) * 32767);
+    out[i - a] =
+        static_cast<int16_t>(std::clamp(audio_.samples[static_cast<size_t>(i * audio_.channels)], -1.0f, 1.0f) * 32767);
   delete pcm_;
   pcm_ = new QBuffer(this);
   pcm_->setData(bytes);
@@ -741,12 +786,16 @@ void ExaminerWindow::refreshTraining() {
   for (const auto& r : training_.regions) (r.colourClass == "skin" ? skin : r.colourClass == "lips" ? lips : hair)++;
   trainingInfo_->setText(QString("%1: %2 marked frame(s); colour samples: %3 skin, %4 lips, %5 hair")
                              .arg(QString::fromStdString(trainingPath_.filename().string()))
-                             .arg(training_.frames.size()).arg(skin).arg(lips).arg(hair));
+                             .arg(training_.frames.size())
+                             .arg(skin)
+                             .arg(lips)
+                             .arg(hair));
   const QString keep = QString::fromStdString(trainingPoint_);
   trainingPoints_->clear();
   if (const auto* m = markedHere())
     for (const auto& [name, at] : m->points)
-      trainingPoints_->addItem(QString("%1 (%2, %3)").arg(QString::fromStdString(name)).arg(at.x, 0, 'f', 1).arg(at.y, 0, 'f', 1));
+      trainingPoints_->addItem(
+          QString("%1 (%2, %3)").arg(QString::fromStdString(name)).arg(at.x, 0, 'f', 1).arg(at.y, 0, 'f', 1));
   for (int i = 0; i < trainingPoints_->count(); ++i)
     if (trainingPoints_->item(i)->text().section(' ', 0, 0) == keep) trainingPoints_->setCurrentRow(i);
 }
@@ -763,7 +812,8 @@ void ExaminerWindow::markFrame() {
   if (track_)
     for (const auto& f : track_->frames)
       if (f.frame == frame_ && f.found)
-        for (size_t i = 0; i < f.points.size() && i < track_->pointNames.size(); ++i) m.points.emplace_back(track_->pointNames[i], f.points[i]);
+        for (size_t i = 0; i < f.points.size() && i < track_->pointNames.size(); ++i)
+          m.points.emplace_back(track_->pointNames[i], f.points[i]);
   if (m.points.empty() && !training_.frames.empty()) m.points = training_.frames.front().points;
   if (m.points.empty()) {
     message("nothing to start the marks from: analyse the sentence or mark a frame in the training file", true);
@@ -773,7 +823,8 @@ void ExaminerWindow::markFrame() {
   after.frames.push_back(m);
   const core::AnalysisTraining before = training_;
   const bool was = trainingModified_;
-  undo_.push(new FnCommand("mark a frame", [this, after] { setTraining(after, true); }, [this, before, was] { setTraining(before, was); }));
+  undo_.push(new FnCommand(
+      "mark a frame", [this, after] { setTraining(after, true); }, [this, before, was] { setTraining(before, was); }));
 }
 
 void ExaminerWindow::setTrainingClick(TrainingClick mode) {
@@ -800,7 +851,8 @@ void ExaminerWindow::trainingClickAt(QPointF image) {
       message("this frame is not marked: press \"Mark this frame\" first", true);
       return;
     }
-    auto it = std::find_if(m->points.begin(), m->points.end(), [&](const auto& p) { return p.first == trainingPoint_; });
+    auto it =
+        std::find_if(m->points.begin(), m->points.end(), [&](const auto& p) { return p.first == trainingPoint_; });
     if (it == m->points.end()) {
       message("select the point to set in the list first", true);
       return;
@@ -809,17 +861,21 @@ void ExaminerWindow::trainingClickAt(QPointF image) {
     what = QString("set %1").arg(QString::fromStdString(trainingPoint_));
   } else {
     core::AnalysisTraining::ColourRegion r;
-    r.colourClass = clickMode_ == TrainingClick::SampleSkin ? "skin" : clickMode_ == TrainingClick::SampleLips ? "lips" : "hair";
+    r.colourClass = clickMode_ == TrainingClick::SampleSkin   ? "skin"
+                    : clickMode_ == TrainingClick::SampleLips ? "lips"
+                                                              : "hair";
     r.sentence = item().id;
     r.frame = frame_;
     const int half = 3;
-    r.rect = cv::Rect(static_cast<int>(std::lround(image.x())) - half, static_cast<int>(std::lround(image.y())) - half, 2 * half, 2 * half);
+    r.rect = cv::Rect(static_cast<int>(std::lround(image.x())) - half, static_cast<int>(std::lround(image.y())) - half,
+                      2 * half, 2 * half);
     after.regions.push_back(r);
     what = QString("sample %1").arg(QString::fromStdString(r.colourClass));
   }
   const core::AnalysisTraining before = training_;
   const bool was = trainingModified_;
-  undo_.push(new FnCommand(what, [this, after] { setTraining(after, true); }, [this, before, was] { setTraining(before, was); }));
+  undo_.push(new FnCommand(
+      what, [this, after] { setTraining(after, true); }, [this, before, was] { setTraining(before, was); }));
 }
 
 void ExaminerWindow::closeEvent(QCloseEvent* event) {
@@ -827,10 +883,13 @@ void ExaminerWindow::closeEvent(QCloseEvent* event) {
     event->accept();
     return;
   }
-  const auto answer = QMessageBox::question(this, "thead examiner", "Save the edited labels and training before closing?",
-                                            QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel);
-  if (answer == QMessageBox::Cancel || (answer == QMessageBox::Save && !save())) event->ignore();
-  else event->accept();
+  const auto answer =
+      QMessageBox::question(this, "thead examiner", "Save the edited labels and training before closing?",
+                            QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel);
+  if (answer == QMessageBox::Cancel || (answer == QMessageBox::Save && !save()))
+    event->ignore();
+  else
+    event->accept();
 }
 
 }  // namespace thead::app

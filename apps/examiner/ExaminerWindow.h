@@ -62,7 +62,8 @@ class ExaminerWindow : public QMainWindow {
   /// Opens a session folder (throws core::Error with what to fix).
   void openSession(const std::filesystem::path& dir);
   /// Opens one recording: a video, its audio (empty: the video's sound) and its labels.
-  void openFiles(const std::filesystem::path& video, const std::filesystem::path& audio, const std::filesystem::path& labels);
+  void openFiles(const std::filesystem::path& video, const std::filesystem::path& audio,
+                 const std::filesystem::path& labels);
 
   // Navigation. Times are audio times.
   int sentenceCount() const { return static_cast<int>(items_.size()); }

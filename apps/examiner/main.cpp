@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   QApplication app(argc, argv);
   QApplication::setApplicationName("thead-examiner");
   QCommandLineParser cli;
-  cli.setApplicationDescription("Examine and correct the alignment of audio, phonemes and video of a recording session.");
+  cli.setApplicationDescription(
+      "Examine and correct the alignment of audio, phonemes and video of a recording session.");
   cli.addHelpOption();
   cli.addPositionalArgument("SESSION", "session folder");
   QCommandLineOption sentence("sentence", "sentence id to show first", "ID");

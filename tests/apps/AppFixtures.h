@@ -1,15 +1,15 @@
 #pragma once
 // What the app tests open: a virtual-talent session (labels = truth, analysis = truth, training
 // from the truth) with its model, and the GRID s1 session imported, labelled by the aligner,
-// analysed with the hand-marked training file and built into a model. Each is built once under the build folder (atomically, under a lock: CTest runs the
-// tests in parallel processes); a test works on a copy.
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
+// analysed with the hand-marked training file and built into a model. Each is built once under the build folder
+// (atomically, under a lock: CTest runs the tests in parallel processes); a test works on a copy.
 #include <filesystem>
 #include <functional>
 #include <string>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include "GridSession.h"
 #include "TestSupport.h"
@@ -27,7 +27,8 @@ namespace thead::test {
 
 /// Builds `name` under build/test-cache once: make(work) fills a fresh folder, which is then
 /// renamed into place. Returns the cached folder.
-inline std::filesystem::path cachedFixture(const std::string& name, const std::function<void(const std::filesystem::path&)>& make) {
+inline std::filesystem::path cachedFixture(const std::string& name,
+                                           const std::function<void(const std::filesystem::path&)>& make) {
   namespace fs = std::filesystem;
   const fs::path cache = fs::path(THEAD_BINARY_DIR) / "test-cache" / name;
   fs::create_directories(cache.parent_path());
@@ -53,15 +54,15 @@ inline std::filesystem::path talentAppFixture() {
     ro.width = 320, ro.height = 240, ro.seed = 5;
     core::NullProgress np;
     const core::HeadModel head = core::buildGenericHead();
-    auto rec = core::recordTalentSession(work / "s",
-                                         {"Bob bought a big blue bag.", "Peter picked a peck of pickled peppers.", "My mum made more jam."},
-                                         head, ro, np);
+    auto rec = core::recordTalentSession(
+        work / "s", {"Bob bought a big blue bag.", "Peter picked a peck of pickled peppers.", "My mum made more jam."},
+        head, ro, np);
     if (rec.batch.done != 3) throw core::DataError("recording the talent failed");
     core::Session s = core::Session::open(work / "s");
     core::truthAsAnalysis(s);
     core::trainingFromTruth(s, 2).write(work / "s" / "analysis-training.json");
-    core::buildModel(s, core::readCalibration(work / "s" / "calibration.json"), head, core::defaultMaskContours(head), work / "m",
-                     core::BuildModelOptions{}, np);
+    core::buildModel(s, core::readCalibration(work / "s" / "calibration.json"), head, core::defaultMaskContours(head),
+                     work / "m", core::BuildModelOptions{}, np);
   });
 }
 

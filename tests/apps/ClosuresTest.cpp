@@ -58,7 +58,9 @@ class ClosuresTest : public QObject {
       for (size_t i = 1; i + 1 < segs.size() && !spoiled_; ++i) {
         const core::Seconds shift = segs[i].second.duration() + core::Seconds(kPastS);
         const auto prev = core::phonemeFromName(segs[i - 1].first);
-        if (segs[i].first != "m" || !prev || !core::isVowel(*prev) || segs[i - 1].second.duration() < shift + core::Seconds(0.01)) continue;
+        if (segs[i].first != "m" || !prev || !core::isVowel(*prev) ||
+            segs[i - 1].second.duration() < shift + core::Seconds(0.01))
+          continue;
         db.moveBoundaries({{s.id, static_cast<int>(i - 1), segs[i].second.begin - shift},
                            {s.id, static_cast<int>(i), segs[i].second.end - shift}},
                           "test: a closure put off the lips");
@@ -80,8 +82,8 @@ class ClosuresTest : public QObject {
       if (w.closures()[i].measured()) QVERIFY(w.closures()[i - 1].confidence <= w.closures()[i].confidence);
     int suggested = 0, measured = 0;
     for (const auto& c : w.closures()) suggested += c.hasSuggestion(), measured += c.measured();
-    std::printf("%s: %zu closures, %d measured, %d to check, %d with a suggestion\n", which_.c_str(), w.closures().size(), measured, w.left(),
-                suggested);
+    std::printf("%s: %zu closures, %d measured, %d to check, %d with a suggestion\n", which_.c_str(),
+                w.closures().size(), measured, w.left(), suggested);
     QVERIFY(w.left() > 0);
     // The first closure with a suggestion (on the talent: the one put off the lips).
     int row = -1;
@@ -166,11 +168,13 @@ class ClosuresTest : public QObject {
     }
     // Batch accept: one history entry for all.
     int eligible = 0;
-    for (const auto& c : w.closures()) eligible += c.hasSuggestion() && c.confidence < 0.9 && c.suggestedConfidence >= 0.9;
+    for (const auto& c : w.closures())
+      eligible += c.hasSuggestion() && c.confidence < 0.9 && c.suggestedConfidence >= 0.9;
     const size_t h2 = w.database().history().size();
     const int moved = w.acceptAllAbove(0.9);
     QCOMPARE(moved, eligible);
-    std::printf("%s: %d suggestions reach 0.9, accepted as one edit; %d closures left to check\n", which_.c_str(), moved, w.left());
+    std::printf("%s: %d suggestions reach 0.9, accepted as one edit; %d closures left to check\n", which_.c_str(),
+                moved, w.left());
     if (moved > 0) QCOMPARE(w.database().history().size(), h2 + 1);
   }
 

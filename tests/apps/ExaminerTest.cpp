@@ -92,7 +92,8 @@ class ExaminerTest : public QObject {
     const core::Tier* words = w.labels().words();
     QVERIFY(words);
     bool atWord = false;
-    for (const auto& iv : words->intervals) atWord = atWord || std::abs(iv.range.begin.count() - w.time().count()) < 1e-9;
+    for (const auto& iv : words->intervals)
+      atWord = atWord || std::abs(iv.range.begin.count() - w.time().count()) < 1e-9;
     QVERIFY2(atWord, "Alt+Right lands on a word start");
     // The frame follows the cursor: the one at video time t + offset.
     QCOMPARE(w.frame(), static_cast<int64_t>(std::floor((w.time() + w.offset()).count() * w.fps() + 1e-9)));
@@ -165,7 +166,8 @@ class ExaminerTest : public QObject {
       from = *b;
       // Drag it 15 ms later with the mouse (phones are the first row).
       const double pxPerS = tv->width() / tv->visibleRange().duration().count();
-      const int x0 = static_cast<int>(std::lround(tv->xOf(from))), x1 = x0 + static_cast<int>(std::lround(0.015 * pxPerS));
+      const int x0 = static_cast<int>(std::lround(tv->xOf(from))),
+                x1 = x0 + static_cast<int>(std::lround(0.015 * pxPerS));
       QTest::mousePress(tv, Qt::LeftButton, {}, QPoint(x0, 10));
       QTest::mouseMove(tv, QPoint(x1, 10));
       QTest::mouseRelease(tv, Qt::LeftButton, {}, QPoint(x1, 10));
@@ -215,10 +217,12 @@ class ExaminerTest : public QObject {
     again.openSession(session_);
     QCOMPARE(again.item().id, id);
     bool saved = false;
-    for (core::Seconds e : core::boundaries(*again.labels().phones())) saved = saved || std::abs((e - to).count()) < 1e-5;
+    for (core::Seconds e : core::boundaries(*again.labels().phones()))
+      saved = saved || std::abs((e - to).count()) < 1e-5;
     QVERIFY2(saved, "the saved boundary is there after reopening");
     bool old = false;
-    for (core::Seconds e : core::boundaries(*core::readLabels(labelsFile).phones())) old = old || std::abs((e - from).count()) < 1e-6;
+    for (core::Seconds e : core::boundaries(*core::readLabels(labelsFile).phones()))
+      old = old || std::abs((e - from).count()) < 1e-6;
     QVERIFY(!old);
   }
 
@@ -242,8 +246,8 @@ class ExaminerTest : public QObject {
     const QPointF target(m.points.front().second.x + 3, m.points.front().second.y - 2);
     QTest::mouseClick(fv, Qt::LeftButton, {}, fv->imageToWidget(target).toPoint());
     const glm::dvec2 got = w.training().frames.back().points.front().second;
-    std::printf("point %s: clicked at (%.1f, %.1f), set to (%.1f, %.1f); %s\n", name.c_str(), target.x(), target.y(), got.x, got.y,
-                w.lastMessage().toStdString().c_str());
+    std::printf("point %s: clicked at (%.1f, %.1f), set to (%.1f, %.1f); %s\n", name.c_str(), target.x(), target.y(),
+                got.x, got.y, w.lastMessage().toStdString().c_str());
     QVERIFY2(std::abs(got.x - target.x()) <= kPointTolerancePx && std::abs(got.y - target.y()) <= kPointTolerancePx,
              "the point is where the click was");
     // A lips sample by a click; undo takes it back, redo again.
@@ -282,7 +286,8 @@ class ExaminerTest : public QObject {
       w.openSession(dir_ / "no-such-session");
       QFAIL("no error");
     } catch (const core::Error& e) {
-      QVERIFY(std::string(e.what()).find("session.json") != std::string::npos || std::string(e.what()).find("manifest") != std::string::npos);
+      QVERIFY(std::string(e.what()).find("session.json") != std::string::npos ||
+              std::string(e.what()).find("manifest") != std::string::npos);
     }
     // A broken label file: the sentence says so and the window stays on the good one.
     const fs::path copy = dir_ / "broken";

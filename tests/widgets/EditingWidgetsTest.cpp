@@ -1,8 +1,6 @@
 // The examiner's editing widgets: boundaries dragged and labels retyped on the timeline, the
 // waveform's context and selection, the shared cursor, the progress dialog with Cancel, the
 // frame strip.
-#include <gtest/gtest.h>
-
 #include <QApplication>
 #include <QLineEdit>
 #include <QProgressDialog>
@@ -12,6 +10,8 @@
 #include <cmath>
 #include <stdexcept>
 #include <thread>
+
+#include <gtest/gtest.h>
 
 #include "thead/widgets/CurvePlotView.h"
 #include "thead/widgets/FrameStrip.h"
@@ -102,8 +102,8 @@ TEST(WaveformView, ShowsTheContextAboutTheCursorAndSelects) {
   EXPECT_LT(inkAt(static_cast<int>(view.xOf(core::Seconds(0.45)))), 5);   // silence: a line
   // The wheel widens the context and says so.
   QSignalSpy range(&view, &widgets::WaveformView::visibleRangeChanged);
-  QWheelEvent wheel(QPointF(200, 50), view.mapToGlobal(QPointF(200, 50)), {}, QPoint(0, -120), Qt::NoButton, Qt::NoModifier,
-                    Qt::NoScrollPhase, false);
+  QWheelEvent wheel(QPointF(200, 50), view.mapToGlobal(QPointF(200, 50)), {}, QPoint(0, -120), Qt::NoButton,
+                    Qt::NoModifier, Qt::NoScrollPhase, false);
   QApplication::sendEvent(&view, &wheel);
   ASSERT_EQ(range.count(), 1);
   EXPECT_NEAR(view.context().count(), 0.125, 1e-9);
@@ -159,8 +159,9 @@ TEST(ProgressDialog, ShowsReportsCancelsAndRethrows) {
   EXPECT_TRUE(c.cancelled);
   EXPECT_LT(steps, 1000);
   // An error in the work reaches the caller.
-  EXPECT_THROW(widgets::runWithProgress(nullptr, "failing", [](core::ProgressSink&) { throw std::runtime_error("bad"); }),
-               std::runtime_error);
+  EXPECT_THROW(
+      widgets::runWithProgress(nullptr, "failing", [](core::ProgressSink&) { throw std::runtime_error("bad"); }),
+      std::runtime_error);
 }
 
 TEST(FrameStrip, DrawsFramesInOrderAndPicksOne) {
@@ -174,7 +175,8 @@ TEST(FrameStrip, DrawsFramesInOrderAndPicksOne) {
   strip.setFrames(frames);
   strip.resize(400, 120);
   QImage shot = strip.grab().toImage();
-  EXPECT_GT(shot.pixelColor(strip.frameRect(3).center()).red(), shot.pixelColor(strip.frameRect(1).center()).red() + 100);
+  EXPECT_GT(shot.pixelColor(strip.frameRect(3).center()).red(),
+            shot.pixelColor(strip.frameRect(1).center()).red() + 100);
   QSignalSpy spy(&strip, &widgets::FrameStrip::frameClicked);
   QTest::mouseClick(&strip, Qt::LeftButton, {}, strip.frameRect(2).center());
   ASSERT_EQ(spy.count(), 1);

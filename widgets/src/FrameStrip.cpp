@@ -40,7 +40,8 @@ int FrameStrip::heightForWidth(int w) const {
   const int n = std::max<int>(1, static_cast<int>(frames_.size()));
   const int cell = std::max(8, (w - kGap) / n - kGap);
   double aspect = 0.75;
-  if (!frames_.empty() && !frames_[0].image.isNull()) aspect = static_cast<double>(frames_[0].image.height()) / std::max(1, frames_[0].image.width());
+  if (!frames_.empty() && !frames_[0].image.isNull())
+    aspect = static_cast<double>(frames_[0].image.height()) / std::max(1, frames_[0].image.width());
   return static_cast<int>(cell * aspect) + kCaption + 3 * kGap;
 }
 
@@ -58,7 +59,8 @@ void FrameStrip::paintEvent(QPaintEvent*) {
       p.drawRect(r.adjusted(-1, -1, 1, 1));
     }
     p.setPen(palette().text().color());
-    p.drawText(QRect(r.left() - kGap / 2, r.bottom() + 2, r.width() + kGap, kCaption), Qt::AlignCenter, frames_[i].caption);
+    p.drawText(QRect(r.left() - kGap / 2, r.bottom() + 2, r.width() + kGap, kCaption), Qt::AlignCenter,
+               frames_[i].caption);
   }
 }
 

@@ -40,8 +40,8 @@ class PolledSink final : public core::ProgressSink {
 
 }  // namespace
 
-ProgressOutcome runWithProgress(QWidget* parent, const QString& title, const std::function<void(core::ProgressSink&)>& work,
-                                QProgressDialog** dialogOut) {
+ProgressOutcome runWithProgress(QWidget* parent, const QString& title,
+                                const std::function<void(core::ProgressSink&)>& work, QProgressDialog** dialogOut) {
   PolledSink sink;
   QProgressDialog dialog(title, QCoreApplication::translate("thead", "Cancel"), 0, 1000, parent);
   dialog.setWindowTitle(title);

@@ -68,7 +68,8 @@ void WaveformView::paintEvent(QPaintEvent*) {
     const int64_t b = std::max(a + 1, static_cast<int64_t>(std::floor(timeAt(x + 1).count() * rate_)));
     if (b <= 0 || a >= n) continue;
     float lo = 1, hi = -1;
-    for (int64_t i = std::max<int64_t>(0, a); i < std::min(n, b); ++i) lo = std::min(lo, samples_[i]), hi = std::max(hi, samples_[i]);
+    for (int64_t i = std::max<int64_t>(0, a); i < std::min(n, b); ++i)
+      lo = std::min(lo, samples_[i]), hi = std::max(hi, samples_[i]);
     if (hi < lo) continue;
     p.drawLine(QPointF(x, mid - hi * half), QPointF(x, mid - lo * half));
   }

@@ -117,15 +117,18 @@ PlosiveCheck checkPlosives(const AudioBuffer& audio, const LabelTimeline& labels
             const auto [t0, v0] = opening[j - 1];
             const auto [t1, v1] = opening[j];
             const double cross = t0 + (t1 - t0) * (v + o.partingMm - v0) / std::max(1e-9, v1 - v0);
-            if (std::abs(cross - b) <= o.lipSearch.count() && (!bestPart || std::abs(cross - b) < std::abs(*bestPart - b)))
+            if (std::abs(cross - b) <= o.lipSearch.count() &&
+                (!bestPart || std::abs(cross - b) < std::abs(*bestPart - b)))
               bestPart = cross;
             break;
           }
           if (opening[j].first > b + o.lipSearch.count()) break;
         }
       }
-      if (bestPart) m.lipsPart = Seconds(*bestPart);
-      else m.problem = opening.empty() ? "no analysis of the video" : "the lips do not close and part near the burst";
+      if (bestPart)
+        m.lipsPart = Seconds(*bestPart);
+      else
+        m.problem = opening.empty() ? "no analysis of the video" : "the lips do not close and part near the burst";
     }
     if (auto off = m.offset()) offsets.push_back(off->count());
     out.plosives.push_back(std::move(m));
@@ -139,12 +142,15 @@ PlosiveCheck checkPlosives(const AudioBuffer& audio, const LabelTimeline& labels
   return out;
 }
 
-PlosiveCheck checkSentencePlosives(const Session& session, const Sentence& sentence, const PlosiveCheckOptions& options) {
+PlosiveCheck checkSentencePlosives(const Session& session, const Sentence& sentence,
+                                   const PlosiveCheckOptions& options) {
   if (sentence.labels.empty())
-    throw DataError("sentence \"" + sentence.id + "\" has no labels (label the session first: thead session label SESSION)");
+    throw DataError("sentence \"" + sentence.id +
+                    "\" has no labels (label the session first: thead session label SESSION)");
   const std::filesystem::path csv = session.root() / "analysis" / (sentence.id + ".csv");
   if (!std::filesystem::exists(csv))
-    throw DataError("sentence \"" + sentence.id + "\" has no analysis (analyse the session first: thead analyze SESSION)");
+    throw DataError("sentence \"" + sentence.id +
+                    "\" has no analysis (analyse the session first: thead analyze SESSION)");
   const AudioBuffer audio = decodeAudio(session.resolve(sentence.audio.empty() ? sentence.video : sentence.audio));
   return checkPlosives(audio, readLabels(session.resolve(sentence.labels)), readFaceTrackCsv(csv), options);
 }

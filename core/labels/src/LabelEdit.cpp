@@ -39,7 +39,8 @@ std::optional<std::string> moveBoundary(LabelTimeline& timeline, std::string_vie
       if ((b || e) && iv.range.duration() < minDuration)
         return "the move would leave \"" + iv.text + "\" (tier " + tier.name + ") shorter than " +
                std::to_string(static_cast<int>(std::lround(minDuration.count() * 1000))) + " ms";
-      if (b && i > 0 && tier.intervals[i - 1].range.end > to + kBoundaryTolerance && !same(tier.intervals[i - 1].range.end, at))
+      if (b && i > 0 && tier.intervals[i - 1].range.end > to + kBoundaryTolerance &&
+          !same(tier.intervals[i - 1].range.end, at))
         return "the move would cross \"" + tier.intervals[i - 1].text + "\" (tier " + tier.name + ")";
       if (e && i + 1 < tier.intervals.size() && tier.intervals[i + 1].range.begin < to - kBoundaryTolerance &&
           !same(tier.intervals[i + 1].range.begin, at))
@@ -54,7 +55,8 @@ std::optional<std::string> moveBoundary(LabelTimeline& timeline, std::string_vie
 std::optional<std::string> relabel(LabelTimeline& timeline, std::string_view tierName, size_t index, std::string text) {
   Tier* tier = timeline.findTier(tierName);
   if (!tier || tier->kind != TierKind::Interval) return "there is no interval tier \"" + std::string(tierName) + "\"";
-  if (index >= tier->intervals.size()) return "tier \"" + std::string(tierName) + "\" has no interval " + std::to_string(index);
+  if (index >= tier->intervals.size())
+    return "tier \"" + std::string(tierName) + "\" has no interval " + std::to_string(index);
   if (text.empty()) return "a label cannot be empty (leave a gap instead)";
   tier->intervals[index].text = std::move(text);
   return std::nullopt;

@@ -11,8 +11,8 @@ namespace thead::widgets {
 
 struct StripFrame {
   QImage image;
-  QString caption;     ///< under the frame (e.g. its time and phoneme)
-  bool marked = false; ///< drawn with a coloured frame
+  QString caption;      ///< under the frame (e.g. its time and phoneme)
+  bool marked = false;  ///< drawn with a coloured frame
 };
 
 class FrameStrip : public QWidget {

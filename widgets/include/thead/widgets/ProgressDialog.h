@@ -22,7 +22,8 @@ struct ProgressOutcome {
 /// Runs work(sink) on a worker thread behind a modal progress dialog titled `title` and
 /// returns when it has finished. If `dialogOut` is given, it points at the dialog while it is
 /// shown (tests press Cancel through it).
-ProgressOutcome runWithProgress(QWidget* parent, const QString& title, const std::function<void(core::ProgressSink&)>& work,
+ProgressOutcome runWithProgress(QWidget* parent, const QString& title,
+                                const std::function<void(core::ProgressSink&)>& work,
                                 QProgressDialog** dialogOut = nullptr);
 
 }  // namespace thead::widgets

@@ -18,27 +18,27 @@
 namespace thead::core {
 
 struct PlosiveCheckOptions {
-  Seconds burstSearch{0.06};     ///< the burst is looked for this far either side of the labelled end of b/p
-  double minBurstDb = 9;         ///< a burst raises the high-band energy by at least this within 5 ms
-  Seconds lipSearch{0.12};       ///< the parting lips are looked for this far either side of the burst
-  double partingMm = 1.0;        ///< lips part when the inner opening rises this far above its closed minimum
-  double closedMm = 2.5;         ///< ... which must be at most this (else the lips never closed)
+  Seconds burstSearch{0.06};  ///< the burst is looked for this far either side of the labelled end of b/p
+  double minBurstDb = 9;      ///< a burst raises the high-band energy by at least this within 5 ms
+  Seconds lipSearch{0.12};    ///< the parting lips are looked for this far either side of the burst
+  double partingMm = 1.0;     ///< lips part when the inner opening rises this far above its closed minimum
+  double closedMm = 2.5;      ///< ... which must be at most this (else the lips never closed)
   bool isValid(std::string* why = nullptr) const;
 };
 
 /// One plosive of the phone tier and what the check measured at it.
 struct PlosiveMeasure {
-  size_t index = 0;               ///< in the phone tier
-  std::string phone;              ///< "b" or "p"
-  TimeRange labelled;             ///< audio time
-  std::optional<Seconds> burst;   ///< start of the release burst (audio time)
+  size_t index = 0;                 ///< in the phone tier
+  std::string phone;                ///< "b" or "p"
+  TimeRange labelled;               ///< audio time
+  std::optional<Seconds> burst;     ///< start of the release burst (audio time)
   std::optional<Seconds> lipsPart;  ///< first parting of the lips (video time, between frames)
   /// lipsPart - burst: positive when the video is late.
   std::optional<Seconds> offset() const {
     if (!burst || !lipsPart) return std::nullopt;
     return *lipsPart - *burst;
   }
-  std::string problem;            ///< why a measure is missing
+  std::string problem;  ///< why a measure is missing
 };
 
 struct PlosiveCheck {
@@ -56,6 +56,7 @@ PlosiveCheck checkPlosives(const AudioBuffer& audio, const LabelTimeline& labels
 /// The check on a sentence of a session: its audio (16 kHz mono), labels and analysis CSV
 /// (analysis/ID.csv). Throws DataError naming what to do first when the sentence has no labels
 /// or no analysis, IoError when a file cannot be read.
-PlosiveCheck checkSentencePlosives(const Session& session, const Sentence& sentence, const PlosiveCheckOptions& options = {});
+PlosiveCheck checkSentencePlosives(const Session& session, const Sentence& sentence,
+                                   const PlosiveCheckOptions& options = {});
 
 }  // namespace thead::core
