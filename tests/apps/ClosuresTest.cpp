@@ -4,6 +4,7 @@
 // screenshots go to build/screenshots.
 #include <QApplication>
 #include <QTest>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -17,6 +18,10 @@ using namespace thead;
 namespace fs = std::filesystem;
 
 namespace {
+
+double seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
 
 constexpr double kPastS = 0.02;  // how far before its old start the talent's closure is pulled into the vowel before it
 
@@ -72,7 +77,9 @@ class ClosuresTest : public QObject {
 
   void listsWorstFirstAndAcceptsASuggestionWithUndo() {
     app::ClosureWindow w;
+    auto t0 = std::chrono::steady_clock::now();
     w.openModel(model_);
+    const double openS = seconds(t0);
     w.show();
     w.activateWindow();
     QVERIFY(QTest::qWaitForWindowActive(&w));
@@ -91,7 +98,9 @@ class ClosuresTest : public QObject {
       if (w.shown()[i].hasSuggestion()) row = i;
     QVERIFY(row >= 0);
     if (spoiled_) QCOMPARE(w.shown()[row].sentence, spoiled_->sentence);
+    t0 = std::chrono::steady_clock::now();
     QVERIFY(w.select(row));
+    const double selectS = seconds(t0);
     const core::ClosureReview before = *w.selected();
     QVERIFY(!w.strip()->frames().empty());
     int marked = 0;
@@ -102,7 +111,9 @@ class ClosuresTest : public QObject {
     QVERIFY(marked > 0 || before.labelled.duration().count() < 0.04);
     shoot(w, "closures-" + which_ + ".png");
     const int left = w.left();
+    t0 = std::chrono::steady_clock::now();
     QTest::keyClick(&w, Qt::Key_A);  // accept
+    const double acceptS = seconds(t0);
     const app::ClosureKey key{before.sentence, before.index};
     auto now = [&]() -> core::ClosureReview {
       for (const auto& c : w.closures())
@@ -114,7 +125,10 @@ class ClosuresTest : public QObject {
     QVERIFY(w.left() <= left);
     QVERIFY(!w.database().history().empty());
     // Undo (Ctrl+Z) puts it back; redo again.
+    t0 = std::chrono::steady_clock::now();
     QTest::keyClick(&w, Qt::Key_Z, Qt::ControlModifier);
+    std::printf("%s: open %.2f s, select %.3f s, accept %.3f s, undo %.3f s\n", which_.c_str(), openS, selectS, acceptS,
+                seconds(t0));
     QCOMPARE(now().confidence, before.confidence);
     QCOMPARE(now().labelled, before.labelled);
     QTest::keyClick(&w, Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);

@@ -5,6 +5,7 @@
 #include <QLineEdit>
 #include <QTest>
 #include <QUndoStack>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -65,7 +66,9 @@ class ExaminerTest : public QObject {
 
   void navigatesByFramePhonemeWordAndSentence() {
     app::ExaminerWindow w;
+    const auto t0 = std::chrono::steady_clock::now();
     w.openSession(session_);
+    const double openS = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     w.show();
     w.activateWindow();
     QVERIFY(QTest::qWaitForWindowActive(&w));
@@ -98,7 +101,14 @@ class ExaminerTest : public QObject {
     // The frame follows the cursor: the one at video time t + offset.
     QCOMPARE(w.frame(), static_cast<int64_t>(std::floor((w.time() + w.offset()).count() * w.fps() + 1e-9)));
     // The analysis overlays are drawn on the frame.
+    auto tStep = std::chrono::steady_clock::now();
+    for (int i = 0; i < 10; ++i) QTest::keyClick(&w, Qt::Key_Right);
+    const double frameS = std::chrono::duration<double>(std::chrono::steady_clock::now() - tStep).count() / 10;
+    tStep = std::chrono::steady_clock::now();
     QTest::keyClick(&w, Qt::Key_PageDown);
+    const double sentenceS = std::chrono::duration<double>(std::chrono::steady_clock::now() - tStep).count();
+    std::printf("%s: %d sentences; open %.2f s, a frame step %.1f ms, the next sentence %.0f ms\n", which_.c_str(),
+                w.sentenceCount(), openS, 1000 * frameS, 1000 * sentenceS);
     QCOMPARE(w.sentenceIndex(), 1);
     QTest::keyClick(&w, Qt::Key_PageUp);
     QCOMPARE(w.sentenceIndex(), 0);
