@@ -484,6 +484,27 @@ TEST_F(ModelTest, ResumesAnInterruptedBuildAndReportsBadSentences) {
   }
 }
 
+TEST_F(ModelTest, TheSentencesAudioVideoOffsetMovesItsLabelsOntoTheVideo) {
+  // Set in the examiner (§2.5): the video 40 ms late. The model's segments are in video time.
+  test::TempDir d;
+  fs::copy(session(), d / "s", fs::copy_options::recursive);
+  Session s = Session::open(d / "s");
+  const std::string id = s.sentences()[0].id;
+  s.find(id)->avOffset = Seconds(0.04);
+  s.save();
+  BuildModelOptions o;
+  o.only = {id};
+  NullProgress np;
+  buildModel(s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m", o, np);
+  const auto moved = ModelDatabase::open(d / "m").segments(id);
+  const auto as = ModelDatabase::open(model()).segments(id);
+  ASSERT_EQ(moved.size(), as.size());
+  for (size_t i = 0; i < as.size(); ++i) {
+    EXPECT_NEAR(moved[i].second.begin.count(), as[i].second.begin.count() + 0.04, 1e-6) << i;
+    EXPECT_NEAR(moved[i].second.end.count(), as[i].second.end.count() + 0.04, 1e-6) << i;
+  }
+}
+
 TEST(AlphaMask, FollowsEquation2_2) {
   PartContours c;
   c.inner = {{-10, -10}, {10, -10}, {10, 10}, {-10, 10}};
