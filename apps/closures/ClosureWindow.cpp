@@ -26,6 +26,7 @@
 #include "thead/labels/LabelEdit.h"
 #include "thead/widgets/CurvePlotView.h"
 #include "thead/widgets/FrameStrip.h"
+#include "thead/widgets/Messages.h"
 #include "thead/widgets/ProgressDialog.h"
 #include "thead/widgets/TimelineView.h"
 
@@ -36,28 +37,16 @@ using core::Seconds;
 using core::TimeRange;
 
 namespace {
+
+QImage bgrImage(const cv::Mat& m) {
+  return m.empty() ? QImage() : widgets::imageFromBgr(m.data, m.cols, m.rows, m.step);
+}
 constexpr double kContextSeconds = 0.2;  // shown either side of the closure
 constexpr const char* kRejectionsFile = "closure-review.json";
-
-QImage toQImage(const cv::Mat& bgr) {
-  if (bgr.empty()) return {};
-  return QImage(bgr.data, bgr.cols, bgr.rows, static_cast<int>(bgr.step), QImage::Format_BGR888).copy();
-}
 
 QString range(TimeRange r) { return QString("%1-%2").arg(r.begin.count(), 0, 'f', 3).arg(r.end.count(), 0, 'f', 3); }
 ClosureKey keyOf(const core::ClosureReview& r) { return {r.sentence, r.index}; }
 }  // namespace
-
-template <class F>
-bool ClosureWindow::guard(F&& f) {
-  try {
-    f();
-    return true;
-  } catch (const std::exception& e) {
-    message(QString::fromUtf8(e.what()), true);
-    return false;
-  }
-}
 
 ClosureWindow::ClosureWindow(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle("thead closure corrector");
@@ -67,13 +56,7 @@ ClosureWindow::ClosureWindow(QWidget* parent) : QMainWindow(parent) {
 
 void ClosureWindow::message(const QString& text, bool error) {
   lastMessage_ = text;
-  statusBar()->showMessage(text, error ? 0 : 8000);
-  if (error && isVisible() && !qEnvironmentVariableIsSet("THEAD_NO_DIALOGS")) {
-    auto* box = new QMessageBox(QMessageBox::Warning, "thead closure corrector", text, QMessageBox::Ok, this);
-    box->setAttribute(Qt::WA_DeleteOnClose);
-    box->setModal(false);
-    box->show();
-  }
+  widgets::tell(this, "thead closure corrector", text, error);
 }
 
 void ClosureWindow::buildUi() {
@@ -313,7 +296,7 @@ void ClosureWindow::showSelected() {
     opening.values.push_back(f.discarded ? std::numeric_limits<double>::quiet_NaN() : gap);
     if (f.time < window_.begin.count() || f.time > window_.end.count()) continue;
     widgets::StripFrame s;
-    if (auto m = db_->sample("mouth", f.id)) s.image = toQImage(*m);
+    if (auto m = db_->sample("mouth", f.id)) s.image = bgrImage(*m);
     s.caption = QString("%1 %2")
                     .arg(f.time, 0, 'f', 2)
                     .arg(std::isfinite(f.openingMm) ? QString::number(f.openingMm, 'f', 1) : "-");
@@ -433,27 +416,19 @@ bool ClosureWindow::moveBoundary(Seconds from, Seconds to) {
   });
 }
 
-bool ClosureWindow::undo() {
-  if (!db_) return false;
-  std::optional<core::EditResult> e;
-  if (!guard([&] { e = db_->undo(); }) || !e) {
-    if (!e) message("nothing to undo");
-    return false;
-  }
-  review();
-  message(QString::fromStdString("undone: " + e->description));
-  return true;
-}
+bool ClosureWindow::undo() { return step(true); }
+bool ClosureWindow::redo() { return step(false); }
 
-bool ClosureWindow::redo() {
+bool ClosureWindow::step(bool back) {
   if (!db_) return false;
   std::optional<core::EditResult> e;
-  if (!guard([&] { e = db_->redo(); }) || !e) {
-    if (!e) message("nothing to redo");
+  if (!guard([&] { e = back ? db_->undo() : db_->redo(); })) return false;
+  if (!e) {
+    message(back ? "nothing to undo" : "nothing to redo");
     return false;
   }
   review();
-  message(QString::fromStdString("redone: " + e->description));
+  message(QString::fromStdString((back ? "undone: " : "redone: ") + e->description));
   return true;
 }
 

@@ -16,6 +16,7 @@
 
 #include "thead/database/ClosureReview.h"
 #include "thead/database/ModelDatabase.h"
+#include "thead/widgets/Messages.h"
 
 class QCheckBox;
 class QComboBox;
@@ -86,9 +87,13 @@ class ClosureWindow : public QMainWindow {
   void refreshTable();
   void showSelected();
   void saveRejections() const;
+  bool step(bool back);  // undo (back) or redo
   void message(const QString& text, bool error = false);
+  /// Runs f; an error is told (status bar, message box) and kept as the last message.
   template <class F>
-  bool guard(F&& f);
+  bool guard(F&& f) {
+    return widgets::guarded(this, windowTitle(), f, &lastMessage_);
+  }
 
   std::optional<core::ModelDatabase> db_;
   core::ClosureReviewOptions options_;

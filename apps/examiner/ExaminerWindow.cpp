@@ -30,6 +30,7 @@
 #include "thead/labels/LabelFormat.h"
 #include "thead/widgets/CurvePlotView.h"
 #include "thead/widgets/FrameView.h"
+#include "thead/widgets/Messages.h"
 #include "thead/widgets/ProgressDialog.h"
 #include "thead/widgets/TimeCursor.h"
 #include "thead/widgets/TimelineView.h"
@@ -43,6 +44,10 @@ using core::TimeRange;
 
 namespace {
 
+QImage bgrImage(const cv::Mat& m) {
+  return m.empty() ? QImage() : widgets::imageFromBgr(m.data, m.cols, m.rows, m.step);
+}
+
 /// An undoable edit as two closures.
 class FnCommand : public QUndoCommand {
  public:
@@ -54,12 +59,6 @@ class FnCommand : public QUndoCommand {
  private:
   std::function<void()> redo_, undo_;
 };
-
-QImage toQImage(const cv::Mat& bgr) {
-  if (bgr.empty()) return {};
-  QImage img(bgr.data, bgr.cols, bgr.rows, static_cast<int>(bgr.step), QImage::Format_BGR888);
-  return img.copy();
-}
 
 QString ms(Seconds s) { return QString::number(1000 * s.count(), 'f', 1); }
 
@@ -79,17 +78,6 @@ const char* clickName(TrainingClick c) {
 }
 
 }  // namespace
-
-template <class F>
-bool ExaminerWindow::guard(F&& f) {
-  try {
-    f();
-    return true;
-  } catch (const std::exception& e) {
-    message(QString::fromUtf8(e.what()), true);
-    return false;
-  }
-}
 
 ExaminerWindow::ExaminerWindow(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle("thead examiner");
@@ -295,13 +283,7 @@ void ExaminerWindow::buildActions() {
 
 void ExaminerWindow::message(const QString& text, bool error) {
   lastMessage_ = text;
-  statusBar()->showMessage(text, error ? 0 : 8000);
-  if (error && isVisible() && !qEnvironmentVariableIsSet("THEAD_NO_DIALOGS")) {
-    auto* box = new QMessageBox(QMessageBox::Warning, "thead examiner", text, QMessageBox::Ok, this);
-    box->setAttribute(Qt::WA_DeleteOnClose);
-    box->setModal(false);
-    box->show();
-  }
+  widgets::tell(this, "thead examiner", text, error);
 }
 
 void ExaminerWindow::openSession(const fs::path& dir) {
@@ -422,7 +404,7 @@ void ExaminerWindow::showFrame() {
                                         std::max<int64_t>(0, frameCount() - 1));
   if (n != frame_) {
     frame_ = n;
-    frameView_->setImage(toQImage(video_->frame(n)));
+    frameView_->setImage(bgrImage(video_->frame(n)));
   }
   // Overlays: the analysis' points of this frame, the training's marks and colour samples.
   std::vector<widgets::OverlayPoint> points;

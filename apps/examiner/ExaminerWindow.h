@@ -24,6 +24,7 @@
 #include "thead/media/Audio.h"
 #include "thead/media/VideoReader.h"
 #include "thead/session/Session.h"
+#include "thead/widgets/Messages.h"
 
 class QAudioSink;
 class QBuffer;
@@ -143,9 +144,11 @@ class ExaminerWindow : public QMainWindow {
   void setLabels(const std::string& id, const core::LabelTimeline& tl, bool modified);
   void setTraining(const core::AnalysisTraining& tr, bool modified);
   const core::AnalysisTraining::MarkedFrame* markedHere() const;
-  /// Runs f, reporting a core or std error in the status bar and a message box.
+  /// Runs f; an error is told (status bar, message box) and kept as the last message.
   template <class F>
-  bool guard(F&& f);
+  bool guard(F&& f) {
+    return widgets::guarded(this, windowTitle(), f, &lastMessage_);
+  }
 
   std::optional<core::Session> session_;
   std::vector<ExaminerItem> items_;

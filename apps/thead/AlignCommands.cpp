@@ -61,8 +61,8 @@ int runAlign(const AlignArgs& a) {
     core::writeLabels(r.timeline, a.textgrid, tg);
   }
   double secs = std::chrono::duration<double>(t2 - t1).count();
-  std::printf("%s: %zu phones, %zu words aligned in %.3f s (%.3f x real time; model loaded in %.2f s)\n",
-              a.out.c_str(), r.timeline.phones()->intervals.size(), r.timeline.words()->intervals.size(), secs,
+  std::printf("%s: %zu phones, %zu words aligned in %.3f s (%.3f x real time; model loaded in %.2f s)\n", a.out.c_str(),
+              r.timeline.phones()->intervals.size(), r.timeline.words()->intervals.size(), secs,
               secs / audio.duration().count(), std::chrono::duration<double>(t1 - t0).count());
   if (!r.lettersToSound.empty()) {
     std::string list;
@@ -150,8 +150,10 @@ void addAlignCommands(CLI::App& app, CommandRun& run) {
     bool perFile = false;
   };
   auto e = std::make_shared<EvalArgs>();
-  CLI::App* ev = app.add_subcommand("align-eval", "Score an alignment against a reference: boundaries within 10/20/25 ms, closures");
-  ev->add_option("REF", e->ref, "reference labels (TIMIT .phn, TextGrid, thesis .phn), or a folder of them")->required();
+  CLI::App* ev = app.add_subcommand("align-eval",
+                                    "Score an alignment against a reference: boundaries within 10/20/25 ms, closures");
+  ev->add_option("REF", e->ref, "reference labels (TIMIT .phn, TextGrid, thesis .phn), or a folder of them")
+      ->required();
   ev->add_option("HYP", e->hyp, "aligned labels, or a folder with files of the same names")->required();
   ev->add_option("--ref-phones", e->refSet, "phone set of REF: timit, cmu, flite, thesis, auto (default)");
   ev->add_option("--hyp-phones", e->hypSet, "phone set of HYP (default auto)");

@@ -1,22 +1,21 @@
 // thead pose-study: the pose precision study of thesis Fig. 2.24 (POSIT against OpenCV's
 // solvePnP on the same perturbed feature points).
-#include <cstdio>
-
-#include "Commands.h"
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "Commands.h"
 #include "ConsoleProgress.h"
 #include "thead/analysis/PoseStudy.h"
 #include "thead/analysis/SessionAnalysis.h"
+#include "thead/base/Error.h"
 #include "thead/media/VideoReader.h"
+#include "thead/mesh/HeadModelIo.h"
 #include "thead/talent/RecordTalent.h"
 #include "thead/talent/TalentTraining.h"
-#include "thead/base/Error.h"
-#include "thead/mesh/HeadModelIo.h"
 
 namespace thead::app {
 namespace {
@@ -36,11 +35,13 @@ int runStudy(const StudyArgs& a) {
   o.samples = a.samples;
   o.withOpenCv = !a.noOpenCv;
   core::PoseStudy s = core::runPoseStudy(pts, o);
-  std::printf("Pose from the 4 eye corners and 2 nostrils of the generic model, head 800 mm away (640x480, f = %.0f px),\n"
-              "true pose rx 5, ry 5 degrees; each point moved by one of 9 offsets (dx, dy in {-p, 0, p}), %s.\n\n"
-              "The points as modelled (nostrils 20 mm in front of the eye corners):\n%s",
-              o.camera.fx, a.samples == 0 ? "all 9^6 combinations" : (std::to_string(a.samples) + " combinations drawn").c_str(),
-              s.table().c_str());
+  std::printf(
+      "Pose from the 4 eye corners and 2 nostrils of the generic model, head 800 mm away (640x480, f = %.0f px),\n"
+      "true pose rx 5, ry 5 degrees; each point moved by one of 9 offsets (dx, dy in {-p, 0, p}), %s.\n\n"
+      "The points as modelled (nostrils 20 mm in front of the eye corners):\n%s",
+      o.camera.fx,
+      a.samples == 0 ? "all 9^6 combinations" : (std::to_string(a.samples) + " combinations drawn").c_str(),
+      s.table().c_str());
   o.coplanar = true;
   core::PoseStudy flat = core::runPoseStudy(pts, o);
   std::printf("\nThe points flattened onto their plane (the thesis's coplanar case):\n%s", flat.table().c_str());
@@ -62,7 +63,8 @@ int runOverlay(const core::Session& session, const std::string& id, const std::s
   const core::Sentence* s = session.find(id);
   if (!s) throw core::DataError("the session has no sentence \"" + id + "\"");
   auto csv = session.root() / "analysis" / (id + ".csv");
-  if (!std::filesystem::exists(csv)) throw core::IoError("not analysed yet (run thead analyze first)", core::ErrorContext::inFile(csv));
+  if (!std::filesystem::exists(csv))
+    throw core::IoError("not analysed yet (run thead analyze first)", core::ErrorContext::inFile(csv));
   core::FaceTrack track = core::readFaceTrackCsv(csv);
   auto reader = core::VideoReader::open(session.resolve(s->video));
   std::filesystem::create_directories(outDir);
@@ -76,9 +78,9 @@ int runOverlay(const core::Session& session, const std::string& id, const std::s
       cv::drawMarker(img, p, f.found ? cv::Scalar(0, 255, 255) : cv::Scalar(0, 0, 255), cv::MARKER_CROSS, 5, 1);
     }
     char label[160];
-    std::snprintf(label, sizeof label, "#%lld %s rx %.1f ry %.1f rz %.1f  w %.1f h %.1f px", static_cast<long long>(f.frame),
-                  f.found ? "found" : "LOST", f.pose.rotationDeg.x, f.pose.rotationDeg.y, f.pose.rotationDeg.z, f.mouthWidthPx,
-                  f.mouthHeightPx);
+    std::snprintf(label, sizeof label, "#%lld %s rx %.1f ry %.1f rz %.1f  w %.1f h %.1f px",
+                  static_cast<long long>(f.frame), f.found ? "found" : "LOST", f.pose.rotationDeg.x,
+                  f.pose.rotationDeg.y, f.pose.rotationDeg.z, f.mouthWidthPx, f.mouthHeightPx);
     cv::putText(img, label, {4, img.rows - 6}, cv::FONT_HERSHEY_PLAIN, 0.8, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
     char name[64];
     std::snprintf(name, sizeof name, "%s_%05lld.png", id.c_str(), static_cast<long long>(f.frame));
@@ -95,11 +97,13 @@ int runAnalyze(const AnalyzeArgs& a) {
     if (a.out.empty()) throw core::DataError("--overlay needs -o DIR");
     return runOverlay(session, a.overlay, a.out);
   }
-  std::filesystem::path training = a.training.empty() ? session.root() / "analysis-training.json" : std::filesystem::path(a.training);
+  std::filesystem::path training =
+      a.training.empty() ? session.root() / "analysis-training.json" : std::filesystem::path(a.training);
   if (!std::filesystem::exists(training))
-    throw core::IoError("no training file: mark a few frames and colour samples (or, for a virtual-talent session, run "
-                        "thead analyze-train SESSION --from-truth)",
-                        core::ErrorContext::inFile(training));
+    throw core::IoError(
+        "no training file: mark a few frames and colour samples (or, for a virtual-talent session, run "
+        "thead analyze-train SESSION --from-truth)",
+        core::ErrorContext::inFile(training));
   core::HeadModel m = mesh::readHeadModel(mesh::genericHeadModelDir());
   const std::vector<glm::dvec3> pose = m.landmarkPositions(core::poseFeatures());
   core::AnalysisTraining tr = core::AnalysisTraining::read(training);
@@ -114,8 +118,9 @@ int runAnalyze(const AnalyzeArgs& a) {
     core::writeFaceTrackCsv(track, a.out);
     int64_t found = 0;
     for (const auto& f : track.frames) found += f.found;
-    std::printf("%s: %lld frames, face found in %lld, %.2f ms a frame -> %s\n", a.video.c_str(), static_cast<long long>(track.frames.size()),
-                static_cast<long long>(found), track.frames.empty() ? 0.0 : 1000 * seconds / track.frames.size(), a.out.c_str());
+    std::printf("%s: %lld frames, face found in %lld, %.2f ms a frame -> %s\n", a.video.c_str(),
+                static_cast<long long>(track.frames.size()), static_cast<long long>(found),
+                track.frames.empty() ? 0.0 : 1000 * seconds / track.frames.size(), a.out.c_str());
     return 0;
   }
   core::BatchOptions bo;
@@ -139,8 +144,8 @@ int runTrain(const std::string& sessionDir, const std::string& out, int frames) 
   core::AnalysisTraining t = core::trainingFromTruth(session, frames);
   std::filesystem::path path = out.empty() ? session.root() / "analysis-training.json" : std::filesystem::path(out);
   t.write(path);
-  std::printf("%s: %zu marked frames, %zu skin, %zu lip, %zu hair colour samples (from the ground truth)\n", path.c_str(),
-              t.frames.size(), t.skin.size(), t.lips.size(), t.hair.size());
+  std::printf("%s: %zu marked frames, %zu skin, %zu lip, %zu hair colour samples (from the ground truth)\n",
+              path.c_str(), t.frames.size(), t.skin.size(), t.lips.size(), t.hair.size());
   return 0;
 }
 
@@ -157,27 +162,35 @@ core::CameraIntrinsics sessionCamera(core::Session& session) {
 
 void addAnalysisCommands(CLI::App& app, CommandRun& run) {
   auto aa = std::make_shared<AnalyzeArgs>();
-  CLI::App* an = app.add_subcommand("analyze", "Locate the face and measure its features in every frame of a session (analysis/ID.csv)");
+  CLI::App* an = app.add_subcommand(
+      "analyze", "Locate the face and measure its features in every frame of a session (analysis/ID.csv)");
   an->add_option("SESSION", aa->session, "session folder")->required();
   an->add_option("--training", aa->training, "training file (default: SESSION/analysis-training.json)");
   an->add_option("--jobs", aa->jobs, "parallel sentences (default: one per core)")->check(CLI::Range(0, 256));
   an->add_flag("--redo", aa->redo, "analyse sentences done before again");
   an->add_option("--overlay", aa->overlay, "draw a sentence's analysis over its frames instead (needs -o DIR)");
-  an->add_option("--video", aa->video, "analyse this one video (a synthesis, say) with the session's training and camera instead (needs -o OUT.csv)");
+  an->add_option(
+      "--video", aa->video,
+      "analyse this one video (a synthesis, say) with the session's training and camera instead (needs -o OUT.csv)");
   an->add_option("-o,--output", aa->out, "folder for the --overlay pictures, or the CSV of --video");
   an->callback([aa, &run] { run = [aa] { return runAnalyze(*aa); }; });
   auto ta = std::make_shared<std::tuple<std::string, std::string, int>>("", "", 4);
-  CLI::App* tr = app.add_subcommand("analyze-train", "Write an analysis training file from a virtual-talent session's ground truth");
+  CLI::App* tr = app.add_subcommand("analyze-train",
+                                    "Write an analysis training file from a virtual-talent session's ground truth");
   tr->add_option("SESSION", std::get<0>(*ta), "virtual-talent session folder")->required();
   tr->add_option("-o,--output", std::get<1>(*ta), "training file (default: SESSION/analysis-training.json)");
   tr->add_option("--frames", std::get<2>(*ta), "frames to mark (default 4)")->check(CLI::Range(1, 100));
   tr->callback([ta, &run] { run = [ta] { return runTrain(std::get<0>(*ta), std::get<1>(*ta), std::get<2>(*ta)); }; });
 
   auto a = std::make_shared<StudyArgs>();
-  CLI::App* p = app.add_subcommand("pose-study", "Pose error against feature-point error (Fig. 2.24): POSIT and solvePnP");
+  CLI::App* p =
+      app.add_subcommand("pose-study", "Pose error against feature-point error (Fig. 2.24): POSIT and solvePnP");
   p->add_option("--perturbation", a->perturbations, "feature point errors in pixels (repeatable; default 0.5 1 1.5 2)")
-      ->expected(1)->allow_extra_args(false)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  p->add_option("--samples", a->samples, "combinations per perturbation (0: all 9^6 = 531441; default 20000)")->check(CLI::Range(0, 10000000));
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  p->add_option("--samples", a->samples, "combinations per perturbation (0: all 9^6 = 531441; default 20000)")
+      ->check(CLI::Range(0, 10000000));
   p->add_option("--plot", a->plot, "also draw the mean angle error against the perturbation (PNG)");
   p->add_flag("--no-opencv", a->noOpenCv, "POSIT only");
   p->callback([a, &run] { run = [a] { return runStudy(*a); }; });

@@ -30,8 +30,10 @@ int runClosures(const ClosuresArgs& a) {
   }
   int closed = 0, suggestions = 0, unmeasured = 0;
   for (const auto& r : list) closed += r.confidence >= 1, suggestions += r.hasSuggestion(), unmeasured += !r.measured();
-  std::printf("%zu closures (m, b, p): %d closed within their labels, %zu left to check, %d with a suggested correction, %d without measured frames\n",
-              list.size(), closed, list.size() - closed - unmeasured, suggestions, unmeasured);
+  std::printf(
+      "%zu closures (m, b, p): %d closed within their labels, %zu left to check, %d with a suggested correction, %d "
+      "without measured frames\n",
+      list.size(), closed, list.size() - closed - unmeasured, suggestions, unmeasured);
   std::printf("%-8s %4s %-3s %15s %8s %5s", "sentence", "seg", "ph", "labelled (s)", "min mm", "conf");
   if (a.suggest) std::printf(" %15s %5s", "suggested (s)", "conf");
   std::printf("\n");
@@ -40,9 +42,11 @@ int runClosures(const ClosuresArgs& a) {
     if (a.limit > 0 && shown >= a.limit) break;
     if (!r.measured() || r.confidence >= 1) break;
     ++shown;
-    std::printf("%-8s %4d %-3s %7.3f-%7.3f %8.2f %5.2f", r.sentence.c_str(), r.index, std::string(core::phonemeName(r.phoneme)).c_str(),
-                r.labelled.begin.count(), r.labelled.end.count(), r.minOpeningMm, r.confidence);
-    if (a.suggest && r.hasSuggestion()) std::printf(" %7.3f-%7.3f %5.2f", r.suggested->begin.count(), r.suggested->end.count(), r.suggestedConfidence);
+    std::printf("%-8s %4d %-3s %7.3f-%7.3f %8.2f %5.2f", r.sentence.c_str(), r.index,
+                std::string(core::phonemeName(r.phoneme)).c_str(), r.labelled.begin.count(), r.labelled.end.count(),
+                r.minOpeningMm, r.confidence);
+    if (a.suggest && r.hasSuggestion())
+      std::printf(" %7.3f-%7.3f %5.2f", r.suggested->begin.count(), r.suggested->end.count(), r.suggestedConfidence);
     std::printf("\n");
   }
   if (a.applyAbove >= 0) {
@@ -60,12 +64,14 @@ int runClosures(const ClosuresArgs& a) {
       return 0;
     }
     char d[120];
-    std::snprintf(d, sizeof d, "closure corrections: %d closures moved onto closed lips (confidence >= %.2f)", applied, a.applyAbove);
+    std::snprintf(d, sizeof d, "closure corrections: %d closures moved onto closed lips (confidence >= %.2f)", applied,
+                  a.applyAbove);
     core::EditResult e = db.moveBoundaries(moves, d);
     int left = 0;
     for (const auto& r : core::reviewClosures(db, a.options)) left += r.measured() && r.confidence < 1;
-    std::printf("%s: %zu boundaries moved (history entry %lld; thead db undo takes it back); %d closures left to check\n", d, moves.size(),
-                static_cast<long long>(e.historyId), left);
+    std::printf(
+        "%s: %zu boundaries moved (history entry %lld; thead db undo takes it back); %d closures left to check\n", d,
+        moves.size(), static_cast<long long>(e.historyId), left);
   }
   return 0;
 }
@@ -74,10 +80,15 @@ int runClosures(const ClosuresArgs& a) {
 
 void addClosuresCommand(CLI::App& app, CommandRun& run) {
   auto a = std::make_shared<ClosuresArgs>();
-  CLI::App* c = app.add_subcommand("closures", "Check every m, b, p against the recorded lips (least confident first), suggest and apply corrections");
+  CLI::App* c = app.add_subcommand(
+      "closures",
+      "Check every m, b, p against the recorded lips (least confident first), suggest and apply corrections");
   c->add_option("MODEL", a->model, "model folder")->required();
-  c->add_flag("--suggest", a->suggest, "show the suggested corrections (the closure moved onto the frames where the lips are closed)");
-  c->add_option("--apply-above", a->applyAbove, "apply every suggestion whose confidence reaches C (0..1), as one undoable edit")->check(CLI::Range(0.0, 1.0));
+  c->add_flag("--suggest", a->suggest,
+              "show the suggested corrections (the closure moved onto the frames where the lips are closed)");
+  c->add_option("--apply-above", a->applyAbove,
+                "apply every suggestion whose confidence reaches C (0..1), as one undoable edit")
+      ->check(CLI::Range(0.0, 1.0));
   c->add_option("--sentence", a->sentence, "only this sentence");
   c->add_option("--phoneme", a->phoneme, "only this phoneme (m, b or p)");
   c->add_option("--limit", a->limit, "rows to list (default 20; 0: all)");

@@ -29,8 +29,8 @@ void addAnalysisCommands(CLI::App& app, CommandRun& run);
 /// "model" (generate, check) and "talent" (record, sheet).
 void addTalentCommands(CLI::App& app, CommandRun& run);
 /// Draws a contact sheet of a virtual-talent sentence with its true landmarks (thead talent sheet).
-int writeTalentSheet(const std::filesystem::path& session, const std::string& sentence, const std::filesystem::path& out,
-                     int count, int columns);
+int writeTalentSheet(const std::filesystem::path& session, const std::string& sentence,
+                     const std::filesystem::path& out, int count, int columns);
 /// build-db and db (stats, features, discard, restore, move-boundary, history, undo, redo, sample).
 void addDatabaseCommands(CLI::App& app, CommandRun& run);
 /// select: unit selection over a model; evaluate: its leave-one-out evaluation.

@@ -1,10 +1,10 @@
 #include "ConsoleProgress.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <mutex>
+
+#include <unistd.h>
 
 namespace thead::app {
 

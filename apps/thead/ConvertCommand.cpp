@@ -71,8 +71,8 @@ int runConvert(const ConvertArgs& a) {
     if (!mapped.unknownLabels.empty()) {
       std::string list;
       for (const auto& l : mapped.unknownLabels) list += (list.empty() ? "" : " ") + l;
-      std::fprintf(stderr, "thead: warning: %s: labels not in the %s phone set, kept as they were: %s\n",
-                   a.in.c_str(), std::string(core::phoneSetName(set)).c_str(), list.c_str());
+      std::fprintf(stderr, "thead: warning: %s: labels not in the %s phone set, kept as they were: %s\n", a.in.c_str(),
+                   std::string(core::phoneSetName(set)).c_str(), list.c_str());
     }
     *phones = std::move(mapped.tier);
   }

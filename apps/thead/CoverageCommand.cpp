@@ -26,8 +26,8 @@ int runCoverage(const CoverageArgs& a) {
   auto t0 = std::chrono::steady_clock::now();
   core::VisemeHierarchy visemes =
       a.visemes.empty() ? core::VisemeHierarchy::builtin() : core::VisemeHierarchy::load(a.visemes);
-  core::Lexicon lexicon =
-      core::Lexicon::loadCmudict(a.lexicon.empty() ? core::Lexicon::defaultCmudictPath() : std::filesystem::path(a.lexicon));
+  core::Lexicon lexicon = core::Lexicon::loadCmudict(a.lexicon.empty() ? core::Lexicon::defaultCmudictPath()
+                                                                       : std::filesystem::path(a.lexicon));
   auto t1 = std::chrono::steady_clock::now();
 
   core::CoverageOptions opt;
@@ -99,13 +99,15 @@ void addCoverageCommand(CLI::App& app, CommandRun& run) {
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);  // one value a use: repeat the option
   c->add_option("--plot", args->plot, "write the plot of Fig. 2.10 to this PNG");
-  c->add_option("--plot-levels", args->plotLevels, "write the graph of Fig. 2.9 (coverage against viseme count) to this PNG");
+  c->add_option("--plot-levels", args->plotLevels,
+                "write the graph of Fig. 2.9 (coverage against viseme count) to this PNG");
   c->add_option("--plot-level", args->plotLevel, "viseme level of the plot (default 2, the 18 visemes of Fig. 2.10)");
   c->add_option("--lexicon", args->lexicon, "CMUdict file (default: pocketsphinx-en-us's cmudict-en-us.dict)");
   c->add_option("--visemes", args->visemes, "viseme tables in the visemes.txt format (default: built in)");
   c->add_flag("--no-letter-to-sound", args->noLetterToSound,
               "skip words CMUdict lacks instead of pronouncing them by Flite's letter-to-sound rules");
-  c->add_flag("--first-pronunciation", args->firstPronunciation, "word lists: count only each word's first pronunciation");
+  c->add_flag("--first-pronunciation", args->firstPronunciation,
+              "word lists: count only each word's first pronunciation");
   c->callback([args, &run] { run = [args] { return runCoverage(*args); }; });
 }
 

@@ -65,7 +65,8 @@ int runFeatures(const std::string& model, const std::string& feature, int bins, 
   core::LabelledFeatures f = db.labelledFeatures();
   if (feature.empty()) {
     std::printf("features of %s (mean overlap of phoneme classes; weight):\n", model.c_str());
-    for (const auto& w : db.featureWeights()) std::printf("  %-16s overlap %.3f  weight %.2f\n", w.name.c_str(), w.overlap, w.weight);
+    for (const auto& w : db.featureWeights())
+      std::printf("  %-16s overlap %.3f  weight %.2f\n", w.name.c_str(), w.overlap, w.weight);
     return 0;
   }
   auto it = std::find(f.names.begin(), f.names.end(), feature);
@@ -85,7 +86,8 @@ int runFeatures(const std::string& model, const std::string& feature, int bins, 
     for (size_t c = 0; c < h.classes.size(); ++c) {
       core::ChartSeries s;
       s.name = std::string(core::phonemeName(h.classes[c]));
-      for (int b = 0; b < h.bins; ++b) s.x.push_back(h.lo + (b + 0.5) * (h.hi - h.lo) / h.bins), s.y.push_back(h.counts[c][b]);
+      for (int b = 0; b < h.bins; ++b)
+        s.x.push_back(h.lo + (b + 0.5) * (h.hi - h.lo) / h.bins), s.y.push_back(h.counts[c][b]);
       s.color = core::paletteColor(c);
       s.markers = false;
       series.push_back(s);
@@ -97,7 +99,8 @@ int runFeatures(const std::string& model, const std::string& feature, int bins, 
 }
 
 int printEdit(const core::EditResult& r) {
-  std::printf("#%lld %s (%lld frames)\n", static_cast<long long>(r.historyId), r.description.c_str(), static_cast<long long>(r.framesChanged));
+  std::printf("#%lld %s (%lld frames)\n", static_cast<long long>(r.historyId), r.description.c_str(),
+              static_cast<long long>(r.framesChanged));
   return 0;
 }
 
@@ -105,16 +108,20 @@ int runHistory(const std::string& model) {
   core::ModelDatabase db = core::ModelDatabase::open(model);
   auto h = db.history();
   if (h.empty()) std::printf("no edits yet\n");
-  for (const auto& e : h) std::printf("#%lld %s %s%s\n", static_cast<long long>(e.id), e.time.c_str(), e.description.c_str(), e.undone ? "  [undone]" : "");
+  for (const auto& e : h)
+    std::printf("#%lld %s %s%s\n", static_cast<long long>(e.id), e.time.c_str(), e.description.c_str(),
+                e.undone ? "  [undone]" : "");
   return 0;
 }
 
-int runSample(const std::string& model, const std::string& part, const std::string& sentence, int64_t frame, const std::string& out) {
+int runSample(const std::string& model, const std::string& part, const std::string& sentence, int64_t frame,
+              const std::string& out) {
   core::ModelDatabase db = core::ModelDatabase::open(model);
   for (const auto& f : db.frames(sentence)) {
     if (f.frame != frame) continue;
     auto img = db.sample(part, f.id);
-    if (!img) throw core::DataError("frame " + std::to_string(frame) + " of " + sentence + " has no " + part + " sample");
+    if (!img)
+      throw core::DataError("frame " + std::to_string(frame) + " of " + sentence + " has no " + part + " sample");
     if (!cv::imwrite(out, *img)) throw core::IoError("cannot write the picture", core::ErrorContext::inFile(out));
     std::printf("%s: %s of %s frame %lld, %dx%d (%s, phoneme %s)\n", out.c_str(), part.c_str(), sentence.c_str(),
                 static_cast<long long>(frame), img->cols, img->rows, f.discarded ? "discarded" : "kept",
@@ -130,7 +137,8 @@ int runSheet(const std::string& model, const std::string& sentence, int count, c
   core::ModelDatabase db = core::ModelDatabase::open(model);
   auto frames = db.frames(sentence);
   if (frames.empty()) throw core::DataError("the model has no frames of sentence \"" + sentence + "\"");
-  const bool hasBase = std::any_of(db.parts().begin(), db.parts().end(), [](const core::ModelPart& p) { return p.name == "base"; });
+  const bool hasBase =
+      std::any_of(db.parts().begin(), db.parts().end(), [](const core::ModelPart& p) { return p.name == "base"; });
   const int colW = 160;
   const core::ModelPart& mouth = db.part("mouth");
   const int mouthH = colW * mouth.view.height / mouth.view.width;
@@ -151,10 +159,12 @@ int runSheet(const std::string& model, const std::string& sentence, int count, c
     char label[96];
     std::snprintf(label, sizeof label, "#%lld ry %+.1f %s", static_cast<long long>(f.frame), f.pose.rotationDeg.y,
                   std::string(core::phonemeName(f.phoneme)).c_str());
-    cv::putText(sheet, label, {c * colW + 3, baseH + mouthH + 12}, cv::FONT_HERSHEY_PLAIN, 0.9, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(sheet, label, {c * colW + 3, baseH + mouthH + 12}, cv::FONT_HERSHEY_PLAIN, 0.9, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
   }
   if (!cv::imwrite(out, sheet)) throw core::IoError("cannot write the picture", core::ErrorContext::inFile(out));
-  std::printf("%s: %d frames of %s, recorded head above, normalized mouth below\n", out.c_str(), count, sentence.c_str());
+  std::printf("%s: %d frames of %s, recorded head above, normalized mouth below\n", out.c_str(), count,
+              sentence.c_str());
   return 0;
 }
 
@@ -168,7 +178,9 @@ int runMotions(const std::string& model, std::string out) {
     lib = core::extractMotionLibrary(db, core::MotionExtractionOptions{}, progress, &rep);
   }
   if (out.empty()) out = (fs::path(model) / "motions.json").string();
-  if (lib.motions.empty()) throw core::DataError("no head motion around any accent: the recordings' heads hardly move (synthesis keeps the built-in library)");
+  if (lib.motions.empty())
+    throw core::DataError(
+        "no head motion around any accent: the recordings' heads hardly move (synthesis keeps the built-in library)");
   lib.write(out);
   std::printf("%s\n%zu motions -> %s\n", rep.summary().c_str(), lib.motions.size(), out.c_str());
   return 0;
@@ -180,7 +192,8 @@ int runVisemes(const std::string& model) {
   std::vector<core::Phoneme> seen;
   for (int p = 0; p < core::kPhonemeCount; ++p)
     if (m.samples[p] > 0) seen.push_back(static_cast<core::Phoneme>(p));
-  std::printf("viseme distances (0..1) of the %zu phonemes seen at segment centres (count in brackets):\n     ", seen.size());
+  std::printf("viseme distances (0..1) of the %zu phonemes seen at segment centres (count in brackets):\n     ",
+              seen.size());
   for (auto b : seen) std::printf("%4s", std::string(core::phonemeName(b)).c_str());
   std::printf("\n");
   for (auto a : seen) {
@@ -197,19 +210,26 @@ int runVisemes(const std::string& model) {
 
 void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   auto b = std::make_shared<BuildArgs>();
-  CLI::App* bd = app.add_subcommand("build-db", "Build the talent model (normalized samples, features, catalog) from an analysed, labelled session");
+  CLI::App* bd = app.add_subcommand(
+      "build-db", "Build the talent model (normalized samples, features, catalog) from an analysed, labelled session");
   bd->add_option("SESSION", b->session, "session folder (analysed and labelled)")->required();
   bd->add_option("-o,--output", b->out, "model folder to write")->required();
   bd->add_option("--jobs", b->options.jobs, "parallel sentences (default: one per core)")->check(CLI::Range(0, 256));
   bd->add_flag("--redo", b->options.redo, "extract again sentences an interrupted build had done");
-  bd->add_option("--crf", b->options.codec.crf, "codec quality of the mouth samples (default 27; lower = better, larger)")->check(CLI::Range(0, 51));
-  bd->add_option("--key-interval", b->options.codec.keyInterval, "a key sample at least every N (default 0: from the sample size, 15 to 30)")->check(CLI::Range(0, 1000));
-  bd->add_option("--eye-crf", b->options.eyeCodec.crf, "codec quality of the eye samples (default 22)")->check(CLI::Range(0, 51));
+  bd->add_option("--crf", b->options.codec.crf,
+                 "codec quality of the mouth samples (default 27; lower = better, larger)")
+      ->check(CLI::Range(0, 51));
+  bd->add_option("--key-interval", b->options.codec.keyInterval,
+                 "a key sample at least every N (default 0: from the sample size, 15 to 30)")
+      ->check(CLI::Range(0, 1000));
+  bd->add_option("--eye-crf", b->options.eyeCodec.crf, "codec quality of the eye samples (default 22)")
+      ->check(CLI::Range(0, 51));
   bd->add_option("--preset", b->options.codec.preset, "x264/x265 preset of the mouth samples (default slow)");
   auto codecName = std::make_shared<std::string>("hevc");
   bd->add_option("--codec", *codecName, "sample codec: hevc (default) or h264")->check(CLI::IsMember({"hevc", "h264"}));
   bd->add_flag("!--chroma420", b->options.codec.chroma444, "halve the colour resolution (4:2:0; default 4:4:4)");
-  bd->add_option("--viseme-level", b->options.visemeLevel, "viseme level of the lookup table (0..4, default 3)")->check(CLI::Range(0, 4));
+  bd->add_option("--viseme-level", b->options.visemeLevel, "viseme level of the lookup table (0..4, default 3)")
+      ->check(CLI::Range(0, 4));
   bd->add_option("--head-model", b->headModel, "head model folder (default: the generic model)");
   bd->add_flag("!--no-base-face", b->options.baseFace, "do not store base-face crops");
   bd->add_option("--sentence", b->options.only, "only this sentence (repeatable)");
@@ -233,7 +253,9 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   fe->add_option("FEATURE", std::get<1>(*fa), "a feature (mouth_width_mm, upper_lip_mm, lower_lip_mm, pca_1, ...)");
   fe->add_option("--bins", std::get<2>(*fa), "histogram bins (default 24)")->check(CLI::Range(4, 200));
   fe->add_option("--plot", std::get<3>(*fa), "also draw the histograms (PNG)");
-  fe->callback([fa, &run] { run = [fa] { return runFeatures(std::get<0>(*fa), std::get<1>(*fa), std::get<2>(*fa), std::get<3>(*fa)); }; });
+  fe->callback([fa, &run] {
+    run = [fa] { return runFeatures(std::get<0>(*fa), std::get<1>(*fa), std::get<2>(*fa), std::get<3>(*fa)); };
+  });
 
   struct RangeArgs {
     std::string model, sentence, frames, reason;
@@ -261,10 +283,12 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
     };
   });
   auto mb = std::make_shared<std::tuple<std::string, std::string, int, double>>("", "", 0, 0.0);
-  auto mv = db->add_subcommand("move-boundary", "Move the boundary after phoneme segment INDEX of a sentence (closure correction)");
+  auto mv = db->add_subcommand("move-boundary",
+                               "Move the boundary after phoneme segment INDEX of a sentence (closure correction)");
   mv->add_option("MODEL", std::get<0>(*mb), "model folder")->required();
   mv->add_option("--sentence", std::get<1>(*mb), "sentence id")->required();
-  mv->add_option("--index", std::get<2>(*mb), "segment index (0-based); the boundary between it and the next moves")->required();
+  mv->add_option("--index", std::get<2>(*mb), "segment index (0-based); the boundary between it and the next moves")
+      ->required();
   mv->add_option("--time", std::get<3>(*mb), "new boundary time, seconds")->required();
   mv->callback([mb, &run] {
     run = [mb] {
@@ -289,28 +313,38 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
     });
   }
   auto sh = std::make_shared<std::tuple<std::string, std::string, int, std::string>>("", "", 8, "");
-  auto se = db->add_subcommand("sheet", "Frames of a sentence: the recorded head above, the normalized mouth below (PNG)");
+  auto se =
+      db->add_subcommand("sheet", "Frames of a sentence: the recorded head above, the normalized mouth below (PNG)");
   se->add_option("MODEL", std::get<0>(*sh), "model folder")->required();
   se->add_option("--sentence", std::get<1>(*sh), "sentence id")->required();
   se->add_option("--frames", std::get<2>(*sh), "columns (default 8)")->check(CLI::Range(1, 64));
   se->add_option("-o,--output", std::get<3>(*sh), "picture file (PNG)")->required();
-  se->callback([sh, &run] { run = [sh] { return runSheet(std::get<0>(*sh), std::get<1>(*sh), std::get<2>(*sh), std::get<3>(*sh)); }; });
+  se->callback([sh, &run] {
+    run = [sh] { return runSheet(std::get<0>(*sh), std::get<1>(*sh), std::get<2>(*sh), std::get<3>(*sh)); };
+  });
   auto vi = db->add_subcommand("visemes", "The talent's viseme distance matrix (Eq. 3-2)");
   vi->add_option("MODEL", *model, "model folder")->required();
   vi->callback([model, &run] { run = [model] { return runVisemes(*model); }; });
   auto mo = std::make_shared<std::pair<std::string, std::string>>();
-  auto mc = db->add_subcommand("motions", "The talent's head motions around pitch accents (§3.4.2-3.4.3): MODEL/motions.json, which thead synth then uses");
+  auto mc = db->add_subcommand(
+      "motions",
+      "The talent's head motions around pitch accents (§3.4.2-3.4.3): MODEL/motions.json, which thead synth then uses");
   mc->add_option("MODEL", mo->first, "model folder")->required();
   mc->add_option("-o,--output", mo->second, "library file (default MODEL/motions.json)");
   mc->callback([mo, &run] { run = [mo] { return runMotions(mo->first, mo->second); }; });
-  auto sa = std::make_shared<std::tuple<std::string, std::string, std::string, int64_t, std::string>>("", "mouth", "", 0, "");
+  auto sa =
+      std::make_shared<std::tuple<std::string, std::string, std::string, int64_t, std::string>>("", "mouth", "", 0, "");
   auto sm = db->add_subcommand("sample", "Write one stored sample as a picture");
   sm->add_option("MODEL", std::get<0>(*sa), "model folder")->required();
   sm->add_option("--part", std::get<1>(*sa), "part (mouth, eye-left, eye-right, base; default mouth)");
   sm->add_option("--sentence", std::get<2>(*sa), "sentence id")->required();
   sm->add_option("--frame", std::get<3>(*sa), "frame number")->required();
   sm->add_option("-o,--output", std::get<4>(*sa), "picture file (PNG)")->required();
-  sm->callback([sa, &run] { run = [sa] { return runSample(std::get<0>(*sa), std::get<1>(*sa), std::get<2>(*sa), std::get<3>(*sa), std::get<4>(*sa)); }; });
+  sm->callback([sa, &run] {
+    run = [sa] {
+      return runSample(std::get<0>(*sa), std::get<1>(*sa), std::get<2>(*sa), std::get<3>(*sa), std::get<4>(*sa));
+    };
+  });
 }
 
 }  // namespace thead::app

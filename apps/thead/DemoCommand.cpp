@@ -7,34 +7,34 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <opencv2/imgproc.hpp>
+
 #include "Commands.h"
 #include "ConsoleProgress.h"
+#include "thead/analysis/FaceAnalysis.h"
+#include "thead/analysis/SessionAnalysis.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
 #include "thead/corpus/Coverage.h"
+#include "thead/database/BuildModel.h"
 #include "thead/labels/LabelFormat.h"
+#include "thead/media/VideoWriter.h"
+#include "thead/mesh/HeadModelIo.h"
 #include "thead/phonetics/Lexicon.h"
 #include "thead/phonetics/VisemeHierarchy.h"
-#include "thead/media/VideoWriter.h"
+#include "thead/player/Synthesize.h"
 #include "thead/plot/Chart.h"
+#include "thead/session/Session.h"
 #include "thead/speech/Aligner.h"
 #include "thead/speech/AlignmentEvaluation.h"
+#include "thead/speech/LabelSession.h"
 #include "thead/speech/LetterToSound.h"
 #include "thead/speech/Tts.h"
 #include "thead/talent/RecordTalent.h"
-#include "thead/mesh/HeadModelIo.h"
-#include "thead/analysis/FaceAnalysis.h"
-#include "thead/analysis/SessionAnalysis.h"
-#include "thead/database/BuildModel.h"
-#include "thead/player/Synthesize.h"
-#include "thead/session/Session.h"
-#include "thead/speech/LabelSession.h"
 #include "thead/talent/TalentTraining.h"
 
-#include <opencv2/imgproc.hpp>
-
 namespace thead::core {
-extern const std::string_view kSampleFig215;       // resources/samples/fig2-15.phn
+extern const std::string_view kSampleFig215;  // resources/samples/fig2-15.phn
 }  // namespace thead::core
 
 namespace thead::app {
@@ -53,7 +53,11 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
   std::printf("1. %s: %.2f s,", phn.filename().c_str(), tl.extent.duration().count());
   for (const auto& t : tl.tiers) std::printf(" %s (%zu)", t.name.c_str(), t.size());
   std::printf("\n");
-  struct Out { const char* name; core::LabelFormat format; core::TextEncoding enc; };
+  struct Out {
+    const char* name;
+    core::LabelFormat format;
+    core::TextEncoding enc;
+  };
   const Out outs[] = {{"fig2-15.TextGrid", core::LabelFormat::TextGridLong, core::TextEncoding::Utf8},
                       {"fig2-15-short.TextGrid", core::LabelFormat::TextGridShort, core::TextEncoding::Utf8},
                       {"fig2-15-utf16.TextGrid", core::LabelFormat::TextGridLong, core::TextEncoding::Utf16BE},
@@ -89,8 +93,10 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
   fs::path sentences = outDir / "demo-sentences.txt";
   core::writeTextFile(sentences, core::kDemoSentences);
   std::vector<core::CorpusSpec> corpora{{"demo-sentences", core::CorpusKind::Sentences, sentences}};
-  if (fs::exists(wordList)) corpora.push_back({fs::path(wordList).filename().string(), core::CorpusKind::WordList, wordList});
-  else std::printf("\n(word list %s not found; install wamerican for the word-list corpus)\n", wordList.c_str());
+  if (fs::exists(wordList))
+    corpora.push_back({fs::path(wordList).filename().string(), core::CorpusKind::WordList, wordList});
+  else
+    std::printf("\n(word list %s not found; install wamerican for the word-list corpus)\n", wordList.c_str());
   core::CoverageReport report;
   {
     ConsoleProgress progress;
@@ -161,7 +167,9 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
   ro.width = 640, ro.height = 480;
   core::TalentRecordReport rr;
   auto clock = [] { return std::chrono::steady_clock::now(); };
-  auto secs = [](std::chrono::steady_clock::time_point from) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count(); };
+  auto secs = [](std::chrono::steady_clock::time_point from) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count();
+  };
   auto t0 = clock();
   {
     ConsoleProgress progress;
@@ -169,8 +177,10 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
     lines.push_back("Expr(mouth, smile_1, 1500, 100)");  // an expression, recorded as such (§3.4.6)
     rr = core::recordTalentSession(sessionDir, lines, head, ro, progress, printBatchFailure);
   }
-  std::printf("\n6. virtual talent: %s\n   %lld frames 640x480 at 30 fps (%s) -> talent/ (video/, audio/, truth/, session.json), %.0f s\n",
-              rr.batch.summary().c_str(), static_cast<long long>(rr.frames), rr.renderer.c_str(), secs(t0));
+  std::printf(
+      "\n6. virtual talent: %s\n   %lld frames 640x480 at 30 fps (%s) -> talent/ (video/, audio/, truth/, "
+      "session.json), %.0f s\n",
+      rr.batch.summary().c_str(), static_cast<long long>(rr.frames), rr.renderer.c_str(), secs(t0));
   writeTalentSheet(sessionDir, "t001", outDir / "talent-sheet.png", 12, 4);
 
   core::Session session = core::Session::open(sessionDir);
@@ -200,20 +210,23 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
   core::BuildModelReport br;
   {
     ConsoleProgress progress;
-    br = core::buildModel(session, camera, head, core::defaultMaskContours(head), modelDir, core::BuildModelOptions{}, progress,
-                          printBatchFailure);
+    br = core::buildModel(session, camera, head, core::defaultMaskContours(head), modelDir, core::BuildModelOptions{},
+                          progress, printBatchFailure);
   }
   mesh::writeHeadModel(head, modelDir / "head");
   std::printf("9. model built: %s -> talent-model/, %.0f s\n", br.summary().c_str(), secs(t0));
 
   // 10. A sentence the talent never recorded, through TTS, both renderers.
-  const std::string line = "Hello! I am a talking head. Expr(mouth, smile_1, 1200, 80) I was made from recordings of a virtual talent in a few minutes.";
+  const std::string line =
+      "Hello! I am a talking head. Expr(mouth, smile_1, 1200, 80) I was made from recordings of a virtual talent in a "
+      "few minutes.";
   core::TalkingHead th = openTalkingHead(modelDir);
   int failed = rr.batch.failed > 0;
   for (auto kind : {core::HeadRendererKind::TwoAndHalfD, core::HeadRendererKind::ThreeD}) {
     core::SynthesisOptions so;
     so.renderer = kind;
-    const fs::path video = outDir / (kind == core::HeadRendererKind::ThreeD ? "talking-head-3d.mp4" : "talking-head.mp4");
+    const fs::path video =
+        outDir / (kind == core::HeadRendererKind::ThreeD ? "talking-head-3d.mp4" : "talking-head.mp4");
     core::SynthesisReport sr;
     {
       ConsoleProgress progress;
@@ -235,8 +248,10 @@ void addDemoCommand(CLI::App& app, CommandRun& run) {
   d->add_option("-o,--output", *out, "folder for the files it writes (default: thead-demo)");
   d->add_option("--words", *words, "word list for the coverage step (default: wamerican's)");
   auto sentences = std::make_shared<int>(40);
-  d->add_option("--sentences", *sentences, "sentences the virtual talent records for its model (default 40)")->check(CLI::Range(4, 2000));
-  d->callback([out, words, sentences, &run] { run = [out, words, sentences] { return runDemo(*out, *words, *sentences); }; });
+  d->add_option("--sentences", *sentences, "sentences the virtual talent records for its model (default 40)")
+      ->check(CLI::Range(4, 2000));
+  d->callback(
+      [out, words, sentences, &run] { run = [out, words, sentences] { return runDemo(*out, *words, *sentences); }; });
 }
 
 }  // namespace thead::app

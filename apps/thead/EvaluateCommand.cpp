@@ -57,7 +57,8 @@ void plotLeaveOneOut(const core::LeaveOneOutResult& r, const std::filesystem::pa
   for (size_t t = 0; t < r.target.size(); ++t) {
     rec.x.push_back(static_cast<double>(t)), rec.y.push_back(std::isfinite(r.recorded[t]) ? r.recorded[t] : 0);
     syn.x.push_back(static_cast<double>(t)), syn.y.push_back(std::isfinite(r.synthesized[t]) ? r.synthesized[t] : 0);
-    syn.pointLabels.push_back(t == 0 || r.target[t] != r.target[t - 1] ? std::string(core::phonemeName(r.target[t])) : "");
+    syn.pointLabels.push_back(t == 0 || r.target[t] != r.target[t - 1] ? std::string(core::phonemeName(r.target[t]))
+                                                                       : "");
   }
   core::writePng(file, core::renderChart(o, {rec, syn}));
 }
@@ -65,12 +66,14 @@ void plotLeaveOneOut(const core::LeaveOneOutResult& r, const std::filesystem::pa
 std::string summaryLine(const core::EvaluationSummary& s) {
   char b[512];
   std::snprintf(b, sizeof b,
-                "mean over %d sentences: correlation %.3f (%d with the mouth measured), RMS %.2f mm, closures hit %d of %d (%.1f%%; "
-                "where the recording closes %d of %d, %.1f%%), segment %.1f frames, target cost %.3f, junction distance %.2f, %.0f graph "
+                "mean over %d sentences: correlation %.3f (%d with the mouth measured), RMS %.2f mm, closures hit %d "
+                "of %d (%.1f%%; "
+                "where the recording closes %d of %d, %.1f%%), segment %.1f frames, target cost %.3f, junction "
+                "distance %.2f, %.0f graph "
                 "nodes a frame",
-                s.sentences, s.correlation, s.correlated, s.rmsMm, s.closuresHit, s.closures, 100 * s.closureHitRate(), s.recordedClosuresHit,
-                s.recordedClosures, 100 * s.recordedClosureHitRate(), s.segmentLength, s.targetCost, s.junctionDistance,
-                s.graphNodesPerFrame);
+                s.sentences, s.correlation, s.correlated, s.rmsMm, s.closuresHit, s.closures, 100 * s.closureHitRate(),
+                s.recordedClosuresHit, s.recordedClosures, 100 * s.recordedClosureHitRate(), s.segmentLength,
+                s.targetCost, s.junctionDistance, s.graphNodesPerFrame);
   return b;
 }
 
@@ -79,12 +82,13 @@ int runLeaveOneOut(const EvaluateArgs& a, const core::SelectionDatabase& db) {
   if (!a.plots.empty()) std::filesystem::create_directories(a.plots);
   if (!a.dumps.empty()) std::filesystem::create_directories(a.dumps);
   std::vector<core::LeaveOneOutResult> all;
-  std::printf("%-10s %6s %7s %7s %9s %8s %9s\n", "sentence", "frames", "corr", "rms_mm", "closures", "seg_len", "target_c");
+  std::printf("%-10s %6s %7s %7s %9s %8s %9s\n", "sentence", "frames", "corr", "rms_mm", "closures", "seg_len",
+              "target_c");
   for (const auto& id : ids) {
     core::LeaveOneOutResult r = core::leaveOneOut(db, id, a.options, !a.dumps.empty());
-    std::printf("%-10s %6zu %7s %7s %5d/%-3d %8.1f %9.3f\n", id.c_str(), r.target.size(), number(r.correlation, 3).c_str(),
-                number(r.rmsMm, 2).c_str(), r.closuresHit,
-                r.closures, r.averageSegmentLength, r.averageTargetCost);
+    std::printf("%-10s %6zu %7s %7s %5d/%-3d %8.1f %9.3f\n", id.c_str(), r.target.size(),
+                number(r.correlation, 3).c_str(), number(r.rmsMm, 2).c_str(), r.closuresHit, r.closures,
+                r.averageSegmentLength, r.averageTargetCost);
     if (!r.missedClosures.empty()) {
       std::printf("           closures missed at frame");
       for (int f : r.missedClosures) std::printf(" %d", f);
@@ -102,7 +106,8 @@ int runLeaveOneOut(const EvaluateArgs& a, const core::SelectionDatabase& db) {
 /// "PARAM=A:B:STEP" -> parameter and values A, A + STEP, ... <= B.
 std::pair<core::SweepParameter, std::vector<double>> parseSweep(const std::string& text) {
   const size_t eq = text.find('=');
-  if (eq == std::string::npos) throw core::DataError("--sweep takes PARAM=A:B:STEP, e.g. skip=0.01:0.2:0.01 (got \"" + text + "\")");
+  if (eq == std::string::npos)
+    throw core::DataError("--sweep takes PARAM=A:B:STEP, e.g. skip=0.01:0.2:0.01 (got \"" + text + "\")");
   const core::SweepParameter p = core::sweepParameterFromName(text.substr(0, eq));
   double lo = 0, hi = 0, step = 0;
   char tail = 0;
@@ -154,17 +159,19 @@ int runSweep(const EvaluateArgs& a, const core::SelectionDatabase& db) {
   auto [parameter, values] = parseSweep(a.sweep);
   const std::vector<std::string> ids = chooseSentences(db, a, 20);  // the thesis used 20 sentences
   const std::string name(core::sweepParameterName(parameter));
-  std::printf("sweep of %s over %zu values, leave-one-out of %zu sentences each\n", name.c_str(), values.size(), ids.size());
+  std::printf("sweep of %s over %zu values, leave-one-out of %zu sentences each\n", name.c_str(), values.size(),
+              ids.size());
   ConsoleProgress progress;
   const std::vector<core::SweepPoint> points = core::sweep(db, ids, parameter, values, a.options, progress);
-  std::string tsv = name + "\tsentences\tcorrelation\trms_mm\tclosure_hit_rate\trecorded_closure_hit_rate\tsegment_length\t"
-                           "junction_distance\ttarget_cost\tgraph_nodes_per_frame\n";
+  std::string tsv = name +
+                    "\tsentences\tcorrelation\trms_mm\tclosure_hit_rate\trecorded_closure_hit_rate\tsegment_length\t"
+                    "junction_distance\ttarget_cost\tgraph_nodes_per_frame\n";
   for (const auto& pt : points) {
     const auto& s = pt.summary;
     char line[400];
-    std::snprintf(line, sizeof line, "%g\t%d\t%.4f\t%.3f\t%.4f\t%.4f\t%.3f\t%.4f\t%.4f\t%.1f\n", pt.value, s.sentences, s.correlation,
-                  s.rmsMm, s.closureHitRate(), s.recordedClosureHitRate(), s.segmentLength, s.junctionDistance, s.targetCost,
-                  s.graphNodesPerFrame);
+    std::snprintf(line, sizeof line, "%g\t%d\t%.4f\t%.3f\t%.4f\t%.4f\t%.3f\t%.4f\t%.4f\t%.1f\n", pt.value, s.sentences,
+                  s.correlation, s.rmsMm, s.closureHitRate(), s.recordedClosureHitRate(), s.segmentLength,
+                  s.junctionDistance, s.targetCost, s.graphNodesPerFrame);
     tsv += line;
   }
   std::printf("%s", tsv.c_str());
@@ -179,7 +186,8 @@ int runSweep(const EvaluateArgs& a, const core::SelectionDatabase& db) {
 }
 
 int runEvaluate(const EvaluateArgs& a) {
-  if (a.leaveOneOut == !a.sweep.empty()) throw core::DataError("say what to evaluate: --leave-one-out, or --sweep PARAM=A:B:STEP");
+  if (a.leaveOneOut == !a.sweep.empty())
+    throw core::DataError("say what to evaluate: --leave-one-out, or --sweep PARAM=A:B:STEP");
   std::string why;
   if (!a.options.isValid(&why)) throw core::DataError("evaluate: " + why);
   core::ModelDatabase model = core::ModelDatabase::open(a.model);
@@ -191,14 +199,18 @@ int runEvaluate(const EvaluateArgs& a) {
 
 void addEvaluateCommand(CLI::App& app, CommandRun& run) {
   auto a = std::make_shared<EvaluateArgs>();
-  CLI::App* e = app.add_subcommand("evaluate", "Objective evaluation of unit selection (leave-one-out and parameter sweeps, §3.3.10)");
+  CLI::App* e = app.add_subcommand(
+      "evaluate", "Objective evaluation of unit selection (leave-one-out and parameter sweeps, §3.3.10)");
   e->add_option("--model", a->model, "talent model folder")->required();
-  e->add_flag("--leave-one-out", a->leaveOneOut, "synthesize each sentence from its labels with the rest of the database");
-  e->add_option("--sweep", a->sweep,
-                "PARAM=A:B:STEP: leave-one-out at each value of skip, visual, concat, target, alpha, context, mincost, maxcost, "
-                "minlen, maxlen, dbsize, closure or closed");
+  e->add_flag("--leave-one-out", a->leaveOneOut,
+              "synthesize each sentence from its labels with the rest of the database");
+  e->add_option(
+      "--sweep", a->sweep,
+      "PARAM=A:B:STEP: leave-one-out at each value of skip, visual, concat, target, alpha, context, mincost, maxcost, "
+      "minlen, maxlen, dbsize, closure or closed");
   e->add_option("--sentence", a->sentences, "only this sentence (repeatable)");
-  e->add_option("--count", a->count, "this many sentences spread over the model (default: all; 20 for a sweep)")->check(CLI::Range(1, 100000));
+  e->add_option("--count", a->count, "this many sentences spread over the model (default: all; 20 for a sweep)")
+      ->check(CLI::Range(1, 100000));
   e->add_option("--plots", a->plots, "write the mouth-height plots (or the sweep's table and plots) as PNG here");
   e->add_option("--dump", a->dumps, "write each sentence's best path (Fig. 3.7) as TSV here");
   addSelectionOptions(e, a->options);

@@ -42,8 +42,8 @@ int runLabel(const LabelArgs& a) {
     double mean = 0;
     for (double x : e) mean += x;
     mean /= e.size();
-    std::printf("word boundaries against the recording's own alignment: %zu, mean %.1f ms, 90th percentile %.1f ms\n", e.size(),
-                1000 * mean, 1000 * e[e.size() * 9 / 10]);
+    std::printf("word boundaries against the recording's own alignment: %zu, mean %.1f ms, 90th percentile %.1f ms\n",
+                e.size(), 1000 * mean, 1000 * e[e.size() * 9 / 10]);
   }
   return report.batch.failed > 0 ? 1 : 0;
 }

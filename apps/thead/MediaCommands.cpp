@@ -45,8 +45,9 @@ void addMediaCommands(CLI::App& app, CommandRun& run) {
         ok = cv::imwrite(fa->out, img);
       } catch (const cv::Exception&) {
       }
-      if (!ok) throw core::IoError("cannot write the image (unknown extension or unwritable folder)",
-                                   core::ErrorContext::inFile(fa->out));
+      if (!ok)
+        throw core::IoError("cannot write the image (unknown extension or unwritable folder)",
+                            core::ErrorContext::inFile(fa->out));
       std::printf("frame %lld of %lld (%dx%d) written to %s\n", static_cast<long long>(fa->n),
                   static_cast<long long>(reader->frameCount()), img.cols, img.rows, fa->out.c_str());
       return 0;

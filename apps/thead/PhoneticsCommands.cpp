@@ -18,7 +18,9 @@ int runPhonemes() {
   for (int l = 0; l < v.levelCount(); ++l) std::printf(" L%d", l);
   std::printf("\n");
   for (const auto& p : core::phonemeTable()) {
-    const char* kind = p.kind == core::PhonemeKind::Vowel ? "vowel" : p.kind == core::PhonemeKind::Consonant ? "consonant" : "silence";
+    const char* kind = p.kind == core::PhonemeKind::Vowel       ? "vowel"
+                       : p.kind == core::PhonemeKind::Consonant ? "consonant"
+                                                                : "silence";
     std::printf("%-4.*s %-10s %-16.*s %-38.*s", static_cast<int>(p.name.size()), p.name.data(), kind,
                 static_cast<int>(p.example.size()), p.example.data(), static_cast<int>(p.articulation.size()),
                 p.articulation.data());
@@ -105,15 +107,15 @@ void addPhoneticsCommands(CLI::App& app, CommandRun& run) {
     bool strict = false;
   };
   auto ta = std::make_shared<TArgs>();
-  CLI::App* t = app.add_subcommand("transcribe", "Text to phonemes through the CMUdict lexicon, unknown words reported");
+  CLI::App* t =
+      app.add_subcommand("transcribe", "Text to phonemes through the CMUdict lexicon, unknown words reported");
   t->add_option("TEXT", ta->text, "text to transcribe");
   t->add_option("--text-file", ta->textFile, "read the text from a file (UTF-8 or UTF-16)");
   t->add_option("--lexicon", ta->lexicon, "CMUdict file (default: pocketsphinx-en-us's)");
   t->add_option("--visemes", ta->level, "also print the visemes of this level (0-4)");
   t->add_flag("--strict", ta->strict, "exit with status 2 when a word is not in the lexicon");
-  t->callback([ta, &run] {
-    run = [ta] { return runTranscribe(ta->text, ta->textFile, ta->lexicon, ta->level, ta->strict); };
-  });
+  t->callback(
+      [ta, &run] { run = [ta] { return runTranscribe(ta->text, ta->textFile, ta->lexicon, ta->level, ta->strict); }; });
 }
 
 }  // namespace thead::app

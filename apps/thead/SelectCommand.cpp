@@ -30,7 +30,8 @@ std::string name(core::Phoneme p) { return std::string(core::phonemeName(p)); }
 int runSelect(const SelectArgs& a) {
   std::string why;
   if (!a.options.isValid(&why) || !a.transitions.isValid(&why)) throw core::DataError("select: " + why);
-  if (a.text.empty() == a.phonemes.empty()) throw core::DataError("give the text to say, or --phonemes FILE (one of the two)");
+  if (a.text.empty() == a.phonemes.empty())
+    throw core::DataError("give the text to say, or --phonemes FILE (one of the two)");
   core::LabelTimeline timeline = a.phonemes.empty() ? core::synthesize(a.text).timeline : core::readLabels(a.phonemes);
   core::ModelDatabase model = core::ModelDatabase::open(a.model);
   core::SelectionDatabase db = core::SelectionDatabase::fromModel(model);
@@ -51,7 +52,11 @@ int runSelect(const SelectArgs& a) {
     const std::vector<core::ScriptFrame> script = core::makeAnimationScript(db, r, a.transitions);
     for (size_t t = 0; t < script.size(); ++t) {
       const auto& f = r.path[script[t].step];
-      nlohmann::ordered_json row{{"frame", t}, {"step", script[t].step}, {"target", name(f.target)}, {"sentence", sentenceOf[f.sequence]}, {"sample_frame", f.frame},
+      nlohmann::ordered_json row{{"frame", t},
+                                 {"step", script[t].step},
+                                 {"target", name(f.target)},
+                                 {"sentence", sentenceOf[f.sequence]},
+                                 {"sample_frame", f.frame},
                                  {"frame_id", db.frameId[f.entry]}};
       if (script[t].blend >= 0) {
         row["blend_sentence"] = sentenceOf[db.sequence[script[t].blend]];
@@ -64,10 +69,12 @@ int runSelect(const SelectArgs& a) {
     j["frames"] = frames;
     core::writeTextFile(a.out, j.dump(1) + "\n");
   }
-  std::printf("%zu frames at %.0f fps from %zu samples: %d segments (%.1f frames on average), mean target cost %.3f, %lld graph nodes, "
-              "searched in %.1f ms\n",
-              r.path.size(), db.fps, db.size(), r.segments(), r.averageSegmentLength(), r.averageTargetCost(),
-              static_cast<long long>(r.graphNodes), ms);
+  std::printf(
+      "%zu frames at %.0f fps from %zu samples: %d segments (%.1f frames on average), mean target cost %.3f, %lld "
+      "graph nodes, "
+      "searched in %.1f ms\n",
+      r.path.size(), db.fps, db.size(), r.segments(), r.averageSegmentLength(), r.averageTargetCost(),
+      static_cast<long long>(r.graphNodes), ms);
   if (!a.dump.empty()) std::printf("best path: %s\n", a.dump.c_str());
   if (!a.out.empty()) std::printf("animation script: %s\n", a.out.c_str());
   return 0;
@@ -77,29 +84,36 @@ int runSelect(const SelectArgs& a) {
 
 void addSelectionOptions(CLI::App* c, core::SelectionOptions& o) {
   c->add_option("--skip-weight", o.skipBase, "w1 of the skip cost (Eq. 3-6, Fig. 3.10; default 0.01)");
-  c->add_option("--visual-weight", o.visualWeight, "weight of the visual distance in the concatenation cost (Fig. 3.11; default 0.25)");
+  c->add_option("--visual-weight", o.visualWeight,
+                "weight of the visual distance in the concatenation cost (Fig. 3.11; default 0.25)");
   c->add_option("--concat-weight", o.concatWeight, "WCC (Eq. 3-7, default 1)");
   c->add_option("--target-weight", o.targetWeight, "WTC (Eq. 3-7, default 1)");
   c->add_option("--alpha", o.alpha, "decay of the context weights (Eq. 3-1, default 0.3)");
-  c->add_option_function<int>("--context", [&o](int v) { o.nl = o.nr = v; }, "context extent nl = nr, frames (Eq. 3-1, default 13)");
+  c->add_option_function<int>(
+      "--context", [&o](int v) { o.nl = o.nr = v; }, "context extent nl = nr, frames (Eq. 3-1, default 13)");
   c->add_option("--minlen", o.minLen, "beam: fewest candidates per frame (Eq. 3-3, default 5)");
   c->add_option("--maxlen", o.maxLen, "beam: most candidates per frame (Eq. 3-3, default 65)");
   c->add_option("--mincost", o.minCost, "beam: mincost (Eq. 3-3, default 0.006)");
   c->add_option("--maxcost", o.maxCost, "beam: maxcost (Eq. 3-3, default 0.2)");
-  c->add_flag_function("--block-distance", [&o](int64_t) { o.distance = core::VisualDistance::Block; }, "block distance (Eq. 3-5) instead of Euclidean");
-  c->add_option("--closure-penalty", o.closurePenalty, "cost of an m, b, p passed with open lips (default 100; 0: no constraint)");
+  c->add_flag_function(
+      "--block-distance", [&o](int64_t) { o.distance = core::VisualDistance::Block; },
+      "block distance (Eq. 3-5) instead of Euclidean");
+  c->add_option("--closure-penalty", o.closurePenalty,
+                "cost of an m, b, p passed with open lips (default 100; 0: no constraint)");
   c->add_option("--closed-mm", o.closedMm, "an opening at most this is closed lips, mm (default 1)");
 }
 
 void addSelectCommand(CLI::App& app, CommandRun& run) {
   auto a = std::make_shared<SelectArgs>();
-  CLI::App* s = app.add_subcommand("select", "Unit selection: choose a mouth sample for every frame of a target (Viterbi, §3.3)");
+  CLI::App* s =
+      app.add_subcommand("select", "Unit selection: choose a mouth sample for every frame of a target (Viterbi, §3.3)");
   s->add_option("--model", a->model, "talent model folder (thead build-db)")->required();
   s->add_option("TEXT", a->text, "text to say (through TTS)");
   s->add_option("--phonemes", a->phonemes, "target phoneme labels instead (any label format)");
   s->add_option("--dump", a->dump, "write the best path (Fig. 3.7) as TSV");
   s->add_option("-o,--output", a->out, "write the animation script (JSON)");
-  s->add_option("--fps", a->transitions.outputFps, "frame rate of the animation script (default 30; the search runs at the recorded rate)");
+  s->add_option("--fps", a->transitions.outputFps,
+                "frame rate of the animation script (default 30; the search runs at the recorded rate)");
   addSelectionOptions(s, a->options);
   s->callback([a, &run] { run = [a] { return runSelect(*a); }; });
 }

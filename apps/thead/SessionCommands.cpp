@@ -1,6 +1,6 @@
 // thead session import SRC -o SESSION [--layout grid|plain] | thead session status SESSION
-#include <cstdio>
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <mutex>
 
@@ -21,9 +21,12 @@ struct ImportArgs {
 
 int runImport(const ImportArgs& a) {
   core::ImportOptions o;
-  if (a.layout == "grid") o.layout = core::ImportLayout::Grid;
-  else if (a.layout == "plain") o.layout = core::ImportLayout::Plain;
-  else throw core::DataError("unknown layout \"" + a.layout + "\" (grid or plain)");
+  if (a.layout == "grid")
+    o.layout = core::ImportLayout::Grid;
+  else if (a.layout == "plain")
+    o.layout = core::ImportLayout::Plain;
+  else
+    throw core::DataError("unknown layout \"" + a.layout + "\" (grid or plain)");
   o.batch.jobs = a.jobs;
   o.link = !a.copy;
   o.sessionName = a.name;
@@ -59,7 +62,10 @@ int runStatus(const std::string& dir) {
   std::printf("session %s: %zu sentence(s), %lld frames, %.1f s of video\n", s.name().c_str(), s.sentences().size(),
               static_cast<long long>(frames), seconds);
   for (const auto& [step, c] : counts) {
-    auto get = [&](core::StepStatus x) { auto it = c.find(x); return it == c.end() ? 0 : it->second; };
+    auto get = [&](core::StepStatus x) {
+      auto it = c.find(x);
+      return it == c.end() ? 0 : it->second;
+    };
     int pending = static_cast<int>(s.sentences().size()) - get(core::StepStatus::Done) - get(core::StepStatus::Failed);
     std::printf("  %-10s %5d done %5d failed %5d pending\n", step.c_str(), get(core::StepStatus::Done),
                 get(core::StepStatus::Failed), pending);
@@ -88,8 +94,11 @@ int runPlosives(const PlosiveArgs& a) {
       plosives += c.plosives.size();
       for (const auto& p : c.plosives)
         if (auto o = p.offset()) all.push_back(o->count());
-      if (c.medianOffset) std::printf("%-12s %8zu %8d %12.1f\n", st.id.c_str(), c.plosives.size(), c.measured, 1000 * c.medianOffset->count());
-      else std::printf("%-12s %8zu %8d %12s\n", st.id.c_str(), c.plosives.size(), c.measured, "-");
+      if (c.medianOffset)
+        std::printf("%-12s %8zu %8d %12.1f\n", st.id.c_str(), c.plosives.size(), c.measured,
+                    1000 * c.medianOffset->count());
+      else
+        std::printf("%-12s %8zu %8d %12s\n", st.id.c_str(), c.plosives.size(), c.measured, "-");
       if (a.set == "sentence" && c.medianOffset) s.find(st.id)->avOffset = c.medianOffset;
     } catch (const core::Error& e) {
       std::fprintf(stderr, "%s: %s\n", st.id.c_str(), e.what());
@@ -102,8 +111,8 @@ int runPlosives(const PlosiveArgs& a) {
   }
   std::sort(all.begin(), all.end());
   auto q = [&](double f) { return all[std::min(all.size() - 1, static_cast<size_t>(f * all.size()))]; };
-  std::printf("all: %zu of %zu plosives measured; offset (video late, ms) median %.1f, quartiles %.1f .. %.1f\n", all.size(), plosives,
-              1000 * q(0.5), 1000 * q(0.25), 1000 * q(0.75));
+  std::printf("all: %zu of %zu plosives measured; offset (video late, ms) median %.1f, quartiles %.1f .. %.1f\n",
+              all.size(), plosives, 1000 * q(0.5), 1000 * q(0.25), 1000 * q(0.75));
   if (a.set == "session") s.setAvOffset(core::Seconds(q(0.5)));
   if (!a.set.empty()) {
     s.save();
@@ -135,10 +144,12 @@ void addSessionCommands(CLI::App& app, CommandRun& run) {
   st->callback([dir, &run] { run = [dir] { return runStatus(*dir); }; });
 
   auto pa = std::make_shared<PlosiveArgs>();
-  CLI::App* pl = session->add_subcommand("plosives", "Audio/video offset from the plosives b, p: lips parting against the burst (thesis 2.5)");
+  CLI::App* pl = session->add_subcommand(
+      "plosives", "Audio/video offset from the plosives b, p: lips parting against the burst (thesis 2.5)");
   pl->add_option("SESSION", pa->session, "session folder (labelled and analysed)")->required();
   pl->add_option("--only", pa->only, "sentence ids (default: all)");
-  pl->add_option("--set", pa->set, "save the measured offset: sentence (each its own median) or session (the median of all)");
+  pl->add_option("--set", pa->set,
+                 "save the measured offset: sentence (each its own median) or session (the median of all)");
   pl->callback([pa, &run] { run = [pa] { return runPlosives(*pa); }; });
 
   addLabelSessionCommand(*session, run);

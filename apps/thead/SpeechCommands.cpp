@@ -40,9 +40,10 @@ int runTts(const TtsArgs& a) {
   }
   const core::Tier* phones = r.timeline.phones();
   const core::Tier* words = r.timeline.words();
-  std::printf("%s: %.2f s of speech (%s), %zu phones, %zu words, %zu markers; synthesized in %.3f s (%.3f x real time)\n",
-              a.out.c_str(), r.audio.duration().count(), a.voice.c_str(), phones ? phones->intervals.size() : 0,
-              words ? words->intervals.size() : 0, r.markers.size(), took, took / std::max(1e-9, r.audio.duration().count()));
+  std::printf(
+      "%s: %.2f s of speech (%s), %zu phones, %zu words, %zu markers; synthesized in %.3f s (%.3f x real time)\n",
+      a.out.c_str(), r.audio.duration().count(), a.voice.c_str(), phones ? phones->intervals.size() : 0,
+      words ? words->intervals.size() : 0, r.markers.size(), took, took / std::max(1e-9, r.audio.duration().count()));
   return 0;
 }
 
@@ -56,7 +57,8 @@ void addSpeechCommands(CLI::App& app, CommandRun& run) {
   t->add_option("-o,--output", a->out, "WAV file to write")->required();
   t->add_option("--voice", a->voice, "kal16 (default), slt, rms or awb");
   t->add_option("--phonemes", a->phonemes, "also write the thesis phoneme file (phones, syllables, words)");
-  t->add_option("--textgrid", a->textgrid, "also write a Praat TextGrid with every tier (stress, tones, breaks, events)");
+  t->add_option("--textgrid", a->textgrid,
+                "also write a Praat TextGrid with every tier (stress, tones, breaks, events)");
   t->callback([a, &run] { run = [a] { return runTts(*a); }; });
 }
 

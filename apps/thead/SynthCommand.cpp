@@ -25,7 +25,8 @@ core::TalkingHead openTalkingHead(const fs::path& model) {
 namespace {
 
 struct SynthArgs {
-  std::string model, text, textFile, audio, transcript, phonemes, out, script, renderer = "2.5d", backend = "auto", voice;
+  std::string model, text, textFile, audio, transcript, phonemes, out, script, renderer = "2.5d", backend = "auto",
+                                                                               voice;
   core::SynthesisOptions options;
 };
 
@@ -36,7 +37,8 @@ void writeScript(const core::AnimationPlan& plan, const core::TalkingHead& head,
   j["fps"] = plan.fps;
   j["motion_library"] = plan.motionLibrary;
   nlohmann::ordered_json ev = nlohmann::ordered_json::array();
-  for (const auto& e : plan.motion.events) ev.push_back({{"time", e.time.count()}, {"motion", e.what}, {"source", e.source}});
+  for (const auto& e : plan.motion.events)
+    ev.push_back({{"time", e.time.count()}, {"motion", e.what}, {"source", e.source}});
   j["head_events"] = ev;
   nlohmann::ordered_json frames = nlohmann::ordered_json::array();
   auto where = [&](int64_t id) {
@@ -62,9 +64,12 @@ int runSynth(SynthArgs& a) {
   auto kind = core::headRendererFromName(a.renderer);
   if (!kind) throw core::DataError("--renderer must be 3d or 2.5d");
   a.options.renderer = *kind;
-  if (a.backend == "cpu") a.options.backend = core::RendererKind::Cpu;
-  else if (a.backend == "opengl") a.options.backend = core::RendererKind::OpenGl;
-  else if (a.backend != "auto") throw core::DataError("--backend must be auto, cpu or opengl");
+  if (a.backend == "cpu")
+    a.options.backend = core::RendererKind::Cpu;
+  else if (a.backend == "opengl")
+    a.options.backend = core::RendererKind::OpenGl;
+  else if (a.backend != "auto")
+    throw core::DataError("--backend must be auto, cpu or opengl");
   if (!a.voice.empty()) {
     auto v = core::ttsVoiceFromName(a.voice);
     if (!v) throw core::DataError("unknown voice \"" + a.voice + "\" (kal16, slt, rms, awb)");
@@ -72,12 +77,15 @@ int runSynth(SynthArgs& a) {
   }
   core::SpeechInput in;
   const int given = !a.text.empty() + !a.textFile.empty() + !a.audio.empty();
-  if (given != 1) throw core::DataError("say what to synthesize: a TEXT, --text-file F, or --audio A with --transcript T or --phonemes F");
+  if (given != 1)
+    throw core::DataError(
+        "say what to synthesize: a TEXT, --text-file F, or --audio A with --transcript T or --phonemes F");
   if (!a.text.empty()) in.text = a.text;
   if (!a.textFile.empty()) in.text = core::readTextFile(a.textFile).utf8;
   if (!a.audio.empty()) {
     in.audio = a.audio;
-    if (!a.transcript.empty()) in.transcript = fs::is_regular_file(a.transcript) ? core::readTextFile(a.transcript).utf8 : a.transcript;
+    if (!a.transcript.empty())
+      in.transcript = fs::is_regular_file(a.transcript) ? core::readTextFile(a.transcript).utf8 : a.transcript;
     if (!a.phonemes.empty()) in.labels = core::readLabels(a.phonemes);
   }
   std::string why;
@@ -86,8 +94,8 @@ int runSynth(SynthArgs& a) {
   auto t0 = std::chrono::steady_clock::now();
   core::TalkingHead head = openTalkingHead(a.model);
   const double openSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("model %s: %zu frames, %dx%d, opened in %.2f s\n", a.model.c_str(), head.frames().size(), head.camera().width,
-              head.camera().height, openSeconds);
+  std::printf("model %s: %zu frames, %dx%d, opened in %.2f s\n", a.model.c_str(), head.frames().size(),
+              head.camera().width, head.camera().height, openSeconds);
   core::AnimationPlan plan;
   core::SynthesisReport r;
   {
@@ -102,7 +110,8 @@ int runSynth(SynthArgs& a) {
   int nods = 0;
   for (const auto& e : r.motionEvents)
     if (e.what != "none") ++nods;
-  if (a.options.renderer == core::HeadRendererKind::ThreeD) std::printf("head motion: %d events (accents and reactive nods)\n", nods);
+  if (a.options.renderer == core::HeadRendererKind::ThreeD)
+    std::printf("head motion: %d events (accents and reactive nods)\n", nods);
   std::printf("written: %s\n", a.out.c_str());
   return r.cancelled ? 1 : 0;
 }
@@ -111,7 +120,8 @@ int runSynth(SynthArgs& a) {
 
 void addSynthCommand(CLI::App& app, CommandRun& run) {
   auto a = std::make_shared<SynthArgs>();
-  CLI::App* s = app.add_subcommand("synth", "Synthesize a video of the talent speaking a text or a recording (MP4 with sound, or PNG frames)");
+  CLI::App* s = app.add_subcommand(
+      "synth", "Synthesize a video of the talent speaking a text or a recording (MP4 with sound, or PNG frames)");
   s->add_option("--model", a->model, "talent model folder (thead build-db)")->required();
   s->add_option("TEXT", a->text, "text to say (through TTS; markup \\!si=MS, Expr(...) allowed)");
   s->add_option("--text-file", a->textFile, "the text from a file");
@@ -119,14 +129,18 @@ void addSynthCommand(CLI::App& app, CommandRun& run) {
   s->add_option("--transcript", a->transcript, "with --audio: its words (text, or a text file); aligned here");
   s->add_option("--phonemes", a->phonemes, "with --audio: its phoneme labels (any label format) instead of aligning");
   s->add_option("-o,--output", a->out, "OUT.mp4 (H.264 + AAC), or a folder for PNG frames and speech.wav")->required();
-  s->add_option("--renderer", a->renderer, "2.5d (recorded base frames, default) or 3d (the head model, synthetic head motion)");
+  s->add_option("--renderer", a->renderer,
+                "2.5d (recorded base frames, default) or 3d (the head model, synthetic head motion)");
   s->add_option("--backend", a->backend, "3D renderer: auto (OpenGL when available), cpu or opengl");
   s->add_option("--seed", a->options.seed, "head motion, blinks and base frames (default 1)");
   s->add_option("--fps", a->options.fps, "output frame rate (default 30)");
   s->add_option("--voice", a->voice, "TTS voice: kal16 (default), slt, rms, awb");
-  s->add_option("--script", a->script, "also write the animation script (JSON: samples, lids, base frame, head per frame)");
-  s->add_option("--motions", a->options.motionLibrary, "head motion library (JSON; default MODEL/motions.json, else built-in)");
-  s->add_option("--exclude-sentence", a->options.excludeSentence, "leave this recorded sentence out of the search (to compare with it)");
+  s->add_option("--script", a->script,
+                "also write the animation script (JSON: samples, lids, base frame, head per frame)");
+  s->add_option("--motions", a->options.motionLibrary,
+                "head motion library (JSON; default MODEL/motions.json, else built-in)");
+  s->add_option("--exclude-sentence", a->options.excludeSentence,
+                "leave this recorded sentence out of the search (to compare with it)");
   s->add_option("--crf", a->options.video.crf, "H.264 quality (default 18)");
   addSelectionOptions(s, a->options.selection);
   s->callback([a, &run] { run = [a] { return runSynth(*a); }; });

@@ -28,7 +28,8 @@ int runGenerate(const std::string& out) {
   core::HeadModel m = core::buildGenericHead();
   mesh::writeHeadModel(m, out);
   core::writeMaskContours(core::defaultMaskContours(m), fs::path(out) / core::MaskContours::kFileName);
-  std::printf("%s: generic head model, %zu parts, %zu landmarks, mask contours\n", out.c_str(), m.parts.size(), m.landmarks.size());
+  std::printf("%s: generic head model, %zu parts, %zu landmarks, mask contours\n", out.c_str(), m.parts.size(),
+              m.landmarks.size());
   return 0;
 }
 
@@ -40,9 +41,9 @@ int runCheck(const std::string& dir, bool json) {
   }
   std::printf("head model \"%s\" (%s): valid\n", m.name.c_str(), m.units.c_str());
   for (const auto& p : m.parts)
-    std::printf("  %-12s parent %-9s %5zu vertices %5zu faces (%zu quads, bent at most %.3f of a diagonal)  %s\n", p.name.c_str(),
-                p.parent.empty() ? "-" : p.parent.c_str(), p.vertices.size(), p.faces.size(), p.quadCount(), p.maxQuadNonPlanarity(),
-                p.role.c_str());
+    std::printf("  %-12s parent %-9s %5zu vertices %5zu faces (%zu quads, bent at most %.3f of a diagonal)  %s\n",
+                p.name.c_str(), p.parent.empty() ? "-" : p.parent.c_str(), p.vertices.size(), p.faces.size(),
+                p.quadCount(), p.maxQuadNonPlanarity(), p.role.c_str());
   std::printf("  %zu landmarks\n", m.landmarks.size());
   return 0;
 }
@@ -58,16 +59,21 @@ int runRecord(const RecordArgs& a) {
   o.fps = a.fps;
   o.seed = a.seed;
   o.jobs = a.jobs;
-  if (std::sscanf(a.size.c_str(), "%dx%d", &o.width, &o.height) != 2) throw core::DataError("--size must be WIDTHxHEIGHT, e.g. 640x480");
-  if (a.renderer == "cpu") o.renderer = core::RendererKind::Cpu;
-  else if (a.renderer == "opengl") o.renderer = core::RendererKind::OpenGl;
-  else if (a.renderer != "auto") throw core::DataError("--renderer must be auto, cpu or opengl");
+  if (std::sscanf(a.size.c_str(), "%dx%d", &o.width, &o.height) != 2)
+    throw core::DataError("--size must be WIDTHxHEIGHT, e.g. 640x480");
+  if (a.renderer == "cpu")
+    o.renderer = core::RendererKind::Cpu;
+  else if (a.renderer == "opengl")
+    o.renderer = core::RendererKind::OpenGl;
+  else if (a.renderer != "auto")
+    throw core::DataError("--renderer must be auto, cpu or opengl");
   std::vector<std::string> sentences;
   if (!a.textFile.empty()) {
     const std::string text = core::readTextFile(a.textFile).utf8;
     for (auto line : core::splitLines(text))
       if (auto t = core::trim(line); !t.empty() && t[0] != '#') sentences.emplace_back(t);
-    if (sentences.empty()) throw core::DataError("the text file has no sentences", core::ErrorContext::inFile(a.textFile));
+    if (sentences.empty())
+      throw core::DataError("the text file has no sentences", core::ErrorContext::inFile(a.textFile));
   } else {
     sentences = core::talentSentences(a.sentences, a.seed);
   }
@@ -81,9 +87,11 @@ int runRecord(const RecordArgs& a) {
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s\n", r.batch.summary().c_str());
   if (r.frames > 0)
-    std::printf("%lld frames %dx%d at %d fps with %s: rendering %.2f ms a frame, TTS + encoding + writing %.2f ms a frame; %.1f s wall\n",
-                static_cast<long long>(r.frames), o.width, o.height, o.fps, r.renderer.c_str(), 1000 * r.renderSeconds / r.frames,
-                1000 * r.encodeSeconds / r.frames, wall);
+    std::printf(
+        "%lld frames %dx%d at %d fps with %s: rendering %.2f ms a frame, TTS + encoding + writing %.2f ms a frame; "
+        "%.1f s wall\n",
+        static_cast<long long>(r.frames), o.width, o.height, o.fps, r.renderer.c_str(),
+        1000 * r.renderSeconds / r.frames, 1000 * r.encodeSeconds / r.frames, wall);
   return r.batch.failed > 0 ? 1 : 0;
 }
 
@@ -94,10 +102,12 @@ struct SheetArgs {
 
 }  // namespace
 
-int writeTalentSheet(const fs::path& session, const std::string& sentence, const fs::path& out, int frames, int columns) {
+int writeTalentSheet(const fs::path& session, const std::string& sentence, const fs::path& out, int frames,
+                     int columns) {
   SheetArgs a{session.string(), out.string(), sentence, frames, columns};
   core::Session s = core::Session::open(a.session);
-  if (s.sentences().empty()) throw core::DataError("the session has no sentences", core::ErrorContext::inFile(s.manifestPath()));
+  if (s.sentences().empty())
+    throw core::DataError("the session has no sentences", core::ErrorContext::inFile(s.manifestPath()));
   const core::Sentence* sen = a.sentence.empty() ? &s.sentences().front() : s.find(a.sentence);
   if (!sen) throw core::DataError("the session has no sentence \"" + a.sentence + "\"");
   fs::path csv = s.root() / "truth" / (sen->id + ".csv");
@@ -117,21 +127,25 @@ int writeTalentSheet(const fs::path& session, const std::string& sentence, const
     for (size_t p = 0; p < t.points.size(); ++p) {
       cv::Point2d q(t.points[p].x, t.points[p].y);
       const std::string& name = track.pointNames[p];
-      cv::Scalar col = name.find("lip") != std::string::npos || name.find("mouth") != std::string::npos ? cv::Scalar(0, 255, 255)
-                       : name.find("eye") != std::string::npos || name.find("globe") != std::string::npos ? cv::Scalar(0, 255, 0)
-                       : name.find("brow") != std::string::npos ? cv::Scalar(255, 0, 255)
-                                                                  : cv::Scalar(0, 128, 255);
-      cv::drawMarker(f, cv::Point(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y))), col, cv::MARKER_CROSS, 9, 1);
+      cv::Scalar col =
+          name.find("lip") != std::string::npos || name.find("mouth") != std::string::npos   ? cv::Scalar(0, 255, 255)
+          : name.find("eye") != std::string::npos || name.find("globe") != std::string::npos ? cv::Scalar(0, 255, 0)
+          : name.find("brow") != std::string::npos                                           ? cv::Scalar(255, 0, 255)
+                                                                                             : cv::Scalar(0, 128, 255);
+      cv::drawMarker(f, cv::Point(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y))), col,
+                     cv::MARKER_CROSS, 9, 1);
     }
     char label[128];
-    std::snprintf(label, sizeof label, "%s #%lld %s  rx %.1f ry %.1f  gap %.1f px", sen->id.c_str(), static_cast<long long>(k),
-                  t.phoneme.c_str(), t.pose.rotationDeg.x, t.pose.rotationDeg.y, t.mouthHeightPx);
+    std::snprintf(label, sizeof label, "%s #%lld %s  rx %.1f ry %.1f  gap %.1f px", sen->id.c_str(),
+                  static_cast<long long>(k), t.phoneme.c_str(), t.pose.rotationDeg.x, t.pose.rotationDeg.y,
+                  t.mouthHeightPx);
     cv::putText(f, label, {8, f.rows - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
     cv::Mat small;
     cv::resize(f, small, {tw, th}, 0, 0, cv::INTER_AREA);
     small.copyTo(sheet(cv::Rect((i % cols) * tw, (i / cols) * th, tw, th)));
   }
-  if (!cv::imwrite(a.out, sheet)) throw core::IoError("cannot write the contact sheet", core::ErrorContext::inFile(a.out));
+  if (!cv::imwrite(a.out, sheet))
+    throw core::IoError("cannot write the contact sheet", core::ErrorContext::inFile(a.out));
   std::printf("%s: %d frames of %s with the true landmarks\n", a.out.c_str(), count, sen->id.c_str());
   return 0;
 }
@@ -144,7 +158,8 @@ void addTalentCommands(CLI::App& app, CommandRun& run) {
   CLI::App* model = app.add_subcommand("model", "The generic head model (thesis §2.3)");
   model->require_subcommand(1);
   auto gen = std::make_shared<std::string>();
-  CLI::App* g = model->add_subcommand("generate", "Build the generic head model and write it as a model folder (OBJ parts, model.json)");
+  CLI::App* g = model->add_subcommand(
+      "generate", "Build the generic head model and write it as a model folder (OBJ parts, model.json)");
   g->add_option("-o,--output", *gen, "model folder to write")->required();
   g->callback([gen, &run] { run = [gen] { return runGenerate(*gen); }; });
   auto chk = std::make_shared<std::pair<std::string, bool>>();
@@ -156,9 +171,12 @@ void addTalentCommands(CLI::App& app, CommandRun& run) {
   CLI::App* talent = app.add_subcommand("talent", "The virtual talent: recordings with known truth");
   talent->require_subcommand(1);
   auto ra = std::make_shared<RecordArgs>();
-  CLI::App* r = talent->add_subcommand("record", "Record a session of the virtual talent (video, audio, transcript, truth CSV)");
+  CLI::App* r =
+      talent->add_subcommand("record", "Record a session of the virtual talent (video, audio, transcript, truth CSV)");
   r->add_option("-o,--output", ra->out, "session folder to write (resumes an interrupted recording)")->required();
-  auto* n = r->add_option("--sentences", ra->sentences, "number of sentences (built-in list, then GRID-grammar sentences)")->check(CLI::Range(1, 10000));
+  auto* n =
+      r->add_option("--sentences", ra->sentences, "number of sentences (built-in list, then GRID-grammar sentences)")
+          ->check(CLI::Range(1, 10000));
   r->add_option("--text-file", ra->textFile, "sentences to say, one per line")->excludes(n);
   r->add_option("--fps", ra->fps, "frame rate: 60, 30 (default) or 25")->check(CLI::IsMember({25, 30, 60}));
   r->add_option("--size", ra->size, "frame size WIDTHxHEIGHT (default 640x480)");
@@ -167,7 +185,8 @@ void addTalentCommands(CLI::App& app, CommandRun& run) {
   r->add_option("--jobs", ra->jobs, "parallel sentences (default: one per core)")->check(CLI::Range(0, 256));
   r->callback([ra, &run] { run = [ra] { return runRecord(*ra); }; });
   auto sa = std::make_shared<SheetArgs>();
-  CLI::App* s = talent->add_subcommand("sheet", "Contact sheet of a sentence's frames with the true landmarks drawn over them");
+  CLI::App* s =
+      talent->add_subcommand("sheet", "Contact sheet of a sentence's frames with the true landmarks drawn over them");
   s->add_option("SESSION", sa->session, "virtual-talent session folder")->required();
   s->add_option("-o,--output", sa->out, "PNG to write")->required();
   s->add_option("--sentence", sa->sentence, "sentence id (default: the first)");

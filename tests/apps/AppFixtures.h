@@ -4,12 +4,7 @@
 // analysed with the hand-marked training file and built into a model. Each is built once under the build folder
 // (atomically, under a lock: CTest runs the tests in parallel processes); a test works on a copy.
 #include <filesystem>
-#include <functional>
 #include <string>
-
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 #include "GridSession.h"
 #include "TestSupport.h"
@@ -24,28 +19,6 @@
 #include "thead/talent/TalentTraining.h"
 
 namespace thead::test {
-
-/// Builds `name` under build/test-cache once: make(work) fills a fresh folder, which is then
-/// renamed into place. Returns the cached folder.
-inline std::filesystem::path cachedFixture(const std::string& name,
-                                           const std::function<void(const std::filesystem::path&)>& make) {
-  namespace fs = std::filesystem;
-  const fs::path cache = fs::path(THEAD_BINARY_DIR) / "test-cache" / name;
-  fs::create_directories(cache.parent_path());
-  const int lock = ::open((cache.string() + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
-  if (lock >= 0) ::flock(lock, LOCK_EX);
-  if (!fs::exists(cache / "done")) {
-    const fs::path work = cache.string() + ".partial";
-    fs::remove_all(work);
-    fs::create_directories(work);
-    make(work);
-    core::writeTextFile(work / "done", "ok\n");
-    fs::remove_all(cache);
-    fs::rename(work, cache);
-  }
-  if (lock >= 0) ::flock(lock, LOCK_UN), ::close(lock);
-  return cache;
-}
 
 /// s/: three talent sentences at 320x240 with b, p and m; m/: their model.
 inline std::filesystem::path talentAppFixture() {

@@ -53,14 +53,7 @@ struct Fixture {
   fs::path session, model;
   std::unique_ptr<TalkingHead> th;
   Fixture() {
-    const fs::path cache = fs::path(THEAD_BINARY_DIR) / "test-cache" / "player-talent-v2";
-    session = cache / "s", model = cache / "m";
-    fs::create_directories(cache.parent_path());
-    const int lock = ::open((cache.string() + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
-    if (lock >= 0) ::flock(lock, LOCK_EX);
-    if (!fs::exists(cache / "done")) {
-      const fs::path work = cache.string() + ".partial";
-      fs::remove_all(work);
+    const fs::path cache = test::cachedFixture("player-talent-v2", [&](const fs::path& work) {
       TalentRecordOptions ro;
       ro.seed = 11;
       NullProgress np;
@@ -71,11 +64,8 @@ struct Fixture {
       Session s = Session::open(work / "s");
       truthAsAnalysis(s);
       buildModel(s, readCalibration(work / "s" / "calibration.json"), head, defaultMaskContours(head), work / "m", BuildModelOptions{}, np);
-      writeTextFile(work / "done", "ok\n");
-      fs::remove_all(cache);
-      fs::rename(work, cache);
-    }
-    if (lock >= 0) ::flock(lock, LOCK_UN), ::close(lock);
+    });
+    session = cache / "s", model = cache / "m";
     th = std::make_unique<TalkingHead>(TalkingHead::open(model, head));
   }
 };

@@ -1,13 +1,17 @@
 #include "TestSupport.h"
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <array>
 #include <cstdio>
 #include <fstream>
 #include <random>
 #include <sstream>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "thead/base/Text.h"
 
 namespace thead::test {
 
@@ -27,8 +31,8 @@ std::filesystem::path sourceDir() { return THEAD_SOURCE_DIR; }
 
 TempDir::TempDir() {
   std::random_device rd;
-  path_ = std::filesystem::temp_directory_path() /
-          ("thead-test-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
+  path_ =
+      std::filesystem::temp_directory_path() / ("thead-test-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
   std::filesystem::create_directories(path_);
 }
 
@@ -65,6 +69,31 @@ const std::vector<std::string>& gridS1Spread() {
   static const std::vector<std::string> ids{"bbaf2n", "bgbn8n", "brwa3s", "lbakzn", "lgbs8p", "lrwf3a", "pbai7a",
                                             "pgbr2p", "priv4n", "pwwy4p", "sgbc7s", "sria9a", "swwj1a"};
   return ids;
+}
+
+std::filesystem::path cachedFixture(const std::string& name,
+                                    const std::function<void(const std::filesystem::path&)>& make) {
+  namespace fs = std::filesystem;
+  const fs::path cache = fs::path(THEAD_BINARY_DIR) / "test-cache" / name;
+  fs::create_directories(cache.parent_path());
+  const int lock = ::open((cache.string() + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
+  if (lock >= 0) ::flock(lock, LOCK_EX);
+  try {
+    if (!fs::exists(cache / "done")) {
+      const fs::path work = cache.string() + ".partial";
+      fs::remove_all(work);
+      fs::create_directories(work);
+      make(work);
+      core::writeTextFile(work / "done", "ok\n");
+      fs::remove_all(cache);
+      fs::rename(work, cache);
+    }
+  } catch (...) {
+    if (lock >= 0) ::flock(lock, LOCK_UN), ::close(lock);
+    throw;
+  }
+  if (lock >= 0) ::flock(lock, LOCK_UN), ::close(lock);
+  return cache;
 }
 
 }  // namespace thead::test

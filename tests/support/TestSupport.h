@@ -3,6 +3,7 @@
 // and skipping with a message when real data is absent.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,12 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+/// A fixture built once per build folder, under build/test-cache/NAME: the first test process
+/// to ask builds it (make(folder) fills a fresh folder, renamed into place when done) under a
+/// lock, the others wait and open it. Returns the folder.
+std::filesystem::path cachedFixture(const std::string& name,
+                                    const std::function<void(const std::filesystem::path&)>& make);
+
 /// Thirteen GRID s1 sentences spread over the speaker's 400 (every 33rd), for tests on real video.
 const std::vector<std::string>& gridS1Spread();
 
@@ -45,6 +52,6 @@ CommandResult runCommand(const std::string& command);
 }  // namespace thead::test
 
 /// Skips the test with a message when a path under ../shared/data is missing.
-#define THEAD_REQUIRE_SHARED_DATA(var, relative)                                        \
-  auto var = ::thead::test::sharedDataPath(relative);                                   \
+#define THEAD_REQUIRE_SHARED_DATA(var, relative)      \
+  auto var = ::thead::test::sharedDataPath(relative); \
   if (var.empty()) GTEST_SKIP() << "real data ../shared/data/" << (relative) << " is absent"
