@@ -600,7 +600,7 @@ void ExaminerWindow::exportTextGrid(const fs::path& path) const {
 void ExaminerWindow::refreshCurves() {
   // The analysis' mouth height and width (mm) on the audio clock: frame times less the offset.
   widgets::Curve h{"mouth height (mm)", QColor(200, 40, 40), {}, {}},
-      w{"mouth width (mm)", QColor(40, 90, 200), {}, {}};
+      w{"mouth width (mm, right axis)", QColor(40, 90, 200), {}, {}, 1};
   if (track_)
     for (const auto& f : track_->frames) {
       const double t = f.time - offset().count();

@@ -183,3 +183,18 @@ TEST(FrameStrip, DrawsFramesInOrderAndPicksOne) {
   EXPECT_EQ(spy.at(0).at(0).toInt(), 2);
   EXPECT_EQ(strip.current(), 2);
 }
+
+TEST(CurvePlotView, ARightAxisCurveGetsItsOwnRange) {
+  widgets::CurvePlotView view;
+  view.resize(400, 200);
+  widgets::Curve h{"height", QColor(200, 0, 0), {0, 1}, {0, 10}}, w{"width", QColor(0, 0, 200), {0, 1}, {40, 60}, 1};
+  view.setCurves({h, w});
+  // Both curves span the plot's height, each on its own axis.
+  EXPECT_NEAR(view.yOf(10, 0), view.yOf(60, 1), 1e-9);
+  EXPECT_NEAR(view.yOf(0, 0), view.yOf(40, 1), 1e-9);
+  EXPECT_LT(view.yOf(10, 0), view.yOf(0, 0));
+  // A fixed left range leaves the right one fitted.
+  view.setValueRange(-1, 20);
+  EXPECT_NEAR(view.yOf(20, 0), view.yOf(60, 1), 1.0 * 0.08 * 200);
+  EXPECT_GT(view.yOf(10, 0), view.yOf(60, 1));
+}

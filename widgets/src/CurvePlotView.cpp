@@ -33,7 +33,8 @@ void CurvePlotView::setVisibleRange(core::TimeRange range) {
 
 void CurvePlotView::setValueRange(double lo, double hi) {
   if (!(hi > lo)) return;
-  lo_ = lo, hi_ = hi, fixedRange_ = true;
+  lo_[0] = lo, hi_[0] = hi, fixedRange_ = true;
+  fitRange();
   update();
 }
 
@@ -53,23 +54,26 @@ void CurvePlotView::setReferenceLine(double value) {
 }
 
 void CurvePlotView::fitRange() {
-  if (fixedRange_) return;
-  double lo = 1e300, hi = -1e300;
-  for (const auto& c : curves_)
-    for (double v : c.values)
-      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-  if (!(hi >= lo)) lo = 0, hi = 1;
-  const double pad = std::max(1e-6, 0.08 * (hi - lo));
-  lo_ = lo - pad, hi_ = hi + pad;
+  for (int axis = fixedRange_ ? 1 : 0; axis < 2; ++axis) {
+    double lo = 1e300, hi = -1e300;
+    for (const auto& c : curves_)
+      if (c.axis == axis)
+        for (double v : c.values)
+          if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    if (!(hi >= lo)) lo = 0, hi = 1;
+    const double pad = std::max(1e-6, 0.08 * (hi - lo));
+    lo_[axis] = lo - pad, hi_[axis] = hi + pad;
+  }
 }
 
 double CurvePlotView::xOf(double s) const {
   return kMargin + (s - visible_.begin.count()) / visible_.duration().count() * (width() - 2 * kMargin);
 }
 
-double CurvePlotView::yOf(double v) const {
+double CurvePlotView::yOf(double v, int axis) const {
+  const int a = axis == 1 ? 1 : 0;
   const double top = kLabelBand + kMargin, bottom = height() - kMargin;
-  return bottom - (v - lo_) / (hi_ - lo_) * (bottom - top);
+  return bottom - (v - lo_[a]) / (hi_[a] - lo_[a]) * (bottom - top);
 }
 
 void CurvePlotView::paintEvent(QPaintEvent*) {
@@ -103,12 +107,26 @@ void CurvePlotView::paintEvent(QPaintEvent*) {
         pen = false;
         continue;
       }
-      const QPointF q(xOf(c.times[i]), yOf(c.values[i]));
-      if (pen) path.lineTo(q);
-      else path.moveTo(q), pen = true;
+      const QPointF q(xOf(c.times[i]), yOf(c.values[i], c.axis));
+      if (pen)
+        path.lineTo(q);
+      else
+        path.moveTo(q), pen = true;
     }
     p.setPen(QPen(c.colour, 2));
     p.drawPath(path);
+  }
+  // Each axis' range at its edge, in its curves' colour.
+  for (int axis = 0; axis < 2; ++axis) {
+    const Curve* first = nullptr;
+    for (const auto& c : curves_)
+      if (c.axis == axis && !first) first = &c;
+    if (!first) continue;
+    p.setPen(first->colour);
+    const Qt::Alignment side = axis == 0 ? Qt::AlignLeft : Qt::AlignRight;
+    const QRectF band(kMargin + 2, kLabelBand, width() - 2 * kMargin - 4, height() - kLabelBand - kMargin);
+    p.drawText(band, side | Qt::AlignTop, QString::number(hi_[axis], 'g', 3));
+    p.drawText(band.adjusted(0, 0, 0, -16), side | Qt::AlignBottom, QString::number(lo_[axis], 'g', 3));
   }
   // Legend and cursor.
   int lx = kMargin + 4;
@@ -123,7 +141,8 @@ void CurvePlotView::paintEvent(QPaintEvent*) {
 }
 
 void CurvePlotView::mousePressEvent(QMouseEvent* event) {
-  const double s = visible_.begin.count() + (event->position().x() - kMargin) / std::max(1, width() - 2 * kMargin) * visible_.duration().count();
+  const double s = visible_.begin.count() +
+                   (event->position().x() - kMargin) / std::max(1, width() - 2 * kMargin) * visible_.duration().count();
   setCursor(core::Seconds(s));
   emit timeClicked(s);
 }

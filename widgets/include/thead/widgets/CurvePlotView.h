@@ -20,6 +20,7 @@ struct Curve {
   QColor colour;
   std::vector<double> times;   ///< seconds, ascending
   std::vector<double> values;  ///< one per time; NaN: a gap
+  int axis = 0;                ///< 0: the left value axis, 1: the right one (its own range, e.g. width beside height)
 };
 
 class CurvePlotView : public QWidget {
@@ -33,7 +34,7 @@ class CurvePlotView : public QWidget {
   void setPhones(const core::Tier& phones);
   void setVisibleRange(core::TimeRange range);
   core::TimeRange visibleRange() const { return visible_; }
-  /// Fixes the y range (lo < hi); otherwise it follows the curves.
+  /// Fixes the y range of the left axis (lo < hi); otherwise it follows its curves.
   void setValueRange(double lo, double hi);
   void setCursor(core::Seconds t);
   core::Seconds cursor() const { return cursor_; }
@@ -42,9 +43,9 @@ class CurvePlotView : public QWidget {
   /// A horizontal reference line at a value (e.g. the closed-lips threshold); NaN: none.
   void setReferenceLine(double value);
 
-  /// Pixel position of a time and of a value in the plot area.
+  /// Pixel position of a time and of a value (on an axis) in the plot area.
   double xOf(double seconds) const;
-  double yOf(double value) const;
+  double yOf(double value, int axis = 0) const;
   QSize sizeHint() const override { return {600, 220}; }
 
   static constexpr int kLabelBand = 18;  ///< the phone labels' strip at the top
@@ -61,7 +62,7 @@ class CurvePlotView : public QWidget {
   std::vector<Curve> curves_;
   core::Tier phones_ = core::Tier::intervalTier("phones");
   core::TimeRange visible_{core::Seconds(0.0), core::Seconds(1.0)};
-  double lo_ = 0, hi_ = 1;
+  double lo_[2] = {0, 0}, hi_[2] = {1, 1};
   bool fixedRange_ = false;
   core::Seconds cursor_{0.0};
   std::vector<std::pair<core::TimeRange, QColor>> highlights_;
