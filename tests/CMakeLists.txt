@@ -72,6 +72,9 @@ if(THEAD_BUILD_GUI)
     target_include_directories(${app}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
     target_link_libraries(${app}_tests PRIVATE thead_testsupport thead_${app}_window thead::talent thead::session thead::speech
                                                thead::analysis thead::database thead::model thead::labels Qt6::Test)
+    # The program itself: a folder that is not a session/model is one clear line and exit 1.
+    add_test(NAME ${app}_bad_folder COMMAND thead-${app} ${CMAKE_CURRENT_BINARY_DIR}/no-such-folder)
+    set_tests_properties(${app}_bad_folder PROPERTIES ENVIRONMENT "THEAD_NO_DIALOGS=1" PASS_REGULAR_EXPRESSION "not a (session|model) folder" TIMEOUT 60)
     foreach(which talent grid)
       add_test(NAME ${app}_${which} COMMAND ${app}_tests ${which})
       # COST: start the GRID ones early, so that building their fixture overlaps the other tests.

@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
     if (!cli.positionalArguments().isEmpty()) w.openModel(cli.positionalArguments().first().toStdString());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "thead-closures: %s\n", e.what());
-    QMessageBox::critical(nullptr, "thead closure corrector", QString::fromUtf8(e.what()));
+    if (!qEnvironmentVariableIsSet("THEAD_NO_DIALOGS"))
+      QMessageBox::critical(nullptr, "thead closure corrector", QString::fromUtf8(e.what()));
     return 1;
   }
   w.show();

@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "thead-examiner: %s\n", e.what());
-    QMessageBox::critical(nullptr, "thead examiner", QString::fromUtf8(e.what()));
+    if (!qEnvironmentVariableIsSet("THEAD_NO_DIALOGS"))
+      QMessageBox::critical(nullptr, "thead examiner", QString::fromUtf8(e.what()));
     return 1;
   }
   w.show();
