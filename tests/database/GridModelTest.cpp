@@ -18,7 +18,7 @@
 #include "thead/media/Audio.h"
 #include "thead/model/GenericHead.h"
 #include "thead/session/Import.h"
-#include "thead/speech/Aligner.h"
+#include "thead/speech/LabelSession.h"
 #include "thead/synthesis/Evaluation.h"
 
 using namespace thead;
@@ -43,16 +43,7 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   Session s = test::importGridSpread(grid, dir / "g");
   const std::vector<std::string>& only = test::gridS1Spread();
   NullProgress np;
-  Aligner aligner;
-  for (const auto& sen : std::vector<Sentence>(s.sentences())) {
-    if (std::find(only.begin(), only.end(), sen.id) == only.end()) continue;
-    AlignResult r = aligner.align(decodeAudio(s.resolve(sen.audio.empty() ? sen.video : sen.audio)), sen.transcript);
-    LabelWriteOptions w;
-    w.format = LabelFormat::Thesis;
-    writeLabels(r.timeline, dir / "g/labels" / (sen.id + ".phn"), w);
-    s.find(sen.id)->labels = fs::path("labels") / (sen.id + ".phn");
-  }
-  s.save();
+  labelSession(s, LabelSessionOptions{}, np);  // the aligner, as `thead session label` runs it
   AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
   tr.sampleRegions(s);
   HeadModel head = buildGenericHead();
