@@ -206,12 +206,15 @@ void ExaminerWindow::buildUi() {
     clickCombo_->addItem(QString("Click on the frame: ") + clickName(c), static_cast<int>(c));
   auto* mark = new QPushButton("Mark this frame", tw);
   connect(mark, &QPushButton::clicked, this, [this] { markFrame(); });
+  auto* unmark = new QPushButton("Remove this frame's marks and samples", tw);
+  connect(unmark, &QPushButton::clicked, this, [this] { unmarkFrame(); });
   connect(clickCombo_, &QComboBox::currentIndexChanged, this,
           [this](int i) { clickMode_ = static_cast<TrainingClick>(clickCombo_->itemData(i).toInt()); });
   connect(trainingPoints_, &QListWidget::currentTextChanged, this,
           [this](const QString& t) { trainingPoint_ = t.section(' ', 0, 0).toStdString(); });
   tv->addWidget(trainingInfo_);
   tv->addWidget(mark);
+  tv->addWidget(unmark);
   tv->addWidget(clickCombo_);
   tv->addWidget(trainingPoints_);
   td->setWidget(tw);
@@ -807,6 +810,24 @@ void ExaminerWindow::markFrame() {
   const bool was = trainingModified_;
   undo_.push(new FnCommand(
       "mark a frame", [this, after] { setTraining(after, true); }, [this, before, was] { setTraining(before, was); }));
+}
+
+void ExaminerWindow::unmarkFrame() {
+  if (trainingPath_.empty() || current_ < 0) return;
+  core::AnalysisTraining after = training_;
+  const std::string id = item().id;
+  const int64_t n = frame_;
+  std::erase_if(after.frames, [&](const auto& m) { return m.sentence == id && m.frame == n; });
+  std::erase_if(after.regions, [&](const auto& r) { return r.sentence == id && r.frame == n; });
+  if (after.frames.size() == training_.frames.size() && after.regions.size() == training_.regions.size()) {
+    message("this frame has no marks or colour samples");
+    return;
+  }
+  const core::AnalysisTraining before = training_;
+  const bool was = trainingModified_;
+  undo_.push(new FnCommand(
+      "remove a frame's marks", [this, after] { setTraining(after, true); },
+      [this, before, was] { setTraining(before, was); }));
 }
 
 void ExaminerWindow::setTrainingClick(TrainingClick mode) {

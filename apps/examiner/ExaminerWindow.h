@@ -112,6 +112,8 @@ class ExaminerWindow : public QMainWindow {
   const core::AnalysisTraining& training() const { return training_; }
   /// Marks the current frame (points from the analysis of this frame, or of the first marked frame).
   void markFrame();
+  /// Removes the current frame's marks and colour samples (with undo).
+  void unmarkFrame();
   void setTrainingClick(TrainingClick mode);
   /// What a click at an image position does in the current mode (with undo).
   void trainingClickAt(QPointF image);

@@ -268,6 +268,12 @@ class ExaminerTest : public QObject {
     w.undoStack()->undo();
     QCOMPARE(w.training().regions.size(), regions);
     w.undoStack()->redo();
+    // Removing the frame's marks takes the mark and its sample; undo brings both back.
+    w.unmarkFrame();
+    QCOMPARE(w.training().frames.size(), marked);
+    QCOMPARE(w.training().regions.size(), regions);
+    w.undoStack()->undo();
+    QCOMPARE(w.training().frames.size(), marked + 1);
     QVERIFY(w.save());
     const core::AnalysisTraining back = core::AnalysisTraining::read(session_ / "analysis-training.json");
     QCOMPARE(back.frames.size(), marked + 1);
