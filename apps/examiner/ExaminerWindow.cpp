@@ -499,30 +499,36 @@ void ExaminerWindow::setLabels(const std::string& id, const core::LabelTimeline&
   setWindowModified(this->modified());
 }
 
+void ExaminerWindow::pushLabelEdit(const QString& text, const core::LabelTimeline& after) {
+  const std::string id = item().id;
+  const core::LabelTimeline before = labels();
+  const bool wasModified = edited_[id].modified;
+  // Undo and redo show the sentence they change.
+  auto show = [this](const std::string& which) {
+    if (item().id == which) return;
+    const auto it = std::find_if(items_.begin(), items_.end(), [&](const ExaminerItem& x) { return x.id == which; });
+    selectSentence(static_cast<int>(it - items_.begin()));
+  };
+  undo_.push(new FnCommand(
+      text,
+      [this, id, after, show] {
+        show(id);
+        setLabels(id, after, true);
+      },
+      [this, id, before, wasModified, show] {
+        show(id);
+        setLabels(id, before, wasModified);
+      }));
+}
+
 bool ExaminerWindow::moveBoundary(const std::string& tier, Seconds from, Seconds to) {
   if (current_ < 0) return false;
-  const std::string id = item().id;
   core::LabelTimeline after = labels();
   if (auto why = core::moveBoundary(after, tier, from, to)) {
     message(QString::fromStdString("Boundary not moved: " + *why), false);
     return false;
   }
-  const core::LabelTimeline before = labels();
-  const bool wasModified = edited_[id].modified;
-  undo_.push(new FnCommand(
-      QString("move a %1 boundary %2 ms").arg(QString::fromStdString(tier)).arg(ms(to - from)),
-      [this, id, after] {
-        if (item().id != id)
-          selectSentence(static_cast<int>(
-              std::find_if(items_.begin(), items_.end(), [&](auto& i) { return i.id == id; }) - items_.begin()));
-        setLabels(id, after, true);
-      },
-      [this, id, before, wasModified] {
-        if (item().id != id)
-          selectSentence(static_cast<int>(
-              std::find_if(items_.begin(), items_.end(), [&](auto& i) { return i.id == id; }) - items_.begin()));
-        setLabels(id, before, wasModified);
-      }));
+  pushLabelEdit(QString("move a %1 boundary %2 ms").arg(QString::fromStdString(tier)).arg(ms(to - from)), after);
   message(QString("moved the %1 boundary at %2 s to %3 s")
               .arg(QString::fromStdString(tier))
               .arg(from.count(), 0, 'f', 3)
@@ -532,28 +538,12 @@ bool ExaminerWindow::moveBoundary(const std::string& tier, Seconds from, Seconds
 
 bool ExaminerWindow::relabel(const std::string& tier, int index, const std::string& text) {
   if (current_ < 0) return false;
-  const std::string id = item().id;
   core::LabelTimeline after = labels();
   if (auto why = core::relabel(after, tier, static_cast<size_t>(std::max(0, index)), text)) {
     message(QString::fromStdString("Label not changed: " + *why), false);
     return false;
   }
-  const core::LabelTimeline before = labels();
-  const bool wasModified = edited_[id].modified;
-  auto find = [this](const std::string& i) {
-    return static_cast<int>(std::find_if(items_.begin(), items_.end(), [&](auto& x) { return x.id == i; }) -
-                            items_.begin());
-  };
-  undo_.push(new FnCommand(
-      QString("relabel as \"%1\"").arg(QString::fromStdString(text)),
-      [this, id, after, find] {
-        if (item().id != id) selectSentence(find(id));
-        setLabels(id, after, true);
-      },
-      [this, id, before, wasModified, find] {
-        if (item().id != id) selectSentence(find(id));
-        setLabels(id, before, wasModified);
-      }));
+  pushLabelEdit(QString("relabel as \"%1\"").arg(QString::fromStdString(text)), after);
   return true;
 }
 
@@ -785,6 +775,13 @@ void ExaminerWindow::refreshTraining() {
     if (trainingPoints_->item(i)->text().section(' ', 0, 0) == keep) trainingPoints_->setCurrentRow(i);
 }
 
+void ExaminerWindow::pushTrainingEdit(const QString& text, const core::AnalysisTraining& after) {
+  const core::AnalysisTraining before = training_;
+  const bool was = trainingModified_;
+  undo_.push(new FnCommand(
+      text, [this, after] { setTraining(after, true); }, [this, before, was] { setTraining(before, was); }));
+}
+
 void ExaminerWindow::markFrame() {
   if (trainingPath_.empty() || current_ < 0) {
     message("open a session to edit its training file", true);
@@ -806,10 +803,7 @@ void ExaminerWindow::markFrame() {
   }
   core::AnalysisTraining after = training_;
   after.frames.push_back(m);
-  const core::AnalysisTraining before = training_;
-  const bool was = trainingModified_;
-  undo_.push(new FnCommand(
-      "mark a frame", [this, after] { setTraining(after, true); }, [this, before, was] { setTraining(before, was); }));
+  pushTrainingEdit("mark a frame", after);
 }
 
 void ExaminerWindow::unmarkFrame() {
@@ -823,11 +817,7 @@ void ExaminerWindow::unmarkFrame() {
     message("this frame has no marks or colour samples");
     return;
   }
-  const core::AnalysisTraining before = training_;
-  const bool was = trainingModified_;
-  undo_.push(new FnCommand(
-      "remove a frame's marks", [this, after] { setTraining(after, true); },
-      [this, before, was] { setTraining(before, was); }));
+  pushTrainingEdit("remove a frame's marks", after);
 }
 
 void ExaminerWindow::setTrainingClick(TrainingClick mode) {
@@ -875,10 +865,7 @@ void ExaminerWindow::trainingClickAt(QPointF image) {
     after.regions.push_back(r);
     what = QString("sample %1").arg(QString::fromStdString(r.colourClass));
   }
-  const core::AnalysisTraining before = training_;
-  const bool was = trainingModified_;
-  undo_.push(new FnCommand(
-      what, [this, after] { setTraining(after, true); }, [this, before, was] { setTraining(before, was); }));
+  pushTrainingEdit(what, after);
 }
 
 void ExaminerWindow::closeEvent(QCloseEvent* event) {

@@ -144,7 +144,11 @@ class ExaminerWindow : public QMainWindow {
   void refreshTraining();
   void message(const QString& text, bool error = false);
   void setLabels(const std::string& id, const core::LabelTimeline& tl, bool modified);
+  /// Puts the current sentence's labels, edited to `after`, on the undo stack (and applies them).
+  void pushLabelEdit(const QString& text, const core::LabelTimeline& after);
   void setTraining(const core::AnalysisTraining& tr, bool modified);
+  /// Puts the training file, edited to `after`, on the undo stack (and applies it).
+  void pushTrainingEdit(const QString& text, const core::AnalysisTraining& after);
   const core::AnalysisTraining::MarkedFrame* markedHere() const;
   /// Runs f; an error is told (status bar, message box) and kept as the last message.
   template <class F>
