@@ -804,11 +804,39 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
     std::complex<double> a = den > 0 ? num / den : std::complex<double>(0);
     double worstFit = 0;
     for (size_t i = 0; i < z.size(); ++i) worstFit = std::max(worstFit, std::abs(a * (w[i] - wc) + zc - z[i]));
+    // A head pitched or turned foreshortens the layout: the nostrils come nearer the eyes (or
+    // go further) than a similarity allows. Second chance: an affine fit whose two axes keep
+    // their scale ratio within what +-30 degrees of pitch and yaw make of a face (0.6..1.6,
+    // the nose standing out of the eye plane) and stay near perpendicular, fitting within a
+    // tenth of the eye distance.
+    if (std::abs(a) > 2 && worstFit > 0.2 * std::abs(a)) {
+      // Least squares of z = p * wx + q * wy + t over the centred points (complex p, q).
+      double sxx = 0, sxy = 0, syy = 0;
+      std::complex<double> bx(0), by(0);
+      for (size_t i = 0; i < z.size(); ++i) {
+        const std::complex<double> d = w[i] - wc, e = z[i] - zc;
+        sxx += d.real() * d.real(), sxy += d.real() * d.imag(), syy += d.imag() * d.imag();
+        bx += d.real() * e, by += d.imag() * e;
+      }
+      const double det = sxx * syy - sxy * sxy;
+      if (det > 1e-12) {
+        const std::complex<double> pcol = (syy * bx - sxy * by) / det, qcol = (sxx * by - sxy * bx) / det;
+        const double sx = std::abs(pcol), sy = std::abs(qcol);
+        const double cosAngle = std::abs((std::conj(pcol) * qcol).real()) / std::max(1e-9, sx * sy);
+        double affineFit = 0;
+        for (size_t i = 0; i < z.size(); ++i) {
+          const std::complex<double> d = w[i] - wc;
+          affineFit = std::max(affineFit, std::abs(pcol * d.real() + qcol * d.imag() + zc - z[i]));
+        }
+        const double ratio = sy / std::max(1e-9, sx);
+        if (ratio > 0.6 && ratio < 1.6 && cosAngle < 0.35 && affineFit <= 0.15 * sx) worstFit = 0.2 * std::abs(a) * (0.5 + affineFit / (0.3 * sx));
+      }
+    }
     if (!(std::abs(a) > 2) || worstFit > 0.2 * std::abs(a)) {  // |a| is the eye distance
       out.flags |= face_flags::kNotThisFace;
       return out;
     }
-    out.confidence = std::min(out.confidence, 1.0 - worstFit / (0.2 * std::abs(a)) * 0.5);
+    out.confidence = std::min(out.confidence, 1.0 - std::min(1.0, worstFit / (0.2 * std::abs(a))) * 0.5);
   }
   PoseEstimate pe = estimatePosePosit(model.posePoints, img, camera);
   out.pose = pe.pose;
