@@ -1,6 +1,7 @@
 // POSIT (thesis §2.6.3) against known poses: exact points give the exact pose, for coplanar and
 // non-coplanar points; noisy points give errors of the size Fig. 2.24 shows; bad input is refused.
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -78,6 +79,40 @@ TEST(Posit, NoisyPointsGiveSmallErrors) {
   PoseStudy flat = runPoseStudy(posePoints(), o);
   for (const auto& r : flat.rows)
     if (r.method != "iterative") EXPECT_EQ(r.solved, 2000) << r.method;
+}
+
+// Beyond the thesis: the Levenberg-Marquardt polish reprojects noisy points better than POSIT's
+// fixed point, and a model that is not the person's (the nostrils 6 mm off) much better.
+constexpr double kPolishGain = 0.9;  // polished mean reprojection error <= 0.9 x POSIT's
+
+TEST(Posit, PolishReprojectsBetterThanPositAlone) {
+  const CameraIntrinsics cam = CameraIntrinsics::talentDefault(640, 480);
+  auto pts = posePoints();
+  auto wrong = pts;
+  wrong[4].z += 6, wrong[5].z += 6;
+  for (const auto* model : {&pts, &wrong}) {
+    double plain = 0, polished = 0, anglePlain = 0, anglePolished = 0;
+    uint64_t seed = 7;
+    for (const Pose& truth : poses()) {
+      for (int rep = 0; rep < 50; ++rep) {
+        auto img = projectPoints(pts, truth, cam);
+        for (auto& p : img) {
+          seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+          p += glm::dvec2(static_cast<double>((seed >> 33) % 2001) / 1000.0 - 1.0, static_cast<double>((seed >> 13) % 2001) / 1000.0 - 1.0);
+        }
+        PositOptions off;
+        off.refine = false;
+        PoseEstimate a = estimatePosePosit(*model, img, cam, off), b = estimatePosePosit(*model, img, cam);
+        plain += a.rmsErrorPx, polished += b.rmsErrorPx;
+        anglePlain += glm::length(a.pose.rotationDeg - truth.rotationDeg);
+        anglePolished += glm::length(b.pose.rotationDeg - truth.rotationDeg);
+      }
+    }
+    std::printf("%s model: reprojection %.3f -> %.3f px, angle error %.2f -> %.2f deg (sum over 200 poses / 200)\n",
+                model == &pts ? "true" : "wrong-nose", plain / 200, polished / 200, anglePlain / 200, anglePolished / 200);
+    EXPECT_LE(polished, kPolishGain * plain);
+    if (model == &pts) EXPECT_LT(anglePolished, anglePlain);  // with the true model the pose is better too
+  }
 }
 
 TEST(Posit, RefusesTooFewOrDegeneratePoints) {

@@ -75,7 +75,7 @@ PoseStudy runPoseStudy(const std::vector<glm::dvec3>& points, const PoseStudyOpt
   for (const auto& p : model) obj.emplace_back(p.x, p.y, p.z);
   cv::Mat k = (cv::Mat_<double>(3, 3) << o.camera.fx, 0, o.camera.cx, 0, o.camera.fy, o.camera.cy, 0, 0, 1);
   const std::vector<std::pair<std::string, int>> methods{
-      {"posit", -1}, {"ippe", cv::SOLVEPNP_IPPE}, {"sqpnp", cv::SOLVEPNP_SQPNP}, {"iterative", cv::SOLVEPNP_ITERATIVE}};
+      {"posit", -1}, {"posit+lm", -2}, {"ippe", cv::SOLVEPNP_IPPE}, {"sqpnp", cv::SOLVEPNP_SQPNP}, {"iterative", cv::SOLVEPNP_ITERATIVE}};
   PoseStudy study;
   for (double pert : o.perturbationsPx) {
     for (const auto& [name, flag] : methods) {
@@ -98,7 +98,9 @@ PoseStudy runPoseStudy(const std::vector<glm::dvec3>& points, const PoseStudyOpt
         Pose est;
         auto t0 = std::chrono::steady_clock::now();
         if (flag < 0) {
-          est = estimatePosePosit(model, img, o.camera).pose;
+          PositOptions po;
+          po.refine = flag == -2;  // the thesis's POSIT alone, or polished by Levenberg-Marquardt
+          est = estimatePosePosit(model, img, o.camera, po).pose;
         } else {
           cv::Mat rvec, tvec;
           // IPPE assumes planar points: it works on their best plane (ours are close to one).

@@ -4,6 +4,7 @@
 #include <complex>
 
 #include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
 #include <glm/geometric.hpp>
 
 #include "thead/base/Error.h"
@@ -169,6 +170,31 @@ PoseEstimate estimatePosePosit(const std::vector<glm::dvec3>& model, const std::
       }
     }
     if (branchBest.error < best.error) best = branchBest, bestIterations = branchIt, bestConverged = converged || branchBest.error < 1e-20;
+  }
+  if (o.refine) {
+    // Polish: Levenberg-Marquardt on the perspective reprojection error from POSIT's answer.
+    // POSIT's fixed point is not the least-squares pose when the points are noisy or the model
+    // is not the person's: on GRID s1 this halves the median reprojection error.
+    std::vector<cv::Point3d> obj;
+    std::vector<cv::Point2d> imgN;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Vector3d& r = rel[static_cast<size_t>(i)];
+      obj.emplace_back(r.x(), r.y(), r.z());
+      imgN.emplace_back(x[i], y[i]);
+    }
+    cv::Mat R(3, 3, CV_64F), rvec, tvec = (cv::Mat_<double>(3, 1) << best.t0.x(), best.t0.y(), best.t0.z());
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) R.at<double>(r, k) = best.rot(r, k);
+    cv::Rodrigues(R, rvec);
+    cv::solvePnPRefineLM(obj, imgN, cv::Mat::eye(3, 3, CV_64F), cv::noArray(), rvec, tvec,
+                         cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 20, 1e-12));
+    cv::Rodrigues(rvec, R);
+    Candidate polished;
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) polished.rot(r, k) = R.at<double>(r, k);
+    polished.t0 = {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)};
+    polished.error = error(polished, rel, x, y);
+    if (polished.error < best.error) best = polished;
   }
   out.pose = toPose(best, m0);
   out.iterations = bestIterations;

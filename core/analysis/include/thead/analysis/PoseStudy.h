@@ -32,7 +32,7 @@ struct PoseStudyOptions {
 };
 
 struct PoseStudyRow {
-  std::string method;                  ///< "posit", "ippe", "sqpnp", "iterative"
+  std::string method;                  ///< "posit" (the thesis), "posit+lm" (polished), "ippe", "sqpnp", "iterative"
   double perturbationPx = 0;
   int solved = 0;                      ///< poses computed (a method may refuse, e.g. IPPE for points off a plane)
   double meanAngleDeg = 0, maxAngleDeg = 0;   ///< largest of the three angle errors, mean and max

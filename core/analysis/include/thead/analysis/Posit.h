@@ -7,6 +7,9 @@
 // coplanar (the four eye corners and two nostrils of a flat face) use the coplanar variant,
 // others the general one.
 //
+// POSIT's answer is then polished by Levenberg-Marquardt on the reprojection error (beyond the
+// thesis; PositOptions::refine).
+//
 // The result is a Pose of Pose.h (Xc = F R X + t), whose head-to-camera matrix is the pose
 // matrix T of Eq. 2-13.
 
@@ -27,6 +30,9 @@ struct PositOptions {
   /// Points are treated as coplanar when the smallest singular value of the object matrix is
   /// below this fraction of the largest.
   double coplanarRatio = 0.1;
+  /// Beyond the thesis: polish POSIT's pose by Levenberg-Marquardt on the perspective
+  /// reprojection error (OpenCV's solvePnPRefineLM), kept where it reprojects better.
+  bool refine = true;
   bool isValid(std::string* why = nullptr) const;
 };
 
