@@ -116,11 +116,14 @@ int runAnalyze(const AnalyzeArgs& a) {
     double seconds = 0;
     core::FaceTrack track = core::analyzeVideo(a.video, model, cam, &seconds);
     core::writeFaceTrackCsv(track, a.out);
-    int64_t found = 0;
-    for (const auto& f : track.frames) found += f.found;
-    std::printf("%s: %lld frames, face found in %lld, %.2f ms a frame -> %s\n", a.video.c_str(),
-                static_cast<long long>(track.frames.size()), static_cast<long long>(found),
+    int64_t found = 0, mouth = 0;
+    for (const auto& f : track.frames) found += f.found, mouth += f.found && !(f.flags & core::face_flags::kMouthLost);
+    std::printf("%s: %lld frames, face found in %lld (with the mouth in %lld), %.2f ms a frame -> %s\n", a.video.c_str(),
+                static_cast<long long>(track.frames.size()), static_cast<long long>(found), static_cast<long long>(mouth),
                 track.frames.empty() ? 0.0 : 1000 * seconds / track.frames.size(), a.out.c_str());
+    if (track.colourGains != glm::dvec3(1.0))
+      std::printf("white-balanced to the training skin: gains B %.2f G %.2f R %.2f\n", track.colourGains.x, track.colourGains.y,
+                  track.colourGains.z);
     return 0;
   }
   core::BatchOptions bo;
@@ -133,9 +136,11 @@ int runAnalyze(const AnalyzeArgs& a) {
   }
   std::printf("%s\n", r.batch.summary().c_str());
   if (r.frames)
-    std::printf("%lld frames, face found in %lld (%.1f%%); %.2f ms a frame analysing (decoding excluded)\n",
+    std::printf("%lld frames, face found in %lld (%.1f%%), with the mouth in %lld (%.1f%%); %lld sentences white-balanced; "
+                "%.2f ms a frame analysing (decoding excluded)\n",
                 static_cast<long long>(r.frames), static_cast<long long>(r.found), 100.0 * r.found / r.frames,
-                1000 * r.secondsAnalysing / r.frames);
+                static_cast<long long>(r.foundWithMouth), 100.0 * r.foundWithMouth / r.frames,
+                static_cast<long long>(r.whiteBalanced), 1000 * r.secondsAnalysing / r.frames);
   return r.batch.failed > 0 ? 1 : 0;
 }
 

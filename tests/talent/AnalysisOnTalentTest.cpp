@@ -23,16 +23,18 @@
 namespace thead::core {
 namespace {
 
-// Tolerances of this version (colour segmentation, correlation kernels from the marked frames,
-// tracking, plausibility gates; no temporal filtering yet), a little above what it measures
-// (129/130 found: the gates reject a blink frame; 1.1-1.2 px RMS, mouth 1.6 and 1.3 px,
-// 1.2 degrees, 2.1-2.5 mm). The goals (0.5 px after filtering, 1 px mouth, 0.5 degrees,
-// 2 mm) are not all met yet.
+// Tolerances a little above what this version measures (colour segmentation, correlation
+// kernels, tracking that holds an eye corner sliding onto a closing lid and moves it with the
+// nostrils, plausibility gates, POSIT polished by Levenberg-Marquardt): 130/130 found; eye
+// corners and nostrils 0.51 px RMS frame by frame, 0.49 px filtered; mouth width 1.49 px, height
+// 0.71 px; pose 0.69 / 0.64 degrees, depth 1.3 / 0.9 mm. The goals: 0.5 px after
+// filtering, 2 mm (met, asserted); 1 px mouth width and 0.5 degrees (not met yet).
 constexpr double kFoundShare = 0.98;
-constexpr double kPointRmsPx = 1.5;     // eye corners and nostrils
-constexpr double kMouthPx = 2.0;        // width and height, mean absolute error
-constexpr double kPoseDeg = 1.6;        // mean of the largest angle error
-constexpr double kDepthMm = 3.0;        // mean |tz| error
+constexpr double kPointRmsPx = 0.55;          // eye corners and nostrils, frame by frame
+constexpr double kFilteredPointRmsPx = 0.50;  // after temporal filtering (the goal)
+constexpr double kMouthPx = 1.6;              // width and height, mean absolute error
+constexpr double kPoseDeg = 0.8;              // mean of the largest angle error
+constexpr double kDepthMm = 2.0;              // mean |tz| error (the goal)
 
 TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   test::TempDir dir;
@@ -97,7 +99,7 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   std::printf("%s: found %d of %d frames; pose points RMS %.2f px; mouth width %.2f px, height %.2f px (mean abs); pose %.2f deg, depth %.1f mm\n",
               filtered ? "filtered" : "per frame", found, frames, rms, mouthW / found, mouthH / found, angle / found, depth / found);
   EXPECT_GE(found, kFoundShare * frames);
-  EXPECT_LT(rms, kPointRmsPx);
+  EXPECT_LE(rms, filtered ? kFilteredPointRmsPx : kPointRmsPx);
   EXPECT_LT(mouthW / found, kMouthPx);
   EXPECT_LT(mouthH / found, kMouthPx);
   EXPECT_LT(angle / found, kPoseDeg);
@@ -208,7 +210,13 @@ namespace thead::core {
 namespace {
 
 // GRID s1 (real video), trained on one hand-marked frame (resources/talents/grid-s1-training.json).
-constexpr double kGridFoundShare = 0.88;  // measured 92.7% on these 13, 94.5% over all 400; the goal is 99%
+// Found = the face, the six pose points and the lips. Measured 99.0% on these 13 (99.6% over all
+// 400; the goal is 99%).
+constexpr double kGridFoundShare = 0.97;
+// Fourteen of the 400 were recorded on another day under a warmer light (and closer): their lips
+// leave the trained colour class unless the frames are white-balanced to the training skin.
+constexpr double kWarmMouthShare = 0.95;  // measured 100% (it was 0-9% before the white balance)
+constexpr double kWarmGainOff = 0.04;     // their gains differ from 1 by more than this
 
 TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1");
@@ -225,9 +233,39 @@ TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   bo.only = test::gridS1Spread();
   SessionAnalysisReport r = analyzeSession(s, model, CameraIntrinsics::talentDefault(360, 288), bo, np);
   ASSERT_GT(r.frames, 0);
-  std::printf("GRID s1, %d sentences: face found in %lld of %lld frames (%.1f%%)\n", r.batch.done, static_cast<long long>(r.found),
-              static_cast<long long>(r.frames), 100.0 * r.found / r.frames);
-  EXPECT_GE(static_cast<double>(r.found) / r.frames, kGridFoundShare);
+  std::printf("GRID s1, %d sentences: face found in %lld of %lld frames (%.1f%%), with the mouth in %lld (%.1f%%)\n", r.batch.done,
+              static_cast<long long>(r.found), static_cast<long long>(r.frames), 100.0 * r.found / r.frames,
+              static_cast<long long>(r.foundWithMouth), 100.0 * r.foundWithMouth / r.frames);
+  EXPECT_GE(static_cast<double>(r.foundWithMouth) / r.frames, kGridFoundShare);
+}
+
+TEST(AnalysisOnGrid, WhiteBalancesTheSentencesOfAnotherLight) {
+  THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1");
+  test::TempDir dir;
+  ImportOptions io;
+  io.layout = ImportLayout::Grid;
+  io.batch.only = {"bbaf2n", "lbak2p", "srab1s"};  // the training sentence and two of the warm ones
+  NullProgress np;
+  importRecordings(grid, dir / "g", io, np);
+  Session s = Session::open(dir / "g");
+  AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
+  tr.sampleRegions(s);
+  HeadModel head = buildGenericHead();
+  FaceModel model = FaceModel::train(tr, head.landmarkPositions(poseFeatures()));
+  ASSERT_FALSE(std::isnan(model.skinReferenceBgr.x));
+  for (const char* id : {"lbak2p", "srab1s"}) {
+    SCOPED_TRACE(id);
+    FaceTrack t = analyzeVideo(s.resolve(s.find(id)->video), model, CameraIntrinsics::talentDefault(360, 288));
+    int mouth = 0;
+    for (const auto& f : t.frames) mouth += f.found && !(f.flags & face_flags::kMouthLost);
+    const glm::dvec3 g = t.colourGains;
+    std::printf("%s: gains B %.3f G %.3f R %.3f, found with the mouth in %d of %zu frames\n", id, g.x, g.y, g.z, mouth, t.frames.size());
+    EXPECT_GT(std::max({std::abs(std::log(g.x)), std::abs(std::log(g.y)), std::abs(std::log(g.z))}), kWarmGainOff);
+    EXPECT_GE(mouth, kWarmMouthShare * static_cast<double>(t.frames.size()));
+  }
+  // The training sentence itself is left as it is.
+  FaceTrack t = analyzeVideo(s.resolve(s.find("bbaf2n")->video), model, CameraIntrinsics::talentDefault(360, 288));
+  EXPECT_EQ(t.colourGains, glm::dvec3(1.0));
 }
 
 }  // namespace

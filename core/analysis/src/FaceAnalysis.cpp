@@ -1,6 +1,7 @@
 #include "thead/analysis/FaceAnalysis.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <map>
@@ -253,6 +254,31 @@ const std::vector<std::string>& analysisPointNames() {
   return n;
 }
 
+glm::dvec3 skinReference(const cv::Mat& bgr, const std::vector<glm::dvec2>& pts) {
+  const glm::dvec3 none(std::nan(""));
+  if (bgr.empty() || pts.size() != 6) return none;
+  for (const auto& p : pts)
+    if (std::isnan(p.x) || std::isnan(p.y)) return none;
+  const double d = glm::length(pts[1] - pts[2]);
+  if (!(d > 4)) return none;
+  glm::dvec2 u = (pts[0] - pts[3]) / std::max(1e-9, glm::length(pts[0] - pts[3]));  // towards the left outer corner
+  glm::dvec2 v(-u.y, u.x);                                                              // down the face
+  if (glm::dot(v, 0.5 * (pts[4] + pts[5]) - 0.5 * (pts[1] + pts[2])) < 0) v = -v;
+  const int half = std::max(2, static_cast<int>(std::lround(0.15 * d)));
+  std::array<std::vector<double>, 3> ch;
+  for (int side = 0; side < 2; ++side) {
+    glm::dvec2 c = (side == 0 ? pts[0] - 0.15 * d * u : pts[3] + 0.15 * d * u) + 0.9 * d * v;
+    cv::Rect r(static_cast<int>(std::lround(c.x)) - half, static_cast<int>(std::lround(c.y)) - half, 2 * half + 1, 2 * half + 1);
+    if ((r & cv::Rect(0, 0, bgr.cols, bgr.rows)) != r) return none;
+    for (int y = r.y; y < r.y + r.height; ++y)
+      for (int x = r.x; x < r.x + r.width; ++x) {
+        const auto& px = bgr.at<cv::Vec3b>(y, x);
+        for (int k = 0; k < 3; ++k) ch[k].push_back(px[k]);
+      }
+  }
+  return {quantile(ch[0], 0.5), quantile(ch[1], 0.5), quantile(ch[2], 0.5)};
+}
+
 FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dvec3>& posePoints) {
   if (posePoints.size() != 6) throw DataError("the face model needs the 3D positions of the six pose features");
   FaceModel m;
@@ -316,6 +342,20 @@ FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dve
       }
       m.personalized = true;
     }
+  }
+  // The skin under the training light (the white balance of other sentences is set to it).
+  {
+    std::array<std::vector<double>, 3> ch;
+    for (const auto& f : t.frames) {
+      std::map<std::string, glm::dvec2> p(f.points.begin(), f.points.end());
+      std::vector<glm::dvec2> img;
+      for (const auto& n : poseFeatures())
+        if (p.count(n)) img.push_back(p[n]);
+      glm::dvec3 ref = skinReference(f.image, img);
+      if (std::isnan(ref.x)) continue;
+      for (int k = 0; k < 3; ++k) ch[k].push_back(ref[k]);
+    }
+    if (!ch[0].empty()) m.skinReferenceBgr = {quantile(ch[0], 0.5), quantile(ch[1], 0.5), quantile(ch[2], 0.5)};
   }
   // Kernels: a square of half the inner eye-corner distance around each marked point.
   for (const auto& f : t.frames) {
@@ -496,6 +536,15 @@ void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& bo
   set("lower-lip", {static_cast<double>(cx), mid + h / 2});
   heightPx = h;
 }
+
+/// Tracking through blinks: an eye corner whose best kernel match is below kRigidTrustNcc and
+/// that moved since the last frame otherwise than the nostrils (the head) by more than
+/// max(kRigidJump x the inner eye-corner distance, kRigidJumpPx) has slid onto a closing lid;
+/// it is held, moved with the nostrils. Chosen on the virtual talent (blinks with known truth)
+/// and GRID s1 (where it holds 9% of frames' eye corners) -- see the issue-6 note.
+constexpr double kRigidJump = 0.05;
+constexpr double kRigidJumpPx = 2.0;
+constexpr double kRigidTrustNcc = 0.75;
 
 FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera, const FaceFrame* previous) {
   THEAD_ASSERT(bgr.type() == CV_8UC3, "frames are 8-bit BGR");
@@ -710,6 +759,10 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   // refined to sub-pixel by a parabola in x and in y.
   if (!model.kernels.empty()) {
     double worst = 1;
+    std::vector<size_t> held;   // points held from the last frame
+    std::vector<double> nccOf(names.size(), -2);  // each point's best match
+    glm::dvec2 nostrilMove[2];  // displacement since the last frame of the nostrils matched well
+    int movedCount = 0;
     for (size_t i = 0; i < names.size(); ++i) {
       const std::string& n = names[i];
       if (n.find("lip") != std::string::npos) continue;  // the lip midpoints: colour only
@@ -750,6 +803,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
         if (at.y > 0 && at.y + 1 < res.rows) sy = parabola(res.at<float>(at.y - 1, at.x), mx, res.at<float>(at.y + 1, at.x));
         bestPos = glm::dvec2(area.x + at.x + sx, area.y + at.y + sy) + k.offset;
       }
+      nccOf[i] = bestNcc;
       if (corner) {
         if (bestNcc > 0.8) out.points[i] = bestPos;
         continue;
@@ -760,12 +814,30 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
           // point when tracking, at a low confidence; otherwise the point is lost.
           out.points[i] = tracking ? previous->points[i] : glm::dvec2(std::nan(""), std::nan(""));
           worst = std::min(worst, 0.25);
-          if (tracking) out.flags |= face_flags::kHeld;
+          if (tracking) out.flags |= face_flags::kHeld, held.push_back(i);
         } else {
+          if (tracking && bestNcc >= 0.6 && n.rfind("nostril", 0) == 0 && !std::isnan(previous->points[i].x) && movedCount < 2)
+            nostrilMove[movedCount++] = bestPos - previous->points[i];
           out.points[i] = bestPos;
           if (std::find(poseFeatures().begin(), poseFeatures().end(), n) != poseFeatures().end()) worst = std::min(worst, bestNcc);
         }
       }
+    }
+    // The nostrils matched well say how the head moved since the last frame. An eye corner
+    // matched weakly that moved otherwise (kRigidJump, kRigidJumpPx) slid onto a closing lid:
+    // it is held too. Held points move with the head.
+    if (movedCount == 2 && glm::length(nostrilMove[0] - nostrilMove[1]) < 0.05 * d) {
+      const glm::dvec2 head = 0.5 * (nostrilMove[0] + nostrilMove[1]);
+      for (size_t i = 0; i < 4; ++i) {  // the eye corners come first in names
+        if (std::find(held.begin(), held.end(), i) != held.end() || std::isnan(previous->points[i].x) || nccOf[i] >= kRigidTrustNcc) continue;
+        if (glm::length(out.points[i] - previous->points[i] - head) > std::max(kRigidJump * d, kRigidJumpPx)) {
+          out.points[i] = previous->points[i];
+          held.push_back(i);
+          out.flags |= face_flags::kHeld;
+          worst = std::min(worst, 0.25);
+        }
+      }
+      for (size_t i : held) out.points[i] += head;
     }
     out.confidence = worst;
   }
@@ -784,6 +856,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
     }
     img.push_back(p);
   }
+  out.skinBgr = skinReference(bgr, img);
   // Plausibility: the six points must look like this person's face -- a similarity transform
   // of the trained layout fits them within a fifth of the eye distance -- and like a head --
   // POSIT reprojects them within a fifth of it (the 3D points are the generic model's or fitted

@@ -100,6 +100,10 @@ struct FaceModel {
   /// eye-corner distance (mean over the marked frames).
   std::vector<std::pair<std::string, glm::dvec2>> layout;
   double innerEyeDistancePx = 0;  ///< mean over the marked frames
+  /// The skin's colour under the training light: median B, G, R (0..255) of the two cheek
+  /// patches (see skinReference()) of the marked frames; NaN when no marked frame had an image.
+  /// analyzeVideo() white-balances a sentence lit otherwise to it before the colour classes.
+  glm::dvec3 skinReferenceBgr{std::nan(""), std::nan(""), std::nan("")};
   /// 3D points of the pose features (head frame, mm), in the order of poseFeatures().
   std::vector<glm::dvec3> posePoints;
   /// True when posePoints were fitted to the marked frames (the given ones did not fit them).
@@ -120,6 +124,12 @@ struct FaceModel {
 /// The six pose features, in order: four eye corners (left outer, left inner, right inner, right
 /// outer) and two nostrils (left, right).
 const std::vector<std::string>& poseFeatures();
+
+/// The skin's colour in a frame: median B, G, R of two cheek patches placed from the six pose
+/// points (poseFeatures() order, pixels): below each outer eye corner by 0.9 of the inner
+/// eye-corner distance d, 0.15 d towards the nose, 0.3 d square. NaN when a patch leaves the
+/// frame or the points are missing.
+glm::dvec3 skinReference(const cv::Mat& bgr, const std::vector<glm::dvec2>& posePoints);
 
 /// The feature points the analysis reports (FaceFrame::points order).
 const std::vector<std::string>& analysisPointNames();

@@ -12,10 +12,12 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <cmath>
 #include <string>
 #include <vector>
 
 #include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
 
 #include "thead/geometry/Pose.h"
 
@@ -43,12 +45,18 @@ struct FaceFrame {
   double upperLipMm = 0, lowerLipMm = 0;
   double eyeHeightMm = 0;
   std::string phoneme;           ///< thesis alphabet; empty if unknown
+  /// The skin's colour (median B, G, R of the cheeks, FaceModel::skinReferenceBgr) in the
+  /// frame as analysed; NaN where the pose points were not all found. Not in the CSV.
+  glm::dvec3 skinBgr{std::nan(""), std::nan(""), std::nan("")};
   std::vector<glm::dvec2> points;  ///< pixels, one per FaceTrack::pointNames
 };
 
 struct FaceTrack {
   std::vector<std::string> pointNames;
   std::vector<FaceFrame> frames;
+  /// Per-channel gains (B, G, R) the frames were multiplied by before analysis: 1 unless the
+  /// sentence was lit otherwise than the training frames (see analyzeVideo). Not in the CSV.
+  glm::dvec3 colourGains{1.0, 1.0, 1.0};
   /// Index of a named point, or -1.
   int pointIndex(const std::string& name) const;
 };
