@@ -11,6 +11,7 @@
 #include "ConsoleProgress.h"
 #include "thead/analysis/PoseStudy.h"
 #include "thead/analysis/SessionAnalysis.h"
+#include "thead/analysis/ShapeFilter.h"
 #include "thead/base/Error.h"
 #include "thead/media/VideoReader.h"
 #include "thead/mesh/HeadModelIo.h"
@@ -56,7 +57,59 @@ struct AnalyzeArgs {
   std::string session, training, overlay, out, video;
   int jobs = 0;
   bool redo = false;
+  bool train = false;
 };
+
+/// What the analysis learns from the training file: the colour boxes, the person's layout and
+/// head model, the kernels and the shape filter's five parameters (Fig. 2.18-2.19 as PNG into
+/// plotsDir when given).
+int printTraining(const core::FaceModel& m, const core::AnalysisTraining& t, const std::string& plotsDir) {
+  auto boxes = [](const core::ColourClass& c) {
+    std::string out;
+    for (const auto& b : c.boxes) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, " [hue %.0f..%.0f deg, sat %.2f..%.2f, lum %.2f..%.2f]", b.hueLo, b.hueHi, b.satLo, b.satHi, b.lumLo, b.lumHi);
+      out += buf;
+    }
+    return out.empty() ? std::string(" (none)") : out;
+  };
+  std::printf("colour boxes (Eq. 2-4): skin%s\n                         lips%s\n                         hair%s\n", boxes(m.skin).c_str(),
+              boxes(m.lips).c_str(), boxes(m.hair).c_str());
+  std::printf("head model: inner eye corners %.1f px apart, %zu features in the layout, 3D pose points %s, %zu kernels\n",
+              m.innerEyeDistancePx, m.layout.size(), m.personalized ? "fitted to the marked frames" : "generic", m.kernels.size());
+  if (!std::isnan(m.skinReferenceBgr.x))
+    std::printf("skin reference (white balance): B %.0f G %.0f R %.0f\n", m.skinReferenceBgr.x, m.skinReferenceBgr.y, m.skinReferenceBgr.z);
+  const auto& sp = m.shapeScan.best;
+  if (m.shapeScan.bestScore > 0) {
+    std::printf("shape filter (Eq. 2-3): averaging window %dx%d, kernel %dx%d, threshold offset %+.2f sd: %.0f%% of the marked "
+                "elements found\n",
+                sp.averageW, sp.averageH, sp.kernelW, sp.kernelH, sp.offset, m.shapeScan.bestScore);
+    if (!plotsDir.empty()) {
+      std::filesystem::create_directories(plotsDir);
+      const auto k = (std::filesystem::path(plotsDir) / "shape-kernel-scan.png").string();
+      const auto o = (std::filesystem::path(plotsDir) / "shape-offset-scan.png").string();
+      core::writeShapeScanPlots(m.shapeScan, k, o);
+      std::printf("plots: %s, %s\n", k.c_str(), o.c_str());
+      // Each marked frame with the filter's components (red) and the marked elements (green).
+      int n = 0;
+      for (const auto& f : t.frames) {
+        if (f.image.empty()) continue;
+        cv::Mat bin = core::shapeFilter(f.image, sp), pic = f.image.clone();
+        pic.setTo(cv::Scalar(0, 0, 255), bin);
+        for (const auto& e : core::markedElements(f.points))
+          cv::rectangle(pic, cv::Rect(static_cast<int>(e.centre.x - e.width / 2), static_cast<int>(e.centre.y - e.width / 6),
+                                      static_cast<int>(e.width), std::max(2, static_cast<int>(e.width / 3))),
+                        cv::Scalar(0, 255, 0), 1);
+        const auto path = (std::filesystem::path(plotsDir) / ("shape-filter-" + f.sentence + "-" + std::to_string(f.frame) + ".png")).string();
+        cv::imwrite(path, pic);
+        if (n++ == 0) std::printf("components over the marked frames: %s ...\n", path.c_str());
+      }
+    }
+  } else {
+    std::printf("shape filter: not tuned (no marked frame with its eyes, nostrils and mouth corners)\n");
+  }
+  return 0;
+}
 
 /// Draws a sentence's analysis (analysis/ID.csv) over its frames: DIR/ID_NNNNN.png.
 int runOverlay(const core::Session& session, const std::string& id, const std::string& outDir) {
@@ -109,6 +162,7 @@ int runAnalyze(const AnalyzeArgs& a) {
   core::AnalysisTraining tr = core::AnalysisTraining::read(training);
   tr.sampleRegions(session);
   core::FaceModel model = core::FaceModel::train(tr, pose);
+  if (a.train) return printTraining(model, tr, a.out);
   core::CameraIntrinsics cam = sessionCamera(session);
   if (!a.video.empty()) {
     // One video (a synthesis, say) with this session's training and camera.
@@ -177,7 +231,10 @@ void addAnalysisCommands(CLI::App& app, CommandRun& run) {
   an->add_option(
       "--video", aa->video,
       "analyse this one video (a synthesis, say) with the session's training and camera instead (needs -o OUT.csv)");
-  an->add_option("-o,--output", aa->out, "folder for the --overlay pictures, or the CSV of --video");
+  an->add_flag("--train", aa->train,
+               "only derive the model from the training file and print it: colour boxes, layout, the shape filter's tuned "
+               "parameters (with -o DIR: the scans of Fig. 2.18-2.19 as PNG)");
+  an->add_option("-o,--output", aa->out, "folder for the --overlay pictures or the --train plots, or the CSV of --video");
   an->callback([aa, &run] { run = [aa] { return runAnalyze(*aa); }; });
   auto ta = std::make_shared<std::tuple<std::string, std::string, int>>("", "", 4);
   CLI::App* tr = app.add_subcommand("analyze-train",

@@ -344,6 +344,13 @@ TEST(Cli, TalentRecordAndSheet) {
   ASSERT_EQ(an.status, 0) << an.output;
   EXPECT_NE(an.output.find("analyze: 2 done"), std::string::npos) << an.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "t/analysis/t001.csv"));
+  // What the training file teaches the analysis, with the shape filter's scans (Fig. 2.18-2.19).
+  auto tr = runCommand(cli("analyze " + q(dir / "t") + " --train -o " + q(dir / "train")));
+  ASSERT_EQ(tr.status, 0) << tr.output;
+  EXPECT_NE(tr.output.find("shape filter (Eq. 2-3)"), std::string::npos) << tr.output;
+  EXPECT_NE(tr.output.find("colour boxes"), std::string::npos) << tr.output;
+  EXPECT_FALSE(cv::imread((dir / "train/shape-kernel-scan.png").string()).empty());
+  EXPECT_FALSE(cv::imread((dir / "train/shape-offset-scan.png").string()).empty());
   // The A/V offset from the plosives ("Bin blue" has two b), reported, then saved for the session.
   auto pl = runCommand(cli("session plosives " + q(dir / "t")));
   ASSERT_EQ(pl.status, 0) << pl.output;

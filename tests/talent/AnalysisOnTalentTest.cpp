@@ -35,6 +35,7 @@ constexpr double kFilteredPointRmsPx = 0.50;  // after temporal filtering (the i
 constexpr double kMouthPx = 1.6;              // width and height, mean absolute error
 constexpr double kPoseDeg = 0.8;              // mean of the largest angle error
 constexpr double kDepthMm = 2.0;              // mean |tz| error (the goal)
+constexpr double kTalentShapeScore = 95;      // the tuned shape filter's quality measure (100%)
 
 TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   test::TempDir dir;
@@ -53,6 +54,8 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
   FaceModel model = FaceModel::train(back, pose);
   const CameraIntrinsics cam = CameraIntrinsics::talentDefault(o.width, o.height);
+  std::printf("shape filter tuned on the 4 marked frames: %.0f%% of the elements found\n", model.shapeScan.bestScore);
+  EXPECT_GE(model.shapeScan.bestScore, kTalentShapeScore);
 
   for (bool filtered : {false, true}) {
   SCOPED_TRACE(filtered ? "with temporal filtering" : "frame by frame");
@@ -86,6 +89,9 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
         ++points;
       }
       mouthW += std::abs(f.mouthWidthPx - t.mouthWidthPx);
+      if (filtered) { double e = 0; for (size_t i = 0; i < 6; ++i) { glm::dvec2 want = t.points[static_cast<size_t>(truth.pointIndex(poseFeatures()[i]))]; e = std::max(e, glm::length(f.points[i] - want)); }
+        glm::dvec3 da = glm::abs(f.pose.rotationDeg - t.pose.rotationDeg);
+        std::printf("DBGF %s %zu maxerr %.2f angerr %.2f flags %u conf %.2f\n", sen.id.c_str(), k, e, std::max({da.x, da.y, da.z}), f.flags, f.confidence); }
       mouthH += std::abs(f.mouthHeightPx - t.mouthHeightPx);
       glm::dvec3 da = glm::abs(f.pose.rotationDeg - t.pose.rotationDeg);
       angle += std::max({da.x, da.y, da.z});
@@ -213,6 +219,7 @@ namespace {
 // Found = the face, the six pose points and the lips. Measured 99.0% on these 13 (99.6% over all
 // 400; the goal is 99%).
 constexpr double kGridFoundShare = 0.97;
+constexpr double kGridShapeScore = 95;  // the tuned shape filter finds the 5 marked elements (100%)
 // Fourteen of the 400 were recorded on another day under a warmer light (and closer): their lips
 // leave the trained colour class unless the frames are white-balanced to the training skin.
 constexpr double kWarmMouthShare = 0.95;  // measured 100% (it was 0-9% before the white balance)
@@ -229,6 +236,9 @@ TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
   FaceModel model = FaceModel::train(tr, pose);
   ASSERT_FALSE(model.kernels.empty());
+  // The shape filter tuned on the one marked frame (Fig. 2.18-2.19).
+  std::printf("shape filter: %.0f%% of the marked elements found\n", model.shapeScan.bestScore);
+  EXPECT_GE(model.shapeScan.bestScore, kGridShapeScore);
   BatchOptions bo;
   bo.only = test::gridS1Spread();
   SessionAnalysisReport r = analyzeSession(s, model, CameraIntrinsics::talentDefault(360, 288), bo, np);

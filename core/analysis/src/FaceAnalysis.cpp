@@ -357,6 +357,14 @@ FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dve
     }
     if (!ch[0].empty()) m.skinReferenceBgr = {quantile(ch[0], 0.5), quantile(ch[1], 0.5), quantile(ch[2], 0.5)};
   }
+  // The shape/texture filter's five parameters, tuned on the marked frames with images.
+  {
+    std::vector<cv::Mat> imgs;
+    std::vector<std::vector<std::pair<std::string, glm::dvec2>>> pts;
+    for (const auto& f : t.frames)
+      if (!f.image.empty() && markedElements(f.points).size() == 5) imgs.push_back(f.image), pts.push_back(f.points);
+    if (!imgs.empty()) m.shapeScan = tuneShapeFilter(imgs, pts, m.innerEyeDistancePx);
+  }
   // Kernels: a square of half the inner eye-corner distance around each marked point.
   for (const auto& f : t.frames) {
     if (f.image.empty()) continue;
@@ -537,6 +545,38 @@ void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& bo
   heightPx = h;
 }
 
+/// The shape/texture filter's eye pair (§2.6.2, one more candidate source): the pair of its
+/// components in the upper face that best fits the layout's eye distance (Eq. 2-5) and each
+/// other's size; the four corners (talent's right outer, right inner, left inner, left outer)
+/// at the components' ends. False when the model has no tuned filter or no pair fits.
+bool shapeEyePair(const cv::Mat& bgr, const cv::Rect& faceBox, const FaceModel& model, double expectD, glm::dvec2 corners[4]) {
+  if (!(model.shapeScan.bestScore > 0) || faceBox.area() == 0) return false;
+  const cv::Rect upper(faceBox.x, faceBox.y, faceBox.width, faceBox.height * 3 / 5);
+  cv::Mat bin = shapeFilter(bgr, model.shapeScan.best, upper);
+  cv::Mat labels;
+  std::vector<Blob> bs = blobs(bin, labels, 3);
+  glm::dvec2 lc = 0.5 * (model.expected("eye-left-outer", {0, 0}, 1) + model.expected("eye-left-inner", {0, 0}, 1));
+  glm::dvec2 rc = 0.5 * (model.expected("eye-right-outer", {0, 0}, 1) + model.expected("eye-right-inner", {0, 0}, 1));
+  const double modelSpan = glm::length(lc - rc) * expectD;
+  if (!(modelSpan > 0)) return false;
+  double best = -1e9;
+  const Blob *l = nullptr, *r = nullptr;
+  for (const auto& a : bs)
+    for (const auto& b : bs) {
+      if (&a == &b || a.centroid.x >= b.centroid.x) continue;
+      const double dx = b.centroid.x - a.centroid.x, dy = std::abs(b.centroid.y - a.centroid.y);
+      if (dy > 0.3 * dx) continue;
+      double score = 1 - std::abs(glm::length(b.centroid - a.centroid) - modelSpan) / modelSpan;
+      score += 1 - std::abs(a.area - b.area) / static_cast<double>(std::max(a.area, b.area));
+      if (score > best) best = score, l = &b, r = &a;
+    }
+  if (!l || best < 1.5) return false;
+  auto [rl, rr] = extremes(labels, *r);
+  auto [ll, lr] = extremes(labels, *l);
+  corners[0] = rl, corners[1] = rr, corners[2] = ll, corners[3] = lr;
+  return true;
+}
+
 /// Tracking through blinks: an eye corner whose best kernel match is below kRigidTrustNcc and
 /// that moved since the last frame otherwise than the nostrils (the head) by more than
 /// max(kRigidJump x the inner eye-corner distance, kRigidJumpPx) has slid onto a closing lid;
@@ -661,11 +701,23 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
       eyeL = eyeR = nullptr;
     }
     if (!eyesFound && colourPair) eyesFound = true;
-    if (!eyesFound) {
-      out.flags |= face_flags::kFeatureLost;
-      return out;
+  }
+  if (!eyesFound && !tracking) {
+    // Neither the colour analysis nor the kernels: the shape/texture filter's components.
+    glm::dvec2 c[4];
+    if (shapeEyePair(bgr, faceBlob.box, model, expectD, c)) {
+      set("eye-right-outer", c[0]);
+      set("eye-right-inner", c[1]);
+      set("eye-left-inner", c[2]);
+      set("eye-left-outer", c[3]);
+      mid = 0.5 * (c[1] + c[2]);
+      d = glm::length(c[2] - c[1]);
+      eyesFound = true;
+      eyeL = eyeR = nullptr;
+      out.flags |= face_flags::kShapeEyes;
     }
-  } else if (!eyesFound && !tracking) {
+  }
+  if (!eyesFound && !tracking) {
     out.flags |= face_flags::kFeatureLost;
     return out;
   }

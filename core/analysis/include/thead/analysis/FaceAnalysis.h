@@ -22,6 +22,7 @@
 #include <opencv2/core.hpp>
 
 #include "thead/analysis/FaceTrack.h"
+#include "thead/analysis/ShapeFilter.h"
 #include "thead/geometry/Camera.h"
 #include "thead/session/Session.h"
 
@@ -116,6 +117,10 @@ struct FaceModel {
     glm::dvec2 offset;   ///< the point's position in the patch (pixels)
   };
   std::vector<Kernel> kernels;
+  /// The shape/texture filter (Eq. 2-3) tuned on the marked frames (ShapeFilter.h); its
+  /// components are one more source of eye candidates when the colour analysis finds no pair.
+  /// shapeScan.bestScore is 0 when no marked frame had its image.
+  ShapeScan shapeScan;
 
   static FaceModel train(const AnalysisTraining& training, const std::vector<glm::dvec3>& posePoints);
   glm::dvec2 expected(const std::string& name, glm::dvec2 eyeMid, double eyeDistance) const;

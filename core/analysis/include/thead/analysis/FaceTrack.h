@@ -31,6 +31,7 @@ inline constexpr uint32_t kNotThisFace = 4;      ///< the points do not fit the 
 inline constexpr uint32_t kPoseImplausible = 8;  ///< reprojection too large or head turned past 30 degrees
 inline constexpr uint32_t kHeld = 16;            ///< a feature held from the last frame (a blink)
 inline constexpr uint32_t kMouthLost = 32;       ///< no lip region
+inline constexpr uint32_t kShapeEyes = 64;       ///< the eyes from the shape/texture filter (colour and kernels found none)
 }  // namespace face_flags
 
 struct FaceFrame {
