@@ -70,10 +70,10 @@ std::string summaryLine(const core::EvaluationSummary& s) {
                 "of %d (%.1f%%; "
                 "where the recording closes %d of %d, %.1f%%), segment %.1f frames, target cost %.3f, junction "
                 "distance %.2f, %.0f graph "
-                "nodes a frame",
+                "nodes a frame; the context-mean reference correlates %.3f",
                 s.sentences, s.correlation, s.correlated, s.rmsMm, s.closuresHit, s.closures, 100 * s.closureHitRate(),
                 s.recordedClosuresHit, s.recordedClosures, 100 * s.recordedClosureHitRate(), s.segmentLength,
-                s.targetCost, s.junctionDistance, s.graphNodesPerFrame);
+                s.targetCost, s.junctionDistance, s.graphNodesPerFrame, s.contextMeanCorrelation);
   return b;
 }
 

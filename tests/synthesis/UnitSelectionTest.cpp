@@ -206,6 +206,19 @@ TEST(LeaveOneOut, ComparesTheChosenMouthWithTheRecordedOne) {
   EXPECT_NEAR(sum.correlation, 1.0, 1e-9);
 }
 
+TEST(LeaveOneOut, TheContextMeanReferenceFollowsTheOtherRecordingsOfTheSameContexts) {
+  const std::vector<Phoneme> words{S, S, M, AA, AA, M, AA, S, S};
+  SelectionDatabase db = makeDb({words, words, words, words});
+  // Three recordings alike: the mean of their contexts is the fourth's own curve.
+  EXPECT_NEAR(leaveOneOut(db, "s0", SelectionOptions{}).contextMeanCorrelation, 1.0, 1e-9);
+  // A fourth said the other way round (6 mm less each: closed on the vowels, open on the m):
+  // the others' mean goes against it.
+  for (size_t e = 0; e < db.size(); ++e)
+    if (db.sequence[e] == 3) db.opening[e] = 6.f - db.opening[e];
+  EXPECT_NEAR(leaveOneOut(db, "s3", SelectionOptions{}).contextMeanCorrelation, -1.0, 1e-9);
+  EXPECT_TRUE(std::isfinite(summarize({leaveOneOut(db, "s0", SelectionOptions{})}).contextMeanCorrelation));
+}
+
 TEST(UnitSelection, TheClosureConstraintPassesAClosedSample) {
   // The best match for "m aa" by context was recorded with the lips apart (a mislabelled or
   // badly measured closure); another recording closes. Without the constraint the search takes

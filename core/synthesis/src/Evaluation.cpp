@@ -1,7 +1,9 @@
 #include "thead/synthesis/Evaluation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <unordered_map>
 
 #include "thead/base/Error.h"
 #include "thead/synthesis/PathTable.h"
@@ -14,6 +16,73 @@ bool closedWithin(const std::vector<double>& v, int a, int b, double limit) {
   for (int k = std::max(0, a); k <= std::min(static_cast<int>(v.size()) - 1, b); ++k)
     if (std::isfinite(v[k]) && v[k] <= limit) return true;
   return false;
+}
+
+/// Pearson correlation over the pairs where both are finite; NaN without two or without variance.
+double pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+  int n = 0;
+  for (size_t t = 0; t < std::min(a.size(), b.size()); ++t) {
+    const double x = a[t], y = b[t];
+    if (!std::isfinite(x) || !std::isfinite(y)) continue;
+    sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y, ++n;
+  }
+  if (n < 2) return NAN;
+  const double vx = sxx - sx * sx / n, vy = syy - sy * sy / n;
+  return vx > 1e-12 && vy > 1e-12 ? (sxy - sx * sy / n) / std::sqrt(vx * vy) : NAN;
+}
+
+/// The context keys of entries [begin, end) of one sequence, three levels each: (previous,
+/// phoneme, next, fifth of the phoneme's run), (phoneme, fifth), (phoneme).
+void contextKeys(const std::vector<uint8_t>& phoneme, size_t begin, size_t end, std::vector<std::array<uint32_t, 3>>& out) {
+  for (size_t i = begin; i < end;) {
+    size_t j = i;
+    while (j + 1 < end && phoneme[j + 1] == phoneme[i]) ++j;
+    const uint32_t prev = i > begin ? phoneme[i - 1] : 255u, next = j + 1 < end ? phoneme[j + 1] : 255u, ph = phoneme[i];
+    const size_t len = j - i + 1;
+    for (size_t k = i; k <= j; ++k) {
+      const uint32_t fifth = static_cast<uint32_t>(5 * (k - i) / len);
+      out.push_back({(prev << 24) | (ph << 16) | (next << 8) | fifth, (1u << 30) | (ph << 8) | fifth, (1u << 31) | ph});
+    }
+    i = j + 1;
+  }
+}
+
+/// The context-mean reference of LeaveOneOutResult for the entries of `seq` in db.
+std::vector<double> contextMeans(const SelectionDatabase& db, int32_t seq, const SelectionDatabase& rest) {
+  std::array<std::unordered_map<uint32_t, std::pair<double, int>>, 3> totals;
+  std::vector<std::array<uint32_t, 3>> keys;
+  for (size_t e = 0; e < rest.size();) {
+    size_t f = e;
+    while (f < rest.size() && rest.sequence[f] == rest.sequence[e]) ++f;
+    keys.clear();
+    contextKeys(rest.phoneme, e, f, keys);
+    for (size_t k = e; k < f; ++k) {
+      const float o = rest.opening.empty() ? NAN : rest.opening[k];
+      if (!std::isfinite(o)) continue;
+      for (int l = 0; l < 3; ++l) {
+        auto& t = totals[static_cast<size_t>(l)][keys[k - e][static_cast<size_t>(l)]];
+        t.first += o, ++t.second;
+      }
+    }
+    e = f;
+  }
+  size_t begin = 0;
+  while (begin < db.size() && db.sequence[begin] != seq) ++begin;
+  size_t end = begin;
+  while (end < db.size() && db.sequence[end] == seq) ++end;
+  keys.clear();
+  contextKeys(db.phoneme, begin, end, keys);
+  std::vector<double> out;
+  for (const auto& k : keys) {
+    double v = NAN;
+    for (int l = 0; l < 3 && !std::isfinite(v); ++l) {
+      auto it = totals[static_cast<size_t>(l)].find(k[static_cast<size_t>(l)]);
+      if (it != totals[static_cast<size_t>(l)].end() && it->second.second >= 3) v = it->second.first / it->second.second;
+    }
+    out.push_back(v);
+  }
+  return out;
 }
 
 /// Leave-one-out of one sequence of db against the database `rest` (db without it, or smaller).
@@ -56,6 +125,7 @@ LeaveOneOutResult evaluate(const SelectionDatabase& db, int32_t seq, const Selec
     const double vx = sxx - sx * sx / n, vy = syy - sy * sy / n;
     if (vx > 1e-12 && vy > 1e-12) r.correlation = (sxy - sx * sy / n) / std::sqrt(vx * vy);
   }
+  r.contextMeanCorrelation = pearson(r.recorded, contextMeans(db, seq, rest));
   // Closures: every m, b, p run of the target needs a closed chosen sample within +-1 frame.
   const int frames = static_cast<int>(r.target.size());
   for (int t = 0; t < frames;) {
@@ -94,10 +164,11 @@ LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& se
 EvaluationSummary summarize(const std::vector<LeaveOneOutResult>& results) {
   EvaluationSummary s;
   int64_t frames = 0, nodes = 0;
-  int rmsCount = 0;
+  int rmsCount = 0, contextCount = 0;
   for (const auto& r : results) {
     ++s.sentences;
     if (std::isfinite(r.correlation)) s.correlation += r.correlation, ++s.correlated;
+    if (std::isfinite(r.contextMeanCorrelation)) s.contextMeanCorrelation += r.contextMeanCorrelation, ++contextCount;
     if (std::isfinite(r.rmsMm)) s.rmsMm += r.rmsMm, ++rmsCount;
     s.segmentLength += r.averageSegmentLength;
     s.targetCost += r.averageTargetCost, s.junctionDistance += r.averageJunctionDistance;
@@ -109,6 +180,7 @@ EvaluationSummary summarize(const std::vector<LeaveOneOutResult>& results) {
     const double n = s.sentences;
     s.correlation = s.correlated ? s.correlation / s.correlated : NAN;
     s.rmsMm = rmsCount ? s.rmsMm / rmsCount : NAN;
+    s.contextMeanCorrelation = contextCount ? s.contextMeanCorrelation / contextCount : NAN;
     s.segmentLength /= n, s.targetCost /= n, s.junctionDistance /= n;
   }
   s.graphNodesPerFrame = frames ? static_cast<double>(nodes) / frames : 0;

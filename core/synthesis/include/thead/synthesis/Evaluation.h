@@ -19,6 +19,14 @@ struct LeaveOneOutResult {
   std::vector<double> recorded;      ///< inner lip opening, mm, per frame
   std::vector<double> synthesized;   ///< of the chosen samples
   double correlation = 0;            ///< Pearson, over frames where both are measured (NaN if undefined)
+  /// A reference, not a synthesis: the correlation of the recording with the mean opening of the
+  /// rest of the database's frames of the same context -- the same phoneme between the same
+  /// neighbouring phonemes, in the same fifth of its duration (backing off to the phoneme and
+  /// fifth, then the phoneme, where fewer than 3 frames share it): how much of the recording
+  /// its phonetic context explains on this database. Not a bound: on GRID s1's 400 sentences it
+  /// is 0.81 against the search's 0.72; on a small database it backs off to coarse contexts and
+  /// falls below the search (NaN if undefined).
+  double contextMeanCorrelation = 0;
   double rmsMm = 0;                  ///< NaN if no frame is measured
   /// m, b, p runs of the target, and those where a chosen sample within +-1 frame is closed
   /// (opening <= options.closedMm).
@@ -44,6 +52,7 @@ struct EvaluationSummary {
   int sentences = 0;
   int correlated = 0;  ///< sentences with a defined correlation (the recording's mouth measured)
   double correlation = 0, rmsMm = 0, segmentLength = 0, targetCost = 0, junctionDistance = 0;
+  double contextMeanCorrelation = 0;  ///< mean over the sentences where it is defined
   double graphNodesPerFrame = 0;
   int closures = 0, closuresHit = 0, recordedClosures = 0, recordedClosuresHit = 0;
   double closureHitRate() const { return closures ? static_cast<double>(closuresHit) / closures : 1.0; }
