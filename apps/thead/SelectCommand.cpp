@@ -101,6 +101,8 @@ void addSelectionOptions(CLI::App* c, core::SelectionOptions& o) {
   c->add_option("--closure-penalty", o.closurePenalty,
                 "cost of an m, b, p passed with open lips (default 100; 0: no constraint)");
   c->add_option("--closed-mm", o.closedMm, "an opening at most this is closed lips, mm (default 1)");
+  c->add_option("--trajectory-weight", o.trajectoryWeight,
+                "cost per mm a candidate's lip opening is off the mean of its context (beyond the thesis; 0: off)");
 }
 
 void addSelectCommand(CLI::App& app, CommandRun& run) {

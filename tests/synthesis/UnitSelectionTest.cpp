@@ -2,6 +2,7 @@
 // of the cost (Eq. 3-1..3-7), and on a virtual-talent model.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
@@ -51,7 +52,8 @@ SelectionDatabase makeDb(const std::vector<std::vector<Phoneme>>& seqs) {
 // one sentence's correlation swings (measured 0.30; 0.52 with the thesis's dearer skips, which
 // over the 100 sentences do worse: 0.911 against 0.929).
 constexpr double kLooFloor = 0.2;
-// The goals with a 100-sentence talent (measured 0.929 and 8.6 frames).
+// The goals with a 100-sentence talent (measured 0.915 and 7.8 frames; 0.929 and 8.6 without the
+// opening trajectory).
 constexpr double kTalentLooCorrelation = 0.9;
 constexpr double kTalentSegmentFrames = 4.0;
 
@@ -217,6 +219,38 @@ TEST(LeaveOneOut, TheContextMeanReferenceFollowsTheOtherRecordingsOfTheSameConte
     if (db.sequence[e] == 3) db.opening[e] = 6.f - db.opening[e];
   EXPECT_NEAR(leaveOneOut(db, "s3", SelectionOptions{}).contextMeanCorrelation, -1.0, 1e-9);
   EXPECT_TRUE(std::isfinite(summarize({leaveOneOut(db, "s0", SelectionOptions{})}).contextMeanCorrelation));
+}
+
+TEST(UnitSelection, TheTrajectoryPrefersTheSamplesNearTheMeanOfTheirContext) {
+  // Four recordings of the same "aa" in the same context: three open 6 mm, one 10 mm (the
+  // first, which the thesis's search takes: all cost the same). The mean of the context is 7 mm.
+  const std::vector<Phoneme> word{S, S, AA, AA, AA, S, S};
+  SelectionDatabase db = makeDb({word, word, word, word});
+  for (size_t e = 0; e < db.size(); ++e)
+    if (db.sequence[e] == 0 && static_cast<Phoneme>(db.phoneme[e]) == AA) db.opening[e] = 10.f;
+  db.buildLookup(0);
+  std::array<uint32_t, 3> key{};
+  {
+    std::vector<std::array<uint32_t, 3>> keys;
+    std::vector<uint8_t> ph;
+    for (Phoneme p : word) ph.push_back(static_cast<uint8_t>(index(p)));
+    contextKeys(ph.data(), ph.size(), keys);
+    key = keys[3];  // the middle of the aa
+  }
+  EXPECT_NEAR(db.meanOpening(key), 7.0, 1e-6);
+  SelectionOptions thesis;
+  thesis.trajectoryWeight = 0;
+  auto openings = [&](const SelectionOptions& o) {
+    std::vector<float> v;
+    for (const auto& f : selectUnits(db, word, o).path) v.push_back(db.opening[f.entry]);
+    return v;
+  };
+  const auto plain = openings(thesis), followed = openings(SelectionOptions{});
+  EXPECT_FLOAT_EQ(plain[3], 10.f);
+  EXPECT_FLOAT_EQ(followed[3], 6.f);
+  SelectionOptions bad;
+  bad.trajectoryWeight = -1;
+  EXPECT_FALSE(bad.isValid());
 }
 
 TEST(UnitSelection, TheClosureConstraintPassesAClosedSample) {

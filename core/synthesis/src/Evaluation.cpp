@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <unordered_map>
 
 #include "thead/base/Error.h"
 #include "thead/synthesis/PathTable.h"
@@ -32,56 +31,17 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   return vx > 1e-12 && vy > 1e-12 ? (sxy - sx * sy / n) / std::sqrt(vx * vy) : NAN;
 }
 
-/// The context keys of entries [begin, end) of one sequence, three levels each: (previous,
-/// phoneme, next, fifth of the phoneme's run), (phoneme, fifth), (phoneme).
-void contextKeys(const std::vector<uint8_t>& phoneme, size_t begin, size_t end, std::vector<std::array<uint32_t, 3>>& out) {
-  for (size_t i = begin; i < end;) {
-    size_t j = i;
-    while (j + 1 < end && phoneme[j + 1] == phoneme[i]) ++j;
-    const uint32_t prev = i > begin ? phoneme[i - 1] : 255u, next = j + 1 < end ? phoneme[j + 1] : 255u, ph = phoneme[i];
-    const size_t len = j - i + 1;
-    for (size_t k = i; k <= j; ++k) {
-      const uint32_t fifth = static_cast<uint32_t>(5 * (k - i) / len);
-      out.push_back({(prev << 24) | (ph << 16) | (next << 8) | fifth, (1u << 30) | (ph << 8) | fifth, (1u << 31) | ph});
-    }
-    i = j + 1;
-  }
-}
-
-/// The context-mean reference of LeaveOneOutResult for the entries of `seq` in db.
+/// The context-mean reference of LeaveOneOutResult for the entries of `seq` in db: the
+/// means of rest (which does not hold seq).
 std::vector<double> contextMeans(const SelectionDatabase& db, int32_t seq, const SelectionDatabase& rest) {
-  std::array<std::unordered_map<uint32_t, std::pair<double, int>>, 3> totals;
-  std::vector<std::array<uint32_t, 3>> keys;
-  for (size_t e = 0; e < rest.size();) {
-    size_t f = e;
-    while (f < rest.size() && rest.sequence[f] == rest.sequence[e]) ++f;
-    keys.clear();
-    contextKeys(rest.phoneme, e, f, keys);
-    for (size_t k = e; k < f; ++k) {
-      const float o = rest.opening.empty() ? NAN : rest.opening[k];
-      if (!std::isfinite(o)) continue;
-      for (int l = 0; l < 3; ++l) {
-        auto& t = totals[static_cast<size_t>(l)][keys[k - e][static_cast<size_t>(l)]];
-        t.first += o, ++t.second;
-      }
-    }
-    e = f;
-  }
   size_t begin = 0;
   while (begin < db.size() && db.sequence[begin] != seq) ++begin;
   size_t end = begin;
   while (end < db.size() && db.sequence[end] == seq) ++end;
-  keys.clear();
-  contextKeys(db.phoneme, begin, end, keys);
+  std::vector<std::array<uint32_t, 3>> keys;
+  contextKeys(db.phoneme.data() + begin, end - begin, keys);
   std::vector<double> out;
-  for (const auto& k : keys) {
-    double v = NAN;
-    for (int l = 0; l < 3 && !std::isfinite(v); ++l) {
-      auto it = totals[static_cast<size_t>(l)].find(k[static_cast<size_t>(l)]);
-      if (it != totals[static_cast<size_t>(l)].end() && it->second.second >= 3) v = it->second.first / it->second.second;
-    }
-    out.push_back(v);
-  }
+  for (const auto& k : keys) out.push_back(rest.meanOpening(k));
   return out;
 }
 
@@ -197,7 +157,7 @@ constexpr ParameterName kParameters[] = {
     {SweepParameter::Target, "target"},     {SweepParameter::Alpha, "alpha"},       {SweepParameter::Context, "context"},
     {SweepParameter::MinCost, "mincost"},   {SweepParameter::MaxCost, "maxcost"},   {SweepParameter::MinLen, "minlen"},
     {SweepParameter::MaxLen, "maxlen"},     {SweepParameter::DatabaseSize, "dbsize"}, {SweepParameter::ClosurePenalty, "closure"},
-    {SweepParameter::ClosedMm, "closed"}};
+    {SweepParameter::ClosedMm, "closed"},   {SweepParameter::Trajectory, "trajectory"}};
 }  // namespace
 
 SweepParameter sweepParameterFromName(std::string_view name) {
@@ -228,6 +188,7 @@ SelectionOptions withParameter(SelectionOptions o, SweepParameter p, double v) {
     case SweepParameter::MaxLen: o.maxLen = static_cast<int>(std::lround(v)); break;
     case SweepParameter::ClosurePenalty: o.closurePenalty = v; break;
     case SweepParameter::ClosedMm: o.closedMm = v; break;
+    case SweepParameter::Trajectory: o.trajectoryWeight = v; break;
     case SweepParameter::DatabaseSize: break;
   }
   return o;

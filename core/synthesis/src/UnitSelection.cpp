@@ -281,10 +281,56 @@ std::vector<SelectionDatabase::CandidateList> makeLists(const SelectionDatabase&
 
 }  // namespace
 
+void contextKeys(const uint8_t* phoneme, size_t count, std::vector<std::array<uint32_t, 3>>& out) {
+  for (size_t i = 0; i < count;) {
+    size_t j = i;
+    while (j + 1 < count && phoneme[j + 1] == phoneme[i]) ++j;
+    const uint32_t prev = i > 0 ? phoneme[i - 1] : 255u, next = j + 1 < count ? phoneme[j + 1] : 255u, ph = phoneme[i];
+    const size_t len = j - i + 1;
+    for (size_t k = i; k <= j; ++k) {
+      const uint32_t fifth = static_cast<uint32_t>(5 * (k - i) / len);
+      out.push_back({(prev << 24) | (ph << 16) | (next << 8) | fifth, (1u << 30) | (ph << 8) | fifth, (1u << 31) | ph});
+    }
+    i = j + 1;
+  }
+}
+
 void SelectionDatabase::buildLookup(int level, int nl, int nr) {
   visemeLevel = std::clamp(level, 0, VisemeHierarchy::builtin().levelCount() - 1);
   contextNl = nl, contextNr = nr;
   lists = makeLists(*this, visemeLevel, nl, nr, listOf, contexts);
+  for (auto& m : contextOpening) m.clear();
+  if (opening.empty()) return;
+  std::vector<std::array<uint32_t, 3>> keys;
+  std::array<std::unordered_map<uint32_t, std::pair<double, int>>, 3> sums;
+  for (size_t e = 0; e < size();) {
+    size_t f = e;
+    while (f < size() && sequence[f] == sequence[e]) ++f;
+    keys.clear();
+    contextKeys(phoneme.data() + e, f - e, keys);
+    for (size_t k = e; k < f; ++k) {
+      if (!std::isfinite(opening[k])) continue;
+      for (size_t l = 0; l < 3; ++l) {
+        auto& s = sums[l][keys[k - e][l]];
+        s.first += opening[k], ++s.second;
+      }
+    }
+    e = f;
+  }
+  for (size_t l = 0; l < 3; ++l)
+    for (const auto& [key, s] : sums[l]) contextOpening[l][key] = {static_cast<float>(s.first / s.second), s.second};
+}
+
+float SelectionDatabase::meanOpening(const std::array<uint32_t, 3>& key, int* level) const {
+  for (size_t l = 0; l < 3; ++l) {
+    auto it = contextOpening[l].find(key[l]);
+    if (it != contextOpening[l].end() && it->second.second >= 3) {
+      if (level) *level = static_cast<int>(l);
+      return it->second.first;
+    }
+  }
+  if (level) *level = -1;
+  return NAN;
 }
 
 float SelectionDatabase::visualDistance(int32_t a, int32_t b) const {
@@ -406,6 +452,7 @@ bool SelectionOptions::isValid(std::string* why) const {
   if (skipFrames < 1) return bad("the skip cost needs p >= 1");
   if (!(skipBase > 0 && skipGrowth > 1)) return bad("the skip costs must start positive and grow (base > 0, growth > 1)");
   if (!(targetWeight >= 0 && concatWeight >= 0 && visualWeight >= 0)) return bad("the cost weights must not be negative");
+  if (!(trajectoryWeight >= 0)) return bad("the trajectory weight must not be negative");
   if (!(closurePenalty >= 0) || !(closedMm >= 0) || closedCandidates < 0)
     return bad("the closure constraint needs a penalty, a closed opening (mm) and a candidate count that are not negative");
   return true;
@@ -543,7 +590,8 @@ struct Workspace {
   std::vector<int> window;
   std::vector<uint16_t> qrows, q, sampleQ;
   std::vector<uint32_t> passing;
-  std::vector<float> screenTc, kth, groupTc;
+  std::vector<float> screenTc, kth, groupTc, trajectory, rawTrajectory;
+  std::vector<std::array<uint32_t, 3>> keys;
 };
 
 /// Eq. 3-2 for one candidate from its context (entry-major), summed in position order as the
@@ -743,8 +791,42 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
   accS.assign(total, kInf), accP.assign(total, kInf), ccS.assign(total, 0.f), ccP.assign(total, 0.f);
   backS.assign(total, -1), backP.assign(total, -1);
   const float penalty = static_cast<float>(o.closurePenalty);
+  // The target trajectory of the opening (beyond the thesis): each node pays for its distance.
+  std::vector<float>& trajectory = ws.trajectory;
+  trajectory.assign(n, NAN);
+  const bool followTrajectory = o.trajectoryWeight > 0 && !db.opening.empty();
+  if (followTrajectory) {
+    std::vector<uint8_t> ph(n);
+    for (int t = 0; t < n; ++t) ph[t] = static_cast<uint8_t>(index(target[t]));
+    std::vector<std::array<uint32_t, 3>>& keys = ws.keys;
+    keys.clear();
+    contextKeys(ph.data(), ph.size(), keys);
+    std::vector<float>& raw = ws.rawTrajectory;
+    raw.resize(n);
+    for (int t = 0; t < n; ++t) {
+      int level = -1;
+      const float m = db.meanOpening(keys[t], &level);
+      raw[t] = level == 0 ? m : NAN;
+    }
+    // Smoothed (1-2-1 over the known neighbours): the means jump where the context key changes.
+    for (int t = 0; t < n; ++t) {
+      float sum = 0, w = 0;
+      for (int d = -1; d <= 1; ++d) {
+        const int u = t + d;
+        if (u < 0 || u >= n || !std::isfinite(raw[u])) continue;
+        const float c = d == 0 ? 2.f : 1.f;
+        sum += c * raw[u], w += c;
+      }
+      if (w > 0) trajectory[t] = sum / w;
+    }
+  }
+  const float wtr = static_cast<float>(o.trajectoryWeight);
+  auto offTrajectory = [&](int t, int32_t e) {
+    if (!followTrajectory || !std::isfinite(trajectory[t]) || !std::isfinite(db.opening[e])) return 0.f;
+    return wtr * std::abs(db.opening[e] - trajectory[t]);
+  };
   for (size_t j = 0; j < stateSize(0); ++j) {
-    const float c = static_cast<float>(o.targetWeight) * state(0)[j].tc;
+    const float c = static_cast<float>(o.targetWeight) * state(0)[j].tc + offTrajectory(0, state(0)[j].entry);
     if (window[0] >= 0 && !isClosed(state(0)[j].entry)) accP[j] = c;
     else accS[j] = c;
   }
@@ -796,7 +878,7 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
       if (prevPending)
         if (const size_t i = argminPlus(accP.data() + p0, raw.data(), wcc, np, cost.data(), bestP); i < np)
           argP = static_cast<int32_t>(i << 1 | 1), ccBestP = raw[i];
-      const float own = wtc * cur[j].tc;
+      const float own = wtc * cur[j].tc + offTrajectory(t, u);
       const bool closedHere = isClosed(u);
       float s = kInf, pnd = kInf;
       int32_t bs = -1, bp = -1;

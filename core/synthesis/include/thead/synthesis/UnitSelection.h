@@ -12,6 +12,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "thead/database/VisualStats.h"
@@ -54,6 +55,13 @@ struct SelectionDatabase {
   std::array<int16_t, kPhonemeCount> listOf{};  ///< each phoneme's list; every entry where its class has none
   int visemeLevel = 3;
   int contextNl = 13, contextNr = 13;  ///< the extents the lists' contexts are laid out for
+  /// The mean opening (mm) and count of the entries of each context (contextKeys()), at each
+  /// of its three levels: the target trajectory of SelectionOptions::trajectoryWeight and the
+  /// evaluation's reference. Built by buildLookup().
+  std::array<std::unordered_map<uint32_t, std::pair<float, int>>, 3> contextOpening;
+  /// The mean opening of a context (keys of contextKeys()): the finest level that at least
+  /// three entries share (its index into level, if given); NaN if none.
+  float meanOpening(const std::array<uint32_t, 3>& key, int* level = nullptr) const;
 
   size_t size() const { return frameId.size(); }
   /// Builds the lists at the given viseme level for context extents nl, nr.
@@ -72,6 +80,11 @@ struct SelectionDatabase {
   /// The sequence number of a sentence id, or -1.
   int32_t sequenceOf(const std::string& sentence) const;
 };
+
+/// The context of each frame of a phoneme sequence (one sequence, per frame), at three levels:
+/// (previous phoneme, phoneme, next phoneme, fifth of the phoneme's run), (phoneme, fifth),
+/// (phoneme); appended to out.
+void contextKeys(const uint8_t* phonemes, size_t count, std::vector<std::array<uint32_t, 3>>& out);
 
 enum class VisualDistance { Euclidean, Block };  ///< Eq. 3-4, Eq. 3-5
 
@@ -102,6 +115,16 @@ struct SelectionOptions {
   double closurePenalty = 100.0;
   double closedMm = 1.0;
   int closedCandidates = 5;
+  /// Beyond the thesis: a target trajectory of the lip opening -- per target frame the mean
+  /// opening of the database's frames of its context (SelectionDatabase::meanOpening) where
+  /// three or more frames share the whole context (triphone and fifth: a coarser mean misleads
+  /// more than it helps), smoothed over three frames (1-2-1) -- and a
+  /// cost of this much per mm a candidate's opening is off it, added to each node of the beam
+  /// (the beam itself is Eq. 3-3's). 0 turns it off (the thesis's search). 0.3 from the sweep
+  /// (`thead evaluate --sweep trajectory=...`): GRID s1 0.718 -> 0.805 with segments of 4.2
+  /// frames (5.0 without), every closure kept; past 0.3 the segments fall under 4 frames for
+  /// little more (0.812 at 0.5).
+  double trajectoryWeight = 0.3;
 
   bool isValid(std::string* why = nullptr) const;
   /// The skip cost g of Eq. 3-6 for a frame distance within one sequence (or another sequence).
