@@ -170,8 +170,9 @@ int runAnalyze(const AnalyzeArgs& a) {
     double seconds = 0;
     core::FaceTrack track = core::analyzeVideo(a.video, model, cam, &seconds);
     core::writeFaceTrackCsv(track, a.out);
-    int64_t found = 0, mouth = 0;
-    for (const auto& f : track.frames) found += f.found, mouth += f.found && !(f.flags & core::face_flags::kMouthLost);
+    int64_t found = 0;
+    for (const auto& f : track.frames) found += f.found;
+    const int64_t mouth = core::framesWithMouth(track);
     std::printf("%s: %lld frames, face found in %lld (with the mouth in %lld), %.2f ms a frame -> %s\n", a.video.c_str(),
                 static_cast<long long>(track.frames.size()), static_cast<long long>(found), static_cast<long long>(mouth),
                 track.frames.empty() ? 0.0 : 1000 * seconds / track.frames.size(), a.out.c_str());

@@ -266,12 +266,12 @@ TEST(AnalysisOnGrid, WhiteBalancesTheSentencesOfAnotherLight) {
   for (const char* id : {"lbak2p", "srab1s"}) {
     SCOPED_TRACE(id);
     FaceTrack t = analyzeVideo(s.resolve(s.find(id)->video), model, CameraIntrinsics::talentDefault(360, 288));
-    int mouth = 0;
-    for (const auto& f : t.frames) mouth += f.found && !(f.flags & face_flags::kMouthLost);
+    const int64_t mouth = framesWithMouth(t);
     const glm::dvec3 g = t.colourGains;
-    std::printf("%s: gains B %.3f G %.3f R %.3f, found with the mouth in %d of %zu frames\n", id, g.x, g.y, g.z, mouth, t.frames.size());
+    std::printf("%s: gains B %.3f G %.3f R %.3f, found with the mouth in %lld of %zu frames\n", id, g.x, g.y, g.z,
+                static_cast<long long>(mouth), t.frames.size());
     EXPECT_GT(std::max({std::abs(std::log(g.x)), std::abs(std::log(g.y)), std::abs(std::log(g.z))}), kWarmGainOff);
-    EXPECT_GE(mouth, kWarmMouthShare * static_cast<double>(t.frames.size()));
+    EXPECT_GE(static_cast<double>(mouth), kWarmMouthShare * static_cast<double>(t.frames.size()));
   }
   // The training sentence itself is left as it is.
   FaceTrack t = analyzeVideo(s.resolve(s.find("bbaf2n")->video), model, CameraIntrinsics::talentDefault(360, 288));

@@ -42,14 +42,13 @@ FaceTrack analysePass(VideoReader& reader, const FaceModel& model, const CameraI
   return track;
 }
 
-/// Frames found with their mouth.
-int64_t complete(const FaceTrack& t) {
+}  // namespace
+
+int64_t framesWithMouth(const FaceTrack& t) {
   int64_t n = 0;
   for (const auto& f : t.frames) n += f.found && !(f.flags & face_flags::kMouthLost);
   return n;
 }
-
-}  // namespace
 
 glm::dvec3 whiteBalanceGains(const FaceTrack& track, const FaceModel& model) {
   const glm::dvec3 one(1.0);
@@ -79,7 +78,7 @@ FaceTrack analyzeVideo(const std::filesystem::path& video, const FaceModel& mode
   const double off = std::max({std::abs(std::log(g.x)), std::abs(std::log(g.y)), std::abs(std::log(g.z))});
   if (off > kWhiteBalanceTolerance) {
     FaceTrack balanced = analysePass(*reader, model, camera, g, ns);
-    if (complete(balanced) > complete(track)) track = std::move(balanced);
+    if (framesWithMouth(balanced) > framesWithMouth(track)) track = std::move(balanced);
   }
   filterTrack(track, model, camera);
   if (seconds) *seconds = ns * 1e-9;
@@ -96,9 +95,9 @@ SessionAnalysisReport analyzeSession(Session& session, const FaceModel& model, c
     double seconds = 0;
     FaceTrack track = analyzeVideo(root / s.video, model, camera, &seconds);
     ns += static_cast<int64_t>(seconds * 1e9);
-    int64_t ok = 0, mouth = 0;
-    for (const auto& f : track.frames) ok += f.found, mouth += f.found && !(f.flags & face_flags::kMouthLost);
-    withMouth += mouth;
+    int64_t ok = 0;
+    for (const auto& f : track.frames) ok += f.found;
+    withMouth += framesWithMouth(track);
     const bool wb = track.colourGains != glm::dvec3(1.0);
     balanced += wb;
     writeFaceTrackCsv(track, root / "analysis" / (s.id + ".csv"));

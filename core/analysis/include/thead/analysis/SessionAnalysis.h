@@ -15,6 +15,9 @@ struct SessionAnalysisReport {
   double secondsAnalysing = 0;  ///< summed over jobs, decoding excluded
 };
 
+/// Frames of a track found with their lips too (found, no kMouthLost).
+int64_t framesWithMouth(const FaceTrack& track);
+
 /// A sentence's colour cast against the training frames larger than this (|ln gain| of a
 /// channel; 0.04 = 4%) has its frames white-balanced and analysed again.
 inline constexpr double kWhiteBalanceTolerance = 0.04;
