@@ -89,9 +89,6 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
         ++points;
       }
       mouthW += std::abs(f.mouthWidthPx - t.mouthWidthPx);
-      if (filtered) { double e = 0; for (size_t i = 0; i < 6; ++i) { glm::dvec2 want = t.points[static_cast<size_t>(truth.pointIndex(poseFeatures()[i]))]; e = std::max(e, glm::length(f.points[i] - want)); }
-        glm::dvec3 da = glm::abs(f.pose.rotationDeg - t.pose.rotationDeg);
-        std::printf("DBGF %s %zu maxerr %.2f angerr %.2f flags %u conf %.2f\n", sen.id.c_str(), k, e, std::max({da.x, da.y, da.z}), f.flags, f.confidence); }
       mouthH += std::abs(f.mouthHeightPx - t.mouthHeightPx);
       glm::dvec3 da = glm::abs(f.pose.rotationDeg - t.pose.rotationDeg);
       angle += std::max({da.x, da.y, da.z});
@@ -222,7 +219,7 @@ constexpr double kGridFoundShare = 0.97;
 constexpr double kGridShapeScore = 95;  // the tuned shape filter finds the 5 marked elements (100%)
 // Fourteen of the 400 were recorded on another day under a warmer light (and closer): their lips
 // leave the trained colour class unless the frames are white-balanced to the training skin.
-constexpr double kWarmMouthShare = 0.95;  // measured 100% (it was 0-9% before the white balance)
+constexpr double kWarmMouthShare = 0.95;  // measured 97-100% (it was 0-9% before the white balance)
 constexpr double kWarmGainOff = 0.04;     // their gains differ from 1 by more than this
 
 TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
