@@ -545,6 +545,37 @@ void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& bo
   heightPx = h;
 }
 
+/// The distance between the eye centres in the person's layout, in inner eye-corner distances.
+double layoutEyeSpan(const FaceModel& model) {
+  glm::dvec2 lc = 0.5 * (model.expected("eye-left-outer", {0, 0}, 1) + model.expected("eye-left-inner", {0, 0}, 1));
+  glm::dvec2 rc = 0.5 * (model.expected("eye-right-outer", {0, 0}, 1) + model.expected("eye-right-inner", {0, 0}, 1));
+  return glm::length(lc - rc);
+}
+
+/// The pair of regions that best fits an eye pair (Eq. 2-5): about level, their centres
+/// modelSpan apart, of similar areas, plus bonus(a, b). left is the talent's left eye (the
+/// viewer's right); both null when no pair is level enough.
+struct EyePair {
+  const Blob *left = nullptr, *right = nullptr;
+  double score = -1e9;
+};
+template <typename Bonus>
+EyePair bestEyePair(const std::vector<Blob>& bs, double modelSpan, Bonus&& bonus) {
+  EyePair best;
+  if (!(modelSpan > 0)) return best;
+  for (const auto& a : bs)
+    for (const auto& b : bs) {
+      if (&a == &b || a.centroid.x >= b.centroid.x) continue;  // a is the viewer's left: the talent's right eye
+      const double dx = b.centroid.x - a.centroid.x, dy = std::abs(b.centroid.y - a.centroid.y);
+      if (dy > 0.3 * dx) continue;
+      double score = 1 - std::abs(glm::length(b.centroid - a.centroid) - modelSpan) / modelSpan;
+      score += 1 - std::abs(a.area - b.area) / static_cast<double>(std::max(a.area, b.area));
+      score += bonus(a, b);
+      if (score > best.score) best = {&b, &a, score};
+    }
+  return best;
+}
+
 /// The shape/texture filter's eye pair (§2.6.2, one more candidate source): the pair of its
 /// components in the upper face that best fits the layout's eye distance (Eq. 2-5) and each
 /// other's size; the four corners (talent's right outer, right inner, left inner, left outer)
@@ -555,22 +586,9 @@ bool shapeEyePair(const cv::Mat& bgr, const cv::Rect& faceBox, const FaceModel& 
   cv::Mat bin = shapeFilter(bgr, model.shapeScan.best, upper);
   cv::Mat labels;
   std::vector<Blob> bs = blobs(bin, labels, 3);
-  glm::dvec2 lc = 0.5 * (model.expected("eye-left-outer", {0, 0}, 1) + model.expected("eye-left-inner", {0, 0}, 1));
-  glm::dvec2 rc = 0.5 * (model.expected("eye-right-outer", {0, 0}, 1) + model.expected("eye-right-inner", {0, 0}, 1));
-  const double modelSpan = glm::length(lc - rc) * expectD;
-  if (!(modelSpan > 0)) return false;
-  double best = -1e9;
-  const Blob *l = nullptr, *r = nullptr;
-  for (const auto& a : bs)
-    for (const auto& b : bs) {
-      if (&a == &b || a.centroid.x >= b.centroid.x) continue;
-      const double dx = b.centroid.x - a.centroid.x, dy = std::abs(b.centroid.y - a.centroid.y);
-      if (dy > 0.3 * dx) continue;
-      double score = 1 - std::abs(glm::length(b.centroid - a.centroid) - modelSpan) / modelSpan;
-      score += 1 - std::abs(a.area - b.area) / static_cast<double>(std::max(a.area, b.area));
-      if (score > best) best = score, l = &b, r = &a;
-    }
-  if (!l || best < 1.5) return false;
+  const EyePair p = bestEyePair(bs, layoutEyeSpan(model) * expectD, [](const Blob&, const Blob&) { return 0.0; });
+  if (!p.left || p.score < 1.5) return false;
+  const Blob *l = p.left, *r = p.right;
   auto [rl, rr] = extremes(labels, *r);
   auto [ll, lr] = extremes(labels, *l);
   corners[0] = rl, corners[1] = rr, corners[2] = ll, corners[3] = lr;
@@ -639,31 +657,18 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   if (!model.kernels.empty()) grey.convertTo(ws.fl, CV_32F);  // the kernels' luminance, once a frame
   const cv::Mat& fl = ws.fl;
   double skinLum = cv::mean(grey, skin)[0];
-  double bestScore = -1e9;
-  const Blob *eyeL = nullptr, *eyeR = nullptr;
   std::map<const Blob*, double> brightest;  // each hole's brightest pixel, computed once
   for (const auto& h : inner) {
     double mx = 0;
     cv::minMaxLoc(grey(h.box), nullptr, &mx);
     brightest[&h] = mx;
   }
-  for (const auto& a : inner)
-    for (const auto& b : inner) {
-      if (&a == &b || a.centroid.x >= b.centroid.x) continue;
-      // a is the viewer's left: the talent's right eye.
-      double dx = b.centroid.x - a.centroid.x, dy = std::abs(b.centroid.y - a.centroid.y);
-      if (dy > 0.3 * dx) continue;
-      double span = glm::length(b.centroid - a.centroid);
-      // Eye centres are about 2.2 inner-corner distances apart... use the model's layout.
-      glm::dvec2 lc = 0.5 * (model.expected("eye-left-outer", {0, 0}, 1) + model.expected("eye-left-inner", {0, 0}, 1));
-      glm::dvec2 rc = 0.5 * (model.expected("eye-right-outer", {0, 0}, 1) + model.expected("eye-right-inner", {0, 0}, 1));
-      double modelSpan = glm::length(lc - rc) * expectD;
-      if (modelSpan <= 0) continue;
-      double score = 1 - std::abs(span - modelSpan) / modelSpan;
-      score += 1 - std::abs(a.area - b.area) / static_cast<double>(std::max(a.area, b.area));
-      if (brightest[&a] > skinLum && brightest[&b] > skinLum) score += 1;  // sclera
-      if (score > bestScore) bestScore = score, eyeL = &b, eyeR = &a;
-    }
+  // Eye centres are about 2.2 inner-corner distances apart: the model's layout says.
+  const EyePair pair = bestEyePair(inner, layoutEyeSpan(model) * expectD, [&](const Blob& a, const Blob& b) {
+    return brightest[&a] > skinLum && brightest[&b] > skinLum ? 1.0 : 0.0;  // sclera
+  });
+  const double bestScore = pair.score;
+  const Blob *eyeL = pair.left, *eyeR = pair.right;
   // holeFull holds the holes' labels at their places in the frame.
   auto ext = [&](const Blob& b) { return extremes(holeFull, b); };
   bool eyesFound = eyeL && bestScore >= 1.5;

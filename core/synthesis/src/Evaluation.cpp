@@ -69,22 +69,17 @@ LeaveOneOutResult evaluate(const SelectionDatabase& db, int32_t seq, const Selec
     }
   }
   if (junctions) r.averageJunctionDistance /= junctions;
-  // Correlation and RMS over frames where both are measured.
-  double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, se = 0;
+  // Correlation and RMS over frames where both are measured; undefined (NaN) without two
+  // measured frames or without variance: a sentence whose mouth the analysis lost says nothing
+  // of the synthesis.
+  double se = 0;
   int n = 0;
   for (size_t t = 0; t < r.recorded.size(); ++t) {
     const double x = r.recorded[t], y = r.synthesized[t];
-    if (!std::isfinite(x) || !std::isfinite(y)) continue;
-    sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y, se += (x - y) * (x - y), ++n;
+    if (std::isfinite(x) && std::isfinite(y)) se += (x - y) * (x - y), ++n;
   }
-  // Undefined (NaN) without two measured frames or without variance: a sentence whose mouth the
-  // analysis lost says nothing of the synthesis.
-  r.correlation = r.rmsMm = NAN;
-  if (n > 0) r.rmsMm = std::sqrt(se / n);
-  if (n > 1) {
-    const double vx = sxx - sx * sx / n, vy = syy - sy * sy / n;
-    if (vx > 1e-12 && vy > 1e-12) r.correlation = (sxy - sx * sy / n) / std::sqrt(vx * vy);
-  }
+  r.rmsMm = n > 0 ? std::sqrt(se / n) : NAN;
+  r.correlation = pearson(r.recorded, r.synthesized);
   r.contextMeanCorrelation = pearson(r.recorded, contextMeans(db, seq, rest));
   // Closures: every m, b, p run of the target needs a closed chosen sample within +-1 frame.
   const int frames = static_cast<int>(r.target.size());
