@@ -24,16 +24,17 @@ namespace thead::core {
 namespace {
 
 // Tolerances a little above what this version measures (colour segmentation, correlation
-// kernels, tracking that holds an eye corner sliding onto a closing lid and moves it with the
-// nostrils, plausibility gates, POSIT polished by Levenberg-Marquardt): 130/130 found; eye
-// corners and nostrils 0.51 px RMS frame by frame, 0.49 px filtered; mouth width 1.49 px, height
-// 0.71 px; pose 0.69 / 0.64 degrees, depth 1.3 / 0.9 mm. The goals: 0.5 px after
-// filtering, 2 mm (met, asserted); 1 px mouth width and 0.5 degrees (not met yet).
+// kernels cut beside the eye and mouth corners, tracking that holds an eye corner sliding onto a
+// closing lid and moves it with the nostrils, plausibility gates, POSIT polished by
+// Levenberg-Marquardt): 130/130 found; eye corners and nostrils 0.30 px RMS frame by frame, 0.38
+// px filtered; mouth width 0.59 px, height 0.71 px; pose 0.41 / 0.36 degrees, depth 0.9 / 0.7 mm.
+// The goals -- 0.5 px after filtering, mouth within 1 px, 0.5 degrees and 2 mm -- are
+// the assertions.
 constexpr double kFoundShare = 0.98;
-constexpr double kPointRmsPx = 0.55;          // eye corners and nostrils, frame by frame
+constexpr double kPointRmsPx = 0.40;          // eye corners and nostrils, frame by frame
 constexpr double kFilteredPointRmsPx = 0.50;  // after temporal filtering (the goal)
-constexpr double kMouthPx = 1.6;              // width and height, mean absolute error
-constexpr double kPoseDeg = 0.8;              // mean of the largest angle error
+constexpr double kMouthPx = 1.0;              // width and height, mean absolute error (the goal)
+constexpr double kPoseDeg = 0.5;              // mean of the largest angle error (the goal)
 constexpr double kDepthMm = 2.0;              // mean |tz| error (the goal)
 constexpr double kTalentShapeScore = 95;      // the tuned shape filter's quality measure (100%)
 

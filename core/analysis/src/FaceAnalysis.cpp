@@ -72,6 +72,34 @@ double quantile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
 }
 
+/// Where a kernel of a feature point is cut: a square of half the inner eye-corner distance d,
+/// centred on the point -- except at the eye and mouth corners, where it lies beside the
+/// corner, moved outward (away from the eye's or the mouth's centre) by kEyeCornerKernelShift
+/// and kMouthCornerKernelShift of its half-size. Beyond the thesis: a kernel centred on an eye
+/// corner holds a quarter of the eye, whose iris moves with the gaze and whose lids close in a
+/// blink; one on a mouth corner holds the opening, which changes with every phone. Outside,
+/// the lid lines and the lip line meet the skin the same way whatever the eye or mouth does.
+/// Measured on the virtual talent (known truth): eye corners 0.70 -> 0.23 px median error, pose
+/// 0.64 -> 0.36 degrees, mouth width 1.49 -> 0.55 px; on GRID s1 the frame-to-frame pose
+/// jitter's 90th percentile 0.89 -> 0.30 degrees and the mouth width's 1.85 -> 0.71 px.
+constexpr double kEyeCornerKernelShift = 1.0;
+constexpr double kMouthCornerKernelShift = 0.7;
+
+cv::Rect kernelRect(const std::string& name, glm::dvec2 p, double innerEyeDistancePx) {
+  const int half = std::max(4, static_cast<int>(std::lround(0.25 * innerEyeDistancePx)));
+  // The talent's left is the viewer's right (+x).
+  const bool left = name.find("left") != std::string::npos;
+  double shift = 0;
+  if (name.rfind("eye-", 0) == 0) {
+    const bool outer = name.find("outer") != std::string::npos;
+    shift = (left == outer ? 1 : -1) * kEyeCornerKernelShift * half;
+  } else if (name == "mouth-left" || name == "mouth-right") {
+    shift = (left ? 1 : -1) * kMouthCornerKernelShift * half;
+  }
+  const int x0 = static_cast<int>(std::lround(p.x + shift)) - half, y0 = static_cast<int>(std::lround(p.y)) - half;
+  return {x0, y0, 2 * half + 1, 2 * half + 1};
+}
+
 }  // namespace
 
 Hsl toHsl(const cv::Vec3b& bgr) {
@@ -365,17 +393,17 @@ FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dve
       if (!f.image.empty() && markedElements(f.points).size() == 5) imgs.push_back(f.image), pts.push_back(f.points);
     if (!imgs.empty()) m.shapeScan = tuneShapeFilter(imgs, pts, m.innerEyeDistancePx);
   }
-  // Kernels: a square of half the inner eye-corner distance around each marked point.
+  // Kernels: a square of half the inner eye-corner distance at each marked point (beside the
+  // eye and mouth corners, see kernelRect).
   for (const auto& f : t.frames) {
     if (f.image.empty()) continue;
     cv::Mat grey, fl;
     cv::cvtColor(f.image, grey, cv::COLOR_BGR2GRAY);
     grey.convertTo(fl, CV_32F);
-    const int half = std::max(4, static_cast<int>(std::lround(0.25 * m.innerEyeDistancePx)));
     for (const auto& [n, p] : f.points) {
-      int x0 = static_cast<int>(std::lround(p.x)) - half, y0 = static_cast<int>(std::lround(p.y)) - half;
-      cv::Rect r(x0, y0, 2 * half + 1, 2 * half + 1);
+      cv::Rect r = kernelRect(n, p, m.innerEyeDistancePx);
       if ((r & cv::Rect(0, 0, fl.cols, fl.rows)) != r) continue;
+      const int x0 = r.x, y0 = r.y;
       m.kernels.push_back({n, fl(r).clone(), p - glm::dvec2(x0, y0)});
     }
   }
