@@ -160,10 +160,20 @@ int runAnalyze(const AnalyzeArgs& a) {
   core::HeadModel m = mesh::readHeadModel(mesh::genericHeadModelDir());
   const std::vector<glm::dvec3> pose = m.landmarkPositions(core::poseFeatures());
   core::AnalysisTraining tr = core::AnalysisTraining::read(training);
-  tr.sampleRegions(session);
-  core::FaceModel model = core::FaceModel::train(tr, pose);
-  if (a.train) return printTraining(model, tr, a.out);
+  if (a.train) {
+    tr.sampleRegions(session);
+    return printTraining(core::FaceModel::train(tr, pose), tr, a.out);
+  }
   core::CameraIntrinsics cam = sessionCamera(session);
+  core::FaceModel model;
+  {
+    ConsoleProgress progress;
+    core::RecordedKernelReport kr;
+    model = core::trainSessionFaceModel(session, tr, pose, cam, core::RecordedKernelOptions{}, progress, &kr);
+    std::printf("kernels cut from the recording (%lld frames analysed): %d at the mouth corners, %d at the eye corners; "
+                "%d grid nodes without frames, %d not matched\n",
+                static_cast<long long>(kr.frames), kr.mouthKernels, kr.eyeKernels, kr.emptyNodes, kr.unmatchedNodes);
+  }
   if (!a.video.empty()) {
     // One video (a synthesis, say) with this session's training and camera.
     if (a.out.empty()) throw core::DataError("--video needs -o OUT.csv");

@@ -195,13 +195,13 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
   t0 = clock();
   const fs::path trainingFile = sessionDir / "analysis-training.json";
   if (!fs::exists(trainingFile)) core::trainingFromTruth(session, 4).write(trainingFile);
-  core::AnalysisTraining training = core::AnalysisTraining::read(trainingFile);
-  training.sampleRegions(session);
-  const core::FaceModel faceModel = core::FaceModel::train(training, head.landmarkPositions(core::poseFeatures()));
   const core::CameraIntrinsics camera = core::readCalibration(session.resolve(session.calibration()));
   core::SessionAnalysisReport ar;
   {
     ConsoleProgress progress;
+    const core::FaceModel faceModel =
+        core::trainSessionFaceModel(session, core::AnalysisTraining::read(trainingFile), head.landmarkPositions(core::poseFeatures()),
+                                    camera, core::RecordedKernelOptions{}, progress);
     ar = core::analyzeSession(session, faceModel, camera, core::BatchOptions{}, progress, printBatchFailure);
   }
   std::printf("8. analysed (face, features, pose in every frame): %s, %.0f s\n", ar.batch.summary().c_str(), secs(t0));

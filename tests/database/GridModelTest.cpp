@@ -45,10 +45,9 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   NullProgress np;
   labelSession(s, LabelSessionOptions{}, np);  // the aligner, as `thead session label` runs it
   AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
-  tr.sampleRegions(s);
   HeadModel head = buildGenericHead();
-  FaceModel fm = FaceModel::train(tr, head.landmarkPositions(poseFeatures()));
   const CameraIntrinsics cam = CameraIntrinsics::talentDefault(360, 288);
+  FaceModel fm = trainSessionFaceModel(s, tr, head.landmarkPositions(poseFeatures()), cam, RecordedKernelOptions{}, np);
   BatchOptions bo;
   bo.only = only;
   analyzeSession(s, fm, cam, bo, np);

@@ -6,11 +6,13 @@
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "GridSession.h"
 #include "TestSupport.h"
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/PlosiveCheck.h"
+#include "thead/analysis/SessionAnalysis.h"
 #include "thead/base/Error.h"
 #include "thead/labels/LabelFormat.h"
 #include "thead/media/Audio.h"
@@ -24,10 +26,12 @@ namespace thead::core {
 namespace {
 
 // Tolerances a little above what this version measures (colour segmentation, correlation
-// kernels cut beside the eye and mouth corners, tracking that holds an eye corner sliding onto a
-// closing lid and moves it with the nostrils, plausibility gates, POSIT polished by
-// Levenberg-Marquardt): 130/130 found; eye corners and nostrils 0.30 px RMS frame by frame, 0.38
-// px filtered; mouth width 0.59 px, height 0.71 px; pose 0.41 / 0.36 degrees, depth 0.9 / 0.7 mm.
+// kernels cut beside the eye and mouth corners, nine more per mouth corner cut from the
+// recording, tracking that holds an eye corner sliding onto a closing lid and moves it with the
+// nostrils, plausibility gates, POSIT polished by Levenberg-Marquardt): 130/130 found; eye
+// corners and nostrils 0.30 px RMS frame by frame, 0.38 px filtered; mouth width 0.66 px (0.59
+// without the recorded kernels, which help GRID more), height 0.71 px; pose 0.41 / 0.36
+// degrees, depth 0.9 / 0.7 mm.
 // The goals -- 0.5 px after filtering, mouth within 1 px, 0.5 degrees and 2 mm -- are
 // the assertions.
 constexpr double kFoundShare = 0.98;
@@ -51,10 +55,25 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   training.write(dir / "training.json");
   AnalysisTraining back = AnalysisTraining::read(dir / "training.json");
   ASSERT_EQ(back.frames.size(), 4u);
-  back.sampleRegions(s);  // loads the marked frames for the correlation kernels
   const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
-  FaceModel model = FaceModel::train(back, pose);
   const CameraIntrinsics cam = CameraIntrinsics::talentDefault(o.width, o.height);
+  RecordedKernelReport kr;
+  FaceModel model = trainSessionFaceModel(s, back, pose, cam, RecordedKernelOptions{}, np, &kr);
+  std::printf("kernels cut from the recording (%lld frames): %d mouth-corner, %d eye-corner; %d nodes empty, %d unmatched\n",
+              static_cast<long long>(kr.frames), kr.mouthKernels, kr.eyeKernels, kr.emptyNodes, kr.unmatchedNodes);
+  EXPECT_EQ(kr.mouthKernels, 2 * 9);  // every node of both grids reached from the marked frames
+  EXPECT_EQ(kr.eyeKernels, 0);        // off by default (RecordedKernelOptions::eyeOpenings)
+  {
+    FaceModel withEyes = model;
+    RecordedKernelOptions ro;
+    ro.mouthWidths = 0;
+    ro.eyeOpenings = 3;
+    RecordedKernelReport er = addRecordedKernels(withEyes, s, cam, ro, np);
+    EXPECT_EQ(er.eyeKernels, 4 * 3);
+    EXPECT_EQ(er.mouthKernels, 0);
+    ro.minNcc = 1.5;
+    EXPECT_THROW(addRecordedKernels(withEyes, s, cam, ro, np), DataError);
+  }
   std::printf("shape filter tuned on the 4 marked frames: %.0f%% of the elements found\n", model.shapeScan.bestScore);
   EXPECT_GE(model.shapeScan.bestScore, kTalentShapeScore);
 
@@ -109,6 +128,45 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   EXPECT_LT(angle / found, kPoseDeg);
   EXPECT_LT(depth / found, kDepthMm);
   }
+}
+
+// A frame with no colour (grey: no pixel in the person's skin or lip boxes): OpenCV's face
+// cascade gives the face, the kernels (luminance) its six pose points, so the frame is found
+// with its pose -- its mouth, which only colour finds, lost and said so.
+constexpr double kGreyFramePointPx = 1.0;  // largest pose-point error
+constexpr double kGreyFramePoseDeg = 1.5;
+
+TEST(AnalysisOnTalent, FindsAGreyFrameThroughTheFaceCascade) {
+  test::TempDir dir;
+  TalentRecordOptions o;
+  o.seed = 9;
+  NullProgress np;
+  HeadModel head = buildGenericHead();
+  recordTalentSession(dir / "s", {"Bin blue at f two now."}, head, o, np);
+  Session s = Session::open(dir / "s");
+  const CameraIntrinsics cam = CameraIntrinsics::talentDefault(o.width, o.height);
+  FaceModel model = trainSessionFaceModel(s, trainingFromTruth(s, 4), head.landmarkPositions(poseFeatures()), cam,
+                                          RecordedKernelOptions{}, np);
+  const Sentence& sen = s.sentences().front();
+  FaceTrack truth = readFaceTrackCsv(s.root() / "truth" / (sen.id + ".csv"));
+  const FaceFrame& t = truth.frames.at(20);
+  cv::Mat grey, img = VideoReader::open(s.resolve(sen.video))->frame(t.frame);
+  cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, img, cv::COLOR_GRAY2BGR);
+  FaceFrame f = analyzeFrame(img, model, cam, nullptr);
+  EXPECT_TRUE(f.flags & face_flags::kCascadeFace);
+  ASSERT_TRUE(f.found) << "flags " << f.flags;
+  EXPECT_TRUE(f.flags & face_flags::kMouthLost);
+  double worst = 0;
+  for (size_t i = 0; i < 6; ++i)
+    worst = std::max(worst, glm::length(f.points[i] - t.points[static_cast<size_t>(truth.pointIndex(poseFeatures()[i]))]));
+  const glm::dvec3 da = glm::abs(f.pose.rotationDeg - t.pose.rotationDeg);
+  std::printf("grey frame: pose points within %.2f px, pose within %.2f degrees\n", worst, std::max({da.x, da.y, da.z}));
+  EXPECT_LT(worst, kGreyFramePointPx);
+  EXPECT_LT(std::max({da.x, da.y, da.z}), kGreyFramePoseDeg);
+  // Without the cascade the frame has no face.
+  model.faceCascade.clear();
+  EXPECT_EQ(analyzeFrame(img, model, cam, nullptr).flags, face_flags::kNoFace);
 }
 
 }  // namespace
@@ -223,17 +281,22 @@ constexpr double kGridShapeScore = 95;  // the tuned shape filter finds the 5 ma
 constexpr double kWarmMouthShare = 0.95;  // measured 97-100% (it was 0-9% before the white balance)
 constexpr double kWarmGainOff = 0.04;     // their gains differ from 1 by more than this
 
+constexpr double kGridGreyPoseDeg = 1.0;  // a grey frame's pose against its colour analysis (filtered; measured 0.06)
+
 TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1");
   test::TempDir dir;
   Session s = test::importGridSpread(grid, dir / "g");  // every 33rd sentence of the 400
   NullProgress np;
   AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
-  tr.sampleRegions(s);
   HeadModel head = buildGenericHead();
   const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
-  FaceModel model = FaceModel::train(tr, pose);
+  RecordedKernelReport kr;
+  FaceModel model = trainSessionFaceModel(s, tr, pose, CameraIntrinsics::talentDefault(360, 288), RecordedKernelOptions{}, np, &kr);
   ASSERT_FALSE(model.kernels.empty());
+  std::printf("kernels cut from the recording (%lld frames): %d mouth-corner, %d eye-corner\n", static_cast<long long>(kr.frames),
+              kr.mouthKernels, kr.eyeKernels);
+  EXPECT_GT(kr.mouthKernels, 0);
   // The shape filter tuned on the one marked frame (Fig. 2.18-2.19).
   std::printf("shape filter: %.0f%% of the marked elements found\n", model.shapeScan.bestScore);
   EXPECT_GE(model.shapeScan.bestScore, kGridShapeScore);
@@ -245,6 +308,21 @@ TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
               static_cast<long long>(r.found), static_cast<long long>(r.frames), 100.0 * r.found / r.frames,
               static_cast<long long>(r.foundWithMouth), 100.0 * r.foundWithMouth / r.frames);
   EXPECT_GE(static_cast<double>(r.foundWithMouth) / r.frames, kGridFoundShare);
+  // A frame made grey: the face cascade and the kernels find it, its pose near the colour one's.
+  const Sentence& sen = *s.find(test::gridS1Spread().front());
+  FaceTrack track = readFaceTrackCsv(s.root() / "analysis" / (sen.id + ".csv"));
+  const FaceFrame& colour = track.frames.at(30);
+  ASSERT_TRUE(colour.found);
+  cv::Mat grey, img = VideoReader::open(s.resolve(sen.video))->frame(30);
+  cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, img, cv::COLOR_GRAY2BGR);
+  FaceFrame f = analyzeFrame(img, model, CameraIntrinsics::talentDefault(360, 288), nullptr);
+  EXPECT_TRUE(f.flags & face_flags::kCascadeFace);
+  ASSERT_TRUE(f.found) << "flags " << f.flags;
+  const glm::dvec3 da = glm::abs(f.pose.rotationDeg - colour.pose.rotationDeg);
+  std::printf("GRID frame made grey: found through the face cascade, pose within %.2f degrees of the colour frame's\n",
+              std::max({da.x, da.y, da.z}));
+  EXPECT_LT(std::max({da.x, da.y, da.z}), kGridGreyPoseDeg);
 }
 
 TEST(AnalysisOnGrid, WhiteBalancesTheSentencesOfAnotherLight) {
@@ -298,11 +376,11 @@ TEST(AnalysisOnGrid, FindsTheFaceOfEachOtherSpeakerTrainedOnOneFrame) {
     Session s = Session::open(dir / "s");
     ASSERT_EQ(s.sentences().size(), 1u);
     AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / ("resources/talents/grid-" + std::string(id) + "-training.json"));
-    tr.sampleRegions(s);
     HeadModel head = buildGenericHead();
     const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
-    FaceModel model = FaceModel::train(tr, pose);
-    SessionAnalysisReport r = analyzeSession(s, model, CameraIntrinsics::talentDefault(360, 288), BatchOptions{}, np);
+    const CameraIntrinsics cam = CameraIntrinsics::talentDefault(360, 288);
+    FaceModel model = trainSessionFaceModel(s, tr, pose, cam, RecordedKernelOptions{}, np);
+    SessionAnalysisReport r = analyzeSession(s, model, cam, BatchOptions{}, np);
     ASSERT_GT(r.frames, 0);
     EXPECT_GE(static_cast<double>(r.found) / r.frames, kOtherSpeakerFoundShare) << r.found << " of " << r.frames;
   }

@@ -10,6 +10,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/objdetect.hpp>
 
 #include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"
@@ -85,7 +86,7 @@ double quantile(std::vector<double> v, double q) {
 constexpr double kEyeCornerKernelShift = 1.0;
 constexpr double kMouthCornerKernelShift = 0.7;
 
-cv::Rect kernelRect(const std::string& name, glm::dvec2 p, double innerEyeDistancePx) {
+cv::Rect kernelRectFor(const std::string& name, glm::dvec2 p, double innerEyeDistancePx) {
   const int half = std::max(4, static_cast<int>(std::lround(0.25 * innerEyeDistancePx)));
   // The talent's left is the viewer's right (+x).
   const bool left = name.find("left") != std::string::npos;
@@ -100,7 +101,50 @@ cv::Rect kernelRect(const std::string& name, glm::dvec2 p, double innerEyeDistan
   return {x0, y0, 2 * half + 1, 2 * half + 1};
 }
 
+/// The largest face OpenCV's cascade (model.faceCascade) finds in a grey frame, at least a
+/// third of the frame's height (the talent fills the frame); false when none or no cascade.
+bool cascadeFace(const FaceModel& model, const cv::Mat& grey, cv::Rect& box) {
+  if (model.faceCascade.empty()) return false;
+  thread_local std::string loadedPath;
+  thread_local cv::CascadeClassifier cascade;
+  if (loadedPath != model.faceCascade) {
+    loadedPath = model.faceCascade;
+    if (!std::filesystem::exists(loadedPath) || !cascade.load(loadedPath)) cascade = cv::CascadeClassifier();
+  }
+  if (cascade.empty()) return false;
+  std::vector<cv::Rect> found;
+  const int minSide = grey.rows / 3;
+  cascade.detectMultiScale(grey, found, 1.1, 3, 0, cv::Size(minSide, minSide));
+  if (found.empty()) return false;
+  box = *std::max_element(found.begin(), found.end(), [](const cv::Rect& a, const cv::Rect& b) { return a.area() < b.area(); });
+  return true;
+}
+
 }  // namespace
+
+KernelMatch matchKernel(const cv::Mat& fl, const FaceModel::Kernel& k, glm::dvec2 start, int radius) {
+  KernelMatch m;
+  cv::Point tl(static_cast<int>(std::lround(start.x - k.offset.x)) - radius, static_cast<int>(std::lround(start.y - k.offset.y)) - radius);
+  cv::Rect area(tl.x, tl.y, k.patch.cols + 2 * radius, k.patch.rows + 2 * radius);
+  if ((area & cv::Rect(0, 0, fl.cols, fl.rows)) != area) return m;
+  cv::Mat res;
+  cv::matchTemplate(fl(area), k.patch, res, cv::TM_CCOEFF_NORMED);
+  double mx;
+  cv::Point at;
+  cv::minMaxLoc(res, nullptr, &mx, nullptr, &at);
+  auto parabola = [](double a, double b, double c) {
+    double den = a - 2 * b + c;
+    return std::abs(den) < 1e-12 ? 0.0 : std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
+  };
+  double sx = 0, sy = 0;
+  if (at.x > 0 && at.x + 1 < res.cols) sx = parabola(res.at<float>(at.y, at.x - 1), mx, res.at<float>(at.y, at.x + 1));
+  if (at.y > 0 && at.y + 1 < res.rows) sy = parabola(res.at<float>(at.y - 1, at.x), mx, res.at<float>(at.y + 1, at.x));
+  m.ncc = mx;
+  m.point = glm::dvec2(area.x + at.x + sx, area.y + at.y + sy) + k.offset;
+  return m;
+}
+
+cv::Rect FaceModel::kernelRect(const std::string& name, glm::dvec2 p) const { return kernelRectFor(name, p, innerEyeDistancePx); }
 
 Hsl toHsl(const cv::Vec3b& bgr) {
   const double b = bgr[0] / 255.0, g = bgr[1] / 255.0, r = bgr[2] / 255.0;
@@ -401,7 +445,7 @@ FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dve
     cv::cvtColor(f.image, grey, cv::COLOR_BGR2GRAY);
     grey.convertTo(fl, CV_32F);
     for (const auto& [n, p] : f.points) {
-      cv::Rect r = kernelRect(n, p, m.innerEyeDistancePx);
+      cv::Rect r = m.kernelRect(n, p);
       if ((r & cv::Rect(0, 0, fl.cols, fl.rows)) != r) continue;
       const int x0 = r.x, y0 = r.y;
       m.kernels.push_back({n, fl(r).clone(), p - glm::dvec2(x0, y0)});
@@ -656,10 +700,22 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   cv::morphologyEx(face, face, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
   cv::Mat& labels = ws.labels;
   auto faces = blobs(face, labels, 200);
-  out.flags = face_flags::kNoFace;
-  if (faces.empty()) return out;
   out.flags = 0;
-  const Blob faceBlob = *std::max_element(faces.begin(), faces.end(), [](const Blob& a, const Blob& b) { return a.area < b.area; });
+  Blob faceBlob;
+  if (!faces.empty()) {
+    faceBlob = *std::max_element(faces.begin(), faces.end(), [](const Blob& a, const Blob& b) { return a.area < b.area; });
+  } else {
+    // No region of the person's colours (light far off the training's, a grey frame): OpenCV's
+    // face cascade gives the face's box; the kernels (luminance) can still find the points.
+    cv::cvtColor(bgr, ws.grey, cv::COLOR_BGR2GRAY);
+    cv::Rect box;
+    if (!cascadeFace(model, ws.grey, box)) {
+      out.flags = face_flags::kNoFace;
+      return out;
+    }
+    faceBlob = Blob{box, 0, glm::dvec2(box.x + 0.5 * box.width, box.y + 0.5 * box.height), -1};  // no pixels
+    out.flags |= face_flags::kCascadeFace;
+  }
   // 2. Holes of the face region: eyes, brows, nostrils, the mouth opening.
   cv::compare(labels, faceBlob.label, ws.inFace, cv::CMP_EQ);
   cv::bitwise_not(ws.inFace, ws.holes);
@@ -863,31 +919,23 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
       if (tracking && !std::isnan(previous->points[i].x) && glm::length(previous->points[i] - c) > 1.0) starts.push_back(previous->points[i]);
       // Between frames a feature moves little; without a last frame the colour result may be off more.
       const int radius = std::max(3, static_cast<int>(std::lround((tracking ? 0.15 : 0.35) * d)));
+      // Mouth corners: of the kernels cut from the recording, only the one cut at the mouth
+      // shape nearest this frame's (as the colour analysis measured it; thesis Fig. 2.23).
+      const FaceModel::Kernel* shaped = nullptr;
+      if (corner) {
+        const glm::dvec2 shape(out.mouthWidthPx / d, out.mouthHeightPx / d);
+        double bestDist = 1e18;
+        for (const auto& k : model.kernels)
+          if (k.point == n && k.recorded() && glm::length(k.shape - shape) < bestDist) bestDist = glm::length(k.shape - shape), shaped = &k;
+      }
       double bestNcc = -2;
       glm::dvec2 bestPos = c;
       for (const glm::dvec2& start : starts)
-      for (const auto& k : model.kernels) {
-        if (k.point != n) continue;
-        c = start;
-        cv::Point tl(static_cast<int>(std::lround(c.x - k.offset.x)) - radius, static_cast<int>(std::lround(c.y - k.offset.y)) - radius);
-        cv::Rect area(tl.x, tl.y, k.patch.cols + 2 * radius, k.patch.rows + 2 * radius);
-        if ((area & cv::Rect(0, 0, fl.cols, fl.rows)) != area) continue;
-        cv::Mat res;
-        cv::matchTemplate(fl(area), k.patch, res, cv::TM_CCOEFF_NORMED);
-        double mx;
-        cv::Point at;
-        cv::minMaxLoc(res, nullptr, &mx, nullptr, &at);
-        if (mx <= bestNcc) continue;
-        bestNcc = mx;
-        auto parabola = [](double a, double b, double c2) {
-          double den = a - 2 * b + c2;
-          return std::abs(den) < 1e-12 ? 0.0 : std::clamp(0.5 * (a - c2) / den, -0.5, 0.5);
-        };
-        double sx = 0, sy = 0;
-        if (at.x > 0 && at.x + 1 < res.cols) sx = parabola(res.at<float>(at.y, at.x - 1), mx, res.at<float>(at.y, at.x + 1));
-        if (at.y > 0 && at.y + 1 < res.rows) sy = parabola(res.at<float>(at.y - 1, at.x), mx, res.at<float>(at.y + 1, at.x));
-        bestPos = glm::dvec2(area.x + at.x + sx, area.y + at.y + sy) + k.offset;
-      }
+        for (const auto& k : model.kernels) {
+          if (k.point != n || (corner && k.recorded() && &k != shaped)) continue;
+          KernelMatch km = matchKernel(fl, k, start, radius);
+          if (km.ncc > bestNcc) bestNcc = km.ncc, bestPos = km.point;
+        }
       nccOf[i] = bestNcc;
       if (corner) {
         if (bestNcc > 0.8) out.points[i] = bestPos;
@@ -1011,6 +1059,28 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   const double mmPerPx = pe.pose.translationMm.z / camera.fx;
   out.mouthWidthMm = out.mouthWidthPx * mmPerPx;
   out.mouthHeightMm = out.mouthHeightPx * mmPerPx;
+  // The eyes' opening: the run of non-skin pixels (sclera, iris, lashes) across the middle of
+  // each eye, perpendicular to its corners' axis; a closed lid is skin. Mean of both eyes.
+  {
+    const double reach = 0.35 * glm::length(img[1] - img[2]);
+    double gap = 0;
+    for (int e = 0; e < 2; ++e) {
+      const glm::dvec2 a = img[2 * e], b = img[2 * e + 1], m = 0.5 * (a + b);
+      glm::dvec2 u = b - a;
+      u = glm::dvec2(-u.y, u.x) / std::max(1e-9, glm::length(u));
+      auto isSkin = [&](glm::dvec2 q) {
+        const int x = static_cast<int>(std::lround(q.x)), y = static_cast<int>(std::lround(q.y));
+        return x < 0 || y < 0 || x >= skin.cols || y >= skin.rows || skin.at<uint8_t>(y, x) != 0;
+      };
+      if (isSkin(m)) continue;
+      for (double side : {-1.0, 1.0}) {
+        double t = 0.5;
+        while (t < reach && !isSkin(m + side * t * u)) t += 0.5;
+        gap += t - 0.25;
+      }
+    }
+    out.eyeHeightMm = 0.5 * gap * mmPerPx;
+  }
   return out;
 }
 

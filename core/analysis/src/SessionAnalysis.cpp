@@ -6,18 +6,24 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include <glm/geometric.hpp>
+
+#include "thead/base/Error.h"
 #include "thead/media/VideoReader.h"
 
 namespace thead::core {
 
 namespace {
 
-/// One pass over the video's frames, each multiplied by gains (B, G, R) first unless they are 1.
+/// One pass over the video's frames, each multiplied by gains (B, G, R) first unless they are 1;
+/// onFrame (may be empty) sees each frame as analysed with its result.
 FaceTrack analysePass(VideoReader& reader, const FaceModel& model, const CameraIntrinsics& camera, glm::dvec3 gains,
-                      int64_t& ns) {
+                      int64_t& ns, const std::function<void(const cv::Mat&, const FaceFrame&)>& onFrame = {}) {
   FaceTrack track;
   track.pointNames = analysisPointNames();
   track.colourGains = gains;
@@ -37,12 +43,213 @@ FaceTrack analysePass(VideoReader& reader, const FaceModel& model, const CameraI
     f.frame = k;
     f.time = k / fps;
     if (f.found) prev = f;
+    if (onFrame) onFrame(img, f);
     track.frames.push_back(std::move(f));
   }
   return track;
 }
 
+/// The frames of one feature point gathered for its grid of recorded kernels.
+struct KernelCandidates {
+  struct Candidate {
+    glm::dvec2 shape;  ///< the feature's shape in the frame (RecordedKernelOptions)
+    cv::Mat area;      ///< float luminance around the point, wide enough to search and cut
+    glm::dvec2 point;  ///< the analysed point, in area pixels
+  };
+  std::string point;
+  std::vector<Candidate> candidates;
+};
+
+/// Quantile edges splitting values into n bins of (about) equal counts.
+std::vector<double> binEdges(std::vector<double> v, int n) {
+  std::sort(v.begin(), v.end());
+  std::vector<double> e;
+  for (int k = 1; k < n; ++k) e.push_back(v.empty() ? 0.0 : v[std::min(v.size() - 1, v.size() * k / n)]);
+  return e;
+}
+
+/// Grows one point's grid (see RecordedKernelOptions); returns the kernels added.
+int growGrid(FaceModel& model, KernelCandidates& kc, int binsX, int binsY, const RecordedKernelOptions& o, int radius,
+             RecordedKernelReport& report) {
+  auto& cs = kc.candidates;
+  std::vector<double> xs, ys;
+  for (const auto& c : cs) xs.push_back(c.shape.x), ys.push_back(c.shape.y);
+  const int nodes = binsX * binsY;
+  std::vector<std::vector<size_t>> members(nodes);
+  {
+    // Equal counts per bin by rank (ties -- GRID's many closed mouths -- split by frame order).
+    auto ranks = [&](const std::vector<double>& v, int bins) {
+      std::vector<size_t> order(v.size());
+      for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+      std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] < v[b]; });
+      std::vector<int> bin(v.size());
+      for (size_t r = 0; r < order.size(); ++r) bin[order[r]] = static_cast<int>(r * bins / order.size());
+      return bin;
+    };
+    const auto bx = ranks(xs, binsX), by = ranks(ys, binsY);
+    for (size_t i = 0; i < cs.size(); ++i) members[bx[i] * binsY + by[i]].push_back(i);
+  }
+  // At most candidatesPerNode frames a node, spread over its frames.
+  std::vector<size_t> tried;
+  for (auto& m : members) {
+    if (static_cast<int>(m.size()) > o.candidatesPerNode) {
+      std::vector<size_t> kept;
+      for (int k = 0; k < o.candidatesPerNode; ++k) kept.push_back(m[m.size() * k / o.candidatesPerNode]);
+      m = kept;
+    }
+    tried.insert(tried.end(), m.begin(), m.end());
+  }
+  // Each tried frame's best match so far by the kernels held.
+  std::vector<KernelMatch> best(cs.size());
+  auto matchAll = [&](const FaceModel::Kernel& k) {
+    for (size_t i : tried) {
+      KernelMatch m = matchKernel(cs[i].area, k, cs[i].point, radius);
+      if (m.ncc > best[i].ncc) best[i] = m;
+    }
+  };
+  for (const auto& k : model.kernels)
+    if (k.point == kc.point) matchAll(k);
+  std::vector<bool> filled(nodes, false);
+  int added = 0;
+  // Each node's typical shape: the median of its frames' (per axis).
+  std::vector<glm::dvec2> centre(nodes, glm::dvec2(0.0));
+  for (int b = 0; b < nodes; ++b) {
+    std::vector<double> bx, by;
+    for (size_t i : members[b]) bx.push_back(cs[i].shape.x), by.push_back(cs[i].shape.y);
+    if (!bx.empty()) centre[b] = {binEdges(bx, 2).front(), binEdges(by, 2).front()};
+  }
+  // Spread of the shapes per axis, to weigh a distance between shapes.
+  const glm::dvec2 spread(std::max(1e-6, binEdges(xs, 10).back() - binEdges(xs, 10).front()),
+                          std::max(1e-6, binEdges(ys, 10).back() - binEdges(ys, 10).front()));
+  for (;;) {
+    // The node whose frames the kernels held match best; of its frames matched at minNcc, the
+    // one nearest the node's typical shape.
+    int node = -1;
+    double top = o.minNcc;
+    for (int b = 0; b < nodes; ++b) {
+      if (filled[b]) continue;
+      for (size_t i : members[b])
+        if (best[i].ncc >= top) top = best[i].ncc, node = b;
+    }
+    if (node < 0) break;
+    size_t at = 0;
+    double nearest = 1e18;
+    for (size_t i : members[node]) {
+      const double dist = glm::length((cs[i].shape - centre[node]) / spread);
+      if (best[i].ncc >= o.minNcc && dist < nearest) nearest = dist, at = i;
+    }
+    filled[node] = true;
+    const auto& c = cs[at];
+    cv::Rect r = model.kernelRect(kc.point, best[at].point);
+    if ((r & cv::Rect(0, 0, c.area.cols, c.area.rows)) != r) continue;
+    // The node's frames matched at minNcc nearest its typical shape (up to averaged of them),
+    // each shifted (sub-pixel) to put its matched point where the chosen frame's is, averaged:
+    // one frame's match error would stay in the kernel as a bias.
+    std::vector<std::pair<double, size_t>> near;
+    for (size_t i : members[node])
+      if (best[i].ncc >= o.minNcc) near.push_back({glm::length((cs[i].shape - centre[node]) / spread), i});
+    std::sort(near.begin(), near.end());
+    if (static_cast<int>(near.size()) > o.averaged) near.resize(static_cast<size_t>(o.averaged));
+    cv::Mat sum = cv::Mat::zeros(r.size(), CV_32F), shifted;
+    for (const auto& [dist, i] : near) {
+      const glm::dvec2 t = best[at].point - best[i].point;
+      cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, t.x, 0, 1, t.y);
+      cv::warpAffine(cs[i].area, shifted, m, cs[i].area.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      sum += shifted(r);
+    }
+    sum /= static_cast<double>(near.size());
+    FaceModel::Kernel k{kc.point, sum, best[at].point - glm::dvec2(r.x, r.y), c.shape};
+    model.kernels.push_back(k);
+    ++added;
+    matchAll(model.kernels.back());
+  }
+  for (int b = 0; b < nodes; ++b)
+    if (!filled[b]) ++(members[b].empty() ? report.emptyNodes : report.unmatchedNodes);
+  return added;
+}
+
 }  // namespace
+
+bool RecordedKernelOptions::isValid(std::string* why) const {
+  auto fail = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (sentences < 1) return fail("sentences must be at least 1");
+  if (mouthWidths < 0 || mouthHeights < 0 || eyeOpenings < 0) return fail("the kernel grids cannot have a negative size");
+  if (!(minNcc > 0 && minNcc < 1)) return fail("minNcc must lie in (0, 1)");
+  if (candidatesPerNode < 1) return fail("candidatesPerNode must be at least 1");
+  if (averaged < 1) return fail("averaged must be at least 1");
+  return true;
+}
+
+RecordedKernelReport addRecordedKernels(FaceModel& model, const Session& session, const CameraIntrinsics& camera,
+                                        const RecordedKernelOptions& o, ProgressSink& progress) {
+  std::string why;
+  if (!o.isValid(&why)) throw DataError("recorded kernels: " + why);
+  RecordedKernelReport report;
+  const auto& sentences = session.sentences();
+  if (sentences.empty() || model.kernels.empty()) return report;
+  const std::vector<std::string>& names = analysisPointNames();
+  const std::vector<std::string> points = {"mouth-left", "mouth-right", "eye-left-outer", "eye-left-inner", "eye-right-inner", "eye-right-outer"};
+  std::vector<KernelCandidates> kcs;
+  std::vector<size_t> index;  // each point's place in names
+  for (const auto& p : points) {
+    kcs.push_back({p, {}});
+    index.push_back(static_cast<size_t>(std::find(names.begin(), names.end(), p) - names.begin()));
+  }
+  // The search radius of tracking (analyzeFrame: 0.15 of the inner eye-corner distance).
+  const int radius = std::max(3, static_cast<int>(std::lround(0.15 * model.innerEyeDistancePx)));
+  const size_t n = std::min(sentences.size(), static_cast<size_t>(o.sentences));
+  cv::Mat grey, fl;
+  for (size_t j = 0; j < n; ++j) {
+    if (progress.cancelRequested()) {
+      report.cancelled = true;
+      return report;
+    }
+    progress.report(0.9 * j / n, "cutting kernels from the recording");
+    const Sentence& s = sentences[j * sentences.size() / n];
+    auto reader = VideoReader::open(session.resolve(s.video));
+    int64_t ns = 0;
+    analysePass(*reader, model, camera, glm::dvec3(1.0), ns, [&](const cv::Mat& img, const FaceFrame& f) {
+      ++report.frames;
+      if (!f.found || (f.flags & (face_flags::kHeld | face_flags::kMouthLost))) return;
+      const double d = glm::length(f.points[1] - f.points[2]);  // inner eye corners
+      if (!(d > 0)) return;
+      cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+      grey.convertTo(fl, CV_32F);
+      for (size_t q = 0; q < points.size(); ++q) {
+        const glm::dvec2 p = f.points[index[q]];
+        if (std::isnan(p.x)) continue;
+        cv::Rect r = model.kernelRect(points[q], p);
+        r.x -= radius + 1, r.y -= radius + 1, r.width += 2 * radius + 2, r.height += 2 * radius + 2;
+        if ((r & cv::Rect(0, 0, fl.cols, fl.rows)) != r) continue;
+        const bool mouth = q < 2;
+        const glm::dvec2 shape = mouth ? glm::dvec2(f.mouthWidthPx / d, f.mouthHeightPx / d) : glm::dvec2(f.eyeHeightMm, 0.0);
+        if (std::isnan(shape.x) || std::isnan(shape.y)) continue;
+        kcs[q].candidates.push_back({shape, fl(r).clone(), p - glm::dvec2(r.x, r.y)});
+      }
+    });
+  }
+  for (size_t q = 0; q < kcs.size(); ++q) {
+    const bool mouth = q < 2;
+    if (mouth ? o.mouthWidths * o.mouthHeights == 0 : o.eyeOpenings == 0) continue;
+    const int added = growGrid(model, kcs[q], mouth ? o.mouthWidths : o.eyeOpenings, mouth ? o.mouthHeights : 1, o, radius, report);
+    (mouth ? report.mouthKernels : report.eyeKernels) += added;
+  }
+  progress.report(1.0, "cutting kernels from the recording");
+  return report;
+}
+
+FaceModel trainSessionFaceModel(const Session& session, AnalysisTraining training, const std::vector<glm::dvec3>& posePoints,
+                                const CameraIntrinsics& camera, const RecordedKernelOptions& kernels, ProgressSink& progress,
+                                RecordedKernelReport* report) {
+  training.sampleRegions(session);
+  FaceModel model = FaceModel::train(training, posePoints);
+  RecordedKernelReport r = addRecordedKernels(model, session, camera, kernels, progress);
+  if (report) *report = r;
+  return model;
+}
 
 int64_t framesWithMouth(const FaceTrack& t) {
   int64_t n = 0;

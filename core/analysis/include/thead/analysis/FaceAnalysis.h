@@ -1,14 +1,18 @@
 #pragma once
-// Locating the face and measuring its features in a frame (thesis §2.6.2), first version:
-// colour segmentation in HSL (Eq. 2-4) with boxes learnt from the technician's colour samples,
-// connected components filtered by the person's head model (sizes and relative positions of
-// the features learnt from marked frames, scored as in Eq. 2-5), then in tight windows the outer
-// and inner lip contours, the eye openings and the nostrils; feature points at the contours'
-// extremes, and the pose by POSIT from the eye corners and nostrils.
+// Locating the face and measuring its features in a frame (thesis §2.6.2): colour segmentation
+// in HSL (Eq. 2-4) with boxes learnt from the technician's colour samples (OpenCV's face cascade
+// gives the face's box where no region has those colours), connected components filtered by the
+// person's head model (sizes and relative positions of the features learnt from marked frames,
+// scored as in Eq. 2-5; the shape/texture filter of Eq. 2-3 as one more eye source), then in
+// tight windows the outer and inner lip contours, the eye openings and the nostrils; feature
+// points refined by correlation kernels (marked frames, and cut from the recording by
+// addRecordedKernels in SessionAnalysis.h), tracking from the last frame, and the pose by POSIT
+// from the eye corners and nostrils.
 //
-// Not yet here (see the issue): the shape/texture filter with the run-count threshold (Eq. 2-3),
-// motion, face cascades, correlation kernels with conjugate-gradient sub-pixel search, temporal
-// filtering, re-training the colours during a sentence.
+// Not here (see the issue's notes): motion by frame differencing, re-training the colours
+// during a sentence (a sentence is white-balanced as a whole instead), and conjugate-gradient
+// search of the correlation (an exhaustive normalized cross-correlation over the small search
+// window with a parabolic sub-pixel peak is used: exact, and fast enough for the speed goal).
 
 #include <cstdint>
 #include <filesystem>
@@ -111,20 +115,46 @@ struct FaceModel {
   bool personalized = false;
   /// Correlation kernels (§2.6.2, "high accuracy feature points"): luminance patches around each
   /// marked point of the marked frames, by point name; empty when the frames had no images.
+  /// Beyond the thesis, the kernels of the eye and mouth corners lie beside the corner, outside
+  /// the eye or mouth (kernelRect). More kernels are cut from the recording itself by
+  /// addRecordedKernels (SessionAnalysis.h).
   struct Kernel {
     std::string point;
     cv::Mat patch;       ///< 32-bit float luminance
     glm::dvec2 offset;   ///< the point's position in the patch (pixels)
+    /// For a kernel cut from the recording, the shape of the feature where it was cut: mouth
+    /// width and height over the inner eye-corner distance (mouth corners), the lid gap in mm
+    /// and 0 (eye corners). NaN for the marked frames' kernels.
+    glm::dvec2 shape{std::nan(""), std::nan("")};
+    bool recorded() const { return !std::isnan(shape.x); }
   };
   std::vector<Kernel> kernels;
+  /// Where the kernel of a feature point at p (pixels) is cut: a square of half the inner
+  /// eye-corner distance, centred on p except at the eye and mouth corners, where it is moved
+  /// outward, away from the eye's or the mouth's centre, to lie beside the corner.
+  cv::Rect kernelRect(const std::string& point, glm::dvec2 p) const;
   /// The shape/texture filter (Eq. 2-3) tuned on the marked frames (ShapeFilter.h); its
   /// components are one more source of eye candidates when the colour analysis finds no pair.
   /// shapeScan.bestScore is 0 when no marked frame had its image.
   ShapeScan shapeScan;
 
+  /// OpenCV's frontal-face cascade (Debian's opencv-data), the face's box where no region has
+  /// the person's colours; empty (or a missing file) turns it off.
+  std::string faceCascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml";
+
   static FaceModel train(const AnalysisTraining& training, const std::vector<glm::dvec3>& posePoints);
   glm::dvec2 expected(const std::string& name, glm::dvec2 eyeMid, double eyeDistance) const;
 };
+
+/// The best match of a kernel in a 32-bit float luminance image: normalized cross-correlation
+/// (mean removed, so robust to lighting as the thesis's high-pass filter is) over the positions
+/// that put the kernel's point within `radius` pixels of `start`, the peak refined to sub-pixel
+/// by a parabola in x and in y. ncc is -2 (and point NaN) when that area leaves the image.
+struct KernelMatch {
+  double ncc = -2;
+  glm::dvec2 point{std::nan(""), std::nan("")};
+};
+KernelMatch matchKernel(const cv::Mat& luminance, const FaceModel::Kernel& kernel, glm::dvec2 start, int radius);
 
 /// The six pose features, in order: four eye corners (left outer, left inner, right inner, right
 /// outer) and two nostrils (left, right).

@@ -32,6 +32,7 @@ inline constexpr uint32_t kPoseImplausible = 8;  ///< reprojection too large or 
 inline constexpr uint32_t kHeld = 16;            ///< a feature held from the last frame (a blink)
 inline constexpr uint32_t kMouthLost = 32;       ///< no lip region
 inline constexpr uint32_t kShapeEyes = 64;       ///< the eyes from the shape/texture filter (colour and kernels found none)
+inline constexpr uint32_t kCascadeFace = 128;    ///< the face's box from OpenCV's face cascade (no region of the person's colours)
 }  // namespace face_flags
 
 struct FaceFrame {

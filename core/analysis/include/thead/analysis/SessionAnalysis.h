@@ -37,6 +37,63 @@ glm::dvec3 whiteBalanceGains(const FaceTrack& track, const FaceModel& model);
 /// Throws IoError / DataError for an unreadable video.
 FaceTrack analyzeVideo(const std::filesystem::path& video, const FaceModel& model, const CameraIntrinsics& camera, double* seconds = nullptr);
 
+/// Kernels cut from the recording (thesis §2.6.2, Fig. 2.23): the marked frames' kernels see a
+/// mouth corner or an eye corner as it looked there; a mouth opened wider or an eye half closed
+/// looks otherwise. addRecordedKernels analyses some of the session's sentences, sorts the
+/// frames by the shape of each feature -- a grid of mouth widths x heights per mouth corner (the
+/// thesis's nine; equal counts per bin), optionally of lid gaps per eye corner (its three) --
+/// and cuts one more kernel per grid node. A frame's point is where a kernel the model already
+/// holds matched it best (as exact as correlation makes it, not the colour analysis's guess);
+/// nodes are filled best match first, each new kernel then matching the frames of the others,
+/// so the grid grows from the marked shapes out to the extremes. A node's kernel is the average
+/// of its `averaged` matched frames nearest its median shape, each shifted sub-pixel onto the
+/// same point, so that no single frame's match error stays in it as a bias. The thesis let the
+/// technician pick among candidates; this picks automatically. In analysis a mouth corner tries
+/// the marked kernels and the recorded one of the nearest shape (FaceAnalysis.h, analyzeFrame).
+/// GRID s1: the mouth width's frame-to-frame jitter 90th/99th percentile 0.71/4.3 -> 0.52/1.3 px.
+struct RecordedKernelOptions {
+  int sentences = 8;          ///< sentences analysed for the examples, spread over the session
+  int mouthWidths = 3;        ///< grid of each mouth corner: widths ...
+  int mouthHeights = 3;       ///< ... times heights (inner lip gap)
+  /// Grid of each eye corner: lid gaps (the thesis: three). 0, the default, cuts none: the eye
+  /// corners' kernels lie beside the corner (FaceModel::kernelRect), where the lids' opening
+  /// changes little, and more kernels there only add choices that fit the noise -- on the
+  /// virtual talent three per corner took the pose error from 0.36 to 0.74 degrees; on GRID s1
+  /// they found 0.07% more frames and raised the pose jitter's 90th percentile 0.30 -> 0.33.
+  /// (A 0 for either mouth axis cuts no mouth kernels.)
+  int eyeOpenings = 0;
+  /// A frame is cut only where a kernel already held matched its point at least this well
+  /// (normalized cross-correlation).
+  double minNcc = 0.85;
+  int candidatesPerNode = 40;  ///< frames of a node tried (spread over the node's frames)
+  int averaged = 8;            ///< frames of a node averaged into its kernel
+
+  bool isValid(std::string* why = nullptr) const;
+};
+
+struct RecordedKernelReport {
+  int64_t frames = 0;        ///< frames analysed
+  int mouthKernels = 0;      ///< kernels added for the two mouth corners (at most 2 x widths x heights)
+  int eyeKernels = 0;        ///< kernels added for the four eye corners (at most 4 x openings)
+  int emptyNodes = 0;        ///< grid nodes no analysed frame fell in
+  int unmatchedNodes = 0;    ///< nodes whose frames no kernel matched at minNcc
+  bool cancelled = false;
+};
+
+/// Adds to `model` kernels cut from the session's recording (see RecordedKernelOptions). Reads
+/// the videos of options.sentences sentences spread over the session. Throws DataError for
+/// invalid options, IoError / DataError for an unreadable video.
+RecordedKernelReport addRecordedKernels(FaceModel& model, const Session& session, const CameraIntrinsics& camera,
+                                        const RecordedKernelOptions& options, ProgressSink& progress);
+
+/// The face model a session is analysed with (what `thead analyze` uses): the training file's
+/// colour regions and marked frames read from the session (AnalysisTraining::sampleRegions),
+/// FaceModel::train, then addRecordedKernels; report (may be null) receives what the latter
+/// did. Throws as those do.
+FaceModel trainSessionFaceModel(const Session& session, AnalysisTraining training, const std::vector<glm::dvec3>& posePoints,
+                                const CameraIntrinsics& camera, const RecordedKernelOptions& kernels, ProgressSink& progress,
+                                RecordedKernelReport* report = nullptr);
+
 /// Analyses the session's sentences with a trained face model and the session's camera.
 SessionAnalysisReport analyzeSession(Session& session, const FaceModel& model, const CameraIntrinsics& camera,
                                      const BatchOptions& options, ProgressSink& progress,
