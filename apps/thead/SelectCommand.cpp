@@ -83,7 +83,7 @@ int runSelect(const SelectArgs& a) {
 }  // namespace
 
 void addSelectionOptions(CLI::App* c, core::SelectionOptions& o) {
-  c->add_option("--skip-weight", o.skipBase, "w1 of the skip cost (Eq. 3-6, Fig. 3.10; default 0.01)");
+  c->add_option("--skip-weight", o.skipBase, "w1 of the skip cost (Eq. 3-6, Fig. 3.10; default 0.015)");
   c->add_option("--visual-weight", o.visualWeight,
                 "weight of the visual distance in the concatenation cost (Fig. 3.11; default 0.25)");
   c->add_option("--concat-weight", o.concatWeight, "WCC (Eq. 3-7, default 1)");

@@ -101,9 +101,12 @@ struct SelectionOptions {
   double visualWeight = 0.25; ///< weight of the visual distance f in CC (Fig. 3.11: the thesis's optimum, ours too)
   int skipFrames = 5;         ///< p of Eq. 3-6
   /// w_1 of Eq. 3-6 (the skip weight of Fig. 3.10); w_i = skipBase * skipGrowth^(i-1), w_p for
-  /// jumps. 0.01 from the sweeps: against 0.05, correlation 0.911 -> 0.929 on the talent, 0.687 ->
-  /// 0.691 on GRID, segments as long, junctions smoother.
-  double skipBase = 0.01;
+  /// jumps. From the sweeps: 0.01 against 0.05, correlation 0.911 -> 0.929 on the talent, 0.687 ->
+  /// 0.691 on GRID, segments as long, junctions smoother. 0.015 since the analysis cut its
+  /// kernels beside the corners and from the recording: GRID's samples vary more smoothly, and at
+  /// 0.01 the search switched every 3.4 frames (correlation 0.802); at 0.015 segments are 4.3
+  /// frames, correlation 0.798, closures all hit.
+  double skipBase = 0.015;
   double skipGrowth = 3.0;
   double targetWeight = 1.0;  ///< WTC of Eq. 3-7
   double concatWeight = 1.0;  ///< WCC of Eq. 3-7
