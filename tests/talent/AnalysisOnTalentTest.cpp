@@ -17,6 +17,7 @@
 #include "thead/labels/LabelFormat.h"
 #include "thead/media/Audio.h"
 #include "thead/media/VideoReader.h"
+#include "thead/media/VideoWriter.h"
 #include "thead/model/GenericHead.h"
 #include "thead/session/Session.h"
 #include "thead/talent/RecordTalent.h"
@@ -325,6 +326,8 @@ TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   EXPECT_LT(std::max({da.x, da.y, da.z}), kGridGreyPoseDeg);
 }
 
+constexpr double kRampMouthShare = 0.95;  // the warming-light sentence's frames found with their lips
+
 TEST(AnalysisOnGrid, WhiteBalancesTheSentencesOfAnotherLight) {
   THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1");
   test::TempDir dir;
@@ -352,6 +355,48 @@ TEST(AnalysisOnGrid, WhiteBalancesTheSentencesOfAnotherLight) {
   // The training sentence itself is left as it is.
   FaceTrack t = analyzeVideo(s.resolve(s.find("bbaf2n")->video), model, CameraIntrinsics::talentDefault(360, 288));
   EXPECT_EQ(t.colourGains, glm::dvec3(1.0));
+  for (const auto& f : t.frames) EXPECT_EQ(f.colourGains, glm::dvec3(1.0));
+
+  // Light that warms during the sentence (blue x 1 -> 0.55, red x 1 -> 1.15 over its 3 s): one
+  // white balance for the sentence loses the lips at both ends; the colours re-trained block by
+  // block (kColourBlockFrames) follow it.
+  auto reader = VideoReader::open(s.resolve(s.find("bbaf2n")->video));
+  const int64_t n = reader->frameCount();
+  std::vector<cv::Mat> ramped;
+  for (int64_t k = 0; k < n; ++k) {
+    const double x = static_cast<double>(k) / static_cast<double>(n - 1);
+    cv::Mat img;
+    cv::multiply(reader->frame(k), cv::Scalar(1 - 0.45 * x, 1, 1 + 0.15 * x), img);
+    ramped.push_back(img);
+  }
+  {
+    VideoWriterOptions vo;
+    vo.rate = reader->info().rate;
+    vo.crf = 12;
+    VideoWriter w(dir / "ramp.mp4", ramped.front().cols, ramped.front().rows, vo);
+    for (const auto& img : ramped) w.write(img);
+    w.finish();
+  }
+  FaceTrack r = analyzeVideo(dir / "ramp.mp4", model, CameraIntrinsics::talentDefault(360, 288));
+  const int64_t blocks = framesWithMouth(r);
+  // The same frames balanced by the sentence's one gain (the median over its frames).
+  const glm::dvec3 one = blockWhiteBalance(r, model, static_cast<int>(n)).front();
+  FaceFrame prev;
+  int64_t single = 0;
+  for (const auto& img : ramped) {
+    cv::Mat balanced;
+    cv::multiply(img, cv::Scalar(one.x, one.y, one.z), balanced);
+    FaceFrame f = analyzeFrame(balanced, model, CameraIntrinsics::talentDefault(360, 288), prev.found ? &prev : nullptr);
+    if (f.found) prev = f;
+    single += f.found && !(f.flags & face_flags::kMouthLost);
+  }
+  std::printf("warming light: the lips found in %lld of %lld frames with the colours re-trained per %d frames, %lld with one "
+              "balance for the sentence (gains first B %.2f R %.2f, last B %.2f R %.2f)\n",
+              static_cast<long long>(blocks), static_cast<long long>(n), kColourBlockFrames, static_cast<long long>(single),
+              r.frames.front().colourGains.x, r.frames.front().colourGains.z, r.frames.back().colourGains.x,
+              r.frames.back().colourGains.z);
+  EXPECT_GE(static_cast<double>(blocks), kRampMouthShare * static_cast<double>(n));
+  EXPECT_GT(blocks, single);
 }
 
 }  // namespace

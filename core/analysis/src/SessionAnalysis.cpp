@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <glm/exponential.hpp>
 #include <glm/geometric.hpp>
 
 #include "thead/base/Error.h"
@@ -20,25 +21,26 @@ namespace thead::core {
 
 namespace {
 
-/// One pass over the video's frames, each multiplied by gains (B, G, R) first unless they are 1;
-/// onFrame (may be empty) sees each frame as analysed with its result.
-FaceTrack analysePass(VideoReader& reader, const FaceModel& model, const CameraIntrinsics& camera, glm::dvec3 gains,
-                      int64_t& ns, const std::function<void(const cv::Mat&, const FaceFrame&)>& onFrame = {}) {
+/// One pass over the video's frames, frame k multiplied by gains[k] (B, G, R) first unless they
+/// are 1 (no gains: all 1); onFrame (may be empty) sees each frame as analysed with its result.
+FaceTrack analysePass(VideoReader& reader, const FaceModel& model, const CameraIntrinsics& camera,
+                      const std::vector<glm::dvec3>& frameGains, int64_t& ns,
+                      const std::function<void(const cv::Mat&, const FaceFrame&)>& onFrame = {}) {
   FaceTrack track;
   track.pointNames = analysisPointNames();
-  track.colourGains = gains;
-  const bool balance = gains != glm::dvec3(1.0);
   FaceFrame prev;
   const double fps = reader.info().rate.perSecond();
   cv::Mat balanced;
   for (int64_t k = 0; k < reader.frameCount(); ++k) {
     cv::Mat img = reader.frame(k);
     auto t0 = std::chrono::steady_clock::now();
-    if (balance) {
+    const glm::dvec3 gains = static_cast<size_t>(k) < frameGains.size() ? frameGains[static_cast<size_t>(k)] : glm::dvec3(1.0);
+    if (gains != glm::dvec3(1.0)) {
       cv::multiply(img, cv::Scalar(gains.x, gains.y, gains.z), balanced);
       img = balanced;
     }
     FaceFrame f = analyzeFrame(img, model, camera, prev.found ? &prev : nullptr);
+    f.colourGains = gains;
     ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
     f.frame = k;
     f.time = k / fps;
@@ -211,7 +213,7 @@ RecordedKernelReport addRecordedKernels(FaceModel& model, const Session& session
     const Sentence& s = sentences[j * sentences.size() / n];
     auto reader = VideoReader::open(session.resolve(s.video));
     int64_t ns = 0;
-    analysePass(*reader, model, camera, glm::dvec3(1.0), ns, [&](const cv::Mat& img, const FaceFrame& f) {
+    analysePass(*reader, model, camera, {}, ns, [&](const cv::Mat& img, const FaceFrame& f) {
       ++report.frames;
       if (!f.found || (f.flags & (face_flags::kHeld | face_flags::kMouthLost))) return;
       const double d = glm::length(f.points[1] - f.points[2]);  // inner eye corners
@@ -257,13 +259,16 @@ int64_t framesWithMouth(const FaceTrack& t) {
   return n;
 }
 
-glm::dvec3 whiteBalanceGains(const FaceTrack& track, const FaceModel& model) {
+glm::dvec3 whiteBalanceGains(const FaceTrack& track, const FaceModel& model, size_t first, size_t count) {
   const glm::dvec3 one(1.0);
   if (std::isnan(model.skinReferenceBgr.x)) return one;
   std::array<std::vector<double>, 3> ch;
-  for (const auto& f : track.frames)
+  const size_t end = count == 0 ? track.frames.size() : std::min(track.frames.size(), first + count);
+  for (size_t i = first; i < end; ++i) {
+    const FaceFrame& f = track.frames[i];
     if (f.found && !std::isnan(f.skinBgr.x))
-      for (int k = 0; k < 3; ++k) ch[k].push_back(f.skinBgr[k] / track.colourGains[k]);  // as recorded
+      for (int k = 0; k < 3; ++k) ch[k].push_back(f.skinBgr[k] / f.colourGains[k]);  // as recorded
+  }
   if (ch[0].size() < 5) return one;
   glm::dvec3 g;
   for (int k = 0; k < 3; ++k) {
@@ -274,17 +279,44 @@ glm::dvec3 whiteBalanceGains(const FaceTrack& track, const FaceModel& model) {
   return g;
 }
 
+std::vector<glm::dvec3> blockWhiteBalance(const FaceTrack& track, const FaceModel& model, int blockFrames) {
+  THEAD_ASSERT(blockFrames > 0, "blocks of at least one frame");
+  const size_t n = track.frames.size(), b = static_cast<size_t>(blockFrames);
+  if (n == 0) return {};
+  const glm::dvec3 whole = whiteBalanceGains(track, model);
+  std::vector<glm::dvec3> logGain;  // per block
+  for (size_t first = 0; first < n; first += b) {
+    size_t measured = 0;
+    for (size_t i = first; i < std::min(n, first + b); ++i) measured += track.frames[i].found && !std::isnan(track.frames[i].skinBgr.x);
+    logGain.push_back(glm::log(measured >= 5 ? whiteBalanceGains(track, model, first, b) : whole));
+  }
+  std::vector<glm::dvec3> out(n);
+  for (size_t i = 0; i < n; ++i) {
+    // Position among the block centres (block j's centre at j * b + (b - 1) / 2).
+    const double x = (static_cast<double>(i) - 0.5 * (b - 1)) / b;
+    const size_t j = static_cast<size_t>(std::clamp(std::floor(x), 0.0, static_cast<double>(logGain.size() - 1)));
+    const size_t j1 = std::min(j + 1, logGain.size() - 1);
+    const double t = std::clamp(x - static_cast<double>(j), 0.0, 1.0);
+    out[i] = glm::exp(logGain[j] * (1 - t) + logGain[j1] * t);
+  }
+  return out;
+}
+
 FaceTrack analyzeVideo(const std::filesystem::path& video, const FaceModel& model, const CameraIntrinsics& camera, double* seconds) {
   auto reader = VideoReader::open(video);
   int64_t ns = 0;
-  FaceTrack track = analysePass(*reader, model, camera, glm::dvec3(1.0), ns);
-  // A sentence lit otherwise than the training frames (another day, warmer light) moves the
-  // colours out of their classes: white-balance its frames to the training skin and analyse
-  // them again, keeping the pass that finds more frames with their mouth.
-  const glm::dvec3 g = whiteBalanceGains(track, model);
-  const double off = std::max({std::abs(std::log(g.x)), std::abs(std::log(g.y)), std::abs(std::log(g.z))});
-  if (off > kWhiteBalanceTolerance) {
-    FaceTrack balanced = analysePass(*reader, model, camera, g, ns);
+  FaceTrack track = analysePass(*reader, model, camera, {}, ns);
+  // A sentence lit otherwise than the training frames (another day, warmer light), or whose
+  // light changes as it goes, moves the colours out of their classes: white-balance its frames
+  // to the training skin, block by block, and analyse them again, keeping the pass that finds
+  // more frames with their mouth.
+  const std::vector<glm::dvec3> gains = blockWhiteBalance(track, model);
+  auto off = [](glm::dvec3 g) { return std::max({std::abs(std::log(g.x)), std::abs(std::log(g.y)), std::abs(std::log(g.z))}); };
+  double worst = 0;
+  for (const auto& g : gains) worst = std::max(worst, off(g));
+  if (worst > kWhiteBalanceTolerance) {
+    FaceTrack balanced = analysePass(*reader, model, camera, gains, ns);
+    balanced.colourGains = whiteBalanceGains(track, model);
     if (framesWithMouth(balanced) > framesWithMouth(track)) track = std::move(balanced);
   }
   filterTrack(track, model, camera);

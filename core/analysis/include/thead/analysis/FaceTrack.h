@@ -50,14 +50,18 @@ struct FaceFrame {
   /// The skin's colour (median B, G, R of the cheeks, FaceModel::skinReferenceBgr) in the
   /// frame as analysed; NaN where the pose points were not all found. Not in the CSV.
   glm::dvec3 skinBgr{std::nan(""), std::nan(""), std::nan("")};
+  /// The gains (B, G, R) this frame was multiplied by before analysis (analyzeVideo's white
+  /// balance); 1 unless its sentence was lit otherwise. Not in the CSV.
+  glm::dvec3 colourGains{1.0, 1.0, 1.0};
   std::vector<glm::dvec2> points;  ///< pixels, one per FaceTrack::pointNames
 };
 
 struct FaceTrack {
   std::vector<std::string> pointNames;
   std::vector<FaceFrame> frames;
-  /// Per-channel gains (B, G, R) the frames were multiplied by before analysis: 1 unless the
-  /// sentence was lit otherwise than the training frames (see analyzeVideo). Not in the CSV.
+  /// The sentence's per-channel gains (B, G, R) the frames were multiplied by before analysis
+  /// -- 1 unless it was lit otherwise than the training frames (see analyzeVideo); each frame's
+  /// own, which follow the light through the sentence, are FaceFrame::colourGains. Not in the CSV.
   glm::dvec3 colourGains{1.0, 1.0, 1.0};
   /// Index of a named point, or -1.
   int pointIndex(const std::string& name) const;

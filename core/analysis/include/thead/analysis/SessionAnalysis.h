@@ -23,17 +23,29 @@ int64_t framesWithMouth(const FaceTrack& track);
 inline constexpr double kWhiteBalanceTolerance = 0.04;
 
 /// The per-channel gains (B, G, R) that bring the median skin colour of a track's found frames
-/// (FaceFrame::skinBgr, as recorded: the track's own gains divided out) to the model's
+/// (FaceFrame::skinBgr, as recorded: each frame's own gains divided out) to the model's
 /// skinReferenceBgr; 1 where either is unknown or fewer than 5 frames measured it. Each gain
-/// is kept within 0.5..2.
-glm::dvec3 whiteBalanceGains(const FaceTrack& track, const FaceModel& model);
+/// is kept within 0.5..2. first/count: only those frames (count 0: to the end).
+glm::dvec3 whiteBalanceGains(const FaceTrack& track, const FaceModel& model, size_t first = 0, size_t count = 0);
+
+/// The colours re-trained within a sentence (thesis §2.6.2: "every 20-50 frames"): the white
+/// balance is measured over blocks of this many frames, and each frame's gains interpolated
+/// between its block's and the next one's, so the classes follow light that changes during a
+/// sentence. A block with fewer than 5 frames measured takes the sentence's gains.
+inline constexpr int kColourBlockFrames = 30;
+
+/// Per-frame gains for a track (see kColourBlockFrames): the gains of each block of
+/// blockFrames frames (whiteBalanceGains over the block, the whole track's where the block has
+/// too few measured frames), interpolated linearly in log gain between block centres.
+std::vector<glm::dvec3> blockWhiteBalance(const FaceTrack& track, const FaceModel& model, int blockFrames = kColourBlockFrames);
 
 /// Analyses one video frame by frame (tracking from the last found frame) and filters the
 /// track over time; seconds, if given, receives the time spent analysing (decoding excluded).
-/// Where the sentence's skin is coloured otherwise than in the training frames (by more than
-/// kWhiteBalanceTolerance), the frames are white-balanced to it (von Kries gains from the
-/// cheeks, whiteBalanceGains) and analysed again, the pass that finds more frames with their
-/// mouth kept (FaceTrack::colourGains says which).
+/// Where the sentence's skin, or a block of kColourBlockFrames of it, is coloured otherwise
+/// than in the training frames (by more than kWhiteBalanceTolerance), the frames are
+/// white-balanced to it (von Kries gains from the cheeks, per block: blockWhiteBalance) and
+/// analysed again, the pass that finds more frames with their mouth kept (FaceTrack::colourGains
+/// and FaceFrame::colourGains say which).
 /// Throws IoError / DataError for an unreadable video.
 FaceTrack analyzeVideo(const std::filesystem::path& video, const FaceModel& model, const CameraIntrinsics& camera, double* seconds = nullptr);
 
