@@ -165,9 +165,34 @@ TEST(AnalysisOnTalent, FindsAGreyFrameThroughTheFaceCascade) {
   std::printf("grey frame: pose points within %.2f px, pose within %.2f degrees\n", worst, std::max({da.x, da.y, da.z}));
   EXPECT_LT(worst, kGreyFramePointPx);
   EXPECT_LT(std::max({da.x, da.y, da.z}), kGreyFramePoseDeg);
-  // Without the cascade the frame has no face.
+  // Without the cascade the frame alone has no face; with the frame before it (grey too), the
+  // motion between the two gives the face's box (frame differencing), and the next frames are
+  // tracked from the points found.
   model.faceCascade.clear();
   EXPECT_EQ(analyzeFrame(img, model, cam, nullptr).flags, face_flags::kNoFace);
+  auto reader = VideoReader::open(s.resolve(sen.video));
+  auto greyFrame = [&](int64_t k) {
+    cv::Mat g, c;
+    cv::cvtColor(reader->frame(k), g, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(g, c, cv::COLOR_GRAY2BGR);
+    return c;
+  };
+  cv::Mat before = greyFrame(t.frame - 1);
+  FaceFrame m = analyzeFrame(img, model, cam, nullptr, &before);
+  EXPECT_TRUE(m.flags & face_flags::kMotionFace);
+  ASSERT_TRUE(m.found) << "flags " << m.flags;
+  worst = 0;
+  for (size_t i = 0; i < 6; ++i)
+    worst = std::max(worst, glm::length(m.points[i] - t.points[static_cast<size_t>(truth.pointIndex(poseFeatures()[i]))]));
+  std::printf("grey frame, no cascade: found through the motion since the frame before, pose points within %.2f px\n", worst);
+  EXPECT_LT(worst, kGreyFramePointPx);
+  int tracked = 0;
+  FaceFrame prev = m;
+  for (int64_t k = t.frame + 1; k < t.frame + 11; ++k) {
+    FaceFrame f2 = analyzeFrame(greyFrame(k), model, cam, &prev);
+    if (f2.found) prev = f2, ++tracked;
+  }
+  EXPECT_EQ(tracked, 10);
 }
 
 }  // namespace

@@ -120,6 +120,38 @@ bool cascadeFace(const FaceModel& model, const cv::Mat& grey, cv::Rect& box) {
   return true;
 }
 
+/// Motion by frame differencing (thesis §2.6.2, "Motion Analysis"): the luminance difference
+/// of two consecutive frames thresholded at kMotionThreshold, closed, its connected components
+/// of at least kMotionMinArea pixels mark where large displacements occur; their bounding box,
+/// widened by a fifth, is the moving head's. False when nothing moved that much or the box is
+/// less than a sixth of the frame's height.
+constexpr int kMotionThreshold = 20;  // grey levels
+/// A frame whose face came from no colour region (tracking box, cascade, motion) is found only
+/// where every pose feature's kernel matched at least this well.
+constexpr double kNoColourMinNcc = 0.7;
+constexpr int kMotionMinArea = 12;    // pixels
+
+bool motionBox(const cv::Mat& previousBgr, const cv::Mat& grey, cv::Rect& box) {
+  if (previousBgr.size() != grey.size() || previousBgr.type() != CV_8UC3) return false;
+  cv::Mat prev, diff, moving, labels, stats, cents;
+  cv::cvtColor(previousBgr, prev, cv::COLOR_BGR2GRAY);
+  cv::absdiff(grey, prev, diff);
+  cv::threshold(diff, moving, kMotionThreshold, 255, cv::THRESH_BINARY);
+  cv::morphologyEx(moving, moving, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  const int n = cv::connectedComponentsWithStats(moving, labels, stats, cents, 8, CV_32S);
+  cv::Rect all;
+  for (int i = 1; i < n; ++i) {
+    if (stats.at<int>(i, cv::CC_STAT_AREA) < kMotionMinArea) continue;
+    cv::Rect r(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP), stats.at<int>(i, cv::CC_STAT_WIDTH),
+               stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    all = all.area() ? (all | r) : r;
+  }
+  if (all.height < grey.rows / 6) return false;
+  const int mx = all.width / 10, my = all.height / 10;
+  box = cv::Rect(all.x - mx, all.y - my, all.width + 2 * mx, all.height + 2 * my) & cv::Rect(0, 0, grey.cols, grey.rows);
+  return true;
+}
+
 }  // namespace
 
 KernelMatch matchKernel(const cv::Mat& fl, const FaceModel::Kernel& k, glm::dvec2 start, int radius) {
@@ -676,7 +708,8 @@ constexpr double kRigidJump = 0.05;
 constexpr double kRigidJumpPx = 2.0;
 constexpr double kRigidTrustNcc = 0.75;
 
-FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera, const FaceFrame* previous) {
+FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera, const FaceFrame* previous,
+                       const cv::Mat* previousBgr) {
   THEAD_ASSERT(bgr.type() == CV_8UC3, "frames are 8-bit BGR");
   FaceFrame out;
   const auto& names = analysisPointNames();
@@ -702,19 +735,31 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   auto faces = blobs(face, labels, 200);
   out.flags = 0;
   Blob faceBlob;
-  if (!faces.empty()) {
+  const bool colourFace = !faces.empty();
+  if (colourFace) {
     faceBlob = *std::max_element(faces.begin(), faces.end(), [](const Blob& a, const Blob& b) { return a.area < b.area; });
   } else {
-    // No region of the person's colours (light far off the training's, a grey frame): OpenCV's
-    // face cascade gives the face's box; the kernels (luminance) can still find the points.
+    // No region of the person's colours (light far off the training's, a grey frame): the face's
+    // box from the last frame's points when tracking, else from OpenCV's face cascade, else from
+    // the motion since the last frame; the kernels (luminance) can still find the points.
     cv::cvtColor(bgr, ws.grey, cv::COLOR_BGR2GRAY);
     cv::Rect box;
-    if (!cascadeFace(model, ws.grey, box)) {
+    const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
+    if (previous && previous->found && previous->points.size() == names.size()) {
+      cv::Rect2d r;
+      for (const auto& p : previous->points)
+        if (!std::isnan(p.x)) r = r.empty() ? cv::Rect2d(p.x, p.y, 1, 1) : (r | cv::Rect2d(p.x, p.y, 1, 1));
+      const double m = 0.6 * glm::length(previous->points[1] - previous->points[2]);
+      box = cv::Rect(cv::Rect2d(r.x - m, r.y - m, r.width + 2 * m, r.height + 2 * m)) & frame;
+    } else if (cascadeFace(model, ws.grey, box)) {
+      out.flags |= face_flags::kCascadeFace;
+    } else if (previousBgr && motionBox(*previousBgr, ws.grey, box)) {
+      out.flags |= face_flags::kMotionFace;
+    } else {
       out.flags = face_flags::kNoFace;
       return out;
     }
     faceBlob = Blob{box, 0, glm::dvec2(box.x + 0.5 * box.width, box.y + 0.5 * box.height), -1};  // no pixels
-    out.flags |= face_flags::kCascadeFace;
   }
   // 2. Holes of the face region: eyes, brows, nostrils, the mouth opening.
   cv::compare(labels, faceBlob.label, ws.inFace, cv::CMP_EQ);
@@ -1053,6 +1098,12 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
       out.flags |= face_flags::kPoseImplausible;
       return out;
     }
+  }
+  // Without the person's colours only the kernels vouch for the points: they must match well
+  // (a grey, undecodable frame's noise otherwise passes the gates and is then tracked from).
+  if (!colourFace && (model.kernels.empty() || out.confidence < kNoColourMinNcc)) {
+    out.flags |= face_flags::kFeatureLost;
+    return out;
   }
   out.found = true;
   out.confidence = std::min(model.kernels.empty() ? 1.0 : out.confidence, std::clamp(1.0 - pe.rmsErrorPx / 3.0, 0.0, 1.0));

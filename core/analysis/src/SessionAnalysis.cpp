@@ -30,7 +30,7 @@ FaceTrack analysePass(VideoReader& reader, const FaceModel& model, const CameraI
   track.pointNames = analysisPointNames();
   FaceFrame prev;
   const double fps = reader.info().rate.perSecond();
-  cv::Mat balanced;
+  cv::Mat balanced, last;
   for (int64_t k = 0; k < reader.frameCount(); ++k) {
     cv::Mat img = reader.frame(k);
     auto t0 = std::chrono::steady_clock::now();
@@ -39,13 +39,14 @@ FaceTrack analysePass(VideoReader& reader, const FaceModel& model, const CameraI
       cv::multiply(img, cv::Scalar(gains.x, gains.y, gains.z), balanced);
       img = balanced;
     }
-    FaceFrame f = analyzeFrame(img, model, camera, prev.found ? &prev : nullptr);
+    FaceFrame f = analyzeFrame(img, model, camera, prev.found ? &prev : nullptr, last.empty() ? nullptr : &last);
     f.colourGains = gains;
     ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
     f.frame = k;
     f.time = k / fps;
     if (f.found) prev = f;
     if (onFrame) onFrame(img, f);
+    img.copyTo(last);
     track.frames.push_back(std::move(f));
   }
   return track;

@@ -1,7 +1,8 @@
 #pragma once
 // Locating the face and measuring its features in a frame (thesis §2.6.2): colour segmentation
 // in HSL (Eq. 2-4) with boxes learnt from the technician's colour samples (OpenCV's face cascade
-// gives the face's box where no region has those colours), connected components filtered by the
+// or the motion since the last frame gives the face's box where no region has those colours),
+// connected components filtered by the
 // person's head model (sizes and relative positions of the features learnt from marked frames,
 // scored as in Eq. 2-5; the shape/texture filter of Eq. 2-3 as one more eye source), then in
 // tight windows the outer and inner lip contours, the eye openings and the nostrils; feature
@@ -9,10 +10,10 @@
 // addRecordedKernels in SessionAnalysis.h), tracking from the last frame, and the pose by POSIT
 // from the eye corners and nostrils.
 //
-// Not here (see the notes): motion by frame differencing, re-training the colours
-// during a sentence (a sentence is white-balanced as a whole instead), and conjugate-gradient
-// search of the correlation (an exhaustive normalized cross-correlation over the small search
-// window with a parabolic sub-pixel peak is used: exact, and fast enough for the speed goal).
+// Departure: no conjugate-gradient search of the correlation -- an exhaustive normalized
+// cross-correlation over the small search window with a parabolic sub-pixel peak is exact and
+// fast enough for the speed goal. Motion (frame differencing) and the colour re-training within
+// a sentence (SessionAnalysis.h, blockWhiteBalance) are here too.
 
 #include <cstdint>
 #include <filesystem>
@@ -176,8 +177,12 @@ const std::vector<std::string>& analysisPointNames();
 void filterTrack(FaceTrack& track, const FaceModel& model, const CameraIntrinsics& camera, int halfWidth = 2);
 
 /// Analyses one frame (8-bit BGR). previous (may be null) is the last frame's result, used to
-/// place the search windows. The frame's found flag is false with confidence 0 when the face or
-/// a pose feature is lost.
-FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera, const FaceFrame* previous);
+/// place the search windows; previousBgr (may be null) the last frame itself, for motion. The
+/// face's region is the largest of the person's colours; where there is none, the last frame's
+/// points' box when tracking, else OpenCV's face cascade (flag kCascadeFace), else the motion
+/// since previousBgr by frame differencing (flag kMotionFace). The frame's found flag is false
+/// with confidence 0 when the face or a pose feature is lost.
+FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera, const FaceFrame* previous,
+                       const cv::Mat* previousBgr = nullptr);
 
 }  // namespace thead::core

@@ -33,6 +33,7 @@ inline constexpr uint32_t kHeld = 16;            ///< a feature held from the la
 inline constexpr uint32_t kMouthLost = 32;       ///< no lip region
 inline constexpr uint32_t kShapeEyes = 64;       ///< the eyes from the shape/texture filter (colour and kernels found none)
 inline constexpr uint32_t kCascadeFace = 128;    ///< the face's box from OpenCV's face cascade (no region of the person's colours)
+inline constexpr uint32_t kMotionFace = 256;     ///< the face's box from the motion since the last frame (no colours, no cascade)
 }  // namespace face_flags
 
 struct FaceFrame {
