@@ -20,3 +20,7 @@ target_link_libraries(synthesis_bench PRIVATE thead::synthesis thead::database b
 
 add_executable(player_bench PlayerBench.cpp)
 target_link_libraries(player_bench PRIVATE thead::player thead::talent thead::database thead::model thead::mesh benchmark::benchmark)
+
+add_executable(analysis_bench AnalysisBench.cpp)
+target_link_libraries(analysis_bench PRIVATE thead::analysis thead::talent thead::model thead::session thead::media benchmark::benchmark)
+target_compile_definitions(analysis_bench PRIVATE THEAD_SHARED_DATA_DIR="${THEAD_SHARED_DATA_DIR}" THEAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
