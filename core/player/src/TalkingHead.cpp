@@ -189,7 +189,8 @@ class SampleCache {
 };
 
 cv::Mat mouthSample(SampleCache& cache, const PlayerFrame& f) {
-  const cv::Mat& a = cache.get(parts::kMouth, f.mouth);
+  // A header of its own (the data shared): the second get() may drop this sample from the cache.
+  const cv::Mat a = cache.get(parts::kMouth, f.mouth);
   if (f.mouthBlend < 0 || f.blend <= 0) return a;
   cv::Mat out;
   cv::addWeighted(a, 1.0 - f.blend, cache.get(parts::kMouth, f.mouthBlend), f.blend, 0.0, out);
