@@ -80,9 +80,10 @@ double quantile(std::vector<double> v, double q) {
 /// corner holds a quarter of the eye, whose iris moves with the gaze and whose lids close in a
 /// blink; one on a mouth corner holds the opening, which changes with every phone. Outside,
 /// the lid lines and the lip line meet the skin the same way whatever the eye or mouth does.
-/// Measured on the virtual talent (known truth): eye corners 0.70 -> 0.23 px median error, pose
-/// 0.64 -> 0.36 degrees, mouth width 1.49 -> 0.55 px; on GRID s1 the frame-to-frame pose
-/// jitter's 90th percentile 0.89 -> 0.30 degrees and the mouth width's 1.85 -> 0.71 px.
+/// Measured on the virtual talent (known truth): the worst eye corner of a frame 0.70 -> 0.38 px
+/// (median over the frames), pose 0.64 -> 0.36 degrees, mouth width 1.49 -> 0.59 px; on GRID s1
+/// the frame-to-frame pose jitter's 90th percentile 0.89 -> 0.30 degrees and the mouth width's
+/// 1.85 -> 0.71 px.
 constexpr double kEyeCornerKernelShift = 1.0;
 constexpr double kMouthCornerKernelShift = 0.7;
 
