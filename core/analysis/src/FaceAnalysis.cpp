@@ -724,6 +724,8 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
     cv::Mat skin, lip, face, labels, inFace, holes, roi, holeLabels, holeFull, grey, fl, lipLabels, mouth, ml, tmp;
   };
   thread_local Workspace ws;
+  cv::cvtColor(bgr, ws.grey, cv::COLOR_BGR2GRAY);  // luminance, once a frame
+  cv::Mat& grey = ws.grey;
   // 1. The face: the largest region of skin or lip colour.
   model.skin.mask(bgr, ws.skin);
   model.lips.mask(bgr, ws.lip);
@@ -743,7 +745,6 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
     // No region of the person's colours (light far off the training's, a grey frame): the face's
     // box from the last frame's points when tracking, else from OpenCV's face cascade, else from
     // the motion since the last frame; the kernels (luminance) can still find the points.
-    cv::cvtColor(bgr, ws.grey, cv::COLOR_BGR2GRAY);
     cv::Rect box;
     const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
     if (previous && previous->found && previous->points.size() == names.size()) {
@@ -752,9 +753,9 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
         if (!std::isnan(p.x)) r = r.empty() ? cv::Rect2d(p.x, p.y, 1, 1) : (r | cv::Rect2d(p.x, p.y, 1, 1));
       const double m = 0.6 * glm::length(previous->points[1] - previous->points[2]);
       box = cv::Rect(cv::Rect2d(r.x - m, r.y - m, r.width + 2 * m, r.height + 2 * m)) & frame;
-    } else if (cascadeFace(model, ws.grey, box)) {
+    } else if (cascadeFace(model, grey, box)) {
       out.flags |= face_flags::kCascadeFace;
-    } else if (previousBgr && motionBox(*previousBgr, ws.grey, box)) {
+    } else if (previousBgr && motionBox(*previousBgr, grey, box)) {
       out.flags |= face_flags::kMotionFace;
     } else {
       out.flags = face_flags::kNoFace;
@@ -782,8 +783,6 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   // 3. The eyes: the pair of holes that best fits the head model (Eq. 2-5), with the eye's
   // bright sclera.
   double expectD = previous && previous->found ? glm::length(previous->points[1] - previous->points[2]) : model.innerEyeDistancePx;
-  cv::cvtColor(bgr, ws.grey, cv::COLOR_BGR2GRAY);
-  cv::Mat& grey = ws.grey;
   if (!model.kernels.empty()) grey.convertTo(ws.fl, CV_32F);  // the kernels' luminance, once a frame
   const cv::Mat& fl = ws.fl;
   double skinLum = cv::mean(grey, skin)[0];

@@ -63,12 +63,12 @@ struct KernelCandidates {
   std::vector<Candidate> candidates;
 };
 
-/// Quantile edges splitting values into n bins of (about) equal counts.
-std::vector<double> binEdges(std::vector<double> v, int n) {
-  std::sort(v.begin(), v.end());
-  std::vector<double> e;
-  for (int k = 1; k < n; ++k) e.push_back(v.empty() ? 0.0 : v[std::min(v.size() - 1, v.size() * k / n)]);
-  return e;
+/// The q-quantile (0..1) of values; 0 for none.
+double quantileOf(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
 }
 
 /// Grows one point's grid (see RecordedKernelOptions); returns the kernels added.
@@ -119,11 +119,11 @@ int growGrid(FaceModel& model, KernelCandidates& kc, int binsX, int binsY, const
   for (int b = 0; b < nodes; ++b) {
     std::vector<double> bx, by;
     for (size_t i : members[b]) bx.push_back(cs[i].shape.x), by.push_back(cs[i].shape.y);
-    if (!bx.empty()) centre[b] = {binEdges(bx, 2).front(), binEdges(by, 2).front()};
+    if (!bx.empty()) centre[b] = {quantileOf(bx, 0.5), quantileOf(by, 0.5)};
   }
-  // Spread of the shapes per axis, to weigh a distance between shapes.
-  const glm::dvec2 spread(std::max(1e-6, binEdges(xs, 10).back() - binEdges(xs, 10).front()),
-                          std::max(1e-6, binEdges(ys, 10).back() - binEdges(ys, 10).front()));
+  // Spread of the shapes per axis (10th to 90th percentile), to weigh a distance between shapes.
+  const glm::dvec2 spread(std::max(1e-6, quantileOf(xs, 0.9) - quantileOf(xs, 0.1)),
+                          std::max(1e-6, quantileOf(ys, 0.9) - quantileOf(ys, 0.1)));
   for (;;) {
     // The node whose frames the kernels held match best; of its frames matched at minNcc, the
     // one nearest the node's typical shape.
