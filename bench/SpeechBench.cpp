@@ -48,4 +48,32 @@ static void BM_Align(benchmark::State& state) {
 }
 BENCHMARK(BM_Align)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// The learned boundary refinement alone (cepstra + scoring every candidate of every boundary),
+// part of BM_Align, as a fraction of real time.
+#include "thead/speech/BoundaryModel.h"
+
+static void BM_BoundaryRefine(benchmark::State& state) {
+  const char* text = "Peter picked a peck of pickled peppers from the garden, and the quick brown fox jumped over it.";
+  TtsOptions o;
+  o.voice = TtsVoice::Slt;
+  TtsResult tts = synthesize(text, o);
+  AlignOptions ao;
+  ao.refineLearned = false;
+  Aligner aligner(ao);
+  AlignResult r = aligner.align(tts.audio, text);
+  AudioBuffer audio = resample(tts.audio, 16000, 1);
+  double cpu = 0, seconds = 0;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    Tier phones = r.decoderPhones;
+    BoundaryModel::builtin().refine(phones, boundaryCepstra(audio));
+    benchmark::DoNotOptimize(phones);
+    cpu += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    seconds += audio.duration().count();
+  }
+  state.counters["real_time_factor"] = cpu / seconds;
+  state.counters["boundaries"] = static_cast<double>(r.decoderPhones.intervals.size() - 1);
+}
+BENCHMARK(BM_BoundaryRefine)->Unit(benchmark::kMillisecond);
+
 BENCHMARK_MAIN();

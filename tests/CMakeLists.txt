@@ -36,7 +36,7 @@ thead_test(media_tests
           media/BrowserPlaybackTest.cpp
   LIBS thead::media opencv_imgproc)
 thead_test(session_tests SOURCES session/SessionTest.cpp media/MediaTestFiles.cpp LIBS thead::session thead::media)
-thead_test(speech_tests SOURCES speech/TtsTest.cpp speech/AlignTest.cpp LIBS thead::speech)
+thead_test(speech_tests SOURCES speech/TtsTest.cpp speech/AlignTest.cpp speech/BoundaryModelTest.cpp LIBS thead::speech)
 thead_test(mesh_tests SOURCES mesh/MeshIoTest.cpp model/HeadModelTest.cpp LIBS thead::mesh thead::model thead::geometry)
 thead_test(analysis_tests SOURCES analysis/PositTest.cpp analysis/WhiteBalanceTest.cpp analysis/ShapeFilterTest.cpp LIBS thead::analysis thead::model)
 thead_test(render_tests SOURCES render/RendererTest.cpp LIBS thead::render)

@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 
 struct AlignArgs {
   std::string audio, transcript, out, textgrid;
-  bool noRefineSilence = false, refineSpectral = false;
+  bool noRefineSilence = false, refineSpectral = false, noRefineLearned = false;
+  std::string boundaryModel;
   int frameRate = 200;
   std::vector<std::string> classShifts;
 };
@@ -42,6 +43,8 @@ int runAlign(const AlignArgs& a) {
   core::AlignOptions ao;
   ao.refineSilence = !a.noRefineSilence;
   ao.refineSpectral = a.refineSpectral;
+  ao.refineLearned = !a.noRefineLearned;
+  ao.boundaryModel = a.boundaryModel;
   ao.framesPerSecond = a.frameRate;
   for (const auto& cs : a.classShifts) {
     auto eq = cs.find('=');
@@ -143,6 +146,8 @@ void addAlignCommands(CLI::App& app, CommandRun& run) {
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);  // one value a use: repeat the option
   al->add_flag("--refine-spectral", a->refineSpectral, "move other boundaries to the nearest strong spectral change");
+  al->add_flag("--no-refine-learned", a->noRefineLearned, "keep the boundaries the learned boundary model would move");
+  al->add_option("--boundary-model", a->boundaryModel, "boundary model written by `thead align-train` (default: built in)");
   al->callback([a, &run] { run = [a] { return runAlign(*a); }; });
 
   struct EvalArgs {

@@ -25,6 +25,7 @@ void addMediaCommands(CLI::App& app, CommandRun& run);
 void addSessionCommands(CLI::App& app, CommandRun& run);
 void addSpeechCommands(CLI::App& app, CommandRun& run);
 void addAlignCommands(CLI::App& app, CommandRun& run);
+void addAlignTrainCommand(CLI::App& app, CommandRun& run);
 void addAnalysisCommands(CLI::App& app, CommandRun& run);
 /// "model" (generate, check) and "talent" (record, sheet).
 void addTalentCommands(CLI::App& app, CommandRun& run);

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   thead::app::addSessionCommands(app, run);
   thead::app::addSpeechCommands(app, run);
   thead::app::addAlignCommands(app, run);
+  thead::app::addAlignTrainCommand(app, run);
   thead::app::addTalentCommands(app, run);
   thead::app::addAnalysisCommands(app, run);
   thead::app::addDatabaseCommands(app, run);

@@ -28,7 +28,7 @@ void expectFailure(const std::string& args, const std::string& what) {
 
 TEST(Cli, EveryCommandHasHelp) {
   for (const char* cmd : {"convert", "coverage", "phonemes", "visemes", "transcribe", "demo", "probe", "frame",
-                          "session import", "session status", "session label", "session plosives", "tts", "align", "align-eval", "model generate",
+                          "session import", "session status", "session label", "session plosives", "tts", "align", "align-eval", "align-train", "model generate",
                           "model check", "talent record", "talent sheet", "pose-study", "analyze", "analyze-train", "build-db",
                           "db stats", "db features", "db discard", "db restore", "db move-boundary", "db history", "db undo",
                           "db redo", "db sample", "db sheet", "db visemes", "db motions", "select", "evaluate", "synth", "closures"}) {
@@ -264,6 +264,42 @@ TEST(Cli, AlignAndEvaluate) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("too short"), std::string::npos) << r.output;
   for (const char* f : {"x.phn", "y.phn", "z.phn"}) EXPECT_FALSE(std::filesystem::exists(dir / f)) << f;
+}
+
+TEST(Cli, AlignTrainWritesAModelThatAlignLoads) {
+  if (!std::filesystem::exists("/usr/share/pocketsphinx/model/en-us/en-us/mdef"))
+    GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  TempDir dir;
+  thead::core::writeTextFile(dir / "s.txt", "Bring the heavy box to the shed.\nWarm bread is a simple pleasure.\n");
+  // One hand-labelled recording: TTS audio with its timeline as the "hand" labels, and one
+  // folder entry without labels, which is left out with a reason.
+  std::filesystem::create_directories(dir / "ref");
+  auto r = runCommand(cli("tts 'Many boats were moored along the pier.' --voice rms -o " + q(dir / "ref/a.wav") +
+                          " --textgrid " + q(dir / "ref/a.TextGrid")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  thead::core::writeTextFile(dir / "ref/a.txt", "Many boats were moored along the pier.\n");
+  r = runCommand(cli("tts 'No labels here.' -o " + q(dir / "ref/b.wav")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = runCommand(cli("align-train --sentences " + q(dir / "s.txt") + " --voices slt --reference " + q(dir / "ref") +
+                     " --hidden 4 --epochs 3 -o " + q(dir / "m.txt")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("corpus: 2 TTS sentences, 1 recordings (1 left out)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no .phn or .TextGrid labels"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("within 20 ms"), std::string::npos) << r.output;
+  ASSERT_TRUE(std::filesystem::exists(dir / "m.txt"));
+  r = runCommand(cli("align " + q(dir / "ref/a.wav") + " " + q(dir / "ref/a.txt") + " --boundary-model " +
+                     q(dir / "m.txt") + " -o " + q(dir / "a.phn")));
+  EXPECT_EQ(r.status, 0) << r.output;
+  // Bad input: a missing folder, an unknown voice, a broken model file; nothing written.
+  expectFailure("align-train --voices slt --sentences " + q(dir / "s.txt") + " --reference " + q(dir / "nope") +
+                    " -o " + q(dir / "m2.txt"),
+                "not a folder");
+  expectFailure("align-train --voices robot -o " + q(dir / "m3.txt"), "unknown voice");
+  thead::core::writeTextFile(dir / "bad.txt", "version 2\nhidden two\n");
+  expectFailure("align " + q(dir / "ref/a.wav") + " " + q(dir / "ref/a.txt") + " --boundary-model " + q(dir / "bad.txt") +
+                    " -o " + q(dir / "b.phn"),
+                "bad.txt:2");
+  for (const char* f : {"m2.txt", "m3.txt", "b.phn"}) EXPECT_FALSE(std::filesystem::exists(dir / f)) << f;
 }
 
 TEST(Cli, DemoRunsTheMainJob) {

@@ -18,8 +18,9 @@ Tier tier(std::initializer_list<std::tuple<double, double, const char*>> items) 
   return t;
 }
 bool haveModel() { return std::filesystem::exists(AlignOptions{}.acousticModel / "mdef"); }
-/// What the aligner achieves on TTS audio today (the goal is 0.92; see the note).
-constexpr double kMinTtsWithin20ms = 0.80;
+/// The goal on TTS audio (these four sentences: 95.5%; 160 demo sentences of the four
+/// voices: 93.6%; the learned boundary model never heard any of them).
+constexpr double kMinTtsWithin20ms = 0.92;
 }  // namespace
 
 TEST(AlignmentEvaluation, HandMadeCases) {
@@ -131,9 +132,11 @@ TEST(Aligner, BadInputIsAClearError) {
 #include "thead/media/Audio.h"
 
 namespace {
-/// What the aligner achieves on the 28 hand-labelled TIMIT sentences today (75.3%); the goal
-/// is 0.88 (see the note). Closures: 100% found, 85% of onsets within 20 ms.
-constexpr double kMinTimitWithin20ms = 0.73;
+/// What the aligner achieves on the 28 hand-labelled TIMIT sentences: 85.1%, but the built-in
+/// boundary model was trained on them (with TTS speech), so this guards against regressions
+/// only. Each speaker left out of its training in turn: 76.6% (the decoder alone: 73.0%); the
+/// goal is 0.88 (see the note). Closures: 100% found, 87% of onsets within 20 ms.
+constexpr double kMinTimitWithin20ms = 0.83;
 constexpr double kMinClosuresFound = 0.95;
 constexpr double kMinClosureOnsetsWithin20ms = 0.60;
 }  // namespace

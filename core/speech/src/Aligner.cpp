@@ -13,6 +13,7 @@
 #include "thead/phonetics/PhoneSet.h"
 #include "thead/phonetics/Syllabifier.h"
 #include "thead/speech/AlignmentEvaluation.h"
+#include "thead/speech/BoundaryModel.h"
 #include "thead/speech/LetterToSound.h"
 #include "BoundaryRefiner.h"
 
@@ -67,6 +68,7 @@ struct Aligner::Impl {
   cmd_ln_t* config = nullptr;
   ps_decoder_t* ps = nullptr;
   std::set<std::string> added;  // phone-words already in the decoder's dictionary
+  BoundaryModel boundaryModel;
 
   ~Impl() {
     if (ps) ps_free(ps);
@@ -90,6 +92,11 @@ Aligner::Aligner(const AlignOptions& options) : impl_(std::make_unique<Impl>()) 
   if (!std::filesystem::exists(options.dictionary))
     throw IoError("pronunciation dictionary not found", ErrorContext::inFile(options.dictionary));
   impl_->options = options;
+  if (options.refineLearned) {
+    impl_->boundaryModel = options.boundaryModel.empty()
+                               ? BoundaryModel::builtin()
+                               : BoundaryModel::parse(readTextFile(options.boundaryModel).utf8, options.boundaryModel.string());
+  }
   char beam[32], wbeam[32], frate[16];
   std::snprintf(frate, sizeof frate, "%d", options.framesPerSecond);
   std::snprintf(beam, sizeof beam, "%g", options.beam);
@@ -208,6 +215,8 @@ AlignResult Aligner::align(const AudioBuffer& input, std::string_view transcript
   ro.silence = m.options.refineSilence;
   ro.spectral = m.options.refineSpectral;
   if (ro.silence || ro.spectral) detail::refineBoundaries(phones, audio, ro);
+  result.decoderPhones = phones;
+  if (m.options.refineLearned) m.boundaryModel.refine(phones, boundaryCepstra(audio));
   if (!m.options.classShifts.empty()) {
     auto& iv = phones.intervals;
     for (size_t k = 1; k < iv.size(); ++k) {

@@ -12,6 +12,34 @@ namespace {
 
 bool isBilabial(const std::string& l) { return l == "m" || l == "b" || l == "p" || l == "em"; }
 
+/// Edit-distance alignment of two label sequences: the pairs (reference index, hypothesis
+/// index) of phones matched with the same label.
+std::vector<std::pair<size_t, size_t>> matchLabels(const std::vector<LabelInterval>& ref,
+                                                   const std::vector<LabelInterval>& hyp) {
+  size_t n = ref.size(), m = hyp.size();
+  std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1, 0));
+  for (size_t i = 0; i <= n; ++i) d[i][0] = static_cast<int>(i);
+  for (size_t j = 0; j <= m; ++j) d[0][j] = static_cast<int>(j);
+  for (size_t i = 1; i <= n; ++i)
+    for (size_t j = 1; j <= m; ++j)
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (ref[i - 1].text == hyp[j - 1].text ? 0 : 1)});
+  std::vector<std::pair<size_t, size_t>> pairs;  // matched (same label) phones
+  for (size_t i = n, j = m; i > 0 && j > 0;) {
+    int sub = ref[i - 1].text == hyp[j - 1].text ? 0 : 1;
+    if (d[i][j] == d[i - 1][j - 1] + sub) {
+      if (!sub) pairs.push_back({i - 1, j - 1});
+      --i;
+      --j;
+    } else if (d[i][j] == d[i - 1][j] + 1) {
+      --i;
+    } else {
+      --j;
+    }
+  }
+  std::reverse(pairs.begin(), pairs.end());
+  return pairs;
+}
+
 }  // namespace
 
 double BoundaryStats::within(double s) const {
@@ -100,28 +128,7 @@ AlignmentEvaluation evaluateAlignment(const Tier& reference, PhoneSet refSet, co
   ev.referencePhones = static_cast<int>(ref.size());
   ev.hypothesisPhones = static_cast<int>(hyp.size());
 
-  // Edit-distance alignment of the label sequences.
-  size_t n = ref.size(), m = hyp.size();
-  std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1, 0));
-  for (size_t i = 0; i <= n; ++i) d[i][0] = static_cast<int>(i);
-  for (size_t j = 0; j <= m; ++j) d[0][j] = static_cast<int>(j);
-  for (size_t i = 1; i <= n; ++i)
-    for (size_t j = 1; j <= m; ++j)
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (ref[i - 1].text == hyp[j - 1].text ? 0 : 1)});
-  std::vector<std::pair<size_t, size_t>> pairs;  // matched (same label) phones
-  for (size_t i = n, j = m; i > 0 && j > 0;) {
-    int sub = ref[i - 1].text == hyp[j - 1].text ? 0 : 1;
-    if (d[i][j] == d[i - 1][j - 1] + sub) {
-      if (!sub) pairs.push_back({i - 1, j - 1});
-      --i;
-      --j;
-    } else if (d[i][j] == d[i - 1][j] + 1) {
-      --i;
-    } else {
-      --j;
-    }
-  }
-  std::reverse(pairs.begin(), pairs.end());
+  const std::vector<std::pair<size_t, size_t>> pairs = matchLabels(ref, hyp);
   ev.matchedPhones = static_cast<int>(pairs.size());
   for (auto [i, j] : pairs) {
     if (i == 0 || j == 0) continue;  // the start of the recording is no boundary
@@ -141,6 +148,23 @@ AlignmentEvaluation evaluateAlignment(const Tier& reference, PhoneSet refSet, co
     }
   }
   return ev;
+}
+
+std::vector<std::pair<size_t, double>> matchedBoundaries(const Tier& reference, PhoneSet refSet, const Tier& decoded,
+                                                         PhoneSet decodedSet) {
+  std::vector<LabelInterval> ref = toThesisPhones(reference, refSet, false).tier.intervals;
+  std::vector<LabelInterval> hyp = toThesisPhones(decoded, decodedSet, false).tier.intervals;
+  std::vector<std::pair<size_t, double>> out;
+  const auto& iv = decoded.intervals;
+  size_t k = 1;
+  for (auto [i, j] : matchLabels(ref, hyp)) {
+    if (i == 0 || j == 0) continue;
+    // The decoded interval that starts where the mapped one does (mapping may merge silences).
+    const Seconds t = hyp[j].range.begin;
+    while (k < iv.size() && iv[k].range.begin < t - Seconds(1e-9)) ++k;
+    if (k < iv.size() && std::abs((iv[k].range.begin - t).count()) < 1e-9) out.push_back({k, ref[i].range.begin.count()});
+  }
+  return out;
 }
 
 }  // namespace thead::core

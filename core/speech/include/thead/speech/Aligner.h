@@ -6,7 +6,8 @@
 // the others; up to maxPronunciations variants each); a grammar allows exactly that sequence of
 // phones, with an optional silence between words and at both ends, every phone a "word" of its
 // own so the decoder reports its frames. PocketSphinx's FSG search then finds the best path
-// through the audio at 10 ms frames.
+// through the audio at 5 ms frames; speech/silence boundaries move to the energy edge, and
+// then every boundary moves to where a learned boundary model (BoundaryModel.h) puts it.
 
 #include <filesystem>
 #include <map>
@@ -40,13 +41,18 @@ struct AlignOptions {
   /// Move other boundaries to the strongest spectral change nearby. Off by default: on TIMIT it
   /// gains 2 points within 20 ms, on TTS audio it loses 4 (see the note).
   bool refineSpectral = false;
+  /// Move every boundary with the learned boundary model (BoundaryModel.h) after the energy
+  /// refinement. Sentences none of it was trained on: TTS audio 85.4 -> 93.4% of boundaries
+  /// within 20 ms; TIMIT, each speaker left out of the training in turn, 74.0 -> 76.6%.
+  bool refineLearned = true;
+  /// The boundary model's file (written by `thead align-train`); empty: the built-in one.
+  std::filesystem::path boundaryModel;
   /// Shift (seconds) added to each boundary by the class of the phone after it ("vowel",
-  /// "liquid-glide", "nasal", "stop", "fricative", "affricate", "silence"): a boundary
-  /// correction for the decoder's systematic early or late placement. The default moves the
-  /// onsets of l, r, w, y 18 ms later: the decoder puts them early in real speech by 17-21 ms
-  /// (each half of the TIMIT sample's speakers; learned on one half it gains 2.3 points within
-  /// 20 ms on the other). On TTS audio it is neutral to slightly worse (see the note).
-  std::map<std::string, double> classShifts{{"liquid-glide", 0.018}};
+  /// "liquid-glide", "nasal", "stop", "fricative", "affricate", "silence"), after the learned
+  /// refinement: a correction for systematic early or late placement. None by default: the
+  /// 18 ms later onsets of l, r, w, y that helped the decoder alone on TIMIT (+2.3 points)
+  /// add 0.1 point after the learned refinement.
+  std::map<std::string, double> classShifts;
   double beam = 1e-60;          ///< PocketSphinx beams: wider is slower and safer
   double wordBeam = 1e-40;
 
@@ -58,6 +64,10 @@ struct AlignOptions {
 struct AlignResult {
   LabelTimeline timeline;                   ///< phones (thesis alphabet), syllables, words
   std::vector<std::string> lettersToSound;  ///< words not in CMUdict, pronounced by rule
+  /// The phones in the decoder's alphabet (CMU, lower case; "sil"), with the boundaries the
+  /// decoder and the energy refinement gave, before the learned refinement and the class
+  /// shifts: what `thead align-train` learns from.
+  Tier decoderPhones;
 };
 
 /// An aligner holds a loaded acoustic model; reuse it for many sentences. Not thread-safe:

@@ -53,4 +53,11 @@ std::string phoneClass(std::string_view thesisLabel);
 AlignmentEvaluation evaluateAlignment(const Tier& reference, PhoneSet referenceSet, const Tier& hypothesis,
                                       PhoneSet hypothesisSet);
 
+/// The reference time of each decoded boundary
+/// where the phone after it is matched (edit distance over labels mapped to the thesis
+/// alphabet, diphthongs whole, as evaluateAlignment scores them): pairs of
+/// (index k of the decoded interval that starts at the boundary, reference time in seconds).
+std::vector<std::pair<size_t, double>> matchedBoundaries(const Tier& reference, PhoneSet referenceSet,
+                                                         const Tier& decoded, PhoneSet decodedSet);
+
 }  // namespace thead::core
