@@ -122,12 +122,13 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
     return n;
   };
   const std::vector<ClosureReview> review = reviewClosures(db);
-  int measured = 0, suggested = 0;
+  int measured = 0, suggested = 0, suggestedClosed = 0;
   std::vector<BoundaryMove> moves;
   for (const auto& c : review) {
     measured += c.measured();
     if (c.hasSuggestion() && c.suggestedConfidence >= 0.9) {
       ++suggested;
+      suggestedClosed += c.suggestedConfidence >= 1;  // closedCount counts these
       auto m = correctionMoves(db, c);
       moves.insert(moves.end(), m.begin(), m.end());
     }
@@ -138,7 +139,7 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   db.moveBoundaries(moves, "closure corrections");
   const int closedAfter = closedCount();
   std::printf("after the corrections: %d closed within their labels\n", closedAfter);
-  EXPECT_GE(closedAfter, closedBefore + suggested * 9 / 10);
+  EXPECT_GE(closedAfter, closedBefore + suggestedClosed * 9 / 10);
   db.undo();
   EXPECT_EQ(closedCount(), closedBefore);
 }
