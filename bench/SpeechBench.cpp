@@ -30,11 +30,18 @@ BENCHMARK(BM_Tts)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 // real time on one core (goal: <= 0.05).
 #include "thead/speech/Aligner.h"
 
-static void BM_Align(benchmark::State& state) {
-  const char* text = "Peter picked a peck of pickled peppers from the garden, and the quick brown fox jumped over it.";
+/// The sentence both alignment benchmarks align: 5 s of the slt voice.
+static constexpr const char* kAlignText =
+    "Peter picked a peck of pickled peppers from the garden, and the quick brown fox jumped over it.";
+static TtsResult alignSpeech() {
   TtsOptions o;
   o.voice = TtsVoice::Slt;
-  TtsResult tts = synthesize(text, o);
+  return synthesize(kAlignText, o);
+}
+
+static void BM_Align(benchmark::State& state) {
+  const char* text = kAlignText;
+  TtsResult tts = alignSpeech();
   Aligner aligner;
   aligner.align(tts.audio, text);  // the first call adds the phone words to the decoder's dictionary
   double cpu = 0, audio = 0;
@@ -53,10 +60,8 @@ BENCHMARK(BM_Align)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 #include "thead/speech/BoundaryModel.h"
 
 static void BM_BoundaryRefine(benchmark::State& state) {
-  const char* text = "Peter picked a peck of pickled peppers from the garden, and the quick brown fox jumped over it.";
-  TtsOptions o;
-  o.voice = TtsVoice::Slt;
-  TtsResult tts = synthesize(text, o);
+  const char* text = kAlignText;
+  TtsResult tts = alignSpeech();
   AlignOptions ao;
   ao.refineLearned = false;
   Aligner aligner(ao);
