@@ -27,11 +27,7 @@ struct AlignArgs {
 std::string transcriptText(const std::string& arg) {
   std::error_code ec;  // a long text is no file name: no error either
   if (arg.size() < 4096 && fs::is_regular_file(arg, ec)) {
-    std::string t = core::readTextFile(arg).utf8;
-    // TIMIT .txt files start with "start end": drop leading numbers.
-    auto f = core::splitWhitespace(t);
-    if (f.size() > 2 && core::parseInt(f[0]) && core::parseInt(f[1])) t = t.substr(t.find(f[2]));
-    return t;
+    return core::transcriptWords(core::readTextFile(arg).utf8);
   }
   return arg;
 }

@@ -44,9 +44,7 @@ void report(const core::BoundaryCorpus& c, const core::BoundaryModel& m) {
 
 int runTrain(TrainArgs a) {
   if (!a.sentences.empty()) {
-    const std::string text = core::readTextFile(a.sentences).utf8;
-    for (std::string_view l : core::splitLines(text))
-      if (!core::trim(l).empty()) a.corpus.ttsSentences.emplace_back(core::trim(l));
+    a.corpus.ttsSentences = core::sentenceLines(core::readTextFile(a.sentences).utf8);
     if (a.corpus.ttsSentences.empty()) throw core::DataError("no sentences", core::ErrorContext::inFile(a.sentences));
   }
   if (!a.voices.empty()) {

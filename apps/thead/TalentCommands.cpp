@@ -69,9 +69,7 @@ int runRecord(const RecordArgs& a) {
     throw core::DataError("--renderer must be auto, cpu or opengl");
   std::vector<std::string> sentences;
   if (!a.textFile.empty()) {
-    const std::string text = core::readTextFile(a.textFile).utf8;
-    for (auto line : core::splitLines(text))
-      if (auto t = core::trim(line); !t.empty() && t[0] != '#') sentences.emplace_back(t);
+    sentences = core::sentenceLines(core::readTextFile(a.textFile).utf8);
     if (sentences.empty())
       throw core::DataError("the text file has no sentences", core::ErrorContext::inFile(a.textFile));
   } else {

@@ -239,6 +239,13 @@ std::string_view trim(std::string_view text) {
   return text.substr(b, e - b);
 }
 
+std::vector<std::string> sentenceLines(std::string_view text) {
+  std::vector<std::string> out;
+  for (std::string_view line : splitLines(text))
+    if (std::string_view t = trim(line); !t.empty() && t[0] != '#') out.emplace_back(t);
+  return out;
+}
+
 std::string toLowerAscii(std::string_view text) {
   std::string out(text);
   for (char& c : out)

@@ -51,6 +51,12 @@ const std::map<std::string, std::vector<CmuPron>>& rawCmudict(const std::filesys
 
 }  // namespace
 
+std::string transcriptWords(std::string_view text) {
+  auto f = splitWhitespace(text);
+  if (f.size() > 2 && parseInt(f[0]) && parseInt(f[1])) return std::string(text.substr(text.find(f[2])));
+  return std::string(text);
+}
+
 bool AlignOptions::isValid(std::string* why) const {
   if (framesPerSecond != 100 && framesPerSecond != 200) {
     if (why) *why = "framesPerSecond must be 100 or 200";

@@ -43,14 +43,6 @@ std::vector<Recording> findRecordings(const fs::path& folder) {
   return out;
 }
 
-/// The words of a transcript file: TIMIT's "start end text" loses its two numbers.
-std::string transcriptOf(const fs::path& path) {
-  std::string t = readTextFile(path).utf8;
-  auto f = splitWhitespace(t);
-  if (f.size() > 2 && parseInt(f[0]) && parseInt(f[1])) t = t.substr(t.find(f[2]));
-  return t;
-}
-
 }  // namespace
 
 bool BoundaryCorpusOptions::isValid(std::string* why) const {
@@ -61,12 +53,7 @@ bool BoundaryCorpusOptions::isValid(std::string* why) const {
   return align.isValid(why);
 }
 
-std::vector<std::string> builtinBoundaryTrainingSentences() {
-  std::vector<std::string> out;
-  for (std::string_view l : splitLines(kBoundaryTrainingSentences))
-    if (!trim(l).empty()) out.emplace_back(trim(l));
-  return out;
-}
+std::vector<std::string> builtinBoundaryTrainingSentences() { return sentenceLines(kBoundaryTrainingSentences); }
 
 BoundaryCorpus collectBoundaryCorpus(const BoundaryCorpusOptions& options, ProgressSink& progress) {
   std::string why;
@@ -117,15 +104,11 @@ BoundaryCorpus collectBoundaryCorpus(const BoundaryCorpusOptions& options, Progr
     try {
       if (rec.labels.empty()) throw DataError("no .phn or .TextGrid labels beside it");
       if (!fs::exists(rec.transcript)) throw DataError("no .txt transcript beside it");
-      LabelReadOptions ro;
-      if (rec.labels.extension() != ".TextGrid" &&
-          detectFormat(rec.labels, readTextFile(rec.labels).utf8) == LabelFormat::TimitPhn)
-        ro.format = LabelFormat::TimitPhn;
-      LabelTimeline ref = readLabels(rec.labels, ro);
+      LabelTimeline ref = readLabels(rec.labels);  // the format told by the content
       const Tier* phones = ref.phones();
       if (!phones) throw DataError("the labels have no phone tier", ErrorContext::inFile(rec.labels));
       AudioBuffer audio = resample(decodeAudio(rec.audio), 16000, 1);
-      AlignResult r = aligner.align(audio, transcriptOf(rec.transcript));
+      AlignResult r = aligner.align(audio, transcriptWords(readTextFile(rec.transcript).utf8));
       corpus.sentences.push_back({std::move(audio), r.decoderPhones, *phones, guessPhoneSet(*phones), options.referenceWeight});
       corpus.names.push_back(rec.audio.string());
       ++corpus.referenceSentences;

@@ -511,12 +511,13 @@ BoundaryTrainResult trainBoundaryModel(const std::vector<BoundaryTrainingSentenc
       }
       epochWeight += batchWeight;
       ++step;
+      const double c1 = 1 - std::pow(b1, step), c2 = 1 - std::pow(b2, step);
       for (size_t i = 0; i < np; ++i) {
         const bool isBias = i >= static_cast<size_t>(H) * kI && i < static_cast<size_t>(H) * kI + H;
         double g = grad[i] / batchWeight + (isBias ? 0.0 : o.l2 * params[i]);
         mom[i] = b1 * mom[i] + (1 - b1) * g;
         var[i] = b2 * var[i] + (1 - b2) * g * g;
-        const double mh = mom[i] / (1 - std::pow(b1, step)), vh = var[i] / (1 - std::pow(b2, step));
+        const double mh = mom[i] / c1, vh = var[i] / c2;
         params[i] -= static_cast<float>(o.learningRate * mh / (std::sqrt(vh) + 1e-8));
       }
     }

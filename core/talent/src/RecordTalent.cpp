@@ -40,11 +40,9 @@ uint64_t mixSeed(uint64_t seed, uint64_t k) {
 
 std::vector<std::string> talentSentences(int n, uint64_t seed) {
   std::vector<std::string> out;
-  for (auto line : splitLines(kDemoSentences)) {
-    auto t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
+  for (std::string& t : sentenceLines(kDemoSentences)) {
     if (static_cast<int>(out.size()) >= n) break;
-    out.emplace_back(t);
+    out.push_back(std::move(t));
   }
   static const std::vector<std::vector<std::string>> grid{
       {"bin", "lay", "place", "set"},

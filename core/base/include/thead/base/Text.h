@@ -45,6 +45,9 @@ std::vector<std::string_view> splitWhitespace(std::string_view text);
 /// Splits on a separator character; keeps empty fields.
 std::vector<std::string_view> splitOn(std::string_view text, char separator);
 std::string_view trim(std::string_view text);
+/// The lines of a sentence list: trimmed, without empty lines and without lines starting
+/// with '#' (comments).
+std::vector<std::string> sentenceLines(std::string_view text);
 /// Lower-cases ASCII letters, leaves other bytes (UTF-8 sequences) as they are.
 std::string toLowerAscii(std::string_view text);
 

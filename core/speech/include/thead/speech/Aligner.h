@@ -70,6 +70,10 @@ struct AlignResult {
   Tier decoderPhones;
 };
 
+/// The words of a transcript file's text: a TIMIT transcript's leading "start end" sample
+/// numbers are dropped, any other text is returned as it is.
+std::string transcriptWords(std::string_view fileText);
+
 /// An aligner holds a loaded acoustic model; reuse it for many sentences. Not thread-safe:
 /// one per thread.
 class Aligner {
