@@ -5,6 +5,7 @@
 
 #include "thead/base/Error.h"
 #include "thead/speech/BoundaryModel.h"
+#include "thead/speech/FrameAcoustics.h"
 
 using namespace thead::core;
 
@@ -141,4 +142,29 @@ TEST(BoundaryModel, BadFilesAreClearErrors) {
   nan.replace(nan.find("scale 1"), 7, "scale x");
   EXPECT_NE(message(nan).find("not a number"), std::string::npos);
   EXPECT_THROW(trainBoundaryModel({}, BoundaryTrainOptions{}, *std::make_unique<NullProgress>()), DataError);
+}
+
+TEST(FrameAcoustics, DescribesTheSoundOfEachVideoFrame) {
+  // One second at 44.1 kHz stereo: a soft 300 Hz tone, then the same ten times louder.
+  AudioBuffer a;
+  a.sampleRate = 44100, a.channels = 2;
+  for (int i = 0; i < 44100; ++i) {
+    const float v = (i < 22050 ? 0.02f : 0.2f) * static_cast<float>(std::sin(2 * M_PI * 300 * i / 44100.0));
+    a.samples.push_back(v), a.samples.push_back(v);
+  }
+  std::vector<double> times;
+  for (int f = 0; f < 30; ++f) times.push_back(f / 25.0);  // 25 fps; the last frames lie past the sound
+  const FrameAcoustics s = frameAcoustics(a, times);
+  ASSERT_EQ(s.frames.size(), times.size());
+  // c0 is the log energy (sqrt(2/24) times the sum of the 24 mel bands' natural logs): 20 dB
+  // louder is sqrt(48) ln(100) = 31.9 more, whatever the utterance's mean.
+  EXPECT_NEAR(s.frames[20][0] - s.frames[4][0], std::sqrt(48.0) * std::log(100.0), 0.5);
+  for (int k = 1; k < FrameAcoustics::kCoefficients; ++k) EXPECT_NEAR(s.frames[20][k], s.frames[4][k], 0.3) << k;  // the same timbre
+  for (float x : s.frames[29]) EXPECT_EQ(x, 0.f);  // 1.16 s: no sound there
+  // Too short for one window: zeros, no error.
+  AudioBuffer tiny;
+  tiny.samples.assign(100, 0.1f);
+  const FrameAcoustics none = frameAcoustics(tiny, {0.0});
+  ASSERT_EQ(none.frames.size(), 1u);
+  for (float x : none.frames[0]) EXPECT_EQ(x, 0.f);
 }
