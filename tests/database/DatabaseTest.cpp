@@ -505,6 +505,49 @@ TEST_F(ModelTest, TheSentencesAudioVideoOffsetMovesItsLabelsOntoTheVideo) {
   }
 }
 
+TEST_F(ModelTest, StoresTheSoundOfEveryFrame) {
+  // The acoustic target's material: 13 cepstra a frame, louder (c0) where the talent speaks
+  // than in the silences around.
+  const ModelDatabase db = ModelDatabase::open(model());
+  const auto sound = db.acoustics();
+  const auto frames = db.frames();
+  ASSERT_EQ(sound.size(), frames.size());
+  double speech = 0, silence = 0;
+  int ns = 0, nq = 0;
+  for (const auto& f : frames) {
+    const auto& v = sound.at(f.id);
+    ASSERT_EQ(v.size(), 13u);
+    for (float x : v) ASSERT_TRUE(std::isfinite(x));
+    if (isVowel(f.phoneme)) speech += v[0], ++ns;
+    if (f.phoneme == Phoneme::Sil) silence += v[0], ++nq;
+  }
+  ASSERT_GT(ns, 10);
+  ASSERT_GT(nq, 10);
+  EXPECT_GT(speech / ns, silence / nq + 1.0);
+  EXPECT_EQ(report_->withoutAcoustics, 0);
+
+  // A model built before: addModelAcoustics computes the same from the session.
+  const fs::path c = copyModel("m-no-sound");
+  {
+    ModelDatabase old = ModelDatabase::open(c);
+    old.setAcoustics({});
+    EXPECT_TRUE(old.acoustics().empty());
+  }
+  NullProgress np;
+  const AcousticsReport r = addModelAcoustics(Session::open(session()), c, np);
+  EXPECT_EQ(r.sentences, 3);
+  EXPECT_TRUE(r.failures.empty());
+  const auto again = ModelDatabase::open(c).acoustics();
+  ASSERT_EQ(again.size(), sound.size());
+  for (const auto& [id, v] : sound)
+    for (size_t k = 0; k < v.size(); ++k) ASSERT_NEAR(again.at(id)[k], v[k], 1e-5f) << id;
+
+  // A frame the model lacks is refused, and nothing changes.
+  ModelDatabase edit = ModelDatabase::open(c);
+  EXPECT_THROW(edit.setAcoustics({{frames.front().id, std::vector<float>(13, 1.f)}, {-7, std::vector<float>(13, 0.f)}}), DataError);
+  EXPECT_EQ(edit.acoustics().at(frames.front().id), sound.at(frames.front().id));
+}
+
 TEST(AlphaMask, FollowsEquation2_2) {
   PartContours c;
   c.inner = {{-10, -10}, {10, -10}, {10, 10}, {-10, 10}};

@@ -22,8 +22,10 @@
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
 #include "thead/database/ModelDatabase.h"
+#include "thead/speech/FrameAcoustics.h"
 #include "thead/speech/Markup.h"
 #include "thead/labels/LabelFormat.h"
+#include "thead/media/Audio.h"
 #include "thead/media/VideoReader.h"
 #include "thead/samples/AlphaMask.h"
 #include "thead/samples/Pca.h"
@@ -58,10 +60,21 @@ std::string BuildModelReport::summary() const {
                 static_cast<long long>(samples), seconds, cancelled ? " (cancelled)" : "");
   std::string out = b;
   if (expressions) out += "; " + std::to_string(expressions) + " expression segment" + (expressions > 1 ? "s" : "");
+  if (withoutAcoustics) out += "; " + std::to_string(withoutAcoustics) + " without acoustics (their sound could not be decoded)";
   return out;
 }
 
 namespace {
+
+/// The sound of a sentence's frames (FrameAcoustics at each frame's time less the sentence's A/V
+/// offset: what was heard while the frame was filmed). Throws what decoding throws.
+std::vector<FrameAcoustics::Vector> sentenceAcoustics(const Session& session, const Sentence& s, const std::vector<double>& times) {
+  const AudioBuffer audio = decodeAudio(session.resolve(s.audio.empty() ? s.video : s.audio));
+  const double offset = session.avOffsetOf(s).count();
+  std::vector<double> at;
+  for (double t : times) at.push_back(t - offset);
+  return frameAcoustics(audio, at).frames;
+}
 
 // ---- the per-sentence extraction file (MODEL/.build/ID.bin) ----
 constexpr uint32_t kBuildMagic = 0x54484232;  // "THB2"
@@ -629,6 +642,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
   auto insFrame = db.prepare(
       "INSERT INTO frames(sentence, frame, time_s, rx, ry, rz, tx, ty, tz, mouth_width_mm, upper_lip_mm, lower_lip_mm, eye_height_mm, "
       "confidence, discarded, reason, opening_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  auto insAcoustics = db.prepare("INSERT INTO acoustics(frame_id, cepstra) VALUES (?, ?)");
   auto insSample = db.prepare(
       "INSERT INTO samples(part, frame_id, ordinal, key_ordinal, offset, size, psnr, crop_x, crop_y, pca) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   std::vector<std::ofstream> archives(plans.size());
@@ -664,6 +678,14 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
       ++report.expressions;
     }
     const std::string expressionReason = expression ? "expression " + expression->name + " (" + expression->part + ")" : "";
+    std::vector<FrameAcoustics::Vector> sound;
+    try {
+      std::vector<double> times;
+      for (const auto& f : e.frames) times.push_back(f.time);
+      sound = sentenceAcoustics(session, *it->sentence, times);
+    } catch (const Error&) {
+      ++report.withoutAcoustics;  // the samples are still good; only the acoustic target misses them
+    }
     for (size_t i = 0; i < e.frames.size(); ++i) {
       const ExtractedFrame& f = e.frames[i];
       insFrame.bind(1, id).bind(2, f.frame).bind(3, f.time);
@@ -677,6 +699,7 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
       insFrame.bind(16, expression ? expressionReason : outliers[i] ? "pose outlier (found by build-db)" : "").run();
       report.poseOutliers += outliers[i];
       const int64_t frameId = db.lastInsertId();
+      if (i < sound.size()) insAcoustics.bind(1, frameId).bindBlob(2, sound[i].data(), sizeof(FrameAcoustics::Vector)).run();
       for (size_t k = 0; k < plans.size(); ++k) {
         const ExtractedSample& s = e.parts[k][i];
         if (s.key || i == 0) keys[k] = ordinals[k];
@@ -761,6 +784,37 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
   std::error_code ec;
   fs::remove_all(work, ec);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  progress.report(1.0, "done");
+  return report;
+}
+
+AcousticsReport addModelAcoustics(const Session& session, const std::filesystem::path& modelDir, ProgressSink& progress) {
+  ModelDatabase model = ModelDatabase::open(modelDir);
+  AcousticsReport report;
+  std::map<std::string, std::vector<ModelFrame>> bySentence;
+  for (auto& f : model.frames()) bySentence[f.sentence].push_back(std::move(f));
+  std::map<int64_t, std::vector<float>> all;
+  int done = 0;
+  for (const auto& [id, frames] : bySentence) {
+    if (progress.cancelRequested()) {
+      report.cancelled = true;
+      return report;  // nothing written
+    }
+    progress.report(static_cast<double>(done++) / bySentence.size(), id);
+    const Sentence* s = session.find(id);
+    try {
+      if (!s) throw DataError("the session " + session.root().string() + " has no sentence " + id);
+      std::vector<double> times;
+      for (const auto& f : frames) times.push_back(f.time);
+      const std::vector<FrameAcoustics::Vector> sound = sentenceAcoustics(session, *s, times);
+      for (size_t i = 0; i < frames.size(); ++i) all[frames[i].id].assign(sound[i].begin(), sound[i].end());
+      ++report.sentences;
+      report.frames += static_cast<int64_t>(frames.size());
+    } catch (const Error& e) {
+      report.failures.push_back({id, e.what()});
+    }
+  }
+  model.setAcoustics(all);
   progress.report(1.0, "done");
   return report;
 }

@@ -40,6 +40,7 @@ CREATE TABLE expressions(part TEXT NOT NULL, name TEXT NOT NULL, sentence TEXT N
 CREATE TABLE feature_weights(idx INTEGER PRIMARY KEY, name TEXT, overlap REAL, weight REAL, mean REAL, stddev REAL);
 CREATE TABLE viseme_distance(a TEXT, b TEXT, distance REAL, PRIMARY KEY(a, b));
 CREATE TABLE viseme_lookup(viseme TEXT NOT NULL, frame_id INTEGER NOT NULL REFERENCES frames(id), PRIMARY KEY(viseme, frame_id));
+CREATE TABLE acoustics(frame_id INTEGER PRIMARY KEY REFERENCES frames(id), cepstra BLOB NOT NULL);
 CREATE TABLE history(id INTEGER PRIMARY KEY, time TEXT NOT NULL, operation TEXT NOT NULL, description TEXT,
                      params TEXT NOT NULL, undo TEXT NOT NULL, undone INTEGER NOT NULL DEFAULT 0);
 )SQL";

@@ -382,6 +382,32 @@ std::vector<ExpressionSegment> ModelDatabase::expressions() const {
   return out;
 }
 
+std::map<int64_t, std::vector<float>> ModelDatabase::acoustics() const {
+  std::map<int64_t, std::vector<float>> out;
+  auto t = impl_->db.prepare("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name = 'acoustics'");
+  if (!t.step() || t.integer(0) == 0) return out;
+  auto q = impl_->db.prepare("SELECT frame_id, cepstra FROM acoustics");
+  while (q.step()) out.emplace(q.integer(0), q.floats(1));
+  return out;
+}
+
+void ModelDatabase::setAcoustics(const std::map<int64_t, std::vector<float>>& acoustics) {
+  sql::Transaction tx(impl_->db);
+  impl_->db.exec("CREATE TABLE IF NOT EXISTS acoustics(frame_id INTEGER PRIMARY KEY REFERENCES frames(id), cepstra BLOB NOT NULL)");
+  impl_->db.exec("DELETE FROM acoustics");
+  auto known = impl_->db.prepare("SELECT COUNT(*) FROM frames WHERE id = ?");
+  auto ins = impl_->db.prepare("INSERT INTO acoustics(frame_id, cepstra) VALUES (?, ?)");
+  for (const auto& [id, v] : acoustics) {
+    known.bind(1, id);
+    const bool exists = known.step() && known.integer(0) > 0;
+    known.reset();
+    if (!exists)
+      throw DataError("the model has no frame " + std::to_string(id) + " to give acoustics to", ErrorContext::inFile(impl_->db.path()));
+    ins.bind(1, id).bindBlob(2, v.data(), v.size() * sizeof(float)).run();
+  }
+  tx.commit();
+}
+
 std::vector<ModelSentence> ModelDatabase::sentences() const {
   std::vector<ModelSentence> out;
   auto q = impl_->db.prepare("SELECT id, transcript, frames, fps FROM sentences ORDER BY ord");

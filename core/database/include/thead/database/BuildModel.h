@@ -54,6 +54,7 @@ struct BuildModelReport {
   int64_t frames = 0, samples = 0;
   int64_t poseOutliers = 0;  ///< frames discarded as pose outliers
   int expressions = 0;       ///< sentences recorded as expressions (kept as expression segments)
+  int withoutAcoustics = 0;  ///< sentences whose sound could not be decoded (no acoustic target from them)
   double seconds = 0;
   bool cancelled = false;
   std::string summary() const;
@@ -66,5 +67,18 @@ BuildModelReport buildModel(const Session& session, const CameraIntrinsics& came
                             const MaskContours& contours, const std::filesystem::path& outDir,
                             const BuildModelOptions& options, ProgressSink& progress,
                             const std::function<void(const BatchFailure&)>& onFailure = {});
+
+struct AcousticsReport {
+  int sentences = 0;                   ///< sentences given their frames' sound
+  int64_t frames = 0;
+  std::vector<BatchFailure> failures;  ///< sentences left without (missing from the session, audio unreadable)
+  bool cancelled = false;              ///< nothing was written
+};
+
+/// Computes the sound of every frame of a model (FrameAcoustics) from its session's recordings
+/// and stores it (one transaction): for models built before build-db stored it. A sentence the
+/// session lacks or whose audio cannot be decoded is reported and left without. Throws what
+/// ModelDatabase::open throws.
+AcousticsReport addModelAcoustics(const Session& session, const std::filesystem::path& modelDir, ProgressSink& progress);
 
 }  // namespace thead::core

@@ -158,6 +158,14 @@ class ModelDatabase {
   /// Phoneme segments of a sentence (as labelled, after any boundary moves).
   std::vector<std::pair<std::string, TimeRange>> segments(const std::string& sentence) const;
 
+  /// The sound of each frame (frame id -> FrameAcoustics of speech/FrameAcoustics.h: 13 mel
+  /// cepstra), for the acoustic target of unit selection; empty for models built before it was
+  /// stored (BuildModel.h's addModelAcoustics adds it).
+  std::map<int64_t, std::vector<float>> acoustics() const;
+  /// Replaces the sound of the frames (one transaction; frame ids not in the model are an error:
+  /// DataError, nothing changed).
+  void setAcoustics(const std::map<int64_t, std::vector<float>>& acoustics);
+
   /// A part's sample of a frame, decoded (8-bit BGR); nullopt if the frame has none. Decoding
   /// starts at the key sample before it (reused when the last call left off just before).
   std::optional<cv::Mat> sample(const std::string& part, int64_t frameId) const;
