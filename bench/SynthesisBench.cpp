@@ -76,6 +76,27 @@ static void BM_UnitSelectionBeam(benchmark::State& state) {
 }
 BENCHMARK(BM_UnitSelectionBeam)->Arg(20)->Arg(65)->Arg(150)->Unit(benchmark::kMillisecond);
 
+// The acoustic target (beyond the thesis) of a 120-frame target over N samples with random
+// sound: the nearest 5 entries of the same phoneme for every frame.
+static void BM_AcousticTarget(benchmark::State& state) {
+  SelectionDatabase db = database(static_cast<int>(state.range(0)));
+  std::mt19937 rng(13);
+  std::normal_distribution<float> g(0, 1);
+  db.opening.resize(db.size());
+  for (float& x : db.opening) x = std::abs(g(rng)) * 3;
+  db.acoustics.resize(db.size() * SelectionDatabase::kAcousticDims);
+  for (float& x : db.acoustics) x = g(rng);
+  db.acousticScale.fill(1.f);
+  const std::vector<Phoneme> target = randomPhonemes(rng, 120);
+  std::vector<SelectionDatabase::AcousticFrame> sound(target.size());
+  for (auto& f : sound)
+    for (float& x : f) x = g(rng);
+  const std::vector<float> heard = db.stackAcoustics(sound);
+  SelectionOptions o;
+  for (auto _ : state) benchmark::DoNotOptimize(acousticOpeningTarget(db, target, heard, o).data());
+}
+BENCHMARK(BM_AcousticTarget)->Arg(20000)->Arg(80000)->Unit(benchmark::kMillisecond);
+
 // A real model (THEAD_BENCH_MODEL, e.g. the GRID s1 model: its viseme matrix, features and
 // phonetic contexts) grown to N samples by repeating its sentences; the target is a 4-s stretch
 // of its own sentences' phonemes. Skipped without the variable.

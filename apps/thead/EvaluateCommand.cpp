@@ -74,7 +74,11 @@ std::string summaryLine(const core::EvaluationSummary& s) {
                 s.sentences, s.correlation, s.correlated, s.rmsMm, s.closuresHit, s.closures, 100 * s.closureHitRate(),
                 s.recordedClosuresHit, s.recordedClosures, 100 * s.recordedClosureHitRate(), s.segmentLength,
                 s.targetCost, s.junctionDistance, s.graphNodesPerFrame, s.contextMeanCorrelation);
-  return b;
+  std::string line = b;
+  line += s.acousticTargets ? "; acoustic target (each sentence's own sound) in " + std::to_string(s.acousticTargets) + " of " +
+                                  std::to_string(s.sentences)
+                            : "; no acoustic target (the model stores no sound, or it is off)";
+  return line;
 }
 
 int runLeaveOneOut(const EvaluateArgs& a, const core::SelectionDatabase& db) {

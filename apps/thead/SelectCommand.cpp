@@ -103,6 +103,13 @@ void addSelectionOptions(CLI::App* c, core::SelectionOptions& o) {
   c->add_option("--closed-mm", o.closedMm, "an opening at most this is closed lips, mm (default 1)");
   c->add_option("--trajectory-weight", o.trajectoryWeight,
                 "cost per mm a candidate's lip opening is off the mean of its context (beyond the thesis; 0: off)");
+  c->add_option("--acoustic-neighbours", o.acousticNeighbours,
+                "acoustic target: the trajectory from this many database frames that sounded most like the target's "
+                "recorded audio (beyond the thesis; default 5, 0: off; only with audio of the talent)")
+      ->check(CLI::Range(0, 1000));
+  c->add_option("--acoustic-share", o.acousticShare,
+                "acoustic target: its share of the trajectory against the context mean (default 0.9)")
+      ->check(CLI::Range(0.0, 1.0));
 }
 
 void addSelectCommand(CLI::App& app, CommandRun& run) {

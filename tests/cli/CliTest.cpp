@@ -452,7 +452,16 @@ TEST(Cli, TalentRecordAndSheet) {
   auto ev = runCommand(cli("evaluate --model " + m + " --leave-one-out --plots " + q(dir / "loo")));
   ASSERT_EQ(ev.status, 0) << ev.output;
   EXPECT_NE(ev.output.find("mean over 2 sentences"), std::string::npos) << ev.output;
+  EXPECT_NE(ev.output.find("acoustic target (each sentence's own sound) in 2 of 2"), std::string::npos) << ev.output;
   EXPECT_FALSE(cv::imread((dir / "loo/t001.png").string()).empty());
+  auto off = runCommand(cli("evaluate --model " + m + " --leave-one-out --acoustic-neighbours 0"));
+  EXPECT_NE(off.output.find("no acoustic target"), std::string::npos) << off.output;
+  // The sound of a model's frames again from its session (for models built before it was stored).
+  auto ac = runCommand(cli("build-db " + q(dir / "t") + " -o " + m + " --acoustics-only"));
+  ASSERT_EQ(ac.status, 0) << ac.output;
+  EXPECT_NE(ac.output.find("acoustics: 2 sentences"), std::string::npos) << ac.output;
+  expectFailure("build-db " + q(dir / "t") + " -o " + q(dir / "no-model") + " --acoustics-only", "no-model");
+  expectFailure("evaluate --model " + m + " --leave-one-out --acoustic-share 2", "acoustic-share");
   // Searched at the recording's 25 fps, the script at 30 fps: six output frames for five.
   const std::string script = thead::test::readBytes(dir / "script.json");
   EXPECT_NE(script.find("\"fps\": 30.0,\n \"recorded_fps\": 25.0"), std::string::npos) << script.substr(0, 200);

@@ -44,7 +44,8 @@ constexpr double kSeamExcess = 1.5;          // mean gradient across the mask bo
 constexpr double kProbability = 0.04;        // drawn motion frequencies against the thesis's
 constexpr double kClosedFraction = 0.3;      // a closure's smallest lip gap, as a share of the sentence's median open gap
 
-/// A 640x480 virtual-talent model of 12 sentences and a smile with the truth as analysis. CTest runs each
+/// A 640x480 virtual-talent model of 12 sentences and a smile with the truth as analysis (v3: the
+/// frames' sound stored). CTest runs each
 /// test in its own process: the first one builds it under the build folder (atomically, under
 /// a lock), the others open it.
 struct Fixture {
@@ -53,7 +54,7 @@ struct Fixture {
   fs::path session, model;
   std::unique_ptr<TalkingHead> th;
   Fixture() {
-    const fs::path cache = test::cachedFixture("player-talent-v2", [&](const fs::path& work) {
+    const fs::path cache = test::cachedFixture("player-talent-v3", [&](const fs::path& work) {
       TalentRecordOptions ro;
       ro.seed = 11;
       NullProgress np;
@@ -268,6 +269,27 @@ TEST(Synthesis, TheVideoLastsAsLongAsTheSoundAndClosesAtEveryBilabial) {
     closed += least <= kClosedFraction * median;
   }
   EXPECT_EQ(closed, static_cast<int>(plan.closures.size()));
+}
+
+TEST(Synthesis, ARecordingOfTheTalentLeadsTheMouthByItsSound) {
+  // One of the talent's own sentences, left out of the search, spoken again from its recording
+  // and labels: the acoustic target follows its sound. TTS speech never does.
+  Fixture& f = fixture();
+  const TalkingHead& th = *f.th;
+  ASSERT_TRUE(th.selection().hasAcoustics());
+  const Session s = Session::open(f.session);
+  const Sentence& one = s.sentences().front();
+  SpeechInput in;
+  in.audio = s.resolve(one.audio.empty() ? one.video : one.audio);
+  in.labels = readLabels(s.resolve(one.labels));
+  SynthesisOptions o;
+  o.excludeSentence = one.id;
+  const AnimationPlan heard = planAnimation(th, in, o);
+  EXPECT_TRUE(heard.acousticTarget);
+  EXPECT_TRUE(heard.selection.missedClosures.empty());
+  o.selection.acousticNeighbours = 0;
+  EXPECT_FALSE(planAnimation(th, in, o).acousticTarget);
+  EXPECT_FALSE(planAnimation(th, SpeechInput::fromText("Hello there."), SynthesisOptions{}).acousticTarget);
 }
 
 TEST(Synthesis, PngFramesWithTheSoundAndBadInputSaysWhatToFix) {

@@ -253,6 +253,62 @@ TEST(UnitSelection, TheTrajectoryPrefersTheSamplesNearTheMeanOfTheirContext) {
   EXPECT_FALSE(bad.isValid());
 }
 
+TEST(UnitSelection, TheAcousticTargetTakesTheSamplesThatSoundedLikeTheTarget) {
+  // Two recordings of the same "aa": one loud and wide open (10 mm), one soft and half open
+  // (4 mm). Their phonemes and contexts are the same; only their sound tells them apart.
+  const std::vector<Phoneme> word{S, S, AA, AA, AA, S, S};
+  SelectionDatabase db = makeDb({word, word});
+  constexpr int D = SelectionDatabase::kAcousticDims;
+  auto loudness = [&](size_t e) { return static_cast<Phoneme>(db.phoneme[e]) == AA ? (db.sequence[e] == 0 ? 1.f : -1.f) : 0.f; };
+  db.acousticScale.fill(1.f);
+  db.acoustics.assign(db.size() * D, 0.f);
+  for (size_t e = 0; e < db.size(); ++e) {
+    if (static_cast<Phoneme>(db.phoneme[e]) == AA) db.opening[e] = db.sequence[e] == 0 ? 10.f : 4.f;
+    std::fill_n(db.acoustics.begin() + e * D, D, loudness(e));
+  }
+  db.buildLookup(0);
+  auto soundOf = [&](float level) {
+    std::vector<SelectionDatabase::AcousticFrame> frames(word.size());
+    for (size_t t = 0; t < word.size(); ++t) frames[t].fill(word[t] == AA ? level : 0.f);
+    return db.stackAcoustics(frames);
+  };
+  SelectionOptions o;
+  o.acousticNeighbours = 1, o.acousticShare = 1;
+  const std::vector<float> loud = acousticOpeningTarget(db, word, soundOf(1.f), o), soft = acousticOpeningTarget(db, word, soundOf(-1.f), o);
+  ASSERT_EQ(loud.size(), word.size());
+  EXPECT_FLOAT_EQ(loud[3], 10.f);
+  EXPECT_FLOAT_EQ(soft[3], 4.f);
+  // Half and half with the context mean (7 mm).
+  o.acousticShare = 0.5;
+  EXPECT_FLOAT_EQ(acousticOpeningTarget(db, word, soundOf(1.f), o)[3], 8.5f);
+  o.acousticShare = 1;
+  // The search follows it: the loud target from the loud recording, the soft from the soft.
+  auto chosen = [&](const std::vector<float>& heard) { return selectUnits(db, word, o, &heard).path[3].sequence; };
+  EXPECT_EQ(chosen(loud), 0);
+  EXPECT_EQ(chosen(soft), 1);
+  // Leaving a recording out, the other is all there is; the evaluation says it used the sound.
+  const LeaveOneOutResult r = leaveOneOut(db, "s0", o);
+  EXPECT_TRUE(r.acousticTarget);
+  EXPECT_FLOAT_EQ(static_cast<float>(r.synthesized[3]), 4.f);
+  o.acousticNeighbours = 0;
+  EXPECT_FALSE(leaveOneOut(db, "s0", o).acousticTarget);
+  // The acoustics travel with the database's copies.
+  EXPECT_EQ(db.without(1).acoustics.size(), db.acoustics.size() / 2);
+
+  // Misuse and bad input.
+  o.acousticNeighbours = 1;
+  EXPECT_THROW(acousticOpeningTarget(db, word, std::vector<float>(D), o), DataError);  // one frame of sound for seven
+  const std::vector<float> wrong(3, 1.f);
+  EXPECT_THROW(selectUnits(db, word, o, &wrong), DataError);
+  EXPECT_THROW(acousticOpeningTarget(makeDb({word}), word, soundOf(1.f), o), DataError);  // no acoustics stored
+  SelectionOptions bad;
+  bad.acousticShare = 1.5;
+  EXPECT_FALSE(bad.isValid());
+  bad = {};
+  bad.acousticNeighbours = -1;
+  EXPECT_FALSE(bad.isValid());
+}
+
 TEST(UnitSelection, TheClosureConstraintPassesAClosedSample) {
   // The best match for "m aa" by context was recorded with the lips apart (a mislabelled or
   // badly measured closure); another recording closes. Without the constraint the search takes
@@ -462,14 +518,21 @@ TEST(UnitSelectionOnTalent, LeaveOneOutFollowsTheRecordedMouthAndMakesEveryClosu
       buildModel(s, readCalibration(dir / "s/calibration.json"), head, defaultMaskContours(head), dir / "m", BuildModelOptions{}, np);
   ASSERT_EQ(built.failed, 0) << built.summary();
   const SelectionDatabase db = SelectionDatabase::fromModel(ModelDatabase::open(dir / "m"));
-  std::vector<LeaveOneOutResult> all;
-  for (const auto& id : db.sequenceNames) all.push_back(leaveOneOut(db, id, SelectionOptions{}));
-  const EvaluationSummary sum = summarize(all);
-  std::printf("virtual talent, 100 sentences, each left out: correlation %.3f, RMS %.2f mm, closures %d of %d, segment %.1f frames, "
-              "target cost %.3f\n",
-              sum.correlation, sum.rmsMm, sum.closuresHit, sum.closures, sum.segmentLength, sum.targetCost);
-  EXPECT_GE(sum.correlation, kTalentLooCorrelation);
-  EXPECT_EQ(sum.closuresHit, sum.closures);
-  EXPECT_GT(sum.closures, 100);
-  EXPECT_GE(sum.segmentLength, kTalentSegmentFrames);
+  ASSERT_TRUE(db.hasAcoustics());
+  SelectionOptions phonetic;  // the context means alone
+  phonetic.acousticNeighbours = 0;
+  for (const SelectionOptions& o : {SelectionOptions{}, phonetic}) {
+    std::vector<LeaveOneOutResult> all;
+    for (const auto& id : db.sequenceNames) all.push_back(leaveOneOut(db, id, o));
+    const EvaluationSummary sum = summarize(all);
+    std::printf("virtual talent, 100 sentences, each left out (%s): correlation %.3f, RMS %.2f mm, closures %d of %d, segment %.1f "
+                "frames, target cost %.3f\n",
+                o.acousticNeighbours ? "acoustic target" : "context means", sum.correlation, sum.rmsMm, sum.closuresHit, sum.closures,
+                sum.segmentLength, sum.targetCost);
+    EXPECT_EQ(sum.acousticTargets, o.acousticNeighbours ? 100 : 0);
+    EXPECT_GE(sum.correlation, kTalentLooCorrelation);
+    EXPECT_EQ(sum.closuresHit, sum.closures);
+    EXPECT_GT(sum.closures, 100);
+    EXPECT_GE(sum.segmentLength, kTalentSegmentFrames);
+  }
 }

@@ -8,6 +8,7 @@
 #include "thead/base/Error.h"
 #include "thead/phonetics/Phoneme.h"
 #include "thead/speech/Aligner.h"
+#include "thead/speech/FrameAcoustics.h"
 #include "thead/speech/Markup.h"
 
 namespace thead::core {
@@ -229,7 +230,18 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
     db = &reduced;
   }
   const std::vector<Phoneme> target = targetPhonemes(plan.timeline, db->fps);
-  plan.selection = selectUnits(*db, target, o.selection);
+  // A recording (of the talent, presumably) brings its sound: the acoustic target. TTS speech is
+  // another voice, whose cepstra say nothing of the talent's mouth.
+  plan.acousticTarget = in.text.empty() && db->hasAcoustics() && o.selection.acousticNeighbours > 0 && o.selection.trajectoryWeight > 0;
+  std::vector<float> heard;
+  if (plan.acousticTarget) {
+    std::vector<double> times(target.size());
+    for (size_t t = 0; t < times.size(); ++t) times[t] = static_cast<double>(t) / db->fps;
+    const FrameAcoustics sound = frameAcoustics(plan.audio, times);
+    static_assert(FrameAcoustics::kCoefficients == SelectionDatabase::kAcousticCoefficients);
+    heard = acousticOpeningTarget(*db, target, db->stackAcoustics(sound.frames), o.selection);
+  }
+  plan.selection = selectUnits(*db, target, o.selection, plan.acousticTarget ? &heard : nullptr);
   TransitionOptions tr = o.transitions;
   tr.outputFps = o.fps;
   plan.script = makeAnimationScript(*db, plan.selection, tr);
@@ -295,11 +307,12 @@ std::string SynthesisReport::summary() const {
   char buf[800];
   std::snprintf(buf, sizeof buf,
                 "%lld frames at %.0f fps (%.2f s of speech), %s\n"
-                "unit selection: %d segments (%.1f frames on average), closures %d of %d kept closed, %d pitch accents\n"
+                "unit selection: %d segments (%.1f frames on average), closures %d of %d kept closed, %d pitch accents%s\n"
                 "time: speech %.3f s, selection %.3f s, planning %.3f s, rendering %.3f s (%.0f frames/s), encoding %.3f s; "
                 "first frame after %.3f s; total %.2f s",
                 static_cast<long long>(frames), fps, duration.count(), renderer.c_str(), segments, meanSegmentFrames,
-                closureWindows - missedClosures, closureWindows, accents, speechSeconds, selectionSeconds, planSeconds, renderSeconds,
+                closureWindows - missedClosures, closureWindows, accents, acousticTarget ? ", the mouth following the recording's sound" : "",
+                speechSeconds, selectionSeconds, planSeconds, renderSeconds,
                 renderSeconds > 0 ? frames / renderSeconds : 0.0, encodeSeconds, firstFrameSeconds, totalSeconds);
   return buf;
 }
@@ -317,6 +330,7 @@ SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& inpu
   rep.speechSeconds = plan.speechSeconds, rep.selectionSeconds = plan.selectionSeconds, rep.planSeconds = plan.planSeconds;
   rep.segments = plan.selection.segments();
   rep.meanSegmentFrames = plan.selection.averageSegmentLength();
+  rep.acousticTarget = plan.acousticTarget;
   rep.closureWindows = plan.selection.closureWindows;
   rep.missedClosures = static_cast<int>(plan.selection.missedClosures.size());
   rep.accents = static_cast<int>(plan.accents.size());

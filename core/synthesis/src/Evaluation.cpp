@@ -50,12 +50,18 @@ LeaveOneOutResult evaluate(const SelectionDatabase& db, int32_t seq, const Selec
                            bool withPath) {
   LeaveOneOutResult r;
   r.sentence = db.sequenceNames[seq];
+  std::vector<float> sound;  // the sentence's own sound, for the acoustic target
+  constexpr int D = SelectionDatabase::kAcousticDims;
   for (size_t e = 0; e < db.size(); ++e)
     if (db.sequence[e] == seq) {
       r.target.push_back(static_cast<Phoneme>(db.phoneme[e]));
       r.recorded.push_back(db.opening.empty() ? NAN : db.opening[e]);
+      if (db.hasAcoustics()) sound.insert(sound.end(), db.acoustics.begin() + e * D, db.acoustics.begin() + (e + 1) * D);
     }
-  SelectionResult s = selectUnits(rest, r.target, o);
+  std::vector<float> heard;
+  r.acousticTarget = o.acousticNeighbours > 0 && o.trajectoryWeight > 0 && rest.hasAcoustics() && db.hasAcoustics();
+  if (r.acousticTarget) heard = acousticOpeningTarget(rest, r.target, sound, o);
+  SelectionResult s = selectUnits(rest, r.target, o, r.acousticTarget ? &heard : nullptr);
   r.graphNodes = s.graphNodes;
   r.averageSegmentLength = s.averageSegmentLength();
   r.averageTargetCost = s.averageTargetCost();
@@ -129,6 +135,7 @@ EvaluationSummary summarize(const std::vector<LeaveOneOutResult>& results) {
     s.targetCost += r.averageTargetCost, s.junctionDistance += r.averageJunctionDistance;
     s.closures += r.closures, s.closuresHit += r.closuresHit;
     s.recordedClosures += r.recordedClosures, s.recordedClosuresHit += r.recordedClosuresHit;
+    s.acousticTargets += r.acousticTarget ? 1 : 0;
     frames += static_cast<int64_t>(r.target.size()), nodes += r.graphNodes;
   }
   if (s.sentences) {
@@ -152,7 +159,8 @@ constexpr ParameterName kParameters[] = {
     {SweepParameter::Target, "target"},     {SweepParameter::Alpha, "alpha"},       {SweepParameter::Context, "context"},
     {SweepParameter::MinCost, "mincost"},   {SweepParameter::MaxCost, "maxcost"},   {SweepParameter::MinLen, "minlen"},
     {SweepParameter::MaxLen, "maxlen"},     {SweepParameter::DatabaseSize, "dbsize"}, {SweepParameter::ClosurePenalty, "closure"},
-    {SweepParameter::ClosedMm, "closed"},   {SweepParameter::Trajectory, "trajectory"}};
+    {SweepParameter::ClosedMm, "closed"},   {SweepParameter::Trajectory, "trajectory"}, {SweepParameter::AcousticShare, "acoustic"},
+    {SweepParameter::AcousticNeighbours, "neighbours"}};
 }  // namespace
 
 SweepParameter sweepParameterFromName(std::string_view name) {
@@ -184,6 +192,8 @@ SelectionOptions withParameter(SelectionOptions o, SweepParameter p, double v) {
     case SweepParameter::ClosurePenalty: o.closurePenalty = v; break;
     case SweepParameter::ClosedMm: o.closedMm = v; break;
     case SweepParameter::Trajectory: o.trajectoryWeight = v; break;
+    case SweepParameter::AcousticShare: o.acousticShare = v; break;
+    case SweepParameter::AcousticNeighbours: o.acousticNeighbours = static_cast<int>(std::lround(v)); break;
     case SweepParameter::DatabaseSize: break;
   }
   return o;

@@ -388,7 +388,60 @@ SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) {
   }
   db.distances = model.visemeDistanceMatrix();
   db.buildLookup(model.statistics().visemeLevel);
+  // The acoustics: each entry's frame and kAcousticReach recorded frames either side.
+  const std::map<int64_t, std::vector<float>> sound = model.acoustics();
+  if (!sound.empty()) {
+    constexpr int C = kAcousticCoefficients, R = kAcousticReach;
+    std::map<std::pair<int32_t, int32_t>, const std::vector<float>*> at;  // (sequence, frame) -> cepstra
+    for (const auto& [id, v] : sound) {
+      auto w = where.find(id);
+      if (w != where.end() && v.size() == static_cast<size_t>(C)) at[w->second] = &v;
+    }
+    // Standardized per coefficient over the entries' own frames.
+    std::array<double, C> sum{}, sq{};
+    int n = 0;
+    for (size_t e = 0; e < db.size(); ++e) {
+      auto it = at.find({db.sequence[e], db.frame[e]});
+      if (it == at.end()) continue;
+      for (int c = 0; c < C; ++c) sum[c] += (*it->second)[c], sq[c] += (*it->second)[c] * (*it->second)[c];
+      ++n;
+    }
+    if (n > 1) {
+      for (int c = 0; c < C; ++c) {
+        db.acousticMean[c] = static_cast<float>(sum[c] / n);
+        db.acousticScale[c] = static_cast<float>(1.0 / std::max(1e-6, std::sqrt(std::max(0.0, sq[c] / n - sum[c] * sum[c] / n / n))));
+      }
+      db.acoustics.assign(db.size() * kAcousticDims, NAN);
+      for (size_t e = 0; e < db.size(); ++e) {
+        if (!at.count({db.sequence[e], db.frame[e]})) continue;
+        float* out = db.acoustics.data() + e * kAcousticDims;
+        for (int d = -R; d <= R; ++d) {
+          // The nearest frame with sound towards the entry's own (clamped at the sentence's ends).
+          const std::vector<float>* v = nullptr;
+          for (int k = d; !v; k += d > 0 ? -1 : 1) {
+            auto it = at.find({db.sequence[e], db.frame[e] + k});
+            if (it != at.end()) v = it->second;
+            if (k == 0) break;
+          }
+          for (int c = 0; c < C; ++c) out[(d + R) * C + c] = ((*v)[c] - db.acousticMean[c]) * db.acousticScale[c];
+        }
+      }
+    }
+  }
   return db;
+}
+
+std::vector<float> SelectionDatabase::stackAcoustics(const std::vector<AcousticFrame>& frames) const {
+  THEAD_ASSERT(hasAcoustics(), "stackAcoustics needs a database with acoustics");
+  constexpr int C = kAcousticCoefficients, R = kAcousticReach;
+  const int n = static_cast<int>(frames.size());
+  std::vector<float> out(frames.size() * kAcousticDims);
+  for (int t = 0; t < n; ++t)
+    for (int d = -R; d <= R; ++d) {
+      const AcousticFrame& f = frames[std::clamp(t + d, 0, n - 1)];
+      for (int c = 0; c < C; ++c) out[t * kAcousticDims + (d + R) * C + c] = (f[c] - acousticMean[c]) * acousticScale[c];
+    }
+  return out;
 }
 
 namespace {
@@ -401,6 +454,7 @@ SelectionDatabase filtered(const SelectionDatabase& db, Keep keep) {
   out.distances = db.distances;
   out.sequenceNames = db.sequenceNames;
   out.fps = db.fps;
+  out.acousticMean = db.acousticMean, out.acousticScale = db.acousticScale;
   const size_t k = static_cast<size_t>(db.featureCount);
   for (size_t e = 0; e < db.size(); ++e) {
     if (!keep(db.sequence[e])) continue;
@@ -409,6 +463,9 @@ SelectionDatabase filtered(const SelectionDatabase& db, Keep keep) {
     out.frame.push_back(db.frame[e]);
     out.phoneme.push_back(db.phoneme[e]);
     if (!db.opening.empty()) out.opening.push_back(db.opening[e]);
+    if (db.hasAcoustics())
+      out.acoustics.insert(out.acoustics.end(), db.acoustics.begin() + static_cast<std::ptrdiff_t>(e * SelectionDatabase::kAcousticDims),
+                           db.acoustics.begin() + static_cast<std::ptrdiff_t>((e + 1) * SelectionDatabase::kAcousticDims));
     out.features.insert(out.features.end(), db.features.begin() + static_cast<std::ptrdiff_t>(e * k),
                         db.features.begin() + static_cast<std::ptrdiff_t>((e + 1) * k));
   }
@@ -453,6 +510,8 @@ bool SelectionOptions::isValid(std::string* why) const {
   if (!(skipBase > 0 && skipGrowth > 1)) return bad("the skip costs must start positive and grow (base > 0, growth > 1)");
   if (!(targetWeight >= 0 && concatWeight >= 0 && visualWeight >= 0)) return bad("the cost weights must not be negative");
   if (!(trajectoryWeight >= 0)) return bad("the trajectory weight must not be negative");
+  if (acousticNeighbours < 0 || acousticNeighbours > 1000) return bad("the acoustic neighbours must be 0..1000");
+  if (!(acousticShare >= 0 && acousticShare <= 1)) return bad("the acoustic share must be within 0..1");
   if (!(closurePenalty >= 0) || !(closedMm >= 0) || closedCandidates < 0)
     return bad("the closure constraint needs a penalty, a closed opening (mm) and a candidate count that are not negative");
   return true;
@@ -672,7 +731,8 @@ void screenedBeam(const SelectionDatabase::CandidateList& list, const std::vecto
 
 }  // namespace
 
-SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phoneme>& target, const SelectionOptions& o) {
+SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phoneme>& target, const SelectionOptions& o,
+                            const std::vector<float>* openingTarget) {
   std::string why;
   if (!o.isValid(&why)) throw DataError("unit selection: " + why);
   if (db.size() == 0) throw DataError("unit selection: the database has no samples");
@@ -795,7 +855,12 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
   std::vector<float>& trajectory = ws.trajectory;
   trajectory.assign(n, NAN);
   const bool followTrajectory = o.trajectoryWeight > 0 && !db.opening.empty();
-  if (followTrajectory) {
+  if (followTrajectory && openingTarget) {
+    if (openingTarget->size() != static_cast<size_t>(n))
+      throw DataError("unit selection: the opening target has " + std::to_string(openingTarget->size()) + " frames, the target " +
+                      std::to_string(n));
+    trajectory = *openingTarget;
+  } else if (followTrajectory) {
     std::vector<uint8_t> ph(n);
     for (int t = 0; t < n; ++t) ph[t] = static_cast<uint8_t>(index(target[t]));
     std::vector<std::array<uint32_t, 3>>& keys = ws.keys;

@@ -61,6 +61,9 @@ struct AnimationPlan {
   LabelTimeline timeline;                 ///< phones, words (and the TTS tiers)
   std::vector<Seconds> accents, jawOpenings;
   SelectionResult selection;              ///< at the recorded rate
+  /// Whether the mouth followed the recording's sound (SelectionOptions::acousticNeighbours:
+  /// recorded audio and a model that stores its frames' sound; never for TTS).
+  bool acousticTarget = false;
   std::vector<ScriptFrame> script;        ///< at fps
   HeadMotionPlan motion;
   std::vector<EyeFrame> blinks;
@@ -89,6 +92,7 @@ struct SynthesisReport {
   double meanSegmentFrames = 0;
   int closureWindows = 0, missedClosures = 0;
   int accents = 0;
+  bool acousticTarget = false;            ///< AnimationPlan::acousticTarget
   std::vector<HeadMotionPlan::Event> motionEvents;
   bool cancelled = false;
   std::string summary() const;

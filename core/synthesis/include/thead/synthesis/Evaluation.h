@@ -39,10 +39,15 @@ struct LeaveOneOutResult {
   double averageJunctionDistance = 0;  ///< visual distance where segments meet
   int64_t graphNodes = 0;
   std::string pathTsv;               ///< the best path (bestPathTsv), when asked for
+  /// Whether the search followed the acoustic target (the sentence's own recorded sound;
+  /// SelectionOptions::acousticNeighbours) rather than the context means alone.
+  bool acousticTarget = false;
 };
 
 /// Leave-one-out of one sentence of db (its sequence removed from the search); withPath fills
-/// pathTsv. Throws DataError for an unknown sentence.
+/// pathTsv. Where db stores acoustics (and options.acousticNeighbours > 0) the sentence's own
+/// recorded sound is the acoustic target, as for synthesis from recorded audio of the talent.
+/// Throws DataError for an unknown sentence.
 LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& sentence, const SelectionOptions& options,
                               bool withPath = false);
 
@@ -54,6 +59,7 @@ struct EvaluationSummary {
   double correlation = 0, rmsMm = 0, segmentLength = 0, targetCost = 0, junctionDistance = 0;
   double contextMeanCorrelation = 0;  ///< mean over the sentences where it is defined
   double graphNodesPerFrame = 0;
+  int acousticTargets = 0;  ///< sentences searched with the acoustic target
   int closures = 0, closuresHit = 0, recordedClosures = 0, recordedClosuresHit = 0;
   double closureHitRate() const { return closures ? static_cast<double>(closuresHit) / closures : 1.0; }
   double recordedClosureHitRate() const { return recordedClosures ? static_cast<double>(recordedClosuresHit) / recordedClosures : 1.0; }
@@ -62,9 +68,10 @@ EvaluationSummary summarize(const std::vector<LeaveOneOutResult>& results);
 
 /// What a sweep varies (Fig. 3.10: skip weight w1; 3.11: visual weight; 3.12: database size in
 /// sentences; 3.13: mincost; 3.14: maxlen; and the other knobs of the search).
-enum class SweepParameter { Skip, Visual, Concat, Target, Alpha, Context, MinCost, MaxCost, MinLen, MaxLen, DatabaseSize, ClosurePenalty, ClosedMm, Trajectory };
+enum class SweepParameter { Skip, Visual, Concat, Target, Alpha, Context, MinCost, MaxCost, MinLen, MaxLen, DatabaseSize, ClosurePenalty, ClosedMm, Trajectory, AcousticShare, AcousticNeighbours };
 /// Parses "skip", "visual", "concat", "target", "alpha", "context" (nl = nr), "mincost",
-/// "maxcost", "minlen", "maxlen", "dbsize", "closure", "closed", "trajectory"; throws DataError
+/// "maxcost", "minlen", "maxlen", "dbsize", "closure", "closed", "trajectory", "acoustic" (the
+/// acoustic share), "neighbours" (acoustic neighbours); throws DataError
 /// naming them.
 SweepParameter sweepParameterFromName(std::string_view name);
 std::string_view sweepParameterName(SweepParameter p);

@@ -7,7 +7,9 @@
 // nothing (g = 0 and no visual distance), since consecutively recorded frames are smooth
 // whatever the features say; a closure constraint (SelectionOptions::closurePenalty) makes the
 // lips close within every m, b, p where the database has a closed sample; the search runs at
-// the recording's frame rate (the animation script resamples to the output rate).
+// the recording's frame rate (the animation script resamples to the output rate); a target
+// trajectory of the lip opening, from the context means or, for a recording of the talent, from
+// the database frames that sounded like it (acousticOpeningTarget).
 
 #include <array>
 #include <cstdint>
@@ -34,6 +36,20 @@ struct SelectionDatabase {
   /// closure constraint) and the evaluation.
   std::vector<float> opening;
   std::vector<std::string> sequenceNames;  ///< sentence id of each sequence number
+  /// Beyond the thesis: the sound of each entry for the acoustic target (acousticOpeningTarget):
+  /// the model's 13 mel cepstra (FrameAcoustics) of its frame and of the kAcousticReach recorded
+  /// frames either side (clamped at the sentence's ends), each coefficient standardized over the
+  /// database (acousticMean, acousticScale): kAcousticDims values an entry, NaN for an entry whose
+  /// frame has none. Empty when the model stores no acoustics.
+  static constexpr int kAcousticCoefficients = 13, kAcousticReach = 2;
+  static constexpr int kAcousticDims = kAcousticCoefficients * (2 * kAcousticReach + 1);
+  using AcousticFrame = std::array<float, kAcousticCoefficients>;
+  std::vector<float> acoustics;
+  AcousticFrame acousticMean{}, acousticScale{};
+  bool hasAcoustics() const { return !acoustics.empty(); }
+  /// A target's sound (one AcousticFrame per target frame, at fps) laid out as the entries'
+  /// are: kAcousticDims values a frame. Assertion: hasAcoustics().
+  std::vector<float> stackAcoustics(const std::vector<AcousticFrame>& frames) const;
   double fps = 30;                ///< the recording's frame rate: the search runs at it
   int featureCount = 0;
   std::vector<float> features;    ///< featureCount per entry: standardized, weighted visual features
@@ -128,6 +144,16 @@ struct SelectionOptions {
   /// frames (5.0 without), every closure kept; past 0.3 the segments fall under 4 frames for
   /// little more (0.812 at 0.5).
   double trajectoryWeight = 0.3;
+  /// Beyond the thesis: the acoustic target. Where the target comes with its sound (recorded
+  /// audio of the talent; SelectionDatabase::stackAcoustics) and the model stores its frames'
+  /// sound, the trajectory of each target frame is acousticShare times the mean opening of
+  /// the acousticNeighbours entries of the same phoneme whose sound (80 ms of cepstra at 5
+  /// frames) is nearest, plus the rest times the context mean, smoothed 1-2-1
+  /// (acousticOpeningTarget); 0 neighbours turns it off. From the sweeps on GRID s1's
+  /// leave-one-out (README): correlation 0.801 without, 0.817 at share 0.5, 0.823 at 0.9 (1.0:
+  /// 0.824 but a closure missed); 5 neighbours 0.819, 10 0.817, 30 0.816 (at share 0.5).
+  int acousticNeighbours = 5;
+  double acousticShare = 0.9;
 
   bool isValid(std::string* why = nullptr) const;
   /// The skip cost g of Eq. 3-6 for a frame distance within one sequence (or another sequence).
@@ -156,13 +182,17 @@ struct SelectionResult {
   double averageTargetCost() const;
 };
 
+/// The acoustic target trajectory of SelectionOptions::acousticNeighbours: per target frame an
+/// opening (mm; NaN where neither the sound nor the context says anything), for selectUnits'
+/// openingTarget. targetAcoustics: stackAcoustics of the target's sound (kAcousticDims a frame).
+/// Throws DataError if the database has no acoustics or the sizes disagree.
+std::vector<float> acousticOpeningTarget(const SelectionDatabase& db, const std::vector<Phoneme>& target,
+                                         const std::vector<float>& targetAcoustics, const SelectionOptions& options);
+
 /// The target phoneme of every frame at fps over the timeline's phones (frames at t / fps; gaps
 /// and times past the end are silence). Throws DataError without a phone tier.
 std::vector<Phoneme> targetPhonemes(const LabelTimeline& timeline, double fps);
 
-/// The search over a target given per frame at db.fps (the recorded rate, so that "the next
-/// recorded frame" keeps its meaning; the animation script resamples to the output rate).
-/// Throws DataError for invalid options or an empty database.
 /// The kernels in use: "avx512bw (...)", "avx512" or "plain" (the environment variable
 /// THEAD_SIMD=plain or avx512 asks for less, e.g. to compare).
 const char* unitSelectionKernel();
@@ -170,6 +200,13 @@ const char* unitSelectionKernel();
 /// same paths (for tests and comparisons).
 void useSimdKernels(bool yes);
 
-SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phoneme>& target, const SelectionOptions& options);
+/// The search over a target given per frame at db.fps (the recorded rate, so that "the next
+/// recorded frame" keeps its meaning; the animation script resamples to the output rate).
+/// openingTarget (one value a target frame, mm, NaN for none): the trajectory the nodes pay
+/// SelectionOptions::trajectoryWeight a mm to follow, instead of the context means (e.g.
+/// acousticOpeningTarget). Throws DataError for invalid options, an empty database or an
+/// openingTarget of another length.
+SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phoneme>& target, const SelectionOptions& options,
+                            const std::vector<float>* openingTarget = nullptr);
 
 }  // namespace thead::core
