@@ -7,6 +7,8 @@
 #include "thead/base/Error.h"
 #include "thead/synthesis/UnitSelection.h"
 
+#include "Smoothing.h"
+
 namespace thead::core {
 namespace {
 
@@ -77,16 +79,7 @@ std::vector<float> acousticOpeningTarget(const SelectionDatabase& db, const std:
   }
   // Smoothed 1-2-1 over the known neighbours, as the context-mean trajectory is.
   std::vector<float> out(n, NAN);
-  for (int t = 0; t < n; ++t) {
-    float sum = 0, w = 0;
-    for (int d = -1; d <= 1; ++d) {
-      const int u = t + d;
-      if (u < 0 || u >= n || !std::isfinite(raw[u])) continue;
-      const float c = d == 0 ? 2.f : 1.f;
-      sum += c * raw[u], w += c;
-    }
-    if (w > 0) out[t] = sum / w;
-  }
+  detail::smooth121(raw, out);
   return out;
 }
 

@@ -14,6 +14,8 @@
 #include "thead/database/ModelDatabase.h"
 #include "thead/phonetics/VisemeHierarchy.h"
 
+#include "Smoothing.h"
+
 #if defined(__GNUC__) && defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -874,16 +876,7 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
       raw[t] = level == 0 ? m : NAN;
     }
     // Smoothed (1-2-1 over the known neighbours): the means jump where the context key changes.
-    for (int t = 0; t < n; ++t) {
-      float sum = 0, w = 0;
-      for (int d = -1; d <= 1; ++d) {
-        const int u = t + d;
-        if (u < 0 || u >= n || !std::isfinite(raw[u])) continue;
-        const float c = d == 0 ? 2.f : 1.f;
-        sum += c * raw[u], w += c;
-      }
-      if (w > 0) trajectory[t] = sum / w;
-    }
+    detail::smooth121(raw, trajectory);
   }
   const float wtr = static_cast<float>(o.trajectoryWeight);
   auto offTrajectory = [&](int t, int32_t e) {
