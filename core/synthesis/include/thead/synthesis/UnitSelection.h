@@ -150,8 +150,9 @@ struct SelectionOptions {
   /// the acousticNeighbours entries of the same phoneme whose sound (80 ms of cepstra at 5
   /// frames) is nearest, plus the rest times the context mean, smoothed 1-2-1
   /// (acousticOpeningTarget); 0 neighbours turns it off. From the sweeps on GRID s1's
-  /// leave-one-out (README): correlation 0.801 without, 0.817 at share 0.5, 0.823 at 0.9 (1.0:
-  /// 0.824 but a closure missed); 5 neighbours 0.819, 10 0.817, 30 0.816 (at share 0.5).
+  /// leave-one-out (README): correlation 0.801 without, 0.825 with these defaults; with 10
+  /// neighbours 0.817 at share 0.5, 0.823 at 0.9 (1.0: 0.824 but a closure missed); at share
+  /// 0.5, 5 neighbours 0.819, 10 0.817, 30 0.816.
   int acousticNeighbours = 5;
   double acousticShare = 0.9;
 
