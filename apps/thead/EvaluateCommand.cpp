@@ -207,11 +207,12 @@ void addEvaluateCommand(CLI::App& app, CommandRun& run) {
       "evaluate", "Objective evaluation of unit selection (leave-one-out and parameter sweeps, §3.3.10)");
   e->add_option("--model", a->model, "talent model folder")->required();
   e->add_flag("--leave-one-out", a->leaveOneOut,
-              "synthesize each sentence from its labels with the rest of the database");
+              "synthesize each sentence from its labels (and its own sound, where the model stores it: the acoustic target) "
+              "with the rest of the database");
   e->add_option(
       "--sweep", a->sweep,
       "PARAM=A:B:STEP: leave-one-out at each value of skip, visual, concat, target, alpha, context, mincost, maxcost, "
-      "minlen, maxlen, dbsize, closure or closed");
+      "minlen, maxlen, dbsize, closure, closed, trajectory, acoustic (the acoustic share) or neighbours (acoustic)");
   e->add_option("--sentence", a->sentences, "only this sentence (repeatable)");
   e->add_option("--count", a->count, "this many sentences spread over the model (default: all; 20 for a sweep)")
       ->check(CLI::Range(1, 100000));
