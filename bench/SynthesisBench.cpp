@@ -2,7 +2,8 @@
 // samples): a synthetic database of N samples (75-frame sequences of phoneme segments 2-8 frames
 // long, 30 features, a random viseme distance matrix) and a 120-frame target (4 s at 30 fps);
 // BM_UnitSelection/N for database sizes, BM_UnitSelectionBeam/W for beam widths at 80K, with the
-// default options (context 13 + 13 frames, beam 5..65). THEAD_SIMD=plain runs the plain loops.
+// default options (context 13 + 13 frames, beam 5..40, 10 continuations). THEAD_SIMD=plain runs
+// the plain loops.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -77,7 +78,8 @@ static void BM_UnitSelectionBeam(benchmark::State& state) {
 BENCHMARK(BM_UnitSelectionBeam)->Arg(20)->Arg(65)->Arg(150)->Unit(benchmark::kMillisecond);
 
 // The acoustic target (beyond the thesis) of a 120-frame target over N samples with random
-// sound: the nearest 5 entries of the same phoneme for every frame.
+// sound: the nearest entries of the same phoneme for every frame (default options: 20, the
+// silences also by their place in the silence).
 static void BM_AcousticTarget(benchmark::State& state) {
   SelectionDatabase db = database(static_cast<int>(state.range(0)));
   std::mt19937 rng(13);

@@ -212,7 +212,8 @@ void addEvaluateCommand(CLI::App& app, CommandRun& run) {
   e->add_option(
       "--sweep", a->sweep,
       "PARAM=A:B:STEP: leave-one-out at each value of skip, visual, concat, target, alpha, context, mincost, maxcost, "
-      "minlen, maxlen, dbsize, closure, closed, trajectory, acoustic (the acoustic share) or neighbours (acoustic)");
+      "minlen, maxlen, dbsize, closure, closed, trajectory, acoustic (the acoustic share), neighbours (acoustic), "
+      "acoustic-trajectory (its weight) or continuations");
   e->add_option("--sentence", a->sentences, "only this sentence (repeatable)");
   e->add_option("--count", a->count, "this many sentences spread over the model (default: all; 20 for a sweep)")
       ->check(CLI::Range(1, 100000));

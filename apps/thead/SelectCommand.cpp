@@ -110,6 +110,12 @@ void addSelectionOptions(CLI::App* c, core::SelectionOptions& o) {
   c->add_option("--acoustic-share", o.acousticShare,
                 "acoustic target: its share of the trajectory against the context mean (default 0.9)")
       ->check(CLI::Range(0.0, 1.0));
+  c->add_option("--acoustic-trajectory-weight", o.acousticTrajectoryWeight,
+                "acoustic target: cost per mm a candidate's lip opening is off it (default 1.8; 0: off)");
+  c->add_option("--continuations", o.continuations,
+                "the recorded successors of this many best partial paths join each frame's beam (beyond the thesis; 0: "
+                "the thesis's beam)")
+      ->check(CLI::Range(0, 1000));
 }
 
 void addSelectCommand(CLI::App& app, CommandRun& run) {

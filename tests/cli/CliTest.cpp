@@ -462,6 +462,15 @@ TEST(Cli, TalentRecordAndSheet) {
   EXPECT_NE(ac.output.find("acoustics: 2 sentences"), std::string::npos) << ac.output;
   expectFailure("build-db " + q(dir / "t") + " -o " + q(dir / "no-model") + " --acoustics-only", "no-model");
   expectFailure("evaluate --model " + m + " --leave-one-out --acoustic-share 2", "acoustic-share");
+  expectFailure("evaluate --model " + m + " --leave-one-out --continuations -1", "continuations");
+  // The thesis's beam (no continuations) and a sweep of their number.
+  auto thesis = runCommand(cli("evaluate --model " + m + " --leave-one-out --continuations 0"));
+  EXPECT_EQ(thesis.status, 0) << thesis.output;
+  auto cs = runCommand(cli("evaluate --model " + m + " --sweep continuations=0:10:10 --plots " + q(dir / "sweep-c")));
+  ASSERT_EQ(cs.status, 0) << cs.output;
+  const std::string continued = thead::test::readBytes(dir / "sweep-c/sweep-continuations.tsv");
+  EXPECT_EQ(continued.rfind("continuations\tsentences\tcorrelation", 0), 0u) << continued;
+  EXPECT_EQ(std::count(continued.begin(), continued.end(), '\n'), 3) << "a header and two values";
   // Searched at the recording's 25 fps, the script at 30 fps: six output frames for five.
   const std::string script = thead::test::readBytes(dir / "script.json");
   EXPECT_NE(script.find("\"fps\": 30.0,\n \"recorded_fps\": 25.0"), std::string::npos) << script.substr(0, 200);

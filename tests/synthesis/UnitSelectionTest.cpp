@@ -52,8 +52,8 @@ SelectionDatabase makeDb(const std::vector<std::vector<Phoneme>>& seqs) {
 // one sentence's correlation swings (measured 0.30; 0.52 with the thesis's dearer skips, which
 // over the 100 sentences do worse: 0.911 against 0.929).
 constexpr double kLooFloor = 0.2;
-// The goals with a 100-sentence talent (measured 0.915 and 7.8 frames; 0.929 and 8.6 without the
-// opening trajectory).
+// The goals with a 100-sentence talent (measured 0.907 with 4.5-frame segments with its sound,
+// 0.907 and 6.9 frames from the labels alone; 0.918 and 0.914 before the continuations).
 constexpr double kTalentLooCorrelation = 0.9;
 constexpr double kTalentSegmentFrames = 4.0;
 
@@ -307,6 +307,66 @@ TEST(UnitSelection, TheAcousticTargetTakesTheSamplesThatSoundedLikeTheTarget) {
   bad = {};
   bad.acousticNeighbours = -1;
   EXPECT_FALSE(bad.isValid());
+}
+
+TEST(UnitSelection, ContinuationsKeepARecordedRunThatTheBeamCut) {
+  // One recording of a long "aa" and a beam of one candidate: every frame's beam holds the same
+  // first "aa" (all cost 0, ties to the first recorded), so the thesis's search repeats it.
+  // The frames look a little different from one another (feature = frame number), so that a
+  // step back costs its visual distance (Eq. 3-6 lets it skip for free).
+  SelectionDatabase db = makeDb({{S, AA, AA, AA, AA, S}});
+  for (size_t e = 0; e < db.size(); ++e) db.features[e] = static_cast<float>(db.frame[e]);
+  const std::vector<Phoneme> target{AA, AA, AA, AA};
+  SelectionOptions o;
+  o.nl = o.nr = 0;
+  o.minLen = o.maxLen = 1;
+  o.trajectoryWeight = 0;
+  o.continuations = 0;
+  const SelectionResult thesis = selectUnits(db, target, o);
+  EXPECT_EQ(thesis.segments(), 4);
+  for (const auto& f : thesis.path) EXPECT_EQ(f.frame, 1);
+  // The recorded successor of the best path so far joins each beam: one segment, frames 1-4.
+  o.continuations = 1;
+  const SelectionResult kept = selectUnits(db, target, o);
+  EXPECT_EQ(kept.segments(), 1);
+  for (size_t t = 0; t < target.size(); ++t) EXPECT_EQ(kept.path[t].frame, static_cast<int>(t) + 1);
+  EXPECT_EQ(kept.graphNodes, thesis.graphNodes + 3);
+  // A successor of another viseme class joins only where the search follows an opening target
+  // (the sound of a recording, whose labels the aligner made): here the recording's "iy" where
+  // the target still says "aa".
+  const SelectionDatabase early = makeDb({{S, AA, AA, IY, IY, S}});
+  const std::vector<Phoneme> late{AA, AA, AA, IY};
+  o.trajectoryWeight = 1;
+  const std::vector<float> heard(late.size(), 6.f);
+  const int64_t labelled = selectUnits(early, late, o).graphNodes,
+                followed = selectUnits(early, late, o, &heard).graphNodes;
+  EXPECT_GT(followed, labelled);
+  o.continuations = -1;
+  EXPECT_FALSE(o.isValid());
+  EXPECT_THROW(selectUnits(db, target, o), DataError);
+}
+
+TEST(UnitSelection, TheAcousticTargetOfASilenceLooksWhereInItsSilenceAFrameIs) {
+  // Silences sound alike, but the talent opens his mouth in the three frames before he speaks
+  // (3 mm) and not earlier: a silent frame's neighbours come from the same place in the
+  // silences before the same phoneme.
+  std::vector<Phoneme> sentence(10, S);
+  for (Phoneme p : {M, AA, AA, AA, AA}) sentence.push_back(p);
+  for (int i = 0; i < 6; ++i) sentence.push_back(S);
+  SelectionDatabase db = makeDb(std::vector<std::vector<Phoneme>>(6, sentence));
+  constexpr int D = SelectionDatabase::kAcousticDims;
+  db.acousticScale.fill(1.f);
+  db.acoustics.assign(db.size() * D, 0.f);
+  for (size_t e = 0; e < db.size(); ++e)
+    if (static_cast<Phoneme>(db.phoneme[e]) == S) db.opening[e] = db.frame[e] >= 7 && db.frame[e] < 10 ? 3.f : 0.f;
+  db.buildLookup(0);
+  const std::vector<float> sound = db.stackAcoustics(std::vector<SelectionDatabase::AcousticFrame>(sentence.size()));
+  SelectionOptions o;
+  o.acousticShare = 1;
+  const std::vector<float> heard = acousticOpeningTarget(db, sentence, sound, o);
+  for (int t = 1; t < 6; ++t) EXPECT_LT(heard[t], 0.5f) << t;    // early in the silence: closed
+  for (int t = 7; t < 10; ++t) EXPECT_GT(heard[t], 2.f) << t;    // just before the "m": open (1-2-1 smoothed)
+  for (int t = 16; t < 21; ++t) EXPECT_LT(heard[t], 0.5f) << t;  // after the speech: closed
 }
 
 TEST(UnitSelection, TheClosureConstraintPassesAClosedSample) {

@@ -232,7 +232,8 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
   const std::vector<Phoneme> target = targetPhonemes(plan.timeline, db->fps);
   // A recording (of the talent, presumably) brings its sound: the acoustic target. TTS speech is
   // another voice, whose cepstra say nothing of the talent's mouth.
-  plan.acousticTarget = in.text.empty() && db->hasAcoustics() && o.selection.acousticNeighbours > 0 && o.selection.trajectoryWeight > 0;
+  plan.acousticTarget = in.text.empty() && db->hasAcoustics() && o.selection.acousticNeighbours > 0 &&
+                        o.selection.acousticTrajectoryWeight > 0;
   std::vector<float> heard;
   if (plan.acousticTarget) {
     std::vector<double> times(target.size());

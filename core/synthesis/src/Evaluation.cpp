@@ -59,7 +59,8 @@ LeaveOneOutResult evaluate(const SelectionDatabase& db, int32_t seq, const Selec
       if (db.hasAcoustics()) sound.insert(sound.end(), db.acoustics.begin() + e * D, db.acoustics.begin() + (e + 1) * D);
     }
   std::vector<float> heard;
-  r.acousticTarget = o.acousticNeighbours > 0 && o.trajectoryWeight > 0 && rest.hasAcoustics() && db.hasAcoustics();
+  r.acousticTarget =
+      o.acousticNeighbours > 0 && o.acousticTrajectoryWeight > 0 && rest.hasAcoustics() && db.hasAcoustics();
   if (r.acousticTarget) heard = acousticOpeningTarget(rest, r.target, sound, o);
   SelectionResult s = selectUnits(rest, r.target, o, r.acousticTarget ? &heard : nullptr);
   r.graphNodes = s.graphNodes;
@@ -154,13 +155,24 @@ struct ParameterName {
   SweepParameter p;
   std::string_view name;
 };
-constexpr ParameterName kParameters[] = {
-    {SweepParameter::Skip, "skip"},         {SweepParameter::Visual, "visual"},     {SweepParameter::Concat, "concat"},
-    {SweepParameter::Target, "target"},     {SweepParameter::Alpha, "alpha"},       {SweepParameter::Context, "context"},
-    {SweepParameter::MinCost, "mincost"},   {SweepParameter::MaxCost, "maxcost"},   {SweepParameter::MinLen, "minlen"},
-    {SweepParameter::MaxLen, "maxlen"},     {SweepParameter::DatabaseSize, "dbsize"}, {SweepParameter::ClosurePenalty, "closure"},
-    {SweepParameter::ClosedMm, "closed"},   {SweepParameter::Trajectory, "trajectory"}, {SweepParameter::AcousticShare, "acoustic"},
-    {SweepParameter::AcousticNeighbours, "neighbours"}};
+constexpr ParameterName kParameters[] = {{SweepParameter::Skip, "skip"},
+                                         {SweepParameter::Visual, "visual"},
+                                         {SweepParameter::Concat, "concat"},
+                                         {SweepParameter::Target, "target"},
+                                         {SweepParameter::Alpha, "alpha"},
+                                         {SweepParameter::Context, "context"},
+                                         {SweepParameter::MinCost, "mincost"},
+                                         {SweepParameter::MaxCost, "maxcost"},
+                                         {SweepParameter::MinLen, "minlen"},
+                                         {SweepParameter::MaxLen, "maxlen"},
+                                         {SweepParameter::DatabaseSize, "dbsize"},
+                                         {SweepParameter::ClosurePenalty, "closure"},
+                                         {SweepParameter::ClosedMm, "closed"},
+                                         {SweepParameter::Trajectory, "trajectory"},
+                                         {SweepParameter::AcousticShare, "acoustic"},
+                                         {SweepParameter::AcousticNeighbours, "neighbours"},
+                                         {SweepParameter::AcousticTrajectory, "acoustic-trajectory"},
+                                         {SweepParameter::Continuations, "continuations"}};
 }  // namespace
 
 SweepParameter sweepParameterFromName(std::string_view name) {
@@ -194,6 +206,8 @@ SelectionOptions withParameter(SelectionOptions o, SweepParameter p, double v) {
     case SweepParameter::Trajectory: o.trajectoryWeight = v; break;
     case SweepParameter::AcousticShare: o.acousticShare = v; break;
     case SweepParameter::AcousticNeighbours: o.acousticNeighbours = static_cast<int>(std::lround(v)); break;
+    case SweepParameter::AcousticTrajectory: o.acousticTrajectoryWeight = v; break;
+    case SweepParameter::Continuations: o.continuations = static_cast<int>(std::lround(v)); break;
     case SweepParameter::DatabaseSize: break;
   }
   return o;

@@ -511,9 +511,11 @@ bool SelectionOptions::isValid(std::string* why) const {
   if (skipFrames < 1) return bad("the skip cost needs p >= 1");
   if (!(skipBase > 0 && skipGrowth > 1)) return bad("the skip costs must start positive and grow (base > 0, growth > 1)");
   if (!(targetWeight >= 0 && concatWeight >= 0 && visualWeight >= 0)) return bad("the cost weights must not be negative");
-  if (!(trajectoryWeight >= 0)) return bad("the trajectory weight must not be negative");
+  if (!(trajectoryWeight >= 0 && acousticTrajectoryWeight >= 0))
+    return bad("the trajectory weights must not be negative");
   if (acousticNeighbours < 0 || acousticNeighbours > 1000) return bad("the acoustic neighbours must be 0..1000");
   if (!(acousticShare >= 0 && acousticShare <= 1)) return bad("the acoustic share must be within 0..1");
+  if (continuations < 0 || continuations > 1000) return bad("the continuations must be 0..1000");
   if (!(closurePenalty >= 0) || !(closedMm >= 0) || closedCandidates < 0)
     return bad("the closure constraint needs a penalty, a closed opening (mm) and a candidate count that are not negative");
   return true;
@@ -652,6 +654,7 @@ struct Workspace {
   std::vector<uint16_t> qrows, q, sampleQ;
   std::vector<uint32_t> passing;
   std::vector<float> screenTc, kth, groupTc, trajectory, rawTrajectory;
+  std::vector<std::pair<float, uint32_t>> best;
   std::vector<std::array<uint32_t, 3>> keys;
 };
 
@@ -793,50 +796,6 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
   std::vector<std::vector<int>> closedOfList(closures ? lists.size() : 0);
   std::vector<char> closedListed(lists.size(), 0);
   const TargetCostKernel targetCost = targetCostKernel();
-  for (int t = 0; t < n; ++t) {
-    // The rows of M for the target's context, weighted: TC = sum_i rows_i[U(u+i)].
-    for (int i = 0; i < span; ++i) {
-      const int tt = t + i - o.nl;
-      const Phoneme p = (tt < 0 || tt >= n) ? Phoneme::Sil : target[tt];
-      const auto& d = db.distances.d[index(p)];
-      for (int q = 0; q < kPhonemeCount; ++q) rows[static_cast<size_t>(i) * kRow + q] = w[i] * d[q];
-    }
-    const int li = listOf[index(target[t])];
-    const auto& list = lists[li];
-    const size_t count = list.entries.size();
-    const size_t keep = std::min<size_t>(count, static_cast<size_t>(o.maxLen));
-    auto exactTc = [&](size_t k) { return exactCost(contextOf.data() + static_cast<size_t>(list.entries[k]) * span, span, rows.data()); };
-#ifdef THEAD_HAVE_X86_KERNELS
-    if (haveAvx512Bw() && list.groups() > 4 * keep + 256) {
-      screenedBeam(list, contextOf, span, rows, o, ws, nodes);
-    } else
-#endif
-    {
-      tc.resize(list.groups());
-      targetCost(list.contexts.data(), list.groups(), span, rows.data(), tc.data());
-      expandGroups(list, nullptr, list.groups(), tc.data(), keep, ws.screenEntries, ws.screenTc);
-      ws.beam.choose(ws.screenEntries.data(), ws.screenTc.data(), ws.screenEntries.size(), o, nodes);
-    }
-    // At an m, b, p the best closed samples join the beam.
-    if (closures && isBilabial(target[t]) && o.closedCandidates > 0) {
-      if (!closedListed[li]) {
-        for (size_t k = 0; k < list.entries.size(); ++k)
-          if (isClosed(list.entries[k])) closedOfList[li].push_back(static_cast<int>(k));
-        closedListed[li] = 1;
-      }
-      std::vector<Node>& closed = ws.closed;
-      closed.clear();
-      for (int k : closedOfList[li]) closed.push_back({list.entries[k], exactTc(static_cast<size_t>(k))});
-      const size_t c = std::min<size_t>(closed.size(), static_cast<size_t>(o.closedCandidates));
-      std::partial_sort(closed.begin(), closed.begin() + static_cast<std::ptrdiff_t>(c), closed.end(),
-                        [](const Node& a, const Node& b) { return a.tc < b.tc || (a.tc == b.tc && a.entry < b.entry); });
-      for (size_t k = 0; k < c; ++k)
-        if (std::none_of(nodes.begin() + static_cast<std::ptrdiff_t>(offset[t]), nodes.end(), [&](const Node& x) { return x.entry == closed[k].entry; }))
-          nodes.push_back(closed[k]);
-    }
-    offset[t + 1] = nodes.size();
-  }
-  result.graphNodes = static_cast<int64_t>(nodes.size());
   auto state = [&](int t) { return nodes.data() + offset[t]; };
   auto stateSize = [&](int t) { return offset[t + 1] - offset[t]; };
 
@@ -847,16 +806,15 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
   const float norm = k ? 1.f / static_cast<float>(k) : 0.f;
   std::vector<float> skipTable(o.skipFrames + 1);
   for (int d = 0; d <= o.skipFrames; ++d) skipTable[d] = static_cast<float>(o.skipCost(d, d < o.skipFrames));
-  const size_t total = nodes.size();
   std::vector<float>&accS = ws.accS, &accP = ws.accP, &ccS = ws.ccS, &ccP = ws.ccP;
   std::vector<int32_t>&backS = ws.backS, &backP = ws.backP;
-  accS.assign(total, kInf), accP.assign(total, kInf), ccS.assign(total, 0.f), ccP.assign(total, 0.f);
-  backS.assign(total, -1), backP.assign(total, -1);
+  accS.clear(), accP.clear(), ccS.clear(), ccP.clear(), backS.clear(), backP.clear();
   const float penalty = static_cast<float>(o.closurePenalty);
   // The target trajectory of the opening (beyond the thesis): each node pays for its distance.
   std::vector<float>& trajectory = ws.trajectory;
   trajectory.assign(n, NAN);
-  const bool followTrajectory = o.trajectoryWeight > 0 && !db.opening.empty();
+  const double trajectoryWeight = openingTarget ? o.acousticTrajectoryWeight : o.trajectoryWeight;
+  const bool followTrajectory = trajectoryWeight > 0 && !db.opening.empty();
   if (followTrajectory && openingTarget) {
     if (openingTarget->size() != static_cast<size_t>(n))
       throw DataError("unit selection: the opening target has " + std::to_string(openingTarget->size()) + " frames, the target " +
@@ -878,95 +836,194 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
     // Smoothed (1-2-1 over the known neighbours): the means jump where the context key changes.
     detail::smooth121(raw, trajectory);
   }
-  const float wtr = static_cast<float>(o.trajectoryWeight);
+  const float wtr = static_cast<float>(trajectoryWeight);
+  // Continuations of another viseme class than the target's only where the search follows an
+  // opening target (SelectionOptions::continuations).
+  const bool acrossClasses = followTrajectory && openingTarget;
   auto offTrajectory = [&](int t, int32_t e) {
     if (!followTrajectory || !std::isfinite(trajectory[t]) || !std::isfinite(db.opening[e])) return 0.f;
     return wtr * std::abs(db.opening[e] - trajectory[t]);
   };
-  for (size_t j = 0; j < stateSize(0); ++j) {
-    const float c = static_cast<float>(o.targetWeight) * state(0)[j].tc + offTrajectory(0, state(0)[j].entry);
-    if (window[0] >= 0 && !isClosed(state(0)[j].entry)) accP[j] = c;
-    else accS[j] = c;
-  }
   std::vector<float>&cols = ws.cols, &cost = ws.cost, &raw = ws.raw, &yy = ws.yy;
   std::vector<int32_t>&prevSeq = ws.prevSeq, &prevFrame = ws.prevFrame;
   const float wcc = static_cast<float>(o.concatWeight), wv = static_cast<float>(o.visualWeight), wtc = static_cast<float>(o.targetWeight);
-  for (int t = 1; t < n; ++t) {
-    const Node* cur = state(t);
-    const Node* prev = state(t - 1);
-    const size_t nc = stateSize(t), np = stateSize(t - 1), stride = (np + 15) / 16 * 16;
-    // The previous state's features, feature-major, and where its samples were recorded.
-    cols.assign(static_cast<size_t>(k) * stride, 0.f);
-    prevSeq.resize(np), prevFrame.resize(np);
-    for (size_t i = 0; i < np; ++i) {
-      const float* f = db.features.data() + static_cast<size_t>(prev[i].entry) * k;
-      for (int c = 0; c < k; ++c) cols[static_cast<size_t>(c) * stride + i] = f[c];
-      prevSeq[i] = db.sequence[prev[i].entry], prevFrame[i] = db.frame[prev[i].entry];
+  // Frame by frame: the state's candidates (the beam, the closed samples at an m, b, p, the
+  // continuations of the best paths so far), then its Viterbi step.
+  for (int t = 0; t < n; ++t) {
+    {
+      // The rows of M for the target's context, weighted: TC = sum_i rows_i[U(u+i)].
+      for (int i = 0; i < span; ++i) {
+        const int tt = t + i - o.nl;
+        const Phoneme p = (tt < 0 || tt >= n) ? Phoneme::Sil : target[tt];
+        const auto& d = db.distances.d[index(p)];
+        for (int q = 0; q < kPhonemeCount; ++q) rows[static_cast<size_t>(i) * kRow + q] = w[i] * d[q];
+      }
+      const int li = listOf[index(target[t])];
+      const auto& list = lists[li];
+      const size_t count = list.entries.size();
+      const size_t keep = std::min<size_t>(count, static_cast<size_t>(o.maxLen));
+      auto exactTc = [&](size_t k) {
+        return exactCost(contextOf.data() + static_cast<size_t>(list.entries[k]) * span, span, rows.data());
+      };
+#ifdef THEAD_HAVE_X86_KERNELS
+      if (haveAvx512Bw() && list.groups() > 4 * keep + 256) {
+        screenedBeam(list, contextOf, span, rows, o, ws, nodes);
+      } else
+#endif
+      {
+        tc.resize(list.groups());
+        targetCost(list.contexts.data(), list.groups(), span, rows.data(), tc.data());
+        expandGroups(list, nullptr, list.groups(), tc.data(), keep, ws.screenEntries, ws.screenTc);
+        ws.beam.choose(ws.screenEntries.data(), ws.screenTc.data(), ws.screenEntries.size(), o, nodes);
+      }
+      // At an m, b, p the best closed samples join the beam.
+      if (closures && isBilabial(target[t]) && o.closedCandidates > 0) {
+        if (!closedListed[li]) {
+          for (size_t k = 0; k < list.entries.size(); ++k)
+            if (isClosed(list.entries[k])) closedOfList[li].push_back(static_cast<int>(k));
+          closedListed[li] = 1;
+        }
+        std::vector<Node>& closed = ws.closed;
+        closed.clear();
+        for (int k : closedOfList[li]) closed.push_back({list.entries[k], exactTc(static_cast<size_t>(k))});
+        const size_t c = std::min<size_t>(closed.size(), static_cast<size_t>(o.closedCandidates));
+        std::partial_sort(
+            closed.begin(), closed.begin() + static_cast<std::ptrdiff_t>(c), closed.end(),
+            [](const Node& a, const Node& b) { return a.tc < b.tc || (a.tc == b.tc && a.entry < b.entry); });
+        for (size_t k = 0; k < c; ++k)
+          if (std::none_of(nodes.begin() + static_cast<std::ptrdiff_t>(offset[t]), nodes.end(),
+                           [&](const Node& x) { return x.entry == closed[k].entry; }))
+            nodes.push_back(closed[k]);
+      }
+      // Beyond the thesis: the recorded successors of the best partial paths so far join the
+      // beam, so that a segment that follows the target can go on past the frames where its
+      // sample left the beam of Eq. 3-3 (SelectionOptions::continuations).
+      if (t > 0 && o.continuations > 0) {
+        const size_t p0 = offset[t - 1], np = offset[t] - p0;
+        std::vector<std::pair<float, uint32_t>>& best = ws.best;
+        best.clear();
+        for (size_t i = 0; i < np; ++i)
+          if (const float a = std::min(accS[p0 + i], accP[p0 + i]); a < kInf)
+            best.emplace_back(a, static_cast<uint32_t>(i));
+        const size_t m = std::min(best.size(), static_cast<size_t>(o.continuations));
+        std::partial_sort(best.begin(), best.begin() + static_cast<std::ptrdiff_t>(m), best.end());
+        const size_t beamEnd = nodes.size();
+        for (size_t i = 0; i < m; ++i) {
+          const int32_t e = nodes[p0 + best[i].second].entry + 1;
+          if (static_cast<size_t>(e) >= db.size() || db.sequence[e] != db.sequence[e - 1] ||
+              db.frame[e] != db.frame[e - 1] + 1)
+            continue;
+          if (!acrossClasses && listOf[db.phoneme[e]] != li) continue;
+          if (std::any_of(nodes.begin() + static_cast<std::ptrdiff_t>(offset[t]),
+                          nodes.begin() + static_cast<std::ptrdiff_t>(beamEnd),
+                          [&](const Node& x) { return x.entry == e; }))
+            continue;
+          nodes.push_back({e, exactCost(contextOf.data() + static_cast<size_t>(e) * span, span, rows.data())});
+        }
+      }
     }
-    yy.assign(stride, 0.f);
-    for (int c = 0; c < k; ++c)
-      for (size_t i = 0; i < np; ++i) yy[i] += cols[static_cast<size_t>(c) * stride + i] * cols[static_cast<size_t>(c) * stride + i];
-    cost.resize(stride), raw.resize(stride);
-    const size_t p0 = offset[t - 1], c0 = offset[t];
-    const bool prevPending = std::any_of(accP.begin() + static_cast<std::ptrdiff_t>(p0), accP.begin() + static_cast<std::ptrdiff_t>(offset[t]),
-                                         [](float x) { return x < kInf; });
-    const bool enter = window[t] >= 0 && window[t] != window[t - 1];
-    const bool leave = window[t - 1] >= 0 && window[t] != window[t - 1];
-    for (size_t j = 0; j < nc; ++j) {
-      const int32_t u = cur[j].entry;
-      // Visual distances from this candidate to every one of the previous state (Eq. 3-4/3-5),
-      // as costs to another sequence; then the few of the same sequence get their skip cost.
-      joinCosts(db.features.data() + static_cast<size_t>(u) * k, cols.data(), yy.data(), stride, stride, k, o.distance == VisualDistance::Block,
-                norm, wv, skipTable[o.skipFrames], raw.data());  // over the padded width: no remainder loop
-      const int32_t su = db.sequence[u], fu = db.frame[u];
+    offset[t + 1] = nodes.size();
+    accS.resize(nodes.size(), kInf), accP.resize(nodes.size(), kInf), ccS.resize(nodes.size(), 0.f),
+        ccP.resize(nodes.size(), 0.f);
+    backS.resize(nodes.size(), -1), backP.resize(nodes.size(), -1);
+    if (t == 0) {
+      for (size_t j = 0; j < stateSize(0); ++j) {
+        const float c = static_cast<float>(o.targetWeight) * state(0)[j].tc + offTrajectory(0, state(0)[j].entry);
+        if (window[0] >= 0 && !isClosed(state(0)[j].entry))
+          accP[j] = c;
+        else
+          accS[j] = c;
+      }
+      continue;
+    }
+    {
+      const Node* cur = state(t);
+      const Node* prev = state(t - 1);
+      const size_t nc = stateSize(t), np = stateSize(t - 1), stride = (np + 15) / 16 * 16;
+      // The previous state's features, feature-major, and where its samples were recorded.
+      cols.assign(static_cast<size_t>(k) * stride, 0.f);
+      prevSeq.resize(np), prevFrame.resize(np);
       for (size_t i = 0; i < np; ++i) {
-        if (prevSeq[i] != su) continue;
-        const int d = std::abs(fu - prevFrame[i]);
-        // A recorded successor joins for free: the frames were recorded one after the other, so
-        // they are smooth whatever the features say (the reason of the skip cost, §3.3.3).
-        if (fu == prevFrame[i] + 1) raw[i] = 0.f;
-        else if (d < o.skipFrames) raw[i] += skipTable[d] - skipTable[o.skipFrames];
+        const float* f = db.features.data() + static_cast<size_t>(prev[i].entry) * k;
+        for (int c = 0; c < k; ++c) cols[static_cast<size_t>(c) * stride + i] = f[c];
+        prevSeq[i] = db.sequence[prev[i].entry], prevFrame[i] = db.frame[prev[i].entry];
       }
-      // Best predecessor in each layer.
-      float bestS = kInf, bestP = kInf;
-      int32_t argS = -1, argP = -1;
-      float ccBestS = 0, ccBestP = 0;
-      if (const size_t i = argminPlus(accS.data() + p0, raw.data(), wcc, np, cost.data(), bestS); i < np)
-        argS = static_cast<int32_t>(i << 1), ccBestS = raw[i];
-      if (prevPending)
-        if (const size_t i = argminPlus(accP.data() + p0, raw.data(), wcc, np, cost.data(), bestP); i < np)
-          argP = static_cast<int32_t>(i << 1 | 1), ccBestP = raw[i];
-      const float own = wtc * cur[j].tc + offTrajectory(t, u);
-      const bool closedHere = isClosed(u);
-      float s = kInf, pnd = kInf;
-      int32_t bs = -1, bp = -1;
-      float cs = 0, cp = 0;
-      auto takeS = [&](float c, int32_t arg, float cc) {
-        if (arg >= 0 && c < s) s = c, bs = arg, cs = cc;
-      };
-      auto takeP = [&](float c, int32_t arg, float cc) {
-        if (arg >= 0 && c < pnd) pnd = c, bp = arg, cp = cc;
-      };
-      if (window[t] < 0 || enter) {
-        // A fresh start: whatever came before is settled (an open window pays on leaving).
-        const float fromP = leave ? bestP + penalty : kInf;
-        const bool pWins = fromP < bestS;
-        const float base = pWins ? fromP : bestS;
-        const int32_t arg = pWins ? argP : argS;
-        const float cc = pWins ? ccBestP : ccBestS;
-        if (window[t] >= 0 && !closedHere) takeP(base, arg, cc);
-        else takeS(base, arg, cc);
-      } else {
-        takeS(bestS, argS, ccBestS);
-        if (closedHere) takeS(bestP, argP, ccBestP);
-        else takeP(bestP, argP, ccBestP);
+      yy.assign(stride, 0.f);
+      for (int c = 0; c < k; ++c)
+        for (size_t i = 0; i < np; ++i)
+          yy[i] += cols[static_cast<size_t>(c) * stride + i] * cols[static_cast<size_t>(c) * stride + i];
+      cost.resize(stride), raw.resize(stride);
+      const size_t p0 = offset[t - 1], c0 = offset[t];
+      const bool prevPending =
+          std::any_of(accP.begin() + static_cast<std::ptrdiff_t>(p0),
+                      accP.begin() + static_cast<std::ptrdiff_t>(offset[t]), [](float x) { return x < kInf; });
+      const bool enter = window[t] >= 0 && window[t] != window[t - 1];
+      const bool leave = window[t - 1] >= 0 && window[t] != window[t - 1];
+      for (size_t j = 0; j < nc; ++j) {
+        const int32_t u = cur[j].entry;
+        // Visual distances from this candidate to every one of the previous state (Eq. 3-4/3-5),
+        // as costs to another sequence; then the few of the same sequence get their skip cost.
+        joinCosts(db.features.data() + static_cast<size_t>(u) * k, cols.data(), yy.data(), stride, stride, k,
+                  o.distance == VisualDistance::Block, norm, wv, skipTable[o.skipFrames],
+                  raw.data());  // over the padded width: no remainder loop
+        const int32_t su = db.sequence[u], fu = db.frame[u];
+        for (size_t i = 0; i < np; ++i) {
+          if (prevSeq[i] != su) continue;
+          const int d = std::abs(fu - prevFrame[i]);
+          // A recorded successor joins for free: the frames were recorded one after the other, so
+          // they are smooth whatever the features say (the reason of the skip cost, §3.3.3).
+          if (fu == prevFrame[i] + 1)
+            raw[i] = 0.f;
+          else if (d < o.skipFrames)
+            raw[i] += skipTable[d] - skipTable[o.skipFrames];
+        }
+        // Best predecessor in each layer.
+        float bestS = kInf, bestP = kInf;
+        int32_t argS = -1, argP = -1;
+        float ccBestS = 0, ccBestP = 0;
+        if (const size_t i = argminPlus(accS.data() + p0, raw.data(), wcc, np, cost.data(), bestS); i < np)
+          argS = static_cast<int32_t>(i << 1), ccBestS = raw[i];
+        if (prevPending)
+          if (const size_t i = argminPlus(accP.data() + p0, raw.data(), wcc, np, cost.data(), bestP); i < np)
+            argP = static_cast<int32_t>(i << 1 | 1), ccBestP = raw[i];
+        const float own = wtc * cur[j].tc + offTrajectory(t, u);
+        const bool closedHere = isClosed(u);
+        float s = kInf, pnd = kInf;
+        int32_t bs = -1, bp = -1;
+        float cs = 0, cp = 0;
+        auto takeS = [&](float c, int32_t arg, float cc) {
+          if (arg >= 0 && c < s) s = c, bs = arg, cs = cc;
+        };
+        auto takeP = [&](float c, int32_t arg, float cc) {
+          if (arg >= 0 && c < pnd) pnd = c, bp = arg, cp = cc;
+        };
+        if (window[t] < 0 || enter) {
+          // A fresh start: whatever came before is settled (an open window pays on leaving).
+          const float fromP = leave ? bestP + penalty : kInf;
+          const bool pWins = fromP < bestS;
+          const float base = pWins ? fromP : bestS;
+          const int32_t arg = pWins ? argP : argS;
+          const float cc = pWins ? ccBestP : ccBestS;
+          if (window[t] >= 0 && !closedHere)
+            takeP(base, arg, cc);
+          else
+            takeS(base, arg, cc);
+        } else {
+          takeS(bestS, argS, ccBestS);
+          if (closedHere)
+            takeS(bestP, argP, ccBestP);
+          else
+            takeP(bestP, argP, ccBestP);
+        }
+        accS[c0 + j] = s < kInf ? s + own : kInf;
+        accP[c0 + j] = pnd < kInf ? pnd + own : kInf;
+        backS[c0 + j] = bs, backP[c0 + j] = bp;
+        ccS[c0 + j] = cs, ccP[c0 + j] = cp;
       }
-      accS[c0 + j] = s < kInf ? s + own : kInf;
-      accP[c0 + j] = pnd < kInf ? pnd + own : kInf;
-      backS[c0 + j] = bs, backP[c0 + j] = bp;
-      ccS[c0 + j] = cs, ccP[c0 + j] = cp;
     }
   }
+  result.graphNodes = static_cast<int64_t>(nodes.size());
+
   // The best end (an open last window pays), then backtrack.
   const size_t e0 = offset[n - 1];
   float best = kInf;

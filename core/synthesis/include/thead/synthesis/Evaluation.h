@@ -68,10 +68,30 @@ EvaluationSummary summarize(const std::vector<LeaveOneOutResult>& results);
 
 /// What a sweep varies (Fig. 3.10: skip weight w1; 3.11: visual weight; 3.12: database size in
 /// sentences; 3.13: mincost; 3.14: maxlen; and the other knobs of the search).
-enum class SweepParameter { Skip, Visual, Concat, Target, Alpha, Context, MinCost, MaxCost, MinLen, MaxLen, DatabaseSize, ClosurePenalty, ClosedMm, Trajectory, AcousticShare, AcousticNeighbours };
+enum class SweepParameter {
+  Skip,
+  Visual,
+  Concat,
+  Target,
+  Alpha,
+  Context,
+  MinCost,
+  MaxCost,
+  MinLen,
+  MaxLen,
+  DatabaseSize,
+  ClosurePenalty,
+  ClosedMm,
+  Trajectory,
+  AcousticShare,
+  AcousticNeighbours,
+  AcousticTrajectory,
+  Continuations
+};
 /// Parses "skip", "visual", "concat", "target", "alpha", "context" (nl = nr), "mincost",
 /// "maxcost", "minlen", "maxlen", "dbsize", "closure", "closed", "trajectory", "acoustic" (the
-/// acoustic share), "neighbours" (acoustic neighbours); throws DataError
+/// acoustic share), "neighbours" (acoustic neighbours), "acoustic-trajectory" (its weight),
+/// "continuations"; throws DataError
 /// naming them.
 SweepParameter sweepParameterFromName(std::string_view name);
 std::string_view sweepParameterName(SweepParameter p);

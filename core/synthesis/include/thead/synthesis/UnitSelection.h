@@ -9,7 +9,8 @@
 // lips close within every m, b, p where the database has a closed sample; the search runs at
 // the recording's frame rate (the animation script resamples to the output rate); a target
 // trajectory of the lip opening, from the context means or, for a recording of the talent, from
-// the database frames that sounded like it (acousticOpeningTarget).
+// the database frames that sounded like it (acousticOpeningTarget); the recorded successors of
+// the best partial paths join each frame's beam (SelectionOptions::continuations).
 
 #include <array>
 #include <cstdint>
@@ -110,11 +111,17 @@ struct SelectionOptions {
   int nl = 13, nr = 13;
   double alpha = 0.3;         ///< decay of the context weights (Eq. 3-1)
   int minLen = 5;             ///< beam (Eq. 3-3, Fig. 3.13-3.14): at least this many candidates
-  int maxLen = 65;            ///< ... at most this many
+  /// ... at most this many. 40 rather than 65 since the continuations: GRID s1's leave-one-out
+  /// is the same (0.852), with 23 graph nodes a frame instead of 33.
+  int maxLen = 40;
   double minCost = 0.006;     ///< ... minLen while the worst kept costs no more than this
   double maxCost = 0.2;       ///< ... maxLen from this cost on
   VisualDistance distance = VisualDistance::Euclidean;
-  double visualWeight = 0.25; ///< weight of the visual distance f in CC (Fig. 3.11: the thesis's optimum, ours too)
+  /// Weight of the visual distance f in CC (Fig. 3.11). 0.25 was the thesis's optimum and ours
+  /// until the continuations; with them and the trajectories' weights below, 0.75 keeps the
+  /// segments of GRID s1's leave-one-out at 4.2 frames (3.6 at 0.25, correlation 0.853
+  /// against 0.852).
+  double visualWeight = 0.75;
   int skipFrames = 5;         ///< p of Eq. 3-6
   /// w_1 of Eq. 3-6 (the skip weight of Fig. 3.10); w_i = skipBase * skipGrowth^(i-1), w_p for
   /// jumps. From the sweeps: 0.01 against 0.05, correlation 0.911 -> 0.929 on the talent, 0.687 ->
@@ -139,22 +146,42 @@ struct SelectionOptions {
   /// three or more frames share the whole context (triphone and fifth: a coarser mean misleads
   /// more than it helps), smoothed over three frames (1-2-1) -- and a
   /// cost of this much per mm a candidate's opening is off it, added to each node of the beam
-  /// (the beam itself is Eq. 3-3's). 0 turns it off (the thesis's search). 0.3 from the sweep
-  /// (`thead evaluate --sweep trajectory=...`): GRID s1 0.718 -> 0.805 with segments of 4.2
-  /// frames (5.0 without), every closure kept; past 0.3 the segments fall under 4 frames for
-  /// little more (0.812 at 0.5).
-  double trajectoryWeight = 0.3;
+  /// (the beam itself is Eq. 3-3's). 0 turns it off (the thesis's search). It applies where
+  /// the search follows the context means (a TTS target); acousticTrajectoryWeight where it
+  /// follows the acoustic target. 0.3 before the continuations (GRID s1 0.718 -> 0.805); with
+  /// them, from the sweep (`thead evaluate --sweep trajectory=... --acoustic-neighbours 0`),
+  /// GRID s1 0.807 at 0.6 (6.2-frame segments), 0.812 at 0.9 (4.8), 0.812 at 1.4 (4.4); the
+  /// virtual talent 0.911, 0.907, 0.901.
+  double trajectoryWeight = 0.9;
   /// Beyond the thesis: the acoustic target. Where the target comes with its sound (recorded
   /// audio of the talent; SelectionDatabase::stackAcoustics) and the model stores its frames'
-  /// sound, the trajectory of each target frame is acousticShare times the mean opening of
-  /// the acousticNeighbours entries of the same phoneme whose sound (80 ms of cepstra at 5
-  /// frames) is nearest, plus the rest times the context mean, smoothed 1-2-1
-  /// (acousticOpeningTarget); 0 neighbours turns it off. From the sweeps on GRID s1's
-  /// leave-one-out (README): correlation 0.801 without, 0.825 with these defaults; with 10
-  /// neighbours 0.817 at share 0.5, 0.823 at 0.9 (1.0: 0.824 but a closure missed); at share
-  /// 0.5, 5 neighbours 0.819, 10 0.817, 30 0.816.
-  int acousticNeighbours = 5;
+  /// sound, the trajectory of each target frame is acousticShare times the weighted mean
+  /// opening of the acousticNeighbours entries of the same phoneme whose sound (80 ms of
+  /// cepstra at 5 frames) is nearest -- for a silence: among the silences between the same
+  /// phonemes, and nearest also in its place in the silence -- plus the rest times the context
+  /// mean, smoothed 1-2-1 (acousticOpeningTarget); 0 neighbours turns it off. The trajectory
+  /// alone correlates 0.857 with GRID s1's recordings left out (0.846 with the first version:
+  /// 5 neighbours, silences like any phoneme; the context means 0.811).
+  int acousticNeighbours = 20;
   double acousticShare = 0.9;
+  /// The trajectory weight where the search follows the acoustic target: it says more of the
+  /// mouth than the context means, so it is followed harder. From the sweep
+  /// (`--sweep acoustic-trajectory=...`) on GRID s1: 1.8 0.850 (4.6-frame segments), 2.2 0.851
+  /// (4.3), 2.6 0.852 (4.1), 3.0 0.853 (3.9).
+  double acousticTrajectoryWeight = 2.4;
+  /// Beyond the thesis: continuations. At each frame the recorded successors of the samples
+  /// that end the `continuations` best partial paths join the beam of Eq. 3-3 (where not in
+  /// it), with their own target costs: a recorded run that follows the target goes on past
+  /// the frames where its samples fell out of the beam, so the search follows a trajectory with
+  /// longer segments. A successor must be of the target frame's viseme class (the lookup table
+  /// of §3.3.5) unless the search follows an opening target: a recording's labels are the
+  /// aligner's, and its sound says when the mouth moves (GRID s1: 0.852 at 4.2 frames, with
+  /// the class kept 0.850 at 3.7; on the virtual talent's exact TTS labels, without sound,
+  /// another class's successor misleads: 0.850 against 0.907). 0 turns them off (the thesis's
+  /// graph). GRID s1 with sound: 0.845 and 2.6-frame segments without, 0.852 and 4.2 with 10;
+  /// following a perfect trajectory (the recording itself, weight 1.2) the search reaches
+  /// 0.979 with them and 0.918 without.
+  int continuations = 10;
 
   bool isValid(std::string* why = nullptr) const;
   /// The skip cost g of Eq. 3-6 for a frame distance within one sequence (or another sequence).
@@ -204,7 +231,7 @@ void useSimdKernels(bool yes);
 /// The search over a target given per frame at db.fps (the recorded rate, so that "the next
 /// recorded frame" keeps its meaning; the animation script resamples to the output rate).
 /// openingTarget (one value a target frame, mm, NaN for none): the trajectory the nodes pay
-/// SelectionOptions::trajectoryWeight a mm to follow, instead of the context means (e.g.
+/// SelectionOptions::acousticTrajectoryWeight a mm to follow, instead of the context means (e.g.
 /// acousticOpeningTarget). Throws DataError for invalid options, an empty database or an
 /// openingTarget of another length.
 SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phoneme>& target, const SelectionOptions& options,
