@@ -150,7 +150,7 @@ struct SelectionOptions {
   /// the search follows the context means (a TTS target); acousticTrajectoryWeight where it
   /// follows the acoustic target. 0.3 before the continuations (GRID s1 0.718 -> 0.805); with
   /// them, from the sweep (`thead evaluate --sweep trajectory=... --acoustic-neighbours 0`),
-  /// GRID s1 0.807 at 0.6 (6.2-frame segments), 0.812 at 0.9 (4.8), 0.812 at 1.4 (4.4); the
+  /// GRID s1 0.810 at 0.6 (5.2-frame segments), 0.812 at 1.0 (4.7), 0.813 at 1.4 (4.4); the
   /// virtual talent 0.911, 0.907, 0.901.
   double trajectoryWeight = 0.9;
   /// Beyond the thesis: the acoustic target. Where the target comes with its sound (recorded
