@@ -850,7 +850,7 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
   // Frame by frame: the state's candidates (the beam, the closed samples at an m, b, p, the
   // continuations of the best paths so far), then its Viterbi step.
   for (int t = 0; t < n; ++t) {
-    {
+    {  // The state's candidates.
       // The rows of M for the target's context, weighted: TC = sum_i rows_i[U(u+i)].
       for (int i = 0; i < span; ++i) {
         const int tt = t + i - o.nl;
@@ -926,9 +926,9 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
     accS.resize(nodes.size(), kInf), accP.resize(nodes.size(), kInf), ccS.resize(nodes.size(), 0.f),
         ccP.resize(nodes.size(), 0.f);
     backS.resize(nodes.size(), -1), backP.resize(nodes.size(), -1);
-    if (t == 0) {
+    if (t == 0) {  // The first state: its own costs.
       for (size_t j = 0; j < stateSize(0); ++j) {
-        const float c = static_cast<float>(o.targetWeight) * state(0)[j].tc + offTrajectory(0, state(0)[j].entry);
+        const float c = wtc * state(0)[j].tc + offTrajectory(0, state(0)[j].entry);
         if (window[0] >= 0 && !isClosed(state(0)[j].entry))
           accP[j] = c;
         else
@@ -936,7 +936,7 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
       }
       continue;
     }
-    {
+    {  // The Viterbi step into this state.
       const Node* cur = state(t);
       const Node* prev = state(t - 1);
       const size_t nc = stateSize(t), np = stateSize(t - 1), stride = (np + 15) / 16 * 16;
