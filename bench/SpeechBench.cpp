@@ -42,7 +42,9 @@ static TtsResult alignSpeech() {
 static void BM_Align(benchmark::State& state) {
   const char* text = kAlignText;
   TtsResult tts = alignSpeech();
-  Aligner aligner;
+  AlignOptions ao;
+  ao.speech = SpeechKind::Synthetic;  // TTS audio
+  Aligner aligner(ao);
   aligner.align(tts.audio, text);  // the first call adds the phone words to the decoder's dictionary
   double cpu = 0, audio = 0;
   for (auto _ : state) {
@@ -71,7 +73,7 @@ static void BM_BoundaryRefine(benchmark::State& state) {
   for (auto _ : state) {
     auto t0 = std::chrono::steady_clock::now();
     Tier phones = r.decoderPhones;
-    BoundaryModel::builtin().refine(phones, boundaryCepstra(audio));
+    BoundaryModel::builtin(SpeechKind::Synthetic).refine(phones, boundaryCepstra(audio));
     benchmark::DoNotOptimize(phones);
     cpu += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     seconds += audio.duration().count();

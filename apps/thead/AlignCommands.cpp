@@ -19,6 +19,7 @@ struct AlignArgs {
   std::string audio, transcript, out, textgrid;
   bool noRefineSilence = false, refineSpectral = false, noRefineLearned = false;
   std::string boundaryModel;
+  std::string speech = "recorded";
   int frameRate = 200;
   std::vector<std::string> classShifts;
 };
@@ -41,6 +42,7 @@ int runAlign(const AlignArgs& a) {
   ao.refineSpectral = a.refineSpectral;
   ao.refineLearned = !a.noRefineLearned;
   ao.boundaryModel = a.boundaryModel;
+  ao.speech = *core::speechKindFromName(a.speech);  // checked by the option
   ao.framesPerSecond = a.frameRate;
   for (const auto& cs : a.classShifts) {
     auto eq = cs.find('=');
@@ -143,6 +145,10 @@ void addAlignCommands(CLI::App& app, CommandRun& run) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);  // one value a use: repeat the option
   al->add_flag("--refine-spectral", a->refineSpectral, "move other boundaries to the nearest strong spectral change");
   al->add_flag("--no-refine-learned", a->noRefineLearned, "keep the boundaries the learned boundary model would move");
+  al->add_option(
+        "--speech", a->speech,
+        "whose speech: recorded (a person's, default) or synthetic (our TTS voices): picks the built-in boundary model")
+      ->check(CLI::IsMember({"recorded", "synthetic"}));
   al->add_option("--boundary-model", a->boundaryModel, "boundary model written by `thead align-train` (default: built in)");
   al->callback([a, &run] { run = [a] { return runAlign(*a); }; });
 

@@ -19,7 +19,26 @@ struct TrainArgs {
   std::vector<std::string> voices, references;
   core::BoundaryCorpusOptions corpus;
   core::BoundaryTrainOptions train;
+  bool crossValidate = false, noWarps = false;
 };
+
+/// The cross-validation's table: per left-out folder, then pooled.
+void printCrossValidation(const core::BoundaryCrossValidation& cv) {
+  std::printf("cross-validation, each folder of recordings left out of the training in turn (within 20 ms):\n");
+  std::printf("  %-24s %9s %10s %9s %9s\n", "left out", "sentences", "boundaries", "decoder", "refined");
+  auto row = [](const std::string& name, int sentences, const core::AlignmentEvaluation& d,
+                const core::AlignmentEvaluation& r) {
+    std::printf("  %-24s %9d %10zu %8.1f%% %8.1f%%\n", name.c_str(), sentences, r.all.count(),
+                100 * d.all.within(0.020), 100 * r.all.within(0.020));
+  };
+  int total = 0;
+  for (const auto& f : cv.folds) {
+    row(f.group, f.sentences, f.decoder, f.refined);
+    total += f.sentences;
+  }
+  row("all", total, cv.decoder, cv.refined);
+  std::printf("refined, all folders:\n%s", cv.refined.report().c_str());
+}
 
 /// Boundaries within 20 ms of the corpus's references, before and after a model.
 void report(const core::BoundaryCorpus& c, const core::BoundaryModel& m) {
@@ -57,6 +76,7 @@ int runTrain(TrainArgs a) {
     }
   }
   for (const auto& r : a.references) a.corpus.referenceFolders.emplace_back(r);
+  if (a.noWarps) a.corpus.referenceWarps.clear();
   std::string why;
   if (!a.corpus.isValid(&why) || !a.train.isValid(&why)) throw core::DataError("align-train: " + why);
 
@@ -66,8 +86,14 @@ int runTrain(TrainArgs a) {
     corpus = core::collectBoundaryCorpus(a.corpus, progress);
   }
   for (const auto& p : corpus.problems) std::fprintf(stderr, "left out: %s\n", p.c_str());
-  std::printf("corpus: %d TTS sentences, %d recordings (%zu left out)\n", corpus.ttsSentences,
-              corpus.referenceSentences, corpus.problems.size());
+  std::printf("corpus: %d TTS sentences, %d recordings and %d warped copies (%zu left out)\n", corpus.ttsSentences,
+              corpus.referenceSentences, corpus.warpedSentences, corpus.problems.size());
+  if (a.crossValidate) {
+    ConsoleProgress progress;
+    core::BoundaryCrossValidation cv = core::crossValidateBoundaryModel(corpus, a.train, progress);
+    if (cv.cancelled) return 1;
+    printCrossValidation(cv);
+  }
   core::BoundaryTrainResult r;
   {
     ConsoleProgress progress;
@@ -97,9 +123,17 @@ void addAlignTrainCommand(CLI::App& app, CommandRun& run) {
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   c->add_option("--reference-weight", a->corpus.referenceWeight, "weight of a hand-labelled boundary (default 3)");
+  c->add_option("--reference-warps", a->corpus.referenceWarps,
+                "warp factors for copies of each recording (sample rate x f; default 0.9,0.95,1.05,1.1)")
+      ->delimiter(',');
+  c->add_flag("--no-reference-warps", a->noWarps, "no warped copies of the recordings");
+  c->add_flag("--cross-validate", a->crossValidate,
+              "first leave each folder of recordings (a speaker) out of the training in turn and score it");
   c->add_option("--hidden", a->train.hidden, "hidden units of the scorer (default 48)");
   c->add_option("--epochs", a->train.epochs, "passes over the boundaries (default 40)");
   c->add_option("--seed", a->train.seed, "seed of the initial weights and the order (default 1)");
+  c->add_flag("--keep-silence-stop", a->train.keepSilenceStop,
+              "the model leaves boundaries from silence into a stop where the decoder put them (for recorded speech)");
   c->callback([a, &run] { run = [a] { return runTrain(*a); }; });
 }
 

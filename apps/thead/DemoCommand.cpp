@@ -126,7 +126,9 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
               tts.timeline.findTier("tones")->points.size());
   std::string plain = core::parseMarkup(said).text;
   if (std::filesystem::exists(core::AlignOptions{}.acousticModel / "mdef")) {
-    core::Aligner aligner;
+    core::AlignOptions ao;
+    ao.speech = core::SpeechKind::Synthetic;  // our TTS voice's boundary model
+    core::Aligner aligner(ao);
     core::AlignResult aligned = aligner.align(tts.audio, plain);
     core::writeLabels(aligned.timeline, outDir / "speech-aligned.TextGrid", tg);
     core::AlignmentEvaluation ev = core::evaluateAlignment(*tts.timeline.phones(), core::PhoneSet::Thesis,

@@ -1,4 +1,4 @@
-// thead session label SESSION [--jobs N]: aligns every sentence through the shared batch
+// thead session label SESSION [--jobs N] [--speech recorded|synthetic]: aligns every sentence through the shared batch
 // runner; writes labels/ID.phn (thesis phoneme file) and labels/ID.TextGrid. Where a sentence
 // came with word alignments (GRID .align), reports how far the aligned word boundaries are from
 // them.
@@ -23,6 +23,8 @@ struct LabelArgs {
   std::string session;
   int jobs = 0;
   bool redo = false;
+  std::string speech;  // empty: the session's
+  std::string boundaryModel;
 };
 
 int runLabel(const LabelArgs& a) {
@@ -30,6 +32,12 @@ int runLabel(const LabelArgs& a) {
   core::LabelSessionOptions o;
   o.jobs = a.jobs;
   o.redo = a.redo;
+  o.align.boundaryModel = a.boundaryModel;
+  if (!a.speech.empty()) o.speech = core::speechKindFromName(a.speech);  // checked by the option
+  const core::SpeechKind kind =
+      o.speech.value_or(session.syntheticSpeech() ? core::SpeechKind::Synthetic : core::SpeechKind::Recorded);
+  if (a.boundaryModel.empty())
+    std::printf("aligning %s speech (the boundary model for it)\n", std::string(core::speechKindName(kind)).c_str());
   core::LabelSessionReport report;
   {
     ConsoleProgress progress;
@@ -56,6 +64,12 @@ void addLabelSessionCommand(CLI::App& session, CommandRun& run) {
   l->add_option("SESSION", a->session, "session folder")->required();
   l->add_option("--jobs", a->jobs, "parallel jobs (default: one per core)")->check(CLI::Range(0, 256));
   l->add_flag("--redo", a->redo, "align sentences labelled before again");
+  l->add_option(
+       "--speech", a->speech,
+       "whose speech: recorded or synthetic (default: what the session says; the virtual talent's is synthetic)")
+      ->check(CLI::IsMember({"recorded", "synthetic"}));
+  l->add_option("--boundary-model", a->boundaryModel,
+                "boundary model written by `thead align-train` (default: the built-in one for the speech)");
   l->callback([a, &run] { run = [a] { return runLabel(*a); }; });
 }
 

@@ -20,10 +20,11 @@ foreach(dir ${POCKETSPHINX_INCLUDE_DIRS})
 endforeach()
 
 thead_embed_text(boundary_model_cpp kBuiltinBoundaryModel ${THEAD_RESOURCE_DIR}/speech/boundary-model.txt)
+thead_embed_text(synthetic_boundary_model_cpp kBuiltinSyntheticBoundaryModel ${THEAD_RESOURCE_DIR}/speech/boundary-model-synthetic.txt)
 thead_embed_text(boundary_sentences_cpp kBoundaryTrainingSentences ${THEAD_RESOURCE_DIR}/corpus/boundary-training.txt)
 
 thead_core_library(speech
-  SOURCES ${boundary_model_cpp} ${boundary_sentences_cpp} src/BoundaryModel.cpp src/BoundaryCorpus.cpp src/Markup.cpp src/Tts.cpp src/Aligner.cpp src/AlignmentEvaluation.cpp src/BoundaryRefiner.cpp src/LetterToSound.cpp src/LabelSession.cpp src/FrameAcoustics.cpp
+  SOURCES ${boundary_model_cpp} ${synthetic_boundary_model_cpp} ${boundary_sentences_cpp} src/BoundaryModel.cpp src/BoundaryCorpus.cpp src/Markup.cpp src/Tts.cpp src/Aligner.cpp src/AlignmentEvaluation.cpp src/BoundaryRefiner.cpp src/LetterToSound.cpp src/LabelSession.cpp src/FrameAcoustics.cpp
   PUBLIC_DEPS thead::base thead::labels thead::phonetics thead::media thead::session opencv_core
   PRIVATE_DEPS ${POCKETSPHINX_LIBRARIES} ${flite_libs} ${FLITE_LIB} m)
 target_include_directories(thead_speech SYSTEM PRIVATE ${FLITE_INCLUDE_DIR} ${pocketsphinx_includes})

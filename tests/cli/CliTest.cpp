@@ -271,35 +271,66 @@ TEST(Cli, AlignTrainWritesAModelThatAlignLoads) {
     GTEST_SKIP() << "pocketsphinx-en-us is not installed";
   TempDir dir;
   thead::core::writeTextFile(dir / "s.txt", "Bring the heavy box to the shed.\nWarm bread is a simple pleasure.\n");
-  // One hand-labelled recording: TTS audio with its timeline as the "hand" labels, and one
-  // folder entry without labels, which is left out with a reason.
-  std::filesystem::create_directories(dir / "ref");
-  auto r = runCommand(cli("tts 'Many boats were moored along the pier.' --voice rms -o " + q(dir / "ref/a.wav") +
-                          " --textgrid " + q(dir / "ref/a.TextGrid")));
+  // Two hand-labelled recordings in folders of their own (two "speakers"): TTS audio with its
+  // timeline as the "hand" labels; and one folder entry without labels, which is left out with
+  // a reason.
+  std::filesystem::create_directories(dir / "ref/p1");
+  std::filesystem::create_directories(dir / "ref/p2");
+  auto r = runCommand(cli("tts 'Many boats were moored along the pier.' --voice rms -o " + q(dir / "ref/p1/a.wav") +
+                          " --textgrid " + q(dir / "ref/p1/a.TextGrid")));
   ASSERT_EQ(r.status, 0) << r.output;
-  thead::core::writeTextFile(dir / "ref/a.txt", "Many boats were moored along the pier.\n");
+  thead::core::writeTextFile(dir / "ref/p1/a.txt", "Many boats were moored along the pier.\n");
+  r = runCommand(cli("tts 'A lamb lay by the barn.' --voice awb -o " + q(dir / "ref/p2/c.wav") + " --textgrid " +
+                     q(dir / "ref/p2/c.TextGrid")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  thead::core::writeTextFile(dir / "ref/p2/c.txt", "A lamb lay by the barn.\n");
   r = runCommand(cli("tts 'No labels here.' -o " + q(dir / "ref/b.wav")));
   ASSERT_EQ(r.status, 0) << r.output;
   r = runCommand(cli("align-train --sentences " + q(dir / "s.txt") + " --voices slt --reference " + q(dir / "ref") +
-                     " --hidden 4 --epochs 3 -o " + q(dir / "m.txt")));
+                     " --hidden 4 --epochs 3 --cross-validate -o " + q(dir / "m.txt")));
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("corpus: 2 TTS sentences, 1 recordings (1 left out)"), std::string::npos) << r.output;
+  // Each recording also warped by the four default factors.
+  EXPECT_NE(r.output.find("corpus: 2 TTS sentences, 2 recordings and 8 warped copies (1 left out)"), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("no .phn or .TextGrid labels"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("within 20 ms"), std::string::npos) << r.output;
+  // The cross-validation's table: a row per left-out folder and the pooled one.
+  EXPECT_NE(r.output.find("cross-validation"), std::string::npos) << r.output;
+  for (const char* row : {"  p1 ", "  p2 ", "  all "})
+    EXPECT_NE(r.output.find(row), std::string::npos) << row << r.output;
   ASSERT_TRUE(std::filesystem::exists(dir / "m.txt"));
-  r = runCommand(cli("align " + q(dir / "ref/a.wav") + " " + q(dir / "ref/a.txt") + " --boundary-model " +
+  r = runCommand(cli("align " + q(dir / "ref/p1/a.wav") + " " + q(dir / "ref/p1/a.txt") + " --boundary-model " +
                      q(dir / "m.txt") + " -o " + q(dir / "a.phn")));
   EXPECT_EQ(r.status, 0) << r.output;
+  // TTS audio with the synthetic-speech model; an unknown kind of speech is refused.
+  r = runCommand(cli("align " + q(dir / "ref/p1/a.wav") + " " + q(dir / "ref/p1/a.txt") + " --speech synthetic -o " +
+                     q(dir / "s.phn")));
+  EXPECT_EQ(r.status, 0) << r.output;
+  expectFailure(
+      "align " + q(dir / "ref/p1/a.wav") + " " + q(dir / "ref/p1/a.txt") + " --speech robot -o " + q(dir / "r.phn"),
+      "robot");
+  // Without warps; cross-validation needs two folders of recordings.
+  r = runCommand(cli("align-train --voices '' --reference " + q(dir / "ref/p1") +
+                     " --no-reference-warps --hidden 4 --epochs 3 -o " + q(dir / "m4.txt")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("1 recordings and 0 warped copies"), std::string::npos) << r.output;
+  expectFailure(
+      "align-train --voices '' --reference " + q(dir / "ref/p1") + " --cross-validate -o " + q(dir / "m5.txt"),
+      "at least two folders");
+  expectFailure(
+      "align-train --voices '' --reference " + q(dir / "ref/p1") + " --reference-warps 2 -o " + q(dir / "m6.txt"),
+      "[0.8, 1.25]");
   // Bad input: a missing folder, an unknown voice, a broken model file; nothing written.
   expectFailure("align-train --voices slt --sentences " + q(dir / "s.txt") + " --reference " + q(dir / "nope") +
                     " -o " + q(dir / "m2.txt"),
                 "not a folder");
   expectFailure("align-train --voices robot -o " + q(dir / "m3.txt"), "unknown voice");
   thead::core::writeTextFile(dir / "bad.txt", "version 2\nhidden two\n");
-  expectFailure("align " + q(dir / "ref/a.wav") + " " + q(dir / "ref/a.txt") + " --boundary-model " + q(dir / "bad.txt") +
-                    " -o " + q(dir / "b.phn"),
+  expectFailure("align " + q(dir / "ref/p1/a.wav") + " " + q(dir / "ref/p1/a.txt") + " --boundary-model " +
+                    q(dir / "bad.txt") + " -o " + q(dir / "b.phn"),
                 "bad.txt:2");
-  for (const char* f : {"m2.txt", "m3.txt", "b.phn"}) EXPECT_FALSE(std::filesystem::exists(dir / f)) << f;
+  for (const char* f : {"m2.txt", "m3.txt", "m5.txt", "m6.txt", "b.phn", "r.phn"})
+    EXPECT_FALSE(std::filesystem::exists(dir / f)) << f;
 }
 
 TEST(Cli, DemoRunsTheMainJob) {

@@ -57,6 +57,18 @@ TEST(Session, AudioVideoOffsetsAreSavedPerSentenceAndForTheSession) {
   EXPECT_FALSE(t.find("a")->avOffset.has_value());
 }
 
+TEST(Session, SaysWhetherItsSpeechIsSynthetic) {
+  TempDir dir;
+  Session s = Session::create(dir / "s", "talent");
+  EXPECT_FALSE(s.syntheticSpeech());  // a person's recordings unless told
+  s.save();
+  EXPECT_FALSE(Session::open(dir / "s").syntheticSpeech());
+  s.setSyntheticSpeech(true);
+  s.save();
+  EXPECT_TRUE(Session::open(dir / "s").syntheticSpeech());
+  EXPECT_NE(thead::test::readBytes(dir / "s" / "session.json").find("\"speech\": \"synthetic\""), std::string::npos);
+}
+
 TEST(Session, PathsCannotLeaveTheSession) {
   EXPECT_TRUE(Session::isInside("video/a.mpg"));
   EXPECT_TRUE(Session::isInside("video/../audio/a.wav"));
@@ -98,6 +110,7 @@ TEST(Session, BadManifestsAreClearErrors) {
   expectBad("{\"format\": \"thead-session\", \"version\": 1, \"sentences\": [{\"id\": \"a\"}, {\"id\": \"a\"}]}",
             "two sentences");
   expectBad("{\"format\": \"thead-session\", \"version\": 1, \"sentences\": [{\"video\": \"x\"}]}", "unexpected");
+  expectBad("{\"format\": \"thead-session\", \"version\": 1, \"speech\": \"robot\"}", "\"speech\" must be");
 }
 
 namespace {

@@ -76,7 +76,9 @@ TEST(AlignmentEvaluation, MissedClosure) {
 
 TEST(Aligner, AlignsTtsAudioToItsKnownTimeline) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
-  Aligner aligner;
+  AlignOptions ao;
+  ao.speech = SpeechKind::Synthetic;  // the boundary model learned from the TTS voices
+  Aligner aligner(ao);
   AlignmentEvaluation total;
   const char* sentences[] = {"The quick brown fox jumps over the lazy dog.",
                              "Peter picked a peck of pickled peppers from the garden.",
@@ -132,11 +134,12 @@ TEST(Aligner, BadInputIsAClearError) {
 #include "thead/media/Audio.h"
 
 namespace {
-/// What the aligner achieves on the 28 hand-labelled TIMIT sentences: 85.1%, but the built-in
-/// boundary model was trained on them (with TTS speech), so this guards against regressions
-/// only. Each speaker left out of its training in turn: 76.6% (the decoder alone: 73.0%); the
-/// goal is 0.88 (see the note). Closures: 100% found, 87% of onsets within 20 ms.
-constexpr double kMinTimitWithin20ms = 0.83;
+/// What the aligner achieves on the 28 hand-labelled TIMIT sentences: 88.5%, but the built-in
+/// recorded-speech boundary model was trained on them, so this guards against regressions
+/// only. Each speaker left out of its training in turn (BoundaryCrossValidation below): 79.7%
+/// (the decoder alone: 74.0%); the goal is 0.88 (see the note). Closures: 100% found,
+/// 92.6% of onsets within 20 ms.
+constexpr double kMinTimitWithin20ms = 0.86;
 constexpr double kMinClosuresFound = 0.95;
 constexpr double kMinClosureOnsetsWithin20ms = 0.60;
 }  // namespace
@@ -163,4 +166,106 @@ TEST(Aligner, HandLabelledTimitSample) {
   EXPECT_GE(total.all.within(0.020), kMinTimitWithin20ms) << total.report();
   EXPECT_GE(total.closures.foundRate(), kMinClosuresFound) << total.report();
   EXPECT_GE(total.closures.onsetWithin(0.020), kMinClosureOnsetsWithin20ms) << total.report();
+}
+
+#include "thead/speech/BoundaryCorpus.h"
+
+namespace {
+/// Each TIMIT speaker left out of the boundary model's training in turn, refined by what the
+/// other three taught it: 74.0% -> 79.7% within 20 ms with the shipped settings (40 epochs);
+/// with the 15 epochs here 74.0% -> 79.4%.
+constexpr double kMinCrossValidatedGain = 0.03;
+}  // namespace
+
+TEST(BoundaryCrossValidation, ASpeakerLeftOutGainsFromTheOthers) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  THEAD_REQUIRE_SHARED_DATA(dir, "timit-sample");
+  BoundaryCorpusOptions co;
+  co.voices.clear();  // hand-labelled speech only, as the built-in recorded-speech model
+  co.referenceFolders = {dir};
+  NullProgress np;
+  BoundaryCorpus corpus = collectBoundaryCorpus(co, np);
+  EXPECT_EQ(corpus.referenceSentences, 28);
+  EXPECT_EQ(corpus.warpedSentences, 28 * 4);
+  // Each recording's warped copies come before it: audio and labels 1/f as long.
+  ASSERT_GE(corpus.sentences.size(), 5u);
+  const BoundaryTrainingSentence& original = corpus.sentences[4];
+  ASSERT_FALSE(corpus.warped[4]);
+  for (size_t k = 0; k < 4; ++k) {
+    ASSERT_TRUE(corpus.warped[k]);
+    const double f = co.referenceWarps[k];
+    const BoundaryTrainingSentence& w = corpus.sentences[k];
+    EXPECT_NEAR(w.audio.duration().count(), original.audio.duration().count() / f, 1e-3);
+    ASSERT_EQ(w.reference.intervals.size(), original.reference.intervals.size());
+    EXPECT_NEAR(w.reference.intervals[3].range.begin.count(), original.reference.intervals[3].range.begin.count() / f,
+                1e-9);
+    EXPECT_LE(w.reference.intervals.back().range.end, w.audio.duration());
+  }
+  BoundaryTrainOptions to;
+  to.epochs = 15;
+  BoundaryCrossValidation cv = crossValidateBoundaryModel(corpus, to, np);
+  ASSERT_EQ(cv.folds.size(), 4u);  // the four speakers' folders
+  int sentences = 0;
+  for (const auto& f : cv.folds) sentences += f.sentences;
+  EXPECT_EQ(sentences, 28);  // the originals scored, never a warped copy
+  std::printf("TIMIT, each speaker left out: %.1f%% -> %.1f%% of %zu boundaries within 20 ms\n",
+              100 * cv.decoder.all.within(0.020), 100 * cv.refined.all.within(0.020), cv.refined.all.count());
+  EXPECT_GE(cv.refined.all.within(0.020), cv.decoder.all.within(0.020) + kMinCrossValidatedGain)
+      << "decoder:\n"
+      << cv.decoder.report() << "refined:\n"
+      << cv.refined.report();
+  // A single folder cannot be cross-validated.
+  BoundaryCorpus one = corpus;
+  for (auto& g : one.groups)
+    if (!g.empty()) g = "one";
+  EXPECT_THROW(crossValidateBoundaryModel(one, to, np), DataError);
+}
+
+#include "thead/speech/LabelSession.h"
+
+TEST(LabelSession, TheSessionsSpeechPicksTheBoundaryModel) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  thead::test::TempDir dir;
+  const std::string text = "Bob bought a big blue bag.";
+  TtsResult tts = synthesize(text);
+  Session s = Session::create(dir / "s", "tts");
+  std::filesystem::create_directories(dir / "s/audio");
+  writeWav(dir / "s/audio/a.wav", tts.audio);
+  Sentence st;
+  st.id = "a";
+  st.audio = "audio/a.wav";
+  st.transcript = text;
+  s.add(st);
+  s.setSyntheticSpeech(true);
+  s.save();
+  auto phones = [&](SpeechKind kind) {
+    AlignOptions ao;
+    ao.speech = kind;
+    return *Aligner(ao).align(tts.audio, text).timeline.phones();
+  };
+  auto labelled = [&](const LabelSessionOptions& o) {
+    NullProgress np;
+    LabelSessionReport r = labelSession(s, o, np);
+    EXPECT_EQ(r.batch.done, 1);
+    return *readLabels(s.resolve(s.find("a")->labels)).phones();
+  };
+  auto begins = [](const Tier& t) {
+    std::vector<double> b;
+    for (const auto& iv : t.intervals) b.push_back(iv.range.begin.count());
+    return b;
+  };
+  const std::vector<double> synthetic = begins(phones(SpeechKind::Synthetic)),
+                            recorded = begins(phones(SpeechKind::Recorded));
+  ASSERT_NE(synthetic, recorded);  // the two models place some boundaries apart
+  auto near = [](const std::vector<double>& a, const std::vector<double>& b) {
+    if (a.size() != b.size()) return false;
+    for (size_t i = 0; i < a.size(); ++i)
+      if (std::abs(a[i] - b[i]) > 1e-3) return false;  // the phoneme file's millisecond precision
+    return true;
+  };
+  LabelSessionOptions o;
+  EXPECT_TRUE(near(begins(labelled(o)), synthetic));  // what the session says
+  o.redo = true;
+  o.speech = SpeechKind::Recorded;
+  EXPECT_TRUE(near(begins(labelled(o)), recorded));  // told otherwise
 }

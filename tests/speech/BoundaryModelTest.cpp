@@ -114,10 +114,18 @@ TEST(BoundaryModel, AModelWithoutHiddenUnitsLeavesBoundariesAlone) {
   EXPECT_LT(meanError(d, before), 1e-12);
 }
 
-TEST(BoundaryModel, TheBuiltInModelLoads) {
-  const BoundaryModel& m = BoundaryModel::builtin();
-  EXPECT_TRUE(m.isValid());
-  EXPECT_GT(m.hidden, 0);
+TEST(BoundaryModel, TheBuiltInModelsLoad) {
+  for (SpeechKind kind : {SpeechKind::Recorded, SpeechKind::Synthetic}) {
+    const BoundaryModel& m = BoundaryModel::builtin(kind);
+    EXPECT_TRUE(m.isValid()) << speechKindName(kind);
+    EXPECT_GT(m.hidden, 0) << speechKindName(kind);
+  }
+  EXPECT_NE(BoundaryModel::builtin(SpeechKind::Recorded).serialize(),
+            BoundaryModel::builtin(SpeechKind::Synthetic).serialize());
+  EXPECT_EQ(&BoundaryModel::builtin(), &BoundaryModel::builtin(SpeechKind::Recorded));  // the default
+  EXPECT_EQ(speechKindFromName("synthetic"), SpeechKind::Synthetic);
+  EXPECT_EQ(speechKindFromName(speechKindName(SpeechKind::Recorded)), SpeechKind::Recorded);
+  EXPECT_FALSE(speechKindFromName("robot"));
 }
 
 TEST(BoundaryModel, BadFilesAreClearErrors) {

@@ -188,6 +188,7 @@ TEST(RecordTalent, WritesASessionWithTruthAndResumes) {
   EXPECT_EQ(r.batch.done, 2) << (r.batch.failures.empty() ? "" : r.batch.failures[0].message);
   Session s = Session::open(dir / "s");
   ASSERT_EQ(s.sentences().size(), 2u);
+  EXPECT_TRUE(s.syntheticSpeech());  // the aligner labels it with the TTS voices' boundary model
   const Sentence& first = s.sentences()[0];
   EXPECT_EQ(first.transcript, sentences[0]);
   FaceTrack track = readFaceTrackCsv(s.root() / "truth" / (first.id + ".csv"));

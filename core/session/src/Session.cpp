@@ -107,6 +107,10 @@ Session Session::open(const std::filesystem::path& dir) {
     s.calibration_ = j.value("calibration", "");
     if (!isInside(s.calibration_)) fail("calibration path leaves the session");
     s.avOffset_ = Seconds(j.value("av_offset_s", 0.0));
+    const std::string speech = j.value("speech", "recorded");
+    if (speech != "recorded" && speech != "synthetic")
+      fail("\"speech\" must be \"recorded\" or \"synthetic\", not \"" + speech + "\"");
+    s.syntheticSpeech_ = speech == "synthetic";
     for (const auto& js : j.value("sentences", json::array())) {
       Sentence st;
       st.id = js.at("id").get<std::string>();
@@ -180,6 +184,7 @@ void Session::save() const {
   j["created"] = created_;
   j["calibration"] = calibration_.generic_string();
   if (avOffset_.count() != 0) j["av_offset_s"] = avOffset_.count();
+  j["speech"] = syntheticSpeech_ ? "synthetic" : "recorded";
   json list = json::array();
   for (const auto& s : sentences_) {
     json js;

@@ -99,9 +99,10 @@ Aligner::Aligner(const AlignOptions& options) : impl_(std::make_unique<Impl>()) 
     throw IoError("pronunciation dictionary not found", ErrorContext::inFile(options.dictionary));
   impl_->options = options;
   if (options.refineLearned) {
-    impl_->boundaryModel = options.boundaryModel.empty()
-                               ? BoundaryModel::builtin()
-                               : BoundaryModel::parse(readTextFile(options.boundaryModel).utf8, options.boundaryModel.string());
+    impl_->boundaryModel =
+        options.boundaryModel.empty()
+            ? BoundaryModel::builtin(options.speech)
+            : BoundaryModel::parse(readTextFile(options.boundaryModel).utf8, options.boundaryModel.string());
   }
   char beam[32], wbeam[32], frate[16];
   std::snprintf(frate, sizeof frate, "%d", options.framesPerSecond);

@@ -17,6 +17,7 @@ namespace fs = std::filesystem;
 
 struct Recording {
   fs::path audio, transcript, labels;
+  std::string group;  // folder relative to the reference folder
 };
 
 std::vector<Recording> findRecordings(const fs::path& folder) {
@@ -26,7 +27,8 @@ std::vector<Recording> findRecordings(const fs::path& folder) {
     if (!e.is_regular_file()) continue;
     std::string ext = toLowerAscii(e.path().extension().string());
     if (ext != ".wav" && ext != ".flac" && ext != ".mp3") continue;
-    Recording r{e.path(), e.path(), e.path()};
+    Recording r{e.path(), e.path(), e.path(), e.path().parent_path().lexically_relative(folder).generic_string()};
+    if (r.group.empty()) r.group = ".";
     r.transcript.replace_extension(".txt");
     for (const char* le : {".phn", ".PHN", ".TextGrid"}) {
       fs::path l = e.path();
@@ -50,6 +52,11 @@ bool BoundaryCorpusOptions::isValid(std::string* why) const {
     if (why) *why = "the reference weight must be positive";
     return false;
   }
+  for (double f : referenceWarps)
+    if (!(f >= 0.8 && f <= 1.25)) {
+      if (why) *why = "a warp factor must lie in [0.8, 1.25], got " + formatSeconds(f);
+      return false;
+    }
   return align.isValid(why);
 }
 
@@ -91,6 +98,8 @@ BoundaryCorpus collectBoundaryCorpus(const BoundaryCorpusOptions& options, Progr
         AlignResult r = aligner.align(tts.audio, text);
         corpus.sentences.push_back({resample(tts.audio, 16000, 1), r.decoderPhones, *tts.timeline.phones(), PhoneSet::Thesis, 1.0});
         corpus.names.push_back(name);
+        corpus.groups.emplace_back();
+        corpus.warped.push_back(0);
         ++corpus.ttsSentences;
       } catch (const Error& e) {
         corpus.problems.push_back(name + ": " + e.what());
@@ -108,9 +117,33 @@ BoundaryCorpus collectBoundaryCorpus(const BoundaryCorpusOptions& options, Progr
       const Tier* phones = ref.phones();
       if (!phones) throw DataError("the labels have no phone tier", ErrorContext::inFile(rec.labels));
       AudioBuffer audio = resample(decodeAudio(rec.audio), 16000, 1);
-      AlignResult r = aligner.align(audio, transcriptWords(readTextFile(rec.transcript).utf8));
-      corpus.sentences.push_back({std::move(audio), r.decoderPhones, *phones, guessPhoneSet(*phones), options.referenceWeight});
+      const std::string words = transcriptWords(readTextFile(rec.transcript).utf8);
+      AlignResult r = aligner.align(audio, words);
+      const PhoneSet set = guessPhoneSet(*phones);
+      for (double f : options.referenceWarps) {
+        const std::string name = rec.audio.string() + " (warped " + formatSeconds(f) + ")";
+        try {
+          AudioBuffer warped = audio;
+          warped.sampleRate = static_cast<int>(std::lround(16000 * f));  // taken as recorded faster or slower
+          warped = resample(warped, 16000, 1);
+          Tier scaled = *phones;
+          for (auto& iv : scaled.intervals) iv.range = {iv.range.begin / f, iv.range.end / f};
+          scaled.intervals.back().range.end = std::min(scaled.intervals.back().range.end, warped.duration());
+          AlignResult w = aligner.align(warped, words);
+          corpus.sentences.push_back(
+              {std::move(warped), w.decoderPhones, std::move(scaled), set, options.referenceWeight});
+          corpus.names.push_back(name);
+          corpus.groups.push_back(rec.group);
+          corpus.warped.push_back(1);
+          ++corpus.warpedSentences;
+        } catch (const Error& e) {
+          corpus.problems.push_back(name + ": " + e.what());  // the recording itself stays
+        }
+      }
+      corpus.sentences.push_back({std::move(audio), r.decoderPhones, *phones, set, options.referenceWeight});
       corpus.names.push_back(rec.audio.string());
+      corpus.groups.push_back(rec.group);
+      corpus.warped.push_back(0);
       ++corpus.referenceSentences;
     } catch (const Error& e) {
       corpus.problems.push_back(rec.audio.string() + ": " + e.what());
@@ -118,6 +151,52 @@ BoundaryCorpus collectBoundaryCorpus(const BoundaryCorpusOptions& options, Progr
   }
   progress.report(1.0, "collected");
   return corpus;
+}
+
+BoundaryCrossValidation crossValidateBoundaryModel(const BoundaryCorpus& corpus, const BoundaryTrainOptions& options,
+                                                   ProgressSink& progress) {
+  THEAD_ASSERT(corpus.groups.size() == corpus.sentences.size() && corpus.warped.size() == corpus.sentences.size(),
+               "a corpus from collectBoundaryCorpus");
+  std::vector<std::string> groups;
+  for (const auto& g : corpus.groups)
+    if (!g.empty() && std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+  if (groups.size() < 2)
+    throw DataError("cross-validation needs recordings in at least two folders (one per speaker), found " +
+                    std::to_string(groups.size()));
+  BoundaryCrossValidation cv;
+  for (size_t gi = 0; gi < groups.size(); ++gi) {
+    if (progress.cancelRequested()) {
+      cv.cancelled = true;
+      return cv;
+    }
+    progress.report(static_cast<double>(gi) / groups.size(), "leaving out " + groups[gi]);
+    std::vector<BoundaryTrainingSentence> train;
+    std::vector<size_t> test;
+    for (size_t i = 0; i < corpus.sentences.size(); ++i) {
+      if (corpus.groups[i] != groups[gi]) {
+        train.push_back(corpus.sentences[i]);
+      } else if (!corpus.warped[i]) {
+        test.push_back(i);
+      }
+    }
+    NullProgress quiet;
+    BoundaryTrainResult r = trainBoundaryModel(train, options, quiet);
+    BoundaryCrossValidation::Fold fold;
+    fold.group = groups[gi];
+    fold.sentences = static_cast<int>(test.size());
+    for (size_t i : test) {
+      const BoundaryTrainingSentence& s = corpus.sentences[i];
+      Tier refined = s.decoded;
+      r.model.refine(refined, boundaryCepstra(s.audio));
+      fold.decoder.add(evaluateAlignment(s.reference, s.referenceSet, s.decoded, PhoneSet::Cmu));
+      fold.refined.add(evaluateAlignment(s.reference, s.referenceSet, refined, PhoneSet::Cmu));
+    }
+    cv.decoder.add(fold.decoder);
+    cv.refined.add(fold.refined);
+    cv.folds.push_back(std::move(fold));
+  }
+  progress.report(1.0, "cross-validated");
+  return cv;
 }
 
 }  // namespace thead::core

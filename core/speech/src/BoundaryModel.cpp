@@ -14,7 +14,8 @@
 
 namespace thead::core {
 
-extern const std::string_view kBuiltinBoundaryModel;  // resources/speech/boundary-model.txt
+extern const std::string_view kBuiltinBoundaryModel;           // resources/speech/boundary-model.txt
+extern const std::string_view kBuiltinSyntheticBoundaryModel;  // resources/speech/boundary-model-synthetic.txt
 
 namespace {
 
@@ -28,6 +29,7 @@ constexpr int kF = BoundaryModel::kFeatures;
 constexpr std::array<int, BoundaryModel::kScales> kScaleFrames{2, 4, 8};
 constexpr std::array<const char*, BoundaryModel::kClasses> kClassNames{
     "silence", "vowel", "stop", "nasal", "fricative", "affricate", "liquid-glide"};
+constexpr int kSilence = 0, kStop = 2;  // indices in kClassNames
 
 using FeatureRow = std::array<float, kF>;
 
@@ -193,9 +195,19 @@ bool BoundaryModel::isValid(std::string* why) const {
   return true;
 }
 
-const BoundaryModel& BoundaryModel::builtin() {
-  static const BoundaryModel m = parse(kBuiltinBoundaryModel, "resources/speech/boundary-model.txt");
-  return m;
+std::string_view speechKindName(SpeechKind kind) { return kind == SpeechKind::Synthetic ? "synthetic" : "recorded"; }
+
+std::optional<SpeechKind> speechKindFromName(std::string_view name) {
+  if (name == "recorded") return SpeechKind::Recorded;
+  if (name == "synthetic") return SpeechKind::Synthetic;
+  return std::nullopt;
+}
+
+const BoundaryModel& BoundaryModel::builtin(SpeechKind kind) {
+  static const BoundaryModel recorded = parse(kBuiltinBoundaryModel, "resources/speech/boundary-model.txt");
+  static const BoundaryModel synthetic =
+      parse(kBuiltinSyntheticBoundaryModel, "resources/speech/boundary-model-synthetic.txt");
+  return kind == SpeechKind::Synthetic ? synthetic : recorded;
 }
 
 std::string BoundaryModel::serialize() const {
@@ -206,6 +218,7 @@ std::string BoundaryModel::serialize() const {
                 "version 2\nfeatures %d\ninputs %d\nsearch_seconds %.6g\nprior_seconds %.6g\nmin_phone_seconds %.6g\nhidden %d\n",
                 kF, kInputs, searchSeconds, priorSeconds, minPhoneSeconds, hidden);
   s += buf;
+  if (keepSilenceStop) s += "keep_silence_stop 1\n";
   s += "mean " + joinFloats(mean.data(), kF) + "\n";
   s += "scale " + joinFloats(scale.data(), kF) + "\n";
   for (int j = 0; j < hidden; ++j) s += "layer1 " + joinFloats(layer1.data() + j * kInputs, kInputs) + "\n";
@@ -254,6 +267,10 @@ BoundaryModel BoundaryModel::parse(std::string_view text, std::string_view sourc
       m.priorSeconds = number(1);
     } else if (f[0] == "min_phone_seconds") {
       m.minPhoneSeconds = number(1);
+    } else if (f[0] == "keep_silence_stop") {
+      const double k = number(1);
+      if (k != 0 && k != 1) throw bad("keep_silence_stop must be 0 or 1");
+      m.keepSilenceStop = k == 1;
     } else if (f[0] == "hidden") {
       double h = number(1);
       if (h < 0 || h > 4096 || h != std::floor(h)) throw bad("hidden must be a whole number in [0, 4096]");
@@ -330,9 +347,11 @@ void BoundaryModel::refine(Tier& phones, const BoundaryCepstra& c) const {
   for (size_t k = 1; k < iv.size(); ++k) {
     const double t0 = iv[k].range.begin.count();
     moved[k] = t0;
+    const int before = classOf(iv[k - 1].text), after = classOf(iv[k].text);
+    if (keepSilenceStop && before == kSilence && after == kStop) continue;
     auto [e0, e1] = candidateEdges(c, iv, k, searchSeconds, minPhoneSeconds);
     if (e1 < e0) continue;
-    Scorer scorer(*this, classOf(iv[k - 1].text), classOf(iv[k].text));
+    Scorer scorer(*this, before, after);
     score.clear();
     double best = -1e300;
     for (int e = e0; e <= e1; ++e) {
@@ -379,6 +398,7 @@ BoundaryTrainResult trainBoundaryModel(const std::vector<BoundaryTrainingSentenc
   BoundaryTrainResult result;
   BoundaryModel& m = result.model;
   m.searchSeconds = o.searchSeconds;
+  m.keepSilenceStop = o.keepSilenceStop;
   m.priorSeconds = o.priorSeconds;
   const double sigma = BoundaryCepstra::kStepSeconds;  // soft target: a Gaussian of one step
 

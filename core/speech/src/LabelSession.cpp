@@ -2,14 +2,16 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <mutex>
+#include <thread>
 
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
 #include "thead/labels/LabelFormat.h"
-#include "thead/speech/Markup.h"
 #include "thead/media/Audio.h"
+#include "thead/speech/Markup.h"
 
 namespace thead::core {
 
@@ -30,9 +32,18 @@ LabelSessionReport labelSession(Session& session, const LabelSessionOptions& o, 
   const fs::path root = session.root();
   LabelSessionReport rep;
   std::mutex statsMutex;
+  AlignOptions alignOptions = o.align;
+  alignOptions.speech = o.speech.value_or(session.syntheticSpeech() ? SpeechKind::Synthetic : SpeechKind::Recorded);
+  std::mutex alignersMutex;
+  std::map<std::thread::id, std::unique_ptr<Aligner>> aligners;  // one per job's thread, for this call
   SentenceWork work = [&](Sentence& s) -> StepOutcome {
-    thread_local std::unique_ptr<Aligner> aligner;
-    if (!aligner) aligner = std::make_unique<Aligner>(o.align);
+    Aligner* aligner = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(alignersMutex);
+      auto& a = aligners[std::this_thread::get_id()];
+      if (!a) a = std::make_unique<Aligner>(alignOptions);
+      aligner = a.get();
+    }
     const AudioBuffer audio = decodeAudio(root / (s.audio.empty() ? s.video : s.audio));
     AlignResult r;
     if (expressionSentence(s.transcript)) {

@@ -116,6 +116,7 @@ TalentRecordReport recordTalentSession(const std::filesystem::path& dir, const s
   const CameraIntrinsics camera = CameraIntrinsics::talentDefault(o.width, o.height);
   writeCalibration(camera, session.root() / "calibration.json");
   session.calibration() = "calibration.json";
+  session.setSyntheticSpeech(true);  // the talent speaks with our TTS voice
   for (size_t i = 0; i < sentences.size(); ++i) {
     std::string id = sentenceId(i);
     if (const Sentence* s = session.find(id)) {

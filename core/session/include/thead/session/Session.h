@@ -67,6 +67,11 @@ class Session {
   /// The A/V offset of sentences without their own (see Sentence::avOffset); 0 by default.
   Seconds avOffset() const { return avOffset_; }
   void setAvOffset(Seconds offset) { avOffset_ = offset; }
+  /// Whether the talent's speech is synthetic (our TTS voices: the virtual talent) rather than
+  /// a person's recording; the aligner picks its boundary model by it. Manifest key "speech":
+  /// "synthetic" or "recorded" (the default, also where the key is missing).
+  bool syntheticSpeech() const { return syntheticSpeech_; }
+  void setSyntheticSpeech(bool synthetic) { syntheticSpeech_ = synthetic; }
   /// A sentence's offset: its own, else the session's.
   Seconds avOffsetOf(const Sentence& sentence) const { return sentence.avOffset.value_or(avOffset_); }
 
@@ -95,6 +100,7 @@ class Session {
   std::string created_;
   std::filesystem::path calibration_;
   Seconds avOffset_{0.0};
+  bool syntheticSpeech_ = false;
   std::vector<Sentence> sentences_;
 };
 

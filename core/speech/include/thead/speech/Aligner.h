@@ -7,7 +7,9 @@
 // phones, with an optional silence between words and at both ends, every phone a "word" of its
 // own so the decoder reports its frames. PocketSphinx's FSG search then finds the best path
 // through the audio at 5 ms frames; speech/silence boundaries move to the energy edge, and
-// then every boundary moves to where a learned boundary model (BoundaryModel.h) puts it.
+// then every boundary moves to where a learned boundary model (BoundaryModel.h) puts it: the
+// one learned from hand-labelled recordings, or for our TTS voices' audio the one learned from
+// their timelines (AlignOptions::speech).
 
 #include <filesystem>
 #include <map>
@@ -18,6 +20,7 @@
 
 #include "thead/labels/LabelTimeline.h"
 #include "thead/media/Audio.h"
+#include "thead/speech/BoundaryModel.h"
 
 namespace thead::core {
 
@@ -42,10 +45,14 @@ struct AlignOptions {
   /// gains 2 points within 20 ms, on TTS audio it loses 4 (see the note).
   bool refineSpectral = false;
   /// Move every boundary with the learned boundary model (BoundaryModel.h) after the energy
-  /// refinement. Sentences none of it was trained on: TTS audio 85.4 -> 93.4% of boundaries
-  /// within 20 ms; TIMIT, each speaker left out of the training in turn, 74.0 -> 76.6%.
+  /// refinement. Sentences none of it was trained on: TTS audio 85.5 -> 94.0% of boundaries
+  /// within 20 ms (the synthetic model); TIMIT, each speaker left out of the training in turn,
+  /// 74.0 -> 79.7% (the recorded one).
   bool refineLearned = true;
-  /// The boundary model's file (written by `thead align-train`); empty: the built-in one.
+  /// Whose speech it is: picks the built-in boundary model (BoundaryModel::builtin).
+  SpeechKind speech = SpeechKind::Recorded;
+  /// The boundary model's file (written by `thead align-train`); empty: the built-in one for
+  /// `speech`.
   std::filesystem::path boundaryModel;
   /// Shift (seconds) added to each boundary by the class of the phone after it ("vowel",
   /// "liquid-glide", "nasal", "stop", "fricative", "affricate", "silence"), after the learned

@@ -13,6 +13,7 @@
 // hand-labelled speech) around the decoder's boundaries on the same audio.
 
 #include <array>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -23,6 +24,19 @@
 #include "thead/phonetics/PhoneSet.h"
 
 namespace thead::core {
+
+/// Whose speech is aligned. People's recordings and our TTS voices need boundary models of
+/// their own: hand labellers put a boundary where the sound changes to the ear, a voice's
+/// timeline where its units were joined, and the two disagree by 10-30 ms at many vowel,
+/// liquid and silence boundaries, so one model learned from both serves neither (see the note).
+enum class SpeechKind {
+  Recorded,   ///< a person's recording (the talent, GRID, TIMIT)
+  Synthetic,  ///< our TTS voices (the virtual talent)
+};
+
+std::string_view speechKindName(SpeechKind kind);  ///< "recorded", "synthetic"
+/// The kind of a name given by speechKindName; nullopt for another.
+std::optional<SpeechKind> speechKindFromName(std::string_view name);
 
 /// Short-time cepstra of 16 kHz mono audio for boundary scoring: 13 mel cepstra (c0..c12) of
 /// 20 ms Hamming windows every 2.5 ms, the utterance mean removed.
@@ -56,6 +70,12 @@ class BoundaryModel {
   double searchSeconds = 0.050;   ///< candidates within this of the decoder's boundary
   double priorSeconds = 0.025;    ///< scale of the distance feature
   double minPhoneSeconds = 0.010; ///< no phone shorter than this after refinement
+  /// Leave a boundary from silence into a stop where the decoder put it. The closure after a
+  /// silence makes no sound: hand labellers place its start by convention (TIMIT shortly
+  /// before the burst), and a model learned from them moves it later than the lips close
+  /// (GRID s1: 222 of 535 bilabials closed within their labels against 236 kept). The
+  /// recorded-speech model sets it; TTS timelines place those closures consistently.
+  bool keepSilenceStop = false;
   std::array<float, kFeatures> mean{}, scale{};  ///< feature normalization: (x - mean) / scale
   /// The scorer: one hidden layer of tanh units, score = output . tanh(layer1 x + bias1).
   /// layer1 is hidden x kInputs, row by row. A model with no hidden units scores every
@@ -63,8 +83,11 @@ class BoundaryModel {
   int hidden = 0;
   std::vector<float> layer1, bias1, output;
 
-  /// The model shipped with the project (resources/speech/boundary-model.txt, built in).
-  static const BoundaryModel& builtin();
+  /// The models shipped with the project, built in: for recorded speech
+  /// resources/speech/boundary-model.txt (learned from the hand-labelled TIMIT sample),
+  /// for synthetic speech resources/speech/boundary-model-synthetic.txt (learned from the
+  /// four TTS voices' own timelines).
+  static const BoundaryModel& builtin(SpeechKind kind = SpeechKind::Recorded);
   /// Reads the text form written by serialize(). Throws DataError naming `source` and the line.
   static BoundaryModel parse(std::string_view text, std::string_view source);
   std::string serialize() const;
@@ -98,6 +121,7 @@ struct BoundaryTrainOptions {
   int batch = 256;               ///< boundaries per step
   double learningRate = 0.003;
   unsigned seed = 1;             ///< initial weights and the order of the boundaries
+  bool keepSilenceStop = false;  ///< the model's keepSilenceStop
   bool isValid(std::string* why = nullptr) const;
 };
 

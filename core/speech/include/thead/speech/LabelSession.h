@@ -5,6 +5,7 @@
 // alignments of its own (GRID .align), the aligned word boundaries are compared with them.
 
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "thead/base/Progress.h"
@@ -17,7 +18,10 @@ namespace thead::core {
 struct LabelSessionOptions {
   int jobs = 0;        ///< parallel jobs (one aligner each); 0 = one per core
   bool redo = false;   ///< align sentences labelled before again
-  AlignOptions align;  ///< the aligner's options
+  AlignOptions align;  ///< the aligner's options (its `speech` is replaced by the one below)
+  /// Whose speech: nullopt takes the session's (Session::syntheticSpeech: the virtual
+  /// talent's is synthetic), which picks the aligner's built-in boundary model.
+  std::optional<SpeechKind> speech;
   bool isValid(std::string* why = nullptr) const;
 };
 
