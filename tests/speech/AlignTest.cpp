@@ -134,11 +134,11 @@ TEST(Aligner, BadInputIsAClearError) {
 #include "thead/media/Audio.h"
 
 namespace {
-/// What the aligner achieves on the 28 hand-labelled TIMIT sentences: 88.5%, but the built-in
+/// What the aligner achieves on the 28 hand-labelled TIMIT sentences: 88.4%, but the built-in
 /// recorded-speech boundary model was trained on them, so this guards against regressions
-/// only. Each speaker left out of its training in turn (BoundaryCrossValidation below): 79.7%
+/// only. Each speaker left out of its training in turn (BoundaryCrossValidation below): 79.6%
 /// (the decoder alone: 74.0%); the goal is 0.88 (see the note). Closures: 100% found,
-/// 92.6% of onsets within 20 ms.
+/// 90.7% of onsets within 20 ms.
 constexpr double kMinTimitWithin20ms = 0.86;
 constexpr double kMinClosuresFound = 0.95;
 constexpr double kMinClosureOnsetsWithin20ms = 0.60;
@@ -172,7 +172,7 @@ TEST(Aligner, HandLabelledTimitSample) {
 
 namespace {
 /// Each TIMIT speaker left out of the boundary model's training in turn, refined by what the
-/// other three taught it: 74.0% -> 79.7% within 20 ms with the shipped settings (40 epochs);
+/// other three taught it: 74.0% -> 79.6% within 20 ms with the shipped settings (40 epochs);
 /// with the 15 epochs here 74.0% -> 79.4%.
 constexpr double kMinCrossValidatedGain = 0.03;
 }  // namespace

@@ -47,7 +47,7 @@ struct AlignOptions {
   /// Move every boundary with the learned boundary model (BoundaryModel.h) after the energy
   /// refinement. Sentences none of it was trained on: TTS audio 85.5 -> 94.0% of boundaries
   /// within 20 ms (the synthetic model); TIMIT, each speaker left out of the training in turn,
-  /// 74.0 -> 79.7% (the recorded one).
+  /// 74.0 -> 79.6% (the recorded one).
   bool refineLearned = true;
   /// Whose speech it is: picks the built-in boundary model (BoundaryModel::builtin).
   SpeechKind speech = SpeechKind::Recorded;
