@@ -1,7 +1,7 @@
-// thead session label SESSION [--jobs N] [--speech recorded|synthetic]: aligns every sentence through the shared batch
-// runner; writes labels/ID.phn (thesis phoneme file) and labels/ID.TextGrid. Where a sentence
-// came with word alignments (GRID .align), reports how far the aligned word boundaries are from
-// them.
+// thead session label SESSION [--jobs N] [--speech recorded|synthetic] [--boundary-model M]:
+// aligns every sentence through the shared batch runner; writes labels/ID.phn (thesis phoneme
+// file) and labels/ID.TextGrid. Where a sentence came with word alignments (GRID .align),
+// reports how far the aligned word boundaries are from them.
 #include <algorithm>
 #include <cstdio>
 #include <mutex>
@@ -34,10 +34,9 @@ int runLabel(const LabelArgs& a) {
   o.redo = a.redo;
   o.align.boundaryModel = a.boundaryModel;
   if (!a.speech.empty()) o.speech = core::speechKindFromName(a.speech);  // checked by the option
-  const core::SpeechKind kind =
-      o.speech.value_or(session.syntheticSpeech() ? core::SpeechKind::Synthetic : core::SpeechKind::Recorded);
   if (a.boundaryModel.empty())
-    std::printf("aligning %s speech (the boundary model for it)\n", std::string(core::speechKindName(kind)).c_str());
+    std::printf("aligning %s speech (the boundary model for it)\n",
+                std::string(core::speechKindName(core::labelledSpeech(session, o))).c_str());
   core::LabelSessionReport report;
   {
     ConsoleProgress progress;

@@ -25,6 +25,10 @@ bool LabelSessionOptions::isValid(std::string* why) const {
   return align.isValid(why);
 }
 
+SpeechKind labelledSpeech(const Session& session, const LabelSessionOptions& options) {
+  return options.speech.value_or(session.syntheticSpeech() ? SpeechKind::Synthetic : SpeechKind::Recorded);
+}
+
 LabelSessionReport labelSession(Session& session, const LabelSessionOptions& o, ProgressSink& progress,
                                 const std::function<void(const BatchFailure&)>& onFailure) {
   std::string why;
@@ -33,7 +37,7 @@ LabelSessionReport labelSession(Session& session, const LabelSessionOptions& o, 
   LabelSessionReport rep;
   std::mutex statsMutex;
   AlignOptions alignOptions = o.align;
-  alignOptions.speech = o.speech.value_or(session.syntheticSpeech() ? SpeechKind::Synthetic : SpeechKind::Recorded);
+  alignOptions.speech = labelledSpeech(session, o);
   std::mutex alignersMutex;
   std::map<std::thread::id, std::unique_ptr<Aligner>> aligners;  // one per job's thread, for this call
   SentenceWork work = [&](Sentence& s) -> StepOutcome {

@@ -31,6 +31,9 @@ struct LabelSessionReport {
   std::vector<double> wordBoundaryErrors;
 };
 
+/// The speech labelSession aligns as: options.speech, else the session's.
+SpeechKind labelledSpeech(const Session& session, const LabelSessionOptions& options);
+
 LabelSessionReport labelSession(Session& session, const LabelSessionOptions& options, ProgressSink& progress,
                                 const std::function<void(const BatchFailure&)>& onFailure = {});
 
