@@ -13,6 +13,7 @@ endif()
 option(THEAD_BUILD_TESTS "Build the unit and integration tests" ON)
 option(THEAD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(THEAD_BUILD_GUI "Build the Qt widgets and apps" ON)
+option(THEAD_WERROR "Treat warnings in the project's own code as errors (CI)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -30,7 +31,7 @@ include(cmake/TheadTargets.cmake)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d objdetect)
 
 add_subdirectory(core)
 add_subdirectory(mesh)
@@ -48,6 +49,16 @@ endif()
 if(THEAD_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+# The project's warnings on every executable of apps/, tests/ and bench/ (libraries get theirs
+# in cmake/TheadTargets.cmake).
+thead_warnings_under(apps)
+if(THEAD_BUILD_TESTS)
+  thead_warnings_under(tests TESTS)
+endif()
+if(THEAD_BUILD_BENCH)
+  thead_warnings_under(bench TESTS)
 endif()
 
 # The layering is enforced here, not by convention: fails the configure step when a core or

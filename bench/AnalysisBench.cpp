@@ -66,8 +66,10 @@ static void BM_AnalyzeFrameGrid(benchmark::State& state) {
     importRecordings(grid, dir, io, np);
     Session s = Session::open(dir);
     x.camera = CameraIntrinsics::talentDefault(360, 288);
-    x.model = trainSessionFaceModel(s, AnalysisTraining::read(fs::path(THEAD_SOURCE_DIR) / "resources/talents/grid-s1-training.json"),
-                                    buildGenericHead().landmarkPositions(poseFeatures()), x.camera, RecordedKernelOptions{}, np);
+    x.model = trainSessionFaceModel({s, AnalysisTraining::read(fs::path(THEAD_SOURCE_DIR) / "resources/talents/grid-s1-training.json"),
+                                     buildGenericHead().landmarkPositions(poseFeatures()), x.camera},
+                                    RecordedKernelOptions{}, np)
+                  .model;
     readFrames(s, x);
     return x;
   }();
@@ -87,8 +89,9 @@ static void BM_AnalyzeFrameTalent(benchmark::State& state) {
     recordTalentSession(dir, {"Bin blue at f two now."}, head, o, np);
     Session s = Session::open(dir);
     x.camera = CameraIntrinsics::talentDefault(o.width, o.height);
-    x.model = trainSessionFaceModel(s, trainingFromTruth(s, 4), head.landmarkPositions(poseFeatures()), x.camera,
-                                    RecordedKernelOptions{}, np);
+    x.model = trainSessionFaceModel({s, trainingFromTruth(s, 4), head.landmarkPositions(poseFeatures()), x.camera},
+                                    RecordedKernelOptions{}, np)
+                  .model;
     readFrames(s, x);
     return x;
   }();

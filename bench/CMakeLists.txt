@@ -13,13 +13,13 @@ add_executable(talent_bench TalentBench.cpp)
 target_link_libraries(talent_bench PRIVATE thead::talent thead::model benchmark::benchmark)
 
 add_executable(database_bench DatabaseBench.cpp)
-target_link_libraries(database_bench PRIVATE thead::database thead::samples thead::talent thead::model benchmark::benchmark)
+target_link_libraries(database_bench PRIVATE thead::database thead::samples thead::talent thead::pipeline thead::model benchmark::benchmark)
 
 add_executable(synthesis_bench SynthesisBench.cpp)
 target_link_libraries(synthesis_bench PRIVATE thead::synthesis thead::database benchmark::benchmark)
 
 add_executable(player_bench PlayerBench.cpp)
-target_link_libraries(player_bench PRIVATE thead::player thead::talent thead::database thead::model thead::mesh benchmark::benchmark)
+target_link_libraries(player_bench PRIVATE thead::player thead::talent thead::pipeline thead::database thead::model thead::mesh benchmark::benchmark)
 
 add_executable(analysis_bench AnalysisBench.cpp)
 target_link_libraries(analysis_bench PRIVATE thead::analysis thead::talent thead::model thead::session thead::media benchmark::benchmark)

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <random>
 
+#include "thead/pipeline/TalentModel.h"
 #include "thead/database/BuildModel.h"
 #include "thead/database/ModelDatabase.h"
 #include "thead/model/GenericHead.h"
@@ -29,13 +30,9 @@ fs::path benchModel() {
     fs::path root = fs::temp_directory_path() / "thead-bench-db";
     fs::path model = root / "model";
     if (fs::exists(model / "model.json")) return model;
-    HeadModel head = buildGenericHead();
-    TalentRecordOptions o;
+    const HeadModel head = buildGenericHead();
     NullProgress np;
-    recordTalentSession(root / "session", talentSentences(6, 3), head, o, np);
-    Session s = Session::open(root / "session");
-    truthAsAnalysis(s);
-    buildModel(s, readCalibration(root / "session/calibration.json"), head, defaultMaskContours(head), model, BuildModelOptions{}, np);
+    createTalentModel({root / "session", model, head}, TalentModelOptions::virtualTalentTruth(talentSentences(6, 3), {}), np);
     return model;
   }();
   return p;

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "thead/pipeline/TalentModel.h"
 #include "thead/database/BuildModel.h"
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/model/GenericHead.h"
@@ -31,12 +32,8 @@ TalkingHead& head() {
     fs::path model = root / "model";
     HeadModel generic = buildGenericHead();
     if (!fs::exists(model / "model.json")) {
-      TalentRecordOptions o;
       NullProgress np;
-      recordTalentSession(root / "session", talentSentences(12, 5), generic, o, np);
-      Session s = Session::open(root / "session");
-      truthAsAnalysis(s);
-      buildModel(s, readCalibration(root / "session/calibration.json"), generic, defaultMaskContours(generic), model, BuildModelOptions{}, np);
+      createTalentModel({root / "session", model, generic}, TalentModelOptions::virtualTalentTruth(talentSentences(12, 5), {}), np);
     }
     return TalkingHead::open(model, generic);
   }();

@@ -2,8 +2,8 @@
 // samples): a synthetic database of N samples (75-frame sequences of phoneme segments 2-8 frames
 // long, 30 features, a random viseme distance matrix) and a 120-frame target (4 s at 30 fps);
 // BM_UnitSelection/N for database sizes, BM_UnitSelectionBeam/W for beam widths at 80K, with the
-// default options (context 13 + 13 frames, beam 5..40, 10 continuations). THEAD_SIMD=plain runs
-// the plain loops.
+// default options (context 13 + 13 frames, beam 5..40, 10 continuations). THEAD_BENCH_KERNELS=plain
+// or avx512 runs those kernels (SelectionOptions::kernels) instead of the widest.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -52,17 +52,25 @@ const SelectionDatabase& database(int n) {
   return cache.emplace(n, std::move(db)).first->second;
 }
 
+/// The default options, with the kernels THEAD_BENCH_KERNELS names (best, avx512, plain).
+SelectionOptions benchOptions() {
+  SelectionOptions o;
+  if (const char* k = std::getenv("THEAD_BENCH_KERNELS"))
+    if (auto kernels = selectionKernelsFromName(k)) o.kernels = *kernels;
+  return o;
+}
+
 }  // namespace
 
 static void BM_UnitSelection(benchmark::State& state) {
   const SelectionDatabase& db = database(static_cast<int>(state.range(0)));
   std::mt19937 rng(11);
   const std::vector<Phoneme> target = randomPhonemes(rng, 120);
-  SelectionOptions o;
+  SelectionOptions o = benchOptions();
   int64_t nodes = 0;
   for (auto _ : state) nodes = selectUnits(db, target, o).graphNodes;
   state.counters["graph_nodes"] = static_cast<double>(nodes);
-  state.SetLabel(unitSelectionKernel());
+  state.SetLabel(unitSelectionKernel(o.kernels));
 }
 BENCHMARK(BM_UnitSelection)->Arg(10000)->Arg(20000)->Arg(40000)->Arg(80000)->Unit(benchmark::kMillisecond);
 
@@ -70,7 +78,7 @@ static void BM_UnitSelectionBeam(benchmark::State& state) {
   const SelectionDatabase& db = database(80000);
   std::mt19937 rng(11);
   const std::vector<Phoneme> target = randomPhonemes(rng, 120);
-  SelectionOptions o;
+  SelectionOptions o = benchOptions();
   o.maxLen = static_cast<int>(state.range(0));
   o.minLen = std::min(o.minLen, o.maxLen);
   for (auto _ : state) benchmark::DoNotOptimize(selectUnits(db, target, o).totalCost);
@@ -94,7 +102,7 @@ static void BM_AcousticTarget(benchmark::State& state) {
   for (auto& f : sound)
     for (float& x : f) x = g(rng);
   const std::vector<float> heard = db.stackAcoustics(sound);
-  SelectionOptions o;
+  SelectionOptions o = benchOptions();
   for (auto _ : state) benchmark::DoNotOptimize(acousticOpeningTarget(db, target, heard, o).data());
 }
 BENCHMARK(BM_AcousticTarget)->Arg(20000)->Arg(80000)->Unit(benchmark::kMillisecond);
@@ -133,12 +141,12 @@ static void BM_UnitSelectionModel(benchmark::State& state) {
   std::vector<Phoneme> target;
   for (size_t e = 0; e < db.size() && target.size() < static_cast<size_t>(4 * db.fps); ++e)
     target.push_back(static_cast<Phoneme>(db.phoneme[e]));
-  SelectionOptions o;
+  SelectionOptions o = benchOptions();
   int64_t nodes = 0;
   for (auto _ : state) nodes = selectUnits(db, target, o).graphNodes;
   state.counters["graph_nodes"] = static_cast<double>(nodes);
   state.counters["frames"] = static_cast<double>(target.size());
-  state.SetLabel(unitSelectionKernel());
+  state.SetLabel(unitSelectionKernel(o.kernels));
 }
 BENCHMARK(BM_UnitSelectionModel)->Arg(28000)->Arg(80000)->Unit(benchmark::kMillisecond);
 

@@ -5,10 +5,47 @@
 #       Target thead_<name>, alias thead::<name>. Must not link Qt.
 #   thead_mesh_library(...)     the same for mesh/ (may link OpenMesh/PCL privately only).
 #   thead_gui_library(...)      widgets/: may link Qt.
+#   thead_warnings(TARGET [PEDANTIC] [TESTS])
+#       The project's warnings on one of its own targets (-Wall -Wextra, -Wpedantic if asked),
+#       as errors when THEAD_WERROR is ON (CI builds so). TESTS: for tests and benchmarks, which
+#       initialize option structs in part and put gtest's EXPECT macros under a bare if.
 #   thead_check_layers()        call once at the end of the top-level CMakeLists.
+#
+# Layers: core/CMakeLists.txt adds the core libraries lowest first; a core library may link
+# only core libraries added before it (checked by thead_check_layers), so the order there is
+# the layer order.
 
 set_property(GLOBAL PROPERTY THEAD_CORE_TARGETS "")
 set_property(GLOBAL PROPERTY THEAD_MESH_TARGETS "")
+
+function(thead_warnings target)
+  cmake_parse_arguments(ARG "PEDANTIC;TESTS" "" "" ${ARGN})
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  if(ARG_PEDANTIC)
+    target_compile_options(${target} PRIVATE -Wpedantic)
+  endif()
+  if(ARG_TESTS)
+    target_compile_options(${target} PRIVATE -Wno-missing-field-initializers -Wno-dangling-else)
+  endif()
+  if(THEAD_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# thead_warnings on every executable and static library defined in a folder and those below it.
+function(thead_warnings_under dir)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(t IN LISTS targets)
+    get_target_property(type ${t} TYPE)
+    if(type STREQUAL "EXECUTABLE" OR type STREQUAL "STATIC_LIBRARY")
+      thead_warnings(${t} ${ARGN})
+    endif()
+  endforeach()
+  get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  foreach(s IN LISTS subdirs)
+    thead_warnings_under(${s} ${ARGN})
+  endforeach()
+endfunction()
 
 function(_thead_library layer name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
@@ -18,7 +55,7 @@ function(_thead_library layer name)
   target_include_directories(${target} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  thead_warnings(${target} PEDANTIC)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   if(layer STREQUAL "core")
     set_property(GLOBAL APPEND PROPERTY THEAD_CORE_TARGETS ${target})
@@ -96,9 +133,24 @@ function(thead_check_layers)
       endif()
     endforeach()
   endforeach()
+  # Inside core: a library links only those added before it (core/CMakeLists.txt's order).
+  foreach(t IN LISTS core)
+    list(FIND core ${t} rank)
+    get_target_property(libs ${t} LINK_LIBRARIES)
+    get_target_property(ilibs ${t} INTERFACE_LINK_LIBRARIES)
+    foreach(l IN LISTS libs ilibs)
+      string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" l "${l}")
+      string(REGEX REPLACE "^thead::" "thead_" l "${l}")
+      list(FIND core "${l}" depRank)
+      if(depRank GREATER_EQUAL rank)
+        message(FATAL_ERROR "Layering: core library ${t} links ${l}, which core/CMakeLists.txt adds after it; "
+                            "a core library may link only the layers below it")
+      endif()
+    endforeach()
+  endforeach()
   list(LENGTH core ncore)
   list(LENGTH mesh nmesh)
-  message(STATUS "Layering checked: ${ncore} core and ${nmesh} mesh libraries free of Qt")
+  message(STATUS "Layering checked: ${ncore} core libraries in layer order, ${nmesh} mesh libraries, all free of Qt")
 endfunction()
 
 # thead_embed_text(OUT_VAR SYMBOL FILE): generates a .cpp that defines

@@ -1,10 +1,11 @@
-# core/: the Qt-free libraries, one per subsystem.
+# core/: the Qt-free libraries, one per subsystem, added lowest layer first: a library may link
+# only those added before it (cmake/TheadTargets.cmake checks it at configure time).
 add_subdirectory(base)
 add_subdirectory(geometry)
 add_subdirectory(model)
 add_subdirectory(render)
-add_subdirectory(phonetics)
 add_subdirectory(labels)
+add_subdirectory(phonetics)
 add_subdirectory(plot)
 add_subdirectory(corpus)
 add_subdirectory(media)
@@ -16,3 +17,4 @@ add_subdirectory(samples)
 add_subdirectory(database)
 add_subdirectory(synthesis)
 add_subdirectory(player)
+add_subdirectory(pipeline)

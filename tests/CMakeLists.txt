@@ -42,12 +42,12 @@ thead_test(analysis_tests SOURCES analysis/PositTest.cpp analysis/WhiteBalanceTe
 thead_test(render_tests SOURCES render/RendererTest.cpp LIBS thead::render)
 thead_test(talent_tests SOURCES talent/TalentTest.cpp talent/AnalysisOnTalentTest.cpp LIBS thead::talent thead::media thead::speech thead::labels opencv_imgproc)
 thead_test(database_tests SOURCES database/DatabaseTest.cpp database/GridModelTest.cpp
-  LIBS thead::database thead::synthesis thead::samples thead::talent thead::model thead::media thead::analysis thead::phonetics thead::speech
+  LIBS thead::database thead::synthesis thead::samples thead::talent thead::pipeline thead::model thead::media thead::analysis thead::phonetics thead::speech
        thead::labels thead::session nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
 thead_test(synthesis_tests SOURCES synthesis/UnitSelectionTest.cpp
-  LIBS thead::synthesis thead::database thead::talent thead::model thead::labels)
+  LIBS thead::synthesis thead::database thead::talent thead::pipeline thead::model thead::labels)
 thead_test(player_tests SOURCES player/PlayerTest.cpp
-  LIBS thead::player thead::talent thead::analysis thead::database thead::model thead::media thead::labels opencv_imgcodecs opencv_imgproc)
+  LIBS thead::player thead::talent thead::pipeline thead::analysis thead::database thead::model thead::media thead::labels opencv_imgcodecs opencv_imgproc)
 thead_test(cli_tests SOURCES cli/CliTest.cpp LIBS thead::labels thead::media opencv_imgcodecs)
 add_dependencies(cli_tests thead)
 target_compile_definitions(cli_tests PRIVATE THEAD_CLI="$<TARGET_FILE:thead>")
@@ -70,7 +70,7 @@ if(THEAD_BUILD_GUI)
     endif()
     add_executable(${app}_tests ${source})
     target_include_directories(${app}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
-    target_link_libraries(${app}_tests PRIVATE thead_testsupport thead_${app}_window thead::talent thead::session thead::speech
+    target_link_libraries(${app}_tests PRIVATE thead_testsupport thead_${app}_window thead::talent thead::pipeline thead::session thead::speech
                                                thead::analysis thead::database thead::model thead::labels Qt6::Test)
     # The program itself: a folder that is not a session/model is one clear line and exit 1.
     add_test(NAME ${app}_bad_folder COMMAND thead-${app} ${CMAKE_CURRENT_BINARY_DIR}/no-such-folder)

@@ -377,25 +377,15 @@ int ClosureWindow::acceptAllAbove(double confidence) {
   if (!db_) return 0;
   int n = 0;
   guard([&] {
-    std::vector<core::BoundaryMove> moves;
-    for (const auto& r : all_) {
-      if (rejected(keyOf(r)) || !r.hasSuggestion() || r.confidence >= confidence || r.suggestedConfidence < confidence)
-        continue;
-      const auto m = core::correctionMoves(*db_, r);
-      if (m.empty()) continue;
-      moves.insert(moves.end(), m.begin(), m.end());
-      ++n;
-    }
-    if (moves.empty()) {
+    const core::ClosureCorrectionResult c = core::applyClosureSuggestions(
+        *db_, all_, confidence, [&](const core::ClosureReview& r) { return rejected(keyOf(r)); });
+    if (!c.edit) {
       message(QString("no suggestion reaches confidence %1").arg(confidence, 0, 'f', 2));
       return;
     }
-    const std::string d =
-        "closure corrections: " + std::to_string(n) +
-        " closures moved onto closed lips (confidence >= " + QString::number(confidence, 'f', 2).toStdString() + ")";
-    db_->moveBoundaries(moves, d);
+    n = c.closures;
     review();
-    message(QString::fromStdString(d) + " -- one edit, Ctrl+Z undoes it");
+    message(QString::fromStdString(c.description) + " -- one edit, Ctrl+Z undoes it");
   });
   return n;
 }

@@ -1,5 +1,7 @@
 #include "ExaminerWindow.h"
 
+#include "FnCommand.h"
+
 #include <QAction>
 #include <QAudioFormat>
 #include <QAudioSink>
@@ -49,33 +51,7 @@ QImage bgrImage(const cv::Mat& m) {
 }
 
 /// An undoable edit as two closures.
-class FnCommand : public QUndoCommand {
- public:
-  FnCommand(const QString& text, std::function<void()> redo, std::function<void()> undo)
-      : QUndoCommand(text), redo_(std::move(redo)), undo_(std::move(undo)) {}
-  void redo() override { redo_(); }
-  void undo() override { undo_(); }
-
- private:
-  std::function<void()> redo_, undo_;
-};
-
 QString ms(Seconds s) { return QString::number(1000 * s.count(), 'f', 1); }
-
-const char* clickName(TrainingClick c) {
-  switch (c) {
-    case TrainingClick::SetPoint:
-      return "set the selected point";
-    case TrainingClick::SampleSkin:
-      return "sample skin";
-    case TrainingClick::SampleLips:
-      return "sample lips";
-    case TrainingClick::SampleHair:
-      return "sample hair";
-    default:
-      return "move the cursor only";
-  }
-}
 
 }  // namespace
 
@@ -141,84 +117,8 @@ void ExaminerWindow::buildUi() {
     if (row >= 0 && row != current_) selectSentence(row);
   });
 
-  // Plosives and the A/V offset.
-  auto* pd = new QDockWidget("A/V offset (plosives)", this);
-  pd->setObjectName("plosivesDock");
-  auto* pw = new QWidget(pd);
-  auto* pv = new QVBoxLayout(pw);
-  plosiveTable_ = new QTableWidget(0, 6, pw);
-  plosiveTable_->setHorizontalHeaderLabels(
-      {"phone", "labelled end (s)", "burst (s)", "lips part (s)", "offset (ms)", "residual (ms)"});
-  plosiveTable_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
-  plosiveTable_->setSelectionBehavior(QAbstractItemView::SelectRows);
-  plosiveTable_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-  connect(plosiveTable_, &QTableWidget::cellClicked, this, [this](int row, int) {
-    if (row < 0 || row >= static_cast<int>(plosives_.plosives.size())) return;
-    const auto& p = plosives_.plosives[row];
-    setTime(p.burst ? *p.burst : p.labelled.end);
-  });
-  plosiveSummary_ = new QLabel(pw);
-  plosiveSummary_->setObjectName("plosiveSummary");
-  plosiveSummary_->setWordWrap(true);
-  offsetMs_ = new QDoubleSpinBox(pw);
-  offsetMs_->setRange(-1000, 1000);
-  offsetMs_->setDecimals(1);
-  offsetMs_->setSuffix(" ms");
-  auto* setOwn = new QPushButton("Set for this sentence", pw);
-  auto* useMedian = new QPushButton("Use its median", pw);
-  auto* clearOwn = new QPushButton("Use the session's", pw);
-  auto* fromAll = new QPushButton("Session offset from all sentences...", pw);
-  connect(setOwn, &QPushButton::clicked, this, [this] { setSentenceOffset(Seconds(offsetMs_->value() / 1000)); });
-  connect(useMedian, &QPushButton::clicked, this, [this] {
-    if (plosives_.medianOffset)
-      setSentenceOffset(plosives_.medianOffset);
-    else
-      message("no plosive measured in this sentence", true);
-  });
-  connect(clearOwn, &QPushButton::clicked, this, [this] { setSentenceOffset(std::nullopt); });
-  connect(fromAll, &QPushButton::clicked, this, [this] { setSessionOffsetFromAll(); });
-  auto* row1 = new QHBoxLayout;
-  row1->addWidget(new QLabel("offset (video late):", pw));
-  row1->addWidget(offsetMs_);
-  row1->addWidget(setOwn);
-  auto* row2 = new QHBoxLayout;
-  row2->addWidget(useMedian);
-  row2->addWidget(clearOwn);
-  row2->addWidget(fromAll);
-  pv->addWidget(plosiveTable_);
-  pv->addWidget(plosiveSummary_);
-  pv->addLayout(row1);
-  pv->addLayout(row2);
-  pd->setWidget(pw);
-  addDockWidget(Qt::RightDockWidgetArea, pd);
-
-  // Training file.
-  auto* td = new QDockWidget("Analysis training", this);
-  td->setObjectName("trainingDock");
-  auto* tw = new QWidget(td);
-  auto* tv = new QVBoxLayout(tw);
-  trainingInfo_ = new QLabel(tw);
-  trainingInfo_->setWordWrap(true);
-  trainingPoints_ = new QListWidget(tw);
-  clickCombo_ = new QComboBox(tw);
-  for (auto c : {TrainingClick::None, TrainingClick::SetPoint, TrainingClick::SampleSkin, TrainingClick::SampleLips,
-                 TrainingClick::SampleHair})
-    clickCombo_->addItem(QString("Click on the frame: ") + clickName(c), static_cast<int>(c));
-  auto* mark = new QPushButton("Mark this frame", tw);
-  connect(mark, &QPushButton::clicked, this, [this] { markFrame(); });
-  auto* unmark = new QPushButton("Remove this frame's marks and samples", tw);
-  connect(unmark, &QPushButton::clicked, this, [this] { unmarkFrame(); });
-  connect(clickCombo_, &QComboBox::currentIndexChanged, this,
-          [this](int i) { clickMode_ = static_cast<TrainingClick>(clickCombo_->itemData(i).toInt()); });
-  connect(trainingPoints_, &QListWidget::currentTextChanged, this,
-          [this](const QString& t) { trainingPoint_ = t.section(' ', 0, 0).toStdString(); });
-  tv->addWidget(trainingInfo_);
-  tv->addWidget(mark);
-  tv->addWidget(unmark);
-  tv->addWidget(clickCombo_);
-  tv->addWidget(trainingPoints_);
-  td->setWidget(tw);
-  addDockWidget(Qt::RightDockWidgetArea, td);
+  buildOffsetDock();
+  buildTrainingDock();
   statusBar();
 }
 
@@ -300,7 +200,7 @@ void ExaminerWindow::openSession(const fs::path& dir) {
     it.video = s.resolve(st.video);
     it.audio = st.audio.empty() ? fs::path() : s.resolve(st.audio);
     it.labels = st.labels.empty() ? fs::path() : s.resolve(st.labels);
-    it.analysis = s.root() / "analysis" / (st.id + ".csv");
+    it.analysis = s.analysisCsv(st.id);
     it.transcript = st.transcript;
     items.push_back(std::move(it));
   }
@@ -308,7 +208,7 @@ void ExaminerWindow::openSession(const fs::path& dir) {
   items_ = std::move(items);
   edited_.clear();
   undo_.clear();
-  trainingPath_ = session_->root() / "analysis-training.json";
+  trainingPath_ = session_->trainingFile();
   training_ = fs::exists(trainingPath_) ? core::AnalysisTraining::read(trainingPath_) : core::AnalysisTraining{};
   trainingModified_ = false;
   sentenceList_->clear();
@@ -607,100 +507,6 @@ void ExaminerWindow::refreshCurves() {
   curves_->setVisibleRange(keep);
 }
 
-void ExaminerWindow::refreshPlosives() {
-  plosives_ = {};
-  if (track_) plosives_ = core::checkPlosives(audio_, labels(), *track_);
-  plosiveTable_->setRowCount(static_cast<int>(plosives_.plosives.size()));
-  const Seconds off = offset();
-  for (int r = 0; r < static_cast<int>(plosives_.plosives.size()); ++r) {
-    const auto& p = plosives_.plosives[r];
-    auto cell = [&](int c, const QString& s) { plosiveTable_->setItem(r, c, new QTableWidgetItem(s)); };
-    cell(0, QString::fromStdString(p.phone));
-    cell(1, QString::number(p.labelled.end.count(), 'f', 3));
-    cell(2, p.burst ? QString::number(p.burst->count(), 'f', 3) : "-");
-    cell(3, p.lipsPart ? QString::number(p.lipsPart->count(), 'f', 3) : "-");
-    cell(4, p.offset() ? ms(*p.offset()) : QString::fromStdString(p.problem));
-    cell(5, p.offset() ? ms(*p.offset() - off) : "");
-  }
-  QString s;
-  if (!track_)
-    s = "No analysis of this sentence: run thead analyze SESSION to measure the lips.";
-  else if (plosives_.medianOffset)
-    s = QString("%1 of %2 plosives measured; median offset %3 ms (video late when positive).")
-            .arg(plosives_.measured)
-            .arg(plosives_.plosives.size())
-            .arg(ms(*plosives_.medianOffset));
-  else
-    s = QString("%1 plosives, none measured.").arg(plosives_.plosives.size());
-  if (session_ && current_ >= 0) {
-    const core::Sentence* st = session_->find(item().id);
-    s += QString(" In use: %1 ms (%2).").arg(ms(off)).arg(st && st->avOffset ? "this sentence's own" : "the session's");
-  } else {
-    s += " (Files opened alone: an offset cannot be saved.)";
-  }
-  plosiveSummary_->setText(s);
-  QSignalBlocker b(offsetMs_);
-  offsetMs_->setValue(1000 * off.count());
-}
-
-void ExaminerWindow::setSentenceOffset(std::optional<Seconds> off) {
-  if (!session_ || current_ < 0) {
-    message("open a session to save an offset", true);
-    return;
-  }
-  guard([&] {
-    session_->find(item().id)->avOffset = off;
-    session_->save();
-    frame_ = -1;
-    refreshCurves();
-    refreshPlosives();
-    showFrame();
-    message(off ? QString("offset of %1 set to %2 ms (saved in the session)")
-                      .arg(QString::fromStdString(item().id))
-                      .arg(ms(*off))
-                : QString("%1 uses the session's offset").arg(QString::fromStdString(item().id)));
-  });
-}
-
-std::optional<Seconds> ExaminerWindow::setSessionOffsetFromAll() {
-  if (!session_) {
-    message("open a session to save an offset", true);
-    return std::nullopt;
-  }
-  std::vector<double> all;
-  bool ok = guard([&] {
-    const core::Session& s = *session_;
-    widgets::runWithProgress(this, "Measuring the plosives of every sentence", [&](core::ProgressSink& p) {
-      const auto& list = s.sentences();
-      for (size_t i = 0; i < list.size() && !p.cancelRequested(); ++i) {
-        p.report(static_cast<double>(i) / list.size(), list[i].id);
-        try {
-          for (const auto& x : core::checkSentencePlosives(s, list[i]).plosives)
-            if (auto o = x.offset()) all.push_back(o->count());
-        } catch (const core::Error&) {
-          // Sentences without labels or analysis do not count.
-        }
-      }
-    });
-  });
-  if (!ok || all.empty()) {
-    if (ok) message("no plosive measured in the session", true);
-    return std::nullopt;
-  }
-  std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
-  const Seconds median(all[all.size() / 2]);
-  guard([&] {
-    session_->setAvOffset(median);
-    session_->save();
-  });
-  frame_ = -1;
-  refreshCurves();
-  refreshPlosives();
-  showFrame();
-  message(QString("session offset set to %1 ms, the median of %2 plosives (saved)").arg(ms(median)).arg(all.size()));
-  return median;
-}
-
 void ExaminerWindow::play(TimeRange range) {
   range.begin = std::max(range.begin, Seconds(0.0));
   range.end = std::min(range.end, audio_.duration());
@@ -736,137 +542,6 @@ void ExaminerWindow::play(TimeRange range) {
 
 // --- training ---------------------------------------------------------------------------------
 
-const core::AnalysisTraining::MarkedFrame* ExaminerWindow::markedHere() const {
-  if (current_ < 0) return nullptr;
-  for (const auto& m : training_.frames)
-    if (m.sentence == item().id && m.frame == frame_) return &m;
-  return nullptr;
-}
-
-void ExaminerWindow::setTraining(const core::AnalysisTraining& tr, bool modified) {
-  training_ = tr;
-  trainingModified_ = modified;
-  refreshTraining();
-  showFrame();
-  setWindowModified(this->modified());
-}
-
-void ExaminerWindow::refreshTraining() {
-  if (trainingPath_.empty()) {
-    trainingInfo_->setText("No session: the training file is a session's.");
-    trainingPoints_->clear();
-    return;
-  }
-  int skin = 0, lips = 0, hair = 0;
-  for (const auto& r : training_.regions) (r.colourClass == "skin" ? skin : r.colourClass == "lips" ? lips : hair)++;
-  trainingInfo_->setText(QString("%1: %2 marked frame(s); colour samples: %3 skin, %4 lips, %5 hair")
-                             .arg(QString::fromStdString(trainingPath_.filename().string()))
-                             .arg(training_.frames.size())
-                             .arg(skin)
-                             .arg(lips)
-                             .arg(hair));
-  const QString keep = QString::fromStdString(trainingPoint_);
-  trainingPoints_->clear();
-  if (const auto* m = markedHere())
-    for (const auto& [name, at] : m->points)
-      trainingPoints_->addItem(
-          QString("%1 (%2, %3)").arg(QString::fromStdString(name)).arg(at.x, 0, 'f', 1).arg(at.y, 0, 'f', 1));
-  for (int i = 0; i < trainingPoints_->count(); ++i)
-    if (trainingPoints_->item(i)->text().section(' ', 0, 0) == keep) trainingPoints_->setCurrentRow(i);
-}
-
-void ExaminerWindow::pushTrainingEdit(const QString& text, const core::AnalysisTraining& after) {
-  const core::AnalysisTraining before = training_;
-  const bool was = trainingModified_;
-  undo_.push(new FnCommand(
-      text, [this, after] { setTraining(after, true); }, [this, before, was] { setTraining(before, was); }));
-}
-
-void ExaminerWindow::markFrame() {
-  if (trainingPath_.empty() || current_ < 0) {
-    message("open a session to edit its training file", true);
-    return;
-  }
-  if (markedHere()) return;
-  core::AnalysisTraining::MarkedFrame m;
-  m.sentence = item().id;
-  m.frame = frame_;
-  if (track_)
-    for (const auto& f : track_->frames)
-      if (f.frame == frame_ && f.found)
-        for (size_t i = 0; i < f.points.size() && i < track_->pointNames.size(); ++i)
-          m.points.emplace_back(track_->pointNames[i], f.points[i]);
-  if (m.points.empty() && !training_.frames.empty()) m.points = training_.frames.front().points;
-  if (m.points.empty()) {
-    message("nothing to start the marks from: analyse the sentence or mark a frame in the training file", true);
-    return;
-  }
-  core::AnalysisTraining after = training_;
-  after.frames.push_back(m);
-  pushTrainingEdit("mark a frame", after);
-}
-
-void ExaminerWindow::unmarkFrame() {
-  if (trainingPath_.empty() || current_ < 0) return;
-  core::AnalysisTraining after = training_;
-  const std::string id = item().id;
-  const int64_t n = frame_;
-  std::erase_if(after.frames, [&](const auto& m) { return m.sentence == id && m.frame == n; });
-  std::erase_if(after.regions, [&](const auto& r) { return r.sentence == id && r.frame == n; });
-  if (after.frames.size() == training_.frames.size() && after.regions.size() == training_.regions.size()) {
-    message("this frame has no marks or colour samples");
-    return;
-  }
-  pushTrainingEdit("remove a frame's marks", after);
-}
-
-void ExaminerWindow::setTrainingClick(TrainingClick mode) {
-  clickMode_ = mode;
-  QSignalBlocker b(clickCombo_);
-  clickCombo_->setCurrentIndex(clickCombo_->findData(static_cast<int>(mode)));
-}
-
-void ExaminerWindow::selectTrainingPoint(const std::string& name) {
-  trainingPoint_ = name;
-  refreshTraining();
-  showFrame();
-}
-
-void ExaminerWindow::trainingClickAt(QPointF image) {
-  if (clickMode_ == TrainingClick::None || trainingPath_.empty() || current_ < 0) return;
-  core::AnalysisTraining after = training_;
-  QString what;
-  if (clickMode_ == TrainingClick::SetPoint) {
-    core::AnalysisTraining::MarkedFrame* m = nullptr;
-    for (auto& f : after.frames)
-      if (f.sentence == item().id && f.frame == frame_) m = &f;
-    if (!m) {
-      message("this frame is not marked: press \"Mark this frame\" first", true);
-      return;
-    }
-    auto it =
-        std::find_if(m->points.begin(), m->points.end(), [&](const auto& p) { return p.first == trainingPoint_; });
-    if (it == m->points.end()) {
-      message("select the point to set in the list first", true);
-      return;
-    }
-    it->second = glm::dvec2(image.x(), image.y());
-    what = QString("set %1").arg(QString::fromStdString(trainingPoint_));
-  } else {
-    core::AnalysisTraining::ColourRegion r;
-    r.colourClass = clickMode_ == TrainingClick::SampleSkin   ? "skin"
-                    : clickMode_ == TrainingClick::SampleLips ? "lips"
-                                                              : "hair";
-    r.sentence = item().id;
-    r.frame = frame_;
-    const int half = 3;
-    r.rect = cv::Rect(static_cast<int>(std::lround(image.x())) - half, static_cast<int>(std::lround(image.y())) - half,
-                      2 * half, 2 * half);
-    after.regions.push_back(r);
-    what = QString("sample %1").arg(QString::fromStdString(r.colourClass));
-  }
-  pushTrainingEdit(what, after);
-}
 
 void ExaminerWindow::closeEvent(QCloseEvent* event) {
   if (!modified() || qEnvironmentVariableIsSet("THEAD_NO_DIALOGS")) {

@@ -135,6 +135,8 @@ class ExaminerWindow : public QMainWindow {
     bool modified = false;
   };
   void buildUi();
+  void buildOffsetDock();    // ExaminerOffsetDock.cpp
+  void buildTrainingDock();  // ExaminerTrainingDock.cpp
   void buildActions();
   void loadSentence();
   void showFrame();

@@ -94,7 +94,7 @@ int runTrain(TrainArgs a) {
     if (cv.cancelled) return 1;
     printCrossValidation(cv);
   }
-  core::BoundaryTrainResult r;
+  core::BoundaryTrainReport r;
   {
     ConsoleProgress progress;
     r = core::trainBoundaryModel(corpus.sentences, a.train, progress);

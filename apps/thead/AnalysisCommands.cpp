@@ -115,7 +115,7 @@ int printTraining(const core::FaceModel& m, const core::AnalysisTraining& t, con
 int runOverlay(const core::Session& session, const std::string& id, const std::string& outDir) {
   const core::Sentence* s = session.find(id);
   if (!s) throw core::DataError("the session has no sentence \"" + id + "\"");
-  auto csv = session.root() / "analysis" / (id + ".csv");
+  const auto csv = session.analysisCsv(id);
   if (!std::filesystem::exists(csv))
     throw core::IoError("not analysed yet (run thead analyze first)", core::ErrorContext::inFile(csv));
   core::FaceTrack track = core::readFaceTrackCsv(csv);
@@ -151,11 +151,11 @@ int runAnalyze(const AnalyzeArgs& a) {
     return runOverlay(session, a.overlay, a.out);
   }
   std::filesystem::path training =
-      a.training.empty() ? session.root() / "analysis-training.json" : std::filesystem::path(a.training);
+      a.training.empty() ? session.trainingFile() : std::filesystem::path(a.training);
   if (!std::filesystem::exists(training))
     throw core::IoError(
-        "no training file: mark a few frames and colour samples (or, for a virtual-talent session, run "
-        "thead analyze-train SESSION --from-truth)",
+        "no training file: mark a few frames and colour samples in the examiner's training dock (or, for a "
+        "virtual-talent session, run thead analyze-train SESSION)",
         core::ErrorContext::inFile(training));
   core::HeadModel m = mesh::readHeadModel(mesh::genericHeadModelDir());
   const std::vector<glm::dvec3> pose = m.landmarkPositions(core::poseFeatures());
@@ -164,12 +164,13 @@ int runAnalyze(const AnalyzeArgs& a) {
     tr.sampleRegions(session);
     return printTraining(core::FaceModel::train(tr, pose), tr, a.out);
   }
-  core::CameraIntrinsics cam = sessionCamera(session);
+  core::CameraIntrinsics cam = cameraOf(session);
   core::FaceModel model;
   {
     ConsoleProgress progress;
-    core::RecordedKernelReport kr;
-    model = core::trainSessionFaceModel(session, tr, pose, cam, core::RecordedKernelOptions{}, progress, &kr);
+    core::SessionFaceModel trained = core::trainSessionFaceModel({session, tr, pose, cam}, core::RecordedKernelOptions{}, progress);
+    model = std::move(trained.model);
+    const core::RecordedKernelReport& kr = trained.kernels;
     std::printf("kernels cut from the recording (%lld frames analysed): %d at the mouth corners, %d at the eye corners; "
                 "%d grid nodes without frames, %d not matched\n",
                 static_cast<long long>(kr.frames), kr.mouthKernels, kr.eyeKernels, kr.emptyNodes, kr.unmatchedNodes);
@@ -177,15 +178,13 @@ int runAnalyze(const AnalyzeArgs& a) {
   if (!a.video.empty()) {
     // One video (a synthesis, say) with this session's training and camera.
     if (a.out.empty()) throw core::DataError("--video needs -o OUT.csv");
-    double seconds = 0;
-    core::FaceTrack track = core::analyzeVideo(a.video, model, cam, &seconds);
+    const core::VideoAnalysisResult v = core::analyzeVideo(a.video, model, cam);
+    const core::FaceTrack& track = v.track;
     core::writeFaceTrackCsv(track, a.out);
-    int64_t found = 0;
-    for (const auto& f : track.frames) found += f.found;
-    const int64_t mouth = core::framesWithMouth(track);
     std::printf("%s: %lld frames, face found in %lld (with the mouth in %lld), %.2f ms a frame -> %s\n", a.video.c_str(),
-                static_cast<long long>(track.frames.size()), static_cast<long long>(found), static_cast<long long>(mouth),
-                track.frames.empty() ? 0.0 : 1000 * seconds / track.frames.size(), a.out.c_str());
+                static_cast<long long>(track.frames.size()), static_cast<long long>(v.found),
+                static_cast<long long>(v.foundWithMouth),
+                track.frames.empty() ? 0.0 : 1000 * v.secondsAnalysing / track.frames.size(), a.out.c_str());
     if (track.colourGains != glm::dvec3(1.0))
       std::printf("white-balanced to the training skin: gains B %.2f G %.2f R %.2f\n", track.colourGains.x, track.colourGains.y,
                   track.colourGains.z);
@@ -212,7 +211,7 @@ int runAnalyze(const AnalyzeArgs& a) {
 int runTrain(const std::string& sessionDir, const std::string& out, int frames) {
   core::Session session = core::Session::open(sessionDir);
   core::AnalysisTraining t = core::trainingFromTruth(session, frames);
-  std::filesystem::path path = out.empty() ? session.root() / "analysis-training.json" : std::filesystem::path(out);
+  std::filesystem::path path = out.empty() ? session.trainingFile() : std::filesystem::path(out);
   t.write(path);
   std::printf("%s: %zu marked frames, %zu skin, %zu lip, %zu hair colour samples (from the ground truth)\n",
               path.c_str(), t.frames.size(), t.skin.size(), t.lips.size(), t.hair.size());
@@ -221,13 +220,10 @@ int runTrain(const std::string& sessionDir, const std::string& out, int frames) 
 
 }  // namespace
 
-core::CameraIntrinsics sessionCamera(core::Session& session) {
-  if (!session.calibration().empty() && std::filesystem::exists(session.resolve(session.calibration())))
-    return core::readCalibration(session.resolve(session.calibration()));
-  if (session.sentences().empty()) throw core::DataError("the session has no sentences");
-  auto r = core::VideoReader::open(session.resolve(session.sentences().front().video));
-  std::printf("no camera calibration: assuming a 26-degree field of view\n");
-  return core::CameraIntrinsics::talentDefault(r->info().width, r->info().height);
+core::CameraIntrinsics cameraOf(const core::Session& session) {
+  const core::SessionCamera c = core::sessionCamera(session);
+  if (!c.note.empty()) std::printf("%s\n", c.note.c_str());
+  return c.camera;
 }
 
 void addAnalysisCommands(CLI::App& app, CommandRun& run) {

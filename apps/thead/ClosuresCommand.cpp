@@ -50,28 +50,16 @@ int runClosures(const ClosuresArgs& a) {
     std::printf("\n");
   }
   if (a.applyAbove >= 0) {
-    std::vector<core::BoundaryMove> moves;
-    int applied = 0;
-    for (const auto& r : list)
-      if (r.hasSuggestion() && r.confidence < a.applyAbove && r.suggestedConfidence >= a.applyAbove) {
-        auto m = core::correctionMoves(db, r);
-        if (m.empty()) continue;
-        moves.insert(moves.end(), m.begin(), m.end());
-        ++applied;
-      }
-    if (moves.empty()) {
+    const core::ClosureCorrectionResult c = core::applyClosureSuggestions(db, list, a.applyAbove);
+    if (!c.edit) {
       std::printf("no suggestion reaches confidence %.2f: nothing changed\n", a.applyAbove);
       return 0;
     }
-    char d[120];
-    std::snprintf(d, sizeof d, "closure corrections: %d closures moved onto closed lips (confidence >= %.2f)", applied,
-                  a.applyAbove);
-    core::EditResult e = db.moveBoundaries(moves, d);
     int left = 0;
     for (const auto& r : core::reviewClosures(db, a.options)) left += r.measured() && r.confidence < 1;
     std::printf(
-        "%s: %zu boundaries moved (history entry %lld; thead db undo takes it back); %d closures left to check\n", d,
-        moves.size(), static_cast<long long>(e.historyId), left);
+        "%s: %zu boundaries moved (history entry %lld; thead db undo takes it back); %d closures left to check\n",
+        c.description.c_str(), c.boundaries, static_cast<long long>(c.edit->historyId), left);
   }
   return 0;
 }

@@ -45,8 +45,8 @@ void addClosuresCommand(CLI::App& app, CommandRun& run);
 void addSynthCommand(CLI::App& app, CommandRun& run);
 /// The unit-selection options (--skip-weight, --maxlen, ...) on a command.
 void addSelectionOptions(CLI::App* command, core::SelectionOptions& options);
-/// The session's camera: its calibration, or a 26-degree field of view (said on stdout).
-core::CameraIntrinsics sessionCamera(core::Session& session);
+/// The session's camera (core::sessionCamera), what it assumed said on stdout.
+core::CameraIntrinsics cameraOf(const core::Session& session);
 /// Adds "label" under the session command.
 void addLabelSessionCommand(CLI::App& session, CommandRun& run);
 

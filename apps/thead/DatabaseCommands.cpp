@@ -52,11 +52,11 @@ int runBuild(BuildArgs a) {
   core::HeadModel head = mesh::readHeadModel(headDir);
   const fs::path masks = headDir / core::MaskContours::kFileName;
   core::MaskContours contours = fs::exists(masks) ? core::readMaskContours(masks) : core::defaultMaskContours(head);
-  core::CameraIntrinsics cam = sessionCamera(session);
+  core::CameraIntrinsics cam = cameraOf(session);
   core::BuildModelReport r;
   {
     ConsoleProgress progress;
-    r = core::buildModel(session, cam, head, contours, a.out, a.options, progress, printBatchFailure);
+    r = core::buildModel({session, cam, head, contours, a.out}, a.options, progress, printBatchFailure);
   }
   std::printf("%s\n", r.summary().c_str());
   if (r.cancelled) return 1;

@@ -2,7 +2,6 @@
 // and visemes, corpus coverage, TTS and alignment, and a talking head made from scratch -- the
 // virtual talent records a session, which is labelled, analysed, built into a model, and made to
 // say a sentence it never recorded.
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -30,8 +29,8 @@
 #include "thead/speech/LabelSession.h"
 #include "thead/speech/LetterToSound.h"
 #include "thead/speech/Tts.h"
+#include "thead/pipeline/TalentModel.h"
 #include "thead/talent/RecordTalent.h"
-#include "thead/talent/TalentTraining.h"
 
 namespace thead::core {
 extern const std::string_view kSampleFig215;  // resources/samples/fig2-15.phn
@@ -42,10 +41,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount) {
-  fs::create_directories(outDir);
-  std::printf("Talking-Head Studio demo, writing to %s\n\n", outDir.string().c_str());
-
+/// 1-3: the phoneme file of Fig. 2.15 in every label format, text to phonemes and visemes, and
+/// corpus coverage of the built-in sentences and the word list.
+void demoLabelsAndCoverage(const fs::path& outDir, const std::string& wordList) {
   // 1. The thesis phoneme file of Fig. 2.15 in every label format.
   fs::path phn = outDir / "fig2-15.phn";
   core::writeTextFile(phn, core::kSampleFig215);
@@ -111,7 +109,11 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
   core::writeCoverageByLevelPlot(report, levels);
   std::printf("   plot of Fig. 2.10 (level 2): %s\n   graph of Fig. 2.9: %s\n", png.string().c_str(),
               levels.string().c_str());
+}
 
+/// 4-5: a TTS sentence aligned back and scored, and a viseme preview video of it.
+void demoSpeech(const fs::path& outDir) {
+  const auto& visemes = core::VisemeHierarchy::builtin();
   // 4. Speech: synthesize a sentence, align the audio back to its text, score the alignment.
   const char* said = "Peter picked a peck of pickled peppers. \\!si=300 Expr(mouth, smile_1, 1300, 60) Bye!";
   core::TtsOptions to;
@@ -135,6 +137,9 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
                                                            *aligned.timeline.phones(), core::PhoneSet::Thesis);
     std::printf("   aligned back: %.1f%% of %zu boundaries within 20 ms, %d/%d bilabial closures found\n",
                 100 * ev.all.within(0.020), ev.all.count(), ev.closures.found, ev.closures.reference);
+  } else {
+    std::printf("   not aligned back: no PocketSphinx acoustic model in %s (install pocketsphinx-en-us)\n",
+                core::AlignOptions{}.acousticModel.string().c_str());
   }
 
   // 5. A viseme preview video: each frame shows the viseme (level 4) and phone being said.
@@ -160,70 +165,49 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
   }
   video.finish();
   std::printf("5. viseme preview: visemes.mp4 (%lld frames at 25 fps, H.264 + AAC)\n", static_cast<long long>(frames));
+}
 
-  // 6-10. A talking head from nothing: the virtual talent records a session, which is labelled,
-  // analysed and built into a model, which then says a sentence it never recorded.
+/// 6-10: a talking head from nothing; returns whether it failed (a sentence not recorded, a
+/// closure missed).
+bool demoTalkingHead(const fs::path& outDir, int talentCount) {
+  // 6-9. A talking head from nothing: the virtual talent records a session, which is labelled,
+  // analysed and built into a model (one facade), which then says a sentence it never recorded.
   core::HeadModel head = mesh::readHeadModel(mesh::genericHeadModelDir());
   const fs::path sessionDir = outDir / "talent", modelDir = outDir / "talent-model";
-  core::TalentRecordOptions ro;
-  ro.width = 640, ro.height = 480;
-  core::TalentRecordReport rr;
-  auto clock = [] { return std::chrono::steady_clock::now(); };
-  auto secs = [](std::chrono::steady_clock::time_point from) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count();
-  };
-  auto t0 = clock();
+  core::TalentModelOptions mo;
+  mo.recording.width = 640, mo.recording.height = 480;
+  mo.record = core::talentSentences(talentCount, mo.recording.seed);
+  mo.record.push_back("Expr(mouth, smile_1, 1500, 100)");  // an expression, recorded as such (§3.4.6)
+  core::TalentModelReport tm;
   {
     ConsoleProgress progress;
-    std::vector<std::string> lines = core::talentSentences(talentCount, ro.seed);
-    lines.push_back("Expr(mouth, smile_1, 1500, 100)");  // an expression, recorded as such (§3.4.6)
-    rr = core::recordTalentSession(sessionDir, lines, head, ro, progress, printBatchFailure);
+    tm = core::createTalentModel({sessionDir, modelDir, head, std::nullopt}, mo, progress, printBatchFailure);
   }
+  mesh::writeHeadModel(head, modelDir / "head");
+  writeTalentSheet(sessionDir, "t001", outDir / "talent-sheet.png", 12, 4);
+  auto stageSeconds = [&](const char* stage) {
+    for (const auto& st : tm.stages)
+      if (st.stage == stage) return st.seconds;
+    return 0.0;
+  };
+  if (tm.cancelled || !tm.recording || !tm.labelling || !tm.analysis) throw core::DataError("the demo's model was not finished");
+  const core::TalentRecordReport& rr = *tm.recording;
   std::printf(
       "\n6. virtual talent: %s\n   %lld frames 640x480 at 30 fps (%s) -> talent/ (video/, audio/, truth/, "
       "session.json), %.0f s\n",
-      rr.batch.summary().c_str(), static_cast<long long>(rr.frames), rr.renderer.c_str(), secs(t0));
-  writeTalentSheet(sessionDir, "t001", outDir / "talent-sheet.png", 12, 4);
-
-  core::Session session = core::Session::open(sessionDir);
-  t0 = clock();
-  core::LabelSessionReport lr;
-  {
-    ConsoleProgress progress;
-    lr = core::labelSession(session, core::LabelSessionOptions{}, progress, printBatchFailure);
-  }
-  std::printf("7. labelled by the aligner: %s, %.0f s\n", lr.batch.summary().c_str(), secs(t0));
-
-  t0 = clock();
-  const fs::path trainingFile = sessionDir / "analysis-training.json";
-  if (!fs::exists(trainingFile)) core::trainingFromTruth(session, 4).write(trainingFile);
-  const core::CameraIntrinsics camera = core::readCalibration(session.resolve(session.calibration()));
-  core::SessionAnalysisReport ar;
-  {
-    ConsoleProgress progress;
-    const core::FaceModel faceModel =
-        core::trainSessionFaceModel(session, core::AnalysisTraining::read(trainingFile), head.landmarkPositions(core::poseFeatures()),
-                                    camera, core::RecordedKernelOptions{}, progress);
-    ar = core::analyzeSession(session, faceModel, camera, core::BatchOptions{}, progress, printBatchFailure);
-  }
-  std::printf("8. analysed (face, features, pose in every frame): %s, %.0f s\n", ar.batch.summary().c_str(), secs(t0));
-
-  t0 = clock();
-  core::BuildModelReport br;
-  {
-    ConsoleProgress progress;
-    br = core::buildModel(session, camera, head, core::defaultMaskContours(head), modelDir, core::BuildModelOptions{},
-                          progress, printBatchFailure);
-  }
-  mesh::writeHeadModel(head, modelDir / "head");
-  std::printf("9. model built: %s -> talent-model/, %.0f s\n", br.summary().c_str(), secs(t0));
+      rr.batch.summary().c_str(), static_cast<long long>(rr.frames), rr.renderer.c_str(), stageSeconds("record"));
+  std::printf("7. labelled by the aligner: %s, %.0f s\n", tm.labelling->batch.summary().c_str(), stageSeconds("label"));
+  std::printf("8. analysed (face, features, pose in every frame): %s, %.0f s\n", tm.analysis->batch.summary().c_str(),
+              stageSeconds("analyse"));
+  std::printf("9. model built: %s -> talent-model/, %.0f s\n", tm.build.summary().c_str(), stageSeconds("build"));
+  for (const auto& n : tm.notes) std::printf("   (%s)\n", n.c_str());
 
   // 10. A sentence the talent never recorded, through TTS, both renderers.
   const std::string line =
       "Hello! I am a talking head. Expr(mouth, smile_1, 1200, 80) I was made from recordings of a virtual talent in a "
       "few minutes.";
   core::TalkingHead th = openTalkingHead(modelDir);
-  int failed = rr.batch.failed > 0;
+  bool failed = rr.batch.failed > 0;
   for (auto kind : {core::HeadRendererKind::TwoAndHalfD, core::HeadRendererKind::ThreeD}) {
     core::SynthesisOptions so;
     so.renderer = kind;
@@ -237,6 +221,16 @@ int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount
     std::printf("10. \"%s\" -> %s\n   %s\n", line.c_str(), video.filename().c_str(), sr.summary().c_str());
     failed |= sr.missedClosures > 0;
   }
+  return failed;
+}
+
+int runDemo(const fs::path& outDir, const std::string& wordList, int talentCount) {
+  fs::create_directories(outDir);
+  std::printf("Talking-Head Studio demo, writing to %s\n\n", outDir.string().c_str());
+
+  demoLabelsAndCoverage(outDir, wordList);
+  demoSpeech(outDir);
+  const bool failed = demoTalkingHead(outDir, talentCount);
   std::printf("\nDemo finished.\n");
   return failed ? 1 : 0;
 }

@@ -63,7 +63,7 @@ void plotLeaveOneOut(const core::LeaveOneOutResult& r, const std::filesystem::pa
   core::writePng(file, core::renderChart(o, {rec, syn}));
 }
 
-std::string summaryLine(const core::EvaluationSummary& s) {
+std::string summaryLine(const core::EvaluationReport& s) {
   char b[512];
   std::snprintf(b, sizeof b,
                 "mean over %d sentences: correlation %.3f (%d with the mouth measured), RMS %.2f mm, closures hit %d "
@@ -127,15 +127,15 @@ std::pair<core::SweepParameter, std::vector<double>> parseSweep(const std::strin
 void plotSweep(core::SweepParameter p, const std::vector<core::SweepPoint>& points, const std::filesystem::path& file) {
   struct Panel {
     const char* title;
-    double (*value)(const core::EvaluationSummary&);
+    double (*value)(const core::EvaluationReport&);
   };
   const Panel panels[] = {
-      {"average segment length (frames)", [](const core::EvaluationSummary& s) { return s.segmentLength; }},
-      {"average visual distance at junctions", [](const core::EvaluationSummary& s) { return s.junctionDistance; }},
-      {"average target cost", [](const core::EvaluationSummary& s) { return s.targetCost; }},
-      {"graph size (nodes per frame)", [](const core::EvaluationSummary& s) { return s.graphNodesPerFrame; }},
-      {"mouth-height correlation (leave-one-out)", [](const core::EvaluationSummary& s) { return s.correlation; }},
-      {"closure hit rate", [](const core::EvaluationSummary& s) { return s.closureHitRate(); }},
+      {"average segment length (frames)", [](const core::EvaluationReport& s) { return s.segmentLength; }},
+      {"average visual distance at junctions", [](const core::EvaluationReport& s) { return s.junctionDistance; }},
+      {"average target cost", [](const core::EvaluationReport& s) { return s.targetCost; }},
+      {"graph size (nodes per frame)", [](const core::EvaluationReport& s) { return s.graphNodesPerFrame; }},
+      {"mouth-height correlation (leave-one-out)", [](const core::EvaluationReport& s) { return s.correlation; }},
+      {"closure hit rate", [](const core::EvaluationReport& s) { return s.closureHitRate(); }},
   };
   std::vector<cv::Mat> rows;
   for (size_t i = 0; i < std::size(panels); i += 2) {

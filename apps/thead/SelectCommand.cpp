@@ -83,39 +83,58 @@ int runSelect(const SelectArgs& a) {
 }  // namespace
 
 void addSelectionOptions(CLI::App* c, core::SelectionOptions& o) {
-  c->add_option("--skip-weight", o.skipBase, "w1 of the skip cost (Eq. 3-6, Fig. 3.10; default 0.015)");
+  // The defaults the help names are the options' own.
+  const core::SelectionOptions d;
+  auto num = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return std::string(b);
+  };
+  c->add_option("--skip-weight", o.skipBase, "w1 of the skip cost (Eq. 3-6, Fig. 3.10; default " + num(d.skipBase) + ")");
   c->add_option("--visual-weight", o.visualWeight,
-                "weight of the visual distance in the concatenation cost (Fig. 3.11; default 0.25)");
-  c->add_option("--concat-weight", o.concatWeight, "WCC (Eq. 3-7, default 1)");
-  c->add_option("--target-weight", o.targetWeight, "WTC (Eq. 3-7, default 1)");
-  c->add_option("--alpha", o.alpha, "decay of the context weights (Eq. 3-1, default 0.3)");
+                "weight of the visual distance in the concatenation cost (Fig. 3.11; default " + num(d.visualWeight) + ")");
+  c->add_option("--concat-weight", o.concatWeight, "WCC (Eq. 3-7, default " + num(d.concatWeight) + ")");
+  c->add_option("--target-weight", o.targetWeight, "WTC (Eq. 3-7, default " + num(d.targetWeight) + ")");
+  c->add_option("--alpha", o.alpha, "decay of the context weights (Eq. 3-1, default " + num(d.alpha) + ")");
   c->add_option_function<int>(
-      "--context", [&o](int v) { o.nl = o.nr = v; }, "context extent nl = nr, frames (Eq. 3-1, default 13)");
-  c->add_option("--minlen", o.minLen, "beam: fewest candidates per frame (Eq. 3-3, default 5)");
-  c->add_option("--maxlen", o.maxLen, "beam: most candidates per frame (Eq. 3-3, default 65)");
-  c->add_option("--mincost", o.minCost, "beam: mincost (Eq. 3-3, default 0.006)");
-  c->add_option("--maxcost", o.maxCost, "beam: maxcost (Eq. 3-3, default 0.2)");
+      "--context", [&o](int v) { o.nl = o.nr = v; },
+      "context extent nl = nr, frames (Eq. 3-1, default " + std::to_string(d.nl) + ")");
+  c->add_option("--minlen", o.minLen, "beam: fewest candidates per frame (Eq. 3-3, default " + std::to_string(d.minLen) + ")");
+  c->add_option("--maxlen", o.maxLen, "beam: most candidates per frame (Eq. 3-3, default " + std::to_string(d.maxLen) + ")");
+  c->add_option("--mincost", o.minCost, "beam: mincost (Eq. 3-3, default " + num(d.minCost) + ")");
+  c->add_option("--maxcost", o.maxCost, "beam: maxcost (Eq. 3-3, default " + num(d.maxCost) + ")");
   c->add_flag_function(
       "--block-distance", [&o](int64_t) { o.distance = core::VisualDistance::Block; },
       "block distance (Eq. 3-5) instead of Euclidean");
   c->add_option("--closure-penalty", o.closurePenalty,
-                "cost of an m, b, p passed with open lips (default 100; 0: no constraint)");
-  c->add_option("--closed-mm", o.closedMm, "an opening at most this is closed lips, mm (default 1)");
+                "cost of an m, b, p passed with open lips (default " + num(d.closurePenalty) + "; 0: no constraint)");
+  c->add_option("--closed-mm", o.closedMm, "an opening at most this is closed lips, mm (default " + num(d.closedMm) + ")");
   c->add_option("--trajectory-weight", o.trajectoryWeight,
-                "cost per mm a candidate's lip opening is off the mean of its context (beyond the thesis; 0: off)");
+                "cost per mm a candidate's lip opening is off the mean of its context (beyond the thesis; default " +
+                    num(d.trajectoryWeight) + ", 0: off)");
   c->add_option("--acoustic-neighbours", o.acousticNeighbours,
                 "acoustic target: the trajectory from this many database frames that sounded most like the target's "
-                "recorded audio (beyond the thesis; default 5, 0: off; only with audio of the talent)")
+                "recorded audio (beyond the thesis; default " +
+                    std::to_string(d.acousticNeighbours) + ", 0: off; only with audio of the talent)")
       ->check(CLI::Range(0, 1000));
   c->add_option("--acoustic-share", o.acousticShare,
-                "acoustic target: its share of the trajectory against the context mean (default 0.9)")
+                "acoustic target: its share of the trajectory against the context mean (default " + num(d.acousticShare) + ")")
       ->check(CLI::Range(0.0, 1.0));
   c->add_option("--acoustic-trajectory-weight", o.acousticTrajectoryWeight,
-                "acoustic target: cost per mm a candidate's lip opening is off it (default 1.8; 0: off)");
+                "acoustic target: cost per mm a candidate's lip opening is off it (default " +
+                    num(d.acousticTrajectoryWeight) + "; 0: off)");
   c->add_option("--continuations", o.continuations,
-                "the recorded successors of this many best partial paths join each frame's beam (beyond the thesis; 0: "
-                "the thesis's beam)")
+                "the recorded successors of this many best partial paths join each frame's beam (beyond the thesis; "
+                "default " + std::to_string(d.continuations) + ", 0: the thesis's beam)")
       ->check(CLI::Range(0, 1000));
+  c->add_option_function<std::string>(
+      "--kernels",
+      [&o](const std::string& v) {
+        const auto k = core::selectionKernelsFromName(v);
+        if (!k) throw CLI::ValidationError("--kernels", "best, avx512 or plain, not \"" + v + "\"");
+        o.kernels = *k;
+      },
+      "the search's vector kernels: best (default), avx512 or plain (the same paths; for comparisons)");
 }
 
 void addSelectCommand(CLI::App& app, CommandRun& run) {

@@ -83,42 +83,34 @@ int runPlosives(const PlosiveArgs& a) {
   if (!a.set.empty() && a.set != "sentence" && a.set != "session")
     throw core::DataError("--set takes \"sentence\" or \"session\", not \"" + a.set + "\"");
   core::Session s = core::Session::open(a.session);
-  std::vector<double> all;
-  size_t plosives = 0;
+  core::SessionPlosiveReport r;
+  {
+    ConsoleProgress progress;
+    r = core::checkSessionPlosives(s, a.only, progress);
+  }
   std::printf("%-12s %8s %8s %12s\n", "sentence", "plosives", "measured", "offset_ms");
-  int failed = 0;
-  for (const auto& st : s.sentences()) {
-    if (!a.only.empty() && std::find(a.only.begin(), a.only.end(), st.id) == a.only.end()) continue;
-    try {
-      const core::PlosiveCheck c = core::checkSentencePlosives(s, st);
-      plosives += c.plosives.size();
-      for (const auto& p : c.plosives)
-        if (auto o = p.offset()) all.push_back(o->count());
-      if (c.medianOffset)
-        std::printf("%-12s %8zu %8d %12.1f\n", st.id.c_str(), c.plosives.size(), c.measured,
-                    1000 * c.medianOffset->count());
-      else
-        std::printf("%-12s %8zu %8d %12s\n", st.id.c_str(), c.plosives.size(), c.measured, "-");
-      if (a.set == "sentence" && c.medianOffset) s.find(st.id)->avOffset = c.medianOffset;
-    } catch (const core::Error& e) {
-      std::fprintf(stderr, "%s: %s\n", st.id.c_str(), e.what());
-      ++failed;
-    }
+  for (const auto& c : r.sentences) {
+    if (c.medianOffset)
+      std::printf("%-12s %8zu %8d %12.1f\n", c.id.c_str(), c.plosives, c.measured, 1000 * c.medianOffset->count());
+    else
+      std::printf("%-12s %8zu %8d %12s\n", c.id.c_str(), c.plosives, c.measured, "-");
+    if (a.set == "sentence" && c.medianOffset) s.find(c.id)->avOffset = c.medianOffset;
   }
-  if (all.empty()) {
+  for (const auto& f : r.failures) std::fprintf(stderr, "%s: %s\n", f.id.c_str(), f.message.c_str());
+  const int status = r.failures.empty() ? 0 : 1;
+  if (!r.median()) {
     std::printf("no plosive measured\n");
-    return failed ? 1 : 0;
+    return status;
   }
-  std::sort(all.begin(), all.end());
-  auto q = [&](double f) { return all[std::min(all.size() - 1, static_cast<size_t>(f * all.size()))]; };
   std::printf("all: %zu of %zu plosives measured; offset (video late, ms) median %.1f, quartiles %.1f .. %.1f\n",
-              all.size(), plosives, 1000 * q(0.5), 1000 * q(0.25), 1000 * q(0.75));
-  if (a.set == "session") s.setAvOffset(core::Seconds(q(0.5)));
+              r.offsets.size(), r.plosives, 1000 * r.median()->count(), 1000 * r.quantile(0.25)->count(),
+              1000 * r.quantile(0.75)->count());
+  if (a.set == "session") s.setAvOffset(*r.median());
   if (!a.set.empty()) {
     s.save();
     std::printf("set the %s offset%s in %s\n", a.set.c_str(), a.set == "session" ? "" : "s", s.manifestPath().c_str());
   }
-  return failed ? 1 : 0;
+  return status;
 }
 
 }  // namespace

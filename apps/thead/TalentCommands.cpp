@@ -108,7 +108,7 @@ int writeTalentSheet(const fs::path& session, const std::string& sentence, const
     throw core::DataError("the session has no sentences", core::ErrorContext::inFile(s.manifestPath()));
   const core::Sentence* sen = a.sentence.empty() ? &s.sentences().front() : s.find(a.sentence);
   if (!sen) throw core::DataError("the session has no sentence \"" + a.sentence + "\"");
-  fs::path csv = s.root() / "truth" / (sen->id + ".csv");
+  const fs::path csv = s.truthCsv(sen->id);
   core::FaceTrack track = core::readFaceTrackCsv(csv);
   auto reader = core::VideoReader::open(s.resolve(sen->video));
   const int64_t n = std::min<int64_t>(reader->frameCount(), static_cast<int64_t>(track.frames.size()));

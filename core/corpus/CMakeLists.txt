@@ -1,3 +1,4 @@
 thead_core_library(corpus
   SOURCES src/Coverage.cpp src/CoveragePlot.cpp
-  PUBLIC_DEPS thead::base thead::phonetics thead::plot)
+  PUBLIC_DEPS thead::base thead::phonetics
+  PRIVATE_DEPS thead::plot)

@@ -3,4 +3,5 @@
 find_package(glm REQUIRED)
 thead_core_library(geometry
   SOURCES src/Pose.cpp src/Camera.cpp
-  PUBLIC_DEPS thead::base glm::glm)
+  PUBLIC_DEPS thead::base glm::glm
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

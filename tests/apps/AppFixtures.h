@@ -8,6 +8,7 @@
 
 #include "GridSession.h"
 #include "TestSupport.h"
+#include "thead/pipeline/TalentModel.h"
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/SessionAnalysis.h"
 #include "thead/base/Error.h"
@@ -27,15 +28,14 @@ inline std::filesystem::path talentAppFixture() {
     ro.width = 320, ro.height = 240, ro.seed = 5;
     core::NullProgress np;
     const core::HeadModel head = core::buildGenericHead();
-    auto rec = core::recordTalentSession(
-        work / "s", {"Bob bought a big blue bag.", "Peter picked a peck of pickled peppers.", "My mum made more jam."},
-        head, ro, np);
-    if (rec.batch.done != 3) throw core::DataError("recording the talent failed");
-    core::Session s = core::Session::open(work / "s");
-    core::truthAsAnalysis(s);
-    core::trainingFromTruth(s, 2).write(work / "s" / "analysis-training.json");
-    core::buildModel(s, core::readCalibration(work / "s" / "calibration.json"), head, core::defaultMaskContours(head),
-                     work / "m", core::BuildModelOptions{}, np);
+    const auto made = core::createTalentModel(
+        {work / "s", work / "m", head},
+        core::TalentModelOptions::virtualTalentTruth(
+            {"Bob bought a big blue bag.", "Peter picked a peck of pickled peppers.", "My mum made more jam."}, ro),
+        np);
+    if (made.recording->batch.done != 3) throw core::DataError("recording the talent failed");
+    const core::Session s = core::Session::open(work / "s");
+    core::trainingFromTruth(s, 2).write(s.trainingFile());  // for the examiner's training dock
   });
 }
 
@@ -56,7 +56,7 @@ inline std::filesystem::path gridAppFixture() {
     const core::FaceModel fm = core::FaceModel::train(tr, head.landmarkPositions(core::poseFeatures()));
     const core::CameraIntrinsics cam = core::CameraIntrinsics::talentDefault(360, 288);
     core::analyzeSession(s, fm, cam, core::BatchOptions{}, np);
-    core::buildModel(s, cam, head, core::defaultMaskContours(head), work / "m", core::BuildModelOptions{}, np);
+    core::buildModel({s, cam, head, core::defaultMaskContours(head), work / "m"}, core::BuildModelOptions{}, np);
   });
 }
 

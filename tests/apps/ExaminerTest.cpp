@@ -154,6 +154,15 @@ class ExaminerTest : public QObject {
     QCOMPARE(core::Session::open(session_).avOffset().count(), all->count());
     w.setSentenceOffset(std::nullopt);
     QCOMPARE(w.offset().count(), all->count());
+    // A save that fails says why, never "(saved)", and the offset stays the one the file has.
+    const fs::path manifest = session_ / core::Session::kManifestName, kept = session_ / "session.json.kept";
+    fs::rename(manifest, kept);
+    fs::create_directories(manifest / "blocker");  // the manifest can't be replaced now, even by root
+    w.setSentenceOffset(median + core::Seconds(0.02));
+    QVERIFY2(!w.lastMessage().contains("saved"), qPrintable(w.lastMessage()));
+    QCOMPARE(w.offset().count(), all->count());
+    fs::remove_all(manifest);
+    fs::rename(kept, manifest);
   }
 
   void dragsABoundaryUndoesRelabelsSavesAndFindsItAfterReopening() {
@@ -182,7 +191,6 @@ class ExaminerTest : public QObject {
       QTest::mouseMove(tv, QPoint(x1, 10));
       QTest::mouseRelease(tv, Qt::LeftButton, {}, QPoint(x1, 10));
       QCOMPARE(w.undoStack()->count(), 1);
-      auto moved = movableBoundary(w.labels(), tv->visibleRange());
       bool there = false;
       for (core::Seconds e : core::boundaries(*w.labels().phones()))
         if (std::abs((e - from).count() - 0.015) < kDragToleranceS + 1.0 / pxPerS) there = true, to = e;

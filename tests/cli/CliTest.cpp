@@ -344,6 +344,10 @@ TEST(Cli, DemoRunsTheMainJob) {
                         "talent-model/backdrop.png", "talking-head.mp4", "talking-head-3d.mp4"})
     EXPECT_TRUE(std::filesystem::exists(dir / "demo" / f)) << f;
   EXPECT_NE(r.output.find("Demo finished."), std::string::npos);
+  // Its talking head came through the one session-to-model facade, every stage reported.
+  for (const char* stage : {"6. virtual talent: record: 13 done", "7. labelled by the aligner: label: 13 done",
+                            "8. analysed", "9. model built: build-db: 13 of 13 sentences"})
+    EXPECT_NE(r.output.find(stage), std::string::npos) << stage << "\n" << r.output;
   thead::core::VideoReaderOptions o;
   o.indexDir = dir / "idx";
   auto v = thead::core::VideoReader::open(dir / "demo/visemes.mp4", o);
@@ -405,7 +409,11 @@ TEST(Cli, TalentRecordAndSheet) {
   expectFailure("talent record -o " + q(dir / "u") + " --size 320by240", "WIDTHxHEIGHT");
   EXPECT_FALSE(std::filesystem::exists(dir / "u"));
   // Analysis of the recording, trained from its truth.
-  expectFailure("analyze " + q(dir / "t"), "analyze-train");
+  // Without a training file it says what to run, and what it says runs.
+  const auto untrained = runCommand(cli("analyze " + q(dir / "t")));
+  EXPECT_NE(untrained.status, 0);
+  EXPECT_NE(untrained.output.find("thead analyze-train SESSION"), std::string::npos) << untrained.output;
+  EXPECT_EQ(untrained.output.find("--from-truth"), std::string::npos) << untrained.output;
   ASSERT_EQ(runCommand(cli("analyze-train " + q(dir / "t"))).status, 0);
   auto an = runCommand(cli("analyze " + q(dir / "t")));
   ASSERT_EQ(an.status, 0) << an.output;

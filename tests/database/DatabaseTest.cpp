@@ -61,8 +61,7 @@ class ModelTest : public ::testing::Test {
     ASSERT_EQ(rec.batch.done, 3);
     Session s = Session::open(session());
     truthAsAnalysis(s);
-    report_ = new BuildModelReport(buildModel(s, readCalibration(session() / "calibration.json"), *head_, defaultMaskContours(*head_),
-                                              model(), BuildModelOptions{}, np));
+    report_ = new BuildModelReport(buildModel({s, readCalibration(session() / "calibration.json"), *head_, defaultMaskContours(*head_), model()}, BuildModelOptions{}, np));
   }
   static void TearDownTestSuite() {
     delete report_;
@@ -135,7 +134,7 @@ TEST_F(ModelTest, NormalizedMouthStaysPutWhileTheHeadMoves) {
   std::vector<double> normX, normY, frameX, widthErr;
   const Session ses = Session::open(session());
   for (const auto& s : ses.sentences()) {
-    FaceTrack truth = readFaceTrackCsv(session() / "truth" / (s.id + ".csv"));
+    FaceTrack truth = readFaceTrackCsv(ses.truthCsv(s.id));
     const int il = truth.pointIndex("mouth-left"), ir = truth.pointIndex("mouth-right");
     size_t k = 0;
     for (const auto& f : db.frames(s.id)) {
@@ -177,7 +176,7 @@ TEST_F(ModelTest, EyeOpeningFollowsTheLids) {
   std::vector<double> x, y;
   int blinks = 0, blinksSeen = 0;
   for (const auto& s : ses.sentences()) {
-    FaceTrack truth = readFaceTrackCsv(session() / "truth" / (s.id + ".csv"));
+    FaceTrack truth = readFaceTrackCsv(ses.truthCsv(s.id));
     for (const auto& f : db.frames(s.id)) {
       const double t = truth.frames[f.frame].eyeHeightMm;
       ASSERT_TRUE(std::isfinite(f.eyeHeightMm)) << s.id << " frame " << f.frame;
@@ -324,6 +323,20 @@ TEST_F(ModelTest, DiscardUndoRedoAndHistory) {
   ModelDatabase again = ModelDatabase::open(db.dir());
   EXPECT_EQ(again.statistics().discarded, 11);
   EXPECT_EQ(again.history().size(), 3u);
+  // An entry of an edit this version does not know (a newer tool's) is refused, not marked
+  // undone with nothing done: the history stays as it was.
+  const auto renamed = test::runCommand("sqlite3 '" + (db.dir() / "catalog.sqlite").string() +
+                                        "' \"UPDATE history SET operation = 'reticulate' WHERE id = (SELECT MAX(id) FROM history)\"");
+  ASSERT_EQ(renamed.status, 0) << renamed.output;
+  ModelDatabase newer = ModelDatabase::open(db.dir());
+  try {
+    newer.undo();
+    ADD_FAILURE() << "an unknown edit was undone";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("reticulate"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(newer.history().back().undone);
+  EXPECT_EQ(newer.statistics().discarded, 11);
 }
 
 TEST_F(ModelTest, MovingABoundaryRelabelsTheFrames) {
@@ -452,8 +465,7 @@ TEST_F(ModelTest, ResumesAnInterruptedBuildAndReportsBadSentences) {
   o.only = {s.sentences()[0].id, missing};
   NullProgress np;
   std::vector<std::string> failed;
-  BuildModelReport r = buildModel(s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m", o, np,
-                                  [&](const BatchFailure& f) { failed.push_back(f.id); });
+  BuildModelReport r = buildModel({s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m"}, o, np, [&](const BatchFailure& f) { failed.push_back(f.id); });
   EXPECT_EQ(r.built, 1);
   EXPECT_EQ(r.failed, 1);
   ASSERT_EQ(failed.size(), 1u);
@@ -464,11 +476,11 @@ TEST_F(ModelTest, ResumesAnInterruptedBuildAndReportsBadSentences) {
   {
     BuildModelOptions one;
     one.only = {s.sentences()[0].id};
-    buildModel(s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m3", one, np);
+    buildModel({s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m3"}, one, np);
   }
   CancellableProgress cancel;
   cancel.cancel();
-  BuildModelReport c = buildModel(s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m2", o, cancel);
+  BuildModelReport c = buildModel({s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m2"}, o, cancel);
   EXPECT_TRUE(c.cancelled);
   EXPECT_FALSE(fs::exists(d / "m2/model.json"));
   // A session without ground truth cannot stand in for an analysis.
@@ -477,7 +489,7 @@ TEST_F(ModelTest, ResumesAnInterruptedBuildAndReportsBadSentences) {
   // No usable sentence at all: an error that says what to do.
   fs::remove_all(d / "s/analysis");
   try {
-    buildModel(s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m4", BuildModelOptions{}, np);
+    buildModel({s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m4"}, BuildModelOptions{}, np);
     FAIL();
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("thead analyze"), std::string::npos) << e.what();
@@ -495,7 +507,7 @@ TEST_F(ModelTest, TheSentencesAudioVideoOffsetMovesItsLabelsOntoTheVideo) {
   BuildModelOptions o;
   o.only = {id};
   NullProgress np;
-  buildModel(s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m", o, np);
+  buildModel({s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m"}, o, np);
   const auto moved = ModelDatabase::open(d / "m").segments(id);
   const auto as = ModelDatabase::open(model()).segments(id);
   ASSERT_EQ(moved.size(), as.size());

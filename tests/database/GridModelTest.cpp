@@ -47,14 +47,14 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
   HeadModel head = buildGenericHead();
   const CameraIntrinsics cam = CameraIntrinsics::talentDefault(360, 288);
-  FaceModel fm = trainSessionFaceModel(s, tr, head.landmarkPositions(poseFeatures()), cam, RecordedKernelOptions{}, np);
+  FaceModel fm = trainSessionFaceModel({s, tr, head.landmarkPositions(poseFeatures()), cam}, RecordedKernelOptions{}, np).model;
   BatchOptions bo;
   bo.only = only;
   analyzeSession(s, fm, cam, bo, np);
 
   BuildModelOptions o;
   o.only = only;
-  BuildModelReport r = buildModel(s, cam, head, defaultMaskContours(head), dir / "m", o, np);
+  BuildModelReport r = buildModel({s, cam, head, defaultMaskContours(head), dir / "m"}, o, np);
   EXPECT_EQ(r.failed, 0) << r.summary();
   ModelDatabase db = ModelDatabase::open(dir / "m");
   const ModelPart& mouth = db.part("mouth");
@@ -107,7 +107,7 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   EXPECT_DOUBLE_EQ(sel.fps, 25.0);  // GRID's rate, from the frames' times
   std::vector<LeaveOneOutResult> loo;
   for (const auto& id : only) loo.push_back(leaveOneOut(sel, id, SelectionOptions{}));
-  const EvaluationSummary sum = summarize(loo);
+  const EvaluationReport sum = summarize(loo);
   std::printf("leave-one-out over the 13: correlation %.3f, closures %d of %d, segment %.1f frames\n", sum.correlation, sum.closuresHit,
               sum.closures, sum.segmentLength);
   EXPECT_GE(sum.closureHitRate(), kGridClosureHitRate);
@@ -142,4 +142,16 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   EXPECT_GE(closedAfter, closedBefore + suggestedClosed * 9 / 10);
   db.undo();
   EXPECT_EQ(closedCount(), closedBefore);
+  // The same through the facade the CLI and the corrector share: the suggestions of the
+  // closures below 0.9 that reach it, one edit, undone as one.
+  const ClosureCorrectionResult applied = applyClosureSuggestions(db, review, 0.9);
+  ASSERT_TRUE(applied.edit.has_value());
+  EXPECT_GT(applied.closures, 0);
+  EXPECT_LE(applied.closures, suggested);
+  EXPECT_NE(applied.description.find("closures moved onto closed lips (confidence >= 0.90)"), std::string::npos) << applied.description;
+  EXPECT_GT(closedCount(), closedBefore);
+  db.undo();
+  EXPECT_EQ(closedCount(), closedBefore);
+  // Nothing reaches a confidence above 1: nothing changes.
+  EXPECT_FALSE(applyClosureSuggestions(db, review, 1.01).edit.has_value());
 }

@@ -22,7 +22,7 @@ TEST(Audacity, RoundTripOfIntervalAndPointTracks) {
     const Tier& orig = *tl.findTier(tier);
     EXPECT_EQ(back.tiers[0].kind, orig.kind);
     if (orig.kind == TierKind::Interval) {
-      thead::test::expectSameIntervals(back.tiers[0], orig, thead::test::kSixDecimalTolerance);
+      ASSERT_NO_FATAL_FAILURE(thead::test::expectSameIntervals(back.tiers[0], orig, thead::test::kSixDecimalTolerance));
     } else {
       ASSERT_EQ(back.tiers[0].points.size(), orig.points.size());
       EXPECT_EQ(back.tiers[0].points[1].text, "L-L%");

@@ -31,7 +31,7 @@ TEST(RealData, EveryGridAlignmentReadsAndRoundTrips) {
     EXPECT_EQ(formatLabels(tl, LabelFormat::GridAlign), text) << e.path();
     // through a TextGrid and back
     LabelTimeline viaTg = parseLabels(formatLabels(tl, LabelFormat::TextGridLong), "x.TextGrid");
-    thead::test::expectSameIntervals(viaTg.tiers[0], tl.tiers[0], 1e-12);
+    ASSERT_NO_FATAL_FAILURE(thead::test::expectSameIntervals(viaTg.tiers[0], tl.tiers[0], 1e-12));
   }
   EXPECT_EQ(files, 400);
 }
@@ -54,11 +54,11 @@ TEST(RealData, EveryTimitFileReadsAndRoundTrips) {
       // boundary between the two.
       ASSERT_EQ(ext, ".wrd") << e.path();
       LabelTimeline again = parseLabels(written, e.path(), ro);
-      thead::test::expectSameIntervals(again.tiers[0], tl.tiers[0], 1.0 / 16000);
+      ASSERT_NO_FATAL_FAILURE(thead::test::expectSameIntervals(again.tiers[0], tl.tiers[0], 1.0 / 16000));
       ++overlapped;
     }
     LabelTimeline viaShort = parseLabels(formatLabels(tl, LabelFormat::TextGridShort), "x.TextGrid");
-    thead::test::expectSameIntervals(viaShort.tiers[0], tl.tiers[0], 1e-12);
+    ASSERT_NO_FATAL_FAILURE(thead::test::expectSameIntervals(viaShort.tiers[0], tl.tiers[0], 1e-12));
   }
   EXPECT_EQ(files, 56);
   EXPECT_LE(overlapped, 10);

@@ -57,8 +57,8 @@ TEST(ThesisFile, PolysyllabicWordsNumberTheirSyllables) {
   EXPECT_NE(text.find("0.500000 : l : 2 : battle\n- : : 1 :\n"), std::string::npos) << text;
   EXPECT_NE(text.find("1.000000 : SIL : sil : <SIL>"), std::string::npos) << text;  // gap to the extent
   LabelTimeline back = parseLabels(text, "b.phn");
-  thead::test::expectSameIntervals(*back.syllables(), syl, thead::test::kSixDecimalTolerance);
-  thead::test::expectSameIntervals(*back.words(), w, thead::test::kSixDecimalTolerance);
+  ASSERT_NO_FATAL_FAILURE(thead::test::expectSameIntervals(*back.syllables(), syl, thead::test::kSixDecimalTolerance));
+  ASSERT_NO_FATAL_FAILURE(thead::test::expectSameIntervals(*back.words(), w, thead::test::kSixDecimalTolerance));
 }
 
 TEST(ThesisFile, MalformedLinesAreNamed) {

@@ -57,7 +57,7 @@ TEST_P(GeneratedVideoTest, RandomAccessIsFrameExact) {
     EXPECT_TRUE(second->info().indexFromCache) << v.name;
     EXPECT_TRUE(std::filesystem::exists(second->indexPath()));
   }
-  expectRandomAccessMatches(*second, reference, 7);
+  ASSERT_NO_FATAL_FAILURE(expectRandomAccessMatches(*second, reference, 7));
   EXPECT_THROW(second->frame(v.frames), DataError);
   EXPECT_THROW(second->frame(-1), DataError);
 }
@@ -128,7 +128,7 @@ TEST(VideoReader, RealGridClipsAreFrameExact) {
     EXPECT_TRUE(seq->info().hasAudio);
     auto reference = sequentialFrames(*seq);
     auto rnd = VideoReader::open(clips[i], {idx.path()});
-    expectRandomAccessMatches(*rnd, reference, static_cast<unsigned>(i));
+    ASSERT_NO_FATAL_FAILURE(expectRandomAccessMatches(*rnd, reference, static_cast<unsigned>(i)));
     ++checked;
   }
   EXPECT_EQ(checked, 16);
@@ -144,7 +144,7 @@ TEST(VideoReader, OtherGridSpeakersAreFrameExact) {
     EXPECT_GT(seq->frameCount(), 50) << e.path();
     auto reference = sequentialFrames(*seq);
     auto rnd = VideoReader::open(e.path(), {idx.path()});
-    expectRandomAccessMatches(*rnd, reference, 11);
+    ASSERT_NO_FATAL_FAILURE(expectRandomAccessMatches(*rnd, reference, 11));
     ++checked;
   }
   EXPECT_EQ(checked, 4);
@@ -159,7 +159,7 @@ TEST(VideoReader, TruncatedClipReadsWhatIsThereAndSaysWhereItEnds) {
   EXPECT_GT(r->frameCount(), 25);
   EXPECT_LT(r->frameCount(), 50);
   auto reference = sequentialFrames(*r);
-  expectRandomAccessMatches(*r, reference, 3);
+  ASSERT_NO_FATAL_FAILURE(expectRandomAccessMatches(*r, reference, 3));
   try {
     r->frame(70);
     FAIL();

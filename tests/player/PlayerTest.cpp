@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "TestSupport.h"
+#include "thead/pipeline/TalentModel.h"
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
@@ -60,11 +61,8 @@ struct Fixture {
       NullProgress np;
       std::vector<std::string> sentences = talentSentences(12, 11);
       sentences.push_back("Expr(mouth, smile_1, 1500, 100)");  // an expression, recorded as such (§3.4.6)
-      auto rec = recordTalentSession(work / "s", sentences, head, ro, np);
-      if (rec.batch.done != 13) throw DataError("recording failed");
-      Session s = Session::open(work / "s");
-      truthAsAnalysis(s);
-      buildModel(s, readCalibration(work / "s" / "calibration.json"), head, defaultMaskContours(head), work / "m", BuildModelOptions{}, np);
+      const auto made = createTalentModel({work / "s", work / "m", head}, TalentModelOptions::virtualTalentTruth(sentences, ro), np);
+      if (made.recording->batch.done != 13) throw DataError("recording failed");
     });
     session = cache / "s", model = cache / "m";
     th = std::make_unique<TalkingHead>(TalkingHead::open(model, head));

@@ -8,6 +8,7 @@
 #include "../media/MediaTestFiles.h"
 #include "TestSupport.h"
 #include "thead/base/Error.h"
+#include "thead/base/Parallel.h"
 #include "thead/base/Text.h"
 #include "thead/session/Import.h"
 
@@ -36,6 +37,35 @@ TEST(Session, CreateSaveOpenRoundTrip) {
   EXPECT_EQ(t.sentences()[0].step("import")->message, "no sound");
   EXPECT_EQ(t.resolve("video/a1.mpg"), t.root() / "video/a1.mpg");
   EXPECT_THROW(Session::create(dir / "s", "again"), DataError);
+}
+
+TEST(Session, NamesItsFilesInOnePlace) {
+  TempDir dir;
+  const Session s = Session::create(dir / "s", "layout");
+  EXPECT_EQ(s.analysisCsv("bbaf2n"), dir / "s" / "analysis" / "bbaf2n.csv");
+  EXPECT_EQ(s.truthCsv("t001"), dir / "s" / "truth" / "t001.csv");
+  EXPECT_EQ(s.trainingFile(), dir / "s" / "analysis-training.json");
+  EXPECT_EQ(Session::labelsFile("bbaf2n", ".phn"), std::filesystem::path("labels") / "bbaf2n.phn");
+  EXPECT_EQ(SessionLayout::truthLabelsFile("t001"), std::filesystem::path("truth") / "t001.phn");
+  // A copy of the layout names the same files (what batch work uses from its threads).
+  const SessionLayout copy = s.layout();
+  EXPECT_EQ(copy.analysisCsv("x"), s.analysisCsv("x"));
+}
+
+TEST(Parallel, RunsEveryItemOnceAndStopsTakingWhenAsked) {
+  std::vector<std::atomic<int>> runs(500);
+  const size_t taken = parallelFor(runs.size(), 4, [&](size_t i) { ++runs[i]; });
+  EXPECT_EQ(taken, runs.size());
+  for (const auto& r : runs) EXPECT_EQ(r.load(), 1);
+  EXPECT_EQ(workerCount(4, 2), 2);  // never more workers than items
+  EXPECT_EQ(workerCount(3, 0), 1);
+  EXPECT_GE(workerCount(0, 100), 1);
+  // A stop ends the taking: no item starts after it says so.
+  std::atomic<int> started{0};
+  const size_t some = parallelFor(1000, 2, [&](size_t) { ++started; }, [&] { return started.load() >= 10; });
+  EXPECT_LT(some, 1000u);
+  EXPECT_EQ(static_cast<size_t>(started.load()), some);
+  EXPECT_LE(started.load(), 11);  // the other worker may have taken one as the first reached 10
 }
 
 TEST(Session, AudioVideoOffsetsAreSavedPerSentenceAndForTheSession) {

@@ -79,7 +79,7 @@ TEST(BoundaryModel, LearnsToMoveMissedBoundariesBackToTheSpectralChange) {
   o.epochs = 60;
   o.batch = 16;  // few boundaries: more, smaller steps
   NullProgress progress;
-  BoundaryTrainResult r = trainBoundaryModel(train, o, progress);
+  BoundaryTrainReport r = trainBoundaryModel(train, o, progress);
   EXPECT_EQ(r.outsideWindow, 0);
   EXPECT_EQ(r.examples, 12 * 13);
   // Sentences it has not seen.

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "TestSupport.h"
+#include "thead/pipeline/TalentModel.h"
 #include "thead/base/Error.h"
 #include "thead/database/BuildModel.h"
 #include "thead/database/ModelDatabase.h"
@@ -154,10 +155,9 @@ TEST(UnitSelection, OnTheVirtualTalentASentenceComesBackFromItsOwnRecording) {
   NullProgress np;
   const std::vector<std::string> sentences{"Peter picked a peck of pickled peppers.", "Bob bought a big blue map.",
                                            "Father saw a large car at the farm."};
-  ASSERT_EQ(recordTalentSession(dir / "s", sentences, head, ro, np).batch.done, 3);
-  Session s = Session::open(dir / "s");
-  truthAsAnalysis(s);
-  buildModel(s, readCalibration(dir / "s/calibration.json"), head, defaultMaskContours(head), dir / "m", BuildModelOptions{}, np);
+  ASSERT_EQ(createTalentModel({dir / "s", dir / "m", head}, TalentModelOptions::virtualTalentTruth(sentences, ro), np)
+                .recording->batch.done,
+            3);
   ModelDatabase model = ModelDatabase::open(dir / "m");
   SelectionDatabase db = SelectionDatabase::fromModel(model);
   ASSERT_GT(db.size(), 100u);
@@ -202,7 +202,7 @@ TEST(LeaveOneOut, ComparesTheChosenMouthWithTheRecordedOne) {
   LeaveOneOutResult none = leaveOneOut(lost, "s1", SelectionOptions{});
   EXPECT_TRUE(std::isnan(none.correlation));
   EXPECT_TRUE(std::isnan(none.rmsMm));
-  const EvaluationSummary sum = summarize({r, none});
+  const EvaluationReport sum = summarize({r, none});
   EXPECT_EQ(sum.sentences, 2);
   EXPECT_EQ(sum.correlated, 1);
   EXPECT_NEAR(sum.correlation, 1.0, 1e-9);
@@ -443,9 +443,9 @@ TEST(UnitSelection, TargetCostsAreThoseOfEquation3_2) {
     EXPECT_EQ(third.path[t].entry, r.path[t].entry) << t;
   }
   // The plain loops choose the same beams and the same path.
-  useSimdKernels(false);
-  SelectionResult plain = selectUnits(db, target, o);
-  useSimdKernels(true);
+  SelectionOptions plainLoops = o;
+  plainLoops.kernels = SelectionKernels::Plain;
+  const SelectionResult plain = selectUnits(db, target, plainLoops);
   EXPECT_EQ(plain.graphNodes, r.graphNodes);
   EXPECT_NEAR(plain.totalCost, r.totalCost, 1e-4 * r.totalCost);
   for (int t = 0; t < n; ++t) EXPECT_EQ(plain.path[t].entry, r.path[t].entry) << t;
@@ -571,12 +571,10 @@ TEST(UnitSelectionOnTalent, LeaveOneOutFollowsTheRecordedMouthAndMakesEveryClosu
   ro.seed = 3;
   ro.width = 320, ro.height = 240;
   NullProgress np;
-  ASSERT_EQ(recordTalentSession(dir / "s", talentSentences(100, 3), head, ro, np).batch.done, 100);
-  Session s = Session::open(dir / "s");
-  truthAsAnalysis(s);
-  BuildModelReport built =
-      buildModel(s, readCalibration(dir / "s/calibration.json"), head, defaultMaskContours(head), dir / "m", BuildModelOptions{}, np);
-  ASSERT_EQ(built.failed, 0) << built.summary();
+  const TalentModelReport made =
+      createTalentModel({dir / "s", dir / "m", head}, TalentModelOptions::virtualTalentTruth(talentSentences(100, 3), ro), np);
+  ASSERT_EQ(made.recording->batch.done, 100);
+  ASSERT_EQ(made.build.failed, 0) << made.build.summary();
   const SelectionDatabase db = SelectionDatabase::fromModel(ModelDatabase::open(dir / "m"));
   ASSERT_TRUE(db.hasAcoustics());
   SelectionOptions phonetic;  // the context means alone
@@ -584,7 +582,7 @@ TEST(UnitSelectionOnTalent, LeaveOneOutFollowsTheRecordedMouthAndMakesEveryClosu
   for (const SelectionOptions& o : {SelectionOptions{}, phonetic}) {
     std::vector<LeaveOneOutResult> all;
     for (const auto& id : db.sequenceNames) all.push_back(leaveOneOut(db, id, o));
-    const EvaluationSummary sum = summarize(all);
+    const EvaluationReport sum = summarize(all);
     std::printf("virtual talent, 100 sentences, each left out (%s): correlation %.3f, RMS %.2f mm, closures %d of %d, segment %.1f "
                 "frames, target cost %.3f\n",
                 o.acousticNeighbours ? "acoustic target" : "context means", sum.correlation, sum.rmsMm, sum.closuresHit, sum.closures,

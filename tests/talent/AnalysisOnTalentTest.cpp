@@ -58,8 +58,7 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   ASSERT_EQ(back.frames.size(), 4u);
   const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
   const CameraIntrinsics cam = CameraIntrinsics::talentDefault(o.width, o.height);
-  RecordedKernelReport kr;
-  FaceModel model = trainSessionFaceModel(s, back, pose, cam, RecordedKernelOptions{}, np, &kr);
+  auto [model, kr] = trainSessionFaceModel({s, back, pose, cam}, RecordedKernelOptions{}, np);
   std::printf("kernels cut from the recording (%lld frames): %d mouth-corner, %d eye-corner; %d nodes empty, %d unmatched\n",
               static_cast<long long>(kr.frames), kr.mouthKernels, kr.eyeKernels, kr.emptyNodes, kr.unmatchedNodes);
   EXPECT_EQ(kr.mouthKernels, 2 * 9);  // every node of both grids reached from the marked frames
@@ -85,7 +84,7 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   int points = 0;
   std::vector<glm::dvec2> bias(6, glm::dvec2(0.0));
   for (const auto& sen : s.sentences()) {
-    FaceTrack truth = readFaceTrackCsv(s.root() / "truth" / (sen.id + ".csv"));
+    FaceTrack truth = readFaceTrackCsv(s.truthCsv(sen.id));
     auto reader = VideoReader::open(s.resolve(sen.video));
     FaceFrame prev;
     FaceTrack track;
@@ -146,10 +145,26 @@ TEST(AnalysisOnTalent, FindsAGreyFrameThroughTheFaceCascade) {
   recordTalentSession(dir / "s", {"Bin blue at f two now."}, head, o, np);
   Session s = Session::open(dir / "s");
   const CameraIntrinsics cam = CameraIntrinsics::talentDefault(o.width, o.height);
-  FaceModel model = trainSessionFaceModel(s, trainingFromTruth(s, 4), head.landmarkPositions(poseFeatures()), cam,
-                                          RecordedKernelOptions{}, np);
+  {
+    // The session's camera: its calibration file; without one, assumed and said so.
+    const SessionCamera calibrated = sessionCamera(s);
+    EXPECT_FALSE(calibrated.assumed);
+    EXPECT_TRUE(calibrated.note.empty());
+    EXPECT_EQ(calibrated.camera.width, o.width);
+    Session bare = s;
+    bare.calibration().clear();
+    const SessionCamera assumed = sessionCamera(bare);
+    EXPECT_TRUE(assumed.assumed);
+    EXPECT_NE(assumed.note.find("26-degree"), std::string::npos) << assumed.note;
+    EXPECT_EQ(assumed.camera.width, o.width);
+    bare.calibration() = "missing.json";
+    EXPECT_NE(sessionCamera(bare).note.find("missing"), std::string::npos);
+  }
+  FaceModel model =
+      trainSessionFaceModel({s, trainingFromTruth(s, 4), head.landmarkPositions(poseFeatures()), cam}, RecordedKernelOptions{}, np)
+          .model;
   const Sentence& sen = s.sentences().front();
-  FaceTrack truth = readFaceTrackCsv(s.root() / "truth" / (sen.id + ".csv"));
+  FaceTrack truth = readFaceTrackCsv(s.truthCsv(sen.id));
   const FaceFrame& t = truth.frames.at(20);
   cv::Mat grey, img = VideoReader::open(s.resolve(sen.video))->frame(t.frame);
   cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
@@ -168,6 +183,19 @@ TEST(AnalysisOnTalent, FindsAGreyFrameThroughTheFaceCascade) {
   // Without the cascade the frame alone has no face; with the frame before it (grey too), the
   // motion between the two gives the face's box (frame differencing), and the next frames are
   // tracked from the points found.
+  {
+    // A cascade that is not there is an error that says what to install, not a face source
+    // silently lost.
+    FaceModel broken = model;
+    broken.faceCascade = "/nonexistent/haarcascade.xml";
+    try {
+      analyzeVideo(s.resolve(sen.video), broken, cam);
+      ADD_FAILURE() << "a missing face cascade was not reported";
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find("opencv-data"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("/nonexistent/haarcascade.xml"), std::string::npos) << e.what();
+    }
+  }
   model.faceCascade.clear();
   EXPECT_EQ(analyzeFrame(img, model, cam, nullptr).flags, face_flags::kNoFace);
   auto reader = VideoReader::open(s.resolve(sen.video));
@@ -247,13 +275,13 @@ TEST(PlosiveCheck, FindsTheTalentInStepAndReadsADelay) {
     for (auto& t : labels.tiers)
       for (auto& iv : t.intervals) iv.range = {iv.range.begin + Seconds(delay), iv.range.end + Seconds(delay)};
     labels.extent.end += Seconds(delay);
-    const PlosiveCheck late = checkPlosives(audio, labels, readFaceTrackCsv(s.root() / "analysis" / (sen.id + ".csv")));
+    const PlosiveCheck late = checkPlosives(audio, labels, readFaceTrackCsv(s.analysisCsv(sen.id)));
     ASSERT_TRUE(late.medianOffset.has_value());
     EXPECT_NEAR(late.medianOffset->count(), c.medianOffset->count() - delay, kDelayReadS);
   }
   EXPECT_GE(measured, kPlosivesMeasured * plosives);
   // Without analysis the sentence says what to do first.
-  std::filesystem::remove(s.root() / "analysis" / (s.sentences()[0].id + ".csv"));
+  std::filesystem::remove(s.analysisCsv(s.sentences()[0].id));
   try {
     checkSentencePlosives(s, s.sentences()[0]);
     ADD_FAILURE() << "no error";
@@ -317,8 +345,7 @@ TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
   HeadModel head = buildGenericHead();
   const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
-  RecordedKernelReport kr;
-  FaceModel model = trainSessionFaceModel(s, tr, pose, CameraIntrinsics::talentDefault(360, 288), RecordedKernelOptions{}, np, &kr);
+  auto [model, kr] = trainSessionFaceModel({s, tr, pose, CameraIntrinsics::talentDefault(360, 288)}, RecordedKernelOptions{}, np);
   ASSERT_FALSE(model.kernels.empty());
   std::printf("kernels cut from the recording (%lld frames): %d mouth-corner, %d eye-corner\n", static_cast<long long>(kr.frames),
               kr.mouthKernels, kr.eyeKernels);
@@ -336,7 +363,7 @@ TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   EXPECT_GE(static_cast<double>(r.foundWithMouth) / r.frames, kGridFoundShare);
   // A frame made grey: the face cascade and the kernels find it, its pose near the colour one's.
   const Sentence& sen = *s.find(test::gridS1Spread().front());
-  FaceTrack track = readFaceTrackCsv(s.root() / "analysis" / (sen.id + ".csv"));
+  FaceTrack track = readFaceTrackCsv(s.analysisCsv(sen.id));
   const FaceFrame& colour = track.frames.at(30);
   ASSERT_TRUE(colour.found);
   cv::Mat grey, img = VideoReader::open(s.resolve(sen.video))->frame(30);
@@ -369,7 +396,7 @@ TEST(AnalysisOnGrid, WhiteBalancesTheSentencesOfAnotherLight) {
   ASSERT_FALSE(std::isnan(model.skinReferenceBgr.x));
   for (const char* id : {"lbak2p", "srab1s"}) {
     SCOPED_TRACE(id);
-    FaceTrack t = analyzeVideo(s.resolve(s.find(id)->video), model, CameraIntrinsics::talentDefault(360, 288));
+    FaceTrack t = analyzeVideo(s.resolve(s.find(id)->video), model, CameraIntrinsics::talentDefault(360, 288)).track;
     const int64_t mouth = framesWithMouth(t);
     const glm::dvec3 g = t.colourGains;
     std::printf("%s: gains B %.3f G %.3f R %.3f, found with the mouth in %lld of %zu frames\n", id, g.x, g.y, g.z,
@@ -378,7 +405,7 @@ TEST(AnalysisOnGrid, WhiteBalancesTheSentencesOfAnotherLight) {
     EXPECT_GE(static_cast<double>(mouth), kWarmMouthShare * static_cast<double>(t.frames.size()));
   }
   // The training sentence itself is left as it is.
-  FaceTrack t = analyzeVideo(s.resolve(s.find("bbaf2n")->video), model, CameraIntrinsics::talentDefault(360, 288));
+  FaceTrack t = analyzeVideo(s.resolve(s.find("bbaf2n")->video), model, CameraIntrinsics::talentDefault(360, 288)).track;
   EXPECT_EQ(t.colourGains, glm::dvec3(1.0));
   for (const auto& f : t.frames) EXPECT_EQ(f.colourGains, glm::dvec3(1.0));
 
@@ -402,7 +429,7 @@ TEST(AnalysisOnGrid, WhiteBalancesTheSentencesOfAnotherLight) {
     for (const auto& img : ramped) w.write(img);
     w.finish();
   }
-  FaceTrack r = analyzeVideo(dir / "ramp.mp4", model, CameraIntrinsics::talentDefault(360, 288));
+  FaceTrack r = analyzeVideo(dir / "ramp.mp4", model, CameraIntrinsics::talentDefault(360, 288)).track;
   const int64_t blocks = framesWithMouth(r);
   // The same frames balanced by the sentence's one gain (the median over its frames).
   const glm::dvec3 one = blockWhiteBalance(r, model, static_cast<int>(n)).front();
@@ -449,7 +476,7 @@ TEST(AnalysisOnGrid, FindsTheFaceOfEachOtherSpeakerTrainedOnOneFrame) {
     HeadModel head = buildGenericHead();
     const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
     const CameraIntrinsics cam = CameraIntrinsics::talentDefault(360, 288);
-    FaceModel model = trainSessionFaceModel(s, tr, pose, cam, RecordedKernelOptions{}, np);
+    FaceModel model = trainSessionFaceModel({s, tr, pose, cam}, RecordedKernelOptions{}, np).model;
     SessionAnalysisReport r = analyzeSession(s, model, cam, BatchOptions{}, np);
     ASSERT_GT(r.frames, 0);
     EXPECT_GE(static_cast<double>(r.found) / r.frames, kOtherSpeakerFoundShare) << r.found << " of " << r.frames;

@@ -191,7 +191,7 @@ TEST(RecordTalent, WritesASessionWithTruthAndResumes) {
   EXPECT_TRUE(s.syntheticSpeech());  // the aligner labels it with the TTS voices' boundary model
   const Sentence& first = s.sentences()[0];
   EXPECT_EQ(first.transcript, sentences[0]);
-  FaceTrack track = readFaceTrackCsv(s.root() / "truth" / (first.id + ".csv"));
+  FaceTrack track = readFaceTrackCsv(s.truthCsv(first.id));
   EXPECT_EQ(static_cast<int64_t>(track.frames.size()), first.frames);
   EXPECT_EQ(track.pointNames, requiredLandmarks().size() == track.pointNames.size() ? track.pointNames : std::vector<std::string>{});
   EXPECT_TRUE(std::filesystem::exists(s.resolve(first.video)));

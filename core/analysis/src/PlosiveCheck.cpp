@@ -147,12 +147,45 @@ PlosiveCheck checkSentencePlosives(const Session& session, const Sentence& sente
   if (sentence.labels.empty())
     throw DataError("sentence \"" + sentence.id +
                     "\" has no labels (label the session first: thead session label SESSION)");
-  const std::filesystem::path csv = session.root() / "analysis" / (sentence.id + ".csv");
+  const std::filesystem::path csv = session.analysisCsv(sentence.id);
   if (!std::filesystem::exists(csv))
     throw DataError("sentence \"" + sentence.id +
                     "\" has no analysis (analyse the session first: thead analyze SESSION)");
   const AudioBuffer audio = decodeAudio(session.resolve(sentence.audio.empty() ? sentence.video : sentence.audio));
   return checkPlosives(audio, readLabels(session.resolve(sentence.labels)), readFaceTrackCsv(csv), options);
+}
+
+std::optional<Seconds> SessionPlosiveReport::quantile(double q) const {
+  if (offsets.empty()) return std::nullopt;
+  const size_t k = std::min(offsets.size() - 1, static_cast<size_t>(std::clamp(q, 0.0, 1.0) * offsets.size()));
+  return Seconds(offsets[k]);
+}
+
+SessionPlosiveReport checkSessionPlosives(const Session& session, const std::vector<std::string>& only,
+                                          ProgressSink& progress, const PlosiveCheckOptions& options) {
+  SessionPlosiveReport report;
+  const auto& list = session.sentences();
+  for (size_t i = 0; i < list.size(); ++i) {
+    const Sentence& s = list[i];
+    if (!only.empty() && std::find(only.begin(), only.end(), s.id) == only.end()) continue;
+    if (progress.cancelRequested()) {
+      report.cancelled = true;
+      break;
+    }
+    progress.report(static_cast<double>(i) / list.size(), s.id);
+    try {
+      const PlosiveCheck c = checkSentencePlosives(session, s, options);
+      report.sentences.push_back({s.id, c.plosives.size(), c.measured, c.medianOffset});
+      report.plosives += c.plosives.size();
+      for (const auto& p : c.plosives)
+        if (auto o = p.offset()) report.offsets.push_back(o->count());
+    } catch (const Error& e) {
+      report.failures.push_back({s.id, e.what()});
+    }
+  }
+  std::sort(report.offsets.begin(), report.offsets.end());
+  progress.report(1.0, "plosives checked");
+  return report;
 }
 
 }  // namespace thead::core

@@ -244,14 +244,14 @@ RecordedKernelReport addRecordedKernels(FaceModel& model, const Session& session
   return report;
 }
 
-FaceModel trainSessionFaceModel(const Session& session, AnalysisTraining training, const std::vector<glm::dvec3>& posePoints,
-                                const CameraIntrinsics& camera, const RecordedKernelOptions& kernels, ProgressSink& progress,
-                                RecordedKernelReport* report) {
-  training.sampleRegions(session);
-  FaceModel model = FaceModel::train(training, posePoints);
-  RecordedKernelReport r = addRecordedKernels(model, session, camera, kernels, progress);
-  if (report) *report = r;
-  return model;
+SessionFaceModel trainSessionFaceModel(const FaceModelInputs& in, const RecordedKernelOptions& kernels,
+                                       ProgressSink& progress) {
+  AnalysisTraining training = in.training;
+  training.sampleRegions(in.session);
+  SessionFaceModel out;
+  out.model = FaceModel::train(training, in.posePoints);
+  out.kernels = addRecordedKernels(out.model, in.session, in.camera, kernels, progress);
+  return out;
 }
 
 int64_t framesWithMouth(const FaceTrack& t) {
@@ -303,7 +303,21 @@ std::vector<glm::dvec3> blockWhiteBalance(const FaceTrack& track, const FaceMode
   return out;
 }
 
-FaceTrack analyzeVideo(const std::filesystem::path& video, const FaceModel& model, const CameraIntrinsics& camera, double* seconds) {
+bool VideoAnalysisOptions::isValid(std::string* why) const {
+  auto bad = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (colourBlockFrames < 1) return bad("a colour block spans at least one frame");
+  if (filterHalfWidth < 0 || filterHalfWidth > 10) return bad("the temporal filter's half width must be 0..10 frames");
+  return true;
+}
+
+VideoAnalysisResult analyzeVideo(const std::filesystem::path& video, const FaceModel& model, const CameraIntrinsics& camera,
+                                 const VideoAnalysisOptions& options) {
+  std::string why;
+  if (!options.isValid(&why)) throw DataError("video analysis options: " + why);
+  checkFaceCascade(model);
   auto reader = VideoReader::open(video);
   int64_t ns = 0;
   FaceTrack track = analysePass(*reader, model, camera, {}, ns);
@@ -311,18 +325,43 @@ FaceTrack analyzeVideo(const std::filesystem::path& video, const FaceModel& mode
   // light changes as it goes, moves the colours out of their classes: white-balance its frames
   // to the training skin, block by block, and analyse them again, keeping the pass that finds
   // more frames with their mouth.
-  const std::vector<glm::dvec3> gains = blockWhiteBalance(track, model);
+  const std::vector<glm::dvec3> gains = blockWhiteBalance(track, model, options.colourBlockFrames);
   auto off = [](glm::dvec3 g) { return std::max({std::abs(std::log(g.x)), std::abs(std::log(g.y)), std::abs(std::log(g.z))}); };
   double worst = 0;
   for (const auto& g : gains) worst = std::max(worst, off(g));
-  if (worst > kWhiteBalanceTolerance) {
+  if (options.whiteBalanceTolerance >= 0 && worst > options.whiteBalanceTolerance) {
     FaceTrack balanced = analysePass(*reader, model, camera, gains, ns);
     balanced.colourGains = whiteBalanceGains(track, model);
     if (framesWithMouth(balanced) > framesWithMouth(track)) track = std::move(balanced);
   }
-  filterTrack(track, model, camera);
-  if (seconds) *seconds = ns * 1e-9;
-  return track;
+  filterTrack(track, model, camera, options.filterHalfWidth);
+  VideoAnalysisResult r;
+  for (const auto& f : track.frames) r.found += f.found;
+  r.foundWithMouth = framesWithMouth(track);
+  r.whiteBalanced = track.colourGains != glm::dvec3(1.0);
+  r.secondsAnalysing = ns * 1e-9;
+  r.track = std::move(track);
+  return r;
+}
+
+SessionCamera sessionCamera(const Session& session) {
+  SessionCamera out;
+  if (!session.calibration().empty()) {
+    const std::filesystem::path file = session.resolve(session.calibration());
+    if (std::filesystem::exists(file)) {
+      out.camera = readCalibration(file);
+      return out;
+    }
+    out.note = "the camera calibration " + file.string() + " is missing: ";
+  } else {
+    out.note = "no camera calibration: ";
+  }
+  if (session.sentences().empty()) throw DataError("the session has no sentences", ErrorContext::inFile(session.manifestPath()));
+  const auto reader = VideoReader::open(session.resolve(session.sentences().front().video));
+  out.camera = CameraIntrinsics::talentDefault(reader->info().width, reader->info().height);
+  out.assumed = true;
+  out.note += "assuming a 26-degree field of view";
+  return out;
 }
 
 SessionAnalysisReport analyzeSession(Session& session, const FaceModel& model, const CameraIntrinsics& camera,
@@ -330,17 +369,17 @@ SessionAnalysisReport analyzeSession(Session& session, const FaceModel& model, c
                                      const std::function<void(const BatchFailure&)>& onFailure) {
   std::atomic<int64_t> frames{0}, found{0}, ns{0}, withMouth{0}, balanced{0};
   const auto root = session.root();
-  std::filesystem::create_directories(root / "analysis");
+  const SessionLayout files = session.layout();
+  std::filesystem::create_directories(files.analysisDir());
   auto work = [&](Sentence& s) -> StepOutcome {
-    double seconds = 0;
-    FaceTrack track = analyzeVideo(root / s.video, model, camera, &seconds);
-    ns += static_cast<int64_t>(seconds * 1e9);
-    int64_t ok = 0;
-    for (const auto& f : track.frames) ok += f.found;
-    withMouth += framesWithMouth(track);
-    const bool wb = track.colourGains != glm::dvec3(1.0);
+    const VideoAnalysisResult v = analyzeVideo(root / s.video, model, camera);
+    const FaceTrack& track = v.track;
+    ns += static_cast<int64_t>(v.secondsAnalysing * 1e9);
+    const int64_t ok = v.found;
+    withMouth += v.foundWithMouth;
+    const bool wb = v.whiteBalanced;
     balanced += wb;
-    writeFaceTrackCsv(track, root / "analysis" / (s.id + ".csv"));
+    writeFaceTrackCsv(track, files.analysisCsv(s.id));
     frames += static_cast<int64_t>(track.frames.size());
     found += ok;
     char gains[96] = "";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include "thead/base/Error.h"
@@ -128,6 +129,28 @@ std::vector<BoundaryMove> correctionMoves(const ModelDatabase& model, const Clos
   moves.insert(moves.end(), first.begin(), first.end());
   moves.insert(moves.end(), second.begin(), second.end());
   return moves;
+}
+
+ClosureCorrectionResult applyClosureSuggestions(ModelDatabase& model, const std::vector<ClosureReview>& reviews,
+                                                double confidence, const std::function<bool(const ClosureReview&)>& skip) {
+  ClosureCorrectionResult r;
+  std::vector<BoundaryMove> moves;
+  for (const auto& review : reviews) {
+    if (!review.hasSuggestion() || review.confidence >= confidence || review.suggestedConfidence < confidence) continue;
+    if (skip && skip(review)) continue;
+    const auto m = correctionMoves(model, review);
+    if (m.empty()) continue;
+    moves.insert(moves.end(), m.begin(), m.end());
+    ++r.closures;
+  }
+  r.boundaries = moves.size();
+  if (moves.empty()) return r;
+  char d[120];
+  std::snprintf(d, sizeof d, "closure corrections: %d closures moved onto closed lips (confidence >= %.2f)", r.closures,
+                confidence);
+  r.description = d;
+  r.edit = model.moveBoundaries(moves, r.description);
+  return r;
 }
 
 }  // namespace thead::core

@@ -489,6 +489,10 @@ std::optional<EditResult> ModelDatabase::undo() {
   } else if (op == "move-boundaries") {
     for (auto it = undo.rbegin(); it != undo.rend(); ++it) m.setBoundary(it->at("sentence"), it->at("index").get<int>(), it->at("time").get<double>());
     r.framesChanged = static_cast<int64_t>(undo.size());
+  } else {
+    // As apply() refuses it: the entry stays as it is (the transaction rolls back).
+    throw DataError("unknown edit \"" + op + "\" in the history (entry " + std::to_string(r.historyId) +
+                    "): it cannot be undone");
   }
   catalog::recomputeDerived(m.db);
   auto u = m.db.prepare("UPDATE history SET undone = 1 WHERE id = ?");
@@ -543,9 +547,11 @@ ModelStatistics ModelDatabase::statistics() const {
     while (q.step()) s.lookupSizes[q.text(0)] = q.integer(1);
   }
   s.parts = impl_->parts;
-  std::error_code ec;
   for (const auto& p : s.parts) s.totalBytes += p.archiveBytes;
-  s.totalBytes += static_cast<int64_t>(fs::file_size(impl_->dir / kCatalogName, ec));
+  std::error_code ec;
+  const auto catalogBytes = fs::file_size(impl_->dir / kCatalogName, ec);
+  if (ec) throw IoError("can't read the catalog's size: " + ec.message(), ErrorContext::inFile(impl_->dir / kCatalogName));
+  s.totalBytes += static_cast<int64_t>(catalogBytes);
   return s;
 }
 

@@ -28,15 +28,6 @@ int64_t VideoIndex::keyFrameBefore(int64_t n) const {
   return 0;
 }
 
-int64_t VideoIndex::maxGop() const {
-  int64_t best = 0, run = 0;
-  for (const auto& f : frames) {
-    run = f.key ? 1 : run + 1;
-    best = std::max(best, run);
-  }
-  return best;
-}
-
 void VideoIndex::save(const std::filesystem::path& path) const {
   std::string o;
   char buf[256];

@@ -15,7 +15,6 @@ namespace thead::core {
 
 namespace fs = std::filesystem;
 
-std::string_view headRendererName(HeadRendererKind k) { return k == HeadRendererKind::ThreeD ? "3d" : "2.5d"; }
 std::optional<HeadRendererKind> headRendererFromName(std::string_view n) {
   if (n == "3d" || n == "3D") return HeadRendererKind::ThreeD;
   if (n == "2.5d" || n == "2.5D" || n == "25d") return HeadRendererKind::TwoAndHalfD;

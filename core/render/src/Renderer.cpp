@@ -5,15 +5,6 @@
 
 namespace thead::core {
 
-std::string_view rendererKindName(RendererKind kind) {
-  switch (kind) {
-    case RendererKind::Auto: return "auto";
-    case RendererKind::Cpu: return "cpu";
-    case RendererKind::OpenGl: return "opengl";
-  }
-  return "?";
-}
-
 std::unique_ptr<Renderer> makeRenderer(RendererKind kind, const CameraIntrinsics& camera) {
   std::string why;
   if (!camera.isValid(&why)) throw DataError("camera: " + why);

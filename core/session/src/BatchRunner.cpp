@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <exception>
 #include <mutex>
-#include <thread>
 
 #include "thead/base/Error.h"
+#include "thead/base/Parallel.h"
 
 namespace thead::core {
 
@@ -50,7 +50,6 @@ BatchReport runBatch(Session& session, const std::string& step, const SentenceWo
   }
 
   std::mutex mutex;
-  std::atomic<size_t> next{0};
   std::atomic<bool> stop{false};
   size_t finished = 0;
   std::exception_ptr saveError;
@@ -79,34 +78,25 @@ BatchReport runBatch(Session& session, const std::string& step, const SentenceWo
     ++finished;
     progress.report(todo.empty() ? 1.0 : static_cast<double>(finished) / todo.size(), step + " " + s.id);
   };
-  auto worker = [&]() {
-    while (!stop) {
-      if (progress.cancelRequested()) {
-        stop = true;
-        break;
-      }
-      size_t i = next++;
-      if (i >= todo.size()) break;
-      Sentence s = todo[i];
-      StepOutcome outcome;
-      try {
-        outcome = work(s);
-      } catch (const Error& e) {
-        outcome = StepOutcome::failure(e.what());
-      } catch (const std::exception& e) {
-        outcome = StepOutcome::failure(std::string("internal error: ") + e.what());
-      }
-      finish(s, outcome);
+  auto one = [&](size_t i) {
+    Sentence s = todo[i];
+    StepOutcome outcome;
+    try {
+      outcome = work(s);
+    } catch (const Error& e) {
+      outcome = StepOutcome::failure(e.what());
+    } catch (const std::exception& e) {
+      outcome = StepOutcome::failure(std::string("internal error: ") + e.what());
     }
+    finish(s, outcome);
   };
-  int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  jobs = static_cast<int>(std::min<size_t>(static_cast<size_t>(jobs), std::max<size_t>(1, todo.size())));
-  std::vector<std::thread> threads;
-  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
-  worker();
-  for (auto& t : threads) t.join();
+  auto stopNow = [&] {
+    if (progress.cancelRequested()) stop = true;
+    return stop.load();
+  };
+  const size_t taken = parallelFor(todo.size(), options.jobs, one, stopNow);
   if (saveError) std::rethrow_exception(saveError);
-  report.cancelled = stop && next < todo.size();
+  report.cancelled = stop && taken < todo.size();
   report.elapsed = std::chrono::steady_clock::now() - t0;
   return report;
 }

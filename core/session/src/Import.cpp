@@ -150,7 +150,7 @@ ImportReport importRecordings(const fs::path& source, const fs::path& sessionDir
     if (layout == ImportLayout::Grid) {
       LabelTimeline tl = readLabels(c.align);
       s.transcript = wordsOf(tl);
-      s.labels = fs::path("labels") / c.align.filename();
+      s.labels = Session::labelsFile(c.id, c.align.extension().string());
       bring(c.align, root / s.labels, link);
       double labelled = tl.extent.end.count();
       if (labelled > s.duration + 0.2)

@@ -180,7 +180,7 @@ BoundaryCrossValidation crossValidateBoundaryModel(const BoundaryCorpus& corpus,
       }
     }
     NullProgress quiet;
-    BoundaryTrainResult r = trainBoundaryModel(train, options, quiet);
+    BoundaryTrainReport r = trainBoundaryModel(train, options, quiet);
     BoundaryCrossValidation::Fold fold;
     fold.group = groups[gi];
     fold.sentences = static_cast<int>(test.size());

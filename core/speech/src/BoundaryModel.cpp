@@ -391,11 +391,11 @@ bool BoundaryTrainOptions::isValid(std::string* why) const {
   return true;
 }
 
-BoundaryTrainResult trainBoundaryModel(const std::vector<BoundaryTrainingSentence>& sentences,
+BoundaryTrainReport trainBoundaryModel(const std::vector<BoundaryTrainingSentence>& sentences,
                                        const BoundaryTrainOptions& o, ProgressSink& progress) {
   std::string why;
   THEAD_ASSERT(o.isValid(&why), "invalid BoundaryTrainOptions");
-  BoundaryTrainResult result;
+  BoundaryTrainReport result;
   BoundaryModel& m = result.model;
   m.searchSeconds = o.searchSeconds;
   m.keepSilenceStop = o.keepSilenceStop;

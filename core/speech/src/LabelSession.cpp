@@ -62,15 +62,15 @@ LabelSessionReport labelSession(Session& session, const LabelSessionOptions& o, 
     } else {
       r = aligner->align(audio, s.transcript);
     }
-    const fs::path phn = fs::path("labels") / (s.id + ".phn"), tg = fs::path("labels") / (s.id + ".TextGrid");
-    fs::create_directories(root / "labels");
+    const fs::path phn = Session::labelsFile(s.id, ".phn"), tg = Session::labelsFile(s.id, ".TextGrid");
+    fs::create_directories((root / phn).parent_path());
     LabelWriteOptions w;
     w.format = LabelFormat::Thesis;
     writeLabels(r.timeline, root / phn, w);
     w.format = LabelFormat::TextGridLong;
     writeLabels(r.timeline, root / tg, w);
     fs::path given = s.labels;
-    if (given.empty() || given.extension() != ".align") given = fs::path("labels") / (s.id + ".align");
+    if (given.empty() || given.extension() != ".align") given = Session::labelsFile(s.id, ".align");
     if (fs::exists(root / given)) {
       const LabelTimeline ref = readLabels(root / given);
       std::vector<LabelInterval> refWords;

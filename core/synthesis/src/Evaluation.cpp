@@ -123,8 +123,8 @@ LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& se
   return evaluate(db, seq, db.without(seq), o, withPath);
 }
 
-EvaluationSummary summarize(const std::vector<LeaveOneOutResult>& results) {
-  EvaluationSummary s;
+EvaluationReport summarize(const std::vector<LeaveOneOutResult>& results) {
+  EvaluationReport s;
   int64_t frames = 0, nodes = 0;
   int rmsCount = 0, contextCount = 0;
   for (const auto& r : results) {

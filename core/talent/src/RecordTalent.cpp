@@ -73,37 +73,6 @@ bool TalentRecordOptions::isValid(std::string* why) const {
   return true;
 }
 
-void writeCalibration(const CameraIntrinsics& c, const std::filesystem::path& path) {
-  nlohmann::ordered_json j;
-  j["format"] = "thead-camera";
-  j["version"] = 1;
-  j["width"] = c.width;
-  j["height"] = c.height;
-  j["fx"] = c.fx;
-  j["fy"] = c.fy;
-  j["cx"] = c.cx;
-  j["cy"] = c.cy;
-  writeTextFile(path, j.dump(2) + "\n");
-}
-
-CameraIntrinsics readCalibration(const std::filesystem::path& path) {
-  try {
-    auto j = nlohmann::json::parse(readTextFile(path).utf8);
-    CameraIntrinsics c;
-    c.width = j.at("width").get<int>();
-    c.height = j.at("height").get<int>();
-    c.fx = j.at("fx").get<double>();
-    c.fy = j.at("fy").get<double>();
-    c.cx = j.at("cx").get<double>();
-    c.cy = j.at("cy").get<double>();
-    std::string why;
-    if (!c.isValid(&why)) throw DataError("invalid camera calibration: " + why, ErrorContext::inFile(path));
-    return c;
-  } catch (const nlohmann::json::exception& e) {
-    throw DataError(std::string("malformed camera calibration: ") + e.what(), ErrorContext::inFile(path));
-  }
-}
-
 TalentRecordReport recordTalentSession(const std::filesystem::path& dir, const std::vector<std::string>& sentences,
                                        const HeadModel& model, const TalentRecordOptions& o, ProgressSink& progress,
                                        const std::function<void(const BatchFailure&)>& onFailure) {
@@ -134,7 +103,8 @@ TalentRecordReport recordTalentSession(const std::filesystem::path& dir, const s
     session.add(std::move(s));
   }
   session.save();
-  for (const char* sub : {"video", "audio", "truth"}) std::filesystem::create_directories(session.root() / sub);
+  for (const char* sub : {"video", "audio"}) std::filesystem::create_directories(session.root() / sub);
+  std::filesystem::create_directories(session.truthDir());
 
   const VirtualTalent talent(model, GenericHeadShape{}, TalentAppearance{o.seed}, camera);
   const CoarticulationModel coart;
@@ -143,6 +113,7 @@ TalentRecordReport recordTalentSession(const std::filesystem::path& dir, const s
   std::atomic<int64_t> frames{0};
   std::atomic<int64_t> renderNs{0}, otherNs{0};
   const std::filesystem::path root = session.root();
+  const SessionLayout files = session.layout();
   auto work = [&](Sentence& s) -> StepOutcome {
     using clock = std::chrono::steady_clock;
     auto t0 = clock::now();
@@ -211,13 +182,13 @@ TalentRecordReport recordTalentSession(const std::filesystem::path& dir, const s
     }
     writer.finish();
     writeWav(root / s.audio, tts.audio);
-    writeFaceTrackCsv(track, root / "truth" / (s.id + ".csv"));
+    writeFaceTrackCsv(track, files.truthCsv(s.id));
     LabelWriteOptions lw;
     lw.format = LabelFormat::Thesis;
-    writeLabels(tts.timeline, root / "truth" / (s.id + ".phn"), lw);
+    writeLabels(tts.timeline, root / SessionLayout::truthLabelsFile(s.id), lw);
     // The talent spoke to the TTS timing, so those labels are exact; `thead session label`
     // replaces them with the aligner's when that is what is to be tested.
-    s.labels = std::filesystem::path("truth") / (s.id + ".phn");
+    s.labels = SessionLayout::truthLabelsFile(s.id);
     s.frames = n;
     s.frameRate = std::to_string(o.fps);
     s.duration = static_cast<double>(n) / o.fps;

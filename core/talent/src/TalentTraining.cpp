@@ -15,7 +15,7 @@ AnalysisTraining trainingFromTruth(const Session& session, int frames) {
   if (ss.empty()) throw DataError("the session has no sentences", ErrorContext::inFile(session.manifestPath()));
   for (int k = 0; k < frames; ++k) {
     const Sentence& s = ss[static_cast<size_t>(k) % ss.size()];
-    auto csv = session.root() / "truth" / (s.id + ".csv");
+    const auto csv = session.truthCsv(s.id);
     if (!std::filesystem::exists(csv)) throw DataError("no ground truth for " + s.id + " (not a virtual-talent session?)", ErrorContext::inFile(csv));
     FaceTrack track = readFaceTrackCsv(csv);
     if (track.frames.empty()) continue;
@@ -61,13 +61,13 @@ AnalysisTraining trainingFromTruth(const Session& session, int frames) {
 
 int truthAsAnalysis(const Session& session) {
   namespace fs = std::filesystem;
-  fs::create_directories(session.root() / "analysis");
+  fs::create_directories(session.analysisDir());
   int copied = 0;
   for (const auto& sen : session.sentences()) {
-    const fs::path truth = session.root() / "truth" / (sen.id + ".csv");
+    const fs::path truth = session.truthCsv(sen.id);
     if (!fs::exists(truth)) continue;
     std::error_code ec;
-    fs::copy_file(truth, session.root() / "analysis" / (sen.id + ".csv"), fs::copy_options::overwrite_existing, ec);
+    fs::copy_file(truth, session.analysisCsv(sen.id), fs::copy_options::overwrite_existing, ec);
     if (ec) throw IoError("cannot copy the ground truth: " + ec.message(), ErrorContext::inFile(truth));
     ++copied;
   }

@@ -140,12 +140,17 @@ struct FaceModel {
   ShapeScan shapeScan;
 
   /// OpenCV's frontal-face cascade (Debian's opencv-data), the face's box where no region has
-  /// the person's colours; empty (or a missing file) turns it off.
+  /// the person's colours; empty turns it off. A file that is missing or can't be loaded is an
+  /// error (checkFaceCascade), not a face source silently lost.
   std::string faceCascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml";
 
   static FaceModel train(const AnalysisTraining& training, const std::vector<glm::dvec3>& posePoints);
   glm::dvec2 expected(const std::string& name, glm::dvec2 eyeMid, double eyeDistance) const;
 };
+
+/// Throws DataError, naming the file and what to do, when model.faceCascade names a cascade
+/// that is missing or can't be loaded (analyzeVideo checks it first). Checked once per file.
+void checkFaceCascade(const FaceModel& model);
 
 /// The best match of a kernel in a 32-bit float luminance image: normalized cross-correlation
 /// (mean removed, so robust to lighting as the thesis's high-pass filter is) over the positions

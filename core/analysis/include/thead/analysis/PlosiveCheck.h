@@ -10,9 +10,11 @@
 #include <vector>
 
 #include "thead/analysis/FaceTrack.h"
+#include "thead/base/Progress.h"
 #include "thead/base/Time.h"
 #include "thead/labels/LabelTimeline.h"
 #include "thead/media/Audio.h"
+#include "thead/session/BatchRunner.h"
 #include "thead/session/Session.h"
 
 namespace thead::core {
@@ -58,5 +60,33 @@ PlosiveCheck checkPlosives(const AudioBuffer& audio, const LabelTimeline& labels
 /// or no analysis, IoError when a file cannot be read.
 PlosiveCheck checkSentencePlosives(const Session& session, const Sentence& sentence,
                                    const PlosiveCheckOptions& options = {});
+
+/// One sentence's plosives in a session-wide check.
+struct SentencePlosives {
+  std::string id;
+  size_t plosives = 0;                  ///< b and p in its labels
+  int measured = 0;                     ///< of those, measured (burst and parting lips found)
+  std::optional<Seconds> medianOffset;  ///< its own median offset
+};
+
+/// The A/V offset over a whole session (what `thead session plosives` prints and the
+/// examiner's "session offset" sets).
+struct SessionPlosiveReport {
+  std::vector<SentencePlosives> sentences;  ///< those checked, in session order
+  std::vector<BatchFailure> failures;       ///< sentences that could not be checked (no labels, no analysis, ...)
+  size_t plosives = 0;                      ///< b and p over the sentences checked
+  std::vector<double> offsets;              ///< every measured offset (seconds), ascending
+  bool cancelled = false;
+
+  /// The offset at quantile q in [0, 1] of the measured ones (the element at floor(q n),
+  /// the last for q = 1); nullopt when none was measured.
+  std::optional<Seconds> quantile(double q) const;
+  std::optional<Seconds> median() const { return quantile(0.5); }
+};
+
+/// Checks every sentence of the session (only: these ids; empty: all). A sentence that can't
+/// be checked is reported in failures and the rest go on. Cancellable between sentences.
+SessionPlosiveReport checkSessionPlosives(const Session& session, const std::vector<std::string>& only,
+                                          ProgressSink& progress, const PlosiveCheckOptions& options = {});
 
 }  // namespace thead::core

@@ -15,6 +15,19 @@ struct SessionAnalysisReport {
   double secondsAnalysing = 0;  ///< summed over jobs, decoding excluded
 };
 
+/// The camera a session was filmed with (what every step over the session uses).
+struct SessionCamera {
+  CameraIntrinsics camera;
+  bool assumed = false;  ///< no calibration file: CameraIntrinsics::talentDefault was assumed
+  std::string note;      ///< what was assumed and why, for the user; empty when calibrated
+};
+
+/// The session's calibration file (Session::calibration) where it names one that exists, else
+/// CameraIntrinsics::talentDefault (a 26-degree field of view) at the size of its first video,
+/// said in the note. Throws DataError for a session without sentences or a malformed
+/// calibration, IoError / DataError when the first video can't be read.
+SessionCamera sessionCamera(const Session& session);
+
 /// Frames of a track found with their lips too (found, no kMouthLost).
 int64_t framesWithMouth(const FaceTrack& track);
 
@@ -39,15 +52,33 @@ inline constexpr int kColourBlockFrames = 30;
 /// too few measured frames), interpolated linearly in log gain between block centres.
 std::vector<glm::dvec3> blockWhiteBalance(const FaceTrack& track, const FaceModel& model, int blockFrames = kColourBlockFrames);
 
+struct VideoAnalysisOptions {
+  /// Re-analyse white-balanced where the sentence's skin, or a block of colourBlockFrames of
+  /// it, is coloured otherwise than in the training frames by more than this (|ln gain| of a
+  /// channel; 0.04 = 4%); 0 balances every sentence, a negative value none.
+  double whiteBalanceTolerance = kWhiteBalanceTolerance;
+  int colourBlockFrames = kColourBlockFrames;  ///< frames a colour block spans (blockWhiteBalance)
+  int filterHalfWidth = 2;                     ///< the track's temporal filter (filterTrack), frames a side; 0: none
+  bool isValid(std::string* why = nullptr) const;
+};
+
+struct VideoAnalysisResult {
+  FaceTrack track;
+  int64_t found = 0;             ///< frames whose face was found
+  int64_t foundWithMouth = 0;    ///< ... with their lips too (framesWithMouth)
+  bool whiteBalanced = false;    ///< the white-balanced pass was kept (FaceTrack::colourGains)
+  double secondsAnalysing = 0;   ///< decoding excluded
+};
+
 /// Analyses one video frame by frame (tracking from the last found frame) and filters the
-/// track over time; seconds, if given, receives the time spent analysing (decoding excluded).
-/// Where the sentence's skin, or a block of kColourBlockFrames of it, is coloured otherwise
-/// than in the training frames (by more than kWhiteBalanceTolerance), the frames are
+/// track over time. Where the sentence's skin, or a block of it, is coloured otherwise than in
+/// the training frames (VideoAnalysisOptions::whiteBalanceTolerance), the frames are
 /// white-balanced to it (von Kries gains from the cheeks, per block: blockWhiteBalance) and
 /// analysed again, the pass that finds more frames with their mouth kept (FaceTrack::colourGains
-/// and FaceFrame::colourGains say which).
-/// Throws IoError / DataError for an unreadable video.
-FaceTrack analyzeVideo(const std::filesystem::path& video, const FaceModel& model, const CameraIntrinsics& camera, double* seconds = nullptr);
+/// and FaceFrame::colourGains say which). Throws DataError for invalid options, IoError /
+/// DataError for an unreadable video.
+VideoAnalysisResult analyzeVideo(const std::filesystem::path& video, const FaceModel& model, const CameraIntrinsics& camera,
+                                 const VideoAnalysisOptions& options = {});
 
 /// Kernels cut from the recording (thesis §2.6.2, Fig. 2.23): the marked frames' kernels see a
 /// mouth corner or an eye corner as it looked there; a mouth opened wider or an eye half closed
@@ -62,17 +93,14 @@ FaceTrack analyzeVideo(const std::filesystem::path& video, const FaceModel& mode
 /// same point, so that no single frame's match error stays in it as a bias. The thesis let the
 /// technician pick among candidates; this picks automatically. In analysis a mouth corner tries
 /// the marked kernels and the recorded one of the nearest shape (FaceAnalysis.h, analyzeFrame).
-/// GRID s1: the mouth width's frame-to-frame jitter 90th/99th percentile 0.71/4.3 -> 0.52/1.3 px.
 struct RecordedKernelOptions {
   int sentences = 8;          ///< sentences analysed for the examples, spread over the session
   int mouthWidths = 3;        ///< grid of each mouth corner: widths ...
   int mouthHeights = 3;       ///< ... times heights (inner lip gap)
   /// Grid of each eye corner: lid gaps (the thesis: three). 0, the default, cuts none: the eye
   /// corners' kernels lie beside the corner (FaceModel::kernelRect), where the lids' opening
-  /// changes little, and more kernels there only add choices that fit the noise -- on the
-  /// virtual talent three per corner took the pose error from 0.36 to 0.74 degrees; on GRID s1
-  /// they found 0.07% more frames and raised the pose jitter's 90th percentile 0.30 -> 0.33.
-  /// (A 0 for either mouth axis cuts no mouth kernels.)
+  /// changes little, and more kernels there only add choices that fit the noise (measured in
+  /// docs/analysis.md). A 0 for either mouth axis cuts no mouth kernels.
   int eyeOpenings = 0;
   /// A frame is cut only where a kernel already held matched its point at least this well
   /// (normalized cross-correlation).
@@ -98,13 +126,24 @@ struct RecordedKernelReport {
 RecordedKernelReport addRecordedKernels(FaceModel& model, const Session& session, const CameraIntrinsics& camera,
                                         const RecordedKernelOptions& options, ProgressSink& progress);
 
+/// What a session's face model is learned from.
+struct FaceModelInputs {
+  const Session& session;
+  AnalysisTraining training;           ///< the marked frames and colour samples (regions read here)
+  std::vector<glm::dvec3> posePoints;  ///< the head model's pose points (poseFeatures()), mm
+  CameraIntrinsics camera;             ///< the session's camera
+};
+
+struct SessionFaceModel {
+  FaceModel model;
+  RecordedKernelReport kernels;  ///< what addRecordedKernels did
+};
+
 /// The face model a session is analysed with (what `thead analyze` uses): the training file's
 /// colour regions and marked frames read from the session (AnalysisTraining::sampleRegions),
-/// FaceModel::train, then addRecordedKernels; report (may be null) receives what the latter
-/// did. Throws as those do.
-FaceModel trainSessionFaceModel(const Session& session, AnalysisTraining training, const std::vector<glm::dvec3>& posePoints,
-                                const CameraIntrinsics& camera, const RecordedKernelOptions& kernels, ProgressSink& progress,
-                                RecordedKernelReport* report = nullptr);
+/// FaceModel::train, then addRecordedKernels. Throws as those do.
+SessionFaceModel trainSessionFaceModel(const FaceModelInputs& inputs, const RecordedKernelOptions& kernels,
+                                       ProgressSink& progress);
 
 /// Analyses the session's sentences with a trained face model and the session's camera.
 SessionAnalysisReport analyzeSession(Session& session, const FaceModel& model, const CameraIntrinsics& camera,

@@ -60,12 +60,19 @@ struct BuildModelReport {
   std::string summary() const;
 };
 
-/// Builds the model folder outDir from a session. camera: the session's intrinsics; head: the
-/// head model the analysis used (its parts are normalized); contours: the parts' mask contours.
-/// Throws DataError if no sentence could be used, IoError if outDir can't be written.
-BuildModelReport buildModel(const Session& session, const CameraIntrinsics& camera, const HeadModel& head,
-                            const MaskContours& contours, const std::filesystem::path& outDir,
-                            const BuildModelOptions& options, ProgressSink& progress,
+/// What a model is built from.
+struct BuildModelInputs {
+  const Session& session;        ///< analysed (analysis/ID.csv) and labelled
+  CameraIntrinsics camera;       ///< the session's camera (sessionCamera)
+  const HeadModel& head;         ///< the head model the analysis used; its parts are normalized
+  MaskContours contours;         ///< the parts' mask contours (defaultMaskContours(head))
+  std::filesystem::path model;   ///< the model folder to write (resumes an interrupted build)
+};
+
+/// Builds the model folder in.model from the session. onFailure, if set, is told each sentence
+/// left out as it happens. Throws DataError if no sentence could be used, IoError if the folder
+/// can't be written.
+BuildModelReport buildModel(const BuildModelInputs& in, const BuildModelOptions& options, ProgressSink& progress,
                             const std::function<void(const BatchFailure&)>& onFailure = {});
 
 struct AcousticsReport {

@@ -6,6 +6,7 @@
 // app show these; applying corrections goes through ModelDatabase::moveBoundaries (one
 // transaction with its history entry, undoable).
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -46,5 +47,20 @@ std::vector<ClosureReview> reviewClosures(const ModelDatabase& model, const Clos
 /// The boundary moves that apply a review's suggestion (in an order that keeps every move
 /// inside its two segments); empty without a suggestion.
 std::vector<BoundaryMove> correctionMoves(const ModelDatabase& model, const ClosureReview& review);
+
+struct ClosureCorrectionResult {
+  int closures = 0;                ///< closures moved onto closed lips
+  size_t boundaries = 0;           ///< boundary moves in the edit
+  std::string description;         ///< the history entry's text
+  std::optional<EditResult> edit;  ///< the one edit; nullopt: no suggestion reached the confidence, nothing changed
+};
+
+/// Applies, as one undoable edit (ModelDatabase::moveBoundaries), the suggestion of every
+/// review below `confidence` whose suggestion reaches it (what `thead closures --apply-above`
+/// and the corrector's "Accept all" do). skip, if set, leaves a review alone (one the
+/// technician rejected). Throws what moveBoundaries throws (nothing changed then).
+ClosureCorrectionResult applyClosureSuggestions(ModelDatabase& model, const std::vector<ClosureReview>& reviews,
+                                                double confidence,
+                                                const std::function<bool(const ClosureReview&)>& skip = {});
 
 }  // namespace thead::core

@@ -187,7 +187,8 @@ class ModelDatabase {
   /// Moves many boundaries in one transaction with one history entry (undone as one): a batch
   /// of closure corrections. Throws DataError (nothing changed) if any move is out of range.
   EditResult moveBoundaries(const std::vector<BoundaryMove>& moves, const std::string& description);
-  /// Undoes the last edit not undone; nullopt when there is none.
+  /// Undoes the last edit not undone; nullopt when there is none. Throws DataError (nothing
+  /// changed) when that entry is of an edit this version does not know.
   std::optional<EditResult> undo();
   /// Redoes the last undone edit (if no edit came after it).
   std::optional<EditResult> redo();

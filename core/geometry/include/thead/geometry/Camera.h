@@ -3,6 +3,7 @@
 // principal point in pixels. Pixel coordinates are OpenCV's: (0, 0) is the centre of the
 // top-left pixel, x right, y down.
 
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -33,5 +34,11 @@ struct CameraIntrinsics {
 
   bool isValid(std::string* why = nullptr) const;
 };
+
+/// Writes / reads a camera calibration file (JSON: format "thead-camera", width, height, fx, fy,
+/// cx, cy in pixels). Writing is atomic; both throw IoError when the file can't be written or
+/// read, reading DataError (naming the file) when it is malformed or the camera invalid.
+void writeCalibration(const CameraIntrinsics& camera, const std::filesystem::path& path);
+CameraIntrinsics readCalibration(const std::filesystem::path& path);
 
 }  // namespace thead::core

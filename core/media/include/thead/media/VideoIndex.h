@@ -51,8 +51,6 @@ struct VideoIndex {
   int64_t findPts(int64_t pts) const;
   /// The last key frame at or before display index n whose pts is not after frame n's.
   int64_t keyFrameBefore(int64_t n) const;
-  /// Longest run of frames between key frames.
-  int64_t maxGop() const;
 
   /// Writes the index (text, one frame a line, like the thesis's .map). Atomic. Throws IoError.
   void save(const std::filesystem::path& path) const;

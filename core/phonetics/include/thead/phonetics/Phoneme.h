@@ -42,7 +42,6 @@ std::string_view phonemeName(Phoneme p);
 /// Diphthong names are not phonemes here; see splitDiphthong.
 std::optional<Phoneme> phonemeFromName(std::string_view name);
 inline bool isVowel(Phoneme p) { return phonemeInfo(p).kind == PhonemeKind::Vowel; }
-inline bool isSilence(Phoneme p) { return p == Phoneme::Sil; }
 /// m, b, p: the lips close (the closures of synthesis and of the closure corrector).
 inline bool isBilabial(Phoneme p) { return p == Phoneme::M || p == Phoneme::B || p == Phoneme::P; }
 inline int index(Phoneme p) { return static_cast<int>(p); }

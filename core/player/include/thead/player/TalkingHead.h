@@ -40,7 +40,6 @@
 namespace thead::core {
 
 enum class HeadRendererKind { ThreeD, TwoAndHalfD };
-std::string_view headRendererName(HeadRendererKind kind);  ///< "3d", "2.5d"
 std::optional<HeadRendererKind> headRendererFromName(std::string_view name);
 
 /// What one output frame shows: model frame ids of the samples, and the head.

@@ -54,7 +54,6 @@ struct DrawCall {
 };
 
 enum class RendererKind { Auto, Cpu, OpenGl };
-std::string_view rendererKindName(RendererKind kind);
 
 class Renderer {
  public:

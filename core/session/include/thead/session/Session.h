@@ -46,6 +46,27 @@ struct Sentence {
   const StepState* step(const std::string& name) const;
 };
 
+/// The file layout of a session folder: every tool finds a sentence's files through this.
+struct SessionLayout {
+  std::filesystem::path root;  ///< the session folder
+
+  /// analysis/: what `thead analyze` writes.
+  std::filesystem::path analysisDir() const { return root / "analysis"; }
+  /// analysis/ID.csv: the face track of a sentence (FaceTrack.h).
+  std::filesystem::path analysisCsv(const std::string& id) const { return analysisDir() / (id + ".csv"); }
+  /// truth/: the virtual talent's ground truth (truth/ID.csv, truth/ID.phn).
+  std::filesystem::path truthDir() const { return root / "truth"; }
+  std::filesystem::path truthCsv(const std::string& id) const { return truthDir() / (id + ".csv"); }
+  /// truth/ID.phn relative to the session (what Sentence::labels holds for the virtual talent).
+  static std::filesystem::path truthLabelsFile(const std::string& id) { return std::filesystem::path("truth") / (id + ".phn"); }
+  /// analysis-training.json: the marked frames and colour samples the analysis learns from.
+  std::filesystem::path trainingFile() const { return root / "analysis-training.json"; }
+  /// labels/ID.EXT relative to the session (what Sentence::labels holds): the aligner's labels.
+  static std::filesystem::path labelsFile(const std::string& id, const std::string& extension) {
+    return std::filesystem::path("labels") / (id + extension);
+  }
+};
+
 class Session {
  public:
   static constexpr int kVersion = 1;
@@ -64,6 +85,7 @@ class Session {
   std::filesystem::path manifestPath() const { return root_ / kManifestName; }
   const std::string& name() const { return name_; }
   std::filesystem::path& calibration() { return calibration_; }
+  const std::filesystem::path& calibration() const { return calibration_; }
   /// The A/V offset of sentences without their own (see Sentence::avOffset); 0 by default.
   Seconds avOffset() const { return avOffset_; }
   void setAvOffset(Seconds offset) { avOffset_ = offset; }
@@ -93,6 +115,17 @@ class Session {
 
   /// Writes the manifest atomically. Throws IoError.
   void save() const;
+
+  /// Where the session's files are (a copy: batch work may use it from any thread).
+  SessionLayout layout() const { return SessionLayout{root_}; }
+  std::filesystem::path analysisDir() const { return layout().analysisDir(); }
+  std::filesystem::path analysisCsv(const std::string& id) const { return layout().analysisCsv(id); }
+  std::filesystem::path truthDir() const { return layout().truthDir(); }
+  std::filesystem::path truthCsv(const std::string& id) const { return layout().truthCsv(id); }
+  std::filesystem::path trainingFile() const { return layout().trainingFile(); }
+  static std::filesystem::path labelsFile(const std::string& id, const std::string& extension) {
+    return SessionLayout::labelsFile(id, extension);
+  }
 
  private:
   std::filesystem::path root_;

@@ -34,20 +34,18 @@ struct AlignOptions {
   double minPhoneSeconds = 0.03;
   /// Decoder frames per second: 100 (the model's own rate) or 200. At 200 a phone may be as
   /// short as 15 ms (3 states); on the TIMIT sample that puts 72% of boundaries within 20 ms
-  /// instead of 68%, on TTS audio 82-88% instead of 85-90% (see the note).
+  /// instead of 68%, on TTS audio 82-88% instead of 85-90% (docs/speech.md).
   int framesPerSecond = 200;
   /// Added to every boundary the decoder reports. A frame's analysis window (25.6 ms) starts
   /// at its nominal time, so its centre is 12.8 ms later; a boundary between two frames lies
   /// half a frame before that centre. Negative: derive it so from framesPerSecond.
   double boundaryShiftSeconds = -1;
   bool refineSilence = true;    ///< move speech/silence boundaries to the energy edge
-  /// Move other boundaries to the strongest spectral change nearby. Off by default: on TIMIT it
-  /// gains 2 points within 20 ms, on TTS audio it loses 4 (see the note).
+  /// Move other boundaries to the strongest spectral change nearby. Off by default (it helps
+  /// on TIMIT and hurts on TTS audio; docs/speech.md).
   bool refineSpectral = false;
   /// Move every boundary with the learned boundary model (BoundaryModel.h) after the energy
-  /// refinement. Sentences none of it was trained on: TTS audio 85.5 -> 94.0% of boundaries
-  /// within 20 ms (the synthetic model); TIMIT, each speaker left out of the training in turn,
-  /// 74.0 -> 79.6% (the recorded one).
+  /// refinement (its accuracy: docs/results.md).
   bool refineLearned = true;
   /// Whose speech it is: picks the built-in boundary model (BoundaryModel::builtin).
   SpeechKind speech = SpeechKind::Recorded;

@@ -28,7 +28,7 @@ namespace thead::core {
 /// Whose speech is aligned. People's recordings and our TTS voices need boundary models of
 /// their own: hand labellers put a boundary where the sound changes to the ear, a voice's
 /// timeline where its units were joined, and the two disagree by 10-30 ms at many vowel,
-/// liquid and silence boundaries, so one model learned from both serves neither (see the note).
+/// liquid and silence boundaries, so one model learned from both serves neither (docs/speech.md).
 enum class SpeechKind {
   Recorded,   ///< a person's recording (the talent, GRID, TIMIT)
   Synthetic,  ///< our TTS voices (the virtual talent)
@@ -125,7 +125,7 @@ struct BoundaryTrainOptions {
   bool isValid(std::string* why = nullptr) const;
 };
 
-struct BoundaryTrainResult {
+struct BoundaryTrainReport {
   BoundaryModel model;
   int examples = 0;           ///< boundaries used
   int outsideWindow = 0;      ///< boundaries whose reference lay beyond the window
@@ -134,7 +134,7 @@ struct BoundaryTrainResult {
 };
 
 /// Learns a model. Throws DataError when no sentence gives a usable boundary.
-BoundaryTrainResult trainBoundaryModel(const std::vector<BoundaryTrainingSentence>& sentences,
+BoundaryTrainReport trainBoundaryModel(const std::vector<BoundaryTrainingSentence>& sentences,
                                        const BoundaryTrainOptions& options, ProgressSink& progress);
 
 }  // namespace thead::core

@@ -53,7 +53,7 @@ LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& se
 
 /// Means over several leave-one-out results (closures summed; correlation and RMS over the
 /// sentences where they are defined).
-struct EvaluationSummary {
+struct EvaluationReport {
   int sentences = 0;
   int correlated = 0;  ///< sentences with a defined correlation (the recording's mouth measured)
   double correlation = 0, rmsMm = 0, segmentLength = 0, targetCost = 0, junctionDistance = 0;
@@ -64,7 +64,7 @@ struct EvaluationSummary {
   double closureHitRate() const { return closures ? static_cast<double>(closuresHit) / closures : 1.0; }
   double recordedClosureHitRate() const { return recordedClosures ? static_cast<double>(recordedClosuresHit) / recordedClosures : 1.0; }
 };
-EvaluationSummary summarize(const std::vector<LeaveOneOutResult>& results);
+EvaluationReport summarize(const std::vector<LeaveOneOutResult>& results);
 
 /// What a sweep varies (Fig. 3.10: skip weight w1; 3.11: visual weight; 3.12: database size in
 /// sentences; 3.13: mincost; 3.14: maxlen; and the other knobs of the search).
@@ -100,7 +100,7 @@ SelectionOptions withParameter(SelectionOptions options, SweepParameter p, doubl
 
 struct SweepPoint {
   double value = 0;
-  EvaluationSummary summary;
+  EvaluationReport summary;
 };
 
 /// Leave-one-out of `sentences` at every value (for DatabaseSize: the left-out sentence's search

@@ -14,7 +14,9 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
@@ -105,37 +107,39 @@ void contextKeys(const uint8_t* phonemes, size_t count, std::vector<std::array<u
 
 enum class VisualDistance { Euclidean, Block };  ///< Eq. 3-4, Eq. 3-5
 
+/// Which vector kernels the search runs. Every choice selects the same paths; the narrower ones
+/// are for comparisons and tests.
+enum class SelectionKernels {
+  Best,    ///< the widest the processor has: AVX-512 BW (a 16-bit screen), AVX-512, else plain loops
+  Avx512,  ///< at most AVX-512 F (no 16-bit screen)
+  Plain,   ///< the plain loops
+};
+/// "best", "avx512", "plain".
+std::optional<SelectionKernels> selectionKernelsFromName(std::string_view name);
+
+/// The search's parameters. Each default was chosen by the sweeps of `thead evaluate --sweep`
+/// on GRID s1 and the virtual talent; docs/synthesis.md gives the figures behind each.
 struct SelectionOptions {
-  /// Coarticulation context, frames at the recorded rate (Eq. 3-1). The thesis used 10; with 13
-  /// the segments are longer at the same correlation on the talent and on GRID (README).
+  /// Coarticulation context, frames at the recorded rate either side (Eq. 3-1; the thesis: 10).
   int nl = 13, nr = 13;
   double alpha = 0.3;         ///< decay of the context weights (Eq. 3-1)
   int minLen = 5;             ///< beam (Eq. 3-3, Fig. 3.13-3.14): at least this many candidates
-  /// ... at most this many. 40 rather than 65 since the continuations: GRID s1's leave-one-out
-  /// is the same (0.852), with 23 graph nodes a frame instead of 33.
-  int maxLen = 40;
+  int maxLen = 40;            ///< ... at most this many
   double minCost = 0.006;     ///< ... minLen while the worst kept costs no more than this
   double maxCost = 0.2;       ///< ... maxLen from this cost on
   VisualDistance distance = VisualDistance::Euclidean;
-  /// Weight of the visual distance f in CC (Fig. 3.11). 0.25 was the thesis's optimum and ours
-  /// until the continuations; with them and the trajectories' weights below, 0.75 keeps the
-  /// segments of GRID s1's leave-one-out at 4.2 frames (3.6 at 0.25, correlation 0.853
-  /// against 0.852).
+  /// Weight of the visual distance f in CC (Fig. 3.11; the thesis's optimum was 0.25).
   double visualWeight = 0.75;
   int skipFrames = 5;         ///< p of Eq. 3-6
   /// w_1 of Eq. 3-6 (the skip weight of Fig. 3.10); w_i = skipBase * skipGrowth^(i-1), w_p for
-  /// jumps. From the sweeps: 0.01 against 0.05, correlation 0.911 -> 0.929 on the talent, 0.687 ->
-  /// 0.691 on GRID, segments as long, junctions smoother. 0.015 since the analysis cut its
-  /// kernels beside the corners and from the recording: GRID's samples vary more smoothly, and at
-  /// 0.01 the search switched every 3.4 frames (correlation 0.802); at 0.015 segments are 4.3
-  /// frames, correlation 0.798, closures all hit.
+  /// jumps to another sequence.
   double skipBase = 0.015;
   double skipGrowth = 3.0;
   double targetWeight = 1.0;  ///< WTC of Eq. 3-7
   double concatWeight = 1.0;  ///< WCC of Eq. 3-7
   /// Closure constraint (beyond the thesis, which leaves missed closures to the technician):
   /// within each m, b, p of the target (one frame either side included) the path must pass a
-  /// sample whose opening is at most closedMm, or pay closurePenalty; the best
+  /// sample whose opening is at most closedMm (mm), or pay closurePenalty; the best
   /// closedCandidates closed samples join the beam at those frames. The default penalty is
   /// far above any other cost (a closure is made wherever the database has one); 0 turns it off.
   double closurePenalty = 100.0;
@@ -143,15 +147,11 @@ struct SelectionOptions {
   int closedCandidates = 5;
   /// Beyond the thesis: a target trajectory of the lip opening -- per target frame the mean
   /// opening of the database's frames of its context (SelectionDatabase::meanOpening) where
-  /// three or more frames share the whole context (triphone and fifth: a coarser mean misleads
-  /// more than it helps), smoothed over three frames (1-2-1) -- and a
+  /// three or more frames share the whole context (triphone and fifth), smoothed 1-2-1 -- and a
   /// cost of this much per mm a candidate's opening is off it, added to each node of the beam
-  /// (the beam itself is Eq. 3-3's). 0 turns it off (the thesis's search). It applies where
-  /// the search follows the context means (a TTS target); acousticTrajectoryWeight where it
-  /// follows the acoustic target. 0.3 before the continuations (GRID s1 0.718 -> 0.805); with
-  /// them, from the sweep (`thead evaluate --sweep trajectory=... --acoustic-neighbours 0`),
-  /// GRID s1 0.810 at 0.6 (5.2-frame segments), 0.812 at 1.0 (4.7), 0.813 at 1.4 (4.4); the
-  /// virtual talent 0.911, 0.907, 0.901.
+  /// (the beam itself is Eq. 3-3's). It applies where the search follows the context means (a
+  /// TTS target); acousticTrajectoryWeight where it follows the acoustic target. 0: off (the
+  /// thesis's search).
   double trajectoryWeight = 0.9;
   /// Beyond the thesis: the acoustic target. Where the target comes with its sound (recorded
   /// audio of the talent; SelectionDatabase::stackAcoustics) and the model stores its frames'
@@ -159,29 +159,21 @@ struct SelectionOptions {
   /// opening of the acousticNeighbours entries of the same phoneme whose sound (80 ms of
   /// cepstra at 5 frames) is nearest -- for a silence: among the silences between the same
   /// phonemes, and nearest also in its place in the silence -- plus the rest times the context
-  /// mean, smoothed 1-2-1 (acousticOpeningTarget); 0 neighbours turns it off. The trajectory
-  /// alone correlates 0.857 with GRID s1's recordings left out (0.846 with the first version:
-  /// 5 neighbours, silences like any phoneme; the context means 0.811).
+  /// mean, smoothed 1-2-1 (acousticOpeningTarget). 0 neighbours: off.
   int acousticNeighbours = 20;
   double acousticShare = 0.9;
-  /// The trajectory weight where the search follows the acoustic target: it says more of the
-  /// mouth than the context means, so it is followed harder. From the sweep
-  /// (`--sweep acoustic-trajectory=...`) on GRID s1: 1.8 0.850 (4.6-frame segments), 2.2 0.851
-  /// (4.3), 2.6 0.852 (4.1), 3.0 0.853 (3.9).
+  /// The trajectory weight (per mm) where the search follows the acoustic target: it says more
+  /// of the mouth than the context means, so it is followed harder.
   double acousticTrajectoryWeight = 2.4;
   /// Beyond the thesis: continuations. At each frame the recorded successors of the samples
   /// that end the `continuations` best partial paths join the beam of Eq. 3-3 (where not in
   /// it), with their own target costs: a recorded run that follows the target goes on past
-  /// the frames where its samples fell out of the beam, so the search follows a trajectory with
-  /// longer segments. A successor must be of the target frame's viseme class (the lookup table
-  /// of §3.3.5) unless the search follows an opening target: a recording's labels are the
-  /// aligner's, and its sound says when the mouth moves (GRID s1: 0.852 at 4.2 frames, with
-  /// the class kept 0.850 at 3.7; on the virtual talent's exact TTS labels, without sound,
-  /// another class's successor misleads: 0.850 against 0.907). 0 turns them off (the thesis's
-  /// graph). GRID s1 with sound: 0.845 and 2.6-frame segments without, 0.852 and 4.2 with 10;
-  /// following a perfect trajectory (the recording itself, weight 1.2) the search reaches
-  /// 0.979 with them and 0.918 without.
+  /// the frames where its samples fell out of the beam. A successor must be of the target
+  /// frame's viseme class (the lookup table of §3.3.5) unless the search follows an opening
+  /// target (a recording's labels are the aligner's; its sound says when the mouth moves).
+  /// 0: off (the thesis's graph).
   int continuations = 10;
+  SelectionKernels kernels = SelectionKernels::Best;  ///< the vector kernels (the paths are the same)
 
   bool isValid(std::string* why = nullptr) const;
   /// The skip cost g of Eq. 3-6 for a frame distance within one sequence (or another sequence).
@@ -221,12 +213,9 @@ std::vector<float> acousticOpeningTarget(const SelectionDatabase& db, const std:
 /// and times past the end are silence). Throws DataError without a phone tier.
 std::vector<Phoneme> targetPhonemes(const LabelTimeline& timeline, double fps);
 
-/// The kernels in use: "avx512bw (...)", "avx512" or "plain" (the environment variable
-/// THEAD_SIMD=plain or avx512 asks for less, e.g. to compare).
-const char* unitSelectionKernel();
-/// Whether to use the vector kernels at all (default yes); no: the plain loops, which choose the
-/// same paths (for tests and comparisons).
-void useSimdKernels(bool yes);
+/// The kernels SelectionOptions::kernels runs on this processor: "avx512bw (...)", "avx512" or
+/// "plain".
+const char* unitSelectionKernel(SelectionKernels requested = SelectionKernels::Best);
 
 /// The search over a target given per frame at db.fps (the recorded rate, so that "the next
 /// recorded frame" keeps its meaning; the animation script resamples to the output rate).

@@ -55,8 +55,4 @@ TalentRecordReport recordTalentSession(const std::filesystem::path& sessionDir, 
                                        const HeadModel& model, const TalentRecordOptions& options, ProgressSink& progress,
                                        const std::function<void(const BatchFailure&)>& onFailure = {});
 
-/// Writes / reads a session's camera calibration (JSON: width, height, fx, fy, cx, cy).
-void writeCalibration(const CameraIntrinsics& camera, const std::filesystem::path& path);
-CameraIntrinsics readCalibration(const std::filesystem::path& path);
-
 }  // namespace thead::core
