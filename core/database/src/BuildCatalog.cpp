@@ -53,7 +53,8 @@ double frameRateOf(const std::string& text) {
 
 }  // namespace
 
-std::vector<FrameAcoustics::Vector> sentenceAcoustics(const Session& session, const Sentence& s, const std::vector<double>& times) {
+std::vector<FrameAcoustics::Vector> sentenceAcoustics(const Session& session, const Sentence& s,
+                                                      const std::vector<double>& times) {
   const AudioBuffer audio = decodeAudio(session.resolve(s.audio.empty() ? s.video : s.audio));
   const double offset = session.avOffsetOf(s).count();
   std::vector<double> at;
@@ -70,137 +71,220 @@ std::vector<PcaBasis> fitPca(const std::vector<PartPlan>& plans,
     std::vector<std::vector<float>> data;
     for (const auto& [it, e] : all)
       for (const auto& s : e.parts[k]) data.push_back(s.pcaInput);
-    if (data.size() >= 2) bases[k] = PcaBasis::fit(data, plans[k].gridW, plans[k].gridH, options.keepVariance, options.maxComponents);
+    if (data.size() >= 2)
+      bases[k] = PcaBasis::fit(data, plans[k].gridW, plans[k].gridH, options.keepVariance, options.maxComponents);
   }
 
   return bases;
 }
 
-nlohmann::ordered_json writeCatalog(const BuildModelInputs& in, const std::vector<PartPlan>& plans,
-                                    const std::vector<PcaBasis>& bases,
-                                    const std::vector<std::pair<const Item*, Extracted>>& all,
-                                    const BuildModelOptions& options, BuildModelReport& report, ProgressSink& progress) {
-  fs::remove(in.model / ModelDatabase::kManifestName);
-  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(in.model / (std::string(ModelDatabase::kCatalogName) + suffix));
-  sql::Database db(in.model / ModelDatabase::kCatalogName, true);
-  sql::Transaction tx(db);
-  db.exec(catalog::kSchema);
+namespace {
+
+/// The sample archives being written (MODEL/parts/P.samples) and what the catalog records of
+/// them: where each next sample goes, its ordinal, the last key sample's ordinal, the PSNR sums.
+struct Archives {
+  std::vector<std::ofstream> files;
+  std::vector<int64_t> offsets, ordinals, keys;
+  std::vector<double> psnrSum, psnrMin;
+
+  Archives(const BuildModelInputs& in, const std::vector<PartPlan>& plans)
+      : files(plans.size()),
+        offsets(plans.size()),
+        ordinals(plans.size(), 0),
+        keys(plans.size(), 0),
+        psnrSum(plans.size(), 0),
+        psnrMin(plans.size(), 99) {
+    for (size_t k = 0; k < plans.size(); ++k) {
+      files[k].open(in.model / "parts" / (plans[k].name + ".samples"), std::ios::binary | std::ios::trunc);
+      const PartPlan& p = plans[k];
+      char header[32] = "THEADSMP";
+      uint32_t fields[4] = {1, static_cast<uint32_t>(p.normalized ? p.normalizer->view().width : p.width),
+                            static_cast<uint32_t>(p.normalized ? p.normalizer->view().height : p.height),
+                            p.codec.chroma444 ? 1u : 0u};
+      std::memcpy(header + 8, fields, sizeof fields);
+      files[k].write(header, sizeof header);
+      offsets[k] = sizeof header;
+    }
+  }
+};
+
+/// The statements that write a sentence's rows, prepared once.
+struct FrameRows {
+  explicit FrameRows(sql::Database& db)
+      : expression(
+            db.prepare("INSERT OR REPLACE INTO expressions(part, name, sentence, duration_s) VALUES (?, ?, ?, ?)")),
+        segment(db.prepare("INSERT INTO segments(sentence, idx, phoneme, begin_s, end_s) VALUES (?, ?, ?, ?, ?)")),
+        frame(db.prepare(
+            "INSERT INTO frames(sentence, frame, time_s, rx, ry, rz, tx, ty, tz, mouth_width_mm, upper_lip_mm, "
+            "lower_lip_mm, eye_height_mm, confidence, discarded, reason, opening_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, "
+            "?, "
+            "?, ?, ?, ?, ?, ?, ?, ?)")),
+        acoustics(db.prepare("INSERT INTO acoustics(frame_id, cepstra) VALUES (?, ?)")),
+        sample(db.prepare(
+            "INSERT INTO samples(part, frame_id, ordinal, key_ordinal, offset, size, psnr, crop_x, crop_y, pca) VALUES "
+            "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")) {}
+  sql::Statement expression, segment, frame, acoustics, sample;
+};
+
+/// The catalog's meta table: version, viseme level, session, creation time, camera.
+void writeMeta(sql::Database& db, const BuildModelInputs& in, const BuildModelOptions& options) {
   auto meta = db.prepare("INSERT INTO meta(key, value) VALUES (?, ?)");
   meta.bind(1, "version").bind(2, std::to_string(ModelDatabase::kVersion)).run();
   meta.bind(1, "viseme_level").bind(2, std::to_string(options.visemeLevel)).run();
   meta.bind(1, "session").bind(2, fs::absolute(in.session.root()).string()).run();
   meta.bind(1, "created").bind(2, utcNow()).run();
-  meta.bind(1, "camera").bind(2, nlohmann::json{{"fx", in.camera.fx}, {"fy", in.camera.fy}, {"cx", in.camera.cx}, {"cy", in.camera.cy}, {"width", in.camera.width}, {"height", in.camera.height}}.dump()).run();
-  auto insSentence = db.prepare("INSERT INTO sentences(id, ord, transcript, frames, fps, used) VALUES (?, ?, ?, ?, ?, ?)");
-  auto insExpression = db.prepare("INSERT OR REPLACE INTO expressions(part, name, sentence, duration_s) VALUES (?, ?, ?, ?)");
-  auto insSegment = db.prepare("INSERT INTO segments(sentence, idx, phoneme, begin_s, end_s) VALUES (?, ?, ?, ?, ?)");
-  auto insFrame = db.prepare(
-      "INSERT INTO frames(sentence, frame, time_s, rx, ry, rz, tx, ty, tz, mouth_width_mm, upper_lip_mm, lower_lip_mm, eye_height_mm, "
-      "confidence, discarded, reason, opening_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  auto insAcoustics = db.prepare("INSERT INTO acoustics(frame_id, cepstra) VALUES (?, ?)");
-  auto insSample = db.prepare(
-      "INSERT INTO samples(part, frame_id, ordinal, key_ordinal, offset, size, psnr, crop_x, crop_y, pca) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  std::vector<std::ofstream> archives(plans.size());
-  std::vector<int64_t> offsets(plans.size()), ordinals(plans.size(), 0), keys(plans.size(), 0);
-  std::vector<double> psnrSum(plans.size(), 0), psnrMin(plans.size(), 99);
-  for (size_t k = 0; k < plans.size(); ++k) {
-    archives[k].open(in.model / "parts" / (plans[k].name + ".samples"), std::ios::binary | std::ios::trunc);
-    const PartPlan& p = plans[k];
-    char header[32] = "THEADSMP";
-    uint32_t fields[4] = {1, static_cast<uint32_t>(p.normalized ? p.normalizer->view().width : p.width),
-                          static_cast<uint32_t>(p.normalized ? p.normalizer->view().height : p.height), p.codec.chroma444 ? 1u : 0u};
-    std::memcpy(header + 8, fields, sizeof fields);
-    archives[k].write(header, sizeof header);
-    offsets[k] = sizeof header;
-  }
+  meta.bind(1, "camera")
+      .bind(2, nlohmann::json{{"fx", in.camera.fx},
+                              {"fy", in.camera.fy},
+                              {"cx", in.camera.cx},
+                              {"cy", in.camera.cy},
+                              {"width", in.camera.width},
+                              {"height", in.camera.height}}
+                   .dump())
+      .run();
+}
+
+/// One row per session sentence, with the frames of it the model uses.
+void writeSentenceRows(sql::Database& db, const BuildModelInputs& in,
+                       const std::vector<std::pair<const Item*, Extracted>>& all) {
+  auto insSentence =
+      db.prepare("INSERT INTO sentences(id, ord, transcript, frames, fps, used) VALUES (?, ?, ?, ?, ?, ?)");
   int order = 0;
   for (const auto& s : in.session.sentences()) {
     auto found = std::find_if(all.begin(), all.end(), [&](const auto& a) { return a.first->sentence == &s; });
     insSentence.bind(1, s.id).bind(2, order++).bind(3, s.transcript).bind(4, s.frames);
-    insSentence.bind(5, frameRateOf(s.frameRate)).bind(6, found == all.end() ? 0 : static_cast<int64_t>(found->second.frames.size())).run();
+    insSentence.bind(5, frameRateOf(s.frameRate))
+        .bind(6, found == all.end() ? 0 : static_cast<int64_t>(found->second.frames.size()))
+        .run();
   }
-  for (const auto& [it, e] : all) {
-    const std::string& id = it->sentence->id;
-    for (size_t i = 0; i < e.segments.size(); ++i)
-      insSegment.bind(1, id).bind(2, static_cast<int64_t>(i)).bind(3, phonemeName(e.segments[i].phoneme))
-          .bind(4, e.segments[i].range.begin.count()).bind(5, e.segments[i].range.end.count()).run();
-    const std::vector<char> outliers = poseOutliers(e.frames, options.poseOutlierDeg);
-    // A sentence recorded as an expression (§3.4.6): an expression segment, its frames kept out
-    // of the speech tables (discarded with the reason), played by the player at Expr markers.
-    const std::optional<ExpressionMarker> expression = expressionSentence(it->sentence->transcript);
-    if (expression) {
-      insExpression.bind(1, expression->part).bind(2, expression->name).bind(3, id).bind(4, expression->duration.count()).run();
-      ++report.expressions;
-    }
-    const std::string expressionReason = expression ? "expression " + expression->name + " (" + expression->part + ")" : "";
-    std::vector<FrameAcoustics::Vector> sound;
-    try {
-      std::vector<double> times;
-      for (const auto& f : e.frames) times.push_back(f.time);
-      sound = sentenceAcoustics(in.session, *it->sentence, times);
-    } catch (const Error&) {
-      ++report.withoutAcoustics;  // the samples are still good; only the acoustic target misses them
-    }
-    for (size_t i = 0; i < e.frames.size(); ++i) {
-      const ExtractedFrame& f = e.frames[i];
-      insFrame.bind(1, id).bind(2, f.frame).bind(3, f.time);
-      for (int c = 0; c < 6; ++c) insFrame.bind(4 + c, f.pose[c]);
-      auto val = [&](int col, double v) {
-        if (std::isfinite(v)) insFrame.bind(col, v);
-        else insFrame.bindNull(col);
-      };
-      val(10, f.widthMm), val(11, f.upperMm), val(12, f.lowerMm), val(13, f.eyeMm), val(17, f.openingMm);
-      insFrame.bind(14, f.confidence).bind(15, outliers[i] || expression ? 1 : 0);
-      insFrame.bind(16, expression ? expressionReason : outliers[i] ? "pose outlier (found by build-db)" : "").run();
-      report.poseOutliers += outliers[i];
-      const int64_t frameId = db.lastInsertId();
-      if (i < sound.size()) insAcoustics.bind(1, frameId).bindBlob(2, sound[i].data(), sizeof(FrameAcoustics::Vector)).run();
-      for (size_t k = 0; k < plans.size(); ++k) {
-        const ExtractedSample& s = e.parts[k][i];
-        if (s.key || i == 0) keys[k] = ordinals[k];
-        archives[k].write(reinterpret_cast<const char*>(s.bytes.data()), static_cast<std::streamsize>(s.bytes.size()));
-        insSample.bind(1, plans[k].name).bind(2, frameId).bind(3, ordinals[k]).bind(4, keys[k]).bind(5, offsets[k]);
-        insSample.bind(6, static_cast<int64_t>(s.bytes.size())).bind(7, static_cast<double>(s.psnr)).bind(8, s.cropX).bind(9, s.cropY);
-        if (bases[k].size()) {
-          std::vector<float> c = bases[k].project(s.pcaInput);
-          insSample.bindBlob(10, c.data(), c.size() * sizeof(float));
-        } else {
-          insSample.bindNull(10);
-        }
-        insSample.run();
-        offsets[k] += static_cast<int64_t>(s.bytes.size());
-        ++ordinals[k];
-        psnrSum[k] += s.psnr;
-        psnrMin[k] = std::min<double>(psnrMin[k], s.psnr);
+}
+
+/// A sentence's segments, expression, frames (pose outliers discarded), sound and samples (into
+/// the archives), then its frames relabelled.
+void writeSentenceFrames(sql::Database& db, FrameRows& rows, Archives& ar, const BuildModelInputs& in,
+                         const std::vector<PartPlan>& plans, const std::vector<PcaBasis>& bases, const Item& it,
+                         const Extracted& e, const BuildModelOptions& options, BuildModelReport& report) {
+  const std::string& id = it.sentence->id;
+  for (size_t i = 0; i < e.segments.size(); ++i)
+    rows.segment.bind(1, id)
+        .bind(2, static_cast<int64_t>(i))
+        .bind(3, phonemeName(e.segments[i].phoneme))
+        .bind(4, e.segments[i].range.begin.count())
+        .bind(5, e.segments[i].range.end.count())
+        .run();
+  const std::vector<char> outliers = poseOutliers(e.frames, options.poseOutlierDeg);
+  // A sentence recorded as an expression (§3.4.6): an expression segment, its frames kept out
+  // of the speech tables (discarded with the reason), played by the player at Expr markers.
+  const std::optional<ExpressionMarker> expression = expressionSentence(it.sentence->transcript);
+  if (expression) {
+    rows.expression.bind(1, expression->part)
+        .bind(2, expression->name)
+        .bind(3, id)
+        .bind(4, expression->duration.count())
+        .run();
+    ++report.expressions;
+  }
+  const std::string expressionReason =
+      expression ? "expression " + expression->name + " (" + expression->part + ")" : "";
+  std::vector<FrameAcoustics::Vector> sound;
+  try {
+    std::vector<double> times;
+    for (const auto& f : e.frames) times.push_back(f.time);
+    sound = sentenceAcoustics(in.session, *it.sentence, times);
+  } catch (const Error&) {
+    ++report.withoutAcoustics;  // the samples are still good; only the acoustic target misses them
+  }
+  for (size_t i = 0; i < e.frames.size(); ++i) {
+    const ExtractedFrame& f = e.frames[i];
+    rows.frame.bind(1, id).bind(2, f.frame).bind(3, f.time);
+    for (int c = 0; c < 6; ++c) rows.frame.bind(4 + c, f.pose[c]);
+    auto val = [&](int col, double v) {
+      if (std::isfinite(v))
+        rows.frame.bind(col, v);
+      else
+        rows.frame.bindNull(col);
+    };
+    val(10, f.widthMm), val(11, f.upperMm), val(12, f.lowerMm), val(13, f.eyeMm), val(17, f.openingMm);
+    rows.frame.bind(14, f.confidence).bind(15, outliers[i] || expression ? 1 : 0);
+    rows.frame.bind(16, expression ? expressionReason : outliers[i] ? "pose outlier (found by build-db)" : "").run();
+    report.poseOutliers += outliers[i];
+    const int64_t frameId = db.lastInsertId();
+    if (i < sound.size())
+      rows.acoustics.bind(1, frameId).bindBlob(2, sound[i].data(), sizeof(FrameAcoustics::Vector)).run();
+    for (size_t k = 0; k < plans.size(); ++k) {
+      const ExtractedSample& s = e.parts[k][i];
+      if (s.key || i == 0) ar.keys[k] = ar.ordinals[k];
+      ar.files[k].write(reinterpret_cast<const char*>(s.bytes.data()), static_cast<std::streamsize>(s.bytes.size()));
+      rows.sample.bind(1, plans[k].name)
+          .bind(2, frameId)
+          .bind(3, ar.ordinals[k])
+          .bind(4, ar.keys[k])
+          .bind(5, ar.offsets[k]);
+      rows.sample.bind(6, static_cast<int64_t>(s.bytes.size()))
+          .bind(7, static_cast<double>(s.psnr))
+          .bind(8, s.cropX)
+          .bind(9, s.cropY);
+      if (bases[k].size()) {
+        std::vector<float> c = bases[k].project(s.pcaInput);
+        rows.sample.bindBlob(10, c.data(), c.size() * sizeof(float));
+      } else {
+        rows.sample.bindNull(10);
       }
+      rows.sample.run();
+      ar.offsets[k] += static_cast<int64_t>(s.bytes.size());
+      ++ar.ordinals[k];
+      ar.psnrSum[k] += s.psnr;
+      ar.psnrMin[k] = std::min<double>(ar.psnrMin[k], s.psnr);
     }
-    catalog::relabelSentence(db, id);
-    report.frames += static_cast<int64_t>(e.frames.size());
   }
+  catalog::relabelSentence(db, id);
+  report.frames += static_cast<int64_t>(e.frames.size());
+}
+
+/// The parts' rows, PCA, eigen-image sheets and masks; returns the manifest's "parts" array.
+nlohmann::ordered_json writePartRows(sql::Database& db, Archives& ar, const BuildModelInputs& in,
+                                     const std::vector<PartPlan>& plans, const std::vector<PcaBasis>& bases,
+                                     BuildModelReport& report) {
   auto insPart = db.prepare(
-      "INSERT INTO parts(name, normalized, width, height, px_per_mm, origin_x, origin_y, offset_x, offset_y, chroma444, archive, samples, "
-      "bytes, pca_components, pca_variance, mean_psnr, min_psnr, codec) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  auto insPca = db.prepare("INSERT INTO pca(part, grid_w, grid_h, mean, components, eigenvalues, total_variance) VALUES (?, ?, ?, ?, ?, ?, ?)");
+      "INSERT INTO parts(name, normalized, width, height, px_per_mm, origin_x, origin_y, offset_x, offset_y, "
+      "chroma444, archive, samples, "
+      "bytes, pca_components, pca_variance, mean_psnr, min_psnr, codec) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+      "?, ?, ?, ?, ?)");
+  auto insPca = db.prepare(
+      "INSERT INTO pca(part, grid_w, grid_h, mean, components, eigenvalues, total_variance) VALUES (?, ?, ?, ?, ?, ?, "
+      "?)");
   nlohmann::ordered_json partsJson = nlohmann::ordered_json::array();
   for (size_t k = 0; k < plans.size(); ++k) {
-    archives[k].close();
-    if (!archives[k]) throw IoError("cannot write the sample archive", ErrorContext::inFile(in.model / "parts" / (plans[k].name + ".samples")));
+    ar.files[k].close();
+    if (!ar.files[k])
+      throw IoError("cannot write the sample archive",
+                    ErrorContext::inFile(in.model / "parts" / (plans[k].name + ".samples")));
     const PartPlan& p = plans[k];
     PartView v = p.normalized ? p.normalizer->view() : PartView{p.name, p.width, p.height, 1.0, {}, {}};
-    const int64_t bytes = offsets[k] - 32;
+    const int64_t bytes = ar.offsets[k] - 32;
     insPart.bind(1, p.name).bind(2, p.normalized ? 1 : 0).bind(3, v.width).bind(4, v.height).bind(5, v.pxPerMm);
-    insPart.bind(6, v.originMm.x).bind(7, v.originMm.y).bind(8, v.offsetMm.x).bind(9, v.offsetMm.y).bind(10, p.codec.chroma444 ? 1 : 0);
-    insPart.bind(11, "parts/" + p.name + ".samples").bind(12, ordinals[k]).bind(13, bytes).bind(14, bases[k].size());
-    insPart.bind(15, bases[k].explained(bases[k].size())).bind(16, ordinals[k] ? psnrSum[k] / ordinals[k] : 0.0).bind(17, psnrMin[k]);
+    insPart.bind(6, v.originMm.x)
+        .bind(7, v.originMm.y)
+        .bind(8, v.offsetMm.x)
+        .bind(9, v.offsetMm.y)
+        .bind(10, p.codec.chroma444 ? 1 : 0);
+    insPart.bind(11, "parts/" + p.name + ".samples").bind(12, ar.ordinals[k]).bind(13, bytes).bind(14, bases[k].size());
+    insPart.bind(15, bases[k].explained(bases[k].size()))
+        .bind(16, ar.ordinals[k] ? ar.psnrSum[k] / ar.ordinals[k] : 0.0)
+        .bind(17, ar.psnrMin[k]);
     insPart.bind(18, sampleCodecName(p.codec.kind)).run();
     if (bases[k].size()) {
       std::vector<float> comps;
       for (const auto& c : bases[k].components) comps.insert(comps.end(), c.begin(), c.end());
       std::vector<float> ev(bases[k].eigenvalues.begin(), bases[k].eigenvalues.end());
-      insPca.bind(1, p.name).bind(2, p.gridW).bind(3, p.gridH).bindBlob(4, bases[k].mean.data(), bases[k].mean.size() * sizeof(float));
+      insPca.bind(1, p.name)
+          .bind(2, p.gridW)
+          .bind(3, p.gridH)
+          .bindBlob(4, bases[k].mean.data(), bases[k].mean.size() * sizeof(float));
       insPca.bindBlob(5, comps.data(), comps.size() * sizeof(float)).bindBlob(6, ev.data(), ev.size() * sizeof(float));
       insPca.bind(7, bases[k].totalVariance).run();
-      cv::imwrite((in.model / ("eigen-" + p.name + ".png")).string(), eigenImageSheet(bases[k], 12, std::max(2, 120 / p.gridW)));
+      cv::imwrite((in.model / ("eigen-" + p.name + ".png")).string(),
+                  eigenImageSheet(bases[k], 12, std::max(2, 120 / p.gridW)));
     }
     if (p.normalized) {
       cv::imwrite((in.model / "masks" / (p.name + ".png")).string(), alphaMask8(p.alpha));
@@ -214,18 +298,48 @@ nlohmann::ordered_json writeCatalog(const BuildModelInputs& in, const std::vecto
         im.bind(1, p.name).bind(2, poly(pc->inner)).bind(3, poly(pc->outer)).bind(4, "masks/" + p.name + ".png").run();
       }
     }
-    report.samples += ordinals[k];
-    partsJson.push_back({{"name", p.name}, {"kind", p.normalized ? "normalized" : "recorded base face"}, {"width", v.width},
-                         {"height", v.height}, {"px_per_mm", v.pxPerMm}, {"samples", ordinals[k]}, {"bytes", bytes},
-                         {"archive", "parts/" + p.name + ".samples"}, {"codec", sampleCodecName(p.codec.kind)},
-                         {"crf", p.codec.crf}, {"key_interval", p.codec.keyIntervalFor(v.width, v.height)}, {"chroma", p.codec.chroma444 ? "4:4:4" : "4:2:0"},
+    report.samples += ar.ordinals[k];
+    partsJson.push_back({{"name", p.name},
+                         {"kind", p.normalized ? "normalized" : "recorded base face"},
+                         {"width", v.width},
+                         {"height", v.height},
+                         {"px_per_mm", v.pxPerMm},
+                         {"samples", ar.ordinals[k]},
+                         {"bytes", bytes},
+                         {"archive", "parts/" + p.name + ".samples"},
+                         {"codec", sampleCodecName(p.codec.kind)},
+                         {"crf", p.codec.crf},
+                         {"key_interval", p.codec.keyIntervalFor(v.width, v.height)},
+                         {"chroma", p.codec.chroma444 ? "4:4:4" : "4:2:0"},
                          {"pca_components", bases[k].size()}});
   }
+  return partsJson;
+}
+
+}  // namespace
+
+nlohmann::ordered_json writeCatalog(const BuildModelInputs& in, const std::vector<PartPlan>& plans,
+                                    const std::vector<PcaBasis>& bases,
+                                    const std::vector<std::pair<const Item*, Extracted>>& all,
+                                    const BuildModelOptions& options, BuildModelReport& report,
+                                    ProgressSink& progress) {
+  fs::remove(in.model / ModelDatabase::kManifestName);
+  for (const char* suffix : {"", "-wal", "-shm"})
+    fs::remove(in.model / (std::string(ModelDatabase::kCatalogName) + suffix));
+  sql::Database db(in.model / ModelDatabase::kCatalogName, true);
+  sql::Transaction tx(db);
+  db.exec(catalog::kSchema);
+  writeMeta(db, in, options);
+  writeSentenceRows(db, in, all);
+  Archives archives(in, plans);
+  FrameRows rows(db);
+  for (const auto& [it, e] : all) writeSentenceFrames(db, rows, archives, in, plans, bases, *it, e, options, report);
+  nlohmann::ordered_json parts = writePartRows(db, archives, in, plans, bases, report);
   progress.report(0.95, "feature weights and viseme distances");
   catalog::recomputeDerived(db);
   tx.commit();
   writeMaskContours(in.contours, in.model / "masks" / MaskContours::kFileName);
-  return partsJson;
+  return parts;
 }
 
 void writeManifest(const BuildModelInputs& in, const nlohmann::ordered_json& parts, size_t sentences,

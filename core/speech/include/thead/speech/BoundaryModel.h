@@ -67,14 +67,14 @@ class BoundaryModel {
   /// the phone after, one-hot.
   static constexpr int kInputs = kFeatures + 2 * kClasses;
 
-  double searchSeconds = 0.050;   ///< candidates within this of the decoder's boundary
-  double priorSeconds = 0.025;    ///< scale of the distance feature
-  double minPhoneSeconds = 0.010; ///< no phone shorter than this after refinement
+  double searchSeconds = 0.050;    ///< candidates within this of the decoder's boundary
+  double priorSeconds = 0.025;     ///< scale of the distance feature
+  double minPhoneSeconds = 0.010;  ///< no phone shorter than this after refinement
   /// Leave a boundary from silence into a stop where the decoder put it. The closure after a
   /// silence makes no sound: hand labellers place its start by convention (TIMIT shortly
   /// before the burst), and a model learned from them moves it later than the lips close
-  /// (GRID s1: 222 of 535 bilabials closed within their labels against 236 kept). The
-  /// recorded-speech model sets it; TTS timelines place those closures consistently.
+  /// (docs/speech.md). The recorded-speech model sets it; TTS timelines place those closures
+  /// consistently.
   bool keepSilenceStop = false;
   std::array<float, kFeatures> mean{}, scale{};  ///< feature normalization: (x - mean) / scale
   /// The scorer: one hidden layer of tanh units, score = output . tanh(layer1 x + bias1).
@@ -127,9 +127,9 @@ struct BoundaryTrainOptions {
 
 struct BoundaryTrainReport {
   BoundaryModel model;
-  int examples = 0;           ///< boundaries used
-  int outsideWindow = 0;      ///< boundaries whose reference lay beyond the window
-  double finalLoss = 0;       ///< mean negative log-likelihood per example
+  int examples = 0;       ///< boundaries used
+  int outsideWindow = 0;  ///< boundaries whose reference lay beyond the window
+  double finalLoss = 0;   ///< mean negative log-likelihood per example
   bool cancelled = false;
 };
 
