@@ -66,9 +66,10 @@ static void BM_AnalyzeFrameGrid(benchmark::State& state) {
     importRecordings(grid, dir, io, np);
     Session s = Session::open(dir);
     x.camera = CameraIntrinsics::talentDefault(360, 288);
-    x.model = trainSessionFaceModel({s, AnalysisTraining::read(fs::path(THEAD_SOURCE_DIR) / "resources/talents/grid-s1-training.json"),
-                                     buildGenericHead().landmarkPositions(poseFeatures()), x.camera},
-                                    RecordedKernelOptions{}, np)
+    x.model = trainSessionFaceModel(
+                  {s, AnalysisTraining::read(fs::path(THEAD_SOURCE_DIR) / "resources/talents/grid-s1-training.json"),
+                   buildGenericHead().landmarkPositions(poseFeatures()), x.camera},
+                  RecordedKernelOptions{}, np)
                   .model;
     readFrames(s, x);
     return x;

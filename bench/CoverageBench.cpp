@@ -1,8 +1,8 @@
 // Corpus coverage speed: loading CMUdict, and measuring the largest word list
 // (wamerican-huge, ~350K words) at all five viseme levels. Skips what is not installed.
-#include <benchmark/benchmark.h>
-
 #include <filesystem>
+
+#include <benchmark/benchmark.h>
 
 #include "thead/corpus/Coverage.h"
 #include "thead/speech/LetterToSound.h"
@@ -32,7 +32,8 @@ static void BM_CoverageWordList(benchmark::State& state, const char* path, bool 
   for (auto _ : state) {
     CoverageOptions o;
     if (lts) o.fallback = [](const std::string& w) { return lettersToSound(w); };
-    CoverageReport r = computeCoverage({{"w", CorpusKind::WordList, path}}, lexicon(), VisemeHierarchy::builtin(), o, np);
+    CoverageReport r =
+        computeCoverage({{"w", CorpusKind::WordList, path}}, lexicon(), VisemeHierarchy::builtin(), o, np);
     words = r.corpora[0].wordTokens;
     benchmark::DoNotOptimize(r);
   }
@@ -41,4 +42,6 @@ static void BM_CoverageWordList(benchmark::State& state, const char* path, bool 
 }
 BENCHMARK_CAPTURE(BM_CoverageWordList, wamerican, kSmall, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_CoverageWordList, wamerican_huge, kHuge, false)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_CoverageWordList, wamerican_huge_with_lts, kHuge, true)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_CoverageWordList, wamerican_huge_with_lts, kHuge, true)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);

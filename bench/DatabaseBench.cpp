@@ -3,18 +3,18 @@
 // scrubbing edit with its recomputation. The model is THEAD_BENCH_MODEL when set (e.g. a GRID
 // s1 model from `thead build-db`), else one built once from a 6-sentence virtual-talent session
 // (its ground truth standing in for the analysis) in the temporary folder.
-#include <benchmark/benchmark.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
 
-#include "thead/pipeline/TalentModel.h"
+#include <benchmark/benchmark.h>
+
 #include "thead/database/BuildModel.h"
 #include "thead/database/ModelDatabase.h"
 #include "thead/model/GenericHead.h"
+#include "thead/pipeline/TalentModel.h"
 #include "thead/samples/PartNormalizer.h"
 #include "thead/talent/RecordTalent.h"
 #include "thead/talent/TalentTraining.h"
@@ -32,7 +32,8 @@ fs::path benchModel() {
     if (fs::exists(model / "model.json")) return model;
     const HeadModel head = buildGenericHead();
     NullProgress np;
-    createTalentModel({root / "session", model, head}, TalentModelOptions::virtualTalentTruth(talentSentences(6, 3), {}), np);
+    createTalentModel({root / "session", model, head},
+                      TalentModelOptions::virtualTalentTruth(talentSentences(6, 3), {}), np);
     return model;
   }();
   return p;
@@ -58,7 +59,8 @@ static void BM_RandomSample(benchmark::State& state, const char* part) {
   state.counters["p95_ms"] = ms[ms.size() * 95 / 100];
   state.counters["max_ms"] = ms.back();
   const ModelPart& p = db.part(part);
-  state.SetLabel(std::to_string(p.view.width) + "x" + std::to_string(p.view.height) + ", " + std::to_string(p.samples) + " samples");
+  state.SetLabel(std::to_string(p.view.width) + "x" + std::to_string(p.view.height) + ", " + std::to_string(p.samples) +
+                 " samples");
 }
 BENCHMARK_CAPTURE(BM_RandomSample, mouth, "mouth")->Unit(benchmark::kMillisecond)->Iterations(1000);
 BENCHMARK_CAPTURE(BM_RandomSample, eye, "eye-left")->Unit(benchmark::kMillisecond)->Iterations(1000);

@@ -2,14 +2,14 @@
 // there, else a generated testsrc clip of the same size and GOP), in random order; the goal is
 // a median of at most 2 ms on the 2-core development machine. Also: opening with a saved index,
 // building the index, and sequential reading.
-#include <benchmark/benchmark.h>
-
-#include <cstdlib>
-#include <filesystem>
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <random>
 #include <vector>
+
+#include <benchmark/benchmark.h>
 
 #include "thead/media/VideoReader.h"
 
@@ -24,8 +24,9 @@ fs::path clip() {
     if (fs::exists(grid)) return grid;
     fs::path gen = fs::temp_directory_path() / "thead-bench-mpeg1.mpg";
     if (!fs::exists(gen)) {
-      std::string cmd = "ffmpeg -v error -y -f lavfi -t 3 -i testsrc=size=360x288:rate=25 -c:v mpeg1video -g 12 -q:v 4 '" +
-                        gen.string() + "'";
+      std::string cmd =
+          "ffmpeg -v error -y -f lavfi -t 3 -i testsrc=size=360x288:rate=25 -c:v mpeg1video -g 12 -q:v 4 '" +
+          gen.string() + "'";
       if (std::system(cmd.c_str()) != 0) return fs::path();
     }
     return gen;

@@ -3,16 +3,16 @@
 // renderer at the model's size, and a whole synthesis to MP4. The model is THEAD_BENCH_MODEL
 // when set (read with its MODEL/head), else a 640x480 virtual-talent model of 12 sentences
 // built once under the temp folder.
-#include <benchmark/benchmark.h>
-
 #include <cstdlib>
 #include <filesystem>
 
-#include "thead/pipeline/TalentModel.h"
+#include <benchmark/benchmark.h>
+
 #include "thead/database/BuildModel.h"
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/model/GenericHead.h"
 #include "thead/model/MaskContours.h"
+#include "thead/pipeline/TalentModel.h"
 #include "thead/player/Synthesize.h"
 #include "thead/talent/RecordTalent.h"
 #include "thead/talent/TalentTraining.h"
@@ -27,13 +27,15 @@ const char* kSentence = "Please place the blue box by the window, and bring me m
 
 TalkingHead& head() {
   static TalkingHead th = [] {
-    if (const char* env = std::getenv("THEAD_BENCH_MODEL")) return TalkingHead::open(env, thead::mesh::readHeadModel(fs::path(env) / "head"));
+    if (const char* env = std::getenv("THEAD_BENCH_MODEL"))
+      return TalkingHead::open(env, thead::mesh::readHeadModel(fs::path(env) / "head"));
     fs::path root = fs::temp_directory_path() / "thead-bench-player";
     fs::path model = root / "model";
     HeadModel generic = buildGenericHead();
     if (!fs::exists(model / "model.json")) {
       NullProgress np;
-      createTalentModel({root / "session", model, generic}, TalentModelOptions::virtualTalentTruth(talentSentences(12, 5), {}), np);
+      createTalentModel({root / "session", model, generic},
+                        TalentModelOptions::virtualTalentTruth(talentSentences(12, 5), {}), np);
     }
     return TalkingHead::open(model, generic);
   }();
@@ -71,7 +73,8 @@ void BM_RenderFrames(benchmark::State& state, HeadRendererKind kind, RendererKin
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.SetLabel(r->description() + ", " + std::to_string(th.camera().width) + "x" + std::to_string(th.camera().height));
+  state.SetLabel(r->description() + ", " + std::to_string(th.camera().width) + "x" +
+                 std::to_string(th.camera().height));
 }
 
 void BM_SynthesizeToMp4(benchmark::State& state) {
@@ -92,8 +95,10 @@ void BM_SynthesizeToMp4(benchmark::State& state) {
 BENCHMARK_CAPTURE(BM_FirstFrame, 2_5d, HeadRendererKind::TwoAndHalfD, RendererKind::Cpu)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_FirstFrame, 3d_cpu, HeadRendererKind::ThreeD, RendererKind::Cpu)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_FirstFrame, 3d_auto, HeadRendererKind::ThreeD, RendererKind::Auto)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_RenderFrames, 2_5d, HeadRendererKind::TwoAndHalfD, RendererKind::Cpu)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RenderFrames, 2_5d, HeadRendererKind::TwoAndHalfD, RendererKind::Cpu)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RenderFrames, 3d_cpu, HeadRendererKind::ThreeD, RendererKind::Cpu)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_RenderFrames, 3d_auto, HeadRendererKind::ThreeD, RendererKind::Auto)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RenderFrames, 3d_auto, HeadRendererKind::ThreeD, RendererKind::Auto)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SynthesizeToMp4)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_MAIN();

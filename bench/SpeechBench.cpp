@@ -1,7 +1,7 @@
 // TTS speed per voice, as a fraction of real time (goal: <= 0.05 on one core).
-#include <benchmark/benchmark.h>
-
 #include <chrono>
+
+#include <benchmark/benchmark.h>
 
 #include "thead/speech/Tts.h"
 
@@ -24,7 +24,6 @@ static void BM_Tts(benchmark::State& state) {
   state.SetLabel(std::string(ttsVoiceName(o.voice)));
 }
 BENCHMARK(BM_Tts)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
-
 
 // Alignment speed with a loaded aligner (the model is loaded once per job), as a fraction of
 // real time on one core (goal: <= 0.05).

@@ -4,11 +4,11 @@
 // BM_UnitSelection/N for database sizes, BM_UnitSelectionBeam/W for beam widths at 80K, with the
 // default options (context 13 + 13 frames, beam 5..40, 10 continuations). THEAD_BENCH_KERNELS=plain
 // or avx512 runs those kernels (SelectionOptions::kernels) instead of the widest.
-#include <benchmark/benchmark.h>
-
 #include <cstdlib>
 #include <map>
 #include <random>
+
+#include <benchmark/benchmark.h>
 
 #include "thead/database/ModelDatabase.h"
 #include "thead/synthesis/UnitSelection.h"

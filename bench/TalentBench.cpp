@@ -14,7 +14,8 @@ static void BM_TalentFrame(benchmark::State& state) {
     state.SkipWithError("no offscreen OpenGL context");
     return;
   }
-  VirtualTalent talent(buildGenericHead(), GenericHeadShape{}, TalentAppearance{}, CameraIntrinsics::talentDefault(640, 480));
+  VirtualTalent talent(buildGenericHead(), GenericHeadShape{}, TalentAppearance{},
+                       CameraIntrinsics::talentDefault(640, 480));
   auto r = makeRenderer(kind, talent.camera());
   FaceState s;
   s.head.rotationDeg = {3, -5, 1};
@@ -30,7 +31,8 @@ static void BM_TalentFrame(benchmark::State& state) {
 BENCHMARK(BM_TalentFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 static void BM_TalentTruth(benchmark::State& state) {
-  VirtualTalent talent(buildGenericHead(), GenericHeadShape{}, TalentAppearance{}, CameraIntrinsics::talentDefault(640, 480));
+  VirtualTalent talent(buildGenericHead(), GenericHeadShape{}, TalentAppearance{},
+                       CameraIntrinsics::talentDefault(640, 480));
   FaceState s;
   s.mouth = {52, 3, 7, 0, 6};
   for (auto _ : state) benchmark::DoNotOptimize(talent.truth(s).points.data());

@@ -1,6 +1,4 @@
 // The examiner's A/V offset dock (thesis §2.5): the plosives of the sentence and the offsets set from them.
-#include "ExaminerWindow.h"
-
 #include <QAction>
 #include <QAudioFormat>
 #include <QAudioSink>
@@ -26,6 +24,7 @@
 #include <cmath>
 #include <limits>
 
+#include "ExaminerWindow.h"
 #include "thead/base/Error.h"
 #include "thead/labels/LabelEdit.h"
 #include "thead/labels/LabelFormat.h"
@@ -97,7 +96,6 @@ void ExaminerWindow::buildOffsetDock() {
   pv->addLayout(row2);
   pd->setWidget(pw);
   addDockWidget(Qt::RightDockWidgetArea, pd);
-
 }
 
 void ExaminerWindow::refreshPlosives() {
@@ -174,12 +172,11 @@ std::optional<Seconds> ExaminerWindow::setSessionOffsetFromAll() {
   });
   if (!ok || r.cancelled) return std::nullopt;
   // Sentences that could not be checked (no labels, no analysis) do not count; say how many.
-  const QString left = r.failures.empty()
-                           ? QString()
-                           : QString("; %1 sentence(s) not measured, e.g. %2: %3")
-                                 .arg(r.failures.size())
-                                 .arg(QString::fromStdString(r.failures.front().id))
-                                 .arg(QString::fromStdString(r.failures.front().message));
+  const QString left = r.failures.empty() ? QString()
+                                          : QString("; %1 sentence(s) not measured, e.g. %2: %3")
+                                                .arg(r.failures.size())
+                                                .arg(QString::fromStdString(r.failures.front().id))
+                                                .arg(QString::fromStdString(r.failures.front().message));
   if (!r.median()) {
     message("no plosive measured in the session" + left, true);
     return std::nullopt;

@@ -1,8 +1,4 @@
 // The examiner's training dock: marked frames and colour samples of analysis-training.json.
-#include "ExaminerWindow.h"
-
-#include "FnCommand.h"
-
 #include <QAction>
 #include <QAudioFormat>
 #include <QAudioSink>
@@ -28,6 +24,8 @@
 #include <cmath>
 #include <limits>
 
+#include "ExaminerWindow.h"
+#include "FnCommand.h"
 #include "thead/base/Error.h"
 #include "thead/labels/LabelEdit.h"
 #include "thead/labels/LabelFormat.h"

@@ -1,7 +1,5 @@
 #include "ExaminerWindow.h"
 
-#include "FnCommand.h"
-
 #include <QAction>
 #include <QAudioFormat>
 #include <QAudioSink>
@@ -27,6 +25,7 @@
 #include <cmath>
 #include <limits>
 
+#include "FnCommand.h"
 #include "thead/base/Error.h"
 #include "thead/labels/LabelEdit.h"
 #include "thead/labels/LabelFormat.h"
@@ -541,7 +540,6 @@ void ExaminerWindow::play(TimeRange range) {
 }
 
 // --- training ---------------------------------------------------------------------------------
-
 
 void ExaminerWindow::closeEvent(QCloseEvent* event) {
   if (!modified() || qEnvironmentVariableIsSet("THEAD_NO_DIALOGS")) {

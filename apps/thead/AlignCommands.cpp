@@ -149,7 +149,8 @@ void addAlignCommands(CLI::App& app, CommandRun& run) {
         "--speech", a->speech,
         "whose speech: recorded (a person's, default) or synthetic (our TTS voices): picks the built-in boundary model")
       ->check(CLI::IsMember({"recorded", "synthetic"}));
-  al->add_option("--boundary-model", a->boundaryModel, "boundary model written by `thead align-train` (default: built in)");
+  al->add_option("--boundary-model", a->boundaryModel,
+                 "boundary model written by `thead align-train` (default: built in)");
   al->callback([a, &run] { run = [a] { return runAlign(*a); }; });
 
   struct EvalArgs {

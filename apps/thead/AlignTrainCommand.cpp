@@ -99,8 +99,8 @@ int runTrain(TrainArgs a) {
     ConsoleProgress progress;
     r = core::trainBoundaryModel(corpus.sentences, a.train, progress);
   }
-  std::printf("trained on %d boundaries (%d lay beyond the %.0f ms window), loss %.3f\n", r.examples,
-              r.outsideWindow, 1000 * a.train.searchSeconds, r.finalLoss);
+  std::printf("trained on %d boundaries (%d lay beyond the %.0f ms window), loss %.3f\n", r.examples, r.outsideWindow,
+              1000 * a.train.searchSeconds, r.finalLoss);
   report(corpus, r.model);
   core::writeTextFile(a.out, r.model.serialize());
   std::printf("wrote %s\n", a.out.c_str());
@@ -111,8 +111,8 @@ int runTrain(TrainArgs a) {
 
 void addAlignTrainCommand(CLI::App& app, CommandRun& run) {
   auto a = std::make_shared<TrainArgs>();
-  CLI::App* c = app.add_subcommand(
-      "align-train", "Learn the aligner's boundary model from TTS speech and hand-labelled recordings");
+  CLI::App* c = app.add_subcommand("align-train",
+                                   "Learn the aligner's boundary model from TTS speech and hand-labelled recordings");
   c->add_option("-o,--output", a->out, "model file to write (load it with `thead align --boundary-model`)")->required();
   c->add_option("--sentences", a->sentences, "text file, a sentence a line, for the TTS voices (default: built in)");
   c->add_option("--voices", a->voices, "TTS voices to speak them (default: kal16 slt rms awb; none: \"\")")

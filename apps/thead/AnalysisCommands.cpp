@@ -68,22 +68,27 @@ int printTraining(const core::FaceModel& m, const core::AnalysisTraining& t, con
     std::string out;
     for (const auto& b : c.boxes) {
       char buf[160];
-      std::snprintf(buf, sizeof buf, " [hue %.0f..%.0f deg, sat %.2f..%.2f, lum %.2f..%.2f]", b.hueLo, b.hueHi, b.satLo, b.satHi, b.lumLo, b.lumHi);
+      std::snprintf(buf, sizeof buf, " [hue %.0f..%.0f deg, sat %.2f..%.2f, lum %.2f..%.2f]", b.hueLo, b.hueHi, b.satLo,
+                    b.satHi, b.lumLo, b.lumHi);
       out += buf;
     }
     return out.empty() ? std::string(" (none)") : out;
   };
-  std::printf("colour boxes (Eq. 2-4): skin%s\n                         lips%s\n                         hair%s\n", boxes(m.skin).c_str(),
-              boxes(m.lips).c_str(), boxes(m.hair).c_str());
-  std::printf("head model: inner eye corners %.1f px apart, %zu features in the layout, 3D pose points %s, %zu kernels\n",
-              m.innerEyeDistancePx, m.layout.size(), m.personalized ? "fitted to the marked frames" : "generic", m.kernels.size());
+  std::printf("colour boxes (Eq. 2-4): skin%s\n                         lips%s\n                         hair%s\n",
+              boxes(m.skin).c_str(), boxes(m.lips).c_str(), boxes(m.hair).c_str());
+  std::printf(
+      "head model: inner eye corners %.1f px apart, %zu features in the layout, 3D pose points %s, %zu kernels\n",
+      m.innerEyeDistancePx, m.layout.size(), m.personalized ? "fitted to the marked frames" : "generic",
+      m.kernels.size());
   if (!std::isnan(m.skinReferenceBgr.x))
-    std::printf("skin reference (white balance): B %.0f G %.0f R %.0f\n", m.skinReferenceBgr.x, m.skinReferenceBgr.y, m.skinReferenceBgr.z);
+    std::printf("skin reference (white balance): B %.0f G %.0f R %.0f\n", m.skinReferenceBgr.x, m.skinReferenceBgr.y,
+                m.skinReferenceBgr.z);
   const auto& sp = m.shapeScan.best;
   if (m.shapeScan.bestScore > 0) {
-    std::printf("shape filter (Eq. 2-3): averaging window %dx%d, kernel %dx%d, threshold offset %+.2f sd: %.0f%% of the marked "
-                "elements found\n",
-                sp.averageW, sp.averageH, sp.kernelW, sp.kernelH, sp.offset, m.shapeScan.bestScore);
+    std::printf(
+        "shape filter (Eq. 2-3): averaging window %dx%d, kernel %dx%d, threshold offset %+.2f sd: %.0f%% of the marked "
+        "elements found\n",
+        sp.averageW, sp.averageH, sp.kernelW, sp.kernelH, sp.offset, m.shapeScan.bestScore);
     if (!plotsDir.empty()) {
       std::filesystem::create_directories(plotsDir);
       const auto k = (std::filesystem::path(plotsDir) / "shape-kernel-scan.png").string();
@@ -97,10 +102,13 @@ int printTraining(const core::FaceModel& m, const core::AnalysisTraining& t, con
         cv::Mat bin = core::shapeFilter(f.image, sp), pic = f.image.clone();
         pic.setTo(cv::Scalar(0, 0, 255), bin);
         for (const auto& e : core::markedElements(f.points))
-          cv::rectangle(pic, cv::Rect(static_cast<int>(e.centre.x - e.width / 2), static_cast<int>(e.centre.y - e.width / 6),
-                                      static_cast<int>(e.width), std::max(2, static_cast<int>(e.width / 3))),
+          cv::rectangle(pic,
+                        cv::Rect(static_cast<int>(e.centre.x - e.width / 2), static_cast<int>(e.centre.y - e.width / 6),
+                                 static_cast<int>(e.width), std::max(2, static_cast<int>(e.width / 3))),
                         cv::Scalar(0, 255, 0), 1);
-        const auto path = (std::filesystem::path(plotsDir) / ("shape-filter-" + f.sentence + "-" + std::to_string(f.frame) + ".png")).string();
+        const auto path =
+            (std::filesystem::path(plotsDir) / ("shape-filter-" + f.sentence + "-" + std::to_string(f.frame) + ".png"))
+                .string();
         cv::imwrite(path, pic);
         if (n++ == 0) std::printf("components over the marked frames: %s ...\n", path.c_str());
       }
@@ -150,8 +158,7 @@ int runAnalyze(const AnalyzeArgs& a) {
     if (a.out.empty()) throw core::DataError("--overlay needs -o DIR");
     return runOverlay(session, a.overlay, a.out);
   }
-  std::filesystem::path training =
-      a.training.empty() ? session.trainingFile() : std::filesystem::path(a.training);
+  std::filesystem::path training = a.training.empty() ? session.trainingFile() : std::filesystem::path(a.training);
   if (!std::filesystem::exists(training))
     throw core::IoError(
         "no training file: mark a few frames and colour samples in the examiner's training dock (or, for a "
@@ -168,12 +175,14 @@ int runAnalyze(const AnalyzeArgs& a) {
   core::FaceModel model;
   {
     ConsoleProgress progress;
-    core::SessionFaceModel trained = core::trainSessionFaceModel({session, tr, pose, cam}, core::RecordedKernelOptions{}, progress);
+    core::SessionFaceModel trained =
+        core::trainSessionFaceModel({session, tr, pose, cam}, core::RecordedKernelOptions{}, progress);
     model = std::move(trained.model);
     const core::RecordedKernelReport& kr = trained.kernels;
-    std::printf("kernels cut from the recording (%lld frames analysed): %d at the mouth corners, %d at the eye corners; "
-                "%d grid nodes without frames, %d not matched\n",
-                static_cast<long long>(kr.frames), kr.mouthKernels, kr.eyeKernels, kr.emptyNodes, kr.unmatchedNodes);
+    std::printf(
+        "kernels cut from the recording (%lld frames analysed): %d at the mouth corners, %d at the eye corners; "
+        "%d grid nodes without frames, %d not matched\n",
+        static_cast<long long>(kr.frames), kr.mouthKernels, kr.eyeKernels, kr.emptyNodes, kr.unmatchedNodes);
   }
   if (!a.video.empty()) {
     // One video (a synthesis, say) with this session's training and camera.
@@ -181,13 +190,13 @@ int runAnalyze(const AnalyzeArgs& a) {
     const core::VideoAnalysisResult v = core::analyzeVideo(a.video, model, cam);
     const core::FaceTrack& track = v.track;
     core::writeFaceTrackCsv(track, a.out);
-    std::printf("%s: %lld frames, face found in %lld (with the mouth in %lld), %.2f ms a frame -> %s\n", a.video.c_str(),
-                static_cast<long long>(track.frames.size()), static_cast<long long>(v.found),
+    std::printf("%s: %lld frames, face found in %lld (with the mouth in %lld), %.2f ms a frame -> %s\n",
+                a.video.c_str(), static_cast<long long>(track.frames.size()), static_cast<long long>(v.found),
                 static_cast<long long>(v.foundWithMouth),
                 track.frames.empty() ? 0.0 : 1000 * v.secondsAnalysing / track.frames.size(), a.out.c_str());
     if (track.colourGains != glm::dvec3(1.0))
-      std::printf("white-balanced to the training skin: gains B %.2f G %.2f R %.2f\n", track.colourGains.x, track.colourGains.y,
-                  track.colourGains.z);
+      std::printf("white-balanced to the training skin: gains B %.2f G %.2f R %.2f\n", track.colourGains.x,
+                  track.colourGains.y, track.colourGains.z);
     return 0;
   }
   core::BatchOptions bo;
@@ -200,11 +209,12 @@ int runAnalyze(const AnalyzeArgs& a) {
   }
   std::printf("%s\n", r.batch.summary().c_str());
   if (r.frames)
-    std::printf("%lld frames, face found in %lld (%.1f%%), with the mouth in %lld (%.1f%%); %lld sentences white-balanced; "
-                "%.2f ms a frame analysing (decoding excluded)\n",
-                static_cast<long long>(r.frames), static_cast<long long>(r.found), 100.0 * r.found / r.frames,
-                static_cast<long long>(r.foundWithMouth), 100.0 * r.foundWithMouth / r.frames,
-                static_cast<long long>(r.whiteBalanced), 1000 * r.secondsAnalysing / r.frames);
+    std::printf(
+        "%lld frames, face found in %lld (%.1f%%), with the mouth in %lld (%.1f%%); %lld sentences white-balanced; "
+        "%.2f ms a frame analysing (decoding excluded)\n",
+        static_cast<long long>(r.frames), static_cast<long long>(r.found), 100.0 * r.found / r.frames,
+        static_cast<long long>(r.foundWithMouth), 100.0 * r.foundWithMouth / r.frames,
+        static_cast<long long>(r.whiteBalanced), 1000 * r.secondsAnalysing / r.frames);
   return r.batch.failed > 0 ? 1 : 0;
 }
 
@@ -238,10 +248,12 @@ void addAnalysisCommands(CLI::App& app, CommandRun& run) {
   an->add_option(
       "--video", aa->video,
       "analyse this one video (a synthesis, say) with the session's training and camera instead (needs -o OUT.csv)");
-  an->add_flag("--train", aa->train,
-               "only derive the model from the training file and print it: colour boxes, layout, the shape filter's tuned "
-               "parameters (with -o DIR: the scans of Fig. 2.18-2.19 as PNG)");
-  an->add_option("-o,--output", aa->out, "folder for the --overlay pictures or the --train plots, or the CSV of --video");
+  an->add_flag(
+      "--train", aa->train,
+      "only derive the model from the training file and print it: colour boxes, layout, the shape filter's tuned "
+      "parameters (with -o DIR: the scans of Fig. 2.18-2.19 as PNG)");
+  an->add_option("-o,--output", aa->out,
+                 "folder for the --overlay pictures or the --train plots, or the CSV of --video");
   an->callback([aa, &run] { run = [aa] { return runAnalyze(*aa); }; });
   auto ta = std::make_shared<std::tuple<std::string, std::string, int>>("", "", 4);
   CLI::App* tr = app.add_subcommand("analyze-train",

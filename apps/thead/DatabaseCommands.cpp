@@ -39,8 +39,8 @@ int runAcoustics(const core::Session& session, const std::string& model) {
     std::printf("acoustics: cancelled, the model is unchanged\n");
     return 1;
   }
-  std::printf("acoustics: %d sentences, %lld frames given their sound; %zu without\n", r.sentences, static_cast<long long>(r.frames),
-              r.failures.size());
+  std::printf("acoustics: %d sentences, %lld frames given their sound; %zu without\n", r.sentences,
+              static_cast<long long>(r.frames), r.failures.size());
   return r.failures.empty() ? 0 : 1;
 }
 
@@ -251,9 +251,10 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   bd->add_option("--head-model", b->headModel, "head model folder (default: the generic model)");
   bd->add_flag("!--no-base-face", b->options.baseFace, "do not store base-face crops");
   bd->add_option("--sentence", b->options.only, "only this sentence (repeatable)");
-  bd->add_flag("--acoustics-only", b->acousticsOnly,
-               "only store the sound of each frame of the existing model MODEL (for the acoustic target of unit selection; "
-               "models built before build-db stored it)");
+  bd->add_flag(
+      "--acoustics-only", b->acousticsOnly,
+      "only store the sound of each frame of the existing model MODEL (for the acoustic target of unit selection; "
+      "models built before build-db stored it)");
   bd->callback([b, codecName, &run] {
     b->options.codec.kind = b->options.eyeCodec.kind = core::parseSampleCodec(*codecName);
     if (b->options.codec.keyInterval > 0) b->options.eyeCodec.keyInterval = b->options.codec.keyInterval;

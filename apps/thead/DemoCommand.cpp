@@ -21,6 +21,7 @@
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/phonetics/Lexicon.h"
 #include "thead/phonetics/VisemeHierarchy.h"
+#include "thead/pipeline/TalentModel.h"
 #include "thead/player/Synthesize.h"
 #include "thead/plot/Chart.h"
 #include "thead/session/Session.h"
@@ -29,7 +30,6 @@
 #include "thead/speech/LabelSession.h"
 #include "thead/speech/LetterToSound.h"
 #include "thead/speech/Tts.h"
-#include "thead/pipeline/TalentModel.h"
 #include "thead/talent/RecordTalent.h"
 
 namespace thead::core {
@@ -190,7 +190,8 @@ bool demoTalkingHead(const fs::path& outDir, int talentCount) {
       if (st.stage == stage) return st.seconds;
     return 0.0;
   };
-  if (tm.cancelled || !tm.recording || !tm.labelling || !tm.analysis) throw core::DataError("the demo's model was not finished");
+  if (tm.cancelled || !tm.recording || !tm.labelling || !tm.analysis)
+    throw core::DataError("the demo's model was not finished");
   const core::TalentRecordReport& rr = *tm.recording;
   std::printf(
       "\n6. virtual talent: %s\n   %lld frames 640x480 at 30 fps (%s) -> talent/ (video/, audio/, truth/, "

@@ -75,8 +75,8 @@ std::string summaryLine(const core::EvaluationReport& s) {
                 s.recordedClosuresHit, s.recordedClosures, 100 * s.recordedClosureHitRate(), s.segmentLength,
                 s.targetCost, s.junctionDistance, s.graphNodesPerFrame, s.contextMeanCorrelation);
   std::string line = b;
-  line += s.acousticTargets ? "; acoustic target (each sentence's own sound) in " + std::to_string(s.acousticTargets) + " of " +
-                                  std::to_string(s.sentences)
+  line += s.acousticTargets ? "; acoustic target (each sentence's own sound) in " + std::to_string(s.acousticTargets) +
+                                  " of " + std::to_string(s.sentences)
                             : "; no acoustic target (the model stores no sound, or it is off)";
   return line;
 }
@@ -206,9 +206,10 @@ void addEvaluateCommand(CLI::App& app, CommandRun& run) {
   CLI::App* e = app.add_subcommand(
       "evaluate", "Objective evaluation of unit selection (leave-one-out and parameter sweeps, §3.3.10)");
   e->add_option("--model", a->model, "talent model folder")->required();
-  e->add_flag("--leave-one-out", a->leaveOneOut,
-              "synthesize each sentence from its labels (and its own sound, where the model stores it: the acoustic target) "
-              "with the rest of the database");
+  e->add_flag(
+      "--leave-one-out", a->leaveOneOut,
+      "synthesize each sentence from its labels (and its own sound, where the model stores it: the acoustic target) "
+      "with the rest of the database");
   e->add_option(
       "--sweep", a->sweep,
       "PARAM=A:B:STEP: leave-one-out at each value of skip, visual, concat, target, alpha, context, mincost, maxcost, "

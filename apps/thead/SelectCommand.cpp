@@ -90,17 +90,21 @@ void addSelectionOptions(CLI::App* c, core::SelectionOptions& o) {
     std::snprintf(b, sizeof b, "%g", v);
     return std::string(b);
   };
-  c->add_option("--skip-weight", o.skipBase, "w1 of the skip cost (Eq. 3-6, Fig. 3.10; default " + num(d.skipBase) + ")");
-  c->add_option("--visual-weight", o.visualWeight,
-                "weight of the visual distance in the concatenation cost (Fig. 3.11; default " + num(d.visualWeight) + ")");
+  c->add_option("--skip-weight", o.skipBase,
+                "w1 of the skip cost (Eq. 3-6, Fig. 3.10; default " + num(d.skipBase) + ")");
+  c->add_option(
+      "--visual-weight", o.visualWeight,
+      "weight of the visual distance in the concatenation cost (Fig. 3.11; default " + num(d.visualWeight) + ")");
   c->add_option("--concat-weight", o.concatWeight, "WCC (Eq. 3-7, default " + num(d.concatWeight) + ")");
   c->add_option("--target-weight", o.targetWeight, "WTC (Eq. 3-7, default " + num(d.targetWeight) + ")");
   c->add_option("--alpha", o.alpha, "decay of the context weights (Eq. 3-1, default " + num(d.alpha) + ")");
   c->add_option_function<int>(
       "--context", [&o](int v) { o.nl = o.nr = v; },
       "context extent nl = nr, frames (Eq. 3-1, default " + std::to_string(d.nl) + ")");
-  c->add_option("--minlen", o.minLen, "beam: fewest candidates per frame (Eq. 3-3, default " + std::to_string(d.minLen) + ")");
-  c->add_option("--maxlen", o.maxLen, "beam: most candidates per frame (Eq. 3-3, default " + std::to_string(d.maxLen) + ")");
+  c->add_option("--minlen", o.minLen,
+                "beam: fewest candidates per frame (Eq. 3-3, default " + std::to_string(d.minLen) + ")");
+  c->add_option("--maxlen", o.maxLen,
+                "beam: most candidates per frame (Eq. 3-3, default " + std::to_string(d.maxLen) + ")");
   c->add_option("--mincost", o.minCost, "beam: mincost (Eq. 3-3, default " + num(d.minCost) + ")");
   c->add_option("--maxcost", o.maxCost, "beam: maxcost (Eq. 3-3, default " + num(d.maxCost) + ")");
   c->add_flag_function(
@@ -108,7 +112,8 @@ void addSelectionOptions(CLI::App* c, core::SelectionOptions& o) {
       "block distance (Eq. 3-5) instead of Euclidean");
   c->add_option("--closure-penalty", o.closurePenalty,
                 "cost of an m, b, p passed with open lips (default " + num(d.closurePenalty) + "; 0: no constraint)");
-  c->add_option("--closed-mm", o.closedMm, "an opening at most this is closed lips, mm (default " + num(d.closedMm) + ")");
+  c->add_option("--closed-mm", o.closedMm,
+                "an opening at most this is closed lips, mm (default " + num(d.closedMm) + ")");
   c->add_option("--trajectory-weight", o.trajectoryWeight,
                 "cost per mm a candidate's lip opening is off the mean of its context (beyond the thesis; default " +
                     num(d.trajectoryWeight) + ", 0: off)");
@@ -117,15 +122,17 @@ void addSelectionOptions(CLI::App* c, core::SelectionOptions& o) {
                 "recorded audio (beyond the thesis; default " +
                     std::to_string(d.acousticNeighbours) + ", 0: off; only with audio of the talent)")
       ->check(CLI::Range(0, 1000));
-  c->add_option("--acoustic-share", o.acousticShare,
-                "acoustic target: its share of the trajectory against the context mean (default " + num(d.acousticShare) + ")")
+  c->add_option(
+       "--acoustic-share", o.acousticShare,
+       "acoustic target: its share of the trajectory against the context mean (default " + num(d.acousticShare) + ")")
       ->check(CLI::Range(0.0, 1.0));
   c->add_option("--acoustic-trajectory-weight", o.acousticTrajectoryWeight,
                 "acoustic target: cost per mm a candidate's lip opening is off it (default " +
                     num(d.acousticTrajectoryWeight) + "; 0: off)");
   c->add_option("--continuations", o.continuations,
                 "the recorded successors of this many best partial paths join each frame's beam (beyond the thesis; "
-                "default " + std::to_string(d.continuations) + ", 0: the thesis's beam)")
+                "default " +
+                    std::to_string(d.continuations) + ", 0: the thesis's beam)")
       ->check(CLI::Range(0, 1000));
   c->add_option_function<std::string>(
       "--kernels",

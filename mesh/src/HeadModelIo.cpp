@@ -1,15 +1,16 @@
 // Head model folders: OBJ parts through OpenMesh's polygon mesh, the description as JSON.
+#include "thead/mesh/HeadModelIo.h"
+
 #include <fstream>
 #include <sstream>
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
-#include <OpenMesh/Core/System/omstream.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
-#include "thead/mesh/HeadModelIo.h"
 
 #ifndef THEAD_RESOURCE_DIR
 #define THEAD_RESOURCE_DIR ""
@@ -40,18 +41,21 @@ void writePart(const core::HeadPart& part, const std::filesystem::path& path) {
   for (size_t i = 0; i < part.vertices.size(); ++i) {
     const auto& v = part.vertices[i];
     h.push_back(om.add_vertex(PMesh::Point(static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z))));
-    om.set_texcoord2D(h.back(), PMesh::TexCoord2D(static_cast<float>(part.texcoords[i].x), static_cast<float>(part.texcoords[i].y)));
+    om.set_texcoord2D(
+        h.back(), PMesh::TexCoord2D(static_cast<float>(part.texcoords[i].x), static_cast<float>(part.texcoords[i].y)));
   }
   for (size_t f = 0; f < part.faces.size(); ++f) {
     std::vector<PMesh::VertexHandle> fh;
     for (int v : part.faces[f]) fh.push_back(h[v]);
     if (!om.add_face(fh).is_valid())
-      throw DataError("part \"" + part.name + "\" face " + std::to_string(f) + " makes a non-manifold mesh", ErrorContext::inFile(path));
+      throw DataError("part \"" + part.name + "\" face " + std::to_string(f) + " makes a non-manifold mesh",
+                      ErrorContext::inFile(path));
   }
   OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexTexCoord;
   std::filesystem::path tmp = path;
   tmp += ".tmp.obj";
-  if (!OpenMesh::IO::write_mesh(om, tmp.string(), opt, 7)) throw IoError("cannot write the part's mesh", ErrorContext::inFile(path));
+  if (!OpenMesh::IO::write_mesh(om, tmp.string(), opt, 7))
+    throw IoError("cannot write the part's mesh", ErrorContext::inFile(path));
   std::filesystem::rename(tmp, path);
   std::filesystem::path mtl = tmp;
   mtl.replace_extension(".mat");
@@ -65,7 +69,8 @@ void readPart(core::HeadPart& part, const std::filesystem::path& path) {
   PMesh om;
   om.request_vertex_texcoords2D();
   OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexTexCoord;
-  if (!OpenMesh::IO::read_mesh(om, path.string(), opt)) throw DataError("cannot read the part's mesh", ErrorContext::inFile(path));
+  if (!OpenMesh::IO::read_mesh(om, path.string(), opt))
+    throw DataError("cannot read the part's mesh", ErrorContext::inFile(path));
   part.vertices.clear();
   part.texcoords.clear();
   part.faces.clear();
@@ -99,7 +104,8 @@ void writeHeadModel(const core::HeadModel& model, const std::filesystem::path& d
 
 core::HeadModel readHeadModel(const std::filesystem::path& dir) {
   const std::filesystem::path desc = dir / "model.json";
-  if (!std::filesystem::exists(desc)) throw IoError("not a head model folder (no model.json)", ErrorContext::inFile(dir));
+  if (!std::filesystem::exists(desc))
+    throw IoError("not a head model folder (no model.json)", ErrorContext::inFile(dir));
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(core::readTextFile(desc).utf8);
@@ -108,7 +114,8 @@ core::HeadModel readHeadModel(const std::filesystem::path& dir) {
   }
   core::HeadModel m;
   try {
-    if (j.value("format", "") != "thead-head-model") throw DataError("not a thead head model description", ErrorContext::inFile(desc));
+    if (j.value("format", "") != "thead-head-model")
+      throw DataError("not a thead head model description", ErrorContext::inFile(desc));
     int version = j.at("version").get<int>();
     if (version != core::HeadModel::kVersion)
       throw DataError("the head model is of version " + std::to_string(version) + "; this program reads version " +
@@ -127,7 +134,8 @@ core::HeadModel readHeadModel(const std::filesystem::path& dir) {
       }
       std::string file = o.value("file", p.name + ".obj");
       if (file.find('/') != std::string::npos || file.find("..") != std::string::npos)
-        throw DataError("part file \"" + file + "\" must be a plain name in the model folder", ErrorContext::inFile(desc));
+        throw DataError("part file \"" + file + "\" must be a plain name in the model folder",
+                        ErrorContext::inFile(desc));
       readPart(p, dir / file);
       if (o.contains("vertices") && o["vertices"].get<size_t>() != p.vertices.size())
         throw DataError("part \"" + p.name + "\": the description says " + std::to_string(o["vertices"].get<size_t>()) +
@@ -154,11 +162,13 @@ core::HeadModel readHeadModel(const std::filesystem::path& dir) {
 
 std::filesystem::path genericHeadModelDir() {
   std::vector<std::filesystem::path> candidates;
-  if (const char* env = std::getenv("THEAD_RESOURCES")) candidates.emplace_back(std::filesystem::path(env) / "model/generic");
+  if (const char* env = std::getenv("THEAD_RESOURCES"))
+    candidates.emplace_back(std::filesystem::path(env) / "model/generic");
   if (*THEAD_RESOURCE_DIR) candidates.emplace_back(std::filesystem::path(THEAD_RESOURCE_DIR) / "model/generic");
   for (const auto& c : candidates)
     if (std::filesystem::exists(c / "model.json")) return c;
-  throw IoError("the generic head model is missing (resources/model/generic; set THEAD_RESOURCES to the resources folder)");
+  throw IoError(
+      "the generic head model is missing (resources/model/generic; set THEAD_RESOURCES to the resources folder)");
 }
 
 }  // namespace thead::mesh

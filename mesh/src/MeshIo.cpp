@@ -1,9 +1,10 @@
 // Mesh files through OpenMesh (its headers are confined to this file).
+#include "thead/mesh/MeshIo.h"
+
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
 #include "thead/base/Error.h"
-#include "thead/mesh/MeshIo.h"
 
 namespace thead::mesh {
 namespace {

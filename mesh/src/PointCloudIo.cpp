@@ -20,9 +20,12 @@ PointCloud readPointCloud(const std::filesystem::path& path) {
   pcl::PointCloud<pcl::PointXYZ> cloud;
   std::string ext = core::toLowerAscii(path.extension().string());
   int rc = -1;
-  if (ext == ".pcd") rc = pcl::io::loadPCDFile(path.string(), cloud);
-  else if (ext == ".ply") rc = pcl::io::loadPLYFile(path.string(), cloud);
-  else throw DataError("point clouds are read from .ply or .pcd files", ErrorContext::inFile(path));
+  if (ext == ".pcd")
+    rc = pcl::io::loadPCDFile(path.string(), cloud);
+  else if (ext == ".ply")
+    rc = pcl::io::loadPLYFile(path.string(), cloud);
+  else
+    throw DataError("point clouds are read from .ply or .pcd files", ErrorContext::inFile(path));
   if (rc < 0) throw DataError("cannot read a point cloud from this file", ErrorContext::inFile(path));
   PointCloud out;
   out.points.reserve(cloud.size());
@@ -36,9 +39,12 @@ void writePointCloud(const PointCloud& in, const std::filesystem::path& path) {
   for (const auto& p : in.points) cloud.push_back(pcl::PointXYZ(p.x, p.y, p.z));
   std::string ext = core::toLowerAscii(path.extension().string());
   int rc = -1;
-  if (ext == ".pcd") rc = pcl::io::savePCDFileBinary(path.string(), cloud);
-  else if (ext == ".ply") rc = pcl::io::savePLYFileBinary(path.string(), cloud);
-  else throw DataError("point clouds are written as .ply or .pcd files", ErrorContext::inFile(path));
+  if (ext == ".pcd")
+    rc = pcl::io::savePCDFileBinary(path.string(), cloud);
+  else if (ext == ".ply")
+    rc = pcl::io::savePLYFileBinary(path.string(), cloud);
+  else
+    throw DataError("point clouds are written as .ply or .pcd files", ErrorContext::inFile(path));
   if (rc < 0) throw IoError("cannot write point cloud", ErrorContext::inFile(path));
 }
 

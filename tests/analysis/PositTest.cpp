@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "thead/analysis/Posit.h"
 #include "thead/analysis/PoseStudy.h"
+#include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"
 #include "thead/model/GenericHead.h"
 
@@ -18,8 +18,8 @@ constexpr double kExactDeg = 1e-6, kExactMm = 1e-5;
 std::vector<glm::dvec3> posePoints() {
   HeadModel m = buildGenericHead();
   std::vector<glm::dvec3> p;
-  for (const char* n : {landmarks::kEyeLeftOuter, landmarks::kEyeLeftInner, landmarks::kEyeRightInner, landmarks::kEyeRightOuter,
-                        landmarks::kNostrilLeft, landmarks::kNostrilRight})
+  for (const char* n : {landmarks::kEyeLeftOuter, landmarks::kEyeLeftInner, landmarks::kEyeRightInner,
+                        landmarks::kEyeRightOuter, landmarks::kNostrilLeft, landmarks::kNostrilRight})
     p.push_back(m.landmarkPosition(n));
   return p;
 }
@@ -37,7 +37,8 @@ TEST(Posit, ExactPointsGiveTheExactPoseOnTheFace) {
   for (const Pose& truth : poses()) {
     PoseEstimate e = estimatePosePosit(pts, projectPoints(pts, truth, cam), cam);
     EXPECT_TRUE(e.converged);
-    EXPECT_LT(glm::length(e.pose.rotationDeg - truth.rotationDeg), kExactDeg) << e.pose.rotationDeg.x << " " << e.pose.rotationDeg.y;
+    EXPECT_LT(glm::length(e.pose.rotationDeg - truth.rotationDeg), kExactDeg)
+        << e.pose.rotationDeg.x << " " << e.pose.rotationDeg.y;
     EXPECT_LT(glm::length(e.pose.translationMm - truth.translationMm), kExactMm);
     EXPECT_LT(e.rmsErrorPx, 1e-6);
     EXPECT_LT(e.iterations, 25);
@@ -53,7 +54,9 @@ TEST(Posit, CoplanarPointsUseBothBranchesAndFindTheRightOne) {
   for (const Pose& truth : poses()) {
     PoseEstimate e = estimatePosePosit(pts, projectPoints(pts, truth, cam), cam);
     EXPECT_TRUE(e.coplanar);
-    EXPECT_LT(glm::length(e.pose.rotationDeg - truth.rotationDeg), 1e-4) << "it " << e.iterations << " conv " << e.converged << " rms " << e.rmsErrorPx << " " << truth.rotationDeg.x << " " << truth.rotationDeg.y << " got " << e.pose.rotationDeg.x << " " << e.pose.rotationDeg.y;
+    EXPECT_LT(glm::length(e.pose.rotationDeg - truth.rotationDeg), 1e-4)
+        << "it " << e.iterations << " conv " << e.converged << " rms " << e.rmsErrorPx << " " << truth.rotationDeg.x
+        << " " << truth.rotationDeg.y << " got " << e.pose.rotationDeg.x << " " << e.pose.rotationDeg.y;
     EXPECT_LT(glm::length(e.pose.translationMm - truth.translationMm), 1e-3);
   }
 }
@@ -98,7 +101,8 @@ TEST(Posit, PolishReprojectsBetterThanPositAlone) {
         auto img = projectPoints(pts, truth, cam);
         for (auto& p : img) {
           seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-          p += glm::dvec2(static_cast<double>((seed >> 33) % 2001) / 1000.0 - 1.0, static_cast<double>((seed >> 13) % 2001) / 1000.0 - 1.0);
+          p += glm::dvec2(static_cast<double>((seed >> 33) % 2001) / 1000.0 - 1.0,
+                          static_cast<double>((seed >> 13) % 2001) / 1000.0 - 1.0);
         }
         PositOptions off;
         off.refine = false;
@@ -109,7 +113,8 @@ TEST(Posit, PolishReprojectsBetterThanPositAlone) {
       }
     }
     std::printf("%s model: reprojection %.3f -> %.3f px, angle error %.2f -> %.2f deg (sum over 200 poses / 200)\n",
-                model == &pts ? "true" : "wrong-nose", plain / 200, polished / 200, anglePlain / 200, anglePolished / 200);
+                model == &pts ? "true" : "wrong-nose", plain / 200, polished / 200, anglePlain / 200,
+                anglePolished / 200);
     EXPECT_LE(polished, kPolishGain * plain);
     if (model == &pts) EXPECT_LT(anglePolished, anglePlain);  // with the true model the pose is better too
   }

@@ -1,12 +1,12 @@
 // The shape/texture analysis of §2.6.2 (Eq. 2-3): dark elongated elements on a face found by
 // the high-pass, the structuring kernel and the max-runs threshold; the quality measure and the
 // five-parameter scan; bad parameters refused.
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "thead/analysis/ShapeFilter.h"
 #include "thead/base/Error.h"
-#include <glm/geometric.hpp>
 
 namespace thead::core {
 namespace {
@@ -26,13 +26,15 @@ Drawn drawnFace() {
   cv::Mat noise(d.image.size(), CV_8UC3);
   rng.fill(noise, cv::RNG::NORMAL, 0, 4);
   d.image += noise;
-  auto dark = [&](int x0, int y0, int x1, int y1) { cv::rectangle(d.image, {x0, y0}, {x1, y1}, cv::Scalar(40, 40, 60), cv::FILLED); };
+  auto dark = [&](int x0, int y0, int x1, int y1) {
+    cv::rectangle(d.image, {x0, y0}, {x1, y1}, cv::Scalar(40, 40, 60), cv::FILLED);
+  };
   dark(188, 97, 220, 103);   // the talent's left eye (viewer's right)
   dark(100, 97, 132, 103);   // right eye
   dark(166, 148, 173, 152);  // nostrils
   dark(147, 148, 154, 152);
   dark(128, 188, 192, 192);  // mouth line
-  d.points = {{"eye-left-outer", {220, 100}}, {"eye-left-inner", {188, 100}}, {"eye-right-inner", {132, 100}},
+  d.points = {{"eye-left-outer", {220, 100}},  {"eye-left-inner", {188, 100}}, {"eye-right-inner", {132, 100}},
               {"eye-right-outer", {100, 100}}, {"nostril-left", {169.5, 150}}, {"nostril-right", {150.5, 150}},
               {"mouth-left", {192, 190}},      {"mouth-right", {128, 190}}};
   return d;
@@ -131,8 +133,10 @@ TEST(ShapeFilter, GivesTheEyesWhenTheColourAnalysisSeesNone) {
   AnalysisTraining t;
   for (int y = 40; y < 230; y += 6)
     for (int x = 110; x < 210; x += 6)
-      if (faceMask.at<uchar>(y, x) && !(y > 90 && y < 110) && !(y > 140 && y < 200)) t.skin.push_back(img.at<cv::Vec3b>(y, x));
-  for (int x = 132; x < 188; x += 4) t.lips.push_back(img.at<cv::Vec3b>(186, x)), t.lips.push_back(img.at<cv::Vec3b>(194, x));
+      if (faceMask.at<uchar>(y, x) && !(y > 90 && y < 110) && !(y > 140 && y < 200))
+        t.skin.push_back(img.at<cv::Vec3b>(y, x));
+  for (int x = 132; x < 188; x += 4)
+    t.lips.push_back(img.at<cv::Vec3b>(186, x)), t.lips.push_back(img.at<cv::Vec3b>(194, x));
   AnalysisTraining::MarkedFrame f;
   f.image = img;
   f.points = {{"eye-left-outer", {220.5, 100}}, {"eye-left-inner", {188, 100}}, {"eye-right-inner", {132.5, 100}},
@@ -144,7 +148,8 @@ TEST(ShapeFilter, GivesTheEyesWhenTheColourAnalysisSeesNone) {
   ASSERT_GT(model.shapeScan.bestScore, 0);
   model.kernels.clear();  // no correlation kernels: colour and shape alone
   // The eyes are skin to the colour analysis.
-  for (const auto& [x, y] : {std::pair{204, 100}, std::pair{116, 100}}) EXPECT_TRUE(model.skin.contains(img.at<cv::Vec3b>(y, x)));
+  for (const auto& [x, y] : {std::pair{204, 100}, std::pair{116, 100}})
+    EXPECT_TRUE(model.skin.contains(img.at<cv::Vec3b>(y, x)));
   FaceFrame out = analyzeFrame(img, model, CameraIntrinsics::talentDefault(320, 240), nullptr);
   ASSERT_TRUE(out.flags & face_flags::kShapeEyes) << "flags " << out.flags;
   for (size_t i = 0; i < 4; ++i) {

@@ -16,8 +16,8 @@ TEST(Text, Utf8AndUtf16RoundTripIncludingSurrogates) {
 
 TEST(Text, InvalidUtf8IsRejected) {
   EXPECT_FALSE(isValidUtf8("\xC3"));
-  EXPECT_FALSE(isValidUtf8("\xC0\x80"));        // overlong
-  EXPECT_FALSE(isValidUtf8("\xED\xA0\x80"));    // surrogate
+  EXPECT_FALSE(isValidUtf8("\xC0\x80"));      // overlong
+  EXPECT_FALSE(isValidUtf8("\xED\xA0\x80"));  // surrogate
   EXPECT_TRUE(isValidUtf8("plain ascii"));
   EXPECT_THROW(utf8ToUtf16("\xFF"), DataError);
   EXPECT_THROW(utf16ToUtf8(std::u16string(1, char16_t(0xD800))), DataError);

@@ -1,15 +1,14 @@
 // The thead command line as a user meets it: help for every command, exit status, one-line
 // errors that name the file, and conversions of real files that Praat then reads.
-#include <gtest/gtest.h>
-
 #include <algorithm>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "TestSupport.h"
 #include "thead/base/Text.h"
 #include "thead/labels/LabelFormat.h"
 #include "thead/media/VideoReader.h"
-
-#include <opencv2/imgcodecs.hpp>
 
 using thead::test::runCommand;
 using thead::test::TempDir;
@@ -27,11 +26,14 @@ void expectFailure(const std::string& args, const std::string& what) {
 }  // namespace
 
 TEST(Cli, EveryCommandHasHelp) {
-  for (const char* cmd : {"convert", "coverage", "phonemes", "visemes", "transcribe", "demo", "probe", "frame",
-                          "session import", "session status", "session label", "session plosives", "tts", "align", "align-eval", "align-train", "model generate",
-                          "model check", "talent record", "talent sheet", "pose-study", "analyze", "analyze-train", "build-db",
-                          "db stats", "db features", "db discard", "db restore", "db move-boundary", "db history", "db undo",
-                          "db redo", "db sample", "db sheet", "db visemes", "db motions", "select", "evaluate", "synth", "closures"}) {
+  for (const char* cmd :
+       {"convert",       "coverage",     "phonemes",       "visemes",        "transcribe",       "demo",
+        "probe",         "frame",        "session import", "session status", "session label",    "session plosives",
+        "tts",           "align",        "align-eval",     "align-train",    "model generate",   "model check",
+        "talent record", "talent sheet", "pose-study",     "analyze",        "analyze-train",    "build-db",
+        "db stats",      "db features",  "db discard",     "db restore",     "db move-boundary", "db history",
+        "db undo",       "db redo",      "db sample",      "db sheet",       "db visemes",       "db motions",
+        "select",        "evaluate",     "synth",          "closures"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -65,8 +67,8 @@ TEST(Cli, MalformedInputGivesOneLineNamingFileAndLine) {
   r = runCommand(cli("convert " + q(dir / "missing.phn") + " " + q(dir / "o.TextGrid")));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("missing.phn"), std::string::npos);
-  r = runCommand(cli("convert " + q(thead::test::sourceDir() / "resources/samples/fig2-15.phn") + " " +
-                       q(dir / "o.xyz")));
+  r = runCommand(
+      cli("convert " + q(thead::test::sourceDir() / "resources/samples/fig2-15.phn") + " " + q(dir / "o.xyz")));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("--to"), std::string::npos) << r.output;
   r = runCommand(cli("convert a b --to nosuchformat"));
@@ -77,7 +79,7 @@ TEST(Cli, TimitPhonesAndWordsToOneTextGridThatPraatReads) {
   THEAD_REQUIRE_SHARED_DATA(dir0, "timit-sample/dr1-fvmh0");
   TempDir dir;
   auto r = runCommand(cli("convert " + q(dir0 / "sa2.phn") + " --from timit-phn --with " + q(dir0 / "sa2.wrd") +
-                            " --phones timit " + q(dir / "sa2.TextGrid")));
+                          " --phones timit " + q(dir / "sa2.TextGrid")));
   ASSERT_EQ(r.status, 0) << r.output;
   auto tl = thead::core::readLabels(dir / "sa2.TextGrid");
   ASSERT_NE(tl.phones(), nullptr);
@@ -170,9 +172,10 @@ TEST(Cli, GridImportSurvivesAKillAndResumes) {
   // Start an import, kill it hard after a moment, then run it again.
   // Kill it once a few sentences are done (at most 20 s of waiting, however loaded the machine).
   auto manifest = q(session / "session.json");
-  auto r = runCommand("(" + cli("session import " + q(grid) + " -o " + q(session) + " --layout grid --jobs 1 --copy") +
-                      " >/dev/null 2>&1 & pid=$!; for i in $(seq 200); do n=$(grep -c '\"done\"' " + manifest +
-                      " 2>/dev/null); [ \"${n:-0}\" -ge 5 ] && break; sleep 0.1; done; kill -9 $pid; wait $pid) ; true");
+  auto r =
+      runCommand("(" + cli("session import " + q(grid) + " -o " + q(session) + " --layout grid --jobs 1 --copy") +
+                 " >/dev/null 2>&1 & pid=$!; for i in $(seq 200); do n=$(grep -c '\"done\"' " + manifest +
+                 " 2>/dev/null); [ \"${n:-0}\" -ge 5 ] && break; sleep 0.1; done; kill -9 $pid; wait $pid) ; true");
   auto status = runCommand(cli("session status " + q(session)));
   ASSERT_EQ(status.status, 0) << status.output;  // the manifest survived the kill
   r = runCommand(cli("session import " + q(grid) + " -o " + q(session) + " --layout grid --copy"));
@@ -236,7 +239,8 @@ TEST(Cli, AlignAndEvaluate) {
     GTEST_SKIP() << "pocketsphinx-en-us is not installed";
   TempDir dir;
   const std::string text = "Five wise men wove thick woollen vests for the winter.";
-  auto r = runCommand(cli("tts '" + text + "' --voice awb -o " + q(dir / "a.wav") + " --textgrid " + q(dir / "ref.TextGrid")));
+  auto r = runCommand(
+      cli("tts '" + text + "' --voice awb -o " + q(dir / "a.wav") + " --textgrid " + q(dir / "ref.TextGrid")));
   ASSERT_EQ(r.status, 0) << r.output;
   thead::core::writeTextFile(dir / "a.txt", text + "\n");
   r = runCommand(cli("align " + q(dir / "a.wav") + " " + q(dir / "a.txt") + " -o " + q(dir / "a.phn") + " --textgrid " +
@@ -338,10 +342,11 @@ TEST(Cli, DemoRunsTheMainJob) {
   // The whole main job, on a smaller session than its default of 40 sentences.
   auto r = runCommand(cli("demo --sentences 12 -o " + q(dir / "demo")));
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* f : {"fig2-15.TextGrid", "coverage.png", "coverage-by-level.png", "speech.wav", "speech.TextGrid",
-                        "visemes.mp4", "talent/session.json", "talent/truth/t001.csv", "talent/video/t004.mp4",
-                        "talent-sheet.png", "talent/labels/t012.phn", "talent/analysis/t012.csv", "talent-model/model.json",
-                        "talent-model/backdrop.png", "talking-head.mp4", "talking-head-3d.mp4"})
+  for (const char* f :
+       {"fig2-15.TextGrid", "coverage.png", "coverage-by-level.png", "speech.wav", "speech.TextGrid", "visemes.mp4",
+        "talent/session.json", "talent/truth/t001.csv", "talent/video/t004.mp4", "talent-sheet.png",
+        "talent/labels/t012.phn", "talent/analysis/t012.csv", "talent-model/model.json", "talent-model/backdrop.png",
+        "talking-head.mp4", "talking-head-3d.mp4"})
     EXPECT_TRUE(std::filesystem::exists(dir / "demo" / f)) << f;
   EXPECT_NE(r.output.find("Demo finished."), std::string::npos);
   // Its talking head came through the one session-to-model facade, every stage reported.
@@ -398,10 +403,12 @@ TEST(Cli, ModelCheckDescribesTheShippedModel) {
 TEST(Cli, TalentRecordAndSheet) {
   TempDir dir;
   thead::test::writeBytes(dir / "s.txt", "Bin blue at f two now.\n# a comment\nA map.\n");
-  auto r = runCommand(cli("talent record -o " + q(dir / "t") + " --text-file " + q(dir / "s.txt") + " --size 320x240 --fps 25 --seed 3"));
+  auto r = runCommand(cli("talent record -o " + q(dir / "t") + " --text-file " + q(dir / "s.txt") +
+                          " --size 320x240 --fps 25 --seed 3"));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("record: 2 done"), std::string::npos) << r.output;
-  auto s = runCommand(cli("talent sheet " + q(dir / "t") + " -o " + q(dir / "sheet.png") + " --frames 6 --sentence t002"));
+  auto s =
+      runCommand(cli("talent sheet " + q(dir / "t") + " -o " + q(dir / "sheet.png") + " --frames 6 --sentence t002"));
   ASSERT_EQ(s.status, 0) << s.output;
   cv::Mat sheet = cv::imread((dir / "sheet.png").string());
   EXPECT_EQ(sheet.cols, 4 * 160);
@@ -529,7 +536,8 @@ TEST(Cli, TalentRecordAndSheet) {
   expectFailure("select --model " + m, "--phonemes");
   expectFailure("db stats " + q(dir / "t"), "build-db");
   // The talent speaks a new sentence; its closures are checked; its head motions extracted.
-  auto sy = runCommand(cli("synth --model " + m + " \"Bob made a map.\" -o " + q(dir / "bob.mp4") + " --script " + q(dir / "bob.json")));
+  auto sy = runCommand(
+      cli("synth --model " + m + " \"Bob made a map.\" -o " + q(dir / "bob.mp4") + " --script " + q(dir / "bob.json")));
   ASSERT_EQ(sy.status, 0) << sy.output;
   EXPECT_NE(sy.output.find("first frame after"), std::string::npos) << sy.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "bob.mp4"));

@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-
 #include <opencv2/imgcodecs.hpp>
 
 #include "TestSupport.h"
@@ -11,9 +10,7 @@ using namespace thead::core;
 using thead::test::TempDir;
 
 namespace {
-Lexicon tinyLexicon() {
-  return Lexicon::parseCmudict("map M AE P\nbat B AE T\npam P AE M\npa P AA\n", "tiny.dict");
-}
+Lexicon tinyLexicon() { return Lexicon::parseCmudict("map M AE P\nbat B AE T\npam P AE M\npa P AA\n", "tiny.dict"); }
 }  // namespace
 
 TEST(Coverage, CountsTriVisemesOfWordsAndSentences) {
@@ -22,9 +19,9 @@ TEST(Coverage, CountsTriVisemesOfWordsAndSentences) {
   writeTextFile(dir / "sent.txt", "Map bat.\nmap zzz bat\n");
   const auto& v = VisemeHierarchy::builtin();
   NullProgress np;
-  CoverageReport r = computeCoverage({{"W", CorpusKind::WordList, dir / "words.txt"},
-                                      {"S", CorpusKind::Sentences, dir / "sent.txt"}},
-                                     tinyLexicon(), v, {}, np);
+  CoverageReport r =
+      computeCoverage({{"W", CorpusKind::WordList, dir / "words.txt"}, {"S", CorpusKind::Sentences, dir / "sent.txt"}},
+                      tinyLexicon(), v, {}, np);
   ASSERT_EQ(r.corpora.size(), 2u);
   ASSERT_EQ(r.levels.size(), 5u);
   const auto& w = r.corpora[0];
@@ -55,9 +52,9 @@ TEST(Coverage, AnUnreadableCorpusIsReportedAndTheOthersGoOn) {
   NullProgress np;
   CoverageOptions o;
   o.levels = {2};
-  CoverageReport r = computeCoverage({{"missing", CorpusKind::WordList, dir / "nope.txt"},
-                                      {"ok", CorpusKind::WordList, dir / "words.txt"}},
-                                     tinyLexicon(), VisemeHierarchy::builtin(), o, np);
+  CoverageReport r = computeCoverage(
+      {{"missing", CorpusKind::WordList, dir / "nope.txt"}, {"ok", CorpusKind::WordList, dir / "words.txt"}},
+      tinyLexicon(), VisemeHierarchy::builtin(), o, np);
   ASSERT_EQ(r.corpora.size(), 2u);
   EXPECT_NE(r.corpora[0].error.find("nope.txt"), std::string::npos);
   EXPECT_EQ(r.corpora[1].distinct.at(0), 1u);
@@ -91,9 +88,9 @@ TEST(Coverage, PlotIsAPngWithOneMarkerPerCorpus) {
   writeTextFile(dir / "words.txt", "map\nbat\n");
   writeTextFile(dir / "sent.txt", "map bat pam\n");
   NullProgress np;
-  CoverageReport r = computeCoverage({{"W", CorpusKind::WordList, dir / "words.txt"},
-                                      {"S", CorpusKind::Sentences, dir / "sent.txt"}},
-                                     tinyLexicon(), VisemeHierarchy::builtin(), {}, np);
+  CoverageReport r =
+      computeCoverage({{"W", CorpusKind::WordList, dir / "words.txt"}, {"S", CorpusKind::Sentences, dir / "sent.txt"}},
+                      tinyLexicon(), VisemeHierarchy::builtin(), {}, np);
   writeCoveragePlot(r, 2, dir / "plot.png");
   cv::Mat img = cv::imread((dir / "plot.png").string());
   ASSERT_FALSE(img.empty());

@@ -1,10 +1,6 @@
 // The talent model: normalized samples, masks, PCA, the compressed archive, the statistics for
 // unit selection, and scrubbing with undo/redo and crash safety. The data: a virtual-talent
 // session (exact truth), its ground truth standing in for the analysis.
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "TestSupport.h"
 #include "thead/analysis/FaceTrack.h"
@@ -39,12 +38,12 @@ namespace {
 constexpr double kMaxBitsPerPixel = 0.25;
 constexpr double kMinMeanPsnrDb = 38.0;
 constexpr double kMinPcaVariance = 0.95;
-constexpr double kMouthStaysPutPx = 0.6;    // std of the lip centre across frames, normalized view
-constexpr double kMouthMovesPx = 5.0;       // ... which in the frames themselves moves at least this
-constexpr double kWidthAgreesPx = 2.5;      // lip extent in the normalized view against the truth
-constexpr double kFeatureMm = 0.5;          // geometric features from exact points against the truth
-constexpr double kEyeCorrelation = 0.85;    // eye opening in the samples against the true lid gap (measured 0.91)
-constexpr double kClosedEyeMm = 2.0;        // a closed eye measures under this
+constexpr double kMouthStaysPutPx = 0.6;  // std of the lip centre across frames, normalized view
+constexpr double kMouthMovesPx = 5.0;     // ... which in the frames themselves moves at least this
+constexpr double kWidthAgreesPx = 2.5;    // lip extent in the normalized view against the truth
+constexpr double kFeatureMm = 0.5;        // geometric features from exact points against the truth
+constexpr double kEyeCorrelation = 0.85;  // eye opening in the samples against the true lid gap (measured 0.91)
+constexpr double kClosedEyeMm = 2.0;      // a closed eye measures under this
 
 const std::vector<std::string> kSentences{"Peter picked a peck of pickled peppers.", "Bob bought a big blue map.",
                                           "Father saw a large car at the farm."};
@@ -61,7 +60,9 @@ class ModelTest : public ::testing::Test {
     ASSERT_EQ(rec.batch.done, 3);
     Session s = Session::open(session());
     truthAsAnalysis(s);
-    report_ = new BuildModelReport(buildModel({s, readCalibration(session() / "calibration.json"), *head_, defaultMaskContours(*head_), model()}, BuildModelOptions{}, np));
+    report_ = new BuildModelReport(
+        buildModel({s, readCalibration(session() / "calibration.json"), *head_, defaultMaskContours(*head_), model()},
+                   BuildModelOptions{}, np));
   }
   static void TearDownTestSuite() {
     delete report_;
@@ -99,7 +100,8 @@ cv::Mat lipMask(const cv::Mat& bgr) {
 
 /// A sentence's frame rate as the catalog has it (read with the sqlite3 tool's library).
 double readSentenceRate(const fs::path& model, const std::string& id) {
-  auto r = test::runCommand("sqlite3 '" + (model / "catalog.sqlite").string() + "' \"SELECT fps FROM sentences WHERE id = '" + id + "'\"");
+  auto r = test::runCommand("sqlite3 '" + (model / "catalog.sqlite").string() +
+                            "' \"SELECT fps FROM sentences WHERE id = '" + id + "'\"");
   return r.status == 0 ? std::atof(r.output.c_str()) : -1;
 }
 
@@ -156,8 +158,8 @@ TEST_F(ModelTest, NormalizedMouthStaysPutWhileTheHeadMoves) {
     }
   }
   ASSERT_GT(normX.size(), 50u);
-  std::printf("lip centre across %zu frames: %.2f px (std) in the normalized view, %.2f px in the video\n", normX.size(),
-              stddev(normX), stddev(frameX));
+  std::printf("lip centre across %zu frames: %.2f px (std) in the normalized view, %.2f px in the video\n",
+              normX.size(), stddev(normX), stddev(frameX));
   EXPECT_LT(stddev(normX), kMouthStaysPutPx) << "the mouth moves sideways in the normalized view";
   EXPECT_GT(stddev(frameX), kMouthMovesPx) << "the head should move in the recording for this test to mean something";
   double meanErr = std::accumulate(widthErr.begin(), widthErr.end(), 0.0) / widthErr.size();
@@ -184,12 +186,16 @@ TEST_F(ModelTest, EyeOpeningFollowsTheLids) {
       if (t < 0.5) ++blinks, blinksSeen += f.eyeHeightMm < kClosedEyeMm;
     }
   }
-  double mx = std::accumulate(x.begin(), x.end(), 0.0) / x.size(), my = std::accumulate(y.begin(), y.end(), 0.0) / y.size();
+  double mx = std::accumulate(x.begin(), x.end(), 0.0) / x.size(),
+         my = std::accumulate(y.begin(), y.end(), 0.0) / y.size();
   double sxy = 0, sxx = 0, syy = 0;
-  for (size_t i = 0; i < x.size(); ++i) sxy += (x[i] - mx) * (y[i] - my), sxx += (x[i] - mx) * (x[i] - mx), syy += (y[i] - my) * (y[i] - my);
+  for (size_t i = 0; i < x.size(); ++i)
+    sxy += (x[i] - mx) * (y[i] - my), sxx += (x[i] - mx) * (x[i] - mx), syy += (y[i] - my) * (y[i] - my);
   const double r = sxy / std::sqrt(sxx * syy);
-  std::printf("eye opening against the true lid gap: correlation %.3f, mean %.1f mm against %.1f mm; %d of %d closed frames seen closed\n", r,
-              my, mx, blinksSeen, blinks);
+  std::printf(
+      "eye opening against the true lid gap: correlation %.3f, mean %.1f mm against %.1f mm; %d of %d closed frames "
+      "seen closed\n",
+      r, my, mx, blinksSeen, blinks);
   ASSERT_GT(blinks, 0) << "the recording should have a blink";
   EXPECT_GT(r, kEyeCorrelation);
   EXPECT_EQ(blinksSeen, blinks);
@@ -325,8 +331,9 @@ TEST_F(ModelTest, DiscardUndoRedoAndHistory) {
   EXPECT_EQ(again.history().size(), 3u);
   // An entry of an edit this version does not know (a newer tool's) is refused, not marked
   // undone with nothing done: the history stays as it was.
-  const auto renamed = test::runCommand("sqlite3 '" + (db.dir() / "catalog.sqlite").string() +
-                                        "' \"UPDATE history SET operation = 'reticulate' WHERE id = (SELECT MAX(id) FROM history)\"");
+  const auto renamed =
+      test::runCommand("sqlite3 '" + (db.dir() / "catalog.sqlite").string() +
+                       "' \"UPDATE history SET operation = 'reticulate' WHERE id = (SELECT MAX(id) FROM history)\"");
   ASSERT_EQ(renamed.status, 0) << renamed.output;
   ModelDatabase newer = ModelDatabase::open(db.dir());
   try {
@@ -414,7 +421,8 @@ TEST_F(ModelTest, AKilledBatchOfEditsLosesNothingCommitted) {
   ModelDatabase db = ModelDatabase::open(dir);
   auto h = db.history();
   ASSERT_GE(static_cast<int>(h.size()), committed + 1) << "an edit reported committed is gone";
-  for (int i = 0; i <= committed; ++i) EXPECT_EQ(h[i].description, "discard " + s + " frames " + std::to_string(i % 50) + ": edit " + std::to_string(i));
+  for (int i = 0; i <= committed; ++i)
+    EXPECT_EQ(h[i].description, "discard " + s + " frames " + std::to_string(i % 50) + ": edit " + std::to_string(i));
   // Consistent: every discarded frame has its reason, the lookup table matches the discards.
   int64_t discarded = 0;
   for (const auto& f : db.frames()) {
@@ -465,7 +473,9 @@ TEST_F(ModelTest, ResumesAnInterruptedBuildAndReportsBadSentences) {
   o.only = {s.sentences()[0].id, missing};
   NullProgress np;
   std::vector<std::string> failed;
-  BuildModelReport r = buildModel({s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m"}, o, np, [&](const BatchFailure& f) { failed.push_back(f.id); });
+  BuildModelReport r =
+      buildModel({s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m"}, o, np,
+                 [&](const BatchFailure& f) { failed.push_back(f.id); });
   EXPECT_EQ(r.built, 1);
   EXPECT_EQ(r.failed, 1);
   ASSERT_EQ(failed.size(), 1u);
@@ -480,7 +490,8 @@ TEST_F(ModelTest, ResumesAnInterruptedBuildAndReportsBadSentences) {
   }
   CancellableProgress cancel;
   cancel.cancel();
-  BuildModelReport c = buildModel({s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m2"}, o, cancel);
+  BuildModelReport c = buildModel(
+      {s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m2"}, o, cancel);
   EXPECT_TRUE(c.cancelled);
   EXPECT_FALSE(fs::exists(d / "m2/model.json"));
   // A session without ground truth cannot stand in for an analysis.
@@ -489,7 +500,8 @@ TEST_F(ModelTest, ResumesAnInterruptedBuildAndReportsBadSentences) {
   // No usable sentence at all: an error that says what to do.
   fs::remove_all(d / "s/analysis");
   try {
-    buildModel({s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m4"}, BuildModelOptions{}, np);
+    buildModel({s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m4"},
+               BuildModelOptions{}, np);
     FAIL();
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("thead analyze"), std::string::npos) << e.what();
@@ -556,7 +568,8 @@ TEST_F(ModelTest, StoresTheSoundOfEveryFrame) {
 
   // A frame the model lacks is refused, and nothing changes.
   ModelDatabase edit = ModelDatabase::open(c);
-  EXPECT_THROW(edit.setAcoustics({{frames.front().id, std::vector<float>(13, 1.f)}, {-7, std::vector<float>(13, 0.f)}}), DataError);
+  EXPECT_THROW(edit.setAcoustics({{frames.front().id, std::vector<float>(13, 1.f)}, {-7, std::vector<float>(13, 0.f)}}),
+               DataError);
   EXPECT_EQ(edit.acoustics().at(frames.front().id), sound.at(frames.front().id));
 }
 
@@ -576,7 +589,7 @@ TEST(AlphaMask, FollowsEquation2_2) {
   EXPECT_FLOAT_EQ(at(0, 0), 1.f);
   EXPECT_FLOAT_EQ(at(9, 0), 1.f);
   EXPECT_FLOAT_EQ(at(22, 0), 0.f);
-  EXPECT_NEAR(at(15, 0), 0.5, 0.06);   // halfway between the contours
+  EXPECT_NEAR(at(15, 0), 0.5, 0.06);  // halfway between the contours
   EXPECT_NEAR(at(12.5, 0), 0.75, 0.06);
   EXPECT_GT(at(11, 0), at(13, 0));
   EXPECT_GT(at(13, 0), at(18, 0));
@@ -623,7 +636,8 @@ TEST(SampleCodec, RandomAccessGivesTheSamePictureAsPlayback) {
       for (int i = 0; i < 17; ++i) {
         cv::Mat img(48, 64, CV_8UC3);
         for (int y = 0; y < 48; ++y)
-          for (int x = 0; x < 64; ++x) img.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uint8_t>(2 * x + i), static_cast<uint8_t>(3 * y), 128);
+          for (int x = 0; x < 64; ++x)
+            img.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uint8_t>(2 * x + i), static_cast<uint8_t>(3 * y), 128);
         cv::circle(img, {10 + 2 * i, 24}, 6, cv::Scalar(20, 40, 220), -1, cv::LINE_AA);
         EncodedSample e = enc.encode(img, i == 0);
         EXPECT_EQ(e.key, i % 5 == 0) << i;

@@ -5,12 +5,11 @@
 #include <cstdio>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "GridSession.h"
 #include "TestSupport.h"
 #include "thead/analysis/SessionAnalysis.h"
-#include <opencv2/imgproc.hpp>
-
 #include "thead/database/BuildModel.h"
 #include "thead/database/ClosureReview.h"
 #include "thead/database/ModelDatabase.h"
@@ -47,7 +46,8 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
   HeadModel head = buildGenericHead();
   const CameraIntrinsics cam = CameraIntrinsics::talentDefault(360, 288);
-  FaceModel fm = trainSessionFaceModel({s, tr, head.landmarkPositions(poseFeatures()), cam}, RecordedKernelOptions{}, np).model;
+  FaceModel fm =
+      trainSessionFaceModel({s, tr, head.landmarkPositions(poseFeatures()), cam}, RecordedKernelOptions{}, np).model;
   BatchOptions bo;
   bo.only = only;
   analyzeSession(s, fm, cam, bo, np);
@@ -60,7 +60,8 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   const ModelPart& mouth = db.part("mouth");
   const double bpp = 8.0 * mouth.archiveBytes / mouth.samples / (mouth.view.width * mouth.view.height);
   std::printf("GRID s1, 13 sentences: %lld mouth samples %dx%d, %.3f bits/pixel, PSNR %.1f dB, %d PCA components\n",
-              static_cast<long long>(mouth.samples), mouth.view.width, mouth.view.height, bpp, mouth.meanPsnr, mouth.pcaComponents);
+              static_cast<long long>(mouth.samples), mouth.view.width, mouth.view.height, bpp, mouth.meanPsnr,
+              mouth.pcaComponents);
   EXPECT_LE(bpp, kGridMaxBitsPerPixel);
   EXPECT_GE(mouth.meanPsnr, kGridMinPsnrDb);
   EXPECT_GE(mouth.pcaVariance, 0.95);
@@ -68,8 +69,10 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   EXPECT_NEAR(mouth.view.pxPerMm, 0.72, 0.1);
   // Closures, seen in the samples: at the centre of m, b, p the lips meet, at aa and ae the
   // mouth is open and its cavity dark. Dark share of a box over the lips of the normalized mouth.
-  const glm::dvec3 ml = head.landmarkPosition(landmarks::kMouthLeft), mr = head.landmarkPosition(landmarks::kMouthRight);
-  const glm::dvec2 c = mouth.view.toPixel(0.5 * (glm::dvec2(ml.x, ml.y) + glm::dvec2(mr.x, mr.y)) + mouth.view.offsetMm);
+  const glm::dvec3 ml = head.landmarkPosition(landmarks::kMouthLeft),
+                   mr = head.landmarkPosition(landmarks::kMouthRight);
+  const glm::dvec2 c =
+      mouth.view.toPixel(0.5 * (glm::dvec2(ml.x, ml.y) + glm::dvec2(mr.x, mr.y)) + mouth.view.offsetMm);
   const int hw = static_cast<int>(15 * mouth.view.pxPerMm), hh = static_cast<int>(8 * mouth.view.pxPerMm);
   const cv::Rect box(static_cast<int>(c.x) - hw, static_cast<int>(c.y) - hh, 2 * hw, 2 * hh);
   ASSERT_EQ(box & cv::Rect(0, 0, mouth.view.width, mouth.view.height), box);
@@ -95,7 +98,8 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   }
   ASSERT_GT(nc, 5);
   ASSERT_GT(no, 5);
-  std::printf("dark share of the lip box at segment centres: bilabials %.3f (%d), aa/ae %.3f (%d)\n", closed / nc, nc, open / no, no);
+  std::printf("dark share of the lip box at segment centres: bilabials %.3f (%d), aa/ae %.3f (%d)\n", closed / nc, nc,
+              open / no, no);
   EXPECT_LT(closed / nc * 2, open / no);
   // ... and the analysis measures it: the inner lip opening in the frontal frame.
   std::printf("inner lip opening at segment centres: bilabials %.1f mm, aa/ae %.1f mm\n", closedGap / nc, openGap / no);
@@ -108,8 +112,8 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   std::vector<LeaveOneOutResult> loo;
   for (const auto& id : only) loo.push_back(leaveOneOut(sel, id, SelectionOptions{}));
   const EvaluationReport sum = summarize(loo);
-  std::printf("leave-one-out over the 13: correlation %.3f, closures %d of %d, segment %.1f frames\n", sum.correlation, sum.closuresHit,
-              sum.closures, sum.segmentLength);
+  std::printf("leave-one-out over the 13: correlation %.3f, closures %d of %d, segment %.1f frames\n", sum.correlation,
+              sum.closuresHit, sum.closures, sum.segmentLength);
   EXPECT_GE(sum.closureHitRate(), kGridClosureHitRate);
   EXPECT_GT(sum.correlation, kGridLooCorrelationFloor);
 
@@ -134,7 +138,8 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
     }
   }
   const int closedBefore = closedCount();
-  std::printf("closures: %zu, %d measured, %d closed within their labels, %d suggestions reaching 0.9\n", review.size(), measured, closedBefore, suggested);
+  std::printf("closures: %zu, %d measured, %d closed within their labels, %d suggestions reaching 0.9\n", review.size(),
+              measured, closedBefore, suggested);
   ASSERT_GT(suggested, 0) << "the aligner places some bilabials off the closed lips";
   db.moveBoundaries(moves, "closure corrections");
   const int closedAfter = closedCount();
@@ -148,7 +153,8 @@ TEST(ModelOnGrid, BuildsFromRealVideoWithinTheCompressionGoal) {
   ASSERT_TRUE(applied.edit.has_value());
   EXPECT_GT(applied.closures, 0);
   EXPECT_LE(applied.closures, suggested);
-  EXPECT_NE(applied.description.find("closures moved onto closed lips (confidence >= 0.90)"), std::string::npos) << applied.description;
+  EXPECT_NE(applied.description.find("closures moved onto closed lips (confidence >= 0.90)"), std::string::npos)
+      << applied.description;
   EXPECT_GT(closedCount(), closedBefore);
   db.undo();
   EXPECT_EQ(closedCount(), closedBefore);

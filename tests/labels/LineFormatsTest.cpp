@@ -51,8 +51,9 @@ TEST(Audacity, BadLinesAreNamed) {
 }
 
 TEST(GridAlign, RoundTripInIntegerUnits) {
-  const char* text = "0 23750 sil\n23750 29500 bin\n29500 34000 blue\n34000 35500 at\n35500 41000 f\n"
-                     "41000 47250 two\n47250 53000 now\n53000 74500 sil\n";
+  const char* text =
+      "0 23750 sil\n23750 29500 bin\n29500 34000 blue\n34000 35500 at\n35500 41000 f\n"
+      "41000 47250 two\n47250 53000 now\n53000 74500 sil\n";
   LabelTimeline tl = parseLabels(text, "bbaf2n.align");
   ASSERT_EQ(tl.tiers.size(), 1u);
   EXPECT_EQ(tl.tiers[0].name, "words");

@@ -1,8 +1,8 @@
 // Praat itself reads the TextGrids we write (long and short, UTF-8 and UTF-16) and sees the
 // same tiers, intervals, points and labels.
-#include <gtest/gtest.h>
-
 #include <cstdio>
+
+#include <gtest/gtest.h>
 
 #include "LabelTestUtil.h"
 #include "TestSupport.h"
@@ -80,8 +80,11 @@ TEST(PraatWrites, WeReadPraatsOwnTextGrid) {
       "Insert boundary: 1, 0.5\nInsert boundary: 1, 1.25\n"
       "Set interval text: 1, 2, \"Z\xC3\xBCrich \"\"zoo\"\"\"\n"
       "Insert point: 2, 0.75, \"H*\"\n"
-      "Save as text file: \"" + (dir / "long.TextGrid").string() + "\"\n"
-      "Save as short text file: \"" + (dir / "short.TextGrid").string() + "\"\n";
+      "Save as text file: \"" +
+      (dir / "long.TextGrid").string() +
+      "\"\n"
+      "Save as short text file: \"" +
+      (dir / "short.TextGrid").string() + "\"\n";
   thead::test::writeBytes(dir / "make.praat", script);
   auto r = thead::test::runCommand("praat --run '" + (dir / "make.praat").string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;

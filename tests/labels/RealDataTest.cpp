@@ -1,8 +1,8 @@
 // Label files of real corpora in ../shared/data: every GRID alignment and TIMIT file reads,
 // and converts through every format without losing a label.
-#include <gtest/gtest.h>
-
 #include <algorithm>
+
+#include <gtest/gtest.h>
 
 #include "LabelTestUtil.h"
 #include "TestSupport.h"

@@ -75,13 +75,16 @@ const std::string kHead = "File type = \"ooTextFile\"\nObject class = \"TextGrid
 }  // namespace
 
 TEST(TextGrid, MalformedInputNamesTheLine) {
-  ASSERT_NO_FATAL_FAILURE(expectErrorAtLine(kHead + "0\n1\n<exists>\n1\n\"IntervalTier\"\n\"w\"\n0\n1\n1\n0\n1\n\"never closed\n", 15,
-                    "never ends"));
-  ASSERT_NO_FATAL_FAILURE(expectErrorAtLine(kHead + "0\n1\n<exists>\n2\n\"IntervalTier\"\n\"w\"\n0\n1\n0\n", 12, "file ends"));
-  ASSERT_NO_FATAL_FAILURE(expectErrorAtLine(kHead + "0\n1\n<exists>\n1\n\"Circle\"\n\"w\"\n0\n1\n0\n", 8, "unknown tier class"));
-  ASSERT_NO_FATAL_FAILURE(expectErrorAtLine(kHead + "0\n1\n<exists>\n1\n\"IntervalTier\"\n\"w\"\n0\n1\n1\n0.5\n0.2\n\"x\"\n", 13,
-                    "ends before it starts"));
-  ASSERT_NO_FATAL_FAILURE(expectErrorAtLine("File type = \"ooTextFile\"\nObject class = \"Sound\"\n", 2, "expected \"TextGrid\""));
+  ASSERT_NO_FATAL_FAILURE(expectErrorAtLine(
+      kHead + "0\n1\n<exists>\n1\n\"IntervalTier\"\n\"w\"\n0\n1\n1\n0\n1\n\"never closed\n", 15, "never ends"));
+  ASSERT_NO_FATAL_FAILURE(
+      expectErrorAtLine(kHead + "0\n1\n<exists>\n2\n\"IntervalTier\"\n\"w\"\n0\n1\n0\n", 12, "file ends"));
+  ASSERT_NO_FATAL_FAILURE(
+      expectErrorAtLine(kHead + "0\n1\n<exists>\n1\n\"Circle\"\n\"w\"\n0\n1\n0\n", 8, "unknown tier class"));
+  ASSERT_NO_FATAL_FAILURE(expectErrorAtLine(
+      kHead + "0\n1\n<exists>\n1\n\"IntervalTier\"\n\"w\"\n0\n1\n1\n0.5\n0.2\n\"x\"\n", 13, "ends before it starts"));
+  ASSERT_NO_FATAL_FAILURE(
+      expectErrorAtLine("File type = \"ooTextFile\"\nObject class = \"Sound\"\n", 2, "expected \"TextGrid\""));
 }
 
 TEST(TextGrid, EmptyFileIsAClearError) {

@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "MediaTestFiles.h"
 #include "TestSupport.h"
@@ -25,11 +25,11 @@ double rms(const AudioBuffer& a, Seconds from, Seconds to) {
   for (int64_t i = b; i < e; ++i) s += a.samples[i * a.channels] * a.samples[i * a.channels];
   return std::sqrt(s / std::max<int64_t>(1, e - b));
 }
-constexpr double kToneTolerance = 5.0;     ///< Hz, for a 440 Hz tone measured over >1 s
-constexpr double kDurationTolerance = 0.1; ///< s: codec frame padding
-constexpr double kCodecFrame = 0.07;       ///< s: one AAC/MP2 frame and resampler delay
-constexpr double kAacPriming = 0.07;       ///< s: one AAC frame at 16 kHz, and rounding
-constexpr double kToneRms = 0.08;          ///< lavfi's sine has amplitude 1/8: RMS 0.088
+constexpr double kToneTolerance = 5.0;      ///< Hz, for a 440 Hz tone measured over >1 s
+constexpr double kDurationTolerance = 0.1;  ///< s: codec frame padding
+constexpr double kCodecFrame = 0.07;        ///< s: one AAC/MP2 frame and resampler delay
+constexpr double kAacPriming = 0.07;        ///< s: one AAC frame at 16 kHz, and rounding
+constexpr double kToneRms = 0.08;           ///< lavfi's sine has amplitude 1/8: RMS 0.088
 }  // namespace
 
 TEST(Audio, DecodesTheSoundTrackOfEveryContainerTo16kMono) {
@@ -58,13 +58,14 @@ TEST(Audio, SampleZeroIsAtFrameZeroAndTheOffsetIsKept) {
   // The sound starts 0.5 s after the first frame.
   auto r = thead::test::runCommand(
       "ffmpeg -v error -y -f lavfi -i testsrc=size=160x120:rate=25 -itsoffset 0.5 -f lavfi -i "
-      "sine=frequency=440:sample_rate=16000 -t 3 -c:v libx264 -preset ultrafast -c:a aac '" + file.string() + "'");
+      "sine=frequency=440:sample_rate=16000 -t 3 -c:v libx264 -preset ultrafast -c:a aac '" +
+      file.string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   AudioBuffer aligned = decodeAudio(file);
   // The AAC encoder's priming frame (1024 samples = 64 ms) makes the container start the track
   // at 0.436 s; ffprobe says the same.
   EXPECT_NEAR(aligned.offset.count(), 0.5, kAacPriming);
-  EXPECT_LT(rms(aligned, Seconds(0.0), Seconds(0.40)), 0.01);   // silence before the sound starts
+  EXPECT_LT(rms(aligned, Seconds(0.0), Seconds(0.40)), 0.01);  // silence before the sound starts
   EXPECT_GT(rms(aligned, Seconds(0.6), Seconds(1.5)), kToneRms);
   AudioDecodeOptions raw;
   raw.alignToVideo = false;
@@ -88,7 +89,8 @@ TEST(Audio, WavAndFlacRoundTrip) {
   EXPECT_EQ(b.sampleRate, 22050);
   EXPECT_EQ(b.channels, 2);
   double maxErr = 0;
-  for (size_t i = 0; i < a.samples.size(); ++i) maxErr = std::max(maxErr, std::abs(double(a.samples[i] - b.samples[i])));
+  for (size_t i = 0; i < a.samples.size(); ++i)
+    maxErr = std::max(maxErr, std::abs(double(a.samples[i] - b.samples[i])));
   EXPECT_LT(maxErr, 1.0 / 32768 + 1e-6);  // 16-bit quantization
   // decodeAudio reads WAV too, resampled and mixed to mono (the channels cancel).
   AudioBuffer mono = decodeAudio(dir / "a.wav");

@@ -1,9 +1,8 @@
 // A browser plays the MP4 files we write: headless Chromium loads one, reads its size and
 // duration, and plays it.
-#include <gtest/gtest.h>
-
 #include <cmath>
 
+#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "TestSupport.h"
@@ -32,8 +31,10 @@ TEST(BrowserPlayback, ChromiumPlaysOurMp4) {
   auto r = thead::test::runCommand(
       "timeout 90 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
       "--disable-background-networking --disable-component-update --disable-sync --user-data-dir='" +
-      (dir / "profile").string() + "' --autoplay-policy=no-user-gesture-required --allow-file-access-from-files "
-      "--virtual-time-budget=5000 --dump-dom '" + url + "' 2>/dev/null");
+      (dir / "profile").string() +
+      "' --autoplay-policy=no-user-gesture-required --allow-file-access-from-files "
+      "--virtual-time-budget=5000 --dump-dom '" +
+      url + "' 2>/dev/null");
   auto at = r.output.find("<pre id=\"out\">");
   ASSERT_NE(at, std::string::npos) << r.output;
   std::string seen = r.output.substr(at + 14, r.output.find("</pre>", at) - at - 14);

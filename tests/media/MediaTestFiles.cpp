@@ -47,15 +47,17 @@ const std::vector<GeneratedVideo>& generatedVideos() {
     const int frames = 60;
     for (const auto& s : specs) {
       auto path = generatedDir() / s.file;
-      std::string cmd = "ffmpeg -v error -y -f lavfi -t 2.4 -i testsrc=size=320x240:rate=25 -f lavfi -t 2.4 -i "
-                        "sine=frequency=440:sample_rate=44100 " + std::string(s.args) +
-                        " '" + path.string() + "'";
+      std::string cmd =
+          "ffmpeg -v error -y -f lavfi -t 2.4 -i testsrc=size=320x240:rate=25 -f lavfi -t 2.4 -i "
+          "sine=frequency=440:sample_rate=44100 " +
+          std::string(s.args) + " '" + path.string() + "'";
       if (runCommand(cmd).status == 0) v.push_back({s.name, path, frames});
     }
     auto seq = generatedDir() / "seq";
     std::filesystem::create_directories(seq);
     if (runCommand("ffmpeg -v error -y -f lavfi -i testsrc=size=160x120:rate=25 -frames:v 20 '" +
-                   (seq / "f%04d.png").string() + "'").status == 0)
+                   (seq / "f%04d.png").string() + "'")
+            .status == 0)
       v.push_back({"png-sequence", seq, 20});
     return v;
   }();

@@ -8,9 +8,9 @@
 namespace thead::test {
 
 struct GeneratedVideo {
-  std::string name;            ///< e.g. "mpeg1-ps"
+  std::string name;  ///< e.g. "mpeg1-ps"
   std::filesystem::path path;
-  int frames = 0;              ///< frames ffmpeg was asked for
+  int frames = 0;  ///< frames ffmpeg was asked for
 };
 
 /// Makes (once) and returns the generated test videos. Empty if ffmpeg is missing.

@@ -1,10 +1,10 @@
 // Frame-exact random access: every frame reached in random order equals the same frame of a
 // sequential decode, pixel for pixel, for every container and codec we claim, for real GRID
 // clips, and for damaged files.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "MediaTestFiles.h"
 #include "TestSupport.h"
@@ -64,7 +64,7 @@ TEST_P(GeneratedVideoTest, RandomAccessIsFrameExact) {
 
 namespace {
 std::string generatedName(const ::testing::TestParamInfo<size_t>& i) {
-  static const char* names[] = {"mpeg1_ps", "mpeg2_ps", "mpeg2_ts_offset", "h264_mp4",
+  static const char* names[] = {"mpeg1_ps", "mpeg2_ps",  "mpeg2_ts_offset", "h264_mp4",
                                 "h264_mkv", "mpeg4_avi", "png_sequence"};
   return names[i.param];
 }
@@ -78,8 +78,10 @@ TEST(VideoReader, FrameCountAgreesWithFfprobe) {
   TempDir idx;
   for (const auto& v : videos) {
     if (v.name == "png-sequence") continue;
-    auto r = thead::test::runCommand("ffprobe -v error -select_streams v:0 -count_frames -show_entries "
-                                     "stream=nb_read_frames -of default=nw=1:nk=1 '" + v.path.string() + "'");
+    auto r = thead::test::runCommand(
+        "ffprobe -v error -select_streams v:0 -count_frames -show_entries "
+        "stream=nb_read_frames -of default=nw=1:nk=1 '" +
+        v.path.string() + "'");
     VideoReaderOptions o;
     o.indexDir = idx.path();
     std::string count = r.output.substr(0, r.output.find('\n'));  // Matroska repeats it from its tags

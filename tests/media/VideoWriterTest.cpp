@@ -1,7 +1,6 @@
-#include <gtest/gtest.h>
-
 #include <cmath>
 
+#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "TestSupport.h"
@@ -44,13 +43,15 @@ TEST(VideoWriter, Mp4ThatFfprobeAndOurReaderAgreeOn) {
   EXPECT_FALSE(std::filesystem::exists(dir / "out.mp4.part"));
 
   if (haveFfprobe()) {
-    EXPECT_EQ(ffprobe(dir / "out.mp4", "-select_streams v:0 -count_frames -show_entries "
-                                       "stream=codec_name,profile,pix_fmt,width,height,r_frame_rate,nb_read_frames "
-                                       "-of default=nw=1"),
+    EXPECT_EQ(ffprobe(dir / "out.mp4",
+                      "-select_streams v:0 -count_frames -show_entries "
+                      "stream=codec_name,profile,pix_fmt,width,height,r_frame_rate,nb_read_frames "
+                      "-of default=nw=1"),
               "codec_name=h264\nprofile=High\nwidth=320\nheight=240\npix_fmt=yuv420p\nr_frame_rate=25/1\n"
               "nb_read_frames=50\n");
-    EXPECT_EQ(ffprobe(dir / "out.mp4", "-select_streams a:0 -show_entries stream=codec_name,sample_rate -of "
-                                       "default=nw=1"),
+    EXPECT_EQ(ffprobe(dir / "out.mp4",
+                      "-select_streams a:0 -show_entries stream=codec_name,sample_rate -of "
+                      "default=nw=1"),
               "codec_name=aac\nsample_rate=16000\n");
     double duration = std::stod(ffprobe(dir / "out.mp4", "-show_entries format=duration -of csv=p=0"));
     EXPECT_NEAR(duration, 2.0, 0.07);  // audio cut to the video's 2 s (AAC frames are 64 ms)

@@ -52,16 +52,19 @@ TEST(GenericHead, AnatomyIsWhereAHeadHasIt) {
 TEST(GenericHead, ResourceFilesMatchTheCode) {
   HeadModel built = buildGenericHead();
   HeadModel shipped = mesh::readHeadModel(test::sourceDir() / "resources/model/generic");
-  ASSERT_EQ(shipped.parts.size(), built.parts.size()) << "regenerate with: thead model generate -o resources/model/generic";
+  ASSERT_EQ(shipped.parts.size(), built.parts.size())
+      << "regenerate with: thead model generate -o resources/model/generic";
   for (size_t i = 0; i < built.parts.size(); ++i) {
     const auto &a = built.parts[i], &b = shipped.parts[i];
     EXPECT_EQ(a.name, b.name);
     ASSERT_EQ(a.vertices.size(), b.vertices.size()) << a.name;
     ASSERT_EQ(a.faces, b.faces) << a.name << ": quads kept as quads, in order";
-    for (size_t v = 0; v < a.vertices.size(); ++v) ASSERT_LT(glm::length(a.vertices[v] - b.vertices[v]), 0.01) << a.name << " vertex " << v;
+    for (size_t v = 0; v < a.vertices.size(); ++v)
+      ASSERT_LT(glm::length(a.vertices[v] - b.vertices[v]), 0.01) << a.name << " vertex " << v;
     ASSERT_EQ(a.grid.has_value(), b.grid.has_value());
   }
-  for (const auto& l : built.landmarks) EXPECT_LT(glm::length(built.landmarkPosition(l.name) - shipped.landmarkPosition(l.name)), 0.01) << l.name;
+  for (const auto& l : built.landmarks)
+    EXPECT_LT(glm::length(built.landmarkPosition(l.name) - shipped.landmarkPosition(l.name)), 0.01) << l.name;
 }
 
 TEST(HeadModelIo, RoundTripsAndDescribesTheHierarchy) {
@@ -69,7 +72,9 @@ TEST(HeadModelIo, RoundTripsAndDescribesTheHierarchy) {
   HeadModel m = buildGenericHead().scaledTo(95, 75);
   mesh::writeHeadModel(m, dir.path());
   HeadModel back = mesh::readHeadModel(dir.path());
-  EXPECT_NEAR(std::abs(back.landmarkPosition(landmarks::kEyeLeftOuter).x - back.landmarkPosition(landmarks::kEyeRightOuter).x), 95, 0.01);
+  EXPECT_NEAR(
+      std::abs(back.landmarkPosition(landmarks::kEyeLeftOuter).x - back.landmarkPosition(landmarks::kEyeRightOuter).x),
+      95, 0.01);
   std::string desc = readTextFile(dir / "model.json").utf8;
   EXPECT_NE(desc.find("\"parent\": \"eye-left\""), std::string::npos);
   EXPECT_NE(desc.find("\"skull-base\""), std::string::npos);

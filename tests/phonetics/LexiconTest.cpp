@@ -36,9 +36,10 @@ TEST(Lexicon, LoadsCmudictInTheThesisAlphabet) {
 TEST(Lexicon, TranscribesTextAndReportsUnknownWords) {
   REQUIRE_CMUDICT();
   Transcription t = transcribe(cmudict(), "The Duke\xE2\x80\x99s job, in Z\xC3\xBCrich -- blorptastic!");
-  EXPECT_EQ(t.words, (std::vector<std::string>{"The", "Duke\xE2\x80\x99s", "job", "in", "Z\xC3\xBCrich", "blorptastic"}));
+  EXPECT_EQ(t.words,
+            (std::vector<std::string>{"The", "Duke\xE2\x80\x99s", "job", "in", "Z\xC3\xBCrich", "blorptastic"}));
   EXPECT_EQ(t.unknownWords, (std::vector<std::string>{"Z\xC3\xBCrich", "blorptastic"}));
-  EXPECT_FALSE(t.pronunciations[1].empty());  // possessive of a known word
+  EXPECT_FALSE(t.pronunciations[1].empty());    // possessive of a known word
   EXPECT_EQ(t.pronunciations[1].back(), P::S);  // duke's: d uw k s
   EXPECT_TRUE(t.pronunciations[4].empty());
   EXPECT_EQ(t.phonemes().size(), 2u + 4u + 3u + 2u);

@@ -30,11 +30,11 @@ TEST(PhoneSet, Flite) {
 }
 
 TEST(PhoneSet, TimitAllSixtyOneLabelsMap) {
-  const char* labels[] = {"b",  "d",  "g",  "p",   "t",  "k",  "dx", "q",  "bcl", "dcl", "gcl", "pcl", "tcl",
-                          "kcl", "jh", "ch", "s",  "sh", "z",  "zh", "f",  "th",  "v",   "dh",  "m",   "n",
-                          "ng", "em", "en", "eng", "nx", "l",  "r",  "w",  "y",   "hh",  "hv",  "el",  "iy",
-                          "ih", "eh", "ey", "ae",  "aa", "aw", "ay", "ah", "ao",  "oy",  "ow",  "uh",  "uw",
-                          "ux", "er", "ax", "ix",  "axr", "ax-h", "pau", "epi", "h#"};
+  const char* labels[] = {"b",   "d",  "g",  "p",   "t",   "k",    "dx",  "q",   "bcl", "dcl", "gcl", "pcl", "tcl",
+                          "kcl", "jh", "ch", "s",   "sh",  "z",    "zh",  "f",   "th",  "v",   "dh",  "m",   "n",
+                          "ng",  "em", "en", "eng", "nx",  "l",    "r",   "w",   "y",   "hh",  "hv",  "el",  "iy",
+                          "ih",  "eh", "ey", "ae",  "aa",  "aw",   "ay",  "ah",  "ao",  "oy",  "ow",  "uh",  "uw",
+                          "ux",  "er", "ax", "ix",  "axr", "ax-h", "pau", "epi", "h#"};
   EXPECT_EQ(sizeof labels / sizeof labels[0], 61u);
   for (const char* l : labels) EXPECT_TRUE(mapPhone(PhoneSet::Timit, l).known()) << l;
   EXPECT_TRUE(mapPhone(PhoneSet::Timit, "bcl").closure);
@@ -51,7 +51,7 @@ TEST(PhoneSet, ClosuresFoldIntoTheirStops) {
   add(0.17, 0.3, "oy");
   add(0.3, 0.35, "tcl");  // unreleased: becomes t
   add(0.35, 0.4, "dcl");
-  add(0.4, 0.45, "jh");   // affricate released from a d closure
+  add(0.4, 0.45, "jh");  // affricate released from a d closure
   add(0.45, 0.5, "pau");
   add(0.5, 0.6, "h#");
   EXPECT_EQ(guessPhoneSet(t), PhoneSet::Timit);
@@ -60,10 +60,10 @@ TEST(PhoneSet, ClosuresFoldIntoTheirStops) {
   std::vector<std::string> labels;
   for (const auto& iv : r.tier.intervals) labels.push_back(iv.text);
   EXPECT_EQ(labels, (std::vector<std::string>{"sil", "b", "ao", "y", "t", "jh", "sil"}));
-  EXPECT_DOUBLE_EQ(r.tier.intervals[1].range.begin.count(), 0.1);   // the closure's start
+  EXPECT_DOUBLE_EQ(r.tier.intervals[1].range.begin.count(), 0.1);  // the closure's start
   EXPECT_DOUBLE_EQ(r.tier.intervals[1].range.end.count(), 0.17);
-  EXPECT_DOUBLE_EQ(r.tier.intervals[2].range.end.count(), 0.235);   // diphthong split at its midpoint
-  EXPECT_DOUBLE_EQ(r.tier.intervals[6].range.end.count(), 0.6);     // silences merged
+  EXPECT_DOUBLE_EQ(r.tier.intervals[2].range.end.count(), 0.235);  // diphthong split at its midpoint
+  EXPECT_DOUBLE_EQ(r.tier.intervals[6].range.end.count(), 0.6);    // silences merged
 }
 
 TEST(PhoneSet, UnknownLabelsAreKeptAndListed) {

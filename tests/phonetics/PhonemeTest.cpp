@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include <set>
+
+#include <gtest/gtest.h>
 
 #include "thead/phonetics/Phoneme.h"
 
@@ -15,8 +15,8 @@ TEST(Phoneme, ThirtySixUnitsPlusSilence) {
     if (p.kind == PhonemeKind::Consonant) ++consonants;
     EXPECT_EQ(phonemeFromName(p.name), p.phoneme);
   }
-  EXPECT_EQ(vowels, 11);       // Fig. 2.6 vowels
-  EXPECT_EQ(consonants, 25);   // Fig. 2.6 consonants
+  EXPECT_EQ(vowels, 11);      // Fig. 2.6 vowels
+  EXPECT_EQ(consonants, 25);  // Fig. 2.6 consonants
   EXPECT_EQ(vowels + consonants, kSpeechPhonemeCount);
   EXPECT_EQ(names.size(), static_cast<size_t>(kPhonemeCount));
 }

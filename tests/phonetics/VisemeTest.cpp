@@ -36,11 +36,11 @@ TEST(Visemes, EveryLevelPartitionsThePhonemesAndMergesWholeClasses) {
 TEST(Visemes, ArticulatoryGroupsHoldAtEveryLevel) {
   const auto& v = VisemeHierarchy::builtin();
   for (int l = 0; l < v.levelCount(); ++l) {
-    EXPECT_EQ(v.classOf(l, Phoneme::P), v.classOf(l, Phoneme::B));   // voicing unseen
-    EXPECT_EQ(v.classOf(l, Phoneme::P), v.classOf(l, Phoneme::M));   // bilabial closure
+    EXPECT_EQ(v.classOf(l, Phoneme::P), v.classOf(l, Phoneme::B));  // voicing unseen
+    EXPECT_EQ(v.classOf(l, Phoneme::P), v.classOf(l, Phoneme::M));  // bilabial closure
     EXPECT_EQ(v.classOf(l, Phoneme::F), v.classOf(l, Phoneme::V));
-    EXPECT_NE(v.classOf(l, Phoneme::P), v.classOf(l, Phoneme::F));   // closed lips vs lip under teeth
-    EXPECT_NE(v.classOf(l, Phoneme::Iy), v.classOf(l, Phoneme::Uw)); // spread vs rounded
+    EXPECT_NE(v.classOf(l, Phoneme::P), v.classOf(l, Phoneme::F));    // closed lips vs lip under teeth
+    EXPECT_NE(v.classOf(l, Phoneme::Iy), v.classOf(l, Phoneme::Uw));  // spread vs rounded
   }
 }
 

@@ -1,23 +1,20 @@
 // The player (thesis §2.3.3, §3.4, §3.5.2): parts drawn back onto a face, the renderers, head
 // motion, blinks, and whole syntheses checked on the video a player would show: its duration
 // (ffprobe), its closures (measured by the image analysis on the output), its seams.
-#include <gtest/gtest.h>
-
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <optional>
 
+#include <fcntl.h>
+#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include "TestSupport.h"
-#include "thead/pipeline/TalentModel.h"
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
@@ -27,6 +24,7 @@
 #include "thead/media/VideoReader.h"
 #include "thead/model/GenericHead.h"
 #include "thead/model/MaskContours.h"
+#include "thead/pipeline/TalentModel.h"
 #include "thead/player/MotionExtraction.h"
 #include "thead/player/Synthesize.h"
 #include "thead/talent/RecordTalent.h"
@@ -39,11 +37,11 @@ namespace fs = std::filesystem;
 namespace {
 
 // Tolerances.
-constexpr double kOverlayGreyLevels = 2.5;   // mean |difference| of a sample drawn back where it was cut
-constexpr double kReconstructionPsnr = 30;   // a model frame re-rendered from its own samples, dB
-constexpr double kSeamExcess = 1.5;          // mean gradient across the mask border, output over the base frame's
-constexpr double kProbability = 0.04;        // drawn motion frequencies against the thesis's
-constexpr double kClosedFraction = 0.3;      // a closure's smallest lip gap, as a share of the sentence's median open gap
+constexpr double kOverlayGreyLevels = 2.5;  // mean |difference| of a sample drawn back where it was cut
+constexpr double kReconstructionPsnr = 30;  // a model frame re-rendered from its own samples, dB
+constexpr double kSeamExcess = 1.5;         // mean gradient across the mask border, output over the base frame's
+constexpr double kProbability = 0.04;       // drawn motion frequencies against the thesis's
+constexpr double kClosedFraction = 0.3;  // a closure's smallest lip gap, as a share of the sentence's median open gap
 
 /// A 640x480 virtual-talent model of 12 sentences and a smile with the truth as analysis (v3: the
 /// frames' sound stored). CTest runs each
@@ -61,7 +59,8 @@ struct Fixture {
       NullProgress np;
       std::vector<std::string> sentences = talentSentences(12, 11);
       sentences.push_back("Expr(mouth, smile_1, 1500, 100)");  // an expression, recorded as such (§3.4.6)
-      const auto made = createTalentModel({work / "s", work / "m", head}, TalentModelOptions::virtualTalentTruth(sentences, ro), np);
+      const auto made =
+          createTalentModel({work / "s", work / "m", head}, TalentModelOptions::virtualTalentTruth(sentences, ro), np);
       if (made.recording->batch.done != 13) throw DataError("recording failed");
     });
     session = cache / "s", model = cache / "m";
@@ -125,7 +124,8 @@ TEST(PartOverlay, DrawsASampleBackWhereItWasCut) {
   // Drawn onto grey with the mask, the opaque inside must be the frame again.
   cv::Mat grey(frame.size(), CV_8UC3, cv::Scalar(128, 128, 128));
   o.draw(grey, sample, mf.pose, th.camera(), false);
-  cv::Mat full(o.view().height, o.view().width, CV_8UC3, cv::Scalar(255, 255, 255)), probe(frame.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::Mat full(o.view().height, o.view().width, CV_8UC3, cv::Scalar(255, 255, 255)),
+      probe(frame.size(), CV_8UC3, cv::Scalar(0, 0, 0));
   o.draw(probe, full, mf.pose, th.camera(), false);
   cv::Mat inside;
   cv::cvtColor(probe, inside, cv::COLOR_BGR2GRAY);
@@ -158,14 +158,18 @@ TEST(HeadRenderer, AModelFrameRenderedFromItsOwnSamplesIsTheRecordedFrame) {
   PlayerFrame q;
   q.mouth = q.eyes = th.textureFrame();
   const cv::Mat out3 = r3->render(q);
-  const glm::dvec2 n3 = th.camera().project(r3->lastPose().toCamera(th.head().landmarkPosition(landmarks::kNostrilLeft)));
-  const glm::dvec2 nr = th.camera().project(th.restPose().toCamera(th.head().landmarkPosition(landmarks::kNostrilLeft)));
+  const glm::dvec2 n3 =
+      th.camera().project(r3->lastPose().toCamera(th.head().landmarkPosition(landmarks::kNostrilLeft)));
+  const glm::dvec2 nr =
+      th.camera().project(th.restPose().toCamera(th.head().landmarkPosition(landmarks::kNostrilLeft)));
   EXPECT_LT(glm::length(n3 - nr), 0.5);
   // A nod moves the face: the chin goes down.
   q.head.rotationDeg = {6, 0, 0};
   r3->render(q);
-  const glm::dvec2 chinNod = th.camera().project(r3->lastPose().toCamera(th.head().landmarkPosition(landmarks::kLowerLipOuter)));
-  const glm::dvec2 chinRest = th.camera().project(th.restPose().toCamera(th.head().landmarkPosition(landmarks::kLowerLipOuter)));
+  const glm::dvec2 chinNod =
+      th.camera().project(r3->lastPose().toCamera(th.head().landmarkPosition(landmarks::kLowerLipOuter)));
+  const glm::dvec2 chinRest =
+      th.camera().project(th.restPose().toCamera(th.head().landmarkPosition(landmarks::kLowerLipOuter)));
   EXPECT_GT(chinNod.y - chinRest.y, 2.0) << "pixels down";
   cv::imwrite((f.dir / "rest-3d.png").string(), out3);
 }
@@ -210,8 +214,8 @@ TEST(HeadRenderer, TheMaskBlendsWithoutASeam) {
     cv::magnitude(gx, gy, mag);
     return cv::mean(mag, band)[0];
   };
-  std::printf("red gradient across the border, tinted sample: %.1f unmatched, %.1f matched, %.1f own\n", redStep(withBase), redStep(matched),
-              redStep(ref));
+  std::printf("red gradient across the border, tinted sample: %.1f unmatched, %.1f matched, %.1f own\n",
+              redStep(withBase), redStep(matched), redStep(ref));
   EXPECT_LT(redStep(matched), redStep(withBase));
   EXPECT_LT(redStep(matched), kSeamExcess * redStep(ref) + 2);
 }
@@ -228,12 +232,18 @@ TEST(Synthesis, TheVideoLastsAsLongAsTheSoundAndClosesAtEveryBilabial) {
   ASSERT_TRUE(fs::exists(mp4));
   if (test::runCommand("command -v ffprobe").status != 0) GTEST_SKIP() << "no ffprobe";
   auto probe = [&](const std::string& stream) {
-    return std::stod(test::runCommand("ffprobe -v error -select_streams " + stream + " -show_entries stream=duration -of csv=p=0 '" + mp4.string() + "'").output);
+    return std::stod(test::runCommand("ffprobe -v error -select_streams " + stream +
+                                      " -show_entries stream=duration -of csv=p=0 '" + mp4.string() + "'")
+                         .output);
   };
   const double video = probe("v:0"), audio = probe("a:0");
   EXPECT_NEAR(video, rep.duration.count(), 1.0 / 30 + 1e-3);
   EXPECT_NEAR(audio, rep.duration.count(), 1.0 / 30 + 1e-3);
-  const std::string frames = test::runCommand("ffprobe -v error -select_streams v:0 -count_frames -show_entries stream=nb_read_frames -of csv=p=0 '" + mp4.string() + "'").output;
+  const std::string frames =
+      test::runCommand(
+          "ffprobe -v error -select_streams v:0 -count_frames -show_entries stream=nb_read_frames -of csv=p=0 '" +
+          mp4.string() + "'")
+          .output;
   EXPECT_EQ(std::stoll(frames), rep.frames);
   EXPECT_EQ(rep.missedClosures, 0);
 
@@ -311,7 +321,8 @@ TEST(Synthesis, PngFramesWithTheSoundAndBadInputSaysWhatToFix) {
   bad = o;
   bad.excludeSentence = "nope";
   EXPECT_THROW(planAnimation(th, SpeechInput::fromText("hi"), bad), DataError);
-  writeTextFile(f.dir / "bad-motions.json", "{\"format\": \"thead-motion-library\", \"version\": 1, \"motions\": [{\"kind\": \"wobble\"}]}");
+  writeTextFile(f.dir / "bad-motions.json",
+                "{\"format\": \"thead-motion-library\", \"version\": 1, \"motions\": [{\"kind\": \"wobble\"}]}");
   bad = o;
   bad.motionLibrary = f.dir / "bad-motions.json";
   try {
@@ -345,7 +356,8 @@ TEST(VisualProsody, AccentsDrawTheThesisMotionsWithItsProbabilities) {
     EXPECT_EQ(classifyMotion(m.rotationDeg), m.kind) << prosodicMotionName(m.kind);
   }
   // Reactive nods after closures, and the same seed gives the same motion.
-  HeadMotionPlan a = planHeadMotion(90, 30, {Seconds(1.0)}, {Seconds(2.0)}, lib, 9), b = planHeadMotion(90, 30, {Seconds(1.0)}, {Seconds(2.0)}, lib, 9);
+  HeadMotionPlan a = planHeadMotion(90, 30, {Seconds(1.0)}, {Seconds(2.0)}, lib, 9),
+                 b = planHeadMotion(90, 30, {Seconds(1.0)}, {Seconds(2.0)}, lib, 9);
   EXPECT_EQ(a.frames.size(), 90u);
   for (size_t i = 0; i < a.frames.size(); ++i) EXPECT_EQ(a.frames[i].rotationDeg, b.frames[i].rotationDeg);
   EXPECT_EQ(a.events.back().what, "reactive nod");
@@ -384,8 +396,10 @@ TEST(Blinks, TheStateMachineBlinksAsOftenAsAskedThroughTheRecordedEyes) {
     // Phases follow the machine of Fig. 3.20.
     if (seq[i].state != seq[i - 1].state) {
       const auto a = seq[i - 1].state, b = seq[i].state;
-      const bool ok = (a == EyeState::Open && b == EyeState::Closing) || (a == EyeState::Closing && b == EyeState::Closed) ||
-                      (a == EyeState::Closed && b == EyeState::Opening) || (a == EyeState::Opening && (b == EyeState::Open || b == EyeState::Closing));
+      const bool ok = (a == EyeState::Open && b == EyeState::Closing) ||
+                      (a == EyeState::Closing && b == EyeState::Closed) ||
+                      (a == EyeState::Closed && b == EyeState::Opening) ||
+                      (a == EyeState::Opening && (b == EyeState::Open || b == EyeState::Closing));
       ASSERT_TRUE(ok) << i;
     }
   }
@@ -442,7 +456,8 @@ TEST(HeadRenderer, TheGlobesFollowTheGazeAndTheLidsCoverThemInABlink) {
   const TalkingHead& th = *f.th;
   auto r = makeHeadRenderer(th, HeadRendererKind::ThreeD, RendererKind::Cpu);
   // The eye region around the left globe, at the rest pose.
-  const glm::dvec2 g = th.camera().project(th.restPose().toCamera(th.head().landmarkPosition(landmarks::kEyeLeftCentre)));
+  const glm::dvec2 g =
+      th.camera().project(th.restPose().toCamera(th.head().landmarkPosition(landmarks::kEyeLeftCentre)));
   const cv::Rect eye(static_cast<int>(g.x) - 25, static_cast<int>(g.y) - 15, 50, 30);
   // The horizontal shift (px) that best maps the eye band of `a` onto that of `b`.
   auto shiftOf = [&](const cv::Mat& a, const cv::Mat& b) {
@@ -507,11 +522,14 @@ TEST(Synthesis, AnExpressionMarkerPlaysTheRecordedSmileInASilence) {
   const TalkingHead& th = *f.th;
   ASSERT_EQ(th.expressions().size(), 1u) << "the smile sentence became an expression segment";
   EXPECT_EQ(th.expressions()[0].segment.name, "smile_1");
-  for (const auto& mf : th.frames()) ASSERT_NE(mf.sentence, th.expressions()[0].segment.sentence) << "kept out of the speech frames";
+  for (const auto& mf : th.frames())
+    ASSERT_NE(mf.sentence, th.expressions()[0].segment.sentence) << "kept out of the speech frames";
   SynthesisOptions o;
   const AnimationPlan plain = planAnimation(th, SpeechInput::fromText("Hello there. Goodbye now."), o);
-  const AnimationPlan smile = planAnimation(th, SpeechInput::fromText("Hello there. Expr(mouth, smile_1, 1200, 100) Goodbye now."), o);
-  const AnimationPlan half = planAnimation(th, SpeechInput::fromText("Hello there. Expr(mouth, smile_1, 1200, 50) Goodbye now."), o);
+  const AnimationPlan smile =
+      planAnimation(th, SpeechInput::fromText("Hello there. Expr(mouth, smile_1, 1200, 100) Goodbye now."), o);
+  const AnimationPlan half =
+      planAnimation(th, SpeechInput::fromText("Hello there. Expr(mouth, smile_1, 1200, 50) Goodbye now."), o);
   EXPECT_NEAR(smile.audio.duration().count() - plain.audio.duration().count(), 1.2, 1e-3) << "a silence of its length";
   ASSERT_EQ(smile.expressionWindows.size(), 1u);
   auto [a, b] = smile.expressionWindows[0];
@@ -528,7 +546,9 @@ TEST(Synthesis, AnExpressionMarkerPlaysTheRecordedSmileInASilence) {
   EXPECT_EQ(sil->text, "sil");
   // Rendered: the video holds the smile.
   NullProgress np;
-  SynthesisReport rep = synthesizeVideo(th, SpeechInput::fromText("Hello there. Expr(mouth, smile_1, 1200, 100) Goodbye now."), o, f.dir / "smile.mp4", np);
+  SynthesisReport rep =
+      synthesizeVideo(th, SpeechInput::fromText("Hello there. Expr(mouth, smile_1, 1200, 100) Goodbye now."), o,
+                      f.dir / "smile.mp4", np);
   EXPECT_EQ(rep.frames, static_cast<int64_t>(smile.frames.size()));
   // An expression the model lacks: a clear error naming what it has.
   try {
@@ -549,7 +569,8 @@ TEST(ClosureReview, TheTalentsExactLabelsAreClosedAndABatchOfMovesUndoesAsOne) {
   std::vector<ClosureReview> before = reviewClosures(db);
   int closed = 0, measured = 0, suggested = 0;
   for (const auto& r : before) measured += r.measured(), closed += r.confidence >= 1, suggested += r.hasSuggestion();
-  std::printf("talent: %d of %d measured closures closed within their labels, %d suggestions\n", closed, measured, suggested);
+  std::printf("talent: %d of %d measured closures closed within their labels, %d suggestions\n", closed, measured,
+              suggested);
   ASSERT_GT(measured, 20);
   EXPECT_EQ(closed, measured);
   EXPECT_EQ(suggested, 0);
@@ -557,7 +578,8 @@ TEST(ClosureReview, TheTalentsExactLabelsAreClosedAndABatchOfMovesUndoesAsOne) {
   const ClosureReview& r = before.front();
   ASSERT_GT(r.index, 0);
   const Seconds d(0.01);
-  db.moveBoundaries({{r.sentence, r.index - 1, r.labelled.begin - d}, {r.sentence, r.index, r.labelled.end - d}}, "two moves");
+  db.moveBoundaries({{r.sentence, r.index - 1, r.labelled.begin - d}, {r.sentence, r.index, r.labelled.end - d}},
+                    "two moves");
   EXPECT_NEAR(db.segments(r.sentence)[r.index].second.begin.count(), (r.labelled.begin - d).count(), 1e-9);
   EXPECT_NEAR(db.segments(r.sentence)[r.index].second.end.count(), (r.labelled.end - d).count(), 1e-9);
   EXPECT_EQ(db.history().back().description, "two moves");
@@ -568,6 +590,8 @@ TEST(ClosureReview, TheTalentsExactLabelsAreClosedAndABatchOfMovesUndoesAsOne) {
   EXPECT_NEAR(db.segments(r.sentence)[r.index].second.end.count(), (r.labelled.end - d).count(), 1e-9);
   // A batch with a move out of range changes nothing.
   const double end = db.segments(r.sentence)[r.index].second.end.count();
-  EXPECT_THROW(db.moveBoundaries({{r.sentence, r.index, Seconds(end + 0.001)}, {r.sentence, r.index, Seconds(999)}}, "bad"), DataError);
+  EXPECT_THROW(
+      db.moveBoundaries({{r.sentence, r.index, Seconds(end + 0.001)}, {r.sentence, r.index, Seconds(999)}}, "bad"),
+      DataError);
   EXPECT_NEAR(db.segments(r.sentence)[r.index].second.end.count(), end, 1e-9);
 }

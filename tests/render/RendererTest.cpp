@@ -106,7 +106,8 @@ TEST(Renderer, OpenGlGivesTheCpuPicture) {
   // A checker texture, so that texture coordinates matter.
   cv::Mat tex(64, 64, CV_8UC3);
   for (int y = 0; y < 64; ++y)
-    for (int x = 0; x < 64; ++x) tex.at<cv::Vec3b>(y, x) = ((x / 8 + y / 8) % 2) ? cv::Vec3b(200, 180, 160) : cv::Vec3b(60, 90, 140);
+    for (int x = 0; x < 64; ++x)
+      tex.at<cv::Vec3b>(y, x) = ((x / 8 + y / 8) % 2) ? cv::Vec3b(200, 180, 160) : cv::Vec3b(60, 90, 140);
   Pose pose = Pose::articulated({4, -7, 2}, {0, -45, -95}, {0, 0, 0}, {0, -30, 800});
   cv::Mat pictures[2];
   Renderer* rs[2] = {cpu.get(), gl.get()};

@@ -1,9 +1,9 @@
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <atomic>
 #include <mutex>
 #include <thread>
+
+#include <gtest/gtest.h>
 
 #include "../media/MediaTestFiles.h"
 #include "TestSupport.h"
@@ -62,7 +62,8 @@ TEST(Parallel, RunsEveryItemOnceAndStopsTakingWhenAsked) {
   EXPECT_GE(workerCount(0, 100), 1);
   // A stop ends the taking: no item starts after it says so.
   std::atomic<int> started{0};
-  const size_t some = parallelFor(1000, 2, [&](size_t) { ++started; }, [&] { return started.load() >= 10; });
+  const size_t some = parallelFor(
+      1000, 2, [&](size_t) { ++started; }, [&] { return started.load() >= 10; });
   EXPECT_LT(some, 1000u);
   EXPECT_EQ(static_cast<size_t>(started.load()), some);
   EXPECT_LE(started.load(), 11);  // the other worker may have taken one as the first reached 10
@@ -201,21 +202,27 @@ TEST(BatchRunner, ResumesAfterAStopWithoutRedoingFinishedWork) {
     std::atomic<int> calls{0};
     BatchOptions o;
     o.jobs = 1;
-    runBatch(s, "analyze", [&](Sentence&) {
-      if (++calls == 4) cancel.cancel();
-      return StepOutcome::success();
-    }, o, cancel);
+    runBatch(
+        s, "analyze",
+        [&](Sentence&) {
+          if (++calls == 4) cancel.cancel();
+          return StepOutcome::success();
+        },
+        o, cancel);
     EXPECT_EQ(calls.load(), 4);
   }
   Session s = Session::open(dir / "s");
   std::vector<std::string> redone;
   std::mutex redoneMutex;  // the work runs on several threads
   NullProgress np;
-  BatchReport r = runBatch(s, "analyze", [&](Sentence& st) {
-    std::lock_guard<std::mutex> lock(redoneMutex);
-    redone.push_back(st.id);
-    return StepOutcome::success();
-  }, {}, np);
+  BatchReport r = runBatch(
+      s, "analyze",
+      [&](Sentence& st) {
+        std::lock_guard<std::mutex> lock(redoneMutex);
+        redone.push_back(st.id);
+        return StepOutcome::success();
+      },
+      {}, np);
   EXPECT_EQ(r.skipped, 4);
   EXPECT_EQ(r.done, 6);
   EXPECT_EQ(redone.size(), 6u);
@@ -237,19 +244,25 @@ TEST(Import, PlainFolderWithBadItemsLeftOut) {
   writeTextFile(src / "broken.txt", "words");
   auto silent = src / "silent.mp4";  // no sound track and no WAV
   ASSERT_EQ(thead::test::runCommand("ffmpeg -v error -y -f lavfi -t 1 -i testsrc=size=160x120:rate=25 -c:v libx264 "
-                                    "-preset ultrafast '" + silent.string() + "'").status, 0);
+                                    "-preset ultrafast '" +
+                                    silent.string() + "'")
+                .status,
+            0);
   writeTextFile(src / "silent.txt", "words");
   auto withWav = src / "dubbed.mp4";  // no sound track but a WAV beside it
   fs::copy_file(silent, withWav);
   writeTextFile(src / "dubbed.txt", "dubbed words");
   ASSERT_EQ(thead::test::runCommand("ffmpeg -v error -y -f lavfi -t 1 -i sine=sample_rate=16000 '" +
-                                    (src / "dubbed.wav").string() + "'").status, 0);
+                                    (src / "dubbed.wav").string() + "'")
+                .status,
+            0);
 
   ImportOptions o;
   o.batch.jobs = 2;
   NullProgress np;
   std::vector<std::string> lines;
-  ImportReport r = importRecordings(src, dir / "session", o, np, [&](const BatchFailure& f) { lines.push_back(f.message); });
+  ImportReport r =
+      importRecordings(src, dir / "session", o, np, [&](const BatchFailure& f) { lines.push_back(f.message); });
   EXPECT_EQ(r.found, 6);
   EXPECT_EQ(r.imported, 3);
   ASSERT_EQ(r.leftOut.size(), 3u);

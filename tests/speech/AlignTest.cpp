@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include <filesystem>
+
+#include <gtest/gtest.h>
 
 #include "TestSupport.h"
 #include "thead/base/Error.h"
@@ -43,10 +43,14 @@ TEST(AlignmentEvaluation, HandMadeCases) {
 
 TEST(AlignmentEvaluation, TimitClosuresFoldAndInsertionsAreSkipped) {
   // TIMIT: h# pcl p aa m h#  (the p starts at its closure)
-  Tier ref = tier({{0, 0.1, "h#"}, {0.1, 0.15, "pcl"}, {0.15, 0.17, "p"}, {0.17, 0.3, "aa"}, {0.3, 0.4, "m"},
-                   {0.4, 0.5, "h#"}});
+  Tier ref = tier(
+      {{0, 0.1, "h#"}, {0.1, 0.15, "pcl"}, {0.15, 0.17, "p"}, {0.17, 0.3, "aa"}, {0.3, 0.4, "m"}, {0.4, 0.5, "h#"}});
   // Hypothesis in CMU phones with an inserted schwa: SIL P AA AH M SIL
-  Tier hyp = tier({{0, 0.11, "SIL"}, {0.11, 0.18, "P"}, {0.18, 0.28, "AA"}, {0.28, 0.31, "AH0"}, {0.31, 0.42, "M"},
+  Tier hyp = tier({{0, 0.11, "SIL"},
+                   {0.11, 0.18, "P"},
+                   {0.18, 0.28, "AA"},
+                   {0.28, 0.31, "AH0"},
+                   {0.31, 0.42, "M"},
                    {0.42, 0.5, "SIL"}});
   AlignmentEvaluation ev = evaluateAlignment(ref, PhoneSet::Timit, hyp, PhoneSet::Cmu);
   EXPECT_EQ(ev.referencePhones, 5);
@@ -80,10 +84,9 @@ TEST(Aligner, AlignsTtsAudioToItsKnownTimeline) {
   ao.speech = SpeechKind::Synthetic;  // the boundary model learned from the TTS voices
   Aligner aligner(ao);
   AlignmentEvaluation total;
-  const char* sentences[] = {"The quick brown fox jumps over the lazy dog.",
-                             "Peter picked a peck of pickled peppers from the garden.",
-                             "Measure the pleasure of leisure in a beige garage.",
-                             "Many merry men marched up the hill to meet the mayor."};
+  const char* sentences[] = {
+      "The quick brown fox jumps over the lazy dog.", "Peter picked a peck of pickled peppers from the garden.",
+      "Measure the pleasure of leisure in a beige garage.", "Many merry men marched up the hill to meet the mayor."};
   for (const char* s : sentences) {
     TtsOptions o;
     o.voice = TtsVoice::Slt;
@@ -120,8 +123,9 @@ TEST(Aligner, BadInputIsAClearError) {
   EXPECT_THROW(aligner.align(silent, "hello"), DataError);
   EXPECT_THROW(aligner.align(tts.audio, " ... "), DataError);
   try {
-    aligner.align(tts.audio, "this transcript is far too long for less than one second of speech, it goes on and on "
-                             "and on with many more words than anyone could say so quickly");
+    aligner.align(tts.audio,
+                  "this transcript is far too long for less than one second of speech, it goes on and on "
+                  "and on with many more words than anyone could say so quickly");
     FAIL();
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("too short"), std::string::npos) << e.what();

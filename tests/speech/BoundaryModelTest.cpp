@@ -1,7 +1,7 @@
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "thead/base/Error.h"
 #include "thead/speech/BoundaryModel.h"
@@ -167,8 +167,9 @@ TEST(FrameAcoustics, DescribesTheSoundOfEachVideoFrame) {
   // c0 is the log energy (sqrt(2/24) times the sum of the 24 mel bands' natural logs): 20 dB
   // louder is sqrt(48) ln(100) = 31.9 more, whatever the utterance's mean.
   EXPECT_NEAR(s.frames[20][0] - s.frames[4][0], std::sqrt(48.0) * std::log(100.0), 0.5);
-  for (int k = 1; k < FrameAcoustics::kCoefficients; ++k) EXPECT_NEAR(s.frames[20][k], s.frames[4][k], 0.3) << k;  // the same timbre
-  for (float x : s.frames[29]) EXPECT_EQ(x, 0.f);  // 1.16 s: no sound there
+  for (int k = 1; k < FrameAcoustics::kCoefficients; ++k)
+    EXPECT_NEAR(s.frames[20][k], s.frames[4][k], 0.3) << k;  // the same timbre
+  for (float x : s.frames[29]) EXPECT_EQ(x, 0.f);            // 1.16 s: no sound there
   // Too short for one window: zeros, no error.
   AudioBuffer tiny;
   tiny.samples.assign(100, 0.1f);

@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "TestSupport.h"
 #include "thead/base/Error.h"
@@ -45,7 +45,8 @@ TEST_P(TtsVoices, AudioAndTimelineAgree) {
   EXPECT_FALSE(r.timeline.problem());
 }
 
-INSTANTIATE_TEST_SUITE_P(All, TtsVoices, ::testing::Values(TtsVoice::Kal16, TtsVoice::Slt, TtsVoice::Rms, TtsVoice::Awb),
+INSTANTIATE_TEST_SUITE_P(All, TtsVoices,
+                         ::testing::Values(TtsVoice::Kal16, TtsVoice::Slt, TtsVoice::Rms, TtsVoice::Awb),
                          [](const auto& i) { return std::string(ttsVoiceName(i.param)); });
 
 TEST(Tts, DiphthongsSplitSyllablesStressAndTones) {
@@ -126,8 +127,12 @@ TEST(Tts, PausesAtTheEdges) {
 }
 
 TEST(Tts, MalformedMarkupQuotesTheMarker) {
-  const char* bad[] = {"Hello \\!si=abc there", "Hello \\!xx=3 there", "Hi Expr(mouth, smile, 100) there",
-                       "Hi Expr(mouth, smile, 100, 150) there", "Hi Expr(mouth, smile, 100, 50", "Hi \\!si=0 there"};
+  const char* bad[] = {"Hello \\!si=abc there",
+                       "Hello \\!xx=3 there",
+                       "Hi Expr(mouth, smile, 100) there",
+                       "Hi Expr(mouth, smile, 100, 150) there",
+                       "Hi Expr(mouth, smile, 100, 50",
+                       "Hi \\!si=0 there"};
   for (const char* text : bad) {
     try {
       synthesize(text);

@@ -1,20 +1,20 @@
 // Unit selection (thesis §3.3): on small databases whose best path is known by hand, the pieces
 // of the cost (Eq. 3-1..3-7), and on a virtual-talent model.
-#include <gtest/gtest.h>
-
 #include <array>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <random>
 
+#include <gtest/gtest.h>
+
 #include "TestSupport.h"
-#include "thead/pipeline/TalentModel.h"
 #include "thead/base/Error.h"
 #include "thead/database/BuildModel.h"
 #include "thead/database/ModelDatabase.h"
 #include "thead/labels/LabelFormat.h"
 #include "thead/model/GenericHead.h"
+#include "thead/pipeline/TalentModel.h"
 #include "thead/synthesis/AnimationScript.h"
 #include "thead/synthesis/Evaluation.h"
 #include "thead/synthesis/UnitSelection.h"
@@ -90,19 +90,21 @@ TEST(UnitSelection, JoinsTwoRecordingsWhereTheTargetNeedsBoth) {
   EXPECT_EQ(r.path[2].sequence, 1);
   EXPECT_EQ(r.path[5].sequence, 0);
   EXPECT_EQ(r.path[6].sequence, 0);
-  for (size_t t = 0; t < r.path.size(); ++t) EXPECT_EQ(static_cast<int>(r.path[t].target), static_cast<int>(std::vector<Phoneme>{S, M, AA, AA, P, IY, IY, S}[t]));
+  for (size_t t = 0; t < r.path.size(); ++t)
+    EXPECT_EQ(static_cast<int>(r.path[t].target),
+              static_cast<int>(std::vector<Phoneme>{S, M, AA, AA, P, IY, IY, S}[t]));
   EXPECT_LE(r.segments(), 3);
 }
 
 TEST(UnitSelection, CostsFollowTheThesis) {
   SelectionOptions o;
   EXPECT_EQ(o.skipCost(1, true), 0);
-  EXPECT_GT(o.skipCost(0, true), 0);                        // a repeated frame: w1
+  EXPECT_GT(o.skipCost(0, true), 0);  // a repeated frame: w1
   EXPECT_DOUBLE_EQ(o.skipCost(0, true), o.skipBase);
-  EXPECT_LT(o.skipCost(0, true), o.skipCost(2, true));      // w1 < w2
+  EXPECT_LT(o.skipCost(0, true), o.skipCost(2, true));  // w1 < w2
   EXPECT_LT(o.skipCost(2, true), o.skipCost(4, true));
-  EXPECT_DOUBLE_EQ(o.skipCost(5, true), o.skipCost(50, true));   // w_p from p on
-  EXPECT_DOUBLE_EQ(o.skipCost(1, false), o.skipCost(50, true));  // another sequence: w_p
+  EXPECT_DOUBLE_EQ(o.skipCost(5, true), o.skipCost(50, true));                  // w_p from p on
+  EXPECT_DOUBLE_EQ(o.skipCost(1, false), o.skipCost(50, true));                 // another sequence: w_p
   EXPECT_NEAR(o.skipCost(3, true) / o.skipCost(2, true), o.skipGrowth, 1e-12);  // exponential
   // Target cost (Eq. 3-2): a candidate whose context differs only at one side costs the
   // weight share of the differing frames.
@@ -173,8 +175,9 @@ TEST(UnitSelection, OnTheVirtualTalentASentenceComesBackFromItsOwnRecording) {
   EXPECT_GE(r.averageSegmentLength(), 8.0);
   // Left out, it is rebuilt from the two others: the mouth still follows the speech.
   LeaveOneOutResult loo = leaveOneOut(db, "t002", SelectionOptions{});
-  std::printf("virtual talent, 3 sentences, t002 left out: correlation %.3f, RMS %.2f mm, closures %d of %d, segment %.1f\n",
-              loo.correlation, loo.rmsMm, loo.closuresHit, loo.closures, loo.averageSegmentLength);
+  std::printf(
+      "virtual talent, 3 sentences, t002 left out: correlation %.3f, RMS %.2f mm, closures %d of %d, segment %.1f\n",
+      loo.correlation, loo.rmsMm, loo.closuresHit, loo.closures, loo.averageSegmentLength);
   EXPECT_GT(loo.correlation, kLooFloor);
   EXPECT_GT(loo.closures, 3);
   EXPECT_EQ(loo.closuresHit, loo.closures) << "the closure constraint finds a closed m, b or p for each";
@@ -259,7 +262,9 @@ TEST(UnitSelection, TheAcousticTargetTakesTheSamplesThatSoundedLikeTheTarget) {
   const std::vector<Phoneme> word{S, S, AA, AA, AA, S, S};
   SelectionDatabase db = makeDb({word, word});
   constexpr int D = SelectionDatabase::kAcousticDims;
-  auto loudness = [&](size_t e) { return static_cast<Phoneme>(db.phoneme[e]) == AA ? (db.sequence[e] == 0 ? 1.f : -1.f) : 0.f; };
+  auto loudness = [&](size_t e) {
+    return static_cast<Phoneme>(db.phoneme[e]) == AA ? (db.sequence[e] == 0 ? 1.f : -1.f) : 0.f;
+  };
   db.acousticScale.fill(1.f);
   db.acoustics.assign(db.size() * D, 0.f);
   for (size_t e = 0; e < db.size(); ++e) {
@@ -274,7 +279,8 @@ TEST(UnitSelection, TheAcousticTargetTakesTheSamplesThatSoundedLikeTheTarget) {
   };
   SelectionOptions o;
   o.acousticNeighbours = 1, o.acousticShare = 1;
-  const std::vector<float> loud = acousticOpeningTarget(db, word, soundOf(1.f), o), soft = acousticOpeningTarget(db, word, soundOf(-1.f), o);
+  const std::vector<float> loud = acousticOpeningTarget(db, word, soundOf(1.f), o),
+                           soft = acousticOpeningTarget(db, word, soundOf(-1.f), o);
   ASSERT_EQ(loud.size(), word.size());
   EXPECT_FLOAT_EQ(loud[3], 10.f);
   EXPECT_FLOAT_EQ(soft[3], 4.f);
@@ -495,10 +501,13 @@ TEST(AnimationScript, ResamplesTheRecordedRateToTheOutputRate) {
 }
 
 TEST(Sweep, TheEvaluatorsFollowTheParameter) {
-  SelectionDatabase db = makeDb({{S, S, M, AA, AA, M, AA, S, S}, {S, S, M, AA, IY, M, AA, S, S}, {S, P, IY, IY, P, S},
+  SelectionDatabase db = makeDb({{S, S, M, AA, AA, M, AA, S, S},
+                                 {S, S, M, AA, IY, M, AA, S, S},
+                                 {S, P, IY, IY, P, S},
                                  {S, S, M, AA, AA, P, IY, S}});
   NullProgress np;
-  std::vector<SweepPoint> pts = sweep(db, {"s0", "s1"}, SweepParameter::Skip, {0.001, 0.05, 2.0}, SelectionOptions{}, np);
+  std::vector<SweepPoint> pts =
+      sweep(db, {"s0", "s1"}, SweepParameter::Skip, {0.001, 0.05, 2.0}, SelectionOptions{}, np);
   ASSERT_EQ(pts.size(), 3u);
   EXPECT_EQ(pts[0].summary.sentences, 2);
   EXPECT_DOUBLE_EQ(pts[1].value, 0.05);
@@ -527,7 +536,7 @@ TEST(AnimationScript, BlendsAcrossEachJunctionWithTheRecordedContinuations) {
   for (int t = 0; t < 12; ++t) {
     SelectedFrame f;
     f.sequence = t < 6 ? 0 : 1;
-    f.frame = t;                        // frame t of its recording
+    f.frame = t;  // frame t of its recording
     f.entry = f.sequence * 12 + t;
     sel.path.push_back(f);
   }
@@ -571,8 +580,8 @@ TEST(UnitSelectionOnTalent, LeaveOneOutFollowsTheRecordedMouthAndMakesEveryClosu
   ro.seed = 3;
   ro.width = 320, ro.height = 240;
   NullProgress np;
-  const TalentModelReport made =
-      createTalentModel({dir / "s", dir / "m", head}, TalentModelOptions::virtualTalentTruth(talentSentences(100, 3), ro), np);
+  const TalentModelReport made = createTalentModel(
+      {dir / "s", dir / "m", head}, TalentModelOptions::virtualTalentTruth(talentSentences(100, 3), ro), np);
   ASSERT_EQ(made.recording->batch.done, 100);
   ASSERT_EQ(made.build.failed, 0) << made.build.summary();
   const SelectionDatabase db = SelectionDatabase::fromModel(ModelDatabase::open(dir / "m"));
@@ -583,10 +592,12 @@ TEST(UnitSelectionOnTalent, LeaveOneOutFollowsTheRecordedMouthAndMakesEveryClosu
     std::vector<LeaveOneOutResult> all;
     for (const auto& id : db.sequenceNames) all.push_back(leaveOneOut(db, id, o));
     const EvaluationReport sum = summarize(all);
-    std::printf("virtual talent, 100 sentences, each left out (%s): correlation %.3f, RMS %.2f mm, closures %d of %d, segment %.1f "
-                "frames, target cost %.3f\n",
-                o.acousticNeighbours ? "acoustic target" : "context means", sum.correlation, sum.rmsMm, sum.closuresHit, sum.closures,
-                sum.segmentLength, sum.targetCost);
+    std::printf(
+        "virtual talent, 100 sentences, each left out (%s): correlation %.3f, RMS %.2f mm, closures %d of %d, segment "
+        "%.1f "
+        "frames, target cost %.3f\n",
+        o.acousticNeighbours ? "acoustic target" : "context means", sum.correlation, sum.rmsMm, sum.closuresHit,
+        sum.closures, sum.segmentLength, sum.targetCost);
     EXPECT_EQ(sum.acousticTargets, o.acousticNeighbours ? 100 : 0);
     EXPECT_GE(sum.correlation, kTalentLooCorrelation);
     EXPECT_EQ(sum.closuresHit, sum.closures);

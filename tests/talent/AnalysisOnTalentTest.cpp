@@ -49,7 +49,8 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   o.seed = 9;
   NullProgress np;
   HeadModel head = buildGenericHead();
-  auto rec = recordTalentSession(dir / "s", {"Bin blue at f two now.", "Peter picked a peck of pickled peppers."}, head, o, np);
+  auto rec = recordTalentSession(dir / "s", {"Bin blue at f two now.", "Peter picked a peck of pickled peppers."}, head,
+                                 o, np);
   ASSERT_EQ(rec.batch.done, 2);
   Session s = Session::open(dir / "s");
   AnalysisTraining training = trainingFromTruth(s, 4);
@@ -59,8 +60,9 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
   const CameraIntrinsics cam = CameraIntrinsics::talentDefault(o.width, o.height);
   auto [model, kr] = trainSessionFaceModel({s, back, pose, cam}, RecordedKernelOptions{}, np);
-  std::printf("kernels cut from the recording (%lld frames): %d mouth-corner, %d eye-corner; %d nodes empty, %d unmatched\n",
-              static_cast<long long>(kr.frames), kr.mouthKernels, kr.eyeKernels, kr.emptyNodes, kr.unmatchedNodes);
+  std::printf(
+      "kernels cut from the recording (%lld frames): %d mouth-corner, %d eye-corner; %d nodes empty, %d unmatched\n",
+      static_cast<long long>(kr.frames), kr.mouthKernels, kr.eyeKernels, kr.emptyNodes, kr.unmatchedNodes);
   EXPECT_EQ(kr.mouthKernels, 2 * 9);  // every node of both grids reached from the marked frames
   EXPECT_EQ(kr.eyeKernels, 0);        // off by default (RecordedKernelOptions::eyeOpenings)
   {
@@ -78,55 +80,58 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   EXPECT_GE(model.shapeScan.bestScore, kTalentShapeScore);
 
   for (bool filtered : {false, true}) {
-  SCOPED_TRACE(filtered ? "with temporal filtering" : "frame by frame");
-  int frames = 0, found = 0;
-  double pointSq = 0, mouthW = 0, mouthH = 0, angle = 0, depth = 0;
-  int points = 0;
-  std::vector<glm::dvec2> bias(6, glm::dvec2(0.0));
-  for (const auto& sen : s.sentences()) {
-    FaceTrack truth = readFaceTrackCsv(s.truthCsv(sen.id));
-    auto reader = VideoReader::open(s.resolve(sen.video));
-    FaceFrame prev;
-    FaceTrack track;
-    track.pointNames = analysisPointNames();
-    for (const auto& t : truth.frames) {
-      cv::Mat img = reader->frame(t.frame);
-      FaceFrame f = analyzeFrame(img, model, cam, prev.found ? &prev : nullptr);
-      if (f.found) prev = f;
-      track.frames.push_back(f);
-    }
-    if (filtered) filterTrack(track, model, cam);
-    for (size_t k = 0; k < truth.frames.size(); ++k) {
-      const FaceFrame& t = truth.frames[k];
-      const FaceFrame& f = track.frames[k];
-      ++frames;
-      if (!f.found) continue;
-      ++found;
-      for (size_t i = 0; i < 6; ++i) {
-        glm::dvec2 want = t.points[static_cast<size_t>(truth.pointIndex(poseFeatures()[i]))];
-        pointSq += glm::dot(f.points[i] - want, f.points[i] - want);
-        bias[i] += f.points[i] - want;
-        ++points;
+    SCOPED_TRACE(filtered ? "with temporal filtering" : "frame by frame");
+    int frames = 0, found = 0;
+    double pointSq = 0, mouthW = 0, mouthH = 0, angle = 0, depth = 0;
+    int points = 0;
+    std::vector<glm::dvec2> bias(6, glm::dvec2(0.0));
+    for (const auto& sen : s.sentences()) {
+      FaceTrack truth = readFaceTrackCsv(s.truthCsv(sen.id));
+      auto reader = VideoReader::open(s.resolve(sen.video));
+      FaceFrame prev;
+      FaceTrack track;
+      track.pointNames = analysisPointNames();
+      for (const auto& t : truth.frames) {
+        cv::Mat img = reader->frame(t.frame);
+        FaceFrame f = analyzeFrame(img, model, cam, prev.found ? &prev : nullptr);
+        if (f.found) prev = f;
+        track.frames.push_back(f);
       }
-      mouthW += std::abs(f.mouthWidthPx - t.mouthWidthPx);
-      mouthH += std::abs(f.mouthHeightPx - t.mouthHeightPx);
-      glm::dvec3 da = glm::abs(f.pose.rotationDeg - t.pose.rotationDeg);
-      angle += std::max({da.x, da.y, da.z});
-      depth += std::abs(f.pose.translationMm.z - t.pose.translationMm.z);
+      if (filtered) filterTrack(track, model, cam);
+      for (size_t k = 0; k < truth.frames.size(); ++k) {
+        const FaceFrame& t = truth.frames[k];
+        const FaceFrame& f = track.frames[k];
+        ++frames;
+        if (!f.found) continue;
+        ++found;
+        for (size_t i = 0; i < 6; ++i) {
+          glm::dvec2 want = t.points[static_cast<size_t>(truth.pointIndex(poseFeatures()[i]))];
+          pointSq += glm::dot(f.points[i] - want, f.points[i] - want);
+          bias[i] += f.points[i] - want;
+          ++points;
+        }
+        mouthW += std::abs(f.mouthWidthPx - t.mouthWidthPx);
+        mouthH += std::abs(f.mouthHeightPx - t.mouthHeightPx);
+        glm::dvec3 da = glm::abs(f.pose.rotationDeg - t.pose.rotationDeg);
+        angle += std::max({da.x, da.y, da.z});
+        depth += std::abs(f.pose.translationMm.z - t.pose.translationMm.z);
+      }
     }
-  }
-  ASSERT_GT(found, 0);
-  for (size_t i = 0; i < 6; ++i)
-    std::printf("  %-16s bias %+.2f %+.2f px\n", poseFeatures()[i].c_str(), bias[i].x / found, bias[i].y / found);
-  const double rms = std::sqrt(pointSq / points);
-  std::printf("%s: found %d of %d frames; pose points RMS %.2f px; mouth width %.2f px, height %.2f px (mean abs); pose %.2f deg, depth %.1f mm\n",
-              filtered ? "filtered" : "per frame", found, frames, rms, mouthW / found, mouthH / found, angle / found, depth / found);
-  EXPECT_GE(found, kFoundShare * frames);
-  EXPECT_LE(rms, filtered ? kFilteredPointRmsPx : kPointRmsPx);
-  EXPECT_LT(mouthW / found, kMouthPx);
-  EXPECT_LT(mouthH / found, kMouthPx);
-  EXPECT_LT(angle / found, kPoseDeg);
-  EXPECT_LT(depth / found, kDepthMm);
+    ASSERT_GT(found, 0);
+    for (size_t i = 0; i < 6; ++i)
+      std::printf("  %-16s bias %+.2f %+.2f px\n", poseFeatures()[i].c_str(), bias[i].x / found, bias[i].y / found);
+    const double rms = std::sqrt(pointSq / points);
+    std::printf(
+        "%s: found %d of %d frames; pose points RMS %.2f px; mouth width %.2f px, height %.2f px (mean abs); pose %.2f "
+        "deg, depth %.1f mm\n",
+        filtered ? "filtered" : "per frame", found, frames, rms, mouthW / found, mouthH / found, angle / found,
+        depth / found);
+    EXPECT_GE(found, kFoundShare * frames);
+    EXPECT_LE(rms, filtered ? kFilteredPointRmsPx : kPointRmsPx);
+    EXPECT_LT(mouthW / found, kMouthPx);
+    EXPECT_LT(mouthH / found, kMouthPx);
+    EXPECT_LT(angle / found, kPoseDeg);
+    EXPECT_LT(depth / found, kDepthMm);
   }
 }
 
@@ -160,9 +165,9 @@ TEST(AnalysisOnTalent, FindsAGreyFrameThroughTheFaceCascade) {
     bare.calibration() = "missing.json";
     EXPECT_NE(sessionCamera(bare).note.find("missing"), std::string::npos);
   }
-  FaceModel model =
-      trainSessionFaceModel({s, trainingFromTruth(s, 4), head.landmarkPositions(poseFeatures()), cam}, RecordedKernelOptions{}, np)
-          .model;
+  FaceModel model = trainSessionFaceModel({s, trainingFromTruth(s, 4), head.landmarkPositions(poseFeatures()), cam},
+                                          RecordedKernelOptions{}, np)
+                        .model;
   const Sentence& sen = s.sentences().front();
   FaceTrack truth = readFaceTrackCsv(s.truthCsv(sen.id));
   const FaceFrame& t = truth.frames.at(20);
@@ -175,9 +180,11 @@ TEST(AnalysisOnTalent, FindsAGreyFrameThroughTheFaceCascade) {
   EXPECT_TRUE(f.flags & face_flags::kMouthLost);
   double worst = 0;
   for (size_t i = 0; i < 6; ++i)
-    worst = std::max(worst, glm::length(f.points[i] - t.points[static_cast<size_t>(truth.pointIndex(poseFeatures()[i]))]));
+    worst =
+        std::max(worst, glm::length(f.points[i] - t.points[static_cast<size_t>(truth.pointIndex(poseFeatures()[i]))]));
   const glm::dvec3 da = glm::abs(f.pose.rotationDeg - t.pose.rotationDeg);
-  std::printf("grey frame: pose points within %.2f px, pose within %.2f degrees\n", worst, std::max({da.x, da.y, da.z}));
+  std::printf("grey frame: pose points within %.2f px, pose within %.2f degrees\n", worst,
+              std::max({da.x, da.y, da.z}));
   EXPECT_LT(worst, kGreyFramePointPx);
   EXPECT_LT(std::max({da.x, da.y, da.z}), kGreyFramePoseDeg);
   // Without the cascade the frame alone has no face; with the frame before it (grey too), the
@@ -211,8 +218,10 @@ TEST(AnalysisOnTalent, FindsAGreyFrameThroughTheFaceCascade) {
   ASSERT_TRUE(m.found) << "flags " << m.flags;
   worst = 0;
   for (size_t i = 0; i < 6; ++i)
-    worst = std::max(worst, glm::length(m.points[i] - t.points[static_cast<size_t>(truth.pointIndex(poseFeatures()[i]))]));
-  std::printf("grey frame, no cascade: found through the motion since the frame before, pose points within %.2f px\n", worst);
+    worst =
+        std::max(worst, glm::length(m.points[i] - t.points[static_cast<size_t>(truth.pointIndex(poseFeatures()[i]))]));
+  std::printf("grey frame, no cascade: found through the motion since the frame before, pose points within %.2f px\n",
+              worst);
   EXPECT_LT(worst, kGreyFramePointPx);
   int tracked = 0;
   FaceFrame prev = m;
@@ -244,7 +253,8 @@ TEST(PlosiveCheck, FindsTheTalentInStepAndReadsADelay) {
   o.width = 320, o.height = 240, o.seed = 4;
   NullProgress np;
   HeadModel head = buildGenericHead();
-  auto rec = recordTalentSession(dir / "s", {"Peter picked a peck of pickled peppers.", "Bob bought a big blue bag."}, head, o, np);
+  auto rec = recordTalentSession(dir / "s", {"Peter picked a peck of pickled peppers.", "Bob bought a big blue bag."},
+                                 head, o, np);
   ASSERT_EQ(rec.batch.done, 2);
   Session s = Session::open(dir / "s");
   ASSERT_EQ(truthAsAnalysis(s), 2);
@@ -292,7 +302,9 @@ TEST(PlosiveCheck, FindsTheTalentInStepAndReadsADelay) {
 
 TEST(ColourClass, MaskAgreesWithThePixelTest) {
   std::vector<cv::Vec3b> samples;
-  for (int i = 0; i < 50; ++i) samples.emplace_back(static_cast<uchar>(90 + i % 7), static_cast<uchar>(85 + i % 5), static_cast<uchar>(170 + i % 9));
+  for (int i = 0; i < 50; ++i)
+    samples.emplace_back(static_cast<uchar>(90 + i % 7), static_cast<uchar>(85 + i % 5),
+                         static_cast<uchar>(170 + i % 9));
   ColourClass lips = ColourClass::learn("lips", samples);
   cv::Mat img(64, 64, CV_8UC3);
   cv::randu(img, cv::Scalar(0, 0, 0), cv::Scalar(256, 256, 256));
@@ -345,10 +357,11 @@ TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
   HeadModel head = buildGenericHead();
   const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
-  auto [model, kr] = trainSessionFaceModel({s, tr, pose, CameraIntrinsics::talentDefault(360, 288)}, RecordedKernelOptions{}, np);
+  auto [model, kr] =
+      trainSessionFaceModel({s, tr, pose, CameraIntrinsics::talentDefault(360, 288)}, RecordedKernelOptions{}, np);
   ASSERT_FALSE(model.kernels.empty());
-  std::printf("kernels cut from the recording (%lld frames): %d mouth-corner, %d eye-corner\n", static_cast<long long>(kr.frames),
-              kr.mouthKernels, kr.eyeKernels);
+  std::printf("kernels cut from the recording (%lld frames): %d mouth-corner, %d eye-corner\n",
+              static_cast<long long>(kr.frames), kr.mouthKernels, kr.eyeKernels);
   EXPECT_GT(kr.mouthKernels, 0);
   // The shape filter tuned on the one marked frame (Fig. 2.18-2.19).
   std::printf("shape filter: %.0f%% of the marked elements found\n", model.shapeScan.bestScore);
@@ -357,9 +370,10 @@ TEST(AnalysisOnGrid, FindsTheFaceInMostFramesOfSpeakerS1) {
   bo.only = test::gridS1Spread();
   SessionAnalysisReport r = analyzeSession(s, model, CameraIntrinsics::talentDefault(360, 288), bo, np);
   ASSERT_GT(r.frames, 0);
-  std::printf("GRID s1, %d sentences: face found in %lld of %lld frames (%.1f%%), with the mouth in %lld (%.1f%%)\n", r.batch.done,
-              static_cast<long long>(r.found), static_cast<long long>(r.frames), 100.0 * r.found / r.frames,
-              static_cast<long long>(r.foundWithMouth), 100.0 * r.foundWithMouth / r.frames);
+  std::printf("GRID s1, %d sentences: face found in %lld of %lld frames (%.1f%%), with the mouth in %lld (%.1f%%)\n",
+              r.batch.done, static_cast<long long>(r.found), static_cast<long long>(r.frames),
+              100.0 * r.found / r.frames, static_cast<long long>(r.foundWithMouth),
+              100.0 * r.foundWithMouth / r.frames);
   EXPECT_GE(static_cast<double>(r.foundWithMouth) / r.frames, kGridFoundShare);
   // A frame made grey: the face cascade and the kernels find it, its pose near the colour one's.
   const Sentence& sen = *s.find(test::gridS1Spread().front());
@@ -405,7 +419,8 @@ TEST(AnalysisOnGrid, WhiteBalancesTheSentencesOfAnotherLight) {
     EXPECT_GE(static_cast<double>(mouth), kWarmMouthShare * static_cast<double>(t.frames.size()));
   }
   // The training sentence itself is left as it is.
-  FaceTrack t = analyzeVideo(s.resolve(s.find("bbaf2n")->video), model, CameraIntrinsics::talentDefault(360, 288)).track;
+  FaceTrack t =
+      analyzeVideo(s.resolve(s.find("bbaf2n")->video), model, CameraIntrinsics::talentDefault(360, 288)).track;
   EXPECT_EQ(t.colourGains, glm::dvec3(1.0));
   for (const auto& f : t.frames) EXPECT_EQ(f.colourGains, glm::dvec3(1.0));
 
@@ -438,15 +453,17 @@ TEST(AnalysisOnGrid, WhiteBalancesTheSentencesOfAnotherLight) {
   for (const auto& img : ramped) {
     cv::Mat balanced;
     cv::multiply(img, cv::Scalar(one.x, one.y, one.z), balanced);
-    FaceFrame f = analyzeFrame(balanced, model, CameraIntrinsics::talentDefault(360, 288), prev.found ? &prev : nullptr);
+    FaceFrame f =
+        analyzeFrame(balanced, model, CameraIntrinsics::talentDefault(360, 288), prev.found ? &prev : nullptr);
     if (f.found) prev = f;
     single += f.found && !(f.flags & face_flags::kMouthLost);
   }
-  std::printf("warming light: the lips found in %lld of %lld frames with the colours re-trained per %d frames, %lld with one "
-              "balance for the sentence (gains first B %.2f R %.2f, last B %.2f R %.2f)\n",
-              static_cast<long long>(blocks), static_cast<long long>(n), kColourBlockFrames, static_cast<long long>(single),
-              r.frames.front().colourGains.x, r.frames.front().colourGains.z, r.frames.back().colourGains.x,
-              r.frames.back().colourGains.z);
+  std::printf(
+      "warming light: the lips found in %lld of %lld frames with the colours re-trained per %d frames, %lld with one "
+      "balance for the sentence (gains first B %.2f R %.2f, last B %.2f R %.2f)\n",
+      static_cast<long long>(blocks), static_cast<long long>(n), kColourBlockFrames, static_cast<long long>(single),
+      r.frames.front().colourGains.x, r.frames.front().colourGains.z, r.frames.back().colourGains.x,
+      r.frames.back().colourGains.z);
   EXPECT_GE(static_cast<double>(blocks), kRampMouthShare * static_cast<double>(n));
   EXPECT_GT(blocks, single);
 }
@@ -472,7 +489,8 @@ TEST(AnalysisOnGrid, FindsTheFaceOfEachOtherSpeakerTrainedOnOneFrame) {
     importRecordings(dir / "src", dir / "s", ImportOptions{}, np);
     Session s = Session::open(dir / "s");
     ASSERT_EQ(s.sentences().size(), 1u);
-    AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / ("resources/talents/grid-" + std::string(id) + "-training.json"));
+    AnalysisTraining tr =
+        AnalysisTraining::read(test::sourceDir() / ("resources/talents/grid-" + std::string(id) + "-training.json"));
     HeadModel head = buildGenericHead();
     const std::vector<glm::dvec3> pose = head.landmarkPositions(poseFeatures());
     const CameraIntrinsics cam = CameraIntrinsics::talentDefault(360, 288);

@@ -23,7 +23,7 @@
 namespace thead::core {
 namespace {
 
-constexpr double kGapTolerancePx = 1.5;   // measured lip gap vs truth
+constexpr double kGapTolerancePx = 1.5;  // measured lip gap vs truth
 constexpr double kNoiseFree = 0.0;
 
 VirtualTalent makeTalent(double noise = kNoiseFree, int w = 640, int h = 480) {
@@ -63,9 +63,11 @@ TEST(VirtualTalent, LandmarksFallOnThePaintedFeatures) {
   for (const FaceState& s : someStates()) {
     cv::Mat img = t.render(*r, s, 1);
     FaceFrame f = t.truth(s);
-    const double skin = luma(at(img, (point(t, f, landmarks::kNostrilLeft) + point(t, f, landmarks::kEyeLeftInner)) * 0.5));
+    const double skin =
+        luma(at(img, (point(t, f, landmarks::kNostrilLeft) + point(t, f, landmarks::kEyeLeftInner)) * 0.5));
     // Nostrils and pupils (the globe centre is behind the pupil when the gaze is straight) are dark.
-    for (const char* n : {landmarks::kNostrilLeft, landmarks::kNostrilRight, landmarks::kEyeLeftCentre, landmarks::kEyeRightCentre})
+    for (const char* n :
+         {landmarks::kNostrilLeft, landmarks::kNostrilRight, landmarks::kEyeLeftCentre, landmarks::kEyeRightCentre})
       EXPECT_LT(luma(at(img, point(t, f, n))), 0.5 * skin) << n;
     // The outer lip contour: skin just outside it, lip just inside (1.5 px).
     glm::dvec2 up = point(t, f, landmarks::kUpperLipOuter), down = point(t, f, landmarks::kLowerLipOuter);
@@ -75,7 +77,8 @@ TEST(VirtualTalent, LandmarksFallOnThePaintedFeatures) {
     EXPECT_FALSE(isLip(at(img, down - 1.5 * axis))) << "below the lower lip";
     EXPECT_TRUE(isLip(at(img, down + 1.5 * axis))) << "in the lower lip";
     // Brow ends sit on the dark brow.
-    for (const char* n : {landmarks::kBrowLeftInner, landmarks::kBrowRightOuter}) EXPECT_LT(luma(at(img, point(t, f, n))), 0.7 * skin) << n;
+    for (const char* n : {landmarks::kBrowLeftInner, landmarks::kBrowRightOuter})
+      EXPECT_LT(luma(at(img, point(t, f, n))), 0.7 * skin) << n;
   }
 }
 
@@ -141,7 +144,9 @@ TEST(Coarticulation, ClosesForBilabialsAndOpensForOpenVowels) {
   for (double t = 0; t < tts.audio.duration().count(); t += 1.0 / 100) times.emplace_back(t);
   CoarticulationModel model;
   auto mouth = model.trajectory(phones, times);
-  auto shapeAt = [&](Seconds t) { return mouth[std::min(times.size() - 1, static_cast<size_t>(t.count() * 100 + 0.5))]; };
+  auto shapeAt = [&](Seconds t) {
+    return mouth[std::min(times.size() - 1, static_cast<size_t>(t.count() * 100 + 0.5))];
+  };
   int bilabials = 0;
   double widest = 0;
   for (const auto& iv : phones.intervals) {
@@ -162,7 +167,8 @@ TEST(TalentMotion, StaysInRangeBlinksAndMovesTheGaze) {
   std::vector<Seconds> times;
   for (int k = 0; k < 30 * 60; ++k) times.emplace_back(k / 30.0);  // a minute
   std::vector<Seconds> accents{Seconds(1.0), Seconds(5.0), Seconds(9.0)};
-  auto a = generateMotion(times, accents, 11), b = generateMotion(times, accents, 11), c = generateMotion(times, accents, 12);
+  auto a = generateMotion(times, accents, 11), b = generateMotion(times, accents, 11),
+       c = generateMotion(times, accents, 12);
   int blinks = 0;
   std::set<int> gazes;
   for (size_t k = 0; k < a.size(); ++k) {
@@ -171,7 +177,7 @@ TEST(TalentMotion, StaysInRangeBlinksAndMovesTheGaze) {
     gazes.insert(static_cast<int>(std::lround(a[k].gazeDeg.y)));
     EXPECT_EQ(a[k].head.rotationDeg, b[k].head.rotationDeg);
   }
-  EXPECT_GE(blinks, 8);   // every 3.5 s on average: ~15 a minute
+  EXPECT_GE(blinks, 8);  // every 3.5 s on average: ~15 a minute
   EXPECT_LE(blinks, 25);
   EXPECT_GE(gazes.size(), 3u) << "camera and desk fixations";
   EXPECT_NE(a[100].head.rotationDeg, c[100].head.rotationDeg);
@@ -193,7 +199,8 @@ TEST(RecordTalent, WritesASessionWithTruthAndResumes) {
   EXPECT_EQ(first.transcript, sentences[0]);
   FaceTrack track = readFaceTrackCsv(s.truthCsv(first.id));
   EXPECT_EQ(static_cast<int64_t>(track.frames.size()), first.frames);
-  EXPECT_EQ(track.pointNames, requiredLandmarks().size() == track.pointNames.size() ? track.pointNames : std::vector<std::string>{});
+  EXPECT_EQ(track.pointNames,
+            requiredLandmarks().size() == track.pointNames.size() ? track.pointNames : std::vector<std::string>{});
   EXPECT_TRUE(std::filesystem::exists(s.resolve(first.video)));
   EXPECT_TRUE(std::filesystem::exists(s.root() / "calibration.json"));
   EXPECT_EQ(readCalibration(s.root() / "calibration.json").width, 320);
@@ -203,7 +210,8 @@ TEST(RecordTalent, WritesASessionWithTruthAndResumes) {
   for (const auto& f : track.frames) seen.insert(f.phoneme);
   EXPECT_TRUE(seen.count("b") && seen.count("uw")) << "phonemes of 'bin blue'";
   // ffprobe reads the video with its sound.
-  auto probe = test::runCommand("ffprobe -v error -show_entries stream=codec_type -of csv=p=0 '" + s.resolve(first.video).string() + "'");
+  auto probe = test::runCommand("ffprobe -v error -show_entries stream=codec_type -of csv=p=0 '" +
+                                s.resolve(first.video).string() + "'");
   EXPECT_NE(probe.output.find("video"), std::string::npos);
   EXPECT_NE(probe.output.find("audio"), std::string::npos);
   // Again: nothing redone; the same seed gives the same truth.

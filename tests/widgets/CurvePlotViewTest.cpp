@@ -1,10 +1,10 @@
-#include <gtest/gtest.h>
-
 #include <QApplication>
 #include <QImage>
 #include <QSignalSpy>
 #include <QTest>
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "thead/widgets/CurvePlotView.h"
 
@@ -49,8 +49,10 @@ TEST(CurvePlotView, DrawsCurvesWhereTheirValuesAreAndThePhoneBoundaries) {
   for (int i = 8; i <= 12; ++i) gap.values[i] = NAN;
   view.setCurves({gap});
   const QImage img2 = view.grab().toImage();
-  EXPECT_GT(img2.pixelColor(static_cast<int>(view.xOf(0.3)), static_cast<int>(std::lround(view.yOf(4.0)))).green(), 120);
-  const QColor hole = img2.pixelColor(static_cast<int>(view.xOf(1.0)) + 3, static_cast<int>(std::lround(view.yOf(4.0))));
+  EXPECT_GT(img2.pixelColor(static_cast<int>(view.xOf(0.3)), static_cast<int>(std::lround(view.yOf(4.0)))).green(),
+            120);
+  const QColor hole =
+      img2.pixelColor(static_cast<int>(view.xOf(1.0)) + 3, static_cast<int>(std::lround(view.yOf(4.0))));
   EXPECT_FALSE(hole.green() > 120 && hole.red() < 80) << "no curve across the gap";
 }
 

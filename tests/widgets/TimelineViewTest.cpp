@@ -1,9 +1,9 @@
-#include <gtest/gtest.h>
-
 #include <QApplication>
 #include <QImage>
 #include <QSignalSpy>
 #include <QTest>
+
+#include <gtest/gtest.h>
 
 #include "thead/widgets/TimelineView.h"
 
@@ -30,8 +30,8 @@ TEST(TimelineView, DrawsIntervalsWhereTheyAre) {
   view.setTimeline(twoTiers());
   view.resize(400, 2 * widgets::TimelineView::kRowHeight);
   QImage img = view.grab().toImage();
-  QColor background = img.pixelColor(50, 10);      // t = 0.25 s: gap
-  QColor inInterval = img.pixelColor(120, 10);     // t = 0.6 s: inside "b"
+  QColor background = img.pixelColor(50, 10);   // t = 0.25 s: gap
+  QColor inInterval = img.pixelColor(120, 10);  // t = 0.6 s: inside "b"
   EXPECT_NE(background, inInterval);
   QColor pointTick = img.pixelColor(300, widgets::TimelineView::kRowHeight + 5);  // t = 1.5 s
   EXPECT_GT(pointTick.red(), pointTick.blue() + 60);

@@ -1,8 +1,8 @@
 // Widget tests need one QApplication that lives while the tests run and dies before Qt's
 // own statics do.
-#include <gtest/gtest.h>
-
 #include <QApplication>
+
+#include <gtest/gtest.h>
 
 int main(int argc, char** argv) {
   // These widgets need no GL: draw offscreen unless told otherwise (test discovery runs

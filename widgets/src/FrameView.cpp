@@ -52,8 +52,12 @@ void FrameView::setZoom(double zoom, QPointF about) {
 }
 
 // Pixel centre i of the image sits at widget offset + (i + 0.5) * zoom.
-QPointF FrameView::imageToWidget(QPointF p) const { return offset_ + QPointF((p.x() + 0.5) * zoom_, (p.y() + 0.5) * zoom_); }
-QPointF FrameView::widgetToImage(QPointF w) const { return QPointF((w.x() - offset_.x()) / zoom_ - 0.5, (w.y() - offset_.y()) / zoom_ - 0.5); }
+QPointF FrameView::imageToWidget(QPointF p) const {
+  return offset_ + QPointF((p.x() + 0.5) * zoom_, (p.y() + 0.5) * zoom_);
+}
+QPointF FrameView::widgetToImage(QPointF w) const {
+  return QPointF((w.x() - offset_.x()) / zoom_ - 0.5, (w.y() - offset_.y()) / zoom_ - 0.5);
+}
 
 void FrameView::paintEvent(QPaintEvent*) {
   QPainter p(this);
@@ -68,8 +72,10 @@ void FrameView::paintEvent(QPaintEvent*) {
     std::vector<QPointF> w;
     for (const auto& q : c.points) w.push_back(imageToWidget(q));
     p.setPen(QPen(c.colour, 1.5));
-    if (c.closed) p.drawPolygon(w.data(), static_cast<int>(w.size()));
-    else p.drawPolyline(w.data(), static_cast<int>(w.size()));
+    if (c.closed)
+      p.drawPolygon(w.data(), static_cast<int>(w.size()));
+    else
+      p.drawPolyline(w.data(), static_cast<int>(w.size()));
   }
   for (const auto& pt : points_) {
     const QPointF w = imageToWidget(pt.at);

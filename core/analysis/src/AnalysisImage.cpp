@@ -38,7 +38,8 @@ std::pair<glm::dvec2, glm::dvec2> extremes(const cv::Mat& labels, const Blob& b)
 
 double circularMean(const std::vector<double>& deg) {
   double sx = 0, sy = 0;
-  for (double d : deg) sx += std::cos(d * 3.14159265358979323846 / 180), sy += std::sin(d * 3.14159265358979323846 / 180);
+  for (double d : deg)
+    sx += std::cos(d * 3.14159265358979323846 / 180), sy += std::sin(d * 3.14159265358979323846 / 180);
   double m = std::atan2(sy, sx) * 180 / 3.14159265358979323846;
   return m < 0 ? m + 360 : m;
 }

@@ -1,6 +1,4 @@
 // The colour classes of the analysis (thesis §2.6.2, Eq. 2-4): HSL boxes learnt from samples.
-#include "thead/analysis/FaceAnalysis.h"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -16,6 +14,7 @@
 #include <opencv2/objdetect.hpp>
 
 #include "AnalysisImage.h"
+#include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
@@ -36,9 +35,12 @@ Hsl toHsl(const cv::Vec3b& bgr) {
   c.s = (mx - mn) / (mx + mn > 1 ? 2 - mx - mn : mx + mn);
   const double d = mx - mn;
   double h;
-  if (mx == r) h = 60 * std::fmod((g - b) / d, 6.0);
-  else if (mx == g) h = 60 * ((b - r) / d + 2);
-  else h = 60 * ((r - g) / d + 4);
+  if (mx == r)
+    h = 60 * std::fmod((g - b) / d, 6.0);
+  else if (mx == g)
+    h = 60 * ((b - r) / d + 2);
+  else
+    h = 60 * ((r - g) / d + 4);
   c.h = h < 0 ? h + 360 : h;
   return c;
 }
@@ -54,7 +56,8 @@ bool ColourClass::contains(const cv::Vec3b& bgr) const {
 }
 
 ColourClass ColourClass::learn(const std::string& name, const std::vector<cv::Vec3b>& samples, double margin) {
-  if (samples.size() < 5) throw DataError("too few colour samples for \"" + name + "\" (" + std::to_string(samples.size()) + "; 5 or more)");
+  if (samples.size() < 5)
+    throw DataError("too few colour samples for \"" + name + "\" (" + std::to_string(samples.size()) + "; 5 or more)");
   std::vector<double> h, s, l;
   for (const auto& p : samples) {
     Hsl c = toHsl(p);
@@ -93,7 +96,10 @@ void ColourClass::mask(const cv::Mat& bgr, cv::Mat& m) const {
   std::call_once(table_->once, [this] {
     table_->lut.resize(size_t{1} << 24);
     for (uint32_t c = 0; c < (1u << 24); ++c)
-      table_->lut[c] = contains(cv::Vec3b(static_cast<uchar>(c & 255), static_cast<uchar>((c >> 8) & 255), static_cast<uchar>(c >> 16))) ? 255 : 0;
+      table_->lut[c] = contains(cv::Vec3b(static_cast<uchar>(c & 255), static_cast<uchar>((c >> 8) & 255),
+                                          static_cast<uchar>(c >> 16)))
+                           ? 255
+                           : 0;
   });
   const uint8_t* lut = table_->lut.data();
   m.create(bgr.size(), CV_8U);

@@ -25,10 +25,10 @@
 namespace thead::core {
 
 using detail::Blob;
-using detail::cascadeFace;
-using detail::motionBox;
 using detail::blobs;
+using detail::cascadeFace;
 using detail::extremes;
+using detail::motionBox;
 
 namespace {
 
@@ -45,8 +45,8 @@ constexpr double kNoColourMinNcc = 0.7;
 /// mouth width, since the mask can miss a thin upper lip in shadow when the mouth opens. Sets
 /// the outer and inner lip midpoints and the opening (0 for a closed mouth's one-row line).
 template <typename Set>
-void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& box, int cx, double axis, double width, Set&& set,
-                    double& heightPx) {
+void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& box, int cx, double axis, double width,
+                    Set&& set, double& heightPx) {
   int y0 = box.y, y1 = box.y + box.height - 1;
   y0 = std::clamp(std::min(y0, static_cast<int>(std::floor(axis - 0.4 * width))), 0, bgr.rows - 1);
   y1 = std::clamp(std::max(y1, static_cast<int>(std::ceil(axis + 0.4 * width))), 0, bgr.rows - 1);
@@ -76,7 +76,9 @@ void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& bo
   }
   if (!lipCount) return;
   lipLum /= lipCount, lipGr /= lipCount;
-  auto lipRow = [&](int k) { return inMask[k] || (std::abs(gr[k] - lipGr) < 0.06 && sat[k] > 0.35 && lum[k] >= 0.8 * lipLum); };
+  auto lipRow = [&](int k) {
+    return inMask[k] || (std::abs(gr[k] - lipGr) < 0.06 && sat[k] > 0.35 && lum[k] >= 0.8 * lipLum);
+  };
   // How open a row looks, 0..1, 0.5 at the classification's edge: darker than the lips (0.5 at
   // 0.8 of their luminance, 1 from 0.6), or teeth (bright and grey, or 0.2 paler in green/red
   // than the lips).
@@ -85,8 +87,10 @@ void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& bo
     const double dark = std::clamp(0.5 + (0.8 * lipLum - lum[k]) / (0.4 * lipLum), 0.0, 1.0);
     double teeth = 0;
     if (!lipRow(k)) {
-      if (lum[k] > 1.25 * lipLum && sat[k] < 0.25) teeth = 1;
-      else if (lum[k] >= 0.6 * lipLum) teeth = std::clamp(0.5 + (gr[k] - lipGr - 0.2) / 0.2, 0.0, 1.0);
+      if (lum[k] > 1.25 * lipLum && sat[k] < 0.25)
+        teeth = 1;
+      else if (lum[k] >= 0.6 * lipLum)
+        teeth = std::clamp(0.5 + (gr[k] - lipGr - 0.2) / 0.2, 0.0, 1.0);
     }
     open[k] = std::max(dark, teeth);
   }
@@ -114,7 +118,8 @@ void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& bo
   }
   if (bestA < 0) {
     // No opening between lips: a closed mouth, its line the darkest row near the axis.
-    const int c = std::clamp(static_cast<int>(std::lround(axis)) - y0, 0, n - 1), reach = std::max(1, static_cast<int>(0.15 * width));
+    const int c = std::clamp(static_cast<int>(std::lround(axis)) - y0, 0, n - 1),
+              reach = std::max(1, static_cast<int>(0.15 * width));
     bestA = c;
     for (int k = std::max(0, c - reach); k <= std::min(n - 1, c + reach); ++k)
       if (lum[k] < lum[bestA]) bestA = k;
@@ -125,7 +130,8 @@ void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& bo
   auto reach = [&](int from, int step, int fallback) {
     int k = lipWithin(from, step);
     if (k < 0) return fallback;
-    while (k + step >= 0 && k + step < n && (lipRow(k + step) || (k + 2 * step >= 0 && k + 2 * step < n && lipRow(k + 2 * step))))
+    while (k + step >= 0 && k + step < n &&
+           (lipRow(k + step) || (k + 2 * step >= 0 && k + 2 * step < n && lipRow(k + 2 * step))))
       k += lipRow(k + step) ? step : 2 * step;
     return k;
   };
@@ -184,7 +190,8 @@ EyePair bestEyePair(const std::vector<Blob>& bs, double modelSpan, Bonus&& bonus
 /// components in the upper face that best fits the layout's eye distance (Eq. 2-5) and each
 /// other's size; the four corners (talent's right outer, right inner, left inner, left outer)
 /// at the components' ends. False when the model has no tuned filter or no pair fits.
-bool shapeEyePair(const cv::Mat& bgr, const cv::Rect& faceBox, const FaceModel& model, double expectD, glm::dvec2 corners[4]) {
+bool shapeEyePair(const cv::Mat& bgr, const cv::Rect& faceBox, const FaceModel& model, double expectD,
+                  glm::dvec2 corners[4]) {
   if (!(model.shapeScan.bestScore > 0) || faceBox.area() == 0) return false;
   const cv::Rect upper(faceBox.x, faceBox.y, faceBox.width, faceBox.height * 3 / 5);
   cv::Mat bin = shapeFilter(bgr, model.shapeScan.best, upper);
@@ -233,10 +240,10 @@ struct FrameAnalysis {
   bool tracking = false;    // the last frame was found: its points are starting points
   bool colourFace = false;  // the face is a region of the person's colours
   Blob faceBlob;
-  std::vector<Blob> inner;  // the holes of the face region, in frame coordinates
+  std::vector<Blob> inner;                      // the holes of the face region, in frame coordinates
   const Blob *eyeL = nullptr, *eyeR = nullptr;  // the holes taken for the eyes (null: found otherwise)
-  glm::dvec2 mid{0.0};      // between the inner eye corners, px
-  double d = 0;             // the inner eye-corner distance, px
+  glm::dvec2 mid{0.0};                          // between the inner eye corners, px
+  double d = 0;                                 // the inner eye-corner distance, px
 
   size_t indexOf(const std::string& n) const { return std::find(names.begin(), names.end(), n) - names.begin(); }
   void set(const std::string& n, glm::dvec2 p) { out.points[indexOf(n)] = p; }
@@ -258,7 +265,8 @@ bool findFace(FrameAnalysis& a, const cv::Mat* previousBgr) {
   a.out.flags = 0;
   a.colourFace = !faces.empty();
   if (a.colourFace) {
-    a.faceBlob = *std::max_element(faces.begin(), faces.end(), [](const Blob& x, const Blob& y) { return x.area < y.area; });
+    a.faceBlob =
+        *std::max_element(faces.begin(), faces.end(), [](const Blob& x, const Blob& y) { return x.area < y.area; });
     return true;
   }
   cv::Rect box;
@@ -291,7 +299,8 @@ void findHoles(FrameAnalysis& a) {
   ws.holes(face.box).copyTo(ws.roi);
   auto hs = blobs(ws.roi, ws.holeLabels, 4);
   for (auto b : hs) {
-    if (b.box.x == 0 || b.box.y == 0 || b.box.x + b.box.width >= face.box.width || b.box.y + b.box.height >= face.box.height)
+    if (b.box.x == 0 || b.box.y == 0 || b.box.x + b.box.width >= face.box.width ||
+        b.box.y + b.box.height >= face.box.height)
       continue;
     b.box.x += face.box.x, b.box.y += face.box.y;
     b.centroid += glm::dvec2(face.box.x, face.box.y);
@@ -493,7 +502,7 @@ void refineByCorrelation(FrameAnalysis& a) {
   for (size_t i = 0; i < names.size(); ++i) {
     const std::string& n = names[i];
     if (n.find("lip") != std::string::npos) continue;  // the lip midpoints: colour only
-    const bool corner = n.rfind("mouth", 0) == 0;       // mouth corners: kernels only where they match well
+    const bool corner = n.rfind("mouth", 0) == 0;      // mouth corners: kernels only where they match well
     if (corner && std::isnan(out.points[i].x)) continue;
     // Start points: the colour analysis (or the layout) and, when tracking, the last frame's
     // point; the better match wins, so tracking neither drifts nor loses a feature the colour
@@ -537,10 +546,12 @@ void refineByCorrelation(FrameAnalysis& a) {
         worst = std::min(worst, 0.25);
         if (tracking) out.flags |= face_flags::kHeld, held.push_back(i);
       } else {
-        if (tracking && bestNcc >= 0.6 && n.rfind("nostril", 0) == 0 && !std::isnan(previous->points[i].x) && movedCount < 2)
+        if (tracking && bestNcc >= 0.6 && n.rfind("nostril", 0) == 0 && !std::isnan(previous->points[i].x) &&
+            movedCount < 2)
           nostrilMove[movedCount++] = bestPos - previous->points[i];
         out.points[i] = bestPos;
-        if (std::find(poseFeatures().begin(), poseFeatures().end(), n) != poseFeatures().end()) worst = std::min(worst, bestNcc);
+        if (std::find(poseFeatures().begin(), poseFeatures().end(), n) != poseFeatures().end())
+          worst = std::min(worst, bestNcc);
       }
     }
   }
@@ -550,7 +561,8 @@ void refineByCorrelation(FrameAnalysis& a) {
   if (movedCount == 2 && glm::length(nostrilMove[0] - nostrilMove[1]) < 0.05 * d) {
     const glm::dvec2 head = 0.5 * (nostrilMove[0] + nostrilMove[1]);
     for (size_t i = 0; i < 4; ++i) {  // the eye corners come first in names
-      if (std::find(held.begin(), held.end(), i) != held.end() || std::isnan(previous->points[i].x) || nccOf[i] >= kRigidTrustNcc)
+      if (std::find(held.begin(), held.end(), i) != held.end() || std::isnan(previous->points[i].x) ||
+          nccOf[i] >= kRigidTrustNcc)
         continue;
       if (glm::length(out.points[i] - previous->points[i] - head) > std::max(kRigidJump * d, kRigidJumpPx)) {
         out.points[i] = previous->points[i];
@@ -671,10 +683,12 @@ double eyeOpeningPx(const cv::Mat& skin, const std::vector<glm::dvec2>& img) {
 }
 
 /// The frame is found: its confidence, and its measures in mm at the pose's depth.
-void markFound(FrameAnalysis& a, const CameraIntrinsics& camera, const PoseEstimate& pe, const std::vector<glm::dvec2>& img) {
+void markFound(FrameAnalysis& a, const CameraIntrinsics& camera, const PoseEstimate& pe,
+               const std::vector<glm::dvec2>& img) {
   FaceFrame& out = a.out;
   out.found = true;
-  out.confidence = std::min(a.model.kernels.empty() ? 1.0 : out.confidence, std::clamp(1.0 - pe.rmsErrorPx / 3.0, 0.0, 1.0));
+  out.confidence =
+      std::min(a.model.kernels.empty() ? 1.0 : out.confidence, std::clamp(1.0 - pe.rmsErrorPx / 3.0, 0.0, 1.0));
   const double mmPerPx = pe.pose.translationMm.z / camera.fx;
   out.mouthWidthMm = out.mouthWidthPx * mmPerPx;
   out.mouthHeightMm = out.mouthHeightPx * mmPerPx;
@@ -683,15 +697,16 @@ void markFound(FrameAnalysis& a, const CameraIntrinsics& camera, const PoseEstim
 
 }  // namespace
 
-FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera, const FaceFrame* previous,
-                       const cv::Mat* previousBgr) {
+FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera,
+                       const FaceFrame* previous, const cv::Mat* previousBgr) {
   THEAD_ASSERT(bgr.type() == CV_8UC3, "frames are 8-bit BGR");
   thread_local Workspace ws;
   FrameAnalysis a(bgr, model, previous, ws);
   cv::cvtColor(bgr, ws.grey, cv::COLOR_BGR2GRAY);  // luminance, once a frame
   if (!findFace(a, previousBgr)) return a.out;
   findHoles(a);
-  const double expectD = previous && previous->found ? glm::length(previous->points[1] - previous->points[2]) : model.innerEyeDistancePx;
+  const double expectD =
+      previous && previous->found ? glm::length(previous->points[1] - previous->points[2]) : model.innerEyeDistancePx;
   if (!model.kernels.empty()) ws.grey.convertTo(ws.fl, CV_32F);  // the kernels' luminance, once a frame
   if (!findEyes(a, expectD)) return a.out;
   if (!(a.d > 2)) return a.out;

@@ -1,7 +1,5 @@
 // The training file and the face model learnt from it: colour classes, the person's layout,
 // the kernels of the marked frames, the shape filter's parameters.
-#include "thead/analysis/FaceAnalysis.h"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -17,6 +15,7 @@
 #include <opencv2/objdetect.hpp>
 
 #include "AnalysisImage.h"
+#include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
@@ -57,7 +56,9 @@ cv::Rect kernelRectFor(const std::string& name, glm::dvec2 p, double innerEyeDis
 
 }  // namespace
 
-cv::Rect FaceModel::kernelRect(const std::string& name, glm::dvec2 p) const { return kernelRectFor(name, p, innerEyeDistancePx); }
+cv::Rect FaceModel::kernelRect(const std::string& name, glm::dvec2 p) const {
+  return kernelRectFor(name, p, innerEyeDistancePx);
+}
 
 void AnalysisTraining::write(const std::filesystem::path& path) const {
   nlohmann::ordered_json j;
@@ -71,7 +72,10 @@ void AnalysisTraining::write(const std::filesystem::path& path) const {
   j["colours_bgr"] = {{"skin", colours(skin)}, {"lips", colours(lips)}, {"hair", colours(hair)}};
   nlohmann::ordered_json rs = nlohmann::ordered_json::array();
   for (const auto& r : regions)
-    rs.push_back({{"class", r.colourClass}, {"sentence", r.sentence}, {"frame", r.frame}, {"rect", {r.rect.x, r.rect.y, r.rect.width, r.rect.height}}});
+    rs.push_back({{"class", r.colourClass},
+                  {"sentence", r.sentence},
+                  {"frame", r.frame},
+                  {"rect", {r.rect.x, r.rect.y, r.rect.width, r.rect.height}}});
   j["colour_regions"] = rs;
   nlohmann::ordered_json fs = nlohmann::ordered_json::array();
   for (const auto& f : frames) {
@@ -91,13 +95,16 @@ AnalysisTraining AnalysisTraining::read(const std::filesystem::path& path) {
   AnalysisTraining t;
   try {
     auto j = nlohmann::json::parse(readTextFile(path).utf8);
-    if (j.value("format", "") != "thead-analysis-training") throw DataError("not an analysis training file", ErrorContext::inFile(path));
+    if (j.value("format", "") != "thead-analysis-training")
+      throw DataError("not an analysis training file", ErrorContext::inFile(path));
     if (j.at("version").get<int>() != 1)
-      throw DataError("training file of version " + std::to_string(j.at("version").get<int>()) + "; this program reads version 1",
-                      ErrorContext::inFile(path));
+      throw DataError(
+          "training file of version " + std::to_string(j.at("version").get<int>()) + "; this program reads version 1",
+          ErrorContext::inFile(path));
     auto colours = [&](const char* name, std::vector<cv::Vec3b>& out) {
       for (const auto& c : j.at("colours_bgr").at(name))
-        out.emplace_back(static_cast<uchar>(c.at(0).get<int>()), static_cast<uchar>(c.at(1).get<int>()), static_cast<uchar>(c.at(2).get<int>()));
+        out.emplace_back(static_cast<uchar>(c.at(0).get<int>()), static_cast<uchar>(c.at(1).get<int>()),
+                         static_cast<uchar>(c.at(2).get<int>()));
     };
     if (j.contains("colours_bgr")) {
       colours("skin", t.skin);
@@ -109,7 +116,8 @@ AnalysisTraining AnalysisTraining::read(const std::filesystem::path& path) {
         ColourRegion r;
         r.colourClass = o.at("class").get<std::string>();
         if (r.colourClass != "skin" && r.colourClass != "lips" && r.colourClass != "hair")
-          throw DataError("colour region of unknown class \"" + r.colourClass + "\" (skin, lips or hair)", ErrorContext::inFile(path));
+          throw DataError("colour region of unknown class \"" + r.colourClass + "\" (skin, lips or hair)",
+                          ErrorContext::inFile(path));
         r.sentence = o.at("sentence").get<std::string>();
         r.frame = o.at("frame").get<int64_t>();
         auto a = o.at("rect");
@@ -120,7 +128,8 @@ AnalysisTraining AnalysisTraining::read(const std::filesystem::path& path) {
       MarkedFrame f;
       f.sentence = o.value("sentence", "");
       f.frame = o.value("frame", 0);
-      for (const auto& [n, p] : o.at("points").items()) f.points.push_back({n, {p.at(0).get<double>(), p.at(1).get<double>()}});
+      for (const auto& [n, p] : o.at("points").items())
+        f.points.push_back({n, {p.at(0).get<double>(), p.at(1).get<double>()}});
       t.frames.push_back(std::move(f));
     }
   } catch (const nlohmann::json::exception& e) {
@@ -132,7 +141,8 @@ AnalysisTraining AnalysisTraining::read(const std::filesystem::path& path) {
 void AnalysisTraining::sampleRegions(const Session& session) {
   for (const auto& r : regions) {
     const Sentence* s = session.find(r.sentence);
-    if (!s) throw DataError("the training file samples colours in sentence \"" + r.sentence + "\", which the session lacks");
+    if (!s)
+      throw DataError("the training file samples colours in sentence \"" + r.sentence + "\", which the session lacks");
     auto reader = VideoReader::open(session.resolve(s->video));
     cv::Mat img = reader->frame(r.frame);
     cv::Rect in = r.rect & cv::Rect(0, 0, img.cols, img.rows);
@@ -143,21 +153,22 @@ void AnalysisTraining::sampleRegions(const Session& session) {
   }
   for (auto& f : frames) {
     const Sentence* s = session.find(f.sentence);
-    if (!s) throw DataError("the training file marks a frame of sentence \"" + f.sentence + "\", which the session lacks");
+    if (!s)
+      throw DataError("the training file marks a frame of sentence \"" + f.sentence + "\", which the session lacks");
     f.image = VideoReader::open(session.resolve(s->video))->frame(f.frame).clone();
   }
 }
 
 const std::vector<std::string>& poseFeatures() {
-  static const std::vector<std::string> f{"eye-left-outer", "eye-left-inner", "eye-right-inner", "eye-right-outer", "nostril-left",
-                                          "nostril-right"};
+  static const std::vector<std::string> f{"eye-left-outer",  "eye-left-inner", "eye-right-inner",
+                                          "eye-right-outer", "nostril-left",   "nostril-right"};
   return f;
 }
 
 const std::vector<std::string>& analysisPointNames() {
-  static const std::vector<std::string> n{"eye-left-outer",  "eye-left-inner",  "eye-right-inner", "eye-right-outer",
-                                          "nostril-left",    "nostril-right",   "mouth-left",      "mouth-right",
-                                          "upper-lip",       "lower-lip",       "upper-lip-outer", "lower-lip-outer",
+  static const std::vector<std::string> n{"eye-left-outer",  "eye-left-inner",  "eye-right-inner",  "eye-right-outer",
+                                          "nostril-left",    "nostril-right",   "mouth-left",       "mouth-right",
+                                          "upper-lip",       "lower-lip",       "upper-lip-outer",  "lower-lip-outer",
                                           "brow-left-inner", "brow-left-outer", "brow-right-inner", "brow-right-outer"};
   return n;
 }
@@ -170,13 +181,14 @@ glm::dvec3 skinReference(const cv::Mat& bgr, const std::vector<glm::dvec2>& pts)
   const double d = glm::length(pts[1] - pts[2]);
   if (!(d > 4)) return none;
   glm::dvec2 u = (pts[0] - pts[3]) / std::max(1e-9, glm::length(pts[0] - pts[3]));  // towards the left outer corner
-  glm::dvec2 v(-u.y, u.x);                                                              // down the face
+  glm::dvec2 v(-u.y, u.x);                                                          // down the face
   if (glm::dot(v, 0.5 * (pts[4] + pts[5]) - 0.5 * (pts[1] + pts[2])) < 0) v = -v;
   const int half = std::max(2, static_cast<int>(std::lround(0.15 * d)));
   std::array<std::vector<double>, 3> ch;
   for (int side = 0; side < 2; ++side) {
     glm::dvec2 c = (side == 0 ? pts[0] - 0.15 * d * u : pts[3] + 0.15 * d * u) + 0.9 * d * v;
-    cv::Rect r(static_cast<int>(std::lround(c.x)) - half, static_cast<int>(std::lround(c.y)) - half, 2 * half + 1, 2 * half + 1);
+    cv::Rect r(static_cast<int>(std::lround(c.x)) - half, static_cast<int>(std::lround(c.y)) - half, 2 * half + 1,
+               2 * half + 1);
     if ((r & cv::Rect(0, 0, bgr.cols, bgr.rows)) != r) return none;
     for (int y = r.y; y < r.y + r.height; ++y)
       for (int x = r.x; x < r.x + r.width; ++x) {
@@ -231,7 +243,8 @@ FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dve
         if (p.count(n)) img.push_back(p[n]);
       if (img.size() != pf.size()) continue;
       marked.push_back(img);
-      worst = std::max(worst, estimatePosePosit(m.posePoints, img, CameraIntrinsics::withFieldOfView(640, 480, 26)).rmsErrorPx);
+      worst = std::max(
+          worst, estimatePosePosit(m.posePoints, img, CameraIntrinsics::withFieldOfView(640, 480, 26)).rmsErrorPx);
     }
     if (!marked.empty() && worst > 1.0) {
       const double modelSpan = std::abs(m.posePoints[0].x - m.posePoints[3].x);
@@ -242,7 +255,8 @@ FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dve
         glm::dvec2 c(0.0);
         for (const auto& q : img) c += q / 6.0;
         double k = modelSpan / glm::length(img[0] - img[3]);
-        for (size_t i = 0; i < pf.size(); ++i) avg[i] += glm::dvec2(img[i].x - c.x, -(img[i].y - c.y)) * k / static_cast<double>(marked.size());
+        for (size_t i = 0; i < pf.size(); ++i)
+          avg[i] += glm::dvec2(img[i].x - c.x, -(img[i].y - c.y)) * k / static_cast<double>(marked.size());
       }
       for (size_t i = 0; i < pf.size(); ++i) {
         m.posePoints[i].x = centre.x + avg[i].x;

@@ -1,6 +1,4 @@
 // The face sources besides the colours (OpenCV's cascade, motion) and the kernels' match.
-#include "thead/analysis/FaceAnalysis.h"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -16,6 +14,7 @@
 #include <opencv2/objdetect.hpp>
 
 #include "AnalysisImage.h"
+#include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
@@ -32,12 +31,12 @@ void checkFaceCascade(const FaceModel& model) {
   if (good.count(model.faceCascade)) return;
   cv::CascadeClassifier cascade;
   if (!std::filesystem::exists(model.faceCascade) || !cascade.load(model.faceCascade))
-    throw DataError("the face cascade can't be loaded (install opencv-data, or give the face model an empty "
-                    "faceCascade to analyse without it)",
-                    ErrorContext::inFile(model.faceCascade));
+    throw DataError(
+        "the face cascade can't be loaded (install opencv-data, or give the face model an empty "
+        "faceCascade to analyse without it)",
+        ErrorContext::inFile(model.faceCascade));
   good.insert(model.faceCascade);
 }
-
 
 namespace detail {
 
@@ -56,7 +55,8 @@ bool cascadeFace(const FaceModel& model, const cv::Mat& grey, cv::Rect& box) {
   const int minSide = grey.rows / 3;
   cascade.detectMultiScale(grey, found, 1.1, 3, 0, cv::Size(minSide, minSide));
   if (found.empty()) return false;
-  box = *std::max_element(found.begin(), found.end(), [](const cv::Rect& a, const cv::Rect& b) { return a.area() < b.area(); });
+  box = *std::max_element(found.begin(), found.end(),
+                          [](const cv::Rect& a, const cv::Rect& b) { return a.area() < b.area(); });
   return true;
 }
 
@@ -79,22 +79,23 @@ bool motionBox(const cv::Mat& previousBgr, const cv::Mat& grey, cv::Rect& box) {
   cv::Rect all;
   for (int i = 1; i < n; ++i) {
     if (stats.at<int>(i, cv::CC_STAT_AREA) < kMotionMinArea) continue;
-    cv::Rect r(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP), stats.at<int>(i, cv::CC_STAT_WIDTH),
-               stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    cv::Rect r(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+               stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
     all = all.area() ? (all | r) : r;
   }
   if (all.height < grey.rows / 6) return false;
   const int mx = all.width / 10, my = all.height / 10;
-  box = cv::Rect(all.x - mx, all.y - my, all.width + 2 * mx, all.height + 2 * my) & cv::Rect(0, 0, grey.cols, grey.rows);
+  box =
+      cv::Rect(all.x - mx, all.y - my, all.width + 2 * mx, all.height + 2 * my) & cv::Rect(0, 0, grey.cols, grey.rows);
   return true;
 }
-
 
 }  // namespace detail
 
 KernelMatch matchKernel(const cv::Mat& fl, const FaceModel::Kernel& k, glm::dvec2 start, int radius) {
   KernelMatch m;
-  cv::Point tl(static_cast<int>(std::lround(start.x - k.offset.x)) - radius, static_cast<int>(std::lround(start.y - k.offset.y)) - radius);
+  cv::Point tl(static_cast<int>(std::lround(start.x - k.offset.x)) - radius,
+               static_cast<int>(std::lround(start.y - k.offset.y)) - radius);
   cv::Rect area(tl.x, tl.y, k.patch.cols + 2 * radius, k.patch.rows + 2 * radius);
   if ((area & cv::Rect(0, 0, fl.cols, fl.rows)) != area) return m;
   cv::Mat res;

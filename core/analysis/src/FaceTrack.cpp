@@ -8,9 +8,10 @@
 
 namespace thead::core {
 namespace {
-const char* kFixed[] = {"frame",          "time_s",          "found",          "confidence",     "flags",          "rx_deg",        "ry_deg",
-                        "rz_deg",         "tx_mm",           "ty_mm",          "tz_mm",          "mouth_width_px", "mouth_height_px",
-                        "mouth_width_mm", "mouth_height_mm", "upper_lip_mm",   "lower_lip_mm",   "eye_height_mm", "phoneme"};
+const char* kFixed[] = {"frame",        "time_s",         "found",           "confidence",     "flags",
+                        "rx_deg",       "ry_deg",         "rz_deg",          "tx_mm",          "ty_mm",
+                        "tz_mm",        "mouth_width_px", "mouth_height_px", "mouth_width_mm", "mouth_height_mm",
+                        "upper_lip_mm", "lower_lip_mm",   "eye_height_mm",   "phoneme"};
 constexpr size_t kFixedCount = sizeof kFixed / sizeof kFixed[0];
 
 std::string num(double v, int decimals) {
@@ -33,12 +34,13 @@ void writeFaceTrackCsv(const FaceTrack& track, const std::filesystem::path& path
   out += "\n";
   for (const auto& f : track.frames) {
     THEAD_ASSERT(f.points.size() == track.pointNames.size(), "a face frame needs one point per name");
-    out += std::to_string(f.frame) + "," + num(f.time, 4) + "," + (f.found ? "1" : "0") + "," + num(f.confidence, 3) + "," +
-           std::to_string(f.flags);
+    out += std::to_string(f.frame) + "," + num(f.time, 4) + "," + (f.found ? "1" : "0") + "," + num(f.confidence, 3) +
+           "," + std::to_string(f.flags);
     for (double v : {f.pose.rotationDeg.x, f.pose.rotationDeg.y, f.pose.rotationDeg.z}) out += "," + num(v, 4);
     for (double v : {f.pose.translationMm.x, f.pose.translationMm.y, f.pose.translationMm.z}) out += "," + num(v, 3);
     for (double v : {f.mouthWidthPx, f.mouthHeightPx}) out += "," + num(v, 3);
-    for (double v : {f.mouthWidthMm, f.mouthHeightMm, f.upperLipMm, f.lowerLipMm, f.eyeHeightMm}) out += "," + num(v, 3);
+    for (double v : {f.mouthWidthMm, f.mouthHeightMm, f.upperLipMm, f.lowerLipMm, f.eyeHeightMm})
+      out += "," + num(v, 3);
     out += "," + f.phoneme;
     for (const auto& p : f.points) out += "," + num(p.x, 3) + "," + num(p.y, 3);
     out += "\n";
@@ -55,13 +57,14 @@ FaceTrack readFaceTrackCsv(const std::filesystem::path& path) {
     throw DataError("not a face track CSV (unexpected header)", ErrorContext::atLine(path, 1));
   for (size_t i = 0; i < kFixedCount; ++i)
     if (header[i] != kFixed[i])
-      throw DataError("not a face track CSV (column " + std::to_string(i + 1) + " is \"" + std::string(header[i]) + "\", expected \"" +
-                          kFixed[i] + "\")",
+      throw DataError("not a face track CSV (column " + std::to_string(i + 1) + " is \"" + std::string(header[i]) +
+                          "\", expected \"" + kFixed[i] + "\")",
                       ErrorContext::atLine(path, 1));
   FaceTrack t;
   for (size_t i = kFixedCount; i < header.size(); i += 2) {
     std::string n(header[i]);
-    if (n.size() < 3 || n.substr(n.size() - 2) != "_x") throw DataError("point columns must come in NAME_x, NAME_y pairs", ErrorContext::atLine(path, 1));
+    if (n.size() < 3 || n.substr(n.size() - 2) != "_x")
+      throw DataError("point columns must come in NAME_x, NAME_y pairs", ErrorContext::atLine(path, 1));
     t.pointNames.push_back(n.substr(0, n.size() - 2));
   }
   for (size_t l = 1; l < lines.size(); ++l) {
@@ -73,7 +76,9 @@ FaceTrack readFaceTrackCsv(const std::filesystem::path& path) {
     auto d = [&](size_t i) {
       if (c[i] == "nan" || c[i] == "-nan" || c[i].empty()) return std::nan("");  // not measured
       auto v = parseDouble(c[i]);
-      if (!v) throw DataError("column " + std::string(header[i]) + ": not a number", ErrorContext::atLine(path, static_cast<int>(l + 1)));
+      if (!v)
+        throw DataError("column " + std::string(header[i]) + ": not a number",
+                        ErrorContext::atLine(path, static_cast<int>(l + 1)));
       return *v;
     };
     FaceFrame f;

@@ -61,21 +61,27 @@ PoseStudy runPoseStudy(const std::vector<glm::dvec3>& points, const PoseStudyOpt
     glm::dvec3 c(0.0);
     for (const auto& p : model) c += p / 6.0;
     cv::Mat a(6, 3, CV_64F);
-    for (int i = 0; i < 6; ++i) a.at<double>(i, 0) = model[i].x - c.x, a.at<double>(i, 1) = model[i].y - c.y, a.at<double>(i, 2) = model[i].z - c.z;
+    for (int i = 0; i < 6; ++i)
+      a.at<double>(i, 0) = model[i].x - c.x, a.at<double>(i, 1) = model[i].y - c.y,
+                      a.at<double>(i, 2) = model[i].z - c.z;
     cv::SVD svd(a);
     glm::dvec3 nrm(svd.vt.at<double>(2, 0), svd.vt.at<double>(2, 1), svd.vt.at<double>(2, 2));
     for (auto& p : model) p -= glm::dot(p - c, nrm) * nrm;
   }
   Pose truth = o.truePose;
-  if (truth.translationMm == glm::dvec3(0.0)) truth = Pose::articulated({5, 5, 0}, {0, -45, -95}, {0, 0, 0}, {0, -30, 800});
+  if (truth.translationMm == glm::dvec3(0.0))
+    truth = Pose::articulated({5, 5, 0}, {0, -45, -95}, {0, 0, 0}, {0, -30, 800});
   const std::vector<glm::dvec2> exact = projectPoints(model, truth, o.camera);
   const int64_t all = 531441;  // 9^6
   const int64_t count = o.samples == 0 ? all : o.samples;
   std::vector<cv::Point3d> obj;
   for (const auto& p : model) obj.emplace_back(p.x, p.y, p.z);
   cv::Mat k = (cv::Mat_<double>(3, 3) << o.camera.fx, 0, o.camera.cx, 0, o.camera.fy, o.camera.cy, 0, 0, 1);
-  const std::vector<std::pair<std::string, int>> methods{
-      {"posit", -1}, {"posit+lm", -2}, {"ippe", cv::SOLVEPNP_IPPE}, {"sqpnp", cv::SOLVEPNP_SQPNP}, {"iterative", cv::SOLVEPNP_ITERATIVE}};
+  const std::vector<std::pair<std::string, int>> methods{{"posit", -1},
+                                                         {"posit+lm", -2},
+                                                         {"ippe", cv::SOLVEPNP_IPPE},
+                                                         {"sqpnp", cv::SOLVEPNP_SQPNP},
+                                                         {"iterative", cv::SOLVEPNP_ITERATIVE}};
   PoseStudy study;
   for (double pert : o.perturbationsPx) {
     for (const auto& [name, flag] : methods) {
@@ -135,8 +141,9 @@ std::string PoseStudy::table() const {
   std::string out = "method     error px  poses    angle mean  angle max  depth mean  depth max   us/pose\n";
   char b[256];
   for (const auto& r : rows) {
-    std::snprintf(b, sizeof b, "%-10s %8.2f %7d %10.3f %10.3f %11.2f %10.2f %9.1f\n", r.method.c_str(), r.perturbationPx, r.solved,
-                  r.meanAngleDeg, r.maxAngleDeg, r.meanDepthMm, r.maxDepthMm, r.microsecondsPerPose);
+    std::snprintf(b, sizeof b, "%-10s %8.2f %7d %10.3f %10.3f %11.2f %10.2f %9.1f\n", r.method.c_str(),
+                  r.perturbationPx, r.solved, r.meanAngleDeg, r.maxAngleDeg, r.meanDepthMm, r.maxDepthMm,
+                  r.microsecondsPerPose);
     out += b;
   }
   return out;

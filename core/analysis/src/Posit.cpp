@@ -4,8 +4,8 @@
 #include <complex>
 
 #include <Eigen/Dense>
-#include <opencv2/calib3d.hpp>
 #include <glm/geometric.hpp>
+#include <opencv2/calib3d.hpp>
 
 #include "thead/base/Error.h"
 
@@ -18,8 +18,8 @@ using Eigen::Vector3d;
 using Eigen::VectorXd;
 
 struct Candidate {
-  Matrix3d rot;    // rows i, j, k: camera-from-object rotation
-  Vector3d t0;     // camera position of M0 (units of the model, mm)
+  Matrix3d rot;  // rows i, j, k: camera-from-object rotation
+  Vector3d t0;   // camera position of M0 (units of the model, mm)
   double error = 0;
 };
 
@@ -72,7 +72,8 @@ bool PositOptions::isValid(std::string* why) const {
   return true;
 }
 
-std::vector<glm::dvec2> projectPoints(const std::vector<glm::dvec3>& model, const Pose& pose, const CameraIntrinsics& camera) {
+std::vector<glm::dvec2> projectPoints(const std::vector<glm::dvec3>& model, const Pose& pose,
+                                      const CameraIntrinsics& camera) {
   std::vector<glm::dvec2> out;
   out.reserve(model.size());
   for (const auto& m : model) out.push_back(camera.project(pose.toCamera(m)));
@@ -85,7 +86,8 @@ PoseEstimate estimatePosePosit(const std::vector<glm::dvec3>& model, const std::
   if (!o.isValid(&why)) throw DataError("POSIT options: " + why);
   if (model.size() < 4) throw DataError("POSIT needs at least 4 points, got " + std::to_string(model.size()));
   if (model.size() != image.size())
-    throw DataError("POSIT: " + std::to_string(model.size()) + " model points but " + std::to_string(image.size()) + " image points");
+    throw DataError("POSIT: " + std::to_string(model.size()) + " model points but " + std::to_string(image.size()) +
+                    " image points");
   const Eigen::Index n = static_cast<Eigen::Index>(model.size());
   const Vector3d m0(model[0].x, model[0].y, model[0].z);
   std::vector<Vector3d> rel;
@@ -169,7 +171,8 @@ PoseEstimate estimatePosePosit(const std::vector<glm::dvec3>& model, const std::
         break;
       }
     }
-    if (branchBest.error < best.error) best = branchBest, bestIterations = branchIt, bestConverged = converged || branchBest.error < 1e-20;
+    if (branchBest.error < best.error)
+      best = branchBest, bestIterations = branchIt, bestConverged = converged || branchBest.error < 1e-20;
   }
   if (o.refine) {
     // Polish: Levenberg-Marquardt on the perspective reprojection error from POSIT's answer.

@@ -1,18 +1,17 @@
 #include "thead/analysis/SessionAnalysis.h"
 
-#include <atomic>
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <glm/exponential.hpp>
 #include <glm/geometric.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "thead/base/Error.h"
 #include "thead/media/VideoReader.h"
@@ -34,7 +33,8 @@ FaceTrack analysePass(VideoReader& reader, const FaceModel& model, const CameraI
   for (int64_t k = 0; k < reader.frameCount(); ++k) {
     cv::Mat img = reader.frame(k);
     auto t0 = std::chrono::steady_clock::now();
-    const glm::dvec3 gains = static_cast<size_t>(k) < frameGains.size() ? frameGains[static_cast<size_t>(k)] : glm::dvec3(1.0);
+    const glm::dvec3 gains =
+        static_cast<size_t>(k) < frameGains.size() ? frameGains[static_cast<size_t>(k)] : glm::dvec3(1.0);
     if (gains != glm::dvec3(1.0)) {
       cv::multiply(img, cv::Scalar(gains.x, gains.y, gains.z), balanced);
       img = balanced;
@@ -179,7 +179,8 @@ bool RecordedKernelOptions::isValid(std::string* why) const {
     return false;
   };
   if (sentences < 1) return fail("sentences must be at least 1");
-  if (mouthWidths < 0 || mouthHeights < 0 || eyeOpenings < 0) return fail("the kernel grids cannot have a negative size");
+  if (mouthWidths < 0 || mouthHeights < 0 || eyeOpenings < 0)
+    return fail("the kernel grids cannot have a negative size");
   if (!(minNcc > 0 && minNcc < 1)) return fail("minNcc must lie in (0, 1)");
   if (candidatesPerNode < 1) return fail("candidatesPerNode must be at least 1");
   if (averaged < 1) return fail("averaged must be at least 1");
@@ -194,7 +195,8 @@ RecordedKernelReport addRecordedKernels(FaceModel& model, const Session& session
   const auto& sentences = session.sentences();
   if (sentences.empty() || model.kernels.empty()) return report;
   const std::vector<std::string>& names = analysisPointNames();
-  const std::vector<std::string> points = {"mouth-left", "mouth-right", "eye-left-outer", "eye-left-inner", "eye-right-inner", "eye-right-outer"};
+  const std::vector<std::string> points = {"mouth-left",     "mouth-right",     "eye-left-outer",
+                                           "eye-left-inner", "eye-right-inner", "eye-right-outer"};
   std::vector<KernelCandidates> kcs;
   std::vector<size_t> index;  // each point's place in names
   for (const auto& p : points) {
@@ -228,7 +230,8 @@ RecordedKernelReport addRecordedKernels(FaceModel& model, const Session& session
         r.x -= radius + 1, r.y -= radius + 1, r.width += 2 * radius + 2, r.height += 2 * radius + 2;
         if ((r & cv::Rect(0, 0, fl.cols, fl.rows)) != r) continue;
         const bool mouth = q < 2;
-        const glm::dvec2 shape = mouth ? glm::dvec2(f.mouthWidthPx / d, f.mouthHeightPx / d) : glm::dvec2(f.eyeHeightMm, 0.0);
+        const glm::dvec2 shape =
+            mouth ? glm::dvec2(f.mouthWidthPx / d, f.mouthHeightPx / d) : glm::dvec2(f.eyeHeightMm, 0.0);
         if (std::isnan(shape.x) || std::isnan(shape.y)) continue;
         kcs[q].candidates.push_back({shape, fl(r).clone(), p - glm::dvec2(r.x, r.y)});
       }
@@ -237,7 +240,8 @@ RecordedKernelReport addRecordedKernels(FaceModel& model, const Session& session
   for (size_t q = 0; q < kcs.size(); ++q) {
     const bool mouth = q < 2;
     if (mouth ? o.mouthWidths * o.mouthHeights == 0 : o.eyeOpenings == 0) continue;
-    const int added = growGrid(model, kcs[q], mouth ? o.mouthWidths : o.eyeOpenings, mouth ? o.mouthHeights : 1, o, radius, report);
+    const int added =
+        growGrid(model, kcs[q], mouth ? o.mouthWidths : o.eyeOpenings, mouth ? o.mouthHeights : 1, o, radius, report);
     (mouth ? report.mouthKernels : report.eyeKernels) += added;
   }
   progress.report(1.0, "cutting kernels from the recording");
@@ -288,7 +292,8 @@ std::vector<glm::dvec3> blockWhiteBalance(const FaceTrack& track, const FaceMode
   std::vector<glm::dvec3> logGain;  // per block
   for (size_t first = 0; first < n; first += b) {
     size_t measured = 0;
-    for (size_t i = first; i < std::min(n, first + b); ++i) measured += track.frames[i].found && !std::isnan(track.frames[i].skinBgr.x);
+    for (size_t i = first; i < std::min(n, first + b); ++i)
+      measured += track.frames[i].found && !std::isnan(track.frames[i].skinBgr.x);
     logGain.push_back(glm::log(measured >= 5 ? whiteBalanceGains(track, model, first, b) : whole));
   }
   std::vector<glm::dvec3> out(n);
@@ -313,8 +318,8 @@ bool VideoAnalysisOptions::isValid(std::string* why) const {
   return true;
 }
 
-VideoAnalysisResult analyzeVideo(const std::filesystem::path& video, const FaceModel& model, const CameraIntrinsics& camera,
-                                 const VideoAnalysisOptions& options) {
+VideoAnalysisResult analyzeVideo(const std::filesystem::path& video, const FaceModel& model,
+                                 const CameraIntrinsics& camera, const VideoAnalysisOptions& options) {
   std::string why;
   if (!options.isValid(&why)) throw DataError("video analysis options: " + why);
   checkFaceCascade(model);
@@ -326,7 +331,9 @@ VideoAnalysisResult analyzeVideo(const std::filesystem::path& video, const FaceM
   // to the training skin, block by block, and analyse them again, keeping the pass that finds
   // more frames with their mouth.
   const std::vector<glm::dvec3> gains = blockWhiteBalance(track, model, options.colourBlockFrames);
-  auto off = [](glm::dvec3 g) { return std::max({std::abs(std::log(g.x)), std::abs(std::log(g.y)), std::abs(std::log(g.z))}); };
+  auto off = [](glm::dvec3 g) {
+    return std::max({std::abs(std::log(g.x)), std::abs(std::log(g.y)), std::abs(std::log(g.z))});
+  };
   double worst = 0;
   for (const auto& g : gains) worst = std::max(worst, off(g));
   if (options.whiteBalanceTolerance >= 0 && worst > options.whiteBalanceTolerance) {
@@ -356,7 +363,8 @@ SessionCamera sessionCamera(const Session& session) {
   } else {
     out.note = "no camera calibration: ";
   }
-  if (session.sentences().empty()) throw DataError("the session has no sentences", ErrorContext::inFile(session.manifestPath()));
+  if (session.sentences().empty())
+    throw DataError("the session has no sentences", ErrorContext::inFile(session.manifestPath()));
   const auto reader = VideoReader::open(session.resolve(session.sentences().front().video));
   out.camera = CameraIntrinsics::talentDefault(reader->info().width, reader->info().height);
   out.assumed = true;
@@ -383,8 +391,11 @@ SessionAnalysisReport analyzeSession(Session& session, const FaceModel& model, c
     frames += static_cast<int64_t>(track.frames.size());
     found += ok;
     char gains[96] = "";
-    if (wb) std::snprintf(gains, sizeof gains, " (white-balanced: gains B %.2f G %.2f R %.2f)", track.colourGains.x, track.colourGains.y, track.colourGains.z);
-    return StepOutcome::success(std::to_string(ok) + " of " + std::to_string(track.frames.size()) + " frames found" + gains);
+    if (wb)
+      std::snprintf(gains, sizeof gains, " (white-balanced: gains B %.2f G %.2f R %.2f)", track.colourGains.x,
+                    track.colourGains.y, track.colourGains.z);
+    return StepOutcome::success(std::to_string(ok) + " of " + std::to_string(track.frames.size()) + " frames found" +
+                                gains);
   };
   SessionAnalysisReport r;
   r.batch = runBatch(session, "analyze", work, options, progress, onFailure);

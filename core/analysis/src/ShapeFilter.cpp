@@ -29,8 +29,10 @@ bool ShapeFilterParams::isValid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (averageW < 3 || averageH < 3 || averageW > 401 || averageH > 401) return fail("the averaging window must be 3..401 pixels");
-  if (kernelW < 1 || kernelH < 1 || kernelW > 201 || kernelH > 201) return fail("the structuring kernel must be 1..201 pixels");
+  if (averageW < 3 || averageH < 3 || averageW > 401 || averageH > 401)
+    return fail("the averaging window must be 3..401 pixels");
+  if (kernelW < 1 || kernelH < 1 || kernelW > 201 || kernelH > 201)
+    return fail("the structuring kernel must be 1..201 pixels");
   if (!(std::abs(offset) <= 5)) return fail("the threshold offset must be within +-5 standard deviations");
   return true;
 }
@@ -51,8 +53,10 @@ cv::Mat shapeResponse(const cv::Mat& image, const ShapeFilterParams& p) {
   std::string why;
   THEAD_ASSERT(p.isValid(&why), why.c_str());
   cv::Mat grey, f, avg, hp, out;
-  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  else grey = image;
+  if (image.channels() == 3)
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  else
+    grey = image;
   grey.convertTo(f, CV_32F);
   // High-pass: the running average subtracted, the sign turned so dark elements are positive.
   cv::blur(f, avg, {p.averageW, p.averageH}, {-1, -1}, cv::BORDER_REPLICATE);
@@ -147,7 +151,8 @@ double shapeFilterScore(const cv::Mat& binary, const std::vector<MarkedElement>&
   return 100.0 * found / static_cast<double>(elements.size());
 }
 
-ShapeScan tuneShapeFilter(const std::vector<cv::Mat>& frames, const std::vector<std::vector<std::pair<std::string, glm::dvec2>>>& points,
+ShapeScan tuneShapeFilter(const std::vector<cv::Mat>& frames,
+                          const std::vector<std::vector<std::pair<std::string, glm::dvec2>>>& points,
                           double eyeDistancePx) {
   THEAD_ASSERT(frames.size() == points.size(), "one point list per frame");
   std::vector<std::pair<const cv::Mat*, std::vector<MarkedElement>>> marked;
@@ -156,7 +161,8 @@ ShapeScan tuneShapeFilter(const std::vector<cv::Mat>& frames, const std::vector<
     if (frames[i].empty() || el.size() < 5) continue;
     marked.push_back({&frames[i], el});
   }
-  if (marked.empty()) throw DataError("no marked frame has its eyes, nostrils and mouth corners to tune the shape filter on");
+  if (marked.empty())
+    throw DataError("no marked frame has its eyes, nostrils and mouth corners to tune the shape filter on");
   // The region scored: the box of the elements, a mouth width around (the face, roughly).
   auto score = [&](const ShapeFilterParams& p) {
     double s = 0;
@@ -192,8 +198,10 @@ ShapeScan tuneShapeFilter(const std::vector<cv::Mat>& frames, const std::vector<
         for (double v : values) {
           ShapeFilterParams p = scan.best;
           int* field[] = {&p.averageW, &p.averageH, &p.kernelW, &p.kernelH};
-          if (param == 4) p.offset = v;
-          else *field[param] = static_cast<int>(v);
+          if (param == 4)
+            p.offset = v;
+          else
+            *field[param] = static_cast<int>(v);
           if (!p.isValid()) continue;
           const double s = score(p);
           curve.push_back({v, s});
@@ -215,8 +223,8 @@ ShapeScan tuneShapeFilter(const std::vector<cv::Mat>& frames, const std::vector<
 }
 
 void writeShapeScanPlots(const ShapeScan& scan, const std::string& kernelPng, const std::string& offsetPng) {
-  auto plot = [](const std::vector<std::pair<double, double>>& curve, const std::string& title, const std::string& xLabel,
-                 const std::string& path) {
+  auto plot = [](const std::vector<std::pair<double, double>>& curve, const std::string& title,
+                 const std::string& xLabel, const std::string& path) {
     ChartSeries s;
     s.name = "quality";
     for (const auto& [x, y] : curve) s.x.push_back(x), s.y.push_back(y);
@@ -229,8 +237,8 @@ void writeShapeScanPlots(const ShapeScan& scan, const std::string& kernelPng, co
     writePng(path, renderChart(o, {s}));
   };
   plot(scan.kernelWScan, "Shape filter: structuring kernel width (Fig. 2.18)", "kernel width kx (pixels)", kernelPng);
-  plot(scan.offsetScan, "Shape filter: threshold offset (Fig. 2.19)", "offset from the Eq. 2-3 threshold (standard deviations)",
-       offsetPng);
+  plot(scan.offsetScan, "Shape filter: threshold offset (Fig. 2.19)",
+       "offset from the Eq. 2-3 threshold (standard deviations)", offsetPng);
 }
 
 }  // namespace thead::core

@@ -1,6 +1,4 @@
 // The track filtered over time (binomial taps over runs of found frames), pose estimated again.
-#include "thead/analysis/FaceAnalysis.h"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -15,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 
+#include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
@@ -41,7 +40,8 @@ void filterTrack(FaceTrack& track, const FaceModel& model, const CameraIntrinsic
       // Symmetric window, shrunk to stay inside the run of found frames (no lag at the ends).
       int h = halfWidth;
       for (int k = 1; k <= h; ++k) {
-        bool okL = f >= static_cast<size_t>(k) && track.frames[f - k].found && !std::isnan(track.frames[f - k].points[p].x);
+        bool okL =
+            f >= static_cast<size_t>(k) && track.frames[f - k].found && !std::isnan(track.frames[f - k].points[p].x);
         bool okR = f + k < n && track.frames[f + k].found && !std::isnan(track.frames[f + k].points[p].x);
         if (!okL || !okR) {
           h = k - 1;

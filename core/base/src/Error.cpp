@@ -18,9 +18,7 @@ std::string formatError(const std::string& message, const ErrorContext& context)
 }
 
 Error::Error(std::string message, ErrorContext context)
-    : std::runtime_error(formatError(message, context)),
-      message_(std::move(message)),
-      context_(std::move(context)) {}
+    : std::runtime_error(formatError(message, context)), message_(std::move(message)), context_(std::move(context)) {}
 
 void assertionFailed(const char* expr, const char* file, int line, const char* msg) {
   std::fprintf(stderr, "%s:%d: assertion failed: %s (%s)\n", file, line, expr, msg);

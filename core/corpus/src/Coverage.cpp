@@ -77,8 +77,9 @@ CorpusSpec CorpusSpec::fromArgument(const std::string& argument, CorpusKind kind
 bool CoverageOptions::isValid(const VisemeHierarchy& visemes, std::string* why) const {
   for (int l : levels)
     if (l < 0 || l >= visemes.levelCount()) {
-      if (why) *why = "viseme level " + std::to_string(l) + " does not exist (levels are 0.." +
-                      std::to_string(visemes.levelCount() - 1) + ")";
+      if (why)
+        *why = "viseme level " + std::to_string(l) + " does not exist (levels are 0.." +
+               std::to_string(visemes.levelCount() - 1) + ")";
       return false;
     }
   return true;
@@ -125,17 +126,18 @@ std::string CoverageReport::table() const {
       std::snprintf(buf, sizeof buf, "  %7.2f%% ", 100.0 * fractionOfPossible(c, k));
       o += buf;
     }
-    std::snprintf(buf, sizeof buf, "   %llu", static_cast<unsigned long long>(cc.triVisemeTokens.empty() ? 0 : cc.triVisemeTokens.back()));
+    std::snprintf(buf, sizeof buf, "   %llu",
+                  static_cast<unsigned long long>(cc.triVisemeTokens.empty() ? 0 : cc.triVisemeTokens.back()));
     o += buf;
     o += "\n";
   }
-  o += "(coverage = distinct tri-visemes / n^3 at each level; tri-visemes = corpus size in tri-visemes at the last level)\n";
+  o += "(coverage = distinct tri-visemes / n^3 at each level; tri-visemes = corpus size in tri-visemes at the last "
+       "level)\n";
   return o;
 }
 
 CoverageReport computeCoverage(const std::vector<CorpusSpec>& corpora, const Lexicon& lexicon,
-                               const VisemeHierarchy& visemes, const CoverageOptions& options,
-                               ProgressSink& progress) {
+                               const VisemeHierarchy& visemes, const CoverageOptions& options, ProgressSink& progress) {
   std::string why;
   THEAD_ASSERT(options.isValid(visemes, &why), why.c_str());
   CoverageReport report;

@@ -47,7 +47,8 @@ void writeCoverageByLevelPlot(const CoverageReport& report, const std::filesyste
     s.color = paletteColor(c);
     std::vector<size_t> order(report.levels.size());
     for (size_t k = 0; k < order.size(); ++k) order[k] = k;
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return report.classCounts[a] < report.classCounts[b]; });
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return report.classCounts[a] < report.classCounts[b]; });
     for (size_t k : order) {
       s.x.push_back(report.classCounts[k]);
       s.y.push_back(report.fractionOfPossible(c, k));

@@ -94,7 +94,8 @@ void mouthFeatures(const FaceTrack& track, const FaceFrame& f, const HeadModel& 
 double eyeOpeningMm(const cv::Mat& sample, const PartView& view, glm::dvec2 centreMm) {
   const glm::dvec2 c = view.toPixel(centreMm + view.offsetMm);
   const int cx = static_cast<int>(c.x), cy = static_cast<int>(c.y);
-  const int band0 = static_cast<int>(std::lround(7 * view.pxPerMm)), band1 = static_cast<int>(std::lround(9 * view.pxPerMm));
+  const int band0 = static_cast<int>(std::lround(7 * view.pxPerMm)),
+            band1 = static_cast<int>(std::lround(9 * view.pxPerMm));
   if (cx < 1 || cx + 1 >= sample.cols || cy - band1 < 0 || cy + band1 >= sample.rows) return NAN;
   std::vector<cv::Vec3f> rows(sample.rows);
   for (int y = 0; y < sample.rows; ++y) {
@@ -133,7 +134,8 @@ void saveExtracted(const Extracted& e, const fs::path& path) {
   w.put(kBuildMagic);
   w.putVec(e.frames);
   w.put<uint64_t>(e.segments.size());
-  for (const auto& s : e.segments) w.put<int32_t>(index(s.phoneme)), w.put(s.range.begin.count()), w.put(s.range.end.count());
+  for (const auto& s : e.segments)
+    w.put<int32_t>(index(s.phoneme)), w.put(s.range.begin.count()), w.put(s.range.end.count());
   w.put<uint64_t>(e.parts.size());
   for (const auto& p : e.parts) {
     w.put<uint64_t>(p.size());
@@ -186,58 +188,60 @@ Extracted loadExtracted(const fs::path& path) {
 
 Extracted extractSentence(const BuildModelInputs& in, const Item& it, const std::vector<PartPlan>& plans,
                           glm::dvec3 baseCentre) {
-    Extracted e;
-    e.segments = it.segments;
-    e.parts.resize(plans.size());
-    auto reader = VideoReader::open(in.session.resolve(it.sentence->video));
-    std::vector<std::unique_ptr<SampleEncoder>> enc;
-    std::vector<std::unique_ptr<SampleDecoder>> dec;
-    for (const auto& p : plans) {
-      int w = p.normalized ? p.normalizer->view().width : p.width, h = p.normalized ? p.normalizer->view().height : p.height;
-      enc.push_back(std::make_unique<SampleEncoder>(w, h, p.codec));
-      dec.push_back(std::make_unique<SampleDecoder>(w, h, p.codec.kind));
-    }
-    int count = 0;
-    for (const auto& f : it.track.frames) {
-      if (!f.found || f.frame < 0 || f.frame >= reader->frameCount()) continue;
-      cv::Mat img = reader->frame(f.frame);
-      if (img.channels() == 1) cv::cvtColor(img, img, cv::COLOR_GRAY2BGR);
-      ExtractedFrame ef;
-      ef.frame = f.frame, ef.time = f.time, ef.confidence = f.confidence;
-      ef.pose[0] = f.pose.rotationDeg.x, ef.pose[1] = f.pose.rotationDeg.y, ef.pose[2] = f.pose.rotationDeg.z;
-      ef.pose[3] = f.pose.translationMm.x, ef.pose[4] = f.pose.translationMm.y, ef.pose[5] = f.pose.translationMm.z;
-      mouthFeatures(it.track, f, in.head, in.camera, ef);
-      ef.eyeMm = NAN;  // measured in the normalized eye samples below
-      e.frames.push_back(ef);
-      const bool key = count == 0;  // a key sample starts every sentence; the encoder adds one every keyInterval
-      for (size_t k = 0; k < plans.size(); ++k) {
-        const PartPlan& p = plans[k];
-        ExtractedSample s;
-        cv::Mat sample;
-        if (p.normalized) {
-          sample = p.normalizer->normalize(img, f.pose, in.camera);
-          s.pcaInput = pcaInput(sample, p.alpha, p.gridW, p.gridH);
-          if (p.globeCentre) {
-            const double open = eyeOpeningMm(sample, p.normalizer->view(), *p.globeCentre);
-            if (std::isfinite(open)) e.frames.back().eyeMm = std::isfinite(e.frames.back().eyeMm) ? 0.5 * (e.frames.back().eyeMm + open) : open;
-          }
-        } else {
-          glm::dvec2 c = in.camera.project(f.pose.toCamera(baseCentre));
-          s.cropX = std::clamp(static_cast<int>(std::lround(c.x - p.width / 2.0)), 0, img.cols - p.width);
-          s.cropY = std::clamp(static_cast<int>(std::lround(c.y - p.height / 2.0)), 0, img.rows - p.height);
-          sample = img(cv::Rect(s.cropX, s.cropY, p.width, p.height)).clone();
-        }
-        EncodedSample es = enc[k]->encode(sample, key);
-        s.key = es.key;
-        s.bytes = std::move(es.bytes);
-        cv::Mat back = dec[k]->decodeNext(s.bytes);
-        s.psnr = static_cast<float>(psnr(sample, back));
-        e.parts[k].push_back(std::move(s));
-      }
-      ++count;
-    }
-    if (e.frames.empty()) throw DataError("no frame with a found face");
-    return e;
+  Extracted e;
+  e.segments = it.segments;
+  e.parts.resize(plans.size());
+  auto reader = VideoReader::open(in.session.resolve(it.sentence->video));
+  std::vector<std::unique_ptr<SampleEncoder>> enc;
+  std::vector<std::unique_ptr<SampleDecoder>> dec;
+  for (const auto& p : plans) {
+    int w = p.normalized ? p.normalizer->view().width : p.width,
+        h = p.normalized ? p.normalizer->view().height : p.height;
+    enc.push_back(std::make_unique<SampleEncoder>(w, h, p.codec));
+    dec.push_back(std::make_unique<SampleDecoder>(w, h, p.codec.kind));
   }
+  int count = 0;
+  for (const auto& f : it.track.frames) {
+    if (!f.found || f.frame < 0 || f.frame >= reader->frameCount()) continue;
+    cv::Mat img = reader->frame(f.frame);
+    if (img.channels() == 1) cv::cvtColor(img, img, cv::COLOR_GRAY2BGR);
+    ExtractedFrame ef;
+    ef.frame = f.frame, ef.time = f.time, ef.confidence = f.confidence;
+    ef.pose[0] = f.pose.rotationDeg.x, ef.pose[1] = f.pose.rotationDeg.y, ef.pose[2] = f.pose.rotationDeg.z;
+    ef.pose[3] = f.pose.translationMm.x, ef.pose[4] = f.pose.translationMm.y, ef.pose[5] = f.pose.translationMm.z;
+    mouthFeatures(it.track, f, in.head, in.camera, ef);
+    ef.eyeMm = NAN;  // measured in the normalized eye samples below
+    e.frames.push_back(ef);
+    const bool key = count == 0;  // a key sample starts every sentence; the encoder adds one every keyInterval
+    for (size_t k = 0; k < plans.size(); ++k) {
+      const PartPlan& p = plans[k];
+      ExtractedSample s;
+      cv::Mat sample;
+      if (p.normalized) {
+        sample = p.normalizer->normalize(img, f.pose, in.camera);
+        s.pcaInput = pcaInput(sample, p.alpha, p.gridW, p.gridH);
+        if (p.globeCentre) {
+          const double open = eyeOpeningMm(sample, p.normalizer->view(), *p.globeCentre);
+          if (std::isfinite(open))
+            e.frames.back().eyeMm = std::isfinite(e.frames.back().eyeMm) ? 0.5 * (e.frames.back().eyeMm + open) : open;
+        }
+      } else {
+        glm::dvec2 c = in.camera.project(f.pose.toCamera(baseCentre));
+        s.cropX = std::clamp(static_cast<int>(std::lround(c.x - p.width / 2.0)), 0, img.cols - p.width);
+        s.cropY = std::clamp(static_cast<int>(std::lround(c.y - p.height / 2.0)), 0, img.rows - p.height);
+        sample = img(cv::Rect(s.cropX, s.cropY, p.width, p.height)).clone();
+      }
+      EncodedSample es = enc[k]->encode(sample, key);
+      s.key = es.key;
+      s.bytes = std::move(es.bytes);
+      cv::Mat back = dec[k]->decodeNext(s.bytes);
+      s.psnr = static_cast<float>(psnr(sample, back));
+      e.parts[k].push_back(std::move(s));
+    }
+    ++count;
+  }
+  if (e.frames.empty()) throw DataError("no frame with a found face");
+  return e;
+}
 
 }  // namespace thead::core::build

@@ -37,12 +37,16 @@ bool BuildModelOptions::isValid(std::string* why) const {
 
 std::string BuildModelReport::summary() const {
   char b[256];
-  std::snprintf(b, sizeof b, "build-db: %d of %d sentences (%d extracted, %d resumed, %d failed), %lld frames (%lld pose outliers discarded), %lld samples in %.1f s%s",
-                built + resumed, sentences, built, resumed, failed, static_cast<long long>(frames), static_cast<long long>(poseOutliers),
-                static_cast<long long>(samples), seconds, cancelled ? " (cancelled)" : "");
+  std::snprintf(b, sizeof b,
+                "build-db: %d of %d sentences (%d extracted, %d resumed, %d failed), %lld frames (%lld pose outliers "
+                "discarded), %lld samples in %.1f s%s",
+                built + resumed, sentences, built, resumed, failed, static_cast<long long>(frames),
+                static_cast<long long>(poseOutliers), static_cast<long long>(samples), seconds,
+                cancelled ? " (cancelled)" : "");
   std::string out = b;
   if (expressions) out += "; " + std::to_string(expressions) + " expression segment" + (expressions > 1 ? "s" : "");
-  if (withoutAcoustics) out += "; " + std::to_string(withoutAcoustics) + " without acoustics (their sound could not be decoded)";
+  if (withoutAcoustics)
+    out += "; " + std::to_string(withoutAcoustics) + " without acoustics (their sound could not be decoded)";
   return out;
 }
 
@@ -169,7 +173,8 @@ BuildModelReport buildModel(const BuildModelInputs& in, const BuildModelOptions&
   return report;
 }
 
-AcousticsReport addModelAcoustics(const Session& session, const std::filesystem::path& modelDir, ProgressSink& progress) {
+AcousticsReport addModelAcoustics(const Session& session, const std::filesystem::path& modelDir,
+                                  ProgressSink& progress) {
   ModelDatabase model = ModelDatabase::open(modelDir);
   AcousticsReport report;
   std::map<std::string, std::vector<ModelFrame>> bySentence;

@@ -29,7 +29,8 @@ std::vector<catalog::Segment> readSegments(const fs::path& path, Seconds avOffse
   LabelTimeline tl = readLabels(path);
   const Tier* phones = tl.phones();
   if (!phones || phones->intervals.empty())
-    throw DataError("the labels have no phoneme tier (label the session first: thead session label SESSION)", ErrorContext::inFile(path));
+    throw DataError("the labels have no phoneme tier (label the session first: thead session label SESSION)",
+                    ErrorContext::inFile(path));
   std::vector<catalog::Segment> out;
   for (const auto& iv : phones->intervals) {
     if (isSilenceLabel(iv.text)) {
@@ -71,7 +72,8 @@ std::vector<Item> readSentences(const Session& session, const BuildModelOptions&
                                 FailureLog& fail) {
   std::vector<Item> items;
   for (const auto& s : session.sentences()) {
-    if (!options.only.empty() && std::find(options.only.begin(), options.only.end(), s.id) == options.only.end()) continue;
+    if (!options.only.empty() && std::find(options.only.begin(), options.only.end(), s.id) == options.only.end())
+      continue;
     ++report.sentences;
     try {
       const fs::path csv = session.analysisCsv(s.id);
@@ -99,14 +101,16 @@ std::vector<PartPlan> planNormalizedParts(const BuildModelInputs& in, const std:
   const std::vector<std::string> normalizedParts{parts::kMouth, parts::kEyeLeft, parts::kEyeRight};
   glm::dvec2 mouthOffset(0.0);
   if (options.placeMouth) {
-    const glm::dvec3 ml = in.head.landmarkPosition(landmarks::kMouthLeft), mr = in.head.landmarkPosition(landmarks::kMouthRight);
+    const glm::dvec3 ml = in.head.landmarkPosition(landmarks::kMouthLeft),
+                     mr = in.head.landmarkPosition(landmarks::kMouthRight);
     std::vector<double> dx, dy;
     for (const auto& it : items) {
       int il = it.track.pointIndex(landmarks::kMouthLeft), ir = it.track.pointIndex(landmarks::kMouthRight);
       if (il < 0 || ir < 0) continue;
       for (const auto& f : it.track.frames) {
         if (!f.found || std::isnan(f.points[il].x) || std::isnan(f.points[ir].x)) continue;
-        auto a = backProject(f.pose, in.camera, f.points[il], ml.z), b = backProject(f.pose, in.camera, f.points[ir], mr.z);
+        auto a = backProject(f.pose, in.camera, f.points[il], ml.z),
+             b = backProject(f.pose, in.camera, f.points[ir], mr.z);
         if (!a || !b) continue;
         glm::dvec2 mid = 0.5 * (*a + *b);
         dx.push_back(mid.x - 0.5 * (ml.x + mr.x));
@@ -129,7 +133,8 @@ std::vector<PartPlan> planNormalizedParts(const BuildModelInputs& in, const std:
     PartPlan p;
     p.name = name;
     const double res = matchedResolution(in.camera, depths) * options.resolutionScale;
-    p.normalizer = std::make_unique<PartNormalizer>(in.head, name, res, name == std::string(parts::kMouth) ? mouthOffset : glm::dvec2(0.0));
+    p.normalizer = std::make_unique<PartNormalizer>(in.head, name, res,
+                                                    name == std::string(parts::kMouth) ? mouthOffset : glm::dvec2(0.0));
     const PartView& v = p.normalizer->view();
     if (const PartContours* pc = in.contours.find(name)) {
       PartContours shifted = *pc;
@@ -143,7 +148,8 @@ std::vector<PartPlan> planNormalizedParts(const BuildModelInputs& in, const std:
     p.gridH = std::max(4, static_cast<int>(std::lround(p.gridW * static_cast<double>(v.height) / v.width)));
     p.codec = name == std::string(parts::kMouth) ? options.codec : options.eyeCodec;
     if (name != std::string(parts::kMouth)) {
-      const glm::dvec3 g = in.head.landmarkPosition(name == std::string(parts::kEyeLeft) ? landmarks::kEyeLeftCentre : landmarks::kEyeRightCentre);
+      const glm::dvec3 g = in.head.landmarkPosition(name == std::string(parts::kEyeLeft) ? landmarks::kEyeLeftCentre
+                                                                                         : landmarks::kEyeRightCentre);
       p.globeCentre = glm::dvec2(g.x, g.y);
     }
     plans.push_back(std::move(p));

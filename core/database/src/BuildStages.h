@@ -21,8 +21,8 @@
 #include "thead/analysis/FaceTrack.h"
 #include "thead/database/BuildModel.h"
 #include "thead/media/SampleCodec.h"
-#include "thead/samples/Pca.h"
 #include "thead/samples/PartNormalizer.h"
+#include "thead/samples/Pca.h"
 #include "thead/speech/FrameAcoustics.h"
 
 namespace thead::core::build {

@@ -61,7 +61,8 @@ void relabelSentence(sql::Database& db, const std::string& sentence) {
     while (q.step()) ids.push_back(q.integer(0)), times.push_back(q.real(1));
   }
   auto labels = labelFrames(segs, times);
-  auto u = db.prepare("UPDATE frames SET phoneme = ?, prev_phoneme = ?, next_phoneme = ?, segment_pos = ?, at_centre = ? WHERE id = ?");
+  auto u = db.prepare(
+      "UPDATE frames SET phoneme = ?, prev_phoneme = ?, next_phoneme = ?, segment_pos = ?, at_centre = ? WHERE id = ?");
   for (size_t i = 0; i < ids.size(); ++i) {
     const FrameLabel& l = labels[i];
     u.bind(1, phonemeName(l.phoneme)).bind(2, phonemeName(l.previous)).bind(3, phonemeName(l.next));
@@ -73,7 +74,8 @@ LabelledFeatures loadFeatures(sql::Database& db, const std::string& part) {
   LabelledFeatures f;
   f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm"};
   auto q = db.prepare(
-      "SELECT f.mouth_width_mm, f.upper_lip_mm, f.lower_lip_mm, f.opening_mm, f.phoneme, f.at_centre, s.pca, f.id FROM frames f "
+      "SELECT f.mouth_width_mm, f.upper_lip_mm, f.lower_lip_mm, f.opening_mm, f.phoneme, f.at_centre, s.pca, f.id FROM "
+      "frames f "
       "JOIN samples s ON s.frame_id = f.id AND s.part = ? WHERE f.discarded = 0 ORDER BY f.id");
   q.bind(1, part);
   size_t k = 0;
@@ -106,14 +108,24 @@ void recomputeDerived(sql::Database& db) {
   db.exec("DELETE FROM feature_weights; DELETE FROM viseme_distance; DELETE FROM viseme_lookup;");
   if (!data.rows.empty()) {
     std::vector<FeatureDiscrimination> w = featureDiscrimination(data);
-    auto iw = db.prepare("INSERT INTO feature_weights(idx, name, overlap, weight, mean, stddev) VALUES (?, ?, ?, ?, ?, ?)");
+    auto iw =
+        db.prepare("INSERT INTO feature_weights(idx, name, overlap, weight, mean, stddev) VALUES (?, ?, ?, ?, ?, ?)");
     for (size_t i = 0; i < w.size(); ++i)
-      iw.bind(1, static_cast<int64_t>(i)).bind(2, w[i].name).bind(3, w[i].overlap).bind(4, w[i].weight).bind(5, w[i].mean).bind(6, w[i].stddev).run();
+      iw.bind(1, static_cast<int64_t>(i))
+          .bind(2, w[i].name)
+          .bind(3, w[i].overlap)
+          .bind(4, w[i].weight)
+          .bind(5, w[i].mean)
+          .bind(6, w[i].stddev)
+          .run();
     VisemeDistanceMatrix m = visemeDistances(data, w);
     auto id = db.prepare("INSERT INTO viseme_distance(a, b, distance) VALUES (?, ?, ?)");
     for (int a = 0; a < kPhonemeCount; ++a)
       for (int b = 0; b < kPhonemeCount; ++b)
-        id.bind(1, phonemeName(static_cast<Phoneme>(a))).bind(2, phonemeName(static_cast<Phoneme>(b))).bind(3, static_cast<double>(m.d[a][b])).run();
+        id.bind(1, phonemeName(static_cast<Phoneme>(a)))
+            .bind(2, phonemeName(static_cast<Phoneme>(b)))
+            .bind(3, static_cast<double>(m.d[a][b]))
+            .run();
   }
   const VisemeHierarchy& vh = VisemeHierarchy::builtin();
   level = std::clamp(level, 0, vh.levelCount() - 1);

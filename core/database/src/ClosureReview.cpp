@@ -38,7 +38,8 @@ std::vector<ClosureReview> reviewClosures(const ModelDatabase& model, const Clos
   for (const auto& [sentence, frames] : bySentence) {
     const auto segs = model.segments(sentence);
     if (frames.size() < 2) continue;
-    const double dt = (frames.back().time - frames.front().time) / std::max<double>(1, static_cast<double>(frames.back().frame - frames.front().frame));
+    const double dt = (frames.back().time - frames.front().time) /
+                      std::max<double>(1, static_cast<double>(frames.back().frame - frames.front().frame));
     for (size_t i = 0; i < segs.size(); ++i) {
       auto p = phonemeFromName(segs[i].first);
       if (!p || !isBilabial(*p)) continue;
@@ -52,10 +53,13 @@ std::vector<ClosureReview> reviewClosures(const ModelDatabase& model, const Clos
         const double c = 0.5 * (range.begin.count() + range.end.count());
         for (const auto& f : frames) {
           if (!std::isfinite(f.openingMm)) continue;
-          if (f.time >= range.begin.count() - 1e-9 && f.time < range.end.count()) m = std::isfinite(m) ? std::min(m, f.openingMm) : f.openingMm;
+          if (f.time >= range.begin.count() - 1e-9 && f.time < range.end.count())
+            m = std::isfinite(m) ? std::min(m, f.openingMm) : f.openingMm;
           if (!nearest || std::abs(f.time - c) < std::abs(nearest->time - c)) nearest = &f;
         }
-        if (!std::isfinite(m) && nearest && std::abs(nearest->time - c) <= 0.5 * dt + 0.5 * range.duration().count() + 1e-9) m = nearest->openingMm;
+        if (!std::isfinite(m) && nearest &&
+            std::abs(nearest->time - c) <= 0.5 * dt + 0.5 * range.duration().count() + 1e-9)
+          m = nearest->openingMm;
         return m;
       };
       r.minOpeningMm = minIn(r.labelled);
@@ -66,7 +70,8 @@ std::vector<ClosureReview> reviewClosures(const ModelDatabase& model, const Clos
         continue;
       }
       // The closed run nearest the label within the reach, inside the neighbours' far ends.
-      const double lo = std::max(r.labelled.begin.count() - o.searchSeconds, i > 0 ? segs[i - 1].second.begin.count() + 0.01 : 0.0);
+      const double lo =
+          std::max(r.labelled.begin.count() - o.searchSeconds, i > 0 ? segs[i - 1].second.begin.count() + 0.01 : 0.0);
       const double hi = std::min(r.labelled.end.count() + o.searchSeconds,
                                  i + 1 < segs.size() ? segs[i + 1].second.end.count() - 0.01 : r.labelled.end.count());
       const double mid = 0.5 * (r.labelled.begin.count() + r.labelled.end.count());
@@ -88,7 +93,9 @@ std::vector<ClosureReview> reviewClosures(const ModelDatabase& model, const Clos
           continue;
         }
         size_t b = a;
-        while (b + 1 < near.size() && near[b + 1]->openingMm <= closedAt + 1e-9 && near[b + 1]->frame == near[b]->frame + 1) ++b;
+        while (b + 1 < near.size() && near[b + 1]->openingMm <= closedAt + 1e-9 &&
+               near[b + 1]->frame == near[b]->frame + 1)
+          ++b;
         const double c = 0.5 * (near[a]->time + near[b]->time);
         if (std::abs(c - mid) < bestDist) bestDist = std::abs(c - mid), best = a, bestEnd = b;
         a = b + 1;
@@ -99,7 +106,8 @@ std::vector<ClosureReview> reviewClosures(const ModelDatabase& model, const Clos
       s.begin = Seconds(std::max(s.begin.count(), lo)), s.end = Seconds(std::min(s.end.count(), hi));
       if (i == 0) s.begin = r.labelled.begin;
       if (i + 1 == segs.size()) s.end = r.labelled.end;
-      if (s.end > s.begin && (std::abs((s.begin - r.labelled.begin).count()) > 1e-6 || std::abs((s.end - r.labelled.end).count()) > 1e-6)) {
+      if (s.end > s.begin && (std::abs((s.begin - r.labelled.begin).count()) > 1e-6 ||
+                              std::abs((s.end - r.labelled.end).count()) > 1e-6)) {
         r.suggested = s;
         r.suggestedConfidence = confidenceOf(minIn(s), o);
       }
@@ -119,8 +127,10 @@ std::vector<BoundaryMove> correctionMoves(const ModelDatabase& model, const Clos
   if (!r.suggested) return moves;
   const size_t n = model.segments(r.sentence).size();
   std::vector<BoundaryMove> begin, end;
-  if (r.index > 0 && std::abs((r.suggested->begin - r.labelled.begin).count()) > 1e-6) begin.push_back({r.sentence, r.index - 1, r.suggested->begin});
-  if (static_cast<size_t>(r.index) + 1 < n && std::abs((r.suggested->end - r.labelled.end).count()) > 1e-6) end.push_back({r.sentence, r.index, r.suggested->end});
+  if (r.index > 0 && std::abs((r.suggested->begin - r.labelled.begin).count()) > 1e-6)
+    begin.push_back({r.sentence, r.index - 1, r.suggested->begin});
+  if (static_cast<size_t>(r.index) + 1 < n && std::abs((r.suggested->end - r.labelled.end).count()) > 1e-6)
+    end.push_back({r.sentence, r.index, r.suggested->end});
   // Moving right: the end first (the next segment shrinks), then the start; moving left: the
   // start first. Either way each move stays inside its two segments.
   const bool right = r.suggested->begin > r.labelled.begin;
@@ -132,7 +142,8 @@ std::vector<BoundaryMove> correctionMoves(const ModelDatabase& model, const Clos
 }
 
 ClosureCorrectionResult applyClosureSuggestions(ModelDatabase& model, const std::vector<ClosureReview>& reviews,
-                                                double confidence, const std::function<bool(const ClosureReview&)>& skip) {
+                                                double confidence,
+                                                const std::function<bool(const ClosureReview&)>& skip) {
   ClosureCorrectionResult r;
   std::vector<BoundaryMove> moves;
   for (const auto& review : reviews) {

@@ -1,16 +1,15 @@
 #include "thead/database/ModelDatabase.h"
 
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <unordered_map>
 
+#include <fcntl.h>
 #include <nlohmann/json.hpp>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "Catalog.h"
 #include "Sqlite.h"
@@ -93,8 +92,9 @@ struct ModelDatabase::Impl {
 
   void loadParts() {
     parts.clear();
-    auto q = db.prepare("SELECT name, normalized, width, height, px_per_mm, origin_x, origin_y, offset_x, offset_y, chroma444, "
-                        "samples, bytes, pca_components, pca_variance, mean_psnr, min_psnr, codec FROM parts ORDER BY rowid");
+    auto q = db.prepare(
+        "SELECT name, normalized, width, height, px_per_mm, origin_x, origin_y, offset_x, offset_y, chroma444, "
+        "samples, bytes, pca_components, pca_variance, mean_psnr, min_psnr, codec FROM parts ORDER BY rowid");
     while (q.step()) {
       ModelPart p;
       p.name = q.text(0);
@@ -125,15 +125,19 @@ struct ModelDatabase::Impl {
       if (p.name == name) mp = &p;
     if (!mp) throw DataError("the model has no part \"" + name + "\"");
     PartIndex& pi = index[name];
-    auto q = const_cast<sql::Database&>(db).prepare("SELECT frame_id, ordinal, key_ordinal, offset, size, psnr, crop_x, crop_y FROM samples WHERE part = ? ORDER BY ordinal");
+    auto q = const_cast<sql::Database&>(db).prepare(
+        "SELECT frame_id, ordinal, key_ordinal, offset, size, psnr, crop_x, crop_y FROM samples WHERE part = ? ORDER "
+        "BY ordinal");
     q.bind(1, name);
     while (q.step()) {
       int64_t ord = q.integer(1);
-      if (ord != static_cast<int64_t>(pi.entries.size())) throw DataError("the sample index of \"" + name + "\" has a gap", ErrorContext::inFile(db.path()));
+      if (ord != static_cast<int64_t>(pi.entries.size()))
+        throw DataError("the sample index of \"" + name + "\" has a gap", ErrorContext::inFile(db.path()));
       pi.entries.push_back({q.integer(3), q.integer(4), q.integer(2)});
       pi.ordinal[q.integer(0)] = ord;
       pi.psnr[q.integer(0)] = static_cast<float>(q.real(5));
-      if (!mp->normalized) pi.origin[q.integer(0)] = cv::Point(static_cast<int>(q.integer(6)), static_cast<int>(q.integer(7)));
+      if (!mp->normalized)
+        pi.origin[q.integer(0)] = cv::Point(static_cast<int>(q.integer(6)), static_cast<int>(q.integer(7)));
     }
     pi.archive = std::make_unique<MappedFile>(dir / "parts" / (name + ".samples"));
     for (const auto& e : pi.entries)
@@ -144,7 +148,8 @@ struct ModelDatabase::Impl {
     return pi;
   }
 
-  int64_t addHistory(const std::string& op, const std::string& description, const nlohmann::json& params, const nlohmann::json& undo) {
+  int64_t addHistory(const std::string& op, const std::string& description, const nlohmann::json& params,
+                     const nlohmann::json& undo) {
     db.exec("UPDATE history SET undone = 2 WHERE undone = 1");  // a new edit drops the redo stack
     auto q = db.prepare("INSERT INTO history(time, operation, description, params, undo) VALUES (?, ?, ?, ?, ?)");
     q.bind(1, utcNow()).bind(2, op).bind(3, description).bind(4, params.dump()).bind(5, undo.dump()).run();
@@ -152,20 +157,27 @@ struct ModelDatabase::Impl {
   }
 
   /// Sets the discard state of a sentence's frames in a range; returns the previous states.
-  nlohmann::json setDiscarded(const std::string& sentence, FrameRange r, bool discarded, const std::string& reason, int64_t* changed) {
+  nlohmann::json setDiscarded(const std::string& sentence, FrameRange r, bool discarded, const std::string& reason,
+                              int64_t* changed) {
     nlohmann::json before = nlohmann::json::array();
     auto q = db.prepare("SELECT id, discarded, reason FROM frames WHERE sentence = ? AND frame BETWEEN ? AND ?");
     q.bind(1, sentence).bind(2, r.first).bind(3, r.last);
     while (q.step()) before.push_back({q.integer(0), q.integer(1), q.text(2)});
     auto u = db.prepare("UPDATE frames SET discarded = ?, reason = ? WHERE sentence = ? AND frame BETWEEN ? AND ?");
-    u.bind(1, discarded ? 1 : 0).bind(2, discarded ? reason : std::string()).bind(3, sentence).bind(4, r.first).bind(5, r.last).run();
+    u.bind(1, discarded ? 1 : 0)
+        .bind(2, discarded ? reason : std::string())
+        .bind(3, sentence)
+        .bind(4, r.first)
+        .bind(5, r.last)
+        .run();
     *changed = static_cast<int64_t>(before.size());
     return before;
   }
 
   void restoreStates(const nlohmann::json& states) {
     auto u = db.prepare("UPDATE frames SET discarded = ?, reason = ? WHERE id = ?");
-    for (const auto& s : states) u.bind(1, s.at(1).get<int64_t>()).bind(2, s.at(2).get<std::string>()).bind(3, s.at(0).get<int64_t>()).run();
+    for (const auto& s : states)
+      u.bind(1, s.at(1).get<int64_t>()).bind(2, s.at(2).get<std::string>()).bind(3, s.at(0).get<int64_t>()).run();
   }
 
   void checkSentence(const std::string& sentence) {
@@ -183,7 +195,9 @@ struct ModelDatabase::Impl {
     if (seg.size() != 2)
       throw DataError("sentence \"" + sentence + "\" has no boundary " + std::to_string(index) + " (between segments " +
                       std::to_string(index) + " and " + std::to_string(index + 1) + ")");
-    if (seg[0][1] != seg[1][0]) throw DataError("segments " + std::to_string(index) + " and " + std::to_string(index + 1) + " of \"" + sentence + "\" do not touch");
+    if (seg[0][1] != seg[1][0])
+      throw DataError("segments " + std::to_string(index) + " and " + std::to_string(index + 1) + " of \"" + sentence +
+                      "\" do not touch");
     const double minDur = 0.005;
     if (!(time > seg[0][0] + minDur && time < seg[1][1] - minDur))
       throw DataError("the new boundary time must lie inside the two segments (" + std::to_string(seg[0][0]) + " to " +
@@ -215,7 +229,8 @@ struct ModelDatabase::Impl {
     if (op == "discard" || op == "restore") {
       FrameRange fr{p.at("first").get<int64_t>(), p.at("last").get<int64_t>()};
       *undo = setDiscarded(s, fr, op == "discard", p.value("reason", ""), &r.framesChanged);
-      r.description = op == "discard" ? "discard " + describeRange(s, fr) + ": " + p.value("reason", "") : "restore " + describeRange(s, fr);
+      r.description = op == "discard" ? "discard " + describeRange(s, fr) + ": " + p.value("reason", "")
+                                      : "restore " + describeRange(s, fr);
     } else if (op == "move-boundary") {
       double old = setBoundary(s, p.at("index").get<int>(), p.at("time").get<double>());
       *undo = {{"time", old}};
@@ -248,13 +263,17 @@ ModelDatabase::~ModelDatabase() = default;
 
 ModelDatabase ModelDatabase::open(const fs::path& dir) {
   const fs::path manifest = dir / kManifestName;
-  if (!fs::exists(manifest)) throw IoError("not a model folder (no " + std::string(kManifestName) + "; build one with thead build-db)", ErrorContext::inFile(manifest));
+  if (!fs::exists(manifest))
+    throw IoError("not a model folder (no " + std::string(kManifestName) + "; build one with thead build-db)",
+                  ErrorContext::inFile(manifest));
   try {
     auto j = nlohmann::json::parse(readTextFile(manifest).utf8);
-    if (j.value("format", "") != "thead-model") throw DataError("not a talent model manifest", ErrorContext::inFile(manifest));
+    if (j.value("format", "") != "thead-model")
+      throw DataError("not a talent model manifest", ErrorContext::inFile(manifest));
     int v = j.value("version", 0);
     if (v != kVersion)
-      throw DataError("model of version " + std::to_string(v) + "; this program reads version " + std::to_string(kVersion) +
+      throw DataError("model of version " + std::to_string(v) + "; this program reads version " +
+                          std::to_string(kVersion) +
                           (v > kVersion ? " (use a newer thead)" : " (rebuild it with thead build-db)"),
                       ErrorContext::inFile(manifest));
   } catch (const nlohmann::json::exception& e) {
@@ -283,8 +302,10 @@ const ModelPart& ModelDatabase::part(const std::string& name) const {
 std::vector<ModelFrame> ModelDatabase::frames(const std::string& sentence) const {
   std::vector<ModelFrame> out;
   std::string sqlText =
-      "SELECT f.id, f.sentence, f.frame, f.time_s, f.rx, f.ry, f.rz, f.tx, f.ty, f.tz, f.mouth_width_mm, f.upper_lip_mm, "
-      "f.lower_lip_mm, f.eye_height_mm, f.phoneme, f.prev_phoneme, f.next_phoneme, f.segment_pos, f.at_centre, f.discarded, "
+      "SELECT f.id, f.sentence, f.frame, f.time_s, f.rx, f.ry, f.rz, f.tx, f.ty, f.tz, f.mouth_width_mm, "
+      "f.upper_lip_mm, "
+      "f.lower_lip_mm, f.eye_height_mm, f.phoneme, f.prev_phoneme, f.next_phoneme, f.segment_pos, f.at_centre, "
+      "f.discarded, "
       "f.reason, f.opening_mm FROM frames f JOIN sentences s ON s.id = f.sentence";
   sqlText += sentence.empty() ? " ORDER BY s.ord, f.frame" : " WHERE f.sentence = ? ORDER BY f.frame";
   auto q = impl_->db.prepare(sqlText);
@@ -311,7 +332,9 @@ std::vector<ModelFrame> ModelDatabase::frames(const std::string& sentence) const
   return out;
 }
 
-LabelledFeatures ModelDatabase::labelledFeatures(const std::string& part) const { return catalog::loadFeatures(impl_->db, part); }
+LabelledFeatures ModelDatabase::labelledFeatures(const std::string& part) const {
+  return catalog::loadFeatures(impl_->db, part);
+}
 
 std::vector<FeatureDiscrimination> ModelDatabase::featureWeights() const {
   std::vector<FeatureDiscrimination> out;
@@ -328,7 +351,8 @@ VisemeDistanceMatrix ModelDatabase::visemeDistanceMatrix() const {
     auto a = phonemeFromName(q.text(0)), b = phonemeFromName(q.text(1));
     if (a && b) m.d[index(*a)][index(*b)] = static_cast<float>(q.real(2));
   }
-  auto c = impl_->db.prepare("SELECT phoneme, COUNT(*) FROM frames WHERE at_centre = 1 AND discarded = 0 GROUP BY phoneme");
+  auto c =
+      impl_->db.prepare("SELECT phoneme, COUNT(*) FROM frames WHERE at_centre = 1 AND discarded = 0 GROUP BY phoneme");
   while (c.step())
     if (auto p = phonemeFromName(c.text(0))) m.samples[index(*p)] = static_cast<int>(c.integer(1));
   return m;
@@ -393,7 +417,9 @@ std::map<int64_t, std::vector<float>> ModelDatabase::acoustics() const {
 
 void ModelDatabase::setAcoustics(const std::map<int64_t, std::vector<float>>& acoustics) {
   sql::Transaction tx(impl_->db);
-  impl_->db.exec("CREATE TABLE IF NOT EXISTS acoustics(frame_id INTEGER PRIMARY KEY REFERENCES frames(id), cepstra BLOB NOT NULL)");
+  impl_->db.exec(
+      "CREATE TABLE IF NOT EXISTS acoustics(frame_id INTEGER PRIMARY KEY REFERENCES frames(id), cepstra BLOB NOT "
+      "NULL)");
   impl_->db.exec("DELETE FROM acoustics");
   auto known = impl_->db.prepare("SELECT COUNT(*) FROM frames WHERE id = ?");
   auto ins = impl_->db.prepare("INSERT INTO acoustics(frame_id, cepstra) VALUES (?, ?)");
@@ -402,7 +428,8 @@ void ModelDatabase::setAcoustics(const std::map<int64_t, std::vector<float>>& ac
     const bool exists = known.step() && known.integer(0) > 0;
     known.reset();
     if (!exists)
-      throw DataError("the model has no frame " + std::to_string(id) + " to give acoustics to", ErrorContext::inFile(impl_->db.path()));
+      throw DataError("the model has no frame " + std::to_string(id) + " to give acoustics to",
+                      ErrorContext::inFile(impl_->db.path()));
     ins.bind(1, id).bindBlob(2, v.data(), v.size() * sizeof(float)).run();
   }
   tx.commit();
@@ -424,11 +451,15 @@ std::optional<cv::Point> ModelDatabase::sampleOrigin(const std::string& part, in
 
 CameraIntrinsics ModelDatabase::camera() const {
   auto q = impl_->db.prepare("SELECT value FROM meta WHERE key = 'camera'");
-  if (!q.step()) throw DataError("the model names no camera (built by an older version: build it again)", ErrorContext::inFile(impl_->db.path()));
+  if (!q.step())
+    throw DataError("the model names no camera (built by an older version: build it again)",
+                    ErrorContext::inFile(impl_->db.path()));
   nlohmann::json j = nlohmann::json::parse(q.text(0), nullptr, false);
-  if (j.is_discarded() || !j.contains("fx")) throw DataError("the model's camera is not readable", ErrorContext::inFile(impl_->db.path()));
+  if (j.is_discarded() || !j.contains("fx"))
+    throw DataError("the model's camera is not readable", ErrorContext::inFile(impl_->db.path()));
   CameraIntrinsics c;
-  c.fx = j.at("fx").get<double>(), c.fy = j.at("fy").get<double>(), c.cx = j.at("cx").get<double>(), c.cy = j.at("cy").get<double>();
+  c.fx = j.at("fx").get<double>(), c.fy = j.at("fy").get<double>(), c.cx = j.at("cx").get<double>(),
+  c.cy = j.at("cy").get<double>();
   // Models built before the size was stored: the principal point at the image centre.
   c.width = j.contains("width") ? j.at("width").get<int>() : static_cast<int>(std::lround(2 * c.cx + 1));
   c.height = j.contains("height") ? j.at("height").get<int>() : static_cast<int>(std::lround(2 * c.cy + 1));
@@ -443,7 +474,8 @@ double ModelDatabase::samplePsnr(const std::string& part, int64_t frameId) const
 
 EditResult ModelDatabase::discard(const std::string& sentence, FrameRange frames, const std::string& reason) {
   if (reason.empty()) throw DataError("say why the frames are discarded (a reason: laugh, head turned, ...)");
-  return impl_->edit("discard", {{"sentence", sentence}, {"first", frames.first}, {"last", frames.last}, {"reason", reason}});
+  return impl_->edit("discard",
+                     {{"sentence", sentence}, {"first", frames.first}, {"last", frames.last}, {"reason", reason}});
 }
 
 EditResult ModelDatabase::restore(const std::string& sentence, FrameRange frames) {
@@ -472,7 +504,8 @@ EditResult ModelDatabase::moveBoundaries(const std::vector<BoundaryMove>& moves,
 std::optional<EditResult> ModelDatabase::undo() {
   Impl& m = *impl_;
   sql::Transaction t(m.db);
-  auto q = m.db.prepare("SELECT id, operation, description, params, undo FROM history WHERE undone = 0 ORDER BY id DESC LIMIT 1");
+  auto q = m.db.prepare(
+      "SELECT id, operation, description, params, undo FROM history WHERE undone = 0 ORDER BY id DESC LIMIT 1");
   if (!q.step()) return std::nullopt;
   EditResult r;
   r.historyId = q.integer(0);
@@ -487,7 +520,8 @@ std::optional<EditResult> ModelDatabase::undo() {
     m.setBoundary(params.at("sentence"), params.at("index").get<int>(), undo.at("time").get<double>());
     r.framesChanged = 1;
   } else if (op == "move-boundaries") {
-    for (auto it = undo.rbegin(); it != undo.rend(); ++it) m.setBoundary(it->at("sentence"), it->at("index").get<int>(), it->at("time").get<double>());
+    for (auto it = undo.rbegin(); it != undo.rend(); ++it)
+      m.setBoundary(it->at("sentence"), it->at("index").get<int>(), it->at("time").get<double>());
     r.framesChanged = static_cast<int64_t>(undo.size());
   } else {
     // As apply() refuses it: the entry stays as it is (the transaction rolls back).
@@ -550,7 +584,8 @@ ModelStatistics ModelDatabase::statistics() const {
   for (const auto& p : s.parts) s.totalBytes += p.archiveBytes;
   std::error_code ec;
   const auto catalogBytes = fs::file_size(impl_->dir / kCatalogName, ec);
-  if (ec) throw IoError("can't read the catalog's size: " + ec.message(), ErrorContext::inFile(impl_->dir / kCatalogName));
+  if (ec)
+    throw IoError("can't read the catalog's size: " + ec.message(), ErrorContext::inFile(impl_->dir / kCatalogName));
   s.totalBytes += static_cast<int64_t>(catalogBytes);
   return s;
 }
@@ -563,15 +598,18 @@ std::string ModelStatistics::text() const {
   out += b;
   for (const auto& p : parts) {
     const double px = static_cast<double>(p.view.width) * p.view.height;
-    std::snprintf(b, sizeof b,
-                  "  %-12s %s %dx%d%s, %s %s, %lld samples, %.0f bytes each (%.3f bits/pixel), PSNR mean %.1f dB (min %.1f)",
-                  p.name.c_str(), p.normalized ? "normalized" : "recorded  ", p.view.width, p.view.height,
-                  p.normalized ? (" at " + std::to_string(p.view.pxPerMm).substr(0, 4) + " px/mm").c_str() : "",
-                  std::string(sampleCodecName(p.codec)).c_str(), p.chroma444 ? "4:4:4" : "4:2:0", static_cast<long long>(p.samples), p.samples ? static_cast<double>(p.archiveBytes) / p.samples : 0.0,
-                  p.samples ? 8.0 * p.archiveBytes / p.samples / px : 0.0, p.meanPsnr, p.minPsnr);
+    std::snprintf(
+        b, sizeof b,
+        "  %-12s %s %dx%d%s, %s %s, %lld samples, %.0f bytes each (%.3f bits/pixel), PSNR mean %.1f dB (min %.1f)",
+        p.name.c_str(), p.normalized ? "normalized" : "recorded  ", p.view.width, p.view.height,
+        p.normalized ? (" at " + std::to_string(p.view.pxPerMm).substr(0, 4) + " px/mm").c_str() : "",
+        std::string(sampleCodecName(p.codec)).c_str(), p.chroma444 ? "4:4:4" : "4:2:0",
+        static_cast<long long>(p.samples), p.samples ? static_cast<double>(p.archiveBytes) / p.samples : 0.0,
+        p.samples ? 8.0 * p.archiveBytes / p.samples / px : 0.0, p.meanPsnr, p.minPsnr);
     out += b;
     if (p.pcaComponents) {
-      std::snprintf(b, sizeof b, ", %d PCA components keep %.1f%% of the variance", p.pcaComponents, 100 * p.pcaVariance);
+      std::snprintf(b, sizeof b, ", %d PCA components keep %.1f%% of the variance", p.pcaComponents,
+                    100 * p.pcaVariance);
       out += b;
     }
     out += "\n";

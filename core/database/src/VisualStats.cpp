@@ -18,7 +18,8 @@ double PhonemeHistogram::overlap(size_t a, size_t c) const {
 std::string PhonemeHistogram::text(int width) const {
   std::string out;
   char line[256];
-  std::snprintf(line, sizeof line, "%s: %d bins from %.3g to %.3g; one row per phoneme (frames), '#' = share of the class\n",
+  std::snprintf(line, sizeof line,
+                "%s: %d bins from %.3g to %.3g; one row per phoneme (frames), '#' = share of the class\n",
                 feature.c_str(), bins, lo, hi);
   out += line;
   const char* shades = " .:-=+*#%@";
@@ -29,7 +30,8 @@ std::string PhonemeHistogram::text(int width) const {
       int level = peak > 0 ? static_cast<int>(std::lround(9 * counts[c][b] / peak)) : 0;
       for (int k = 0; k < std::max(1, width / bins); ++k) bar += shades[level];
     }
-    std::snprintf(line, sizeof line, "%-4s %6d |%s|\n", std::string(phonemeName(classes[c])).c_str(), sizes[c], bar.c_str());
+    std::snprintf(line, sizeof line, "%-4s %6d |%s|\n", std::string(phonemeName(classes[c])).c_str(), sizes[c],
+                  bar.c_str());
     out += line;
   }
   return out;
@@ -133,7 +135,8 @@ VisemeDistanceMatrix visemeDistances(const LabelledFeatures& data, const std::ve
       int cls = vh.classOf(level, static_cast<Phoneme>(p));
       int best = -1;
       for (int q = 0; q < kPhonemeCount; ++q)
-        if (!median[q].empty() && vh.classOf(level, static_cast<Phoneme>(q)) == cls && (best < 0 || m.samples[q] > m.samples[best]))
+        if (!median[q].empty() && vh.classOf(level, static_cast<Phoneme>(q)) == cls &&
+            (best < 0 || m.samples[q] > m.samples[best]))
           best = q;
       source[p] = best;
     }

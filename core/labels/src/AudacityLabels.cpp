@@ -32,8 +32,9 @@ LabelTimeline parseAudacity(std::string_view utf8, const std::filesystem::path& 
     auto b = parseDouble(f[0]);
     auto e = parseDouble(f[1]);
     if (!b || !e)
-      throw DataError("Audacity labels: start and end must be numbers of seconds, got \"" + std::string(trim(raw)) + "\"",
-                      ErrorContext::atLine(path, lineNo));
+      throw DataError(
+          "Audacity labels: start and end must be numbers of seconds, got \"" + std::string(trim(raw)) + "\"",
+          ErrorContext::atLine(path, lineNo));
     if (*e < *b) throw DataError("Audacity labels: label ends before it starts", ErrorContext::atLine(path, lineNo));
     std::string text = f.size() > 2 ? std::string(trim(f[2])) : std::string();
     for (size_t k = 3; k < f.size(); ++k) text += "\t" + std::string(f[k]);
@@ -47,8 +48,10 @@ LabelTimeline parseAudacity(std::string_view utf8, const std::filesystem::path& 
   LabelTimeline tl;
   Tier tier = allPoints ? Tier::pointTier(tierName) : Tier::intervalTier(tierName);
   for (auto& it : items) {
-    if (allPoints) tier.points.push_back({it.range.begin, std::move(it.text)});
-    else tier.intervals.push_back(std::move(it));
+    if (allPoints)
+      tier.points.push_back({it.range.begin, std::move(it.text)});
+    else
+      tier.intervals.push_back(std::move(it));
   }
   if (auto p = tier.problem())
     throw DataError("Audacity labels: " + *p + " (our label tiers cannot overlap)", ErrorContext::inFile(path));

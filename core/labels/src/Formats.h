@@ -26,7 +26,6 @@ LabelTimeline parseUnitFile(std::string_view utf8, const std::filesystem::path& 
                             const std::string& tierName, bool splitOverlaps = false);
 /// With a non-empty gapLabel, gaps (and the stretches before/after the tier within extent)
 /// are written as intervals with that label, as GRID files do with "sil".
-std::string formatUnitFile(const Tier& tier, double unitsPerSecond, const TimeRange& extent,
-                           std::string_view gapLabel);
+std::string formatUnitFile(const Tier& tier, double unitsPerSecond, const TimeRange& extent, std::string_view gapLabel);
 
 }  // namespace thead::core::detail

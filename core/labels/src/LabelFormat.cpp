@@ -85,7 +85,10 @@ std::optional<LabelFormat> detectFormat(const std::filesystem::path& path, std::
   // Otherwise the first non-empty line decides between the line formats.
   std::string_view first;
   for (auto l : splitLines(utf8))
-    if (!trim(l).empty()) { first = trim(l); break; }
+    if (!trim(l).empty()) {
+      first = trim(l);
+      break;
+    }
   if (first.empty()) return std::nullopt;
   if (first.starts_with("separator") || first.find(" : ") != std::string_view::npos ||
       (first.find(':') != std::string_view::npos && parseDouble(splitOn(first, ':')[0])))
@@ -134,10 +137,15 @@ LabelTimeline parseLabels(std::string_view utf8, const std::filesystem::path& pa
   std::string stem = path.stem().string();
   switch (*format) {
     case LabelFormat::TextGridLong:
-    case LabelFormat::TextGridShort: tl = detail::parseTextGrid(utf8, path); break;
-    case LabelFormat::Thesis: tl = detail::parseThesis(utf8, path); break;
+    case LabelFormat::TextGridShort:
+      tl = detail::parseTextGrid(utf8, path);
+      break;
+    case LabelFormat::Thesis:
+      tl = detail::parseThesis(utf8, path);
+      break;
     case LabelFormat::Audacity:
-      tl = detail::parseAudacity(utf8, path, options.tierName.empty() ? (stem.empty() ? "labels" : stem) : options.tierName);
+      tl = detail::parseAudacity(utf8, path,
+                                 options.tierName.empty() ? (stem.empty() ? "labels" : stem) : options.tierName);
       break;
     case LabelFormat::GridAlign:
       tl = detail::parseUnitFile(utf8, path, kGridUnitsPerSecond,
@@ -165,9 +173,12 @@ LabelTimeline readLabels(const std::filesystem::path& path, const LabelReadOptio
 std::string formatLabels(const LabelTimeline& timeline, LabelFormat format, const LabelWriteOptions& options) {
   if (auto p = timeline.problem()) throw DataError("cannot write labels: " + *p);
   switch (format) {
-    case LabelFormat::TextGridLong: return detail::formatTextGrid(timeline, false);
-    case LabelFormat::TextGridShort: return detail::formatTextGrid(timeline, true);
-    case LabelFormat::Thesis: return detail::formatThesis(timeline, options.sentenceName.empty() ? "labels" : options.sentenceName);
+    case LabelFormat::TextGridLong:
+      return detail::formatTextGrid(timeline, false);
+    case LabelFormat::TextGridShort:
+      return detail::formatTextGrid(timeline, true);
+    case LabelFormat::Thesis:
+      return detail::formatThesis(timeline, options.sentenceName.empty() ? "labels" : options.sentenceName);
     case LabelFormat::Audacity:
       return detail::formatAudacity(pickTier(timeline, options.tier, timeline.phones(), format));
     case LabelFormat::GridAlign:
@@ -177,8 +188,8 @@ std::string formatLabels(const LabelTimeline& timeline, LabelFormat format, cons
       return detail::formatUnitFile(pickTier(timeline, options.tier, timeline.phones(), format),
                                     options.timitSampleRate, timeline.extent, "");
     case LabelFormat::TimitWrd:
-      return detail::formatUnitFile(pickTier(timeline, options.tier, timeline.words(), format),
-                                    options.timitSampleRate, timeline.extent, "");
+      return detail::formatUnitFile(pickTier(timeline, options.tier, timeline.words(), format), options.timitSampleRate,
+                                    timeline.extent, "");
   }
   return {};
 }

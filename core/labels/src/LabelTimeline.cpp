@@ -71,8 +71,8 @@ const Tier* findAny(const LabelTimeline& tl, const std::array<std::string_view, 
 }  // namespace
 
 const Tier* LabelTimeline::phones() const {
-  return findAny(*this, std::array<std::string_view, 6>{tier_names::kPhones, "phone", "phonemes", "phoneme",
-                                                        "segments", "phn"});
+  return findAny(
+      *this, std::array<std::string_view, 6>{tier_names::kPhones, "phone", "phonemes", "phoneme", "segments", "phn"});
 }
 const Tier* LabelTimeline::words() const {
   return findAny(*this, std::array<std::string_view, 3>{tier_names::kWords, "word", "wrd"});

@@ -31,8 +31,15 @@ class Tokenizer {
     std::vector<Token> out;
     while (pos_ < s_.size()) {
       char c = s_[pos_];
-      if (c == '\n') { ++line_; ++pos_; continue; }
-      if (c == '"') { out.push_back(readString()); continue; }
+      if (c == '\n') {
+        ++line_;
+        ++pos_;
+        continue;
+      }
+      if (c == '"') {
+        out.push_back(readString());
+        continue;
+      }
       if (c == '<') {
         size_t e = s_.find('>', pos_);
         if (e == std::string_view::npos) fail("unterminated <flag>");
@@ -77,7 +84,11 @@ class Tokenizer {
       if (pos_ >= s_.size()) fail("a quoted string that starts here never ends", startLine);
       char c = s_[pos_++];
       if (c == '"') {
-        if (pos_ < s_.size() && s_[pos_] == '"') { text.push_back('"'); ++pos_; continue; }
+        if (pos_ < s_.size() && s_[pos_] == '"') {
+          text.push_back('"');
+          ++pos_;
+          continue;
+        }
         break;
       }
       if (c == '\n') ++line_;
@@ -142,8 +153,10 @@ class Reader {
 std::string quote(std::string_view s) {
   std::string out = "\"";
   for (char c : s) {
-    if (c == '"') out += "\"\"";
-    else out.push_back(c);
+    if (c == '"')
+      out += "\"\"";
+    else
+      out.push_back(c);
   }
   out.push_back('"');
   return out;
@@ -166,14 +179,13 @@ std::vector<LabelInterval> filledIntervals(const Tier& tier, TimeRange extent) {
 
 }  // namespace
 
-bool looksLikeShortTextGrid(std::string_view utf8) {
-  return utf8.find("xmin") == std::string_view::npos;
-}
+bool looksLikeShortTextGrid(std::string_view utf8) { return utf8.find("xmin") == std::string_view::npos; }
 
 LabelTimeline parseTextGrid(std::string_view utf8, const std::filesystem::path& path) {
   Reader r(Tokenizer(utf8, path).run(), path);
   int line = r.peekLine();
-  if (r.string("the file type") != "ooTextFile") r.fail("not a Praat text file (File type must be \"ooTextFile\")", line);
+  if (r.string("the file type") != "ooTextFile")
+    r.fail("not a Praat text file (File type must be \"ooTextFile\")", line);
   line = r.peekLine();
   std::string cls = r.string("the object class");
   if (cls != "TextGrid") r.fail("object class is \"" + cls + "\", expected \"TextGrid\"", line);
@@ -229,7 +241,10 @@ LabelTimeline parseTextGrid(std::string_view utf8, const std::filesystem::path& 
 
 std::string formatTextGrid(const LabelTimeline& tl, bool shortFormat) {
   std::string o;
-  auto line = [&](const std::string& s) { o += s; o += '\n'; };
+  auto line = [&](const std::string& s) {
+    o += s;
+    o += '\n';
+  };
   line("File type = \"ooTextFile\"");
   line("Object class = \"TextGrid\"");
   line("");

@@ -51,12 +51,14 @@ LabelTimeline parseThesis(std::string_view utf8, const std::filesystem::path& pa
     auto fields = splitOn(line, ':');
     for (auto& f : fields) f = trim(f);
     auto fail = [&](const std::string& what) {
-      throw DataError("phoneme file: " + what + " in \"" + std::string(line) + "\"", ErrorContext::atLine(path, lineNo));
+      throw DataError("phoneme file: " + what + " in \"" + std::string(line) + "\"",
+                      ErrorContext::atLine(path, lineNo));
     };
     if (fields[0] == "separator") continue;
     if (fields.size() < 2) fail("expected \"end_time : phone : syllable : word\"");
     if (fields[0] == "-") {  // sentence-level syllable marker
-      if (fields.size() > 2 && !fields[2].empty() && !parseInt(fields[2])) fail("syllable number is not a whole number");
+      if (fields.size() > 2 && !fields[2].empty() && !parseInt(fields[2]))
+        fail("syllable number is not a whole number");
       closeSyllable(prevEnd);
       continue;
     }
@@ -75,8 +77,14 @@ LabelTimeline parseThesis(std::string_view utf8, const std::filesystem::path& pa
       wordOpen = false;
       syllableOpen = false;
     } else {
-      if (!syllableOpen) { syllableOpen = true; syllableStart = prevEnd; }
-      if (!wordOpen) { wordOpen = true; wordStart = prevEnd; }
+      if (!syllableOpen) {
+        syllableOpen = true;
+        syllableStart = prevEnd;
+      }
+      if (!wordOpen) {
+        wordOpen = true;
+        wordStart = prevEnd;
+      }
       if (!syllableText.empty()) syllableText += ' ';
       syllableText += phone;
       if (!syl.empty()) {
@@ -133,7 +141,10 @@ std::string formatThesis(const LabelTimeline& tl, const std::string& fileLabel) 
         if (isSilenceLabel(seq[i].text)) continue;
         if (seq[i].range.end <= item.range.begin || seq[i].range.begin >= item.range.end) continue;
         double d = std::abs((seq[i].range.end - item.range.end).count());
-        if (d < bestDist) { bestDist = d; best = static_cast<int>(i); }
+        if (d < bestDist) {
+          bestDist = d;
+          best = static_cast<int>(i);
+        }
       }
       if (best >= 0) endsAt[best] = static_cast<int>(k);
     }

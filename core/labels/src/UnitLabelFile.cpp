@@ -45,8 +45,10 @@ LabelTimeline parseUnitFile(std::string_view utf8, const std::filesystem::path& 
   return tl;
 }
 
-std::string formatUnitFile(const Tier& tier, double unitsPerSecond, const TimeRange& extent, std::string_view gapLabel) {
-  if (tier.kind != TierKind::Interval) throw DataError("tier \"" + tier.name + "\" is a point tier; this format holds intervals");
+std::string formatUnitFile(const Tier& tier, double unitsPerSecond, const TimeRange& extent,
+                           std::string_view gapLabel) {
+  if (tier.kind != TierKind::Interval)
+    throw DataError("tier \"" + tier.name + "\" is a point tier; this format holds intervals");
   std::string o;
   auto put = [&](Seconds b, Seconds e, std::string_view text) {
     int64_t ub = toUnits(b, unitsPerSecond), ue = toUnits(e, unitsPerSecond);
@@ -60,7 +62,8 @@ std::string formatUnitFile(const Tier& tier, double unitsPerSecond, const TimeRa
     put(iv.range.begin, iv.range.end, iv.text);
     t = iv.range.end;
   }
-  if (!gapLabel.empty() && toUnits(extent.end, unitsPerSecond) > toUnits(t, unitsPerSecond)) put(t, extent.end, gapLabel);
+  if (!gapLabel.empty() && toUnits(extent.end, unitsPerSecond) > toUnits(t, unitsPerSecond))
+    put(t, extent.end, gapLabel);
   return o;
 }
 

@@ -1,9 +1,9 @@
 #include "thead/media/Audio.h"
 
-#include <sndfile.h>
-
 #include <algorithm>
 #include <cmath>
+
+#include <sndfile.h>
 
 #include "FfmpegUtil.h"
 #include "thead/base/Error.h"
@@ -21,7 +21,8 @@ ff::SwrPtr makeResampler(const AVChannelLayout& inLayout, AVSampleFormat inFmt, 
   AVChannelLayout outLayout;
   av_channel_layout_default(&outLayout, outChannels);
   SwrContext* swr = nullptr;
-  if (swr_alloc_set_opts2(&swr, &outLayout, AV_SAMPLE_FMT_FLT, outRate, const_cast<AVChannelLayout*>(&inLayout), inFmt, inRate, 0, nullptr) < 0 ||
+  if (swr_alloc_set_opts2(&swr, &outLayout, AV_SAMPLE_FMT_FLT, outRate, const_cast<AVChannelLayout*>(&inLayout), inFmt,
+                          inRate, 0, nullptr) < 0 ||
       swr_init(swr) < 0) {
     swr_free(&swr);
     throw DataError("cannot set up audio resampling");
@@ -103,8 +104,10 @@ AudioBuffer decodeAudio(const std::filesystem::path& path, const AudioDecodeOpti
       double offset = aStart * av_q2d(st->time_base) - vStart * av_q2d(vs->time_base);
       out.offset = Seconds(offset);
       int64_t shift = std::llround(offset * out.sampleRate) * out.channels;
-      if (shift > 0) out.samples.insert(out.samples.begin(), static_cast<size_t>(shift), 0.0f);
-      else if (shift < 0) out.samples.erase(out.samples.begin(), out.samples.begin() + std::min<int64_t>(-shift, out.samples.size()));
+      if (shift > 0)
+        out.samples.insert(out.samples.begin(), static_cast<size_t>(shift), 0.0f);
+      else if (shift < 0)
+        out.samples.erase(out.samples.begin(), out.samples.begin() + std::min<int64_t>(-shift, out.samples.size()));
     }
   }
   return out;
@@ -114,8 +117,9 @@ AudioBuffer readAudioFile(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw IoError("audio file not found", ErrorContext::inFile(path));
   SF_INFO info{};
   SNDFILE* f = sf_open(path.c_str(), SFM_READ, &info);
-  if (!f) throw DataError(std::string("not an audio file libsndfile reads (") + sf_strerror(nullptr) + ")",
-                          ErrorContext::inFile(path));
+  if (!f)
+    throw DataError(std::string("not an audio file libsndfile reads (") + sf_strerror(nullptr) + ")",
+                    ErrorContext::inFile(path));
   AudioBuffer out;
   out.sampleRate = info.samplerate;
   out.channels = info.channels;

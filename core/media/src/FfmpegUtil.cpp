@@ -25,7 +25,8 @@ FormatPtr openInput(const std::filesystem::path& path) {
   if (rc < 0) throw DataError("not a media file FFmpeg can read (" + errorText(rc) + ")", ErrorContext::inFile(path));
   FormatPtr fmt(raw);
   rc = avformat_find_stream_info(fmt.get(), nullptr);
-  if (rc < 0) throw DataError("cannot read the streams of this file (" + errorText(rc) + ")", ErrorContext::inFile(path));
+  if (rc < 0)
+    throw DataError("cannot read the streams of this file (" + errorText(rc) + ")", ErrorContext::inFile(path));
   return fmt;
 }
 
@@ -39,13 +40,15 @@ CodecPtr openDecoder(const AVStream* stream, const std::filesystem::path& path, 
   ctx->thread_count = threads;
   ctx->pkt_timebase = stream->time_base;
   int rc = avcodec_open2(ctx.get(), codec, nullptr);
-  if (rc < 0) throw DataError("cannot open the " + std::string(codec->name) + " decoder (" + errorText(rc) + ")",
-                              ErrorContext::inFile(path));
+  if (rc < 0)
+    throw DataError("cannot open the " + std::string(codec->name) + " decoder (" + errorText(rc) + ")",
+                    ErrorContext::inFile(path));
   return ctx;
 }
 
 bool isEncoderPreset(const std::string& preset) {
-  static const char* presets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow", "slower", "veryslow"};
+  static const char* presets[] = {"ultrafast", "superfast", "veryfast", "faster",  "fast",
+                                  "medium",    "slow",      "slower",   "veryslow"};
   for (const char* p : presets)
     if (preset == p) return true;
   return false;

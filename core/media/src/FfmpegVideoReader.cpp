@@ -8,10 +8,10 @@
 // comes out, retries one key frame earlier. Reading forward within reach continues decoding
 // without a seek.
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cstring>
+
+#include <sys/stat.h>
 
 #include "FfmpegUtil.h"
 #include "Readers.h"
@@ -26,10 +26,14 @@ namespace {
 
 FrameType frameType(AVPictureType t) {
   switch (t) {
-    case AV_PICTURE_TYPE_I: return FrameType::I;
-    case AV_PICTURE_TYPE_P: return FrameType::P;
-    case AV_PICTURE_TYPE_B: return FrameType::B;
-    default: return FrameType::Other;
+    case AV_PICTURE_TYPE_I:
+      return FrameType::I;
+    case AV_PICTURE_TYPE_P:
+      return FrameType::P;
+    case AV_PICTURE_TYPE_B:
+      return FrameType::B;
+    default:
+      return FrameType::Other;
   }
 }
 
@@ -196,13 +200,16 @@ class FfmpegVideoReader final : public VideoReader {
     for (size_t i = 0; i < raw.size(); ++i) {
       auto& e = index_.frames[i];
       if (e.type != FrameType::I) e.backward = lastRef;
-      if (e.type == FrameType::I || e.type == FrameType::P || e.type == FrameType::Other) lastRef = static_cast<int32_t>(i);
+      if (e.type == FrameType::I || e.type == FrameType::P || e.type == FrameType::Other)
+        lastRef = static_cast<int32_t>(i);
     }
     int32_t nextRef = -1;
     for (size_t i = raw.size(); i-- > 0;) {
       auto& e = index_.frames[i];
-      if (e.type == FrameType::B) e.forward = nextRef;
-      else nextRef = static_cast<int32_t>(i);
+      if (e.type == FrameType::B)
+        e.forward = nextRef;
+      else
+        nextRef = static_cast<int32_t>(i);
     }
     index_.startPts = index_.frames.front().pts;
     synced_ = false;

@@ -46,9 +46,8 @@ std::string describe(const MediaInfo& m) {
   o += buf;
   if (m.video) {
     const VideoInfo& v = *m.video;
-    std::snprintf(buf, sizeof buf,
-                  "video:     %s %dx%d, %s fps (%.3f), %lld frames, %.3f s, frame 0 at %.3f s%s\n", v.codec.c_str(),
-                  v.width, v.height, v.rate.fps.toString().c_str(), v.rate.perSecond(),
+    std::snprintf(buf, sizeof buf, "video:     %s %dx%d, %s fps (%.3f), %lld frames, %.3f s, frame 0 at %.3f s%s\n",
+                  v.codec.c_str(), v.width, v.height, v.rate.fps.toString().c_str(), v.rate.perSecond(),
                   static_cast<long long>(v.frameCount), v.duration.count(), v.startTime.count(),
                   v.damagedPackets ? (", " + std::to_string(v.damagedPackets) + " damaged packets").c_str() : "");
     o += buf;

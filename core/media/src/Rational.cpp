@@ -9,8 +9,6 @@ std::string Rational::toString() const {
   return std::to_string(num) + "/" + std::to_string(den);
 }
 
-int64_t FrameRate::frameAt(Seconds t) const {
-  return static_cast<int64_t>(std::floor(t.count() * perSecond() + 1e-6));
-}
+int64_t FrameRate::frameAt(Seconds t) const { return static_cast<int64_t>(std::floor(t.count() * perSecond() + 1e-6)); }
 
 }  // namespace thead::core

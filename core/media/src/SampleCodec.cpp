@@ -107,7 +107,8 @@ SampleEncoder::SampleEncoder(int width, int height, const SampleCodecOptions& o)
   std::string why;
   if (!o.isValid(&why)) throw DataError("sample codec: " + why);
   if (width < 2 || height < 2 || width % 2 || height % 2)
-    throw DataError("samples must have an even width and height, not " + std::to_string(width) + "x" + std::to_string(height));
+    throw DataError("samples must have an even width and height, not " + std::to_string(width) + "x" +
+                    std::to_string(height));
   av_log_set_level(AV_LOG_FATAL);
   const bool hevc = o.kind == SampleCodecKind::Hevc;
   const AVCodec* c = avcodec_find_encoder_by_name(hevc ? "libx265" : "libx264");
@@ -131,15 +132,17 @@ SampleEncoder::SampleEncoder(int width, int height, const SampleCodecOptions& o)
   // for psycho-visual sharpness: samples are compared and blended, not watched one by one.
   if (hevc) {
     av_opt_set(m.ctx->priv_data, "tune", "psnr", 0);
-    const std::string params = "keyint=" + std::to_string(keyInterval) +
-                               ":min-keyint=1:scenecut=0:bframes=0:rc-lookahead=0:frame-threads=1:pools=none:repeat-headers=1:info=0:hash=0"
-                               ":log-level=none";
+    const std::string params =
+        "keyint=" + std::to_string(keyInterval) +
+        ":min-keyint=1:scenecut=0:bframes=0:rc-lookahead=0:frame-threads=1:pools=none:repeat-headers=1:info=0:hash=0"
+        ":log-level=none";
     av_opt_set(m.ctx->priv_data, "x265-params", params.c_str(), 0);
   } else {
     av_opt_set(m.ctx->priv_data, "tune", "psnr,zerolatency", 0);
     av_opt_set(m.ctx->priv_data, "x264-params", "scenecut=0:repeat-headers=1", 0);
   }
-  if (int e = avcodec_open2(m.ctx.get(), c, nullptr); e < 0) throw DataError("cannot open the sample encoder: " + ff::errorText(e));
+  if (int e = avcodec_open2(m.ctx.get(), c, nullptr); e < 0)
+    throw DataError("cannot open the sample encoder: " + ff::errorText(e));
   m.frame.reset(av_frame_alloc());
   m.frame->format = m.ctx->pix_fmt;
   m.frame->width = width;
@@ -158,7 +161,8 @@ EncodedSample SampleEncoder::encode(const cv::Mat& bgr, bool key) {
   toPlanes(bgr, m.frame.get(), m.full);
   m.frame->pts = m.pts++;
   m.frame->pict_type = key ? AV_PICTURE_TYPE_I : AV_PICTURE_TYPE_NONE;
-  if (int e = avcodec_send_frame(m.ctx.get(), m.frame.get()); e < 0) throw DataError("sample encoding failed: " + ff::errorText(e));
+  if (int e = avcodec_send_frame(m.ctx.get(), m.frame.get()); e < 0)
+    throw DataError("sample encoding failed: " + ff::errorText(e));
   EncodedSample out;
   int e = avcodec_receive_packet(m.ctx.get(), m.pkt.get());
   if (e < 0) throw DataError("the sample encoder held a sample back (" + ff::errorText(e) + ")");
@@ -181,7 +185,8 @@ struct SampleDecoder::Impl {
     std::memset(buf.data() + data.size(), 0, AV_INPUT_BUFFER_PADDING_SIZE);
     pkt->data = buf.data();
     pkt->size = static_cast<int>(data.size());
-    if (int e = avcodec_send_packet(ctx.get(), pkt.get()); e < 0) throw DataError("corrupt sample stream: " + ff::errorText(e));
+    if (int e = avcodec_send_packet(ctx.get(), pkt.get()); e < 0)
+      throw DataError("corrupt sample stream: " + ff::errorText(e));
     int e = avcodec_receive_frame(ctx.get(), frame.get());
     if (e < 0) throw DataError("a sample packet gave no picture: " + ff::errorText(e));
     cv::Mat out;
@@ -191,7 +196,8 @@ struct SampleDecoder::Impl {
       // (The H.264 decoder reports full-range streams in the old "J" formats.)
       const int f = frame->format;
       const bool is444 = f == AV_PIX_FMT_YUV444P || f == AV_PIX_FMT_YUVJ444P;
-      if (!is444 && f != AV_PIX_FMT_YUV420P && f != AV_PIX_FMT_YUVJ420P) throw DataError("a sample stream of an unexpected pixel format");
+      if (!is444 && f != AV_PIX_FMT_YUV420P && f != AV_PIX_FMT_YUVJ420P)
+        throw DataError("a sample stream of an unexpected pixel format");
       out = fromPlanes(frame.get(), w, h, is444);
     }
     av_frame_unref(frame.get());
@@ -208,7 +214,8 @@ SampleDecoder::SampleDecoder(int width, int height, SampleCodecKind kind) : impl
   m.ctx.reset(avcodec_alloc_context3(c));
   m.ctx->thread_count = 1;
   m.ctx->flags |= AV_CODEC_FLAG_LOW_DELAY;
-  if (int e = avcodec_open2(m.ctx.get(), c, nullptr); e < 0) throw DataError("cannot open the sample decoder: " + ff::errorText(e));
+  if (int e = avcodec_open2(m.ctx.get(), c, nullptr); e < 0)
+    throw DataError("cannot open the sample decoder: " + ff::errorText(e));
   m.frame.reset(av_frame_alloc());
   m.pkt.reset(av_packet_alloc());
 }

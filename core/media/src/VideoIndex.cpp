@@ -17,8 +17,8 @@ Seconds VideoIndex::timeOf(int64_t n) const {
 Seconds VideoIndex::startTime() const { return Seconds(static_cast<double>(startPts) * timeBase.toDouble()); }
 
 int64_t VideoIndex::findPts(int64_t pts) const {
-  auto it = std::lower_bound(frames.begin(), frames.end(), pts,
-                             [](const FrameEntry& e, int64_t v) { return e.pts < v; });
+  auto it =
+      std::lower_bound(frames.begin(), frames.end(), pts, [](const FrameEntry& e, int64_t v) { return e.pts < v; });
   return it != frames.end() && it->pts == pts ? it - frames.begin() : -1;
 }
 
@@ -35,8 +35,9 @@ void VideoIndex::save(const std::filesystem::path& path) const {
   o += buf;
   std::snprintf(buf, sizeof buf, "file %" PRIu64 " %" PRId64 "\n", fileSize, fileTime);
   o += buf;
-  std::snprintf(buf, sizeof buf, "stream %s %dx%d rate %" PRId64 "/%" PRId64 " timebase %" PRId64 "/%" PRId64
-                " start %" PRId64 " byteseek %d frames %zu\n",
+  std::snprintf(buf, sizeof buf,
+                "stream %s %dx%d rate %" PRId64 "/%" PRId64 " timebase %" PRId64 "/%" PRId64 " start %" PRId64
+                " byteseek %d frames %zu\n",
                 codec.empty() ? "unknown" : codec.c_str(), width, height, frameRate.fps.num, frameRate.fps.den,
                 timeBase.num, timeBase.den, startPts, byteSeekable ? 1 : 0, frames.size());
   o += buf;
@@ -59,7 +60,8 @@ std::optional<VideoIndex> VideoIndex::load(const std::filesystem::path& path) {
   if (!std::getline(in, line) || std::sscanf(line.c_str(), "thead-video-index %d", &version) != 1 ||
       version != kVersion)
     return std::nullopt;
-  if (!std::getline(in, line) || std::sscanf(line.c_str(), "file %" SCNu64 " %" SCNd64, &idx.fileSize, &idx.fileTime) != 2)
+  if (!std::getline(in, line) ||
+      std::sscanf(line.c_str(), "file %" SCNu64 " %" SCNd64, &idx.fileSize, &idx.fileTime) != 2)
     return std::nullopt;
   char codec[64] = {0};
   int bs = 0;

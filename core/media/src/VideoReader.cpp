@@ -1,9 +1,9 @@
 #include "thead/media/VideoReader.h"
 
-#include <unistd.h>
-
 #include <cstdlib>
 #include <functional>
+
+#include <unistd.h>
 
 #include "Readers.h"
 #include "thead/base/Error.h"
@@ -25,9 +25,12 @@ std::filesystem::path indexPathFor(const std::filesystem::path& video, const Vid
   std::filesystem::path dir = abs.parent_path();
   if (access(dir.c_str(), W_OK) == 0) return dir / name;
   std::filesystem::path cache;
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) cache = x;
-  else if (const char* h = std::getenv("HOME"); h && *h) cache = std::filesystem::path(h) / ".cache";
-  else cache = std::filesystem::temp_directory_path();
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x)
+    cache = x;
+  else if (const char* h = std::getenv("HOME"); h && *h)
+    cache = std::filesystem::path(h) / ".cache";
+  else
+    cache = std::filesystem::temp_directory_path();
   // Several folders may hold files of the same name: key by the full path.
   size_t hash = std::hash<std::string>{}(abs.string());
   return cache / "thead" / "index" / (std::to_string(hash) + "-" + name);

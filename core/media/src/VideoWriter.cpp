@@ -93,9 +93,9 @@ VideoWriter::VideoWriter(const std::filesystem::path& path, int width, int heigh
   std::string why;
   if (!options.isValid(&why)) throw DataError(why, m.ctx());
   if (width <= 0 || height <= 0 || width % 2 || height % 2)
-    throw DataError("H.264 in yuv420p needs an even width and height, got " + std::to_string(width) + "x" +
-                        std::to_string(height),
-                    m.ctx());
+    throw DataError(
+        "H.264 in yuv420p needs an even width and height, got " + std::to_string(width) + "x" + std::to_string(height),
+        m.ctx());
   m.tmp = path;
   m.tmp += ".part";
   AVFormatContext* raw = nullptr;
@@ -190,10 +190,14 @@ void VideoWriter::write(const cv::Mat& frame) {
                         std::to_string(m.width) + "x" + std::to_string(m.height),
                     ErrorContext{m.path, {}, m.frames});
   cv::Mat bgr;
-  if (frame.type() == CV_8UC3) bgr = frame;
-  else if (frame.type() == CV_8UC1) cv::cvtColor(frame, bgr, cv::COLOR_GRAY2BGR);
-  else if (frame.type() == CV_8UC4) cv::cvtColor(frame, bgr, cv::COLOR_BGRA2BGR);
-  else throw DataError("frames must be 8-bit BGR, BGRA or gray", ErrorContext{m.path, {}, m.frames});
+  if (frame.type() == CV_8UC3)
+    bgr = frame;
+  else if (frame.type() == CV_8UC1)
+    cv::cvtColor(frame, bgr, cv::COLOR_GRAY2BGR);
+  else if (frame.type() == CV_8UC4)
+    cv::cvtColor(frame, bgr, cv::COLOR_BGRA2BGR);
+  else
+    throw DataError("frames must be 8-bit BGR, BGRA or gray", ErrorContext{m.path, {}, m.frames});
   m.sws.reset(sws_getCachedContext(m.sws.release(), m.width, m.height, AV_PIX_FMT_BGR24, m.width, m.height,
                                    AV_PIX_FMT_YUV420P, SWS_BICUBIC | SWS_ACCURATE_RND, nullptr, nullptr, nullptr));
   m.check(av_frame_make_writable(m.vframe.get()), "video frame");

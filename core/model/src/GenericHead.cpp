@@ -35,11 +35,13 @@ HeadPart ringPart(std::string name, std::string parent, std::string role, glm::d
       glm::dvec2 q = centre + ringPoint(rings[r].x, rings[r].y, rings[r].z, s, segments);
       p.vertices.push_back({q.x, q.y, z(q.x, q.y, static_cast<int>(r))});
       // Planar texture coordinates over the part's bounding box.
-      p.texcoords.push_back({(q.x - centre.x + outer.x) / (2 * outer.x), (q.y - centre.y + outer.z) / (outer.y + outer.z)});
+      p.texcoords.push_back(
+          {(q.x - centre.x + outer.x) / (2 * outer.x), (q.y - centre.y + outer.z) / (outer.y + outer.z)});
     }
   for (int r = 0; r + 1 < static_cast<int>(rings.size()); ++r)
     for (int s = 0; s < segments; ++s)
-      p.faces.push_back({p.grid->vertex(r, s), p.grid->vertex(r + 1, s), p.grid->vertex(r + 1, s + 1), p.grid->vertex(r, s + 1)});
+      p.faces.push_back(
+          {p.grid->vertex(r, s), p.grid->vertex(r + 1, s), p.grid->vertex(r + 1, s + 1), p.grid->vertex(r, s + 1)});
   return p;
 }
 
@@ -106,7 +108,8 @@ HeadModel buildGenericHead(const GenericHeadShape& shape) {
     for (int j = 0; j <= nf; ++j)
       for (int i = 0; i <= nl; ++i) {
         double lon = (-100.0 + 200.0 * i / nl) * kPi / 180, lat = (-70.0 + 150.0 * j / nf) * kPi / 180;
-        glm::dvec3 v{r.x * std::cos(lat) * std::sin(lon), c.y + r.y * std::sin(lat), c.z + r.z * std::cos(lat) * std::cos(lon)};
+        glm::dvec3 v{r.x * std::cos(lat) * std::sin(lon), c.y + r.y * std::sin(lat),
+                     c.z + r.z * std::cos(lat) * std::cos(lon)};
         if (std::cos(lon) > 0) v.z = shape.baseZ(v.x, v.y);
         p.vertices.push_back(v);
         p.texcoords.push_back({static_cast<double>(i) / nl, static_cast<double>(j) / nf});
@@ -131,14 +134,18 @@ HeadModel buildGenericHead(const GenericHeadShape& shape) {
 
   // Eye parts: lid contour (the opening), lash line, lid crease, brow, outer boundary.
   const double ew = shape.eyeHalfWidth;
-  std::vector<glm::dvec3> eyeRings{{ew, shape.upperLidOpen, shape.lowerLid}, {ew + 1.5, shape.upperLidOpen + 1.5, shape.lowerLid + 1.5},
-                                   {ew + 5, 12, 9}, {ew + 9, 21, 12}, {ew + 13, 28, 15}};
+  std::vector<glm::dvec3> eyeRings{{ew, shape.upperLidOpen, shape.lowerLid},
+                                   {ew + 1.5, shape.upperLidOpen + 1.5, shape.lowerLid + 1.5},
+                                   {ew + 5, 12, 9},
+                                   {ew + 9, 21, 12},
+                                   {ew + 13, 28, 15}};
   for (int side : {1, -1}) {
     glm::dvec2 centre{side * shape.eyeSeparation / 2, 0};
     auto z = [&, side](double x, double y, int ring) { return shape.eyeZ(side, x, y, ring); };
-    m.parts.push_back(ringPart(side > 0 ? parts::kEyeLeft : parts::kEyeRight, parts::kBase,
-                               side > 0 ? "left eye: lids, surrounding skin and brow" : "right eye: lids, surrounding skin and brow",
-                               centre, eyeRings, 16, z));
+    m.parts.push_back(
+        ringPart(side > 0 ? parts::kEyeLeft : parts::kEyeRight, parts::kBase,
+                 side > 0 ? "left eye: lids, surrounding skin and brow" : "right eye: lids, surrounding skin and brow",
+                 centre, eyeRings, 16, z));
   }
 
   // Eye globes: half spheres facing the camera.
@@ -205,8 +212,8 @@ HeadModel buildGenericHead(const GenericHeadShape& shape) {
   vertexLandmark(landmarks::kEyeRightOuter, parts::kEyeRight, 0, 8, "outer corner of the right eye");
   for (int side : {1, -1}) {
     double x = side * shape.nostril.x, y = shape.nostril.y;
-    fixedLandmark(side > 0 ? landmarks::kNostrilLeft : landmarks::kNostrilRight, parts::kBase, {x, y, shape.surfaceZ(x, y)},
-                  side > 0 ? "left nostril" : "right nostril");
+    fixedLandmark(side > 0 ? landmarks::kNostrilLeft : landmarks::kNostrilRight, parts::kBase,
+                  {x, y, shape.surfaceZ(x, y)}, side > 0 ? "left nostril" : "right nostril");
   }
   vertexLandmark(landmarks::kMouthLeft, parts::kMouth, 0, 0, "left mouth corner");
   vertexLandmark(landmarks::kMouthRight, parts::kMouth, 0, 8, "right mouth corner");
@@ -225,8 +232,10 @@ HeadModel buildGenericHead(const GenericHeadShape& shape) {
   }
   fixedLandmark(landmarks::kEyeLeftCentre, parts::kGlobeLeft, shape.globeCentre(1), "centre of the left eye globe");
   fixedLandmark(landmarks::kEyeRightCentre, parts::kGlobeRight, shape.globeCentre(-1), "centre of the right eye globe");
-  fixedLandmark(landmarks::kSkullBase, parts::kBase, {0, -45, -95}, "base of the skull: centre of head rotation (Fig. 3.19)");
-  fixedLandmark(landmarks::kNeckBase, parts::kBase, {0, -190, -100}, "base of the neck: where head-neck shifts over the shoulders");
+  fixedLandmark(landmarks::kSkullBase, parts::kBase, {0, -45, -95},
+                "base of the skull: centre of head rotation (Fig. 3.19)");
+  fixedLandmark(landmarks::kNeckBase, parts::kBase, {0, -190, -100},
+                "base of the neck: where head-neck shifts over the shoulders");
   return m;
 }
 

@@ -19,10 +19,10 @@ const std::vector<std::string>& requiredParts() {
 
 const std::vector<std::string>& requiredLandmarks() {
   using namespace landmarks;
-  static const std::vector<std::string> l{kEyeLeftOuter,  kEyeLeftInner,   kEyeRightInner,  kEyeRightOuter,  kNostrilLeft,
-                                          kNostrilRight,  kMouthLeft,      kMouthRight,     kUpperLip,       kLowerLip,
-                                          kUpperLipOuter, kLowerLipOuter,  kBrowLeftInner,  kBrowLeftOuter,  kBrowRightInner,
-                                          kBrowRightOuter, kEyeLeftCentre, kEyeRightCentre, kSkullBase,      kNeckBase};
+  static const std::vector<std::string> l{
+      kEyeLeftOuter,   kEyeLeftInner,   kEyeRightInner, kEyeRightOuter,  kNostrilLeft,   kNostrilRight,  kMouthLeft,
+      kMouthRight,     kUpperLip,       kLowerLip,      kUpperLipOuter,  kLowerLipOuter, kBrowLeftInner, kBrowLeftOuter,
+      kBrowRightInner, kBrowRightOuter, kEyeLeftCentre, kEyeRightCentre, kSkullBase,     kNeckBase};
   return l;
 }
 
@@ -90,7 +90,8 @@ std::optional<std::string> HeadModel::problem(double maxNonPlanar) const {
       return "part \"" + p.name + "\" has " + std::to_string(p.texcoords.size()) + " texture coordinates for " +
              std::to_string(p.vertices.size()) + " vertices";
     for (size_t f = 0; f < p.faces.size(); ++f) {
-      if (p.faces[f].size() < 3) return "part \"" + p.name + "\" face " + std::to_string(f) + " has fewer than 3 vertices";
+      if (p.faces[f].size() < 3)
+        return "part \"" + p.name + "\" face " + std::to_string(f) + " has fewer than 3 vertices";
       for (int v : p.faces[f])
         if (v < 0 || v >= static_cast<int>(p.vertices.size()))
           return "part \"" + p.name + "\" face " + std::to_string(f) + " uses vertex " + std::to_string(v) + " of " +
@@ -106,15 +107,16 @@ std::optional<std::string> HeadModel::problem(double maxNonPlanar) const {
              " of its diagonal (at most " + std::to_string(maxNonPlanar) + ")";
   }
   for (const auto& p : parts)
-    if (!p.parent.empty() && !names.count(p.parent)) return "part \"" + p.name + "\" hangs from unknown part \"" + p.parent + "\"";
+    if (!p.parent.empty() && !names.count(p.parent))
+      return "part \"" + p.name + "\" hangs from unknown part \"" + p.parent + "\"";
   for (const auto& r : requiredParts())
     if (!names.count(r)) return "the model lacks the part \"" + r + "\"";
   for (const auto& l : landmarks) {
     const HeadPart* p = part(l.part);
     if (!p) return "landmark \"" + l.name + "\" belongs to unknown part \"" + l.part + "\"";
     if (l.vertex >= static_cast<int>(p->vertices.size()))
-      return "landmark \"" + l.name + "\" follows vertex " + std::to_string(l.vertex) + " of part \"" + l.part + "\", which has " +
-             std::to_string(p->vertices.size());
+      return "landmark \"" + l.name + "\" follows vertex " + std::to_string(l.vertex) + " of part \"" + l.part +
+             "\", which has " + std::to_string(p->vertices.size());
   }
   for (const auto& r : requiredLandmarks())
     if (!landmark(r)) return "the model lacks the landmark \"" + r + "\"";

@@ -46,7 +46,8 @@ const PartContours* MaskContours::find(const std::string& part) const {
 
 std::optional<std::string> MaskContours::problem() const {
   for (const auto& [name, c] : parts) {
-    if (c.inner.size() < 3 || c.outer.size() < 3) return "the mask contours of \"" + name + "\" need at least 3 points each";
+    if (c.inner.size() < 3 || c.outer.size() < 3)
+      return "the mask contours of \"" + name + "\" need at least 3 points each";
     for (const auto& p : c.inner)
       if (!insidePolygon(c.outer, p))
         return "an inner-contour point of \"" + name + "\" lies outside its outer contour";
@@ -75,7 +76,8 @@ void writeMaskContours(const MaskContours& contours, const std::filesystem::path
   j["version"] = MaskContours::kVersion;
   j["units"] = "mm, head frame (x towards the talent's left, y up), frontal view";
   nlohmann::ordered_json parts = nlohmann::ordered_json::object();
-  for (const auto& [name, c] : contours.parts) parts[name] = {{"inner", polygonJson(c.inner)}, {"outer", polygonJson(c.outer)}};
+  for (const auto& [name, c] : contours.parts)
+    parts[name] = {{"inner", polygonJson(c.inner)}, {"outer", polygonJson(c.outer)}};
   j["parts"] = parts;
   writeTextFile(path, j.dump(2) + "\n");
 }
@@ -84,7 +86,8 @@ MaskContours readMaskContours(const std::filesystem::path& path) {
   MaskContours m;
   try {
     auto j = nlohmann::json::parse(readTextFile(path).utf8);
-    if (j.value("format", "") != "thead-mask-contours") throw DataError("not a mask-contour file", ErrorContext::inFile(path));
+    if (j.value("format", "") != "thead-mask-contours")
+      throw DataError("not a mask-contour file", ErrorContext::inFile(path));
     int v = j.value("version", 0);
     if (v > MaskContours::kVersion)
       throw DataError("mask contours of version " + std::to_string(v) + "; this program reads up to version " +

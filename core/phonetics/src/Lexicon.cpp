@@ -34,8 +34,10 @@ std::string straightenApostrophes(std::string_view w) {
   for (size_t i = 0; i < w.size();) {
     uint32_t cp;
     size_t len = codePoint(w, i, cp);
-    if (cp == 0x2019 || cp == 0x2018) out.push_back('\'');
-    else out.append(w.substr(i, len));
+    if (cp == 0x2019 || cp == 0x2018)
+      out.push_back('\'');
+    else
+      out.append(w.substr(i, len));
     i += len;
   }
   return out;
@@ -43,9 +45,7 @@ std::string straightenApostrophes(std::string_view w) {
 
 }  // namespace
 
-std::filesystem::path Lexicon::defaultCmudictPath() {
-  return "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict";
-}
+std::filesystem::path Lexicon::defaultCmudictPath() { return "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict"; }
 
 void forEachCmudictEntry(std::string_view text, const std::filesystem::path& source,
                          const std::function<void(std::string_view, const std::vector<std::string_view>&, int)>& f) {
@@ -58,7 +58,8 @@ void forEachCmudictEntry(std::string_view text, const std::filesystem::path& sou
     auto fields = splitWhitespace(line);
     if (fields.empty()) continue;
     if (fields.size() < 2)
-      throw DataError("lexicon: word \"" + std::string(fields[0]) + "\" has no phones", ErrorContext::atLine(source, lineNo));
+      throw DataError("lexicon: word \"" + std::string(fields[0]) + "\" has no phones",
+                      ErrorContext::atLine(source, lineNo));
     std::string_view word = fields[0];
     if (auto paren = word.find('('); paren != std::string_view::npos && paren > 0 && word.back() == ')')
       word = word.substr(0, paren);
@@ -114,8 +115,12 @@ std::vector<std::string> tokenizeWords(std::string_view s) {
     } else if (isJoiner(cp) && !current.empty() && i + len < s.size()) {
       uint32_t next;
       codePoint(s, i + len, next);
-      if (isWordChar(next)) current.append(s.substr(i, len));
-      else if (!current.empty()) { words.push_back(std::move(current)); current.clear(); }
+      if (isWordChar(next))
+        current.append(s.substr(i, len));
+      else if (!current.empty()) {
+        words.push_back(std::move(current));
+        current.clear();
+      }
     } else if (!current.empty()) {
       words.push_back(std::move(current));
       current.clear();
@@ -162,7 +167,10 @@ Transcription transcribe(const Lexicon& lexicon, std::string_view utf8) {
         for (auto part : splitOn(n, '-')) {
           if (part.empty()) continue;
           const auto* prons = lexicon.find(part);
-          if (!prons) { found = false; break; }
+          if (!prons) {
+            found = false;
+            break;
+          }
           pron.insert(pron.end(), prons->front().begin(), prons->front().end());
         }
         if (!found) pron.clear();

@@ -42,8 +42,8 @@ PhoneMapping mapFlite(const std::string& label) {
 
 PhoneMapping mapTimit(const std::string& label) {
   std::string n = toLowerAscii(label);
-  static const std::pair<const char*, Phoneme> closures[] = {
-      {"bcl", P::B}, {"dcl", P::D}, {"gcl", P::G}, {"pcl", P::P}, {"tcl", P::T}, {"kcl", P::K}};
+  static const std::pair<const char*, Phoneme> closures[] = {{"bcl", P::B}, {"dcl", P::D}, {"gcl", P::G},
+                                                             {"pcl", P::P}, {"tcl", P::T}, {"kcl", P::K}};
   for (auto [c, p] : closures)
     if (n == c) return {{p}, true};
   if (n == "h#" || n == "pau" || n == "epi") return one(P::Sil);
@@ -69,10 +69,14 @@ bool stopReleasedBy(Phoneme closureStop, Phoneme next) {
 
 std::string_view phoneSetName(PhoneSet set) {
   switch (set) {
-    case PhoneSet::Thesis: return "thesis";
-    case PhoneSet::Cmu: return "cmu";
-    case PhoneSet::Flite: return "flite";
-    case PhoneSet::Timit: return "timit";
+    case PhoneSet::Thesis:
+      return "thesis";
+    case PhoneSet::Cmu:
+      return "cmu";
+    case PhoneSet::Flite:
+      return "flite";
+    case PhoneSet::Timit:
+      return "timit";
   }
   return "?";
 }
@@ -95,9 +99,12 @@ PhoneMapping mapPhone(PhoneSet set, std::string_view label) {
       if (n == "sil") return one(P::Sil);
       return thesisOrDiphthong(n);
     }
-    case PhoneSet::Cmu: return mapCmu(l);
-    case PhoneSet::Flite: return mapFlite(l);
-    case PhoneSet::Timit: return mapTimit(l);
+    case PhoneSet::Cmu:
+      return mapCmu(l);
+    case PhoneSet::Flite:
+      return mapFlite(l);
+    case PhoneSet::Timit:
+      return mapTimit(l);
   }
   return {};
 }

@@ -56,7 +56,8 @@ VisemeHierarchy VisemeHierarchy::parse(std::string_view text, const std::filesys
       if (f.size() != 3) fail("expected \"level N COUNT\"", lineNo);
       auto n = parseInt(f[1]);
       auto count = parseInt(f[2]);
-      if (!n || *n != static_cast<int64_t>(h.levels_.size())) fail("levels must be numbered 0, 1, 2, ... in order", lineNo);
+      if (!n || *n != static_cast<int64_t>(h.levels_.size()))
+        fail("levels must be numbered 0, 1, 2, ... in order", lineNo);
       if (!count || *count < 1) fail("bad class count", lineNo);
       h.levels_.emplace_back();
       h.levels_.back().classOf.fill(-2);

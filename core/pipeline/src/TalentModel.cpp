@@ -119,8 +119,8 @@ AnalysisTraining trainingStage(const Session& session, const TalentModelOptions&
 }
 
 SessionAnalysisReport analyseStage(Session& session, const TalentModelInputs& in, const TalentModelOptions& o,
-                                   const CameraIntrinsics& camera, ProgressSink& progress,
-                                   const FailureSink& onFailure, TalentModelReport& report) {
+                                   const CameraIntrinsics& camera, ProgressSink& progress, const FailureSink& onFailure,
+                                   TalentModelReport& report) {
   AnalysisTraining training = trainingStage(session, o, report.notes);
   SubProgress training01(progress, 0.0, 0.3);
   SessionFaceModel face = trainSessionFaceModel(

@@ -14,9 +14,12 @@ bool BlinkOptions::isValid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (!(meanIntervalSeconds > minOpenSeconds && minOpenSeconds >= 0)) return fail("blinks: mean interval must exceed the shortest open time");
-  if (!(closingSeconds > 0 && closedSeconds >= 0 && openingSeconds > 0)) return fail("blinks: phase lengths must be positive");
-  if (!(doubleBlinkProbability >= 0 && doubleBlinkProbability < 1)) return fail("blinks: double-blink probability in [0, 1)");
+  if (!(meanIntervalSeconds > minOpenSeconds && minOpenSeconds >= 0))
+    return fail("blinks: mean interval must exceed the shortest open time");
+  if (!(closingSeconds > 0 && closedSeconds >= 0 && openingSeconds > 0))
+    return fail("blinks: phase lengths must be positive");
+  if (!(doubleBlinkProbability >= 0 && doubleBlinkProbability < 1))
+    return fail("blinks: double-blink probability in [0, 1)");
   return true;
 }
 
@@ -37,7 +40,8 @@ std::vector<EyeFrame> blinkSequence(int frames, double fps, uint64_t seed, const
   for (auto& f : out) {
     switch (state) {
       case EyeState::Open:
-        if (inState >= o.minOpenSeconds && rng.uniform() < hazard) state = EyeState::Closing, inState = 0, length = phaseLength(o.closingSeconds);
+        if (inState >= o.minOpenSeconds && rng.uniform() < hazard)
+          state = EyeState::Closing, inState = 0, length = phaseLength(o.closingSeconds);
         break;
       case EyeState::Closing:
         if (inState >= length) state = EyeState::Closed, inState = 0, length = phaseLength(o.closedSeconds);
@@ -48,7 +52,8 @@ std::vector<EyeFrame> blinkSequence(int frames, double fps, uint64_t seed, const
       case EyeState::Opening:
         if (inState >= length) {
           const bool again = rng.uniform() < o.doubleBlinkProbability;
-          state = again ? EyeState::Closing : EyeState::Open, inState = 0, length = again ? phaseLength(o.closingSeconds) : 0;
+          state = again ? EyeState::Closing : EyeState::Open, inState = 0,
+          length = again ? phaseLength(o.closingSeconds) : 0;
         }
         break;
     }
@@ -66,7 +71,8 @@ bool GazeOptions::isValid(std::string* why) const {
     return false;
   };
   if (!(awayProbability >= 0 && awayProbability <= 1)) return fail("gaze: away probability in [0, 1]");
-  if (!(fixationMinSeconds > 0 && fixationMaxSeconds >= fixationMinSeconds && deskMaxSeconds > 0)) return fail("gaze: fixation times");
+  if (!(fixationMinSeconds > 0 && fixationMaxSeconds >= fixationMinSeconds && deskMaxSeconds > 0))
+    return fail("gaze: fixation times");
   if (!(microSaccadeDeg >= 0 && microSaccadeSeconds > 0 && saccadeSeconds > 0)) return fail("gaze: saccade parameters");
   if (!(std::abs(deskDeg.x) <= 40 && std::abs(deskDeg.y) <= 40)) return fail("gaze: the desk point within 40 degrees");
   return true;
@@ -89,7 +95,8 @@ std::vector<glm::dvec2> gazeSequence(int frames, double fps, uint64_t seed, cons
   for (double t = 0; t < end + 1;) {
     away = !away && rng.uniform() < o.awayProbability;
     const glm::dvec2 point = away ? o.deskDeg : glm::dvec2(0.0);
-    const double len = away ? rng.uniform(0.3, o.deskMaxSeconds) : rng.uniform(o.fixationMinSeconds, o.fixationMaxSeconds);
+    const double len =
+        away ? rng.uniform(0.3, o.deskMaxSeconds) : rng.uniform(o.fixationMinSeconds, o.fixationMaxSeconds);
     for (double u = t; u < t + len;) {
       targets.push_back({u, point + glm::dvec2(rng.normal(), rng.normal()) * (o.microSaccadeDeg / 2)});
       u += std::max(0.08, -std::log(std::max(1e-9, rng.uniform())) * o.microSaccadeSeconds);
@@ -111,7 +118,8 @@ EyeSamples::EyeSamples(const std::vector<ModelFrame>& frames) {
   std::vector<double> h;
   for (const auto& f : frames)
     if (!f.discarded && std::isfinite(f.eyeHeightMm)) h.push_back(f.eyeHeightMm);
-  if (h.size() < 10) throw DataError("the model has too few eye samples with a measured lid gap (" + std::to_string(h.size()) + ")");
+  if (h.size() < 10)
+    throw DataError("the model has too few eye samples with a measured lid gap (" + std::to_string(h.size()) + ")");
   std::sort(h.begin(), h.end());
   openMm_ = h[h.size() * 6 / 10];
   closedMm_ = h[h.size() / 100];
@@ -136,8 +144,10 @@ EyeSamples::EyeSamples(const std::vector<ModelFrame>& frames) {
     for (size_t i = 0; i < v.size(); ++i) {
       const bool consecutive = i > 0 && v[i]->frame == v[i - 1]->frame + 1;
       if (!consecutive) flush();
-      if (openness(v[i]->eyeHeightMm) >= 0.8) run.ids.push_back(v[i]->id), run.times.push_back(v[i]->time);
-      else flush();
+      if (openness(v[i]->eyeHeightMm) >= 0.8)
+        run.ids.push_back(v[i]->id), run.times.push_back(v[i]->time);
+      else
+        flush();
     }
     flush();
     // Recorded blinks: a local minimum under 25% open, with open frames within four either side.
@@ -146,7 +156,8 @@ EyeSamples::EyeSamples(const std::vector<ModelFrame>& frames) {
       if (o > 0.25 || v[i]->eyeHeightMm > v[i - 1]->eyeHeightMm || v[i]->eyeHeightMm > v[i + 1]->eyeHeightMm) continue;
       size_t a = i, b = i;
       while (a > 0 && i - a < 5 && v[a - 1]->frame == v[a]->frame - 1 && openness(v[a]->eyeHeightMm) < 0.8) --a;
-      while (b + 1 < v.size() && b - i < 5 && v[b + 1]->frame == v[b]->frame + 1 && openness(v[b]->eyeHeightMm) < 0.8) ++b;
+      while (b + 1 < v.size() && b - i < 5 && v[b + 1]->frame == v[b]->frame + 1 && openness(v[b]->eyeHeightMm) < 0.8)
+        ++b;
       if (openness(v[a]->eyeHeightMm) < 0.6 || openness(v[b]->eyeHeightMm) < 0.6) continue;
       Blink bl;
       for (size_t k = a; k <= b; ++k) bl.ids.push_back(v[k]->id), bl.openness.push_back(openness(v[k]->eyeHeightMm));
@@ -159,7 +170,8 @@ EyeSamples::EyeSamples(const std::vector<ModelFrame>& frames) {
     // No run of ten open frames: the most open frames, one run of stills.
     Run r;
     for (const auto& f : frames)
-      if (!f.discarded && std::isfinite(f.eyeHeightMm) && openness(f.eyeHeightMm) >= 0.8 && r.ids.size() < 30) r.ids.push_back(f.id), r.times.push_back(f.time);
+      if (!f.discarded && std::isfinite(f.eyeHeightMm) && openness(f.eyeHeightMm) >= 0.8 && r.ids.size() < 30)
+        r.ids.push_back(f.id), r.times.push_back(f.time);
     runs_.push_back(r);
   }
 }
@@ -182,7 +194,8 @@ std::vector<int64_t> EyeSamples::choose(const std::vector<EyeFrame>& seq, double
         local = runs_[run].times.front();
       }
       const Run& cur = runs_[run];
-      const size_t k = static_cast<size_t>(std::upper_bound(cur.times.begin(), cur.times.end(), local + 1e-9) - cur.times.begin());
+      const size_t k =
+          static_cast<size_t>(std::upper_bound(cur.times.begin(), cur.times.end(), local + 1e-9) - cur.times.begin());
       out[i] = cur.ids[k == 0 ? 0 : k - 1];
       continue;
     }
@@ -196,9 +209,12 @@ std::vector<int64_t> EyeSamples::choose(const std::vector<EyeFrame>& seq, double
     // The recorded blink's frame nearest the openness wanted, on its closing side while
     // closing and its opening side while opening.
     size_t lo = 0, hi = blink->ids.size() - 1;
-    if (seq[i].state == EyeState::Closing) hi = blink->closedAt;
-    else if (seq[i].state == EyeState::Opening) lo = blink->closedAt;
-    else lo = hi = blink->closedAt;
+    if (seq[i].state == EyeState::Closing)
+      hi = blink->closedAt;
+    else if (seq[i].state == EyeState::Opening)
+      lo = blink->closedAt;
+    else
+      lo = hi = blink->closedAt;
     size_t best = lo;
     for (size_t k = lo; k <= hi; ++k)
       if (std::abs(blink->openness[k] - seq[i].openness) < std::abs(blink->openness[best] - seq[i].openness)) best = k;

@@ -27,19 +27,23 @@ std::string MotionExtractionReport::summary() const {
     return placed ? (it == kinds.end() ? 0.0 : static_cast<double>(it->second) / placed) : 0.0;
   };
   std::snprintf(buf, sizeof buf,
-                "%d sentences, %d pitch accents predicted, %d placed on the recordings: nod %.2f, nod+overshoot %.2f, sideways %.2f, "
+                "%d sentences, %d pitch accents predicted, %d placed on the recordings: nod %.2f, nod+overshoot %.2f, "
+                "sideways %.2f, "
                 "none %.2f (the thesis: 0.42, 0.18, 0.20, 0.20)",
                 sentences, accents, placed, share("nod"), share("nod+overshoot"), share("sideways"), share("none"));
   std::string out = buf;
   if (controls > 0) {
-    std::snprintf(buf, sizeof buf, "\ncontrol, a random time of the same sentence for each accent: a motion at %.2f of them; mean peak %.2f degrees at accents, %.2f at random times",
+    std::snprintf(buf, sizeof buf,
+                  "\ncontrol, a random time of the same sentence for each accent: a motion at %.2f of them; mean peak "
+                  "%.2f degrees at accents, %.2f at random times",
                   static_cast<double>(controlMotions) / controls, accentPeakDeg, controlPeakDeg);
     out += buf;
   }
   return out;
 }
 
-std::vector<Seconds> transferAccentsByPhones(const LabelTimeline& tts, const std::vector<std::pair<std::string, TimeRange>>& segments) {
+std::vector<Seconds> transferAccentsByPhones(const LabelTimeline& tts,
+                                             const std::vector<std::pair<std::string, TimeRange>>& segments) {
   std::vector<Seconds> out;
   const Tier* ph = tts.phones();
   if (!ph) return out;
@@ -57,7 +61,8 @@ std::vector<Seconds> transferAccentsByPhones(const LabelTimeline& tts, const std
   for (size_t j = 0; j <= m; ++j) d[0][j] = static_cast<int>(j);
   for (size_t i = 1; i <= n; ++i)
     for (size_t j = 1; j <= m; ++j)
-      d[i][j] = std::min({d[i - 1][j - 1] + (a[i - 1]->text == b[j - 1]->first ? 0 : 1), d[i - 1][j] + 1, d[i][j - 1] + 1});
+      d[i][j] =
+          std::min({d[i - 1][j - 1] + (a[i - 1]->text == b[j - 1]->first ? 0 : 1), d[i - 1][j] + 1, d[i][j - 1] + 1});
   std::vector<int> match(n, -1);
   for (size_t i = n, j = m; i > 0 && j > 0;) {
     if (d[i][j] == d[i - 1][j - 1] + (a[i - 1]->text == b[j - 1]->first ? 0 : 1)) {
@@ -106,7 +111,8 @@ MotionLibrary extractMotionLibrary(const ModelDatabase& model, const MotionExtra
     if (s.transcript.empty() || !(s.fps > 0)) continue;
     ++rep.sentences;
     std::vector<ModelFrame> frames = model.frames(s.id);
-    frames.erase(std::remove_if(frames.begin(), frames.end(), [](const ModelFrame& f) { return f.discarded; }), frames.end());
+    frames.erase(std::remove_if(frames.begin(), frames.end(), [](const ModelFrame& f) { return f.discarded; }),
+                 frames.end());
     if (frames.size() < 10) continue;
     // Angles per frame number relative to the sentence's median pose; gaps interpolated.
     const int64_t first = frames.front().frame, last = frames.back().frame;
@@ -140,7 +146,8 @@ MotionLibrary extractMotionLibrary(const ModelDatabase& model, const MotionExtra
       if (n > 2 * half + 4) {
         const int at = half + 2 + static_cast<int>(rng.uniform() * (n - 2 * half - 4));
         ++rep.controls;
-        if (auto c = normalizeMotion(angles, s.fps, at, half, o.minPeakDeg)) ++rep.controlMotions, controlPeakSum += peakOf(*c);
+        if (auto c = normalizeMotion(angles, s.fps, at, half, o.minPeakDeg))
+          ++rep.controlMotions, controlPeakSum += peakOf(*c);
       }
       if (m) peakSum += peakOf(*m), ++peaks;
       if (!m) {

@@ -15,8 +15,9 @@ PartOverlay::PartOverlay(const PartNormalizer& n, cv::Mat alpha, int step) : nor
   if (alpha.channels() != 1) cv::cvtColor(alpha, alpha, cv::COLOR_BGR2GRAY);
   if (alpha.depth() != CV_8U) alpha.convertTo(alpha, CV_8U, alpha.depth() == CV_32F ? 255.0 : 1.0);
   if (alpha.cols != view_.width || alpha.rows != view_.height)
-    throw DataError("the alpha mask of \"" + view_.part + "\" is " + std::to_string(alpha.cols) + "x" + std::to_string(alpha.rows) +
-                    ", its samples " + std::to_string(view_.width) + "x" + std::to_string(view_.height));
+    throw DataError("the alpha mask of \"" + view_.part + "\" is " + std::to_string(alpha.cols) + "x" +
+                    std::to_string(alpha.rows) + ", its samples " + std::to_string(view_.width) + "x" +
+                    std::to_string(view_.height));
   alpha_ = alpha;
   // Grid columns at 0, step, ..., and the last pixel centre.
   std::vector<int> us, vs;
@@ -46,7 +47,8 @@ PartOverlay::PartOverlay(const PartNormalizer& n, cv::Mat alpha, int step) : nor
 }
 
 cv::Mat PartOverlay::withAlpha(const cv::Mat& sample) const {
-  THEAD_ASSERT(sample.type() == CV_8UC3 && sample.cols == view_.width && sample.rows == view_.height, "a BGR sample of the view's size");
+  THEAD_ASSERT(sample.type() == CV_8UC3 && sample.cols == view_.width && sample.rows == view_.height,
+               "a BGR sample of the view's size");
   cv::Mat out;
   const cv::Mat ch[] = {sample, alpha_};
   cv::Mat planes[4];
@@ -58,7 +60,8 @@ cv::Mat PartOverlay::withAlpha(const cv::Mat& sample) const {
 }
 
 cv::Mat PartOverlay::matchColour(const cv::Mat& sample, const cv::Mat& reference) const {
-  THEAD_ASSERT(sample.type() == CV_8UC3 && reference.type() == CV_8UC3 && sample.size() == reference.size(), "BGR images of the view's size");
+  THEAD_ASSERT(sample.type() == CV_8UC3 && reference.type() == CV_8UC3 && sample.size() == reference.size(),
+               "BGR images of the view's size");
   double ss[3] = {0, 0, 0}, sr[3] = {0, 0, 0};
   int64_t n = 0;
   for (int y = 0; y < sample.rows; ++y) {
@@ -79,9 +82,11 @@ cv::Mat PartOverlay::matchColour(const cv::Mat& sample, const cv::Mat& reference
   return out;
 }
 
-void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, const CameraIntrinsics& camera, bool matchColour) const {
+void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, const CameraIntrinsics& camera,
+                       bool matchColour) const {
   THEAD_ASSERT(frame.type() == CV_8UC3, "frames are 8-bit BGR");
-  THEAD_ASSERT(sample.type() == CV_8UC3 && sample.cols == view_.width && sample.rows == view_.height, "a BGR sample of the view's size");
+  THEAD_ASSERT(sample.type() == CV_8UC3 && sample.cols == view_.width && sample.rows == view_.height,
+               "a BGR sample of the view's size");
   const glm::dmat4 m = pose.headToCamera();
   std::vector<glm::vec2> q(points_.size());
   std::vector<char> ok(points_.size());
@@ -95,7 +100,8 @@ void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, 
     x0 = std::min(x0, q[i].x), y0 = std::min(y0, q[i].y), x1 = std::max(x1, q[i].x), y1 = std::max(y1, q[i].y);
   }
   const int bx0 = std::max(0, static_cast<int>(std::ceil(x0))), by0 = std::max(0, static_cast<int>(std::ceil(y0)));
-  const int bx1 = std::min(frame.cols - 1, static_cast<int>(std::floor(x1))), by1 = std::min(frame.rows - 1, static_cast<int>(std::floor(y1)));
+  const int bx1 = std::min(frame.cols - 1, static_cast<int>(std::floor(x1))),
+            by1 = std::min(frame.rows - 1, static_cast<int>(std::floor(y1)));
   if (bx0 > bx1 || by0 > by1) return;
   const int bw = bx1 - bx0 + 1, bh = by1 - by0 + 1;
   // Where each covered frame pixel reads the sample (-1: not covered). A pixel on an edge shared
@@ -153,7 +159,8 @@ void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, 
       }
     }
     if (n >= 20)
-      for (int k = 0; k < 3; ++k) gain[k] = ss[k] > 0 ? std::clamp(static_cast<float>(sd[k] / ss[k]), 0.6f, 1.6f) : 1.0f;
+      for (int k = 0; k < 3; ++k)
+        gain[k] = ss[k] > 0 ? std::clamp(static_cast<float>(sd[k] / ss[k]), 0.6f, 1.6f) : 1.0f;
   }
   for (int y = 0; y < bh; ++y) {
     const auto* mr = map.ptr<cv::Vec2f>(y);
@@ -164,7 +171,8 @@ void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, 
       if (mr[x][0] < 0 || ar[x] == 0) continue;
       const float a = ar[x] / 255.0f;
       for (int k = 0; k < 3; ++k)
-        dr[x][k] = static_cast<uint8_t>(std::clamp(a * std::min(255.0f, sr[x][k] * gain[k]) + (1 - a) * dr[x][k] + 0.5f, 0.0f, 255.0f));
+        dr[x][k] = static_cast<uint8_t>(
+            std::clamp(a * std::min(255.0f, sr[x][k] * gain[k]) + (1 - a) * dr[x][k] + 0.5f, 0.0f, 255.0f));
     }
   }
 }

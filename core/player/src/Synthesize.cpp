@@ -52,11 +52,14 @@ void insertSilence(AudioBuffer& audio, LabelTimeline& tl, Seconds t, Seconds d) 
       // Silence over the inserted time, merged with silences it touches.
       std::vector<LabelInterval> merged;
       bool covered = false;
-      for (const auto& iv : out) covered |= iv.range.begin <= t + eps && iv.range.end >= t + d - eps && isSilenceLabel(iv.text);
+      for (const auto& iv : out)
+        covered |= iv.range.begin <= t + eps && iv.range.end >= t + d - eps && isSilenceLabel(iv.text);
       if (!covered) out.push_back({{t, t + d}, "sil"});
-      std::sort(out.begin(), out.end(), [](const LabelInterval& a, const LabelInterval& b) { return a.range.begin < b.range.begin; });
+      std::sort(out.begin(), out.end(),
+                [](const LabelInterval& a, const LabelInterval& b) { return a.range.begin < b.range.begin; });
       for (const auto& iv : out) {
-        if (!merged.empty() && isSilenceLabel(merged.back().text) && isSilenceLabel(iv.text) && iv.range.begin <= merged.back().range.end + eps)
+        if (!merged.empty() && isSilenceLabel(merged.back().text) && isSilenceLabel(iv.text) &&
+            iv.range.begin <= merged.back().range.end + eps)
           merged.back().range.end = std::max(merged.back().range.end, iv.range.end);
         else
           merged.push_back(iv);
@@ -105,7 +108,6 @@ std::vector<int64_t> expressionFrames(const TalkingHead::Expression& x, int n, d
 
 }  // namespace
 
-
 SpeechInput SpeechInput::fromText(std::string text) {
   SpeechInput s;
   s.text = std::move(text);
@@ -125,7 +127,8 @@ bool SpeechInput::isValid(std::string* why) const {
     return false;
   };
   if (text.empty() == audio.empty()) return fail("give a text to say, or a recording (one of the two)");
-  if (!audio.empty() && transcript.empty() && !labels) return fail("a recording needs its transcript or its phoneme labels");
+  if (!audio.empty() && transcript.empty() && !labels)
+    return fail("a recording needs its transcript or its phoneme labels");
   return true;
 }
 
@@ -190,9 +193,10 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
       if (auto* e = std::get_if<ExpressionMarker>(&m.marker.what)) {
         if (!head.expression(e->part, e->name)) {
           std::string known;
-          for (const auto& x : head.expressions()) known += (known.empty() ? "" : ", ") + x.segment.part + "/" + x.segment.name;
-          throw DataError("the model has no " + e->part + " expression \"" + e->name + "\" (" + (known.empty() ? "it has none: record one" : "it has " + known) +
-                          ")");
+          for (const auto& x : head.expressions())
+            known += (known.empty() ? "" : ", ") + x.segment.part + "/" + x.segment.name;
+          throw DataError("the model has no " + e->part + " expression \"" + e->name + "\" (" +
+                          (known.empty() ? "it has none: record one" : "it has " + known) + ")");
         }
         expressions.push_back({m.time, *e});
       }
@@ -262,9 +266,12 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
   // Head motion (the 3D renderer's; the 2.5D one plays recorded motion).
   MotionLibrary lib;
   const fs::path modelLib = head.database().dir() / "motions.json";
-  if (!o.motionLibrary.empty()) lib = MotionLibrary::read(o.motionLibrary), plan.motionLibrary = o.motionLibrary.string();
-  else if (fs::exists(modelLib)) lib = MotionLibrary::read(modelLib), plan.motionLibrary = modelLib.string();
-  else lib = MotionLibrary::builtIn(), plan.motionLibrary = "built-in";
+  if (!o.motionLibrary.empty())
+    lib = MotionLibrary::read(o.motionLibrary), plan.motionLibrary = o.motionLibrary.string();
+  else if (fs::exists(modelLib))
+    lib = MotionLibrary::read(modelLib), plan.motionLibrary = modelLib.string();
+  else
+    lib = MotionLibrary::builtIn(), plan.motionLibrary = "built-in";
   plan.motion = planHeadMotion(n, o.fps, plan.accents, plan.jawOpenings, lib, o.seed, o.prosody);
   for (int i = 0; i < n; ++i) plan.frames[i].head = plan.motion.frames[i];
   // Blinks over the model's eye samples.
@@ -276,19 +283,23 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
   plan.gaze = gazeSequence(n, o.fps, o.seed, o.gaze);
   for (int i = 0; i < n; ++i) plan.frames[i].gazeDeg = plan.gaze[i];
   if (o.renderer == HeadRendererKind::TwoAndHalfD) {
-    if (!head.hasBaseFace()) throw DataError("the model has no base-face crops for the 2.5D renderer: use --renderer 3d");
+    if (!head.hasBaseFace())
+      throw DataError("the model has no base-face crops for the 2.5D renderer: use --renderer 3d");
     const std::vector<int64_t> base = chooseBaseFrames(head, n, o.fps, o.seed);
     for (int i = 0; i < n; ++i) plan.frames[i].base = base[i];
   }
   // Expressions over their windows.
   for (const auto& [t, e] : expressions) {
-    const int a = static_cast<int>(std::lround(t.count() * o.fps)), len = static_cast<int>(std::lround(e.duration.count() * o.fps));
+    const int a = static_cast<int>(std::lround(t.count() * o.fps)),
+              len = static_cast<int>(std::lround(e.duration.count() * o.fps));
     if (len < 3 || a >= n) continue;
     const std::vector<int64_t> ids = expressionFrames(*head.expression(e.part, e.name), len, o.fps, e.intensityPercent);
     for (int i = 0; i < len && a + i < n; ++i) {
       PlayerFrame& f = plan.frames[a + i];
-      if (e.part == "mouth") f.mouth = ids[i], f.mouthBlend = -1, f.blend = 0;
-      else f.eyes = ids[i];
+      if (e.part == "mouth")
+        f.mouth = ids[i], f.mouthBlend = -1, f.blend = 0;
+      else
+        f.eyes = ids[i];
     }
     plan.expressionWindows.push_back({a, std::min(n - 1, a + len - 1)});
   }
@@ -297,7 +308,8 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
     for (const auto& iv : ph->intervals) {
       auto p = phonemeFromName(iv.text);
       if (!p || !isBilabial(*p)) continue;
-      const int a = static_cast<int>(std::ceil(iv.range.begin.count() * o.fps - 1e-9)), b = static_cast<int>(std::ceil(iv.range.end.count() * o.fps - 1e-9)) - 1;
+      const int a = static_cast<int>(std::ceil(iv.range.begin.count() * o.fps - 1e-9)),
+                b = static_cast<int>(std::ceil(iv.range.end.count() * o.fps - 1e-9)) - 1;
       if (b >= a && a < n) plan.closures.push_back({a, std::min(b, n - 1)});
     }
   plan.planSeconds = since(t2);
@@ -306,20 +318,21 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
 
 std::string SynthesisReport::summary() const {
   char buf[800];
-  std::snprintf(buf, sizeof buf,
-                "%lld frames at %.0f fps (%.2f s of speech), %s\n"
-                "unit selection: %d segments (%.1f frames on average), closures %d of %d kept closed, %d pitch accents%s\n"
-                "time: speech %.3f s, selection %.3f s, planning %.3f s, rendering %.3f s (%.0f frames/s), encoding %.3f s; "
-                "first frame after %.3f s; total %.2f s",
-                static_cast<long long>(frames), fps, duration.count(), renderer.c_str(), segments, meanSegmentFrames,
-                closureWindows - missedClosures, closureWindows, accents, acousticTarget ? ", the mouth following the recording's sound" : "",
-                speechSeconds, selectionSeconds, planSeconds, renderSeconds,
-                renderSeconds > 0 ? frames / renderSeconds : 0.0, encodeSeconds, firstFrameSeconds, totalSeconds);
+  std::snprintf(
+      buf, sizeof buf,
+      "%lld frames at %.0f fps (%.2f s of speech), %s\n"
+      "unit selection: %d segments (%.1f frames on average), closures %d of %d kept closed, %d pitch accents%s\n"
+      "time: speech %.3f s, selection %.3f s, planning %.3f s, rendering %.3f s (%.0f frames/s), encoding %.3f s; "
+      "first frame after %.3f s; total %.2f s",
+      static_cast<long long>(frames), fps, duration.count(), renderer.c_str(), segments, meanSegmentFrames,
+      closureWindows - missedClosures, closureWindows, accents,
+      acousticTarget ? ", the mouth following the recording's sound" : "", speechSeconds, selectionSeconds, planSeconds,
+      renderSeconds, renderSeconds > 0 ? frames / renderSeconds : 0.0, encodeSeconds, firstFrameSeconds, totalSeconds);
   return buf;
 }
 
-SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& input, const SynthesisOptions& options, const fs::path& out,
-                                ProgressSink& progress, AnimationPlan* planOut) {
+SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& input, const SynthesisOptions& options,
+                                const fs::path& out, ProgressSink& progress, AnimationPlan* planOut) {
   const auto start = Clock::now();
   SynthesisReport rep;
   progress.report(0.0, "planning");
@@ -328,7 +341,8 @@ SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& inpu
   rep.renderer = renderer->description();
   rep.fps = options.fps;
   rep.duration = plan.audio.duration();
-  rep.speechSeconds = plan.speechSeconds, rep.selectionSeconds = plan.selectionSeconds, rep.planSeconds = plan.planSeconds;
+  rep.speechSeconds = plan.speechSeconds, rep.selectionSeconds = plan.selectionSeconds,
+  rep.planSeconds = plan.planSeconds;
   rep.segments = plan.selection.segments();
   rep.meanSegmentFrames = plan.selection.averageSegmentLength();
   rep.acousticTarget = plan.acousticTarget;
@@ -365,8 +379,10 @@ SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& inpu
     render += since(t);
     if (i == 0) rep.firstFrameSeconds = since(start);
     t = Clock::now();
-    if (video) video->write(img(cv::Rect(0, 0, cam.width / 2 * 2, cam.height / 2 * 2)));
-    else png->write(img);
+    if (video)
+      video->write(img(cv::Rect(0, 0, cam.width / 2 * 2, cam.height / 2 * 2)));
+    else
+      png->write(img);
     encode += since(t);
     ++rep.frames;
     if (i % 10 == 0) progress.report(static_cast<double>(i + 1) / plan.frames.size(), "rendering");

@@ -80,8 +80,9 @@ TalkingHead TalkingHead::open(const fs::path& dir, HeadModel head) {
     }
     PartNormalizer n(m.head, p.name, p.view.pxPerMm, p.view.offsetMm);
     if (n.view().width != p.view.width || n.view().height != p.view.height)
-      throw DataError("the head model does not give the model's " + p.name + " view (" + std::to_string(n.view().width) + "x" +
-                          std::to_string(n.view().height) + " against " + std::to_string(p.view.width) + "x" + std::to_string(p.view.height) +
+      throw DataError("the head model does not give the model's " + p.name + " view (" +
+                          std::to_string(n.view().width) + "x" + std::to_string(n.view().height) + " against " +
+                          std::to_string(p.view.width) + "x" + std::to_string(p.view.height) +
                           "): open it with the head model it was built with (MODEL/head)",
                       ErrorContext::inFile(dir));
     const fs::path maskFile = dir / "masks" / (p.name + ".png");
@@ -105,7 +106,8 @@ TalkingHead TalkingHead::open(const fs::path& dir, HeadModel head) {
   for (int k = 0; k < 3; ++k) m.rest.rotationDeg[k] = median(c[k]), m.rest.translationMm[k] = median(c[3 + k]);
   // Backdrop.
   m.backdrop = cv::imread((dir / "backdrop.png").string(), cv::IMREAD_COLOR);
-  if (!m.backdrop.empty() && (m.backdrop.cols != m.camera.width || m.backdrop.rows != m.camera.height)) m.backdrop.release();
+  if (!m.backdrop.empty() && (m.backdrop.cols != m.camera.width || m.backdrop.rows != m.camera.height))
+    m.backdrop.release();
   if (m.backdrop.empty()) {
     cv::Scalar colour(128, 128, 128);
     if (m.baseFace) {
@@ -201,7 +203,9 @@ cv::Mat mouthSample(SampleCache& cache, const PlayerFrame& f) {
 class HeadRenderer25d final : public HeadRenderer {
  public:
   explicit HeadRenderer25d(const TalkingHead& h) : h_(h), cache_(h.database()) {
-    if (!h.hasBaseFace()) throw DataError("the 2.5D renderer needs base-face crops: build the model without --no-base-face, or use --renderer 3d");
+    if (!h.hasBaseFace())
+      throw DataError(
+          "the 2.5D renderer needs base-face crops: build the model without --no-base-face, or use --renderer 3d");
   }
   HeadRendererKind kind() const override { return HeadRendererKind::TwoAndHalfD; }
   std::string description() const override { return "2.5d: recorded base frames, parts overlaid at their poses"; }
@@ -260,7 +264,8 @@ class HeadRenderer3d final : public HeadRenderer {
       cv::Mat whole = h.backdrop().clone();
       if (h.hasBaseFace()) pasteFeathered(whole, baseTexture_, origin, 0);
       for (const char* name : {parts::kMouth, parts::kEyeLeft, parts::kEyeRight})
-        if (const PartOverlay* o = h.overlay(name)) reference_[name] = o->normalizer().normalize(whole, tf.pose, h.camera());
+        if (const PartOverlay* o = h.overlay(name))
+          reference_[name] = o->normalizer().normalize(whole, tf.pose, h.camera());
     }
     auto project = [&](RenderMesh& mesh) {
       for (size_t i = 0; i < mesh.positions.size(); ++i) {
@@ -319,9 +324,11 @@ class HeadRenderer3d final : public HeadRenderer {
       if (!o) return;
       cv::Mat tex = o->withAlpha(o->matchColour(sample, reference_.at(name)));
       if (eye && !globes_.empty()) {
-        const glm::dvec3 gc = h_.head().landmarkPosition(std::string(name) == parts::kEyeLeft ? landmarks::kEyeLeftCentre : landmarks::kEyeRightCentre);
+        const glm::dvec3 gc = h_.head().landmarkPosition(
+            std::string(name) == parts::kEyeLeft ? landmarks::kEyeLeftCentre : landmarks::kEyeRightCentre);
         const glm::dvec2 px = o->view().toPixel(glm::dvec2(gc.x, gc.y));
-        cutOpening(tex, opening_.at(name), o->normalizer().coverage(), cv::Point(static_cast<int>(px.x), static_cast<int>(px.y)));
+        cutOpening(tex, opening_.at(name), o->normalizer().coverage(),
+                   cv::Point(static_cast<int>(px.x), static_cast<int>(px.y)));
       }
       DrawCall c = call;
       c.mesh = &o->mesh();
@@ -399,7 +406,8 @@ class HeadRenderer3d final : public HeadRenderer {
         }
     if (top < 0) return;  // lids closed over the centre
     while (top > 0 && opening.at<uint8_t>(top - 1, centre.x) && unlikeSkin(centre.x, top - 1)) --top;
-    while (bottom + 1 < bgra.rows && opening.at<uint8_t>(bottom + 1, centre.x) && unlikeSkin(centre.x, bottom + 1)) ++bottom;
+    while (bottom + 1 < bgra.rows && opening.at<uint8_t>(bottom + 1, centre.x) && unlikeSkin(centre.x, bottom + 1))
+      ++bottom;
     for (int y = top; y <= bottom; ++y)
       for (int x = 0; x < bgra.cols; ++x)
         if (opening.at<uint8_t>(y, x) && unlikeSkin(x, y)) bgra.at<cv::Vec4b>(y, x)[3] = 0;
@@ -420,7 +428,8 @@ std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps
   };
   std::vector<Stretch> stretches;
   for (const auto& f : head.frames()) {
-    if (stretches.empty() || stretches.back().frames.back()->sentence != f.sentence || f.frame != stretches.back().frames.back()->frame + 1)
+    if (stretches.empty() || stretches.back().frames.back()->sentence != f.sentence ||
+        f.frame != stretches.back().frames.back()->frame + 1)
       stretches.emplace_back();
     stretches.back().frames.push_back(&f);
   }
@@ -435,7 +444,8 @@ std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps
   if (!longEnough.empty()) {
     cur = longEnough[static_cast<size_t>(rng.uniform() * longEnough.size()) % longEnough.size()];
   } else {
-    cur = &*std::max_element(stretches.begin(), stretches.end(), [](const Stretch& a, const Stretch& b) { return a.seconds() < b.seconds(); });
+    cur = &*std::max_element(stretches.begin(), stretches.end(),
+                             [](const Stretch& a, const Stretch& b) { return a.seconds() < b.seconds(); });
   }
   double start = 0;  // output time at which cur's first frame plays
   size_t k = 0;
@@ -454,8 +464,10 @@ std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps
                          0.2 * glm::length(s.frames.front()->pose.translationMm - p.translationMm);
         if (d < best) best = d, next = &s;
       }
-      if (next) cur = next, start = t, k = 0;
-      else start = t, k = 0;  // only one stretch: play it again
+      if (next)
+        cur = next, start = t, k = 0;
+      else
+        start = t, k = 0;  // only one stretch: play it again
     }
     out.push_back(cur->frames[k]->id);
   }

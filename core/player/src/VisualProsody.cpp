@@ -35,9 +35,12 @@ MotionSegment shaped(ProsodicMotion kind, double seconds, double accentAt, const
 
 std::string_view prosodicMotionName(ProsodicMotion k) {
   switch (k) {
-    case ProsodicMotion::Nod: return "nod";
-    case ProsodicMotion::NodOvershoot: return "nod+overshoot";
-    case ProsodicMotion::Sideways: return "sideways";
+    case ProsodicMotion::Nod:
+      return "nod";
+    case ProsodicMotion::NodOvershoot:
+      return "nod+overshoot";
+    case ProsodicMotion::Sideways:
+      return "sideways";
   }
   return "?";
 }
@@ -52,7 +55,8 @@ MotionLibrary MotionLibrary::builtIn() {
   MotionLibrary lib;
   // Simple nods: chin down (rx > 0, Pose.h) and back, the lowest point just after the accent.
   for (auto [deg, s] : {std::pair{2.5, 0.5}, std::pair{3.5, 0.65}})
-    lib.motions.push_back(shaped(ProsodicMotion::Nod, s, 0.35, [deg = deg](double x) { return glm::dvec3(deg * bump(x), 0, 0); }));
+    lib.motions.push_back(
+        shaped(ProsodicMotion::Nod, s, 0.35, [deg = deg](double x) { return glm::dvec3(deg * bump(x), 0, 0); }));
   // Nods with an overshoot: down, then up past the frontal pose by about 40%, then back.
   for (auto [deg, s] : {std::pair{3.0, 0.8}, std::pair{2.2, 0.7}})
     lib.motions.push_back(shaped(ProsodicMotion::NodOvershoot, s, 0.25, [deg = deg](double x) {
@@ -81,8 +85,13 @@ void MotionLibrary::write(const std::filesystem::path& path) const {
   nlohmann::ordered_json arr = nlohmann::ordered_json::array();
   for (const auto& m : motions) {
     nlohmann::ordered_json r = nlohmann::ordered_json::array();
-    for (const auto& a : m.rotationDeg) r.push_back({std::round(a.x * 1000) / 1000, std::round(a.y * 1000) / 1000, std::round(a.z * 1000) / 1000});
-    arr.push_back({{"kind", prosodicMotionName(m.kind)}, {"fps", m.fps}, {"accent_frame", m.accentFrame}, {"source", m.source}, {"rotation_deg", r}});
+    for (const auto& a : m.rotationDeg)
+      r.push_back({std::round(a.x * 1000) / 1000, std::round(a.y * 1000) / 1000, std::round(a.z * 1000) / 1000});
+    arr.push_back({{"kind", prosodicMotionName(m.kind)},
+                   {"fps", m.fps},
+                   {"accent_frame", m.accentFrame},
+                   {"source", m.source},
+                   {"rotation_deg", r}});
   }
   j["motions"] = arr;
   writeTextFile(path, j.dump(1) + "\n");
@@ -91,8 +100,11 @@ void MotionLibrary::write(const std::filesystem::path& path) const {
 MotionLibrary MotionLibrary::read(const std::filesystem::path& path) {
   const auto ctx = ErrorContext::inFile(path);
   nlohmann::json j = nlohmann::json::parse(readTextFile(path).utf8, nullptr, false);
-  if (j.is_discarded() || j.value("format", "") != "thead-motion-library") throw DataError("not a motion library (thead-motion-library JSON)", ctx);
-  if (j.value("version", 0) != 1) throw DataError("motion library of version " + std::to_string(j.value("version", 0)) + "; this program reads version 1", ctx);
+  if (j.is_discarded() || j.value("format", "") != "thead-motion-library")
+    throw DataError("not a motion library (thead-motion-library JSON)", ctx);
+  if (j.value("version", 0) != 1)
+    throw DataError(
+        "motion library of version " + std::to_string(j.value("version", 0)) + "; this program reads version 1", ctx);
   MotionLibrary lib;
   try {
     for (const auto& r : j.at("motions")) {
@@ -103,8 +115,10 @@ MotionLibrary MotionLibrary::read(const std::filesystem::path& path) {
       m.fps = r.at("fps").get<double>();
       m.accentFrame = r.at("accent_frame").get<int>();
       m.source = r.value("source", "");
-      for (const auto& a : r.at("rotation_deg")) m.rotationDeg.emplace_back(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>());
-      if (!(m.fps > 0) || m.rotationDeg.size() < 2 || m.accentFrame < 0 || m.accentFrame >= static_cast<int>(m.rotationDeg.size()))
+      for (const auto& a : r.at("rotation_deg"))
+        m.rotationDeg.emplace_back(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>());
+      if (!(m.fps > 0) || m.rotationDeg.size() < 2 || m.accentFrame < 0 ||
+          m.accentFrame >= static_cast<int>(m.rotationDeg.size()))
         throw DataError("a motion with a bad rate, length or accent frame", ctx);
       lib.motions.push_back(std::move(m));
     }
@@ -131,8 +145,8 @@ ProsodicMotion classifyMotion(const std::vector<glm::dvec3>& r) {
   return other > main / 3 && after ? ProsodicMotion::NodOvershoot : ProsodicMotion::Nod;
 }
 
-std::optional<MotionSegment> normalizeMotion(const std::vector<glm::dvec3>& a, double fps, int accent, int maxHalf, double minPeakDeg,
-                                             int extend) {
+std::optional<MotionSegment> normalizeMotion(const std::vector<glm::dvec3>& a, double fps, int accent, int maxHalf,
+                                             double minPeakDeg, int extend) {
   const int n = static_cast<int>(a.size());
   if (accent < 2 || accent >= n - 2 || maxHalf < 2) return std::nullopt;
   auto dist = [&](int i) { return glm::length(a[i]); };
@@ -178,16 +192,19 @@ bool VisualProsodyOptions::isValid(std::string* why) const {
   };
   for (double p : {nodProbability, overshootProbability, sidewaysProbability})
     if (!(p >= 0 && p <= 1)) return fail("motion probabilities must be in [0, 1]");
-  if (nodProbability + overshootProbability + sidewaysProbability > 1 + 1e-9) return fail("the motion probabilities sum to more than 1");
+  if (nodProbability + overshootProbability + sidewaysProbability > 1 + 1e-9)
+    return fail("the motion probabilities sum to more than 1");
   if (!(motionScale >= 0 && motionScale <= 5)) return fail("motionScale must be in [0, 5]");
-  if (!(basePeriodMinSeconds > 0 && basePeriodMaxSeconds >= basePeriodMinSeconds)) return fail("base periods: 0 < min <= max");
+  if (!(basePeriodMinSeconds > 0 && basePeriodMaxSeconds >= basePeriodMinSeconds))
+    return fail("base periods: 0 < min <= max");
   if (!(maxAngleDeg > 0 && maxAngleDeg <= 30)) return fail("maxAngleDeg must be in (0, 30]");
   if (!(reactiveNodDeg >= 0 && reactiveNodSeconds > 0)) return fail("reactive nods: degrees >= 0, seconds > 0");
   return true;
 }
 
-HeadMotionPlan planHeadMotion(int frames, double fps, const std::vector<Seconds>& accents, const std::vector<Seconds>& jaw,
-                              const MotionLibrary& lib, uint64_t seed, const VisualProsodyOptions& o) {
+HeadMotionPlan planHeadMotion(int frames, double fps, const std::vector<Seconds>& accents,
+                              const std::vector<Seconds>& jaw, const MotionLibrary& lib, uint64_t seed,
+                              const VisualProsodyOptions& o) {
   std::string why;
   if (!o.isValid(&why)) throw DataError("head motion: " + why);
   if (!(fps > 0) || frames < 0) throw DataError("head motion: a positive frame rate and a frame count");
@@ -198,12 +215,14 @@ HeadMotionPlan planHeadMotion(int frames, double fps, const std::vector<Seconds>
   for (int c = 0; c < 6; ++c) {
     const double amp = c < 3 ? o.baseAmplitudeDeg[c] : o.baseShiftMm[c - 3];
     for (int k = 0; k < 3; ++k) {
-      const double a = amp * rng.uniform(0.2, 0.5), period = rng.uniform(o.basePeriodMinSeconds, o.basePeriodMaxSeconds),
-                   ph = rng.uniform(0, 2 * kPi);
+      const double a = amp * rng.uniform(0.2, 0.5),
+                   period = rng.uniform(o.basePeriodMinSeconds, o.basePeriodMaxSeconds), ph = rng.uniform(0, 2 * kPi);
       for (int i = 0; i < frames; ++i) {
         const double v = a * std::sin(2 * kPi * i / fps / period + ph);
-        if (c < 3) plan.frames[i].rotationDeg[c] += v;
-        else plan.frames[i].shiftMm[c - 3] += v;
+        if (c < 3)
+          plan.frames[i].rotationDeg[c] += v;
+        else
+          plan.frames[i].shiftMm[c - 3] += v;
       }
     }
   }
@@ -213,7 +232,8 @@ HeadMotionPlan planHeadMotion(int frames, double fps, const std::vector<Seconds>
       if (x < 0 || x > static_cast<double>(m.rotationDeg.size() - 1)) continue;
       const size_t j = static_cast<size_t>(x);
       const double f = x - j;
-      const glm::dvec3 r = j + 1 < m.rotationDeg.size() ? m.rotationDeg[j] * (1 - f) + m.rotationDeg[j + 1] * f : m.rotationDeg[j];
+      const glm::dvec3 r =
+          j + 1 < m.rotationDeg.size() ? m.rotationDeg[j] * (1 - f) + m.rotationDeg[j + 1] * f : m.rotationDeg[j];
       plan.frames[i].rotationDeg += scale * r;
     }
   };
@@ -244,13 +264,15 @@ HeadMotionPlan planHeadMotion(int frames, double fps, const std::vector<Seconds>
     MotionSegment nod;
     nod.fps = fps;
     const int n = std::max(3, static_cast<int>(std::lround(o.reactiveNodSeconds * fps)));
-    for (int i = 0; i < n; ++i) nod.rotationDeg.emplace_back(o.reactiveNodDeg * bump(static_cast<double>(i) / (n - 1)), 0, 0);
+    for (int i = 0; i < n; ++i)
+      nod.rotationDeg.emplace_back(o.reactiveNodDeg * bump(static_cast<double>(i) / (n - 1)), 0, 0);
     for (Seconds t : jaw) {
       superimpose(nod, t.count(), 1.0);
       plan.events.push_back({t, "reactive nod", "jaw opening after a closure"});
     }
   }
-  for (auto& f : plan.frames) f.rotationDeg = glm::clamp(f.rotationDeg, glm::dvec3(-o.maxAngleDeg), glm::dvec3(o.maxAngleDeg));
+  for (auto& f : plan.frames)
+    f.rotationDeg = glm::clamp(f.rotationDeg, glm::dvec3(-o.maxAngleDeg), glm::dvec3(o.maxAngleDeg));
   std::sort(plan.events.begin(), plan.events.end(), [](const auto& a, const auto& b) { return a.time < b.time; });
   return plan;
 }
@@ -270,7 +292,8 @@ std::vector<Seconds> jawOpenings(const LabelTimeline& tl) {
   if (!ph) return out;
   for (size_t i = 1; i < ph->intervals.size(); ++i) {
     auto prev = phonemeFromName(ph->intervals[i - 1].text), cur = phonemeFromName(ph->intervals[i].text);
-    if (prev && cur && isBilabial(*prev) && isVowel(*cur) && ph->intervals[i - 1].range.end == ph->intervals[i].range.begin)
+    if (prev && cur && isBilabial(*prev) && isVowel(*cur) &&
+        ph->intervals[i - 1].range.end == ph->intervals[i].range.begin)
       out.push_back(ph->intervals[i].range.begin);
   }
   return out;

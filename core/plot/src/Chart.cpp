@@ -17,10 +17,14 @@ cv::Scalar bgr(Rgb c) { return cv::Scalar(c.b, c.g, c.r); }
 /// A tick's text with as many decimals as the tick step needs (0.67, 0.68, not 0.7, 0.7).
 std::string tickText(double v, double step = 0) {
   char buf[32];
-  if (std::abs(v) >= 1e7 || (std::abs(v) < 1e-3 && v != 0)) std::snprintf(buf, sizeof buf, "%.0e", v);
-  else if (std::abs(v - std::round(v)) < 1e-9) std::snprintf(buf, sizeof buf, "%.0f", v);
-  else if (step > 0) std::snprintf(buf, sizeof buf, "%.*f", std::clamp(static_cast<int>(-std::floor(std::log10(step) + 1e-9)), 0, 6), v);
-  else std::snprintf(buf, sizeof buf, "%.2g", v);
+  if (std::abs(v) >= 1e7 || (std::abs(v) < 1e-3 && v != 0))
+    std::snprintf(buf, sizeof buf, "%.0e", v);
+  else if (std::abs(v - std::round(v)) < 1e-9)
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  else if (step > 0)
+    std::snprintf(buf, sizeof buf, "%.*f", std::clamp(static_cast<int>(-std::floor(std::log10(step) + 1e-9)), 0, 6), v);
+  else
+    std::snprintf(buf, sizeof buf, "%.2g", v);
   return buf;
 }
 
@@ -58,9 +62,8 @@ bool ChartOptions::isValid(std::string* why) const {
 }
 
 Rgb paletteColor(size_t i) {
-  static const Rgb colors[] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40},
-                               {148, 103, 189}, {140, 86, 75}, {227, 119, 194}, {127, 127, 127},
-                               {188, 189, 34}, {23, 190, 207}};
+  static const Rgb colors[] = {{31, 119, 180}, {255, 127, 14},  {44, 160, 44},   {214, 39, 40},  {148, 103, 189},
+                               {140, 86, 75},  {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207}};
   return colors[i % (sizeof colors / sizeof colors[0])];
 }
 
@@ -83,19 +86,43 @@ cv::Mat renderChart(const ChartOptions& o, const std::vector<ChartSeries>& serie
       y1 = std::max(y1, s.y[i]);
     }
   }
-  if (x0 > x1) { x0 = 0; x1 = 1; y0 = 0; y1 = 1; }
+  if (x0 > x1) {
+    x0 = 0;
+    x1 = 1;
+    y0 = 0;
+    y1 = 1;
+  }
   if (o.xMin) x0 = tx(*o.xMin);
   if (o.xMax) x1 = tx(*o.xMax);
   if (o.yMin) y0 = *o.yMin;
   if (o.yMax) y1 = *o.yMax;
-  if (x1 - x0 < 1e-12) { x0 -= 0.5; x1 += 0.5; }
-  if (y1 - y0 < 1e-12) { y0 -= 0.5; y1 += 0.5; }
-  if (!o.xMin && !o.xMax && !o.logX) { double pad = (x1 - x0) * 0.05; x0 -= pad; x1 += pad; }
-  if (o.logX && !o.xMin && !o.xMax) { x0 = std::floor(x0); x1 = std::ceil(x1 + 1e-9); }
-  if (!o.yMin && !o.yMax) { double pad = (y1 - y0) * 0.05; y0 -= pad; y1 += pad; }
+  if (x1 - x0 < 1e-12) {
+    x0 -= 0.5;
+    x1 += 0.5;
+  }
+  if (y1 - y0 < 1e-12) {
+    y0 -= 0.5;
+    y1 += 0.5;
+  }
+  if (!o.xMin && !o.xMax && !o.logX) {
+    double pad = (x1 - x0) * 0.05;
+    x0 -= pad;
+    x1 += pad;
+  }
+  if (o.logX && !o.xMin && !o.xMax) {
+    x0 = std::floor(x0);
+    x1 = std::ceil(x1 + 1e-9);
+  }
+  if (!o.yMin && !o.yMax) {
+    double pad = (y1 - y0) * 0.05;
+    y0 -= pad;
+    y1 += pad;
+  }
 
   auto px = [&](double x) { return area.x + static_cast<int>(std::lround((tx(x) - x0) / (x1 - x0) * area.width)); };
-  auto py = [&](double y) { return area.y + area.height - static_cast<int>(std::lround((y - y0) / (y1 - y0) * area.height)); };
+  auto py = [&](double y) {
+    return area.y + area.height - static_cast<int>(std::lround((y - y0) / (y1 - y0) * area.height));
+  };
 
   const cv::Scalar axis(0, 0, 0), grid(225, 225, 225);
   // y ticks

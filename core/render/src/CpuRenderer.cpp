@@ -55,8 +55,12 @@ class CpuRenderer final : public Renderer {
         glm::vec3 n = glm::normalize(glm::vec3(R * glm::dvec3(m.normals[i])));
         shade = call.ambient + call.diffuse * std::max(0.0f, glm::dot(n, toLight));
       }
-      pv[i] = {static_cast<float>(camera_.fx * p.x / p.z + camera_.cx), static_cast<float>(camera_.fy * p.y / p.z + camera_.cy),
-               iz, m.texcoords[i].x * iz, m.texcoords[i].y * iz, shade * iz};
+      pv[i] = {static_cast<float>(camera_.fx * p.x / p.z + camera_.cx),
+               static_cast<float>(camera_.fy * p.y / p.z + camera_.cy),
+               iz,
+               m.texcoords[i].x * iz,
+               m.texcoords[i].y * iz,
+               shade * iz};
     }
     for (const auto& t : m.triangles) {
       if (!ok[t.x] || !ok[t.y] || !ok[t.z]) continue;
@@ -77,7 +81,9 @@ class CpuRenderer final : public Renderer {
     if (std::abs(area) < 1e-8f) return;
     if (area > 0) std::swap(b, c), area = -area;
     // Edge functions e_i(p) >= 0 inside (for a clockwise-on-screen triangle, negated).
-    auto edge = [](const Projected& p, const Projected& q, float x, float y) { return (q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x); };
+    auto edge = [](const Projected& p, const Projected& q, float x, float y) {
+      return (q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x);
+    };
     // Top-left rule: an edge owns its pixels when it is a top or a left edge.
     auto owns = [](const Projected& p, const Projected& q) {
       float dx = q.x - p.x, dy = q.y - p.y;
@@ -144,7 +150,9 @@ class CpuRenderer final : public Renderer {
 
 }  // namespace
 
-std::unique_ptr<Renderer> makeCpuRenderer(const CameraIntrinsics& camera) { return std::make_unique<CpuRenderer>(camera); }
+std::unique_ptr<Renderer> makeCpuRenderer(const CameraIntrinsics& camera) {
+  return std::make_unique<CpuRenderer>(camera);
+}
 
 #ifndef THEAD_HAVE_EGL
 std::unique_ptr<Renderer> makeGlRenderer(const CameraIntrinsics&, std::string* why) {

@@ -5,13 +5,12 @@
 
 #define GL_GLEXT_PROTOTYPES 1
 #define EGL_EGLEXT_PROTOTYPES 1
+#include <map>
+
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
-
-#include <map>
-
 #include <glm/gtc/type_ptr.hpp>
 
 #include "RendererBackends.h"
@@ -120,7 +119,8 @@ class GlRenderer final : public Renderer {
     current();
     glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
     glViewport(0, 0, camera_.width, camera_.height);
-    glClearColor(static_cast<float>(bg[0] / 255), static_cast<float>(bg[1] / 255), static_cast<float>(bg[2] / 255), 1.0f);
+    glClearColor(static_cast<float>(bg[0] / 255), static_cast<float>(bg[1] / 255), static_cast<float>(bg[2] / 255),
+                 1.0f);
     glClearDepth(1.0);
     glDepthMask(GL_TRUE);  // glClear honours the depth write mask a draw without depth writes left off
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -150,8 +150,8 @@ class GlRenderer final : public Renderer {
       glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
       cv::Mat cont = t.isContinuous() ? t : t.clone();
       // BGR data stored as RGB: the channels come back in the same order on read-back.
-      glTexImage2D(GL_TEXTURE_2D, 0, ch == 4 ? GL_RGBA8 : GL_RGB8, t.cols, t.rows, 0, ch == 4 ? GL_RGBA : GL_RGB, GL_UNSIGNED_BYTE,
-                   cont.data);
+      glTexImage2D(GL_TEXTURE_2D, 0, ch == 4 ? GL_RGBA8 : GL_RGB8, t.cols, t.rows, 0, ch == 4 ? GL_RGBA : GL_RGB,
+                   GL_UNSIGNED_BYTE, cont.data);
     }
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -168,20 +168,24 @@ class GlRenderer final : public Renderer {
     upload(0, m.positions.data(), m.positions.size() * sizeof(glm::vec3), 3);
     upload(1, m.texcoords.data(), m.texcoords.size() * sizeof(glm::vec2), 2);
     const bool lit = !m.normals.empty();
-    if (lit) upload(2, m.normals.data(), m.normals.size() * sizeof(glm::vec3), 3);
-    else glDisableVertexAttribArray(2);
+    if (lit)
+      upload(2, m.normals.data(), m.normals.size() * sizeof(glm::vec3), 3);
+    else
+      glDisableVertexAttribArray(2);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, vbo_[3]);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.triangles.size() * sizeof(glm::uvec3)), m.triangles.data(),
-                 GL_STREAM_DRAW);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.triangles.size() * sizeof(glm::uvec3)),
+                 m.triangles.data(), GL_STREAM_DRAW);
 
     glUseProgram(program_);
     glm::mat4 mc(call.modelToCamera);
     glm::mat3 nc(glm::dmat3(call.modelToCamera));
     glUniformMatrix4fv(glGetUniformLocation(program_, "modelToCamera"), 1, GL_FALSE, glm::value_ptr(mc));
     glUniformMatrix3fv(glGetUniformLocation(program_, "normalToCamera"), 1, GL_FALSE, glm::value_ptr(nc));
-    glUniform4f(glGetUniformLocation(program_, "intrinsics"), static_cast<float>(camera_.fx), static_cast<float>(camera_.fy),
-                static_cast<float>(camera_.cx + 0.5), static_cast<float>(camera_.cy + 0.5));
-    glUniform2f(glGetUniformLocation(program_, "size"), static_cast<float>(camera_.width), static_cast<float>(camera_.height));
+    glUniform4f(glGetUniformLocation(program_, "intrinsics"), static_cast<float>(camera_.fx),
+                static_cast<float>(camera_.fy), static_cast<float>(camera_.cx + 0.5),
+                static_cast<float>(camera_.cy + 0.5));
+    glUniform2f(glGetUniformLocation(program_, "size"), static_cast<float>(camera_.width),
+                static_cast<float>(camera_.height));
     glm::vec3 l = glm::normalize(call.toLight);
     glUniform3f(glGetUniformLocation(program_, "toLight"), l.x, l.y, l.z);
     glUniform2f(glGetUniformLocation(program_, "lighting"), call.ambient, call.diffuse);
@@ -190,15 +194,21 @@ class GlRenderer final : public Renderer {
     glUniform1i(glGetUniformLocation(program_, "blend"), blend);
     glUniform1i(glGetUniformLocation(program_, "tex"), 0);
 
-    if (call.depthTest) glEnable(GL_DEPTH_TEST), glDepthFunc(GL_LESS);
-    else glDisable(GL_DEPTH_TEST);
+    if (call.depthTest)
+      glEnable(GL_DEPTH_TEST), glDepthFunc(GL_LESS);
+    else
+      glDisable(GL_DEPTH_TEST);
     glDepthMask(call.depthWrite ? GL_TRUE : GL_FALSE);
-    if (blend) glEnable(GL_BLEND), glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-    else glDisable(GL_BLEND);
+    if (blend)
+      glEnable(GL_BLEND), glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    else
+      glDisable(GL_BLEND);
     // Front faces are clockwise in image coordinates (y down), the same in GL window coordinates.
     glFrontFace(GL_CW);
-    if (call.cullBackFaces) glEnable(GL_CULL_FACE), glCullFace(GL_BACK);
-    else glDisable(GL_CULL_FACE);
+    if (call.cullBackFaces)
+      glEnable(GL_CULL_FACE), glCullFace(GL_BACK);
+    else
+      glDisable(GL_CULL_FACE);
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(m.triangles.size() * 3), GL_UNSIGNED_INT, nullptr);
   }
 
@@ -228,7 +238,8 @@ class GlRenderer final : public Renderer {
 
 EGLDisplay display(std::string* why) {
   static EGLDisplay dpy = [] {
-    auto getPlatformDisplay = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+    auto getPlatformDisplay =
+        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
     EGLDisplay d = EGL_NO_DISPLAY;
     if (getPlatformDisplay) d = getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     EGLint major = 0, minor = 0;
@@ -254,15 +265,17 @@ std::unique_ptr<Renderer> makeGlRenderer(const CameraIntrinsics& camera, std::st
     if (why) *why = "EGL has no desktop OpenGL";
     return nullptr;
   }
-  const EGLint cfgAttr[] = {EGL_SURFACE_TYPE, 0, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};  // no window: any surface type
+  const EGLint cfgAttr[] = {EGL_SURFACE_TYPE, 0, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
+                            EGL_NONE};  // no window: any surface type
   EGLConfig cfg;
   EGLint n = 0;
   if (!eglChooseConfig(dpy, cfgAttr, &cfg, 1, &n) || n < 1) {
     if (why) *why = "no EGL config for OpenGL";
     return nullptr;
   }
-  const EGLint ctxAttr[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                            EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+  const EGLint ctxAttr[] = {
+      EGL_CONTEXT_MAJOR_VERSION,           3,       EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+      EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
   EGLContext ctx = eglCreateContext(dpy, cfg, EGL_NO_CONTEXT, ctxAttr);
   if (ctx == EGL_NO_CONTEXT) {
     if (why) *why = "no OpenGL 3.3 core context";

@@ -11,7 +11,8 @@ RenderMesh RenderMesh::fromPart(const HeadPart& part) {
   for (const auto& t : part.texcoords) m.texcoords.emplace_back(t);
   for (const auto& f : part.faces)
     for (size_t k = 1; k + 1 < f.size(); ++k)
-      m.triangles.push_back({static_cast<unsigned>(f[0]), static_cast<unsigned>(f[k]), static_cast<unsigned>(f[k + 1])});
+      m.triangles.push_back(
+          {static_cast<unsigned>(f[0]), static_cast<unsigned>(f[k]), static_cast<unsigned>(f[k + 1])});
   m.computeNormals();
   return m;
 }

@@ -82,8 +82,10 @@ PartNormalizer::PartNormalizer(const HeadModel& model, const std::string& partNa
         if (q.x < 0 || q.y < 0 || q.x >= w || q.y >= h || !known.at<uint8_t>(q)) continue;
         sum += depth.at<double>(q), ++n;
       }
-      if (n) fill.push_back({p, sum / n});
-      else still.push_back(p);
+      if (n)
+        fill.push_back({p, sum / n});
+      else
+        still.push_back(p);
     }
     for (const auto& [p, z] : fill) depth.at<double>(p) = z, known.at<uint8_t>(p) = 255;
     pending.swap(still);

@@ -12,8 +12,10 @@ namespace thead::core {
 
 std::vector<float> pcaInput(const cv::Mat& sample, const cv::Mat& alpha, int gridWidth, int gridHeight) {
   cv::Mat grey, small, a;
-  if (sample.channels() == 3) cv::cvtColor(sample, grey, cv::COLOR_BGR2GRAY);
-  else grey = sample;
+  if (sample.channels() == 3)
+    cv::cvtColor(sample, grey, cv::COLOR_BGR2GRAY);
+  else
+    grey = sample;
   grey.convertTo(grey, CV_32F);
   if (!alpha.empty()) grey = grey.mul(alpha);
   cv::resize(grey, small, cv::Size(gridWidth, gridHeight), 0, 0, cv::INTER_AREA);
@@ -88,7 +90,8 @@ cv::Mat eigenImageSheet(const PcaBasis& b, int count, int scale) {
     for (int y = 0; y < b.gridHeight; ++y)
       for (int x = 0; x < b.gridWidth; ++x) {
         float q = v[static_cast<size_t>(y) * b.gridWidth + x];
-        img.at<float>(y, x) = signedImage ? (m > 0 ? 127.5f + 127.5f * q / m : 127.5f) : (hi > lo ? 255 * (q - lo) / (hi - lo) : 0);
+        img.at<float>(y, x) =
+            signedImage ? (m > 0 ? 127.5f + 127.5f * q / m : 127.5f) : (hi > lo ? 255 * (q - lo) / (hi - lo) : 0);
       }
     cv::Mat big, g8;
     cv::resize(img, big, cv::Size(w, h), 0, 0, cv::INTER_NEAREST);

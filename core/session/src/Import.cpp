@@ -155,7 +155,8 @@ ImportReport importRecordings(const fs::path& source, const fs::path& sessionDir
       double labelled = tl.extent.end.count();
       if (labelled > s.duration + 0.2)
         return StepOutcome::failure(c.video.filename().string() + ": the video lasts " + formatSeconds(s.duration) +
-                                    " s but its alignment runs to " + formatSeconds(labelled) + " s (truncated video?)");
+                                    " s but its alignment runs to " + formatSeconds(labelled) +
+                                    " s (truncated video?)");
     } else {
       s.transcript = std::string(trim(readTextFile(c.transcript).utf8));
     }

@@ -23,9 +23,12 @@ std::optional<StepStatus> statusFromName(const std::string& s) {
 
 std::string_view stepStatusName(StepStatus s) {
   switch (s) {
-    case StepStatus::Pending: return "pending";
-    case StepStatus::Done: return "done";
-    case StepStatus::Failed: return "failed";
+    case StepStatus::Pending:
+      return "pending";
+    case StepStatus::Done:
+      return "done";
+    case StepStatus::Failed:
+      return "failed";
   }
   return "?";
 }
@@ -49,8 +52,10 @@ bool Session::isInside(const std::filesystem::path& relative) {
   if (relative.is_absolute() || relative.has_root_name() || relative.has_root_directory()) return false;
   int depth = 0;
   for (const auto& part : relative.lexically_normal()) {
-    if (part == "..") --depth;
-    else if (part != "." && !part.empty()) ++depth;
+    if (part == "..")
+      --depth;
+    else if (part != "." && !part.empty())
+      ++depth;
     if (depth < 0) return false;
   }
   return true;
@@ -86,7 +91,9 @@ Session Session::open(const std::filesystem::path& dir) {
   if (!std::filesystem::exists(manifest))
     throw IoError("not a session folder: there is no " + std::string(kManifestName), ErrorContext::inFile(dir));
   std::string text = readTextFile(manifest).utf8;
-  auto fail = [&](const std::string& what) -> void { throw DataError("session manifest: " + what, ErrorContext::inFile(manifest)); };
+  auto fail = [&](const std::string& what) -> void {
+    throw DataError("session manifest: " + what, ErrorContext::inFile(manifest));
+  };
   json j;
   try {
     j = json::parse(text);

@@ -1,12 +1,13 @@
 #include "thead/speech/Aligner.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <set>
 
+#include "BoundaryRefiner.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
 #include "thead/phonetics/Lexicon.h"
@@ -15,7 +16,6 @@
 #include "thead/speech/AlignmentEvaluation.h"
 #include "thead/speech/BoundaryModel.h"
 #include "thead/speech/LetterToSound.h"
-#include "BoundaryRefiner.h"
 
 extern "C" {
 #include <pocketsphinx.h>
@@ -23,7 +23,6 @@ extern "C" {
 
 namespace thead::core {
 namespace {
-
 
 using CmuPron = std::vector<std::string>;  // CMU phones, upper case, no stress
 
@@ -47,7 +46,6 @@ const std::map<std::string, std::vector<CmuPron>>& rawCmudict(const std::filesys
   });
   return dict;
 }
-
 
 }  // namespace
 
@@ -108,10 +106,10 @@ Aligner::Aligner(const AlignOptions& options) : impl_(std::make_unique<Impl>()) 
   std::snprintf(frate, sizeof frate, "%d", options.framesPerSecond);
   std::snprintf(beam, sizeof beam, "%g", options.beam);
   std::snprintf(wbeam, sizeof wbeam, "%g", options.wordBeam);
-  impl_->config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", options.acousticModel.c_str(), "-dict",
-                              options.dictionary.c_str(), "-logfn", "/dev/null", "-beam", beam, "-pbeam", beam,
-                              "-wbeam", wbeam, "-fsgusefiller", "no", "-bestpath", "no", "-remove_noise", "no",
-                              "-remove_silence", "no", "-frate", frate, nullptr);
+  impl_->config =
+      cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", options.acousticModel.c_str(), "-dict", options.dictionary.c_str(),
+                  "-logfn", "/dev/null", "-beam", beam, "-pbeam", beam, "-wbeam", wbeam, "-fsgusefiller", "no",
+                  "-bestpath", "no", "-remove_noise", "no", "-remove_silence", "no", "-frate", frate, nullptr);
   if (!impl_->config) throw DataError("PocketSphinx rejected its configuration");
   impl_->ps = ps_init(impl_->config);
   if (!impl_->ps) throw DataError("PocketSphinx could not load its model", ErrorContext::inFile(options.acousticModel));
@@ -228,8 +226,9 @@ AlignResult Aligner::align(const AudioBuffer& input, std::string_view transcript
     auto& iv = phones.intervals;
     for (size_t k = 1; k < iv.size(); ++k) {
       PhoneMapping pm = mapPhone(PhoneSet::Cmu, iv[k].text);
-      std::string cls = pm.known() ? phoneClass(iv[k].text == "sil" ? "sil" : std::string(phonemeName(pm.units.front())))
-                                   : std::string("vowel");
+      std::string cls = pm.known()
+                            ? phoneClass(iv[k].text == "sil" ? "sil" : std::string(phonemeName(pm.units.front())))
+                            : std::string("vowel");
       if (pm.known() && pm.units.size() == 2) cls = "vowel";  // diphthongs
       auto it = m.options.classShifts.find(cls);
       if (it == m.options.classShifts.end()) continue;

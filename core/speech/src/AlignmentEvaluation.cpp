@@ -22,7 +22,8 @@ std::vector<std::pair<size_t, size_t>> matchLabels(const std::vector<LabelInterv
   for (size_t j = 0; j <= m; ++j) d[0][j] = static_cast<int>(j);
   for (size_t i = 1; i <= n; ++i)
     for (size_t j = 1; j <= m; ++j)
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (ref[i - 1].text == hyp[j - 1].text ? 0 : 1)});
+      d[i][j] =
+          std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (ref[i - 1].text == hyp[j - 1].text ? 0 : 1)});
   std::vector<std::pair<size_t, size_t>> pairs;  // matched (same label) phones
   for (size_t i = n, j = m; i > 0 && j > 0;) {
     int sub = ref[i - 1].text == hyp[j - 1].text ? 0 : 1;
@@ -61,8 +62,8 @@ double BoundaryStats::meanError() const {
 
 double ClosureStats::onsetWithin(double s) const {
   if (onsetErrors.empty()) return 0.0;
-  return static_cast<double>(std::count_if(onsetErrors.begin(), onsetErrors.end(),
-                                           [&](double e) { return std::abs(e) <= s + 1e-9; })) /
+  return static_cast<double>(
+             std::count_if(onsetErrors.begin(), onsetErrors.end(), [&](double e) { return std::abs(e) <= s + 1e-9; })) /
          onsetErrors.size();
 }
 
@@ -75,7 +76,8 @@ void AlignmentEvaluation::add(const AlignmentEvaluation& o) {
   hypothesisPhones += o.hypothesisPhones;
   matchedPhones += o.matchedPhones;
   all.errors.insert(all.errors.end(), o.all.errors.begin(), o.all.errors.end());
-  for (const auto& [k, v] : o.byClass) byClass[k].errors.insert(byClass[k].errors.end(), v.errors.begin(), v.errors.end());
+  for (const auto& [k, v] : o.byClass)
+    byClass[k].errors.insert(byClass[k].errors.end(), v.errors.begin(), v.errors.end());
   closures.reference += o.closures.reference;
   closures.found += o.closures.found;
   closures.onsetErrors.insert(closures.onsetErrors.end(), o.closures.onsetErrors.begin(), o.closures.onsetErrors.end());
@@ -84,8 +86,8 @@ void AlignmentEvaluation::add(const AlignmentEvaluation& o) {
 std::string AlignmentEvaluation::report() const {
   std::string o;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "phones: %d reference, %d hypothesis, %d matched\n", referencePhones,
-                hypothesisPhones, matchedPhones);
+  std::snprintf(buf, sizeof buf, "phones: %d reference, %d hypothesis, %d matched\n", referencePhones, hypothesisPhones,
+                matchedPhones);
   o += buf;
   auto row = [&](const std::string& name, const BoundaryStats& b) {
     std::snprintf(buf, sizeof buf, "%-14s %6zu %7.1f%% %7.1f%% %7.1f%% %8.1f %+8.1f\n", name.c_str(), b.count(),
@@ -108,8 +110,8 @@ std::string AlignmentEvaluation::report() const {
 std::string phoneClass(std::string_view label) {
   std::string l = toLowerAscii(label);
   if (l == "sil") return "silence";
-  static const char* vowels[] = {"aa", "ae", "ah", "ao", "ax", "eh", "ih", "iy", "ow", "uh", "uw",
-                                 "aw", "ay", "ey", "oy", "er", "el", "en", "em"};
+  static const char* vowels[] = {"aa", "ae", "ah", "ao", "ax", "eh", "ih", "iy", "ow", "uh",
+                                 "uw", "aw", "ay", "ey", "oy", "er", "el", "en", "em"};
   for (const char* v : vowels)
     if (l == v) return "vowel";
   static const char* stops[] = {"b", "d", "g", "p", "t", "k", "q"};
@@ -162,7 +164,8 @@ std::vector<std::pair<size_t, double>> matchedBoundaries(const Tier& reference, 
     // The decoded interval that starts where the mapped one does (mapping may merge silences).
     const Seconds t = hyp[j].range.begin;
     while (k < iv.size() && iv[k].range.begin < t - Seconds(1e-9)) ++k;
-    if (k < iv.size() && std::abs((iv[k].range.begin - t).count()) < 1e-9) out.push_back({k, ref[i].range.begin.count()});
+    if (k < iv.size() && std::abs((iv[k].range.begin - t).count()) < 1e-9)
+      out.push_back({k, ref[i].range.begin.count()});
   }
   return out;
 }

@@ -96,7 +96,8 @@ BoundaryCorpus collectBoundaryCorpus(const BoundaryCorpusOptions& options, Progr
         to.voice = v;
         TtsResult tts = synthesize(text, to);
         AlignResult r = aligner.align(tts.audio, text);
-        corpus.sentences.push_back({resample(tts.audio, 16000, 1), r.decoderPhones, *tts.timeline.phones(), PhoneSet::Thesis, 1.0});
+        corpus.sentences.push_back(
+            {resample(tts.audio, 16000, 1), r.decoderPhones, *tts.timeline.phones(), PhoneSet::Thesis, 1.0});
         corpus.names.push_back(name);
         corpus.groups.emplace_back();
         corpus.warped.push_back(0);

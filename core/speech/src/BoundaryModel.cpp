@@ -27,8 +27,8 @@ constexpr int kMelBands = 24;
 constexpr int kC = BoundaryCepstra::kCoefficients;
 constexpr int kF = BoundaryModel::kFeatures;
 constexpr std::array<int, BoundaryModel::kScales> kScaleFrames{2, 4, 8};
-constexpr std::array<const char*, BoundaryModel::kClasses> kClassNames{
-    "silence", "vowel", "stop", "nasal", "fricative", "affricate", "liquid-glide"};
+constexpr std::array<const char*, BoundaryModel::kClasses> kClassNames{"silence",   "vowel",     "stop",        "nasal",
+                                                                       "fricative", "affricate", "liquid-glide"};
 constexpr int kSilence = 0, kStop = 2;  // indices in kClassNames
 
 using FeatureRow = std::array<float, kF>;
@@ -119,7 +119,8 @@ BoundaryCepstra boundaryCepstra(const AudioBuffer& audio) {
       std::vector<std::vector<std::pair<int, float>>> mel;  // per band: (bin, weight)
       std::array<std::array<float, kMelBands>, kC> dct;
     } t;
-    for (int i = 0; i < kWindow; ++i) t.hamming[i] = static_cast<float>(0.54 - 0.46 * std::cos(2 * M_PI * i / (kWindow - 1)));
+    for (int i = 0; i < kWindow; ++i)
+      t.hamming[i] = static_cast<float>(0.54 - 0.46 * std::cos(2 * M_PI * i / (kWindow - 1)));
     auto mel = [](double hz) { return 2595 * std::log10(1 + hz / 700); };
     auto hz = [](double m) { return 700 * (std::pow(10, m / 2595) - 1); };
     std::array<double, kMelBands + 2> edge{};
@@ -128,7 +129,8 @@ BoundaryCepstra boundaryCepstra(const AudioBuffer& audio) {
     for (int b = 0; b < kMelBands; ++b)
       for (int k = 1; k < kFft / 2; ++k) {
         double f = static_cast<double>(k) * kRate / kFft;
-        double w = f < edge[b + 1] ? (f - edge[b]) / (edge[b + 1] - edge[b]) : (edge[b + 2] - f) / (edge[b + 2] - edge[b + 1]);
+        double w =
+            f < edge[b + 1] ? (f - edge[b]) / (edge[b + 1] - edge[b]) : (edge[b + 2] - f) / (edge[b + 2] - edge[b + 1]);
         if (w > 0) t.mel[b].push_back({k, static_cast<float>(w)});
       }
     for (int q = 0; q < kC; ++q)
@@ -184,8 +186,8 @@ bool BoundaryModel::isValid(std::string* why) const {
   if (!(searchSeconds > 0 && searchSeconds <= 0.2)) return fail("search_seconds must be in (0, 0.2]");
   if (!(priorSeconds > 0)) return fail("prior_seconds must be positive");
   if (!(minPhoneSeconds >= 0 && minPhoneSeconds < 0.05)) return fail("min_phone_seconds must be in [0, 0.05)");
-  if (hidden < 0 || layer1.size() != static_cast<size_t>(hidden) * kInputs || bias1.size() != static_cast<size_t>(hidden) ||
-      output.size() != static_cast<size_t>(hidden))
+  if (hidden < 0 || layer1.size() != static_cast<size_t>(hidden) * kInputs ||
+      bias1.size() != static_cast<size_t>(hidden) || output.size() != static_cast<size_t>(hidden))
     return fail("the layers' sizes do not match the number of hidden units");
   for (float s : scale)
     if (!(s > 0)) return fail("feature scales must be positive");
@@ -214,9 +216,10 @@ std::string BoundaryModel::serialize() const {
   std::string s = "# thead boundary model: a scorer of candidate phone boundaries from the spectral change across\n";
   s += "# them (core/speech/include/thead/speech/BoundaryModel.h); written by `thead align-train`\n";
   char buf[160];
-  std::snprintf(buf, sizeof buf,
-                "version 2\nfeatures %d\ninputs %d\nsearch_seconds %.6g\nprior_seconds %.6g\nmin_phone_seconds %.6g\nhidden %d\n",
-                kF, kInputs, searchSeconds, priorSeconds, minPhoneSeconds, hidden);
+  std::snprintf(
+      buf, sizeof buf,
+      "version 2\nfeatures %d\ninputs %d\nsearch_seconds %.6g\nprior_seconds %.6g\nmin_phone_seconds %.6g\nhidden %d\n",
+      kF, kInputs, searchSeconds, priorSeconds, minPhoneSeconds, hidden);
   s += buf;
   if (keepSilenceStop) s += "keep_silence_stop 1\n";
   s += "mean " + joinFloats(mean.data(), kF) + "\n";
@@ -230,7 +233,8 @@ std::string BoundaryModel::serialize() const {
 BoundaryModel BoundaryModel::parse(std::string_view text, std::string_view source) {
   BoundaryModel m;
   m.scale.fill(0);
-  bool haveMean = false, haveScale = false, haveVersion = false, haveHidden = false, haveBias = false, haveOutput = false;
+  bool haveMean = false, haveScale = false, haveVersion = false, haveHidden = false, haveBias = false,
+       haveOutput = false;
   int lineNo = 0;
   for (std::string_view line : splitLines(text)) {
     ++lineNo;

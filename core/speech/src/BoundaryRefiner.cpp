@@ -21,7 +21,7 @@ bool isStop(std::string l) {
 }
 
 struct Features {
-  std::vector<double> energyDb;             // per frame
+  std::vector<double> energyDb;                  // per frame
   std::vector<std::array<float, kBands>> bands;  // log band energies per frame
   double timeOf(size_t i) const { return i * kStep + kWindow / 2 / 16000.0; }
   size_t frameAt(double t) const {

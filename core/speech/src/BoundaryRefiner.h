@@ -12,9 +12,9 @@ namespace thead::core::detail {
 struct RefineOptions {
   bool silence = true;
   bool spectral = true;
-  double silenceSearch = 0.06;   ///< s either side of the decoder's boundary
-  double spectralSearch = 0.015; ///< s either side
-  double minPhone = 0.012;       ///< s: no phone shorter than this after refinement
+  double silenceSearch = 0.06;    ///< s either side of the decoder's boundary
+  double spectralSearch = 0.015;  ///< s either side
+  double minPhone = 0.012;        ///< s: no phone shorter than this after refinement
 };
 
 /// Refines the boundaries of a phone tier in the thesis alphabet ("sil" for silence), in place.

@@ -14,7 +14,8 @@ FrameAcoustics frameAcoustics(const AudioBuffer& audio, const std::vector<double
   const int count = static_cast<int>(cep.frames.size());
   for (size_t i = 0; i < frameTimes.size(); ++i) {
     const double c = frameTimes[i] + FrameAcoustics::kCentreSeconds;
-    const int a = cep.edgeAt(c - FrameAcoustics::kHalfSpanSeconds), b = std::min(count, cep.edgeAt(c + FrameAcoustics::kHalfSpanSeconds));
+    const int a = cep.edgeAt(c - FrameAcoustics::kHalfSpanSeconds),
+              b = std::min(count, cep.edgeAt(c + FrameAcoustics::kHalfSpanSeconds));
     if (b <= a) continue;
     FrameAcoustics::Vector& v = out.frames[i];
     for (int e = a; e < b; ++e)

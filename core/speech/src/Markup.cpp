@@ -54,7 +54,8 @@ MarkedText parseMarkup(std::string_view text) {
       i = end;
     } else {
       size_t close = text.find(')', at);
-      if (close == std::string_view::npos) bad(text.substr(at, std::min<size_t>(40, text.size() - at)), "no closing parenthesis");
+      if (close == std::string_view::npos)
+        bad(text.substr(at, std::min<size_t>(40, text.size() - at)), "no closing parenthesis");
       std::string_view marker = text.substr(at, close + 1 - at);
       m.source = std::string(marker);
       auto fields = splitOn(marker.substr(5, marker.size() - 6), ',');

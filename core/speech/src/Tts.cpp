@@ -36,10 +36,18 @@ cst_voice* fliteVoice(TtsVoice v) {
   int i = static_cast<int>(v);
   if (!voices[i]) {
     switch (v) {
-      case TtsVoice::Kal16: voices[i] = register_cmu_us_kal16(nullptr); break;
-      case TtsVoice::Slt: voices[i] = register_cmu_us_slt(nullptr); break;
-      case TtsVoice::Rms: voices[i] = register_cmu_us_rms(nullptr); break;
-      case TtsVoice::Awb: voices[i] = register_cmu_us_awb(nullptr); break;
+      case TtsVoice::Kal16:
+        voices[i] = register_cmu_us_kal16(nullptr);
+        break;
+      case TtsVoice::Slt:
+        voices[i] = register_cmu_us_slt(nullptr);
+        break;
+      case TtsVoice::Rms:
+        voices[i] = register_cmu_us_rms(nullptr);
+        break;
+      case TtsVoice::Awb:
+        voices[i] = register_cmu_us_awb(nullptr);
+        break;
     }
   }
   return voices[i];
@@ -77,10 +85,14 @@ void shiftFrom(LabelTimeline& tl, Seconds t, Seconds d, Seconds eps) {
 
 std::string_view ttsVoiceName(TtsVoice voice) {
   switch (voice) {
-    case TtsVoice::Kal16: return "kal16";
-    case TtsVoice::Slt: return "slt";
-    case TtsVoice::Rms: return "rms";
-    case TtsVoice::Awb: return "awb";
+    case TtsVoice::Kal16:
+      return "kal16";
+    case TtsVoice::Slt:
+      return "slt";
+    case TtsVoice::Rms:
+      return "rms";
+    case TtsVoice::Awb:
+      return "awb";
   }
   return "?";
 }

@@ -5,10 +5,9 @@
 #include <unordered_map>
 #include <utility>
 
+#include "Smoothing.h"
 #include "thead/base/Error.h"
 #include "thead/synthesis/UnitSelection.h"
-
-#include "Smoothing.h"
 
 namespace thead::core {
 namespace {
@@ -75,10 +74,12 @@ std::vector<float> acousticOpeningTarget(const SelectionDatabase& db, const std:
                                          const std::vector<float>& targetAcoustics, const SelectionOptions& o) {
   constexpr int D = SelectionDatabase::kAcousticDims;
   if (!db.hasAcoustics())
-    throw DataError("unit selection: the model stores no acoustics for an acoustic target (thead build-db SESSION -o MODEL --acoustics-only adds them)");
+    throw DataError(
+        "unit selection: the model stores no acoustics for an acoustic target (thead build-db SESSION -o MODEL "
+        "--acoustics-only adds them)");
   if (targetAcoustics.size() != target.size() * D)
-    throw DataError("unit selection: the target's sound has " + std::to_string(targetAcoustics.size() / D) + " frames, the target " +
-                    std::to_string(target.size()));
+    throw DataError("unit selection: the target's sound has " + std::to_string(targetAcoustics.size() / D) +
+                    " frames, the target " + std::to_string(target.size()));
   const int n = static_cast<int>(target.size());
   const uint8_t sil = static_cast<uint8_t>(index(Phoneme::Sil));
   // The entries of each phoneme with sound and an opening; the silences also by their neighbours.
@@ -138,8 +139,10 @@ std::vector<float> acousticOpeningTarget(const SelectionDatabase& db, const std:
       }
       heard = static_cast<float>(sum / weights);
     }
-    if (std::isfinite(heard) && std::isfinite(context)) raw[t] = share * heard + (1 - share) * context;
-    else raw[t] = std::isfinite(heard) ? heard : context;
+    if (std::isfinite(heard) && std::isfinite(context))
+      raw[t] = share * heard + (1 - share) * context;
+    else
+      raw[t] = std::isfinite(heard) ? heard : context;
   }
   // Smoothed 1-2-1 over the known neighbours, as the context-mean trajectory is.
   std::vector<float> out(n, NAN);

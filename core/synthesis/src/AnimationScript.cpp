@@ -14,7 +14,8 @@ bool TransitionOptions::isValid(std::string* why) const {
   };
   if (minLen < 0 || maxLen < minLen) return bad("transitions need 0 <= minlen <= maxlen");
   if (!(framesPerDistance >= 0)) return bad("the blend length per distance must not be negative");
-  if (!(outputFps >= 0 && outputFps <= 240)) return bad("the output frame rate must be in (0, 240] (0: the recorded rate)");
+  if (!(outputFps >= 0 && outputFps <= 240))
+    return bad("the output frame rate must be in (0, 240] (0: the recorded rate)");
   return true;
 }
 
@@ -23,8 +24,8 @@ namespace {
 /// The script at the output rate: each output frame's time falls between two selection frames;
 /// it takes the nearer one's script frame where a junction blend is under way, and otherwise
 /// blends the two chosen samples by its position between them.
-std::vector<ScriptFrame> resample(const SelectionDatabase& db, const SelectionResult& sel, const std::vector<ScriptFrame>& script,
-                                  double outputFps) {
+std::vector<ScriptFrame> resample(const SelectionDatabase& db, const SelectionResult& sel,
+                                  const std::vector<ScriptFrame>& script, double outputFps) {
   const int n = static_cast<int>(script.size());
   if (n == 0 || outputFps <= 0 || !(db.fps > 0) || std::abs(outputFps - db.fps) < 1e-6) return script;
   const int m = std::max(1, static_cast<int>(std::lround(n * outputFps / db.fps)));
@@ -49,7 +50,8 @@ std::vector<ScriptFrame> resample(const SelectionDatabase& db, const SelectionRe
 
 }  // namespace
 
-std::vector<ScriptFrame> makeAnimationScript(const SelectionDatabase& db, const SelectionResult& sel, const TransitionOptions& o) {
+std::vector<ScriptFrame> makeAnimationScript(const SelectionDatabase& db, const SelectionResult& sel,
+                                             const TransitionOptions& o) {
   std::string why;
   if (!o.isValid(&why)) throw DataError("animation script: " + why);
   const int n = static_cast<int>(sel.path.size());
@@ -58,7 +60,8 @@ std::vector<ScriptFrame> makeAnimationScript(const SelectionDatabase& db, const 
   // Segment starts.
   std::vector<int> starts{0};
   for (int t = 1; t < n; ++t)
-    if (sel.path[t].sequence != sel.path[t - 1].sequence || sel.path[t].frame != sel.path[t - 1].frame + 1) starts.push_back(t);
+    if (sel.path[t].sequence != sel.path[t - 1].sequence || sel.path[t].frame != sel.path[t - 1].frame + 1)
+      starts.push_back(t);
   starts.push_back(n);
   for (size_t s = 1; s + 1 < starts.size(); ++s) {
     const int t = starts[s];  // first frame of the new segment
@@ -79,7 +82,10 @@ std::vector<ScriptFrame> makeAnimationScript(const SelectionDatabase& db, const 
       } else {
         // Main: the new segment; blend: the old segment played on past its end.
         const int32_t e = a + (tau - t + 1);
-        sf.blend = (e < static_cast<int32_t>(db.size()) && db.sequence[e] == db.sequence[a] && db.frame[e] == db.frame[a] + (tau - t + 1)) ? e : a;
+        sf.blend = (e < static_cast<int32_t>(db.size()) && db.sequence[e] == db.sequence[a] &&
+                    db.frame[e] == db.frame[a] + (tau - t + 1))
+                       ? e
+                       : a;
         sf.factor = 1.f - f;
       }
     }

@@ -46,8 +46,8 @@ std::vector<double> contextMeans(const SelectionDatabase& db, int32_t seq, const
 }
 
 /// Leave-one-out of one sequence of db against the database `rest` (db without it, or smaller).
-LeaveOneOutResult evaluate(const SelectionDatabase& db, int32_t seq, const SelectionDatabase& rest, const SelectionOptions& o,
-                           bool withPath) {
+LeaveOneOutResult evaluate(const SelectionDatabase& db, int32_t seq, const SelectionDatabase& rest,
+                           const SelectionOptions& o, bool withPath) {
   LeaveOneOutResult r;
   r.sentence = db.sequenceNames[seq];
   std::vector<float> sound;  // the sentence's own sound, for the acoustic target
@@ -56,7 +56,8 @@ LeaveOneOutResult evaluate(const SelectionDatabase& db, int32_t seq, const Selec
     if (db.sequence[e] == seq) {
       r.target.push_back(static_cast<Phoneme>(db.phoneme[e]));
       r.recorded.push_back(db.opening.empty() ? NAN : db.opening[e]);
-      if (db.hasAcoustics()) sound.insert(sound.end(), db.acoustics.begin() + e * D, db.acoustics.begin() + (e + 1) * D);
+      if (db.hasAcoustics())
+        sound.insert(sound.end(), db.acoustics.begin() + e * D, db.acoustics.begin() + (e + 1) * D);
     }
   std::vector<float> heard;
   r.acousticTarget =
@@ -118,7 +119,8 @@ int32_t sequenceOrThrow(const SelectionDatabase& db, const std::string& sentence
 
 }  // namespace
 
-LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& sentence, const SelectionOptions& o, bool withPath) {
+LeaveOneOutResult leaveOneOut(const SelectionDatabase& db, const std::string& sentence, const SelectionOptions& o,
+                              bool withPath) {
   const int32_t seq = sequenceOrThrow(db, sentence);
   return evaluate(db, seq, db.without(seq), o, withPath);
 }
@@ -191,30 +193,66 @@ std::string_view sweepParameterName(SweepParameter p) {
 
 SelectionOptions withParameter(SelectionOptions o, SweepParameter p, double v) {
   switch (p) {
-    case SweepParameter::Skip: o.skipBase = v; break;
-    case SweepParameter::Visual: o.visualWeight = v; break;
-    case SweepParameter::Concat: o.concatWeight = v; break;
-    case SweepParameter::Target: o.targetWeight = v; break;
-    case SweepParameter::Alpha: o.alpha = v; break;
-    case SweepParameter::Context: o.nl = o.nr = static_cast<int>(std::lround(v)); break;
-    case SweepParameter::MinCost: o.minCost = v; break;
-    case SweepParameter::MaxCost: o.maxCost = v; break;
-    case SweepParameter::MinLen: o.minLen = static_cast<int>(std::lround(v)); break;
-    case SweepParameter::MaxLen: o.maxLen = static_cast<int>(std::lround(v)); break;
-    case SweepParameter::ClosurePenalty: o.closurePenalty = v; break;
-    case SweepParameter::ClosedMm: o.closedMm = v; break;
-    case SweepParameter::Trajectory: o.trajectoryWeight = v; break;
-    case SweepParameter::AcousticShare: o.acousticShare = v; break;
-    case SweepParameter::AcousticNeighbours: o.acousticNeighbours = static_cast<int>(std::lround(v)); break;
-    case SweepParameter::AcousticTrajectory: o.acousticTrajectoryWeight = v; break;
-    case SweepParameter::Continuations: o.continuations = static_cast<int>(std::lround(v)); break;
-    case SweepParameter::DatabaseSize: break;
+    case SweepParameter::Skip:
+      o.skipBase = v;
+      break;
+    case SweepParameter::Visual:
+      o.visualWeight = v;
+      break;
+    case SweepParameter::Concat:
+      o.concatWeight = v;
+      break;
+    case SweepParameter::Target:
+      o.targetWeight = v;
+      break;
+    case SweepParameter::Alpha:
+      o.alpha = v;
+      break;
+    case SweepParameter::Context:
+      o.nl = o.nr = static_cast<int>(std::lround(v));
+      break;
+    case SweepParameter::MinCost:
+      o.minCost = v;
+      break;
+    case SweepParameter::MaxCost:
+      o.maxCost = v;
+      break;
+    case SweepParameter::MinLen:
+      o.minLen = static_cast<int>(std::lround(v));
+      break;
+    case SweepParameter::MaxLen:
+      o.maxLen = static_cast<int>(std::lround(v));
+      break;
+    case SweepParameter::ClosurePenalty:
+      o.closurePenalty = v;
+      break;
+    case SweepParameter::ClosedMm:
+      o.closedMm = v;
+      break;
+    case SweepParameter::Trajectory:
+      o.trajectoryWeight = v;
+      break;
+    case SweepParameter::AcousticShare:
+      o.acousticShare = v;
+      break;
+    case SweepParameter::AcousticNeighbours:
+      o.acousticNeighbours = static_cast<int>(std::lround(v));
+      break;
+    case SweepParameter::AcousticTrajectory:
+      o.acousticTrajectoryWeight = v;
+      break;
+    case SweepParameter::Continuations:
+      o.continuations = static_cast<int>(std::lround(v));
+      break;
+    case SweepParameter::DatabaseSize:
+      break;
   }
   return o;
 }
 
-std::vector<SweepPoint> sweep(const SelectionDatabase& db, const std::vector<std::string>& sentences, SweepParameter parameter,
-                              const std::vector<double>& values, const SelectionOptions& options, ProgressSink& progress) {
+std::vector<SweepPoint> sweep(const SelectionDatabase& db, const std::vector<std::string>& sentences,
+                              SweepParameter parameter, const std::vector<double>& values,
+                              const SelectionOptions& options, ProgressSink& progress) {
   std::vector<int32_t> seqs;
   for (const auto& s : sentences) seqs.push_back(sequenceOrThrow(db, s));
   std::vector<SweepPoint> out;
@@ -224,19 +262,24 @@ std::vector<SweepPoint> sweep(const SelectionDatabase& db, const std::vector<std
     const double v = values[vi];
     const SelectionOptions o = withParameter(options, parameter, v);
     std::string why;
-    if (!o.isValid(&why)) throw DataError("sweep of " + std::string(sweepParameterName(parameter)) + " at " + std::to_string(v) + ": " + why);
-    if (parameter == SweepParameter::DatabaseSize && !(v >= 1)) throw DataError("sweep of dbsize: at least one sentence");
+    if (!o.isValid(&why))
+      throw DataError("sweep of " + std::string(sweepParameterName(parameter)) + " at " + std::to_string(v) + ": " +
+                      why);
+    if (parameter == SweepParameter::DatabaseSize && !(v >= 1))
+      throw DataError("sweep of dbsize: at least one sentence");
     std::vector<LeaveOneOutResult> results;
     for (size_t k = 0; k < seqs.size(); ++k) {
       if (parameter == SweepParameter::DatabaseSize) {
-        results.push_back(evaluate(db, seqs[k], db.firstSequences(static_cast<int>(std::lround(v)), seqs[k]), o, false));
+        results.push_back(
+            evaluate(db, seqs[k], db.firstSequences(static_cast<int>(std::lround(v)), seqs[k]), o, false));
         continue;
       }
       if (rests.size() <= k) rests.push_back(db.without(seqs[k]));  // the same at every value
       results.push_back(evaluate(db, seqs[k], rests[k], o, false));
     }
     out.push_back({v, summarize(results)});
-    progress.report(static_cast<double>(vi + 1) / values.size(), std::string(sweepParameterName(parameter)) + " = " + std::to_string(v));
+    progress.report(static_cast<double>(vi + 1) / values.size(),
+                    std::string(sweepParameterName(parameter)) + " = " + std::to_string(v));
   }
   return out;
 }

@@ -16,7 +16,8 @@ namespace detail {
 
 /// The lists of the lookup table for a viseme level and context extents.
 std::vector<SelectionDatabase::CandidateList> makeLists(const SelectionDatabase& db, int level, int nl, int nr,
-                                                        std::array<int16_t, kPhonemeCount>& listOf, std::vector<uint8_t>& byEntry) {
+                                                        std::array<int16_t, kPhonemeCount>& listOf,
+                                                        std::vector<uint8_t>& byEntry) {
   const VisemeHierarchy& vh = VisemeHierarchy::builtin();
   const int m = static_cast<int>(db.size()), span = nl + nr + 1;
   std::map<int, int> listOfClass;
@@ -47,14 +48,16 @@ std::vector<SelectionDatabase::CandidateList> makeLists(const SelectionDatabase&
   for (int e = m - 1; e >= 0; --e) last[e] = (e + 1 < m && db.sequence[e + 1] == db.sequence[e]) ? last[e + 1] : e;
   byEntry.resize(static_cast<size_t>(m) * span);
   for (int e = 0; e < m; ++e)
-    for (int i = 0; i < span; ++i) byEntry[static_cast<size_t>(e) * span + i] = db.phoneme[std::clamp(e + i - nl, first[e], last[e])];
+    for (int i = 0; i < span; ++i)
+      byEntry[static_cast<size_t>(e) * span + i] = db.phoneme[std::clamp(e + i - nl, first[e], last[e])];
   for (auto& l : lists) {
     // Groups of equal context, in order of first appearance.
     std::unordered_map<std::string_view, uint32_t> groupOf;
     std::vector<uint32_t> group(l.entries.size());
     std::vector<int32_t> firstOf;
     for (size_t k = 0; k < l.entries.size(); ++k) {
-      const std::string_view key(reinterpret_cast<const char*>(byEntry.data()) + static_cast<size_t>(l.entries[k]) * span, span);
+      const std::string_view key(
+          reinterpret_cast<const char*>(byEntry.data()) + static_cast<size_t>(l.entries[k]) * span, span);
       auto [it, added] = groupOf.emplace(key, static_cast<uint32_t>(firstOf.size()));
       if (added) firstOf.push_back(l.entries[k]);
       group[k] = it->second;
@@ -205,7 +208,8 @@ SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) {
     if (n > 1) {
       for (int c = 0; c < C; ++c) {
         db.acousticMean[c] = static_cast<float>(sum[c] / n);
-        db.acousticScale[c] = static_cast<float>(1.0 / std::max(1e-6, std::sqrt(std::max(0.0, sq[c] / n - sum[c] * sum[c] / n / n))));
+        db.acousticScale[c] =
+            static_cast<float>(1.0 / std::max(1e-6, std::sqrt(std::max(0.0, sq[c] / n - sum[c] * sum[c] / n / n))));
       }
       db.acoustics.assign(db.size() * kAcousticDims, NAN);
       for (size_t e = 0; e < db.size(); ++e) {
@@ -235,7 +239,8 @@ std::vector<float> SelectionDatabase::stackAcoustics(const std::vector<AcousticF
   for (int t = 0; t < n; ++t)
     for (int d = -R; d <= R; ++d) {
       const AcousticFrame& f = frames[std::clamp(t + d, 0, n - 1)];
-      for (int c = 0; c < C; ++c) out[t * kAcousticDims + (d + R) * C + c] = (f[c] - acousticMean[c]) * acousticScale[c];
+      for (int c = 0; c < C; ++c)
+        out[t * kAcousticDims + (d + R) * C + c] = (f[c] - acousticMean[c]) * acousticScale[c];
     }
   return out;
 }
@@ -260,8 +265,9 @@ SelectionDatabase filtered(const SelectionDatabase& db, Keep keep) {
     out.phoneme.push_back(db.phoneme[e]);
     if (!db.opening.empty()) out.opening.push_back(db.opening[e]);
     if (db.hasAcoustics())
-      out.acoustics.insert(out.acoustics.end(), db.acoustics.begin() + static_cast<std::ptrdiff_t>(e * SelectionDatabase::kAcousticDims),
-                           db.acoustics.begin() + static_cast<std::ptrdiff_t>((e + 1) * SelectionDatabase::kAcousticDims));
+      out.acoustics.insert(
+          out.acoustics.end(), db.acoustics.begin() + static_cast<std::ptrdiff_t>(e * SelectionDatabase::kAcousticDims),
+          db.acoustics.begin() + static_cast<std::ptrdiff_t>((e + 1) * SelectionDatabase::kAcousticDims));
     out.features.insert(out.features.end(), db.features.begin() + static_cast<std::ptrdiff_t>(e * k),
                         db.features.begin() + static_cast<std::ptrdiff_t>((e + 1) * k));
   }

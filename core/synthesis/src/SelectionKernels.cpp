@@ -10,13 +10,13 @@
 namespace thead::core::detail {
 namespace {
 
-
 /// Target costs of Eq. 3-2 with the weights folded into the rows: out[k] = sum_i rows[i][ctx[i][k]],
 /// summed in position order (every path below gives the same floats). Blocks of candidates stay
 /// in the first-level cache while the positions are summed.
 constexpr size_t kBlock = 512;
 
-void targetCostsPlain(const uint8_t* __restrict ctx, size_t count, int span, const float* __restrict rows, float* __restrict out) {
+void targetCostsPlain(const uint8_t* __restrict ctx, size_t count, int span, const float* __restrict rows,
+                      float* __restrict out) {
   for (size_t b = 0; b < count; b += kBlock) {
     const size_t e = std::min(count, b + kBlock);
     for (size_t k = b; k < e; ++k) out[k] = 0.f;
@@ -39,7 +39,8 @@ size_t atMostPlain(const float* __restrict v, size_t count, float threshold, uin
 }
 
 #ifdef THEAD_HAVE_X86_KERNELS
-__attribute__((target("avx512f"))) size_t atMostAvx512(const float* __restrict v, size_t count, float threshold, uint32_t* __restrict out) {
+__attribute__((target("avx512f"))) size_t atMostAvx512(const float* __restrict v, size_t count, float threshold,
+                                                       uint32_t* __restrict out) {
   const __m512 t = _mm512_set1_ps(threshold);
   const __m512i step = _mm512_set1_epi32(16);
   __m512i idx = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
@@ -63,7 +64,7 @@ __attribute__((target("avx512f"))) size_t atMostAvx512(const float* __restrict v
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 /// AVX-512: sixteen table lookups in two permutes (a 48-entry table in three registers).
 __attribute__((target("avx512f"))) void targetCostsAvx512(const uint8_t* __restrict ctx, size_t count, int span,
-                                                         const float* __restrict rows, float* __restrict out) {
+                                                          const float* __restrict rows, float* __restrict out) {
   static_assert(kPhonemeCount <= 48, "the AVX-512 lookup holds 48 phonemes");
   const __m512i bit5 = _mm512_set1_epi32(32);
   size_t b = 0;
@@ -94,8 +95,9 @@ __attribute__((target("avx512f"))) void targetCostsAvx512(const uint8_t* __restr
 /// AVX-512 BW: the target costs in 16-bit fixed point, thirty-two lookups in one permute (a
 /// 64-entry table of words in two registers). Each of the span terms is rounded, so a sum is
 /// within span / 2 units of the exact cost times the scale.
-__attribute__((target("avx512f,avx512bw"))) void quantizedCostsAvx512(const uint8_t* __restrict ctx, size_t count, int span,
-                                                                    const uint16_t* __restrict qrows, uint16_t* __restrict out) {
+__attribute__((target("avx512f,avx512bw"))) void quantizedCostsAvx512(const uint8_t* __restrict ctx, size_t count,
+                                                                      int span, const uint16_t* __restrict qrows,
+                                                                      uint16_t* __restrict out) {
   size_t b = 0;
   for (; b + 128 <= count; b += 128) {
     __m512i acc[4] = {_mm512_setzero_si512(), _mm512_setzero_si512(), _mm512_setzero_si512(), _mm512_setzero_si512()};
@@ -112,14 +114,15 @@ __attribute__((target("avx512f,avx512bw"))) void quantizedCostsAvx512(const uint
   }
   for (size_t k = b; k < count; ++k) {
     unsigned sum = 0;
-    for (int i = 0; i < span; ++i) sum += qrows[static_cast<size_t>(i) * kRow + ctx[static_cast<size_t>(i) * count + k]];
+    for (int i = 0; i < span; ++i)
+      sum += qrows[static_cast<size_t>(i) * kRow + ctx[static_cast<size_t>(i) * count + k]];
     out[k] = static_cast<uint16_t>(sum);
   }
 }
 
 /// Positions k with v[k] <= threshold, written to out; returns how many.
-__attribute__((target("avx512f,avx512bw"))) size_t atMostU16Avx512(const uint16_t* __restrict v, size_t count, uint16_t threshold,
-                                                                 uint32_t* __restrict out) {
+__attribute__((target("avx512f,avx512bw"))) size_t atMostU16Avx512(const uint16_t* __restrict v, size_t count,
+                                                                   uint16_t threshold, uint32_t* __restrict out) {
   const __m512i t = _mm512_set1_epi16(static_cast<short>(threshold));
   size_t n = 0, k = 0;
   for (; k + 32 <= count; k += 32)
@@ -147,9 +150,12 @@ Simd simdFor(SelectionKernels requested) {
 #endif
   }();
   switch (requested) {
-    case SelectionKernels::Plain: return Simd::Plain;
-    case SelectionKernels::Avx512: return detected == Simd::Plain ? Simd::Plain : Simd::Avx512;
-    case SelectionKernels::Best: break;
+    case SelectionKernels::Plain:
+      return Simd::Plain;
+    case SelectionKernels::Avx512:
+      return detected == Simd::Plain ? Simd::Plain : Simd::Avx512;
+    case SelectionKernels::Best:
+      break;
   }
   return detected;
 }
@@ -180,8 +186,8 @@ namespace {
 /// stored feature-major (cols[c * stride + i]), over k features: wv * f + jump. The Euclidean
 /// distance as |x|^2 + |y|^2 - 2 x.y (one multiply-add a feature; yy holds the |y|^2).
 THEAD_SIMD_CLONES
-void joinCostsClones(const float* __restrict x, const float* __restrict cols, const float* __restrict yy, size_t count, size_t stride, int k,
-               bool block, float norm, float wv, float jump, float* __restrict out) {
+void joinCostsClones(const float* __restrict x, const float* __restrict cols, const float* __restrict yy, size_t count,
+                     size_t stride, int k, bool block, float norm, float wv, float jump, float* __restrict out) {
   // count is a multiple of 16: sixteen sums stay in registers over all features.
   float xx = 0.f;
   for (int c = 0; c < k; ++c) xx += x[c] * x[c];
@@ -199,14 +205,16 @@ void joinCostsClones(const float* __restrict x, const float* __restrict cols, co
         const float xc = -2.f * x[c];
         for (int i = 0; i < 16; ++i) acc[i] += xc * y[i];
       }
-      for (int i = 0; i < 16; ++i) out[i0 + i] = wv * std::sqrt(std::max(0.f, (acc[i] + xx + yy[i0 + i]) * norm)) + jump;
+      for (int i = 0; i < 16; ++i)
+        out[i0 + i] = wv * std::sqrt(std::max(0.f, (acc[i] + xx + yy[i0 + i]) * norm)) + jump;
     }
   }
 }
 
 /// The first i minimizing acc[i] + w * cc[i] (count if none is finite); its value in best.
 THEAD_SIMD_CLONES
-size_t argminPlusClones(const float* __restrict acc, const float* __restrict cc, float w, size_t count, float* __restrict scratch, float& best) {
+size_t argminPlusClones(const float* __restrict acc, const float* __restrict cc, float w, size_t count,
+                        float* __restrict scratch, float& best) {
   float m = kInf;
   for (size_t i = 0; i < count; ++i) {
     scratch[i] = acc[i] + w * cc[i];
@@ -218,7 +226,6 @@ size_t argminPlusClones(const float* __restrict acc, const float* __restrict cc,
   while (scratch[i] != m) ++i;
   return i;
 }
-
 
 }  // namespace
 
@@ -238,9 +245,12 @@ namespace thead::core {
 
 const char* unitSelectionKernel(SelectionKernels requested) {
   switch (detail::simdFor(requested)) {
-    case detail::Simd::Avx512Bw: return "avx512bw (16-bit screen, exact re-rank)";
-    case detail::Simd::Avx512: return "avx512";
-    case detail::Simd::Plain: break;
+    case detail::Simd::Avx512Bw:
+      return "avx512bw (16-bit screen, exact re-rank)";
+    case detail::Simd::Avx512:
+      return "avx512";
+    case detail::Simd::Plain:
+      break;
   }
   return "plain";
 }

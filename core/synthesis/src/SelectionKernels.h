@@ -53,11 +53,11 @@ size_t atMost(Simd simd, const float* v, size_t count, float threshold, uint32_t
 #ifdef THEAD_HAVE_X86_KERNELS
 /// Target costs in 16-bit fixed point (qrows: the rows scaled and rounded), for the screen.
 __attribute__((target("avx512f,avx512bw"))) void quantizedCostsAvx512(const uint8_t* __restrict ctx, size_t count,
-                                                                     int span, const uint16_t* __restrict qrows,
-                                                                     uint16_t* __restrict out);
+                                                                      int span, const uint16_t* __restrict qrows,
+                                                                      uint16_t* __restrict out);
 /// Positions k with v[k] <= threshold, written to out; returns how many.
 __attribute__((target("avx512f,avx512bw"))) size_t atMostU16Avx512(const uint16_t* __restrict v, size_t count,
-                                                                 uint16_t threshold, uint32_t* __restrict out);
+                                                                   uint16_t threshold, uint32_t* __restrict out);
 #endif
 
 /// The concatenation cost of Eq. 3-4/3-5 to another sequence from x to `count` feature vectors

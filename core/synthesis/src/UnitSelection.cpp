@@ -30,15 +30,18 @@ bool SelectionOptions::isValid(std::string* why) const {
   if (minLen < 1 || maxLen < minLen) return bad("the beam needs 1 <= minlen <= maxlen");
   if (!(minCost >= 0 && maxCost > minCost)) return bad("the beam needs 0 <= mincost < maxcost");
   if (skipFrames < 1) return bad("the skip cost needs p >= 1");
-  if (!(skipBase > 0 && skipGrowth > 1)) return bad("the skip costs must start positive and grow (base > 0, growth > 1)");
-  if (!(targetWeight >= 0 && concatWeight >= 0 && visualWeight >= 0)) return bad("the cost weights must not be negative");
+  if (!(skipBase > 0 && skipGrowth > 1))
+    return bad("the skip costs must start positive and grow (base > 0, growth > 1)");
+  if (!(targetWeight >= 0 && concatWeight >= 0 && visualWeight >= 0))
+    return bad("the cost weights must not be negative");
   if (!(trajectoryWeight >= 0 && acousticTrajectoryWeight >= 0))
     return bad("the trajectory weights must not be negative");
   if (acousticNeighbours < 0 || acousticNeighbours > 1000) return bad("the acoustic neighbours must be 0..1000");
   if (!(acousticShare >= 0 && acousticShare <= 1)) return bad("the acoustic share must be within 0..1");
   if (continuations < 0 || continuations > 1000) return bad("the continuations must be 0..1000");
   if (!(closurePenalty >= 0) || !(closedMm >= 0) || closedCandidates < 0)
-    return bad("the closure constraint needs a penalty, a closed opening (mm) and a candidate count that are not negative");
+    return bad(
+        "the closure constraint needs a penalty, a closed opening (mm) and a candidate count that are not negative");
   return true;
 }
 
@@ -57,7 +60,9 @@ int SelectionResult::segments() const {
   return n;
 }
 
-double SelectionResult::averageSegmentLength() const { return path.empty() ? 0 : static_cast<double>(path.size()) / segments(); }
+double SelectionResult::averageSegmentLength() const {
+  return path.empty() ? 0 : static_cast<double>(path.size()) / segments();
+}
 
 double SelectionResult::averageTargetCost() const {
   if (path.empty()) return 0;
@@ -76,9 +81,12 @@ std::vector<Phoneme> targetPhonemes(const LabelTimeline& timeline, double fps) {
   for (int t = 0; t < n; ++t) {
     const LabelInterval* iv = phones->intervalAt(Seconds(t / fps));
     if (!iv || isSilenceLabel(iv->text)) continue;
-    if (auto p = phonemeFromName(iv->text)) out[t] = *p;
-    else if (auto d = splitDiphthong(iv->text)) out[t] = (t / fps < iv->range.center().count()) ? (*d)[0] : (*d)[1];
-    else throw DataError("\"" + iv->text + "\" is not a phoneme of the thesis alphabet");
+    if (auto p = phonemeFromName(iv->text))
+      out[t] = *p;
+    else if (auto d = splitDiphthong(iv->text))
+      out[t] = (t / fps < iv->range.center().count()) ? (*d)[0] : (*d)[1];
+    else
+      throw DataError("\"" + iv->text + "\" is not a phoneme of the thesis alphabet");
   }
   return out;
 }
@@ -100,7 +108,8 @@ struct Beam {
   std::vector<float> sample;
   std::vector<uint32_t> passing;
 
-  void choose(const int32_t* entries, const float* tc, size_t count, const SelectionOptions& o, std::vector<Node>& out) {
+  void choose(const int32_t* entries, const float* tc, size_t count, const SelectionOptions& o,
+              std::vector<Node>& out) {
     const size_t keep = std::min<size_t>(count, static_cast<size_t>(o.maxLen));
     float threshold = kInf;
     if (count > 4 * keep + 256) {
@@ -153,12 +162,13 @@ struct Workspace {
 
 /// The entries of the groups `which` (all when null) with their group's cost: at most `keep`
 /// of each group, its lowest entries -- the beam never needs more of one cost.
-void expandGroups(const SelectionDatabase::CandidateList& list, const uint32_t* which, size_t count, const float* groupCost, size_t keep,
-                  std::vector<int32_t>& entries, std::vector<float>& costs) {
+void expandGroups(const SelectionDatabase::CandidateList& list, const uint32_t* which, size_t count,
+                  const float* groupCost, size_t keep, std::vector<int32_t>& entries, std::vector<float>& costs) {
   entries.clear(), costs.clear();
   for (size_t i = 0; i < count; ++i) {
     const uint32_t g = which ? which[i] : static_cast<uint32_t>(i);
-    const uint32_t from = list.groupStart[g], to = std::min<uint32_t>(list.groupStart[g + 1], from + static_cast<uint32_t>(keep));
+    const uint32_t from = list.groupStart[g],
+                   to = std::min<uint32_t>(list.groupStart[g + 1], from + static_cast<uint32_t>(keep));
     for (uint32_t k = from; k < to; ++k) entries.push_back(list.groupEntries[k]), costs.push_back(groupCost[i]);
   }
 }
@@ -168,16 +178,19 @@ void expandGroups(const SelectionDatabase::CandidateList& list, const uint32_t* 
 /// groups that can hold one of the best `keep` -- every group left out is provably worse than
 /// the keep-th kept entry, so the beam is the one of the exact costs. Appends to nodes.
 void screenedBeam(const SelectionDatabase::CandidateList& list, const std::vector<uint8_t>& contextOf, int span,
-                  const std::vector<float>& rows, const SelectionOptions& o, Workspace& ws, std::vector<Beam::Node>& nodes) {
+                  const std::vector<float>& rows, const SelectionOptions& o, Workspace& ws,
+                  std::vector<Beam::Node>& nodes) {
   const size_t groups = list.groups();
   const size_t keep = std::min<size_t>(list.entries.size(), static_cast<size_t>(o.maxLen));
   float sumMax = 0.f;
-  for (int i = 0; i < span; ++i) sumMax += *std::max_element(rows.begin() + i * kRow, rows.begin() + i * kRow + kPhonemeCount);
+  for (int i = 0; i < span; ++i)
+    sumMax += *std::max_element(rows.begin() + i * kRow, rows.begin() + i * kRow + kPhonemeCount);
   const float scale = sumMax > 0 ? 65000.f / sumMax : 1.f;
   ws.qrows.assign(static_cast<size_t>(span) * kRow, 0);
   for (int i = 0; i < span; ++i)
     for (int q = 0; q < kPhonemeCount; ++q)
-      ws.qrows[static_cast<size_t>(i) * kRow + q] = static_cast<uint16_t>(std::lrint(rows[static_cast<size_t>(i) * kRow + q] * scale));
+      ws.qrows[static_cast<size_t>(i) * kRow + q] =
+          static_cast<uint16_t>(std::lrint(rows[static_cast<size_t>(i) * kRow + q] * scale));
   ws.q.resize(groups);
   detail::quantizedCostsAvx512(list.contexts.data(), groups, span, ws.qrows.data(), ws.q.data());
   const float slack = (0.5f * static_cast<float>(span) + 1.f) / scale;  // rounding, and float error
@@ -196,13 +209,16 @@ void screenedBeam(const SelectionDatabase::CandidateList& list, const std::vecto
     for (; i + 8 <= n; i += 8) {
       const uint8_t* c[8];
       float acc[8] = {};
-      for (int j = 0; j < 8; ++j) c[j] = contextOf.data() + static_cast<size_t>(list.groupEntries[list.groupStart[ws.passing[i + j]]]) * span;
+      for (int j = 0; j < 8; ++j)
+        c[j] = contextOf.data() + static_cast<size_t>(list.groupEntries[list.groupStart[ws.passing[i + j]]]) * span;
       for (int pos = 0; pos < span; ++pos)
         for (int j = 0; j < 8; ++j) acc[j] += rows[static_cast<size_t>(pos) * kRow + c[j][pos]];
       std::copy_n(acc, 8, ws.groupTc.data() + i);
     }
     for (; i < n; ++i)
-      ws.groupTc[i] = exactCost(contextOf.data() + static_cast<size_t>(list.groupEntries[list.groupStart[ws.passing[i]]]) * span, span, rows.data());
+      ws.groupTc[i] =
+          exactCost(contextOf.data() + static_cast<size_t>(list.groupEntries[list.groupStart[ws.passing[i]]]) * span,
+                    span, rows.data());
     expandGroups(list, ws.passing.data(), n, ws.groupTc.data(), keep, ws.screenEntries, ws.screenTc);
     if (ws.screenEntries.size() < keep && threshold < 65535) {
       threshold = 65535;
@@ -245,7 +261,7 @@ struct Search {
   const std::vector<SelectionDatabase::CandidateList>* lists = nullptr;
   const std::vector<uint8_t>* contextOf = nullptr;
   const std::array<int16_t, kPhonemeCount>* listOf = nullptr;
-  bool closures = false;  // the closure constraint is on
+  bool closures = false;                       // the closure constraint is on
   std::vector<std::vector<int>> closedOfList;  // per list: its closed entries (when listed)
   std::vector<char> closedListed;
   // The Viterbi step's constants.
@@ -254,8 +270,8 @@ struct Search {
   std::vector<float> skipTable;
   bool followTrajectory = false, acrossClasses = false;
 
-  Search(const SelectionDatabase& db_, const std::vector<Phoneme>& target_, const SelectionOptions& o_,
-         Workspace& ws_, bool withOpeningTarget)
+  Search(const SelectionDatabase& db_, const std::vector<Phoneme>& target_, const SelectionOptions& o_, Workspace& ws_,
+         bool withOpeningTarget)
       : db(db_),
         target(target_),
         o(o_),
@@ -401,8 +417,8 @@ struct Search {
     std::vector<Node>& nodes = ws.nodes;
     closed.clear();
     for (int q : closedOfList[li])
-      closed.push_back({list.entries[q], exactCost(contextOf->data() + static_cast<size_t>(list.entries[q]) * span, span,
-                                                   ws.rows.data())});
+      closed.push_back({list.entries[q], exactCost(contextOf->data() + static_cast<size_t>(list.entries[q]) * span,
+                                                   span, ws.rows.data())});
     const size_t c = std::min<size_t>(closed.size(), static_cast<size_t>(o.closedCandidates));
     std::partial_sort(closed.begin(), closed.begin() + static_cast<std::ptrdiff_t>(c), closed.end(),
                       [](const Node& a, const Node& b) { return a.tc < b.tc || (a.tc == b.tc && a.entry < b.entry); });
@@ -422,7 +438,8 @@ struct Search {
     std::vector<std::pair<float, uint32_t>>& best = ws.best;
     best.clear();
     for (size_t i = 0; i < np; ++i)
-      if (const float a = std::min(ws.accS[p0 + i], ws.accP[p0 + i]); a < kInf) best.emplace_back(a, static_cast<uint32_t>(i));
+      if (const float a = std::min(ws.accS[p0 + i], ws.accP[p0 + i]); a < kInf)
+        best.emplace_back(a, static_cast<uint32_t>(i));
     const size_t m = std::min(best.size(), static_cast<size_t>(o.continuations));
     std::partial_sort(best.begin(), best.begin() + static_cast<std::ptrdiff_t>(m), best.end());
     const size_t beamEnd = nodes.size();
@@ -433,7 +450,8 @@ struct Search {
         continue;
       if (!acrossClasses && (*listOf)[db.phoneme[e]] != li) continue;
       if (std::any_of(nodes.begin() + static_cast<std::ptrdiff_t>(ws.offset[t]),
-                      nodes.begin() + static_cast<std::ptrdiff_t>(beamEnd), [&](const Node& x) { return x.entry == e; }))
+                      nodes.begin() + static_cast<std::ptrdiff_t>(beamEnd),
+                      [&](const Node& x) { return x.entry == e; }))
         continue;
       nodes.push_back({e, exactCost(contextOf->data() + static_cast<size_t>(e) * span, span, ws.rows.data())});
     }
@@ -482,9 +500,9 @@ struct Search {
         yy[i] += cols[static_cast<size_t>(c) * stride + i] * cols[static_cast<size_t>(c) * stride + i];
     cost.resize(stride), raw.resize(stride);
     const size_t p0 = ws.offset[t - 1], c0 = ws.offset[t];
-    const bool prevPending = std::any_of(accP.begin() + static_cast<std::ptrdiff_t>(p0),
-                                         accP.begin() + static_cast<std::ptrdiff_t>(ws.offset[t]),
-                                         [](float x) { return x < kInf; });
+    const bool prevPending =
+        std::any_of(accP.begin() + static_cast<std::ptrdiff_t>(p0),
+                    accP.begin() + static_cast<std::ptrdiff_t>(ws.offset[t]), [](float x) { return x < kInf; });
     const bool enter = window[t] >= 0 && window[t] != window[t - 1];
     const bool leave = window[t - 1] >= 0 && window[t] != window[t - 1];
     for (size_t j = 0; j < nc; ++j) {

@@ -48,7 +48,8 @@ std::vector<std::string> talentSentences(int n, uint64_t seed) {
       {"bin", "lay", "place", "set"},
       {"blue", "green", "red", "white"},
       {"at", "by", "in", "with"},
-      {"a", "b", "c", "d", "e", "f", "g", "h", "i", "j", "k", "l", "m", "n", "o", "p", "q", "r", "s", "t", "u", "v", "x", "y", "z"},
+      {"a", "b", "c", "d", "e", "f", "g", "h", "i", "j", "k", "l", "m",
+       "n", "o", "p", "q", "r", "s", "t", "u", "v", "x", "y", "z"},
       {"zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine"},
       {"again", "now", "please", "soon"}};
   SplitMix64 r(seed + 4242);
@@ -121,12 +122,16 @@ TalentRecordReport recordTalentSession(const std::filesystem::path& dir, const s
     // A sentence recorded as an expression (§3.4.6): neutral, the expression ramped up, held
     // and ramped down, neutral again, in silence.
     const std::optional<ExpressionMarker> expression = expressionSentence(s.transcript);
-    TtsResult tts = expression ? synthesize("\\!si=" + std::to_string(static_cast<int>(std::lround(expression->duration.count() * 1000)) + 600))
-                               : synthesize(s.transcript);
+    TtsResult tts =
+        expression
+            ? synthesize("\\!si=" +
+                         std::to_string(static_cast<int>(std::lround(expression->duration.count() * 1000)) + 600))
+            : synthesize(s.transcript);
     std::vector<std::pair<TimeRange, ExpressionMarker>> expressions;
     if (expression) expressions.push_back({TimeRange{Seconds(0.3), Seconds(0.3) + expression->duration}, *expression});
     for (const auto& tm : tts.markers)
-      if (auto* e = std::get_if<ExpressionMarker>(&tm.marker.what)) expressions.push_back({TimeRange{tm.time, tm.time + e->duration}, *e});
+      if (auto* e = std::get_if<ExpressionMarker>(&tm.marker.what))
+        expressions.push_back({TimeRange{tm.time, tm.time + e->duration}, *e});
     const double duration = tts.audio.duration().count();
     const int64_t n = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(duration * o.fps - 1e-9)));
     std::vector<Seconds> times;

@@ -20,8 +20,8 @@ bool MotionOptions::isValid(std::string* why) const {
   return true;
 }
 
-std::vector<FaceState> generateMotion(const std::vector<Seconds>& times, const std::vector<Seconds>& accents, uint64_t seed,
-                                      const MotionOptions& o) {
+std::vector<FaceState> generateMotion(const std::vector<Seconds>& times, const std::vector<Seconds>& accents,
+                                      uint64_t seed, const MotionOptions& o) {
   SplitMix64 rng(seed ^ 0x5EED5EEDull);
   // Base motion: three sinusoids per component (0.08 .. 0.7 Hz).
   struct Sine {
@@ -30,7 +30,8 @@ std::vector<FaceState> generateMotion(const std::vector<Seconds>& times, const s
   std::vector<Sine> sines[6];
   for (int c = 0; c < 6; ++c) {
     double amp = c < 3 ? o.swayDeg[c] : o.swayMm[c - 3];
-    for (int k = 0; k < 3; ++k) sines[c].push_back({amp * rng.uniform(0.3, 0.7), rng.uniform(0.08, 0.7), rng.uniform(0, 2 * kPi)});
+    for (int k = 0; k < 3; ++k)
+      sines[c].push_back({amp * rng.uniform(0.3, 0.7), rng.uniform(0.08, 0.7), rng.uniform(0, 2 * kPi)});
   }
   // Nods at accents: a raised cosine on rx (negative: the chin rises, Pose.h), sometimes with an overshoot.
   struct Nod {
@@ -38,11 +39,13 @@ std::vector<FaceState> generateMotion(const std::vector<Seconds>& times, const s
   };
   std::vector<Nod> nods;
   for (Seconds a : accents)
-    nods.push_back({a.count() - 0.1, -o.nodDeg * rng.uniform(0.6, 1.2), rng.uniform() < 0.3 ? rng.uniform(0.2, 0.4) : 0.0});
+    nods.push_back(
+        {a.count() - 0.1, -o.nodDeg * rng.uniform(0.6, 1.2), rng.uniform() < 0.3 ? rng.uniform(0.2, 0.4) : 0.0});
   // Blinks.
   const double end = times.empty() ? 0 : times.back().count() + 1;
   std::vector<double> blinks;
-  for (double t = rng.uniform(0.3, o.blinkIntervalSeconds); t < end; t += -std::log(std::max(1e-9, rng.uniform())) * o.blinkIntervalSeconds + 0.4)
+  for (double t = rng.uniform(0.3, o.blinkIntervalSeconds); t < end;
+       t += -std::log(std::max(1e-9, rng.uniform())) * o.blinkIntervalSeconds + 0.4)
     blinks.push_back(t);
   // Fixations.
   struct Fix {
@@ -69,8 +72,10 @@ std::vector<FaceState> generateMotion(const std::vector<Seconds>& times, const s
     for (const auto& n : nods) {
       double x = (t - n.start) / o.nodSeconds;
       if (x < 0 || x > 1.5) continue;
-      if (x <= 1) v[0] += n.amp * 0.5 * (1 - std::cos(2 * kPi * x));
-      else v[0] -= n.amp * n.overshoot * std::sin(2 * kPi * (x - 1));  // a small rebound
+      if (x <= 1)
+        v[0] += n.amp * 0.5 * (1 - std::cos(2 * kPi * x));
+      else
+        v[0] -= n.amp * n.overshoot * std::sin(2 * kPi * (x - 1));  // a small rebound
     }
     for (int c = 0; c < 3; ++c) s.head.rotationDeg[c] = std::clamp(v[c], -o.maxAngleDeg, o.maxAngleDeg);
     s.head.shiftMm = {v[3], v[4], v[5]};
@@ -78,9 +83,12 @@ std::vector<FaceState> generateMotion(const std::vector<Seconds>& times, const s
     for (double b : blinks) {
       double x = t - b;
       if (x < 0) continue;
-      if (x < o.blinkCloseSeconds) s.eyeOpen = std::min(s.eyeOpen, 1 - x / o.blinkCloseSeconds);
-      else if ((x -= o.blinkCloseSeconds) < o.blinkClosedSeconds) s.eyeOpen = 0;
-      else if ((x -= o.blinkClosedSeconds) < o.blinkOpenSeconds) s.eyeOpen = std::min(s.eyeOpen, x / o.blinkOpenSeconds);
+      if (x < o.blinkCloseSeconds)
+        s.eyeOpen = std::min(s.eyeOpen, 1 - x / o.blinkCloseSeconds);
+      else if ((x -= o.blinkCloseSeconds) < o.blinkClosedSeconds)
+        s.eyeOpen = 0;
+      else if ((x -= o.blinkClosedSeconds) < o.blinkOpenSeconds)
+        s.eyeOpen = std::min(s.eyeOpen, x / o.blinkOpenSeconds);
     }
     // Gaze: the current fixation, reached by a 40 ms saccade from the previous one.
     size_t k = 0;

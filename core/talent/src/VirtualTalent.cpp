@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-cv::Vec3f vec(const cv::Scalar& s) { return {static_cast<float>(s[0]), static_cast<float>(s[1]), static_cast<float>(s[2])}; }
+cv::Vec3f vec(const cv::Scalar& s) {
+  return {static_cast<float>(s[0]), static_cast<float>(s[1]), static_cast<float>(s[2])};
+}
 cv::Vec3f mix(cv::Vec3f a, cv::Vec3f b, double t) {
   t = std::clamp(t, 0.0, 1.0);
   return a * static_cast<float>(1 - t) + b * static_cast<float>(t);
@@ -37,7 +39,8 @@ class ValueNoise {
     double fx = x - ix, fy = y - iy;
     fx = fx * fx * (3 - 2 * fx), fy = fy * fy * (3 - 2 * fy);
     auto g = [&](int a, int b) { return grid_[((a & 63) * 64 + (b & 63))]; };
-    return (g(ix, iy) * (1 - fx) + g(ix + 1, iy) * fx) * (1 - fy) + (g(ix, iy + 1) * (1 - fx) + g(ix + 1, iy + 1) * fx) * fy;
+    return (g(ix, iy) * (1 - fx) + g(ix + 1, iy) * fx) * (1 - fy) +
+           (g(ix, iy + 1) * (1 - fx) + g(ix + 1, iy + 1) * fx) * fy;
   }
 
  private:
@@ -63,15 +66,16 @@ cv::Mat paint(int size, double halfWidth, double up, double down, F colour) {
     for (int i = 0; i < size; ++i) {
       double u = (i + 0.5) / size, v = 1 - (j + 0.5) / size;
       cv::Vec3f c = colour(u * 2 * halfWidth - halfWidth, v * (up + down) - down);
-      t.at<cv::Vec3b>(j, i) = cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]), cv::saturate_cast<uchar>(c[2]));
+      t.at<cv::Vec3b>(j, i) =
+          cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]), cv::saturate_cast<uchar>(c[2]));
     }
   return t;
 }
 
 }  // namespace
 
-VirtualTalent::VirtualTalent(HeadModel model, GenericHeadShape shape, TalentAppearance appearance, CameraIntrinsics camera,
-                             glm::dvec3 restMm)
+VirtualTalent::VirtualTalent(HeadModel model, GenericHeadShape shape, TalentAppearance appearance,
+                             CameraIntrinsics camera, glm::dvec3 restMm)
     : model_(std::move(model)), shape_(shape), look_(appearance), camera_(camera), rest_(restMm) {
   if (auto p = model_.problem()) throw DataError("the virtual talent's head model is invalid: " + *p);
   for (const auto& l : model_.landmarks) pointNames_.push_back(l.name);
@@ -90,7 +94,8 @@ VirtualTalent::VirtualTalent(HeadModel model, GenericHeadShape shape, TalentAppe
     const double eyeSep = shape_.eyeSeparation / 2;
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
-        double lon = (-100.0 + 200.0 * (i + 0.5) / n) * kPi / 180, lat = (-70.0 + 150.0 * (1 - (j + 0.5) / n)) * kPi / 180;
+        double lon = (-100.0 + 200.0 * (i + 0.5) / n) * kPi / 180,
+               lat = (-70.0 + 150.0 * (1 - (j + 0.5) / n)) * kPi / 180;
         double x = r.x * std::cos(lat) * std::sin(lon), y = c.y + r.y * std::sin(lat);
         cv::Vec3f col = skinAt(x, y);
         // Hair over the top and the sides.
@@ -106,12 +111,14 @@ VirtualTalent::VirtualTalent(HeadModel model, GenericHeadShape shape, TalentAppe
         // The mouth cavity (seen between the lips) and the eye openings behind the globes.
         double md = std::sqrt(std::pow((x - shape_.mouthCentre.x) / (shape_.mouthHalfWidth + 4), 2) +
                               std::pow((y - shape_.mouthCentre.y) / 11, 2));
-        col = mix(col, cv::Vec3f(40, 36, 54) * static_cast<float>(0.6 + 0.4 * std::min(1.0, md)), 1 - step(md - 1.05, 0.1));
+        col = mix(col, cv::Vec3f(40, 36, 54) * static_cast<float>(0.6 + 0.4 * std::min(1.0, md)),
+                  1 - step(md - 1.05, 0.1));
         for (int s : {1, -1}) {
           double ed = std::sqrt(std::pow((x - s * eyeSep) / (shape_.eyeHalfWidth + 2), 2) + std::pow(y / 7.5, 2));
           col = mix(col, cv::Vec3f(60, 62, 82), 1 - step(ed - 1.05, 0.1));
         }
-        t.at<cv::Vec3b>(j, i) = cv::Vec3b(cv::saturate_cast<uchar>(col[0]), cv::saturate_cast<uchar>(col[1]), cv::saturate_cast<uchar>(col[2]));
+        t.at<cv::Vec3b>(j, i) = cv::Vec3b(cv::saturate_cast<uchar>(col[0]), cv::saturate_cast<uchar>(col[1]),
+                                          cv::saturate_cast<uchar>(col[2]));
       }
     textures_[parts::kBase] = t;
   }
@@ -132,22 +139,23 @@ VirtualTalent::VirtualTalent(HeadModel model, GenericHeadShape shape, TalentAppe
   // Eye parts: lash line, lids, brows.
   for (int side : {1, -1}) {
     const double ew = shape_.eyeHalfWidth;
-    textures_[side > 0 ? parts::kEyeLeft : parts::kEyeRight] = paint(256, ew + 13, 28, 15, [&, side](double x, double y) {
-      cv::Vec3f col = skinAt(x + side * shape_.eyeSeparation / 2, y);
-      // The lash line runs along both lids and ends at the eye corners.
-      double lash = ringDistance(x, y, ew + 0.2, shape_.upperLidOpen + 1.5, shape_.lowerLid + 1.0);
-      double lid = ringDistance(x, y, ew + 5, 12, 9);
-      col = mix(col * 0.9f, col, step(lid, 3));
-      col = mix(cv::Vec3f(36, 32, 42), col, step(lash + (y > 0 ? 0.0 : 0.6), 0.8));
-      double bx = x / 19.0;
-      if (std::abs(bx) < 1.15) {
-        double yc = 15.5 + 1.2 * (1 - bx * bx);
-        double half = 1.8 * (1 - 0.35 * bx * bx);
-        double d = std::max(std::abs(y - yc) - half, (std::abs(bx) - 1) * 19);
-        col = mix(brows, col, step(d, 0.8));
-      }
-      return col;
-    });
+    textures_[side > 0 ? parts::kEyeLeft : parts::kEyeRight] =
+        paint(256, ew + 13, 28, 15, [&, side](double x, double y) {
+          cv::Vec3f col = skinAt(x + side * shape_.eyeSeparation / 2, y);
+          // The lash line runs along both lids and ends at the eye corners.
+          double lash = ringDistance(x, y, ew + 0.2, shape_.upperLidOpen + 1.5, shape_.lowerLid + 1.0);
+          double lid = ringDistance(x, y, ew + 5, 12, 9);
+          col = mix(col * 0.9f, col, step(lid, 3));
+          col = mix(cv::Vec3f(36, 32, 42), col, step(lash + (y > 0 ? 0.0 : 0.6), 0.8));
+          double bx = x / 19.0;
+          if (std::abs(bx) < 1.15) {
+            double yc = 15.5 + 1.2 * (1 - bx * bx);
+            double half = 1.8 * (1 - 0.35 * bx * bx);
+            double d = std::max(std::abs(y - yc) - half, (std::abs(bx) - 1) * 19);
+            col = mix(brows, col, step(d, 0.8));
+          }
+          return col;
+        });
   }
   // Globes: sclera, iris, pupil around the front pole (planar UV, radius 0.5 = the globe's).
   for (const char* name : {parts::kGlobeLeft, parts::kGlobeRight}) {
@@ -188,11 +196,12 @@ PosedFace VirtualTalent::pose(const FaceState& st) const {
       const double smile = std::clamp(m.smile, 0.0, 1.0);
       const double hw = m.widthMm / 2 + 6 * smile, tu = shape_.upperLipThickness, tl = shape_.lowerLipThickness;
       // The lip contours meet at the mouth corners (the commissures), as real lips do.
-      const glm::dvec3 rings[5] = {{hw, m.upperLipMm, m.lowerLipMm},
-                                   {hw, m.upperLipMm + tu / 2, m.lowerLipMm + tl / 2},
-                                   {hw, m.upperLipMm + tu, m.lowerLipMm + tl},
-                                   {38 + 0.5 * (hw - shape_.mouthHalfWidth), 16 + 0.4 * m.upperLipMm, 22 + 0.4 * m.lowerLipMm + 0.5 * m.jawMm},
-                                   {shape_.mouthHalfWidth + 25, 24, 42 + 0.25 * m.jawMm}};
+      const glm::dvec3 rings[5] = {
+          {hw, m.upperLipMm, m.lowerLipMm},
+          {hw, m.upperLipMm + tu / 2, m.lowerLipMm + tl / 2},
+          {hw, m.upperLipMm + tu, m.lowerLipMm + tl},
+          {38 + 0.5 * (hw - shape_.mouthHalfWidth), 16 + 0.4 * m.upperLipMm, 22 + 0.4 * m.lowerLipMm + 0.5 * m.jawMm},
+          {shape_.mouthHalfWidth + 25, 24, 42 + 0.25 * m.jawMm}};
       const double protrude[5] = {1, 1, 0.9, 0.35, 0};
       for (int r = 0; r < std::min(5, p.grid->rings); ++r)
         for (int s = 0; s < n; ++s) {
@@ -214,8 +223,9 @@ PosedFace VirtualTalent::pose(const FaceState& st) const {
       for (int r = 0; r < std::min(3, p.grid->rings); ++r)
         for (int s = 0; s < n; ++s) {
           if (r == 2 && 2 * s >= n) continue;  // the lower half of the crease ring stays
-          glm::dvec2 q = glm::dvec2(side * shape_.eyeSeparation / 2, 0) +
-                         (r < 2 ? ringPoint(rings[r].x, rings[r].y, rings[r].z, s, n) : ringPoint(ew + 5, up2, 9, s, n));
+          glm::dvec2 q =
+              glm::dvec2(side * shape_.eyeSeparation / 2, 0) +
+              (r < 2 ? ringPoint(rings[r].x, rings[r].y, rings[r].z, s, n) : ringPoint(ew + 5, up2, 9, s, n));
           p.vertices[p.grid->vertex(r, s)] = {q.x, q.y, shape_.eyeZ(side, q.x, q.y, r)};
         }
     } else if (p.name == parts::kGlobeLeft || p.name == parts::kGlobeRight) {
@@ -226,7 +236,8 @@ PosedFace VirtualTalent::pose(const FaceState& st) const {
       for (size_t i = 6; i < p.vertices.size(); ++i) p.vertices[i].y -= 0.8 * m.jawMm;
     }
   }
-  out.pose = Pose::articulated(st.head.rotationDeg, model_.landmarkPosition(landmarks::kSkullBase), st.head.shiftMm, rest_);
+  out.pose =
+      Pose::articulated(st.head.rotationDeg, model_.landmarkPosition(landmarks::kSkullBase), st.head.shiftMm, rest_);
   return out;
 }
 
@@ -244,7 +255,8 @@ cv::Mat VirtualTalent::render(Renderer& renderer, const FaceState& state, uint64
   auto key = [&](const cv::Mat& t) { return reinterpret_cast<uint64_t>(t.data); };
   call.textureKey = key(*call.texture);
   renderer.draw(call);
-  for (const char* name : {parts::kTeeth, parts::kGlobeLeft, parts::kGlobeRight, parts::kEyeLeft, parts::kEyeRight, parts::kMouth}) {
+  for (const char* name :
+       {parts::kTeeth, parts::kGlobeLeft, parts::kGlobeRight, parts::kEyeLeft, parts::kEyeRight, parts::kMouth}) {
     const HeadPart* part = nullptr;
     for (const auto& p : f.parts)
       if (p.name == name) part = &p;

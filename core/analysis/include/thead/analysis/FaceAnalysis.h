@@ -83,7 +83,7 @@ struct AnalysisTraining {
     std::string colourClass;  ///< "skin", "lips" or "hair"
     std::string sentence;
     int64_t frame = 0;
-    cv::Rect rect;            ///< pixels
+    cv::Rect rect;  ///< pixels
   };
   std::vector<cv::Vec3b> skin, lips, hair;
   std::vector<ColourRegion> regions;  ///< sampled into skin/lips/hair by sampleRegions()
@@ -121,8 +121,8 @@ struct FaceModel {
   /// addRecordedKernels (SessionAnalysis.h).
   struct Kernel {
     std::string point;
-    cv::Mat patch;       ///< 32-bit float luminance
-    glm::dvec2 offset;   ///< the point's position in the patch (pixels)
+    cv::Mat patch;      ///< 32-bit float luminance
+    glm::dvec2 offset;  ///< the point's position in the patch (pixels)
     /// For a kernel cut from the recording, the shape of the feature where it was cut: mouth
     /// width and height over the inner eye-corner distance (mouth corners), the lid gap in mm
     /// and 0 (eye corners). NaN for the marked frames' kernels.
@@ -187,7 +187,7 @@ void filterTrack(FaceTrack& track, const FaceModel& model, const CameraIntrinsic
 /// points' box when tracking, else OpenCV's face cascade (flag kCascadeFace), else the motion
 /// since previousBgr by frame differencing (flag kMotionFace). The frame's found flag is false
 /// with confidence 0 when the face or a pose feature is lost.
-FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera, const FaceFrame* previous,
-                       const cv::Mat* previousBgr = nullptr);
+FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraIntrinsics& camera,
+                       const FaceFrame* previous, const cv::Mat* previousBgr = nullptr);
 
 }  // namespace thead::core

@@ -10,9 +10,9 @@
 // mean of both eyes), phoneme, then NAME_x, NAME_y (pixels) for every feature point; "nan" for a
 // value not measured (a feature lost).
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <cmath>
 #include <string>
 #include <vector>
 
@@ -31,23 +31,25 @@ inline constexpr uint32_t kNotThisFace = 4;      ///< the points do not fit the 
 inline constexpr uint32_t kPoseImplausible = 8;  ///< reprojection too large or head turned past 30 degrees
 inline constexpr uint32_t kHeld = 16;            ///< a feature held from the last frame (a blink)
 inline constexpr uint32_t kMouthLost = 32;       ///< no lip region
-inline constexpr uint32_t kShapeEyes = 64;       ///< the eyes from the shape/texture filter (colour and kernels found none)
-inline constexpr uint32_t kCascadeFace = 128;    ///< the face's box from OpenCV's face cascade (no region of the person's colours)
-inline constexpr uint32_t kMotionFace = 256;     ///< the face's box from the motion since the last frame (no colours, no cascade)
+inline constexpr uint32_t kShapeEyes = 64;  ///< the eyes from the shape/texture filter (colour and kernels found none)
+inline constexpr uint32_t kCascadeFace =
+    128;  ///< the face's box from OpenCV's face cascade (no region of the person's colours)
+inline constexpr uint32_t kMotionFace =
+    256;  ///< the face's box from the motion since the last frame (no colours, no cascade)
 }  // namespace face_flags
 
 struct FaceFrame {
   int64_t frame = 0;
-  double time = 0;               ///< seconds from the first frame
+  double time = 0;  ///< seconds from the first frame
   bool found = false;
-  double confidence = 0;         ///< 0..1
-  uint32_t flags = 0;            ///< face_flags bits
+  double confidence = 0;  ///< 0..1
+  uint32_t flags = 0;     ///< face_flags bits
   Pose pose;
   double mouthWidthPx = 0, mouthHeightPx = 0;
   double mouthWidthMm = 0, mouthHeightMm = 0;
   double upperLipMm = 0, lowerLipMm = 0;
   double eyeHeightMm = 0;
-  std::string phoneme;           ///< thesis alphabet; empty if unknown
+  std::string phoneme;  ///< thesis alphabet; empty if unknown
   /// The skin's colour (median B, G, R of the cheeks, FaceModel::skinReferenceBgr) in the
   /// frame as analysed; NaN where the pose points were not all found. Not in the CSV.
   glm::dvec3 skinBgr{std::nan(""), std::nan(""), std::nan("")};

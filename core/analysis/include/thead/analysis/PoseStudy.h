@@ -20,11 +20,11 @@ namespace thead::core {
 
 struct PoseStudyOptions {
   std::vector<double> perturbationsPx{0.5, 1.0, 1.5, 2.0};
-  int samples = 20000;                 ///< combinations per perturbation; 0 = all 9^6
-  Pose truePose;                       ///< default: the talent's rest pose, 5 degrees nod and turn
+  int samples = 20000;  ///< combinations per perturbation; 0 = all 9^6
+  Pose truePose;        ///< default: the talent's rest pose, 5 degrees nod and turn
   CameraIntrinsics camera = CameraIntrinsics::talentDefault(640, 480);
   uint64_t seed = 1;
-  bool withOpenCv = true;              ///< also run solvePnP
+  bool withOpenCv = true;  ///< also run solvePnP
   /// Flatten the points onto their least-squares plane first: the coplanar case of the
   /// thesis (and the only one OpenCV's IPPE solves).
   bool coplanar = false;
@@ -32,17 +32,17 @@ struct PoseStudyOptions {
 };
 
 struct PoseStudyRow {
-  std::string method;                  ///< "posit" (the thesis), "posit+lm" (polished), "ippe", "sqpnp", "iterative"
+  std::string method;  ///< "posit" (the thesis), "posit+lm" (polished), "ippe", "sqpnp", "iterative"
   double perturbationPx = 0;
-  int solved = 0;                      ///< poses computed (a method may refuse, e.g. IPPE for points off a plane)
-  double meanAngleDeg = 0, maxAngleDeg = 0;   ///< largest of the three angle errors, mean and max
-  double meanDepthMm = 0, maxDepthMm = 0;     ///< |tz error|
+  int solved = 0;                            ///< poses computed (a method may refuse, e.g. IPPE for points off a plane)
+  double meanAngleDeg = 0, maxAngleDeg = 0;  ///< largest of the three angle errors, mean and max
+  double meanDepthMm = 0, maxDepthMm = 0;    ///< |tz error|
   double microsecondsPerPose = 0;
 };
 
 struct PoseStudy {
   std::vector<PoseStudyRow> rows;
-  std::string table() const;           ///< one line per row, aligned
+  std::string table() const;  ///< one line per row, aligned
 };
 
 /// Runs the study with the six pose points of `points` (head frame, mm: four eye corners, two

@@ -26,7 +26,7 @@ namespace thead::core {
 
 struct PositOptions {
   int maxIterations = 30;
-  double convergence = 1e-10; ///< stop when no epsilon (Eq. 2-8) changes by more than this
+  double convergence = 1e-10;  ///< stop when no epsilon (Eq. 2-8) changes by more than this
   /// Points are treated as coplanar when the smallest singular value of the object matrix is
   /// below this fraction of the largest.
   double coplanarRatio = 0.1;
@@ -51,6 +51,7 @@ PoseEstimate estimatePosePosit(const std::vector<glm::dvec3>& model, const std::
                                const CameraIntrinsics& camera, const PositOptions& options = {});
 
 /// Projects head points with a pose (pixels).
-std::vector<glm::dvec2> projectPoints(const std::vector<glm::dvec3>& model, const Pose& pose, const CameraIntrinsics& camera);
+std::vector<glm::dvec2> projectPoints(const std::vector<glm::dvec3>& model, const Pose& pose,
+                                      const CameraIntrinsics& camera);
 
 }  // namespace thead::core

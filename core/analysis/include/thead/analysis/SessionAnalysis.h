@@ -10,8 +10,8 @@ namespace thead::core {
 struct SessionAnalysisReport {
   BatchReport batch;
   int64_t frames = 0, found = 0;
-  int64_t foundWithMouth = 0;     ///< found frames whose lips were found too (no kMouthLost)
-  int64_t whiteBalanced = 0;      ///< sentences analysed white-balanced (FaceTrack::colourGains)
+  int64_t foundWithMouth = 0;   ///< found frames whose lips were found too (no kMouthLost)
+  int64_t whiteBalanced = 0;    ///< sentences analysed white-balanced (FaceTrack::colourGains)
   double secondsAnalysing = 0;  ///< summed over jobs, decoding excluded
 };
 
@@ -50,7 +50,8 @@ inline constexpr int kColourBlockFrames = 30;
 /// Per-frame gains for a track (see kColourBlockFrames): the gains of each block of
 /// blockFrames frames (whiteBalanceGains over the block, the whole track's where the block has
 /// too few measured frames), interpolated linearly in log gain between block centres.
-std::vector<glm::dvec3> blockWhiteBalance(const FaceTrack& track, const FaceModel& model, int blockFrames = kColourBlockFrames);
+std::vector<glm::dvec3> blockWhiteBalance(const FaceTrack& track, const FaceModel& model,
+                                          int blockFrames = kColourBlockFrames);
 
 struct VideoAnalysisOptions {
   /// Re-analyse white-balanced where the sentence's skin, or a block of colourBlockFrames of
@@ -64,10 +65,10 @@ struct VideoAnalysisOptions {
 
 struct VideoAnalysisResult {
   FaceTrack track;
-  int64_t found = 0;             ///< frames whose face was found
-  int64_t foundWithMouth = 0;    ///< ... with their lips too (framesWithMouth)
-  bool whiteBalanced = false;    ///< the white-balanced pass was kept (FaceTrack::colourGains)
-  double secondsAnalysing = 0;   ///< decoding excluded
+  int64_t found = 0;            ///< frames whose face was found
+  int64_t foundWithMouth = 0;   ///< ... with their lips too (framesWithMouth)
+  bool whiteBalanced = false;   ///< the white-balanced pass was kept (FaceTrack::colourGains)
+  double secondsAnalysing = 0;  ///< decoding excluded
 };
 
 /// Analyses one video frame by frame (tracking from the last found frame) and filters the
@@ -77,8 +78,8 @@ struct VideoAnalysisResult {
 /// analysed again, the pass that finds more frames with their mouth kept (FaceTrack::colourGains
 /// and FaceFrame::colourGains say which). Throws DataError for invalid options, IoError /
 /// DataError for an unreadable video.
-VideoAnalysisResult analyzeVideo(const std::filesystem::path& video, const FaceModel& model, const CameraIntrinsics& camera,
-                                 const VideoAnalysisOptions& options = {});
+VideoAnalysisResult analyzeVideo(const std::filesystem::path& video, const FaceModel& model,
+                                 const CameraIntrinsics& camera, const VideoAnalysisOptions& options = {});
 
 /// Kernels cut from the recording (thesis §2.6.2, Fig. 2.23): the marked frames' kernels see a
 /// mouth corner or an eye corner as it looked there; a mouth opened wider or an eye half closed
@@ -94,9 +95,9 @@ VideoAnalysisResult analyzeVideo(const std::filesystem::path& video, const FaceM
 /// technician pick among candidates; this picks automatically. In analysis a mouth corner tries
 /// the marked kernels and the recorded one of the nearest shape (FaceAnalysis.h, analyzeFrame).
 struct RecordedKernelOptions {
-  int sentences = 8;          ///< sentences analysed for the examples, spread over the session
-  int mouthWidths = 3;        ///< grid of each mouth corner: widths ...
-  int mouthHeights = 3;       ///< ... times heights (inner lip gap)
+  int sentences = 8;     ///< sentences analysed for the examples, spread over the session
+  int mouthWidths = 3;   ///< grid of each mouth corner: widths ...
+  int mouthHeights = 3;  ///< ... times heights (inner lip gap)
   /// Grid of each eye corner: lid gaps (the thesis: three). 0, the default, cuts none: the eye
   /// corners' kernels lie beside the corner (FaceModel::kernelRect), where the lids' opening
   /// changes little, and more kernels there only add choices that fit the noise (measured in
@@ -112,11 +113,11 @@ struct RecordedKernelOptions {
 };
 
 struct RecordedKernelReport {
-  int64_t frames = 0;        ///< frames analysed
-  int mouthKernels = 0;      ///< kernels added for the two mouth corners (at most 2 x widths x heights)
-  int eyeKernels = 0;        ///< kernels added for the four eye corners (at most 4 x openings)
-  int emptyNodes = 0;        ///< grid nodes no analysed frame fell in
-  int unmatchedNodes = 0;    ///< nodes whose frames no kernel matched at minNcc
+  int64_t frames = 0;      ///< frames analysed
+  int mouthKernels = 0;    ///< kernels added for the two mouth corners (at most 2 x widths x heights)
+  int eyeKernels = 0;      ///< kernels added for the four eye corners (at most 4 x openings)
+  int emptyNodes = 0;      ///< grid nodes no analysed frame fell in
+  int unmatchedNodes = 0;  ///< nodes whose frames no kernel matched at minNcc
   bool cancelled = false;
 };
 

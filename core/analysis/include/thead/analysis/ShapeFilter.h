@@ -15,9 +15,8 @@
 #include <utility>
 #include <vector>
 
-#include <opencv2/core.hpp>
-
 #include <glm/vec2.hpp>
+#include <opencv2/core.hpp>
 
 namespace thead::core {
 
@@ -72,7 +71,8 @@ struct ShapeScan {
 /// small enough to part the nostrils); the better result is kept. Scored within the box of the
 /// elements grown by d. Throws DataError without a frame whose elements are all marked.
 ShapeScan tuneShapeFilter(const std::vector<cv::Mat>& frames,
-                          const std::vector<std::vector<std::pair<std::string, glm::dvec2>>>& points, double eyeDistancePx);
+                          const std::vector<std::vector<std::pair<std::string, glm::dvec2>>>& points,
+                          double eyeDistancePx);
 
 /// Fig. 2.18 and Fig. 2.19 as PNG: the quality measure against kx and against the offset.
 void writeShapeScanPlots(const ShapeScan& scan, const std::string& kernelPng, const std::string& offsetPng);

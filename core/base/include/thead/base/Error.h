@@ -16,9 +16,9 @@ namespace thead::core {
 /// Where a problem was found. Every field is optional; what() prints those that are set as
 /// "FILE:LINE: frame N: message".
 struct ErrorContext {
-  std::filesystem::path file;      ///< file being read or written
-  std::optional<int> line;         ///< 1-based line number in that file
-  std::optional<int64_t> frame;    ///< 0-based video frame number
+  std::filesystem::path file;    ///< file being read or written
+  std::optional<int> line;       ///< 1-based line number in that file
+  std::optional<int64_t> frame;  ///< 0-based video frame number
 
   static ErrorContext inFile(std::filesystem::path f) { return {std::move(f), {}, {}}; }
   static ErrorContext atLine(std::filesystem::path f, int l) { return {std::move(f), l, {}}; }

@@ -40,8 +40,7 @@ class CancellableProgress : public ProgressSink {
 /// Maps the progress of one step of a job onto a sub-range [begin, end] of its parent's range.
 class SubProgress final : public ProgressSink {
  public:
-  SubProgress(ProgressSink& parent, double begin, double end)
-      : parent_(parent), begin_(begin), end_(end) {}
+  SubProgress(ProgressSink& parent, double begin, double end) : parent_(parent), begin_(begin), end_(end) {}
   void report(double fraction, std::string_view stage) override;
   bool cancelRequested() const override { return parent_.cancelRequested(); }
 

@@ -23,7 +23,7 @@ enum class CorpusKind { WordList, Sentences };
 
 /// A corpus to measure: a file of words (one a line) or of sentences (one a line).
 struct CorpusSpec {
-  std::string name;            ///< shown in tables and plots
+  std::string name;  ///< shown in tables and plots
   CorpusKind kind = CorpusKind::WordList;
   std::filesystem::path path;
 
@@ -32,9 +32,9 @@ struct CorpusSpec {
 };
 
 struct CoverageOptions {
-  std::vector<int> levels;          ///< levels to measure; empty = every level of the hierarchy
-  bool allPronunciations = true;    ///< word lists: count every pronunciation, not just the first
-  size_t unknownSampleSize = 10;    ///< unknown words kept per corpus, for the report
+  std::vector<int> levels;        ///< levels to measure; empty = every level of the hierarchy
+  bool allPronunciations = true;  ///< word lists: count every pronunciation, not just the first
+  size_t unknownSampleSize = 10;  ///< unknown words kept per corpus, for the report
   /// Pronounces words the lexicon doesn't have (e.g. letter-to-sound rules); returns an empty
   /// pronunciation when it can't. Called from one thread. Unset: such words are skipped.
   std::function<Pronunciation(const std::string& word)> fallback;
@@ -45,8 +45,8 @@ struct CoverageOptions {
 /// What one corpus covers.
 struct CorpusCoverage {
   CorpusSpec corpus;
-  std::string error;                       ///< non-empty if the corpus could not be read (others go on)
-  uint64_t lines = 0;                      ///< words (word list) or sentences read
+  std::string error;   ///< non-empty if the corpus could not be read (others go on)
+  uint64_t lines = 0;  ///< words (word list) or sentences read
   uint64_t wordTokens = 0;
   uint64_t unknownTokens = 0;              ///< word tokens neither the lexicon nor the fallback pronounce (skipped)
   uint64_t fallbackTokens = 0;             ///< word tokens pronounced by the fallback
@@ -56,8 +56,8 @@ struct CorpusCoverage {
 };
 
 struct CoverageReport {
-  std::vector<int> levels;          ///< measured levels
-  std::vector<int> classCounts;     ///< viseme classes at each measured level
+  std::vector<int> levels;       ///< measured levels
+  std::vector<int> classCounts;  ///< viseme classes at each measured level
   std::vector<CorpusCoverage> corpora;
   bool cancelled = false;
 
@@ -72,8 +72,7 @@ struct CoverageReport {
 /// Measures the corpora. A corpus that cannot be read gets an error in its entry; the others
 /// are measured. Reports progress by bytes read; stops early (cancelled = true) on request.
 CoverageReport computeCoverage(const std::vector<CorpusSpec>& corpora, const Lexicon& lexicon,
-                               const VisemeHierarchy& visemes, const CoverageOptions& options,
-                               ProgressSink& progress);
+                               const VisemeHierarchy& visemes, const CoverageOptions& options, ProgressSink& progress);
 
 /// Draws Fig. 2.10 for one measured level (index k): x = corpus size in tri-visemes (log),
 /// y = coverage relative to the largest corpus; and writes it as PNG. Throws IoError.

@@ -24,26 +24,26 @@
 namespace thead::core {
 
 struct BuildModelOptions {
-  int jobs = 0;                      ///< parallel extraction jobs; 0 = one per core
-  bool redo = false;                 ///< extract again sentences extracted by an earlier run
+  int jobs = 0;       ///< parallel extraction jobs; 0 = one per core
+  bool redo = false;  ///< extract again sentences extracted by an earlier run
   /// Compression of the mouth samples (x265's slow preset: 0.3 dB more at the same size).
   SampleCodecOptions codec{SampleCodecKind::Hevc, 27, "slow", 0, true};
   /// Compression of the eye samples: finer detail (iris, lashes) in few pixels, so a lower crf,
   /// and a key every 20 (their denser streams decode slower).
   SampleCodecOptions eyeCodec{SampleCodecKind::Hevc, 22, "medium", 20, true};
   SampleCodecOptions baseCodec{SampleCodecKind::Hevc, 28, "medium", 15, false};  ///< compression of the base-face crops
-  bool baseFace = true;              ///< store base-face crops (for the 2.5D renderer)
-  double resolutionScale = 1.0;      ///< times the resolution that keeps the parts' pixel count
-  double keepVariance = 0.95;        ///< PCA: share of the variance the components keep
-  int maxComponents = 30;            ///< PCA: at most this many components
-  int pcaGridWidth = 30;             ///< PCA: sub-sampled width (height follows the part's aspect)
-  int visemeLevel = 3;               ///< level of the viseme hierarchy for the lookup table (0..4)
-  bool placeMouth = true;            ///< shift the mouth part to the talent's mouth (median of the analysis)
+  bool baseFace = true;          ///< store base-face crops (for the 2.5D renderer)
+  double resolutionScale = 1.0;  ///< times the resolution that keeps the parts' pixel count
+  double keepVariance = 0.95;    ///< PCA: share of the variance the components keep
+  int maxComponents = 30;        ///< PCA: at most this many components
+  int pcaGridWidth = 30;         ///< PCA: sub-sampled width (height follows the part's aspect)
+  int visemeLevel = 3;           ///< level of the viseme hierarchy for the lookup table (0..4)
+  bool placeMouth = true;        ///< shift the mouth part to the talent's mouth (median of the analysis)
   /// Frames whose head angles jump more than this (degrees) from the median of their ten
   /// neighbours are discarded as pose outliers (a bad pose gives a distorted sample); the
   /// technician can restore them. 0: keep all.
   double poseOutlierDeg = 8.0;
-  std::vector<std::string> only;     ///< only these sentences (empty: all)
+  std::vector<std::string> only;  ///< only these sentences (empty: all)
 
   bool isValid(std::string* why = nullptr) const;
 };
@@ -62,11 +62,11 @@ struct BuildModelReport {
 
 /// What a model is built from.
 struct BuildModelInputs {
-  const Session& session;        ///< analysed (analysis/ID.csv) and labelled
-  CameraIntrinsics camera;       ///< the session's camera (sessionCamera)
-  const HeadModel& head;         ///< the head model the analysis used; its parts are normalized
-  MaskContours contours;         ///< the parts' mask contours (defaultMaskContours(head))
-  std::filesystem::path model;   ///< the model folder to write (resumes an interrupted build)
+  const Session& session;       ///< analysed (analysis/ID.csv) and labelled
+  CameraIntrinsics camera;      ///< the session's camera (sessionCamera)
+  const HeadModel& head;        ///< the head model the analysis used; its parts are normalized
+  MaskContours contours;        ///< the parts' mask contours (defaultMaskContours(head))
+  std::filesystem::path model;  ///< the model folder to write (resumes an interrupted build)
 };
 
 /// Builds the model folder in.model from the session. onFailure, if set, is told each sentence
@@ -76,7 +76,7 @@ BuildModelReport buildModel(const BuildModelInputs& in, const BuildModelOptions&
                             const std::function<void(const BatchFailure&)>& onFailure = {});
 
 struct AcousticsReport {
-  int sentences = 0;                   ///< sentences given their frames' sound
+  int sentences = 0;  ///< sentences given their frames' sound
   int64_t frames = 0;
   std::vector<BatchFailure> failures;  ///< sentences left without (missing from the session, audio unreadable)
   bool cancelled = false;              ///< nothing was written
@@ -86,6 +86,7 @@ struct AcousticsReport {
 /// and stores it (one transaction): for models built before build-db stored it. A sentence the
 /// session lacks or whose audio cannot be decoded is reported and left without. Throws what
 /// ModelDatabase::open throws.
-AcousticsReport addModelAcoustics(const Session& session, const std::filesystem::path& modelDir, ProgressSink& progress);
+AcousticsReport addModelAcoustics(const Session& session, const std::filesystem::path& modelDir,
+                                  ProgressSink& progress);
 
 }  // namespace thead::core

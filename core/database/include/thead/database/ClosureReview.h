@@ -27,11 +27,12 @@ struct ClosureReviewOptions {
 
 struct ClosureReview {
   std::string sentence;
-  int index = 0;                 ///< the segment's index in its sentence
+  int index = 0;  ///< the segment's index in its sentence
   Phoneme phoneme = Phoneme::M;
   TimeRange labelled;
-  double minOpeningMm = 0;       ///< smallest measured opening of the frames within the segment (NaN: none measured)
-  double confidence = 0;         ///< that the lips are closed within it: 1 at <= closedMm, 0 at >= openMm; NaN: no frame measured
+  double minOpeningMm = 0;  ///< smallest measured opening of the frames within the segment (NaN: none measured)
+  double confidence =
+      0;  ///< that the lips are closed within it: 1 at <= closedMm, 0 at >= openMm; NaN: no frame measured
   bool measured() const { return confidence == confidence; }
   std::optional<TimeRange> suggested;  ///< the segment moved onto the closed frames nearby
   double suggestedConfidence = 0;

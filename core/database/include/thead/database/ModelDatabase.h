@@ -71,8 +71,8 @@ struct ModelFrame {
   double mouthWidthMm = 0, upperLipMm = 0, lowerLipMm = 0, openingMm = 0, eyeHeightMm = 0;
   Phoneme phoneme = Phoneme::Sil;
   Phoneme previous = Phoneme::Sil, next = Phoneme::Sil;  ///< neighbouring segments
-  double segmentPosition = 0;  ///< 0 at the segment's start, 1 at its end
-  bool atCentre = false;       ///< the frame nearest its segment's centre
+  double segmentPosition = 0;                            ///< 0 at the segment's start, 1 at its end
+  bool atCentre = false;                                 ///< the frame nearest its segment's centre
   bool discarded = false;
   std::string reason;
 };
@@ -88,8 +88,8 @@ struct ModelSentence {
 /// A sentence recorded as an expression (§3.4.6): the talent starting neutral, the expression,
 /// back to neutral. Its frames are kept out of the speech tables (discarded, with the reason).
 struct ExpressionSegment {
-  std::string part;      ///< "mouth", "eyes", "eyebrows", ...
-  std::string name;      ///< "smile_1"
+  std::string part;  ///< "mouth", "eyes", "eyebrows", ...
+  std::string name;  ///< "smile_1"
   std::string sentence;
   double durationSeconds = 0;  ///< as marked in its transcript
 };

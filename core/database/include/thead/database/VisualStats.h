@@ -25,8 +25,8 @@ struct LabelledFeatures {
 /// One feature's power to tell phonemes apart.
 struct FeatureDiscrimination {
   std::string name;
-  double overlap = 0;  ///< mean histogram overlap (0..1) over pairs of phoneme classes
-  double weight = 0;   ///< proportional to 1 / overlap; the weights average 1
+  double overlap = 0;           ///< mean histogram overlap (0..1) over pairs of phoneme classes
+  double weight = 0;            ///< proportional to 1 / overlap; the weights average 1
   double mean = 0, stddev = 1;  ///< over all frames, to standardize the feature
 };
 
@@ -49,7 +49,8 @@ PhonemeHistogram phonemeHistogram(const LabelledFeatures& data, size_t feature, 
 
 /// The discrimination of every feature (classes of at least minClassSize frames; silence
 /// included as a class).
-std::vector<FeatureDiscrimination> featureDiscrimination(const LabelledFeatures& data, int bins = 24, int minClassSize = 5);
+std::vector<FeatureDiscrimination> featureDiscrimination(const LabelledFeatures& data, int bins = 24,
+                                                         int minClassSize = 5);
 
 /// The talent's viseme distance matrix M of Eq. 3-2: for every phoneme (silence included) with
 /// frames at segment centres, the median of their standardized, weighted feature vectors;

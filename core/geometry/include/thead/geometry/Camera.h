@@ -28,7 +28,9 @@ struct CameraIntrinsics {
   static CameraIntrinsics talentDefault(int width, int height);
 
   /// Projects a camera-frame point (mm, z > 0) to pixels.
-  glm::dvec2 project(const glm::dvec3& camera) const { return {fx * camera.x / camera.z + cx, fy * camera.y / camera.z + cy}; }
+  glm::dvec2 project(const glm::dvec3& camera) const {
+    return {fx * camera.x / camera.z + cx, fy * camera.y / camera.z + cy};
+  }
   /// Pixels per millimetre at depth z (mm): the scale of thesis Eq. 2-16.
   double pixelsPerMm(double depthMm) const { return fx / depthMm; }
 

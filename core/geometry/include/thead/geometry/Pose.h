@@ -19,8 +19,8 @@
 namespace thead::core {
 
 struct Pose {
-  glm::dvec3 rotationDeg{0.0};     ///< rx, ry, rz in degrees (see above)
-  glm::dvec3 translationMm{0.0};   ///< camera-frame position of the head origin, mm
+  glm::dvec3 rotationDeg{0.0};    ///< rx, ry, rz in degrees (see above)
+  glm::dvec3 translationMm{0.0};  ///< camera-frame position of the head origin, mm
 
   /// R = Rz * Ry * Rx, in head axes.
   glm::dmat3 rotation() const;

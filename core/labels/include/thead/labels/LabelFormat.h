@@ -43,8 +43,8 @@ std::optional<LabelFormat> formatForExtension(const std::filesystem::path& path)
 std::optional<LabelFormat> detectFormat(const std::filesystem::path& path, std::string_view utf8);
 
 struct LabelReadOptions {
-  std::optional<LabelFormat> format;   ///< nullopt: detect from content and extension
-  double timitSampleRate = 16000.0;    ///< Hz; TIMIT times are sample numbers at this rate
+  std::optional<LabelFormat> format;  ///< nullopt: detect from content and extension
+  double timitSampleRate = 16000.0;   ///< Hz; TIMIT times are sample numbers at this rate
   /// Tier name given to single-tier formats (Audacity); empty: "phones" for TIMIT .phn,
   /// "words" for .wrd and .align, the file's stem for Audacity.
   std::string tierName;
@@ -53,12 +53,12 @@ struct LabelReadOptions {
 };
 
 struct LabelWriteOptions {
-  std::optional<LabelFormat> format;   ///< nullopt: from the output file's extension
+  std::optional<LabelFormat> format;           ///< nullopt: from the output file's extension
   TextEncoding encoding = TextEncoding::Utf8;  ///< TextGrid may be UTF-16; others are UTF-8
   /// For single-tier formats (Audacity, align, TIMIT): the tier to write; empty picks "words"
   /// for align/timit-wrd, "phones" for timit-phn and Audacity (else the first tier).
   std::string tier;
-  double timitSampleRate = 16000.0;    ///< Hz
+  double timitSampleRate = 16000.0;  ///< Hz
   /// Name in the thesis file's "separator : file NAME" line; empty: the output file's stem
   /// (writeLabels) or "labels" (formatLabels).
   std::string sentenceName;
@@ -77,8 +77,7 @@ LabelTimeline parseLabels(std::string_view utf8, const std::filesystem::path& pa
 
 /// Formats a timeline in a format (UTF-8 text). Throws DataError if the timeline can't be
 /// expressed in it (no tier to write, overlapping intervals).
-std::string formatLabels(const LabelTimeline& timeline, LabelFormat format,
-                         const LabelWriteOptions& options = {});
+std::string formatLabels(const LabelTimeline& timeline, LabelFormat format, const LabelWriteOptions& options = {});
 
 /// Writes a timeline to a file (atomically: a crash leaves the old file or the new one).
 void writeLabels(const LabelTimeline& timeline, const std::filesystem::path& path,

@@ -13,9 +13,9 @@ namespace thead::core {
 
 /// Interleaved float samples in [-1, 1].
 struct AudioBuffer {
-  int sampleRate = 16000;       ///< Hz
+  int sampleRate = 16000;  ///< Hz
   int channels = 1;
-  std::vector<float> samples;   ///< frameCount() * channels values, interleaved
+  std::vector<float> samples;  ///< frameCount() * channels values, interleaved
   /// Where the sound track started on the container's clock relative to video frame 0 (positive:
   /// the audio started later). Decoding with alignToVideo already shifted the samples by this,
   /// so sample 0 is at the time of frame 0; it is kept here for reference. 0 for audio files.
@@ -28,8 +28,8 @@ struct AudioBuffer {
 };
 
 struct AudioDecodeOptions {
-  int sampleRate = 16000;   ///< Hz of the result (16 kHz mono is what the aligner wants)
-  int channels = 1;         ///< 1 = mono mix, 2 = stereo
+  int sampleRate = 16000;  ///< Hz of the result (16 kHz mono is what the aligner wants)
+  int channels = 1;        ///< 1 = mono mix, 2 = stereo
   /// Shift the samples so that sample 0 is at the time of the file's first video frame
   /// (padding with silence or dropping samples); no effect on files without video.
   bool alignToVideo = true;

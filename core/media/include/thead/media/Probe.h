@@ -12,16 +12,16 @@ namespace thead::core {
 
 struct AudioStreamInfo {
   std::string codec;
-  int sampleRate = 0;        ///< Hz
+  int sampleRate = 0;  ///< Hz
   int channels = 0;
-  Seconds duration{0.0};     ///< as the container says
-  Seconds startTime{0.0};    ///< on the container's clock
+  Seconds duration{0.0};   ///< as the container says
+  Seconds startTime{0.0};  ///< on the container's clock
 };
 
 struct MediaInfo {
   std::filesystem::path path;
-  std::string container;     ///< FFmpeg's format name ("mpeg", "mov,mp4,m4a,3gp,3g2,mj2")
-  Seconds duration{0.0};     ///< of the whole file, as the container says
+  std::string container;  ///< FFmpeg's format name ("mpeg", "mov,mp4,m4a,3gp,3g2,mj2")
+  Seconds duration{0.0};  ///< of the whole file, as the container says
   std::optional<VideoInfo> video;
   std::optional<AudioStreamInfo> audio;
 };

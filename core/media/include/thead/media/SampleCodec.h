@@ -26,13 +26,13 @@ SampleCodecKind parseSampleCodec(std::string_view name);
 
 struct SampleCodecOptions {
   SampleCodecKind kind = SampleCodecKind::Hevc;  ///< H.265 compresses these samples best
-  int crf = 27;                  ///< constant rate factor (0..51; lower = better, larger)
-  std::string preset = "medium"; ///< x264 / x265 speed preset
+  int crf = 27;                                  ///< constant rate factor (0..51; lower = better, larger)
+  std::string preset = "medium";                 ///< x264 / x265 speed preset
   /// A key sample at least every this many samples; 0 = from the sample size, so that decoding
   /// the longest run from a key stays near 1.5 ms on a 2 GHz core (30 for a 74x50 GRID mouth,
   /// 15 for a 170x112 talent mouth): keyIntervalFor().
   int keyInterval = 0;
-  bool chroma444 = true;         ///< full-resolution colour (4:4:4): 4:2:0 alone costs 41-45 dB on GRID mouths
+  bool chroma444 = true;  ///< full-resolution colour (4:4:4): 4:2:0 alone costs 41-45 dB on GRID mouths
 
   bool isValid(std::string* why = nullptr) const;
   /// The key interval used for samples of width x height.

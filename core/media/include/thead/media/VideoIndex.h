@@ -18,13 +18,13 @@ enum class FrameType : char { I = 'I', P = 'P', B = 'B', Other = '?' };
 
 /// One frame, in display order.
 struct FrameEntry {
-  int64_t pts = 0;           ///< presentation timestamp (best effort), in the stream's time base
-  int64_t position = -1;     ///< byte offset of the frame's packet in the file (-1: unknown)
-  int32_t decodeIndex = 0;   ///< the frame's place in decode order
-  int32_t backward = -1;     ///< display index of the reference before it (-1: none)
-  int32_t forward = -1;      ///< display index of the reference after it (B-frames; -1: none)
+  int64_t pts = 0;          ///< presentation timestamp (best effort), in the stream's time base
+  int64_t position = -1;    ///< byte offset of the frame's packet in the file (-1: unknown)
+  int32_t decodeIndex = 0;  ///< the frame's place in decode order
+  int32_t backward = -1;    ///< display index of the reference before it (-1: none)
+  int32_t forward = -1;     ///< display index of the reference after it (B-frames; -1: none)
   FrameType type = FrameType::Other;
-  bool key = false;          ///< a frame decoding can start at
+  bool key = false;  ///< a frame decoding can start at
 };
 
 struct VideoIndex {
@@ -32,10 +32,10 @@ struct VideoIndex {
 
   // What the index is of: a changed file invalidates it.
   uint64_t fileSize = 0;
-  int64_t fileTime = 0;            ///< modification time, seconds since the epoch
+  int64_t fileTime = 0;  ///< modification time, seconds since the epoch
 
-  Rational timeBase{1, 90000};     ///< of pts values
-  FrameRate frameRate;             ///< nominal rate of the stream
+  Rational timeBase{1, 90000};  ///< of pts values
+  FrameRate frameRate;          ///< nominal rate of the stream
   int width = 0, height = 0;
   std::string codec;
   int64_t startPts = 0;            ///< pts of frame 0 (a file may start at a non-zero time)

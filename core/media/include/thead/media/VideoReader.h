@@ -19,7 +19,7 @@ struct VideoReaderOptions {
   /// Where indexes are kept. Empty: beside the video ("NAME.ext.thmap") when that folder is
   /// writable, else $XDG_CACHE_HOME/thead/index (or ~/.cache/thead/index).
   std::filesystem::path indexDir;
-  bool cacheIndex = true;          ///< load a saved index and save a new one
+  bool cacheIndex = true;           ///< load a saved index and save a new one
   FrameRate sequenceRate{{25, 1}};  ///< frame rate given to image sequences
 
   bool isValid(std::string* why = nullptr) const;
@@ -28,15 +28,15 @@ struct VideoReaderOptions {
 /// What a video holds.
 struct VideoInfo {
   std::filesystem::path path;
-  std::string codec;               ///< "mpeg1video", "h264", "png" (image sequences)
-  int width = 0, height = 0;       ///< pixels
-  FrameRate rate;                  ///< nominal frame rate
-  int64_t frameCount = 0;          ///< decodable frames
-  Seconds duration{0.0};           ///< frameCount / rate
-  Seconds startTime{0.0};          ///< time of frame 0 on the container's clock
+  std::string codec;          ///< "mpeg1video", "h264", "png" (image sequences)
+  int width = 0, height = 0;  ///< pixels
+  FrameRate rate;             ///< nominal frame rate
+  int64_t frameCount = 0;     ///< decodable frames
+  Seconds duration{0.0};      ///< frameCount / rate
+  Seconds startTime{0.0};     ///< time of frame 0 on the container's clock
   bool hasAudio = false;
-  bool indexFromCache = false;     ///< the index was loaded, not built
-  int64_t damagedPackets = 0;      ///< packets the decoder rejected while indexing
+  bool indexFromCache = false;  ///< the index was loaded, not built
+  int64_t damagedPackets = 0;   ///< packets the decoder rejected while indexing
 };
 
 class VideoReader {

@@ -14,11 +14,11 @@
 namespace thead::core {
 
 struct VideoWriterOptions {
-  FrameRate rate{{30, 1}};     ///< constant frame rate of the output
-  int crf = 18;                ///< H.264 quality, 0 (lossless) .. 51; 18 looks lossless
+  FrameRate rate{{30, 1}};        ///< constant frame rate of the output
+  int crf = 18;                   ///< H.264 quality, 0 (lossless) .. 51; 18 looks lossless
   std::string preset = "medium";  ///< x264 speed/size trade-off: ultrafast .. veryslow
-  int audioBitrate = 128000;   ///< bits per second of the AAC track
-  int keyFrameSeconds = 2;     ///< a key frame at least this often (seconds), for seeking players
+  int audioBitrate = 128000;      ///< bits per second of the AAC track
+  int keyFrameSeconds = 2;        ///< a key frame at least this often (seconds), for seeking players
 
   bool isValid(std::string* why = nullptr) const;
 };

@@ -12,19 +12,19 @@ namespace thead::core {
 
 /// Measurements of the generic head (mm, head frame).
 struct GenericHeadShape {
-  glm::dvec3 skullCentre{0, -20, -90};   ///< centre of the ellipsoid of the head
-  glm::dvec3 skullRadii{74, 112, 92};    ///< half-width, half-height, half-depth
-  double eyeSeparation = 62;              ///< between the globe centres
+  glm::dvec3 skullCentre{0, -20, -90};  ///< centre of the ellipsoid of the head
+  glm::dvec3 skullRadii{74, 112, 92};   ///< half-width, half-height, half-depth
+  double eyeSeparation = 62;            ///< between the globe centres
   double globeRadius = 12;
-  double eyeHalfWidth = 14;               ///< corner to centre of the opening
-  double upperLidOpen = 5.5;              ///< upper lid above the eye centre, open eye
-  double lowerLid = 4.5;                  ///< lower lid below the eye centre
+  double eyeHalfWidth = 14;   ///< corner to centre of the opening
+  double upperLidOpen = 5.5;  ///< upper lid above the eye centre, open eye
+  double lowerLid = 4.5;      ///< lower lid below the eye centre
   glm::dvec2 mouthCentre{0, -72};
-  double mouthHalfWidth = 25;             ///< neutral, corner to centre
-  double upperLipThickness = 7;           ///< inner to outer contour at the midline
+  double mouthHalfWidth = 25;    ///< neutral, corner to centre
+  double upperLipThickness = 7;  ///< inner to outer contour at the midline
   double lowerLipThickness = 9;
-  glm::dvec2 nostril{10, -47};            ///< the left nostril (x mirrored for the right)
-  double partOffset = 1.5;                ///< parts sit this far in front of the base face (their quads are larger)
+  glm::dvec2 nostril{10, -47};  ///< the left nostril (x mirrored for the right)
+  double partOffset = 1.5;      ///< parts sit this far in front of the base face (their quads are larger)
 
   /// The face surface (no dents for eye openings or mouth cavity): z at (x, y), mm.
   double surfaceZ(double x, double y) const;
@@ -35,7 +35,10 @@ struct GenericHeadShape {
   /// z on the eye globe's front at (x, y), or the surface if outside the globe.
   double globeZ(int side, double x, double y) const;
   /// Depth of a mouth-part vertex at (x, y) on ring r (the part sits on the surface).
-  double mouthZ(double x, double y, int ring) const { (void)ring; return surfaceZ(x, y) + partOffset; }
+  double mouthZ(double x, double y, int ring) const {
+    (void)ring;
+    return surfaceZ(x, y) + partOffset;
+  }
   /// Depth of an eye-part vertex at (x, y) on ring r: the lid rings (0, 1) lie on the globe.
   double eyeZ(int side, double x, double y, int ring) const;
 };

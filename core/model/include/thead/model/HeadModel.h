@@ -24,7 +24,7 @@ namespace thead::core {
 namespace parts {
 inline constexpr const char* kBase = "base";
 inline constexpr const char* kMouth = "mouth";
-inline constexpr const char* kEyeLeft = "eye-left";      ///< the talent's left eye (viewer's right, +x)
+inline constexpr const char* kEyeLeft = "eye-left";  ///< the talent's left eye (viewer's right, +x)
 inline constexpr const char* kEyeRight = "eye-right";
 inline constexpr const char* kGlobeLeft = "globe-left";
 inline constexpr const char* kGlobeRight = "globe-right";
@@ -41,8 +41,8 @@ inline constexpr const char* kNostrilLeft = "nostril-left";
 inline constexpr const char* kNostrilRight = "nostril-right";
 inline constexpr const char* kMouthLeft = "mouth-left";
 inline constexpr const char* kMouthRight = "mouth-right";
-inline constexpr const char* kUpperLip = "upper-lip";        ///< inner contour, midline
-inline constexpr const char* kLowerLip = "lower-lip";        ///< inner contour, midline
+inline constexpr const char* kUpperLip = "upper-lip";  ///< inner contour, midline
+inline constexpr const char* kLowerLip = "lower-lip";  ///< inner contour, midline
 inline constexpr const char* kUpperLipOuter = "upper-lip-outer";
 inline constexpr const char* kLowerLipOuter = "lower-lip-outer";
 inline constexpr const char* kBrowLeftInner = "brow-left-inner";
@@ -64,13 +64,13 @@ struct RingGrid {
 
 struct HeadPart {
   std::string name;
-  std::string parent;                         ///< the part it hangs from ("" for the base face)
-  std::string role;                           ///< one line: what it is
-  std::vector<glm::dvec3> vertices;           ///< mm, head frame
-  std::vector<glm::dvec2> texcoords;          ///< one per vertex, [0,1]^2, v up
-  std::vector<std::vector<int>> faces;        ///< polygons, counter-clockwise seen from outside
-  std::optional<RingGrid> grid;               ///< for ring-shaped parts
-  bool closedOpening = false;                 ///< ring 0 encloses a hole (lips, lids)
+  std::string parent;                   ///< the part it hangs from ("" for the base face)
+  std::string role;                     ///< one line: what it is
+  std::vector<glm::dvec3> vertices;     ///< mm, head frame
+  std::vector<glm::dvec2> texcoords;    ///< one per vertex, [0,1]^2, v up
+  std::vector<std::vector<int>> faces;  ///< polygons, counter-clockwise seen from outside
+  std::optional<RingGrid> grid;         ///< for ring-shaped parts
+  bool closedOpening = false;           ///< ring 0 encloses a hole (lips, lids)
 
   size_t quadCount() const;
   /// How planar the quads are: the largest distance of a quad's fourth vertex from the plane

@@ -20,9 +20,9 @@ using Pronunciation = std::vector<Phoneme>;
 /// Calls f(word, phones, line) for each entry of CMUdict text: comments ("#", ";;;") skipped,
 /// alternates "word(2)" given as "word", phones as written (upper case, stress digits kept).
 /// Throws DataError naming source and line for an entry without phones.
-void forEachCmudictEntry(std::string_view text, const std::filesystem::path& source,
-                         const std::function<void(std::string_view word, const std::vector<std::string_view>& phones,
-                                                  int line)>& f);
+void forEachCmudictEntry(
+    std::string_view text, const std::filesystem::path& source,
+    const std::function<void(std::string_view word, const std::vector<std::string_view>& phones, int line)>& f);
 
 class Lexicon {
  public:

@@ -15,9 +15,43 @@ namespace thead::core {
 enum class Phoneme : uint8_t {
   Sil,
   // vowels (11)
-  Aa, Ae, Ah, Ao, Ax, Eh, Ih, Iy, Ow, Uh, Uw,
+  Aa,
+  Ae,
+  Ah,
+  Ao,
+  Ax,
+  Eh,
+  Ih,
+  Iy,
+  Ow,
+  Uh,
+  Uw,
   // consonants (25)
-  B, Ch, D, Dh, F, G, Hh, Jh, K, L, M, N, Ng, P, Q, R, S, Sh, T, Th, V, W, Y, Z, Zh,
+  B,
+  Ch,
+  D,
+  Dh,
+  F,
+  G,
+  Hh,
+  Jh,
+  K,
+  L,
+  M,
+  N,
+  Ng,
+  P,
+  Q,
+  R,
+  S,
+  Sh,
+  T,
+  Th,
+  V,
+  W,
+  Y,
+  Z,
+  Zh,
 };
 
 inline constexpr int kPhonemeCount = 37;        ///< including silence
@@ -28,10 +62,10 @@ enum class PhonemeKind { Silence, Vowel, Consonant };
 /// Articulatory description of a phoneme, after Fig. 2.6.
 struct PhonemeInfo {
   Phoneme phoneme;
-  std::string_view name;         ///< DARPAbet name in lower case ("aa", "sh"); "sil" for silence
+  std::string_view name;  ///< DARPAbet name in lower case ("aa", "sh"); "sil" for silence
   PhonemeKind kind;
-  std::string_view example;      ///< an English word with the sound ("pot")
-  std::string_view articulation; ///< "stop-bilabial-voiced", "vowel-back-rounded", ...
+  std::string_view example;       ///< an English word with the sound ("pot")
+  std::string_view articulation;  ///< "stop-bilabial-voiced", "vowel-back-rounded", ...
 };
 
 /// All 37 entries, silence first, in enum order.

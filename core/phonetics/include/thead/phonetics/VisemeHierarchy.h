@@ -15,9 +15,9 @@ namespace thead::core {
 
 /// One viseme class of one level.
 struct VisemeClass {
-  std::string name;                ///< "P", "SH", or the phoneme's name for single-phoneme classes
-  std::vector<Phoneme> members;    ///< never silence
-  std::string comment;             ///< why these phonemes look alike
+  std::string name;              ///< "P", "SH", or the phoneme's name for single-phoneme classes
+  std::vector<Phoneme> members;  ///< never silence
+  std::string comment;           ///< why these phonemes look alike
 };
 
 /// A viseme as (level, class index); class index kSilenceClass is silence.

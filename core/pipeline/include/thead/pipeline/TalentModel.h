@@ -54,7 +54,8 @@ struct TalentModelOptions {
 
   /// The virtual talent records `sentences` and its exact truth is the model's labels and
   /// analysis (what tests and benchmarks of the stages after the analysis build on).
-  static TalentModelOptions virtualTalentTruth(std::vector<std::string> sentences, const TalentRecordOptions& recording);
+  static TalentModelOptions virtualTalentTruth(std::vector<std::string> sentences,
+                                               const TalentRecordOptions& recording);
 };
 
 struct TalentModelInputs {
@@ -72,16 +73,16 @@ struct StageTime {
 };
 
 struct TalentModelReport {
-  std::optional<TalentRecordReport> recording;   ///< when it recorded
-  std::optional<LabelSessionReport> labelling;   ///< when it aligned
+  std::optional<TalentRecordReport> recording;    ///< when it recorded
+  std::optional<LabelSessionReport> labelling;    ///< when it aligned
   std::optional<SessionAnalysisReport> analysis;  ///< when it analysed the images
-  std::optional<RecordedKernelReport> kernels;   ///< ... and the kernels it cut first
-  int truthCopied = 0;                           ///< sentences whose truth became the analysis
-  SessionCamera camera;                          ///< the camera every stage used
+  std::optional<RecordedKernelReport> kernels;    ///< ... and the kernels it cut first
+  int truthCopied = 0;                            ///< sentences whose truth became the analysis
+  SessionCamera camera;                           ///< the camera every stage used
   BuildModelReport build;
-  std::vector<StageTime> stages;                 ///< in the order they ran
-  std::vector<std::string> notes;                ///< what was assumed (a camera, a training file from the truth)
-  bool cancelled = false;                        ///< a stage was cancelled; those after it did not run
+  std::vector<StageTime> stages;   ///< in the order they ran
+  std::vector<std::string> notes;  ///< what was assumed (a camera, a training file from the truth)
+  bool cancelled = false;          ///< a stage was cancelled; those after it did not run
 
   /// Failures over all stages.
   int failed() const;

@@ -18,8 +18,8 @@ namespace thead::core {
 enum class EyeState : uint8_t { Open, Closing, Closed, Opening };
 
 struct BlinkOptions {
-  double meanIntervalSeconds = 3.5;   ///< mean time between blinks (the thesis's talent: 3-4 s)
-  double minOpenSeconds = 0.6;        ///< no blink sooner than this after the last
+  double meanIntervalSeconds = 3.5;  ///< mean time between blinks (the thesis's talent: 3-4 s)
+  double minOpenSeconds = 0.6;       ///< no blink sooner than this after the last
   double closingSeconds = 0.07, closedSeconds = 0.05, openingSeconds = 0.13;  ///< mean phase lengths
   double doubleBlinkProbability = 0.1;
   bool isValid(std::string* why = nullptr) const;
@@ -37,13 +37,13 @@ std::vector<EyeFrame> blinkSequence(int frames, double fps, uint64_t seed, const
 /// camera) or, now and then, on a desk point, jumping between them in short saccades, with
 /// small random saccades around the point it rests on.
 struct GazeOptions {
-  double awayProbability = 0.25;          ///< a fixation on the desk rather than the interlocutor
-  glm::dvec2 deskDeg{8, -14};             ///< the desk point (yaw + towards the talent's left, pitch + up)
+  double awayProbability = 0.25;  ///< a fixation on the desk rather than the interlocutor
+  glm::dvec2 deskDeg{8, -14};     ///< the desk point (yaw + towards the talent's left, pitch + up)
   double fixationMinSeconds = 0.6, fixationMaxSeconds = 2.5;
-  double deskMaxSeconds = 1.0;            ///< looks at the desk are short
-  double microSaccadeDeg = 1.2;           ///< spread of the small saccades around the point
-  double microSaccadeSeconds = 0.35;      ///< mean time between them
-  double saccadeSeconds = 0.04;           ///< a saccade's duration
+  double deskMaxSeconds = 1.0;        ///< looks at the desk are short
+  double microSaccadeDeg = 1.2;       ///< spread of the small saccades around the point
+  double microSaccadeSeconds = 0.35;  ///< mean time between them
+  double saccadeSeconds = 0.04;       ///< a saccade's duration
   bool isValid(std::string* why = nullptr) const;
 };
 
@@ -69,7 +69,7 @@ class EyeSamples {
     std::vector<int64_t> ids;
     std::vector<double> times;
   };
-  std::vector<Run> runs_;    // open eyes, consecutive frames of a sentence
+  std::vector<Run> runs_;  // open eyes, consecutive frames of a sentence
   struct Blink {
     std::vector<int64_t> ids;
     std::vector<double> openness;

@@ -25,10 +25,10 @@ struct MotionExtractionOptions {
 };
 
 struct MotionExtractionReport {
-  int sentences = 0;                  ///< read
-  int accents = 0;                    ///< predicted
-  int placed = 0;                     ///< placed on a recording (phones matched)
-  std::map<std::string, int> kinds;   ///< nod, nod+overshoot, sideways, none
+  int sentences = 0;                 ///< read
+  int accents = 0;                   ///< predicted
+  int placed = 0;                    ///< placed on a recording (phones matched)
+  std::map<std::string, int> kinds;  ///< nod, nod+overshoot, sideways, none
   /// Control: the same measure at a random time of the same sentence for each accent -- how
   /// often a motion is found there, and the mean peak angle (degrees) at accents and there.
   int controls = 0, controlMotions = 0;
@@ -39,10 +39,11 @@ struct MotionExtractionReport {
 /// Pitch accents of a TTS timeline placed on recorded phoneme segments of the same words: the
 /// two phone sequences (silences left out) aligned by edit distance, each accent keeping its
 /// phone and its place within it; accents on phones without a match are dropped.
-std::vector<Seconds> transferAccentsByPhones(const LabelTimeline& tts, const std::vector<std::pair<std::string, TimeRange>>& segments);
+std::vector<Seconds> transferAccentsByPhones(const LabelTimeline& tts,
+                                             const std::vector<std::pair<std::string, TimeRange>>& segments);
 
 /// The library of a model's recorded head motions. Throws DataError for invalid options.
-MotionLibrary extractMotionLibrary(const ModelDatabase& model, const MotionExtractionOptions& options, ProgressSink& progress,
-                                   MotionExtractionReport* report = nullptr);
+MotionLibrary extractMotionLibrary(const ModelDatabase& model, const MotionExtractionOptions& options,
+                                   ProgressSink& progress, MotionExtractionReport* report = nullptr);
 
 }  // namespace thead::core

@@ -30,7 +30,8 @@ class PartOverlay {
   /// (alpha 0.1..0.9) equals the frame's there (gain 0.6..1.6): samples recorded under other
   /// light then join the face without an edge. Beyond the thesis, which relies on even studio
   /// light.
-  void draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, const CameraIntrinsics& camera, bool matchColour = true) const;
+  void draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, const CameraIntrinsics& camera,
+            bool matchColour = true) const;
 
   /// The grid as a mesh for the project's renderer (texture = the sample with the mask as its
   /// alpha, see withAlpha), in head coordinates.
@@ -46,9 +47,9 @@ class PartOverlay {
   PartNormalizer normalizer_;
   PartView view_;
   cv::Mat alpha_;
-  int cols_ = 0, rows_ = 0;              // grid size
-  std::vector<glm::dvec3> points_;       // grid points, head frame
-  std::vector<glm::vec2> uv_;            // their sample pixel coordinates (pixel centres at integers)
+  int cols_ = 0, rows_ = 0;         // grid size
+  std::vector<glm::dvec3> points_;  // grid points, head frame
+  std::vector<glm::vec2> uv_;       // their sample pixel coordinates (pixel centres at integers)
   RenderMesh mesh_;
 };
 

@@ -37,20 +37,20 @@ struct SpeechInput {
 
 struct SynthesisOptions {
   HeadRendererKind renderer = HeadRendererKind::TwoAndHalfD;
-  RendererKind backend = RendererKind::Auto;   ///< of the 3D renderer
-  double fps = 30;                             ///< output frame rate
-  uint64_t seed = 1;                           ///< head motion, blinks, base frames: same seed, same video
-  SelectionOptions selection;                  ///< unit selection (UnitSelection.h defaults)
-  TransitionOptions transitions;               ///< blends at junctions (its outputFps is set from fps)
-  VisualProsodyOptions prosody;                ///< head motion (3D renderer)
+  RendererKind backend = RendererKind::Auto;  ///< of the 3D renderer
+  double fps = 30;                            ///< output frame rate
+  uint64_t seed = 1;                          ///< head motion, blinks, base frames: same seed, same video
+  SelectionOptions selection;                 ///< unit selection (UnitSelection.h defaults)
+  TransitionOptions transitions;              ///< blends at junctions (its outputFps is set from fps)
+  VisualProsodyOptions prosody;               ///< head motion (3D renderer)
   BlinkOptions blinks;
-  GazeOptions gaze;                            ///< eye globes (3D renderer)
+  GazeOptions gaze;  ///< eye globes (3D renderer)
   /// Head motion library: empty = MODEL/motions.json when the model has one, else the built-in.
   std::filesystem::path motionLibrary;
   /// Leave this recorded sentence out of the search (to compare a synthesis with its recording).
   std::string excludeSentence;
   TtsOptions tts;
-  VideoWriterOptions video;                    ///< MP4 output (its rate is set from fps)
+  VideoWriterOptions video;  ///< MP4 output (its rate is set from fps)
   bool isValid(std::string* why = nullptr) const;
 };
 
@@ -58,18 +58,18 @@ struct SynthesisOptions {
 struct AnimationPlan {
   double fps = 30;
   AudioBuffer audio;
-  LabelTimeline timeline;                 ///< phones, words (and the TTS tiers)
+  LabelTimeline timeline;  ///< phones, words (and the TTS tiers)
   std::vector<Seconds> accents, jawOpenings;
-  SelectionResult selection;              ///< at the recorded rate
+  SelectionResult selection;  ///< at the recorded rate
   /// Whether the mouth followed the recording's sound (SelectionOptions::acousticNeighbours:
   /// recorded audio and a model that stores its frames' sound; never for TTS).
   bool acousticTarget = false;
-  std::vector<ScriptFrame> script;        ///< at fps
+  std::vector<ScriptFrame> script;  ///< at fps
   HeadMotionPlan motion;
   std::vector<EyeFrame> blinks;
-  std::vector<glm::dvec2> gaze;           ///< eye-globe turn per frame (degrees)
-  std::vector<PlayerFrame> frames;        ///< at fps: what each output frame shows
-  std::string motionLibrary;              ///< which library the head motion came from
+  std::vector<glm::dvec2> gaze;                                     ///< eye-globe turn per frame (degrees)
+  std::vector<PlayerFrame> frames;                                  ///< at fps: what each output frame shows
+  std::string motionLibrary;                                        ///< which library the head motion came from
   double speechSeconds = 0, selectionSeconds = 0, planSeconds = 0;  ///< where the time went
   /// Frames of the output whose target phoneme is m, b or p (per closure: its frame range).
   std::vector<std::pair<int, int>> closures;
@@ -84,15 +84,16 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& input, c
 struct SynthesisReport {
   int64_t frames = 0;
   double fps = 30;
-  Seconds duration{0.0};                  ///< of the audio
+  Seconds duration{0.0};  ///< of the audio
   std::string renderer;
-  double speechSeconds = 0, selectionSeconds = 0, planSeconds = 0, renderSeconds = 0, encodeSeconds = 0, totalSeconds = 0;
-  double firstFrameSeconds = 0;           ///< from the request to the first picture (the dialog latency of §3.5.2)
+  double speechSeconds = 0, selectionSeconds = 0, planSeconds = 0, renderSeconds = 0, encodeSeconds = 0,
+         totalSeconds = 0;
+  double firstFrameSeconds = 0;  ///< from the request to the first picture (the dialog latency of §3.5.2)
   int segments = 0;
   double meanSegmentFrames = 0;
   int closureWindows = 0, missedClosures = 0;
   int accents = 0;
-  bool acousticTarget = false;            ///< AnimationPlan::acousticTarget
+  bool acousticTarget = false;  ///< AnimationPlan::acousticTarget
   std::vector<HeadMotionPlan::Event> motionEvents;
   bool cancelled = false;
   std::string summary() const;
@@ -102,7 +103,8 @@ struct SynthesisReport {
 /// PNG frames (frame00000.png ...) with the sound beside them (speech.wav). Throws DataError /
 /// IoError; cancelling leaves no partial MP4. planOut, if given, receives the plan rendered.
 SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& input, const SynthesisOptions& options,
-                                const std::filesystem::path& out, ProgressSink& progress, AnimationPlan* planOut = nullptr);
+                                const std::filesystem::path& out, ProgressSink& progress,
+                                AnimationPlan* planOut = nullptr);
 
 /// Pitch accents of a TTS timeline carried over to an aligned recording of the same words:
 /// each accent keeps its word and its place in the word. Empty when the words differ.

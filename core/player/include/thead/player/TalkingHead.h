@@ -113,7 +113,8 @@ class HeadRenderer {
 /// Makes a renderer over an open talking head (which must outlive it). backend: for the 3D
 /// renderer (Auto: OpenGL if a context can be had). Throws DataError when the 2.5D renderer is
 /// asked of a model without base-face crops.
-std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRendererKind kind, RendererKind backend = RendererKind::Auto);
+std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRendererKind kind,
+                                               RendererKind backend = RendererKind::Auto);
 
 /// Recorded base frames covering n output frames at fps (§3.4.4, §4.1.2): the longest-running
 /// stretch of one recorded sentence that covers them, chosen at random (seed) among those that

@@ -30,9 +30,9 @@ std::optional<ProsodicMotion> prosodicMotionFromName(std::string_view name);
 struct MotionSegment {
   ProsodicMotion kind = ProsodicMotion::Nod;
   double fps = 30;
-  int accentFrame = 0;                   ///< index into rotationDeg
-  std::vector<glm::dvec3> rotationDeg;   ///< rx, ry, rz (Pose.h), first and last all zero
-  std::string source;                    ///< "built-in", or "SENTENCE@SECONDS" where it was recorded
+  int accentFrame = 0;                  ///< index into rotationDeg
+  std::vector<glm::dvec3> rotationDeg;  ///< rx, ry, rz (Pose.h), first and last all zero
+  std::string source;                   ///< "built-in", or "SENTENCE@SECONDS" where it was recorded
   Seconds duration() const { return Seconds(rotationDeg.size() / fps); }
 };
 
@@ -63,16 +63,16 @@ std::optional<MotionSegment> normalizeMotion(const std::vector<glm::dvec3>& angl
 ProsodicMotion classifyMotion(const std::vector<glm::dvec3>& rotationDeg);
 
 struct VisualProsodyOptions {
-  double nodProbability = 0.42;          ///< P(simple nod | accent), §3.4.2
-  double overshootProbability = 0.18;    ///< P(nod + overshoot | accent)
-  double sidewaysProbability = 0.2;      ///< P(sideways | accent)
-  double motionScale = 1.0;              ///< times the library's amplitudes
+  double nodProbability = 0.42;                ///< P(simple nod | accent), §3.4.2
+  double overshootProbability = 0.18;          ///< P(nod + overshoot | accent)
+  double sidewaysProbability = 0.2;            ///< P(sideways | accent)
+  double motionScale = 1.0;                    ///< times the library's amplitudes
   glm::dvec3 baseAmplitudeDeg{1.0, 1.6, 0.7};  ///< base motion: amplitude per angle (sum of three sinusoids)
   glm::dvec3 baseShiftMm{1.2, 0.8, 1.5};       ///< base motion: shoulder shift amplitude
   double basePeriodMinSeconds = 1.5, basePeriodMaxSeconds = 8;  ///< periods of the base sinusoids
-  double reactiveNodDeg = 0.8;           ///< nod after a jaw opening that follows a closure (§3.4.5); 0: none
+  double reactiveNodDeg = 0.8;  ///< nod after a jaw opening that follows a closure (§3.4.5); 0: none
   double reactiveNodSeconds = 0.3;
-  double maxAngleDeg = 10;               ///< no angle beyond this
+  double maxAngleDeg = 10;  ///< no angle beyond this
   bool isValid(std::string* why = nullptr) const;
 };
 
@@ -89,8 +89,9 @@ struct HeadMotionPlan {
 /// The head motion of frames output frames at fps: accents (pitch accent times), jawOpenings
 /// (times where a reactive nod starts), the library, a seed (same seed, same motion).
 /// Throws DataError for invalid options or an empty library with non-zero probabilities.
-HeadMotionPlan planHeadMotion(int frames, double fps, const std::vector<Seconds>& accents, const std::vector<Seconds>& jawOpenings,
-                              const MotionLibrary& library, uint64_t seed, const VisualProsodyOptions& options = {});
+HeadMotionPlan planHeadMotion(int frames, double fps, const std::vector<Seconds>& accents,
+                              const std::vector<Seconds>& jawOpenings, const MotionLibrary& library, uint64_t seed,
+                              const VisualProsodyOptions& options = {});
 
 /// The pitch accents of a TTS timeline (its tones tier: H*, L+H*, ... but not boundary tones).
 std::vector<Seconds> pitchAccents(const LabelTimeline& timeline);

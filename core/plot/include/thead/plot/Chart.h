@@ -17,7 +17,7 @@ struct Rgb {
 
 /// One data series. x and y have the same length.
 struct ChartSeries {
-  std::string name;                      ///< shown in the legend (empty: not listed)
+  std::string name;  ///< shown in the legend (empty: not listed)
   std::vector<double> x, y;
   std::vector<std::string> pointLabels;  ///< optional text beside each point
   Rgb color{31, 119, 180};
@@ -26,12 +26,12 @@ struct ChartSeries {
 };
 
 struct ChartOptions {
-  int width = 900;    ///< pixels
-  int height = 600;   ///< pixels
+  int width = 900;   ///< pixels
+  int height = 600;  ///< pixels
   std::string title;
   std::string xLabel;
   std::string yLabel;
-  bool logX = false;  ///< x axis in decades (all x must be > 0)
+  bool logX = false;                             ///< x axis in decades (all x must be > 0)
   std::optional<double> xMin, xMax, yMin, yMax;  ///< axis limits; nullopt: from the data
   bool isValid(std::string* why = nullptr) const;
 };

@@ -43,12 +43,12 @@ struct DrawCall {
   /// Nonzero: a texture that does not change between draws under this key, so a back end may
   /// keep it (OpenGL uploads it once). 0: uploaded at every draw (a changing sample).
   uint64_t textureKey = 0;
-  glm::dmat4 modelToCamera{1.0};     ///< e.g. Pose::headToCamera()
+  glm::dmat4 modelToCamera{1.0};  ///< e.g. Pose::headToCamera()
   bool depthTest = true;
   bool depthWrite = true;
-  bool blend = false;                ///< alpha-blend with the texture's alpha
+  bool blend = false;  ///< alpha-blend with the texture's alpha
   bool cullBackFaces = true;
-  float ambient = 0.45f;             ///< shade = ambient + diffuse * max(0, n . toLight)
+  float ambient = 0.45f;  ///< shade = ambient + diffuse * max(0, n . toLight)
   float diffuse = 0.65f;
   glm::vec3 toLight{-0.35f, -0.45f, -0.82f};  ///< camera frame, towards the light (up-left-front)
 };

@@ -27,13 +27,15 @@ namespace thead::core {
 /// The pixel grid of a part's normalized view.
 struct PartView {
   std::string part;
-  int width = 0, height = 0;   ///< pixels (both even, for 4:2:0 codecs)
-  double pxPerMm = 1;          ///< resolution
-  glm::dvec2 originMm{0.0};    ///< head-frame x, y of the top-left corner of pixel (0, 0)
-  glm::dvec2 offsetMm{0.0};    ///< shift of the part from the generic model (a talent's mouth placement)
+  int width = 0, height = 0;  ///< pixels (both even, for 4:2:0 codecs)
+  double pxPerMm = 1;         ///< resolution
+  glm::dvec2 originMm{0.0};   ///< head-frame x, y of the top-left corner of pixel (0, 0)
+  glm::dvec2 offsetMm{0.0};   ///< shift of the part from the generic model (a talent's mouth placement)
 
   /// Sample pixel coordinates (continuous; pixel centres at +0.5) of a head-frame x, y.
-  glm::dvec2 toPixel(glm::dvec2 xyMm) const { return {(xyMm.x - originMm.x) * pxPerMm, (originMm.y - xyMm.y) * pxPerMm}; }
+  glm::dvec2 toPixel(glm::dvec2 xyMm) const {
+    return {(xyMm.x - originMm.x) * pxPerMm, (originMm.y - xyMm.y) * pxPerMm};
+  }
   /// Head-frame x, y of sample pixel coordinates.
   glm::dvec2 toMm(glm::dvec2 px) const { return {originMm.x + px.x / pxPerMm, originMm.y - px.y / pxPerMm}; }
 };

@@ -45,9 +45,9 @@ struct BatchFailure {
 
 struct BatchReport {
   std::string step;
-  int total = 0;      ///< sentences in scope
-  int done = 0;       ///< done in this run
-  int skipped = 0;    ///< already done before (not redone)
+  int total = 0;    ///< sentences in scope
+  int done = 0;     ///< done in this run
+  int skipped = 0;  ///< already done before (not redone)
   int failed = 0;
   std::vector<BatchFailure> failures;
   bool cancelled = false;

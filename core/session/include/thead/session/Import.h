@@ -29,10 +29,10 @@ struct ImportOptions {
 };
 
 struct ImportReport {
-  int found = 0;                          ///< candidate recordings in the source
-  std::vector<BatchFailure> leftOut;      ///< bad items (missing pieces, unreadable), one per line
-  BatchReport batch;                      ///< the copy-and-index step
-  int imported = 0;                       ///< sentences in the session after import
+  int found = 0;                      ///< candidate recordings in the source
+  std::vector<BatchFailure> leftOut;  ///< bad items (missing pieces, unreadable), one per line
+  BatchReport batch;                  ///< the copy-and-index step
+  int imported = 0;                   ///< sentences in the session after import
 };
 
 /// Imports a folder of recordings into a session (created if needed). onProblem, if set, is

@@ -28,15 +28,15 @@ struct StepState {
 
 /// One recorded sentence. Paths are relative to the session folder.
 struct Sentence {
-  std::string id;                        ///< unique in the session, used in file names
-  std::filesystem::path video;           ///< the recording
-  std::filesystem::path audio;           ///< a WAV beside the video; empty: the video's sound track
-  std::string transcript;                ///< what the talent said (UTF-8)
-  std::filesystem::path labels;          ///< phoneme/word labels (any label format); empty if none yet
-  std::filesystem::path calibration;     ///< camera calibration; empty: the session's
-  int64_t frames = 0;                    ///< video frames
-  std::string frameRate;                 ///< "25" or "30000/1001"
-  double duration = 0;                   ///< seconds
+  std::string id;                          ///< unique in the session, used in file names
+  std::filesystem::path video;             ///< the recording
+  std::filesystem::path audio;             ///< a WAV beside the video; empty: the video's sound track
+  std::string transcript;                  ///< what the talent said (UTF-8)
+  std::filesystem::path labels;            ///< phoneme/word labels (any label format); empty if none yet
+  std::filesystem::path calibration;       ///< camera calibration; empty: the session's
+  int64_t frames = 0;                      ///< video frames
+  std::string frameRate;                   ///< "25" or "30000/1001"
+  double duration = 0;                     ///< seconds
   std::map<std::string, StepState> steps;  ///< by step name ("import", "label", "analyze", ...)
   /// How late the video is against the audio (thesis §2.5: the first frame of parting lips
   /// against the burst of b/p), set in the examiner; nullopt: the session's. A label at audio
@@ -58,7 +58,9 @@ struct SessionLayout {
   std::filesystem::path truthDir() const { return root / "truth"; }
   std::filesystem::path truthCsv(const std::string& id) const { return truthDir() / (id + ".csv"); }
   /// truth/ID.phn relative to the session (what Sentence::labels holds for the virtual talent).
-  static std::filesystem::path truthLabelsFile(const std::string& id) { return std::filesystem::path("truth") / (id + ".phn"); }
+  static std::filesystem::path truthLabelsFile(const std::string& id) {
+    return std::filesystem::path("truth") / (id + ".phn");
+  }
   /// analysis-training.json: the marked frames and colour samples the analysis learns from.
   std::filesystem::path trainingFile() const { return root / "analysis-training.json"; }
   /// labels/ID.EXT relative to the session (what Sentence::labels holds): the aligner's labels.

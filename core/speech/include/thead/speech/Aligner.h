@@ -40,7 +40,7 @@ struct AlignOptions {
   /// at its nominal time, so its centre is 12.8 ms later; a boundary between two frames lies
   /// half a frame before that centre. Negative: derive it so from framesPerSecond.
   double boundaryShiftSeconds = -1;
-  bool refineSilence = true;    ///< move speech/silence boundaries to the energy edge
+  bool refineSilence = true;  ///< move speech/silence boundaries to the energy edge
   /// Move other boundaries to the strongest spectral change nearby. Off by default (it helps
   /// on TIMIT and hurts on TTS audio; docs/speech.md).
   bool refineSpectral = false;
@@ -58,7 +58,7 @@ struct AlignOptions {
   /// 18 ms later onsets of l, r, w, y that helped the decoder alone on TIMIT (+2.3 points)
   /// add 0.1 point after the learned refinement.
   std::map<std::string, double> classShifts;
-  double beam = 1e-60;          ///< PocketSphinx beams: wider is slower and safer
+  double beam = 1e-60;  ///< PocketSphinx beams: wider is slower and safer
   double wordBeam = 1e-40;
 
   bool isValid(std::string* why = nullptr) const;

@@ -20,14 +20,14 @@ struct BoundaryStats {
   std::vector<double> errors;  ///< hyp - ref per scored boundary, seconds (negative: early)
   size_t count() const { return errors.size(); }
   double within(double seconds) const;  ///< fraction of boundaries off by at most this
-  double meanAbsError() const;           ///< seconds
-  double meanError() const;              ///< seconds, signed: the bias
+  double meanAbsError() const;          ///< seconds
+  double meanError() const;             ///< seconds, signed: the bias
 };
 
 struct ClosureStats {
-  int reference = 0;                 ///< bilabial closures in the reference
-  int found = 0;                     ///< overlapped by an m/b/p of the hypothesis
-  std::vector<double> onsetErrors;   ///< hyp onset - ref onset (negative: closes early), seconds
+  int reference = 0;                ///< bilabial closures in the reference
+  int found = 0;                    ///< overlapped by an m/b/p of the hypothesis
+  std::vector<double> onsetErrors;  ///< hyp onset - ref onset (negative: closes early), seconds
   double foundRate() const { return reference ? static_cast<double>(found) / reference : 0.0; }
   double onsetWithin(double seconds) const;
   double meanOnsetError() const;

@@ -37,7 +37,7 @@ struct BoundaryCorpusOptions {
 
 struct BoundaryCorpus {
   std::vector<BoundaryTrainingSentence> sentences;  ///< the TTS sentences first, then the recordings
-  std::vector<std::string> names;     ///< per sentence: "voice: text" or the audio file
+  std::vector<std::string> names;                   ///< per sentence: "voice: text" or the audio file
   /// Per sentence: the folder of a recording (relative to its reference folder; "." for a
   /// recording at its top), empty for a TTS sentence. The speaker, where folders are speakers.
   std::vector<std::string> groups;

@@ -23,8 +23,8 @@ struct PauseMarker {
 };
 
 struct ExpressionMarker {
-  std::string part;        ///< facial part: "mouth", "eyebrows", "eyes", ...
-  std::string name;        ///< expression: "smile_1"
+  std::string part;  ///< facial part: "mouth", "eyebrows", "eyes", ...
+  std::string name;  ///< expression: "smile_1"
   Seconds duration{0.0};
   int intensityPercent = 100;  ///< 0..100
 };
@@ -36,8 +36,8 @@ struct Marker {
 };
 
 struct MarkedText {
-  std::string text;              ///< the plain text, markers removed
-  std::vector<Marker> markers;   ///< in order of appearance
+  std::string text;             ///< the plain text, markers removed
+  std::vector<Marker> markers;  ///< in order of appearance
 };
 
 /// Splits text into plain text and markers. Throws DataError quoting a malformed marker

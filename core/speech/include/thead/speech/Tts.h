@@ -25,8 +25,10 @@ std::optional<TtsVoice> ttsVoiceFromName(std::string_view name);  ///< "kal16", 
 /// Tier names of a synthesized timeline.
 namespace tts_tiers {
 inline constexpr std::string_view kStress = "stress";  ///< per syllable: "1" stressed, "0" not
-inline constexpr std::string_view kTones = "tones";    ///< points: pitch accents (H*, L+H*, ...) and boundary tones (L-L%, ...)
-inline constexpr std::string_view kBreaks = "breaks";  ///< points at phrase ends: ToBI break index "3" (minor) or "4" (major)
+inline constexpr std::string_view kTones =
+    "tones";  ///< points: pitch accents (H*, L+H*, ...) and boundary tones (L-L%, ...)
+inline constexpr std::string_view kBreaks =
+    "breaks";  ///< points at phrase ends: ToBI break index "3" (minor) or "4" (major)
 inline constexpr std::string_view kEvents = "events";  ///< points: the markup markers as written
 }  // namespace tts_tiers
 
@@ -41,8 +43,8 @@ struct TimedMarker {
 };
 
 struct TtsResult {
-  AudioBuffer audio;          ///< mono, at the voice's rate (16 kHz)
-  LabelTimeline timeline;     ///< phones, syllables, words, stress, tones, breaks, events
+  AudioBuffer audio;       ///< mono, at the voice's rate (16 kHz)
+  LabelTimeline timeline;  ///< phones, syllables, words, stress, tones, breaks, events
   std::vector<TimedMarker> markers;
 };
 

@@ -15,10 +15,10 @@ namespace thead::core {
 
 struct LeaveOneOutResult {
   std::string sentence;
-  std::vector<Phoneme> target;       ///< per frame (the sentence's kept frames)
-  std::vector<double> recorded;      ///< inner lip opening, mm, per frame
-  std::vector<double> synthesized;   ///< of the chosen samples
-  double correlation = 0;            ///< Pearson, over frames where both are measured (NaN if undefined)
+  std::vector<Phoneme> target;      ///< per frame (the sentence's kept frames)
+  std::vector<double> recorded;     ///< inner lip opening, mm, per frame
+  std::vector<double> synthesized;  ///< of the chosen samples
+  double correlation = 0;           ///< Pearson, over frames where both are measured (NaN if undefined)
   /// A reference, not a synthesis: the correlation of the recording with the mean opening of the
   /// rest of the database's frames of the same context -- the same phoneme between the same
   /// neighbouring phonemes, in the same fifth of its duration (backing off to the phoneme and
@@ -27,18 +27,18 @@ struct LeaveOneOutResult {
   /// is 0.81 against the search's 0.72; on a small database it backs off to coarse contexts and
   /// falls below the search (NaN if undefined).
   double contextMeanCorrelation = 0;
-  double rmsMm = 0;                  ///< NaN if no frame is measured
+  double rmsMm = 0;  ///< NaN if no frame is measured
   /// m, b, p runs of the target, and those where a chosen sample within +-1 frame is closed
   /// (opening <= options.closedMm).
   int closures = 0, closuresHit = 0;
   /// The same over the runs where the recording itself shows a closed mouth within +-1 frame
   /// (the others are labelling or measuring errors the synthesis cannot be judged by).
   int recordedClosures = 0, recordedClosuresHit = 0;
-  std::vector<int> missedClosures;   ///< first target frame of each closure not hit
+  std::vector<int> missedClosures;  ///< first target frame of each closure not hit
   double averageSegmentLength = 0, averageTargetCost = 0;
   double averageJunctionDistance = 0;  ///< visual distance where segments meet
   int64_t graphNodes = 0;
-  std::string pathTsv;               ///< the best path (bestPathTsv), when asked for
+  std::string pathTsv;  ///< the best path (bestPathTsv), when asked for
   /// Whether the search followed the acoustic target (the sentence's own recorded sound;
   /// SelectionOptions::acousticNeighbours) rather than the context means alone.
   bool acousticTarget = false;
@@ -62,7 +62,9 @@ struct EvaluationReport {
   int acousticTargets = 0;  ///< sentences searched with the acoustic target
   int closures = 0, closuresHit = 0, recordedClosures = 0, recordedClosuresHit = 0;
   double closureHitRate() const { return closures ? static_cast<double>(closuresHit) / closures : 1.0; }
-  double recordedClosureHitRate() const { return recordedClosures ? static_cast<double>(recordedClosuresHit) / recordedClosures : 1.0; }
+  double recordedClosureHitRate() const {
+    return recordedClosures ? static_cast<double>(recordedClosuresHit) / recordedClosures : 1.0;
+  }
 };
 EvaluationReport summarize(const std::vector<LeaveOneOutResult>& results);
 
@@ -106,7 +108,8 @@ struct SweepPoint {
 /// Leave-one-out of `sentences` at every value (for DatabaseSize: the left-out sentence's search
 /// uses the first `value` other sentences). Reports progress per point; stops early (returning
 /// the points done) when cancelled. Throws DataError for an invalid value or sentence.
-std::vector<SweepPoint> sweep(const SelectionDatabase& db, const std::vector<std::string>& sentences, SweepParameter parameter,
-                              const std::vector<double>& values, const SelectionOptions& options, ProgressSink& progress);
+std::vector<SweepPoint> sweep(const SelectionDatabase& db, const std::vector<std::string>& sentences,
+                              SweepParameter parameter, const std::vector<double>& values,
+                              const SelectionOptions& options, ProgressSink& progress);
 
 }  // namespace thead::core

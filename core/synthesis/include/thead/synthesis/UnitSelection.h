@@ -53,20 +53,20 @@ struct SelectionDatabase {
   /// A target's sound (one AcousticFrame per target frame, at fps) laid out as the entries'
   /// are: kAcousticDims values a frame. Assertion: hasAcoustics().
   std::vector<float> stackAcoustics(const std::vector<AcousticFrame>& frames) const;
-  double fps = 30;                ///< the recording's frame rate: the search runs at it
+  double fps = 30;  ///< the recording's frame rate: the search runs at it
   int featureCount = 0;
-  std::vector<float> features;    ///< featureCount per entry: standardized, weighted visual features
-  VisemeDistanceMatrix distances; ///< M of Eq. 3-2
+  std::vector<float> features;     ///< featureCount per entry: standardized, weighted visual features
+  VisemeDistanceMatrix distances;  ///< M of Eq. 3-2
 
   /// The lookup table of §3.3.5: per viseme class the entries whose phoneme is of that class,
   /// with their context phonemes U(u - nl .. u + nr) (clamped at their sequence's ends) laid
   /// out position by position, so that the target cost runs over contiguous bytes.
   /// Entries of equal context (long silences, mostly) form one group: its cost is computed once.
   struct CandidateList {
-    std::vector<int32_t> entries;      ///< every entry of the class, ascending
-    std::vector<uint8_t> contexts;     ///< (nl + nr + 1) rows of groups() bytes: each group's context
-    std::vector<uint32_t> groupStart;  ///< groups() + 1 offsets into groupEntries
-    std::vector<int32_t> groupEntries; ///< each group's entries, ascending within a group
+    std::vector<int32_t> entries;       ///< every entry of the class, ascending
+    std::vector<uint8_t> contexts;      ///< (nl + nr + 1) rows of groups() bytes: each group's context
+    std::vector<uint32_t> groupStart;   ///< groups() + 1 offsets into groupEntries
+    std::vector<int32_t> groupEntries;  ///< each group's entries, ascending within a group
     size_t groups() const { return groupStart.empty() ? 0 : groupStart.size() - 1; }
   };
   std::vector<CandidateList> lists;
@@ -122,15 +122,15 @@ std::optional<SelectionKernels> selectionKernelsFromName(std::string_view name);
 struct SelectionOptions {
   /// Coarticulation context, frames at the recorded rate either side (Eq. 3-1; the thesis: 10).
   int nl = 13, nr = 13;
-  double alpha = 0.3;         ///< decay of the context weights (Eq. 3-1)
-  int minLen = 5;             ///< beam (Eq. 3-3, Fig. 3.13-3.14): at least this many candidates
-  int maxLen = 40;            ///< ... at most this many
-  double minCost = 0.006;     ///< ... minLen while the worst kept costs no more than this
-  double maxCost = 0.2;       ///< ... maxLen from this cost on
+  double alpha = 0.3;      ///< decay of the context weights (Eq. 3-1)
+  int minLen = 5;          ///< beam (Eq. 3-3, Fig. 3.13-3.14): at least this many candidates
+  int maxLen = 40;         ///< ... at most this many
+  double minCost = 0.006;  ///< ... minLen while the worst kept costs no more than this
+  double maxCost = 0.2;    ///< ... maxLen from this cost on
   VisualDistance distance = VisualDistance::Euclidean;
   /// Weight of the visual distance f in CC (Fig. 3.11; the thesis's optimum was 0.25).
   double visualWeight = 0.75;
-  int skipFrames = 5;         ///< p of Eq. 3-6
+  int skipFrames = 5;  ///< p of Eq. 3-6
   /// w_1 of Eq. 3-6 (the skip weight of Fig. 3.10); w_i = skipBase * skipGrowth^(i-1), w_p for
   /// jumps to another sequence.
   double skipBase = 0.015;
@@ -182,7 +182,7 @@ struct SelectionOptions {
 
 /// One frame of the chosen path (at the database's frame rate).
 struct SelectedFrame {
-  int32_t entry = -1;        ///< index into the SelectionDatabase
+  int32_t entry = -1;                 ///< index into the SelectionDatabase
   int32_t sequence = -1, frame = -1;  ///< where the sample was recorded
   Phoneme target = Phoneme::Sil;
   double targetCost = 0;   ///< TC of Eq. 3-2
@@ -223,7 +223,7 @@ const char* unitSelectionKernel(SelectionKernels requested = SelectionKernels::B
 /// SelectionOptions::acousticTrajectoryWeight a mm to follow, instead of the context means (e.g.
 /// acousticOpeningTarget). Throws DataError for invalid options, an empty database or an
 /// openingTarget of another length.
-SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phoneme>& target, const SelectionOptions& options,
-                            const std::vector<float>* openingTarget = nullptr);
+SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phoneme>& target,
+                            const SelectionOptions& options, const std::vector<float>* openingTarget = nullptr);
 
 }  // namespace thead::core

@@ -21,9 +21,9 @@
 namespace thead::core {
 
 struct ArticulationTarget {
-  MouthShape shape;     ///< targets (lip heights may be negative: pressed past closure)
-  double alpha = 1;     ///< dominance magnitude
-  double theta = 12;    ///< dominance decay, 1/s
+  MouthShape shape;   ///< targets (lip heights may be negative: pressed past closure)
+  double alpha = 1;   ///< dominance magnitude
+  double theta = 12;  ///< dominance decay, 1/s
 };
 
 struct CoarticulationOptions {

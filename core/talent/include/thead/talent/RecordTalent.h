@@ -31,28 +31,29 @@ extern const std::string_view kDemoSentences;
 std::vector<std::string> talentSentences(int n, uint64_t seed);
 
 struct TalentRecordOptions {
-  int fps = 30;                          ///< 25, 30 or 60
-  int width = 640, height = 480;         ///< even, 64..4096
-  uint64_t seed = 1;                     ///< motion, blinks, gaze, noise: same seed, same session
+  int fps = 30;                   ///< 25, 30 or 60
+  int width = 640, height = 480;  ///< even, 64..4096
+  uint64_t seed = 1;              ///< motion, blinks, gaze, noise: same seed, same session
   RendererKind renderer = RendererKind::Auto;
-  int jobs = 0;                          ///< parallel sentences; 0 = one per core
-  int crf = 12;                          ///< H.264 quality of the videos (near lossless)
+  int jobs = 0;  ///< parallel sentences; 0 = one per core
+  int crf = 12;  ///< H.264 quality of the videos (near lossless)
   bool isValid(std::string* why = nullptr) const;
 };
 
 struct TalentRecordReport {
   BatchReport batch;
-  std::string renderer;                  ///< what rendered the frames
-  int64_t frames = 0;                    ///< frames rendered in this run
-  double renderSeconds = 0;              ///< summed over jobs: rendering the pictures
-  double encodeSeconds = 0;              ///< summed over jobs: TTS, encoding and writing
+  std::string renderer;      ///< what rendered the frames
+  int64_t frames = 0;        ///< frames rendered in this run
+  double renderSeconds = 0;  ///< summed over jobs: rendering the pictures
+  double encodeSeconds = 0;  ///< summed over jobs: TTS, encoding and writing
 };
 
 /// Records (or resumes recording) the sentences into a session folder, created if needed.
 /// Throws DataError for invalid options or no sentences; per-sentence failures are in the
 /// report.
-TalentRecordReport recordTalentSession(const std::filesystem::path& sessionDir, const std::vector<std::string>& sentences,
-                                       const HeadModel& model, const TalentRecordOptions& options, ProgressSink& progress,
+TalentRecordReport recordTalentSession(const std::filesystem::path& sessionDir,
+                                       const std::vector<std::string>& sentences, const HeadModel& model,
+                                       const TalentRecordOptions& options, ProgressSink& progress,
                                        const std::function<void(const BatchFailure&)>& onFailure = {});
 
 }  // namespace thead::core

@@ -24,14 +24,14 @@
 namespace thead::core {
 
 struct TalentAppearance {
-  uint64_t seed = 1;                           ///< skin blotches
-  cv::Scalar skin{128, 156, 205};              ///< BGR
+  uint64_t seed = 1;               ///< skin blotches
+  cv::Scalar skin{128, 156, 205};  ///< BGR
   cv::Scalar lips{92, 86, 172};
   cv::Scalar hair{38, 48, 62};
   cv::Scalar brows{40, 50, 66};
   cv::Scalar iris{45, 80, 115};
-  cv::Scalar background{150, 112, 62};         ///< a studio blue, as in GRID
-  double noiseSigma = 2.0;                     ///< camera noise, grey levels (0: none)
+  cv::Scalar background{150, 112, 62};  ///< a studio blue, as in GRID
+  double noiseSigma = 2.0;              ///< camera noise, grey levels (0: none)
 };
 
 /// A deformed, posed face: the parts in head coordinates after the face state moved them.
