@@ -395,23 +395,17 @@ bool BoundaryTrainOptions::isValid(std::string* why) const {
   return true;
 }
 
-BoundaryTrainReport trainBoundaryModel(const std::vector<BoundaryTrainingSentence>& sentences,
-                                       const BoundaryTrainOptions& o, ProgressSink& progress) {
-  std::string why;
-  THEAD_ASSERT(o.isValid(&why), "invalid BoundaryTrainOptions");
-  BoundaryTrainReport result;
-  BoundaryModel& m = result.model;
-  m.searchSeconds = o.searchSeconds;
-  m.keepSilenceStop = o.keepSilenceStop;
-  m.priorSeconds = o.priorSeconds;
-  const double sigma = BoundaryCepstra::kStepSeconds;  // soft target: a Gaussian of one step
+namespace {
 
-  std::vector<Example> examples;
+/// The training examples: every decoded boundary matched to a reference one within the search
+/// window, its candidates' features and a soft target (a Gaussian of one grid step about the
+/// reference). False when cancelled.
+bool collectExamples(const std::vector<BoundaryTrainingSentence>& sentences, const BoundaryTrainOptions& o,
+                     const BoundaryModel& m, ProgressSink& progress, std::vector<Example>& examples,
+                     BoundaryTrainReport& result) {
+  const double sigma = BoundaryCepstra::kStepSeconds;  // soft target: a Gaussian of one step
   for (size_t si = 0; si < sentences.size(); ++si) {
-    if (progress.cancelRequested()) {
-      result.cancelled = true;
-      return result;
-    }
+    if (progress.cancelRequested()) return false;
     progress.report(0.2 * si / sentences.size(), "features");
     const BoundaryTrainingSentence& s = sentences[si];
     BoundaryCepstra c = boundaryCepstra(s.audio);
@@ -440,10 +434,11 @@ BoundaryTrainReport trainBoundaryModel(const std::vector<BoundaryTrainingSentenc
       examples.push_back(std::move(ex));
     }
   }
-  if (examples.empty()) throw DataError("boundary training: no sentence gave a boundary within the search window");
-  result.examples = static_cast<int>(examples.size());
+  return true;
+}
 
-  // Normalize the features.
+/// The features standardized over all examples (the model keeps the mean and scale).
+void normalizeFeatures(std::vector<Example>& examples, BoundaryModel& m) {
   std::array<double, kF> sum{}, sq{};
   size_t rows = 0;
   for (const auto& ex : examples)
@@ -461,23 +456,117 @@ BoundaryTrainReport trainBoundaryModel(const std::vector<BoundaryTrainingSentenc
   for (auto& ex : examples)
     for (auto& r : ex.rows)
       for (int d = 0; d < kF; ++d) r[d] = (r[d] - m.mean[d]) / m.scale[d];
+}
+
+/// The network's parameters during training (layer1 H x kInputs, bias1 H, output H) and the
+/// buffers of one example's forward and backward pass.
+struct Network {
+  static constexpr int kI = BoundaryModel::kInputs;
+  int H;
+  std::vector<float> params;
+  std::vector<float> hid, base;
+  std::vector<double> s;
+
+  Network(int hidden, std::mt19937& rng)
+      : H(hidden), params(static_cast<size_t>(hidden) * kI + 2 * hidden), base(hidden) {
+    std::normal_distribution<float> normal(0.0f, 1.0f);
+    for (int i = 0; i < H * kI; ++i) params[i] = normal(rng) / std::sqrt(static_cast<float>(kI));
+    for (int j = 0; j < H; ++j) params[H * kI + H + j] = 0.1f * normal(rng);
+  }
+  bool isBias(size_t i) const { return i >= static_cast<size_t>(H) * kI && i < static_cast<size_t>(H) * kI + H; }
+
+  /// Adds one example's gradient of the weighted negative log-likelihood to grad and its loss to
+  /// loss.
+  void accumulate(const Example& ex, std::vector<double>& grad, double& loss) {
+    const float* W = params.data();
+    const float* B = W + static_cast<size_t>(H) * kI;
+    const float* V = B + H;
+    const size_t n = ex.rows.size();
+    for (int j = 0; j < H; ++j)
+      base[j] = B[j] + W[j * kI + kF + ex.before] + W[j * kI + kF + BoundaryModel::kClasses + ex.after];
+    hid.assign(n * H, 0.0f);
+    s.assign(n, 0.0);
+    double best = -1e300;
+    for (size_t k = 0; k < n; ++k) {
+      const float* x = ex.rows[k].data();
+      for (int j = 0; j < H; ++j) {
+        const float* w = W + j * kI;
+        float a = base[j];
+        for (int d = 0; d < kF; ++d) a += w[d] * x[d];
+        hid[k * H + j] = std::tanh(a);
+        s[k] += V[j] * hid[k * H + j];
+      }
+      best = std::max(best, s[k]);
+    }
+    double z = 0;
+    for (double& v : s) z += (v = std::exp(v - best));
+    for (size_t k = 0; k < n; ++k) {
+      const double p = s[k] / z;
+      if (ex.target[k] > 0) loss -= ex.weight * ex.target[k] * std::log(std::max(p, 1e-300));
+      const double delta = ex.weight * (p - ex.target[k]);
+      if (delta == 0) continue;
+      const float* x = ex.rows[k].data();
+      for (int j = 0; j < H; ++j) {
+        const double h = hid[k * H + j];
+        grad[H * kI + H + j] += delta * h;
+        const double g = delta * V[j] * (1 - h * h);
+        double* gw = grad.data() + j * kI;
+        for (int d = 0; d < kF; ++d) gw[d] += g * x[d];
+        gw[kF + ex.before] += g;
+        gw[kF + BoundaryModel::kClasses + ex.after] += g;
+        grad[H * kI + j] += g;
+      }
+    }
+  }
+};
+
+/// Adam's moments of the parameters (Kingma and Ba), with weight decay on all but the biases.
+struct Adam {
+  static constexpr double b1 = 0.9, b2 = 0.999;
+  std::vector<double> mom, var;
+  long step = 0;
+
+  explicit Adam(size_t n) : mom(n, 0.0), var(n, 0.0) {}
+  void update(Network& net, const std::vector<double>& grad, double batchWeight, const BoundaryTrainOptions& o) {
+    ++step;
+    const double c1 = 1 - std::pow(b1, step), c2 = 1 - std::pow(b2, step);
+    for (size_t i = 0; i < net.params.size(); ++i) {
+      double g = grad[i] / batchWeight + (net.isBias(i) ? 0.0 : o.l2 * net.params[i]);
+      mom[i] = b1 * mom[i] + (1 - b1) * g;
+      var[i] = b2 * var[i] + (1 - b2) * g * g;
+      const double mh = mom[i] / c1, vh = var[i] / c2;
+      net.params[i] -= static_cast<float>(o.learningRate * mh / (std::sqrt(vh) + 1e-8));
+    }
+  }
+};
+
+}  // namespace
+
+BoundaryTrainReport trainBoundaryModel(const std::vector<BoundaryTrainingSentence>& sentences,
+                                       const BoundaryTrainOptions& o, ProgressSink& progress) {
+  std::string why;
+  THEAD_ASSERT(o.isValid(&why), "invalid BoundaryTrainOptions");
+  BoundaryTrainReport result;
+  BoundaryModel& m = result.model;
+  m.searchSeconds = o.searchSeconds;
+  m.keepSilenceStop = o.keepSilenceStop;
+  m.priorSeconds = o.priorSeconds;
+  std::vector<Example> examples;
+  if (!collectExamples(sentences, o, m, progress, examples, result)) {
+    result.cancelled = true;
+    return result;
+  }
+  if (examples.empty()) throw DataError("boundary training: no sentence gave a boundary within the search window");
+  result.examples = static_cast<int>(examples.size());
+  normalizeFeatures(examples, m);
 
   // Minibatch Adam on the negative log-likelihood of the soft targets plus weight decay.
-  constexpr int kI = BoundaryModel::kInputs;
-  const int H = o.hidden;
   std::mt19937 rng(o.seed);
-  std::normal_distribution<float> normal(0.0f, 1.0f);
-  std::vector<float> params(static_cast<size_t>(H) * kI + 2 * H);  // layer1, bias1, output
-  for (int i = 0; i < H * kI; ++i) params[i] = normal(rng) / std::sqrt(static_cast<float>(kI));
-  for (int j = 0; j < H; ++j) params[H * kI + H + j] = 0.1f * normal(rng);
-  const size_t np = params.size();
-  std::vector<double> grad(np), mom(np, 0.0), var(np, 0.0);
+  Network net(o.hidden, rng);
+  Adam adam(net.params.size());
+  std::vector<double> grad(net.params.size());
   std::vector<size_t> order(examples.size());
   std::iota(order.begin(), order.end(), 0);
-  const double b1 = 0.9, b2 = 0.999;
-  long step = 0;
-  std::vector<float> hid, base(H);
-  std::vector<double> s, da(H);
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
     if (progress.cancelRequested()) {
       result.cancelled = true;
@@ -490,67 +579,22 @@ BoundaryTrainReport trainBoundaryModel(const std::vector<BoundaryTrainingSentenc
       const size_t last = std::min(order.size(), first + o.batch);
       std::fill(grad.begin(), grad.end(), 0.0);
       double batchWeight = 0;
-      const float* W = params.data();
-      const float* B = W + static_cast<size_t>(H) * kI;
-      const float* V = B + H;
       for (size_t bi = first; bi < last; ++bi) {
         const Example& ex = examples[order[bi]];
-        const size_t n = ex.rows.size();
-        for (int j = 0; j < H; ++j)
-          base[j] = B[j] + W[j * kI + kF + ex.before] + W[j * kI + kF + BoundaryModel::kClasses + ex.after];
-        hid.assign(n * H, 0.0f);
-        s.assign(n, 0.0);
-        double best = -1e300;
-        for (size_t k = 0; k < n; ++k) {
-          const float* x = ex.rows[k].data();
-          for (int j = 0; j < H; ++j) {
-            const float* w = W + j * kI;
-            float a = base[j];
-            for (int d = 0; d < kF; ++d) a += w[d] * x[d];
-            hid[k * H + j] = std::tanh(a);
-            s[k] += V[j] * hid[k * H + j];
-          }
-          best = std::max(best, s[k]);
-        }
-        double z = 0;
-        for (double& v : s) z += (v = std::exp(v - best));
-        for (size_t k = 0; k < n; ++k) {
-          const double p = s[k] / z;
-          if (ex.target[k] > 0) epochLoss -= ex.weight * ex.target[k] * std::log(std::max(p, 1e-300));
-          const double delta = ex.weight * (p - ex.target[k]);
-          if (delta == 0) continue;
-          const float* x = ex.rows[k].data();
-          for (int j = 0; j < H; ++j) {
-            const double h = hid[k * H + j];
-            grad[H * kI + H + j] += delta * h;
-            const double g = delta * V[j] * (1 - h * h);
-            double* gw = grad.data() + j * kI;
-            for (int d = 0; d < kF; ++d) gw[d] += g * x[d];
-            gw[kF + ex.before] += g;
-            gw[kF + BoundaryModel::kClasses + ex.after] += g;
-            grad[H * kI + j] += g;
-          }
-        }
+        net.accumulate(ex, grad, epochLoss);
         batchWeight += ex.weight;
       }
       epochWeight += batchWeight;
-      ++step;
-      const double c1 = 1 - std::pow(b1, step), c2 = 1 - std::pow(b2, step);
-      for (size_t i = 0; i < np; ++i) {
-        const bool isBias = i >= static_cast<size_t>(H) * kI && i < static_cast<size_t>(H) * kI + H;
-        double g = grad[i] / batchWeight + (isBias ? 0.0 : o.l2 * params[i]);
-        mom[i] = b1 * mom[i] + (1 - b1) * g;
-        var[i] = b2 * var[i] + (1 - b2) * g * g;
-        const double mh = mom[i] / c1, vh = var[i] / c2;
-        params[i] -= static_cast<float>(o.learningRate * mh / (std::sqrt(vh) + 1e-8));
-      }
+      adam.update(net, grad, batchWeight, o);
     }
     result.finalLoss = epochLoss / epochWeight;
   }
+  const int H = net.H;
+  constexpr int kI = Network::kI;
   m.hidden = H;
-  m.layer1.assign(params.begin(), params.begin() + static_cast<long>(H) * kI);
-  m.bias1.assign(params.begin() + static_cast<long>(H) * kI, params.begin() + static_cast<long>(H) * kI + H);
-  m.output.assign(params.begin() + static_cast<long>(H) * kI + H, params.end());
+  m.layer1.assign(net.params.begin(), net.params.begin() + static_cast<long>(H) * kI);
+  m.bias1.assign(net.params.begin() + static_cast<long>(H) * kI, net.params.begin() + static_cast<long>(H) * kI + H);
+  m.output.assign(net.params.begin() + static_cast<long>(H) * kI + H, net.params.end());
   progress.report(1.0, "trained");
   return result;
 }
