@@ -23,9 +23,8 @@ struct LeaveOneOutResult {
   /// rest of the database's frames of the same context -- the same phoneme between the same
   /// neighbouring phonemes, in the same fifth of its duration (backing off to the phoneme and
   /// fifth, then the phoneme, where fewer than 3 frames share it): how much of the recording
-  /// its phonetic context explains on this database. Not a bound: on GRID s1's 400 sentences it
-  /// is 0.81 against the search's 0.72; on a small database it backs off to coarse contexts and
-  /// falls below the search (NaN if undefined).
+  /// its phonetic context explains on this database. Not a bound: the search can beat it, and on
+  /// a small database it backs off to coarse contexts (NaN if undefined).
   double contextMeanCorrelation = 0;
   double rmsMm = 0;  ///< NaN if no frame is measured
   /// m, b, p runs of the target, and those where a chosen sample within +-1 frame is closed
