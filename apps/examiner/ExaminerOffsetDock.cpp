@@ -42,10 +42,6 @@ namespace fs = std::filesystem;
 using core::Seconds;
 using core::TimeRange;
 
-namespace {
-QString ms(Seconds s) { return QString::number(1000 * s.count(), 'f', 1); }
-}  // namespace
-
 void ExaminerWindow::buildOffsetDock() {
   auto* pd = new QDockWidget("A/V offset (plosives)", this);
   pd->setObjectName("plosivesDock");

@@ -49,9 +49,6 @@ QImage bgrImage(const cv::Mat& m) {
   return m.empty() ? QImage() : widgets::imageFromBgr(m.data, m.cols, m.rows, m.step);
 }
 
-/// An undoable edit as two closures.
-QString ms(Seconds s) { return QString::number(1000 * s.count(), 'f', 1); }
-
 }  // namespace
 
 ExaminerWindow::ExaminerWindow(QWidget* parent) : QMainWindow(parent) {

@@ -44,6 +44,9 @@ class WaveformView;
 
 namespace thead::app {
 
+/// A time in milliseconds with one decimal, as the examiner shows offsets and moves.
+inline QString ms(core::Seconds s) { return QString::number(1000 * s.count(), 'f', 1); }
+
 /// One recording the examiner shows: from a session, or three files opened alone.
 struct ExaminerItem {
   std::string id;

@@ -185,22 +185,17 @@ bool demoTalkingHead(const fs::path& outDir, int talentCount) {
   }
   mesh::writeHeadModel(head, modelDir / "head");
   writeTalentSheet(sessionDir, "t001", outDir / "talent-sheet.png", 12, 4);
-  auto stageSeconds = [&](const char* stage) {
-    for (const auto& st : tm.stages)
-      if (st.stage == stage) return st.seconds;
-    return 0.0;
-  };
   if (tm.cancelled || !tm.recording || !tm.labelling || !tm.analysis)
     throw core::DataError("the demo's model was not finished");
   const core::TalentRecordReport& rr = *tm.recording;
   std::printf(
       "\n6. virtual talent: %s\n   %lld frames 640x480 at 30 fps (%s) -> talent/ (video/, audio/, truth/, "
       "session.json), %.0f s\n",
-      rr.batch.summary().c_str(), static_cast<long long>(rr.frames), rr.renderer.c_str(), stageSeconds("record"));
-  std::printf("7. labelled by the aligner: %s, %.0f s\n", tm.labelling->batch.summary().c_str(), stageSeconds("label"));
+      rr.batch.summary().c_str(), static_cast<long long>(rr.frames), rr.renderer.c_str(), tm.secondsOf("record"));
+  std::printf("7. labelled by the aligner: %s, %.0f s\n", tm.labelling->batch.summary().c_str(), tm.secondsOf("label"));
   std::printf("8. analysed (face, features, pose in every frame): %s, %.0f s\n", tm.analysis->batch.summary().c_str(),
-              stageSeconds("analyse"));
-  std::printf("9. model built: %s -> talent-model/, %.0f s\n", tm.build.summary().c_str(), stageSeconds("build"));
+              tm.secondsOf("analyse"));
+  std::printf("9. model built: %s -> talent-model/, %.0f s\n", tm.build.summary().c_str(), tm.secondsOf("build"));
   for (const auto& n : tm.notes) std::printf("   (%s)\n", n.c_str());
 
   // 10. A sentence the talent never recorded, through TTS, both renderers.

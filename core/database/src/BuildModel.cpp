@@ -142,8 +142,9 @@ BuildModelReport buildModel(const BuildModelInputs& in, const BuildModelOptions&
   // 2. Resolution and placement of each part, from the analysed poses.
   std::vector<PartPlan> plans = build::planNormalizedParts(in, items, options);
   if (options.baseFace) {
-    if (auto base = build::planBaseFace(in, items, options)) plans.push_back(std::move(*base));
-    build::writeBackdrop(in, items);
+    const cv::Size image = build::frameSize(in, items);
+    if (auto base = build::planBaseFace(in, items, options, image)) plans.push_back(std::move(*base));
+    build::writeBackdrop(in, items, image);
   }
   const glm::dvec3 baseCentre = options.baseFace ? build::partCentre(in.head, parts::kBase) : glm::dvec3(0.0);
 

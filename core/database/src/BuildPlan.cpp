@@ -157,10 +157,14 @@ std::vector<PartPlan> planNormalizedParts(const BuildModelInputs& in, const std:
   return plans;
 }
 
-std::optional<PartPlan> planBaseFace(const BuildModelInputs& in, const std::vector<Item>& items,
-                                     const BuildModelOptions& options) {
+cv::Size frameSize(const BuildModelInputs& in, const std::vector<Item>& items) {
   auto reader = VideoReader::open(in.session.resolve(items.front().sentence->video));
-  const int imageW = reader->info().width, imageH = reader->info().height;
+  return {reader->info().width, reader->info().height};
+}
+
+std::optional<PartPlan> planBaseFace(const BuildModelInputs& in, const std::vector<Item>& items,
+                                     const BuildModelOptions& options, cv::Size image) {
+  const int imageW = image.width, imageH = image.height;
   const HeadPart* base = in.head.part(parts::kBase);
   if (!base) throw DataError("the head model has no base part");
   double wMax = 0, hMax = 0;
@@ -187,9 +191,8 @@ std::optional<PartPlan> planBaseFace(const BuildModelInputs& in, const std::vect
   return std::nullopt;
 }
 
-void writeBackdrop(const BuildModelInputs& in, const std::vector<Item>& items) {
-  auto reader = VideoReader::open(in.session.resolve(items.front().sentence->video));
-  const int imageW = reader->info().width, imageH = reader->info().height;
+void writeBackdrop(const BuildModelInputs& in, const std::vector<Item>& items, cv::Size image) {
+  const int imageW = image.width, imageH = image.height;
   // Camera noise and small moves averaged out.
   std::vector<cv::Mat> firsts;
   const size_t stride = std::max<size_t>(1, items.size() / 9);

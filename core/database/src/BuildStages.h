@@ -93,13 +93,15 @@ glm::dvec3 partCentre(const HeadModel& head, const std::string& name);
 /// Resolution and placement of each normalized part (mouth, eyes) from the analysed poses.
 std::vector<PartPlan> planNormalizedParts(const BuildModelInputs& in, const std::vector<Item>& items,
                                           const BuildModelOptions& options);
+/// The size of the session's frames (its first sentence's video).
+cv::Size frameSize(const BuildModelInputs& in, const std::vector<Item>& items);
 /// The base-face crop: the projected base part's extent at the analysed poses, kept fixed;
 /// nullopt when it would be under 16 pixels a side.
 std::optional<PartPlan> planBaseFace(const BuildModelInputs& in, const std::vector<Item>& items,
-                                     const BuildModelOptions& options);
+                                     const BuildModelOptions& options, cv::Size image);
 /// The backdrop around the crops (MODEL/backdrop.png): the per-pixel median of the first frames
 /// of up to nine sentences spread over the session.
-void writeBackdrop(const BuildModelInputs& in, const std::vector<Item>& items);
+void writeBackdrop(const BuildModelInputs& in, const std::vector<Item>& items, cv::Size image);
 
 // ---- extraction (BuildExtract.cpp) ----
 

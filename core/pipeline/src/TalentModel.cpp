@@ -1,7 +1,6 @@
 #include "thead/pipeline/TalentModel.h"
 
 #include <chrono>
-#include <cstdio>
 #include <filesystem>
 
 #include "thead/analysis/FaceAnalysis.h"
@@ -37,32 +36,10 @@ TalentModelOptions TalentModelOptions::virtualTalentTruth(std::vector<std::strin
   return o;
 }
 
-int TalentModelReport::failed() const {
-  int n = build.failed;
-  if (recording) n += recording->batch.failed;
-  if (labelling) n += labelling->batch.failed;
-  if (analysis) n += analysis->batch.failed;
-  return n;
-}
-
-std::string TalentModelReport::summary() const {
-  std::string out;
-  auto seconds = [&](const std::string& stage) {
-    for (const auto& s : stages)
-      if (s.stage == stage) {
-        char b[32];
-        std::snprintf(b, sizeof b, " (%.0f s)", s.seconds);
-        return std::string(b);
-      }
-    return std::string();
-  };
-  if (recording) out += "record: " + recording->batch.summary() + seconds("record") + "\n";
-  if (labelling) out += "label: " + labelling->batch.summary() + seconds("label") + "\n";
-  if (truthCopied) out += "analysis: the ground truth of " + std::to_string(truthCopied) + " sentences\n";
-  if (analysis) out += "analyse: " + analysis->batch.summary() + seconds("analyse") + "\n";
-  out += build.summary() + seconds("build") + "\n";
-  for (const auto& n : notes) out += "note: " + n + "\n";
-  return out;
+double TalentModelReport::secondsOf(const std::string& stage) const {
+  for (const auto& s : stages)
+    if (s.stage == stage) return s.seconds;
+  return 0.0;
 }
 
 namespace {

@@ -84,10 +84,8 @@ struct TalentModelReport {
   std::vector<std::string> notes;  ///< what was assumed (a camera, a training file from the truth)
   bool cancelled = false;          ///< a stage was cancelled; those after it did not run
 
-  /// Failures over all stages.
-  int failed() const;
-  /// One line per stage that ran, and the notes.
-  std::string summary() const;
+  /// The wall time of a stage ("record", "label", "analyse", "build"); 0 when it did not run.
+  double secondsOf(const std::string& stage) const;
 };
 
 /// Runs the stages on the session in inputs.session and builds inputs.model. onFailure, if
