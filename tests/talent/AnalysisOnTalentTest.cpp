@@ -31,7 +31,8 @@ namespace {
 // recording, tracking that holds an eye corner sliding onto a closing lid and moves it with the
 // nostrils, plausibility gates, POSIT polished by Levenberg-Marquardt): 130/130 found; eye
 // corners and nostrils 0.30 px RMS frame by frame, 0.38 px filtered; mouth width 0.66 px (0.59
-// without the recorded kernels, which help GRID more), height 0.71 px; pose 0.41 / 0.36
+// without the recorded kernels, which help GRID more), height 0.31 px (0.71 before the lip
+// opening of LipOpening.h and the edge offset learnt from the marked frames); pose 0.41 / 0.36
 // degrees, depth 0.9 / 0.7 mm.
 // The goals -- 0.5 px after filtering, mouth within 1 px, 0.5 degrees and 2 mm -- are
 // the assertions.
@@ -82,7 +83,7 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
   for (bool filtered : {false, true}) {
     SCOPED_TRACE(filtered ? "with temporal filtering" : "frame by frame");
     int frames = 0, found = 0;
-    double pointSq = 0, mouthW = 0, mouthH = 0, angle = 0, depth = 0;
+    double pointSq = 0, mouthW = 0, mouthH = 0, mouthHBias = 0, angle = 0, depth = 0;
     int points = 0;
     std::vector<glm::dvec2> bias(6, glm::dvec2(0.0));
     for (const auto& sen : s.sentences()) {
@@ -112,6 +113,8 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
         }
         mouthW += std::abs(f.mouthWidthPx - t.mouthWidthPx);
         mouthH += std::abs(f.mouthHeightPx - t.mouthHeightPx);
+        mouthHBias += f.mouthHeightPx - t.mouthHeightPx;
+        std::printf("  f%zu truth %.2f measured %.2f\n", k, t.mouthHeightPx, f.mouthHeightPx);
         glm::dvec3 da = glm::abs(f.pose.rotationDeg - t.pose.rotationDeg);
         angle += std::max({da.x, da.y, da.z});
         depth += std::abs(f.pose.translationMm.z - t.pose.translationMm.z);
@@ -122,10 +125,11 @@ TEST(AnalysisOnTalent, FindsTheFaceAndMeasuresItAgainstTheTruth) {
       std::printf("  %-16s bias %+.2f %+.2f px\n", poseFeatures()[i].c_str(), bias[i].x / found, bias[i].y / found);
     const double rms = std::sqrt(pointSq / points);
     std::printf(
-        "%s: found %d of %d frames; pose points RMS %.2f px; mouth width %.2f px, height %.2f px (mean abs); pose %.2f "
-        "deg, depth %.1f mm\n",
-        filtered ? "filtered" : "per frame", found, frames, rms, mouthW / found, mouthH / found, angle / found,
-        depth / found);
+        "%s: found %d of %d frames; pose points RMS %.2f px; mouth width %.2f px, height %.2f px (mean abs, bias "
+        "%+.2f); "
+        "pose %.2f deg, depth %.1f mm\n",
+        filtered ? "filtered" : "per frame", found, frames, rms, mouthW / found, mouthH / found, mouthHBias / found,
+        angle / found, depth / found);
     EXPECT_GE(found, kFoundShare * frames);
     EXPECT_LE(rms, filtered ? kFilteredPointRmsPx : kPointRmsPx);
     EXPECT_LT(mouthW / found, kMouthPx);

@@ -16,6 +16,7 @@
 #include <opencv2/objdetect.hpp>
 
 #include "AnalysisImage.h"
+#include "LipOpening.h"
 #include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
@@ -39,14 +40,16 @@ constexpr double kNoColourMinNcc = 0.7;
 }  // namespace
 
 /// The lips and the opening between them down the mouth's midline (three columns around cx):
-/// rows of lip colour (the lip mask, or the lips' hue), and between an upper and a lower lip the
-/// opening -- rows darker than the lips (the cavity, or a closed mouth's line) or of the teeth's
-/// paler, yellower hue. The scan spans the lip mask's extent and the corner axis +- 0.4 of the
-/// mouth width, since the mask can miss a thin upper lip in shadow when the mouth opens. Sets
-/// the outer and inner lip midpoints and the opening (0 for a closed mouth's one-row line).
+/// the inner edges and the opening by measureLipOpening (LipOpening.h: darker than the lips
+/// beside it, or teeth, between an upper and a lower lip; a closed mouth's line is not dark
+/// enough), the outer edges as the rows of lip colour (the lip mask, or the lips' hue) reaching
+/// up and down from the opening. The scan spans the lip mask's extent and the corner axis +- 0.4
+/// of the mouth width, since the mask can miss a thin upper lip in shadow when the mouth opens.
+/// The inner edges move apart by edgeOffsetPx each (the talent's marks) where the lips are
+/// apart. Sets the outer and inner lip midpoints and the opening (0 for closed lips).
 template <typename Set>
 void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& box, int cx, double axis, double width,
-                    Set&& set, double& heightPx) {
+                    double edgeOffsetPx, Set&& set, double& heightPx) {
   int y0 = box.y, y1 = box.y + box.height - 1;
   y0 = std::clamp(std::min(y0, static_cast<int>(std::floor(axis - 0.4 * width))), 0, bgr.rows - 1);
   y1 = std::clamp(std::max(y1, static_cast<int>(std::ceil(axis + 0.4 * width))), 0, bgr.rows - 1);
@@ -79,52 +82,14 @@ void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& bo
   auto lipRow = [&](int k) {
     return inMask[k] || (std::abs(gr[k] - lipGr) < 0.06 && sat[k] > 0.35 && lum[k] >= 0.8 * lipLum);
   };
-  // How open a row looks, 0..1, 0.5 at the classification's edge: darker than the lips (0.5 at
-  // 0.8 of their luminance, 1 from 0.6), or teeth (bright and grey, or 0.2 paler in green/red
-  // than the lips).
-  std::vector<double> open(n);
-  for (int k = 0; k < n; ++k) {
-    const double dark = std::clamp(0.5 + (0.8 * lipLum - lum[k]) / (0.4 * lipLum), 0.0, 1.0);
-    double teeth = 0;
-    if (!lipRow(k)) {
-      if (lum[k] > 1.25 * lipLum && sat[k] < 0.25)
-        teeth = 1;
-      else if (lum[k] >= 0.6 * lipLum)
-        teeth = std::clamp(0.5 + (gr[k] - lipGr - 0.2) / 0.2, 0.0, 1.0);
-    }
-    open[k] = std::max(dark, teeth);
-  }
-  auto opening = [&](int k) { return open[k] >= 0.5; };
   auto lipWithin = [&](int from, int step) {
     for (int k = from, i = 0; i < 3 && k >= 0 && k < n; k += step, ++i)
       if (lipRow(k)) return k;
     return -1;
   };
-  // Runs of opening rows with a lip above and below; the one nearest the corner axis.
-  int bestA = -1, bestB = -1;
-  double bestD = 1e9;
-  for (int k = 0; k < n;) {
-    if (!opening(k)) {
-      ++k;
-      continue;
-    }
-    int e = k;
-    while (e + 1 < n && opening(e + 1)) ++e;
-    if (lipWithin(k - 1, -1) >= 0 && lipWithin(e + 1, 1) >= 0) {
-      const double d = std::abs(y0 + 0.5 * (k + e) - axis);
-      if (d < bestD && d < 0.3 * width) bestD = d, bestA = k, bestB = e;
-    }
-    k = e + 1;
-  }
-  if (bestA < 0) {
-    // No opening between lips: a closed mouth, its line the darkest row near the axis.
-    const int c = std::clamp(static_cast<int>(std::lround(axis)) - y0, 0, n - 1),
-              reach = std::max(1, static_cast<int>(0.15 * width));
-    bestA = c;
-    for (int k = std::max(0, c - reach); k <= std::min(n - 1, c + reach); ++k)
-      if (lum[k] < lum[bestA]) bestA = k;
-    bestB = bestA;
-  }
+  const detail::LipOpening inner = detail::measureLipOpening(bgr, cx, axis, width);
+  if (!inner.valid) return;
+  const int bestA = std::clamp(inner.runBegin - y0, 0, n - 1), bestB = std::clamp(inner.runEnd - y0, 0, n - 1);
   // The outer edges: the lip rows reaching up and down from the opening (one-row gaps allowed);
   // where no lip row borders it, the lip mask's extent.
   auto reach = [&](int from, int step, int fallback) {
@@ -139,20 +104,11 @@ void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& bo
   const int bottom = reach(bestB + 1, 1, std::clamp(box.y + box.height - 1 - y0, 0, n - 1));
   set("upper-lip-outer", {static_cast<double>(cx), y0 + top - 0.5});
   set("lower-lip-outer", {static_cast<double>(cx), y0 + bottom + 0.5});
-  // The inner edges where the openness crosses 0.5 between the run's end rows and their
-  // neighbours (sub-pixel); a closed mouth's line is about a row wide, so the opening is the
-  // width less one row (an opening of h sharp rows measures h - 1, as between row centres).
-  auto edge = [&](int in, int out) {
-    if (out < 0 || out >= n || !(open[in] > open[out])) return 0.5;
-    return std::clamp((open[in] - 0.5) / (open[in] - open[out]), 0.0, 1.0);
-  };
-  const double upper = y0 + bestA - edge(bestA, bestA - 1), lower = y0 + bestB + edge(bestB, bestB + 1);
-  const double span = lower - upper;
-  const double mid = 0.5 * (upper + lower);
-  const double h = std::max(0.0, span - 1);
-  set("upper-lip", {static_cast<double>(cx), mid - h / 2});
-  set("lower-lip", {static_cast<double>(cx), mid + h / 2});
-  heightPx = h;
+  // The talent's marked edges (FaceModel::lipEdgeOffsetPx) where the lips are apart.
+  const double shift = inner.openingPx > 0 ? std::max(edgeOffsetPx, -0.5 * inner.openingPx) : 0.0;
+  set("upper-lip", {static_cast<double>(cx), inner.upper - shift});
+  set("lower-lip", {static_cast<double>(cx), inner.lower + shift});
+  heightPx = inner.openingPx + 2 * shift;
 }
 
 /// The distance between the eye centres in the person's layout, in inner eye-corner distances.
@@ -244,6 +200,7 @@ struct FrameAnalysis {
   const Blob *eyeL = nullptr, *eyeR = nullptr;  // the holes taken for the eyes (null: found otherwise)
   glm::dvec2 mid{0.0};                          // between the inner eye corners, px
   double d = 0;                                 // the inner eye-corner distance, px
+  cv::Rect mouthBox;                            // the lip regions' box (ws.mouth holds them)
 
   size_t indexOf(const std::string& n) const { return std::find(names.begin(), names.end(), n) - names.begin(); }
   void set(const std::string& n, glm::dvec2 p) { out.points[indexOf(n)] = p; }
@@ -447,6 +404,8 @@ void findBrows(FrameAnalysis& a) {
   }
 }
 
+void measureMouthMidline(FrameAnalysis& a);
+
 /// 6. The mouth: the lip region nearest its place; corners at its ends; the inner contour from
 /// the non-lip run across the middle. Flag kMouthLost when there is none.
 void findMouth(FrameAnalysis& a) {
@@ -477,9 +436,20 @@ void findMouth(FrameAnalysis& a) {
   a.set("mouth-right", l);  // viewer's left = the talent's right
   a.set("mouth-left", r);
   a.out.mouthWidthPx = glm::length(r - l);
+  a.mouthBox = box;
+  measureMouthMidline(a);
+}
+
+/// The lip midpoints and the opening on the midline between the mouth corners (again after
+/// the correlation refinement moved the corners).
+void measureMouthMidline(FrameAnalysis& a) {
+  const glm::dvec2 l = a.out.points[a.indexOf("mouth-right")], r = a.out.points[a.indexOf("mouth-left")];
+  if (std::isnan(l.x) || std::isnan(r.x) || a.mouthBox.area() == 0) return;
+  a.out.mouthWidthPx = glm::length(r - l);
   const int cx = static_cast<int>(std::lround(0.5 * (l.x + r.x)));
   auto set = [&](const std::string& n, glm::dvec2 p) { a.set(n, p); };
-  measureMidline(a.bgr, ws.mouth, box, cx, 0.5 * (l.y + r.y), a.out.mouthWidthPx, set, a.out.mouthHeightPx);
+  measureMidline(a.bgr, a.ws.mouth, a.mouthBox, cx, 0.5 * (l.y + r.y), a.out.mouthWidthPx, a.model.lipEdgeOffsetPx, set,
+                 a.out.mouthHeightPx);
 }
 
 /// 7. Correlation refinement (§2.6.2, high-accuracy feature points): each eye corner, nostril
@@ -713,10 +683,9 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   findNostrils(a);
   findBrows(a);
   findMouth(a);
-  if (!model.kernels.empty()) refineByCorrelation(a);
-  {
-    const glm::dvec2 l = a.out.points[a.indexOf("mouth-right")], r = a.out.points[a.indexOf("mouth-left")];
-    if (!std::isnan(l.x) && !std::isnan(r.x)) a.out.mouthWidthPx = glm::length(r - l);
+  if (!model.kernels.empty()) {
+    refineByCorrelation(a);
+    measureMouthMidline(a);
   }
   // 8. The pose from the eye corners and nostrils, and the gates: the points must look like this
   // person's face and like a head, else the frame is not found (the points stay in the CSV for

@@ -15,6 +15,7 @@
 #include <opencv2/objdetect.hpp>
 
 #include "AnalysisImage.h"
+#include "LipOpening.h"
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"
@@ -199,6 +200,30 @@ glm::dvec3 skinReference(const cv::Mat& bgr, const std::vector<glm::dvec2>& pts)
   return {quantile(ch[0], 0.5), quantile(ch[1], 0.5), quantile(ch[2], 0.5)};
 }
 
+namespace {
+
+/// The inner lip edges as marked against measureLipOpening on the marked frames whose mouth is
+/// marked open by at least kMinMarkedOpeningPx, at the marked corners' midline: the median of
+/// marked - measured opening, halved (a shift of each edge); 0 without such a frame.
+constexpr double kMinMarkedOpeningPx = 1.5;
+double lipEdgeOffset(const AnalysisTraining& t) {
+  std::vector<double> diffs;
+  for (const auto& f : t.frames) {
+    if (f.image.empty()) continue;
+    std::map<std::string, glm::dvec2> p(f.points.begin(), f.points.end());
+    if (!p.count("mouth-left") || !p.count("mouth-right") || !p.count("upper-lip") || !p.count("lower-lip")) continue;
+    const double marked = p["lower-lip"].y - p["upper-lip"].y;
+    if (marked < kMinMarkedOpeningPx) continue;
+    const glm::dvec2 l = p["mouth-right"], r = p["mouth-left"];
+    const detail::LipOpening o = detail::measureLipOpening(f.image, static_cast<int>(std::lround(0.5 * (l.x + r.x))),
+                                                           0.5 * (l.y + r.y), glm::length(r - l));
+    if (o.valid && o.openingPx > 0) diffs.push_back(marked - o.openingPx);
+  }
+  return diffs.empty() ? 0.0 : 0.5 * quantile(diffs, 0.5);
+}
+
+}  // namespace
+
 FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dvec3>& posePoints) {
   if (posePoints.size() != 6) throw DataError("the face model needs the 3D positions of the six pose features");
   FaceModel m;
@@ -287,6 +312,7 @@ FaceModel FaceModel::train(const AnalysisTraining& t, const std::vector<glm::dve
       if (!f.image.empty() && markedElements(f.points).size() == 5) imgs.push_back(f.image), pts.push_back(f.points);
     if (!imgs.empty()) m.shapeScan = tuneShapeFilter(imgs, pts, m.innerEyeDistancePx);
   }
+  m.lipEdgeOffsetPx = lipEdgeOffset(t);
   // Kernels: a square of half the inner eye-corner distance at each marked point (beside the
   // eye and mouth corners, see kernelRect).
   for (const auto& f : t.frames) {

@@ -30,11 +30,19 @@ void filterTrack(FaceTrack& track, const FaceModel& model, const CameraIntrinsic
   for (int i = 1; i <= 2 * halfWidth; ++i) w[i] = w[i - 1] * (2 * halfWidth - i + 1) / i;
   const size_t n = track.frames.size();
   const size_t pts = track.pointNames.size();
+  // Where the lips were measured closed the inner lip midpoints stay as measured: a bilabial
+  // closes them for one or two frames, and the filter would average the closure with the open
+  // frames beside it.
+  std::vector<char> innerLip(pts);
+  for (size_t p = 0; p < pts; ++p)
+    innerLip[p] = track.pointNames[p] == "upper-lip" || track.pointNames[p] == "lower-lip";
   std::vector<std::vector<glm::dvec2>> smoothed(n);
   for (size_t f = 0; f < n; ++f) {
     smoothed[f] = track.frames[f].points;
     if (!track.frames[f].found) continue;
+    const bool closed = track.frames[f].mouthHeightPx <= 0;
     for (size_t p = 0; p < pts; ++p) {
+      if (closed && innerLip[p]) continue;
       glm::dvec2 acc(0.0);
       double sw = 0;
       // Symmetric window, shrunk to stay inside the run of found frames (no lag at the ends).

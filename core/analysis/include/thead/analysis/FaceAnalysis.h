@@ -134,6 +134,11 @@ struct FaceModel {
   /// eye-corner distance, centred on p except at the eye and mouth corners, where it is moved
   /// outward, away from the eye's or the mouth's centre, to lie beside the corner.
   cv::Rect kernelRect(const std::string& point, glm::dvec2 p) const;
+  /// How far each inner lip edge as marked lies beyond (positive) or within the edge the
+  /// analysis measures, in pixels: half the median difference of the opening on the marked
+  /// frames whose mouth is open (at least 1.5 px); 0 without one. Added to every measured
+  /// opening (a measured closure stays closed).
+  double lipEdgeOffsetPx = 0;
   /// The shape/texture filter (Eq. 2-3) tuned on the marked frames (ShapeFilter.h); its
   /// components are one more source of eye candidates when the colour analysis finds no pair.
   /// shapeScan.bestScore is 0 when no marked frame had its image.
@@ -178,7 +183,8 @@ const std::vector<std::string>& analysisPointNames();
 /// Temporal filtering of a sentence's track (§2.6.2: "filtering over time reduces the error"):
 /// each feature point is smoothed over runs of found frames by a centred binomial filter of
 /// 2 * halfWidth + 1 taps (shorter at the ends of a run), and the pose is estimated again from
-/// the smoothed points. Frames that are not found are left as they are.
+/// the smoothed points. The inner lip midpoints of a frame measured closed are left as measured
+/// (a closure lasts a frame or two). Frames that are not found are left as they are.
 void filterTrack(FaceTrack& track, const FaceModel& model, const CameraIntrinsics& camera, int halfWidth = 2);
 
 /// Analyses one frame (8-bit BGR). previous (may be null) is the last frame's result, used to

@@ -1,0 +1,149 @@
+// The inner lip opening down the midline (thesis §2.6.2, the inner lip contour), measured as an
+// eye judges a low-resolution mouth: the lips meet (a line, darker than the lips but not as dark
+// as the cavity) or there is a dark gap or teeth between them.
+#include "LipOpening.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace thead::core::detail {
+
+namespace {
+
+/// The value at quantile q of v, interpolated between ranks; 0 for none.
+double interpolatedQuantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const size_t i = static_cast<size_t>(std::floor(pos));
+  const size_t j = std::min(v.size() - 1, i + 1);
+  return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
+}
+
+/// The midline's rows: mean colour of three columns, its luminance (HSL) and redness 1 - G/R.
+struct Profile {
+  int y0 = 0;
+  std::vector<double> lum, red;
+  int size() const { return static_cast<int>(lum.size()); }
+};
+
+Profile midlineProfile(const cv::Mat& bgr, int cx, double axis, double width) {
+  Profile p;
+  p.y0 = std::clamp(static_cast<int>(std::floor(axis - 0.4 * width)), 0, bgr.rows - 1);
+  const int y1 = std::clamp(static_cast<int>(std::ceil(axis + 0.4 * width)), 0, bgr.rows - 1);
+  for (int y = p.y0; y <= y1; ++y) {
+    double b = 0, g = 0, r = 0;
+    for (int dx = -1; dx <= 1; ++dx) {
+      const cv::Vec3b& c = bgr.at<cv::Vec3b>(y, std::clamp(cx + dx, 0, bgr.cols - 1));
+      b += c[0] / 3.0, g += c[1] / 3.0, r += c[2] / 3.0;
+    }
+    p.lum.push_back(0.5 * (std::max({b, g, r}) + std::min({b, g, r})));
+    p.red.push_back((r - g) / std::max(r, 1.0));
+  }
+  return p;
+}
+
+}  // namespace
+
+LipOpening measureLipOpening(const cv::Mat& bgr, int cx, double axis, double width, const LipOpeningOptions& o) {
+  LipOpening out;
+  if (bgr.empty() || !(width > 2)) return out;
+  const Profile p = midlineProfile(bgr, cx, axis, width);
+  const int n = p.size();
+  if (n < 5) return out;
+  const auto& L = p.lum;
+  const auto& red = p.red;
+  auto near = [&](int k) { return std::abs(p.y0 + k - axis) < 0.3 * width; };
+  // The lips: the reddest rows near the axis.
+  std::vector<double> nearRed;
+  for (int k = 0; k < n; ++k)
+    if (near(k)) nearRed.push_back(red[k]);
+  if (nearRed.size() < 3) return out;
+  const double lipRed = interpolatedQuantile(nearRed, 0.8);
+  std::vector<char> lip(n);
+  std::vector<double> lipLum;
+  for (int k = 0; k < n; ++k)
+    if ((lip[k] = near(k) && red[k] >= lipRed - 0.06)) lipLum.push_back(L[k]);
+  if (lipLum.empty()) return out;
+  const double L0 = interpolatedQuantile(lipLum, 0.5);
+  // Teeth (or the cavity's brown shadow) only between an upper and a lower lip row.
+  int firstLip = n, lastLip = -1;
+  for (int k = 0; k < n; ++k)
+    if (lip[k]) firstLip = std::min(firstLip, k), lastLip = k;
+  std::vector<char> teeth(n);
+  for (int k = firstLip + 1; k < lastLip; ++k) {
+    const bool pale = red[k] < lipRed - o.teethRedness;
+    const bool shadow = red[k] < lipRed - 0.5 * o.teethRedness && L[k] < o.shadowFraction * L0;
+    teeth[k] = (pale || shadow) && L[k] > 0.45 * L0;
+  }
+  out.valid = true;
+  // The run of opening rows through k0: darker than its side's level, or teeth.
+  auto run = [&](double thrUpper, double thrLower, int k0, int& a, int& b) {
+    a = b = k0;
+    while (a - 1 >= 0 && near(a - 1) && (L[a - 1] < thrUpper || teeth[a - 1])) --a;
+    while (b + 1 < n && near(b + 1) && (L[b + 1] < thrLower || teeth[b + 1])) ++b;
+  };
+  const int c = std::clamp(static_cast<int>(std::lround(axis - p.y0)), 0, n - 1);
+  const int reach = std::max(2, static_cast<int>(0.15 * width));
+  int darkest = c, firstTeeth = -1;
+  for (int k = std::max(0, c - reach); k <= std::min(n - 1, c + reach); ++k) {
+    if (L[k] < L[darkest]) darkest = k;
+    if (teeth[k] && firstTeeth < 0) firstTeeth = k;
+  }
+  auto closedAt = [&](int k) {
+    out.upper = out.lower = p.y0 + k;
+    out.openingPx = 0;
+    out.runBegin = out.runEnd = p.y0 + k;
+    return out;
+  };
+  double level = o.darkFraction * L0;
+  if (L[darkest] >= level && firstTeeth < 0) return closedAt(darkest);
+  int k0 = L[darkest] < level ? darkest : firstTeeth;
+  int a = k0, b = k0;
+  run(level, level, k0, a, b);
+  // Each edge against the lip beside it (2-4 rows beyond the run: past the blurred edge row),
+  // twice, as the run settles.
+  double thrUpper = level, thrLower = level;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<double> up, down;
+    for (int k = a - 4; k <= a - 2; ++k)
+      if (k >= 0 && k < n) up.push_back(L[k]);
+    for (int k = b + 2; k <= b + 4; ++k)
+      if (k >= 0 && k < n) down.push_back(L[k]);
+    thrUpper = o.darkFraction * (up.empty() ? L0 : interpolatedQuantile(up, 0.5));
+    thrLower = o.darkFraction * (down.empty() ? L0 : interpolatedQuantile(down, 0.5));
+    int seed = -1;
+    bool seedTeeth = false;
+    for (int k = a; k <= b; ++k) {
+      if (teeth[k]) {
+        if (!seedTeeth) seed = k, seedTeeth = true;
+      } else if (!seedTeeth && L[k] < std::min(thrUpper, thrLower) && (seed < 0 || L[k] < L[seed])) {
+        seed = k;
+      }
+    }
+    if (seed < 0) return closedAt(k0);
+    k0 = seed;
+    run(thrUpper, thrLower, k0, a, b);
+  }
+  // The edges at half-way between the lip beside and the cavity's darkest where that is darker
+  // still (a deep, sharp cavity: the rendered talent), else at the level that found the run.
+  double darkestLum = L0;
+  for (int k = a; k <= b; ++k)
+    if (!teeth[k]) darkestLum = std::min(darkestLum, L[k]);
+  thrUpper = std::min(thrUpper, 0.5 * (thrUpper / o.darkFraction + darkestLum));
+  thrLower = std::min(thrLower, 0.5 * (thrLower / o.darkFraction + darkestLum));
+  // Sub-pixel edges: where the luminance crosses the level between the run's end row and the
+  // lip row beyond (linear between row centres); half a row past the end of a run of teeth.
+  auto crossing = [&](int in, int outRow, double thr) {
+    if (outRow < 0 || outRow >= n || teeth[in] || !(L[outRow] > L[in])) return 0.5;
+    return std::clamp((thr - L[in]) / (L[outRow] - L[in]), 0.0, 1.0);
+  };
+  out.upper = p.y0 + a - crossing(a, a - 1, thrUpper);
+  out.lower = p.y0 + b + crossing(b, b + 1, thrLower);
+  out.openingPx = std::max(0.0, out.lower - out.upper);
+  out.runBegin = p.y0 + a, out.runEnd = p.y0 + b;
+  return out;
+}
+
+}  // namespace thead::core::detail
