@@ -12,6 +12,7 @@
 #include "thead/analysis/PoseStudy.h"
 #include "thead/analysis/SessionAnalysis.h"
 #include "thead/analysis/ShapeFilter.h"
+#include "thead/analysis/TrainingCheck.h"
 #include "thead/base/Error.h"
 #include "thead/media/VideoReader.h"
 #include "thead/mesh/HeadModelIo.h"
@@ -80,6 +81,8 @@ int printTraining(const core::FaceModel& m, const core::AnalysisTraining& t, con
       "head model: inner eye corners %.1f px apart, %zu features in the layout, 3D pose points %s, %zu kernels\n",
       m.innerEyeDistancePx, m.layout.size(), m.personalized ? "fitted to the marked frames" : "generic",
       m.kernels.size());
+  std::printf("inner lip edges: %+.2f px each against the measure (from the marked open mouths; 0 without one)\n",
+              m.lipEdgeOffsetPx);
   if (!std::isnan(m.skinReferenceBgr.x))
     std::printf("skin reference (white balance): B %.0f G %.0f R %.0f\n", m.skinReferenceBgr.x, m.skinReferenceBgr.y,
                 m.skinReferenceBgr.z);
@@ -117,6 +120,19 @@ int printTraining(const core::FaceModel& m, const core::AnalysisTraining& t, con
     std::printf("shape filter: not tuned (no marked frame with its eyes, nostrils and mouth corners)\n");
   }
   return 0;
+}
+
+/// The training checked on itself: each marked frame analysed against its marks, the colour
+/// rectangles that do not separate, each finding with what to fix.
+void printTrainingCheck(const core::TrainingCheckReport& r) {
+  for (const auto& f : r.frames) {
+    std::printf("marked frame %s %lld analysed: %s, worst point %s %.1f px from its mark", f.sentence.c_str(),
+                static_cast<long long>(f.frame), f.found ? "found" : "NOT found", f.worstPoint.c_str(), f.worstErrorPx);
+    if (std::isfinite(f.openingErrorPx)) std::printf(", lip opening %+.1f px against the marks", f.openingErrorPx);
+    std::printf("\n");
+  }
+  if (r.ok()) std::printf("training check: every marked frame found with its points on the marks; colours separate\n");
+  for (const auto& line : r.findings) std::printf("training check: %s\n", line.c_str());
 }
 
 /// Draws a sentence's analysis (analysis/ID.csv) over its frames: DIR/ID_NNNNN.png.
@@ -167,11 +183,14 @@ int runAnalyze(const AnalyzeArgs& a) {
   core::HeadModel m = mesh::readHeadModel(mesh::genericHeadModelDir());
   const std::vector<glm::dvec3> pose = m.landmarkPositions(core::poseFeatures());
   core::AnalysisTraining tr = core::AnalysisTraining::read(training);
+  core::CameraIntrinsics cam = cameraOf(session);
   if (a.train) {
     tr.sampleRegions(session);
-    return printTraining(core::FaceModel::train(tr, pose), tr, a.out);
+    const core::FaceModel base = core::FaceModel::train(tr, pose);
+    printTraining(base, tr, a.out);
+    printTrainingCheck(core::checkTraining(tr, base, cam));
+    return 0;
   }
-  core::CameraIntrinsics cam = cameraOf(session);
   core::FaceModel model;
   {
     ConsoleProgress progress;

@@ -36,7 +36,7 @@ constexpr double kAllMeanErrorMm = 0.4;
 struct JudgedFrame {
   std::string sentence;
   int frame = 0;
-  std::string state;       // closed, open, unsure
+  std::string state;      // closed, open, unsure
   double markedPx = NAN;  // lower - upper inner edge, where marked
 };
 
@@ -100,9 +100,10 @@ TEST(LipFixture, TheOpeningAgreesWithTheEyeOnGridS1) {
       allErr += mm, ++all;
     }
   }
-  std::printf("eye-judged GRID s1 frames: %d of %d closed read closed (%.1f%%), %d of %d open read open (%.1f%%); "
-              "%d not found\n",
-              closedRead, closed, 100.0 * closedRead / closed, openRead, open, 100.0 * openRead / open, notFound);
+  std::printf(
+      "eye-judged GRID s1 frames: %d of %d closed read closed (%.1f%%), %d of %d open read open (%.1f%%); "
+      "%d not found\n",
+      closedRead, closed, 100.0 * closedRead / closed, openRead, open, 100.0 * openRead / open, notFound);
   std::printf("opening against the marks: %.2f mm mean on %d marked open frames, %.2f mm on %d marked and closed\n",
               markedErr / marked, marked, allErr / all, all);
   EXPECT_LE(notFound, 2);

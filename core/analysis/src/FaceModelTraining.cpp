@@ -204,8 +204,10 @@ namespace {
 
 /// The inner lip edges as marked against measureLipOpening on the marked frames whose mouth is
 /// marked open by at least kMinMarkedOpeningPx, at the marked corners' midline: the median of
-/// marked - measured opening, halved (a shift of each edge); 0 without such a frame.
+/// marked - measured opening, halved (a shift of each edge), within +-kMaxLipEdgeOffsetPx; 0
+/// without such a frame.
 constexpr double kMinMarkedOpeningPx = 1.5;
+constexpr double kMaxLipEdgeOffsetPx = 1.0;
 double lipEdgeOffset(const AnalysisTraining& t) {
   std::vector<double> diffs;
   for (const auto& f : t.frames) {
@@ -219,7 +221,9 @@ double lipEdgeOffset(const AnalysisTraining& t) {
                                                            0.5 * (l.y + r.y), glm::length(r - l));
     if (o.valid && o.openingPx > 0) diffs.push_back(marked - o.openingPx);
   }
-  return diffs.empty() ? 0.0 : 0.5 * quantile(diffs, 0.5);
+  // At most kMaxLipEdgeOffsetPx: one marked frame (often all there is) measured wrong must not
+  // move every edge of the session far.
+  return diffs.empty() ? 0.0 : std::clamp(0.5 * quantile(diffs, 0.5), -kMaxLipEdgeOffsetPx, kMaxLipEdgeOffsetPx);
 }
 
 }  // namespace

@@ -136,8 +136,8 @@ struct FaceModel {
   cv::Rect kernelRect(const std::string& point, glm::dvec2 p) const;
   /// How far each inner lip edge as marked lies beyond (positive) or within the edge the
   /// analysis measures, in pixels: half the median difference of the opening on the marked
-  /// frames whose mouth is open (at least 1.5 px); 0 without one. Added to every measured
-  /// opening (a measured closure stays closed).
+  /// frames whose mouth is open (at least 1.5 px), within +-1 px; 0 without one. Added to every
+  /// measured opening (a measured closure stays closed).
   double lipEdgeOffsetPx = 0;
   /// The shape/texture filter (Eq. 2-3) tuned on the marked frames (ShapeFilter.h); its
   /// components are one more source of eye candidates when the colour analysis finds no pair.
