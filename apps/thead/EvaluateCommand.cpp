@@ -1,6 +1,7 @@
 // thead evaluate --model M (--leave-one-out | --sweep PARAM=A:B:STEP) [--sentence ID]... [--count N]
-// [--plots DIR] [--dump DIR]: the objective evaluation of unit selection (thesis §3.3.10,
-// Fig. 3.10-3.15).
+// [--plots DIR] [--dump DIR] [--final-video SESSION]: the objective evaluation of unit selection
+// (thesis §3.3.10, Fig. 3.10-3.15), and of the rendered video analysed back.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -8,17 +9,22 @@
 
 #include "Commands.h"
 #include "ConsoleProgress.h"
+#include "thead/analysis/SessionAnalysis.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
 #include "thead/database/ModelDatabase.h"
+#include "thead/mesh/HeadModelIo.h"
+#include "thead/pipeline/FinalVideoCheck.h"
 #include "thead/plot/Chart.h"
+#include "thead/session/Session.h"
 #include "thead/synthesis/Evaluation.h"
 
 namespace thead::app {
 namespace {
 
 struct EvaluateArgs {
-  std::string model, plots, dumps, sweep;
+  std::string model, plots, dumps, sweep, finalVideo, training, finalVideoDir;
+  int finalVideoCount = 20;
   std::vector<std::string> sentences;
   int count = 0;
   bool leaveOneOut = false;
@@ -81,6 +87,35 @@ std::string summaryLine(const core::EvaluationReport& s) {
   return line;
 }
 
+/// The final-video figure: `finalVideoCount` of the evaluated sentences synthesized with
+/// themselves left out, rendered and analysed back with the session's training
+/// (FinalVideoCheck.h).
+void runFinalVideo(const EvaluateArgs& a, const std::vector<std::string>& evaluated) {
+  const core::Session session = core::Session::open(a.finalVideo);
+  const std::filesystem::path training =
+      a.training.empty() ? session.trainingFile() : std::filesystem::path(a.training);
+  core::AnalysisTraining tr = core::AnalysisTraining::read(training);
+  const std::vector<glm::dvec3> pose =
+      mesh::readHeadModel(mesh::genericHeadModelDir()).landmarkPositions(core::poseFeatures());
+  const core::CameraIntrinsics camera = cameraOf(session);
+  core::FinalVideoOptions o;
+  const size_t want = std::min<size_t>(static_cast<size_t>(a.finalVideoCount), evaluated.size());
+  for (size_t i = 0; i < want; ++i) o.sentences.push_back(evaluated[i * evaluated.size() / want]);
+  o.synthesis.selection = a.options;
+  o.workDir = a.finalVideoDir;
+  ConsoleProgress progress;
+  const core::FaceModel faceModel =
+      core::trainSessionFaceModel({session, tr, pose, camera}, core::RecordedKernelOptions{}, progress).model;
+  const core::TalkingHead head = openTalkingHead(a.model);
+  const core::FinalVideoReport r = core::checkFinalVideo(head, session, faceModel, camera, o, progress);
+  std::printf("%-10s %6s %12s %12s\n", "sentence", "frames", "r_chosen", "r_recorded");
+  for (const auto& s : r.sentences)
+    std::printf("%-10s %6d %12s %12s\n", s.id.c_str(), s.frames, number(s.chosenCorrelation, 3).c_str(),
+                number(s.recordedCorrelation, 3).c_str());
+  for (const auto& f : r.failures) std::printf("final video failed: %s\n", f.c_str());
+  std::printf("%s\n", r.summary().c_str());
+}
+
 int runLeaveOneOut(const EvaluateArgs& a, const core::SelectionDatabase& db) {
   const std::vector<std::string> ids = chooseSentences(db, a, 0);
   if (!a.plots.empty()) std::filesystem::create_directories(a.plots);
@@ -104,6 +139,7 @@ int runLeaveOneOut(const EvaluateArgs& a, const core::SelectionDatabase& db) {
     all.push_back(std::move(r));
   }
   if (!all.empty()) std::printf("%s\n", summaryLine(core::summarize(all)).c_str());
+  if (!a.finalVideo.empty()) runFinalVideo(a, ids);
   return 0;
 }
 
@@ -192,6 +228,7 @@ int runSweep(const EvaluateArgs& a, const core::SelectionDatabase& db) {
 int runEvaluate(const EvaluateArgs& a) {
   if (a.leaveOneOut == !a.sweep.empty())
     throw core::DataError("say what to evaluate: --leave-one-out, or --sweep PARAM=A:B:STEP");
+  if (!a.finalVideo.empty() && !a.leaveOneOut) throw core::DataError("--final-video goes with --leave-one-out");
   std::string why;
   if (!a.options.isValid(&why)) throw core::DataError("evaluate: " + why);
   core::ModelDatabase model = core::ModelDatabase::open(a.model);
@@ -220,6 +257,16 @@ void addEvaluateCommand(CLI::App& app, CommandRun& run) {
       ->check(CLI::Range(1, 100000));
   e->add_option("--plots", a->plots, "write the mouth-height plots (or the sweep's table and plots) as PNG here");
   e->add_option("--dump", a->dumps, "write each sentence's best path (Fig. 3.7) as TSV here");
+  e->add_option("--final-video", a->finalVideo,
+                "SESSION: after the leave-one-out, synthesize sentences of this (the model's) session with themselves "
+                "left out, render them to MP4 and analyse the MP4 with the session's training: its opening against "
+                "the chosen samples' and the recording's");
+  e->add_option("--final-video-count", a->finalVideoCount,
+                "sentences for --final-video, spread over those evaluated (default 20)")
+      ->check(CLI::Range(1, 100000));
+  e->add_option("--training", a->training,
+                "with --final-video: the analysis training file (default: SESSION/analysis-training.json)");
+  e->add_option("--final-video-dir", a->finalVideoDir, "with --final-video: keep the videos in this folder");
   addSelectionOptions(e, a->options);
   e->callback([a, &run] { run = [a] { return runEvaluate(*a); }; });
 }

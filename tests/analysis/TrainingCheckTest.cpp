@@ -71,8 +71,7 @@ TEST(TrainingCheck, TellsALipRectangleThatGrazesTheSkin) {
 TEST(TrainingCheck, RejectsInvalidOptions) {
   TrainingCheckOptions o;
   o.pointTolerancePx = 0;
-  EXPECT_THROW(checkTraining(AnalysisTraining{}, FaceModel{}, CameraIntrinsics::talentDefault(360, 288), o),
-               DataError);
+  EXPECT_THROW(checkTraining(AnalysisTraining{}, FaceModel{}, CameraIntrinsics::talentDefault(360, 288), o), DataError);
 }
 
 }  // namespace

@@ -16,14 +16,17 @@
 
 #include "TestSupport.h"
 #include "thead/analysis/FaceAnalysis.h"
+#include "thead/analysis/SessionAnalysis.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
 #include "thead/database/BuildModel.h"
 #include "thead/database/ClosureReview.h"
+#include "thead/geometry/Camera.h"
 #include "thead/labels/LabelFormat.h"
 #include "thead/media/VideoReader.h"
 #include "thead/model/GenericHead.h"
 #include "thead/model/MaskContours.h"
+#include "thead/pipeline/FinalVideoCheck.h"
 #include "thead/pipeline/TalentModel.h"
 #include "thead/player/MotionExtraction.h"
 #include "thead/player/Synthesize.h"
@@ -595,3 +598,41 @@ TEST(ClosureReview, TheTalentsExactLabelsAreClosedAndABatchOfMovesUndoesAsOne) {
       DataError);
   EXPECT_NEAR(db.segments(r.sentence)[r.index].second.end.count(), end, 1e-9);
 }
+
+namespace thead::core {
+namespace {
+
+// The final video analysed back (FinalVideoCheck.h) on the talent, trained from 4 truth frames:
+// measured 0.873 against the chosen samples on these two sentences, 4 of 4 closed frames (GRID
+// s1: 0.920 over 20).
+constexpr double kFinalVideoChosenCorrelation = 0.8;
+constexpr double kFinalVideoClosedShare = 0.9;  // frames showing a closed sample that measure closed
+
+TEST(FinalVideo, TheAnalysisOfTheRenderedVideoReadsTheChosenMouths) {
+  Fixture& f = fixture();
+  const Session s = Session::open(f.session);
+  AnalysisTraining tr = trainingFromTruth(s);
+  tr.sampleRegions(s);
+  const CameraIntrinsics camera = readCalibration(s.root() / "calibration.json");
+  NullProgress np;
+  const FaceModel faceModel =
+      trainSessionFaceModel({s, tr, f.head.landmarkPositions(poseFeatures()), camera}, RecordedKernelOptions{}, np)
+          .model;
+  FinalVideoOptions o;
+  o.sentences = {s.sentences()[0].id, s.sentences()[1].id, "no-such-sentence"};
+  o.workDir = f.dir / "final";
+  const FinalVideoReport r = checkFinalVideo(*f.th, s, faceModel, camera, o, np);
+  std::printf("%s\n", r.summary().c_str());
+  ASSERT_EQ(r.sentences.size(), 2u);
+  ASSERT_EQ(r.failures.size(), 1u);  // the sentence not in the session: reported, the rest went on
+  EXPECT_NE(r.failures[0].find("no-such-sentence"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(o.workDir / (s.sentences()[0].id + ".mp4")));
+  EXPECT_GE(r.chosenCorrelation, kFinalVideoChosenCorrelation);
+  ASSERT_GT(r.closedChosen, 0);
+  EXPECT_GE(static_cast<double>(r.closedMeasured) / r.closedChosen, kFinalVideoClosedShare);
+  FinalVideoOptions none;
+  EXPECT_THROW(checkFinalVideo(*f.th, s, faceModel, camera, none, np), DataError);
+}
+
+}  // namespace
+}  // namespace thead::core

@@ -89,9 +89,8 @@ TrainingCheckReport checkTraining(const AnalysisTraining& training, const FaceMo
       std::snprintf(line, sizeof line,
                     "%s: %d point(s) land %.1f px or more from their marks (%s): check those marks, and that the %s "
                     "rectangle holds only that colour",
-                    frameName(m.sentence, m.frame).c_str(), c.pointsOff, o.pointTolerancePx, offList(c).c_str(), c.worstPoint.find("mouth") == 0 || c.worstPoint.find("lip") != std::string::npos
-                                        ? "lips"
-                                        : "skin");
+                    frameName(m.sentence, m.frame).c_str(), c.pointsOff, o.pointTolerancePx, offList(c).c_str(),
+                    c.worstPoint.find("mouth") == 0 || c.worstPoint.find("lip") != std::string::npos ? "lips" : "skin");
       r.findings.push_back(line);
     }
     r.frames.push_back(c);
@@ -116,8 +115,8 @@ TrainingCheckReport checkTraining(const AnalysisTraining& training, const FaceMo
     r.findings.push_back(line);
   }
   // The colour rectangles, on the marked frame they were drawn on.
-  const std::map<std::string, const ColourClass*> classes{{"skin", &model.skin}, {"lips", &model.lips},
-                                                          {"hair", &model.hair}};
+  const std::map<std::string, const ColourClass*> classes{
+      {"skin", &model.skin}, {"lips", &model.lips}, {"hair", &model.hair}};
   for (const auto& reg : training.regions) {
     const AnalysisTraining::MarkedFrame* on = nullptr;
     for (const auto& m : training.frames)
@@ -133,13 +132,14 @@ TrainingCheckReport checkTraining(const AnalysisTraining& training, const FaceMo
       if (s > c.foreignShare) c.foreignShare = s, c.other = name;
     }
     if (c.foreignShare < o.foreignShare && c.ownShare > 1 - o.foreignShare) continue;
-    std::snprintf(line, sizeof line,
-                  "the %s rectangle [%d, %d, %d, %d] on %s: %.0f%% of its pixels are %s, %.0f%% %s: draw it well inside "
-                  "the %s, away from its edge",
-                  reg.colourClass.c_str(), reg.rect.x, reg.rect.y, reg.rect.width, reg.rect.height,
-                  frameName(reg.sentence, reg.frame).c_str(), 100 * c.foreignShare,
-                  c.other.empty() ? "of another class" : c.other.c_str(), 100 * c.ownShare,
-                  reg.colourClass.c_str(), reg.colourClass == "lips" ? "lip" : reg.colourClass.c_str());
+    std::snprintf(
+        line, sizeof line,
+        "the %s rectangle [%d, %d, %d, %d] on %s: %.0f%% of its pixels are %s, %.0f%% %s: draw it well inside "
+        "the %s, away from its edge",
+        reg.colourClass.c_str(), reg.rect.x, reg.rect.y, reg.rect.width, reg.rect.height,
+        frameName(reg.sentence, reg.frame).c_str(), 100 * c.foreignShare,
+        c.other.empty() ? "of another class" : c.other.c_str(), 100 * c.ownShare, reg.colourClass.c_str(),
+        reg.colourClass == "lips" ? "lip" : reg.colourClass.c_str());
     r.findings.push_back(line);
     r.regions.push_back(c);
   }

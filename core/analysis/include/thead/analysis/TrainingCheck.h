@@ -24,11 +24,11 @@ struct MarkedFrameCheck {
   std::string sentence;
   int64_t frame = 0;
   bool found = false;
-  uint32_t flags = 0;         ///< the analysis's face_flags on the frame
-  std::string worstPoint;     ///< the point furthest from its mark
-  double worstErrorPx = 0;    ///< its distance from the mark
-  double openingErrorPx = 0;  ///< measured - marked inner lip opening (NaN: not both marked)
-  int pointsOff = 0;          ///< points at or beyond the tolerance
+  uint32_t flags = 0;                               ///< the analysis's face_flags on the frame
+  std::string worstPoint;                           ///< the point furthest from its mark
+  double worstErrorPx = 0;                          ///< its distance from the mark
+  double openingErrorPx = 0;                        ///< measured - marked inner lip opening (NaN: not both marked)
+  int pointsOff = 0;                                ///< points at or beyond the tolerance
   std::vector<std::pair<std::string, double>> off;  ///< those points and their distances, px
 };
 

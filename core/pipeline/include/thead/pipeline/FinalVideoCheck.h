@@ -1,0 +1,56 @@
+#pragma once
+// The synthesis checked on what a viewer sees (issue 25, goal 3): recorded sentences synthesized
+// from their own sound and labels with themselves left out of the search, rendered to MP4, and
+// the MP4 analysed by the same analysis as the recording. Its inner lip opening against the
+// opening of the samples the script chose (does the analysis read rendered mouths?) and against
+// the recording (does the video follow the talent?). `thead evaluate --final-video` prints it.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "thead/analysis/FaceAnalysis.h"
+#include "thead/base/Progress.h"
+#include "thead/geometry/Camera.h"
+#include "thead/player/Synthesize.h"
+#include "thead/session/Session.h"
+
+namespace thead::core {
+
+struct FinalVideoOptions {
+  std::vector<std::string> sentences;  ///< the session's sentences to synthesize (all of them named must be in it)
+  SynthesisOptions synthesis;          ///< fps 0 (the default here): the model's recorded rate
+  double closedMm = 1.0;               ///< an opening at most this is closed (ClosureReviewOptions::closedMm)
+  double chosenClosedMm = 0.5;         ///< a chosen sample at most this open counts as a closure to render
+  /// The videos go here (kept); empty: a temporary folder, removed at the end.
+  std::filesystem::path workDir;
+  FinalVideoOptions() { synthesis.fps = 0; }
+  bool isValid(std::string* why = nullptr) const;
+};
+
+struct FinalVideoSentence {
+  std::string id;
+  int frames = 0;                   ///< output frames analysed with the face found
+  double chosenCorrelation = NAN;   ///< the video's measured opening against the chosen samples'
+  double recordedCorrelation = NAN;  ///< against the recording's measured opening (same analysis)
+};
+
+struct FinalVideoReport {
+  std::vector<FinalVideoSentence> sentences;
+  double chosenCorrelation = NAN;    ///< mean over the sentences
+  double recordedCorrelation = NAN;  ///< mean over the sentences
+  int closedChosen = 0;              ///< output frames whose chosen sample is closed
+  int closedMeasured = 0;            ///< ... of those the video's analysis measures closed
+  std::vector<std::string> failures;  ///< sentences that could not be synthesized or analysed, with why
+  double seconds = 0;
+  std::string summary() const;
+};
+
+/// Synthesizes each sentence from its recording and labels (the session's) with it left out of
+/// the model, analyses each video with the session's face model, compares. A sentence that
+/// fails is reported and the rest go on. Throws DataError for invalid options.
+FinalVideoReport checkFinalVideo(const TalkingHead& head, const Session& session, const FaceModel& faceModel,
+                                 const CameraIntrinsics& camera, const FinalVideoOptions& options,
+                                 ProgressSink& progress);
+
+}  // namespace thead::core
