@@ -25,12 +25,12 @@ bool FinalVideoOptions::isValid(std::string* why) const {
 
 std::string FinalVideoReport::summary() const {
   char b[400];
-  std::snprintf(b, sizeof b,
-                "final video of %zu sentences: the analysis of the MP4 correlates %.3f with the chosen samples' opening "
-                "and %.3f with the recording's; %d of %d frames showing a closed sample measure closed; %zu failed; "
-                "%.0f s",
-                sentences.size(), chosenCorrelation, recordedCorrelation, closedMeasured, closedChosen,
-                failures.size(), seconds);
+  std::snprintf(
+      b, sizeof b,
+      "final video of %zu sentences: the analysis of the MP4 correlates %.3f with the chosen samples' opening "
+      "and %.3f with the recording's; %d of %d frames showing a closed sample measure closed; %zu failed; "
+      "%.0f s",
+      sentences.size(), chosenCorrelation, recordedCorrelation, closedMeasured, closedChosen, failures.size(), seconds);
   return b;
 }
 
@@ -53,9 +53,9 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
 
 double frameRateOf(const Sentence& s) {
   const auto slash = s.frameRate.find('/');
-  const double r = slash == std::string::npos
-                       ? std::atof(s.frameRate.c_str())
-                       : std::atof(s.frameRate.substr(0, slash).c_str()) / std::atof(s.frameRate.substr(slash + 1).c_str());
+  const double r = slash == std::string::npos ? std::atof(s.frameRate.c_str())
+                                              : std::atof(s.frameRate.substr(0, slash).c_str()) /
+                                                    std::atof(s.frameRate.substr(slash + 1).c_str());
   return r > 0 ? r : 25;
 }
 
@@ -117,9 +117,10 @@ FinalVideoReport checkFinalVideo(const TalkingHead& head, const Session& session
   FinalVideoReport report;
   const bool temporary = o.workDir.empty();
   const std::filesystem::path dir =
-      temporary ? std::filesystem::temp_directory_path() /
-                      ("thead-final-video-" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()))
-                : o.workDir;
+      temporary
+          ? std::filesystem::temp_directory_path() /
+                ("thead-final-video-" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()))
+          : o.workDir;
   std::filesystem::create_directories(dir);
   double chosenSum = 0, recordedSum = 0;
   int chosenN = 0, recordedN = 0;

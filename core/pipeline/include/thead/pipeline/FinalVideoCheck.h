@@ -30,17 +30,17 @@ struct FinalVideoOptions {
 
 struct FinalVideoSentence {
   std::string id;
-  int frames = 0;                   ///< output frames analysed with the face found
-  double chosenCorrelation = NAN;   ///< the video's measured opening against the chosen samples'
+  int frames = 0;                    ///< output frames analysed with the face found
+  double chosenCorrelation = NAN;    ///< the video's measured opening against the chosen samples'
   double recordedCorrelation = NAN;  ///< against the recording's measured opening (same analysis)
 };
 
 struct FinalVideoReport {
   std::vector<FinalVideoSentence> sentences;
-  double chosenCorrelation = NAN;    ///< mean over the sentences
-  double recordedCorrelation = NAN;  ///< mean over the sentences
-  int closedChosen = 0;              ///< output frames whose chosen sample is closed
-  int closedMeasured = 0;            ///< ... of those the video's analysis measures closed
+  double chosenCorrelation = NAN;     ///< mean over the sentences
+  double recordedCorrelation = NAN;   ///< mean over the sentences
+  int closedChosen = 0;               ///< output frames whose chosen sample is closed
+  int closedMeasured = 0;             ///< ... of those the video's analysis measures closed
   std::vector<std::string> failures;  ///< sentences that could not be synthesized or analysed, with why
   double seconds = 0;
   std::string summary() const;
