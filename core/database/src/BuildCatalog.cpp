@@ -39,18 +39,6 @@ std::vector<char> poseOutliers(const std::vector<ExtractedFrame>& frames, double
   return out;
 }
 
-/// A session's frame rate text ("25", "30000/1001") in frames per second; 0 if unknown.
-double frameRateOf(const std::string& text) {
-  try {
-    const size_t slash = text.find('/');
-    const double num = std::stod(text.substr(0, slash));
-    const double den = slash == std::string::npos ? 1.0 : std::stod(text.substr(slash + 1));
-    return den > 0 ? num / den : 0.0;
-  } catch (const std::exception&) {
-    return 0.0;
-  }
-}
-
 }  // namespace
 
 std::vector<FrameAcoustics::Vector> sentenceAcoustics(const Session& session, const Sentence& s,
@@ -153,7 +141,7 @@ void writeSentenceRows(sql::Database& db, const BuildModelInputs& in,
   for (const auto& s : in.session.sentences()) {
     auto found = std::find_if(all.begin(), all.end(), [&](const auto& a) { return a.first->sentence == &s; });
     insSentence.bind(1, s.id).bind(2, order++).bind(3, s.transcript).bind(4, s.frames);
-    insSentence.bind(5, frameRateOf(s.frameRate))
+    insSentence.bind(5, s.fps())
         .bind(6, found == all.end() ? 0 : static_cast<int64_t>(found->second.frames.size()))
         .run();
   }

@@ -8,6 +8,7 @@
 #include "thead/analysis/FaceTrack.h"
 #include "thead/analysis/SessionAnalysis.h"
 #include "thead/base/Error.h"
+#include "thead/base/Statistics.h"
 #include "thead/labels/LabelFormat.h"
 
 namespace thead::core {
@@ -36,29 +37,6 @@ std::string FinalVideoReport::summary() const {
 
 namespace {
 
-/// Pearson's correlation of the pairs where both are finite; NaN under 3 pairs or no spread.
-double correlation(const std::vector<double>& a, const std::vector<double>& b) {
-  double n = 0, sa = 0, sb = 0;
-  for (size_t i = 0; i < a.size(); ++i)
-    if (std::isfinite(a[i]) && std::isfinite(b[i])) ++n, sa += a[i], sb += b[i];
-  if (n < 3) return NAN;
-  const double ma = sa / n, mb = sb / n;
-  double sab = 0, saa = 0, sbb = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    if (!std::isfinite(a[i]) || !std::isfinite(b[i])) continue;
-    sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma), sbb += (b[i] - mb) * (b[i] - mb);
-  }
-  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : NAN;
-}
-
-double frameRateOf(const Sentence& s) {
-  const auto slash = s.frameRate.find('/');
-  const double r = slash == std::string::npos ? std::atof(s.frameRate.c_str())
-                                              : std::atof(s.frameRate.substr(0, slash).c_str()) /
-                                                    std::atof(s.frameRate.substr(slash + 1).c_str());
-  return r > 0 ? r : 25;
-}
-
 /// The opening the script shows at each output frame: the main sample's, blended with the
 /// junction's sample by its weight.
 std::vector<double> chosenOpening(const TalkingHead& head, const AnimationPlan& plan) {
@@ -81,7 +59,7 @@ FinalVideoSentence checkSentence(const TalkingHead& head, const Session& session
   in.labels = readLabels(session.resolve(sen.labels));
   SynthesisOptions so = o.synthesis;
   so.excludeSentence = sen.id;
-  if (so.fps == 0) so.fps = frameRateOf(sen);
+  if (so.fps == 0) so.fps = sen.fps() > 0 ? sen.fps() : 25;
   AnimationPlan plan;
   NullProgress quiet;
   synthesizeVideo(head, in, so, video, quiet, &plan);
@@ -102,8 +80,8 @@ FinalVideoSentence checkSentence(const TalkingHead& head, const Session& session
   FinalVideoSentence r;
   r.id = sen.id;
   r.frames = static_cast<int>(measured.size());
-  r.chosenCorrelation = correlation(measured, chosenFound);
-  r.recordedCorrelation = correlation(measured, recordedFound);
+  r.chosenCorrelation = pearson(measured, chosenFound);
+  r.recordedCorrelation = pearson(measured, recordedFound);
   return r;
 }
 

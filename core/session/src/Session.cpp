@@ -42,6 +42,17 @@ std::string utcNow() {
   return buf;
 }
 
+double Sentence::fps() const {
+  try {
+    const size_t slash = frameRate.find('/');
+    const double num = std::stod(frameRate.substr(0, slash));
+    const double den = slash == std::string::npos ? 1.0 : std::stod(frameRate.substr(slash + 1));
+    return den > 0 ? num / den : 0.0;
+  } catch (const std::exception&) {
+    return 0.0;
+  }
+}
+
 const StepState* Sentence::step(const std::string& name) const {
   auto it = steps.find(name);
   return it == steps.end() ? nullptr : &it->second;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "thead/base/Error.h"
+#include "thead/base/Statistics.h"
 #include "thead/synthesis/PathTable.h"
 
 namespace thead::core {
@@ -15,20 +16,6 @@ bool closedWithin(const std::vector<double>& v, int a, int b, double limit) {
   for (int k = std::max(0, a); k <= std::min(static_cast<int>(v.size()) - 1, b); ++k)
     if (std::isfinite(v[k]) && v[k] <= limit) return true;
   return false;
-}
-
-/// Pearson correlation over the pairs where both are finite; NaN without two or without variance.
-double pearson(const std::vector<double>& a, const std::vector<double>& b) {
-  double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
-  int n = 0;
-  for (size_t t = 0; t < std::min(a.size(), b.size()); ++t) {
-    const double x = a[t], y = b[t];
-    if (!std::isfinite(x) || !std::isfinite(y)) continue;
-    sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y, ++n;
-  }
-  if (n < 2) return NAN;
-  const double vx = sxx - sx * sx / n, vy = syy - sy * sy / n;
-  return vx > 1e-12 && vy > 1e-12 ? (sxy - sx * sy / n) / std::sqrt(vx * vy) : NAN;
 }
 
 /// The context-mean reference of LeaveOneOutResult for the entries of `seq` in db: the

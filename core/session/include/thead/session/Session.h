@@ -44,6 +44,8 @@ struct Sentence {
   std::optional<Seconds> avOffset;
 
   const StepState* step(const std::string& name) const;
+  /// frameRate in frames per second; 0 if unknown or malformed.
+  double fps() const;
 };
 
 /// The file layout of a session folder: every tool finds a sentence's files through this.
