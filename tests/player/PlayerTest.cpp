@@ -47,7 +47,7 @@ constexpr double kProbability = 0.04;       // drawn motion frequencies against 
 constexpr double kClosedFraction = 0.3;  // a closure's smallest lip gap, as a share of the sentence's median open gap
 
 /// A 640x480 virtual-talent model of 12 sentences and a smile with the truth as analysis (v3: the
-/// frames' sound stored). CTest runs each
+/// frames' sound stored; v4: the mouth part down past the chin). CTest runs each
 /// test in its own process: the first one builds it under the build folder (atomically, under
 /// a lock), the others open it.
 struct Fixture {
@@ -56,7 +56,7 @@ struct Fixture {
   fs::path session, model;
   std::unique_ptr<TalkingHead> th;
   Fixture() {
-    const fs::path cache = test::cachedFixture("player-talent-v3", [&](const fs::path& work) {
+    const fs::path cache = test::cachedFixture("player-talent-v4", [&](const fs::path& work) {
       TalentRecordOptions ro;
       ro.seed = 11;
       NullProgress np;
@@ -604,7 +604,7 @@ namespace {
 
 // The final video analysed back (FinalVideoCheck.h) on the talent, trained from 4 truth frames:
 // measured 0.873 against the chosen samples on these two sentences, 4 of 4 closed frames (GRID
-// s1: 0.920 over 20).
+// s1: 0.910 over 20).
 constexpr double kFinalVideoChosenCorrelation = 0.8;
 constexpr double kFinalVideoClosedShare = 0.9;  // frames showing a closed sample that measure closed
 
@@ -622,7 +622,7 @@ TEST(FinalVideo, TheAnalysisOfTheRenderedVideoReadsTheChosenMouths) {
   o.sentences = {s.sentences()[0].id, s.sentences()[1].id, "no-such-sentence"};
   o.workDir = f.dir / "final";
   const FinalVideoReport r = checkFinalVideo(*f.th, s, faceModel, camera, o, np);
-  std::printf("%s\n", r.summary().c_str());
+  std::printf("%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str());
   ASSERT_EQ(r.sentences.size(), 2u);
   ASSERT_EQ(r.failures.size(), 1u);  // the sentence not in the session: reported, the rest went on
   EXPECT_NE(r.failures[0].find("no-such-sentence"), std::string::npos);

@@ -228,7 +228,7 @@ Extracted extractSentence(const BuildModelInputs& in, const Item& it, const std:
       } else {
         glm::dvec2 c = in.camera.project(f.pose.toCamera(baseCentre));
         s.cropX = std::clamp(static_cast<int>(std::lround(c.x - p.width / 2.0)), 0, img.cols - p.width);
-        s.cropY = std::clamp(static_cast<int>(std::lround(c.y - p.height / 2.0)), 0, img.rows - p.height);
+        s.cropY = std::clamp(static_cast<int>(std::lround(c.y - p.cropAbove)), 0, img.rows - p.height);
         sample = img(cv::Rect(s.cropX, s.cropY, p.width, p.height)).clone();
       }
       EncodedSample es = enc[k]->encode(sample, key);

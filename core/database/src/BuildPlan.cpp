@@ -167,7 +167,8 @@ std::optional<PartPlan> planBaseFace(const BuildModelInputs& in, const std::vect
   const int imageW = image.width, imageH = image.height;
   const HeadPart* base = in.head.part(parts::kBase);
   if (!base) throw DataError("the head model has no base part");
-  double wMax = 0, hMax = 0;
+  const glm::dvec3 centre = partCentre(in.head, parts::kBase);
+  double wMax = 0, aboveMax = 0, belowMax = 0, bottomMax = 0;
   int seen = 0;
   for (const auto& it : items)
     for (size_t k = 0; k < it.track.frames.size(); k += 10) {
@@ -178,14 +179,21 @@ std::optional<PartPlan> planBaseFace(const BuildModelInputs& in, const std::vect
         glm::dvec2 q = in.camera.project(f.pose.toCamera(v));
         lo = glm::min(lo, q), hi = glm::max(hi, q);
       }
-      wMax = std::max(wMax, hi.x - lo.x), hMax = std::max(hMax, hi.y - lo.y);
+      const glm::dvec2 c = in.camera.project(f.pose.toCamera(centre));
+      wMax = std::max(wMax, hi.x - lo.x);
+      aboveMax = std::max(aboveMax, c.y - lo.y), belowMax = std::max(belowMax, hi.y - c.y);
+      bottomMax = std::max(bottomMax, imageH - c.y);
       if (++seen > 200) break;
     }
   PartPlan b;
   b.name = parts::kBase;
   b.normalized = false;
   b.width = std::min(imageW / 2 * 2, 2 * static_cast<int>(std::ceil(wMax * 1.1 / 2)));
-  b.height = std::min(imageH / 2 * 2, 2 * static_cast<int>(std::ceil(hMax * 1.1 / 2)));
+  // Down to the frame's bottom edge where asked: the neck and shoulders come with the base frame
+  // instead of the backdrop's, which were another sentence's (a seam at the collar).
+  const double below = options.baseToBottom ? std::max(belowMax * 1.1, bottomMax) : belowMax * 1.1;
+  b.height = std::min(imageH / 2 * 2, 2 * static_cast<int>(std::ceil((aboveMax * 1.1 + below) / 2)));
+  b.cropAbove = std::min(b.height, static_cast<int>(std::lround(aboveMax * 1.1)));
   b.codec = options.baseCodec;
   if (b.width >= 16 && b.height >= 16) return b;
   return std::nullopt;

@@ -42,6 +42,7 @@ struct PartPlan {
   cv::Mat alpha;
   int gridW = 0, gridH = 0;
   int width = 0, height = 0;  // base crops
+  int cropAbove = 0;          // base crops: rows above the projected base centre
   SampleCodecOptions codec;
   std::optional<glm::dvec2> globeCentre;  // eye parts: where the lid opening is measured (head-frame x, y)
 };

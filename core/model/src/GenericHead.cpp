@@ -121,14 +121,16 @@ HeadModel buildGenericHead(const GenericHeadShape& shape) {
   }
 
   // Mouth: inner lip contour (the opening, closed when neutral), middle of the lips, outer lip
-  // contour (vermilion border), cheeks, and the outer boundary from under the nose to the chin.
+  // contour (vermilion border), cheeks and chin, and the outer boundary from under the nose to
+  // the neck below the chin: the thesis's mouth part holds the chin so that the jaw comes with
+  // the sample, its mask "extended in the chin area to accommodate open mouths" (Fig. 2.4).
   const double w = shape.mouthHalfWidth;
   // The lip contours meet at the mouth corners.
   std::vector<glm::dvec3> mouthRings{{w, 0, 0},
                                      {w, shape.upperLipThickness / 2, shape.lowerLipThickness / 2},
                                      {w, shape.upperLipThickness, shape.lowerLipThickness},
-                                     {w + 13, 16, 22},
-                                     {w + 25, 24, 42}};
+                                     {w + 13, 16, 30},
+                                     {w + 25, 24, shape.mouthPartDown}};
   m.parts.push_back(ringPart(parts::kMouth, parts::kBase, "mouth: lips, cheeks and chin (Fig. 2.3)", shape.mouthCentre,
                              mouthRings, 16, [&](double x, double y, int ring) { return shape.mouthZ(x, y, ring); }));
 

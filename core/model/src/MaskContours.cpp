@@ -31,6 +31,22 @@ std::vector<glm::dvec2> ringBetween(const HeadPart& part, int ringA, int ringB, 
   return out;
 }
 
+/// As ringBetween, with the fraction t going from tSide at the corners and above them to tDown
+/// straight down (by the sine of the segment's angle), so that a mask can reach further down,
+/// past the chin, than to the sides.
+std::vector<glm::dvec2> ringBetweenDown(const HeadPart& part, int ringA, int ringB, double tSide, double tDown) {
+  std::vector<glm::dvec2> out;
+  const RingGrid& g = *part.grid;
+  for (int s = 0; s < g.segments; ++s) {
+    const double sine = std::sin(2 * 3.14159265358979323846 * s / g.segments);
+    const double t = sine >= 0 ? tSide : tSide + (tDown - tSide) * -sine;
+    const glm::dvec3& a = part.vertices[g.vertex(ringA, s)];
+    const glm::dvec3& b = part.vertices[g.vertex(ringB, s)];
+    out.emplace_back(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
+  }
+  return out;
+}
+
 nlohmann::json polygonJson(const std::vector<glm::dvec2>& poly) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& p : poly) a.push_back({std::round(p.x * 1000) / 1000, std::round(p.y * 1000) / 1000});
@@ -59,7 +75,11 @@ MaskContours defaultMaskContours(const HeadModel& model) {
   MaskContours m;
   if (const HeadPart* mouth = model.part(parts::kMouth); mouth && mouth->grid && mouth->grid->rings >= 4) {
     const int last = mouth->grid->rings - 1;
-    m.parts[parts::kMouth] = {ringBetween(*mouth, last - 1, last, 0.25), ringBetween(*mouth, last - 1, last, 0.8)};
+    // Opaque over the lips, cheeks and chin down into the neck below a dropped jaw's chin (on the
+    // generic head 57 mm below the mouth centre), fading out at 68 mm: the blend falls on the
+    // smooth cheeks and neck, and the chin's outline always comes with the sample (Fig. 2.4).
+    m.parts[parts::kMouth] = {ringBetweenDown(*mouth, last - 1, last, 0.25, 0.64),
+                              ringBetweenDown(*mouth, last - 1, last, 0.8, 0.905)};
   }
   for (const char* eye : {parts::kEyeLeft, parts::kEyeRight}) {
     const HeadPart* p = model.part(eye);

@@ -125,7 +125,8 @@ VirtualTalent::VirtualTalent(HeadModel model, GenericHeadShape shape, TalentAppe
   // Mouth: lips inside the outer lip contour, a darker line where they meet.
   {
     const double w = shape_.mouthHalfWidth;
-    textures_[parts::kMouth] = paint(256, w + 25, 24, 42, [&](double x, double y) {
+    // Over the mouth part's bounding box (ringPart's texture coordinates).
+    textures_[parts::kMouth] = paint(256, w + 25, 24, shape_.mouthPartDown, [&](double x, double y) {
       double y0 = y + 0.0;
       cv::Vec3f col = skinAt(x, y + shape_.mouthCentre.y);
       double d = ringDistance(x, y0, w, shape_.upperLipThickness, shape_.lowerLipThickness);
@@ -200,8 +201,9 @@ PosedFace VirtualTalent::pose(const FaceState& st) const {
           {hw, m.upperLipMm, m.lowerLipMm},
           {hw, m.upperLipMm + tu / 2, m.lowerLipMm + tl / 2},
           {hw, m.upperLipMm + tu, m.lowerLipMm + tl},
-          {38 + 0.5 * (hw - shape_.mouthHalfWidth), 16 + 0.4 * m.upperLipMm, 22 + 0.4 * m.lowerLipMm + 0.5 * m.jawMm},
-          {shape_.mouthHalfWidth + 25, 24, 42 + 0.25 * m.jawMm}};
+          // At rest (lips closed, jaw up) the generic head's rings 3 and 4.
+          {38 + 0.5 * (hw - shape_.mouthHalfWidth), 16 + 0.4 * m.upperLipMm, 30 + 0.4 * m.lowerLipMm + 0.5 * m.jawMm},
+          {shape_.mouthHalfWidth + 25, 24, shape_.mouthPartDown + 0.25 * m.jawMm}};
       const double protrude[5] = {1, 1, 0.9, 0.35, 0};
       for (int r = 0; r < std::min(5, p.grid->rings); ++r)
         for (int s = 0; s < n; ++s) {

@@ -33,6 +33,7 @@ struct BuildModelOptions {
   SampleCodecOptions eyeCodec{SampleCodecKind::Hevc, 22, "medium", 20, true};
   SampleCodecOptions baseCodec{SampleCodecKind::Hevc, 28, "medium", 15, false};  ///< compression of the base-face crops
   bool baseFace = true;          ///< store base-face crops (for the 2.5D renderer)
+  bool baseToBottom = true;      ///< base-face crops reach the frame's bottom edge (neck and shoulders)
   double resolutionScale = 1.0;  ///< times the resolution that keeps the parts' pixel count
   double keepVariance = 0.95;    ///< PCA: share of the variance the components keep
   int maxComponents = 30;        ///< PCA: at most this many components

@@ -4,6 +4,8 @@
 // shipped in resources/model/generic/ is this, written by `thead model generate`; the shape
 // functions are public so that deformers (the virtual talent) keep moved vertices on the face.
 
+#include <algorithm>
+
 #include <glm/vec2.hpp>
 
 #include "thead/model/HeadModel.h"
@@ -23,6 +25,11 @@ struct GenericHeadShape {
   double mouthHalfWidth = 25;    ///< neutral, corner to centre
   double upperLipThickness = 7;  ///< inner to outer contour at the midline
   double lowerLipThickness = 9;
+  /// The chin, below the mouth centre (an adult's stomion to menton is 40-55 mm).
+  double chinBelowMouth = 46;
+  /// The mouth part reaches this far below the mouth centre: past the chin of a dropped jaw,
+  /// into the neck, where its mask blends (thesis Fig. 2.4).
+  double mouthPartDown = 72;
   glm::dvec2 nostril{10, -47};  ///< the left nostril (x mirrored for the right)
   double partOffset = 1.5;      ///< parts sit this far in front of the base face (their quads are larger)
 
@@ -35,9 +42,11 @@ struct GenericHeadShape {
   /// z on the eye globe's front at (x, y), or the surface if outside the globe.
   double globeZ(int side, double x, double y) const;
   /// Depth of a mouth-part vertex at (x, y) on ring r (the part sits on the surface).
+  /// Below the chin the part is a curtain at the chin's depth (the head's ellipsoid would fall
+  /// away there, and a frontal view sees the neck close behind the chin).
   double mouthZ(double x, double y, int ring) const {
     (void)ring;
-    return surfaceZ(x, y) + partOffset;
+    return surfaceZ(x, std::max(y, mouthCentre.y - chinBelowMouth)) + partOffset;
   }
   /// Depth of an eye-part vertex at (x, y) on ring r: the lid rings (0, 1) lie on the globe.
   double eyeZ(int side, double x, double y, int ring) const;
