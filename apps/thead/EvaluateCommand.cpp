@@ -108,12 +108,15 @@ void runFinalVideo(const EvaluateArgs& a, const std::vector<std::string>& evalua
       core::trainSessionFaceModel({session, tr, pose, camera}, core::RecordedKernelOptions{}, progress).model;
   const core::TalkingHead head = openTalkingHead(a.model);
   const core::FinalVideoReport r = core::checkFinalVideo(head, session, faceModel, camera, o, progress);
-  std::printf("%-10s %6s %12s %12s\n", "sentence", "frames", "r_chosen", "r_recorded");
+  std::printf("%-10s %6s %9s %9s %9s %9s %8s %8s\n", "sentence", "frames", "r_chosen", "r_record", "chin_r_ch",
+              "chin_r_rc", "chin_sd", "rec_sd");
   for (const auto& s : r.sentences)
-    std::printf("%-10s %6d %12s %12s\n", s.id.c_str(), s.frames, number(s.chosenCorrelation, 3).c_str(),
-                number(s.recordedCorrelation, 3).c_str());
+    std::printf("%-10s %6d %9s %9s %9s %9s %8s %8s\n", s.id.c_str(), s.frames, number(s.chosenCorrelation, 3).c_str(),
+                number(s.recordedCorrelation, 3).c_str(), number(s.lowerFace.chinChosenCorrelation, 3).c_str(),
+                number(s.lowerFace.chinRecordedCorrelation, 3).c_str(), number(s.lowerFace.chinSpread, 2).c_str(),
+                number(s.lowerFace.recordedChinSpread, 2).c_str());
   for (const auto& f : r.failures) std::printf("final video failed: %s\n", f.c_str());
-  std::printf("%s\n", r.summary().c_str());
+  std::printf("%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str());
 }
 
 int runLeaveOneOut(const EvaluateArgs& a, const core::SelectionDatabase& db) {

@@ -10,6 +10,9 @@
 #include "thead/base/Error.h"
 #include "thead/base/Statistics.h"
 #include "thead/labels/LabelFormat.h"
+#include "thead/media/VideoReader.h"
+#include "thead/model/GenericHead.h"
+#include "thead/player/LowerFace.h"
 
 namespace thead::core {
 
@@ -35,7 +38,111 @@ std::string FinalVideoReport::summary() const {
   return b;
 }
 
+std::string FinalVideoReport::lowerFaceSummary() const {
+  char b[500];
+  std::snprintf(b, sizeof b,
+                "lower face: the video's chin correlates %.3f with the chosen samples' chin and %.3f with the "
+                "recording's; it moves %.2f mm (sd; the recording %.2f); inside minus outside the mouth mask's "
+                "border %+.1f grey levels (recording %+.1f), detail inside / outside %.2f (recording %.2f)",
+                lowerFace.chinChosenCorrelation, lowerFace.chinRecordedCorrelation, lowerFace.chinSpread,
+                lowerFace.recordedChinSpread, lowerFace.meanStep, lowerFace.recordedMeanStep, lowerFace.detailRatio,
+                lowerFace.recordedDetailRatio);
+  return b;
+}
+
 namespace {
+
+/// The chin of the samples the script shows at each output frame (blended as the opening is).
+std::vector<double> chosenChin(const TalkingHead& head, const AnimationPlan& plan, const LowerFaceMeter& meter) {
+  const PartView& view = head.overlay(parts::kMouth)->view();
+  auto chin = [&](int64_t id) {
+    auto s = head.database().sample(parts::kMouth, id);
+    return s ? measureChinMm(*s, view, meter.mouthCentreMm()) : NAN;
+  };
+  std::vector<double> out;
+  for (const PlayerFrame& f : plan.frames) {
+    double c = f.mouth >= 0 ? chin(f.mouth) : NAN;
+    if (f.mouthBlend >= 0 && f.blend > 0) c = (1 - f.blend) * c + f.blend * chin(f.mouthBlend);
+    out.push_back(c);
+  }
+  return out;
+}
+
+double standardDeviation(const std::vector<double>& v) {
+  double s = 0, s2 = 0;
+  int n = 0;
+  for (double x : v)
+    if (std::isfinite(x)) s += x, s2 += x * x, ++n;
+  return n > 1 ? std::sqrt(std::max(0.0, (s2 - s * s / n) / (n - 1))) : NAN;
+}
+
+double meanOf(const std::vector<double>& v) {
+  double s = 0;
+  int n = 0;
+  for (double x : v)
+    if (std::isfinite(x)) s += x, ++n;
+  return n ? s / n : NAN;
+}
+
+/// The lower-face figures of one sentence: its video and its recording read frame by frame,
+/// normalized at their analysed poses into the meter's view.
+void measureLowerFace(const TalkingHead& head, const Session& session, const Sentence& sen,
+                      const std::filesystem::path& video, const FaceTrack& analysed, const FaceTrack& recorded,
+                      const AnimationPlan& plan, FinalVideoSentence& r) {
+  const PartOverlay* mouth = head.overlay(parts::kMouth);
+  if (!mouth) return;
+  // A fixed ruler, the generic head's mouth part, whatever head the model was built on; the
+  // border is the model's own mask's.
+  static const HeadModel ruler = buildGenericHead();
+  const LowerFaceMeter meter(ruler, mouth->alpha(), mouth->view());
+  const std::vector<double> chosen = chosenChin(head, plan, meter);
+  auto out = VideoReader::open(video);
+  auto rec = VideoReader::open(session.resolve(sen.video));
+  std::vector<double> chin, chinChosen, chinRec, chinRecAll, step, recStep, ratio, recRatio;
+  const int64_t n = std::min<int64_t>(
+      {out->frameCount(), static_cast<int64_t>(analysed.frames.size()), static_cast<int64_t>(chosen.size())});
+  for (int64_t i = 0; i < n; ++i) {
+    const FaceFrame& f = analysed.frames[i];
+    const bool haveRec =
+        i < static_cast<int64_t>(recorded.frames.size()) && recorded.frames[i].found && i < rec->frameCount();
+    double recChin = NAN;
+    MaskBorderStats rb;
+    if (haveRec) {
+      const cv::Mat v = meter.normalize(rec->frame(i), recorded.frames[i].pose, head.camera());
+      recChin = meter.chinMm(v);
+      rb = meter.border(v);
+      chinRecAll.push_back(recChin);
+    }
+    if (!f.found) continue;
+    const cv::Mat v = meter.normalize(out->frame(i), f.pose, head.camera());
+    const MaskBorderStats ob = meter.border(v);
+    chin.push_back(meter.chinMm(v));
+    chinChosen.push_back(chosen[i]);
+    chinRec.push_back(recChin);
+    step.push_back(ob.meanStep()), ratio.push_back(ob.detailRatio());
+    recStep.push_back(rb.meanStep()), recRatio.push_back(rb.detailRatio());
+  }
+  LowerFaceFigures& l = r.lowerFace;
+  l.chinChosenCorrelation = pearson(chin, chinChosen);
+  l.chinRecordedCorrelation = pearson(chin, chinRec);
+  l.chinSpread = standardDeviation(chin);
+  l.recordedChinSpread = standardDeviation(chinRecAll);
+  l.meanStep = meanOf(step), l.recordedMeanStep = meanOf(recStep);
+  l.detailRatio = meanOf(ratio), l.recordedDetailRatio = meanOf(recRatio);
+}
+
+LowerFaceFigures meanFigures(const std::vector<FinalVideoSentence>& sentences) {
+  LowerFaceFigures m;
+  for (double LowerFaceFigures::*f :
+       {&LowerFaceFigures::chinChosenCorrelation, &LowerFaceFigures::chinRecordedCorrelation,
+        &LowerFaceFigures::chinSpread, &LowerFaceFigures::recordedChinSpread, &LowerFaceFigures::meanStep,
+        &LowerFaceFigures::recordedMeanStep, &LowerFaceFigures::detailRatio, &LowerFaceFigures::recordedDetailRatio}) {
+    std::vector<double> v;
+    for (const auto& s : sentences) v.push_back(s.lowerFace.*f);
+    m.*f = meanOf(v);
+  }
+  return m;
+}
 
 /// The opening the script shows at each output frame: the main sample's, blended with the
 /// junction's sample by its weight.
@@ -82,6 +189,7 @@ FinalVideoSentence checkSentence(const TalkingHead& head, const Session& session
   r.frames = static_cast<int>(measured.size());
   r.chosenCorrelation = pearson(measured, chosenFound);
   r.recordedCorrelation = pearson(measured, recordedFound);
+  if (o.lowerFace) measureLowerFace(head, session, sen, video, analysed.track, recorded, plan, r);
   return r;
 }
 
@@ -122,6 +230,7 @@ FinalVideoReport checkFinalVideo(const TalkingHead& head, const Session& session
   if (temporary) std::filesystem::remove_all(dir);
   report.chosenCorrelation = chosenN ? chosenSum / chosenN : NAN;
   report.recordedCorrelation = recordedN ? recordedSum / recordedN : NAN;
+  report.lowerFace = meanFigures(report.sentences);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.report(1.0, "final video");
   return report;

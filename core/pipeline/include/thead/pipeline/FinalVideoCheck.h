@@ -22,10 +22,22 @@ struct FinalVideoOptions {
   SynthesisOptions synthesis;          ///< fps 0 (the default here): the model's recorded rate
   double closedMm = 1.0;               ///< an opening at most this is closed (ClosureReviewOptions::closedMm)
   double chosenClosedMm = 0.5;         ///< a chosen sample at most this open counts as a closure to render
+  bool lowerFace = true;               ///< also measure the lower face (chin, mask border) on video and recording
   /// The videos go here (kept); empty: a temporary folder, removed at the end.
   std::filesystem::path workDir;
   FinalVideoOptions() { synthesis.fps = 0; }
   bool isValid(std::string* why = nullptr) const;
+};
+
+/// The lower face (goal 6, LowerFaceMeter): the chin measured on the video against the chin of
+/// the chosen samples and of the recording (mm below the mouth centre), how much it moves, and
+/// around the mouth mask's soft border the luminance inside minus outside and the detail inside
+/// over the detail outside, on the video and on the recording (the same frames).
+struct LowerFaceFigures {
+  double chinChosenCorrelation = NAN, chinRecordedCorrelation = NAN;
+  double chinSpread = NAN, recordedChinSpread = NAN;  ///< standard deviation of the chin, mm
+  double meanStep = NAN, recordedMeanStep = NAN;      ///< grey levels
+  double detailRatio = NAN, recordedDetailRatio = NAN;
 };
 
 struct FinalVideoSentence {
@@ -33,17 +45,21 @@ struct FinalVideoSentence {
   int frames = 0;                    ///< output frames analysed with the face found
   double chosenCorrelation = NAN;    ///< the video's measured opening against the chosen samples'
   double recordedCorrelation = NAN;  ///< against the recording's measured opening (same analysis)
+  LowerFaceFigures lowerFace;
 };
 
 struct FinalVideoReport {
   std::vector<FinalVideoSentence> sentences;
   double chosenCorrelation = NAN;     ///< mean over the sentences
   double recordedCorrelation = NAN;   ///< mean over the sentences
+  LowerFaceFigures lowerFace;         ///< each figure's mean over the sentences
   int closedChosen = 0;               ///< output frames whose chosen sample is closed
   int closedMeasured = 0;             ///< ... of those the video's analysis measures closed
   std::vector<std::string> failures;  ///< sentences that could not be synthesized or analysed, with why
   double seconds = 0;
   std::string summary() const;
+  /// The lower-face figures, one line.
+  std::string lowerFaceSummary() const;
 };
 
 /// Synthesizes each sentence from its recording and labels (the session's) with it left out of

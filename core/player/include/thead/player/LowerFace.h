@@ -1,0 +1,72 @@
+#pragma once
+// The lower face measured as a viewer sees it (issue 25, goal 6): where the chin is, and whether
+// the region a mouth sample covers is as light and as detailed as the face around it. Both on
+// pose-normalized views of the mouth part (PartNormalizer), so that a synthesized frame, its
+// recorded counterpart and a stored sample are measured alike.
+
+#include <opencv2/core.hpp>
+
+#include "thead/geometry/Camera.h"
+#include "thead/geometry/Pose.h"
+#include "thead/model/HeadModel.h"
+#include "thead/samples/PartNormalizer.h"
+
+namespace thead::core {
+
+struct LowerFaceOptions {
+  double marginMm = 8;         ///< the measuring view reaches this far beyond the mouth part
+  double bandMm = 4;           ///< width of the bands inside and outside the mask's soft border
+  double chinFromMm = 28;      ///< the chin is looked for from this far below the mouth centre ...
+  double chinToMm = 75;        ///< ... to this far (or the view's bottom)
+  double midlineHalfMm = 6;    ///< columns this close to the midline make the chin's profile
+  double minChinStep = 4;      ///< grey levels per mm: a weaker bright-to-dark step is no chin
+  double detailSigmaPx = 1.0;  ///< local contrast: mean |I - Gaussian(I, this sigma)|
+  bool isValid(std::string* why = nullptr) const;
+};
+
+/// The chin on a normalized mouth view (8-bit BGR): the strongest bright-to-dark step going down
+/// (the lit chin over the shadowed neck) in the midline's luminance profile between chinFromMm
+/// and chinToMm below the mouth centre (head frame mm), sub-pixel. Returns mm below the mouth
+/// centre, NaN when no step of minChinStep is there.
+double measureChinMm(const cv::Mat& view, const PartView& geometry, glm::dvec2 mouthCentreMm,
+                     const LowerFaceOptions& options = {});
+
+struct MaskBorderStats {
+  double insideMean = NAN, outsideMean = NAN;      ///< luminance (0..255) just inside / outside
+  double insideDetail = NAN, outsideDetail = NAN;  ///< local contrast (grey levels)
+  double meanStep() const { return insideMean - outsideMean; }
+  double detailRatio() const { return insideDetail / outsideDetail; }
+};
+
+/// Measures a face's lower part around a mouth mask: a view of a head's mouth part with a
+/// margin around it, a model's mask carried into that view, a frame normalized into it at a pose.
+/// With the generic head as the ruler (checkFinalVideo), models of any head and mask are
+/// measured over the same stretch of face, each at its own mask's border.
+class LowerFaceMeter {
+ public:
+  /// ruler: the head whose mouth part (plus the margin) makes the view; mask: the model's mouth
+  /// mask (8-bit, 255 opaque) in maskView, the view of the model's samples, whose resolution and
+  /// mouth placement the meter takes. Throws DataError for invalid options or a head without a mouth.
+  LowerFaceMeter(const HeadModel& ruler, const cv::Mat& mask, const PartView& maskView,
+                 const LowerFaceOptions& options = {});
+  const PartView& view() const { return normalizer_.view(); }
+  /// The mask in view() (float, 0..1).
+  const cv::Mat& alpha() const { return alpha_; }
+  glm::dvec2 mouthCentreMm() const { return mouthCentre_; }
+
+  /// The frame's mouth region normalized into view() at the pose.
+  cv::Mat normalize(const cv::Mat& frame, const Pose& pose, const CameraIntrinsics& camera) const;
+  /// Luminance and detail in the bands just inside (alpha >= 0.98) and just outside (alpha = 0)
+  /// the mask's soft border, on a view from normalize().
+  MaskBorderStats border(const cv::Mat& view) const;
+  /// measureChinMm on a view from normalize().
+  double chinMm(const cv::Mat& view) const;
+
+ private:
+  LowerFaceOptions options_;
+  PartNormalizer normalizer_;
+  cv::Mat alpha_, inside_, outside_;
+  glm::dvec2 mouthCentre_{0.0};
+};
+
+}  // namespace thead::core

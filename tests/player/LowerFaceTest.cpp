@@ -1,0 +1,130 @@
+// The lower face (issue 25, goal 6): the chin and the mask's border measured on normalized views,
+// the generic mouth part and mask holding a dropped jaw's chin, and on GRID s1 the synthesis's
+// chin following the samples it chose.
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "../apps/AppFixtures.h"
+#include "TestSupport.h"
+#include "thead/analysis/SessionAnalysis.h"
+#include "thead/base/Progress.h"
+#include "thead/model/GenericHead.h"
+#include "thead/model/MaskContours.h"
+#include "thead/pipeline/FinalVideoCheck.h"
+#include "thead/player/LowerFace.h"
+#include "thead/player/TalkingHead.h"
+#include "thead/samples/AlphaMask.h"
+#include "thead/samples/PartNormalizer.h"
+#include "thead/session/Session.h"
+
+using namespace thead;
+using namespace thead::core;
+
+namespace {
+
+// Tolerances.
+constexpr double kChinMm = 0.25;       // the chin step located on a synthetic view
+constexpr double kGreyLevels = 1.0;    // a band's mean on a synthetic view
+constexpr double kDetailShare = 0.15;  // a band's detail ratio on a synthetic view, relative
+// GRID s1, four sentences synthesized with themselves left out (the whole 400 of the model: 8
+// gave a chin correlation of 0.933 with the chosen samples, 0.219 before the mouth part held the
+// chin; the border's step within 2.1 grey levels of the recording's).
+constexpr double kGridChinCorrelation = 0.8;
+constexpr double kGridChinSpreadShare = 0.6;  // the video's chin moves at least this share of the recording's
+constexpr double kGridBorderGreyLevels = 6;   // inside-minus-outside step, video against recording
+
+PartView viewOf(int w, int h, double pxPerMm, glm::dvec2 origin) {
+  PartView v;
+  v.part = parts::kMouth;
+  v.width = w, v.height = h, v.pxPerMm = pxPerMm, v.originMm = origin;
+  return v;
+}
+
+}  // namespace
+
+TEST(LowerFace, TheChinIsTheBrightToDarkStepBelowTheMouth) {
+  // 2 px/mm, the mouth centre at (0, -72) 20 px from the top; a lit chin over a dark neck 46 mm
+  // below it, the step blurred over a few pixels as a camera would, and a weaker crease above.
+  const PartView v = viewOf(80, 180, 2.0, {-20, -62});
+  const glm::dvec2 mouth(0, -72);
+  const double chinMm = 46.3;
+  cv::Mat img(v.height, v.width, CV_8UC3);
+  for (int y = 0; y < v.height; ++y) {
+    const double below = (y + 0.5 - v.toPixel(mouth).y) / v.pxPerMm;
+    double g = below < chinMm ? 180 : 90;
+    if (below > 20 && below < 24) g -= 25;  // the crease under the lower lip
+    img.row(y).setTo(cv::Scalar(g, g, g));
+  }
+  cv::GaussianBlur(img, img, cv::Size(1, 9), 0, 1.5);  // down the columns
+  const double got = measureChinMm(img, v, mouth);
+  EXPECT_NEAR(got, chinMm, kChinMm);
+  // No step: no chin. A step past the view's bottom: not located.
+  cv::Mat flat(v.height, v.width, CV_8UC3, cv::Scalar(150, 150, 150));
+  EXPECT_TRUE(std::isnan(measureChinMm(flat, v, mouth)));
+  LowerFaceOptions o;
+  o.chinToMm = 30;
+  EXPECT_TRUE(std::isnan(measureChinMm(img, v, mouth, o)));
+  o.chinToMm = 10;
+  EXPECT_FALSE(o.isValid());
+}
+
+TEST(LowerFace, TheGenericMouthMaskHoldsADroppedJawsChin) {
+  const GenericHeadShape shape;
+  const HeadModel head = buildGenericHead(shape);
+  const PartNormalizer n(head, parts::kMouth, 2.0);
+  const PartView& v = n.view();
+  const cv::Mat a = alphaMask(*defaultMaskContours(head).find(parts::kMouth), v);
+  auto alphaAt = [&](double belowMm) {
+    const glm::dvec2 p = v.toPixel({0, shape.mouthCentre.y - belowMm});
+    return a.at<float>(static_cast<int>(p.y), static_cast<int>(p.x));
+  };
+  // Opaque over the chin and 10 mm below it (a jaw dropped for an open vowel), transparent at the
+  // part's edge in the neck; the view holds it all.
+  EXPECT_FLOAT_EQ(alphaAt(shape.chinBelowMouth + 10), 1.0f);
+  EXPECT_LT(alphaAt(shape.mouthPartDown - 3), 0.05f);
+  EXPECT_LE(v.toMm({0.0, static_cast<double>(v.height)}).y, shape.mouthCentre.y - shape.mouthPartDown + 1e-9);
+}
+
+TEST(LowerFace, TheBordersBandsReadTheLightAndDetailEitherSide) {
+  const HeadModel head = buildGenericHead();
+  const PartNormalizer n(head, parts::kMouth, 1.5);
+  const cv::Mat mask = alphaMask8(alphaMask(*defaultMaskContours(head).find(parts::kMouth), n.view()));
+  const LowerFaceMeter meter(head, mask, n.view());
+  // Inside the mask grey 150 with a +-10 checker, outside grey 130 with a +-20 checker.
+  const cv::Mat& a = meter.alpha();
+  cv::Mat img(a.size(), CV_8UC3);
+  for (int y = 0; y < a.rows; ++y)
+    for (int x = 0; x < a.cols; ++x) {
+      const bool in = a.at<float>(y, x) >= 0.5f;
+      const double g = (in ? 150 : 130) + ((x + y) % 2 ? 1 : -1) * (in ? 10 : 20);
+      img.at<cv::Vec3b>(y, x) = cv::Vec3b::all(static_cast<uint8_t>(g));
+    }
+  const MaskBorderStats s = meter.border(img);
+  EXPECT_NEAR(s.meanStep(), 20, kGreyLevels);
+  EXPECT_NEAR(s.detailRatio(), 0.5, 0.5 * kDetailShare);
+}
+
+TEST(LowerFace, OnGridS1TheSynthesisChinFollowsTheChosenSamples) {
+  const std::filesystem::path fx = test::gridAppFixture();
+  if (fx.empty()) GTEST_SKIP() << "GRID s1 is not in ../shared/data (tests/README.md)";
+  const Session s = Session::open(fx / "s");
+  AnalysisTraining tr = AnalysisTraining::read(s.trainingFile());
+  tr.sampleRegions(s);
+  const HeadModel head = buildGenericHead();
+  const CameraIntrinsics camera = CameraIntrinsics::talentDefault(360, 288);
+  NullProgress np;
+  const FaceModel faceModel =
+      trainSessionFaceModel({s, tr, head.landmarkPositions(poseFeatures()), camera}, RecordedKernelOptions{}, np).model;
+  const TalkingHead th = TalkingHead::open(fx / "m", head);
+  FinalVideoOptions o;
+  for (const char* id : {"bbaf2n", "lbaq6p", "prap5s", "srabzn"}) o.sentences.push_back(id);
+  const FinalVideoReport r = checkFinalVideo(th, s, faceModel, camera, o, np);
+  std::printf("%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str());
+  ASSERT_EQ(r.sentences.size(), 4u);
+  EXPECT_GE(r.lowerFace.chinChosenCorrelation, kGridChinCorrelation);
+  EXPECT_GE(r.lowerFace.chinSpread, kGridChinSpreadShare * r.lowerFace.recordedChinSpread);
+  EXPECT_NEAR(r.lowerFace.meanStep, r.lowerFace.recordedMeanStep, kGridBorderGreyLevels);
+}
