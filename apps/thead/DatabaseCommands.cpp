@@ -246,6 +246,9 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   auto codecName = std::make_shared<std::string>("hevc");
   bd->add_option("--codec", *codecName, "sample codec: hevc (default) or h264")->check(CLI::IsMember({"hevc", "h264"}));
   bd->add_flag("!--chroma420", b->options.codec.chroma444, "halve the colour resolution (4:2:0; default 4:4:4)");
+  bd->add_option("--resolution-scale", b->options.resolutionScale,
+                 "normalized samples at this times the resolution that keeps the parts' pixel count (default 1)")
+      ->check(CLI::Range(0.25, 4.0));
   bd->add_option("--viseme-level", b->options.visemeLevel, "viseme level of the lookup table (0..4, default 3)")
       ->check(CLI::Range(0, 4));
   bd->add_option("--head-model", b->headModel, "head model folder (default: the generic model)");

@@ -507,6 +507,8 @@ TEST(Cli, TalentRecordAndSheet) {
   ASSERT_EQ(ac.status, 0) << ac.output;
   EXPECT_NE(ac.output.find("acoustics: 2 sentences"), std::string::npos) << ac.output;
   expectFailure("build-db " + q(dir / "t") + " -o " + q(dir / "no-model") + " --acoustics-only", "no-model");
+  expectFailure("build-db " + q(dir / "t") + " -o " + q(dir / "no-model") + " --resolution-scale 9",
+                "resolution-scale");
   expectFailure("evaluate --model " + m + " --leave-one-out --acoustic-share 2", "acoustic-share");
   expectFailure("evaluate --model " + m + " --leave-one-out --continuations -1", "continuations");
   // The thesis's beam (no continuations) and a sweep of their number.
