@@ -1,5 +1,6 @@
 // The examiner's training dock: marked frames and colour samples of analysis-training.json.
 #include <QAction>
+#include <QApplication>
 #include <QAudioFormat>
 #include <QAudioSink>
 #include <QBuffer>
@@ -26,9 +27,11 @@
 
 #include "ExaminerWindow.h"
 #include "FnCommand.h"
+#include "thead/analysis/SessionAnalysis.h"
 #include "thead/base/Error.h"
 #include "thead/labels/LabelEdit.h"
 #include "thead/labels/LabelFormat.h"
+#include "thead/model/GenericHead.h"
 #include "thead/widgets/CurvePlotView.h"
 #include "thead/widgets/FrameView.h"
 #include "thead/widgets/Messages.h"
@@ -82,13 +85,82 @@ void ExaminerWindow::buildTrainingDock() {
           [this](int i) { clickMode_ = static_cast<TrainingClick>(clickCombo_->itemData(i).toInt()); });
   connect(trainingPoints_, &QListWidget::currentTextChanged, this,
           [this](const QString& t) { trainingPoint_ = t.section(' ', 0, 0).toStdString(); });
+  auto* check = new QPushButton("Check the training", tw);
+  check->setObjectName("checkTrainingButton");
+  check->setToolTip(
+      "Analyse each marked frame with the model trained from the marks: every point should land on "
+      "its mark; and check that the colour samples separate");
+  connect(check, &QPushButton::clicked, this, [this] { checkTraining(); });
+  trainingCheckList_ = new QListWidget(tw);
+  trainingCheckList_->setObjectName("trainingCheck");
+  trainingCheckList_->setWordWrap(true);
+  trainingCheckList_->setToolTip("Double-click a marked frame to show it");
+  connect(trainingCheckList_, &QListWidget::itemActivated, this, [this](QListWidgetItem* it) {
+    const QStringList at = it->data(Qt::UserRole).toStringList();
+    if (at.size() == 2) goToFrame(at[0].toStdString(), at[1].toLongLong());
+  });
   tv->addWidget(trainingInfo_);
   tv->addWidget(mark);
   tv->addWidget(unmark);
   tv->addWidget(clickCombo_);
-  tv->addWidget(trainingPoints_);
+  tv->addWidget(trainingPoints_, 2);
+  tv->addWidget(check);
+  tv->addWidget(trainingCheckList_, 1);
   td->setWidget(tw);
   addDockWidget(Qt::RightDockWidgetArea, td);
+}
+
+bool ExaminerWindow::checkTraining() {
+  if (!session_ || trainingPath_.empty()) {
+    message("open a session to check its training", true);
+    return false;
+  }
+  if (training_.frames.empty()) {
+    message("mark a frame first (Mark this frame), then check the training", true);
+    return false;
+  }
+  QApplication::setOverrideCursor(Qt::WaitCursor);
+  try {
+    core::AnalysisTraining tr = training_;
+    tr.sampleRegions(*session_);
+    const core::HeadModel head = core::buildGenericHead();
+    const core::FaceModel model = core::FaceModel::train(tr, head.landmarkPositions(core::poseFeatures()));
+    trainingCheck_ = core::checkTraining(tr, model, core::sessionCamera(*session_).camera);
+  } catch (const core::Error& e) {
+    QApplication::restoreOverrideCursor();
+    message(QString("the training can't be checked: ") + e.what(), true);
+    return false;
+  }
+  QApplication::restoreOverrideCursor();
+  trainingCheckList_->clear();
+  for (const auto& f : trainingCheck_->frames) {
+    auto* it =
+        new QListWidgetItem(QString::fromStdString((f.found && f.pointsOff == 0 ? "OK  " : "FIX  ") + f.summary()));
+    it->setData(Qt::UserRole, QStringList{QString::fromStdString(f.sentence), QString::number(f.frame)});
+    if (!f.found || f.pointsOff > 0) it->setForeground(Qt::darkRed);
+    trainingCheckList_->addItem(it);
+  }
+  for (const auto& line : trainingCheck_->findings) {
+    auto* it = new QListWidgetItem(QString::fromStdString("FIX  " + line));
+    it->setForeground(Qt::darkRed);
+    trainingCheckList_->addItem(it);
+  }
+  if (trainingCheck_->ok())
+    trainingCheckList_->addItem("every marked frame found with its points on the marks; the colours separate");
+  message(trainingCheck_->ok() ? "training check: nothing to fix"
+                               : QString("training check: %1 thing(s) to fix").arg(trainingCheck_->findings.size()),
+          !trainingCheck_->ok());
+  return true;
+}
+
+bool ExaminerWindow::goToFrame(const std::string& id, int64_t frame) {
+  for (int i = 0; i < sentenceCount(); ++i)
+    if (items_[i].id == id) {
+      if (i != current_ && !selectSentence(i)) return false;
+      stepFrame(static_cast<int>(frame - frame_));
+      return true;
+    }
+  return false;
 }
 
 const core::AnalysisTraining::MarkedFrame* ExaminerWindow::markedHere() const {
@@ -101,6 +173,11 @@ const core::AnalysisTraining::MarkedFrame* ExaminerWindow::markedHere() const {
 void ExaminerWindow::setTraining(const core::AnalysisTraining& tr, bool modified) {
   training_ = tr;
   trainingModified_ = modified;
+  if (trainingCheck_ && trainingCheckList_) {
+    trainingCheck_.reset();
+    trainingCheckList_->clear();
+    trainingCheckList_->addItem("the training changed: check it again");
+  }
   refreshTraining();
   showFrame();
   setWindowModified(this->modified());

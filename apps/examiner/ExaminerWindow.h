@@ -20,6 +20,7 @@
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/FaceTrack.h"
 #include "thead/analysis/PlosiveCheck.h"
+#include "thead/analysis/TrainingCheck.h"
 #include "thead/labels/LabelTimeline.h"
 #include "thead/media/Audio.h"
 #include "thead/media/VideoReader.h"
@@ -121,6 +122,13 @@ class ExaminerWindow : public QMainWindow {
   /// What a click at an image position does in the current mode (with undo).
   void trainingClickAt(QPointF image);
   void selectTrainingPoint(const std::string& name);
+  /// Checks the training as it stands (thead analyze --train's check): each marked frame analysed
+  /// with the model trained from it, each colour sample against the other classes; the dock lists
+  /// the frames and what to fix. False (the reason in the status bar) without a session or marks.
+  bool checkTraining();
+  const std::optional<core::TrainingCheckReport>& trainingCheck() const { return trainingCheck_; }
+  /// Shows frame `frame` of sentence `id`; false when there is no such sentence.
+  bool goToFrame(const std::string& id, int64_t frame);
 
   // The views, for tests and screenshots.
   widgets::TimelineView* timelineView() const { return timeline_; }
@@ -193,6 +201,8 @@ class ExaminerWindow : public QMainWindow {
   QListWidget* trainingPoints_ = nullptr;
   QComboBox* clickCombo_ = nullptr;
   QLabel* trainingInfo_ = nullptr;
+  QListWidget* trainingCheckList_ = nullptr;
+  std::optional<core::TrainingCheckReport> trainingCheck_;
   QLabel* position_ = nullptr;
 };
 

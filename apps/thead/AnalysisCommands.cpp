@@ -125,12 +125,7 @@ int printTraining(const core::FaceModel& m, const core::AnalysisTraining& t, con
 /// The training checked on itself: each marked frame analysed against its marks, the colour
 /// rectangles that do not separate, each finding with what to fix.
 void printTrainingCheck(const core::TrainingCheckReport& r) {
-  for (const auto& f : r.frames) {
-    std::printf("marked frame %s %lld analysed: %s, worst point %s %.1f px from its mark", f.sentence.c_str(),
-                static_cast<long long>(f.frame), f.found ? "found" : "NOT found", f.worstPoint.c_str(), f.worstErrorPx);
-    if (std::isfinite(f.openingErrorPx)) std::printf(", lip opening %+.1f px against the marks", f.openingErrorPx);
-    std::printf("\n");
-  }
+  for (const auto& f : r.frames) std::printf("marked frame %s\n", f.summary().c_str());
   if (r.ok()) std::printf("training check: every marked frame found with its points on the marks; colours separate\n");
   for (const auto& line : r.findings) std::printf("training check: %s\n", line.c_str());
 }

@@ -3,6 +3,8 @@
 // `examiner_tests talent` or `examiner_tests grid`; screenshots go to build/screenshots.
 #include <QApplication>
 #include <QLineEdit>
+#include <QListWidget>
+#include <QPushButton>
 #include <QTest>
 #include <QUndoStack>
 #include <chrono>
@@ -46,7 +48,7 @@ class ExaminerTest : public QObject {
  private:
   std::string which_;
   test::TempDir dir_;
-  fs::path session_;
+  fs::path session_, fixture_;
 
   void shoot(QWidget& w, const std::string& name) {
     const fs::path p = test::screenshotDir() / name;
@@ -60,6 +62,7 @@ class ExaminerTest : public QObject {
     qputenv("THEAD_NO_DIALOGS", "1");
     const fs::path fixture = which_ == "grid" ? test::gridAppFixture() : test::talentAppFixture();
     if (fixture.empty()) QSKIP("real data ../shared/data/grid/s1 is absent");
+    fixture_ = fixture;
     session_ = dir_ / "s";
     test::copyFolder(fixture / "s", session_);
   }
@@ -286,6 +289,64 @@ class ExaminerTest : public QObject {
     const core::AnalysisTraining back = core::AnalysisTraining::read(session_ / "analysis-training.json");
     QCOMPARE(back.frames.size(), marked + 1);
     QCOMPARE(back.regions.size(), regions + 1);
+  }
+
+  void checksTheTrainingWhereItIsMade() {
+    // The fixture's training as it was (editsTheTrainingFile saved a mark and a sample).
+    fs::copy_file(fixture_ / "s" / "analysis-training.json", session_ / "analysis-training.json",
+                  fs::copy_options::overwrite_existing);
+    app::ExaminerWindow w;
+    w.openSession(session_);
+    w.show();
+    w.activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(&w));
+    auto* button = w.findChild<QPushButton*>("checkTrainingButton");
+    auto* list = w.findChild<QListWidget*>("trainingCheck");
+    QVERIFY(button && list);
+    QTest::mouseClick(button, Qt::LeftButton);
+    QVERIFY2(w.trainingCheck().has_value(), w.lastMessage().toStdString().c_str());
+    const core::TrainingCheckReport r = *w.trainingCheck();
+    QCOMPARE(r.frames.size(), w.training().frames.size());
+    for (const auto& f : r.frames) {
+      std::printf("%s\n", f.summary().c_str());
+      QVERIFY2(f.found, f.summary().c_str());
+    }
+    for (const auto& line : r.findings) std::printf("finding: %s\n", line.c_str());
+    QVERIFY(list->count() >= static_cast<int>(r.frames.size()));
+    // Return on a marked frame's line shows that frame.
+    const core::MarkedFrameCheck& last = r.frames.back();
+    list->setCurrentRow(static_cast<int>(r.frames.size()) - 1);
+    QTest::keyClick(list, Qt::Key_Return);
+    QCOMPARE(w.item().id, last.sentence);
+    QCOMPARE(w.frame(), last.frame);
+    // A lips sample on the cheek (half-way from the mouth corner to the eye's outer corner): the
+    // list says the training changed; checked again, it is told with what to fix.
+    const core::AnalysisTraining::MarkedFrame* m = nullptr;
+    for (const auto& f : w.training().frames)
+      if (f.sentence == last.sentence && f.frame == last.frame) m = &f;
+    QVERIFY(m);
+    glm::dvec2 corner(0.0), eye(0.0);
+    for (const auto& [name, at] : m->points) {
+      if (name == core::landmarks::kMouthLeft) corner = at;
+      if (name == core::landmarks::kEyeLeftOuter) eye = at;
+    }
+    const glm::dvec2 cheek = 0.5 * (corner + eye);
+    w.setTrainingClick(app::TrainingClick::SampleLips);
+    widgets::FrameView* fv = w.frameView();
+    QTest::mouseClick(fv, Qt::LeftButton, {}, fv->imageToWidget(QPointF(cheek.x, cheek.y)).toPoint());
+    QVERIFY(!w.trainingCheck().has_value());
+    QVERIFY(list->item(0)->text().contains("changed"));
+    QTest::mouseClick(button, Qt::LeftButton);
+    QVERIFY(w.trainingCheck().has_value());
+    bool told = false;
+    for (const auto& line : w.trainingCheck()->findings) {
+      std::printf("finding: %s\n", line.c_str());
+      told = told || (line.find("lips rectangle") != std::string::npos && line.find("skin") != std::string::npos);
+    }
+    QVERIFY2(told, "the lips sample on the cheek is told");
+    QVERIFY(w.lastMessage().contains("to fix"));
+    shoot(w, "examiner-training-check-" + which_ + ".png");
+    w.undoStack()->undo();  // nothing saved
   }
 
   void opensOneRecordingAlone() {

@@ -13,6 +13,19 @@
 
 namespace thead::core {
 
+std::string MarkedFrameCheck::summary() const {
+  char b[300];
+  int n = std::isfinite(worstErrorPx)
+              ? std::snprintf(b, sizeof b, "%s %lld: %s, worst point %s %.1f px from its mark", sentence.c_str(),
+                              static_cast<long long>(frame), found ? "found" : "NOT found",
+                              worstPoint.empty() ? "-" : worstPoint.c_str(), worstErrorPx)
+              : std::snprintf(b, sizeof b, "%s %lld: %s, %s not measured (lost)", sentence.c_str(),
+                              static_cast<long long>(frame), found ? "found" : "NOT found", worstPoint.c_str());
+  if (std::isfinite(openingErrorPx) && n > 0 && n < static_cast<int>(sizeof b))
+    std::snprintf(b + n, sizeof b - n, ", lip opening %+.1f px against the marks", openingErrorPx);
+  return b;
+}
+
 bool TrainingCheckOptions::isValid(std::string* why) const {
   if (!(pointTolerancePx > 0) || !(foreignShare > 0 && foreignShare < 1)) {
     if (why) *why = "training check: the point tolerance must be positive and the foreign share within 0..1";
@@ -31,7 +44,10 @@ std::string offList(const MarkedFrameCheck& c) {
   std::string out;
   char buf[80];
   for (const auto& [name, e] : c.off) {
-    std::snprintf(buf, sizeof buf, "%s%s %.1f px", out.empty() ? "" : ", ", name.c_str(), e);
+    if (std::isfinite(e))
+      std::snprintf(buf, sizeof buf, "%s%s %.1f px", out.empty() ? "" : ", ", name.c_str(), e);
+    else
+      std::snprintf(buf, sizeof buf, "%s%s not measured", out.empty() ? "" : ", ", name.c_str());
     out += buf;
   }
   return out;

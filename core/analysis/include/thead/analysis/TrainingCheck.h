@@ -30,6 +30,9 @@ struct MarkedFrameCheck {
   double openingErrorPx = 0;                        ///< measured - marked inner lip opening (NaN: not both marked)
   int pointsOff = 0;                                ///< points at or beyond the tolerance
   std::vector<std::pair<std::string, double>> off;  ///< those points and their distances, px
+  /// One line: "bbaf2n 24: found, worst point mouth-left 0.8 px from its mark, lip opening +0.3
+  /// px against the marks" (the CLI's and the examiner's training dock's).
+  std::string summary() const;
 };
 
 struct ColourRegionCheck {
