@@ -201,6 +201,8 @@ struct FrameAnalysis {
   glm::dvec2 mid{0.0};                          // between the inner eye corners, px
   double d = 0;                                 // the inner eye-corner distance, px
   cv::Rect mouthBox;                            // the lip regions' box (ws.mouth holds them)
+  // The similarity (complex: z = s (w - wc) + zc) that maps the layout onto the six pose points.
+  std::complex<double> layoutS{0.0}, layoutWc{0.0}, layoutZc{0.0};
 
   size_t indexOf(const std::string& n) const { return std::find(names.begin(), names.end(), n) - names.begin(); }
   void set(const std::string& n, glm::dvec2 p) { out.points[indexOf(n)] = p; }
@@ -577,6 +579,7 @@ bool fitsLayout(FrameAnalysis& a, const std::vector<glm::dvec2>& img) {
   double den = 0;
   for (size_t i = 0; i < z.size(); ++i) num += std::conj(w[i] - wc) * (z[i] - zc), den += std::norm(w[i] - wc);
   std::complex<double> s = den > 0 ? num / den : std::complex<double>(0);
+  a.layoutS = s, a.layoutWc = wc, a.layoutZc = zc;
   double worstFit = 0;
   for (size_t i = 0; i < z.size(); ++i) worstFit = std::max(worstFit, std::abs(s * (w[i] - wc) + zc - z[i]));
   // A head pitched or turned foreshortens the layout: the nostrils come nearer the eyes (or go
@@ -614,6 +617,32 @@ bool fitsLayout(FrameAnalysis& a, const std::vector<glm::dvec2>& img) {
   }
   a.out.confidence = std::min(a.out.confidence, 1.0 - std::min(1.0, worstFit / (0.2 * std::abs(s))) * 0.5);
   return true;
+}
+
+/// The mouth must sit where this person's mouth sits: each corner within kMouthLayoutShare of the
+/// eye distance of where the layout, mapped onto the six pose points, puts it (a smile moves a
+/// corner a fifth of it, a pitched head the whole mouth a quarter). Otherwise the mouth's points
+/// are not this face's lips (a lip colour that picks up the skin, a shadow): they are cleared and
+/// the frame flagged kMouthLost | kMouthOffLayout -- a wrong mouth is never reported found.
+constexpr double kMouthLayoutShare = 0.45;
+
+void gateMouthByLayout(FrameAnalysis& a) {
+  const double eyes = std::abs(a.layoutS);
+  if (!(eyes > 2)) return;
+  static const char* const kCorners[] = {"mouth-left", "mouth-right"};
+  double worst = 0;
+  for (const char* n : kCorners) {
+    const glm::dvec2 p = a.out.points[a.indexOf(n)];
+    if (std::isnan(p.x)) return;  // no mouth: already flagged lost
+    const glm::dvec2 l = a.model.expected(n, {0, 0}, 1);
+    const std::complex<double> q = a.layoutS * (std::complex<double>(l.x, l.y) - a.layoutWc) + a.layoutZc;
+    worst = std::max(worst, glm::length(p - glm::dvec2(q.real(), q.imag())));
+  }
+  if (worst <= kMouthLayoutShare * eyes) return;
+  a.out.flags |= face_flags::kMouthLost | face_flags::kMouthOffLayout;
+  for (const char* n : {"mouth-left", "mouth-right", "upper-lip", "lower-lip", "upper-lip-outer", "lower-lip-outer"})
+    a.out.points[a.indexOf(n)] = glm::dvec2(std::nan(""), std::nan(""));
+  a.out.mouthWidthPx = a.out.mouthHeightPx = 0;
 }
 
 /// The head's pose must be a head's: POSIT reprojects the points within a fifth of the eye
@@ -694,6 +723,7 @@ FaceFrame analyzeFrame(const cv::Mat& bgr, const FaceModel& model, const CameraI
   if (!posePoints(a, img)) return a.out;
   a.out.skinBgr = skinReference(bgr, img);
   if (!fitsLayout(a, img)) return a.out;
+  gateMouthByLayout(a);
   const PoseEstimate pe = estimatePosePosit(model.posePoints, img, camera);
   a.out.pose = pe.pose;
   if (!plausiblePose(a, pe, img)) return a.out;

@@ -36,6 +36,9 @@ inline constexpr uint32_t kCascadeFace =
     128;  ///< the face's box from OpenCV's face cascade (no region of the person's colours)
 inline constexpr uint32_t kMotionFace =
     256;  ///< the face's box from the motion since the last frame (no colours, no cascade)
+/// The lips found lay away from where the person's layout puts the mouth (with kMouthLost; their
+/// points cleared).
+inline constexpr uint32_t kMouthOffLayout = 512;
 }  // namespace face_flags
 
 struct FaceFrame {
