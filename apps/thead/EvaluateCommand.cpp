@@ -263,7 +263,8 @@ void addEvaluateCommand(CLI::App& app, CommandRun& run) {
   e->add_option("--final-video", a->finalVideo,
                 "SESSION: after the leave-one-out, synthesize sentences of this (the model's) session with themselves "
                 "left out, render them to MP4 and analyse the MP4 with the session's training: its opening against "
-                "the chosen samples' and the recording's");
+                "the chosen samples' and the recording's, and the lower face (the chin against the chosen samples' "
+                "and the recording's; light and detail across the mouth mask's border against the recording's)");
   e->add_option("--final-video-count", a->finalVideoCount,
                 "sentences for --final-video, spread over those evaluated (default 20)")
       ->check(CLI::Range(1, 100000));
