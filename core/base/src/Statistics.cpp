@@ -18,4 +18,20 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   return vx > 1e-12 && vy > 1e-12 ? (sxy - sx * sy / n) / std::sqrt(vx * vy) : NAN;
 }
 
+double finiteMean(const std::vector<double>& v) {
+  double s = 0;
+  int n = 0;
+  for (double x : v)
+    if (std::isfinite(x)) s += x, ++n;
+  return n ? s / n : NAN;
+}
+
+double finiteStandardDeviation(const std::vector<double>& v) {
+  double s = 0, s2 = 0;
+  int n = 0;
+  for (double x : v)
+    if (std::isfinite(x)) s += x, s2 += x * x, ++n;
+  return n > 1 ? std::sqrt(std::max(0.0, (s2 - s * s / n) / (n - 1))) : NAN;
+}
+
 }  // namespace thead::core

@@ -20,21 +20,10 @@ bool insidePolygon(const std::vector<glm::dvec2>& poly, glm::dvec2 p) {
   return in;
 }
 
-std::vector<glm::dvec2> ringBetween(const HeadPart& part, int ringA, int ringB, double t) {
-  std::vector<glm::dvec2> out;
-  const RingGrid& g = *part.grid;
-  for (int s = 0; s < g.segments; ++s) {
-    const glm::dvec3& a = part.vertices[g.vertex(ringA, s)];
-    const glm::dvec3& b = part.vertices[g.vertex(ringB, s)];
-    out.emplace_back(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
-  }
-  return out;
-}
-
-/// As ringBetween, with the fraction t going from tSide at the corners and above them to tDown
-/// straight down (by the sine of the segment's angle), so that a mask can reach further down,
-/// past the chin, than to the sides.
-std::vector<glm::dvec2> ringBetweenDown(const HeadPart& part, int ringA, int ringB, double tSide, double tDown) {
+/// A contour between two rings of a ring part, the fraction t of the way from ringA to ringB:
+/// tSide at the corners and above them, going to tDown straight down (by the sine of the
+/// segment's angle), so that a mask can reach further down, past the chin, than to the sides.
+std::vector<glm::dvec2> ringBetween(const HeadPart& part, int ringA, int ringB, double tSide, double tDown) {
   std::vector<glm::dvec2> out;
   const RingGrid& g = *part.grid;
   for (int s = 0; s < g.segments; ++s) {
@@ -78,14 +67,14 @@ MaskContours defaultMaskContours(const HeadModel& model) {
     // Opaque over the lips, cheeks and chin down into the neck below a dropped jaw's chin (on the
     // generic head 57 mm below the mouth centre), fading out at 68 mm: the blend falls on the
     // smooth cheeks and neck, and the chin's outline always comes with the sample (Fig. 2.4).
-    m.parts[parts::kMouth] = {ringBetweenDown(*mouth, last - 1, last, 0.25, 0.64),
-                              ringBetweenDown(*mouth, last - 1, last, 0.8, 0.905)};
+    m.parts[parts::kMouth] = {ringBetween(*mouth, last - 1, last, 0.25, 0.64),
+                              ringBetween(*mouth, last - 1, last, 0.8, 0.905)};
   }
   for (const char* eye : {parts::kEyeLeft, parts::kEyeRight}) {
     const HeadPart* p = model.part(eye);
     if (!p || !p->grid || p->grid->rings < 4) continue;
     const int last = p->grid->rings - 1;
-    m.parts[eye] = {ringBetween(*p, last - 1, last, 0.0), ringBetween(*p, last - 1, last, 0.8)};
+    m.parts[eye] = {ringBetween(*p, last - 1, last, 0.0, 0.0), ringBetween(*p, last - 1, last, 0.8, 0.8)};
   }
   return m;
 }

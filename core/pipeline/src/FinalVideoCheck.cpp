@@ -68,22 +68,6 @@ std::vector<double> chosenChin(const TalkingHead& head, const AnimationPlan& pla
   return out;
 }
 
-double standardDeviation(const std::vector<double>& v) {
-  double s = 0, s2 = 0;
-  int n = 0;
-  for (double x : v)
-    if (std::isfinite(x)) s += x, s2 += x * x, ++n;
-  return n > 1 ? std::sqrt(std::max(0.0, (s2 - s * s / n) / (n - 1))) : NAN;
-}
-
-double meanOf(const std::vector<double>& v) {
-  double s = 0;
-  int n = 0;
-  for (double x : v)
-    if (std::isfinite(x)) s += x, ++n;
-  return n ? s / n : NAN;
-}
-
 /// The lower-face figures of one sentence: its video and its recording read frame by frame,
 /// normalized at their analysed poses into the meter's view.
 void measureLowerFace(const TalkingHead& head, const Session& session, const Sentence& sen,
@@ -125,10 +109,10 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
   LowerFaceFigures& l = r.lowerFace;
   l.chinChosenCorrelation = pearson(chin, chinChosen);
   l.chinRecordedCorrelation = pearson(chin, chinRec);
-  l.chinSpread = standardDeviation(chin);
-  l.recordedChinSpread = standardDeviation(chinRecAll);
-  l.meanStep = meanOf(step), l.recordedMeanStep = meanOf(recStep);
-  l.detailRatio = meanOf(ratio), l.recordedDetailRatio = meanOf(recRatio);
+  l.chinSpread = finiteStandardDeviation(chin);
+  l.recordedChinSpread = finiteStandardDeviation(chinRecAll);
+  l.meanStep = finiteMean(step), l.recordedMeanStep = finiteMean(recStep);
+  l.detailRatio = finiteMean(ratio), l.recordedDetailRatio = finiteMean(recRatio);
 }
 
 LowerFaceFigures meanFigures(const std::vector<FinalVideoSentence>& sentences) {
@@ -139,7 +123,7 @@ LowerFaceFigures meanFigures(const std::vector<FinalVideoSentence>& sentences) {
         &LowerFaceFigures::recordedMeanStep, &LowerFaceFigures::detailRatio, &LowerFaceFigures::recordedDetailRatio}) {
     std::vector<double> v;
     for (const auto& s : sentences) v.push_back(s.lowerFace.*f);
-    m.*f = meanOf(v);
+    m.*f = finiteMean(v);
   }
   return m;
 }
@@ -208,8 +192,6 @@ FinalVideoReport checkFinalVideo(const TalkingHead& head, const Session& session
                 ("thead-final-video-" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()))
           : o.workDir;
   std::filesystem::create_directories(dir);
-  double chosenSum = 0, recordedSum = 0;
-  int chosenN = 0, recordedN = 0;
   for (size_t k = 0; k < o.sentences.size(); ++k) {
     if (progress.cancelRequested()) break;
     progress.report(static_cast<double>(k) / o.sentences.size(), "final video: " + o.sentences[k]);
@@ -220,16 +202,17 @@ FinalVideoReport checkFinalVideo(const TalkingHead& head, const Session& session
     }
     try {
       FinalVideoSentence r = checkSentence(head, session, faceModel, camera, o, *sen, dir / (sen->id + ".mp4"), report);
-      if (std::isfinite(r.chosenCorrelation)) chosenSum += r.chosenCorrelation, ++chosenN;
-      if (std::isfinite(r.recordedCorrelation)) recordedSum += r.recordedCorrelation, ++recordedN;
       report.sentences.push_back(r);
     } catch (const Error& e) {
       report.failures.push_back(sen->id + ": " + e.what());
     }
   }
   if (temporary) std::filesystem::remove_all(dir);
-  report.chosenCorrelation = chosenN ? chosenSum / chosenN : NAN;
-  report.recordedCorrelation = recordedN ? recordedSum / recordedN : NAN;
+  std::vector<double> chosen, recorded;
+  for (const auto& r : report.sentences)
+    chosen.push_back(r.chosenCorrelation), recorded.push_back(r.recordedCorrelation);
+  report.chosenCorrelation = finiteMean(chosen);
+  report.recordedCorrelation = finiteMean(recorded);
   report.lowerFace = meanFigures(report.sentences);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.report(1.0, "final video");
