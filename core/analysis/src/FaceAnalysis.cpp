@@ -37,14 +37,26 @@ namespace {
 /// where every pose feature's kernel matched at least this well.
 constexpr double kNoColourMinNcc = 0.7;
 
+/// The rows a mouth can take, above and below where the person's layout puts its centre, in
+/// inner eye-corner distances: a wide-open mouth reaches about 0.4 either way; the nostrils sit
+/// about 0.9 above. Defaults 0.5 and 0.8.
+constexpr double kMouthBandAbove = 0.5;
+constexpr double kMouthBandBelow = 0.8;
+/// The rows a mouth's corners take about the same centre (the corners move little as the jaw
+/// drops), in inner eye-corner distances. Defaults 0.3 and 0.4.
+constexpr double kCornerBandAbove = 0.3;
+constexpr double kCornerBandBelow = 0.4;
+
 }  // namespace
 
 /// The lips and the opening between them down the mouth's midline (three columns around cx):
 /// the inner edges and the opening by measureLipOpening (LipOpening.h: darker than the lips
 /// beside it, or teeth, between an upper and a lower lip; a closed mouth's line is not dark
-/// enough), the outer edges as the rows of lip colour (the lip mask, or the lips' hue) reaching
-/// up and down from the opening. The scan spans the lip mask's extent and the corner axis +- 0.4
-/// of the mouth width, since the mask can miss a thin upper lip in shadow when the mouth opens.
+/// enough), the outer edges at the lip's border (detail::lipOuterEdge: half-way in redness from
+/// the lip to the skin, looked for around the rows of lip colour -- the lip mask, or the lips'
+/// hue -- reaching up and down from the opening). The scan spans the lip mask's extent and the
+/// corner axis +- 0.4 of the mouth width, since the mask can miss a thin upper lip in shadow when
+/// the mouth opens.
 /// The inner edges move apart by edgeOffsetPx each (the talent's marks) where the lips are
 /// apart. Sets the outer and inner lip midpoints and the opening (0 for closed lips).
 template <typename Set>
@@ -102,8 +114,15 @@ void measureMidline(const cv::Mat& bgr, const cv::Mat& mouth, const cv::Rect& bo
   };
   const int top = reach(bestA - 1, -1, std::clamp(box.y - y0, 0, n - 1));
   const int bottom = reach(bestB + 1, 1, std::clamp(box.y + box.height - 1 - y0, 0, n - 1));
-  set("upper-lip-outer", {static_cast<double>(cx), y0 + top - 0.5});
-  set("lower-lip-outer", {static_cast<double>(cx), y0 + bottom + 0.5});
+  // Each outer edge at the lip's border (half-way in redness between lip and skin) where the
+  // midline shows one, else half a row past the last lip row.
+  std::vector<double> red(n);
+  detail::LipHighlight light{lum, std::vector<char>(n), lipLum};
+  for (int k = 0; k < n; ++k) red[k] = 1 - gr[k], light.lipColour[k] = lipRow(k);
+  const double upperEdge = detail::lipOuterEdge(red, std::max(bestA - 1, top), top, -1, light);
+  const double lowerEdge = detail::lipOuterEdge(red, std::min(bestB + 1, bottom), bottom, 1, light);
+  set("upper-lip-outer", {static_cast<double>(cx), y0 + (std::isfinite(upperEdge) ? upperEdge : top - 0.5)});
+  set("lower-lip-outer", {static_cast<double>(cx), y0 + (std::isfinite(lowerEdge) ? lowerEdge : bottom + 0.5)});
   // The talent's marked edges (FaceModel::lipEdgeOffsetPx) where the lips are apart.
   const double shift = inner.openingPx > 0 ? std::max(edgeOffsetPx, -0.5 * inner.openingPx) : 0.0;
   set("upper-lip", {static_cast<double>(cx), inner.upper - shift});
@@ -432,9 +451,34 @@ void findMouth(FrameAnalysis& a) {
       ws.mouth.setTo(255, ws.tmp);
       box |= b.box;
     }
-  Blob all{box, 0, best->centroid, 255};
-  ws.mouth.convertTo(ws.ml, CV_32S);
+  // Only the rows a mouth can take around where this person's mouth sits: a nose of the lips'
+  // hue (a reddish tip or nostrils) joined to the lips must not give the corners.
+  const int bandTop = std::max(0, static_cast<int>(std::floor(e.y - kMouthBandAbove * d)));
+  const int bandBottom = std::min(ws.mouth.rows - 1, static_cast<int>(std::ceil(e.y + kMouthBandBelow * d)));
+  if (bandTop > 0) ws.mouth.rowRange(0, std::min(bandTop, ws.mouth.rows)).setTo(0);
+  if (bandBottom + 1 < ws.mouth.rows) ws.mouth.rowRange(bandBottom + 1, ws.mouth.rows).setTo(0);
+  box = cv::boundingRect(ws.mouth);
+  if (box.area() == 0) {
+    a.out.flags |= face_flags::kMouthLost;
+    return;
+  }
+  // The corners: the lips' ends in the rows a mouth's corners take (the lip colour can reach up
+  // a cheek's fold beside the mouth), else in the whole band.
+  ws.mouth.copyTo(ws.tmp);
+  const int cornerTop = std::max(0, static_cast<int>(std::floor(e.y - kCornerBandAbove * d)));
+  const int cornerBottom = std::min(ws.tmp.rows - 1, static_cast<int>(std::ceil(e.y + kCornerBandBelow * d)));
+  if (cornerTop > 0) ws.tmp.rowRange(0, std::min(cornerTop, ws.tmp.rows)).setTo(0);
+  if (cornerBottom + 1 < ws.tmp.rows) ws.tmp.rowRange(cornerBottom + 1, ws.tmp.rows).setTo(0);
+  const cv::Rect cornerBox = cv::boundingRect(ws.tmp);
+  const bool inCornerBand = cornerBox.area() > 0;
+  Blob all{inCornerBand ? cornerBox : box, 0, best->centroid, 255};
+  (inCornerBand ? ws.tmp : ws.mouth).convertTo(ws.ml, CV_32S);
   auto [l, r] = extremes(ws.ml, all);
+  // Each corner at the end of the line where the lips meet (the colour can stop short of it).
+  const double cx = 0.5 * (l.x + r.x), width = glm::length(r - l);
+  const cv::Point2d le = detail::lipLineEnd(a.bgr, {l.x, l.y}, cx, width);
+  const cv::Point2d re = detail::lipLineEnd(a.bgr, {r.x, r.y}, cx, width);
+  l = {le.x, le.y}, r = {re.x, re.y};
   a.set("mouth-right", l);  // viewer's left = the talent's right
   a.set("mouth-left", r);
   a.out.mouthWidthPx = glm::length(r - l);

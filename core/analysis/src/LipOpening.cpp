@@ -66,6 +66,14 @@ LipOpening measureLipOpening(const cv::Mat& bgr, int cx, double axis, double wid
   for (int k = 0; k < n; ++k)
     if ((lip[k] = near(k) && red[k] >= lipRed - 0.06)) lipLum.push_back(L[k]);
   if (lipLum.empty()) return out;
+  // A red row much darker than the lips is the cavity (a tongue in the shadow), not lip.
+  {
+    const double bright = interpolatedQuantile(lipLum, 0.8);
+    lipLum.clear();
+    for (int k = 0; k < n; ++k)
+      if (lip[k] && (lip[k] = L[k] >= o.cavityFraction * bright)) lipLum.push_back(L[k]);
+    if (lipLum.empty()) return out;
+  }
   const double L0 = interpolatedQuantile(lipLum, 0.5);
   // Teeth (or the cavity's brown shadow) only between an upper and a lower lip row.
   int firstLip = n, lastLip = -1;
@@ -144,6 +152,97 @@ LipOpening measureLipOpening(const cv::Mat& bgr, int cx, double axis, double wid
   out.openingPx = std::max(0.0, out.lower - out.upper);
   out.runBegin = p.y0 + a, out.runEnd = p.y0 + b;
   return out;
+}
+
+double lipOuterEdge(const std::vector<double>& red, int from, int last, int step, const LipHighlight& highlight) {
+  const int n = static_cast<int>(red.size());
+  if (step != 1 && step != -1) return NAN;
+  auto inside = [&](int k) { return k >= 0 && k < n; };
+  if (!inside(from) || !inside(last) || (last - from) * step < 0) return NAN;
+  int reddest = from;
+  for (int k = from; k != last + step; k += step)
+    if (red[k] > red[reddest]) reddest = k;
+  // The skin: the least red tenth of the rows from 3 past the reddest to 5 past the reach or 10
+  // past the reddest, whichever is farther (the reach can stop inside a lip in shadow or under
+  // a highlight, or run on into skin of a similar hue).
+  int far = step > 0 ? std::max(last + 5, reddest + 10) : std::min(last - 5, reddest - 10);
+  while (!inside(far)) far -= step;
+  std::vector<double> skin;
+  for (int k = reddest + 3 * step; (far - k) * step >= 0; k += step) skin.push_back(red[k]);
+  if (skin.size() < 2) return NAN;
+  const double skinRed = interpolatedQuantile(skin, 0.1);
+  // A highlight: a row of the lip colour lighter than the lips and than the skin beyond them.
+  std::vector<char> bright(n);
+  const bool withLight = highlight.lum.size() == red.size() && highlight.lipColour.size() == red.size();
+  if (withLight) {
+    const double red25 = interpolatedQuantile(skin, 0.25);
+    std::vector<double> skinLum;
+    for (int k = reddest + 3 * step; (far - k) * step >= 0; k += step)
+      if (red[k] <= red25) skinLum.push_back(highlight.lum[k]);
+    const double lighter = std::max(highlight.lipLum, interpolatedQuantile(skinLum, 0.5)) + highlight.marginLum;
+    for (int k = 0; k < n; ++k) bright[k] = highlight.lipColour[k] && highlight.lum[k] > lighter;
+  }
+  if (!(red[reddest] - skinRed > 0.02)) return NAN;
+  // From the skin inwards: the lip's outermost border, whatever the lip does inside it.
+  const double level = 0.5 * (red[reddest] + skinRed);
+  auto lit = [&](int k) { return bright[k] != 0; };
+  if (red[far] >= level || lit(far)) return NAN;
+  for (int k = far; k != reddest; k -= step) {
+    const int in = k - step;
+    if (lit(in)) return in + 0.5 * step;  // a highlight on the lip: the border at the row's edge
+    if (red[in] >= level) return in + step * std::clamp((red[in] - level) / std::max(red[in] - red[k], 1e-9), 0.0, 1.0);
+  }
+  return NAN;
+}
+
+cv::Point2d lipLineEnd(const cv::Mat& bgr, cv::Point2d corner, double centreX, double width, double maxShare,
+                       double minDepth) {
+  if (bgr.empty() || !(width > 4) || !std::isfinite(corner.x) || !std::isfinite(corner.y)) return corner;
+  const int step = corner.x < centreX ? -1 : 1;  // outwards
+  auto lum = [&](int x, int y) {
+    const cv::Vec3b& c = bgr.at<cv::Vec3b>(std::clamp(y, 0, bgr.rows - 1), std::clamp(x, 0, bgr.cols - 1));
+    return 0.5 * (std::max({c[0], c[1], c[2]}) + std::min({c[0], c[1], c[2]}));
+  };
+  auto depth = [&](int x, int y) { return 0.5 * (lum(x, y - 5) + lum(x, y + 5)) - lum(x, y); };
+  auto darkestNear = [&](int x, int y, int reach) {
+    int best = y;
+    for (int r = y - reach; r <= y + reach; ++r)
+      if (lum(x, r) < lum(x, best)) best = r;
+    return best;
+  };
+  const int x0 = static_cast<int>(std::lround(corner.x));
+  const int y0 = darkestNear(x0, static_cast<int>(std::lround(corner.y)), 3);
+  // The line's depth just inside the start.
+  std::vector<double> inside;
+  for (int k = 1, y = y0; k <= 8; ++k) {
+    const int x = x0 - step * k;
+    y = darkestNear(x, y, 1);
+    if (k >= 3) inside.push_back(depth(x, y));
+  }
+  const double ref = interpolatedQuantile(inside, 0.5);
+  if (!(ref >= minDepth)) return corner;
+  const double half = 0.5 * ref;
+  const int maxSteps = std::max(2, static_cast<int>(maxShare * width));
+  int x = x0, y = y0;
+  double d = depth(x, y);
+  if (d >= half) {  // outwards to where the line fades
+    for (int k = 0; k < maxSteps; ++k) {
+      const int ny = darkestNear(x + step, y, 1);
+      const double nd = depth(x + step, ny);
+      if (nd < half)
+        return {x + step * std::clamp((d - half) / std::max(d - nd, 1e-9), 0.0, 1.0), static_cast<double>(y)};
+      x += step, y = ny, d = nd;
+    }
+    return {static_cast<double>(x), static_cast<double>(y)};
+  }
+  for (int k = 0; k < maxSteps; ++k) {  // the colour reached past the line's end: inwards to it
+    const int ny = darkestNear(x - step, y, 1);
+    const double nd = depth(x - step, ny);
+    if (nd >= half)
+      return {x - step + step * std::clamp((nd - half) / std::max(nd - d, 1e-9), 0.0, 1.0), static_cast<double>(ny)};
+    x -= step, y = ny, d = nd;
+  }
+  return corner;
 }
 
 }  // namespace thead::core::detail
