@@ -1,5 +1,7 @@
-// The analysis's inner lip opening against GRID s1 mouths judged and marked by eye
-// (tests/data/lips/grid-s1-lips.tsv, how it was made in the README beside it).
+// The analysis's lips against mouths judged and marked by eye: GRID s1's inner lip opening
+// (tests/data/lips/grid-s1-lips.tsv) and the lip points of GRID's other speakers on frames their
+// one-frame training does not hold (grid-other-speakers-lips.tsv); how each was made in the
+// README beside them.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,8 +10,10 @@
 #include <set>
 #include <sstream>
 
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include "GridSession.h"
 #include "TestSupport.h"
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/FaceTrack.h"
@@ -111,6 +115,102 @@ TEST(LipFixture, TheOpeningAgreesWithTheEyeOnGridS1) {
   EXPECT_GE(static_cast<double>(openRead) / open, kAgreement);
   EXPECT_LE(markedErr / marked, kMarkedMeanErrorMm);
   EXPECT_LE(allErr / all, kAllMeanErrorMm);
+}
+
+// GRID's other speakers (issue 25, goal 5: a new talent from one marked frame): every mouth point
+// within 2 px of its mark, the opening within 0.5 mm. Measured on the 20 frames (2026-12-21):
+// 111 of 120 points within 2 px, 1.04 px mean, the opening 0.81 mm mean (10 of 20 within 0.5 mm;
+// the misses: wide-open mouths with the lower teeth and tongue, up to 4.9 mm, and small openings
+// with the upper teeth, about 1 mm); before the training files were re-marked and the corners and
+// outer edges measured as an eye places them, 72 of 120, 2.15 px and 1.63 mm.
+constexpr double kOtherPointsWithin2PxShare = 0.88;
+constexpr double kOtherMeanPointErrorPx = 1.3;
+constexpr double kOtherMeanOpeningErrorMm = 1.0;
+constexpr double kOtherMouthFoundShare = 0.97;  // the goal; measured 75 of 75 frames each
+
+struct MarkedMouth {
+  std::string sentence, state;
+  int frame = 0;
+  glm::dvec2 right{0.0}, left{0.0};
+  double midline = 0, upperOuter = 0, upperInner = 0, lowerInner = 0, lowerOuter = 0;
+};
+
+std::vector<MarkedMouth> readOtherSpeakersFixture() {
+  std::ifstream in(test::sourceDir() / "tests/data/lips/grid-other-speakers-lips.tsv");
+  std::vector<MarkedMouth> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("sentence\t", 0) == 0) continue;
+    std::istringstream ls(line);
+    MarkedMouth m;
+    ls >> m.sentence >> m.frame >> m.state >> m.right.x >> m.right.y >> m.left.x >> m.left.y >> m.midline >>
+        m.upperOuter >> m.upperInner >> m.lowerInner >> m.lowerOuter;
+    if (ls) out.push_back(m);
+  }
+  return out;
+}
+
+TEST(LipFixture, TheLipsOfOtherSpeakersAgreeWithTheirMarks) {
+  THEAD_REQUIRE_SHARED_DATA(others, "grid/other-speakers");
+  const std::vector<MarkedMouth> marked = readOtherSpeakersFixture();
+  ASSERT_EQ(marked.size(), 20u);
+  const std::vector<glm::dvec3> pose = buildGenericHead().landmarkPositions(poseFeatures());
+  const CameraIntrinsics camera = CameraIntrinsics::talentDefault(360, 288);
+  const double closedMm = ClosureReviewOptions{}.closedMm;
+  test::TempDir dir;
+  NullProgress np;
+  std::map<std::string, FaceTrack> tracks;
+  for (const auto& m : marked) {
+    if (tracks.count(m.sentence)) continue;
+    Session s = test::importOtherSpeaker(others, dir / m.sentence, m.sentence);
+    AnalysisTraining tr =
+        AnalysisTraining::read(test::sourceDir() / ("resources/talents/grid-" + m.sentence + "-training.json"));
+    auto [model, kernels] = trainSessionFaceModel({s, tr, pose, camera}, RecordedKernelOptions{}, np);
+    analyzeSession(s, model, camera, BatchOptions{}, np);
+    tracks[m.sentence] = readFaceTrackCsv(s.analysisCsv(m.sentence));
+    int mouths = 0;
+    for (const auto& f : tracks[m.sentence].frames) mouths += f.found && !(f.flags & face_flags::kMouthLost);
+    const size_t n = tracks[m.sentence].frames.size();
+    std::printf("%s: the mouth found in %d of %zu frames\n", m.sentence.c_str(), mouths, n);
+    EXPECT_GE(static_cast<double>(mouths) / static_cast<double>(n), kOtherMouthFoundShare) << m.sentence;
+  }
+  int points = 0, within = 0, states = 0;
+  double pointErr = 0, openingErr = 0;
+  for (const auto& m : marked) {
+    const FaceTrack& t = tracks[m.sentence];
+    const FaceFrame& f = t.frames.at(static_cast<size_t>(m.frame));
+    ASSERT_TRUE(f.found) << m.sentence << " frame " << m.frame;
+    auto at = [&](const char* n) { return f.points.at(static_cast<size_t>(t.pointIndex(n))); };
+    const std::pair<const char*, glm::dvec2> marks[] = {
+        {"mouth-right", m.right},
+        {"mouth-left", m.left},
+        {"upper-lip-outer", {m.midline, m.upperOuter}},
+        {"upper-lip", {m.midline, m.upperInner}},
+        {"lower-lip", {m.midline, m.lowerInner}},
+        {"lower-lip-outer", {m.midline, m.lowerOuter}},
+    };
+    std::string off;
+    for (const auto& [name, mark] : marks) {
+      const double e = glm::length(at(name) - mark);
+      ++points, within += e <= 2.0, pointErr += std::isfinite(e) ? e : 10.0;
+      if (!(e <= 2.0)) off += " " + std::string(name) + " " + std::to_string(e).substr(0, 4) + " px";
+    }
+    const double mmPerPx = f.mouthWidthMm / f.mouthWidthPx;
+    const double markedMm = (m.lowerInner - m.upperInner) * mmPerPx;
+    openingErr += std::abs(f.mouthHeightMm - markedMm);
+    states += (m.state == "closed") == (f.mouthHeightMm <= closedMm);
+    std::printf("%s %2d %-6s opening %5.1f mm (marked %5.1f)%s\n", m.sentence.c_str(), m.frame, m.state.c_str(),
+                f.mouthHeightMm, markedMm, off.c_str());
+  }
+  const double n = static_cast<double>(marked.size());
+  std::printf(
+      "GRID's other speakers: %d of %d mouth points within 2 px of their marks, %.2f px mean; the opening %.2f mm "
+      "mean from the marks; %d of %zu frames closed / open as marked\n",
+      within, points, pointErr / points, openingErr / n, states, marked.size());
+  EXPECT_GE(static_cast<double>(within) / points, kOtherPointsWithin2PxShare);
+  EXPECT_LE(pointErr / points, kOtherMeanPointErrorPx);
+  EXPECT_LE(openingErr / n, kOtherMeanOpeningErrorMm);
+  EXPECT_EQ(states, static_cast<int>(marked.size()));
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "GridSession.h"
 #include "TestSupport.h"
 #include "thead/analysis/TrainingCheck.h"
 #include "thead/base/Error.h"
@@ -23,30 +24,34 @@ bool anyFinding(const TrainingCheckReport& r, const std::string& a, const std::s
   });
 }
 
-Session importOther(const std::filesystem::path& others, const std::filesystem::path& dir, const std::string& id) {
-  std::filesystem::create_directories(dir / "src");
-  std::filesystem::create_symlink(others / (id + ".mpg"), dir / "src" / (id + ".mpg"));
-  std::ofstream(dir / "src" / (id + ".txt")) << "a GRID sentence\n";
-  NullProgress np;
-  importRecordings(dir / "src", dir / "s", ImportOptions{}, np);
-  return Session::open(dir / "s");
-}
-
 TEST(TrainingCheck, TellsTheSlipsInAMarkedFrameAndItsColourRectangles) {
   THEAD_REQUIRE_SHARED_DATA(others, "grid/other-speakers");
   test::TempDir dir;
-  Session s = importOther(others, dir.path(), "lrwp9a");
-  AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-lrwp9a-training.json");
-  tr.sampleRegions(s);
+  Session s = test::importOtherSpeaker(others, dir.path(), "lrwp9a");
   const std::vector<glm::dvec3> pose = buildGenericHead().landmarkPositions(poseFeatures());
-  const FaceModel model = FaceModel::train(tr, pose);
-  const TrainingCheckReport r = checkTraining(tr, model, CameraIntrinsics::talentDefault(360, 288));
-  for (const auto& f : r.findings) std::printf("%s\n", f.c_str());
-  ASSERT_EQ(r.frames.size(), 1u);
-  EXPECT_TRUE(r.frames[0].found);
-  // This speaker's pale lips: the mouth corner lands far from its mark, and two skin patches
-  // hold colours of the hair class.
-  EXPECT_TRUE(anyFinding(r, "mouth-right"));
+  const CameraIntrinsics camera = CameraIntrinsics::talentDefault(360, 288);
+  {
+    // The training as shipped (marked by the rules of tests/data/lips/README.md): nothing to tell.
+    AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-lrwp9a-training.json");
+    tr.sampleRegions(s);
+    const TrainingCheckReport r = checkTraining(tr, FaceModel::train(tr, pose), camera);
+    for (const auto& f : r.findings) std::printf("shipped: %s\n", f.c_str());
+    ASSERT_EQ(r.frames.size(), 1u);
+    EXPECT_TRUE(r.frames[0].found);
+    EXPECT_TRUE(r.ok());
+  }
+  // The slips this file first had: the hair rectangle on the ear (skin and hair mixed), and the
+  // lower lip's outer edge marked in the shadow under the lip, 3 px low.
+  AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-lrwp9a-training.json");
+  for (auto& g : tr.regions)
+    if (g.colourClass == "hair") g.rect = {108, 150, 8, 20};
+  for (auto& f : tr.frames)
+    for (auto& [name, p] : f.points)
+      if (name == "lower-lip-outer") p.y += 3;
+  tr.sampleRegions(s);
+  const TrainingCheckReport r = checkTraining(tr, FaceModel::train(tr, pose), camera);
+  for (const auto& f : r.findings) std::printf("slips: %s\n", f.c_str());
+  EXPECT_TRUE(anyFinding(r, "lower-lip-outer"));
   EXPECT_TRUE(anyFinding(r, "skin rectangle", "hair"));
   EXPECT_FALSE(r.ok());
 }
@@ -54,7 +59,7 @@ TEST(TrainingCheck, TellsTheSlipsInAMarkedFrameAndItsColourRectangles) {
 TEST(TrainingCheck, TellsALipRectangleThatGrazesTheSkin) {
   THEAD_REQUIRE_SHARED_DATA(others, "grid/other-speakers");
   test::TempDir dir;
-  Session s = importOther(others, dir.path(), "lbbc2a");
+  Session s = test::importOtherSpeaker(others, dir.path(), "lbbc2a");
   AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-lbbc2a-training.json");
   // The technician's slip: every lip rectangle drawn 3 px higher, over the skin above the lip.
   for (auto& g : tr.regions)

@@ -1,7 +1,8 @@
 #pragma once
 // Tests on real video: a session of the thirteen GRID s1 sentences of gridS1Spread(), imported
-// from ../shared/data/grid/s1 (links thead::session).
+// from ../shared/data/grid/s1, or of one of GRID's other speakers (links thead::session).
 #include <filesystem>
+#include <string>
 
 #include "TestSupport.h"
 #include "thead/base/Progress.h"
@@ -17,6 +18,18 @@ inline core::Session importGridSpread(const std::filesystem::path& grid, const s
   core::NullProgress np;
   core::importRecordings(grid, sessionDir, io, np);
   return core::Session::open(sessionDir);
+}
+
+/// A session of one clip of ../shared/data/grid/other-speakers (`id`, e.g. "lrwp9a"): the clip
+/// linked into dir/src with a placeholder transcript, imported into dir/s.
+inline core::Session importOtherSpeaker(const std::filesystem::path& others, const std::filesystem::path& dir,
+                                        const std::string& id) {
+  std::filesystem::create_directories(dir / "src");
+  std::filesystem::create_symlink(others / (id + ".mpg"), dir / "src" / (id + ".mpg"));
+  writeBytes(dir / "src" / (id + ".txt"), "a GRID sentence\n");
+  core::NullProgress np;
+  core::importRecordings(dir / "src", dir / "s", core::ImportOptions{}, np);
+  return core::Session::open(dir / "s");
 }
 
 }  // namespace thead::test

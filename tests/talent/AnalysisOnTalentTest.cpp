@@ -479,19 +479,15 @@ namespace thead::core {
 namespace {
 
 // The four other GRID speakers, each trained on one frame marked by hand.
-constexpr double kOtherSpeakerFoundShare = 0.95;  // measured 100% (75 of 75 frames) for each
+constexpr double kOtherSpeakerFoundShare = 0.97;  // issue 25's goal; measured 100% (75 of 75 frames) for each
 
 TEST(AnalysisOnGrid, FindsTheFaceOfEachOtherSpeakerTrainedOnOneFrame) {
   THEAD_REQUIRE_SHARED_DATA(others, "grid/other-speakers");
   for (const char* id : {"brbk7n", "lbax4n", "lbbc2a", "lrwp9a"}) {
     SCOPED_TRACE(id);
     test::TempDir dir;
-    std::filesystem::create_directories(dir / "src");
-    std::filesystem::create_symlink(others / (std::string(id) + ".mpg"), dir / "src" / (std::string(id) + ".mpg"));
-    test::writeBytes(dir / "src" / (std::string(id) + ".txt"), "a GRID sentence\n");
     NullProgress np;
-    importRecordings(dir / "src", dir / "s", ImportOptions{}, np);
-    Session s = Session::open(dir / "s");
+    Session s = test::importOtherSpeaker(others, dir.path(), id);
     ASSERT_EQ(s.sentences().size(), 1u);
     AnalysisTraining tr =
         AnalysisTraining::read(test::sourceDir() / ("resources/talents/grid-" + std::string(id) + "-training.json"));
