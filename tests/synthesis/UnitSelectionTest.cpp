@@ -402,6 +402,24 @@ TEST(UnitSelection, TheClosureConstraintPassesAClosedSample) {
   EXPECT_EQ(r2.missedClosures[0], 1);
 }
 
+TEST(UnitSelection, TwoBilabialsOneFrameApartEachNeedAClosedSample) {
+  // "m aa p" (GRID's "by p" is b ay p): the m and the p are one frame apart, so their windows
+  // (each run and a frame either side) touch. The recording that matches the target best closes
+  // the m but not the p; another closes a p. One closed sample must not pass both.
+  SelectionDatabase db = makeDb({{S, S, M, AA, P, IY, S, S}, {S, IY, IY, P, IY, IY, S, S}});
+  db.opening[4] = 3.0f;  // sequence 0's p: open
+  const std::vector<Phoneme> target{S, S, M, AA, P, IY, S, S};
+  SelectionOptions o;
+  SelectionResult r = selectUnits(db, target, o);
+  EXPECT_EQ(r.closureWindows, 2);
+  EXPECT_TRUE(r.missedClosures.empty());
+  bool closedM = false, closedP = false;
+  for (int t = 1; t <= 3; ++t) closedM = closedM || db.opening[r.path[t].entry] <= o.closedMm;
+  for (int t = 4; t <= 5; ++t) closedP = closedP || db.opening[r.path[t].entry] <= o.closedMm;
+  EXPECT_TRUE(closedM) << "the m closed";
+  EXPECT_TRUE(closedP) << "the p closed by a sample of its own";
+}
+
 TEST(UnitSelection, TargetCostsAreThoseOfEquation3_2) {
   // A random database, checked against a direct evaluation of Eq. 3-2 for every chosen sample
   // (whichever vector kernel this processor runs).

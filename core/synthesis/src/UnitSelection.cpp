@@ -324,8 +324,9 @@ struct Search {
     return wtr * std::abs(db.opening[e] - ws.trajectory[t]);
   }
 
-  /// Closure windows: each run of m, b, p with one frame either side (overlapping ones merged),
-  /// numbered in ws.window (-1 outside); returns how many.
+  /// Closure windows: each run of m, b, p with one frame either side, numbered in ws.window (-1
+  /// outside); returns how many. Two runs one frame apart ("by p") each keep a window of their
+  /// own, the frame between going to the first: one closed sample must not pass both.
   int markClosureWindows() {
     std::vector<int>& window = ws.window;
     window.assign(n, -1);
@@ -338,8 +339,8 @@ struct Search {
       }
       int e = t;
       while (e + 1 < n && isBilabial(target[e + 1])) ++e;
-      const int a = std::max(0, t - 1), b = std::min(n - 1, e + 1);
-      if (a > lastEnd) ++id;
+      const int a = std::max({0, t - 1, lastEnd + 1}), b = std::min(n - 1, e + 1);
+      ++id;
       for (int q = a; q <= b; ++q) window[q] = id;
       lastEnd = b;
       t = e + 1;

@@ -138,7 +138,8 @@ struct SelectionOptions {
   double targetWeight = 1.0;  ///< WTC of Eq. 3-7
   double concatWeight = 1.0;  ///< WCC of Eq. 3-7
   /// Closure constraint (beyond the thesis, which leaves missed closures to the technician):
-  /// within each m, b, p of the target (one frame either side included) the path must pass a
+  /// within each m, b, p of the target (one frame either side included; two runs one frame apart
+  /// each keep a window of their own, the frame between going to the first) the path must pass a
   /// sample whose opening is at most closedMm (mm), or pay closurePenalty; the best
   /// closedCandidates closed samples join the beam at those frames. The default penalty is
   /// far above any other cost (a closure is made wherever the database has one); 0 turns it off.
