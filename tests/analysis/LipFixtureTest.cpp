@@ -32,10 +32,15 @@ namespace {
 // closed (116 of 122) and 97.2% open (105 of 108); before, 88.5% and 91.7%.
 constexpr double kAgreement = 0.95;
 // The opening against the hand-marked inner lip points (21 open frames) and 0 on the closed:
-// measured 1.01 mm mean on the marked frames (2.48 before) and 0.24 mm over marked and closed
-// together. The issue's goal is 0.5 mm; not met on the marked frames (docs/analysis.md).
+// measured 0.97 mm mean on the marked frames in this test's session of 51 sentences (0.92 on the
+// 40 alone: the recorded kernels are cut from the session; 2.48 before issue 25, 1.01 before its
+// goal 5) and 0.24 mm over marked and closed together. The issue's goal is 0.5 mm; not met on the marked
+// frames (docs/analysis.md).
 constexpr double kMarkedMeanErrorMm = 1.3;
 constexpr double kAllMeanErrorMm = 0.4;
+// The held-out set (grid-s1-heldout-lips.tsv, nothing tuned on it): measured 91.7% closed (33 of
+// 36: three closed lines as dark as a small gap) and 100% open (24 of 24); the goal is 95% both.
+constexpr double kHeldOutAgreement = 0.88;
 
 struct JudgedFrame {
   std::string sentence;
@@ -44,8 +49,8 @@ struct JudgedFrame {
   double markedPx = NAN;  // lower - upper inner edge, where marked
 };
 
-std::vector<JudgedFrame> readFixture() {
-  std::ifstream in(test::sourceDir() / "tests/data/lips/grid-s1-lips.tsv");
+std::vector<JudgedFrame> readFixture(const char* name = "grid-s1-lips.tsv") {
+  std::ifstream in(test::sourceDir() / "tests/data/lips" / name);
   std::vector<JudgedFrame> out;
   std::string line;
   while (std::getline(in, line)) {
@@ -64,8 +69,11 @@ TEST(LipFixture, TheOpeningAgreesWithTheEyeOnGridS1) {
   THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1");
   const std::vector<JudgedFrame> judged = readFixture();
   ASSERT_EQ(judged.size(), 240u);
+  const std::vector<JudgedFrame> heldOut = readFixture("grid-s1-heldout-lips.tsv");
+  ASSERT_EQ(heldOut.size(), 60u);
   std::set<std::string> sentences{"bbaf2n"};  // the training file's frame
   for (const auto& j : judged) sentences.insert(j.sentence);
+  for (const auto& j : heldOut) sentences.insert(j.sentence);
   test::TempDir dir;
   ImportOptions io;
   io.layout = ImportLayout::Grid;
@@ -115,11 +123,28 @@ TEST(LipFixture, TheOpeningAgreesWithTheEyeOnGridS1) {
   EXPECT_GE(static_cast<double>(openRead) / open, kAgreement);
   EXPECT_LE(markedErr / marked, kMarkedMeanErrorMm);
   EXPECT_LE(allErr / all, kAllMeanErrorMm);
+
+  // The held-out frames: closed and open as the eye judges them, nothing tuned on them.
+  int hClosed = 0, hClosedRead = 0, hOpen = 0, hOpenRead = 0;
+  for (const auto& j : heldOut) {
+    if (!tracks.count(j.sentence)) tracks[j.sentence] = readFaceTrackCsv(s.analysisCsv(j.sentence));
+    const FaceFrame& f = tracks[j.sentence].frames.at(static_cast<size_t>(j.frame));
+    const bool readClosed = f.found && f.mouthHeightMm <= closedMm;
+    if (j.state == "closed") ++hClosed, hClosedRead += f.found && readClosed;
+    if (j.state == "open") ++hOpen, hOpenRead += f.found && !readClosed;
+    if (f.found && (j.state == "closed") != readClosed)
+      std::printf("  held out %s %d judged %s, read %.2f mm\n", j.sentence.c_str(), j.frame, j.state.c_str(),
+                  f.mouthHeightMm);
+  }
+  std::printf("held-out eye-judged frames: %d of %d closed read closed (%.1f%%), %d of %d open read open (%.1f%%)\n",
+              hClosedRead, hClosed, 100.0 * hClosedRead / hClosed, hOpenRead, hOpen, 100.0 * hOpenRead / hOpen);
+  EXPECT_GE(static_cast<double>(hClosedRead) / hClosed, kHeldOutAgreement);
+  EXPECT_GE(static_cast<double>(hOpenRead) / hOpen, kHeldOutAgreement);
 }
 
 // GRID's other speakers (issue 25, goal 5: a new talent from one marked frame): every mouth point
 // within 2 px of its mark, the opening within 0.5 mm. Measured on the 20 frames (2026-12-21):
-// 111 of 120 points within 2 px, 1.04 px mean, the opening 0.81 mm mean (10 of 20 within 0.5 mm;
+// 109 of 120 points within 2 px, 1.07 px mean, the opening 0.81 mm mean (10 of 20 within 0.5 mm;
 // the misses: wide-open mouths with the lower teeth and tongue, up to 4.9 mm, and small openings
 // with the upper teeth, about 1 mm); before the training files were re-marked and the corners and
 // outer edges measured as an eye places them, 72 of 120, 2.15 px and 1.63 mm.

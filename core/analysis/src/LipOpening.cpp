@@ -107,32 +107,42 @@ LipOpening measureLipOpening(const cv::Mat& bgr, int cx, double axis, double wid
   };
   double level = o.darkFraction * L0;
   if (L[darkest] >= level && firstTeeth < 0) return closedAt(darkest);
-  int k0 = L[darkest] < level ? darkest : firstTeeth;
-  int a = k0, b = k0;
-  run(level, level, k0, a, b);
   // Each edge against the lip beside it (2-4 rows beyond the run: past the blurred edge row),
-  // twice, as the run settles.
+  // twice, as the run settles; false where the run does not hold (the lips meet).
+  int k0 = 0, a = 0, b = 0;
   double thrUpper = level, thrLower = level;
-  for (int pass = 0; pass < 2; ++pass) {
-    std::vector<double> up, down;
-    for (int k = a - 4; k <= a - 2; ++k)
-      if (k >= 0 && k < n) up.push_back(L[k]);
-    for (int k = b + 2; k <= b + 4; ++k)
-      if (k >= 0 && k < n) down.push_back(L[k]);
-    thrUpper = o.darkFraction * (up.empty() ? L0 : interpolatedQuantile(up, 0.5));
-    thrLower = o.darkFraction * (down.empty() ? L0 : interpolatedQuantile(down, 0.5));
-    int seed = -1;
-    bool seedTeeth = false;
-    for (int k = a; k <= b; ++k) {
-      if (teeth[k]) {
-        if (!seedTeeth) seed = k, seedTeeth = true;
-      } else if (!seedTeeth && L[k] < std::min(thrUpper, thrLower) && (seed < 0 || L[k] < L[seed])) {
-        seed = k;
+  auto settle = [&](int start) {
+    k0 = a = b = start;
+    run(level, level, k0, a, b);
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<double> up, down;
+      for (int k = a - 4; k <= a - 2; ++k)
+        if (k >= 0 && k < n) up.push_back(L[k]);
+      for (int k = b + 2; k <= b + 4; ++k)
+        if (k >= 0 && k < n) down.push_back(L[k]);
+      thrUpper = o.darkFraction * (up.empty() ? L0 : interpolatedQuantile(up, 0.5));
+      thrLower = o.darkFraction * (down.empty() ? L0 : interpolatedQuantile(down, 0.5));
+      int seed = -1;
+      bool seedTeeth = false;
+      for (int k = a; k <= b; ++k) {
+        if (teeth[k]) {
+          if (!seedTeeth) seed = k, seedTeeth = true;
+        } else if (!seedTeeth && L[k] < std::min(thrUpper, thrLower) && (seed < 0 || L[k] < L[seed])) {
+          seed = k;
+        }
       }
+      if (seed < 0) return false;
+      k0 = seed;
+      run(thrUpper, thrLower, k0, a, b);
     }
-    if (seed < 0) return closedAt(k0);
-    k0 = seed;
-    run(thrUpper, thrLower, k0, a, b);
+    return true;
+  };
+  // From the darkest row; where that is only the line where the lips meet but teeth show beside
+  // it (a row or two away, the lower teeth under a closed-looking line), from the teeth.
+  const int start = L[darkest] < level ? darkest : firstTeeth;
+  if (!settle(start)) {
+    const int line = k0;  // where the first try settled: the line where the lips meet
+    if (!(firstTeeth >= 0 && firstTeeth != start && settle(firstTeeth))) return closedAt(line);
   }
   // The edges at half-way between the lip beside and the cavity's darkest where that is darker
   // still (a deep, sharp cavity: the rendered talent), else at the level that found the run.
