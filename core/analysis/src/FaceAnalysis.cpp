@@ -453,8 +453,11 @@ void findMouth(FrameAnalysis& a) {
     }
   // Only the rows a mouth can take around where this person's mouth sits: a nose of the lips'
   // hue (a reddish tip or nostrils) joined to the lips must not give the corners.
-  const int bandTop = std::max(0, static_cast<int>(std::floor(e.y - kMouthBandAbove * d)));
-  const int bandBottom = std::min(ws.mouth.rows - 1, static_cast<int>(std::ceil(e.y + kMouthBandBelow * d)));
+  auto band = [&](double above, double below) {
+    return std::pair{std::max(0, static_cast<int>(std::floor(e.y - above * d))),
+                     std::min(ws.mouth.rows - 1, static_cast<int>(std::ceil(e.y + below * d)))};
+  };
+  const auto [bandTop, bandBottom] = band(kMouthBandAbove, kMouthBandBelow);
   if (bandTop > 0) ws.mouth.rowRange(0, std::min(bandTop, ws.mouth.rows)).setTo(0);
   if (bandBottom + 1 < ws.mouth.rows) ws.mouth.rowRange(bandBottom + 1, ws.mouth.rows).setTo(0);
   box = cv::boundingRect(ws.mouth);
@@ -463,16 +466,13 @@ void findMouth(FrameAnalysis& a) {
     return;
   }
   // The corners: the lips' ends in the rows a mouth's corners take (the lip colour can reach up
-  // a cheek's fold beside the mouth), else in the whole band.
-  ws.mouth.copyTo(ws.tmp);
-  const int cornerTop = std::max(0, static_cast<int>(std::floor(e.y - kCornerBandAbove * d)));
-  const int cornerBottom = std::min(ws.tmp.rows - 1, static_cast<int>(std::ceil(e.y + kCornerBandBelow * d)));
-  if (cornerTop > 0) ws.tmp.rowRange(0, std::min(cornerTop, ws.tmp.rows)).setTo(0);
-  if (cornerBottom + 1 < ws.tmp.rows) ws.tmp.rowRange(cornerBottom + 1, ws.tmp.rows).setTo(0);
-  const cv::Rect cornerBox = cv::boundingRect(ws.tmp);
-  const bool inCornerBand = cornerBox.area() > 0;
-  Blob all{inCornerBand ? cornerBox : box, 0, best->centroid, 255};
-  (inCornerBand ? ws.tmp : ws.mouth).convertTo(ws.ml, CV_32S);
+  // a cheek's fold beside the mouth), else in the whole band; extremes() reads only the box.
+  const auto [cornerTop, cornerBottom] = band(kCornerBandAbove, kCornerBandBelow);
+  cv::Rect cornerBox;
+  if (cornerTop <= cornerBottom)
+    cornerBox = cv::boundingRect(ws.mouth.rowRange(cornerTop, cornerBottom + 1)) + cv::Point(0, cornerTop);
+  Blob all{cornerBox.area() > 0 ? cornerBox : box, 0, best->centroid, 255};
+  ws.mouth.convertTo(ws.ml, CV_32S);
   auto [l, r] = extremes(ws.ml, all);
   // Each corner at the end of the line where the lips meet (the colour can stop short of it).
   const double cx = 0.5 * (l.x + r.x), width = glm::length(r - l);

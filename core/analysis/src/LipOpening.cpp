@@ -181,10 +181,10 @@ double lipOuterEdge(const std::vector<double>& red, int from, int last, int step
   for (int k = reddest + 3 * step; (far - k) * step >= 0; k += step) skin.push_back(red[k]);
   if (skin.size() < 2) return NAN;
   const double skinRed = interpolatedQuantile(skin, 0.1);
+  if (!(red[reddest] - skinRed > 0.02)) return NAN;
   // A highlight: a row of the lip colour lighter than the lips and than the skin beyond them.
   std::vector<char> bright(n);
-  const bool withLight = highlight.lum.size() == red.size() && highlight.lipColour.size() == red.size();
-  if (withLight) {
+  if (highlight.lum.size() == red.size() && highlight.lipColour.size() == red.size()) {
     const double red25 = interpolatedQuantile(skin, 0.25);
     std::vector<double> skinLum;
     for (int k = reddest + 3 * step; (far - k) * step >= 0; k += step)
@@ -192,7 +192,6 @@ double lipOuterEdge(const std::vector<double>& red, int from, int last, int step
     const double lighter = std::max(highlight.lipLum, interpolatedQuantile(skinLum, 0.5)) + highlight.marginLum;
     for (int k = 0; k < n; ++k) bright[k] = highlight.lipColour[k] && highlight.lum[k] > lighter;
   }
-  if (!(red[reddest] - skinRed > 0.02)) return NAN;
   // From the skin inwards: the lip's outermost border, whatever the lip does inside it.
   const double level = 0.5 * (red[reddest] + skinRed);
   auto lit = [&](int k) { return bright[k] != 0; };
