@@ -14,6 +14,7 @@
 #include "thead/database/ModelDatabase.h"
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/model/MaskContours.h"
+#include "thead/player/Grain.h"
 #include "thead/player/MotionExtraction.h"
 #include "thead/plot/Chart.h"
 
@@ -26,7 +27,24 @@ struct BuildArgs {
   std::string session, out, headModel;
   core::BuildModelOptions options;
   bool acousticsOnly = false;
+  bool grain = true;
 };
+
+/// Measures the grain of the model's parts on its session's recordings and writes MODEL/grain.json.
+int runGrain(const core::Session& session, const fs::path& model, const core::GrainOptions& options) {
+  const core::TalkingHead head = openTalkingHead(model);
+  core::GrainReport r;
+  {
+    ConsoleProgress progress;
+    r = core::calibrateGrain(head, session, options, progress);
+  }
+  for (const auto& p : r.problems) std::fprintf(stderr, "grain: %s\n", p.c_str());
+  std::printf("%s\n", r.summary().c_str());
+  if (r.cancelled) return 1;
+  core::writeGrain(model, r);
+  std::printf("grain: written to %s\n", core::grainFile(model).c_str());
+  return 0;
+}
 
 int runAcoustics(const core::Session& session, const std::string& model) {
   core::AcousticsReport r;
@@ -63,7 +81,9 @@ int runBuild(BuildArgs a) {
   mesh::writeHeadModel(head, fs::path(a.out) / "head");
   core::ModelDatabase db = core::ModelDatabase::open(a.out);
   std::printf("%s: %s", a.out.c_str(), db.statistics().text().c_str());
-  return r.failed > 0 ? 1 : 0;
+  int rc = r.failed > 0 ? 1 : 0;
+  if (a.grain && a.options.baseFace) rc = std::max(rc, runGrain(session, a.out, {}));
+  return rc;
 }
 
 int runStats(const std::string& model) {
@@ -242,6 +262,9 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
       ->check(CLI::Range(0, 1000));
   bd->add_option("--eye-crf", b->options.eyeCodec.crf, "codec quality of the eye samples (default 22)")
       ->check(CLI::Range(0, 51));
+  bd->add_option("--base-crf", b->options.baseCodec.crf,
+                 "codec quality of the base-face crops of the 2.5D renderer (default 28)")
+      ->check(CLI::Range(0, 51));
   bd->add_option("--preset", b->options.codec.preset, "x264/x265 preset of the mouth samples (default slow)");
   auto codecName = std::make_shared<std::string>("hevc");
   bd->add_option("--codec", *codecName, "sample codec: hevc (default) or h264")->check(CLI::IsMember({"hevc", "h264"}));
@@ -254,6 +277,9 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   bd->add_option("--head-model", b->headModel, "head model folder (default: the generic model)");
   bd->add_flag("!--no-base-face", b->options.baseFace, "do not store base-face crops");
   bd->add_option("--sentence", b->options.only, "only this sentence (repeatable)");
+  bd->add_flag(
+      "!--no-grain", b->grain,
+      "do not measure the grain the 2.5D renderer adds back to the samples (MODEL/grain.json; see `thead db grain`)");
   bd->add_flag(
       "--acoustics-only", b->acousticsOnly,
       "only store the sound of each frame of the existing model MODEL (for the acoustic target of unit selection; "
@@ -319,6 +345,35 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
     run = [mb] {
       core::ModelDatabase m = core::ModelDatabase::open(std::get<0>(*mb));
       return printEdit(m.moveBoundary(std::get<1>(*mb), std::get<2>(*mb), core::Seconds(std::get<3>(*mb))));
+    };
+  });
+  struct GrainArgs {
+    std::string model, session;
+    core::GrainOptions options;
+    bool off = false;
+  };
+  auto ga = std::make_shared<GrainArgs>();
+  auto gr = db->add_subcommand("grain",
+                               "Measure the grain the 2.5D renderer adds back to the samples (their resampling and "
+                               "compression smooth the skin): recorded frames re-rendered with their own samples");
+  gr->add_option("MODEL", ga->model, "model folder")->required();
+  gr->add_option("--session", ga->session, "the session the model was built from (its recordings)");
+  gr->add_option("--frames", ga->options.frames, "recorded frames re-rendered (default 72)")
+      ->check(CLI::Range(1, 100000));
+  gr->add_option("--max-sd", ga->options.maxSd, "the most noise given a part, grey levels (default 6)")
+      ->check(CLI::Range(0.0, 64.0));
+  gr->add_option("--part", ga->options.parts, "a part to grain (repeatable; default mouth: see docs/synthesis.md)");
+  gr->add_flag("--off", ga->off, "remove the model's grain file: render without grain");
+  gr->callback([ga, &run] {
+    run = [ga] {
+      if (ga->off) {
+        core::ModelDatabase::open(ga->model);  // a model folder, not any folder
+        fs::remove(core::grainFile(ga->model));
+        std::printf("grain: off (%s removed); the model renders without grain\n", core::grainFile(ga->model).c_str());
+        return 0;
+      }
+      if (ga->session.empty()) throw core::DataError("say which recordings to measure on: --session SESSION");
+      return runGrain(core::Session::open(ga->session), ga->model, ga->options);
     };
   });
   auto hi = db->add_subcommand("history", "The edits, oldest first");

@@ -23,7 +23,7 @@ namespace thead::test {
 
 /// s/: three talent sentences at 320x240 with b, p and m; m/: their model.
 inline std::filesystem::path talentAppFixture() {
-  return cachedFixture("apps-talent-v2", [](const std::filesystem::path& work) {
+  return cachedFixture("apps-talent-v3", [](const std::filesystem::path& work) {
     core::TalentRecordOptions ro;
     ro.width = 320, ro.height = 240, ro.seed = 5;
     core::NullProgress np;

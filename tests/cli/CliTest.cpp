@@ -33,7 +33,7 @@ TEST(Cli, EveryCommandHasHelp) {
         "talent record", "talent sheet", "pose-study",     "analyze",        "analyze-train",    "build-db",
         "db stats",      "db features",  "db discard",     "db restore",     "db move-boundary", "db history",
         "db undo",       "db redo",      "db sample",      "db sheet",       "db visemes",       "db motions",
-        "select",        "evaluate",     "synth",          "closures"}) {
+        "db grain",      "select",       "evaluate",       "synth",          "closures"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -449,6 +449,17 @@ TEST(Cli, TalentRecordAndSheet) {
   EXPECT_NE(b.output.find("2 of 2 sentences"), std::string::npos) << b.output;
   EXPECT_NE(b.output.find("mouth"), std::string::npos) << b.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "m/head/model.json"));
+  // The skin's grain, measured after the build; again, off, and asked badly.
+  EXPECT_NE(b.output.find("grain: mouth"), std::string::npos) << b.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "m/grain.json"));
+  auto gr = runCommand(cli("db grain " + m + " --session " + q(dir / "t") + " --frames 4"));
+  ASSERT_EQ(gr.status, 0) << gr.output;
+  EXPECT_NE(gr.output.find("4 frames"), std::string::npos) << gr.output;
+  expectFailure("db grain " + m, "--session");
+  expectFailure("db grain " + q(dir / "nomodel") + " --session " + q(dir / "t"), "nomodel");
+  auto grainOff = runCommand(cli("db grain " + m + " --off"));
+  ASSERT_EQ(grainOff.status, 0) << grainOff.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "m/grain.json"));
   auto st = runCommand(cli("db stats " + m));
   ASSERT_EQ(st.status, 0) << st.output;
   EXPECT_NE(st.output.find("bits/pixel"), std::string::npos) << st.output;

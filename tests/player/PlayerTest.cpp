@@ -47,7 +47,7 @@ constexpr double kProbability = 0.04;       // drawn motion frequencies against 
 constexpr double kClosedFraction = 0.3;  // a closure's smallest lip gap, as a share of the sentence's median open gap
 
 /// A 640x480 virtual-talent model of 12 sentences and a smile with the truth as analysis (v3: the
-/// frames' sound stored; v4: the mouth part down past the chin). CTest runs each
+/// frames' sound stored; v4: the mouth part down past the chin; v5: its grain measured). CTest runs each
 /// test in its own process: the first one builds it under the build folder (atomically, under
 /// a lock), the others open it.
 struct Fixture {
@@ -56,7 +56,7 @@ struct Fixture {
   fs::path session, model;
   std::unique_ptr<TalkingHead> th;
   Fixture() {
-    const fs::path cache = test::cachedFixture("player-talent-v4", [&](const fs::path& work) {
+    const fs::path cache = test::cachedFixture("player-talent-v5", [&](const fs::path& work) {
       TalentRecordOptions ro;
       ro.seed = 11;
       NullProgress np;
@@ -108,7 +108,7 @@ cv::Mat softBand(const TalkingHead& th, const Pose& pose) {
   const PartOverlay& o = *th.overlay(parts::kMouth);
   cv::Mat white(o.view().height, o.view().width, CV_8UC3, cv::Scalar(255, 255, 255));
   cv::Mat img(th.camera().height, th.camera().width, CV_8UC3, cv::Scalar(0, 0, 0));
-  o.draw(img, white, pose, th.camera(), false);
+  o.draw(img, white, pose, th.camera(), {false});
   cv::Mat g;
   cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
   return (g > 25) & (g < 230);
@@ -126,10 +126,10 @@ TEST(PartOverlay, DrawsASampleBackWhereItWasCut) {
   const cv::Mat sample = o.normalizer().normalize(frame, mf.pose, th.camera());
   // Drawn onto grey with the mask, the opaque inside must be the frame again.
   cv::Mat grey(frame.size(), CV_8UC3, cv::Scalar(128, 128, 128));
-  o.draw(grey, sample, mf.pose, th.camera(), false);
+  o.draw(grey, sample, mf.pose, th.camera(), {false});
   cv::Mat full(o.view().height, o.view().width, CV_8UC3, cv::Scalar(255, 255, 255)),
       probe(frame.size(), CV_8UC3, cv::Scalar(0, 0, 0));
-  o.draw(probe, full, mf.pose, th.camera(), false);
+  o.draw(probe, full, mf.pose, th.camera(), {false});
   cv::Mat inside;
   cv::cvtColor(probe, inside, cv::COLOR_BGR2GRAY);
   cv::erode(inside >= 254, inside, cv::Mat(), {-1, -1}, 2);
@@ -206,8 +206,8 @@ TEST(HeadRenderer, TheMaskBlendsWithoutASeam) {
   cv::Mat tinted;
   cv::multiply(sample, cv::Scalar(1.0, 1.0, 1.3), tinted);
   cv::Mat withBase = ref.clone(), matched = ref.clone();
-  o.draw(withBase, tinted, base.pose, th.camera(), false);
-  o.draw(matched, tinted, base.pose, th.camera(), true);
+  o.draw(withBase, tinted, base.pose, th.camera(), {false});
+  o.draw(matched, tinted, base.pose, th.camera(), {});
   auto redStep = [&](const cv::Mat& img) {
     cv::Mat ch[3];
     cv::split(img, ch);

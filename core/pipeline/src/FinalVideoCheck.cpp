@@ -39,14 +39,15 @@ std::string FinalVideoReport::summary() const {
 }
 
 std::string FinalVideoReport::lowerFaceSummary() const {
-  char b[500];
+  char b[640];
   std::snprintf(b, sizeof b,
                 "lower face: the video's chin correlates %.3f with the chosen samples' chin and %.3f with the "
                 "recording's; it moves %.2f mm (sd; the recording %.2f); inside minus outside the mouth mask's "
-                "border %+.1f grey levels (recording %+.1f), detail inside / outside %.2f (recording %.2f)",
+                "border %+.1f grey levels (recording %+.1f), detail inside / outside %.2f (recording %.2f); the "
+                "video's detail inside the mask %.2f of the recording's, outside %.2f",
                 lowerFace.chinChosenCorrelation, lowerFace.chinRecordedCorrelation, lowerFace.chinSpread,
                 lowerFace.recordedChinSpread, lowerFace.meanStep, lowerFace.recordedMeanStep, lowerFace.detailRatio,
-                lowerFace.recordedDetailRatio);
+                lowerFace.recordedDetailRatio, lowerFace.insideDetailOfRecording, lowerFace.outsideDetailOfRecording);
   return b;
 }
 
@@ -83,6 +84,7 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
   auto out = VideoReader::open(video);
   auto rec = VideoReader::open(session.resolve(sen.video));
   std::vector<double> chin, chinChosen, chinRec, chinRecAll, step, recStep, ratio, recRatio;
+  double inVideo = 0, inRec = 0, outVideo = 0, outRec = 0;  // detail summed over frames seen in both
   const int64_t n = std::min<int64_t>(
       {out->frameCount(), static_cast<int64_t>(analysed.frames.size()), static_cast<int64_t>(chosen.size())});
   for (int64_t i = 0; i < n; ++i) {
@@ -105,6 +107,9 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
     chinRec.push_back(recChin);
     step.push_back(ob.meanStep()), ratio.push_back(ob.detailRatio());
     recStep.push_back(rb.meanStep()), recRatio.push_back(rb.detailRatio());
+    if (std::isfinite(ob.insideDetail) && std::isfinite(rb.insideDetail) && std::isfinite(ob.outsideDetail) &&
+        std::isfinite(rb.outsideDetail))
+      inVideo += ob.insideDetail, inRec += rb.insideDetail, outVideo += ob.outsideDetail, outRec += rb.outsideDetail;
   }
   LowerFaceFigures& l = r.lowerFace;
   l.chinChosenCorrelation = pearson(chin, chinChosen);
@@ -113,6 +118,8 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
   l.recordedChinSpread = finiteStandardDeviation(chinRecAll);
   l.meanStep = finiteMean(step), l.recordedMeanStep = finiteMean(recStep);
   l.detailRatio = finiteMean(ratio), l.recordedDetailRatio = finiteMean(recRatio);
+  if (inRec > 0 && outRec > 0)
+    l.insideDetailOfRecording = inVideo / inRec, l.outsideDetailOfRecording = outVideo / outRec;
 }
 
 LowerFaceFigures meanFigures(const std::vector<FinalVideoSentence>& sentences) {
@@ -120,7 +127,8 @@ LowerFaceFigures meanFigures(const std::vector<FinalVideoSentence>& sentences) {
   for (double LowerFaceFigures::*f :
        {&LowerFaceFigures::chinChosenCorrelation, &LowerFaceFigures::chinRecordedCorrelation,
         &LowerFaceFigures::chinSpread, &LowerFaceFigures::recordedChinSpread, &LowerFaceFigures::meanStep,
-        &LowerFaceFigures::recordedMeanStep, &LowerFaceFigures::detailRatio, &LowerFaceFigures::recordedDetailRatio}) {
+        &LowerFaceFigures::recordedMeanStep, &LowerFaceFigures::detailRatio, &LowerFaceFigures::recordedDetailRatio,
+        &LowerFaceFigures::insideDetailOfRecording, &LowerFaceFigures::outsideDetailOfRecording}) {
     std::vector<double> v;
     for (const auto& s : sentences) v.push_back(s.lowerFace.*f);
     m.*f = finiteMean(v);

@@ -23,6 +23,7 @@ bool TalentModelOptions::isValid(std::string* why) const {
   if (analysis == AnalysisSource::Images && !analysing.isValid(&w)) return bad("analysis: " + w);
   if (truthTrainingFrames < 0 || truthTrainingFrames > 100) return bad("truth training frames must be 0..100");
   if (!build.isValid(&w)) return bad("build: " + w);
+  if (grain && !grainOptions.isValid(&w)) return bad(w);
   return true;
 }
 
@@ -153,7 +154,14 @@ TalentModelReport createTalentModel(const TalentModelInputs& in, const TalentMod
   }
   SubProgress p = stageProgress(plan.build);
   timed(report, "build", [&] { report.build = buildStage(session, in, o, report.camera.camera, p, onFailure); });
-  report.cancelled = report.build.cancelled;
+  if (stop(report.build.cancelled) || !o.grain || !o.build.baseFace || report.build.built + report.build.resumed == 0)
+    return report;
+  timed(report, "grain", [&] {
+    const TalkingHead head = TalkingHead::open(in.model, in.head);
+    NullProgress quiet;  // a second or two: no share of the bar
+    report.grain = calibrateGrain(head, session, o.grainOptions, quiet);
+    writeGrain(in.model, *report.grain);
+  });
   return report;
 }
 

@@ -9,6 +9,70 @@
 
 namespace thead::core {
 
+namespace {
+
+/// The pixels of the drawn box where both sample and face are seen: covered by the grid, the
+/// mask's alpha 0.1..0.9 (8-bit mask, 255 = such a pixel).
+cv::Mat softBorder(const cv::Mat& map, const cv::Mat& alpha) {
+  cv::Mat out(alpha.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < alpha.rows; ++y) {
+    const auto* mr = map.ptr<cv::Vec2f>(y);
+    const uint8_t* ar = alpha.ptr<uint8_t>(y);
+    uint8_t* o = out.ptr<uint8_t>(y);
+    for (int x = 0; x < alpha.cols; ++x) o[x] = mr[x][0] >= 0 && ar[x] >= 25 && ar[x] <= 230 ? 255 : 0;
+  }
+  return out;
+}
+
+constexpr int kMinBorderPixels = 20;  // fewer soft-border pixels than this: nothing to match against
+
+/// Per channel, the gain (0.6..1.6) that brings the sample's mean over the soft border to the
+/// face's there.
+cv::Vec3f colourGain(const cv::Mat& src, const cv::Mat& face, const cv::Mat& border) {
+  cv::Vec3f gain(1, 1, 1);
+  if (cv::countNonZero(border) < kMinBorderPixels) return gain;
+  const cv::Scalar ms = cv::mean(src, border), md = cv::mean(face, border);
+  for (int k = 0; k < 3; ++k) gain[k] = ms[k] > 0 ? std::clamp(static_cast<float>(md[k] / ms[k]), 0.6f, 1.6f) : 1.0f;
+  return gain;
+}
+
+/// Where the grain goes (float 0..1, the box's size): skin, as the soft border's median shows
+/// it. Pixels redder than that skin by kLipRedness (the lips) or darker than kDarkShare of it
+/// (the line between the lips, the cavity) get none: they are smooth in a recording too, and
+/// noise there moves the lip edges an eye and the analysis read.
+cv::Mat skinWeight(const cv::Mat& src, const cv::Mat& border) {
+  constexpr float kLipRedness = 0.08f, kDarkShare = 0.8f;
+  cv::Mat red(src.size(), CV_32F), lum(src.size(), CV_32F);
+  for (int y = 0; y < src.rows; ++y) {
+    const auto* s = src.ptr<cv::Vec3b>(y);
+    float* r = red.ptr<float>(y);
+    float* l = lum.ptr<float>(y);
+    for (int x = 0; x < src.cols; ++x) {
+      r[x] = (static_cast<float>(s[x][2]) - s[x][1]) / std::max(1.0f, static_cast<float>(s[x][2]));
+      l[x] = 0.114f * s[x][0] + 0.587f * s[x][1] + 0.299f * s[x][2];
+    }
+  }
+  std::vector<float> br, bl;
+  for (int y = 0; y < src.rows; ++y)
+    for (int x = 0; x < src.cols; ++x)
+      if (border.at<uint8_t>(y, x)) br.push_back(red.at<float>(y, x)), bl.push_back(lum.at<float>(y, x));
+  cv::Mat w(src.size(), CV_32F, cv::Scalar(1));
+  if (static_cast<int>(br.size()) < kMinBorderPixels) return w;
+  std::nth_element(br.begin(), br.begin() + br.size() / 2, br.end());
+  std::nth_element(bl.begin(), bl.begin() + bl.size() / 2, bl.end());
+  const float skinRed = br[br.size() / 2], skinLum = bl[bl.size() / 2];
+  for (int y = 0; y < src.rows; ++y)
+    for (int x = 0; x < src.cols; ++x) {
+      const float byRed = 1.0f - (red.at<float>(y, x) - skinRed) / kLipRedness;
+      const float byLum = (lum.at<float>(y, x) - kDarkShare * skinLum) / ((1 - kDarkShare) * skinLum * 0.5f);
+      w.at<float>(y, x) = std::clamp(std::min(byRed, byLum), 0.0f, 1.0f);
+    }
+  cv::GaussianBlur(w, w, cv::Size(), 1.0);
+  return w;
+}
+
+}  // namespace
+
 PartOverlay::PartOverlay(const PartNormalizer& n, cv::Mat alpha, int step) : normalizer_(n), view_(n.view()) {
   THEAD_ASSERT(step >= 1, "the grid step is at least one pixel");
   if (alpha.empty()) alpha = cv::Mat(view_.height, view_.width, CV_8U, cv::Scalar(255));
@@ -83,7 +147,7 @@ cv::Mat PartOverlay::matchColour(const cv::Mat& sample, const cv::Mat& reference
 }
 
 void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, const CameraIntrinsics& camera,
-                       bool matchColour) const {
+                       const OverlayBlend& blend) const {
   THEAD_ASSERT(frame.type() == CV_8UC3, "frames are 8-bit BGR");
   THEAD_ASSERT(sample.type() == CV_8UC3 && sample.cols == view_.width && sample.rows == view_.height,
                "a BGR sample of the view's size");
@@ -140,41 +204,42 @@ void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, 
   cv::Mat src, alpha;
   cv::remap(sample, src, map, cv::noArray(), cv::INTER_CUBIC, cv::BORDER_REPLICATE);
   cv::remap(alpha_, alpha, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
-  // Colour match: over the mask's soft border, where sample and face are both seen, the mean
-  // of each channel of the sample is brought to the face's (a gain per channel), so a sample
-  // recorded under other light joins the face without a visible edge.
-  float gain[3] = {1, 1, 1};
-  if (matchColour) {
-    double ss[3] = {0, 0, 0}, sd[3] = {0, 0, 0};
-    int64_t n = 0;
-    for (int y = 0; y < bh; ++y) {
-      const auto* mr = map.ptr<cv::Vec2f>(y);
-      const auto* sr = src.ptr<cv::Vec3b>(y);
-      const uint8_t* ar = alpha.ptr<uint8_t>(y);
-      const auto* dr = frame.ptr<cv::Vec3b>(y + by0) + bx0;
-      for (int x = 0; x < bw; ++x) {
-        if (mr[x][0] < 0 || ar[x] < 25 || ar[x] > 230) continue;
-        for (int k = 0; k < 3; ++k) ss[k] += sr[x][k], sd[k] += dr[x][k];
-        ++n;
-      }
-    }
-    if (n >= 20)
-      for (int k = 0; k < 3; ++k)
-        gain[k] = ss[k] > 0 ? std::clamp(static_cast<float>(sd[k] / ss[k]), 0.6f, 1.6f) : 1.0f;
-  }
+  const cv::Rect box(bx0, by0, bw, bh);
+  const cv::Mat covered = softBorder(map, alpha);
+  cv::Vec3f gain(1, 1, 1);
+  if (blend.matchColour) gain = colourGain(src, frame(box), covered);
+  cv::Mat grain;
+  if (blend.grainSd > 0) grain = grainNoise(src.size(), blend.grainSd, blend.grainSeed).mul(skinWeight(src, covered));
   for (int y = 0; y < bh; ++y) {
     const auto* mr = map.ptr<cv::Vec2f>(y);
     const auto* sr = src.ptr<cv::Vec3b>(y);
     const uint8_t* ar = alpha.ptr<uint8_t>(y);
+    const float* gr = grain.empty() ? nullptr : grain.ptr<float>(y);
     auto* dr = frame.ptr<cv::Vec3b>(y + by0) + bx0;
     for (int x = 0; x < bw; ++x) {
       if (mr[x][0] < 0 || ar[x] == 0) continue;
       const float a = ar[x] / 255.0f;
+      const float g = gr ? gr[x] : 0.0f;
       for (int k = 0; k < 3; ++k)
         dr[x][k] = static_cast<uint8_t>(
-            std::clamp(a * std::min(255.0f, sr[x][k] * gain[k]) + (1 - a) * dr[x][k] + 0.5f, 0.0f, 255.0f));
+            std::clamp(a * std::clamp(sr[x][k] * gain[k] + g, 0.0f, 255.0f) + (1 - a) * dr[x][k] + 0.5f, 0.0f, 255.0f));
     }
   }
+}
+
+cv::Mat grainNoise(cv::Size size, double sd, uint64_t seed) {
+  // White noise, blurred to the grain of a recording (a pixel-wide speck survives a video
+  // encoder better than single-pixel noise), scaled to sd.
+  constexpr double kGrainBlurPx = 0.7;
+  constexpr int kPad = 3;
+  cv::Mat white(size.height + 2 * kPad, size.width + 2 * kPad, CV_32F), blurred;
+  cv::RNG rng(seed ^ 0x9e3779b97f4a7c15ULL);
+  rng.fill(white, cv::RNG::NORMAL, 0.0, 1.0);
+  cv::GaussianBlur(white, blurred, cv::Size(), kGrainBlurPx);
+  // The sd of unit white noise blurred so: the root of the sum of the kernel's squared weights.
+  const cv::Mat k = cv::getGaussianKernel(2 * kPad + 1, kGrainBlurPx, CV_64F);
+  const double gain = cv::norm(k) * cv::norm(k);
+  return blurred(cv::Rect(kPad, kPad, size.width, size.height)) * (sd / gain);
 }
 
 void pasteFeathered(cv::Mat& frame, const cv::Mat& crop, cv::Point origin, int feather) {

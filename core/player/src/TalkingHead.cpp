@@ -10,6 +10,7 @@
 
 #include "thead/base/Error.h"
 #include "thead/base/Random.h"
+#include "thead/player/Grain.h"
 
 namespace thead::core {
 
@@ -30,6 +31,7 @@ struct TalkingHead::Impl {
   std::unordered_map<int64_t, const ModelFrame*> byId;
   std::vector<TalkingHead::Expression> expressions;
   std::map<std::string, std::unique_ptr<PartOverlay>> overlays;
+  std::map<std::string, double> grain;  // MODEL/grain.json: noise sd per part, grey levels
   bool baseFace = false;
   Pose rest;
   cv::Mat backdrop;
@@ -91,6 +93,7 @@ TalkingHead TalkingHead::open(const fs::path& dir, HeadModel head) {
     m.overlays[p.name] = std::make_unique<PartOverlay>(n, alpha);
   }
   if (!m.overlays.count(parts::kMouth)) throw DataError("the model has no mouth samples", ErrorContext::inFile(dir));
+  m.grain = readGrain(dir);
   if (m.overlays.count(parts::kEyeLeft) || m.overlays.count(parts::kEyeRight)) {
     try {
       m.eyes = std::make_unique<EyeSamples>(m.frames);
@@ -153,6 +156,11 @@ const TalkingHead::Expression* TalkingHead::expression(const std::string& part, 
     if (x.segment.part == part && x.segment.name == name) return &x;
   return nullptr;
 }
+double TalkingHead::grainSd(const std::string& part) const {
+  auto it = impl_->grain.find(part);
+  return it == impl_->grain.end() ? 0.0 : it->second;
+}
+
 const PartOverlay* TalkingHead::overlay(const std::string& part) const {
   auto it = impl_->overlays.find(part);
   return it == impl_->overlays.end() ? nullptr : it->second.get();
@@ -218,10 +226,19 @@ class HeadRenderer25d final : public HeadRenderer {
     pasteFeathered(img, crop, *origin, std::max(3, crop.cols / 16));
     const Pose& pose = h_.frame(f.base).pose;
     lastPose_ = pose;
-    h_.overlay(parts::kMouth)->draw(img, mouthSample(cache_, f), pose, h_.camera());
+    // The grain of a frame follows from what it shows: the same frame renders the same picture.
+    OverlayBlend blend;
+    blend.grainSd = h_.grainSd(parts::kMouth);
+    blend.grainSeed = static_cast<uint64_t>(f.base) * 0x100000001b3ULL ^ static_cast<uint64_t>(f.mouth) * 31 ^
+                      static_cast<uint64_t>(f.mouthBlend + 1);
+    h_.overlay(parts::kMouth)->draw(img, mouthSample(cache_, f), pose, h_.camera(), blend);
     if (f.eyes >= 0)
       for (const char* part : {parts::kEyeLeft, parts::kEyeRight})
-        if (const PartOverlay* o = h_.overlay(part)) o->draw(img, cache_.get(part, f.eyes), pose, h_.camera());
+        if (const PartOverlay* o = h_.overlay(part)) {
+          blend.grainSeed = blend.grainSeed * 6364136223846793005ULL + 1442695040888963407ULL;
+          blend.grainSd = h_.grainSd(part);
+          o->draw(img, cache_.get(part, f.eyes), pose, h_.camera(), blend);
+        }
     return img;
   }
 

@@ -32,12 +32,16 @@ struct FinalVideoOptions {
 /// The lower face (goal 6, LowerFaceMeter): the chin measured on the video against the chin of
 /// the chosen samples and of the recording (mm below the mouth centre), how much it moves, and
 /// around the mouth mask's soft border the luminance inside minus outside and the detail inside
-/// over the detail outside, on the video and on the recording (the same frames).
+/// over the detail outside, on the video and on the recording (the same frames), and each band's
+/// detail on the video against the recording's.
 struct LowerFaceFigures {
   double chinChosenCorrelation = NAN, chinRecordedCorrelation = NAN;
   double chinSpread = NAN, recordedChinSpread = NAN;  ///< standard deviation of the chin, mm
   double meanStep = NAN, recordedMeanStep = NAN;      ///< grey levels
   double detailRatio = NAN, recordedDetailRatio = NAN;
+  /// The video's detail over the recording's on the same frames, in the band inside the mask
+  /// (the mouth sample) and outside it (the base face): below 1, the synthesis is softer.
+  double insideDetailOfRecording = NAN, outsideDetailOfRecording = NAN;
 };
 
 struct FinalVideoSentence {

@@ -17,6 +17,7 @@
 #include "thead/database/BuildModel.h"
 #include "thead/model/HeadModel.h"
 #include "thead/model/MaskContours.h"
+#include "thead/player/Grain.h"
 #include "thead/speech/LabelSession.h"
 #include "thead/talent/RecordTalent.h"
 
@@ -49,6 +50,10 @@ struct TalentModelOptions {
   RecordedKernelOptions kernels;  ///< kernels cut from the recording (AnalysisSource::Images)
   BatchOptions analysing;         ///< jobs, redo (AnalysisSource::Images)
   BuildModelOptions build;        ///< the model's compression, PCA, lookup level, ...
+  /// After the build, measure the grain the 2.5D renderer adds back (calibrateGrain; written to
+  /// MODEL/grain.json). Default on; off with build.baseFace off.
+  bool grain = true;
+  GrainOptions grainOptions;
 
   bool isValid(std::string* why = nullptr) const;
 
@@ -80,11 +85,12 @@ struct TalentModelReport {
   int truthCopied = 0;                            ///< sentences whose truth became the analysis
   SessionCamera camera;                           ///< the camera every stage used
   BuildModelReport build;
-  std::vector<StageTime> stages;   ///< in the order they ran
-  std::vector<std::string> notes;  ///< what was assumed (a camera, a training file from the truth)
-  bool cancelled = false;          ///< a stage was cancelled; those after it did not run
+  std::optional<GrainReport> grain;  ///< when it measured the grain
+  std::vector<StageTime> stages;     ///< in the order they ran
+  std::vector<std::string> notes;    ///< what was assumed (a camera, a training file from the truth)
+  bool cancelled = false;            ///< a stage was cancelled; those after it did not run
 
-  /// The wall time of a stage ("record", "label", "analyse", "build"); 0 when it did not run.
+  /// The wall time of a stage ("record", "label", "analyse", "build", "grain"); 0 when it did not run.
   double secondsOf(const std::string& stage) const;
 };
 

@@ -14,6 +14,20 @@
 
 namespace thead::core {
 
+/// How PartOverlay::draw joins a sample to the face under it.
+struct OverlayBlend {
+  /// Scale each channel of the sample so that its mean over the mask's soft border (alpha
+  /// 0.1..0.9) equals the frame's there (gain 0.6..1.6): samples recorded under other light then
+  /// join the face without an edge. Beyond the thesis, which relies on even studio light. Default on.
+  bool matchColour = true;
+  /// Grain, as compositors regrain an inserted plate and as AV1's film-grain synthesis restores
+  /// what the encoder removed: luminance noise (grainNoise) of this standard deviation (grey
+  /// levels) added to the sample where it is drawn. The model's figure for the part (what the sample's
+  /// compression and resampling took of the recording's pixel-scale detail) goes here; 0: none.
+  double grainSd = 0;
+  uint64_t grainSeed = 0;  ///< the noise of one frame (the same seed, the same picture)
+};
+
 class PartOverlay {
  public:
   /// normalizer: the part's view as the model built it; alpha: the part's mask (8-bit, view
@@ -25,13 +39,10 @@ class PartOverlay {
   const PartView& view() const { return view_; }
   const cv::Mat& alpha() const { return alpha_; }
 
-  /// Blends sample (8-bit BGR, view size) into frame (8-bit BGR) under the pose. matchColour:
-  /// first scale each channel of the sample so that its mean over the mask's soft border
-  /// (alpha 0.1..0.9) equals the frame's there (gain 0.6..1.6): samples recorded under other
-  /// light then join the face without an edge. Beyond the thesis, which relies on even studio
-  /// light.
+  /// Blends sample (8-bit BGR, view size) into frame (8-bit BGR) under the pose, its colour and
+  /// grain matched to the face as `blend` says.
   void draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, const CameraIntrinsics& camera,
-            bool matchColour = true) const;
+            const OverlayBlend& blend = {}) const;
 
   /// The grid as a mesh for the project's renderer (texture = the sample with the mask as its
   /// alpha, see withAlpha), in head coordinates.
@@ -52,6 +63,10 @@ class PartOverlay {
   std::vector<glm::vec2> uv_;       // their sample pixel coordinates (pixel centres at integers)
   RenderMesh mesh_;
 };
+
+/// The renderer's grain: Gaussian noise of standard deviation sd (grey levels; float image of
+/// size), blurred over 0.7 px as a recording's grain is; the same for the same seed.
+cv::Mat grainNoise(cv::Size size, double sd, uint64_t seed);
 
 /// Pastes a crop (8-bit BGR) into frame at origin, its border feathered over `feather` pixels
 /// (alpha rising linearly from the crop's edge), so a recorded head crop joins the backdrop

@@ -78,6 +78,10 @@ class TalkingHead {
   const Expression* expression(const std::string& part, const std::string& name) const;
   /// The overlay of a normalized part, nullptr if the model has no such part.
   const PartOverlay* overlay(const std::string& part) const;
+  /// The luminance noise (sd, grey levels) the 2.5D renderer adds to a part's samples: the
+  /// model's grain file (calibrateGrain, Grain.h); 0 for a part it does not name or a model
+  /// without one.
+  double grainSd(const std::string& part) const;
   bool hasBaseFace() const;
   /// The talent's rest pose: the median recorded angles and position.
   const Pose& restPose() const;
