@@ -61,12 +61,15 @@ if(THEAD_BUILD_GUI)
 endif()
 
 # The apps, driven through QtTest under the virtual X server: CTest names examiner_talent,
-# examiner_grid, closures_talent, closures_grid (the GRID ones skip without ../shared/data).
+# examiner_grid, closures_talent, closures_grid, preview_talent, preview_grid (the GRID ones skip
+# without ../shared/data).
 if(THEAD_BUILD_GUI)
   set(CMAKE_AUTOMOC ON)
-  foreach(app examiner closures)
+  foreach(app examiner closures preview)
     if(app STREQUAL "examiner")
       set(source apps/ExaminerTest.cpp)
+    elseif(app STREQUAL "preview")
+      set(source apps/PreviewTest.cpp)
     else()
       set(source apps/ClosuresTest.cpp)
     endif()

@@ -29,6 +29,7 @@
 #include "thead/pipeline/FinalVideoCheck.h"
 #include "thead/pipeline/TalentModel.h"
 #include "thead/player/MotionExtraction.h"
+#include "thead/player/Preview.h"
 #include "thead/player/Synthesize.h"
 #include "thead/talent/RecordTalent.h"
 #include "thead/talent/TalentTraining.h"
@@ -636,3 +637,42 @@ TEST(FinalVideo, TheAnalysisOfTheRenderedVideoReadsTheChosenMouths) {
 
 }  // namespace
 }  // namespace thead::core
+
+TEST(Preview, EveryFrameIsExplainedAndTheClockShowsTheFrameOfItsTime) {
+  Fixture& f = fixture();
+  SynthesisOptions o;
+  o.excludeSentence = f.th->frames().front().sentence;
+  const PreviewResult r = planPreview(*f.th, SpeechInput::fromText("Bob bought a big blue bag."), o);
+  std::printf("%s\n", r.summary().c_str());
+  ASSERT_EQ(r.frames.size(), r.plan.frames.size());
+  ASSERT_FALSE(r.segments.empty());
+  EXPECT_EQ(r.segments.front().firstFrame, 0);
+  EXPECT_EQ(r.segments.back().lastFrame, static_cast<int>(r.frames.size()) - 1);
+  double tc = 0;
+  for (const auto& s : r.plan.selection.path) tc += s.targetCost;
+  double segmentTc = 0;
+  for (size_t s = 0; s < r.segments.size(); ++s) {
+    segmentTc += r.segments[s].targetCost;
+    EXPECT_NE(r.segments[s].sentence, o.excludeSentence) << "the left-out sentence is not chosen";
+    if (s > 0) EXPECT_EQ(r.segments[s].firstFrame, r.segments[s - 1].lastFrame + 1);
+  }
+  EXPECT_NEAR(segmentTc, tc, 1e-6 * std::max(1.0, tc)) << "each search step counted once";
+  int withTarget = 0;
+  for (size_t i = 0; i < r.frames.size(); ++i) {
+    const PreviewFrame& pf = r.frames[i];
+    EXPECT_GE(pf.segment, 0);
+    EXPECT_EQ(pf.mouth, r.plan.frames[i].mouth);
+    EXPECT_EQ(pf.sentence, f.th->frame(pf.mouth).sentence);
+    EXPECT_TRUE(std::isfinite(pf.openingMm));
+    withTarget += std::isfinite(pf.targetOpeningMm);
+    EXPECT_EQ(frameAtTime(r.plan.fps, static_cast<int>(r.frames.size()), pf.timeS), static_cast<int>(i));
+  }
+  EXPECT_GT(withTarget, static_cast<int>(r.frames.size()) * 9 / 10);
+  EXPECT_EQ(r.missedClosures, 0);
+  // The clock: before the start the first frame, past the end the last, none without frames.
+  EXPECT_EQ(frameAtTime(30, 10, -1.0), 0);
+  EXPECT_EQ(frameAtTime(30, 10, 0.0999), 2);
+  EXPECT_EQ(frameAtTime(30, 10, 0.1), 3);
+  EXPECT_EQ(frameAtTime(30, 10, 5.0), 9);
+  EXPECT_EQ(frameAtTime(30, 0, 1.0), -1);
+}

@@ -1,0 +1,447 @@
+#include "PreviewWindow.h"
+
+#include <QAudioFormat>
+#include <QAudioSink>
+#include <QBuffer>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QKeyEvent>
+#include <QLabel>
+#include <QMediaDevices>
+#include <QPlainTextEdit>
+#include <QPushButton>
+#include <QSettings>
+#include <QSlider>
+#include <QSpinBox>
+#include <QSplitter>
+#include <QStatusBar>
+#include <QTableWidget>
+#include <QTextBlock>
+#include <QVBoxLayout>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "thead/base/Error.h"
+#include "thead/mesh/HeadModelIo.h"
+#include "thead/speech/Markup.h"
+#include "thead/widgets/CurvePlotView.h"
+#include "thead/widgets/FrameView.h"
+#include "thead/widgets/TimeCursor.h"
+
+namespace thead::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kRecentModels = 8;  // remembered in the settings
+
+QString num(double v, int decimals = 2) { return std::isfinite(v) ? QString::number(v, 'f', decimals) : "-"; }
+
+}  // namespace
+
+PreviewWindow::PreviewWindow(QWidget* parent) : QMainWindow(parent) {
+  setWindowTitle("thead synthesis preview");
+  buildUi();
+  timer_.setTimerType(Qt::PreciseTimer);
+  text_->installEventFilter(this);  // Ctrl+Enter in the text box says it
+  connect(&timer_, &QTimer::timeout, this, [this] { tick(); });
+}
+
+PreviewWindow::~PreviewWindow() { stopAudio(); }
+
+void PreviewWindow::buildUi() {
+  auto* central = new QWidget;
+  auto* top = new QVBoxLayout(central);
+  auto* split = new QSplitter(Qt::Horizontal);
+  // Left: what to say and how.
+  auto* left = new QWidget;
+  auto* l = new QVBoxLayout(left);
+  text_ = new QPlainTextEdit;
+  text_->setPlaceholderText(
+      "Type a sentence (\\!si=300 for a pause, Expr(mouth, smile_1, 1300, 60) for an expression), "
+      "then Ctrl+Enter");
+  text_->setObjectName("text");
+  markupLabel_ = new QLabel;
+  markupLabel_->setWordWrap(true);
+  markupLabel_->setObjectName("markup");
+  connect(text_, &QPlainTextEdit::textChanged, this, [this] { checkMarkup(); });
+  l->addWidget(new QLabel("Text"));
+  l->addWidget(text_, 1);
+  l->addWidget(markupLabel_);
+  auto* controls = new QHBoxLayout;
+  voice_ = new QComboBox;
+  for (const char* v : {"kal16", "slt", "rms", "awb"}) voice_->addItem(v);
+  voice_->setToolTip("TTS voice (default kal16)");
+  rendererBox_ = new QComboBox;
+  rendererBox_->addItem("2.5d", "2.5d");
+  rendererBox_->addItem("3d", "3d");
+  rendererBox_->setToolTip("2.5D: recorded base frames with the parts overlaid (default); 3D: the head model");
+  seed_ = new QSpinBox;
+  seed_->setRange(0, 1000000);
+  seed_->setValue(1);
+  seed_->setToolTip("seed of head motion, blinks and base frames (default 1): the same seed, the same video");
+  headMotion_ = new QCheckBox("head motion");
+  headMotion_->setChecked(true);
+  headMotion_->setToolTip("3D renderer: head motion from the prosody (off: a still head)");
+  controls->addWidget(new QLabel("voice"));
+  controls->addWidget(voice_);
+  controls->addWidget(new QLabel("renderer"));
+  controls->addWidget(rendererBox_);
+  controls->addWidget(new QLabel("seed"));
+  controls->addWidget(seed_);
+  controls->addWidget(headMotion_);
+  l->addLayout(controls);
+  sayButton_ = new QPushButton("Say (Ctrl+Enter)");
+  connect(sayButton_, &QPushButton::clicked, this, [this] { synthesize(); });
+  l->addWidget(sayButton_);
+  split->addWidget(left);
+  // Centre: the picture and the transport.
+  auto* centre = new QWidget;
+  auto* c = new QVBoxLayout(centre);
+  view_ = new widgets::FrameView;
+  c->addWidget(view_, 1);
+  auto* transport = new QHBoxLayout;
+  playButton_ = new QPushButton("Play");
+  playButton_->setToolTip("play / pause (Space)");
+  connect(playButton_, &QPushButton::clicked, this, [this] { playing() ? pause() : play(); });
+  loopBox_ = new QCheckBox("loop");
+  connect(loopBox_, &QCheckBox::toggled, this, [this](bool on) { loop_ = on; });
+  slider_ = new QSlider(Qt::Horizontal);
+  slider_->setObjectName("scrub");
+  slider_->setEnabled(false);
+  connect(slider_, &QSlider::valueChanged, this, [this](int v) {
+    if (v != current_) showFrame(v);
+  });
+  frameLabel_ = new QLabel("no sentence yet");
+  transport->addWidget(playButton_);
+  transport->addWidget(loopBox_);
+  transport->addWidget(slider_, 1);
+  transport->addWidget(frameLabel_);
+  c->addLayout(transport);
+  sourceLabel_ = new QLabel;
+  c->addWidget(sourceLabel_);
+  split->addWidget(centre);
+  split->setStretchFactor(1, 1);
+  top->addWidget(split, 3);
+  // Bottom: why it looks as it does.
+  auto* bottom = new QSplitter(Qt::Horizontal);
+  curve_ = new widgets::CurvePlotView;
+  bottom->addWidget(curve_);
+  path_ = new QTableWidget(0, 6);
+  path_->setHorizontalHeaderLabels(
+      {"#", "recorded sentence", "its frames", "shown at frames", "target cost", "concat. cost"});
+  path_->verticalHeader()->hide();
+  path_->horizontalHeader()->setStretchLastSection(true);
+  path_->setSelectionBehavior(QAbstractItemView::SelectRows);
+  path_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  connect(path_, &QTableWidget::cellClicked, this, [this](int row, int) {
+    if (result_ && row >= 0 && row < static_cast<int>(result_->segments.size()))
+      showFrame(result_->segments[row].firstFrame);
+  });
+  bottom->addWidget(path_);
+  top->addWidget(bottom, 2);
+  setCentralWidget(central);
+  cursor_ = new widgets::TimeCursor(this);
+  cursor_->bind(curve_);
+  connect(cursor_, &widgets::TimeCursor::moved, this, [this](double s) {
+    if (!result_) return;
+    const int f = core::frameAtTime(result_->plan.fps, static_cast<int>(result_->frames.size()), s);
+    if (f != current_) showFrame(f);
+  });
+  statusBar()->showMessage("open a model: thead-preview MODEL");
+  resize(1280, 860);
+}
+
+void PreviewWindow::openModel(const fs::path& dir) {
+  if (!fs::is_directory(dir))
+    throw core::IoError("not a model folder: it does not exist", core::ErrorContext::inFile(dir));
+  const fs::path headDir = fs::exists(dir / "head" / "model.json") ? dir / "head" : mesh::genericHeadModelDir();
+  auto head = std::make_unique<core::TalkingHead>(core::TalkingHead::open(dir, mesh::readHeadModel(headDir)));
+  pause();
+  result_.reset(), frames_.clear(), renderer_.reset(), current_ = -1;
+  head_ = std::move(head);
+  modelDir_ = dir;
+  if (!head_->hasBaseFace()) rendererBox_->setCurrentIndex(1);
+  QSettings settings("thead", "thead-preview");
+  QStringList recent = settings.value("recentModels").toStringList();
+  recent.removeAll(QString::fromStdString(dir.string()));
+  recent.prepend(QString::fromStdString(dir.string()));
+  while (recent.size() > kRecentModels) recent.removeLast();
+  settings.setValue("recentModels", recent);
+  setWindowTitle(QString("thead synthesis preview: %1").arg(QString::fromStdString(dir.filename().string())));
+  message(QString("model %1: %2 frames, %3x%4")
+              .arg(QString::fromStdString(dir.string()))
+              .arg(head_->frames().size())
+              .arg(head_->camera().width)
+              .arg(head_->camera().height));
+}
+
+void PreviewWindow::setText(const QString& text) { text_->setPlainText(text); }
+
+void PreviewWindow::checkMarkup() {
+  const std::string t = text_->toPlainText().toStdString();
+  QList<QTextEdit::ExtraSelection> marks;
+  try {
+    core::parseMarkup(t);
+    markupProblem_.clear();
+    markupLabel_->clear();
+  } catch (const core::Error& e) {
+    markupProblem_ = QString::fromStdString(e.message());
+    markupLabel_->setText("<span style='color:#b00020'>" + markupProblem_.toHtmlEscaped() + "</span>");
+    // Mark the marker the message quotes (between the first pair of quotes), else from the first
+    // backslash or Expr( on.
+    const std::string m = e.message();
+    size_t at = std::string::npos, len = 0;
+    const size_t q0 = m.find('"'), q1 = q0 == std::string::npos ? q0 : m.find('"', q0 + 1);
+    if (q1 != std::string::npos && q1 > q0 + 1) {
+      at = t.find(m.substr(q0 + 1, q1 - q0 - 1)), len = q1 - q0 - 1;
+    }
+    if (at == std::string::npos) {
+      at = std::min(t.find('\\'), t.find("Expr("));
+      len = at == std::string::npos ? 0 : t.size() - at;
+    }
+    if (at != std::string::npos) {
+      QTextEdit::ExtraSelection sel;
+      sel.format.setUnderlineStyle(QTextCharFormat::WaveUnderline);
+      sel.format.setUnderlineColor(QColor("#b00020"));
+      sel.format.setBackground(QColor(255, 230, 230));
+      sel.cursor = QTextCursor(text_->document());
+      sel.cursor.setPosition(QString::fromStdString(t.substr(0, at)).size());
+      sel.cursor.setPosition(QString::fromStdString(t.substr(0, at + len)).size(), QTextCursor::KeepAnchor);
+      marks.push_back(sel);
+    }
+  }
+  text_->setExtraSelections(marks);
+}
+
+core::SynthesisOptions PreviewWindow::options() const {
+  core::SynthesisOptions o;
+  o.fps = head_ && head_->selection().fps > 0 ? head_->selection().fps : 30;
+  o.seed = static_cast<uint64_t>(seed_->value());
+  o.renderer = rendererBox_->currentData().toString() == "3d" ? core::HeadRendererKind::ThreeD
+                                                              : core::HeadRendererKind::TwoAndHalfD;
+  o.tts.voice = core::ttsVoiceFromName(voice_->currentText().toStdString()).value_or(core::TtsVoice::Kal16);
+  if (!headMotion_->isChecked()) o.prosody.motionScale = 0;
+  return o;
+}
+
+bool PreviewWindow::synthesize() {
+  return guard([&] {
+    if (!head_) throw core::DataError("open a model first (File > Open, or thead-preview MODEL)");
+    if (!markupProblem_.isEmpty()) throw core::DataError("fix the markup first: " + markupProblem_.toStdString());
+    const std::string text = text_->toPlainText().trimmed().toStdString();
+    if (text.empty()) throw core::DataError("type something to say");
+    const auto t0 = std::chrono::steady_clock::now();
+    pause();
+    core::SynthesisOptions o = options();
+    std::string why;
+    if (!o.isValid(&why)) throw core::DataError(why);
+    core::PreviewResult r = core::planPreview(*head_, core::SpeechInput::fromText(text), o);
+    if (r.frames.empty()) throw core::DataError("the text gave no frames (nothing to say)");
+    renderer_ = core::makeHeadRenderer(*head_, o.renderer);
+    result_ = std::move(r);
+    frames_.assign(result_->frames.size(), QImage());
+    showResult();
+    current_ = -1;
+    showFrame(0);
+    firstFrameSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    message(QString("%1; first frame after %2 s")
+                .arg(QString::fromStdString(result_->summary()))
+                .arg(num(firstFrameSeconds_)));
+  });
+}
+
+void PreviewWindow::showResult() {
+  const core::PreviewResult& r = *result_;
+  std::vector<double> t, chosen, target;
+  for (const auto& f : r.frames)
+    t.push_back(f.timeS), chosen.push_back(f.openingMm), target.push_back(f.targetOpeningMm);
+  std::vector<widgets::Curve> curves;
+  curves.push_back({"target (context means), mm", QColor(120, 120, 120), t, target, 0});
+  curves.push_back({"chosen samples, mm", QColor(200, 40, 40), t, chosen, 0});
+  curve_->setCurves(std::move(curves));
+  if (const core::Tier* phones = r.plan.timeline.phones()) curve_->setPhones(*phones);
+  curve_->setVisibleRange({core::Seconds(0.0), core::Seconds(r.frames.size() / r.plan.fps)});
+  path_->setRowCount(static_cast<int>(r.segments.size()));
+  for (int i = 0; i < static_cast<int>(r.segments.size()); ++i) {
+    const core::PreviewSegment& s = r.segments[i];
+    const QStringList cells = {QString::number(i + 1),
+                               QString::fromStdString(s.sentence),
+                               QString("%1-%2").arg(s.firstRecordedFrame).arg(s.lastRecordedFrame),
+                               QString("%1-%2").arg(s.firstFrame).arg(s.lastFrame),
+                               num(s.targetCost, 3),
+                               num(s.concatCost, 3)};
+    for (int k = 0; k < cells.size(); ++k) path_->setItem(i, k, new QTableWidgetItem(cells[k]));
+  }
+  path_->resizeColumnsToContents();
+  slider_->blockSignals(true);
+  slider_->setRange(0, static_cast<int>(r.frames.size()) - 1);
+  slider_->setEnabled(true);
+  slider_->blockSignals(false);
+  dropped_ = 0;
+}
+
+void PreviewWindow::showFrame(int frame) {
+  if (!result_ || result_->frames.empty()) return;
+  frame = std::clamp(frame, 0, static_cast<int>(result_->frames.size()) - 1);
+  if (frame == current_) return;
+  current_ = frame;
+  guard([&] {
+    QImage& img = frames_[frame];
+    if (img.isNull()) {
+      const cv::Mat bgr = renderer_->render(result_->plan.frames[frame]);
+      img = widgets::imageFromBgr(bgr.data, bgr.cols, bgr.rows, bgr.step);
+    }
+    view_->setImage(img);
+  });
+  const core::PreviewFrame& f = result_->frames[frame];
+  slider_->blockSignals(true);
+  slider_->setValue(frame);
+  slider_->blockSignals(false);
+  cursor_->setTime(core::Seconds(f.timeS));
+  frameLabel_->setText(QString("frame %1 / %2, %3 s%4")
+                           .arg(frame)
+                           .arg(result_->frames.size())
+                           .arg(num(f.timeS))
+                           .arg(dropped_ > 0 ? QString(", %1 dropped").arg(dropped_) : QString()));
+  sourceLabel_->setText(QString("/%1/: mouth from %2 frame %3 (segment %4), opening %5 mm (target %6), target cost "
+                                "%7, concatenation %8")
+                            .arg(QString::fromStdString(std::string(core::phonemeName(f.target))))
+                            .arg(QString::fromStdString(f.sentence))
+                            .arg(f.recordedFrame)
+                            .arg(f.segment + 1)
+                            .arg(num(f.openingMm))
+                            .arg(num(f.targetOpeningMm))
+                            .arg(num(f.targetCost, 3))
+                            .arg(num(f.concatCost, 3)));
+  if (f.segment >= 0 && path_->currentRow() != f.segment) path_->selectRow(f.segment);
+}
+
+void PreviewWindow::play() {
+  if (!result_ || playing()) return;
+  if (current_ >= static_cast<int>(result_->frames.size()) - 1) showFrame(0);
+  const double from = result_->frames[current_].timeS;
+  startAudio(from);
+  clockStart_ = from;
+  clock_.start();
+  timer_.start(std::max(1, static_cast<int>(500 / result_->plan.fps)));  // twice a frame
+  playButton_->setText("Pause");
+}
+
+void PreviewWindow::pause() {
+  timer_.stop();
+  stopAudio();
+  if (playButton_) playButton_->setText("Play");
+}
+
+void PreviewWindow::setLoop(bool loop) { loopBox_->setChecked(loop); }
+
+double PreviewWindow::clockSeconds() const {
+  if (sink_) return clockStart_ + sink_->processedUSecs() / 1e6;
+  return clockStart_ + clock_.nsecsElapsed() / 1e9;
+}
+
+void PreviewWindow::tick() {
+  const int n = static_cast<int>(result_->frames.size());
+  const double t = clockSeconds();
+  int f = core::frameAtTime(result_->plan.fps, n, t);
+  if (t >= n / result_->plan.fps) {
+    if (loop_) {
+      pause();
+      showFrame(0);
+      play();
+      return;
+    }
+    showFrame(n - 1);
+    pause();
+    return;
+  }
+  if (f > current_ + 1) dropped_ += f - current_ - 1;
+  showFrame(f);
+}
+
+void PreviewWindow::startAudio(double fromSeconds) {
+  stopAudio();
+  if (qEnvironmentVariableIsSet("THEAD_NO_AUDIO")) return;  // the timer is the clock
+  const QAudioDevice device = QMediaDevices::defaultAudioOutput();
+  if (device.isNull()) return;
+  const core::AudioBuffer& a = result_->plan.audio;
+  QAudioFormat fmt;
+  fmt.setSampleRate(a.sampleRate);
+  fmt.setChannelCount(a.channels);
+  fmt.setSampleFormat(QAudioFormat::Int16);
+  if (!device.isFormatSupported(fmt)) return;
+  const int64_t first = std::clamp<int64_t>(a.sampleAt(core::Seconds(fromSeconds)), 0, a.frameCount());
+  pcm_.resize(static_cast<qsizetype>((a.frameCount() - first) * a.channels * 2));
+  auto* out = reinterpret_cast<int16_t*>(pcm_.data());
+  for (int64_t i = first * a.channels, k = 0; i < static_cast<int64_t>(a.samples.size()); ++i, ++k)
+    out[k] = static_cast<int16_t>(std::clamp(a.samples[i], -1.0f, 1.0f) * 32767.0f);
+  pcmDevice_ = new QBuffer(&pcm_, this);
+  pcmDevice_->open(QIODevice::ReadOnly);
+  sink_ = new QAudioSink(device, fmt, this);
+  sink_->start(pcmDevice_);
+}
+
+void PreviewWindow::stopAudio() {
+  if (sink_) {
+    sink_->stop();
+    sink_->deleteLater();
+    sink_ = nullptr;
+  }
+  if (pcmDevice_) {
+    pcmDevice_->close();
+    pcmDevice_->deleteLater();
+    pcmDevice_ = nullptr;
+  }
+}
+
+namespace {
+bool isCtrlEnter(const QKeyEvent* e) {
+  return (e->key() == Qt::Key_Return || e->key() == Qt::Key_Enter) && (e->modifiers() & Qt::ControlModifier);
+}
+}  // namespace
+
+bool PreviewWindow::eventFilter(QObject* watched, QEvent* event) {
+  if (watched == text_ && event->type() == QEvent::KeyPress && isCtrlEnter(static_cast<QKeyEvent*>(event))) {
+    synthesize();
+    return true;
+  }
+  return QMainWindow::eventFilter(watched, event);
+}
+
+void PreviewWindow::keyPressEvent(QKeyEvent* e) {
+  if (isCtrlEnter(e)) {
+    synthesize();
+    return;
+  }
+  if (text_->hasFocus()) return QMainWindow::keyPressEvent(e);
+  switch (e->key()) {
+    case Qt::Key_Space:
+      playing() ? pause() : play();
+      return;
+    case Qt::Key_Right:
+      pause();
+      showFrame(current_ + 1);
+      return;
+    case Qt::Key_Left:
+      pause();
+      showFrame(current_ - 1);
+      return;
+    case Qt::Key_Home:
+      showFrame(0);
+      return;
+    default:
+      QMainWindow::keyPressEvent(e);
+  }
+}
+
+void PreviewWindow::message(const QString& text, bool error) {
+  lastMessage_ = text;
+  widgets::tell(this, windowTitle(), text, error);
+}
+
+}  // namespace thead::app

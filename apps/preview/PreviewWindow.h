@@ -1,0 +1,132 @@
+#pragma once
+// The synthesis preview (thesis §3.1, §3.3): type a sentence (markup allowed, errors marked as
+// you type), Ctrl+Enter synthesizes it, and the window plays it with its sound at the model's
+// frame rate -- play/pause (Space), scrub, step a frame (Left/Right), loop -- beside why it looks
+// as it does: the segments of the search's best path (Fig. 3.7) with the recorded sentence and
+// frames each came from and its costs, and the chosen samples' mouth opening against the target
+// trajectory with the phone boundaries (Fig. 3.15). One cursor for every view. The app holds no
+// synthesis logic: planPreview (core/player/Preview.h) does it all.
+
+#include <QElapsedTimer>
+#include <QMainWindow>
+#include <QTimer>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "thead/player/Preview.h"
+#include "thead/player/TalkingHead.h"
+#include "thead/widgets/Messages.h"
+
+class QAudioSink;
+class QBuffer;
+class QCheckBox;
+class QComboBox;
+class QLabel;
+class QPlainTextEdit;
+class QPushButton;
+class QSlider;
+class QSpinBox;
+class QTableWidget;
+
+namespace thead::widgets {
+class CurvePlotView;
+class FrameView;
+class TimeCursor;
+}  // namespace thead::widgets
+
+namespace thead::app {
+
+class PreviewWindow : public QMainWindow {
+  Q_OBJECT
+ public:
+  explicit PreviewWindow(QWidget* parent = nullptr);
+  ~PreviewWindow() override;
+
+  /// Opens a model folder (throws core::Error with what to fix); the last opened are remembered.
+  void openModel(const std::filesystem::path& dir);
+  bool hasModel() const { return head_ != nullptr; }
+
+  /// The text to say, and the markup problem in it ("" when it parses).
+  void setText(const QString& text);
+  QString markupProblem() const { return markupProblem_; }
+  /// Synthesizes the text (Ctrl+Enter); false, with the reason told, when it cannot.
+  bool synthesize();
+  const core::PreviewResult* result() const { return result_ ? &*result_ : nullptr; }
+
+  /// The frame under the cursor (-1: none) and moving it (clamped); rendered when shown.
+  int currentFrame() const { return current_; }
+  void showFrame(int frame);
+  void play();
+  void pause();
+  bool playing() const { return timer_.isActive(); }
+  void setLoop(bool loop);
+  /// Frames the playback skipped because a tick came late (shown in the status line).
+  int droppedFrames() const { return dropped_; }
+  /// Seconds from the last synthesize() call to its first frame on screen.
+  double firstFrameSeconds() const { return firstFrameSeconds_; }
+
+  QString lastMessage() const { return lastMessage_; }
+  widgets::FrameView* frameView() const { return view_; }
+  widgets::CurvePlotView* curveView() const { return curve_; }
+  QTableWidget* pathTable() const { return path_; }
+  QPlainTextEdit* textBox() const { return text_; }
+
+ protected:
+  void keyPressEvent(QKeyEvent* event) override;
+  bool eventFilter(QObject* watched, QEvent* event) override;
+
+ private:
+  void buildUi();
+  void checkMarkup();
+  core::SynthesisOptions options() const;
+  void showResult();
+  void tick();
+  void startAudio(double fromSeconds);
+  void stopAudio();
+  double clockSeconds() const;
+  void message(const QString& text, bool error = false);
+  template <class F>
+  bool guard(F&& f) {
+    return widgets::guarded(this, windowTitle(), f, &lastMessage_);
+  }
+
+  std::filesystem::path modelDir_;
+  std::unique_ptr<core::TalkingHead> head_;
+  std::unique_ptr<core::HeadRenderer> renderer_;
+  std::optional<core::PreviewResult> result_;
+  std::vector<QImage> frames_;  // rendered so far (null: not yet)
+  int current_ = -1;
+  bool loop_ = false;
+  int dropped_ = 0;
+  double firstFrameSeconds_ = 0;
+  QString markupProblem_, lastMessage_;
+
+  // Playback: the clock is the sound's position where a device plays it, else a timer.
+  QTimer timer_;
+  QElapsedTimer clock_;
+  double clockStart_ = 0;  // seconds at clock_'s start
+  QByteArray pcm_;
+  QBuffer* pcmDevice_ = nullptr;
+  QAudioSink* sink_ = nullptr;
+
+  QPlainTextEdit* text_ = nullptr;
+  QLabel* markupLabel_ = nullptr;
+  QComboBox* voice_ = nullptr;
+  QComboBox* rendererBox_ = nullptr;
+  QSpinBox* seed_ = nullptr;
+  QCheckBox* headMotion_ = nullptr;
+  QPushButton* sayButton_ = nullptr;
+  QPushButton* playButton_ = nullptr;
+  QCheckBox* loopBox_ = nullptr;
+  QSlider* slider_ = nullptr;
+  QLabel* frameLabel_ = nullptr;
+  QLabel* sourceLabel_ = nullptr;
+  widgets::FrameView* view_ = nullptr;
+  widgets::CurvePlotView* curve_ = nullptr;
+  widgets::TimeCursor* cursor_ = nullptr;
+  QTableWidget* path_ = nullptr;
+};
+
+}  // namespace thead::app

@@ -1,0 +1,147 @@
+// The synthesis preview driven as a technician would: on the virtual talent's model (always) and
+// on the GRID s1 model (when ../shared/data is there): open, type, Ctrl+Enter, play a second,
+// pause, scrub, step, click a segment of the path; bad markup and a missing model told. Run as
+// `preview_tests talent` or `preview_tests grid`; screenshots go to build/screenshots.
+#include <QApplication>
+#include <QPlainTextEdit>
+#include <QSlider>
+#include <QTableWidget>
+#include <QTest>
+#include <cmath>
+#include <cstdio>
+
+#include "AppFixtures.h"
+#include "PreviewWindow.h"
+#include "thead/widgets/CurvePlotView.h"
+#include "thead/widgets/FrameView.h"
+
+using namespace thead;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kFramesOfAudio = 1;  // the video's frames against the sound's length x fps
+
+class PreviewTest : public QObject {
+  Q_OBJECT
+ public:
+  explicit PreviewTest(std::string which) : which_(std::move(which)) {}
+
+ private:
+  std::string which_;
+  fs::path model_;
+
+  void shoot(QWidget& w, const std::string& name) {
+    const fs::path p = test::screenshotDir() / name;
+    QVERIFY(w.grab().toImage().save(QString::fromStdString(p.string())));
+    std::printf("screenshot: %s\n", p.c_str());
+  }
+
+  QString sentence() const {
+    return which_ == "grid" ? "bin blue at f two now" : "Bob bought a big blue bag, \\!si=300 then Peter paid.";
+  }
+
+ private slots:
+  void initTestCase() {
+    qputenv("THEAD_NO_DIALOGS", "1");
+    qputenv("THEAD_NO_AUDIO", "1");  // the timer is the clock: no sound device under xvfb
+    const fs::path fixture = which_ == "grid" ? test::gridAppFixture() : test::talentAppFixture();
+    if (fixture.empty()) QSKIP("real data ../shared/data/grid/s1 is absent");
+    model_ = fixture / "m";
+  }
+
+  void typeSynthesizeAndLook() {
+    app::PreviewWindow w;
+    w.openModel(model_);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.textBox()->setFocus();
+    QTest::keyClicks(w.textBox(), sentence());
+    QVERIFY2(w.markupProblem().isEmpty(), qPrintable(w.markupProblem()));
+    QTest::keyClick(w.textBox(), Qt::Key_Return, Qt::ControlModifier);
+    QVERIFY2(w.result() != nullptr, qPrintable(w.lastMessage()));
+    const core::PreviewResult& r = *w.result();
+    std::printf("%s: %s; first frame %.3f s after Ctrl+Enter\n", which_.c_str(), r.summary().c_str(),
+                w.firstFrameSeconds());
+    const double audioFrames = r.plan.audio.duration().count() * r.plan.fps;
+    QVERIFY(std::abs(static_cast<double>(r.frames.size()) - audioFrames) <= kFramesOfAudio);
+    QVERIFY(!r.segments.empty());
+    QCOMPARE(w.pathTable()->rowCount(), static_cast<int>(r.segments.size()));
+    QCOMPARE(w.curveView()->curves().size(), size_t(2));
+    QCOMPARE(w.currentFrame(), 0);
+    QVERIFY(!w.frameView()->image().isNull());
+    // Every frame belongs to a segment, and segments follow each other.
+    for (size_t i = 0; i < r.frames.size(); ++i) QVERIFY(r.frames[i].segment >= 0);
+    for (size_t s = 1; s < r.segments.size(); ++s) QCOMPARE(r.segments[s].firstFrame, r.segments[s - 1].lastFrame + 1);
+    // Play a second, pause: the cursor moved on by about a second's frames and stays.
+    w.play();
+    QVERIFY(w.playing());
+    QTest::qWait(1000);
+    w.pause();
+    const int after = w.currentFrame();
+    std::printf("after a second of playback: frame %d (%.0f fps), %d dropped\n", after, r.plan.fps, w.droppedFrames());
+    QVERIFY(after > 0);
+    QTest::qWait(200);
+    QCOMPARE(w.currentFrame(), after);
+    // Scrub, step with the arrows, click a segment.
+    auto* slider = w.findChild<QSlider*>("scrub");
+    QVERIFY(slider);
+    slider->setValue(10);
+    QCOMPARE(w.currentFrame(), 10);
+    w.frameView()->setFocus();
+    QTest::keyClick(&w, Qt::Key_Right);
+    QCOMPARE(w.currentFrame(), 11);
+    QTest::keyClick(&w, Qt::Key_Left);
+    QTest::keyClick(&w, Qt::Key_Left);
+    QCOMPARE(w.currentFrame(), 9);
+    const int row = static_cast<int>(r.segments.size()) / 2;
+    emit w.pathTable()->cellClicked(row, 0);
+    QCOMPARE(w.currentFrame(), r.segments[row].firstFrame);
+    QCOMPARE(w.pathTable()->currentRow(), row);
+    // Space plays to the end of a short stretch and stops there.
+    w.showFrame(static_cast<int>(r.frames.size()) - 5);
+    QTest::keyClick(&w, Qt::Key_Space);
+    QVERIFY(w.playing());
+    QTRY_VERIFY_WITH_TIMEOUT(!w.playing(), 3000);
+    QCOMPARE(w.currentFrame(), static_cast<int>(r.frames.size()) - 1);
+    w.showFrame(static_cast<int>(r.frames.size()) / 3);
+    shoot(w, "preview-" + which_ + ".png");
+  }
+
+  void badInputIsAClearError() {
+    app::PreviewWindow w;
+    QVERIFY(!w.synthesize());
+    QVERIFY2(w.lastMessage().contains("open a model"), qPrintable(w.lastMessage()));
+    try {
+      w.openModel(model_.parent_path() / "no-such-model");
+      QFAIL("no error");
+    } catch (const core::Error& e) {
+      QVERIFY(std::string(e.what()).find("not a model folder") != std::string::npos);
+    }
+    w.openModel(model_);
+    w.setText("Bob \\!si=abc bought");
+    QVERIFY(!w.markupProblem().isEmpty());
+    std::printf("bad markup: %s\n", qPrintable(w.markupProblem()));
+    QVERIFY(!w.textBox()->extraSelections().isEmpty());
+    QVERIFY(!w.synthesize());
+    QVERIFY(w.lastMessage().contains("markup"));
+    QVERIFY(w.result() == nullptr);
+    w.setText("Bob bought");
+    QVERIFY(w.markupProblem().isEmpty());
+    QVERIFY(w.textBox()->extraSelections().isEmpty());
+    QVERIFY2(w.synthesize(), qPrintable(w.lastMessage()));
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  QApplication app(argc, argv);
+  const std::string which = argc > 1 ? argv[1] : "talent";
+  PreviewTest t(which);
+  std::vector<char*> args = {argv[0]};
+  for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+  return QTest::qExec(&t, static_cast<int>(args.size()), args.data());
+}
+
+#include "PreviewTest.moc"
