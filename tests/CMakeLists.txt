@@ -46,7 +46,7 @@ thead_test(talent_tests SOURCES talent/TalentTest.cpp talent/AnalysisOnTalentTes
 thead_test(database_tests SOURCES database/DatabaseTest.cpp database/GridModelTest.cpp
   LIBS thead::database thead::synthesis thead::samples thead::talent thead::pipeline thead::model thead::media thead::analysis thead::phonetics thead::speech
        thead::labels thead::session nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
-thead_test(synthesis_tests SOURCES synthesis/UnitSelectionTest.cpp
+thead_test(synthesis_tests SOURCES synthesis/UnitSelectionTest.cpp synthesis/SearchSettingsTest.cpp
   LIBS thead::synthesis thead::database thead::talent thead::pipeline thead::model thead::labels)
 thead_test(player_tests SOURCES player/PlayerTest.cpp player/LowerFaceTest.cpp player/GrainTest.cpp
   LIBS thead::player thead::talent thead::pipeline thead::analysis thead::database thead::model thead::media thead::labels opencv_imgcodecs opencv_imgproc)

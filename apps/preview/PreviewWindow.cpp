@@ -5,13 +5,19 @@
 #include <QBuffer>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFormLayout>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QKeyEvent>
 #include <QLabel>
 #include <QMediaDevices>
+#include <QMenuBar>
 #include <QPlainTextEdit>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QSettings>
 #include <QSlider>
 #include <QSpinBox>
@@ -29,6 +35,7 @@
 #include "thead/speech/Markup.h"
 #include "thead/widgets/CurvePlotView.h"
 #include "thead/widgets/FrameView.h"
+#include "thead/widgets/ProgressDialog.h"
 #include "thead/widgets/TimeCursor.h"
 
 namespace thead::app {
@@ -48,6 +55,11 @@ PreviewWindow::PreviewWindow(QWidget* parent) : QMainWindow(parent) {
   buildUi();
   timer_.setTimerType(Qt::PreciseTimer);
   text_->installEventFilter(this);  // Ctrl+Enter in the text box says it
+  resynth_.setSingleShot(true);
+  resynth_.setInterval(250);
+  connect(&resynth_, &QTimer::timeout, this, [this] {
+    if (result_) synthesize();
+  });
   connect(&timer_, &QTimer::timeout, this, [this] { tick(); });
 }
 
@@ -70,7 +82,8 @@ void PreviewWindow::buildUi() {
   markupLabel_->setObjectName("markup");
   connect(text_, &QPlainTextEdit::textChanged, this, [this] { checkMarkup(); });
   l->addWidget(new QLabel("Text"));
-  l->addWidget(text_, 1);
+  text_->setMaximumHeight(140);
+  l->addWidget(text_);
   l->addWidget(markupLabel_);
   auto* controls = new QHBoxLayout;
   voice_ = new QComboBox;
@@ -93,11 +106,16 @@ void PreviewWindow::buildUi() {
   controls->addWidget(rendererBox_);
   controls->addWidget(new QLabel("seed"));
   controls->addWidget(seed_);
-  controls->addWidget(headMotion_);
   l->addLayout(controls);
+  auto* controls2 = new QHBoxLayout;
+  controls2->addWidget(headMotion_);
+  controls2->addStretch(1);
+  l->addLayout(controls2);
   sayButton_ = new QPushButton("Say (Ctrl+Enter)");
   connect(sayButton_, &QPushButton::clicked, this, [this] { synthesize(); });
   l->addWidget(sayButton_);
+  l->addStretch(1);
+  left->setMaximumWidth(420);
   split->addWidget(left);
   // Centre: the picture and the transport.
   auto* centre = new QWidget;
@@ -152,6 +170,32 @@ void PreviewWindow::buildUi() {
     const int f = core::frameAtTime(result_->plan.fps, static_cast<int>(result_->frames.size()), s);
     if (f != current_) showFrame(f);
   });
+  buildSearchDock();
+  auto* file = menuBar()->addMenu("&File");
+  file->addAction("&Open model...", this, [this] {
+    const QString d = QFileDialog::getExistingDirectory(this, "Open a talent model");
+    if (!d.isEmpty()) guard([&] { openModel(d.toStdString()); });
+  });
+  auto* recent = file->addMenu("Open &recent");
+  connect(recent, &QMenu::aboutToShow, this, [this, recent] {
+    recent->clear();
+    for (const QString& m : QSettings("thead", "thead-preview").value("recentModels").toStringList())
+      recent->addAction(m, this, [this, m] { guard([&] { openModel(m.toStdString()); }); });
+  });
+  file->addAction("&Export video...", this, [this] {
+    const QString f = QFileDialog::getSaveFileName(this, "Export the sentence", "sentence.mp4", "MP4 video (*.mp4)");
+    if (!f.isEmpty()) exportVideo(f.toStdString());
+  });
+  file->addAction("&Load search settings...", this, [this] {
+    const QString f = QFileDialog::getOpenFileName(this, "Load search settings", {}, "Search settings (*.json)");
+    if (!f.isEmpty()) guard([&] { loadSettings(f.toStdString()); });
+  });
+  file->addAction("&Save search settings...", this, [this] {
+    const QString f =
+        QFileDialog::getSaveFileName(this, "Save search settings", "search.json", "Search settings (*.json)");
+    if (!f.isEmpty()) guard([&] { saveSettings(f.toStdString()); });
+  });
+  file->addAction("&Quit", QKeySequence::Quit, this, &QWidget::close);
   statusBar()->showMessage("open a model: thead-preview MODEL");
   resize(1280, 860);
 }
@@ -218,8 +262,171 @@ void PreviewWindow::checkMarkup() {
   text_->setExtraSelections(marks);
 }
 
+void PreviewWindow::buildSearchDock() {
+  auto* dock = new QDockWidget("Search settings", this);
+  dock->setObjectName("search");
+  auto* body = new QWidget;
+  auto* v = new QVBoxLayout(body);
+  auto* form = new QFormLayout;
+  for (const core::SearchSetting& p : core::searchSettings()) {
+    const QString label = QString::fromStdString(p.label + (p.unit.empty() ? "" : " (" + p.unit + ")"));
+    const QString tip = QString::fromStdString(p.help) + QString(" -- default %1").arg(p.defaultValue());
+    QAbstractSpinBox* box = nullptr;
+    const std::string key = p.key;
+    if (p.integer) {
+      auto* b = new QSpinBox;
+      b->setRange(static_cast<int>(p.min), static_cast<int>(p.max));
+      connect(b, &QSpinBox::valueChanged, this, [this, key](int x) { setSetting(key, x); });
+      box = b;
+    } else {
+      auto* b = new QDoubleSpinBox;
+      b->setDecimals(p.max <= 1 ? 4 : 3);
+      b->setRange(p.min, p.max);
+      b->setSingleStep(std::max(1e-3, 0.1 * std::max(std::abs(p.defaultValue()), 1e-2)));
+      connect(b, &QDoubleSpinBox::valueChanged, this, [this, key](double x) { setSetting(key, x); });
+      box = b;
+    }
+    box->setObjectName(QString::fromStdString("setting_" + p.key));
+    box->setToolTip(tip);
+    box->setKeyboardTracking(false);
+    auto* l = new QLabel(label);
+    l->setToolTip(tip);
+    form->addRow(l, box);
+    settingControls_.push_back(box);
+  }
+  v->addLayout(form);
+  auto* buttons = new QHBoxLayout;
+  auto* reset = new QPushButton("Reset");
+  reset->setToolTip("every setting back to its default");
+  connect(reset, &QPushButton::clicked, this, [this] { resetSettings(); });
+  auto* keep = new QPushButton("Keep as A");
+  keep->setToolTip("keep the result shown as A; change settings, synthesize, then flip (B) between the two");
+  connect(keep, &QPushButton::clicked, this, [this] { keepAsA(); });
+  auto* flip = new QPushButton("Flip A/B (B)");
+  connect(flip, &QPushButton::clicked, this, [this] { flipAB(); });
+  buttons->addWidget(reset);
+  buttons->addWidget(keep);
+  buttons->addWidget(flip);
+  v->addLayout(buttons);
+  abLabel_ = new QLabel("A/B: nothing kept");
+  v->addWidget(abLabel_);
+  v->addStretch(1);
+  auto* scroll = new QScrollArea;
+  scroll->setWidget(body);
+  scroll->setWidgetResizable(true);
+  dock->setWidget(scroll);
+  body->setMinimumWidth(body->sizeHint().width());
+  scroll->setMinimumWidth(body->sizeHint().width() + 24);
+  addDockWidget(Qt::RightDockWidgetArea, dock);
+  syncSettingControls();
+}
+
+void PreviewWindow::syncSettingControls() {
+  const auto& all = core::searchSettings();
+  for (size_t i = 0; i < all.size(); ++i) {
+    QAbstractSpinBox* box = settingControls_[i];
+    const QSignalBlocker quiet(box);
+    if (auto* b = qobject_cast<QSpinBox*>(box))
+      b->setValue(static_cast<int>(std::lround(all[i].get(settings_))));
+    else if (auto* d = qobject_cast<QDoubleSpinBox*>(box))
+      d->setValue(all[i].get(settings_));
+  }
+}
+
+bool PreviewWindow::setSetting(const std::string& key, double value) {
+  const core::SearchSetting* p = core::findSearchSetting(key);
+  if (!p) return false;
+  p->set(settings_, std::clamp(value, p->min, p->max));
+  syncSettingControls();
+  if (result_) resynth_.start();
+  return true;
+}
+
+void PreviewWindow::resetSettings() {
+  settings_ = core::SearchSettings{};
+  syncSettingControls();
+  if (result_) resynth_.start();
+  message("search settings: the defaults");
+}
+
+void PreviewWindow::saveSettings(const fs::path& file) const {
+  core::writeSearchSettings(file, settings_);
+  const_cast<PreviewWindow*>(this)->message(
+      QString("search settings saved to %1 (thead synth --settings FILE reads it)")
+          .arg(QString::fromStdString(file.string())));
+}
+
+void PreviewWindow::loadSettings(const fs::path& file) {
+  core::SearchSettings s = settings_;
+  core::readSearchSettings(file, s);  // throws with the file and the setting; nothing changed then
+  settings_ = s;
+  syncSettingControls();
+  if (result_) resynth_.start();
+  message(QString("search settings read from %1").arg(QString::fromStdString(file.string())));
+}
+
+bool PreviewWindow::exportVideo(const fs::path& out) {
+  return guard([&] {
+    if (!result_) throw core::DataError("synthesize a sentence first (Ctrl+Enter)");
+    if (showingA_) throw core::DataError("showing A: flip back to B (the latest) to export it, or synthesize A again");
+    pause();
+    const core::SynthesisOptions o = options();
+    core::SynthesisReport report;
+    const widgets::ProgressOutcome done =
+        widgets::runWithProgress(this, "Exporting the video", [&](core::ProgressSink& p) {
+          report = core::synthesizeVideo(*head_, core::SpeechInput::fromText(synthesizedText_), o, out, p);
+        });
+    if (done.cancelled || report.cancelled) {
+      message("export cancelled: nothing written");
+      return;
+    }
+    message(QString("exported %1: %2")
+                .arg(QString::fromStdString(out.string()))
+                .arg(QString::fromStdString(report.summary())));
+  });
+}
+
+bool PreviewWindow::keepAsA() {
+  if (!result_) {
+    message("synthesize something to keep first", true);
+    return false;
+  }
+  if (showingA_) flipAB();  // keep what is B
+  a_ = std::make_unique<Kept>();
+  a_->result = result_;
+  a_->frames = frames_;
+  a_->renderer = core::makeHeadRenderer(*head_, renderer_->kind());
+  a_->settings = settings_;
+  abLabel_->setText("A/B: A kept; change settings, then flip (B) to compare");
+  message("kept as A");
+  return true;
+}
+
+bool PreviewWindow::flipAB() {
+  if (!a_ || !a_->result) {
+    message("nothing kept as A yet (Keep as A)", true);
+    return false;
+  }
+  pause();
+  const int at = current_;
+  std::swap(result_, a_->result);
+  std::swap(frames_, a_->frames);
+  std::swap(renderer_, a_->renderer);
+  std::swap(settings_, a_->settings);
+  showingA_ = !showingA_;
+  syncSettingControls();
+  showResult();
+  current_ = -1;
+  showFrame(at);
+  abLabel_->setText(showingA_ ? "A/B: showing A (the kept result)" : "A/B: showing B (the latest)");
+  message(QString("showing %1: %2").arg(showingA_ ? "A" : "B").arg(QString::fromStdString(result_->summary())));
+  return true;
+}
+
 core::SynthesisOptions PreviewWindow::options() const {
   core::SynthesisOptions o;
+  o.selection = settings_.selection;
+  o.transitions = settings_.transitions;
   o.fps = head_ && head_->selection().fps > 0 ? head_->selection().fps : 30;
   o.seed = static_cast<uint64_t>(seed_->value());
   o.renderer = rendererBox_->currentData().toString() == "3d" ? core::HeadRendererKind::ThreeD
@@ -237,6 +444,12 @@ bool PreviewWindow::synthesize() {
     if (text.empty()) throw core::DataError("type something to say");
     const auto t0 = std::chrono::steady_clock::now();
     pause();
+    if (showingA_) {  // a synthesis is always B, with the settings on screen
+      const core::SearchSettings edited = settings_;
+      flipAB();
+      settings_ = edited;
+      syncSettingControls();
+    }
     core::SynthesisOptions o = options();
     std::string why;
     if (!o.isValid(&why)) throw core::DataError(why);
@@ -244,6 +457,7 @@ bool PreviewWindow::synthesize() {
     if (r.frames.empty()) throw core::DataError("the text gave no frames (nothing to say)");
     renderer_ = core::makeHeadRenderer(*head_, o.renderer);
     result_ = std::move(r);
+    synthesizedText_ = text;
     frames_.assign(result_->frames.size(), QImage());
     showResult();
     current_ = -1;
@@ -433,6 +647,9 @@ void PreviewWindow::keyPressEvent(QKeyEvent* e) {
       return;
     case Qt::Key_Home:
       showFrame(0);
+      return;
+    case Qt::Key_B:
+      flipAB();
       return;
     default:
       QMainWindow::keyPressEvent(e);

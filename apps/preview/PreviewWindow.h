@@ -17,8 +17,10 @@
 
 #include "thead/player/Preview.h"
 #include "thead/player/TalkingHead.h"
+#include "thead/synthesis/SearchSettings.h"
 #include "thead/widgets/Messages.h"
 
+class QAbstractSpinBox;
 class QAudioSink;
 class QBuffer;
 class QCheckBox;
@@ -67,6 +69,27 @@ class PreviewWindow : public QMainWindow {
   /// Seconds from the last synthesize() call to its first frame on screen.
   double firstFrameSeconds() const { return firstFrameSeconds_; }
 
+  /// Writes the sentence on screen as out: .mp4 (H.264 + AAC), else a folder of PNG frames with
+  /// speech.wav; script, if given, gets the animation script (JSON). The same options as the
+  /// preview, so the video is the one previewed. Behind a progress bar with Cancel.
+  bool exportVideo(const std::filesystem::path& out);
+
+  /// The search settings the next synthesis uses (the Search dock's controls), each change
+  /// re-synthesizing the sentence shown; Reset puts the defaults back.
+  const core::SearchSettings& settings() const { return settings_; }
+  /// Sets one setting by its key (as a control would); false for an unknown key.
+  bool setSetting(const std::string& key, double value);
+  void resetSettings();
+  void saveSettings(const std::filesystem::path& file) const;
+  void loadSettings(const std::filesystem::path& file);
+
+  /// A/B: keep the result shown as A; then each flip shows the other one (picture, curve, path,
+  /// costs). showingA() tells which is on screen.
+  bool keepAsA();
+  bool flipAB();
+  bool showingA() const { return showingA_; }
+  bool hasA() const { return a_ != nullptr; }
+
   QString lastMessage() const { return lastMessage_; }
   widgets::FrameView* frameView() const { return view_; }
   widgets::CurvePlotView* curveView() const { return curve_; }
@@ -79,6 +102,8 @@ class PreviewWindow : public QMainWindow {
 
  private:
   void buildUi();
+  void buildSearchDock();
+  void syncSettingControls();
   void checkMarkup();
   core::SynthesisOptions options() const;
   void showResult();
@@ -93,10 +118,24 @@ class PreviewWindow : public QMainWindow {
   }
 
   std::filesystem::path modelDir_;
+  std::string synthesizedText_;  // the text of the result on screen (B)
   std::unique_ptr<core::TalkingHead> head_;
   std::unique_ptr<core::HeadRenderer> renderer_;
   std::optional<core::PreviewResult> result_;
   std::vector<QImage> frames_;  // rendered so far (null: not yet)
+  core::SearchSettings settings_;
+  /// A result kept for A/B, with its pictures, renderer and settings.
+  struct Kept {
+    std::optional<core::PreviewResult> result;
+    std::vector<QImage> frames;
+    std::unique_ptr<core::HeadRenderer> renderer;
+    core::SearchSettings settings;
+  };
+  std::unique_ptr<Kept> a_;
+  bool showingA_ = false;
+  QTimer resynth_;  // a setting changed: synthesize again once the controls rest
+  std::vector<QAbstractSpinBox*> settingControls_;
+  QLabel* abLabel_ = nullptr;
   int current_ = -1;
   bool loop_ = false;
   int dropped_ = 0;

@@ -11,6 +11,7 @@
 #include "thead/geometry/Camera.h"
 #include "thead/player/TalkingHead.h"
 #include "thead/session/Session.h"
+#include "thead/synthesis/AnimationScript.h"
 #include "thead/synthesis/UnitSelection.h"
 
 namespace thead::app {
@@ -44,7 +45,9 @@ void addClosuresCommand(CLI::App& app, CommandRun& run);
 /// synth: a video of the talent speaking a text or a recording.
 void addSynthCommand(CLI::App& app, CommandRun& run);
 /// The unit-selection options (--skip-weight, --maxlen, ...) on a command.
-void addSelectionOptions(CLI::App* command, core::SelectionOptions& options);
+/// The search's flags, and --settings FILE (readSearchSettings; the blends go to transitions when given).
+void addSelectionOptions(CLI::App* command, core::SelectionOptions& options,
+                         core::TransitionOptions* transitions = nullptr);
 /// The session's camera (core::sessionCamera), what it assumed said on stdout.
 core::CameraIntrinsics cameraOf(const core::Session& session);
 /// Adds "label" under the session command.

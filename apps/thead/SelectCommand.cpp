@@ -14,6 +14,7 @@
 #include "thead/speech/Tts.h"
 #include "thead/synthesis/AnimationScript.h"
 #include "thead/synthesis/PathTable.h"
+#include "thead/synthesis/SearchSettings.h"
 #include "thead/synthesis/UnitSelection.h"
 
 namespace thead::app {
@@ -82,9 +83,19 @@ int runSelect(const SelectArgs& a) {
 
 }  // namespace
 
-void addSelectionOptions(CLI::App* c, core::SelectionOptions& o) {
+void addSelectionOptions(CLI::App* c, core::SelectionOptions& o, core::TransitionOptions* transitions) {
   // The defaults the help names are the options' own.
   const core::SelectionOptions d;
+  // First, so that flags given with it override the file's values.
+  c->add_option_function<std::string>(
+      "--settings",
+      [&o, transitions](const std::string& file) {
+        core::SearchSettings s{o, transitions ? *transitions : core::TransitionOptions{}};
+        core::readSearchSettings(file, s);
+        o = s.selection;
+        if (transitions) *transitions = s.transitions;
+      },
+      "search settings file (JSON, as thead-preview saves it); flags given with it override its values");
   auto num = [](double v) {
     char b[32];
     std::snprintf(b, sizeof b, "%g", v);

@@ -3,6 +3,7 @@
 // pause, scrub, step, click a segment of the path; bad markup and a missing model told. Run as
 // `preview_tests talent` or `preview_tests grid`; screenshots go to build/screenshots.
 #include <QApplication>
+#include <QDoubleSpinBox>
 #include <QPlainTextEdit>
 #include <QSlider>
 #include <QTableWidget>
@@ -12,6 +13,7 @@
 
 #include "AppFixtures.h"
 #include "PreviewWindow.h"
+#include "thead/synthesis/SearchSettings.h"
 #include "thead/widgets/CurvePlotView.h"
 #include "thead/widgets/FrameView.h"
 
@@ -106,6 +108,81 @@ class PreviewTest : public QObject {
     QCOMPARE(w.currentFrame(), static_cast<int>(r.frames.size()) - 1);
     w.showFrame(static_cast<int>(r.frames.size()) / 3);
     shoot(w, "preview-" + which_ + ".png");
+  }
+
+  void tuneAndCompare() {
+    test::TempDir dir;
+    app::PreviewWindow w;
+    w.openModel(model_);
+    w.show();
+    w.setText(sentence());
+    QVERIFY2(w.synthesize(), qPrintable(w.lastMessage()));
+    const core::PreviewResult a = *w.result();
+    QVERIFY(w.keepAsA());
+    // A very heavy skip weight: the search keeps to recorded runs, fewer and longer segments.
+    auto* box = w.findChild<QDoubleSpinBox*>("setting_skip_weight");
+    QVERIFY(box);
+    box->setValue(2.0);
+    QCOMPARE(w.settings().selection.skipBase, 2.0);
+    QTRY_VERIFY_WITH_TIMEOUT(w.result()->segments.size() != a.segments.size(), 5000);
+    const core::PreviewResult b = *w.result();
+    std::printf("skip weight %.3f: %zu segments; 2.0: %zu segments\n", core::SelectionOptions{}.skipBase,
+                a.segments.size(), b.segments.size());
+    QVERIFY(b.segments.size() < a.segments.size());
+    QCOMPARE(w.pathTable()->rowCount(), static_cast<int>(b.segments.size()));
+    // Flip: A on screen (its path, its settings), flip again: B.
+    w.showFrame(5);
+    QTest::keyClick(&w, Qt::Key_B);
+    QVERIFY(w.showingA());
+    QCOMPARE(w.result()->segments.size(), a.segments.size());
+    QCOMPARE(w.pathTable()->rowCount(), static_cast<int>(a.segments.size()));
+    QCOMPARE(box->value(), core::SelectionOptions{}.skipBase);
+    QCOMPARE(w.currentFrame(), 5);
+    shoot(w, "preview-" + which_ + "-a.png");
+    QVERIFY(w.flipAB());
+    QVERIFY(!w.showingA());
+    QCOMPARE(w.result()->segments.size(), b.segments.size());
+    // Saved settings are what `thead synth --settings` reads; Reset brings the defaults back.
+    w.saveSettings(dir / "search.json");
+    core::SearchSettings read;
+    core::readSearchSettings(dir / "search.json", read);
+    QCOMPARE(read.selection.skipBase, 2.0);
+    w.resetSettings();
+    QCOMPARE(w.settings().selection.skipBase, core::SelectionOptions{}.skipBase);
+    QCOMPARE(box->value(), core::SelectionOptions{}.skipBase);
+    w.loadSettings(dir / "search.json");
+    QCOMPARE(box->value(), 2.0);
+    test::writeBytes(dir / "bad.json", R"({"format": "thead-search-settings", "settings": {"alpha": -1}})");
+    try {
+      w.loadSettings(dir / "bad.json");
+      QFAIL("no error");
+    } catch (const core::DataError& e) {
+      QVERIFY(std::string(e.what()).find("alpha") != std::string::npos);
+    }
+    QCOMPARE(w.settings().selection.skipBase, 2.0);  // nothing changed by the bad file
+  }
+
+  void exportTheSentence() {
+    test::TempDir dir;
+    app::PreviewWindow w;
+    w.openModel(model_);
+    w.show();
+    w.setText(sentence());
+    QVERIFY(!w.exportVideo(dir / "early.mp4"));  // nothing synthesized yet
+    QVERIFY(w.lastMessage().contains("synthesize"));
+    QVERIFY2(w.synthesize(), qPrintable(w.lastMessage()));
+    QVERIFY2(w.exportVideo(dir / "s.mp4"), qPrintable(w.lastMessage()));
+    if (test::runCommand("command -v ffprobe").status != 0) QSKIP("no ffprobe");
+    auto probe = [&](const std::string& what) {
+      return std::stod(test::runCommand("ffprobe -v error -select_streams " + what +
+                                        " -show_entries stream=duration -of csv=p=0 '" + (dir / "s.mp4").string() + "'")
+                           .output);
+    };
+    const double video = probe("v:0"), audio = probe("a:0");
+    const double frame = 1.0 / w.result()->plan.fps;
+    std::printf("exported: video %.3f s, audio %.3f s, preview %zu frames\n", video, audio, w.result()->frames.size());
+    QVERIFY(std::abs(video - audio) <= frame + 0.05);  // AAC pads up to a packet
+    QVERIFY(std::abs(video - w.result()->frames.size() * frame) <= frame);
   }
 
   void badInputIsAClearError() {

@@ -525,6 +525,22 @@ TEST(Cli, TalentRecordAndSheet) {
   // The thesis's beam (no continuations) and a sweep of their number.
   auto thesis = runCommand(cli("evaluate --model " + m + " --leave-one-out --continuations 0"));
   EXPECT_EQ(thesis.status, 0) << thesis.output;
+  // The same through a settings file (as thead-preview saves it), and a flag over the file.
+  thead::test::writeBytes(dir / "thesis.json",
+                          R"({"format": "thead-search-settings", "version": 1, "settings": {"continuations": 0}})");
+  auto fromFile = runCommand(cli("evaluate --model " + m + " --leave-one-out --settings " + q(dir / "thesis.json")));
+  ASSERT_EQ(fromFile.status, 0) << fromFile.output;
+  auto meanLine = [](const std::string& out) { return out.substr(out.find("mean over")); };
+  EXPECT_EQ(meanLine(fromFile.output), meanLine(thesis.output));
+  auto overridden = runCommand(
+      cli("evaluate --model " + m + " --leave-one-out --settings " + q(dir / "thesis.json") + " --continuations 10"));
+  ASSERT_EQ(overridden.status, 0) << overridden.output;
+  EXPECT_EQ(meanLine(overridden.output),
+            meanLine(runCommand(cli("evaluate --model " + m + " --leave-one-out")).output));
+  thead::test::writeBytes(dir / "bad.json", R"({"format": "thead-search-settings", "settings": {"visual_wieght": 1}})");
+  expectFailure("evaluate --model " + m + " --leave-one-out --settings " + q(dir / "bad.json"), "visual_wieght");
+  expectFailure("synth --model " + m + " hello -o " + q(dir / "x.mp4") + " --settings " + q(dir / "bad.json"),
+                "bad.json");
   auto cs = runCommand(cli("evaluate --model " + m + " --sweep continuations=0:10:10 --plots " + q(dir / "sweep-c")));
   ASSERT_EQ(cs.status, 0) << cs.output;
   const std::string continued = thead::test::readBytes(dir / "sweep-c/sweep-continuations.tsv");
