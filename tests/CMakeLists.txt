@@ -74,6 +74,7 @@ if(THEAD_BUILD_GUI)
       set(source apps/ClosuresTest.cpp)
     endif()
     add_executable(${app}_tests ${source})
+    target_compile_definitions(${app}_tests PRIVATE THEAD_CLI="$<TARGET_FILE:thead>")
     target_include_directories(${app}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
     target_link_libraries(${app}_tests PRIVATE thead_testsupport thead_${app}_window thead::talent thead::pipeline thead::session thead::speech
                                                thead::analysis thead::database thead::model thead::labels Qt6::Test)

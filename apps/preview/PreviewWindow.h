@@ -90,6 +90,15 @@ class PreviewWindow : public QMainWindow {
   bool showingA() const { return showingA_; }
   bool hasA() const { return a_ != nullptr; }
 
+  /// Against the truth: a recorded sentence of the model synthesized from its own labels with
+  /// itself left out, beside the recording (the leave-one-out of `thead evaluate --sentence ID`,
+  /// with the current search settings); false, with the reason told, for an unknown sentence.
+  bool compareWith(const std::string& sentence);
+  const core::RecordingComparison* comparison() const { return comparison_ ? &*comparison_ : nullptr; }
+  /// The compared frame shown (both pictures), clamped.
+  void showComparedFrame(int frame);
+  int comparedFrame() const { return comparedFrame_; }
+
   QString lastMessage() const { return lastMessage_; }
   widgets::FrameView* frameView() const { return view_; }
   widgets::CurvePlotView* curveView() const { return curve_; }
@@ -103,6 +112,7 @@ class PreviewWindow : public QMainWindow {
  private:
   void buildUi();
   void buildSearchDock();
+  void buildCompareDock();
   void syncSettingControls();
   void checkMarkup();
   core::SynthesisOptions options() const;
@@ -136,6 +146,16 @@ class PreviewWindow : public QMainWindow {
   QTimer resynth_;  // a setting changed: synthesize again once the controls rest
   std::vector<QAbstractSpinBox*> settingControls_;
   QLabel* abLabel_ = nullptr;
+  // Against a recording.
+  std::optional<core::RecordingComparison> comparison_;
+  std::unique_ptr<core::HeadRenderer> compareRenderer_;
+  int comparedFrame_ = -1;
+  QComboBox* compareSentence_ = nullptr;
+  QLabel* compareFigures_ = nullptr;
+  QSlider* compareSlider_ = nullptr;
+  widgets::FrameView* recordedView_ = nullptr;
+  widgets::FrameView* synthesizedView_ = nullptr;
+  widgets::CurvePlotView* compareCurve_ = nullptr;
   int current_ = -1;
   bool loop_ = false;
   int dropped_ = 0;

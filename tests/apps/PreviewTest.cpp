@@ -185,6 +185,36 @@ class PreviewTest : public QObject {
     QVERIFY(std::abs(video - w.result()->frames.size() * frame) <= frame);
   }
 
+  void againstARecording() {
+    app::PreviewWindow w;
+    w.openModel(model_);
+    w.show();
+    const std::string id = which_ == "grid" ? "bbaf2n" : "t002";
+    QVERIFY2(w.compareWith(id), qPrintable(w.lastMessage()));
+    const core::RecordingComparison& c = *w.comparison();
+    std::printf("%s\n", c.summary().c_str());
+    QVERIFY(!c.recorded.empty());
+    QCOMPARE(c.recorded.size(), c.synthesized.size());
+    for (size_t i = 0; i < c.synthesized.size(); ++i)
+      QVERIFY(w.comparison()->evaluation.chosenIds[i] != c.recorded[i].mouth);  // never its own frames
+    // The figures are thead evaluate's for that sentence.
+    const auto ev = test::runCommand(std::string(THEAD_CLI) + " evaluate --model '" + model_.string() +
+                                     "' --leave-one-out --sentence " + id);
+    QVERIFY2(ev.status == 0, ev.output.c_str());
+    char r[16];
+    std::snprintf(r, sizeof r, "%.3f", c.evaluation.correlation);
+    const size_t row = ev.output.find("\n" + id + " ");
+    QVERIFY2(row != std::string::npos, ev.output.c_str());
+    const std::string line = ev.output.substr(row + 1, ev.output.find('\n', row + 1) - row - 1);
+    std::printf("evaluate: %s\n", line.c_str());
+    QVERIFY2(line.find(r) != std::string::npos, line.c_str());
+    w.showComparedFrame(static_cast<int>(c.recorded.size()) / 2);
+    QCOMPARE(w.comparedFrame(), static_cast<int>(c.recorded.size()) / 2);
+    shoot(w, "preview-" + which_ + "-compare.png");
+    QVERIFY(!w.compareWith("no-such-sentence"));
+    QVERIFY(w.lastMessage().contains("no-such-sentence"));
+  }
+
   void badInputIsAClearError() {
     app::PreviewWindow w;
     QVERIFY(!w.synthesize());

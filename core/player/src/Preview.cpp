@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "thead/base/Error.h"
+
 namespace thead::core {
 
 std::string PreviewResult::summary() const {
@@ -101,6 +103,37 @@ PreviewResult planPreview(const TalkingHead& head, const SpeechInput& input, con
   r.missedClosures = static_cast<int>(p.selection.missedClosures.size());
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+}  // namespace thead::core
+
+namespace thead::core {
+
+std::string RecordingComparison::summary() const {
+  const LeaveOneOutResult& e = evaluation;
+  char b[300];
+  std::snprintf(b, sizeof b,
+                "%s, left out: mouth opening correlates %.3f with the recording, RMS %.2f mm, closures %d of %d",
+                e.sentence.c_str(), e.correlation, e.rmsMm, e.closuresHit, e.closures);
+  return b;
+}
+
+RecordingComparison compareWithRecording(const TalkingHead& head, const std::string& sentence,
+                                         const SelectionOptions& options) {
+  if (!head.hasBaseFace())
+    throw DataError("comparing with a recording needs the model's base-face crops (built without --no-base-face)");
+  RecordingComparison c;
+  c.fps = head.selection().fps;
+  c.evaluation = leaveOneOut(head.selection(), sentence, options);
+  const LeaveOneOutResult& e = c.evaluation;
+  for (size_t i = 0; i < e.recordedIds.size(); ++i) {
+    PlayerFrame rec;
+    rec.mouth = rec.base = e.recordedIds[i];
+    PlayerFrame syn = rec;
+    syn.mouth = i < e.chosenIds.size() ? e.chosenIds[i] : rec.mouth;
+    c.recorded.push_back(rec), c.synthesized.push_back(syn);
+  }
+  return c;
 }
 
 }  // namespace thead::core

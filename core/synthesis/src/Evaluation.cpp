@@ -43,6 +43,7 @@ LeaveOneOutResult evaluate(const SelectionDatabase& db, int32_t seq, const Selec
     if (db.sequence[e] == seq) {
       r.target.push_back(static_cast<Phoneme>(db.phoneme[e]));
       r.recorded.push_back(db.opening.empty() ? NAN : db.opening[e]);
+      r.recordedIds.push_back(db.frameId[e]);
       if (db.hasAcoustics())
         sound.insert(sound.end(), db.acoustics.begin() + e * D, db.acoustics.begin() + (e + 1) * D);
     }
@@ -58,6 +59,7 @@ LeaveOneOutResult evaluate(const SelectionDatabase& db, int32_t seq, const Selec
   int junctions = 0;
   for (size_t t = 0; t < s.path.size(); ++t) {
     r.synthesized.push_back(rest.opening.empty() ? NAN : rest.opening[s.path[t].entry]);
+    r.chosenIds.push_back(rest.frameId[s.path[t].entry]);
     if (t > 0 && (s.path[t].sequence != s.path[t - 1].sequence || s.path[t].frame != s.path[t - 1].frame + 1)) {
       r.averageJunctionDistance += rest.visualDistance(s.path[t].entry, s.path[t - 1].entry);
       ++junctions;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "thead/player/Synthesize.h"
+#include "thead/synthesis/Evaluation.h"
 
 namespace thead::core {
 
@@ -49,5 +50,25 @@ PreviewResult planPreview(const TalkingHead& head, const SpeechInput& input, con
 /// The player's clock: the output frame shown at audio time `seconds` (floor(t x fps), so that
 /// the frame shown at t is the frame of time t), clamped to the last frame; -1 for no frames.
 int frameAtTime(double fps, int frameCount, double seconds);
+
+}  // namespace thead::core
+
+namespace thead::core {
+
+/// A recorded sentence against its synthesis (the leave-one-out of `thead evaluate`, for one
+/// sentence, to be seen): the sentence synthesized from its own labels (and, where the model
+/// stores its frames' sound, its own sound as the acoustic target) with itself left out of the
+/// search; per recorded frame the recording as the model holds it (its base frame and its own
+/// mouth) and the synthesis (the same base frame, the chosen mouth), and the figures.
+struct RecordingComparison {
+  LeaveOneOutResult evaluation;                    ///< correlation, RMS, closures, per-frame openings and ids
+  double fps = 25;                                 ///< the recording's frame rate
+  std::vector<PlayerFrame> recorded, synthesized;  ///< one per frame of the sentence (2.5D)
+  std::string summary() const;
+};
+
+/// Throws DataError for a sentence the model does not have, or a model without base-face crops.
+RecordingComparison compareWithRecording(const TalkingHead& head, const std::string& sentence,
+                                         const SelectionOptions& options);
 
 }  // namespace thead::core

@@ -15,10 +15,12 @@ namespace thead::core {
 
 struct LeaveOneOutResult {
   std::string sentence;
-  std::vector<Phoneme> target;      ///< per frame (the sentence's kept frames)
-  std::vector<double> recorded;     ///< inner lip opening, mm, per frame
-  std::vector<double> synthesized;  ///< of the chosen samples
-  double correlation = 0;           ///< Pearson, over frames where both are measured (NaN if undefined)
+  std::vector<Phoneme> target;       ///< per frame (the sentence's kept frames)
+  std::vector<double> recorded;      ///< inner lip opening, mm, per frame
+  std::vector<double> synthesized;   ///< of the chosen samples
+  std::vector<int64_t> recordedIds;  ///< model frame id of each frame of the sentence
+  std::vector<int64_t> chosenIds;    ///< model frame id of the sample chosen for it
+  double correlation = 0;            ///< Pearson, over frames where both are measured (NaN if undefined)
   /// A reference, not a synthesis: the correlation of the recording with the mean opening of the
   /// rest of the database's frames of the same context -- the same phoneme between the same
   /// neighbouring phonemes, in the same fifth of its duration (backing off to the phoneme and
