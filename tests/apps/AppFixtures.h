@@ -60,6 +60,18 @@ inline std::filesystem::path gridAppFixture() {
   });
 }
 
+/// The face model of a session of the GRID fixture, trained from its training file as `thead
+/// analyze` does (for analysing what the tests render).
+inline core::FaceModel gridFixtureFaceModel(const core::Session& s, const core::HeadModel& head,
+                                            const core::CameraIntrinsics& camera) {
+  core::AnalysisTraining tr = core::AnalysisTraining::read(s.trainingFile());
+  tr.sampleRegions(s);
+  core::NullProgress np;
+  return core::trainSessionFaceModel({s, tr, head.landmarkPositions(core::poseFeatures()), camera},
+                                     core::RecordedKernelOptions{}, np)
+      .model;
+}
+
 /// A copy of a fixture's folder to edit.
 inline void copyFolder(const std::filesystem::path& from, const std::filesystem::path& to) {
   std::filesystem::copy(from, to, std::filesystem::copy_options::recursive);

@@ -127,13 +127,10 @@ TEST(Grain, OnGridS1TheGrainGivesTheVideoTheRecordingsDetail) {
   const fs::path model = dir.path() / "m";
   test::copyFolder(fx / "m", model);
   const Session s = Session::open(fx / "s");
-  AnalysisTraining tr = AnalysisTraining::read(s.trainingFile());
-  tr.sampleRegions(s);
   const HeadModel head = buildGenericHead();
   const CameraIntrinsics camera = CameraIntrinsics::talentDefault(360, 288);
   NullProgress np;
-  const FaceModel faceModel =
-      trainSessionFaceModel({s, tr, head.landmarkPositions(poseFeatures()), camera}, RecordedKernelOptions{}, np).model;
+  const FaceModel faceModel = test::gridFixtureFaceModel(s, head, camera);
   FinalVideoOptions o;
   for (const char* id : {"bbaf2n", "lbaq6p", "prap5s", "srabzn"}) o.sentences.push_back(id);
   const FinalVideoReport before = checkFinalVideo(TalkingHead::open(model, head), s, faceModel, camera, o, np);

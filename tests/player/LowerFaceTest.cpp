@@ -111,13 +111,10 @@ TEST(LowerFace, OnGridS1TheSynthesisChinFollowsTheChosenSamples) {
   const std::filesystem::path fx = test::gridAppFixture();
   if (fx.empty()) GTEST_SKIP() << "GRID s1 is not in ../shared/data (tests/README.md)";
   const Session s = Session::open(fx / "s");
-  AnalysisTraining tr = AnalysisTraining::read(s.trainingFile());
-  tr.sampleRegions(s);
   const HeadModel head = buildGenericHead();
   const CameraIntrinsics camera = CameraIntrinsics::talentDefault(360, 288);
   NullProgress np;
-  const FaceModel faceModel =
-      trainSessionFaceModel({s, tr, head.landmarkPositions(poseFeatures()), camera}, RecordedKernelOptions{}, np).model;
+  const FaceModel faceModel = test::gridFixtureFaceModel(s, head, camera);
   const TalkingHead th = TalkingHead::open(fx / "m", head);
   FinalVideoOptions o;
   for (const char* id : {"bbaf2n", "lbaq6p", "prap5s", "srabzn"}) o.sentences.push_back(id);

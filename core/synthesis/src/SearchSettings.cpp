@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <type_traits>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -16,28 +17,27 @@ namespace {
 
 constexpr const char* kFormat = "thead-search-settings";
 
-template <class T>
-SearchSetting selection(std::string key, std::string label, std::string unit, std::string help, double min, double max,
-                        T SelectionOptions::*field) {
+/// A setting that is one field of one part of SearchSettings (the selection or the transitions).
+template <class Part, class T>
+SearchSetting field(Part SearchSettings::*part, std::string key, std::string label, std::string unit, std::string help,
+                    double min, double max, T Part::*member) {
   SearchSetting s{std::move(key),        std::move(label), std::move(unit), std::move(help), min, max,
                   std::is_integral_v<T>, nullptr,          nullptr};
-  s.get = [field](const SearchSettings& x) { return static_cast<double>(x.selection.*field); };
-  s.set = [field](SearchSettings& x, double v) {
-    x.selection.*field = static_cast<T>(std::is_integral_v<T> ? std::lround(v) : v);
+  s.get = [part, member](const SearchSettings& x) { return static_cast<double>(x.*part.*member); };
+  s.set = [part, member](SearchSettings& x, double v) {
+    x.*part.*member = static_cast<T>(std::is_integral_v<T> ? std::lround(v) : v);
   };
   return s;
 }
 
-template <class T>
-SearchSetting transition(std::string key, std::string label, std::string unit, std::string help, double min, double max,
-                         T TransitionOptions::*field) {
-  SearchSetting s{std::move(key),        std::move(label), std::move(unit), std::move(help), min, max,
-                  std::is_integral_v<T>, nullptr,          nullptr};
-  s.get = [field](const SearchSettings& x) { return static_cast<double>(x.transitions.*field); };
-  s.set = [field](SearchSettings& x, double v) {
-    x.transitions.*field = static_cast<T>(std::is_integral_v<T> ? std::lround(v) : v);
-  };
-  return s;
+template <class... A>
+SearchSetting selection(A&&... a) {
+  return field(&SearchSettings::selection, std::forward<A>(a)...);
+}
+
+template <class... A>
+SearchSetting transition(A&&... a) {
+  return field(&SearchSettings::transitions, std::forward<A>(a)...);
 }
 
 std::vector<SearchSetting> makeSettings() {
