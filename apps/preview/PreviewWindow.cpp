@@ -209,7 +209,15 @@ void PreviewWindow::openModel(const fs::path& dir) {
   const fs::path headDir = fs::exists(dir / "head" / "model.json") ? dir / "head" : mesh::genericHeadModelDir();
   auto head = std::make_unique<core::TalkingHead>(core::TalkingHead::open(dir, mesh::readHeadModel(headDir)));
   pause();
+  // Nothing of the last model stays: its results, the kept A, their renderers (which refer to it).
   result_.reset(), frames_.clear(), renderer_.reset(), current_ = -1;
+  a_.reset(), showingA_ = false;
+  abLabel_->setText("A/B: nothing kept");
+  path_->setRowCount(0);
+  curve_->setCurves({});
+  view_->setImage(QImage());
+  slider_->setEnabled(false);
+  frameLabel_->setText("no sentence yet");
   head_ = std::move(head);
   modelDir_ = dir;
   if (!head_->hasBaseFace()) rendererBox_->setCurrentIndex(1);

@@ -237,6 +237,13 @@ class PreviewTest : public QObject {
     QVERIFY(w.markupProblem().isEmpty());
     QVERIFY(w.textBox()->extraSelections().isEmpty());
     QVERIFY2(w.synthesize(), qPrintable(w.lastMessage()));
+    // Another model opened: nothing of the last one stays (no kept A to flip to, no result).
+    QVERIFY(w.keepAsA());
+    w.openModel(model_);
+    QVERIFY(w.result() == nullptr);
+    QVERIFY(!w.hasA());
+    QVERIFY(!w.flipAB());
+    QCOMPARE(w.pathTable()->rowCount(), 0);
   }
 };
 
