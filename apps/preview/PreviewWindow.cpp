@@ -34,6 +34,7 @@
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/speech/Markup.h"
 #include "thead/widgets/CurvePlotView.h"
+#include "thead/widgets/FrameStrip.h"
 #include "thead/widgets/FrameView.h"
 #include "thead/widgets/ProgressDialog.h"
 #include "thead/widgets/TimeCursor.h"
@@ -45,6 +46,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kRecentModels = 8;  // remembered in the settings
+constexpr int kStripHalf = 4;     // mouth samples either side of the cursor in the strip
 
 QString num(double v, int decimals = 2) { return std::isfinite(v) ? QString::number(v, 'f', decimals) : "-"; }
 
@@ -55,6 +57,11 @@ PreviewWindow::PreviewWindow(QWidget* parent) : QMainWindow(parent) {
   buildUi();
   timer_.setTimerType(Qt::PreciseTimer);
   text_->installEventFilter(this);  // Ctrl+Enter in the text box says it
+  stripLater_.setSingleShot(true);
+  stripLater_.setInterval(0);
+  connect(&stripLater_, &QTimer::timeout, this, [this] {
+    if (result_ && !playing()) showStrip();
+  });
   resynth_.setSingleShot(true);
   resynth_.setInterval(250);
   connect(&resynth_, &QTimer::timeout, this, [this] {
@@ -107,8 +114,13 @@ void PreviewWindow::buildUi() {
   controls->addWidget(new QLabel("seed"));
   controls->addWidget(seed_);
   l->addLayout(controls);
+  blinks_ = new QCheckBox("blinks");
+  blinks_->setObjectName("blinks");
+  blinks_->setChecked(true);
+  blinks_->setToolTip("blinks (off: the eyes stay open)");
   auto* controls2 = new QHBoxLayout;
   controls2->addWidget(headMotion_);
+  controls2->addWidget(blinks_);
   controls2->addStretch(1);
   l->addLayout(controls2);
   sayButton_ = new QPushButton("Say (Ctrl+Enter)");
@@ -142,6 +154,12 @@ void PreviewWindow::buildUi() {
   c->addLayout(transport);
   sourceLabel_ = new QLabel;
   c->addWidget(sourceLabel_);
+  strip_ = new widgets::FrameStrip;
+  strip_->setToolTip("the chosen mouth samples around the cursor; a click moves to one");
+  connect(strip_, &widgets::FrameStrip::frameClicked, this, [this](int i) {
+    if (result_) showFrame(current_ - kStripHalf + i);
+  });
+  c->addWidget(strip_);
   split->addWidget(centre);
   split->setStretchFactor(1, 1);
   top->addWidget(split, 3);
@@ -157,10 +175,23 @@ void PreviewWindow::buildUi() {
   path_->setSelectionBehavior(QAbstractItemView::SelectRows);
   path_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   connect(path_, &QTableWidget::cellClicked, this, [this](int row, int) {
-    if (result_ && row >= 0 && row < static_cast<int>(result_->segments.size()))
-      showFrame(result_->segments[row].firstFrame);
+    if (!result_ || row < 0 || row >= static_cast<int>(result_->segments.size())) return;
+    showFrame(result_->segments[row].firstFrame);
+    showSource(row);
   });
   bottom->addWidget(path_);
+  auto* source = new QWidget;
+  auto* sl = new QVBoxLayout(source);
+  sourceCaption_ = new QLabel("click a segment: the recorded frame it came from");
+  sourceCaption_->setWordWrap(true);
+  sourceView_ = new widgets::FrameView;
+  sourceView_->setMinimumSize(180, 140);
+  sl->addWidget(sourceCaption_);
+  sl->addWidget(sourceView_, 1);
+  bottom->addWidget(source);
+  bottom->setStretchFactor(0, 4);
+  bottom->setStretchFactor(1, 3);
+  bottom->setStretchFactor(2, 2);
   top->addWidget(bottom, 2);
   setCentralWidget(central);
   cursor_ = new widgets::TimeCursor(this);
@@ -212,6 +243,8 @@ void PreviewWindow::openModel(const fs::path& dir) {
   // Nothing of the last model stays: its results, the kept A, their renderers (which refer to it).
   result_.reset(), frames_.clear(), renderer_.reset(), current_ = -1;
   a_.reset(), showingA_ = false;
+  sourceRenderer_.reset();
+  sourceView_->setImage(QImage());
   abLabel_->setText("A/B: nothing kept");
   path_->setRowCount(0);
   curve_->setCurves({});
@@ -544,6 +577,7 @@ core::SynthesisOptions PreviewWindow::options() const {
                                                               : core::HeadRendererKind::TwoAndHalfD;
   o.tts.voice = core::ttsVoiceFromName(voice_->currentText().toStdString()).value_or(core::TtsVoice::Kal16);
   if (!headMotion_->isChecked()) o.prosody.motionScale = 0;
+  o.blinks.enabled = blinks_->isChecked();
   return o;
 }
 
@@ -644,6 +678,50 @@ void PreviewWindow::showFrame(int frame) {
                             .arg(num(f.targetCost, 3))
                             .arg(num(f.concatCost, 3)));
   if (f.segment >= 0 && path_->currentRow() != f.segment) path_->selectRow(f.segment);
+  // After the picture is on screen; not while playing (nine samples decoded a frame would drop frames).
+  if (!playing()) stripLater_.start();
+}
+
+void PreviewWindow::showStrip() {
+  std::vector<widgets::StripFrame> frames;
+  const int n = static_cast<int>(result_->frames.size());
+  for (int i = current_ - kStripHalf; i <= current_ + kStripHalf; ++i) {
+    widgets::StripFrame sf;
+    if (i >= 0 && i < n && result_->frames[i].mouth >= 0) {
+      const core::PreviewFrame& f = result_->frames[i];
+      if (const auto m = head_->database().sample(core::parts::kMouth, f.mouth))
+        sf.image = widgets::imageFromBgr(m->data, m->cols, m->rows, m->step);
+      sf.caption = QString("%1 /%2/").arg(i).arg(QString::fromStdString(std::string(core::phonemeName(f.target))));
+      sf.marked = i == current_;
+    }
+    frames.push_back(std::move(sf));
+  }
+  strip_->setFrames(std::move(frames));
+  strip_->setCurrent(kStripHalf);
+}
+
+void PreviewWindow::showSource(int segment) {
+  guard([&] {
+    if (!result_ || segment < 0 || segment >= static_cast<int>(result_->segments.size())) return;
+    const core::PreviewSegment& s = result_->segments[segment];
+    const int64_t id = result_->frames[s.firstFrame].mouth;
+    if (id < 0) return;
+    cv::Mat bgr;
+    if (head_->hasBaseFace()) {
+      if (!sourceRenderer_) sourceRenderer_ = core::makeHeadRenderer(*head_, core::HeadRendererKind::TwoAndHalfD);
+      core::PlayerFrame f;
+      f.mouth = f.base = id;  // the recorded frame as the model holds it
+      bgr = sourceRenderer_->render(f);
+    } else if (const auto m = head_->database().sample(core::parts::kMouth, id)) {
+      bgr = *m;
+    }
+    if (!bgr.empty()) sourceView_->setImage(widgets::imageFromBgr(bgr.data, bgr.cols, bgr.rows, bgr.step));
+    sourceCaption_->setText(QString("segment %1: %2 frame %3 (to %4)")
+                                .arg(segment + 1)
+                                .arg(QString::fromStdString(s.sentence))
+                                .arg(s.firstRecordedFrame)
+                                .arg(s.lastRecordedFrame));
+  });
 }
 
 void PreviewWindow::play() {
@@ -658,8 +736,10 @@ void PreviewWindow::play() {
 }
 
 void PreviewWindow::pause() {
+  const bool was = timer_.isActive();
   timer_.stop();
   stopAudio();
+  if (was && result_) stripLater_.start();
   if (playButton_) playButton_->setText("Play");
 }
 

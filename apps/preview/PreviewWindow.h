@@ -34,6 +34,7 @@ class QTableWidget;
 
 namespace thead::widgets {
 class CurvePlotView;
+class FrameStrip;
 class FrameView;
 class TimeCursor;
 }  // namespace thead::widgets
@@ -103,6 +104,11 @@ class PreviewWindow : public QMainWindow {
   widgets::FrameView* frameView() const { return view_; }
   widgets::CurvePlotView* curveView() const { return curve_; }
   QTableWidget* pathTable() const { return path_; }
+  /// The chosen mouth samples around the cursor (the current one marked); a click moves to it.
+  widgets::FrameStrip* mouthStrip() const { return strip_; }
+  /// The recorded frame a segment of the path came from (a click on the segment shows it).
+  void showSource(int segment);
+  widgets::FrameView* sourceView() const { return sourceView_; }
   QPlainTextEdit* textBox() const { return text_; }
 
  protected:
@@ -117,6 +123,7 @@ class PreviewWindow : public QMainWindow {
   void checkMarkup();
   core::SynthesisOptions options() const;
   void showResult();
+  void showStrip();
   void tick();
   void startAudio(double fromSeconds);
   void stopAudio();
@@ -143,7 +150,8 @@ class PreviewWindow : public QMainWindow {
   };
   std::unique_ptr<Kept> a_;
   bool showingA_ = false;
-  QTimer resynth_;  // a setting changed: synthesize again once the controls rest
+  QTimer resynth_;     // a setting changed: synthesize again once the controls rest
+  QTimer stripLater_;  // the strip follows the cursor once the picture is on screen
   std::vector<QAbstractSpinBox*> settingControls_;
   QLabel* abLabel_ = nullptr;
   // Against a recording.
@@ -176,6 +184,11 @@ class PreviewWindow : public QMainWindow {
   QComboBox* rendererBox_ = nullptr;
   QSpinBox* seed_ = nullptr;
   QCheckBox* headMotion_ = nullptr;
+  QCheckBox* blinks_ = nullptr;
+  widgets::FrameStrip* strip_ = nullptr;
+  widgets::FrameView* sourceView_ = nullptr;
+  QLabel* sourceCaption_ = nullptr;
+  std::unique_ptr<core::HeadRenderer> sourceRenderer_;
   QPushButton* sayButton_ = nullptr;
   QPushButton* playButton_ = nullptr;
   QCheckBox* loopBox_ = nullptr;

@@ -3,6 +3,7 @@
 // pause, scrub, step, click a segment of the path; bad markup and a missing model told. Run as
 // `preview_tests talent` or `preview_tests grid`; screenshots go to build/screenshots.
 #include <QApplication>
+#include <QCheckBox>
 #include <QDoubleSpinBox>
 #include <QPlainTextEdit>
 #include <QSlider>
@@ -15,6 +16,7 @@
 #include "PreviewWindow.h"
 #include "thead/synthesis/SearchSettings.h"
 #include "thead/widgets/CurvePlotView.h"
+#include "thead/widgets/FrameStrip.h"
 #include "thead/widgets/FrameView.h"
 
 using namespace thead;
@@ -34,6 +36,7 @@ class PreviewTest : public QObject {
   fs::path model_;
 
   void shoot(QWidget& w, const std::string& name) {
+    QTest::qWait(50);  // what follows the cursor once the picture is shown (the strip)
     const fs::path p = test::screenshotDir() / name;
     QVERIFY(w.grab().toImage().save(QString::fromStdString(p.string())));
     std::printf("screenshot: %s\n", p.c_str());
@@ -100,6 +103,16 @@ class PreviewTest : public QObject {
     emit w.pathTable()->cellClicked(row, 0);
     QCOMPARE(w.currentFrame(), r.segments[row].firstFrame);
     QCOMPARE(w.pathTable()->currentRow(), row);
+    QVERIFY(!w.sourceView()->image().isNull());  // the recorded frame the segment came from
+    // The strip: the chosen mouth samples around the cursor, the current one marked; a click moves.
+    QTRY_COMPARE(w.mouthStrip()->frames().size(), size_t(9));
+    QTRY_VERIFY(w.mouthStrip()->frames()[4].caption.startsWith(QString::number(w.currentFrame()) + " "));
+    QVERIFY(w.mouthStrip()->frames()[4].marked);
+    QVERIFY(!w.mouthStrip()->frames()[4].image.isNull());
+    const int before = w.currentFrame();
+    QTest::mouseClick(w.mouthStrip(), Qt::LeftButton, {}, w.mouthStrip()->frameRect(6).center());
+    QCOMPARE(w.currentFrame(), before + 2);
+    QTRY_VERIFY(w.mouthStrip()->frames()[4].caption.startsWith(QString::number(before + 2) + " "));
     // Space plays to the end of a short stretch and stops there.
     w.showFrame(static_cast<int>(r.frames.size()) - 5);
     QTest::keyClick(&w, Qt::Key_Space);
@@ -237,6 +250,14 @@ class PreviewTest : public QObject {
     QVERIFY(w.markupProblem().isEmpty());
     QVERIFY(w.textBox()->extraSelections().isEmpty());
     QVERIFY2(w.synthesize(), qPrintable(w.lastMessage()));
+    // Blinks off: the eyes stay open.
+    auto* blinks = w.findChild<QCheckBox*>("blinks");
+    QVERIFY(blinks);
+    blinks->setChecked(false);
+    w.setText(sentence() + " " + sentence());
+    QVERIFY2(w.synthesize(), qPrintable(w.lastMessage()));
+    for (const auto& e : w.result()->plan.blinks) QCOMPARE(e.openness, 1.0);
+    blinks->setChecked(true);
     // Another model opened: nothing of the last one stays (no kept A to flip to, no result).
     QVERIFY(w.keepAsA());
     w.openModel(model_);

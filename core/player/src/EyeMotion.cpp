@@ -29,6 +29,7 @@ std::vector<EyeFrame> blinkSequence(int frames, double fps, uint64_t seed, const
   if (!(fps > 0)) throw DataError("blinks: a positive frame rate");
   SplitMix64 rng(seed ^ 0xB1B1B1B1ull);
   std::vector<EyeFrame> out(static_cast<size_t>(std::max(0, frames)));
+  if (!o.enabled) return out;  // open eyes throughout
   const double dt = 1 / fps;
   // Leaving the open state is a Poisson process after the shortest open time: the hazard per
   // frame that keeps the mean interval.

@@ -22,6 +22,7 @@ struct BlinkOptions {
   double minOpenSeconds = 0.6;       ///< no blink sooner than this after the last
   double closingSeconds = 0.07, closedSeconds = 0.05, openingSeconds = 0.13;  ///< mean phase lengths
   double doubleBlinkProbability = 0.1;
+  bool enabled = true;  ///< false: the eyes stay open (a preview without blinks). Default on.
   bool isValid(std::string* why = nullptr) const;
 };
 
