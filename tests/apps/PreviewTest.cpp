@@ -119,6 +119,16 @@ class PreviewTest : public QObject {
     QVERIFY(w.playing());
     QTRY_VERIFY_WITH_TIMEOUT(!w.playing(), 3000);
     QCOMPARE(w.currentFrame(), static_cast<int>(r.frames.size()) - 1);
+    // Ten seconds of looped playback: the frames a late tick skipped (printed, not asserted).
+    const int droppedBefore = w.droppedFrames();
+    w.setLoop(true);
+    w.play();
+    QTest::qWait(10000);
+    QVERIFY(w.playing());
+    w.pause();
+    w.setLoop(false);
+    std::printf("10 s of looped playback at %.0f fps: %d frames dropped\n", r.plan.fps,
+                w.droppedFrames() - droppedBefore);
     w.showFrame(static_cast<int>(r.frames.size()) / 3);
     shoot(w, "preview-" + which_ + ".png");
   }
