@@ -218,6 +218,10 @@ void PreviewWindow::buildUi() {
     const QString f = QFileDialog::getSaveFileName(this, "Export the sentence", "sentence.mp4", "MP4 video (*.mp4)");
     if (!f.isEmpty()) exportVideo(f.toStdString());
   });
+  file->addAction("Export animation &script...", this, [this] {
+    const QString f = QFileDialog::getSaveFileName(this, "Export the animation script", "script.json", "JSON (*.json)");
+    if (!f.isEmpty()) exportScript(f.toStdString());
+  });
   file->addAction("&Load search settings...", this, [this] {
     const QString f = QFileDialog::getOpenFileName(this, "Load search settings", {}, "Search settings (*.json)");
     if (!f.isEmpty()) guard([&] { loadSettings(f.toStdString()); });
@@ -527,6 +531,14 @@ bool PreviewWindow::exportVideo(const fs::path& out) {
     message(QString("exported %1: %2")
                 .arg(QString::fromStdString(out.string()))
                 .arg(QString::fromStdString(report.summary())));
+  });
+}
+
+bool PreviewWindow::exportScript(const fs::path& file) {
+  return guard([&] {
+    if (!result_) throw core::DataError("synthesize a sentence first (Ctrl+Enter)");
+    core::writeAnimationScript(result_->plan, *head_, file);
+    message(QString("animation script written to %1").arg(QString::fromStdString(file.string())));
   });
 }
 

@@ -74,6 +74,8 @@ class PreviewWindow : public QMainWindow {
   /// speech.wav; script, if given, gets the animation script (JSON). The same options as the
   /// preview, so the video is the one previewed. Behind a progress bar with Cancel.
   bool exportVideo(const std::filesystem::path& out);
+  /// Writes the animation script of the sentence on screen (what `thead synth --script` writes).
+  bool exportScript(const std::filesystem::path& file);
 
   /// The search settings the next synthesis uses (the Search dock's controls), each change
   /// re-synthesizing the sentence shown; Reset puts the defaults back.

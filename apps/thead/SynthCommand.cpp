@@ -3,8 +3,6 @@
 #include <cstdio>
 #include <filesystem>
 
-#include <nlohmann/json.hpp>
-
 #include "Commands.h"
 #include "ConsoleProgress.h"
 #include "thead/base/Error.h"
@@ -29,36 +27,6 @@ struct SynthArgs {
                                                                                voice;
   core::SynthesisOptions options;
 };
-
-void writeScript(const core::AnimationPlan& plan, const core::TalkingHead& head, const fs::path& path) {
-  nlohmann::ordered_json j;
-  j["format"] = "thead-animation-script";
-  j["version"] = 2;
-  j["fps"] = plan.fps;
-  j["motion_library"] = plan.motionLibrary;
-  nlohmann::ordered_json ev = nlohmann::ordered_json::array();
-  for (const auto& e : plan.motion.events)
-    ev.push_back({{"time", e.time.count()}, {"motion", e.what}, {"source", e.source}});
-  j["head_events"] = ev;
-  nlohmann::ordered_json frames = nlohmann::ordered_json::array();
-  auto where = [&](int64_t id) {
-    const core::ModelFrame& f = head.frame(id);
-    return f.sentence + ":" + std::to_string(f.frame);
-  };
-  for (size_t i = 0; i < plan.frames.size(); ++i) {
-    const core::PlayerFrame& f = plan.frames[i];
-    nlohmann::ordered_json r{{"frame", i}, {"mouth", where(f.mouth)}};
-    if (f.mouthBlend >= 0) r["blend"] = where(f.mouthBlend), r["blend_weight"] = f.blend;
-    if (f.eyes >= 0) r["eyes"] = where(f.eyes);
-    if (i < plan.blinks.size()) r["lids"] = plan.blinks[i].openness;
-    if (f.base >= 0) r["base"] = where(f.base);
-    r["head_deg"] = {f.head.rotationDeg.x, f.head.rotationDeg.y, f.head.rotationDeg.z};
-    r["shoulders_mm"] = {f.head.shiftMm.x, f.head.shiftMm.y, f.head.shiftMm.z};
-    frames.push_back(r);
-  }
-  j["frames"] = frames;
-  core::writeTextFile(path, j.dump(1) + "\n");
-}
 
 int runSynth(SynthArgs& a) {
   auto kind = core::headRendererFromName(a.renderer);
@@ -104,7 +72,7 @@ int runSynth(SynthArgs& a) {
   }
   std::printf("%s\n", r.summary().c_str());
   if (!a.script.empty()) {
-    writeScript(plan, head, a.script);  // the plan the video was rendered from
+    core::writeAnimationScript(plan, head, a.script);  // the plan the video was rendered from
     std::printf("animation script: %s\n", a.script.c_str());
   }
   int nods = 0;

@@ -195,6 +195,10 @@ class PreviewTest : public QObject {
     QVERIFY(w.lastMessage().contains("synthesize"));
     QVERIFY2(w.synthesize(), qPrintable(w.lastMessage()));
     QVERIFY2(w.exportVideo(dir / "s.mp4"), qPrintable(w.lastMessage()));
+    QVERIFY2(w.exportScript(dir / "s.json"), qPrintable(w.lastMessage()));
+    const std::string script = test::readBytes(dir / "s.json");
+    QVERIFY(script.find("thead-animation-script") != std::string::npos);
+    QVERIFY(script.find("\"frame\": " + std::to_string(w.result()->frames.size() - 1)) != std::string::npos);
     if (test::runCommand("command -v ffprobe").status != 0) QSKIP("no ffprobe");
     auto probe = [&](const std::string& what) {
       return std::stod(test::runCommand("ffprobe -v error -select_streams " + what +

@@ -5,7 +5,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include <nlohmann/json.hpp>
+
 #include "thead/base/Error.h"
+#include "thead/base/Text.h"
 #include "thead/phonetics/Phoneme.h"
 #include "thead/speech/Aligner.h"
 #include "thead/speech/FrameAcoustics.h"
@@ -397,6 +400,40 @@ SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& inpu
   rep.renderSeconds = render, rep.encodeSeconds = encode;
   rep.totalSeconds = since(start);
   return rep;
+}
+
+}  // namespace thead::core
+
+namespace thead::core {
+
+void writeAnimationScript(const AnimationPlan& plan, const TalkingHead& head, const std::filesystem::path& file) {
+  nlohmann::ordered_json j;
+  j["format"] = "thead-animation-script";
+  j["version"] = 2;
+  j["fps"] = plan.fps;
+  j["motion_library"] = plan.motionLibrary;
+  nlohmann::ordered_json ev = nlohmann::ordered_json::array();
+  for (const auto& e : plan.motion.events)
+    ev.push_back({{"time", e.time.count()}, {"motion", e.what}, {"source", e.source}});
+  j["head_events"] = ev;
+  nlohmann::ordered_json frames = nlohmann::ordered_json::array();
+  auto where = [&](int64_t id) {
+    const ModelFrame& f = head.frame(id);
+    return f.sentence + ":" + std::to_string(f.frame);
+  };
+  for (size_t i = 0; i < plan.frames.size(); ++i) {
+    const PlayerFrame& f = plan.frames[i];
+    nlohmann::ordered_json r{{"frame", i}, {"mouth", where(f.mouth)}};
+    if (f.mouthBlend >= 0) r["blend"] = where(f.mouthBlend), r["blend_weight"] = f.blend;
+    if (f.eyes >= 0) r["eyes"] = where(f.eyes);
+    if (i < plan.blinks.size()) r["lids"] = plan.blinks[i].openness;
+    if (f.base >= 0) r["base"] = where(f.base);
+    r["head_deg"] = {f.head.rotationDeg.x, f.head.rotationDeg.y, f.head.rotationDeg.z};
+    r["shoulders_mm"] = {f.head.shiftMm.x, f.head.shiftMm.y, f.head.shiftMm.z};
+    frames.push_back(r);
+  }
+  j["frames"] = frames;
+  writeTextFile(file, j.dump(1) + "\n");
 }
 
 }  // namespace thead::core

@@ -106,6 +106,12 @@ SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& inpu
                                 const std::filesystem::path& out, ProgressSink& progress,
                                 AnimationPlan* planOut = nullptr);
 
+/// Writes what each frame of a plan shows as JSON ("thead-animation-script", version 2): per
+/// output frame the mouth sample (and the one blended in, with its weight), the eyes, the lids,
+/// the base frame (each as SENTENCE:FRAME), the head's angles and shoulder shift; and the head
+/// motion events. The script of `thead synth --script` and of the preview's export. Throws IoError.
+void writeAnimationScript(const AnimationPlan& plan, const TalkingHead& head, const std::filesystem::path& file);
+
 /// Pitch accents of a TTS timeline carried over to an aligned recording of the same words:
 /// each accent keeps its word and its place in the word. Empty when the words differ.
 std::vector<Seconds> transferAccents(const LabelTimeline& tts, const LabelTimeline& recorded);
