@@ -30,6 +30,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "PreviewFormat.h"
 #include "thead/base/Error.h"
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/speech/Markup.h"
@@ -47,8 +48,6 @@ namespace {
 
 constexpr int kRecentModels = 8;  // remembered in the settings
 constexpr int kStripHalf = 4;     // mouth samples either side of the cursor in the strip
-
-QString num(double v, int decimals = 2) { return std::isfinite(v) ? QString::number(v, 'f', decimals) : "-"; }
 
 }  // namespace
 
@@ -313,206 +312,6 @@ void PreviewWindow::checkMarkup() {
   text_->setExtraSelections(marks);
 }
 
-void PreviewWindow::buildSearchDock() {
-  auto* dock = new QDockWidget("Search settings", this);
-  dock->setObjectName("search");
-  auto* body = new QWidget;
-  auto* v = new QVBoxLayout(body);
-  auto* form = new QFormLayout;
-  for (const core::SearchSetting& p : core::searchSettings()) {
-    const QString label = QString::fromStdString(p.label + (p.unit.empty() ? "" : " (" + p.unit + ")"));
-    const QString tip = QString::fromStdString(p.help) + QString(" -- default %1").arg(p.defaultValue());
-    QAbstractSpinBox* box = nullptr;
-    const std::string key = p.key;
-    if (p.integer) {
-      auto* b = new QSpinBox;
-      b->setRange(static_cast<int>(p.min), static_cast<int>(p.max));
-      connect(b, &QSpinBox::valueChanged, this, [this, key](int x) { setSetting(key, x); });
-      box = b;
-    } else {
-      auto* b = new QDoubleSpinBox;
-      b->setDecimals(p.max <= 1 ? 4 : 3);
-      b->setRange(p.min, p.max);
-      b->setSingleStep(std::max(1e-3, 0.1 * std::max(std::abs(p.defaultValue()), 1e-2)));
-      connect(b, &QDoubleSpinBox::valueChanged, this, [this, key](double x) { setSetting(key, x); });
-      box = b;
-    }
-    box->setObjectName(QString::fromStdString("setting_" + p.key));
-    box->setToolTip(tip);
-    box->setKeyboardTracking(false);
-    auto* l = new QLabel(label);
-    l->setToolTip(tip);
-    form->addRow(l, box);
-    settingControls_.push_back(box);
-  }
-  v->addLayout(form);
-  auto* buttons = new QHBoxLayout;
-  auto* reset = new QPushButton("Reset");
-  reset->setToolTip("every setting back to its default");
-  connect(reset, &QPushButton::clicked, this, [this] { resetSettings(); });
-  auto* keep = new QPushButton("Keep as A");
-  keep->setToolTip("keep the result shown as A; change settings, synthesize, then flip (B) between the two");
-  connect(keep, &QPushButton::clicked, this, [this] { keepAsA(); });
-  auto* flip = new QPushButton("Flip A/B (B)");
-  connect(flip, &QPushButton::clicked, this, [this] { flipAB(); });
-  buttons->addWidget(reset);
-  buttons->addWidget(keep);
-  buttons->addWidget(flip);
-  v->addLayout(buttons);
-  abLabel_ = new QLabel("A/B: nothing kept");
-  v->addWidget(abLabel_);
-  v->addStretch(1);
-  auto* scroll = new QScrollArea;
-  scroll->setWidget(body);
-  scroll->setWidgetResizable(true);
-  dock->setWidget(scroll);
-  body->setMinimumWidth(body->sizeHint().width());
-  scroll->setMinimumWidth(body->sizeHint().width() + 24);
-  addDockWidget(Qt::RightDockWidgetArea, dock);
-  syncSettingControls();
-}
-
-void PreviewWindow::buildCompareDock() {
-  auto* dock = new QDockWidget("Against a recording", this);
-  dock->setObjectName("compare");
-  auto* body = new QWidget;
-  auto* v = new QVBoxLayout(body);
-  auto* row = new QHBoxLayout;
-  compareSentence_ = new QComboBox;
-  compareSentence_->setObjectName("compareSentence");
-  compareSentence_->setToolTip("a recorded sentence of the model: synthesized from its labels with itself left out");
-  auto* go = new QPushButton("Compare");
-  connect(go, &QPushButton::clicked, this, [this] { compareWith(compareSentence_->currentText().toStdString()); });
-  row->addWidget(new QLabel("sentence"));
-  row->addWidget(compareSentence_, 1);
-  row->addWidget(go);
-  v->addLayout(row);
-  compareFigures_ = new QLabel("pick a recorded sentence and Compare");
-  compareFigures_->setWordWrap(true);
-  v->addWidget(compareFigures_);
-  auto* pictures = new QHBoxLayout;
-  recordedView_ = new widgets::FrameView;
-  synthesizedView_ = new widgets::FrameView;
-  recordedView_->setMinimumSize(200, 160);
-  synthesizedView_->setMinimumSize(200, 160);
-  auto* left = new QVBoxLayout;
-  left->addWidget(new QLabel("recording"));
-  left->addWidget(recordedView_, 1);
-  auto* right = new QVBoxLayout;
-  right->addWidget(new QLabel("synthesis (left out)"));
-  right->addWidget(synthesizedView_, 1);
-  pictures->addLayout(left);
-  pictures->addLayout(right);
-  v->addLayout(pictures, 1);
-  compareSlider_ = new QSlider(Qt::Horizontal);
-  compareSlider_->setObjectName("compareScrub");
-  compareSlider_->setEnabled(false);
-  connect(compareSlider_, &QSlider::valueChanged, this, [this](int f) { showComparedFrame(f); });
-  v->addWidget(compareSlider_);
-  compareCurve_ = new widgets::CurvePlotView;
-  compareCurve_->setMinimumHeight(150);
-  connect(compareCurve_, &widgets::CurvePlotView::timeClicked, this, [this](double s) {
-    if (comparison_) showComparedFrame(static_cast<int>(std::floor(s * comparison_->fps)));
-  });
-  v->addWidget(compareCurve_);
-  dock->setWidget(body);
-  addDockWidget(Qt::RightDockWidgetArea, dock);
-  dock->hide();  // View > Against a recording
-}
-
-bool PreviewWindow::compareWith(const std::string& sentence) {
-  return guard([&] {
-    if (!head_) throw core::DataError("open a model first");
-    core::RecordingComparison c = core::compareWithRecording(*head_, sentence, settings_.selection);
-    if (c.recorded.empty()) throw core::DataError("the model keeps no frame of " + sentence);
-    compareRenderer_ = core::makeHeadRenderer(*head_, core::HeadRendererKind::TwoAndHalfD);
-    comparison_ = std::move(c);
-    const core::LeaveOneOutResult& e = comparison_->evaluation;
-    std::vector<double> t;
-    for (size_t i = 0; i < e.recorded.size(); ++i) t.push_back(i / comparison_->fps);
-    compareCurve_->setCurves({{"recording, mm", QColor(40, 40, 40), t, e.recorded, 0},
-                              {"synthesis, mm", QColor(200, 40, 40), t, e.synthesized, 0}});
-    compareCurve_->setVisibleRange({core::Seconds(0.0), core::Seconds(t.size() / comparison_->fps)});
-    compareFigures_->setText(
-        QString("correlation %1, RMS %2 mm, closures %3 of %4 (where the recording closes: %5 of %6)")
-            .arg(num(e.correlation, 3))
-            .arg(num(e.rmsMm))
-            .arg(e.closuresHit)
-            .arg(e.closures)
-            .arg(e.recordedClosuresHit)
-            .arg(e.recordedClosures));
-    compareSlider_->blockSignals(true);
-    compareSlider_->setRange(0, static_cast<int>(comparison_->recorded.size()) - 1);
-    compareSlider_->setEnabled(true);
-    compareSlider_->blockSignals(false);
-    if (auto* dock = findChild<QDockWidget*>("compare")) dock->show();
-    comparedFrame_ = -1;
-    showComparedFrame(0);
-    message(QString::fromStdString(comparison_->summary()));
-  });
-}
-
-void PreviewWindow::showComparedFrame(int frame) {
-  if (!comparison_) return;
-  frame = std::clamp(frame, 0, static_cast<int>(comparison_->recorded.size()) - 1);
-  if (frame == comparedFrame_) return;
-  comparedFrame_ = frame;
-  guard([&] {
-    for (auto [f, view] : {std::pair{comparison_->recorded[frame], recordedView_},
-                           std::pair{comparison_->synthesized[frame], synthesizedView_}}) {
-      const cv::Mat bgr = compareRenderer_->render(f);
-      view->setImage(widgets::imageFromBgr(bgr.data, bgr.cols, bgr.rows, bgr.step));
-    }
-  });
-  const QSignalBlocker quiet(compareSlider_);
-  compareSlider_->setValue(frame);
-  compareCurve_->setCursor(core::Seconds(frame / comparison_->fps));
-}
-
-void PreviewWindow::syncSettingControls() {
-  const auto& all = core::searchSettings();
-  for (size_t i = 0; i < all.size(); ++i) {
-    QAbstractSpinBox* box = settingControls_[i];
-    const QSignalBlocker quiet(box);
-    if (auto* b = qobject_cast<QSpinBox*>(box))
-      b->setValue(static_cast<int>(std::lround(all[i].get(settings_))));
-    else if (auto* d = qobject_cast<QDoubleSpinBox*>(box))
-      d->setValue(all[i].get(settings_));
-  }
-}
-
-bool PreviewWindow::setSetting(const std::string& key, double value) {
-  const core::SearchSetting* p = core::findSearchSetting(key);
-  if (!p) return false;
-  p->set(settings_, std::clamp(value, p->min, p->max));
-  syncSettingControls();
-  if (result_) resynth_.start();
-  return true;
-}
-
-void PreviewWindow::resetSettings() {
-  settings_ = core::SearchSettings{};
-  syncSettingControls();
-  if (result_) resynth_.start();
-  message("search settings: the defaults");
-}
-
-void PreviewWindow::saveSettings(const fs::path& file) const {
-  core::writeSearchSettings(file, settings_);
-  const_cast<PreviewWindow*>(this)->message(
-      QString("search settings saved to %1 (thead synth --settings FILE reads it)")
-          .arg(QString::fromStdString(file.string())));
-}
-
-void PreviewWindow::loadSettings(const fs::path& file) {
-  core::SearchSettings s = settings_;
-  core::readSearchSettings(file, s);  // throws with the file and the setting; nothing changed then
-  settings_ = s;
-  syncSettingControls();
-  if (result_) resynth_.start();
-  message(QString("search settings read from %1").arg(QString::fromStdString(file.string())));
-}
-
 bool PreviewWindow::exportVideo(const fs::path& out) {
   return guard([&] {
     if (!result_) throw core::DataError("synthesize a sentence first (Ctrl+Enter)");
@@ -540,43 +339,6 @@ bool PreviewWindow::exportScript(const fs::path& file) {
     core::writeAnimationScript(result_->plan, *head_, file);
     message(QString("animation script written to %1").arg(QString::fromStdString(file.string())));
   });
-}
-
-bool PreviewWindow::keepAsA() {
-  if (!result_) {
-    message("synthesize something to keep first", true);
-    return false;
-  }
-  if (showingA_) flipAB();  // keep what is B
-  a_ = std::make_unique<Kept>();
-  a_->result = result_;
-  a_->frames = frames_;
-  a_->renderer = core::makeHeadRenderer(*head_, renderer_->kind());
-  a_->settings = settings_;
-  abLabel_->setText("A/B: A kept; change settings, then flip (B) to compare");
-  message("kept as A");
-  return true;
-}
-
-bool PreviewWindow::flipAB() {
-  if (!a_ || !a_->result) {
-    message("nothing kept as A yet (Keep as A)", true);
-    return false;
-  }
-  pause();
-  const int at = current_;
-  std::swap(result_, a_->result);
-  std::swap(frames_, a_->frames);
-  std::swap(renderer_, a_->renderer);
-  std::swap(settings_, a_->settings);
-  showingA_ = !showingA_;
-  syncSettingControls();
-  showResult();
-  current_ = -1;
-  showFrame(at);
-  abLabel_->setText(showingA_ ? "A/B: showing A (the kept result)" : "A/B: showing B (the latest)");
-  message(QString("showing %1: %2").arg(showingA_ ? "A" : "B").arg(QString::fromStdString(result_->summary())));
-  return true;
 }
 
 core::SynthesisOptions PreviewWindow::options() const {
