@@ -13,6 +13,7 @@
 #include "thead/model/GenericHead.h"
 #include "thead/model/MaskContours.h"
 #include "thead/pipeline/TalentModel.h"
+#include "thead/player/Preview.h"
 #include "thead/player/Synthesize.h"
 #include "thead/talent/RecordTalent.h"
 #include "thead/talent/TalentTraining.h"
@@ -62,6 +63,17 @@ void BM_FirstFrame(benchmark::State& state, HeadRendererKind kind, RendererKind 
   state.counters["speech_s"] = seconds;
 }
 
+/// thead-preview's Ctrl+Enter: the plan with every frame explained (planPreview), then frame 0.
+void BM_PreviewFirstFrame(benchmark::State& state) {
+  TalkingHead& th = head();
+  const SpeechInput in = SpeechInput::fromText(kSentence);
+  for (auto _ : state) {
+    PreviewResult r = planPreview(th, in, options(HeadRendererKind::TwoAndHalfD, RendererKind::Cpu));
+    auto renderer = makeHeadRenderer(th, HeadRendererKind::TwoAndHalfD, RendererKind::Cpu);
+    benchmark::DoNotOptimize(renderer->render(r.plan.frames.front()));
+  }
+}
+
 void BM_RenderFrames(benchmark::State& state, HeadRendererKind kind, RendererKind backend) {
   TalkingHead& th = head();
   AnimationPlan plan = planAnimation(th, SpeechInput::fromText(kSentence), options(kind, backend));
@@ -100,5 +112,6 @@ BENCHMARK_CAPTURE(BM_RenderFrames, 2_5d, HeadRendererKind::TwoAndHalfD, Renderer
 BENCHMARK_CAPTURE(BM_RenderFrames, 3d_cpu, HeadRendererKind::ThreeD, RendererKind::Cpu)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RenderFrames, 3d_auto, HeadRendererKind::ThreeD, RendererKind::Auto)
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PreviewFirstFrame)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SynthesizeToMp4)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_MAIN();
