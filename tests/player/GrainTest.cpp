@@ -16,6 +16,7 @@
 #include "thead/model/GenericHead.h"
 #include "thead/pipeline/FinalVideoCheck.h"
 #include "thead/player/Grain.h"
+#include "thead/player/LowerFace.h"
 #include "thead/player/PartOverlay.h"
 #include "thead/player/TalkingHead.h"
 #include "thead/session/Session.h"

@@ -10,6 +10,7 @@
 
 #include "thead/base/Error.h"
 #include "thead/media/VideoReader.h"
+#include "thead/player/LowerFace.h"
 #include "thead/player/PartOverlay.h"
 
 namespace thead::core {
@@ -41,16 +42,6 @@ std::string GrainReport::summary() const {
   s.pop_back();
   if (!problems.empty()) s += "; " + std::to_string(problems.size()) + " not read";
   return s;
-}
-
-double pixelDetail(const cv::Mat& bgr, const cv::Mat& mask, double sigmaPx) {
-  if (cv::countNonZero(mask) == 0) return NAN;
-  cv::Mat f, lum, blur, d;
-  bgr.convertTo(f, CV_32FC3);
-  cv::transform(f, lum, cv::Matx13f(0.114f, 0.587f, 0.299f));
-  cv::GaussianBlur(lum, blur, cv::Size(), sigmaPx);
-  cv::absdiff(lum, blur, d);
-  return cv::mean(d, mask)[0];
 }
 
 namespace {

@@ -31,7 +31,20 @@ cv::Mat luminance(const cv::Mat& bgr) {
   return f;
 }
 
+/// |I - Gaussian(I, sigma)| of a luminance image.
+cv::Mat detailMap(const cv::Mat& lum, double sigmaPx) {
+  cv::Mat blur, detail;
+  cv::GaussianBlur(lum, blur, cv::Size(), sigmaPx);
+  cv::absdiff(lum, blur, detail);
+  return detail;
+}
+
 }  // namespace
+
+double pixelDetail(const cv::Mat& bgr, const cv::Mat& mask, double sigmaPx) {
+  if (cv::countNonZero(mask) == 0) return NAN;
+  return cv::mean(detailMap(luminance(bgr), sigmaPx), mask)[0];
+}
 
 double measureChinMm(const cv::Mat& view, const PartView& geometry, glm::dvec2 mouthCentreMm,
                      const LowerFaceOptions& o) {
@@ -102,9 +115,7 @@ cv::Mat LowerFaceMeter::normalize(const cv::Mat& frame, const Pose& pose, const 
 MaskBorderStats LowerFaceMeter::border(const cv::Mat& view) const {
   const cv::Mat lum = luminance(view);
   THEAD_ASSERT(lum.size() == alpha_.size(), "a view from LowerFaceMeter::normalize");
-  cv::Mat blur, detail;
-  cv::GaussianBlur(lum, blur, cv::Size(), options_.detailSigmaPx);
-  cv::absdiff(lum, blur, detail);
+  const cv::Mat detail = detailMap(lum, options_.detailSigmaPx);
   MaskBorderStats s;
   if (cv::countNonZero(inside_) > 0)
     s.insideMean = cv::mean(lum, inside_)[0], s.insideDetail = cv::mean(detail, inside_)[0];

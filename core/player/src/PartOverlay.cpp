@@ -126,23 +126,9 @@ cv::Mat PartOverlay::withAlpha(const cv::Mat& sample) const {
 cv::Mat PartOverlay::matchColour(const cv::Mat& sample, const cv::Mat& reference) const {
   THEAD_ASSERT(sample.type() == CV_8UC3 && reference.type() == CV_8UC3 && sample.size() == reference.size(),
                "BGR images of the view's size");
-  double ss[3] = {0, 0, 0}, sr[3] = {0, 0, 0};
-  int64_t n = 0;
-  for (int y = 0; y < sample.rows; ++y) {
-    const uint8_t* a = alpha_.ptr<uint8_t>(y);
-    const auto* s = sample.ptr<cv::Vec3b>(y);
-    const auto* r = reference.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < sample.cols; ++x) {
-      if (a[x] < 25 || a[x] > 230) continue;
-      for (int k = 0; k < 3; ++k) ss[k] += s[x][k], sr[k] += r[x][k];
-      ++n;
-    }
-  }
-  if (n < 20) return sample;
+  const cv::Vec3f gain = colourGain(sample, reference, (alpha_ >= 25) & (alpha_ <= 230));
   cv::Mat out;
-  cv::Scalar gain;
-  for (int k = 0; k < 3; ++k) gain[k] = ss[k] > 0 ? std::clamp(sr[k] / ss[k], 0.6, 1.6) : 1.0;
-  cv::multiply(sample, gain, out);
+  cv::multiply(sample, cv::Scalar(gain[0], gain[1], gain[2]), out);
   return out;
 }
 
@@ -205,7 +191,7 @@ void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, 
   cv::remap(sample, src, map, cv::noArray(), cv::INTER_CUBIC, cv::BORDER_REPLICATE);
   cv::remap(alpha_, alpha, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
   const cv::Rect box(bx0, by0, bw, bh);
-  const cv::Mat covered = softBorder(map, alpha);
+  const cv::Mat covered = blend.matchColour || blend.grainSd > 0 ? softBorder(map, alpha) : cv::Mat();
   cv::Vec3f gain(1, 1, 1);
   if (blend.matchColour) gain = colourGain(src, frame(box), covered);
   cv::Mat grain;

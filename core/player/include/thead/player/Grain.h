@@ -60,8 +60,4 @@ void writeGrain(const std::filesystem::path& modelDir, const GrainReport& report
 /// naming the file for a file that is not one (bad JSON, a negative or huge sd).
 std::map<std::string, double> readGrain(const std::filesystem::path& modelDir);
 
-/// The detail (mean |I - Gaussian(I, sigma)|) of the luminance of an 8-bit BGR image over mask
-/// (8-bit, non-zero = counted); NaN for an empty mask.
-double pixelDetail(const cv::Mat& bgr, const cv::Mat& mask, double sigmaPx = 1.0);
-
 }  // namespace thead::core

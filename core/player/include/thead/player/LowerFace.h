@@ -31,6 +31,11 @@ struct LowerFaceOptions {
 double measureChinMm(const cv::Mat& view, const PartView& geometry, glm::dvec2 mouthCentreMm,
                      const LowerFaceOptions& options = {});
 
+/// Pixel-scale detail, the measure of LowerFaceMeter and of the grain's calibration: the mean
+/// |I - Gaussian(I, sigmaPx)| of the luminance (8-bit grey) of an 8-bit BGR image over mask
+/// (8-bit, non-zero = counted); NaN for an empty mask.
+double pixelDetail(const cv::Mat& bgr, const cv::Mat& mask, double sigmaPx = 1.0);
+
 struct MaskBorderStats {
   double insideMean = NAN, outsideMean = NAN;      ///< luminance (0..255) just inside / outside
   double insideDetail = NAN, outsideDetail = NAN;  ///< local contrast (grey levels)
