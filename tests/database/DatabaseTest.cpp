@@ -380,6 +380,34 @@ TEST_F(ModelTest, MovingABoundaryRelabelsTheFrames) {
   EXPECT_NEAR(db.segments(s)[i].second.begin.count(), old, 1e-9);
 }
 
+TEST_F(ModelTest, AReaderSeesOneStateWhileAnotherProgramCommitsEdits) {
+  // The preview opens the model the closure corrector is editing: two connections to one catalog.
+  const fs::path m = copyModel("snapshot");
+  ModelDatabase reader = ModelDatabase::open(m);
+  ModelDatabase editor = ModelDatabase::open(m);
+  const std::string s = reader.frames().front().sentence;
+  const auto segs = reader.segments(s);
+  size_t i = 0;
+  while (i + 1 < segs.size() && segs[i].first == "sil") ++i;
+  ASSERT_GT(i, 0u);
+  const double old = segs[i].second.begin.count(), moved = old - 0.06;
+  auto labels = [&](const ModelDatabase& d) {
+    std::string out;
+    for (const auto& f : d.frames(s)) out += std::string(phonemeName(f.phoneme)) + " ";
+    return out;
+  };
+  const std::string before = labels(reader);
+  {
+    const ModelDatabase::ReadSnapshot snapshot = reader.readSnapshot();
+    editor.moveBoundary(s, static_cast<int>(i - 1), Seconds(moved));  // commits: never blocked by the reader
+    EXPECT_NEAR(reader.segments(s)[i].second.begin.count(), old, 1e-9) << "the snapshot's state";
+    EXPECT_EQ(labels(reader), before) << "segments and frame labels of one state";
+  }
+  EXPECT_NEAR(reader.segments(s)[i].second.begin.count(), moved, 1e-9) << "after the snapshot, the commit";
+  EXPECT_NE(labels(reader), before);
+  EXPECT_EQ(labels(reader), labels(editor));
+}
+
 TEST_F(ModelTest, AKilledBatchOfEditsLosesNothingCommitted) {
   const fs::path dir = copyModel("crash");
   const std::string s = ModelDatabase::open(dir).frames().front().sentence;

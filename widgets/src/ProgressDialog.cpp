@@ -6,6 +6,7 @@
 #include <QTimer>
 #include <atomic>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -41,12 +42,13 @@ class PolledSink final : public core::ProgressSink {
 }  // namespace
 
 ProgressOutcome runWithProgress(QWidget* parent, const QString& title,
-                                const std::function<void(core::ProgressSink&)>& work, QProgressDialog** dialogOut) {
+                                const std::function<void(core::ProgressSink&)>& work, QProgressDialog** dialogOut,
+                                int showAfterMs) {
   PolledSink sink;
   QProgressDialog dialog(title, QCoreApplication::translate("thead", "Cancel"), 0, 1000, parent);
   dialog.setWindowTitle(title);
   dialog.setWindowModality(Qt::WindowModal);
-  dialog.setMinimumDuration(0);
+  dialog.setMinimumDuration(showAfterMs > 0 ? std::numeric_limits<int>::max() : 0);  // shown by us
   dialog.setAutoClose(false);
   dialog.setAutoReset(false);
   QObject::connect(&dialog, &QProgressDialog::canceled, [&sink] { sink.cancel(); });
@@ -70,12 +72,24 @@ ProgressOutcome runWithProgress(QWidget* parent, const QString& title,
     std::string stage;
     int n;
     sink.read(f, stage, n);
-    if (dialog.wasCanceled()) sink.cancel();
+    if (dialog.wasCanceled()) {
+      sink.cancel();
+      return;  // setValue would show the cancelled dialog again
+    }
     dialog.setValue(static_cast<int>(std::lround(std::clamp(f, 0.0, 1.0) * 1000)));
     if (!stage.empty()) dialog.setLabelText(title + "\n" + QString::fromStdString(stage));
   });
   poll.start(50);
-  dialog.show();
+  QTimer later;
+  if (showAfterMs > 0) {
+    later.setSingleShot(true);
+    QObject::connect(&later, &QTimer::timeout, [&] {
+      if (!done.load()) dialog.show();
+    });
+    later.start(showAfterMs);
+  } else {
+    dialog.show();
+  }
   if (!done.load()) loop.exec();
   worker.join();
   poll.stop();

@@ -466,6 +466,28 @@ CameraIntrinsics ModelDatabase::camera() const {
   return c;
 }
 
+ModelDatabase::ReadSnapshot ModelDatabase::readSnapshot() const {
+  impl_->db.exec("BEGIN DEFERRED");
+  // The snapshot starts at the first read: read now, so that it is of this moment.
+  auto q = impl_->db.prepare("SELECT count(*) FROM meta");
+  q.step();
+  return ReadSnapshot(this);
+}
+
+ModelDatabase::ReadSnapshot::~ReadSnapshot() {
+  if (!db_) return;
+  try {
+    db_->impl_->db.exec("COMMIT");
+  } catch (const Error&) {
+    // A read transaction has nothing to lose; the connection stays usable.
+  }
+}
+
+std::filesystem::path ModelDatabase::sessionDir() const {
+  auto q = impl_->db.prepare("SELECT value FROM meta WHERE key = 'session'");
+  return q.step() ? std::filesystem::path(q.text(0)) : std::filesystem::path();
+}
+
 double ModelDatabase::samplePsnr(const std::string& part, int64_t frameId) const {
   PartIndex& pi = impl_->partIndex(part);
   auto it = pi.psnr.find(frameId);

@@ -21,9 +21,11 @@ struct ProgressOutcome {
 
 /// Runs work(sink) on a worker thread behind a modal progress dialog titled `title` and
 /// returns when it has finished. If `dialogOut` is given, it points at the dialog while it is
-/// shown (tests press Cancel through it).
+/// shown (tests press Cancel through it). showAfterMs > 0: the dialog appears only if the work
+/// is still going after that long (quick work shows nothing; the caller keeps its own window
+/// from taking a second job meanwhile).
 ProgressOutcome runWithProgress(QWidget* parent, const QString& title,
                                 const std::function<void(core::ProgressSink&)>& work,
-                                QProgressDialog** dialogOut = nullptr);
+                                QProgressDialog** dialogOut = nullptr, int showAfterMs = 0);
 
 }  // namespace thead::widgets

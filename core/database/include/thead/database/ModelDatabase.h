@@ -139,6 +139,25 @@ class ModelDatabase {
   ~ModelDatabase();
 
   const std::filesystem::path& dir() const;
+
+  /// One read transaction held while it lives: every read through this database meanwhile sees
+  /// the same committed state, whatever another program (the closure corrector) commits in the
+  /// meantime (SQLite's WAL snapshot); edits through this database are not allowed while one is
+  /// held. Readers are never blocked by a writer, nor writers by it.
+  class ReadSnapshot {
+   public:
+    ReadSnapshot(ReadSnapshot&& other) noexcept : db_(other.db_) { other.db_ = nullptr; }
+    ReadSnapshot& operator=(ReadSnapshot&&) = delete;
+    ~ReadSnapshot();
+
+   private:
+    friend class ModelDatabase;
+    explicit ReadSnapshot(const ModelDatabase* db) : db_(db) {}
+    const ModelDatabase* db_;
+  };
+  /// Starts a snapshot (see ReadSnapshot). Throws IoError.
+  ReadSnapshot readSnapshot() const;
+
   ModelStatistics statistics() const;
   const std::vector<ModelPart>& parts() const;
   const ModelPart& part(const std::string& name) const;
@@ -175,6 +194,9 @@ class ModelDatabase {
   /// The camera the model's session was recorded (and analysed) with. Throws DataError when the
   /// catalog has none.
   CameraIntrinsics camera() const;
+  /// The session folder the model was built from, as the build recorded it (absolute); empty
+  /// when the catalog names none. It may since have moved: check before reading it.
+  std::filesystem::path sessionDir() const;
   /// The uncompressed sample's PSNR against the stored one (dB), measured at build time.
   double samplePsnr(const std::string& part, int64_t frameId) const;
 
