@@ -26,21 +26,34 @@ namespace {
 // About four seconds of speech.
 const char* kSentence = "Please place the blue box by the window, and bring me my map of the bay.";
 
+/// The model's folder (built the first time) and the head model to open it with.
+std::pair<fs::path, HeadModel> modelToOpen() {
+  if (const char* env = std::getenv("THEAD_BENCH_MODEL"))
+    return {env, thead::mesh::readHeadModel(fs::path(env) / "head")};
+  fs::path root = fs::temp_directory_path() / "thead-bench-player";
+  fs::path model = root / "model";
+  HeadModel generic = buildGenericHead();
+  if (!fs::exists(model / "model.json")) {
+    NullProgress np;
+    createTalentModel({root / "session", model, generic},
+                      TalentModelOptions::virtualTalentTruth(talentSentences(12, 5), {}), np);
+  }
+  return {model, generic};
+}
+
 TalkingHead& head() {
   static TalkingHead th = [] {
-    if (const char* env = std::getenv("THEAD_BENCH_MODEL"))
-      return TalkingHead::open(env, thead::mesh::readHeadModel(fs::path(env) / "head"));
-    fs::path root = fs::temp_directory_path() / "thead-bench-player";
-    fs::path model = root / "model";
-    HeadModel generic = buildGenericHead();
-    if (!fs::exists(model / "model.json")) {
-      NullProgress np;
-      createTalentModel({root / "session", model, generic},
-                        TalentModelOptions::virtualTalentTruth(talentSentences(12, 5), {}), np);
-    }
-    return TalkingHead::open(model, generic);
+    auto [dir, h] = modelToOpen();
+    return TalkingHead::open(dir, std::move(h));
   }();
   return th;
+}
+
+/// Opening the model (thead-preview's File > Open; its progress bar shows past 0.3 s).
+void BM_OpenModel(benchmark::State& state) {
+  const auto [dir, h] = modelToOpen();
+  for (auto _ : state) benchmark::DoNotOptimize(TalkingHead::open(dir, h));
+  state.SetLabel(std::to_string(head().frames().size()) + " frames");
 }
 
 SynthesisOptions options(HeadRendererKind kind, RendererKind backend) {
@@ -113,5 +126,6 @@ BENCHMARK_CAPTURE(BM_RenderFrames, 3d_cpu, HeadRendererKind::ThreeD, RendererKin
 BENCHMARK_CAPTURE(BM_RenderFrames, 3d_auto, HeadRendererKind::ThreeD, RendererKind::Auto)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PreviewFirstFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OpenModel)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SynthesizeToMp4)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_MAIN();

@@ -1,5 +1,5 @@
 // thead evaluate --model M (--leave-one-out | --sweep PARAM=A:B:STEP) [--sentence ID]... [--count N]
-// [--plots DIR] [--dump DIR] [--final-video SESSION]: the objective evaluation of unit selection
+// [--plots DIR] [--dump DIR] [--final-video SESSION] [--side-by-side DIR]: the objective evaluation of unit selection
 // (thesis §3.3.10, Fig. 3.10-3.15), and of the rendered video analysed back.
 #include <algorithm>
 #include <cmath>
@@ -15,6 +15,7 @@
 #include "thead/database/ModelDatabase.h"
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/pipeline/FinalVideoCheck.h"
+#include "thead/player/Preview.h"
 #include "thead/plot/Chart.h"
 #include "thead/session/Session.h"
 #include "thead/synthesis/Evaluation.h"
@@ -23,7 +24,7 @@ namespace thead::app {
 namespace {
 
 struct EvaluateArgs {
-  std::string model, plots, dumps, sweep, finalVideo, training, finalVideoDir;
+  std::string model, plots, dumps, sweep, finalVideo, training, finalVideoDir, sideBySide;
   int finalVideoCount = 20;
   std::vector<std::string> sentences;
   int count = 0;
@@ -119,6 +120,29 @@ void runFinalVideo(const EvaluateArgs& a, const std::vector<std::string>& evalua
   std::printf("%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str());
 }
 
+/// --side-by-side DIR: each evaluated sentence's recording beside its synthesis with itself left
+/// out, as DIR/ID.mp4 with the recording's sound (what thead-preview's comparison exports). A
+/// sentence that fails is told and the rest go on.
+void runSideBySide(const EvaluateArgs& a, const std::vector<std::string>& ids) {
+  const core::TalkingHead head = openTalkingHead(a.model);
+  std::filesystem::create_directories(a.sideBySide);
+  int failed = 0;
+  for (const auto& id : ids) {
+    const std::filesystem::path out = std::filesystem::path(a.sideBySide) / (id + ".mp4");
+    try {
+      const core::RecordingComparison c = core::compareWithRecording(head, id, a.options);
+      core::NullProgress quiet;
+      const core::ComparisonVideoReport r = core::writeComparisonVideo(head, c, out, quiet);
+      std::printf("side by side: %s (%lld frames at %g fps, %s)\n", out.string().c_str(),
+                  static_cast<long long>(r.frames), r.fps, c.soundNote.c_str());
+    } catch (const core::Error& e) {
+      ++failed;
+      std::printf("side by side of %s failed: %s\n", id.c_str(), e.what());
+    }
+  }
+  if (failed) std::printf("side by side: %d of %zu sentences failed\n", failed, ids.size());
+}
+
 int runLeaveOneOut(const EvaluateArgs& a, const core::SelectionDatabase& db) {
   const std::vector<std::string> ids = chooseSentences(db, a, 0);
   if (!a.plots.empty()) std::filesystem::create_directories(a.plots);
@@ -143,6 +167,7 @@ int runLeaveOneOut(const EvaluateArgs& a, const core::SelectionDatabase& db) {
   }
   if (!all.empty()) std::printf("%s\n", summaryLine(core::summarize(all)).c_str());
   if (!a.finalVideo.empty()) runFinalVideo(a, ids);
+  if (!a.sideBySide.empty()) runSideBySide(a, ids);
   return 0;
 }
 
@@ -232,6 +257,7 @@ int runEvaluate(const EvaluateArgs& a) {
   if (a.leaveOneOut == !a.sweep.empty())
     throw core::DataError("say what to evaluate: --leave-one-out, or --sweep PARAM=A:B:STEP");
   if (!a.finalVideo.empty() && !a.leaveOneOut) throw core::DataError("--final-video goes with --leave-one-out");
+  if (!a.sideBySide.empty() && !a.leaveOneOut) throw core::DataError("--side-by-side goes with --leave-one-out");
   std::string why;
   if (!a.options.isValid(&why)) throw core::DataError("evaluate: " + why);
   core::ModelDatabase model = core::ModelDatabase::open(a.model);
@@ -270,6 +296,9 @@ void addEvaluateCommand(CLI::App& app, CommandRun& run) {
       ->check(CLI::Range(1, 100000));
   e->add_option("--training", a->training,
                 "with --final-video: the analysis training file (default: SESSION/analysis-training.json)");
+  e->add_option("--side-by-side", a->sideBySide,
+                "DIR: with --leave-one-out, write each sentence's recording beside its synthesis (itself left out) as "
+                "DIR/ID.mp4, with the recording's sound where the model's session is still where it was built");
   e->add_option("--final-video-dir", a->finalVideoDir, "with --final-video: keep the videos in this folder");
   addSelectionOptions(e, a->options);
   e->callback([a, &run] { run = [a] { return runEvaluate(*a); }; });

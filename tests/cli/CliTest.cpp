@@ -511,6 +511,16 @@ TEST(Cli, TalentRecordAndSheet) {
   EXPECT_NE(ev.output.find("mean over 2 sentences"), std::string::npos) << ev.output;
   EXPECT_NE(ev.output.find("acoustic target (each sentence's own sound) in 2 of 2"), std::string::npos) << ev.output;
   EXPECT_FALSE(cv::imread((dir / "loo/t001.png").string()).empty());
+  // The recording beside its synthesis, as the preview exports it: an MP4 with the session's sound.
+  auto sbs =
+      runCommand(cli("evaluate --model " + m + " --leave-one-out --sentence t001 --side-by-side " + q(dir / "pairs")));
+  ASSERT_EQ(sbs.status, 0) << sbs.output;
+  EXPECT_NE(sbs.output.find("sound from"), std::string::npos) << sbs.output;
+  const auto pairProbe =
+      runCommand("ffprobe -v error -show_entries stream=codec_type -of csv=p=0 " + q(dir / "pairs" / "t001.mp4"));
+  EXPECT_EQ(pairProbe.output, "video\naudio\n") << pairProbe.output;
+  expectFailure("evaluate --model " + m + " --sweep skip=0.1:0.2:0.1 --side-by-side " + q(dir / "x"),
+                "--side-by-side goes with --leave-one-out");
   auto off = runCommand(cli("evaluate --model " + m + " --leave-one-out --acoustic-neighbours 0"));
   EXPECT_NE(off.output.find("no acoustic target"), std::string::npos) << off.output;
   // The sound of a model's frames again from its session (for models built before it was stored).

@@ -49,10 +49,15 @@ std::vector<int> pathSegments(const SelectionResult& s) {
 
 }  // namespace
 
-PreviewResult planPreview(const TalkingHead& head, const SpeechInput& input, const SynthesisOptions& options) {
+PreviewResult planPreview(const TalkingHead& head, const SpeechInput& input, const SynthesisOptions& options,
+                          ProgressSink* progress) {
   const auto t0 = std::chrono::steady_clock::now();
   PreviewResult r;
-  r.plan = planAnimation(head, input, options);
+  r.plan = planAnimation(head, input, options, progress);
+  if (r.plan.cancelled) {
+    r.cancelled = true;
+    return r;
+  }
   const AnimationPlan& p = r.plan;
   const std::vector<float> trajectory = targetTrajectory(head.selection(), p.timeline);
   const std::vector<int> pathSegment = pathSegments(p.selection);
@@ -74,6 +79,7 @@ PreviewResult planPreview(const TalkingHead& head, const SpeechInput& input, con
       f.openingMm = (1 - pf.blend) * f.openingMm + pf.blend * opening(pf.mouthBlend);
     const size_t k = static_cast<size_t>(std::floor(f.timeS * recordedFps + 1e-9));
     if (k < trajectory.size()) f.targetOpeningMm = trajectory[k];
+    if (k < p.selection.trajectory.size()) f.searchTargetMm = p.selection.trajectory[k];
     const int step = i < p.script.size() ? p.script[i].step : -1;
     if (step >= 0 && step < static_cast<int>(p.selection.path.size())) {
       const SelectedFrame& s = p.selection.path[step];
@@ -103,37 +109,6 @@ PreviewResult planPreview(const TalkingHead& head, const SpeechInput& input, con
   r.missedClosures = static_cast<int>(p.selection.missedClosures.size());
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
-}
-
-}  // namespace thead::core
-
-namespace thead::core {
-
-std::string RecordingComparison::summary() const {
-  const LeaveOneOutResult& e = evaluation;
-  char b[300];
-  std::snprintf(b, sizeof b,
-                "%s, left out: mouth opening correlates %.3f with the recording, RMS %.2f mm, closures %d of %d",
-                e.sentence.c_str(), e.correlation, e.rmsMm, e.closuresHit, e.closures);
-  return b;
-}
-
-RecordingComparison compareWithRecording(const TalkingHead& head, const std::string& sentence,
-                                         const SelectionOptions& options) {
-  if (!head.hasBaseFace())
-    throw DataError("comparing with a recording needs the model's base-face crops (built without --no-base-face)");
-  RecordingComparison c;
-  c.fps = head.selection().fps;
-  c.evaluation = leaveOneOut(head.selection(), sentence, options);
-  const LeaveOneOutResult& e = c.evaluation;
-  for (size_t i = 0; i < e.recordedIds.size(); ++i) {
-    PlayerFrame rec;
-    rec.mouth = rec.base = e.recordedIds[i];
-    PlayerFrame syn = rec;
-    syn.mouth = i < e.chosenIds.size() ? e.chosenIds[i] : rec.mouth;
-    c.recorded.push_back(rec), c.synthesized.push_back(syn);
-  }
-  return c;
 }
 
 }  // namespace thead::core

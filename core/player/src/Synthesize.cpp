@@ -176,7 +176,10 @@ std::vector<Seconds> transferAccents(const LabelTimeline& tts, const LabelTimeli
   return out;
 }
 
-AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, const SynthesisOptions& o) {
+AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, const SynthesisOptions& o,
+                            ProgressSink* progress) {
+  NullProgress quiet;
+  ProgressSink& p = progress ? *progress : quiet;
   std::string why;
   if (!in.isValid(&why)) throw DataError(why);
   if (!o.isValid(&why)) throw DataError(why);
@@ -184,6 +187,7 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
   plan.fps = o.fps;
   auto t0 = Clock::now();
   // 1. Speech and its timeline.
+  p.report(0, "speech");
   std::vector<std::pair<Seconds, ExpressionMarker>> expressions;
   if (!in.text.empty()) {
     TtsResult r = synthesize(in.text, o.tts);
@@ -225,6 +229,11 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
   if (!plan.timeline.phones()) throw DataError("the speech has no phone tier to synthesize the mouth from");
   plan.jawOpenings = jawOpenings(plan.timeline);
   plan.speechSeconds = since(t0);
+  if (p.cancelRequested()) {
+    plan.cancelled = true;
+    return plan;
+  }
+  p.report(0.4, "unit selection");
 
   // 2. Unit selection at the recorded rate, the script at the output rate.
   auto t1 = Clock::now();
@@ -254,6 +263,11 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
   tr.outputFps = o.fps;
   plan.script = makeAnimationScript(*db, plan.selection, tr);
   plan.selectionSeconds = since(t1);
+  if (p.cancelRequested()) {
+    plan.cancelled = true;
+    return plan;
+  }
+  p.report(0.8, "head motion, blinks, base frames");
 
   // 3. Frames of the output: as long as the sound.
   auto t2 = Clock::now();

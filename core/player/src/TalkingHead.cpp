@@ -56,12 +56,25 @@ double median(std::vector<double> v) {
 }  // namespace
 
 TalkingHead TalkingHead::open(const fs::path& dir, HeadModel head) {
+  NullProgress quiet;
+  return std::move(*open(dir, std::move(head), quiet));
+}
+
+std::optional<TalkingHead> TalkingHead::open(const fs::path& dir, HeadModel head, ProgressSink& progress) {
+  progress.report(0, "opening the catalog");
   auto impl = std::make_unique<Impl>(ModelDatabase::open(dir));
   Impl& m = *impl;
   m.head = std::move(head);
+  // One snapshot for everything read from the catalog: a closure corrector committing meanwhile
+  // is seen entirely or not at all.
+  std::optional<ModelDatabase::ReadSnapshot> snapshot(m.db.readSnapshot());
   m.camera = m.db.camera();
+  progress.report(0.05, "reading the frames for the search");
   m.selection = SelectionDatabase::fromModel(m.db);
+  if (progress.cancelRequested()) return std::nullopt;
+  progress.report(0.5, "reading the frames");
   const std::vector<ModelFrame> all = m.db.frames();
+  if (progress.cancelRequested()) return std::nullopt;
   for (const auto& f : all)
     if (!f.discarded) m.frames.push_back(f);
   if (m.frames.empty()) throw DataError("the model has no kept frames", ErrorContext::inFile(dir));
@@ -93,6 +106,9 @@ TalkingHead TalkingHead::open(const fs::path& dir, HeadModel head) {
     m.overlays[p.name] = std::make_unique<PartOverlay>(n, alpha);
   }
   if (!m.overlays.count(parts::kMouth)) throw DataError("the model has no mouth samples", ErrorContext::inFile(dir));
+  snapshot.reset();
+  if (progress.cancelRequested()) return std::nullopt;
+  progress.report(0.8, "the eye samples and the rest pose");
   m.grain = readGrain(dir);
   if (m.overlays.count(parts::kEyeLeft) || m.overlays.count(parts::kEyeRight)) {
     try {
@@ -137,6 +153,7 @@ TalkingHead TalkingHead::open(const fs::path& dir, HeadModel head) {
     const double score = angle + lips + 2 * lids;
     if (score < best) best = score, m.textureFrame = f.id;
   }
+  progress.report(1, "opened");
   return TalkingHead(std::move(impl));
 }
 

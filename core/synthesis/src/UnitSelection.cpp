@@ -629,6 +629,7 @@ SelectionResult selectUnits(const SelectionDatabase& db, const std::vector<Phone
   Search search(db, target, o, ws, openingTarget != nullptr);
   result.closureWindows = search.markClosureWindows();
   search.planTrajectory(openingTarget);
+  result.trajectory = ws.trajectory;
   // Frame by frame: the state's candidates (the beam, the closed samples at an m, b, p, the
   // continuations of the best paths so far), then its Viterbi step.
   for (int t = 0; t < search.n; ++t) {

@@ -23,7 +23,8 @@ struct PreviewFrame {
   int segment = -1;                       ///< index into PreviewResult::segments
   Phoneme target = Phoneme::Sil;          ///< the target phoneme at this time
   double openingMm = NAN;                 ///< the chosen samples' inner opening, blended as drawn
-  double targetOpeningMm = NAN;           ///< the target trajectory (context means), NaN where none
+  double targetOpeningMm = NAN;           ///< the context means of the target (with backoff), NaN where none
+  double searchTargetMm = NAN;            ///< the trajectory the search paid to follow, NaN where none
   double targetCost = 0, concatCost = 0;  ///< of the search step the frame shows
 };
 
@@ -40,12 +41,16 @@ struct PreviewResult {
   std::vector<PreviewFrame> frames;  ///< one per output frame (plan.frames)
   std::vector<PreviewSegment> segments;
   int closures = 0, missedClosures = 0;
-  double seconds = 0;  ///< to plan it
+  double seconds = 0;      ///< to plan it
+  bool cancelled = false;  ///< stopped by its ProgressSink: nothing to show
   std::string summary() const;
 };
 
-/// Plans the synthesis of input and explains each frame. Throws DataError as planAnimation does.
-PreviewResult planPreview(const TalkingHead& head, const SpeechInput& input, const SynthesisOptions& options);
+/// Plans the synthesis of input and explains each frame. Throws DataError as planAnimation does;
+/// progress, if given, hears planAnimation's stages and may cancel between them (the result
+/// comes back with cancelled set and no frames).
+PreviewResult planPreview(const TalkingHead& head, const SpeechInput& input, const SynthesisOptions& options,
+                          ProgressSink* progress = nullptr);
 
 /// The player's clock: the output frame shown at audio time `seconds` (floor(t x fps), so that
 /// the frame shown at t is the frame of time t), clamped to the last frame; -1 for no frames.
@@ -64,11 +69,33 @@ struct RecordingComparison {
   LeaveOneOutResult evaluation;                    ///< correlation, RMS, closures, per-frame openings and ids
   double fps = 25;                                 ///< the recording's frame rate
   std::vector<PlayerFrame> recorded, synthesized;  ///< one per frame of the sentence (2.5D)
+  /// The recording's sound over the sentence's frames (sample 0 at its first frame, the session's
+  /// A/V offset applied), read from the session the model was built from (where the build left
+  /// it, else a folder of its name beside the model); empty when neither holds it (soundNote
+  /// says why).
+  AudioBuffer sound;
+  std::string soundNote;  ///< where the sound came from, or why there is none
   std::string summary() const;
 };
 
 /// Throws DataError for a sentence the model does not have, or a model without base-face crops.
 RecordingComparison compareWithRecording(const TalkingHead& head, const std::string& sentence,
                                          const SelectionOptions& options);
+
+/// What writeComparisonVideo wrote.
+struct ComparisonVideoReport {
+  int64_t frames = 0;
+  double fps = 25;
+  bool withSound = false;
+  bool cancelled = false;  ///< nothing written
+  double seconds = 0;      ///< wall time
+};
+
+/// Writes the comparison side by side as an MP4 (H.264 + AAC): the recording on the left, the
+/// synthesis on the right, each captioned, at the recording's frame rate, with the recording's
+/// sound where the comparison has it. The file appears only when complete (cancel: none).
+/// Throws IoError where it cannot be written.
+ComparisonVideoReport writeComparisonVideo(const TalkingHead& head, const RecordingComparison& comparison,
+                                           const std::filesystem::path& out, ProgressSink& progress);
 
 }  // namespace thead::core

@@ -75,11 +75,14 @@ struct AnimationPlan {
   std::vector<std::pair<int, int>> closures;
   /// Output frames of each expression played (first, last).
   std::vector<std::pair<int, int>> expressionWindows;
+  bool cancelled = false;  ///< the ProgressSink asked to stop: the plan is incomplete
 };
 
 /// Speech, selection, script, motion and the per-frame plan. Throws DataError for invalid
-/// input or options (naming what to fix).
-AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& input, const SynthesisOptions& options);
+/// input or options (naming what to fix). progress, if given, hears the stages and may cancel
+/// between them: the plan comes back with cancelled set and no frames.
+AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& input, const SynthesisOptions& options,
+                            ProgressSink* progress = nullptr);
 
 struct SynthesisReport {
   int64_t frames = 0;

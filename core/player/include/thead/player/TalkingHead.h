@@ -28,6 +28,7 @@
 #include <glm/vec2.hpp>
 #include <opencv2/core.hpp>
 
+#include "thead/base/Progress.h"
 #include "thead/database/ModelDatabase.h"
 #include "thead/geometry/Camera.h"
 #include "thead/geometry/Pose.h"
@@ -58,6 +59,10 @@ class TalkingHead {
   /// Opens a model folder; head: the head model it was built with (MODEL/head, read by the
   /// caller through the mesh layer). Throws IoError / DataError naming what is missing.
   static TalkingHead open(const std::filesystem::path& modelDir, HeadModel head);
+  /// The same, reporting its stages to progress; nullopt when progress asked to cancel (checked
+  /// between stages). What it reads of the catalog is one consistent state (ReadSnapshot), even
+  /// while the closure corrector commits edits to the same model.
+  static std::optional<TalkingHead> open(const std::filesystem::path& modelDir, HeadModel head, ProgressSink& progress);
   TalkingHead(TalkingHead&&) noexcept;
   ~TalkingHead();
 

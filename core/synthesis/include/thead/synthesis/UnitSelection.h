@@ -197,6 +197,9 @@ struct SelectionResult {
   double totalCost = 0;
   int closureWindows = 0;           ///< m, b, p runs of the target the constraint watched
   std::vector<int> missedClosures;  ///< first frame of each window the path passes open
+  /// The opening trajectory the search paid to follow (mm per target frame: the opening target,
+  /// or the smoothed context means; NaN where it had none, all NaN when the weight is 0).
+  std::vector<float> trajectory;
   /// Segments of consecutively recorded samples (same sequence, next frame).
   int segments() const;
   double averageSegmentLength() const;
