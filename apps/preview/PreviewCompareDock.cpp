@@ -4,6 +4,7 @@
 #include <QComboBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
+#include <QFileDialog>
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QLabel>
@@ -20,6 +21,7 @@
 #include "thead/base/Error.h"
 #include "thead/widgets/CurvePlotView.h"
 #include "thead/widgets/FrameView.h"
+#include "thead/widgets/ProgressDialog.h"
 
 namespace thead::app {
 
@@ -55,11 +57,32 @@ void PreviewWindow::buildCompareDock() {
   pictures->addLayout(left);
   pictures->addLayout(right);
   v->addLayout(pictures, 1);
+  auto* transport = new QHBoxLayout;
+  comparePlay_ = new QPushButton("Play");
+  comparePlay_->setToolTip("play both in step, with the recording's sound");
+  comparePlay_->setEnabled(false);
+  connect(comparePlay_, &QPushButton::clicked, this,
+          [this] { comparisonPlaying() ? pauseComparison() : (void)playComparison(); });
   compareSlider_ = new QSlider(Qt::Horizontal);
   compareSlider_->setObjectName("compareScrub");
   compareSlider_->setEnabled(false);
   connect(compareSlider_, &QSlider::valueChanged, this, [this](int f) { showComparedFrame(f); });
-  v->addWidget(compareSlider_);
+  auto* save = new QPushButton("Export side by side...");
+  save->setToolTip("the recording beside the synthesis as an MP4, with the recording's sound");
+  connect(save, &QPushButton::clicked, this, [this] {
+    if (!comparison_) return;
+    const QString f = QFileDialog::getSaveFileName(
+        this, "Export the comparison", QString::fromStdString(comparison_->evaluation.sentence + "-side-by-side.mp4"),
+        "MP4 video (*.mp4)");
+    if (!f.isEmpty()) exportComparison(f.toStdString());
+  });
+  transport->addWidget(comparePlay_);
+  transport->addWidget(compareSlider_, 1);
+  transport->addWidget(save);
+  v->addLayout(transport);
+  compareSound_ = new QLabel;
+  compareSound_->setWordWrap(true);
+  v->addWidget(compareSound_);
   compareCurve_ = new widgets::CurvePlotView;
   compareCurve_->setMinimumHeight(150);
   connect(compareCurve_, &widgets::CurvePlotView::timeClicked, this, [this](double s) {
@@ -74,10 +97,16 @@ void PreviewWindow::buildCompareDock() {
 bool PreviewWindow::compareWith(const std::string& sentence) {
   return guard([&] {
     if (!head_) throw core::DataError("open a model first");
+    if (busy_) throw core::DataError("still busy with the last request: wait for it or cancel it");
+    pauseComparison();
     core::RecordingComparison c = core::compareWithRecording(*head_, sentence, settings_.selection);
     if (c.recorded.empty()) throw core::DataError("the model keeps no frame of " + sentence);
     compareRenderer_ = core::makeHeadRenderer(*head_, core::HeadRendererKind::TwoAndHalfD);
     comparison_ = std::move(c);
+    {
+      const QSignalBlocker quiet(compareSentence_);
+      compareSentence_->setCurrentText(QString::fromStdString(sentence));
+    }
     const core::LeaveOneOutResult& e = comparison_->evaluation;
     std::vector<double> t;
     for (size_t i = 0; i < e.recorded.size(); ++i) t.push_back(i / comparison_->fps);
@@ -96,6 +125,8 @@ bool PreviewWindow::compareWith(const std::string& sentence) {
     compareSlider_->setRange(0, static_cast<int>(comparison_->recorded.size()) - 1);
     compareSlider_->setEnabled(true);
     compareSlider_->blockSignals(false);
+    comparePlay_->setEnabled(true);
+    compareSound_->setText(QString::fromStdString(comparison_->soundNote));
     if (auto* dock = findChild<QDockWidget*>("compare")) dock->show();
     comparedFrame_ = -1;
     showComparedFrame(0);
@@ -118,6 +149,56 @@ void PreviewWindow::showComparedFrame(int frame) {
   const QSignalBlocker quiet(compareSlider_);
   compareSlider_->setValue(frame);
   compareCurve_->setCursor(core::Seconds(frame / comparison_->fps));
+}
+
+bool PreviewWindow::playComparison() {
+  if (!comparison_ || comparisonPlaying()) return false;
+  pause();
+  const int n = static_cast<int>(comparison_->recorded.size());
+  if (comparedFrame_ >= n - 1) showComparedFrame(0);
+  startPlayback(comparedFrame_ / comparison_->fps, compareTimer_, comparison_->fps, comparison_->sound);
+  comparePlay_->setText("Pause");
+  return true;
+}
+
+void PreviewWindow::pauseComparison() {
+  if (!compareTimer_.isActive()) return;
+  compareTimer_.stop();
+  stopAudio();
+  comparePlay_->setText("Play");
+}
+
+void PreviewWindow::compareTick() {
+  const int n = static_cast<int>(comparison_->recorded.size());
+  const double t = clockSeconds();
+  if (t >= n / comparison_->fps) {
+    showComparedFrame(n - 1);
+    pauseComparison();
+    return;
+  }
+  showComparedFrame(core::frameAtTime(comparison_->fps, n, t));
+}
+
+bool PreviewWindow::exportComparison(const std::filesystem::path& out) {
+  return guard([&] {
+    if (!comparison_) throw core::DataError("compare with a recording first (View > Against a recording)");
+    if (busy_) throw core::DataError("still busy with the last request: wait for it or cancel it");
+    pauseComparison();
+    core::ComparisonVideoReport report;
+    const BusyScope busy(busy_);
+    const widgets::ProgressOutcome done = widgets::runWithProgress(
+        this, "Exporting the comparison",
+        [&](core::ProgressSink& p) { report = core::writeComparisonVideo(*head_, *comparison_, out, p); });
+    if (done.cancelled || report.cancelled) {
+      message("export cancelled: nothing written");
+      return;
+    }
+    message(QString("exported %1: %2 frames side by side at %3 fps, %4")
+                .arg(QString::fromStdString(out.string()))
+                .arg(report.frames)
+                .arg(report.fps)
+                .arg(report.withSound ? "with the recording's sound" : "without sound"));
+  });
 }
 
 }  // namespace thead::app

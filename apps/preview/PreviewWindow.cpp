@@ -59,7 +59,7 @@ PreviewWindow::PreviewWindow(QWidget* parent) : QMainWindow(parent) {
   stripLater_.setSingleShot(true);
   stripLater_.setInterval(0);
   connect(&stripLater_, &QTimer::timeout, this, [this] {
-    if (result_ && !playing()) showStrip();
+    if (result_ && !playing() && !busy_) showStrip();
   });
   resynth_.setSingleShot(true);
   resynth_.setInterval(250);
@@ -67,6 +67,8 @@ PreviewWindow::PreviewWindow(QWidget* parent) : QMainWindow(parent) {
     if (result_) synthesize();
   });
   connect(&timer_, &QTimer::timeout, this, [this] { tick(); });
+  compareTimer_.setTimerType(Qt::PreciseTimer);
+  connect(&compareTimer_, &QTimer::timeout, this, [this] { compareTick(); });
 }
 
 PreviewWindow::~PreviewWindow() { stopAudio(); }
@@ -96,6 +98,7 @@ void PreviewWindow::buildUi() {
   for (const char* v : {"kal16", "slt", "rms", "awb"}) voice_->addItem(v);
   voice_->setToolTip("TTS voice (default kal16)");
   rendererBox_ = new QComboBox;
+  rendererBox_->setObjectName("renderer");
   rendererBox_->addItem("2.5d", "2.5d");
   rendererBox_->addItem("3d", "3d");
   rendererBox_->setToolTip("2.5D: recorded base frames with the parts overlaid (default); 3D: the head model");
@@ -137,6 +140,9 @@ void PreviewWindow::buildUi() {
   playButton_ = new QPushButton("Play");
   playButton_->setToolTip("play / pause (Space)");
   connect(playButton_, &QPushButton::clicked, this, [this] { playing() ? pause() : play(); });
+  auto* playSelected = new QPushButton("Play selection");
+  playSelected->setToolTip("play the segments selected in the path table (Shift+Space)");
+  connect(playSelected, &QPushButton::clicked, this, [this] { playSelection(); });
   loopBox_ = new QCheckBox("loop");
   connect(loopBox_, &QCheckBox::toggled, this, [this](bool on) { loop_ = on; });
   slider_ = new QSlider(Qt::Horizontal);
@@ -147,6 +153,7 @@ void PreviewWindow::buildUi() {
   });
   frameLabel_ = new QLabel("no sentence yet");
   transport->addWidget(playButton_);
+  transport->addWidget(playSelected);
   transport->addWidget(loopBox_);
   transport->addWidget(slider_, 1);
   transport->addWidget(frameLabel_);
@@ -237,11 +244,26 @@ void PreviewWindow::buildUi() {
   resize(1280, 860);
 }
 
-void PreviewWindow::openModel(const fs::path& dir) {
+bool PreviewWindow::openModel(const fs::path& dir) {
+  if (busy_) throw core::DataError("still busy with the last request: wait for it or cancel it");
   if (!fs::is_directory(dir))
     throw core::IoError("not a model folder: it does not exist", core::ErrorContext::inFile(dir));
   const fs::path headDir = fs::exists(dir / "head" / "model.json") ? dir / "head" : mesh::genericHeadModelDir();
-  auto head = std::make_unique<core::TalkingHead>(core::TalkingHead::open(dir, mesh::readHeadModel(headDir)));
+  std::unique_ptr<core::TalkingHead> head;
+  {
+    const BusyScope busy(busy_);
+    widgets::runWithProgress(
+        this, "Opening the model",
+        [&](core::ProgressSink& p) {
+          if (auto h = core::TalkingHead::open(dir, mesh::readHeadModel(headDir), p))
+            head = std::make_unique<core::TalkingHead>(std::move(*h));
+        },
+        nullptr, progressDelayMs_);
+  }
+  if (!head) {
+    message("opening cancelled: nothing changed");
+    return false;
+  }
   pause();
   // Nothing of the last model stays: its results, the kept A, their renderers (which refer to it).
   result_.reset(), frames_.clear(), renderer_.reset(), current_ = -1;
@@ -272,6 +294,7 @@ void PreviewWindow::openModel(const fs::path& dir) {
               .arg(head_->frames().size())
               .arg(head_->camera().width)
               .arg(head_->camera().height));
+  return true;
 }
 
 void PreviewWindow::setText(const QString& text) { text_->setPlainText(text); }
@@ -315,10 +338,12 @@ void PreviewWindow::checkMarkup() {
 bool PreviewWindow::exportVideo(const fs::path& out) {
   return guard([&] {
     if (!result_) throw core::DataError("synthesize a sentence first (Ctrl+Enter)");
+    if (busy_) throw core::DataError("still busy with the last request: wait for it or cancel it");
     if (showingA_) throw core::DataError("showing A: flip back to B (the latest) to export it, or synthesize A again");
     pause();
     const core::SynthesisOptions o = options();
     core::SynthesisReport report;
+    const BusyScope busy(busy_);
     const widgets::ProgressOutcome done =
         widgets::runWithProgress(this, "Exporting the video", [&](core::ProgressSink& p) {
           report = core::synthesizeVideo(*head_, core::SpeechInput::fromText(synthesizedText_), o, out, p);
@@ -358,6 +383,7 @@ core::SynthesisOptions PreviewWindow::options() const {
 bool PreviewWindow::synthesize() {
   return guard([&] {
     if (!head_) throw core::DataError("open a model first (File > Open, or thead-preview MODEL)");
+    if (busy_) throw core::DataError("still busy with the last request: wait for it or cancel it");
     if (!markupProblem_.isEmpty()) throw core::DataError("fix the markup first: " + markupProblem_.toStdString());
     const std::string text = text_->toPlainText().trimmed().toStdString();
     if (text.empty()) throw core::DataError("type something to say");
@@ -372,12 +398,22 @@ bool PreviewWindow::synthesize() {
     core::SynthesisOptions o = options();
     std::string why;
     if (!o.isValid(&why)) throw core::DataError(why);
-    core::PreviewResult r = core::planPreview(*head_, core::SpeechInput::fromText(text), o);
+    core::PreviewResult r;
+    {
+      const BusyScope busy(busy_);
+      stripLater_.stop();
+      widgets::runWithProgress(
+          this, "Synthesizing",
+          [&](core::ProgressSink& p) { r = core::planPreview(*head_, core::SpeechInput::fromText(text), o, &p); },
+          nullptr, progressDelayMs_);
+    }
+    if (r.cancelled) throw core::DataError("synthesis cancelled: nothing changed");
     if (r.frames.empty()) throw core::DataError("the text gave no frames (nothing to say)");
     renderer_ = core::makeHeadRenderer(*head_, o.renderer);
     result_ = std::move(r);
     synthesizedText_ = text;
     frames_.assign(result_->frames.size(), QImage());
+    rangeFirst_ = 0, rangeLast_ = -1;
     showResult();
     current_ = -1;
     showFrame(0);
@@ -390,11 +426,13 @@ bool PreviewWindow::synthesize() {
 
 void PreviewWindow::showResult() {
   const core::PreviewResult& r = *result_;
-  std::vector<double> t, chosen, target;
+  std::vector<double> t, chosen, target, followed;
   for (const auto& f : r.frames)
-    t.push_back(f.timeS), chosen.push_back(f.openingMm), target.push_back(f.targetOpeningMm);
+    t.push_back(f.timeS), chosen.push_back(f.openingMm), target.push_back(f.targetOpeningMm),
+        followed.push_back(f.searchTargetMm);
   std::vector<widgets::Curve> curves;
-  curves.push_back({"target (context means), mm", QColor(120, 120, 120), t, target, 0});
+  curves.push_back({"context means, mm", QColor(170, 170, 170), t, target, 0});
+  curves.push_back({"trajectory the search followed, mm", QColor(40, 90, 200), t, followed, 0});
   curves.push_back({"chosen samples, mm", QColor(200, 40, 40), t, chosen, 0});
   curve_->setCurves(std::move(curves));
   if (const core::Tier* phones = r.plan.timeline.phones()) curve_->setPhones(*phones);
@@ -441,8 +479,8 @@ void PreviewWindow::showFrame(int frame) {
                            .arg(result_->frames.size())
                            .arg(num(f.timeS))
                            .arg(dropped_ > 0 ? QString(", %1 dropped").arg(dropped_) : QString()));
-  sourceLabel_->setText(QString("/%1/: mouth from %2 frame %3 (segment %4), opening %5 mm (target %6), target cost "
-                                "%7, concatenation %8")
+  sourceLabel_->setText(QString("/%1/: mouth from %2 frame %3 (segment %4), opening %5 mm (followed %9, context "
+                                "means %6), target cost %7, concatenation %8")
                             .arg(QString::fromStdString(std::string(core::phonemeName(f.target))))
                             .arg(QString::fromStdString(f.sentence))
                             .arg(f.recordedFrame)
@@ -450,8 +488,18 @@ void PreviewWindow::showFrame(int frame) {
                             .arg(num(f.openingMm))
                             .arg(num(f.targetOpeningMm))
                             .arg(num(f.targetCost, 3))
-                            .arg(num(f.concatCost, 3)));
-  if (f.segment >= 0 && path_->currentRow() != f.segment) path_->selectRow(f.segment);
+                            .arg(num(f.concatCost, 3))
+                            .arg(num(f.searchTargetMm)));
+  if (f.segment >= 0 && path_->currentRow() != f.segment) {
+    // The segment shown becomes the table's current row; while a selection plays, the selection
+    // stays as the technician made it (it is what loops).
+    const QModelIndex at = path_->model()->index(f.segment, 0);
+    auto* sel = path_->selectionModel();
+    if (rangeLast_ >= 0)
+      sel->setCurrentIndex(at, QItemSelectionModel::NoUpdate);
+    else
+      sel->setCurrentIndex(at, QItemSelectionModel::ClearAndSelect | QItemSelectionModel::Rows);
+  }
   // After the picture is on screen; not while playing (nine samples decoded a frame would drop frames).
   if (!playing()) stripLater_.start();
 }
@@ -500,19 +548,45 @@ void PreviewWindow::showSource(int segment) {
 
 void PreviewWindow::play() {
   if (!result_ || playing()) return;
-  if (current_ >= static_cast<int>(result_->frames.size()) - 1) showFrame(0);
-  const double from = result_->frames[current_].timeS;
-  startAudio(from);
-  clockStart_ = from;
-  clock_.start();
-  timer_.start(std::max(1, static_cast<int>(500 / result_->plan.fps)));  // twice a frame
+  pauseComparison();
+  if (rangeLast_ >= 0 && (current_ < rangeFirst_ || current_ > rangeLast_))
+    rangeFirst_ = 0, rangeLast_ = -1;  // moved off the selection: the sentence plays
+  const int last = rangeLast_ >= 0 ? rangeLast_ : static_cast<int>(result_->frames.size()) - 1;
+  if (current_ >= last) showFrame(rangeFirst_);
+  startPlayback(result_->frames[current_].timeS, timer_, result_->plan.fps, result_->plan.audio);
   playButton_->setText("Pause");
+}
+
+bool PreviewWindow::playSelection() {
+  if (!result_) return false;
+  int first = -1, last = -1;
+  for (const QModelIndex& row : path_->selectionModel()->selectedRows()) {
+    const auto& s = result_->segments[static_cast<size_t>(row.row())];
+    first = first < 0 ? s.firstFrame : std::min(first, s.firstFrame);
+    last = std::max(last, s.lastFrame);
+  }
+  if (first < 0) {
+    message("select segments in the path table to play them (Shift+Space)");
+    return false;
+  }
+  pause();
+  rangeFirst_ = first, rangeLast_ = last;
+  showFrame(first);
+  play();
+  return true;
+}
+
+void PreviewWindow::startPlayback(double fromSeconds, QTimer& timer, double fps, const core::AudioBuffer& sound) {
+  startAudio(sound, fromSeconds);
+  clockStart_ = fromSeconds;
+  clock_.start();
+  timer.start(std::max(1, static_cast<int>(500 / fps)));  // twice a frame
 }
 
 void PreviewWindow::pause() {
   const bool was = timer_.isActive();
   timer_.stop();
-  stopAudio();
+  if (was) stopAudio();
   if (was && result_) stripLater_.start();
   if (playButton_) playButton_->setText("Play");
 }
@@ -526,29 +600,31 @@ double PreviewWindow::clockSeconds() const {
 
 void PreviewWindow::tick() {
   const int n = static_cast<int>(result_->frames.size());
+  const int last = rangeLast_ >= 0 ? std::min(rangeLast_, n - 1) : n - 1;
   const double t = clockSeconds();
-  int f = core::frameAtTime(result_->plan.fps, n, t);
-  if (t >= n / result_->plan.fps) {
+  const int f = core::frameAtTime(result_->plan.fps, n, t);
+  if (t >= (last + 1) / result_->plan.fps) {
     if (loop_) {
       pause();
-      showFrame(0);
+      showFrame(rangeFirst_);
       play();
       return;
     }
-    showFrame(n - 1);
+    showFrame(last);
     pause();
+    rangeFirst_ = 0, rangeLast_ = -1;  // the selection played: Space plays the sentence again
     return;
   }
   if (f > current_ + 1) dropped_ += f - current_ - 1;
   showFrame(f);
 }
 
-void PreviewWindow::startAudio(double fromSeconds) {
+void PreviewWindow::startAudio(const core::AudioBuffer& a, double fromSeconds) {
   stopAudio();
+  if (a.samples.empty()) return;                            // no sound: the timer is the clock
   if (qEnvironmentVariableIsSet("THEAD_NO_AUDIO")) return;  // the timer is the clock
   const QAudioDevice device = QMediaDevices::defaultAudioOutput();
   if (device.isNull()) return;
-  const core::AudioBuffer& a = result_->plan.audio;
   QAudioFormat fmt;
   fmt.setSampleRate(a.sampleRate);
   fmt.setChannelCount(a.channels);
@@ -593,6 +669,7 @@ bool PreviewWindow::eventFilter(QObject* watched, QEvent* event) {
 }
 
 void PreviewWindow::keyPressEvent(QKeyEvent* e) {
+  if (busy_) return;  // a job's progress bar is up (or about to be)
   if (isCtrlEnter(e)) {
     synthesize();
     return;
@@ -600,7 +677,10 @@ void PreviewWindow::keyPressEvent(QKeyEvent* e) {
   if (text_->hasFocus()) return QMainWindow::keyPressEvent(e);
   switch (e->key()) {
     case Qt::Key_Space:
-      playing() ? pause() : play();
+      if (e->modifiers() & Qt::ShiftModifier)
+        playSelection();
+      else
+        playing() ? pause() : play();
       return;
     case Qt::Key_Right:
       pause();

@@ -48,22 +48,35 @@ class PreviewWindow : public QMainWindow {
   ~PreviewWindow() override;
 
   /// Opens a model folder (throws core::Error with what to fix); the last opened are remembered.
-  void openModel(const std::filesystem::path& dir);
+  /// Behind a progress bar with Cancel when it takes a while (a cancel keeps the model shown);
+  /// false when cancelled.
+  bool openModel(const std::filesystem::path& dir);
+  /// Whether a long job (opening, synthesizing, exporting) is under way: a second one is refused.
+  bool busy() const { return busy_; }
+  /// Milliseconds a job runs before its progress bar shows (default 300; tests set 0 to cancel).
+  void setProgressDelay(int ms) { progressDelayMs_ = ms; }
   bool hasModel() const { return head_ != nullptr; }
 
   /// The text to say, and the markup problem in it ("" when it parses).
   void setText(const QString& text);
   QString markupProblem() const { return markupProblem_; }
-  /// Synthesizes the text (Ctrl+Enter); false, with the reason told, when it cannot.
+  /// Synthesizes the text (Ctrl+Enter); false, with the reason told, when it cannot or was
+  /// cancelled (a long text plans behind a progress bar with Cancel; nothing on screen changes).
   bool synthesize();
   const core::PreviewResult* result() const { return result_ ? &*result_ : nullptr; }
 
   /// The frame under the cursor (-1: none) and moving it (clamped); rendered when shown.
   int currentFrame() const { return current_; }
   void showFrame(int frame);
+  /// Plays from the cursor to the end (or, after playSelection, to the end of the selection).
   void play();
+  /// Plays the segments selected in the path table (Shift+Space), from the first one's first
+  /// frame to the last one's last frame; looping, if on, within them. False when none is selected.
+  bool playSelection();
   void pause();
   bool playing() const { return timer_.isActive(); }
+  /// The output frames play() plays: the whole sentence, or the selection being played.
+  std::pair<int, int> playRange() const { return {rangeFirst_, rangeLast_}; }
   void setLoop(bool loop);
   /// Frames the playback skipped because a tick came late (shown in the status line).
   int droppedFrames() const { return dropped_; }
@@ -101,6 +114,14 @@ class PreviewWindow : public QMainWindow {
   /// The compared frame shown (both pictures), clamped.
   void showComparedFrame(int frame);
   int comparedFrame() const { return comparedFrame_; }
+  /// Plays the comparison (both pictures in step) with the recording's sound where the model's
+  /// session still has it; pauses the sentence's playback. False when there is no comparison.
+  bool playComparison();
+  void pauseComparison();
+  bool comparisonPlaying() const { return compareTimer_.isActive(); }
+  /// Writes the comparison side by side as an MP4 (writeComparisonVideo), behind a progress bar
+  /// with Cancel.
+  bool exportComparison(const std::filesystem::path& out);
 
   QString lastMessage() const { return lastMessage_; }
   widgets::FrameView* frameView() const { return view_; }
@@ -118,6 +139,12 @@ class PreviewWindow : public QMainWindow {
   bool eventFilter(QObject* watched, QEvent* event) override;
 
  private:
+  /// Marks the window busy for a scope (a job's progress bar up or about to be).
+  struct BusyScope {
+    bool& busy;
+    explicit BusyScope(bool& b) : busy(b) { busy = true; }
+    ~BusyScope() { busy = false; }
+  };
   void buildUi();
   void buildSearchDock();
   void buildCompareDock();
@@ -127,7 +154,9 @@ class PreviewWindow : public QMainWindow {
   void showResult();
   void showStrip();
   void tick();
-  void startAudio(double fromSeconds);
+  void compareTick();
+  void startPlayback(double fromSeconds, QTimer& timer, double fps, const core::AudioBuffer& sound);
+  void startAudio(const core::AudioBuffer& sound, double fromSeconds);
   void stopAudio();
   double clockSeconds() const;
   void message(const QString& text, bool error = false);
@@ -163,10 +192,16 @@ class PreviewWindow : public QMainWindow {
   QComboBox* compareSentence_ = nullptr;
   QLabel* compareFigures_ = nullptr;
   QSlider* compareSlider_ = nullptr;
+  QPushButton* comparePlay_ = nullptr;
+  QLabel* compareSound_ = nullptr;
+  QTimer compareTimer_;
   widgets::FrameView* recordedView_ = nullptr;
   widgets::FrameView* synthesizedView_ = nullptr;
   widgets::CurvePlotView* compareCurve_ = nullptr;
+  bool busy_ = false;
+  int progressDelayMs_ = 300;
   int current_ = -1;
+  int rangeFirst_ = 0, rangeLast_ = -1;  // what play() plays (-1: to the end)
   bool loop_ = false;
   int dropped_ = 0;
   double firstFrameSeconds_ = 0;

@@ -4,8 +4,10 @@
 // `preview_tests talent` or `preview_tests grid`; screenshots go to build/screenshots.
 #include <QApplication>
 #include <QCheckBox>
+#include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QPlainTextEdit>
+#include <QProgressDialog>
 #include <QSlider>
 #include <QTableWidget>
 #include <QTest>
@@ -14,6 +16,7 @@
 
 #include "AppFixtures.h"
 #include "PreviewWindow.h"
+#include "thead/database/ModelDatabase.h"
 #include "thead/synthesis/SearchSettings.h"
 #include "thead/widgets/CurvePlotView.h"
 #include "thead/widgets/FrameStrip.h"
@@ -23,6 +26,20 @@ using namespace thead;
 namespace fs = std::filesystem;
 
 namespace {
+
+/// Presses Cancel on every progress dialog as it shows (counted).
+class CancelOnShow : public QObject {
+ public:
+  int cancelled = 0;
+  bool eventFilter(QObject* o, QEvent* e) override {
+    if (e->type() == QEvent::Show)
+      if (auto* d = qobject_cast<QProgressDialog*>(o)) {
+        d->cancel();
+        ++cancelled;
+      }
+    return false;
+  }
+};
 
 constexpr int kFramesOfAudio = 1;  // the video's frames against the sound's length x fps
 
@@ -72,7 +89,7 @@ class PreviewTest : public QObject {
     QVERIFY(std::abs(static_cast<double>(r.frames.size()) - audioFrames) <= kFramesOfAudio);
     QVERIFY(!r.segments.empty());
     QCOMPARE(w.pathTable()->rowCount(), static_cast<int>(r.segments.size()));
-    QCOMPARE(w.curveView()->curves().size(), size_t(2));
+    QCOMPARE(w.curveView()->curves().size(), size_t(3));
     QCOMPARE(w.currentFrame(), 0);
     QVERIFY(!w.frameView()->image().isNull());
     // Every frame belongs to a segment, and segments follow each other.
@@ -119,6 +136,27 @@ class PreviewTest : public QObject {
     QVERIFY(w.playing());
     QTRY_VERIFY_WITH_TIMEOUT(!w.playing(), 3000);
     QCOMPARE(w.currentFrame(), static_cast<int>(r.frames.size()) - 1);
+    // Shift+Space plays the segments selected in the path table, and stops at their end.
+    if (r.segments.size() >= 3) {
+      const int s0 = 1, s1 = 2;
+      w.pathTable()->clearSelection();
+      for (int s = s0; s <= s1; ++s)
+        w.pathTable()->selectionModel()->select(w.pathTable()->model()->index(s, 0),
+                                                QItemSelectionModel::Select | QItemSelectionModel::Rows);
+      QTest::keyClick(&w, Qt::Key_Space, Qt::ShiftModifier);
+      QVERIFY(w.playing());
+      QCOMPARE(w.playRange(), std::make_pair(r.segments[s0].firstFrame, r.segments[s1].lastFrame));
+      int lowest = w.currentFrame();
+      while (w.playing()) {
+        lowest = std::min(lowest, w.currentFrame());
+        QTest::qWait(5);
+      }
+      QCOMPARE(lowest, r.segments[s0].firstFrame);
+      QCOMPARE(w.currentFrame(), r.segments[s1].lastFrame);
+      QCOMPARE(w.pathTable()->selectionModel()->selectedRows().size(), s1 - s0 + 1);  // the selection stays
+      std::printf("played the selection: frames %d-%d\n", r.segments[s0].firstFrame, r.segments[s1].lastFrame);
+      QCOMPARE(w.playRange().second, -1);  // then Space plays the sentence again
+    }
     // Ten seconds of looped playback: the frames a late tick skipped (printed, not asserted).
     const int droppedBefore = w.droppedFrames();
     w.setLoop(true);
@@ -235,11 +273,88 @@ class PreviewTest : public QObject {
     const std::string line = ev.output.substr(row + 1, ev.output.find('\n', row + 1) - row - 1);
     std::printf("evaluate: %s\n", line.c_str());
     QVERIFY2(line.find(r) != std::string::npos, line.c_str());
+    // The recording's sound, from the session beside the model, plays with both pictures in step.
+    std::printf("%s\n", c.soundNote.c_str());
+    QVERIFY2(!c.sound.samples.empty(), c.soundNote.c_str());
+    QVERIFY(w.playComparison());
+    QVERIFY(w.comparisonPlaying());
+    QTest::qWait(600);
+    QVERIFY(w.comparedFrame() > 0);
+    w.pauseComparison();
+    const int stopped = w.comparedFrame();
+    QTest::qWait(100);
+    QCOMPARE(w.comparedFrame(), stopped);
+    // The side-by-side MP4: twice the width, the sentence's length, with sound.
+    test::TempDir tmp;
+    const fs::path pair = tmp.path() / "pair.mp4";
+    QVERIFY2(w.exportComparison(pair), qPrintable(w.lastMessage()));
+    const auto probe = test::runCommand(
+        "ffprobe -v error -show_entries stream=codec_type,width,duration -of csv=p=0 '" + pair.string() + "'");
+    std::printf("side by side: %s", probe.output.c_str());
+    const int width = core::ModelDatabase::open(model_).camera().width;
+    QVERIFY2(probe.output.find("video," + std::to_string(2 * (width / 2 * 2))) != std::string::npos,
+             probe.output.c_str());
+    QVERIFY(probe.output.find("audio") != std::string::npos);
     w.showComparedFrame(static_cast<int>(c.recorded.size()) / 2);
     QCOMPARE(w.comparedFrame(), static_cast<int>(c.recorded.size()) / 2);
     shoot(w, "preview-" + which_ + "-compare.png");
     QVERIFY(!w.compareWith("no-such-sentence"));
     QVERIFY(w.lastMessage().contains("no-such-sentence"));
+  }
+
+  /// Long work behind a progress bar: Cancel leaves what was on screen as it was.
+  void cancelLongWork() {
+    app::PreviewWindow w;
+    w.openModel(model_);
+    w.show();
+    w.setText("Bob bought a big blue bag.");
+    QVERIFY2(w.synthesize(), qPrintable(w.lastMessage()));
+    const size_t frames = w.result()->frames.size();
+    w.setProgressDelay(0);
+    CancelOnShow cancel;
+    qApp->installEventFilter(&cancel);
+    QString paragraph;
+    for (int i = 0; i < 40; ++i) paragraph += sentence() + " ";
+    w.setText(paragraph);
+    QVERIFY(!w.synthesize());
+    std::printf("cancelled synthesis: %s (%d dialogs)\n", qPrintable(w.lastMessage()), cancel.cancelled);
+    QVERIFY(cancel.cancelled >= 1);
+    QVERIFY2(w.lastMessage().contains("cancelled"), qPrintable(w.lastMessage()));
+    QCOMPARE(w.result()->frames.size(), frames);  // the last sentence stays on screen
+    QVERIFY(!w.busy());
+    // Opening: cancelled between its stages (a small model may be read before the click lands).
+    const bool opened = w.openModel(model_);
+    std::printf("opening with Cancel pressed: %s\n", opened ? "done before the cancel" : qPrintable(w.lastMessage()));
+    if (!opened) QCOMPARE(w.result()->frames.size(), frames);  // nothing changed
+    qApp->removeEventFilter(&cancel);
+    QVERIFY(!w.busy());
+    w.setProgressDelay(300);
+    w.setText("Bob bought a big blue bag.");
+    QVERIFY2(w.synthesize(), qPrintable(w.lastMessage()));  // and the window works on
+  }
+
+  /// The 3D renderer: the head model rendered with the chosen mouths.
+  void threeDRenderer() {
+    app::PreviewWindow w;
+    w.openModel(model_);
+    w.show();
+    auto* box = w.findChild<QComboBox*>("renderer");
+    QVERIFY(box);
+    box->setCurrentIndex(box->findData("3d"));
+    w.setText(which_ == "grid" ? "bin blue" : "Bob bought a big blue bag.");
+    QVERIFY2(w.synthesize(), qPrintable(w.lastMessage()));
+    w.showFrame(static_cast<int>(w.result()->frames.size()) / 2);
+    const QImage img = w.frameView()->image();
+    QVERIFY(!img.isNull());
+    // Not a blank picture: the head is drawn.
+    QImage grey = img.convertToFormat(QImage::Format_Grayscale8);
+    int lo = 255, hi = 0;
+    for (int y = 0; y < grey.height(); y += 4)
+      for (int x = 0; x < grey.width(); x += 4)
+        lo = std::min<int>(lo, qGray(grey.pixel(x, y))), hi = std::max<int>(hi, qGray(grey.pixel(x, y)));
+    std::printf("3d renderer: %dx%d, grey %d..%d\n", img.width(), img.height(), lo, hi);
+    QVERIFY(hi - lo > 60);
+    shoot(w, "preview-" + which_ + "-3d.png");
   }
 
   void badInputIsAClearError() {
