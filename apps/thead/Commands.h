@@ -35,6 +35,8 @@ int writeTalentSheet(const std::filesystem::path& session, const std::string& se
                      const std::filesystem::path& out, int count, int columns);
 /// build-db and db (stats, features, discard, restore, move-boundary, history, undo, redo, sample).
 void addDatabaseCommands(CLI::App& app, CommandRun& run);
+/// db masks: the parts' alpha masks, their coverage and their edits.
+void addMasksCommand(CLI::App* db, CommandRun& run);
 /// select: unit selection over a model; evaluate: its leave-one-out evaluation.
 void addSelectCommand(CLI::App& app, CommandRun& run);
 void addEvaluateCommand(CLI::App& app, CommandRun& run);

@@ -376,6 +376,7 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
       return runGrain(core::Session::open(ga->session), ga->model, ga->options);
     };
   });
+  addMasksCommand(db, run);
   auto hi = db->add_subcommand("history", "The edits, oldest first");
   hi->add_option("MODEL", *model, "model folder")->required();
   hi->callback([model, &run] { run = [model] { return runHistory(*model); }; });

@@ -26,14 +26,48 @@ void expectFailure(const std::string& args, const std::string& what) {
 }  // namespace
 
 TEST(Cli, EveryCommandHasHelp) {
-  for (const char* cmd :
-       {"convert",       "coverage",     "phonemes",       "visemes",        "transcribe",       "demo",
-        "probe",         "frame",        "session import", "session status", "session label",    "session plosives",
-        "tts",           "align",        "align-eval",     "align-train",    "model generate",   "model check",
-        "talent record", "talent sheet", "pose-study",     "analyze",        "analyze-train",    "build-db",
-        "db stats",      "db features",  "db discard",     "db restore",     "db move-boundary", "db history",
-        "db undo",       "db redo",      "db sample",      "db sheet",       "db visemes",       "db motions",
-        "db grain",      "select",       "evaluate",       "synth",          "closures"}) {
+  for (const char* cmd : {"convert",
+                          "coverage",
+                          "phonemes",
+                          "visemes",
+                          "transcribe",
+                          "demo",
+                          "probe",
+                          "frame",
+                          "session import",
+                          "session status",
+                          "session label",
+                          "session plosives",
+                          "tts",
+                          "align",
+                          "align-eval",
+                          "align-train",
+                          "model generate",
+                          "model check",
+                          "talent record",
+                          "talent sheet",
+                          "pose-study",
+                          "analyze",
+                          "analyze-train",
+                          "build-db",
+                          "db stats",
+                          "db features",
+                          "db discard",
+                          "db restore",
+                          "db move-boundary",
+                          "db history",
+                          "db undo",
+                          "db redo",
+                          "db sample",
+                          "db sheet",
+                          "db visemes",
+                          "db motions",
+                          "db grain",
+                          "db masks",
+                          "select",
+                          "evaluate",
+                          "synth",
+                          "closures"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -456,6 +490,24 @@ TEST(Cli, TalentRecordAndSheet) {
   ASSERT_EQ(gr.status, 0) << gr.output;
   EXPECT_NE(gr.output.find("4 frames"), std::string::npos) << gr.output;
   expectFailure("db grain " + m, "--session");
+  // The masks: listed with how many samples' lips they cut, exported, a fit tried, bad edits refused.
+  auto mk = runCommand(cli("db masks " + m + " --export " + q(dir / "masks")));
+  ASSERT_EQ(mk.status, 0) << mk.output;
+  EXPECT_NE(mk.output.find("mouth: the mask cuts the lips of"), std::string::npos) << mk.output;
+  EXPECT_FALSE(cv::imread((dir / "masks/mouth-mask.png").string(), cv::IMREAD_UNCHANGED).empty());
+  EXPECT_EQ(cv::imread((dir / "masks/mouth-mask.png").string(), cv::IMREAD_UNCHANGED).channels(), 1);
+  auto fit = runCommand(cli("db masks " + m + " --fit --dry-run"));
+  ASSERT_EQ(fit.status, 0) << fit.output;
+  EXPECT_NE(fit.output.find("fitted: mouth"), std::string::npos) << fit.output;
+  cv::imwrite((dir / "small.png").string(), cv::Mat(8, 8, CV_8U, cv::Scalar(255)));
+  expectFailure("db masks " + m + " --part mouth --import " + q(dir / "small.png"), "8x8");
+  expectFailure("db masks " + m + " --import " + q(dir / "small.png"), "--part");
+  thead::test::writeBytes(dir / "bad-masks.json",
+                          "{\"format\": \"thead-mask-contours\", \"version\": 1, \"parts\": {\"mouth\": {\"inner\": "
+                          "[[0,0],[1,0]], \"outer\": [[0,0],[1,0],[1,1]]}}}");
+  expectFailure("db masks " + m + " --contours " + q(dir / "bad-masks.json"), "3 points");
+  auto hist = runCommand(cli("db history " + m));
+  EXPECT_EQ(hist.output.find("mask"), std::string::npos) << "nothing saved: " << hist.output;
   expectFailure("db grain " + q(dir / "nomodel") + " --session " + q(dir / "t"), "nomodel");
   auto grainOff = runCommand(cli("db grain " + m + " --off"));
   ASSERT_EQ(grainOff.status, 0) << grainOff.output;

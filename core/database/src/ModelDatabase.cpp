@@ -7,6 +7,7 @@
 
 #include <fcntl.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -15,7 +16,9 @@
 #include "Sqlite.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
+#include "thead/database/ModelMasks.h"
 #include "thead/phonetics/VisemeHierarchy.h"
+#include "thead/samples/AlphaMask.h"
 #include "thead/session/Session.h"
 
 namespace thead::core {
@@ -210,9 +213,45 @@ struct ModelDatabase::Impl {
     return seg[0][1];
   }
 
+  /// A part's row of the masks table as JSON ({part, inner, outer, png}); null when it has none.
+  nlohmann::json maskRow(const std::string& part) {
+    auto q = db.prepare("SELECT inner_contour, outer_contour, png FROM masks WHERE part = ?");
+    q.bind(1, part);
+    if (!q.step()) return nullptr;
+    return {{"part", part},
+            {"inner", nlohmann::json::parse(q.text(0))},
+            {"outer", nlohmann::json::parse(q.text(1))},
+            {"png", q.text(2)}};
+  }
+
+  void writeMaskRow(const nlohmann::json& row) {
+    auto q = db.prepare("INSERT OR REPLACE INTO masks(part, inner_contour, outer_contour, png) VALUES (?, ?, ?, ?)");
+    q.bind(1, row.at("part").get<std::string>())
+        .bind(2, row.at("inner").dump())
+        .bind(3, row.at("outer").dump())
+        .bind(4, row.at("png").get<std::string>())
+        .run();
+  }
+
+  /// Saves a mask row (params of "set-mask": part, inner, outer, png) as an edit.
+  EditResult editMask(const nlohmann::json& params) {
+    sql::Transaction t(db);
+    nlohmann::json undo;
+    EditResult r = apply("set-mask", params, &undo);
+    r.historyId = addHistory("set-mask", r.description, params, undo);
+    t.commit();
+    return r;
+  }
+
   /// Applies an operation's parameters (forward).
   EditResult apply(const std::string& op, const nlohmann::json& p, nlohmann::json* undo) {
     EditResult r;
+    if (op == "set-mask") {
+      *undo = maskRow(p.at("part"));
+      writeMaskRow(p);
+      r.description = p.value("description", "new " + p.at("part").get<std::string>() + " mask");
+      return r;
+    }
     if (op == "move-boundaries") {
       *undo = nlohmann::json::array();
       for (const auto& m : p.at("moves")) {
@@ -466,6 +505,137 @@ CameraIntrinsics ModelDatabase::camera() const {
   return c;
 }
 
+namespace {
+
+std::vector<glm::dvec2> polygonFromJson(const nlohmann::json& a) {
+  std::vector<glm::dvec2> out;
+  for (const auto& p : a) out.push_back({p.at(0).get<double>(), p.at(1).get<double>()});
+  return out;
+}
+
+nlohmann::json polygonToJson(const std::vector<glm::dvec2>& poly) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& q : poly) a.push_back({q.x, q.y});
+  return a;
+}
+
+/// The normalized part's view, or DataError naming the parts that have one.
+const ModelPart& maskablePart(const ModelDatabase& db, const std::string& part) {
+  std::string known;
+  for (const auto& p : db.parts())
+    if (p.normalized) {
+      if (p.name == part) return p;
+      known += (known.empty() ? "" : ", ") + p.name;
+    }
+  throw DataError(
+      "the model has no normalized part "
+      " + part + "
+      " to mask (it has " +
+      known + ")");
+}
+
+/// Writes an 8-bit alpha image as MODEL/masks/PART-N.png (N: not used yet) and returns its
+/// model-relative path.
+std::string writeMaskImage(const fs::path& dir, const std::string& part, const cv::Mat& alpha8) {
+  fs::create_directories(dir / "masks");
+  for (int n = 1;; ++n) {
+    const std::string rel = "masks/" + part + "-" + std::to_string(n) + ".png";
+    if (fs::exists(dir / rel)) continue;
+    const fs::path tmp = dir / (rel + ".partial.png");
+    if (!cv::imwrite(tmp.string(), alpha8))
+      throw IoError("can't write the mask image", ErrorContext::inFile(dir / rel));
+    fs::rename(tmp, dir / rel);
+    return rel;
+  }
+}
+
+}  // namespace
+
+std::vector<ModelMask> ModelDatabase::masks() const {
+  std::vector<ModelMask> out;
+  auto q = impl_->db.prepare("SELECT part FROM masks ORDER BY rowid");
+  std::vector<std::string> names;
+  while (q.step()) names.push_back(q.text(0));
+  for (const auto& n : names)
+    if (auto m = mask(n)) out.push_back(std::move(*m));
+  return out;
+}
+
+std::optional<ModelMask> ModelDatabase::mask(const std::string& part) const {
+  const nlohmann::json row = impl_->maskRow(part);
+  if (row.is_null()) return std::nullopt;
+  ModelMask m;
+  m.part = part;
+  m.contours.inner = polygonFromJson(row.at("inner"));
+  m.contours.outer = polygonFromJson(row.at("outer"));
+  m.painted = m.contours.inner.empty();
+  m.png = impl_->dir / row.at("png").get<std::string>();
+  return m;
+}
+
+cv::Mat ModelDatabase::maskAlpha(const std::string& part) const {
+  const ModelPart& p = maskablePart(*this, part);
+  const auto m = mask(part);
+  if (!m) return cv::Mat(p.view.height, p.view.width, CV_32F, cv::Scalar(1.0f));
+  const cv::Mat grey = cv::imread(m->png.string(), cv::IMREAD_GRAYSCALE);
+  if (grey.empty()) throw IoError("can't read the mask image", ErrorContext::inFile(m->png));
+  if (grey.cols != p.view.width || grey.rows != p.view.height)
+    throw DataError("the mask image is " + std::to_string(grey.cols) + "x" + std::to_string(grey.rows) + ", the " +
+                        part + "'s view " + std::to_string(p.view.width) + "x" + std::to_string(p.view.height),
+                    ErrorContext::inFile(m->png));
+  cv::Mat a;
+  grey.convertTo(a, CV_32F, 1.0 / 255);
+  return a;
+}
+
+EditResult ModelDatabase::setMask(const std::string& part, const PartContours& contours,
+                                  const std::string& description) {
+  const ModelPart& p = maskablePart(*this, part);
+  if (const auto problem = contourProblem(contours)) throw DataError("the " + part + " mask: " + *problem);
+  const std::string png = writeMaskImage(impl_->dir, part, alphaMask8(partAlpha(contours, p.view)));
+  nlohmann::json params = {{"part", part},
+                           {"inner", polygonToJson(contours.inner)},
+                           {"outer", polygonToJson(contours.outer)},
+                           {"png", png},
+                           {"description", description.empty() ? "new " + part + " mask contours" : description}};
+  try {
+    return impl_->editMask(params);
+  } catch (...) {
+    fs::remove(impl_->dir / png);  // nothing changed: no new image either
+    throw;
+  }
+}
+
+EditResult ModelDatabase::importMask(const std::string& part, const cv::Mat& alpha, const std::string& source) {
+  const ModelPart& p = maskablePart(*this, part);
+  if (alpha.empty()) throw DataError("the imported " + part + " mask is an empty image");
+  if (alpha.cols != p.view.width || alpha.rows != p.view.height)
+    throw DataError("the imported mask is " + std::to_string(alpha.cols) + "x" + std::to_string(alpha.rows) + ", the " +
+                    part + "'s view " + std::to_string(p.view.width) + "x" + std::to_string(p.view.height) +
+                    ": paint it on an exported mask of the part");
+  cv::Mat first = alpha;
+  if (alpha.channels() > 1) cv::extractChannel(alpha, first, alpha.channels() == 4 ? 3 : 0);  // RGBA: its alpha
+  cv::Mat a8;
+  if (first.depth() == CV_16U)
+    first.convertTo(a8, CV_8U, 1.0 / 257);
+  else if (first.depth() == CV_32F)
+    first.convertTo(a8, CV_8U, 255.0);
+  else
+    first.convertTo(a8, CV_8U);
+  const std::string png = writeMaskImage(impl_->dir, part, a8);
+  nlohmann::json params = {{"part", part},
+                           {"inner", nlohmann::json::array()},
+                           {"outer", nlohmann::json::array()},
+                           {"png", png},
+                           {"description", "the " + part + " mask painted in " + source}};
+  try {
+    return impl_->editMask(params);
+  } catch (...) {
+    fs::remove(impl_->dir / png);
+    throw;
+  }
+}
+
 ModelDatabase::ReadSnapshot ModelDatabase::readSnapshot() const {
   impl_->db.exec("BEGIN DEFERRED");
   // The snapshot starts at the first read: read now, so that it is of this moment.
@@ -545,12 +715,19 @@ std::optional<EditResult> ModelDatabase::undo() {
     for (auto it = undo.rbegin(); it != undo.rend(); ++it)
       m.setBoundary(it->at("sentence"), it->at("index").get<int>(), it->at("time").get<double>());
     r.framesChanged = static_cast<int64_t>(undo.size());
+  } else if (op == "set-mask") {
+    if (undo.is_null()) {
+      auto d = m.db.prepare("DELETE FROM masks WHERE part = ?");
+      d.bind(1, params.at("part").get<std::string>()).run();
+    } else {
+      m.writeMaskRow(undo);
+    }
   } else {
     // As apply() refuses it: the entry stays as it is (the transaction rolls back).
     throw DataError("unknown edit \"" + op + "\" in the history (entry " + std::to_string(r.historyId) +
                     "): it cannot be undone");
   }
-  catalog::recomputeDerived(m.db);
+  if (op != "set-mask") catalog::recomputeDerived(m.db);  // a mask changes no label or frame
   auto u = m.db.prepare("UPDATE history SET undone = 1 WHERE id = ?");
   u.bind(1, r.historyId).run();
   t.commit();
@@ -569,7 +746,7 @@ std::optional<EditResult> ModelDatabase::redo() {
   EditResult r = m.apply(op, params, &undo);
   r.historyId = id;
   r.description = "redo: " + r.description;
-  catalog::recomputeDerived(m.db);
+  if (op != "set-mask") catalog::recomputeDerived(m.db);
   auto u = m.db.prepare("UPDATE history SET undone = 0, undo = ? WHERE id = ?");
   u.bind(1, undo.dump()).bind(2, id).run();
   t.commit();

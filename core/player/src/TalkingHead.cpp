@@ -100,7 +100,8 @@ std::optional<TalkingHead> TalkingHead::open(const fs::path& dir, HeadModel head
                           std::to_string(p.view.width) + "x" + std::to_string(p.view.height) +
                           "): open it with the head model it was built with (MODEL/head)",
                       ErrorContext::inFile(dir));
-    const fs::path maskFile = dir / "masks" / (p.name + ".png");
+    const auto mask = m.db.mask(p.name);  // the catalog's (an edited mask), else the build's file
+    const fs::path maskFile = mask ? mask->png : dir / "masks" / (p.name + ".png");
     cv::Mat alpha = cv::imread(maskFile.string(), cv::IMREAD_GRAYSCALE);
     if (alpha.empty()) throw IoError("can't read the alpha mask", ErrorContext::inFile(maskFile));
     m.overlays[p.name] = std::make_unique<PartOverlay>(n, alpha);

@@ -31,6 +31,7 @@
 #include "thead/geometry/Camera.h"
 #include "thead/geometry/Pose.h"
 #include "thead/media/SampleCodec.h"
+#include "thead/model/MaskContours.h"
 #include "thead/phonetics/Phoneme.h"
 #include "thead/samples/PartNormalizer.h"
 
@@ -110,6 +111,16 @@ struct ModelStatistics {
   int visemeLevel = 0;
   std::map<std::string, int64_t> lookupSizes;  ///< candidates per viseme class
   std::string text() const;
+};
+
+/// A part's alpha mask as the model holds it (the catalog's masks table, images under MODEL/masks).
+struct ModelMask {
+  std::string part;
+  /// Generic head frame, mm (the part view's offsetMm is added when drawn, as the build did);
+  /// empty when the mask was painted in another tool.
+  PartContours contours;
+  bool painted = false;       ///< imported from an image: no contours
+  std::filesystem::path png;  ///< its 8-bit alpha image (absolute)
 };
 
 /// One boundary to move: between segments index and index + 1 of a sentence, to a time.
@@ -199,6 +210,21 @@ class ModelDatabase {
   std::filesystem::path sessionDir() const;
   /// The uncompressed sample's PSNR against the stored one (dB), measured at build time.
   double samplePsnr(const std::string& part, int64_t frameId) const;
+
+  /// The masks of the normalized parts, in the catalog's order.
+  std::vector<ModelMask> masks() const;
+  std::optional<ModelMask> mask(const std::string& part) const;
+  /// A part's alpha (CV_32F, 0..1, its view's size) from its mask image; all 1 for a part without
+  /// one. Throws DataError (naming the file) for an image that is missing or of another size.
+  cv::Mat maskAlpha(const std::string& part) const;
+  /// Saves contours as a part's mask: its alpha (Eq. 2-2) written as a new image under
+  /// MODEL/masks and the catalog's row replaced in one transaction with a history entry; undo
+  /// brings the old mask back (its image stays). Synthesis uses it from the next TalkingHead::open.
+  /// Throws DataError (nothing changed) for a part without a normalized view or bad contours.
+  EditResult setMask(const std::string& part, const PartContours& contours, const std::string& description = {});
+  /// A mask painted in another tool as the part's alpha: 8- or 16-bit grey (or the first channel)
+  /// of exactly the part's view size, else DataError naming both sizes (nothing changed).
+  EditResult importMask(const std::string& part, const cv::Mat& alpha, const std::string& source);
 
   // Scrubbing: each a transaction with a history entry; derived data recomputed.
   EditResult discard(const std::string& sentence, FrameRange frames, const std::string& reason);

@@ -1,0 +1,141 @@
+// thead db masks MODEL [--part P] [--export DIR] [--import FILE] [--contours FILE] [--fit]: the
+// model's alpha masks (thesis §2.3.3): what each is, which samples it cuts, and edits saved as
+// undoable database edits (thead db undo brings the old mask back).
+#include <cstdio>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "Commands.h"
+#include "thead/base/Error.h"
+#include "thead/database/ModelDatabase.h"
+#include "thead/database/ModelMasks.h"
+#include "thead/samples/AlphaMask.h"
+
+namespace thead::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct MaskArgs {
+  std::string model, part, exportDir, importFile, contoursFile;
+  bool fit = false, dryRun = false, fromLips = false;
+  core::MaskFitOptions fitOptions;
+};
+
+const core::ModelPart& partOf(const core::ModelDatabase& db, const std::string& name) {
+  for (const auto& p : db.parts())
+    if (p.normalized && p.name == name) return p;
+  throw core::DataError("the model has no normalized part \"" + name + "\" (see thead db stats)");
+}
+
+void printMask(const core::ModelDatabase& db, const core::ModelPart& p, const std::vector<core::ModelFrame>& frames) {
+  const auto m = db.mask(p.name);
+  std::printf("%-10s %dx%d px, %.2f px/mm: ", p.name.c_str(), p.view.width, p.view.height, p.view.pxPerMm);
+  if (!m)
+    std::printf("no mask (opaque)\n");
+  else if (m->painted)
+    std::printf("painted (%s)\n", m->png.filename().c_str());
+  else
+    std::printf("contours of %zu and %zu points (%s)\n", m->contours.inner.size(), m->contours.outer.size(),
+                m->png.filename().c_str());
+  if (p.name == "mouth") {
+    const core::MaskCoverage c = core::maskCoverage(frames, db.maskAlpha(p.name), p.view);
+    std::printf("           %s\n", c.summary(p.name).c_str());
+  }
+}
+
+void exportMasks(const core::ModelDatabase& db, const std::vector<const core::ModelPart*>& parts, const fs::path& dir) {
+  fs::create_directories(dir);
+  core::MaskContours contours;
+  for (const auto* p : parts) {
+    const fs::path png = dir / (p->name + "-mask.png");
+    if (!cv::imwrite(png.string(), core::alphaMask8(db.maskAlpha(p->name))))
+      throw core::IoError("can't write the mask", core::ErrorContext::inFile(png));
+    std::printf("wrote %s\n", png.c_str());
+    if (const auto m = db.mask(p->name); m && !m->painted) contours.parts[p->name] = m->contours;
+  }
+  if (!contours.parts.empty()) {
+    core::writeMaskContours(contours, dir / core::MaskContours::kFileName);
+    std::printf("wrote %s\n", (dir / core::MaskContours::kFileName).c_str());
+  }
+}
+
+int runMasks(const MaskArgs& a) {
+  core::ModelDatabase db = core::ModelDatabase::open(a.model);
+  const std::vector<core::ModelFrame> frames = db.frames();
+  std::vector<const core::ModelPart*> parts;
+  for (const auto& p : db.parts())
+    if (p.normalized && (a.part.empty() || p.name == a.part)) parts.push_back(&p);
+  if (!a.part.empty()) parts = {&partOf(db, a.part)};
+  const int actions = !a.importFile.empty() + !a.contoursFile.empty() + a.fit;
+  if (actions > 1) throw core::DataError("one edit at a time: --import, --contours or --fit");
+  if (!a.importFile.empty()) {
+    if (a.part.empty()) throw core::DataError("--import needs --part (the part the painted mask is for)");
+    const cv::Mat img = cv::imread(a.importFile, cv::IMREAD_UNCHANGED);
+    if (img.empty()) throw core::IoError("can't read the image", core::ErrorContext::inFile(a.importFile));
+    const core::EditResult r = db.importMask(a.part, img, fs::path(a.importFile).filename().string());
+    std::printf("%s (history %lld; thead db undo takes it back)\n", r.description.c_str(),
+                static_cast<long long>(r.historyId));
+  } else if (!a.contoursFile.empty()) {
+    const core::MaskContours c = core::readMaskContours(a.contoursFile);
+    for (const auto* p : parts)
+      if (const core::PartContours* pc = c.find(p->name)) {
+        const core::EditResult r = db.setMask(p->name, *pc, "the " + p->name + " mask from " + a.contoursFile);
+        std::printf("%s (history %lld)\n", r.description.c_str(), static_cast<long long>(r.historyId));
+      }
+  } else if (a.fit) {
+    const core::ModelPart& p = partOf(db, a.part.empty() ? "mouth" : a.part);
+    const core::MaskCoverage before = core::maskCoverage(frames, db.maskAlpha(p.name), p.view);
+    const auto current = db.mask(p.name);
+    const bool grow = current && !current->painted && !a.fromLips;
+    const core::PartContours fitted =
+        core::fitMaskToSamples(frames, p.view, a.fitOptions, grow ? &current->contours : nullptr);
+    const core::MaskCoverage after = core::maskCoverage(frames, core::partAlpha(fitted, p.view), p.view);
+    std::printf("now:    %s\nfitted: %s (inner %zu points, outer %zu)\n", before.summary(p.name).c_str(),
+                after.summary(p.name).c_str(), fitted.inner.size(), fitted.outer.size());
+    if (a.dryRun) {
+      std::printf("dry run: nothing saved\n");
+      return 0;
+    }
+    const core::EditResult r = db.setMask(p.name, fitted, "the " + p.name + " mask fitted to the samples");
+    std::printf("saved: %s (history %lld; thead db undo takes it back)\n", r.description.c_str(),
+                static_cast<long long>(r.historyId));
+  }
+  for (const auto* p : parts) printMask(db, *p, frames);
+  if (!a.exportDir.empty()) exportMasks(db, parts, a.exportDir);
+  return 0;
+}
+
+}  // namespace
+
+void addMasksCommand(CLI::App* db, CommandRun& run) {
+  auto a = std::make_shared<MaskArgs>();
+  CLI::App* m = db->add_subcommand(
+      "masks",
+      "The alpha masks of the model's parts (§2.3.3): what each is and how many samples' lips it cuts; import a "
+      "mask painted elsewhere, set contours from a file, or fit the mouth's to the samples (each an undoable edit)");
+  m->add_option("MODEL", a->model, "model folder")->required();
+  m->add_option("--part", a->part, "only this part (mouth, eye-left, eye-right)");
+  m->add_option("--export", a->exportDir, "write each mask as an 8-bit grey PNG and the contours (masks.json) here");
+  m->add_option("--import", a->importFile,
+                "a mask painted in another tool (grey or RGBA PNG/TIFF of the part's size, e.g. an exported one "
+                "repainted) as the part's alpha; needs --part");
+  m->add_option("--contours", a->contoursFile, "contours (masks.json, thead-mask-contours) as the parts' masks");
+  m->add_flag("--fit", a->fit,
+              "fit the mouth's contours to the samples: the inner one grown to hold every sample's lips with a "
+              "margin, the outer a ramp further out");
+  m->add_option("--margin", a->fitOptions.marginMm, "with --fit: mm outside the outermost lips (default 1.5)");
+  m->add_option("--ramp", a->fitOptions.rampMm, "with --fit: mm from the inner contour to the outer (default 6)");
+  m->add_option("--outliers", a->fitOptions.outlierSds,
+                "with --fit: lip points farther than this many robust SDs from their kind's median are taken as "
+                "mis-measured and left out (default 0: every lip point inside the view is held)");
+  m->add_flag("--from-lips", a->fromLips,
+              "with --fit: contours around the lips alone (default: the current contours grown where the lips leave "
+              "them, keeping the chin they hold)");
+  m->add_flag("--dry-run", a->dryRun, "with --fit: report, save nothing");
+  m->callback([a, &run] { run = [a] { return runMasks(*a); }; });
+}
+
+}  // namespace thead::app

@@ -1,0 +1,69 @@
+#pragma once
+// A model's alpha masks (thesis §2.3.3, Eq. 2-1, 2-2) as a technician edits them: the contours
+// checked before they are used, the alpha they give in a part's view, which samples a mask cuts
+// (their lips outside its opaque region, from the stored feature points), and contours fitted to
+// the samples (beyond the thesis). ModelDatabase::setMask saves one as an undoable edit.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "thead/database/ModelDatabase.h"
+#include "thead/model/MaskContours.h"
+#include "thead/samples/PartNormalizer.h"
+
+namespace thead::core {
+
+/// The first reason a pair of contours cannot make a mask: a contour of fewer than 3 points, a
+/// point that is not finite, a contour that crosses itself, an inner contour that crosses or
+/// leaves the outer one. nullopt when they are fine.
+std::optional<std::string> contourProblem(const PartContours& contours);
+
+/// The part's alpha (CV_32F, 0..1, the view's size): Eq. 2-2 over the contours moved by the
+/// view's offsetMm (the contours are kept in the generic model's head frame, as the build did).
+cv::Mat partAlpha(const PartContours& contours, const PartView& view);
+
+/// The head-frame points (mm) of a frame's lips, from its stored features: the outer upper and
+/// lower lip midpoints at x = centreX (the mouth view's offsetMm.x: the talent's mouth centre)
+/// and the two corners (the corner distance apart, level with the midpoints' mean). Empty when
+/// the frame's mouth was not measured.
+std::vector<glm::dvec2> lipPoints(const ModelFrame& frame, double centreX = 0);
+
+struct MaskCoverage {
+  int64_t checked = 0;             ///< kept frames with their lips measured
+  std::vector<int64_t> cutFrames;  ///< frame ids whose lips leave the opaque region
+  int64_t outsideView = 0;         ///< of those, frames whose lips leave the part's view itself (no mask holds them)
+  /// "mouth: the mask cuts the lips of 37 of 400 samples (5 of them reach outside the view)".
+  std::string summary(const std::string& part) const;
+};
+
+/// Which kept frames' lips leave the part's opaque region (alpha below `opaque`, default 0.99)
+/// of alpha (CV_32F of view's size). For the mouth; other parts have no lip points (checked 0).
+MaskCoverage maskCoverage(const std::vector<ModelFrame>& frames, const cv::Mat& alpha, const PartView& view,
+                          double opaque = 0.99);
+
+struct MaskFitOptions {
+  double marginMm = 1.5;  ///< the inner contour this far outside the outermost lips
+  double rampMm = 6.0;    ///< the outer contour this far outside the inner one (the fade)
+  /// > 0: a lip point farther than this many robust SDs (1.4826 MAD) from the median of its kind
+  /// (upper, lower, corner) is taken as mis-measured and left out of the fit. 0 (default): every
+  /// lip point inside the view is held.
+  double outlierSds = 0;
+  bool isValid(std::string* why = nullptr) const;
+};
+
+/// Contours proposed from the samples (beyond the thesis): the inner one the convex hull of the
+/// kept frames' lip points (mis-measured ones left out, MaskFitOptions::outlierSds) grown by
+/// marginMm, the outer one that grown by rampMm; the fade ends inside the view, so the inner
+/// contour keeps a ramp from the view's border (lips beyond it stay cut: the view is too small
+/// for them). around (the current mask, say): the contours are grown from it where the lips leave
+/// it, so that what it holds beyond the lips (the chin of an open mouth) stays. In the generic
+/// head frame, as ModelDatabase::setMask takes them. Throws DataError when no frame has its lips
+/// measured.
+PartContours fitMaskToSamples(const std::vector<ModelFrame>& frames, const PartView& view,
+                              const MaskFitOptions& options = {}, const PartContours* around = nullptr);
+
+}  // namespace thead::core

@@ -1,0 +1,208 @@
+#include "thead/database/ModelMasks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <numbers>
+
+#include <opencv2/imgproc.hpp>
+
+#include "thead/base/Error.h"
+#include "thead/samples/AlphaMask.h"
+
+namespace thead::core {
+
+namespace {
+
+constexpr int kCirclePoints = 12;      // points of the circle each hull vertex is grown by
+constexpr double kMinRampShare = 0.5;  // near the view's border the fade may shrink to this share of its width
+
+double cross(glm::dvec2 o, glm::dvec2 a, glm::dvec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
+
+/// Whether segments ab and cd cross (touching at an end does not count).
+bool segmentsCross(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 d) {
+  const double d1 = cross(c, d, a), d2 = cross(c, d, b), d3 = cross(a, b, c), d4 = cross(a, b, d);
+  return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+}
+
+bool crossesItself(const std::vector<glm::dvec2>& p) {
+  const size_t n = p.size();
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;  // neighbours through the closing edge
+      if (segmentsCross(p[i], p[(i + 1) % n], p[j], p[(j + 1) % n])) return true;
+    }
+  return false;
+}
+
+bool crossEachOther(const std::vector<glm::dvec2>& a, const std::vector<glm::dvec2>& b) {
+  for (size_t i = 0; i < a.size(); ++i)
+    for (size_t j = 0; j < b.size(); ++j)
+      if (segmentsCross(a[i], a[(i + 1) % a.size()], b[j], b[(j + 1) % b.size()])) return true;
+  return false;
+}
+
+bool inside(const std::vector<glm::dvec2>& poly, glm::dvec2 q) {
+  bool in = false;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+    if ((poly[i].y > q.y) != (poly[j].y > q.y) &&
+        q.x < (poly[j].x - poly[i].x) * (q.y - poly[i].y) / (poly[j].y - poly[i].y) + poly[i].x)
+      in = !in;
+  return in;
+}
+
+/// The convex hull of the points each grown by a circle of radius r, counter-clockwise.
+std::vector<glm::dvec2> grownHull(const std::vector<glm::dvec2>& points, double r) {
+  std::vector<cv::Point2d> in;
+  for (const auto& p : points)
+    for (int k = 0; k < (r > 0 ? kCirclePoints : 1); ++k) {
+      const double a = 2 * std::numbers::pi * k / kCirclePoints;
+      in.emplace_back(p.x + r * std::cos(a), p.y + r * std::sin(a));
+    }
+  std::vector<cv::Point2f> f(in.begin(), in.end()), hull;
+  cv::convexHull(f, hull);
+  std::vector<glm::dvec2> out;
+  for (const auto& h : hull) out.push_back({h.x, h.y});
+  return out;
+}
+
+}  // namespace
+
+std::optional<std::string> contourProblem(const PartContours& c) {
+  if (c.inner.size() < 3 || c.outer.size() < 3)
+    return "a contour needs at least 3 points (inner " + std::to_string(c.inner.size()) + ", outer " +
+           std::to_string(c.outer.size()) + ")";
+  for (const auto* poly : {&c.inner, &c.outer})
+    for (const auto& p : *poly)
+      if (!std::isfinite(p.x) || !std::isfinite(p.y)) return "a contour point is not a number";
+  if (crossesItself(c.inner)) return "the inner contour crosses itself";
+  if (crossesItself(c.outer)) return "the outer contour crosses itself";
+  if (crossEachOther(c.inner, c.outer)) return "the inner contour crosses the outer one";
+  for (const auto& p : c.inner)
+    if (!inside(c.outer, p)) return "the inner contour leaves the outer one";
+  return std::nullopt;
+}
+
+cv::Mat partAlpha(const PartContours& contours, const PartView& view) {
+  PartContours shifted = contours;
+  for (auto& q : shifted.inner) q += view.offsetMm;
+  for (auto& q : shifted.outer) q += view.offsetMm;
+  return alphaMask(shifted, view);
+}
+
+std::vector<glm::dvec2> lipPoints(const ModelFrame& f, double centreX) {
+  if (!std::isfinite(f.mouthWidthMm) || !std::isfinite(f.upperLipMm) || !std::isfinite(f.lowerLipMm) ||
+      f.mouthWidthMm <= 0)
+    return {};
+  const double mid = 0.5 * (f.upperLipMm + f.lowerLipMm), half = 0.5 * f.mouthWidthMm;
+  return {{centreX, f.upperLipMm}, {centreX, f.lowerLipMm}, {centreX - half, mid}, {centreX + half, mid}};
+}
+
+std::string MaskCoverage::summary(const std::string& part) const {
+  char b[200];
+  if (checked == 0) {
+    std::snprintf(b, sizeof b, "%s: no sample with its lips measured to check the mask against", part.c_str());
+  } else {
+    std::snprintf(b, sizeof b, "%s: the mask cuts the lips of %zu of %lld samples", part.c_str(), cutFrames.size(),
+                  static_cast<long long>(checked));
+    if (outsideView > 0)
+      std::snprintf(b + std::strlen(b), sizeof b - std::strlen(b),
+                    " (%lld of them reach outside the part's view: no mask holds them)",
+                    static_cast<long long>(outsideView));
+  }
+  return b;
+}
+
+MaskCoverage maskCoverage(const std::vector<ModelFrame>& frames, const cv::Mat& alpha, const PartView& view,
+                          double opaque) {
+  MaskCoverage c;
+  if (view.part != "mouth") return c;
+  for (const auto& f : frames) {
+    if (f.discarded) continue;
+    const std::vector<glm::dvec2> lips = lipPoints(f, view.offsetMm.x);
+    if (lips.empty()) continue;
+    ++c.checked;
+    bool cut = false, outside = false;
+    for (const auto& p : lips) {
+      const glm::dvec2 px = view.toPixel(p);
+      const int x = static_cast<int>(std::floor(px.x)), y = static_cast<int>(std::floor(px.y));
+      if (x < 0 || y < 0 || x >= alpha.cols || y >= alpha.rows)
+        cut = outside = true;
+      else if (alpha.at<float>(y, x) < opaque)
+        cut = true;
+    }
+    if (cut) c.cutFrames.push_back(f.id);
+    c.outsideView += outside;
+  }
+  return c;
+}
+
+bool MaskFitOptions::isValid(std::string* why) const {
+  auto bad = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(marginMm >= 0 && marginMm <= 20)) return bad("the fit's margin must be within 0..20 mm");
+  if (!(rampMm >= 0.5 && rampMm <= 40)) return bad("the fit's ramp must be within 0.5..40 mm");
+  if (!(outlierSds == 0 || outlierSds >= 2))
+    return bad("the fit's outlier limit must be 0 (off) or 2 robust SDs or more");
+  return true;
+}
+
+PartContours fitMaskToSamples(const std::vector<ModelFrame>& frames, const PartView& view, const MaskFitOptions& o,
+                              const PartContours* around) {
+  std::string why;
+  if (!o.isValid(&why)) throw DataError(why);
+  // The lip points of each kind (upper, lower, corners); with outlierSds, one farther than that
+  // many robust SDs from its kind's median on either axis is a mis-measured frame, left out.
+  std::vector<std::vector<glm::dvec2>> kinds(4);
+  for (const auto& f : frames)
+    if (!f.discarded) {
+      const std::vector<glm::dvec2> lips = lipPoints(f, view.offsetMm.x);
+      for (size_t k = 0; k < lips.size(); ++k) kinds[k].push_back(lips[k]);
+    }
+  if (kinds[0].empty()) throw DataError("no sample of the " + view.part + " has its lips measured to fit a mask to");
+  std::vector<glm::dvec2> points;
+  for (const auto& kind : kinds) {
+    glm::dvec2 med, sd;
+    for (int a = 0; a < 2; ++a) {
+      std::vector<double> v;
+      for (const auto& p : kind) v.push_back(p[a]);
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      med[a] = v[v.size() / 2];
+      for (auto& x : v) x = std::abs(x - med[a]);
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      sd[a] = std::max(0.1, 1.4826 * v[v.size() / 2]);  // mm; a corner's x spread is tiny
+    }
+    for (const auto& p : kind)
+      if (o.outlierSds == 0 ||
+          (std::abs(p.x - med.x) <= o.outlierSds * sd.x && std::abs(p.y - med.y) <= o.outlierSds * sd.y))
+        points.push_back(p);
+  }
+  // The fade ends half a pixel inside the view, so the inner contour stays a ramp further in: a
+  // sample opaque up to the view's border would show its edge.
+  const glm::dvec2 lo = view.toMm({0.5, view.height - 0.5}), hi = view.toMm({view.width - 0.5, 0.5});
+  const glm::dvec2 in(kMinRampShare * o.rampMm + 1.0 / view.pxPerMm);
+  PartContours c;
+  c.inner = grownHull(points, o.marginMm);
+  if (around) {  // grown from the given mask where the lips leave it (it keeps the chin it holds)
+    for (const auto& p : around->inner) c.inner.push_back(p + view.offsetMm);
+    c.inner = grownHull(c.inner, 0);
+  }
+  for (auto& p : c.inner) p = glm::clamp(p, lo + in, hi - in);
+  c.outer = grownHull(c.inner, o.rampMm);
+  if (around) {
+    for (const auto& p : around->outer) c.outer.push_back(p + view.offsetMm);
+    c.outer = grownHull(c.outer, 0);
+  }
+  for (auto& p : c.outer) p = glm::clamp(p, lo, hi);
+  for (auto* poly : {&c.inner, &c.outer})
+    for (auto& p : *poly) p -= view.offsetMm;
+  if (const auto problem = contourProblem(c))
+    throw DataError("the fitted mask does not fit the " + view.part + "'s view (" + *problem +
+                    "): take a smaller margin or ramp");
+  return c;
+}
+
+}  // namespace thead::core
