@@ -33,7 +33,7 @@ thead_test(corpus_tests SOURCES corpus/CoverageTest.cpp plot/ChartTest.cpp
   LIBS thead::corpus thead::plot opencv_imgcodecs)
 thead_test(media_tests
   SOURCES media/MediaTestFiles.cpp media/VideoReaderTest.cpp media/AudioTest.cpp media/VideoWriterTest.cpp
-          media/BrowserPlaybackTest.cpp
+          media/BrowserPlaybackTest.cpp media/ImageFilesTest.cpp
   LIBS thead::media opencv_imgproc)
 thead_test(session_tests SOURCES session/SessionTest.cpp media/MediaTestFiles.cpp LIBS thead::session thead::media)
 thead_test(speech_tests SOURCES speech/TtsTest.cpp speech/AlignTest.cpp speech/BoundaryModelTest.cpp LIBS thead::speech)

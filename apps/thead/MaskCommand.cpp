@@ -4,12 +4,13 @@
 #include <cstdio>
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/core.hpp>
 
 #include "Commands.h"
 #include "thead/base/Error.h"
 #include "thead/database/ModelDatabase.h"
 #include "thead/database/ModelMasks.h"
+#include "thead/media/ImageFiles.h"
 #include "thead/samples/AlphaMask.h"
 
 namespace thead::app {
@@ -19,7 +20,8 @@ namespace fs = std::filesystem;
 namespace {
 
 struct MaskArgs {
-  std::string model, part, exportDir, importFile, contoursFile;
+  std::string model, part, exportDir, importFile, contoursFile, format = "png";
+  int samples = 0;
   bool fit = false, dryRun = false, fromLips = false;
   core::MaskFitOptions fitOptions;
 };
@@ -46,20 +48,43 @@ void printMask(const core::ModelDatabase& db, const core::ModelPart& p, const st
   }
 }
 
-void exportMasks(const core::ModelDatabase& db, const std::vector<const core::ModelPart*>& parts, const fs::path& dir) {
+/// --export: each mask as one channel, N samples of each part as RGB + the mask as alpha (the
+/// files compositors open), and the contours.
+void exportMasks(const core::ModelDatabase& db, const std::vector<const core::ModelPart*>& parts,
+                 const std::vector<core::ModelFrame>& frames, const MaskArgs& a) {
+  const fs::path dir = a.exportDir;
+  const std::string ext = a.format == "tif" ? ".tif" : a.format == "exr" ? ".exr" : ".png";
   fs::create_directories(dir);
   core::MaskContours contours;
   for (const auto* p : parts) {
-    const fs::path png = dir / (p->name + "-mask.png");
-    if (!cv::imwrite(png.string(), core::alphaMask8(db.maskAlpha(p->name))))
-      throw core::IoError("can't write the mask", core::ErrorContext::inFile(png));
-    std::printf("wrote %s\n", png.c_str());
+    const cv::Mat alpha = db.maskAlpha(p->name);
+    const fs::path mask = dir / (p->name + "-mask" + ext);
+    cv::Mat grey;
+    alpha.convertTo(grey, CV_8U, 255.0);
+    core::writeImageFile(mask, grey, {}, core::ImageDepth::UInt16);
+    std::printf("wrote %s (one channel)\n", mask.c_str());
+    for (int i = 0; i < a.samples && !frames.empty(); ++i) {
+      const core::ModelFrame& f = frames[(static_cast<size_t>(i) * frames.size()) / a.samples];
+      const auto s = db.sample(p->name, f.id);
+      if (!s) continue;
+      const fs::path out = dir / (p->name + "-" + f.sentence + "-" + std::to_string(f.frame) + ext);
+      core::writeImageFile(out, *s, alpha, core::ImageDepth::UInt16);
+      std::printf("wrote %s (RGBA)\n", out.c_str());
+    }
     if (const auto m = db.mask(p->name); m && !m->painted) contours.parts[p->name] = m->contours;
   }
   if (!contours.parts.empty()) {
     core::writeMaskContours(contours, dir / core::MaskContours::kFileName);
     std::printf("wrote %s\n", (dir / core::MaskContours::kFileName).c_str());
   }
+}
+
+/// A painted mask as the part's alpha: the file's alpha channel where it has one, else its first.
+cv::Mat paintedAlpha(const fs::path& file) {
+  const core::ImageFile img = core::readImageFile(file);
+  cv::Mat a;
+  cv::extractChannel(img.pixels, a, img.hasAlpha ? img.channels - 1 : 0);
+  return a;
 }
 
 int runMasks(const MaskArgs& a) {
@@ -73,9 +98,8 @@ int runMasks(const MaskArgs& a) {
   if (actions > 1) throw core::DataError("one edit at a time: --import, --contours or --fit");
   if (!a.importFile.empty()) {
     if (a.part.empty()) throw core::DataError("--import needs --part (the part the painted mask is for)");
-    const cv::Mat img = cv::imread(a.importFile, cv::IMREAD_UNCHANGED);
-    if (img.empty()) throw core::IoError("can't read the image", core::ErrorContext::inFile(a.importFile));
-    const core::EditResult r = db.importMask(a.part, img, fs::path(a.importFile).filename().string());
+    const core::EditResult r =
+        db.importMask(a.part, paintedAlpha(a.importFile), fs::path(a.importFile).filename().string());
     std::printf("%s (history %lld; thead db undo takes it back)\n", r.description.c_str(),
                 static_cast<long long>(r.historyId));
   } else if (!a.contoursFile.empty()) {
@@ -104,7 +128,7 @@ int runMasks(const MaskArgs& a) {
                 static_cast<long long>(r.historyId));
   }
   for (const auto* p : parts) printMask(db, *p, frames);
-  if (!a.exportDir.empty()) exportMasks(db, parts, a.exportDir);
+  if (!a.exportDir.empty()) exportMasks(db, parts, frames, a);
   return 0;
 }
 
@@ -118,10 +142,18 @@ void addMasksCommand(CLI::App* db, CommandRun& run) {
       "mask painted elsewhere, set contours from a file, or fit the mouth's to the samples (each an undoable edit)");
   m->add_option("MODEL", a->model, "model folder")->required();
   m->add_option("--part", a->part, "only this part (mouth, eye-left, eye-right)");
-  m->add_option("--export", a->exportDir, "write each mask as an 8-bit grey PNG and the contours (masks.json) here");
+  m->add_option("--export", a->exportDir,
+                "write each mask as one channel (16-bit PNG, TIFF or half-float OpenEXR: --format) and the contours "
+                "(masks.json) here");
+  m->add_option("--format", a->format, "with --export: png (16-bit, default), tif (16-bit) or exr (half float)")
+      ->check(CLI::IsMember({"png", "tif", "exr"}));
+  m->add_option("--samples", a->samples,
+                "with --export: also this many samples of each part, spread over the model, as RGBA with the mask as "
+                "alpha")
+      ->check(CLI::Range(0, 10000));
   m->add_option("--import", a->importFile,
-                "a mask painted in another tool (grey or RGBA PNG/TIFF of the part's size, e.g. an exported one "
-                "repainted) as the part's alpha; needs --part");
+                "a mask painted in another tool (PNG, TIFF, OpenEXR ...: its alpha channel, else its first; the part's "
+                "size, e.g. an exported mask repainted) as the part's alpha; needs --part");
   m->add_option("--contours", a->contoursFile, "contours (masks.json, thead-mask-contours) as the parts' masks");
   m->add_flag("--fit", a->fit,
               "fit the mouth's contours to the samples: the inner one grown to hold every sample's lips with a "

@@ -496,6 +496,7 @@ TEST(Cli, TalentRecordAndSheet) {
   EXPECT_NE(mk.output.find("mouth: the mask cuts the lips of"), std::string::npos) << mk.output;
   EXPECT_FALSE(cv::imread((dir / "masks/mouth-mask.png").string(), cv::IMREAD_UNCHANGED).empty());
   EXPECT_EQ(cv::imread((dir / "masks/mouth-mask.png").string(), cv::IMREAD_UNCHANGED).channels(), 1);
+  EXPECT_EQ(cv::imread((dir / "masks/mouth-mask.png").string(), cv::IMREAD_UNCHANGED).depth(), CV_16U);
   auto fit = runCommand(cli("db masks " + m + " --fit --dry-run"));
   ASSERT_EQ(fit.status, 0) << fit.output;
   EXPECT_NE(fit.output.find("fitted: mouth"), std::string::npos) << fit.output;
@@ -508,6 +509,15 @@ TEST(Cli, TalentRecordAndSheet) {
   expectFailure("db masks " + m + " --contours " + q(dir / "bad-masks.json"), "3 points");
   auto hist = runCommand(cli("db history " + m));
   EXPECT_EQ(hist.output.find("mask"), std::string::npos) << "nothing saved: " << hist.output;
+  // An exported mask (a TIFF, as a painter would take it) imported back, then undone.
+  ASSERT_EQ(runCommand(cli("db masks " + m + " --part mouth --format tif --export " + q(dir / "tif"))).status, 0);
+  auto tifInfo = runCommand("iinfo " + q(dir / "tif/mouth-mask.tif"));
+  EXPECT_NE(tifInfo.output.find("1 channel, uint16 tiff"), std::string::npos) << tifInfo.output;
+  auto imp = runCommand(cli("db masks " + m + " --part mouth --import " + q(dir / "tif/mouth-mask.tif")));
+  ASSERT_EQ(imp.status, 0) << imp.output;
+  EXPECT_NE(imp.output.find("painted"), std::string::npos) << imp.output;
+  ASSERT_EQ(runCommand(cli("db undo " + m)).status, 0);
+  EXPECT_NE(runCommand(cli("db masks " + m + " --part mouth")).output.find("contours of"), std::string::npos);
   expectFailure("db grain " + q(dir / "nomodel") + " --session " + q(dir / "t"), "nomodel");
   auto grainOff = runCommand(cli("db grain " + m + " --off"));
   ASSERT_EQ(grainOff.status, 0) << grainOff.output;
