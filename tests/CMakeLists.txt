@@ -61,15 +61,17 @@ if(THEAD_BUILD_GUI)
 endif()
 
 # The apps, driven through QtTest under the virtual X server: CTest names examiner_talent,
-# examiner_grid, closures_talent, closures_grid, preview_talent, preview_grid (the GRID ones skip
-# without ../shared/data).
+# examiner_grid, closures_talent, closures_grid, preview_talent, preview_grid, masks_talent,
+# masks_grid (the GRID ones skip without ../shared/data).
 if(THEAD_BUILD_GUI)
   set(CMAKE_AUTOMOC ON)
-  foreach(app examiner closures preview)
+  foreach(app examiner closures preview masks)
     if(app STREQUAL "examiner")
       set(source apps/ExaminerTest.cpp)
     elseif(app STREQUAL "preview")
       set(source apps/PreviewTest.cpp)
+    elseif(app STREQUAL "masks")
+      set(source apps/MaskTest.cpp)
     else()
       set(source apps/ClosuresTest.cpp)
     endif()

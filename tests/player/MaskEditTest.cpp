@@ -205,3 +205,47 @@ TEST(MaskEdit, OnGridS1TheFittedMaskCutsFewerLipsThanTheBuilds) {
   EXPECT_LT(after.cutFrames.size(), now.cutFrames.size());
   EXPECT_EQ(after.outsideView, now.outsideView);
 }
+
+TEST(MaskEdit, TheEditorsEditsMirrorAndKeepTheRest) {
+  const PartContours c{{{-2, -1}, {0, -2}, {2, -1}, {2, 1}, {-2, 1}}, {{-4, -3}, {4, -3}, {4, 3}, {-4, 3}}};
+  // A point moved with the mirror: its partner across x = 0 moves the mirrored way.
+  const PartContours m = movedPoint(c, MaskContour::Inner, 2, {2.5, -1.5}, 0.0);
+  EXPECT_EQ(m.inner[2], glm::dvec2(2.5, -1.5));
+  EXPECT_EQ(m.inner[0], glm::dvec2(-2.5, -1.5));
+  EXPECT_EQ(m.inner[1], c.inner[1]);
+  EXPECT_EQ(m.outer, c.outer);
+  // On the axis: no partner.
+  const PartContours axis = movedPoint(c, MaskContour::Inner, 1, {0, -2.5}, 0.0);
+  EXPECT_EQ(axis.inner[1], glm::dvec2(0, -2.5));
+  EXPECT_EQ(axis.inner[0], c.inner[0]);
+  EXPECT_EQ(insertedPoint(c, MaskContour::Outer, 1, {4.2, 0}).outer.size(), 5u);
+  EXPECT_EQ(insertedPoint(c, MaskContour::Outer, 1, {4.2, 0}).outer[2], glm::dvec2(4.2, 0));
+  EXPECT_EQ(removedPoint(c, MaskContour::Inner, 1).inner.size(), 4u);
+  EXPECT_EQ(movedContour(c, MaskContour::Outer, {1, 0}).outer[0], glm::dvec2(-3, -3));
+  const PartContours s = scaledContour(c, MaskContour::Outer, 0.5);
+  EXPECT_EQ(s.outer[2], glm::dvec2(2, 1.5));
+  EXPECT_TRUE(contourProblem(scaledContour(c, MaskContour::Outer, 0.3)).has_value()) << "the outer inside the inner";
+}
+
+TEST(MaskEdit, TheSeamIsTheGradientAcrossTheSoftBorder) {
+  const TalkingHead& th = TalkingHead::open(test::talentAppFixture() / "m", buildGenericHead());
+  const int64_t base = th.frames().front().id;
+  const cv::Mat flat = renderBaseFrame(th, base);
+  ASSERT_EQ(flat.cols, th.camera().width);
+  const Pose& pose = th.frame(base).pose;
+  const double own = seamGradient(flat, *th.overlay("mouth"), pose, th.camera());
+  // The base frame with a mouth sample of a darker copy drawn hard-edged: a seam.
+  cv::Mat hard = flat.clone();
+  const PartOverlay& o = *th.overlay("mouth");
+  const cv::Mat binary = o.alpha() > 127;  // its edge in the middle of the soft border
+  const PartOverlay square(o.normalizer(), binary);
+  const cv::Mat dark(o.view().height, o.view().width, CV_8UC3, cv::Scalar(20, 20, 20));
+  OverlayBlend plain;
+  plain.matchColour = false;
+  square.draw(hard, dark, pose, th.camera(), plain);
+  const double cut = seamGradient(hard, o, pose, th.camera());
+  std::printf("seam of the base frame itself %.2f, with a dark patch pasted hard-edged %.2f grey levels a pixel\n", own,
+              cut);
+  EXPECT_TRUE(std::isfinite(own));
+  EXPECT_GT(cut, own);
+}

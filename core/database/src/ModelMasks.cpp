@@ -84,6 +84,60 @@ std::optional<std::string> contourProblem(const PartContours& c) {
   return std::nullopt;
 }
 
+namespace {
+std::vector<glm::dvec2>& contourOf(PartContours& c, MaskContour which) {
+  return which == MaskContour::Inner ? c.inner : c.outer;
+}
+}  // namespace
+
+PartContours movedPoint(const PartContours& c, MaskContour which, size_t index, glm::dvec2 to,
+                        std::optional<double> mirrorAxisX) {
+  PartContours out = c;
+  std::vector<glm::dvec2>& poly = contourOf(out, which);
+  if (index >= poly.size()) return out;
+  if (mirrorAxisX) {
+    const glm::dvec2 from = poly[index], mirrored(2 * *mirrorAxisX - from.x, from.y);
+    size_t partner = index;
+    double best = 1e300;
+    for (size_t i = 0; i < poly.size(); ++i)
+      if (const double d = glm::length(poly[i] - mirrored); d < best) best = d, partner = i;
+    if (partner != index) poly[partner] = {2 * *mirrorAxisX - to.x, to.y};
+  }
+  poly[index] = to;
+  return out;
+}
+
+PartContours insertedPoint(const PartContours& c, MaskContour which, size_t afterIndex, glm::dvec2 at) {
+  PartContours out = c;
+  std::vector<glm::dvec2>& poly = contourOf(out, which);
+  poly.insert(poly.begin() + static_cast<std::ptrdiff_t>(std::min(afterIndex + 1, poly.size())), at);
+  return out;
+}
+
+PartContours removedPoint(const PartContours& c, MaskContour which, size_t index) {
+  PartContours out = c;
+  std::vector<glm::dvec2>& poly = contourOf(out, which);
+  if (index < poly.size()) poly.erase(poly.begin() + static_cast<std::ptrdiff_t>(index));
+  return out;
+}
+
+PartContours movedContour(const PartContours& c, MaskContour which, glm::dvec2 by) {
+  PartContours out = c;
+  for (auto& p : contourOf(out, which)) p += by;
+  return out;
+}
+
+PartContours scaledContour(const PartContours& c, MaskContour which, double factor) {
+  PartContours out = c;
+  std::vector<glm::dvec2>& poly = contourOf(out, which);
+  if (poly.empty()) return out;
+  glm::dvec2 centre(0.0);
+  for (const auto& p : poly) centre += p;
+  centre /= static_cast<double>(poly.size());
+  for (auto& p : poly) p = centre + factor * (p - centre);
+  return out;
+}
+
 cv::Mat partAlpha(const PartContours& contours, const PartView& view) {
   PartContours shifted = contours;
   for (auto& q : shifted.inner) q += view.offsetMm;

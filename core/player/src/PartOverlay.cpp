@@ -213,6 +213,23 @@ void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, 
   }
 }
 
+double seamGradient(const cv::Mat& frame, const PartOverlay& overlay, const Pose& pose,
+                    const CameraIntrinsics& camera) {
+  const cv::Mat white(overlay.view().height, overlay.view().width, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat cover(frame.size(), CV_8UC3, cv::Scalar(0, 0, 0)), g, gx, gy, mag;
+  OverlayBlend plain;
+  plain.matchColour = false;
+  overlay.draw(cover, white, pose, camera, plain);
+  cv::cvtColor(cover, g, cv::COLOR_BGR2GRAY);
+  const cv::Mat band = (g > 25) & (g < 230);
+  if (cv::countNonZero(band) == 0) return NAN;
+  cv::cvtColor(frame, g, cv::COLOR_BGR2GRAY);
+  cv::Sobel(g, gx, CV_32F, 1, 0);
+  cv::Sobel(g, gy, CV_32F, 0, 1);
+  cv::magnitude(gx, gy, mag);
+  return cv::mean(mag, band)[0] / 8;  // Sobel's 3x3 kernel sums to 8 over a unit step
+}
+
 cv::Mat grainNoise(cv::Size size, double sd, uint64_t seed) {
   // White noise, blurred to the grain of a recording (a pixel-wide speck survives a video
   // encoder better than single-pixel noise), scaled to sd.

@@ -449,6 +449,16 @@ class HeadRenderer3d final : public HeadRenderer {
   }
 };
 
+cv::Mat renderBaseFrame(const TalkingHead& head, int64_t frameId) {
+  if (!head.hasBaseFace()) throw DataError("the model has no base-face crops (built with --no-base-face)");
+  const auto crop = head.database().sample(parts::kBase, frameId);
+  const auto origin = head.database().sampleOrigin(parts::kBase, frameId);
+  if (!crop || !origin) throw DataError("no base-face crop for frame " + std::to_string(frameId));
+  cv::Mat img = head.backdrop().clone();
+  pasteFeathered(img, *crop, *origin, std::max(3, crop->cols / 16));
+  return img;
+}
+
 std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRendererKind kind, RendererKind backend) {
   if (kind == HeadRendererKind::TwoAndHalfD) return std::make_unique<HeadRenderer25d>(head);
   return std::make_unique<HeadRenderer3d>(head, backend);

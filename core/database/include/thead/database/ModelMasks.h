@@ -22,6 +22,22 @@ namespace thead::core {
 /// leaves the outer one. nullopt when they are fine.
 std::optional<std::string> contourProblem(const PartContours& contours);
 
+/// Which contour of a pair an edit is of.
+enum class MaskContour { Inner, Outer };
+
+/// The mask editor's edits of a pair of contours (generic head frame, mm), each returning the new
+/// pair unchecked (contourProblem says whether it may be used). mirrorAxisX: the same edit made
+/// mirrored across x = mirrorAxisX on the point's partner (the point of the same contour nearest
+/// the mirrored position; none when that is the point itself, on the axis).
+PartContours movedPoint(const PartContours& c, MaskContour which, size_t index, glm::dvec2 to,
+                        std::optional<double> mirrorAxisX = std::nullopt);
+/// A point inserted after `index` (on the edge to the next point).
+PartContours insertedPoint(const PartContours& c, MaskContour which, size_t afterIndex, glm::dvec2 at);
+PartContours removedPoint(const PartContours& c, MaskContour which, size_t index);
+/// The whole contour moved by `by` mm, or scaled by `factor` about its centroid.
+PartContours movedContour(const PartContours& c, MaskContour which, glm::dvec2 by);
+PartContours scaledContour(const PartContours& c, MaskContour which, double factor);
+
 /// The part's alpha (CV_32F, 0..1, the view's size): Eq. 2-2 over the contours moved by the
 /// view's offsetMm (the contours are kept in the generic model's head frame, as the build did).
 cv::Mat partAlpha(const PartContours& contours, const PartView& view);

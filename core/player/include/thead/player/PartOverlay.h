@@ -64,6 +64,12 @@ class PartOverlay {
   RenderMesh mesh_;
 };
 
+/// The seam a mask makes where it joins a sample to the face (the mask editor's figure): the mean
+/// grey-level gradient (Sobel, grey levels a pixel) of frame over the pixels the overlay's alpha
+/// covers softly (0.1..0.9) under the pose. Lower: a smoother join. NaN when no such pixel is in
+/// the frame.
+double seamGradient(const cv::Mat& frame, const PartOverlay& overlay, const Pose& pose, const CameraIntrinsics& camera);
+
 /// The renderer's grain: Gaussian noise of standard deviation sd (grey levels; float image of
 /// size), blurred over 0.7 px as a recording's grain is; the same for the same seed.
 cv::Mat grainNoise(cv::Size size, double sd, uint64_t seed);

@@ -122,6 +122,11 @@ class HeadRenderer {
 /// Makes a renderer over an open talking head (which must outlive it). backend: for the 3D
 /// renderer (Auto: OpenGL if a context can be had). Throws DataError when the 2.5D renderer is
 /// asked of a model without base-face crops.
+/// A recorded base frame alone, as the 2.5D renderer starts each frame: the backdrop with the
+/// frame's base-face crop pasted at its place (no part drawn over it). Throws DataError for a
+/// model without base-face crops or a frame without one.
+cv::Mat renderBaseFrame(const TalkingHead& head, int64_t frameId);
+
 std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRendererKind kind,
                                                RendererKind backend = RendererKind::Auto);
 

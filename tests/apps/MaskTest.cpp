@@ -1,0 +1,175 @@
+// The mask editor driven as a technician would: on a copy of the virtual talent's model (always)
+// and of the GRID s1 model (when ../shared/data is there): browse, jump to the widest mouth,
+// drag a point with the mouse (mirrored), undo, redo, a refused edit, fit to the samples, save,
+// the model's undo restoring the old mask. Run as `masks_tests talent` or `masks_tests grid`;
+// screenshots go to build/screenshots.
+#include <QApplication>
+#include <QListWidget>
+#include <QSlider>
+#include <QTest>
+#include <cmath>
+#include <cstdio>
+
+#include "AppFixtures.h"
+#include "ContourView.h"
+#include "MaskWindow.h"
+#include "thead/database/ModelDatabase.h"
+#include "thead/widgets/FrameView.h"
+
+using namespace thead;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kMirrorToleranceMm = 1e-6;
+
+class MaskTest : public QObject {
+  Q_OBJECT
+ public:
+  explicit MaskTest(std::string which) : which_(std::move(which)) {}
+
+ private:
+  std::string which_;
+  fs::path fixture_;
+
+  void shoot(QWidget& w, const std::string& name) {
+    QTest::qWait(50);
+    const fs::path p = test::screenshotDir() / name;
+    QVERIFY(w.grab().toImage().save(QString::fromStdString(p.string())));
+    std::printf("screenshot: %s\n", p.c_str());
+  }
+
+  /// Where a contour point shows in the contour view (widget pixels).
+  static QPoint widgetAt(app::MaskWindow& w, glm::dvec2 mm) {
+    return w.contourView()->imageToWidget(w.toImage(mm)).toPoint();
+  }
+
+ private slots:
+  void initTestCase() {
+    qputenv("THEAD_NO_DIALOGS", "1");
+    fixture_ = which_ == "grid" ? test::gridAppFixture() : test::talentAppFixture();
+    if (fixture_.empty()) QSKIP("real data ../shared/data/grid/s1 is absent");
+  }
+
+  void browseEditSaveUndo() {
+    test::TempDir tmp;
+    const fs::path m = tmp.path() / "m";
+    test::copyFolder(fixture_ / "m", m);
+    app::MaskWindow w;
+    w.openModel(m);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QCOMPARE(w.part(), std::string("mouth"));
+    QVERIFY(w.mirror());  // on for the mouth
+    const core::MaskCoverage before = w.coverage();
+    std::printf("%s: %s, seam %.2f\n", which_.c_str(), before.summary("mouth").c_str(), w.seam());
+    QVERIFY(std::isfinite(w.seam()));
+    // Browse with the slider and the arrows; jump to the widest open mouth.
+    auto* slider = w.findChild<QSlider*>("sample");
+    slider->setValue(w.sampleCount() / 2);
+    QCOMPARE(w.sample(), w.sampleCount() / 2);
+    w.contourView()->setFocus();
+    QTest::keyClick(&w, Qt::Key_Right);
+    QCOMPARE(w.sample(), w.sampleCount() / 2 + 1);
+    QVERIFY(w.jumpTo(app::MaskWindow::Extreme::WidestOpen));
+    double widest = -1e9;
+    for (const auto& f : core::ModelDatabase::open(m).frames())
+      if (!f.discarded && std::isfinite(f.openingMm)) widest = std::max(widest, f.openingMm);
+    QCOMPARE(w.sampleFrame().openingMm, widest);
+    std::printf("the widest open mouth: %s frame %lld, %.1f mm\n", w.sampleFrame().sentence.c_str(),
+                static_cast<long long>(w.sampleFrame().frame), widest);
+    // Drag the outer contour's lowest point 4 image pixels down with the mouse: mirrored.
+    const core::PartContours start = w.contours();
+    size_t low = 0;
+    for (size_t i = 0; i < start.outer.size(); ++i)
+      if (start.outer[i].y < start.outer[low].y) low = i;
+    size_t side = 0;  // a point off the axis, to see its mirror move
+    for (size_t i = 0; i < start.outer.size(); ++i)
+      if (start.outer[i].x > start.outer[side].x) side = i;
+    const QPoint from = widgetAt(w, start.outer[side]);
+    const QPoint to = from + QPoint(0, static_cast<int>(std::lround(4 * w.contourView()->zoom())));
+    QTest::mousePress(w.contourView(), Qt::LeftButton, {}, from);
+    QTest::mouseMove(w.contourView(), (from + to) / 2);
+    QTest::mouseMove(w.contourView(), to);
+    QTest::mouseRelease(w.contourView(), Qt::LeftButton, {}, to);
+    const core::PartContours dragged = w.contours();
+    QVERIFY2(dragged.outer != start.outer, qPrintable(w.lastMessage()));
+    QVERIFY(dragged.outer[side].y < start.outer[side].y);  // down in the picture: lower in the head frame
+    size_t partner = 0;
+    for (size_t i = 0; i < start.outer.size(); ++i)
+      if (start.outer[i].x < start.outer[partner].x) partner = i;
+    double axis = 0;
+    for (const auto& p : start.inner) axis += p.x;
+    axis /= static_cast<double>(start.inner.size());
+    QVERIFY(std::abs((dragged.outer[partner].x - axis) + (dragged.outer[side].x - axis)) < kMirrorToleranceMm);
+    QVERIFY(std::abs(dragged.outer[partner].y - dragged.outer[side].y) < kMirrorToleranceMm);
+    std::printf("dragged: %s\n", qPrintable(w.lastMessage()));
+    // Undo, redo.
+    QVERIFY(w.undo());
+    QVERIFY(w.contours().outer == start.outer);
+    QVERIFY(w.redo());
+    QVERIFY(w.contours().outer == dragged.outer);
+    // A refused edit: an inner point dragged outside the outer contour.
+    glm::dvec2 far = start.outer[low];
+    far.y -= 10;
+    QVERIFY(!w.movePoint(core::MaskContour::Inner, 0, far));
+    QVERIFY2(w.lastMessage().contains("refused"), qPrintable(w.lastMessage()));
+    QVERIFY(w.contours().inner == dragged.inner);
+    // Fit to the samples: it cuts no more lips than before.
+    QVERIFY2(w.fitToSamples(), qPrintable(w.lastMessage()));
+    std::printf("fitted: %s, seam %.2f\n", w.coverage().summary("mouth").c_str(), w.seam());
+    QVERIFY(w.coverage().cutFrames.size() <= before.cutFrames.size());
+    if (!w.coverage().cutFrames.empty()) {  // a cut sample is a click away
+      w.cutList()->setCurrentRow(0);
+      emit w.cutList()->itemClicked(w.cutList()->item(0));
+      QCOMPARE(w.sampleFrame().id, w.coverage().cutFrames.front());
+    }
+    w.setCheckerboard(true);
+    shoot(w, "masks-" + which_ + ".png");
+    // Save: a database edit; the model reopened draws with it; its undo restores the old mask.
+    const fs::path oldPng = core::ModelDatabase::open(m).mask("mouth")->png;
+    QVERIFY2(w.save(), qPrintable(w.lastMessage()));
+    QVERIFY(!w.unsaved());
+    const auto saved = core::ModelDatabase::open(m).mask("mouth");
+    QVERIFY(saved->png != oldPng);
+    QVERIFY(saved->contours.inner == w.contours().inner);
+    QVERIFY2(w.undoSaved(), qPrintable(w.lastMessage()));
+    QCOMPARE(core::ModelDatabase::open(m).mask("mouth")->png, oldPng);
+    QVERIFY(w.contours().outer == start.outer);
+  }
+
+  void badInputIsAClearError() {
+    app::MaskWindow w;
+    QVERIFY(!w.setPart("mouth"));
+    QVERIFY2(w.lastMessage().contains("open a model"), qPrintable(w.lastMessage()));
+    try {
+      w.openModel(fixture_ / "no-such-model");
+      QFAIL("no error");
+    } catch (const core::Error& e) {
+      QVERIFY(std::string(e.what()).find("not a model folder") != std::string::npos);
+    }
+    w.openModel(fixture_ / "m");
+    QVERIFY(!w.setPart("nose"));
+    QVERIFY(w.lastMessage().contains("nose"));
+    QCOMPARE(w.part(), std::string("mouth"));  // still the mouth
+    const core::PartContours before = w.contours();
+    core::PartContours two = before;
+    two.inner.resize(2);
+    QVERIFY(!w.apply(two, "cut the inner contour to two points"));
+    QVERIFY(w.lastMessage().contains("3 points"));
+    QVERIFY(w.contours().inner == before.inner);
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  QApplication app(argc, argv);
+  const std::string which = argc > 1 ? argv[1] : "talent";
+  MaskTest t(which);
+  std::vector<char*> args = {argv[0]};
+  for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+  return QTest::qExec(&t, static_cast<int>(args.size()), args.data());
+}
+
+#include "MaskTest.moc"
