@@ -6,6 +6,7 @@
 #include <QHBoxLayout>
 #include <QKeyEvent>
 #include <QLabel>
+#include <QLineEdit>
 #include <QListWidget>
 #include <QMenuBar>
 #include <QPushButton>
@@ -64,6 +65,18 @@ MaskWindow::MaskWindow(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle("thead mask editor");
   buildUi();
   connectEditing();
+  playTimer_.setTimerType(Qt::PreciseTimer);
+  connect(&playTimer_, &QTimer::timeout, this, [this] {
+    // The frame of the clock's time; the last one ends the playback.
+    const int n = static_cast<int>(plan_->frames.size());
+    const int f = std::min(n - 1, static_cast<int>(playClock_.nsecsElapsed() / 1e9 * plan_->fps));
+    if (f != lastPlayed_)
+      guard([&] {
+        blended_->setImage(toQImage(renderer_->render(plan_->frames[static_cast<size_t>(f)])));
+        ++played_, lastPlayed_ = f;
+      });
+    if (f >= n - 1) playTimer_.stop();
+  });
 }
 
 MaskWindow::~MaskWindow() = default;
@@ -133,6 +146,15 @@ void MaskWindow::buildUi() {
   auto* undoSavedButton = new QPushButton("Undo saved");
   undoSavedButton->setToolTip("the model's undo (thead db undo): the mask before the last save");
   connect(undoSavedButton, &QPushButton::clicked, this, [this] { undoSaved(); });
+  auto* sayRow = new QHBoxLayout;
+  auto* sentence = new QLineEdit("Bob bought a big blue bag, then Peter paid.");
+  sentence->setObjectName("sentence");
+  auto* play = new QPushButton("Play a sentence");
+  play->setToolTip("synthesize the sentence and play it here, drawn through the edited mask (not saved)");
+  connect(play, &QPushButton::clicked, this, [this, sentence] { playSentence(sentence->text()); });
+  sayRow->addWidget(sentence, 1);
+  sayRow->addWidget(play);
+  r->addLayout(sayRow);
   buttons->addWidget(fit);
   buttons->addWidget(saveButton);
   buttons->addWidget(undoSavedButton);
@@ -414,6 +436,28 @@ bool MaskWindow::undoSaved() {
     message(QString::fromStdString(r->description));
   });
 }
+
+bool MaskWindow::playSentence(const QString& text) {
+  return guard([&] {
+    if (!db_) throw core::DataError("open a model first");
+    if (text.trimmed().isEmpty()) throw core::DataError("type a sentence to play");
+    playTimer_.stop();
+    head_->setMaskAlpha(part_, core::alphaMask8(alpha_));
+    core::SynthesisOptions o;
+    o.fps = head_->selection().fps > 0 ? head_->selection().fps : 30;
+    if (!head_->hasBaseFace()) o.renderer = core::HeadRendererKind::ThreeD;
+    plan_ = core::planAnimation(*head_, core::SpeechInput::fromText(text.toStdString()), o);
+    renderer_ = core::makeHeadRenderer(*head_, o.renderer);
+    played_ = 0, lastPlayed_ = -1;
+    playClock_.start();
+    playTimer_.start(std::max(1, static_cast<int>(500 / o.fps)));
+    message(QString("playing %1 frames through the edited %2 mask (not saved)")
+                .arg(plan_->frames.size())
+                .arg(QString::fromStdString(part_)));
+  });
+}
+
+bool MaskWindow::playingSentence() const { return playTimer_.isActive(); }
 
 bool MaskWindow::unsaved() const { return contours_.inner != saved_.inner || contours_.outer != saved_.outer; }
 

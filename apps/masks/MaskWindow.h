@@ -9,7 +9,9 @@
 // the contours fitted to the samples, and Save: one database edit the model's undo takes back.
 // The app holds no mask logic: core/database/ModelMasks.h and ModelDatabase do it.
 
+#include <QElapsedTimer>
 #include <QMainWindow>
+#include <QTimer>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -17,6 +19,7 @@
 
 #include "thead/database/ModelDatabase.h"
 #include "thead/database/ModelMasks.h"
+#include "thead/player/Synthesize.h"
 #include "thead/player/TalkingHead.h"
 #include "thead/widgets/Messages.h"
 
@@ -81,6 +84,15 @@ class MaskWindow : public QMainWindow {
   double seam() const { return seam_; }
   void setCheckerboard(bool on);
 
+  /// Synthesizes a sentence and plays it in the right-hand view, drawn through the edited mask
+  /// (TalkingHead::setMaskAlpha: the model on disk unchanged); false, told, when it cannot.
+  bool playSentence(const QString& text);
+  bool playingSentence() const;
+  /// Frames shown by the last playSentence (a late tick skips frames, as a player does).
+  int playedFrames() const { return played_; }
+  /// The frames of the last sentence played.
+  int sentenceFrames() const { return plan_ ? static_cast<int>(plan_->frames.size()) : 0; }
+
   /// Where a head-frame point (mm, generic frame) shows in the sample view (image pixels) and back.
   QPointF toImage(glm::dvec2 mm) const;
   glm::dvec2 toMm(QPointF image) const;
@@ -131,6 +143,12 @@ class MaskWindow : public QMainWindow {
   widgets::FrameView* blended_ = nullptr;
   QLabel* figures_ = nullptr;
   QListWidget* cutList_ = nullptr;
+  // The sentence played through the edited mask.
+  QTimer playTimer_;
+  std::optional<core::AnimationPlan> plan_;
+  std::unique_ptr<core::HeadRenderer> renderer_;
+  int played_ = 0, lastPlayed_ = -1;  // distinct frames shown, the last one
+  QElapsedTimer playClock_;
 };
 
 }  // namespace thead::app

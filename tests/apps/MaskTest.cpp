@@ -124,6 +124,15 @@ class MaskTest : public QObject {
       emit w.cutList()->itemClicked(w.cutList()->item(0));
       QCOMPARE(w.sampleFrame().id, w.coverage().cutFrames.front());
     }
+    // A sentence played through the edited (unsaved) mask.
+    QVERIFY2(w.playSentence(which_ == "grid" ? "bin blue at f two now" : "Bob bought a big blue bag."),
+             qPrintable(w.lastMessage()));
+    QVERIFY(w.playingSentence());
+    QTRY_VERIFY_WITH_TIMEOUT(!w.playingSentence(), 15000);
+    std::printf("played a sentence through the edited mask: %d of %d frames shown\n", w.playedFrames(),
+                w.sentenceFrames());
+    QVERIFY(w.playedFrames() > w.sentenceFrames() / 2);
+    QVERIFY(!w.blendView()->image().isNull());
     w.setCheckerboard(true);
     shoot(w, "masks-" + which_ + ".png");
     // Save: a database edit; the model reopened draws with it; its undo restores the old mask.

@@ -15,6 +15,7 @@
 #include "thead/database/ModelMasks.h"
 #include "thead/model/GenericHead.h"
 #include "thead/player/TalkingHead.h"
+#include "thead/samples/AlphaMask.h"
 
 using namespace thead;
 using namespace thead::core;
@@ -248,4 +249,29 @@ TEST(MaskEdit, TheSeamIsTheGradientAcrossTheSoftBorder) {
               cut);
   EXPECT_TRUE(std::isfinite(own));
   EXPECT_GT(cut, own);
+}
+
+TEST(MaskEdit, AMaskSetForAPreviewIsDrawnAndTheModelStaysAsItWas) {
+  const fs::path m = test::talentAppFixture() / "m";
+  TalkingHead th = TalkingHead::open(m, buildGenericHead());
+  const auto renderer = makeHeadRenderer(th, HeadRendererKind::TwoAndHalfD);
+  PlayerFrame f;
+  f.base = th.frames().front().id, f.mouth = th.frames()[th.frames().size() / 2].id;
+  const cv::Mat before = renderer->render(f);
+  const ModelPart* mouth = nullptr;
+  for (const auto& p : th.database().parts())
+    if (p.name == "mouth") mouth = &p;
+  ASSERT_TRUE(mouth);
+  const PartContours tight = scaled(th.database().mask("mouth")->contours, 0.7);
+  th.setMaskAlpha("mouth", alphaMask8(partAlpha(tight, mouth->view)));
+  const cv::Mat after = renderer->render(f);
+  cv::Mat d;
+  cv::absdiff(before, after, d);
+  cv::cvtColor(d, d, cv::COLOR_BGR2GRAY);
+  EXPECT_GT(cv::countNonZero(d > kUnchangedGrey), 50) << "the renderer made before draws through the new mask";
+  EXPECT_THROW(th.setMaskAlpha("mouth", cv::Mat(4, 4, CV_8U, cv::Scalar(255))), DataError);
+  EXPECT_THROW(th.setMaskAlpha("nose", cv::Mat(4, 4, CV_8U, cv::Scalar(255))), DataError);
+  EXPECT_EQ(TalkingHead::open(m, buildGenericHead()).overlay("mouth")->alpha().at<uint8_t>(0, 0),
+            ModelDatabase::open(m).maskAlpha("mouth").at<float>(0, 0) * 255)
+      << "the model on disk as it was";
 }

@@ -179,6 +179,12 @@ double TalkingHead::grainSd(const std::string& part) const {
   return it == impl_->grain.end() ? 0.0 : it->second;
 }
 
+void TalkingHead::setMaskAlpha(const std::string& part, const cv::Mat& alpha8) {
+  auto it = impl_->overlays.find(part);
+  if (it == impl_->overlays.end()) throw DataError("the model has no overlay of the part \"" + part + "\"");
+  *it->second = PartOverlay(it->second->normalizer(), alpha8.clone());
+}
+
 const PartOverlay* TalkingHead::overlay(const std::string& part) const {
   auto it = impl_->overlays.find(part);
   return it == impl_->overlays.end() ? nullptr : it->second.get();

@@ -83,6 +83,11 @@ class TalkingHead {
   const Expression* expression(const std::string& part, const std::string& name) const;
   /// The overlay of a normalized part, nullptr if the model has no such part.
   const PartOverlay* overlay(const std::string& part) const;
+  /// Draws a part through another mask from now on (8-bit, the part's view size), for a preview
+  /// of an edited mask; the model on disk is unchanged. Throws DataError for a part without an
+  /// overlay or a mask of another size. Renderers made before keep drawing through the overlay
+  /// they hold a reference to: the same object, now with the new mask.
+  void setMaskAlpha(const std::string& part, const cv::Mat& alpha8);
   /// The luminance noise (sd, grey levels) the 2.5D renderer adds to a part's samples: the
   /// model's grain file (calibrateGrain, Grain.h); 0 for a part it does not name or a model
   /// without one.
