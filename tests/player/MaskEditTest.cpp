@@ -45,6 +45,27 @@ PartContours scaled(const PartContours& c, double s) {
   return out;
 }
 
+const ModelPart& mouthPart(const ModelDatabase& db) {
+  for (const auto& p : db.parts())
+    if (p.name == "mouth") return p;
+  throw DataError("the model has no mouth");
+}
+
+/// The mouth mask's coverage now, and fitted (grown from it).
+struct FitCoverage {
+  MaskCoverage now, fitted;
+  PartContours contours;
+};
+FitCoverage fitAndCount(const ModelDatabase& db) {
+  const ModelPart& mouth = mouthPart(db);
+  const std::vector<ModelFrame> frames = db.frames();
+  FitCoverage r;
+  r.now = maskCoverage(frames, db.maskAlpha("mouth"), mouth.view);
+  r.contours = fitMaskToSamples(frames, mouth.view, {}, &db.mask("mouth")->contours);
+  r.fitted = maskCoverage(frames, partAlpha(r.contours, mouth.view), mouth.view);
+  return r;
+}
+
 size_t filesIn(const fs::path& dir) {
   size_t n = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
@@ -156,10 +177,7 @@ TEST(MaskEdit, APaintedMaskIsTheAlphaAsPainted) {
   test::TempDir tmp;
   const fs::path m = modelCopy(tmp);
   ModelDatabase db = ModelDatabase::open(m);
-  const ModelPart* mouth = nullptr;
-  for (const auto& p : db.parts())
-    if (p.name == "mouth") mouth = &p;
-  ASSERT_TRUE(mouth);
+  const ModelPart* mouth = &mouthPart(db);
   cv::Mat painted(mouth->view.height, mouth->view.width, CV_16U, cv::Scalar(0));
   cv::circle(painted, {painted.cols / 2, painted.rows / 2}, painted.rows / 3, cv::Scalar(65535), cv::FILLED);
   db.importMask("mouth", painted, "gimp");
@@ -173,38 +191,21 @@ TEST(MaskEdit, APaintedMaskIsTheAlphaAsPainted) {
 }
 
 TEST(MaskEdit, TheFittedMaskHoldsEverySamplesLips) {
-  const fs::path m = test::talentAppFixture() / "m";
-  const ModelDatabase db = ModelDatabase::open(m);
-  const ModelPart* mouth = nullptr;
-  for (const auto& p : db.parts())
-    if (p.name == "mouth") mouth = &p;
-  ASSERT_TRUE(mouth);
-  const std::vector<ModelFrame> frames = db.frames();
-  const MaskCoverage now = maskCoverage(frames, db.maskAlpha("mouth"), mouth->view);
-  const PartContours fitted = fitMaskToSamples(frames, mouth->view, {}, &db.mask("mouth")->contours);
-  EXPECT_FALSE(contourProblem(fitted).has_value());
-  const MaskCoverage after = maskCoverage(frames, partAlpha(fitted, mouth->view), mouth->view);
-  std::printf("now %s; fitted %s\n", now.summary("mouth").c_str(), after.summary("mouth").c_str());
-  EXPECT_GT(after.checked, 0);
-  EXPECT_EQ(after.cutFrames.size(), static_cast<size_t>(after.outsideView));
-  EXPECT_LE(after.cutFrames.size(), now.cutFrames.size());
+  const FitCoverage c = fitAndCount(ModelDatabase::open(test::talentAppFixture() / "m"));
+  EXPECT_FALSE(contourProblem(c.contours).has_value());
+  std::printf("now %s; fitted %s\n", c.now.summary("mouth").c_str(), c.fitted.summary("mouth").c_str());
+  EXPECT_GT(c.fitted.checked, 0);
+  EXPECT_EQ(c.fitted.cutFrames.size(), static_cast<size_t>(c.fitted.outsideView));
+  EXPECT_LE(c.fitted.cutFrames.size(), c.now.cutFrames.size());
 }
 
 TEST(MaskEdit, OnGridS1TheFittedMaskCutsFewerLipsThanTheBuilds) {
   const fs::path fx = test::gridAppFixture();
   if (fx.empty()) GTEST_SKIP() << "real data ../shared/data/grid/s1 is absent";
-  const ModelDatabase db = ModelDatabase::open(fx / "m");
-  const ModelPart* mouth = nullptr;
-  for (const auto& p : db.parts())
-    if (p.name == "mouth") mouth = &p;
-  ASSERT_TRUE(mouth);
-  const std::vector<ModelFrame> frames = db.frames();
-  const MaskCoverage now = maskCoverage(frames, db.maskAlpha("mouth"), mouth->view);
-  const PartContours fitted = fitMaskToSamples(frames, mouth->view, {}, &db.mask("mouth")->contours);
-  const MaskCoverage after = maskCoverage(frames, partAlpha(fitted, mouth->view), mouth->view);
-  std::printf("GRID s1: now %s; fitted %s\n", now.summary("mouth").c_str(), after.summary("mouth").c_str());
-  EXPECT_LT(after.cutFrames.size(), now.cutFrames.size());
-  EXPECT_EQ(after.outsideView, now.outsideView);
+  const FitCoverage c = fitAndCount(ModelDatabase::open(fx / "m"));
+  std::printf("GRID s1: now %s; fitted %s\n", c.now.summary("mouth").c_str(), c.fitted.summary("mouth").c_str());
+  EXPECT_LT(c.fitted.cutFrames.size(), c.now.cutFrames.size());
+  EXPECT_EQ(c.fitted.outsideView, c.now.outsideView);
 }
 
 TEST(MaskEdit, TheEditorsEditsMirrorAndKeepTheRest) {
@@ -258,10 +259,7 @@ TEST(MaskEdit, AMaskSetForAPreviewIsDrawnAndTheModelStaysAsItWas) {
   PlayerFrame f;
   f.base = th.frames().front().id, f.mouth = th.frames()[th.frames().size() / 2].id;
   const cv::Mat before = renderer->render(f);
-  const ModelPart* mouth = nullptr;
-  for (const auto& p : th.database().parts())
-    if (p.name == "mouth") mouth = &p;
-  ASSERT_TRUE(mouth);
+  const ModelPart* mouth = &mouthPart(th.database());
   const PartContours tight = scaled(th.database().mask("mouth")->contours, 0.7);
   th.setMaskAlpha("mouth", alphaMask8(partAlpha(tight, mouth->view)));
   const cv::Mat after = renderer->render(f);
