@@ -1,6 +1,8 @@
 // thead db masks MODEL [--part P] [--export DIR] [--import FILE] [--contours FILE] [--fit]: the
 // model's alpha masks (thesis §2.3.3): what each is, which samples it cuts, and edits saved as
 // undoable database edits (thead db undo brings the old mask back).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -63,6 +65,11 @@ void exportMasks(const core::ModelDatabase& db, const std::vector<const core::Mo
     alpha.convertTo(grey, CV_8U, 255.0);
     core::writeImageFile(mask, grey, {}, core::ImageDepth::UInt16);
     std::printf("wrote %s (one channel)\n", mask.c_str());
+    // The samples one by one, and on a contact sheet (columns of the square root, the alpha kept).
+    const int cols = static_cast<int>(std::ceil(std::sqrt(std::max(1, a.samples))));
+    const int rows = (a.samples + cols - 1) / std::max(1, cols);
+    cv::Mat sheet(rows * p->view.height, cols * p->view.width, CV_8UC3, cv::Scalar(0, 0, 0));
+    cv::Mat sheetAlpha(sheet.size(), CV_32F, cv::Scalar(0));
     for (int i = 0; i < a.samples && !frames.empty(); ++i) {
       const core::ModelFrame& f = frames[(static_cast<size_t>(i) * frames.size()) / a.samples];
       const auto s = db.sample(p->name, f.id);
@@ -70,6 +77,14 @@ void exportMasks(const core::ModelDatabase& db, const std::vector<const core::Mo
       const fs::path out = dir / (p->name + "-" + f.sentence + "-" + std::to_string(f.frame) + ext);
       core::writeImageFile(out, *s, alpha, core::ImageDepth::UInt16);
       std::printf("wrote %s (RGBA)\n", out.c_str());
+      const cv::Rect at((i % cols) * p->view.width, (i / cols) * p->view.height, p->view.width, p->view.height);
+      s->copyTo(sheet(at));
+      alpha.copyTo(sheetAlpha(at));
+    }
+    if (a.samples > 0) {
+      const fs::path out = dir / (p->name + "-sheet" + ext);
+      core::writeImageFile(out, sheet, sheetAlpha, core::ImageDepth::UInt16);
+      std::printf("wrote %s (%d samples, %dx%d, RGBA)\n", out.c_str(), a.samples, cols, rows);
     }
     if (const auto m = db.mask(p->name); m && !m->painted) contours.parts[p->name] = m->contours;
   }
@@ -149,7 +164,7 @@ void addMasksCommand(CLI::App* db, CommandRun& run) {
       ->check(CLI::IsMember({"png", "tif", "exr"}));
   m->add_option("--samples", a->samples,
                 "with --export: also this many samples of each part, spread over the model, as RGBA with the mask as "
-                "alpha")
+                "alpha, one by one and on a contact sheet (PART-sheet)")
       ->check(CLI::Range(0, 10000));
   m->add_option("--import", a->importFile,
                 "a mask painted in another tool (PNG, TIFF, OpenEXR ...: its alpha channel, else its first; the part's "

@@ -511,6 +511,10 @@ TEST(Cli, TalentRecordAndSheet) {
   EXPECT_EQ(hist.output.find("mask"), std::string::npos) << "nothing saved: " << hist.output;
   // An exported mask (a TIFF, as a painter would take it) imported back, then undone.
   ASSERT_EQ(runCommand(cli("db masks " + m + " --part mouth --format tif --export " + q(dir / "tif"))).status, 0);
+  ASSERT_EQ(
+      runCommand(cli("db masks " + m + " --part mouth --format exr --samples 4 --export " + q(dir / "exr"))).status, 0);
+  auto sheetInfo = runCommand("oiiotool --info " + q(dir / "exr/mouth-sheet.exr"));
+  EXPECT_NE(sheetInfo.output.find("4 channel, half openexr"), std::string::npos) << sheetInfo.output;
   auto tifInfo = runCommand("iinfo " + q(dir / "tif/mouth-mask.tif"));
   EXPECT_NE(tifInfo.output.find("1 channel, uint16 tiff"), std::string::npos) << tifInfo.output;
   auto imp = runCommand(cli("db masks " + m + " --part mouth --import " + q(dir / "tif/mouth-mask.tif")));
