@@ -57,6 +57,26 @@ cv::Mat showAlpha(const cv::Mat& sample, const cv::Mat& alpha, bool checkerboard
   return out;
 }
 
+constexpr double kRegionMargin = 0.35;  // the blended view shows the part with this share of its size around it
+
+/// Where the part lands in the frame under the pose, with a margin: what the blended view shows.
+cv::Rect partRegion(const core::PartOverlay& overlay, const core::Pose& pose, const core::CameraIntrinsics& camera,
+                    cv::Size frame) {
+  const cv::Mat white(overlay.view().height, overlay.view().width, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat cover(frame, CV_8UC3, cv::Scalar(0, 0, 0)), grey;
+  core::OverlayBlend plain;
+  plain.matchColour = false;
+  overlay.draw(cover, white, pose, camera, plain);
+  cv::cvtColor(cover, grey, cv::COLOR_BGR2GRAY);
+  std::vector<cv::Point> on;
+  cv::findNonZero(grey, on);
+  if (on.empty()) return {0, 0, frame.width, frame.height};
+  cv::Rect r = cv::boundingRect(on);
+  const int mx = static_cast<int>(r.width * kRegionMargin), my = static_cast<int>(r.height * kRegionMargin);
+  r = cv::Rect(r.x - mx, r.y - my, r.width + 2 * mx, r.height + 2 * my);
+  return r & cv::Rect(0, 0, frame.width, frame.height);
+}
+
 QImage toQImage(const cv::Mat& bgr) { return widgets::imageFromBgr(bgr.data, bgr.cols, bgr.rows, bgr.step); }
 
 }  // namespace
@@ -72,7 +92,9 @@ MaskWindow::MaskWindow(QWidget* parent) : QMainWindow(parent) {
     const int f = std::min(n - 1, static_cast<int>(playClock_.nsecsElapsed() / 1e9 * plan_->fps));
     if (f != lastPlayed_)
       guard([&] {
-        blended_->setImage(toQImage(renderer_->render(plan_->frames[static_cast<size_t>(f)])));
+        const cv::Mat frame = renderer_->render(plan_->frames[static_cast<size_t>(f)]);
+        const cv::Rect r = region_ & cv::Rect(0, 0, frame.cols, frame.rows);
+        blended_->setImage(toQImage(r.area() > 0 ? frame(r) : frame));
         ++played_, lastPlayed_ = f;
       });
     if (f >= n - 1) playTimer_.stop();
@@ -124,7 +146,7 @@ void MaskWindow::buildUi() {
   auto* r = new QVBoxLayout(right);
   blended_ = new widgets::FrameView;
   blended_->setMinimumSize(320, 240);
-  r->addWidget(new QLabel("the sample on a base frame through the mask"));
+  r->addWidget(new QLabel("the sample on a base frame through the mask (around the part)"));
   r->addWidget(blended_, 3);
   figures_ = new QLabel;
   figures_->setWordWrap(true);
@@ -337,7 +359,8 @@ void MaskWindow::refresh(const core::PartContours& shown, bool coverageToo) {
       const core::Pose& pose = head_->frame(base).pose;
       overlay.draw(img, *sample, pose, head_->camera(), blend);
       seam_ = core::seamGradient(img, overlay, pose, head_->camera());
-      blended_->setImage(toQImage(img));
+      region_ = partRegion(overlay, pose, head_->camera(), img.size());
+      blended_->setImage(toQImage(img(region_)));
     }
     if (coverageToo) {
       coverage_ = core::maskCoverage(frames_, alpha_, v);

@@ -131,6 +131,7 @@ class MaskWindow : public QMainWindow {
   cv::Mat alpha_;
   core::MaskCoverage coverage_;
   double seam_ = NAN;
+  cv::Rect region_;  // where the part lands in the frame, with a margin: what the blended view shows
   QString lastMessage_;
 
   QComboBox* partBox_ = nullptr;
