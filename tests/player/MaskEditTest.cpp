@@ -197,6 +197,9 @@ TEST(MaskEdit, TheFittedMaskHoldsEverySamplesLips) {
   EXPECT_GT(c.fitted.checked, 0);
   EXPECT_EQ(c.fitted.cutFrames.size(), static_cast<size_t>(c.fitted.outsideView));
   EXPECT_LE(c.fitted.cutFrames.size(), c.now.cutFrames.size());
+  const ModelDatabase db = ModelDatabase::open(test::talentAppFixture() / "m");
+  for (const auto& p : db.parts())
+    if (p.name == "eye-left") EXPECT_THROW(fitMaskToSamples(db.frames(), p.view), DataError) << "no lid points";
 }
 
 TEST(MaskEdit, OnGridS1TheFittedMaskCutsFewerLipsThanTheBuilds) {

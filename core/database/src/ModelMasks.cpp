@@ -208,6 +208,9 @@ PartContours fitMaskToSamples(const std::vector<ModelFrame>& frames, const PartV
                               const PartContours* around) {
   std::string why;
   if (!o.isValid(&why)) throw DataError(why);
+  if (view.part != "mouth")
+    throw DataError("only the mouth's mask can be fitted: the model stores lip points, not lid points (the " +
+                    view.part + ")");
   // The lip points of each kind (upper, lower, corners); with outlierSds, one farther than that
   // many robust SDs from its kind's median on either axis is a mis-measured frame, left out.
   std::vector<std::vector<glm::dvec2>> kinds(4);

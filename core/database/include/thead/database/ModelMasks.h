@@ -77,8 +77,8 @@ struct MaskFitOptions {
 /// contour keeps a ramp from the view's border (lips beyond it stay cut: the view is too small
 /// for them). around (the current mask, say): the contours are grown from it where the lips leave
 /// it, so that what it holds beyond the lips (the chin of an open mouth) stays. In the generic
-/// head frame, as ModelDatabase::setMask takes them. Throws DataError when no frame has its lips
-/// measured.
+/// head frame, as ModelDatabase::setMask takes them. Throws DataError for a part other than the
+/// mouth (no lid points are stored) or when no frame has its lips measured.
 PartContours fitMaskToSamples(const std::vector<ModelFrame>& frames, const PartView& view,
                               const MaskFitOptions& options = {}, const PartContours* around = nullptr);
 
