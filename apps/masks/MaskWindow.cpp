@@ -339,7 +339,7 @@ void MaskWindow::refresh(const core::PartContours& shown, bool coverageToo) {
   if (!db_ || !view_part_) return;
   guard([&] {
     const core::PartView& v = view_part_->view;
-    alpha_ = painted_ ? db_->maskAlpha(part_) : core::partAlpha(shown, v);
+    alpha_ = painted_ || shown.inner.empty() ? db_->maskAlpha(part_) : core::partAlpha(shown, v);
     const core::ModelFrame& f = sampleFrame();
     const auto sample = db_->sample(part_, f.id);
     if (!sample) throw core::DataError("the model has no " + part_ + " sample of this frame");

@@ -576,9 +576,11 @@ std::optional<ModelMask> ModelDatabase::mask(const std::string& part) const {
 cv::Mat ModelDatabase::maskAlpha(const std::string& part) const {
   const ModelPart& p = maskablePart(*this, part);
   const auto m = mask(part);
-  if (!m) return cv::Mat(p.view.height, p.view.width, CV_32F, cv::Scalar(1.0f));
-  const cv::Mat grey = cv::imread(m->png.string(), cv::IMREAD_GRAYSCALE);
-  if (grey.empty()) throw IoError("can't read the mask image", ErrorContext::inFile(m->png));
+  // No row: the build's image (models built before masks were rows), else opaque.
+  const fs::path png = m ? m->png : impl_->dir / "masks" / (part + ".png");
+  if (!m && !fs::exists(png)) return cv::Mat(p.view.height, p.view.width, CV_32F, cv::Scalar(1.0f));
+  const cv::Mat grey = cv::imread(png.string(), cv::IMREAD_GRAYSCALE);
+  if (grey.empty()) throw IoError("can't read the mask image", ErrorContext::inFile(png));
   if (grey.cols != p.view.width || grey.rows != p.view.height)
     throw DataError("the mask image is " + std::to_string(grey.cols) + "x" + std::to_string(grey.rows) + ", the " +
                         part + "'s view " + std::to_string(p.view.width) + "x" + std::to_string(p.view.height),

@@ -214,8 +214,9 @@ class ModelDatabase {
   /// The masks of the normalized parts, in the catalog's order.
   std::vector<ModelMask> masks() const;
   std::optional<ModelMask> mask(const std::string& part) const;
-  /// A part's alpha (CV_32F, 0..1, its view's size) from its mask image; all 1 for a part without
-  /// one. Throws DataError (naming the file) for an image that is missing or of another size.
+  /// A part's alpha (CV_32F, 0..1, its view's size) from its mask image (the catalog's, else the
+  /// build's MODEL/masks/PART.png); all 1 for a part without one. Throws DataError (naming the file) for an image that
+  /// is missing or of another size.
   cv::Mat maskAlpha(const std::string& part) const;
   /// Saves contours as a part's mask: its alpha (Eq. 2-2) written as a new image under
   /// MODEL/masks and the catalog's row replaced in one transaction with a history entry; undo
