@@ -62,14 +62,8 @@ constexpr double kRegionMargin = 0.35;  // the blended view shows the part with 
 /// Where the part lands in the frame under the pose, with a margin: what the blended view shows.
 cv::Rect partRegion(const core::PartOverlay& overlay, const core::Pose& pose, const core::CameraIntrinsics& camera,
                     cv::Size frame) {
-  const cv::Mat white(overlay.view().height, overlay.view().width, CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::Mat cover(frame, CV_8UC3, cv::Scalar(0, 0, 0)), grey;
-  core::OverlayBlend plain;
-  plain.matchColour = false;
-  overlay.draw(cover, white, pose, camera, plain);
-  cv::cvtColor(cover, grey, cv::COLOR_BGR2GRAY);
   std::vector<cv::Point> on;
-  cv::findNonZero(grey, on);
+  cv::findNonZero(overlay.frameAlpha(frame, pose, camera), on);
   if (on.empty()) return {0, 0, frame.width, frame.height};
   cv::Rect r = cv::boundingRect(on);
   const int mx = static_cast<int>(r.width * kRegionMargin), my = static_cast<int>(r.height * kRegionMargin);
@@ -202,12 +196,6 @@ void MaskWindow::buildUi() {
 
 void MaskWindow::connectEditing() {
   auto which = [](int k) { return k == 0 ? core::MaskContour::Inner : core::MaskContour::Outer; };
-  auto mirrorAxis = [this]() -> std::optional<double> {
-    if (!mirror() || saved_.inner.empty()) return std::nullopt;
-    double x = 0;
-    for (const auto& p : saved_.inner) x += p.x;
-    return x / static_cast<double>(saved_.inner.size());
-  };
   connect(view_, &ContourView::pointMoved, this, [=, this](int k, int i, QPointF to, bool final) {
     const core::PartContours edited =
         core::movedPoint(contours_, which(k), static_cast<size_t>(i), toMm(to), mirrorAxis());
@@ -254,11 +242,8 @@ void MaskWindow::openModel(const fs::path& dir) {
 bool MaskWindow::setPart(const std::string& part) {
   return guard([&] {
     if (!db_) throw core::DataError("open a model first (File > Open, or thead-masks MODEL)");
-    const core::ModelPart* found = nullptr;
-    for (const auto& p : db_->parts())
-      if (p.normalized && p.name == part) found = &p;
-    if (!found) throw core::DataError("the model has no normalized part \"" + part + "\" to mask");
-    part_ = part, view_part_ = found;
+    view_part_ = &core::maskablePart(*db_, part);
+    part_ = part;
     partBox_->setCurrentText(QString::fromStdString(part));
     mirrorBox_->setChecked(part == core::parts::kMouth);
     loadMask();
@@ -394,14 +379,15 @@ bool MaskWindow::apply(const core::PartContours& edited, const QString& what) {
   return true;
 }
 
+std::optional<double> MaskWindow::mirrorAxis() const {
+  if (!mirror() || saved_.inner.empty()) return std::nullopt;
+  double x = 0;
+  for (const auto& p : saved_.inner) x += p.x;
+  return x / static_cast<double>(saved_.inner.size());
+}
+
 bool MaskWindow::movePoint(core::MaskContour which, int index, glm::dvec2 toMm) {
-  std::optional<double> axis;
-  if (mirror() && !saved_.inner.empty()) {
-    double x = 0;
-    for (const auto& p : saved_.inner) x += p.x;
-    axis = x / static_cast<double>(saved_.inner.size());
-  }
-  return apply(core::movedPoint(contours_, which, static_cast<size_t>(index), toMm, axis), "move a point");
+  return apply(core::movedPoint(contours_, which, static_cast<size_t>(index), toMm, mirrorAxis()), "move a point");
 }
 
 bool MaskWindow::setMirror(bool on) {

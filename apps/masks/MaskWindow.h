@@ -109,6 +109,8 @@ class MaskWindow : public QMainWindow {
   void buildUi();
   void connectEditing();
   void loadMask();
+  /// The mirror's axis: x (mm) of the saved inner contour's centre; none with the mirror off.
+  std::optional<double> mirrorAxis() const;
   /// Redraws the sample, contours, alpha and blend for these contours (the current, or a drag's).
   void refresh(const core::PartContours& shown, bool coverageToo);
   void message(const QString& text, bool error = false);

@@ -97,7 +97,7 @@ void PreviewWindow::buildCompareDock() {
 bool PreviewWindow::compareWith(const std::string& sentence) {
   return guard([&] {
     if (!head_) throw core::DataError("open a model first");
-    if (busy_) throw core::DataError("still busy with the last request: wait for it or cancel it");
+    requireIdle();
     pauseComparison();
     core::RecordingComparison c = core::compareWithRecording(*head_, sentence, settings_.selection);
     if (c.recorded.empty()) throw core::DataError("the model keeps no frame of " + sentence);
@@ -182,7 +182,7 @@ void PreviewWindow::compareTick() {
 bool PreviewWindow::exportComparison(const std::filesystem::path& out) {
   return guard([&] {
     if (!comparison_) throw core::DataError("compare with a recording first (View > Against a recording)");
-    if (busy_) throw core::DataError("still busy with the last request: wait for it or cancel it");
+    requireIdle();
     pauseComparison();
     core::ComparisonVideoReport report;
     const BusyScope busy(busy_);

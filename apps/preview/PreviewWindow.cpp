@@ -245,7 +245,7 @@ void PreviewWindow::buildUi() {
 }
 
 bool PreviewWindow::openModel(const fs::path& dir) {
-  if (busy_) throw core::DataError("still busy with the last request: wait for it or cancel it");
+  requireIdle();
   if (!fs::is_directory(dir))
     throw core::IoError("not a model folder: it does not exist", core::ErrorContext::inFile(dir));
   const fs::path headDir = fs::exists(dir / "head" / "model.json") ? dir / "head" : mesh::genericHeadModelDir();
@@ -297,6 +297,10 @@ bool PreviewWindow::openModel(const fs::path& dir) {
   return true;
 }
 
+void PreviewWindow::requireIdle() const {
+  if (busy_) throw core::DataError("still busy with the last request: wait for it or cancel it");
+}
+
 void PreviewWindow::setText(const QString& text) { text_->setPlainText(text); }
 
 void PreviewWindow::checkMarkup() {
@@ -338,7 +342,7 @@ void PreviewWindow::checkMarkup() {
 bool PreviewWindow::exportVideo(const fs::path& out) {
   return guard([&] {
     if (!result_) throw core::DataError("synthesize a sentence first (Ctrl+Enter)");
-    if (busy_) throw core::DataError("still busy with the last request: wait for it or cancel it");
+    requireIdle();
     if (showingA_) throw core::DataError("showing A: flip back to B (the latest) to export it, or synthesize A again");
     pause();
     const core::SynthesisOptions o = options();
@@ -383,7 +387,7 @@ core::SynthesisOptions PreviewWindow::options() const {
 bool PreviewWindow::synthesize() {
   return guard([&] {
     if (!head_) throw core::DataError("open a model first (File > Open, or thead-preview MODEL)");
-    if (busy_) throw core::DataError("still busy with the last request: wait for it or cancel it");
+    requireIdle();
     if (!markupProblem_.isEmpty()) throw core::DataError("fix the markup first: " + markupProblem_.toStdString());
     const std::string text = text_->toPlainText().trimmed().toStdString();
     if (text.empty()) throw core::DataError("type something to say");

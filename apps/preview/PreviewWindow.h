@@ -145,6 +145,8 @@ class PreviewWindow : public QMainWindow {
     explicit BusyScope(bool& b) : busy(b) { busy = true; }
     ~BusyScope() { busy = false; }
   };
+  /// Throws DataError (told by guard) while a job is under way: one at a time.
+  void requireIdle() const;
   void buildUi();
   void buildSearchDock();
   void buildCompareDock();

@@ -121,16 +121,17 @@ void runFinalVideo(const EvaluateArgs& a, const std::vector<std::string>& evalua
 }
 
 /// --side-by-side DIR: each evaluated sentence's recording beside its synthesis with itself left
-/// out, as DIR/ID.mp4 with the recording's sound (what thead-preview's comparison exports). A
-/// sentence that fails is told and the rest go on.
-void runSideBySide(const EvaluateArgs& a, const std::vector<std::string>& ids) {
+/// out, as DIR/ID.mp4 with the recording's sound (what thead-preview's comparison exports), from
+/// the leave-one-out just made. A sentence that fails is told and the rest go on.
+void runSideBySide(const EvaluateArgs& a, const std::vector<core::LeaveOneOutResult>& evaluated) {
   const core::TalkingHead head = openTalkingHead(a.model);
   std::filesystem::create_directories(a.sideBySide);
   int failed = 0;
-  for (const auto& id : ids) {
+  for (const auto& r : evaluated) {
+    const std::string& id = r.sentence;
     const std::filesystem::path out = std::filesystem::path(a.sideBySide) / (id + ".mp4");
     try {
-      const core::RecordingComparison c = core::compareWithRecording(head, id, a.options);
+      const core::RecordingComparison c = core::compareWithRecording(head, r);
       core::NullProgress quiet;
       const core::ComparisonVideoReport r = core::writeComparisonVideo(head, c, out, quiet);
       std::printf("side by side: %s (%lld frames at %g fps, %s)\n", out.string().c_str(),
@@ -140,7 +141,7 @@ void runSideBySide(const EvaluateArgs& a, const std::vector<std::string>& ids) {
       std::printf("side by side of %s failed: %s\n", id.c_str(), e.what());
     }
   }
-  if (failed) std::printf("side by side: %d of %zu sentences failed\n", failed, ids.size());
+  if (failed) std::printf("side by side: %d of %zu sentences failed\n", failed, evaluated.size());
 }
 
 int runLeaveOneOut(const EvaluateArgs& a, const core::SelectionDatabase& db) {
@@ -167,7 +168,7 @@ int runLeaveOneOut(const EvaluateArgs& a, const core::SelectionDatabase& db) {
   }
   if (!all.empty()) std::printf("%s\n", summaryLine(core::summarize(all)).c_str());
   if (!a.finalVideo.empty()) runFinalVideo(a, ids);
-  if (!a.sideBySide.empty()) runSideBySide(a, ids);
+  if (!a.sideBySide.empty()) runSideBySide(a, all);
   return 0;
 }
 

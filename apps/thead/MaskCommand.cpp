@@ -28,12 +28,6 @@ struct MaskArgs {
   core::MaskFitOptions fitOptions;
 };
 
-const core::ModelPart& partOf(const core::ModelDatabase& db, const std::string& name) {
-  for (const auto& p : db.parts())
-    if (p.normalized && p.name == name) return p;
-  throw core::DataError("the model has no normalized part \"" + name + "\" (see thead db stats)");
-}
-
 void printMask(const core::ModelDatabase& db, const core::ModelPart& p, const std::vector<core::ModelFrame>& frames) {
   const auto m = db.mask(p.name);
   std::printf("%-10s %dx%d px, %.2f px/mm: ", p.name.c_str(), p.view.width, p.view.height, p.view.pxPerMm);
@@ -108,7 +102,7 @@ int runMasks(const MaskArgs& a) {
   std::vector<const core::ModelPart*> parts;
   for (const auto& p : db.parts())
     if (p.normalized && (a.part.empty() || p.name == a.part)) parts.push_back(&p);
-  if (!a.part.empty()) parts = {&partOf(db, a.part)};
+  if (!a.part.empty()) parts = {&core::maskablePart(db, a.part)};
   const int actions = !a.importFile.empty() + !a.contoursFile.empty() + a.fit;
   if (actions > 1) throw core::DataError("one edit at a time: --import, --contours or --fit");
   if (!a.importFile.empty()) {
@@ -125,7 +119,7 @@ int runMasks(const MaskArgs& a) {
         std::printf("%s (history %lld)\n", r.description.c_str(), static_cast<long long>(r.historyId));
       }
   } else if (a.fit) {
-    const core::ModelPart& p = partOf(db, a.part.empty() ? "mouth" : a.part);
+    const core::ModelPart& p = core::maskablePart(db, a.part.empty() ? "mouth" : a.part);
     const core::MaskCoverage before = core::maskCoverage(frames, db.maskAlpha(p.name), p.view);
     const auto current = db.mask(p.name);
     const bool grow = current && !current->painted && !a.fromLips;

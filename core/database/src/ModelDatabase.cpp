@@ -519,21 +519,6 @@ nlohmann::json polygonToJson(const std::vector<glm::dvec2>& poly) {
   return a;
 }
 
-/// The normalized part's view, or DataError naming the parts that have one.
-const ModelPart& maskablePart(const ModelDatabase& db, const std::string& part) {
-  std::string known;
-  for (const auto& p : db.parts())
-    if (p.normalized) {
-      if (p.name == part) return p;
-      known += (known.empty() ? "" : ", ") + p.name;
-    }
-  throw DataError(
-      "the model has no normalized part "
-      " + part + "
-      " to mask (it has " +
-      known + ")");
-}
-
 /// Writes an 8-bit alpha image as MODEL/masks/PART-N.png (N: not used yet) and returns its
 /// model-relative path.
 std::string writeMaskImage(const fs::path& dir, const std::string& part, const cv::Mat& alpha8) {

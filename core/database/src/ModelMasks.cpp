@@ -69,6 +69,16 @@ std::vector<glm::dvec2> grownHull(const std::vector<glm::dvec2>& points, double 
 
 }  // namespace
 
+const ModelPart& maskablePart(const ModelDatabase& db, const std::string& part) {
+  std::string known;
+  for (const auto& p : db.parts())
+    if (p.normalized) {
+      if (p.name == part) return p;
+      known += (known.empty() ? "" : ", ") + p.name;
+    }
+  throw DataError("the model has no normalized part \"" + part + "\" to mask (it has " + known + ")");
+}
+
 std::optional<std::string> contourProblem(const PartContours& c) {
   if (c.inner.size() < 3 || c.outer.size() < 3)
     return "a contour needs at least 3 points (inner " + std::to_string(c.inner.size()) + ", outer " +

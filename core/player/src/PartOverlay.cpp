@@ -213,14 +213,19 @@ void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, 
   }
 }
 
-double seamGradient(const cv::Mat& frame, const PartOverlay& overlay, const Pose& pose,
-                    const CameraIntrinsics& camera) {
-  const cv::Mat white(overlay.view().height, overlay.view().width, CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::Mat cover(frame.size(), CV_8UC3, cv::Scalar(0, 0, 0)), g, gx, gy, mag;
+cv::Mat PartOverlay::frameAlpha(cv::Size size, const Pose& pose, const CameraIntrinsics& camera) const {
+  const cv::Mat white(view_.height, view_.width, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat cover(size, CV_8UC3, cv::Scalar(0, 0, 0)), grey;
   OverlayBlend plain;
   plain.matchColour = false;
-  overlay.draw(cover, white, pose, camera, plain);
-  cv::cvtColor(cover, g, cv::COLOR_BGR2GRAY);
+  draw(cover, white, pose, camera, plain);
+  cv::cvtColor(cover, grey, cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
+double seamGradient(const cv::Mat& frame, const PartOverlay& overlay, const Pose& pose,
+                    const CameraIntrinsics& camera) {
+  cv::Mat g = overlay.frameAlpha(frame.size(), pose, camera), gx, gy, mag;
   const cv::Mat band = (g > 25) & (g < 230);
   if (cv::countNonZero(band) == 0) return NAN;
   cv::cvtColor(frame, g, cv::COLOR_BGR2GRAY);

@@ -73,9 +73,8 @@ AudioBuffer recordedSound(const TalkingHead& head, const std::string& id, const 
 
 /// One picture of the pair with its caption above it.
 void drawCaptioned(cv::Mat& canvas, const cv::Mat& picture, int x, const std::string& caption) {
-  picture(cv::Rect(0, 0, std::min(picture.cols, canvas.cols - x), std::min(picture.rows, canvas.rows - kCaptionPx)))
-      .copyTo(canvas(cv::Rect(x, kCaptionPx, std::min(picture.cols, canvas.cols - x),
-                              std::min(picture.rows, canvas.rows - kCaptionPx))));
+  const cv::Size size(std::min(picture.cols, canvas.cols - x), std::min(picture.rows, canvas.rows - kCaptionPx));
+  picture(cv::Rect({0, 0}, size)).copyTo(canvas(cv::Rect({x, kCaptionPx}, size)));
   cv::putText(canvas, caption, {x + 6, kCaptionPx - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(235, 235, 235), 1,
               cv::LINE_AA);
 }
@@ -95,9 +94,15 @@ RecordingComparison compareWithRecording(const TalkingHead& head, const std::str
                                          const SelectionOptions& options) {
   if (!head.hasBaseFace())
     throw DataError("comparing with a recording needs the model's base-face crops (built without --no-base-face)");
+  return compareWithRecording(head, leaveOneOut(head.selection(), sentence, options));
+}
+
+RecordingComparison compareWithRecording(const TalkingHead& head, LeaveOneOutResult evaluation) {
+  if (!head.hasBaseFace())
+    throw DataError("comparing with a recording needs the model's base-face crops (built without --no-base-face)");
   RecordingComparison c;
   c.fps = head.selection().fps;
-  c.evaluation = leaveOneOut(head.selection(), sentence, options);
+  c.evaluation = std::move(evaluation);
   const LeaveOneOutResult& e = c.evaluation;
   for (size_t i = 0; i < e.recordedIds.size(); ++i) {
     PlayerFrame rec;
@@ -108,7 +113,7 @@ RecordingComparison compareWithRecording(const TalkingHead& head, const std::str
   }
   std::vector<double> times;
   for (int64_t id : e.recordedIds) times.push_back(head.frame(id).time);
-  if (!times.empty()) c.sound = recordedSound(head, sentence, times, c.fps, c.soundNote);
+  if (!times.empty()) c.sound = recordedSound(head, e.sentence, times, c.fps, c.soundNote);
   return c;
 }
 
@@ -121,9 +126,7 @@ ComparisonVideoReport writeComparisonVideo(const TalkingHead& head, const Record
   const CameraIntrinsics& cam = head.camera();
   const int w = cam.width / 2 * 2, h = (cam.height + kCaptionPx) / 2 * 2;
   VideoWriterOptions vo;
-  const bool integral = std::abs(comparison.fps - std::round(comparison.fps)) < 1e-9;
-  vo.rate = integral ? FrameRate{Rational{static_cast<int64_t>(std::lround(comparison.fps)), 1}}
-                     : FrameRate{Rational{static_cast<int64_t>(std::lround(comparison.fps * 1000)), 1000}};
+  vo.rate = FrameRate::fromPerSecond(comparison.fps);
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
   VideoWriter video(out, 2 * w, h, vo, rep.withSound ? &comparison.sound : nullptr);
   const auto renderer = makeHeadRenderer(head, HeadRendererKind::TwoAndHalfD);

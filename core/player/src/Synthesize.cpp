@@ -373,9 +373,7 @@ SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& inpu
   std::unique_ptr<VideoWriter> video;
   std::unique_ptr<PngSequenceWriter> png;
   VideoWriterOptions vo = options.video;
-  const bool integral = std::abs(options.fps - std::round(options.fps)) < 1e-9;
-  vo.rate = integral ? FrameRate{Rational{static_cast<int64_t>(std::lround(options.fps)), 1}}
-                     : FrameRate{Rational{static_cast<int64_t>(std::lround(options.fps * 1000)), 1000}};
+  vo.rate = FrameRate::fromPerSecond(options.fps);
   if (mp4) {
     if (out.has_parent_path()) fs::create_directories(out.parent_path());
     // H.264 4:2:0 needs even sizes: an odd camera size loses its last row or column.

@@ -22,6 +22,9 @@ namespace thead::core {
 /// leaves the outer one. nullopt when they are fine.
 std::optional<std::string> contourProblem(const PartContours& contours);
 
+/// A normalized part of the model (one a mask applies to), or DataError naming those it has.
+const ModelPart& maskablePart(const ModelDatabase& db, const std::string& part);
+
 /// Which contour of a pair an edit is of.
 enum class MaskContour { Inner, Outer };
 

@@ -1,6 +1,7 @@
 #pragma once
 // Exact rational numbers for frame rates and time bases (25/1, 30000/1001).
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -24,6 +25,12 @@ struct FrameRate {
   Rational fps{25, 1};
 
   constexpr double perSecond() const { return fps.toDouble(); }
+  /// The rate of `perSecond` frames a second: exact when whole (25/1), else to a thousandth (29970/1000).
+  static FrameRate fromPerSecond(double perSecond) {
+    const bool whole = std::abs(perSecond - std::round(perSecond)) < 1e-9;
+    return whole ? FrameRate{Rational{static_cast<int64_t>(std::lround(perSecond)), 1}}
+                 : FrameRate{Rational{static_cast<int64_t>(std::lround(perSecond * 1000)), 1000}};
+  }
   /// Time of frame n from frame 0.
   Seconds timeOf(int64_t frame) const {
     return Seconds(static_cast<double>(frame) * static_cast<double>(fps.den) / static_cast<double>(fps.num));

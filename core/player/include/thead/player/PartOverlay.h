@@ -44,6 +44,10 @@ class PartOverlay {
   void draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, const CameraIntrinsics& camera,
             const OverlayBlend& blend = {}) const;
 
+  /// Where the part lands in a frame of `size` under the pose: its alpha there (8-bit grey, 255
+  /// opaque), drawn as draw() draws a white sample.
+  cv::Mat frameAlpha(cv::Size size, const Pose& pose, const CameraIntrinsics& camera) const;
+
   /// The grid as a mesh for the project's renderer (texture = the sample with the mask as its
   /// alpha, see withAlpha), in head coordinates.
   const RenderMesh& mesh() const { return mesh_; }

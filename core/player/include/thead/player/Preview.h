@@ -81,6 +81,9 @@ struct RecordingComparison {
 /// Throws DataError for a sentence the model does not have, or a model without base-face crops.
 RecordingComparison compareWithRecording(const TalkingHead& head, const std::string& sentence,
                                          const SelectionOptions& options);
+/// The same from a leave-one-out already made (leaveOneOut over head.selection(), as `thead
+/// evaluate` makes it): the frames and the sound, no second search.
+RecordingComparison compareWithRecording(const TalkingHead& head, LeaveOneOutResult evaluation);
 
 /// What writeComparisonVideo wrote.
 struct ComparisonVideoReport {
