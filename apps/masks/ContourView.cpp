@@ -2,6 +2,7 @@
 
 #include <QMouseEvent>
 #include <QWheelEvent>
+#include <algorithm>
 #include <cmath>
 
 namespace thead::app {
@@ -23,8 +24,11 @@ double distanceToSegment(QPointF p, QPointF a, QPointF b) {
 
 ContourView::ContourView(QWidget* parent) : FrameView(parent) { setShowNames(false); }
 
-void ContourView::setEditable(std::array<std::vector<QPointF>, 2> contours) {
-  contours_ = std::move(contours);
+void ContourView::setEditable(std::array<std::vector<QPointF>, 2> points, std::array<std::vector<QPointF>, 2> curves,
+                              int stepsPerSpan) {
+  contours_ = std::move(points), curves_ = std::move(curves), steps_ = std::max(1, stepsPerSpan);
+  for (int k = 0; k < 2; ++k)
+    if (curves_[k].size() != contours_[k].size() * static_cast<size_t>(steps_)) curves_[k] = contours_[k], steps_ = 1;
   redraw();
 }
 
@@ -32,7 +36,7 @@ void ContourView::redraw() {
   std::vector<widgets::OverlayContour> c;
   std::vector<widgets::OverlayPoint> p;
   for (int k = 0; k < 2; ++k) {
-    c.push_back({contours_[k], true, kColours[k]});
+    c.push_back({curves_[k], true, kColours[k]});
     for (const auto& q : contours_[k]) p.push_back({QString(), q});
   }
   setContours(std::move(c));
@@ -54,10 +58,10 @@ std::pair<int, int> ContourView::edgeAt(QPointF widget) const {
   std::pair<int, int> best{-1, -1};
   double bestD = kGrabPx;
   for (int k = 0; k < 2; ++k) {
-    const auto& c = contours_[k];
+    const auto& c = curves_[k];
     for (int i = 0; i < static_cast<int>(c.size()); ++i) {
       const double d = distanceToSegment(widget, imageToWidget(c[i]), imageToWidget(c[(i + 1) % c.size()]));
-      if (d <= bestD) bestD = d, best = {k, i};
+      if (d <= bestD) bestD = d, best = {k, i / steps_};
     }
   }
   return best;
@@ -67,7 +71,7 @@ int ContourView::nearestContour(QPointF widget) const {
   int best = 0;
   double bestD = 1e300;
   for (int k = 0; k < 2; ++k) {
-    const auto& c = contours_[k];
+    const auto& c = curves_[k];
     for (int i = 0; i < static_cast<int>(c.size()); ++i) {
       const double d = distanceToSegment(widget, imageToWidget(c[i]), imageToWidget(c[(i + 1) % c.size()]));
       if (d < bestD) bestD = d, best = k;

@@ -1,6 +1,6 @@
 #pragma once
 // A frame view whose two closed contours are edited with the mouse: drag a point; Shift+drag
-// moves the whole contour nearest the press; double-click on an edge adds a point there;
+// moves the whole contour nearest the press; double-click on a curve adds a point there;
 // right-click on a point deletes it; Ctrl+wheel scales the contour under the cursor. Anywhere
 // else the view pans and zooms as FrameView does. Coordinates are image pixels; the window
 // turns them into the part's millimetres. Contour 0 is the inner one, 1 the outer.
@@ -17,8 +17,10 @@ class ContourView : public widgets::FrameView {
  public:
   explicit ContourView(QWidget* parent = nullptr);
 
-  /// The two contours (image pixels) to draw and edit; a drag in progress shows over them.
-  void setEditable(std::array<std::vector<QPointF>, 2> contours);
+  /// The two contours' points (image pixels) to edit and the curves they stand for, drawn:
+  /// curves[k] holds stepsPerSpan samples from each point to the next (1: the polygon itself).
+  void setEditable(std::array<std::vector<QPointF>, 2> points, std::array<std::vector<QPointF>, 2> curves,
+                   int stepsPerSpan);
   const std::array<std::vector<QPointF>, 2>& editable() const { return contours_; }
   /// Widget pixels within which a press takes a point or an edge.
   static constexpr double kGrabPx = 7;
@@ -41,13 +43,14 @@ class ContourView : public widgets::FrameView {
  private:
   /// The point within kGrabPx of a widget position ({-1, -1}: none).
   std::pair<int, int> pointAt(QPointF widget) const;
-  /// The edge within kGrabPx ({-1, -1}: none): contour and the index of its first point.
+  /// The span of a curve within kGrabPx ({-1, -1}: none): contour and the index of its first point.
   std::pair<int, int> edgeAt(QPointF widget) const;
   /// The contour whose points lie nearest a widget position.
   int nearestContour(QPointF widget) const;
   void redraw();
 
-  std::array<std::vector<QPointF>, 2> contours_;
+  std::array<std::vector<QPointF>, 2> contours_, curves_;
+  int steps_ = 1;
   enum class Drag { None, Point, Contour } drag_ = Drag::None;
   int dragContour_ = -1, dragIndex_ = -1;
   QPointF dragStart_;  // image pixels

@@ -22,7 +22,7 @@
 #include "ContourView.h"
 #include "thead/base/Error.h"
 #include "thead/mesh/HeadModelIo.h"
-#include "thead/player/PartOverlay.h"
+#include "thead/player/MaskPreview.h"
 #include "thead/samples/AlphaMask.h"
 #include "thead/widgets/FrameView.h"
 
@@ -55,20 +55,6 @@ cv::Mat showAlpha(const cv::Mat& sample, const cv::Mat& alpha, bool checkerboard
                                           cv::saturate_cast<uint8_t>(v[2]));
     }
   return out;
-}
-
-constexpr double kRegionMargin = 0.35;  // the blended view shows the part with this share of its size around it
-
-/// Where the part lands in the frame under the pose, with a margin: what the blended view shows.
-cv::Rect partRegion(const core::PartOverlay& overlay, const core::Pose& pose, const core::CameraIntrinsics& camera,
-                    cv::Size frame) {
-  std::vector<cv::Point> on;
-  cv::findNonZero(overlay.frameAlpha(frame, pose, camera), on);
-  if (on.empty()) return {0, 0, frame.width, frame.height};
-  cv::Rect r = cv::boundingRect(on);
-  const int mx = static_cast<int>(r.width * kRegionMargin), my = static_cast<int>(r.height * kRegionMargin);
-  r = cv::Rect(r.x - mx, r.y - my, r.width + 2 * mx, r.height + 2 * my);
-  return r & cv::Rect(0, 0, frame.width, frame.height);
 }
 
 QImage toQImage(const cv::Mat& bgr) { return widgets::imageFromBgr(bgr.data, bgr.cols, bgr.rows, bgr.step); }
@@ -119,6 +105,10 @@ void MaskWindow::buildUi() {
   sampleLabel_ = new QLabel("no model");
   mirrorBox_ = new QCheckBox("mirror");
   mirrorBox_->setToolTip("edits mirrored across the part's vertical axis (on for the mouth)");
+  smoothBox_ = new QCheckBox("smooth");
+  smoothBox_->setObjectName("smooth");
+  smoothBox_->setToolTip("the contours as smooth curves through their points (off: polygons); an edit");
+  connect(smoothBox_, &QCheckBox::clicked, this, [this](bool on) { setSmooth(on); });
   checkerBox_ = new QCheckBox("checkerboard");
   checkerBox_->setToolTip("the alpha over a checkerboard (off: a red tint where the mask is transparent)");
   connect(checkerBox_, &QCheckBox::toggled, this, [this](bool on) { setCheckerboard(on); });
@@ -128,12 +118,13 @@ void MaskWindow::buildUi() {
   bar->addWidget(sampleLabel_);
   bar->addWidget(jumpBox_);
   bar->addWidget(mirrorBox_);
+  bar->addWidget(smoothBox_);
   bar->addWidget(checkerBox_);
   top->addLayout(bar);
   auto* split = new QSplitter(Qt::Horizontal);
   view_ = new ContourView;
   view_->setToolTip(
-      "drag a point; Shift+drag moves a contour; double-click an edge adds a point; right-click deletes one; "
+      "drag a point; Shift+drag moves a contour; double-click a curve adds a point; right-click deletes one; "
       "Ctrl+wheel scales a contour");
   split->addWidget(view_);
   auto* right = new QWidget;
@@ -146,7 +137,7 @@ void MaskWindow::buildUi() {
   figures_->setWordWrap(true);
   r->addWidget(figures_);
   cutList_ = new QListWidget;
-  cutList_->setToolTip("the samples whose lips the mask cuts; a click shows one");
+  cutList_->setToolTip("the samples whose lips (an eye: lids) the mask cuts; a click shows one");
   connect(cutList_, &QListWidget::itemClicked, this, [this](QListWidgetItem* item) {
     const int64_t id = item->data(Qt::UserRole).toLongLong();
     for (size_t i = 0; i < frames_.size(); ++i)
@@ -155,7 +146,7 @@ void MaskWindow::buildUi() {
   r->addWidget(cutList_, 2);
   auto* buttons = new QHBoxLayout;
   auto* fit = new QPushButton("Fit to samples");
-  fit->setToolTip("grow the contours to hold every sample's lips (with a margin and a ramp)");
+  fit->setToolTip("grow the contours to hold every sample's lips or lids (with a margin and a ramp)");
   connect(fit, &QPushButton::clicked, this, [this] { fitToSamples(); });
   auto* saveButton = new QPushButton("Save (Ctrl+S)");
   connect(saveButton, &QPushButton::clicked, this, [this] { this->save(); });
@@ -227,7 +218,7 @@ void MaskWindow::openModel(const fs::path& dir) {
   if (!fs::is_directory(dir))
     throw core::IoError("not a model folder: it does not exist", core::ErrorContext::inFile(dir));
   auto db = std::make_unique<core::ModelDatabase>(core::ModelDatabase::open(dir));
-  const fs::path headDir = fs::exists(dir / "head" / "model.json") ? dir / "head" : mesh::genericHeadModelDir();
+  const fs::path headDir = mesh::modelHeadDir(dir);
   auto head = std::make_unique<core::TalkingHead>(core::TalkingHead::open(dir, mesh::readHeadModel(headDir)));
   db_ = std::move(db), head_ = std::move(head), modelDir_ = dir;
   frames_ = head_->frames();
@@ -244,6 +235,12 @@ bool MaskWindow::setPart(const std::string& part) {
     if (!db_) throw core::DataError("open a model first (File > Open, or thead-masks MODEL)");
     view_part_ = &core::maskablePart(*db_, part);
     part_ = part;
+    features_.reset();
+    try {
+      features_.emplace(view_part_->view, &head_->head());
+    } catch (const core::DataError&) {
+      // a part without stored feature points: nothing to check its mask against
+    }
     partBox_->setCurrentText(QString::fromStdString(part));
     mirrorBox_->setChecked(part == core::parts::kMouth);
     loadMask();
@@ -329,26 +326,22 @@ void MaskWindow::refresh(const core::PartContours& shown, bool coverageToo) {
     const auto sample = db_->sample(part_, f.id);
     if (!sample) throw core::DataError("the model has no " + part_ + " sample of this frame");
     view_->setImage(toQImage(showAlpha(*sample, alpha_, checkerboard_)));
-    std::array<std::vector<QPointF>, 2> px;
+    std::array<std::vector<QPointF>, 2> px, curves;
     for (const auto& p : shown.inner) px[0].push_back(toImage(p));
     for (const auto& p : shown.outer) px[1].push_back(toImage(p));
-    view_->setEditable(std::move(px));
+    for (const auto& p : shown.innerCurve()) curves[0].push_back(toImage(p));
+    for (const auto& p : shown.outerCurve()) curves[1].push_back(toImage(p));
+    view_->setEditable(std::move(px), std::move(curves), shown.smooth ? core::PartContours::kCurveSteps : 1);
+    smoothBox_->setChecked(shown.smooth);
     // The sample on a base frame (the model's first, a neutral face) through the edited mask.
     if (head_->hasBaseFace()) {
-      const int64_t base = frames_.front().id;
-      cv::Mat img = core::renderBaseFrame(*head_, base);
-      const core::PartOverlay overlay(head_->overlay(part_)->normalizer(), core::alphaMask8(alpha_));
-      core::OverlayBlend blend;
-      blend.grainSd = head_->grainSd(part_);
-      blend.grainSeed = static_cast<uint64_t>(base);
-      const core::Pose& pose = head_->frame(base).pose;
-      overlay.draw(img, *sample, pose, head_->camera(), blend);
-      seam_ = core::seamGradient(img, overlay, pose, head_->camera());
-      region_ = partRegion(overlay, pose, head_->camera(), img.size());
-      blended_->setImage(toQImage(img(region_)));
+      const core::MaskPreview shownOn =
+          core::previewMask(*head_, part_, core::alphaMask8(alpha_), f.id, frames_.front().id);
+      seam_ = shownOn.seam, region_ = shownOn.region;
+      blended_->setImage(toQImage(shownOn.frame(region_)));
     }
     if (coverageToo) {
-      coverage_ = core::maskCoverage(frames_, alpha_, v);
+      coverage_ = features_ ? core::maskCoverage(frames_, alpha_, *features_) : core::MaskCoverage{};
       cutList_->clear();
       for (size_t i = 0; i < coverage_.cutFrames.size() && i < static_cast<size_t>(kCutListMax); ++i) {
         const core::ModelFrame& c = head_->frame(coverage_.cutFrames[i]);
@@ -397,6 +390,18 @@ bool MaskWindow::setMirror(bool on) {
 
 bool MaskWindow::mirror() const { return mirrorBox_->isChecked(); }
 
+bool MaskWindow::setSmooth(bool on) {
+  if (contours_.inner.empty()) {
+    smoothBox_->setChecked(false);
+    message("no contours to draw (a painted mask): fit contours first", true);
+    return false;
+  }
+  if (contours_.smooth == on) return true;
+  core::PartContours edited = contours_;
+  edited.smooth = on;
+  return apply(edited, on ? "smooth curves" : "polygons");
+}
+
 bool MaskWindow::undo() {
   if (!canUndo()) return false;
   contours_ = steps_[static_cast<size_t>(--step_)];
@@ -416,8 +421,9 @@ bool MaskWindow::redo() {
 bool MaskWindow::fitToSamples() {
   return guard([&] {
     if (!db_) throw core::DataError("open a model first");
+    if (!features_) throw core::DataError("the model stores no feature points of the " + part_ + " to fit to");
     const core::PartContours fitted =
-        core::fitMaskToSamples(frames_, view_part_->view, {}, contours_.inner.empty() ? nullptr : &contours_);
+        core::fitMaskToSamples(frames_, *features_, {}, contours_.inner.empty() ? nullptr : &contours_);
     apply(fitted, "fit to the samples");
   });
 }
@@ -468,7 +474,7 @@ bool MaskWindow::playSentence(const QString& text) {
 
 bool MaskWindow::playingSentence() const { return playTimer_.isActive(); }
 
-bool MaskWindow::unsaved() const { return contours_.inner != saved_.inner || contours_.outer != saved_.outer; }
+bool MaskWindow::unsaved() const { return contours_ != saved_; }
 
 void MaskWindow::setCheckerboard(bool on) {
   checkerboard_ = on;

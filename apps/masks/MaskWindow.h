@@ -66,6 +66,8 @@ class MaskWindow : public QMainWindow {
   bool movePoint(core::MaskContour which, int index, glm::dvec2 toMm);
   bool setMirror(bool on);
   bool mirror() const;
+  /// Draws the contours as smooth curves through their points (on) or as polygons: an edit.
+  bool setSmooth(bool on);
   bool undo();
   bool redo();
   bool canUndo() const { return step_ > 0; }
@@ -77,7 +79,7 @@ class MaskWindow : public QMainWindow {
   bool undoSaved();
   bool unsaved() const;
 
-  /// The alpha of the contours (CV_32F, the view's size), the samples whose lips it cuts, the
+  /// The alpha of the contours (CV_32F, the view's size), the samples whose lips (lids) it cuts, the
   /// seam it makes on the blended frame (grey levels a pixel across the soft border).
   const cv::Mat& alpha() const { return alpha_; }
   const core::MaskCoverage& coverage() const { return coverage_; }
@@ -125,6 +127,7 @@ class MaskWindow : public QMainWindow {
   std::vector<core::ModelFrame> frames_;  // the kept frames
   std::string part_;
   const core::ModelPart* view_part_ = nullptr;
+  std::optional<core::PartFeatures> features_;  // the part's lips or lids; none for a part without
   int sample_ = 0;
   core::PartContours contours_, saved_;
   std::vector<core::PartContours> steps_;  // the edits, for undo/redo
@@ -141,6 +144,7 @@ class MaskWindow : public QMainWindow {
   QSlider* slider_ = nullptr;
   QLabel* sampleLabel_ = nullptr;
   QCheckBox* mirrorBox_ = nullptr;
+  QCheckBox* smoothBox_ = nullptr;
   QCheckBox* checkerBox_ = nullptr;
   ContourView* view_ = nullptr;
   widgets::FrameView* blended_ = nullptr;

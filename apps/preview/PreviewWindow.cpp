@@ -248,7 +248,7 @@ bool PreviewWindow::openModel(const fs::path& dir) {
   requireIdle();
   if (!fs::is_directory(dir))
     throw core::IoError("not a model folder: it does not exist", core::ErrorContext::inFile(dir));
-  const fs::path headDir = fs::exists(dir / "head" / "model.json") ? dir / "head" : mesh::genericHeadModelDir();
+  const fs::path headDir = mesh::modelHeadDir(dir);
   std::unique_ptr<core::TalkingHead> head;
   {
     const BusyScope busy(busy_);

@@ -13,6 +13,8 @@
 #include "thead/database/ModelDatabase.h"
 #include "thead/database/ModelMasks.h"
 #include "thead/media/ImageFiles.h"
+#include "thead/mesh/HeadModelIo.h"
+#include "thead/player/MaskPreview.h"
 #include "thead/samples/AlphaMask.h"
 
 namespace thead::app {
@@ -21,6 +23,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr int kSeamSamples = 20;  // --fit: samples the seam is averaged over
+
 struct MaskArgs {
   std::string model, part, exportDir, importFile, contoursFile, format = "png";
   int samples = 0;
@@ -28,7 +32,8 @@ struct MaskArgs {
   core::MaskFitOptions fitOptions;
 };
 
-void printMask(const core::ModelDatabase& db, const core::ModelPart& p, const std::vector<core::ModelFrame>& frames) {
+void printMask(const core::ModelDatabase& db, const core::ModelPart& p, const std::vector<core::ModelFrame>& frames,
+               const core::HeadModel& head) {
   const auto m = db.mask(p.name);
   std::printf("%-10s %dx%d px, %.2f px/mm: ", p.name.c_str(), p.view.width, p.view.height, p.view.pxPerMm);
   if (!m)
@@ -36,12 +41,10 @@ void printMask(const core::ModelDatabase& db, const core::ModelPart& p, const st
   else if (m->painted)
     std::printf("painted (%s)\n", m->png.filename().c_str());
   else
-    std::printf("contours of %zu and %zu points (%s)\n", m->contours.inner.size(), m->contours.outer.size(),
-                m->png.filename().c_str());
-  if (p.name == "mouth") {
-    const core::MaskCoverage c = core::maskCoverage(frames, db.maskAlpha(p.name), p.view);
-    std::printf("           %s\n", c.summary(p.name).c_str());
-  }
+    std::printf("contours of %zu and %zu points (%s, %s)\n", m->contours.inner.size(), m->contours.outer.size(),
+                m->contours.smooth ? "smooth curves" : "polygons", m->png.filename().c_str());
+  const core::MaskCoverage c = core::maskCoverage(frames, db.maskAlpha(p.name), core::PartFeatures(p.view, &head));
+  std::printf("           %s\n", c.summary(p.name).c_str());
 }
 
 /// --export: each mask as one channel, N samples of each part as RGB + the mask as alpha (the
@@ -98,6 +101,7 @@ cv::Mat paintedAlpha(const fs::path& file) {
 
 int runMasks(const MaskArgs& a) {
   core::ModelDatabase db = core::ModelDatabase::open(a.model);
+  const core::HeadModel head = mesh::readHeadModel(mesh::modelHeadDir(a.model));  // places the eyes' lids
   const std::vector<core::ModelFrame> frames = db.frames();
   std::vector<const core::ModelPart*> parts;
   for (const auto& p : db.parts())
@@ -120,14 +124,24 @@ int runMasks(const MaskArgs& a) {
       }
   } else if (a.fit) {
     const core::ModelPart& p = core::maskablePart(db, a.part.empty() ? "mouth" : a.part);
-    const core::MaskCoverage before = core::maskCoverage(frames, db.maskAlpha(p.name), p.view);
+    const core::PartFeatures features(p.view, &head);
+    const core::MaskCoverage before = core::maskCoverage(frames, db.maskAlpha(p.name), features);
     const auto current = db.mask(p.name);
     const bool grow = current && !current->painted && !a.fromLips;
     const core::PartContours fitted =
-        core::fitMaskToSamples(frames, p.view, a.fitOptions, grow ? &current->contours : nullptr);
-    const core::MaskCoverage after = core::maskCoverage(frames, core::partAlpha(fitted, p.view), p.view);
-    std::printf("now:    %s\nfitted: %s (inner %zu points, outer %zu)\n", before.summary(p.name).c_str(),
-                after.summary(p.name).c_str(), fitted.inner.size(), fitted.outer.size());
+        core::fitMaskToSamples(frames, features, a.fitOptions, grow ? &current->contours : nullptr);
+    const core::MaskCoverage after = core::maskCoverage(frames, core::partAlpha(fitted, p.view), features);
+    std::printf("now:    %s\nfitted: %s (%s, inner %zu points, outer %zu)\n", before.summary(p.name).c_str(),
+                after.summary(p.name).c_str(), fitted.smooth ? "smooth curves" : "polygons", fitted.inner.size(),
+                fitted.outer.size());
+    // The seam each mask makes where the 2.5D renderer joins the samples to the face.
+    if (const core::TalkingHead th = core::TalkingHead::open(a.model, head); th.hasBaseFace())
+      std::printf(
+          "seam:   now %.2f, fitted %.2f grey levels a pixel across the soft border (the mean of %d samples "
+          "on the first frame)\n",
+          core::meanMaskSeam(th, p.name, core::alphaMask8(db.maskAlpha(p.name)), kSeamSamples),
+          core::meanMaskSeam(th, p.name, core::alphaMask8(core::partAlpha(fitted, p.view)), kSeamSamples),
+          kSeamSamples);
     if (a.dryRun) {
       std::printf("dry run: nothing saved\n");
       return 0;
@@ -136,7 +150,7 @@ int runMasks(const MaskArgs& a) {
     std::printf("saved: %s (history %lld; thead db undo takes it back)\n", r.description.c_str(),
                 static_cast<long long>(r.historyId));
   }
-  for (const auto* p : parts) printMask(db, *p, frames);
+  for (const auto* p : parts) printMask(db, *p, frames, head);
   if (!a.exportDir.empty()) exportMasks(db, parts, frames, a);
   return 0;
 }
@@ -147,8 +161,9 @@ void addMasksCommand(CLI::App* db, CommandRun& run) {
   auto a = std::make_shared<MaskArgs>();
   CLI::App* m = db->add_subcommand(
       "masks",
-      "The alpha masks of the model's parts (§2.3.3): what each is and how many samples' lips it cuts; import a "
-      "mask painted elsewhere, set contours from a file, or fit the mouth's to the samples (each an undoable edit)");
+      "The alpha masks of the model's parts (§2.3.3): what each is and how many samples' lips (or lids) it cuts; "
+      "import a mask painted elsewhere, set contours from a file, or fit a part's to the samples (each an undoable "
+      "edit)");
   m->add_option("MODEL", a->model, "model folder")->required();
   m->add_option("--part", a->part, "only this part (mouth, eye-left, eye-right)");
   m->add_option("--export", a->exportDir,
@@ -165,16 +180,19 @@ void addMasksCommand(CLI::App* db, CommandRun& run) {
                 "size, e.g. an exported mask repainted) as the part's alpha; needs --part");
   m->add_option("--contours", a->contoursFile, "contours (masks.json, thead-mask-contours) as the parts' masks");
   m->add_flag("--fit", a->fit,
-              "fit the mouth's contours to the samples: the inner one grown to hold every sample's lips with a "
-              "margin, the outer a ramp further out");
+              "fit the contours of the mouth (or --part) to the samples: the inner one grown to hold every sample's "
+              "lips (an eye: lids) with a margin, the outer a ramp further out; a few points on smooth curves");
   m->add_option("--margin", a->fitOptions.marginMm, "with --fit: mm outside the outermost lips (default 1.5)");
+  m->add_option("--simplify", a->fitOptions.simplifyMm,
+                "with --fit: mm the thinned contours may cut off the grown hull (default 0.3; 0: the outline's "
+                "polygons, many points)");
   m->add_option("--ramp", a->fitOptions.rampMm, "with --fit: mm from the inner contour to the outer (default 6)");
   m->add_option("--outliers", a->fitOptions.outlierSds,
                 "with --fit: lip points farther than this many robust SDs from their kind's median are taken as "
                 "mis-measured and left out (default 0: every lip point inside the view is held)");
-  m->add_flag("--from-lips", a->fromLips,
-              "with --fit: contours around the lips alone (default: the current contours grown where the lips leave "
-              "them, keeping the chin they hold)");
+  m->add_flag("--from-lips,--from-features", a->fromLips,
+              "with --fit: contours around the lips (lids) alone (default: the current contours grown where the "
+              "features leave them, keeping the chin or brow they hold)");
   m->add_flag("--dry-run", a->dryRun, "with --fit: report, save nothing");
   m->callback([a, &run] { run = [a] { return runMasks(*a); }; });
 }

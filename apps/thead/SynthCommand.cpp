@@ -16,7 +16,7 @@ namespace thead::app {
 namespace fs = std::filesystem;
 
 core::TalkingHead openTalkingHead(const fs::path& model) {
-  const fs::path headDir = fs::exists(model / "head" / "model.json") ? model / "head" : mesh::genericHeadModelDir();
+  const fs::path headDir = mesh::modelHeadDir(model);
   return core::TalkingHead::open(model, mesh::readHeadModel(headDir));
 }
 

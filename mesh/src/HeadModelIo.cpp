@@ -171,4 +171,9 @@ std::filesystem::path genericHeadModelDir() {
       "the generic head model is missing (resources/model/generic; set THEAD_RESOURCES to the resources folder)");
 }
 
+std::filesystem::path modelHeadDir(const std::filesystem::path& modelDir) {
+  const std::filesystem::path own = modelDir / "head";
+  return std::filesystem::exists(own / "model.json") ? own : genericHeadModelDir();
+}
+
 }  // namespace thead::mesh

@@ -4,6 +4,7 @@
 // the model's undo restoring the old mask. Run as `masks_tests talent` or `masks_tests grid`;
 // screenshots go to build/screenshots.
 #include <QApplication>
+#include <QCheckBox>
 #include <QListWidget>
 #include <QSlider>
 #include <QTest>
@@ -119,6 +120,30 @@ class MaskTest : public QObject {
     QVERIFY2(w.fitToSamples(), qPrintable(w.lastMessage()));
     std::printf("fitted: %s, seam %.2f\n", w.coverage().summary("mouth").c_str(), w.seam());
     QVERIFY(w.coverage().cutFrames.size() <= before.cutFrames.size());
+    QVERIFY(w.contours().smooth);  // a few points on smooth curves
+    // A point added by a double-click on the inner curve, halfway along its longest span.
+    {
+      const core::PartContours fitted = w.contours();
+      const std::vector<glm::dvec2> curve = fitted.innerCurve();
+      const size_t n = fitted.inner.size(), steps = core::PartContours::kCurveSteps;
+      size_t longest = 0;
+      for (size_t i = 0; i < n; ++i)
+        if (glm::length(fitted.inner[(i + 1) % n] - fitted.inner[i]) >
+            glm::length(fitted.inner[(longest + 1) % n] - fitted.inner[longest]))
+          longest = i;
+      const QPoint mid = widgetAt(w, curve[longest * steps + steps / 2]);
+      QTest::mouseDClick(w.contourView(), Qt::LeftButton, {}, mid);
+      QCOMPARE(w.contours().inner.size(), fitted.inner.size() + 1);
+      QVERIFY(w.undo());
+      QVERIFY(w.contours() == fitted);
+    }
+    // The smooth box: polygons, an edit undone as any other.
+    auto* smoothBox = w.findChild<QCheckBox*>("smooth");
+    QVERIFY(smoothBox && smoothBox->isChecked());
+    QTest::mouseClick(smoothBox, Qt::LeftButton);
+    QVERIFY2(!w.contours().smooth, qPrintable(w.lastMessage()));
+    QVERIFY(w.undo());
+    QVERIFY(w.contours().smooth && smoothBox->isChecked());
     if (!w.coverage().cutFrames.empty()) {  // a cut sample is a click away
       w.cutList()->setCurrentRow(0);
       emit w.cutList()->itemClicked(w.cutList()->item(0));
@@ -145,6 +170,18 @@ class MaskTest : public QObject {
     QVERIFY2(w.undoSaved(), qPrintable(w.lastMessage()));
     QCOMPARE(core::ModelDatabase::open(m).mask("mouth")->png, oldPng);
     QVERIFY(w.contours().outer == start.outer);
+    // An eye: its mask checked against the lids, the blink a jump away, a fit that holds them.
+    QVERIFY2(w.setPart("eye-left"), qPrintable(w.lastMessage()));
+    QVERIFY(!w.mirror());  // off for an eye
+    QCOMPARE(w.coverage().feature, std::string("lids"));
+    QVERIFY(w.coverage().checked > 0);
+    QVERIFY(w.jumpTo(app::MaskWindow::Extreme::Blink));
+    const core::MaskCoverage eyeBefore = w.coverage();
+    QVERIFY2(w.fitToSamples(), qPrintable(w.lastMessage()));
+    std::printf("eye-left: %s -> %s\n", eyeBefore.summary("eye-left").c_str(),
+                w.coverage().summary("eye-left").c_str());
+    QCOMPARE(w.coverage().cutFrames.size(), static_cast<size_t>(w.coverage().outsideView));
+    shoot(w, "masks-eye-" + which_ + ".png");
   }
 
   void badInputIsAClearError() {

@@ -500,6 +500,11 @@ TEST(Cli, TalentRecordAndSheet) {
   auto fit = runCommand(cli("db masks " + m + " --fit --dry-run"));
   ASSERT_EQ(fit.status, 0) << fit.output;
   EXPECT_NE(fit.output.find("fitted: mouth"), std::string::npos) << fit.output;
+  EXPECT_NE(fit.output.find("smooth curves"), std::string::npos) << fit.output;
+  EXPECT_NE(fit.output.find("seam:"), std::string::npos) << fit.output;
+  auto eye = runCommand(cli("db masks " + m + " --part eye-left --fit --dry-run"));
+  ASSERT_EQ(eye.status, 0) << eye.output;
+  EXPECT_NE(eye.output.find("eye-left: the mask cuts the lids of"), std::string::npos) << eye.output;
   cv::imwrite((dir / "small.png").string(), cv::Mat(8, 8, CV_8U, cv::Scalar(255)));
   expectFailure("db masks " + m + " --part mouth --import " + q(dir / "small.png"), "8x8");
   expectFailure("db masks " + m + " --import " + q(dir / "small.png"), "--part");
@@ -507,6 +512,10 @@ TEST(Cli, TalentRecordAndSheet) {
                           "{\"format\": \"thead-mask-contours\", \"version\": 1, \"parts\": {\"mouth\": {\"inner\": "
                           "[[0,0],[1,0]], \"outer\": [[0,0],[1,0],[1,1]]}}}");
   expectFailure("db masks " + m + " --contours " + q(dir / "bad-masks.json"), "3 points");
+  thead::test::writeBytes(dir / "wavy-masks.json",
+                          "{\"format\": \"thead-mask-contours\", \"version\": 2, \"parts\": {\"mouth\": {\"inner\": "
+                          "[[0,0],[1,0],[1,1]], \"outer\": [[-1,-1],[2,-1],[2,2],[-1,2]], \"curve\": \"wavy\"}}}");
+  expectFailure("db masks " + m + " --contours " + q(dir / "wavy-masks.json"), "polygon or smooth");
   auto hist = runCommand(cli("db history " + m));
   EXPECT_EQ(hist.output.find("mask"), std::string::npos) << "nothing saved: " << hist.output;
   // An exported mask (a TIFF, as a painter would take it) imported back, then undone.

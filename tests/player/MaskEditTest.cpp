@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -14,6 +15,7 @@
 #include "thead/database/ModelDatabase.h"
 #include "thead/database/ModelMasks.h"
 #include "thead/model/GenericHead.h"
+#include "thead/player/MaskPreview.h"
 #include "thead/player/TalkingHead.h"
 #include "thead/samples/AlphaMask.h"
 
@@ -23,8 +25,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kUnchangedGrey = 2;  // grey levels a pixel may move where the mask did not (encoder-free render: 0)
-constexpr int kWarpReachPx = 2;    // how far past the alpha's changed pixels the warp and its rounding reach
+constexpr int kUnchangedGrey = 2;    // grey levels a pixel may move where the mask did not (encoder-free render: 0)
+constexpr int kWarpReachPx = 2;      // how far past the alpha's changed pixels the warp and its rounding reach
+constexpr double kSeamSlack = 0.05;  // grey levels a pixel the fitted mask's mean seam may exceed the current one's
+// GRID s1: samples inside the view the fitted mouth mask may still cut (their lips within the
+// fade the view's border leaves; --from-lips holds them all)
+constexpr size_t kGridCutInView = 10;
+constexpr double kCircleCurveMm = 0.1;  // a smooth curve through 8 points of a 10-mm circle stays this close to it
 
 /// A private copy of the talent fixture's model.
 fs::path modelCopy(const test::TempDir& tmp) {
@@ -55,14 +62,23 @@ const ModelPart& mouthPart(const ModelDatabase& db) {
 struct FitCoverage {
   MaskCoverage now, fitted;
   PartContours contours;
+  double seamNow = NAN, seamFitted = NAN;  // meanMaskSeam, grey levels a pixel
 };
-FitCoverage fitAndCount(const ModelDatabase& db) {
-  const ModelPart& mouth = mouthPart(db);
+FitCoverage fitAndCount(const fs::path& model, const std::string& part = "mouth") {
+  const ModelDatabase db = ModelDatabase::open(model);
+  const ModelPart& p = maskablePart(db, part);
+  const HeadModel head = buildGenericHead();
+  const PartFeatures features(p.view, &head);
   const std::vector<ModelFrame> frames = db.frames();
   FitCoverage r;
-  r.now = maskCoverage(frames, db.maskAlpha("mouth"), mouth.view);
-  r.contours = fitMaskToSamples(frames, mouth.view, {}, &db.mask("mouth")->contours);
-  r.fitted = maskCoverage(frames, partAlpha(r.contours, mouth.view), mouth.view);
+  r.now = maskCoverage(frames, db.maskAlpha(part), features);
+  const auto current = db.mask(part);
+  r.contours = fitMaskToSamples(frames, features, {}, current ? &current->contours : nullptr);
+  r.fitted = maskCoverage(frames, partAlpha(r.contours, p.view), features);
+  const TalkingHead th = TalkingHead::open(model, head);
+  r.seamNow = meanMaskSeam(th, part, alphaMask8(db.maskAlpha(part)));
+  r.seamFitted = meanMaskSeam(th, part, alphaMask8(partAlpha(r.contours, p.view)));
+  std::printf("%s seam: now %.2f, fitted %.2f grey levels a pixel\n", part.c_str(), r.seamNow, r.seamFitted);
   return r;
 }
 
@@ -191,24 +207,107 @@ TEST(MaskEdit, APaintedMaskIsTheAlphaAsPainted) {
 }
 
 TEST(MaskEdit, TheFittedMaskHoldsEverySamplesLips) {
-  const FitCoverage c = fitAndCount(ModelDatabase::open(test::talentAppFixture() / "m"));
+  const FitCoverage c = fitAndCount(test::talentAppFixture() / "m");
   EXPECT_FALSE(contourProblem(c.contours).has_value());
   std::printf("now %s; fitted %s\n", c.now.summary("mouth").c_str(), c.fitted.summary("mouth").c_str());
   EXPECT_GT(c.fitted.checked, 0);
   EXPECT_EQ(c.fitted.cutFrames.size(), static_cast<size_t>(c.fitted.outsideView));
   EXPECT_LE(c.fitted.cutFrames.size(), c.now.cutFrames.size());
+  EXPECT_TRUE(c.contours.smooth) << "a few points on smooth curves";
+  EXPECT_LE(c.seamFitted, c.seamNow + kSeamSlack) << "the fit keeps the mask's fade where it need not move";
+  EXPECT_LE(c.contours.inner.size(), 24u) << "points a technician can edit";
+}
+
+TEST(MaskEdit, AnEyesMaskIsCheckedAndFittedAgainstItsLids) {
   const ModelDatabase db = ModelDatabase::open(test::talentAppFixture() / "m");
-  for (const auto& p : db.parts())
-    if (p.name == "eye-left") EXPECT_THROW(fitMaskToSamples(db.frames(), p.view), DataError) << "no lid points";
+  const FitCoverage c = fitAndCount(test::talentAppFixture() / "m", "eye-left");
+  EXPECT_LE(c.seamFitted, c.seamNow + kSeamSlack);
+  std::printf("eye-left: now %s; fitted %s (%zu points)\n", c.now.summary("eye-left").c_str(),
+              c.fitted.summary("eye-left").c_str(), c.contours.inner.size());
+  EXPECT_EQ(c.now.feature, "lids");
+  EXPECT_GT(c.now.checked, 0);
+  EXPECT_NE(c.now.summary("eye-left").find("lids"), std::string::npos);
+  EXPECT_EQ(c.fitted.cutFrames.size(), static_cast<size_t>(c.fitted.outsideView));
+  // The lids: the corners of the head model, the lid gap about the globe's centre.
+  const HeadModel head = buildGenericHead();
+  const PartFeatures lids(maskablePart(db, "eye-left").view, &head);
+  ModelFrame f;
+  f.eyeHeightMm = 8;
+  const auto pts = lids.points(f);
+  ASSERT_EQ(pts.size(), 4u);
+  EXPECT_NEAR(pts[0].y - pts[1].y, 8.0, 1e-9);
+  f.eyeHeightMm = NAN;
+  EXPECT_TRUE(lids.points(f).empty()) << "an eye not measured has no lid points";
+  EXPECT_THROW(PartFeatures(maskablePart(db, "eye-left").view), DataError) << "an eye needs the head's corners";
+}
+
+TEST(MaskEdit, SmoothContoursPassThroughTheirPointsAndRoundTheMask) {
+  // Eight points on a circle of 10 mm: the smooth curve stays on it, the polygon cuts its chords.
+  std::vector<glm::dvec2> circle, wide;
+  for (int k = 0; k < 8; ++k) {
+    const double a = 2 * std::numbers::pi * k / 8;
+    circle.push_back(10.0 * glm::dvec2(std::cos(a), std::sin(a)));
+    wide.push_back(16.0 * glm::dvec2(std::cos(a), std::sin(a)));
+  }
+  const std::vector<glm::dvec2> curve = closedSmoothCurve(circle, PartContours::kCurveSteps);
+  ASSERT_EQ(curve.size(), circle.size() * PartContours::kCurveSteps);
+  double worst = 0;
+  for (size_t i = 0; i < curve.size(); ++i) {
+    worst = std::max(worst, std::abs(glm::length(curve[i]) - 10.0));
+    if (i % PartContours::kCurveSteps == 0) EXPECT_NEAR(glm::length(curve[i] - circle[i / 8]), 0.0, 1e-9);
+  }
+  std::printf("the smooth curve through 8 points of a 10-mm circle: %.3f mm off it at worst\n", worst);
+  EXPECT_LT(worst, kCircleCurveMm);
+  PartContours polygon{circle, wide}, smooth{circle, wide, true};
+  EXPECT_FALSE(contourProblem(smooth).has_value());
+  const PartView view{"mouth", 400, 400, 10.0, {-20, 20}, {0, 0}};  // 0.1-mm pixels
+  // Between two points (22.5 degrees), 9.6 mm out: outside the polygon's chord (9.24), inside the curve.
+  const glm::dvec2 px = view.toPixel(9.6 * glm::dvec2(std::cos(std::numbers::pi / 8), std::sin(std::numbers::pi / 8)));
+  const int x = static_cast<int>(px.x), y = static_cast<int>(px.y);
+  EXPECT_LT(alphaMask(polygon, view).at<float>(y, x), 1.0f);
+  EXPECT_FLOAT_EQ(alphaMask(smooth, view).at<float>(y, x), 1.0f);
+}
+
+TEST(MaskEdit, SmoothContoursAreSavedAndReadAsSmooth) {
+  test::TempDir tmp;
+  const fs::path m = modelCopy(tmp);
+  ModelDatabase db = ModelDatabase::open(m);
+  PartContours c = db.mask("mouth")->contours;
+  ASSERT_FALSE(c.smooth);
+  c.smooth = true;
+  db.setMask("mouth", c, "smooth curves");
+  EXPECT_TRUE(ModelDatabase::open(m).mask("mouth")->contours.smooth);
+  EXPECT_TRUE(db.undo().has_value());
+  EXPECT_FALSE(db.mask("mouth")->contours.smooth) << "the database's undo: the polygons again";
+  // masks.json: version 2 with a smooth part, version 1 (readable by older readers) without.
+  MaskContours file;
+  file.parts["mouth"] = c;
+  writeMaskContours(file, tmp.path() / "smooth.json");
+  EXPECT_TRUE(readMaskContours(tmp.path() / "smooth.json").find("mouth")->smooth);
+  EXPECT_NE(test::readBytes(tmp.path() / "smooth.json").find("\"version\": 2"), std::string::npos);
+  file.parts["mouth"].smooth = false;
+  writeMaskContours(file, tmp.path() / "polygon.json");
+  EXPECT_NE(test::readBytes(tmp.path() / "polygon.json").find("\"version\": 1"), std::string::npos);
+  std::string bad = test::readBytes(tmp.path() / "smooth.json");
+  bad.replace(bad.find("\"smooth\""), 8, "\"wavy\"");
+  test::writeBytes(tmp.path() / "bad.json", bad);
+  try {
+    readMaskContours(tmp.path() / "bad.json");
+    ADD_FAILURE() << "a curve of an unknown kind was taken";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("wavy"), std::string::npos) << e.what();
+  }
 }
 
 TEST(MaskEdit, OnGridS1TheFittedMaskCutsFewerLipsThanTheBuilds) {
   const fs::path fx = test::gridAppFixture();
   if (fx.empty()) GTEST_SKIP() << "real data ../shared/data/grid/s1 is absent";
-  const FitCoverage c = fitAndCount(ModelDatabase::open(fx / "m"));
+  const FitCoverage c = fitAndCount(fx / "m");
   std::printf("GRID s1: now %s; fitted %s\n", c.now.summary("mouth").c_str(), c.fitted.summary("mouth").c_str());
   EXPECT_LT(c.fitted.cutFrames.size(), c.now.cutFrames.size());
   EXPECT_EQ(c.fitted.outsideView, c.now.outsideView);
+  EXPECT_LE(c.fitted.cutFrames.size(), static_cast<size_t>(c.fitted.outsideView) + kGridCutInView);
+  EXPECT_LE(c.seamFitted, c.seamNow + kSeamSlack);
 }
 
 TEST(MaskEdit, TheEditorsEditsMirrorAndKeepTheRest) {

@@ -507,16 +507,22 @@ CameraIntrinsics ModelDatabase::camera() const {
 
 namespace {
 
-std::vector<glm::dvec2> polygonFromJson(const nlohmann::json& a) {
+// A contour column: the array of its points ([x, y] mm), or for a smooth curve
+// {"curve": "smooth", "points": [...]}.
+std::vector<glm::dvec2> contourFromJson(const nlohmann::json& a, bool* smooth) {
+  const nlohmann::json& points = a.is_object() ? a.at("points") : a;
+  if (a.is_object()) *smooth = a.at("curve").get<std::string>() == "smooth";
+  if (!points.is_array()) throw DataError("a mask contour of the catalog is not a list of points");
   std::vector<glm::dvec2> out;
-  for (const auto& p : a) out.push_back({p.at(0).get<double>(), p.at(1).get<double>()});
+  for (const auto& p : points) out.push_back({p.at(0).get<double>(), p.at(1).get<double>()});
   return out;
 }
 
-nlohmann::json polygonToJson(const std::vector<glm::dvec2>& poly) {
+nlohmann::json contourToJson(const std::vector<glm::dvec2>& poly, bool smooth) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& q : poly) a.push_back({q.x, q.y});
-  return a;
+  if (!smooth) return a;
+  return {{"curve", "smooth"}, {"points", a}};
 }
 
 /// Writes an 8-bit alpha image as MODEL/masks/PART-N.png (N: not used yet) and returns its
@@ -551,8 +557,13 @@ std::optional<ModelMask> ModelDatabase::mask(const std::string& part) const {
   if (row.is_null()) return std::nullopt;
   ModelMask m;
   m.part = part;
-  m.contours.inner = polygonFromJson(row.at("inner"));
-  m.contours.outer = polygonFromJson(row.at("outer"));
+  try {
+    m.contours.inner = contourFromJson(row.at("inner"), &m.contours.smooth);
+    m.contours.outer = contourFromJson(row.at("outer"), &m.contours.smooth);
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError("the " + part + " mask's contours in the catalog are malformed: " + e.what(),
+                    ErrorContext::inFile(impl_->dir / kCatalogName));
+  }
   m.painted = m.contours.inner.empty();
   m.png = impl_->dir / row.at("png").get<std::string>();
   return m;
@@ -581,8 +592,8 @@ EditResult ModelDatabase::setMask(const std::string& part, const PartContours& c
   if (const auto problem = contourProblem(contours)) throw DataError("the " + part + " mask: " + *problem);
   const std::string png = writeMaskImage(impl_->dir, part, alphaMask8(partAlpha(contours, p.view)));
   nlohmann::json params = {{"part", part},
-                           {"inner", polygonToJson(contours.inner)},
-                           {"outer", polygonToJson(contours.outer)},
+                           {"inner", contourToJson(contours.inner, contours.smooth)},
+                           {"outer", contourToJson(contours.outer, contours.smooth)},
                            {"png", png},
                            {"description", description.empty() ? "new " + part + " mask contours" : description}};
   try {

@@ -67,6 +67,74 @@ std::vector<glm::dvec2> grownHull(const std::vector<glm::dvec2>& points, double 
   return out;
 }
 
+std::vector<glm::dvec2> shifted(std::vector<glm::dvec2> poly, glm::dvec2 by) {
+  for (auto& p : poly) p += by;
+  return poly;
+}
+
+/// A fine raster over a box of the head frame (mm) on which the fit joins and grows regions.
+class RegionGrid {
+ public:
+  static constexpr double kPxPerMm = 8;  // 0.125-mm cells
+  RegionGrid(glm::dvec2 lo, glm::dvec2 hi) : lo_(lo - kBorderMm), hi_(hi + kBorderMm) {
+    size_ = cv::Size(static_cast<int>(std::ceil((hi_.x - lo_.x) * kPxPerMm)),
+                     static_cast<int>(std::ceil((hi_.y - lo_.y) * kPxPerMm)));
+  }
+  cv::Point2f toCell(glm::dvec2 mm) const {
+    return {static_cast<float>((mm.x - lo_.x) * kPxPerMm), static_cast<float>((hi_.y - mm.y) * kPxPerMm)};
+  }
+  glm::dvec2 toMm(cv::Point2f cell) const { return {lo_.x + cell.x / kPxPerMm, hi_.y - cell.y / kPxPerMm}; }
+  /// 255 inside the polygon.
+  cv::Mat filled(const std::vector<glm::dvec2>& poly) const {
+    cv::Mat m(size_, CV_8U, cv::Scalar(0));
+    std::vector<cv::Point> pts;
+    for (const auto& p : poly) {
+      const cv::Point2f c = toCell(p);
+      pts.emplace_back(static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y)));
+    }
+    if (pts.size() >= 3) cv::fillPoly(m, std::vector<std::vector<cv::Point>>{pts}, cv::Scalar(255));
+    return m;
+  }
+  cv::Mat box(glm::dvec2 lo, glm::dvec2 hi) const { return filled({lo, {hi.x, lo.y}, hi, {lo.x, hi.y}}); }
+  /// A disc of radius mm, as a structuring element.
+  cv::Mat disc(double mm) const {
+    const int r = std::max(1, static_cast<int>(std::lround(mm * kPxPerMm)));
+    return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
+  }
+  /// The outline (mm) of the region's largest piece, a cell's staircase smoothed away.
+  std::vector<glm::dvec2> outline(const cv::Mat& region) const {
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(region.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    if (contours.empty()) return {};
+    const auto& big = *std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
+      return cv::contourArea(a) < cv::contourArea(b);
+    });
+    std::vector<cv::Point> smooth;
+    cv::approxPolyDP(big, smooth, 1.0, true);  // a cell
+    std::vector<glm::dvec2> out;
+    for (const auto& p : smooth) out.push_back(toMm(cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y))));
+    return out;
+  }
+
+ private:
+  static constexpr double kBorderMm = 2;  // room around the box, so that a region touching it has an outline
+  glm::dvec2 lo_, hi_;
+  cv::Size size_;
+};
+
+/// The polygon thinned to the points Douglas-Peucker keeps within tolerance mm (closed); kept
+/// whole when that leaves fewer than 4 points.
+std::vector<glm::dvec2> thinned(const std::vector<glm::dvec2>& poly, double tolerance) {
+  if (tolerance <= 0) return poly;
+  std::vector<cv::Point2f> in, out;
+  for (const auto& p : poly) in.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+  cv::approxPolyDP(in, out, tolerance, true);
+  if (out.size() < 4) return poly;
+  std::vector<glm::dvec2> r;
+  for (const auto& p : out) r.push_back({p.x, p.y});
+  return r;
+}
+
 }  // namespace
 
 const ModelPart& maskablePart(const ModelDatabase& db, const std::string& part) {
@@ -86,11 +154,12 @@ std::optional<std::string> contourProblem(const PartContours& c) {
   for (const auto* poly : {&c.inner, &c.outer})
     for (const auto& p : *poly)
       if (!std::isfinite(p.x) || !std::isfinite(p.y)) return "a contour point is not a number";
-  if (crossesItself(c.inner)) return "the inner contour crosses itself";
-  if (crossesItself(c.outer)) return "the outer contour crosses itself";
-  if (crossEachOther(c.inner, c.outer)) return "the inner contour crosses the outer one";
-  for (const auto& p : c.inner)
-    if (!inside(c.outer, p)) return "the inner contour leaves the outer one";
+  const std::vector<glm::dvec2> inner = c.innerCurve(), outer = c.outerCurve();  // what the mask is made of
+  if (crossesItself(inner)) return "the inner contour crosses itself";
+  if (crossesItself(outer)) return "the outer contour crosses itself";
+  if (crossEachOther(inner, outer)) return "the inner contour crosses the outer one";
+  for (const auto& p : inner)
+    if (!inside(outer, p)) return "the inner contour leaves the outer one";
   return std::nullopt;
 }
 
@@ -163,13 +232,37 @@ std::vector<glm::dvec2> lipPoints(const ModelFrame& f, double centreX) {
   return {{centreX, f.upperLipMm}, {centreX, f.lowerLipMm}, {centreX - half, mid}, {centreX + half, mid}};
 }
 
+PartFeatures::PartFeatures(const PartView& view, const HeadModel* head) : view_(view) {
+  if (view.part == parts::kMouth) {
+    name_ = "lips";
+    return;
+  }
+  const bool left = view.part == parts::kEyeLeft;
+  if (!left && view.part != parts::kEyeRight)
+    throw DataError("the model stores no feature points of the " + view.part + " (only lips and lids)");
+  if (!head) throw DataError("the " + view.part + "'s lids are placed by the head model's eye corners: give the head");
+  name_ = "lids";
+  const glm::dvec3 a = head->landmarkPosition(left ? landmarks::kEyeLeftInner : landmarks::kEyeRightInner),
+                   b = head->landmarkPosition(left ? landmarks::kEyeLeftOuter : landmarks::kEyeRightOuter),
+                   c = head->landmarkPosition(left ? landmarks::kEyeLeftCentre : landmarks::kEyeRightCentre);
+  cornerA_ = {a.x, a.y}, cornerB_ = {b.x, b.y}, centre_ = {c.x, c.y};
+}
+
+std::vector<glm::dvec2> PartFeatures::points(const ModelFrame& f) const {
+  if (name_ == "lips") return lipPoints(f, view_.offsetMm.x);
+  if (!std::isfinite(f.eyeHeightMm) || f.eyeHeightMm < 0) return {};
+  const glm::dvec2 o = view_.offsetMm, half(0, 0.5 * f.eyeHeightMm);
+  return {centre_ + half + o, centre_ - half + o, cornerA_ + o, cornerB_ + o};
+}
+
 std::string MaskCoverage::summary(const std::string& part) const {
-  char b[200];
+  char b[240];
   if (checked == 0) {
-    std::snprintf(b, sizeof b, "%s: no sample with its lips measured to check the mask against", part.c_str());
+    std::snprintf(b, sizeof b, "%s: no sample with its %s measured to check the mask against", part.c_str(),
+                  feature.c_str());
   } else {
-    std::snprintf(b, sizeof b, "%s: the mask cuts the lips of %zu of %lld samples", part.c_str(), cutFrames.size(),
-                  static_cast<long long>(checked));
+    std::snprintf(b, sizeof b, "%s: the mask cuts the %s of %zu of %lld samples", part.c_str(), feature.c_str(),
+                  cutFrames.size(), static_cast<long long>(checked));
     if (outsideView > 0)
       std::snprintf(b + std::strlen(b), sizeof b - std::strlen(b),
                     " (%lld of them reach outside the part's view: no mask holds them)",
@@ -178,13 +271,14 @@ std::string MaskCoverage::summary(const std::string& part) const {
   return b;
 }
 
-MaskCoverage maskCoverage(const std::vector<ModelFrame>& frames, const cv::Mat& alpha, const PartView& view,
+MaskCoverage maskCoverage(const std::vector<ModelFrame>& frames, const cv::Mat& alpha, const PartFeatures& features,
                           double opaque) {
   MaskCoverage c;
-  if (view.part != "mouth") return c;
+  c.feature = features.name();
+  const PartView& view = features.view();
   for (const auto& f : frames) {
     if (f.discarded) continue;
-    const std::vector<glm::dvec2> lips = lipPoints(f, view.offsetMm.x);
+    const std::vector<glm::dvec2> lips = features.points(f);
     if (lips.empty()) continue;
     ++c.checked;
     bool cut = false, outside = false;
@@ -211,25 +305,25 @@ bool MaskFitOptions::isValid(std::string* why) const {
   if (!(rampMm >= 0.5 && rampMm <= 40)) return bad("the fit's ramp must be within 0.5..40 mm");
   if (!(outlierSds == 0 || outlierSds >= 2))
     return bad("the fit's outlier limit must be 0 (off) or 2 robust SDs or more");
+  if (!(simplifyMm >= 0 && simplifyMm <= 2)) return bad("the fit's simplification must be within 0..2 mm");
   return true;
 }
 
-PartContours fitMaskToSamples(const std::vector<ModelFrame>& frames, const PartView& view, const MaskFitOptions& o,
-                              const PartContours* around) {
+PartContours fitMaskToSamples(const std::vector<ModelFrame>& frames, const PartFeatures& features,
+                              const MaskFitOptions& o, const PartContours* around) {
   std::string why;
   if (!o.isValid(&why)) throw DataError(why);
-  if (view.part != "mouth")
-    throw DataError("only the mouth's mask can be fitted: the model stores lip points, not lid points (the " +
-                    view.part + ")");
-  // The lip points of each kind (upper, lower, corners); with outlierSds, one farther than that
-  // many robust SDs from its kind's median on either axis is a mis-measured frame, left out.
+  const PartView& view = features.view();
+  // The feature points of each kind (upper, lower, corners); with outlierSds, one farther than
+  // that many robust SDs from its kind's median on either axis is a mis-measured frame, left out.
   std::vector<std::vector<glm::dvec2>> kinds(4);
   for (const auto& f : frames)
     if (!f.discarded) {
-      const std::vector<glm::dvec2> lips = lipPoints(f, view.offsetMm.x);
+      const std::vector<glm::dvec2> lips = features.points(f);
       for (size_t k = 0; k < lips.size(); ++k) kinds[k].push_back(lips[k]);
     }
-  if (kinds[0].empty()) throw DataError("no sample of the " + view.part + " has its lips measured to fit a mask to");
+  if (kinds[0].empty())
+    throw DataError("no sample of the " + view.part + " has its " + features.name() + " measured to fit a mask to");
   std::vector<glm::dvec2> points;
   for (const auto& kind : kinds) {
     glm::dvec2 med, sd;
@@ -251,21 +345,26 @@ PartContours fitMaskToSamples(const std::vector<ModelFrame>& frames, const PartV
   // sample opaque up to the view's border would show its edge.
   const glm::dvec2 lo = view.toMm({0.5, view.height - 0.5}), hi = view.toMm({view.width - 0.5, 0.5});
   const glm::dvec2 in(kMinRampShare * o.rampMm + 1.0 / view.pxPerMm);
-  PartContours c;
-  c.inner = grownHull(points, o.marginMm);
-  if (around) {  // grown from the given mask where the lips leave it (it keeps the chin it holds)
-    for (const auto& p : around->inner) c.inner.push_back(p + view.offsetMm);
-    c.inner = grownHull(c.inner, 0);
-  }
-  for (auto& p : c.inner) p = glm::clamp(p, lo + in, hi - in);
-  c.outer = grownHull(c.inner, o.rampMm);
-  if (around) {
-    for (const auto& p : around->outer) c.outer.push_back(p + view.offsetMm);
-    c.outer = grownHull(c.outer, 0);
-  }
-  for (auto& p : c.outer) p = glm::clamp(p, lo, hi);
+  // The regions on a fine grid over the view: the inner one the hull of the grown points joined
+  // to the given mask's inner region (its shape kept where the features stay inside it), the
+  // outer one the given outer region joined to what the inner grew by, grown by the ramp (the
+  // given mask's fade kept where the inner did not move: a wider fade there would reach over the
+  // chin's outline); each kept inside the view as above.
+  const RegionGrid grid(lo, hi);
+  cv::Mat inner = grid.filled(grownHull(points, o.marginMm)), outer;
+  const cv::Mat given = around ? grid.filled(shifted(around->innerCurve(), view.offsetMm)) : cv::Mat();
+  if (around) inner |= given;
+  inner &= grid.box(lo + in, hi - in);
+  cv::dilate(around ? cv::Mat(inner & ~given) : inner, outer, grid.disc(o.rampMm));
+  if (around) outer |= grid.filled(shifted(around->outerCurve(), view.offsetMm)) | inner;
+  outer &= grid.box(lo, hi);
+  PartContours c{grid.outline(inner), grid.outline(outer), false};
   for (auto* poly : {&c.inner, &c.outer})
     for (auto& p : *poly) p -= view.offsetMm;
+  // A few points on smooth curves, as a technician would draw them; the outlines' polygons if
+  // the curves would not make a mask.
+  PartContours thin{thinned(c.inner, o.simplifyMm), thinned(c.outer, o.simplifyMm), true};
+  if (o.simplifyMm > 0 && !contourProblem(thin)) c = std::move(thin);
   if (const auto problem = contourProblem(c))
     throw DataError("the fitted mask does not fit the " + view.part + "'s view (" + *problem +
                     "): take a smaller margin or ramp");

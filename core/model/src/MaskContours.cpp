@@ -1,7 +1,9 @@
 #include "thead/model/MaskContours.h"
 
+#include <algorithm>
 #include <cmath>
 
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
@@ -44,6 +46,37 @@ nlohmann::json polygonJson(const std::vector<glm::dvec2>& poly) {
 
 }  // namespace
 
+std::vector<glm::dvec2> closedSmoothCurve(const std::vector<glm::dvec2>& p, int steps) {
+  const size_t n = p.size();
+  if (n < 3 || steps < 1) return p;
+  // Centripetal parameterization (alpha = 1/2): knots spaced by the square root of the chord.
+  auto knot = [](glm::dvec2 a, glm::dvec2 b) { return std::max(1e-9, std::sqrt(glm::length(b - a))); };
+  std::vector<glm::dvec2> out;
+  out.reserve(n * static_cast<size_t>(steps));
+  for (size_t i = 0; i < n; ++i) {
+    const glm::dvec2 p0 = p[(i + n - 1) % n], p1 = p[i], p2 = p[(i + 1) % n], p3 = p[(i + 2) % n];
+    const double t0 = 0, t1 = t0 + knot(p0, p1), t2 = t1 + knot(p1, p2), t3 = t2 + knot(p2, p3);
+    for (int k = 0; k < steps; ++k) {
+      const double t = t1 + (t2 - t1) * k / steps;  // Barry and Goldman's pyramid
+      const glm::dvec2 a1 = ((t1 - t) * p0 + (t - t0) * p1) / (t1 - t0);
+      const glm::dvec2 a2 = ((t2 - t) * p1 + (t - t1) * p2) / (t2 - t1);
+      const glm::dvec2 a3 = ((t3 - t) * p2 + (t - t2) * p3) / (t3 - t2);
+      const glm::dvec2 b1 = ((t2 - t) * a1 + (t - t0) * a2) / (t2 - t0);
+      const glm::dvec2 b2 = ((t3 - t) * a2 + (t - t1) * a3) / (t3 - t1);
+      out.push_back(((t2 - t) * b1 + (t - t1) * b2) / (t2 - t1));
+    }
+  }
+  return out;
+}
+
+std::vector<glm::dvec2> PartContours::innerCurve() const {
+  return smooth ? closedSmoothCurve(inner, kCurveSteps) : inner;
+}
+
+std::vector<glm::dvec2> PartContours::outerCurve() const {
+  return smooth ? closedSmoothCurve(outer, kCurveSteps) : outer;
+}
+
 const PartContours* MaskContours::find(const std::string& part) const {
   auto it = parts.find(part);
   return it == parts.end() ? nullptr : &it->second;
@@ -53,9 +86,9 @@ std::optional<std::string> MaskContours::problem() const {
   for (const auto& [name, c] : parts) {
     if (c.inner.size() < 3 || c.outer.size() < 3)
       return "the mask contours of \"" + name + "\" need at least 3 points each";
-    for (const auto& p : c.inner)
-      if (!insidePolygon(c.outer, p))
-        return "an inner-contour point of \"" + name + "\" lies outside its outer contour";
+    const std::vector<glm::dvec2> outer = c.outerCurve();
+    for (const auto& p : c.innerCurve())
+      if (!insidePolygon(outer, p)) return "an inner-contour point of \"" + name + "\" lies outside its outer contour";
   }
   return std::nullopt;
 }
@@ -82,11 +115,15 @@ MaskContours defaultMaskContours(const HeadModel& model) {
 void writeMaskContours(const MaskContours& contours, const std::filesystem::path& path) {
   nlohmann::ordered_json j;
   j["format"] = "thead-mask-contours";
-  j["version"] = MaskContours::kVersion;
+  bool anySmooth = false;
+  for (const auto& [name, c] : contours.parts) anySmooth = anySmooth || c.smooth;
+  j["version"] = anySmooth ? MaskContours::kVersion : 1;  // polygons only: readable by version-1 readers
   j["units"] = "mm, head frame (x towards the talent's left, y up), frontal view";
   nlohmann::ordered_json parts = nlohmann::ordered_json::object();
-  for (const auto& [name, c] : contours.parts)
+  for (const auto& [name, c] : contours.parts) {
     parts[name] = {{"inner", polygonJson(c.inner)}, {"outer", polygonJson(c.outer)}};
+    if (c.smooth) parts[name]["curve"] = "smooth";
+  }
   j["parts"] = parts;
   writeTextFile(path, j.dump(2) + "\n");
 }
@@ -106,6 +143,11 @@ MaskContours readMaskContours(const std::filesystem::path& path) {
       PartContours pc;
       for (const auto& p : c.at("inner")) pc.inner.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
       for (const auto& p : c.at("outer")) pc.outer.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
+      const std::string curve = c.value("curve", "polygon");
+      if (curve != "polygon" && curve != "smooth")
+        throw DataError("the contours of \"" + name + "\" have curve \"" + curve + "\" (polygon or smooth)",
+                        ErrorContext::inFile(path));
+      pc.smooth = curve == "smooth";
       m.parts[name] = std::move(pc);
     }
   } catch (const nlohmann::json::exception& e) {

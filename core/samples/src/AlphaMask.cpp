@@ -15,7 +15,7 @@ cv::Mat alphaMask(const PartContours& contours, const PartView& view) {
     }
     return out;
   };
-  const std::vector<cv::Point2f> ic = toPx(contours.inner), oc = toPx(contours.outer);
+  const std::vector<cv::Point2f> ic = toPx(contours.innerCurve()), oc = toPx(contours.outerCurve());
   cv::Mat a(view.height, view.width, CV_32F);
   for (int y = 0; y < view.height; ++y)
     for (int x = 0; x < view.width; ++x) {

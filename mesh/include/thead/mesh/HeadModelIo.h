@@ -22,4 +22,8 @@ void writeHeadModel(const core::HeadModel& model, const std::filesystem::path& d
 /// executable's install or in the source tree. Throws core::IoError if it can't be found.
 std::filesystem::path genericHeadModelDir();
 
+/// The head a talent model was built on: MODEL/head when the model has one, else the generic
+/// head (genericHeadModelDir).
+std::filesystem::path modelHeadDir(const std::filesystem::path& modelDir);
+
 }  // namespace thead::mesh

@@ -8,8 +8,8 @@
 
 namespace thead::core {
 
-/// The mask of Eq. 2-2: 1 inside the inner contour, 0 outside the outer one, and in between
-/// dist(OC, p) / (dist(OC, p) + dist(IC, p)). CV_32F of view.width x view.height, values in
+/// The mask of Eq. 2-2 (over the contours' curves, PartContours::smooth): 1 inside the inner contour, 0 outside the
+/// outer one, and in between dist(OC, p) / (dist(OC, p) + dist(IC, p)). CV_32F of view.width x view.height, values in
 /// [0, 1], evaluated at pixel centres.
 cv::Mat alphaMask(const PartContours& contours, const PartView& view);
 
