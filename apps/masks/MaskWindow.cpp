@@ -97,6 +97,14 @@ void MaskWindow::buildUi() {
     if (i > 0) jumpTo(static_cast<Extreme>(i - 1));
     jumpBox_->setCurrentIndex(0);
   });
+  sentenceBox_ = new QComboBox;
+  sentenceBox_->setObjectName("sentence-list");
+  sentenceBox_->setToolTip("the first sample of a sentence");
+  connect(sentenceBox_, &QComboBox::textActivated, this, [this](const QString& id) { showSentence(id.toStdString()); });
+  phonemeBox_ = new QComboBox;
+  phonemeBox_->setObjectName("phoneme");
+  phonemeBox_->setToolTip("the next sample of a phoneme (again: the one after)");
+  connect(phonemeBox_, &QComboBox::textActivated, this, [this](const QString& p) { nextOfPhoneme(p.toStdString()); });
   slider_ = new QSlider(Qt::Horizontal);
   slider_->setObjectName("sample");
   connect(slider_, &QSlider::valueChanged, this, [this](int v) {
@@ -116,6 +124,8 @@ void MaskWindow::buildUi() {
   bar->addWidget(partBox_);
   bar->addWidget(slider_, 1);
   bar->addWidget(sampleLabel_);
+  bar->addWidget(sentenceBox_);
+  bar->addWidget(phonemeBox_);
   bar->addWidget(jumpBox_);
   bar->addWidget(mirrorBox_);
   bar->addWidget(smoothBox_);
@@ -225,6 +235,17 @@ void MaskWindow::openModel(const fs::path& dir) {
   partBox_->clear();
   for (const auto& p : db_->parts())
     if (p.normalized) partBox_->addItem(QString::fromStdString(p.name));
+  // The sentences in model order, the phonemes in the order of the phoneme set.
+  sentenceBox_->clear(), phonemeBox_->clear();
+  std::vector<bool> seen(static_cast<size_t>(core::kPhonemeCount), false);
+  for (const auto& f : frames_) {
+    if (sentenceBox_->count() == 0 || sentenceBox_->itemText(sentenceBox_->count() - 1).toStdString() != f.sentence)
+      sentenceBox_->addItem(QString::fromStdString(f.sentence));
+    seen[static_cast<size_t>(f.phoneme)] = true;
+  }
+  for (int k = 0; k < core::kPhonemeCount; ++k)
+    if (seen[static_cast<size_t>(k)])
+      phonemeBox_->addItem(QString::fromStdString(std::string(core::phonemeName(static_cast<core::Phoneme>(k)))));
   setWindowTitle(QString("thead mask editor: %1").arg(QString::fromStdString(dir.filename().string())));
   part_.clear();
   setPart(core::parts::kMouth);
@@ -278,6 +299,35 @@ void MaskWindow::showSample(int index) {
                             .arg(QString::fromStdString(std::string(core::phonemeName(f.phoneme))))
                             .arg(f.openingMm, 0, 'f', 1));
   refresh(contours_, false);
+}
+
+bool MaskWindow::showSentence(const std::string& id) {
+  return guard([&] {
+    for (int i = 0; i < sampleCount(); ++i)
+      if (frames_[static_cast<size_t>(i)].sentence == id) {
+        showSample(i);
+        sentenceBox_->setCurrentText(QString::fromStdString(id));
+        return;
+      }
+    throw core::DataError("the model has no kept frame of sentence \"" + id + "\"");
+  });
+}
+
+bool MaskWindow::nextOfPhoneme(const std::string& name) {
+  return guard([&] {
+    const auto p = core::phonemeFromName(name);
+    if (!p) throw core::DataError("\"" + name + "\" is not a phoneme of the set (docs/labels-and-phonetics.md)");
+    const int n = sampleCount();
+    for (int k = 1; k <= n; ++k) {
+      const int i = (sample_ + k) % n;
+      if (frames_[static_cast<size_t>(i)].phoneme == *p) {
+        showSample(i);
+        phonemeBox_->setCurrentText(QString::fromStdString(name));
+        return;
+      }
+    }
+    throw core::DataError("no kept frame of the model is of /" + name + "/");
+  });
 }
 
 bool MaskWindow::jumpTo(Extreme e) {

@@ -55,6 +55,11 @@ class MaskWindow : public QMainWindow {
   int sample() const { return sample_; }
   int sampleCount() const { return static_cast<int>(frames_.size()); }
   const core::ModelFrame& sampleFrame() const { return frames_[static_cast<size_t>(sample_)]; }
+  /// The first sample of a sentence; false, told, for a sentence the model does not have.
+  bool showSentence(const std::string& id);
+  /// The next sample (after the one shown, wrapping) whose frame is of the phoneme (its name,
+  /// "aa", "m", ...); false, told, for an unknown phoneme or one no kept frame has.
+  bool nextOfPhoneme(const std::string& phoneme);
   enum class Extreme { WidestOpen, WidestSmile, MostPursed, LowestJaw, Blink };
   /// Jumps to the sample that stresses the mask most that way (from the stored features).
   bool jumpTo(Extreme e);
@@ -141,6 +146,8 @@ class MaskWindow : public QMainWindow {
 
   QComboBox* partBox_ = nullptr;
   QComboBox* jumpBox_ = nullptr;
+  QComboBox* sentenceBox_ = nullptr;
+  QComboBox* phonemeBox_ = nullptr;
   QSlider* slider_ = nullptr;
   QLabel* sampleLabel_ = nullptr;
   QCheckBox* mirrorBox_ = nullptr;

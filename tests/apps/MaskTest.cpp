@@ -72,6 +72,19 @@ class MaskTest : public QObject {
     w.contourView()->setFocus();
     QTest::keyClick(&w, Qt::Key_Right);
     QCOMPARE(w.sample(), w.sampleCount() / 2 + 1);
+    // Browse by sentence and by phoneme.
+    const std::string lastSentence = w.sampleFrame().sentence;
+    QVERIFY(w.showSentence(lastSentence));
+    QCOMPARE(w.sampleFrame().sentence, lastSentence);
+    QVERIFY2(w.nextOfPhoneme("b"), qPrintable(w.lastMessage()));
+    QCOMPARE(w.sampleFrame().phoneme, core::Phoneme::B);
+    const int firstB = w.sample();
+    QVERIFY(w.nextOfPhoneme("b"));
+    QVERIFY(w.sample() != firstB);  // the next one
+    QCOMPARE(w.sampleFrame().phoneme, core::Phoneme::B);
+    QVERIFY(!w.nextOfPhoneme("qq"));
+    QVERIFY2(w.lastMessage().contains("not a phoneme"), qPrintable(w.lastMessage()));
+    QVERIFY(!w.showSentence("no-such-sentence"));
     QVERIFY(w.jumpTo(app::MaskWindow::Extreme::WidestOpen));
     double widest = -1e9;
     for (const auto& f : core::ModelDatabase::open(m).frames())

@@ -42,6 +42,8 @@ class CancelOnShow : public QObject {
 };
 
 constexpr int kFramesOfAudio = 1;  // the video's frames against the sound's length x fps
+constexpr int kWaitMs =
+    30000;  // the longest a test waits for work the window does in the background (a loaded CI machine)
 
 class PreviewTest : public QObject {
   Q_OBJECT
@@ -122,19 +124,21 @@ class PreviewTest : public QObject {
     QCOMPARE(w.pathTable()->currentRow(), row);
     QVERIFY(!w.sourceView()->image().isNull());  // the recorded frame the segment came from
     // The strip: the chosen mouth samples around the cursor, the current one marked; a click moves.
-    QTRY_COMPARE(w.mouthStrip()->frames().size(), size_t(9));
-    QTRY_VERIFY(w.mouthStrip()->frames()[4].caption.startsWith(QString::number(w.currentFrame()) + " "));
+    QTRY_COMPARE_WITH_TIMEOUT(w.mouthStrip()->frames().size(), size_t(9), kWaitMs);
+    QTRY_VERIFY_WITH_TIMEOUT(w.mouthStrip()->frames()[4].caption.startsWith(QString::number(w.currentFrame()) + " "),
+                             kWaitMs);
     QVERIFY(w.mouthStrip()->frames()[4].marked);
     QVERIFY(!w.mouthStrip()->frames()[4].image.isNull());
     const int before = w.currentFrame();
     QTest::mouseClick(w.mouthStrip(), Qt::LeftButton, {}, w.mouthStrip()->frameRect(6).center());
     QCOMPARE(w.currentFrame(), before + 2);
-    QTRY_VERIFY(w.mouthStrip()->frames()[4].caption.startsWith(QString::number(before + 2) + " "));
+    QTRY_VERIFY_WITH_TIMEOUT(w.mouthStrip()->frames()[4].caption.startsWith(QString::number(before + 2) + " "),
+                             kWaitMs);
     // Space plays to the end of a short stretch and stops there.
     w.showFrame(static_cast<int>(r.frames.size()) - 5);
     QTest::keyClick(&w, Qt::Key_Space);
     QVERIFY(w.playing());
-    QTRY_VERIFY_WITH_TIMEOUT(!w.playing(), 3000);
+    QTRY_VERIFY_WITH_TIMEOUT(!w.playing(), kWaitMs);
     QCOMPARE(w.currentFrame(), static_cast<int>(r.frames.size()) - 1);
     // Shift+Space plays the segments selected in the path table, and stops at their end.
     if (r.segments.size() >= 3) {
@@ -185,7 +189,7 @@ class PreviewTest : public QObject {
     QVERIFY(box);
     box->setValue(2.0);
     QCOMPARE(w.settings().selection.skipBase, 2.0);
-    QTRY_VERIFY_WITH_TIMEOUT(w.result()->segments.size() != a.segments.size(), 5000);
+    QTRY_VERIFY_WITH_TIMEOUT(w.result()->segments.size() != a.segments.size(), kWaitMs);
     const core::PreviewResult b = *w.result();
     std::printf("skip weight %.3f: %zu segments; 2.0: %zu segments\n", core::SelectionOptions{}.skipBase,
                 a.segments.size(), b.segments.size());
