@@ -14,6 +14,19 @@ option(THEAD_BUILD_TESTS "Build the unit and integration tests" ON)
 option(THEAD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(THEAD_BUILD_GUI "Build the Qt widgets and apps" ON)
 option(THEAD_WERROR "Treat warnings in the project's own code as errors (CI)" OFF)
+option(THEAD_BUILD_FUZZ "Build the libFuzzer targets (clang), everything under ASan + UBSan (scripts/fuzz.sh)" OFF)
+
+if(THEAD_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "THEAD_BUILD_FUZZ needs clang (CC=clang CXX=clang++; scripts/fuzz.sh sets them)")
+  endif()
+  # Every object instrumented for the fuzzer's coverage and checked by the sanitizers; a UBSan
+  # report stops the run (a finding) instead of printing and going on.
+  set(THEAD_FUZZ_FLAGS "-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined -fno-omit-frame-pointer")
+  set(CMAKE_C_FLAGS "${CMAKE_C_FLAGS} ${THEAD_FUZZ_FLAGS}")
+  set(CMAKE_CXX_FLAGS "${CMAKE_CXX_FLAGS} ${THEAD_FUZZ_FLAGS}")
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -49,6 +62,9 @@ endif()
 if(THEAD_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(THEAD_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # The project's warnings on every executable of apps/, tests/ and bench/ (libraries get theirs

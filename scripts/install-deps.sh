@@ -13,6 +13,8 @@ fi
 packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config ccache git clang-format
+  # fuzzing (scripts/fuzz.sh): clang 14 with libFuzzer and the sanitizers' runtimes
+  clang libclang-rt-14-dev
   # Qt 6: widgets, OpenGL widgets, multimedia, charts
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev qt6-multimedia-dev qt6-charts-dev libgl-dev
   # offscreen OpenGL without a window or GPU: EGL with Mesa (llvmpipe)

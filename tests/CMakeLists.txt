@@ -52,6 +52,13 @@ thead_test(player_tests SOURCES player/PlayerTest.cpp player/LowerFaceTest.cpp p
   LIBS thead::player thead::talent thead::pipeline thead::analysis thead::database thead::model thead::media thead::labels opencv_imgcodecs opencv_imgproc)
 thead_test(cli_tests SOURCES cli/CliTest.cpp LIBS thead::labels thead::media opencv_imgcodecs)
 add_dependencies(cli_tests thead)
+# The fuzz targets (tests/fuzz) replayed on their seeds and past findings; scripts/fuzz.sh fuzzes them.
+file(GLOB THEAD_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+thead_test(fuzz_replay_tests SOURCES fuzz/ReplayTest.cpp ${THEAD_FUZZ_SOURCES}
+  LIBS thead::labels thead::speech thead::phonetics thead::session thead::geometry thead::model thead::mesh
+       thead::synthesis thead::analysis thead::player thead::media)
+target_compile_definitions(fuzz_replay_tests PRIVATE THEAD_FUZZ_REPLAY THEAD_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz"
+  THEAD_FUZZ_GENERIC_HEAD="${THEAD_RESOURCE_DIR}/model/generic")
 target_compile_definitions(cli_tests PRIVATE THEAD_CLI="$<TARGET_FILE:thead>")
 
 if(THEAD_BUILD_GUI)

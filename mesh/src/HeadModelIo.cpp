@@ -1,6 +1,7 @@
 // Head model folders: OBJ parts through OpenMesh's polygon mesh, the description as JSON.
 #include "thead/mesh/HeadModelIo.h"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
+#include "thead/base/JsonNumbers.h"
 #include "thead/base/Text.h"
 
 #ifndef THEAD_RESOURCE_DIR
@@ -63,8 +65,67 @@ void writePart(const core::HeadPart& part, const std::filesystem::path& path) {
   std::filesystem::remove(mtl, ec);  // OpenMesh may write a material file beside it
 }
 
+/// Checks a part's OBJ before OpenMesh reads it (its reader trusts the file: a vertex line
+/// without coordinates, or a face pointing past the vertices, overran its arrays under the
+/// fuzzer): every v line three numbers, every vt two or three, every face at least three
+/// corners whose vertex and texture indices exist. Throws DataError naming the line.
+void checkObj(const std::filesystem::path& path) {
+  constexpr std::uintmax_t kMaxObjBytes = 64u << 20;  // a head part is a few kB; a scan is not read here
+  std::error_code ec;
+  if (std::filesystem::file_size(path, ec) > kMaxObjBytes)
+    throw DataError("the part's mesh is larger than 64 MB: not a head model part", ErrorContext::inFile(path));
+  std::ifstream in(path);
+  if (!in) throw IoError("can't read the part's mesh", ErrorContext::inFile(path));
+  std::string line;
+  int number = 0;
+  long long vertices = 0, texcoords = 0;
+  auto bad = [&](const std::string& what) { throw DataError(what, ErrorContext::atLine(path, number)); };
+  auto numbers = [](std::istringstream& ss) {
+    int n = 0;
+    double x;
+    while (ss >> x) {
+      if (!std::isfinite(x)) return -1;
+      ++n;
+    }
+    return ss.eof() ? n : -1;  // something that is not a number: -1
+  };
+  while (std::getline(in, line)) {
+    ++number;
+    std::istringstream ss(line);
+    std::string kind;
+    if (!(ss >> kind) || kind[0] == '#') continue;
+    if (kind == "v") {
+      if (numbers(ss) != 3) bad("a vertex (v) needs three numbers (x y z)");
+      ++vertices;
+    } else if (kind == "vt") {
+      if (const int n = numbers(ss); n != 2 && n != 3) bad("a texture coordinate (vt) needs two numbers (u v)");
+      ++texcoords;
+    } else if (kind == "f") {
+      std::string corner;
+      int corners = 0;
+      while (ss >> corner) {
+        ++corners;
+        long long v = 0, t = 0;
+        char slash = 0;
+        std::istringstream cs(corner);
+        if (!(cs >> v)) bad("a face corner \"" + corner + "\" is not a vertex index");
+        if (cs >> slash && slash == '/' && cs.peek() != '/' && !(cs >> t))
+          bad("a face corner \"" + corner + "\" is malformed");
+        if (v < 0) v += vertices + 1;  // OBJ's relative indices
+        if (t < 0) t += texcoords + 1;
+        if (v < 1 || v > vertices)
+          bad("a face points at vertex " + corner + " of " + std::to_string(vertices) + " defined before it");
+        if (t != 0 && (t < 1 || t > texcoords))
+          bad("a face points at texture coordinate " + corner + " of " + std::to_string(texcoords));
+      }
+      if (corners < 3) bad("a face needs at least three corners");
+    }
+  }
+}
+
 void readPart(core::HeadPart& part, const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw IoError("part mesh not found", ErrorContext::inFile(path));
+  checkObj(path);
   quietOpenMesh();
   PMesh om;
   om.request_vertex_texcoords2D();
@@ -116,7 +177,7 @@ core::HeadModel readHeadModel(const std::filesystem::path& dir) {
   try {
     if (j.value("format", "") != "thead-head-model")
       throw DataError("not a thead head model description", ErrorContext::inFile(desc));
-    int version = j.at("version").get<int>();
+    int version = core::jsonWhole<int>(j.at("version"));
     if (version != core::HeadModel::kVersion)
       throw DataError("the head model is of version " + std::to_string(version) + "; this program reads version " +
                           std::to_string(core::HeadModel::kVersion),
@@ -129,7 +190,8 @@ core::HeadModel readHeadModel(const std::filesystem::path& dir) {
       p.parent = o.value("parent", "");
       p.role = o.value("role", "");
       if (o.contains("grid")) {
-        p.grid = core::RingGrid{o["grid"].at("rings").get<int>(), o["grid"].at("segments").get<int>()};
+        p.grid =
+            core::RingGrid{core::jsonWhole<int>(o["grid"].at("rings")), core::jsonWhole<int>(o["grid"].at("segments"))};
         p.closedOpening = o["grid"].value("opening", false);
       }
       std::string file = o.value("file", p.name + ".obj");
@@ -137,9 +199,10 @@ core::HeadModel readHeadModel(const std::filesystem::path& dir) {
         throw DataError("part file \"" + file + "\" must be a plain name in the model folder",
                         ErrorContext::inFile(desc));
       readPart(p, dir / file);
-      if (o.contains("vertices") && o["vertices"].get<size_t>() != p.vertices.size())
-        throw DataError("part \"" + p.name + "\": the description says " + std::to_string(o["vertices"].get<size_t>()) +
-                            " vertices, the mesh has " + std::to_string(p.vertices.size()),
+      if (o.contains("vertices") && core::jsonWhole<size_t>(o["vertices"]) != p.vertices.size())
+        throw DataError("part \"" + p.name + "\": the description says " +
+                            std::to_string(core::jsonWhole<size_t>(o["vertices"])) + " vertices, the mesh has " +
+                            std::to_string(p.vertices.size()),
                         ErrorContext::inFile(dir / file));
       m.parts.push_back(std::move(p));
     }
@@ -149,7 +212,7 @@ core::HeadModel readHeadModel(const std::filesystem::path& dir) {
       l.part = o.at("part").get<std::string>();
       auto pos = o.at("position_mm");
       l.position = {pos.at(0).get<double>(), pos.at(1).get<double>(), pos.at(2).get<double>()};
-      l.vertex = o.value("vertex", -1);
+      l.vertex = core::jsonWholeOr<int>(o, "vertex", -1);
       l.description = o.value("description", "");
       m.landmarks.push_back(std::move(l));
     }

@@ -19,6 +19,7 @@
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"
+#include "thead/base/JsonNumbers.h"
 #include "thead/base/Text.h"
 #include "thead/media/VideoReader.h"
 #include "thead/session/Session.h"
@@ -98,14 +99,14 @@ AnalysisTraining AnalysisTraining::read(const std::filesystem::path& path) {
     auto j = nlohmann::json::parse(readTextFile(path).utf8);
     if (j.value("format", "") != "thead-analysis-training")
       throw DataError("not an analysis training file", ErrorContext::inFile(path));
-    if (j.at("version").get<int>() != 1)
-      throw DataError(
-          "training file of version " + std::to_string(j.at("version").get<int>()) + "; this program reads version 1",
-          ErrorContext::inFile(path));
+    if (jsonWhole<int>(j.at("version")) != 1)
+      throw DataError("training file of version " + std::to_string(jsonWhole<int>(j.at("version"))) +
+                          "; this program reads version 1",
+                      ErrorContext::inFile(path));
     auto colours = [&](const char* name, std::vector<cv::Vec3b>& out) {
       for (const auto& c : j.at("colours_bgr").at(name))
-        out.emplace_back(static_cast<uchar>(c.at(0).get<int>()), static_cast<uchar>(c.at(1).get<int>()),
-                         static_cast<uchar>(c.at(2).get<int>()));
+        out.emplace_back(static_cast<uchar>(jsonWhole<int>(c.at(0))), static_cast<uchar>(jsonWhole<int>(c.at(1))),
+                         static_cast<uchar>(jsonWhole<int>(c.at(2))));
     };
     if (j.contains("colours_bgr")) {
       colours("skin", t.skin);
@@ -120,15 +121,15 @@ AnalysisTraining AnalysisTraining::read(const std::filesystem::path& path) {
           throw DataError("colour region of unknown class \"" + r.colourClass + "\" (skin, lips or hair)",
                           ErrorContext::inFile(path));
         r.sentence = o.at("sentence").get<std::string>();
-        r.frame = o.at("frame").get<int64_t>();
+        r.frame = jsonWhole<int64_t>(o.at("frame"));
         auto a = o.at("rect");
-        r.rect = {a.at(0).get<int>(), a.at(1).get<int>(), a.at(2).get<int>(), a.at(3).get<int>()};
+        r.rect = {jsonWhole<int>(a.at(0)), jsonWhole<int>(a.at(1)), jsonWhole<int>(a.at(2)), jsonWhole<int>(a.at(3))};
         t.regions.push_back(r);
       }
     for (const auto& o : j.at("frames")) {
       MarkedFrame f;
       f.sentence = o.value("sentence", "");
-      f.frame = o.value("frame", 0);
+      f.frame = jsonWholeOr<int>(o, "frame", 0);
       for (const auto& [n, p] : o.at("points").items())
         f.points.push_back({n, {p.at(0).get<double>(), p.at(1).get<double>()}});
       t.frames.push_back(std::move(f));

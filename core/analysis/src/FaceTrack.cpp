@@ -81,12 +81,21 @@ FaceTrack readFaceTrackCsv(const std::filesystem::path& path) {
                         ErrorContext::atLine(path, static_cast<int>(l + 1)));
       return *v;
     };
+    // The integer columns: whole numbers in range (a cast of NaN or 1e300 is undefined).
+    auto whole = [&](size_t i, double max) {
+      const double v = d(i);
+      if (!(v >= 0 && v <= max && v == std::floor(v)))
+        throw DataError("column " + std::string(header[i]) + ": not a whole number from 0 to " +
+                            std::to_string(static_cast<long long>(max)),
+                        ErrorContext::atLine(path, static_cast<int>(l + 1)));
+      return v;
+    };
     FaceFrame f;
-    f.frame = static_cast<int64_t>(d(0));
+    f.frame = static_cast<int64_t>(whole(0, 1e15));
     f.time = d(1);
     f.found = d(2) != 0;
     f.confidence = d(3);
-    f.flags = static_cast<uint32_t>(d(4));
+    f.flags = static_cast<uint32_t>(whole(4, 4294967295.0));
     f.pose.rotationDeg = {d(5), d(6), d(7)};
     f.pose.translationMm = {d(8), d(9), d(10)};
     f.mouthWidthPx = d(11), f.mouthHeightPx = d(12);

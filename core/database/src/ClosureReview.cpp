@@ -47,7 +47,7 @@ std::vector<ClosureReview> reviewClosures(const ModelDatabase& model, const Clos
       r.sentence = sentence, r.index = static_cast<int>(i), r.phoneme = *p, r.labelled = segs[i].second;
       // The smallest opening of the frames within a range; a range shorter than a frame (a 25-ms
       // closure at 25 fps) reads the frame nearest its centre, if one is within half a frame.
-      auto minIn = [&](TimeRange range) {
+      auto minIn = [&, &frames = frames](TimeRange range) {  // (clang 14 captures no structured binding)
         double m = NAN;
         const ModelFrame* nearest = nullptr;
         const double c = 0.5 * (range.begin.count() + range.end.count());

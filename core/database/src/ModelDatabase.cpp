@@ -15,6 +15,7 @@
 #include "Catalog.h"
 #include "Sqlite.h"
 #include "thead/base/Error.h"
+#include "thead/base/JsonNumbers.h"
 #include "thead/base/Text.h"
 #include "thead/database/ModelMasks.h"
 #include "thead/phonetics/VisemeHierarchy.h"
@@ -180,7 +181,10 @@ struct ModelDatabase::Impl {
   void restoreStates(const nlohmann::json& states) {
     auto u = db.prepare("UPDATE frames SET discarded = ?, reason = ? WHERE id = ?");
     for (const auto& s : states)
-      u.bind(1, s.at(1).get<int64_t>()).bind(2, s.at(2).get<std::string>()).bind(3, s.at(0).get<int64_t>()).run();
+      u.bind(1, jsonWhole<int64_t>(s.at(1)))
+          .bind(2, s.at(2).get<std::string>())
+          .bind(3, jsonWhole<int64_t>(s.at(0)))
+          .run();
   }
 
   void checkSentence(const std::string& sentence) {
@@ -257,7 +261,7 @@ struct ModelDatabase::Impl {
       for (const auto& m : p.at("moves")) {
         const std::string sen = m.at("sentence");
         checkSentence(sen);
-        const double old = setBoundary(sen, m.at("index").get<int>(), m.at("time").get<double>());
+        const double old = setBoundary(sen, jsonWhole<int>(m.at("index")), m.at("time").get<double>());
         undo->push_back({{"sentence", sen}, {"index", m.at("index")}, {"time", old}});
       }
       r.framesChanged = static_cast<int64_t>(undo->size());
@@ -266,16 +270,16 @@ struct ModelDatabase::Impl {
     }
     const std::string s = p.at("sentence");
     if (op == "discard" || op == "restore") {
-      FrameRange fr{p.at("first").get<int64_t>(), p.at("last").get<int64_t>()};
+      FrameRange fr{jsonWhole<int64_t>(p.at("first")), jsonWhole<int64_t>(p.at("last"))};
       *undo = setDiscarded(s, fr, op == "discard", p.value("reason", ""), &r.framesChanged);
       r.description = op == "discard" ? "discard " + describeRange(s, fr) + ": " + p.value("reason", "")
                                       : "restore " + describeRange(s, fr);
     } else if (op == "move-boundary") {
-      double old = setBoundary(s, p.at("index").get<int>(), p.at("time").get<double>());
+      double old = setBoundary(s, jsonWhole<int>(p.at("index")), p.at("time").get<double>());
       *undo = {{"time", old}};
       char b[160];
-      std::snprintf(b, sizeof b, "move boundary %d of %s from %.3f to %.3f s", p.at("index").get<int>(), s.c_str(), old,
-                    p.at("time").get<double>());
+      std::snprintf(b, sizeof b, "move boundary %d of %s from %.3f to %.3f s", jsonWhole<int>(p.at("index")), s.c_str(),
+                    old, p.at("time").get<double>());
       r.description = b;
       r.framesChanged = 1;
     } else {
@@ -309,7 +313,7 @@ ModelDatabase ModelDatabase::open(const fs::path& dir) {
     auto j = nlohmann::json::parse(readTextFile(manifest).utf8);
     if (j.value("format", "") != "thead-model")
       throw DataError("not a talent model manifest", ErrorContext::inFile(manifest));
-    int v = j.value("version", 0);
+    int v = jsonWholeOr<int>(j, "version", 0);
     if (v != kVersion)
       throw DataError("model of version " + std::to_string(v) + "; this program reads version " +
                           std::to_string(kVersion) +
@@ -500,8 +504,8 @@ CameraIntrinsics ModelDatabase::camera() const {
   c.fx = j.at("fx").get<double>(), c.fy = j.at("fy").get<double>(), c.cx = j.at("cx").get<double>(),
   c.cy = j.at("cy").get<double>();
   // Models built before the size was stored: the principal point at the image centre.
-  c.width = j.contains("width") ? j.at("width").get<int>() : static_cast<int>(std::lround(2 * c.cx + 1));
-  c.height = j.contains("height") ? j.at("height").get<int>() : static_cast<int>(std::lround(2 * c.cy + 1));
+  c.width = j.contains("width") ? jsonWhole<int>(j.at("width")) : static_cast<int>(std::lround(2 * c.cx + 1));
+  c.height = j.contains("height") ? jsonWhole<int>(j.at("height")) : static_cast<int>(std::lround(2 * c.cy + 1));
   return c;
 }
 
@@ -707,11 +711,11 @@ std::optional<EditResult> ModelDatabase::undo() {
     m.restoreStates(undo);
     r.framesChanged = static_cast<int64_t>(undo.size());
   } else if (op == "move-boundary") {
-    m.setBoundary(params.at("sentence"), params.at("index").get<int>(), undo.at("time").get<double>());
+    m.setBoundary(params.at("sentence"), jsonWhole<int>(params.at("index")), undo.at("time").get<double>());
     r.framesChanged = 1;
   } else if (op == "move-boundaries") {
     for (auto it = undo.rbegin(); it != undo.rend(); ++it)
-      m.setBoundary(it->at("sentence"), it->at("index").get<int>(), it->at("time").get<double>());
+      m.setBoundary(it->at("sentence"), jsonWhole<int>(it->at("index")), it->at("time").get<double>());
     r.framesChanged = static_cast<int64_t>(undo.size());
   } else if (op == "set-mask") {
     if (undo.is_null()) {

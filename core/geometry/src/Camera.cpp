@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
+#include "thead/base/JsonNumbers.h"
 #include "thead/base/Text.h"
 
 namespace thead::core {
@@ -49,8 +50,8 @@ CameraIntrinsics readCalibration(const std::filesystem::path& path) {
   try {
     auto j = nlohmann::json::parse(readTextFile(path).utf8);
     CameraIntrinsics c;
-    c.width = j.at("width").get<int>();
-    c.height = j.at("height").get<int>();
+    c.width = jsonWhole<int>(j.at("width"));
+    c.height = jsonWhole<int>(j.at("height"));
     c.fx = j.at("fx").get<double>();
     c.fy = j.at("fy").get<double>();
     c.cx = j.at("cx").get<double>();

@@ -51,6 +51,10 @@ void VideoIndex::save(const std::filesystem::path& path) const {
   writeTextFile(path, o);
 }
 
+namespace {
+constexpr size_t kMinFrameLineBytes = 40;  // "Fr=0 Type=I D=0 Bk=0 Fw=0 K=1 pts=0 f=0x0\n" is 42
+}  // namespace
+
 std::optional<VideoIndex> VideoIndex::load(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) return std::nullopt;
@@ -75,6 +79,11 @@ std::optional<VideoIndex> VideoIndex::load(const std::filesystem::path& path) {
     return std::nullopt;
   idx.codec = codec;
   idx.byteSeekable = bs != 0;
+  // A frame is a line of some 50 bytes: a count the file cannot hold is a damaged index (rebuilt),
+  // not memory to reserve.
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (ec || count > bytes / kMinFrameLineBytes) return std::nullopt;
   idx.frames.reserve(count);
   while (std::getline(in, line)) {
     FrameEntry f;

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
+#include "thead/base/JsonNumbers.h"
 #include "thead/base/Text.h"
 
 namespace thead::core {
@@ -134,7 +135,7 @@ MaskContours readMaskContours(const std::filesystem::path& path) {
     auto j = nlohmann::json::parse(readTextFile(path).utf8);
     if (j.value("format", "") != "thead-mask-contours")
       throw DataError("not a mask-contour file", ErrorContext::inFile(path));
-    int v = j.value("version", 0);
+    int v = jsonWholeOr<int>(j, "version", 0);
     if (v > MaskContours::kVersion)
       throw DataError("mask contours of version " + std::to_string(v) + "; this program reads up to version " +
                           std::to_string(MaskContours::kVersion),

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
+#include "thead/base/JsonNumbers.h"
 #include "thead/base/Random.h"
 #include "thead/base/Text.h"
 #include "thead/phonetics/Phoneme.h"
@@ -100,20 +101,19 @@ void MotionLibrary::write(const std::filesystem::path& path) const {
 MotionLibrary MotionLibrary::read(const std::filesystem::path& path) {
   const auto ctx = ErrorContext::inFile(path);
   nlohmann::json j = nlohmann::json::parse(readTextFile(path).utf8, nullptr, false);
-  if (j.is_discarded() || j.value("format", "") != "thead-motion-library")
+  if (j.is_discarded() || !j.is_object() || !j.contains("format") || j["format"] != "thead-motion-library")
     throw DataError("not a motion library (thead-motion-library JSON)", ctx);
-  if (j.value("version", 0) != 1)
-    throw DataError(
-        "motion library of version " + std::to_string(j.value("version", 0)) + "; this program reads version 1", ctx);
   MotionLibrary lib;
   try {
+    if (jsonWholeOr<int>(j, "version", 0) != 1)
+      throw DataError("motion library of version " + j["version"].dump() + "; this program reads version 1", ctx);
     for (const auto& r : j.at("motions")) {
       MotionSegment m;
       auto k = prosodicMotionFromName(r.at("kind").get<std::string>());
       if (!k) throw DataError("unknown motion kind \"" + r.at("kind").get<std::string>() + "\"", ctx);
       m.kind = *k;
       m.fps = r.at("fps").get<double>();
-      m.accentFrame = r.at("accent_frame").get<int>();
+      m.accentFrame = jsonWhole<int>(r.at("accent_frame"));
       m.source = r.value("source", "");
       for (const auto& a : r.at("rotation_deg"))
         m.rotationDeg.emplace_back(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>());

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
+#include "thead/base/JsonNumbers.h"
 #include "thead/base/Text.h"
 
 namespace thead::core {
@@ -113,7 +114,7 @@ Session Session::open(const std::filesystem::path& dir) {
   }
   try {
     if (!j.is_object() || j.value("format", "") != "thead-session") fail("not a thead session manifest");
-    int version = j.value("version", 0);
+    int version = jsonWholeOr<int>(j, "version", 0);
     if (version > kVersion)
       fail("written by a newer thead (version " + std::to_string(version) + "; this one reads " +
            std::to_string(kVersion) + ")");

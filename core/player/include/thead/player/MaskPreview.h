@@ -14,9 +14,9 @@
 namespace thead::core {
 
 struct MaskPreview {
-  cv::Mat frame;         ///< the base frame with the sample drawn on it (8-bit BGR, the camera's size)
-  double seam = NAN;     ///< seamGradient there: grey levels a pixel across the soft border
-  cv::Rect region;       ///< where the part lands in the frame, with kMaskRegionMargin around it
+  cv::Mat frame;      ///< the base frame with the sample drawn on it (8-bit BGR, the camera's size)
+  double seam = NAN;  ///< seamGradient there: grey levels a pixel across the soft border
+  cv::Rect region;    ///< where the part lands in the frame, with kMaskRegionMargin around it
 };
 
 /// Share of the part's size shown around it in MaskPreview::region.
@@ -25,8 +25,8 @@ inline constexpr double kMaskRegionMargin = 0.35;
 /// The part's sample of sampleFrame drawn on baseFrame's recorded base face through alpha8
 /// (8-bit, the part's view size), with the model's grain, as the 2.5D renderer draws a frame.
 /// Throws DataError for a model without base-face crops, a part without an overlay or sample.
-MaskPreview previewMask(const TalkingHead& head, const std::string& part, const cv::Mat& alpha8,
-                        int64_t sampleFrame, int64_t baseFrame);
+MaskPreview previewMask(const TalkingHead& head, const std::string& part, const cv::Mat& alpha8, int64_t sampleFrame,
+                        int64_t baseFrame);
 
 /// The mean seam of `samples` samples spread evenly over the kept frames, each drawn on the
 /// model's first kept frame (a neutral face) through alpha8. NaN for a model without base-face

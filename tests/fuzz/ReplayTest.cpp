@@ -1,0 +1,124 @@
+// The fuzz targets replayed in the normal test suite (THEAD_FUZZ_REPLAY): every seed of
+// corpus/NAME and every input that once made a finding (regressions/NAME) goes through its
+// target; a reader may only accept it or refuse it with a core::Error (FuzzSupport.h: anything
+// else aborts). The findings are also checked for the clear error they now give.
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "FuzzSupport.h"
+#include "thead/analysis/FaceTrack.h"
+#include "thead/base/Error.h"
+#include "thead/geometry/Camera.h"
+#include "thead/media/VideoIndex.h"
+#include "thead/mesh/HeadModelIo.h"
+#include "thead/player/VisualProsody.h"
+
+namespace fs = std::filesystem;
+using namespace thead;
+
+namespace thead::fuzz {
+
+std::map<std::string, Target>& registry() {
+  static std::map<std::string, Target> targets;
+  return targets;
+}
+
+int registerTarget(const char* name, Target target) {
+  registry()[name] = target;
+  return 0;
+}
+
+}  // namespace thead::fuzz
+
+namespace {
+
+const fs::path kFuzzDir = THEAD_FUZZ_DIR;
+constexpr size_t kTargets = 16;  // tests/fuzz/CMakeLists.txt
+
+std::string bytesOf(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Runs every file of dir through the target; returns how many.
+int replay(fuzz::Target target, const fs::path& dir) {
+  int n = 0;
+  if (!fs::is_directory(dir)) return 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string b = bytesOf(e.path());
+    SCOPED_TRACE(e.path().string());
+    target(reinterpret_cast<const uint8_t*>(b.data()), b.size());
+    ++n;
+  }
+  return n;
+}
+
+/// The refusal a reader gives a finding's input: its message, or "" when it took it.
+template <class F>
+std::string refusal(F&& read) {
+  try {
+    read();
+  } catch (const core::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(FuzzReplay, EveryTargetRunsItsSeedsAndPastFindingsClean) {
+  EXPECT_EQ(fuzz::registry().size(), kTargets) << "a target of tests/fuzz left out of the replay";
+  for (const auto& [name, target] : fuzz::registry()) {
+    const int seeds = replay(target, kFuzzDir / "corpus" / name);
+    const int findings = replay(target, kFuzzDir / "regressions" / name);
+    std::printf("fuzz_%s: %d seeds, %d past findings replayed\n", name.c_str(), seeds, findings);
+    EXPECT_GT(seeds, 0) << name << " has no seeds in tests/fuzz/corpus/" << name;
+  }
+}
+
+TEST(FuzzReplay, AnObjVertexWithoutCoordinatesIsRefusedWithItsLine) {
+  // OpenMesh's reader overran its arrays on it (heap-buffer-overflow under ASan).
+  const fs::path dir = fuzz::scratch() / "obj-finding";
+  fs::create_directories(dir);
+  for (const auto& e : fs::directory_iterator(THEAD_FUZZ_GENERIC_HEAD))
+    fs::copy_file(e.path(), dir / e.path().filename(), fs::copy_options::overwrite_existing);
+  fs::copy_file(kFuzzDir / "regressions/head_obj/vertex-without-coordinates.obj", dir / "mouth.obj",
+                fs::copy_options::overwrite_existing);
+  const std::string why = refusal([&] { mesh::readHeadModel(dir); });
+  std::printf("%s\n", why.c_str());
+  EXPECT_NE(why.find("mouth.obj:76"), std::string::npos) << why;
+  EXPECT_NE(why.find("three numbers"), std::string::npos) << why;
+}
+
+TEST(FuzzReplay, AFaceTrackFrameThatIsNotAWholeNumberIsRefused) {
+  // Its NaN frame number was cast to an integer (undefined behaviour under UBSan).
+  const std::string why = refusal([] { core::readFaceTrackCsv(kFuzzDir / "regressions/face_track/nan-frame-number.csv"); });
+  EXPECT_NE(why.find("not a whole number"), std::string::npos) << why;
+}
+
+TEST(FuzzReplay, AMotionLibraryThatIsNotAnObjectIsRefused) {
+  // nlohmann's type_error escaped the reader, past its error handling.
+  const std::string why =
+      refusal([] { core::MotionLibrary::read(kFuzzDir / "regressions/motion_library/not-an-object.json"); });
+  EXPECT_NE(why.find("not a motion library"), std::string::npos) << why;
+}
+
+TEST(FuzzReplay, ACalibrationWithAWidthNoIntegerHoldsIsRefused) {
+  // nlohmann's get<int>() cast 1e60 to int (undefined behaviour under UBSan); jsonWhole refuses it.
+  const std::string why = refusal([] { core::readCalibration(kFuzzDir / "regressions/calibration/huge-width.json"); });
+  std::printf("%s\n", why.c_str());
+  EXPECT_NE(why.find("huge-width.json"), std::string::npos) << why;
+  EXPECT_NE(why.find("out of range"), std::string::npos) << why;
+}
+
+TEST(FuzzReplay, AVideoIndexClaimingMoreFramesThanItHoldsIsRebuiltNotReserved) {
+  // It asked for 8e15 frames' worth of memory before reading one.
+  EXPECT_FALSE(core::VideoIndex::load(kFuzzDir / "regressions/video_index/huge-frame-count.thmap").has_value());
+}
