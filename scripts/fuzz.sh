@@ -6,6 +6,7 @@
 #   scripts/fuzz.sh [TARGET ...] [--seconds N] [--build-only] [--list]
 #
 # TARGET: names as in tests/fuzz/CMakeLists.txt (labels, markup, ...); none: all of them.
+# Dictionaries: tests/fuzz/NAME.dict, else json.dict for the targets whose seeds are JSON.
 # --seconds N: how long each target runs (default 25). A crash, leak, timeout (10 s an input) or
 # out-of-memory (2 GB) stops that target and leaves its input in build-fuzz/findings/NAME/;
 # the script prints a table (executions, coverage, findings) and fails when any target found one.
@@ -46,8 +47,13 @@ summary=()
 for t in "${targets[@]}"; do
   corpus="$build/corpus/$t" findings="$build/findings/$t/" log="$build/logs/$t.log"
   mkdir -p "$corpus" "$findings" "$(dirname "$log")"
+  # The target's dictionary: NAME.dict, else json.dict for a target whose seeds are JSON.
   dict=()
-  [[ -f "$root/tests/fuzz/$t.dict" ]] && dict=(-dict="$root/tests/fuzz/$t.dict")
+  if [[ -f "$root/tests/fuzz/$t.dict" ]]; then
+    dict=(-dict="$root/tests/fuzz/$t.dict")
+  elif head -c1 "$(ls "$root/tests/fuzz/corpus/$t"/* | head -1)" | grep -q '{'; then
+    dict=(-dict="$root/tests/fuzz/json.dict")
+  fi
   status=0
   TMPDIR="${TMPDIR:-/tmp}" "$build/bin/fuzz_$t" "${dict[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$findings" "$corpus" "$root/tests/fuzz/corpus/$t" >"$log" 2>&1 || status=$?

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
-#include "thead/base/JsonNumbers.h"
+#include "thead/base/JsonFields.h"
 #include "thead/base/Text.h"
 
 #ifndef THEAD_RESOURCE_DIR
@@ -175,7 +175,7 @@ core::HeadModel readHeadModel(const std::filesystem::path& dir) {
   }
   core::HeadModel m;
   try {
-    if (j.value("format", "") != "thead-head-model")
+    if (!core::jsonFormatIs(j, "thead-head-model"))
       throw DataError("not a thead head model description", ErrorContext::inFile(desc));
     int version = core::jsonWhole<int>(j.at("version"));
     if (version != core::HeadModel::kVersion)

@@ -52,9 +52,7 @@ inline std::filesystem::path writeScratch(const std::string& name, std::string_v
   return p;
 }
 
-inline std::string_view asText(const uint8_t* data, size_t size) {
-  return {reinterpret_cast<const char*>(data), size};
-}
+inline std::string_view asText(const uint8_t* data, size_t size) { return {reinterpret_cast<const char*>(data), size}; }
 
 /// Runs f: returns normally or refuses with core::Error; anything else aborts with its message.
 template <class F>
@@ -75,12 +73,11 @@ void expectClean(F&& f) {
 /// (THEAD_FUZZ_REPLAY, tests/fuzz/ReplayTest.cpp) a function registered under NAME, so that every
 /// seed and every input that once made a finding runs in the normal test suite.
 #ifdef THEAD_FUZZ_REPLAY
-#define THEAD_FUZZ_TARGET(name)                                              \
-  static int theadFuzz_##name(const uint8_t* data, size_t size);            \
-  [[maybe_unused]] static const int theadFuzzRegistered_##name =            \
-      ::thead::fuzz::registerTarget(#name, theadFuzz_##name);               \
+#define THEAD_FUZZ_TARGET(name)                                  \
+  static int theadFuzz_##name(const uint8_t* data, size_t size); \
+  [[maybe_unused]] static const int theadFuzzRegistered_##name = \
+      ::thead::fuzz::registerTarget(#name, theadFuzz_##name);    \
   static int theadFuzz_##name(const uint8_t* data, size_t size)
 #else
 #define THEAD_FUZZ_TARGET(name) extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 #endif
-

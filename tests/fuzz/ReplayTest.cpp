@@ -17,6 +17,7 @@
 #include "thead/media/VideoIndex.h"
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/player/VisualProsody.h"
+#include "thead/synthesis/SearchSettings.h"
 
 namespace fs = std::filesystem;
 using namespace thead;
@@ -99,7 +100,8 @@ TEST(FuzzReplay, AnObjVertexWithoutCoordinatesIsRefusedWithItsLine) {
 
 TEST(FuzzReplay, AFaceTrackFrameThatIsNotAWholeNumberIsRefused) {
   // Its NaN frame number was cast to an integer (undefined behaviour under UBSan).
-  const std::string why = refusal([] { core::readFaceTrackCsv(kFuzzDir / "regressions/face_track/nan-frame-number.csv"); });
+  const std::string why =
+      refusal([] { core::readFaceTrackCsv(kFuzzDir / "regressions/face_track/nan-frame-number.csv"); });
   EXPECT_NE(why.find("not a whole number"), std::string::npos) << why;
 }
 
@@ -116,6 +118,15 @@ TEST(FuzzReplay, ACalibrationWithAWidthNoIntegerHoldsIsRefused) {
   std::printf("%s\n", why.c_str());
   EXPECT_NE(why.find("huge-width.json"), std::string::npos) << why;
   EXPECT_NE(why.find("out of range"), std::string::npos) << why;
+}
+
+TEST(FuzzReplay, ASettingsFileWhoseFormatIsNotAStringIsRefused) {
+  // nlohmann's value("format", "") threw a type_error past the reader's checks.
+  const std::string why = refusal([] {
+    core::SearchSettings s;
+    core::readSearchSettings(kFuzzDir / "regressions/search_settings/format-not-a-string.json", s);
+  });
+  EXPECT_NE(why.find("not a search settings file"), std::string::npos) << why;
 }
 
 TEST(FuzzReplay, AVideoIndexClaimingMoreFramesThanItHoldsIsRebuiltNotReserved) {

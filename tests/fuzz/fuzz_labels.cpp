@@ -1,4 +1,5 @@
-// Fuzz target: every label format: thesis phoneme file, TextGrid long and short (UTF-8, UTF-16), Audacity, GRID .align, TIMIT .phn/.wrd. A bad input must be refused with a core::Error (FuzzSupport.h).
+// Fuzz target: every label format: thesis phoneme file, TextGrid long and short (UTF-8, UTF-16), Audacity, GRID .align,
+// TIMIT .phn/.wrd. A bad input must be refused with a core::Error (FuzzSupport.h).
 #include <cstddef>
 #include <cstdint>
 

@@ -19,7 +19,7 @@
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"
-#include "thead/base/JsonNumbers.h"
+#include "thead/base/JsonFields.h"
 #include "thead/base/Text.h"
 #include "thead/media/VideoReader.h"
 #include "thead/session/Session.h"
@@ -97,7 +97,7 @@ AnalysisTraining AnalysisTraining::read(const std::filesystem::path& path) {
   AnalysisTraining t;
   try {
     auto j = nlohmann::json::parse(readTextFile(path).utf8);
-    if (j.value("format", "") != "thead-analysis-training")
+    if (!jsonFormatIs(j, "thead-analysis-training"))
       throw DataError("not an analysis training file", ErrorContext::inFile(path));
     if (jsonWhole<int>(j.at("version")) != 1)
       throw DataError("training file of version " + std::to_string(jsonWhole<int>(j.at("version"))) +

@@ -15,7 +15,7 @@
 #include "Catalog.h"
 #include "Sqlite.h"
 #include "thead/base/Error.h"
-#include "thead/base/JsonNumbers.h"
+#include "thead/base/JsonFields.h"
 #include "thead/base/Text.h"
 #include "thead/database/ModelMasks.h"
 #include "thead/phonetics/VisemeHierarchy.h"
@@ -311,8 +311,7 @@ ModelDatabase ModelDatabase::open(const fs::path& dir) {
                   ErrorContext::inFile(manifest));
   try {
     auto j = nlohmann::json::parse(readTextFile(manifest).utf8);
-    if (j.value("format", "") != "thead-model")
-      throw DataError("not a talent model manifest", ErrorContext::inFile(manifest));
+    if (!jsonFormatIs(j, "thead-model")) throw DataError("not a talent model manifest", ErrorContext::inFile(manifest));
     int v = jsonWholeOr<int>(j, "version", 0);
     if (v != kVersion)
       throw DataError("model of version " + std::to_string(v) + "; this program reads version " +

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
-#include "thead/base/JsonNumbers.h"
+#include "thead/base/JsonFields.h"
 #include "thead/base/Text.h"
 
 namespace thead::core {

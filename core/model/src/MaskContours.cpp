@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
-#include "thead/base/JsonNumbers.h"
+#include "thead/base/JsonFields.h"
 #include "thead/base/Text.h"
 
 namespace thead::core {
@@ -133,8 +133,7 @@ MaskContours readMaskContours(const std::filesystem::path& path) {
   MaskContours m;
   try {
     auto j = nlohmann::json::parse(readTextFile(path).utf8);
-    if (j.value("format", "") != "thead-mask-contours")
-      throw DataError("not a mask-contour file", ErrorContext::inFile(path));
+    if (!jsonFormatIs(j, "thead-mask-contours")) throw DataError("not a mask-contour file", ErrorContext::inFile(path));
     int v = jsonWholeOr<int>(j, "version", 0);
     if (v > MaskContours::kVersion)
       throw DataError("mask contours of version " + std::to_string(v) + "; this program reads up to version " +

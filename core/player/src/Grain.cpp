@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "thead/base/Error.h"
+#include "thead/base/JsonFields.h"
 #include "thead/media/VideoReader.h"
 #include "thead/player/LowerFace.h"
 #include "thead/player/PartOverlay.h"
@@ -196,7 +197,7 @@ std::map<std::string, double> readGrain(const fs::path& modelDir) {
   if (!in) throw IoError("can't read the grain file", ErrorContext::inFile(file));
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
-    if (j.value("format", "") != "thead-grain") throw DataError("not a grain file (format is not \"thead-grain\")");
+    if (!jsonFormatIs(j, "thead-grain")) throw DataError("not a grain file (format is not \"thead-grain\")");
     for (const auto& [part, v] : j.at("parts").items()) {
       const double sd = v.at("sd").get<double>();
       if (!(sd >= 0) || sd > 64) throw DataError("the grain of " + part + " must be 0..64 grey levels");

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
-#include "thead/base/JsonNumbers.h"
+#include "thead/base/JsonFields.h"
 #include "thead/base/Random.h"
 #include "thead/base/Text.h"
 #include "thead/phonetics/Phoneme.h"

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
-#include "thead/base/JsonNumbers.h"
+#include "thead/base/JsonFields.h"
 #include "thead/base/Text.h"
 
 namespace thead::core {
@@ -113,7 +113,7 @@ Session Session::open(const std::filesystem::path& dir) {
     throw DataError(std::string("session manifest is not valid JSON: ") + e.what(), ErrorContext::inFile(manifest));
   }
   try {
-    if (!j.is_object() || j.value("format", "") != "thead-session") fail("not a thead session manifest");
+    if (!j.is_object() || !jsonFormatIs(j, "thead-session")) fail("not a thead session manifest");
     int version = jsonWholeOr<int>(j, "version", 0);
     if (version > kVersion)
       fail("written by a newer thead (version " + std::to_string(version) + "; this one reads " +

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "thead/base/Error.h"
+#include "thead/base/JsonFields.h"
 
 namespace thead::core {
 
@@ -139,7 +140,7 @@ void readSearchSettings(const fs::path& file, SearchSettings& settings) {
     throw DataError(std::string("the search settings are not JSON: ") + e.what(), ErrorContext::inFile(file));
   }
   auto fail = [&](const std::string& m) { throw DataError(m, ErrorContext::inFile(file)); };
-  if (!j.is_object() || j.value("format", "") != kFormat)
+  if (!j.is_object() || !jsonFormatIs(j, kFormat))
     fail(std::string("not a search settings file (its \"format\" is not \"") + kFormat + "\")");
   if (!j.contains("settings") || !j["settings"].is_object()) fail("no \"settings\" object");
   SearchSettings read = settings;

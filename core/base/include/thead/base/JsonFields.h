@@ -1,8 +1,9 @@
 #pragma once
-// Whole numbers read from JSON the project did not write itself: nlohmann's get<int>() casts a
-// double such as 1e60 or a negative size without a check (undefined behaviour, found by the
-// fuzzer); jsonWhole<T> refuses them with the json::out_of_range the readers already turn into
-// a DataError naming the file.
+// Fields read from JSON the project did not write itself, checked (each found wanting by the
+// fuzzer): nlohmann's get<int>() casts a double such as 1e60 without a check (undefined
+// behaviour), so jsonWhole<T> refuses it with the json::out_of_range the readers already turn into
+// a DataError naming the file; value("format", "") throws a type_error for a format that is not
+// a string, where jsonFormatIs says "not this kind of file".
 
 #include <cmath>
 #include <cstdint>
@@ -50,6 +51,13 @@ T jsonWholeOr(const nlohmann::json& obj, const char* key, T fallback) {
   if (!obj.is_object()) throw nlohmann::json::type_error::create(306, "not an object: " + obj.dump(), &obj);
   const auto it = obj.find(key);
   return it == obj.end() ? fallback : jsonWhole<T>(*it);
+}
+
+/// Whether the JSON is an object whose "format" is the string `format` (never throws).
+inline bool jsonFormatIs(const nlohmann::json& j, const char* format) {
+  if (!j.is_object()) return false;
+  const auto it = j.find("format");
+  return it != j.end() && it->is_string() && it->get_ref<const std::string&>() == format;
 }
 
 }  // namespace thead::core
