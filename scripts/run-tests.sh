@@ -8,7 +8,9 @@
 #
 # --sanitize address: the core's tests (no GUI) built with AddressSanitizer + UBSan into
 # build-asan/ and run (a report fails its test; leaks too). --sanitize thread: the same under
-# ThreadSanitizer into build-tsan/. Suppressions, if any: scripts/sanitizer-suppressions/.
+# ThreadSanitizer into build-tsan/. Both run without ../shared/data (THEAD_SHARED_DATA=none: its
+# fixtures would take an hour to build under the sanitizers); set THEAD_SHARED_DATA=DIR to use it.
+# Suppressions, if any: scripts/sanitizer-suppressions/.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 fuzz=1
@@ -17,7 +19,7 @@ while [[ $# -gt 0 ]]; do
   case "$1" in
     --no-fuzz) fuzz=0; shift ;;
     --sanitize) sanitize="$2"; shift 2 ;;
-    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) echo "run-tests.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -29,6 +31,7 @@ if [[ -n "$sanitize" ]]; then
   export THEAD_BUILD_DIR="${THEAD_BUILD_DIR:-$root/$dir}"
   bash "$root/scripts/build.sh" -DTHEAD_BUILD_TESTS=ON -DTHEAD_BUILD_BENCH=OFF -DTHEAD_BUILD_GUI=OFF \
     -DTHEAD_SANITIZE="$sanitize"
+  export THEAD_SHARED_DATA="${THEAD_SHARED_DATA:-none}"
   sup="$root/scripts/sanitizer-suppressions"
   export ASAN_OPTIONS="detect_leaks=1:${ASAN_OPTIONS:-}"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"

@@ -14,9 +14,12 @@
 #include "thead/analysis/FaceTrack.h"
 #include "thead/base/Error.h"
 #include "thead/geometry/Camera.h"
+#include "thead/labels/LabelFormat.h"
+#include "thead/media/Audio.h"
 #include "thead/media/VideoIndex.h"
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/player/VisualProsody.h"
+#include "thead/session/Session.h"
 #include "thead/synthesis/SearchSettings.h"
 
 namespace fs = std::filesystem;
@@ -127,6 +130,39 @@ TEST(FuzzReplay, ASettingsFileWhoseFormatIsNotAStringIsRefused) {
     core::readSearchSettings(kFuzzDir / "regressions/search_settings/format-not-a-string.json", s);
   });
   EXPECT_NE(why.find("not a search settings file"), std::string::npos) << why;
+}
+
+TEST(Limits, FilesThatAskForTooMuchAreRefusedBeforeMemoryIsSpent) {
+  // A TextGrid tier claiming a billion intervals.
+  std::string tg = bytesOf(kFuzzDir / "corpus/labels/a-TextGrid").substr(1);
+  const size_t at = tg.find("intervals: size = ");
+  ASSERT_NE(at, std::string::npos);
+  tg.replace(at, tg.find('\n', at) - at, "intervals: size = 1000000000");
+  const fs::path big = fuzz::writeScratch("billion.TextGrid", tg);
+  std::string why = refusal([&] { core::readLabels(big); });
+  std::printf("%s\n", why.c_str());
+  EXPECT_NE(why.find("billion.TextGrid:"), std::string::npos) << why;
+  // JSON nested a hundred thousand deep (a recursive parser would overflow its stack).
+  const std::string deep =
+      "{\"format\": \"thead-session\", \"x\": " + std::string(100000, '[') + std::string(100000, ']') + "}";
+  fuzz::writeScratch("deep/session.json", deep);
+  why = refusal([] { core::Session::open(fuzz::scratch() / "deep"); });
+  EXPECT_NE(why.find("session.json"), std::string::npos) << why;
+  // A WAV header claiming 4 GB of samples over a file of 100 bytes.
+  std::string wav = "RIFF";
+  auto u32 = [&](uint32_t v) {
+    for (int k = 0; k < 4; ++k) wav += static_cast<char>((v >> (8 * k)) & 0xff);
+  };
+  auto u16 = [&](uint16_t v) { wav += static_cast<char>(v & 0xff), wav += static_cast<char>(v >> 8); };
+  u32(0xFFFFFFF0), wav += "WAVEfmt ", u32(16), u16(1), u16(1), u32(16000), u32(32000), u16(2), u16(16);
+  wav += "data", u32(0xFFFFFFE0), wav += std::string(100, '\0');
+  const fs::path huge = fuzz::writeScratch("huge.wav", wav);
+  try {
+    const core::AudioBuffer a = core::readAudioFile(huge);
+    EXPECT_LE(a.samples.size(), 100u) << "only the samples the file holds";
+  } catch (const core::Error& e) {
+    std::printf("%s\n", e.what());  // or refused: either way no 4 GB
+  }
 }
 
 TEST(FuzzReplay, AVideoIndexClaimingMoreFramesThanItHoldsIsRebuiltNotReserved) {

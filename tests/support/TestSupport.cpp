@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -16,7 +17,11 @@
 namespace thead::test {
 
 std::filesystem::path sharedData() {
-  std::filesystem::path p = THEAD_SHARED_DATA_DIR;
+  // THEAD_SHARED_DATA: another data folder, or "none" to run as if there were none (the
+  // sanitizer builds, where rebuilding the GRID fixtures would take an hour).
+  const char* env = std::getenv("THEAD_SHARED_DATA");
+  if (env && std::string(env) == "none") return {};
+  std::filesystem::path p = env && *env ? env : THEAD_SHARED_DATA_DIR;
   return std::filesystem::is_directory(p) ? p : std::filesystem::path();
 }
 
