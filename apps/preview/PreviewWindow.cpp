@@ -55,6 +55,7 @@ PreviewWindow::PreviewWindow(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle("thead synthesis preview");
   buildUi();
   timer_.setTimerType(Qt::PreciseTimer);
+  connect(&outsideTimer_, &QTimer::timeout, this, [this] { guard([&] { checkOutsideChanges(); }); });
   text_->installEventFilter(this);  // Ctrl+Enter in the text box says it
   stripLater_.setSingleShot(true);
   stripLater_.setInterval(0);
@@ -220,6 +221,12 @@ void PreviewWindow::buildUi() {
     for (const QString& m : QSettings("thead", "thead-preview").value("recentModels").toStringList())
       recent->addAction(m, this, [this, m] { guard([&] { openModel(m.toStdString()); }); });
   });
+  file->addAction("Re&open model", QKeySequence(Qt::Key_F5), this, [this] {
+    guard([&] {
+      if (modelDir_.empty()) throw core::DataError("no model is open");
+      openModel(modelDir_);
+    });
+  });
   file->addAction("&Export video...", this, [this] {
     const QString f = QFileDialog::getSaveFileName(this, "Export the sentence", "sentence.mp4", "MP4 video (*.mp4)");
     if (!f.isEmpty()) exportVideo(f.toStdString());
@@ -294,6 +301,13 @@ bool PreviewWindow::openModel(const fs::path& dir) {
               .arg(head_->frames().size())
               .arg(head_->camera().width)
               .arg(head_->camera().height));
+  outsideTimer_.start(kOutsideCheckMs);
+  return true;
+}
+
+bool PreviewWindow::checkOutsideChanges() {
+  if (!head_ || busy_ || !head_->database().changedElsewhere()) return false;
+  message("the model was changed by another program: File > Reopen (F5) synthesizes with its edits");
   return true;
 }
 
@@ -403,15 +417,17 @@ bool PreviewWindow::synthesize() {
     std::string why;
     if (!o.isValid(&why)) throw core::DataError(why);
     core::PreviewResult r;
+    widgets::ProgressOutcome outcome;
     {
       const BusyScope busy(busy_);
       stripLater_.stop();
-      widgets::runWithProgress(
+      outcome = widgets::runWithProgress(
           this, "Synthesizing",
           [&](core::ProgressSink& p) { r = core::planPreview(*head_, core::SpeechInput::fromText(text), o, &p); },
           nullptr, progressDelayMs_);
     }
-    if (r.cancelled) throw core::DataError("synthesis cancelled: nothing changed");
+    // Cancel pressed, even as the work was finishing: nothing changes, as the user asked.
+    if (r.cancelled || outcome.cancelled) throw core::DataError("synthesis cancelled: nothing changed");
     if (r.frames.empty()) throw core::DataError("the text gave no frames (nothing to say)");
     renderer_ = core::makeHeadRenderer(*head_, o.renderer);
     result_ = std::move(r);

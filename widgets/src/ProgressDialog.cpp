@@ -93,6 +93,7 @@ ProgressOutcome runWithProgress(QWidget* parent, const QString& title,
   if (!done.load()) loop.exec();
   worker.join();
   poll.stop();
+  if (dialog.wasCanceled()) sink.cancel();  // pressed after the last poll, as the work finished
   if (dialogOut) *dialogOut = nullptr;
   ProgressOutcome out;
   double f;

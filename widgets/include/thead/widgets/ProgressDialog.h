@@ -15,7 +15,7 @@ class QProgressDialog;
 namespace thead::widgets {
 
 struct ProgressOutcome {
-  bool cancelled = false;  ///< the user pressed Cancel (the work saw it and returned)
+  bool cancelled = false;  ///< the user pressed Cancel (the work may have finished first: the caller drops it)
   int reports = 0;         ///< progress reports received
 };
 
