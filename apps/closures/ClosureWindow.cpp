@@ -52,6 +52,18 @@ ClosureWindow::ClosureWindow(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle("thead closure corrector");
   buildUi();
   resize(1280, 860);
+  connect(&outsideTimer_, &QTimer::timeout, this, [this] { guard([&] { checkOutsideChanges(); }); });
+}
+
+bool ClosureWindow::checkOutsideChanges() {
+  if (!db_ || !db_->changedElsewhere()) return false;
+  const int before = left();
+  review();
+  message(QString("the model was changed by another program: the closures are reviewed again (%1 left to check, "
+                  "were %2)")
+              .arg(left())
+              .arg(before));
+  return true;
 }
 
 void ClosureWindow::message(const QString& text, bool error) {
@@ -181,6 +193,7 @@ void ClosureWindow::openModel(const fs::path& dir) {
   current_.reset();
   review();
   select(0);
+  outsideTimer_.start(kOutsideCheckMs);
 }
 
 void ClosureWindow::review(const std::string& sentence) {

@@ -8,6 +8,7 @@
 // transaction with its history entry: Undo and Redo are the database's.
 
 #include <QMainWindow>
+#include <QTimer>
 #include <filesystem>
 #include <optional>
 #include <set>
@@ -72,6 +73,11 @@ class ClosureWindow : public QMainWindow {
   bool redo();
   /// Closures still to check: measured, not closed, not rejected.
   int left() const;
+  /// When another program (thead db, the mask editor, a second corrector) has committed an edit
+  /// to the model since the last look: the list is reviewed again and the status bar says so.
+  /// Runs every kOutsideCheckMs while a model is open; true when it reloaded.
+  bool checkOutsideChanges();
+  static constexpr int kOutsideCheckMs = 2000;
 
   core::ModelDatabase& database() { return *db_; }
   widgets::TimelineView* timelineView() const { return timeline_; }
@@ -96,6 +102,7 @@ class ClosureWindow : public QMainWindow {
   }
 
   std::optional<core::ModelDatabase> db_;
+  QTimer outsideTimer_;  // checkOutsideChanges()
   core::ClosureReviewOptions options_;
   std::vector<core::ClosureReview> all_, shown_;
   std::set<ClosureKey> rejected_;

@@ -65,6 +65,7 @@ MaskWindow::MaskWindow(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle("thead mask editor");
   buildUi();
   connectEditing();
+  connect(&outsideTimer_, &QTimer::timeout, this, [this] { guard([&] { checkOutsideChanges(); }); });
   playTimer_.setTimerType(Qt::PreciseTimer);
   connect(&playTimer_, &QTimer::timeout, this, [this] {
     // The frame of the clock's time; the last one ends the playback.
@@ -249,6 +250,7 @@ void MaskWindow::openModel(const fs::path& dir) {
   setWindowTitle(QString("thead mask editor: %1").arg(QString::fromStdString(dir.filename().string())));
   part_.clear();
   setPart(core::parts::kMouth);
+  outsideTimer_.start(kOutsideCheckMs);
 }
 
 bool MaskWindow::setPart(const std::string& part) {
@@ -525,6 +527,25 @@ bool MaskWindow::playSentence(const QString& text) {
 bool MaskWindow::playingSentence() const { return playTimer_.isActive(); }
 
 bool MaskWindow::unsaved() const { return contours_ != saved_; }
+
+bool MaskWindow::checkOutsideChanges() {
+  if (!db_ || part_.empty() || !db_->changedElsewhere()) return false;
+  const auto m = db_->mask(part_);
+  const bool painted = m && m->painted;
+  const core::PartContours stored = m && !m->painted ? m->contours : core::PartContours{};
+  if (painted == painted_ && stored == saved_) return false;
+  const QString part = QString::fromStdString(part_);
+  if (unsaved()) {
+    message(QString("another program changed the %1 mask; your unsaved edit stays (Save replaces it, the other "
+                    "stays in the model's history)")
+                .arg(part));
+    return true;
+  }
+  loadMask();
+  refresh(contours_, true);
+  message(QString("another program changed the %1 mask: shown").arg(part));
+  return true;
+}
 
 void MaskWindow::setCheckerboard(bool on) {
   checkerboard_ = on;

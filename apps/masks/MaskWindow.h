@@ -83,6 +83,12 @@ class MaskWindow : public QMainWindow {
   /// The model's own undo (thead db undo): takes the last saved edit back and shows that mask.
   bool undoSaved();
   bool unsaved() const;
+  /// When another program has committed to the model since the last look and this part's
+  /// stored mask is not what this editor saved or loaded: shown if there is no unsaved edit,
+  /// else the editor says so and keeps the edit (Save then replaces it; the other stays in the
+  /// history). Runs every kOutsideCheckMs; true when the stored mask changed.
+  bool checkOutsideChanges();
+  static constexpr int kOutsideCheckMs = 2000;
 
   /// The alpha of the contours (CV_32F, the view's size), the samples whose lips (lids) it cuts, the
   /// seam it makes on the blended frame (grey levels a pixel across the soft border).
@@ -159,6 +165,7 @@ class MaskWindow : public QMainWindow {
   QListWidget* cutList_ = nullptr;
   // The sentence played through the edited mask.
   QTimer playTimer_;
+  QTimer outsideTimer_;  // checkOutsideChanges()
   std::optional<core::AnimationPlan> plan_;
   std::unique_ptr<core::HeadRenderer> renderer_;
   int played_ = 0, lastPlayed_ = -1;  // distinct frames shown, the last one

@@ -51,6 +51,11 @@ class PreviewWindow : public QMainWindow {
   /// Behind a progress bar with Cancel when it takes a while (a cancel keeps the model shown);
   /// false when cancelled.
   bool openModel(const std::filesystem::path& dir);
+  /// When another program (the closure corrector, the mask editor, thead db) has committed an
+  /// edit to the open model: the status bar says so and File > Reopen (F5) synthesizes with it.
+  /// Runs every kOutsideCheckMs; true when it told.
+  bool checkOutsideChanges();
+  static constexpr int kOutsideCheckMs = 2000;
   /// Whether a long job (opening, synthesizing, exporting) is under way: a second one is refused.
   bool busy() const { return busy_; }
   /// Milliseconds a job runs before its progress bar shows (default 300; tests set 0 to cancel).
@@ -211,6 +216,7 @@ class PreviewWindow : public QMainWindow {
 
   // Playback: the clock is the sound's position where a device plays it, else a timer.
   QTimer timer_;
+  QTimer outsideTimer_;  // checkOutsideChanges()
   QElapsedTimer clock_;
   double clockStart_ = 0;  // seconds at clock_'s start
   QByteArray pcm_;

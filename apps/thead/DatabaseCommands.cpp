@@ -380,6 +380,23 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   auto hi = db->add_subcommand("history", "The edits, oldest first");
   hi->add_option("MODEL", *model, "model folder")->required();
   hi->callback([model, &run] { run = [model] { return runHistory(*model); }; });
+  auto ck =
+      db->add_subcommand("check", "Check the catalog: SQLite's integrity and foreign-key checks (exit 1 on a problem)");
+  ck->add_option("MODEL", *model, "model folder")->required();
+  ck->callback([model, &run] {
+    run = [model] {
+      const std::vector<std::string> problems = core::ModelDatabase::checkCatalog(*model);
+      for (const auto& p : problems) std::printf("problem: %s\n", p.c_str());
+      const fs::path cat = fs::path(*model) / core::ModelDatabase::kCatalogName;
+      if (!problems.empty()) {
+        std::printf("%s: damaged (%zu problems): rebuild the model with thead build-db\n", cat.c_str(),
+                    problems.size());
+        return 1;
+      }
+      std::printf("%s: sound (%zu history entries)\n", cat.c_str(), core::ModelDatabase::open(*model).history().size());
+      return 0;
+    };
+  });
   for (bool isUndo : {true, false}) {
     auto c = db->add_subcommand(isUndo ? "undo" : "redo", isUndo ? "Undo the last edit" : "Redo the last undone edit");
     c->add_option("MODEL", *model, "model folder")->required();

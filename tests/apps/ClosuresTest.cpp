@@ -211,6 +211,34 @@ class ClosuresTest : public QObject {
     }
   }
 
+  void seesTheEditsOfAnotherProgram() {
+    // thead db (or a second corrector) moves a closure's end while this one has the model open.
+    app::ClosureWindow w;
+    w.openModel(model_);
+    w.show();
+    QVERIFY(!w.closures().empty());
+    const core::ClosureReview c = w.closures().front();
+    const core::TimeRange was = c.labelled;
+    {
+      core::ModelDatabase other = core::ModelDatabase::open(model_);
+      other.moveBoundary(c.sentence, c.index, was.end - core::Seconds(0.01));
+    }
+    QTRY_VERIFY_WITH_TIMEOUT(w.lastMessage().contains("changed by another program"),
+                             5 * app::ClosureWindow::kOutsideCheckMs);
+    std::printf("%s: %s\n", which_.c_str(), w.lastMessage().toUtf8().constData());
+    bool found = false;
+    for (const auto& r : w.closures())
+      if (r.sentence == c.sentence && r.index == c.index) {
+        found = true;
+        QVERIFY(std::abs((r.labelled.end - (was.end - core::Seconds(0.01))).count()) < 1e-6);
+      }
+    QVERIFY(found);
+    // This window made no edit: its undo is the model's last (the other program's move).
+    QVERIFY(w.undo());
+    QVERIFY(w.lastMessage().contains("undone"));
+    QVERIFY2(!w.checkOutsideChanges(), "its own undo is not another's change");
+  }
+
   void badInputIsAClearError() {
     app::ClosureWindow w;
     try {

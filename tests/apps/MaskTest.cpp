@@ -197,6 +197,42 @@ class MaskTest : public QObject {
     shoot(w, "masks-eye-" + which_ + ".png");
   }
 
+  void seesAMaskSavedByAnotherProgram() {
+    // thead db masks --import (or a second editor) saves the mouth mask while this one shows it.
+    test::TempDir tmp;
+    const fs::path m = tmp.path() / "m";
+    test::copyFolder(fixture_ / "m", m);
+    app::MaskWindow w;
+    w.openModel(m);
+    w.show();
+    QVERIFY(!w.contours().inner.empty());
+    auto scaled = [](core::PartContours c, double k) {
+      glm::dvec2 mid(0);
+      for (const auto& p : c.outer) mid += p / static_cast<double>(c.outer.size());
+      for (auto* v : {&c.inner, &c.outer})
+        for (auto& p : *v) p = mid + k * (p - mid);
+      return c;
+    };
+    const core::PartContours theirs = scaled(w.contours(), 0.97);
+    core::ModelDatabase other = core::ModelDatabase::open(m);
+    other.setMask("mouth", theirs, "saved by another program");
+    QTRY_VERIFY_WITH_TIMEOUT(w.lastMessage().contains("another program changed the mouth mask: shown"),
+                             5 * app::MaskWindow::kOutsideCheckMs);
+    QVERIFY(w.contours() == theirs);
+    QVERIFY(!w.unsaved());
+    // With an edit of its own not saved, the editor keeps it and says so.
+    const core::PartContours mine = scaled(theirs, 0.98);
+    QVERIFY(w.apply(mine, "an edit"));
+    QVERIFY(w.unsaved());
+    other.setMask("mouth", scaled(theirs, 1.01), "saved again by another program");
+    QTRY_VERIFY_WITH_TIMEOUT(w.lastMessage().contains("your unsaved edit stays"), 5 * app::MaskWindow::kOutsideCheckMs);
+    std::printf("%s: %s\n", which_.c_str(), w.lastMessage().toUtf8().constData());
+    QVERIFY(w.contours() == mine);
+    QVERIFY2(w.save(), qPrintable(w.lastMessage()));
+    QVERIFY(core::ModelDatabase::open(m).mask("mouth")->contours == mine);
+    QCOMPARE(core::ModelDatabase::open(m).history().size(), other.history().size());
+  }
+
   void badInputIsAClearError() {
     app::MaskWindow w;
     QVERIFY(!w.setPart("mouth"));

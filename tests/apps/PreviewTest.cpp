@@ -2,6 +2,7 @@
 // on the GRID s1 model (when ../shared/data is there): open, type, Ctrl+Enter, play a second,
 // pause, scrub, step, click a segment of the path; bad markup and a missing model told. Run as
 // `preview_tests talent` or `preview_tests grid`; screenshots go to build/screenshots.
+#include <QAction>
 #include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
@@ -335,6 +336,35 @@ class PreviewTest : public QObject {
     w.setProgressDelay(300);
     w.setText("Bob bought a big blue bag.");
     QVERIFY2(w.synthesize(), qPrintable(w.lastMessage()));  // and the window works on
+  }
+
+  /// The closure corrector discards frames while the preview has the model open: told, F5 reopens.
+  void seesAnEditOfAnotherProgram() {
+    test::TempDir tmp;
+    const fs::path m = tmp.path() / "m";
+    test::copyFolder(model_, m);
+    app::PreviewWindow w;
+    w.openModel(m);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    {
+      core::ModelDatabase other = core::ModelDatabase::open(m);
+      const std::string s = other.frames().front().sentence;
+      other.discard(s, core::FrameRange{0, 4}, "a blink the technician did not want");
+    }
+    QTRY_VERIFY_WITH_TIMEOUT(w.lastMessage().contains("changed by another program"),
+                             5 * app::PreviewWindow::kOutsideCheckMs);
+    std::printf("%s: %s\n", which_.c_str(), qPrintable(w.lastMessage()));
+    QAction* reopen = nullptr;
+    for (QAction* a : w.findChildren<QAction*>())
+      if (a->text() == "Re&open model") reopen = a;
+    QVERIFY(reopen);
+    QCOMPARE(reopen->shortcut(), QKeySequence(Qt::Key_F5));
+    reopen->trigger();
+    QVERIFY2(w.lastMessage().startsWith("model "), qPrintable(w.lastMessage()));
+    QVERIFY(!w.checkOutsideChanges());
+    w.setText(which_ == "grid" ? "bin blue" : "Bob bought a big blue bag.");
+    QVERIFY2(w.synthesize(), qPrintable(w.lastMessage()));
   }
 
   /// The 3D renderer: the head model rendered with the chosen mouths.

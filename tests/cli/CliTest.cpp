@@ -1,6 +1,7 @@
 // The thead command line as a user meets it: help for every command, exit status, one-line
 // errors that name the file, and conversions of real files that Praat then reads.
 #include <algorithm>
+#include <fstream>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -26,48 +27,15 @@ void expectFailure(const std::string& args, const std::string& what) {
 }  // namespace
 
 TEST(Cli, EveryCommandHasHelp) {
-  for (const char* cmd : {"convert",
-                          "coverage",
-                          "phonemes",
-                          "visemes",
-                          "transcribe",
-                          "demo",
-                          "probe",
-                          "frame",
-                          "session import",
-                          "session status",
-                          "session label",
-                          "session plosives",
-                          "tts",
-                          "align",
-                          "align-eval",
-                          "align-train",
-                          "model generate",
-                          "model check",
-                          "talent record",
-                          "talent sheet",
-                          "pose-study",
-                          "analyze",
-                          "analyze-train",
-                          "build-db",
-                          "db stats",
-                          "db features",
-                          "db discard",
-                          "db restore",
-                          "db move-boundary",
-                          "db history",
-                          "db undo",
-                          "db redo",
-                          "db sample",
-                          "db sheet",
-                          "db visemes",
-                          "db motions",
-                          "db grain",
-                          "db masks",
-                          "select",
-                          "evaluate",
-                          "synth",
-                          "closures"}) {
+  for (const char* cmd :
+       {"convert",       "coverage",     "phonemes",       "visemes",        "transcribe",       "demo",
+        "probe",         "frame",        "session import", "session status", "session label",    "session plosives",
+        "tts",           "align",        "align-eval",     "align-train",    "model generate",   "model check",
+        "talent record", "talent sheet", "pose-study",     "analyze",        "analyze-train",    "build-db",
+        "db stats",      "db features",  "db discard",     "db restore",     "db move-boundary", "db history",
+        "db check",      "db undo",      "db redo",        "db sample",      "db sheet",         "db visemes",
+        "db motions",    "db grain",     "db masks",       "select",         "evaluate",         "synth",
+        "closures"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -538,6 +506,21 @@ TEST(Cli, TalentRecordAndSheet) {
   auto st = runCommand(cli("db stats " + m));
   ASSERT_EQ(st.status, 0) << st.output;
   EXPECT_NE(st.output.find("bits/pixel"), std::string::npos) << st.output;
+  // The catalog's integrity: sound, then a copy with pages overwritten is told damaged.
+  auto ck = runCommand(cli("db check " + m));
+  ASSERT_EQ(ck.status, 0) << ck.output;
+  EXPECT_NE(ck.output.find("sound"), std::string::npos) << ck.output;
+  std::filesystem::copy(dir / "m", dir / "damaged", std::filesystem::copy_options::recursive);
+  {
+    std::fstream f(dir / "damaged/catalog.sqlite", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(4096);  // pages 2-5: b-tree pages of the tables (the header, page 1, left whole)
+    const std::string junk(4 * 4096, '\x55');
+    f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+  }
+  auto bad = runCommand(cli("db check " + q(dir / "damaged")));
+  std::printf("db check of a damaged catalog: %s\n", bad.output.c_str());
+  EXPECT_NE(bad.status, 0) << bad.output;
+  EXPECT_NE(bad.output.find("catalog.sqlite"), std::string::npos) << bad.output;
   EXPECT_NE(st.output.find("feature weights"), std::string::npos) << st.output;
   auto fe = runCommand(cli("db features " + m + " mouth_width_mm --plot " + q(dir / "f.png")));
   ASSERT_EQ(fe.status, 0) << fe.output;

@@ -4,13 +4,19 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <numeric>
+#include <optional>
+#include <set>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -461,6 +467,242 @@ TEST_F(ModelTest, AKilledBatchOfEditsLosesNothingCommitted) {
   int64_t inLookup = 0;
   for (const auto& [v, n] : db.statistics().lookupSizes) inLookup += n;
   EXPECT_EQ(inLookup, db.statistics().frames - discarded);
+}
+
+TEST_F(ModelTest, TwoProgramsEditingOneModelLoseNothing) {
+  // The closure corrector and thead db (or the mask editor) on one model at the same time: two
+  // processes edit it in a loop, each on its own frames, each undoing its own edit now and then,
+  // and tell through a pipe every edit they were told was committed.
+  const fs::path dir = copyModel("two-programs");
+  const std::string s = ModelDatabase::open(dir).frames().front().sentence;
+  constexpr int kEdits = 60, kUndoEvery = 5, kFramesEach = 8;
+  auto frameOf = [](int who, int i) { return static_cast<int64_t>(who * 20 + i % kFramesEach); };
+  int fds[2][2], go[2];
+  pid_t kids[2];
+  ASSERT_EQ(pipe(go), 0);  // both start on one signal
+  for (int who = 0; who < 2; ++who) {
+    ASSERT_EQ(pipe(fds[who]), 0);
+    kids[who] = fork();
+    ASSERT_GE(kids[who], 0);
+    if (kids[who] != 0) {
+      close(fds[who][1]);
+      continue;
+    }
+    close(fds[who][0]);
+    auto say = [&](const std::string& line) {
+      if (write(fds[who][1], line.data(), line.size()) != static_cast<ssize_t>(line.size())) _exit(2);
+    };
+    try {
+      ModelDatabase db = ModelDatabase::open(dir);
+      close(go[1]);
+      char start = 0;
+      if (read(go[0], &start, 1) != 1) _exit(4);
+      for (int i = 0; i < kEdits; ++i) {
+        usleep(1000);  // a person's pause between edits, or thead db's start-up
+        const int64_t f = frameOf(who, i);
+        const EditResult r =
+            (i / kFramesEach) % 2 == 0
+                ? db.discard(s, FrameRange{f, f}, "program " + std::to_string(who) + " edit " + std::to_string(i))
+                : db.restore(s, FrameRange{f, f});
+        say("edit " + std::to_string(r.historyId) + " " + std::to_string(i) + "\n");
+        if (i % kUndoEvery == kUndoEvery - 1) {
+          const auto u = db.undo();
+          say("undo " + std::to_string(u ? u->historyId : -1) + " " + std::to_string(i) + "\n");
+        }
+      }
+    } catch (const std::exception& e) {
+      say(std::string("error ") + e.what() + "\n");
+      _exit(3);
+    }
+    _exit(0);
+  }
+  close(go[0]);
+  ASSERT_EQ(write(go[1], "gg", 2), 2);
+  close(go[1]);
+  // What each program said, and what its own edits leave on its frames.
+  std::map<int64_t, int> editOf[2];
+  std::set<int64_t> undone;
+  std::map<int64_t, bool> expected;  // frame -> discarded
+  for (int who = 0; who < 2; ++who) {
+    std::string got;
+    char buf[512];
+    for (ssize_t n; (n = read(fds[who][0], buf, sizeof buf)) > 0;) got.append(buf, n);
+    close(fds[who][0]);
+    int status = 0;
+    waitpid(kids[who], &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "program " << who << ": " << got;
+    std::vector<std::pair<int64_t, bool>> stack;  // (frame, state before) of each live edit
+    std::map<int64_t, bool> state;
+    std::istringstream lines(got);
+    for (std::string kind; lines >> kind;) {
+      int64_t id = 0;
+      int i = 0;
+      lines >> id >> i;
+      ASSERT_NE(kind, "error");
+      if (kind == "edit") {
+        editOf[who][id] = i;
+        const int64_t f = frameOf(who, i);
+        stack.push_back({f, state[f]});
+        state[f] = (i / kFramesEach) % 2 == 0;
+      } else {
+        ASSERT_TRUE(editOf[who].count(id)) << "program " << who << " undid an edit of the other: " << id;
+        undone.insert(id);
+        state[stack.back().first] = stack.back().second;
+        stack.pop_back();
+      }
+    }
+    EXPECT_EQ(editOf[who].size(), static_cast<size_t>(kEdits));
+    expected.insert(state.begin(), state.end());
+  }
+  // Every committed edit is in the history, once, as its program described it; nothing corrupt.
+  ModelDatabase db = ModelDatabase::open(dir);
+  EXPECT_TRUE(db.checkIntegrity().empty());
+  const auto h = db.history();
+  EXPECT_EQ(h.size(), static_cast<size_t>(2 * kEdits)) << "a history entry lost or doubled";
+  int turns = 0;  // how often the history passes from one program's edits to the other's
+  for (size_t k = 1; k < h.size(); ++k) turns += editOf[0].count(h[k].id) != editOf[0].count(h[k - 1].id);
+  std::printf("two programs, %d edits each: the history changes hands %d times\n", kEdits, turns);
+  for (const auto& e : h) {
+    const int who = editOf[0].count(e.id) ? 0 : 1;
+    ASSERT_TRUE(editOf[who].count(e.id)) << "an entry nobody reported: " << e.description;
+    EXPECT_EQ(e.undone, undone.count(e.id) > 0) << e.description;
+    const int i = editOf[who][e.id];
+    if ((i / kFramesEach) % 2 == 0)
+      EXPECT_EQ(e.description, "discard " + s + " frames " + std::to_string(frameOf(who, i)) + ": program " +
+                                   std::to_string(who) + " edit " + std::to_string(i));
+  }
+  for (const auto& f : db.frames(s))
+    if (expected.count(f.frame)) EXPECT_EQ(f.discarded, expected[f.frame]) << "frame " << f.frame;
+}
+
+TEST_F(ModelTest, AProgramIsToldWhenAnotherChangedTheModel) {
+  const fs::path dir = copyModel("told");
+  ModelDatabase app = ModelDatabase::open(dir), cli = ModelDatabase::open(dir);
+  const std::string s = app.frames().front().sentence;
+  EXPECT_FALSE(app.changedElsewhere());
+  app.discard(s, FrameRange{3, 3}, "own edit");
+  EXPECT_FALSE(app.changedElsewhere()) << "its own edits do not count";
+  EXPECT_TRUE(cli.changedElsewhere()) << "the other program's commit";
+  EXPECT_FALSE(cli.changedElsewhere()) << "told once";
+  cli.discard(s, FrameRange{5, 5}, "the other's edit");
+  EXPECT_TRUE(app.changedElsewhere());
+  // The app's undo takes back its own edit, not the later one of the other program.
+  const auto u = app.undo();
+  ASSERT_TRUE(u.has_value());
+  EXPECT_NE(u->description.find("own edit"), std::string::npos) << u->description;
+  // A fresh program (thead db undo) undoes the model's last.
+  ModelDatabase fresh = ModelDatabase::open(dir);
+  const auto v = fresh.undo();
+  ASSERT_TRUE(v.has_value());
+  EXPECT_NE(v->description.find("the other's edit"), std::string::npos) << v->description;
+  // A program reading a snapshot blocks no writer.
+  {
+    ModelDatabase holder = ModelDatabase::open(dir);
+    const auto snapshot = holder.readSnapshot();  // a reader blocks nobody
+    EXPECT_NO_THROW(cli.discard(s, FrameRange{6, 6}, "while a reader reads"));
+  }
+}
+
+/// What a child process said that ran on a disk as good as full.
+struct FullDiskRun {
+  int done = 0;      // edits it was told were committed
+  std::string said;  // "ok", or the error it was told
+};
+
+/// Runs f in a child process that cannot write a file past `bytes` (RLIMIT_FSIZE: the disk as good
+/// as full); f counts the edits committed in `done`.
+FullDiskRun inAFullDisk(rlim_t bytes, const std::function<void(int& done)>& f) {
+  int fd[2];
+  if (pipe(fd) != 0) return {0, "no pipe"};
+  const pid_t child = fork();
+  if (child == 0) {
+    close(fd[0]);
+    signal(SIGXFSZ, SIG_IGN);  // a write past the limit fails (EFBIG) instead of killing
+    const rlimit lim{bytes, bytes};
+    setrlimit(RLIMIT_FSIZE, &lim);
+    int done = 0;
+    std::string said = "ok";
+    try {
+      f(done);
+    } catch (const Error& e) {
+      said = std::string("error: ") + e.what();
+    } catch (const std::exception& e) {
+      said = std::string("not a thead error: ") + e.what();
+    }
+    said = std::to_string(done) + "|" + said;
+    if (write(fd[1], said.data(), said.size()) < 0) _exit(2);
+    _exit(0);
+  }
+  close(fd[1]);
+  std::string got;
+  char buf[512];
+  for (ssize_t n; (n = read(fd[0], buf, sizeof buf)) > 0;) got.append(buf, n);
+  close(fd[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  FullDiskRun r;
+  const size_t bar = got.find('|');
+  if (bar == std::string::npos) return {0, got + " (the child died)"};
+  r.done = std::atoi(got.substr(0, bar).c_str());
+  r.said = got.substr(bar + 1);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) r.said += " (the child died)";
+  return r;
+}
+
+TEST_F(ModelTest, AFullDiskDuringAnEditLeavesTheModelAsItWas) {
+  // 64 KB: room for SQLite's shared-memory index and a mask image, not for the edits' pages.
+  constexpr rlim_t kRoom = 64 * 1024;
+  const fs::path dir = copyModel("full-disk");
+  std::string s;
+  size_t history = 0;
+  std::optional<ModelMask> mask;
+  {
+    ModelDatabase db = ModelDatabase::open(dir);
+    s = db.frames().front().sentence;
+    history = db.history().size();
+    mask = db.mask("mouth");
+    ASSERT_TRUE(mask.has_value()) << "the build stores the mouth's mask";
+  }
+  auto files = [&] {
+    std::set<std::string> names;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+      if (e.path().filename().string().find("catalog.sqlite") == std::string::npos)
+        names.insert(fs::relative(e.path(), dir).string());
+    return names;
+  };
+  const std::set<std::string> before = files();
+  const FullDiskRun discard = inAFullDisk(kRoom, [&](int& done) {
+    ModelDatabase db = ModelDatabase::open(dir);
+    for (int f = 2; f < 60; ++f, ++done) db.discard(s, FrameRange{f, f}, "a full disk");
+  });
+  const FullDiskRun masked = inAFullDisk(kRoom, [&](int& done) {
+    ModelDatabase db = ModelDatabase::open(dir);
+    for (int i = 0; i < 20; ++i, ++done) db.setMask("mouth", mask->contours, "a full disk");
+  });
+  std::printf("discard: %d edits, then %s\nmask: %d edits, then %s\n", discard.done, discard.said.c_str(), masked.done,
+              masked.said.c_str());
+  for (const FullDiskRun* r : {&discard, &masked}) {
+    EXPECT_EQ(r->said.rfind("error: ", 0), 0u) << r->said;
+    EXPECT_TRUE(r->said.find("full") != std::string::npos || r->said.find("disk") != std::string::npos) << r->said;
+  }
+  // The model as it was before the failed edit: sound, every committed edit there, nothing else,
+  // no stray file (the failed mask's image removed).
+  ModelDatabase db = ModelDatabase::open(dir);
+  EXPECT_TRUE(db.checkIntegrity().empty());
+  EXPECT_EQ(db.history().size(), history + discard.done + masked.done);
+  for (const auto& f : db.frames(s))
+    EXPECT_EQ(f.discarded, f.frame >= 2 && f.frame < 2 + discard.done) << "frame " << f.frame;
+  std::set<std::string> now = files();
+  int newImages = 0;
+  for (auto it = now.begin(); it != now.end();)
+    if (!before.count(*it) && it->rfind("masks/mouth-", 0) == 0 && it->find("partial") == std::string::npos)
+      ++newImages, it = now.erase(it);
+    else
+      ++it;
+  EXPECT_EQ(newImages, masked.done) << "one image for each committed mask";
+  EXPECT_EQ(now, before);
+  // And it takes edits again once there is room.
+  EXPECT_NO_THROW(db.discard(s, FrameRange{0, 0}, "room again"));
 }
 
 TEST_F(ModelTest, OpeningAModelOfAnotherVersionSaysSo) {

@@ -92,7 +92,11 @@ struct ModelDatabase::Impl {
   sql::Database db;
   std::vector<ModelPart> parts;
   mutable std::map<std::string, PartIndex> index;
-  Impl(fs::path d, sql::Database&& database) : dir(std::move(d)), db(std::move(database)) {}
+  mutable int64_t dataVersion = -1;  // the catalog's data_version when changedElsewhere() last looked
+  std::vector<int64_t> own;          // history ids of the edits made (or redone) through this database
+  Impl(fs::path d, sql::Database&& database) : dir(std::move(d)), db(std::move(database)) {
+    dataVersion = db.dataVersion();
+  }
 
   void loadParts() {
     parts.clear();
@@ -157,7 +161,30 @@ struct ModelDatabase::Impl {
     db.exec("UPDATE history SET undone = 2 WHERE undone = 1");  // a new edit drops the redo stack
     auto q = db.prepare("INSERT INTO history(time, operation, description, params, undo) VALUES (?, ?, ?, ?, ?)");
     q.bind(1, utcNow()).bind(2, op).bind(3, description).bind(4, params.dump()).bind(5, undo.dump()).run();
-    return db.lastInsertId();
+    own.push_back(db.lastInsertId());
+    return own.back();
+  }
+
+  /// The history entry undo() (undone = 0, the latest) or redo() (undone = 1, the earliest)
+  /// takes: among this database's own edits first, else among all.
+  sql::Statement stepEntry(bool undoing) {
+    if (!own.empty()) {
+      sql::Statement q = db.prepare(stepQuery(undoing, true));
+      if (q.step()) return q;
+    }
+    sql::Statement q = db.prepare(stepQuery(undoing, false));
+    q.step();
+    return q;
+  }
+  std::string stepQuery(bool undoing, bool ownOnly) const {
+    std::string sql = "SELECT id, operation, description, params, undo FROM history WHERE undone = ";
+    sql += undoing ? "0" : "1";
+    if (ownOnly) {
+      sql += " AND id IN (";
+      for (size_t i = 0; i < own.size(); ++i) sql += (i ? "," : "") + std::to_string(own[i]);
+      sql += ")";
+    }
+    return sql + (undoing ? " ORDER BY id DESC LIMIT 1" : " ORDER BY id ASC LIMIT 1");
   }
 
   /// Sets the discard state of a sentence's frames in a range; returns the previous states.
@@ -536,8 +563,16 @@ std::string writeMaskImage(const fs::path& dir, const std::string& part, const c
     const std::string rel = "masks/" + part + "-" + std::to_string(n) + ".png";
     if (fs::exists(dir / rel)) continue;
     const fs::path tmp = dir / (rel + ".partial.png");
-    if (!cv::imwrite(tmp.string(), alpha8))
-      throw IoError("can't write the mask image", ErrorContext::inFile(dir / rel));
+    bool written = false;
+    try {
+      written = cv::imwrite(tmp.string(), alpha8);
+    } catch (const cv::Exception&) {
+    }
+    if (!written) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw IoError("can't write the mask image (is the disk full?)", ErrorContext::inFile(dir / rel));
+    }
     fs::rename(tmp, dir / rel);
     return rel;
   }
@@ -637,6 +672,45 @@ EditResult ModelDatabase::importMask(const std::string& part, const cv::Mat& alp
   }
 }
 
+bool ModelDatabase::changedElsewhere() const {
+  const int64_t v = impl_->db.dataVersion();
+  const bool changed = v != impl_->dataVersion;
+  impl_->dataVersion = v;
+  return changed;
+}
+
+namespace {
+/// SQLite's integrity and foreign-key checks on one connection; an error reading is a problem.
+std::vector<std::string> integrityProblems(sql::Database& db) {
+  std::vector<std::string> problems;
+  try {
+    auto q = db.prepare("PRAGMA integrity_check");
+    while (q.step())
+      if (q.text(0) != "ok") problems.push_back(q.text(0));
+    auto fk = db.prepare("PRAGMA foreign_key_check");
+    while (fk.step())
+      problems.push_back("table " + fk.text(0) + " row " + std::to_string(fk.integer(1)) +
+                         ": refers to a missing row of " + fk.text(2));
+  } catch (const IoError& e) {
+    problems.push_back(e.what());
+  }
+  return problems;
+}
+}  // namespace
+
+std::vector<std::string> ModelDatabase::checkIntegrity() const { return integrityProblems(impl_->db); }
+
+std::vector<std::string> ModelDatabase::checkCatalog(const fs::path& dir) {
+  const fs::path cat = dir / kCatalogName;
+  if (!fs::exists(cat)) throw IoError("the model has no catalog", ErrorContext::inFile(cat));
+  try {
+    sql::Database db(cat, false);
+    return integrityProblems(db);
+  } catch (const IoError& e) {
+    return {e.what()};
+  }
+}
+
 ModelDatabase::ReadSnapshot ModelDatabase::readSnapshot() const {
   impl_->db.exec("BEGIN DEFERRED");
   // The snapshot starts at the first read: read now, so that it is of this moment.
@@ -697,9 +771,8 @@ EditResult ModelDatabase::moveBoundaries(const std::vector<BoundaryMove>& moves,
 std::optional<EditResult> ModelDatabase::undo() {
   Impl& m = *impl_;
   sql::Transaction t(m.db);
-  auto q = m.db.prepare(
-      "SELECT id, operation, description, params, undo FROM history WHERE undone = 0 ORDER BY id DESC LIMIT 1");
-  if (!q.step()) return std::nullopt;
+  sql::Statement q = m.stepEntry(true);
+  if (!q.hasRow()) return std::nullopt;
   EditResult r;
   r.historyId = q.integer(0);
   const std::string op = q.text(1);
@@ -738,11 +811,11 @@ std::optional<EditResult> ModelDatabase::undo() {
 std::optional<EditResult> ModelDatabase::redo() {
   Impl& m = *impl_;
   sql::Transaction t(m.db);
-  auto q = m.db.prepare("SELECT id, operation, params FROM history WHERE undone = 1 ORDER BY id ASC LIMIT 1");
-  if (!q.step()) return std::nullopt;
+  sql::Statement q = m.stepEntry(false);
+  if (!q.hasRow()) return std::nullopt;
   const int64_t id = q.integer(0);
   const std::string op = q.text(1);
-  auto params = nlohmann::json::parse(q.text(2));
+  auto params = nlohmann::json::parse(q.text(3));
   nlohmann::json undo;
   EditResult r = m.apply(op, params, &undo);
   r.historyId = id;
@@ -751,6 +824,7 @@ std::optional<EditResult> ModelDatabase::redo() {
   auto u = m.db.prepare("UPDATE history SET undone = 0, undo = ? WHERE id = ?");
   u.bind(1, undo.dump()).bind(2, id).run();
   t.commit();
+  if (std::find(m.own.begin(), m.own.end(), id) == m.own.end()) m.own.push_back(id);
   return r;
 }
 

@@ -14,7 +14,7 @@ Database::Database(const std::filesystem::path& path, bool create) : path_(path)
     db_ = nullptr;
     throw IoError("cannot open the model database: " + m, ErrorContext::inFile(path));
   }
-  sqlite3_busy_timeout(db_, 5000);
+  sqlite3_busy_timeout(db_, kBusyTimeoutMs);
   exec("PRAGMA journal_mode=WAL");
   exec("PRAGMA synchronous=FULL");
   exec("PRAGMA foreign_keys=ON");
@@ -24,8 +24,18 @@ Database::~Database() {
   if (db_) sqlite3_close(db_);
 }
 
+namespace {
+/// What to check when SQLite could not write: the disk.
+std::string writeHint(sqlite3* db) {
+  const int code = sqlite3_errcode(db) & 0xff;
+  return code == SQLITE_FULL || code == SQLITE_IOERR
+             ? " (is the disk full, or the model's folder not writable? nothing of the failed edit was kept)"
+             : "";
+}
+}  // namespace
+
 void Database::fail(const std::string& what) const {
-  throw IoError(what + ": " + sqlite3_errmsg(db_), ErrorContext::inFile(path_));
+  throw IoError(what + ": " + sqlite3_errmsg(db_) + writeHint(db_), ErrorContext::inFile(path_));
 }
 
 void Database::exec(std::string_view sql) {
@@ -34,8 +44,27 @@ void Database::exec(std::string_view sql) {
   if (sqlite3_exec(db_, s.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
     std::string m = err ? err : "unknown error";
     sqlite3_free(err);
-    throw IoError("model database: " + m + " (in: " + s.substr(0, 60) + ")", ErrorContext::inFile(path_));
+    throw IoError("model database: " + m + " (in: " + s.substr(0, 60) + ")" + writeHint(db_),
+                  ErrorContext::inFile(path_));
   }
+}
+
+void Database::beginWrite() {
+  const int r = sqlite3_exec(db_, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+  if (r == SQLITE_OK) return;
+  if (r == SQLITE_BUSY)
+    throw IoError("another program is changing the model (waited " + std::to_string(kBusyTimeoutMs / 1000) +
+                      " s for it to finish its edit): try again",
+                  ErrorContext::inFile(path_));
+  fail("model database: cannot start an edit");
+}
+
+int64_t Database::dataVersion() const {
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_prepare_v2(db_, "PRAGMA data_version", -1, &st, nullptr) != SQLITE_OK) fail("model database");
+  const int64_t v = sqlite3_step(st) == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -1;
+  sqlite3_finalize(st);
+  return v;
 }
 
 Statement Database::prepare(std::string_view sql) { return Statement(*this, sql); }
@@ -72,6 +101,7 @@ Statement& Statement::bindNull(int i) {
 
 bool Statement::step() {
   int r = sqlite3_step(st_);
+  row_ = r == SQLITE_ROW;
   if (r == SQLITE_ROW) return true;
   if (r == SQLITE_DONE) return false;
   db_->fail("model database: a statement failed");
@@ -84,6 +114,7 @@ void Statement::run() {
 }
 
 void Statement::reset() {
+  row_ = false;
   sqlite3_reset(st_);
   sqlite3_clear_bindings(st_);
 }

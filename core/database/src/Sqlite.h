@@ -15,6 +15,8 @@ class Statement;
 
 class Database {
  public:
+  /// How long a writer waits for another program's write transaction (ms).
+  static constexpr int kBusyTimeoutMs = 10000;
   /// Opens (create: or creates) a database file, in WAL mode with full syncs and foreign keys.
   Database(const std::filesystem::path& path, bool create);
   ~Database();
@@ -23,6 +25,11 @@ class Database {
   Database(const Database&) = delete;
 
   void exec(std::string_view sql);
+  /// BEGIN IMMEDIATE: waits up to kBusyTimeoutMs for another program's write to end, then throws
+  /// IoError saying that another program is changing the model.
+  void beginWrite();
+  /// SQLite's data_version: changes when another connection (another program) has committed.
+  int64_t dataVersion() const;
   Statement prepare(std::string_view sql);
   int64_t lastInsertId() const { return sqlite3_last_insert_rowid(db_); }
   int changes() const { return sqlite3_changes(db_); }
@@ -39,7 +46,7 @@ class Statement {
  public:
   Statement(Database& db, std::string_view sql);
   ~Statement();
-  Statement(Statement&& o) noexcept : db_(o.db_), st_(o.st_) { o.st_ = nullptr; }
+  Statement(Statement&& o) noexcept : db_(o.db_), st_(o.st_), row_(o.row_) { o.st_ = nullptr; }
   Statement(const Statement&) = delete;
 
   Statement& bind(int i, int64_t v);
@@ -52,6 +59,8 @@ class Statement {
   Statement& bindNull(int i);
   /// Steps once: true when a row is ready.
   bool step();
+  /// Whether the last step() gave a row.
+  bool hasRow() const { return row_; }
   /// Steps to the end (a statement without rows), then resets for reuse.
   void run();
   void reset();
@@ -65,12 +74,13 @@ class Statement {
  private:
   Database* db_;
   sqlite3_stmt* st_ = nullptr;
+  bool row_ = false;
 };
 
 /// A transaction: committed by commit(), rolled back if destroyed before.
 class Transaction {
  public:
-  explicit Transaction(Database& db) : db_(db) { db_.exec("BEGIN IMMEDIATE"); }
+  explicit Transaction(Database& db) : db_(db) { db_.beginWrite(); }
   ~Transaction() {
     if (!done_) sqlite3_exec(db_.handle(), "ROLLBACK", nullptr, nullptr, nullptr);
   }

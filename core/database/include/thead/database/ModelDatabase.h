@@ -169,6 +169,18 @@ class ModelDatabase {
   /// Starts a snapshot (see ReadSnapshot). Throws IoError.
   ReadSnapshot readSnapshot() const;
 
+  /// True when another program (another connection to the catalog) has committed an edit since
+  /// this was last asked, or since the model was opened: the apps poll it and reload what they
+  /// show. Its own edits do not count. Cheap (a pragma, no table read). Throws IoError.
+  bool changedElsewhere() const;
+
+  /// SQLite's integrity and foreign-key checks of the catalog: empty when sound, else one line
+  /// per problem. Throws IoError if the catalog cannot be read at all.
+  std::vector<std::string> checkIntegrity() const;
+  /// The same checks of a model folder's catalog opened on its own (a catalog too damaged for
+  /// open() is described, not refused): empty when sound. Throws IoError if there is no catalog.
+  static std::vector<std::string> checkCatalog(const std::filesystem::path& dir);
+
   ModelStatistics statistics() const;
   const std::vector<ModelPart>& parts() const;
   const ModelPart& part(const std::string& name) const;
@@ -236,10 +248,13 @@ class ModelDatabase {
   /// Moves many boundaries in one transaction with one history entry (undone as one): a batch
   /// of closure corrections. Throws DataError (nothing changed) if any move is out of range.
   EditResult moveBoundaries(const std::vector<BoundaryMove>& moves, const std::string& description);
-  /// Undoes the last edit not undone; nullopt when there is none. Throws DataError (nothing
+  /// Undoes the last edit not undone; nullopt when there is none. With two programs on one model,
+  /// a database that made edits undoes its own last one (the closure corrector's Ctrl+Z does not
+  /// take back a mask the mask editor saved meanwhile); one that made none (`thead db undo`) the
+  /// model's last. Edits of the same frames: the later state wins. Throws DataError (nothing
   /// changed) when that entry is of an edit this version does not know.
   std::optional<EditResult> undo();
-  /// Redoes the last undone edit (if no edit came after it).
+  /// Redoes the last undone edit (if no edit came after it); its own first, as undo().
   std::optional<EditResult> redo();
   std::vector<HistoryEntry> history() const;
 
