@@ -449,6 +449,24 @@ TEST(Cli, TalentRecordAndSheet) {
   auto b = runCommand(cli("build-db " + q(dir / "t") + " -o " + m));
   ASSERT_EQ(b.status, 0) << b.output;
   EXPECT_NE(b.output.find("2 of 2 sentences"), std::string::npos) << b.output;
+  {
+    // Killed (SIGKILL) once it has extracted a sentence, then run again: the extracted sentence
+    // is reused, the model the same as the one built in one go.
+    const std::string k = q(dir / "killed");
+    runCommand("(" + cli("build-db " + q(dir / "t") + " -o " + k + " --jobs 1") +
+               " >/dev/null 2>&1 & pid=$!; for i in $(seq 600); do ls " + k +
+               "/.build/*.bin >/dev/null 2>&1 && break; sleep 0.02; done; kill -9 $pid; wait $pid) ; true");
+    auto again = runCommand(cli("build-db " + q(dir / "t") + " -o " + k));
+    ASSERT_EQ(again.status, 0) << again.output;
+    std::printf("build-db after a kill: %s\n", again.output.substr(0, again.output.find('\n')).c_str());
+    EXPECT_NE(again.output.find("2 of 2 sentences"), std::string::npos) << again.output;
+    EXPECT_EQ(again.output.find("0 resumed"), std::string::npos) << "the killed run's extraction was redone";
+    auto statsOf = [&](const std::string& model) {
+      std::string out = runCommand(cli("db stats " + model)).output;
+      return out.substr(out.find('\n'));  // past the first line, which names the folder
+    };
+    EXPECT_EQ(statsOf(k), statsOf(m)) << "the resumed build differs from the one built in one go";
+  }
   EXPECT_NE(b.output.find("mouth"), std::string::npos) << b.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "m/head/model.json"));
   // The skin's grain, measured after the build; again, off, and asked badly.
