@@ -40,6 +40,13 @@ class MaskTest : public QObject {
     std::printf("screenshot: %s\n", p.c_str());
   }
 
+  /// A copy of the fixture's model in tmp, for a test that saves to it.
+  fs::path privateModel(test::TempDir& tmp) const {
+    const fs::path m = tmp.path() / "m";
+    test::copyFolder(fixture_ / "m", m);
+    return m;
+  }
+
   /// Where a contour point shows in the contour view (widget pixels).
   static QPoint widgetAt(app::MaskWindow& w, glm::dvec2 mm) {
     return w.contourView()->imageToWidget(w.toImage(mm)).toPoint();
@@ -54,8 +61,7 @@ class MaskTest : public QObject {
 
   void browseEditSaveUndo() {
     test::TempDir tmp;
-    const fs::path m = tmp.path() / "m";
-    test::copyFolder(fixture_ / "m", m);
+    const fs::path m = privateModel(tmp);
     app::MaskWindow w;
     w.openModel(m);
     w.show();
@@ -200,8 +206,7 @@ class MaskTest : public QObject {
   void seesAMaskSavedByAnotherProgram() {
     // thead db masks --import (or a second editor) saves the mouth mask while this one shows it.
     test::TempDir tmp;
-    const fs::path m = tmp.path() / "m";
-    test::copyFolder(fixture_ / "m", m);
+    const fs::path m = privateModel(tmp);
     app::MaskWindow w;
     w.openModel(m);
     w.show();

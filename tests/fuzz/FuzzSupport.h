@@ -52,6 +52,15 @@ inline std::filesystem::path writeScratch(const std::string& name, std::string_v
   return p;
 }
 
+/// Copies the files of `from` (those ending in `ext`, or all) into scratch()/`to` (overwritten).
+inline void copyIntoScratch(const std::filesystem::path& from, const std::string& to, const std::string& ext = {}) {
+  std::filesystem::create_directories(scratch() / to);
+  for (const auto& e : std::filesystem::directory_iterator(from))
+    if (ext.empty() || e.path().extension() == ext)
+      std::filesystem::copy_file(e.path(), scratch() / to / e.path().filename(),
+                                 std::filesystem::copy_options::overwrite_existing);
+}
+
 inline std::string_view asText(const uint8_t* data, size_t size) { return {reinterpret_cast<const char*>(data), size}; }
 
 /// Runs f: returns normally or refuses with core::Error; anything else aborts with its message.

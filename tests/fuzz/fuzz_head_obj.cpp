@@ -10,13 +10,7 @@ using namespace thead;
 
 THEAD_FUZZ_TARGET(head_obj) {
   // The generic head's model.json and parts, its mouth part from the input.
-  static const bool copied = [] {
-    std::filesystem::create_directories(fuzz::scratch() / "head");
-    for (const auto& e : std::filesystem::directory_iterator(THEAD_FUZZ_GENERIC_HEAD))
-      std::filesystem::copy_file(e.path(), fuzz::scratch() / "head" / e.path().filename(),
-                                 std::filesystem::copy_options::overwrite_existing);
-    return true;
-  }();
+  static const bool copied = (fuzz::copyIntoScratch(THEAD_FUZZ_GENERIC_HEAD, "head"), true);
   (void)copied;
   fuzz::writeScratch("head/mouth.obj", fuzz::asText(data, size));
   fuzz::expectClean([&] { (void)mesh::readHeadModel(fuzz::scratch() / "head"); });

@@ -50,17 +50,17 @@ class Reader {
   }
   template <class T>
   std::vector<T> getVec() {
-    auto n = get<uint64_t>();
-    need(n * sizeof(T));
+    const auto n = get<uint64_t>();
+    if (n > (b_.size() - pos_) / sizeof(T)) need(b_.size() + 1);  // more than the file holds
     std::vector<T> v(n);
-    std::memcpy(v.data(), b_.data() + pos_, n * sizeof(T));
+    if (n) std::memcpy(v.data(), b_.data() + pos_, n * sizeof(T));  // (an empty vector's data() may be null)
     pos_ += n * sizeof(T);
     return v;
   }
 
  private:
   void need(size_t n) {
-    if (pos_ + n > b_.size()) throw DataError("truncated extraction file", ErrorContext::inFile(path_));
+    if (n > b_.size() - pos_) throw DataError("truncated extraction file", ErrorContext::inFile(path_));
   }
   const std::vector<char>& b_;
   fs::path path_;
