@@ -165,6 +165,15 @@ TEST(Limits, FilesThatAskForTooMuchAreRefusedBeforeMemoryIsSpent) {
   }
 }
 
+TEST(FuzzReplay, ASessionWithANumberTooBigForADoubleIsRefused) {
+  // nlohmann's parser throws out_of_range (not parse_error) for 1e999: it escaped Session::open.
+  fuzz::writeScratch("overflow/session.json", bytesOf(kFuzzDir / "regressions/session/number-overflow.json"));
+  const std::string why = refusal([] { core::Session::open(fuzz::scratch() / "overflow"); });
+  std::printf("%s\n", why.c_str());
+  EXPECT_NE(why.find("not valid JSON"), std::string::npos) << why;
+  EXPECT_NE(why.find("session.json"), std::string::npos) << why;
+}
+
 TEST(FuzzReplay, AVideoIndexClaimingMoreFramesThanItHoldsIsRebuiltNotReserved) {
   // It asked for 8e15 frames' worth of memory before reading one.
   EXPECT_FALSE(core::VideoIndex::load(kFuzzDir / "regressions/video_index/huge-frame-count.thmap").has_value());

@@ -109,7 +109,7 @@ Session Session::open(const std::filesystem::path& dir) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // a syntax error, or a number out of range (1e999)
     throw DataError(std::string("session manifest is not valid JSON: ") + e.what(), ErrorContext::inFile(manifest));
   }
   try {
