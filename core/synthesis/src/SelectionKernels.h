@@ -18,7 +18,9 @@
 
 // The two hot loops are compiled for AVX-512 and AVX2 besides the baseline, the best one chosen
 // at run time (GCC function multiversioning); the code is plain loops the compiler vectorizes.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+// Not under ThreadSanitizer: GCC instruments the clones' ifunc resolver, which the dynamic
+// loader runs before TSan's runtime is up (the program crashes as it loads).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
 #define THEAD_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define THEAD_SIMD_CLONES
