@@ -278,10 +278,15 @@ bool MaskWindow::setPart(const std::string& part) {
   });
 }
 
-void MaskWindow::loadMask() {
+MaskWindow::StoredMask MaskWindow::storedMask() const {
   const auto m = db_->mask(part_);
-  painted_ = m && m->painted;
-  contours_ = m && !m->painted ? m->contours : core::PartContours{};
+  return {m && m->painted, m && !m->painted ? m->contours : core::PartContours{}};
+}
+
+void MaskWindow::loadMask() {
+  StoredMask stored = storedMask();
+  painted_ = stored.painted;
+  contours_ = std::move(stored.contours);
   saved_ = contours_;
   steps_ = {contours_};
   step_ = 0;
@@ -530,10 +535,8 @@ bool MaskWindow::unsaved() const { return contours_ != saved_; }
 
 bool MaskWindow::checkOutsideChanges() {
   if (!db_ || part_.empty() || !db_->changedElsewhere()) return false;
-  const auto m = db_->mask(part_);
-  const bool painted = m && m->painted;
-  const core::PartContours stored = m && !m->painted ? m->contours : core::PartContours{};
-  if (painted == painted_ && stored == saved_) return false;
+  const StoredMask stored = storedMask();
+  if (stored.painted == painted_ && stored.contours == saved_) return false;
   const QString part = QString::fromStdString(part_);
   if (unsaved()) {
     message(QString("another program changed the %1 mask; your unsaved edit stays (Save replaces it, the other "

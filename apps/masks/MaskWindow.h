@@ -121,6 +121,12 @@ class MaskWindow : public QMainWindow {
  private:
   void buildUi();
   void connectEditing();
+  /// The part's mask as the model stores it: painted, or its contours (none when painted).
+  struct StoredMask {
+    bool painted = false;
+    core::PartContours contours;
+  };
+  StoredMask storedMask() const;
   void loadMask();
   /// The mirror's axis: x (mm) of the saved inner contour's centre; none with the mirror off.
   std::optional<double> mirrorAxis() const;

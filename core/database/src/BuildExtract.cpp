@@ -51,7 +51,7 @@ class Reader {
   template <class T>
   std::vector<T> getVec() {
     const auto n = get<uint64_t>();
-    if (n > (b_.size() - pos_) / sizeof(T)) need(b_.size() + 1);  // more than the file holds
+    if (n > (b_.size() - pos_) / sizeof(T)) truncated();  // more than the file holds (n * sizeof(T) could wrap)
     std::vector<T> v(n);
     if (n) std::memcpy(v.data(), b_.data() + pos_, n * sizeof(T));  // (an empty vector's data() may be null)
     pos_ += n * sizeof(T);
@@ -60,8 +60,9 @@ class Reader {
 
  private:
   void need(size_t n) {
-    if (n > b_.size() - pos_) throw DataError("truncated extraction file", ErrorContext::inFile(path_));
+    if (n > b_.size() - pos_) truncated();
   }
+  [[noreturn]] void truncated() const { throw DataError("truncated extraction file", ErrorContext::inFile(path_)); }
   const std::vector<char>& b_;
   fs::path path_;
   size_t pos_ = 0;
