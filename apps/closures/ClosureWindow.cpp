@@ -19,8 +19,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <nlohmann/json.hpp>
-
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
 #include "thead/labels/LabelEdit.h"
@@ -42,10 +40,9 @@ QImage bgrImage(const cv::Mat& m) {
   return m.empty() ? QImage() : widgets::imageFromBgr(m.data, m.cols, m.rows, m.step);
 }
 constexpr double kContextSeconds = 0.2;  // shown either side of the closure
-constexpr const char* kRejectionsFile = "closure-review.json";
 
 QString range(TimeRange r) { return QString("%1-%2").arg(r.begin.count(), 0, 'f', 3).arg(r.end.count(), 0, 'f', 3); }
-ClosureKey keyOf(const core::ClosureReview& r) { return {r.sentence, r.index}; }
+using core::keyOf;
 }  // namespace
 
 ClosureWindow::ClosureWindow(QWidget* parent) : QMainWindow(parent) {
@@ -177,18 +174,7 @@ void ClosureWindow::buildUi() {
 void ClosureWindow::openModel(const fs::path& dir) {
   core::ModelDatabase db = core::ModelDatabase::open(dir);
   db_.emplace(std::move(db));
-  rejected_.clear();
-  const fs::path rj = dir / kRejectionsFile;
-  if (fs::exists(rj)) {
-    try {
-      const auto j = nlohmann::json::parse(core::readTextFile(rj).utf8);
-      for (const auto& x : j.at("rejected"))
-        rejected_.insert({x.at("sentence").get<std::string>(), x.at("index").get<int>()});
-    } catch (const nlohmann::json::exception& e) {
-      throw core::DataError(std::string("unreadable closure review (delete it to start afresh): ") + e.what(),
-                            core::ErrorContext::inFile(rj));
-    }
-  }
+  rejected_ = core::readClosureRejections(dir);
   setWindowTitle(QString("thead closure corrector - %1").arg(QString::fromStdString(dir.filename().string())));
   current_.reset();
   review();
@@ -377,14 +363,7 @@ void ClosureWindow::toggleRejected() {
   refreshTable();
 }
 
-void ClosureWindow::saveRejections() const {
-  nlohmann::json j;
-  j["format"] = "thead-closure-review";
-  j["version"] = 1;
-  j["rejected"] = nlohmann::json::array();
-  for (const auto& k : rejected_) j["rejected"].push_back({{"sentence", k.sentence}, {"index", k.index}});
-  core::writeTextFile(db_->dir() / kRejectionsFile, j.dump(1) + "\n");
-}
+void ClosureWindow::saveRejections() const { core::writeClosureRejections(db_->dir(), rejected_); }
 
 int ClosureWindow::acceptAllAbove(double confidence) {
   if (!db_) return 0;

@@ -34,12 +34,7 @@ class TimelineView;
 
 namespace thead::app {
 
-/// A closure's place in the model: sentence and segment index.
-struct ClosureKey {
-  std::string sentence;
-  int index = 0;
-  friend auto operator<=>(const ClosureKey&, const ClosureKey&) = default;
-};
+using core::ClosureKey;
 
 class ClosureWindow : public QMainWindow {
   Q_OBJECT

@@ -3,6 +3,7 @@
 // them is one transaction with its history entry (thead db undo takes it back).
 #include <cmath>
 #include <cstdio>
+#include <set>
 
 #include "Commands.h"
 #include "thead/base/Error.h"
@@ -50,7 +51,18 @@ int runClosures(const ClosuresArgs& a) {
     std::printf("\n");
   }
   if (a.applyAbove >= 0) {
-    const core::ClosureCorrectionResult c = core::applyClosureSuggestions(db, list, a.applyAbove);
+    // The closures the technician rejected in the closure corrector stay as labelled.
+    const std::set<core::ClosureKey> rejected = core::readClosureRejections(db.dir());
+    int skipped = 0;
+    const core::ClosureCorrectionResult c =
+        core::applyClosureSuggestions(db, list, a.applyAbove, [&](const core::ClosureReview& r) {
+          const bool no = rejected.count(core::keyOf(r)) > 0;
+          skipped += no;  // asked only of the suggestions that would be applied
+          return no;
+        });
+    if (skipped)
+      std::printf("%d closure%s rejected in the closure corrector left as labelled (%s)\n", skipped,
+                  skipped == 1 ? "" : "s", core::kClosureRejectionsFile);
     if (!c.edit) {
       std::printf("no suggestion reaches confidence %.2f: nothing changed\n", a.applyAbove);
       return 0;
@@ -75,7 +87,8 @@ void addClosuresCommand(CLI::App& app, CommandRun& run) {
   c->add_flag("--suggest", a->suggest,
               "show the suggested corrections (the closure moved onto the frames where the lips are closed)");
   c->add_option("--apply-above", a->applyAbove,
-                "apply every suggestion whose confidence reaches C (0..1), as one undoable edit")
+                "apply every suggestion whose confidence reaches C (0..1), as one undoable edit; closures rejected in "
+                "the closure corrector (MODEL/closure-review.json) stay as labelled")
       ->check(CLI::Range(0.0, 1.0));
   c->add_option("--sentence", a->sentence, "only this sentence");
   c->add_option("--phoneme", a->phoneme, "only this phoneme (m, b or p)");

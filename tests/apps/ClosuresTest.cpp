@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "AppFixtures.h"
 #include "ClosureWindow.h"
@@ -73,6 +74,47 @@ class ClosuresTest : public QObject {
       }
     }
     QVERIFY2(spoiled_.has_value(), "the talent says an m after a long vowel");
+  }
+
+  void theCliLeavesARejectedClosureAsLabelled() {
+    // A closure the technician rejects here stays as labelled when thead closures applies the
+    // suggestions in a batch (both read MODEL/closure-review.json through core).
+    std::optional<core::ClosureReview> pick;
+    {
+      app::ClosureWindow w;
+      w.openModel(model_);
+      w.show();
+      w.activateWindow();
+      QVERIFY(QTest::qWaitForWindowActive(&w));
+      for (int i = 0; i < static_cast<int>(w.shown().size()) && !pick; ++i) {
+        const core::ClosureReview& c = w.shown()[static_cast<size_t>(i)];
+        if (c.hasSuggestion() && c.confidence < 0.9 && c.suggestedConfidence >= 0.9) w.select(i), pick = c;
+      }
+      if (!pick) QSKIP("no suggestion reaches 0.9 in this model");
+      QTest::keyClick(&w, Qt::Key_R);
+      QVERIFY(w.rejected(core::keyOf(*pick)));
+    }
+    const std::string model = " '" + model_.string() + "'";
+    const auto r = test::runCommand(std::string(THEAD_CLI) + " closures" + model + " --apply-above 0.9");
+    QVERIFY2(r.status == 0, r.output.c_str());
+    std::printf("%s: %s", which_.c_str(), r.output.substr(r.output.find("1 closure rejected")).c_str());
+    QVERIFY2(r.output.find("1 closure rejected in the closure corrector left as labelled") != std::string::npos,
+             r.output.c_str());
+    {
+      core::ModelDatabase db = core::ModelDatabase::open(model_);
+      const core::TimeRange now = db.segments(pick->sentence).at(static_cast<size_t>(pick->index)).second;
+      QCOMPARE(now.begin.count(), pick->labelled.begin.count());
+      QCOMPARE(now.end.count(), pick->labelled.end.count());
+    }
+    // The model as it was for the tests below: the batch undone, the closure no longer rejected.
+    if (r.output.find("boundaries moved") != std::string::npos) {
+      const auto u = test::runCommand(std::string(THEAD_CLI) + " db undo" + model);
+      QVERIFY2(u.status == 0, u.output.c_str());
+    }
+    core::writeClosureRejections(model_, {});
+    app::ClosureWindow w;
+    w.openModel(model_);
+    QVERIFY(!w.rejected(core::keyOf(*pick)));
   }
 
   void listsWorstFirstAndAcceptsASuggestionWithUndo() {

@@ -24,6 +24,7 @@
 #include "thead/analysis/FaceTrack.h"
 #include "thead/base/Error.h"
 #include "thead/database/BuildModel.h"
+#include "thead/database/ClosureReview.h"
 #include "thead/database/ModelDatabase.h"
 #include "thead/media/SampleCodec.h"
 #include "thead/media/VideoReader.h"
@@ -949,3 +950,36 @@ TEST(Pca, FindsTheDirectionsOfVariance) {
   EXPECT_NEAR(std::abs(c[0]), 50.5 * std::sqrt(1 + 4 + 1 + 0.25), 0.05);  // t - mean(t) = 50.5
   EXPECT_THROW(PcaBasis::fit({{1, 2, 3, 4}}, 2, 2), DataError);
 }
+
+namespace thead::core {
+namespace {
+
+TEST(ClosureRejections, ReadBackAsWrittenAndBadFilesAreToldWithTheirName) {
+  test::TempDir dir;
+  EXPECT_TRUE(readClosureRejections(dir.path()).empty()) << "no file: nothing rejected";
+  const std::set<ClosureKey> rejected{{"bbaf2n", 3}, {"bbaf2n", 11}, {"lgaz7s", 0}};
+  writeClosureRejections(dir.path(), rejected);
+  EXPECT_EQ(readClosureRejections(dir.path()), rejected);
+  // What the closure corrector wrote before this reader came to core (no version) still reads.
+  test::writeBytes(dir / kClosureRejectionsFile,
+                   R"({"format":"thead-closure-review","rejected":[{"sentence":"a","index":2}]})");
+  EXPECT_EQ(readClosureRejections(dir.path()), (std::set<ClosureKey>{{"a", 2}}));
+  for (const char* bad : {"{not json", "[1,2]", R"({"format":"thead-grain","rejected":[]})",
+                          R"({"format":"thead-closure-review","version":2,"rejected":[]})",
+                          R"({"format":"thead-closure-review","rejected":[{"sentence":"a","index":1e60}]})",
+                          R"({"format":"thead-closure-review","rejected":[{"sentence":"a","index":-1}]})",
+                          R"({"format":"thead-closure-review","rejected":[{"sentence":3,"index":1}]})",
+                          R"({"format":"thead-closure-review"})"}) {
+    test::writeBytes(dir / kClosureRejectionsFile, bad);
+    try {
+      (void)readClosureRejections(dir.path());
+      ADD_FAILURE() << "no error for " << bad;
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find("closure-review.json"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("delete it to start afresh"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace thead::core

@@ -5,7 +5,11 @@
 #include <cstdio>
 #include <map>
 
+#include <nlohmann/json.hpp>
+
 #include "thead/base/Error.h"
+#include "thead/base/JsonFields.h"
+#include "thead/base/Text.h"
 
 namespace thead::core {
 
@@ -162,6 +166,43 @@ ClosureCorrectionResult applyClosureSuggestions(ModelDatabase& model, const std:
   r.description = d;
   r.edit = model.moveBoundaries(moves, r.description);
   return r;
+}
+
+}  // namespace thead::core
+
+namespace thead::core {
+
+std::set<ClosureKey> readClosureRejections(const std::filesystem::path& modelDir) {
+  std::set<ClosureKey> out;
+  const std::filesystem::path file = modelDir / kClosureRejectionsFile;
+  if (!std::filesystem::exists(file)) return out;
+  const std::string what = "unreadable closure review (delete it to start afresh): ";
+  try {
+    const nlohmann::json j = nlohmann::json::parse(readTextFile(file).utf8);
+    if (!j.is_object() || (j.contains("format") && !jsonFormatIs(j, "thead-closure-review")))
+      throw DataError(what + "not a thead-closure-review file");
+    if (const int version = jsonWholeOr<int>(j, "version", 1); version != 1)
+      throw DataError(what + "of version " + std::to_string(version) + "; this program reads version 1");
+    for (const auto& x : j.at("rejected")) {
+      const int index = jsonWhole<int>(x.at("index"));
+      if (index < 0) throw DataError(what + "a segment index is negative");
+      out.insert({x.at("sentence").get<std::string>(), index});
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError(what + e.what(), ErrorContext::inFile(file));
+  } catch (const DataError& e) {
+    throw DataError(e.message(), ErrorContext::inFile(file));
+  }
+  return out;
+}
+
+void writeClosureRejections(const std::filesystem::path& modelDir, const std::set<ClosureKey>& rejected) {
+  nlohmann::json j;
+  j["format"] = "thead-closure-review";
+  j["version"] = 1;
+  j["rejected"] = nlohmann::json::array();
+  for (const auto& k : rejected) j["rejected"].push_back({{"sentence", k.sentence}, {"index", k.index}});
+  writeTextFile(modelDir / kClosureRejectionsFile, j.dump(1) + "\n");
 }
 
 }  // namespace thead::core

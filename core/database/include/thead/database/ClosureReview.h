@@ -6,8 +6,11 @@
 // app show these; applying corrections goes through ModelDatabase::moveBoundaries (one
 // transaction with its history entry, undoable).
 
+#include <compare>
+#include <filesystem>
 #include <functional>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -63,5 +66,26 @@ struct ClosureCorrectionResult {
 ClosureCorrectionResult applyClosureSuggestions(ModelDatabase& model, const std::vector<ClosureReview>& reviews,
                                                 double confidence,
                                                 const std::function<bool(const ClosureReview&)>& skip = {});
+
+/// A closure's place in the model: its sentence and the segment's index in it.
+struct ClosureKey {
+  std::string sentence;
+  int index = 0;
+  friend auto operator<=>(const ClosureKey&, const ClosureKey&) = default;
+};
+inline ClosureKey keyOf(const ClosureReview& r) { return {r.sentence, r.index}; }
+
+/// The closures a technician rejected in the closure corrector (left as labelled: neither the
+/// corrector's "Accept all" nor `thead closures --apply-above` moves them), kept in the model
+/// folder beside the catalog. Format thead-closure-review, version 1:
+/// {"format", "version", "rejected": [{"sentence", "index"}, ...]}.
+inline constexpr const char* kClosureRejectionsFile = "closure-review.json";
+
+/// Reads MODEL/closure-review.json; none when the file is absent. Throws DataError naming the
+/// file (and what to do: delete it to start afresh) for a file that is not such a list, IoError
+/// when it cannot be read.
+std::set<ClosureKey> readClosureRejections(const std::filesystem::path& modelDir);
+/// Writes MODEL/closure-review.json atomically. Throws IoError.
+void writeClosureRejections(const std::filesystem::path& modelDir, const std::set<ClosureKey>& rejected);
 
 }  // namespace thead::core
