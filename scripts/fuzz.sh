@@ -57,12 +57,12 @@ for t in "${targets[@]}"; do
   status=0
   TMPDIR="${TMPDIR:-/tmp}" "$build/bin/fuzz_$t" "${dict[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$findings" "$corpus" "$root/tests/fuzz/corpus/$t" >"$log" 2>&1 || status=$?
-  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
-  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1 || true)
+  cov=$( (grep -a -o 'cov: [0-9]*' "$log" || true) | tail -1 | cut -d' ' -f2)
   result=clean
   if [[ $status -ne 0 ]]; then
     found=1
-    result="FINDING (exit $status): $(grep -m1 -E 'ERROR: |finding:|runtime error|SUMMARY' "$log" | cut -c1-160)"
+    result="FINDING (exit $status): $( (grep -a -m1 -E 'ERROR: |finding:|runtime error|SUMMARY' "$log" || true) | cut -c1-160)"
   fi
   summary+=("$(printf '%-18s %12s %8s  %s' "$t" "${execs:-?}" "${cov:-?}" "$result")")
   echo "fuzz_$t: ${execs:-?} executions in ${seconds} s, coverage ${cov:-?}: $result"

@@ -123,7 +123,9 @@ void checkObj(const std::filesystem::path& path) {
   }
 }
 
-void readPart(core::HeadPart& part, const std::filesystem::path& path) {
+}  // namespace
+
+void readPartMesh(core::HeadPart& part, const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw IoError("part mesh not found", ErrorContext::inFile(path));
   checkObj(path);
   quietOpenMesh();
@@ -151,8 +153,6 @@ void readPart(core::HeadPart& part, const std::filesystem::path& path) {
     part.faces.push_back(std::move(poly));
   }
 }
-
-}  // namespace
 
 void writeHeadModel(const core::HeadModel& model, const std::filesystem::path& dir) {
   if (auto p = model.problem()) throw DataError("cannot write an invalid head model: " + *p, ErrorContext::inFile(dir));
@@ -198,7 +198,7 @@ core::HeadModel readHeadModel(const std::filesystem::path& dir) {
       if (file.find('/') != std::string::npos || file.find("..") != std::string::npos)
         throw DataError("part file \"" + file + "\" must be a plain name in the model folder",
                         ErrorContext::inFile(desc));
-      readPart(p, dir / file);
+      readPartMesh(p, dir / file);
       if (o.contains("vertices") && core::jsonWhole<size_t>(o["vertices"]) != p.vertices.size())
         throw DataError("part \"" + p.name + "\": the description says " +
                             std::to_string(core::jsonWhole<size_t>(o["vertices"])) + " vertices, the mesh has " +

@@ -3,13 +3,16 @@
 # AddressSanitizer and UndefinedBehaviorSanitizer (scripts/fuzz.sh configures and runs it). Target
 # NAME is the program fuzz_NAME; its seeds are corpus/NAME/, its dictionary NAME.dict if any.
 
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)  # the catalog target damages the catalog by SQL
 add_custom_target(fuzz_all)
 
 function(thead_fuzz_target name)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE ${ARGN})
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
-  target_compile_definitions(fuzz_${name} PRIVATE THEAD_FUZZ_GENERIC_HEAD="${THEAD_RESOURCE_DIR}/model/generic")
+  target_compile_definitions(fuzz_${name} PRIVATE THEAD_FUZZ_GENERIC_HEAD="${THEAD_RESOURCE_DIR}/model/generic"
+    THEAD_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(fuzz_all fuzz_${name})
 endfunction()
 
@@ -30,3 +33,5 @@ thead_fuzz_target(face_track thead::analysis)
 thead_fuzz_target(motion_library thead::player)
 thead_fuzz_target(grain thead::player)
 thead_fuzz_target(video_index thead::media)
+thead_fuzz_target(closure_review thead::database)
+thead_fuzz_target(catalog thead::database thead::synthesis PkgConfig::SQLITE3)

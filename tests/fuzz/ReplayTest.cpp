@@ -9,10 +9,12 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include "FuzzSupport.h"
 #include "thead/analysis/FaceTrack.h"
 #include "thead/base/Error.h"
+#include "thead/database/ModelDatabase.h"
 #include "thead/geometry/Camera.h"
 #include "thead/labels/LabelFormat.h"
 #include "thead/media/Audio.h"
@@ -42,7 +44,7 @@ int registerTarget(const char* name, Target target) {
 namespace {
 
 const fs::path kFuzzDir = THEAD_FUZZ_DIR;
-constexpr size_t kTargets = 16;  // tests/fuzz/CMakeLists.txt
+constexpr size_t kTargets = 18;  // tests/fuzz/CMakeLists.txt
 
 std::string bytesOf(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -177,4 +179,69 @@ TEST(FuzzReplay, ASessionWithANumberTooBigForADoubleIsRefused) {
 TEST(FuzzReplay, AVideoIndexClaimingMoreFramesThanItHoldsIsRebuiltNotReserved) {
   // It asked for 8e15 frames' worth of memory before reading one.
   EXPECT_FALSE(core::VideoIndex::load(kFuzzDir / "regressions/video_index/huge-frame-count.thmap").has_value());
+}
+
+namespace {
+
+/// A fresh copy of the fuzz targets' tiny model (tests/fuzz/data/tiny-model), the catalog
+/// changed by `sql` (run with SQLite's shell-less API); returns its folder.
+fs::path damagedTinyModel(const std::string& name, const std::string& sql) {
+  const fs::path dir = fuzz::scratch() / name;
+  fs::remove_all(dir);
+  fs::copy(kFuzzDir / "data/tiny-model", dir, fs::copy_options::recursive);
+  if (!sql.empty()) {
+    sqlite3* db = nullptr;
+    EXPECT_EQ(sqlite3_open((dir / "catalog.sqlite").c_str(), &db), SQLITE_OK);
+    char* err = nullptr;
+    EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
+    sqlite3_free(err);
+    sqlite3_close(db);
+  }
+  return dir;
+}
+
+}  // namespace
+
+TEST(FuzzReplay, TheTinyModelReadsAndItsDamageIsToldWithTheFile) {
+  {
+    // The seed itself: every sample decodes.
+    const core::ModelDatabase db = core::ModelDatabase::open(damagedTinyModel("pristine", ""));
+    EXPECT_TRUE(db.checkIntegrity().empty());
+    for (const auto& f : db.frames()) ASSERT_TRUE(db.sample("mouth", f.id).has_value());
+  }
+  // What the catalog target found: a negative sample size (a span of 2^64 bytes copied: a
+  // crash), a key frame outside the index, a part as large as a billion pixels, JSON in the
+  // catalog that nlohmann refuses (its exceptions escaped), a mask image outside the model.
+  const std::pair<const char*, const char*> cases[] = {
+      {"UPDATE samples SET size = -5 WHERE ordinal = 0", "the sample index of \"mouth\" is damaged"},
+      {"UPDATE samples SET key_ordinal = -3 WHERE ordinal = 2", "the sample index of \"mouth\" is damaged"},
+      {"UPDATE samples SET offset = 9223372036854775000 WHERE ordinal = 1", "shorter than its index"},
+      {"UPDATE parts SET width = 1000000000 WHERE name = 'mouth'", "part \"mouth\" is damaged (size 1000000000x"},
+      {"UPDATE masks SET inner_contour = '[[1e999]]'", "mask's contours in the catalog are malformed"},
+      {"UPDATE masks SET png = '../../../etc/passwd'", "is not in the model's masks folder"},
+      {"UPDATE meta SET value = '{\"fx\": \"wide\"}' WHERE key = 'camera'", "the model's camera is not readable"},
+  };
+  int n = 0;
+  for (const auto& [sql, told] : cases) {
+    const fs::path dir = damagedTinyModel("damaged-" + std::to_string(n++), sql);
+    const std::string why = refusal([&] {
+      const core::ModelDatabase db = core::ModelDatabase::open(dir);
+      (void)db.camera();
+      for (const auto& m : db.masks()) (void)db.maskAlpha(m.part);
+      for (const auto& f : db.frames()) (void)db.sample("mouth", f.id);
+    });
+    std::printf("%s\n  -> %s\n", sql, why.c_str());
+    EXPECT_NE(why.find(told), std::string::npos) << sql << ": " << why;
+    EXPECT_EQ(why.find(dir.string()), 0u) << "names the model's file: " << why;
+  }
+  // A history entry whose record is not JSON: undo says which entry, and the model is as it was.
+  {
+    const fs::path dir = damagedTinyModel(
+        "history",
+        "INSERT INTO history(time, operation, description, params, undo) VALUES ('t', 'discard', 'd', '{', '[')");
+    core::ModelDatabase db = core::ModelDatabase::open(dir);
+    const std::string why = refusal([&] { db.undo(); });
+    EXPECT_NE(why.find("history entry 1 is damaged"), std::string::npos) << why;
+    EXPECT_FALSE(db.history().front().undone);
+  }
 }

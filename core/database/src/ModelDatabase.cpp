@@ -68,6 +68,9 @@ struct MappedFile {
   MappedFile(const MappedFile&) = delete;
 };
 
+/// The largest side of a part's picture, pixels (a frame of 8K video). Default 8192.
+constexpr int kMaxPartSide = 8192;
+
 struct PartIndex {
   struct Entry {
     int64_t offset, size, key;
@@ -98,6 +101,10 @@ struct ModelDatabase::Impl {
     dataVersion = db.dataVersion();
   }
 
+  /// Takes back one history entry's edit (its operation, parameters and undo record) inside
+  /// the caller's transaction. Throws DataError for an operation it does not know.
+  void undoEntry(const std::string& op, const nlohmann::json& params, const nlohmann::json& undo, EditResult& r);
+
   void loadParts() {
     parts.clear();
     auto q = db.prepare(
@@ -121,6 +128,13 @@ struct ModelDatabase::Impl {
       p.meanPsnr = q.real(14);
       p.minPsnr = q.real(15);
       p.codec = parseSampleCodec(q.text(16));
+      // A part's picture is a face's feature, at most a frame: a damaged row must not make the
+      // decoder ask for gigabytes.
+      if (p.view.width < 2 || p.view.height < 2 || p.view.width > kMaxPartSide || p.view.height > kMaxPartSide ||
+          !(p.view.pxPerMm > 0 && p.view.pxPerMm < 1000) || p.samples < 0)
+        throw DataError("the catalog's row of part \"" + p.name + "\" is damaged (size " +
+                            std::to_string(p.view.width) + "x" + std::to_string(p.view.height) + ")",
+                        ErrorContext::inFile(db.path()));
       parts.push_back(p);
     }
   }
@@ -148,10 +162,17 @@ struct ModelDatabase::Impl {
         pi.origin[q.integer(0)] = cv::Point(static_cast<int>(q.integer(6)), static_cast<int>(q.integer(7)));
     }
     pi.archive = std::make_unique<MappedFile>(dir / "parts" / (name + ".samples"));
-    for (const auto& e : pi.entries)
-      if (e.offset < 0 || static_cast<size_t>(e.offset + e.size) > pi.archive->size)
+    const int64_t archiveSize = static_cast<int64_t>(pi.archive->size);
+    for (size_t o = 0; o < pi.entries.size(); ++o) {
+      const auto& e = pi.entries[o];
+      if (e.offset < 0 || e.size < 0 || e.key < 0 || e.key > static_cast<int64_t>(o))
+        throw DataError("the sample index of \"" + name + "\" is damaged (sample " + std::to_string(o) +
+                            ": offset, size or key frame out of range)",
+                        ErrorContext::inFile(db.path()));
+      if (e.offset > archiveSize || e.size > archiveSize - e.offset)
         throw DataError("the sample archive of \"" + name + "\" is shorter than its index (truncated copy?)",
                         ErrorContext::inFile(dir / "parts" / (name + ".samples")));
+    }
     pi.decoder = std::make_unique<SampleDecoder>(mp->view.width, mp->view.height, mp->codec);
     return pi;
   }
@@ -249,10 +270,15 @@ struct ModelDatabase::Impl {
     auto q = db.prepare("SELECT inner_contour, outer_contour, png FROM masks WHERE part = ?");
     q.bind(1, part);
     if (!q.step()) return nullptr;
-    return {{"part", part},
-            {"inner", nlohmann::json::parse(q.text(0))},
-            {"outer", nlohmann::json::parse(q.text(1))},
-            {"png", q.text(2)}};
+    try {
+      return {{"part", part},
+              {"inner", nlohmann::json::parse(q.text(0))},
+              {"outer", nlohmann::json::parse(q.text(1))},
+              {"png", q.text(2)}};
+    } catch (const nlohmann::json::exception& e) {
+      throw DataError("the " + part + " mask's contours in the catalog are malformed: " + e.what(),
+                      ErrorContext::inFile(db.path()));
+    }
   }
 
   void writeMaskRow(const nlohmann::json& row) {
@@ -524,14 +550,18 @@ CameraIntrinsics ModelDatabase::camera() const {
     throw DataError("the model names no camera (built by an older version: build it again)",
                     ErrorContext::inFile(impl_->db.path()));
   nlohmann::json j = nlohmann::json::parse(q.text(0), nullptr, false);
-  if (j.is_discarded() || !j.contains("fx"))
-    throw DataError("the model's camera is not readable", ErrorContext::inFile(impl_->db.path()));
   CameraIntrinsics c;
-  c.fx = j.at("fx").get<double>(), c.fy = j.at("fy").get<double>(), c.cx = j.at("cx").get<double>(),
-  c.cy = j.at("cy").get<double>();
-  // Models built before the size was stored: the principal point at the image centre.
-  c.width = j.contains("width") ? jsonWhole<int>(j.at("width")) : static_cast<int>(std::lround(2 * c.cx + 1));
-  c.height = j.contains("height") ? jsonWhole<int>(j.at("height")) : static_cast<int>(std::lround(2 * c.cy + 1));
+  try {
+    if (j.is_discarded() || !j.is_object() || !j.contains("fx")) throw DataError("");
+    c.fx = j.at("fx").get<double>(), c.fy = j.at("fy").get<double>(), c.cx = j.at("cx").get<double>(),
+    c.cy = j.at("cy").get<double>();
+    if (!(c.fx > 0 && c.fy > 0 && std::abs(c.cx) < 1e6 && std::abs(c.cy) < 1e6)) throw DataError("");
+    // Models built before the size was stored: the principal point at the image centre.
+    c.width = j.contains("width") ? jsonWhole<int>(j.at("width")) : static_cast<int>(std::lround(2 * c.cx + 1));
+    c.height = j.contains("height") ? jsonWhole<int>(j.at("height")) : static_cast<int>(std::lround(2 * c.cy + 1));
+  } catch (const std::exception&) {  // nlohmann's exceptions and the checks above
+    throw DataError("the model's camera is not readable", ErrorContext::inFile(impl_->db.path()));
+  }
   return c;
 }
 
@@ -603,7 +633,14 @@ std::optional<ModelMask> ModelDatabase::mask(const std::string& part) const {
                     ErrorContext::inFile(impl_->dir / kCatalogName));
   }
   m.painted = m.contours.inner.empty();
-  m.png = impl_->dir / row.at("png").get<std::string>();
+  // The mask image: a file of the model's masks folder, never a path out of the model.
+  const fs::path png = row.at("png").get<std::string>();
+  bool inside = !png.empty() && png.is_relative() && *png.begin() == "masks";
+  for (const auto& c : png) inside = inside && c != "..";
+  if (!inside)
+    throw DataError("the " + part + " mask's image \"" + png.string() + "\" is not in the model's masks folder",
+                    ErrorContext::inFile(impl_->dir / kCatalogName));
+  m.png = impl_->dir / png;
   return m;
 }
 
@@ -777,8 +814,23 @@ std::optional<EditResult> ModelDatabase::undo() {
   r.historyId = q.integer(0);
   const std::string op = q.text(1);
   r.description = "undo: " + q.text(2);
-  auto params = nlohmann::json::parse(q.text(3));
-  auto undo = nlohmann::json::parse(q.text(4));
+  try {
+    m.undoEntry(op, nlohmann::json::parse(q.text(3)), nlohmann::json::parse(q.text(4)), r);
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError(
+        "history entry " + std::to_string(r.historyId) + " is damaged (" + e.what() + "): it cannot be undone",
+        ErrorContext::inFile(m.db.path()));
+  }
+  if (op != "set-mask") catalog::recomputeDerived(m.db);  // a mask changes no label or frame
+  auto u = m.db.prepare("UPDATE history SET undone = 1 WHERE id = ?");
+  u.bind(1, r.historyId).run();
+  t.commit();
+  return r;
+}
+
+void ModelDatabase::Impl::undoEntry(const std::string& op, const nlohmann::json& params, const nlohmann::json& undo,
+                                    EditResult& r) {
+  Impl& m = *this;
   if (op == "discard" || op == "restore") {
     m.restoreStates(undo);
     r.framesChanged = static_cast<int64_t>(undo.size());
@@ -801,11 +853,6 @@ std::optional<EditResult> ModelDatabase::undo() {
     throw DataError("unknown edit \"" + op + "\" in the history (entry " + std::to_string(r.historyId) +
                     "): it cannot be undone");
   }
-  if (op != "set-mask") catalog::recomputeDerived(m.db);  // a mask changes no label or frame
-  auto u = m.db.prepare("UPDATE history SET undone = 1 WHERE id = ?");
-  u.bind(1, r.historyId).run();
-  t.commit();
-  return r;
 }
 
 std::optional<EditResult> ModelDatabase::redo() {
@@ -815,9 +862,14 @@ std::optional<EditResult> ModelDatabase::redo() {
   if (!q.hasRow()) return std::nullopt;
   const int64_t id = q.integer(0);
   const std::string op = q.text(1);
-  auto params = nlohmann::json::parse(q.text(3));
   nlohmann::json undo;
-  EditResult r = m.apply(op, params, &undo);
+  EditResult r;
+  try {
+    r = m.apply(op, nlohmann::json::parse(q.text(3)), &undo);
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError("history entry " + std::to_string(id) + " is damaged (" + e.what() + "): it cannot be redone",
+                    ErrorContext::inFile(m.db.path()));
+  }
   r.historyId = id;
   r.description = "redo: " + r.description;
   if (op != "set-mask") catalog::recomputeDerived(m.db);

@@ -15,9 +15,15 @@ Database::Database(const std::filesystem::path& path, bool create) : path_(path)
     throw IoError("cannot open the model database: " + m, ErrorContext::inFile(path));
   }
   sqlite3_busy_timeout(db_, kBusyTimeoutMs);
-  exec("PRAGMA journal_mode=WAL");
-  exec("PRAGMA synchronous=FULL");
-  exec("PRAGMA foreign_keys=ON");
+  try {
+    exec("PRAGMA journal_mode=WAL");
+    exec("PRAGMA synchronous=FULL");
+    exec("PRAGMA foreign_keys=ON");
+  } catch (...) {  // a damaged file: the connection is closed (no destructor runs for it)
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
 }
 
 Database::~Database() {
@@ -28,6 +34,8 @@ namespace {
 /// What to check when SQLite could not write: the disk.
 std::string writeHint(sqlite3* db) {
   const int code = sqlite3_errcode(db) & 0xff;
+  if (code == SQLITE_CORRUPT || code == SQLITE_NOTADB)
+    return " (the catalog is damaged: thead db check MODEL describes it; restore the model from a copy)";
   return code == SQLITE_FULL || code == SQLITE_IOERR
              ? " (is the disk full, or the model's folder not writable? nothing of the failed edit was kept)"
              : "";
@@ -128,7 +136,7 @@ std::vector<float> Statement::floats(int col) const {
   const void* b = sqlite3_column_blob(st_, col);
   int n = sqlite3_column_bytes(st_, col);
   std::vector<float> out(static_cast<size_t>(n) / sizeof(float));
-  if (b && n) std::memcpy(out.data(), b, out.size() * sizeof(float));
+  if (b && !out.empty()) std::memcpy(out.data(), b, out.size() * sizeof(float));
   return out;
 }
 

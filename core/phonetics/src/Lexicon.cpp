@@ -70,7 +70,8 @@ void forEachCmudictEntry(std::string_view text, const std::filesystem::path& sou
 
 Lexicon Lexicon::parseCmudict(std::string_view text, const std::filesystem::path& source) {
   Lexicon lex;
-  lex.entries_.reserve(140000);
+  // CMUdict's 134k words take about 26 bytes a line; a small lexicon gets a small table.
+  lex.entries_.reserve(std::min<size_t>(140000, text.size() / 20 + 16));
   forEachCmudictEntry(text, source, [&](std::string_view word, const std::vector<std::string_view>& phones, int line) {
     Pronunciation pron;
     for (std::string_view ph : phones) {

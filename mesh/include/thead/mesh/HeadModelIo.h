@@ -14,6 +14,12 @@ namespace thead::mesh {
 /// match its description. The model is validated (HeadModel::problem) before it is returned.
 core::HeadModel readHeadModel(const std::filesystem::path& dir);
 
+/// Reads one part's OBJ into part's vertices, texture coordinates and polygons (the file checked
+/// first: three numbers a vertex, every face corner an existing vertex; OpenMesh's reader trusts
+/// its input). readHeadModel reads each part so and matches it against its description. Throws
+/// core::IoError for a missing file, core::DataError naming the line.
+void readPartMesh(core::HeadPart& part, const std::filesystem::path& path);
+
 /// Writes a model folder (made if needed): model.json and PART.obj for each part. Files are
 /// written beside their final names and renamed into place. Throws core::IoError.
 void writeHeadModel(const core::HeadModel& model, const std::filesystem::path& dir);
