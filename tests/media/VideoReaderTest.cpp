@@ -216,3 +216,30 @@ TEST(VideoReader, NotAVideoIsAClearError) {
   std::filesystem::create_directories(dir / "noimages");
   EXPECT_THROW(VideoReader::open(dir / "noimages"), DataError);
 }
+
+TEST(VideoReader, FramesLargerThan8KAreRefusedBeforeOneIsDecoded) {
+  // A frame 16384 pixels wide (H.264 allows it; FFmpeg decodes it): a recording no talking head
+  // needs, whose frames the analysis would hold many of. Refused with the size and what to do.
+  TempDir dir;
+  const auto made = thead::test::runCommand(
+      "ffmpeg -loglevel error -y -f lavfi -i color=black:s=16384x64:r=25 -t 0.2 "
+      "-c:v libx264 -preset ultrafast -pix_fmt yuv420p '" +
+      (dir / "wide.mp4").string() + "'");
+  ASSERT_EQ(made.status, 0) << made.output;
+  try {
+    VideoReader::open(dir / "wide.mp4");
+    ADD_FAILURE() << "no error";
+  } catch (const DataError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("wide.mp4"), std::string::npos) << what;
+    EXPECT_NE(what.find("16384x64 pixels"), std::string::npos) << what;
+    EXPECT_NE(what.find("scale it down"), std::string::npos) << what;
+  }
+  // 8K itself is read.
+  const auto k8 = thead::test::runCommand(
+      "ffmpeg -loglevel error -y -f lavfi -i color=black:s=8192x64:r=25 -t 0.2 "
+      "-c:v libx264 -preset ultrafast -pix_fmt yuv420p '" +
+      (dir / "8k.mp4").string() + "'");
+  ASSERT_EQ(k8.status, 0) << k8.output;
+  EXPECT_EQ(VideoReader::open(dir / "8k.mp4")->frame(0).cols, 8192);
+}

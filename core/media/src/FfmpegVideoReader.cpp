@@ -55,6 +55,7 @@ class FfmpegVideoReader final : public VideoReader {
     stream_ = av_find_best_stream(fmt_.get(), AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
     if (stream_ < 0) throw DataError("the file has no video stream", ErrorContext::inFile(path));
     st_ = fmt_->streams[stream_];
+    checkFrameSize(st_->codecpar->width, st_->codecpar->height, -1);
     codec_ = ff::openDecoder(st_, path);
     packet_ = ff::makePacket();
     decoded_ = ff::makeFrame();
@@ -137,6 +138,7 @@ class FfmpegVideoReader final : public VideoReader {
     auto drain = [&]() {
       while (avcodec_receive_frame(codec_.get(), decoded_.get()) == 0) {
         const AVFrame* f = decoded_.get();
+        checkFrameSize(f->width, f->height, static_cast<int64_t>(raw.size()));
         raw.push_back({f->best_effort_timestamp, f->pkt_dts, f->pkt_pos, f->pict_type, f->key_frame != 0});
         if (index_.width == 0) {
           index_.width = f->width;
@@ -278,8 +280,19 @@ class FfmpegVideoReader final : public VideoReader {
     return Outcome::Found;
   }
 
+  /// Refuses frames larger than kMaxVideoSide (the stream's header, or a decoded frame n >= 0).
+  void checkFrameSize(int width, int height, int64_t n) const {
+    if (width <= kMaxVideoSide && height <= kMaxVideoSide) return;
+    throw DataError("the video's frames are " + std::to_string(width) + "x" + std::to_string(height) +
+                        " pixels: more than this program reads (" + std::to_string(kMaxVideoSide) +
+                        " a side; a talking head needs no more than 4K: scale it down, e.g. ffmpeg -i IN -vf "
+                        "scale=1920:-2 OUT)",
+                    n >= 0 ? ErrorContext{path_, {}, n} : ErrorContext::inFile(path_));
+  }
+
   void convert() {
     const AVFrame* f = decoded_.get();
+    checkFrameSize(f->width, f->height, last_);
     sws_.reset(sws_getCachedContext(sws_.release(), f->width, f->height, static_cast<AVPixelFormat>(f->format),
                                     f->width, f->height, AV_PIX_FMT_BGR24, SWS_BILINEAR | SWS_ACCURATE_RND, nullptr,
                                     nullptr, nullptr));

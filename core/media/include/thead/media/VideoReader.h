@@ -15,6 +15,10 @@
 
 namespace thead::core {
 
+/// The largest frame a video may have, pixels a side (8K). A talking-head recording needs no
+/// more; a file whose frames are larger is refused before a frame is decoded. Default 8192.
+inline constexpr int kMaxVideoSide = 8192;
+
 struct VideoReaderOptions {
   /// Where indexes are kept. Empty: beside the video ("NAME.ext.thmap") when that folder is
   /// writable, else $XDG_CACHE_HOME/thead/index (or ~/.cache/thead/index).
@@ -44,7 +48,8 @@ class VideoReader {
   virtual ~VideoReader() = default;
 
   /// Opens a video file, a folder of images, or an image pattern. Builds (or loads) the index.
-  /// Throws IoError if it doesn't exist, DataError if it holds no decodable video.
+  /// Throws IoError if it doesn't exist, DataError if it holds no decodable video or its frames
+  /// are larger than kMaxVideoSide.
   static std::unique_ptr<VideoReader> open(const std::filesystem::path& path, const VideoReaderOptions& options = {});
 
   virtual const VideoInfo& info() const = 0;
