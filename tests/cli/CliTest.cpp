@@ -1,7 +1,9 @@
 // The thead command line as a user meets it: help for every command, exit status, one-line
 // errors that name the file, and conversions of real files that Praat then reads.
 #include <algorithm>
+#include <cstring>
 #include <fstream>
+#include <random>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -666,4 +668,61 @@ TEST(Cli, TalentRecordAndSheet) {
   expectFailure("synth --model " + m + " -o " + q(dir / "none.mp4"), "say what to synthesize");
   expectFailure("synth --model " + m + " Hi -o " + q(dir / "none.mp4") + " --renderer 4d", "--renderer");
   EXPECT_FALSE(std::filesystem::exists(dir / "none.mp4"));
+}
+
+TEST(Cli, AnalyzeAndLabelKilledAtRandomPointsResumeToTheSameResult) {
+  // The virtual talent's session, analysed and labelled in one go (the reference), and a copy
+  // whose analyze and label runs are each killed (SIGKILL) twice at random points -- once k
+  // sentences are done, k and a further delay drawn from a fixed seed -- then run to the end.
+  TempDir dir;
+  auto rec = runCommand(cli("talent record -o " + q(dir / "ref") + " --sentences 6 --size 320x240 --fps 25 --seed 5"));
+  ASSERT_EQ(rec.status, 0) << rec.output;
+  ASSERT_EQ(runCommand(cli("analyze-train " + q(dir / "ref"))).status, 0);
+  std::filesystem::copy(dir / "ref", dir / "killed", std::filesystem::copy_options::recursive);
+  for (const char* step : {"analyze", "session label"}) {
+    auto ref = runCommand(cli(std::string(step) + " " + q(dir / "ref") + " --jobs 1"));
+    ASSERT_EQ(ref.status, 0) << ref.output;
+  }
+  std::mt19937 random(29);
+  struct Step {
+    const char* command;
+    const char* folder;  // what each sentence done leaves
+    const char* ext;
+    const char* name;  // in the batch's summary line
+  };
+  for (const Step& s : {Step{"analyze", "analysis", ".csv", "analyze"}, Step{"session label", "labels", ".phn", "label"}}) {
+    const std::filesystem::path out = dir / "killed" / s.folder;
+    auto doneCount = [&] {
+      int n = 0;
+      if (std::filesystem::is_directory(out))
+        for (const auto& e : std::filesystem::directory_iterator(out)) n += e.path().extension() == s.ext;
+      return n;
+    };
+    for (int kill = 0; kill < 2; ++kill) {
+      const int k = doneCount() + 1 + static_cast<int>(random() % 2);
+      const int extraMs = static_cast<int>(random() % 120);
+      runCommand("(" + cli(std::string(s.command) + " " + q(dir / "killed") + " --jobs 1") +
+                 " >/dev/null 2>&1 & pid=$!; for i in $(seq 1500); do n=$(ls " + q(out) + "/*" + s.ext +
+                 " 2>/dev/null | wc -l); [ \"$n\" -ge " + std::to_string(k) + " ] && break; sleep 0.01; done; sleep " +
+                 std::to_string(extraMs / 1000.0) + "; kill -9 $pid; wait $pid) 2>/dev/null; true");
+    }
+    const int before = doneCount();
+    auto again = runCommand(cli(std::string(s.command) + " " + q(dir / "killed") + " --jobs 1"));
+    ASSERT_EQ(again.status, 0) << again.output;
+    int done = -1, skipped = -1;
+    const size_t at = again.output.find(std::string(s.name) + ": ");
+    ASSERT_NE(at, std::string::npos) << again.output;
+    ASSERT_EQ(std::sscanf(again.output.c_str() + at + std::strlen(s.name) + 2, "%d done, %d skipped", &done, &skipped), 2)
+        << again.output;
+    std::printf("%s killed twice: %d sentences' files left, then %d done, %d skipped\n", s.name, before, done, skipped);
+    EXPECT_EQ(done + skipped, 6) << again.output;
+    EXPECT_GE(skipped, before - 1) << "more than the sentence in flight was redone";
+    EXPECT_GT(skipped, 0) << "the kills kept nothing";
+    for (const auto& e : std::filesystem::directory_iterator(dir / "ref" / s.folder)) {
+      const auto other = out / e.path().filename();
+      ASSERT_TRUE(std::filesystem::exists(other)) << other;
+      EXPECT_EQ(thead::test::readBytes(other), thead::test::readBytes(e.path()))
+          << e.path().filename() << " differs from the uninterrupted run's";
+    }
+  }
 }
