@@ -30,8 +30,10 @@ struct BuildArgs {
   bool grain = true;
 };
 
-/// Measures the grain of the model's parts on its session's recordings and writes MODEL/grain.json.
-int runGrain(const core::Session& session, const fs::path& model, const core::GrainOptions& options) {
+/// Measures the grain of the model's parts on its session's recordings and writes MODEL/grain.json
+/// (said as shownAs/grain.json: the folder the model is being built in is not the user's).
+int runGrain(const core::Session& session, const fs::path& model, const core::GrainOptions& options,
+             const fs::path& shownAs = {}) {
   const core::TalkingHead head = openTalkingHead(model);
   core::GrainReport r;
   {
@@ -42,7 +44,7 @@ int runGrain(const core::Session& session, const fs::path& model, const core::Gr
   std::printf("%s\n", r.summary().c_str());
   if (r.cancelled) return 1;
   core::writeGrain(model, r);
-  std::printf("grain: written to %s\n", core::grainFile(model).c_str());
+  std::printf("grain: written to %s\n", core::grainFile(shownAs.empty() ? model : shownAs).c_str());
   return 0;
 }
 
@@ -72,18 +74,21 @@ int runBuild(BuildArgs a) {
   core::MaskContours contours = fs::exists(masks) ? core::readMaskContours(masks) : core::defaultMaskContours(head);
   core::CameraIntrinsics cam = cameraOf(session);
   core::BuildModelReport r;
+  int grainRc = 0;
+  // The head and the grain go into the finished model before it replaces the one in a.out.
+  auto finish = [&](const fs::path& built) {
+    mesh::writeHeadModel(head, built / "head");
+    if (a.grain && a.options.baseFace) grainRc = runGrain(session, built, {}, a.out);
+  };
   {
     ConsoleProgress progress;
-    r = core::buildModel({session, cam, head, contours, a.out}, a.options, progress, printBatchFailure);
+    r = core::buildModel({session, cam, head, contours, a.out, finish}, a.options, progress, printBatchFailure);
   }
   std::printf("%s\n", r.summary().c_str());
   if (r.cancelled) return 1;
-  mesh::writeHeadModel(head, fs::path(a.out) / "head");
   core::ModelDatabase db = core::ModelDatabase::open(a.out);
   std::printf("%s: %s", a.out.c_str(), db.statistics().text().c_str());
-  int rc = r.failed > 0 ? 1 : 0;
-  if (a.grain && a.options.baseFace) rc = std::max(rc, runGrain(session, a.out, {}));
-  return rc;
+  return std::max(r.failed > 0 ? 1 : 0, grainRc);
 }
 
 int runStats(const std::string& model) {

@@ -456,11 +456,12 @@ TEST(Cli, TalentRecordAndSheet) {
     // is reused, the model the same as the one built in one go.
     const std::string k = q(dir / "killed");
     runCommand("(" + cli("build-db " + q(dir / "t") + " -o " + k + " --jobs 1") +
-               " >/dev/null 2>&1 & pid=$!; for i in $(seq 600); do ls " + k +
+               " >/dev/null 2>&1 & pid=$!; for i in $(seq 600); do ls " + q(dir / "killed.building") +
                "/.build/*.bin >/dev/null 2>&1 && break; sleep 0.02; done; kill -9 $pid; wait $pid) ; true");
     auto again = runCommand(cli("build-db " + q(dir / "t") + " -o " + k));
     ASSERT_EQ(again.status, 0) << again.output;
-    std::printf("build-db after a kill: %s\n", again.output.substr(0, again.output.find('\n')).c_str());
+    const std::string summary = again.output.substr(again.output.find("build-db:"));
+    std::printf("build-db after a kill: %s\n", summary.substr(0, summary.find('\n')).c_str());
     EXPECT_NE(again.output.find("2 of 2 sentences"), std::string::npos) << again.output;
     EXPECT_EQ(again.output.find("0 resumed"), std::string::npos) << "the killed run's extraction was redone";
     auto statsOf = [&](const std::string& model) {
@@ -468,6 +469,38 @@ TEST(Cli, TalentRecordAndSheet) {
       return out.substr(out.find('\n'));  // past the first line, which names the folder
     };
     EXPECT_EQ(statsOf(k), statsOf(m)) << "the resumed build differs from the one built in one go";
+    // The disk filling up while the model is built again over itself (a child under RLIMIT_FSIZE,
+    // SIGXFSZ ignored: writes fail as on a full disk): first while extracting, then while the
+    // catalog is written. A clear error, the model as it was, the technician's files kept;
+    // with room again the build goes on.
+    thead::test::writeBytes(dir / "killed/notes.txt", "checked by J.\n");
+    const auto catalogKb = std::filesystem::file_size(dir / "killed/catalog.sqlite") / 1024;
+    for (const auto limitKb : {std::uintmax_t{8}, catalogKb - 8}) {
+      if (limitKb > 8) {
+        // The catalog's turn: both sentences extracted first (a build stopped once their files
+        // are there), so that only the catalog is written under the limit.
+        runCommand("(" + cli("build-db " + q(dir / "t") + " -o " + k + " --jobs 1 --redo") +
+                   " >/dev/null 2>&1 & pid=$!; for i in $(seq 1500); do [ $(ls " + q(dir / "killed.building") +
+                   "/.build/*.bin 2>/dev/null | wc -l) -ge 2 ] && break; sleep 0.005; done; kill -STOP $pid; kill -9 "
+                   "$pid; wait $pid) 2>/dev/null; true");
+      }
+      auto full = runCommand("bash -c \"trap '' XFSZ; ulimit -f " + std::to_string(limitKb) + "; " +
+                             cli("build-db " + q(dir / "t") + " -o " + k + " --jobs 1") + "\"");
+      const size_t error = full.output.rfind("thead: error");
+      std::printf("build-db with files limited to %ju kB: %s\n", limitKb,
+                  error == std::string::npos ? "no error" : full.output.substr(error).c_str());
+      EXPECT_NE(full.status, 0) << full.output;
+      EXPECT_NE(full.output.find("is as it was"), std::string::npos) << full.output;
+      EXPECT_EQ(statsOf(k), statsOf(m)) << "the model changed";
+      EXPECT_NE(runCommand(cli("db check " + k)).output.find("sound"), std::string::npos);
+      EXPECT_EQ(thead::test::readBytes(dir / "killed/notes.txt"), "checked by J.\n");
+    }
+    auto room = runCommand(cli("build-db " + q(dir / "t") + " -o " + k));
+    ASSERT_EQ(room.status, 0) << room.output;
+    EXPECT_EQ(statsOf(k), statsOf(m));
+    EXPECT_EQ(thead::test::readBytes(dir / "killed/notes.txt"), "checked by J.\n") << "carried into the new model";
+    EXPECT_FALSE(std::filesystem::exists(dir / "killed.building"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "killed.replaced"));
   }
   EXPECT_NE(b.output.find("mouth"), std::string::npos) << b.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "m/head/model.json"));
@@ -690,7 +723,8 @@ TEST(Cli, AnalyzeAndLabelKilledAtRandomPointsResumeToTheSameResult) {
     const char* ext;
     const char* name;  // in the batch's summary line
   };
-  for (const Step& s : {Step{"analyze", "analysis", ".csv", "analyze"}, Step{"session label", "labels", ".phn", "label"}}) {
+  for (const Step& s :
+       {Step{"analyze", "analysis", ".csv", "analyze"}, Step{"session label", "labels", ".phn", "label"}}) {
     const std::filesystem::path out = dir / "killed" / s.folder;
     auto doneCount = [&] {
       int n = 0;
@@ -712,7 +746,8 @@ TEST(Cli, AnalyzeAndLabelKilledAtRandomPointsResumeToTheSameResult) {
     int done = -1, skipped = -1;
     const size_t at = again.output.find(std::string(s.name) + ": ");
     ASSERT_NE(at, std::string::npos) << again.output;
-    ASSERT_EQ(std::sscanf(again.output.c_str() + at + std::strlen(s.name) + 2, "%d done, %d skipped", &done, &skipped), 2)
+    ASSERT_EQ(std::sscanf(again.output.c_str() + at + std::strlen(s.name) + 2, "%d done, %d skipped", &done, &skipped),
+              2)
         << again.output;
     std::printf("%s killed twice: %d sentences' files left, then %d done, %d skipped\n", s.name, before, done, skipped);
     EXPECT_EQ(done + skipped, 6) << again.output;

@@ -75,7 +75,8 @@ void runSql(const fs::path& catalog, const std::string& sql) {
     sqlite3_limit(db, SQLITE_LIMIT_LENGTH, 1 << 20);  // no statement may build a huge value
     static long steps;
     steps = 0;  // nor run long: stopped after about ten million virtual-machine steps
-    sqlite3_progress_handler(db, 1000, [](void*) { return ++steps > 10000 ? 1 : 0; }, nullptr);
+    sqlite3_progress_handler(
+        db, 1000, [](void*) { return ++steps > 10000 ? 1 : 0; }, nullptr);
     sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr);
   }
   sqlite3_close(db);
@@ -119,11 +120,21 @@ THEAD_FUZZ_TARGET(catalog) {
   const char mode = in.empty() ? 'P' : in[0];
   const std::string_view rest = in.empty() ? in : in.substr(1);
   switch (mode) {
-    case 'P': fuzz::writeScratch("model/catalog.sqlite", patched(rest)); break;
-    case 'S': runSql(dir / "catalog.sqlite", std::string(rest)); break;
-    case 'M': fuzz::writeScratch("model/model.json", rest); break;
-    case 'A': fuzz::writeScratch("model/parts/mouth.samples", rest); break;
-    default: fuzz::writeScratch("model/catalog.sqlite", patched(in)); break;
+    case 'P':
+      fuzz::writeScratch("model/catalog.sqlite", patched(rest));
+      break;
+    case 'S':
+      runSql(dir / "catalog.sqlite", std::string(rest));
+      break;
+    case 'M':
+      fuzz::writeScratch("model/model.json", rest);
+      break;
+    case 'A':
+      fuzz::writeScratch("model/parts/mouth.samples", rest);
+      break;
+    default:
+      fuzz::writeScratch("model/catalog.sqlite", patched(in));
+      break;
   }
   fuzz::expectClean([&] { readEverything(dir); });
   return 0;

@@ -149,7 +149,12 @@ void saveExtracted(const Extracted& e, const fs::path& path) {
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     f.write(w.bytes().data(), static_cast<std::streamsize>(w.bytes().size()));
-    if (!f) throw IoError("cannot write the extraction file", ErrorContext::inFile(tmp));
+    f.close();
+    if (!f) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw IoError("cannot write the extraction file (is the disk full?)", ErrorContext::inFile(tmp));
+    }
   }
   fs::rename(tmp, path);
 }

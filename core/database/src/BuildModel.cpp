@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <optional>
 
 #include "BuildStages.h"
 #include "thead/base/Error.h"
@@ -78,6 +79,10 @@ ExtractionCounts extractSentences(const BuildModelInputs& in, const std::vector<
   ExtractionCounts counts;
   counts.ok.assign(items.size(), 0);
   std::mutex progressMutex;
+  // A sentence that cannot be extracted is left out; an extraction that cannot be written (a
+  // full disk) stops the build: a model must not lose sentences to its disk.
+  std::optional<IoError> writeFailure;
+  std::atomic<bool> stopped{false};
   auto one = [&](size_t i) {
     const std::string& id = items[i].sentence->id;
     const fs::path file = work / (id + ".bin");
@@ -85,7 +90,15 @@ ExtractionCounts extractSentences(const BuildModelInputs& in, const std::vector<
       if (!options.redo && fs::exists(file)) {
         ++resumed;
       } else {
-        build::saveExtracted(build::extractSentence(in, items[i], plans, baseCentre), file);
+        build::Extracted e = build::extractSentence(in, items[i], plans, baseCentre);
+        try {
+          build::saveExtracted(e, file);
+        } catch (const IoError& w) {
+          std::lock_guard<std::mutex> lock(progressMutex);
+          if (!writeFailure) writeFailure = w;
+          stopped = true;
+          return;
+        }
         ++built;
       }
       counts.ok[i] = 1;
@@ -96,7 +109,8 @@ ExtractionCounts extractSentences(const BuildModelInputs& in, const std::vector<
     std::lock_guard<std::mutex> lock(progressMutex);
     progress.report(0.02 + 0.83 * done / items.size(), "extracting samples");
   };
-  parallelFor(items.size(), options.jobs, one, [&] { return progress.cancelRequested(); });
+  parallelFor(items.size(), options.jobs, one, [&] { return stopped || progress.cancelRequested(); });
+  if (writeFailure) throw *writeFailure;
   counts.built = built, counts.resumed = resumed;
   return counts;
 }
@@ -116,16 +130,126 @@ Extractions loadExtractions(const BuildModelInputs& in, const std::vector<Item>&
   return all;
 }
 
+/// The model folder without a trailing separator ("m/" is "m").
+fs::path modelFolder(const fs::path& model) { return model.has_filename() ? model : model.parent_path(); }
+
+/// Where a model is built before it takes its folder's place (MODEL.building), and where the old
+/// one waits while they change places (MODEL.replaced).
+fs::path besideModel(const fs::path& model, const char* suffix) {
+  fs::path p = modelFolder(model);
+  p += suffix;
+  return p;
+}
+
+/// What a build writes into a model folder; the rest of an old model (closure-review.json, the
+/// technician's own files) is carried over to the new one. The catalog's journal files are never
+/// carried: beside another catalog they would corrupt it.
+bool madeByTheBuild(const std::string& name) {
+  return name == ModelDatabase::kManifestName || name.rfind(ModelDatabase::kCatalogName, 0) == 0 || name == "parts" ||
+         name == "masks" || name == "head" || name == "backdrop.png" || name == "grain.json" || name == ".build" ||
+         (name.rfind("eigen-", 0) == 0 && name.size() > 10 && name.substr(name.size() - 4) == ".png");
+}
+
+/// Finishes the exchange of an old model and a new one that a crash interrupted.
+void recoverInterruptedInstall(const fs::path& model) {
+  const fs::path replaced = besideModel(model, ".replaced"), building = besideModel(model, ".building");
+  std::error_code ec;
+  if (!fs::exists(replaced)) return;
+  if (fs::exists(model)) {
+    fs::remove_all(replaced, ec);  // the new model was in place: the old one only waited to be removed
+  } else if (fs::exists(building / ModelDatabase::kManifestName)) {
+    fs::rename(building, model);  // the new model was finished
+    fs::remove_all(replaced, ec);
+  } else {
+    fs::rename(replaced, model);
+  }
+}
+
+/// The finished model in `built` takes `model`'s place; what else the old folder held is
+/// carried over first, the old model removed last.
+void installModel(const fs::path& built, const fs::path& model) {
+  const fs::path target = modelFolder(model);
+  if (!fs::exists(target)) {
+    fs::rename(built, target);
+    return;
+  }
+  for (const auto& e : fs::directory_iterator(target)) {
+    const std::string name = e.path().filename().string();
+    if (!madeByTheBuild(name) && !fs::exists(built / name)) fs::rename(e.path(), built / name);
+  }
+  const fs::path replaced = besideModel(model, ".replaced");
+  std::error_code ec;
+  fs::remove_all(replaced, ec);
+  fs::rename(target, replaced);
+  try {
+    fs::rename(built, target);
+  } catch (...) {
+    fs::rename(replaced, target);
+    throw;
+  }
+  fs::remove_all(replaced, ec);
+}
+
+/// Readies the folder a model is built in (MODEL.building, made if new) and returns it: a
+/// crash's half-done exchange finished first, an old build's resume state (MODEL/.build) taken
+/// over. Throws DataError where MODEL is a file.
+fs::path stageBuild(const fs::path& model) {
+  const fs::path target = modelFolder(model);
+  if (fs::exists(target) && !fs::is_directory(target))
+    throw DataError("the model's place is a file, not a folder: give another -o", ErrorContext::inFile(target));
+  recoverInterruptedInstall(target);
+  const fs::path building = besideModel(target, ".building");
+  fs::create_directories(building);
+  if (fs::is_directory(target / ".build") && !fs::exists(building / ".build"))
+    fs::rename(target / ".build", building / ".build");
+  return building;
+}
+
+/// What a failed build leaves, said after its error.
+std::string asItWas(const BuildModelInputs& target, const BuildModelInputs& building) {
+  const fs::path model = modelFolder(target.model);
+  return fs::exists(model / ModelDatabase::kManifestName)
+             ? "; the model in " + model.string() + " is as it was (the build goes on from " + building.model.string() +
+                   " when run again)"
+             : "; the build goes on from " + building.model.string() + " when run again";
+}
+
 std::string firstFailure(const BuildModelReport& report) {
   return report.failures.empty() ? std::string() : report.failures.front().message;
 }
 
+/// Stages 4-6 of buildModel: the extractions loaded and their PCA, the catalog and manifest
+/// written in the building folder, what else belongs to the model, then the model installed.
+void finishBuild(const BuildModelInputs& in, const BuildModelInputs& target, const std::vector<Item>& items,
+                 const std::vector<PartPlan>& plans, const ExtractionCounts& counts, const BuildModelOptions& options,
+                 BuildModelReport& report, ProgressSink& progress, build::FailureLog& fail) {
+  // 4. Every extraction loaded, PCA per normalized part.
+  progress.report(0.86, "PCA");
+  const Extractions all = loadExtractions(in, items, counts.ok, fail);
+  if (all.empty()) throw DataError("no sentence could be extracted: " + firstFailure(report));
+  const std::vector<PcaBasis> bases = build::fitPca(plans, all, options);
+
+  // 5. Archives, catalog and masks; the manifest last (until then the folder is no model).
+  progress.report(0.9, "writing the catalog");
+  const nlohmann::ordered_json partsJson = build::writeCatalog(in, plans, bases, all, options, report, progress);
+  build::writeManifest(in, partsJson, all.size(), options, report);
+  std::error_code ec;
+  fs::remove_all(in.model / ".build", ec);
+
+  // 6. What else belongs to the model, then the model in its folder's place.
+  if (in.beforeInstall) in.beforeInstall(in.model);
+  installModel(in.model, target.model);
+}
+
 }  // namespace
 
-BuildModelReport buildModel(const BuildModelInputs& in, const BuildModelOptions& options, ProgressSink& progress,
+BuildModelReport buildModel(const BuildModelInputs& target, const BuildModelOptions& options, ProgressSink& progress,
                             const std::function<void(const BatchFailure&)>& onFailure) {
   std::string why;
   if (!options.isValid(&why)) throw DataError("build-db options: " + why);
+  // Built beside the model's folder, resumed from there; the model takes the folder's place last.
+  const BuildModelInputs in{target.session,           target.camera,       target.head, target.contours,
+                            stageBuild(target.model), target.beforeInstall};
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   BuildModelReport report;
@@ -139,36 +263,32 @@ BuildModelReport buildModel(const BuildModelInputs& in, const BuildModelOptions&
   }
   progress.report(0.01, "planning");
 
-  // 2. Resolution and placement of each part, from the analysed poses.
-  std::vector<PartPlan> plans = build::planNormalizedParts(in, items, options);
-  if (options.baseFace) {
-    const cv::Size image = build::frameSize(in, items);
-    if (auto base = build::planBaseFace(in, items, options, image)) plans.push_back(std::move(*base));
-    build::writeBackdrop(in, items, image);
+  // 2.-6. (a failure says where the model stands)
+  try {
+    // 2. Resolution and placement of each part, from the analysed poses.
+    std::vector<PartPlan> plans = build::planNormalizedParts(in, items, options);
+    if (options.baseFace) {
+      const cv::Size image = build::frameSize(in, items);
+      if (auto base = build::planBaseFace(in, items, options, image)) plans.push_back(std::move(*base));
+      build::writeBackdrop(in, items, image);
+    }
+    const glm::dvec3 baseCentre = options.baseFace ? build::partCentre(in.head, parts::kBase) : glm::dvec3(0.0);
+
+    // 3. Extraction of every sentence (parallel, resumable).
+    const ExtractionCounts counts = extractSentences(in, items, plans, baseCentre, options, progress, fail);
+    report.built = counts.built, report.resumed = counts.resumed;
+    if (progress.cancelRequested()) {
+      report.cancelled = true;
+      report.seconds = elapsed();
+      return report;
+    }
+
+    finishBuild(in, target, items, plans, counts, options, report, progress, fail);
+  } catch (const IoError& e) {
+    throw IoError(e.message() + asItWas(target, in), e.context());
+  } catch (const DataError& e) {
+    throw DataError(e.message() + asItWas(target, in), e.context());
   }
-  const glm::dvec3 baseCentre = options.baseFace ? build::partCentre(in.head, parts::kBase) : glm::dvec3(0.0);
-
-  // 3. Extraction of every sentence (parallel, resumable).
-  const ExtractionCounts counts = extractSentences(in, items, plans, baseCentre, options, progress, fail);
-  report.built = counts.built, report.resumed = counts.resumed;
-  if (progress.cancelRequested()) {
-    report.cancelled = true;
-    report.seconds = elapsed();
-    return report;
-  }
-
-  // 4. Every extraction loaded, PCA per normalized part.
-  progress.report(0.86, "PCA");
-  const Extractions all = loadExtractions(in, items, counts.ok, fail);
-  if (all.empty()) throw DataError("no sentence could be extracted: " + firstFailure(report));
-  const std::vector<PcaBasis> bases = build::fitPca(plans, all, options);
-
-  // 5. Archives, catalog and masks; the manifest last (until then the folder is no model).
-  progress.report(0.9, "writing the catalog");
-  const nlohmann::ordered_json partsJson = build::writeCatalog(in, plans, bases, all, options, report, progress);
-  build::writeManifest(in, partsJson, all.size(), options, report);
-  std::error_code ec;
-  fs::remove_all(in.model / ".build", ec);
   report.seconds = elapsed();
   progress.report(1.0, "done");
   return report;

@@ -68,11 +68,19 @@ struct BuildModelInputs {
   const HeadModel& head;        ///< the head model the analysis used; its parts are normalized
   MaskContours contours;        ///< the parts' mask contours (defaultMaskContours(head))
   std::filesystem::path model;  ///< the model folder to write (resumes an interrupted build)
+  /// Called with the finished model's folder before it takes in.model's place: what else
+  /// belongs to the model (its head, its grain) is written there, so that a failure leaves the
+  /// model that was (a throw from it is the build's). Empty: nothing.
+  std::function<void(const std::filesystem::path& built)> beforeInstall = {};
 };
 
-/// Builds the model folder in.model from the session. onFailure, if set, is told each sentence
-/// left out as it happens. Throws DataError if no sentence could be used, IoError if the folder
-/// can't be written.
+/// Builds the model folder in.model from the session. The model is made beside it, in
+/// in.model + ".building" (also the resume state of an interrupted build: the extraction of each
+/// sentence done), and only a finished model takes in.model's place: a build that fails (a full
+/// disk, a crash, a cancel) leaves the model that was there as it was. A rebuild keeps the old
+/// model's closure-review.json. onFailure, if set, is told each sentence left out as it happens.
+/// Throws DataError if no sentence could be used or in.model holds files that are not a model's
+/// (another folder is asked for), IoError if a folder can't be written.
 BuildModelReport buildModel(const BuildModelInputs& in, const BuildModelOptions& options, ProgressSink& progress,
                             const std::function<void(const BatchFailure&)>& onFailure = {});
 
