@@ -765,6 +765,23 @@ TEST_F(ModelTest, ResumesAnInterruptedBuildAndReportsBadSentences) {
       {s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / "m2"}, o, cancel);
   EXPECT_TRUE(c.cancelled);
   EXPECT_FALSE(fs::exists(d / "m2/model.json"));
+  // A crash while a new model and the old changed places: the next build finishes the exchange
+  // (the new one was complete) or puts the old one back (it was not), then goes on.
+  ASSERT_TRUE(fs::exists(d / "m3/model.json"));
+  fs::copy(d / "m3", d / "m3.building", fs::copy_options::recursive);
+  fs::rename(d / "m3", d / "m3.replaced");
+  auto again = [&](const char* m) {
+    buildModel({s, readCalibration(d / "s/calibration.json"), *head_, defaultMaskContours(*head_), d / m}, o, cancel);
+  };
+  again("m3");
+  EXPECT_TRUE(fs::exists(d / "m3/model.json"));
+  EXPECT_FALSE(fs::exists(d / "m3.replaced"));
+  EXPECT_NO_THROW(ModelDatabase::open(d / "m3"));
+  fs::remove_all(d / "m3.building");
+  fs::rename(d / "m3", d / "m3.replaced");
+  again("m3");
+  EXPECT_TRUE(fs::exists(d / "m3/model.json")) << "the old model put back";
+  EXPECT_FALSE(fs::exists(d / "m3.replaced"));
   // A session without ground truth cannot stand in for an analysis.
   Session empty = Session::create(d / "empty", "no truth");
   EXPECT_THROW(truthAsAnalysis(empty), DataError);
