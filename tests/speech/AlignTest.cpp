@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -272,4 +274,54 @@ TEST(LabelSession, TheSessionsSpeechPicksTheBoundaryModel) {
   o.redo = true;
   o.speech = SpeechKind::Recorded;
   EXPECT_TRUE(near(begins(labelled(o)), recorded));  // told otherwise
+}
+
+namespace {
+/// Two minutes of GRID s1 in one recording against GRID's own word alignments: at least this
+/// share of the word boundaries within 100 ms. Measured 94.6% on ten minutes (200 sentences;
+/// median error 20 ms, docs/speech.md); before AlignOptions::longSeconds, ten minutes found no
+/// alignment at all.
+constexpr double kLongWithin100ms = 0.90;
+}  // namespace
+
+TEST(Aligner, MinutesOfSpeechInOneRecordingAreAligned) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  THEAD_REQUIRE_SHARED_DATA(dir, "grid/s1");
+  std::vector<std::filesystem::path> clips;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".mpg") clips.push_back(e.path());
+  std::sort(clips.begin(), clips.end());
+  clips.resize(40);  // 119 s
+  AudioBuffer all;
+  std::string transcript;
+  std::vector<LabelInterval> truth;
+  for (const auto& c : clips) {
+    const double offset = all.duration().count();
+    const AudioBuffer a = decodeAudio(c);
+    all.samples.insert(all.samples.end(), a.samples.begin(), a.samples.end());
+    auto align = c;
+    const LabelTimeline t = readLabels(align.replace_extension(".align"));
+    for (const auto& w : t.words()->intervals) {
+      if (w.text == "sil" || w.text == "sp") continue;
+      transcript += w.text + " ";
+      truth.push_back({{w.range.begin + Seconds(offset), w.range.end + Seconds(offset)}, w.text});
+    }
+  }
+  ASSERT_GT(all.duration().count(), AlignOptions{}.longSeconds);
+  Aligner aligner;
+  const AlignResult r = aligner.align(all, transcript);
+  const auto& words = r.timeline.words()->intervals;
+  ASSERT_EQ(words.size(), truth.size());
+  std::vector<double> errors;
+  for (size_t i = 0; i < words.size(); ++i) {
+    ASSERT_EQ(words[i].text, truth[i].text) << i;
+    errors.push_back(std::abs((words[i].range.begin - truth[i].range.begin).count()));
+    errors.push_back(std::abs((words[i].range.end - truth[i].range.end).count()));
+  }
+  std::sort(errors.begin(), errors.end());
+  const double within = static_cast<double>(std::upper_bound(errors.begin(), errors.end(), 0.1) - errors.begin()) /
+                        static_cast<double>(errors.size());
+  std::printf("%.0f s of GRID s1, %zu words: boundaries' median error %.0f ms, %.1f%% within 100 ms\n",
+              all.duration().count(), words.size(), 1000 * errors[errors.size() / 2], 100 * within);
+  EXPECT_GE(within, kLongWithin100ms);
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 
@@ -47,6 +48,64 @@ const std::map<std::string, std::vector<CmuPron>>& rawCmudict(const std::filesys
   return dict;
 }
 
+/// A stretch of the recording (samples at 16 kHz) and the words [firstWord, endWord) said in it.
+struct Piece {
+  size_t begin = 0, end = 0;
+  size_t firstWord = 0, endWord = 0;
+};
+
+/// A decoded path: phones ("sil" for silence) with their word indices (-1 for silence).
+struct Decoded {
+  std::vector<LabelInterval> phones;
+  std::vector<long> owner;
+};
+
+/// One PocketSphinx decoder: its configuration and the phone-words added to its dictionary.
+struct Decoder {
+  cmd_ln_t* config = nullptr;
+  ps_decoder_t* ps = nullptr;
+  std::set<std::string> added;
+  double frameSeconds = 0.005, shiftSeconds = 0;
+  Decoder() = default;
+  Decoder(const Decoder&) = delete;
+  Decoder& operator=(const Decoder&) = delete;
+  ~Decoder() {
+    if (ps) ps_free(ps);
+    if (config) cmd_ln_free_r(config);
+  }
+  /// The token for phone `ph` of word number `w`: unique, so the result tells which is which.
+  std::string token(size_t w, const std::string& ph) {
+    std::string t = "w" + std::to_string(w) + "_" + toLowerAscii(ph);
+    if (added.insert(t).second) ps_add_word(ps, t.c_str(), ph.c_str(), FALSE);
+    return t;
+  }
+};
+
+/// A decoder at `framesPerSecond` with these beams. Throws DataError when PocketSphinx refuses.
+std::unique_ptr<Decoder> makeDecoder(const AlignOptions& o, int framesPerSecond, double beam, double wordBeam) {
+  auto d = std::make_unique<Decoder>();
+  char b[32], wb[32], frate[16];
+  std::snprintf(frate, sizeof frate, "%d", framesPerSecond);
+  std::snprintf(b, sizeof b, "%g", beam);
+  std::snprintf(wb, sizeof wb, "%g", wordBeam);
+  d->config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", o.acousticModel.c_str(), "-dict", o.dictionary.c_str(),
+                          "-logfn", "/dev/null", "-beam", b, "-pbeam", b, "-wbeam", wb, "-fsgusefiller", "no",
+                          "-bestpath", "no", "-remove_noise", "no", "-remove_silence", "no", "-frate", frate, nullptr);
+  if (!d->config) throw DataError("PocketSphinx rejected its configuration");
+  d->ps = ps_init(d->config);
+  if (!d->ps) throw DataError("PocketSphinx could not load its model", ErrorContext::inFile(o.acousticModel));
+  ps_add_word(d->ps, "sp", "SIL", FALSE);
+  d->frameSeconds = 1.0 / framesPerSecond;
+  d->shiftSeconds = o.boundaryShiftSeconds >= 0 ? o.boundaryShiftSeconds : 0.0128 - d->frameSeconds / 2;
+  return d;
+}
+
+/// A long recording's decoder (AlignOptions::longSeconds): 100 frames a second and beams wide
+/// enough that the path through minutes of speech survives (at a sentence's 200 frames, 1e-60
+/// and 1e-40 a 10-minute recording lost it: no alignment found).
+constexpr int kWholeFramesPerSecond = 100;
+constexpr double kWholeBeam = 1e-100, kWholeWordBeam = 1e-80;
+
 }  // namespace
 
 std::string transcriptWords(std::string_view text) {
@@ -64,26 +123,62 @@ bool AlignOptions::isValid(std::string* why) const {
     if (why) *why = "maxPronunciations must be at least 1";
     return false;
   }
+  if (!(longSeconds >= 0)) {
+    if (why) *why = "longSeconds must be 0 or more";
+    return false;
+  }
   return true;
 }
 
 struct Aligner::Impl {
   AlignOptions options;
-  cmd_ln_t* config = nullptr;
-  ps_decoder_t* ps = nullptr;
-  std::set<std::string> added;  // phone-words already in the decoder's dictionary
+  std::unique_ptr<Decoder> fine;   // options.framesPerSecond and beams
+  std::unique_ptr<Decoder> whole;  // for long recordings (kWholeFramesPerSecond), made when first needed
   BoundaryModel boundaryModel;
 
-  ~Impl() {
-    if (ps) ps_free(ps);
-    if (config) cmd_ln_free_r(config);
+  /// One word's alternatives in JSGF: ( ( p1 p2 ... ) | ( ... ) ).
+  static std::string wordRule(Decoder& d, size_t i, const std::vector<CmuPron>& alternatives) {
+    std::string body = "(";
+    for (size_t k = 0; k < alternatives.size(); ++k) {
+      body += k ? " | (" : " (";
+      for (const auto& ph : alternatives[k]) body += " " + d.token(i, ph);
+      body += " )";
+    }
+    return body + " )";
   }
 
-  /// The token for phone `ph` of word number `w`: unique, so the result tells which is which.
-  std::string token(size_t w, const std::string& ph) {
-    std::string t = "w" + std::to_string(w) + "_" + toLowerAscii(ph);
-    if (added.insert(t).second) ps_add_word(ps, t.c_str(), ph.c_str(), FALSE);
-    return t;
+  /// Decodes samples [piece.begin, piece.end) of pcm against words [piece.firstWord,
+  /// piece.endWord) in order: [sp] word1 [sp] word2 ... [sp]. Times are the recording's.
+  Decoded decode(Decoder& d, const std::vector<int16_t>& pcm, const Piece& piece,
+                 const std::vector<std::vector<CmuPron>>& prons) {
+    const std::string sil = options.optionalSilence ? " [ sp ]" : "";
+    std::string body = "[ sp ]";
+    for (size_t i = piece.firstWord; i < piece.endWord; ++i)
+      body += " " + wordRule(d, i, prons[i]) + (i + 1 < piece.endWord ? sil : std::string(" [ sp ]"));
+    const std::string grammar = "#JSGF V1.0;\ngrammar align;\npublic <s> = " + body + " ;\n";
+    ps_add_word(d.ps, "sp", "SIL", TRUE);  // refresh the search with the words added
+    if (ps_set_jsgf_string(d.ps, "align", grammar.c_str()) < 0 || ps_set_search(d.ps, "align") < 0)
+      throw DataError("PocketSphinx rejected the alignment grammar");
+    ps_start_utt(d.ps);
+    ps_process_raw(d.ps, pcm.data() + piece.begin, piece.end - piece.begin, FALSE, TRUE);
+    ps_end_utt(d.ps);
+    // The path back: phone tokens "w{i}_{ph}" and "sp", in order, each with its word.
+    Decoded out;
+    const double t0 = static_cast<double>(piece.begin) / 16000.0;
+    for (ps_seg_t* seg = ps_seg_iter(d.ps); seg; seg = ps_seg_next(seg)) {
+      const char* word = ps_seg_word(seg);
+      int sf = 0, ef = 0;
+      ps_seg_frames(seg, &sf, &ef);
+      if (!word || sf < 0 || ef < sf) continue;  // the grammar's empty transitions
+      const std::string w = word;
+      const TimeRange r{Seconds(t0 + (sf == 0 ? 0.0 : sf * d.frameSeconds + d.shiftSeconds)),
+                        Seconds(t0 + (ef + 1) * d.frameSeconds + d.shiftSeconds)};
+      const size_t us = w.find('_');
+      const bool isPhone = w[0] == 'w' && us != std::string::npos;
+      out.phones.push_back({r, isPhone ? w.substr(us + 1) : std::string("sil")});
+      out.owner.push_back(isPhone ? std::stol(w.substr(1, us - 1)) : -1);
+    }
+    return out;
   }
 };
 
@@ -102,18 +197,7 @@ Aligner::Aligner(const AlignOptions& options) : impl_(std::make_unique<Impl>()) 
             ? BoundaryModel::builtin(options.speech)
             : BoundaryModel::parse(readTextFile(options.boundaryModel).utf8, options.boundaryModel.string());
   }
-  char beam[32], wbeam[32], frate[16];
-  std::snprintf(frate, sizeof frate, "%d", options.framesPerSecond);
-  std::snprintf(beam, sizeof beam, "%g", options.beam);
-  std::snprintf(wbeam, sizeof wbeam, "%g", options.wordBeam);
-  impl_->config =
-      cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", options.acousticModel.c_str(), "-dict", options.dictionary.c_str(),
-                  "-logfn", "/dev/null", "-beam", beam, "-pbeam", beam, "-wbeam", wbeam, "-fsgusefiller", "no",
-                  "-bestpath", "no", "-remove_noise", "no", "-remove_silence", "no", "-frate", frate, nullptr);
-  if (!impl_->config) throw DataError("PocketSphinx rejected its configuration");
-  impl_->ps = ps_init(impl_->config);
-  if (!impl_->ps) throw DataError("PocketSphinx could not load its model", ErrorContext::inFile(options.acousticModel));
-  ps_add_word(impl_->ps, "sp", "SIL", FALSE);
+  impl_->fine = makeDecoder(options, options.framesPerSecond, options.beam, options.wordBeam);
 }
 
 Aligner::~Aligner() = default;
@@ -155,52 +239,22 @@ AlignResult Aligner::align(const AudioBuffer& input, std::string_view transcript
     throw DataError("the audio (" + formatSeconds(audio.duration().count()) + " s) is too short for the transcript (" +
                     std::to_string(minPhones) + " phones need at least " + formatSeconds(needed) + " s)");
 
-  // The grammar: [sp] word1 [sp] word2 ... [sp], each word an alternation of its pronunciations.
-  std::string sil = m.options.optionalSilence ? " [ sp ]" : "";
-  std::string body = "[ sp ]";
-  for (size_t i = 0; i < prons.size(); ++i) {
-    body += " (";
-    for (size_t k = 0; k < prons[i].size(); ++k) {
-      body += k ? " | (" : " (";
-      for (const auto& ph : prons[i][k]) body += " " + m.token(i, ph);
-      body += " )";
-    }
-    body += " )";
-    body += i + 1 < prons.size() ? sil : std::string(" [ sp ]");
-  }
-  ps_add_word(m.ps, "sp", "SIL", TRUE);  // refresh the search with the words added
-  std::string jsgf = "#JSGF V1.0;\ngrammar align;\npublic <s> = " + body + " ;\n";
-  if (ps_set_jsgf_string(m.ps, "align", jsgf.c_str()) < 0 || ps_set_search(m.ps, "align") < 0)
-    throw DataError("PocketSphinx rejected the alignment grammar");
-
   std::vector<int16_t> pcm(audio.samples.size());
   for (size_t i = 0; i < pcm.size(); ++i)
     pcm[i] = static_cast<int16_t>(std::clamp(std::lround(audio.samples[i] * 32767.0f), -32768L, 32767L));
-  ps_start_utt(m.ps);
-  ps_process_raw(m.ps, pcm.data(), pcm.size(), FALSE, TRUE);
-  ps_end_utt(m.ps);
 
-  // Read the path back: phone tokens "w{i}_{ph}" and "sp", in order, each with its word.
+  // One pass through the whole recording; a long one at 100 frames a second with wide beams.
+  const bool isLong = audio.duration().count() > m.options.longSeconds;
+  if (isLong && !m.whole) m.whole = makeDecoder(m.options, kWholeFramesPerSecond, kWholeBeam, kWholeWordBeam);
+  const Decoded path = m.decode(isLong ? *m.whole : *m.fine, pcm, {0, pcm.size(), 0, words.size()}, prons);
   Tier phones = Tier::intervalTier(std::string(tier_names::kPhones));
   std::vector<long> owner;  // word index of each phone, -1 for silence
-  const double shift = m.options.shiftSeconds();
-  for (ps_seg_t* seg = ps_seg_iter(m.ps); seg; seg = ps_seg_next(seg)) {
-    const char* word = ps_seg_word(seg);
-    int sf = 0, ef = 0;
-    ps_seg_frames(seg, &sf, &ef);
-    if (!word || sf < 0 || ef < sf) continue;  // the grammar's empty transitions
-    std::string w = word;
-    TimeRange r{Seconds(sf == 0 ? 0.0 : sf * kFrame + shift), Seconds((ef + 1) * kFrame + shift)};
+  for (size_t k = 0; k < path.phones.size(); ++k) {
+    TimeRange r = path.phones[k].range;
     if (!phones.intervals.empty()) r.begin = phones.intervals.back().range.end;  // contiguous
     if (r.duration().count() <= 0) continue;
-    size_t us = w.find('_');
-    if (w[0] == 'w' && us != std::string::npos) {
-      phones.intervals.push_back({r, w.substr(us + 1)});
-      owner.push_back(std::stol(w.substr(1, us - 1)));
-    } else {
-      phones.intervals.push_back({r, "sil"});
-      owner.push_back(-1);
-    }
+    phones.intervals.push_back({r, path.phones[k].text});
+    owner.push_back(path.owner[k]);
   }
   if (std::none_of(owner.begin(), owner.end(), [](long o) { return o >= 0; }))
     throw DataError("no alignment found (does the transcript match the audio?)");

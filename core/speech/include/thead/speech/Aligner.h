@@ -9,7 +9,8 @@
 // through the audio at 5 ms frames; speech/silence boundaries move to the energy edge, and
 // then every boundary moves to where a learned boundary model (BoundaryModel.h) puts it: the
 // one learned from hand-labelled recordings, or for our TTS voices' audio the one learned from
-// their timelines (AlignOptions::speech).
+// their timelines (AlignOptions::speech). A long recording is decoded with other settings
+// (AlignOptions::longSeconds).
 
 #include <filesystem>
 #include <map>
@@ -58,6 +59,11 @@ struct AlignOptions {
   /// 18 ms later onsets of l, r, w, y that helped the decoder alone on TIMIT (+2.3 points)
   /// add 0.1 point after the learned refinement.
   std::map<std::string, double> classShifts;
+  /// A recording longer than this (seconds) is decoded at 100 frames a second with beams of
+  /// 1e-100 and 1e-80 (whatever framesPerSecond, beam and wordBeam say): at a sentence's
+  /// settings the decoder's path through minutes of speech dies (a 10-minute recording found no
+  /// alignment). Measured on ten minutes of GRID s1 (docs/speech.md). Default 60.
+  double longSeconds = 60;
   double beam = 1e-60;  ///< PocketSphinx beams: wider is slower and safer
   double wordBeam = 1e-40;
 
