@@ -39,7 +39,7 @@ thead_test(session_tests SOURCES session/SessionTest.cpp media/MediaTestFiles.cp
 thead_test(speech_tests SOURCES speech/TtsTest.cpp speech/AlignTest.cpp speech/BoundaryModelTest.cpp LIBS thead::speech)
 thead_test(mesh_tests SOURCES mesh/MeshIoTest.cpp model/HeadModelTest.cpp LIBS thead::mesh thead::model thead::geometry)
 thead_test(analysis_tests SOURCES analysis/PositTest.cpp analysis/WhiteBalanceTest.cpp analysis/ShapeFilterTest.cpp analysis/LipFixtureTest.cpp
-  analysis/TrainingCheckTest.cpp analysis/MouthLayoutTest.cpp analysis/LipEdgeTest.cpp
+  analysis/TrainingCheckTest.cpp analysis/MouthLayoutTest.cpp analysis/LipEdgeTest.cpp analysis/LongVideoTest.cpp
   LIBS thead::analysis thead::model thead::session thead::database)
 thead_test(render_tests SOURCES render/RendererTest.cpp LIBS thead::render)
 thead_test(talent_tests SOURCES talent/TalentTest.cpp talent/AnalysisOnTalentTest.cpp LIBS thead::talent thead::media thead::speech thead::labels opencv_imgproc)

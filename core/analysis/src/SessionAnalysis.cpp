@@ -20,6 +20,12 @@ namespace thead::core {
 
 namespace {
 
+/// The longest run of frames without the face over which tracking carries the last found frame
+/// (seconds). Default 0.2.
+constexpr double kTrackGapSeconds = 0.2;
+/// The longest a point is held from earlier frames (a blink lasts 0.1-0.4 s), seconds. Default 0.6.
+constexpr double kHeldSeconds = 0.6;
+
 /// One pass over the video's frames, frame k multiplied by gains[k] (B, G, R) first unless they
 /// are 1 (no gains: all 1); onFrame (may be empty) sees each frame as analysed with its result.
 FaceTrack analysePass(VideoReader& reader, const FaceModel& model, const CameraIntrinsics& camera,
@@ -29,6 +35,13 @@ FaceTrack analysePass(VideoReader& reader, const FaceModel& model, const CameraI
   track.pointNames = analysisPointNames();
   FaceFrame prev;
   const double fps = reader.info().rate.perSecond();
+  // Tracking carries the last found frame over a gap of at most kTrackGapSeconds, and points held
+  // (a blink) for at most kHeldSeconds; past either the face is found afresh. Without these a long
+  // recording kept tracking from a frame minutes old once the head moved (a ten-minute GRID take:
+  // the face found in 28% of its frames).
+  const int64_t maxGap = std::max<int64_t>(1, std::lround(kTrackGapSeconds * fps));
+  const int64_t maxHeld = std::max<int64_t>(1, std::lround(kHeldSeconds * fps));
+  int64_t gap = 0, heldFor = 0;
   cv::Mat balanced, last;
   for (int64_t k = 0; k < reader.frameCount(); ++k) {
     cv::Mat img = reader.frame(k);
@@ -40,11 +53,16 @@ FaceTrack analysePass(VideoReader& reader, const FaceModel& model, const CameraI
       img = balanced;
     }
     FaceFrame f = analyzeFrame(img, model, camera, prev.found ? &prev : nullptr, last.empty() ? nullptr : &last);
+    // Lost while tracking (a cut, a jump of the head): the frame again, the face found afresh.
+    if (!f.found && prev.found) f = analyzeFrame(img, model, camera, nullptr, last.empty() ? nullptr : &last);
     f.colourGains = gains;
     ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
     f.frame = k;
     f.time = k / fps;
+    heldFor = f.found && (f.flags & face_flags::kHeld) ? heldFor + 1 : 0;
+    gap = f.found ? 0 : gap + 1;
     if (f.found) prev = f;
+    if (gap > maxGap || heldFor > maxHeld) prev = FaceFrame{}, heldFor = 0;
     if (onFrame) onFrame(img, f);
     img.copyTo(last);
     track.frames.push_back(std::move(f));
