@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "GridSession.h"
 #include "TestSupport.h"
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/SessionAnalysis.h"
@@ -37,12 +38,7 @@ TEST(LongVideo, SixteenSentencesInOneFileAreFoundAsOftenAsEachAlone) {
   const auto made = test::runCommand("ffmpeg -nostdin -loglevel error -y -f concat -safe 0 -i '" +
                                      (dir / "clips.txt").string() + "' -c copy '" + (dir / "long.mpg").string() + "'");
   ASSERT_EQ(made.status, 0) << made.output;
-  ImportOptions io;
-  io.layout = ImportLayout::Grid;
-  io.batch.only = {"bbaf2n"};  // the training file's frame
-  NullProgress np;
-  importRecordings(grid, dir / "g", io, np);
-  const Session s = Session::open(dir / "g");
+  const Session s = test::importGridSentences(grid, dir / "g", {"bbaf2n"});  // the training file's frame
   AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
   tr.sampleRegions(s);
   ASSERT_FALSE(tr.frames.empty());

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "GridSession.h"
 #include "TestSupport.h"
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/FaceTrack.h"
@@ -26,12 +27,7 @@ bool mouthFound(const FaceFrame& f) { return f.found && !(f.flags & face_flags::
 TEST(MouthLayout, LipsAwayFromThePersonsMouthAreLostNotFound) {
   THEAD_REQUIRE_SHARED_DATA(grid, "grid/s1");
   test::TempDir dir;
-  ImportOptions io;
-  io.layout = ImportLayout::Grid;
-  io.batch.only = {"bbaf2n"};
-  NullProgress np;
-  importRecordings(grid, dir / "g", io, np);
-  const Session s = Session::open(dir / "g");
+  const Session s = test::importGridSentences(grid, dir / "g", {"bbaf2n"});
   AnalysisTraining tr = AnalysisTraining::read(test::sourceDir() / "resources/talents/grid-s1-training.json");
   tr.sampleRegions(s);
   ASSERT_FALSE(tr.frames.empty());

@@ -3,6 +3,8 @@
 // from ../shared/data/grid/s1, or of one of GRID's other speakers (links thead::session).
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "TestSupport.h"
 #include "thead/base/Progress.h"
@@ -15,6 +17,17 @@ inline core::Session importGridSpread(const std::filesystem::path& grid, const s
   core::ImportOptions io;
   io.layout = core::ImportLayout::Grid;
   io.batch.only = gridS1Spread();
+  core::NullProgress np;
+  core::importRecordings(grid, sessionDir, io, np);
+  return core::Session::open(sessionDir);
+}
+
+/// A session of the GRID s1 sentences `ids` of `grid`, imported into sessionDir.
+inline core::Session importGridSentences(const std::filesystem::path& grid, const std::filesystem::path& sessionDir,
+                                         std::vector<std::string> ids) {
+  core::ImportOptions io;
+  io.layout = core::ImportLayout::Grid;
+  io.batch.only = std::move(ids);
   core::NullProgress np;
   core::importRecordings(grid, sessionDir, io, np);
   return core::Session::open(sessionDir);
