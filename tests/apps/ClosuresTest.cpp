@@ -94,6 +94,11 @@ class ClosuresTest : public QObject {
       QTest::keyClick(&w, Qt::Key_R);
       QVERIFY(w.rejected(core::keyOf(*pick)));
     }
+    // Whatever happens below, the closure is not left rejected for the tests after this one.
+    struct Unreject {
+      fs::path model;
+      ~Unreject() { core::writeClosureRejections(model, {}); }
+    } unreject{model_};
     const std::string model = " '" + model_.string() + "'";
     const auto r = test::runCommand(std::string(THEAD_CLI) + " closures" + model + " --apply-above 0.9");
     QVERIFY2(r.status == 0, r.output.c_str());
@@ -114,7 +119,7 @@ class ClosuresTest : public QObject {
     core::writeClosureRejections(model_, {});
     app::ClosureWindow w;
     w.openModel(model_);
-    QVERIFY(!w.rejected(core::keyOf(*pick)));
+    QVERIFY(!w.rejected(core::keyOf(*pick)));  // (and again when unreject goes)
   }
 
   void listsWorstFirstAndAcceptsASuggestionWithUndo() {
