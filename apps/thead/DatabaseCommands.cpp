@@ -256,7 +256,10 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   CLI::App* bd = app.add_subcommand(
       "build-db", "Build the talent model (normalized samples, features, catalog) from an analysed, labelled session");
   bd->add_option("SESSION", b->session, "session folder (analysed and labelled)")->required();
-  bd->add_option("-o,--output", b->out, "model folder to write")->required();
+  bd->add_option("-o,--output", b->out,
+                 "model folder to write (built in MODEL.building beside it and put in place when finished: a failed "
+                 "build leaves the model that was; run again, it goes on)")
+      ->required();
   bd->add_option("--jobs", b->options.jobs, "parallel sentences (default: one per core)")->check(CLI::Range(0, 256));
   bd->add_flag("--redo", b->options.redo, "extract again sentences an interrupted build had done");
   bd->add_option("--crf", b->options.codec.crf,
