@@ -4,22 +4,26 @@
 # target briefly (scripts/fuzz.sh, 20 s each; THEAD_FUZZ_SECONDS). Tests that need ../shared/data
 # skip when it is absent.
 #
-#   scripts/run-tests.sh [--no-fuzz] [--sanitize address|thread]
+#   scripts/run-tests.sh [--no-fuzz] [--sanitize address|thread [--apps]]
 #
 # --sanitize address: the core's tests (no GUI) built with AddressSanitizer + UBSan into
 # build-asan/ and run (a report fails its test; leaks too). --sanitize thread: the same under
 # ThreadSanitizer into build-tsan/. Both run without ../shared/data (THEAD_SHARED_DATA=none: its
 # fixtures would take an hour to build under the sanitizers); set THEAD_SHARED_DATA=DIR to use it.
+# --apps: instead, the widgets' and the apps' tests (their worker threads) built with the GUI into
+# build-asan-apps/ or build-tsan-apps/ and run under a virtual X server.
 # Suppressions, if any: scripts/sanitizer-suppressions/.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 fuzz=1
 sanitize=""
+apps=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --no-fuzz) fuzz=0; shift ;;
     --sanitize) sanitize="$2"; shift 2 ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    --apps) apps=1; shift ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     *) echo "run-tests.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -28,8 +32,13 @@ bash "$root/scripts/check-format.sh"
 if [[ -n "$sanitize" ]]; then
   case "$sanitize" in address) dir=build-asan ;; thread) dir=build-tsan ;;
     *) echo "run-tests.sh: --sanitize address or thread" >&2; exit 2 ;; esac
+  gui=OFF
+  if [[ $apps -eq 1 ]]; then
+    dir="$dir-apps" gui=ON
+    export THEAD_TARGETS="thead widgets_tests examiner_tests closures_tests masks_tests preview_tests"
+  fi
   export THEAD_BUILD_DIR="${THEAD_BUILD_DIR:-$root/$dir}"
-  bash "$root/scripts/build.sh" -DTHEAD_BUILD_TESTS=ON -DTHEAD_BUILD_BENCH=OFF -DTHEAD_BUILD_GUI=OFF \
+  bash "$root/scripts/build.sh" -DTHEAD_BUILD_TESTS=ON -DTHEAD_BUILD_BENCH=OFF -DTHEAD_BUILD_GUI="$gui" \
     -DTHEAD_SANITIZE="$sanitize"
   export THEAD_SHARED_DATA="${THEAD_SHARED_DATA:-none}"
   sup="$root/scripts/sanitizer-suppressions"
@@ -38,7 +47,18 @@ if [[ -n "$sanitize" ]]; then
   [[ -f "$sup/lsan.supp" ]] && export LSAN_OPTIONS="suppressions=$sup/lsan.supp:${LSAN_OPTIONS:-}"
   [[ -f "$sup/tsan.supp" ]] && export TSAN_OPTIONS="suppressions=$sup/tsan.supp:halt_on_error=1:${TSAN_OPTIONS:-}"
   cd "$THEAD_BUILD_DIR"
-  ctest --output-on-failure -j "$(nproc)" --timeout 3000
+  if [[ $apps -eq 1 ]]; then
+    failed=0
+    for t in widgets examiner closures masks preview; do
+      args=()
+      [[ $t != widgets ]] && args=(talent)  # the virtual talent's fixture (GRID's would take an hour)
+      echo "== ${t}_tests ${args[*]}"
+      xvfb-run -a -s "-screen 0 1280x1024x24" "bin/${t}_tests" "${args[@]}" || failed=1
+    done
+    exit $failed
+  else
+    ctest --output-on-failure -j "$(nproc)" --timeout 3000
+  fi
   exit 0
 fi
 bash "$root/scripts/build.sh" -DTHEAD_BUILD_TESTS=ON -DTHEAD_BUILD_BENCH=ON -DTHEAD_WERROR=ON
