@@ -451,6 +451,12 @@ TEST(Cli, TalentRecordAndSheet) {
   auto b = runCommand(cli("build-db " + q(dir / "t") + " -o " + m));
   ASSERT_EQ(b.status, 0) << b.output;
   EXPECT_NE(b.output.find("2 of 2 sentences"), std::string::npos) << b.output;
+  // Parts too small for the encoder: said with the part, its size and what to change (FFmpeg
+  // said "Invalid argument"), nothing left behind.
+  expectFailure("build-db " + q(dir / "t") + " -o " + q(dir / "small") + " --resolution-scale 0.25",
+                "the HEVC encoder takes 16 a side at least (give a larger --resolution-scale");
+  EXPECT_FALSE(std::filesystem::exists(dir / "small"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "small.building"));
   {
     // Killed (SIGKILL) once it has extracted a sentence, then run again: the extracted sentence
     // is reused, the model the same as the one built in one go.

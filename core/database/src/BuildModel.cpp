@@ -205,13 +205,14 @@ fs::path stageBuild(const fs::path& model) {
   return building;
 }
 
-/// What a failed build leaves, said after its error.
-std::string asItWas(const BuildModelInputs& target, const BuildModelInputs& building) {
+/// What a failed build leaves, said after its error: the old model as it was, and for a failure
+/// to write (a full disk) that a new run goes on where this one stopped.
+std::string asItWas(const BuildModelInputs& target, const BuildModelInputs& building, bool writing) {
   const fs::path model = modelFolder(target.model);
-  return fs::exists(model / ModelDatabase::kManifestName)
-             ? "; the model in " + model.string() + " is as it was (the build goes on from " + building.model.string() +
-                   " when run again)"
-             : "; the build goes on from " + building.model.string() + " when run again";
+  const std::string goesOn = "the build goes on from " + building.model.string() + " when run again";
+  if (fs::exists(model / ModelDatabase::kManifestName))
+    return "; the model in " + model.string() + " is as it was" + (writing ? " (" + goesOn + ")" : "");
+  return writing ? "; " + goesOn : "";
 }
 
 std::string firstFailure(const BuildModelReport& report) {
@@ -285,9 +286,12 @@ BuildModelReport buildModel(const BuildModelInputs& target, const BuildModelOpti
 
     finishBuild(in, target, items, plans, counts, options, report, progress, fail);
   } catch (const IoError& e) {
-    throw IoError(e.message() + asItWas(target, in), e.context());
+    throw IoError(e.message() + asItWas(target, in, true), e.context());
   } catch (const DataError& e) {
-    throw DataError(e.message() + asItWas(target, in), e.context());
+    // Nothing to go on from (no sentence extracted): no building folder left behind.
+    std::error_code ec;
+    if (!fs::exists(in.model / ".build") || fs::is_empty(in.model / ".build", ec)) fs::remove_all(in.model, ec);
+    throw DataError(e.message() + asItWas(target, in, false), e.context());
   }
   report.seconds = elapsed();
   progress.report(1.0, "done");

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -13,6 +14,9 @@
 namespace thead::core::build {
 
 namespace fs = std::filesystem;
+
+/// The smallest side of a picture x265 encodes, pixels. 16.
+constexpr int kMinHevcSide = 16;
 
 void FailureLog::operator()(const std::string& id, const std::string& message) {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -147,6 +151,15 @@ std::vector<PartPlan> planNormalizedParts(const BuildModelInputs& in, const std:
     p.gridW = std::min(options.pcaGridWidth, v.width);
     p.gridH = std::max(4, static_cast<int>(std::lround(p.gridW * static_cast<double>(v.height) / v.width)));
     p.codec = name == std::string(parts::kMouth) ? options.codec : options.eyeCodec;
+    // x265 takes pictures of 16 pixels a side at least (FFmpeg's "Invalid argument" said nothing).
+    if (p.codec.kind == SampleCodecKind::Hevc && (v.width < kMinHevcSide || v.height < kMinHevcSide)) {
+      char why[240];
+      std::snprintf(why, sizeof why,
+                    "the %s part would be %dx%d pixels at resolution scale %.2f: the HEVC encoder takes %d a side "
+                    "at least (give a larger --resolution-scale, or --codec h264)",
+                    name.c_str(), v.width, v.height, options.resolutionScale, kMinHevcSide);
+      throw DataError(why);
+    }
     if (name != std::string(parts::kMouth)) {
       const glm::dvec3 g = in.head.landmarkPosition(name == std::string(parts::kEyeLeft) ? landmarks::kEyeLeftCentre
                                                                                          : landmarks::kEyeRightCentre);
