@@ -48,12 +48,6 @@ const std::map<std::string, std::vector<CmuPron>>& rawCmudict(const std::filesys
   return dict;
 }
 
-/// A stretch of the recording (samples at 16 kHz) and the words [firstWord, endWord) said in it.
-struct Piece {
-  size_t begin = 0, end = 0;
-  size_t firstWord = 0, endWord = 0;
-};
-
 /// A decoded path: phones ("sil" for silence) with their word indices (-1 for silence).
 struct Decoded {
   std::vector<LabelInterval> phones;
@@ -147,32 +141,30 @@ struct Aligner::Impl {
     return body + " )";
   }
 
-  /// Decodes samples [piece.begin, piece.end) of pcm against words [piece.firstWord,
-  /// piece.endWord) in order: [sp] word1 [sp] word2 ... [sp]. Times are the recording's.
-  Decoded decode(Decoder& d, const std::vector<int16_t>& pcm, const Piece& piece,
-                 const std::vector<std::vector<CmuPron>>& prons) {
+  /// Decodes the recording (16 kHz samples) against the words in order: [sp] word1 [sp] word2
+  /// ... [sp].
+  Decoded decode(Decoder& d, const std::vector<int16_t>& pcm, const std::vector<std::vector<CmuPron>>& prons) {
     const std::string sil = options.optionalSilence ? " [ sp ]" : "";
     std::string body = "[ sp ]";
-    for (size_t i = piece.firstWord; i < piece.endWord; ++i)
-      body += " " + wordRule(d, i, prons[i]) + (i + 1 < piece.endWord ? sil : std::string(" [ sp ]"));
+    for (size_t i = 0; i < prons.size(); ++i)
+      body += " " + wordRule(d, i, prons[i]) + (i + 1 < prons.size() ? sil : std::string(" [ sp ]"));
     const std::string grammar = "#JSGF V1.0;\ngrammar align;\npublic <s> = " + body + " ;\n";
     ps_add_word(d.ps, "sp", "SIL", TRUE);  // refresh the search with the words added
     if (ps_set_jsgf_string(d.ps, "align", grammar.c_str()) < 0 || ps_set_search(d.ps, "align") < 0)
       throw DataError("PocketSphinx rejected the alignment grammar");
     ps_start_utt(d.ps);
-    ps_process_raw(d.ps, pcm.data() + piece.begin, piece.end - piece.begin, FALSE, TRUE);
+    ps_process_raw(d.ps, pcm.data(), pcm.size(), FALSE, TRUE);
     ps_end_utt(d.ps);
     // The path back: phone tokens "w{i}_{ph}" and "sp", in order, each with its word.
     Decoded out;
-    const double t0 = static_cast<double>(piece.begin) / 16000.0;
     for (ps_seg_t* seg = ps_seg_iter(d.ps); seg; seg = ps_seg_next(seg)) {
       const char* word = ps_seg_word(seg);
       int sf = 0, ef = 0;
       ps_seg_frames(seg, &sf, &ef);
       if (!word || sf < 0 || ef < sf) continue;  // the grammar's empty transitions
       const std::string w = word;
-      const TimeRange r{Seconds(t0 + (sf == 0 ? 0.0 : sf * d.frameSeconds + d.shiftSeconds)),
-                        Seconds(t0 + (ef + 1) * d.frameSeconds + d.shiftSeconds)};
+      const TimeRange r{Seconds(sf == 0 ? 0.0 : sf * d.frameSeconds + d.shiftSeconds),
+                        Seconds((ef + 1) * d.frameSeconds + d.shiftSeconds)};
       const size_t us = w.find('_');
       const bool isPhone = w[0] == 'w' && us != std::string::npos;
       out.phones.push_back({r, isPhone ? w.substr(us + 1) : std::string("sil")});
@@ -246,7 +238,7 @@ AlignResult Aligner::align(const AudioBuffer& input, std::string_view transcript
   // One pass through the whole recording; a long one at 100 frames a second with wide beams.
   const bool isLong = audio.duration().count() > m.options.longSeconds;
   if (isLong && !m.whole) m.whole = makeDecoder(m.options, kWholeFramesPerSecond, kWholeBeam, kWholeWordBeam);
-  const Decoded path = m.decode(isLong ? *m.whole : *m.fine, pcm, {0, pcm.size(), 0, words.size()}, prons);
+  const Decoded path = m.decode(isLong ? *m.whole : *m.fine, pcm, prons);
   Tier phones = Tier::intervalTier(std::string(tier_names::kPhones));
   std::vector<long> owner;  // word index of each phone, -1 for silence
   for (size_t k = 0; k < path.phones.size(); ++k) {
