@@ -1,51 +1,38 @@
-// Point clouds through PCL (the only translation unit that includes PCL headers).
-#include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
+// Point clouds through the scan readers (any scan format), written as binary PLY or PCD.
+#include <fstream>
 
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
 #include "thead/mesh/MeshIo.h"
+#include "thead/mesh/ScanIo.h"
 
 namespace thead::mesh {
-namespace {
-using core::DataError;
-using core::ErrorContext;
-using core::IoError;
-}  // namespace
 
 PointCloud readPointCloud(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw IoError("point cloud file not found", ErrorContext::inFile(path));
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  std::string ext = core::toLowerAscii(path.extension().string());
-  int rc = -1;
-  if (ext == ".pcd")
-    rc = pcl::io::loadPCDFile(path.string(), cloud);
-  else if (ext == ".ply")
-    rc = pcl::io::loadPLYFile(path.string(), cloud);
-  else
-    throw DataError("point clouds are read from .ply or .pcd files", ErrorContext::inFile(path));
-  if (rc < 0) throw DataError("cannot read a point cloud from this file", ErrorContext::inFile(path));
+  ScanReadOptions o;
+  o.units = LengthUnit::Millimetre;  // positions as the file has them
   PointCloud out;
-  out.points.reserve(cloud.size());
-  for (const auto& p : cloud) out.points.emplace_back(p.x, p.y, p.z);
+  out.points = readScan(path, o).scan.points;
   return out;
 }
 
 void writePointCloud(const PointCloud& in, const std::filesystem::path& path) {
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  cloud.reserve(in.points.size());
-  for (const auto& p : in.points) cloud.push_back(pcl::PointXYZ(p.x, p.y, p.z));
   std::string ext = core::toLowerAscii(path.extension().string());
-  int rc = -1;
-  if (ext == ".pcd")
-    rc = pcl::io::savePCDFileBinary(path.string(), cloud);
-  else if (ext == ".ply")
-    rc = pcl::io::savePLYFileBinary(path.string(), cloud);
-  else
-    throw DataError("point clouds are written as .ply or .pcd files", ErrorContext::inFile(path));
-  if (rc < 0) throw IoError("cannot write point cloud", ErrorContext::inFile(path));
+  if (ext == ".ply") {
+    Scan s;
+    s.points = in.points;
+    writeScan(s, path);
+    return;
+  }
+  if (ext != ".pcd")
+    throw core::IoError("point clouds are written as .ply or .pcd files", core::ErrorContext::inFile(path));
+  std::ofstream o(path, std::ios::binary);
+  o << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+    << "WIDTH " << in.points.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << in.points.size()
+    << "\nDATA binary\n";
+  for (const auto& p : in.points) o.write(reinterpret_cast<const char*>(&p.x), 3 * sizeof(float));
+  o.flush();
+  if (!o) throw core::IoError("cannot write point cloud", core::ErrorContext::inFile(path));
 }
 
 }  // namespace thead::mesh
