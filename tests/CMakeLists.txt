@@ -37,7 +37,7 @@ thead_test(media_tests
   LIBS thead::media opencv_imgproc)
 thead_test(session_tests SOURCES session/SessionTest.cpp media/MediaTestFiles.cpp LIBS thead::session thead::media)
 thead_test(speech_tests SOURCES speech/TtsTest.cpp speech/AlignTest.cpp speech/BoundaryModelTest.cpp LIBS thead::speech)
-thead_test(mesh_tests SOURCES mesh/MeshIoTest.cpp model/HeadModelTest.cpp LIBS thead::mesh thead::model thead::geometry)
+thead_test(mesh_tests SOURCES mesh/MeshIoTest.cpp mesh/ScanIoTest.cpp mesh/ScanFitTest.cpp model/HeadModelTest.cpp LIBS thead::mesh thead::model thead::geometry)
 thead_test(analysis_tests SOURCES analysis/PositTest.cpp analysis/WhiteBalanceTest.cpp analysis/ShapeFilterTest.cpp analysis/LipFixtureTest.cpp
   analysis/TrainingCheckTest.cpp analysis/MouthLayoutTest.cpp analysis/LipEdgeTest.cpp analysis/LongVideoTest.cpp
   LIBS thead::analysis thead::model thead::session thead::database)

@@ -44,6 +44,8 @@ void addEvaluateCommand(CLI::App& app, CommandRun& run);
 core::TalkingHead openTalkingHead(const std::filesystem::path& model);
 /// closures: the closure check and its corrections.
 void addClosuresCommand(CLI::App& app, CommandRun& run);
+/// scan: info, landmarks, fit, synth (3D scans and the scan fitter).
+void addScanCommands(CLI::App& app, CommandRun& run);
 /// synth: a video of the talent speaking a text or a recording.
 void addSynthCommand(CLI::App& app, CommandRun& run);
 /// The unit-selection options (--skip-weight, --maxlen, ...) on a command.
