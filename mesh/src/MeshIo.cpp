@@ -1,10 +1,12 @@
-// Mesh files through OpenMesh (its headers are confined to this file).
+// Mesh files: read by the scan readers (ScanIo.h), written through OpenMesh (its headers are
+// confined to this file).
 #include "thead/mesh/MeshIo.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
 #include "thead/base/Error.h"
+#include "thead/mesh/ScanIo.h"
 
 namespace thead::mesh {
 namespace {
@@ -15,33 +17,15 @@ using core::IoError;
 }  // namespace
 
 TriangleMesh readMesh(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw IoError("mesh file not found", ErrorContext::inFile(path));
-  OMesh om;
-  om.request_vertex_texcoords2D();
-  OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexTexCoord;
-  if (!OpenMesh::IO::read_mesh(om, path.string(), opt))
-    throw DataError("cannot read a mesh from this file (OBJ, PLY or OFF expected)", ErrorContext::inFile(path));
+  // The project's scan readers (every index checked; OpenMesh's readers trust their input).
+  ScanReadOptions o;
+  o.units = LengthUnit::Millimetre;  // positions as the file has them
+  Scan s = readScan(path, o).scan;
+  if (!s.isMesh()) throw DataError("the file holds points but no faces: not a mesh", ErrorContext::inFile(path));
   TriangleMesh m;
-  m.vertices.reserve(om.n_vertices());
-  for (auto v : om.vertices()) {
-    auto p = om.point(v);
-    m.vertices.emplace_back(p[0], p[1], p[2]);
-  }
-  if (opt.check(OpenMesh::IO::Options::VertexTexCoord))
-    for (auto v : om.vertices()) {
-      auto t = om.texcoord2D(v);
-      m.texcoords.emplace_back(t[0], t[1]);
-    }
-  for (auto f : om.faces()) {
-    std::array<uint32_t, 3> tri{};
-    int k = 0;
-    for (auto v : om.fv_range(f)) {
-      if (k < 3) tri[k] = static_cast<uint32_t>(v.idx());
-      ++k;
-    }
-    if (k == 3) m.triangles.push_back(tri);
-  }
-  if (m.vertices.empty()) throw DataError("mesh has no vertices", ErrorContext::inFile(path));
+  m.vertices = std::move(s.points);
+  m.triangles = std::move(s.triangles);
+  m.texcoords = std::move(s.texcoords);
   return m;
 }
 

@@ -20,6 +20,7 @@
 #include "thead/media/Audio.h"
 #include "thead/media/VideoIndex.h"
 #include "thead/mesh/HeadModelIo.h"
+#include "thead/mesh/ScanIo.h"
 #include "thead/player/VisualProsody.h"
 #include "thead/session/Session.h"
 #include "thead/synthesis/SearchSettings.h"
@@ -44,7 +45,7 @@ int registerTarget(const char* name, Target target) {
 namespace {
 
 const fs::path kFuzzDir = THEAD_FUZZ_DIR;
-constexpr size_t kTargets = 18;  // tests/fuzz/CMakeLists.txt
+constexpr size_t kTargets = 19;  // tests/fuzz/CMakeLists.txt
 
 std::string bytesOf(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -244,4 +245,20 @@ TEST(FuzzReplay, TheTinyModelReadsAndItsDamageIsToldWithTheFile) {
     EXPECT_NE(why.find("history entry 1 is damaged"), std::string::npos) << why;
     EXPECT_FALSE(db.history().front().undone);
   }
+}
+
+TEST(FuzzReplay, APlyElementNamedLikeNoneIsAScanWithoutVerticesNotACrash) {
+  // PCL's PLY reader crashed on it (an element ",vertex"); the project's reader names what lacks.
+  const std::string bytes = bytesOf(kFuzzDir / "regressions/mesh/ply-element-named-comma-vertex").substr(1);
+  const std::string why = refusal([&] { mesh::readScanFromMemory(bytes, "scan.ply"); });
+  EXPECT_NE(why.find("scan.ply"), std::string::npos) << why;
+  EXPECT_NE(why.find("no vertex element"), std::string::npos) << why;
+}
+
+TEST(FuzzReplay, AFaceIndexNoIntegerHoldsIsToldAsItWasWritten) {
+  // An ASCII PLY face naming vertex 4.4e112: its message cast it to an integer (undefined
+  // behaviour under UBSan).
+  const std::string bytes = bytesOf(kFuzzDir / "regressions/mesh/ply-face-index-beyond-int64").substr(1);
+  const std::string why = refusal([&] { mesh::readScanFromMemory(bytes, "scan.ply"); });
+  EXPECT_NE(why.find("names vertex 4.44"), std::string::npos) << why;
 }

@@ -1,8 +1,8 @@
 // The scan readers: every format with what it carries, units, the Cyberware scan, bad files.
-#include <gtest/gtest.h>
-
 #include <cstring>
 #include <fstream>
+
+#include <gtest/gtest.h>
 
 #include "TestSupport.h"
 #include "thead/base/Error.h"
@@ -149,10 +149,11 @@ TEST(ScanIo, StlBinaryAndAsciiAreWeldedIntoAMesh) {
   auto rb = readScan(dir / "b.stl");
   EXPECT_EQ(rb.format, "STL binary");
   expectSquareGeometry(rb.scan);
-  auto ra = readText(dir, "a.stl",
-                     "solid sq\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 100 0 0\nvertex 100 100 0\nendloop\n"
-                     "endfacet\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 100 100 0\nvertex 0 100 0\nendloop\n"
-                     "endfacet\nendsolid sq\n");
+  auto ra =
+      readText(dir, "a.stl",
+               "solid sq\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 100 0 0\nvertex 100 100 0\nendloop\n"
+               "endfacet\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 100 100 0\nvertex 0 100 0\nendloop\n"
+               "endfacet\nendsolid sq\n");
   EXPECT_EQ(ra.format, "STL ASCII");
   expectSquareGeometry(ra.scan);
 }
@@ -183,8 +184,10 @@ TEST(ScanIo, PcdAsciiBinaryAndCompressedWithNaNPointsDropped) {
   std::string raw;
   for (int f = 0; f < 4; ++f)
     for (int i = 0; i < 3; ++i) {
-      if (f < 3) putLittle(raw, pts[i][f]);
-      else putLittle(raw, rgb[i]);
+      if (f < 3)
+        putLittle(raw, pts[i][f]);
+      else
+        putLittle(raw, rgb[i]);
     }
   std::string packed;
   for (size_t k = 0; k < raw.size(); k += 32) {
@@ -291,8 +294,9 @@ TEST(ScanIo, BadFilesAreClearErrorsNamingTheFileAndThePlace) {
     std::string bytes;
     const char* expect;  ///< part of the message
   };
-  std::string truncated = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                          "property float z\nend_header\n";
+  std::string truncated =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n";
   for (int i = 0; i < 5; ++i) putLittle(truncated, 1.0f);
   const std::vector<Case> cases{
       {"trunc.ply", truncated, "too short to hold"},
@@ -302,16 +306,19 @@ TEST(ScanIo, BadFilesAreClearErrorsNamingTheFileAndThePlace) {
       {"empty.xyz", "# nothing\n", "no points"},
       {"missing.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 9\n", "missing.obj:4: a face names vertex 9 of 3"},
       {"missing.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n3 0 1 5\n", "missing.off:6: face 0 names vertex 5 of 3"},
-      {"missing.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n3 0 1 3\n",
+      {"missing.ply",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n3 0 1 3\n",
        "missing.ply:13: face 0 names vertex 3 of 3"},
       {"huge.off", "OFF\n999999999 0 0\n0 0 0\n", "more than the"},
       {"badpcd.pcd", "FIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nPOINTS 1\nDATA ascii\n1 2\n", "no x, y and z fields"},
-      {"polys.vtk", "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0 1 0 0 1 1 0\n"
-                    "POLYGONS 1 4\n3 0 1 7\n",
+      {"polys.vtk",
+       "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0 1 0 0 1 1 0\n"
+       "POLYGONS 1 4\n3 0 1 7\n",
        "cell 0 names point 7 of 3"},
       {"grid.vtk", "# vtk DataFile Version 3.0\nt\nASCII\nDATASET STRUCTURED_POINTS\n", "scans are read from POLYDATA"},
-      {"cut.vtk", "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0 1 0\n", "too short to hold"},
+      {"cut.vtk", "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0 1 0\n",
+       "too short to hold"},
       {"point.xyz", "5 5 5\n5 5 5\n", "at one place"},
       {"scan.dxf", "0\nSECTION\n", "unknown scan format"},
       {"short.stl", std::string(80, 'x') + std::string("\x05\0\0\0", 4), "too short to hold them"},

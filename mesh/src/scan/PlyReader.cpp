@@ -12,11 +12,11 @@ enum class PlyType { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64
 
 std::optional<PlyType> plyType(std::string_view t) {
   static const std::map<std::string_view, PlyType> types{
-      {"char", PlyType::Int8},     {"int8", PlyType::Int8},      {"uchar", PlyType::UInt8},
-      {"uint8", PlyType::UInt8},   {"short", PlyType::Int16},    {"int16", PlyType::Int16},
-      {"ushort", PlyType::UInt16}, {"uint16", PlyType::UInt16},  {"int", PlyType::Int32},
-      {"int32", PlyType::Int32},   {"uint", PlyType::UInt32},    {"uint32", PlyType::UInt32},
-      {"float", PlyType::Float32}, {"float32", PlyType::Float32}, {"double", PlyType::Float64},
+      {"char", PlyType::Int8},      {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
+      {"uint8", PlyType::UInt8},    {"short", PlyType::Int16},     {"int16", PlyType::Int16},
+      {"ushort", PlyType::UInt16},  {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
+      {"int32", PlyType::Int32},    {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
+      {"float", PlyType::Float32},  {"float32", PlyType::Float32}, {"double", PlyType::Float64},
       {"float64", PlyType::Float64}};
   auto it = types.find(t);
   if (it == types.end()) return std::nullopt;
@@ -26,13 +26,17 @@ std::optional<PlyType> plyType(std::string_view t) {
 size_t sizeOf(PlyType t) {
   switch (t) {
     case PlyType::Int8:
-    case PlyType::UInt8: return 1;
+    case PlyType::UInt8:
+      return 1;
     case PlyType::Int16:
-    case PlyType::UInt16: return 2;
+    case PlyType::UInt16:
+      return 2;
     case PlyType::Int32:
     case PlyType::UInt32:
-    case PlyType::Float32: return 4;
-    case PlyType::Float64: return 8;
+    case PlyType::Float32:
+      return 4;
+    case PlyType::Float64:
+      return 8;
   }
   return 1;
 }
@@ -66,7 +70,8 @@ struct PlyHeader {
 PlyHeader readHeader(TextCursor& c) {
   PlyHeader h;
   std::string_view line;
-  if (!c.nextLine(line) || line != "ply") c.source().failAtLine("not a PLY file: it must start with the line \"ply\"", 1);
+  if (!c.nextLine(line) || line != "ply")
+    c.source().failAtLine("not a PLY file: it must start with the line \"ply\"", 1);
   bool haveFormat = false;
   std::vector<std::string_view> f;
   for (;;) {
@@ -88,9 +93,8 @@ PlyHeader readHeader(TextCursor& c) {
       else if (f[1] == "binary_big_endian")
         h.format = PlyFormat::BinaryBig;
       else
-        c.source().failAtLine("unknown PLY format \"" + std::string(f[1]) +
-                                  "\" (ascii, binary_little_endian or binary_big_endian)",
-                              at);
+        c.source().failAtLine(
+            "unknown PLY format \"" + std::string(f[1]) + "\" (ascii, binary_little_endian or binary_big_endian)", at);
       haveFormat = true;
     } else if (f[0] == "element") {
       if (f.size() != 3) c.source().failAtLine("a PLY element line is \"element NAME COUNT\"", at);
@@ -105,14 +109,16 @@ PlyHeader readHeader(TextCursor& c) {
       PlyProperty p;
       if (f.size() == 5 && f[1] == "list") {
         auto ct = plyType(f[2]), it = plyType(f[3]);
-        if (!ct || !it || isFloat(*ct)) c.source().failAtLine("a PLY list property with unknown or non-integer count type", at);
+        if (!ct || !it || isFloat(*ct))
+          c.source().failAtLine("a PLY list property with unknown or non-integer count type", at);
         p.list = true, p.countType = *ct, p.type = *it, p.name = std::string(f[4]);
       } else if (f.size() == 3) {
         auto t = plyType(f[1]);
         if (!t) c.source().failAtLine("unknown PLY property type \"" + std::string(f[1]) + "\"", at);
         p.type = *t, p.name = std::string(f[2]);
       } else {
-        c.source().failAtLine("a PLY property line is \"property TYPE NAME\" or \"property list COUNT_TYPE TYPE NAME\"", at);
+        c.source().failAtLine("a PLY property line is \"property TYPE NAME\" or \"property list COUNT_TYPE TYPE NAME\"",
+                              at);
       }
       h.elements.back().properties.push_back(std::move(p));
     } else {
@@ -136,14 +142,22 @@ class PlyValues {
   double value(PlyType t, const char* what) {
     if (ascii_) return text_.number(what);
     switch (t) {
-      case PlyType::Int8: return bin_.read<int8_t>(what);
-      case PlyType::UInt8: return bin_.read<uint8_t>(what);
-      case PlyType::Int16: return bin_.read<int16_t>(what);
-      case PlyType::UInt16: return bin_.read<uint16_t>(what);
-      case PlyType::Int32: return bin_.read<int32_t>(what);
-      case PlyType::UInt32: return bin_.read<uint32_t>(what);
-      case PlyType::Float32: return bin_.read<float>(what);
-      case PlyType::Float64: return bin_.read<double>(what);
+      case PlyType::Int8:
+        return bin_.read<int8_t>(what);
+      case PlyType::UInt8:
+        return bin_.read<uint8_t>(what);
+      case PlyType::Int16:
+        return bin_.read<int16_t>(what);
+      case PlyType::UInt16:
+        return bin_.read<uint16_t>(what);
+      case PlyType::Int32:
+        return bin_.read<int32_t>(what);
+      case PlyType::UInt32:
+        return bin_.read<uint32_t>(what);
+      case PlyType::Float32:
+        return bin_.read<float>(what);
+      case PlyType::Float64:
+        return bin_.read<double>(what);
     }
     return 0;
   }
@@ -180,13 +194,32 @@ size_t minBytes(const PlyElement& e, bool ascii) {
 enum Role { kNone = -1, kX, kY, kZ, kNx, kNy, kNz, kR, kG, kB, kU, kV, kRoles };
 
 int roleOf(const std::string& n) {
-  static const std::map<std::string, int> roles{
-      {"x", kX},         {"y", kY},         {"z", kZ},         {"nx", kNx},       {"ny", kNy},
-      {"nz", kNz},       {"normal_x", kNx}, {"normal_y", kNy}, {"normal_z", kNz}, {"red", kR},
-      {"green", kG},     {"blue", kB},      {"r", kR},         {"g", kG},         {"b", kB},
-      {"diffuse_red", kR}, {"diffuse_green", kG}, {"diffuse_blue", kB}, {"s", kU}, {"t", kV},
-      {"u", kU},         {"v", kV},         {"texture_u", kU}, {"texture_v", kV}, {"texture_s", kU},
-      {"texture_t", kV}};
+  static const std::map<std::string, int> roles{{"x", kX},
+                                                {"y", kY},
+                                                {"z", kZ},
+                                                {"nx", kNx},
+                                                {"ny", kNy},
+                                                {"nz", kNz},
+                                                {"normal_x", kNx},
+                                                {"normal_y", kNy},
+                                                {"normal_z", kNz},
+                                                {"red", kR},
+                                                {"green", kG},
+                                                {"blue", kB},
+                                                {"r", kR},
+                                                {"g", kG},
+                                                {"b", kB},
+                                                {"diffuse_red", kR},
+                                                {"diffuse_green", kG},
+                                                {"diffuse_blue", kB},
+                                                {"s", kU},
+                                                {"t", kV},
+                                                {"u", kU},
+                                                {"v", kV},
+                                                {"texture_u", kU},
+                                                {"texture_v", kV},
+                                                {"texture_s", kU},
+                                                {"texture_t", kV}};
   auto it = roles.find(n);
   return it == roles.end() ? kNone : it->second;
 }
@@ -200,8 +233,10 @@ void readVertices(PlyValues& in, const PlyElement& e, Scan& scan) {
     if (p.list) continue;
     role[i] = roleOf(p.name);
     if (role[i] != kNone) {
-      if (have[role[i]]) role[i] = kNone;  // the first of two spellings
-      else have[role[i]] = true;
+      if (have[role[i]])
+        role[i] = kNone;  // the first of two spellings
+      else
+        have[role[i]] = true;
     }
     if (role[i] >= kR && role[i] <= kB && isFloat(p.type)) floatColour = true;
   }
@@ -264,12 +299,13 @@ void readFaces(PlyValues& in, const PlyElement& e, Scan& scan, std::vector<bool>
         continue;
       }
       int64_t m = in.count(p.countType, "a list count");
-      if (m < 0 || static_cast<uint64_t>(m) > in.left()) in.fail("face " + std::to_string(k) + ": a list count out of range");
+      if (m < 0 || static_cast<uint64_t>(m) > in.left())
+        in.fail("face " + std::to_string(k) + ": a list count out of range");
       for (int64_t j = 0; j < m; ++j) {
         if (int(i) == indexProp) {
           double x = in.value(p.type, "a face's vertex index");
           if (!(x >= 0 && x < double(scan.points.size())) || x != std::floor(x))
-            in.fail("face " + std::to_string(k) + " names vertex " + std::to_string(int64_t(x)) + " of " +
+            in.fail("face " + std::to_string(k) + " names vertex " + numberText(x) + " of " +
                     std::to_string(scan.points.size()));
           corners.push_back(static_cast<uint32_t>(x));
         } else if (int(i) == texProp && texFromFaces) {
@@ -322,9 +358,12 @@ std::string readPly(const ScanSource& src, Scan& scan) {
   if (!sawVertices) src.fail("the PLY file has no vertex element");
   if (!h.textureFile.empty()) scan.texture = h.textureFile;
   switch (h.format) {
-    case PlyFormat::Ascii: return "PLY ASCII";
-    case PlyFormat::BinaryLittle: return "PLY binary little-endian";
-    case PlyFormat::BinaryBig: return "PLY binary big-endian";
+    case PlyFormat::Ascii:
+      return "PLY ASCII";
+    case PlyFormat::BinaryLittle:
+      return "PLY binary little-endian";
+    case PlyFormat::BinaryBig:
+      return "PLY binary big-endian";
   }
   return "PLY";
 }

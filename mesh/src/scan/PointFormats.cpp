@@ -44,20 +44,52 @@ bool lzfDecompress(const unsigned char* in, size_t inLen, unsigned char* out, si
 double fieldValue(const unsigned char* p, const PcdField& f) {
   switch (f.type) {
     case 'F':
-      if (f.size == 4) { float v; std::memcpy(&v, p, 4); return v; }
-      if (f.size == 8) { double v; std::memcpy(&v, p, 8); return v; }
+      if (f.size == 4) {
+        float v;
+        std::memcpy(&v, p, 4);
+        return v;
+      }
+      if (f.size == 8) {
+        double v;
+        std::memcpy(&v, p, 8);
+        return v;
+      }
       break;
     case 'U':
       if (f.size == 1) return p[0];
-      if (f.size == 2) { uint16_t v; std::memcpy(&v, p, 2); return v; }
-      if (f.size == 4) { uint32_t v; std::memcpy(&v, p, 4); return v; }
-      if (f.size == 8) { uint64_t v; std::memcpy(&v, p, 8); return double(v); }
+      if (f.size == 2) {
+        uint16_t v;
+        std::memcpy(&v, p, 2);
+        return v;
+      }
+      if (f.size == 4) {
+        uint32_t v;
+        std::memcpy(&v, p, 4);
+        return v;
+      }
+      if (f.size == 8) {
+        uint64_t v;
+        std::memcpy(&v, p, 8);
+        return double(v);
+      }
       break;
     case 'I':
       if (f.size == 1) return int8_t(p[0]);
-      if (f.size == 2) { int16_t v; std::memcpy(&v, p, 2); return v; }
-      if (f.size == 4) { int32_t v; std::memcpy(&v, p, 4); return v; }
-      if (f.size == 8) { int64_t v; std::memcpy(&v, p, 8); return double(v); }
+      if (f.size == 2) {
+        int16_t v;
+        std::memcpy(&v, p, 2);
+        return v;
+      }
+      if (f.size == 4) {
+        int32_t v;
+        std::memcpy(&v, p, 4);
+        return v;
+      }
+      if (f.size == 8) {
+        int64_t v;
+        std::memcpy(&v, p, 8);
+        return double(v);
+      }
       break;
   }
   return 0;
@@ -134,6 +166,8 @@ std::string readPcd(const ScanSource& src, Scan& scan, size_t& dropped) {
   }
   if (points < 0) {
     if (width < 0 || height < 0) c.fail("the PCD header gives neither POINTS nor WIDTH and HEIGHT");
+    src.checkCount(width, 1, src.bytes.size(), "columns", headerLine);
+    src.checkCount(height, 1, src.bytes.size(), "rows", headerLine);
     points = width * height;
   }
   int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, irgb = -1;
@@ -143,15 +177,24 @@ std::string readPcd(const ScanSource& src, Scan& scan, size_t& dropped) {
     fl.offset = record;
     record += size_t(fl.size) * size_t(fl.count);
     const std::string n = lower(fl.name);
-    int* slot = n == "x" ? &ix : n == "y" ? &iy : n == "z" ? &iz : n == "normal_x" ? &inx : n == "normal_y" ? &iny
-              : n == "normal_z" ? &inz : (n == "rgb" || n == "rgba") ? &irgb : nullptr;
+    int* slot = n == "x"                      ? &ix
+                : n == "y"                    ? &iy
+                : n == "z"                    ? &iz
+                : n == "normal_x"             ? &inx
+                : n == "normal_y"             ? &iny
+                : n == "normal_z"             ? &inz
+                : (n == "rgb" || n == "rgba") ? &irgb
+                                              : nullptr;
     if (slot && *slot < 0 && fl.count == 1) *slot = int(i);
   }
   if (ix < 0 || iy < 0 || iz < 0) c.source().failAtLine("the PCD file has no x, y and z fields", headerLine);
   if (irgb >= 0 && fields[irgb].size != 4) irgb = -1;
   const bool normals = inx >= 0 && iny >= 0 && inz >= 0;
   const size_t bodyStart = c.position();
-  src.checkCount(points, data == "ascii" ? 2 * fields.size() : data == "binary" ? record : 0,
+  src.checkCount(points,
+                 data == "ascii"    ? 2 * fields.size()
+                 : data == "binary" ? record
+                                    : 0,
                  src.bytes.size() - bodyStart, "points", headerLine);
   const size_t n = size_t(points);
   scan.points.reserve(n);
@@ -181,7 +224,8 @@ std::string readPcd(const ScanSource& src, Scan& scan, size_t& dropped) {
               std::memcpy(bits, &u, 4);
             }
             rgb = unpackRgb(bits);
-          } else if (j == 0 && (int(i) == ix || int(i) == iy || int(i) == iz || (normals && (int(i) == inx || int(i) == iny || int(i) == inz)))) {
+          } else if (j == 0 && (int(i) == ix || int(i) == iy || int(i) == iz ||
+                                (normals && (int(i) == inx || int(i) == iny || int(i) == inz)))) {
             if (t == "nan" || t == "NaN" || t == "-nan" || t == "inf" || t == "-inf")
               v[i] = std::numeric_limits<double>::quiet_NaN();
             else
@@ -202,6 +246,9 @@ std::string readPcd(const ScanSource& src, Scan& scan, size_t& dropped) {
     BinaryCursor b(src, bodyStart, false);
     uint32_t packed = b.read<uint32_t>("the compressed size"), size = b.read<uint32_t>("the uncompressed size");
     if (packed > b.left()) b.fail("the compressed PCD data is shorter than its header says (truncated?)");
+    if (uint64_t(size) > uint64_t(packed) * 160 + 64)  // LZF packs at most about 1:100
+      b.fail("the compressed PCD data claims " + std::to_string(size) + " bytes from " + std::to_string(packed) +
+             ", more than LZF can pack");
     if (uint64_t(size) != uint64_t(record) * n)
       b.fail("the compressed PCD data holds " + std::to_string(size) + " bytes, not the " + std::to_string(record * n) +
              " its fields and points need");
@@ -217,10 +264,13 @@ std::string readPcd(const ScanSource& src, Scan& scan, size_t& dropped) {
   };
   for (size_t k = 0; k < n; ++k) {
     double nrm[3] = {0, 0, 0};
-    if (normals) nrm[0] = fieldValue(at(k, inx), fields[inx]), nrm[1] = fieldValue(at(k, iny), fields[iny]), nrm[2] = fieldValue(at(k, inz), fields[inz]);
+    if (normals)
+      nrm[0] = fieldValue(at(k, inx), fields[inx]), nrm[1] = fieldValue(at(k, iny), fields[iny]),
+      nrm[2] = fieldValue(at(k, inz), fields[inz]);
     std::array<uint8_t, 3> rgb{};
     if (irgb >= 0) rgb = unpackRgb(at(k, irgb));
-    keep(fieldValue(at(k, ix), fields[ix]), fieldValue(at(k, iy), fields[iy]), fieldValue(at(k, iz), fields[iz]), nrm, &rgb);
+    keep(fieldValue(at(k, ix), fields[ix]), fieldValue(at(k, iy), fields[iy]), fieldValue(at(k, iz), fields[iz]), nrm,
+         &rgb);
     if ((k & 0xFFFF) == 0 && src.progress) src.progress->report(double(k) / double(n), "reading the scan");
   }
   return columns ? "PCD binary_compressed" : "PCD binary";
@@ -263,7 +313,7 @@ std::string readXyz(const ScanSource& src, Scan& scan) {
     return ec == std::errc() && p == t.data() + t.size();
   };
   while (c.nextLine(line)) {
-    splitFields(line, f);
+    splitFields(line, f, true);
     if (f.empty() || f[0][0] == '#' || f[0].substr(0, 2) == "//") continue;
     if (firstLine) {
       firstLine = false;
@@ -274,14 +324,17 @@ std::string readXyz(const ScanSource& src, Scan& scan) {
       columns = std::min<size_t>(f.size(), 9);
       if (columns < 3) c.fail("a point list needs x, y and z on each line");
     }
-    if (f.size() < columns) c.fail("this line has " + std::to_string(f.size()) + " numbers, the first had " + std::to_string(columns));
+    if (f.size() < columns)
+      c.fail("this line has " + std::to_string(f.size()) + " numbers, the first had " + std::to_string(columns));
     if (values.size() / columns >= src.options->maxPoints) c.fail("more points than a scan may have");
-    for (size_t i = 0; i < columns; ++i) values.push_back(c.parseNumber(f[i], i == 0 ? "x" : i == 1 ? "y" : i == 2 ? "z" : "a column"));
+    for (size_t i = 0; i < columns; ++i)
+      values.push_back(c.parseNumber(f[i], i == 0 ? "x" : i == 1 ? "y" : i == 2 ? "z" : "a column"));
     c.tick();
   }
   const size_t n = columns ? values.size() / columns : 0;
   scan.points.resize(n);
-  for (size_t k = 0; k < n; ++k) scan.points[k] = glm::vec3(values[k * columns], values[k * columns + 1], values[k * columns + 2]);
+  for (size_t k = 0; k < n; ++k)
+    scan.points[k] = glm::vec3(values[k * columns], values[k * columns + 1], values[k * columns + 2]);
   auto take = [&](size_t at) {
     Triple t = classify(values, columns, at);
     if (t == Triple::Normal) {
@@ -294,7 +347,8 @@ std::string readXyz(const ScanSource& src, Scan& scan) {
       const double scale = t == Triple::Colour1 ? 255.0 : 1.0;
       scan.colours.resize(n);
       for (size_t k = 0; k < n; ++k)
-        for (int j = 0; j < 3; ++j) scan.colours[k][size_t(j)] = uint8_t(std::lround(values[k * columns + at + j] * scale));
+        for (int j = 0; j < 3; ++j)
+          scan.colours[k][size_t(j)] = uint8_t(std::lround(values[k * columns + at + j] * scale));
     }
   };
   // Columns after x y z: 3 (colour or normal), 4 (intensity, then colour: PTS), 6 (both).

@@ -88,7 +88,8 @@ std::string readObj(const ScanSource& src, Scan& scan) {
           std::string_view rest = corner.substr(s1 + 1);
           size_t s2 = rest.find('/');
           if (objIndex(c, rest.substr(0, s2), vt.size(), t, "texture coordinate") && pointTex[v] < 0) pointTex[v] = t;
-          if (s2 != std::string_view::npos && objIndex(c, rest.substr(s2 + 1), vn.size(), n, "normal") && pointNormal[v] < 0)
+          if (s2 != std::string_view::npos && objIndex(c, rest.substr(s2 + 1), vn.size(), n, "normal") &&
+              pointNormal[v] < 0)
             pointNormal[v] = n;
         }
         corners.push_back(v);
@@ -156,7 +157,9 @@ std::string readOff(const ScanSource& src, Scan& scan) {
   for (int64_t k = 0; k < nv; ++k) {
     nextFields("a vertex");
     size_t need = 3 + (hasN ? 3 : 0) + (hasC ? 3 : 0) + (hasST ? 2 : 0);
-    if (f.size() < need) c.fail("vertex " + std::to_string(k) + " has " + std::to_string(f.size()) + " numbers, " + std::to_string(need) + " expected");
+    if (f.size() < need)
+      c.fail("vertex " + std::to_string(k) + " has " + std::to_string(f.size()) + " numbers, " + std::to_string(need) +
+             " expected");
     size_t i = 0;
     auto num = [&](const char* what) { return c.parseNumber(f[i++], what); };
     double x = num("x"), y = num("y"), z = num("z");
@@ -187,7 +190,8 @@ std::string readOff(const ScanSource& src, Scan& scan) {
     corners.clear();
     for (int64_t j = 1; j <= m; ++j) {
       int64_t v = c.parseInteger(f[size_t(j)], "a corner");
-      if (v < 0 || v >= nv) c.fail("face " + std::to_string(k) + " names vertex " + std::to_string(v) + " of " + std::to_string(nv));
+      if (v < 0 || v >= nv)
+        c.fail("face " + std::to_string(k) + " names vertex " + std::to_string(v) + " of " + std::to_string(nv));
       corners.push_back(uint32_t(v));
     }
     if (m >= 3) addPolygon(scan, corners.data(), corners.size());
@@ -230,8 +234,10 @@ std::string readStl(const ScanSource& src, Scan& scan) {
   if (b.size() >= 84) {
     uint32_t n = 0;
     std::memcpy(&n, b.data() + 80, 4);
-    if (b.size() == 84 + 50 * uint64_t(n)) binary = true;
-    else binary = b.substr(0, 5) != "solid";
+    if (b.size() == 84 + 50 * uint64_t(n))
+      binary = true;
+    else
+      binary = b.substr(0, 5) != "solid";
   } else {
     binary = b.substr(0, 5) != "solid";
   }

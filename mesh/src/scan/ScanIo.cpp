@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -14,16 +15,16 @@
 namespace thead::mesh {
 namespace detail {
 
-void ScanSource::checkCount(int64_t count, size_t minBytes, size_t bytesLeft, const std::string& what,
-                            int line) const {
+void ScanSource::checkCount(int64_t count, size_t minBytes, size_t bytesLeft, const std::string& what, int line) const {
   if (count < 0) failAtLine("a negative " + what + " count (" + std::to_string(count) + ")", line);
   if (static_cast<uint64_t>(count) > options->maxPoints)
     failAtLine("the file declares " + std::to_string(count) + " " + what + ", more than the " +
                    std::to_string(options->maxPoints) + " a scan may have",
                line);
   if (minBytes > 0 && static_cast<uint64_t>(count) > bytesLeft / minBytes)
-    failAtLine("the file declares " + std::to_string(count) + " " + what + " but is too short to hold them (truncated?)",
-               line);
+    failAtLine(
+        "the file declares " + std::to_string(count) + " " + what + " but is too short to hold them (truncated?)",
+        line);
 }
 
 bool TextCursor::nextLine(std::string_view& line) {
@@ -62,7 +63,8 @@ bool TextCursor::nextToken(std::string_view& token, char commentChar) {
 
 std::string_view TextCursor::token(const char* what, char commentChar) {
   std::string_view t;
-  if (!nextToken(t, commentChar)) src_.failAtLine(std::string("the file ends where ") + what + " was expected (truncated?)", line_);
+  if (!nextToken(t, commentChar))
+    src_.failAtLine(std::string("the file ends where ") + what + " was expected (truncated?)", line_);
   return t;
 }
 
@@ -88,16 +90,22 @@ int64_t TextCursor::parseInteger(std::string_view t, const char* what) const {
   return v;
 }
 
-void splitFields(std::string_view line, std::vector<std::string_view>& out) {
+void splitFields(std::string_view line, std::vector<std::string_view>& out, bool lists) {
   out.clear();
   size_t i = 0;
-  auto sep = [](char c) { return c == ' ' || c == '\t' || c == ',' || c == ';' || c == '\r'; };
+  auto sep = [lists](char c) { return c == ' ' || c == '\t' || c == '\r' || (lists && (c == ',' || c == ';')); };
   while (i < line.size()) {
     while (i < line.size() && sep(line[i])) ++i;
     size_t s = i;
     while (i < line.size() && !sep(line[i])) ++i;
     if (i > s) out.push_back(line.substr(s, i - s));
   }
+}
+
+std::string numberText(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
 }
 
 std::string lower(std::string_view s) { return core::toLowerAscii(std::string(s)); }
@@ -111,20 +119,28 @@ void addPolygon(Scan& scan, const uint32_t* c, size_t n) {
 
 std::string unitName(LengthUnit u) {
   switch (u) {
-    case LengthUnit::Millimetre: return "mm";
-    case LengthUnit::Centimetre: return "cm";
-    case LengthUnit::Metre: return "m";
-    case LengthUnit::Inch: return "in";
+    case LengthUnit::Millimetre:
+      return "mm";
+    case LengthUnit::Centimetre:
+      return "cm";
+    case LengthUnit::Metre:
+      return "m";
+    case LengthUnit::Inch:
+      return "in";
   }
   return "mm";
 }
 
 double millimetresPer(LengthUnit u) {
   switch (u) {
-    case LengthUnit::Millimetre: return 1.0;
-    case LengthUnit::Centimetre: return 10.0;
-    case LengthUnit::Metre: return 1000.0;
-    case LengthUnit::Inch: return 25.4;
+    case LengthUnit::Millimetre:
+      return 1.0;
+    case LengthUnit::Centimetre:
+      return 10.0;
+    case LengthUnit::Metre:
+      return 1000.0;
+    case LengthUnit::Inch:
+      return 25.4;
   }
   return 1.0;
 }
@@ -151,7 +167,10 @@ LengthUnit guessUnits(double extent, std::string* reason) {
     std::ostringstream s;
     s.precision(3);
     s << "the scan is " << extent << " units across and a head is 100-600 mm, so its units were taken as "
-      << (u == LengthUnit::Metre ? "metres" : u == LengthUnit::Centimetre ? "centimetres" : "millimetres") << " (" << extent * millimetresPer(u) << " mm); give the units if not";
+      << (u == LengthUnit::Metre        ? "metres"
+          : u == LengthUnit::Centimetre ? "centimetres"
+                                        : "millimetres")
+      << " (" << extent * millimetresPer(u) << " mm); give the units if not";
     *reason = s.str();
   }
   return u;
@@ -159,15 +178,18 @@ LengthUnit guessUnits(double extent, std::string* reason) {
 
 std::optional<std::string> Scan::problem() const {
   const size_t n = points.size();
-  if (!normals.empty() && normals.size() != n) return "normals: " + std::to_string(normals.size()) + " for " + std::to_string(n) + " points";
-  if (!colours.empty() && colours.size() != n) return "colours: " + std::to_string(colours.size()) + " for " + std::to_string(n) + " points";
+  if (!normals.empty() && normals.size() != n)
+    return "normals: " + std::to_string(normals.size()) + " for " + std::to_string(n) + " points";
+  if (!colours.empty() && colours.size() != n)
+    return "colours: " + std::to_string(colours.size()) + " for " + std::to_string(n) + " points";
   if (!texcoords.empty() && texcoords.size() != n)
     return "texture coordinates: " + std::to_string(texcoords.size()) + " for " + std::to_string(n) + " points";
   for (size_t i = 0; i < n; ++i)
     if (!detail::finite3(points[i].x, points[i].y, points[i].z)) return "point " + std::to_string(i) + " is not finite";
   for (size_t t = 0; t < triangles.size(); ++t)
     for (uint32_t c : triangles[t])
-      if (c >= n) return "triangle " + std::to_string(t) + " names point " + std::to_string(c) + " of " + std::to_string(n);
+      if (c >= n)
+        return "triangle " + std::to_string(t) + " names point " + std::to_string(c) + " of " + std::to_string(n);
   return std::nullopt;
 }
 
@@ -272,7 +294,8 @@ ScanReadResult readScan(const std::filesystem::path& path, const ScanReadOptions
                         core::ProgressSink* progress) {
   THEAD_ASSERT(options.isValid(), "invalid ScanReadOptions");
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw core::IoError("scan file not found", core::ErrorContext::inFile(path));
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw core::IoError("scan file not found", core::ErrorContext::inFile(path));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw core::IoError("cannot open the scan file", core::ErrorContext::inFile(path));
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -318,7 +341,8 @@ void writeObj(const Scan& s, std::ostream& o) {
   o.precision(9);
   for (size_t i = 0; i < s.points.size(); ++i) {
     o << "v " << s.points[i].x << ' ' << s.points[i].y << ' ' << s.points[i].z;
-    if (!s.colours.empty()) o << ' ' << s.colours[i][0] / 255.0 << ' ' << s.colours[i][1] / 255.0 << ' ' << s.colours[i][2] / 255.0;
+    if (!s.colours.empty())
+      o << ' ' << s.colours[i][0] / 255.0 << ' ' << s.colours[i][1] / 255.0 << ' ' << s.colours[i][2] / 255.0;
     o << '\n';
   }
   for (const auto& t : s.texcoords) o << "vt " << t.x << ' ' << t.y << '\n';
@@ -338,7 +362,8 @@ void writeObj(const Scan& s, std::ostream& o) {
 }  // namespace
 
 void writeScan(const Scan& scan, const std::filesystem::path& path, bool ascii) {
-  if (auto p = scan.problem()) throw core::DataError("cannot write an invalid scan: " + *p, core::ErrorContext::inFile(path));
+  if (auto p = scan.problem())
+    throw core::DataError("cannot write an invalid scan: " + *p, core::ErrorContext::inFile(path));
   std::string ext = core::toLowerAscii(path.extension().string());
   if (ext != ".ply" && ext != ".obj")
     throw core::IoError("scans are written as .ply or .obj", core::ErrorContext::inFile(path));
@@ -346,7 +371,8 @@ void writeScan(const Scan& scan, const std::filesystem::path& path, bool ascii) 
   tmp += ".writing";
   {
     std::ofstream o(tmp, std::ios::binary);
-    if (!o) throw core::IoError("cannot write the scan (folder missing or read-only?)", core::ErrorContext::inFile(path));
+    if (!o)
+      throw core::IoError("cannot write the scan (folder missing or read-only?)", core::ErrorContext::inFile(path));
     if (ext == ".ply")
       writePly(scan, o, ascii);
     else

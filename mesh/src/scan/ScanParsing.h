@@ -9,9 +9,9 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <string_view>
-#include <limits>
 #include <vector>
 
 #include "thead/base/Error.h"
@@ -92,8 +92,7 @@ class TextCursor {
 /// A cursor over binary data of either endianness.
 class BinaryCursor {
  public:
-  BinaryCursor(const ScanSource& source, size_t start, bool bigEndian)
-      : src_(source), pos_(start), big_(bigEndian) {}
+  BinaryCursor(const ScanSource& source, size_t start, bool bigEndian) : src_(source), pos_(start), big_(bigEndian) {}
 
   void need(size_t n, const char* what) const {
     if (n > src_.bytes.size() - pos_)
@@ -134,10 +133,13 @@ class BinaryCursor {
   size_t ticks_ = 0;
 };
 
-/// Splits a line into tokens at spaces, tabs, commas and semicolons.
-void splitFields(std::string_view line, std::vector<std::string_view>& out);
+/// Splits a line into tokens at spaces and tabs (PLY, OBJ, OFF, PCD), and also at commas and
+/// semicolons when lists is set (point lists written by spreadsheets).
+void splitFields(std::string_view line, std::vector<std::string_view>& out, bool lists = false);
 /// Lower-case ASCII copy.
 std::string lower(std::string_view s);
+/// A number read from a file as text for a message (any double, also one no integer can hold).
+std::string numberText(double v);
 /// A colour channel (0-255, rounded, clamped).
 inline uint8_t toByte(double v) { return static_cast<uint8_t>(std::lround(std::clamp(v, 0.0, 255.0))); }
 /// Whether a number is finite; the readers refuse NaN and infinite coordinates.

@@ -21,6 +21,7 @@ class VtkBody {
 
   TextCursor& text() { return text_; }
   bool binary() const { return binary_; }
+  const ScanSource& source() const { return src_; }
   std::string word(const char* what) { return std::string(text_.token(what)); }
   std::string lowerWord(const char* what) { return lower(text_.token(what)); }
   int64_t count(const char* what) {
@@ -88,11 +89,13 @@ std::vector<std::vector<uint32_t>> readCells(VtkBody& in, int64_t cells, int64_t
     in.values(type, size, &conn, "cell connectivity");
     for (size_t c = 0; c + 1 < offsets.size(); ++c) {
       double a = offsets[c], b = offsets[c + 1];
-      if (!(a >= 0 && a <= b && b <= double(conn.size()))) in.text().fail("cell " + std::to_string(c) + "'s offsets are out of range");
+      if (!(a >= 0 && a <= b && b <= double(conn.size())))
+        in.text().fail("cell " + std::to_string(c) + "'s offsets are out of range");
       out.emplace_back();
       for (size_t k = size_t(a); k < size_t(b); ++k) {
         if (!(conn[k] >= 0 && conn[k] < double(points)))
-          in.text().fail("cell " + std::to_string(c) + " names point " + std::to_string(int64_t(conn[k])) + " of " + std::to_string(points));
+          in.text().fail("cell " + std::to_string(c) + " names point " + numberText(conn[k]) + " of " +
+                         std::to_string(points));
         out.back().push_back(uint32_t(conn[k]));
       }
     }
@@ -104,11 +107,13 @@ std::vector<std::vector<uint32_t>> readCells(VtkBody& in, int64_t cells, int64_t
   for (int64_t c = 0; c < cells; ++c) {
     if (k >= flat.size()) in.text().fail("the cell list is shorter than its " + std::to_string(cells) + " cells");
     double m = flat[k++];
-    if (!(m >= 0 && m <= double(flat.size() - k))) in.text().fail("cell " + std::to_string(c) + "'s corner count runs past the list");
+    if (!(m >= 0 && m <= double(flat.size() - k)))
+      in.text().fail("cell " + std::to_string(c) + "'s corner count runs past the list");
     out.emplace_back();
     for (size_t j = 0; j < size_t(m); ++j, ++k) {
       if (!(flat[k] >= 0 && flat[k] < double(points)))
-        in.text().fail("cell " + std::to_string(c) + " names point " + std::to_string(int64_t(flat[k])) + " of " + std::to_string(points));
+        in.text().fail("cell " + std::to_string(c) + " names point " + numberText(flat[k]) + " of " +
+                       std::to_string(points));
       out.back().push_back(uint32_t(flat[k]));
     }
   }
@@ -146,6 +151,7 @@ void readAttribute(VtkBody& in, const std::string& kind, int64_t n, bool pointDa
   } else if (kind == "lookup_table") {
     in.word("the table's name");
     int64_t size = in.count("the table's size");
+    in.source().checkCount(size, 4, in.source().bytes.size(), "lookup table entries", in.text().line());
     in.values("float", size * 4, nullptr, "a lookup table");
   } else if (kind == "vectors" || kind == "normals") {
     in.word("the array's name");
@@ -177,6 +183,7 @@ void readAttribute(VtkBody& in, const std::string& kind, int64_t n, bool pointDa
       in.word("the array's name");
       int64_t comps = in.count("the array's components"), tuples = in.count("the array's tuples");
       if (comps > 4096) in.text().fail("an array of more than 4096 components");
+      in.source().checkCount(tuples, 1, in.source().bytes.size(), "array tuples", in.text().line());
       std::string type = in.lowerWord("the array's type");
       in.values(type, comps * tuples, nullptr, "a field array");
     }
@@ -201,8 +208,7 @@ std::string readVtk(const ScanSource& src, Scan& scan) {
   VtkBody in(src, binary, head);
   if (in.lowerWord("DATASET") != "dataset") in.text().fail("the VTK file has no DATASET line");
   std::string dataset = in.lowerWord("the dataset type");
-  if (dataset != "polydata")
-    in.text().fail("the VTK dataset is " + dataset + "; scans are read from POLYDATA");
+  if (dataset != "polydata") in.text().fail("the VTK dataset is " + dataset + "; scans are read from POLYDATA");
   int64_t points = -1;
   std::string section;  // "point_data" / "cell_data" once reached
   int64_t attributeCount = 0;
@@ -217,7 +223,8 @@ std::string readVtk(const ScanSource& src, Scan& scan) {
       in.values(type, points * 3, &v, "points");
       scan.points.resize(size_t(points));
       for (size_t i = 0; i < size_t(points); ++i) {
-        if (!finite3(v[3 * i], v[3 * i + 1], v[3 * i + 2])) in.text().fail("point " + std::to_string(i) + " is not a finite point");
+        if (!finite3(v[3 * i], v[3 * i + 1], v[3 * i + 2]))
+          in.text().fail("point " + std::to_string(i) + " is not a finite point");
         scan.points[i] = glm::vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
       }
     } else if (key == "polygons" || key == "triangle_strips" || key == "vertices" || key == "lines") {
@@ -238,11 +245,15 @@ std::string readVtk(const ScanSource& src, Scan& scan) {
     } else if (key == "point_data" || key == "cell_data") {
       section = key;
       attributeCount = in.count("the attribute count");
+      src.checkCount(attributeCount, 1, src.bytes.size(), key == "point_data" ? "point attributes" : "cell attributes",
+                     in.text().line());
       if (key == "point_data" && attributeCount != points)
-        in.text().fail("POINT_DATA counts " + std::to_string(attributeCount) + " for " + std::to_string(points) + " points");
+        in.text().fail("POINT_DATA counts " + std::to_string(attributeCount) + " for " + std::to_string(points) +
+                       " points");
     } else if (key == "metadata") {
       std::string_view l;
-      while (in.text().nextLine(l) && !l.empty()) {}
+      while (in.text().nextLine(l) && !l.empty()) {
+      }
     } else if (!section.empty()) {
       readAttribute(in, key, attributeCount, section == "point_data", scan);
     } else if (key == "field") {

@@ -8,8 +8,9 @@
 
 namespace thead::mesh {
 
-/// Reads a mesh; polygons are split into triangles. Throws core::IoError when the file can't
-/// be read, core::DataError when it holds no valid mesh.
+/// Reads a mesh (any scan format with faces: OBJ, PLY, OFF, STL, VTK); polygons are split into
+/// triangles, positions as the file has them. Throws core::IoError when the file can't be read,
+/// core::DataError when it holds no valid mesh.
 TriangleMesh readMesh(const std::filesystem::path& path);
 /// Writes a mesh (format by extension; texture coordinates kept where the format has them).
 void writeMesh(const TriangleMesh& mesh, const std::filesystem::path& path);

@@ -26,12 +26,12 @@ double millimetresPer(LengthUnit u);
 std::optional<LengthUnit> parseUnit(const std::string& text);
 
 struct Scan {
-  std::vector<glm::vec3> points;                  ///< mm (after readScan)
-  std::vector<glm::vec3> normals;                 ///< empty, or one unit vector per point
-  std::vector<std::array<uint8_t, 3>> colours;    ///< empty, or one RGB per point
-  std::vector<glm::vec2> texcoords;               ///< empty, or one per point, v up
+  std::vector<glm::vec3> points;                   ///< mm (after readScan)
+  std::vector<glm::vec3> normals;                  ///< empty, or one unit vector per point
+  std::vector<std::array<uint8_t, 3>> colours;     ///< empty, or one RGB per point
+  std::vector<glm::vec2> texcoords;                ///< empty, or one per point, v up
   std::vector<std::array<uint32_t, 3>> triangles;  ///< empty for a point cloud
-  std::filesystem::path texture;                  ///< the texture image beside the file, if any
+  std::filesystem::path texture;                   ///< the texture image beside the file, if any
 
   bool isMesh() const { return !triangles.empty(); }
   /// The first broken invariant (attribute counts, an index past the points, a point not

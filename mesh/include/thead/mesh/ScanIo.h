@@ -23,12 +23,12 @@ struct ScanReadOptions {
 };
 
 struct ScanReadResult {
-  Scan scan;                ///< in millimetres
-  std::string format;       ///< e.g. "PLY binary little-endian", "VTK legacy ASCII polydata"
+  Scan scan;                                  ///< in millimetres
+  std::string format;                         ///< e.g. "PLY binary little-endian", "VTK legacy ASCII polydata"
   LengthUnit units = LengthUnit::Millimetre;  ///< the file's unit
   bool unitsGuessed = false;
-  std::string unitsReason;  ///< one sentence: why these units (told to the user)
-  size_t droppedPoints = 0;  ///< points marked missing (NaN) in a cloud that declares them (PCD not dense)
+  std::string unitsReason;         ///< one sentence: why these units (told to the user)
+  size_t droppedPoints = 0;        ///< points marked missing (NaN) in a cloud that declares them (PCD not dense)
   double extentInFileUnits = 0.0;  ///< largest side of the bounding box, in the file's unit
 };
 
