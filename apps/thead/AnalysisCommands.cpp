@@ -55,7 +55,7 @@ int runStudy(const StudyArgs& a) {
 }
 
 struct AnalyzeArgs {
-  std::string session, training, overlay, out, video;
+  std::string session, training, overlay, out, video, head;
   int jobs = 0;
   bool redo = false;
   bool train = false;
@@ -175,7 +175,10 @@ int runAnalyze(const AnalyzeArgs& a) {
         "no training file: mark a few frames and colour samples in the examiner's training dock (or, for a "
         "virtual-talent session, run thead analyze-train SESSION)",
         core::ErrorContext::inFile(training));
-  core::HeadModel m = mesh::readHeadModel(mesh::genericHeadModelDir());
+  const std::filesystem::path headDir =
+      a.head.empty() ? mesh::sessionHeadDir(session.root()) : std::filesystem::path(a.head);
+  core::HeadModel m = mesh::readHeadModel(headDir);
+  if (headDir != mesh::genericHeadModelDir()) std::printf("head: %s (%s)\n", m.name.c_str(), headDir.c_str());
   const std::vector<glm::dvec3> pose = m.landmarkPositions(core::poseFeatures());
   core::AnalysisTraining tr = core::AnalysisTraining::read(training);
   core::CameraIntrinsics cam = cameraOf(session);
@@ -256,6 +259,9 @@ void addAnalysisCommands(CLI::App& app, CommandRun& run) {
       "analyze", "Locate the face and measure its features in every frame of a session (analysis/ID.csv)");
   an->add_option("SESSION", aa->session, "session folder")->required();
   an->add_option("--training", aa->training, "training file (default: SESSION/analysis-training.json)");
+  an->add_option("--head", aa->head,
+                 "the talent's head model folder, whose pose points POSIT uses (default: SESSION/head if there, e.g. "
+                 "from thead scan fit, else the generic head)");
   an->add_option("--jobs", aa->jobs, "parallel sentences (default: one per core)")->check(CLI::Range(0, 256));
   an->add_flag("--redo", aa->redo, "analyse sentences done before again");
   an->add_option("--overlay", aa->overlay, "draw a sentence's analysis over its frames instead (needs -o DIR)");

@@ -68,8 +68,9 @@ int runBuild(BuildArgs a) {
   if (a.out.empty()) throw core::DataError("say where the model goes: -o MODEL");
   core::Session session = core::Session::open(a.session);
   if (a.acousticsOnly) return runAcoustics(session, a.out);
-  const fs::path headDir = a.headModel.empty() ? mesh::genericHeadModelDir() : fs::path(a.headModel);
+  const fs::path headDir = a.headModel.empty() ? mesh::sessionHeadDir(session.root()) : fs::path(a.headModel);
   core::HeadModel head = mesh::readHeadModel(headDir);
+  if (headDir != mesh::genericHeadModelDir()) std::printf("head: %s (%s)\n", head.name.c_str(), headDir.c_str());
   const fs::path masks = headDir / core::MaskContours::kFileName;
   core::MaskContours contours = fs::exists(masks) ? core::readMaskContours(masks) : core::defaultMaskContours(head);
   core::CameraIntrinsics cam = cameraOf(session);
@@ -282,7 +283,9 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
       ->check(CLI::Range(0.25, 4.0));
   bd->add_option("--viseme-level", b->options.visemeLevel, "viseme level of the lookup table (0..4, default 3)")
       ->check(CLI::Range(0, 4));
-  bd->add_option("--head-model", b->headModel, "head model folder (default: the generic model)");
+  bd->add_option("--head,--head-model", b->headModel,
+                 "the talent's head model folder, the surfaces the parts are normalized on and the model's head "
+                 "(default: SESSION/head if there, e.g. from thead scan fit, else the generic head)");
   bd->add_flag("!--no-base-face", b->options.baseFace, "do not store base-face crops");
   bd->add_option("--sentence", b->options.only, "only this sentence (repeatable)");
   bd->add_flag(

@@ -37,8 +37,8 @@ mesh::ScanReadResult readTheScan(const ScanArgs& a) {
   ConsoleProgress progress;
   auto r = mesh::readScan(a.scan, o, &progress);
   std::printf("%s: %s, %zu points, %zu triangles%s%s%s%s\n", a.scan.c_str(), r.format.c_str(), r.scan.points.size(),
-              r.scan.triangles.size(), r.scan.normals.empty() ? "" : ", normals", r.scan.colours.empty() ? "" : ", colours",
-              r.scan.texcoords.empty() ? "" : ", texture coordinates",
+              r.scan.triangles.size(), r.scan.normals.empty() ? "" : ", normals",
+              r.scan.colours.empty() ? "" : ", colours", r.scan.texcoords.empty() ? "" : ", texture coordinates",
               r.scan.texture.empty() ? "" : (", texture " + r.scan.texture.filename().string()).c_str());
   std::printf("units: %s\n", r.unitsReason.c_str());
   if (r.droppedPoints) std::printf("%zu points marked missing (NaN) were left out\n", r.droppedPoints);
@@ -85,10 +85,11 @@ int runLandmarks(const ScanArgs& a) {
 }
 
 void printReport(const mesh::ScanFitReport& f) {
-  std::printf("similarity: scale %.4f, translation (%.1f, %.1f, %.1f) mm\n", f.similarity.scale, f.similarity.translation.x,
-              f.similarity.translation.y, f.similarity.translation.z);
+  std::printf("similarity: scale %.4f, translation (%.1f, %.1f, %.1f) mm\n", f.similarity.scale,
+              f.similarity.translation.x, f.similarity.translation.y, f.similarity.translation.z);
   std::printf("%-18s %12s %10s\n", "landmark", "aligned mm", "fitted mm");
-  for (const auto& l : f.landmarks) std::printf("%-18s %12.2f %10.2f\n", l.name.c_str(), l.afterSimilarityMm, l.fittedMm);
+  for (const auto& l : f.landmarks)
+    std::printf("%-18s %12.2f %10.2f\n", l.name.c_str(), l.afterSimilarityMm, l.fittedMm);
   std::printf("scan to fitted surface over the face (%zu points): mean %.2f, median %.2f, 95%% %.2f, max %.2f mm\n",
               f.distance.points, f.distance.mean, f.distance.median, f.distance.p95, f.distance.max);
   for (const auto& s : f.stages) std::printf("  %-28s %8.3f s\n", s.name.c_str(), s.seconds);
@@ -97,12 +98,16 @@ void printReport(const mesh::ScanFitReport& f) {
 
 void writeReportJson(const mesh::ScanFitReport& f, const fs::path& path, const std::string& scan) {
   nlohmann::json j{{"format", "thead-scan-fit-report"}, {"version", 1}, {"scan", scan}};
-  j["similarity"] = {{"scale", f.similarity.scale},
-                     {"translation_mm", {f.similarity.translation.x, f.similarity.translation.y, f.similarity.translation.z}}};
+  j["similarity"] = {
+      {"scale", f.similarity.scale},
+      {"translation_mm", {f.similarity.translation.x, f.similarity.translation.y, f.similarity.translation.z}}};
   for (const auto& l : f.landmarks)
     j["landmarks"].push_back({{"name", l.name}, {"aligned_mm", l.afterSimilarityMm}, {"fitted_mm", l.fittedMm}});
-  j["distance_mm"] = {{"points", f.distance.points}, {"mean", f.distance.mean}, {"median", f.distance.median},
-                      {"p95", f.distance.p95}, {"max", f.distance.max}};
+  j["distance_mm"] = {{"points", f.distance.points},
+                      {"mean", f.distance.mean},
+                      {"median", f.distance.median},
+                      {"p95", f.distance.p95},
+                      {"max", f.distance.max}};
   for (const auto& s : f.stages) j["stages"].push_back({{"name", s.name}, {"seconds", s.seconds}});
   j["warnings"] = f.warnings;
   std::ofstream o(path);
@@ -138,7 +143,8 @@ int runFit(const ScanArgs& a) {
   }
   if (auto p = f.head.problem()) throw core::DataError("the fitted head is not valid (" + *p + "); no head written");
   mesh::writeHeadModel(f.head, a.out);
-  std::printf("fitted head written to %s (check it with thead model check; use it with build-db --head)\n", a.out.c_str());
+  std::printf("fitted head written to %s (check it with thead model check; use it with build-db --head)\n",
+              a.out.c_str());
   return 0;
 }
 
@@ -149,8 +155,8 @@ int runSynth(const ScanArgs& a) {
   if (!o.isValid()) throw core::DataError("invalid synthetic scan options (points >= 100, holes below 0.9)");
   auto s = mesh::makeSyntheticScan(theHead(a), o);
   mesh::writeScan(s.scan, a.out, a.ascii);
-  std::printf("synthetic scan of %zu points, %zu triangles written to %s\n", s.scan.points.size(), s.scan.triangles.size(),
-              a.out.c_str());
+  std::printf("synthetic scan of %zu points, %zu triangles written to %s\n", s.scan.points.size(),
+              s.scan.triangles.size(), a.out.c_str());
   if (!a.landmarks.empty()) {
     mesh::writeLandmarkPairs(s.pairs, a.landmarks);
     std::printf("its true landmarks written to %s\n", a.landmarks.c_str());
@@ -201,7 +207,8 @@ void addScanCommands(CLI::App& app, CommandRun& run) {
   fit->add_flag("--no-refine", a->noRefine, "the thesis's fit only: similarity and cylindrical interpolation, no ICP");
   fit->add_option("--report", a->report, "write the fit's report as JSON");
   fit->add_option("--picture", a->picture, "write the scan, the fitted head and its residual colours to this image");
-  fit->add_option("--scale-mm", a->scaleMm, "the residual colours' full scale, mm (default 2)")->check(CLI::PositiveNumber);
+  fit->add_option("--scale-mm", a->scaleMm, "the residual colours' full scale, mm (default 2)")
+      ->check(CLI::PositiveNumber);
   fit->callback([a, &run] { run = [a] { return runFit(*a); }; });
 
   CLI::App* syn = scan->add_subcommand("synth", "Make a synthetic scan of a deformed head with known truth");
@@ -210,10 +217,12 @@ void addScanCommands(CLI::App& app, CommandRun& run) {
   syn->add_option("--truth", a->report, "also write its true head folder here");
   syn->add_option("--head", a->head, "head model to deform (default: the generic head)");
   syn->add_option("--seed", a->seed, "random seed (default 1)");
-  syn->add_option("--points", a->points, "points before holes, about (default 100000)")->check(CLI::Range(100, 50000000));
+  syn->add_option("--points", a->points, "points before holes, about (default 100000)")
+      ->check(CLI::Range(100, 50000000));
   syn->add_option("--deformation-mm", a->deformationMm, "largest displacement of the random field (default 10)")
       ->check(CLI::NonNegativeNumber);
-  syn->add_option("--noise-mm", a->noiseMm, "range noise, standard deviation (default 0.5)")->check(CLI::NonNegativeNumber);
+  syn->add_option("--noise-mm", a->noiseMm, "range noise, standard deviation (default 0.5)")
+      ->check(CLI::NonNegativeNumber);
   syn->add_option("--holes", a->holes, "fraction of the surface cut away (default 0.2)")->check(CLI::Range(0.0, 0.89));
   syn->add_flag("--cloud", a->cloud, "a point cloud (no triangles)");
   syn->add_flag("--ascii", a->ascii, "ASCII PLY");

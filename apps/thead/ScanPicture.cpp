@@ -12,7 +12,7 @@
 namespace thead::app {
 namespace {
 
-constexpr int kTile = 360;             // pixels a side of each view
+constexpr int kTile = 360;               // pixels a side of each view
 constexpr double kViewDistanceMm = 900;  // camera to the object's centre
 constexpr double kFieldOfViewDeg = 22;
 
@@ -50,8 +50,8 @@ cv::Mat drawPoints(const std::vector<glm::vec3>& pts, const glm::dmat4& toCamera
   return img;
 }
 
-cv::Mat renderView(const core::RenderMesh& mesh, const cv::Mat& texture, const glm::dmat4& toCamera,
-                   core::Renderer& r, bool lit) {
+cv::Mat renderView(const core::RenderMesh& mesh, const cv::Mat& texture, const glm::dmat4& toCamera, core::Renderer& r,
+                   bool lit) {
   core::DrawCall dc;
   dc.mesh = &mesh;
   dc.texture = &texture;
@@ -82,7 +82,8 @@ void write(const cv::Mat& img, const std::filesystem::path& out) {
 /// Blue (0) - green - red (scaleMm and beyond).
 cv::Vec3b residualColour(double t) {
   t = std::clamp(t, 0.0, 1.0);
-  double r = std::clamp(2 * t - 0.5, 0.0, 1.0) * 255, g = (1 - std::abs(2 * t - 1)) * 255, b = std::clamp(1.5 - 2 * t, 0.0, 1.0) * 255;
+  double r = std::clamp(2 * t - 0.5, 0.0, 1.0) * 255, g = (1 - std::abs(2 * t - 1)) * 255,
+         b = std::clamp(1.5 - 2 * t, 0.0, 1.0) * 255;
   return cv::Vec3b(uchar(b), uchar(g), uchar(r));
 }
 
@@ -104,7 +105,8 @@ void writeScanViews(const mesh::Scan& scan, const std::filesystem::path& out) {
   for (int i = 0; i < 6; ++i) {
     glm::dvec3 up = std::abs(dirs[i].y) > 0.5 ? glm::dvec3(0, 0, 1) : glm::dvec3(0, 1, 0);
     glm::dmat4 toCamera = lookFrom(dirs[i], up);
-    cv::Mat img = scan.isMesh() ? renderView(mesh, texture, toCamera, *r, scan.texture.empty()) : drawPoints(shifted, toCamera, cam);
+    cv::Mat img = scan.isMesh() ? renderView(mesh, texture, toCamera, *r, scan.texture.empty())
+                                : drawPoints(shifted, toCamera, cam);
     label(img, names[i]);
     tiles.push_back(img);
   }
@@ -153,7 +155,8 @@ void writeFitPicture(const mesh::Scan& scan, const mesh::ScanFitReport& fit, dou
     if (it != fit.vertexResidualMm.end() && it->second.size() == m.positions.size())
       for (size_t i = 0; i < m.texcoords.size(); ++i) {
         float d = it->second[i];
-        m.texcoords[i] = glm::vec2(d < 0 ? 255.5f / 256.0f : float(std::min(d / scaleMm, 1.0) * 254.0 + 0.5) / 256.0f, 0.5f);
+        m.texcoords[i] =
+            glm::vec2(d < 0 ? 255.5f / 256.0f : float(std::min(d / scaleMm, 1.0) * 254.0 + 0.5) / 256.0f, 0.5f);
       }
     coloured.push_back(m);
   }
@@ -187,14 +190,15 @@ void writeFitPicture(const mesh::Scan& scan, const mesh::ScanFitReport& fit, dou
   // The scale bar under the residual views.
   cv::Mat bar(60, all.cols, CV_8UC3, cv::Scalar(40, 40, 40));
   const int x0 = 2 * kTile + 20, x1 = 3 * kTile - 20;
-  for (int x = x0; x < x1; ++x)
-    cv::line(bar, {x, 10}, {x, 28}, cv::Scalar(residualColour(double(x - x0) / (x1 - x0))));
+  for (int x = x0; x < x1; ++x) cv::line(bar, {x, 10}, {x, 28}, cv::Scalar(residualColour(double(x - x0) / (x1 - x0))));
   char text[160];
   for (int k = 0; k <= 4; ++k) {
     std::snprintf(text, sizeof text, "%.1f", scaleMm * k / 4);
-    cv::putText(bar, text, {x0 + (x1 - x0) * k / 4 - 10, 48}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {230, 230, 230}, 1, cv::LINE_AA);
+    cv::putText(bar, text, {x0 + (x1 - x0) * k / 4 - 10, 48}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {230, 230, 230}, 1,
+                cv::LINE_AA);
   }
-  cv::putText(bar, "mm (grey: no scan near)", {x0 - 250, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {230, 230, 230}, 1, cv::LINE_AA);
+  cv::putText(bar, "mm (grey: no scan near)", {x0 - 250, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {230, 230, 230}, 1,
+              cv::LINE_AA);
   std::snprintf(text, sizeof text, "face: mean %.2f, median %.2f, 95%% %.2f mm over %zu points", fit.distance.mean,
                 fit.distance.median, fit.distance.p95, fit.distance.points);
   cv::putText(bar, text, {10, 48}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {230, 230, 230}, 1, cv::LINE_AA);

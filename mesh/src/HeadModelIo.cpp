@@ -234,6 +234,13 @@ std::filesystem::path genericHeadModelDir() {
       "the generic head model is missing (resources/model/generic; set THEAD_RESOURCES to the resources folder)");
 }
 
+std::filesystem::path sessionHeadDir(const std::filesystem::path& sessionDir) {
+  std::error_code ec;
+  const auto head = sessionDir / "head";
+  if (std::filesystem::is_regular_file(head / "model.json", ec)) return head;
+  return genericHeadModelDir();
+}
+
 std::filesystem::path modelHeadDir(const std::filesystem::path& modelDir) {
   const std::filesystem::path own = modelDir / "head";
   return std::filesystem::exists(own / "model.json") ? own : genericHeadModelDir();

@@ -1,12 +1,11 @@
 // The scan fitter: Umeyama, the fit on synthetic scans with known truth, the landmark proposals,
 // landmark files, bad input, the Cyberware scan.
-#include <gtest/gtest.h>
-
 #include <cstdio>
 #include <fstream>
 #include <random>
 
 #include <glm/geometric.hpp>
+#include <gtest/gtest.h>
 
 #include "TestSupport.h"
 #include "thead/base/Error.h"
@@ -71,14 +70,16 @@ TEST(ScanFit, UmeyamaRecoversASimilarityAndRefusesTooFewOrCollinearPairs) {
   Similarity truth;
   truth.scale = 1.23;
   const double a = 0.7;
-  truth.rotation = glm::dmat3(glm::dvec3(std::cos(a), 0, -std::sin(a)), glm::dvec3(0, 1, 0), glm::dvec3(std::sin(a), 0, std::cos(a)));
+  truth.rotation = glm::dmat3(glm::dvec3(std::cos(a), 0, -std::sin(a)), glm::dvec3(0, 1, 0),
+                              glm::dvec3(std::sin(a), 0, std::cos(a)));
   truth.translation = {10, -20, 30};
   std::vector<glm::dvec3> from, to;
   for (int i = 0; i < 6; ++i) from.push_back({u(rng), u(rng), u(rng)}), to.push_back(truth.apply(from.back()));
   Similarity s = similarityFromPairs(from, to);
   EXPECT_NEAR(s.scale, truth.scale, 1e-9);
   for (size_t i = 0; i < from.size(); ++i) EXPECT_LT(glm::length(s.apply(from[i]) - to[i]), 1e-6);
-  EXPECT_THROW(similarityFromPairs({from.begin(), from.begin() + 3}, {to.begin(), to.begin() + 3}), thead::core::DataError);
+  EXPECT_THROW(similarityFromPairs({from.begin(), from.begin() + 3}, {to.begin(), to.begin() + 3}),
+               thead::core::DataError);
   std::vector<glm::dvec3> line;
   for (int i = 0; i < 5; ++i) line.push_back({double(i), 2.0 * i, 0});
   EXPECT_THROW(similarityFromPairs(line, line), thead::core::DataError);
@@ -96,9 +97,10 @@ TEST_P(SyntheticFit, MeetsTheSurfaceAndLandmarkGoals) {
     o.refine = refine;
     const auto r = fitHeadToScan(generic(), syn.scan, syn.pairs, o);
     const auto clean = distanceToSurface(faceInHeadFrame(syn.clean, r), r.head);
-    std::printf("seed %u %s %s: scan->fit mean %.3f p95 %.3f; clean->fit mean %.3f p95 %.3f over %zu; landmarks <= %.3f mm\n",
-                so.seed, so.asMesh ? "mesh" : "cloud", refine ? "refined" : "interpolated", r.distance.mean,
-                r.distance.p95, clean.mean, clean.p95, clean.points, worstLandmark(r));
+    std::printf(
+        "seed %u %s %s: scan->fit mean %.3f p95 %.3f; clean->fit mean %.3f p95 %.3f over %zu; landmarks <= %.3f mm\n",
+        so.seed, so.asMesh ? "mesh" : "cloud", refine ? "refined" : "interpolated", r.distance.mean, r.distance.p95,
+        clean.mean, clean.p95, clean.points, worstLandmark(r));
     EXPECT_FALSE(r.head.problem()) << *r.head.problem();
     EXPECT_LE(worstLandmark(r), kLandmarkMm);
     if (refine) EXPECT_LE(clean.mean, kSurfaceMeanMm);
@@ -107,7 +109,8 @@ TEST_P(SyntheticFit, MeetsTheSurfaceAndLandmarkGoals) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, SyntheticFit,
-                         ::testing::Values(std::make_tuple(1u, true), std::make_tuple(2u, true), std::make_tuple(3u, false)));
+                         ::testing::Values(std::make_tuple(1u, true), std::make_tuple(2u, true),
+                                           std::make_tuple(3u, false)));
 
 TEST(ScanFit, ProposalsFindTheFaceOnAnUprightScanTurnedAnyWay) {
   for (uint32_t seed : {4u, 5u, 6u, 7u, 8u, 9u}) {
@@ -121,7 +124,8 @@ TEST(ScanFit, ProposalsFindTheFaceOnAnUprightScanTurnedAnyWay) {
     std::vector<double> e;
     for (size_t i = 0; i < p.pairs.size(); ++i) e.push_back(glm::length(p.pairs[i].scan - syn.pairs[i].scan));
     std::sort(e.begin(), e.end());
-    std::printf("seed %u: proposals' error median %.2f, worst %.2f mm (%s)\n", seed, e[e.size() / 2], e.back(), p.how.c_str());
+    std::printf("seed %u: proposals' error median %.2f, worst %.2f mm (%s)\n", seed, e[e.size() / 2], e.back(),
+                p.how.c_str());
     EXPECT_LT(e[e.size() / 2], kProposalMedianMm) << p.how;
     EXPECT_LT(e.back(), kProposalWorstMm) << p.how;
   }
@@ -169,11 +173,10 @@ TEST(ScanLandmarkFiles, RoundTripJsonAndCsvAndTellBadLines) {
     EXPECT_NEAR(back[0].scan.z, 3.5, 1e-9);
   }
   // A CSV picked in another tool is in the scan's units; the JSON says its own.
-  {
-    std::ofstream(dir / "m.csv") << "name,x,y,z\nnose-tip,0.1,0.2,0.3\n";
-  }
+  { std::ofstream(dir / "m.csv") << "name,x,y,z\nnose-tip,0.1,0.2,0.3\n"; }
   EXPECT_NEAR(readLandmarkPairs(dir / "m.csv", LengthUnit::Metre)[0].scan.y, 200.0, 1e-9);
   EXPECT_NEAR(readLandmarkPairs(dir / "l.json", LengthUnit::Metre)[0].scan.x, 1.5, 1e-9);
+  EXPECT_NEAR(readLandmarkPairs(dir / "l.csv", LengthUnit::Metre)[0].scan.x, 1.5, 1e-9);  // "# units: mm"
   auto expectError = [&](const char* name, const std::string& text, const std::string& part) {
     { std::ofstream(dir / name) << text; }
     try {
@@ -188,7 +191,8 @@ TEST(ScanLandmarkFiles, RoundTripJsonAndCsvAndTellBadLines) {
   expectError("c.csv", "nose-tip,1,2,3\nnose-tip,1,2,3\n", "given twice");
   expectError("d.json", "{\"format\": \"thead-scan-landmarks\", \"landmarks\": [{\"name\": \"x\"}]}", "malformed");
   expectError("e.json", "[1, 2]", "not a landmark file");
-  expectError("f.json", "{\"format\": \"thead-scan-landmarks\", \"units\": \"furlong\", \"landmarks\": []}", "unknown units");
+  expectError("f.json", "{\"format\": \"thead-scan-landmarks\", \"units\": \"furlong\", \"landmarks\": []}",
+              "unknown units");
 }
 
 TEST(ScanFit, TheCyberwareScanFromItsProposals) {

@@ -7,7 +7,8 @@
 namespace thead::mesh::detail {
 
 bool isSkinPart(const std::string& n) {
-  return n == core::parts::kBase || n == core::parts::kMouth || n == core::parts::kEyeLeft || n == core::parts::kEyeRight;
+  return n == core::parts::kBase || n == core::parts::kMouth || n == core::parts::kEyeLeft ||
+         n == core::parts::kEyeRight;
 }
 
 PartTopology topologyOf(const core::HeadPart& part) {

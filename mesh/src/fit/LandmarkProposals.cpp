@@ -1,11 +1,12 @@
 // Automatic landmark proposals: the face's frame found from its nose and its symmetry, the
 // generic face aligned to the scan from it, then fitted non-rigidly; its landmarks are the
 // proposals.
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
+
+#include <Eigen/Eigenvalues>
 
 #include "FitGeometry.h"
 #include "NearestPoints.h"
@@ -46,8 +47,9 @@ struct Alignment {
 
 /// ICP of the face template to the scan from a start, trimmed at 2.5 x the median: rigid (a
 /// scaled ICP of a face larger than the scan shrinks it), with scale when withScale.
-Alignment align(const std::vector<glm::dvec3>& face, const std::vector<glm::vec3>& scan, const detail::NearestPoints& index,
-                Similarity s, int iterations, bool withScale, const glm::dvec3* fixedX = nullptr) {
+Alignment align(const std::vector<glm::dvec3>& face, const std::vector<glm::vec3>& scan,
+                const detail::NearestPoints& index, Similarity s, int iterations, bool withScale,
+                const glm::dvec3* fixedX = nullptr) {
   Alignment a;
   std::vector<glm::dvec3> from, to;
   std::vector<double> d(face.size());
@@ -64,7 +66,8 @@ Alignment align(const std::vector<glm::dvec3>& face, const std::vector<glm::vec3
     const double cut = std::max(2.5 * median, 2.0);
     from.clear(), to.clear();
     for (size_t i = 0; i < face.size(); ++i)
-      if (d[i] <= cut) from.push_back(withScale ? face[i] : s.scale * face[i]), to.push_back(glm::dvec3(scan[size_t(q[i])]));
+      if (d[i] <= cut)
+        from.push_back(withScale ? face[i] : s.scale * face[i]), to.push_back(glm::dvec3(scan[size_t(q[i])]));
     a.median = median;
     a.fraction = double(from.size()) / double(face.size());
     if (from.size() < 8) break;
@@ -186,7 +189,9 @@ std::vector<FaceFrame> findFaceFrames(const std::vector<glm::vec3>& scan, const 
     const double protrusion = glm::dot(t - m, n);
     if (protrusion > bestProtrusion) bestProtrusion = protrusion, f.noseTip = t, tipNormal = n;
   }
-  if (bestProtrusion < 3.0) throw core::DataError("no nose was found on the scan (nothing stands out of its surroundings); pick the landmarks by hand");
+  if (bestProtrusion < 3.0)
+    throw core::DataError(
+        "no nose was found on the scan (nothing stands out of its surroundings); pick the landmarks by hand");
   // The tip on the full scan: the most forward point near the thinned one.
   index.withinRadius(glm::vec3(f.noseTip), 6.0f, nb, d2);
   for (int k : nb)
@@ -199,7 +204,8 @@ std::vector<FaceFrame> findFaceFrames(const std::vector<glm::vec3>& scan, const 
   // The symmetry plane: its normal turned about the face's direction (and tilted a little).
   std::vector<glm::dvec3> sample;
   thinIndex.withinRadius(glm::vec3(f.noseTip), 70.0f, nb, d2);
-  for (size_t i = 0; i < nb.size(); i += std::max<size_t>(1, nb.size() / 600)) sample.push_back(glm::dvec3(thinF[size_t(nb[i])]));
+  for (size_t i = 0; i < nb.size(); i += std::max<size_t>(1, nb.size() / 600))
+    sample.push_back(glm::dvec3(thinF[size_t(nb[i])]));
   glm::dvec3 a = std::abs(zf.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
   a = glm::normalize(a - glm::dot(a, zf) * zf);
   const glm::dvec3 b = glm::cross(zf, a);
@@ -307,7 +313,8 @@ LandmarkProposals proposeLandmarks(const Scan& scan, const core::HeadModel& mode
     for (bool flip : {false, true}) {
       if ((k == 0 && !flip) || (flip && frames[k].up == FaceFrame::Up::Given)) continue;
       Alignment other = alignFrom(flip ? frames[k].flipped() : frames[k]);
-      if (other.score < kClearlyBetter * defaultScore && other.score < best.score) best = other, upBy = "by the face's fit";
+      if (other.score < kClearlyBetter * defaultScore && other.score < best.score)
+        best = other, upBy = "by the face's fit";
     }
   if (best.fraction < 0.2)
     throw core::DataError("no face was found on the scan (at best " + std::to_string(int(best.fraction * 100)) +
@@ -320,8 +327,8 @@ LandmarkProposals proposeLandmarks(const Scan& scan, const core::HeadModel& mode
   std::ostringstream how;
   how.precision(3);
   how << "the generic face aligned to the scan (" << int(best.fraction * 100) << "% of it within 5 mm, median "
-      << best.median << " mm, scale " << best.s.scale << ", up (" << best.s.rotation[1].x << ", " << best.s.rotation[1].y
-      << ", " << best.s.rotation[1].z << ") in the file, told " << upBy << ")";
+      << best.median << " mm, scale " << best.s.scale << ", up (" << best.s.rotation[1].x << ", "
+      << best.s.rotation[1].y << ", " << best.s.rotation[1].z << ") in the file, told " << upBy << ")";
   if (o.refine) {
     ScanFitOptions fo;
     fo.landmarkWeight = 0.0;  // the surface alone places them

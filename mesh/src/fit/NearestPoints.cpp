@@ -12,7 +12,8 @@ struct NearestPoints::Impl {
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
 };
 
-NearestPoints::NearestPoints(const std::vector<glm::vec3>& points) : impl_(std::make_unique<Impl>()), size_(points.size()) {
+NearestPoints::NearestPoints(const std::vector<glm::vec3>& points)
+    : impl_(std::make_unique<Impl>()), size_(points.size()) {
   if (points.empty()) return;
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   cloud->reserve(points.size());
@@ -38,7 +39,8 @@ void NearestPoints::nearestK(const glm::vec3& q, int k, std::vector<int>& indice
   impl_->tree.nearestKSearch(pcl::PointXYZ(q.x, q.y, q.z), k, indices, d);
 }
 
-void NearestPoints::withinRadius(const glm::vec3& q, float radius, std::vector<int>& indices, std::vector<float>& d) const {
+void NearestPoints::withinRadius(const glm::vec3& q, float radius, std::vector<int>& indices,
+                                 std::vector<float>& d) const {
   indices.clear(), d.clear();
   if (size_ == 0 || radius <= 0) return;
   impl_->tree.radiusSearch(pcl::PointXYZ(q.x, q.y, q.z), radius, indices, d);

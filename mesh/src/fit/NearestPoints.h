@@ -21,7 +21,8 @@ class NearestPoints {
   /// The k points nearest q (fewer if the set is smaller), nearest first.
   void nearestK(const glm::vec3& q, int k, std::vector<int>& indices, std::vector<float>& squaredDistances) const;
   /// The points within radius of q (any order).
-  void withinRadius(const glm::vec3& q, float radius, std::vector<int>& indices, std::vector<float>& squaredDistances) const;
+  void withinRadius(const glm::vec3& q, float radius, std::vector<int>& indices,
+                    std::vector<float>& squaredDistances) const;
   size_t size() const { return size_; }
 
  private:

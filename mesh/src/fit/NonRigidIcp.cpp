@@ -3,9 +3,10 @@
 //   alpha^2 |(M (x) G) X|^2  +  |W (D X - U)|^2  +  beta^2 |D_L X - U_L|^2
 // (edge differences of the transforms, scan correspondences, landmarks) is minimised exactly by
 // one sparse least-squares solve, then the correspondences are found again.
+#include <set>
+
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
-#include <set>
 
 #include "FitStages.h"
 
@@ -203,7 +204,8 @@ std::vector<float> residualsToScan(const core::HeadPart& part, const ScanInHead&
     if (!scan.border.empty() && scan.border[size_t(q)]) continue;
     glm::dvec3 off = part.vertices[i] - glm::dvec3(scan.points[size_t(q)]);
     double along = std::abs(glm::dot(off, glm::dvec3(scan.normals[size_t(q)])));
-    double side = glm::length(off - glm::dot(off, glm::dvec3(scan.normals[size_t(q)])) * glm::dvec3(scan.normals[size_t(q)]));
+    double side =
+        glm::length(off - glm::dot(off, glm::dvec3(scan.normals[size_t(q)])) * glm::dvec3(scan.normals[size_t(q)]));
     if (side > 3.0 * scan.spacing + 1.0) continue;
     r[i] = float(along);
   }

@@ -15,9 +15,9 @@ namespace thead::mesh {
 
 bool ScanFitOptions::isValid() const {
   return interpolationWidthMm > 0 && !stiffness.empty() &&
-         std::all_of(stiffness.begin(), stiffness.end(), [](double a) { return a > 0; }) && iterationsPerStiffness >= 1 &&
-         landmarkWeight >= 0 && maxDistanceMm > 0 && maxNormalAngleDeg > 0 && maxNormalAngleDeg <= 180 &&
-         normalNeighbours >= 3 && faceMarginMm >= 0;
+         std::all_of(stiffness.begin(), stiffness.end(), [](double a) { return a > 0; }) &&
+         iterationsPerStiffness >= 1 && landmarkWeight >= 0 && maxDistanceMm > 0 && maxNormalAngleDeg > 0 &&
+         maxNormalAngleDeg <= 180 && normalNeighbours >= 3 && faceMarginMm >= 0;
 }
 
 namespace {
@@ -142,7 +142,8 @@ ScanInHead sceneInHead(const Scan& scan, const Similarity& s, const detail::Head
   } else if (scan.isMesh()) {
     for (const auto& n : scan.vertexNormals()) h.normals.emplace_back(rt * glm::dvec3(n));
   } else {
-    h.normals = detail::estimateNormals(h.points, *index, o.normalNeighbours, glm::vec3(0.0f, 0.0f, float(cyl.centreZ)));
+    h.normals =
+        detail::estimateNormals(h.points, *index, o.normalNeighbours, glm::vec3(0.0f, 0.0f, float(cyl.centreZ)));
   }
   // Orient every normal outward from the head's axis (files disagree on winding).
   for (size_t i = 0; i < h.points.size(); ++i) {
@@ -236,9 +237,11 @@ void stageReport(const core::HeadModel& head, const ScanInHead& scan, const std:
   for (const auto& p : scan.points)
     if (p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y && p.z > cyl.centreZ) face.push_back(p);
   report.distance = distanceToSurface(face, head);
-  for (size_t i = 0; i < points.size(); ++i) report.landmarks[i].fittedMm = glm::length(placeOnModel(head, points[i]) - points[i].onScan);
+  for (size_t i = 0; i < points.size(); ++i)
+    report.landmarks[i].fittedMm = glm::length(placeOnModel(head, points[i]) - points[i].onScan);
   for (const auto& part : head.parts)
-    if (detail::isSkinPart(part.name)) report.vertexResidualMm[part.name] = detail::residualsToScan(part, scan, o.maxDistanceMm);
+    if (detail::isSkinPart(part.name))
+      report.vertexResidualMm[part.name] = detail::residualsToScan(part, scan, o.maxDistanceMm);
   for (const auto& l : report.landmarks)
     if (l.afterSimilarityMm > 10.0) {
       std::ostringstream s;

@@ -36,10 +36,10 @@ Similarity similarityFromPairs(const std::vector<glm::dvec3>& from, const std::v
 
 const std::vector<std::string>& scanLandmarkNames() {
   using namespace core::landmarks;
-  static const std::vector<std::string> names{
-      kEyeLeftOuter,  kEyeLeftInner,    kEyeRightInner,   kEyeRightOuter,  kNoseTip,       kNostrilLeft,
-      kNostrilRight,  kMouthLeft,       kMouthRight,      kUpperLipOuter,  kLowerLipOuter, kBrowLeftInner,
-      kBrowLeftOuter, kBrowRightInner,  kBrowRightOuter};
+  static const std::vector<std::string> names{kEyeLeftOuter,  kEyeLeftInner,   kEyeRightInner, kEyeRightOuter,
+                                              kNoseTip,       kNostrilLeft,    kNostrilRight,  kMouthLeft,
+                                              kMouthRight,    kUpperLipOuter,  kLowerLipOuter, kBrowLeftInner,
+                                              kBrowLeftOuter, kBrowRightInner, kBrowRightOuter};
   return names;
 }
 
@@ -49,8 +49,10 @@ namespace detail {
 int noseTipVertex(const core::HeadModel& model) {
   const core::HeadPart* base = model.part(core::parts::kBase);
   if (!base) throw core::DataError("the model has no base part");
-  double eyeY = model.landmark(core::landmarks::kEyeLeftInner) ? model.landmarkPosition(core::landmarks::kEyeLeftInner).y : 0;
-  double nostrilY = model.landmark(core::landmarks::kNostrilLeft) ? model.landmarkPosition(core::landmarks::kNostrilLeft).y : -50;
+  double eyeY =
+      model.landmark(core::landmarks::kEyeLeftInner) ? model.landmarkPosition(core::landmarks::kEyeLeftInner).y : 0;
+  double nostrilY =
+      model.landmark(core::landmarks::kNostrilLeft) ? model.landmarkPosition(core::landmarks::kNostrilLeft).y : -50;
   double halfWidth = 8.0;
   int best = -1;
   for (size_t i = 0; i < base->vertices.size(); ++i) {

@@ -43,8 +43,10 @@ void deform(core::HeadModel& m, const SyntheticScanOptions& o, std::mt19937& rng
   for (auto& p : m.parts)
     for (auto& v : p.vertices) v += k * field(v);
   for (auto& l : m.landmarks)
-    if (l.vertex < 0) l.position += k * field(l.position);
-    else l.position = m.part(l.part)->vertices[size_t(l.vertex)];
+    if (l.vertex < 0)
+      l.position += k * field(l.position);
+    else
+      l.position = m.part(l.part)->vertices[size_t(l.vertex)];
 }
 
 /// A cylindrical range map of the skin parts: per (angle, height) cell the outermost surface.
@@ -119,7 +121,8 @@ void cutHoles(RangeMap& r, const core::HeadModel& m, const detail::HeadCylinder&
     glm::dvec3 p = m.landmarkPosition(l);
     disc(cyl.angle(p), p.y, 7.0);
   }
-  glm::dvec3 mouth = (m.landmarkPosition(core::landmarks::kUpperLip) + m.landmarkPosition(core::landmarks::kLowerLip)) / 2.0;
+  glm::dvec3 mouth =
+      (m.landmarkPosition(core::landmarks::kUpperLip) + m.landmarkPosition(core::landmarks::kLowerLip)) / 2.0;
   disc(cyl.angle(mouth), mouth.y, 6.0);
   std::uniform_int_distribution<int> col(0, r.columns - 1), row(0, r.rows - 1);
   std::uniform_real_distribution<double> size(5.0, 20.0);

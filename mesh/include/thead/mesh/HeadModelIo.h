@@ -28,6 +28,10 @@ void writeHeadModel(const core::HeadModel& model, const std::filesystem::path& d
 /// executable's install or in the source tree. Throws core::IoError if it can't be found.
 std::filesystem::path genericHeadModelDir();
 
+/// The head a session's talent has: SESSION/head when it holds a model (a head fitted to the
+/// talent's scan, thead scan fit -o SESSION/head), else the generic head.
+std::filesystem::path sessionHeadDir(const std::filesystem::path& sessionDir);
+
 /// The head a talent model was built on: MODEL/head when the model has one, else the generic
 /// head (genericHeadModelDir).
 std::filesystem::path modelHeadDir(const std::filesystem::path& modelDir);

@@ -81,7 +81,7 @@ struct SurfaceDistance {
 };
 
 struct ScanFitReport {
-  core::HeadModel head;  ///< the fitted head, head frame, mm
+  core::HeadModel head;   ///< the fitted head, head frame, mm
   Similarity similarity;  ///< model (head frame, generic size) -> scan
   std::vector<LandmarkError> landmarks;
   SurfaceDistance distance;  ///< scan -> fitted surface over the face region

@@ -1,6 +1,7 @@
 #pragma once
 // Landmark files for scan fitting (name, x, y, z: which model landmark is where on the scan), in
-// JSON (thead-scan-landmarks, with its units) or CSV (name,x,y,z; a header line optional), so that
+// JSON (thead-scan-landmarks, with its units) or CSV (name,x,y,z; a header line and a
+// "# units: mm" line optional), so that
 // pairs can be picked in the app, proposed by `thead scan landmarks`, or come from another tool;
 // and the automatic proposals.
 
@@ -14,12 +15,12 @@
 
 namespace thead::mesh {
 
-/// Reads a landmark file (.json or .csv), positions converted to mm: a JSON file's "units"
-/// when it has them, else fileUnit (the scan's unit: points picked in another tool are in the
-/// scan file's units). Throws core::IoError, core::DataError naming the file and line / entry.
+/// Reads a landmark file (.json or .csv), positions converted to mm: the file's own units (JSON
+/// "units", CSV "# units: X") when it says them, else fileUnit (the scan's unit: points picked in another tool are in
+/// the scan file's units). Throws core::IoError, core::DataError naming the file and line / entry.
 std::vector<LandmarkPair> readLandmarkPairs(const std::filesystem::path& path, LengthUnit fileUnit);
 
-/// Writes a landmark file (.json or .csv by extension), positions in mm (the JSON says so).
+/// Writes a landmark file (.json or .csv by extension), positions in mm (the file says so).
 void writeLandmarkPairs(const std::vector<LandmarkPair>& pairs, const std::filesystem::path& path);
 
 struct LandmarkProposalOptions {

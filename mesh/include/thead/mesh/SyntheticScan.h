@@ -15,8 +15,8 @@ namespace thead::mesh {
 
 struct SyntheticScanOptions {
   uint32_t seed = 1;
-  double deformationMm = 10.0;   ///< the field's largest displacement of a skin vertex
-  int bumps = 8;                 ///< Gaussian bumps summed into the field
+  double deformationMm = 10.0;  ///< the field's largest displacement of a skin vertex
+  int bumps = 8;                ///< Gaussian bumps summed into the field
   double bumpWidthMm = 45.0;
   size_t targetPoints = 100'000;  ///< points of the range map before holes (about)
   double noiseMm = 0.5;           ///< standard deviation along the ray
@@ -26,7 +26,7 @@ struct SyntheticScanOptions {
   /// The head's up leans at most this far from the scan's +y (180: any rotation; scanners
   /// write heads about upright), any turn about it.
   double maxTiltDeg = 180.0;
-  bool asMesh = true;             ///< triangulate the range map (else a point cloud)
+  bool asMesh = true;  ///< triangulate the range map (else a point cloud)
   bool isValid() const;
 };
 
