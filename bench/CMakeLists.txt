@@ -24,3 +24,6 @@ target_link_libraries(player_bench PRIVATE thead::player thead::talent thead::pi
 add_executable(analysis_bench AnalysisBench.cpp)
 target_link_libraries(analysis_bench PRIVATE thead::analysis thead::talent thead::model thead::session thead::media benchmark::benchmark)
 target_compile_definitions(analysis_bench PRIVATE THEAD_SHARED_DATA_DIR="${THEAD_SHARED_DATA_DIR}" THEAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(mesh_bench MeshBench.cpp)
+target_link_libraries(mesh_bench PRIVATE thead::mesh benchmark::benchmark_main)
