@@ -69,6 +69,24 @@ if(THEAD_BUILD_GUI)
              ENV "QT_QPA_PLATFORM=offscreen")
 endif()
 
+# The scan fitter, driven the same way: scanfit_synthetic (always), scanfit_cyberware (skips
+# without ../shared/data), scanfit_bad_file.
+if(THEAD_BUILD_GUI)
+  set(CMAKE_AUTOMOC ON)
+  add_executable(scanfit_tests apps/ScanFitTest.cpp)
+  target_compile_definitions(scanfit_tests PRIVATE THEAD_CLI="$<TARGET_FILE:thead>")
+  target_include_directories(scanfit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
+  target_link_libraries(scanfit_tests PRIVATE thead_testsupport thead_scanfit_window thead::mesh thead::talent thead::pipeline thead::session
+                                              thead::speech thead::analysis thead::database thead::labels Qt6::Test)
+  add_dependencies(scanfit_tests thead)
+  foreach(which synthetic cyberware)
+    add_test(NAME scanfit_${which} COMMAND scanfit_tests ${which})
+    set_tests_properties(scanfit_${which} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP   :" TIMEOUT 600)
+  endforeach()
+  add_test(NAME scanfit_bad_file COMMAND thead-scanfit ${CMAKE_CURRENT_BINARY_DIR}/no-such-scan.ply)
+  set_tests_properties(scanfit_bad_file PROPERTIES ENVIRONMENT "THEAD_NO_DIALOGS=1" PASS_REGULAR_EXPRESSION "scan file not found" TIMEOUT 60)
+endif()
+
 # The apps, driven through QtTest under the virtual X server: CTest names examiner_talent,
 # examiner_grid, closures_talent, closures_grid, preview_talent, preview_grid, masks_talent,
 # masks_grid (the GRID ones skip without ../shared/data).
