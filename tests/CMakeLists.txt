@@ -38,9 +38,9 @@ thead_test(media_tests
 thead_test(session_tests SOURCES session/SessionTest.cpp media/MediaTestFiles.cpp LIBS thead::session thead::media)
 thead_test(speech_tests SOURCES speech/TtsTest.cpp speech/AlignTest.cpp speech/BoundaryModelTest.cpp LIBS thead::speech)
 thead_test(mesh_tests SOURCES mesh/MeshIoTest.cpp mesh/ScanIoTest.cpp mesh/ScanFitTest.cpp model/HeadModelTest.cpp LIBS thead::mesh thead::model thead::geometry)
-thead_test(analysis_tests SOURCES analysis/PositTest.cpp analysis/WhiteBalanceTest.cpp analysis/ShapeFilterTest.cpp analysis/LipFixtureTest.cpp
+thead_test(analysis_tests SOURCES analysis/PositTest.cpp analysis/FeatureBundleTest.cpp analysis/WhiteBalanceTest.cpp analysis/ShapeFilterTest.cpp analysis/LipFixtureTest.cpp
   analysis/TrainingCheckTest.cpp analysis/MouthLayoutTest.cpp analysis/LipEdgeTest.cpp analysis/LongVideoTest.cpp
-  LIBS thead::analysis thead::model thead::session thead::database)
+  LIBS thead::analysis thead::model thead::session thead::database thead::mesh)
 thead_test(render_tests SOURCES render/RendererTest.cpp LIBS thead::render)
 thead_test(talent_tests SOURCES talent/TalentTest.cpp talent/AnalysisOnTalentTest.cpp LIBS thead::talent thead::media thead::speech thead::labels opencv_imgproc)
 thead_test(database_tests SOURCES database/DatabaseTest.cpp database/GridModelTest.cpp

@@ -56,5 +56,7 @@ void addSelectionOptions(CLI::App* command, core::SelectionOptions& options,
 core::CameraIntrinsics cameraOf(const core::Session& session);
 /// Adds "label" under the session command.
 void addLabelSessionCommand(CLI::App& session, CommandRun& run);
+/// Adds "head" under the session command (the talent's head from the recordings).
+void addSessionHeadCommand(CLI::App& session, CommandRun& run);
 
 }  // namespace thead::app

@@ -145,6 +145,7 @@ void addSessionCommands(CLI::App& app, CommandRun& run) {
   pl->callback([pa, &run] { run = [pa] { return runPlosives(*pa); }; });
 
   addLabelSessionCommand(*session, run);
+  addSessionHeadCommand(*session, run);
 }
 
 }  // namespace thead::app

@@ -165,9 +165,11 @@ class ScanFitTest : public QObject {
   void aBadFileIsAMessageAndTheWindowGoesOn() {
     app::ScanFitWindow w;
     w.show();
-    test::writeBytes(tmp_ / "bad.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n2\n3\n");
+    test::writeBytes(tmp_ / "bad.ply",
+                     "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n2\n3\n");
     QString message;
-    const bool opened = widgets::guarded(&w, "test", [&] { w.openScan(tmp_ / "bad.ply"); }, &message);
+    const bool opened = widgets::guarded(
+        &w, "test", [&] { w.openScan(tmp_ / "bad.ply"); }, &message);
     QVERIFY(!opened);
     QVERIFY2(message.contains("bad.ply") && message.contains("no x, y and z"), qPrintable(message));
     QVERIFY(!w.hasScan());

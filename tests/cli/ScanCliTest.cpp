@@ -28,12 +28,12 @@ nlohmann::json report(const std::filesystem::path& p) {
   return nlohmann::json::parse(in);
 }
 
-constexpr double kSyntheticMeanMm = 0.6;   // scan -> fit with 0.5 mm noise (measured 0.45)
-constexpr double kCyberwareMeanMm = 1.0;   // measured 0.54
+constexpr double kSyntheticMeanMm = 0.6;  // scan -> fit with 0.5 mm noise (measured 0.45)
+constexpr double kCyberwareMeanMm = 1.0;  // measured 0.54
 }  // namespace
 
 TEST(ScanCli, EveryScanCommandHasHelp) {
-  for (const char* c : {"scan info", "scan landmarks", "scan fit", "scan synth"}) {
+  for (const char* c : {"scan info", "scan landmarks", "scan fit", "scan synth", "session head"}) {
     auto r = runCommand(cli(std::string(c) + " --help"));
     EXPECT_EQ(r.status, 0) << c;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << c;
@@ -49,8 +49,9 @@ TEST(ScanCli, ASyntheticScanIsFittedFromItsTrueLandmarksAndTheHeadChecks) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("PLY binary little-endian"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("millimetres"), std::string::npos) << r.output;
-  r = runCommand(cli("scan fit " + q(dir / "s.ply") + " --landmarks " + q(dir / "truth.json") + " -o " + q(dir / "head") +
-                     " --report " + q(dir / "fit.json") + " --picture " + q(screenshot("scan-fit-synthetic.png"))));
+  r = runCommand(cli("scan fit " + q(dir / "s.ply") + " --landmarks " + q(dir / "truth.json") + " -o " +
+                     q(dir / "head") + " --report " + q(dir / "fit.json") + " --picture " +
+                     q(screenshot("scan-fit-synthetic.png"))));
   ASSERT_EQ(r.status, 0) << r.output;
   const auto j = report(dir / "fit.json");
   EXPECT_LE(j["distance_mm"]["mean"].get<double>(), kSyntheticMeanMm) << r.output;
@@ -72,8 +73,8 @@ TEST(ScanCli, TheCyberwareScanFromItsProposalsToAHeadThatChecks) {
   r = runCommand(cli("scan landmarks " + q(scan) + " -o " + q(dir / "l.csv")));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("15 landmarks proposed"), std::string::npos) << r.output;
-  r = runCommand(cli("scan fit " + q(scan) + " --landmarks " + q(dir / "l.csv") + " -o " + q(dir / "head") + " --report " +
-                     q(dir / "fit.json") + " --picture " + q(screenshot("scan-fit-cyberware.png"))));
+  r = runCommand(cli("scan fit " + q(scan) + " --landmarks " + q(dir / "l.csv") + " -o " + q(dir / "head") +
+                     " --report " + q(dir / "fit.json") + " --picture " + q(screenshot("scan-fit-cyberware.png"))));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_LE(report(dir / "fit.json")["distance_mm"]["mean"].get<double>(), kCyberwareMeanMm) << r.output;
   EXPECT_EQ(runCommand(cli("model check " + q(dir / "head"))).status, 0);
@@ -81,8 +82,9 @@ TEST(ScanCli, TheCyberwareScanFromItsProposalsToAHeadThatChecks) {
 
 TEST(ScanCli, BadScansAndLandmarksAreOneLineNamingTheFile) {
   TempDir dir;
-  thead::test::writeBytes(dir / "cut.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\n"
-                                           "property float y\nproperty float z\nend_header\n0123456789");
+  thead::test::writeBytes(dir / "cut.ply",
+                          "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\n"
+                          "property float y\nproperty float z\nend_header\n0123456789");
   auto r = runCommand(cli("scan info " + q(dir / "cut.ply")));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("cut.ply:3: the file declares 1000 vertex entries but is too short"), std::string::npos)
@@ -90,7 +92,8 @@ TEST(ScanCli, BadScansAndLandmarksAreOneLineNamingTheFile) {
   r = runCommand(cli("scan info " + q(dir / "cut.ply") + " --units furlongs"));
   EXPECT_NE(r.output.find("unknown --units"), std::string::npos) << r.output;
   ASSERT_EQ(runCommand(cli("scan synth -o " + q(dir / "s.obj") + " --points 5000")).status, 0);
-  thead::test::writeBytes(dir / "l.csv", "name,x,y,z\nnose-tip,0,0,0\near-lobe,1,2,3\nmouth-left,1,1,1\nmouth-right,2,2,2\n");
+  thead::test::writeBytes(dir / "l.csv",
+                          "name,x,y,z\nnose-tip,0,0,0\near-lobe,1,2,3\nmouth-left,1,1,1\nmouth-right,2,2,2\n");
   r = runCommand(cli("scan fit " + q(dir / "s.obj") + " --landmarks " + q(dir / "l.csv") + " -o " + q(dir / "head")));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("\"ear-lobe\" is not a landmark"), std::string::npos) << r.output;
@@ -109,7 +112,8 @@ TEST(ScanCli, AFittedHeadInTheSessionIsTheOneAnalysisAndTheModelUse) {
                            q(dir / "l.json")))
                 .status,
             0);
-  auto f = runCommand(cli("scan fit " + q(dir / "scan.ply") + " --landmarks " + q(dir / "l.json") + " -o " + q(dir / "t/head")));
+  auto f = runCommand(
+      cli("scan fit " + q(dir / "scan.ply") + " --landmarks " + q(dir / "l.json") + " -o " + q(dir / "t/head")));
   ASSERT_EQ(f.status, 0) << f.output;
   ASSERT_EQ(runCommand(cli("analyze-train " + q(dir / "t"))).status, 0);
   auto an = runCommand(cli("analyze " + q(dir / "t")));
@@ -120,4 +124,12 @@ TEST(ScanCli, AFittedHeadInTheSessionIsTheOneAnalysisAndTheModelUse) {
   EXPECT_NE(b.output.find("head: scan ("), std::string::npos) << b.output;
   auto check = runCommand(cli("model check " + q(dir / "m/head")));
   EXPECT_NE(check.output.find("head model \"scan\""), std::string::npos) << check.output;
+  // Without a scan: the head from the analysed recordings (the virtual talent is the generic
+  // head, so its points stay within the analysis' error of the generic ones).
+  auto h = runCommand(cli("session head " + q(dir / "t") + " -o " + q(dir / "from-recordings")));
+  ASSERT_EQ(h.status, 0) << h.output;
+  EXPECT_NE(h.output.find("reprojection error"), std::string::npos) << h.output;
+  EXPECT_EQ(runCommand(cli("model check " + q(dir / "from-recordings"))).status, 0);
+  auto none = runCommand(cli("session head " + q(dir / "nowhere")));
+  EXPECT_NE(none.status, 0);
 }

@@ -262,3 +262,11 @@ TEST(FuzzReplay, AFaceIndexNoIntegerHoldsIsToldAsItWasWritten) {
   const std::string why = refusal([&] { mesh::readScanFromMemory(bytes, "scan.ply"); });
   EXPECT_NE(why.find("names vertex 4.44"), std::string::npos) << why;
 }
+
+TEST(FuzzReplay, AnObjCornerWithoutItsVertexIsRefusedWithItsLine) {
+  // "f //1 3//1": the first corner named only a normal; the reader indexed an empty table.
+  const std::string bytes = bytesOf(kFuzzDir / "regressions/mesh/obj-corner-without-vertex").substr(1);
+  const std::string why = refusal([&] { mesh::readScanFromMemory(bytes, "scan.obj"); });
+  EXPECT_NE(why.find("scan.obj:"), std::string::npos) << why;
+  EXPECT_NE(why.find("names no vertex"), std::string::npos) << why;
+}

@@ -16,7 +16,7 @@ using namespace thead;
 
 THEAD_FUZZ_TARGET(mesh) {
   if (size == 0) return 0;
-  static const char* const kinds[] = {"scan.ply", "scan.obj", "scan.off", "scan.stl", "scan.pcd",
+  static const char* const kinds[] = {"scan.ply", "scan.obj", "scan.off",       "scan.stl",     "scan.pcd",
                                       "scan.xyz", "scan.vtk", "landmarks.json", "landmarks.csv"};
   const int kind = data[0] % 9;
   const std::string bytes(fuzz::asText(data + 1, size - 1));
