@@ -1,10 +1,10 @@
 // Scan reading and fitting (issue 28's goals: a million points load in seconds; the fit of a
 // 100K-point scan under 5 s on one core). Run: build/bin/mesh_bench
-#include <benchmark/benchmark.h>
-
 #include <filesystem>
 #include <map>
 #include <string>
+
+#include <benchmark/benchmark.h>
 
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/mesh/ScanFit.h"
@@ -74,5 +74,10 @@ void BM_ProposeLandmarks(benchmark::State& state) {
 BENCHMARK(BM_ReadPlyBinaryMillion)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ReadPlyAsciiMillion)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ReadObjMillion)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_FitScan)->Args({100'000, 0})->Args({100'000, 1})->Args({200'000, 1})->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_FitScan)
+    ->Args({100'000, 0})
+    ->Args({100'000, 1})
+    ->Args({200'000, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 BENCHMARK(BM_ProposeLandmarks)->Arg(100'000)->Unit(benchmark::kMillisecond)->Iterations(2);

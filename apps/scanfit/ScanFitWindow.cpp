@@ -163,13 +163,17 @@ ScanFitWindow::~ScanFitWindow() = default;
 void ScanFitWindow::buildMenus() {
   QMenu* file = menuBar()->addMenu("&File");
   file->addAction("Open &scan...", QKeySequence::Open, this, [this] {
-    const QString f = QFileDialog::getOpenFileName(this, "Open a scan", {},
-                                                   "Scans (*.ply *.obj *.off *.stl *.pcd *.xyz *.asc *.pts *.txt *.csv *.vtk)");
-    if (!f.isEmpty()) widgets::guarded(this, kTitle, [&] { openScan(f.toStdString()); }, &lastMessage_);
+    const QString f = QFileDialog::getOpenFileName(
+        this, "Open a scan", {}, "Scans (*.ply *.obj *.off *.stl *.pcd *.xyz *.asc *.pts *.txt *.csv *.vtk)");
+    if (!f.isEmpty())
+      widgets::guarded(
+          this, kTitle, [&] { openScan(f.toStdString()); }, &lastMessage_);
   });
   file->addAction("Open &head model...", this, [this] {
     const QString d = QFileDialog::getExistingDirectory(this, "Head model folder to fit");
-    if (!d.isEmpty()) widgets::guarded(this, kTitle, [&] { openHead(d.toStdString()); }, &lastMessage_);
+    if (!d.isEmpty())
+      widgets::guarded(
+          this, kTitle, [&] { openHead(d.toStdString()); }, &lastMessage_);
   });
   file->addAction("Open &landmarks...", this, [this] {
     const QString f = QFileDialog::getOpenFileName(this, "Landmark file", {}, "Landmarks (*.json *.csv)");
@@ -200,13 +204,16 @@ void ScanFitWindow::openScan(const std::filesystem::path& path, std::optional<me
   o.units = units;
   mesh::ScanReadResult r;
   std::exception_ptr failure;
-  widgets::runWithProgress(this, "Reading the scan", [&](core::ProgressSink& sink) {
-    try {
-      r = mesh::readScan(path, o, &sink);
-    } catch (...) {
-      failure = std::current_exception();
-    }
-  }, nullptr, 300);
+  widgets::runWithProgress(
+      this, "Reading the scan",
+      [&](core::ProgressSink& sink) {
+        try {
+          r = mesh::readScan(path, o, &sink);
+        } catch (...) {
+          failure = std::current_exception();
+        }
+      },
+      nullptr, 300);
   if (failure) std::rethrow_exception(failure);
   scan_ = std::move(r);
   scanPath_ = path;
@@ -214,17 +221,22 @@ void ScanFitWindow::openScan(const std::filesystem::path& path, std::optional<me
   step_ = 0;
   proposals_.reset();
   QString note;
-  widgets::runWithProgress(this, "Proposing the landmarks", [&](core::ProgressSink& sink) {
-    try {
-      proposals_ = mesh::proposeLandmarks(scan_->scan, head_, {}, &sink);
-    } catch (const core::Error& e) {
-      note = QString::fromUtf8(e.what());
-    }
-  }, nullptr, 300);
+  widgets::runWithProgress(
+      this, "Proposing the landmarks",
+      [&](core::ProgressSink& sink) {
+        try {
+          proposals_ = mesh::proposeLandmarks(scan_->scan, head_, {}, &sink);
+        } catch (const core::Error& e) {
+          note = QString::fromUtf8(e.what());
+        }
+      },
+      nullptr, 300);
   auto [lo, hi] = scan_->scan.bounds();
-  const glm::dvec3 centre = proposals_ ? proposals_->alignment.apply(glm::dvec3(0, -20, 0)) : glm::dvec3((lo + hi) * 0.5f);
+  const glm::dvec3 centre =
+      proposals_ ? proposals_->alignment.apply(glm::dvec3(0, -20, 0)) : glm::dvec3((lo + hi) * 0.5f);
   const double radius = 0.5 * glm::length(glm::dvec3(hi - lo));
-  scanView_->frame(centre, std::min(radius, 160.0), proposals_ ? glm::transpose(proposals_->alignment.rotation) : glm::dmat3(1.0));
+  scanView_->frame(centre, std::min(radius, 160.0),
+                   proposals_ ? glm::transpose(proposals_->alignment.rotation) : glm::dmat3(1.0));
   scanView_->setPickPoints(&scan_->scan.points);
   if (!scan_->scan.isMesh()) style_->setCurrentIndex(int(SceneView::Style::Points));
   selectLandmark(0);
@@ -313,13 +325,16 @@ bool ScanFitWindow::fit() {
   std::optional<mesh::ScanFitReport> report;
   std::exception_ptr failure;
   fitButton_->setEnabled(false);
-  const auto outcome = widgets::runWithProgress(this, "Fitting the head to the scan", [&](core::ProgressSink& sink) {
-    try {
-      report = mesh::fitHeadToScan(head_, scan_->scan, pairs, o, &sink);
-    } catch (...) {
-      failure = std::current_exception();
-    }
-  }, nullptr, 200);
+  const auto outcome = widgets::runWithProgress(
+      this, "Fitting the head to the scan",
+      [&](core::ProgressSink& sink) {
+        try {
+          report = mesh::fitHeadToScan(head_, scan_->scan, pairs, o, &sink);
+        } catch (...) {
+          failure = std::current_exception();
+        }
+      },
+      nullptr, 200);
   fitButton_->setEnabled(true);
   if (failure) {
     try {
@@ -365,20 +380,26 @@ bool ScanFitWindow::saveHead(const std::filesystem::path& dir) {
     say("fit the head first", true);
     return false;
   }
-  return widgets::guarded(this, kTitle, [&] {
-    if (auto p = fitReport()->head.problem()) throw core::DataError("the fitted head is not valid: " + *p);
-    mesh::writeHeadModel(fitReport()->head, dir);
-    say(QString::fromStdString("fitted head written to " + dir.string()));
-  }, &lastMessage_);
+  return widgets::guarded(
+      this, kTitle,
+      [&] {
+        if (auto p = fitReport()->head.problem()) throw core::DataError("the fitted head is not valid: " + *p);
+        mesh::writeHeadModel(fitReport()->head, dir);
+        say(QString::fromStdString("fitted head written to " + dir.string()));
+      },
+      &lastMessage_);
 }
 
 bool ScanFitWindow::saveLandmarks(const std::filesystem::path& file) {
-  return widgets::guarded(this, kTitle, [&] {
-    std::vector<mesh::LandmarkPair> pairs;
-    for (const auto& [n, p] : state().placed) pairs.push_back({n, p});
-    mesh::writeLandmarkPairs(pairs, file);
-    say(QString::fromStdString(std::to_string(pairs.size()) + " landmarks written to " + file.string()));
-  }, &lastMessage_);
+  return widgets::guarded(
+      this, kTitle,
+      [&] {
+        std::vector<mesh::LandmarkPair> pairs;
+        for (const auto& [n, p] : state().placed) pairs.push_back({n, p});
+        mesh::writeLandmarkPairs(pairs, file);
+        say(QString::fromStdString(std::to_string(pairs.size()) + " landmarks written to " + file.string()));
+      },
+      &lastMessage_);
 }
 
 bool ScanFitWindow::openLandmarks(const std::filesystem::path& file) {
@@ -386,16 +407,21 @@ bool ScanFitWindow::openLandmarks(const std::filesystem::path& file) {
     say("open a scan first", true);
     return false;
   }
-  return widgets::guarded(this, kTitle, [&] {
-    const auto pairs = mesh::readLandmarkPairs(file, scan_->units);
-    State next{state().placed, state().fit};
-    for (const auto& p : pairs) {
-      if (std::find(landmarkNames().begin(), landmarkNames().end(), p.name) == landmarkNames().end())
-        throw core::DataError("\"" + p.name + "\" is not a landmark the fit pairs", core::ErrorContext::inFile(file));
-      next.placed[p.name] = p.scan;
-    }
-    push(std::move(next), QString::fromStdString(std::to_string(pairs.size()) + " landmarks from " + file.string()));
-  }, &lastMessage_);
+  return widgets::guarded(
+      this, kTitle,
+      [&] {
+        const auto pairs = mesh::readLandmarkPairs(file, scan_->units);
+        State next{state().placed, state().fit};
+        for (const auto& p : pairs) {
+          if (std::find(landmarkNames().begin(), landmarkNames().end(), p.name) == landmarkNames().end())
+            throw core::DataError("\"" + p.name + "\" is not a landmark the fit pairs",
+                                  core::ErrorContext::inFile(file));
+          next.placed[p.name] = p.scan;
+        }
+        push(std::move(next),
+             QString::fromStdString(std::to_string(pairs.size()) + " landmarks from " + file.string()));
+      },
+      &lastMessage_);
 }
 
 void ScanFitWindow::refresh() {
@@ -411,7 +437,8 @@ void ScanFitWindow::refresh() {
                           .arg(f->distance.points)
                           .arg(f->similarity.scale, 0, 'f', 3));
   } else {
-    summary_->setText(QString("%1 of %2 landmarks placed; at least 4 to fit").arg(placedCount()).arg(landmarkNames().size()));
+    summary_->setText(
+        QString("%1 of %2 landmarks placed; at least 4 to fit").arg(placedCount()).arg(landmarkNames().size()));
   }
 }
 
@@ -470,7 +497,8 @@ void ScanFitWindow::refreshViews() {
       if (it != fitted->vertexResidualMm.end() && it->second.size() == l.mesh.positions.size()) {
         for (size_t i = 0; i < it->second.size(); ++i) {
           const float d = it->second[i];
-          l.mesh.texcoords[i] = glm::vec2(d < 0 ? 255.5f / 256 : float(std::min(d / scale, 1.0) * 254 + 0.5) / 256, 0.5f);
+          l.mesh.texcoords[i] =
+              glm::vec2(d < 0 ? 255.5f / 256 : float(std::min(d / scale, 1.0) * 254 + 0.5) / 256, 0.5f);
         }
         l.texture = scaleTexture(3, 255);
         l.lit = false;
@@ -507,7 +535,8 @@ void ScanFitWindow::refreshViews() {
       l.mesh = core::RenderMesh::fromPart(part);
       const auto& res = fitted->vertexResidualMm.at(part.name);
       for (size_t i = 0; i < l.mesh.positions.size(); ++i) {
-        l.mesh.positions[i] = glm::vec3(fitted->similarity.rotation * glm::dvec3(l.mesh.positions[i]) + fitted->similarity.translation);
+        l.mesh.positions[i] =
+            glm::vec3(fitted->similarity.rotation * glm::dvec3(l.mesh.positions[i]) + fitted->similarity.translation);
         const float d = i < res.size() ? res[i] : -1.0f;
         l.mesh.texcoords[i] = glm::vec2(d < 0 ? 255.5f / 256 : float(std::min(d / scale, 1.0) * 254 + 0.5) / 256, 0.5f);
       }

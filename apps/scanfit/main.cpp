@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
       std::optional<thead::mesh::LengthUnit> units;
       if (cli.isSet("units")) {
         units = thead::mesh::parseUnit(cli.value("units").toStdString());
-        if (!units) throw std::runtime_error("unknown --units \"" + cli.value("units").toStdString() + "\": mm, cm, m or in");
+        if (!units)
+          throw std::runtime_error("unknown --units \"" + cli.value("units").toStdString() + "\": mm, cm, m or in");
       }
       w.openScan(cli.positionalArguments().first().toStdString(), units);
       if (cli.isSet("landmarks") && !w.openLandmarks(cli.value("landmarks").toStdString()))
