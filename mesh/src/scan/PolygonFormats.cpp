@@ -83,7 +83,8 @@ std::string readObj(const ScanSource& src, Scan& scan) {
         std::string_view corner = f[k];
         size_t s1 = corner.find('/');
         uint32_t v = 0, t = 0, n = 0;
-        objIndex(c, corner.substr(0, s1), scan.points.size(), v, "vertex");
+        if (!objIndex(c, corner.substr(0, s1), scan.points.size(), v, "vertex"))
+          src.failAtLine("a face corner \"" + std::string(corner.substr(0, 40)) + "\" names no vertex", at);
         if (s1 != std::string_view::npos) {
           std::string_view rest = corner.substr(s1 + 1);
           size_t s2 = rest.find('/');
