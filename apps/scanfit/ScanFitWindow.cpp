@@ -23,6 +23,7 @@
 #include "SceneView.h"
 #include "thead/base/Error.h"
 #include "thead/mesh/HeadModelIo.h"
+#include "thead/render/ColourScale.h"
 #include "thead/widgets/Messages.h"
 #include "thead/widgets/ProgressDialog.h"
 
@@ -31,27 +32,6 @@ namespace {
 
 const QString kTitle = "thead scan fitter";
 constexpr double kDefaultScaleMm = 2.0;
-
-/// Blue (0) - green - red (full scale and beyond), as BGR.
-cv::Vec3b residualColour(double t) {
-  t = std::clamp(t, 0.0, 1.0);
-  double r = std::clamp(2 * t - 0.5, 0.0, 1.0) * 255, g = (1 - std::abs(2 * t - 1)) * 255,
-         b = std::clamp(1.5 - 2 * t, 0.0, 1.0) * 255;
-  return cv::Vec3b(uchar(b), uchar(g), uchar(r));
-}
-
-/// A one-row texture: the residual scale (u 0..254/256), then grey for "no scan near".
-cv::Mat scaleTexture(int channels, uchar alpha) {
-  cv::Mat t(1, 256, channels == 4 ? CV_8UC4 : CV_8UC3);
-  for (int i = 0; i < 256; ++i) {
-    cv::Vec3b c = i < 255 ? residualColour(i / 254.0) : cv::Vec3b(120, 120, 120);
-    if (channels == 4)
-      t.at<cv::Vec4b>(0, i) = cv::Vec4b(c[0], c[1], c[2], alpha);
-    else
-      t.at<cv::Vec3b>(0, i) = c;
-  }
-  return t;
-}
 
 bool isShown(const std::string& part) { return part != core::parts::kTeeth; }
 
@@ -469,7 +449,7 @@ void ScanFitWindow::refreshScaleBar() {
   QPainter p(&bar);
   const int x0 = 10, x1 = bar.width() - 90, y = 4, h = 12;
   for (int x = x0; x < x1; ++x) {
-    cv::Vec3b c = residualColour(double(x - x0) / (x1 - x0));
+    cv::Vec3b c = core::colourScaleBgr(double(x - x0) / (x1 - x0));
     p.setPen(QColor(c[2], c[1], c[0]));
     p.drawLine(x, y, x, y + h);
   }
@@ -497,10 +477,9 @@ void ScanFitWindow::refreshViews() {
       if (it != fitted->vertexResidualMm.end() && it->second.size() == l.mesh.positions.size()) {
         for (size_t i = 0; i < it->second.size(); ++i) {
           const float d = it->second[i];
-          l.mesh.texcoords[i] =
-              glm::vec2(d < 0 ? 255.5f / 256 : float(std::min(d / scale, 1.0) * 254 + 0.5) / 256, 0.5f);
+          l.mesh.texcoords[i] = core::colourScaleTexcoord(d, scale);
         }
-        l.texture = scaleTexture(3, 255);
+        l.texture = core::colourScaleTexture();
         l.lit = false;
       }
     }
@@ -538,10 +517,10 @@ void ScanFitWindow::refreshViews() {
         l.mesh.positions[i] =
             glm::vec3(fitted->similarity.rotation * glm::dvec3(l.mesh.positions[i]) + fitted->similarity.translation);
         const float d = i < res.size() ? res[i] : -1.0f;
-        l.mesh.texcoords[i] = glm::vec2(d < 0 ? 255.5f / 256 : float(std::min(d / scale, 1.0) * 254 + 0.5) / 256, 0.5f);
+        l.mesh.texcoords[i] = core::colourScaleTexcoord(d, scale);
       }
       l.mesh.computeNormals();
-      l.texture = scaleTexture(4, 110);
+      l.texture = core::colourScaleTexture(true, 110);
       l.blend = true;
       l.lit = false;
       layers.push_back(std::move(l));

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "thead/base/Error.h"
+#include "thead/render/ColourScale.h"
 #include "thead/render/Renderer.h"
 
 namespace thead::app {
@@ -79,14 +80,6 @@ void write(const cv::Mat& img, const std::filesystem::path& out) {
   if (!cv::imwrite(out.string(), img)) throw core::IoError("cannot write the picture", core::ErrorContext::inFile(out));
 }
 
-/// Blue (0) - green - red (scaleMm and beyond).
-cv::Vec3b residualColour(double t) {
-  t = std::clamp(t, 0.0, 1.0);
-  double r = std::clamp(2 * t - 0.5, 0.0, 1.0) * 255, g = (1 - std::abs(2 * t - 1)) * 255,
-         b = std::clamp(1.5 - 2 * t, 0.0, 1.0) * 255;
-  return cv::Vec3b(uchar(b), uchar(g), uchar(r));
-}
-
 }  // namespace
 
 void writeScanViews(const mesh::Scan& scan, const std::filesystem::path& out) {
@@ -142,9 +135,7 @@ void writeFitPicture(const mesh::Scan& scan, const mesh::ScanFitReport& fit, dou
     tiles.push_back(img);
   }
   // The fitted skin coloured by residual through a one-row colour-scale texture.
-  cv::Mat scale(1, 256, CV_8UC3), grey(4, 4, CV_8UC3, cv::Scalar(175, 185, 200));
-  for (int i = 0; i < 255; ++i) scale.at<cv::Vec3b>(0, i) = residualColour(i / 254.0);
-  scale.at<cv::Vec3b>(0, 255) = cv::Vec3b(110, 110, 110);  // no scan near
+  const cv::Mat scale = core::colourScaleTexture(), grey(4, 4, CV_8UC3, cv::Scalar(175, 185, 200));
   std::vector<core::RenderMesh> shaded, coloured;
   for (const auto& part : fit.head.parts) {
     if (part.name.rfind("globe", 0) == 0 || part.name == core::parts::kTeeth) continue;
@@ -155,8 +146,7 @@ void writeFitPicture(const mesh::Scan& scan, const mesh::ScanFitReport& fit, dou
     if (it != fit.vertexResidualMm.end() && it->second.size() == m.positions.size())
       for (size_t i = 0; i < m.texcoords.size(); ++i) {
         float d = it->second[i];
-        m.texcoords[i] =
-            glm::vec2(d < 0 ? 255.5f / 256.0f : float(std::min(d / scaleMm, 1.0) * 254.0 + 0.5) / 256.0f, 0.5f);
+        m.texcoords[i] = core::colourScaleTexcoord(d, scaleMm);
       }
     coloured.push_back(m);
   }
@@ -190,7 +180,8 @@ void writeFitPicture(const mesh::Scan& scan, const mesh::ScanFitReport& fit, dou
   // The scale bar under the residual views.
   cv::Mat bar(60, all.cols, CV_8UC3, cv::Scalar(40, 40, 40));
   const int x0 = 2 * kTile + 20, x1 = 3 * kTile - 20;
-  for (int x = x0; x < x1; ++x) cv::line(bar, {x, 10}, {x, 28}, cv::Scalar(residualColour(double(x - x0) / (x1 - x0))));
+  for (int x = x0; x < x1; ++x)
+    cv::line(bar, {x, 10}, {x, 28}, cv::Scalar(core::colourScaleBgr(double(x - x0) / (x1 - x0))));
   char text[160];
   for (int k = 0; k <= 4; ++k) {
     std::snprintf(text, sizeof text, "%.1f", scaleMm * k / 4);

@@ -38,8 +38,8 @@ int runSessionHead(const HeadArgs& a) {
   if (tracks.empty()) throw core::DataError("no sentence of the session is analysed: run thead analyze SESSION first");
   if (missing) std::printf("%zu sentences not analysed, left out\n", missing);
   ConsoleProgress progress;
-  const auto r = core::adjustFeaturePoints(tracks, cameraOf(session), prior.landmarkPositions(a.options.points), a.options,
-                                           &progress);
+  const auto r = core::adjustFeaturePoints(tracks, cameraOf(session), prior.landmarkPositions(a.options.points),
+                                           a.options, &progress);
   if (r.cancelled) return 1;
   std::printf("%zu frames, %zu observations (%zu left out as outliers), head turns spread %.1f degrees\n", r.frames,
               r.observations, r.outliers, r.poseSpreadDeg);
@@ -72,12 +72,14 @@ int runSessionHead(const HeadArgs& a) {
 
 void addSessionHeadCommand(CLI::App& session, CommandRun& run) {
   auto a = std::make_shared<HeadArgs>();
-  CLI::App* c = session.add_subcommand(
-      "head", "The talent's head from the analysed recordings (no scan): feature points by bundle adjustment, the head fitted to them");
+  CLI::App* c = session.add_subcommand("head",
+                                       "The talent's head from the analysed recordings (no scan): feature points by "
+                                       "bundle adjustment, the head fitted to them");
   c->add_option("SESSION", a->session, "session folder (analysed)")->required();
   c->add_option("-o,--output", a->out, "head model folder to write (default: SESSION/head)");
   c->add_option("--head", a->head, "the head whose points are the prior (default: the generic head)");
-  c->add_option("--prior-mm", a->options.priorMm, "how far a point may stray from the head's without strong evidence, mm (default 6)")
+  c->add_option("--prior-mm", a->options.priorMm,
+                "how far a point may stray from the head's without strong evidence, mm (default 6)")
       ->check(CLI::PositiveNumber);
   c->add_flag("!--asymmetric", a->options.symmetric, "let left and right points differ (default: mirror images)");
   c->add_option("--frames", a->options.maxFrames, "frames used at most, spread over the session (default 4000)")

@@ -1,6 +1,6 @@
 # core/render: the textured-mesh renderer (offscreen OpenGL through EGL, or a CPU rasterizer).
 find_package(OpenGL COMPONENTS OpenGL EGL)
-set(render_sources src/Renderer.cpp src/CpuRenderer.cpp src/RenderMesh.cpp)
+set(render_sources src/Renderer.cpp src/CpuRenderer.cpp src/RenderMesh.cpp src/ColourScale.cpp)
 set(render_private_deps)
 if(OpenGL_OpenGL_FOUND AND OpenGL_EGL_FOUND)
   list(APPEND render_sources src/GlRenderer.cpp)
