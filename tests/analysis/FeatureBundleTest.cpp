@@ -1,11 +1,10 @@
 // The talent's feature points from the recordings: a head of known shape seen turning, its points
 // found with the analysis' noise; the bundle adjustment from the generic head's points.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
 
 #include <glm/geometric.hpp>
+#include <gtest/gtest.h>
 
 #include "thead/analysis/FeatureBundle.h"
 #include "thead/analysis/Posit.h"
@@ -41,7 +40,8 @@ std::vector<FaceTrack> recording(const std::vector<glm::dvec3>& head, const std:
     FaceFrame fr;
     fr.frame = f;
     fr.found = true;
-    fr.pose.rotationDeg = {0.6 * turnDeg * std::sin(f * 0.037), turnDeg * std::sin(f * 0.023), 2.0 * std::sin(f * 0.011)};
+    fr.pose.rotationDeg = {0.6 * turnDeg * std::sin(f * 0.037), turnDeg * std::sin(f * 0.023),
+                           2.0 * std::sin(f * 0.011)};
     fr.pose.translationMm = {10 * std::sin(f * 0.017), -5.0, 800.0};
     for (const auto& p : projectPoints(head, fr.pose, cam)) fr.points.push_back(p + glm::dvec2(noise(rng), noise(rng)));
     t.frames.push_back(fr);

@@ -4,9 +4,10 @@
 // each pass (the gauge: a similarity of the points is compensated by the poses).
 #include "thead/analysis/FeatureBundle.h"
 
+#include <cmath>
+
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
-#include <cmath>
 
 #include "thead/analysis/Posit.h"
 #include "thead/base/Error.h"

@@ -19,8 +19,8 @@ namespace thead::core {
 
 struct FeatureBundleOptions {
   /// The points adjusted: those rigid with the skull (the mouth's move with speech).
-  std::vector<std::string> points{"eye-left-outer", "eye-left-inner", "eye-right-inner", "eye-right-outer",
-                                  "nostril-left",   "nostril-right",  "brow-left-inner", "brow-left-outer",
+  std::vector<std::string> points{"eye-left-outer",   "eye-left-inner",  "eye-right-inner", "eye-right-outer",
+                                  "nostril-left",     "nostril-right",   "brow-left-inner", "brow-left-outer",
                                   "brow-right-inner", "brow-right-outer"};
   /// Standard deviation of the prior on each coordinate, mm: how far a talent's point may be
   /// from the head model's without strong evidence.
