@@ -35,7 +35,7 @@ if [[ -n "$sanitize" ]]; then
   gui=OFF
   if [[ $apps -eq 1 ]]; then
     dir="$dir-apps" gui=ON
-    export THEAD_TARGETS="thead widgets_tests examiner_tests closures_tests masks_tests preview_tests"
+    export THEAD_TARGETS="thead widgets_tests examiner_tests closures_tests masks_tests preview_tests scanfit_tests"
   fi
   export THEAD_BUILD_DIR="${THEAD_BUILD_DIR:-$root/$dir}"
   bash "$root/scripts/build.sh" -DTHEAD_BUILD_TESTS=ON -DTHEAD_BUILD_BENCH=OFF -DTHEAD_BUILD_GUI="$gui" \
@@ -49,9 +49,10 @@ if [[ -n "$sanitize" ]]; then
   cd "$THEAD_BUILD_DIR"
   if [[ $apps -eq 1 ]]; then
     failed=0
-    for t in widgets examiner closures masks preview; do
+    for t in widgets examiner closures masks preview scanfit; do
       args=()
       [[ $t != widgets ]] && args=(talent)  # the virtual talent's fixture (GRID's would take an hour)
+      [[ $t == scanfit ]] && args=(synthetic)  # a synthetic scan with known truth
       echo "== ${t}_tests ${args[*]}"
       xvfb-run -a -s "-screen 0 1280x1024x24" "bin/${t}_tests" "${args[@]}" || failed=1
     done
