@@ -104,14 +104,23 @@ std::array<uint8_t, 3> unpackRgb(const unsigned char* p) {
 
 }  // namespace
 
-std::string readPcd(const ScanSource& src, Scan& scan, size_t& dropped) {
-  TextCursor c(src);
+/// The PCD header: its fields, point count, DATA encoding and the line it ends on.
+struct PcdHeader {
   std::vector<PcdField> fields;
-  int64_t points = -1, width = -1, height = 1;
+  int64_t points = -1;
   std::string data;
+  int line = 0;
+};
+
+PcdHeader readPcdHeader(TextCursor& c, const ScanSource& src) {
+  PcdHeader h;
+  std::vector<PcdField>& fields = h.fields;
+  int64_t& points = h.points;
+  std::string& data = h.data;
+  int& headerLine = h.line;
+  int64_t width = -1, height = 1;
   std::string_view line;
   std::vector<std::string_view> f;
-  int headerLine = 0;
   while (data.empty()) {
     if (!c.nextLine(line)) c.fail("the PCD header has no DATA line (truncated?)");
     splitFields(line, f);
@@ -170,6 +179,16 @@ std::string readPcd(const ScanSource& src, Scan& scan, size_t& dropped) {
     src.checkCount(height, 1, src.bytes.size(), "rows", headerLine);
     points = width * height;
   }
+  return h;
+}
+
+std::string readPcd(const ScanSource& src, Scan& scan, size_t& dropped) {
+  TextCursor c(src);
+  PcdHeader h = readPcdHeader(c, src);
+  std::vector<PcdField>& fields = h.fields;
+  const int64_t points = h.points;
+  const std::string& data = h.data;
+  const int headerLine = h.line;
   int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, irgb = -1;
   size_t record = 0;
   for (size_t i = 0; i < fields.size(); ++i) {
