@@ -215,7 +215,8 @@ void ScanFitWindow::openScan(const std::filesystem::path& path, std::optional<me
   const glm::dvec3 centre =
       proposals_ ? proposals_->alignment.apply(glm::dvec3(0, -20, 0)) : glm::dvec3((lo + hi) * 0.5f);
   const double radius = 0.5 * glm::length(glm::dvec3(hi - lo));
-  scanView_->frame(centre, std::min(radius, 160.0),
+  // On the face when one was found (a face is about 230 mm from chin to crown), else the scan.
+  scanView_->frame(centre, proposals_ ? 115.0 * proposals_->alignment.scale : std::min(radius, 160.0),
                    proposals_ ? glm::transpose(proposals_->alignment.rotation) : glm::dmat3(1.0));
   scanView_->setPickPoints(&scan_->scan.points);
   if (!scan_->scan.isMesh()) style_->setCurrentIndex(int(SceneView::Style::Points));
