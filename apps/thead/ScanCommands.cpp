@@ -197,9 +197,10 @@ void addScanCommands(CLI::App& app, CommandRun& run) {
 
   CLI::App* fit = scan->add_subcommand("fit", "Fit the head model to the scan and write the fitted head folder");
   fit->add_option("SCAN", a->scan, formats)->required();
-  fit->add_option("--landmarks", a->landmarks,
-                  "landmark pairs (.json or .csv: name,x,y,z in the scan's units unless the JSON says; default: the "
-                  "automatic proposals)");
+  fit->add_option(
+      "--landmarks", a->landmarks,
+      "landmark pairs (.json or .csv: name,x,y,z in the scan's units unless the file says its own; default: the "
+      "automatic proposals)");
   fit->add_option("-o,--output", a->out, "head model folder to write")->required();
   unitsOption(fit, *a);
   fit->add_option("--head", a->head, "head model to fit (default: the generic head)");
