@@ -197,6 +197,16 @@ void ScanFitWindow::openScan(const std::filesystem::path& path, std::optional<me
   if (failure) std::rethrow_exception(failure);
   scan_ = std::move(r);
   scanPath_ = path;
+  // The scan's picture, made once (its mesh, normals and texture do not change with the edits).
+  scanLayer_ = SceneView::Layer{};
+  const auto& sc = scan_->scan;
+  scanLayer_.mesh.positions = sc.points;
+  scanLayer_.mesh.texcoords =
+      sc.texcoords.empty() ? std::vector<glm::vec2>(sc.points.size(), glm::vec2(0.5f)) : sc.texcoords;
+  for (const auto& t : sc.triangles) scanLayer_.mesh.triangles.push_back({t[0], t[1], t[2]});
+  scanLayer_.mesh.computeNormals();
+  if (!sc.texture.empty()) scanLayer_.texture = cv::imread(sc.texture.string(), cv::IMREAD_COLOR);
+  if (scanLayer_.texture.empty()) scanLayer_.texture = cv::Mat(4, 4, CV_8UC3, cv::Scalar(165, 180, 205));
   steps_ = {State{}};
   step_ = 0;
   proposals_.reset();
@@ -499,15 +509,7 @@ void ScanFitWindow::refreshViews() {
   if (!scan_) return;
   // The scan, and the fitted head over it (half transparent), in the scan's frame.
   std::vector<SceneView::Layer> layers;
-  SceneView::Layer s;
-  const auto& sc = scan_->scan;
-  for (const auto& p : sc.points) s.mesh.positions.push_back(p);
-  s.mesh.texcoords = sc.texcoords.empty() ? std::vector<glm::vec2>(sc.points.size(), glm::vec2(0.5f)) : sc.texcoords;
-  for (const auto& t : sc.triangles) s.mesh.triangles.push_back({t[0], t[1], t[2]});
-  s.mesh.computeNormals();
-  if (!sc.texture.empty()) s.texture = cv::imread(sc.texture.string(), cv::IMREAD_COLOR);
-  if (s.texture.empty()) s.texture = cv::Mat(4, 4, CV_8UC3, cv::Scalar(165, 180, 205));
-  layers.push_back(std::move(s));
+  layers.push_back(scanLayer_);
   if (fitted && overlay_->isChecked())
     for (const auto& part : fitted->head.parts) {
       if (!isShown(part.name) || !fitted->vertexResidualMm.count(part.name)) continue;

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "SceneView.h"
 #include "thead/mesh/ScanFit.h"
 #include "thead/mesh/ScanIo.h"
 #include "thead/mesh/ScanLandmarks.h"
@@ -26,8 +27,6 @@ class QPushButton;
 class QTableWidget;
 
 namespace thead::app {
-
-class SceneView;
 
 class ScanFitWindow : public QMainWindow {
   Q_OBJECT
@@ -93,6 +92,7 @@ class ScanFitWindow : public QMainWindow {
 
   std::optional<mesh::ScanReadResult> scan_;
   std::filesystem::path scanPath_;
+  SceneView::Layer scanLayer_;  ///< the scan as drawn, made when it is opened
   bool modelFramed_ = false;
   core::HeadModel head_;
   std::filesystem::path headDir_;
