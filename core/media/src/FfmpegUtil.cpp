@@ -54,4 +54,33 @@ bool isEncoderPreset(const std::string& preset) {
   return false;
 }
 
+AVColorSpace writtenColourSpace(int height) { return height >= 720 ? AVCOL_SPC_BT709 : AVCOL_SPC_SMPTE170M; }
+
+int swsMatrix(AVColorSpace space, int height) {
+  switch (space) {
+    case AVCOL_SPC_BT709:
+      return SWS_CS_ITU709;
+    case AVCOL_SPC_FCC:
+      return SWS_CS_FCC;
+    case AVCOL_SPC_SMPTE240M:
+      return SWS_CS_SMPTE240M;
+    case AVCOL_SPC_BT2020_NCL:
+    case AVCOL_SPC_BT2020_CL:
+      return SWS_CS_BT2020;
+    case AVCOL_SPC_BT470BG:
+    case AVCOL_SPC_SMPTE170M:
+      return SWS_CS_ITU601;
+    default:
+      return writtenColourSpace(height) == AVCOL_SPC_BT709 ? SWS_CS_ITU709 : SWS_CS_ITU601;
+  }
+}
+
+bool setSwsColour(SwsContext* sws, AVColorSpace space, int height, bool fullRangeYuv, bool yuvIsSource) {
+  const int* yuv = sws_getCoefficients(swsMatrix(space, height));
+  const int* rgb = sws_getCoefficients(SWS_CS_DEFAULT);  // not used for the RGB side
+  const int yuvRange = fullRangeYuv ? 1 : 0;
+  return yuvIsSource ? sws_setColorspaceDetails(sws, yuv, yuvRange, rgb, 1, 0, 1 << 16, 1 << 16) >= 0
+                     : sws_setColorspaceDetails(sws, rgb, 1, yuv, yuvRange, 0, 1 << 16, 1 << 16) >= 0;
+}
+
 }  // namespace thead::core::ff

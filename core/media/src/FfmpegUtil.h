@@ -20,6 +20,16 @@ std::string errorText(int code);
 /// True for a speed preset of libx264 and libx265 (ultrafast ... veryslow).
 bool isEncoderPreset(const std::string& preset);
 
+/// The YUV matrix a video of this height is written in and tagged with: BT.709 from 720 lines up
+/// (HD), BT.601 (SMPTE 170M) below, as players assume for untagged video of each size.
+AVColorSpace writtenColourSpace(int height);
+/// swscale's coefficients (SWS_CS_*) for a stream's matrix tag; unspecified: by size, as
+/// writtenColourSpace.
+int swsMatrix(AVColorSpace space, int height);
+/// Makes sws convert between YUV (matrix swsMatrix(space, height), video or full range) and RGB
+/// (full range) in either direction. Returns false where swscale cannot (it then keeps BT.601).
+bool setSwsColour(SwsContext* sws, AVColorSpace space, int height, bool fullRangeYuv, bool yuvIsSource);
+
 struct FormatCloser {
   void operator()(AVFormatContext* c) const { avformat_close_input(&c); }
 };

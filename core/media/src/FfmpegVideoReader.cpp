@@ -293,10 +293,19 @@ class FfmpegVideoReader final : public VideoReader {
   void convert() {
     const AVFrame* f = decoded_.get();
     checkFrameSize(f->width, f->height, last_);
+    SwsContext* before = sws_.get();
     sws_.reset(sws_getCachedContext(sws_.release(), f->width, f->height, static_cast<AVPixelFormat>(f->format),
                                     f->width, f->height, AV_PIX_FMT_BGR24, SWS_BILINEAR | SWS_ACCURATE_RND, nullptr,
                                     nullptr, nullptr));
     if (!sws_) throw DataError("cannot convert this pixel format", ErrorContext{path_, {}, last_});
+    if (sws_.get() != before || f->colorspace != swsSpace_ || f->color_range != swsRange_) {
+      // The stream's own matrix and range (as players decode it), not swscale's BT.601 default.
+      const auto fmt = static_cast<AVPixelFormat>(f->format);
+      const bool full = f->color_range == AVCOL_RANGE_JPEG || fmt == AV_PIX_FMT_YUVJ420P ||
+                        fmt == AV_PIX_FMT_YUVJ422P || fmt == AV_PIX_FMT_YUVJ444P;
+      ff::setSwsColour(sws_.get(), f->colorspace, f->height, full, true);
+      swsSpace_ = f->colorspace, swsRange_ = f->color_range;
+    }
     output_ = cv::Mat(f->height, f->width, CV_8UC3);  // a new buffer each time: callers own what they get
     uint8_t* dst[4] = {output_.data, nullptr, nullptr, nullptr};
     int dstStride[4] = {static_cast<int>(output_.step[0]), 0, 0, 0};
@@ -309,6 +318,8 @@ class FfmpegVideoReader final : public VideoReader {
   ff::PacketPtr packet_;
   ff::FramePtr decoded_;
   ff::SwsPtr sws_;
+  AVColorSpace swsSpace_ = AVCOL_SPC_UNSPECIFIED;  // the matrix and range sws_ was set up for
+  AVColorRange swsRange_ = AVCOL_RANGE_UNSPECIFIED;
   int stream_ = -1;
   AVStream* st_ = nullptr;
   VideoIndex index_;

@@ -114,10 +114,13 @@ VideoWriter::VideoWriter(const std::filesystem::path& path, int width, int heigh
   m.venc->time_base = tb;
   m.venc->framerate = av_inv_q(tb);
   m.venc->gop_size = static_cast<int>(options.keyFrameSeconds * options.rate.perSecond());
+  // Tagged with the matrix the frames are converted with (BT.601 for SD, BT.709 for HD): a
+  // player that honours the tag (browsers, ffplay, VLC) shows the colours written.
   m.venc->color_range = AVCOL_RANGE_MPEG;
-  m.venc->colorspace = AVCOL_SPC_BT709;
-  m.venc->color_primaries = AVCOL_PRI_BT709;
-  m.venc->color_trc = AVCOL_TRC_BT709;
+  m.venc->colorspace = ff::writtenColourSpace(height);
+  const bool hd = m.venc->colorspace == AVCOL_SPC_BT709;
+  m.venc->color_primaries = hd ? AVCOL_PRI_BT709 : AVCOL_PRI_SMPTE170M;
+  m.venc->color_trc = hd ? AVCOL_TRC_BT709 : AVCOL_TRC_SMPTE170M;
   if (m.fmt->oformat->flags & AVFMT_GLOBALHEADER) m.venc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   av_opt_set(m.venc->priv_data, "preset", options.preset.c_str(), 0);
   av_opt_set(m.venc->priv_data, "crf", std::to_string(options.crf).c_str(), 0);
@@ -198,8 +201,12 @@ void VideoWriter::write(const cv::Mat& frame) {
     cv::cvtColor(frame, bgr, cv::COLOR_BGRA2BGR);
   else
     throw DataError("frames must be 8-bit BGR, BGRA or gray", ErrorContext{m.path, {}, m.frames});
-  m.sws.reset(sws_getCachedContext(m.sws.release(), m.width, m.height, AV_PIX_FMT_BGR24, m.width, m.height,
-                                   AV_PIX_FMT_YUV420P, SWS_BICUBIC | SWS_ACCURATE_RND, nullptr, nullptr, nullptr));
+  if (!m.sws) {
+    m.sws.reset(sws_getContext(m.width, m.height, AV_PIX_FMT_BGR24, m.width, m.height, AV_PIX_FMT_YUV420P,
+                               SWS_BICUBIC | SWS_ACCURATE_RND, nullptr, nullptr, nullptr));
+    if (!m.sws) throw DataError("cannot convert frames to YUV", ErrorContext{m.path, {}, m.frames});
+    ff::setSwsColour(m.sws.get(), m.venc->colorspace, m.height, false, false);
+  }
   m.check(av_frame_make_writable(m.vframe.get()), "video frame");
   const uint8_t* src[1] = {bgr.data};
   int srcStride[1] = {static_cast<int>(bgr.step[0])};
