@@ -3,26 +3,30 @@
 # UndefinedBehaviorSanitizer into build-fuzz/ (or $THEAD_FUZZ_BUILD_DIR) and runs them, each on
 # its seeds (tests/fuzz/corpus/NAME) and the corpus it grew before (build-fuzz/corpus/NAME).
 #
-#   scripts/fuzz.sh [TARGET ...] [--seconds N] [--build-only] [--list]
+#   scripts/fuzz.sh [TARGET ...] [--seconds N] [--runs N] [--build-only] [--list]
 #
 # TARGET: names as in tests/fuzz/CMakeLists.txt (labels, markup, ...); none: all of them.
 # Dictionaries: tests/fuzz/NAME.dict, else json.dict for the targets whose seeds are JSON.
 # --seconds N: how long each target runs (default 25). A crash, leak, timeout (10 s an input) or
 # out-of-memory (2 GB) stops that target and leaves its input in build-fuzz/findings/NAME/;
 # the script prints a table (executions, coverage, findings) and fails when any target found one.
+# --runs N: each target stops after N executions (default: none), or at --seconds if sooner; the
+# long runs of docs/reliability.md are --runs 10000000 --seconds 5400.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${THEAD_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 seconds=25
+runs=-1
 build_only=0
 list=0
 targets=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --seconds) seconds="$2"; shift 2 ;;
+    --runs) runs="$2"; shift 2 ;;
     --build-only) build_only=1; shift ;;
     --list) list=1; shift ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
   esac
@@ -55,7 +59,7 @@ for t in "${targets[@]}"; do
     dict=(-dict="$root/tests/fuzz/json.dict")
   fi
   status=0
-  TMPDIR="${TMPDIR:-/tmp}" "$build/bin/fuzz_$t" "${dict[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  TMPDIR="${TMPDIR:-/tmp}" "$build/bin/fuzz_$t" "${dict[@]}" -max_total_time="$seconds" -runs="$runs" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$findings" "$corpus" "$root/tests/fuzz/corpus/$t" >"$log" 2>&1 || status=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1 || true)
   cov=$( (grep -a -o 'cov: [0-9]*' "$log" || true) | tail -1 | cut -d' ' -f2)
@@ -65,7 +69,7 @@ for t in "${targets[@]}"; do
     result="FINDING (exit $status): $( (grep -a -m1 -E 'ERROR: |finding:|runtime error|SUMMARY' "$log" || true) | cut -c1-160)"
   fi
   summary+=("$(printf '%-18s %12s %8s  %s' "$t" "${execs:-?}" "${cov:-?}" "$result")")
-  echo "fuzz_$t: ${execs:-?} executions in ${seconds} s, coverage ${cov:-?}: $result"
+  echo "fuzz_$t: ${execs:-?} executions (at most ${seconds} s), coverage ${cov:-?}: $result"
 done
 echo
 printf '%-18s %12s %8s  %s\n' target executions coverage result
