@@ -373,7 +373,8 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
       ->check(CLI::Range(1, 100000));
   gr->add_option("--max-sd", ga->options.maxSd, "the most noise given a part, grey levels (default 6)")
       ->check(CLI::Range(0.0, 64.0));
-  gr->add_option("--part", ga->options.parts, "a part to grain (repeatable; default mouth: see docs/synthesis.md)");
+  gr->add_option("--part", ga->options.parts,
+                 "a part to grain, or base (the base-face crops); repeatable; default mouth and base (docs/player.md)");
   gr->add_flag("--off", ga->off, "remove the model's grain file: render without grain");
   gr->callback([ga, &run] {
     run = [ga] {

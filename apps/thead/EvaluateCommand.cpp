@@ -24,7 +24,7 @@ namespace thead::app {
 namespace {
 
 struct EvaluateArgs {
-  std::string model, plots, dumps, sweep, finalVideo, training, finalVideoDir, sideBySide;
+  std::string model, plots, dumps, sweep, finalVideo, training, finalVideoDir, sideBySide, strips;
   int finalVideoCount = 20;
   std::vector<std::string> sentences;
   int count = 0;
@@ -104,6 +104,7 @@ void runFinalVideo(const EvaluateArgs& a, const std::vector<std::string>& evalua
   for (size_t i = 0; i < want; ++i) o.sentences.push_back(evaluated[i * evaluated.size() / want]);
   o.synthesis.selection = a.options;
   o.workDir = a.finalVideoDir;
+  o.stripsDir = a.strips;
   ConsoleProgress progress;
   const core::FaceModel faceModel =
       core::trainSessionFaceModel({session, tr, pose, camera}, core::RecordedKernelOptions{}, progress).model;
@@ -118,6 +119,9 @@ void runFinalVideo(const EvaluateArgs& a, const std::vector<std::string>& evalua
                 number(s.lowerFace.recordedChinSpread, 2).c_str());
   for (const auto& f : r.failures) std::printf("final video failed: %s\n", f.c_str());
   std::printf("%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str());
+  if (!a.strips.empty())
+    std::printf("blind strips: %zu pairs in %s (the key in key.tsv: write your guesses before reading it)\n",
+                r.strips.size(), a.strips.c_str());
 }
 
 /// --side-by-side DIR: each evaluated sentence's recording beside its synthesis with itself left
@@ -301,6 +305,11 @@ void addEvaluateCommand(CLI::App& app, CommandRun& run) {
                 "DIR: with --leave-one-out, write each sentence's recording beside its synthesis (itself left out) as "
                 "DIR/ID.mp4, with the recording's sound where the model's session is still where it was built");
   e->add_option("--final-video-dir", a->finalVideoDir, "with --final-video: keep the videos in this folder");
+  e->add_option(
+      "--strips", a->strips,
+      "DIR: with --final-video, blind strips to judge by eye: per sentence DIR/pair-NN.png, ten frames of the "
+      "lower face 160 ms apart from the synthesis and from the recording, one above the other in random "
+      "order; which is which in DIR/key.tsv");
   addSelectionOptions(e, a->options);
   e->callback([a, &run] { run = [a] { return runEvaluate(*a); }; });
 }

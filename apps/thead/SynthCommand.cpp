@@ -108,7 +108,7 @@ void addSynthCommand(CLI::App& app, CommandRun& run) {
   s->add_option("--motions", a->options.motionLibrary,
                 "head motion library (JSON; default MODEL/motions.json, else built-in)");
   s->add_option("--exclude-sentence", a->options.excludeSentence,
-                "leave this recorded sentence out of the search (to compare with it)");
+                "leave this recorded sentence out of the search and the base frames (to compare with it)");
   s->add_option("--crf", a->options.video.crf, "H.264 quality (default 18)");
   addSelectionOptions(s, a->options.selection, &a->options.transitions);
   s->callback([a, &run] { run = [a] { return runSynth(*a); }; });

@@ -31,7 +31,9 @@ constexpr double kSdShare = 0.05;         // the noise's sd against the one aske
 constexpr double kLipGrainShare = 0.25;   // detail the grain adds on the lips, against on the skin
 constexpr double kGridDetailLow = 0.9;    // the grained video's detail inside the mask over the recording's ...
 constexpr double kGridDetailHigh = 1.12;  // ... at least / at most
-constexpr int kGridClosedMissesMore = 2;  // closed frames the grain may cost on 4 GRID sentences
+constexpr int kGridClosedMissesMore = 2;
+constexpr double kGridBaseDetailLow = 0.85;  // the grained base face's detail over the recording's, at least (0.92 on
+                                             // 20)  // closed frames the grain may cost on 4 GRID sentences
 
 /// A plain sample of the mouth's view: skin, a red lip band across the middle with a dark line.
 cv::Mat skinAndLips(const PartView& v, cv::Rect* lips) {
@@ -137,17 +139,22 @@ TEST(Grain, OnGridS1TheGrainGivesTheVideoTheRecordingsDetail) {
   const FinalVideoReport before = checkFinalVideo(TalkingHead::open(model, head), s, faceModel, camera, o, np);
   const GrainReport g = calibrateGrain(TalkingHead::open(model, head), s, GrainOptions{}, np);
   std::printf("%s\n", g.summary().c_str());
-  ASSERT_EQ(g.parts.size(), 1u);
+  ASSERT_EQ(g.parts.size(), 2u) << "the mouth and the base face";
   EXPECT_TRUE(g.problems.empty());
-  EXPECT_LT(g.parts[0].renderedDetail, g.parts[0].recordedDetail) << "a drawn sample is smoother than the recording";
+  for (const PartGrain& p : g.parts)
+    EXPECT_LT(p.renderedDetail, p.recordedDetail)
+        << p.part << ": a drawn sample, a stored crop, smoother than the recording";
   writeGrain(model, g);
   const TalkingHead th = TalkingHead::open(model, head);
-  EXPECT_DOUBLE_EQ(th.grainSd(parts::kMouth), g.parts[0].sd);
+  for (const PartGrain& p : g.parts) EXPECT_DOUBLE_EQ(th.grainSd(p.part), p.sd) << p.part;
   const FinalVideoReport after = checkFinalVideo(th, s, faceModel, camera, o, np);
   std::printf("before: %s\n%s\nafter: %s\n%s\n", before.summary().c_str(), before.lowerFaceSummary().c_str(),
               after.summary().c_str(), after.lowerFaceSummary().c_str());
   EXPECT_GE(after.lowerFace.insideDetailOfRecording, kGridDetailLow);
   EXPECT_LE(after.lowerFace.insideDetailOfRecording, kGridDetailHigh);
   EXPECT_GT(after.lowerFace.insideDetailOfRecording, before.lowerFace.insideDetailOfRecording);
+  // The base face around the mask: its grain brings it nearer the recording's detail too.
+  EXPECT_GT(after.lowerFace.outsideDetailOfRecording, before.lowerFace.outsideDetailOfRecording);
+  EXPECT_GE(after.lowerFace.outsideDetailOfRecording, kGridBaseDetailLow);
   EXPECT_GE(after.closedMeasured, before.closedMeasured - kGridClosedMissesMore) << "the lips stay as they were";
 }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -222,6 +223,53 @@ TEST(HeadRenderer, TheMaskBlendsWithoutASeam) {
               redStep(withBase), redStep(matched), redStep(ref));
   EXPECT_LT(redStep(matched), redStep(withBase));
   EXPECT_LT(redStep(matched), kSeamExcess * redStep(ref) + 2);
+}
+
+// Base frames (§3.4.4): each seed plays another recording (its light and head motion), a
+// leave-one-out never shows the left-out recording, and a video longer than any recording joins
+// where the head's pose is close. Every output of one recording's length used to take the same
+// longest stretch: a recording is one frame period "shorter" than its own length.
+TEST(BaseFrames, EachSeedAnotherRecordingNoneFromTheLeftOutAndJoinsWhereThePoseIsClose) {
+  Fixture& f = fixture();
+  const TalkingHead& th = *f.th;
+  std::map<std::string, std::vector<const ModelFrame*>> bySentence;
+  for (const auto& fr : th.frames()) bySentence[fr.sentence].push_back(&fr);
+  // The shortest sentence's own length at its own rate.
+  const auto shortest = std::min_element(bySentence.begin(), bySentence.end(), [](const auto& a, const auto& b) {
+    return a.second.size() < b.second.size();
+  });
+  const double fps = 30;
+  const int n = static_cast<int>(std::lround((shortest->second.back()->time + 1.0 / 30) * fps));
+  std::set<std::string> used;
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    const std::vector<int64_t> ids = chooseBaseFrames(th, n, fps, seed, shortest->first);
+    ASSERT_EQ(ids.size(), static_cast<size_t>(n));
+    const std::string sentence = th.frame(ids.front()).sentence;
+    EXPECT_NE(sentence, shortest->first) << "the left-out recording";
+    for (int64_t id : ids) EXPECT_EQ(th.frame(id).sentence, sentence) << "one recording covers it: no cut";
+    used.insert(sentence);
+  }
+  EXPECT_GE(used.size(), 5u) << "seeds 1-20 over 12 recordings";
+
+  // Longer than any recording: joins. The pose step at each join against a cut anywhere.
+  double meanCut = 0;
+  int cuts = 0;
+  for (const auto& a : bySentence)
+    for (const auto& b : bySentence)
+      if (a.first < b.first) {
+        meanCut += glm::length(a.second.back()->pose.rotationDeg - b.second[b.second.size() / 2]->pose.rotationDeg);
+        ++cuts;
+      }
+  meanCut /= cuts;
+  const std::vector<int64_t> ids = chooseBaseFrames(th, 30 * 40, fps, 3);
+  int joins = 0;
+  for (size_t i = 1; i < ids.size(); ++i) {
+    const ModelFrame &a = th.frame(ids[i - 1]), &b = th.frame(ids[i]);
+    if (a.sentence == b.sentence && b.frame >= a.frame && b.frame <= a.frame + 2) continue;
+    ++joins;
+    EXPECT_LT(glm::length(a.pose.rotationDeg - b.pose.rotationDeg), 0.5 * meanCut) << "join at output frame " << i;
+  }
+  EXPECT_GT(joins, 2);
 }
 
 TEST(Synthesis, TheVideoLastsAsLongAsTheSoundAndClosesAtEveryBilabial) {

@@ -24,6 +24,7 @@ bool FinalVideoOptions::isValid(std::string* why) const {
   if (sentences.empty()) return fail("final video: name at least one sentence");
   if (!(closedMm >= 0) || !(chosenClosedMm >= 0)) return fail("final video: the closed thresholds must be >= 0");
   if (!(synthesis.fps >= 0)) return fail("final video: the frame rate must be >= 0 (0: the recording's)");
+  if (!stripsDir.empty() && !strips.isValid(why)) return false;
   return true;
 }
 
@@ -148,6 +149,16 @@ std::vector<double> chosenOpening(const TalkingHead& head, const AnimationPlan& 
   return out;
 }
 
+/// The key of the blind strips: pair, sentence, which strip (A on top, B below) is the synthesis.
+void writeStripKey(const std::filesystem::path& file, const std::vector<BlindStripKey>& keys) {
+  std::FILE* f = std::fopen(file.c_str(), "w");
+  if (!f) throw IoError("cannot write the strips' key", ErrorContext::inFile(file));
+  std::fprintf(f, "pair\tsentence\tsynthesis\n");
+  for (size_t i = 0; i < keys.size(); ++i)
+    std::fprintf(f, "%zu\t%s\t%s\n", i + 1, keys[i].sentence.c_str(), keys[i].synthesisOnTop ? "A" : "B");
+  if (std::fclose(f) != 0) throw IoError("cannot write the strips' key", ErrorContext::inFile(file));
+}
+
 /// One sentence synthesized, rendered to `video` and analysed; its three openings per frame.
 FinalVideoSentence checkSentence(const TalkingHead& head, const Session& session, const FaceModel& faceModel,
                                  const CameraIntrinsics& camera, const FinalVideoOptions& o, const Sentence& sen,
@@ -158,6 +169,9 @@ FinalVideoSentence checkSentence(const TalkingHead& head, const Session& session
   in.labels = readLabels(session.resolve(sen.labels));
   SynthesisOptions so = o.synthesis;
   so.excludeSentence = sen.id;
+  // Each sentence its own seed: its base frames come from another recording than the next one's,
+  // so no one recording's light and head motion runs through every video.
+  for (unsigned char c : sen.id) so.seed = (so.seed ^ c) * 0x100000001B3ull;
   if (so.fps == 0) so.fps = sen.fps() > 0 ? sen.fps() : 25;
   AnimationPlan plan;
   NullProgress quiet;
@@ -182,6 +196,12 @@ FinalVideoSentence checkSentence(const TalkingHead& head, const Session& session
   r.chosenCorrelation = pearson(measured, chosenFound);
   r.recordedCorrelation = pearson(measured, recordedFound);
   if (o.lowerFace) measureLowerFace(head, session, sen, video, analysed.track, recorded, plan, r);
+  if (!o.stripsDir.empty()) {
+    char name[32];
+    std::snprintf(name, sizeof name, "pair-%02zu.png", report.strips.size() + 1);
+    report.strips.push_back(writeBlindStrips(video, analysed.track, session.resolve(sen.video), recorded, sen.id,
+                                             o.stripsDir / name, so.seed, o.strips));
+  }
   return r;
 }
 
@@ -216,6 +236,7 @@ FinalVideoReport checkFinalVideo(const TalkingHead& head, const Session& session
     }
   }
   if (temporary) std::filesystem::remove_all(dir);
+  if (!o.stripsDir.empty()) writeStripKey(o.stripsDir / "key.tsv", report.strips);
   std::vector<double> chosen, recorded;
   for (const auto& r : report.sentences)
     chosen.push_back(r.chosenCorrelation), recorded.push_back(r.recordedCorrelation);

@@ -89,8 +89,34 @@ struct Sums {
 /// One recorded frame re-rendered part by part: the frame with the part's own sample drawn over
 /// it at its pose (without grain and with kTrialSd of it, as the renderer draws it), detail
 /// inside the opaque mask on all three.
+/// The base face: the frame as the 2.5D renderer starts it (the backdrop, the frame's base-face
+/// crop pasted), without grain and with kTrialSd over the whole frame, against the recording,
+/// detail inside the crop (its feathered border left out).
+void measureBase(const TalkingHead& head, const ModelFrame& f, const cv::Mat& recording, const GrainOptions& o,
+                 Sums& sums) {
+  if (!head.hasBaseFace()) return;
+  const auto crop = head.database().sample(parts::kBase, f.id);
+  const auto origin = head.database().sampleOrigin(parts::kBase, f.id);
+  if (!crop || !origin) return;
+  const cv::Mat rendered = renderBaseFrame(head, f.id);
+  if (rendered.size() != recording.size()) return;
+  const cv::Mat trial = withGrain(rendered, kTrialSd, static_cast<uint64_t>(f.id));
+  const int inset = std::max(3, crop->cols / 16);
+  cv::Mat mask = cv::Mat::zeros(recording.size(), CV_8U);
+  const cv::Rect inner = cv::Rect(*origin + cv::Point(inset, inset), crop->size() - cv::Size(2 * inset, 2 * inset)) &
+                         cv::Rect(0, 0, recording.cols, recording.rows);
+  if (inner.area() < 50) return;
+  mask(inner).setTo(255);
+  const double dr = pixelDetail(recording, mask, o.detailSigmaPx), dv = pixelDetail(rendered, mask, o.detailSigmaPx),
+               dt = pixelDetail(trial, mask, o.detailSigmaPx);
+  if (!std::isfinite(dr) || !std::isfinite(dv) || !std::isfinite(dt)) return;
+  ++sums.frames, sums.recorded += dr, sums.rendered += dv, sums.trial += dt;
+}
+
 void measureFrame(const TalkingHead& head, const ModelFrame& f, const cv::Mat& recording, const GrainOptions& o,
                   std::map<std::string, Sums>& sums) {
+  if (std::find(o.parts.begin(), o.parts.end(), parts::kBase) != o.parts.end())
+    measureBase(head, f, recording, o, sums[parts::kBase]);
   for (const ModelPart& p : head.database().parts()) {
     if (std::find(o.parts.begin(), o.parts.end(), p.name) == o.parts.end()) continue;
     const PartOverlay* overlay = p.normalized ? head.overlay(p.name) : nullptr;
@@ -152,6 +178,7 @@ GrainReport calibrateGrain(const TalkingHead& head, const Session& session, cons
   // Detail adds in quadrature with the grain's: rendered^2 + (sd u)^2, u (detail per grey level
   // of grain, where the renderer puts it) from the trial rendering.
   for (const auto& [part, s] : sums) {
+    if (s.frames == 0) continue;
     PartGrain g;
     g.part = part, g.frames = s.frames;
     g.recordedDetail = s.recorded / s.frames, g.renderedDetail = s.rendered / s.frames;

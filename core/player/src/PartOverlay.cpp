@@ -26,14 +26,30 @@ cv::Mat softBorder(const cv::Mat& map, const cv::Mat& alpha) {
 
 constexpr int kMinBorderPixels = 20;  // fewer soft-border pixels than this: nothing to match against
 
-/// Per channel, the gain (0.6..1.6) that brings the sample's mean over the soft border to the
-/// face's there.
-cv::Vec3f colourGain(const cv::Mat& src, const cv::Mat& face, const cv::Mat& border) {
-  cv::Vec3f gain(1, 1, 1);
-  if (cv::countNonZero(border) < kMinBorderPixels) return gain;
+/// The colour match of a sample to the face under it: the luminance scaled by `gain` (0.5..2)
+/// and a chroma shift (`offset`, per B, G, R, of zero luminance), each from the means over the
+/// mask's soft border. A chroma shift rather than a gain per channel: GRID s1's warmest
+/// recordings have a third of the blue of its coolest, and a blue gain of 2.3 that takes a warm
+/// sample's yellow cast off its skin turns its lips magenta; a shift keeps the lips as much
+/// redder than the skin as they were recorded.
+struct ColourMatch {
+  float gain = 1;
+  cv::Vec3f offset{0, 0, 0};
+  static float luma(float b, float g, float r) { return 0.114f * b + 0.587f * g + 0.299f * r; }
+  /// Channel k of a pixel (B, G, R) matched, unclamped.
+  float apply(const cv::Vec3b& p, int k) const { return p[k] + (gain - 1) * luma(p[0], p[1], p[2]) + offset[k]; }
+};
+
+ColourMatch colourMatch(const cv::Mat& src, const cv::Mat& face, const cv::Mat& border) {
+  constexpr float kMinGain = 0.5f, kMaxGain = 2.0f;
+  ColourMatch m;
+  if (cv::countNonZero(border) < kMinBorderPixels) return m;
   const cv::Scalar ms = cv::mean(src, border), md = cv::mean(face, border);
-  for (int k = 0; k < 3; ++k) gain[k] = ms[k] > 0 ? std::clamp(static_cast<float>(md[k] / ms[k]), 0.6f, 1.6f) : 1.0f;
-  return gain;
+  const float ys = ColourMatch::luma(ms[0], ms[1], ms[2]), yd = ColourMatch::luma(md[0], md[1], md[2]);
+  if (ys <= 0) return m;
+  m.gain = std::clamp(yd / ys, kMinGain, kMaxGain);
+  for (int k = 0; k < 3; ++k) m.offset[k] = static_cast<float>(md[k] - ms[k]) - (m.gain - 1) * ys;
+  return m;
 }
 
 /// Where the grain goes (float 0..1, the box's size): skin, as the soft border's median shows
@@ -126,9 +142,14 @@ cv::Mat PartOverlay::withAlpha(const cv::Mat& sample) const {
 cv::Mat PartOverlay::matchColour(const cv::Mat& sample, const cv::Mat& reference) const {
   THEAD_ASSERT(sample.type() == CV_8UC3 && reference.type() == CV_8UC3 && sample.size() == reference.size(),
                "BGR images of the view's size");
-  const cv::Vec3f gain = colourGain(sample, reference, (alpha_ >= 25) & (alpha_ <= 230));
-  cv::Mat out;
-  cv::multiply(sample, cv::Scalar(gain[0], gain[1], gain[2]), out);
+  const ColourMatch m = colourMatch(sample, reference, (alpha_ >= 25) & (alpha_ <= 230));
+  cv::Mat out(sample.size(), CV_8UC3);
+  for (int y = 0; y < sample.rows; ++y) {
+    const auto* s = sample.ptr<cv::Vec3b>(y);
+    auto* d = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < sample.cols; ++x)
+      for (int k = 0; k < 3; ++k) d[x][k] = cv::saturate_cast<uint8_t>(m.apply(s[x], k));
+  }
   return out;
 }
 
@@ -192,8 +213,8 @@ void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, 
   cv::remap(alpha_, alpha, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
   const cv::Rect box(bx0, by0, bw, bh);
   const cv::Mat covered = blend.matchColour || blend.grainSd > 0 ? softBorder(map, alpha) : cv::Mat();
-  cv::Vec3f gain(1, 1, 1);
-  if (blend.matchColour) gain = colourGain(src, frame(box), covered);
+  ColourMatch match;
+  if (blend.matchColour) match = colourMatch(src, frame(box), covered);
   cv::Mat grain;
   if (blend.grainSd > 0) grain = grainNoise(src.size(), blend.grainSd, blend.grainSeed).mul(skinWeight(src, covered));
   for (int y = 0; y < bh; ++y) {
@@ -207,8 +228,8 @@ void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, 
       const float a = ar[x] / 255.0f;
       const float g = gr ? gr[x] : 0.0f;
       for (int k = 0; k < 3; ++k)
-        dr[x][k] = static_cast<uint8_t>(
-            std::clamp(a * std::clamp(sr[x][k] * gain[k] + g, 0.0f, 255.0f) + (1 - a) * dr[x][k] + 0.5f, 0.0f, 255.0f));
+        dr[x][k] = static_cast<uint8_t>(std::clamp(
+            a * std::clamp(match.apply(sr[x], k) + g, 0.0f, 255.0f) + (1 - a) * dr[x][k] + 0.5f, 0.0f, 255.0f));
     }
   }
 }
@@ -248,6 +269,20 @@ cv::Mat grainNoise(cv::Size size, double sd, uint64_t seed) {
   const cv::Mat k = cv::getGaussianKernel(2 * kPad + 1, kGrainBlurPx, CV_64F);
   const double gain = cv::norm(k) * cv::norm(k);
   return blurred(cv::Rect(kPad, kPad, size.width, size.height)) * (sd / gain);
+}
+
+cv::Mat withGrain(const cv::Mat& bgr, double sd, uint64_t seed) {
+  THEAD_ASSERT(bgr.type() == CV_8UC3, "8-bit BGR");
+  const cv::Mat g = grainNoise(bgr.size(), sd, seed);
+  cv::Mat out(bgr.size(), CV_8UC3);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const auto* s = bgr.ptr<cv::Vec3b>(y);
+    const float* n = g.ptr<float>(y);
+    auto* d = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < bgr.cols; ++x)
+      for (int k = 0; k < 3; ++k) d[x][k] = cv::saturate_cast<uint8_t>(s[x][k] + n[x]);
+  }
+  return out;
 }
 
 void pasteFeathered(cv::Mat& frame, const cv::Mat& crop, cv::Point origin, int feather) {

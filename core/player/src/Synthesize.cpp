@@ -302,7 +302,7 @@ AnimationPlan planAnimation(const TalkingHead& head, const SpeechInput& in, cons
   if (o.renderer == HeadRendererKind::TwoAndHalfD) {
     if (!head.hasBaseFace())
       throw DataError("the model has no base-face crops for the 2.5D renderer: use --renderer 3d");
-    const std::vector<int64_t> base = chooseBaseFrames(head, n, o.fps, o.seed);
+    const std::vector<int64_t> base = chooseBaseFrames(head, n, o.fps, o.seed, o.excludeSentence);
     for (int i = 0; i < n; ++i) plan.frames[i].base = base[i];
   }
   // Expressions over their windows.

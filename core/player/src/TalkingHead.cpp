@@ -248,6 +248,10 @@ class HeadRenderer25d final : public HeadRenderer {
     auto origin = h_.database().sampleOrigin(parts::kBase, f.base);
     if (!origin) throw DataError("no base-face crop for frame " + std::to_string(f.base));
     pasteFeathered(img, crop, *origin, std::max(3, crop.cols / 16));
+    // The base face's grain (its crops are compressed harder than the samples) over the whole
+    // frame, the backdrop included, as a camera's noise is; its own per base frame.
+    if (const double sd = h_.grainSd(parts::kBase); sd > 0)
+      img = withGrain(img, sd, static_cast<uint64_t>(f.base) * 0x9E3779B97F4A7C15ULL + 7);
     const Pose& pose = h_.frame(f.base).pose;
     lastPose_ = pose;
     // The grain of a frame follows from what it shows: the same frame renders the same picture.
@@ -470,55 +474,78 @@ std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRend
   return std::make_unique<HeadRenderer3d>(head, backend);
 }
 
-std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps, uint64_t seed) {
+namespace {
+
+/// Consecutive kept frames of one recorded sentence: a run of base frames without a cut.
+struct BaseStretch {
+  std::vector<const ModelFrame*> frames;
+  /// Seconds it plays, its last frame shown for one frame period of its recording.
+  double seconds() const {
+    const double period = frames.size() > 1 ? (frames.back()->time - frames.front()->time) / (frames.size() - 1) : 0.04;
+    return frames.back()->time - frames.front()->time + period;
+  }
+};
+
+/// How far apart two head poses look: degrees of rotation plus 0.2 a mm of translation.
+double poseStep(const Pose& a, const Pose& b) {
+  return glm::length(a.rotationDeg - b.rotationDeg) + 0.2 * glm::length(a.translationMm - b.translationMm);
+}
+
+}  // namespace
+
+std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps, uint64_t seed,
+                                      const std::string& excludeSentence) {
   THEAD_ASSERT(n >= 0 && fps > 0, "a frame count and a positive rate");
-  // Stretches of consecutive kept frames of one sentence.
-  struct Stretch {
-    std::vector<const ModelFrame*> frames;
-    double seconds() const { return frames.back()->time - frames.front()->time; }
-  };
-  std::vector<Stretch> stretches;
+  std::vector<BaseStretch> stretches;
   for (const auto& f : head.frames()) {
+    if (f.sentence == excludeSentence) continue;
     if (stretches.empty() || stretches.back().frames.back()->sentence != f.sentence ||
         f.frame != stretches.back().frames.back()->frame + 1)
       stretches.emplace_back();
     stretches.back().frames.push_back(&f);
   }
+  if (stretches.empty()) throw DataError("the model has no base frames outside sentence \"" + excludeSentence + "\"");
   SplitMix64 rng(seed ^ 0xBA5Eull);
-  const double need = n / fps;
-  std::vector<int64_t> out;
-  out.reserve(static_cast<size_t>(n));
-  std::vector<const Stretch*> longEnough;
+  // Half an output frame of slack: a recording of exactly the output's length covers it.
+  const double need = n / fps - 0.5 / fps;
+  std::vector<const BaseStretch*> longEnough;
   for (const auto& s : stretches)
     if (s.seconds() >= need) longEnough.push_back(&s);
-  const Stretch* cur = nullptr;
+  const BaseStretch* cur = nullptr;
   if (!longEnough.empty()) {
     cur = longEnough[static_cast<size_t>(rng.uniform() * longEnough.size()) % longEnough.size()];
   } else {
     cur = &*std::max_element(stretches.begin(), stretches.end(),
-                             [](const Stretch& a, const Stretch& b) { return a.seconds() < b.seconds(); });
+                             [](const BaseStretch& a, const BaseStretch& b) { return a.seconds() < b.seconds(); });
   }
-  double start = 0;  // output time at which cur's first frame plays
-  size_t k = 0;
+  std::vector<int64_t> out;
+  out.reserve(static_cast<size_t>(n));
+  double start = 0;  // output time at which cur->frames[first] plays
+  size_t first = 0, k = 0;
   for (int i = 0; i < n; ++i) {
     const double t = i / fps;
-    const double local = cur->frames.front()->time + (t - start);
+    const double local = cur->frames[first]->time + (t - start);
     while (k + 1 < cur->frames.size() && cur->frames[k + 1]->time <= local + 1e-9) ++k;
     if (local > cur->frames.back()->time + 0.5 / fps) {
-      // Join the stretch whose first pose is nearest the current one.
+      // Join where the head is nearest the pose it leaves: any frame of another stretch that has
+      // a second (25 frames) after it, so that the cut is as small as the recordings allow.
       const Pose& p = cur->frames.back()->pose;
-      const Stretch* next = nullptr;
+      const BaseStretch* next = nullptr;
+      size_t at = 0;
       double best = 1e300;
       for (const auto& s : stretches) {
         if (&s == cur || s.frames.size() < 10) continue;
-        const double d = glm::length(s.frames.front()->pose.rotationDeg - p.rotationDeg) +
-                         0.2 * glm::length(s.frames.front()->pose.translationMm - p.translationMm);
-        if (d < best) best = d, next = &s;
+        const size_t last = s.frames.size() > 25 ? s.frames.size() - 25 : 0;
+        for (size_t j = 0; j <= last; ++j) {
+          const double d = poseStep(s.frames[j]->pose, p);
+          if (d < best) best = d, next = &s, at = j;
+        }
       }
       if (next)
-        cur = next, start = t, k = 0;
+        cur = next, first = at;
       else
-        start = t, k = 0;  // only one stretch: play it again
+        first = 0;  // only one stretch: play it again
+      start = t, k = first;
     }
     out.push_back(cur->frames[k]->id);
   }

@@ -12,6 +12,7 @@
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/base/Progress.h"
 #include "thead/geometry/Camera.h"
+#include "thead/pipeline/BlindStrips.h"
 #include "thead/player/Synthesize.h"
 #include "thead/session/Session.h"
 
@@ -25,6 +26,10 @@ struct FinalVideoOptions {
   bool lowerFace = true;               ///< also measure the lower face (chin, mask border) on video and recording
   /// The videos go here (kept); empty: a temporary folder, removed at the end.
   std::filesystem::path workDir;
+  /// Blind strips (BlindStrips.h) go here, pair-01.png ... one a sentence, and key.tsv (pair,
+  /// sentence, which strip is the synthesis); empty: none.
+  std::filesystem::path stripsDir;
+  BlindStripOptions strips;
   FinalVideoOptions() { synthesis.fps = 0; }
   bool isValid(std::string* why = nullptr) const;
 };
@@ -60,6 +65,7 @@ struct FinalVideoReport {
   int closedChosen = 0;               ///< output frames whose chosen sample is closed
   int closedMeasured = 0;             ///< ... of those the video's analysis measures closed
   std::vector<std::string> failures;  ///< sentences that could not be synthesized or analysed, with why
+  std::vector<BlindStripKey> strips;  ///< the key of each pair of strips written, in pair order
   double seconds = 0;
   std::string summary() const;
   /// The lower-face figures, one line.

@@ -22,10 +22,12 @@ struct GrainOptions {
   int framesPerSentence = 3;   ///< of each sentence visited. Default 3.
   double detailSigmaPx = 1.0;  ///< detail: mean |I - Gaussian(I, this sigma)| of the luminance. Default 1.
   double maxSd = 6.0;          ///< the most noise given a part (grey levels, sd). Default 6.
-  /// The parts measured and grained. Default the mouth only: what the eyes' samples lose is
-  /// structure (lid edges, the iris), which noise does not give back; there it shows as a
-  /// noisy patch on the smoother forehead.
-  std::vector<std::string> parts{"mouth"};
+  /// The parts measured and grained. Default the mouth and "base", the base-face crops (their
+  /// grain goes over the whole frame the 2.5D renderer starts from: the crops are compressed
+  /// harder than the samples, and a grained mouth on a smooth face shows). Not the eyes: what
+  /// their samples lose is structure (lid edges, the iris), which noise does not give back;
+  /// there it shows as a noisy patch on the smoother forehead.
+  std::vector<std::string> parts{"mouth", "base"};
   bool isValid(std::string* why = nullptr) const;
 };
 
@@ -46,9 +48,10 @@ struct GrainReport {
   std::string summary() const;
 };
 
-/// Measures the grain each normalized part of head named in options.parts needs, from the recordings of session (the
-/// session the model was built from). Frames whose video cannot be read are reported in
-/// problems and skipped. Throws DataError for invalid options.
+/// Measures the grain each normalized part of head named in options.parts (and the base face,
+/// "base": the base-face crop pasted on the backdrop against the recording, inside the crop)
+/// needs, from the recordings of session (the session the model was built from). Frames whose video cannot be read are
+/// reported in problems and skipped. Throws DataError for invalid options.
 GrainReport calibrateGrain(const TalkingHead& head, const Session& session, const GrainOptions& options,
                            ProgressSink& progress);
 

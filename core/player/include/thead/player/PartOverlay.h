@@ -16,9 +16,10 @@ namespace thead::core {
 
 /// How PartOverlay::draw joins a sample to the face under it.
 struct OverlayBlend {
-  /// Scale each channel of the sample so that its mean over the mask's soft border (alpha
-  /// 0.1..0.9) equals the frame's there (gain 0.6..1.6): samples recorded under other light then
-  /// join the face without an edge. Beyond the thesis, which relies on even studio light. Default on.
+  /// Match the sample's colour to the frame's over the mask's soft border (alpha 0.1..0.9): its
+  /// luminance scaled (0.5..2) and its chroma shifted so that the means there agree. Samples
+  /// recorded under other light then join the face without an edge or a cast. Beyond the thesis,
+  /// which relies on even studio light. Default on.
   bool matchColour = true;
   /// Grain, as compositors regrain an inserted plate and as AV1's film-grain synthesis restores
   /// what the encoder removed: luminance noise (grainNoise) of this standard deviation (grey
@@ -53,8 +54,8 @@ class PartOverlay {
   const RenderMesh& mesh() const { return mesh_; }
   /// The sample as BGRA with the mask as alpha, for mesh().
   cv::Mat withAlpha(const cv::Mat& sample) const;
-  /// The sample with each channel scaled so that its mean over the mask's soft border equals
-  /// that of reference (the face under the part, normalized into the view).
+  /// The sample with its colour matched (as OverlayBlend::matchColour) to reference's over the
+  /// mask's soft border (reference: the face under the part, normalized into the view).
   cv::Mat matchColour(const cv::Mat& sample, const cv::Mat& reference) const;
   const PartNormalizer& normalizer() const { return normalizer_; }
 
@@ -77,6 +78,8 @@ double seamGradient(const cv::Mat& frame, const PartOverlay& overlay, const Pose
 /// The renderer's grain: Gaussian noise of standard deviation sd (grey levels; float image of
 /// size), blurred over 0.7 px as a recording's grain is; the same for the same seed.
 cv::Mat grainNoise(cv::Size size, double sd, uint64_t seed);
+/// bgr (8-bit BGR) with grainNoise(size, sd, seed) added to each channel alike (luminance grain).
+cv::Mat withGrain(const cv::Mat& bgr, double sd, uint64_t seed);
 
 /// Pastes a crop (8-bit BGR) into frame at origin, its border feathered over `feather` pixels
 /// (alpha rising linearly from the crop's edge), so a recorded head crop joins the backdrop

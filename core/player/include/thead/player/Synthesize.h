@@ -47,7 +47,8 @@ struct SynthesisOptions {
   GazeOptions gaze;  ///< eye globes (3D renderer)
   /// Head motion library: empty = MODEL/motions.json when the model has one, else the built-in.
   std::filesystem::path motionLibrary;
-  /// Leave this recorded sentence out of the search (to compare a synthesis with its recording).
+  /// Leave this recorded sentence out of the search and of the base frames (to compare a synthesis
+  /// with its recording).
   std::string excludeSentence;
   TtsOptions tts;
   VideoWriterOptions video;  ///< MP4 output (its rate is set from fps)

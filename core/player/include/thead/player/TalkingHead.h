@@ -135,10 +135,14 @@ cv::Mat renderBaseFrame(const TalkingHead& head, int64_t frameId);
 std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRendererKind kind,
                                                RendererKind backend = RendererKind::Auto);
 
-/// Recorded base frames covering n output frames at fps (§3.4.4, §4.1.2): the longest-running
-/// stretch of one recorded sentence that covers them, chosen at random (seed) among those that
-/// do; when none is long enough, stretches joined where the head poses are closest. Returns a
-/// model frame id per output frame.
-std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps, uint64_t seed);
+/// Recorded base frames covering n output frames at fps (§3.4.4, §4.1.2): a stretch of one
+/// recorded sentence that covers them (to within half an output frame), chosen at random (seed)
+/// among those that do, so that each seed brings another recording's light and head motion;
+/// when none is long enough, the longest, joined to the frame of another stretch whose head pose
+/// is nearest. excludeSentence: a sentence whose frames are not used (a leave-one-out, whose
+/// recording the synthesis is compared with). Returns a model frame id per output frame.
+/// Throws DataError when no frame is left.
+std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps, uint64_t seed,
+                                      const std::string& excludeSentence = {});
 
 }  // namespace thead::core
