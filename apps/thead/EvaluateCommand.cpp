@@ -25,6 +25,7 @@ namespace {
 
 struct EvaluateArgs {
   std::string model, plots, dumps, sweep, finalVideo, training, finalVideoDir, sideBySide, strips;
+  uint64_t stripsSeed = 0;
   int finalVideoCount = 20;
   std::vector<std::string> sentences;
   int count = 0;
@@ -105,6 +106,7 @@ void runFinalVideo(const EvaluateArgs& a, const std::vector<std::string>& evalua
   o.synthesis.selection = a.options;
   o.workDir = a.finalVideoDir;
   o.stripsDir = a.strips;
+  o.strips.orderSeed = a.stripsSeed;
   ConsoleProgress progress;
   const core::FaceModel faceModel =
       core::trainSessionFaceModel({session, tr, pose, camera}, core::RecordedKernelOptions{}, progress).model;
@@ -310,6 +312,8 @@ void addEvaluateCommand(CLI::App& app, CommandRun& run) {
       "DIR: with --final-video, blind strips to judge by eye: per sentence DIR/pair-NN.png, ten frames of the "
       "lower face 160 ms apart from the synthesis and from the recording, one above the other in random "
       "order; which is which in DIR/key.tsv");
+  e->add_option("--strips-seed", a->stripsSeed,
+                "with --strips: another value draws other orders for the same videos (default 0)");
   addSelectionOptions(e, a->options);
   e->callback([a, &run] { run = [a] { return runEvaluate(*a); }; });
 }

@@ -15,6 +15,7 @@
 #include "thead/model/MaskContours.h"
 #include "thead/pipeline/FinalVideoCheck.h"
 #include "thead/player/LowerFace.h"
+#include "thead/player/PartOverlay.h"
 #include "thead/player/TalkingHead.h"
 #include "thead/samples/AlphaMask.h"
 #include "thead/samples/PartNormalizer.h"
@@ -105,6 +106,31 @@ TEST(LowerFace, TheBordersBandsReadTheLightAndDetailEitherSide) {
   const MaskBorderStats s = meter.border(img);
   EXPECT_NEAR(s.meanStep(), 20, kGreyLevels);
   EXPECT_NEAR(s.detailRatio(), 0.5, 0.5 * kDetailShare);
+}
+
+// Blur lowers the lips' sharpness; grain of the renderer's size does not raise it.
+TEST(LowerFace, TheLipsSharpnessFallsWithBlurAndNotWithGrain) {
+  constexpr double kBlurredAtMost = 0.8;  // a 1-px Gaussian on 1.5 px/mm: sharpness of the sharp
+  constexpr double kGrainShare = 0.05;    // 4.7 grey levels of grain move it by at most this share
+  const HeadModel head = buildGenericHead();
+  const PartNormalizer n(head, parts::kMouth, 1.5);
+  const cv::Mat mask = alphaMask8(alphaMask(*defaultMaskContours(head).find(parts::kMouth), n.view()));
+  const LowerFaceMeter meter(head, mask, n.view());
+  // Skin with a dark mouth of sharp edges at the mouth centre (40 x 8 mm).
+  cv::Mat sharp(meter.alpha().size(), CV_8UC3, cv::Scalar(120, 140, 190));
+  const glm::dvec2 c = meter.view().toPixel(meter.mouthCentreMm());
+  const double px = meter.view().pxPerMm;
+  cv::rectangle(sharp,
+                cv::Rect(cv::Point(static_cast<int>(c.x - 20 * px), static_cast<int>(c.y - 4 * px)),
+                         cv::Size(static_cast<int>(40 * px), static_cast<int>(8 * px))),
+                cv::Scalar(40, 40, 90), cv::FILLED);
+  cv::Mat blurred;
+  cv::GaussianBlur(sharp, blurred, cv::Size(), 1.0);
+  const double s0 = meter.lipSharpness(sharp);
+  ASSERT_TRUE(std::isfinite(s0));
+  EXPECT_GT(s0, 0);
+  EXPECT_LT(meter.lipSharpness(blurred), kBlurredAtMost * s0);
+  EXPECT_NEAR(meter.lipSharpness(withGrain(sharp, 4.7, 3)), s0, kGrainShare * s0);
 }
 
 TEST(LowerFace, OnGridS1TheSynthesisChinFollowsTheChosenSamples) {

@@ -85,7 +85,7 @@ BlindStripKey writeBlindStrips(const std::filesystem::path& synthesized, const F
   const double w = hr ? wr : ws;
   const cv::Size box(static_cast<int>(std::lround(2.4 * w)), static_cast<int>(std::lround(3.0 * w)));
   const cv::Mat a = strip(synthesized, cs, box, o), b = strip(recorded, cr, box, o);
-  SplitMix64 rng(seed);
+  SplitMix64 rng(seed ^ (o.orderSeed * 0x9E3779B97F4A7C15ULL));
   BlindStripKey key{sentence, rng.uniform() < 0.5};
   const cv::Mat& top = key.synthesisOnTop ? a : b;
   const cv::Mat& bottom = key.synthesisOnTop ? b : a;

@@ -45,10 +45,12 @@ std::string FinalVideoReport::lowerFaceSummary() const {
                 "lower face: the video's chin correlates %.3f with the chosen samples' chin and %.3f with the "
                 "recording's; it moves %.2f mm (sd; the recording %.2f); inside minus outside the mouth mask's "
                 "border %+.1f grey levels (recording %+.1f), detail inside / outside %.2f (recording %.2f); the "
-                "video's detail inside the mask %.2f of the recording's, outside %.2f",
+                "video's detail inside the mask %.2f of the recording's, outside %.2f; the lips' sharpness %.2f of "
+                "the recording's",
                 lowerFace.chinChosenCorrelation, lowerFace.chinRecordedCorrelation, lowerFace.chinSpread,
                 lowerFace.recordedChinSpread, lowerFace.meanStep, lowerFace.recordedMeanStep, lowerFace.detailRatio,
-                lowerFace.recordedDetailRatio, lowerFace.insideDetailOfRecording, lowerFace.outsideDetailOfRecording);
+                lowerFace.recordedDetailRatio, lowerFace.insideDetailOfRecording, lowerFace.outsideDetailOfRecording,
+                lowerFace.lipSharpnessOfRecording);
   return b;
 }
 
@@ -86,23 +88,27 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
   auto rec = VideoReader::open(session.resolve(sen.video));
   std::vector<double> chin, chinChosen, chinRec, chinRecAll, step, recStep, ratio, recRatio;
   double inVideo = 0, inRec = 0, outVideo = 0, outRec = 0;  // detail summed over frames seen in both
+  double lipsVideo = 0, lipsRec = 0;                        // lip sharpness summed likewise
   const int64_t n = std::min<int64_t>(
       {out->frameCount(), static_cast<int64_t>(analysed.frames.size()), static_cast<int64_t>(chosen.size())});
   for (int64_t i = 0; i < n; ++i) {
     const FaceFrame& f = analysed.frames[i];
     const bool haveRec =
         i < static_cast<int64_t>(recorded.frames.size()) && recorded.frames[i].found && i < rec->frameCount();
-    double recChin = NAN;
+    double recChin = NAN, recLips = NAN;
     MaskBorderStats rb;
     if (haveRec) {
       const cv::Mat v = meter.normalize(rec->frame(i), recorded.frames[i].pose, head.camera());
       recChin = meter.chinMm(v);
       rb = meter.border(v);
+      recLips = meter.lipSharpness(v);
       chinRecAll.push_back(recChin);
     }
     if (!f.found) continue;
     const cv::Mat v = meter.normalize(out->frame(i), f.pose, head.camera());
     const MaskBorderStats ob = meter.border(v);
+    const double lips = meter.lipSharpness(v);
+    if (std::isfinite(lips) && std::isfinite(recLips)) lipsVideo += lips, lipsRec += recLips;
     chin.push_back(meter.chinMm(v));
     chinChosen.push_back(chosen[i]);
     chinRec.push_back(recChin);
@@ -121,6 +127,7 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
   l.detailRatio = finiteMean(ratio), l.recordedDetailRatio = finiteMean(recRatio);
   if (inRec > 0 && outRec > 0)
     l.insideDetailOfRecording = inVideo / inRec, l.outsideDetailOfRecording = outVideo / outRec;
+  if (lipsRec > 0) l.lipSharpnessOfRecording = lipsVideo / lipsRec;
 }
 
 LowerFaceFigures meanFigures(const std::vector<FinalVideoSentence>& sentences) {
@@ -129,7 +136,8 @@ LowerFaceFigures meanFigures(const std::vector<FinalVideoSentence>& sentences) {
        {&LowerFaceFigures::chinChosenCorrelation, &LowerFaceFigures::chinRecordedCorrelation,
         &LowerFaceFigures::chinSpread, &LowerFaceFigures::recordedChinSpread, &LowerFaceFigures::meanStep,
         &LowerFaceFigures::recordedMeanStep, &LowerFaceFigures::detailRatio, &LowerFaceFigures::recordedDetailRatio,
-        &LowerFaceFigures::insideDetailOfRecording, &LowerFaceFigures::outsideDetailOfRecording}) {
+        &LowerFaceFigures::insideDetailOfRecording, &LowerFaceFigures::outsideDetailOfRecording,
+        &LowerFaceFigures::lipSharpnessOfRecording}) {
     std::vector<double> v;
     for (const auto& s : sentences) v.push_back(s.lowerFace.*f);
     m.*f = finiteMean(v);

@@ -124,6 +124,31 @@ MaskBorderStats LowerFaceMeter::border(const cv::Mat& view) const {
   return s;
 }
 
+double LowerFaceMeter::lipSharpness(const cv::Mat& view) const {
+  constexpr double kHalfWidthMm = 26, kHalfHeightMm = 12, kPercentile = 0.97, kSigmaPx = 0.6;
+  const PartView& g = normalizer_.view();
+  const glm::dvec2 a = g.toPixel(mouthCentre_ + glm::dvec2(-kHalfWidthMm, kHalfHeightMm)),
+                   b = g.toPixel(mouthCentre_ + glm::dvec2(kHalfWidthMm, -kHalfHeightMm));
+  const cv::Rect box = cv::Rect(cv::Point(static_cast<int>(std::floor(a.x)), static_cast<int>(std::floor(a.y))),
+                                cv::Point(static_cast<int>(std::ceil(b.x)), static_cast<int>(std::ceil(b.y)))) &
+                       cv::Rect(0, 0, view.cols, view.rows);
+  if (box.width < 8 || box.height < 4) return NAN;
+  cv::Mat lum = luminance(view), smooth, gx, gy, mag;
+  cv::GaussianBlur(lum, smooth, cv::Size(), kSigmaPx);
+  cv::Sobel(smooth, gx, CV_32F, 1, 0, 3, 0.125);
+  cv::Sobel(smooth, gy, CV_32F, 0, 1, 3, 0.125);
+  cv::magnitude(gx, gy, mag);
+  std::vector<float> v;
+  v.reserve(static_cast<size_t>(box.area()));
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const float* r = mag.ptr<float>(y);
+    v.insert(v.end(), r + box.x, r + box.x + box.width);
+  }
+  auto k = v.begin() + static_cast<std::ptrdiff_t>(kPercentile * (v.size() - 1));
+  std::nth_element(v.begin(), k, v.end());
+  return *k * g.pxPerMm;
+}
+
 double LowerFaceMeter::chinMm(const cv::Mat& view) const {
   return measureChinMm(view, normalizer_.view(), mouthCentre_, options_);
 }

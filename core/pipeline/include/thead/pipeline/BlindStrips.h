@@ -15,6 +15,9 @@ struct BlindStripOptions {
   int frames = 10;            ///< frames a strip
   double stepSeconds = 0.16;  ///< apart
   double scale = 2.0;         ///< each crop enlarged by this (the lower face of a 360x288 video is ~70 px)
+  /// Mixed into the seed that draws each pair's order: another value, other orders for the same
+  /// videos (a judge who has read one key judges the next set blind). Default 0.
+  uint64_t orderSeed = 0;
   bool isValid(std::string* why = nullptr) const;
 };
 

@@ -47,6 +47,9 @@ struct LowerFaceFigures {
   /// The video's detail over the recording's on the same frames, in the band inside the mask
   /// (the mouth sample) and outside it (the base face): below 1, the synthesis is softer.
   double insideDetailOfRecording = NAN, outsideDetailOfRecording = NAN;
+  /// The lips' sharpness (LowerFaceMeter::lipSharpness) on the video over the recording's, the
+  /// same frames: below 1, softer lips than the recording's (what a viewer tells a synthesis by).
+  double lipSharpnessOfRecording = NAN;
 };
 
 struct FinalVideoSentence {

@@ -66,6 +66,11 @@ class LowerFaceMeter {
   MaskBorderStats border(const cv::Mat& view) const;
   /// measureChinMm on a view from normalize().
   double chinMm(const cv::Mat& view) const;
+  /// The sharpness of the lips as an eye sees it: the 97th percentile of the luminance's
+  /// gradient (grey levels a mm, Sobel) after a Gaussian of 0.6 px -- the lip and teeth edges,
+  /// which blur lowers and the renderer's grain does not raise -- over the lips (26 mm either
+  /// side of the mouth centre, 12 mm above and below). NaN when that box is off the view.
+  double lipSharpness(const cv::Mat& view) const;
 
  private:
   LowerFaceOptions options_;
