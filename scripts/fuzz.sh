@@ -44,6 +44,10 @@ CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Re
 cmake --build "$build" -j "${THEAD_JOBS:-$(nproc)}" --target $(printf 'fuzz_%s ' "${targets[@]}")
 [[ $build_only -eq 1 ]] && exit 0
 
+# Scratch files (the readers that take a path, the catalog's model copies) in memory where there
+# is a tmpfs: the catalog target writes a model per input.
+scratch="${TMPDIR:-/tmp}"
+[[ -z "${TMPDIR:-}" && -d /dev/shm && -w /dev/shm ]] && scratch=/dev/shm
 export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1:${ASAN_OPTIONS:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:${UBSAN_OPTIONS:-}"
 found=0
@@ -59,7 +63,7 @@ for t in "${targets[@]}"; do
     dict=(-dict="$root/tests/fuzz/json.dict")
   fi
   status=0
-  TMPDIR="${TMPDIR:-/tmp}" "$build/bin/fuzz_$t" "${dict[@]}" -max_total_time="$seconds" -runs="$runs" -timeout=10 -rss_limit_mb=2048 \
+  TMPDIR="$scratch" "$build/bin/fuzz_$t" "${dict[@]}" -max_total_time="$seconds" -runs="$runs" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$findings" "$corpus" "$root/tests/fuzz/corpus/$t" >"$log" 2>&1 || status=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1 || true)
   cov=$( (grep -a -o 'cov: [0-9]*' "$log" || true) | tail -1 | cut -d' ' -f2)

@@ -4,6 +4,7 @@
 // which names the file and the place); any other exception escaping it is a finding (abort), as
 // are the crashes, leaks and undefined behaviour the sanitizers report.
 
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include <string_view>
 #include <typeinfo>
 
+#include <signal.h>
 #include <unistd.h>
 
 #include "thead/base/Error.h"
@@ -25,12 +27,23 @@ using Target = int (*)(const uint8_t* data, size_t size);
 /// Replay builds (the normal test suite) register each target under its name; returns 0.
 int registerTarget(const char* name, Target target);
 
-/// A folder of this process under $TMPDIR (default /tmp), made once, removed at exit.
+/// A folder of this process under $TMPDIR (default /tmp), made once, removed at exit. The
+/// folders of earlier runs whose process is gone (a crash, a timeout: libFuzzer leaves those
+/// without running exit handlers) are removed when the first one is made.
 inline const std::filesystem::path& scratch() {
   static const std::filesystem::path dir = [] {
     const char* t = std::getenv("TMPDIR");
-    std::filesystem::path d = std::filesystem::path(t && *t ? t : "/tmp") /
-                              ("thead-fuzz-" + std::to_string(static_cast<long long>(::getpid())));
+    const std::filesystem::path root(t && *t ? t : "/tmp");
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(root, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("thead-fuzz-", 0) != 0) continue;
+      char* end = nullptr;
+      const long pid = std::strtol(name.c_str() + 11, &end, 10);
+      if (pid > 0 && *end == '\0' && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
+        std::filesystem::remove_all(e.path(), ec);
+    }
+    std::filesystem::path d = root / ("thead-fuzz-" + std::to_string(static_cast<long long>(::getpid())));
     std::filesystem::create_directories(d);
     std::atexit([] {
       std::error_code ec;
