@@ -27,13 +27,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kSdShare = 0.05;         // the noise's sd against the one asked for, relative
-constexpr double kLipGrainShare = 0.25;   // detail the grain adds on the lips, against on the skin
-constexpr double kGridDetailLow = 0.9;    // the grained video's detail inside the mask over the recording's ...
-constexpr double kGridDetailHigh = 1.12;  // ... at least / at most
-constexpr int kGridClosedMissesMore = 2;
-constexpr double kGridBaseDetailLow = 0.85;  // the grained base face's detail over the recording's, at least (0.92 on
-                                             // 20)  // closed frames the grain may cost on 4 GRID sentences
+constexpr double kSdShare = 0.05;        // the noise's sd against the one asked for, relative
+constexpr double kLipGrainShare = 0.25;  // detail the grain adds on the lips, against on the skin
+// The grained video's detail inside the mask over the recording's, at least / at most. The mouth
+// is drawn sharpened (kMouthSharpen), which gives back some of the detail as edges, so less grain
+// is calibrated: 0.89 on these 4 sentences, 0.92 on 20 (1.00 on 20 before the sharpening).
+constexpr double kGridDetailLow = 0.85;
+constexpr double kGridDetailHigh = 1.12;
+constexpr int kGridClosedMissesMore = 2;  // closed frames the grain may cost on 4 GRID sentences
+// The grained base face's detail over the recording's, at least (0.91 on 20 sentences).
+constexpr double kGridBaseDetailLow = 0.85;
+// The lips' sharpness on the video over the recording's, at least: the mouth drawn sharpened
+// (0.97 on 20 sentences; 0.89 before the sharpening).
+constexpr double kGridLipSharpnessLow = 0.92;
 
 /// A plain sample of the mouth's view: skin, a red lip band across the middle with a dark line.
 cv::Mat skinAndLips(const PartView& v, cv::Rect* lips) {
@@ -156,5 +162,6 @@ TEST(Grain, OnGridS1TheGrainGivesTheVideoTheRecordingsDetail) {
   // The base face around the mask: its grain brings it nearer the recording's detail too.
   EXPECT_GT(after.lowerFace.outsideDetailOfRecording, before.lowerFace.outsideDetailOfRecording);
   EXPECT_GE(after.lowerFace.outsideDetailOfRecording, kGridBaseDetailLow);
+  EXPECT_GE(after.lowerFace.lipSharpnessOfRecording, kGridLipSharpnessLow);
   EXPECT_GE(after.closedMeasured, before.closedMeasured - kGridClosedMissesMore) << "the lips stay as they were";
 }

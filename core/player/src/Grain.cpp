@@ -126,8 +126,10 @@ void measureFrame(const TalkingHead& head, const ModelFrame& f, const cv::Mat& r
     const cv::Mat mask = opaqueRegion(*overlay, f.pose, head.camera(), recording.size());
     if (cv::countNonZero(mask) < 50) continue;
     cv::Mat rendered = recording.clone(), trial = recording.clone();
-    overlay->draw(rendered, *sample, f.pose, head.camera());
-    OverlayBlend grained;
+    OverlayBlend plain;  // as the 2.5D renderer draws the part, less the grain
+    plain.sharpen = p.name == parts::kMouth ? kMouthSharpen : 0.0;
+    overlay->draw(rendered, *sample, f.pose, head.camera(), plain);
+    OverlayBlend grained = plain;
     grained.grainSd = kTrialSd, grained.grainSeed = static_cast<uint64_t>(f.id);
     overlay->draw(trial, *sample, f.pose, head.camera(), grained);
     const double dr = pixelDetail(recording, mask, o.detailSigmaPx), dv = pixelDetail(rendered, mask, o.detailSigmaPx),
@@ -177,8 +179,11 @@ GrainReport calibrateGrain(const TalkingHead& head, const Session& session, cons
   }
   // Detail adds in quadrature with the grain's: rendered^2 + (sd u)^2, u (detail per grey level
   // of grain, where the renderer puts it) from the trial rendering.
-  for (const auto& [part, s] : sums) {
-    if (s.frames == 0) continue;
+  for (const std::string& part : o.parts) {  // in the order asked for
+    const auto found = sums.find(part);
+    if (found == sums.end() || found->second.frames == 0) continue;
+    if (std::any_of(r.parts.begin(), r.parts.end(), [&](const PartGrain& g) { return g.part == part; })) continue;
+    const Sums& s = found->second;
     PartGrain g;
     g.part = part, g.frames = s.frames;
     g.recordedDetail = s.recorded / s.frames, g.renderedDetail = s.rendered / s.frames;

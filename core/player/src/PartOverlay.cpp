@@ -55,8 +55,9 @@ ColourMatch colourMatch(const cv::Mat& src, const cv::Mat& face, const cv::Mat& 
 /// Where the grain goes (float 0..1, the box's size): skin, as the soft border's median shows
 /// it. Pixels redder than that skin by kLipRedness (the lips) or darker than kDarkShare of it
 /// (the line between the lips, the cavity) get none: they are smooth in a recording too, and
-/// noise there moves the lip edges an eye and the analysis read.
-cv::Mat skinWeight(const cv::Mat& src, const cv::Mat& border) {
+/// noise there moves the lip edges an eye and the analysis read. lipsToo: the lips count (where
+/// the sharpening goes: everything but the dark).
+cv::Mat skinWeight(const cv::Mat& src, const cv::Mat& border, bool lipsToo = false) {
   constexpr float kLipRedness = 0.08f, kDarkShare = 0.8f;
   cv::Mat red(src.size(), CV_32F), lum(src.size(), CV_32F);
   for (int y = 0; y < src.rows; ++y) {
@@ -81,10 +82,27 @@ cv::Mat skinWeight(const cv::Mat& src, const cv::Mat& border) {
     for (int x = 0; x < src.cols; ++x) {
       const float byRed = 1.0f - (red.at<float>(y, x) - skinRed) / kLipRedness;
       const float byLum = (lum.at<float>(y, x) - kDarkShare * skinLum) / ((1 - kDarkShare) * skinLum * 0.5f);
-      w.at<float>(y, x) = std::clamp(std::min(byRed, byLum), 0.0f, 1.0f);
+      w.at<float>(y, x) = std::clamp(lipsToo ? byLum : std::min(byRed, byLum), 0.0f, 1.0f);
     }
   cv::GaussianBlur(w, w, cv::Size(), 1.0);
   return w;
+}
+
+/// src (8-bit BGR) unsharp-masked in place: src + amount (src - Gaussian(src, 1 px)), weighted
+/// by skinWeight(..., lipsToo) so that the dark between the lips is left as it is.
+void sharpenExceptDark(cv::Mat& src, const cv::Mat& border, float amount) {
+  cv::Mat blur;
+  cv::GaussianBlur(src, blur, cv::Size(), 1.0);
+  const cv::Mat w = skinWeight(src, border, true);
+  for (int y = 0; y < src.rows; ++y) {
+    auto* s = src.ptr<cv::Vec3b>(y);
+    const auto* b = blur.ptr<cv::Vec3b>(y);
+    const float* wr = w.ptr<float>(y);
+    for (int x = 0; x < src.cols; ++x) {
+      const float k = amount * wr[x];
+      for (int c = 0; c < 3; ++c) s[x][c] = cv::saturate_cast<uint8_t>(s[x][c] + k * (s[x][c] - b[x][c]));
+    }
+  }
 }
 
 }  // namespace
@@ -212,7 +230,9 @@ void PartOverlay::draw(cv::Mat& frame, const cv::Mat& sample, const Pose& pose, 
   cv::remap(sample, src, map, cv::noArray(), cv::INTER_CUBIC, cv::BORDER_REPLICATE);
   cv::remap(alpha_, alpha, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
   const cv::Rect box(bx0, by0, bw, bh);
-  const cv::Mat covered = blend.matchColour || blend.grainSd > 0 ? softBorder(map, alpha) : cv::Mat();
+  const cv::Mat covered =
+      blend.matchColour || blend.grainSd > 0 || blend.sharpen > 0 ? softBorder(map, alpha) : cv::Mat();
+  if (blend.sharpen > 0) sharpenExceptDark(src, covered, static_cast<float>(blend.sharpen));
   ColourMatch match;
   if (blend.matchColour) match = colourMatch(src, frame(box), covered);
   cv::Mat grain;

@@ -27,7 +27,18 @@ struct OverlayBlend {
   /// compression and resampling took of the recording's pixel-scale detail) goes here; 0: none.
   double grainSd = 0;
   uint64_t grainSeed = 0;  ///< the noise of one frame (the same seed, the same picture)
+  /// Unsharp mask on the drawn sample (amount; Gaussian of 1 px), except on pixels darker than
+  /// 0.8 of the skin of the mask's soft border (the line between the lips, the cavity), which
+  /// sharpened read as a gap: gives back the edges the sample's two resamplings, its compression
+  /// and the junctions' blends soften. 0: none (default); the 2.5D renderer draws mouths with
+  /// kMouthSharpen.
+  double sharpen = 0;
 };
+
+/// The 2.5D renderer's unsharp amount for mouth samples. On GRID s1 (20 sentences left out) the
+/// lips' sharpness rose from 0.89 to 0.98 of the recording's, the closed frames measuring closed
+/// stayed 667 of 676; unmasked, 0.6 already cost 16 of them.
+inline constexpr double kMouthSharpen = 0.9;
 
 class PartOverlay {
  public:
