@@ -48,17 +48,18 @@ cv::Mat strip(const std::filesystem::path& video, cv::Point2d centre, cv::Size b
   const cv::Size cell(static_cast<int>(std::lround(box.width * o.scale)),
                       static_cast<int>(std::lround(box.height * o.scale)));
   cv::Mat out(cell.height, cell.width * o.frames + 4 * (o.frames - 1), CV_8UC3, cv::Scalar(40, 40, 40));
+  // The box, kept inside the frame where it fits (the chin of a low-set head near the bottom edge).
+  const int w = r->info().width, h = r->info().height;
+  const cv::Rect want(
+      std::clamp(static_cast<int>(std::lround(centre.x - box.width / 2.0)), 0, std::max(0, w - box.width)),
+      std::clamp(static_cast<int>(std::lround(centre.y - box.height * 0.3)), 0, std::max(0, h - box.height)), box.width,
+      box.height);
+  const cv::Rect have = want & cv::Rect(0, 0, w, h);
   // The strip starts 0.4 s in (past the silence before the first word).
   for (int k = 0; k < o.frames; ++k) {
     const int64_t n = std::min<int64_t>(r->frameCount() - 1, std::lround((0.4 + k * o.stepSeconds) * fps));
     const cv::Mat frame = r->frame(n);
     cv::Mat crop(box, CV_8UC3, cv::Scalar(0, 0, 0));
-    // Kept inside the frame where it fits (the chin of a low-set head near the bottom edge).
-    const int x0 = static_cast<int>(std::lround(centre.x - box.width / 2.0)),
-              y0 = static_cast<int>(std::lround(centre.y - box.height * 0.3));
-    const cv::Rect want(std::clamp(x0, 0, std::max(0, frame.cols - box.width)),
-                        std::clamp(y0, 0, std::max(0, frame.rows - box.height)), box.width, box.height);
-    const cv::Rect have = want & cv::Rect(0, 0, frame.cols, frame.rows);
     if (have.area() > 0) frame(have).copyTo(crop(cv::Rect(have.tl() - want.tl(), have.size())));
     cv::Mat big;
     cv::resize(crop, big, cell, 0, 0, cv::INTER_CUBIC);

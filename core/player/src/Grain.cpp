@@ -127,7 +127,7 @@ void measureFrame(const TalkingHead& head, const ModelFrame& f, const cv::Mat& r
     if (cv::countNonZero(mask) < 50) continue;
     cv::Mat rendered = recording.clone(), trial = recording.clone();
     OverlayBlend plain;  // as the 2.5D renderer draws the part, less the grain
-    plain.sharpen = p.name == parts::kMouth ? kMouthSharpen : 0.0;
+    plain.sharpen = partSharpen(p.name);
     overlay->draw(rendered, *sample, f.pose, head.camera(), plain);
     OverlayBlend grained = plain;
     grained.grainSd = kTrialSd, grained.grainSeed = static_cast<uint64_t>(f.id);

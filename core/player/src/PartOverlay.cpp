@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "thead/base/Error.h"
+#include "thead/model/HeadModel.h"
 
 namespace thead::core {
 
@@ -290,6 +291,8 @@ cv::Mat grainNoise(cv::Size size, double sd, uint64_t seed) {
   const double gain = cv::norm(k) * cv::norm(k);
   return blurred(cv::Rect(kPad, kPad, size.width, size.height)) * (sd / gain);
 }
+
+double partSharpen(const std::string& part) { return part == parts::kMouth ? kMouthSharpen : 0.0; }
 
 cv::Mat withGrain(const cv::Mat& bgr, double sd, uint64_t seed) {
   THEAD_ASSERT(bgr.type() == CV_8UC3, "8-bit BGR");

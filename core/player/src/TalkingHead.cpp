@@ -259,14 +259,14 @@ class HeadRenderer25d final : public HeadRenderer {
     blend.grainSd = h_.grainSd(parts::kMouth);
     blend.grainSeed = static_cast<uint64_t>(f.base) * 0x100000001b3ULL ^ static_cast<uint64_t>(f.mouth) * 31 ^
                       static_cast<uint64_t>(f.mouthBlend + 1);
-    blend.sharpen = kMouthSharpen;
+    blend.sharpen = partSharpen(parts::kMouth);
     h_.overlay(parts::kMouth)->draw(img, mouthSample(cache_, f), pose, h_.camera(), blend);
-    blend.sharpen = 0;
     if (f.eyes >= 0)
       for (const char* part : {parts::kEyeLeft, parts::kEyeRight})
         if (const PartOverlay* o = h_.overlay(part)) {
           blend.grainSeed = blend.grainSeed * 6364136223846793005ULL + 1442695040888963407ULL;
           blend.grainSd = h_.grainSd(part);
+          blend.sharpen = partSharpen(part);
           o->draw(img, cache_.get(part, f.eyes), pose, h_.camera(), blend);
         }
     return img;

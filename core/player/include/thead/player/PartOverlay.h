@@ -5,6 +5,8 @@
 // every frame pixel inside the projected grid reads the sample where it came from (bilinear)
 // and blends it through the part's alpha mask: D' = a S + (1 - a) D.
 
+#include <string>
+
 #include <opencv2/core.hpp>
 
 #include "thead/geometry/Camera.h"
@@ -36,9 +38,12 @@ struct OverlayBlend {
 };
 
 /// The 2.5D renderer's unsharp amount for mouth samples. On GRID s1 (20 sentences left out) the
-/// lips' sharpness rose from 0.89 to 0.98 of the recording's, the closed frames measuring closed
+/// lips' sharpness rose from 0.89 to 0.97 of the recording's, the closed frames measuring closed
 /// stayed 667 of 676; unmasked, 0.6 already cost 16 of them.
 inline constexpr double kMouthSharpen = 0.9;
+/// OverlayBlend::sharpen as the 2.5D renderer draws a part: kMouthSharpen for the mouth, else 0.
+/// The renderer, the grain calibration and the mask editor's preview all draw with it.
+double partSharpen(const std::string& part);
 
 class PartOverlay {
  public:
