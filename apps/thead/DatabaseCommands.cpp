@@ -274,6 +274,10 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   bd->add_option("--base-crf", b->options.baseCodec.crf,
                  "codec quality of the base-face crops of the 2.5D renderer (default 28)")
       ->check(CLI::Range(0, 51));
+  bd->add_option("--base-margin", b->options.baseMargin,
+                 "base-face crops: the head's width and height above its centre times this (default 2: the hair, "
+                 "ears and shoulders the base frame's, not the backdrop's)")
+      ->check(CLI::Range(1.0, 4.0));
   bd->add_option("--preset", b->options.codec.preset, "x264/x265 preset of the mouth samples (default slow)");
   auto codecName = std::make_shared<std::string>("hevc");
   bd->add_option("--codec", *codecName, "sample codec: hevc (default) or h264")->check(CLI::IsMember({"hevc", "h264"}));

@@ -120,7 +120,7 @@ void runFinalVideo(const EvaluateArgs& a, const std::vector<std::string>& evalua
                 number(s.lowerFace.chinRecordedCorrelation, 3).c_str(), number(s.lowerFace.chinSpread, 2).c_str(),
                 number(s.lowerFace.recordedChinSpread, 2).c_str());
   for (const auto& f : r.failures) std::printf("final video failed: %s\n", f.c_str());
-  std::printf("%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str());
+  std::printf("%s\n%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str(), r.baseFrameSummary().c_str());
   if (!a.strips.empty())
     std::printf("blind strips: %zu pairs in %s (the key in key.tsv: write your guesses before reading it)\n",
                 r.strips.size(), a.strips.c_str());
@@ -297,7 +297,8 @@ void addEvaluateCommand(CLI::App& app, CommandRun& run) {
                 "SESSION: after the leave-one-out, synthesize sentences of this (the model's) session with themselves "
                 "left out, render them to MP4 and analyse the MP4 with the session's training: its opening against "
                 "the chosen samples' and the recording's, and the lower face (the chin against the chosen samples' "
-                "and the recording's; light and detail across the mouth mask's border against the recording's)");
+                "and the recording's; light and detail across the mouth mask's border against the recording's), "
+                "and base frames drawn alone against their recordings (what the backdrop shows beyond the crop)");
   e->add_option("--final-video-count", a->finalVideoCount,
                 "sentences for --final-video, spread over those evaluated (default 20)")
       ->check(CLI::Range(1, 100000));

@@ -44,7 +44,7 @@ inline std::filesystem::path talentAppFixture() {
 inline std::filesystem::path gridAppFixture() {
   const std::filesystem::path grid = sharedDataPath("grid/s1");
   if (grid.empty()) return {};
-  return cachedFixture("apps-grid-v2", [&](const std::filesystem::path& work) {
+  return cachedFixture("apps-grid-v3", [&](const std::filesystem::path& work) {
     core::NullProgress np;
     core::importRecordings(grid, work / "s", core::ImportOptions{core::ImportLayout::Grid}, np);
     core::Session s = core::Session::open(work / "s");

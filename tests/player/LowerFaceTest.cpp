@@ -38,6 +38,10 @@ constexpr double kDetailShare = 0.15;  // a band's detail ratio on a synthetic v
 constexpr double kGridChinCorrelation = 0.7;
 constexpr double kGridChinSpreadShare = 0.6;  // the video's chin moves at least this share of the recording's
 constexpr double kGridBorderGreyLevels = 6;   // inside-minus-outside step, video against recording
+// The base frames drawn alone against their recordings: the share of the frame outside the crop
+// that is wrong (hair and shoulders the backdrop shows). 20 sentences: 2.9% with crops of the
+// head's width x 1.1, 1.3% at x 1.5, 0.6% at x 2 (the default).
+constexpr double kGridBaseWrongShare = 0.015;
 
 PartView viewOf(int w, int h, double pxPerMm, glm::dvec2 origin) {
   PartView v;
@@ -147,8 +151,10 @@ TEST(LowerFace, OnGridS1TheSynthesisChinFollowsTheChosenSamples) {
   FinalVideoOptions o;
   for (const char* id : {"bbaf2n", "lbaq6p", "prap5s", "srabzn"}) o.sentences.push_back(id);
   const FinalVideoReport r = checkFinalVideo(th, s, faceModel, camera, o, np);
-  std::printf("%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str());
+  std::printf("%s\n%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str(), r.baseFrameSummary().c_str());
   ASSERT_EQ(r.sentences.size(), 4u);
+  EXPECT_EQ(r.baseFrames.frames, 4 * o.baseFramesPerSentence);
+  EXPECT_LT(r.baseFrames.outsideWrongShare, kGridBaseWrongShare);
   EXPECT_GE(r.lowerFace.chinChosenCorrelation, kGridChinCorrelation);
   EXPECT_GE(r.lowerFace.chinSpread, kGridChinSpreadShare * r.lowerFace.recordedChinSpread);
   EXPECT_NEAR(r.lowerFace.meanStep, r.lowerFace.recordedMeanStep, kGridBorderGreyLevels);

@@ -142,6 +142,21 @@ TEST(PartOverlay, DrawsASampleBackWhereItWasCut) {
   EXPECT_EQ(bgra.channels(), 4);
 }
 
+TEST(PartOverlay, ACropFeathersIntoTheFrameButNotAlongTheFramesOwnEdges) {
+  // A white crop in the bottom-left corner of a black frame: its top and right sides blend into
+  // the frame; its left and bottom sides are the frame's edges, nothing to blend into.
+  cv::Mat frame(80, 100, CV_8UC3, cv::Scalar(0, 0, 0)), crop(30, 40, CV_8UC3, cv::Scalar(255, 255, 255));
+  pasteFeathered(frame, crop, {0, 50}, 4);
+  auto at = [&](int x, int y) { return static_cast<int>(frame.at<cv::Vec3b>(y, x)[0]); };
+  EXPECT_EQ(at(0, 79), 255);   // the frame's corner
+  EXPECT_EQ(at(0, 65), 255);   // along the left edge
+  EXPECT_EQ(at(20, 79), 255);  // along the bottom edge
+  EXPECT_LT(at(20, 50), 100);  // the crop's top side, inside the frame: feathered
+  EXPECT_LT(at(39, 65), 100);  // its right side
+  EXPECT_EQ(at(20, 65), 255);  // inside
+  EXPECT_EQ(at(60, 65), 0);    // beyond it
+}
+
 TEST(HeadRenderer, AModelFrameRenderedFromItsOwnSamplesIsTheRecordedFrame) {
   Fixture& f = fixture();
   const TalkingHead& th = *f.th;
@@ -656,6 +671,8 @@ namespace {
 // s1: 0.910 over 20).
 constexpr double kFinalVideoChosenCorrelation = 0.8;
 constexpr double kFinalVideoClosedShare = 0.9;  // frames showing a closed sample that measure closed
+constexpr double kBaseFrameGreyLevels = 5;      // a base frame drawn alone against its recording, inside the crop (3.0)
+constexpr double kBaseFrameWrongShare = 0.01;   // ... the share of the frame outside it that is wrong
 
 TEST(FinalVideo, TheAnalysisOfTheRenderedVideoReadsTheChosenMouths) {
   Fixture& f = fixture();
@@ -671,8 +688,12 @@ TEST(FinalVideo, TheAnalysisOfTheRenderedVideoReadsTheChosenMouths) {
   o.sentences = {s.sentences()[0].id, s.sentences()[1].id, "no-such-sentence"};
   o.workDir = f.dir / "final";
   const FinalVideoReport r = checkFinalVideo(*f.th, s, faceModel, camera, o, np);
-  std::printf("%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str());
+  std::printf("%s\n%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str(), r.baseFrameSummary().c_str());
   ASSERT_EQ(r.sentences.size(), 2u);
+  // The base frames drawn alone are the recorded frames they were cut from.
+  EXPECT_EQ(r.baseFrames.frames, 2 * o.baseFramesPerSentence);
+  EXPECT_LT(r.baseFrames.insideError, kBaseFrameGreyLevels);
+  EXPECT_LT(r.baseFrames.outsideWrongShare, kBaseFrameWrongShare);
   ASSERT_EQ(r.failures.size(), 1u);  // the sentence not in the session: reported, the rest went on
   EXPECT_NE(r.failures[0].find("no-such-sentence"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(o.workDir / (s.sentences()[0].id + ".mp4")));

@@ -26,6 +26,7 @@ bool BuildModelOptions::isValid(std::string* why) const {
   if (!codec.isValid(&w)) return bad("codec: " + w);
   if (!baseCodec.isValid(&w)) return bad("base-face codec: " + w);
   if (!eyeCodec.isValid(&w)) return bad("eye codec: " + w);
+  if (!(baseMargin >= 1 && baseMargin <= 4)) return bad("the base-face margin must be between 1 and 4");
   if (jobs < 0) return bad("jobs must be 0 (one per core) or more");
   if (!(resolutionScale > 0.1 && resolutionScale <= 4)) return bad("the resolution scale must be between 0.1 and 4");
   if (poseOutlierDeg < 0) return bad("the pose-outlier threshold must be 0 (off) or positive");

@@ -201,12 +201,13 @@ std::optional<PartPlan> planBaseFace(const BuildModelInputs& in, const std::vect
   PartPlan b;
   b.name = parts::kBase;
   b.normalized = false;
-  b.width = std::min(imageW / 2 * 2, 2 * static_cast<int>(std::ceil(wMax * 1.1 / 2)));
+  const double margin = options.baseMargin;
+  b.width = std::min(imageW / 2 * 2, 2 * static_cast<int>(std::ceil(wMax * margin / 2)));
   // Down to the frame's bottom edge where asked: the neck and shoulders come with the base frame
   // instead of the backdrop's, which were another sentence's (a seam at the collar).
   const double below = options.baseToBottom ? std::max(belowMax * 1.1, bottomMax) : belowMax * 1.1;
-  b.height = std::min(imageH / 2 * 2, 2 * static_cast<int>(std::ceil((aboveMax * 1.1 + below) / 2)));
-  b.cropAbove = std::min(b.height, static_cast<int>(std::lround(aboveMax * 1.1)));
+  b.height = std::min(imageH / 2 * 2, 2 * static_cast<int>(std::ceil((aboveMax * margin + below) / 2)));
+  b.cropAbove = std::min(b.height, static_cast<int>(std::lround(aboveMax * margin)));
   b.codec = options.baseCodec;
   if (b.width >= 16 && b.height >= 16) return b;
   return std::nullopt;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <opencv2/imgproc.hpp>
+
 #include "thead/analysis/FaceTrack.h"
 #include "thead/analysis/SessionAnalysis.h"
 #include "thead/base/Error.h"
@@ -13,6 +15,7 @@
 #include "thead/media/VideoReader.h"
 #include "thead/model/GenericHead.h"
 #include "thead/player/LowerFace.h"
+#include "thead/player/TalkingHead.h"
 
 namespace thead::core {
 
@@ -25,6 +28,8 @@ bool FinalVideoOptions::isValid(std::string* why) const {
   if (!(closedMm >= 0) || !(chosenClosedMm >= 0)) return fail("final video: the closed thresholds must be >= 0");
   if (!(synthesis.fps >= 0)) return fail("final video: the frame rate must be >= 0 (0: the recording's)");
   if (!stripsDir.empty() && !strips.isValid(why)) return false;
+  if (baseFramesPerSentence < 0) return fail("final video: base frames per sentence must be >= 0");
+  if (!(baseWrongLevels > 0)) return fail("final video: the base frames' wrong-pixel threshold must be > 0");
   return true;
 }
 
@@ -54,7 +59,73 @@ std::string FinalVideoReport::lowerFaceSummary() const {
   return b;
 }
 
+std::string FinalVideoReport::baseFrameSummary() const {
+  char b[400];
+  std::snprintf(b, sizeof b,
+                "base frames: %d drawn alone against their recordings are off by %.1f grey levels inside the crop "
+                "and %.1f outside it; %.1f%% of the frame outside the crop is wrong (hair, shoulders left to the "
+                "backdrop)",
+                baseFrames.frames, baseFrames.insideError, baseFrames.outsideError,
+                100.0 * baseFrames.outsideWrongShare);
+  return b;
+}
+
 namespace {
+
+/// Sums of the base frames' errors over the sentences (BaseFrameFigures once divided).
+struct BaseFrameSums {
+  int frames = 0;
+  double inside = 0, outside = 0, wrong = 0;
+  int64_t insidePixels = 0, outsidePixels = 0;
+};
+
+/// A few of the plan's base frames (evenly spread) drawn alone and compared with the recorded
+/// frames they come from.
+void measureBaseFrames(const TalkingHead& head, const Session& session, const AnimationPlan& plan,
+                       const FinalVideoOptions& o, BaseFrameSums& sums) {
+  if (!head.hasBaseFace() || o.baseFramesPerSentence == 0 || plan.frames.empty()) return;
+  const int n = std::min<int>(o.baseFramesPerSentence, static_cast<int>(plan.frames.size()));
+  for (int k = 0; k < n; ++k) {
+    const int64_t id = plan.frames[(2 * k + 1) * plan.frames.size() / (2 * n)].base;
+    if (id < 0) continue;
+    const ModelFrame& mf = head.frame(id);
+    const Sentence* from = session.find(mf.sentence);
+    const auto origin = head.database().sampleOrigin(parts::kBase, id);
+    if (!from || !origin) continue;
+    auto reader = VideoReader::open(session.resolve(from->video));
+    if (mf.frame < 0 || mf.frame >= reader->frameCount()) continue;
+    cv::Mat recorded = reader->frame(mf.frame), drawn = renderBaseFrame(head, id);
+    if (recorded.size() != drawn.size()) continue;
+    if (recorded.channels() == 1) cv::cvtColor(recorded, recorded, cv::COLOR_GRAY2BGR);
+    cv::Mat a, b, diff;
+    cv::cvtColor(drawn, a, cv::COLOR_BGR2GRAY), cv::cvtColor(recorded, b, cv::COLOR_BGR2GRAY);
+    cv::absdiff(a, b, diff);
+    const auto crop = head.database().sample(parts::kBase, id);
+    const cv::Rect r = cv::Rect(*origin, crop ? crop->size() : cv::Size()) & cv::Rect(0, 0, diff.cols, diff.rows);
+    cv::Mat inside = cv::Mat::zeros(diff.size(), CV_8U);
+    inside(r).setTo(255);
+    const int64_t in = r.area(), out = static_cast<int64_t>(diff.total()) - in;
+    sums.inside += cv::sum(diff(r))[0];
+    sums.outside += cv::sum(diff)[0] - cv::sum(diff(r))[0];
+    cv::Mat wrong = (diff > o.baseWrongLevels) & ~inside;
+    sums.wrong += cv::countNonZero(wrong);
+    sums.insidePixels += in, sums.outsidePixels += out;
+    ++sums.frames;
+  }
+}
+
+BaseFrameFigures baseFrameFigures(const BaseFrameSums& s) {
+  BaseFrameFigures f;
+  f.frames = s.frames;
+  if (s.insidePixels > 0) f.insideError = s.inside / static_cast<double>(s.insidePixels);
+  if (s.outsidePixels > 0) {
+    f.outsideError = s.outside / static_cast<double>(s.outsidePixels);
+    f.outsideWrongShare = s.wrong / static_cast<double>(s.insidePixels + s.outsidePixels);
+  } else if (s.frames > 0) {
+    f.outsideError = 0, f.outsideWrongShare = 0;
+  }
+  return f;
+}
 
 /// The chin of the samples the script shows at each output frame (blended as the opening is).
 std::vector<double> chosenChin(const TalkingHead& head, const AnimationPlan& plan, const LowerFaceMeter& meter) {
@@ -170,7 +241,8 @@ void writeStripKey(const std::filesystem::path& file, const std::vector<BlindStr
 /// One sentence synthesized, rendered to `video` and analysed; its three openings per frame.
 FinalVideoSentence checkSentence(const TalkingHead& head, const Session& session, const FaceModel& faceModel,
                                  const CameraIntrinsics& camera, const FinalVideoOptions& o, const Sentence& sen,
-                                 const std::filesystem::path& video, FinalVideoReport& report) {
+                                 const std::filesystem::path& video, FinalVideoReport& report,
+                                 BaseFrameSums& baseSums) {
   if (sen.labels.empty()) throw DataError("not labelled yet (thead session label)");
   SpeechInput in;
   in.audio = session.resolve(sen.audio.empty() ? sen.video : sen.audio);
@@ -204,6 +276,7 @@ FinalVideoSentence checkSentence(const TalkingHead& head, const Session& session
   r.chosenCorrelation = pearson(measured, chosenFound);
   r.recordedCorrelation = pearson(measured, recordedFound);
   if (o.lowerFace) measureLowerFace(head, session, sen, video, analysed.track, recorded, plan, r);
+  measureBaseFrames(head, session, plan, o, baseSums);
   if (!o.stripsDir.empty()) {
     char name[32];
     std::snprintf(name, sizeof name, "pair-%02zu.png", report.strips.size() + 1);
@@ -228,6 +301,7 @@ FinalVideoReport checkFinalVideo(const TalkingHead& head, const Session& session
                 ("thead-final-video-" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()))
           : o.workDir;
   std::filesystem::create_directories(dir);
+  BaseFrameSums baseSums;
   for (size_t k = 0; k < o.sentences.size(); ++k) {
     if (progress.cancelRequested()) break;
     progress.report(static_cast<double>(k) / o.sentences.size(), "final video: " + o.sentences[k]);
@@ -237,7 +311,8 @@ FinalVideoReport checkFinalVideo(const TalkingHead& head, const Session& session
       continue;
     }
     try {
-      FinalVideoSentence r = checkSentence(head, session, faceModel, camera, o, *sen, dir / (sen->id + ".mp4"), report);
+      FinalVideoSentence r =
+          checkSentence(head, session, faceModel, camera, o, *sen, dir / (sen->id + ".mp4"), report, baseSums);
       report.sentences.push_back(r);
     } catch (const Error& e) {
       report.failures.push_back(sen->id + ": " + e.what());
@@ -251,6 +326,7 @@ FinalVideoReport checkFinalVideo(const TalkingHead& head, const Session& session
   report.chosenCorrelation = finiteMean(chosen);
   report.recordedCorrelation = finiteMean(recorded);
   report.lowerFace = meanFigures(report.sentences);
+  report.baseFrames = baseFrameFigures(baseSums);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.report(1.0, "final video");
   return report;

@@ -311,14 +311,19 @@ cv::Mat withGrain(const cv::Mat& bgr, double sd, uint64_t seed) {
 void pasteFeathered(cv::Mat& frame, const cv::Mat& crop, cv::Point origin, int feather) {
   THEAD_ASSERT(frame.type() == CV_8UC3 && crop.type() == CV_8UC3, "8-bit BGR images");
   const cv::Rect r = cv::Rect(origin, crop.size()) & cv::Rect(0, 0, frame.cols, frame.rows);
+  // A side on the frame's own edge is not feathered: nothing beyond it to blend into (a crop
+  // down to the bottom edge would otherwise fade its shoulders into the backdrop's).
+  constexpr int kFar = 1 << 20;
+  const bool top = origin.y > 0, bottom = origin.y + crop.rows < frame.rows;
+  const bool left = origin.x > 0, right = origin.x + crop.cols < frame.cols;
   for (int y = r.y; y < r.y + r.height; ++y) {
     const int cy = y - origin.y;
-    const int dy = std::min(cy, crop.rows - 1 - cy);
+    const int dy = std::min(top ? cy : kFar, bottom ? crop.rows - 1 - cy : kFar);
     const auto* sr = crop.ptr<cv::Vec3b>(cy);
     auto* dr = frame.ptr<cv::Vec3b>(y);
     for (int x = r.x; x < r.x + r.width; ++x) {
       const int cx = x - origin.x;
-      const int d = std::min({dy, cx, crop.cols - 1 - cx});
+      const int d = std::min({dy, left ? cx : kFar, right ? crop.cols - 1 - cx : kFar});
       if (feather <= 0 || d >= feather) {
         dr[x] = sr[cx];
         continue;

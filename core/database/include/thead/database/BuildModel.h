@@ -32,8 +32,12 @@ struct BuildModelOptions {
   /// and a key every 20 (their denser streams decode slower).
   SampleCodecOptions eyeCodec{SampleCodecKind::Hevc, 22, "medium", 20, true};
   SampleCodecOptions baseCodec{SampleCodecKind::Hevc, 28, "medium", 15, false};  ///< compression of the base-face crops
-  bool baseFace = true;          ///< store base-face crops (for the 2.5D renderer)
-  bool baseToBottom = true;      ///< base-face crops reach the frame's bottom edge (neck and shoulders)
+  bool baseFace = true;      ///< store base-face crops (for the 2.5D renderer)
+  bool baseToBottom = true;  ///< base-face crops reach the frame's bottom edge (neck and shoulders)
+  /// Base-face crops span the base part's projected width, and its height above its centre,
+  /// times this (the hair and ears stand out of the head model's base part; the backdrop shows
+  /// beyond the crop). Default 2 (docs/player.md, "The base frame's crop").
+  double baseMargin = 2.0;
   double resolutionScale = 1.0;  ///< times the resolution that keeps the parts' pixel count
   double keepVariance = 0.95;    ///< PCA: share of the variance the components keep
   int maxComponents = 30;        ///< PCA: at most this many components

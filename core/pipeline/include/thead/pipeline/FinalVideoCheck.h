@@ -30,6 +30,9 @@ struct FinalVideoOptions {
   /// sentence, which strip is the synthesis); empty: none.
   std::filesystem::path stripsDir;
   BlindStripOptions strips;
+  int baseFramesPerSentence = 4;  ///< base frames drawn alone and compared with their recordings (0: none)
+  double baseWrongLevels =
+      16;  ///< a drawn base frame's pixel off its recording by more than this is wrong, grey levels
   FinalVideoOptions() { synthesis.fps = 0; }
   bool isValid(std::string* why = nullptr) const;
 };
@@ -52,6 +55,17 @@ struct LowerFaceFigures {
   double lipSharpnessOfRecording = NAN;
 };
 
+/// The base frames the videos played (the 2.5D renderer's recorded face) drawn alone over the
+/// backdrop, as the renderer draws them, against the recorded frames they were cut from: inside
+/// the crop the error is its compression; outside it the backdrop shows, and where the talent's
+/// hair or shoulders reached beyond the crop, a viewer sees a cut or a ghost there.
+struct BaseFrameFigures {
+  int frames = 0;
+  double insideError = NAN;        ///< mean |drawn - recorded| luminance inside the crop, grey levels
+  double outsideError = NAN;       ///< the same outside the crop
+  double outsideWrongShare = NAN;  ///< share of the frame's pixels outside the crop off by more than baseWrongLevels
+};
+
 struct FinalVideoSentence {
   std::string id;
   int frames = 0;                    ///< output frames analysed with the face found
@@ -69,10 +83,13 @@ struct FinalVideoReport {
   int closedMeasured = 0;             ///< ... of those the video's analysis measures closed
   std::vector<std::string> failures;  ///< sentences that could not be synthesized or analysed, with why
   std::vector<BlindStripKey> strips;  ///< the key of each pair of strips written, in pair order
+  BaseFrameFigures baseFrames;        ///< over all the sentences' base frames drawn
   double seconds = 0;
   std::string summary() const;
   /// The lower-face figures, one line.
   std::string lowerFaceSummary() const;
+  /// The base frames' figures, one line.
+  std::string baseFrameSummary() const;
 };
 
 /// Synthesizes each sentence from its recording and labels (the session's) with it left out of
