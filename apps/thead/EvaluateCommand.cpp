@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include <opencv2/core.hpp>
 
@@ -93,6 +96,13 @@ std::string summaryLine(const core::EvaluationReport& s) {
 /// themselves left out, rendered and analysed back with the session's training
 /// (FinalVideoCheck.h).
 void runFinalVideo(const EvaluateArgs& a, const std::vector<std::string>& evaluated) {
+#ifdef __GLIBC__
+  // libx264's macroblock-tree reads memory it has not written: the second and later videos a
+  // process encodes came out differently run to run, and the figures with them (the first, on
+  // fresh memory, did not). Memory handed out filled with one byte makes every run the same
+  // (docs/player.md, "Repeatable figures").
+  mallopt(M_PERTURB, 0x55);
+#endif
   const core::Session session = core::Session::open(a.finalVideo);
   const std::filesystem::path training =
       a.training.empty() ? session.trainingFile() : std::filesystem::path(a.training);

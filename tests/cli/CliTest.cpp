@@ -698,6 +698,11 @@ TEST(Cli, TalentRecordAndSheet) {
   EXPECT_NE(sy.output.find("first frame after"), std::string::npos) << sy.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "bob.mp4"));
   EXPECT_NE(thead::test::readBytes(dir / "bob.json").find("\"mouth\""), std::string::npos);
+  // The same command makes the same file (the video's figures must not move between runs).
+  auto again = runCommand(cli("synth --model " + m + " \"Bob made a map.\" -o " + q(dir / "bob2.mp4")));
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_TRUE(thead::test::readBytes(dir / "bob.mp4") == thead::test::readBytes(dir / "bob2.mp4"))
+      << "two runs of the same synth made different MP4s";
   auto cl = runCommand(cli("closures " + m + " --suggest"));
   ASSERT_EQ(cl.status, 0) << cl.output;
   EXPECT_NE(cl.output.find("closures (m, b, p)"), std::string::npos) << cl.output;

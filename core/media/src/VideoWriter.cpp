@@ -1,6 +1,7 @@
 #include "thead/media/VideoWriter.h"
 
 #include <cstdio>
+#include <cstring>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -14,6 +15,11 @@ extern "C" {
 }
 
 namespace thead::core {
+
+namespace {
+constexpr int kEncoderThreads = 4;  ///< libx264's frame threads, whatever the machine's cores
+constexpr int kSwsPadding = 64;     ///< bytes after each source row that swscale may read
+}  // namespace
 
 bool VideoWriterOptions::isValid(std::string* why) const {
   auto bad = [&](const std::string& w) {
@@ -39,6 +45,7 @@ struct VideoWriter::Impl {
   ff::FramePtr vframe, aframe;
   ff::PacketPtr pkt;
   ff::SwsPtr sws;
+  cv::Mat padded;         ///< the frame as swscale reads it: BGR rows, each with its last pixel repeated after it
   AudioBuffer audio;      // resampled to the encoder's rate
   int64_t audioNext = 0;  // next sample frame to encode
   int64_t frames = 0;
@@ -125,6 +132,8 @@ VideoWriter::VideoWriter(const std::filesystem::path& path, int width, int heigh
   av_opt_set(m.venc->priv_data, "preset", options.preset.c_str(), 0);
   av_opt_set(m.venc->priv_data, "crf", std::to_string(options.crf).c_str(), 0);
   av_opt_set(m.venc->priv_data, "profile", "high", 0);
+  // A fixed thread count: the file does not depend on the machine's cores.
+  m.venc->thread_count = kEncoderThreads;
   m.check(avcodec_open2(m.venc.get(), vc, nullptr), "cannot open the H.264 encoder");
   m.vst = avformat_new_stream(m.fmt.get(), nullptr);
   m.vst->time_base = tb;
@@ -208,8 +217,18 @@ void VideoWriter::write(const cv::Mat& frame) {
     ff::setSwsColour(m.sws.get(), m.venc->colorspace, m.height, false, false);
   }
   m.check(av_frame_make_writable(m.vframe.get()), "video frame");
-  const uint8_t* src[1] = {bgr.data};
-  int srcStride[1] = {static_cast<int>(bgr.step[0])};
+  // swscale reads a little past the end of each row of its source, and what it reads there
+  // reaches the picture: the frame goes to it in a buffer of our own, each row followed by its
+  // last pixel repeated (as if the edge went on), instead of the next row's first pixels or, after
+  // the last row, whatever the heap held (the same frames made different files before).
+  if (m.padded.empty()) m.padded = cv::Mat::zeros(m.height + 1, m.width * 3 + kSwsPadding, CV_8UC1);
+  for (int y = 0; y < m.height; ++y) {
+    uint8_t* d = m.padded.ptr(y);
+    std::memcpy(d, bgr.ptr(y), static_cast<size_t>(m.width) * 3);
+    for (int k = m.width * 3; k < m.padded.cols; ++k) d[k] = d[k - 3];
+  }
+  const uint8_t* src[1] = {m.padded.data};
+  int srcStride[1] = {static_cast<int>(m.padded.step[0])};
   sws_scale(m.sws.get(), src, srcStride, 0, m.height, m.vframe->data, m.vframe->linesize);
   m.vframe->pts = m.frames;
   m.check(avcodec_send_frame(m.venc.get(), m.vframe.get()), "video encoding failed");
