@@ -97,11 +97,11 @@ std::string summaryLine(const core::EvaluationReport& s) {
 /// (FinalVideoCheck.h).
 void runFinalVideo(const EvaluateArgs& a, const std::vector<std::string>& evaluated) {
 #ifdef __GLIBC__
-  // libx264's macroblock-tree reads memory it has not written: the second and later videos a
-  // process encodes came out differently run to run, and the figures with them (the first, on
-  // fresh memory, did not). Memory handed out filled with one byte makes every run the same
-  // (docs/player.md, "Repeatable figures").
-  mallopt(M_PERTURB, 0x55);
+  // libx264's macroblock-tree reads memory it has not written: the videos a process encodes
+  // came out differently run to run, and the figures with them. glibc handing out every
+  // allocation zeroed (the complement of 0xFF) makes every run the same (docs/player.md,
+  // "Repeatable figures").
+  mallopt(M_PERTURB, 0xFF);
 #endif
   const core::Session session = core::Session::open(a.finalVideo);
   const std::filesystem::path training =
