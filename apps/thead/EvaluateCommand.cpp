@@ -324,7 +324,8 @@ void addEvaluateCommand(CLI::App& app, CommandRun& run) {
       "lower face 160 ms apart from the synthesis and from the recording, one above the other in random "
       "order; which is which in DIR/key.tsv");
   e->add_option("--strips-seed", a->stripsSeed,
-                "with --strips: another value draws other orders for the same videos (default 0)");
+                "with --strips: another value draws other orders for the same videos, and other frames: each "
+                "pair's strips start at a moment drawn after 0.4 s (default 0: 0.4 s in)");
   addSelectionOptions(e, a->options);
   e->callback([a, &run] { run = [a] { return runEvaluate(*a); }; });
 }

@@ -64,6 +64,39 @@ TEST(BlindStrips, TheKeySaysWhichStripIsTheSynthesisAndBothOrdersOccur) {
   EXPECT_EQ(orders.size(), 2u) << "the order is drawn, not fixed";
 }
 
+TEST(BlindStrips, AnotherSetStartsElsewhereAtTheSameMomentInBothStrips) {
+  // Frames whose grey level is their index: a cell's grey says which frame it shows.
+  test::TempDir dir;
+  for (const char* name : {"synth.mp4", "record.mp4"}) {
+    VideoWriterOptions vo;
+    vo.rate = FrameRate{{25, 1}};
+    VideoWriter w(dir / name, 160, 120, vo);
+    for (int i = 0; i < 100; ++i) w.write(cv::Mat(120, 160, CV_8UC3, cv::Scalar::all(2 * i + 20)));
+    w.finish();
+  }
+  auto firstCells = [&](uint64_t orderSeed) {
+    BlindStripOptions o;
+    o.orderSeed = orderSeed;
+    const fs::path pic = dir / ("set-" + std::to_string(orderSeed) + ".png");
+    writeBlindStrips(dir / "synth.mp4", mouthTrack(), dir / "record.mp4", mouthTrack(), "s1", pic, 3, o);
+    const cv::Mat page = cv::imread(pic.string());
+    return std::pair<int, int>(page.at<cv::Vec3b>(60, 100)[1], page.at<cv::Vec3b>(120 + 12 + 60, 100)[1]);
+  };
+  const auto first = firstCells(0);
+  EXPECT_NEAR(first.first, 2 * 10 + 20, 3) << "the default set starts 0.4 s in (frame 10)";
+  std::set<int> starts;
+  for (uint64_t set = 1; set <= 6; ++set) {
+    const auto cells = firstCells(set);
+    EXPECT_NEAR(cells.first, cells.second, 3) << "both strips of a pair show the same moment";
+    // Ten frames span 1.44 s; the last frame starts at 3.96 s: a start from 0.4 s to 2.52 s
+    // (frames 10 to 63).
+    EXPECT_GE(cells.first, 2 * 10 + 20 - 3);
+    EXPECT_LE(cells.first, 2 * 63 + 20 + 3);
+    starts.insert(cells.first / 8);
+  }
+  EXPECT_GE(starts.size(), 3u) << "other sets start elsewhere";
+}
+
 TEST(BlindStrips, NoMouthInEitherVideoIsAClearError) {
   test::TempDir dir;
   flatVideo(dir / "a.mp4", {0, 0, 220});

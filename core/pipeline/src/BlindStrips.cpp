@@ -41,8 +41,17 @@ bool meanMouth(const FaceTrack& t, cv::Point2d& centre, double& width) {
   return true;
 }
 
+constexpr double kFirstStripSeconds = 0.4;  ///< the default strips' start, past the silence before the first word
+
+/// A video's length, seconds (its last frame's start).
+double videoSeconds(const std::filesystem::path& video) {
+  auto r = VideoReader::open(video);
+  return static_cast<double>(r->frameCount() - 1) / r->info().rate.perSecond();
+}
+
 /// One strip: the box around `centre` of each chosen frame, side by side, enlarged.
-cv::Mat strip(const std::filesystem::path& video, cv::Point2d centre, cv::Size box, const BlindStripOptions& o) {
+cv::Mat strip(const std::filesystem::path& video, cv::Point2d centre, cv::Size box, double startSeconds,
+              const BlindStripOptions& o) {
   auto r = VideoReader::open(video);
   const double fps = r->info().rate.perSecond();
   const cv::Size cell(static_cast<int>(std::lround(box.width * o.scale)),
@@ -55,9 +64,8 @@ cv::Mat strip(const std::filesystem::path& video, cv::Point2d centre, cv::Size b
       std::clamp(static_cast<int>(std::lround(centre.y - box.height * 0.3)), 0, std::max(0, h - box.height)), box.width,
       box.height);
   const cv::Rect have = want & cv::Rect(0, 0, w, h);
-  // The strip starts 0.4 s in (past the silence before the first word).
   for (int k = 0; k < o.frames; ++k) {
-    const int64_t n = std::min<int64_t>(r->frameCount() - 1, std::lround((0.4 + k * o.stepSeconds) * fps));
+    const int64_t n = std::min<int64_t>(r->frameCount() - 1, std::lround((startSeconds + k * o.stepSeconds) * fps));
     const cv::Mat frame = r->frame(n);
     cv::Mat crop(box, CV_8UC3, cv::Scalar(0, 0, 0));
     if (have.area() > 0) frame(have).copyTo(crop(cv::Rect(have.tl() - want.tl(), have.size())));
@@ -85,9 +93,17 @@ BlindStripKey writeBlindStrips(const std::filesystem::path& synthesized, const F
   // The lower face: 2.4 mouth widths across, from a mouth width above the mouth to two below it.
   const double w = hr ? wr : ws;
   const cv::Size box(static_cast<int>(std::lround(2.4 * w)), static_cast<int>(std::lround(3.0 * w)));
-  const cv::Mat a = strip(synthesized, cs, box, o), b = strip(recorded, cr, box, o);
   SplitMix64 rng(seed ^ (o.orderSeed * 0x9E3779B97F4A7C15ULL));
   BlindStripKey key{sentence, rng.uniform() < 0.5};
+  // The strips start 0.4 s in (past the silence before the first word), or for another set of
+  // strips (orderSeed) anywhere after that which leaves room for the whole strip in both videos.
+  double start = kFirstStripSeconds;
+  if (o.orderSeed != 0) {
+    const double span = (o.frames - 1) * o.stepSeconds;
+    const double room = std::min(videoSeconds(synthesized), videoSeconds(recorded)) - kFirstStripSeconds - span;
+    start += std::max(0.0, room) * rng.uniform();
+  }
+  const cv::Mat a = strip(synthesized, cs, box, start, o), b = strip(recorded, cr, box, start, o);
   const cv::Mat& top = key.synthesisOnTop ? a : b;
   const cv::Mat& bottom = key.synthesisOnTop ? b : a;
   const int margin = 40;

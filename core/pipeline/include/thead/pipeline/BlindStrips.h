@@ -16,7 +16,10 @@ struct BlindStripOptions {
   double stepSeconds = 0.16;  ///< apart
   double scale = 2.0;         ///< each crop enlarged by this (the lower face of a 360x288 video is ~70 px)
   /// Mixed into the seed that draws each pair's order: another value, other orders for the same
-  /// videos (a judge who has read one key judges the next set blind). Default 0.
+  /// videos (a judge who has read one key judges the next set blind). Default 0. Not 0: the
+  /// strips' start is drawn too, anywhere the sentence leaves room for them after 0.4 s, so that
+  /// the next set shows other frames (the same moment in both strips of a pair), not the
+  /// recordings' strips the judge has seen keyed.
   uint64_t orderSeed = 0;
   bool isValid(std::string* why = nullptr) const;
 };
