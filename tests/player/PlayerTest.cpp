@@ -687,7 +687,22 @@ TEST(FinalVideo, TheAnalysisOfTheRenderedVideoReadsTheChosenMouths) {
   FinalVideoOptions o;
   o.sentences = {s.sentences()[0].id, s.sentences()[1].id, "no-such-sentence"};
   o.workDir = f.dir / "final";
+  o.stripsDir = f.dir / "strips";
+  o.strips.orderSeed = 3;  // a second set: pairs numbered in a drawn order
   const FinalVideoReport r = checkFinalVideo(*f.th, s, faceModel, camera, o, np);
+  // The key names each pair written, its file is there, and the pairs' numbers are distinct.
+  ASSERT_EQ(r.strips.size(), 2u);
+  const std::string key = test::readBytes(o.stripsDir / "key.tsv");
+  EXPECT_EQ(std::count(key.begin(), key.end(), '\n'), 3) << key;
+  std::set<int> numbers;
+  for (const BlindStripKey& k : r.strips) {
+    char name[32];
+    std::snprintf(name, sizeof name, "pair-%02d.png", k.pair);
+    EXPECT_TRUE(std::filesystem::exists(o.stripsDir / name)) << name;
+    EXPECT_NE(key.find(std::to_string(k.pair) + "\t" + k.sentence + "\t"), std::string::npos) << key;
+    numbers.insert(k.pair);
+  }
+  EXPECT_EQ(numbers.size(), 2u);
   std::printf("%s\n%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str(), r.baseFrameSummary().c_str());
   ASSERT_EQ(r.sentences.size(), 2u);
   // The base frames drawn alone are the recorded frames they were cut from.

@@ -1,6 +1,7 @@
 // Recorded sentences synthesized with themselves left out, rendered, analysed back.
 #include "thead/pipeline/FinalVideoCheck.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include "thead/analysis/FaceTrack.h"
 #include "thead/analysis/SessionAnalysis.h"
 #include "thead/base/Error.h"
+#include "thead/base/Random.h"
 #include "thead/base/Statistics.h"
 #include "thead/labels/LabelFormat.h"
 #include "thead/media/VideoReader.h"
@@ -228,20 +230,33 @@ std::vector<double> chosenOpening(const TalkingHead& head, const AnimationPlan& 
   return out;
 }
 
+/// The number of each sentence's pair of strips: the sentences' order for the first set (order
+/// seed 0), a drawn order for another, so that a judge who has read one key cannot tell a pair's
+/// sentence by its place.
+std::vector<int> pairNumbers(size_t sentences, uint64_t orderSeed) {
+  std::vector<int> n(sentences);
+  for (size_t i = 0; i < sentences; ++i) n[i] = static_cast<int>(i) + 1;
+  if (orderSeed == 0) return n;
+  SplitMix64 rng(orderSeed * 0xD1B54A32D192ED03ULL + 1);
+  for (size_t i = sentences; i > 1; --i) std::swap(n[i - 1], n[static_cast<size_t>(rng.uniform() * i) % i]);
+  return n;
+}
+
 /// The key of the blind strips: pair, sentence, which strip (A on top, B below) is the synthesis.
-void writeStripKey(const std::filesystem::path& file, const std::vector<BlindStripKey>& keys) {
+void writeStripKey(const std::filesystem::path& file, std::vector<BlindStripKey> keys) {
+  std::sort(keys.begin(), keys.end(), [](const BlindStripKey& a, const BlindStripKey& b) { return a.pair < b.pair; });
   std::FILE* f = std::fopen(file.c_str(), "w");
   if (!f) throw IoError("cannot write the strips' key", ErrorContext::inFile(file));
   std::fprintf(f, "pair\tsentence\tsynthesis\n");
-  for (size_t i = 0; i < keys.size(); ++i)
-    std::fprintf(f, "%zu\t%s\t%s\n", i + 1, keys[i].sentence.c_str(), keys[i].synthesisOnTop ? "A" : "B");
+  for (const BlindStripKey& k : keys)
+    std::fprintf(f, "%d\t%s\t%s\n", k.pair, k.sentence.c_str(), k.synthesisOnTop ? "A" : "B");
   if (std::fclose(f) != 0) throw IoError("cannot write the strips' key", ErrorContext::inFile(file));
 }
 
 /// One sentence synthesized, rendered to `video` and analysed; its three openings per frame.
 FinalVideoSentence checkSentence(const TalkingHead& head, const Session& session, const FaceModel& faceModel,
                                  const CameraIntrinsics& camera, const FinalVideoOptions& o, const Sentence& sen,
-                                 const std::filesystem::path& video, FinalVideoReport& report,
+                                 const std::filesystem::path& video, int pair, FinalVideoReport& report,
                                  BaseFrameSums& baseSums) {
   if (sen.labels.empty()) throw DataError("not labelled yet (thead session label)");
   SpeechInput in;
@@ -279,9 +294,10 @@ FinalVideoSentence checkSentence(const TalkingHead& head, const Session& session
   measureBaseFrames(head, session, plan, o, baseSums);
   if (!o.stripsDir.empty()) {
     char name[32];
-    std::snprintf(name, sizeof name, "pair-%02zu.png", report.strips.size() + 1);
+    std::snprintf(name, sizeof name, "pair-%02d.png", pair);
     report.strips.push_back(writeBlindStrips(video, analysed.track, session.resolve(sen.video), recorded, sen.id,
                                              o.stripsDir / name, so.seed, o.strips));
+    report.strips.back().pair = pair;
   }
   return r;
 }
@@ -302,6 +318,7 @@ FinalVideoReport checkFinalVideo(const TalkingHead& head, const Session& session
           : o.workDir;
   std::filesystem::create_directories(dir);
   BaseFrameSums baseSums;
+  const std::vector<int> pairs = pairNumbers(o.sentences.size(), o.strips.orderSeed);
   for (size_t k = 0; k < o.sentences.size(); ++k) {
     if (progress.cancelRequested()) break;
     progress.report(static_cast<double>(k) / o.sentences.size(), "final video: " + o.sentences[k]);
@@ -311,8 +328,8 @@ FinalVideoReport checkFinalVideo(const TalkingHead& head, const Session& session
       continue;
     }
     try {
-      FinalVideoSentence r =
-          checkSentence(head, session, faceModel, camera, o, *sen, dir / (sen->id + ".mp4"), report, baseSums);
+      FinalVideoSentence r = checkSentence(head, session, faceModel, camera, o, *sen, dir / (sen->id + ".mp4"),
+                                           pairs[k], report, baseSums);
       report.sentences.push_back(r);
     } catch (const Error& e) {
       report.failures.push_back(sen->id + ": " + e.what());

@@ -19,7 +19,8 @@ struct BlindStripOptions {
   /// videos (a judge who has read one key judges the next set blind). Default 0. Not 0: the
   /// strips' start is drawn too, anywhere the sentence leaves room for them after 0.4 s, so that
   /// the next set shows other frames (the same moment in both strips of a pair), not the
-  /// recordings' strips the judge has seen keyed.
+  /// recordings' strips the judge has seen keyed, and the pairs are numbered in a drawn order
+  /// (FinalVideoCheck), not the sentences'.
   uint64_t orderSeed = 0;
   bool isValid(std::string* why = nullptr) const;
 };
@@ -28,6 +29,7 @@ struct BlindStripOptions {
 struct BlindStripKey {
   std::string sentence;
   bool synthesisOnTop = false;
+  int pair = 0;  ///< the pair's number (pair-NN.png) where a set of strips is written; 0 unset
 };
 
 /// Writes `picture` (PNG): strips "A" (top) and "B" of the lower face (a box 2.4 mouth widths
