@@ -35,7 +35,9 @@ constexpr double kLipGrainShare = 0.25;  // detail the grain adds on the lips, a
 constexpr double kGridDetailLow = 0.85;
 constexpr double kGridDetailHigh = 1.12;
 constexpr int kGridClosedMissesMore = 2;  // closed frames the grain may cost on 4 GRID sentences
-// The grained base face's detail over the recording's, at least (0.91 on 20 sentences).
+// The grained base face's detail over the recording's, at least (0.89 on these 4 and on 20
+// sentences with the crop twice the head's width; 0.85 on 20 when its grain was calibrated on the
+// whole crop, backdrop and hair, instead of the face).
 constexpr double kGridBaseDetailLow = 0.85;
 // The lips' sharpness on the video over the recording's, at least: the mouth drawn sharpened
 // (0.97 on 20 sentences; 0.89 before the sharpening).

@@ -91,7 +91,10 @@ struct Sums {
 /// inside the opaque mask on all three.
 /// The base face: the frame as the 2.5D renderer starts it (the backdrop, the frame's base-face
 /// crop pasted), without grain and with kTrialSd over the whole frame, against the recording,
-/// detail inside the crop (its feathered border left out).
+/// detail on the face: inside the crop (its feathered border left out) where the head model's
+/// base part projects at the frame's pose. The crop holds the hair and much of the backdrop too
+/// (BuildModelOptions::baseMargin), whose little detail measured a third less grain than the skin
+/// shows (2.23 -> 1.54 grey levels on GRID s1 when the crop grew to twice the head's width).
 void measureBase(const TalkingHead& head, const ModelFrame& f, const cv::Mat& recording, const GrainOptions& o,
                  Sums& sums) {
   if (!head.hasBaseFace()) return;
@@ -106,7 +109,20 @@ void measureBase(const TalkingHead& head, const ModelFrame& f, const cv::Mat& re
   const cv::Rect inner = cv::Rect(*origin + cv::Point(inset, inset), crop->size() - cv::Size(2 * inset, 2 * inset)) &
                          cv::Rect(0, 0, recording.cols, recording.rows);
   if (inner.area() < 50) return;
-  mask(inner).setTo(255);
+  const HeadPart* face = head.head().part(parts::kBase);
+  if (!face || face->vertices.empty()) return;
+  std::vector<cv::Point> projected;
+  for (const auto& v : face->vertices) {
+    const glm::dvec2 q = head.camera().project(f.pose.toCamera(v));
+    projected.emplace_back(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
+  }
+  std::vector<cv::Point> hull;
+  cv::convexHull(projected, hull);
+  cv::fillConvexPoly(mask, hull, cv::Scalar(255));
+  cv::Mat inCrop = cv::Mat::zeros(recording.size(), CV_8U);
+  inCrop(inner).setTo(255);
+  mask &= inCrop;
+  if (cv::countNonZero(mask) < 50) return;
   const double dr = pixelDetail(recording, mask, o.detailSigmaPx), dv = pixelDetail(rendered, mask, o.detailSigmaPx),
                dt = pixelDetail(trial, mask, o.detailSigmaPx);
   if (!std::isfinite(dr) || !std::isfinite(dv) || !std::isfinite(dt)) return;
