@@ -114,8 +114,14 @@ class ScanFitTest : public QObject {
     QVERIFY(!w.landmarkTable()->item(0, 2)->text().isEmpty());  // each landmark's error listed
     shoot(w, "scanfit-synthetic-fitted.png");
     // Undo the fit, then the last pick (Ctrl+Z, the Edit menu's shortcut); redo both.
-    w.activateWindow();
-    QVERIFY(QTest::qWaitForWindowActive(&w));
+    // The fit's progress dialog had the focus: asked again until the window has it back (under a
+    // loaded machine one 5-s wait was not always enough; a CI rehearsal failed here once).
+    bool active = false;
+    for (int tries = 0; tries < 6 && !active; ++tries) {
+      w.activateWindow();
+      active = QTest::qWaitForWindowActive(&w, 5000);
+    }
+    QVERIFY(active);
     QTest::keyClick(&w, Qt::Key_Z, Qt::ControlModifier);
     QVERIFY(!w.fitReport().has_value());
     QTest::keyClick(&w, Qt::Key_Z, Qt::ControlModifier);

@@ -221,7 +221,7 @@ void VideoWriter::write(const cv::Mat& frame) {
   // reaches the picture: the frame goes to it in a buffer of our own, each row followed by its
   // last pixel repeated (as if the edge went on), instead of the next row's first pixels or, after
   // the last row, whatever the heap held (the same frames made different files before).
-  if (m.padded.empty()) m.padded = cv::Mat::zeros(m.height + 1, m.width * 3 + kSwsPadding, CV_8UC1);
+  if (m.padded.empty()) m.padded = cv::Mat(m.height + 1, m.width * 3 + kSwsPadding, CV_8UC1, cv::Scalar(0));
   for (int y = 0; y < m.height; ++y) {
     uint8_t* d = m.padded.ptr(y);
     std::memcpy(d, bgr.ptr(y), static_cast<size_t>(m.width) * 3);
