@@ -58,7 +58,10 @@ if [[ -n "$sanitize" ]]; then
     done
     exit $failed
   else
-    ctest --output-on-failure -j "$(nproc)" --timeout 3000
+    # A failed test is run once more: LeakSanitizer's own tracer crashed once at the exit of a
+    # passing test ("Tracer caught signal 11", docs/reliability.md); a report of ours comes
+    # from the same input every run and fails twice.
+    ctest --output-on-failure -j "$(nproc)" --timeout 3000 --repeat until-pass:2
   fi
   exit 0
 fi
