@@ -86,6 +86,11 @@ struct BaseFrameSums {
 void measureBaseFrames(const TalkingHead& head, const Session& session, const AnimationPlan& plan,
                        const FinalVideoOptions& o, BaseFrameSums& sums) {
   if (!head.hasBaseFace() || o.baseFramesPerSentence == 0 || plan.frames.empty()) return;
+  const auto& modelParts = head.database().parts();
+  const auto base =
+      std::find_if(modelParts.begin(), modelParts.end(), [](const ModelPart& p) { return p.name == parts::kBase; });
+  if (base == modelParts.end()) return;
+  const cv::Size cropSize(base->view.width, base->view.height);  // every base crop's size
   const int n = std::min<int>(o.baseFramesPerSentence, static_cast<int>(plan.frames.size()));
   for (int k = 0; k < n; ++k) {
     const int64_t id = plan.frames[(2 * k + 1) * plan.frames.size() / (2 * n)].base;
@@ -102,13 +107,13 @@ void measureBaseFrames(const TalkingHead& head, const Session& session, const An
     cv::Mat a, b, diff;
     cv::cvtColor(drawn, a, cv::COLOR_BGR2GRAY), cv::cvtColor(recorded, b, cv::COLOR_BGR2GRAY);
     cv::absdiff(a, b, diff);
-    const auto crop = head.database().sample(parts::kBase, id);
-    const cv::Rect r = cv::Rect(*origin, crop ? crop->size() : cv::Size()) & cv::Rect(0, 0, diff.cols, diff.rows);
+    const cv::Rect r = cv::Rect(*origin, cropSize) & cv::Rect(0, 0, diff.cols, diff.rows);
     cv::Mat inside = cv::Mat::zeros(diff.size(), CV_8U);
     inside(r).setTo(255);
     const int64_t in = r.area(), out = static_cast<int64_t>(diff.total()) - in;
-    sums.inside += cv::sum(diff(r))[0];
-    sums.outside += cv::sum(diff)[0] - cv::sum(diff(r))[0];
+    const double inSum = cv::sum(diff(r))[0];
+    sums.inside += inSum;
+    sums.outside += cv::sum(diff)[0] - inSum;
     cv::Mat wrong = (diff > o.baseWrongLevels) & ~inside;
     sums.wrong += cv::countNonZero(wrong);
     sums.insidePixels += in, sums.outsidePixels += out;

@@ -31,8 +31,8 @@ struct FinalVideoOptions {
   std::filesystem::path stripsDir;
   BlindStripOptions strips;
   int baseFramesPerSentence = 4;  ///< base frames drawn alone and compared with their recordings (0: none)
-  double baseWrongLevels =
-      16;  ///< a drawn base frame's pixel off its recording by more than this is wrong, grey levels
+  /// A drawn base frame's pixel off its recording by more than this is wrong, grey levels.
+  double baseWrongLevels = 16;
   FinalVideoOptions() { synthesis.fps = 0; }
   bool isValid(std::string* why = nullptr) const;
 };
