@@ -28,6 +28,7 @@ struct BuildArgs {
   core::BuildModelOptions options;
   bool acousticsOnly = false;
   bool grain = true;
+  std::string resamplingName = "cubic";
 };
 
 /// Measures the grain of the model's parts on its session's recordings and writes MODEL/grain.json
@@ -285,6 +286,10 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   bd->add_option("--resolution-scale", b->options.resolutionScale,
                  "normalized samples at this times the resolution that keeps the parts' pixel count (default 1)")
       ->check(CLI::Range(0.25, 4.0));
+  bd->add_option("--resampling", b->resamplingName,
+                 "how the normalized samples are resampled from the frames: cubic (default), lanczos or linear "
+                 "(softer)")
+      ->check(CLI::IsMember({"linear", "cubic", "lanczos"}));
   bd->add_option("--viseme-level", b->options.visemeLevel, "viseme level of the lookup table (0..4, default 3)")
       ->check(CLI::Range(0, 4));
   bd->add_option("--head,--head-model", b->headModel,
@@ -301,6 +306,7 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
       "models built before build-db stored it)");
   bd->callback([b, codecName, &run] {
     b->options.codec.kind = b->options.eyeCodec.kind = core::parseSampleCodec(*codecName);
+    b->options.resampling = *core::parseResampling(b->resamplingName);
     if (b->options.codec.keyInterval > 0) b->options.eyeCodec.keyInterval = b->options.codec.keyInterval;
     b->options.eyeCodec.chroma444 = b->options.codec.chroma444;
     run = [b] { return runBuild(*b); };

@@ -215,7 +215,8 @@ TEST_F(ModelTest, CompressionMeetsTheGoalOnTheMouth) {
   EXPECT_LE(bpp, kMaxBitsPerPixel);
   EXPECT_GE(p.meanPsnr, kMinMeanPsnrDb);
   // What the archive gives back is what was measured at build time: decode a few samples and
-  // compare with the frames normalized again here.
+  // compare with the frames normalized again here, resampled as the build did (bicubic).
+  EXPECT_EQ(db.sampleResampling(), Resampling::Cubic);
   Session s = Session::open(session());
   const Sentence& sen = s.sentences().front();
   auto reader = VideoReader::open(s.resolve(sen.video));
@@ -223,7 +224,7 @@ TEST_F(ModelTest, CompressionMeetsTheGoalOnTheMouth) {
   CameraIntrinsics cam = readCalibration(session() / "calibration.json");
   auto frames = db.frames(sen.id);
   for (size_t i : {size_t{0}, size_t{7}, frames.size() / 2, frames.size() - 1}) {
-    cv::Mat original = n.normalize(reader->frame(frames[i].frame), frames[i].pose, cam);
+    cv::Mat original = n.normalize(reader->frame(frames[i].frame), frames[i].pose, cam, db.sampleResampling());
     cv::Mat stored = *db.sample("mouth", frames[i].id);
     EXPECT_NEAR(psnr(original, stored), db.samplePsnr("mouth", frames[i].id), 0.3) << "frame " << i;
   }
@@ -730,6 +731,25 @@ TEST_F(ModelTest, ATruncatedArchiveIsAClearError) {
     FAIL() << "read past the end of a truncated archive";
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("mouth.samples"), std::string::npos) << e.what();
+  }
+}
+
+// A model built before the resampling was recorded reads as bilinear (and is drawn so); one that
+// names a resampling this version does not know is a clear error.
+TEST_F(ModelTest, AModelWithoutItsResamplingReadsAsBilinear) {
+  const fs::path dir = copyModel("resampling");
+  auto sql = [&](const std::string& statement) {
+    const auto r = test::runCommand("sqlite3 '" + (dir / "catalog.sqlite").string() + "' \"" + statement + "\"");
+    ASSERT_EQ(r.status, 0) << r.output;
+  };
+  sql("DELETE FROM meta WHERE key = 'resampling'");
+  EXPECT_EQ(ModelDatabase::open(dir).sampleResampling(), Resampling::Linear);
+  sql("INSERT INTO meta(key, value) VALUES ('resampling', 'sinc')");
+  try {
+    ModelDatabase::open(dir).sampleResampling();
+    FAIL() << "an unknown resampling was read";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("sinc"), std::string::npos) << e.what();
   }
 }
 

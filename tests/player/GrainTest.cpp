@@ -30,7 +30,7 @@ namespace {
 constexpr double kSdShare = 0.05;        // the noise's sd against the one asked for, relative
 constexpr double kLipGrainShare = 0.25;  // detail the grain adds on the lips, against on the skin
 // The grained video's detail inside the mask over the recording's, at least / at most. The mouth
-// is drawn sharpened (kMouthSharpen), which gives back some of the detail as edges, so less grain
+// is drawn sharpened (TalkingHead::sharpen), which gives back some of the detail as edges, so less grain
 // is calibrated: 0.89 on these 4 sentences, 0.92 on 20 (1.00 on 20 before the sharpening).
 constexpr double kGridDetailLow = 0.85;
 constexpr double kGridDetailHigh = 1.12;

@@ -139,6 +139,53 @@ TEST(LowerFace, TheLipsSharpnessFallsWithBlurAndNotWithGrain) {
   EXPECT_NEAR(meter.lipSharpness(withGrain(sharp, 4.7, 3)), s0, kGrainShare * s0);
 }
 
+// The skin's sharpness, inside the mask (cheeks and chin) and outside it, falls with blur and
+// moves little with grain; the lips do not count in it.
+TEST(LowerFace, TheSkinsSharpnessFallsWithBlurAndLeavesOutTheLips) {
+  constexpr double kBlurredAtMost = 0.8;  // a 1-px Gaussian on 1.5 px/mm: sharpness of the sharp
+  constexpr double kGrainShare = 0.1;     // 2 grey levels of grain move it by at most this share
+  const HeadModel head = buildGenericHead();
+  const PartNormalizer n(head, parts::kMouth, 1.5);
+  const cv::Mat mask = alphaMask8(alphaMask(*defaultMaskContours(head).find(parts::kMouth), n.view()));
+  const LowerFaceMeter meter(head, mask, n.view());
+  // Skin with a darker fold every 8 px, sharp-edged, across the whole view.
+  cv::Mat sharp(meter.alpha().size(), CV_8UC3, cv::Scalar(120, 140, 190));
+  for (int y = 2; y < sharp.rows; y += 8) sharp.row(y).setTo(cv::Scalar(90, 105, 150));
+  cv::Mat blurred;
+  cv::GaussianBlur(sharp, blurred, cv::Size(), 1.0);
+  const SkinSharpness s0 = meter.skinSharpness(sharp), s1 = meter.skinSharpness(blurred);
+  ASSERT_TRUE(std::isfinite(s0.inside) && std::isfinite(s0.outside));
+  EXPECT_GT(s0.inside, 0);
+  EXPECT_LT(s1.inside, kBlurredAtMost * s0.inside);
+  EXPECT_LT(s1.outside, kBlurredAtMost * s0.outside);
+  const SkinSharpness g = meter.skinSharpness(withGrain(sharp, 2.0, 3));
+  EXPECT_NEAR(g.inside, s0.inside, kGrainShare * s0.inside);
+  EXPECT_NEAR(g.outside, s0.outside, kGrainShare * s0.outside);
+  // A dark mouth on plain skin: the lips' box is left out, so the skin reads flat.
+  cv::Mat mouth(meter.alpha().size(), CV_8UC3, cv::Scalar(120, 140, 190));
+  const glm::dvec2 c = meter.view().toPixel(meter.mouthCentreMm());
+  const double px = meter.view().pxPerMm;
+  cv::rectangle(mouth,
+                cv::Rect(cv::Point(static_cast<int>(c.x - 20 * px), static_cast<int>(c.y - 4 * px)),
+                         cv::Size(static_cast<int>(40 * px), static_cast<int>(8 * px))),
+                cv::Scalar(40, 40, 90), cv::FILLED);
+  EXPECT_LT(meter.skinSharpness(mouth).inside, 0.05 * s0.inside);
+}
+
+// The texture correlation tells a copy from a smoothed copy with as much detail put back as noise.
+TEST(LowerFace, TheTextureCorrelationTellsTheSameTextureFromNoise) {
+  constexpr double kSame = 0.999, kNoiseAtMost = 0.3;
+  cv::Mat texture(64, 64, CV_8UC3);
+  cv::randu(texture, cv::Scalar::all(80), cv::Scalar::all(180));
+  const cv::Mat mask(texture.size(), CV_8U, cv::Scalar(255));
+  cv::Mat smooth;
+  cv::GaussianBlur(texture, smooth, cv::Size(), 2.0);
+  const cv::Mat regrained = withGrain(smooth, 20, 7);
+  EXPECT_GT(detailCorrelation(texture, texture, mask), kSame);
+  EXPECT_LT(detailCorrelation(regrained, texture, mask), kNoiseAtMost);
+  EXPECT_TRUE(std::isnan(detailCorrelation(texture, texture, cv::Mat::zeros(texture.size(), CV_8U))));
+}
+
 TEST(LowerFace, OnGridS1TheSynthesisChinFollowsTheChosenSamples) {
   const std::filesystem::path fx = test::gridAppFixture();
   if (fx.empty()) GTEST_SKIP() << "GRID s1 is not in ../shared/data (tests/README.md)";

@@ -49,16 +49,16 @@ constexpr double kProbability = 0.04;       // drawn motion frequencies against 
 constexpr double kClosedFraction = 0.3;  // a closure's smallest lip gap, as a share of the sentence's median open gap
 
 /// A 640x480 virtual-talent model of 12 sentences and a smile with the truth as analysis (v3: the
-/// frames' sound stored; v4: the mouth part down past the chin; v5: its grain measured). CTest runs each
-/// test in its own process: the first one builds it under the build folder (atomically, under
-/// a lock), the others open it.
+/// frames' sound stored; v4: the mouth part down past the chin; v5: its grain measured; v6: bicubic samples). CTest
+/// runs each test in its own process: the first one builds it under the build folder (atomically, under a lock), the
+/// others open it.
 struct Fixture {
   test::TempDir dir;  // what the tests write
   HeadModel head = buildGenericHead();
   fs::path session, model;
   std::unique_ptr<TalkingHead> th;
   Fixture() {
-    const fs::path cache = test::cachedFixture("player-talent-v5", [&](const fs::path& work) {
+    const fs::path cache = test::cachedFixture("player-talent-v6", [&](const fs::path& work) {
       TalentRecordOptions ro;
       ro.seed = 11;
       NullProgress np;

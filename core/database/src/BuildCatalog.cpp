@@ -121,6 +121,7 @@ void writeMeta(sql::Database& db, const BuildModelInputs& in, const BuildModelOp
   meta.bind(1, "viseme_level").bind(2, std::to_string(options.visemeLevel)).run();
   meta.bind(1, "session").bind(2, fs::absolute(in.session.root()).string()).run();
   meta.bind(1, "created").bind(2, utcNow()).run();
+  meta.bind(1, "resampling").bind(2, resamplingName(options.resampling)).run();
   meta.bind(1, "camera")
       .bind(2, nlohmann::json{{"fx", in.camera.fx},
                               {"fy", in.camera.fy},
@@ -300,6 +301,7 @@ nlohmann::ordered_json writePartRows(sql::Database& db, Archives& ar, const Buil
                          {"key_interval", p.codec.keyIntervalFor(v.width, v.height)},
                          {"chroma", p.codec.chroma444 ? "4:4:4" : "4:2:0"},
                          {"pca_components", bases[k].size()}});
+    if (p.normalized) partsJson.back()["resampling"] = resamplingName(p.resampling);
   }
   return partsJson;
 }

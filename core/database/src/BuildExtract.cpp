@@ -224,7 +224,7 @@ Extracted extractSentence(const BuildModelInputs& in, const Item& it, const std:
       ExtractedSample s;
       cv::Mat sample;
       if (p.normalized) {
-        sample = p.normalizer->normalize(img, f.pose, in.camera);
+        sample = p.normalizer->normalize(img, f.pose, in.camera, p.resampling);
         s.pcaInput = pcaInput(sample, p.alpha, p.gridW, p.gridH);
         if (p.globeCentre) {
           const double open = eyeOpeningMm(sample, p.normalizer->view(), *p.globeCentre);

@@ -139,6 +139,7 @@ std::vector<PartPlan> planNormalizedParts(const BuildModelInputs& in, const std:
     const double res = matchedResolution(in.camera, depths) * options.resolutionScale;
     p.normalizer = std::make_unique<PartNormalizer>(in.head, name, res,
                                                     name == std::string(parts::kMouth) ? mouthOffset : glm::dvec2(0.0));
+    p.resampling = options.resampling;
     const PartView& v = p.normalizer->view();
     if (const PartContours* pc = in.contours.find(name)) {
       PartContours shifted = *pc;

@@ -39,6 +39,7 @@ struct PartPlan {
   std::string name;
   bool normalized = true;
   std::unique_ptr<PartNormalizer> normalizer;
+  Resampling resampling = Resampling::Cubic;  // of the normalized samples
   cv::Mat alpha;
   int gridW = 0, gridH = 0;
   int width = 0, height = 0;  // base crops

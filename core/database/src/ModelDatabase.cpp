@@ -765,6 +765,16 @@ ModelDatabase::ReadSnapshot::~ReadSnapshot() {
   }
 }
 
+Resampling ModelDatabase::sampleResampling() const {
+  auto q = impl_->db.prepare("SELECT value FROM meta WHERE key = 'resampling'");
+  if (!q.step()) return Resampling::Linear;
+  const std::optional<Resampling> r = parseResampling(q.text(0));
+  if (!r)
+    throw DataError("the catalog names an unknown resampling \"" + q.text(0) + "\" (built by a newer version?)",
+                    ErrorContext::inFile(impl_->db.path()));
+  return *r;
+}
+
 std::filesystem::path ModelDatabase::sessionDir() const {
   auto q = impl_->db.prepare("SELECT value FROM meta WHERE key = 'session'");
   return q.step() ? std::filesystem::path(q.text(0)) : std::filesystem::path();

@@ -47,17 +47,18 @@ std::string FinalVideoReport::summary() const {
 }
 
 std::string FinalVideoReport::lowerFaceSummary() const {
-  char b[640];
+  char b[800];
   std::snprintf(b, sizeof b,
                 "lower face: the video's chin correlates %.3f with the chosen samples' chin and %.3f with the "
                 "recording's; it moves %.2f mm (sd; the recording %.2f); inside minus outside the mouth mask's "
                 "border %+.1f grey levels (recording %+.1f), detail inside / outside %.2f (recording %.2f); the "
                 "video's detail inside the mask %.2f of the recording's, outside %.2f; the lips' sharpness %.2f of "
-                "the recording's",
+                "the recording's, the skin's %.2f inside the mask and %.2f outside",
                 lowerFace.chinChosenCorrelation, lowerFace.chinRecordedCorrelation, lowerFace.chinSpread,
                 lowerFace.recordedChinSpread, lowerFace.meanStep, lowerFace.recordedMeanStep, lowerFace.detailRatio,
                 lowerFace.recordedDetailRatio, lowerFace.insideDetailOfRecording, lowerFace.outsideDetailOfRecording,
-                lowerFace.lipSharpnessOfRecording);
+                lowerFace.lipSharpnessOfRecording, lowerFace.skinInsideSharpnessOfRecording,
+                lowerFace.skinOutsideSharpnessOfRecording);
   return b;
 }
 
@@ -167,6 +168,7 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
   std::vector<double> chin, chinChosen, chinRec, chinRecAll, step, recStep, ratio, recRatio;
   double inVideo = 0, inRec = 0, outVideo = 0, outRec = 0;  // detail summed over frames seen in both
   double lipsVideo = 0, lipsRec = 0;                        // lip sharpness summed likewise
+  SkinSharpness skinVideo{0, 0}, skinRec{0, 0};             // and the skin's
   const int64_t n = std::min<int64_t>(
       {out->frameCount(), static_cast<int64_t>(analysed.frames.size()), static_cast<int64_t>(chosen.size())});
   for (int64_t i = 0; i < n; ++i) {
@@ -174,12 +176,14 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
     const bool haveRec =
         i < static_cast<int64_t>(recorded.frames.size()) && recorded.frames[i].found && i < rec->frameCount();
     double recChin = NAN, recLips = NAN;
+    SkinSharpness recSkin;
     MaskBorderStats rb;
     if (haveRec) {
       const cv::Mat v = meter.normalize(rec->frame(i), recorded.frames[i].pose, head.camera());
       recChin = meter.chinMm(v);
       rb = meter.border(v);
       recLips = meter.lipSharpness(v);
+      recSkin = meter.skinSharpness(v);
       chinRecAll.push_back(recChin);
     }
     if (!f.found) continue;
@@ -187,6 +191,11 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
     const MaskBorderStats ob = meter.border(v);
     const double lips = meter.lipSharpness(v);
     if (std::isfinite(lips) && std::isfinite(recLips)) lipsVideo += lips, lipsRec += recLips;
+    const SkinSharpness skin = meter.skinSharpness(v);
+    if (std::isfinite(skin.inside) && std::isfinite(recSkin.inside))
+      skinVideo.inside += skin.inside, skinRec.inside += recSkin.inside;
+    if (std::isfinite(skin.outside) && std::isfinite(recSkin.outside))
+      skinVideo.outside += skin.outside, skinRec.outside += recSkin.outside;
     chin.push_back(meter.chinMm(v));
     chinChosen.push_back(chosen[i]);
     chinRec.push_back(recChin);
@@ -206,6 +215,8 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
   if (inRec > 0 && outRec > 0)
     l.insideDetailOfRecording = inVideo / inRec, l.outsideDetailOfRecording = outVideo / outRec;
   if (lipsRec > 0) l.lipSharpnessOfRecording = lipsVideo / lipsRec;
+  if (skinRec.inside > 0) l.skinInsideSharpnessOfRecording = skinVideo.inside / skinRec.inside;
+  if (skinRec.outside > 0) l.skinOutsideSharpnessOfRecording = skinVideo.outside / skinRec.outside;
 }
 
 LowerFaceFigures meanFigures(const std::vector<FinalVideoSentence>& sentences) {
@@ -215,7 +226,8 @@ LowerFaceFigures meanFigures(const std::vector<FinalVideoSentence>& sentences) {
         &LowerFaceFigures::chinSpread, &LowerFaceFigures::recordedChinSpread, &LowerFaceFigures::meanStep,
         &LowerFaceFigures::recordedMeanStep, &LowerFaceFigures::detailRatio, &LowerFaceFigures::recordedDetailRatio,
         &LowerFaceFigures::insideDetailOfRecording, &LowerFaceFigures::outsideDetailOfRecording,
-        &LowerFaceFigures::lipSharpnessOfRecording}) {
+        &LowerFaceFigures::lipSharpnessOfRecording, &LowerFaceFigures::skinInsideSharpnessOfRecording,
+        &LowerFaceFigures::skinOutsideSharpnessOfRecording}) {
     std::vector<double> v;
     for (const auto& s : sentences) v.push_back(s.lowerFace.*f);
     m.*f = finiteMean(v);

@@ -34,9 +34,11 @@ bool GrainOptions::isValid(std::string* why) const {
 std::string GrainReport::summary() const {
   std::string s = "grain:";
   for (const PartGrain& p : parts) {
-    char b[200];
-    std::snprintf(b, sizeof b, " %s %.2f grey levels (detail %.2f rendered against %.2f recorded, %d frames);",
-                  p.part.c_str(), p.sd, p.renderedDetail, p.recordedDetail, p.frames);
+    char b[240];
+    std::snprintf(b, sizeof b,
+                  " %s %.2f grey levels (detail %.2f rendered against %.2f recorded, the recorded texture kept %.2f, "
+                  "%d frames);",
+                  p.part.c_str(), p.sd, p.renderedDetail, p.recordedDetail, p.textureCorrelation, p.frames);
     s += b;
   }
   if (parts.empty()) s += " no part measured;";
@@ -84,6 +86,8 @@ constexpr double kTrialSd = 2.0;  // grey levels: the grain the second rendering
 struct Sums {
   int frames = 0;
   double recorded = 0, rendered = 0, trial = 0;  // summed detail: the recording, without grain, with kTrialSd
+  double texture = 0;                            // summed detailCorrelation of the plain rendering
+  int textured = 0;                              // frames it was measured on
 };
 
 /// One recorded frame re-rendered part by part: the frame with the part's own sample drawn over
@@ -127,6 +131,8 @@ void measureBase(const TalkingHead& head, const ModelFrame& f, const cv::Mat& re
                dt = pixelDetail(trial, mask, o.detailSigmaPx);
   if (!std::isfinite(dr) || !std::isfinite(dv) || !std::isfinite(dt)) return;
   ++sums.frames, sums.recorded += dr, sums.rendered += dv, sums.trial += dt;
+  if (const double c = detailCorrelation(rendered, recording, mask, o.detailSigmaPx); std::isfinite(c))
+    sums.texture += c, ++sums.textured;
 }
 
 void measureFrame(const TalkingHead& head, const ModelFrame& f, const cv::Mat& recording, const GrainOptions& o,
@@ -143,7 +149,7 @@ void measureFrame(const TalkingHead& head, const ModelFrame& f, const cv::Mat& r
     if (cv::countNonZero(mask) < 50) continue;
     cv::Mat rendered = recording.clone(), trial = recording.clone();
     OverlayBlend plain;  // as the 2.5D renderer draws the part, less the grain
-    plain.sharpen = partSharpen(p.name);
+    plain.sharpen = head.sharpen(p.name);
     overlay->draw(rendered, *sample, f.pose, head.camera(), plain);
     OverlayBlend grained = plain;
     grained.grainSd = kTrialSd, grained.grainSeed = static_cast<uint64_t>(f.id);
@@ -153,6 +159,8 @@ void measureFrame(const TalkingHead& head, const ModelFrame& f, const cv::Mat& r
     if (!std::isfinite(dr) || !std::isfinite(dv) || !std::isfinite(dt)) continue;
     Sums& s = sums[p.name];
     ++s.frames, s.recorded += dr, s.rendered += dv, s.trial += dt;
+    if (const double c = detailCorrelation(rendered, recording, mask, o.detailSigmaPx); std::isfinite(c))
+      s.texture += c, ++s.textured;
   }
 }
 
@@ -207,6 +215,7 @@ GrainReport calibrateGrain(const TalkingHead& head, const Session& session, cons
     const double lost = g.recordedDetail * g.recordedDetail - g.renderedDetail * g.renderedDetail;
     const double u2 = (trial * trial - g.renderedDetail * g.renderedDetail) / (kTrialSd * kTrialSd);
     g.sd = lost > 0 && u2 > 0 ? std::min(o.maxSd, std::sqrt(lost / u2)) : 0.0;
+    if (s.textured > 0) g.textureCorrelation = s.texture / s.textured;
     r.parts.push_back(g);
   }
   progress.report(1.0, "grain: measured");

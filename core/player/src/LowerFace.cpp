@@ -46,6 +46,29 @@ double pixelDetail(const cv::Mat& bgr, const cv::Mat& mask, double sigmaPx) {
   return cv::mean(detailMap(luminance(bgr), sigmaPx), mask)[0];
 }
 
+double detailCorrelation(const cv::Mat& bgrA, const cv::Mat& bgrB, const cv::Mat& mask, double sigmaPx) {
+  THEAD_ASSERT(bgrA.size() == bgrB.size() && mask.size() == bgrA.size() && mask.type() == CV_8U,
+               "two pictures and a mask of one size");
+  auto highPass = [&](const cv::Mat& bgr) {
+    cv::Mat lum = luminance(bgr), blur;
+    cv::GaussianBlur(lum, blur, cv::Size(), sigmaPx);
+    return cv::Mat(lum - blur);
+  };
+  const cv::Mat a = highPass(bgrA), b = highPass(bgrB);
+  double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+  int64_t n = 0;
+  for (int y = 0; y < a.rows; ++y) {
+    const float *pa = a.ptr<float>(y), *pb = b.ptr<float>(y);
+    const uchar* m = mask.ptr<uchar>(y);
+    for (int x = 0; x < a.cols; ++x)
+      if (m[x]) sa += pa[x], sb += pb[x], saa += pa[x] * pa[x], sbb += pb[x] * pb[x], sab += pa[x] * pb[x], ++n;
+  }
+  if (n < 2) return NAN;
+  const double va = saa - sa * sa / n, vb = sbb - sb * sb / n;
+  if (!(va > 0 && vb > 0)) return NAN;
+  return (sab - sa * sb / n) / std::sqrt(va * vb);
+}
+
 double measureChinMm(const cv::Mat& view, const PartView& geometry, glm::dvec2 mouthCentreMm,
                      const LowerFaceOptions& o) {
   const cv::Mat lum = luminance(view);
@@ -106,6 +129,11 @@ LowerFaceMeter::LowerFaceMeter(const HeadModel& ruler, const cv::Mat& mask, cons
   mouthCentre_ = 0.5 * (glm::dvec2(ruler.landmarkPosition(landmarks::kMouthLeft)) +
                         glm::dvec2(ruler.landmarkPosition(landmarks::kMouthRight))) +
                  maskView.offsetMm;
+  // The skin: the opaque mask but the lips (cheeks and chin), and the clear face around it.
+  skinInside_ = opaque.clone();
+  skinOutside_ = clear.clone();
+  const cv::Rect lips = lipBox();
+  if (lips.area() > 0) skinInside_(lips).setTo(0), skinOutside_(lips).setTo(0);
 }
 
 cv::Mat LowerFaceMeter::normalize(const cv::Mat& frame, const Pose& pose, const CameraIntrinsics& camera) const {
@@ -124,29 +152,58 @@ MaskBorderStats LowerFaceMeter::border(const cv::Mat& view) const {
   return s;
 }
 
-double LowerFaceMeter::lipSharpness(const cv::Mat& view) const {
-  constexpr double kHalfWidthMm = 26, kHalfHeightMm = 12, kPercentile = 0.97, kSigmaPx = 0.6;
-  const PartView& g = normalizer_.view();
-  const glm::dvec2 a = g.toPixel(mouthCentre_ + glm::dvec2(-kHalfWidthMm, kHalfHeightMm)),
-                   b = g.toPixel(mouthCentre_ + glm::dvec2(kHalfWidthMm, -kHalfHeightMm));
-  const cv::Rect box = cv::Rect(cv::Point(static_cast<int>(std::floor(a.x)), static_cast<int>(std::floor(a.y))),
-                                cv::Point(static_cast<int>(std::ceil(b.x)), static_cast<int>(std::ceil(b.y)))) &
-                       cv::Rect(0, 0, view.cols, view.rows);
-  if (box.width < 8 || box.height < 4) return NAN;
+namespace {
+
+/// The percentile of the luminance's gradient magnitude (grey levels a pixel, Sobel) after a
+/// Gaussian of sigmaPx, over the non-zero pixels of an 8-bit mask; NaN over fewer than 16.
+double gradientPercentile(const cv::Mat& view, const cv::Mat& where, double percentile, double sigmaPx) {
+  if (cv::countNonZero(where) < 16) return NAN;
   cv::Mat lum = luminance(view), smooth, gx, gy, mag;
-  cv::GaussianBlur(lum, smooth, cv::Size(), kSigmaPx);
+  cv::GaussianBlur(lum, smooth, cv::Size(), sigmaPx);
   cv::Sobel(smooth, gx, CV_32F, 1, 0, 3, 0.125);
   cv::Sobel(smooth, gy, CV_32F, 0, 1, 3, 0.125);
   cv::magnitude(gx, gy, mag);
   std::vector<float> v;
-  v.reserve(static_cast<size_t>(box.area()));
-  for (int y = box.y; y < box.y + box.height; ++y) {
+  for (int y = 0; y < mag.rows; ++y) {
     const float* r = mag.ptr<float>(y);
-    v.insert(v.end(), r + box.x, r + box.x + box.width);
+    const uchar* m = where.ptr<uchar>(y);
+    for (int x = 0; x < mag.cols; ++x)
+      if (m[x]) v.push_back(r[x]);
   }
-  auto k = v.begin() + static_cast<std::ptrdiff_t>(kPercentile * (v.size() - 1));
+  auto k = v.begin() + static_cast<std::ptrdiff_t>(percentile * (v.size() - 1));
   std::nth_element(v.begin(), k, v.end());
-  return *k * g.pxPerMm;
+  return *k;
+}
+
+constexpr double kSharpnessSigmaPx = 0.6;
+
+}  // namespace
+
+cv::Rect LowerFaceMeter::lipBox() const {
+  constexpr double kHalfWidthMm = 26, kHalfHeightMm = 12;
+  const PartView& g = normalizer_.view();
+  const glm::dvec2 a = g.toPixel(mouthCentre_ + glm::dvec2(-kHalfWidthMm, kHalfHeightMm)),
+                   b = g.toPixel(mouthCentre_ + glm::dvec2(kHalfWidthMm, -kHalfHeightMm));
+  return cv::Rect(cv::Point(static_cast<int>(std::floor(a.x)), static_cast<int>(std::floor(a.y))),
+                  cv::Point(static_cast<int>(std::ceil(b.x)), static_cast<int>(std::ceil(b.y)))) &
+         cv::Rect(0, 0, g.width, g.height);
+}
+
+double LowerFaceMeter::lipSharpness(const cv::Mat& view) const {
+  constexpr double kPercentile = 0.97;
+  const cv::Rect box = lipBox();
+  if (box.width < 8 || box.height < 4) return NAN;
+  cv::Mat where = cv::Mat::zeros(view.size(), CV_8U);
+  where(box).setTo(255);
+  return gradientPercentile(view, where, kPercentile, kSharpnessSigmaPx) * normalizer_.view().pxPerMm;
+}
+
+SkinSharpness LowerFaceMeter::skinSharpness(const cv::Mat& view) const {
+  constexpr double kPercentile = 0.9;
+  THEAD_ASSERT(view.size() == alpha_.size(), "a view from LowerFaceMeter::normalize");
+  const double perMm = normalizer_.view().pxPerMm;
+  return {gradientPercentile(view, skinInside_, kPercentile, kSharpnessSigmaPx) * perMm,
+          gradientPercentile(view, skinOutside_, kPercentile, kSharpnessSigmaPx) * perMm};
 }
 
 double LowerFaceMeter::chinMm(const cv::Mat& view) const {

@@ -21,7 +21,7 @@ MaskPreview previewMask(const TalkingHead& head, const std::string& part, const 
   OverlayBlend blend;
   blend.grainSd = head.grainSd(part);
   blend.grainSeed = static_cast<uint64_t>(baseFrame);
-  blend.sharpen = partSharpen(part);  // as the 2.5D renderer draws it
+  blend.sharpen = head.sharpen(part);  // as the 2.5D renderer draws it
   const Pose& pose = head.frame(baseFrame).pose;
   overlay.draw(out.frame, *sample, pose, head.camera(), blend);
   out.seam = seamGradient(out.frame, overlay, pose, head.camera());

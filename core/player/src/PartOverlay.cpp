@@ -292,7 +292,10 @@ cv::Mat grainNoise(cv::Size size, double sd, uint64_t seed) {
   return blurred(cv::Rect(kPad, kPad, size.width, size.height)) * (sd / gain);
 }
 
-double partSharpen(const std::string& part) { return part == parts::kMouth ? kMouthSharpen : 0.0; }
+double partSharpen(const std::string& part, Resampling resampling) {
+  if (part != parts::kMouth) return 0.0;
+  return resampling == Resampling::Linear ? kMouthSharpen : kMouthSharpenCubic;
+}
 
 cv::Mat withGrain(const cv::Mat& bgr, double sd, uint64_t seed) {
   THEAD_ASSERT(bgr.type() == CV_8UC3, "8-bit BGR");

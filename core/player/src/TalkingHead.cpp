@@ -31,7 +31,8 @@ struct TalkingHead::Impl {
   std::unordered_map<int64_t, const ModelFrame*> byId;
   std::vector<TalkingHead::Expression> expressions;
   std::map<std::string, std::unique_ptr<PartOverlay>> overlays;
-  std::map<std::string, double> grain;  // MODEL/grain.json: noise sd per part, grey levels
+  std::map<std::string, double> grain;         // MODEL/grain.json: noise sd per part, grey levels
+  Resampling resampling = Resampling::Linear;  // of the normalized samples
   bool baseFace = false;
   Pose rest;
   cv::Mat backdrop;
@@ -69,6 +70,7 @@ std::optional<TalkingHead> TalkingHead::open(const fs::path& dir, HeadModel head
   // is seen entirely or not at all.
   std::optional<ModelDatabase::ReadSnapshot> snapshot(m.db.readSnapshot());
   m.camera = m.db.camera();
+  m.resampling = m.db.sampleResampling();
   progress.report(0.05, "reading the frames for the search");
   m.selection = SelectionDatabase::fromModel(m.db);
   if (progress.cancelRequested()) return std::nullopt;
@@ -179,6 +181,8 @@ double TalkingHead::grainSd(const std::string& part) const {
   return it == impl_->grain.end() ? 0.0 : it->second;
 }
 
+double TalkingHead::sharpen(const std::string& part) const { return partSharpen(part, impl_->resampling); }
+
 void TalkingHead::setMaskAlpha(const std::string& part, const cv::Mat& alpha8) {
   auto it = impl_->overlays.find(part);
   if (it == impl_->overlays.end()) throw DataError("the model has no overlay of the part \"" + part + "\"");
@@ -259,14 +263,14 @@ class HeadRenderer25d final : public HeadRenderer {
     blend.grainSd = h_.grainSd(parts::kMouth);
     blend.grainSeed = static_cast<uint64_t>(f.base) * 0x100000001b3ULL ^ static_cast<uint64_t>(f.mouth) * 31 ^
                       static_cast<uint64_t>(f.mouthBlend + 1);
-    blend.sharpen = partSharpen(parts::kMouth);
+    blend.sharpen = h_.sharpen(parts::kMouth);
     h_.overlay(parts::kMouth)->draw(img, mouthSample(cache_, f), pose, h_.camera(), blend);
     if (f.eyes >= 0)
       for (const char* part : {parts::kEyeLeft, parts::kEyeRight})
         if (const PartOverlay* o = h_.overlay(part)) {
           blend.grainSeed = blend.grainSeed * 6364136223846793005ULL + 1442695040888963407ULL;
           blend.grainSd = h_.grainSd(part);
-          blend.sharpen = partSharpen(part);
+          blend.sharpen = h_.sharpen(part);
           o->draw(img, cache_.get(part, f.eyes), pose, h_.camera(), blend);
         }
     return img;

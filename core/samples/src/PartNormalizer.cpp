@@ -129,9 +129,31 @@ cv::Mat PartNormalizer::sourceMap(const Pose& pose, const CameraIntrinsics& came
   return map;
 }
 
-cv::Mat PartNormalizer::normalize(const cv::Mat& frame, const Pose& pose, const CameraIntrinsics& camera) const {
+const char* resamplingName(Resampling r) {
+  switch (r) {
+    case Resampling::Linear:
+      return "linear";
+    case Resampling::Cubic:
+      return "cubic";
+    case Resampling::Lanczos:
+      return "lanczos";
+  }
+  return "linear";
+}
+
+std::optional<Resampling> parseResampling(const std::string& name) {
+  for (Resampling r : {Resampling::Linear, Resampling::Cubic, Resampling::Lanczos})
+    if (name == resamplingName(r)) return r;
+  return std::nullopt;
+}
+
+cv::Mat PartNormalizer::normalize(const cv::Mat& frame, const Pose& pose, const CameraIntrinsics& camera,
+                                  Resampling resampling) const {
+  const int interpolation = resampling == Resampling::Cubic     ? cv::INTER_CUBIC
+                            : resampling == Resampling::Lanczos ? cv::INTER_LANCZOS4
+                                                                : cv::INTER_LINEAR;
   cv::Mat out;
-  cv::remap(frame, out, sourceMap(pose, camera), cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::remap(frame, out, sourceMap(pose, camera), cv::noArray(), interpolation, cv::BORDER_REPLICATE);
   return out;
 }
 

@@ -18,6 +18,7 @@
 #include "thead/media/SampleCodec.h"
 #include "thead/model/HeadModel.h"
 #include "thead/model/MaskContours.h"
+#include "thead/samples/PartNormalizer.h"
 #include "thead/session/BatchRunner.h"
 #include "thead/session/Session.h"
 
@@ -39,11 +40,14 @@ struct BuildModelOptions {
   /// beyond the crop). Default 2 (docs/player.md, "The base frame's crop").
   double baseMargin = 2.0;
   double resolutionScale = 1.0;  ///< times the resolution that keeps the parts' pixel count
-  double keepVariance = 0.95;    ///< PCA: share of the variance the components keep
-  int maxComponents = 30;        ///< PCA: at most this many components
-  int pcaGridWidth = 30;         ///< PCA: sub-sampled width (height follows the part's aspect)
-  int visemeLevel = 3;           ///< level of the viseme hierarchy for the lookup table (0..4)
-  bool placeMouth = true;        ///< shift the mouth part to the talent's mouth (median of the analysis)
+  /// How the normalized samples are resampled from the frames (default bicubic: bilinear
+  /// softened the lower face; docs/player.md, "The samples' resampling").
+  Resampling resampling = Resampling::Cubic;
+  double keepVariance = 0.95;  ///< PCA: share of the variance the components keep
+  int maxComponents = 30;      ///< PCA: at most this many components
+  int pcaGridWidth = 30;       ///< PCA: sub-sampled width (height follows the part's aspect)
+  int visemeLevel = 3;         ///< level of the viseme hierarchy for the lookup table (0..4)
+  bool placeMouth = true;      ///< shift the mouth part to the talent's mouth (median of the analysis)
   /// Frames whose head angles jump more than this (degrees) from the median of their ten
   /// neighbours are discarded as pose outliers (a bad pose gives a distorted sample); the
   /// technician can restore them. 0: keep all.

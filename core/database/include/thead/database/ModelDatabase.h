@@ -217,6 +217,9 @@ class ModelDatabase {
   /// The camera the model's session was recorded (and analysed) with. Throws DataError when the
   /// catalog has none.
   CameraIntrinsics camera() const;
+  /// How the normalized samples were resampled from the frames (BuildModelOptions::resampling);
+  /// Linear for models built before it was recorded.
+  Resampling sampleResampling() const;
   /// The session folder the model was built from, as the build recorded it (absolute); empty
   /// when the catalog names none. It may since have moved: check before reading it.
   std::filesystem::path sessionDir() const;

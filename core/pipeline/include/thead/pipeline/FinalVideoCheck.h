@@ -53,6 +53,9 @@ struct LowerFaceFigures {
   /// The lips' sharpness (LowerFaceMeter::lipSharpness) on the video over the recording's, the
   /// same frames: below 1, softer lips than the recording's (what a viewer tells a synthesis by).
   double lipSharpnessOfRecording = NAN;
+  /// The skin's sharpness (LowerFaceMeter::skinSharpness) on the video over the recording's:
+  /// the cheeks and chin inside the mask (the mouth sample), the face outside it (the base face).
+  double skinInsideSharpnessOfRecording = NAN, skinOutsideSharpnessOfRecording = NAN;
 };
 
 /// The base frames the videos played (the 2.5D renderer's recorded face) drawn alone over the

@@ -38,6 +38,9 @@ struct PartGrain {
   int frames = 0;
   double recordedDetail = 0, renderedDetail = 0;
   double sd = 0;
+  /// The re-rendered frames' fine texture against the recording's (detailCorrelation, without
+  /// grain): how much of the recorded texture the sample's resampling and compression keep.
+  double textureCorrelation = NAN;
 };
 
 struct GrainReport {

@@ -35,6 +35,11 @@ double measureChinMm(const cv::Mat& view, const PartView& geometry, glm::dvec2 m
 /// |I - Gaussian(I, sigmaPx)| of the luminance (8-bit grey) of an 8-bit BGR image over mask
 /// (8-bit, non-zero = counted); NaN for an empty mask.
 double pixelDetail(const cv::Mat& bgr, const cv::Mat& mask, double sigmaPx = 1.0);
+/// Whether two pictures of the same scene hold the same fine texture: the correlation over mask
+/// of their luminances' high-pass (I - Gaussian(I, sigmaPx)). 1: the same stubble and pores; near
+/// 0 for a smoothed copy with noise added, however much detail the noise gives it. NaN over an
+/// empty mask or a flat picture.
+double detailCorrelation(const cv::Mat& bgrA, const cv::Mat& bgrB, const cv::Mat& mask, double sigmaPx = 1.0);
 
 struct MaskBorderStats {
   double insideMean = NAN, outsideMean = NAN;      ///< luminance (0..255) just inside / outside
@@ -47,6 +52,12 @@ struct MaskBorderStats {
 /// margin around it, a model's mask carried into that view, a frame normalized into it at a pose.
 /// With the generic head as the ruler (checkFinalVideo), models of any head and mask are
 /// measured over the same stretch of face, each at its own mask's border.
+/// The skin's sharpness (LowerFaceMeter::skinSharpness), grey levels a mm.
+struct SkinSharpness {
+  double inside = NAN;   ///< over the opaque mask but the lips: the sample's cheeks and chin
+  double outside = NAN;  ///< over the view outside the mask: the base face around it
+};
+
 class LowerFaceMeter {
  public:
   /// ruler: the head whose mouth part (plus the margin) makes the view; mask: the model's mouth
@@ -71,11 +82,18 @@ class LowerFaceMeter {
   /// which blur lowers and the renderer's grain does not raise -- over the lips (26 mm either
   /// side of the mouth centre, 12 mm above and below). NaN when that box is off the view.
   double lipSharpness(const cv::Mat& view) const;
+  /// The skin's sharpness: the 90th percentile of the same gradient over the cheeks and chin
+  /// (the opaque mask but the lips' box) and over the face outside the mask (folds, the chin's
+  /// outline, stubble: what a softer synthesis loses first). NaN where a region is off the view.
+  SkinSharpness skinSharpness(const cv::Mat& view) const;
 
  private:
   LowerFaceOptions options_;
   PartNormalizer normalizer_;
-  cv::Mat alpha_, inside_, outside_;
+  /// The lips' box (lipSharpness) in view(), clipped to it.
+  cv::Rect lipBox() const;
+
+  cv::Mat alpha_, inside_, outside_, skinInside_, skinOutside_;
   glm::dvec2 mouthCentre_{0.0};
 };
 

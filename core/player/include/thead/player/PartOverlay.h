@@ -33,17 +33,19 @@ struct OverlayBlend {
   /// 0.8 of the skin of the mask's soft border (the line between the lips, the cavity), which
   /// sharpened read as a gap: gives back the edges the sample's two resamplings, its compression
   /// and the junctions' blends soften. 0: none (default); the 2.5D renderer draws mouths with
-  /// kMouthSharpen.
+  /// TalkingHead::sharpen.
   double sharpen = 0;
 };
 
-/// The 2.5D renderer's unsharp amount for mouth samples. On GRID s1 (20 sentences left out) the
-/// lips' sharpness rose from 0.89 to 0.97 of the recording's, the closed frames measuring closed
-/// stayed 667 of 676; unmasked, 0.6 already cost 16 of them.
+/// The 2.5D renderer's unsharp amount for mouth samples resampled bilinearly (models built
+/// before bicubic samples): what brings their lips to the recording's sharpness on GRID s1.
 inline constexpr double kMouthSharpen = 0.9;
-/// OverlayBlend::sharpen as the 2.5D renderer draws a part: kMouthSharpen for the mouth, else 0.
-/// The renderer, the grain calibration and the mask editor's preview all draw with it.
-double partSharpen(const std::string& part);
+/// The same for bicubic (or Lanczos) samples, which lose less in their normalization.
+inline constexpr double kMouthSharpenCubic = 0.5;
+/// OverlayBlend::sharpen as the 2.5D renderer draws a part of a model whose samples were
+/// resampled so: kMouthSharpen or kMouthSharpenCubic for the mouth, else 0. The renderer, the
+/// grain calibration and the mask editor's preview all draw with it (TalkingHead::sharpen).
+double partSharpen(const std::string& part, Resampling resampling);
 
 class PartOverlay {
  public:

@@ -92,6 +92,9 @@ class TalkingHead {
   /// model's grain file (calibrateGrain, Grain.h); 0 for a part it does not name or a model
   /// without one.
   double grainSd(const std::string& part) const;
+  /// The unsharp amount the 2.5D renderer draws a part's samples with (partSharpen for the
+  /// model's resampling).
+  double sharpen(const std::string& part) const;
   bool hasBaseFace() const;
   /// The talent's rest pose: the median recorded angles and position.
   const Pose& restPose() const;

@@ -11,6 +11,7 @@
 // quad-to-quad bilinear mapping done exactly: every pixel goes through the 3D surface, so the
 // perspective inside each quad is right too.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,16 @@ struct PartView {
   glm::dvec2 toMm(glm::dvec2 px) const { return {originMm.x + px.x / pxPerMm, originMm.y - px.y / pxPerMm}; }
 };
 
+/// How a normalized sample is resampled from its frame. Bilinear interpolation at about one
+/// frame pixel a sample pixel, with the fractional offsets a pose gives, halves the finest detail
+/// (a half-pixel shift is a [1/2 1/2] filter); bicubic keeps it (docs/player.md, "The samples'
+/// resampling").
+enum class Resampling { Linear, Cubic, Lanczos };
+
+const char* resamplingName(Resampling r);
+/// "linear", "cubic" or "lanczos"; nullopt for anything else.
+std::optional<Resampling> parseResampling(const std::string& name);
+
 class PartNormalizer {
  public:
   /// Builds the view of a part of the model at pxPerMm pixels per millimetre, the part shifted
@@ -56,8 +67,10 @@ class PartNormalizer {
 
   /// The normalized sample of the part in a frame (8-bit, any channel count) under a pose:
   /// view().width x view().height, same type as the frame. Points projecting outside the
-  /// frame take the nearest border pixel.
-  cv::Mat normalize(const cv::Mat& frame, const Pose& pose, const CameraIntrinsics& camera) const;
+  /// frame take the nearest border pixel. Resampled bilinearly unless told otherwise (the
+  /// measures that compare frames; the model's samples are bicubic, BuildModelOptions).
+  cv::Mat normalize(const cv::Mat& frame, const Pose& pose, const CameraIntrinsics& camera,
+                    Resampling resampling = Resampling::Linear) const;
   /// Where each pixel of the view falls in the frame (the remap of normalize()): CV_32FC2.
   cv::Mat sourceMap(const Pose& pose, const CameraIntrinsics& camera) const;
 
