@@ -43,6 +43,14 @@ constexpr double kGridBorderGreyLevels = 6;   // inside-minus-outside step, vide
 // head's width x 1.1, 1.3% at x 1.5, 0.6% at x 2 (the default).
 constexpr double kGridBaseWrongShare = 0.015;
 
+/// The meter over the generic head's mouth part at 1.5 px/mm, with its default mask.
+LowerFaceMeter genericMeter() {
+  const HeadModel head = buildGenericHead();
+  const PartNormalizer n(head, parts::kMouth, 1.5);
+  const cv::Mat mask = alphaMask8(alphaMask(*defaultMaskContours(head).find(parts::kMouth), n.view()));
+  return LowerFaceMeter(head, mask, n.view());
+}
+
 PartView viewOf(int w, int h, double pxPerMm, glm::dvec2 origin) {
   PartView v;
   v.part = parts::kMouth;
@@ -96,10 +104,7 @@ TEST(LowerFace, TheGenericMouthMaskHoldsADroppedJawsChin) {
 }
 
 TEST(LowerFace, TheBordersBandsReadTheLightAndDetailEitherSide) {
-  const HeadModel head = buildGenericHead();
-  const PartNormalizer n(head, parts::kMouth, 1.5);
-  const cv::Mat mask = alphaMask8(alphaMask(*defaultMaskContours(head).find(parts::kMouth), n.view()));
-  const LowerFaceMeter meter(head, mask, n.view());
+  const LowerFaceMeter meter = genericMeter();
   // Inside the mask grey 150 with a +-10 checker, outside grey 130 with a +-20 checker.
   const cv::Mat& a = meter.alpha();
   cv::Mat img(a.size(), CV_8UC3);
@@ -118,10 +123,7 @@ TEST(LowerFace, TheBordersBandsReadTheLightAndDetailEitherSide) {
 TEST(LowerFace, TheLipsSharpnessFallsWithBlurAndNotWithGrain) {
   constexpr double kBlurredAtMost = 0.8;  // a 1-px Gaussian on 1.5 px/mm: sharpness of the sharp
   constexpr double kGrainShare = 0.05;    // 4.7 grey levels of grain move it by at most this share
-  const HeadModel head = buildGenericHead();
-  const PartNormalizer n(head, parts::kMouth, 1.5);
-  const cv::Mat mask = alphaMask8(alphaMask(*defaultMaskContours(head).find(parts::kMouth), n.view()));
-  const LowerFaceMeter meter(head, mask, n.view());
+  const LowerFaceMeter meter = genericMeter();
   // Skin with a dark mouth of sharp edges at the mouth centre (40 x 8 mm).
   cv::Mat sharp(meter.alpha().size(), CV_8UC3, cv::Scalar(120, 140, 190));
   const glm::dvec2 c = meter.view().toPixel(meter.mouthCentreMm());
@@ -144,10 +146,7 @@ TEST(LowerFace, TheLipsSharpnessFallsWithBlurAndNotWithGrain) {
 TEST(LowerFace, TheSkinsSharpnessFallsWithBlurAndLeavesOutTheLips) {
   constexpr double kBlurredAtMost = 0.8;  // a 1-px Gaussian on 1.5 px/mm: sharpness of the sharp
   constexpr double kGrainShare = 0.1;     // 2 grey levels of grain move it by at most this share
-  const HeadModel head = buildGenericHead();
-  const PartNormalizer n(head, parts::kMouth, 1.5);
-  const cv::Mat mask = alphaMask8(alphaMask(*defaultMaskContours(head).find(parts::kMouth), n.view()));
-  const LowerFaceMeter meter(head, mask, n.view());
+  const LowerFaceMeter meter = genericMeter();
   // Skin with a darker fold every 8 px, sharp-edged, across the whole view.
   cv::Mat sharp(meter.alpha().size(), CV_8UC3, cv::Scalar(120, 140, 190));
   for (int y = 2; y < sharp.rows; y += 8) sharp.row(y).setTo(cv::Scalar(90, 105, 150));
