@@ -30,8 +30,8 @@ namespace {
 constexpr double kSdShare = 0.05;        // the noise's sd against the one asked for, relative
 constexpr double kLipGrainShare = 0.25;  // detail the grain adds on the lips, against on the skin
 // The grained video's detail inside the mask over the recording's, at least / at most. The mouth
-// is drawn sharpened (TalkingHead::sharpen), which gives back some of the detail as edges, so less grain
-// is calibrated: 0.89 on these 4 sentences, 0.92 on 20 (1.00 on 20 before the sharpening).
+// is drawn sharpened (TalkingHead::sharpen), which gives back some of the detail as edges, so less
+// grain is calibrated: 0.89 on these 4 sentences, 0.92 on 20 (1.00 on 20 before the sharpening).
 constexpr double kGridDetailLow = 0.85;
 constexpr double kGridDetailHigh = 1.12;
 constexpr int kGridClosedMissesMore = 2;  // closed frames the grain may cost on 4 GRID sentences
@@ -42,6 +42,9 @@ constexpr double kGridBaseDetailLow = 0.85;
 // The lips' sharpness on the video over the recording's, at least: the mouth drawn sharpened
 // (0.97 on 20 sentences; 0.89 before the sharpening).
 constexpr double kGridLipSharpnessLow = 0.92;
+// The recorded texture a re-rendered mouth keeps (PartGrain::textureCorrelation), at least: 0.79
+// with bicubic samples, 0.75 with bilinear ones (the same 72 frames).
+constexpr double kGridMouthTextureKept = 0.77;
 
 /// A plain sample of the mouth's view: skin, a red lip band across the middle with a dark line.
 cv::Mat skinAndLips(const PartView& v, cv::Rect* lips) {
@@ -155,6 +158,8 @@ TEST(Grain, OnGridS1TheGrainGivesTheVideoTheRecordingsDetail) {
   writeGrain(model, g);
   const TalkingHead th = TalkingHead::open(model, head);
   for (const PartGrain& p : g.parts) EXPECT_DOUBLE_EQ(th.grainSd(p.part), p.sd) << p.part;
+  for (const PartGrain& p : g.parts)
+    if (p.part == "mouth") EXPECT_GE(p.textureCorrelation, kGridMouthTextureKept);
   const FinalVideoReport after = checkFinalVideo(th, s, faceModel, camera, o, np);
   std::printf("before: %s\n%s\nafter: %s\n%s\n", before.summary().c_str(), before.lowerFaceSummary().c_str(),
               after.summary().c_str(), after.lowerFaceSummary().c_str());

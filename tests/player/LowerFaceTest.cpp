@@ -31,9 +31,10 @@ constexpr double kChinMm = 0.25;       // the chin step located on a synthetic v
 constexpr double kGreyLevels = 1.0;    // a band's mean on a synthetic view
 constexpr double kDetailShare = 0.15;  // a band's detail ratio on a synthetic view, relative
 // GRID s1, four sentences synthesized with themselves left out. The video's chin against the
-// chosen samples', at least: 0.78-0.83 on these 4 (0.89 on 20), each on another recording's base
-// frames, whose own chin line sometimes shows beside the sample's (0.93 on 8 when every video
-// played one recording's); 0.22 before the mouth part held the chin. The border's step was
+// chosen samples', at least: 0.82 on these 4 (0.86 on 20; 0.78-0.83 and 0.89 with bilinear
+// samples), each on another recording's base frames, whose own chin line sometimes shows beside
+// the sample's (0.93 on 8 when every video played one recording's); 0.22 before the mouth part
+// held the chin. The border's step was
 // within 2.1 grey levels of the recording's.
 constexpr double kGridChinCorrelation = 0.7;
 constexpr double kGridChinSpreadShare = 0.6;  // the video's chin moves at least this share of the recording's
