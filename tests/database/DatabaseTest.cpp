@@ -753,6 +753,27 @@ TEST_F(ModelTest, AModelWithoutItsResamplingReadsAsBilinear) {
   }
 }
 
+// The build measures each recording's light on its base face; a damaged entry is a clear error.
+TEST_F(ModelTest, TheRecordingsLightIsMeasuredAndADamagedOneIsTold) {
+  const fs::path dir = copyModel("light");
+  {
+    const ModelDatabase db = ModelDatabase::open(dir);
+    const auto light = db.baseLight();
+    ASSERT_FALSE(light.empty());
+    for (const auto& [sentence, c] : light)
+      for (int k = 0; k < 3; ++k) EXPECT_TRUE(c[k] > 0 && c[k] < 255) << sentence;
+  }
+  const auto r = test::runCommand("sqlite3 '" + (dir / "catalog.sqlite").string() +
+                                  "' \"UPDATE meta SET value = '[1, 2]' WHERE key = 'base_light'\"");
+  ASSERT_EQ(r.status, 0) << r.output;
+  try {
+    ModelDatabase::open(dir).baseLight();
+    FAIL() << "a damaged base_light was read";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("base_light"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(ModelTest, ResumesAnInterruptedBuildAndReportsBadSentences) {
   test::TempDir d;
   fs::copy(session(), d / "s", fs::copy_options::recursive);

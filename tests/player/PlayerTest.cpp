@@ -4,12 +4,14 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <optional>
 #include <set>
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sys/file.h>
@@ -49,16 +51,16 @@ constexpr double kProbability = 0.04;       // drawn motion frequencies against 
 constexpr double kClosedFraction = 0.3;  // a closure's smallest lip gap, as a share of the sentence's median open gap
 
 /// A 640x480 virtual-talent model of 12 sentences and a smile with the truth as analysis (v3: the
-/// frames' sound stored; v4: the mouth part down past the chin; v5: its grain measured; v6: bicubic samples). CTest
-/// runs each test in its own process: the first one builds it under the build folder (atomically, under a lock), the
-/// others open it.
+/// frames' sound stored; v4: the mouth part down past the chin; v5: its grain measured; v6: bicubic samples; v7: the
+/// recordings' light). CTest runs each test in its own process: the first one builds it under the build folder
+/// (atomically, under a lock), the others open it.
 struct Fixture {
   test::TempDir dir;  // what the tests write
   HeadModel head = buildGenericHead();
   fs::path session, model;
   std::unique_ptr<TalkingHead> th;
   Fixture() {
-    const fs::path cache = test::cachedFixture("player-talent-v6", [&](const fs::path& work) {
+    const fs::path cache = test::cachedFixture("player-talent-v7", [&](const fs::path& work) {
       TalentRecordOptions ro;
       ro.seed = 11;
       NullProgress np;
@@ -244,6 +246,38 @@ TEST(HeadRenderer, TheMaskBlendsWithoutASeam) {
 // leave-one-out never shows the left-out recording, and a video longer than any recording joins
 // where the head's pose is close. Every output of one recording's length used to take the same
 // longest stretch: a recording is one frame period "shorter" than its own length.
+// The build measures each recording's light; base frames are drawn from the recordings whose
+// light is nearest the session's usual one, never from those under an odd cast.
+TEST(BaseFrames, ComeFromRecordingsUnderTheUsualLight) {
+  Fixture& f = fixture();
+  std::set<std::string> recordings;  // those with kept frames (the expression's are kept out)
+  for (const auto& fr : f.th->frames()) recordings.insert(fr.sentence);
+  ASSERT_EQ(f.th->baseLight().size(), recordings.size()) << "the build measures every recording's light";
+  const fs::path copy = f.dir / "light-model";
+  fs::copy(f.model, copy, fs::copy_options::recursive);
+  // A third of the recordings under a blue cast (B - G up by 40 levels), the others as measured.
+  std::set<std::string> blue;
+  nlohmann::json light = nlohmann::json::object();
+  int k = 0;
+  for (const auto& [sentence, c] : f.th->baseLight()) {
+    const bool cast = k++ % 3 == 0;
+    if (cast) blue.insert(sentence);
+    light[sentence] = {c[0] + (cast ? 40 : 0), c[1], c[2]};
+  }
+  const fs::path sql = f.dir / "light.sql";
+  std::ofstream(sql) << "UPDATE meta SET value = '" << light.dump() << "' WHERE key = 'base_light';\n";
+  const auto r = test::runCommand("sqlite3 '" + (copy / "catalog.sqlite").string() + "' < '" + sql.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const TalkingHead th = TalkingHead::open(copy, f.head);
+  std::set<std::string> used;
+  for (uint64_t seed = 1; seed <= 30; ++seed) {
+    const std::string s = th.frame(chooseBaseFrames(th, 30, 30, seed).front()).sentence;
+    EXPECT_EQ(blue.count(s), 0u) << s << " is under the blue cast (seed " << seed << ")";
+    used.insert(s);
+  }
+  EXPECT_GE(used.size(), 3u) << "still several recordings";
+}
+
 TEST(BaseFrames, EachSeedAnotherRecordingNoneFromTheLeftOutAndJoinsWhereThePoseIsClose) {
   Fixture& f = fixture();
   const TalkingHead& th = *f.th;

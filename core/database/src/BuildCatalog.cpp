@@ -347,4 +347,27 @@ void writeManifest(const BuildModelInputs& in, const nlohmann::ordered_json& par
   writeTextFile(in.model / ModelDatabase::kManifestName, manifest.dump(2) + "\n");
 }
 
+void writeBaseLight(const fs::path& model) {
+  nlohmann::json light = nlohmann::json::object();
+  {
+    const ModelDatabase db = ModelDatabase::open(model);
+    const std::vector<ModelPart>& modelParts = db.parts();
+    if (std::none_of(modelParts.begin(), modelParts.end(), [](const ModelPart& p) { return p.name == parts::kBase; }))
+      return;
+    std::string last;
+    for (const ModelFrame& f : db.frames()) {
+      if (f.discarded || f.sentence == last) continue;
+      const std::optional<cv::Mat> crop = db.sample(parts::kBase, f.id);
+      if (!crop || crop->cols < 4 || crop->rows < 4) continue;
+      last = f.sentence;
+      // The inner half, where the face is (the crop's sides hold hair, backdrop, shoulders).
+      const cv::Scalar m = cv::mean((*crop)(cv::Rect(crop->cols / 4, crop->rows / 4, crop->cols / 2, crop->rows / 2)));
+      light[f.sentence] = {std::round(m[0] * 100) / 100, std::round(m[1] * 100) / 100, std::round(m[2] * 100) / 100};
+    }
+  }
+  if (light.empty()) return;
+  sql::Database db(model / ModelDatabase::kCatalogName, true);
+  db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES ('base_light', ?)").bind(1, light.dump()).run();
+}
+
 }  // namespace thead::core::build

@@ -235,6 +235,8 @@ void finishBuild(const BuildModelInputs& in, const BuildModelInputs& target, con
   progress.report(0.9, "writing the catalog");
   const nlohmann::ordered_json partsJson = build::writeCatalog(in, plans, bases, all, options, report, progress);
   build::writeManifest(in, partsJson, all.size(), options, report);
+  progress.report(0.98, "the recordings' light");
+  build::writeBaseLight(in.model);
   std::error_code ec;
   fs::remove_all(in.model / ".build", ec);
 

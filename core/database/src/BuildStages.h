@@ -129,6 +129,9 @@ nlohmann::ordered_json writeCatalog(const BuildModelInputs& in, const std::vecto
                                     const std::vector<PcaBasis>& bases,
                                     const std::vector<std::pair<const Item*, Extracted>>& all,
                                     const BuildModelOptions& options, BuildModelReport& report, ProgressSink& progress);
+/// The light of each sentence's recording (ModelDatabase::baseLight) measured on the model's
+/// first base-face crop of the sentence, into the catalog's meta; nothing without base crops.
+void writeBaseLight(const std::filesystem::path& model);
 /// MODEL/model.json, written last: until then the folder is no model.
 void writeManifest(const BuildModelInputs& in, const nlohmann::ordered_json& parts, size_t sentences,
                    const BuildModelOptions& options, const BuildModelReport& report);

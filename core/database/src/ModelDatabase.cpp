@@ -765,6 +765,22 @@ ModelDatabase::ReadSnapshot::~ReadSnapshot() {
   }
 }
 
+std::map<std::string, cv::Vec3f> ModelDatabase::baseLight() const {
+  std::map<std::string, cv::Vec3f> out;
+  auto q = impl_->db.prepare("SELECT value FROM meta WHERE key = 'base_light'");
+  if (!q.step()) return out;
+  const nlohmann::json j = nlohmann::json::parse(q.text(0), nullptr, false);
+  if (j.is_discarded() || !j.is_object())
+    throw DataError("the catalog's base_light is damaged (not a JSON object)", ErrorContext::inFile(impl_->db.path()));
+  for (const auto& [sentence, v] : j.items()) {
+    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+      throw DataError("the catalog's base_light of \"" + sentence + "\" is not three numbers",
+                      ErrorContext::inFile(impl_->db.path()));
+    out[sentence] = cv::Vec3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
+  }
+  return out;
+}
+
 Resampling ModelDatabase::sampleResampling() const {
   auto q = impl_->db.prepare("SELECT value FROM meta WHERE key = 'resampling'");
   if (!q.step()) return Resampling::Linear;

@@ -33,6 +33,7 @@ struct TalkingHead::Impl {
   std::map<std::string, std::unique_ptr<PartOverlay>> overlays;
   std::map<std::string, double> grain;         // MODEL/grain.json: noise sd per part, grey levels
   Resampling resampling = Resampling::Linear;  // of the normalized samples
+  std::map<std::string, cv::Vec3f> baseLight;  // each recording's light (ModelDatabase::baseLight)
   bool baseFace = false;
   Pose rest;
   cv::Mat backdrop;
@@ -71,6 +72,7 @@ std::optional<TalkingHead> TalkingHead::open(const fs::path& dir, HeadModel head
   std::optional<ModelDatabase::ReadSnapshot> snapshot(m.db.readSnapshot());
   m.camera = m.db.camera();
   m.resampling = m.db.sampleResampling();
+  m.baseLight = m.db.baseLight();
   progress.report(0.05, "reading the frames for the search");
   m.selection = SelectionDatabase::fromModel(m.db);
   if (progress.cancelRequested()) return std::nullopt;
@@ -181,6 +183,7 @@ double TalkingHead::grainSd(const std::string& part) const {
   return it == impl_->grain.end() ? 0.0 : it->second;
 }
 
+const std::map<std::string, cv::Vec3f>& TalkingHead::baseLight() const { return impl_->baseLight; }
 double TalkingHead::sharpen(const std::string& part) const { return partSharpen(part, impl_->resampling); }
 
 void TalkingHead::setMaskAlpha(const std::string& part, const cv::Mat& alpha8) {
@@ -497,6 +500,34 @@ double poseStep(const Pose& a, const Pose& b) {
   return glm::length(a.rotationDeg - b.rotationDeg) + 0.2 * glm::length(a.translationMm - b.translationMm);
 }
 
+/// Of the stretches, the share nearest the median light (its chroma: B - G and R - G, which a
+/// viewer sees as a cast; the brightness matters less), when the model knows the lights of at
+/// least 8 of them; else all of them.
+std::vector<const BaseStretch*> underUsualLight(const TalkingHead& head, std::vector<const BaseStretch*> stretches) {
+  constexpr size_t kMinKnown = 8, kMinKept = 4;
+  const auto& lights = head.baseLight();
+  std::vector<std::pair<const BaseStretch*, cv::Vec2f>> known;
+  for (const BaseStretch* s : stretches) {
+    auto it = lights.find(s->frames.front()->sentence);
+    if (it != lights.end())
+      known.emplace_back(s, cv::Vec2f(it->second[0] - it->second[1], it->second[2] - it->second[1]));
+  }
+  if (known.size() < kMinKnown) return stretches;
+  auto median = [&](int k) {
+    std::vector<float> v;
+    for (const auto& [s, c] : known) v.push_back(c[k]);
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const cv::Vec2f m(median(0), median(1));
+  std::stable_sort(known.begin(), known.end(),
+                   [&](const auto& a, const auto& b) { return cv::norm(a.second - m) < cv::norm(b.second - m); });
+  const size_t keep = std::max(kMinKept, static_cast<size_t>(std::ceil(kUsualLightShare * known.size())));
+  std::vector<const BaseStretch*> out;
+  for (size_t i = 0; i < std::min(keep, known.size()); ++i) out.push_back(known[i].first);
+  return out;
+}
+
 }  // namespace
 
 std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps, uint64_t seed,
@@ -517,6 +548,7 @@ std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps
   std::vector<const BaseStretch*> longEnough;
   for (const auto& s : stretches)
     if (s.seconds() >= need) longEnough.push_back(&s);
+  longEnough = underUsualLight(head, std::move(longEnough));
   const BaseStretch* cur = nullptr;
   if (!longEnough.empty()) {
     cur = longEnough[static_cast<size_t>(rng.uniform() * longEnough.size()) % longEnough.size()];

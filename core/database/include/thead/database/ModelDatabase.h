@@ -220,6 +220,10 @@ class ModelDatabase {
   /// How the normalized samples were resampled from the frames (BuildModelOptions::resampling);
   /// Linear for models built before it was recorded.
   Resampling sampleResampling() const;
+  /// The light of each sentence's recording as its base face shows it: the mean colour (B, G, R,
+  /// 0..255) of the inner half of the sentence's first base-face crop, measured by the build
+  /// (writeBaseLight). Empty for a model without base-face crops or built before it was measured.
+  std::map<std::string, cv::Vec3f> baseLight() const;
   /// The session folder the model was built from, as the build recorded it (absolute); empty
   /// when the catalog names none. It may since have moved: check before reading it.
   std::filesystem::path sessionDir() const;

@@ -95,6 +95,9 @@ class TalkingHead {
   /// The unsharp amount the 2.5D renderer draws a part's samples with (partSharpen for the
   /// model's resampling).
   double sharpen(const std::string& part) const;
+  /// Each recording's light as its base face shows it (ModelDatabase::baseLight; empty for a
+  /// model built before it was measured).
+  const std::map<std::string, cv::Vec3f>& baseLight() const;
   bool hasBaseFace() const;
   /// The talent's rest pose: the median recorded angles and position.
   const Pose& restPose() const;
@@ -140,11 +143,16 @@ std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRend
 
 /// Recorded base frames covering n output frames at fps (§3.4.4, §4.1.2): a stretch of one
 /// recorded sentence that covers them (to within half an output frame), chosen at random (seed)
-/// among those that do, so that each seed brings another recording's light and head motion;
+/// among those that do -- of a model that knows its recordings' light, among the half whose light
+/// is nearest the session's median (kUsualLightShare), so that the face is under the talent's
+/// usual light -- so that each seed brings another recording's head motion;
 /// when none is long enough, the longest, joined to the frame of another stretch whose head pose
 /// is nearest. excludeSentence: a sentence whose frames are not used (a leave-one-out, whose
 /// recording the synthesis is compared with). Returns a model frame id per output frame.
 /// Throws DataError when no frame is left.
+/// The share of the long-enough recordings, nearest the session's median light, that base frames
+/// are drawn from (chooseBaseFrames).
+inline constexpr double kUsualLightShare = 0.5;
 std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps, uint64_t seed,
                                       const std::string& excludeSentence = {});
 
