@@ -134,6 +134,10 @@ LowerFaceMeter::LowerFaceMeter(const HeadModel& ruler, const cv::Mat& mask, cons
   skinOutside_ = clear.clone();
   const cv::Rect lips = lipBox();
   if (lips.area() > 0) skinInside_(lips).setTo(0), skinOutside_(lips).setTo(0);
+  if (lips.width >= 8 && lips.height >= 4) {  // else no lips to measure: lipSharpness is NaN
+    lipMask_ = cv::Mat::zeros(alpha_.size(), CV_8U);
+    lipMask_(lips).setTo(255);
+  }
 }
 
 cv::Mat LowerFaceMeter::normalize(const cv::Mat& frame, const Pose& pose, const CameraIntrinsics& camera) const {
@@ -154,20 +158,24 @@ MaskBorderStats LowerFaceMeter::border(const cv::Mat& view) const {
 
 namespace {
 
-/// The percentile of the luminance's gradient magnitude (grey levels a pixel, Sobel) after a
-/// Gaussian of sigmaPx, over the non-zero pixels of an 8-bit mask; NaN over fewer than 16.
-double gradientPercentile(const cv::Mat& view, const cv::Mat& where, double percentile, double sigmaPx) {
-  if (cv::countNonZero(where) < 16) return NAN;
-  cv::Mat lum = luminance(view), smooth, gx, gy, mag;
-  cv::GaussianBlur(lum, smooth, cv::Size(), sigmaPx);
+/// The luminance's gradient magnitude (grey levels a pixel, Sobel) after a Gaussian of sigmaPx.
+cv::Mat gradientMagnitude(const cv::Mat& view, double sigmaPx) {
+  cv::Mat smooth, gx, gy, mag;
+  cv::GaussianBlur(luminance(view), smooth, cv::Size(), sigmaPx);
   cv::Sobel(smooth, gx, CV_32F, 1, 0, 3, 0.125);
   cv::Sobel(smooth, gy, CV_32F, 0, 1, 3, 0.125);
   cv::magnitude(gx, gy, mag);
+  return mag;
+}
+
+/// The percentile of a float map over the non-zero pixels of an 8-bit mask; NaN over fewer than 16.
+double percentileOver(const cv::Mat& map, const cv::Mat& where, double percentile) {
+  if (cv::countNonZero(where) < 16) return NAN;
   std::vector<float> v;
-  for (int y = 0; y < mag.rows; ++y) {
-    const float* r = mag.ptr<float>(y);
+  for (int y = 0; y < map.rows; ++y) {
+    const float* r = map.ptr<float>(y);
     const uchar* m = where.ptr<uchar>(y);
-    for (int x = 0; x < mag.cols; ++x)
+    for (int x = 0; x < map.cols; ++x)
       if (m[x]) v.push_back(r[x]);
   }
   auto k = v.begin() + static_cast<std::ptrdiff_t>(percentile * (v.size() - 1));
@@ -191,19 +199,18 @@ cv::Rect LowerFaceMeter::lipBox() const {
 
 double LowerFaceMeter::lipSharpness(const cv::Mat& view) const {
   constexpr double kPercentile = 0.97;
-  const cv::Rect box = lipBox();
-  if (box.width < 8 || box.height < 4) return NAN;
-  cv::Mat where = cv::Mat::zeros(view.size(), CV_8U);
-  where(box).setTo(255);
-  return gradientPercentile(view, where, kPercentile, kSharpnessSigmaPx) * normalizer_.view().pxPerMm;
+  if (lipMask_.empty()) return NAN;
+  THEAD_ASSERT(view.size() == lipMask_.size(), "a view from LowerFaceMeter::normalize");
+  return percentileOver(gradientMagnitude(view, kSharpnessSigmaPx), lipMask_, kPercentile) * normalizer_.view().pxPerMm;
 }
 
 SkinSharpness LowerFaceMeter::skinSharpness(const cv::Mat& view) const {
   constexpr double kPercentile = 0.9;
   THEAD_ASSERT(view.size() == alpha_.size(), "a view from LowerFaceMeter::normalize");
   const double perMm = normalizer_.view().pxPerMm;
-  return {gradientPercentile(view, skinInside_, kPercentile, kSharpnessSigmaPx) * perMm,
-          gradientPercentile(view, skinOutside_, kPercentile, kSharpnessSigmaPx) * perMm};
+  const cv::Mat mag = gradientMagnitude(view, kSharpnessSigmaPx);  // once for both regions
+  return {percentileOver(mag, skinInside_, kPercentile) * perMm,
+          percentileOver(mag, skinOutside_, kPercentile) * perMm};
 }
 
 double LowerFaceMeter::chinMm(const cv::Mat& view) const {

@@ -94,6 +94,7 @@ class LowerFaceMeter {
   cv::Rect lipBox() const;
 
   cv::Mat alpha_, inside_, outside_, skinInside_, skinOutside_;
+  cv::Mat lipMask_;  // 255 over lipBox(); empty when the box is too small to measure
   glm::dvec2 mouthCentre_{0.0};
 };
 
