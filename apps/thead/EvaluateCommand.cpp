@@ -122,15 +122,19 @@ void runFinalVideo(const EvaluateArgs& a, const std::vector<std::string>& evalua
       core::trainSessionFaceModel({session, tr, pose, camera}, core::RecordedKernelOptions{}, progress).model;
   const core::TalkingHead head = openTalkingHead(a.model);
   const core::FinalVideoReport r = core::checkFinalVideo(head, session, faceModel, camera, o, progress);
-  std::printf("%-10s %6s %9s %9s %9s %9s %8s %8s\n", "sentence", "frames", "r_chosen", "r_record", "chin_r_ch",
-              "chin_r_rc", "chin_sd", "rec_sd");
+  std::printf("%-10s %6s %9s %9s %9s %9s %8s %8s %-10s %7s %7s %7s\n", "sentence", "frames", "r_chosen", "r_record",
+              "chin_r_ch", "chin_r_rc", "chin_sd", "rec_sd", "base", "out_bg", "in_bg", "lips_rg");
   for (const auto& s : r.sentences)
-    std::printf("%-10s %6d %9s %9s %9s %9s %8s %8s\n", s.id.c_str(), s.frames, number(s.chosenCorrelation, 3).c_str(),
-                number(s.recordedCorrelation, 3).c_str(), number(s.lowerFace.chinChosenCorrelation, 3).c_str(),
+    std::printf("%-10s %6d %9s %9s %9s %9s %8s %8s %-10s %7s %7s %7s\n", s.id.c_str(), s.frames,
+                number(s.chosenCorrelation, 3).c_str(), number(s.recordedCorrelation, 3).c_str(),
+                number(s.lowerFace.chinChosenCorrelation, 3).c_str(),
                 number(s.lowerFace.chinRecordedCorrelation, 3).c_str(), number(s.lowerFace.chinSpread, 2).c_str(),
-                number(s.lowerFace.recordedChinSpread, 2).c_str());
+                number(s.lowerFace.recordedChinSpread, 2).c_str(), s.baseRecording.c_str(),
+                number(s.lowerFace.outsideBlueCast, 1).c_str(), number(s.lowerFace.insideBlueCast, 1).c_str(),
+                number(s.lowerFace.lipsRedAgainstSkin, 1).c_str());
   for (const auto& f : r.failures) std::printf("final video failed: %s\n", f.c_str());
-  std::printf("%s\n%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str(), r.baseFrameSummary().c_str());
+  std::printf("%s\n%s\n%s\n%s\n", r.summary().c_str(), r.lowerFaceSummary().c_str(), r.colourSummary().c_str(),
+              r.baseFrameSummary().c_str());
   if (!a.strips.empty())
     std::printf("blind strips: %zu pairs in %s (the key in key.tsv: write your guesses before reading it)\n",
                 r.strips.size(), a.strips.c_str());

@@ -45,6 +45,10 @@ constexpr double kGridLipSharpnessLow = 0.92;
 // The recorded texture a re-rendered mouth keeps (PartGrain::textureCorrelation), at least: 0.79
 // with bicubic samples, 0.75 with bilinear ones (the same 72 frames).
 constexpr double kGridMouthTextureKept = 0.77;
+// A mouth re-rendered on its own recorded frame: its colour (B - G, R - G) off the recording's by
+// at most this, grey levels (-0.1 / +0.0 on 200 frames): the samples' storage and colour match add
+// no cast of their own.
+constexpr double kGridMouthColourLevels = 1.0;
 
 /// A plain sample of the mouth's view: skin, a red lip band across the middle with a dark line.
 cv::Mat skinAndLips(const PartView& v, cv::Rect* lips) {
@@ -159,7 +163,11 @@ TEST(Grain, OnGridS1TheGrainGivesTheVideoTheRecordingsDetail) {
   const TalkingHead th = TalkingHead::open(model, head);
   for (const PartGrain& p : g.parts) EXPECT_DOUBLE_EQ(th.grainSd(p.part), p.sd) << p.part;
   for (const PartGrain& p : g.parts)
-    if (p.part == "mouth") EXPECT_GE(p.textureCorrelation, kGridMouthTextureKept);
+    if (p.part == "mouth") {
+      EXPECT_GE(p.textureCorrelation, kGridMouthTextureKept);
+      EXPECT_LE(std::abs(p.blueShift), kGridMouthColourLevels);
+      EXPECT_LE(std::abs(p.redShift), kGridMouthColourLevels);
+    }
   const FinalVideoReport after = checkFinalVideo(th, s, faceModel, camera, o, np);
   std::printf("before: %s\n%s\nafter: %s\n%s\n", before.summary().c_str(), before.lowerFaceSummary().c_str(),
               after.summary().c_str(), after.lowerFaceSummary().c_str());

@@ -172,6 +172,34 @@ TEST(LowerFace, TheSkinsSharpnessFallsWithBlurAndLeavesOutTheLips) {
   EXPECT_LT(meter.skinSharpness(mouth).inside, 0.05 * s0.inside);
 }
 
+// The three regions' colours: skin inside the mask, the face outside it, and the lips (the
+// reddest quarter of the lips' box, not the skin around them or an open mouth's dark).
+TEST(LowerFace, TheColoursReadTheLipsTheSkinInsideAndTheFaceOutside) {
+  constexpr double kLevels = 0.5;
+  const LowerFaceMeter meter = genericMeter();
+  const cv::Mat& a = meter.alpha();
+  cv::Mat img(a.size(), CV_8UC3);
+  for (int y = 0; y < a.rows; ++y)
+    for (int x = 0; x < a.cols; ++x)
+      img.at<cv::Vec3b>(y, x) = a.at<float>(y, x) >= 0.5f ? cv::Vec3b(110, 140, 190) : cv::Vec3b(100, 130, 170);
+  // Lips 30 x 12 mm at the mouth centre (over a quarter of the 52 x 24 mm lips' box: its reddest
+  // quarter is lips), a dark gap across them.
+  const glm::dvec2 c = meter.view().toPixel(meter.mouthCentreMm());
+  const double px = meter.view().pxPerMm;
+  const cv::Rect lips(cv::Point(static_cast<int>(c.x - 15 * px), static_cast<int>(c.y - 6 * px)),
+                      cv::Size(static_cast<int>(30 * px), static_cast<int>(12 * px)));
+  img(lips).setTo(cv::Scalar(90, 80, 170));
+  img(cv::Rect(lips.x, lips.y + lips.height / 2 - 1, lips.width, 2)).setTo(cv::Scalar(30, 30, 40));
+  const FaceColours f = meter.colours(img);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(f.skinInside[k], cv::Vec3d(110, 140, 190)[k], kLevels) << k;
+    EXPECT_NEAR(f.outside[k], cv::Vec3d(100, 130, 170)[k], kLevels) << k;
+  }
+  // R - G of the lips: near the lips' 90, not the skin's 50.
+  EXPECT_GT(f.lips[2] - f.lips[1], 70);
+  EXPECT_LT(f.lips[1], 110);
+}
+
 // The texture correlation tells a copy from a smoothed copy with as much detail put back as noise.
 TEST(LowerFace, TheTextureCorrelationTellsTheSameTextureFromNoise) {
   constexpr double kSame = 0.999, kNoiseAtMost = 0.3;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include <opencv2/imgproc.hpp>
 
@@ -59,6 +60,16 @@ std::string FinalVideoReport::lowerFaceSummary() const {
                 lowerFace.recordedDetailRatio, lowerFace.insideDetailOfRecording, lowerFace.outsideDetailOfRecording,
                 lowerFace.lipSharpnessOfRecording, lowerFace.skinInsideSharpnessOfRecording,
                 lowerFace.skinOutsideSharpnessOfRecording);
+  return b;
+}
+
+std::string FinalVideoReport::colourSummary() const {
+  char b[600];
+  std::snprintf(b, sizeof b,
+                "colour, video minus recording (grey levels): the face outside the mouth mask B-G %+.1f R-G %+.1f; "
+                "the skin inside it B-G %+.1f R-G %+.1f; the lips R-G %+.1f, against the skin inside %+.1f",
+                lowerFace.outsideBlueCast, lowerFace.outsideRedCast, lowerFace.insideBlueCast, lowerFace.insideRedCast,
+                lowerFace.lipsRedCast, lowerFace.lipsRedAgainstSkin);
   return b;
 }
 
@@ -166,9 +177,10 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
   auto out = VideoReader::open(video);
   auto rec = VideoReader::open(session.resolve(sen.video));
   std::vector<double> chin, chinChosen, chinRec, chinRecAll, step, recStep, ratio, recRatio;
-  double inVideo = 0, inRec = 0, outVideo = 0, outRec = 0;  // detail summed over frames seen in both
-  double lipsVideo = 0, lipsRec = 0;                        // lip sharpness summed likewise
-  SkinSharpness skinVideo{0, 0}, skinRec{0, 0};             // and the skin's
+  double inVideo = 0, inRec = 0, outVideo = 0, outRec = 0;                    // detail summed over frames seen in both
+  double lipsVideo = 0, lipsRec = 0;                                          // lip sharpness summed likewise
+  SkinSharpness skinVideo{0, 0}, skinRec{0, 0};                               // and the skin's
+  std::vector<double> blueOut, redOut, blueIn, redIn, redLips, lipsOverSkin;  // video - recording, per frame
   const int64_t n = std::min<int64_t>(
       {out->frameCount(), static_cast<int64_t>(analysed.frames.size()), static_cast<int64_t>(chosen.size())});
   for (int64_t i = 0; i < n; ++i) {
@@ -178,12 +190,14 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
     double recChin = NAN, recLips = NAN;
     SkinSharpness recSkin;
     MaskBorderStats rb;
+    FaceColours recColours;
     if (haveRec) {
       const cv::Mat v = meter.normalize(rec->frame(i), recorded.frames[i].pose, head.camera());
       recChin = meter.chinMm(v);
       rb = meter.border(v);
       recLips = meter.lipSharpness(v);
       recSkin = meter.skinSharpness(v);
+      recColours = meter.colours(v);
       chinRecAll.push_back(recChin);
     }
     if (!f.found) continue;
@@ -196,6 +210,17 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
       skinVideo.inside += skin.inside, skinRec.inside += recSkin.inside;
     if (std::isfinite(skin.outside) && std::isfinite(recSkin.outside))
       skinVideo.outside += skin.outside, skinRec.outside += recSkin.outside;
+    if (haveRec) {
+      const FaceColours c = meter.colours(v);
+      auto blue = [](const cv::Vec3d& x) { return x[0] - x[1]; };
+      auto red = [](const cv::Vec3d& x) { return x[2] - x[1]; };
+      blueOut.push_back(blue(c.outside) - blue(recColours.outside));
+      redOut.push_back(red(c.outside) - red(recColours.outside));
+      blueIn.push_back(blue(c.skinInside) - blue(recColours.skinInside));
+      redIn.push_back(red(c.skinInside) - red(recColours.skinInside));
+      redLips.push_back(red(c.lips) - red(recColours.lips));
+      lipsOverSkin.push_back((red(c.lips) - red(c.skinInside)) - (red(recColours.lips) - red(recColours.skinInside)));
+    }
     chin.push_back(meter.chinMm(v));
     chinChosen.push_back(chosen[i]);
     chinRec.push_back(recChin);
@@ -217,6 +242,9 @@ void measureLowerFace(const TalkingHead& head, const Session& session, const Sen
   if (lipsRec > 0) l.lipSharpnessOfRecording = lipsVideo / lipsRec;
   if (skinRec.inside > 0) l.skinInsideSharpnessOfRecording = skinVideo.inside / skinRec.inside;
   if (skinRec.outside > 0) l.skinOutsideSharpnessOfRecording = skinVideo.outside / skinRec.outside;
+  l.outsideBlueCast = finiteMean(blueOut), l.outsideRedCast = finiteMean(redOut);
+  l.insideBlueCast = finiteMean(blueIn), l.insideRedCast = finiteMean(redIn);
+  l.lipsRedCast = finiteMean(redLips), l.lipsRedAgainstSkin = finiteMean(lipsOverSkin);
 }
 
 LowerFaceFigures meanFigures(const std::vector<FinalVideoSentence>& sentences) {
@@ -227,7 +255,9 @@ LowerFaceFigures meanFigures(const std::vector<FinalVideoSentence>& sentences) {
         &LowerFaceFigures::recordedMeanStep, &LowerFaceFigures::detailRatio, &LowerFaceFigures::recordedDetailRatio,
         &LowerFaceFigures::insideDetailOfRecording, &LowerFaceFigures::outsideDetailOfRecording,
         &LowerFaceFigures::lipSharpnessOfRecording, &LowerFaceFigures::skinInsideSharpnessOfRecording,
-        &LowerFaceFigures::skinOutsideSharpnessOfRecording}) {
+        &LowerFaceFigures::skinOutsideSharpnessOfRecording, &LowerFaceFigures::outsideBlueCast,
+        &LowerFaceFigures::outsideRedCast, &LowerFaceFigures::insideBlueCast, &LowerFaceFigures::insideRedCast,
+        &LowerFaceFigures::lipsRedCast, &LowerFaceFigures::lipsRedAgainstSkin}) {
     std::vector<double> v;
     for (const auto& s : sentences) v.push_back(s.lowerFace.*f);
     m.*f = finiteMean(v);
@@ -270,6 +300,18 @@ void writeStripKey(const std::filesystem::path& file, std::vector<BlindStripKey>
   if (std::fclose(f) != 0) throw IoError("cannot write the strips' key", ErrorContext::inFile(file));
 }
 
+/// The recording most of the plan's base frames come from ("" when none has a base frame).
+std::string baseRecordingOf(const TalkingHead& head, const AnimationPlan& plan) {
+  std::map<std::string, int> count;
+  for (const PlayerFrame& f : plan.frames)
+    if (f.base >= 0) ++count[head.frame(f.base).sentence];
+  std::string best;
+  int most = 0;
+  for (const auto& [id, n] : count)
+    if (n > most) best = id, most = n;
+  return best;
+}
+
 /// One sentence synthesized, rendered to `video` and analysed; its three openings per frame.
 FinalVideoSentence checkSentence(const TalkingHead& head, const Session& session, const FaceModel& faceModel,
                                  const CameraIntrinsics& camera, const FinalVideoOptions& o, const Sentence& sen,
@@ -307,6 +349,7 @@ FinalVideoSentence checkSentence(const TalkingHead& head, const Session& session
   r.frames = static_cast<int>(measured.size());
   r.chosenCorrelation = pearson(measured, chosenFound);
   r.recordedCorrelation = pearson(measured, recordedFound);
+  r.baseRecording = baseRecordingOf(head, plan);
   if (o.lowerFace) measureLowerFace(head, session, sen, video, analysed.track, recorded, plan, r);
   measureBaseFrames(head, session, plan, o, baseSums);
   if (!o.stripsDir.empty()) {

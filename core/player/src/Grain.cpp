@@ -34,11 +34,14 @@ bool GrainOptions::isValid(std::string* why) const {
 std::string GrainReport::summary() const {
   std::string s = "grain:";
   for (const PartGrain& p : parts) {
-    char b[240];
+    char b[320];
     std::snprintf(b, sizeof b,
-                  " %s %.2f grey levels (detail %.2f rendered against %.2f recorded, the recorded texture kept %.2f, "
-                  "%d frames);",
-                  p.part.c_str(), p.sd, p.renderedDetail, p.recordedDetail, p.textureCorrelation, p.frames);
+                  " %s %.2f grey levels (detail %.2f rendered against %.2f recorded, the recorded texture kept %.2f",
+                  p.part.c_str(), p.sd, p.renderedDetail, p.recordedDetail, p.textureCorrelation);
+    s += b;
+    if (std::isfinite(p.blueShift))
+      std::snprintf(b, sizeof b, ", colour off the recording's B-G %+.1f R-G %+.1f", p.blueShift, p.redShift), s += b;
+    std::snprintf(b, sizeof b, ", %d frames);", p.frames);
     s += b;
   }
   if (parts.empty()) s += " no part measured;";
@@ -88,6 +91,7 @@ struct Sums {
   double recorded = 0, rendered = 0, trial = 0;  // summed detail: the recording, without grain, with kTrialSd
   double texture = 0;                            // summed detailCorrelation of the plain rendering
   int textured = 0;                              // frames it was measured on
+  double blue = 0, red = 0;                      // summed (B - G) and (R - G), rendered - recording
 };
 
 /// One recorded frame re-rendered part by part: the frame with the part's own sample drawn over
@@ -161,6 +165,8 @@ void measureFrame(const TalkingHead& head, const ModelFrame& f, const cv::Mat& r
     ++s.frames, s.recorded += dr, s.rendered += dv, s.trial += dt;
     if (const double c = detailCorrelation(rendered, recording, mask, o.detailSigmaPx); std::isfinite(c))
       s.texture += c, ++s.textured;
+    const cv::Scalar a = cv::mean(rendered, mask), b = cv::mean(recording, mask);
+    s.blue += (a[0] - a[1]) - (b[0] - b[1]), s.red += (a[2] - a[1]) - (b[2] - b[1]);
   }
 }
 
@@ -216,6 +222,7 @@ GrainReport calibrateGrain(const TalkingHead& head, const Session& session, cons
     const double u2 = (trial * trial - g.renderedDetail * g.renderedDetail) / (kTrialSd * kTrialSd);
     g.sd = lost > 0 && u2 > 0 ? std::min(o.maxSd, std::sqrt(lost / u2)) : 0.0;
     if (s.textured > 0) g.textureCorrelation = s.texture / s.textured;
+    if (part != parts::kBase) g.blueShift = s.blue / s.frames, g.redShift = s.red / s.frames;
     r.parts.push_back(g);
   }
   progress.report(1.0, "grain: measured");

@@ -213,6 +213,37 @@ SkinSharpness LowerFaceMeter::skinSharpness(const cv::Mat& view) const {
           percentileOver(mag, skinOutside_, kPercentile) * perMm};
 }
 
+FaceColours LowerFaceMeter::colours(const cv::Mat& view) const {
+  constexpr double kLipShare = 0.25;  // the reddest quarter of the lips' box
+  constexpr int kMinPixels = 16;
+  THEAD_ASSERT(view.type() == CV_8UC3 && view.size() == alpha_.size(), "a view from LowerFaceMeter::normalize");
+  FaceColours c;
+  auto mean = [&](const cv::Mat& where) {
+    if (cv::countNonZero(where) < kMinPixels) return cv::Vec3d(NAN, NAN, NAN);
+    const cv::Scalar m = cv::mean(view, where);
+    return cv::Vec3d(m[0], m[1], m[2]);
+  };
+  c.skinInside = mean(skinInside_);
+  c.outside = mean(skinOutside_);
+  if (lipMask_.empty()) return c;
+  const cv::Rect box = lipBox();
+  std::vector<std::pair<float, cv::Vec3b>> px;
+  px.reserve(box.area());
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const auto* r = view.ptr<cv::Vec3b>(y);
+    for (int x = box.x; x < box.x + box.width; ++x)
+      px.emplace_back((static_cast<float>(r[x][2]) - r[x][1]) / std::max(1.0f, static_cast<float>(r[x][2])), r[x]);
+  }
+  const size_t keep = static_cast<size_t>(kLipShare * px.size());
+  if (static_cast<int>(keep) < kMinPixels) return c;
+  std::nth_element(px.begin(), px.begin() + keep, px.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  cv::Vec3d sum(0, 0, 0);
+  for (size_t i = 0; i < keep; ++i) sum += cv::Vec3d(px[i].second[0], px[i].second[1], px[i].second[2]);
+  c.lips = sum / static_cast<double>(keep);
+  return c;
+}
+
 double LowerFaceMeter::chinMm(const cv::Mat& view) const {
   return measureChinMm(view, normalizer_.view(), mouthCentre_, options_);
 }

@@ -56,6 +56,13 @@ struct LowerFaceFigures {
   /// The skin's sharpness (LowerFaceMeter::skinSharpness) on the video over the recording's:
   /// the cheeks and chin inside the mask (the mouth sample), the face outside it (the base face).
   double skinInsideSharpnessOfRecording = NAN, skinOutsideSharpnessOfRecording = NAN;
+  /// The video's colour against the recording's on the same frames (LowerFaceMeter::colours),
+  /// video minus recording in grey levels: B - G (positive: bluer) and R - G (positive: redder)
+  /// of the face outside the mask (the base face) and of the skin inside it (the sample's); the
+  /// lips' R - G; and the lips' R - G over the inside skin's (positive: lips pinker against the
+  /// face than the recording's).
+  double outsideBlueCast = NAN, outsideRedCast = NAN, insideBlueCast = NAN, insideRedCast = NAN;
+  double lipsRedCast = NAN, lipsRedAgainstSkin = NAN;
 };
 
 /// The base frames the videos played (the 2.5D renderer's recorded face) drawn alone over the
@@ -74,6 +81,7 @@ struct FinalVideoSentence {
   int frames = 0;                    ///< output frames analysed with the face found
   double chosenCorrelation = NAN;    ///< the video's measured opening against the chosen samples'
   double recordedCorrelation = NAN;  ///< against the recording's measured opening (same analysis)
+  std::string baseRecording;         ///< the recording most of the video's base frames came from
   LowerFaceFigures lowerFace;
 };
 
@@ -91,6 +99,8 @@ struct FinalVideoReport {
   std::string summary() const;
   /// The lower-face figures, one line.
   std::string lowerFaceSummary() const;
+  /// The colour figures (LowerFaceFigures' casts), one line.
+  std::string colourSummary() const;
   /// The base frames' figures, one line.
   std::string baseFrameSummary() const;
 };

@@ -41,6 +41,10 @@ struct PartGrain {
   /// The re-rendered frames' fine texture against the recording's (detailCorrelation, without
   /// grain): how much of the recorded texture the sample's resampling and compression keep.
   double textureCorrelation = NAN;
+  /// The re-rendered frames' colour minus the recording's over the part's opaque region, grey
+  /// levels: B - G (positive: bluer) and R - G (positive: redder). What the sample's storage and
+  /// its colour match to the face under it leave as a cast.
+  double blueShift = NAN, redShift = NAN;
 };
 
 struct GrainReport {

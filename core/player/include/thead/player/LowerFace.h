@@ -58,6 +58,15 @@ struct SkinSharpness {
   double outside = NAN;  ///< over the view outside the mask: the base face around it
 };
 
+/// Mean colours (B, G, R, 0..255) of three regions of a lower-face view
+/// (LowerFaceMeter::colours): what a viewer sees as a cast of the face or as lips pinker than
+/// the face's.
+struct FaceColours {
+  cv::Vec3d lips{NAN, NAN, NAN};        ///< the reddest quarter of the lips' box (the lips)
+  cv::Vec3d skinInside{NAN, NAN, NAN};  ///< the opaque mask but the lips' box (the sample's cheeks and chin)
+  cv::Vec3d outside{NAN, NAN, NAN};     ///< the view outside the mask (the base face around it)
+};
+
 class LowerFaceMeter {
  public:
   /// ruler: the head whose mouth part (plus the margin) makes the view; mask: the model's mouth
@@ -86,6 +95,10 @@ class LowerFaceMeter {
   /// (the opaque mask but the lips' box) and over the face outside the mask (folds, the chin's
   /// outline, stubble: what a softer synthesis loses first). NaN where a region is off the view.
   SkinSharpness skinSharpness(const cv::Mat& view) const;
+  /// The mean colours of the lips, the skin inside the mask and the face outside it, on a view
+  /// from normalize(). The lips are the quarter of the lips' box reddest by (R - G) / R, so an
+  /// open mouth's dark and the skin around the lips stay out. NaN where a region is off the view.
+  FaceColours colours(const cv::Mat& view) const;
 
  private:
   LowerFaceOptions options_;
