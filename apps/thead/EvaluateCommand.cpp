@@ -28,6 +28,7 @@ namespace {
 
 struct EvaluateArgs {
   std::string model, plots, dumps, sweep, finalVideo, training, finalVideoDir, sideBySide, strips;
+  std::string renderer = "2.5d";  // of the final video
   uint64_t stripsSeed = 0;
   int finalVideoCount = 20;
   std::vector<std::string> sentences;
@@ -114,6 +115,10 @@ void runFinalVideo(const EvaluateArgs& a, const std::vector<std::string>& evalua
   const size_t want = std::min<size_t>(static_cast<size_t>(a.finalVideoCount), evaluated.size());
   for (size_t i = 0; i < want; ++i) o.sentences.push_back(evaluated[i * evaluated.size() / want]);
   o.synthesis.selection = a.options;
+  const auto kind = core::headRendererFromName(a.renderer);
+  if (!kind) throw core::DataError("--renderer must be 3d or 2.5d");
+  o.synthesis.renderer = *kind;
+  o.synthesis.backend = core::RendererKind::Cpu;  // the same picture on every machine
   o.workDir = a.finalVideoDir;
   o.stripsDir = a.strips;
   o.strips.orderSeed = a.stripsSeed;
@@ -327,6 +332,9 @@ void addEvaluateCommand(CLI::App& app, CommandRun& run) {
       "DIR: with --final-video, blind strips to judge by eye: per sentence DIR/pair-NN.png, ten frames of the "
       "lower face 160 ms apart from the synthesis and from the recording, one above the other in random "
       "order; which is which in DIR/key.tsv");
+  e->add_option("--renderer", a->renderer,
+                "with --final-video: 2.5d (recorded base frames, default) or 3d (the head model in a recorded scene, "
+                "synthetic head motion; drawn by the CPU rasterizer)");
   e->add_option("--strips-seed", a->stripsSeed,
                 "with --strips: another value draws other orders for the same videos, and other frames: each "
                 "pair's strips start at a moment drawn after 0.4 s (default 0: 0.4 s in)");

@@ -17,6 +17,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include "PlayerFixture.h"
 #include "TestSupport.h"
 #include "thead/analysis/FaceAnalysis.h"
 #include "thead/analysis/SessionAnalysis.h"
@@ -40,6 +41,8 @@
 using namespace thead;
 using namespace thead::core;
 namespace fs = std::filesystem;
+using test::Fixture;
+using test::fixture;
 
 namespace {
 
@@ -49,36 +52,6 @@ constexpr double kReconstructionPsnr = 30;  // a model frame re-rendered from it
 constexpr double kSeamExcess = 1.5;         // mean gradient across the mask border, output over the base frame's
 constexpr double kProbability = 0.04;       // drawn motion frequencies against the thesis's
 constexpr double kClosedFraction = 0.3;  // a closure's smallest lip gap, as a share of the sentence's median open gap
-
-/// A 640x480 virtual-talent model of 12 sentences and a smile with the truth as analysis (v3: the
-/// frames' sound stored; v4: the mouth part down past the chin; v5: its grain measured; v6: bicubic samples; v7: the
-/// recordings' light). CTest runs each test in its own process: the first one builds it under the build folder
-/// (atomically, under a lock), the others open it.
-struct Fixture {
-  test::TempDir dir;  // what the tests write
-  HeadModel head = buildGenericHead();
-  fs::path session, model;
-  std::unique_ptr<TalkingHead> th;
-  Fixture() {
-    const fs::path cache = test::cachedFixture("player-talent-v7", [&](const fs::path& work) {
-      TalentRecordOptions ro;
-      ro.seed = 11;
-      NullProgress np;
-      std::vector<std::string> sentences = talentSentences(12, 11);
-      sentences.push_back("Expr(mouth, smile_1, 1500, 100)");  // an expression, recorded as such (§3.4.6)
-      const auto made =
-          createTalentModel({work / "s", work / "m", head}, TalentModelOptions::virtualTalentTruth(sentences, ro), np);
-      if (made.recording->batch.done != 13) throw DataError("recording failed");
-    });
-    session = cache / "s", model = cache / "m";
-    th = std::make_unique<TalkingHead>(TalkingHead::open(model, head));
-  }
-};
-
-Fixture& fixture() {
-  static Fixture f;
-  return f;
-}
 
 double meanAbsDiff(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
   cv::Mat d;

@@ -11,6 +11,7 @@
 #include "thead/base/Error.h"
 #include "thead/base/Random.h"
 #include "thead/player/Grain.h"
+#include "thead/player/RecordedScene.h"
 
 namespace thead::core {
 
@@ -329,6 +330,10 @@ class HeadRenderer3d final : public HeadRenderer {
       }
     };
     project(baseMesh_);
+    // The recorded scene around the head (hair, ears, neck, shoulders, backdrop): the texture
+    // frame as the 2.5D renderer draws it, moved with the head.
+    if (h.hasBaseFace())
+      scene_ = std::make_unique<RecordedScene>(renderBaseFrame(h, tf.id), tf.pose, h.head(), h.camera());
     // Eye globes, textured from the same frame (its lids open), turned about their centres.
     const std::pair<const char*, const char*> globes[2] = {{parts::kGlobeLeft, landmarks::kEyeLeftCentre},
                                                            {parts::kGlobeRight, landmarks::kEyeRightCentre}};
@@ -358,12 +363,15 @@ class HeadRenderer3d final : public HeadRenderer {
     }
   }
   HeadRendererKind kind() const override { return HeadRendererKind::ThreeD; }
-  std::string description() const override { return "3d: head model, " + renderer_->description(); }
+  std::string description() const override {
+    return std::string(scene_ ? "3d: head model in the recorded scene, " : "3d: head model, ") +
+           renderer_->description();
+  }
   cv::Mat render(const PlayerFrame& f) override {
     THEAD_ASSERT(f.mouth >= 0, "a frame names its mouth sample");
     const Pose pose = articulate(h_.restPose(), f.head, pivot_);
     lastPose_ = pose;
-    renderer_->begin(background_);
+    renderer_->begin(scene_ ? RecordedScene::key() : background_);
     DrawCall call;
     call.modelToCamera = pose.headToCamera();
     call.mesh = &baseMesh_;
@@ -407,11 +415,27 @@ class HeadRenderer3d final : public HeadRenderer {
         c.depthTest = true, c.depthWrite = false, c.cullBackFaces = true;
         renderer_->draw(c);
       }
-    part(parts::kMouth, mouthSample(cache_, f), false);
+    if (!scene_) part(parts::kMouth, mouthSample(cache_, f), false);
     if (f.eyes >= 0)
       for (const char* name : {parts::kEyeLeft, parts::kEyeRight})
         if (h_.overlay(name)) part(name, cache_.get(name, f.eyes), true);
-    return renderer_->finish();
+    if (!scene_) return renderer_->finish();
+    // In the recorded scene: the head laid on it, then the mouth drawn as the 2.5D renderer draws
+    // it (colour-matched to the face under it, sharpened, grained), which may reach past the face's
+    // outline with a dropped jaw.
+    cv::Mat img = scene_->composite(renderer_->finish(), pose, &lastHeadWeight_);
+    // The base face's grain, as the 2.5D renderer adds it, its own per frame shown.
+    const uint64_t shown =
+        static_cast<uint64_t>(f.mouth) * 0x9E3779B97F4A7C15ULL ^ static_cast<uint64_t>(f.eyes + 1) * 0x100000001b3ULL ^
+        static_cast<uint64_t>(std::llround(1000 * (f.head.rotationDeg.x + 7 * f.head.rotationDeg.y)));
+    if (const double sd = h_.grainSd(parts::kBase); sd > 0) img = withGrain(img, sd, shown + 7);
+    OverlayBlend blend;
+    blend.grainSd = h_.grainSd(parts::kMouth);
+    blend.grainSeed = static_cast<uint64_t>(f.mouth) * 0x100000001b3ULL ^ static_cast<uint64_t>(f.mouthBlend + 1);
+    blend.sharpen = h_.sharpen(parts::kMouth);
+    if (const PartOverlay* o = h_.overlay(parts::kMouth))
+      o->draw(img, mouthSample(cache_, f), pose, h_.camera(), blend);
+    return img;
   }
 
  private:
@@ -429,6 +453,7 @@ class HeadRenderer3d final : public HeadRenderer {
   };
   std::vector<Globe> globes_;
   std::map<std::string, cv::Mat> opening_;
+  std::unique_ptr<RecordedScene> scene_;  // null without base-face crops: a plain backdrop
 
   // Over the lid opening, between the lids, the sample becomes transparent so that the turned
   // globe shows there. The lids are found down the globe centre's column: the run of pixels

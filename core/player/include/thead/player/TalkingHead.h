@@ -11,7 +11,9 @@
 //         parts and alpha-blended through the masks (Eq. 2-1) -- the eye samples transparent
 //         over their lid opening where they show no lid, so the globes show through and a
 //         blink's lids cover them; offscreen OpenGL where a context can be had, the CPU
-//         rasterizer otherwise; a plain backdrop.
+//         rasterizer otherwise; laid with a feathered outline on a recorded frame (the
+//         backdrop, hair, ears, neck and shoulders: RecordedScene) moved with the head, where
+//         the model has base-face crops, else on a plain backdrop.
 //   2.5D  recorded base-face frames (the model's crops pasted on its backdrop), the mouth and
 //         eyes overlaid at each base frame's recorded pose (§3.4.4): the head moves as it
 //         was recorded.
@@ -125,9 +127,13 @@ class HeadRenderer {
   virtual cv::Mat render(const PlayerFrame& frame) = 0;
   /// The pose the parts were drawn at in the last render.
   const Pose& lastPose() const { return lastPose_; }
+  /// The 3D renderer in the recorded scene: how much of each pixel of the last render is the
+  /// rendered head (float 0..1; the rest is the moved scene, RecordedScene). Empty otherwise.
+  const cv::Mat& lastHeadWeight() const { return lastHeadWeight_; }
 
  protected:
   Pose lastPose_;
+  cv::Mat lastHeadWeight_;
 };
 
 /// Makes a renderer over an open talking head (which must outlive it). backend: for the 3D
