@@ -177,6 +177,16 @@ TEST(FuzzReplay, ASessionWithANumberTooBigForADoubleIsRefused) {
   EXPECT_NE(why.find("session.json"), std::string::npos) << why;
 }
 
+TEST(FuzzReplay, ASessionWhoseFrameCountIsNoWholeNumberIsRefused) {
+  // "frames": 879999999999999999999 read as an int64 by nlohmann's value() (a double cast out of
+  // range: UBSan, found by a 10M-execution run).
+  fuzz::writeScratch("frames/session.json", bytesOf(kFuzzDir / "regressions/session/frames-out-of-range.json"));
+  const std::string why = refusal([] { core::Session::open(fuzz::scratch() / "frames"); });
+  std::printf("%s\n", why.c_str());
+  EXPECT_NE(why.find("out of range"), std::string::npos) << why;
+  EXPECT_NE(why.find("session.json"), std::string::npos) << why;
+}
+
 TEST(FuzzReplay, AVideoIndexClaimingMoreFramesThanItHoldsIsRebuiltNotReserved) {
   // It asked for 8e15 frames' worth of memory before reading one.
   EXPECT_FALSE(core::VideoIndex::load(kFuzzDir / "regressions/video_index/huge-frame-count.thmap").has_value());

@@ -138,7 +138,7 @@ Session Session::open(const std::filesystem::path& dir) {
       st.transcript = js.value("transcript", "");
       st.labels = js.value("labels", "");
       st.calibration = js.value("calibration", "");
-      st.frames = js.value("frames", int64_t{0});
+      st.frames = jsonWholeOr<int64_t>(js, "frames", 0);
       st.frameRate = js.value("frameRate", "");
       st.duration = js.value("duration", 0.0);
       if (js.contains("av_offset_s")) st.avOffset = Seconds(js.at("av_offset_s").get<double>());
