@@ -2,6 +2,9 @@
 // and neck move with it, the outline soft, the shoulders and backdrop still.
 #include <cmath>
 #include <cstdio>
+#include <set>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -169,6 +172,31 @@ TEST(RecordedScene, TheHairMovesWithTheHeadAndTheShouldersStay) {
     EXPECT_EQ(cv::countNonZero(s.motionWeight().rowRange(static_cast<int>(std::ceil(neck)), cam.height)), 0);
   EXPECT_GT(cv::countNonZero(s.motionWeight() == 0.0f), 0);
   EXPECT_GT(s.motionWeight().at<float>(hair.y, hair.x + hair.width / 2), 0.99f);
+}
+
+// Each synthesis's texture frame comes from a recording drawn by its seed, as the 2.5D base frames
+// do, never from the sentence left out, and is the frame of that recording nearest the rest pose
+// with the lips closed.
+TEST(RecordedScene, EachSeedTexturesTheHeadFromAnotherRecording) {
+  auto& f = fixture();
+  const TalkingHead& th = *f.th;
+  const std::string out = th.frame(th.textureFrame()).sentence;  // left out: never drawn
+  std::set<std::string> drawn;
+  for (uint64_t seed = 1; seed <= 24; ++seed) {
+    const int64_t id = chooseTextureFrame(th, seed, out);
+    const ModelFrame& mf = th.frame(id);
+    EXPECT_NE(mf.sentence, out);
+    drawn.insert(mf.sentence);
+    // The recording's frame with the least opening among those as near the rest pose: its lips
+    // at most as open as the recording's median frame's.
+    std::vector<double> openings;
+    for (const auto& g : th.frames())
+      if (g.sentence == mf.sentence && std::isfinite(g.openingMm)) openings.push_back(g.openingMm);
+    std::nth_element(openings.begin(), openings.begin() + openings.size() / 2, openings.end());
+    EXPECT_LE(mf.openingMm, openings[openings.size() / 2]) << mf.sentence;
+  }
+  EXPECT_GE(drawn.size(), 3u) << "seeds draw other recordings";
+  EXPECT_EQ(chooseTextureFrame(th, 5, out), chooseTextureFrame(th, 5, out)) << "the same seed, the same frame";
 }
 
 TEST(RecordedScene, ABadSceneOrHeadIsAClearError) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -25,19 +26,25 @@ bool BlindStripOptions::isValid(std::string* why) const {
 
 namespace {
 
-/// The mean mouth centre and width (pixels) over the frames the track found.
-bool meanMouth(const FaceTrack& t, cv::Point2d& centre, double& width) {
+/// The mouth's centre and width (pixels) over the frames the track found: the median of each, so
+/// that a frame or two whose mouth was found somewhere else (a 3D video's lgwg2n, 2026-12-24: its
+/// box fell on the backdrop) do not move the box.
+bool medianMouth(const FaceTrack& t, cv::Point2d& centre, double& width) {
   const int l = t.pointIndex("mouth-left"), r = t.pointIndex("mouth-right");
   if (l < 0 || r < 0) return false;
-  double x = 0, y = 0, w = 0;
-  int n = 0;
+  std::vector<double> xs, ys, ws;
   for (const FaceFrame& f : t.frames) {
     if (!f.found || f.points.size() <= static_cast<size_t>(std::max(l, r))) continue;
     const glm::dvec2 a = f.points[l], b = f.points[r];
-    x += (a.x + b.x) / 2, y += (a.y + b.y) / 2, w += glm::length(b - a), ++n;
+    if (!std::isfinite(a.x + a.y + b.x + b.y)) continue;
+    xs.push_back((a.x + b.x) / 2), ys.push_back((a.y + b.y) / 2), ws.push_back(glm::length(b - a));
   }
-  if (n == 0) return false;
-  centre = {x / n, y / n}, width = w / n;
+  if (xs.empty()) return false;
+  auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  centre = {median(xs), median(ys)}, width = median(ws);
   return true;
 }
 
@@ -86,7 +93,7 @@ BlindStripKey writeBlindStrips(const std::filesystem::path& synthesized, const F
   if (!o.isValid(&why)) throw DataError(why);
   cv::Point2d cs, cr;
   double ws = 0, wr = 0;
-  const bool hs = meanMouth(synthesizedTrack, cs, ws), hr = meanMouth(recordedTrack, cr, wr);
+  const bool hs = medianMouth(synthesizedTrack, cs, ws), hr = medianMouth(recordedTrack, cr, wr);
   if (!hs && !hr) throw DataError("no mouth found in either video", ErrorContext::inFile(recorded));
   if (!hs) cs = cr, ws = wr;
   if (!hr) cr = cs, wr = ws;

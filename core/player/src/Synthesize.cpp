@@ -354,7 +354,11 @@ SynthesisReport synthesizeVideo(const TalkingHead& head, const SpeechInput& inpu
   SynthesisReport rep;
   progress.report(0.0, "planning");
   AnimationPlan plan = planAnimation(head, input, options);
-  std::unique_ptr<HeadRenderer> renderer = makeHeadRenderer(head, options.renderer, options.backend);
+  // The 3D head textured from a recording drawn as the 2.5D base frames are (each seed its own).
+  const int64_t texture = options.renderer == HeadRendererKind::ThreeD && head.hasBaseFace()
+                              ? chooseTextureFrame(head, options.seed, options.excludeSentence)
+                              : -1;
+  std::unique_ptr<HeadRenderer> renderer = makeHeadRenderer(head, options.renderer, options.backend, texture);
   rep.renderer = renderer->description();
   rep.fps = options.fps;
   rep.duration = plan.audio.duration();

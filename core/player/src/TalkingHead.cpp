@@ -39,6 +39,7 @@ struct TalkingHead::Impl {
   Pose rest;
   cv::Mat backdrop;
   int64_t textureFrame = -1;
+  double eyeOpenMm = 0;  // the median lid opening of the frames
   std::unique_ptr<EyeSamples> eyes;
   std::string eyesProblem;
   Impl(ModelDatabase&& d) : db(std::move(d)) {}
@@ -54,6 +55,15 @@ double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
+}
+
+/// How badly a frame would texture the 3D head (lower is better): degrees from the rest pose,
+/// plus mm of lip opening, plus twice the mm its lids are below the usual open height.
+double textureScore(const ModelFrame& f, const Pose& rest, double eyeOpenMm) {
+  const double angle = glm::length(f.pose.rotationDeg - rest.rotationDeg);
+  const double lips = std::isfinite(f.openingMm) ? std::abs(f.openingMm) : 10;
+  const double lids = std::isfinite(f.eyeHeightMm) ? std::max(0.0, eyeOpenMm - f.eyeHeightMm) : 5;
+  return angle + lips + 2 * lids;
 }
 
 }  // namespace
@@ -150,15 +160,10 @@ std::optional<TalkingHead> TalkingHead::open(const fs::path& dir, HeadModel head
   std::vector<double> eyes;
   for (const auto& f : m.frames)
     if (std::isfinite(f.eyeHeightMm)) eyes.push_back(f.eyeHeightMm);
-  const double eyeOpen = median(eyes);
+  m.eyeOpenMm = median(eyes);
   double best = 1e300;
-  for (const auto& f : m.frames) {
-    const double angle = glm::length(f.pose.rotationDeg - m.rest.rotationDeg);
-    const double lips = std::isfinite(f.openingMm) ? std::abs(f.openingMm) : 10;
-    const double lids = std::isfinite(f.eyeHeightMm) ? std::max(0.0, eyeOpen - f.eyeHeightMm) : 5;
-    const double score = angle + lips + 2 * lids;
-    if (score < best) best = score, m.textureFrame = f.id;
-  }
+  for (const auto& f : m.frames)
+    if (const double score = textureScore(f, m.rest, m.eyeOpenMm); score < best) best = score, m.textureFrame = f.id;
   progress.report(1, "opened");
   return TalkingHead(std::move(impl));
 }
@@ -201,6 +206,7 @@ bool TalkingHead::hasBaseFace() const { return impl_->baseFace; }
 const Pose& TalkingHead::restPose() const { return impl_->rest; }
 const cv::Mat& TalkingHead::backdrop() const { return impl_->backdrop; }
 int64_t TalkingHead::textureFrame() const { return impl_->textureFrame; }
+double TalkingHead::usualEyeOpeningMm() const { return impl_->eyeOpenMm; }
 const EyeSamples& TalkingHead::eyeSamples() const {
   if (!impl_->eyes) throw DataError(impl_->eyesProblem.empty() ? "the model has no eye samples" : impl_->eyesProblem);
   return *impl_->eyes;
@@ -287,7 +293,7 @@ class HeadRenderer25d final : public HeadRenderer {
 
 class HeadRenderer3d final : public HeadRenderer {
  public:
-  HeadRenderer3d(const TalkingHead& h, RendererKind backend) : h_(h), cache_(h.database()) {
+  HeadRenderer3d(const TalkingHead& h, RendererKind backend, int64_t textureFrame) : h_(h), cache_(h.database()) {
     renderer_ = makeRenderer(backend, h.camera());
     const HeadPart* base = h.head().part(parts::kBase);
     if (!base) throw DataError("the head model has no base part");
@@ -305,7 +311,7 @@ class HeadRenderer3d final : public HeadRenderer {
     }
     // Base texture: the texture frame's crop (or its whole frame region of the backdrop when
     // the model has no crops), each vertex projected with that frame's pose.
-    const ModelFrame& tf = h.frame(h.textureFrame());
+    const ModelFrame& tf = h.frame(textureFrame);
     cv::Point origin(0, 0);
     if (h.hasBaseFace()) {
       baseTexture_ = cache_.get(parts::kBase, tf.id).clone();
@@ -503,9 +509,10 @@ cv::Mat renderBaseFrame(const TalkingHead& head, int64_t frameId) {
   return img;
 }
 
-std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRendererKind kind, RendererKind backend) {
+std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRendererKind kind, RendererKind backend,
+                                               int64_t textureFrame) {
   if (kind == HeadRendererKind::TwoAndHalfD) return std::make_unique<HeadRenderer25d>(head);
-  return std::make_unique<HeadRenderer3d>(head, backend);
+  return std::make_unique<HeadRenderer3d>(head, backend, textureFrame >= 0 ? textureFrame : head.textureFrame());
 }
 
 namespace {
@@ -525,19 +532,20 @@ double poseStep(const Pose& a, const Pose& b) {
   return glm::length(a.rotationDeg - b.rotationDeg) + 0.2 * glm::length(a.translationMm - b.translationMm);
 }
 
-/// Of the stretches, the share nearest the median light (its chroma: B - G and R - G, which a
-/// viewer sees as a cast; the brightness matters less), when the model knows the lights of at
-/// least 8 of them; else all of them.
-std::vector<const BaseStretch*> underUsualLight(const TalkingHead& head, std::vector<const BaseStretch*> stretches) {
+/// Of the items (stretches, recordings), the share nearest the median light (its chroma: B - G and
+/// R - G, which a viewer sees as a cast; the brightness matters less), nearest first, when the
+/// model knows the lights of at least 8 of them; else all of them, as they were.
+template <class T, class SentenceOf>
+std::vector<T> underUsualLight(const TalkingHead& head, std::vector<T> items, SentenceOf sentenceOf) {
   constexpr size_t kMinKnown = 8, kMinKept = 4;
   const auto& lights = head.baseLight();
-  std::vector<std::pair<const BaseStretch*, cv::Vec2f>> known;
-  for (const BaseStretch* s : stretches) {
-    auto it = lights.find(s->frames.front()->sentence);
+  std::vector<std::pair<T, cv::Vec2f>> known;
+  for (const T& s : items) {
+    auto it = lights.find(sentenceOf(s));
     if (it != lights.end())
       known.emplace_back(s, cv::Vec2f(it->second[0] - it->second[1], it->second[2] - it->second[1]));
   }
-  if (known.size() < kMinKnown) return stretches;
+  if (known.size() < kMinKnown) return items;
   auto median = [&](int k) {
     std::vector<float> v;
     for (const auto& [s, c] : known) v.push_back(c[k]);
@@ -548,7 +556,7 @@ std::vector<const BaseStretch*> underUsualLight(const TalkingHead& head, std::ve
   std::stable_sort(known.begin(), known.end(),
                    [&](const auto& a, const auto& b) { return cv::norm(a.second - m) < cv::norm(b.second - m); });
   const size_t keep = std::max(kMinKept, static_cast<size_t>(std::ceil(kUsualLightShare * known.size())));
-  std::vector<const BaseStretch*> out;
+  std::vector<T> out;
   for (size_t i = 0; i < std::min(keep, known.size()); ++i) out.push_back(known[i].first);
   return out;
 }
@@ -573,7 +581,8 @@ std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps
   std::vector<const BaseStretch*> longEnough;
   for (const auto& s : stretches)
     if (s.seconds() >= need) longEnough.push_back(&s);
-  longEnough = underUsualLight(head, std::move(longEnough));
+  longEnough =
+      underUsualLight(head, std::move(longEnough), [](const BaseStretch* s) { return s->frames.front()->sentence; });
   const BaseStretch* cur = nullptr;
   if (!longEnough.empty()) {
     cur = longEnough[static_cast<size_t>(rng.uniform() * longEnough.size()) % longEnough.size()];
@@ -613,6 +622,24 @@ std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps
     out.push_back(cur->frames[k]->id);
   }
   return out;
+}
+
+int64_t chooseTextureFrame(const TalkingHead& head, uint64_t seed, const std::string& excludeSentence) {
+  std::map<std::string, std::vector<const ModelFrame*>> bySentence;
+  for (const auto& f : head.frames())
+    if (f.sentence != excludeSentence) bySentence[f.sentence].push_back(&f);
+  if (bySentence.empty()) return head.textureFrame();
+  std::vector<std::string> ids;
+  for (const auto& [id, frames] : bySentence) ids.push_back(id);
+  ids = underUsualLight(head, std::move(ids), [](const std::string& id) { return id; });
+  SplitMix64 rng(seed ^ 0x7E47ull);
+  const std::string& pick = ids[static_cast<size_t>(rng.uniform() * ids.size()) % ids.size()];
+  int64_t best = -1;
+  double bestScore = 1e300;
+  for (const ModelFrame* f : bySentence.at(pick))
+    if (const double score = textureScore(*f, head.restPose(), head.usualEyeOpeningMm()); score < bestScore)
+      bestScore = score, best = f->id;
+  return best >= 0 ? best : head.textureFrame();
 }
 
 }  // namespace thead::core

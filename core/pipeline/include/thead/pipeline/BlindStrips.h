@@ -33,7 +33,7 @@ struct BlindStripKey {
 };
 
 /// Writes `picture` (PNG): strips "A" (top) and "B" of the lower face (a box 2.4 mouth widths
-/// across, from the nose to below the chin, centred on each video's mean mouth over the
+/// across, from the nose to below the chin, centred on each video's median mouth over the
 /// sentence, moved inside the frame where it would leave it) of `synthesized` and `recorded`, in the order `seed`
 /// draws. Each video's crops come from its own track (the synthesis plays another recording's head position). Returns
 /// the key. Throws DataError when a video cannot be read or neither track found the mouth.

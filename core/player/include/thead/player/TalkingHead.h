@@ -110,6 +110,8 @@ class TalkingHead {
   const EyeSamples& eyeSamples() const;
   /// The frame whose base crop textures the 3D head: near the rest pose, lids open, lips closed.
   int64_t textureFrame() const;
+  /// The median lid opening of the model's frames, mm (what "lids open" means for it).
+  double usualEyeOpeningMm() const;
 
  private:
   struct Impl;
@@ -144,8 +146,10 @@ class HeadRenderer {
 /// model without base-face crops or a frame without one.
 cv::Mat renderBaseFrame(const TalkingHead& head, int64_t frameId);
 
+/// textureFrame: the model frame whose crop textures the 3D head and whose recorded scene it is
+/// laid on (-1: head.textureFrame()).
 std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRendererKind kind,
-                                               RendererKind backend = RendererKind::Auto);
+                                               RendererKind backend = RendererKind::Auto, int64_t textureFrame = -1);
 
 /// Recorded base frames covering n output frames at fps (§3.4.4, §4.1.2): a stretch of one
 /// recorded sentence that covers them (to within half an output frame), chosen at random (seed)
@@ -161,5 +165,11 @@ std::unique_ptr<HeadRenderer> makeHeadRenderer(const TalkingHead& head, HeadRend
 inline constexpr double kUsualLightShare = 0.5;
 std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps, uint64_t seed,
                                       const std::string& excludeSentence = {});
+
+/// The 3D renderer's texture frame for a synthesis, as chooseBaseFrames draws a 2.5D one's
+/// recording: a recording drawn at random (seed) among those under the usual light
+/// (kUsualLightShare, when the model knows its recordings' light), never excludeSentence, and
+/// in it the frame nearest the rest pose with the lids open and the lips closed.
+int64_t chooseTextureFrame(const TalkingHead& head, uint64_t seed, const std::string& excludeSentence = {});
 
 }  // namespace thead::core
