@@ -100,7 +100,7 @@ void addSynthCommand(CLI::App& app, CommandRun& run) {
   s->add_option("--renderer", a->renderer,
                 "2.5d (recorded base frames, default) or 3d (the head model, synthetic head motion)");
   s->add_option("--backend", a->backend, "3D renderer: auto (OpenGL when available), cpu or opengl");
-  s->add_option("--seed", a->options.seed, "head motion, blinks and base frames (default 1)");
+  s->add_option("--seed", a->options.seed, "head motion, blinks and base frames (3D: the texture frame) (default 1)");
   s->add_option("--fps", a->options.fps, "output frame rate (default 30)");
   s->add_option("--voice", a->voice, "TTS voice: kal16 (default), slt, rms, awb");
   s->add_option("--script", a->script,
