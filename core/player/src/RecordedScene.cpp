@@ -74,6 +74,12 @@ RecordedScene::RecordedScene(cv::Mat scene, const Pose& recordedPose, const Head
     const size_t stride = std::max<size_t>(1, base->vertices.size() / kMaxAnchors);
     for (size_t i = 0; i < base->vertices.size(); i += stride) anchors_.push_back(base->vertices[i]);
   }
+  // Where they project at the recorded pose, once (anchors behind the camera there dropped).
+  std::vector<glm::dvec3> inFront;
+  for (const auto& a : anchors_)
+    if (recordedPose.toCamera(a).z > 1)
+      inFront.push_back(a), anchorsRecorded_.push_back(projected(camera, recordedPose, a));
+  anchors_ = std::move(inFront);
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (const auto& p : q)
     x0 = std::min<double>(x0, p.x), x1 = std::max<double>(x1, p.x), y0 = std::min<double>(y0, p.y),
@@ -102,10 +108,9 @@ RecordedScene::RecordedScene(cv::Mat scene, const Pose& recordedPose, const Head
 
 cv::Mat RecordedScene::at(const Pose& pose) const {
   std::vector<cv::Point2d> from, to;
-  for (const auto& a : anchors_) {
-    const glm::dvec3 c0 = recordedPose_.toCamera(a), c1 = pose.toCamera(a);
-    if (c0.z <= 1 || c1.z <= 1) continue;  // behind the camera
-    from.push_back(projected(camera_, recordedPose_, a)), to.push_back(projected(camera_, pose, a));
+  for (size_t i = 0; i < anchors_.size(); ++i) {
+    if (pose.toCamera(anchors_[i]).z <= 1) continue;  // behind the camera
+    from.push_back(anchorsRecorded_[i]), to.push_back(projected(camera_, pose, anchors_[i]));
   }
   if (from.size() < 3) return scene_.clone();
   const cv::Mat m = fitAffine(from, to);

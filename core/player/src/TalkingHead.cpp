@@ -235,6 +235,15 @@ class SampleCache {
   std::map<std::string, std::deque<std::pair<int64_t, cv::Mat>>> cache_;
 };
 
+/// How the renderers draw a part over a face: its grain (seeded) and sharpening.
+OverlayBlend partBlend(const TalkingHead& h, const std::string& part, uint64_t grainSeed) {
+  OverlayBlend b;
+  b.grainSd = h.grainSd(part);
+  b.grainSeed = grainSeed;
+  b.sharpen = h.sharpen(part);
+  return b;
+}
+
 cv::Mat mouthSample(SampleCache& cache, const PlayerFrame& f) {
   // A header of its own (the data shared): the second get() may drop this sample from the cache.
   const cv::Mat a = cache.get(parts::kMouth, f.mouth);
@@ -269,18 +278,14 @@ class HeadRenderer25d final : public HeadRenderer {
     const Pose& pose = h_.frame(f.base).pose;
     lastPose_ = pose;
     // The grain of a frame follows from what it shows: the same frame renders the same picture.
-    OverlayBlend blend;
-    blend.grainSd = h_.grainSd(parts::kMouth);
-    blend.grainSeed = static_cast<uint64_t>(f.base) * 0x100000001b3ULL ^ static_cast<uint64_t>(f.mouth) * 31 ^
-                      static_cast<uint64_t>(f.mouthBlend + 1);
-    blend.sharpen = h_.sharpen(parts::kMouth);
+    OverlayBlend blend = partBlend(h_, parts::kMouth,
+                                   static_cast<uint64_t>(f.base) * 0x100000001b3ULL ^
+                                       static_cast<uint64_t>(f.mouth) * 31 ^ static_cast<uint64_t>(f.mouthBlend + 1));
     h_.overlay(parts::kMouth)->draw(img, mouthSample(cache_, f), pose, h_.camera(), blend);
     if (f.eyes >= 0)
       for (const char* part : {parts::kEyeLeft, parts::kEyeRight})
         if (const PartOverlay* o = h_.overlay(part)) {
-          blend.grainSeed = blend.grainSeed * 6364136223846793005ULL + 1442695040888963407ULL;
-          blend.grainSd = h_.grainSd(part);
-          blend.sharpen = h_.sharpen(part);
+          blend = partBlend(h_, part, blend.grainSeed * 6364136223846793005ULL + 1442695040888963407ULL);
           o->draw(img, cache_.get(part, f.eyes), pose, h_.camera(), blend);
         }
     return img;
@@ -435,10 +440,8 @@ class HeadRenderer3d final : public HeadRenderer {
         static_cast<uint64_t>(f.mouth) * 0x9E3779B97F4A7C15ULL ^ static_cast<uint64_t>(f.eyes + 1) * 0x100000001b3ULL ^
         static_cast<uint64_t>(std::llround(1000 * (f.head.rotationDeg.x + 7 * f.head.rotationDeg.y)));
     if (const double sd = h_.grainSd(parts::kBase); sd > 0) img = withGrain(img, sd, shown + 7);
-    OverlayBlend blend;
-    blend.grainSd = h_.grainSd(parts::kMouth);
-    blend.grainSeed = static_cast<uint64_t>(f.mouth) * 0x100000001b3ULL ^ static_cast<uint64_t>(f.mouthBlend + 1);
-    blend.sharpen = h_.sharpen(parts::kMouth);
+    const OverlayBlend blend = partBlend(
+        h_, parts::kMouth, static_cast<uint64_t>(f.mouth) * 0x100000001b3ULL ^ static_cast<uint64_t>(f.mouthBlend + 1));
     if (const PartOverlay* o = h_.overlay(parts::kMouth))
       o->draw(img, mouthSample(cache_, f), pose, h_.camera(), blend);
     return img;

@@ -50,8 +50,9 @@ class RecordedScene {
   cv::Mat scene_;
   Pose recordedPose_;
   CameraIntrinsics camera_;
-  std::vector<glm::dvec3> anchors_;  // the base part's outline vertices, head frame mm
-  cv::Mat weight_;                   // CV_32F, the camera's size
+  std::vector<glm::dvec3> anchors_;           // the base part's outline vertices, head frame mm
+  std::vector<cv::Point2d> anchorsRecorded_;  // ... projected at the recorded pose, pixels
+  cv::Mat weight_;                            // CV_32F, the camera's size
 };
 
 }  // namespace thead::core
