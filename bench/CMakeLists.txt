@@ -27,3 +27,9 @@ target_compile_definitions(analysis_bench PRIVATE THEAD_SHARED_DATA_DIR="${THEAD
 
 add_executable(mesh_bench MeshBench.cpp)
 target_link_libraries(mesh_bench PRIVATE thead::mesh benchmark::benchmark_main)
+
+add_executable(scale_bench ScaleBench.cpp)
+target_link_libraries(scale_bench PRIVATE thead::player thead::synthesis thead::talent thead::pipeline thead::database thead::model thead::mesh benchmark::benchmark)
+target_compile_definitions(scale_bench PRIVATE THEAD_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_executable(scale_curves ScaleCurves.cpp)
+target_link_libraries(scale_curves PRIVATE thead::plot nlohmann_json::nlohmann_json opencv_core)

@@ -1,0 +1,321 @@
+#include "thead/database/ScaleFixture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "Catalog.h"
+#include "Sqlite.h"
+#include "thead/base/Error.h"
+#include "thead/base/JsonFields.h"
+#include "thead/base/Text.h"
+#include "thead/database/ModelDatabase.h"
+
+namespace thead::core {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kGrownKey = "grown_from";  // meta key naming the source of a grown model
+
+/// The perturbations, as SQL functions over the rows being copied: thead_jitter(x, sd) moves a
+/// number by up to sd * share, thead_jitter_pca(blob, part) each float of a PCA blob by up to its
+/// coefficient's sd * share. NULL stays NULL.
+struct Jitter {
+  std::mt19937 rng;
+  double share = 0;
+  std::map<std::string, std::vector<float>> pcaSd;  // part -> per-coefficient standard deviation
+  double next(double sd) { return std::uniform_real_distribution<double>(-1, 1)(rng) * sd * share; }
+};
+
+void jitterNumber(sqlite3_context* ctx, int, sqlite3_value** v) {
+  if (sqlite3_value_type(v[0]) == SQLITE_NULL) return sqlite3_result_null(ctx);
+  auto* j = static_cast<Jitter*>(sqlite3_user_data(ctx));
+  sqlite3_result_double(ctx, sqlite3_value_double(v[0]) + j->next(sqlite3_value_double(v[1])));
+}
+
+void jitterPca(sqlite3_context* ctx, int, sqlite3_value** v) {
+  if (sqlite3_value_type(v[0]) == SQLITE_NULL) return sqlite3_result_null(ctx);
+  auto* j = static_cast<Jitter*>(sqlite3_user_data(ctx));
+  const auto* blob = static_cast<const unsigned char*>(sqlite3_value_blob(v[0]));
+  std::vector<float> x(static_cast<size_t>(sqlite3_value_bytes(v[0])) / sizeof(float));
+  if (!x.empty()) std::memcpy(x.data(), blob, x.size() * sizeof(float));
+  const auto it = j->pcaSd.find(reinterpret_cast<const char*>(sqlite3_value_text(v[1])));
+  for (size_t k = 0; it != j->pcaSd.end() && k < x.size() && k < it->second.size(); ++k)
+    x[k] += static_cast<float>(j->next(it->second[k]));
+  sqlite3_result_blob(ctx, x.data(), static_cast<int>(x.size() * sizeof(float)), SQLITE_TRANSIENT);
+}
+
+/// A target that exists must be a model this function grew (it is replaced); anything else is
+/// refused rather than deleted.
+void clearTarget(const fs::path& target) {
+  if (!fs::exists(target)) return;
+  const fs::path cat = target / ModelDatabase::kCatalogName;
+  bool grown = false;
+  if (fs::exists(cat)) {
+    sql::Database db(cat, false);
+    auto q = db.prepare(std::string("SELECT 1 FROM meta WHERE key = '") + kGrownKey + "'");
+    grown = q.step();
+  }
+  if (!grown)
+    throw IoError("the target exists and is not a grown model: choose a new folder", ErrorContext::inFile(target));
+  fs::remove_all(target);
+}
+
+/// Everything of the source folder but its catalog and archives.
+void copyFolder(const fs::path& source, const fs::path& target) {
+  fs::create_directories(target / "parts");
+  for (const auto& e : fs::directory_iterator(source)) {
+    const std::string name = e.path().filename().string();
+    if (name == "parts" || name.rfind(ModelDatabase::kCatalogName, 0) == 0) continue;
+    fs::copy(e.path(), target / name, fs::copy_options::recursive);
+  }
+}
+
+struct SourceShape {
+  int64_t maxFrameId = 0;
+  std::vector<std::pair<std::string, int64_t>> sentences;  // by their first sample ordinal: id, frames
+  std::map<std::string, int64_t> samples, archiveBytes;    // part -> count, archive file size
+};
+
+SourceShape readShape(sql::Database& db, const fs::path& source) {
+  SourceShape s;
+  {
+    auto q = db.prepare("SELECT COALESCE(MAX(id), 0) FROM frames");
+    q.step();
+    s.maxFrameId = q.integer(0);
+  }
+  {
+    auto q = db.prepare(
+        "SELECT f.sentence, MIN(s.ordinal), COUNT(*) FROM frames f JOIN samples s ON s.frame_id = f.id AND s.part = "
+        "(SELECT name FROM parts ORDER BY rowid LIMIT 1) GROUP BY f.sentence ORDER BY 2");
+    while (q.step()) s.sentences.emplace_back(q.text(0), q.integer(2));
+  }
+  auto q = db.prepare("SELECT part, COUNT(*) FROM samples GROUP BY part");
+  while (q.step()) {
+    const std::string part = q.text(0);
+    s.samples[part] = q.integer(1);
+    s.archiveBytes[part] = static_cast<int64_t>(fs::file_size(source / "parts" / (part + ".samples")));
+  }
+  if (s.sentences.empty()) throw DataError("the model has no samples to grow", ErrorContext::inFile(db.path()));
+  return s;
+}
+
+/// The standard deviations the perturbations scale by: of each geometric feature (frames
+/// columns) and of each part's PCA coefficients.
+std::map<std::string, double> featureSd(sql::Database& db, Jitter& jitter) {
+  std::map<std::string, double> sd;
+  for (const char* c : {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm", "eye_height_mm"}) {
+    auto q = db.prepare(std::string("SELECT AVG(") + c + "), AVG(" + c + " * " + c + ") FROM frames");
+    q.step();
+    sd[c] = std::sqrt(std::max(0.0, q.real(1) - q.real(0) * q.real(0)));
+  }
+  auto q = db.prepare("SELECT part, pca FROM samples WHERE pca IS NOT NULL");
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> acc;
+  std::map<std::string, int64_t> n;
+  while (q.step()) {
+    const std::vector<float> x = q.floats(1);
+    auto& [sum, sq] = acc[q.text(0)];
+    sum.resize(std::max(sum.size(), x.size())), sq.resize(sum.size());
+    for (size_t k = 0; k < x.size(); ++k) sum[k] += x[k], sq[k] += double(x[k]) * x[k];
+    ++n[q.text(0)];
+  }
+  for (const auto& [part, s] : acc) {
+    std::vector<float>& out = jitter.pcaSd[part];
+    for (size_t k = 0; k < s.first.size(); ++k) {
+      const double m = s.first[k] / n[part];
+      out.push_back(static_cast<float>(std::sqrt(std::max(0.0, s.second[k] / n[part] - m * m))));
+    }
+  }
+  return sd;
+}
+
+/// Inserts copy k (1, 2, ...) of the first `take` sentences of the source rows.
+void insertCopy(sql::Database& db, const SourceShape& shape, size_t take, int k,
+                const std::map<std::string, double>& sd) {
+  db.exec("DELETE FROM copy_sentences");
+  {
+    auto q = db.prepare("INSERT INTO copy_sentences(id) VALUES (?)");
+    for (size_t i = 0; i < take; ++i) q.bind(1, shape.sentences[i].first).run();
+  }
+  const std::string suffix = "~" + std::to_string(k);
+  const int64_t idOffset = shape.maxFrameId * k;
+  auto nsentences = db.prepare(
+      "INSERT INTO sentences(id, ord, transcript, frames, fps, used) SELECT id || ?1, ord + ?2, transcript, frames, "
+      "fps, "
+      "used FROM sentences WHERE id IN (SELECT id FROM copy_sentences)");
+  nsentences.bind(1, suffix).bind(2, static_cast<int64_t>(shape.sentences.size()) * k).run();
+  auto nsegments = db.prepare(
+      "INSERT INTO segments(sentence, idx, phoneme, begin_s, end_s) SELECT sentence || ?1, idx, phoneme, begin_s, "
+      "end_s "
+      "FROM segments WHERE sentence IN (SELECT id FROM copy_sentences)");
+  nsegments.bind(1, suffix).run();
+  auto nframes = db.prepare(
+      "INSERT INTO frames(id, sentence, frame, time_s, rx, ry, rz, tx, ty, tz, mouth_width_mm, upper_lip_mm, "
+      "lower_lip_mm, opening_mm, eye_height_mm, confidence, phoneme, prev_phoneme, next_phoneme, segment_pos, "
+      "at_centre, discarded, reason) SELECT id + ?2, sentence || ?1, frame, time_s, rx, ry, rz, tx, ty, tz, "
+      "thead_jitter(mouth_width_mm, ?3), thead_jitter(upper_lip_mm, ?4), thead_jitter(lower_lip_mm, ?5), "
+      "thead_jitter(opening_mm, ?6), thead_jitter(eye_height_mm, ?7), confidence, phoneme, prev_phoneme, "
+      "next_phoneme, segment_pos, at_centre, discarded, reason FROM frames WHERE id <= ?8 AND sentence IN (SELECT id "
+      "FROM copy_sentences) ORDER BY id");
+  nframes.bind(1, suffix).bind(2, idOffset);
+  nframes.bind(3, sd.at("mouth_width_mm")).bind(4, sd.at("upper_lip_mm")).bind(5, sd.at("lower_lip_mm"));
+  nframes.bind(6, sd.at("opening_mm")).bind(7, sd.at("eye_height_mm")).bind(8, shape.maxFrameId).run();
+  for (const auto& [part, count] : shape.samples) {
+    auto nsamples = db.prepare(
+        "INSERT INTO samples(part, frame_id, ordinal, key_ordinal, offset, size, psnr, crop_x, crop_y, pca) SELECT "
+        "part, frame_id + ?2, ordinal + ?3, key_ordinal + ?3, offset + ?4, size, psnr, crop_x, crop_y, "
+        "thead_jitter_pca(pca, part) FROM samples WHERE part = ?1 AND frame_id IN (SELECT f.id FROM frames f WHERE "
+        "f.id "
+        "<= ?5 AND f.sentence IN (SELECT id FROM copy_sentences)) ORDER BY ordinal");
+    nsamples.bind(1, part).bind(2, idOffset).bind(3, count * k).bind(4, shape.archiveBytes.at(part) * k);
+    nsamples.bind(5, shape.maxFrameId).run();
+  }
+  auto nacoustics = db.prepare(
+      "INSERT INTO acoustics(frame_id, cepstra) SELECT frame_id + ?1, cepstra FROM acoustics WHERE frame_id IN (SELECT "
+      "f.id FROM frames f WHERE f.id <= ?2 AND f.sentence IN (SELECT id FROM copy_sentences))");
+  nacoustics.bind(1, idOffset).bind(2, shape.maxFrameId).run();
+}
+
+/// The parts' sample counts and archive sizes after the copies, checked: every part's ordinals
+/// run without a gap (the source's parts keep their samples in the same sentence order).
+void updateParts(sql::Database& db, const fs::path& target) {
+  auto q = db.prepare("SELECT part, COUNT(*), MAX(ordinal), MAX(offset + size) FROM samples GROUP BY part");
+  auto u = db.prepare("UPDATE parts SET samples = ?, bytes = ? WHERE name = ?");
+  while (q.step()) {
+    if (q.integer(2) + 1 != q.integer(1))
+      throw DataError("the parts of the source keep their samples in different orders; it cannot be grown",
+                      ErrorContext::inFile(db.path()));
+    const int64_t bytes = static_cast<int64_t>(fs::file_size(target / "parts" / (q.text(0) + ".samples")));
+    if (q.integer(3) > bytes) throw DataError("the grown archive of " + q.text(0) + " is short of its index");
+    u.bind(1, q.integer(1)).bind(2, bytes).bind(3, q.text(0)).run();
+  }
+}
+
+/// Each part's archive written `copies` times, the last only up to its last used sample.
+void repeatArchives(const fs::path& source, const fs::path& target, const SourceShape& shape, int wholeCopies,
+                    const std::map<std::string, int64_t>& lastCopyBytes) {
+  for (const auto& [part, bytes] : shape.archiveBytes) {
+    const fs::path in = source / "parts" / (part + ".samples"), out = target / "parts" / (part + ".samples");
+    std::ifstream is(in, std::ios::binary);
+    std::vector<char> data(static_cast<size_t>(bytes));
+    if (!is.read(data.data(), bytes)) throw IoError("cannot read the sample archive", ErrorContext::inFile(in));
+    std::ofstream os(out, std::ios::binary | std::ios::trunc);
+    for (int c = 0; c < wholeCopies; ++c) os.write(data.data(), bytes);
+    auto it = lastCopyBytes.find(part);
+    if (it != lastCopyBytes.end()) os.write(data.data(), it->second);
+    if (!os.flush()) throw IoError("cannot write the grown archive (disk full?)", ErrorContext::inFile(out));
+  }
+}
+
+/// The source's manifest with the grown counts.
+void writeManifest(const fs::path& source, const fs::path& target, sql::Database& db) {
+  const fs::path in = source / ModelDatabase::kManifestName;
+  nlohmann::ordered_json j;
+  try {
+    j = nlohmann::ordered_json::parse(readTextFile(in).utf8);
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError(std::string("malformed model manifest: ") + e.what(), ErrorContext::inFile(in));
+  }
+  auto count = [&](const std::string& sql) {
+    auto q = db.prepare(sql);
+    q.step();
+    return q.integer(0);
+  };
+  j["sentences"] = count("SELECT COUNT(*) FROM sentences");
+  j["frames"] = count("SELECT COUNT(*) FROM frames");
+  j["grown_from"] = fs::absolute(source).string();
+  if (j.contains("parts") && j["parts"].is_array())
+    for (auto& p : j["parts"]) {
+      auto q = db.prepare("SELECT samples, bytes FROM parts WHERE name = ?");
+      q.bind(1, p.value("name", std::string()));
+      if (q.step()) p["samples"] = q.integer(0), p["bytes"] = q.integer(1);
+    }
+  writeTextFile(target / ModelDatabase::kManifestName, j.dump(2) + "\n");
+}
+
+}  // namespace
+
+GrowModelResult growModel(const fs::path& source, const fs::path& target, const GrowModelOptions& options,
+                          ProgressSink& progress) {
+  if (!options.isValid()) throw DataError("growModel: frames must be > 0 and perturbation in [0, 1]");
+  ModelDatabase::open(source);  // a model of this version, else the clear error
+  clearTarget(target);
+  progress.report(0, "copying the model");
+  copyFolder(source, target);
+  const fs::path cat = target / ModelDatabase::kCatalogName;
+  {
+    sql::Database src(source / ModelDatabase::kCatalogName, false);
+    auto q = src.prepare("VACUUM INTO ?");
+    q.bind(1, cat.string()).run();
+  }
+  sql::Database db(cat, false);
+  Jitter jitter{std::mt19937(options.seed), options.perturbation, {}};
+  sqlite3_create_function(db.handle(), "thead_jitter", 2, SQLITE_UTF8, &jitter, jitterNumber, nullptr, nullptr);
+  sqlite3_create_function(db.handle(), "thead_jitter_pca", 2, SQLITE_UTF8, &jitter, jitterPca, nullptr, nullptr);
+  const SourceShape shape = readShape(db, source);
+  const std::map<std::string, double> sd = featureSd(db, jitter);
+  db.exec("CREATE TEMP TABLE copy_sentences(id TEXT PRIMARY KEY); DELETE FROM history;");
+
+  GrowModelResult r;
+  int64_t sourceFrames = 0;
+  for (const auto& s : shape.sentences) sourceFrames += s.second;
+  int64_t frames = sourceFrames;
+  int k = 1, whole = 1;
+  std::map<std::string, int64_t> lastCopyBytes;
+  while (frames < options.frames) {
+    if (progress.cancelRequested()) return r.cancelled = true, r;
+    size_t take = 0;
+    int64_t added = 0;
+    while (take < shape.sentences.size() && frames + added < options.frames) added += shape.sentences[take++].second;
+    sql::Transaction t(db);
+    insertCopy(db, shape, take, k, sd);
+    if (take == shape.sentences.size()) {
+      ++whole;
+    } else {  // a partial copy: its archives end at its last sample
+      auto q = db.prepare("SELECT part, MAX(offset + size) FROM samples WHERE frame_id > ? GROUP BY part");
+      q.bind(1, shape.maxFrameId * k);
+      while (q.step()) lastCopyBytes[q.text(0)] = q.integer(1) - shape.archiveBytes.at(q.text(0)) * k;
+    }
+    t.commit();
+    frames += added;
+    ++k;
+    progress.report(0.8 * static_cast<double>(frames) / static_cast<double>(options.frames), "copying sentences");
+  }
+  progress.report(0.8, "writing the archives");
+  repeatArchives(source, target, shape, whole, lastCopyBytes);
+  progress.report(0.85, "recomputing the weights, distances and lookup");
+  {
+    sql::Transaction t(db);
+    updateParts(db, target);
+    catalog::recomputeDerived(db);
+    auto m = db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES (?, ?)");
+    m.bind(1, kGrownKey).bind(2, fs::absolute(source).string()).run();
+    t.commit();
+  }
+  db.exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  writeManifest(source, target, db);
+  r.frames = frames;
+  r.copies = k;
+  r.sentences = static_cast<int>(shape.sentences.size());
+  {
+    auto q = db.prepare("SELECT COUNT(*) FROM sentences");
+    q.step();
+    r.sentences = static_cast<int>(q.integer(0));
+  }
+  r.catalogBytes = static_cast<int64_t>(fs::file_size(cat));
+  for (const auto& [part, b] : shape.archiveBytes)
+    r.archiveBytes += static_cast<int64_t>(fs::file_size(target / "parts" / (part + ".samples")));
+  progress.report(1, "grown");
+  return r;
+}
+
+}  // namespace thead::core
