@@ -6,7 +6,9 @@
 //   BM_OpenHead       TalkingHead::open: everything synthesis reads before its first sentence
 //   BM_SelectUnits    unit selection for a 4-s stretch of the model's own phonemes
 //   BM_FirstFrame     plan a 4-s sentence from its text and render its first frame (2.5D)
-//   BM_DiscardUndo    one scrubbing edit and its undo, each a transaction with its recomputation
+//   BM_DiscardUndo    one scrubbing edit (30 frames discarded) and its undo, each a transaction
+//                     with its recomputation
+//   BM_MoveBoundaryUndo  a closure correction (a boundary moved) and its undo
 //   BM_ReviewClosures thead closures: every closure of the model reviewed
 // Each reports peak_rss_mb: the peak resident memory of the same work run once in a fresh process
 // of this program (opening included), and the model's bytes per frame (catalog, whole).
@@ -105,7 +107,16 @@ const std::map<std::string, std::function<void(const fs::path&)>>& operations() 
        [](const fs::path& m) {
          ModelDatabase db = ModelDatabase::open(m);
          const std::string s = db.sentences().front().id;
-         db.discard(s, FrameRange{0, 10}, "bench");
+         db.discard(s, FrameRange{15, 45}, "bench");
+         db.undo();
+       }},
+      {"move-undo",
+       [](const fs::path& m) {
+         ModelDatabase db = ModelDatabase::open(m);
+         const std::string s = db.sentences().front().id;
+         const auto segs = db.segments(s);
+         const int b = static_cast<int>(segs.size() / 2);
+         db.moveBoundary(s, b, Seconds(segs[b].second.end.count() + 0.3 * segs[b + 1].second.duration().count()));
          db.undo();
        }},
       {"closures", [](const fs::path& m) { benchmark::DoNotOptimize(reviewClosures(ModelDatabase::open(m)).size()); }},
@@ -195,12 +206,31 @@ static void BM_DiscardUndo(benchmark::State& state) {
   const fs::path copy = editCopy(modelOf(state.range(0)));
   ModelDatabase db = ModelDatabase::open(copy);
   const std::string s = db.sentences().front().id;
+  db.discard(s, FrameRange{15, 45}, "bench");  // not timed: a model built before the edits' statistics
+  db.undo();                                   // gets them at its first edit
   for (auto _ : state) {
-    db.discard(s, FrameRange{0, 10}, "bench");
+    db.discard(s, FrameRange{15, 45}, "bench");
     db.undo();
   }
   state.SetLabel("each iteration = 2 transactions");
   sizeCounters(state, copy, "discard-undo");
+}
+
+static void BM_MoveBoundaryUndo(benchmark::State& state) {
+  const fs::path copy = editCopy(modelOf(state.range(0)));
+  ModelDatabase db = ModelDatabase::open(copy);
+  const std::string s = db.sentences().front().id;
+  const auto segs = db.segments(s);
+  const int b = static_cast<int>(segs.size() / 2);  // a boundary mid-sentence, moved 30% into the next segment
+  const Seconds t(segs[b].second.end.count() + 0.3 * segs[b + 1].second.duration().count());
+  db.moveBoundary(s, b, t);  // not timed, as in BM_DiscardUndo
+  db.undo();
+  for (auto _ : state) {
+    db.moveBoundary(s, b, t);
+    db.undo();
+  }
+  state.SetLabel("each iteration = 2 transactions");
+  sizeCounters(state, copy, "move-undo");
 }
 
 static void BM_ReviewClosures(benchmark::State& state) {
@@ -218,6 +248,7 @@ BENCHMARK(BM_OpenHead) THEAD_SCALE_SIZES->Iterations(2);
 BENCHMARK(BM_SelectUnits) THEAD_SCALE_SIZES;
 BENCHMARK(BM_FirstFrame) THEAD_SCALE_SIZES->Iterations(3);
 BENCHMARK(BM_DiscardUndo) THEAD_SCALE_SIZES->Iterations(3);
+BENCHMARK(BM_MoveBoundaryUndo) THEAD_SCALE_SIZES->Iterations(3);
 BENCHMARK(BM_ReviewClosures) THEAD_SCALE_SIZES->Iterations(2);
 
 int main(int argc, char** argv) {

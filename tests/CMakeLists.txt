@@ -43,9 +43,9 @@ thead_test(analysis_tests SOURCES analysis/PositTest.cpp analysis/FeatureBundleT
   LIBS thead::analysis thead::model thead::session thead::database thead::mesh)
 thead_test(render_tests SOURCES render/RendererTest.cpp LIBS thead::render)
 thead_test(talent_tests SOURCES talent/TalentTest.cpp talent/AnalysisOnTalentTest.cpp LIBS thead::talent thead::media thead::speech thead::labels opencv_imgproc)
-thead_test(database_tests SOURCES database/DatabaseTest.cpp database/GridModelTest.cpp database/ScaleFixtureTest.cpp
+thead_test(database_tests SOURCES database/DatabaseTest.cpp database/GridModelTest.cpp database/ScaleFixtureTest.cpp database/DerivedUpdateTest.cpp
   LIBS thead::database thead::synthesis thead::samples thead::talent thead::pipeline thead::model thead::media thead::analysis thead::phonetics thead::speech
-       thead::labels thead::session nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
+       thead::labels thead::session nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc PkgConfig::SQLITE3)
 thead_test(synthesis_tests SOURCES synthesis/UnitSelectionTest.cpp synthesis/SearchSettingsTest.cpp
   LIBS thead::synthesis thead::database thead::talent thead::pipeline thead::model thead::labels)
 thead_test(player_tests SOURCES player/PlayerTest.cpp player/LowerFaceTest.cpp player/GrainTest.cpp player/ComparisonTest.cpp player/MaskEditTest.cpp

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
+#include <set>
 
 #include "thead/base/Error.h"
 #include "thead/phonetics/VisemeHierarchy.h"
@@ -70,29 +72,49 @@ void relabelSentence(sql::Database& db, const std::string& sentence) {
   }
 }
 
-LabelledFeatures loadFeatures(sql::Database& db, const std::string& part) {
-  LabelledFeatures f;
-  f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm"};
-  auto q = db.prepare(
-      "SELECT f.mouth_width_mm, f.upper_lip_mm, f.lower_lip_mm, f.opening_mm, f.phoneme, f.at_centre, s.pca, f.id FROM "
-      "frames f "
-      "JOIN samples s ON s.frame_id = f.id AND s.part = ? WHERE f.discarded = 0 ORDER BY f.id");
-  q.bind(1, part);
-  size_t k = 0;
+namespace {
+
+constexpr const char* kFeatureColumns =
+    "SELECT f.mouth_width_mm, f.upper_lip_mm, f.lower_lip_mm, f.opening_mm, f.phoneme, f.at_centre, s.pca, f.id FROM "
+    "frames f CROSS JOIN samples s ON s.frame_id = f.id AND s.part = ? ";  // CROSS: frames first, by their index
+
+/// Appends the rows of a feature query (kFeatureColumns) to f.
+void readFeatureRows(sql::Statement& q, LabelledFeatures& f) {
   while (q.step()) {
     std::vector<float> pca = q.floats(6);
-    if (f.rows.empty()) {
-      k = pca.size();
-      for (size_t i = 0; i < k; ++i) f.names.push_back("pca_" + std::to_string(i + 1));
+    if (f.names.empty()) {
+      f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm"};
+      for (size_t i = 0; i < pca.size(); ++i) f.names.push_back("pca_" + std::to_string(i + 1));
     }
     std::vector<float> row;
     for (int c = 0; c < 4; ++c) row.push_back(static_cast<float>(q.isNull(c) ? NAN : q.real(c)));
-    pca.resize(k, 0.f);
+    pca.resize(f.names.size() - 4, 0.f);
     row.insert(row.end(), pca.begin(), pca.end());
     f.rows.push_back(std::move(row));
     f.phonemes.push_back(phonemeFromName(q.text(4)).value_or(Phoneme::Sil));
     f.atCentre.push_back(q.integer(5) ? 1 : 0);
     f.frameIds.push_back(q.integer(7));
+  }
+}
+
+}  // namespace
+
+LabelledFeatures loadFeatures(sql::Database& db, const std::string& part) {
+  LabelledFeatures f;
+  auto q = db.prepare(std::string(kFeatureColumns) + "WHERE f.discarded = 0 ORDER BY f.id");
+  q.bind(1, part);
+  readFeatureRows(q, f);
+  if (f.names.empty()) f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm"};
+  return f;
+}
+
+LabelledFeatures loadFeatures(sql::Database& db, const std::string& part, const std::vector<std::string>& sentences) {
+  LabelledFeatures f;
+  auto q = db.prepare(std::string(kFeatureColumns) + "WHERE f.discarded = 0 AND f.sentence = ? ORDER BY f.id");
+  for (const std::string& s : sentences) {
+    q.bind(1, part).bind(2, s);
+    readFeatureRows(q, f);
+    q.reset();
   }
   return f;
 }
@@ -102,30 +124,144 @@ int visemeLevel(sql::Database& db) {
   return q.step() ? std::stoi(q.text(0)) : 3;
 }
 
+namespace {
+
+/// The tables of the statistics behind the derived ones, and what keeps them honest: a program
+/// that rewrites the feature weights without knowing them (an older thead) drops them.
+void ensureDerivedState(sql::Database& db) {
+  db.exec(
+      "CREATE TABLE IF NOT EXISTS feature_statistics(idx INTEGER PRIMARY KEY, name TEXT NOT NULL, lo REAL NOT NULL, "
+      "hi REAL NOT NULL, n REAL NOT NULL, sum REAL NOT NULL, sum_sq REAL NOT NULL, bins INTEGER NOT NULL, "
+      "min_class INTEGER NOT NULL, counts BLOB NOT NULL);"
+      "CREATE TABLE IF NOT EXISTS centre_medians(phoneme TEXT PRIMARY KEY, samples INTEGER NOT NULL, threshold "
+      "INTEGER NOT NULL, medians BLOB);"
+      "CREATE INDEX IF NOT EXISTS frames_centre_sample ON frames(phoneme, ((id * 2654435761) & 4294967295)) WHERE "
+      "at_centre = 1 AND discarded = 0;"
+      "CREATE TRIGGER IF NOT EXISTS feature_weights_rewritten AFTER DELETE ON feature_weights BEGIN DELETE FROM "
+      "feature_statistics; DELETE FROM centre_medians; END;");
+}
+
+bool hasDerivedState(sql::Database& db) {
+  auto q = db.prepare("SELECT 1 FROM sqlite_schema WHERE name = 'feature_statistics'");
+  if (!q.step()) return false;
+  auto n = db.prepare("SELECT COUNT(*) FROM feature_statistics");
+  n.step();
+  auto w = db.prepare("SELECT COUNT(*) FROM feature_weights");
+  w.step();
+  return n.integer(0) > 0 && n.integer(0) == w.integer(0);
+}
+
+void writeStatistics(sql::Database& db, const FeatureStatistics& st) {
+  auto q = db.prepare(
+      "INSERT OR REPLACE INTO feature_statistics(idx, name, lo, hi, n, sum, sum_sq, bins, min_class, counts) VALUES "
+      "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  for (size_t i = 0; i < st.features.size(); ++i) {
+    const auto& x = st.features[i];
+    q.bind(1, static_cast<int64_t>(i)).bind(2, x.name).bind(3, x.lo).bind(4, x.hi).bind(5, x.n).bind(6, x.sum);
+    q.bind(7, x.sumSq).bind(8, st.bins).bind(9, st.minClassSize);
+    q.bindBlob(10, x.counts.data(), x.counts.size() * sizeof(int64_t)).run();
+  }
+}
+
+FeatureStatistics readStatistics(sql::Database& db) {
+  FeatureStatistics st;
+  auto q =
+      db.prepare("SELECT name, lo, hi, n, sum, sum_sq, bins, min_class, counts FROM feature_statistics ORDER BY idx");
+  while (q.step()) {
+    FeatureStatistics::Feature x;
+    x.name = q.text(0);
+    x.lo = q.real(1), x.hi = q.real(2), x.n = q.real(3), x.sum = q.real(4), x.sumSq = q.real(5);
+    st.bins = static_cast<int>(q.integer(6));
+    st.minClassSize = static_cast<int>(q.integer(7));
+    int bytes = 0;
+    const void* blob = q.blob(8, &bytes);
+    x.counts.resize(static_cast<size_t>(bytes) / sizeof(int64_t));
+    if (blob && !x.counts.empty()) std::memcpy(x.counts.data(), blob, x.counts.size() * sizeof(int64_t));
+    if (st.bins < 1 || x.counts.size() != static_cast<size_t>(kPhonemeCount) * st.bins || !(x.hi > x.lo))
+      throw DataError("the catalog's feature statistics are damaged (feature " + x.name + ")",
+                      ErrorContext::inFile(db.path()));
+    st.features.push_back(std::move(x));
+  }
+  return st;
+}
+
+/// A threshold as the table keeps it: -1 for kEveryFrame.
+int64_t storedThreshold(uint64_t t) { return t == CentreMedians::kEveryFrame ? -1 : static_cast<int64_t>(t); }
+
+void writeMedian(sql::Database& db, Phoneme p, int samples, uint64_t threshold, const std::vector<float>& median) {
+  auto q =
+      db.prepare("INSERT OR REPLACE INTO centre_medians(phoneme, samples, threshold, medians) VALUES (?, ?, ?, ?)");
+  q.bind(1, phonemeName(p)).bind(2, samples).bind(3, storedThreshold(threshold));
+  q.bindBlob(4, median.data(), median.size() * sizeof(float)).run();
+}
+
+CentreMedians readMedians(sql::Database& db) {
+  CentreMedians m;
+  auto q = db.prepare("SELECT phoneme, samples, threshold, medians FROM centre_medians");
+  while (q.step()) {
+    const auto p = phonemeFromName(q.text(0));
+    if (!p) continue;
+    m.samples[index(*p)] = static_cast<int>(q.integer(1));
+    m.threshold[index(*p)] = q.integer(2) < 0 ? CentreMedians::kEveryFrame : static_cast<uint64_t>(q.integer(2));
+    m.median[index(*p)] = q.floats(3);
+  }
+  return m;
+}
+
+/// The features of a phoneme's kept frames at segment centres that its medians take (centreHash,
+/// kMaxCentreFrames), through the frames_centre_sample index.
+LabelledFeatures centreRows(sql::Database& db, Phoneme p) {
+  LabelledFeatures f;
+  auto q = db.prepare(std::string(kFeatureColumns) +
+                      "WHERE f.phoneme = ? AND f.at_centre = 1 AND f.discarded = 0 ORDER BY ((f.id * 2654435761) & "
+                      "4294967295) LIMIT ?");
+  q.bind(1, "mouth").bind(2, phonemeName(p)).bind(3, kMaxCentreFrames);
+  readFeatureRows(q, f);
+  return f;
+}
+
+void insertWeights(sql::Database& db, const std::vector<FeatureDiscrimination>& w) {
+  auto iw = db.prepare(
+      "INSERT INTO feature_weights(idx, name, overlap, weight, mean, stddev) VALUES (?, ?, ?, ?, ?, ?) ON "
+      "CONFLICT(idx) DO UPDATE SET name = excluded.name, overlap = excluded.overlap, weight = "
+      "excluded.weight, mean = excluded.mean, stddev = excluded.stddev");
+  for (size_t i = 0; i < w.size(); ++i)
+    iw.bind(1, static_cast<int64_t>(i))
+        .bind(2, w[i].name)
+        .bind(3, w[i].overlap)
+        .bind(4, w[i].weight)
+        .bind(5, w[i].mean)
+        .bind(6, w[i].stddev)
+        .run();
+}
+
+void insertDistances(sql::Database& db, const VisemeDistanceMatrix& m) {
+  auto id = db.prepare("INSERT OR REPLACE INTO viseme_distance(a, b, distance) VALUES (?, ?, ?)");
+  for (int a = 0; a < kPhonemeCount; ++a)
+    for (int b = 0; b < kPhonemeCount; ++b)
+      id.bind(1, phonemeName(static_cast<Phoneme>(a)))
+          .bind(2, phonemeName(static_cast<Phoneme>(b)))
+          .bind(3, static_cast<double>(m.d[a][b]))
+          .run();
+}
+
+}  // namespace
+
 void recomputeDerived(sql::Database& db) {
+  ensureDerivedState(db);
   int level = visemeLevel(db);
   LabelledFeatures data = loadFeatures(db, "mouth");
+  // (the trigger empties the statistics with the weights)
   db.exec("DELETE FROM feature_weights; DELETE FROM viseme_distance; DELETE FROM viseme_lookup;");
   if (!data.rows.empty()) {
-    std::vector<FeatureDiscrimination> w = featureDiscrimination(data);
-    auto iw =
-        db.prepare("INSERT INTO feature_weights(idx, name, overlap, weight, mean, stddev) VALUES (?, ?, ?, ?, ?, ?)");
-    for (size_t i = 0; i < w.size(); ++i)
-      iw.bind(1, static_cast<int64_t>(i))
-          .bind(2, w[i].name)
-          .bind(3, w[i].overlap)
-          .bind(4, w[i].weight)
-          .bind(5, w[i].mean)
-          .bind(6, w[i].stddev)
-          .run();
-    VisemeDistanceMatrix m = visemeDistances(data, w);
-    auto id = db.prepare("INSERT INTO viseme_distance(a, b, distance) VALUES (?, ?, ?)");
-    for (int a = 0; a < kPhonemeCount; ++a)
-      for (int b = 0; b < kPhonemeCount; ++b)
-        id.bind(1, phonemeName(static_cast<Phoneme>(a)))
-            .bind(2, phonemeName(static_cast<Phoneme>(b)))
-            .bind(3, static_cast<double>(m.d[a][b]))
-            .run();
+    const FeatureStatistics st = FeatureStatistics::compute(data);
+    const CentreMedians med = centreMedians(data);
+    const std::vector<FeatureDiscrimination> w = st.discrimination();
+    insertWeights(db, w);
+    insertDistances(db, visemeDistances(med, w));
+    writeStatistics(db, st);
+    for (int p = 0; p < kPhonemeCount; ++p)
+      if (med.samples[p] > 0) writeMedian(db, static_cast<Phoneme>(p), med.samples[p], med.threshold[p], med.median[p]);
   }
   const VisemeHierarchy& vh = VisemeHierarchy::builtin();
   level = std::clamp(level, 0, vh.levelCount() - 1);
@@ -135,6 +271,86 @@ void recomputeDerived(sql::Database& db) {
     Phoneme p = phonemeFromName(q.text(1)).value_or(Phoneme::Sil);
     il.bind(1, vh.className(level, p)).bind(2, q.integer(0)).run();
   }
+}
+
+DerivedUpdate::DerivedUpdate(sql::Database& db, std::vector<std::string> sentences)
+    : db_(db), sentences_(std::move(sentences)) {
+  before_ = loadFeatures(db_, "mouth", sentences_);
+}
+
+void DerivedUpdate::apply() {
+  if (!hasDerivedState(db_)) return recomputeDerived(db_);
+  const LabelledFeatures after = loadFeatures(db_, "mouth", sentences_);
+  FeatureStatistics st = readStatistics(db_);
+  // The rows that changed: gone, new, or with other labels or values.
+  struct Row {
+    const LabelledFeatures* from;
+    size_t i;
+  };
+  std::map<int64_t, Row> old, now;
+  for (size_t i = 0; i < before_.rows.size(); ++i) old[before_.frameIds[i]] = {&before_, i};
+  for (size_t i = 0; i < after.rows.size(); ++i) now[after.frameIds[i]] = {&after, i};
+  auto same = [](const Row& a, const Row& b) {
+    const auto &x = *a.from, &y = *b.from;
+    return x.phonemes[a.i] == y.phonemes[b.i] && x.atCentre[a.i] == y.atCentre[b.i] &&
+           std::equal(x.rows[a.i].begin(), x.rows[a.i].end(), y.rows[b.i].begin(), y.rows[b.i].end(),
+                      [](float u, float v) { return u == v || (u != u && v != v); });
+  };
+  const VisemeHierarchy& vh = VisemeHierarchy::builtin();
+  const int level = std::clamp(visemeLevel(db_), 0, vh.levelCount() - 1);
+  auto dl = db_.prepare("DELETE FROM viseme_lookup WHERE viseme = ? AND frame_id = ?");
+  auto il = db_.prepare("INSERT OR REPLACE INTO viseme_lookup(viseme, frame_id) VALUES (?, ?)");
+  std::map<int, uint64_t> centres;  // phonemes whose centre frames changed: the least hash that changed
+  auto change = [&](int64_t id, const Row& r, int sign) {
+    const Phoneme p = r.from->phonemes[r.i];
+    if (r.from->rows[r.i].size() != st.features.size()) throw DataError("feature count changed");
+    st.add(r.from->rows[r.i], p, sign);
+    if (sign < 0)
+      dl.bind(1, vh.className(level, p)).bind(2, id).run();
+    else
+      il.bind(1, vh.className(level, p)).bind(2, id).run();
+    if (r.from->atCentre[r.i]) {
+      auto [it, added] = centres.emplace(index(p), centreHash(id));
+      it->second = std::min(it->second, centreHash(id));
+    }
+  };
+  size_t changed = 0;
+  try {
+    for (const auto& [id, r] : old)
+      if (auto it = now.find(id); it == now.end() || !same(r, it->second)) change(id, r, -1), ++changed;
+    for (const auto& [id, r] : now)
+      if (auto it = old.find(id); it == old.end() || !same(r, it->second)) change(id, r, +1), ++changed;
+  } catch (const DataError&) {
+    return recomputeDerived(db_);  // rows of another shape than the statistics': start again
+  }
+  if (changed == 0) return;  // nothing the derived tables see changed
+  for (const auto& f : st.features)
+    if (f.n <= 0) return recomputeDerived(db_);  // no kept frame measured: as a full recompute leaves it
+  CentreMedians medians = readMedians(db_);
+  for (const auto& [p, least] : centres) {
+    // A phoneme with more centre frames than its medians take changes only when one of the
+    // chosen ones (a hash at most the threshold) went or a new one would be chosen.
+    if (least > medians.threshold[p]) continue;
+    const LabelledFeatures rows = centreRows(db_, static_cast<Phoneme>(p));
+    if (rows.rows.empty()) {
+      auto d = db_.prepare("DELETE FROM centre_medians WHERE phoneme = ?");
+      d.bind(1, phonemeName(static_cast<Phoneme>(p))).run();
+      medians.samples[p] = 0, medians.median[p].clear(), medians.threshold[p] = CentreMedians::kEveryFrame;
+      continue;
+    }
+    medians.samples[p] = static_cast<int>(rows.rows.size());
+    medians.median[p] = medianOfRows(rows.rows, st.features.size());
+    medians.threshold[p] = CentreMedians::kEveryFrame;
+    if (rows.rows.size() >= static_cast<size_t>(kMaxCentreFrames)) {
+      medians.threshold[p] = 0;
+      for (int64_t id : rows.frameIds) medians.threshold[p] = std::max(medians.threshold[p], centreHash(id));
+    }
+    writeMedian(db_, static_cast<Phoneme>(p), medians.samples[p], medians.threshold[p], medians.median[p]);
+  }
+  const std::vector<FeatureDiscrimination> w = st.discrimination();
+  insertWeights(db_, w);
+  insertDistances(db_, visemeDistances(medians, w));
+  writeStatistics(db_, st);
 }
 
 }  // namespace thead::core::catalog

@@ -66,12 +66,33 @@ void relabelSentence(sql::Database& db, const std::string& sentence);
 /// The visual features (mouth width, upper and lower lip, opening, the part's PCA coefficients) of every
 /// kept frame with its labels.
 LabelledFeatures loadFeatures(sql::Database& db, const std::string& part);
+/// The same of the kept frames of some sentences only.
+LabelledFeatures loadFeatures(sql::Database& db, const std::string& part, const std::vector<std::string>& sentences);
 
 /// The viseme level of the lookup table (meta "viseme_level"; 3 if unset).
 int visemeLevel(sql::Database& db);
 
 /// Recomputes feature weights, the viseme distance matrix and the lookup table from the kept
-/// frames (the level is read from meta "viseme_level").
+/// frames (the level is read from meta "viseme_level"), and the statistics they come from
+/// (feature_statistics, centre_medians) that let an edit update them (DerivedUpdate).
 void recomputeDerived(sql::Database& db);
+
+/// What an edit of some sentences changes in the derived tables, applied without reading the rest
+/// of the model: made before the edit (it reads the sentences' kept frames), apply() after it
+/// (reads them again; takes the old rows out of the statistics and the lookup and puts the new
+/// ones in; recomputes the centre medians of the phonemes whose centre frames changed, then the
+/// weights and distances from the statistics). The histogram ranges stay those of the last full
+/// recompute. A catalog without the statistics (built before them, or edited by a version that
+/// rewrites the weights: a trigger then drops them) is recomputed in full.
+class DerivedUpdate {
+ public:
+  DerivedUpdate(sql::Database& db, std::vector<std::string> sentences);
+  void apply();
+
+ private:
+  sql::Database& db_;
+  std::vector<std::string> sentences_;
+  LabelledFeatures before_;
+};
 
 }  // namespace thead::core::catalog

@@ -84,6 +84,20 @@ struct PartIndex {
   int64_t last = -2;
 };
 
+/// The sentences an edit changes frames or labels of (none for a mask).
+std::vector<std::string> editedSentences(const std::string& op, const nlohmann::json& params) {
+  std::vector<std::string> out;
+  if (op == "move-boundaries") {
+    for (const auto& m : params.at("moves")) {
+      const std::string s = m.at("sentence");
+      if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+    }
+  } else if (op == "discard" || op == "restore" || op == "move-boundary") {
+    out.push_back(params.at("sentence").get<std::string>());
+  }
+  return out;
+}
+
 std::string describeRange(const std::string& s, FrameRange r) {
   return s + " frames " + std::to_string(r.first) + (r.last != r.first ? "-" + std::to_string(r.last) : "");
 }
@@ -345,8 +359,9 @@ struct ModelDatabase::Impl {
     sql::Transaction t(db);
     checkSentence(params.at("sentence"));
     nlohmann::json undo;
+    catalog::DerivedUpdate derived(db, editedSentences(op, params));
     EditResult r = apply(op, params, &undo);
-    catalog::recomputeDerived(db);
+    derived.apply();
     r.historyId = addHistory(op, r.description, params, undo);
     t.commit();
     return r;
@@ -824,8 +839,9 @@ EditResult ModelDatabase::moveBoundaries(const std::vector<BoundaryMove>& moves,
   sql::Transaction t(m.db);
   const nlohmann::json params{{"moves", list}, {"description", description}};
   nlohmann::json undo;
+  catalog::DerivedUpdate derived(m.db, editedSentences("move-boundaries", params));
   EditResult r = m.apply("move-boundaries", params, &undo);
-  catalog::recomputeDerived(m.db);
+  derived.apply();
   r.historyId = m.addHistory("move-boundaries", r.description, params, undo);
   t.commit();
   return r;
@@ -840,14 +856,17 @@ std::optional<EditResult> ModelDatabase::undo() {
   r.historyId = q.integer(0);
   const std::string op = q.text(1);
   r.description = "undo: " + q.text(2);
+  std::optional<catalog::DerivedUpdate> derived;
   try {
-    m.undoEntry(op, nlohmann::json::parse(q.text(3)), nlohmann::json::parse(q.text(4)), r);
+    const nlohmann::json params = nlohmann::json::parse(q.text(3));
+    if (op != "set-mask") derived.emplace(m.db, editedSentences(op, params));  // a mask changes no label or frame
+    m.undoEntry(op, params, nlohmann::json::parse(q.text(4)), r);
   } catch (const nlohmann::json::exception& e) {
     throw DataError(
         "history entry " + std::to_string(r.historyId) + " is damaged (" + e.what() + "): it cannot be undone",
         ErrorContext::inFile(m.db.path()));
   }
-  if (op != "set-mask") catalog::recomputeDerived(m.db);  // a mask changes no label or frame
+  if (derived) derived->apply();
   auto u = m.db.prepare("UPDATE history SET undone = 1 WHERE id = ?");
   u.bind(1, r.historyId).run();
   t.commit();
@@ -890,15 +909,18 @@ std::optional<EditResult> ModelDatabase::redo() {
   const std::string op = q.text(1);
   nlohmann::json undo;
   EditResult r;
+  std::optional<catalog::DerivedUpdate> derived;
   try {
-    r = m.apply(op, nlohmann::json::parse(q.text(3)), &undo);
+    const nlohmann::json params = nlohmann::json::parse(q.text(3));
+    if (op != "set-mask") derived.emplace(m.db, editedSentences(op, params));
+    r = m.apply(op, params, &undo);
   } catch (const nlohmann::json::exception& e) {
     throw DataError("history entry " + std::to_string(id) + " is damaged (" + e.what() + "): it cannot be redone",
                     ErrorContext::inFile(m.db.path()));
   }
   r.historyId = id;
   r.description = "redo: " + r.description;
-  if (op != "set-mask") catalog::recomputeDerived(m.db);
+  if (derived) derived->apply();
   auto u = m.db.prepare("UPDATE history SET undone = 0, undo = ? WHERE id = ?");
   u.bind(1, undo.dump()).bind(2, id).run();
   t.commit();

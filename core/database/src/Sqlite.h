@@ -17,6 +17,9 @@ class Database {
  public:
   /// How long a writer waits for another program's write transaction (ms).
   static constexpr int kBusyTimeoutMs = 10000;
+  /// The most a connection keeps of the catalog's pages in memory (KiB; SQLite's default is
+  /// 2 MiB): a technician's next edit of a large model finds the pages the last one read.
+  static constexpr int kCacheKiB = 64 * 1024;
   /// Opens (create: or creates) a database file, in WAL mode with full syncs and foreign keys.
   Database(const std::filesystem::path& path, bool create);
   ~Database();
@@ -70,6 +73,11 @@ class Statement {
   bool isNull(int col) const { return sqlite3_column_type(st_, col) == SQLITE_NULL; }
   std::string text(int col) const;
   std::vector<float> floats(int col) const;
+  /// A blob column's bytes (nullptr for an empty blob or NULL) and its size.
+  const void* blob(int col, int* bytes) const {
+    *bytes = sqlite3_column_bytes(st_, col);
+    return sqlite3_column_blob(st_, col);
+  }
 
  private:
   Database* db_;

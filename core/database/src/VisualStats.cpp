@@ -71,29 +71,119 @@ PhonemeHistogram phonemeHistogram(const LabelledFeatures& data, size_t f, int bi
 }
 
 std::vector<FeatureDiscrimination> featureDiscrimination(const LabelledFeatures& data, int bins, int minClassSize) {
+  return FeatureStatistics::compute(data, bins, minClassSize).discrimination();
+}
+
+FeatureStatistics FeatureStatistics::compute(const LabelledFeatures& data, int bins, int minClassSize) {
+  FeatureStatistics st;
+  st.bins = bins;
+  st.minClassSize = minClassSize;
+  std::vector<float> all;
+  for (size_t f = 0; f < data.names.size(); ++f) {
+    Feature x;
+    x.name = data.names[f];
+    x.counts.assign(static_cast<size_t>(kPhonemeCount) * bins, 0);
+    all.clear();
+    for (const auto& r : data.rows)
+      if (std::isfinite(r[f])) all.push_back(r[f]);
+    if (!all.empty()) {  // the 1st and 99th percentiles, as phonemeHistogram
+      const size_t lo = all.size() / 100, hi = all.size() - 1 - all.size() / 100;
+      std::nth_element(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(lo), all.end());
+      x.lo = all[lo];
+      std::nth_element(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(hi), all.end());
+      x.hi = all[hi];
+      if (x.hi <= x.lo) x.hi = x.lo + 1e-6;
+    }
+    st.features.push_back(std::move(x));
+  }
+  for (size_t i = 0; i < data.rows.size(); ++i) st.add(data.rows[i], data.phonemes[i], +1);
+  return st;
+}
+
+void FeatureStatistics::add(const std::vector<float>& row, Phoneme phoneme, int sign) {
+  for (size_t f = 0; f < features.size() && f < row.size(); ++f) {
+    const double v = row[f];
+    if (!std::isfinite(v)) continue;
+    Feature& x = features[f];
+    x.n += sign, x.sum += sign * v, x.sumSq += sign * v * v;
+    const int b = std::clamp(static_cast<int>((v - x.lo) / (x.hi - x.lo) * bins), 0, bins - 1);
+    x.counts[static_cast<size_t>(index(phoneme)) * bins + b] += sign;
+  }
+}
+
+std::vector<FeatureDiscrimination> FeatureStatistics::discrimination() const {
   std::vector<FeatureDiscrimination> out;
   double inverseSum = 0;
-  for (size_t f = 0; f < data.names.size(); ++f) {
+  std::vector<std::vector<double>> classes;
+  for (const Feature& x : features) {
     FeatureDiscrimination d;
-    d.name = data.names[f];
-    double s = 0, s2 = 0;
-    int n = 0;
-    for (const auto& r : data.rows)
-      if (std::isfinite(r[f])) s += r[f], s2 += static_cast<double>(r[f]) * r[f], ++n;
-    d.mean = n ? s / n : 0;
-    d.stddev = n > 1 ? std::sqrt(std::max(0.0, (s2 - s * s / n) / (n - 1))) : 1;
+    d.name = x.name;
+    const double n = x.n;
+    d.mean = n > 0 ? x.sum / n : 0;
+    d.stddev = n > 1 ? std::sqrt(std::max(0.0, (x.sumSq - x.sum * x.sum / n) / (n - 1))) : 1;
     if (!(d.stddev > 1e-9)) d.stddev = 1;
-    PhonemeHistogram h = phonemeHistogram(data, f, bins, minClassSize);
+    classes.clear();
+    for (int p = 0; p < kPhonemeCount; ++p) {
+      const int64_t* c = x.counts.data() + static_cast<size_t>(p) * bins;
+      int64_t size = 0;
+      for (int b = 0; b < bins; ++b) size += c[b];
+      if (size < minClassSize || size <= 0) continue;
+      std::vector<double> h(static_cast<size_t>(bins));
+      for (int b = 0; b < bins; ++b) h[b] = static_cast<double>(c[b]) / static_cast<double>(size);
+      classes.push_back(std::move(h));
+    }
     double sum = 0;
     int pairs = 0;
-    for (size_t a = 0; a < h.classes.size(); ++a)
-      for (size_t c = a + 1; c < h.classes.size(); ++c) sum += h.overlap(a, c), ++pairs;
+    for (size_t a = 0; a < classes.size(); ++a)
+      for (size_t c = a + 1; c < classes.size(); ++c) {
+        double o = 0;
+        for (int b = 0; b < bins; ++b) o += std::min(classes[a][b], classes[c][b]);
+        sum += o, ++pairs;
+      }
     d.overlap = pairs ? sum / pairs : 1;
     inverseSum += 1.0 / std::max(d.overlap, 1e-3);
     out.push_back(d);
   }
   for (auto& d : out) d.weight = inverseSum > 0 ? (1.0 / std::max(d.overlap, 1e-3)) * out.size() / inverseSum : 1;
   return out;
+}
+
+std::vector<float> medianOfRows(const std::vector<std::vector<float>>& rows, size_t features) {
+  std::vector<float> median(features, NAN), col;
+  for (size_t f = 0; f < features; ++f) {
+    col.clear();
+    for (const auto& r : rows)
+      if (f < r.size() && std::isfinite(r[f])) col.push_back(r[f]);
+    if (col.empty()) continue;
+    std::nth_element(col.begin(), col.begin() + static_cast<std::ptrdiff_t>(col.size() / 2), col.end());
+    median[f] = col[col.size() / 2];
+  }
+  return median;
+}
+
+CentreMedians centreMedians(const LabelledFeatures& data) {
+  std::array<std::vector<std::pair<uint64_t, size_t>>, kPhonemeCount> byPhoneme;  // (hash, row)
+  for (size_t i = 0; i < data.rows.size(); ++i)
+    if (data.atCentre[i]) {
+      const int64_t id = i < data.frameIds.size() ? data.frameIds[i] : static_cast<int64_t>(i);
+      byPhoneme[index(data.phonemes[i])].emplace_back(centreHash(id), i);
+    }
+  CentreMedians m;
+  std::vector<std::vector<float>> rows;
+  for (int p = 0; p < kPhonemeCount; ++p) {
+    auto& v = byPhoneme[p];
+    if (v.size() >= static_cast<size_t>(kMaxCentreFrames)) {
+      std::nth_element(v.begin(), v.begin() + kMaxCentreFrames - 1, v.end());
+      v.resize(kMaxCentreFrames);
+      m.threshold[p] = std::max_element(v.begin(), v.end())->first;
+    }
+    m.samples[p] = static_cast<int>(v.size());
+    if (v.empty()) continue;
+    rows.clear();
+    for (const auto& [h, i] : v) rows.push_back(data.rows[i]);
+    m.median[p] = medianOfRows(rows, data.names.size());
+  }
+  return m;
 }
 
 std::vector<float> weightedFeatures(const std::vector<float>& row, const std::vector<FeatureDiscrimination>& w) {
@@ -107,22 +197,19 @@ std::vector<float> weightedFeatures(const std::vector<float>& row, const std::ve
 
 VisemeDistanceMatrix visemeDistances(const LabelledFeatures& data, const std::vector<FeatureDiscrimination>& weights,
                                      int fallbackLevel) {
+  return visemeDistances(centreMedians(data), weights, fallbackLevel);
+}
+
+VisemeDistanceMatrix visemeDistances(const CentreMedians& raw, const std::vector<FeatureDiscrimination>& weights,
+                                     int fallbackLevel) {
   VisemeDistanceMatrix m;
-  std::array<std::vector<std::vector<float>>, kPhonemeCount> byPhoneme;
-  for (size_t i = 0; i < data.rows.size(); ++i)
-    if (data.atCentre[i]) byPhoneme[index(data.phonemes[i])].push_back(weightedFeatures(data.rows[i], weights));
+  // The medians of the weighted features: w (x - mean) / sd rises with x, so it maps the raw
+  // median onto theirs; a feature without a finite value weighs in at the mean (0).
   std::array<std::vector<float>, kPhonemeCount> median;
   for (int p = 0; p < kPhonemeCount; ++p) {
-    auto& v = byPhoneme[p];
-    m.samples[p] = static_cast<int>(v.size());
-    if (v.empty()) continue;
-    median[p].resize(weights.size());
-    std::vector<float> col(v.size());
-    for (size_t f = 0; f < weights.size(); ++f) {
-      for (size_t k = 0; k < v.size(); ++k) col[k] = v[k][f];
-      std::nth_element(col.begin(), col.begin() + col.size() / 2, col.end());
-      median[p][f] = col[col.size() / 2];
-    }
+    m.samples[p] = raw.samples[p];
+    if (raw.samples[p] <= 0 || raw.median[p].empty()) continue;
+    median[p] = weightedFeatures(raw.median[p], weights);
   }
   // Borrow the median of a seen phoneme of the same viseme class for unseen ones.
   const VisemeHierarchy& vh = VisemeHierarchy::builtin();

@@ -48,9 +48,65 @@ struct PhonemeHistogram {
 PhonemeHistogram phonemeHistogram(const LabelledFeatures& data, size_t feature, int bins = 24, int minClassSize = 5);
 
 /// The discrimination of every feature (classes of at least minClassSize frames; silence
-/// included as a class).
+/// included as a class): FeatureStatistics::compute(data).discrimination().
 std::vector<FeatureDiscrimination> featureDiscrimination(const LabelledFeatures& data, int bins = 24,
                                                          int minClassSize = 5);
+
+/// What the feature weights come from, kept so that an edit of a few frames updates them (removes
+/// the frames' old rows, adds their new ones) instead of reading the whole model: per feature the
+/// count, sum and sum of squares of its finite values and its histogram per phoneme class over a
+/// range fixed when the statistics were computed in full (the 1st to 99th percentile then).
+struct FeatureStatistics {
+  struct Feature {
+    std::string name;
+    double lo = 0, hi = 1;  ///< the histogram's range
+    double n = 0, sum = 0, sumSq = 0;
+    std::vector<int64_t> counts;  ///< [phoneme index * bins + bin]: frames of the class in the bin
+  };
+  int bins = 24;
+  int minClassSize = 5;  ///< classes with fewer finite values are left out of the overlaps
+  std::vector<Feature> features;
+
+  /// In full, the ranges from the rows' percentiles.
+  static FeatureStatistics compute(const LabelledFeatures& data, int bins = 24, int minClassSize = 5);
+  /// Adds a frame's row (sign +1) or takes it away (-1); its non-finite values count nowhere.
+  void add(const std::vector<float>& row, Phoneme phoneme, int sign);
+  /// The weights, means and standard deviations (as featureDiscrimination).
+  std::vector<FeatureDiscrimination> discrimination() const;
+};
+
+/// At most this many frames at segment centres go into a phoneme's medians: those whose frame id
+/// has the smallest centreHash. Enough for a median within a few hundredths of the feature's
+/// spread, and an edit of a large model reads no more (a GRID speaker's 400 sentences have at
+/// most about 1,100 of a phoneme: all of them count).
+inline constexpr int kMaxCentreFrames = 1200;
+/// A frame id's place in that choice: a multiplicative hash to 32 bits (the catalog's index
+/// frames_centre_sample orders by the same expression).
+inline uint64_t centreHash(int64_t frameId) { return (static_cast<uint64_t>(frameId) * 2654435761u) & 0xffffffffu; }
+
+/// Per phoneme, the median of each raw feature over its frames at segment centres (finite values
+/// only; NaN where a feature has none; kMaxCentreFrames of them at most, chosen by centreHash of
+/// frameIds, or of the row's index without them), and how many frames: what the viseme distances
+/// need. The weighted features are a rising function of the raw ones, so their medians are these,
+/// weighted.
+struct CentreMedians {
+  static constexpr uint64_t kEveryFrame = UINT64_MAX;  ///< a threshold where every centre frame counts
+  std::array<std::vector<float>, kPhonemeCount> median;
+  std::array<int, kPhonemeCount> samples{};
+  /// The largest centreHash among a phoneme's chosen frames when it has kMaxCentreFrames or more
+  /// (a frame with a larger hash, added or taken away, changes nothing), else kEveryFrame.
+  std::array<uint64_t, kPhonemeCount> threshold = filled(kEveryFrame);
+
+ private:
+  static std::array<uint64_t, kPhonemeCount> filled(uint64_t v) {
+    std::array<uint64_t, kPhonemeCount> a;
+    a.fill(v);
+    return a;
+  }
+};
+CentreMedians centreMedians(const LabelledFeatures& data);
+/// The medians of one phoneme's rows (all of them taken as its centre frames).
+std::vector<float> medianOfRows(const std::vector<std::vector<float>>& rows, size_t features);
 
 /// The talent's viseme distance matrix M of Eq. 3-2: for every phoneme (silence included) with
 /// frames at segment centres, the median of their standardized, weighted feature vectors;
@@ -63,6 +119,9 @@ struct VisemeDistanceMatrix {
   float operator()(Phoneme a, Phoneme b) const { return d[index(a)][index(b)]; }
 };
 VisemeDistanceMatrix visemeDistances(const LabelledFeatures& data, const std::vector<FeatureDiscrimination>& weights,
+                                     int fallbackLevel = 2);
+/// The same from the centre frames' medians.
+VisemeDistanceMatrix visemeDistances(const CentreMedians& medians, const std::vector<FeatureDiscrimination>& weights,
                                      int fallbackLevel = 2);
 
 /// A feature vector standardized and weighted as for the distances: w_i (x_i - mean_i) / sd_i.
