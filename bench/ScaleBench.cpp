@@ -3,7 +3,11 @@
 // (ScaleFixture.h, built once under THEAD_SCALE_DIR, default the build folder's scale-fixture/;
 // growing to 1M takes minutes and 1.5 GB of disk), and at each size (0 = the model itself):
 //   BM_OpenCatalog    ModelDatabase::open and its statistics (thead db stats)
-//   BM_OpenHead       TalkingHead::open: everything synthesis reads before its first sentence
+//   BM_OpenHead       TalkingHead::open: everything synthesis reads before its first sentence,
+//                     its frames and search database from the open cache (OpenCache.h, kept by an
+//                     untimed first open; fresh_process_ms: the same open in a new process)
+//   BM_OpenHeadFromCatalog  the same read from the catalog (the cache off): the first open
+//                     after an edit
 //   BM_SelectUnits    unit selection for a 4-s stretch of the model's own phonemes
 //   BM_FirstFrame     plan a 4-s sentence from its text and render its first frame (2.5D)
 //   BM_DiscardUndo    one scrubbing edit (30 frames discarded) and its undo, each a transaction
@@ -11,7 +15,9 @@
 //   BM_MoveBoundaryUndo  a closure correction (a boundary moved) and its undo
 //   BM_ReviewClosures thead closures: every closure of the model reviewed
 // Each reports peak_rss_mb: the peak resident memory of the same work run once in a fresh process
-// of this program (opening included), and the model's bytes per frame (catalog, whole).
+// of this program (opening included), and the model's bytes per frame (catalog, whole). The open
+// cache is kept under THEAD_SCALE_DIR/open-cache unless THEAD_CACHE_DIR says otherwise.
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -92,6 +98,11 @@ const std::map<std::string, std::function<void(const fs::path&)>>& operations() 
   static const std::map<std::string, std::function<void(const fs::path&)>> ops = {
       {"open-catalog", [](const fs::path& m) { benchmark::DoNotOptimize(ModelDatabase::open(m).statistics()); }},
       {"open-head", [](const fs::path& m) { benchmark::DoNotOptimize(TalkingHead::open(m, headOf(m))); }},
+      {"open-head-catalog",
+       [](const fs::path& m) {
+         setenv("THEAD_OPEN_CACHE", "off", 1);
+         benchmark::DoNotOptimize(TalkingHead::open(m, headOf(m)));
+       }},
       {"select",
        [](const fs::path& m) {
          const SelectionDatabase db = SelectionDatabase::fromModel(ModelDatabase::open(m));
@@ -133,15 +144,21 @@ double ownPeakMb() {
   return -1;
 }
 
-/// Peak resident memory (MB) of one operation run in a fresh process of this program.
-double peakMemoryMb(const std::string& op, const fs::path& model) {
+struct FreshRun {
+  double peakMb = -1, ms = -1;  ///< peak resident memory; the operation's wall time (the model's head read excluded)
+};
+
+/// One operation run in a fresh process of this program.
+FreshRun freshRun(const std::string& op, const fs::path& model) {
   const std::string self = fs::read_symlink("/proc/self/exe").string();
   const std::string cmd = "'" + self + "' --peak " + op + " '" + model.string() + "'";
   FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return -1;
-  char buf[64] = {};
+  if (!p) return {};
+  char buf[128] = {};
   const bool read = std::fgets(buf, sizeof buf, p) != nullptr;
-  return pclose(p) == 0 && read ? std::atof(buf) : -1;
+  FreshRun r;
+  if (pclose(p) == 0 && read && std::sscanf(buf, "%lf %lf", &r.peakMb, &r.ms) == 2) return r;
+  return {};
 }
 
 void sizeCounters(benchmark::State& state, const fs::path& m, const std::string& op) {
@@ -150,7 +167,9 @@ void sizeCounters(benchmark::State& state, const fs::path& m, const std::string&
   state.counters["frames"] = static_cast<double>(s.frames);
   state.counters["catalog_B_per_frame"] = catalog / static_cast<double>(s.frames);
   state.counters["model_B_per_frame"] = static_cast<double>(s.totalBytes) / static_cast<double>(s.frames);
-  state.counters["peak_rss_mb"] = peakMemoryMb(op, m);
+  const FreshRun fresh = freshRun(op, m);
+  state.counters["peak_rss_mb"] = fresh.peakMb;
+  if (op.rfind("open-head", 0) == 0) state.counters["fresh_process_ms"] = fresh.ms;
 }
 
 /// A copy of the model for the edits (the fixture stays as grown).
@@ -177,8 +196,18 @@ static void BM_OpenCatalog(benchmark::State& state) {
 static void BM_OpenHead(benchmark::State& state) {
   const fs::path m = modelOf(state.range(0));
   const HeadModel h = headOf(m);
+  benchmark::DoNotOptimize(TalkingHead::open(m, h));  // not timed: keeps the open cache
   for (auto _ : state) benchmark::DoNotOptimize(TalkingHead::open(m, h));
   sizeCounters(state, m, "open-head");
+}
+
+static void BM_OpenHeadFromCatalog(benchmark::State& state) {
+  const fs::path m = modelOf(state.range(0));
+  const HeadModel h = headOf(m);
+  setenv("THEAD_OPEN_CACHE", "off", 1);
+  for (auto _ : state) benchmark::DoNotOptimize(TalkingHead::open(m, h));
+  unsetenv("THEAD_OPEN_CACHE");
+  sizeCounters(state, m, "open-head-catalog");
 }
 
 static void BM_SelectUnits(benchmark::State& state) {
@@ -245,6 +274,7 @@ static void BM_ReviewClosures(benchmark::State& state) {
 #define THEAD_SCALE_SIZES ->Arg(0)->Arg(100000)->Arg(300000)->Arg(1000000)->Unit(benchmark::kMillisecond)
 BENCHMARK(BM_OpenCatalog) THEAD_SCALE_SIZES;
 BENCHMARK(BM_OpenHead) THEAD_SCALE_SIZES->Iterations(2);
+BENCHMARK(BM_OpenHeadFromCatalog) THEAD_SCALE_SIZES->Iterations(2);
 BENCHMARK(BM_SelectUnits) THEAD_SCALE_SIZES;
 BENCHMARK(BM_FirstFrame) THEAD_SCALE_SIZES->Iterations(3);
 BENCHMARK(BM_DiscardUndo) THEAD_SCALE_SIZES->Iterations(3);
@@ -252,13 +282,24 @@ BENCHMARK(BM_MoveBoundaryUndo) THEAD_SCALE_SIZES->Iterations(3);
 BENCHMARK(BM_ReviewClosures) THEAD_SCALE_SIZES->Iterations(2);
 
 int main(int argc, char** argv) {
-  if (argc == 4 && std::strcmp(argv[1], "--peak") == 0) {  // one operation, for peakMemoryMb
+  setenv("THEAD_CACHE_DIR", (scaleDir() / "open-cache").c_str(), 0);
+  if (argc == 4 && std::strcmp(argv[1], "--peak") == 0) {  // one operation, for freshRun
     const auto& ops = operations();
     auto it = ops.find(argv[2]);
     if (it == ops.end()) return 2;
     try {
-      it->second(argv[3]);
-      std::cout << ownPeakMb() << "\n";
+      const fs::path m = argv[3];
+      if (std::string(argv[2]).rfind("open-head", 0) == 0) {  // the open alone, timed
+        const HeadModel h = headOf(m);
+        if (std::string(argv[2]) == "open-head-catalog") setenv("THEAD_OPEN_CACHE", "off", 1);
+        const auto t0 = std::chrono::steady_clock::now();
+        benchmark::DoNotOptimize(TalkingHead::open(m, h));
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        std::cout << ownPeakMb() << " " << ms << "\n";
+        return 0;
+      }
+      it->second(m);
+      std::cout << ownPeakMb() << " -1\n";
     } catch (const std::exception& e) {
       std::cerr << e.what() << "\n";
       return 1;

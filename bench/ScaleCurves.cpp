@@ -1,6 +1,6 @@
 // Draws the cost curves of scale_bench (issue 30) with the project's chart code: one panel per
-// benchmark (time per operation, ms), the model's bytes per frame and the peak memory, each
-// against the model's frames, with the goal as a dashed series.
+// benchmark (time per operation, ms; the open with its cache and without), the model's bytes per
+// frame and the peak memory, each against the model's frames, with the goal as a red line.
 //
 //   scale_curves OUT.png LABEL=RESULT.json [LABEL=RESULT.json ...]
 //
@@ -25,13 +25,16 @@ struct Panel {
   std::string benchmark, title, yLabel;
   std::string counter;  ///< empty: the time per iteration (ms)
   double goalFrames = 0, goal = 0;
+  std::string also = "", alsoSuffix = "";  ///< a second benchmark drawn in the same panel, its series' suffix
+  bool logY = false;                       ///< y in decades: before and after orders of magnitude apart
 };
 
 const std::vector<Panel> kPanels = {
-    {"BM_OpenHead", "open for synthesis (TalkingHead::open)", "ms", "", 1e6, 1000},
+    {"BM_OpenHead", "open for synthesis (TalkingHead::open)", "ms (log)", "", 1e6, 1000, "BM_OpenHeadFromCatalog",
+     ", cache off", true},
     {"BM_SelectUnits", "unit selection, 4-s sentence", "ms", "", 1e6, 5},
     {"BM_FirstFrame", "plan + first frame, 4-s sentence", "ms", "", 0, 0},
-    {"BM_DiscardUndo", "scrubbing edit + its undo", "ms", "", 1e6, 200},
+    {"BM_DiscardUndo", "scrubbing edit + its undo", "ms (log)", "", 1e6, 200, "", "", true},
     {"BM_ReviewClosures", "closure review (thead closures)", "ms", "", 0, 0},
     {"BM_OpenCatalog", "open the catalog + statistics", "ms", "", 0, 0},
     {"BM_OpenCatalog", "catalog size", "bytes per frame", "catalog_B_per_frame", 1e6, 100},
@@ -79,6 +82,15 @@ int main(int argc, char** argv) {
         for (const auto& [x, y] : readResult(inputs[k].second, p)[p.benchmark])
           s.x.push_back(x / 1000), s.y.push_back(y), maxX = std::max(maxX, x / 1000);
         if (!s.x.empty()) series.push_back(s);
+        if (p.also.empty()) continue;
+        Panel other = p;
+        other.benchmark = p.also;
+        ChartSeries a;
+        a.name = inputs[k].first + p.alsoSuffix;
+        a.color = paletteColor(2 + 2 * k);  // (not the goal's red)
+        for (const auto& [x, y] : readResult(inputs[k].second, other)[p.also])
+          a.x.push_back(x / 1000), a.y.push_back(y), maxX = std::max(maxX, x / 1000);
+        if (!a.x.empty()) series.push_back(a);
       }
       if (p.goal > 0) {
         ChartSeries g;
@@ -94,7 +106,8 @@ int main(int argc, char** argv) {
       o.title = p.title;
       o.xLabel = "model frames (thousands)";
       o.yLabel = p.yLabel;
-      o.yMin = 0;
+      o.logY = p.logY;
+      if (!p.logY) o.yMin = 0;
       tiles.push_back(renderChart(o, series));
     }
     std::vector<cv::Mat> rows;

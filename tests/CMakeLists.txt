@@ -49,8 +49,8 @@ thead_test(database_tests SOURCES database/DatabaseTest.cpp database/GridModelTe
 thead_test(synthesis_tests SOURCES synthesis/UnitSelectionTest.cpp synthesis/SearchSettingsTest.cpp
   LIBS thead::synthesis thead::database thead::talent thead::pipeline thead::model thead::labels)
 thead_test(player_tests SOURCES player/PlayerTest.cpp player/LowerFaceTest.cpp player/GrainTest.cpp player/ComparisonTest.cpp player/MaskEditTest.cpp
-  player/BlindStripsTest.cpp player/RecordedSceneTest.cpp
-  LIBS thead::player thead::talent thead::pipeline thead::analysis thead::database thead::model thead::media thead::labels opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+  player/BlindStripsTest.cpp player/RecordedSceneTest.cpp player/OpenCacheTest.cpp
+  LIBS PkgConfig::SQLITE3 thead::player thead::talent thead::pipeline thead::analysis thead::database thead::model thead::media thead::labels opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 thead_test(cli_tests SOURCES cli/CliTest.cpp cli/ScanCliTest.cpp LIBS thead::labels thead::media opencv_imgcodecs nlohmann_json::nlohmann_json)
 add_dependencies(cli_tests thead)
 # The fuzz targets (tests/fuzz) replayed on their seeds and past findings; scripts/fuzz.sh fuzzes them.

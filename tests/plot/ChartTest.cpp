@@ -44,3 +44,32 @@ TEST(Chart, LogAxisAndBadOptions) {
   thead::test::TempDir dir;
   EXPECT_THROW(writePng(dir / "no/such/dir/x.png", img), IoError);
 }
+
+TEST(Chart, LogYPutsEachDecadeAnEqualStepApartAndLeavesOutPointsAtOrBelowZero) {
+  ChartOptions o;
+  o.width = 400;
+  o.height = 300;
+  o.xMin = 0;
+  o.xMax = 10;
+  o.logY = true;
+  o.yMin = 1;
+  o.yMax = 1000;
+  ChartSeries s;
+  s.x = {0, 5, 10, 7};
+  s.y = {1, 31.6227766, 1000, 0};  // the last cannot be drawn on decades
+  s.lines = false;
+  s.color = {255, 0, 0};
+  cv::Mat img = renderChart(o, {s});
+  auto red = [&](int x, int y) {
+    auto p = img.at<cv::Vec3b>(y, x);
+    return p[2] == 255 && p[1] == 0 && p[0] == 0;
+  };
+  // The area of the test above: y 235 is 10^0, y 25 is 10^3, so 10^1.5 is halfway, at y 130.
+  EXPECT_TRUE(red(90, 235));
+  EXPECT_TRUE(red(223, 130));
+  EXPECT_TRUE(red(355, 25));
+  EXPECT_FALSE(red(276, 235));  // x = 7, y = 0: left out, not drawn at the bottom
+  ChartOptions bad = o;
+  bad.yMin = 0;
+  EXPECT_FALSE(bad.isValid());
+}

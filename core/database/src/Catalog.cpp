@@ -126,9 +126,31 @@ int visemeLevel(sql::Database& db) {
 
 namespace {
 
+/// The change token (ModelDatabase::changeToken): its table and a trigger for each write to
+/// every other table.
+void ensureChangeToken(sql::Database& db) {
+  db.exec(
+      "CREATE TABLE IF NOT EXISTS catalog_change(id INTEGER PRIMARY KEY CHECK (id = 1), token INTEGER NOT NULL);"
+      "INSERT OR IGNORE INTO catalog_change(id, token) VALUES (1, random());");
+  std::vector<std::string> tables;
+  auto q = db.prepare(
+      "SELECT name FROM sqlite_schema WHERE type = 'table' AND name NOT LIKE 'sqlite_%' AND name != 'catalog_change'");
+  while (q.step()) tables.push_back(q.text(0));
+  auto quoted = [](const std::string& name) {
+    std::string out = "\"";
+    for (char c : name) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return out + "\"";
+  };
+  for (const std::string& t : tables)
+    for (const char* op : {"INSERT", "UPDATE", "DELETE"})
+      db.exec("CREATE TRIGGER IF NOT EXISTS " + quoted("catalog_change_" + t + "_" + op) + " AFTER " + op + " ON " +
+              quoted(t) + " BEGIN UPDATE catalog_change SET token = random() WHERE id = 1; END;");
+}
+
 /// The tables of the statistics behind the derived ones, and what keeps them honest: a program
 /// that rewrites the feature weights without knowing them (an older thead) drops them.
 void ensureDerivedState(sql::Database& db) {
+  ensureChangeToken(db);
   db.exec(
       "CREATE TABLE IF NOT EXISTS feature_statistics(idx INTEGER PRIMARY KEY, name TEXT NOT NULL, lo REAL NOT NULL, "
       "hi REAL NOT NULL, n REAL NOT NULL, sum REAL NOT NULL, sum_sq REAL NOT NULL, bins INTEGER NOT NULL, "
@@ -275,6 +297,7 @@ void recomputeDerived(sql::Database& db) {
 
 DerivedUpdate::DerivedUpdate(sql::Database& db, std::vector<std::string> sentences)
     : db_(db), sentences_(std::move(sentences)) {
+  db_.exec("PRAGMA cache_size=" + std::to_string(-sql::Database::kEditCacheKiB));  // (kept from here on)
   before_ = loadFeatures(db_, "mouth", sentences_);
 }
 

@@ -731,6 +731,14 @@ bool ModelDatabase::changedElsewhere() const {
   return changed;
 }
 
+std::optional<int64_t> ModelDatabase::changeToken() const {
+  auto t = impl_->db.prepare("SELECT 1 FROM sqlite_schema WHERE type = 'table' AND name = 'catalog_change'");
+  if (!t.step()) return std::nullopt;
+  auto q = impl_->db.prepare("SELECT token FROM catalog_change WHERE id = 1");
+  if (!q.step()) return std::nullopt;
+  return q.integer(0);
+}
+
 namespace {
 /// SQLite's integrity and foreign-key checks on one connection; an error reading is a problem.
 std::vector<std::string> integrityProblems(sql::Database& db) {

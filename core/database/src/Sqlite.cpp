@@ -19,7 +19,6 @@ Database::Database(const std::filesystem::path& path, bool create) : path_(path)
     exec("PRAGMA journal_mode=WAL");
     exec("PRAGMA synchronous=FULL");
     exec("PRAGMA foreign_keys=ON");
-    exec("PRAGMA cache_size=" + std::to_string(-kCacheKiB));
   } catch (...) {  // a damaged file: the connection is closed (no destructor runs for it)
     sqlite3_close(db_);
     db_ = nullptr;

@@ -17,9 +17,11 @@ class Database {
  public:
   /// How long a writer waits for another program's write transaction (ms).
   static constexpr int kBusyTimeoutMs = 10000;
-  /// The most a connection keeps of the catalog's pages in memory (KiB; SQLite's default is
-  /// 2 MiB): a technician's next edit of a large model finds the pages the last one read.
-  static constexpr int kCacheKiB = 64 * 1024;
+  /// The most a connection that edits keeps of the catalog's pages in memory (KiB; SQLite's
+  /// default, which every connection starts with, is 2 MiB): a technician's next edit of a large
+  /// model finds the pages the last one read. Not at open: a bigger cache makes a reader that
+  /// reads the catalog once slower (each page read into a newly allocated slot).
+  static constexpr int kEditCacheKiB = 64 * 1024;
   /// Opens (create: or creates) a database file, in WAL mode with full syncs and foreign keys.
   Database(const std::filesystem::path& path, bool create);
   ~Database();

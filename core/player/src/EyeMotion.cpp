@@ -121,18 +121,28 @@ EyeSamples::EyeSamples(const std::vector<ModelFrame>& frames) {
     if (!f.discarded && std::isfinite(f.eyeHeightMm)) h.push_back(f.eyeHeightMm);
   if (h.size() < 10)
     throw DataError("the model has too few eye samples with a measured lid gap (" + std::to_string(h.size()) + ")");
-  std::sort(h.begin(), h.end());
-  openMm_ = h[h.size() * 6 / 10];
-  closedMm_ = h[h.size() / 100];
+  // (two order statistics: the 60th and the 1st percentile)
+  const auto open = h.begin() + static_cast<std::ptrdiff_t>(h.size() * 6 / 10);
+  std::nth_element(h.begin(), open, h.end());
+  openMm_ = *open;
+  const auto closed = h.begin() + static_cast<std::ptrdiff_t>(h.size() / 100);
+  std::nth_element(h.begin(), closed, open);
+  closedMm_ = *closed;
   const double span = std::max(0.1, openMm_ - closedMm_);
   auto openness = [&](double mm) { return std::clamp((mm - closedMm_) / span, 0.0, 1.0); };
   // Group by sentence (frames come in sentence order).
   std::map<std::string, std::vector<const ModelFrame*>> bySentence;
   std::vector<std::string> order;
+  std::vector<const ModelFrame*>* current = nullptr;  // the last frame's sentence's
+  const std::string* currentName = nullptr;
   for (const auto& f : frames) {
     if (f.discarded || !std::isfinite(f.eyeHeightMm)) continue;
-    if (!bySentence.count(f.sentence)) order.push_back(f.sentence);
-    bySentence[f.sentence].push_back(&f);
+    if (!currentName || f.sentence != *currentName) {
+      auto [it, added] = bySentence.try_emplace(f.sentence);
+      if (added) order.push_back(f.sentence);
+      current = &it->second, currentName = &it->first;
+    }
+    current->push_back(&f);
   }
   for (const auto& s : order) {
     const auto& v = bySentence[s];

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "OpenCache.h"
 #include "thead/base/Error.h"
 #include "thead/base/Random.h"
 #include "thead/player/Grain.h"
@@ -66,6 +67,34 @@ double textureScore(const ModelFrame& f, const Pose& rest, double eyeOpenMm) {
   return angle + lips + 2 * lids;
 }
 
+/// All the model's frames and the unit selection database: from the open cache when it holds
+/// this catalog's contents, else from the catalog (then kept in the cache for a large model).
+/// False when cancelled.
+bool readFramesAndSelection(const ModelDatabase& db, const fs::path& dir, std::vector<ModelFrame>& all,
+                            SelectionDatabase& selection, ProgressSink& progress) {
+  const std::optional<int64_t> token = db.changeToken();
+  const fs::path cache = token ? opencache::fileFor(dir) : fs::path();
+  if (auto kept = opencache::read(cache, token.value_or(0))) {
+    all = std::move(kept->frames);
+    selection = std::move(kept->selection);
+    return true;
+  }
+  progress.report(0.05, "reading the frames");
+  all = db.frames();
+  if (progress.cancelRequested()) return false;
+  progress.report(0.4, "reading the frames for the search");
+  selection = SelectionDatabase::fromModel(db, all);
+  if (progress.cancelRequested()) return false;
+  if (!cache.empty() && static_cast<int64_t>(all.size()) >= opencache::minFrames()) {
+    progress.report(0.45, "keeping the frames for the next open");
+    opencache::Contents c{std::move(all), std::move(selection)};
+    opencache::write(cache, *token, c);
+    all = std::move(c.frames);
+    selection = std::move(c.selection);
+  }
+  return true;
+}
+
 }  // namespace
 
 TalkingHead TalkingHead::open(const fs::path& dir, HeadModel head) {
@@ -84,15 +113,8 @@ std::optional<TalkingHead> TalkingHead::open(const fs::path& dir, HeadModel head
   m.camera = m.db.camera();
   m.resampling = m.db.sampleResampling();
   m.baseLight = m.db.baseLight();
-  progress.report(0.05, "reading the frames for the search");
-  m.selection = SelectionDatabase::fromModel(m.db);
-  if (progress.cancelRequested()) return std::nullopt;
-  progress.report(0.5, "reading the frames");
-  const std::vector<ModelFrame> all = m.db.frames();
-  if (progress.cancelRequested()) return std::nullopt;
-  for (const auto& f : all)
-    if (!f.discarded) m.frames.push_back(f);
-  if (m.frames.empty()) throw DataError("the model has no kept frames", ErrorContext::inFile(dir));
+  std::vector<ModelFrame> all;
+  if (!readFramesAndSelection(m.db, dir, all, m.selection, progress)) return std::nullopt;
   for (const auto& e : m.db.expressions()) {
     TalkingHead::Expression x;
     x.segment = e;
@@ -100,6 +122,10 @@ std::optional<TalkingHead> TalkingHead::open(const fs::path& dir, HeadModel head
       if (f.sentence == e.sentence) x.frames.push_back(f);
     if (x.frames.size() >= 3) m.expressions.push_back(std::move(x));
   }
+  std::erase_if(all, [](const ModelFrame& f) { return f.discarded; });  // (after the expressions took theirs)
+  m.frames = std::move(all);
+  if (m.frames.empty()) throw DataError("the model has no kept frames", ErrorContext::inFile(dir));
+  m.byId.reserve(m.frames.size());
   for (const auto& f : m.frames) m.byId[f.id] = &f;
   for (const auto& x : m.expressions)
     for (const auto& f : x.frames) m.byId.emplace(f.id, &f);

@@ -56,6 +56,7 @@ bool ChartOptions::isValid(std::string* why) const {
   };
   if (width < 200 || height < 150) return bad("chart must be at least 200 x 150 pixels");
   if (logX && xMin && *xMin <= 0) return bad("a logarithmic x axis needs xMin > 0");
+  if (logY && yMin && *yMin <= 0) return bad("a logarithmic y axis needs yMin > 0");
   if (xMin && xMax && *xMin >= *xMax) return bad("xMin must be below xMax");
   if (yMin && yMax && *yMin >= *yMax) return bad("yMin must be below yMax");
   return true;
@@ -75,15 +76,17 @@ cv::Mat renderChart(const ChartOptions& o, const std::vector<ChartSeries>& serie
   cv::Rect area(left, top, o.width - left - right, o.height - top - bottom);
 
   auto tx = [&](double x) { return o.logX ? std::log10(x) : x; };
+  auto ty = [&](double y) { return o.logY ? std::log10(y) : y; };
+  auto shown = [&](double x, double y) { return (!o.logX || x > 0) && (!o.logY || y > 0); };
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (const auto& s : series) {
     THEAD_ASSERT(s.x.size() == s.y.size(), "series x and y differ in length");
     for (size_t i = 0; i < s.x.size(); ++i) {
-      if (o.logX && s.x[i] <= 0) continue;
+      if (!shown(s.x[i], s.y[i])) continue;
       x0 = std::min(x0, tx(s.x[i]));
       x1 = std::max(x1, tx(s.x[i]));
-      y0 = std::min(y0, s.y[i]);
-      y1 = std::max(y1, s.y[i]);
+      y0 = std::min(y0, ty(s.y[i]));
+      y1 = std::max(y1, ty(s.y[i]));
     }
   }
   if (x0 > x1) {
@@ -94,8 +97,8 @@ cv::Mat renderChart(const ChartOptions& o, const std::vector<ChartSeries>& serie
   }
   if (o.xMin) x0 = tx(*o.xMin);
   if (o.xMax) x1 = tx(*o.xMax);
-  if (o.yMin) y0 = *o.yMin;
-  if (o.yMax) y1 = *o.yMax;
+  if (o.yMin) y0 = ty(*o.yMin);
+  if (o.yMax) y1 = ty(*o.yMax);
   if (x1 - x0 < 1e-12) {
     x0 -= 0.5;
     x1 += 0.5;
@@ -113,7 +116,11 @@ cv::Mat renderChart(const ChartOptions& o, const std::vector<ChartSeries>& serie
     x0 = std::floor(x0);
     x1 = std::ceil(x1 + 1e-9);
   }
-  if (!o.yMin && !o.yMax) {
+  if (o.logY && !o.yMin && !o.yMax) {
+    y0 = std::floor(y0);
+    y1 = std::ceil(y1 + 1e-9);
+  }
+  if (!o.yMin && !o.yMax && !o.logY) {
     double pad = (y1 - y0) * 0.05;
     y0 -= pad;
     y1 += pad;
@@ -121,17 +128,28 @@ cv::Mat renderChart(const ChartOptions& o, const std::vector<ChartSeries>& serie
 
   auto px = [&](double x) { return area.x + static_cast<int>(std::lround((tx(x) - x0) / (x1 - x0) * area.width)); };
   auto py = [&](double y) {
-    return area.y + area.height - static_cast<int>(std::lround((y - y0) / (y1 - y0) * area.height));
+    return area.y + area.height - static_cast<int>(std::lround((ty(y) - y0) / (y1 - y0) * area.height));
   };
 
   const cv::Scalar axis(0, 0, 0), grid(225, 225, 225);
   // y ticks
-  double ys = niceStep(y1 - y0, 8);
-  for (double v = std::ceil(y0 / ys) * ys; v <= y1 + 1e-9; v += ys) {
-    int y = py(v);
-    cv::line(img, {area.x, y}, {area.x + area.width, y}, grid, 1);
-    cv::line(img, {area.x - 5, y}, {area.x, y}, axis, 1);
-    text(img, tickText(std::abs(v) < ys * 1e-6 ? 0.0 : v, ys), {area.x - 8, y + 5}, 0.45, axis, 1, Align::Right);
+  if (o.logY) {
+    for (double d = std::ceil(y0 - 1e-9); d <= y1 + 1e-9; d += 1) {
+      int y = area.y + area.height - static_cast<int>(std::lround((d - y0) / (y1 - y0) * area.height));
+      cv::line(img, {area.x, y}, {area.x + area.width, y}, grid, 1);
+      cv::line(img, {area.x - 5, y}, {area.x, y}, axis, 1);
+      const double v = std::pow(10.0, d);  // (10k, 100k, 1M: the margin holds four or five characters)
+      const std::string label = v >= 1e6 ? tickText(v / 1e6) + "M" : v >= 1e4 ? tickText(v / 1e3) + "k" : tickText(v);
+      text(img, label, {area.x - 8, y + 5}, 0.45, axis, 1, Align::Right);
+    }
+  } else {
+    double ys = niceStep(y1 - y0, 8);
+    for (double v = std::ceil(y0 / ys) * ys; v <= y1 + 1e-9; v += ys) {
+      int y = py(v);
+      cv::line(img, {area.x, y}, {area.x + area.width, y}, grid, 1);
+      cv::line(img, {area.x - 5, y}, {area.x, y}, axis, 1);
+      text(img, tickText(std::abs(v) < ys * 1e-6 ? 0.0 : v, ys), {area.x - 8, y + 5}, 0.45, axis, 1, Align::Right);
+    }
   }
   // x ticks
   if (o.logX) {
@@ -166,7 +184,7 @@ cv::Mat renderChart(const ChartOptions& o, const std::vector<ChartSeries>& serie
     cv::Scalar c = bgr(s.color);
     std::vector<cv::Point> pts;
     for (size_t i = 0; i < s.x.size(); ++i)
-      if (!o.logX || s.x[i] > 0) pts.push_back({px(s.x[i]), py(s.y[i])});
+      if (shown(s.x[i], s.y[i])) pts.push_back({px(s.x[i]), py(s.y[i])});
     if (s.lines && pts.size() > 1) cv::polylines(img, pts, false, c, 2, cv::LINE_AA);
     for (size_t i = 0; i < pts.size(); ++i) {
       if (s.markers) cv::circle(img, pts[i], 5, c, cv::FILLED, cv::LINE_AA);

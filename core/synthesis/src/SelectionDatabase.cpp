@@ -140,21 +140,25 @@ float SelectionDatabase::visualDistance(int32_t a, int32_t b) const {
   return featureCount ? std::sqrt(s / featureCount) : 0.f;
 }
 
-SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) {
+SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) { return fromModel(model, model.frames()); }
+
+SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model, const std::vector<ModelFrame>& frames) {
   SelectionDatabase db;
   LabelledFeatures lf = model.labelledFeatures();
   std::vector<FeatureDiscrimination> w = model.featureWeights();
-  std::map<int64_t, std::pair<int32_t, int32_t>> where;  // frame id -> (sequence, frame)
-  std::map<int64_t, float> openingOf;
-  std::map<std::string, int32_t> sequences;
+  struct Where {
+    int32_t sequence, frame;
+    float opening;
+  };
+  std::unordered_map<int64_t, Where> where;  // frame id -> its sequence, frame number and opening
+  where.reserve(frames.size());
+  std::unordered_map<std::string, int32_t> sequences;
   // Each sentence's frame rate from its frames' times (first and last frame).
   std::map<std::string, std::pair<const ModelFrame*, const ModelFrame*>> span;
-  const std::vector<ModelFrame> frames = model.frames();
   for (const auto& f : frames) {
     auto [it, added] = sequences.emplace(f.sentence, static_cast<int32_t>(sequences.size()));
     if (added) db.sequenceNames.push_back(f.sentence);
-    where[f.id] = {it->second, static_cast<int32_t>(f.frame)};
-    openingOf[f.id] = static_cast<float>(f.openingMm);
+    where[f.id] = {it->second, static_cast<int32_t>(f.frame), static_cast<float>(f.openingMm)};
     auto& [lo, hi] = span.try_emplace(f.sentence, &f, &f).first->second;
     if (f.frame < lo->frame) lo = &f;
     if (f.frame > hi->frame) hi = &f;
@@ -176,12 +180,15 @@ SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) {
   }
   db.featureCount = static_cast<int>(w.size());
   for (size_t i = 0; i < lf.rows.size(); ++i) {
-    auto [seq, fr] = where.at(lf.frameIds[i]);
+    const auto wh = where.find(lf.frameIds[i]);
+    if (wh == where.end())
+      throw DataError("the model's features name frame " + std::to_string(lf.frameIds[i]) + ", which it does not hold",
+                      ErrorContext::inFile(model.dir()));
     db.frameId.push_back(lf.frameIds[i]);
-    db.sequence.push_back(seq);
-    db.frame.push_back(fr);
+    db.sequence.push_back(wh->second.sequence);
+    db.frame.push_back(wh->second.frame);
     db.phoneme.push_back(static_cast<uint8_t>(index(lf.phonemes[i])));
-    db.opening.push_back(openingOf.at(lf.frameIds[i]));
+    db.opening.push_back(wh->second.opening);
     std::vector<float> v = weightedFeatures(lf.rows[i], w);
     db.features.insert(db.features.end(), v.begin(), v.end());
   }
@@ -191,18 +198,26 @@ SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) {
   const std::map<int64_t, std::vector<float>> sound = model.acoustics();
   if (!sound.empty()) {
     constexpr int C = kAcousticCoefficients, R = kAcousticReach;
-    std::map<std::pair<int32_t, int32_t>, const std::vector<float>*> at;  // (sequence, frame) -> cepstra
+    // Each sequence's cepstra by frame number (null where a frame has none).
+    std::vector<std::vector<const std::vector<float>*>> at(db.sequenceNames.size());
     for (const auto& [id, v] : sound) {
       auto w = where.find(id);
-      if (w != where.end() && v.size() == static_cast<size_t>(C)) at[w->second] = &v;
+      if (w == where.end() || v.size() != static_cast<size_t>(C) || w->second.frame < 0) continue;
+      auto& s = at[static_cast<size_t>(w->second.sequence)];
+      if (s.size() <= static_cast<size_t>(w->second.frame)) s.resize(static_cast<size_t>(w->second.frame) + 1);
+      s[static_cast<size_t>(w->second.frame)] = &v;
     }
+    auto soundAt = [&](int32_t sequence, int64_t frame) -> const std::vector<float>* {
+      const auto& s = at[static_cast<size_t>(sequence)];
+      return frame >= 0 && frame < static_cast<int64_t>(s.size()) ? s[static_cast<size_t>(frame)] : nullptr;
+    };
     // Standardized per coefficient over the entries' own frames.
     std::array<double, C> sum{}, sq{};
     int n = 0;
     for (size_t e = 0; e < db.size(); ++e) {
-      auto it = at.find({db.sequence[e], db.frame[e]});
-      if (it == at.end()) continue;
-      for (int c = 0; c < C; ++c) sum[c] += (*it->second)[c], sq[c] += (*it->second)[c] * (*it->second)[c];
+      const std::vector<float>* v = soundAt(db.sequence[e], db.frame[e]);
+      if (!v) continue;
+      for (int c = 0; c < C; ++c) sum[c] += (*v)[c], sq[c] += (*v)[c] * (*v)[c];
       ++n;
     }
     if (n > 1) {
@@ -213,14 +228,13 @@ SelectionDatabase SelectionDatabase::fromModel(const ModelDatabase& model) {
       }
       db.acoustics.assign(db.size() * kAcousticDims, NAN);
       for (size_t e = 0; e < db.size(); ++e) {
-        if (!at.count({db.sequence[e], db.frame[e]})) continue;
+        if (!soundAt(db.sequence[e], db.frame[e])) continue;
         float* out = db.acoustics.data() + e * kAcousticDims;
         for (int d = -R; d <= R; ++d) {
           // The nearest frame with sound towards the entry's own (clamped at the sentence's ends).
           const std::vector<float>* v = nullptr;
           for (int k = d; !v; k += d > 0 ? -1 : 1) {
-            auto it = at.find({db.sequence[e], db.frame[e] + k});
-            if (it != at.end()) v = it->second;
+            v = soundAt(db.sequence[e], static_cast<int64_t>(db.frame[e]) + k);
             if (k == 0) break;
           }
           for (int c = 0; c < C; ++c) out[(d + R) * C + c] = ((*v)[c] - db.acousticMean[c]) * db.acousticScale[c];

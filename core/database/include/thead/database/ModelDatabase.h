@@ -174,6 +174,12 @@ class ModelDatabase {
   /// show. Its own edits do not count. Cheap (a pragma, no table read). Throws IoError.
   bool changedElsewhere() const;
 
+  /// A random number the catalog draws anew at every row any program writes to it (triggers on
+  /// every table, set up at the build and at the first edit): equal tokens mean equal contents,
+  /// so a cache of what is read from the catalog is keyed by it. Empty for a catalog without
+  /// them (a model built before them and not edited since). Throws IoError.
+  std::optional<int64_t> changeToken() const;
+
   /// SQLite's integrity and foreign-key checks of the catalog: empty when sound, else one line
   /// per problem. Throws IoError if the catalog cannot be read at all.
   std::vector<std::string> checkIntegrity() const;

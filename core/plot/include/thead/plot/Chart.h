@@ -1,6 +1,6 @@
 #pragma once
 // Simple charts drawn offscreen into an image (OpenCV), for figures the CLI writes as PNG:
-// axes with ticks, linear or logarithmic x, lines and labelled markers, a legend.
+// axes with ticks, linear or logarithmic x and y, lines and labelled markers, a legend.
 
 #include <filesystem>
 #include <optional>
@@ -32,6 +32,7 @@ struct ChartOptions {
   std::string xLabel;
   std::string yLabel;
   bool logX = false;                             ///< x axis in decades (all x must be > 0)
+  bool logY = false;                             ///< y axis in decades (points at y <= 0 are left out)
   std::optional<double> xMin, xMax, yMin, yMax;  ///< axis limits; nullopt: from the data
   bool isValid(std::string* why = nullptr) const;
 };

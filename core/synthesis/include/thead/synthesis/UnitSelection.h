@@ -27,6 +27,7 @@
 namespace thead::core {
 
 class ModelDatabase;
+struct ModelFrame;
 
 /// What the search needs of a model, in flat arrays (one entry per kept mouth sample, in
 /// recording order).
@@ -92,6 +93,9 @@ struct SelectionDatabase {
   /// The kept frames of a model (mouth features and weights, its matrix and lookup level, the
   /// frame rate of its sentences). Throws DataError if its sentences have different rates.
   static SelectionDatabase fromModel(const ModelDatabase& model);
+  /// The same from the model's frames as ModelDatabase::frames() gives them (all of them, in its
+  /// order), for a caller that has read them already.
+  static SelectionDatabase fromModel(const ModelDatabase& model, const std::vector<ModelFrame>& frames);
   /// The same database without one sequence (for leave-one-out), lookup rebuilt.
   SelectionDatabase without(int32_t sequence) const;
   /// The same database with only the first `count` sequences other than `except`.
