@@ -1,3 +1,5 @@
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "TestSupport.h"
@@ -6,28 +8,39 @@
 
 using namespace thead::core;
 
-TEST(Chart, PointsLandWhereTheAxesSay) {
-  ChartOptions o;
+namespace {
+
+/// A 400x300 chart of x in [0, 10] with the points drawn red, without lines. Its plot area: left
+/// 90, right 45, top 25, bottom 65, so x = 0 is at 90 and x = 10 at 355, the lowest y at 235 and
+/// the highest at 25.
+cv::Mat redPoints(ChartOptions o, std::vector<double> x, std::vector<double> y) {
   o.width = 400;
   o.height = 300;
   o.xMin = 0;
   o.xMax = 10;
-  o.yMin = 0;
-  o.yMax = 1;
   ChartSeries s;
-  s.x = {0, 10};
-  s.y = {0, 1};
+  s.x = std::move(x);
+  s.y = std::move(y);
   s.lines = false;
   s.color = {255, 0, 0};
-  cv::Mat img = renderChart(o, {s});
-  // Plot area: left 90, right 45, top 25, bottom 65 -> (90, 235) is (0, 0) and (355, 25) is (10, 1).
-  auto red = [&](int x, int y) {
-    auto p = img.at<cv::Vec3b>(y, x);
-    return p[2] == 255 && p[1] == 0 && p[0] == 0;
-  };
-  EXPECT_TRUE(red(90, 235));
-  EXPECT_TRUE(red(355, 25));
-  EXPECT_FALSE(red(200, 130));
+  return renderChart(o, {s});
+}
+
+bool red(const cv::Mat& img, int x, int y) {
+  const auto p = img.at<cv::Vec3b>(y, x);
+  return p[2] == 255 && p[1] == 0 && p[0] == 0;
+}
+
+}  // namespace
+
+TEST(Chart, PointsLandWhereTheAxesSay) {
+  ChartOptions o;
+  o.yMin = 0;
+  o.yMax = 1;
+  const cv::Mat img = redPoints(o, {0, 10}, {0, 1});
+  EXPECT_TRUE(red(img, 90, 235));  // (0, 0)
+  EXPECT_TRUE(red(img, 355, 25));  // (10, 1)
+  EXPECT_FALSE(red(img, 200, 130));
 }
 
 TEST(Chart, LogAxisAndBadOptions) {
@@ -47,28 +60,15 @@ TEST(Chart, LogAxisAndBadOptions) {
 
 TEST(Chart, LogYPutsEachDecadeAnEqualStepApartAndLeavesOutPointsAtOrBelowZero) {
   ChartOptions o;
-  o.width = 400;
-  o.height = 300;
-  o.xMin = 0;
-  o.xMax = 10;
   o.logY = true;
   o.yMin = 1;
   o.yMax = 1000;
-  ChartSeries s;
-  s.x = {0, 5, 10, 7};
-  s.y = {1, 31.6227766, 1000, 0};  // the last cannot be drawn on decades
-  s.lines = false;
-  s.color = {255, 0, 0};
-  cv::Mat img = renderChart(o, {s});
-  auto red = [&](int x, int y) {
-    auto p = img.at<cv::Vec3b>(y, x);
-    return p[2] == 255 && p[1] == 0 && p[0] == 0;
-  };
-  // The area of the test above: y 235 is 10^0, y 25 is 10^3, so 10^1.5 is halfway, at y 130.
-  EXPECT_TRUE(red(90, 235));
-  EXPECT_TRUE(red(223, 130));
-  EXPECT_TRUE(red(355, 25));
-  EXPECT_FALSE(red(276, 235));  // x = 7, y = 0: left out, not drawn at the bottom
+  // The last point cannot be drawn on decades.
+  const cv::Mat img = redPoints(o, {0, 5, 10, 7}, {1, 31.6227766, 1000, 0});
+  EXPECT_TRUE(red(img, 90, 235));    // 10^0
+  EXPECT_TRUE(red(img, 223, 130));   // 10^1.5: halfway
+  EXPECT_TRUE(red(img, 355, 25));    // 10^3
+  EXPECT_FALSE(red(img, 276, 235));  // x = 7, y = 0: left out, not drawn at the bottom
   ChartOptions bad = o;
   bad.yMin = 0;
   EXPECT_FALSE(bad.isValid());

@@ -1,4 +1,4 @@
-#include "OpenCache.h"
+#include "thead/player/OpenCache.h"
 
 #include <algorithm>
 #include <bit>
@@ -16,6 +16,8 @@
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include "thead/phonetics/VisemeHierarchy.h"
 
 namespace thead::core::opencache {
 
@@ -137,6 +139,7 @@ class Reader {
     return at;
   }
   bool atEnd() const { return p_ == end_; }
+  size_t remaining() const { return static_cast<size_t>(end_ - p_); }
 
  private:
   void align() {
@@ -182,8 +185,9 @@ class Mapping {
   size_t size_ = 0;
 };
 
-/// A 64-bit checksum of a block (four independent multiply-rotate lanes: memory speed; it finds
-/// damage, it is no defence against someone who means harm).
+}  // namespace
+
+// Four independent multiply-rotate lanes.
 uint64_t checksum(const uint8_t* p, size_t n) {
   constexpr uint64_t kMul = 0x9E3779B97F4A7C15ull;
   uint64_t h[4] = {0x243F6A8885A308D3ull, 0x13198A2E03707344ull, 0xA4093822299F31D0ull, 0x082EFA98EC4E6C89ull};
@@ -200,6 +204,8 @@ uint64_t checksum(const uint8_t* p, size_t n) {
   for (uint64_t x : h) mix(out, x);
   return out ^ (out >> 32);
 }
+
+namespace {
 
 std::string env(const char* name) {
   const char* v = std::getenv(name);
@@ -250,7 +256,7 @@ void writeFrames(Writer& w, const std::vector<ModelFrame>& frames) {
 
 bool readFrames(Reader& r, std::vector<ModelFrame>& frames) {
   const uint64_t n = r.pod<uint64_t>();
-  if (!r.good() || n > (1u << 30)) return false;
+  if (!r.good() || n > r.remaining() / sizeof(uint64_t)) return false;  // each string has its 8-byte length
   std::vector<std::string> strings;
   strings.reserve(n);
   for (uint64_t i = 0; i < n && r.good(); ++i) strings.push_back(r.str());
@@ -299,7 +305,7 @@ void writeSelection(Writer& w, const SelectionDatabase& s) {
 bool readSelection(Reader& r, SelectionDatabase& s) {
   r.vec(s.frameId), r.vec(s.sequence), r.vec(s.frame), r.vec(s.phoneme), r.vec(s.opening);
   const uint64_t names = r.pod<uint64_t>();
-  if (!r.good() || names > (1u << 30)) return false;
+  if (!r.good() || names > r.remaining() / sizeof(uint64_t)) return false;
   for (uint64_t i = 0; i < names && r.good(); ++i) s.sequenceNames.push_back(r.str());
   r.vec(s.acoustics);
   s.acousticMean = r.pod<SelectionDatabase::AcousticFrame>();
@@ -323,12 +329,22 @@ bool readSelection(Reader& r, SelectionDatabase& s) {
   if (!r.good()) return false;
   // What the search indexes by must agree, or it would read past its arrays.
   const size_t n = s.frameId.size();
+  if (s.contextNl < 0 || s.contextNr < 0 || s.contextNl > 255 || s.contextNr > 255) return false;
   const size_t span = static_cast<size_t>(s.contextNl + s.contextNr + 1);
   if (s.sequence.size() != n || s.frame.size() != n || s.phoneme.size() != n || s.opening.size() != n ||
       s.featureCount < 0 || s.features.size() != n * static_cast<size_t>(s.featureCount) ||
       (!s.acoustics.empty() && s.acoustics.size() != n * SelectionDatabase::kAcousticDims) ||
-      s.contexts.size() != n * span || s.contextNl < 0 || s.contextNr < 0)
+      s.contexts.size() != n * span || s.visemeLevel < 0 || s.visemeLevel >= VisemeHierarchy::builtin().levelCount() ||
+      !(s.fps > 0 && s.fps < 1000))
     return false;
+  auto phonemes = [](const std::vector<uint8_t>& v) {
+    return std::all_of(v.begin(), v.end(), [](uint8_t p) { return p < kPhonemeCount; });
+  };
+  if (!phonemes(s.phoneme) || !phonemes(s.contexts)) return false;
+  for (int32_t f : s.frame)
+    if (f < 0) return false;  // frame numbers within their recording
+  for (const auto& l : s.lists)
+    if (!phonemes(l.contexts)) return false;
   for (int16_t l : s.listOf)
     if (l < 0 || static_cast<size_t>(l) >= s.lists.size()) return false;
   for (const auto& l : s.lists) {

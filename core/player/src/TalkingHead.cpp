@@ -8,10 +8,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "OpenCache.h"
 #include "thead/base/Error.h"
 #include "thead/base/Random.h"
 #include "thead/player/Grain.h"
+#include "thead/player/OpenCache.h"
 #include "thead/player/RecordedScene.h"
 
 namespace thead::core {

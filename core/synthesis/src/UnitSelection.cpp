@@ -128,18 +128,23 @@ struct Beam {
       if (n >= keep || threshold == kInf) break;
       threshold = kInf;
     }
+    // (Costs that are not numbers pass no threshold: a damaged database can leave fewer than keep.)
+    if (n == 0)
+      throw DataError(
+          "unit selection found no candidate: the model's features or distances are not numbers (damaged?)");
+    const size_t kept = std::min(keep, n);
     pool.resize(n);
     for (size_t i = 0; i < n; ++i) pool[i] = {entries[passing[i]], tc[passing[i]]};
     auto better = [](const Node& a, const Node& b) { return a.tc < b.tc || (a.tc == b.tc && a.entry < b.entry); };
-    if (keep < n) std::nth_element(pool.begin(), pool.begin() + static_cast<std::ptrdiff_t>(keep), pool.end(), better);
-    std::sort(pool.begin(), pool.begin() + static_cast<std::ptrdiff_t>(keep), better);
+    if (kept < n) std::nth_element(pool.begin(), pool.begin() + static_cast<std::ptrdiff_t>(kept), pool.end(), better);
+    std::sort(pool.begin(), pool.begin() + static_cast<std::ptrdiff_t>(kept), better);
     auto allowed = [&](double worst) {
       if (worst <= o.minCost) return static_cast<double>(o.minLen);
       if (worst <= o.maxCost) return (o.maxLen - o.minLen) * (worst - o.minCost) / (o.maxCost - o.minCost) + o.minLen;
       return static_cast<double>(o.maxLen);
     };
-    int len = static_cast<int>(keep);
-    while (len > std::min<int>(o.minLen, static_cast<int>(keep)) && len > allowed(pool[len - 1].tc)) --len;
+    int len = static_cast<int>(kept);
+    while (len > std::min<int>(o.minLen, static_cast<int>(kept)) && len > allowed(pool[len - 1].tc)) --len;
     out.insert(out.end(), pool.begin(), pool.begin() + len);
   }
 };
@@ -516,10 +521,10 @@ struct Search {
       const int32_t su = db.sequence[u], fu = db.frame[u];
       for (size_t i = 0; i < np; ++i) {
         if (prevSeq[i] != su) continue;
-        const int d = std::abs(fu - prevFrame[i]);
+        const int64_t d = std::abs(static_cast<int64_t>(fu) - prevFrame[i]);  // (any frame numbers: no overflow)
         // A recorded successor joins for free: the frames were recorded one after the other, so
         // they are smooth whatever the features say (the reason of the skip cost, §3.3.3).
-        if (fu == prevFrame[i] + 1)
+        if (static_cast<int64_t>(fu) == static_cast<int64_t>(prevFrame[i]) + 1)
           raw[i] = 0.f;
         else if (d < o.skipFrames)
           raw[i] += skipTable[d] - skipTable[o.skipFrames];
@@ -580,7 +585,12 @@ struct Search {
     }
     result.totalCost = best;
     result.path.resize(n);
+    // Costs that are not numbers (a damaged database) leave no path to follow back.
+    const auto noPath = [] {
+      return DataError("unit selection found no path: the model's features or distances are not numbers (damaged?)");
+    };
     for (int t = n - 1; t >= 0; --t) {
+      if (arg < 0 || static_cast<size_t>(arg >> 1) >= stateSize(t)) throw noPath();
       const size_t j = static_cast<size_t>(arg >> 1);
       const bool pending = arg & 1;
       const size_t at = ws.offset[t] + j;

@@ -1,5 +1,5 @@
 #pragma once
-// What TalkingHead::open reads from a large model's catalog (all its frames and the unit
+// What TalkingHead::open (TalkingHead.cpp) reads from a large model's catalog (all its frames and the unit
 // selection database built from them), kept in one binary file outside the model, keyed by the
 // catalog's change token (ModelDatabase::changeToken): a later open of the same catalog contents
 // maps the file instead of reading a million rows from SQLite (issue 30).
@@ -29,6 +29,10 @@ struct Contents {
 std::filesystem::path fileFor(const std::filesystem::path& model);
 /// The frames at and above which a model is cached.
 int64_t minFrames();
+
+/// The checksum the file ends with (8 bytes, little-endian) over all before it: a 64-bit mix of
+/// the bytes at memory speed that finds damage (no defence against someone who means harm).
+uint64_t checksum(const uint8_t* data, size_t size);
 
 /// The contents kept for this token, if the file holds them (a file of another token, another
 /// format or damaged: nothing).
