@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "Readers.h"
+#include "thead/base/CacheDir.h"
 #include "thead/base/Error.h"
 
 namespace thead::core {
@@ -24,16 +25,11 @@ std::filesystem::path indexPathFor(const std::filesystem::path& video, const Vid
   if (!options.indexDir.empty()) return options.indexDir / name;
   std::filesystem::path dir = abs.parent_path();
   if (access(dir.c_str(), W_OK) == 0) return dir / name;
-  std::filesystem::path cache;
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x)
-    cache = x;
-  else if (const char* h = std::getenv("HOME"); h && *h)
-    cache = std::filesystem::path(h) / ".cache";
-  else
-    cache = std::filesystem::temp_directory_path();
+  std::filesystem::path cache = userCacheDir();
+  if (cache.empty()) cache = std::filesystem::temp_directory_path() / "thead";
   // Several folders may hold files of the same name: key by the full path.
   size_t hash = std::hash<std::string>{}(abs.string());
-  return cache / "thead" / "index" / (std::to_string(hash) + "-" + name);
+  return cache / "index" / (std::to_string(hash) + "-" + name);
 }
 
 std::unique_ptr<VideoReader> VideoReader::open(const std::filesystem::path& path, const VideoReaderOptions& options) {

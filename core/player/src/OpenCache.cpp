@@ -17,6 +17,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "thead/base/CacheDir.h"
 #include "thead/phonetics/VisemeHierarchy.h"
 
 namespace thead::core::opencache {
@@ -222,9 +223,7 @@ int64_t envNumber(const char* name, int64_t fallback) {
 
 fs::path cacheFolder() {
   if (const std::string d = env("THEAD_CACHE_DIR"); !d.empty()) return fs::path(d);
-  if (const std::string d = env("XDG_CACHE_HOME"); !d.empty()) return fs::path(d) / "thead";
-  if (const std::string d = env("HOME"); !d.empty()) return fs::path(d) / ".cache" / "thead";
-  return {};
+  return userCacheDir();
 }
 
 void writeFrames(Writer& w, const std::vector<ModelFrame>& frames) {
