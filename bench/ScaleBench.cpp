@@ -30,6 +30,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "thead/base/Error.h"
 #include "thead/database/ClosureReview.h"
 #include "thead/database/ModelDatabase.h"
 #include "thead/database/ScaleFixture.h"
@@ -53,11 +54,24 @@ fs::path scaleDir() {
   return fs::path(THEAD_BINARY_DIR) / "scale-fixture";
 }
 
+/// Whether a fixture folder holds a model this program opens (not one of an older format).
+bool usable(const fs::path& model) {
+  if (!fs::exists(model / "model.json")) return false;
+  try {
+    ModelDatabase::open(model);
+    return true;
+  } catch (const Error& e) {
+    std::cerr << "the fixture " << model << " is made again: " << e.what() << "\n";
+    return false;
+  }
+}
+
 /// The model grown from: THEAD_BENCH_MODEL, else a virtual-talent model built once.
 fs::path sourceModel() {
   if (const char* env = std::getenv("THEAD_BENCH_MODEL")) return env;
   const fs::path root = scaleDir() / "virtual";
-  if (!fs::exists(root / "model" / "model.json")) {
+  if (!usable(root / "model")) {
+    fs::remove_all(root);
     NullProgress np;
     createTalentModel({root / "session", root / "model", buildGenericHead()},
                       TalentModelOptions::virtualTalentTruth(talentSentences(12, 5), {}), np);
@@ -71,7 +85,7 @@ fs::path modelOf(int64_t n) {
   const std::string tag =
       fs::path(sourceModel()).parent_path().filename().string() + "-" + fs::path(sourceModel()).filename().string();
   const fs::path dir = scaleDir() / (tag + "-" + std::to_string(n));
-  if (!fs::exists(dir / "model.json")) {
+  if (!usable(dir)) {
     GrowModelOptions o;
     o.frames = n;
     NullProgress np;

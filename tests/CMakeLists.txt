@@ -43,7 +43,7 @@ thead_test(analysis_tests SOURCES analysis/PositTest.cpp analysis/FeatureBundleT
   LIBS thead::analysis thead::model thead::session thead::database thead::mesh)
 thead_test(render_tests SOURCES render/RendererTest.cpp LIBS thead::render)
 thead_test(talent_tests SOURCES talent/TalentTest.cpp talent/AnalysisOnTalentTest.cpp LIBS thead::talent thead::media thead::speech thead::labels opencv_imgproc)
-thead_test(database_tests SOURCES database/DatabaseTest.cpp database/GridModelTest.cpp database/ScaleFixtureTest.cpp database/DerivedUpdateTest.cpp
+thead_test(database_tests SOURCES database/DatabaseTest.cpp database/GridModelTest.cpp database/ScaleFixtureTest.cpp database/DerivedUpdateTest.cpp database/UpgradeTest.cpp
   LIBS thead::database thead::synthesis thead::samples thead::talent thead::pipeline thead::model thead::media thead::analysis thead::phonetics thead::speech
        thead::labels thead::session nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc PkgConfig::SQLITE3)
 thead_test(synthesis_tests SOURCES synthesis/UnitSelectionTest.cpp synthesis/SearchSettingsTest.cpp

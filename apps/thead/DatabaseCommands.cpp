@@ -1,4 +1,4 @@
-// thead build-db SESSION -o MODEL; thead db stats|features|discard|restore|move-boundary|history|
+// thead build-db SESSION -o MODEL; thead db stats|features|discard|restore|move-boundary|history|upgrade|
 // undo|redo|sample MODEL ...: building the talent model and scrubbing it (thesis §2.6.4-2.6.5,
 // §3.3.4-3.3.6, §4.1.1).
 #include <algorithm>
@@ -12,6 +12,7 @@
 #include "thead/base/Error.h"
 #include "thead/database/BuildModel.h"
 #include "thead/database/ModelDatabase.h"
+#include "thead/database/UpgradeModel.h"
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/model/MaskContours.h"
 #include "thead/player/Grain.h"
@@ -416,6 +417,32 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
         return 1;
       }
       std::printf("%s: sound (%zu history entries)\n", cat.c_str(), core::ModelDatabase::open(*model).history().size());
+      return 0;
+    };
+  });
+  auto up = db->add_subcommand("upgrade",
+                               "Rewrite a model of an older format in this program's (its catalog converted in one "
+                               "transaction; the sample archives are kept)");
+  up->add_option("MODEL", *model, "model folder")->required();
+  auto noCompact = std::make_shared<bool>(false);
+  up->add_flag("--no-compact", *noCompact,
+               "do not rewrite the catalog file after the conversion (it keeps the space the old rows held)");
+  up->callback([model, noCompact, &run] {
+    run = [model, noCompact] {
+      core::UpgradeModelOptions o;
+      o.compact = !*noCompact;
+      ConsoleProgress progress;
+      const core::UpgradeModelResult r = core::upgradeModel(*model, o, progress);
+      if (!r.upgraded) {
+        std::printf("%s: already of version %d\n", model->c_str(), r.toVersion);
+        return 0;
+      }
+      std::printf(
+          "%s: upgraded from version %d to %d: %lld samples in %lld blocks, %lld frames' cepstra; catalog "
+          "%.1f MB -> %.1f MB\n",
+          model->c_str(), r.fromVersion, r.toVersion, static_cast<long long>(r.samples),
+          static_cast<long long>(r.blocks), static_cast<long long>(r.acousticFrames), r.catalogBytesBefore / 1e6,
+          r.catalogBytesAfter / 1e6);
       return 0;
     };
   });

@@ -35,9 +35,9 @@ TEST(Cli, EveryCommandHasHelp) {
         "tts",           "align",        "align-eval",     "align-train",    "model generate",   "model check",
         "talent record", "talent sheet", "pose-study",     "analyze",        "analyze-train",    "build-db",
         "db stats",      "db features",  "db discard",     "db restore",     "db move-boundary", "db history",
-        "db check",      "db undo",      "db redo",        "db sample",      "db sheet",         "db visemes",
-        "db motions",    "db grain",     "db masks",       "select",         "evaluate",         "synth",
-        "closures"}) {
+        "db check",      "db upgrade",   "db undo",        "db redo",        "db sample",        "db sheet",
+        "db visemes",    "db motions",   "db grain",       "db masks",       "select",           "evaluate",
+        "synth",         "closures"}) {
     auto r = runCommand(cli(std::string(cmd) + " --help"));
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -387,6 +387,25 @@ TEST(Cli, RepeatableOptionsTakeOneValueEach) {
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("level 3: 10 visemes"), std::string::npos);
   EXPECT_NE(r.output.find("level 4: 7 visemes"), std::string::npos);
+}
+
+TEST(Cli, DbUpgradeRewritesAnOldModelThatOtherCommandsRefuse) {
+  TempDir dir;
+  const auto m = dir / "old";
+  std::filesystem::copy(thead::test::sourceDir() / "tests/data/models/v1-bob", m,
+                        std::filesystem::copy_options::recursive);
+  expectFailure("db stats " + q(m), "thead db upgrade");
+  auto r = runCommand(cli("db upgrade " + q(m)));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("upgraded from version 1 to 2: 63 samples in 3 blocks"), std::string::npos) << r.output;
+  r = runCommand(cli("db stats " + q(m)));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("21 frames"), std::string::npos) << r.output;
+  EXPECT_NE(runCommand(cli("db check " + q(m))).output.find("sound"), std::string::npos);
+  r = runCommand(cli("db upgrade " + q(m)));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("already of version 2"), std::string::npos) << r.output;
+  expectFailure("db upgrade " + q(dir / "nothing"), "nothing");
 }
 
 TEST(Cli, ModelCheckDescribesTheShippedModel) {

@@ -708,15 +708,17 @@ TEST_F(ModelTest, AFullDiskDuringAnEditLeavesTheModelAsItWas) {
 }
 
 TEST_F(ModelTest, OpeningAModelOfAnotherVersionSaysSo) {
-  const fs::path dir = copyModel("v2");
+  const fs::path dir = copyModel("newer");
+  const int newer = ModelDatabase::kVersion + 1;
   auto j = nlohmann::json::parse(test::readBytes(dir / "model.json"));
-  j["version"] = 2;
+  j["version"] = newer;
   test::writeBytes(dir / "model.json", j.dump());
   try {
     ModelDatabase::open(dir);
-    FAIL() << "opened a model of version 2";
+    FAIL() << "opened a model of a newer version";
   } catch (const DataError& e) {
-    EXPECT_NE(std::string(e.what()).find("version 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("version " + std::to_string(newer)), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("newer thead"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("model.json"), std::string::npos) << e.what();
   }
   EXPECT_THROW(ModelDatabase::open(dir_->path() / "nothing-here"), IoError);

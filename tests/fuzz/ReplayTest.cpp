@@ -221,12 +221,15 @@ TEST(FuzzReplay, TheTinyModelReadsAndItsDamageIsToldWithTheFile) {
     for (const auto& f : db.frames()) ASSERT_TRUE(db.sample("mouth", f.id).has_value());
   }
   // What the catalog target found: a negative sample size (a span of 2^64 bytes copied: a
-  // crash), a key frame outside the index, a part as large as a billion pixels, JSON in the
-  // catalog that nlohmann refuses (its exceptions escaped), a mask image outside the model.
+  // crash), a key frame outside the index (both in version 1's sample rows; their analogues in
+  // version 2's blocks: a count or a last frame that disagrees with the blob, a place past the
+  // archive), a part as large as a billion pixels, JSON in the catalog that nlohmann refuses (its
+  // exceptions escaped), a mask image outside the model.
   const std::pair<const char*, const char*> cases[] = {
-      {"UPDATE samples SET size = -5 WHERE ordinal = 0", "the sample index of \"mouth\" is damaged"},
-      {"UPDATE samples SET key_ordinal = -3 WHERE ordinal = 2", "the sample index of \"mouth\" is damaged"},
-      {"UPDATE samples SET offset = 9223372036854775000 WHERE ordinal = 1", "shorter than its index"},
+      {"UPDATE sample_blocks SET samples = samples + 1 WHERE part = 'mouth'", "sample block of \"mouth\""},
+      {"UPDATE sample_blocks SET last_frame = last_frame + 5 WHERE part = 'mouth'", "sample block of \"mouth\""},
+      {"UPDATE sample_blocks SET first_offset = 9223372036854775000 WHERE part = 'mouth'", "out of range"},
+      {"UPDATE sample_blocks SET first_offset = 100000 WHERE part = 'mouth'", "shorter than its index"},
       {"UPDATE parts SET width = 1000000000 WHERE name = 'mouth'", "part \"mouth\" is damaged (size 1000000000x"},
       {"UPDATE masks SET inner_contour = '[[1e999]]'", "mask's contours in the catalog are malformed"},
       {"UPDATE masks SET png = '../../../etc/passwd'", "is not in the model's masks folder"},

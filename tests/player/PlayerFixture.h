@@ -35,7 +35,7 @@ struct Fixture {
   std::filesystem::path session, model;
   std::unique_ptr<TalkingHead> th;
   Fixture() {
-    const std::filesystem::path cache = cachedFixture("player-talent-v7", [&](const std::filesystem::path& work) {
+    const std::filesystem::path cache = cachedFixture("player-talent-v8", [&](const std::filesystem::path& work) {
       TalentRecordOptions ro;
       ro.seed = 11;
       NullProgress np;

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "BuildStages.h"
+#include "SampleBlocks.h"
 #include "Sqlite.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
@@ -106,12 +107,8 @@ struct FrameRows {
             "INSERT INTO frames(sentence, frame, time_s, rx, ry, rz, tx, ty, tz, mouth_width_mm, upper_lip_mm, "
             "lower_lip_mm, eye_height_mm, confidence, discarded, reason, opening_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, "
             "?, "
-            "?, ?, ?, ?, ?, ?, ?, ?)")),
-        acoustics(db.prepare("INSERT INTO acoustics(frame_id, cepstra) VALUES (?, ?)")),
-        sample(db.prepare(
-            "INSERT INTO samples(part, frame_id, ordinal, key_ordinal, offset, size, psnr, crop_x, crop_y, pca) VALUES "
-            "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")) {}
-  sql::Statement expression, segment, frame, acoustics, sample;
+            "?, ?, ?, ?, ?, ?, ?, ?)")) {}
+  sql::Statement expression, segment, frame;
 };
 
 /// The catalog's meta table: version, viseme level, session, creation time, camera.
@@ -183,6 +180,9 @@ void writeSentenceFrames(sql::Database& db, FrameRows& rows, Archives& ar, const
   } catch (const Error&) {
     ++report.withoutAcoustics;  // the samples are still good; only the acoustic target misses them
   }
+  std::vector<std::vector<catalog::SampleRow>> blocks(plans.size());  // the sentence's samples of each part
+  std::vector<int64_t> soundIds;
+  std::vector<std::vector<float>> soundRows;
   for (size_t i = 0; i < e.frames.size(); ++i) {
     const ExtractedFrame& f = e.frames[i];
     rows.frame.bind(1, id).bind(2, f.frame).bind(3, f.time);
@@ -198,34 +198,25 @@ void writeSentenceFrames(sql::Database& db, FrameRows& rows, Archives& ar, const
     rows.frame.bind(16, expression ? expressionReason : outliers[i] ? "pose outlier (found by build-db)" : "").run();
     report.poseOutliers += outliers[i];
     const int64_t frameId = db.lastInsertId();
-    if (i < sound.size())
-      rows.acoustics.bind(1, frameId).bindBlob(2, sound[i].data(), sizeof(FrameAcoustics::Vector)).run();
+    if (i < sound.size()) soundIds.push_back(frameId), soundRows.emplace_back(sound[i].begin(), sound[i].end());
     for (size_t k = 0; k < plans.size(); ++k) {
       const ExtractedSample& s = e.parts[k][i];
       if (s.key || i == 0) ar.keys[k] = ar.ordinals[k];
       ar.files[k].write(reinterpret_cast<const char*>(s.bytes.data()), static_cast<std::streamsize>(s.bytes.size()));
-      rows.sample.bind(1, plans[k].name)
-          .bind(2, frameId)
-          .bind(3, ar.ordinals[k])
-          .bind(4, ar.keys[k])
-          .bind(5, ar.offsets[k]);
-      rows.sample.bind(6, static_cast<int64_t>(s.bytes.size()))
-          .bind(7, static_cast<double>(s.psnr))
-          .bind(8, s.cropX)
-          .bind(9, s.cropY);
-      if (bases[k].size()) {
-        std::vector<float> c = bases[k].project(s.pcaInput);
-        rows.sample.bindBlob(10, c.data(), c.size() * sizeof(float));
-      } else {
-        rows.sample.bindNull(10);
-      }
-      rows.sample.run();
+      catalog::SampleRow r;
+      r.frameId = frameId, r.ordinal = ar.ordinals[k], r.keyOrdinal = ar.keys[k], r.offset = ar.offsets[k];
+      r.size = static_cast<int64_t>(s.bytes.size()), r.psnr = s.psnr, r.cropX = s.cropX, r.cropY = s.cropY;
+      if (bases[k].size()) r.pca = bases[k].project(s.pcaInput);
+      blocks[k].push_back(std::move(r));
       ar.offsets[k] += static_cast<int64_t>(s.bytes.size());
       ++ar.ordinals[k];
       ar.psnrSum[k] += s.psnr;
       ar.psnrMin[k] = std::min<double>(ar.psnrMin[k], s.psnr);
     }
   }
+  for (size_t k = 0; k < plans.size(); ++k)
+    if (!blocks[k].empty()) catalog::writeSampleBlock(db, plans[k].name, id, blocks[k], !plans[k].normalized);
+  catalog::writeAcousticBlock(db, id, soundIds, soundRows);
   catalog::relabelSentence(db, id);
   report.frames += static_cast<int64_t>(e.frames.size());
 }

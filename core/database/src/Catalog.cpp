@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "SampleBlocks.h"
 #include "thead/base/Error.h"
 #include "thead/phonetics/VisemeHierarchy.h"
 
@@ -75,46 +76,67 @@ void relabelSentence(sql::Database& db, const std::string& sentence) {
 namespace {
 
 constexpr const char* kFeatureColumns =
-    "SELECT f.mouth_width_mm, f.upper_lip_mm, f.lower_lip_mm, f.opening_mm, f.phoneme, f.at_centre, s.pca, f.id FROM "
-    "frames f CROSS JOIN samples s ON s.frame_id = f.id AND s.part = ? ";  // CROSS: frames first, by their index
+    "SELECT id, mouth_width_mm, upper_lip_mm, lower_lip_mm, opening_mm, phoneme, at_centre FROM frames ";
 
-/// Appends the rows of a feature query (kFeatureColumns) to f.
-void readFeatureRows(sql::Statement& q, LabelledFeatures& f) {
-  while (q.step()) {
-    std::vector<float> pca = q.floats(6);
-    if (f.names.empty()) {
-      f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm"};
-      for (size_t i = 0; i < pca.size(); ++i) f.names.push_back("pca_" + std::to_string(i + 1));
-    }
-    std::vector<float> row;
-    for (int c = 0; c < 4; ++c) row.push_back(static_cast<float>(q.isNull(c) ? NAN : q.real(c)));
-    pca.resize(f.names.size() - 4, 0.f);
-    row.insert(row.end(), pca.begin(), pca.end());
-    f.rows.push_back(std::move(row));
-    f.phonemes.push_back(phonemeFromName(q.text(4)).value_or(Phoneme::Sil));
-    f.atCentre.push_back(q.integer(5) ? 1 : 0);
-    f.frameIds.push_back(q.integer(7));
+/// Appends a frame row of a feature query (kFeatureColumns) with its sample's PCA coefficients to f.
+void appendFeatureRow(sql::Statement& q, const std::vector<float>& pca, LabelledFeatures& f) {
+  if (f.names.empty()) {
+    f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm"};
+    for (size_t i = 0; i < pca.size(); ++i) f.names.push_back("pca_" + std::to_string(i + 1));
   }
+  std::vector<float> row;
+  row.reserve(f.names.size());
+  for (int c = 1; c <= 4; ++c) row.push_back(static_cast<float>(q.isNull(c) ? NAN : q.real(c)));
+  row.insert(row.end(), pca.begin(), pca.begin() + std::min(pca.size(), f.names.size() - 4));
+  row.resize(f.names.size(), 0.f);
+  f.rows.push_back(std::move(row));
+  f.phonemes.push_back(phonemeFromName(q.text(5)).value_or(Phoneme::Sil));
+  f.atCentre.push_back(q.integer(6) ? 1 : 0);
+  f.frameIds.push_back(q.integer(0));
+}
+
+/// Appends the kept frames a block of samples holds, with their coefficients, by frame id.
+void appendBlock(sql::Statement& frames, const BlockRead& b, LabelledFeatures& f) {
+  frames.bind(1, b.place.firstFrame).bind(2, b.place.lastFrame);
+  size_t r = 0;
+  while (frames.step()) {
+    const int64_t id = frames.integer(0);
+    while (r < b.rows.size() && b.rows[r].frameId < id) ++r;
+    if (r < b.rows.size() && b.rows[r].frameId == id) appendFeatureRow(frames, b.rows[r].pca, f);
+  }
+  frames.reset();
 }
 
 }  // namespace
 
 LabelledFeatures loadFeatures(sql::Database& db, const std::string& part) {
   LabelledFeatures f;
-  auto q = db.prepare(std::string(kFeatureColumns) + "WHERE f.discarded = 0 ORDER BY f.id");
+  auto frames = db.prepare(std::string(kFeatureColumns) + "WHERE id BETWEEN ? AND ? AND discarded = 0 ORDER BY id");
+  auto q = db.prepare(
+      "SELECT sentence, first_frame, last_frame, first_ordinal, first_offset, samples, data FROM sample_blocks WHERE "
+      "part = ? ORDER BY first_frame");
   q.bind(1, part);
-  readFeatureRows(q, f);
+  while (q.step()) {
+    BlockRead b;
+    b.sentence = q.text(0);
+    b.place = {q.integer(1), q.integer(2), q.integer(3), q.integer(4), q.integer(5)};
+    int bytes = 0;
+    const void* data = q.blob(6, &bytes);
+    b.rows = decodeSamples(data, static_cast<size_t>(bytes), b.place, true, db.path(),
+                           "sample block of \"" + part + "\" for sentence " + b.sentence);
+    appendBlock(frames, b, f);
+  }
   if (f.names.empty()) f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm"};
   return f;
 }
 
 LabelledFeatures loadFeatures(sql::Database& db, const std::string& part, const std::vector<std::string>& sentences) {
   LabelledFeatures f;
-  auto q = db.prepare(std::string(kFeatureColumns) + "WHERE f.discarded = 0 AND f.sentence = ? ORDER BY f.id");
-  for (const std::string& s : sentences) {
-    q.bind(1, part).bind(2, s);
-    readFeatureRows(q, f);
-    q.reset();
+  auto frames = db.prepare(std::string(kFeatureColumns) +
+                           "WHERE id BETWEEN ? AND ? AND discarded = 0 AND sentence = ? ORDER BY id");
+  for (const BlockRead& b : readSampleBlocksOf(db, part, sentences)) {
+    frames.bind(3, b.sentence);
+    appendBlock(frames, b, f);
   }
   return f;
 }
@@ -235,10 +257,23 @@ CentreMedians readMedians(sql::Database& db) {
 LabelledFeatures centreRows(sql::Database& db, Phoneme p) {
   LabelledFeatures f;
   auto q = db.prepare(std::string(kFeatureColumns) +
-                      "WHERE f.phoneme = ? AND f.at_centre = 1 AND f.discarded = 0 ORDER BY ((f.id * 2654435761) & "
+                      "WHERE phoneme = ? AND at_centre = 1 AND discarded = 0 ORDER BY ((id * 2654435761) & "
                       "4294967295) LIMIT ?");
-  q.bind(1, "mouth").bind(2, phonemeName(p)).bind(3, kMaxCentreFrames);
-  readFeatureRows(q, f);
+  q.bind(1, phonemeName(p)).bind(2, kMaxCentreFrames);
+  std::map<int64_t, BlockRead> blocks;  // the mouth's blocks read, by first frame
+  while (q.step()) {
+    const int64_t id = q.integer(0);
+    auto it = blocks.upper_bound(id);
+    if (it == blocks.begin() || std::prev(it)->second.place.lastFrame < id) {
+      std::optional<BlockRead> b = readSampleBlockOf(db, "mouth", id, true);
+      if (!b) continue;  // a frame without a mouth sample takes no part
+      it = std::next(blocks.emplace(b->place.firstFrame, std::move(*b)).first);
+    }
+    const BlockRead& b = std::prev(it)->second;
+    auto r =
+        std::lower_bound(b.rows.begin(), b.rows.end(), id, [](const SampleRow& x, int64_t v) { return x.frameId < v; });
+    if (r != b.rows.end() && r->frameId == id) appendFeatureRow(q, r->pca, f);
+  }
   return f;
 }
 
@@ -271,10 +306,9 @@ void insertDistances(sql::Database& db, const VisemeDistanceMatrix& m) {
 
 void recomputeDerived(sql::Database& db) {
   ensureDerivedState(db);
-  int level = visemeLevel(db);
   LabelledFeatures data = loadFeatures(db, "mouth");
   // (the trigger empties the statistics with the weights)
-  db.exec("DELETE FROM feature_weights; DELETE FROM viseme_distance; DELETE FROM viseme_lookup;");
+  db.exec("DELETE FROM feature_weights; DELETE FROM viseme_distance;");
   if (!data.rows.empty()) {
     const FeatureStatistics st = FeatureStatistics::compute(data);
     const CentreMedians med = centreMedians(data);
@@ -284,14 +318,6 @@ void recomputeDerived(sql::Database& db) {
     writeStatistics(db, st);
     for (int p = 0; p < kPhonemeCount; ++p)
       if (med.samples[p] > 0) writeMedian(db, static_cast<Phoneme>(p), med.samples[p], med.threshold[p], med.median[p]);
-  }
-  const VisemeHierarchy& vh = VisemeHierarchy::builtin();
-  level = std::clamp(level, 0, vh.levelCount() - 1);
-  auto q = db.prepare("SELECT id, phoneme FROM frames WHERE discarded = 0");
-  auto il = db.prepare("INSERT INTO viseme_lookup(viseme, frame_id) VALUES (?, ?)");
-  while (q.step()) {
-    Phoneme p = phonemeFromName(q.text(1)).value_or(Phoneme::Sil);
-    il.bind(1, vh.className(level, p)).bind(2, q.integer(0)).run();
   }
 }
 
@@ -319,19 +345,11 @@ void DerivedUpdate::apply() {
            std::equal(x.rows[a.i].begin(), x.rows[a.i].end(), y.rows[b.i].begin(), y.rows[b.i].end(),
                       [](float u, float v) { return u == v || (u != u && v != v); });
   };
-  const VisemeHierarchy& vh = VisemeHierarchy::builtin();
-  const int level = std::clamp(visemeLevel(db_), 0, vh.levelCount() - 1);
-  auto dl = db_.prepare("DELETE FROM viseme_lookup WHERE viseme = ? AND frame_id = ?");
-  auto il = db_.prepare("INSERT OR REPLACE INTO viseme_lookup(viseme, frame_id) VALUES (?, ?)");
   std::map<int, uint64_t> centres;  // phonemes whose centre frames changed: the least hash that changed
   auto change = [&](int64_t id, const Row& r, int sign) {
     const Phoneme p = r.from->phonemes[r.i];
     if (r.from->rows[r.i].size() != st.features.size()) throw DataError("feature count changed");
     st.add(r.from->rows[r.i], p, sign);
-    if (sign < 0)
-      dl.bind(1, vh.className(level, p)).bind(2, id).run();
-    else
-      il.bind(1, vh.className(level, p)).bind(2, id).run();
     if (r.from->atCentre[r.i]) {
       auto [it, added] = centres.emplace(index(p), centreHash(id));
       it->second = std::min(it->second, centreHash(id));

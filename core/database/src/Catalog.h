@@ -28,10 +28,11 @@ CREATE TABLE parts(name TEXT PRIMARY KEY, normalized INTEGER, width INTEGER, hei
                    origin_x REAL, origin_y REAL, offset_x REAL, offset_y REAL, codec TEXT, chroma444 INTEGER, archive TEXT,
                    samples INTEGER, bytes INTEGER, pca_components INTEGER, pca_variance REAL, mean_psnr REAL,
                    min_psnr REAL);
-CREATE TABLE samples(part TEXT NOT NULL, frame_id INTEGER NOT NULL REFERENCES frames(id),
-                     ordinal INTEGER NOT NULL, key_ordinal INTEGER NOT NULL, offset INTEGER NOT NULL,
-                     size INTEGER NOT NULL, psnr REAL, crop_x INTEGER, crop_y INTEGER, pca BLOB,
-                     PRIMARY KEY(part, frame_id));
+CREATE TABLE sample_blocks(part TEXT NOT NULL, sentence TEXT NOT NULL REFERENCES sentences(id),
+                           first_frame INTEGER NOT NULL, last_frame INTEGER NOT NULL, first_ordinal INTEGER NOT NULL,
+                           first_offset INTEGER NOT NULL, samples INTEGER NOT NULL, data BLOB NOT NULL,
+                           PRIMARY KEY(part, sentence));
+CREATE INDEX sample_blocks_by_frame ON sample_blocks(part, first_frame);
 CREATE TABLE masks(part TEXT PRIMARY KEY, inner_contour TEXT NOT NULL, outer_contour TEXT NOT NULL, png TEXT NOT NULL);
 CREATE TABLE pca(part TEXT PRIMARY KEY, grid_w INTEGER, grid_h INTEGER, mean BLOB, components BLOB,
                  eigenvalues BLOB, total_variance REAL);
@@ -39,8 +40,8 @@ CREATE TABLE expressions(part TEXT NOT NULL, name TEXT NOT NULL, sentence TEXT N
                          duration_s REAL, PRIMARY KEY(part, name, sentence));
 CREATE TABLE feature_weights(idx INTEGER PRIMARY KEY, name TEXT, overlap REAL, weight REAL, mean REAL, stddev REAL);
 CREATE TABLE viseme_distance(a TEXT, b TEXT, distance REAL, PRIMARY KEY(a, b));
-CREATE TABLE viseme_lookup(viseme TEXT NOT NULL, frame_id INTEGER NOT NULL REFERENCES frames(id), PRIMARY KEY(viseme, frame_id));
-CREATE TABLE acoustics(frame_id INTEGER PRIMARY KEY REFERENCES frames(id), cepstra BLOB NOT NULL);
+CREATE TABLE acoustic_blocks(sentence TEXT PRIMARY KEY REFERENCES sentences(id), first_frame INTEGER NOT NULL,
+                             data BLOB NOT NULL);
 CREATE TABLE history(id INTEGER PRIMARY KEY, time TEXT NOT NULL, operation TEXT NOT NULL, description TEXT,
                      params TEXT NOT NULL, undo TEXT NOT NULL, undone INTEGER NOT NULL DEFAULT 0);
 )SQL";
@@ -72,15 +73,15 @@ LabelledFeatures loadFeatures(sql::Database& db, const std::string& part, const 
 /// The viseme level of the lookup table (meta "viseme_level"; 3 if unset).
 int visemeLevel(sql::Database& db);
 
-/// Recomputes feature weights, the viseme distance matrix and the lookup table from the kept
-/// frames (the level is read from meta "viseme_level"), and the statistics they come from
+/// Recomputes feature weights and the viseme distance matrix from the kept frames, and the
+/// statistics they come from
 /// (feature_statistics, centre_medians) that let an edit update them (DerivedUpdate).
 void recomputeDerived(sql::Database& db);
 
 /// What an edit of some sentences changes in the derived tables, applied without reading the rest
 /// of the model: made before the edit (it reads the sentences' kept frames), apply() after it
-/// (reads them again; takes the old rows out of the statistics and the lookup and puts the new
-/// ones in; recomputes the centre medians of the phonemes whose centre frames changed, then the
+/// (reads them again; takes the old rows out of the statistics and puts the new ones in;
+/// recomputes the centre medians of the phonemes whose centre frames changed, then the
 /// weights and distances from the statistics). The histogram ranges stay those of the last full
 /// recompute. A catalog without the statistics (built before them, or edited by a version that
 /// rewrites the weights: a trigger then drops them) is recomputed in full.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <unordered_map>
+#include <unordered_set>
 
 #include <fcntl.h>
 #include <nlohmann/json.hpp>
@@ -13,6 +14,7 @@
 #include <unistd.h>
 
 #include "Catalog.h"
+#include "SampleBlocks.h"
 #include "Sqlite.h"
 #include "thead/base/Error.h"
 #include "thead/base/JsonFields.h"
@@ -71,17 +73,29 @@ struct MappedFile {
 /// The largest side of a part's picture, pixels (a frame of 8K video). Default 8192.
 constexpr int kMaxPartSide = 8192;
 
+/// A part's sample index, read a sentence's block at a time as its samples are first asked for.
 struct PartIndex {
-  struct Entry {
-    int64_t offset, size, key;
+  struct Block {
+    int64_t lastFrame = 0;
+    std::vector<catalog::SampleRow> rows;  // by ordinal (and frame id)
   };
-  std::vector<Entry> entries;                     // by ordinal
-  std::unordered_map<int64_t, int64_t> ordinal;   // frame id -> ordinal
-  std::unordered_map<int64_t, float> psnr;        // frame id -> dB
-  std::unordered_map<int64_t, cv::Point> origin;  // frame id -> crop origin (base-face crops)
+  struct Place {
+    Block* block = nullptr;
+    size_t row = 0;
+  };
+  const ModelPart* part = nullptr;
+  std::map<int64_t, Block> blocks;     // by first frame id
+  std::unordered_set<int64_t> absent;  // frame ids asked for that have no sample
   std::unique_ptr<MappedFile> archive;
   std::unique_ptr<SampleDecoder> decoder;
-  int64_t last = -2;
+  Place last;  // the sample decoded last
+
+  static std::optional<Place> rowOf(Block& b, int64_t frameId) {
+    auto it = std::lower_bound(b.rows.begin(), b.rows.end(), frameId,
+                               [](const catalog::SampleRow& r, int64_t id) { return r.frameId < id; });
+    if (it == b.rows.end() || it->frameId != frameId) return std::nullopt;
+    return Place{&b, static_cast<size_t>(it - b.rows.begin())};
+  }
 };
 
 /// The sentences an edit changes frames or labels of (none for a mask).
@@ -160,35 +174,39 @@ struct ModelDatabase::Impl {
     for (const auto& p : parts)
       if (p.name == name) mp = &p;
     if (!mp) throw DataError("the model has no part \"" + name + "\"");
+    auto archive = std::make_unique<MappedFile>(dir / "parts" / (name + ".samples"));
     PartIndex& pi = index[name];
-    auto q = const_cast<sql::Database&>(db).prepare(
-        "SELECT frame_id, ordinal, key_ordinal, offset, size, psnr, crop_x, crop_y FROM samples WHERE part = ? ORDER "
-        "BY ordinal");
-    q.bind(1, name);
-    while (q.step()) {
-      int64_t ord = q.integer(1);
-      if (ord != static_cast<int64_t>(pi.entries.size()))
-        throw DataError("the sample index of \"" + name + "\" has a gap", ErrorContext::inFile(db.path()));
-      pi.entries.push_back({q.integer(3), q.integer(4), q.integer(2)});
-      pi.ordinal[q.integer(0)] = ord;
-      pi.psnr[q.integer(0)] = static_cast<float>(q.real(5));
-      if (!mp->normalized)
-        pi.origin[q.integer(0)] = cv::Point(static_cast<int>(q.integer(6)), static_cast<int>(q.integer(7)));
-    }
-    pi.archive = std::make_unique<MappedFile>(dir / "parts" / (name + ".samples"));
-    const int64_t archiveSize = static_cast<int64_t>(pi.archive->size);
-    for (size_t o = 0; o < pi.entries.size(); ++o) {
-      const auto& e = pi.entries[o];
-      if (e.offset < 0 || e.size < 0 || e.key < 0 || e.key > static_cast<int64_t>(o))
-        throw DataError("the sample index of \"" + name + "\" is damaged (sample " + std::to_string(o) +
-                            ": offset, size or key frame out of range)",
-                        ErrorContext::inFile(db.path()));
-      if (e.offset > archiveSize || e.size > archiveSize - e.offset)
-        throw DataError("the sample archive of \"" + name + "\" is shorter than its index (truncated copy?)",
-                        ErrorContext::inFile(dir / "parts" / (name + ".samples")));
-    }
+    pi.part = mp;
+    pi.archive = std::move(archive);
     pi.decoder = std::make_unique<SampleDecoder>(mp->view.width, mp->view.height, mp->codec);
     return pi;
+  }
+
+  /// Where a part's sample of a frame is in its index (its sentence's block read if it is not
+  /// yet); nullopt when the frame has none.
+  std::optional<PartIndex::Place> sampleAt(const std::string& name, int64_t frameId) const {
+    PartIndex& pi = partIndex(name);
+    auto it = pi.blocks.upper_bound(frameId);
+    if (it != pi.blocks.begin() && frameId <= std::prev(it)->second.lastFrame)
+      return PartIndex::rowOf(std::prev(it)->second, frameId);
+    if (pi.absent.count(frameId)) return std::nullopt;
+    std::optional<catalog::BlockRead> read =
+        catalog::readSampleBlockOf(const_cast<sql::Database&>(db), name, frameId, false);
+    auto [at, added] = read ? pi.blocks.try_emplace(read->place.firstFrame) : std::pair{pi.blocks.end(), false};
+    if (!added) {  // no block holds it (or a damaged catalog's blocks overlap)
+      pi.absent.insert(frameId);
+      return std::nullopt;
+    }
+    const int64_t archiveSize = static_cast<int64_t>(pi.archive->size);
+    for (const auto& r : read->rows)
+      if (r.offset > archiveSize || r.size > archiveSize - r.offset) {
+        pi.blocks.erase(at);
+        throw DataError("the sample archive of \"" + name + "\" is shorter than its index (truncated copy?)",
+                        ErrorContext::inFile(dir / "parts" / (name + ".samples")));
+      }
+    at->second.lastFrame = read->place.lastFrame;
+    at->second.rows = std::move(read->rows);
+    return PartIndex::rowOf(at->second, frameId);
   }
 
   int64_t addHistory(const std::string& op, const std::string& description, const nlohmann::json& params,
@@ -382,10 +400,10 @@ ModelDatabase ModelDatabase::open(const fs::path& dir) {
     if (!jsonFormatIs(j, "thead-model")) throw DataError("not a talent model manifest", ErrorContext::inFile(manifest));
     int v = jsonWholeOr<int>(j, "version", 0);
     if (v != kVersion)
-      throw DataError("model of version " + std::to_string(v) + "; this program reads version " +
-                          std::to_string(kVersion) +
-                          (v > kVersion ? " (use a newer thead)" : " (rebuild it with thead build-db)"),
-                      ErrorContext::inFile(manifest));
+      throw DataError(
+          "model of version " + std::to_string(v) + "; this program reads version " + std::to_string(kVersion) +
+              (v > kVersion ? " (use a newer thead)" : " (upgrade it: thead db upgrade " + dir.string() + ")"),
+          ErrorContext::inFile(manifest));
   } catch (const nlohmann::json::exception& e) {
     throw DataError(std::string("malformed model manifest: ") + e.what(), ErrorContext::inFile(manifest));
   }
@@ -395,7 +413,11 @@ ModelDatabase ModelDatabase::open(const fs::path& dir) {
   {
     auto q = impl->db.prepare("SELECT value FROM meta WHERE key = 'version'");
     if (!q.step() || q.text(0) != std::to_string(kVersion))
-      throw DataError("the catalog is of another version than its manifest", ErrorContext::inFile(cat));
+      throw DataError(
+          "the catalog is of another version than its manifest (an upgrade cut short? run thead db "
+          "upgrade " +
+              dir.string() + " again)",
+          ErrorContext::inFile(cat));
   }
   impl->loadParts();
   return ModelDatabase(std::move(impl));
@@ -471,8 +493,16 @@ VisemeDistanceMatrix ModelDatabase::visemeDistanceMatrix() const {
 std::vector<int64_t> ModelDatabase::candidates(Phoneme viseme) const {
   const int level = catalog::visemeLevel(impl_->db);
   std::vector<int64_t> out;
-  auto q = impl_->db.prepare("SELECT frame_id FROM viseme_lookup WHERE viseme = ? ORDER BY frame_id");
-  q.bind(1, VisemeHierarchy::builtin().className(level, viseme));
+  const VisemeHierarchy& vh = VisemeHierarchy::builtin();
+  const std::string wanted(vh.className(std::clamp(level, 0, vh.levelCount() - 1), viseme));
+  std::vector<std::string> phonemes;  // the phonemes of the class, as the frames name them
+  for (int p = 0; p < kPhonemeCount; ++p)
+    if (vh.className(std::clamp(level, 0, vh.levelCount() - 1), static_cast<Phoneme>(p)) == wanted)
+      phonemes.emplace_back(phonemeName(static_cast<Phoneme>(p)));
+  std::string sql = "SELECT id FROM frames WHERE discarded = 0 AND phoneme IN (";
+  for (size_t i = 0; i < phonemes.size(); ++i) sql += i ? ", ?" : "?";
+  auto q = impl_->db.prepare(sql + ") ORDER BY id");
+  for (size_t i = 0; i < phonemes.size(); ++i) q.bind(static_cast<int>(i + 1), phonemes[i]);
   while (q.step()) out.push_back(q.integer(0));
   return out;
 }
@@ -486,24 +516,23 @@ std::vector<std::pair<std::string, TimeRange>> ModelDatabase::segments(const std
 }
 
 std::optional<cv::Mat> ModelDatabase::sample(const std::string& part, int64_t frameId) const {
+  const std::optional<PartIndex::Place> at = impl_->sampleAt(part, frameId);
+  if (!at) return std::nullopt;
   PartIndex& pi = impl_->partIndex(part);
-  auto it = pi.ordinal.find(frameId);
-  if (it == pi.ordinal.end()) return std::nullopt;
-  const int64_t ord = it->second;
-  const auto& e = pi.entries[ord];
-  auto span = [&](int64_t o) {
-    const auto& x = pi.entries[o];
-    return std::span<const uint8_t>(pi.archive->data + x.offset, static_cast<size_t>(x.size));
+  const auto& rows = at->block->rows;
+  const catalog::SampleRow& e = rows[at->row];
+  auto span = [&](size_t o) {
+    return std::span<const uint8_t>(pi.archive->data + rows[o].offset, static_cast<size_t>(rows[o].size));
   };
   cv::Mat img;
-  if (pi.last >= 0 && pi.last == ord - 1 && pi.entries[pi.last].key == e.key) {
-    img = pi.decoder->decodeNext(span(ord));
+  if (pi.last.block == at->block && pi.last.row + 1 == at->row && rows[pi.last.row].keyOrdinal == e.keyOrdinal) {
+    img = pi.decoder->decodeNext(span(at->row));
   } else {
     std::vector<std::span<const uint8_t>> run;
-    for (int64_t o = e.key; o <= ord; ++o) run.push_back(span(o));
+    for (size_t o = at->row - static_cast<size_t>(e.ordinal - e.keyOrdinal); o <= at->row; ++o) run.push_back(span(o));
     img = pi.decoder->decodeRun(run);
   }
-  pi.last = ord;
+  pi.last = *at;
   return img;
 }
 
@@ -518,30 +547,38 @@ std::vector<ExpressionSegment> ModelDatabase::expressions() const {
 
 std::map<int64_t, std::vector<float>> ModelDatabase::acoustics() const {
   std::map<int64_t, std::vector<float>> out;
-  auto t = impl_->db.prepare("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name = 'acoustics'");
-  if (!t.step() || t.integer(0) == 0) return out;
-  auto q = impl_->db.prepare("SELECT frame_id, cepstra FROM acoustics");
-  while (q.step()) out.emplace(q.integer(0), q.floats(1));
+  auto q = impl_->db.prepare("SELECT sentence, first_frame, data FROM acoustic_blocks");
+  std::vector<int64_t> ids;
+  std::vector<std::vector<float>> vectors;
+  while (q.step()) {
+    int bytes = 0;
+    const void* data = q.blob(2, &bytes);
+    ids.clear(), vectors.clear();
+    catalog::decodeAcoustics(data, static_cast<size_t>(bytes), q.integer(1), ids, vectors, impl_->db.path(),
+                             "acoustic block of sentence " + q.text(0));
+    for (size_t i = 0; i < ids.size(); ++i) out.emplace_hint(out.end(), ids[i], std::move(vectors[i]));
+  }
   return out;
 }
 
 void ModelDatabase::setAcoustics(const std::map<int64_t, std::vector<float>>& acoustics) {
   sql::Transaction tx(impl_->db);
-  impl_->db.exec(
-      "CREATE TABLE IF NOT EXISTS acoustics(frame_id INTEGER PRIMARY KEY REFERENCES frames(id), cepstra BLOB NOT "
-      "NULL)");
-  impl_->db.exec("DELETE FROM acoustics");
-  auto known = impl_->db.prepare("SELECT COUNT(*) FROM frames WHERE id = ?");
-  auto ins = impl_->db.prepare("INSERT INTO acoustics(frame_id, cepstra) VALUES (?, ?)");
+  impl_->db.exec("DELETE FROM acoustic_blocks");
+  auto sentenceOf = impl_->db.prepare("SELECT sentence FROM frames WHERE id = ?");
+  std::map<std::string, std::pair<std::vector<int64_t>, std::vector<std::vector<float>>>> bySentence;
   for (const auto& [id, v] : acoustics) {
-    known.bind(1, id);
-    const bool exists = known.step() && known.integer(0) > 0;
-    known.reset();
-    if (!exists)
+    sentenceOf.bind(1, id);
+    if (!sentenceOf.step())
       throw DataError("the model has no frame " + std::to_string(id) + " to give acoustics to",
                       ErrorContext::inFile(impl_->db.path()));
-    ins.bind(1, id).bindBlob(2, v.data(), v.size() * sizeof(float)).run();
+    auto& [ids, vectors] = bySentence[sentenceOf.text(0)];
+    sentenceOf.reset();
+    if (!vectors.empty() && vectors.front().size() != v.size())
+      throw DataError("the acoustic vectors of a sentence differ in length", ErrorContext::inFile(impl_->db.path()));
+    ids.push_back(id), vectors.push_back(v);
   }
+  for (const auto& [sentence, rows] : bySentence)
+    catalog::writeAcousticBlock(impl_->db, sentence, rows.first, rows.second);
   tx.commit();
 }
 
@@ -553,10 +590,10 @@ std::vector<ModelSentence> ModelDatabase::sentences() const {
 }
 
 std::optional<cv::Point> ModelDatabase::sampleOrigin(const std::string& part, int64_t frameId) const {
-  PartIndex& pi = impl_->partIndex(part);
-  auto it = pi.origin.find(frameId);
-  if (it == pi.origin.end()) return std::nullopt;
-  return it->second;
+  const std::optional<PartIndex::Place> at = impl_->sampleAt(part, frameId);
+  if (!at || impl_->partIndex(part).part->normalized) return std::nullopt;
+  const catalog::SampleRow& r = at->block->rows[at->row];
+  return cv::Point(r.cropX, r.cropY);
 }
 
 CameraIntrinsics ModelDatabase::camera() const {
@@ -820,9 +857,8 @@ std::filesystem::path ModelDatabase::sessionDir() const {
 }
 
 double ModelDatabase::samplePsnr(const std::string& part, int64_t frameId) const {
-  PartIndex& pi = impl_->partIndex(part);
-  auto it = pi.psnr.find(frameId);
-  return it == pi.psnr.end() ? 0 : it->second;
+  const std::optional<PartIndex::Place> at = impl_->sampleAt(part, frameId);
+  return at ? at->block->rows[at->row].psnr : 0;
 }
 
 EditResult ModelDatabase::discard(const std::string& sentence, FrameRange frames, const std::string& reason) {
@@ -959,8 +995,12 @@ ModelStatistics ModelDatabase::statistics() const {
   }
   s.visemeLevel = catalog::visemeLevel(db);
   {
-    auto q = db.prepare("SELECT viseme, COUNT(*) FROM viseme_lookup GROUP BY viseme ORDER BY viseme");
-    while (q.step()) s.lookupSizes[q.text(0)] = q.integer(1);
+    const VisemeHierarchy& vh = VisemeHierarchy::builtin();
+    const int level = std::clamp(s.visemeLevel, 0, vh.levelCount() - 1);
+    auto q = db.prepare("SELECT phoneme, COUNT(*) FROM frames WHERE discarded = 0 GROUP BY phoneme");
+    while (q.step())
+      s.lookupSizes[std::string(vh.className(level, phonemeFromName(q.text(0)).value_or(Phoneme::Sil)))] +=
+          q.integer(1);
   }
   s.parts = impl_->parts;
   for (const auto& p : s.parts) s.totalBytes += p.archiveBytes;

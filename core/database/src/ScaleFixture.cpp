@@ -6,12 +6,14 @@
 #include <fstream>
 #include <map>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "Catalog.h"
+#include "SampleBlocks.h"
 #include "Sqlite.h"
 #include "thead/base/Error.h"
 #include "thead/base/JsonFields.h"
@@ -26,32 +28,25 @@ namespace {
 
 constexpr const char* kGrownKey = "grown_from";  // meta key naming the source of a grown model
 
-/// The perturbations, as SQL functions over the rows being copied: thead_jitter(x, sd) moves a
-/// number by up to sd * share, thead_jitter_pca(blob, part) each float of a PCA blob by up to its
-/// coefficient's sd * share. NULL stays NULL.
+/// The perturbations: thead_jitter(x, sd), an SQL function over the frame rows being copied,
+/// moves a number by up to sd * share (NULL stays NULL); pca() moves each PCA coefficient of a
+/// part by up to its sd * share.
 struct Jitter {
   std::mt19937 rng;
   double share = 0;
   std::map<std::string, std::vector<float>> pcaSd;  // part -> per-coefficient standard deviation
   double next(double sd) { return std::uniform_real_distribution<double>(-1, 1)(rng) * sd * share; }
+  void pca(const std::string& part, std::vector<float>& x) {
+    const auto it = pcaSd.find(part);
+    for (size_t k = 0; it != pcaSd.end() && k < x.size() && k < it->second.size(); ++k)
+      x[k] += static_cast<float>(next(it->second[k]));
+  }
 };
 
 void jitterNumber(sqlite3_context* ctx, int, sqlite3_value** v) {
   if (sqlite3_value_type(v[0]) == SQLITE_NULL) return sqlite3_result_null(ctx);
   auto* j = static_cast<Jitter*>(sqlite3_user_data(ctx));
   sqlite3_result_double(ctx, sqlite3_value_double(v[0]) + j->next(sqlite3_value_double(v[1])));
-}
-
-void jitterPca(sqlite3_context* ctx, int, sqlite3_value** v) {
-  if (sqlite3_value_type(v[0]) == SQLITE_NULL) return sqlite3_result_null(ctx);
-  auto* j = static_cast<Jitter*>(sqlite3_user_data(ctx));
-  const auto* blob = static_cast<const unsigned char*>(sqlite3_value_blob(v[0]));
-  std::vector<float> x(static_cast<size_t>(sqlite3_value_bytes(v[0])) / sizeof(float));
-  if (!x.empty()) std::memcpy(x.data(), blob, x.size() * sizeof(float));
-  const auto it = j->pcaSd.find(reinterpret_cast<const char*>(sqlite3_value_text(v[1])));
-  for (size_t k = 0; it != j->pcaSd.end() && k < x.size() && k < it->second.size(); ++k)
-    x[k] += static_cast<float>(j->next(it->second[k]));
-  sqlite3_result_blob(ctx, x.data(), static_cast<int>(x.size() * sizeof(float)), SQLITE_TRANSIENT);
 }
 
 /// A target that exists must be a model this function grew (it is replaced); anything else is
@@ -80,10 +75,17 @@ void copyFolder(const fs::path& source, const fs::path& target) {
   }
 }
 
+/// A part of the source: its sample blocks (by ordinal), count and archive size.
+struct SourcePart {
+  std::vector<catalog::BlockRead> blocks;
+  bool crops = false;  // a part that is a crop of the frame (its blocks keep the crop origins)
+  int64_t samples = 0, archiveBytes = 0;
+};
+
 struct SourceShape {
   int64_t maxFrameId = 0;
   std::vector<std::pair<std::string, int64_t>> sentences;  // by their first sample ordinal: id, frames
-  std::map<std::string, int64_t> samples, archiveBytes;    // part -> count, archive file size
+  std::map<std::string, SourcePart> parts;
 };
 
 SourceShape readShape(sql::Database& db, const fs::path& source) {
@@ -93,17 +95,15 @@ SourceShape readShape(sql::Database& db, const fs::path& source) {
     q.step();
     s.maxFrameId = q.integer(0);
   }
-  {
-    auto q = db.prepare(
-        "SELECT f.sentence, MIN(s.ordinal), COUNT(*) FROM frames f JOIN samples s ON s.frame_id = f.id AND s.part = "
-        "(SELECT name FROM parts ORDER BY rowid LIMIT 1) GROUP BY f.sentence ORDER BY 2");
-    while (q.step()) s.sentences.emplace_back(q.text(0), q.integer(2));
-  }
-  auto q = db.prepare("SELECT part, COUNT(*) FROM samples GROUP BY part");
+  auto q = db.prepare("SELECT name, normalized FROM parts ORDER BY rowid");
   while (q.step()) {
-    const std::string part = q.text(0);
-    s.samples[part] = q.integer(1);
-    s.archiveBytes[part] = static_cast<int64_t>(fs::file_size(source / "parts" / (part + ".samples")));
+    SourcePart& p = s.parts[q.text(0)];
+    p.crops = q.integer(1) == 0;
+    p.blocks = catalog::readSampleBlocks(db, q.text(0), true);
+    for (const auto& b : p.blocks) p.samples += b.place.count;
+    p.archiveBytes = static_cast<int64_t>(fs::file_size(source / "parts" / (q.text(0) + ".samples")));
+    if (s.sentences.empty())
+      for (const auto& b : p.blocks) s.sentences.emplace_back(b.sentence, b.place.count);
   }
   if (s.sentences.empty()) throw DataError("the model has no samples to grow", ErrorContext::inFile(db.path()));
   return s;
@@ -111,36 +111,36 @@ SourceShape readShape(sql::Database& db, const fs::path& source) {
 
 /// The standard deviations the perturbations scale by: of each geometric feature (frames
 /// columns) and of each part's PCA coefficients.
-std::map<std::string, double> featureSd(sql::Database& db, Jitter& jitter) {
+std::map<std::string, double> featureSd(sql::Database& db, const SourceShape& shape, Jitter& jitter) {
   std::map<std::string, double> sd;
   for (const char* c : {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm", "eye_height_mm"}) {
     auto q = db.prepare(std::string("SELECT AVG(") + c + "), AVG(" + c + " * " + c + ") FROM frames");
     q.step();
     sd[c] = std::sqrt(std::max(0.0, q.real(1) - q.real(0) * q.real(0)));
   }
-  auto q = db.prepare("SELECT part, pca FROM samples WHERE pca IS NOT NULL");
-  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> acc;
-  std::map<std::string, int64_t> n;
-  while (q.step()) {
-    const std::vector<float> x = q.floats(1);
-    auto& [sum, sq] = acc[q.text(0)];
-    sum.resize(std::max(sum.size(), x.size())), sq.resize(sum.size());
-    for (size_t k = 0; k < x.size(); ++k) sum[k] += x[k], sq[k] += double(x[k]) * x[k];
-    ++n[q.text(0)];
-  }
-  for (const auto& [part, s] : acc) {
+  for (const auto& [part, p] : shape.parts) {
+    std::vector<double> sum, sq;
+    int64_t n = 0;
+    for (const auto& b : p.blocks)
+      for (const auto& r : b.rows) {
+        if (r.pca.empty()) continue;
+        sum.resize(std::max(sum.size(), r.pca.size())), sq.resize(sum.size());
+        for (size_t k = 0; k < r.pca.size(); ++k) sum[k] += r.pca[k], sq[k] += double(r.pca[k]) * r.pca[k];
+        ++n;
+      }
     std::vector<float>& out = jitter.pcaSd[part];
-    for (size_t k = 0; k < s.first.size(); ++k) {
-      const double m = s.first[k] / n[part];
-      out.push_back(static_cast<float>(std::sqrt(std::max(0.0, s.second[k] / n[part] - m * m))));
+    for (size_t k = 0; k < sum.size(); ++k) {
+      const double m = sum[k] / n;
+      out.push_back(static_cast<float>(std::sqrt(std::max(0.0, sq[k] / n - m * m))));
     }
   }
   return sd;
 }
 
-/// Inserts copy k (1, 2, ...) of the first `take` sentences of the source rows.
+/// Inserts copy k (1, 2, ...) of the first `take` sentences of the source rows; ends: each part's
+/// archive end (bytes) after its samples.
 void insertCopy(sql::Database& db, const SourceShape& shape, size_t take, int k,
-                const std::map<std::string, double>& sd) {
+                const std::map<std::string, double>& sd, Jitter& jitter, std::map<std::string, int64_t>& ends) {
   db.exec("DELETE FROM copy_sentences");
   {
     auto q = db.prepare("INSERT INTO copy_sentences(id) VALUES (?)");
@@ -169,33 +169,36 @@ void insertCopy(sql::Database& db, const SourceShape& shape, size_t take, int k,
   nframes.bind(1, suffix).bind(2, idOffset);
   nframes.bind(3, sd.at("mouth_width_mm")).bind(4, sd.at("upper_lip_mm")).bind(5, sd.at("lower_lip_mm"));
   nframes.bind(6, sd.at("opening_mm")).bind(7, sd.at("eye_height_mm")).bind(8, shape.maxFrameId).run();
-  for (const auto& [part, count] : shape.samples) {
-    auto nsamples = db.prepare(
-        "INSERT INTO samples(part, frame_id, ordinal, key_ordinal, offset, size, psnr, crop_x, crop_y, pca) SELECT "
-        "part, frame_id + ?2, ordinal + ?3, key_ordinal + ?3, offset + ?4, size, psnr, crop_x, crop_y, "
-        "thead_jitter_pca(pca, part) FROM samples WHERE part = ?1 AND frame_id IN (SELECT f.id FROM frames f WHERE "
-        "f.id "
-        "<= ?5 AND f.sentence IN (SELECT id FROM copy_sentences)) ORDER BY ordinal");
-    nsamples.bind(1, part).bind(2, idOffset).bind(3, count * k).bind(4, shape.archiveBytes.at(part) * k);
-    nsamples.bind(5, shape.maxFrameId).run();
-  }
+  std::set<std::string> taken;
+  for (size_t i = 0; i < take; ++i) taken.insert(shape.sentences[i].first);
+  for (const auto& [part, p] : shape.parts)
+    for (const catalog::BlockRead& b : p.blocks) {
+      if (!taken.count(b.sentence)) continue;
+      std::vector<catalog::SampleRow> rows = b.rows;
+      for (auto& r : rows) {
+        r.frameId += idOffset, r.ordinal += p.samples * k, r.keyOrdinal += p.samples * k;
+        r.offset += p.archiveBytes * k;
+        jitter.pca(part, r.pca);
+        ends[part] = std::max(ends[part], r.offset + r.size);
+      }
+      catalog::writeSampleBlock(db, part, b.sentence + suffix, rows, p.crops);
+    }
   auto nacoustics = db.prepare(
-      "INSERT INTO acoustics(frame_id, cepstra) SELECT frame_id + ?1, cepstra FROM acoustics WHERE frame_id IN (SELECT "
-      "f.id FROM frames f WHERE f.id <= ?2 AND f.sentence IN (SELECT id FROM copy_sentences))");
-  nacoustics.bind(1, idOffset).bind(2, shape.maxFrameId).run();
+      "INSERT INTO acoustic_blocks(sentence, first_frame, data) SELECT sentence || ?1, first_frame + ?2, data FROM "
+      "acoustic_blocks WHERE sentence IN (SELECT id FROM copy_sentences)");
+  nacoustics.bind(1, suffix).bind(2, idOffset).run();
 }
 
 /// The parts' sample counts and archive sizes after the copies, checked: every part's ordinals
 /// run without a gap (the source's parts keep their samples in the same sentence order).
 void updateParts(sql::Database& db, const fs::path& target) {
-  auto q = db.prepare("SELECT part, COUNT(*), MAX(ordinal), MAX(offset + size) FROM samples GROUP BY part");
+  auto q = db.prepare("SELECT part, SUM(samples), MAX(first_ordinal + samples) FROM sample_blocks GROUP BY part");
   auto u = db.prepare("UPDATE parts SET samples = ?, bytes = ? WHERE name = ?");
   while (q.step()) {
-    if (q.integer(2) + 1 != q.integer(1))
+    if (q.integer(2) != q.integer(1))
       throw DataError("the parts of the source keep their samples in different orders; it cannot be grown",
                       ErrorContext::inFile(db.path()));
     const int64_t bytes = static_cast<int64_t>(fs::file_size(target / "parts" / (q.text(0) + ".samples")));
-    if (q.integer(3) > bytes) throw DataError("the grown archive of " + q.text(0) + " is short of its index");
     u.bind(1, q.integer(1)).bind(2, bytes).bind(3, q.text(0)).run();
   }
 }
@@ -203,7 +206,8 @@ void updateParts(sql::Database& db, const fs::path& target) {
 /// Each part's archive written `copies` times, the last only up to its last used sample.
 void repeatArchives(const fs::path& source, const fs::path& target, const SourceShape& shape, int wholeCopies,
                     const std::map<std::string, int64_t>& lastCopyBytes) {
-  for (const auto& [part, bytes] : shape.archiveBytes) {
+  for (const auto& [part, p] : shape.parts) {
+    const int64_t bytes = p.archiveBytes;
     const fs::path in = source / "parts" / (part + ".samples"), out = target / "parts" / (part + ".samples");
     std::ifstream is(in, std::ios::binary);
     std::vector<char> data(static_cast<size_t>(bytes));
@@ -260,9 +264,8 @@ GrowModelResult growModel(const fs::path& source, const fs::path& target, const 
   sql::Database db(cat, false);
   Jitter jitter{std::mt19937(options.seed), options.perturbation, {}};
   sqlite3_create_function(db.handle(), "thead_jitter", 2, SQLITE_UTF8, &jitter, jitterNumber, nullptr, nullptr);
-  sqlite3_create_function(db.handle(), "thead_jitter_pca", 2, SQLITE_UTF8, &jitter, jitterPca, nullptr, nullptr);
   const SourceShape shape = readShape(db, source);
-  const std::map<std::string, double> sd = featureSd(db, jitter);
+  const std::map<std::string, double> sd = featureSd(db, shape, jitter);
   db.exec("CREATE TEMP TABLE copy_sentences(id TEXT PRIMARY KEY); DELETE FROM history;");
 
   GrowModelResult r;
@@ -277,13 +280,12 @@ GrowModelResult growModel(const fs::path& source, const fs::path& target, const 
     int64_t added = 0;
     while (take < shape.sentences.size() && frames + added < options.frames) added += shape.sentences[take++].second;
     sql::Transaction t(db);
-    insertCopy(db, shape, take, k, sd);
+    std::map<std::string, int64_t> ends;
+    insertCopy(db, shape, take, k, sd, jitter, ends);
     if (take == shape.sentences.size()) {
       ++whole;
     } else {  // a partial copy: its archives end at its last sample
-      auto q = db.prepare("SELECT part, MAX(offset + size) FROM samples WHERE frame_id > ? GROUP BY part");
-      q.bind(1, shape.maxFrameId * k);
-      while (q.step()) lastCopyBytes[q.text(0)] = q.integer(1) - shape.archiveBytes.at(q.text(0)) * k;
+      for (const auto& [part, end] : ends) lastCopyBytes[part] = end - shape.parts.at(part).archiveBytes * k;
     }
     t.commit();
     frames += added;
@@ -292,7 +294,7 @@ GrowModelResult growModel(const fs::path& source, const fs::path& target, const 
   }
   progress.report(0.8, "writing the archives");
   repeatArchives(source, target, shape, whole, lastCopyBytes);
-  progress.report(0.85, "recomputing the weights, distances and lookup");
+  progress.report(0.85, "recomputing the weights and distances");
   {
     sql::Transaction t(db);
     updateParts(db, target);
@@ -312,7 +314,7 @@ GrowModelResult growModel(const fs::path& source, const fs::path& target, const 
     r.sentences = static_cast<int>(q.integer(0));
   }
   r.catalogBytes = static_cast<int64_t>(fs::file_size(cat));
-  for (const auto& [part, b] : shape.archiveBytes)
+  for (const auto& [part, p] : shape.parts)
     r.archiveBytes += static_cast<int64_t>(fs::file_size(target / "parts" / (part + ".samples")));
   progress.report(1, "grown");
   return r;

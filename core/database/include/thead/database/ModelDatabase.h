@@ -3,10 +3,11 @@
 // synthesis draws from, and the scrubbing a technician does on it (§4.1.1).
 //
 //   MODEL/model.json        self-describing manifest (format thead-model, version, parts, counts)
-//   MODEL/catalog.sqlite    sentences, frames (pose, features, labels, discards), samples (archive
-//                           index, PCA features, PSNR), phoneme labels, PCA bases, feature
-//                           weights, the viseme distance matrix, the viseme lookup table, and the
-//                           history of edits with undo/redo
+//   MODEL/catalog.sqlite    sentences, frames (pose, features, labels, discards), each sentence's
+//                           samples of a part as one block (archive index, PCA features, PSNR)
+//                           and its frames' cepstra as another, phoneme labels, PCA bases, feature
+//                           weights, the viseme distance matrix, and the history of edits with
+//                           undo/redo (the viseme lookup of §3.3.5 is computed from the frames)
 //   MODEL/parts/P.samples   the compressed samples of part P, one file the player memory-maps
 //   MODEL/masks/P.png       alpha mask of P (Eq. 2-2) and masks.json, its contours
 //   MODEL/eigen-P.png       the first eigen-images of P (Fig. 2.28)
@@ -139,7 +140,8 @@ struct EditResult {
 
 class ModelDatabase {
  public:
-  static constexpr int kVersion = 1;
+  /// 2: samples and cepstra as compact blocks per sentence (1: a row each; `thead db upgrade`).
+  static constexpr int kVersion = 2;
   static constexpr const char* kManifestName = "model.json";
   static constexpr const char* kCatalogName = "catalog.sqlite";
 

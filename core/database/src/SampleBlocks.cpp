@@ -1,0 +1,338 @@
+#include "SampleBlocks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+
+#include "thead/base/Error.h"
+
+namespace thead::core::catalog {
+
+namespace {
+
+constexpr uint8_t kSamplesFormat = 1, kAcousticsFormat = 1;
+constexpr uint8_t kNanCode = 255;     // a quantized coefficient that is not a number
+constexpr int kLevels = 254;          // codes 0..254 over a coefficient's range in the block
+constexpr uint16_t kNanPsnr = 65535;  // a PSNR that is not a number
+constexpr int64_t kMaxSampleBytes = int64_t(1) << 40;
+constexpr int64_t kMaxCrop = int64_t(1) << 20;
+constexpr uint64_t kMaxComponents = 4096;
+
+struct Writer {
+  std::string out;
+  void byte(uint8_t b) { out.push_back(static_cast<char>(b)); }
+  void varint(uint64_t v) {
+    while (v >= 0x80) byte(static_cast<uint8_t>(v | 0x80)), v >>= 7;
+    byte(static_cast<uint8_t>(v));
+  }
+  void signedVarint(int64_t v) { varint((static_cast<uint64_t>(v) << 1) ^ static_cast<uint64_t>(v >> 63)); }
+  void f32(float v) {
+    char b[4];
+    std::memcpy(b, &v, 4);
+    out.append(b, 4);
+  }
+  void u16(uint16_t v) { byte(static_cast<uint8_t>(v)), byte(static_cast<uint8_t>(v >> 8)); }
+};
+
+struct Reader {
+  const uint8_t* p;
+  const uint8_t* end;
+  const std::filesystem::path& catalog;
+  const std::string& what;
+  [[noreturn]] void damaged(const std::string& why) const {
+    throw DataError("the catalog's " + what + " is damaged (" + why + ")", ErrorContext::inFile(catalog));
+  }
+  uint8_t byte() {
+    if (p >= end) damaged("shorter than its rows");
+    return *p++;
+  }
+  uint64_t varint() {
+    uint64_t v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+      const uint8_t b = byte();
+      v |= static_cast<uint64_t>(b & 0x7f) << shift;
+      if (!(b & 0x80)) return v;
+    }
+    damaged("a number of more than 64 bits");
+  }
+  int64_t signedVarint() {
+    const uint64_t u = varint();
+    return static_cast<int64_t>(u >> 1) ^ -static_cast<int64_t>(u & 1);
+  }
+  float f32() {
+    if (end - p < 4) damaged("shorter than its header");
+    float v;
+    std::memcpy(&v, p, 4);
+    p += 4;
+    return v;
+  }
+  uint16_t u16() {
+    const uint16_t lo = byte();
+    return static_cast<uint16_t>(lo | (byte() << 8));
+  }
+  const uint8_t* take(size_t n) {
+    if (static_cast<size_t>(end - p) < n) damaged("shorter than its rows");
+    const uint8_t* at = p;
+    p += n;
+    return at;
+  }
+};
+
+/// A coefficient's range in a block: its lowest value and the step between codes.
+struct Scale {
+  float lo = 0, step = 0;
+};
+
+std::vector<Scale> scalesOf(const std::vector<const std::vector<float>*>& rows, size_t dims) {
+  std::vector<Scale> out(dims);
+  for (size_t c = 0; c < dims; ++c) {
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (const auto* r : rows)
+      if (std::isfinite((*r)[c])) lo = std::min(lo, (*r)[c]), hi = std::max(hi, (*r)[c]);
+    if (!(lo <= hi)) lo = hi = 0;  // no finite value
+    out[c] = {lo, (hi - lo) / kLevels};
+  }
+  return out;
+}
+
+void putScales(Writer& w, const std::vector<Scale>& s) {
+  for (const Scale& x : s) w.f32(x.lo), w.f32(x.step);
+}
+
+std::vector<Scale> getScales(Reader& r, size_t dims) {
+  std::vector<Scale> s(dims);
+  for (Scale& x : s) {
+    x.lo = r.f32(), x.step = r.f32();
+    if (!std::isfinite(x.lo) || !std::isfinite(x.step) || x.step < 0) r.damaged("a coefficient's range");
+  }
+  return s;
+}
+
+uint8_t quantize(float v, const Scale& s) {
+  if (!std::isfinite(v)) return kNanCode;
+  if (s.step <= 0) return 0;
+  return static_cast<uint8_t>(std::clamp<long>(std::lround((v - s.lo) / s.step), 0, kLevels));
+}
+
+float dequantize(uint8_t code, const Scale& s) {
+  return code == kNanCode ? std::numeric_limits<float>::quiet_NaN() : s.lo + s.step * code;
+}
+
+void putCodes(Writer& w, const std::vector<float>& v, const std::vector<Scale>& s) {
+  for (size_t c = 0; c < s.size(); ++c) w.byte(quantize(v[c], s[c]));
+}
+
+void getCodes(Reader& r, const std::vector<Scale>& s, std::vector<float>* out) {
+  const uint8_t* codes = r.take(s.size());
+  if (!out) return;
+  out->resize(s.size());
+  for (size_t c = 0; c < s.size(); ++c) {
+    if (codes[c] > kLevels && codes[c] != kNanCode) r.damaged("a coefficient's code");
+    (*out)[c] = dequantize(codes[c], s[c]);
+  }
+}
+
+uint16_t psnrCode(float db) {
+  if (std::isnan(db)) return kNanPsnr;
+  return static_cast<uint16_t>(std::clamp<long>(std::lround(double(db) * 100), 0, kNanPsnr - 1));
+}
+
+}  // namespace
+
+std::string encodeSamples(const std::vector<SampleRow>& rows, bool withCrops, BlockPlace* place) {
+  if (rows.empty()) throw std::logic_error("encodeSamples: no rows");
+  const size_t dims = rows.front().pca.size();
+  std::vector<const std::vector<float>*> pcas;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const SampleRow& r = rows[i];
+    if (r.pca.size() != dims) throw std::logic_error("encodeSamples: rows of different PCA sizes");
+    if (r.keyOrdinal > r.ordinal || r.keyOrdinal < rows.front().ordinal || r.size < 0)
+      throw std::logic_error("encodeSamples: a key sample outside the block");
+    if (i && (r.ordinal != rows[i - 1].ordinal + 1 || r.offset != rows[i - 1].offset + rows[i - 1].size ||
+              r.frameId <= rows[i - 1].frameId))
+      throw std::logic_error("encodeSamples: rows not consecutive in the archive");
+    pcas.push_back(&r.pca);
+  }
+  *place = {rows.front().frameId, rows.back().frameId, rows.front().ordinal, rows.front().offset,
+            static_cast<int64_t>(rows.size())};
+  Writer w;
+  w.byte(kSamplesFormat);
+  w.varint(rows.size());
+  w.varint(dims);
+  w.byte(withCrops ? 1 : 0);
+  const std::vector<Scale> scales = scalesOf(pcas, dims);
+  putScales(w, scales);
+  int64_t frame = place->firstFrame, cx = 0, cy = 0;
+  for (const SampleRow& r : rows) {
+    w.varint(static_cast<uint64_t>(r.frameId - frame));
+    frame = r.frameId;
+    w.varint(static_cast<uint64_t>(r.size));
+    w.varint(static_cast<uint64_t>(r.ordinal - r.keyOrdinal));
+    w.u16(psnrCode(r.psnr));
+    if (withCrops) w.signedVarint(r.cropX - cx), w.signedVarint(r.cropY - cy), cx = r.cropX, cy = r.cropY;
+    putCodes(w, r.pca, scales);
+  }
+  return std::move(w.out);
+}
+
+std::vector<SampleRow> decodeSamples(const void* data, size_t size, const BlockPlace& place, bool withPca,
+                                     const std::filesystem::path& catalog, const std::string& what) {
+  const auto* b = static_cast<const uint8_t*>(data);
+  Reader r{b, b + size, catalog, what};
+  if (!data || r.byte() != kSamplesFormat) r.damaged("not a sample block");
+  const uint64_t count = r.varint(), dims = r.varint();
+  if (count == 0 || count != static_cast<uint64_t>(place.count) || count > size)
+    r.damaged("its sample count disagrees with its row");
+  if (dims > kMaxComponents) r.damaged("too many PCA coefficients");
+  const bool crops = r.byte() != 0;
+  const std::vector<Scale> scales = getScales(r, dims);
+  if (place.firstOrdinal < 0 || place.firstOffset < 0 || place.firstOffset > kMaxSampleBytes)
+    r.damaged("its place in the archive is out of range");
+  std::vector<SampleRow> out(count);
+  int64_t frame = place.firstFrame, offset = place.firstOffset, cx = 0, cy = 0;
+  for (uint64_t i = 0; i < count; ++i) {
+    SampleRow& s = out[i];
+    const uint64_t step = r.varint();
+    if ((i > 0 && step == 0) || (i == 0 && step != 0) || step > static_cast<uint64_t>(place.lastFrame - frame))
+      r.damaged("frame ids out of order");
+    frame += static_cast<int64_t>(step);
+    s.frameId = frame;
+    s.ordinal = place.firstOrdinal + static_cast<int64_t>(i);
+    s.offset = offset;
+    const uint64_t bytes = r.varint();
+    if (bytes > static_cast<uint64_t>(kMaxSampleBytes)) r.damaged("a sample larger than an archive");
+    s.size = static_cast<int64_t>(bytes);
+    offset += s.size;
+    const uint64_t back = r.varint();
+    if (back > i) r.damaged("a key sample outside its sentence");
+    s.keyOrdinal = s.ordinal - static_cast<int64_t>(back);
+    const uint16_t q = r.u16();
+    s.psnr = q == kNanPsnr ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(q) / 100.f;
+    if (crops) {
+      cx += r.signedVarint(), cy += r.signedVarint();
+      if (std::abs(cx) > kMaxCrop || std::abs(cy) > kMaxCrop) r.damaged("a crop origin out of range");
+      s.cropX = static_cast<int>(cx), s.cropY = static_cast<int>(cy);
+    }
+    getCodes(r, scales, withPca ? &s.pca : nullptr);
+  }
+  if (frame != place.lastFrame) r.damaged("its last frame disagrees with its row");
+  if (r.p != r.end) r.damaged("bytes after its rows");
+  return out;
+}
+
+std::string encodeAcoustics(const std::vector<int64_t>& frameIds, const std::vector<std::vector<float>>& vectors) {
+  if (frameIds.size() != vectors.size() || frameIds.empty()) throw std::logic_error("encodeAcoustics: no rows");
+  const size_t dims = vectors.front().size();
+  std::vector<const std::vector<float>*> rows;
+  for (size_t i = 0; i < vectors.size(); ++i) {
+    if (vectors[i].size() != dims) throw std::logic_error("encodeAcoustics: vectors of different lengths");
+    if (i && frameIds[i] <= frameIds[i - 1]) throw std::logic_error("encodeAcoustics: frames out of order");
+    rows.push_back(&vectors[i]);
+  }
+  Writer w;
+  w.byte(kAcousticsFormat);
+  w.varint(frameIds.size());
+  w.varint(dims);
+  const std::vector<Scale> scales = scalesOf(rows, dims);
+  putScales(w, scales);
+  int64_t frame = frameIds.front();
+  for (size_t i = 0; i < frameIds.size(); ++i) {
+    w.varint(static_cast<uint64_t>(frameIds[i] - frame));
+    frame = frameIds[i];
+    putCodes(w, vectors[i], scales);
+  }
+  return std::move(w.out);
+}
+
+void decodeAcoustics(const void* data, size_t size, int64_t firstFrame, std::vector<int64_t>& frameIds,
+                     std::vector<std::vector<float>>& vectors, const std::filesystem::path& catalog,
+                     const std::string& what) {
+  const auto* b = static_cast<const uint8_t*>(data);
+  Reader r{b, b + size, catalog, what};
+  if (!data || r.byte() != kAcousticsFormat) r.damaged("not an acoustic block");
+  const uint64_t count = r.varint(), dims = r.varint();
+  if (count == 0 || count > size) r.damaged("its frame count");
+  if (dims > kMaxComponents) r.damaged("too many coefficients");
+  const std::vector<Scale> scales = getScales(r, dims);
+  int64_t frame = firstFrame;
+  for (uint64_t i = 0; i < count; ++i) {
+    const uint64_t step = r.varint();
+    if ((i > 0 && step == 0) || (i == 0 && step != 0) ||
+        step > static_cast<uint64_t>(std::numeric_limits<int64_t>::max() - frame))
+      r.damaged("frame ids out of order");
+    frame += static_cast<int64_t>(step);
+    frameIds.push_back(frame);
+    vectors.emplace_back();
+    getCodes(r, scales, &vectors.back());
+  }
+  if (r.p != r.end) r.damaged("bytes after its rows");
+}
+
+void writeSampleBlock(sql::Database& db, const std::string& part, const std::string& sentence,
+                      const std::vector<SampleRow>& rows, bool withCrops) {
+  BlockPlace place;
+  const std::string blob = encodeSamples(rows, withCrops, &place);
+  auto q = db.prepare(
+      "INSERT OR REPLACE INTO sample_blocks(part, sentence, first_frame, last_frame, first_ordinal, first_offset, "
+      "samples, data) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+  q.bind(1, part).bind(2, sentence).bind(3, place.firstFrame).bind(4, place.lastFrame).bind(5, place.firstOrdinal);
+  q.bind(6, place.firstOffset).bind(7, place.count).bindBlob(8, blob.data(), blob.size()).run();
+}
+
+void writeAcousticBlock(sql::Database& db, const std::string& sentence, const std::vector<int64_t>& frameIds,
+                        const std::vector<std::vector<float>>& vectors) {
+  if (frameIds.empty()) return;
+  const std::string blob = encodeAcoustics(frameIds, vectors);
+  auto q = db.prepare("INSERT OR REPLACE INTO acoustic_blocks(sentence, first_frame, data) VALUES (?, ?, ?)");
+  q.bind(1, sentence).bind(2, frameIds.front()).bindBlob(3, blob.data(), blob.size()).run();
+}
+
+namespace {
+
+constexpr const char* kBlockColumns =
+    "SELECT sentence, first_frame, last_frame, first_ordinal, first_offset, samples, data FROM sample_blocks ";
+
+BlockRead blockOf(sql::Statement& q, const std::string& part, bool withPca, const std::filesystem::path& catalog) {
+  BlockRead b;
+  b.sentence = q.text(0);
+  b.place = {q.integer(1), q.integer(2), q.integer(3), q.integer(4), q.integer(5)};
+  int bytes = 0;
+  const void* data = q.blob(6, &bytes);
+  b.rows = decodeSamples(data, static_cast<size_t>(bytes), b.place, withPca, catalog,
+                         "sample block of \"" + part + "\" for sentence " + b.sentence);
+  return b;
+}
+
+}  // namespace
+
+std::vector<BlockRead> readSampleBlocks(sql::Database& db, const std::string& part, bool withPca) {
+  std::vector<BlockRead> out;
+  auto q = db.prepare(std::string(kBlockColumns) + "WHERE part = ? ORDER BY first_ordinal");
+  q.bind(1, part);
+  while (q.step()) out.push_back(blockOf(q, part, withPca, db.path()));
+  return out;
+}
+
+std::optional<BlockRead> readSampleBlockOf(sql::Database& db, const std::string& part, int64_t frameId, bool withPca) {
+  auto q =
+      db.prepare(std::string(kBlockColumns) + "WHERE part = ? AND first_frame <= ? ORDER BY first_frame DESC LIMIT 1");
+  q.bind(1, part).bind(2, frameId);
+  if (!q.step() || q.integer(2) < frameId) return std::nullopt;
+  return blockOf(q, part, withPca, db.path());
+}
+
+std::vector<BlockRead> readSampleBlocksOf(sql::Database& db, const std::string& part,
+                                          const std::vector<std::string>& sentences) {
+  std::vector<BlockRead> out;
+  auto q = db.prepare(std::string(kBlockColumns) + "WHERE part = ? AND sentence = ?");
+  for (const std::string& s : sentences) {
+    q.bind(1, part).bind(2, s);
+    if (q.step()) out.push_back(blockOf(q, part, true, db.path()));
+    q.reset();
+  }
+  return out;
+}
+
+}  // namespace thead::core::catalog
