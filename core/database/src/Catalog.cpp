@@ -260,20 +260,10 @@ LabelledFeatures centreRows(sql::Database& db, Phoneme p) {
                       "WHERE phoneme = ? AND at_centre = 1 AND discarded = 0 ORDER BY ((id * 2654435761) & "
                       "4294967295) LIMIT ?");
   q.bind(1, phonemeName(p)).bind(2, kMaxCentreFrames);
-  std::map<int64_t, BlockRead> blocks;  // the mouth's blocks read, by first frame
-  while (q.step()) {
-    const int64_t id = q.integer(0);
-    auto it = blocks.upper_bound(id);
-    if (it == blocks.begin() || std::prev(it)->second.place.lastFrame < id) {
-      std::optional<BlockRead> b = readSampleBlockOf(db, "mouth", id, true);
-      if (!b) continue;  // a frame without a mouth sample takes no part
-      it = std::next(blocks.emplace(b->place.firstFrame, std::move(*b)).first);
-    }
-    const BlockRead& b = std::prev(it)->second;
-    auto r =
-        std::lower_bound(b.rows.begin(), b.rows.end(), id, [](const SampleRow& x, int64_t v) { return x.frameId < v; });
-    if (r != b.rows.end() && r->frameId == id) appendFeatureRow(q, r->pca, f);
-  }
+  SampleBlockReader mouth(db, "mouth");
+  while (q.step())
+    if (const std::optional<SampleRow> r = mouth.find(q.integer(0), true))
+      appendFeatureRow(q, r->pca, f);  // (a frame without a mouth sample takes no part)
   return f;
 }
 

@@ -177,8 +177,13 @@ std::string encodeSamples(const std::vector<SampleRow>& rows, bool withCrops, Bl
   return std::move(w.out);
 }
 
-std::vector<SampleRow> decodeSamples(const void* data, size_t size, const BlockPlace& place, bool withPca,
-                                     const std::filesystem::path& catalog, const std::string& what) {
+namespace {
+
+/// Walks a block's rows, calling visit(row, index) with each (its PCA coefficients filled only
+/// when visit's wantPca(index) says so); stops early when visit returns false.
+template <class Want, class Visit>
+void walkSamples(const void* data, size_t size, const BlockPlace& place, const std::filesystem::path& catalog,
+                 const std::string& what, Want wantPca, Visit visit) {
   const auto* b = static_cast<const uint8_t*>(data);
   Reader r{b, b + size, catalog, what};
   if (!data || r.byte() != kSamplesFormat) r.damaged("not a sample block");
@@ -190,10 +195,9 @@ std::vector<SampleRow> decodeSamples(const void* data, size_t size, const BlockP
   const std::vector<Scale> scales = getScales(r, dims);
   if (place.firstOrdinal < 0 || place.firstOffset < 0 || place.firstOffset > kMaxSampleBytes)
     r.damaged("its place in the archive is out of range");
-  std::vector<SampleRow> out(count);
   int64_t frame = place.firstFrame, offset = place.firstOffset, cx = 0, cy = 0;
+  SampleRow s;
   for (uint64_t i = 0; i < count; ++i) {
-    SampleRow& s = out[i];
     const uint64_t step = r.varint();
     if ((i > 0 && step == 0) || (i == 0 && step != 0) || step > static_cast<uint64_t>(place.lastFrame - frame))
       r.damaged("frame ids out of order");
@@ -215,11 +219,40 @@ std::vector<SampleRow> decodeSamples(const void* data, size_t size, const BlockP
       if (std::abs(cx) > kMaxCrop || std::abs(cy) > kMaxCrop) r.damaged("a crop origin out of range");
       s.cropX = static_cast<int>(cx), s.cropY = static_cast<int>(cy);
     }
-    getCodes(r, scales, withPca ? &s.pca : nullptr);
+    const bool pca = wantPca(i, frame);
+    if (!pca) s.pca.clear();
+    getCodes(r, scales, pca ? &s.pca : nullptr);
+    if (!visit(s, i)) return;
   }
   if (frame != place.lastFrame) r.damaged("its last frame disagrees with its row");
   if (r.p != r.end) r.damaged("bytes after its rows");
+}
+
+}  // namespace
+
+std::vector<SampleRow> decodeSamples(const void* data, size_t size, const BlockPlace& place, bool withPca,
+                                     const std::filesystem::path& catalog, const std::string& what) {
+  std::vector<SampleRow> out;
+  out.reserve(static_cast<size_t>(std::clamp<int64_t>(place.count, 0, static_cast<int64_t>(size))));
+  walkSamples(
+      data, size, place, catalog, what, [&](uint64_t, int64_t) { return withPca; },
+      [&](const SampleRow& s, uint64_t) {
+        out.push_back(s);
+        return true;
+      });
   return out;
+}
+
+std::optional<SampleRow> findSample(const void* data, size_t size, const BlockPlace& place, int64_t frameId,
+                                    bool withPca, const std::filesystem::path& catalog, const std::string& what) {
+  std::optional<SampleRow> found;
+  walkSamples(
+      data, size, place, catalog, what, [&](uint64_t, int64_t frame) { return withPca && frame == frameId; },
+      [&](const SampleRow& s, uint64_t) {
+        if (s.frameId == frameId) found = s;
+        return true;  // the whole block is checked: a damaged one is refused whichever row is asked for
+      });
+  return found;
 }
 
 std::string encodeAcoustics(const std::vector<int64_t>& frameIds, const std::vector<std::vector<float>>& vectors) {
@@ -321,6 +354,30 @@ std::optional<BlockRead> readSampleBlockOf(sql::Database& db, const std::string&
   q.bind(1, part).bind(2, frameId);
   if (!q.step() || q.integer(2) < frameId) return std::nullopt;
   return blockOf(q, part, withPca, db.path());
+}
+
+SampleBlockReader::SampleBlockReader(sql::Database& db, std::string part)
+    : db_(db),
+      part_(std::move(part)),
+      query_(db.prepare(std::string(kBlockColumns) +
+                        "WHERE part = ? AND first_frame <= ? ORDER BY first_frame DESC LIMIT 1")) {}
+
+std::optional<SampleRow> SampleBlockReader::find(int64_t frameId, bool withPca) {
+  if (!(place_.firstFrame <= frameId && frameId <= place_.lastFrame)) {
+    query_.bind(1, part_).bind(2, frameId);
+    const bool found = query_.step() && query_.integer(2) >= frameId;
+    if (found) {
+      sentence_ = query_.text(0);
+      place_ = {query_.integer(1), query_.integer(2), query_.integer(3), query_.integer(4), query_.integer(5)};
+      int bytes = 0;
+      const void* data = query_.blob(6, &bytes);
+      blob_.assign(static_cast<const char*>(data), data ? static_cast<size_t>(bytes) : 0);
+    }
+    query_.reset();
+    if (!found) return std::nullopt;
+  }
+  return findSample(blob_.data(), blob_.size(), place_, frameId, withPca, db_.path(),
+                    "sample block of \"" + part_ + "\" for sentence " + sentence_);
 }
 
 std::vector<BlockRead> readSampleBlocksOf(sql::Database& db, const std::string& part,

@@ -68,6 +68,27 @@ struct BlockRead {
 std::vector<BlockRead> readSampleBlocks(sql::Database& db, const std::string& part, bool withPca);
 /// The block of a part that holds a frame id, if any.
 std::optional<BlockRead> readSampleBlockOf(sql::Database& db, const std::string& part, int64_t frameId, bool withPca);
+/// One part's blocks read by frame id through one prepared statement, each block's blob kept
+/// until another is asked for: a sample's row without decoding the block's others.
+class SampleBlockReader {
+ public:
+  SampleBlockReader(sql::Database& db, std::string part);
+  /// The part's sample of a frame (with its PCA coefficients when withPca), if it has one.
+  std::optional<SampleRow> find(int64_t frameId, bool withPca);
+
+ private:
+  sql::Database& db_;
+  std::string part_;
+  sql::Statement query_;
+  std::string sentence_, blob_;
+  BlockPlace place_{0, -1, 0, 0, 0};  // of the blob kept (none: lastFrame < firstFrame)
+};
+
+/// The one row of a block whose frame id is frameId, if any; the block is checked as
+/// decodeSamples checks it (DataError when damaged).
+std::optional<SampleRow> findSample(const void* data, size_t size, const BlockPlace& place, int64_t frameId,
+                                    bool withPca, const std::filesystem::path& catalog, const std::string& what);
+
 /// A part's blocks of some sentences (those that have one), with the PCA coefficients.
 std::vector<BlockRead> readSampleBlocksOf(sql::Database& db, const std::string& part,
                                           const std::vector<std::string>& sentences);
