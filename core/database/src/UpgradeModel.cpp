@@ -73,7 +73,9 @@ void convertSamples(sql::Database& db, UpgradeModelResult& r) {
   auto q = db.prepare(
       "SELECT s.frame_id, s.ordinal, s.key_ordinal, s.offset, s.size, s.psnr, s.crop_x, s.crop_y, s.pca, f.sentence "
       "FROM samples s JOIN frames f ON f.id = s.frame_id WHERE s.part = ? ORDER BY s.ordinal");
-  for (const auto& [part, crops] : parts) {
+  for (const auto& named : parts) {
+    const std::string& part = named.first;  // (not a structured binding: the lambda below takes it)
+    const bool crops = named.second;
     std::vector<catalog::SampleRow> rows;
     std::string sentence;
     auto flush = [&] {

@@ -266,8 +266,11 @@ struct Search {
   const std::vector<SelectionDatabase::CandidateList>* lists = nullptr;
   const std::vector<uint8_t>* contextOf = nullptr;
   const std::array<int16_t, kPhonemeCount>* listOf = nullptr;
-  bool closures = false;                       // the closure constraint is on
-  std::vector<std::vector<int>> closedOfList;  // per list: its closed entries (when listed)
+  bool closures = false;  // the closure constraint is on
+  // Per list (when listed): its closed entries group by group, at most closedCandidates of a
+  // group (its lowest: the rest can never be chosen), and where each group's run starts.
+  std::vector<std::vector<int32_t>> closedOfList;
+  std::vector<std::vector<uint32_t>> closedRunsOfList;
   std::vector<char> closedListed;
   // The Viterbi step's constants.
   int k = 0;  // features
@@ -301,6 +304,7 @@ struct Search {
     ws.offset.assign(n + 1, 0);
     ws.rows.assign(static_cast<size_t>(span) * kRow, 0.f);
     closedOfList.assign(closures ? lists->size() : 0, {});
+    closedRunsOfList.assign(closures ? lists->size() : 0, {});
     closedListed.assign(lists->size(), 0);
     // Viterbi (Eq. 3-7): acc(t, j) = WTC TC(j) + min_i [acc(t-1, i) + WCC CC(j, i)], in two
     // layers inside closure windows: "closed seen" (S) and "still open" (P); a window left open
@@ -414,17 +418,28 @@ struct Search {
   void addClosedSamples(int t, int li) {
     if (!(closures && isBilabial(target[t]) && o.closedCandidates > 0)) return;
     const auto& list = (*lists)[li];
+    std::vector<int32_t>& entries = closedOfList[li];
+    std::vector<uint32_t>& runs = closedRunsOfList[li];
+    const size_t cap = static_cast<size_t>(o.closedCandidates);
     if (!closedListed[li]) {
-      for (size_t q = 0; q < list.entries.size(); ++q)
-        if (isClosed(list.entries[q])) closedOfList[li].push_back(static_cast<int>(q));
+      for (size_t g = 0; g < list.groups(); ++g) {
+        const size_t from = entries.size();
+        for (uint32_t q = list.groupStart[g]; q < list.groupStart[g + 1] && entries.size() - from < cap; ++q)
+          if (isClosed(list.groupEntries[q])) entries.push_back(list.groupEntries[q]);
+        if (entries.size() > from) runs.push_back(static_cast<uint32_t>(from));
+      }
+      runs.push_back(static_cast<uint32_t>(entries.size()));
       closedListed[li] = 1;
     }
     std::vector<Node>& closed = ws.closed;
     std::vector<Node>& nodes = ws.nodes;
     closed.clear();
-    for (int q : closedOfList[li])
-      closed.push_back({list.entries[q], exactCost(contextOf->data() + static_cast<size_t>(list.entries[q]) * span,
-                                                   span, ws.rows.data())});
+    // One cost per group: its entries share their context.
+    for (size_t r = 0; r + 1 < runs.size(); ++r) {
+      const float tc =
+          exactCost(contextOf->data() + static_cast<size_t>(entries[runs[r]]) * span, span, ws.rows.data());
+      for (uint32_t q = runs[r]; q < runs[r + 1]; ++q) closed.push_back({entries[q], tc});
+    }
     const size_t c = std::min<size_t>(closed.size(), static_cast<size_t>(o.closedCandidates));
     std::partial_sort(closed.begin(), closed.begin() + static_cast<std::ptrdiff_t>(c), closed.end(),
                       [](const Node& a, const Node& b) { return a.tc < b.tc || (a.tc == b.tc && a.entry < b.entry); });
