@@ -79,7 +79,8 @@ int main(int argc, char** argv) {
         ChartSeries s;
         s.name = inputs[k].first;
         s.color = paletteColor(k);
-        for (const auto& [x, y] : readResult(inputs[k].second, p)[p.benchmark])
+        const auto result = readResult(inputs[k].second, p);  // (kept: the loop reads into it)
+        for (const auto& [x, y] : result.count(p.benchmark) ? result.at(p.benchmark) : std::map<double, double>{})
           s.x.push_back(x / 1000), s.y.push_back(y), maxX = std::max(maxX, x / 1000);
         if (!s.x.empty()) series.push_back(s);
         if (p.also.empty()) continue;
@@ -87,8 +88,9 @@ int main(int argc, char** argv) {
         other.benchmark = p.also;
         ChartSeries a;
         a.name = inputs[k].first + p.alsoSuffix;
-        a.color = paletteColor(2 + 2 * k);  // (not the goal's red)
-        for (const auto& [x, y] : readResult(inputs[k].second, other)[p.also])
+        a.color = paletteColor(inputs.size() + k + (inputs.size() + k >= 3 ? 1 : 0));  // (not the goal's red)
+        const auto also = readResult(inputs[k].second, other);
+        for (const auto& [x, y] : also.count(p.also) ? also.at(p.also) : std::map<double, double>{})
           a.x.push_back(x / 1000), a.y.push_back(y), maxX = std::max(maxX, x / 1000);
         if (!a.x.empty()) series.push_back(a);
       }

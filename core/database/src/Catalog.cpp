@@ -221,7 +221,12 @@ FeatureStatistics readStatistics(sql::Database& db) {
     const void* blob = q.blob(8, &bytes);
     x.counts.resize(static_cast<size_t>(bytes) / sizeof(int64_t));
     if (blob && !x.counts.empty()) std::memcpy(x.counts.data(), blob, x.counts.size() * sizeof(int64_t));
-    if (st.bins < 1 || x.counts.size() != static_cast<size_t>(kPhonemeCount) * st.bins || !(x.hi > x.lo))
+    // A count is of frames: at most a model's (2^40 keeps every sum of them far from overflow).
+    constexpr int64_t kMaxCount = int64_t(1) << 40;
+    const bool countsGood =
+        std::all_of(x.counts.begin(), x.counts.end(), [&](int64_t c) { return c >= 0 && c <= kMaxCount; });
+    if (st.bins < 1 || x.counts.size() != static_cast<size_t>(kPhonemeCount) * st.bins || !(x.hi > x.lo) ||
+        !countsGood || !std::isfinite(x.n) || !std::isfinite(x.sum) || !std::isfinite(x.sumSq))
       throw DataError("the catalog's feature statistics are damaged (feature " + x.name + ")",
                       ErrorContext::inFile(db.path()));
     st.features.push_back(std::move(x));
@@ -320,7 +325,12 @@ DerivedUpdate::DerivedUpdate(sql::Database& db, std::vector<std::string> sentenc
 void DerivedUpdate::apply() {
   if (!hasDerivedState(db_)) return recomputeDerived(db_);
   const LabelledFeatures after = loadFeatures(db_, "mouth", sentences_);
-  FeatureStatistics st = readStatistics(db_);
+  FeatureStatistics st;
+  try {
+    st = readStatistics(db_);
+  } catch (const DataError&) {
+    return recomputeDerived(db_);  // damaged statistics: what they summarize is still there
+  }
   // The rows that changed: gone, new, or with other labels or values.
   struct Row {
     const LabelledFeatures* from;
