@@ -230,6 +230,8 @@ TEST(FuzzReplay, TheTinyModelReadsAndItsDamageIsToldWithTheFile) {
       {"UPDATE sample_blocks SET last_frame = last_frame + 5 WHERE part = 'mouth'", "sample block of \"mouth\""},
       {"UPDATE sample_blocks SET first_offset = 9223372036854775000 WHERE part = 'mouth'", "out of range"},
       {"UPDATE sample_blocks SET first_offset = 100000 WHERE part = 'mouth'", "shorter than its index"},
+      {"UPDATE sample_blocks SET first_frame = -9223372036854775807, last_frame = 9223372036854775807",
+       "frame ids are out of range"},
       {"UPDATE parts SET width = 1000000000 WHERE name = 'mouth'", "part \"mouth\" is damaged (size 1000000000x"},
       {"UPDATE masks SET inner_contour = '[[1e999]]'", "mask's contours in the catalog are malformed"},
       {"UPDATE masks SET png = '../../../etc/passwd'", "is not in the model's masks folder"},

@@ -19,6 +19,7 @@ constexpr uint16_t kNanPsnr = 65535;  // a PSNR that is not a number
 constexpr int64_t kMaxSampleBytes = int64_t(1) << 40;
 constexpr int64_t kMaxCrop = int64_t(1) << 20;
 constexpr uint64_t kMaxComponents = 4096;
+constexpr int64_t kMaxId = int64_t(1) << 53;  // frame ids and ordinals (SQLite rowids of a model)
 
 struct Writer {
   std::string out;
@@ -193,8 +194,11 @@ void walkSamples(const void* data, size_t size, const BlockPlace& place, const s
   if (dims > kMaxComponents) r.damaged("too many PCA coefficients");
   const bool crops = r.byte() != 0;
   const std::vector<Scale> scales = getScales(r, dims);
-  if (place.firstOrdinal < 0 || place.firstOffset < 0 || place.firstOffset > kMaxSampleBytes)
+  if (place.firstOrdinal < 0 || place.firstOrdinal > kMaxId || place.firstOffset < 0 ||
+      place.firstOffset > kMaxSampleBytes)
     r.damaged("its place in the archive is out of range");
+  if (place.firstFrame < 0 || place.lastFrame < place.firstFrame || place.lastFrame > kMaxId)
+    r.damaged("its frame ids are out of range");
   int64_t frame = place.firstFrame, offset = place.firstOffset, cx = 0, cy = 0;
   SampleRow s;
   for (uint64_t i = 0; i < count; ++i) {
@@ -206,7 +210,7 @@ void walkSamples(const void* data, size_t size, const BlockPlace& place, const s
     s.ordinal = place.firstOrdinal + static_cast<int64_t>(i);
     s.offset = offset;
     const uint64_t bytes = r.varint();
-    if (bytes > static_cast<uint64_t>(kMaxSampleBytes)) r.damaged("a sample larger than an archive");
+    if (bytes > static_cast<uint64_t>(kMaxSampleBytes - offset)) r.damaged("a sample past the end of any archive");
     s.size = static_cast<int64_t>(bytes);
     offset += s.size;
     const uint64_t back = r.varint();
@@ -215,8 +219,11 @@ void walkSamples(const void* data, size_t size, const BlockPlace& place, const s
     const uint16_t q = r.u16();
     s.psnr = q == kNanPsnr ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(q) / 100.f;
     if (crops) {
-      cx += r.signedVarint(), cy += r.signedVarint();
-      if (std::abs(cx) > kMaxCrop || std::abs(cy) > kMaxCrop) r.damaged("a crop origin out of range");
+      const int64_t dx = r.signedVarint(), dy = r.signedVarint();
+      if (dx > 2 * kMaxCrop || dx < -2 * kMaxCrop || dy > 2 * kMaxCrop || dy < -2 * kMaxCrop)
+        r.damaged("a crop origin out of range");
+      cx += dx, cy += dy;
+      if (cx > kMaxCrop || cx < -kMaxCrop || cy > kMaxCrop || cy < -kMaxCrop) r.damaged("a crop origin out of range");
       s.cropX = static_cast<int>(cx), s.cropY = static_cast<int>(cy);
     }
     const bool pca = wantPca(i, frame);
@@ -289,11 +296,11 @@ void decodeAcoustics(const void* data, size_t size, int64_t firstFrame, std::vec
   if (count == 0 || count > size) r.damaged("its frame count");
   if (dims > kMaxComponents) r.damaged("too many coefficients");
   const std::vector<Scale> scales = getScales(r, dims);
+  if (firstFrame < 0 || firstFrame > kMaxId) r.damaged("its first frame id is out of range");
   int64_t frame = firstFrame;
   for (uint64_t i = 0; i < count; ++i) {
     const uint64_t step = r.varint();
-    if ((i > 0 && step == 0) || (i == 0 && step != 0) ||
-        step > static_cast<uint64_t>(std::numeric_limits<int64_t>::max() - frame))
+    if ((i > 0 && step == 0) || (i == 0 && step != 0) || step > static_cast<uint64_t>(kMaxId - frame))
       r.damaged("frame ids out of order");
     frame += static_cast<int64_t>(step);
     frameIds.push_back(frame);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <string_view>
 
 #include "SelectionKernels.h"
@@ -159,8 +160,8 @@ struct Workspace {
   std::vector<int32_t> backS, backP, prevSeq, prevFrame, screenEntries;
   std::vector<int> window;
   std::vector<uint16_t> qrows, q, sampleQ;
-  std::vector<uint32_t> passing;
-  std::vector<float> screenTc, kth, groupTc, trajectory, rawTrajectory;
+  std::vector<uint32_t> passing, order;
+  std::vector<float> screenTc, groupTc, trajectory, rawTrajectory;
   std::vector<std::pair<float, uint32_t>> best;
   std::vector<std::array<uint32_t, 3>> keys;
 };
@@ -176,6 +177,31 @@ void expandGroups(const SelectionDatabase::CandidateList& list, const uint32_t* 
                    to = std::min<uint32_t>(list.groupStart[g + 1], from + static_cast<uint32_t>(keep));
     for (uint32_t k = from; k < to; ++k) entries.push_back(list.groupEntries[k]), costs.push_back(groupCost[i]);
   }
+}
+
+/// A cost as the beam orders it: not a number after every number.
+float orderKey(float c) { return std::isnan(c) ? kInf : c; }
+
+/// The keep-th lowest cost of the entries of the first n groups of ws.passing (costs in
+/// ws.groupTc), each group counting min(its entries, keep); kInf when they hold fewer than keep.
+float kthOfGroups(const SelectionDatabase::CandidateList& list, size_t n, size_t keep, Workspace& ws) {
+  ws.order.resize(n);
+  std::iota(ws.order.begin(), ws.order.end(), 0u);
+  const auto cheaper = [&](uint32_t a, uint32_t b) {
+    const float x = orderKey(ws.groupTc[a]), y = orderKey(ws.groupTc[b]);
+    return x < y || (x == y && a < b);
+  };
+  const size_t head = std::min(n, keep);
+  if (head < n)
+    std::nth_element(ws.order.begin(), ws.order.begin() + static_cast<std::ptrdiff_t>(head), ws.order.end(), cheaper);
+  std::sort(ws.order.begin(), ws.order.begin() + static_cast<std::ptrdiff_t>(head), cheaper);
+  size_t total = 0;
+  for (size_t i = 0; i < head; ++i) {
+    const uint32_t g = ws.passing[ws.order[i]];
+    total += std::min<size_t>(list.groupStart[g + 1] - list.groupStart[g], keep);
+    if (total >= keep) return orderKey(ws.groupTc[ws.order[i]]);
+  }
+  return kInf;
 }
 
 #ifdef THEAD_HAVE_X86_KERNELS
@@ -224,18 +250,23 @@ void screenedBeam(const SelectionDatabase::CandidateList& list, const std::vecto
       ws.groupTc[i] =
           exactCost(contextOf.data() + static_cast<size_t>(list.groupEntries[list.groupStart[ws.passing[i]]]) * span,
                     span, rows.data());
-    expandGroups(list, ws.passing.data(), n, ws.groupTc.data(), keep, ws.screenEntries, ws.screenTc);
-    if (ws.screenEntries.size() < keep && threshold < 65535) {
+    // The keep-th lowest cost of the passing groups' entries, each group counting its entries up
+    // to keep: among the keep cheapest groups, as each counts one at least.
+    const float kth = kthOfGroups(list, n, keep, ws);
+    if (std::isinf(kth) && threshold < 65535) {  // fewer than keep entries pass
       threshold = 65535;
       continue;
     }
-    ws.kth.assign(ws.screenTc.begin(), ws.screenTc.end());
-    std::nth_element(ws.kth.begin(), ws.kth.begin() + static_cast<std::ptrdiff_t>(keep - 1), ws.kth.end());
-    const float kth = ws.kth[keep - 1];
     // Groups left out cost at least (threshold + 1) / scale - slack: more than the kept kth?
     if (threshold >= 65535 || kth < (static_cast<float>(threshold) + 1.f) / scale - slack) break;
     threshold = static_cast<unsigned>(std::min(65535.f, std::ceil((kth + slack) * scale)));
   }
+  // Only the groups that can hold one of the best keep join the beam's choice (ties included).
+  const float kth = kthOfGroups(list, ws.groupTc.size(), keep, ws);
+  size_t m = 0;
+  for (size_t i = 0; i < ws.groupTc.size(); ++i)
+    if (!(orderKey(ws.groupTc[i]) > kth)) ws.passing[m] = ws.passing[i], ws.groupTc[m] = ws.groupTc[i], ++m;
+  expandGroups(list, ws.passing.data(), m, ws.groupTc.data(), keep, ws.screenEntries, ws.screenTc);
   ws.beam.choose(ws.screenEntries.data(), ws.screenTc.data(), ws.screenEntries.size(), o, nodes);
 }
 #endif
