@@ -232,6 +232,7 @@ void screenedBeam(const SelectionDatabase::CandidateList& list, const std::vecto
   std::nth_element(ws.sampleQ.begin(), ws.sampleQ.begin() + static_cast<std::ptrdiff_t>(at), ws.sampleQ.end());
   unsigned threshold = ws.sampleQ[at];
   ws.passing.resize(groups);
+  float kth = kInf;  // of the last screen
   for (;;) {
     const size_t n = detail::atMostU16Avx512(ws.q.data(), groups, static_cast<uint16_t>(threshold), ws.passing.data());
     // Exact costs of the passing groups, eight at a time (independent sums, each in position order).
@@ -252,7 +253,7 @@ void screenedBeam(const SelectionDatabase::CandidateList& list, const std::vecto
                     span, rows.data());
     // The keep-th lowest cost of the passing groups' entries, each group counting its entries up
     // to keep: among the keep cheapest groups, as each counts one at least.
-    const float kth = kthOfGroups(list, n, keep, ws);
+    kth = kthOfGroups(list, n, keep, ws);
     if (std::isinf(kth) && threshold < 65535) {  // fewer than keep entries pass
       threshold = 65535;
       continue;
@@ -262,7 +263,6 @@ void screenedBeam(const SelectionDatabase::CandidateList& list, const std::vecto
     threshold = static_cast<unsigned>(std::min(65535.f, std::ceil((kth + slack) * scale)));
   }
   // Only the groups that can hold one of the best keep join the beam's choice (ties included).
-  const float kth = kthOfGroups(list, ws.groupTc.size(), keep, ws);
   size_t m = 0;
   for (size_t i = 0; i < ws.groupTc.size(); ++i)
     if (!(orderKey(ws.groupTc[i]) > kth)) ws.passing[m] = ws.passing[i], ws.groupTc[m] = ws.groupTc[i], ++m;
