@@ -160,9 +160,9 @@ struct Workspace {
   std::vector<int32_t> backS, backP, prevSeq, prevFrame, screenEntries;
   std::vector<int> window;
   std::vector<uint16_t> qrows, q, sampleQ;
-  std::vector<uint32_t> passing, order;
+  std::vector<uint32_t> passing;
   std::vector<float> screenTc, groupTc, trajectory, rawTrajectory;
-  std::vector<std::pair<float, uint32_t>> best;
+  std::vector<std::pair<float, uint32_t>> best, keyed;
   std::vector<std::array<uint32_t, 3>> keys;
 };
 
@@ -185,21 +185,17 @@ float orderKey(float c) { return std::isnan(c) ? kInf : c; }
 /// The keep-th lowest cost of the entries of the first n groups of ws.passing (costs in
 /// ws.groupTc), each group counting min(its entries, keep); kInf when they hold fewer than keep.
 float kthOfGroups(const SelectionDatabase::CandidateList& list, size_t n, size_t keep, Workspace& ws) {
-  ws.order.resize(n);
-  std::iota(ws.order.begin(), ws.order.end(), 0u);
-  const auto cheaper = [&](uint32_t a, uint32_t b) {
-    const float x = orderKey(ws.groupTc[a]), y = orderKey(ws.groupTc[b]);
-    return x < y || (x == y && a < b);
-  };
+  std::vector<std::pair<float, uint32_t>>& keyed = ws.keyed;  // (cost, place): compared directly
+  keyed.resize(n);
+  for (size_t i = 0; i < n; ++i) keyed[i] = {orderKey(ws.groupTc[i]), static_cast<uint32_t>(i)};
   const size_t head = std::min(n, keep);
-  if (head < n)
-    std::nth_element(ws.order.begin(), ws.order.begin() + static_cast<std::ptrdiff_t>(head), ws.order.end(), cheaper);
-  std::sort(ws.order.begin(), ws.order.begin() + static_cast<std::ptrdiff_t>(head), cheaper);
+  if (head < n) std::nth_element(keyed.begin(), keyed.begin() + static_cast<std::ptrdiff_t>(head), keyed.end());
+  std::sort(keyed.begin(), keyed.begin() + static_cast<std::ptrdiff_t>(head));
   size_t total = 0;
   for (size_t i = 0; i < head; ++i) {
-    const uint32_t g = ws.passing[ws.order[i]];
+    const uint32_t g = ws.passing[keyed[i].second];
     total += std::min<size_t>(list.groupStart[g + 1] - list.groupStart[g], keep);
-    if (total >= keep) return orderKey(ws.groupTc[ws.order[i]]);
+    if (total >= keep) return keyed[i].first;
   }
   return kInf;
 }
