@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "Catalog.h"
+#include "Manifest.h"
 #include "SampleBlocks.h"
 #include "Sqlite.h"
 #include "thead/base/Error.h"
@@ -222,13 +223,7 @@ void repeatArchives(const fs::path& source, const fs::path& target, const Source
 
 /// The source's manifest with the grown counts.
 void writeManifest(const fs::path& source, const fs::path& target, sql::Database& db) {
-  const fs::path in = source / ModelDatabase::kManifestName;
-  nlohmann::ordered_json j;
-  try {
-    j = nlohmann::ordered_json::parse(readTextFile(in).utf8);
-  } catch (const nlohmann::json::exception& e) {
-    throw DataError(std::string("malformed model manifest: ") + e.what(), ErrorContext::inFile(in));
-  }
+  nlohmann::ordered_json j = readManifestJson(source / ModelDatabase::kManifestName);
   auto count = [&](const std::string& sql) {
     auto q = db.prepare(sql);
     q.step();

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "Catalog.h"
+#include "Manifest.h"
 #include "SampleBlocks.h"
 #include "Sqlite.h"
 #include "thead/base/Error.h"
@@ -141,12 +142,7 @@ void convertAcoustics(sql::Database& db, UpgradeModelResult& r) {
 
 void writeManifestVersion(const fs::path& model) {
   const fs::path manifest = model / ModelDatabase::kManifestName;
-  nlohmann::ordered_json j;
-  try {
-    j = nlohmann::ordered_json::parse(readTextFile(manifest).utf8);
-  } catch (const nlohmann::json::exception& e) {
-    throw DataError(std::string("malformed model manifest: ") + e.what(), ErrorContext::inFile(manifest));
-  }
+  nlohmann::ordered_json j = readManifestJson(manifest);
   j["version"] = ModelDatabase::kVersion;
   writeTextFile(manifest, j.dump(2) + "\n");
 }
