@@ -226,7 +226,8 @@ FeatureStatistics readStatistics(sql::Database& db) {
     const bool countsGood =
         std::all_of(x.counts.begin(), x.counts.end(), [&](int64_t c) { return c >= 0 && c <= kMaxCount; });
     if (st.bins < 1 || x.counts.size() != static_cast<size_t>(kPhonemeCount) * st.bins || !(x.hi > x.lo) ||
-        !countsGood || !std::isfinite(x.n) || !std::isfinite(x.sum) || !std::isfinite(x.sumSq))
+        !countsGood || !std::isfinite(x.lo) || !std::isfinite(x.hi) || !std::isfinite(x.n) || !std::isfinite(x.sum) ||
+        !std::isfinite(x.sumSq))
       throw DataError("the catalog's feature statistics are damaged (feature " + x.name + ")",
                       ErrorContext::inFile(db.path()));
     st.features.push_back(std::move(x));

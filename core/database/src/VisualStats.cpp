@@ -106,7 +106,8 @@ void FeatureStatistics::add(const std::vector<float>& row, Phoneme phoneme, int 
     if (!std::isfinite(v)) continue;
     Feature& x = features[f];
     x.n += sign, x.sum += sign * v, x.sumSq += sign * v * v;
-    const int b = std::clamp(static_cast<int>((v - x.lo) / (x.hi - x.lo) * bins), 0, bins - 1);
+    const double at = (v - x.lo) / (x.hi - x.lo) * bins;  // (clamped before the cast: any range)
+    const int b = at >= bins ? bins - 1 : at > 0 ? static_cast<int>(at) : 0;
     x.counts[static_cast<size_t>(index(phoneme)) * bins + b] += sign;
   }
 }
