@@ -112,20 +112,7 @@ void appendBlock(sql::Statement& frames, const BlockRead& b, LabelledFeatures& f
 LabelledFeatures loadFeatures(sql::Database& db, const std::string& part) {
   LabelledFeatures f;
   auto frames = db.prepare(std::string(kFeatureColumns) + "WHERE id BETWEEN ? AND ? AND discarded = 0 ORDER BY id");
-  auto q = db.prepare(
-      "SELECT sentence, first_frame, last_frame, first_ordinal, first_offset, samples, data FROM sample_blocks WHERE "
-      "part = ? ORDER BY first_frame");
-  q.bind(1, part);
-  while (q.step()) {
-    BlockRead b;
-    b.sentence = q.text(0);
-    b.place = {q.integer(1), q.integer(2), q.integer(3), q.integer(4), q.integer(5)};
-    int bytes = 0;
-    const void* data = q.blob(6, &bytes);
-    b.rows = decodeSamples(data, static_cast<size_t>(bytes), b.place, true, db.path(),
-                           "sample block of \"" + part + "\" for sentence " + b.sentence);
-    appendBlock(frames, b, f);
-  }
+  forEachSampleBlock(db, part, true, [&](const BlockRead& b) { appendBlock(frames, b, f); });
   if (f.names.empty()) f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm"};
   return f;
 }

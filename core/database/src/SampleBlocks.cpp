@@ -355,6 +355,13 @@ std::vector<BlockRead> readSampleBlocks(sql::Database& db, const std::string& pa
   return out;
 }
 
+void forEachSampleBlock(sql::Database& db, const std::string& part, bool withPca,
+                        const std::function<void(const BlockRead&)>& visit) {
+  auto q = db.prepare(std::string(kBlockColumns) + "WHERE part = ? ORDER BY first_frame");
+  q.bind(1, part);
+  while (q.step()) visit(blockOf(q, part, withPca, db.path()));
+}
+
 std::optional<BlockRead> readSampleBlockOf(sql::Database& db, const std::string& part, int64_t frameId, bool withPca) {
   auto q =
       db.prepare(std::string(kBlockColumns) + "WHERE part = ? AND first_frame <= ? ORDER BY first_frame DESC LIMIT 1");

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -66,6 +67,9 @@ struct BlockRead {
 };
 /// Reads every block of a part, by ordinal, with or without the PCA coefficients.
 std::vector<BlockRead> readSampleBlocks(sql::Database& db, const std::string& part, bool withPca);
+/// Calls visit with each block of a part in frame-id order, one decoded block in memory at a time.
+void forEachSampleBlock(sql::Database& db, const std::string& part, bool withPca,
+                        const std::function<void(const BlockRead&)>& visit);
 /// The block of a part that holds a frame id, if any.
 std::optional<BlockRead> readSampleBlockOf(sql::Database& db, const std::string& part, int64_t frameId, bool withPca);
 /// One part's blocks read by frame id through one prepared statement, each block's blob kept

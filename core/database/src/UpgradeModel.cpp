@@ -29,13 +29,9 @@ struct Versions {
 Versions readVersions(const fs::path& model, sql::Database& db) {
   const fs::path manifest = model / ModelDatabase::kManifestName;
   Versions v;
-  try {
-    const auto j = nlohmann::json::parse(readTextFile(manifest).utf8);
-    if (!jsonFormatIs(j, "thead-model")) throw DataError("not a talent model manifest", ErrorContext::inFile(manifest));
-    v.manifest = jsonWholeOr<int>(j, "version", 0);
-  } catch (const nlohmann::json::exception& e) {
-    throw DataError(std::string("malformed model manifest: ") + e.what(), ErrorContext::inFile(manifest));
-  }
+  const nlohmann::json j = readManifestJson(manifest);  // (the field readers take nlohmann::json)
+  if (!jsonFormatIs(j, "thead-model")) throw DataError("not a talent model manifest", ErrorContext::inFile(manifest));
+  v.manifest = jsonWholeOr<int>(j, "version", 0);
   auto q = db.prepare("SELECT value FROM meta WHERE key = 'version'");
   if (!q.step()) throw DataError("the catalog names no version", ErrorContext::inFile(db.path()));
   try {
