@@ -438,11 +438,11 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
         return 0;
       }
       std::printf(
-          "%s: upgraded from version %d to %d: %lld samples in %lld blocks, %lld frames' cepstra; catalog "
-          "%.1f MB -> %.1f MB\n",
-          model->c_str(), r.fromVersion, r.toVersion, static_cast<long long>(r.samples),
-          static_cast<long long>(r.blocks), static_cast<long long>(r.acousticFrames), r.catalogBytesBefore / 1e6,
-          r.catalogBytesAfter / 1e6);
+          "%s: upgraded from version %d to %d: %lld frames, %lld samples in %lld blocks, %lld frames' cepstra; "
+          "catalog %.1f MB -> %.1f MB\n",
+          model->c_str(), r.fromVersion, r.toVersion, static_cast<long long>(r.frames),
+          static_cast<long long>(r.samples), static_cast<long long>(r.blocks), static_cast<long long>(r.acousticFrames),
+          r.catalogBytesBefore / 1e6, r.catalogBytesAfter / 1e6);
       return 0;
     };
   });

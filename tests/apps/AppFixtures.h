@@ -23,7 +23,7 @@ namespace thead::test {
 
 /// s/: three talent sentences at 320x240 with b, p and m; m/: their model.
 inline std::filesystem::path talentAppFixture() {
-  return cachedFixture("apps-talent-v6", [](const std::filesystem::path& work) {
+  return cachedFixture("apps-talent-v9", [](const std::filesystem::path& work) {
     core::TalentRecordOptions ro;
     ro.width = 320, ro.height = 240, ro.seed = 5;
     core::NullProgress np;
@@ -44,7 +44,7 @@ inline std::filesystem::path talentAppFixture() {
 inline std::filesystem::path gridAppFixture() {
   const std::filesystem::path grid = sharedDataPath("grid/s1");
   if (grid.empty()) return {};
-  return cachedFixture("apps-grid-v6", [&](const std::filesystem::path& work) {
+  return cachedFixture("apps-grid-v9", [&](const std::filesystem::path& work) {
     core::NullProgress np;
     core::importRecordings(grid, work / "s", core::ImportOptions{core::ImportLayout::Grid}, np);
     core::Session s = core::Session::open(work / "s");

@@ -103,10 +103,9 @@ TEST(ScanCli, BadScansAndLandmarksAreOneLineNamingTheFile) {
 TEST(ScanCli, AFittedHeadInTheSessionIsTheOneAnalysisAndTheModelUse) {
   TempDir dir;
   thead::test::writeBytes(dir / "s.txt", "Bin blue at f two now.\n");
-  ASSERT_EQ(runCommand(cli("talent record -o " + q(dir / "t") + " --text-file " + q(dir / "s.txt") +
-                           " --size 320x240 --fps 25 --seed 3"))
-                .status,
-            0);
+  auto rec = runCommand(cli("talent record -o " + q(dir / "t") + " --text-file " + q(dir / "s.txt") +
+                            " --size 320x240 --fps 25 --seed 3"));
+  ASSERT_EQ(rec.status, 0) << rec.output;
   // A head fitted to a scan of a slightly different head, put where the session keeps its head.
   ASSERT_EQ(runCommand(cli("scan synth -o " + q(dir / "scan.ply") + " --points 40000 --deformation-mm 2 --landmarks " +
                            q(dir / "l.json")))

@@ -143,8 +143,7 @@ TEST_F(DerivedUpdateTest, EditsGiveWhatTheWholeModelsStatisticsGiveAndUndoGivesB
 }
 
 TEST_F(DerivedUpdateTest, ACatalogWithoutTheStatisticsOrRewrittenElsewhereIsRecomputedInFull) {
-  for (const char* how : {"DROP TABLE feature_statistics; DROP TABLE centre_medians; DROP INDEX frames_centre_sample;",
-                          "DELETE FROM feature_weights"}) {
+  for (const char* how : {"DROP TABLE feature_statistics; DROP TABLE centre_medians;", "DELETE FROM feature_weights"}) {
     const fs::path m = copy("old");
     sql(m, how);
     ModelDatabase db = ModelDatabase::open(m);

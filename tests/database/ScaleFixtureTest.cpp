@@ -22,7 +22,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kPerturbation = 0.05;  // GrowModelOptions' default share of a feature's sd
+constexpr double kPerturbation = 0.05;    // GrowModelOptions' default share of a feature's sd
+constexpr double kValueQuantumMm = 0.01;  // the catalog keeps a frame's geometry to this
 
 class ScaleFixtureTest : public ::testing::Test {
  protected:
@@ -76,7 +77,8 @@ TEST_F(ScaleFixtureTest, AGrownModelHasTheFramesAskedForAndTheSourcesPictures) {
   const std::vector<ModelFrame> all = src.frames();
   for (const auto& f : all) mean += f.mouthWidthMm / all.size();
   for (const auto& f : all) sd += (f.mouthWidthMm - mean) * (f.mouthWidthMm - mean) / all.size();
-  EXPECT_LE(std::abs(twin.mouthWidthMm - first.mouthWidthMm), kPerturbation * std::sqrt(sd) + 1e-9);
+  // (a copy's numbers are kept to the catalog's 0.01 mm, as the source's are)
+  EXPECT_LE(std::abs(twin.mouthWidthMm - first.mouthWidthMm), kPerturbation * std::sqrt(sd) + kValueQuantumMm + 1e-9);
 
   // Unit selection sees the grown size: every copy a candidate.
   int64_t kept = 0;

@@ -1,12 +1,14 @@
-// Old models (issue 30): a model of catalog version 1 (a row per sample) is refused with a message
-// that says how to upgrade it, `upgradeModel` converts it to the compact blocks of version 2 with
-// every sample's index entry kept and its coefficients within the quantization step, an upgrade
+// Old models (issue 30): a model of catalog version 1 (a row per sample and per frame) or 2 (a row
+// per frame) is refused with a message that says how to upgrade it, `upgradeModel` converts it to
+// the compact blocks of this version with every sample's index entry kept and its coefficients
+// within the quantization step, every frame kept with its numbers within their quanta, an upgrade
 // cut short is finished by the next, and damaged rows are refused with nothing changed. The old
-// model is tests/data/models/v1-bob (tests/data/models/README.md).
+// models are tests/data/models/v1-bob and v2-bob (tests/data/models/README.md).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <numeric>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -23,14 +25,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kLevels = 254;          // codes of a quantized coefficient over its range in a sentence
+constexpr int kLevels = 254;          // codes of a part's widest coefficient over its range in a sentence
 constexpr double kPsnrStepDb = 0.01;  // PSNR kept to this
 
-fs::path oldModel() { return test::sourceDir() / "tests/data/models/v1-bob"; }
+constexpr double kValueQuantum = 0.01;      // degrees and mm: a frame's numbers kept to this
+constexpr double kTimeQuantum = 1e-6;       // seconds
+constexpr double kPositionStep = 1. / 254;  // a segment position's
 
-fs::path copyOld(const test::TempDir& dir, const std::string& name) {
+fs::path oldModel(int version = 1) {
+  return test::sourceDir() / ("tests/data/models/v" + std::to_string(version) + "-bob");
+}
+
+fs::path copyOld(const test::TempDir& dir, const std::string& name, int version = 1) {
   const fs::path to = dir / name;
-  fs::copy(oldModel(), to, fs::copy_options::recursive);
+  fs::copy(oldModel(version), to, fs::copy_options::recursive);
   return to;
 }
 
@@ -83,6 +91,43 @@ std::map<std::pair<std::string, int64_t>, OldSample> oldSamples(const fs::path& 
   return out;
 }
 
+/// A frame row of versions 1 and 2, read with SQL.
+struct OldFrame {
+  std::string sentence;
+  int64_t frame = 0;
+  double time = 0;
+  std::vector<double> values;  // rx ry rz tx ty tz, width, upper, lower, opening, eye; NaN for NULL
+  std::string phoneme, previous, next;
+  double position = 0;
+  bool centre = false, discarded = false;
+  std::string reason;
+};
+
+std::map<int64_t, OldFrame> oldFrames(const fs::path& catalog) {
+  std::map<int64_t, OldFrame> out;
+  sqlite3* db = nullptr;
+  sqlite3_open(catalog.c_str(), &db);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db,
+                     "SELECT id, sentence, frame, time_s, rx, ry, rz, tx, ty, tz, mouth_width_mm, upper_lip_mm, "
+                     "lower_lip_mm, opening_mm, eye_height_mm, phoneme, prev_phoneme, next_phoneme, segment_pos, "
+                     "at_centre, discarded, reason FROM frames",
+                     -1, &st, nullptr);
+  auto text = [&](int c) { return std::string(reinterpret_cast<const char*>(sqlite3_column_text(st, c))); };
+  while (sqlite3_step(st) == SQLITE_ROW) {
+    OldFrame f;
+    f.sentence = text(1), f.frame = sqlite3_column_int64(st, 2), f.time = sqlite3_column_double(st, 3);
+    for (int c = 4; c <= 14; ++c)
+      f.values.push_back(sqlite3_column_type(st, c) == SQLITE_NULL ? NAN : sqlite3_column_double(st, c));
+    f.phoneme = text(15), f.previous = text(16), f.next = text(17), f.position = sqlite3_column_double(st, 18);
+    f.centre = sqlite3_column_int(st, 19) != 0, f.discarded = sqlite3_column_int(st, 20) != 0, f.reason = text(21);
+    out[sqlite3_column_int64(st, 0)] = f;
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return out;
+}
+
 int manifestVersion(const fs::path& model) {
   return nlohmann::json::parse(test::readBytes(model / "model.json")).at("version").get<int>();
 }
@@ -117,7 +162,8 @@ TEST(UpgradeTest, AnUpgradedModelKeepsEverySamplesIndexAndItsCoefficientsWithinT
   EXPECT_EQ(manifestVersion(m), ModelDatabase::kVersion);
 
   ModelDatabase db = ModelDatabase::open(m);
-  // Each coefficient's range in its sentence: the quantization step is range / kLevels.
+  // Each coefficient's range in its sentence: the quantization step of a part's coefficients is
+  // the widest one's range / kLevels.
   std::map<std::pair<std::string, std::string>, std::vector<std::pair<float, float>>> ranges;
   for (const auto& [key, s] : before) {
     auto& rg = ranges[{key.first, s.sentence}];
@@ -143,8 +189,9 @@ TEST(UpgradeTest, AnUpgradedModelKeepsEverySamplesIndexAndItsCoefficientsWithinT
       auto it = row.find(key.second);
       if (it == row.end()) continue;  // a discarded frame has no features row
       const auto& rg = ranges[{part.name, s.sentence}];
+      double step = 0;
+      for (const auto& [lo, hi] : rg) step = std::max(step, double(hi - lo) / kLevels);
       for (size_t c = 0; c < s.pca.size(); ++c) {
-        const double step = (rg[c].second - rg[c].first) / kLevels;
         EXPECT_NEAR(f.rows[it->second][4 + c], s.pca[c], step / 2 + 1e-4 * std::abs(s.pca[c]) + 1e-6)
             << part.name << " frame " << key.second << " coefficient " << c;
       }
@@ -159,6 +206,85 @@ TEST(UpgradeTest, AnUpgradedModelKeepsEverySamplesIndexAndItsCoefficientsWithinT
 
   const UpgradeModelResult again = upgradeModel(m, {}, np);
   EXPECT_FALSE(again.upgraded);
+}
+
+TEST(UpgradeTest, EveryFrameOfVersionsOneAndTwoIsKeptWithinItsQuanta) {
+  for (int version : {1, 2}) {
+    SCOPED_TRACE("version " + std::to_string(version));
+    test::TempDir dir;
+    const fs::path m = copyOld(dir, "old", version);
+    // Two frames discarded, as a technician's scrubbing leaves them.
+    runSql(m / "catalog.sqlite",
+           "UPDATE frames SET discarded = 1, reason = 'laugh' WHERE id IN (SELECT id FROM frames ORDER BY id LIMIT 2 "
+           "OFFSET 5)");
+    const auto before = oldFrames(m / "catalog.sqlite");
+    ASSERT_GT(before.size(), 10u);
+    NullProgress np;
+    const UpgradeModelResult r = upgradeModel(m, {}, np);
+    EXPECT_EQ(r.fromVersion, version);
+    EXPECT_EQ(r.frames, static_cast<int64_t>(before.size()));
+    if (version == 2) EXPECT_EQ(r.samples, 63);  // its blocks (mouth and eyes, 21 frames) coded again
+    const ModelDatabase db = ModelDatabase::open(m);
+    const std::vector<ModelFrame> frames = db.frames();
+    ASSERT_EQ(frames.size(), before.size());
+    int centres = 0, discarded = 0;
+    for (const ModelFrame& f : frames) {
+      ASSERT_TRUE(before.count(f.id)) << f.id;
+      const OldFrame& o = before.at(f.id);
+      EXPECT_EQ(f.sentence, o.sentence);
+      EXPECT_EQ(f.frame, o.frame);
+      EXPECT_NEAR(f.time, o.time, kTimeQuantum / 2 + 1e-12);
+      const double now[] = {f.pose.rotationDeg.x,   f.pose.rotationDeg.y,
+                            f.pose.rotationDeg.z,   f.pose.translationMm.x,
+                            f.pose.translationMm.y, f.pose.translationMm.z,
+                            f.mouthWidthMm,         f.upperLipMm,
+                            f.lowerLipMm,           f.openingMm,
+                            f.eyeHeightMm};
+      for (size_t c = 0; c < o.values.size(); ++c) {
+        if (std::isnan(o.values[c])) {
+          EXPECT_TRUE(std::isnan(now[c])) << "frame " << f.id << " value " << c;
+        } else {
+          EXPECT_NEAR(now[c], o.values[c], kValueQuantum / 2 + 1e-9) << "frame " << f.id << " value " << c;
+        }
+      }
+      EXPECT_EQ(phonemeName(f.phoneme), o.phoneme);
+      EXPECT_EQ(phonemeName(f.previous), o.previous);
+      EXPECT_EQ(phonemeName(f.next), o.next);
+      EXPECT_NEAR(f.segmentPosition, o.position, kPositionStep / 2 + 1e-9);
+      EXPECT_EQ(f.atCentre, o.centre);
+      EXPECT_EQ(f.discarded, o.discarded);
+      EXPECT_EQ(f.reason, o.discarded ? o.reason : std::string());
+      centres += o.centre && !o.discarded;
+      discarded += o.discarded;
+    }
+    EXPECT_EQ(discarded, 2);
+    EXPECT_EQ(db.statistics().discarded, 2);
+    // The kept frames at segment centres, which the viseme distances count.
+    const VisemeDistanceMatrix d = db.visemeDistanceMatrix();
+    EXPECT_EQ(std::accumulate(d.samples.begin(), d.samples.end(), 0), centres);
+    EXPECT_TRUE(ModelDatabase::checkCatalog(m).empty());
+  }
+}
+
+TEST(UpgradeTest, ADamagedFrameBlockIsAClearErrorWhenRead) {
+  test::TempDir dir;
+  const fs::path m = copyOld(dir, "cut", 2);
+  NullProgress np;
+  upgradeModel(m, {}, np);
+  for (const char* damage : {"UPDATE frame_blocks SET data = substr(data, 1, 12)",
+                             "UPDATE frame_blocks SET last_id = last_id + 3", "UPDATE frame_blocks SET frames = 1"}) {
+    const fs::path c = dir / "c";
+    fs::remove_all(c);
+    fs::copy(m, c, fs::copy_options::recursive);
+    runSql(c / "catalog.sqlite", damage);
+    try {
+      ModelDatabase::open(c).frames();
+      FAIL() << "read a damaged frame block: " << damage;
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find("frame block of sentence"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("catalog.sqlite"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(UpgradeTest, AnUpgradeCutShortBeforeTheManifestIsFinishedByTheNext) {

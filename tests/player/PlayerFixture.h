@@ -27,15 +27,15 @@ using core::TalkingHead;
 
 /// A 640x480 virtual-talent model of 12 sentences and a smile with the truth as analysis (v3: the
 /// frames' sound stored; v4: the mouth part down past the chin; v5: its grain measured; v6: bicubic samples; v7: the
-/// recordings' light). CTest runs each test in its own process: the first one builds it under the build folder
-/// (atomically, under a lock), the others open it.
+/// recordings' light; v11: catalog version 3). CTest runs each test in its own process: the first one builds it under
+/// the build folder (atomically, under a lock), the others open it.
 struct Fixture {
   test::TempDir dir;  // what the tests write
   HeadModel head = core::buildGenericHead();
   std::filesystem::path session, model;
   std::unique_ptr<TalkingHead> th;
   Fixture() {
-    const std::filesystem::path cache = cachedFixture("player-talent-v8", [&](const std::filesystem::path& work) {
+    const std::filesystem::path cache = cachedFixture("player-talent-v11", [&](const std::filesystem::path& work) {
       TalentRecordOptions ro;
       ro.seed = 11;
       NullProgress np;

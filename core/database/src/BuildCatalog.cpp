@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "BuildStages.h"
+#include "FrameBlocks.h"
 #include "SampleBlocks.h"
 #include "Sqlite.h"
 #include "thead/base/Error.h"
@@ -102,13 +103,14 @@ struct FrameRows {
   explicit FrameRows(sql::Database& db)
       : expression(
             db.prepare("INSERT OR REPLACE INTO expressions(part, name, sentence, duration_s) VALUES (?, ?, ?, ?)")),
-        segment(db.prepare("INSERT INTO segments(sentence, idx, phoneme, begin_s, end_s) VALUES (?, ?, ?, ?, ?)")),
-        frame(db.prepare(
-            "INSERT INTO frames(sentence, frame, time_s, rx, ry, rz, tx, ty, tz, mouth_width_mm, upper_lip_mm, "
-            "lower_lip_mm, eye_height_mm, confidence, discarded, reason, opening_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, "
-            "?, "
-            "?, ?, ?, ?, ?, ?, ?, ?)")) {}
-  sql::Statement expression, segment, frame;
+        segment(db.prepare("INSERT INTO segments(sentence, idx, phoneme, begin_us, end_us) VALUES (?, ?, ?, ?, ?)")),
+        discard(db.prepare("INSERT INTO discards(id, reason) VALUES (?, ?)")) {
+    auto q = db.prepare("SELECT COALESCE(MAX(last_id), 0) FROM frame_blocks");
+    q.step();
+    nextId = q.integer(0) + 1;
+  }
+  sql::Statement expression, segment, discard;
+  int64_t nextId = 1;  ///< the next frame's id
 };
 
 /// The catalog's meta table: version, viseme level, session, creation time, camera.
@@ -155,8 +157,8 @@ void writeSentenceFrames(sql::Database& db, FrameRows& rows, Archives& ar, const
     rows.segment.bind(1, id)
         .bind(2, static_cast<int64_t>(i))
         .bind(3, phonemeName(e.segments[i].phoneme))
-        .bind(4, e.segments[i].range.begin.count())
-        .bind(5, e.segments[i].range.end.count())
+        .bind(4, catalog::segmentMicros(e.segments[i].range.begin.count()))
+        .bind(5, catalog::segmentMicros(e.segments[i].range.end.count()))
         .run();
   const std::vector<char> outliers = poseOutliers(e.frames, options.poseOutlierDeg);
   // A sentence recorded as an expression (§3.4.6): an expression segment, its frames kept out
@@ -183,21 +185,20 @@ void writeSentenceFrames(sql::Database& db, FrameRows& rows, Archives& ar, const
   std::vector<std::vector<catalog::SampleRow>> blocks(plans.size());  // the sentence's samples of each part
   std::vector<int64_t> soundIds;
   std::vector<std::vector<float>> soundRows;
+  std::vector<catalog::FrameRow> frameRows;
   for (size_t i = 0; i < e.frames.size(); ++i) {
     const ExtractedFrame& f = e.frames[i];
-    rows.frame.bind(1, id).bind(2, f.frame).bind(3, f.time);
-    for (int c = 0; c < 6; ++c) rows.frame.bind(4 + c, f.pose[c]);
-    auto val = [&](int col, double v) {
-      if (std::isfinite(v))
-        rows.frame.bind(col, v);
-      else
-        rows.frame.bindNull(col);
-    };
-    val(10, f.widthMm), val(11, f.upperMm), val(12, f.lowerMm), val(13, f.eyeMm), val(17, f.openingMm);
-    rows.frame.bind(14, f.confidence).bind(15, outliers[i] || expression ? 1 : 0);
-    rows.frame.bind(16, expression ? expressionReason : outliers[i] ? "pose outlier (found by build-db)" : "").run();
+    catalog::FrameRow fr;
+    fr.id = rows.nextId++, fr.frame = f.frame, fr.time = f.time;
+    for (int c = 0; c < 6; ++c) fr.values[c] = f.pose[c];
+    fr.values[catalog::kMouthWidth] = f.widthMm, fr.values[catalog::kUpperLip] = f.upperMm;
+    fr.values[catalog::kLowerLip] = f.lowerMm, fr.values[catalog::kOpening] = f.openingMm;
+    fr.values[catalog::kEyeHeight] = f.eyeMm, fr.values[catalog::kConfidence] = f.confidence;
+    if (outliers[i] || expression)
+      rows.discard.bind(1, fr.id).bind(2, expression ? expressionReason : "pose outlier (found by build-db)").run();
+    frameRows.push_back(fr);
     report.poseOutliers += outliers[i];
-    const int64_t frameId = db.lastInsertId();
+    const int64_t frameId = fr.id;
     if (i < sound.size()) soundIds.push_back(frameId), soundRows.emplace_back(sound[i].begin(), sound[i].end());
     for (size_t k = 0; k < plans.size(); ++k) {
       const ExtractedSample& s = e.parts[k][i];
@@ -217,6 +218,7 @@ void writeSentenceFrames(sql::Database& db, FrameRows& rows, Archives& ar, const
   for (size_t k = 0; k < plans.size(); ++k)
     if (!blocks[k].empty()) catalog::writeSampleBlock(db, plans[k].name, id, blocks[k], !plans[k].normalized);
   catalog::writeAcousticBlock(db, id, soundIds, soundRows);
+  catalog::writeFrameBlock(db, id, frameRows);
   catalog::relabelSentence(db, id);
   report.frames += static_cast<int64_t>(e.frames.size());
 }
@@ -310,6 +312,7 @@ nlohmann::ordered_json writeCatalog(const BuildModelInputs& in, const std::vecto
   sql::Database db(in.model / ModelDatabase::kCatalogName, true);
   sql::Transaction tx(db);
   db.exec(catalog::kSchema);
+  db.exec(catalog::kFrameTables);
   writeMeta(db, in, options);
   writeSentenceRows(db, in, all);
   Archives archives(in, plans);

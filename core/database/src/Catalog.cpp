@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "FrameBlocks.h"
 #include "SampleBlocks.h"
 #include "thead/base/Error.h"
 #include "thead/phonetics/VisemeHierarchy.h"
@@ -49,82 +50,74 @@ std::vector<FrameLabel> labelFrames(const std::vector<Segment>& segments, const 
 void relabelSentence(sql::Database& db, const std::string& sentence) {
   std::vector<Segment> segs;
   {
-    auto q = db.prepare("SELECT phoneme, begin_s, end_s FROM segments WHERE sentence = ? ORDER BY idx");
+    auto q = db.prepare("SELECT phoneme, begin_us, end_us FROM segments WHERE sentence = ? ORDER BY idx");
     q.bind(1, sentence);
     while (q.step()) {
       auto p = phonemeFromName(q.text(0));
-      segs.push_back({p.value_or(Phoneme::Sil), TimeRange{Seconds(q.real(1)), Seconds(q.real(2))}});
+      segs.push_back({p.value_or(Phoneme::Sil),
+                      TimeRange{Seconds(segmentSeconds(q.integer(1))), Seconds(segmentSeconds(q.integer(2)))}});
     }
   }
-  std::vector<int64_t> ids;
+  FrameBlockReader reader(db);
+  std::vector<FrameRow> rows = reader.sentence(sentence);
   std::vector<double> times;
-  {
-    auto q = db.prepare("SELECT id, time_s FROM frames WHERE sentence = ? ORDER BY frame");
-    q.bind(1, sentence);
-    while (q.step()) ids.push_back(q.integer(0)), times.push_back(q.real(1));
-  }
-  auto labels = labelFrames(segs, times);
-  auto u = db.prepare(
-      "UPDATE frames SET phoneme = ?, prev_phoneme = ?, next_phoneme = ?, segment_pos = ?, at_centre = ? WHERE id = ?");
-  for (size_t i = 0; i < ids.size(); ++i) {
+  for (const FrameRow& f : rows) times.push_back(f.time);
+  const std::vector<FrameLabel> labels = labelFrames(segs, times);
+  for (size_t i = 0; i < rows.size(); ++i) {
     const FrameLabel& l = labels[i];
-    u.bind(1, phonemeName(l.phoneme)).bind(2, phonemeName(l.previous)).bind(3, phonemeName(l.next));
-    u.bind(4, l.position).bind(5, l.atCentre ? 1 : 0).bind(6, ids[i]).run();
+    rows[i].phoneme = l.phoneme, rows[i].previous = l.previous, rows[i].next = l.next;
+    rows[i].segmentPosition = l.position, rows[i].atCentre = l.atCentre;
   }
+  writeFrameBlock(db, sentence, rows);
 }
 
 namespace {
 
-constexpr const char* kFeatureColumns =
-    "SELECT id, mouth_width_mm, upper_lip_mm, lower_lip_mm, opening_mm, phoneme, at_centre FROM frames ";
-
-/// Appends a frame row of a feature query (kFeatureColumns) with its sample's PCA coefficients to f.
-void appendFeatureRow(sql::Statement& q, const std::vector<float>& pca, LabelledFeatures& f) {
+/// Appends a kept frame's features (its geometry, kFrameValue order) with its sample's PCA
+/// coefficients to f.
+void appendFeatureRow(const FrameRow& frame, const std::vector<float>& pca, LabelledFeatures& f) {
   if (f.names.empty()) {
     f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm"};
     for (size_t i = 0; i < pca.size(); ++i) f.names.push_back("pca_" + std::to_string(i + 1));
   }
   std::vector<float> row;
   row.reserve(f.names.size());
-  for (int c = 1; c <= 4; ++c) row.push_back(static_cast<float>(q.isNull(c) ? NAN : q.real(c)));
+  for (int c : {kMouthWidth, kUpperLip, kLowerLip, kOpening}) row.push_back(static_cast<float>(frame.values[c]));
   row.insert(row.end(), pca.begin(), pca.begin() + std::min(pca.size(), f.names.size() - 4));
   row.resize(f.names.size(), 0.f);
   f.rows.push_back(std::move(row));
-  f.phonemes.push_back(phonemeFromName(q.text(5)).value_or(Phoneme::Sil));
-  f.atCentre.push_back(q.integer(6) ? 1 : 0);
-  f.frameIds.push_back(q.integer(0));
+  f.phonemes.push_back(frame.phoneme);
+  f.atCentre.push_back(frame.atCentre ? 1 : 0);
+  f.frameIds.push_back(frame.id);
 }
 
 /// Appends the kept frames a block of samples holds, with their coefficients, by frame id.
-void appendBlock(sql::Statement& frames, const BlockRead& b, LabelledFeatures& f) {
-  frames.bind(1, b.place.firstFrame).bind(2, b.place.lastFrame);
+void appendBlock(sql::Database& db, FrameBlockReader& frames, const BlockRead& b, LabelledFeatures& f) {
+  const std::vector<FrameRow>& rows = frames.sentence(b.sentence);
+  if (rows.empty()) return;
+  const std::map<int64_t, std::string> discards = readDiscards(db, rows.front().id, rows.back().id);
   size_t r = 0;
-  while (frames.step()) {
-    const int64_t id = frames.integer(0);
-    while (r < b.rows.size() && b.rows[r].frameId < id) ++r;
-    if (r < b.rows.size() && b.rows[r].frameId == id) appendFeatureRow(frames, b.rows[r].pca, f);
+  for (const FrameRow& frame : rows) {
+    if (frame.id < b.place.firstFrame || frame.id > b.place.lastFrame || discards.count(frame.id)) continue;
+    while (r < b.rows.size() && b.rows[r].frameId < frame.id) ++r;
+    if (r < b.rows.size() && b.rows[r].frameId == frame.id) appendFeatureRow(frame, b.rows[r].pca, f);
   }
-  frames.reset();
 }
 
 }  // namespace
 
 LabelledFeatures loadFeatures(sql::Database& db, const std::string& part) {
   LabelledFeatures f;
-  auto frames = db.prepare(std::string(kFeatureColumns) + "WHERE id BETWEEN ? AND ? AND discarded = 0 ORDER BY id");
-  forEachSampleBlock(db, part, true, [&](const BlockRead& b) { appendBlock(frames, b, f); });
+  FrameBlockReader frames(db);
+  forEachSampleBlock(db, part, true, [&](const BlockRead& b) { appendBlock(db, frames, b, f); });
   if (f.names.empty()) f.names = {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm"};
   return f;
 }
 
 LabelledFeatures loadFeatures(sql::Database& db, const std::string& part, const std::vector<std::string>& sentences) {
   LabelledFeatures f;
-  auto frames = db.prepare(std::string(kFeatureColumns) +
-                           "WHERE id BETWEEN ? AND ? AND discarded = 0 AND sentence = ? ORDER BY id");
-  for (const BlockRead& b : readSampleBlocksOf(db, part, sentences)) {
-    frames.bind(3, b.sentence);
-    appendBlock(frames, b, f);
-  }
+  FrameBlockReader frames(db);
+  for (const BlockRead& b : readSampleBlocksOf(db, part, sentences)) appendBlock(db, frames, b, f);
   return f;
 }
 
@@ -166,8 +159,6 @@ void ensureDerivedState(sql::Database& db) {
       "min_class INTEGER NOT NULL, counts BLOB NOT NULL);"
       "CREATE TABLE IF NOT EXISTS centre_medians(phoneme TEXT PRIMARY KEY, samples INTEGER NOT NULL, threshold "
       "INTEGER NOT NULL, medians BLOB);"
-      "CREATE INDEX IF NOT EXISTS frames_centre_sample ON frames(phoneme, ((id * 2654435761) & 4294967295)) WHERE "
-      "at_centre = 1 AND discarded = 0;"
       "CREATE TRIGGER IF NOT EXISTS feature_weights_rewritten AFTER DELETE ON feature_weights BEGIN DELETE FROM "
       "feature_statistics; DELETE FROM centre_medians; END;");
 }
@@ -246,17 +237,19 @@ CentreMedians readMedians(sql::Database& db) {
 }
 
 /// The features of a phoneme's kept frames at segment centres that its medians take (centreHash,
-/// kMaxCentreFrames), through the frames_centre_sample index.
+/// kMaxCentreFrames), through centre_frames.
 LabelledFeatures centreRows(sql::Database& db, Phoneme p) {
   LabelledFeatures f;
-  auto q = db.prepare(std::string(kFeatureColumns) +
-                      "WHERE phoneme = ? AND at_centre = 1 AND discarded = 0 ORDER BY ((id * 2654435761) & "
-                      "4294967295) LIMIT ?");
+  auto q = db.prepare("SELECT id FROM centre_frames WHERE phoneme = ? ORDER BY hash, id LIMIT ?");
   q.bind(1, phonemeName(p)).bind(2, kMaxCentreFrames);
   SampleBlockReader mouth(db, "mouth");
-  while (q.step())
-    if (const std::optional<SampleRow> r = mouth.find(q.integer(0), true))
-      appendFeatureRow(q, r->pca, f);  // (a frame without a mouth sample takes no part)
+  FrameBlockReader frames(db);
+  while (q.step()) {
+    const std::optional<FrameRow> frame = frames.find(q.integer(0));
+    if (!frame) continue;
+    if (const std::optional<SampleRow> r = mouth.find(frame->id, true))
+      appendFeatureRow(*frame, r->pca, f);  // (a frame without a mouth sample takes no part)
+  }
   return f;
 }
 

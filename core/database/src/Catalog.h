@@ -2,6 +2,8 @@
 // Internal: the catalog schema, frame labelling from phoneme segments, and the recomputation of
 // what depends on labels and discards -- shared by the builder and the scrubbing edits.
 
+#include <cmath>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -17,13 +19,7 @@ inline constexpr const char* kSchema = R"SQL(
 CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE sentences(id TEXT PRIMARY KEY, ord INTEGER NOT NULL, transcript TEXT, frames INTEGER, fps REAL, used INTEGER);
 CREATE TABLE segments(sentence TEXT NOT NULL REFERENCES sentences(id), idx INTEGER NOT NULL, phoneme TEXT NOT NULL,
-                      begin_s REAL NOT NULL, end_s REAL NOT NULL, PRIMARY KEY(sentence, idx));
-CREATE TABLE frames(id INTEGER PRIMARY KEY, sentence TEXT NOT NULL REFERENCES sentences(id), frame INTEGER NOT NULL,
-                    time_s REAL, rx REAL, ry REAL, rz REAL, tx REAL, ty REAL, tz REAL, mouth_width_mm REAL,
-                    upper_lip_mm REAL, lower_lip_mm REAL, opening_mm REAL, eye_height_mm REAL, confidence REAL,
-                    phoneme TEXT, prev_phoneme TEXT, next_phoneme TEXT, segment_pos REAL, at_centre INTEGER,
-                    discarded INTEGER NOT NULL DEFAULT 0, reason TEXT NOT NULL DEFAULT '');
-CREATE INDEX frames_by_sentence ON frames(sentence, frame);
+                      begin_us INTEGER NOT NULL, end_us INTEGER NOT NULL, PRIMARY KEY(sentence, idx)) WITHOUT ROWID;
 CREATE TABLE parts(name TEXT PRIMARY KEY, normalized INTEGER, width INTEGER, height INTEGER, px_per_mm REAL,
                    origin_x REAL, origin_y REAL, offset_x REAL, offset_y REAL, codec TEXT, chroma444 INTEGER, archive TEXT,
                    samples INTEGER, bytes INTEGER, pca_components INTEGER, pca_variance REAL, mean_psnr REAL,
@@ -44,7 +40,11 @@ CREATE TABLE acoustic_blocks(sentence TEXT PRIMARY KEY REFERENCES sentences(id),
                              data BLOB NOT NULL);
 CREATE TABLE history(id INTEGER PRIMARY KEY, time TEXT NOT NULL, operation TEXT NOT NULL, description TEXT,
                      params TEXT NOT NULL, undo TEXT NOT NULL, undone INTEGER NOT NULL DEFAULT 0);
-)SQL";
+)SQL";  // (and the frame tables: FrameBlocks.h, kFrameTables)
+
+/// A segment time as the catalog keeps it: whole microseconds.
+inline int64_t segmentMicros(double seconds) { return static_cast<int64_t>(std::llround(seconds * 1e6)); }
+inline double segmentSeconds(int64_t micros) { return static_cast<double>(micros) / 1e6; }
 
 struct Segment {
   Phoneme phoneme = Phoneme::Sil;

@@ -1,8 +1,11 @@
 #include "thead/database/ModelDatabase.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <set>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -13,7 +16,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "BlockCoding.h"
 #include "Catalog.h"
+#include "FrameBlocks.h"
 #include "SampleBlocks.h"
 #include "Sqlite.h"
 #include "thead/base/Error.h"
@@ -244,27 +249,41 @@ struct ModelDatabase::Impl {
   nlohmann::json setDiscarded(const std::string& sentence, FrameRange r, bool discarded, const std::string& reason,
                               int64_t* changed) {
     nlohmann::json before = nlohmann::json::array();
-    auto q = db.prepare("SELECT id, discarded, reason FROM frames WHERE sentence = ? AND frame BETWEEN ? AND ?");
-    q.bind(1, sentence).bind(2, r.first).bind(3, r.last);
-    while (q.step()) before.push_back({q.integer(0), q.integer(1), q.text(2)});
-    auto u = db.prepare("UPDATE frames SET discarded = ?, reason = ? WHERE sentence = ? AND frame BETWEEN ? AND ?");
-    u.bind(1, discarded ? 1 : 0)
-        .bind(2, discarded ? reason : std::string())
-        .bind(3, sentence)
-        .bind(4, r.first)
-        .bind(5, r.last)
-        .run();
+    catalog::FrameBlockReader reader(db);
+    const std::vector<catalog::FrameRow> rows = reader.sentence(sentence, false);
+    if (!rows.empty()) {
+      const std::map<int64_t, std::string> discards = catalog::readDiscards(db, rows.front().id, rows.back().id);
+      for (const catalog::FrameRow& f : rows) {
+        if (f.frame < r.first || f.frame > r.last) continue;
+        auto it = discards.find(f.id);
+        before.push_back({f.id, it != discards.end() ? 1 : 0, it != discards.end() ? it->second : std::string()});
+        setDiscard(f.id, discarded, reason);
+      }
+      catalog::refreshCentreFrames(db, rows);
+    }
     *changed = static_cast<int64_t>(before.size());
     return before;
   }
 
+  /// A frame's discard state: kept, or discarded for a reason.
+  void setDiscard(int64_t id, bool discarded, const std::string& reason) {
+    auto u = db.prepare(discarded ? "INSERT OR REPLACE INTO discards(id, reason) VALUES (?, ?)"
+                                  : "DELETE FROM discards WHERE id = ?");
+    u.bind(1, id);
+    if (discarded) u.bind(2, reason);
+    u.run();
+  }
+
   void restoreStates(const nlohmann::json& states) {
-    auto u = db.prepare("UPDATE frames SET discarded = ?, reason = ? WHERE id = ?");
-    for (const auto& s : states)
-      u.bind(1, jsonWhole<int64_t>(s.at(1)))
-          .bind(2, s.at(2).get<std::string>())
-          .bind(3, jsonWhole<int64_t>(s.at(0)))
-          .run();
+    std::set<std::string> sentences;
+    catalog::FrameBlockReader reader(db);
+    for (const auto& s : states) {
+      const int64_t id = jsonWhole<int64_t>(s.at(0));
+      setDiscard(id, jsonWhole<int64_t>(s.at(1)) != 0, s.at(2).get<std::string>());
+      std::string sentence;
+      if (reader.find(id, &sentence)) sentences.insert(sentence);
+    }
+    for (const std::string& sentence : sentences) catalog::refreshCentreFrames(db, reader.sentence(sentence, false));
   }
 
   void checkSentence(const std::string& sentence) {
@@ -275,10 +294,10 @@ struct ModelDatabase::Impl {
 
   /// Moves a boundary; returns the old time. Throws DataError for an index or time out of range.
   double setBoundary(const std::string& sentence, int index, double time) {
-    auto q = db.prepare("SELECT idx, begin_s, end_s FROM segments WHERE sentence = ? AND idx IN (?, ?) ORDER BY idx");
+    auto q = db.prepare("SELECT idx, begin_us, end_us FROM segments WHERE sentence = ? AND idx IN (?, ?) ORDER BY idx");
     q.bind(1, sentence).bind(2, index).bind(3, index + 1);
     std::vector<std::array<double, 2>> seg;
-    while (q.step()) seg.push_back({q.real(1), q.real(2)});
+    while (q.step()) seg.push_back({catalog::segmentSeconds(q.integer(1)), catalog::segmentSeconds(q.integer(2))});
     if (seg.size() != 2)
       throw DataError("sentence \"" + sentence + "\" has no boundary " + std::to_string(index) + " (between segments " +
                       std::to_string(index) + " and " + std::to_string(index + 1) + ")");
@@ -289,10 +308,10 @@ struct ModelDatabase::Impl {
     if (!(time > seg[0][0] + minDur && time < seg[1][1] - minDur))
       throw DataError("the new boundary time must lie inside the two segments (" + std::to_string(seg[0][0]) + " to " +
                       std::to_string(seg[1][1]) + " s)");
-    auto u1 = db.prepare("UPDATE segments SET end_s = ? WHERE sentence = ? AND idx = ?");
-    u1.bind(1, time).bind(2, sentence).bind(3, index).run();
-    auto u2 = db.prepare("UPDATE segments SET begin_s = ? WHERE sentence = ? AND idx = ?");
-    u2.bind(1, time).bind(2, sentence).bind(3, index + 1).run();
+    auto u1 = db.prepare("UPDATE segments SET end_us = ? WHERE sentence = ? AND idx = ?");
+    u1.bind(1, catalog::segmentMicros(time)).bind(2, sentence).bind(3, index).run();
+    auto u2 = db.prepare("UPDATE segments SET begin_us = ? WHERE sentence = ? AND idx = ?");
+    u2.bind(1, catalog::segmentMicros(time)).bind(2, sentence).bind(3, index + 1).run();
     catalog::relabelSentence(db, sentence);
     return seg[0][1];
   }
@@ -431,36 +450,52 @@ const ModelPart& ModelDatabase::part(const std::string& name) const {
   throw DataError("the model has no part \"" + name + "\"");
 }
 
+namespace {
+
+ModelFrame modelFrame(const std::string& sentence, const catalog::FrameRow& r,
+                      const std::map<int64_t, std::string>& discards) {
+  using namespace catalog;
+  ModelFrame f;
+  f.id = r.id;
+  f.sentence = sentence;
+  f.frame = r.frame;
+  f.time = r.time;
+  f.pose.rotationDeg = {r.values[kRx], r.values[kRy], r.values[kRz]};
+  f.pose.translationMm = {r.values[kTx], r.values[kTy], r.values[kTz]};
+  f.mouthWidthMm = r.values[kMouthWidth], f.upperLipMm = r.values[kUpperLip], f.lowerLipMm = r.values[kLowerLip];
+  f.openingMm = r.values[kOpening], f.eyeHeightMm = r.values[kEyeHeight];
+  f.phoneme = r.phoneme, f.previous = r.previous, f.next = r.next;
+  f.segmentPosition = r.segmentPosition;
+  f.atCentre = r.atCentre;
+  auto it = discards.find(r.id);
+  f.discarded = it != discards.end();
+  if (f.discarded) f.reason = it->second;
+  return f;
+}
+
+}  // namespace
+
 std::vector<ModelFrame> ModelDatabase::frames(const std::string& sentence) const {
   std::vector<ModelFrame> out;
-  std::string sqlText =
-      "SELECT f.id, f.sentence, f.frame, f.time_s, f.rx, f.ry, f.rz, f.tx, f.ty, f.tz, f.mouth_width_mm, "
-      "f.upper_lip_mm, "
-      "f.lower_lip_mm, f.eye_height_mm, f.phoneme, f.prev_phoneme, f.next_phoneme, f.segment_pos, f.at_centre, "
-      "f.discarded, "
-      "f.reason, f.opening_mm FROM frames f JOIN sentences s ON s.id = f.sentence";
-  sqlText += sentence.empty() ? " ORDER BY s.ord, f.frame" : " WHERE f.sentence = ? ORDER BY f.frame";
-  auto q = impl_->db.prepare(sqlText);
-  if (!sentence.empty()) q.bind(1, sentence);
-  auto ph = [](const std::string& n) { return phonemeFromName(n).value_or(Phoneme::Sil); };
-  while (q.step()) {
-    ModelFrame f;
-    f.id = q.integer(0);
-    f.sentence = q.text(1);
-    f.frame = q.integer(2);
-    f.time = q.real(3);
-    f.pose.rotationDeg = {q.real(4), q.real(5), q.real(6)};
-    f.pose.translationMm = {q.real(7), q.real(8), q.real(9)};
-    auto num = [&](int c) { return q.isNull(c) ? NAN : q.real(c); };
-    f.mouthWidthMm = num(10), f.upperLipMm = num(11), f.lowerLipMm = num(12), f.eyeHeightMm = num(13);
-    f.phoneme = ph(q.text(14)), f.previous = ph(q.text(15)), f.next = ph(q.text(16));
-    f.segmentPosition = q.real(17);
-    f.atCentre = q.integer(18) != 0;
-    f.discarded = q.integer(19) != 0;
-    f.reason = q.text(20);
-    f.openingMm = q.isNull(21) ? NAN : q.real(21);
-    out.push_back(std::move(f));
+  auto& db = impl_->db;
+  if (!sentence.empty()) {
+    catalog::FrameBlockReader reader(db);
+    const std::vector<catalog::FrameRow>& rows = reader.sentence(sentence);
+    if (rows.empty()) return out;
+    const std::map<int64_t, std::string> discards = catalog::readDiscards(db, rows.front().id, rows.back().id);
+    for (const auto& r : rows) out.push_back(modelFrame(sentence, r, discards));
+    return out;
   }
+  {
+    auto q = db.prepare("SELECT COALESCE(SUM(frames), 0) FROM frame_blocks");
+    q.step();
+    out.reserve(static_cast<size_t>(std::clamp<int64_t>(q.integer(0), 0, int64_t(1) << 28)));
+  }
+  const std::map<int64_t, std::string> discards = catalog::readDiscards(db, 0, catalog::kMaxId);
+  catalog::forEachFrameBlock(
+      db, true, [&](const std::string& s, const catalog::FramePlace&, std::vector<catalog::FrameRow>& rows) {
+        for (const auto& r : rows) out.push_back(modelFrame(s, r, discards));
+      });
   return out;
 }
 
@@ -483,8 +518,7 @@ VisemeDistanceMatrix ModelDatabase::visemeDistanceMatrix() const {
     auto a = phonemeFromName(q.text(0)), b = phonemeFromName(q.text(1));
     if (a && b) m.d[index(*a)][index(*b)] = static_cast<float>(q.real(2));
   }
-  auto c =
-      impl_->db.prepare("SELECT phoneme, COUNT(*) FROM frames WHERE at_centre = 1 AND discarded = 0 GROUP BY phoneme");
+  auto c = impl_->db.prepare("SELECT phoneme, COUNT(*) FROM centre_frames GROUP BY phoneme");
   while (c.step())
     if (auto p = phonemeFromName(c.text(0))) m.samples[index(*p)] = static_cast<int>(c.integer(1));
   return m;
@@ -495,23 +529,26 @@ std::vector<int64_t> ModelDatabase::candidates(Phoneme viseme) const {
   std::vector<int64_t> out;
   const VisemeHierarchy& vh = VisemeHierarchy::builtin();
   const std::string wanted(vh.className(std::clamp(level, 0, vh.levelCount() - 1), viseme));
-  std::vector<std::string> phonemes;  // the phonemes of the class, as the frames name them
+  std::array<bool, kPhonemeCount> inClass{};
   for (int p = 0; p < kPhonemeCount; ++p)
-    if (vh.className(std::clamp(level, 0, vh.levelCount() - 1), static_cast<Phoneme>(p)) == wanted)
-      phonemes.emplace_back(phonemeName(static_cast<Phoneme>(p)));
-  std::string sql = "SELECT id FROM frames WHERE discarded = 0 AND phoneme IN (";
-  for (size_t i = 0; i < phonemes.size(); ++i) sql += i ? ", ?" : "?";
-  auto q = impl_->db.prepare(sql + ") ORDER BY id");
-  for (size_t i = 0; i < phonemes.size(); ++i) q.bind(static_cast<int>(i + 1), phonemes[i]);
-  while (q.step()) out.push_back(q.integer(0));
+    inClass[p] = vh.className(std::clamp(level, 0, vh.levelCount() - 1), static_cast<Phoneme>(p)) == wanted;
+  const std::map<int64_t, std::string> discards = catalog::readDiscards(impl_->db, 0, catalog::kMaxId);
+  catalog::forEachFrameBlock(impl_->db, false,
+                             [&](const std::string&, const catalog::FramePlace&, std::vector<catalog::FrameRow>& rows) {
+                               for (const auto& r : rows)
+                                 if (inClass[index(r.phoneme)] && !discards.count(r.id)) out.push_back(r.id);
+                             });
+  std::sort(out.begin(), out.end());
   return out;
 }
 
 std::vector<std::pair<std::string, TimeRange>> ModelDatabase::segments(const std::string& sentence) const {
   std::vector<std::pair<std::string, TimeRange>> out;
-  auto q = impl_->db.prepare("SELECT phoneme, begin_s, end_s FROM segments WHERE sentence = ? ORDER BY idx");
+  auto q = impl_->db.prepare("SELECT phoneme, begin_us, end_us FROM segments WHERE sentence = ? ORDER BY idx");
   q.bind(1, sentence);
-  while (q.step()) out.push_back({q.text(0), TimeRange{Seconds(q.real(1)), Seconds(q.real(2))}});
+  while (q.step())
+    out.push_back({q.text(0), TimeRange{Seconds(catalog::segmentSeconds(q.integer(1))),
+                                        Seconds(catalog::segmentSeconds(q.integer(2)))}});
   return out;
 }
 
@@ -564,15 +601,14 @@ std::map<int64_t, std::vector<float>> ModelDatabase::acoustics() const {
 void ModelDatabase::setAcoustics(const std::map<int64_t, std::vector<float>>& acoustics) {
   sql::Transaction tx(impl_->db);
   impl_->db.exec("DELETE FROM acoustic_blocks");
-  auto sentenceOf = impl_->db.prepare("SELECT sentence FROM frames WHERE id = ?");
+  catalog::FrameBlockReader frames(impl_->db);
   std::map<std::string, std::pair<std::vector<int64_t>, std::vector<std::vector<float>>>> bySentence;
   for (const auto& [id, v] : acoustics) {
-    sentenceOf.bind(1, id);
-    if (!sentenceOf.step())
+    std::string sentence;
+    if (!frames.find(id, &sentence))
       throw DataError("the model has no frame " + std::to_string(id) + " to give acoustics to",
                       ErrorContext::inFile(impl_->db.path()));
-    auto& [ids, vectors] = bySentence[sentenceOf.text(0)];
-    sentenceOf.reset();
+    auto& [ids, vectors] = bySentence[sentence];
     if (!vectors.empty() && vectors.front().size() != v.size())
       throw DataError("the acoustic vectors of a sentence differ in length", ErrorContext::inFile(impl_->db.path()));
     ids.push_back(id), vectors.push_back(v);
@@ -988,7 +1024,7 @@ ModelStatistics ModelDatabase::statistics() const {
     s.sentences = static_cast<int>(q.integer(0));
   }
   {
-    auto q = db.prepare("SELECT COUNT(*), COALESCE(SUM(discarded), 0) FROM frames");
+    auto q = db.prepare("SELECT COALESCE(SUM(frames), 0), (SELECT COUNT(*) FROM discards) FROM frame_blocks");
     q.step();
     s.frames = q.integer(0);
     s.discarded = q.integer(1);
@@ -997,10 +1033,15 @@ ModelStatistics ModelDatabase::statistics() const {
   {
     const VisemeHierarchy& vh = VisemeHierarchy::builtin();
     const int level = std::clamp(s.visemeLevel, 0, vh.levelCount() - 1);
-    auto q = db.prepare("SELECT phoneme, COUNT(*) FROM frames WHERE discarded = 0 GROUP BY phoneme");
-    while (q.step())
-      s.lookupSizes[std::string(vh.className(level, phonemeFromName(q.text(0)).value_or(Phoneme::Sil)))] +=
-          q.integer(1);
+    std::array<int64_t, kPhonemeCount> kept{};
+    const std::map<int64_t, std::string> discards = catalog::readDiscards(db, 0, catalog::kMaxId);
+    catalog::forEachFrameBlock(
+        db, false, [&](const std::string&, const catalog::FramePlace&, std::vector<catalog::FrameRow>& rows) {
+          for (const auto& r : rows)
+            if (!discards.count(r.id)) ++kept[index(r.phoneme)];
+        });
+    for (int p = 0; p < kPhonemeCount; ++p)
+      if (kept[p]) s.lookupSizes[std::string(vh.className(level, static_cast<Phoneme>(p)))] += kept[p];
   }
   s.parts = impl_->parts;
   for (const auto& p : s.parts) s.totalBytes += p.archiveBytes;

@@ -4,109 +4,75 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
+#include "BlockCoding.h"
+#include "RangeCoder.h"
 #include "thead/base/Error.h"
 
 namespace thead::core::catalog {
 
 namespace {
 
-constexpr uint8_t kSamplesFormat = 1, kAcousticsFormat = 1;
-constexpr uint8_t kNanCode = 255;     // a quantized coefficient that is not a number
-constexpr int kLevels = 254;          // codes 0..254 over a coefficient's range in the block
-constexpr uint16_t kNanPsnr = 65535;  // a PSNR that is not a number
+// Format 1 (catalog version 2): each sample's fields as variable-length integers and its
+// coefficients as bytes, each coefficient its own step. Format 2 (version 3): the coefficients of
+// a part share one step (its widest coefficient's range / 254: the same error in the image for
+// each, PCA's basis being orthonormal), and every field is range-coded as its change from the
+// sample before (RangeCoder.h). Both are read; format 2 is written.
+constexpr uint8_t kOldFormat = 1, kSamplesFormat = 2, kAcousticsFormat = 2;
+constexpr int64_t kMaxBlockSamples = int64_t(1) << 20;  // a sentence's: 11.6 hours at 25 fps
+constexpr uint8_t kNanCode = 255;                       // a quantized coefficient that is not a number
+constexpr int kLevels = 254;                            // codes 0..254 over a coefficient's range in the block
+constexpr uint16_t kNanPsnr = 65535;                    // a PSNR that is not a number
 constexpr int64_t kMaxSampleBytes = int64_t(1) << 40;
 constexpr int64_t kMaxCrop = int64_t(1) << 20;
 constexpr uint64_t kMaxComponents = 4096;
-constexpr int64_t kMaxId = int64_t(1) << 53;  // frame ids and ordinals (SQLite rowids of a model)
-
-struct Writer {
-  std::string out;
-  void byte(uint8_t b) { out.push_back(static_cast<char>(b)); }
-  void varint(uint64_t v) {
-    while (v >= 0x80) byte(static_cast<uint8_t>(v | 0x80)), v >>= 7;
-    byte(static_cast<uint8_t>(v));
-  }
-  void signedVarint(int64_t v) { varint((static_cast<uint64_t>(v) << 1) ^ static_cast<uint64_t>(v >> 63)); }
-  void f32(float v) {
-    char b[4];
-    std::memcpy(b, &v, 4);
-    out.append(b, 4);
-  }
-  void u16(uint16_t v) { byte(static_cast<uint8_t>(v)), byte(static_cast<uint8_t>(v >> 8)); }
-};
-
-struct Reader {
-  const uint8_t* p;
-  const uint8_t* end;
-  const std::filesystem::path& catalog;
-  const std::string& what;
-  [[noreturn]] void damaged(const std::string& why) const {
-    throw DataError("the catalog's " + what + " is damaged (" + why + ")", ErrorContext::inFile(catalog));
-  }
-  uint8_t byte() {
-    if (p >= end) damaged("shorter than its rows");
-    return *p++;
-  }
-  uint64_t varint() {
-    uint64_t v = 0;
-    for (int shift = 0; shift < 64; shift += 7) {
-      const uint8_t b = byte();
-      v |= static_cast<uint64_t>(b & 0x7f) << shift;
-      if (!(b & 0x80)) return v;
-    }
-    damaged("a number of more than 64 bits");
-  }
-  int64_t signedVarint() {
-    const uint64_t u = varint();
-    return static_cast<int64_t>(u >> 1) ^ -static_cast<int64_t>(u & 1);
-  }
-  float f32() {
-    if (end - p < 4) damaged("shorter than its header");
-    float v;
-    std::memcpy(&v, p, 4);
-    p += 4;
-    return v;
-  }
-  uint16_t u16() {
-    const uint16_t lo = byte();
-    return static_cast<uint16_t>(lo | (byte() << 8));
-  }
-  const uint8_t* take(size_t n) {
-    if (static_cast<size_t>(end - p) < n) damaged("shorter than its rows");
-    const uint8_t* at = p;
-    p += n;
-    return at;
-  }
-};
 
 /// A coefficient's range in a block: its lowest value and the step between codes.
 struct Scale {
   float lo = 0, step = 0;
 };
 
-std::vector<Scale> scalesOf(const std::vector<const std::vector<float>*>& rows, size_t dims) {
+/// Each coefficient's lowest value and step: its range / kLevels, or when shared the widest
+/// coefficient's range / kLevels for every one.
+std::vector<Scale> scalesOf(const std::vector<const std::vector<float>*>& rows, size_t dims, bool shared) {
   std::vector<Scale> out(dims);
+  float widest = 0;
   for (size_t c = 0; c < dims; ++c) {
     float lo = std::numeric_limits<float>::infinity(), hi = -lo;
     for (const auto* r : rows)
       if (std::isfinite((*r)[c])) lo = std::min(lo, (*r)[c]), hi = std::max(hi, (*r)[c]);
     if (!(lo <= hi)) lo = hi = 0;  // no finite value
     out[c] = {lo, (hi - lo) / kLevels};
+    if (std::isfinite(out[c].step)) widest = std::max(widest, out[c].step);
   }
+  if (shared)
+    for (Scale& x : out) x.step = widest;
   return out;
 }
 
-void putScales(Writer& w, const std::vector<Scale>& s) {
+void putScales(BlockWriter& w, const std::vector<Scale>& s) {
   for (const Scale& x : s) w.f32(x.lo), w.f32(x.step);
 }
 
-std::vector<Scale> getScales(Reader& r, size_t dims) {
+/// Shared: the lowest values, then the one step.
+void putSharedScales(BlockWriter& w, const std::vector<Scale>& s) {
+  for (const Scale& x : s) w.f32(x.lo);
+  if (!s.empty()) w.f32(s.front().step);
+}
+
+std::vector<Scale> getScales(BlockReader& r, size_t dims, bool shared) {
   std::vector<Scale> s(dims);
   for (Scale& x : s) {
-    x.lo = r.f32(), x.step = r.f32();
+    x.lo = r.f32();
+    if (!shared) x.step = r.f32();
     if (!std::isfinite(x.lo) || !std::isfinite(x.step) || x.step < 0) r.damaged("a coefficient's range");
+  }
+  if (shared && dims) {
+    const float step = r.f32();
+    if (!std::isfinite(step) || step < 0) r.damaged("a coefficient's range");
+    for (Scale& x : s) x.step = step;
   }
   return s;
 }
@@ -121,11 +87,28 @@ float dequantize(uint8_t code, const Scale& s) {
   return code == kNanCode ? std::numeric_limits<float>::quiet_NaN() : s.lo + s.step * code;
 }
 
-void putCodes(Writer& w, const std::vector<float>& v, const std::vector<Scale>& s) {
-  for (size_t c = 0; c < s.size(); ++c) w.byte(quantize(v[c], s[c]));
+/// Codes of format 2: each coefficient's change from the sample before.
+void putCodeChanges(RangeEncoder& e, std::vector<IntModel>& models, std::vector<int>& last, const std::vector<float>& v,
+                    const std::vector<Scale>& s) {
+  for (size_t c = 0; c < s.size(); ++c) {
+    const int code = quantize(v[c], s[c]);
+    e.sint(models[c], code - last[c]), last[c] = code;
+  }
 }
 
-void getCodes(Reader& r, const std::vector<Scale>& s, std::vector<float>* out) {
+void getCodeChanges(BlockReader& r, RangeDecoder& d, std::vector<IntModel>& models, std::vector<int>& last,
+                    const std::vector<Scale>& s, std::vector<float>* out) {
+  if (out) out->resize(s.size());
+  for (size_t c = 0; c < s.size(); ++c) {
+    const int64_t change = d.sint(models[c]);
+    if (change < -kNanCode || change > kNanCode || last[c] + change < 0 || last[c] + change > kNanCode)
+      r.damaged("a coefficient's code");
+    last[c] += static_cast<int>(change);
+    if (out) (*out)[c] = dequantize(static_cast<uint8_t>(last[c]), s[c]);
+  }
+}
+
+void getCodes(BlockReader& r, const std::vector<Scale>& s, std::vector<float>* out) {
   const uint8_t* codes = r.take(s.size());
   if (!out) return;
   out->resize(s.size());
@@ -134,6 +117,13 @@ void getCodes(Reader& r, const std::vector<Scale>& s, std::vector<float>* out) {
     (*out)[c] = dequantize(codes[c], s[c]);
   }
 }
+
+/// The adaptive models of a sample block's fields (format 2).
+struct SampleModels {
+  IntModel step, back, size[2], psnr, cropX, cropY;
+  std::vector<IntModel> codes;
+  explicit SampleModels(size_t dims) : codes(dims) {}
+};
 
 uint16_t psnrCode(float db) {
   if (std::isnan(db)) return kNanPsnr;
@@ -156,25 +146,34 @@ std::string encodeSamples(const std::vector<SampleRow>& rows, bool withCrops, Bl
       throw std::logic_error("encodeSamples: rows not consecutive in the archive");
     pcas.push_back(&r.pca);
   }
+  if (rows.size() > static_cast<size_t>(kMaxBlockSamples)) throw std::logic_error("encodeSamples: too many rows");
   *place = {rows.front().frameId, rows.back().frameId, rows.front().ordinal, rows.front().offset,
             static_cast<int64_t>(rows.size())};
-  Writer w;
+  BlockWriter w;
   w.byte(kSamplesFormat);
   w.varint(rows.size());
   w.varint(dims);
   w.byte(withCrops ? 1 : 0);
-  const std::vector<Scale> scales = scalesOf(pcas, dims);
-  putScales(w, scales);
-  int64_t frame = place->firstFrame, cx = 0, cy = 0;
-  for (const SampleRow& r : rows) {
-    w.varint(static_cast<uint64_t>(r.frameId - frame));
+  const std::vector<Scale> scales = scalesOf(pcas, dims, true);
+  putSharedScales(w, scales);
+  RangeEncoder e;
+  SampleModels m(dims);
+  int64_t frame = place->firstFrame, cx = 0, cy = 0, lastSize[2] = {0, 0}, psnr = 0;
+  std::vector<int> codes(dims, 0);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const SampleRow& r = rows[i];
+    if (i) e.uint(m.step, static_cast<uint64_t>(r.frameId - frame - 1));
     frame = r.frameId;
-    w.varint(static_cast<uint64_t>(r.size));
-    w.varint(static_cast<uint64_t>(r.ordinal - r.keyOrdinal));
-    w.u16(psnrCode(r.psnr));
-    if (withCrops) w.signedVarint(r.cropX - cx), w.signedVarint(r.cropY - cy), cx = r.cropX, cy = r.cropY;
-    putCodes(w, r.pca, scales);
+    const int64_t back = r.ordinal - r.keyOrdinal;
+    e.uint(m.back, static_cast<uint64_t>(back));
+    const int key = back == 0 ? 1 : 0;  // key samples are larger: their sizes change from each other's
+    e.sint(m.size[key], r.size - lastSize[key]), lastSize[key] = r.size;
+    const int64_t q = psnrCode(r.psnr);
+    e.sint(m.psnr, q - psnr), psnr = q;
+    if (withCrops) e.sint(m.cropX, r.cropX - cx), e.sint(m.cropY, r.cropY - cy), cx = r.cropX, cy = r.cropY;
+    putCodeChanges(e, m.codes, codes, r.pca, scales);
   }
+  w.out += e.finish();
   return std::move(w.out);
 }
 
@@ -186,53 +185,93 @@ template <class Want, class Visit>
 void walkSamples(const void* data, size_t size, const BlockPlace& place, const std::filesystem::path& catalog,
                  const std::string& what, Want wantPca, Visit visit) {
   const auto* b = static_cast<const uint8_t*>(data);
-  Reader r{b, b + size, catalog, what};
-  if (!data || r.byte() != kSamplesFormat) r.damaged("not a sample block");
+  BlockReader r{b, b + size, catalog, what};
+  const uint8_t format = data ? r.byte() : 0;
+  if (format != kOldFormat && format != kSamplesFormat) r.damaged("not a sample block");
   const uint64_t count = r.varint(), dims = r.varint();
-  if (count == 0 || count != static_cast<uint64_t>(place.count) || count > size)
+  if (count == 0 || count != static_cast<uint64_t>(place.count) || count > static_cast<uint64_t>(kMaxBlockSamples) ||
+      (format == kOldFormat && count > size))
     r.damaged("its sample count disagrees with its row");
   if (dims > kMaxComponents) r.damaged("too many PCA coefficients");
   const bool crops = r.byte() != 0;
-  const std::vector<Scale> scales = getScales(r, dims);
+  const std::vector<Scale> scales = getScales(r, dims, format == kSamplesFormat);
   if (place.firstOrdinal < 0 || place.firstOrdinal > kMaxId || place.firstOffset < 0 ||
       place.firstOffset > kMaxSampleBytes)
     r.damaged("its place in the archive is out of range");
   if (place.firstFrame < 0 || place.lastFrame < place.firstFrame || place.lastFrame > kMaxId)
     r.damaged("its frame ids are out of range");
-  int64_t frame = place.firstFrame, offset = place.firstOffset, cx = 0, cy = 0;
+  std::optional<RangeDecoder> d;
+  std::optional<SampleModels> m;
+  if (format == kSamplesFormat) d.emplace(r), m.emplace(dims);
+  std::vector<int> codes(dims, 0);
+  int64_t frame = place.firstFrame, offset = place.firstOffset, cx = 0, cy = 0, lastSize[2] = {0, 0}, psnr = 0;
   SampleRow s;
+  auto cropStep = [&](int64_t dx, int64_t dy) {
+    if (dx > 2 * kMaxCrop || dx < -2 * kMaxCrop || dy > 2 * kMaxCrop || dy < -2 * kMaxCrop)
+      r.damaged("a crop origin out of range");
+    cx += dx, cy += dy;
+    if (cx > kMaxCrop || cx < -kMaxCrop || cy > kMaxCrop || cy < -kMaxCrop) r.damaged("a crop origin out of range");
+    s.cropX = static_cast<int>(cx), s.cropY = static_cast<int>(cy);
+  };
   for (uint64_t i = 0; i < count; ++i) {
-    const uint64_t step = r.varint();
+    uint64_t step = 0, bytes = 0, back = 0;
+    if (d) {
+      if (i) step = d->uint(m->step) + 1;
+      back = d->uint(m->back);
+      const int key = back == 0 ? 1 : 0;
+      const int64_t change = d->sint(m->size[key]);
+      if (change < -kMaxSampleBytes || change > kMaxSampleBytes) r.damaged("a sample past the end of any archive");
+      lastSize[key] += change;
+      if (lastSize[key] < 0) r.damaged("a sample of a negative size");
+      bytes = static_cast<uint64_t>(lastSize[key]);
+    } else {
+      step = r.varint();
+      bytes = r.varint();
+      back = r.varint();
+    }
     if ((i > 0 && step == 0) || (i == 0 && step != 0) || step > static_cast<uint64_t>(place.lastFrame - frame))
       r.damaged("frame ids out of order");
     frame += static_cast<int64_t>(step);
     s.frameId = frame;
     s.ordinal = place.firstOrdinal + static_cast<int64_t>(i);
     s.offset = offset;
-    const uint64_t bytes = r.varint();
     if (bytes > static_cast<uint64_t>(kMaxSampleBytes - offset)) r.damaged("a sample past the end of any archive");
     s.size = static_cast<int64_t>(bytes);
     offset += s.size;
-    const uint64_t back = r.varint();
     if (back > i) r.damaged("a key sample outside its sentence");
     s.keyOrdinal = s.ordinal - static_cast<int64_t>(back);
-    const uint16_t q = r.u16();
+    int64_t q = 0;
+    if (d) {
+      const int64_t change = d->sint(m->psnr);
+      if (change < -kNanPsnr || change > kNanPsnr || psnr + change < 0 || psnr + change > kNanPsnr)
+        r.damaged("a PSNR out of range");
+      q = psnr += change;
+    } else {
+      q = r.u16();
+    }
     s.psnr = q == kNanPsnr ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(q) / 100.f;
     if (crops) {
-      const int64_t dx = r.signedVarint(), dy = r.signedVarint();
-      if (dx > 2 * kMaxCrop || dx < -2 * kMaxCrop || dy > 2 * kMaxCrop || dy < -2 * kMaxCrop)
-        r.damaged("a crop origin out of range");
-      cx += dx, cy += dy;
-      if (cx > kMaxCrop || cx < -kMaxCrop || cy > kMaxCrop || cy < -kMaxCrop) r.damaged("a crop origin out of range");
-      s.cropX = static_cast<int>(cx), s.cropY = static_cast<int>(cy);
+      if (d) {
+        const int64_t dx = d->sint(m->cropX), dy = d->sint(m->cropY);
+        cropStep(dx, dy);
+      } else {
+        const int64_t dx = r.signedVarint(), dy = r.signedVarint();
+        cropStep(dx, dy);
+      }
     }
     const bool pca = wantPca(i, frame);
     if (!pca) s.pca.clear();
-    getCodes(r, scales, pca ? &s.pca : nullptr);
+    if (d)
+      getCodeChanges(r, *d, m->codes, codes, scales, pca ? &s.pca : nullptr);
+    else
+      getCodes(r, scales, pca ? &s.pca : nullptr);
     if (!visit(s, i)) return;
   }
   if (frame != place.lastFrame) r.damaged("its last frame disagrees with its row");
-  if (r.p != r.end) r.damaged("bytes after its rows");
+  if (d)
+    d->finish();
+  else if (r.p != r.end)
+    r.damaged("bytes after its rows");
 }
 
 }  // namespace
@@ -271,18 +310,24 @@ std::string encodeAcoustics(const std::vector<int64_t>& frameIds, const std::vec
     if (i && frameIds[i] <= frameIds[i - 1]) throw std::logic_error("encodeAcoustics: frames out of order");
     rows.push_back(&vectors[i]);
   }
-  Writer w;
+  if (frameIds.size() > static_cast<size_t>(kMaxBlockSamples)) throw std::logic_error("encodeAcoustics: too many rows");
+  BlockWriter w;
   w.byte(kAcousticsFormat);
   w.varint(frameIds.size());
   w.varint(dims);
-  const std::vector<Scale> scales = scalesOf(rows, dims);
+  const std::vector<Scale> scales = scalesOf(rows, dims, false);
   putScales(w, scales);
+  RangeEncoder e;
+  IntModel step;
+  std::vector<IntModel> models(dims);
+  std::vector<int> codes(dims, 0);
   int64_t frame = frameIds.front();
   for (size_t i = 0; i < frameIds.size(); ++i) {
-    w.varint(static_cast<uint64_t>(frameIds[i] - frame));
+    if (i) e.uint(step, static_cast<uint64_t>(frameIds[i] - frame - 1));
     frame = frameIds[i];
-    putCodes(w, vectors[i], scales);
+    putCodeChanges(e, models, codes, vectors[i], scales);
   }
+  w.out += e.finish();
   return std::move(w.out);
 }
 
@@ -290,24 +335,37 @@ void decodeAcoustics(const void* data, size_t size, int64_t firstFrame, std::vec
                      std::vector<std::vector<float>>& vectors, const std::filesystem::path& catalog,
                      const std::string& what) {
   const auto* b = static_cast<const uint8_t*>(data);
-  Reader r{b, b + size, catalog, what};
-  if (!data || r.byte() != kAcousticsFormat) r.damaged("not an acoustic block");
+  BlockReader r{b, b + size, catalog, what};
+  const uint8_t format = data ? r.byte() : 0;
+  if (format != kOldFormat && format != kAcousticsFormat) r.damaged("not an acoustic block");
   const uint64_t count = r.varint(), dims = r.varint();
-  if (count == 0 || count > size) r.damaged("its frame count");
+  if (count == 0 || count > static_cast<uint64_t>(kMaxBlockSamples) || (format == kOldFormat && count > size))
+    r.damaged("its frame count");
   if (dims > kMaxComponents) r.damaged("too many coefficients");
-  const std::vector<Scale> scales = getScales(r, dims);
+  const std::vector<Scale> scales = getScales(r, dims, false);
   if (firstFrame < 0 || firstFrame > kMaxId) r.damaged("its first frame id is out of range");
+  std::optional<RangeDecoder> d;
+  if (format == kAcousticsFormat) d.emplace(r);
+  IntModel stepModel;
+  std::vector<IntModel> models(dims);
+  std::vector<int> codes(dims, 0);
   int64_t frame = firstFrame;
   for (uint64_t i = 0; i < count; ++i) {
-    const uint64_t step = r.varint();
+    const uint64_t step = d ? (i ? d->uint(stepModel) + 1 : 0) : r.varint();
     if ((i > 0 && step == 0) || (i == 0 && step != 0) || step > static_cast<uint64_t>(kMaxId - frame))
       r.damaged("frame ids out of order");
     frame += static_cast<int64_t>(step);
     frameIds.push_back(frame);
     vectors.emplace_back();
-    getCodes(r, scales, &vectors.back());
+    if (d)
+      getCodeChanges(r, *d, models, codes, scales, &vectors.back());
+    else
+      getCodes(r, scales, &vectors.back());
   }
-  if (r.p != r.end) r.damaged("bytes after its rows");
+  if (d)
+    d->finish();
+  else if (r.p != r.end)
+    r.damaged("bytes after its rows");
 }
 
 void writeSampleBlock(sql::Database& db, const std::string& part, const std::string& sentence,

@@ -1,8 +1,10 @@
 #pragma once
-// Internal: the catalog's compact binary columns (catalog version 2). A sentence's samples of one
-// part are one row of sample_blocks, its frames' cepstra one row of acoustic_blocks, instead of a
-// row per sample: the index entries as variable-length integers, the PCA coefficients and the
-// cepstra quantized to 8 bits over the block's own range of each coefficient.
+// Internal: the catalog's compact binary columns (catalog versions 2 and 3). A sentence's samples
+// of one part are one row of sample_blocks, its frames' cepstra one row of acoustic_blocks,
+// instead of a row per sample: the PCA coefficients and the cepstra quantized to 8 bits (a part's
+// coefficients over its widest one's range in the block, each cepstrum over its own), every field
+// range-coded as its change from the sample before (format 2, written by version 3; format 1,
+// version 2's plain variable-length integers, still read for the upgrade).
 
 #include <cstdint>
 #include <filesystem>
@@ -36,8 +38,8 @@ struct BlockPlace {
 
 /// Encodes a sentence's samples of one part (rows by ordinal: consecutive ordinals, each sample
 /// right after the previous one in the archive, frame ids ascending, key samples inside the
-/// block). Throws std::logic_error for rows that are not so. The quantization step of a PCA
-/// coefficient is its range in the block / 254.
+/// block). Throws std::logic_error for rows that are not so. The quantization step of the PCA
+/// coefficients is the widest one's range in the block / 254.
 std::string encodeSamples(const std::vector<SampleRow>& rows, bool withCrops, BlockPlace* place);
 
 /// Decodes a block, the PCA coefficients only when withPca. Throws DataError (naming the catalog

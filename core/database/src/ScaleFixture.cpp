@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "Catalog.h"
+#include "FrameBlocks.h"
 #include "Manifest.h"
 #include "SampleBlocks.h"
 #include "Sqlite.h"
@@ -29,9 +30,8 @@ namespace {
 
 constexpr const char* kGrownKey = "grown_from";  // meta key naming the source of a grown model
 
-/// The perturbations: thead_jitter(x, sd), an SQL function over the frame rows being copied,
-/// moves a number by up to sd * share (NULL stays NULL); pca() moves each PCA coefficient of a
-/// part by up to its sd * share.
+/// The perturbations: next(sd) a number's move by up to sd * share; pca() moves each PCA
+/// coefficient of a part by up to its sd * share.
 struct Jitter {
   std::mt19937 rng;
   double share = 0;
@@ -43,12 +43,6 @@ struct Jitter {
       x[k] += static_cast<float>(next(it->second[k]));
   }
 };
-
-void jitterNumber(sqlite3_context* ctx, int, sqlite3_value** v) {
-  if (sqlite3_value_type(v[0]) == SQLITE_NULL) return sqlite3_result_null(ctx);
-  auto* j = static_cast<Jitter*>(sqlite3_user_data(ctx));
-  sqlite3_result_double(ctx, sqlite3_value_double(v[0]) + j->next(sqlite3_value_double(v[1])));
-}
 
 /// A target that exists must be a model this function grew (it is replaced); anything else is
 /// refused rather than deleted.
@@ -83,8 +77,15 @@ struct SourcePart {
   int64_t samples = 0, archiveBytes = 0;
 };
 
+/// A sentence's frames in the source, with its discards.
+struct SourceFrames {
+  std::vector<catalog::FrameRow> rows;
+  std::map<int64_t, std::string> discards;
+};
+
 struct SourceShape {
   int64_t maxFrameId = 0;
+  std::map<std::string, SourceFrames> frames;
   std::vector<std::pair<std::string, int64_t>> sentences;  // by their first sample ordinal: id, frames
   std::map<std::string, SourcePart> parts;
 };
@@ -92,10 +93,17 @@ struct SourceShape {
 SourceShape readShape(sql::Database& db, const fs::path& source) {
   SourceShape s;
   {
-    auto q = db.prepare("SELECT COALESCE(MAX(id), 0) FROM frames");
+    auto q = db.prepare("SELECT COALESCE(MAX(last_id), 0) FROM frame_blocks");
     q.step();
     s.maxFrameId = q.integer(0);
   }
+  catalog::forEachFrameBlock(
+      db, true,
+      [&](const std::string& sentence, const catalog::FramePlace& place, std::vector<catalog::FrameRow>& rows) {
+        SourceFrames& f = s.frames[sentence];
+        f.rows = std::move(rows);
+        f.discards = catalog::readDiscards(db, place.firstId, place.lastId);
+      });
   auto q = db.prepare("SELECT name, normalized FROM parts ORDER BY rowid");
   while (q.step()) {
     SourcePart& p = s.parts[q.text(0)];
@@ -110,14 +118,22 @@ SourceShape readShape(sql::Database& db, const fs::path& source) {
   return s;
 }
 
-/// The standard deviations the perturbations scale by: of each geometric feature (frames
-/// columns) and of each part's PCA coefficients.
-std::map<std::string, double> featureSd(sql::Database& db, const SourceShape& shape, Jitter& jitter) {
-  std::map<std::string, double> sd;
-  for (const char* c : {"mouth_width_mm", "upper_lip_mm", "lower_lip_mm", "opening_mm", "eye_height_mm"}) {
-    auto q = db.prepare(std::string("SELECT AVG(") + c + "), AVG(" + c + " * " + c + ") FROM frames");
-    q.step();
-    sd[c] = std::sqrt(std::max(0.0, q.real(1) - q.real(0) * q.real(0)));
+/// The geometric features a copy perturbs.
+constexpr int kJittered[] = {catalog::kMouthWidth, catalog::kUpperLip, catalog::kLowerLip, catalog::kOpening,
+                             catalog::kEyeHeight};
+
+/// The standard deviations the perturbations scale by: of each geometric feature (kJittered, by
+/// its FrameValue) and of each part's PCA coefficients.
+std::map<int, double> featureSd(const SourceShape& shape, Jitter& jitter) {
+  std::map<int, double> sd;
+  for (int c : kJittered) {
+    double sum = 0, sq = 0;
+    int64_t n = 0;
+    for (const auto& [sentence, f] : shape.frames)
+      for (const auto& r : f.rows)
+        if (std::isfinite(r.values[c])) sum += r.values[c], sq += r.values[c] * r.values[c], ++n;
+    const double m = n ? sum / n : 0;
+    sd[c] = n ? std::sqrt(std::max(0.0, sq / n - m * m)) : 0;
   }
   for (const auto& [part, p] : shape.parts) {
     std::vector<double> sum, sq;
@@ -140,8 +156,8 @@ std::map<std::string, double> featureSd(sql::Database& db, const SourceShape& sh
 
 /// Inserts copy k (1, 2, ...) of the first `take` sentences of the source rows; ends: each part's
 /// archive end (bytes) after its samples.
-void insertCopy(sql::Database& db, const SourceShape& shape, size_t take, int k,
-                const std::map<std::string, double>& sd, Jitter& jitter, std::map<std::string, int64_t>& ends) {
+void insertCopy(sql::Database& db, const SourceShape& shape, size_t take, int k, const std::map<int, double>& sd,
+                Jitter& jitter, std::map<std::string, int64_t>& ends) {
   db.exec("DELETE FROM copy_sentences");
   {
     auto q = db.prepare("INSERT INTO copy_sentences(id) VALUES (?)");
@@ -155,21 +171,23 @@ void insertCopy(sql::Database& db, const SourceShape& shape, size_t take, int k,
       "used FROM sentences WHERE id IN (SELECT id FROM copy_sentences)");
   nsentences.bind(1, suffix).bind(2, static_cast<int64_t>(shape.sentences.size()) * k).run();
   auto nsegments = db.prepare(
-      "INSERT INTO segments(sentence, idx, phoneme, begin_s, end_s) SELECT sentence || ?1, idx, phoneme, begin_s, "
-      "end_s "
+      "INSERT INTO segments(sentence, idx, phoneme, begin_us, end_us) SELECT sentence || ?1, idx, phoneme, "
+      "begin_us, end_us "
       "FROM segments WHERE sentence IN (SELECT id FROM copy_sentences)");
   nsegments.bind(1, suffix).run();
-  auto nframes = db.prepare(
-      "INSERT INTO frames(id, sentence, frame, time_s, rx, ry, rz, tx, ty, tz, mouth_width_mm, upper_lip_mm, "
-      "lower_lip_mm, opening_mm, eye_height_mm, confidence, phoneme, prev_phoneme, next_phoneme, segment_pos, "
-      "at_centre, discarded, reason) SELECT id + ?2, sentence || ?1, frame, time_s, rx, ry, rz, tx, ty, tz, "
-      "thead_jitter(mouth_width_mm, ?3), thead_jitter(upper_lip_mm, ?4), thead_jitter(lower_lip_mm, ?5), "
-      "thead_jitter(opening_mm, ?6), thead_jitter(eye_height_mm, ?7), confidence, phoneme, prev_phoneme, "
-      "next_phoneme, segment_pos, at_centre, discarded, reason FROM frames WHERE id <= ?8 AND sentence IN (SELECT id "
-      "FROM copy_sentences) ORDER BY id");
-  nframes.bind(1, suffix).bind(2, idOffset);
-  nframes.bind(3, sd.at("mouth_width_mm")).bind(4, sd.at("upper_lip_mm")).bind(5, sd.at("lower_lip_mm"));
-  nframes.bind(6, sd.at("opening_mm")).bind(7, sd.at("eye_height_mm")).bind(8, shape.maxFrameId).run();
+  auto discard = db.prepare("INSERT INTO discards(id, reason) VALUES (?, ?)");
+  for (size_t i = 0; i < take; ++i) {
+    auto it = shape.frames.find(shape.sentences[i].first);
+    if (it == shape.frames.end()) continue;
+    std::vector<catalog::FrameRow> rows = it->second.rows;
+    for (auto& r : rows) {
+      for (int c : kJittered)
+        if (std::isfinite(r.values[c])) r.values[c] += jitter.next(sd.at(c));
+      r.id += idOffset;
+    }
+    for (const auto& [id, reason] : it->second.discards) discard.bind(1, id + idOffset).bind(2, reason).run();
+    catalog::writeFrameBlock(db, shape.sentences[i].first + suffix, rows);
+  }
   std::set<std::string> taken;
   for (size_t i = 0; i < take; ++i) taken.insert(shape.sentences[i].first);
   for (const auto& [part, p] : shape.parts)
@@ -230,7 +248,7 @@ void writeManifest(const fs::path& source, const fs::path& target, sql::Database
     return q.integer(0);
   };
   j["sentences"] = count("SELECT COUNT(*) FROM sentences");
-  j["frames"] = count("SELECT COUNT(*) FROM frames");
+  j["frames"] = count("SELECT COALESCE(SUM(frames), 0) FROM frame_blocks");
   j["grown_from"] = fs::absolute(source).string();
   if (j.contains("parts") && j["parts"].is_array())
     for (auto& p : j["parts"]) {
@@ -258,9 +276,8 @@ GrowModelResult growModel(const fs::path& source, const fs::path& target, const 
   }
   sql::Database db(cat, false);
   Jitter jitter{std::mt19937(options.seed), options.perturbation, {}};
-  sqlite3_create_function(db.handle(), "thead_jitter", 2, SQLITE_UTF8, &jitter, jitterNumber, nullptr, nullptr);
   const SourceShape shape = readShape(db, source);
-  const std::map<std::string, double> sd = featureSd(db, shape, jitter);
+  const std::map<int, double> sd = featureSd(shape, jitter);
   db.exec("CREATE TEMP TABLE copy_sentences(id TEXT PRIMARY KEY); DELETE FROM history;");
 
   GrowModelResult r;

@@ -16,6 +16,7 @@ Database::Database(const std::filesystem::path& path, bool create) : path_(path)
   }
   sqlite3_busy_timeout(db_, kBusyTimeoutMs);
   try {
+    if (create) exec("PRAGMA page_size=" + std::to_string(kPageSize));  // (a new file's: before WAL)
     exec("PRAGMA journal_mode=WAL");
     exec("PRAGMA synchronous=FULL");
     exec("PRAGMA foreign_keys=ON");

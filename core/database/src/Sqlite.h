@@ -22,6 +22,9 @@ class Database {
   /// model finds the pages the last one read. Not at open: a bigger cache makes a reader that
   /// reads the catalog once slower (each page read into a newly allocated slot).
   static constexpr int kEditCacheKiB = 64 * 1024;
+  /// The page size of a catalog this program creates or compacts, bytes: a sentence's blocks
+  /// (0.3-3 kB) pack into 8-kB pages with a sixth of the space 4-kB pages leave empty.
+  static constexpr int kPageSize = 8192;
   /// Opens (create: or creates) a database file, in WAL mode with full syncs and foreign keys.
   Database(const std::filesystem::path& path, bool create);
   ~Database();

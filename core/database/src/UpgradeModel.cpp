@@ -1,5 +1,6 @@
 #include "thead/database/UpgradeModel.h"
 
+#include <cmath>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "Catalog.h"
+#include "FrameBlocks.h"
 #include "Manifest.h"
 #include "SampleBlocks.h"
 #include "Sqlite.h"
@@ -136,6 +138,98 @@ void convertAcoustics(sql::Database& db, UpgradeModelResult& r) {
   db.exec("DROP TABLE acoustics");
 }
 
+/// Version 2's sample and acoustic blocks (their first formats) written again in this version's.
+void recodeBlocks(sql::Database& db, UpgradeModelResult& r) {
+  std::vector<std::pair<std::string, bool>> parts;  // name, a crop of the frame
+  {
+    auto q = db.prepare("SELECT name, normalized FROM parts ORDER BY rowid");
+    while (q.step()) parts.emplace_back(q.text(0), q.integer(1) == 0);
+  }
+  for (const auto& [part, crops] : parts)
+    for (const catalog::BlockRead& b : catalog::readSampleBlocks(db, part, true)) {
+      catalog::writeSampleBlock(db, part, b.sentence, b.rows, crops);
+      r.samples += static_cast<int64_t>(b.rows.size());
+      ++r.blocks;
+    }
+  std::vector<std::pair<std::string, int64_t>> blocks;
+  {
+    auto q = db.prepare("SELECT sentence, first_frame FROM acoustic_blocks");
+    while (q.step()) blocks.emplace_back(q.text(0), q.integer(1));
+  }
+  auto q = db.prepare("SELECT data FROM acoustic_blocks WHERE sentence = ?");
+  for (const auto& [sentence, first] : blocks) {
+    q.bind(1, sentence);
+    q.step();
+    int bytes = 0;
+    const void* data = q.blob(0, &bytes);
+    std::vector<int64_t> ids;
+    std::vector<std::vector<float>> vectors;
+    catalog::decodeAcoustics(data, static_cast<size_t>(bytes), first, ids, vectors, db.path(),
+                             "acoustic block of sentence " + sentence);
+    q.reset();
+    catalog::writeAcousticBlock(db, sentence, ids, vectors);
+    r.acousticFrames += static_cast<int64_t>(ids.size());
+  }
+}
+
+/// The frame rows of versions 1 and 2 as a block per sentence, their discards and centre frames
+/// as rows of their own tables.
+void convertFrames(sql::Database& db, UpgradeModelResult& r) {
+  db.exec(catalog::kFrameTables);
+  auto q = db.prepare(
+      "SELECT f.id, f.sentence, f.frame, f.time_s, f.rx, f.ry, f.rz, f.tx, f.ty, f.tz, f.mouth_width_mm, "
+      "f.upper_lip_mm, f.lower_lip_mm, f.opening_mm, f.eye_height_mm, f.confidence, f.phoneme, f.prev_phoneme, "
+      "f.next_phoneme, f.segment_pos, f.at_centre, f.discarded, f.reason FROM frames f ORDER BY f.sentence, f.id");
+  auto discard = db.prepare("INSERT INTO discards(id, reason) VALUES (?, ?)");
+  std::vector<catalog::FrameRow> rows;
+  std::string sentence;
+  auto flush = [&] {
+    if (rows.empty()) return;
+    try {
+      catalog::writeFrameBlock(db, sentence, rows);
+    } catch (const std::logic_error&) {
+      throw DataError("the frames of sentence " + sentence + " are out of order (damaged catalog?)",
+                      ErrorContext::inFile(db.path()));
+    }
+    r.frames += static_cast<int64_t>(rows.size());
+    rows.clear();
+  };
+  auto ph = [](const std::string& n) { return phonemeFromName(n).value_or(Phoneme::Sil); };
+  while (q.step()) {
+    if (q.text(1) != sentence) flush(), sentence = q.text(1);
+    catalog::FrameRow f;
+    f.id = q.integer(0), f.frame = q.integer(2);
+    f.time = q.isNull(3) ? NAN : q.real(3);
+    for (int c = 0; c < catalog::kFrameValueCount; ++c) f.values[c] = q.isNull(4 + c) ? NAN : q.real(4 + c);
+    f.phoneme = ph(q.text(16)), f.previous = ph(q.text(17)), f.next = ph(q.text(18));
+    f.segmentPosition = q.isNull(19) ? NAN : q.real(19);
+    f.atCentre = q.integer(20) != 0;
+    if (q.integer(21) != 0) discard.bind(1, f.id).bind(2, q.text(22)).run();
+    rows.push_back(f);
+  }
+  flush();
+  // The blocks are found by their first id: one sentence's ids may not fall among another's.
+  auto overlap = db.prepare(
+      "SELECT a.sentence, b.sentence FROM frame_blocks a JOIN frame_blocks b ON b.first_id > a.first_id AND "
+      "b.first_id <= a.last_id LIMIT 1");
+  if (overlap.step())
+    throw DataError("the frame ids of sentences " + overlap.text(0) + " and " + overlap.text(1) +
+                        " are interleaved: this catalog was not written by thead",
+                    ErrorContext::inFile(db.path()));
+  db.exec("DROP TABLE frames");
+}
+
+/// The segments of versions 1 and 2 as a table without rowids (its rows kept once, in their key's
+/// order, instead of a table and an index of the same), their times in whole microseconds.
+void convertSegments(sql::Database& db) {
+  db.exec(
+      "CREATE TABLE segments_v3(sentence TEXT NOT NULL REFERENCES sentences(id), idx INTEGER NOT NULL, phoneme TEXT "
+      "NOT NULL, begin_us INTEGER NOT NULL, end_us INTEGER NOT NULL, PRIMARY KEY(sentence, idx)) WITHOUT ROWID;"
+      "INSERT INTO segments_v3(sentence, idx, phoneme, begin_us, end_us) SELECT sentence, idx, phoneme, "
+      "CAST(round(begin_s * 1e6) AS INTEGER), CAST(round(end_s * 1e6) AS INTEGER) FROM segments;"
+      "DROP TABLE segments; ALTER TABLE segments_v3 RENAME TO segments;");
+}
+
 void writeManifestVersion(const fs::path& model) {
   const fs::path manifest = model / ModelDatabase::kManifestName;
   nlohmann::ordered_json j = readManifestJson(manifest);
@@ -163,24 +257,37 @@ UpgradeModelResult upgradeModel(const fs::path& model, const UpgradeModelOptions
   r.fromVersion = std::min(v.manifest, v.catalog);
   if (v.catalog < ModelDatabase::kVersion) {
     if (progress.cancelRequested()) return r.cancelled = true, r;
-    progress.report(0.05, "converting the sample rows");
     sql::Transaction t(db);
-    if (!hasTable(db, "samples"))
-      throw DataError("the catalog of version 1 has no samples table", ErrorContext::inFile(cat));
-    convertSamples(db, r);
-    progress.report(0.5, "converting the cepstra");
-    convertAcoustics(db, r);
-    db.exec("DROP TABLE IF EXISTS viseme_lookup");  // computed from the frames now
+    if (v.catalog < 2) {
+      progress.report(0.05, "converting the sample rows");
+      if (!hasTable(db, "samples"))
+        throw DataError("the catalog of version 1 has no samples table", ErrorContext::inFile(cat));
+      convertSamples(db, r);
+      progress.report(0.3, "converting the cepstra");
+      convertAcoustics(db, r);
+      db.exec("DROP TABLE IF EXISTS viseme_lookup");  // computed from the frames now
+    } else if (v.catalog == 2) {
+      progress.report(0.05, "coding the sample and acoustic blocks again");
+      recodeBlocks(db, r);
+    }
+    progress.report(0.4, "converting the frame rows");
+    if (!hasTable(db, "frames"))
+      throw DataError("the catalog of version " + std::to_string(v.catalog) + " has no frames table",
+                      ErrorContext::inFile(cat));
+    convertFrames(db, r);
+    convertSegments(db);
     progress.report(0.6, "recomputing the weights and distances from the converted features");
     catalog::recomputeDerived(db);
     db.exec("UPDATE meta SET value = '" + std::to_string(ModelDatabase::kVersion) + "' WHERE key = 'version'");
     t.commit();
     r.upgraded = true;
+    db.exec("PRAGMA wal_checkpoint(TRUNCATE)");
     if (options.compact) {
       progress.report(0.8, "compacting the catalog");
-      db.exec("VACUUM");
+      // (a page size changes only outside WAL; back in WAL the log starts empty)
+      db.exec("PRAGMA journal_mode=DELETE; PRAGMA page_size=" + std::to_string(sql::Database::kPageSize) +
+              "; VACUUM; PRAGMA journal_mode=WAL;");
     }
-    db.exec("PRAGMA wal_checkpoint(TRUNCATE)");
   }
   if (v.manifest < ModelDatabase::kVersion) {
     writeManifestVersion(model);  // after the catalog: an interrupted run is finished by the next

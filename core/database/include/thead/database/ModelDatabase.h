@@ -140,8 +140,9 @@ struct EditResult {
 
 class ModelDatabase {
  public:
-  /// 2: samples and cepstra as compact blocks per sentence (1: a row each; `thead db upgrade`).
-  static constexpr int kVersion = 2;
+  /// 3: frames, samples and cepstra as compact blocks per sentence (2: a row per frame; 1: a row
+  /// per sample and per frame's cepstra too; `thead db upgrade`).
+  static constexpr int kVersion = 3;
   static constexpr const char* kManifestName = "model.json";
   static constexpr const char* kCatalogName = "catalog.sqlite";
 

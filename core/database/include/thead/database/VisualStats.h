@@ -81,7 +81,7 @@ struct FeatureStatistics {
 /// most about 1,100 of a phoneme: all of them count).
 inline constexpr int kMaxCentreFrames = 1200;
 /// A frame id's place in that choice: a multiplicative hash to 32 bits (the catalog's index
-/// frames_centre_sample orders by the same expression).
+/// centre_frames keeps the same number as its hash).
 inline uint64_t centreHash(int64_t frameId) { return (static_cast<uint64_t>(frameId) * 2654435761u) & 0xffffffffu; }
 
 /// Per phoneme, the median of each raw feature over its frames at segment centres (finite values
