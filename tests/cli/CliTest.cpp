@@ -397,14 +397,15 @@ TEST(Cli, DbUpgradeRewritesAnOldModelThatOtherCommandsRefuse) {
   expectFailure("db stats " + q(m), "thead db upgrade");
   auto r = runCommand(cli("db upgrade " + q(m)));
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("upgraded from version 1 to 2: 63 samples in 3 blocks"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("upgraded from version 1 to 3: 21 frames, 63 samples in 3 blocks"), std::string::npos)
+      << r.output;
   r = runCommand(cli("db stats " + q(m)));
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("21 frames"), std::string::npos) << r.output;
   EXPECT_NE(runCommand(cli("db check " + q(m))).output.find("sound"), std::string::npos);
   r = runCommand(cli("db upgrade " + q(m)));
   EXPECT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("already of version 2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("already of version 3"), std::string::npos) << r.output;
   expectFailure("db upgrade " + q(dir / "nothing"), "nothing");
 }
 

@@ -236,21 +236,31 @@ CentreMedians readMedians(sql::Database& db) {
   return m;
 }
 
-/// The features of a phoneme's kept frames at segment centres that its medians take (centreHash,
-/// kMaxCentreFrames), through centre_frames.
-LabelledFeatures centreRows(sql::Database& db, Phoneme p) {
-  LabelledFeatures f;
+/// The features of some phonemes' kept frames at segment centres that their medians take
+/// (centreHash, kMaxCentreFrames), through centre_frames: all their frames read in id order, so
+/// that each sentence's blocks are decoded once for all of them.
+std::map<int, LabelledFeatures> centreRows(sql::Database& db, const std::vector<int>& phonemes) {
+  std::map<int, LabelledFeatures> out;
+  std::vector<std::pair<int64_t, int>> ids;  // frame id, phoneme
   auto q = db.prepare("SELECT id FROM centre_frames WHERE phoneme = ? ORDER BY hash, id LIMIT ?");
-  q.bind(1, phonemeName(p)).bind(2, kMaxCentreFrames);
+  for (int p : phonemes) {
+    out[p];
+    q.bind(1, phonemeName(static_cast<Phoneme>(p))).bind(2, kMaxCentreFrames);
+    while (q.step()) ids.emplace_back(q.integer(0), p);
+    q.reset();
+  }
+  std::sort(ids.begin(), ids.end());
+  std::vector<int64_t> sorted;
+  for (const auto& idPhoneme : ids) sorted.push_back(idPhoneme.first);
   SampleBlockReader mouth(db, "mouth");
   FrameBlockReader frames(db);
-  while (q.step()) {
-    const std::optional<FrameRow> frame = frames.find(q.integer(0));
+  for (const auto& idPhoneme : ids) {
+    const std::optional<FrameRow> frame = frames.find(idPhoneme.first, nullptr, &sorted);
     if (!frame) continue;
-    if (const std::optional<SampleRow> r = mouth.find(frame->id, true))
-      appendFeatureRow(*frame, r->pca, f);  // (a frame without a mouth sample takes no part)
+    if (const std::optional<SampleRow> r = mouth.find(frame->id, &sorted))
+      appendFeatureRow(*frame, r->pca, out[idPhoneme.second]);  // (a frame without a mouth sample takes no part)
   }
-  return f;
+  return out;
 }
 
 void insertWeights(sql::Database& db, const std::vector<FeatureDiscrimination>& w) {
@@ -349,11 +359,14 @@ void DerivedUpdate::apply() {
   for (const auto& f : st.features)
     if (f.n <= 0) return recomputeDerived(db_);  // no kept frame measured: as a full recompute leaves it
   CentreMedians medians = readMedians(db_);
-  for (const auto& [p, least] : centres) {
-    // A phoneme with more centre frames than its medians take changes only when one of the
-    // chosen ones (a hash at most the threshold) went or a new one would be chosen.
-    if (least > medians.threshold[p]) continue;
-    const LabelledFeatures rows = centreRows(db_, static_cast<Phoneme>(p));
+  // A phoneme with more centre frames than its medians take changes only when one of the chosen
+  // ones (a hash at most the threshold) went or a new one would be chosen.
+  std::vector<int> recompute;
+  for (const auto& [p, least] : centres)
+    if (least <= medians.threshold[p]) recompute.push_back(p);
+  const std::map<int, LabelledFeatures> centreFeatures = centreRows(db_, recompute);
+  for (int p : recompute) {
+    const LabelledFeatures& rows = centreFeatures.at(p);
     if (rows.rows.empty()) {
       auto d = db_.prepare("DELETE FROM centre_medians WHERE phoneme = ?");
       d.bind(1, phonemeName(static_cast<Phoneme>(p))).run();

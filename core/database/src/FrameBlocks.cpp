@@ -108,7 +108,8 @@ std::string encodeFrames(const std::vector<FrameRow>& rows, FramePlace* place) {
 }
 
 std::vector<FrameRow> decodeFrames(const void* data, size_t size, const FramePlace& place, bool withValues,
-                                   const std::filesystem::path& catalog, const std::string& what) {
+                                   const std::filesystem::path& catalog, const std::string& what,
+                                   int64_t valuesThrough) {
   const auto* b = static_cast<const uint8_t*>(data);
   BlockReader r{b, b + size, catalog, what};
   if (!data || r.byte() != kFramesFormat) r.damaged("not a frame block");
@@ -177,7 +178,8 @@ std::vector<FrameRow> decodeFrames(const void* data, size_t size, const FramePla
   d.finish();
   if (!withValues) return rows;
   RangeDecoder dv(vr);
-  for (FrameRow& f : rows)
+  for (FrameRow& f : rows) {
+    if (f.id > valuesThrough) return rows;  // (the rest not read)
     for (int c = 0; c < kFrameValueCount; ++c) {
       if (!dv.bit(m.has[c])) continue;
       const int64_t change = dv.sint(m.value[c]);
@@ -186,6 +188,7 @@ std::vector<FrameRow> decodeFrames(const void* data, size_t size, const FramePla
       if (!inRange(last[c], kMaxCode)) r.damaged("a value out of range");
       f.values[c] = static_cast<double>(last[c]) * kFrameQuantum[c];
     }
+  }
   dv.finish();
   return rows;
 }
@@ -255,15 +258,16 @@ FrameBlockReader::FrameBlockReader(sql::Database& db)
       bySentence_(db.prepare(std::string(kFrameBlockColumns) + "WHERE sentence = ?")),
       byId_(db.prepare(std::string(kFrameBlockColumns) + "WHERE first_id <= ? ORDER BY first_id DESC LIMIT 1")) {}
 
-const std::vector<FrameRow>& FrameBlockReader::decodeRow(sql::Statement& q, bool withValues) {
+const std::vector<FrameRow>& FrameBlockReader::decodeRow(sql::Statement& q, bool withValues, int64_t valuesThrough) {
   sentence_ = q.text(0);
   place_ = {q.integer(1), q.integer(2), q.integer(3)};
   withValues_ = withValues;
+  valuesThrough_ = valuesThrough;
   int bytes = 0;
   const void* data = q.blob(4, &bytes);
   try {
     rows_ = decodeFrames(data, static_cast<size_t>(bytes), place_, withValues, db_.path(),
-                         "frame block of sentence " + sentence_);
+                         "frame block of sentence " + sentence_, valuesThrough);
   } catch (...) {
     place_ = {0, -1, 0}, rows_.clear(), sentence_.clear();
     throw;
@@ -272,7 +276,9 @@ const std::vector<FrameRow>& FrameBlockReader::decodeRow(sql::Statement& q, bool
 }
 
 const std::vector<FrameRow>& FrameBlockReader::sentence(const std::string& id, bool withValues) {
-  if (id == sentence_ && place_.lastId >= place_.firstId && (withValues_ || !withValues)) return rows_;
+  if (id == sentence_ && place_.lastId >= place_.firstId &&
+      (!withValues || (withValues_ && valuesThrough_ >= place_.lastId)))
+    return rows_;
   bySentence_.bind(1, id);
   if (!bySentence_.step()) {
     bySentence_.reset();
@@ -289,15 +295,22 @@ const std::vector<FrameRow>& FrameBlockReader::sentence(const std::string& id, b
   return rows_;
 }
 
-std::optional<FrameRow> FrameBlockReader::find(int64_t frameId, std::string* sentence) {
-  if (!(place_.firstId <= frameId && frameId <= place_.lastId && withValues_)) {
+std::optional<FrameRow> FrameBlockReader::find(int64_t frameId, std::string* sentence,
+                                               const std::vector<int64_t>* next) {
+  if (!(place_.firstId <= frameId && frameId <= place_.lastId && withValues_ && frameId <= valuesThrough_)) {
     byId_.bind(1, frameId);
     if (!byId_.step() || byId_.integer(2) < frameId) {
       byId_.reset();
       return std::nullopt;
     }
+    int64_t through = INT64_MAX;
+    if (next) {  // the last id asked for next that this block holds
+      const int64_t last = byId_.integer(2);
+      auto it = std::upper_bound(next->begin(), next->end(), last);
+      through = std::max(frameId, it == next->begin() ? frameId : *(it - 1));
+    }
     try {
-      decodeRow(byId_, true);
+      decodeRow(byId_, true, through);
     } catch (...) {
       byId_.reset();
       throw;

@@ -9,6 +9,7 @@
 // the centre medians sample, are rows of centre_frames.
 
 #include <array>
+#include <climits>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -74,10 +75,12 @@ CREATE TABLE centre_frames(phoneme TEXT NOT NULL, hash INTEGER NOT NULL, id INTE
 /// std::logic_error for rows that are not so.
 std::string encodeFrames(const std::vector<FrameRow>& rows, FramePlace* place);
 
-/// Decodes a block, its numbers only when withValues (else they are left NaN). Throws DataError
-/// naming the catalog and the block for a blob that is damaged or disagrees with its row.
+/// Decodes a block, its numbers only when withValues (else they are left NaN), and then only
+/// those of the frames up to id valuesThrough (the rest of the numbers' run is not read). Throws
+/// DataError naming the catalog and the block for a blob that is damaged or disagrees with its row.
 std::vector<FrameRow> decodeFrames(const void* data, size_t size, const FramePlace& place, bool withValues,
-                                   const std::filesystem::path& catalog, const std::string& what);
+                                   const std::filesystem::path& catalog, const std::string& what,
+                                   int64_t valuesThrough = INT64_MAX);
 
 /// Writes (replacing) a sentence's block and its kept centre frames; an empty rows removes them.
 void writeFrameBlock(sql::Database& db, const std::string& sentence, const std::vector<FrameRow>& rows);
@@ -96,16 +99,20 @@ class FrameBlockReader {
   explicit FrameBlockReader(sql::Database& db);
   /// A sentence's frames (empty when it has none).
   const std::vector<FrameRow>& sentence(const std::string& id, bool withValues = true);
-  /// The frame of an id, if the model has it; its sentence into *sentence when given.
-  std::optional<FrameRow> find(int64_t frameId, std::string* sentence = nullptr);
+  /// The frame of an id, if the model has it; its sentence into *sentence when given. With the
+  /// ids that will be asked for next (sorted), a block's numbers are decoded only as far as the
+  /// last of them it holds.
+  std::optional<FrameRow> find(int64_t frameId, std::string* sentence = nullptr,
+                               const std::vector<int64_t>* next = nullptr);
 
  private:
-  const std::vector<FrameRow>& decodeRow(sql::Statement& q, bool withValues);
+  const std::vector<FrameRow>& decodeRow(sql::Statement& q, bool withValues, int64_t valuesThrough = INT64_MAX);
   sql::Database& db_;
   sql::Statement bySentence_, byId_;
   std::string sentence_;
   FramePlace place_{0, -1, 0};
   bool withValues_ = false;
+  int64_t valuesThrough_ = INT64_MAX;  // (the last id of rows_ with its numbers)
   std::vector<FrameRow> rows_;
 };
 

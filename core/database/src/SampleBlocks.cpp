@@ -434,22 +434,47 @@ SampleBlockReader::SampleBlockReader(sql::Database& db, std::string part)
       query_(db.prepare(std::string(kBlockColumns) +
                         "WHERE part = ? AND first_frame <= ? ORDER BY first_frame DESC LIMIT 1")) {}
 
-std::optional<SampleRow> SampleBlockReader::find(int64_t frameId, bool withPca) {
-  if (!(place_.firstFrame <= frameId && frameId <= place_.lastFrame)) {
+std::optional<SampleRow> SampleBlockReader::find(int64_t frameId, const std::vector<int64_t>* next) {
+  if (!(place_.firstFrame <= frameId && frameId <= through_)) {
     query_.bind(1, part_).bind(2, frameId);
     const bool found = query_.step() && query_.integer(2) >= frameId;
+    place_ = {0, -1, 0, 0, 0}, rows_.clear(), through_ = -1;
     if (found) {
-      sentence_ = query_.text(0);
-      place_ = {query_.integer(1), query_.integer(2), query_.integer(3), query_.integer(4), query_.integer(5)};
-      int bytes = 0;
-      const void* data = query_.blob(6, &bytes);
-      blob_.assign(static_cast<const char*>(data), data ? static_cast<size_t>(bytes) : 0);
+      try {
+        const BlockPlace place{query_.integer(1), query_.integer(2), query_.integer(3), query_.integer(4),
+                               query_.integer(5)};
+        int64_t through = place.lastFrame;
+        if (next) {  // the last frame asked for next that this block holds
+          auto it = std::upper_bound(next->begin(), next->end(), place.lastFrame);
+          through = std::max(frameId, it == next->begin() ? frameId : *(it - 1));
+        }
+        int bytes = 0;
+        const void* data = query_.blob(6, &bytes);
+        walkSamples(
+            data, static_cast<size_t>(bytes), place, db_.path(),
+            "sample block of \"" + part_ + "\" for sentence " + query_.text(0),
+            [&](uint64_t, int64_t frame) {  // (the coefficients of the frames asked for only)
+              return frame == frameId || !next || std::binary_search(next->begin(), next->end(), frame);
+            },
+            [&](const SampleRow& s, uint64_t) {
+              if (s.frameId > through) return false;  // (the rest not read)
+              rows_.push_back(s);
+              return true;
+            });
+        place_ = place, through_ = through;
+      } catch (...) {
+        rows_.clear();
+        query_.reset();
+        throw;
+      }
     }
     query_.reset();
     if (!found) return std::nullopt;
   }
-  return findSample(blob_.data(), blob_.size(), place_, frameId, withPca, db_.path(),
-                    "sample block of \"" + part_ + "\" for sentence " + sentence_);
+  auto it = std::lower_bound(rows_.begin(), rows_.end(), frameId,
+                             [](const SampleRow& r, int64_t id) { return r.frameId < id; });
+  if (it == rows_.end() || it->frameId != frameId) return std::nullopt;
+  return *it;
 }
 
 std::vector<BlockRead> readSampleBlocksOf(sql::Database& db, const std::string& part,

@@ -74,20 +74,24 @@ void forEachSampleBlock(sql::Database& db, const std::string& part, bool withPca
                         const std::function<void(const BlockRead&)>& visit);
 /// The block of a part that holds a frame id, if any.
 std::optional<BlockRead> readSampleBlockOf(sql::Database& db, const std::string& part, int64_t frameId, bool withPca);
-/// One part's blocks read by frame id through one prepared statement, each block's blob kept
-/// until another is asked for: a sample's row without decoding the block's others.
+/// One part's blocks read by frame id through one prepared statement, the last block decoded
+/// (with its PCA coefficients) kept until another is asked for: frame ids asked in order decode
+/// each block once.
 class SampleBlockReader {
  public:
   SampleBlockReader(sql::Database& db, std::string part);
-  /// The part's sample of a frame (with its PCA coefficients when withPca), if it has one.
-  std::optional<SampleRow> find(int64_t frameId, bool withPca);
+  /// The part's sample of a frame, with its PCA coefficients, if it has one. With the frame ids
+  /// that will be asked for next (sorted), a block is decoded only as far as the last of them it
+  /// holds.
+  std::optional<SampleRow> find(int64_t frameId, const std::vector<int64_t>* next = nullptr);
 
  private:
   sql::Database& db_;
   std::string part_;
   sql::Statement query_;
-  std::string sentence_, blob_;
-  BlockPlace place_{0, -1, 0, 0, 0};  // of the blob kept (none: lastFrame < firstFrame)
+  BlockPlace place_{0, -1, 0, 0, 0};  // of the rows kept (none: lastFrame < firstFrame)
+  int64_t through_ = -1;              // the last frame id decoded into rows_
+  std::vector<SampleRow> rows_;
 };
 
 /// The one row of a block whose frame id is frameId, if any; the block is checked as
