@@ -322,6 +322,7 @@ nlohmann::ordered_json writeCatalog(const BuildModelInputs& in, const std::vecto
   progress.report(0.95, "feature weights and viseme distances");
   catalog::recomputeDerived(db);
   tx.commit();
+  db.exec("VACUUM");  // (packed, as thead db upgrade leaves a catalog: its text-keyed indexes fill in no order)
   writeMaskContours(in.contours, in.model / "masks" / MaskContours::kFileName);
   return parts;
 }

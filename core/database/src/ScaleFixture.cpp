@@ -315,7 +315,7 @@ GrowModelResult growModel(const fs::path& source, const fs::path& target, const 
     m.bind(1, kGrownKey).bind(2, fs::absolute(source).string()).run();
     t.commit();
   }
-  db.exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  db.exec("VACUUM; PRAGMA wal_checkpoint(TRUNCATE);");  // (packed as a build leaves a catalog)
   writeManifest(source, target, db);
   r.frames = frames;
   r.copies = k;
