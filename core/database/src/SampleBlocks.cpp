@@ -289,18 +289,6 @@ std::vector<SampleRow> decodeSamples(const void* data, size_t size, const BlockP
   return out;
 }
 
-std::optional<SampleRow> findSample(const void* data, size_t size, const BlockPlace& place, int64_t frameId,
-                                    bool withPca, const std::filesystem::path& catalog, const std::string& what) {
-  std::optional<SampleRow> found;
-  walkSamples(
-      data, size, place, catalog, what, [&](uint64_t, int64_t frame) { return withPca && frame == frameId; },
-      [&](const SampleRow& s, uint64_t) {
-        if (s.frameId == frameId) found = s;
-        return true;  // the whole block is checked: a damaged one is refused whichever row is asked for
-      });
-  return found;
-}
-
 std::string encodeAcoustics(const std::vector<int64_t>& frameIds, const std::vector<std::vector<float>>& vectors) {
   if (frameIds.size() != vectors.size() || frameIds.empty()) throw std::logic_error("encodeAcoustics: no rows");
   const size_t dims = vectors.front().size();

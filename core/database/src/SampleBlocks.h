@@ -94,11 +94,6 @@ class SampleBlockReader {
   std::vector<SampleRow> rows_;
 };
 
-/// The one row of a block whose frame id is frameId, if any; the block is checked as
-/// decodeSamples checks it (DataError when damaged).
-std::optional<SampleRow> findSample(const void* data, size_t size, const BlockPlace& place, int64_t frameId,
-                                    bool withPca, const std::filesystem::path& catalog, const std::string& what);
-
 /// A part's blocks of some sentences (those that have one), with the PCA coefficients.
 std::vector<BlockRead> readSampleBlocksOf(sql::Database& db, const std::string& part,
                                           const std::vector<std::string>& sentences);
