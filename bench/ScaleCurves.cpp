@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
       for (size_t k = 0; k < inputs.size(); ++k) {
         ChartSeries s;
         s.name = inputs[k].first;
-        s.color = paletteColor(k + (k >= 3 ? 1 : 0));  // (not the goal's red)
+        s.color = paletteColor(k + (k >= 3 ? 1 : 0));         // (not the goal's red)
         const auto result = readResult(inputs[k].second, p);  // (kept: the loop reads into it)
         for (const auto& [x, y] : result.count(p.benchmark) ? result.at(p.benchmark) : std::map<double, double>{})
           s.x.push_back(x / 1000), s.y.push_back(y), maxX = std::max(maxX, x / 1000);
