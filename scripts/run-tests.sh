@@ -58,9 +58,9 @@ if [[ -n "$sanitize" ]]; then
     done
     exit $failed
   else
-    # A failed test is run once more: LeakSanitizer's own tracer crashed once at the exit of a
-    # passing test ("Tracer caught signal 11", docs/reliability.md); a report of ours comes
-    # from the same input every run and fails twice.
+    # A failed test is run once more: LeakSanitizer's own tracer crashed at the exit of passing
+    # tests ("Tracer caught signal 11", docs/reliability.md; our mains now check leaks before
+    # exit); a report of ours comes from the same input every run and fails twice.
     ctest --output-on-failure -j "$(nproc)" --timeout 3000 --repeat until-pass:2
   fi
   exit 0

@@ -9,13 +9,15 @@ target_compile_definitions(thead_testsupport PUBLIC
   THEAD_SHARED_DATA_DIR="${THEAD_SHARED_DATA_DIR}"
   THEAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   THEAD_BINARY_DIR="${CMAKE_BINARY_DIR}")
+add_library(thead_testmain STATIC support/TestMain.cpp)
+target_link_libraries(thead_testmain PUBLIC thead::base GTest::gtest)
 
 function(thead_test name)
   cmake_parse_arguments(ARG "OWN_MAIN" "" "SOURCES;LIBS;ENV" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE thead_testsupport ${ARG_LIBS} GTest::gmock)
   if(NOT ARG_OWN_MAIN)
-    target_link_libraries(${name} PRIVATE GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE thead_testmain)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${ARG_ENV}")
 endfunction()

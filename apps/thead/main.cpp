@@ -6,6 +6,7 @@
 
 #include "Commands.h"
 #include "thead/base/Error.h"
+#include "thead/base/LeakCheck.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Talking-Head Studio command-line tool (sample-based talking-head synthesis)", "thead"};
@@ -34,6 +35,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  // Under AddressSanitizer the leak check runs as the command ends, not at exit (LeakCheck.h).
+  struct LeakCheck {
+    ~LeakCheck() { thead::core::checkLeaksNow(); }
+  } leakCheck;
   try {
     return run ? run() : 0;
   } catch (const thead::core::Error& e) {
