@@ -11,7 +11,8 @@
 //   BM_SelectUnits    unit selection for a 4-s stretch of the model's own phonemes
 //   BM_FirstFrame     plan a 4-s sentence from its text and render its first frame (2.5D)
 //   BM_DiscardUndo    one scrubbing edit (30 frames discarded) and its undo, each a transaction
-//                     with its recomputation
+//                     with its recomputation, by a connection that edited before (the app's
+//                     technician); first_edit_undo_ms: the same as a connection's first edit
 //   BM_MoveBoundaryUndo  a closure correction (a boundary moved) and its undo
 //   BM_ReviewClosures thead closures: every closure of the model reviewed
 // Each reports peak_rss_mb: the peak resident memory of the same work run once in a fresh process
@@ -247,15 +248,30 @@ static void BM_FirstFrame(benchmark::State& state) {
 
 static void BM_DiscardUndo(benchmark::State& state) {
   const fs::path copy = editCopy(modelOf(state.range(0)));
+  const std::string s = ModelDatabase::open(copy).sentences().front().id;
+  {
+    ModelDatabase first = ModelDatabase::open(copy);
+    first.discard(s, FrameRange{15, 45}, "bench");  // not timed: a model built before the edits' statistics
+    first.undo();                                   // gets them at its first edit
+  }
+  {
+    // The first edit of a connection (thead db discard, an app's first edit): every chosen
+    // centre row its recomputed medians take is read from the blocks.
+    ModelDatabase fresh = ModelDatabase::open(copy);
+    const auto t0 = std::chrono::steady_clock::now();
+    fresh.discard(s, FrameRange{15, 45}, "bench");
+    fresh.undo();
+    state.counters["first_edit_undo_ms"] =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  }
   ModelDatabase db = ModelDatabase::open(copy);
-  const std::string s = db.sentences().front().id;
-  db.discard(s, FrameRange{15, 45}, "bench");  // not timed: a model built before the edits' statistics
-  db.undo();                                   // gets them at its first edit
+  db.discard(s, FrameRange{15, 45}, "bench");  // not timed: the connection's rows read once
+  db.undo();
   for (auto _ : state) {
     db.discard(s, FrameRange{15, 45}, "bench");
     db.undo();
   }
-  state.SetLabel("each iteration = 2 transactions");
+  state.SetLabel("each iteration = 2 transactions of a connection that edited before");
   sizeCounters(state, copy, "discard-undo");
 }
 

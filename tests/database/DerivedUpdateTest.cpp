@@ -195,6 +195,37 @@ TEST_F(DerivedUpdateTest, APhonemeWithMoreCentreFramesThanTheMediansTakeIsUpdate
   expectSameDerived(db, w0, m0, "after undoing them");
 }
 
+TEST_F(DerivedUpdateTest, AConnectionsLaterEditsUseNoneOfTheRowsItKeptWhenAnotherProgramChangedThem) {
+  // A connection keeps the chosen centre rows between its edits. Another program's edits, and
+  // its rewriting of the frames' measures (here a sentence takes the frame and mouth blocks of
+  // its copy: the same labels, the copy's perturbed values), must not leave it using them.
+  const fs::path m = copy("two");
+  ModelDatabase a = ModelDatabase::open(m);
+  const std::vector<ModelSentence> sentences = a.sentences();
+  std::string x, y;  // two copies of one sentence
+  for (size_t i = 0; i < sentences.size() && y.empty(); ++i)
+    for (size_t j = i + 1; j < sentences.size() && y.empty(); ++j)
+      if (sentences[i].transcript == sentences[j].transcript && sentences[i].frames == sentences[j].frames)
+        x = sentences[i].id, y = sentences[j].id;
+  ASSERT_FALSE(y.empty()) << "no sentence with a copy";
+  for (const ModelSentence& s : sentences) a.discard(s.id, FrameRange{10, 40}, "a");  // most phonemes' rows kept
+  // The other program rewrites the samples and, as a rebuild or an upgrade does, the derived
+  // tables in full (its first edit of a catalog whose weights were rewritten).
+  sql(m, ("UPDATE sample_blocks SET data = (SELECT data FROM sample_blocks WHERE part = 'mouth' AND sentence = '" + y +
+          "') WHERE part = 'mouth' AND sentence = '" + x +
+          "'; UPDATE frame_blocks SET data = (SELECT data FROM frame_blocks WHERE sentence = '" + y +
+          "') WHERE sentence = '" + x + "'; DELETE FROM feature_weights;")
+             .c_str());
+  {
+    ModelDatabase b = ModelDatabase::open(m);
+    b.discard(sentences.back().id, FrameRange{5, 9}, "b");
+  }
+  const LabelledFeatures recomputed = a.labelledFeatures();  // (the ranges of b's full recompute)
+  for (const ModelSentence& s : sentences) a.restore(s.id, FrameRange{10, 40});
+  const auto [w, d] = overWholeModel(a, recomputed);
+  expectSameDerived(a, w, d, "after another program's changes");
+}
+
 TEST(CentreMedians, APhonemeWithManyCentreFramesTakesTheSameFewEveryTime) {
   LabelledFeatures data;
   data.names = {"x"};

@@ -236,19 +236,25 @@ CentreMedians readMedians(sql::Database& db) {
   return m;
 }
 
-/// The features of some phonemes' kept frames at segment centres that their medians take
-/// (centreHash, kMaxCentreFrames), through centre_frames: all their frames read in id order, so
-/// that each sentence's blocks are decoded once for all of them.
-std::map<int, LabelledFeatures> centreRows(sql::Database& db, const std::vector<int>& phonemes) {
-  std::map<int, LabelledFeatures> out;
-  std::vector<std::pair<int64_t, int>> ids;  // frame id, phoneme
+/// The ids of some phonemes' kept frames at segment centres that their medians take
+/// (centreHash, kMaxCentreFrames), through centre_frames; every phoneme asked has an entry.
+std::map<int, std::vector<int64_t>> chosenCentreIds(sql::Database& db, const std::vector<int>& phonemes) {
+  std::map<int, std::vector<int64_t>> out;
   auto q = db.prepare("SELECT id FROM centre_frames WHERE phoneme = ? ORDER BY hash, id LIMIT ?");
   for (int p : phonemes) {
-    out[p];
+    std::vector<int64_t>& ids = out[p];
     q.bind(1, phonemeName(static_cast<Phoneme>(p))).bind(2, kMaxCentreFrames);
-    while (q.step()) ids.emplace_back(q.integer(0), p);
+    while (q.step()) ids.push_back(q.integer(0));
     q.reset();
   }
+  return out;
+}
+
+/// The feature rows of frames (id, phoneme), by phoneme: all read in id order, so that each
+/// sentence's blocks are decoded once for all of them, and only as far as the last frame asked.
+/// A frame without a mouth sample, or not found, has no row.
+std::map<int, LabelledFeatures> readCentreRows(sql::Database& db, std::vector<std::pair<int64_t, int>> ids) {
+  std::map<int, LabelledFeatures> out;
   std::sort(ids.begin(), ids.end());
   std::vector<int64_t> sorted;
   for (const auto& idPhoneme : ids) sorted.push_back(idPhoneme.first);
@@ -258,7 +264,7 @@ std::map<int, LabelledFeatures> centreRows(sql::Database& db, const std::vector<
     const std::optional<FrameRow> frame = frames.find(idPhoneme.first, nullptr, &sorted);
     if (!frame) continue;
     if (const std::optional<SampleRow> r = mouth.find(frame->id, &sorted))
-      appendFeatureRow(*frame, r->pca, out[idPhoneme.second]);  // (a frame without a mouth sample takes no part)
+      appendFeatureRow(*frame, r->pca, out[idPhoneme.second]);
   }
   return out;
 }
@@ -307,20 +313,65 @@ void recomputeDerived(sql::Database& db) {
   }
 }
 
-DerivedUpdate::DerivedUpdate(sql::Database& db, std::vector<std::string> sentences)
-    : db_(db), sentences_(std::move(sentences)) {
+DerivedUpdate::DerivedUpdate(sql::Database& db, std::vector<std::string> sentences, CentreRowCache* cache)
+    : db_(db), sentences_(std::move(sentences)), cache_(cache) {
   db_.exec("PRAGMA cache_size=" + std::to_string(-sql::Database::kEditCacheKiB));  // (kept from here on)
+  if (cache_) {
+    // Another connection's commit, or an edit of ours that did not commit, leaves rows that may
+    // be wrong: none are kept. Until this edit commits, none are right.
+    if (cache_->dataVersion != db_.dataVersion()) cache_->rows.clear();
+    cache_->dataVersion.reset();
+  }
   before_ = loadFeatures(db_, "mouth", sentences_);
 }
 
+void DerivedUpdate::recomputeAll() {
+  if (cache_) cache_->rows.clear();
+  recomputeDerived(db_);
+}
+
+std::map<int, LabelledFeatures> DerivedUpdate::chosenRows(const std::vector<int>& phonemes,
+                                                          const LabelledFeatures& after) {
+  const std::map<int, std::vector<int64_t>> chosen = chosenCentreIds(db_, phonemes);
+  std::map<int, std::map<int64_t, std::vector<float>>> known;  // per phoneme: the rows had without a read
+  std::vector<std::pair<int64_t, int>> missing;                // (id, phoneme) to read from the blocks
+  for (const auto& [p, ids] : chosen) {
+    std::map<int64_t, std::vector<float>>& k = known[p];
+    if (cache_)
+      if (auto it = cache_->rows.find(p); it != cache_->rows.end()) k = std::move(it->second);
+    for (int64_t id : before_.frameIds) k.erase(id);  // the edited sentences' rows as they were
+    for (size_t i = 0; i < after.rows.size(); ++i)
+      if (after.atCentre[i] && index(after.phonemes[i]) == p) k[after.frameIds[i]] = after.rows[i];
+    for (int64_t id : ids)
+      if (!k.count(id)) missing.emplace_back(id, p);
+  }
+  std::map<int, LabelledFeatures> read = readCentreRows(db_, missing);
+  for (const auto& [id, p] : missing) known[p][id];  // (no row: an empty one, not read again)
+  for (auto& [p, rows] : read)
+    for (size_t i = 0; i < rows.rows.size(); ++i) known[p][rows.frameIds[i]] = std::move(rows.rows[i]);
+  std::map<int, LabelledFeatures> out;
+  for (const auto& [p, ids] : chosen) {
+    LabelledFeatures& f = out[p];
+    std::map<int64_t, std::vector<float>>& k = known[p];
+    std::map<int64_t, std::vector<float>> kept;
+    for (int64_t id : ids) {
+      std::vector<float>& row = k[id];
+      if (!row.empty()) f.rows.push_back(row), f.frameIds.push_back(id);
+      kept.emplace(id, std::move(row));
+    }
+    if (cache_) cache_->rows[p] = std::move(kept);
+  }
+  return out;
+}
+
 void DerivedUpdate::apply() {
-  if (!hasDerivedState(db_)) return recomputeDerived(db_);
+  if (!hasDerivedState(db_)) return recomputeAll();
   const LabelledFeatures after = loadFeatures(db_, "mouth", sentences_);
   FeatureStatistics st;
   try {
     st = readStatistics(db_);
   } catch (const DataError&) {
-    return recomputeDerived(db_);  // damaged statistics: what they summarize is still there
+    return recomputeAll();  // damaged statistics: what they summarize is still there
   }
   // The rows that changed: gone, new, or with other labels or values.
   struct Row {
@@ -353,18 +404,18 @@ void DerivedUpdate::apply() {
     for (const auto& [id, r] : now)
       if (auto it = old.find(id); it == old.end() || !same(r, it->second)) change(id, r, +1), ++changed;
   } catch (const DataError&) {
-    return recomputeDerived(db_);  // rows of another shape than the statistics': start again
+    return recomputeAll();  // rows of another shape than the statistics': start again
   }
   if (changed == 0) return;  // nothing the derived tables see changed
   for (const auto& f : st.features)
-    if (f.n <= 0) return recomputeDerived(db_);  // no kept frame measured: as a full recompute leaves it
+    if (f.n <= 0) return recomputeAll();  // no kept frame measured: as a full recompute leaves it
   CentreMedians medians = readMedians(db_);
   // A phoneme with more centre frames than its medians take changes only when one of the chosen
   // ones (a hash at most the threshold) went or a new one would be chosen.
   std::vector<int> recompute;
   for (const auto& [p, least] : centres)
     if (least <= medians.threshold[p]) recompute.push_back(p);
-  const std::map<int, LabelledFeatures> centreFeatures = centreRows(db_, recompute);
+  const std::map<int, LabelledFeatures> centreFeatures = chosenRows(recompute, after);
   for (int p : recompute) {
     const LabelledFeatures& rows = centreFeatures.at(p);
     if (rows.rows.empty()) {

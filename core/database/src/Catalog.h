@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -78,22 +80,46 @@ int visemeLevel(sql::Database& db);
 /// (feature_statistics, centre_medians) that let an edit update them (DerivedUpdate).
 void recomputeDerived(sql::Database& db);
 
+/// The feature rows of the centre frames that the centre medians take, kept by one connection
+/// between its edits, so that an edit reads from the blocks only the chosen frames it has not
+/// read before (issue 30). Right while no other connection has committed since (the
+/// connection's data_version) and the last edit that used it committed; otherwise emptied.
+struct CentreRowCache {
+  /// Per phoneme whose chosen rows are all here: frame id -> feature row (empty: the frame has
+  /// no mouth sample and takes no part).
+  std::map<int, std::map<int64_t, std::vector<float>>> rows;
+  /// The connection's data_version when the rows were last right; unset while an edit is in
+  /// flight, or before the first.
+  std::optional<int64_t> dataVersion;
+  /// Called after a commit of the transaction in which a DerivedUpdate used the cache.
+  void committed(sql::Database& db) { dataVersion = db.dataVersion(); }
+};
+
 /// What an edit of some sentences changes in the derived tables, applied without reading the rest
 /// of the model: made before the edit (it reads the sentences' kept frames), apply() after it
 /// (reads them again; takes the old rows out of the statistics and puts the new ones in;
 /// recomputes the centre medians of the phonemes whose centre frames changed, then the
 /// weights and distances from the statistics). The histogram ranges stay those of the last full
 /// recompute. A catalog without the statistics (built before them, or edited by a version that
-/// rewrites the weights: a trigger then drops them) is recomputed in full.
+/// rewrites the weights: a trigger then drops them) is recomputed in full. With a cache, the
+/// chosen centre rows it holds are not read again (the caller calls cache->committed after
+/// the commit).
 class DerivedUpdate {
  public:
-  DerivedUpdate(sql::Database& db, std::vector<std::string> sentences);
+  DerivedUpdate(sql::Database& db, std::vector<std::string> sentences, CentreRowCache* cache = nullptr);
   void apply();
 
  private:
+  /// The full recompute, the cache emptied.
+  void recomputeAll();
+  /// The rows each phoneme's medians take now, from the cache, the edited sentences' rows
+  /// (`after`) and, for the rest, the blocks; the cache then holds exactly them.
+  std::map<int, LabelledFeatures> chosenRows(const std::vector<int>& phonemes, const LabelledFeatures& after);
+
   sql::Database& db_;
   std::vector<std::string> sentences_;
   LabelledFeatures before_;
+  CentreRowCache* cache_ = nullptr;
 };
 
 }  // namespace thead::core::catalog

@@ -128,8 +128,9 @@ struct ModelDatabase::Impl {
   sql::Database db;
   std::vector<ModelPart> parts;
   mutable std::map<std::string, PartIndex> index;
-  mutable int64_t dataVersion = -1;  // the catalog's data_version when changedElsewhere() last looked
-  std::vector<int64_t> own;          // history ids of the edits made (or redone) through this database
+  mutable int64_t dataVersion = -1;    // the catalog's data_version when changedElsewhere() last looked
+  std::vector<int64_t> own;            // history ids of the edits made (or redone) through this database
+  catalog::CentreRowCache centreRows;  // the chosen centre rows, kept between this connection's edits
   Impl(fs::path d, sql::Database&& database) : dir(std::move(d)), db(std::move(database)) {
     dataVersion = db.dataVersion();
   }
@@ -396,11 +397,12 @@ struct ModelDatabase::Impl {
     sql::Transaction t(db);
     checkSentence(params.at("sentence"));
     nlohmann::json undo;
-    catalog::DerivedUpdate derived(db, editedSentences(op, params));
+    catalog::DerivedUpdate derived(db, editedSentences(op, params), &centreRows);
     EditResult r = apply(op, params, &undo);
     derived.apply();
     r.historyId = addHistory(op, r.description, params, undo);
     t.commit();
+    centreRows.committed(db);
     return r;
   }
 };
@@ -919,11 +921,12 @@ EditResult ModelDatabase::moveBoundaries(const std::vector<BoundaryMove>& moves,
   sql::Transaction t(m.db);
   const nlohmann::json params{{"moves", list}, {"description", description}};
   nlohmann::json undo;
-  catalog::DerivedUpdate derived(m.db, editedSentences("move-boundaries", params));
+  catalog::DerivedUpdate derived(m.db, editedSentences("move-boundaries", params), &m.centreRows);
   EditResult r = m.apply("move-boundaries", params, &undo);
   derived.apply();
   r.historyId = m.addHistory("move-boundaries", r.description, params, undo);
   t.commit();
+  m.centreRows.committed(m.db);
   return r;
 }
 
@@ -939,7 +942,8 @@ std::optional<EditResult> ModelDatabase::undo() {
   std::optional<catalog::DerivedUpdate> derived;
   try {
     const nlohmann::json params = nlohmann::json::parse(q.text(3));
-    if (op != "set-mask") derived.emplace(m.db, editedSentences(op, params));  // a mask changes no label or frame
+    if (op != "set-mask")  // a mask changes no label or frame
+      derived.emplace(m.db, editedSentences(op, params), &m.centreRows);
     m.undoEntry(op, params, nlohmann::json::parse(q.text(4)), r);
   } catch (const nlohmann::json::exception& e) {
     throw DataError(
@@ -950,6 +954,7 @@ std::optional<EditResult> ModelDatabase::undo() {
   auto u = m.db.prepare("UPDATE history SET undone = 1 WHERE id = ?");
   u.bind(1, r.historyId).run();
   t.commit();
+  if (derived) m.centreRows.committed(m.db);
   return r;
 }
 
@@ -992,7 +997,7 @@ std::optional<EditResult> ModelDatabase::redo() {
   std::optional<catalog::DerivedUpdate> derived;
   try {
     const nlohmann::json params = nlohmann::json::parse(q.text(3));
-    if (op != "set-mask") derived.emplace(m.db, editedSentences(op, params));
+    if (op != "set-mask") derived.emplace(m.db, editedSentences(op, params), &m.centreRows);
     r = m.apply(op, params, &undo);
   } catch (const nlohmann::json::exception& e) {
     throw DataError("history entry " + std::to_string(id) + " is damaged (" + e.what() + "): it cannot be redone",
@@ -1004,6 +1009,7 @@ std::optional<EditResult> ModelDatabase::redo() {
   auto u = m.db.prepare("UPDATE history SET undone = 0, undo = ? WHERE id = ?");
   u.bind(1, undo.dump()).bind(2, id).run();
   t.commit();
+  if (derived) m.centreRows.committed(m.db);
   if (std::find(m.own.begin(), m.own.end(), id) == m.own.end()) m.own.push_back(id);
   return r;
 }
