@@ -50,7 +50,7 @@ thead_test(database_tests SOURCES database/DatabaseTest.cpp database/GridModelTe
        thead::labels thead::session nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc PkgConfig::SQLITE3)
 thead_test(synthesis_tests SOURCES synthesis/UnitSelectionTest.cpp synthesis/SearchSettingsTest.cpp
   LIBS thead::synthesis thead::database thead::talent thead::pipeline thead::model thead::labels)
-thead_test(player_tests SOURCES player/PlayerTest.cpp player/LowerFaceTest.cpp player/GrainTest.cpp player/ComparisonTest.cpp player/MaskEditTest.cpp
+thead_test(player_tests SOURCES player/PlayerTest.cpp player/BaseMinutesTest.cpp player/LowerFaceTest.cpp player/GrainTest.cpp player/ComparisonTest.cpp player/MaskEditTest.cpp
   player/BlindStripsTest.cpp player/RecordedSceneTest.cpp player/OpenCacheTest.cpp
   LIBS PkgConfig::SQLITE3 thead::player thead::talent thead::pipeline thead::analysis thead::database thead::model thead::media thead::labels opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 thead_test(cli_tests SOURCES cli/CliTest.cpp cli/ScanCliTest.cpp LIBS thead::labels thead::media opencv_imgcodecs nlohmann_json::nlohmann_json)

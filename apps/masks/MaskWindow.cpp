@@ -390,10 +390,10 @@ void MaskWindow::refresh(const core::PartContours& shown, bool coverageToo) {
     for (const auto& p : shown.outerCurve()) curves[1].push_back(toImage(p));
     view_->setEditable(std::move(px), std::move(curves), shown.smooth ? core::PartContours::kCurveSteps : 1);
     smoothBox_->setChecked(shown.smooth);
-    // The sample on a base frame (the model's first, a neutral face) through the edited mask.
+    // The sample on a base frame (the model's first with a crop, a neutral face) through the edited mask.
     if (head_->hasBaseFace()) {
       const core::MaskPreview shownOn =
-          core::previewMask(*head_, part_, core::alphaMask8(alpha_), f.id, frames_.front().id);
+          core::previewMask(*head_, part_, core::alphaMask8(alpha_), f.id, head_->firstBaseFrame());
       seam_ = shownOn.seam, region_ = shownOn.region;
       blended_->setImage(toQImage(shownOn.frame(region_)));
     }

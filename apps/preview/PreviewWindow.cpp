@@ -549,7 +549,7 @@ void PreviewWindow::showSource(int segment) {
     const int64_t id = result_->frames[s.firstFrame].mouth;
     if (id < 0) return;
     cv::Mat bgr;
-    if (head_->hasBaseFace()) {
+    if (head_->hasBaseCrop(head_->frame(id))) {
       if (!sourceRenderer_) sourceRenderer_ = core::makeHeadRenderer(*head_, core::HeadRendererKind::TwoAndHalfD);
       core::PlayerFrame f;
       f.mouth = f.base = id;  // the recorded frame as the model holds it

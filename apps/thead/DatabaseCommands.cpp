@@ -297,6 +297,10 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
                  "the talent's head model folder, the surfaces the parts are normalized on and the model's head "
                  "(default: SESSION/head if there, e.g. from thead scan fit, else the generic head)");
   bd->add_flag("!--no-base-face", b->options.baseFace, "do not store base-face crops");
+  bd->add_option("--base-minutes", b->options.baseMinutes,
+                 "base-face crops for at most this many minutes of the recordings, in sentences spread evenly over "
+                 "the session; the players draw base frames from them (default 30; 0: every sentence's)")
+      ->check(CLI::NonNegativeNumber);
   bd->add_option("--sentence", b->options.only, "only this sentence (repeatable)");
   bd->add_flag(
       "!--no-grain", b->grain,

@@ -58,7 +58,10 @@ TEST_F(ScaleFixtureTest, AGrownModelHasTheFramesAskedForAndTheSourcesPictures) {
   const ModelStatistics s = db.statistics();
   EXPECT_EQ(s.frames, r.frames);
   EXPECT_EQ(s.sentences, r.sentences);
-  for (const ModelPart& p : db.parts()) EXPECT_EQ(p.samples, r.frames) << p.name;
+  // Every frame has its normalized parts' samples; the base-face crops stay the source's (a
+  // studio model keeps them for minutes of its recordings).
+  for (const ModelPart& p : db.parts()) EXPECT_EQ(p.samples, p.normalized ? r.frames : n) << p.name;
+  EXPECT_EQ(db.sentencesWithSamples("base").size(), static_cast<size_t>(src.statistics().sentences));
   EXPECT_TRUE(db.history().empty());
 
   // A copied frame decodes to the source frame's picture; its features moved, but by little.
@@ -68,11 +71,13 @@ TEST_F(ScaleFixtureTest, AGrownModelHasTheFramesAskedForAndTheSourcesPictures) {
   const ModelFrame& twin = copy.front();
   EXPECT_EQ(twin.frame, first.frame);
   EXPECT_EQ(twin.phoneme, first.phoneme);
-  for (const std::string part : {"mouth", "base"}) {
+  for (const std::string part : {"mouth", "eye-left"}) {
     const auto a = src.sample(part, first.id), b = db.sample(part, twin.id);
     ASSERT_TRUE(a && b) << part;
     EXPECT_EQ(cv::norm(*a, *b, cv::NORM_INF), 0.0) << part;
   }
+  EXPECT_FALSE(db.sample("base", twin.id));
+  EXPECT_TRUE(db.sample("base", first.id));
   double sd = 0, mean = 0;
   const std::vector<ModelFrame> all = src.frames();
   for (const auto& f : all) mean += f.mouthWidthMm / all.size();

@@ -201,6 +201,9 @@ void writeSentenceFrames(sql::Database& db, FrameRows& rows, Archives& ar, const
     const int64_t frameId = fr.id;
     if (i < sound.size()) soundIds.push_back(frameId), soundRows.emplace_back(sound[i].begin(), sound[i].end());
     for (size_t k = 0; k < plans.size(); ++k) {
+      // A sentence beyond the base-face minutes has no crops (extracted by an earlier run with
+      // another budget: they are left out).
+      if (i >= e.parts[k].size() || (!plans[k].normalized && !it.baseCrops)) continue;
       const ExtractedSample& s = e.parts[k][i];
       if (s.key || i == 0) ar.keys[k] = ar.ordinals[k];
       ar.files[k].write(reinterpret_cast<const char*>(s.bytes.data()), static_cast<std::streamsize>(s.bytes.size()));

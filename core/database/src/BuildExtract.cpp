@@ -221,6 +221,7 @@ Extracted extractSentence(const BuildModelInputs& in, const Item& it, const std:
     const bool key = count == 0;  // a key sample starts every sentence; the encoder adds one every keyInterval
     for (size_t k = 0; k < plans.size(); ++k) {
       const PartPlan& p = plans[k];
+      if (!p.normalized && !it.baseCrops) continue;  // a sentence beyond the base-face minutes
       ExtractedSample s;
       cv::Mat sample;
       if (p.normalized) {

@@ -27,6 +27,7 @@ bool BuildModelOptions::isValid(std::string* why) const {
   if (!baseCodec.isValid(&w)) return bad("base-face codec: " + w);
   if (!eyeCodec.isValid(&w)) return bad("eye codec: " + w);
   if (!(baseMargin >= 1 && baseMargin <= 4)) return bad("the base-face margin must be between 1 and 4");
+  if (!(baseMinutes >= 0 && std::isfinite(baseMinutes))) return bad("the base-face minutes must be 0 (all) or more");
   if (jobs < 0) return bad("jobs must be 0 (one per core) or more");
   if (!(resolutionScale > 0.1 && resolutionScale <= 4)) return bad("the resolution scale must be between 0.1 and 4");
   if (poseOutlierDeg < 0) return bad("the pose-outlier threshold must be 0 (off) or positive");
@@ -260,7 +261,8 @@ BuildModelReport buildModel(const BuildModelInputs& target, const BuildModelOpti
   build::FailureLog fail(report, onFailure);
 
   // 1. The sentences with an analysis and phoneme labels.
-  const std::vector<Item> items = build::readSentences(in.session, options, report, fail);
+  std::vector<Item> items = build::readSentences(in.session, options, report, fail);
+  build::chooseBaseSentences(items, options);
   if (items.empty()) {
     const std::string first = firstFailure(report);
     throw DataError("no sentence of the session can go into a model" + (first.empty() ? first : ": " + first));

@@ -60,6 +60,27 @@ std::vector<catalog::Segment> readSegments(const fs::path& path, Seconds avOffse
 }  // namespace
 
 /// Head-frame x, y where the ray through an image point meets the plane z = planeZ of the head.
+void chooseBaseSentences(std::vector<Item>& items, const BuildModelOptions& options) {
+  std::vector<double> seconds;
+  double total = 0;
+  for (const Item& it : items) {
+    const auto& f = it.track.frames;
+    const double step = f.size() > 1 ? (f.back().time - f.front().time) / static_cast<double>(f.size() - 1) : 0;
+    seconds.push_back(static_cast<double>(f.size()) * step);
+    total += seconds.back();
+  }
+  const double budget = options.baseMinutes * 60;
+  if (options.baseMinutes <= 0 || total <= budget) return;
+  // A sentence is taken while the crops so far, with it, stay within the budget's share of the
+  // session up to its end: a steady share of every stretch of the session.
+  double taken = 0, through = 0;
+  for (size_t i = 0; i < items.size(); ++i) {
+    through += seconds[i];
+    items[i].baseCrops = taken + seconds[i] <= budget * through / total + 1e-9;
+    if (items[i].baseCrops) taken += seconds[i];
+  }
+}
+
 std::optional<glm::dvec2> backProject(const Pose& pose, const CameraIntrinsics& cam, glm::dvec2 px, double planeZ) {
   glm::dvec3 d((px.x - cam.cx) / cam.fx, (px.y - cam.cy) / cam.fy, 1.0);
   // X = R^T F (lambda d - t); F = diag(1, -1, -1).

@@ -32,6 +32,7 @@ struct Item {
   const Sentence* sentence;
   FaceTrack track;
   std::vector<catalog::Segment> segments;
+  bool baseCrops = true;  // its base-face crops are stored (chooseBaseSentences)
 };
 
 /// How one part is sampled: a normalized part (mouth, eyes) or the recorded base-face crop.
@@ -88,6 +89,10 @@ class FailureLog {
 /// are failures. Counts the sentences in scope into report.sentences.
 std::vector<Item> readSentences(const Session& session, const BuildModelOptions& options, BuildModelReport& report,
                                 FailureLog& fail);
+/// Marks the sentences whose base-face crops are stored: all when they last
+/// options.baseMinutes or less (or it is 0), else sentences spread evenly over the session
+/// (every k-th, by its frames) up to that many minutes.
+void chooseBaseSentences(std::vector<Item>& items, const BuildModelOptions& options);
 /// Head-frame x, y where the ray through an image point meets the plane z = planeZ of the head.
 std::optional<glm::dvec2> backProject(const Pose& pose, const CameraIntrinsics& cam, glm::dvec2 px, double planeZ);
 /// The centre of a head-model part's vertices (head frame, mm). Throws DataError without it.

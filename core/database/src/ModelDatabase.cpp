@@ -863,6 +863,14 @@ ModelDatabase::ReadSnapshot::~ReadSnapshot() {
   }
 }
 
+std::set<std::string> ModelDatabase::sentencesWithSamples(const std::string& part) const {
+  std::set<std::string> out;
+  auto q = impl_->db.prepare("SELECT sentence FROM sample_blocks WHERE part = ?");
+  q.bind(1, part);
+  while (q.step()) out.insert(q.text(0));
+  return out;
+}
+
 std::map<std::string, cv::Vec3f> ModelDatabase::baseLight() const {
   std::map<std::string, cv::Vec3f> out;
   auto q = impl_->db.prepare("SELECT value FROM meta WHERE key = 'base_light'");

@@ -192,7 +192,7 @@ void insertCopy(sql::Database& db, const SourceShape& shape, size_t take, int k,
   for (size_t i = 0; i < take; ++i) taken.insert(shape.sentences[i].first);
   for (const auto& [part, p] : shape.parts)
     for (const catalog::BlockRead& b : p.blocks) {
-      if (!taken.count(b.sentence)) continue;
+      if (!taken.count(b.sentence) || p.crops) continue;  // (no base-face crops for the copies)
       std::vector<catalog::SampleRow> rows = b.rows;
       for (auto& r : rows) {
         r.frameId += idOffset, r.ordinal += p.samples * k, r.keyOrdinal += p.samples * k;
@@ -232,9 +232,9 @@ void repeatArchives(const fs::path& source, const fs::path& target, const Source
     std::vector<char> data(static_cast<size_t>(bytes));
     if (!is.read(data.data(), bytes)) throw IoError("cannot read the sample archive", ErrorContext::inFile(in));
     std::ofstream os(out, std::ios::binary | std::ios::trunc);
-    for (int c = 0; c < wholeCopies; ++c) os.write(data.data(), bytes);
+    for (int c = 0; c < (p.crops ? 1 : wholeCopies); ++c) os.write(data.data(), bytes);  // (crops: the source's)
     auto it = lastCopyBytes.find(part);
-    if (it != lastCopyBytes.end()) os.write(data.data(), it->second);
+    if (it != lastCopyBytes.end() && !p.crops) os.write(data.data(), it->second);
     if (!os.flush()) throw IoError("cannot write the grown archive (disk full?)", ErrorContext::inFile(out));
   }
 }

@@ -45,7 +45,7 @@ double meanMaskSeam(const TalkingHead& head, const std::string& part, const cv::
   int n = 0;
   for (int i = 0; i < samples; ++i) {
     const ModelFrame& f = frames[static_cast<size_t>(i) * frames.size() / static_cast<size_t>(samples)];
-    const double s = previewMask(head, part, alpha8, f.id, frames.front().id).seam;
+    const double s = previewMask(head, part, alpha8, f.id, head.firstBaseFrame()).seam;
     if (std::isfinite(s)) sum += s, ++n;
   }
   return n > 0 ? sum / n : NAN;

@@ -100,6 +100,10 @@ RecordingComparison compareWithRecording(const TalkingHead& head, const std::str
 RecordingComparison compareWithRecording(const TalkingHead& head, LeaveOneOutResult evaluation) {
   if (!head.hasBaseFace())
     throw DataError("comparing with a recording needs the model's base-face crops (built without --no-base-face)");
+  if (!evaluation.recordedIds.empty() && !head.hasBaseCrop(head.frame(evaluation.recordedIds.front())))
+    throw DataError("sentence \"" + evaluation.sentence +
+                    "\" has no base-face crops (the build keeps them for --base-minutes of the recordings): "
+                    "compare a sentence that has them");
   RecordingComparison c;
   c.fps = head.selection().fps;
   c.evaluation = std::move(evaluation);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <unordered_map>
+#include <unordered_set>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -37,6 +38,7 @@ struct TalkingHead::Impl {
   Resampling resampling = Resampling::Linear;  // of the normalized samples
   std::map<std::string, cv::Vec3f> baseLight;  // each recording's light (ModelDatabase::baseLight)
   bool baseFace = false;
+  std::unordered_set<std::string> baseSentences;  // the sentences with base-face crops
   Pose rest;
   cv::Mat backdrop;
   int64_t textureFrame = -1;
@@ -131,7 +133,9 @@ std::optional<TalkingHead> TalkingHead::open(const fs::path& dir, HeadModel head
     for (const auto& f : x.frames) m.byId.emplace(f.id, &f);
   for (const auto& p : m.db.parts()) {
     if (!p.normalized) {
-      m.baseFace = true;
+      const std::set<std::string> with = m.db.sentencesWithSamples(p.name);
+      m.baseSentences.insert(with.begin(), with.end());
+      m.baseFace = !m.baseSentences.empty();
       continue;
     }
     PartNormalizer n(m.head, p.name, p.view.pxPerMm, p.view.offsetMm);
@@ -173,7 +177,9 @@ std::optional<TalkingHead> TalkingHead::open(const fs::path& dir, HeadModel head
     cv::Scalar colour(128, 128, 128);
     if (m.baseFace) {
       // An older model without a backdrop: the median colour of a crop's border.
-      if (auto crop = m.db.sample(parts::kBase, m.frames.front().id)) {
+      const auto withCrop = std::find_if(m.frames.begin(), m.frames.end(),
+                                         [&](const ModelFrame& f) { return m.baseSentences.count(f.sentence) > 0; });
+      if (auto crop = withCrop == m.frames.end() ? std::nullopt : m.db.sample(parts::kBase, withCrop->id)) {
         std::vector<double> ch[3];
         for (int x = 0; x < crop->cols; ++x)
           for (int k = 0; k < 3; ++k) ch[k].push_back(crop->at<cv::Vec3b>(0, x)[k]);
@@ -189,7 +195,8 @@ std::optional<TalkingHead> TalkingHead::open(const fs::path& dir, HeadModel head
   m.eyeOpenMm = median(eyes);
   double best = 1e300;
   for (const auto& f : m.frames)
-    if (const double score = textureScore(f, m.rest, m.eyeOpenMm); score < best) best = score, m.textureFrame = f.id;
+    if (!m.baseFace || m.baseSentences.count(f.sentence))  // (a base crop textures it)
+      if (const double score = textureScore(f, m.rest, m.eyeOpenMm); score < best) best = score, m.textureFrame = f.id;
   progress.report(1, "opened");
   return TalkingHead(std::move(impl));
 }
@@ -216,6 +223,12 @@ double TalkingHead::grainSd(const std::string& part) const {
 }
 
 const std::map<std::string, cv::Vec3f>& TalkingHead::baseLight() const { return impl_->baseLight; }
+bool TalkingHead::hasBaseCrop(const ModelFrame& frame) const { return impl_->baseSentences.count(frame.sentence) > 0; }
+int64_t TalkingHead::firstBaseFrame() const {
+  for (const auto& f : impl_->frames)
+    if (hasBaseCrop(f)) return f.id;
+  return -1;
+}
 double TalkingHead::sharpen(const std::string& part) const { return partSharpen(part, impl_->resampling); }
 
 void TalkingHead::setMaskAlpha(const std::string& part, const cv::Mat& alpha8) {
@@ -597,13 +610,16 @@ std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps
   THEAD_ASSERT(n >= 0 && fps > 0, "a frame count and a positive rate");
   std::vector<BaseStretch> stretches;
   for (const auto& f : head.frames()) {
-    if (f.sentence == excludeSentence) continue;
+    if (f.sentence == excludeSentence || !head.hasBaseCrop(f)) continue;
     if (stretches.empty() || stretches.back().frames.back()->sentence != f.sentence ||
         f.frame != stretches.back().frames.back()->frame + 1)
       stretches.emplace_back();
     stretches.back().frames.push_back(&f);
   }
-  if (stretches.empty()) throw DataError("the model has no base frames outside sentence \"" + excludeSentence + "\"");
+  if (stretches.empty())
+    throw DataError(excludeSentence.empty()
+                        ? std::string("the model has no base-face crops (built with --no-base-face)")
+                        : "the model has no base-face crops outside sentence \"" + excludeSentence + "\"");
   SplitMix64 rng(seed ^ 0xBA5Eull);
   // Half an output frame of slack: a recording of exactly the output's length covers it.
   const double need = n / fps - 0.5 / fps;
@@ -656,7 +672,8 @@ std::vector<int64_t> chooseBaseFrames(const TalkingHead& head, int n, double fps
 int64_t chooseTextureFrame(const TalkingHead& head, uint64_t seed, const std::string& excludeSentence) {
   std::map<std::string, std::vector<const ModelFrame*>> bySentence;
   for (const auto& f : head.frames())
-    if (f.sentence != excludeSentence) bySentence[f.sentence].push_back(&f);
+    if (f.sentence != excludeSentence && (!head.hasBaseFace() || head.hasBaseCrop(f)))
+      bySentence[f.sentence].push_back(&f);
   if (bySentence.empty()) return head.textureFrame();
   std::vector<std::string> ids;
   for (const auto& [id, frames] : bySentence) ids.push_back(id);

@@ -33,7 +33,12 @@ struct BuildModelOptions {
   /// and a key every 20 (their denser streams decode slower).
   SampleCodecOptions eyeCodec{SampleCodecKind::Hevc, 22, "medium", 20, true};
   SampleCodecOptions baseCodec{SampleCodecKind::Hevc, 28, "medium", 15, false};  ///< compression of the base-face crops
-  bool baseFace = true;      ///< store base-face crops (for the 2.5D renderer)
+  bool baseFace = true;  ///< store base-face crops (for the 2.5D renderer)
+  /// Base-face crops for at most this many minutes of the recordings (0: every sentence's), in
+  /// sentences spread evenly over the session. The players draw base frames (and the 3D head's
+  /// texture) from them; a studio model of hours needs minutes of them (the thesis's base face is
+  /// a short recording, §3.4.4), and they are half of a model's bytes (docs/scale.md). Default 30.
+  double baseMinutes = 30;
   bool baseToBottom = true;  ///< base-face crops reach the frame's bottom edge (neck and shoulders)
   /// Base-face crops span the base part's projected width, and its height above its centre,
   /// times this (the hair and ears stand out of the head model's base part; the backdrop shows

@@ -22,6 +22,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -233,6 +234,9 @@ class ModelDatabase {
   /// 0..255) of the inner half of the sentence's first base-face crop, measured by the build
   /// (writeBaseLight). Empty for a model without base-face crops or built before it was measured.
   std::map<std::string, cv::Vec3f> baseLight() const;
+  /// The sentences that have samples of a part (for the base face: the sentences within the
+  /// build's base-face minutes, BuildModelOptions::baseMinutes).
+  std::set<std::string> sentencesWithSamples(const std::string& part) const;
   /// The session folder the model was built from, as the build recorded it (absolute); empty
   /// when the catalog names none. It may since have moved: check before reading it.
   std::filesystem::path sessionDir() const;

@@ -2,7 +2,9 @@
 // A real talent model grown to a given number of frames, for the scale benchmarks (bench/
 // ScaleBench.cpp): the source model's sentences repeated, each copy's features moved a little so
 // that no two copies tie in unit selection, its samples the source's own (their archives
-// repeated, so a copy decodes to the source's pictures). Never used by synthesis or the apps.
+// repeated, so a copy decodes to the source's pictures). The copies carry no base-face crops, as a
+// studio model keeps them for minutes of its recordings, not hours (BuildModelOptions::
+// baseMinutes); the source's stay. Never used by synthesis or the apps.
 
 #include <cstdint>
 #include <filesystem>

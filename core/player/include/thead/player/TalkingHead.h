@@ -101,6 +101,11 @@ class TalkingHead {
   /// model built before it was measured).
   const std::map<std::string, cv::Vec3f>& baseLight() const;
   bool hasBaseFace() const;
+  /// Whether a frame has a base-face crop (its sentence is within the build's base-face
+  /// minutes); false without base-face crops.
+  bool hasBaseCrop(const ModelFrame& frame) const;
+  /// The first kept frame with a base-face crop; -1 without base-face crops.
+  int64_t firstBaseFrame() const;
   /// The talent's rest pose: the median recorded angles and position.
   const Pose& restPose() const;
   /// The whole-frame backdrop (the model's backdrop.png, or the crops' border colour).
