@@ -300,7 +300,7 @@ void addDatabaseCommands(CLI::App& app, CommandRun& run) {
   bd->add_option("--base-minutes", b->options.baseMinutes,
                  "base-face crops for at most this many minutes of the recordings, in sentences spread evenly over "
                  "the session; the players draw base frames from them (default 30; 0: every sentence's)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0.0, 100000.0));
   bd->add_option("--sentence", b->options.only, "only this sentence (repeatable)");
   bd->add_flag(
       "!--no-grain", b->grain,

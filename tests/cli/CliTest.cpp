@@ -667,6 +667,7 @@ TEST(Cli, TalentRecordAndSheet) {
   expectFailure("build-db " + q(dir / "t") + " -o " + q(dir / "no-model") + " --acoustics-only", "no-model");
   expectFailure("build-db " + q(dir / "t") + " -o " + q(dir / "no-model") + " --resolution-scale 9",
                 "resolution-scale");
+  expectFailure("build-db " + q(dir / "t") + " -o " + q(dir / "no-model") + " --base-minutes -1", "base-minutes");
   expectFailure("evaluate --model " + m + " --leave-one-out --acoustic-share 2", "acoustic-share");
   expectFailure("evaluate --model " + m + " --leave-one-out --continuations -1", "continuations");
   // The thesis's beam (no continuations) and a sweep of their number.
