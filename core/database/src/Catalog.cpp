@@ -319,8 +319,10 @@ DerivedUpdate::DerivedUpdate(sql::Database& db, std::vector<std::string> sentenc
   if (cache_) {
     // Another connection's commit, or an edit of ours that did not commit, leaves rows that may
     // be wrong: none are kept. Until this edit commits, none are right.
-    if (cache_->dataVersion != db_.dataVersion()) cache_->rows.clear();
+    const int64_t version = db_.dataVersion();
+    if (cache_->dataVersion != version) cache_->rows.clear();
     cache_->dataVersion.reset();
+    cache_->editVersion = version;
   }
   before_ = loadFeatures(db_, "mouth", sentences_);
 }

@@ -91,8 +91,11 @@ struct CentreRowCache {
   /// The connection's data_version when the rows were last right; unset while an edit is in
   /// flight, or before the first.
   std::optional<int64_t> dataVersion;
+  /// The data_version an edit in flight read inside its write transaction (which no other
+  /// connection can commit beside): what the rows are right for once it commits.
+  int64_t editVersion = -1;
   /// Called after a commit of the transaction in which a DerivedUpdate used the cache.
-  void committed(sql::Database& db) { dataVersion = db.dataVersion(); }
+  void committed() { dataVersion = editVersion; }
 };
 
 /// What an edit of some sentences changes in the derived tables, applied without reading the rest

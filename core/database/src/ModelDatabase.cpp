@@ -402,7 +402,7 @@ struct ModelDatabase::Impl {
     derived.apply();
     r.historyId = addHistory(op, r.description, params, undo);
     t.commit();
-    centreRows.committed(db);
+    centreRows.committed();
     return r;
   }
 };
@@ -934,7 +934,7 @@ EditResult ModelDatabase::moveBoundaries(const std::vector<BoundaryMove>& moves,
   derived.apply();
   r.historyId = m.addHistory("move-boundaries", r.description, params, undo);
   t.commit();
-  m.centreRows.committed(m.db);
+  m.centreRows.committed();
   return r;
 }
 
@@ -962,7 +962,7 @@ std::optional<EditResult> ModelDatabase::undo() {
   auto u = m.db.prepare("UPDATE history SET undone = 1 WHERE id = ?");
   u.bind(1, r.historyId).run();
   t.commit();
-  if (derived) m.centreRows.committed(m.db);
+  if (derived) m.centreRows.committed();
   return r;
 }
 
@@ -1017,7 +1017,7 @@ std::optional<EditResult> ModelDatabase::redo() {
   auto u = m.db.prepare("UPDATE history SET undone = 0, undo = ? WHERE id = ?");
   u.bind(1, undo.dump()).bind(2, id).run();
   t.commit();
-  if (derived) m.centreRows.committed(m.db);
+  if (derived) m.centreRows.committed();
   if (std::find(m.own.begin(), m.own.end(), id) == m.own.end()) m.own.push_back(id);
   return r;
 }
