@@ -59,7 +59,6 @@ std::vector<catalog::Segment> readSegments(const fs::path& path, Seconds avOffse
 
 }  // namespace
 
-/// Head-frame x, y where the ray through an image point meets the plane z = planeZ of the head.
 void chooseBaseSentences(std::vector<Item>& items, const BuildModelOptions& options) {
   std::vector<double> seconds;
   double total = 0;
@@ -81,6 +80,7 @@ void chooseBaseSentences(std::vector<Item>& items, const BuildModelOptions& opti
   }
 }
 
+/// Head-frame x, y where the ray through an image point meets the plane z = planeZ of the head.
 std::optional<glm::dvec2> backProject(const Pose& pose, const CameraIntrinsics& cam, glm::dvec2 px, double planeZ) {
   glm::dvec3 d((px.x - cam.cx) / cam.fx, (px.y - cam.cy) / cam.fy, 1.0);
   // X = R^T F (lambda d - t); F = diag(1, -1, -1).

@@ -39,6 +39,7 @@ struct TalkingHead::Impl {
   std::map<std::string, cv::Vec3f> baseLight;  // each recording's light (ModelDatabase::baseLight)
   bool baseFace = false;
   std::unordered_set<std::string> baseSentences;  // the sentences with base-face crops
+  int64_t firstBaseFrame = -1;                    // the first kept frame with one
   Pose rest;
   cv::Mat backdrop;
   int64_t textureFrame = -1;
@@ -163,6 +164,11 @@ std::optional<TalkingHead> TalkingHead::open(const fs::path& dir, HeadModel head
       m.eyesProblem = e.what();
     }
   }
+  for (const auto& f : m.frames)
+    if (m.baseSentences.count(f.sentence)) {
+      m.firstBaseFrame = f.id;
+      break;
+    }
   // Rest pose: the median of each angle and coordinate.
   std::vector<double> c[6];
   for (const auto& f : m.frames) {
@@ -177,9 +183,7 @@ std::optional<TalkingHead> TalkingHead::open(const fs::path& dir, HeadModel head
     cv::Scalar colour(128, 128, 128);
     if (m.baseFace) {
       // An older model without a backdrop: the median colour of a crop's border.
-      const auto withCrop = std::find_if(m.frames.begin(), m.frames.end(),
-                                         [&](const ModelFrame& f) { return m.baseSentences.count(f.sentence) > 0; });
-      if (auto crop = withCrop == m.frames.end() ? std::nullopt : m.db.sample(parts::kBase, withCrop->id)) {
+      if (auto crop = m.db.sample(parts::kBase, m.firstBaseFrame)) {
         std::vector<double> ch[3];
         for (int x = 0; x < crop->cols; ++x)
           for (int k = 0; k < 3; ++k) ch[k].push_back(crop->at<cv::Vec3b>(0, x)[k]);
@@ -224,11 +228,7 @@ double TalkingHead::grainSd(const std::string& part) const {
 
 const std::map<std::string, cv::Vec3f>& TalkingHead::baseLight() const { return impl_->baseLight; }
 bool TalkingHead::hasBaseCrop(const ModelFrame& frame) const { return impl_->baseSentences.count(frame.sentence) > 0; }
-int64_t TalkingHead::firstBaseFrame() const {
-  for (const auto& f : impl_->frames)
-    if (hasBaseCrop(f)) return f.id;
-  return -1;
-}
+int64_t TalkingHead::firstBaseFrame() const { return impl_->firstBaseFrame; }
 double TalkingHead::sharpen(const std::string& part) const { return partSharpen(part, impl_->resampling); }
 
 void TalkingHead::setMaskAlpha(const std::string& part, const cv::Mat& alpha8) {
