@@ -57,6 +57,7 @@ include(cmake/TheadTargets.cmake)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # header-only: Beast and Asio (core/service)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d objdetect)
 
 add_subdirectory(core)

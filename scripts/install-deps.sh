@@ -31,6 +31,8 @@ packages=(
   flite1-dev flite libpocketsphinx-dev pocketsphinx-en-us
   # storage, command line, JSON
   libsqlite3-dev sqlite3 libcli11-dev nlohmann-json3-dev
+  # thead serve: HTTP (Boost.Beast, header-only)
+  libboost-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth praat chromium
   # word lists for corpus coverage (about 100K and 350K words)

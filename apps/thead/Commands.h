@@ -48,6 +48,8 @@ void addClosuresCommand(CLI::App& app, CommandRun& run);
 void addScanCommands(CLI::App& app, CommandRun& run);
 /// synth: a video of the talent speaking a text or a recording.
 void addSynthCommand(CLI::App& app, CommandRun& run);
+/// serve: synthesis over HTTP (core/service).
+void addServeCommand(CLI::App& app, CommandRun& run);
 /// The unit-selection options (--skip-weight, --maxlen, ...) on a command.
 /// The search's flags, and --settings FILE (readSearchSettings; the blends go to transitions when given).
 void addSelectionOptions(CLI::App* command, core::SelectionOptions& options,
