@@ -33,3 +33,9 @@ target_link_libraries(scale_bench PRIVATE thead::player thead::synthesis thead::
 target_compile_definitions(scale_bench PRIVATE THEAD_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_executable(scale_curves ScaleCurves.cpp)
 target_link_libraries(scale_curves PRIVATE thead::plot nlohmann_json::nlohmann_json opencv_core)
+
+# thead serve under load on loopback (not Google Benchmark: a load run with its table).
+add_executable(serve_load ServeLoad.cpp)
+target_include_directories(serve_load PRIVATE ${PROJECT_SOURCE_DIR}/tests/service)
+target_link_libraries(serve_load PRIVATE thead::speech thead::media Boost::headers nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
+add_dependencies(serve_load thead)

@@ -65,7 +65,7 @@ pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 file(GLOB THEAD_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
 thead_test(fuzz_replay_tests SOURCES fuzz/ReplayTest.cpp ${THEAD_FUZZ_SOURCES}
   LIBS thead::labels thead::speech thead::phonetics thead::session thead::geometry thead::model thead::mesh
-       thead::synthesis thead::analysis thead::player thead::media thead::database PkgConfig::SQLITE3)
+       thead::synthesis thead::analysis thead::player thead::service thead::media thead::database PkgConfig::SQLITE3)
 target_compile_definitions(fuzz_replay_tests PRIVATE THEAD_FUZZ_REPLAY THEAD_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz"
   THEAD_FUZZ_GENERIC_HEAD="${THEAD_RESOURCE_DIR}/model/generic")
 target_compile_definitions(cli_tests PRIVATE THEAD_CLI="$<TARGET_FILE:thead>")

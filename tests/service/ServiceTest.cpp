@@ -13,6 +13,7 @@
 #include "HttpClient.h"
 #include "TestSupport.h"
 #include "thead/service/HttpServer.h"
+#include "thead/speech/Tts.h"
 
 using namespace thead::core;
 using thead::test::httpRequest;
@@ -155,6 +156,35 @@ TEST(ServeTest, AnswersWithAnMp4AndAScriptThatClientsRead) {
   EXPECT_NE(metrics.body.find("thead_http_requests_total{path=\"/v1/synth\",status=\"200\"} 2"), std::string::npos)
       << metrics.body;
   EXPECT_NE(metrics.body.find("thead_synth_latency_seconds{quantile=\"0.99\"}"), std::string::npos);
+}
+
+TEST(ServeTest, ConcurrentClientsEachGetTheirOwnSentence) {
+  ServiceOptions so;
+  so.workers = 2;
+  so.queueLength = 16;
+  Served s(so);
+  // Sentences of different lengths: a reply given to another request shows in its sound's length.
+  std::vector<std::string> texts;
+  for (int i = 0; i < 6; ++i) {
+    std::string t = "Sentence " + std::to_string(i);
+    for (int k = 0; k < i; ++k) t += " and more";
+    texts.push_back(t + ".");
+  }
+  constexpr int kRequests = 12;
+  std::vector<std::future<HttpResult>> replies;
+  for (int i = 0; i < kRequests; ++i)
+    replies.push_back(std::async(std::launch::async, [&, i] {
+      return httpRequest(s.port(), "POST", "/v1/synth", synthBody(texts[i % texts.size()], i % 2 ? "mp4" : "script"));
+    }));
+  constexpr double kSameSound = 0.002;  // s: the same TTS, the same length
+  for (int i = 0; i < kRequests; ++i) {
+    const HttpResult r = replies[i].get();
+    ASSERT_EQ(r.status, 200) << r.body;
+    const double expected = synthesize(texts[i % texts.size()]).audio.duration().count();
+    EXPECT_NEAR(std::stod(r.header("X-Thead-Audio-Seconds")), expected, kSameSound) << "request " << i;
+  }
+  EXPECT_EQ(s.service->counts().completed, kRequests);
+  EXPECT_EQ(s.service->counts().rejected, 0);
 }
 
 TEST(ServeTest, ErrorsAreJsonWithACodeAndAMessage) {
