@@ -33,6 +33,8 @@ packages=(
   libsqlite3-dev sqlite3 libcli11-dev nlohmann-json3-dev
   # thead serve: HTTP (Boost.Beast, header-only)
   libboost-dev
+  # thead newscast: RSS and Atom feeds
+  libxml2-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth praat chromium
   # word lists for corpus coverage (about 100K and 350K words)

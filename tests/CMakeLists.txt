@@ -53,7 +53,7 @@ thead_test(synthesis_tests SOURCES synthesis/UnitSelectionTest.cpp synthesis/Sea
 thead_test(player_tests SOURCES player/PlayerTest.cpp player/BaseMinutesTest.cpp player/LowerFaceTest.cpp player/GrainTest.cpp player/ComparisonTest.cpp player/MaskEditTest.cpp
   player/BlindStripsTest.cpp player/RecordedSceneTest.cpp player/OpenCacheTest.cpp
   LIBS PkgConfig::SQLITE3 thead::player thead::talent thead::pipeline thead::analysis thead::database thead::model thead::media thead::labels opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
-thead_test(service_tests SOURCES service/ServiceTest.cpp
+thead_test(service_tests SOURCES service/ServiceTest.cpp service/NewscastTest.cpp
   LIBS thead::service thead::pipeline thead::talent thead::model Boost::headers nlohmann_json::nlohmann_json)
 add_dependencies(service_tests thead)
 target_compile_definitions(service_tests PRIVATE THEAD_CLI="$<TARGET_FILE:thead>")

@@ -50,6 +50,8 @@ void addScanCommands(CLI::App& app, CommandRun& run);
 void addSynthCommand(CLI::App& app, CommandRun& run);
 /// serve: synthesis over HTTP (core/service).
 void addServeCommand(CLI::App& app, CommandRun& run);
+/// newscast: a news feed read by the talent, as a web site (core/service).
+void addNewscastCommand(CLI::App& app, CommandRun& run);
 /// The unit-selection options (--skip-weight, --maxlen, ...) on a command.
 /// The search's flags, and --settings FILE (readSearchSettings; the blends go to transitions when given).
 void addSelectionOptions(CLI::App* command, core::SelectionOptions& options,

@@ -8,7 +8,7 @@ find_package(OpenImageIO CONFIG REQUIRED)
 
 thead_core_library(media
   SOURCES src/Rational.cpp src/VideoIndex.cpp src/FfmpegVideoReader.cpp src/ImageSequenceReader.cpp
-          src/VideoReader.cpp src/Audio.cpp src/VideoWriter.cpp src/Probe.cpp src/FfmpegUtil.cpp src/SampleCodec.cpp src/ImageFiles.cpp
+          src/VideoReader.cpp src/Audio.cpp src/VideoWriter.cpp src/Probe.cpp src/FfmpegUtil.cpp src/SampleCodec.cpp src/ImageFiles.cpp src/Remux.cpp
   PUBLIC_DEPS thead::base opencv_core
   PRIVATE_DEPS PkgConfig::FFMPEG PkgConfig::SNDFILE OpenImageIO::OpenImageIO opencv_imgproc opencv_imgcodecs)
 target_include_directories(thead_media SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -65,18 +65,33 @@ inline HttpResult httpRequest(int port, const std::string& method, const std::st
 /// Headless Chromium with its DevTools endpoint, one page driven over a WebSocket.
 class HeadlessChromium {
  public:
-  explicit HeadlessChromium(const std::filesystem::path& profile) : profile_(profile) {
+  /// extraArguments: more switches (--allow-file-access-from-files for a page read from files).
+  explicit HeadlessChromium(const std::filesystem::path& profile, const std::vector<std::string>& extraArguments = {})
+      : profile_(profile) {
     std::filesystem::create_directories(profile_);
+    std::vector<std::string> args = {"chromium",
+                                     "--headless",
+                                     "--no-sandbox",
+                                     "--disable-gpu",
+                                     "--no-first-run",
+                                     "--disable-background-networking",
+                                     "--disable-component-update",
+                                     "--disable-sync",
+                                     "--autoplay-policy=no-user-gesture-required",
+                                     "--remote-debugging-address=127.0.0.1",
+                                     "--remote-debugging-port=0",
+                                     "--window-size=1280,900",
+                                     "--user-data-dir=" + profile_.string()};
+    args.insert(args.end(), extraArguments.begin(), extraArguments.end());
+    args.push_back("about:blank");
     pid_ = ::fork();
     if (pid_ == 0) {
-      const std::string dataDir = "--user-data-dir=" + profile_.string();
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
       std::freopen("/dev/null", "w", stderr);
       std::freopen("/dev/null", "w", stdout);
-      ::execlp("chromium", "chromium", "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-               "--disable-background-networking", "--disable-component-update", "--disable-sync",
-               "--autoplay-policy=no-user-gesture-required", "--remote-debugging-address=127.0.0.1",
-               "--remote-debugging-port=0", "--window-size=1280,900", dataDir.c_str(), "about:blank",
-               static_cast<char*>(nullptr));
+      ::execvp("chromium", argv.data());
       ::_exit(127);
     }
   }
