@@ -218,7 +218,8 @@ void writeManifest(const SiteFiles& files, const std::vector<PlannedItem>& plann
 int removeStale(const SiteFiles& files, const std::map<std::string, std::pair<std::string, double>>& before,
                 const std::vector<PlannedItem>& planned) {
   int removed = 0;
-  for (const auto& [stem, unused] : before) {
+  for (const auto& entry : before) {
+    const std::string& stem = entry.first;  // not a structured binding: clang 14 cannot capture one
     if (std::any_of(planned.begin(), planned.end(), [&](const PlannedItem& p) { return p.stem == stem; })) continue;
     std::error_code ec;
     for (const fs::path& f : {files.mp4(stem), files.vtt(stem), files.ts(stem), files.smil(stem)}) fs::remove(f, ec);
