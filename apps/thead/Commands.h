@@ -52,6 +52,8 @@ void addSynthCommand(CLI::App& app, CommandRun& run);
 void addServeCommand(CLI::App& app, CommandRun& run);
 /// newscast: a news feed read by the talent, as a web site (core/service).
 void addNewscastCommand(CLI::App& app, CommandRun& run);
+/// speak: the help-desk agent's client (core/service HelpDesk.h).
+void addSpeakCommand(CLI::App& app, CommandRun& run);
 /// The unit-selection options (--skip-weight, --maxlen, ...) on a command.
 /// The search's flags, and --settings FILE (readSearchSettings; the blends go to transitions when given).
 void addSelectionOptions(CLI::App* command, core::SelectionOptions& options,

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   thead::app::addSynthCommand(app, run);
   thead::app::addServeCommand(app, run);
   thead::app::addNewscastCommand(app, run);
+  thead::app::addSpeakCommand(app, run);
   thead::app::addClosuresCommand(app, run);
   thead::app::addScanCommands(app, run);
   thead::app::addDemoCommand(app, run);

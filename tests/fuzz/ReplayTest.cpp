@@ -45,7 +45,7 @@ int registerTarget(const char* name, Target target) {
 namespace {
 
 const fs::path kFuzzDir = THEAD_FUZZ_DIR;
-constexpr size_t kTargets = 22;  // tests/fuzz/CMakeLists.txt
+constexpr size_t kTargets = 23;  // tests/fuzz/CMakeLists.txt
 
 std::string bytesOf(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -12,6 +12,7 @@
 #include "../player/PlayerFixture.h"
 #include "HttpClient.h"
 #include "TestSupport.h"
+#include "thead/service/HelpDesk.h"
 #include "thead/service/HttpServer.h"
 #include "thead/speech/Tts.h"
 
@@ -187,6 +188,53 @@ TEST(ServeTest, ConcurrentClientsEachGetTheirOwnSentence) {
   EXPECT_EQ(s.service->counts().rejected, 0);
 }
 
+TEST(HelpDeskTest, TheParametersAreThePlanAndTheClientRendersThemWithItsOwnModel) {
+  Served s;
+  auto& f = thead::test::fixture();
+  RemoteRequest rq;
+  rq.url = "http://127.0.0.1:" + std::to_string(s.port());
+  rq.text = "Hello, this is the help desk.";
+  const RemoteAnimation a = fetchRemoteAnimation(rq);
+  SynthesisOptions o;
+  const AnimationPlan plan = planAnimation(*f.th, SpeechInput::fromText(rq.text), o);
+  ASSERT_EQ(a.frames.size(), plan.frames.size());
+  constexpr float kBlendStep = 0.0005f;  // weights sent in thousandths
+  for (size_t i = 0; i < plan.frames.size(); ++i) {
+    EXPECT_EQ(a.frames[i].mouth, plan.frames[i].mouth) << i;
+    EXPECT_EQ(a.frames[i].mouthBlend, plan.frames[i].mouthBlend) << i;
+    EXPECT_NEAR(a.frames[i].blend, plan.frames[i].blend, kBlendStep) << i;
+    EXPECT_EQ(a.frames[i].eyes, plan.frames[i].eyes) << i;
+    EXPECT_EQ(a.frames[i].base, plan.frames[i].base) << i;
+  }
+  constexpr double kOpusPadding = 0.03;  // s
+  EXPECT_NEAR(a.audio.duration().count(), plan.audio.duration().count(), kOpusPadding);
+  EXPECT_NO_THROW(checkAnimationAgainst(a, *f.th));
+  // The client renders the first frame as the server would have.
+  auto renderer = makeHeadRenderer(*f.th, HeadRendererKind::TwoAndHalfD);
+  EXPECT_EQ(renderer->render(a.frames[0]).size(), cv::Size(640, 480));
+  // A few kbit/s: far less than the same sentence as video.
+  rq.format = "mp4";
+  const HttpReply video = postSynth(rq);
+  ASSERT_EQ(video.status, 200);
+  EXPECT_LT(a.replyBytes * 3, video.body.size());
+  RemoteAnimation other = a;
+  other.fingerprint = "0000000000000000";
+  std::string why;
+  try {
+    checkAnimationAgainst(other, *f.th);
+  } catch (const DataError& e) {
+    why = e.what();
+  }
+  EXPECT_NE(why.find("another model"), std::string::npos) << why;
+  other = a;
+  other.frames[3].base = 99999999;
+  EXPECT_THROW(checkAnimationAgainst(other, *f.th), DataError);
+  EXPECT_THROW(parseAnimationParams("{}"), DataError);
+  EXPECT_THROW(parseAnimationParams(R"({"format": "thead-params", "version": 1, "fps": 30, "frames": 2, "mouth": [1],
+      "eyes": [1, 1], "base": [1, 1], "blends": [], "audio": {"codec": "opus", "encoding": "base64", "data": ""}})"),
+               DataError);
+}
+
 TEST(ServeTest, ErrorsAreJsonWithACodeAndAMessage) {
   ServiceOptions so;
   so.maxTextChars = 100;
@@ -358,6 +406,14 @@ TEST(ServeCliTest, ServesUntilSigtermThenDrainsAndSaysWhatItDid) {
   }
   ASSERT_NE(port, 0) << thead::test::readBytes(log);
   EXPECT_EQ(httpRequest(port, "GET", "/v1/health").status, 200);
+  // The help-desk client: the server's parameters rendered with this side's copy of the model.
+  const auto speak = thead::test::runCommand("'" + cli + "' speak --connect http://127.0.0.1:" + std::to_string(port) +
+                                             " --model '" + f.model.string() + "' 'Hello there.' -o '" +
+                                             (dir / "speak.mp4").string() + "' --compare 2>&1");
+  EXPECT_EQ(speak.status, 0) << speak.output;
+  EXPECT_NE(speak.output.find("first frame"), std::string::npos) << speak.output;
+  EXPECT_NE(speak.output.find("the same sentence as H.264"), std::string::npos) << speak.output;
+  EXPECT_GT(probeSeconds(dir / "speak.mp4", "a:0"), 0.5);
   auto reply =
       std::async(std::launch::async, [&] { return httpRequest(port, "POST", "/v1/synth", synthBody("Goodbye.")); });
   for (int i = 0;
@@ -377,7 +433,7 @@ TEST(ServeCliTest, ServesUntilSigtermThenDrainsAndSaysWhatItDid) {
             std::string::npos)
       << out;
   EXPECT_NE(out.find("SIGTERM: draining"), std::string::npos) << out;
-  EXPECT_NE(out.find("stopped: 1 replies"), std::string::npos) << out;
+  EXPECT_NE(out.find("stopped: 3 replies"), std::string::npos) << out;  // speak's two and the one at SIGTERM
   EXPECT_EQ(httpRequest(port, "GET", "/v1/health").status, 0);
 }
 

@@ -26,3 +26,10 @@ inline std::string base64Encode(std::string_view bytes) {
 }
 
 }  // namespace thead::core
+
+namespace thead::core {
+
+/// Bytes of a Base64 text (padding optional, white space skipped); throws DataError for other characters.
+std::string base64Decode(std::string_view text);
+
+}  // namespace thead::core

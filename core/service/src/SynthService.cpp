@@ -15,7 +15,9 @@
 #include "Base64.h"
 #include "thead/base/Text.h"
 #include "thead/media/Audio.h"
+#include "thead/media/Remux.h"
 #include "thead/player/Synthesize.h"
+#include "thead/service/HelpDesk.h"
 
 namespace thead::core {
 
@@ -125,6 +127,7 @@ SynthService::SynthService(std::function<TalkingHead()> openHead, ServiceOptions
   std::string why;
   if (!options_.isValid(&why)) throw DataError(why);
   for (int i = 0; i < options_.workers; ++i) heads_.push_back(std::make_unique<TalkingHead>(openHead()));
+  fingerprint_ = modelFingerprint(heads_.front()->database().dir());
   idleClip_ = renderIdleClip();
   latencies_.reserve(kLatencyWindow);
   for (int i = 0; i < options_.workers; ++i) workers_.emplace_back([this, i] { workerLoop(i); });
@@ -157,7 +160,8 @@ std::string SynthService::modelJson() const {
                    {"expressions", expressions},
                    {"voices", {"kal16", "slt", "rms", "awb"}},
                    {"renderers", h.hasBaseFace() ? nlohmann::json{"2.5d", "3d"} : nlohmann::json{"3d"}},
-                   {"formats", {"mp4", "script"}},
+                   {"formats", {"mp4", "script", "params"}},
+                   {"fingerprint", fingerprint_},
                    {"max_text_chars", options_.maxTextChars}};
   return j.dump();
 }
@@ -253,14 +257,19 @@ SynthReply SynthService::render(int index, const SynthJob& job, double timeoutSe
       reply.error = stoppedError(progress, timeoutSeconds);
       return reply;
     }
-    writeAnimationScript(plan, head, folder.path / "script.json");
-    writeWav(folder.path / "speech.wav", plan.audio);
-    nlohmann::json body{
-        {"script", nlohmann::json::parse(readWhole(folder.path / "script.json"))},
-        {"audio",
-         {{"format", "wav"}, {"encoding", "base64"}, {"data", base64Encode(readWhole(folder.path / "speech.wav"))}}}};
     reply.contentType = "application/json";
-    reply.body = body.dump();
+    if (job.request().format == SynthFormat::Params) {
+      writeOpus(folder.path / "speech.opus", plan.audio);
+      reply.body = animationParamsJson(plan, fingerprint_, base64Encode(readWhole(folder.path / "speech.opus")));
+    } else {
+      writeAnimationScript(plan, head, folder.path / "script.json");
+      writeWav(folder.path / "speech.wav", plan.audio);
+      nlohmann::json body{
+          {"script", nlohmann::json::parse(readWhole(folder.path / "script.json"))},
+          {"audio",
+           {{"format", "wav"}, {"encoding", "base64"}, {"data", base64Encode(readWhole(folder.path / "speech.wav"))}}}};
+      reply.body = body.dump();
+    }
     reply.audioSeconds = plan.audio.duration().count();
     reply.frames = static_cast<int>(plan.frames.size());
   } catch (const DataError& e) {
@@ -371,8 +380,10 @@ SynthRequest parseSynthRequest(std::string_view body, const ServiceOptions& opti
     r.format = SynthFormat::Mp4;
   else if (format == "script")
     r.format = SynthFormat::Script;
+  else if (format == "params")
+    r.format = SynthFormat::Params;
   else
-    bad("bad_format", "\"format\" must be mp4 or script");
+    bad("bad_format", "\"format\" must be mp4, script or params");
   if (auto s = j.find("seed"); s != j.end()) {
     if (!s->is_number_unsigned()) bad("bad_field", "\"seed\" must be a whole number >= 0");
     r.seed = s->get<uint64_t>();

@@ -43,7 +43,9 @@ class RequestError : public DataError {
   ServiceError error_;
 };
 
-enum class SynthFormat { Mp4, Script };
+/// mp4: the video; script: the animation script with WAV audio; params: the help-desk agent's
+/// compact animation parameters with Opus audio, for a client that holds the model (HelpDesk.h).
+enum class SynthFormat { Mp4, Script, Params };
 
 /// POST /v1/synth's body: {"text": ..., "voice": "kal16", "renderer": "2.5d", "format": "mp4",
 /// "seed": 1}; only text is required.
@@ -154,6 +156,7 @@ class SynthService {
   ServiceOptions options_;
   std::vector<std::unique_ptr<TalkingHead>> heads_;
   std::string idleClip_;
+  std::string fingerprint_;  ///< modelFingerprint of the served model
   mutable std::mutex mutex_;
   std::condition_variable wake_, idle_;
   std::vector<std::shared_ptr<SynthJob>> queue_;

@@ -1,0 +1,214 @@
+// The help-desk agent's parameter stream: written by the server, read and checked by the client,
+// and the client's HTTP request (Boost.Beast).
+#include "thead/service/HelpDesk.h"
+
+#include <chrono>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "Base64.h"
+#include "thead/base/Error.h"
+
+namespace thead::core {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string readWhole(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw IoError("cannot read " + file.string());
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json deltas(const std::vector<PlayerFrame>& frames, int64_t PlayerFrame::*column) {
+  nlohmann::json out = nlohmann::json::array();
+  int64_t previous = 0;
+  for (const auto& f : frames) {
+    out.push_back(f.*column - previous);
+    previous = f.*column;
+  }
+  return out;
+}
+
+std::vector<int64_t> undelta(const nlohmann::json& column, size_t n, const char* name) {
+  if (!column.is_array() || column.size() != n)
+    throw DataError(std::string("a params reply whose \"") + name + "\" does not hold one number a frame");
+  std::vector<int64_t> out;
+  int64_t v = 0;
+  for (const auto& d : column) {
+    if (!d.is_number_integer())
+      throw DataError(std::string("a params reply whose \"") + name + "\" holds a non-integer");
+    v += d.get<int64_t>();
+    out.push_back(v);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string modelFingerprint(const fs::path& modelDir) {
+  const std::string bytes = readWhole(modelDir / "model.json");
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::string animationParamsJson(const AnimationPlan& plan, const std::string& fingerprint,
+                                const std::string& opusBase64) {
+  nlohmann::json blends = nlohmann::json::array();
+  for (size_t i = 0; i < plan.frames.size(); ++i)
+    if (plan.frames[i].mouthBlend >= 0)
+      blends.push_back({i, plan.frames[i].mouthBlend, std::lround(plan.frames[i].blend * 1000)});
+  return nlohmann::json{
+      {"format", "thead-params"},
+      {"version", 1},
+      {"fingerprint", fingerprint},
+      {"fps", plan.fps},
+      {"frames", plan.frames.size()},
+      {"mouth", deltas(plan.frames, &PlayerFrame::mouth)},
+      {"eyes", deltas(plan.frames, &PlayerFrame::eyes)},
+      {"base", deltas(plan.frames, &PlayerFrame::base)},
+      {"blends", blends},
+      {"audio", {{"codec", "opus"}, {"container", "ogg"}, {"encoding", "base64"}, {"data", opusBase64}}}}
+      .dump();
+}
+
+RemoteAnimation parseAnimationParams(std::string_view text) {
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || j.value("format", "") != "thead-params")
+    throw DataError("the server's reply is not animation parameters (\"thead-params\")");
+  if (j.value("version", 0) != 1) throw DataError("animation parameters of another version than 1");
+  RemoteAnimation a;
+  a.replyBytes = text.size();
+  a.fingerprint = j.value("fingerprint", "");
+  a.fps = j.value("fps", 0.0);
+  if (!(a.fps > 0 && a.fps <= 240)) throw DataError("animation parameters without a frame rate (fps)");
+  const auto& n = j.at("frames");
+  if (!n.is_number_unsigned() || n.get<size_t>() > 10'000'000)
+    throw DataError("animation parameters with a bad frame count");
+  const size_t frames = n.get<size_t>();
+  const auto mouth = undelta(j.at("mouth"), frames, "mouth"), eyes = undelta(j.at("eyes"), frames, "eyes"),
+             base = undelta(j.at("base"), frames, "base");
+  a.frames.resize(frames);
+  for (size_t i = 0; i < frames; ++i) {
+    a.frames[i].mouth = mouth[i];
+    a.frames[i].eyes = eyes[i];
+    a.frames[i].base = base[i];
+  }
+  for (const auto& b : j.at("blends")) {
+    if (!b.is_array() || b.size() != 3 || !b[0].is_number_unsigned() || b[0].get<size_t>() >= frames ||
+        !b[1].is_number_integer() || !b[2].is_number_integer())
+      throw DataError("animation parameters with a bad blend [frame, sample, weight]");
+    PlayerFrame& f = a.frames[b[0].get<size_t>()];
+    f.mouthBlend = b[1].get<int64_t>();
+    f.blend = static_cast<float>(std::clamp<int64_t>(b[2].get<int64_t>(), 0, 1000)) / 1000.0f;
+  }
+  const auto& audio = j.at("audio");
+  if (audio.value("codec", "") != "opus" || audio.value("encoding", "") != "base64")
+    throw DataError("animation parameters whose audio is not base64 Opus");
+  const std::string opus = base64Decode(audio.at("data").get<std::string>());
+  a.audioBytes = opus.size();
+  const fs::path tmp = fs::temp_directory_path() / ("thead-params-" + std::to_string(::getpid()) + "-" +
+                                                    std::to_string(reinterpret_cast<uintptr_t>(&a)) + ".ogg");
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out.write(opus.data(), static_cast<std::streamsize>(opus.size()));
+  }
+  try {
+    a.audio = decodeAudio(tmp);
+  } catch (...) {
+    fs::remove(tmp);
+    throw;
+  }
+  fs::remove(tmp);
+  return a;
+}
+
+void checkAnimationAgainst(const RemoteAnimation& animation, const TalkingHead& head) {
+  const std::string mine = modelFingerprint(head.database().dir());
+  if (animation.fingerprint != mine)
+    throw DataError("the server animates another model (fingerprint " + animation.fingerprint + ", this one " + mine +
+                    "): open the model the server serves, copied from it");
+  std::set<int64_t> ids;
+  for (const auto& f : head.frames()) ids.insert(f.id);
+  for (const auto& e : head.expressions())
+    for (const auto& f : e.frames) ids.insert(f.id);
+  auto known = [&](int64_t id) { return id == -1 || ids.count(id) > 0; };
+  for (size_t i = 0; i < animation.frames.size(); ++i) {
+    const PlayerFrame& f = animation.frames[i];
+    if (!known(f.mouth) || !known(f.mouthBlend) || !known(f.eyes) || !known(f.base) || f.mouth < 0 || f.base < 0)
+      throw DataError("frame " + std::to_string(i) + " of the animation names a sample this model does not have");
+  }
+}
+
+HttpReply postSynth(const RemoteRequest& request) {
+  if (request.url.rfind("http://", 0) != 0) throw DataError("--connect takes http://HOST:PORT, not " + request.url);
+  std::string hostPort = request.url.substr(7);
+  hostPort = hostPort.substr(0, hostPort.find('/'));
+  std::string host = hostPort, port = "80";
+  if (const size_t colon = hostPort.rfind(':'); colon != std::string::npos && hostPort.find(']') == std::string::npos) {
+    host = hostPort.substr(0, colon);
+    port = hostPort.substr(colon + 1);
+  }
+  namespace http = boost::beast::http;
+  HttpReply out;
+  try {
+    boost::asio::io_context ioc;
+    boost::asio::ip::tcp::resolver resolver(ioc);
+    boost::asio::ip::tcp::socket socket(ioc);
+    boost::asio::connect(socket, resolver.resolve(host == "localhost" ? "127.0.0.1" : host, port));
+    http::request<http::string_body> rq{http::verb::post, "/v1/synth", 11};
+    rq.set(http::field::host, hostPort);
+    rq.set(http::field::content_type, "application/json");
+    if (!request.token.empty()) rq.set(http::field::authorization, "Bearer " + request.token);
+    rq.body() =
+        nlohmann::json{
+            {"text", request.text}, {"voice", request.voice}, {"seed", request.seed}, {"format", request.format}}
+            .dump();
+    rq.prepare_payload();
+    const auto t0 = std::chrono::steady_clock::now();
+    http::write(socket, rq);
+    boost::beast::flat_buffer buffer;
+    http::response_parser<http::string_body> parser;
+    parser.body_limit(512u << 20);
+    http::read(socket, buffer, parser);
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.status = parser.get().result_int();
+    out.body = parser.get().body();
+    if (auto ct = parser.get().find(http::field::content_type); ct != parser.get().end())
+      out.contentType = std::string(ct->value());
+  } catch (const boost::system::system_error& e) {
+    throw IoError("cannot reach the server at " + request.url + ": " + e.code().message());
+  }
+  return out;
+}
+
+RemoteAnimation fetchRemoteAnimation(const RemoteRequest& request) {
+  RemoteRequest r = request;
+  r.format = "params";
+  const HttpReply reply = postSynth(r);
+  if (reply.status != 200) {
+    std::string message = "the server answered " + std::to_string(reply.status);
+    const auto j = nlohmann::json::parse(reply.body, nullptr, false);
+    if (!j.is_discarded() && j.contains("error")) message += ": " + j["error"].value("message", "");
+    throw DataError(message);
+  }
+  RemoteAnimation a = parseAnimationParams(reply.body);
+  a.replySeconds = reply.seconds;
+  return a;
+}
+
+}  // namespace thead::core
