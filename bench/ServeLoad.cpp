@@ -139,64 +139,59 @@ Check checkReply(const Reply& r, const TtsResult& expected, const std::string& t
   return c;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"thead serve under load on loopback"};
-  std::string model, theadBin = (fs::path(argv[0]).parent_path() / "thead").string(), jsonOut;
+struct LoadArgs {
+  std::string model, theadBin, jsonOut;
   int clients = 50, requests = 500, workers = 2, queue = 64;
-  app.add_option("--model", model, "talent model folder")->required();
-  app.add_option("--thead", theadBin, "the thead binary (default: beside this one)");
-  app.add_option("--clients", clients, "clients at once (default 50)")->check(CLI::Range(1, 200));
-  app.add_option("--requests", requests, "requests in all (default 500)")->check(CLI::Range(1, 5000));
-  app.add_option("--workers", workers, "server workers (default 2)")->check(CLI::Range(1, 16));
-  app.add_option("--queue", queue, "server queue length (default 64)")->check(CLI::Range(0, 10000));
-  app.add_option("--json", jsonOut, "also write the figures as JSON");
-  CLI11_PARSE(app, argc, argv);
+};
 
-  const std::vector<std::string> texts = sentences(50);
-  std::vector<TtsResult> expected;
-  for (const auto& t : texts) expected.push_back(synthesize(t));
-
-  const fs::path scratch = fs::temp_directory_path() / ("serve-load-" + std::to_string(::getpid()));
-  fs::create_directories(scratch);
+/// `thead serve` as a child process on a free port; pid 0 when it did not come up.
+pid_t startServer(const LoadArgs& a, const fs::path& scratch, int* port) {
   const pid_t server = ::fork();
   if (server == 0) {
-    const std::string w = std::to_string(workers), q = std::to_string(queue), pf = (scratch / "port").string();
+    const std::string w = std::to_string(a.workers), q = std::to_string(a.queue), pf = (scratch / "port").string();
     std::freopen((scratch / "server.log").c_str(), "w", stdout);
-    ::execl(theadBin.c_str(), theadBin.c_str(), "serve", "--model", model.c_str(), "--port", "0", "--port-file",
+    ::execl(a.theadBin.c_str(), a.theadBin.c_str(), "serve", "--model", a.model.c_str(), "--port", "0", "--port-file",
             pf.c_str(), "--workers", w.c_str(), "--queue", q.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  int port = 0;
-  for (int i = 0; i < 1200 && port == 0; ++i) {
+  *port = 0;
+  for (int i = 0; i < 1200 && *port == 0; ++i) {
     std::ifstream in(scratch / "port");
-    if (!(in >> port)) port = 0;
-    if (port == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (!(in >> *port)) *port = 0;
+    if (*port == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  if (port == 0) {
-    std::fprintf(stderr, "serve_load: the server did not start (see %s)\n", (scratch / "server.log").c_str());
+  if (*port == 0) {
     ::kill(server, SIGKILL);
-    return 1;
+    ::waitpid(server, nullptr, 0);
+    return 0;
   }
-  const long startKb = residentKb(server);
+  return server;
+}
 
-  std::vector<Reply> replies(static_cast<size_t>(requests));
+struct LoadRun {
+  std::vector<Reply> replies;
+  double wall = 0;
+  std::vector<std::pair<int, long>> memory;  ///< (replies done, the server's resident kB), every 0.25 s
+};
+
+/// The clients, each taking the next request until all are sent; a 429 waits its Retry-After.
+LoadRun runClients(const LoadArgs& a, int port, pid_t server, const std::vector<std::string>& texts) {
+  LoadRun run;
+  run.replies.resize(static_cast<size_t>(a.requests));
   std::atomic<int> next{0}, done{0};
   std::atomic<bool> running{true};
-  std::vector<std::pair<int, long>> memory;  // (replies done, resident kB)
   std::thread sampler([&] {
     while (running.load()) {
-      memory.push_back({done.load(), residentKb(server)});
+      run.memory.push_back({done.load(), residentKb(server)});
       std::this_thread::sleep_for(std::chrono::milliseconds(250));
     }
   });
   const auto t0 = Clock::now();
   std::vector<std::thread> pool;
-  for (int c = 0; c < clients; ++c)
+  for (int c = 0; c < a.clients; ++c)
     pool.emplace_back([&] {
-      for (int i; (i = next.fetch_add(1)) < requests;) {
-        Reply& r = replies[static_cast<size_t>(i)];
+      for (int i; (i = next.fetch_add(1)) < a.requests;) {
+        Reply& r = run.replies[static_cast<size_t>(i)];
         r.text = i % static_cast<int>(texts.size());
         const std::string body = nlohmann::json{{"text", texts[static_cast<size_t>(r.text)]}}.dump();
         const auto start = Clock::now();
@@ -215,70 +210,72 @@ int main(int argc, char** argv) {
       }
     });
   for (auto& t : pool) t.join();
-  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  run.wall = std::chrono::duration<double>(Clock::now() - t0).count();
   running.store(false);
   sampler.join();
-  const std::string metrics = thead::test::httpRequest(port, "GET", "/metrics").body;
-  ::kill(server, SIGTERM);
-  int status = 0;
-  ::waitpid(server, &status, 0);
+  return run;
+}
 
-  // Every reply checked, two aligners at a time.
+/// Every reply checked, two aligners at a time.
+std::vector<Check> checkReplies(const std::vector<Reply>& replies, const std::vector<std::string>& texts,
+                                const std::vector<TtsResult>& expected, const fs::path& scratch) {
   std::vector<Check> checks(replies.size());
-  std::atomic<int> nextCheck{0};
+  std::atomic<size_t> next{0};
   std::vector<std::thread> checkers;
   for (int k = 0; k < 2; ++k)
     checkers.emplace_back([&, k] {
       Aligner aligner;
       const fs::path file = scratch / ("reply" + std::to_string(k) + ".mp4");
-      for (int i; (i = nextCheck.fetch_add(1)) < requests;) {
-        const Reply& r = replies[static_cast<size_t>(i)];
-        checks[static_cast<size_t>(i)] =
+      for (size_t i; (i = next.fetch_add(1)) < replies.size();) {
+        const Reply& r = replies[i];
+        checks[i] =
             checkReply(r, expected[static_cast<size_t>(r.text)], texts[static_cast<size_t>(r.text)], aligner, file);
       }
     });
   for (auto& t : checkers) t.join();
-  fs::remove_all(scratch);
+  return checks;
+}
 
+/// The table, the memory and the checks; returns the replies lost or mixed up.
+int report(const LoadArgs& a, const LoadRun& run, const std::vector<Check>& checks,
+           const std::vector<std::string>& texts, const std::vector<TtsResult>& expected, long startKb, int serverExit,
+           const std::string& metrics) {
   std::vector<double> latency;
   int retries = 0, bad = 0;
   double audioSeconds = 0, worstWord = 0, worstDuration = 0;
-  for (size_t i = 0; i < replies.size(); ++i) {
-    latency.push_back(replies[i].seconds);
-    retries += replies[i].retries;
-    if (!checks[i].ok) {
-      ++bad;
-      if (bad <= 5)
-        std::printf("request %zu (\"%s\"): %s\n", i, texts[static_cast<size_t>(replies[i].text)].c_str(),
-                    checks[i].why.c_str());
-    }
-    audioSeconds += expected[static_cast<size_t>(replies[i].text)].audio.duration().count();
+  for (size_t i = 0; i < run.replies.size(); ++i) {
+    const Reply& r = run.replies[i];
+    latency.push_back(r.seconds);
+    retries += r.retries;
+    if (!checks[i].ok && ++bad <= 5)
+      std::printf("request %zu (\"%s\"): %s\n", i, texts[static_cast<size_t>(r.text)].c_str(), checks[i].why.c_str());
+    audioSeconds += expected[static_cast<size_t>(r.text)].audio.duration().count();
     worstWord = std::max(worstWord, checks[i].wordError);
     worstDuration = std::max(worstDuration, checks[i].durationError);
   }
-  long warmKb = startKb, maxKb = startKb, endKb = memory.empty() ? startKb : memory.back().second;
-  for (const auto& [n, kb] : memory) {
-    if (n <= requests / 10) warmKb = std::max(warmKb, kb);
+  long warmKb = startKb, maxKb = startKb, endKb = run.memory.empty() ? startKb : run.memory.back().second;
+  for (const auto& [n, kb] : run.memory) {
+    if (n <= a.requests / 10) warmKb = std::max(warmKb, kb);
     maxKb = std::max(maxKb, kb);
   }
   std::printf(
       "| clients | requests | workers | wall s | req/s | speech s per s | p50 s | p95 s | p99 s | max s | 429 retried "
       "| lost or mixed up |\n");
   std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
-  std::printf("| %d | %d | %d | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d | %d |\n", clients, requests,
-              workers, wall, requests / wall, audioSeconds / wall, quantile(latency, 0.5), quantile(latency, 0.95),
-              quantile(latency, 0.99), quantile(latency, 1.0), retries, bad);
+  std::printf("| %d | %d | %d | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d | %d |\n", a.clients, a.requests,
+              a.workers, run.wall, a.requests / run.wall, audioSeconds / run.wall, quantile(latency, 0.5),
+              quantile(latency, 0.95), quantile(latency, 0.99), quantile(latency, 1.0), retries, bad);
   std::printf(
       "server resident memory: %.0f MB at start, %.0f MB after the first tenth of the replies, %.0f MB at "
       "the end, %.0f MB at most\n",
       startKb / 1024.0, warmKb / 1024.0, endKb / 1024.0, maxKb / 1024.0);
   std::printf("checks: worst duration difference %.3f s, worst mean word-start difference %.3f s; server exit %d\n",
-              worstDuration, worstWord, WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-  if (!jsonOut.empty()) {
-    nlohmann::json j{{"clients", clients},
-                     {"requests", requests},
-                     {"workers", workers},
-                     {"wall_s", wall},
+              worstDuration, worstWord, serverExit);
+  if (!a.jsonOut.empty()) {
+    nlohmann::json j{{"clients", a.clients},
+                     {"requests", a.requests},
+                     {"workers", a.workers},
+                     {"wall_s", run.wall},
                      {"p50_s", quantile(latency, 0.5)},
                      {"p95_s", quantile(latency, 0.95)},
                      {"p99_s", quantile(latency, 0.99)},
@@ -290,7 +287,46 @@ int main(int argc, char** argv) {
                      {"rss_end_mb", endKb / 1024.0},
                      {"rss_max_mb", maxKb / 1024.0},
                      {"metrics", metrics}};
-    std::ofstream(jsonOut) << j.dump(2) << '\n';
+    std::ofstream(a.jsonOut) << j.dump(2) << '\n';
   }
-  return bad == 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 1;
+  return bad;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"thead serve under load on loopback"};
+  LoadArgs a;
+  a.theadBin = (fs::path(argv[0]).parent_path() / "thead").string();
+  app.add_option("--model", a.model, "talent model folder")->required();
+  app.add_option("--thead", a.theadBin, "the thead binary (default: beside this one)");
+  app.add_option("--clients", a.clients, "clients at once (default 50)")->check(CLI::Range(1, 200));
+  app.add_option("--requests", a.requests, "requests in all (default 500)")->check(CLI::Range(1, 5000));
+  app.add_option("--workers", a.workers, "server workers (default 2)")->check(CLI::Range(1, 16));
+  app.add_option("--queue", a.queue, "server queue length (default 64)")->check(CLI::Range(0, 10000));
+  app.add_option("--json", a.jsonOut, "also write the figures as JSON");
+  CLI11_PARSE(app, argc, argv);
+
+  const std::vector<std::string> texts = sentences(50);
+  std::vector<TtsResult> expected;
+  for (const auto& t : texts) expected.push_back(synthesize(t));
+  const fs::path scratch = fs::temp_directory_path() / ("serve-load-" + std::to_string(::getpid()));
+  fs::create_directories(scratch);
+  int port = 0;
+  const pid_t server = startServer(a, scratch, &port);
+  if (server == 0) {
+    std::fprintf(stderr, "serve_load: the server did not start (see %s)\n", (scratch / "server.log").c_str());
+    return 1;
+  }
+  const long startKb = residentKb(server);
+  const LoadRun run = runClients(a, port, server, texts);
+  const std::string metrics = thead::test::httpRequest(port, "GET", "/metrics").body;
+  ::kill(server, SIGTERM);
+  int status = 0;
+  ::waitpid(server, &status, 0);
+  const int serverExit = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const std::vector<Check> checks = checkReplies(run.replies, texts, expected, scratch);
+  fs::remove_all(scratch);
+  const int bad = report(a, run, checks, texts, expected, startKb, serverExit, metrics);
+  return bad == 0 && serverExit == 0 ? 0 : 1;
 }
