@@ -62,6 +62,19 @@ inline HttpResult httpRequest(int port, const std::string& method, const std::st
   return out;
 }
 
+/// Seconds of a media file as ffprobe reads it: the container's duration, or one stream's
+/// ("a:0", "v:0"); -1 when ffprobe cannot say.
+inline double probeSeconds(const std::filesystem::path& file, const std::string& stream = {}) {
+  const std::string what =
+      stream.empty() ? "-show_entries format=duration" : "-select_streams " + stream + " -show_entries stream=duration";
+  FILE* pipe = ::popen(("ffprobe -v error " + what + " -of csv=p=0 '" + file.string() + "' 2>/dev/null").c_str(), "r");
+  if (!pipe) return -1;
+  char line[128] = {0};
+  const bool read = std::fgets(line, sizeof line, pipe) != nullptr;
+  ::pclose(pipe);
+  return read ? std::atof(line) : -1;
+}
+
 /// Headless Chromium with its DevTools endpoint, one page driven over a WebSocket.
 class HeadlessChromium {
  public:
@@ -144,6 +157,14 @@ class HeadlessChromium {
   nlohmann::json evaluate(const std::string& expression) {
     auto r = call("Runtime.evaluate", {{"expression", expression}, {"returnByValue", true}, {"awaitPromise", true}});
     return r.contains("result") && r["result"].contains("value") ? r["result"]["value"] : nlohmann::json();
+  }
+  /// Polls a JavaScript condition every 0.1 s until it is true (true) or `seconds` pass (false).
+  bool waitUntil(const std::string& condition, int seconds) {
+    for (int i = 0; i < seconds * 10; ++i) {
+      if (evaluate(condition) == true) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return false;
   }
   /// Types text into the focused element, key by key.
   void type(const std::string& text) {

@@ -17,6 +17,7 @@
 
 using namespace thead::core;
 namespace fs = std::filesystem;
+using thead::test::probeSeconds;
 
 namespace {
 
@@ -40,15 +41,6 @@ std::string refusal(const std::function<void()>& f) {
     return e.what();
   }
   return "";
-}
-
-double probeSeconds(const fs::path& file, const std::string& what = "format=duration") {
-  auto r = thead::test::runCommand("ffprobe -v error -show_entries " + what + " -of csv=p=0 '" + file.string() + "'");
-  try {
-    return std::stod(r.output);
-  } catch (...) {
-    return -1;
-  }
 }
 
 }  // namespace
@@ -258,29 +250,23 @@ TEST(NewscastBrowserTest, ThePagePlaysTheFirstItemAClickPlaysTheThirdCaptionsSho
   ASSERT_EQ(r.items.size(), 4u);
   thead::test::HeadlessChromium browser(dir / "profile", {"--allow-file-access-from-files"});
   ASSERT_TRUE(browser.open("file://" + (site / "index.html").string())) << "chromium did not start";
-  auto waitFor = [&](const std::string& condition, int seconds) {
-    for (int i = 0; i < seconds * 10; ++i) {
-      if (browser.evaluate(condition) == true) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    return false;
-  };
   const std::string video = "document.getElementById('head')";
-  ASSERT_TRUE(waitFor("window.newscast.current === 0 && " + video + ".currentTime > 0.3", 60))
+  ASSERT_TRUE(browser.waitUntil("window.newscast.current === 0 && " + video + ".currentTime > 0.3", 60))
       << "the first item did not play";
   browser.click("#item-2 h2");
-  EXPECT_TRUE(waitFor("window.newscast.current === 2 && " + video + ".src.endsWith('items/" + r.items[2].id +
-                          ".mp4') && " + video + ".currentTime > 0.3",
-                      30))
+  EXPECT_TRUE(browser.waitUntil("window.newscast.current === 2 && " + video + ".src.endsWith('items/" + r.items[2].id +
+                                    ".mp4') && " + video + ".currentTime > 0.3",
+                                30))
       << "clicking the third headline did not play it";
-  EXPECT_TRUE(waitFor(video + ".textTracks.length === 1 && " + video + ".textTracks[0].mode === 'showing' && " + video +
-                          ".textTracks[0].activeCues && " + video + ".textTracks[0].activeCues.length > 0",
-                      30))
+  EXPECT_TRUE(browser.waitUntil(video + ".textTracks.length === 1 && " + video +
+                                    ".textTracks[0].mode === 'showing' && " + video + ".textTracks[0].activeCues && " +
+                                    video + ".textTracks[0].activeCues.length > 0",
+                                30))
       << "no caption shown";
   const std::string cue = browser.evaluate(video + ".textTracks[0].activeCues[0].text").get<std::string>();
   EXPECT_NE(std::string("Three. Third story, with captions.").find(cue), std::string::npos) << cue;
   browser.evaluate("(() => { const v = " + video + "; v.currentTime = v.duration - 0.2; return true; })()");
-  EXPECT_TRUE(waitFor("window.newscast.current === 3", 30)) << "the next item did not follow";
+  EXPECT_TRUE(browser.waitUntil("window.newscast.current === 3", 30)) << "the next item did not follow";
   const auto shot = browser.call("Page.captureScreenshot", {{"format", "png"}});
   if (shot.contains("data")) {
     thead::test::writeBytes(dir / "page.b64", shot["data"].get<std::string>());

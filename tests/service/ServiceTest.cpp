@@ -19,6 +19,7 @@
 using namespace thead::core;
 using thead::test::httpRequest;
 using thead::test::HttpResult;
+using thead::test::probeSeconds;
 
 namespace {
 
@@ -48,17 +49,6 @@ struct Served {
   }
   int port() const { return server->port(); }
 };
-
-/// Seconds of a media file's stream (ffprobe), or -1.
-double probeSeconds(const std::filesystem::path& file, const std::string& stream) {
-  auto r = thead::test::runCommand("ffprobe -v error -select_streams " + stream +
-                                   " -show_entries stream=duration -of csv=p=0 '" + file.string() + "'");
-  try {
-    return std::stod(r.output);
-  } catch (...) {
-    return -1;
-  }
-}
 
 }  // namespace
 
@@ -352,14 +342,7 @@ TEST(ServeBrowserTest, ThePageSpeaksWhatIsTypedAndIdlesBetween) {
   thead::test::TempDir dir;
   thead::test::HeadlessChromium browser(dir / "profile");
   ASSERT_TRUE(browser.open("http://127.0.0.1:" + std::to_string(s.port()) + "/")) << "chromium did not start";
-  auto waitFor = [&](const std::string& condition, int seconds) {
-    for (int i = 0; i < seconds * 10; ++i) {
-      if (browser.evaluate(condition) == true) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    return false;
-  };
-  ASSERT_TRUE(waitFor(
+  ASSERT_TRUE(browser.waitUntil(
       "window.theadState && window.theadState.playing === 'idle' && !document.getElementById('head').paused", 60))
       << "the idle clip did not play";
   browser.evaluate("(() => { const t = document.getElementById('text'); t.value = ''; t.focus(); return true; })()");
@@ -373,12 +356,13 @@ TEST(ServeBrowserTest, ThePageSpeaksWhatIsTypedAndIdlesBetween) {
                .dump() +
            e;
   };
-  ASSERT_TRUE(waitFor("window.theadState.ended === 1", 120)) << "the reply did not play to its end: " << state();
+  ASSERT_TRUE(browser.waitUntil("window.theadState.ended === 1", 120))
+      << "the reply did not play to its end: " << state();
   const double duration = browser.evaluate("window.theadState.lastDuration").get<double>();
   const double audio = browser.evaluate("window.theadState.lastAudioSeconds").get<double>();
   EXPECT_GT(audio, 1.0);
   EXPECT_NEAR(duration, audio, 0.1);
-  EXPECT_TRUE(waitFor("window.theadState.playing === 'idle' && !document.getElementById('head').paused", 10))
+  EXPECT_TRUE(browser.waitUntil("window.theadState.playing === 'idle' && !document.getElementById('head').paused", 10))
       << "the page did not go back to idling";
   const auto screenshot = browser.call("Page.captureScreenshot", {{"format", "png"}});
   if (screenshot.contains("data")) {  // for a person to look at: build/serve-page.png

@@ -12,19 +12,34 @@
 
 namespace thead::core {
 
+namespace {
+
+/// A file written under NAME.part and renamed to NAME when whole; removed if never renamed.
+struct PartFile {
+  std::filesystem::path final, tmp;
+  explicit PartFile(std::filesystem::path path) : final(std::move(path)), tmp(final.string() + ".part") {}
+  ~PartFile() {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+  }
+  /// Throws IoError naming the file with FFmpeg's reason when r < 0.
+  void check(int r, const char* what) const {
+    if (r < 0) throw IoError(std::string(what) + ": " + ff::errorText(r), ErrorContext::inFile(final));
+  }
+  void commit() const {
+    std::error_code ec;
+    std::filesystem::rename(tmp, final, ec);
+    if (ec) throw IoError("cannot rename " + tmp.string() + ": " + ec.message(), ErrorContext::inFile(final));
+  }
+};
+
+}  // namespace
+
 void remuxToMpegTs(const std::filesystem::path& in, const std::filesystem::path& out) {
   ff::FormatPtr input = ff::openInput(in);
-  const std::filesystem::path tmp = out.string() + ".part";
-  struct RemoveUnlessRenamed {
-    const std::filesystem::path& file;
-    ~RemoveUnlessRenamed() {
-      std::error_code ec;
-      std::filesystem::remove(file, ec);
-    }
-  } cleanup{tmp};
-  auto check = [&](int r, const char* what) {
-    if (r < 0) throw IoError(std::string(what) + ": " + ff::errorText(r), ErrorContext::inFile(out));
-  };
+  const PartFile file(out);
+  const std::filesystem::path& tmp = file.tmp;
+  auto check = [&](int r, const char* what) { file.check(r, what); };
   AVFormatContext* raw = nullptr;
   check(avformat_alloc_output_context2(&raw, nullptr, "mpegts", tmp.c_str()), "cannot create an MPEG-TS muxer");
   std::unique_ptr<AVFormatContext, ff::OutputFormatCloser> output(raw);
@@ -61,9 +76,7 @@ void remuxToMpegTs(const std::filesystem::path& in, const std::filesystem::path&
   if (r != AVERROR_EOF) check(r, "cannot read the input");
   check(av_write_trailer(output.get()), "cannot finish the MPEG-TS file");
   output.reset();
-  std::error_code ec;
-  std::filesystem::rename(tmp, out, ec);
-  if (ec) throw IoError("cannot rename " + tmp.string() + ": " + ec.message(), ErrorContext::inFile(out));
+  file.commit();
 }
 
 }  // namespace thead::core
@@ -76,17 +89,9 @@ void writeOpus(const std::filesystem::path& path, const AudioBuffer& audio, int 
   int rate = audio.sampleRate;
   if (rate != 8000 && rate != 12000 && rate != 16000 && rate != 24000 && rate != 48000) rate = 48000;
   const AudioBuffer mono = resample(audio, rate, 1);
-  const std::filesystem::path tmp = path.string() + ".part";
-  struct RemoveUnlessRenamed {
-    const std::filesystem::path& file;
-    ~RemoveUnlessRenamed() {
-      std::error_code ec;
-      std::filesystem::remove(file, ec);
-    }
-  } cleanup{tmp};
-  auto check = [&](int r, const char* what) {
-    if (r < 0) throw IoError(std::string(what) + ": " + ff::errorText(r), ErrorContext::inFile(path));
-  };
+  const PartFile file(path);
+  const std::filesystem::path& tmp = file.tmp;
+  auto check = [&](int r, const char* what) { file.check(r, what); };
   AVFormatContext* raw = nullptr;
   check(avformat_alloc_output_context2(&raw, nullptr, "ogg", tmp.c_str()), "cannot create an Ogg muxer");
   std::unique_ptr<AVFormatContext, ff::OutputFormatCloser> output(raw);
@@ -136,9 +141,7 @@ void writeOpus(const std::filesystem::path& path, const AudioBuffer& audio, int 
   drain();
   check(av_write_trailer(output.get()), "cannot finish the Ogg file");
   output.reset();
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw IoError("cannot rename " + tmp.string() + ": " + ec.message(), ErrorContext::inFile(path));
+  file.commit();
 }
 
 }  // namespace thead::core

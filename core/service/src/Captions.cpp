@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ServiceUtil.h"
 #include "thead/base/Text.h"
 #include "thead/service/Newscast.h"
 
@@ -170,17 +171,7 @@ std::vector<CaptionCue> captionCues(std::string_view text, const Tier& spokenWor
 std::string webVtt(const std::vector<CaptionCue>& cues) {
   std::string out = "WEBVTT\n\n";
   for (size_t i = 0; i < cues.size(); ++i) {
-    std::string text;
-    for (char c : cues[i].text) {
-      if (c == '&')
-        text += "&amp;";
-      else if (c == '<')
-        text += "&lt;";
-      else if (c == '>')
-        text += "&gt;";
-      else
-        text += c;
-    }
+    const std::string text = service_util::escapedXml(cues[i].text, false);
     out += std::to_string(i + 1) + "\n" + vttTime(cues[i].begin.count()) + " --> " + vttTime(cues[i].end.count()) +
            "\n" + text + "\n\n";
   }

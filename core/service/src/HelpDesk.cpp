@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "Base64.h"
+#include "ServiceUtil.h"
 #include "thead/base/Error.h"
 
 namespace thead::core {
@@ -23,13 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string readWhole(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw IoError("cannot read " + file.string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using service_util::readWhole;
 
 nlohmann::json deltas(const std::vector<PlayerFrame>& frames, int64_t PlayerFrame::*column) {
   nlohmann::json out = nlohmann::json::array();
@@ -58,12 +53,7 @@ std::vector<int64_t> undelta(const nlohmann::json& column, size_t n, const char*
 }  // namespace
 
 std::string modelFingerprint(const fs::path& modelDir) {
-  const std::string bytes = readWhole(modelDir / "model.json");
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return service_util::fnv64Hex(readWhole(modelDir / "model.json"));
 }
 
 std::string animationParamsJson(const AnimationPlan& plan, const std::string& fingerprint,

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ServiceUtil.h"
 #include "thead/base/Error.h"
 #include "thead/base/JsonFields.h"
 #include "thead/base/Text.h"
@@ -25,14 +26,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// 64-bit FNV-1a: a stable name for an item's id, and a check of its text.
-std::string stableHash(std::string_view s, size_t digits = 12) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return std::string(buf).substr(0, digits);
-}
+using service_util::escapedXml;
+
+/// A stable name for an item's id, and a check of its text.
+std::string stableHash(std::string_view s, size_t digits = 12) { return service_util::fnv64Hex(s, digits); }
 
 /// Feed text made safe for the TTS: no markup of its own (backslash commands, Expr(...)).
 std::string withoutMarkup(std::string s) {
@@ -122,23 +119,6 @@ double renderItem(const TalkingHead& head, const PlannedItem& p, const NewscastO
   return r.duration.count();
 }
 
-std::string xmlEscaped(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '&')
-      out += "&amp;";
-    else if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '"')
-      out += "&quot;";
-    else
-      out += c;
-  }
-  return out;
-}
-
 /// SMIL 3.0 (W3C, Language profile): the items from `first` on, one after the other (Fig. 3.27).
 std::string smilPlaylist(const std::vector<NewscastItemReport>& items, size_t first, const std::string& prefix,
                          int width, int height) {
@@ -151,7 +131,7 @@ std::string smilPlaylist(const std::vector<NewscastItemReport>& items, size_t fi
   for (size_t i = first; i < items.size(); ++i)
     s << "      <video src=\"" << prefix << "items/" << items[i].id
       << ".mp4\" region=\"videoregion\" type=\"video/mp4\""
-      << " title=\"" << xmlEscaped(items[i].title) << "\"/>\n";
+      << " title=\"" << escapedXml(items[i].title) << "\"/>\n";
   s << "    </seq>\n  </body>\n</smil>\n";
   return s.str();
 }
@@ -193,7 +173,7 @@ std::string indexPage(const std::vector<PlannedItem>& planned, const std::vector
   std::string page(kNewscastIndexHtml);
   const std::string marker = "/*ITEMS*/[]/*ITEMS*/";
   page.replace(page.find(marker), marker.size(), data);
-  for (size_t at; (at = page.find("{{TITLE}}")) != std::string::npos;) page.replace(at, 9, xmlEscaped(title));
+  for (size_t at; (at = page.find("{{TITLE}}")) != std::string::npos;) page.replace(at, 9, escapedXml(title));
   return page;
 }
 

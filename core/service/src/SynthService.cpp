@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "Base64.h"
+#include "ServiceUtil.h"
 #include "thead/base/Text.h"
 #include "thead/media/Audio.h"
 #include "thead/media/Remux.h"
@@ -54,13 +55,7 @@ struct JobFolder {
   }
 };
 
-std::string readWhole(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw IoError("cannot read " + file.string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using service_util::readWhole;
 
 SynthesisOptions synthesisOptions(const SynthRequest& r, const ServiceOptions& o) {
   SynthesisOptions s;
