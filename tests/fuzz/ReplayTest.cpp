@@ -22,6 +22,7 @@
 #include "thead/mesh/HeadModelIo.h"
 #include "thead/mesh/ScanIo.h"
 #include "thead/player/VisualProsody.h"
+#include "thead/service/HelpDesk.h"
 #include "thead/session/Session.h"
 #include "thead/synthesis/SearchSettings.h"
 
@@ -116,6 +117,13 @@ TEST(FuzzReplay, AMotionLibraryThatIsNotAnObjectIsRefused) {
   const std::string why =
       refusal([] { core::MotionLibrary::read(kFuzzDir / "regressions/motion_library/not-an-object.json"); });
   EXPECT_NE(why.find("not a motion library"), std::string::npos) << why;
+}
+
+TEST(FuzzReplay, AnimationParametersWhoseFormatIsANumberAreRefused) {
+  // nlohmann's type_error escaped the help-desk client's reader (value("format", "") of a number).
+  const std::string why = refusal(
+      [] { core::parseAnimationParams(bytesOf(kFuzzDir / "regressions/animation_params/format-a-number.json")); });
+  EXPECT_NE(why.find("malformed animation parameters"), std::string::npos) << why;
 }
 
 TEST(FuzzReplay, ACalibrationWithAWidthNoIntegerHoldsIsRefused) {

@@ -76,7 +76,21 @@ std::string animationParamsJson(const AnimationPlan& plan, const std::string& fi
       .dump();
 }
 
+namespace {
+RemoteAnimation readAnimationParams(std::string_view text);
+}  // namespace
+
 RemoteAnimation parseAnimationParams(std::string_view text) {
+  try {
+    return readAnimationParams(text);
+  } catch (const nlohmann::json::exception& e) {  // a field missing or of another type
+    throw DataError(std::string("malformed animation parameters: ") + e.what());
+  }
+}
+
+namespace {
+
+RemoteAnimation readAnimationParams(std::string_view text) {
   const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object() || j.value("format", "") != "thead-params")
     throw DataError("the server's reply is not animation parameters (\"thead-params\")");
@@ -126,6 +140,8 @@ RemoteAnimation parseAnimationParams(std::string_view text) {
   fs::remove(tmp);
   return a;
 }
+
+}  // namespace
 
 void checkAnimationAgainst(const RemoteAnimation& animation, const TalkingHead& head) {
   const std::string mine = modelFingerprint(head.database().dir());
@@ -193,7 +209,9 @@ RemoteAnimation fetchRemoteAnimation(const RemoteRequest& request) {
   if (reply.status != 200) {
     std::string message = "the server answered " + std::to_string(reply.status);
     const auto j = nlohmann::json::parse(reply.body, nullptr, false);
-    if (!j.is_discarded() && j.contains("error")) message += ": " + j["error"].value("message", "");
+    if (j.is_object() && j.contains("error") && j["error"].is_object() && j["error"].contains("message") &&
+        j["error"]["message"].is_string())
+      message += ": " + j["error"]["message"].get<std::string>();
     throw DataError(message);
   }
   RemoteAnimation a = parseAnimationParams(reply.body);
