@@ -257,6 +257,7 @@ TEST(ServeTest, AFullQueueIsAnswered429WithRetryAfter) {
   ServiceOptions so;
   so.workers = 1;
   so.queueLength = 0;
+  so.jobTimeoutSeconds = 1800;  // the long text takes minutes under ThreadSanitizer
   Served s(so);
   auto first =
       std::async(std::launch::async, [&] { return httpRequest(s.port(), "POST", "/v1/synth", synthBody(longText())); });
