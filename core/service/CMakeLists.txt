@@ -8,7 +8,7 @@ pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
 thead_embed_text(serve_index_cpp kServeIndexHtml ${THEAD_RESOURCE_DIR}/web/serve.html)
 thead_embed_text(newscast_index_cpp kNewscastIndexHtml ${THEAD_RESOURCE_DIR}/web/newscast.html)
 thead_core_library(service
-  SOURCES src/SynthService.cpp src/HttpServer.cpp src/Feed.cpp src/Captions.cpp src/Newscast.cpp src/HelpDesk.cpp src/Base64.cpp
+  SOURCES src/SynthService.cpp src/HttpServer.cpp src/Feed.cpp src/Captions.cpp src/Newscast.cpp src/HelpDesk.cpp src/Base64.cpp src/HttpFetch.cpp
           ${serve_index_cpp} ${newscast_index_cpp}
   PUBLIC_DEPS thead::base thead::player thead::labels
   PRIVATE_DEPS thead::media Boost::headers PkgConfig::LIBXML2 nlohmann_json::nlohmann_json Threads::Threads)

@@ -9,13 +9,10 @@
 #include <optional>
 #include <sstream>
 
-#include <boost/asio/connect.hpp>
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
 #include <libxml/parser.h>
 #include <libxml/tree.h>
 
+#include "HttpFetch.h"
 #include "thead/base/Error.h"
 #include "thead/base/Text.h"
 #include "thead/service/HttpServer.h"
@@ -118,43 +115,14 @@ bool breaksText(std::string_view tag) {
 }
 
 std::string fetchLoopback(const std::string& url) {
-  // http://HOST[:PORT]/PATH, HOST on this machine only
-  const std::string rest = url.substr(7);
-  const size_t slash = rest.find('/');
-  const std::string hostPort = rest.substr(0, slash);
-  const std::string target = slash == std::string::npos ? "/" : rest.substr(slash);
-  std::string host = hostPort;
-  std::string port = "80";
-  if (!hostPort.empty() && hostPort[0] == '[') {
-    host = hostPort.substr(1, hostPort.find(']') - 1);
-    const size_t colon = hostPort.find("]:");
-    if (colon != std::string::npos) port = hostPort.substr(colon + 2);
-  } else if (const size_t colon = hostPort.rfind(':'); colon != std::string::npos) {
-    host = hostPort.substr(0, colon);
-    port = hostPort.substr(colon + 1);
-  }
-  if (!isLoopbackAddress(host))
+  const HttpUrl u = parseHttpUrl(url);
+  if (!isLoopbackAddress(u.host))
     throw DataError("the feed " + url + " is not on this machine: give a file, or a URL of 127.0.0.1 or localhost");
-  namespace http = boost::beast::http;
-  try {
-    boost::asio::io_context ioc;
-    boost::asio::ip::tcp::resolver resolver(ioc);
-    boost::asio::ip::tcp::socket socket(ioc);
-    boost::asio::connect(socket, resolver.resolve(host == "localhost" ? "127.0.0.1" : host, port));
-    http::request<http::empty_body> rq{http::verb::get, target, 11};
-    rq.set(http::field::host, hostPort);
-    rq.set(http::field::accept, "application/rss+xml, application/atom+xml, application/xml, text/xml");
-    http::write(socket, rq);
-    boost::beast::flat_buffer buffer;
-    http::response_parser<http::string_body> parser;
-    parser.body_limit(kMaxFeedBytes);
-    http::read(socket, buffer, parser);
-    if (parser.get().result_int() != 200)
-      throw IoError("the feed " + url + " answered " + std::to_string(parser.get().result_int()));
-    return parser.get().body();
-  } catch (const boost::system::system_error& e) {
-    throw IoError("cannot read the feed " + url + ": " + e.code().message());
-  }
+  const HttpExchange r =
+      httpExchange(u, "GET", "", {{"Accept", "application/rss+xml, application/atom+xml, application/xml, text/xml"}},
+                   kMaxFeedBytes, "cannot read the feed " + url);
+  if (r.status != 200) throw IoError("the feed " + url + " answered " + std::to_string(r.status));
+  return r.body;
 }
 
 }  // namespace

@@ -4,17 +4,15 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
-#include <boost/asio/connect.hpp>
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include "Base64.h"
+#include "HttpFetch.h"
 #include "ServiceUtil.h"
 #include "thead/base/Error.h"
 
@@ -162,44 +160,19 @@ void checkAnimationAgainst(const RemoteAnimation& animation, const TalkingHead& 
 
 HttpReply postSynth(const RemoteRequest& request) {
   if (request.url.rfind("http://", 0) != 0) throw DataError("--connect takes http://HOST:PORT, not " + request.url);
-  std::string hostPort = request.url.substr(7);
-  hostPort = hostPort.substr(0, hostPort.find('/'));
-  std::string host = hostPort, port = "80";
-  if (const size_t colon = hostPort.rfind(':'); colon != std::string::npos && hostPort.find(']') == std::string::npos) {
-    host = hostPort.substr(0, colon);
-    port = hostPort.substr(colon + 1);
-  }
-  namespace http = boost::beast::http;
-  HttpReply out;
-  try {
-    boost::asio::io_context ioc;
-    boost::asio::ip::tcp::resolver resolver(ioc);
-    boost::asio::ip::tcp::socket socket(ioc);
-    boost::asio::connect(socket, resolver.resolve(host == "localhost" ? "127.0.0.1" : host, port));
-    http::request<http::string_body> rq{http::verb::post, "/v1/synth", 11};
-    rq.set(http::field::host, hostPort);
-    rq.set(http::field::content_type, "application/json");
-    if (!request.token.empty()) rq.set(http::field::authorization, "Bearer " + request.token);
-    rq.body() =
-        nlohmann::json{
-            {"text", request.text}, {"voice", request.voice}, {"seed", request.seed}, {"format", request.format}}
-            .dump();
-    rq.prepare_payload();
-    const auto t0 = std::chrono::steady_clock::now();
-    http::write(socket, rq);
-    boost::beast::flat_buffer buffer;
-    http::response_parser<http::string_body> parser;
-    parser.body_limit(512u << 20);
-    http::read(socket, buffer, parser);
-    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out.status = parser.get().result_int();
-    out.body = parser.get().body();
-    if (auto ct = parser.get().find(http::field::content_type); ct != parser.get().end())
-      out.contentType = std::string(ct->value());
-  } catch (const boost::system::system_error& e) {
-    throw IoError("cannot reach the server at " + request.url + ": " + e.code().message());
-  }
-  return out;
+  HttpUrl url = parseHttpUrl(request.url);
+  url.target = "/v1/synth";
+  std::map<std::string, std::string> headers{{"Content-Type", "application/json"}};
+  if (!request.token.empty()) headers["Authorization"] = "Bearer " + request.token;
+  const std::string body = nlohmann::json{
+      {"text", request.text},
+      {"voice", request.voice},
+      {"seed", request.seed},
+      {"format",
+       request.format}}.dump();
+  const HttpExchange r =
+      httpExchange(url, "POST", body, headers, 512u << 20, "cannot reach the server at " + request.url);
+  return {r.status, r.contentType, r.body, r.seconds};
 }
 
 RemoteAnimation fetchRemoteAnimation(const RemoteRequest& request) {

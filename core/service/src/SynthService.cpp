@@ -291,17 +291,28 @@ void SynthService::recordLatency(double seconds) {
   ++latencyCount_;
 }
 
-double SynthService::latencyQuantile(double q) const {
+namespace {
+
+/// The q quantile (nearest rank) of sorted values; 0 without any.
+double sortedQuantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return 0;
+  const size_t last = sorted.size() - 1;
+  return sorted[std::min(last, static_cast<size_t>(std::floor(q * static_cast<double>(last) + 0.5)))];
+}
+
+}  // namespace
+
+std::vector<double> SynthService::sortedLatencies() const {
   std::vector<double> v;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     v = latencies_;
   }
-  if (v.empty()) return 0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(std::floor(q * static_cast<double>(v.size() - 1) + 0.5)));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
+  std::sort(v.begin(), v.end());
+  return v;
 }
+
+double SynthService::latencyQuantile(double q) const { return sortedQuantile(sortedLatencies(), q); }
 
 std::string SynthService::metricsText(const std::string& requestLines) const {
   const ServiceCounts c = counts();
@@ -335,8 +346,9 @@ std::string SynthService::metricsText(const std::string& requestLines) const {
   gauge("thead_workers", "Synthesis workers.", options_.workers);
   m << "# HELP thead_synth_latency_seconds Time from a synth request's arrival to its reply (the last "
     << kLatencyWindow << " requests).\n# TYPE thead_synth_latency_seconds summary\n";
+  const std::vector<double> sorted = sortedLatencies();
   for (double q : {0.5, 0.9, 0.95, 0.99})
-    m << "thead_synth_latency_seconds{quantile=\"" << q << "\"} " << latencyQuantile(q) << '\n';
+    m << "thead_synth_latency_seconds{quantile=\"" << q << "\"} " << sortedQuantile(sorted, q) << '\n';
   m << "thead_synth_latency_seconds_sum " << sum << "\nthead_synth_latency_seconds_count " << count << '\n';
   return m.str();
 }

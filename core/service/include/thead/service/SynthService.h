@@ -151,7 +151,8 @@ class SynthService {
   void workerLoop(int index);
   SynthReply render(int index, const SynthJob& job, double timeoutSeconds);
   std::string renderIdleClip();
-  int idleWorkers() const;  ///< workers not rendering (under mutex_)
+  int idleWorkers() const;                      ///< workers not rendering (under mutex_)
+  std::vector<double> sortedLatencies() const;  ///< the latency window, sorted
 
   ServiceOptions options_;
   std::vector<std::unique_ptr<TalkingHead>> heads_;
